@@ -1,0 +1,227 @@
+#include "Adapters/ClusteringAdapter.h"
+
+#include "Adapters/ImageAdapter.h"
+#include "Common/ArrayNames.h"
+
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkDataObject.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkImageData.h>
+#include <vtkIntArray.h>
+#include <vtkLongLongArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkStringArray.h>
+#include <vtkUnsignedCharArray.h>
+
+#include <algorithm>
+
+namespace voxeltet
+{
+namespace
+{
+vtkDataSetAttributes* Attributes(vtkImageData* image, int association)
+{
+  if (association == vtkDataObject::FIELD_ASSOCIATION_CELLS)
+  {
+    return image->GetCellData();
+  }
+  return image->GetPointData();
+}
+
+// The per-site arrays, shared by the image's field data and the sites' point data.
+struct SiteArrays
+{
+  vtkNew<vtkDoubleArray> Position;
+  vtkNew<vtkUnsignedCharArray> Class;
+  vtkNew<vtkLongLongArray> Labels;
+  vtkNew<vtkDoubleArray> Energy;
+
+  SiteArrays(const ClusteringResult& result, const LabelGrid& grid, long long background)
+  {
+    const vtkIdType n = static_cast<vtkIdType>(result.Sites.size());
+    Position->SetName(ArrayNames::SitePosition);
+    Position->SetNumberOfComponents(3);
+    Position->SetNumberOfTuples(n);
+    Class->SetName(ArrayNames::SiteClass);
+    Class->SetNumberOfTuples(n);
+    // The label set around the site; unused slots repeat the last label (a set, read distinct).
+    Labels->SetName(ArrayNames::SiteLabels);
+    Labels->SetNumberOfComponents(4);
+    Labels->SetNumberOfTuples(n);
+    Energy->SetName(ArrayNames::SiteEnergy);
+    Energy->SetNumberOfTuples(n);
+    for (vtkIdType i = 0; i < n; ++i)
+    {
+      const ClusterSite& s = result.Sites[i];
+      Position->SetTypedTuple(i, s.Position.data());
+      Class->SetValue(i, static_cast<unsigned char>(s.Class));
+      long long last = background;
+      for (int c = 0; c < 4; ++c)
+      {
+        const std::int32_t m = s.Materials[c];
+        if (m >= 0)
+        {
+          last = grid.LabelValues[m];
+        }
+        else if (m == Outside)
+        {
+          last = background;
+        }
+        Labels->SetTypedComponent(i, c, last);
+      }
+      Energy->SetValue(i, s.Energy);
+    }
+  }
+};
+} // namespace
+
+void WriteClustering(const ClusteringResult& result,
+  const LabelGrid& grid,
+  int association,
+  const std::string& labelArrayName,
+  long long backgroundLabel,
+  vtkImageData* image,
+  vtkPolyData* sites)
+{
+  const vtkIdType nv = static_cast<vtkIdType>(result.ClusterId.size());
+  vtkNew<vtkIntArray> clusterId;
+  clusterId->SetName(ArrayNames::ClusterId);
+  clusterId->SetNumberOfValues(nv);
+  std::copy(result.ClusterId.begin(), result.ClusterId.end(), clusterId->GetPointer(0));
+  vtkNew<vtkUnsignedCharArray> voxelClass;
+  voxelClass->SetName(ArrayNames::VoxelClass);
+  voxelClass->SetNumberOfValues(nv);
+  std::copy(result.VoxelClass.begin(), result.VoxelClass.end(), voxelClass->GetPointer(0));
+  vtkDataSetAttributes* attributes = Attributes(image, association);
+  attributes->AddArray(clusterId);
+  attributes->AddArray(voxelClass);
+
+  SiteArrays arrays(result, grid, backgroundLabel);
+  vtkNew<vtkFieldData> field;
+  field->AddArray(arrays.Position);
+  field->AddArray(arrays.Class);
+  field->AddArray(arrays.Labels);
+  field->AddArray(arrays.Energy);
+  vtkNew<vtkStringArray> name;
+  name->SetName(ArrayNames::LabelArrayName);
+  name->InsertNextValue(labelArrayName);
+  field->AddArray(name);
+  vtkNew<vtkLongLongArray> background;
+  background->SetName(ArrayNames::BackgroundLabel);
+  background->InsertNextValue(backgroundLabel);
+  field->AddArray(background);
+  image->SetFieldData(field);
+
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetData(arrays.Position);
+  vtkNew<vtkCellArray> verts;
+  for (vtkIdType i = 0; i < points->GetNumberOfPoints(); ++i)
+  {
+    verts->InsertNextCell(1, &i);
+  }
+  sites->SetPoints(points);
+  sites->SetVerts(verts);
+  sites->GetPointData()->AddArray(arrays.Class);
+  sites->GetPointData()->AddArray(arrays.Labels);
+  sites->GetPointData()->AddArray(arrays.Energy);
+  sites->GetPointData()->SetActiveScalars(ArrayNames::SiteClass);
+}
+
+bool ReadClustering(vtkImageData* clustered,
+  vtkPolyData* sites,
+  LabelGrid& grid,
+  std::vector<std::int32_t>& clusterId,
+  std::vector<ClusterSite>& siteList,
+  std::string& error)
+{
+  vtkFieldData* field = clustered->GetFieldData();
+  auto* name = vtkStringArray::SafeDownCast(field->GetAbstractArray(ArrayNames::LabelArrayName));
+  auto* background =
+    vtkLongLongArray::SafeDownCast(field->GetAbstractArray(ArrayNames::BackgroundLabel));
+  int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
+  vtkDataArray* ids = FindVoxelArray(clustered, ArrayNames::ClusterId, association);
+  if (!name || name->GetNumberOfValues() != 1 || !background || !ids)
+  {
+    error = "the input is not a clustered image: it needs the ClusterId array and the site field "
+            "data written by vtkDiscreteCVDClustering";
+    return false;
+  }
+  int labelAssociation = association;
+  vtkDataArray* labels = FindVoxelArray(clustered, name->GetValue(0).c_str(), labelAssociation);
+  LabelConversion conversion;
+  conversion.BackgroundLabel = background->GetValue(0);
+  if (labels && (labels->GetDataType() == VTK_FLOAT || labels->GetDataType() == VTK_DOUBLE))
+  {
+    // A float image was made binary by an iso-value: the clusters say where the domain is.
+    labels = nullptr;
+  }
+  if (labels && labelAssociation == association)
+  {
+    if (!ToLabelGrid(clustered, labels, association, conversion, grid, error))
+    {
+      return false;
+    }
+  }
+  else
+  {
+    grid.Geometry = VoxelGeometry(clustered, association);
+    std::vector<unsigned char> inside(static_cast<std::size_t>(ids->GetNumberOfTuples()));
+    for (vtkIdType p = 0; p < ids->GetNumberOfTuples(); ++p)
+    {
+      inside[p] = ids->GetComponent(p, 0) >= 0 ? 1 : 0;
+    }
+    grid.SetFromLabels(inside.data(), 0);
+  }
+  clusterId.resize(static_cast<std::size_t>(ids->GetNumberOfTuples()));
+  for (vtkIdType p = 0; p < ids->GetNumberOfTuples(); ++p)
+  {
+    clusterId[p] = static_cast<std::int32_t>(ids->GetComponent(p, 0));
+  }
+
+  vtkFieldData* siteData = sites ? static_cast<vtkFieldData*>(sites->GetPointData()) : field;
+  vtkDataArray* position = sites ? sites->GetPoints() ? sites->GetPoints()->GetData() : nullptr
+                                 : field->GetArray(ArrayNames::SitePosition);
+  vtkDataArray* siteClass = siteData->GetArray(ArrayNames::SiteClass);
+  vtkDataArray* siteLabels = siteData->GetArray(ArrayNames::SiteLabels);
+  if (!position || !siteClass || !siteLabels || siteLabels->GetNumberOfComponents() != 4 ||
+      position->GetNumberOfTuples() != siteClass->GetNumberOfTuples())
+  {
+    error = "the clustering's sites are missing (SitePosition, SiteClass, SiteLabels)";
+    return false;
+  }
+  const vtkIdType n = position->GetNumberOfTuples();
+  siteList.assign(static_cast<std::size_t>(n), ClusterSite());
+  for (vtkIdType i = 0; i < n; ++i)
+  {
+    ClusterSite& s = siteList[i];
+    position->GetTuple(i, s.Position.data());
+    s.Class = static_cast<VertexClass>(std::clamp(static_cast<int>(siteClass->GetTuple1(i)), 0, 3));
+    std::vector<std::int32_t> materials;
+    for (int c = 0; c < 4; ++c)
+    {
+      const long long v = static_cast<long long>(siteLabels->GetComponent(i, c));
+      const auto it = std::lower_bound(grid.LabelValues.begin(), grid.LabelValues.end(), v);
+      const std::int32_t m = v == conversion.BackgroundLabel ? Outside
+                             : (it != grid.LabelValues.end() && *it == v)
+                               ? static_cast<std::int32_t>(it - grid.LabelValues.begin())
+                               : Outside;
+      if (std::find(materials.begin(), materials.end(), m) == materials.end())
+      {
+        materials.push_back(m);
+      }
+    }
+    std::sort(materials.begin(), materials.end());
+    for (std::size_t c = 0; c < materials.size(); ++c)
+    {
+      s.Materials[c] = materials[c];
+    }
+  }
+  return true;
+}
+} // namespace voxeltet

@@ -1,0 +1,35 @@
+// How a clustering travels down the pipeline: the clustered image carries the per-voxel
+// ClusterId and, in its field data, the sites; the sites are also a vtkPolyData for display.
+#pragma once
+
+#include "Clustering/DiscreteCVD.h"
+#include "Common/LabelGrid.h"
+
+#include <string>
+#include <vector>
+
+class vtkDataArray;
+class vtkImageData;
+class vtkPolyData;
+
+namespace voxeltet
+{
+/// Adds ClusterId and VoxelClass (association of the labels) and the site field data to `image`
+/// (a shallow copy of the input), and fills `sites` with one vertex per site.
+void WriteClustering(const ClusteringResult& result,
+  const LabelGrid& grid,
+  int association,
+  const std::string& labelArrayName,
+  long long backgroundLabel,
+  vtkImageData* image,
+  vtkPolyData* sites);
+
+/// Reads what WriteClustering wrote (the sites from `sites` if given, else from the image's field
+/// data). Returns false with a readable message when the image is not a clustering output.
+bool ReadClustering(vtkImageData* clustered,
+  vtkPolyData* sites,
+  LabelGrid& grid,
+  std::vector<std::int32_t>& clusterId,
+  std::vector<ClusterSite>& siteList,
+  std::string& error);
+} // namespace voxeltet

@@ -1,0 +1,51 @@
+// The only place where vtkImageData becomes a voxeltet::LabelGrid (and a density array a
+// std::vector<float>): one conversion per filter run.
+#pragma once
+
+#include "Common/LabelGrid.h"
+
+#include <string>
+#include <vector>
+
+class vtkDataArray;
+class vtkImageData;
+
+namespace voxeltet
+{
+/// Geometry of the voxels that carry an array of the given association
+/// (vtkDataObject::FIELD_ASSOCIATION_POINTS: one voxel per point; _CELLS: one per cell).
+GridGeometry VoxelGeometry(vtkImageData* image, int association);
+
+struct LabelConversion
+{
+  long long BackgroundLabel = 0;
+  bool UseIsoValue = false; // a float image becomes binary: label 1 where value >= IsoValue
+  double IsoValue = 0.0;
+};
+
+/// Converts the label array (already selected, of the given association) into a LabelGrid.
+/// Returns false with a readable message on an unusable array.
+bool ToLabelGrid(vtkImageData* image,
+  vtkDataArray* labels,
+  int association,
+  const LabelConversion& conversion,
+  LabelGrid& grid,
+  std::string& error);
+
+/// Copies a per-voxel density (any numeric type, 1 component) checking for NaN, infinity and
+/// negative values. Returns false with a message otherwise.
+bool ToDensity(vtkDataArray* density,
+  std::size_t numberOfVoxels,
+  std::vector<float>& out,
+  std::string& error);
+
+/// Finds an array by name among point data, then cell data; sets association. Null if absent.
+vtkDataArray* FindVoxelArray(vtkImageData* image, const char* name, int& association);
+} // namespace voxeltet
+
+namespace voxeltet
+{
+/// The label array when the user selected none: the point scalars, else the cell scalars, else
+/// the first integer point array. Null if there is none.
+vtkDataArray* DefaultLabelArray(vtkImageData* image, int& association);
+} // namespace voxeltet

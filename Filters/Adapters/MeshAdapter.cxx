@@ -1,0 +1,139 @@
+#include "Adapters/MeshAdapter.h"
+
+#include "Common/ArrayNames.h"
+#include "Common/TetQuality.h"
+
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkCellType.h>
+#include <vtkDataArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkIdTypeArray.h>
+#include <vtkIntArray.h>
+#include <vtkLongLongArray.h>
+#include <vtkNew.h>
+#include <vtkPoints.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkUnstructuredGrid.h>
+
+#include <algorithm>
+#include <limits>
+
+namespace voxeltet
+{
+void ToUnstructuredGrid(const TetMesh& mesh,
+  const std::vector<long long>& labelValues,
+  vtkUnstructuredGrid* grid)
+{
+  grid->Initialize();
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(static_cast<vtkIdType>(mesh.Points.size()));
+  for (std::size_t i = 0; i < mesh.Points.size(); ++i)
+  {
+    points->SetPoint(static_cast<vtkIdType>(i), mesh.Points[i].data());
+  }
+  grid->SetPoints(points);
+
+  const vtkIdType nt = static_cast<vtkIdType>(mesh.Tets.size());
+  vtkNew<vtkIdTypeArray> offsets, connectivity;
+  offsets->SetNumberOfValues(nt + 1);
+  connectivity->SetNumberOfValues(4 * nt);
+  for (vtkIdType t = 0; t < nt; ++t)
+  {
+    offsets->SetValue(t, 4 * t);
+    for (int v = 0; v < 4; ++v)
+    {
+      connectivity->SetValue(4 * t + v, mesh.Tets[t][v]);
+    }
+  }
+  offsets->SetValue(nt, 4 * nt);
+  vtkNew<vtkCellArray> cells;
+  cells->SetData(offsets, connectivity);
+  grid->SetCells(VTK_TETRA, cells);
+
+  const bool fitsInt = std::all_of(labelValues.begin(),
+    labelValues.end(),
+    [](long long v)
+    { return v >= std::numeric_limits<int>::min() && v <= std::numeric_limits<int>::max(); });
+  vtkSmartPointer<vtkDataArray> material;
+  if (fitsInt)
+  {
+    material = vtkSmartPointer<vtkIntArray>::New();
+  }
+  else
+  {
+    material = vtkSmartPointer<vtkLongLongArray>::New();
+  }
+  material->SetName(ArrayNames::MaterialId);
+  material->SetNumberOfTuples(nt);
+  for (vtkIdType t = 0; t < nt; ++t)
+  {
+    const std::int32_t m = mesh.Material.empty() ? 0 : mesh.Material[t];
+    const double value = labelValues.empty() ? m : static_cast<double>(labelValues[m]);
+    material->SetTuple1(t, value);
+  }
+  grid->GetCellData()->AddArray(material);
+  grid->GetCellData()->SetActiveScalars(ArrayNames::MaterialId);
+}
+
+bool FromUnstructuredGrid(vtkUnstructuredGrid* grid,
+  TetMesh& mesh,
+  std::vector<long long>& labelValues,
+  std::string& error)
+{
+  mesh = TetMesh();
+  labelValues.clear();
+  const vtkIdType np = grid->GetNumberOfPoints();
+  const vtkIdType nc = grid->GetNumberOfCells();
+  mesh.Points.resize(static_cast<std::size_t>(np));
+  for (vtkIdType i = 0; i < np; ++i)
+  {
+    grid->GetPoint(i, mesh.Points[i].data());
+  }
+  vtkDataArray* material = grid->GetCellData()->GetArray(ArrayNames::MaterialId);
+  if (material && (material->GetNumberOfComponents() != 1 || material->GetDataType() == VTK_FLOAT ||
+                    material->GetDataType() == VTK_DOUBLE))
+  {
+    error = "MaterialId must be a 1-component integer cell array";
+    return false;
+  }
+  std::vector<long long> raw(static_cast<std::size_t>(nc), 0);
+  mesh.Tets.resize(static_cast<std::size_t>(nc));
+  for (vtkIdType c = 0; c < nc; ++c)
+  {
+    if (grid->GetCellType(c) != VTK_TETRA)
+    {
+      error = "cell " + std::to_string(c) + " is not a linear tetrahedron";
+      return false;
+    }
+    vtkIdType npts;
+    const vtkIdType* pts;
+    grid->GetCellPoints(c, npts, pts);
+    auto& t = mesh.Tets[c];
+    for (int v = 0; v < 4; ++v)
+    {
+      t[v] = static_cast<int>(pts[v]);
+    }
+    if (SignedVolume(mesh.Points[t[0]], mesh.Points[t[1]], mesh.Points[t[2]], mesh.Points[t[3]]) <
+        0)
+    {
+      std::swap(t[2], t[3]);
+    }
+    if (material)
+    {
+      raw[c] = static_cast<long long>(material->GetComponent(c, 0));
+    }
+  }
+  labelValues = raw;
+  std::sort(labelValues.begin(), labelValues.end());
+  labelValues.erase(std::unique(labelValues.begin(), labelValues.end()), labelValues.end());
+  mesh.Material.resize(static_cast<std::size_t>(nc));
+  for (vtkIdType c = 0; c < nc; ++c)
+  {
+    mesh.Material[c] = static_cast<std::int32_t>(
+      std::lower_bound(labelValues.begin(), labelValues.end(), raw[c]) - labelValues.begin());
+  }
+  return true;
+}
+} // namespace voxeltet

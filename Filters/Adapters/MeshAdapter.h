@@ -1,0 +1,26 @@
+// voxeltet::TetMesh <-> vtkUnstructuredGrid of VTK_TETRA cells with a MaterialId cell array.
+#pragma once
+
+#include "Common/TetMesh.h"
+
+#include <string>
+#include <vector>
+
+class vtkUnstructuredGrid;
+
+namespace voxeltet
+{
+/// Writes the points, tets and MaterialId (original labels from labelValues, or the material
+/// index if labelValues is empty). Replaces the grid's content.
+void ToUnstructuredGrid(const TetMesh& mesh,
+  const std::vector<long long>& labelValues,
+  vtkUnstructuredGrid* grid);
+
+/// Reads a tetrahedral grid: every cell must be a VTK_TETRA; MaterialId (any integer array)
+/// becomes compact material indices, their original values in labelValues. Tets with a
+/// negative volume are reoriented. Returns false with a message otherwise.
+bool FromUnstructuredGrid(vtkUnstructuredGrid* grid,
+  TetMesh& mesh,
+  std::vector<long long>& labelValues,
+  std::string& error);
+} // namespace voxeltet

@@ -1,0 +1,2 @@
+# Sources of the Clustering stage (see ALGORITHM.md).
+target_sources(voxeltet_core PRIVATE)

@@ -1,0 +1,61 @@
+// Discrete centroidal Voronoi clustering of the domain voxels with boundary-constrained sites
+// (paper section 4.1, ALGORITHM.md section 3).
+#pragma once
+
+#include "Common/LabelGrid.h"
+#include "Common/Progress.h"
+#include "Common/TetMesh.h"
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace voxeltet
+{
+struct ClusteringParameters
+{
+  int NumberOfClusters = 1000;        // N, the vertex budget (clamped to the domain voxel count)
+  int MaximumNumberOfPasses = 200;    // budget of ACVD swap passes
+  std::uint32_t Seed = 0;             // the one seed of all randomness
+  bool ConstrainBoundarySites = true; // paper eq. 11: sites on the highest voxel class present
+  int NumberOfThreads = 0;            // 0: all cores; the result does not depend on it
+};
+
+/// One cluster's site, in world coordinates.
+struct ClusterSite
+{
+  Vec3 Position{ 0, 0, 0 };
+  VertexClass Class = VertexClass::Interior;
+  /// Material indices around the site, ascending, Outside (-1) for the background; unused = -2.
+  std::array<std::int32_t, 4> Materials{ -2, -2, -2, -2 };
+  double Energy = 0; // sum of m_p |gamma_p - z_i|^2 over the cluster
+  double Mass = 0;   // M_i = sum of m_p
+};
+
+struct ClusteringResult
+{
+  /// Per voxel: cluster index in [0, N), or -1 outside the domain.
+  std::vector<std::int32_t> ClusterId;
+  /// Per voxel: 0 outside, else 1 interior, 2 interface, 3 junction curve, 4 junction point.
+  std::vector<std::uint8_t> VoxelClass;
+  std::vector<ClusterSite> Sites;    // exactly N, each from a non-empty connected cluster
+  std::vector<double> EnergyPerPass; // total energy after initialisation, then after each pass
+  int NumberOfPasses = 0;
+  StopReason Reason = StopReason::Converged;
+  std::string Message; // the error, or warnings such as the clamp of N
+};
+
+class DiscreteCVD
+{
+public:
+  explicit DiscreteCVD(const ClusteringParameters& parameters);
+  /// density: per voxel of the grid (or empty for uniform), finite and >= 0.
+  ClusteringResult Run(const LabelGrid& grid,
+    const std::vector<float>& density,
+    Progress& progress) const;
+
+private:
+  ClusteringParameters Parameters;
+};
+} // namespace voxeltet

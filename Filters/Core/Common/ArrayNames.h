@@ -1,0 +1,28 @@
+// Names of the arrays VoxelTet writes, shared by filters, tests and the command-line tool.
+#pragma once
+
+namespace voxeltet
+{
+namespace ArrayNames
+{
+// Clustering (vtkDiscreteCVDClustering)
+constexpr const char* ClusterId = "ClusterId";   // per voxel, -1 outside the domain
+constexpr const char* SiteClass = "SiteClass";   // per site: 0 interior .. 3 junction point
+constexpr const char* SiteLabels = "SiteLabels"; // per site: labels around the site (4 comps)
+constexpr const char* SiteEnergy = "SiteEnergy"; // per site: energy of its cluster
+constexpr const char* VoxelClass = "VoxelClass"; // per voxel: 1 interior .. 4 junction point
+// Field data of the clustered image: the sites, so that the next stage needs only this image.
+constexpr const char* SitePosition = "SitePosition";     // per site: world coordinates
+constexpr const char* LabelArrayName = "LabelArrayName"; // the label array the clusters came from
+constexpr const char* BackgroundLabel = "BackgroundLabel";
+// Density (vtkVoxelMedialAxisDensity)
+constexpr const char* Distance = "Distance";
+constexpr const char* MedialAxis = "MedialAxis";
+constexpr const char* LocalFeatureSize = "LocalFeatureSize";
+constexpr const char* Size = "Size";
+constexpr const char* Density = "Density";
+// Meshes (vtkCVDDualTetrahedralizer, vtkTetFlipOptimizer)
+constexpr const char* MaterialId = "MaterialId";   // per tet: the object label
+constexpr const char* VertexClass = "VertexClass"; // per vertex: 0 interior .. 3 junction point
+} // namespace ArrayNames
+} // namespace voxeltet

@@ -1,0 +1,162 @@
+#include "vtkDiscreteCVDClustering.h"
+
+#include "Adapters/ClusteringAdapter.h"
+#include "Adapters/ImageAdapter.h"
+#include "Adapters/ProgressAdapter.h"
+#include "Clustering/DiscreteCVD.h"
+#include "Common/ArrayNames.h"
+
+#include <vtkDataArray.h>
+#include <vtkDataObject.h>
+#include <vtkImageData.h>
+#include <vtkInformation.h>
+#include <vtkInformationVector.h>
+#include <vtkObjectFactory.h>
+#include <vtkPolyData.h>
+#include <vtkStreamingDemandDrivenPipeline.h>
+
+vtkStandardNewMacro(vtkDiscreteCVDClustering);
+
+vtkDiscreteCVDClustering::vtkDiscreteCVDClustering()
+{
+  this->SetNumberOfInputPorts(1);
+  this->SetNumberOfOutputPorts(2);
+}
+
+int vtkDiscreteCVDClustering::FillInputPortInformation(int, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
+  return 1;
+}
+
+int vtkDiscreteCVDClustering::FillOutputPortInformation(int port, vtkInformation* info)
+{
+  info->Set(vtkDataObject::DATA_TYPE_NAME(), port == 0 ? "vtkImageData" : "vtkPolyData");
+  return 1;
+}
+
+int vtkDiscreteCVDClustering::RequestInformation(vtkInformation*,
+  vtkInformationVector**,
+  vtkInformationVector*)
+{
+  return 1; // the output image has the input's extent, spacing and origin (default copy)
+}
+
+int vtkDiscreteCVDClustering::RequestUpdateExtent(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector*)
+{
+  // The clustering is global: it always needs the whole volume.
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(),
+    inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()),
+    6);
+  return 1;
+}
+
+int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
+{
+  // 1. Fetch.
+  vtkImageData* input = vtkImageData::GetData(inputVector[0]);
+  vtkImageData* output = vtkImageData::GetData(outputVector, 0);
+  vtkPolyData* sites = vtkPolyData::GetData(outputVector, 1);
+  if (!input || !output || !sites)
+  {
+    vtkErrorMacro("the input must be a vtkImageData");
+    return 0;
+  }
+  int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
+  vtkDataArray* labels = this->GetInputArrayToProcess(0, inputVector, association);
+  if (!labels)
+  {
+    labels = voxeltet::DefaultLabelArray(input, association);
+  }
+
+  // 2-3. Validate and convert once.
+  voxeltet::LabelGrid grid;
+  voxeltet::LabelConversion conversion;
+  conversion.BackgroundLabel = this->BackgroundLabel;
+  conversion.UseIsoValue = this->UseIsoValue;
+  conversion.IsoValue = this->IsoValue;
+  std::string error;
+  if (!voxeltet::ToLabelGrid(input, labels, association, conversion, grid, error))
+  {
+    vtkErrorMacro(<< error);
+    return 0;
+  }
+  std::vector<float> density;
+  int densityAssociation = association;
+  const bool named = !this->DensityArrayName.empty();
+  vtkDataArray* densityArray = voxeltet::FindVoxelArray(input,
+    named ? this->DensityArrayName.c_str() : voxeltet::ArrayNames::Density,
+    densityAssociation);
+  if (named && !densityArray)
+  {
+    vtkErrorMacro("the input has no density array named '" << this->DensityArrayName << "'");
+    return 0;
+  }
+  if (densityArray)
+  {
+    if (densityAssociation != association)
+    {
+      vtkErrorMacro("the density array must have the association (point/cell) of the labels");
+      return 0;
+    }
+    if (!voxeltet::ToDensity(densityArray, grid.Geometry.NumberOfVoxels(), density, error))
+    {
+      vtkErrorMacro(<< error);
+      return 0;
+    }
+  }
+
+  // 4. Run the core.
+  voxeltet::ClusteringParameters parameters;
+  parameters.NumberOfClusters = this->NumberOfClusters;
+  parameters.MaximumNumberOfPasses = this->MaximumNumberOfPasses;
+  parameters.Seed = static_cast<std::uint32_t>(this->Seed);
+  parameters.ConstrainBoundarySites = this->ConstrainBoundarySites;
+  parameters.NumberOfThreads = this->NumberOfThreads;
+  voxeltet::ProgressAdapter progress(this);
+  const voxeltet::ClusteringResult result =
+    voxeltet::DiscreteCVD(parameters).Run(grid, density, progress);
+
+  // 5. Map the stop reason.
+  if (result.Reason == voxeltet::StopReason::Error)
+  {
+    vtkErrorMacro(<< result.Message);
+    return 0;
+  }
+  if (result.Reason == voxeltet::StopReason::Aborted)
+  {
+    return 1; // empty outputs
+  }
+  if (!result.Message.empty())
+  {
+    vtkWarningMacro(<< result.Message);
+  }
+
+  // 6. Write the named arrays.
+  output->ShallowCopy(input);
+  const std::string labelName = labels->GetName() ? labels->GetName() : "";
+  voxeltet::WriteClustering(
+    result, grid, association, labelName, this->BackgroundLabel, output, sites);
+  this->LastNumberOfPasses = result.NumberOfPasses;
+  this->LastEnergy = result.EnergyPerPass.empty() ? 0.0 : result.EnergyPerPass.back();
+  return 1;
+}
+
+void vtkDiscreteCVDClustering::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "NumberOfClusters: " << this->NumberOfClusters << "\n";
+  os << indent << "MaximumNumberOfPasses: " << this->MaximumNumberOfPasses << "\n";
+  os << indent << "Seed: " << this->Seed << "\n";
+  os << indent << "ConstrainBoundarySites: " << this->ConstrainBoundarySites << "\n";
+  os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
+  os << indent << "UseIsoValue: " << this->UseIsoValue << "\n";
+  os << indent << "IsoValue: " << this->IsoValue << "\n";
+  os << indent << "DensityArrayName: " << this->DensityArrayName << "\n";
+  os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+}

@@ -1,0 +1,79 @@
+<ServerManagerConfiguration>
+  <ProxyGroup name="filters">
+    <SourceProxy name="DiscreteCVDClustering" class="vtkDiscreteCVDClustering"
+                 label="VoxelTet Discrete CVD Clustering">
+      <Documentation short_help="Cluster the voxels of a labeled image into N CVD cells."
+                     long_help="Groups the domain voxels into NumberOfClusters connected clusters minimising the centroidal Voronoi energy, with sites constrained onto the boundaries between labels (Dardenne, Valette et al. 2009).">
+        Output 0: the image with ClusterId and VoxelClass, and the sites in its field data.
+        Output 1: the sites as points with SiteClass, SiteLabels and SiteEnergy.
+      </Documentation>
+      <OutputPort name="Clustered Image" index="0"/>
+      <OutputPort name="Sites" index="1"/>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkImageData"/>
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array" attribute_type="any" number_of_components="1"/>
+        <Documentation>A labeled image (integer labels, one voxel per point or per cell).</Documentation>
+      </InputProperty>
+      <StringVectorProperty name="LabelArray" command="SetInputArrayToProcess"
+                            number_of_elements="5" element_types="0 0 0 0 2" label="Labels">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>The integer label array; every label but BackgroundLabel is an object.</Documentation>
+      </StringVectorProperty>
+      <IntVectorProperty name="NumberOfClusters" command="SetNumberOfClusters"
+                         number_of_elements="1" default_values="1000">
+        <IntRangeDomain name="range" min="1" max="1000000"/>
+        <Documentation>The vertex budget: number of clusters (mesh vertices).</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="BackgroundLabel" command="SetBackgroundLabel"
+                         number_of_elements="1" default_values="0">
+        <Documentation>Label of the voxels outside the domain.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="ConstrainBoundarySites" command="SetConstrainBoundarySites"
+                         number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>Put the sites of boundary clusters on the boundary (paper eq. 11).</Documentation>
+      </IntVectorProperty>
+      <StringVectorProperty name="DensityArrayName" command="SetDensityArrayName"
+                            number_of_elements="1" default_values="" panel_visibility="advanced">
+        <Documentation>Per-voxel density array; empty: the Density array if present, else uniform.</Documentation>
+      </StringVectorProperty>
+      <IntVectorProperty name="MaximumNumberOfPasses" command="SetMaximumNumberOfPasses"
+                         number_of_elements="1" default_values="200" panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="100000"/>
+        <Documentation>Budget of swap passes (it usually converges earlier).</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="Seed" command="SetSeed" number_of_elements="1" default_values="0"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="2147483647"/>
+        <Documentation>Seed of the random initialisation (same seed, same clusters).</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="UseIsoValue" command="SetUseIsoValue" number_of_elements="1"
+                         default_values="0" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>For a grey-value image: the domain is where the value is at least IsoValue.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="IsoValue" command="SetIsoValue" number_of_elements="1"
+                            default_values="0.5" panel_visibility="advanced">
+        <Documentation>Threshold used with UseIsoValue.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="NumberOfThreads" command="SetNumberOfThreads"
+                         number_of_elements="1" default_values="0" panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="1024"/>
+        <Documentation>Threads (0: all cores); the result does not depend on it.</Documentation>
+      </IntVectorProperty>
+      <Hints>
+        <ShowInMenu category="VoxelTet"/>
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>

@@ -1,0 +1,8 @@
+# All tests run under ctest. Labels: core, filters, pipeline, python (ctest -L core).
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_subdirectory(Core)
+add_subdirectory(Filters)
+add_subdirectory(Pipeline)
+add_subdirectory(Python)

@@ -1,0 +1,11 @@
+# Tests of the plain C++ cores: they link voxeltet_core only.
+function(voxeltet_core_test name)
+  add_executable(${name} ${name}.cxx)
+  target_link_libraries(${name} PRIVATE voxeltet_core GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${voxeltet_warnings})
+  gtest_discover_tests(${name} PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
+endfunction()
+
+voxeltet_core_test(TestLabelGrid)
+voxeltet_core_test(TestMeshValidity)
+voxeltet_core_test(TestTetQuality)

@@ -1,0 +1,10 @@
+# The four filters chained on Data/ samples and synthetic volumes; every mesh is validated.
+function(voxeltet_pipeline_test name)
+  add_executable(${name} ${name}.cxx)
+  target_link_libraries(${name} PRIVATE VoxelTet::Filters voxeltet_core GTest::gtest_main
+    VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::IOXML)
+  target_include_directories(${name} PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
+  target_compile_definitions(${name} PRIVATE VOXELTET_DATA_DIR="${PROJECT_SOURCE_DIR}/Data")
+  target_compile_options(${name} PRIVATE ${voxeltet_warnings})
+  gtest_discover_tests(${name} PROPERTIES LABELS pipeline DISCOVERY_TIMEOUT 60)
+endfunction()
