@@ -22,6 +22,8 @@ if (PARAVIEW_USE_MPI AND NOT TARGET MPI::MPI_C)
 endif ()
 # After ParaView, so that /usr/bin/python3 (which sees vtkmodules) is found, not a pyenv shim.
 find_package(Python3 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
+# Before CGAL: CGAL_add_test.cmake declares option(BUILD_TESTING ... OFF) otherwise.
+include(CTest)
 find_package(CGAL 5.5 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
@@ -30,9 +32,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}"
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 
-set(voxeltet_warnings -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
-
-include(CTest)
+set(voxeltet_warnings -Wall -Wextra -Wshadow -Wno-unused-parameter)
 
 # The plain C++ core (no VTK): a PIC static library linked privately into the module.
 add_subdirectory(Filters/Core)
