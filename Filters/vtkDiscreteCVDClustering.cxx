@@ -23,6 +23,11 @@ vtkDiscreteCVDClustering::vtkDiscreteCVDClustering()
   this->SetNumberOfOutputPorts(2);
 }
 
+vtkPolyData* vtkDiscreteCVDClustering::GetSitesOutput()
+{
+  return vtkPolyData::SafeDownCast(this->GetOutputDataObject(1));
+}
+
 int vtkDiscreteCVDClustering::FillInputPortInformation(int, vtkInformation* info)
 {
   info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");

@@ -40,6 +40,8 @@
 
 #include <string>
 
+class vtkPolyData;
+
 class VOXELTETFILTERS_EXPORT vtkDiscreteCVDClustering : public vtkImageAlgorithm
 {
 public:
@@ -119,6 +121,9 @@ public:
   vtkSetClampMacro(NumberOfThreads, int, 0, 1024);
   vtkGetMacro(NumberOfThreads, int);
   ///@}
+
+  /// The sites (output port 1); GetOutput() is the clustered image (port 0).
+  vtkPolyData* GetSitesOutput();
 
   /// Passes run and the final energy of the last execution (for tests and the CLI).
   vtkGetMacro(LastNumberOfPasses, int);
