@@ -1,0 +1,78 @@
+#include "MeshReport.h"
+
+#include "MeshSurfaces.h"
+
+#include <cstdio>
+
+namespace voxeltet
+{
+std::vector<MaterialStats> SummarizeMaterials(const TetMesh& mesh,
+  const std::vector<long long>& labelValues)
+{
+  std::vector<MaterialStats> stats(labelValues.size());
+  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
+  {
+    const std::size_t m = mesh.Material.empty() ? 0 : static_cast<std::size_t>(mesh.Material[t]);
+    if (m >= stats.size())
+    {
+      stats.resize(m + 1);
+    }
+    const auto& tet = mesh.Tets[t];
+    stats[m].NumberOfTets++;
+    stats[m].Volume += SignedVolume(
+      mesh.Points[tet[0]], mesh.Points[tet[1]], mesh.Points[tet[2]], mesh.Points[tet[3]]);
+  }
+  for (std::size_t m = 0; m < stats.size(); ++m)
+  {
+    stats[m].Label = MaterialLabel(labelValues, static_cast<int>(m));
+  }
+  return stats;
+}
+
+namespace
+{
+void PrintMeasure(std::ostream& out, const char* name, const MeasureStats& s, const char* unit)
+{
+  char line[160];
+  std::snprintf(line,
+    sizeof(line),
+    "  %-26s min %9.4f  mean %9.4f  1%% %9.4f  max %9.4f %s\n",
+    name,
+    s.Min,
+    s.Mean,
+    s.P1,
+    s.Max,
+    unit);
+  out << line;
+}
+} // namespace
+
+void PrintMeshReport(std::ostream& out,
+  const TetMesh& mesh,
+  const std::vector<long long>& labelValues,
+  const QualitySummary& quality,
+  const ValidityReport& validity)
+{
+  out << "mesh: " << mesh.Points.size() << " vertices, " << mesh.Tets.size() << " tets\n";
+  out << "quality (Dardenne et al. 2009, Q1..Q4):\n";
+  PrintMeasure(out, "Q1 min dihedral angle", quality.Q1, "deg");
+  PrintMeasure(out, "Q2 max dihedral angle", quality.Q2, "deg");
+  PrintMeasure(out, "Q3 radius ratio", quality.Q3, "");
+  PrintMeasure(out, "Q4 mean ratio", quality.Q4, "");
+  out << "  tets with Q1 below 6 / 12 / 18 deg: " << quality.Below6 << " / " << quality.Below12
+      << " / " << quality.Below18 << "\n";
+  out << "materials:\n";
+  char line[160];
+  for (const MaterialStats& m : SummarizeMaterials(mesh, labelValues))
+  {
+    std::snprintf(line,
+      sizeof(line),
+      "  label %6lld: %9zu tets, volume %.6g\n",
+      m.Label,
+      m.NumberOfTets,
+      m.Volume);
+    out << line;
+  }
+  out << "validity: " << validity.Summary() << "\n";
+}
+} // namespace voxeltet

@@ -1,0 +1,590 @@
+// voxeltet: the command-line mesher. Reads a labeled volume, runs the VoxelTet chain
+//   vtkVoxelMedialAxisDensity -> vtkDiscreteCVDClustering -> vtkCVDDualTetrahedralizer ->
+//   vtkTetFlipOptimizer
+// (the stages this build has), writes the mesh and prints its quality and validity.
+//
+// Exit codes: 0 success; 1 meshing failed, the mesh is invalid or an output cannot be written;
+// 2 bad command line; 3 unreadable input.
+#include "CommandLine.h"
+#include "FilterOptions.h"
+#include "MeshReport.h"
+#include "Observers.h"
+#include "VolumeIO.h"
+
+#include "Adapters/MeshAdapter.h"
+#include "Common/ArrayNames.h"
+#include "Common/MeshValidity.h"
+#include "Common/TetQuality.h"
+
+#include <vtkDiscreteCVDClustering.h>
+#ifdef VOXELTET_HAS_DENSITY
+#include <vtkVoxelMedialAxisDensity.h>
+#endif
+#ifdef VOXELTET_HAS_DUAL
+#include <vtkCVDDualTetrahedralizer.h>
+#endif
+#ifdef VOXELTET_HAS_FLIPS
+#include <vtkTetFlipOptimizer.h>
+#endif
+
+#include <vtkCellData.h>
+#include <vtkDataArray.h>
+#include <vtkDataObject.h>
+#include <vtkImageData.h>
+#include <vtkLogger.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkSmartPointer.h>
+#include <vtkUnstructuredGrid.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace
+{
+enum ExitCode
+{
+  Success = 0,
+  Failed = 1,
+  BadCommandLine = 2,
+  UnreadableInput = 3
+};
+
+/// The stages in chain order; --stage names the last one to run.
+enum class Stage
+{
+  Density = 0,
+  Clustering = 1,
+  Dual = 2,
+  Optimizer = 3
+};
+struct StageInfo
+{
+  const char* Name;
+  const char* ClassName;
+  bool Available;
+  bool MakesMesh;
+};
+#ifdef VOXELTET_HAS_DENSITY
+constexpr bool HasDensity = true;
+#else
+constexpr bool HasDensity = false;
+#endif
+#ifdef VOXELTET_HAS_DUAL
+constexpr bool HasDual = true;
+#else
+constexpr bool HasDual = false;
+#endif
+#ifdef VOXELTET_HAS_FLIPS
+constexpr bool HasFlips = true;
+#else
+constexpr bool HasFlips = false;
+#endif
+const StageInfo Stages[4] = { { "density", "vtkVoxelMedialAxisDensity", HasDensity, false },
+  { "clustering", "vtkDiscreteCVDClustering", true, false },
+  { "dual", "vtkCVDDualTetrahedralizer", HasDual, true },
+  { "optimizer", "vtkTetFlipOptimizer", HasFlips, true } };
+
+const StageInfo& Info(Stage s)
+{
+  return Stages[static_cast<int>(s)];
+}
+
+/// The last stage this build can run.
+Stage LastAvailableStage()
+{
+  int last = static_cast<int>(Stage::Clustering);
+  while (last + 1 < 4 && Stages[last + 1].Available)
+  {
+    ++last;
+  }
+  return static_cast<Stage>(last);
+}
+
+/// Options of the tool itself (the filters' options are bound to the filters).
+struct Settings
+{
+  std::vector<std::string> Outputs;
+  std::string LabelArray;
+  Stage LastStage = LastAvailableStage();
+  bool StageGiven = false;
+  bool UseDensityStage = HasDensity;
+  bool Quiet = false;
+  bool Help = false;
+};
+
+/// The filters of the chain, configured by the options before anything runs.
+struct Chain
+{
+#ifdef VOXELTET_HAS_DENSITY
+  vtkNew<vtkVoxelMedialAxisDensity> Density;
+#endif
+  vtkNew<vtkDiscreteCVDClustering> Clustering;
+#ifdef VOXELTET_HAS_DUAL
+  vtkNew<vtkCVDDualTetrahedralizer> Dual;
+#endif
+#ifdef VOXELTET_HAS_FLIPS
+  vtkNew<vtkTetFlipOptimizer> Optimizer;
+#endif
+};
+
+void AddGeneralOptions(voxeltet::CommandLine& cli, Settings& s)
+{
+  const std::string g = "General";
+  cli.Add({ "output",
+    'o',
+    g,
+    "output file, repeatable; format from the extension: " + voxeltet::OutputFormatList(),
+    "FILE",
+    nullptr,
+    [&s](const std::string& v, std::string&)
+    {
+      s.Outputs.push_back(v);
+      return true;
+    } });
+  cli.Add({ "stage",
+    0,
+    g,
+    "last stage to run: density, clustering, dual or optimizer (default: the last this build "
+    "has)",
+    "NAME",
+    [] { return std::string(Info(LastAvailableStage()).Name); },
+    [&s](const std::string& v, std::string& error)
+    {
+      for (int i = 0; i < 4; ++i)
+      {
+        if (v == Stages[i].Name)
+        {
+          s.LastStage = static_cast<Stage>(i);
+          s.StageGiven = true;
+          return true;
+        }
+      }
+      error = "expected density, clustering, dual or optimizer";
+      return false;
+    } });
+  cli.Add({ "label-array",
+    0,
+    g,
+    "the label array of the input (point or cell data; default: the active scalars)",
+    "NAME",
+    nullptr,
+    [&s](const std::string& v, std::string&)
+    {
+      s.LabelArray = v;
+      return true;
+    } });
+  cli.Add({ "uniform-density",
+    0,
+    g,
+    "skip the density stage: uniform density (flag)",
+    "",
+    nullptr,
+    [&s](const std::string&, std::string&)
+    {
+      s.UseDensityStage = false;
+      return true;
+    } });
+  cli.Add({ "quiet",
+    'q',
+    g,
+    "no progress bar (flag)",
+    "",
+    nullptr,
+    [&s](const std::string&, std::string&)
+    {
+      s.Quiet = true;
+      return true;
+    } });
+  cli.Add({ "help",
+    'h',
+    g,
+    "print this help and exit (flag)",
+    "",
+    nullptr,
+    [&s](const std::string&, std::string&)
+    {
+      s.Help = true;
+      return true;
+    } });
+}
+
+void AddClusteringOptions(voxeltet::CommandLine& cli, vtkDiscreteCVDClustering* f)
+{
+  const std::string g = "Clustering (vtkDiscreteCVDClustering)";
+  VOXELTET_CLAMPED_INT_OPTION(cli,
+    g,
+    f,
+    NumberOfClusters,
+    'n',
+    "vertex budget N: number of clusters = mesh vertices (clamped to the domain voxels)");
+  VOXELTET_CLAMPED_INT_OPTION(cli, g, f, MaximumNumberOfPasses, 0, "budget of swap passes");
+  VOXELTET_CLAMPED_INT_OPTION(cli, g, f, Seed, 0, "seed of the random initialisation");
+  VOXELTET_BOOL_OPTION(cli,
+    g,
+    f,
+    ConstrainBoundarySites,
+    "sites of boundary clusters on the label boundaries (paper eq. 11)");
+  VOXELTET_INT_OPTION(cli, g, f, BackgroundLabel, "label outside the domain");
+  VOXELTET_BOOL_OPTION(cli, g, f, UseIsoValue, "grey-value image: domain where value >= iso");
+  VOXELTET_REAL_OPTION(cli, g, f, IsoValue, "threshold used with --use-iso-value");
+  VOXELTET_STRING_OPTION(cli,
+    g,
+    f,
+    DensityArrayName,
+    "per-voxel density array (none: Density if present, else uniform)");
+  VOXELTET_CLAMPED_INT_OPTION(
+    cli, g, f, NumberOfThreads, 0, "threads, 0 = all cores (the result does not depend on it)");
+}
+
+void PrintUsage(const voxeltet::CommandLine& cli)
+{
+  std::cout << "usage: voxeltet INPUT -n VERTICES -o OUTPUT [-o OUTPUT ...] [options]\n\n"
+               "Tetrahedral mesh of a labeled volume by discrete centroidal Voronoi clustering\n"
+               "(Dardenne, Valette et al. 2009). INPUT: .vti, .mha/.mhd, .nrrd/.nhdr,\n"
+               ".nii/.nii.gz, .dcm, a DICOM series folder, .vtk (image), or a tet mesh (.vtu,\n"
+               ".vtk) to optimise and convert. Options take their value as '--name value' or\n"
+               "'--name=value'; [..] is the default.\n";
+  cli.PrintHelp(std::cout);
+  std::cout << "\nStages in this build:";
+  for (const StageInfo& s : Stages)
+  {
+    std::cout << " " << s.Name << (s.Available ? "" : " (missing)");
+  }
+  std::cout << "\nExit codes: 0 success, 1 meshing failed / invalid mesh / output not written,\n"
+               "2 bad command line, 3 unreadable input.\n";
+}
+
+/// Checks what the options alone can tell; false with a message (exit code 2).
+bool ValidateSettings(const voxeltet::CommandLine& cli, const Settings& s, std::string& error)
+{
+  if (cli.Positional.size() != 1)
+  {
+    error = cli.Positional.empty() ? "no INPUT given" : "more than one INPUT given";
+    return false;
+  }
+  if (s.Outputs.empty())
+  {
+    error = "no output given (-o FILE)";
+    return false;
+  }
+  for (const std::string& out : s.Outputs)
+  {
+    if (voxeltet::OutputFormatOf(out) == voxeltet::OutputFormat::Unknown)
+    {
+      error = "unknown output format '" + out + "' (" + voxeltet::OutputFormatList() + ")";
+      return false;
+    }
+  }
+  if (!Info(s.LastStage).Available)
+  {
+    error = std::string("this build has no ") + Info(s.LastStage).ClassName + " (stage " +
+            Info(s.LastStage).Name + ")";
+    return false;
+  }
+  return true;
+}
+
+/// Checks that the outputs fit what the run makes: an image for the density and clustering
+/// stages, a mesh otherwise (a mesh input always makes a mesh). False: exit code 2.
+bool ValidateOutputs(const Settings& s, bool meshInput, std::string& error)
+{
+  if (meshInput && s.StageGiven && !Info(s.LastStage).MakesMesh)
+  {
+    error = "the input is a mesh: --stage must be dual (convert only) or optimizer";
+    return false;
+  }
+  for (int i = static_cast<int>(Stage::Clustering);
+       !meshInput && i <= static_cast<int>(s.LastStage);
+       ++i)
+  {
+    if (!Stages[i].Available)
+    {
+      error = std::string("this build has no ") + Stages[i].ClassName + " to get to the " +
+              Info(s.LastStage).Name + " stage";
+      return false;
+    }
+  }
+  const bool makesMesh = meshInput || Info(s.LastStage).MakesMesh;
+  for (const std::string& out : s.Outputs)
+  {
+    if (voxeltet::IsMeshFormat(voxeltet::OutputFormatOf(out)) != makesMesh)
+    {
+      error = std::string("this run makes ") +
+              (makesMesh ? "a mesh: use .vtu, .msh, .mesh or .exo" : "an image: use .vti") +
+              ", not '" + out + "'";
+      return false;
+    }
+  }
+  return true;
+}
+
+/// Runs one filter with the progress bar; false when it reported an error or gave no data.
+bool RunStage(vtkAlgorithm* filter,
+  Stage stage,
+  voxeltet::ProgressBar* bar,
+  voxeltet::MessageWindow* messages,
+  int index,
+  int count)
+{
+  char label[64];
+  std::snprintf(label, sizeof(label), "[%d/%d] %-10s", index, count, Info(stage).Name);
+  bar->SetStage(label);
+  bar->Watch(filter);
+  messages->ClearErrors();
+  const auto start = std::chrono::steady_clock::now();
+  filter->Update();
+  const double seconds =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  auto* data = vtkDataSet::SafeDownCast(filter->GetOutputDataObject(0));
+  if (messages->HasError() || !data || data->GetNumberOfPoints() == 0)
+  {
+    std::cerr << "voxeltet: the " << Info(stage).Name << " stage failed"
+              << (messages->HasError() ? ": " + messages->GetFirstError() : "") << "\n";
+    return false;
+  }
+  std::fprintf(stdout, "%s: %.3f s\n", Info(stage).Name, seconds);
+  return true;
+}
+
+void SelectLabelArray(vtkAlgorithm* filter, const Settings& s)
+{
+  if (!s.LabelArray.empty())
+  {
+    filter->SetInputArrayToProcess(
+      0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS_THEN_CELLS, s.LabelArray.c_str());
+  }
+}
+
+/// Checks the label array of the volume before anything runs (exit code 3 otherwise).
+bool CheckLabelArray(vtkImageData* image, const Settings& s, std::string& error)
+{
+  if (s.LabelArray.empty())
+  {
+    if (!image->GetPointData()->GetScalars() && !image->GetCellData()->GetScalars())
+    {
+      error = "the input has no scalars: name the label array with --label-array";
+      return false;
+    }
+    return true;
+  }
+  if (!image->GetPointData()->GetArray(s.LabelArray.c_str()) &&
+      !image->GetCellData()->GetArray(s.LabelArray.c_str()))
+  {
+    error = "the input has no array named '" + s.LabelArray + "'";
+    return false;
+  }
+  return true;
+}
+
+void PrintClusteringSummary(vtkDiscreteCVDClustering* clustering)
+{
+  vtkImageData* out = clustering->GetOutput(0);
+  vtkDataArray* ids = out->GetPointData()->GetArray(voxeltet::ArrayNames::ClusterId);
+  ids = ids ? ids : out->GetCellData()->GetArray(voxeltet::ArrayNames::ClusterId);
+  const auto sites = vtkDataSet::SafeDownCast(clustering->GetOutputDataObject(1));
+  std::cout << "clustering: " << (sites ? sites->GetNumberOfPoints() : 0) << " clusters, "
+            << clustering->GetLastNumberOfPasses() << " passes, energy "
+            << clustering->GetLastEnergy() << (ids ? "" : " (no ClusterId array!)") << "\n";
+}
+
+/// Converts, reports and writes the final mesh. Exit code 1 if invalid or not written.
+int FinishMesh(vtkUnstructuredGrid* grid, const Settings& s)
+{
+  voxeltet::TetMesh mesh;
+  std::vector<long long> labelValues;
+  std::string error;
+  if (!voxeltet::FromUnstructuredGrid(grid, mesh, labelValues, error))
+  {
+    std::cerr << "voxeltet: the result is not a tet mesh: " << error << "\n";
+    return Failed;
+  }
+  const voxeltet::ValidityReport validity = voxeltet::CheckTetMesh(mesh);
+  voxeltet::PrintMeshReport(
+    std::cout, mesh, labelValues, voxeltet::SummarizeQuality(mesh), validity);
+  int code = Success;
+  for (const std::string& out : s.Outputs)
+  {
+    if (!voxeltet::WriteMesh(out, grid, mesh, labelValues, error))
+    {
+      std::cerr << "voxeltet: " << error << "\n";
+      code = Failed;
+      continue;
+    }
+    std::cout << "wrote " << out << "\n";
+  }
+  if (!validity.Valid())
+  {
+    std::cerr << "voxeltet: the mesh is INVALID (see the validity line above)\n";
+    code = Failed;
+  }
+  return code;
+}
+
+int FinishImage(vtkImageData* image, const Settings& s)
+{
+  int code = Success;
+  for (const std::string& out : s.Outputs)
+  {
+    std::string error;
+    if (!voxeltet::WriteImage(out, image, error))
+    {
+      std::cerr << "voxeltet: " << error << "\n";
+      code = Failed;
+      continue;
+    }
+    std::cout << "wrote " << out << "\n";
+  }
+  return code;
+}
+
+/// The chain from a volume: density (unless skipped), clustering, dual, optimizer, up to
+/// s.LastStage.
+int MeshVolume(vtkImageData* image,
+  Chain& chain,
+  const Settings& s,
+  voxeltet::ProgressBar* bar,
+  voxeltet::MessageWindow* messages)
+{
+  const int last = static_cast<int>(s.LastStage);
+  const int first = s.UseDensityStage ? 0 : 1;
+  const int count = last - first + 1;
+  vtkAlgorithm* previous = nullptr;
+#ifdef VOXELTET_HAS_DENSITY
+  if (s.UseDensityStage)
+  {
+    chain.Density->SetInputData(image);
+    SelectLabelArray(chain.Density, s);
+    if (!RunStage(chain.Density, Stage::Density, bar, messages, 1, count))
+    {
+      return Failed;
+    }
+    if (last == static_cast<int>(Stage::Density))
+    {
+      return FinishImage(chain.Density->GetOutput(), s);
+    }
+    previous = chain.Density;
+  }
+#endif
+  if (previous)
+  {
+    chain.Clustering->SetInputConnection(previous->GetOutputPort(0));
+  }
+  else
+  {
+    chain.Clustering->SetInputData(image);
+  }
+  SelectLabelArray(chain.Clustering, s);
+  if (!RunStage(chain.Clustering, Stage::Clustering, bar, messages, 2 - first, count))
+  {
+    return Failed;
+  }
+  PrintClusteringSummary(chain.Clustering);
+  if (last == static_cast<int>(Stage::Clustering))
+  {
+    return FinishImage(chain.Clustering->GetOutput(0), s);
+  }
+#ifdef VOXELTET_HAS_DUAL
+  chain.Dual->SetInputConnection(chain.Clustering->GetOutputPort(0));
+  if (!RunStage(chain.Dual, Stage::Dual, bar, messages, 3 - first, count))
+  {
+    return Failed;
+  }
+  if (last == static_cast<int>(Stage::Dual))
+  {
+    return FinishMesh(chain.Dual->GetOutput(), s);
+  }
+#endif
+#if defined(VOXELTET_HAS_DUAL) && defined(VOXELTET_HAS_FLIPS)
+  chain.Optimizer->SetInputConnection(chain.Dual->GetOutputPort(0));
+  if (!RunStage(chain.Optimizer, Stage::Optimizer, bar, messages, 4 - first, count))
+  {
+    return Failed;
+  }
+  return FinishMesh(chain.Optimizer->GetOutput(), s);
+#else
+  return Failed; // not reached: ValidateOutputs refuses stages this build lacks
+#endif
+}
+
+/// A tet mesh as input: optimise it when this build has the optimizer (unless --stage dual),
+/// then report and convert.
+int MeshGrid(vtkUnstructuredGrid* grid,
+  Chain& chain,
+  const Settings& s,
+  voxeltet::ProgressBar* bar,
+  voxeltet::MessageWindow* messages)
+{
+#ifdef VOXELTET_HAS_FLIPS
+  if (!s.StageGiven || s.LastStage == Stage::Optimizer)
+  {
+    chain.Optimizer->SetInputData(grid);
+    if (!RunStage(chain.Optimizer, Stage::Optimizer, bar, messages, 1, 1))
+    {
+      return Failed;
+    }
+    return FinishMesh(chain.Optimizer->GetOutput(), s);
+  }
+#endif
+  std::cout << "input is a mesh: converting it without optimisation\n";
+  return FinishMesh(grid, s);
+}
+} // namespace
+
+int main(int argc, char* argv[])
+{
+  vtkNew<voxeltet::MessageWindow> messages;
+  vtkOutputWindow::SetInstance(messages);
+  vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF); // messages has them already
+  Settings settings;
+  Chain chain;
+  voxeltet::CommandLine cli;
+  AddGeneralOptions(cli, settings);
+  AddClusteringOptions(cli, chain.Clustering);
+  std::string error;
+  if (!cli.Parse(argc, argv, error))
+  {
+    std::cerr << "voxeltet: " << error << "\n";
+    return BadCommandLine;
+  }
+  if (settings.Help)
+  {
+    PrintUsage(cli);
+    return Success;
+  }
+  voxeltet::InputData input;
+  if (!ValidateSettings(cli, settings, error))
+  {
+    std::cerr << "voxeltet: " << error << "\n";
+    return BadCommandLine;
+  }
+  messages->SetQuietErrors(true);
+  if (!voxeltet::ReadInput(cli.Positional[0], input, error) ||
+      (input.Image && !CheckLabelArray(input.Image, settings, error)))
+  {
+    std::cerr << "voxeltet: cannot read the input: " << error << "\n";
+    return UnreadableInput;
+  }
+  messages->SetQuietErrors(false);
+  if (!ValidateOutputs(settings, input.Mesh != nullptr, error))
+  {
+    std::cerr << "voxeltet: " << error << "\n";
+    return BadCommandLine;
+  }
+  std::cout << "input: " << cli.Positional[0] << " (" << input.Format << ")\n";
+  vtkNew<voxeltet::ProgressBar> bar;
+  bar->SetQuiet(settings.Quiet);
+  if (input.Mesh)
+  {
+    return MeshGrid(input.Mesh, chain, settings, bar, messages);
+  }
+  if (!settings.StageGiven && !Info(Stage::Dual).Available)
+  {
+    std::cout << "note: this build has no vtkCVDDualTetrahedralizer yet: running up to the "
+                 "clustering and writing the clustered image\n";
+  }
+  return MeshVolume(input.Image, chain, settings, bar, messages);
+}
