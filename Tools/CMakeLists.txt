@@ -1,8 +1,38 @@
 # voxeltet: the command-line mesher; voxeltet-volumes: writes the synthetic volumes as .vti.
-add_executable(voxeltet voxeltet.cxx)
+add_executable(voxeltet voxeltet.cxx
+  CommandLine.cxx
+  GmshWriter.cxx
+  MeditWriter.cxx
+  MeshReport.cxx
+  MeshSurfaces.cxx
+  Observers.cxx
+  VolumeIO.cxx)
 target_link_libraries(voxeltet PRIVATE VoxelTet::Filters voxeltet_core
   VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::IOXML VTK::IOImage
   VTK::IOLegacy)
+# Exodus II output when ParaView's VTK has the writer (Debian's does).
+if (TARGET VTK::IOExodus)
+  # VTK::netcdf and VTK::hdf5 name the targets of libnetcdf-dev / libhdf5-dev, which ParaView
+  # does not depend on: stub them (GLOBAL, as VTK's targets are checked from the top). The
+  # shared libraries are found at run time through libvtkexodusII's own dependencies.
+  foreach (voxeltet_stub IN ITEMS NetCDF::NetCDF hdf5::hdf5 hdf5::hdf5_hl)
+    if (NOT TARGET ${voxeltet_stub})
+      add_library(${voxeltet_stub} INTERFACE IMPORTED GLOBAL)
+    endif ()
+  endforeach ()
+  target_link_libraries(voxeltet PRIVATE VTK::IOExodus)
+  target_compile_definitions(voxeltet PRIVATE VOXELTET_HAS_EXODUS)
+endif ()
+# The CLI runs the stages the module has: a filter counts once its header is in `classes`.
+_vtk_module_get_module_property(VoxelTet::Filters PROPERTY "headers" VARIABLE voxeltet_headers)
+foreach (stage IN ITEMS "DENSITY;vtkVoxelMedialAxisDensity" "DUAL;vtkCVDDualTetrahedralizer"
+    "FLIPS;vtkTetFlipOptimizer")
+  list(GET stage 0 stage_macro)
+  list(GET stage 1 stage_class)
+  if (voxeltet_headers MATCHES "${stage_class}\\.h")
+    target_compile_definitions(voxeltet PRIVATE VOXELTET_HAS_${stage_macro})
+  endif ()
+endforeach ()
 target_include_directories(voxeltet PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
 target_compile_options(voxeltet PRIVATE ${voxeltet_warnings})
 set_target_properties(voxeltet PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
