@@ -1,2 +1,8 @@
-# Sources of the Flips stage (see ALGORITHM.md).
-target_sources(voxeltet_core PRIVATE)
+# Sources of the Flips stage (see ALGORITHM.md section 5).
+target_sources(voxeltet_core PRIVATE
+  BoundaryEnhancement.cxx
+  FlipOptimizer.cxx
+  Flips.cxx
+  SampleMeshes.cxx
+  Smoothing.cxx
+  TetTopology.cxx)

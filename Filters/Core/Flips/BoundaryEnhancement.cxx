@@ -1,0 +1,247 @@
+#include "Flips/BoundaryEnhancement.h"
+
+#include "Common/TetQuality.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+
+namespace voxeltet
+{
+BoundaryEnhancement::BoundaryEnhancement(TetTopology& topo,
+  std::vector<double>& quality,
+  const FlipContext& context,
+  const LabelGrid& labels)
+  : Topo(topo)
+  , Quality(quality)
+  , Context(context)
+  , Labels(labels)
+{
+  this->Context.AcrossMaterials = true;
+}
+
+BoundaryEnhancement::Cover BoundaryEnhancement::CoverOf(const std::array<int, 4>& tet) const
+{
+  const GridGeometry& g = this->Labels.Geometry;
+  Vec3 p[4];
+  Vec3 lo{ 1e300, 1e300, 1e300 }, hi{ -1e300, -1e300, -1e300 };
+  for (int i = 0; i < 4; ++i)
+  {
+    p[i] = g.ToGrid(this->Topo.Point(tet[i]));
+    for (int k = 0; k < 3; ++k)
+    {
+      lo[k] = std::min(lo[k], p[i][k] / g.Spacing[k]);
+      hi[k] = std::max(hi[k], p[i][k] / g.Spacing[k]);
+    }
+  }
+  int first[3], last[3];
+  for (int k = 0; k < 3; ++k)
+  {
+    first[k] = std::max(0, static_cast<int>(std::ceil(lo[k])));
+    last[k] = std::min(g.Dims[k] - 1, static_cast<int>(std::floor(hi[k])));
+  }
+  // A rigid Direction may be a reflection: compare sub-volumes with the tet's own sign.
+  const double sign = SignedVolume(p[0], p[1], p[2], p[3]) >= 0 ? 1.0 : -1.0;
+  Cover cover;
+  for (int k = first[2]; k <= last[2]; ++k)
+  {
+    for (int j = first[1]; j <= last[1]; ++j)
+    {
+      for (int i = first[0]; i <= last[0]; ++i)
+      {
+        const Vec3 c = g.Centre(i, j, k);
+        if (sign * SignedVolume(c, p[1], p[2], p[3]) < 0 ||
+            sign * SignedVolume(p[0], c, p[2], p[3]) < 0 ||
+            sign * SignedVolume(p[0], p[1], c, p[3]) < 0 ||
+            sign * SignedVolume(p[0], p[1], p[2], c) < 0)
+        {
+          continue;
+        }
+        const std::int32_t m = this->Labels.Material[g.Index(i, j, k)];
+        auto it =
+          std::find_if(cover.begin(), cover.end(), [m](const auto& e) { return e.first == m; });
+        if (it == cover.end())
+        {
+          cover.push_back({ m, 1 });
+        }
+        else
+        {
+          ++it->second;
+        }
+      }
+    }
+  }
+  return cover;
+}
+
+int BoundaryEnhancement::Misassigned(const Cover& cover, std::int32_t material)
+{
+  int wrong = 0;
+  for (const auto& [m, n] : cover)
+  {
+    wrong += m == material ? 0 : n;
+  }
+  return wrong;
+}
+
+std::int32_t BoundaryEnhancement::Dominant(const Cover& cover,
+  const std::vector<std::int32_t>& allowed) const
+{
+  std::int32_t best = Outside;
+  int count = 0;
+  for (const auto& [m, n] : cover)
+  {
+    const bool ok = std::find(allowed.begin(), allowed.end(), m) != allowed.end();
+    if (ok && (n > count || (n == count && m < best)))
+    {
+      best = m;
+      count = n;
+    }
+  }
+  return best;
+}
+
+std::size_t BoundaryEnhancement::MisassignedVoxels() const
+{
+  std::size_t wrong = 0;
+  for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
+  {
+    if (this->Topo.Alive(t))
+    {
+      wrong += Misassigned(this->CoverOf(this->Topo.Tet(t)), this->Topo.Material(t));
+    }
+  }
+  return wrong;
+}
+
+bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touched)
+{
+  const Cover own = this->CoverOf(this->Topo.Tet(t));
+  if (Misassigned(own, this->Topo.Material(t)) == 0)
+  {
+    return false;
+  }
+  std::vector<FlipCandidate> candidates(1);
+  candidates[0].Old = { t };
+  candidates[0].New = { { this->Topo.Tet(t), this->Topo.Material(t) } }; // relabelling
+  FlipSelection interior;
+  interior.Surface = false;
+  ProposeFlips(this->Context, interior, t, candidates);
+
+  struct Scored
+  {
+    int Gain;
+    double Worst;
+    std::size_t Index;
+  };
+  std::vector<Scored> scored;
+  for (std::size_t c = 0; c < candidates.size(); ++c)
+  {
+    FlipCandidate& cand = candidates[c];
+    std::vector<std::int32_t> allowed;
+    int before = 0;
+    for (int o : cand.Old)
+    {
+      allowed.push_back(this->Topo.Material(o));
+      before += Misassigned(this->CoverOf(this->Topo.Tet(o)), this->Topo.Material(o));
+    }
+    int after = 0;
+    double worst = std::numeric_limits<double>::infinity();
+    for (auto& n : cand.New)
+    {
+      const Cover cover = this->CoverOf(n.V);
+      const std::int32_t m = this->Dominant(cover, allowed);
+      n.Material = m == Outside ? n.Material : m; // no voxel of a cavity label: keep
+      after += Misassigned(cover, n.Material);
+      worst = std::min(worst, this->Context.Quality(n.V[0], n.V[1], n.V[2], n.V[3]));
+    }
+    if (after < before && worst >= floor)
+    {
+      scored.push_back({ before - after, worst, c });
+    }
+  }
+  std::sort(scored.begin(),
+    scored.end(),
+    [](const Scored& a, const Scored& b)
+    { return a.Gain != b.Gain ? a.Gain > b.Gain : a.Worst > b.Worst; });
+  for (const Scored& s : scored)
+  {
+    const FlipCandidate& cand = candidates[s.Index];
+    if (!this->Topo.IsValidReplacement(cand.Old, cand.New, SurfaceChange::None))
+    {
+      continue;
+    }
+    std::vector<NewTet> undo;
+    std::vector<int> vertices;
+    for (int o : cand.Old)
+    {
+      undo.push_back({ this->Topo.Tet(o), this->Topo.Material(o) });
+      vertices.insert(vertices.end(), this->Topo.Tet(o).begin(), this->Topo.Tet(o).end());
+    }
+    std::sort(vertices.begin(), vertices.end());
+    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+    std::vector<int> slots = this->Topo.Replace(cand.Old, cand.New);
+    if (!std::all_of(vertices.begin(),
+          vertices.end(),
+          [this](int v) { return this->Topo.MaterialsManifoldAt(v); }))
+    {
+      slots = this->Topo.Replace(slots, undo); // would pinch a material: restore
+      this->Quality.resize(this->Topo.NumberOfSlots());
+      for (int slot : slots)
+      {
+        const auto& v = this->Topo.Tet(slot);
+        this->Quality[slot] = this->Context.Quality(v[0], v[1], v[2], v[3]);
+      }
+      continue;
+    }
+    this->Quality.resize(this->Topo.NumberOfSlots());
+    for (int slot : slots)
+    {
+      const auto& v = this->Topo.Tet(slot);
+      this->Quality[slot] = this->Context.Quality(v[0], v[1], v[2], v[3]);
+    }
+    touched = slots;
+    return true;
+  }
+  return false;
+}
+
+std::size_t BoundaryEnhancement::Run(double qualityFloor)
+{
+  std::priority_queue<std::pair<int, int>> queue; // (misassigned voxels, -slot): worst first
+  for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
+  {
+    if (this->Topo.Alive(t))
+    {
+      const int wrong = Misassigned(this->CoverOf(this->Topo.Tet(t)), this->Topo.Material(t));
+      if (wrong > 0)
+      {
+        queue.push({ wrong, -t });
+      }
+    }
+  }
+  std::size_t changes = 0;
+  const std::size_t budget = 4 * queue.size() + 1000;
+  std::vector<int> touched;
+  for (std::size_t pops = 0; !queue.empty() && pops < budget; ++pops)
+  {
+    const int t = -queue.top().second;
+    queue.pop();
+    if (!this->Topo.Alive(t) || !this->ImproveTet(t, qualityFloor, touched))
+    {
+      continue;
+    }
+    ++changes;
+    for (int s : touched)
+    {
+      const int wrong = Misassigned(this->CoverOf(this->Topo.Tet(s)), this->Topo.Material(s));
+      if (wrong > 0)
+      {
+        queue.push({ wrong, -s });
+      }
+    }
+  }
+  return changes;
+}
+} // namespace voxeltet

@@ -1,0 +1,42 @@
+// The paper's boundary enhancement (section 4.2.3, ALGORITHM.md section 5): a tet whose voxels
+// carry several labels is a spike; the flip (or relabelling) that most reduces the voxels of
+// non-dominant labels is applied, the new tets taking their dominant label. A change is kept
+// only if the material boundaries stay 2-manifolds around it and the worst quality stays
+// at or above the floor.
+#pragma once
+
+#include "Common/LabelGrid.h"
+#include "Flips/Flips.h"
+
+#include <cstddef>
+#include <utility>
+#include <vector>
+
+namespace voxeltet
+{
+class BoundaryEnhancement
+{
+public:
+  BoundaryEnhancement(TetTopology& topo,
+    std::vector<double>& quality,
+    const FlipContext& context,
+    const LabelGrid& labels);
+
+  /// Voxels covered by a tet of another material (background voxels included), summed.
+  std::size_t MisassignedVoxels() const;
+  /// Applies improving changes, worst tet first; returns how many.
+  std::size_t Run(double qualityFloor);
+
+private:
+  using Cover = std::vector<std::pair<std::int32_t, int>>; // (material or Outside, voxels)
+  Cover CoverOf(const std::array<int, 4>& tet) const;
+  static int Misassigned(const Cover& cover, std::int32_t material);
+  std::int32_t Dominant(const Cover& cover, const std::vector<std::int32_t>& allowed) const;
+  bool ImproveTet(int t, double floor, std::vector<int>& touched);
+
+  TetTopology& Topo;
+  std::vector<double>& Quality;
+  FlipContext Context;
+  const LabelGrid& Labels;
+};
+} // namespace voxeltet

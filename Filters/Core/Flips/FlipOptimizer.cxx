@@ -1,0 +1,371 @@
+#include "Flips/FlipOptimizer.h"
+
+#include "Common/MeshValidity.h"
+#include "Flips/BoundaryEnhancement.h"
+#include "Flips/Smoothing.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <queue>
+
+namespace voxeltet
+{
+namespace
+{
+constexpr double NotQueued = -1.0; // qualities are >= 0
+
+/// One run's state: the mesh with adjacency, the quality cache and the queue steps.
+class Session
+{
+public:
+  Session(const FlipOptimizerParameters& p,
+    const TetMesh& mesh,
+    Progress& progress,
+    FlipOptimizerResult& result)
+    : P(p)
+    , Topo(mesh)
+    , Ctx{ Topo,
+      p.Measure,
+      std::clamp(p.MaximumRingSize, 3, 10),
+      8,
+      std::cos(std::clamp(p.CoplanarityTolerance, 0.0, 10.0) * M_PI / 180.0) }
+    , Smoother(Topo, p.Measure, Q)
+    , Prog(progress)
+    , R(result)
+  {
+    if (p.CoplanarityTolerance <= 0.0)
+    {
+      this->Ctx.CoplanarCosine = 1.0; // exact coplanarity
+    }
+    this->Select.Interior = p.InteriorFlips;
+    this->Select.Surface = p.BoundaryFlips;
+    this->Q.resize(this->Topo.NumberOfSlots());
+    for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
+    {
+      this->Q[t] = this->TetQuality(t);
+    }
+    this->Key.assign(this->Q.size(), NotQueued);
+  }
+
+  void SetClasses(const std::vector<std::uint8_t>* given)
+  {
+    this->Classes = DeriveVertexClasses(this->Topo, given);
+    this->Constraints.resize(this->Classes.size());
+    for (int v = 0; v < this->Topo.NumberOfPoints(); ++v)
+    {
+      this->Constraints[v] = ComputeConstraint(this->Topo, v, this->Classes[v]);
+    }
+  }
+
+  TetTopology& Topology() { return this->Topo; }
+  const FlipContext& Context() const { return this->Ctx; }
+  std::vector<double>& Qualities() { return this->Q; }
+
+  double WorstQuality() const
+  {
+    double worst = std::numeric_limits<double>::infinity();
+    for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
+    {
+      worst = this->Topo.Alive(t) ? std::min(worst, this->Q[t]) : worst;
+    }
+    return worst;
+  }
+
+  /// Paper 4.2.2: pop the worst tet, apply the flip with the best local worst quality, else
+  /// smooth its vertices. Returns the number of operations; false in aborted on a stop request.
+  std::size_t QueuePass(double base, double span, bool& aborted, bool& budgetHit);
+  /// Smooths, worst first, every vertex of a tet below the target once.
+  std::size_t SmoothingSweep();
+
+private:
+  double TetQuality(int t) const
+  {
+    const auto& v = this->Topo.Tet(t);
+    return this->Ctx.Quality(v[0], v[1], v[2], v[3]);
+  }
+  void Push(int t)
+  {
+    if (this->Topo.Alive(t) && this->Q[t] < this->P.TargetQuality && this->Key[t] != this->Q[t])
+    {
+      this->Key[t] = this->Q[t];
+      this->Heap.push({ this->Q[t], t });
+    }
+  }
+  bool TryFlips(int t);
+  bool TrySmoothing(int t);
+
+  const FlipOptimizerParameters& P;
+  TetTopology Topo;
+  std::vector<double> Q;   // per slot quality
+  std::vector<double> Key; // per slot key in the heap, NotQueued otherwise
+  FlipContext Ctx;
+  FlipSelection Select;
+  VertexSmoother Smoother;
+  std::vector<std::uint8_t> Classes;
+  std::vector<VertexConstraint> Constraints;
+  std::priority_queue<std::pair<double, int>,
+    std::vector<std::pair<double, int>>,
+    std::greater<std::pair<double, int>>>
+    Heap;
+  std::vector<FlipCandidate> Candidates;
+  Progress& Prog;
+  FlipOptimizerResult& R;
+};
+
+bool Session::TryFlips(int t)
+{
+  this->Candidates.clear();
+  ProposeFlips(this->Ctx, this->Select, t, this->Candidates);
+  int best = -1;
+  double bestQuality = -1;
+  std::vector<double> newQ, bestQ;
+  for (std::size_t c = 0; c < this->Candidates.size(); ++c)
+  {
+    const FlipCandidate& cand = this->Candidates[c];
+    double oldWorst = std::numeric_limits<double>::infinity();
+    for (int o : cand.Old)
+    {
+      oldWorst = std::min(oldWorst, this->Q[o]);
+    }
+    newQ.clear();
+    double newWorst = std::numeric_limits<double>::infinity();
+    for (const auto& n : cand.New)
+    {
+      newQ.push_back(this->Ctx.Quality(n.V[0], n.V[1], n.V[2], n.V[3]));
+      newWorst = std::min(newWorst, newQ.back());
+    }
+    // Accepted only if the local worst quality rises (never lowers the mesh's worst).
+    if (newWorst > oldWorst && newWorst > bestQuality &&
+        this->Topo.IsValidReplacement(cand.Old, cand.New, cand.Change))
+    {
+      best = static_cast<int>(c);
+      bestQuality = newWorst;
+      bestQ = newQ;
+    }
+  }
+  if (best < 0)
+  {
+    return false;
+  }
+  const FlipCandidate& cand = this->Candidates[best];
+  const std::vector<int> slots = this->Topo.Replace(cand.Old, cand.New);
+  this->Q.resize(this->Topo.NumberOfSlots());
+  this->Key.resize(this->Topo.NumberOfSlots(), NotQueued);
+  for (std::size_t i = 0; i < slots.size(); ++i)
+  {
+    this->Q[slots[i]] = bestQ[i];
+  }
+  for (int s : slots)
+  {
+    this->Push(s);
+    for (int f = 0; f < 4; ++f)
+    {
+      if (this->Topo.Neighbor(s, f) >= 0)
+      {
+        this->Push(this->Topo.Neighbor(s, f));
+      }
+    }
+  }
+  ++this->R.Flips[static_cast<int>(cand.Kind)];
+  return true;
+}
+
+bool Session::TrySmoothing(int t)
+{
+  if (!this->P.Smoothing)
+  {
+    return false;
+  }
+  bool moved = false;
+  const std::array<int, 4> tet = this->Topo.Tet(t);
+  for (int v : tet)
+  {
+    if (this->Smoother.Improve(v, this->Constraints[v]))
+    {
+      moved = true;
+      ++this->R.VertexMoves;
+      for (int s : this->Topo.VertexTets(v))
+      {
+        this->Push(s);
+      }
+    }
+  }
+  return moved;
+}
+
+std::size_t Session::QueuePass(double base, double span, bool& aborted, bool& budgetHit)
+{
+  for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
+  {
+    this->Push(t);
+  }
+  const double initial = static_cast<double>(std::max<std::size_t>(1, this->Heap.size()));
+  std::size_t operations = 0;
+  long long pops = 0;
+  while (!this->Heap.empty())
+  {
+    if (pops >= this->P.MaximumNumberOfIterations)
+    {
+      budgetHit = true;
+      break;
+    }
+    if (++pops % 1024 == 0)
+    {
+      if (this->Prog.ShouldStop())
+      {
+        aborted = true;
+        return operations;
+      }
+      this->Prog.Report(base + span * std::min(1.0, pops / (4 * initial)), "flips");
+    }
+    const auto [q, t] = this->Heap.top();
+    this->Heap.pop();
+    if (!this->Topo.Alive(t) || this->Key[t] != q || this->Q[t] != q)
+    {
+      continue; // stale entry: the tet died or its quality changed (re-pushed then)
+    }
+    this->Key[t] = NotQueued;
+    operations += this->TryFlips(t) || this->TrySmoothing(t);
+  }
+  while (!this->Heap.empty())
+  {
+    this->Key[this->Heap.top().second] = NotQueued;
+    this->Heap.pop();
+  }
+  return operations;
+}
+
+std::size_t Session::SmoothingSweep()
+{
+  std::vector<std::pair<double, int>> order; // (worst quality around, vertex)
+  std::vector<double> worst(this->Topo.NumberOfPoints(), std::numeric_limits<double>::infinity());
+  for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
+  {
+    if (this->Topo.Alive(t) && this->Q[t] < this->P.TargetQuality)
+    {
+      for (int v : this->Topo.Tet(t))
+      {
+        worst[v] = std::min(worst[v], this->Q[t]);
+      }
+    }
+  }
+  for (int v = 0; v < this->Topo.NumberOfPoints(); ++v)
+  {
+    if (std::isfinite(worst[v]) && this->Constraints[v].Mobility != VertexConstraint::Fixed)
+    {
+      order.push_back({ worst[v], v });
+    }
+  }
+  std::sort(order.begin(), order.end());
+  std::size_t moves = 0;
+  for (const auto& [q, v] : order)
+  {
+    moves += this->Smoother.Improve(v, this->Constraints[v]);
+  }
+  this->R.VertexMoves += moves;
+  return moves;
+}
+
+bool ValidateInput(const TetMesh& mesh,
+  const std::vector<std::uint8_t>* classes,
+  FlipOptimizerResult& result)
+{
+  ValidityOptions options;
+  options.CheckOverlap = false;
+  options.CheckMaterialBoundaries = false;
+  options.RequireAllVerticesUsed = false;
+  const ValidityReport report = CheckTetMesh(mesh, options);
+  std::string problem;
+  if (!mesh.Material.empty() && mesh.Material.size() != mesh.Tets.size())
+  {
+    problem = "the material array does not match the number of tets";
+  }
+  else if (classes && classes->size() != mesh.Points.size())
+  {
+    problem = "the vertex class array does not match the number of points";
+  }
+  else if (report.BadIndices + report.OverSharedFaces + report.MisorientedFaces > 0)
+  {
+    problem = "the input is not a conforming tet mesh: " + report.Summary();
+  }
+  if (!problem.empty())
+  {
+    result.Reason = StopReason::Error;
+    result.Message = problem;
+    return false;
+  }
+  return true;
+}
+} // namespace
+
+FlipOptimizer::FlipOptimizer(const FlipOptimizerParameters& parameters)
+  : Parameters(parameters)
+{
+}
+
+FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
+  const std::vector<std::uint8_t>* vertexClasses,
+  const LabelGrid* labels,
+  Progress& progress) const
+{
+  FlipOptimizerResult result;
+  if (!ValidateInput(mesh, vertexClasses, result))
+  {
+    return result;
+  }
+  result.Before = SummarizeQuality(mesh);
+  Session session(this->Parameters, mesh, progress, result);
+  session.SetClasses(vertexClasses);
+  const FlipOptimizerParameters& p = this->Parameters;
+  if (labels && p.BoundaryEnhancement)
+  {
+    progress.Report(0.0, "boundary enhancement");
+    BoundaryEnhancement enhance(
+      session.Topology(), session.Qualities(), session.Context(), *labels);
+    result.MisassignedVoxelsBefore = enhance.MisassignedVoxels();
+    result.EnhancementFlips = enhance.Run(session.WorstQuality());
+    result.MisassignedVoxelsAfter = enhance.MisassignedVoxels();
+    session.SetClasses(vertexClasses); // the interfaces may have moved
+  }
+  bool aborted = false, budgetHit = false;
+  const int rounds = p.Smoothing ? std::clamp(p.NumberOfSmoothingPasses, 0, 50) : 0;
+  result.Reason = StopReason::Converged;
+  for (int round = 0; round <= rounds; ++round)
+  {
+    result.Rounds = round + 1;
+    const double span = 1.0 / (rounds + 1);
+    std::size_t operations = session.QueuePass(round * span, span, aborted, budgetHit);
+    if (aborted)
+    {
+      result.Reason = StopReason::Aborted;
+      result.Message = "aborted during the flip queue";
+      return result;
+    }
+    if (session.WorstQuality() >= p.TargetQuality)
+    {
+      result.Reason = StopReason::TargetReached;
+      break;
+    }
+    if (round == rounds)
+    {
+      break;
+    }
+    operations += session.SmoothingSweep();
+    if (operations == 0)
+    {
+      break;
+    }
+  }
+  if (budgetHit && result.Reason == StopReason::Converged)
+  {
+    result.Reason = StopReason::PassLimit;
+  }
+  result.Mesh = session.Topology().ToMesh();
+  result.VertexClasses = DeriveVertexClasses(session.Topology(), vertexClasses);
+  result.After = SummarizeQuality(result.Mesh);
+  progress.Report(1.0, "flips");
+  return result;
+}
+} // namespace voxeltet

@@ -1,0 +1,77 @@
+// Topological optimisation, boundary enhancement and smoothing of a tet mesh (paper 4.2.2 and
+// 4.2.3, ALGORITHM.md section 5): one priority queue on the worst quality whose operations are
+// the flip kinds of Flips.h, with vertex smoothing as the fallback when no flip helps.
+#pragma once
+
+#include "Common/LabelGrid.h"
+#include "Common/Progress.h"
+#include "Common/TetMesh.h"
+#include "Common/TetQuality.h"
+#include "Flips/Flips.h"
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace voxeltet
+{
+struct FlipOptimizerParameters
+{
+  /// Quality driving the queue (default: minimal dihedral angle, the paper's Q1).
+  QualityMeasure Measure = QualityMeasure::MinDihedral;
+  /// Tets below this quality are queued; in degrees for MinDihedral, in (0,1] for the ratios
+  /// (a value above 1 then means "as far as possible"). Default 40, range [0, 180].
+  double TargetQuality = 40.0;
+  /// Budget of queue pops per flip pass (each pop tries every flip on one tet). Default 1e6.
+  int MaximumNumberOfIterations = 1000000;
+  /// 2-3, 3-2, 4-4, edge removal, multi-face removal and 5-4 inside each material.
+  bool InteriorFlips = true;
+  /// Boundary 2-2 and interface 4-4 where the two faces are coplanar. Default on.
+  bool BoundaryFlips = true;
+  /// Angle in degrees up to which two surface faces count as coplanar; 0 (default) means
+  /// exactly coplanar (exact predicate), which keeps volumes and surfaces exactly. [0, 10].
+  double CoplanarityTolerance = 0.0;
+  /// Largest edge degree for edge removal (3..10, default 7).
+  int MaximumRingSize = 7;
+  /// Vertex smoothing interleaved with the flips. Default on.
+  bool Smoothing = true;
+  /// Rounds of (flip queue, smoothing sweep); 0 = flips only, once. Default 4, range [0, 50].
+  int NumberOfSmoothingPasses = 4;
+  /// With a label image: the paper's boundary enhancement pass (4.2.3). Default on.
+  bool BoundaryEnhancement = true;
+};
+
+struct FlipOptimizerResult
+{
+  TetMesh Mesh;
+  /// Per vertex: 0 interior, 1 interface, 2 curve, 3 point (given classes, completed from the
+  /// mesh).
+  std::vector<std::uint8_t> VertexClasses;
+  QualitySummary Before, After;
+  std::array<std::size_t, NumberOfFlipKinds> Flips{};
+  std::size_t VertexMoves = 0;
+  std::size_t EnhancementFlips = 0;
+  /// Boundary enhancement: voxels covered by a tet of another material, before and after.
+  std::size_t MisassignedVoxelsBefore = 0, MisassignedVoxelsAfter = 0;
+  int Rounds = 0;
+  StopReason Reason = StopReason::Converged;
+  std::string Message;
+};
+
+class FlipOptimizer
+{
+public:
+  explicit FlipOptimizer(const FlipOptimizerParameters& parameters);
+  /// vertexClasses (optional, per vertex) and labels (optional, for the boundary pass) may be
+  /// null. The mesh must be valid (positively oriented, conforming); the result has the same
+  /// vertices in the same order.
+  FlipOptimizerResult Run(const TetMesh& mesh,
+    const std::vector<std::uint8_t>* vertexClasses,
+    const LabelGrid* labels,
+    Progress& progress) const;
+
+private:
+  FlipOptimizerParameters Parameters;
+};
+} // namespace voxeltet

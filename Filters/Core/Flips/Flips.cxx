@@ -1,0 +1,495 @@
+#include "Flips/Flips.h"
+
+#include "Common/MeshValidity.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace voxeltet
+{
+const char* ToString(FlipKind kind)
+{
+  static const char* names[NumberOfFlipKinds] = {
+    "2-3", "3-2", "4-4", "edge-removal", "multi-face", "5-4", "boundary-2-2", "interface-4-4"
+  };
+  const int k = static_cast<int>(kind);
+  return k >= 0 && k < NumberOfFlipKinds ? names[k] : "unknown";
+}
+
+double FlipContext::Quality(int a, int b, int c, int d) const
+{
+  const TetTopology& t = this->Topology;
+  return ComputeQuality(this->Measure, t.Point(a), t.Point(b), t.Point(c), t.Point(d));
+}
+
+bool FlipContext::Add(std::vector<NewTet>& tets, int a, int b, int c, int d, std::int32_t m) const
+{
+  std::array<int, 4> v{ a, b, c, d };
+  if (!OrientPositive(this->Topology, v))
+  {
+    return false;
+  }
+  tets.push_back({ v, m });
+  return true;
+}
+
+namespace
+{
+bool Contains(const std::array<int, 4>& tet, int v)
+{
+  return std::find(tet.begin(), tet.end(), v) != tet.end();
+}
+
+/// The vertex of tet n that is not in tet t's face f (the apex across that face).
+int ApexAcross(const TetTopology& topo, int t, int f, int n)
+{
+  const auto& face = topo.Tet(t);
+  for (int v : topo.Tet(n))
+  {
+    if (v != face[TetFaces[f][0]] && v != face[TetFaces[f][1]] && v != face[TetFaces[f][2]])
+    {
+      return v;
+    }
+  }
+  return -1;
+}
+
+/// Neighbour of t across face f when it exists and has the same material (any material
+/// in the boundary enhancement, which relabels the new tets).
+int FlipNeighbor(const FlipContext& c, int t, int f)
+{
+  const int n = c.Topology.Neighbor(t, f);
+  const bool sameMaterial = n >= 0 && c.Topology.Material(n) == c.Topology.Material(t);
+  return n >= 0 && (sameMaterial || c.AcrossMaterials) ? n : -1;
+}
+} // namespace
+
+void FaceFlip23::Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out)
+{
+  const TetTopology& topo = c.Topology;
+  for (int f = 0; f < 4; ++f)
+  {
+    const int n = FlipNeighbor(c, tet, f);
+    if (n < 0)
+    {
+      continue;
+    }
+    const auto& v = topo.Tet(tet);
+    const int d = v[f], e = ApexAcross(topo, tet, f, n);
+    FlipCandidate cand;
+    cand.Kind = FlipKind::Flip23;
+    cand.Old = { tet, n };
+    bool ok = true;
+    for (int i = 0; i < 3 && ok; ++i)
+    {
+      const int a = v[TetFaces[f][i]], b = v[TetFaces[f][(i + 1) % 3]];
+      ok = c.Add(cand.New, d, a, b, e, topo.Material(tet));
+    }
+    if (ok)
+    {
+      out.push_back(std::move(cand));
+    }
+  }
+}
+
+namespace
+{
+/// Klincsek's dynamic programme over the ring polygon: the triangulation maximising the worst
+/// quality of the tets (a, ri, rj, rk) and (b, ri, rk, rj) (Shewchuk 2002, edge removal).
+bool BestRingTriangulation(const FlipContext& c,
+  int a,
+  int b,
+  const std::vector<int>& ring,
+  std::vector<std::array<int, 3>>& triangles)
+{
+  const int m = static_cast<int>(ring.size());
+  const double none = -std::numeric_limits<double>::infinity();
+  std::vector<double> best(m * m, none);
+  std::vector<int> split(m * m, -1);
+  auto tri = [&](int i, int j, int k)
+  {
+    const TetTopology& t = c.Topology;
+    const int ri = ring[i], rj = ring[j], rk = ring[k];
+    if (ExactOrientation(t.Point(a), t.Point(ri), t.Point(rj), t.Point(rk)) <= 0 ||
+        ExactOrientation(t.Point(b), t.Point(ri), t.Point(rk), t.Point(rj)) <= 0)
+    {
+      return none;
+    }
+    return std::min(c.Quality(a, ri, rj, rk), c.Quality(b, ri, rk, rj));
+  };
+  for (int i = 0; i + 1 < m; ++i)
+  {
+    best[i * m + i + 1] = std::numeric_limits<double>::infinity();
+  }
+  for (int len = 2; len < m; ++len)
+  {
+    for (int i = 0; i + len < m; ++i)
+    {
+      const int k = i + len;
+      for (int j = i + 1; j < k; ++j)
+      {
+        const double lower = std::min(best[i * m + j], best[j * m + k]);
+        if (lower <= best[i * m + k])
+        {
+          continue;
+        }
+        const double q = std::min(lower, tri(i, j, k));
+        if (q > best[i * m + k])
+        {
+          best[i * m + k] = q;
+          split[i * m + k] = j;
+        }
+      }
+    }
+  }
+  if (best[m - 1] == none)
+  {
+    return false;
+  }
+  std::vector<std::pair<int, int>> stack{ { 0, m - 1 } };
+  while (!stack.empty())
+  {
+    const auto [i, k] = stack.back();
+    stack.pop_back();
+    const int j = split[i * m + k];
+    if (j < 0)
+    {
+      continue;
+    }
+    triangles.push_back({ ring[i], ring[j], ring[k] });
+    stack.push_back({ i, j });
+    stack.push_back({ j, k });
+  }
+  return true;
+}
+} // namespace
+
+void EdgeRemovalFlip::Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out)
+{
+  const TetTopology& topo = c.Topology;
+  std::vector<int> tets, ring;
+  for (const auto& e : TetEdges)
+  {
+    const int a = topo.Tet(tet)[e[0]], b = topo.Tet(tet)[e[1]];
+    if (!topo.EdgeRing(a, b, tets, ring) || static_cast<int>(tets.size()) > c.MaximumRingSize)
+    {
+      continue; // boundary edges keep their surface: only closed rings
+    }
+    const std::int32_t m = topo.Material(tet);
+    if (!c.AcrossMaterials &&
+        std::any_of(tets.begin(), tets.end(), [&](int t) { return topo.Material(t) != m; }))
+    {
+      continue; // interface edge
+    }
+    std::vector<std::array<int, 3>> triangles;
+    if (!BestRingTriangulation(c, a, b, ring, triangles))
+    {
+      continue;
+    }
+    FlipCandidate cand;
+    const std::size_t n = tets.size();
+    cand.Kind = n == 3 ? FlipKind::Flip32 : n == 4 ? FlipKind::Flip44 : FlipKind::EdgeRemoval;
+    cand.Old = tets;
+    for (const auto& t : triangles)
+    {
+      cand.New.push_back({ { a, t[0], t[1], t[2] }, m });
+      cand.New.push_back({ { b, t[0], t[2], t[1] }, m });
+    }
+    out.push_back(std::move(cand));
+  }
+}
+
+namespace
+{
+struct SandwichedFace
+{
+  std::array<int, 3> V;
+  int UTet, WTet;
+};
+
+/// Grows, breadth first, the set of faces sandwiched between apexes u and w, starting from
+/// the face f of tet.
+std::vector<SandwichedFace> SandwichedFaces(const FlipContext& c, int tet, int f, int maxFaces)
+{
+  const TetTopology& topo = c.Topology;
+  std::vector<SandwichedFace> faces;
+  const int n = FlipNeighbor(c, tet, f);
+  if (n < 0)
+  {
+    return faces;
+  }
+  const int w = ApexAcross(topo, tet, f, n);
+  const auto& v = topo.Tet(tet);
+  faces.push_back({ { v[TetFaces[f][0]], v[TetFaces[f][1]], v[TetFaces[f][2]] }, tet, n });
+  for (std::size_t head = 0; head < faces.size() && faces.size() < std::size_t(maxFaces); ++head)
+  {
+    const SandwichedFace s = faces[head];
+    for (int z : s.V)
+    {
+      // Across the edge opposite z: the u-side and w-side tets must share their fourth vertex.
+      const int nu = FlipNeighbor(c, s.UTet, topo.IndexOf(s.UTet, z));
+      const int nw = FlipNeighbor(c, s.WTet, topo.IndexOf(s.WTet, z));
+      if (nu < 0 || nw < 0 || Contains(topo.Tet(nu), w))
+      {
+        continue;
+      }
+      const int p = ApexAcross(topo, s.UTet, topo.IndexOf(s.UTet, z), nu);
+      const int q = ApexAcross(topo, s.WTet, topo.IndexOf(s.WTet, z), nw);
+      const bool known = std::any_of(
+        faces.begin(), faces.end(), [nu](const SandwichedFace& g) { return g.UTet == nu; });
+      if (p != q || known || faces.size() >= std::size_t(maxFaces))
+      {
+        continue;
+      }
+      std::array<int, 3> nv{};
+      int k = 0;
+      for (int x : s.V)
+      {
+        nv[k++] = x == z ? p : x;
+      }
+      faces.push_back({ nv, nu, nw });
+    }
+  }
+  return faces;
+}
+} // namespace
+
+void MultiFaceRemovalFlip::Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out)
+{
+  const TetTopology& topo = c.Topology;
+  for (int f = 0; f < 4; ++f)
+  {
+    const std::vector<SandwichedFace> faces = SandwichedFaces(c, tet, f, c.MaximumFaces);
+    if (faces.size() < 2)
+    {
+      continue;
+    }
+    const int u = topo.Tet(tet)[f];
+    const int w = ApexAcross(topo, tet, f, faces[0].WTet);
+    // Every breadth-first prefix is a connected face set: one candidate each.
+    for (std::size_t k = 2; k <= faces.size(); ++k)
+    {
+      FlipCandidate cand;
+      cand.Kind = k == 2 ? FlipKind::Flip44 : FlipKind::MultiFace;
+      std::vector<std::pair<int, int>> edges;
+      for (std::size_t i = 0; i < k; ++i)
+      {
+        cand.Old.push_back(faces[i].UTet);
+        cand.Old.push_back(faces[i].WTet);
+        for (int j = 0; j < 3; ++j)
+        {
+          const int x = faces[i].V[j], y = faces[i].V[(j + 1) % 3];
+          edges.push_back({ std::min(x, y), std::max(x, y) });
+        }
+      }
+      std::sort(edges.begin(), edges.end());
+      bool ok = true;
+      for (std::size_t i = 0; i < edges.size() && ok; ++i)
+      {
+        const bool shared =
+          (i + 1 < edges.size() && edges[i + 1] == edges[i]) || (i > 0 && edges[i - 1] == edges[i]);
+        if (!shared)
+        {
+          ok = c.Add(cand.New, u, w, edges[i].first, edges[i].second, topo.Material(tet));
+        }
+      }
+      if (ok)
+      {
+        out.push_back(std::move(cand));
+      }
+    }
+  }
+}
+
+namespace
+{
+/// Outer faces (vertex triples, outward) of a set of tets.
+std::vector<std::array<int, 3>> OuterFaces(const TetTopology& topo, const std::vector<int>& tets)
+{
+  std::vector<std::array<int, 3>> faces;
+  for (int t : tets)
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      const int n = topo.Neighbor(t, f);
+      if (n < 0 || std::find(tets.begin(), tets.end(), n) == tets.end())
+      {
+        const auto& v = topo.Tet(t);
+        faces.push_back({ v[TetFaces[f][0]], v[TetFaces[f][1]], v[TetFaces[f][2]] });
+      }
+    }
+  }
+  return faces;
+}
+} // namespace
+
+void SliverFlip54::Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out)
+{
+  const TetTopology& topo = c.Topology;
+  std::vector<int> old{ tet };
+  std::vector<int> vertices(topo.Tet(tet).begin(), topo.Tet(tet).end());
+  for (int f = 0; f < 4; ++f)
+  {
+    const int n = FlipNeighbor(c, tet, f);
+    if (n < 0)
+    {
+      return;
+    }
+    old.push_back(n);
+    const int apex = ApexAcross(topo, tet, f, n);
+    if (std::find(vertices.begin(), vertices.end(), apex) == vertices.end())
+    {
+      vertices.push_back(apex);
+    }
+  }
+  const std::vector<std::array<int, 3>> faces = OuterFaces(topo, old);
+  if (vertices.size() != 6 || faces.size() != 8)
+  {
+    return; // not an octahedron
+  }
+  auto boundaryEdge = [&faces](int x, int y)
+  {
+    return std::any_of(faces.begin(),
+      faces.end(),
+      [x, y](const std::array<int, 3>& g)
+      { return std::count(g.begin(), g.end(), x) && std::count(g.begin(), g.end(), y); });
+  };
+  for (std::size_t i = 0; i < vertices.size(); ++i)
+  {
+    for (std::size_t j = i + 1; j < vertices.size(); ++j)
+    {
+      const int u = vertices[i], w = vertices[j];
+      if (boundaryEdge(u, w))
+      {
+        continue;
+      }
+      // The diagonal (u,w): one tet per boundary edge of u's link.
+      FlipCandidate cand;
+      cand.Kind = FlipKind::Flip54;
+      cand.Old = old;
+      bool ok = true;
+      for (const auto& g : faces)
+      {
+        for (int k = 0; k < 3 && ok; ++k)
+        {
+          if (g[k] == u)
+          {
+            ok = c.Add(cand.New, u, w, g[(k + 1) % 3], g[(k + 2) % 3], topo.Material(tet));
+          }
+        }
+      }
+      if (ok && cand.New.size() == 4)
+      {
+        out.push_back(std::move(cand));
+      }
+    }
+  }
+}
+
+namespace
+{
+/// Whether the triangles (a,b,c) and (a,b,d) lie in one plane with c, d on opposite sides
+/// of ab, within the tolerance (1 = exactly, with exact predicates).
+bool Coplanar(const FlipContext& ctx, int a, int b, int c, int d)
+{
+  const TetTopology& t = ctx.Topology;
+  if (ctx.CoplanarCosine >= 1.0)
+  {
+    return ExactOrientation(t.Point(a), t.Point(b), t.Point(c), t.Point(d)) == 0;
+  }
+  auto normal = [&t](int p, int q, int r)
+  {
+    const Vec3 &x = t.Point(p), &y = t.Point(q), &z = t.Point(r);
+    const Vec3 u{ y[0] - x[0], y[1] - x[1], y[2] - x[2] },
+      v{ z[0] - x[0], z[1] - x[1], z[2] - x[2] };
+    Vec3 n{ u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0] };
+    const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    return Vec3{ n[0] / l, n[1] / l, n[2] / l };
+  };
+  // Both triangles oriented (a,b,.) then (b,a,.): coplanar means parallel normals.
+  const Vec3 n1 = normal(a, b, c), n2 = normal(b, a, d);
+  return n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2] >= ctx.CoplanarCosine;
+}
+} // namespace
+
+void SurfaceFlip::Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out)
+{
+  const TetTopology& topo = c.Topology;
+  std::vector<int> tets, ring;
+  for (const auto& e : TetEdges)
+  {
+    const int a = topo.Tet(tet)[e[0]], b = topo.Tet(tet)[e[1]];
+    const bool closed = topo.EdgeRing(a, b, tets, ring);
+    const std::size_t n = tets.size();
+    // Sectors of two tets: open ring of 2 (domain boundary) or closed ring of 4, split in two
+    // materials at ring[0] and ring[2].
+    if (!(!closed && n == 2) && !(closed && n == 4))
+    {
+      continue;
+    }
+    if (closed)
+    {
+      // Rotate so that the material changes at ring[0] and ring[2].
+      int shift = -1;
+      for (int s = 0; s < 2 && shift < 0; ++s)
+      {
+        const bool split = topo.Material(tets[s]) == topo.Material(tets[s + 1]) &&
+                           topo.Material(tets[(s + 2) % 4]) == topo.Material(tets[(s + 3) % 4]) &&
+                           topo.Material(tets[s]) != topo.Material(tets[(s + 2) % 4]);
+        shift = split ? s : -1;
+      }
+      if (shift < 0)
+      {
+        continue;
+      }
+      std::rotate(tets.begin(), tets.begin() + shift, tets.end());
+      std::rotate(ring.begin(), ring.begin() + shift, ring.end());
+      ring.push_back(ring[0]);
+    }
+    else if (topo.Material(tets[0]) != topo.Material(tets[1]))
+    {
+      continue;
+    }
+    const int cv = ring[0], dv = ring[2];
+    if (!Coplanar(c, a, b, cv, dv))
+    {
+      continue;
+    }
+    FlipCandidate cand;
+    cand.Kind = closed ? FlipKind::Boundary44 : FlipKind::Boundary22;
+    cand.Change = closed ? SurfaceChange::None : SurfaceChange::DomainBoundary;
+    cand.Old = tets;
+    bool ok = true;
+    for (std::size_t s = 0; s + 1 < n && ok; s += 2)
+    {
+      const int p = ring[s + 1];
+      const std::int32_t m = topo.Material(tets[s]);
+      ok = c.Add(cand.New, ring[s], ring[s + 2], p, a, m) &&
+           c.Add(cand.New, ring[s], ring[s + 2], p, b, m);
+    }
+    if (ok)
+    {
+      out.push_back(std::move(cand));
+    }
+  }
+}
+
+void ProposeFlips(const FlipContext& c,
+  const FlipSelection& s,
+  int tet,
+  std::vector<FlipCandidate>& out)
+{
+  if (s.Interior)
+  {
+    FaceFlip23::Propose(c, tet, out);
+    EdgeRemovalFlip::Propose(c, tet, out);
+    MultiFaceRemovalFlip::Propose(c, tet, out);
+    SliverFlip54::Propose(c, tet, out);
+  }
+  if (s.Surface)
+  {
+    SurfaceFlip::Propose(c, tet, out);
+  }
+}
+} // namespace voxeltet

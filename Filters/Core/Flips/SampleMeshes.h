@@ -1,0 +1,25 @@
+// Tet meshes for the Flips tests and benchmark while no tetrahedralizer output is at hand:
+// a perturbed Kuhn grid (planar interface and boundary) and CGAL Delaunay triangulations of
+// random points (deliberately bad meshes with slivers). Deterministic for a seed.
+#pragma once
+
+#include "Common/TetMesh.h"
+
+#include <cstdint>
+
+namespace voxeltet
+{
+/// The cube [-1,1]^3 cut into n^3 cells of 6 Kuhn tets (n even); material 0 where x < 0,
+/// 1 elsewhere. Vertices move by up to perturbation * cell size: interior ones freely,
+/// the others only inside their plane(s) (x = 0 and the cube faces stay exactly flat).
+TetMesh MakeKuhnGrid(int n, double perturbation, std::uint32_t seed);
+
+/// Delaunay triangulation of n random points in the unit ball; material 1 for tets whose
+/// centroid is within radius 0.5, 0 elsewhere.
+TetMesh MakeDelaunayBall(int n, std::uint32_t seed);
+
+/// Delaunay triangulation of n random points in [-1,1]^3 plus points on its faces (one
+/// coordinate exactly +-1) and the corners, so that the boundary is exactly planar;
+/// material 1 for tets whose centroid has x > 0.1, 0 elsewhere.
+TetMesh MakeDelaunayCube(int n, std::uint32_t seed);
+} // namespace voxeltet

@@ -1,0 +1,269 @@
+#include "Flips/Smoothing.h"
+
+#include "Common/MeshValidity.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace voxeltet
+{
+namespace
+{
+Vec3 Sub(const Vec3& a, const Vec3& b)
+{
+  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
+}
+Vec3 Cross(const Vec3& a, const Vec3& b)
+{
+  return { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
+}
+double Dot(const Vec3& a, const Vec3& b)
+{
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+double Norm(const Vec3& a)
+{
+  return std::sqrt(Dot(a, a));
+}
+Vec3 Axpy(double s, const Vec3& x, const Vec3& y)
+{
+  return { s * x[0] + y[0], s * x[1] + y[1], s * x[2] + y[2] };
+}
+
+/// Calls visit(t, f) for every surface face f of an incident tet t that contains v.
+template<typename Visit>
+void ForSurfaceFaces(const TetTopology& topo, int v, Visit visit)
+{
+  for (int t : topo.VertexTets(v))
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      if (topo.Tet(t)[f] != v && topo.IsSurfaceFace(t, f))
+      {
+        visit(t, f);
+      }
+    }
+  }
+}
+} // namespace
+
+std::vector<std::uint8_t> DeriveVertexClasses(const TetTopology& topo,
+  const std::vector<std::uint8_t>* given)
+{
+  std::vector<std::uint8_t> classes(topo.NumberOfPoints(), 0);
+  std::vector<std::int32_t> labels;
+  for (int v = 0; v < topo.NumberOfPoints(); ++v)
+  {
+    labels.clear();
+    for (int t : topo.VertexTets(v))
+    {
+      labels.push_back(topo.Material(t));
+    }
+    ForSurfaceFaces(topo,
+      v,
+      [&](int t, int f)
+      {
+        if (topo.Neighbor(t, f) < 0)
+        {
+          labels.push_back(Outside);
+        }
+      });
+    std::sort(labels.begin(), labels.end());
+    const auto distinct = std::unique(labels.begin(), labels.end()) - labels.begin();
+    std::uint8_t c = static_cast<std::uint8_t>(std::clamp<long>(distinct - 1, 0, 3));
+    if (given && v < static_cast<int>(given->size()))
+    {
+      c = std::max(c, std::min<std::uint8_t>((*given)[v], 3));
+    }
+    classes[v] = c;
+  }
+  return classes;
+}
+
+VertexConstraint ComputeConstraint(const TetTopology& topo, int v, std::uint8_t vertexClass)
+{
+  VertexConstraint c;
+  if (vertexClass == 0)
+  {
+    c.Mobility = VertexConstraint::Free;
+    return c;
+  }
+  if (vertexClass > 1)
+  {
+    return c; // curves and corners stay
+  }
+  std::vector<int> others;
+  ForSurfaceFaces(topo,
+    v,
+    [&](int t, int f)
+    {
+      for (int k : TetFaces[f])
+      {
+        if (topo.Tet(t)[k] != v)
+        {
+          others.push_back(topo.Tet(t)[k]);
+        }
+      }
+    });
+  if (others.size() < 2)
+  {
+    return c; // the given class says interface but the mesh shows none: keep it
+  }
+  c.Plane = { topo.Point(v), topo.Point(others[0]), topo.Point(others[1]) };
+  for (int o : others)
+  {
+    if (ExactOrientation(c.Plane[0], c.Plane[1], c.Plane[2], topo.Point(o)) != 0)
+    {
+      return c; // curved interface: moving v would move the surface
+    }
+  }
+  const Vec3 n = Cross(Sub(c.Plane[1], c.Plane[0]), Sub(c.Plane[2], c.Plane[0]));
+  const double l = Norm(n);
+  if (!(l > 0))
+  {
+    return c;
+  }
+  c.Normal = { n[0] / l, n[1] / l, n[2] / l };
+  c.Mobility = VertexConstraint::Planar;
+  return c;
+}
+
+double VertexSmoother::TetQuality(int t, int v, const Vec3& p) const
+{
+  const auto& tet = this->Topo.Tet(t);
+  const Vec3* q[4];
+  for (int i = 0; i < 4; ++i)
+  {
+    q[i] = tet[i] == v ? &p : &this->Topo.Point(tet[i]);
+  }
+  return ComputeQuality(this->Measure, *q[0], *q[1], *q[2], *q[3]);
+}
+
+Vec3 VertexSmoother::IdealApexDirection(int v) const
+{
+  // Average of the apexes that would make each tet regular over its face opposite v.
+  Vec3 target{ 0, 0, 0 };
+  const auto& tets = this->Topo.VertexTets(v);
+  for (int t : tets)
+  {
+    const int i = this->Topo.IndexOf(t, v);
+    const auto& tet = this->Topo.Tet(t);
+    const Vec3& a = this->Topo.Point(tet[TetFaces[i][0]]);
+    const Vec3& b = this->Topo.Point(tet[TetFaces[i][1]]);
+    const Vec3& c = this->Topo.Point(tet[TetFaces[i][2]]);
+    const Vec3 n = Cross(Sub(b, a), Sub(c, a)); // points away from v
+    const double edge = (Norm(Sub(b, a)) + Norm(Sub(c, b)) + Norm(Sub(a, c))) / 3.0;
+    const double h = edge * std::sqrt(2.0 / 3.0) / Norm(n);
+    for (int k = 0; k < 3; ++k)
+    {
+      target[k] += (a[k] + b[k] + c[k]) / 3.0 - h * n[k];
+    }
+  }
+  const double inv = 1.0 / static_cast<double>(tets.size());
+  return Sub({ target[0] * inv, target[1] * inv, target[2] * inv }, this->Topo.Point(v));
+}
+
+Vec3 VertexSmoother::WorstTetGradient(int v, int worst) const
+{
+  const Vec3 p = this->Topo.Point(v);
+  const auto& tet = this->Topo.Tet(worst);
+  double edge = 0;
+  for (const auto& e : TetEdges)
+  {
+    edge += Norm(Sub(this->Topo.Point(tet[e[0]]), this->Topo.Point(tet[e[1]])));
+  }
+  const double h = 1e-5 * edge / 6.0;
+  Vec3 g{ 0, 0, 0 };
+  for (int k = 0; k < 3; ++k)
+  {
+    Vec3 plus = p, minus = p;
+    plus[k] += h;
+    minus[k] -= h;
+    g[k] = (this->TetQuality(worst, v, plus) - this->TetQuality(worst, v, minus)) / (2 * h);
+  }
+  const double l = Norm(g);
+  return l > 0 ? Vec3{ g[0] / l * edge / 6.0, g[1] / l * edge / 6.0, g[2] / l * edge / 6.0 }
+               : Vec3{ 0, 0, 0 };
+}
+
+bool VertexSmoother::TryMove(int v,
+  const VertexConstraint& constraint,
+  const Vec3& step,
+  double current)
+{
+  Vec3 d = step;
+  if (constraint.Mobility == VertexConstraint::Planar)
+  {
+    d = Axpy(-Dot(d, constraint.Normal), constraint.Normal, d); // tangential part
+  }
+  const Vec3 p = Axpy(1.0, d, this->Topo.Point(v));
+  if (constraint.Mobility == VertexConstraint::Planar &&
+      ExactOrientation(constraint.Plane[0], constraint.Plane[1], constraint.Plane[2], p) != 0)
+  {
+    return false; // not exactly in the plane: the interface would bend
+  }
+  const auto& tets = this->Topo.VertexTets(v);
+  this->Trial.resize(tets.size());
+  for (std::size_t i = 0; i < tets.size(); ++i)
+  {
+    this->Trial[i] = this->TetQuality(tets[i], v, p);
+    if (!(this->Trial[i] > current + 1e-9))
+    {
+      return false;
+    }
+  }
+  for (int t : tets)
+  {
+    const auto& tet = this->Topo.Tet(t);
+    const Vec3* q[4];
+    for (int i = 0; i < 4; ++i)
+    {
+      q[i] = tet[i] == v ? &p : &this->Topo.Point(tet[i]);
+    }
+    if (ExactOrientation(*q[0], *q[1], *q[2], *q[3]) <= 0)
+    {
+      return false;
+    }
+  }
+  this->Topo.SetPoint(v, p);
+  for (std::size_t i = 0; i < tets.size(); ++i)
+  {
+    this->Quality[tets[i]] = this->Trial[i];
+  }
+  return true;
+}
+
+bool VertexSmoother::Improve(int v, const VertexConstraint& constraint)
+{
+  const auto& tets = this->Topo.VertexTets(v);
+  if (constraint.Mobility == VertexConstraint::Fixed || tets.empty())
+  {
+    return false;
+  }
+  int worst = tets[0];
+  for (int t : tets)
+  {
+    worst = this->Quality[t] < this->Quality[worst] ? t : worst;
+  }
+  const double current = this->Quality[worst];
+  const Vec3 ideal = this->IdealApexDirection(v);
+  for (double alpha : { 1.0, 0.5, 0.25, 0.1 })
+  {
+    if (this->TryMove(
+          v, constraint, { alpha * ideal[0], alpha * ideal[1], alpha * ideal[2] }, current))
+    {
+      return true;
+    }
+  }
+  // Steepest ascent of the worst tet (the active piece of the non-smooth minimum).
+  const Vec3 g = this->WorstTetGradient(v, worst);
+  for (double alpha : { 1.0, 0.3, 0.1, 0.03, 0.01 })
+  {
+    if (this->TryMove(v, constraint, { alpha * g[0], alpha * g[1], alpha * g[2] }, current))
+    {
+      return true;
+    }
+  }
+  return false;
+}
+} // namespace voxeltet

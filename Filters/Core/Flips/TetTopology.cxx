@@ -1,0 +1,481 @@
+#include "Flips/TetTopology.h"
+
+#include "Common/MeshValidity.h"
+
+#include <algorithm>
+#include <utility>
+
+namespace voxeltet
+{
+void OrientedFaceKey(int a, int b, int c, std::array<int, 3>& key, bool& even)
+{
+  key = { a, b, c };
+  even = true;
+  // Three compare-swaps sort the triple; each swap flips the parity.
+  const int pairs[3][2] = { { 0, 1 }, { 1, 2 }, { 0, 1 } };
+  for (const auto& p : pairs)
+  {
+    if (key[p[0]] > key[p[1]])
+    {
+      std::swap(key[p[0]], key[p[1]]);
+      even = !even;
+    }
+  }
+}
+
+bool OrientPositive(const TetTopology& topo, std::array<int, 4>& v)
+{
+  const int o =
+    ExactOrientation(topo.Point(v[0]), topo.Point(v[1]), topo.Point(v[2]), topo.Point(v[3]));
+  if (o < 0)
+  {
+    std::swap(v[2], v[3]);
+  }
+  return o != 0;
+}
+
+TetTopology::TetTopology(const TetMesh& mesh)
+  : Points(mesh.Points)
+  , Tets(mesh.Tets)
+  , Materials(mesh.Material)
+{
+  this->Materials.resize(this->Tets.size(), 0);
+  this->AliveFlag.assign(this->Tets.size(), 1);
+  this->Incident.resize(this->Points.size());
+  for (std::size_t t = 0; t < this->Tets.size(); ++t)
+  {
+    for (int v : this->Tets[t])
+    {
+      this->Incident[v].push_back(static_cast<int>(t));
+    }
+  }
+  this->BuildAdjacency();
+}
+
+void TetTopology::BuildAdjacency()
+{
+  struct Slot
+  {
+    std::array<int, 3> Key;
+    int Tet, Face;
+  };
+  std::vector<Slot> slots;
+  slots.reserve(this->Tets.size() * 4);
+  for (std::size_t t = 0; t < this->Tets.size(); ++t)
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      std::array<int, 3> key;
+      bool even;
+      const auto& v = this->Tets[t];
+      OrientedFaceKey(v[TetFaces[f][0]], v[TetFaces[f][1]], v[TetFaces[f][2]], key, even);
+      slots.push_back({ key, static_cast<int>(t), f });
+    }
+  }
+  std::sort(slots.begin(),
+    slots.end(),
+    [](const Slot& a, const Slot& b) { return a.Key != b.Key ? a.Key < b.Key : a.Tet < b.Tet; });
+  this->Neighbors.assign(this->Tets.size(), { -1, -1, -1, -1 });
+  for (std::size_t i = 0; i + 1 < slots.size(); ++i)
+  {
+    // A face shared by more than two tets is invalid input; the filter rejects it earlier.
+    if (slots[i].Key == slots[i + 1].Key)
+    {
+      this->Neighbors[slots[i].Tet][slots[i].Face] = slots[i + 1].Tet;
+      this->Neighbors[slots[i + 1].Tet][slots[i + 1].Face] = slots[i].Tet;
+      ++i;
+    }
+  }
+}
+
+TetMesh TetTopology::ToMesh() const
+{
+  TetMesh mesh;
+  mesh.Points = this->Points;
+  for (std::size_t t = 0; t < this->Tets.size(); ++t)
+  {
+    if (this->AliveFlag[t])
+    {
+      mesh.Tets.push_back(this->Tets[t]);
+      mesh.Material.push_back(this->Materials[t]);
+    }
+  }
+  return mesh;
+}
+
+bool TetTopology::IsSurfaceFace(int t, int f) const
+{
+  const int n = this->Neighbors[t][f];
+  return n < 0 || this->Materials[n] != this->Materials[t];
+}
+
+int TetTopology::IndexOf(int t, int v) const
+{
+  const auto& tet = this->Tets[t];
+  for (int i = 0; i < 4; ++i)
+  {
+    if (tet[i] == v)
+    {
+      return i;
+    }
+  }
+  return -1;
+}
+
+bool TetTopology::EdgeRing(int a, int b, std::vector<int>& tets, std::vector<int>& ring) const
+{
+  tets.clear();
+  ring.clear();
+  std::vector<std::array<int, 3>> links; // (c, d, tet): (a,b,c,d) positive
+  for (int t : this->Incident[a])
+  {
+    const int pa = this->IndexOf(t, a), pb = this->IndexOf(t, b);
+    if (pb < 0)
+    {
+      continue;
+    }
+    int rest[2], n = 0;
+    for (int i = 0; i < 4; ++i)
+    {
+      if (i != pa && i != pb)
+      {
+        rest[n++] = i;
+      }
+    }
+    // Parity of the permutation (pa, pb, rest0, rest1) of (0,1,2,3): count inversions.
+    const int perm[4] = { pa, pb, rest[0], rest[1] };
+    int inversions = 0;
+    for (int i = 0; i < 4; ++i)
+    {
+      for (int j = i + 1; j < 4; ++j)
+      {
+        inversions += perm[i] > perm[j];
+      }
+    }
+    const int c = this->Tets[t][inversions % 2 ? rest[1] : rest[0]];
+    const int d = this->Tets[t][inversions % 2 ? rest[0] : rest[1]];
+    links.push_back({ c, d, t });
+  }
+  if (links.empty())
+  {
+    return false;
+  }
+  auto findFrom = [&links](int c)
+  {
+    for (std::size_t i = 0; i < links.size(); ++i)
+    {
+      if (links[i][0] == c)
+      {
+        return static_cast<int>(i);
+      }
+    }
+    return -1;
+  };
+  // Start of an open ring: a "from" vertex that is nobody's "to".
+  int start = 0;
+  bool closed = true;
+  for (std::size_t i = 0; i < links.size(); ++i)
+  {
+    const int c = links[i][0];
+    if (std::none_of(links.begin(), links.end(), [c](const auto& l) { return l[1] == c; }))
+    {
+      start = static_cast<int>(i);
+      closed = false;
+      break;
+    }
+  }
+  int current = start;
+  ring.push_back(links[start][0]);
+  while (current >= 0 && tets.size() <= links.size())
+  {
+    tets.push_back(links[current][2]);
+    const int d = links[current][1];
+    if (closed && d == links[start][0])
+    {
+      break;
+    }
+    ring.push_back(d);
+    current = findFrom(d);
+  }
+  if (tets.size() != links.size() || (closed && ring.size() != tets.size()))
+  {
+    tets.clear(); // non-manifold edge: several fans
+    ring.clear();
+    return false;
+  }
+  return closed;
+}
+
+namespace
+{
+/// Whether the link edges form exactly one cycle: every vertex of degree 2, one walk visits all.
+bool SingleCycle(const std::vector<std::array<int, 2>>& link)
+{
+  std::vector<int> ends;
+  for (const auto& e : link)
+  {
+    ends.push_back(e[0]);
+    ends.push_back(e[1]);
+  }
+  std::sort(ends.begin(), ends.end());
+  for (std::size_t i = 0; i < ends.size(); i += 2)
+  {
+    if (ends[i] != ends[i + 1] || (i + 2 < ends.size() && ends[i + 2] == ends[i]))
+    {
+      return false;
+    }
+  }
+  std::size_t visited = 1;
+  int previous = link[0][0], current = link[0][1];
+  while (current != link[0][0] && visited <= link.size())
+  {
+    for (const auto& e : link)
+    {
+      const int other = e[0] == current ? e[1] : e[1] == current ? e[0] : -1;
+      if (other >= 0 && other != previous)
+      {
+        previous = current;
+        current = other;
+        ++visited;
+        break;
+      }
+    }
+  }
+  return visited == link.size();
+}
+} // namespace
+
+bool TetTopology::MaterialsManifoldAt(int v) const
+{
+  std::vector<std::int32_t> materials;
+  for (int t : this->Incident[v])
+  {
+    materials.push_back(this->Materials[t]);
+  }
+  std::sort(materials.begin(), materials.end());
+  materials.erase(std::unique(materials.begin(), materials.end()), materials.end());
+  std::vector<std::array<int, 2>> link;
+  for (std::int32_t m : materials)
+  {
+    // Material m's boundary faces around v: their edges opposite v must form one cycle.
+    link.clear();
+    for (int t : this->Incident[v])
+    {
+      const auto& tet = this->Tets[t];
+      for (int f = 0; f < 4 && this->Materials[t] == m; ++f)
+      {
+        const int n = this->Neighbors[t][f];
+        if (tet[f] == v || (n >= 0 && this->Materials[n] == m))
+        {
+          continue;
+        }
+        std::array<int, 2> e{ -1, -1 };
+        int count = 0;
+        for (int k : TetFaces[f])
+        {
+          if (tet[k] != v)
+          {
+            e[count++] = tet[k];
+          }
+        }
+        link.push_back(e);
+      }
+    }
+    if (!link.empty() && !SingleCycle(link))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::vector<TetTopology::OuterFace> TetTopology::CavityFaces(const std::vector<int>& oldTets) const
+{
+  std::vector<OuterFace> faces;
+  for (int t : oldTets)
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      const int n = this->Neighbors[t][f];
+      if (n >= 0 && std::find(oldTets.begin(), oldTets.end(), n) != oldTets.end())
+      {
+        continue;
+      }
+      OuterFace face;
+      const auto& v = this->Tets[t];
+      OrientedFaceKey(v[TetFaces[f][0]], v[TetFaces[f][1]], v[TetFaces[f][2]], face.Key, face.Even);
+      face.Outside = n;
+      faces.push_back(face);
+    }
+  }
+  return faces;
+}
+
+namespace
+{
+struct NewFace
+{
+  std::array<int, 3> Key;
+  bool Even;
+  int Tet, Face;
+  int Match = -2; // index of the matching new face, -1 when it is an outer face
+};
+
+std::vector<NewFace> NewFaces(const std::vector<NewTet>& newTets)
+{
+  std::vector<NewFace> faces;
+  for (std::size_t t = 0; t < newTets.size(); ++t)
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      NewFace face;
+      const auto& v = newTets[t].V;
+      OrientedFaceKey(v[TetFaces[f][0]], v[TetFaces[f][1]], v[TetFaces[f][2]], face.Key, face.Even);
+      face.Tet = static_cast<int>(t);
+      face.Face = f;
+      faces.push_back(face);
+    }
+  }
+  // Pair the faces shared by two new tets; they must be seen with opposite orientations.
+  for (std::size_t i = 0; i < faces.size(); ++i)
+  {
+    for (std::size_t j = i + 1; j < faces.size() && faces[i].Match == -2; ++j)
+    {
+      if (faces[j].Match == -2 && faces[j].Key == faces[i].Key)
+      {
+        faces[i].Match = static_cast<int>(j);
+        faces[j].Match = static_cast<int>(i);
+      }
+    }
+    if (faces[i].Match == -2)
+    {
+      faces[i].Match = -1;
+    }
+  }
+  return faces;
+}
+} // namespace
+
+bool TetTopology::IsValidReplacement(const std::vector<int>& oldTets,
+  const std::vector<NewTet>& newTets,
+  SurfaceChange change) const
+{
+  for (const auto& t : newTets)
+  {
+    if (ExactOrientation(
+          this->Points[t.V[0]], this->Points[t.V[1]], this->Points[t.V[2]], this->Points[t.V[3]]) <=
+        0)
+    {
+      return false;
+    }
+  }
+  const std::vector<NewFace> faces = NewFaces(newTets);
+  std::vector<OuterFace> outer = this->CavityFaces(oldTets);
+  std::vector<char> used(outer.size(), 0);
+  std::size_t unmatchedNew = 0;
+  for (const auto& f : faces)
+  {
+    if (f.Match >= 0)
+    {
+      const NewFace& g = faces[f.Match];
+      if (g.Even == f.Even || faces[g.Match].Tet != f.Tet)
+      {
+        return false; // same orientation twice: the two tets overlap
+      }
+      continue;
+    }
+    bool found = false;
+    for (std::size_t o = 0; o < outer.size() && !found; ++o)
+    {
+      if (!used[o] && outer[o].Key == f.Key)
+      {
+        if (outer[o].Even != f.Even)
+        {
+          return false;
+        }
+        used[o] = 1;
+        found = true;
+      }
+    }
+    unmatchedNew += !found;
+  }
+  std::size_t unmatchedOld = 0;
+  for (std::size_t o = 0; o < outer.size(); ++o)
+  {
+    if (!used[o])
+    {
+      if (outer[o].Outside >= 0 || change == SurfaceChange::None)
+      {
+        return false;
+      }
+      ++unmatchedOld;
+    }
+  }
+  return unmatchedNew == unmatchedOld;
+}
+
+std::vector<int> TetTopology::Replace(const std::vector<int>& oldTets,
+  const std::vector<NewTet>& newTets)
+{
+  const std::vector<OuterFace> outer = this->CavityFaces(oldTets);
+  for (int t : oldTets)
+  {
+    this->AliveFlag[t] = 0;
+    for (int v : this->Tets[t])
+    {
+      auto& list = this->Incident[v];
+      list.erase(std::remove(list.begin(), list.end(), t), list.end());
+    }
+  }
+  std::vector<int> slots;
+  for (const auto& t : newTets)
+  {
+    const int s = static_cast<int>(this->Tets.size());
+    slots.push_back(s);
+    this->Tets.push_back(t.V);
+    this->Materials.push_back(t.Material);
+    this->Neighbors.push_back({ -1, -1, -1, -1 });
+    this->AliveFlag.push_back(1);
+    for (int v : t.V)
+    {
+      this->Incident[v].push_back(s);
+    }
+  }
+  const std::vector<NewFace> faces = NewFaces(newTets);
+  for (const auto& f : faces)
+  {
+    const int s = slots[f.Tet];
+    if (f.Match >= 0)
+    {
+      this->Neighbors[s][f.Face] = slots[faces[f.Match].Tet];
+      continue;
+    }
+    for (const auto& o : outer)
+    {
+      if (o.Key != f.Key || o.Outside < 0)
+      {
+        continue;
+      }
+      this->Neighbors[s][f.Face] = o.Outside;
+      // Redirect the outside tet's pointer from the dead tet to the new one.
+      for (int g = 0; g < 4; ++g)
+      {
+        const int n = this->Neighbors[o.Outside][g];
+        if (n >= 0 && !this->AliveFlag[n] &&
+            std::find(oldTets.begin(), oldTets.end(), n) != oldTets.end())
+        {
+          std::array<int, 3> key;
+          bool even;
+          const auto& v = this->Tets[o.Outside];
+          OrientedFaceKey(v[TetFaces[g][0]], v[TetFaces[g][1]], v[TetFaces[g][2]], key, even);
+          if (key == f.Key)
+          {
+            this->Neighbors[o.Outside][g] = s;
+          }
+        }
+      }
+    }
+  }
+  return slots;
+}
+} // namespace voxeltet

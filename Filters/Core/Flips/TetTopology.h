@@ -1,0 +1,93 @@
+// A mutable tetrahedral mesh with tet-tet adjacency and vertex-tet incidence, so that every flip
+// is a local cavity replacement (no global rebuild). ALGORITHM.md section 5.
+#pragma once
+
+#include "Common/TetMesh.h"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace voxeltet
+{
+/// A tet proposed by a flip: vertices (positively oriented) and material index.
+struct NewTet
+{
+  std::array<int, 4> V;
+  std::int32_t Material;
+};
+
+/// How a replacement may change the cavity's outer surface.
+enum class SurfaceChange
+{
+  None,          // interior flip: the new tets have exactly the old cavity's outer faces
+  DomainBoundary // boundary 2-2: domain-boundary faces may be re-triangulated (same count)
+};
+
+class TetTopology
+{
+public:
+  explicit TetTopology(const TetMesh& mesh);
+
+  /// The alive tets, compacted, in slot order (deterministic).
+  TetMesh ToMesh() const;
+
+  int NumberOfSlots() const { return static_cast<int>(this->Tets.size()); }
+  int NumberOfPoints() const { return static_cast<int>(this->Points.size()); }
+  bool Alive(int t) const { return this->AliveFlag[t] != 0; }
+  const std::array<int, 4>& Tet(int t) const { return this->Tets[t]; }
+  std::int32_t Material(int t) const { return this->Materials[t]; }
+  /// The tet across face f (opposite vertex f) of tet t, -1 on the domain boundary.
+  int Neighbor(int t, int f) const { return this->Neighbors[t][f]; }
+  const Vec3& Point(int v) const { return this->Points[v]; }
+  void SetPoint(int v, const Vec3& p) { this->Points[v] = p; }
+  const std::vector<int>& VertexTets(int v) const { return this->Incident[v]; }
+
+  /// True when face f of t lies on the domain boundary or between two materials.
+  bool IsSurfaceFace(int t, int f) const;
+  /// Position (0..3) of vertex v in tet t, -1 if absent.
+  int IndexOf(int t, int v) const;
+
+  /// Tets around edge (a,b) in rotational order, with ring vertices such that tet i is
+  /// (a, b, ring[i], ring[i+1]) positively oriented. Returns true when the ring is closed
+  /// (interior edge); for an open ring, ring has one more vertex than tets.
+  bool EdgeRing(int a, int b, std::vector<int>& tets, std::vector<int>& ring) const;
+
+  /// True when, around vertex v, the boundary faces of every material form one fan (one
+  /// cycle of link edges): the material regions are 2-manifolds at v.
+  bool MaterialsManifoldAt(int v) const;
+
+  /// Checks that replacing oldTets by newTets is a valid re-triangulation of the cavity:
+  /// every new tet exactly positive and the oriented outer faces of the new tets equal those
+  /// of the old cavity (surface change: only domain-boundary faces, as many as removed). With
+  /// all tets positive, equal boundaries mean the new tets tile the same region.
+  bool IsValidReplacement(const std::vector<int>& oldTets,
+    const std::vector<NewTet>& newTets,
+    SurfaceChange change) const;
+
+  /// Applies a replacement checked by IsValidReplacement; returns the new slots.
+  std::vector<int> Replace(const std::vector<int>& oldTets, const std::vector<NewTet>& newTets);
+
+private:
+  struct OuterFace
+  {
+    std::array<int, 3> Key; // sorted vertex ids
+    bool Even;              // orientation parity (outward) relative to Key
+    int Outside;            // tet across, -1 on the domain boundary
+  };
+  std::vector<OuterFace> CavityFaces(const std::vector<int>& oldTets) const;
+  void BuildAdjacency();
+
+  std::vector<Vec3> Points;
+  std::vector<std::array<int, 4>> Tets;
+  std::vector<std::int32_t> Materials;
+  std::vector<std::array<int, 4>> Neighbors;
+  std::vector<std::uint8_t> AliveFlag;
+  std::vector<std::vector<int>> Incident;
+};
+
+/// Sorted key and parity of an oriented triangle (a,b,c).
+void OrientedFaceKey(int a, int b, int c, std::array<int, 3>& key, bool& even);
+/// Orders (a,b,c,d) into a positive tet if the exact orientation is non-zero; false if flat.
+bool OrientPositive(const TetTopology& topo, std::array<int, 4>& v);
+} // namespace voxeltet
