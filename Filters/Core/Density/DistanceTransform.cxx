@@ -1,0 +1,346 @@
+#include "Density/DistanceTransform.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace voxeltet
+{
+namespace
+{
+constexpr float Infinity = std::numeric_limits<float>::infinity();
+
+/// The lines of the grid along one axis: line (u, v) starts at u * innerStride + v * outerStride
+/// and visits n voxels with the given stride. The outer coordinate is the slowest one, so that
+/// the threads of an OpenMP loop over it touch disjoint, contiguous memory.
+struct Lines
+{
+  int Axis = 0;
+  int N = 0, Inner = 0, Outer = 0;
+  std::size_t Stride = 1, InnerStride = 0, OuterStride = 0;
+  int InnerAxis = 0, OuterAxis = 0;
+
+  Lines(const std::array<int, 3>& dims, int axis)
+    : Axis(axis)
+  {
+    const std::size_t strides[3] = {
+      1, static_cast<std::size_t>(dims[0]), static_cast<std::size_t>(dims[0]) * dims[1]
+    };
+    InnerAxis = axis == 0 ? 1 : 0;
+    OuterAxis = axis == 2 ? 1 : 2;
+    N = dims[axis];
+    Inner = dims[InnerAxis];
+    Outer = dims[OuterAxis];
+    Stride = strides[axis];
+    InnerStride = strides[InnerAxis];
+    OuterStride = strides[OuterAxis];
+  }
+  std::size_t Start(int u, int v) const { return u * InnerStride + v * OuterStride; }
+};
+
+/// Runs body(u, v, start) for every line, one OpenMP loop over the outer coordinate.
+template<typename Body>
+void ForEachLine(const Lines& lines, int threads, Body&& body)
+{
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int v = 0; v < lines.Outer; ++v)
+  {
+    for (int u = 0; u < lines.Inner; ++u)
+    {
+      body(u, v, lines.Start(u, v));
+    }
+  }
+}
+
+/// Per-thread scratch of the lower-envelope pass.
+struct EnvelopeScratch
+{
+  std::vector<double> G, Z;
+  std::vector<std::uint32_t> F;
+  std::vector<int> V;
+  void Resize(int n)
+  {
+    G.resize(n);
+    F.resize(n);
+    V.resize(n);
+    Z.resize(n + 1);
+  }
+};
+
+/// One separable pass (Felzenszwalb & Huttenlocher 2012, the envelope of Maurer et al.
+/// 2003): g[t] <- min_q g[q] + w (t - q)^2 along a line, carrying the feature of the winner.
+void EnvelopeLine(float* g,
+  std::uint32_t* f,
+  std::size_t stride,
+  int n,
+  double w,
+  EnvelopeScratch& s)
+{
+  int count = 0;
+  for (int t = 0; t < n; ++t)
+  {
+    const float value = g[t * stride];
+    if (value == Infinity)
+    {
+      continue;
+    }
+    const double h = value + w * t * t;
+    while (count > 0)
+    {
+      const int q = s.V[count - 1];
+      const double cut = (h - (s.G[count - 1] + w * q * q)) / (2.0 * w * (t - q));
+      if (cut > s.Z[count - 1])
+      {
+        s.Z[count] = cut;
+        break;
+      }
+      --count; // the parabola of q is hidden by its neighbours: drop it
+    }
+    if (count == 0)
+    {
+      s.Z[0] = -std::numeric_limits<double>::infinity();
+    }
+    s.V[count] = t;
+    s.G[count] = value;
+    s.F[count] = f[t * stride];
+    ++count;
+  }
+  if (count == 0)
+  {
+    return; // no site on this line: it stays at infinity
+  }
+  int k = 0;
+  for (int t = 0; t < n; ++t)
+  {
+    while (k + 1 < count && s.Z[k + 1] < t)
+    {
+      ++k;
+    }
+    const double d = t - s.V[k];
+    g[t * stride] = static_cast<float>(s.G[k] + w * d * d);
+    f[t * stride] = s.F[k];
+  }
+}
+
+void EnvelopePass(const GridGeometry& geometry,
+  int axis,
+  int threads,
+  std::vector<float>& g,
+  std::vector<std::uint32_t>& f)
+{
+  const Lines lines(geometry.Dims, axis);
+  const double w = geometry.Spacing[axis] * geometry.Spacing[axis];
+#pragma omp parallel num_threads(threads)
+  {
+    EnvelopeScratch scratch;
+    scratch.Resize(lines.N);
+#pragma omp for schedule(static)
+    for (int v = 0; v < lines.Outer; ++v)
+    {
+      for (int u = 0; u < lines.Inner; ++u)
+      {
+        const std::size_t start = lines.Start(u, v);
+        EnvelopeLine(g.data() + start, f.data() + start, lines.Stride, lines.N, w, scratch);
+      }
+    }
+  }
+}
+
+/// First pass for the faces normal to `axis`: along each line, the squared distance to the
+/// nearest face between voxels t and t+1 of different material (at position t + 1/2).
+std::size_t FacePass(const LabelGrid& grid,
+  const FaceIndexer& faces,
+  int axis,
+  int threads,
+  std::vector<float>& g,
+  std::vector<std::uint32_t>& f)
+{
+  const Lines lines(grid.Geometry.Dims, axis);
+  const double s = grid.Geometry.Spacing[axis];
+  const std::int32_t* material = grid.Material.data();
+  std::size_t count = 0;
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(+ : count)
+  for (int v = 0; v < lines.Outer; ++v)
+  {
+    for (int u = 0; u < lines.Inner; ++u)
+    {
+      const std::size_t start = lines.Start(u, v);
+      const std::int32_t* m = material + start;
+      int c[3];
+      c[lines.InnerAxis] = 2 * u;
+      c[lines.OuterAxis] = 2 * v;
+      // Forward: the last face at or before t (between e and e+1, e < t).
+      int last = -1;
+      for (int t = 0; t < lines.N; ++t)
+      {
+        if (t > 0 && m[t * lines.Stride] != m[(t - 1) * lines.Stride])
+        {
+          last = t - 1;
+          ++count;
+        }
+        const std::size_t p = start + t * lines.Stride;
+        if (last < 0)
+        {
+          g[p] = Infinity;
+          f[p] = NoFeature;
+          continue;
+        }
+        const double d = (t - last - 0.5) * s;
+        g[p] = static_cast<float>(d * d);
+        c[axis] = 2 * last + 1;
+        f[p] = faces.Pack(c[0], c[1], c[2]);
+      }
+      // Backward: the next face after t; strictly closer replaces (ties keep the lower face).
+      int next = -1;
+      for (int t = lines.N - 1; t >= 0; --t)
+      {
+        if (t + 1 < lines.N && m[t * lines.Stride] != m[(t + 1) * lines.Stride])
+        {
+          next = t;
+        }
+        if (next < 0)
+        {
+          continue;
+        }
+        const std::size_t p = start + t * lines.Stride;
+        const double d = (next - t + 0.5) * s;
+        if (d * d < g[p])
+        {
+          g[p] = static_cast<float>(d * d);
+          c[axis] = 2 * next + 1;
+          f[p] = faces.Pack(c[0], c[1], c[2]);
+        }
+      }
+    }
+  }
+  return count;
+}
+
+/// First pass of the point-site transform: along x, the nearest voxel with site != 0.
+void SitePass(const GridGeometry& geometry,
+  const std::vector<std::uint8_t>& site,
+  int threads,
+  std::vector<float>& g,
+  std::vector<std::uint32_t>& f)
+{
+  const Lines lines(geometry.Dims, 0);
+  const double s = geometry.Spacing[0];
+  ForEachLine(lines,
+    threads,
+    [&](int, int, std::size_t start)
+    {
+      int last = -1;
+      for (int t = 0; t < lines.N; ++t)
+      {
+        last = site[start + t] ? t : last;
+        const double d = (t - last) * s;
+        g[start + t] = last < 0 ? Infinity : static_cast<float>(d * d);
+        f[start + t] = last < 0 ? NoFeature : static_cast<std::uint32_t>(start + last);
+      }
+      int next = -1;
+      for (int t = lines.N - 1; t >= 0; --t)
+      {
+        next = site[start + t] ? t : next;
+        const double d = (next - t) * s;
+        if (next >= 0 && d * d < g[start + t])
+        {
+          g[start + t] = static_cast<float>(d * d);
+          f[start + t] = static_cast<std::uint32_t>(start + next);
+        }
+      }
+    });
+}
+} // namespace
+
+int ResolveThreads(int threads)
+{
+  return threads > 0 ? threads : omp_get_max_threads();
+}
+
+FaceIndexer::FaceIndexer(const GridGeometry& geometry)
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    HalfSpacing[a] = 0.5 * geometry.Spacing[a];
+  }
+  W = 2 * static_cast<std::uint64_t>(std::max(1, geometry.Dims[0])) - 1;
+  H = 2 * static_cast<std::uint64_t>(std::max(1, geometry.Dims[1])) - 1;
+  const std::uint64_t D = 2 * static_cast<std::uint64_t>(std::max(1, geometry.Dims[2])) - 1;
+  FitsInt32 = W * H * D < NoFeature;
+}
+
+void FaceIndexer::Decode(std::uint32_t id, int& x2, int& y2, int& z2) const
+{
+  const std::uint64_t rest = id / W;
+  x2 = static_cast<int>(id % W);
+  y2 = static_cast<int>(rest % H);
+  z2 = static_cast<int>(rest / H);
+}
+
+Vec3 FaceIndexer::Position(std::uint32_t id) const
+{
+  int x, y, z;
+  this->Decode(id, x, y, z);
+  return { x * HalfSpacing[0], y * HalfSpacing[1], z * HalfSpacing[2] };
+}
+
+DistanceField BoundaryDistanceTransform(const LabelGrid& grid, int threads)
+{
+  threads = ResolveThreads(threads);
+  const GridGeometry& geometry = grid.Geometry;
+  const std::size_t n = geometry.NumberOfVoxels();
+  const FaceIndexer faces(geometry);
+  DistanceField result;
+  result.Distance.assign(n, Infinity);
+  result.Feature.assign(n, NoFeature);
+  std::vector<float> g(n);
+  std::vector<std::uint32_t> f(n);
+  // One exact transform per face orientation (its sites lie on a lattice shifted by half a
+  // voxel along that axis only), then the minimum over the three.
+  for (int axis = 0; axis < 3; ++axis)
+  {
+    result.NumberOfBoundaryFaces += FacePass(grid, faces, axis, threads, g, f);
+    for (int other = 0; other < 3; ++other)
+    {
+      if (other != axis)
+      {
+        EnvelopePass(geometry, other, threads, g, f);
+      }
+    }
+    const std::int64_t count = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::int64_t p = 0; p < count; ++p)
+    {
+      if (g[p] < result.Distance[p]) // ties keep the lower axis: deterministic
+      {
+        result.Distance[p] = g[p];
+        result.Feature[p] = f[p];
+      }
+    }
+  }
+  const std::int64_t count = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::int64_t p = 0; p < count; ++p)
+  {
+    result.Distance[p] = std::sqrt(result.Distance[p]);
+  }
+  return result;
+}
+
+void SiteDistanceTransform(const GridGeometry& geometry,
+  const std::vector<std::uint8_t>& site,
+  int threads,
+  std::vector<float>& squaredDistance,
+  std::vector<std::uint32_t>& nearest)
+{
+  threads = ResolveThreads(threads);
+  const std::size_t n = geometry.NumberOfVoxels();
+  squaredDistance.resize(n);
+  nearest.resize(n);
+  SitePass(geometry, site, threads, squaredDistance, nearest);
+  EnvelopePass(geometry, 1, threads, squaredDistance, nearest);
+  EnvelopePass(geometry, 2, threads, squaredDistance, nearest);
+}
+} // namespace voxeltet

@@ -1,0 +1,63 @@
+// Exact Euclidean distance transforms with feature transform on a voxel grid (ALGORITHM.md
+// section 2): separable, linear time (Felzenszwalb-Huttenlocher lower envelopes, the same
+// construction as Maurer et al. 2003), one OpenMP loop over the grid lines of each pass.
+#pragma once
+
+#include "Common/LabelGrid.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace voxeltet
+{
+/// A boundary face is identified by its midpoint on the doubled grid: voxel (i,j,k) is at
+/// (2i, 2j, 2k) and the face between (i,j,k) and (i+1,j,k) at (2i+1, 2j, 2k) (one odd
+/// coordinate). FaceId packs these doubled coordinates into one 32-bit index.
+class FaceIndexer
+{
+public:
+  explicit FaceIndexer(const GridGeometry& geometry);
+  /// False when the doubled grid has more than 2^32 - 1 points (about 1600^3 voxels).
+  bool Fits() const { return this->FitsInt32; }
+  std::uint32_t Pack(int x2, int y2, int z2) const
+  {
+    return static_cast<std::uint32_t>(
+      x2 + this->W * (static_cast<std::uint64_t>(y2) + static_cast<std::uint64_t>(this->H) * z2));
+  }
+  /// The doubled coordinates of a face (or voxel) id.
+  void Decode(std::uint32_t id, int& x2, int& y2, int& z2) const;
+  /// Midpoint of a face (or a voxel centre, all coordinates even) in grid coordinates.
+  Vec3 Position(std::uint32_t id) const;
+
+private:
+  Vec3 HalfSpacing;
+  std::uint64_t W = 0, H = 0;
+  bool FitsInt32 = false;
+};
+
+constexpr std::uint32_t NoFeature = 0xFFFFFFFFu;
+
+/// Distance from each voxel centre to the nearest boundary-face midpoint, with that face.
+struct DistanceField
+{
+  std::vector<float> Distance;        // physical units; meaningless where Feature == NoFeature
+  std::vector<std::uint32_t> Feature; // FaceIndexer id of the nearest face, or NoFeature
+  std::size_t NumberOfBoundaryFaces = 0;
+};
+
+/// The boundary set dO: every face between two 6-neighbours of different Material
+/// (Outside included). The image frame is not a boundary: the volume is cut there.
+/// threads <= 0: all cores. Exact: equals the brute-force minimum over all boundary faces.
+DistanceField BoundaryDistanceTransform(const LabelGrid& grid, int threads);
+
+/// Squared distance (physical) from each voxel centre to the nearest voxel with site[p] != 0,
+/// and that voxel's index (or NoFeature when there is no site at all).
+void SiteDistanceTransform(const GridGeometry& geometry,
+  const std::vector<std::uint8_t>& site,
+  int threads,
+  std::vector<float>& squaredDistance,
+  std::vector<std::uint32_t>& nearest);
+
+/// Number of threads to use for a request (<= 0: all cores).
+int ResolveThreads(int threads);
+} // namespace voxeltet

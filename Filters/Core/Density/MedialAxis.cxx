@@ -1,0 +1,205 @@
+#include "Density/MedialAxis.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace voxeltet
+{
+namespace
+{
+using Point = std::array<float, 3>;
+const double CosShallow = std::cos(ShallowAngle * M_PI / 180.0);
+
+double Dot(const Point& a, const Point& b)
+{
+  return double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2];
+}
+
+Point Minus(const Point& a, const Point& b)
+{
+  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
+}
+
+/// Everything a pair test needs: the feature point of every voxel, decoded once.
+struct PairTest
+{
+  const LabelGrid& Grid;
+  std::vector<Point> Feature;
+  std::vector<std::uint8_t> HasFeature;
+  double CosMax = 1.0;
+  double ShallowDepth2 = 0;
+
+  Point Centre(int i, int j, int k) const
+  {
+    const Vec3 c = Grid.Geometry.Centre(i, j, k);
+    return { float(c[0]), float(c[1]), float(c[2]) };
+  }
+  /// True when the features f_a of voxel a and f_b of voxel b look like two sides of a
+  /// feature: far enough apart and seen under a wide enough angle.
+  bool Opposite(const Point& fa, const Point& ca, const Point& fb, const Point& cb) const
+  {
+    const Point u = Minus(fa, ca), w = Minus(fb, cb), sep = Minus(fa, fb), step = Minus(ca, cb);
+    const double sep2 = Dot(sep, sep), uu = Dot(u, u), ww = Dot(w, w);
+    // Near the boundary only nearly opposite features count (a thin part): the staircase of
+    // a voxelised surface makes pairs at 60-90 degrees there.
+    const double cosMax = std::min(uu, ww) < ShallowDepth2 ? std::min(CosMax, CosShallow) : CosMax;
+    return sep2 > 0 &&
+           sep2 >= MinimumFeatureSeparation * MinimumFeatureSeparation * Dot(step, step) &&
+           Dot(u, w) <= cosMax * std::sqrt(uu * ww);
+  }
+  /// The voxel of the pair (a, b), a < b, that the pair marks medial: 0 for a, 1 for b, -1
+  /// for none. Both voxels evaluate it in this order, so the decision is symmetric.
+  int Marks(std::size_t a, const Point& ca, std::size_t b, const Point& cb, bool valid) const
+  {
+    if (!valid || !Opposite(Feature[a], ca, Feature[b], cb))
+    {
+      return -1;
+    }
+    // A voxel at equal distance from several faces (a staircase) keeps only one of them as
+    // its feature: the pair counts only if every nearest face of a, against every nearest
+    // face of b, passes. The neighbours' features stand for the ties, except the partner's
+    // (in a thin part the partner's face is the other side).
+    {
+      const std::vector<Point> ta = Ties(a, ca, b), tb = Ties(b, cb, a);
+      for (const Point& fa : ta)
+      {
+        for (const Point& fb : tb)
+        {
+          if (!Opposite(fa, ca, fb, cb))
+          {
+            return -1;
+          }
+        }
+      }
+    }
+    // Sign of |m - fb|^2 - |m - fa|^2 at the midpoint m: which side the bisector lies on.
+    const Point m{ 0.5f * (ca[0] + cb[0]), 0.5f * (ca[1] + cb[1]), 0.5f * (ca[2] + cb[2]) };
+    const Point ma = Minus(m, Feature[a]), mb = Minus(m, Feature[b]);
+    return Dot(mb, mb) - Dot(ma, ma) > 0 ? 1 : 0;
+  }
+  bool Shallow(std::size_t p, const Point& cp) const
+  {
+    const Point u = Minus(Feature[p], cp);
+    return Dot(u, u) < ShallowDepth2;
+  }
+  /// The features of p and its 6-neighbours but `partner` that are as near to p as p's own.
+  std::vector<Point> Ties(std::size_t p, const Point& cp, std::size_t partner) const
+  {
+    const GridGeometry& g = Grid.Geometry;
+    const Point own = Minus(Feature[p], cp);
+    const double d2 = Dot(own, own), tolerance = 1e-6 * d2 + 1e-9;
+    std::vector<Point> ties{ Feature[p] };
+    int c[3];
+    g.IJK(p, c[0], c[1], c[2]);
+    const std::size_t strides[3] = {
+      1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1]
+    };
+    for (int axis = 0; axis < 3; ++axis)
+    {
+      for (int s = -1; s <= 1; s += 2)
+      {
+        if (c[axis] + s < 0 || c[axis] + s >= g.Dims[axis])
+        {
+          continue;
+        }
+        const std::size_t q = s > 0 ? p + strides[axis] : p - strides[axis];
+        const Point v = Minus(Feature[q], cp);
+        if (q != partner && HasFeature[q] && std::abs(Dot(v, v) - d2) <= tolerance)
+        {
+          ties.push_back(Feature[q]);
+        }
+      }
+    }
+    return ties;
+  }
+};
+
+/// A 1-voxel-thick part: boundary faces on both sides along an axis, and at most four
+/// boundary faces in all (the tip of a 1-voxel bump has five).
+bool IsThinVoxel(const LabelGrid& grid, int i, int j, int k)
+{
+  const GridGeometry& g = grid.Geometry;
+  const std::int32_t own = grid.Material[g.Index(i, j, k)];
+  const int c[3] = { i, j, k };
+  int faces = 0;
+  bool opposite = false;
+  for (int a = 0; a < 3; ++a)
+  {
+    bool side[2] = { false, false };
+    for (int s = 0; s < 2; ++s)
+    {
+      int n[3] = { c[0], c[1], c[2] };
+      n[a] += s ? 1 : -1;
+      if (n[a] >= 0 && n[a] < g.Dims[a])
+      {
+        side[s] = grid.Material[g.Index(n[0], n[1], n[2])] != own;
+        faces += side[s] ? 1 : 0;
+      }
+    }
+    opposite = opposite || (side[0] && side[1]);
+  }
+  return opposite && faces <= 4;
+}
+} // namespace
+
+std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
+  const DistanceField& distance,
+  double pruningAngle,
+  int threads)
+{
+  threads = ResolveThreads(threads);
+  const GridGeometry& g = grid.Geometry;
+  const std::int64_t n = static_cast<std::int64_t>(g.NumberOfVoxels());
+  PairTest test{
+    grid, std::vector<Point>(n), std::vector<std::uint8_t>(n), std::cos(pruningAngle * M_PI / 180.0)
+  };
+  const double coarsest = *std::max_element(g.Spacing.begin(), g.Spacing.end());
+  test.ShallowDepth2 = ShallowDepth * ShallowDepth * coarsest * coarsest;
+  const FaceIndexer faces(g);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::int64_t p = 0; p < n; ++p)
+  {
+    const Vec3 f =
+      distance.Feature[p] == NoFeature ? Vec3{ 0, 0, 0 } : faces.Position(distance.Feature[p]);
+    test.Feature[p] = { float(f[0]), float(f[1]), float(f[2]) };
+    test.HasFeature[p] = distance.Feature[p] != NoFeature ? 1 : 0;
+  }
+  std::vector<std::uint8_t> medial(n, 0);
+  const std::size_t strides[3] = { 1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1] };
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int k = 0; k < g.Dims[2]; ++k)
+    for (int j = 0; j < g.Dims[1]; ++j)
+      for (int i = 0; i < g.Dims[0]; ++i)
+      {
+        const std::size_t p = g.Index(i, j, k);
+        if (distance.Feature[p] == NoFeature)
+        {
+          continue;
+        }
+        bool mark = IsThinVoxel(grid, i, j, k);
+        const Point cp = test.Centre(i, j, k);
+        for (int a = 0; a < 3 && !mark; ++a)
+        {
+          for (int s = -1; s <= 1 && !mark; s += 2)
+          {
+            int nb[3] = { i, j, k };
+            nb[a] += s;
+            if (nb[a] < 0 || nb[a] >= g.Dims[a])
+            {
+              continue;
+            }
+            const std::size_t q = s > 0 ? p + strides[a] : p - strides[a];
+            const bool valid =
+              grid.Material[q] == grid.Material[p] && distance.Feature[q] != NoFeature;
+            const Point cq = test.Centre(nb[0], nb[1], nb[2]);
+            // Canonical order: the lower index first; p is marked when the pair says so.
+            mark =
+              s > 0 ? test.Marks(p, cp, q, cq, valid) == 0 : test.Marks(q, cq, p, cp, valid) == 1;
+          }
+        }
+        medial[p] = mark ? 1 : 0;
+      }
+  return medial;
+}
+} // namespace voxeltet

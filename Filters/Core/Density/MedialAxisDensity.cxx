@@ -1,0 +1,448 @@
+#include "Density/MedialAxisDensity.h"
+
+#include "Density/DistanceTransform.h"
+#include "Density/MedialAxis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace voxeltet
+{
+namespace
+{
+constexpr int MaximumSizingRounds = 50;
+
+/// The site of the sizing field a voxel currently uses: a domain voxel y with a boundary face
+/// and its weight lfs(y).
+struct SizingSite
+{
+  std::int16_t I = 0, J = 0, K = 0;
+  float Weight = 0;
+};
+
+/// Deterministic sum over the voxels: fixed partials per slab k, added in order.
+template<typename Term>
+double SlabSum(const GridGeometry& g, int threads, Term&& term)
+{
+  std::vector<double> partial(g.Dims[2], 0.0);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int k = 0; k < g.Dims[2]; ++k)
+  {
+    double sum = 0;
+    const std::size_t begin = g.Index(0, 0, k), end = begin + std::size_t(g.Dims[0]) * g.Dims[1];
+    for (std::size_t p = begin; p < end; ++p)
+    {
+      sum += term(p);
+    }
+    partial[k] = sum;
+  }
+  double total = 0;
+  for (double s : partial)
+  {
+    total += s;
+  }
+  return total;
+}
+
+/// Mean of the midpoints of the boundary faces of voxel (i,j,k) (the boundary point beta_p of
+/// ALGORITHM.md section 3); false when it has none.
+bool BoundaryPoint(const LabelGrid& grid, int i, int j, int k, Vec3& beta)
+{
+  const GridGeometry& g = grid.Geometry;
+  const std::int32_t own = grid.Material[g.Index(i, j, k)];
+  const Vec3 c = g.Centre(i, j, k);
+  beta = { 0, 0, 0 };
+  int count = 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    for (int s = -1; s <= 1; s += 2)
+    {
+      int n[3] = { i, j, k };
+      n[a] += s;
+      if (n[a] >= 0 && n[a] < g.Dims[a] && grid.Material[g.Index(n[0], n[1], n[2])] != own)
+      {
+        Vec3 f = c;
+        f[a] += 0.5 * s * g.Spacing[a];
+        for (int b = 0; b < 3; ++b)
+        {
+          beta[b] += f[b];
+        }
+        ++count;
+      }
+    }
+  }
+  for (int b = 0; b < 3 && count > 0; ++b)
+  {
+    beta[b] /= count;
+  }
+  return count > 0;
+}
+
+double Length(const Vec3& a, const Vec3& b)
+{
+  return std::sqrt(
+    (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+} // namespace
+
+MedialAxisDensity::MedialAxisDensity(const MedialAxisDensityParameters& parameters)
+  : Parameters(parameters)
+{
+}
+
+std::string MedialAxisDensity::Validate(const LabelGrid& grid,
+  const std::vector<float>& userDensity) const
+{
+  const MedialAxisDensityParameters& p = this->Parameters;
+  const GridGeometry& g = grid.Geometry;
+  if (!(p.Gradation > 0) || !std::isfinite(p.Gradation))
+  {
+    return "Gradation K must be > 0 (got " + std::to_string(p.Gradation) + ")";
+  }
+  if (!(p.MinimumSize >= 0) || !(p.MaximumSize >= 0) || !std::isfinite(p.MinimumSize) ||
+      !std::isfinite(p.MaximumSize))
+  {
+    return "MinimumSize and MaximumSize must be finite and >= 0 (0: automatic)";
+  }
+  if (p.MinimumSize > 0 && p.MaximumSize > 0 && p.MinimumSize > p.MaximumSize)
+  {
+    return "MinimumSize (" + std::to_string(p.MinimumSize) + ") is larger than MaximumSize (" +
+           std::to_string(p.MaximumSize) + ")";
+  }
+  if (!(p.MedialAxisPruning >= 0 && p.MedialAxisPruning <= 180))
+  {
+    return "MedialAxisPruning must be an angle in [0, 180] degrees";
+  }
+  if (p.NumberOfVertices < 1)
+  {
+    return "NumberOfVertices must be at least 1";
+  }
+  if (grid.Material.size() != g.NumberOfVoxels() || g.NumberOfVoxels() == 0)
+  {
+    return "the label grid is empty or does not match its dimensions";
+  }
+  if (*std::max_element(g.Dims.begin(), g.Dims.end()) > 32767 || !FaceIndexer(g).Fits())
+  {
+    return "the volume is too large for the density map (at most 32767 voxels an axis and "
+           "about 1600^3 voxels)";
+  }
+  if (!userDensity.empty() && userDensity.size() != g.NumberOfVoxels())
+  {
+    return "the user density must have one value per voxel";
+  }
+  if (grid.NumberOfDomainVoxels() == 0)
+  {
+    return "every voxel is background: there is no domain to make a density for";
+  }
+  return {};
+}
+
+MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
+  const std::vector<float>& userDensity,
+  Progress& progress) const
+{
+  MedialAxisDensityResult result;
+  result.Message = this->Validate(grid, userDensity);
+  if (!result.Message.empty())
+  {
+    result.Reason = StopReason::Error;
+    return result;
+  }
+  const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
+  const std::size_t n = grid.Geometry.NumberOfVoxels();
+  const auto stop = [&progress](double fraction, const char* phase)
+  {
+    progress.Report(fraction, phase);
+    return progress.ShouldStop();
+  };
+  stop(0.0, "Distance transform");
+  DistanceField distance = BoundaryDistanceTransform(grid, threads);
+  result.NumberOfBoundaryFaces = distance.NumberOfBoundaryFaces;
+  result.Distance = std::move(distance.Distance);
+  result.LocalFeatureSize.assign(n, 0.0f);
+  result.MedialAxis.assign(n, 0);
+  bool uniform = this->Parameters.Uniform;
+  if (result.NumberOfBoundaryFaces == 0)
+  {
+    // One label fills the whole image: no feature anywhere. The documented result is
+    // Distance = -1 and a uniform density.
+    result.Distance.assign(n, -1.0f);
+    uniform = true;
+    result.Message = "the volume has no boundary (a single label and no background): the "
+                     "density is uniform";
+  }
+  else
+  {
+    if (stop(0.4, "Medial axis"))
+    {
+      result.Reason = StopReason::Aborted;
+      return result;
+    }
+    result.MedialAxis =
+      ComputeMedialAxis(grid, distance, this->Parameters.MedialAxisPruning, threads);
+    result.NumberOfMedialVoxels = static_cast<std::size_t>(
+      std::count(result.MedialAxis.begin(), result.MedialAxis.end(), std::uint8_t(1)));
+    if (stop(0.55, "Local feature size"))
+    {
+      result.Reason = StopReason::Aborted;
+      return result;
+    }
+    this->LocalFeatureSize(grid, result);
+  }
+  if (stop(0.7, "Sizing field"))
+  {
+    result.Reason = StopReason::Aborted;
+    return result;
+  }
+  result.Size.assign(n, 0.0f);
+  if (!uniform)
+  {
+    result.NumberOfSizingRounds = this->SizingField(grid, distance.Feature, result);
+  }
+  else
+  {
+    const double volume = grid.NumberOfDomainVoxels() * grid.Geometry.VoxelVolume();
+    const float h = static_cast<float>(std::cbrt(volume / this->Parameters.NumberOfVertices));
+    for (std::size_t p = 0; p < n; ++p)
+    {
+      result.Size[p] = grid.Material[p] == Outside ? 0.0f : h;
+    }
+    result.MinimumSize = result.MaximumSize = h;
+  }
+  progress.Report(0.9, "Density");
+  const std::string error = this->Normalise(grid, userDensity, result);
+  if (!error.empty())
+  {
+    result = MedialAxisDensityResult();
+    result.Reason = StopReason::Error;
+    result.Message = error;
+    return result;
+  }
+  progress.Report(1.0, "Density");
+  return result;
+}
+
+// lfs(y) = distance from the boundary point y of a voxel to the nearest medial voxel
+// (ALGORITHM.md section 2), by a second exact transform whose sites are the medial voxels.
+void MedialAxisDensity::LocalFeatureSize(const LabelGrid& grid,
+  MedialAxisDensityResult& result) const
+{
+  const GridGeometry& g = grid.Geometry;
+  const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
+  std::vector<float> squared;
+  std::vector<std::uint32_t> nearest;
+  SiteDistanceTransform(g, result.MedialAxis, threads, squared, nearest);
+  // Without any medial voxel (only specks), the deepest distance stands in for the feature
+  // size. A boundary face is at least half a voxel from any voxel centre: the floor.
+  float deepest = 0;
+  for (std::size_t p = 0; p < result.Distance.size(); ++p)
+  {
+    deepest = grid.Material[p] == Outside ? deepest : std::max(deepest, result.Distance[p]);
+  }
+  const double floor = 0.5 * *std::min_element(g.Spacing.begin(), g.Spacing.end());
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int k = 0; k < g.Dims[2]; ++k)
+    for (int j = 0; j < g.Dims[1]; ++j)
+      for (int i = 0; i < g.Dims[0]; ++i)
+      {
+        const std::size_t p = g.Index(i, j, k);
+        Vec3 beta;
+        if (grid.Material[p] == Outside || !BoundaryPoint(grid, i, j, k, beta))
+        {
+          continue;
+        }
+        double lfs = deepest;
+        if (nearest[p] != NoFeature)
+        {
+          int mi, mj, mk;
+          g.IJK(nearest[p], mi, mj, mk);
+          lfs = Length(beta, g.Centre(mi, mj, mk));
+        }
+        result.LocalFeatureSize[p] = static_cast<float>(std::max(lfs, floor));
+      }
+}
+
+namespace
+{
+/// The state of the sizing propagation: h and its site per voxel.
+struct Sizing
+{
+  const LabelGrid& Grid;
+  double K;
+  std::vector<float> H;
+  std::vector<SizingSite> Site;
+
+  float Candidate(int i, int j, int k, const SizingSite& y) const
+  {
+    const Vec3& s = Grid.Geometry.Spacing;
+    const double dx = (i - y.I) * s[0], dy = (j - y.J) * s[1], dz = (k - y.K) * s[2];
+    return static_cast<float>(y.Weight + K * std::sqrt(dx * dx + dy * dy + dz * dz));
+  }
+  /// Offers the site of voxel q to voxel p = (i,j,k); true when h(p) decreased.
+  bool Offer(std::size_t p, int i, int j, int k, std::size_t q)
+  {
+    if (Grid.Material[q] == Outside)
+    {
+      return false;
+    }
+    const float c = Candidate(i, j, k, Site[q]);
+    if (c < H[p])
+    {
+      H[p] = c;
+      Site[p] = Site[q];
+      return true;
+    }
+    return false;
+  }
+  /// Forward and backward sweeps along every line of one axis; false if nothing changed.
+  bool Sweep(int axis, int threads);
+};
+
+bool Sizing::Sweep(int axis, int threads)
+{
+  const GridGeometry& g = Grid.Geometry;
+  const int inner = axis == 0 ? 1 : 0, outer = axis == 2 ? 1 : 2;
+  const std::size_t strides[3] = { 1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1] };
+  const std::size_t stride = strides[axis];
+  bool changed = false;
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(|| : changed)
+  for (int v = 0; v < g.Dims[outer]; ++v)
+    for (int u = 0; u < g.Dims[inner]; ++u)
+    {
+      int c[3];
+      c[inner] = u;
+      c[outer] = v;
+      c[axis] = 0;
+      const std::size_t start = g.Index(c[0], c[1], c[2]);
+      for (int t = 1; t < g.Dims[axis]; ++t)
+      {
+        const std::size_t p = start + t * stride;
+        c[axis] = t;
+        if (Grid.Material[p] != Outside && Offer(p, c[0], c[1], c[2], p - stride))
+        {
+          changed = true;
+        }
+      }
+      for (int t = g.Dims[axis] - 2; t >= 0; --t)
+      {
+        const std::size_t p = start + t * stride;
+        c[axis] = t;
+        if (Grid.Material[p] != Outside && Offer(p, c[0], c[1], c[2], p + stride))
+        {
+          changed = true;
+        }
+      }
+    }
+  return changed;
+}
+} // namespace
+
+// h(x) = min over boundary voxels y of lfs(y) + K |x - y| (Alliez et al. 2005), clamped.
+// Start from the nearest boundary face's voxel, then propagate sites along the grid lines
+// until nothing changes: then h(p) <= h(q) + K |p - q| for all 6-neighbours (K-Lipschitz).
+int MedialAxisDensity::SizingField(const LabelGrid& grid,
+  const std::vector<std::uint32_t>& feature,
+  MedialAxisDensityResult& result) const
+{
+  const GridGeometry& g = grid.Geometry;
+  const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
+  const std::size_t n = g.NumberOfVoxels();
+  Sizing sizing{
+    grid, this->Parameters.Gradation, std::vector<float>(n, 0.0f), std::vector<SizingSite>(n)
+  };
+  const FaceIndexer faces(g);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int k = 0; k < g.Dims[2]; ++k)
+    for (int j = 0; j < g.Dims[1]; ++j)
+      for (int i = 0; i < g.Dims[0]; ++i)
+      {
+        const std::size_t p = g.Index(i, j, k);
+        if (grid.Material[p] == Outside)
+        {
+          continue;
+        }
+        // The two voxels of the nearest face: take the one of p's material, else the other.
+        int twice[3], lo[3], hi[3];
+        faces.Decode(feature[p], twice[0], twice[1], twice[2]);
+        for (int a = 0; a < 3; ++a)
+        {
+          lo[a] = twice[a] / 2;
+          hi[a] = (twice[a] + 1) / 2;
+        }
+        std::size_t y = g.Index(hi[0], hi[1], hi[2]);
+        if (grid.Material[y] != grid.Material[p] || result.LocalFeatureSize[y] == 0)
+        {
+          const std::size_t other = g.Index(lo[0], lo[1], lo[2]);
+          y = result.LocalFeatureSize[other] > 0 ? other : y;
+        }
+        int yi, yj, yk;
+        g.IJK(y, yi, yj, yk);
+        sizing.Site[p] = {
+          std::int16_t(yi), std::int16_t(yj), std::int16_t(yk), result.LocalFeatureSize[y]
+        };
+        sizing.H[p] = sizing.Candidate(i, j, k, sizing.Site[p]);
+      }
+  int rounds = 0;
+  for (bool changed = true; changed && rounds < MaximumSizingRounds; ++rounds)
+  {
+    changed = false;
+    for (int axis = 0; axis < 3; ++axis)
+    {
+      changed = sizing.Sweep(axis, threads) || changed;
+    }
+  }
+  const MedialAxisDensityParameters& p = this->Parameters;
+  const double maxSpacing = *std::max_element(g.Spacing.begin(), g.Spacing.end());
+  result.MaximumSize = p.MaximumSize > 0 ? p.MaximumSize : std::numeric_limits<double>::infinity();
+  result.MinimumSize = p.MinimumSize > 0 ? p.MinimumSize : std::min(maxSpacing, result.MaximumSize);
+  for (std::size_t q = 0; q < n; ++q)
+  {
+    result.Size[q] = grid.Material[q] == Outside
+                       ? 0.0f
+                       : static_cast<float>(
+                           std::clamp<double>(sizing.H[q], result.MinimumSize, result.MaximumSize));
+  }
+  return rounds;
+}
+
+// rho = c h^-5 u, with c such that the integral of rho^(3/5) (the asymptotic number of CVD
+// sites per unit volume, Gersho 1979 in 3D) over the domain is NumberOfVertices.
+std::string MedialAxisDensity::Normalise(const LabelGrid& grid,
+  const std::vector<float>& userDensity,
+  MedialAxisDensityResult& result) const
+{
+  const GridGeometry& g = grid.Geometry;
+  const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
+  const bool painted = !userDensity.empty();
+  const double sites = SlabSum(g,
+    threads,
+    [&](std::size_t p)
+    {
+      if (grid.Material[p] == Outside)
+      {
+        return 0.0;
+      }
+      const double h = result.Size[p];
+      return std::pow(painted ? double(userDensity[p]) : 1.0, 0.6) / (h * h * h);
+    });
+  if (!(sites > 0) || !std::isfinite(sites))
+  {
+    return "the user density is zero on the whole domain";
+  }
+  const double scale =
+    std::pow(this->Parameters.NumberOfVertices / (sites * g.VoxelVolume()), 5.0 / 3.0);
+  const std::size_t n = g.NumberOfVoxels();
+  result.Density.assign(n, 0.0f);
+  for (std::size_t p = 0; p < n; ++p)
+  {
+    if (grid.Material[p] != Outside)
+    {
+      const double h = result.Size[p];
+      const double u = painted ? userDensity[p] : 1.0;
+      result.Density[p] = static_cast<float>(scale * u / (h * h * h * h * h));
+    }
+  }
+  return {};
+}
+} // namespace voxeltet
