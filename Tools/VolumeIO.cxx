@@ -235,7 +235,7 @@ bool WriteImage(const std::string& path, vtkImageData* image, std::string& error
   writer->SetInputData(image);
   writer->SetFileName(path.c_str());
   writer->SetCompressorTypeToZLib();
-  if (writer->Write() != 1)
+  if (writer->Write() != 1 || writer->GetErrorCode() != 0)
   {
     error = "cannot write '" + path + "'";
     return false;
@@ -251,7 +251,7 @@ bool WriteXMLMesh(const std::string& path, vtkUnstructuredGrid* grid, std::strin
   writer->SetInputData(grid);
   writer->SetFileName(path.c_str());
   writer->SetCompressorTypeToZLib();
-  if (writer->Write() != 1)
+  if (writer->Write() != 1 || writer->GetErrorCode() != 0)
   {
     error = "cannot write '" + path + "'";
     return false;

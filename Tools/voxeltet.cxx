@@ -149,7 +149,7 @@ void AddGeneralOptions(voxeltet::CommandLine& cli, Settings& s)
     0,
     g,
     "last stage to run: density, clustering, dual or optimizer (default: the last this build "
-    "has)",
+    "has); for a mesh input, dual = check and convert only",
     "NAME",
     [] { return std::string(Info(LastAvailableStage()).Name); },
     [&s](const std::string& v, std::string& error)
@@ -279,12 +279,6 @@ bool ValidateSettings(const voxeltet::CommandLine& cli, const Settings& s, std::
       return false;
     }
   }
-  if (!Info(s.LastStage).Available)
-  {
-    error = std::string("this build has no ") + Info(s.LastStage).ClassName + " (stage " +
-            Info(s.LastStage).Name + ")";
-    return false;
-  }
   return true;
 }
 
@@ -295,6 +289,11 @@ bool ValidateOutputs(const Settings& s, bool meshInput, std::string& error)
   if (meshInput && s.StageGiven && !Info(s.LastStage).MakesMesh)
   {
     error = "the input is a mesh: --stage must be dual (convert only) or optimizer";
+    return false;
+  }
+  if (meshInput && s.StageGiven && s.LastStage == Stage::Optimizer && !HasFlips)
+  {
+    error = "this build has no vtkTetFlipOptimizer to optimise the input mesh";
     return false;
   }
   for (int i = static_cast<int>(Stage::Clustering);

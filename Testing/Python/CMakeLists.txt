@@ -8,3 +8,26 @@ function(voxeltet_python_test name script)
     ENVIRONMENT "PYTHONPATH=${voxeltet_python_path};VOXELTET_DATA_DIR=${PROJECT_SOURCE_DIR}/Data;VOXELTET_BIN_DIR=${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}"
     PASS_REGULAR_EXPRESSION "VOXELTET-OK" FAIL_REGULAR_EXPRESSION "Traceback|VOXELTET-FAIL")
 endfunction()
+
+# The wrapped module in plain Python (pvpython and Debian's python3.11).
+voxeltet_python_test(Python.ImportInPvpython test_import.py ${PVPYTHON_EXECUTABLE})
+voxeltet_python_test(Python.ImportInPython3 test_import.py ${Python3_EXECUTABLE})
+# The command-line tool: every input and output format, help, exit codes and messages.
+voxeltet_python_test(Python.CliInputFormats test_cli_inputs.py ${Python3_EXECUTABLE})
+voxeltet_python_test(Python.CliOutputFormats test_cli_outputs.py ${Python3_EXECUTABLE})
+voxeltet_python_test(Python.CliErrors test_cli_errors.py ${Python3_EXECUTABLE})
+# The plugin: pvpython, a pvserver started by the test, the GUI under Xvfb (a screenshot).
+if (VOXELTET_BUILD_PLUGIN)
+  voxeltet_python_test(Python.PluginChainInPvpython test_pvpython_plugin.py ${PVPYTHON_EXECUTABLE})
+  voxeltet_python_test(Python.PluginChainClientServer test_client_server.py ${PVPYTHON_EXECUTABLE})
+  voxeltet_python_test(Python.PluginChainInGui test_gui.py ${Python3_EXECUTABLE})
+  foreach (voxeltet_plugin_test IN ITEMS PluginChainInPvpython PluginChainClientServer
+      PluginChainInGui)
+    set_property(TEST Python.${voxeltet_plugin_test} APPEND PROPERTY ENVIRONMENT
+      "VOXELTET_PLUGIN=$<TARGET_FILE:VoxelTetPlugin>")
+    set_property(TEST Python.${voxeltet_plugin_test} PROPERTY TIMEOUT 300)
+  endforeach ()
+  # The GUI test keeps its screenshot here (Documentation/ shows a copy of it).
+  set_property(TEST Python.PluginChainInGui APPEND PROPERTY ENVIRONMENT
+    "VOXELTET_SCREENSHOT=${CMAKE_BINARY_DIR}/Testing/voxeltet-gui.png")
+endif ()

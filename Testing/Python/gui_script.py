@@ -1,0 +1,50 @@
+"""Runs inside the ParaView GUI (paraview --script=gui_script.py, started by test_gui.py): the
+chain applied in the GUI session, shown in the render view, a screenshot saved. The GUI does not
+exit by itself and its print output is lost, so the results go to a JSON file and the script
+ends the process with os._exit."""
+import json
+import os
+import sys
+import traceback
+
+out = os.environ["VOXELTET_GUI_OUT"]
+result = {"ok": False}
+try:
+    sys.path.insert(0, os.environ["VOXELTET_TEST_DIR"])
+    from paraview import simple
+    from voxeltet_chain import proxies_in, run_chain
+
+    # PV_PLUGIN_PATH made the GUI load the plugin at startup: its functions are in simple.
+    ns = dict(vars(simple))
+    result["stages"] = proxies_in(ns)
+    clusters = int(os.environ["VOXELTET_GUI_CLUSTERS"])
+    last, clustering, made = run_chain(ns, simple, os.environ["VOXELTET_GUI_VOLUME"], clusters)
+    view = simple.GetActiveViewOrCreate("RenderView")
+    display = simple.Show(last, view)
+    if last is clustering:
+        display.SetRepresentationType("Slice")  # a slice through the clusters
+        simple.ColorBy(display, ("POINTS", "ClusterId"))
+    else:
+        display.SetRepresentationType("Surface With Edges")
+        simple.ColorBy(display, ("CELLS", "MaterialId"))
+    display.RescaleTransferFunctionToDataRange(True, False)
+    view.CameraPosition = [300, -400, 250]
+    view.CameraViewUp = [0, 0, 1]
+    view.ResetCamera()
+    simple.Render(view)
+    simple.SaveScreenshot(os.path.join(out, "screenshot.png"), view, ImageResolution=[800, 600])
+    # What the Pipeline Browser lists: the registered sources.
+    result["pipeline"] = sorted(name for name, _ in simple.GetSources().keys())
+    result["made"] = [p.GetXMLName() for p in made]
+    info = last.GetDataInformation()
+    result["cells"] = info.GetNumberOfCells()
+    result["points"] = info.GetNumberOfPoints()
+    result["last"] = last.GetXMLName()
+    result["sites"] = clustering.GetDataInformation(1).GetNumberOfPoints()
+    result["ok"] = True
+except BaseException:
+    result["error"] = traceback.format_exc()
+finally:
+    with open(os.path.join(out, "result.json"), "w") as f:
+        json.dump(result, f, indent=1)
+    os._exit(0)

@@ -1,0 +1,62 @@
+"""voxeltet reads every input format: a synthetic .vti is written here as .mha, .mhd, .nrrd,
+.nii, .nii.gz and a DICOM series folder, each is meshed (or clustered, in a build without the
+tetrahedralizer), and the result must match the .vti run: same domain, same cluster count, and
+with a mesh the same per-material volumes."""
+import os
+import re
+
+from voxeltet_testing import available_stages, check, finish, make_volume, run_cli, work_dir
+from voxeltet_formats import (labels_of, read_vti, write_dicom_series, write_metaimage,
+                              write_nifti, write_nrrd)
+
+folder = work_dir("cli-inputs")
+vti = make_volume("two-materials", 20, os.path.join(folder, "volume.vti"))
+image = read_vti(vti)
+domain = sum(1 for v in labels_of(image) if v != 0)
+N = 150
+meshing = "vtkCVDDualTetrahedralizer" in available_stages()
+
+inputs = {"vti": vti}
+for ext in ("mha", "mhd"):
+    inputs[ext] = os.path.join(folder, "volume." + ext)
+    write_metaimage(image, inputs[ext])
+inputs["nrrd"] = os.path.join(folder, "volume.nrrd")
+write_nrrd(image, inputs["nrrd"])
+for ext in ("nii", "nii.gz"):
+    inputs[ext] = os.path.join(folder, "volume." + ext)
+    write_nifti(image, inputs[ext])
+inputs["dicom"] = os.path.join(folder, "dicom")
+write_dicom_series(image, inputs["dicom"])
+
+
+def material_volumes(stdout):
+    """{label: volume} from the CLI's material table."""
+    return {int(m.group(1)): float(m.group(3)) for m in
+            re.finditer(r"label\s+(-?\d+):\s+(\d+) tets, volume (\S+)", stdout)}
+
+
+reference = None
+for name, path in inputs.items():
+    out = os.path.join(folder, "out-%s.%s" % (name.replace(".", "-"), "vtu" if meshing else "vti"))
+    stage = [] if meshing else ["--stage", "clustering"]
+    code, stdout, stderr = run_cli([path, "-n", N, "-q", "-o", out] + stage)
+    check(code == 0, "voxeltet reads the %s input (exit %d)" % (name, code), stdout + stderr)
+    check(os.path.isfile(out), "%s: wrote %s" % (name, out))
+    if meshing:
+        volumes = material_volumes(stdout)
+        check(sorted(volumes) == [1, 2], "%s: materials 1 and 2 (%s)" % (name, volumes))
+        check("validity: valid" in stdout, "%s: the mesh is valid" % name)
+        reference = reference or volumes
+        for label, v in volumes.items():
+            check(abs(v - reference[label]) <= 0.02 * reference[label],
+                  "%s: material %d volume %g matches the .vti run's %g"
+                  % (name, label, v, reference[label]))
+    else:
+        clustered = read_vti(out)
+        ids = clustered.GetPointData().GetArray("ClusterId")
+        check(ids is not None, "%s: ClusterId written" % name)
+        values = [int(ids.GetTuple1(i)) for i in range(ids.GetNumberOfTuples())]
+        check(sum(1 for v in values if v >= 0) == domain,
+              "%s: %d domain voxels, as in the .vti" % (name, domain))
+        check(len({v for v in values if v >= 0}) == N, "%s: %d clusters" % (name, N))
+finish(folder)

@@ -1,0 +1,40 @@
+"""pvpython: LoadPlugin, the whole chain through paraview.simple, the output checked (clusters,
+and once the tetrahedralizer exists: tets only, MaterialId, CheckTetMesh validity)."""
+import os
+
+from voxeltet_testing import (available_stages, check, check_mesh_with_cli, finish,
+                              make_volume, plugin_namespace, plugin_path, work_dir)
+from voxeltet_chain import check_clustering, check_mesh, proxies_in, run_chain
+
+from paraview import servermanager, simple
+
+folder = work_dir("pvpython")
+volume = make_volume("two-materials", 24, os.path.join(folder, "two-materials-24.vti"))
+
+ns = plugin_namespace()
+simple.LoadPlugin(plugin_path(), remote=False, ns=ns)
+# The plugin must offer a proxy for every filter class that the wrapped module has.
+stages = available_stages()
+proxies = proxies_in(ns)
+check(len(proxies) == len(stages), "one proxy per module class: %s / %s" % (proxies, stages))
+
+N = 300
+last, clustering, made = run_chain(ns, simple, volume, N)
+check_clustering(simple, clustering, N)
+r = clustering.GetProperty("NumberOfClusters").SMProperty.GetDomain("range")
+check(r is not None and r.GetMinimum(0) == 1, "NumberOfClusters has a range domain from 1")
+
+if "CVDDualTetrahedralizer" in proxies:
+    grid = servermanager.Fetch(last)
+    tets = check_mesh(grid, [1, 2])
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridWriter
+    path = os.path.join(folder, "mesh.vtu")
+    writer = vtkXMLUnstructuredGridWriter()
+    writer.SetInputData(grid)
+    writer.SetFileName(path)
+    check(writer.Write() == 1, "the fetched mesh is written to %s" % path)
+    print(check_mesh_with_cli(path))
+    print("chain %s: %d tets" % (" -> ".join(p.GetXMLName() for p in made), tets))
+else:
+    print("this build has no CVDDualTetrahedralizer: the chain ends at the clustering")
+finish(folder)
