@@ -42,3 +42,8 @@ add_executable(voxeltet-volumes MakeVolumes.cxx)
 target_link_libraries(voxeltet-volumes PRIVATE voxeltet_core VTK::CommonCore VTK::CommonDataModel
   VTK::IOXML)
 target_compile_options(voxeltet-volumes PRIVATE ${voxeltet_warnings})
+
+# voxeltet-bench-clustering: the clustering table of the paper's three sphere cases.
+add_executable(voxeltet-bench-clustering BenchClustering.cxx)
+target_link_libraries(voxeltet-bench-clustering PRIVATE voxeltet_core)
+target_compile_options(voxeltet-bench-clustering PRIVATE ${voxeltet_warnings})

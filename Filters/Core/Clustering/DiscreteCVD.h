@@ -1,5 +1,16 @@
 // Discrete centroidal Voronoi clustering of the domain voxels with boundary-constrained sites
 // (paper section 4.1, ALGORITHM.md section 3).
+//
+// Elements are the domain voxels (Material != Outside) with weight m_p = density_p * voxel
+// volume; the voxel graph and the cluster connectivity are 6-connectivity (face neighbours):
+// every output cluster is non-empty and 6-connected. Steps (see CVDLevel.h): Classify, Seed
+// (density-weighted, one seeded engine), Grow (simultaneous BFS), SwapPass (ACVD edge moves
+// over a queue of cluster-boundary voxels, O(1) per move from per-cluster sums; moves that would
+// empty or disconnect a cluster are refused), RepairConnectivity. The clustering runs coarse to
+// fine: on 2x2x2-downsampled grids while they keep >= 8 voxels per cluster, each level's result
+// projected onto the next finer one and refined there; EnergyPerPass and NumberOfPasses are
+// those of the input grid's level. Classification, projection and downsampling use OpenMP;
+// the passes are sequential, so the result does not depend on NumberOfThreads.
 #pragma once
 
 #include "Common/LabelGrid.h"

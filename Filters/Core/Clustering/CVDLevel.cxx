@@ -1,0 +1,1079 @@
+#include "Clustering/CVDLevel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <queue>
+#include <random>
+
+namespace voxeltet
+{
+namespace cvd
+{
+namespace
+{
+constexpr std::uint8_t Queued = 1;
+constexpr std::uint8_t Visited = 2;
+constexpr std::size_t None = std::numeric_limits<std::size_t>::max();
+// A move whose connectivity the 3x3x3 test cannot decide gets a BFS inside the cluster; past
+// this many voxels it is refused (conservative: connectivity is never broken).
+constexpr std::size_t BfsLimit = 1u << 10;
+
+double Dot(const Vec3& a, const Vec3& b)
+{
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+double Dist2(const Vec3& a, const Vec3& b)
+{
+  const Vec3 d{ a[0] - b[0], a[1] - b[1], a[2] - b[2] };
+  return Dot(d, d);
+}
+} // namespace
+
+void ClusterSums::Add(const Element& e, int sign)
+{
+  const double m = sign * e.m;
+  M += m;
+  Q += sign * e.q;
+  for (int a = 0; a < 3; ++a)
+  {
+    S[a] += m * e.g[a];
+  }
+  Size += sign;
+  if (e.cls < 2)
+  {
+    return;
+  }
+  auto it = std::find_if(
+    Boundary.begin(), Boundary.end(), [&e](const BoundarySums& b) { return b.Key == e.key; });
+  if (it == Boundary.end())
+  {
+    Boundary.push_back(BoundarySums{ e.key, e.cls, 0, 0, { 0, 0, 0 } });
+    it = Boundary.end() - 1;
+  }
+  it->Count += sign;
+  it->M += m;
+  for (int a = 0; a < 3; ++a)
+  {
+    it->B[a] += m * e.beta[a];
+  }
+  if (it->Count == 0)
+  {
+    *it = Boundary.back();
+    Boundary.pop_back();
+  }
+}
+
+namespace
+{
+// The label set a constrained site lies on (a refinement of paper eq. 11): among the cluster's
+// boundary voxels of the highest class, those of the heaviest label set (ties: smallest key),
+// so that a cluster touching two separate interfaces of one class keeps its site on one of
+// them instead of between them. `e` is added (sign 1) or removed (sign -1) first.
+struct Choice
+{
+  int Class = 1;
+  double M = 0;
+  Vec3 B{ 0, 0, 0 };
+  std::uint64_t Key = 0;
+
+  void Offer(int cls, double m, const Vec3& b, std::uint64_t key)
+  {
+    if (cls > Class || (cls == Class && (m > M || (m == M && key < Key))))
+    {
+      Class = cls;
+      M = m;
+      B = b;
+      Key = key;
+    }
+  }
+};
+
+Choice Choose(const ClusterSums& c, const Element* e, int sign)
+{
+  Choice best;
+  bool matched = false;
+  for (const BoundarySums& b : c.Boundary)
+  {
+    if (e && e->cls >= 2 && b.Key == e->key)
+    {
+      matched = true;
+      if (b.Count + sign > 0)
+      {
+        const double m = sign * e->m;
+        best.Offer(b.Class,
+          b.M + m,
+          { b.B[0] + m * e->beta[0], b.B[1] + m * e->beta[1], b.B[2] + m * e->beta[2] },
+          b.Key);
+      }
+    }
+    else
+    {
+      best.Offer(b.Class, b.M, b.B, b.Key);
+    }
+  }
+  if (e && e->cls >= 2 && !matched && sign > 0)
+  {
+    best.Offer(e->cls, e->m, { e->m * e->beta[0], e->m * e->beta[1], e->m * e->beta[2] }, e->key);
+  }
+  return best;
+}
+} // namespace
+
+CVDLevel::CVDLevel(const LabelGrid& grid,
+  const float* density,
+  float densityFloor,
+  const Vec3& shift,
+  bool constrain,
+  int threads)
+  : LevelGrid(grid)
+  , Density(density)
+  , DensityFloor(densityFloor)
+  , GridShift(shift)
+  , Constrain(constrain)
+  , Threads(std::max(1, threads))
+  , VoxelVolume(grid.Geometry.VoxelVolume())
+{
+  const auto& d = grid.Geometry.Dims;
+  Stride = { 1, d[0], static_cast<std::ptrdiff_t>(d[0]) * d[1] };
+  Flags.assign(grid.Geometry.NumberOfVoxels(), 0);
+}
+
+double CVDLevel::Mass(std::size_t p) const
+{
+  return Density ? std::max(Density[p], DensityFloor) * VoxelVolume : VoxelVolume;
+}
+
+int CVDLevel::Neighbours(std::size_t p, std::size_t out[6]) const
+{
+  int ijk[3];
+  LevelGrid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
+  int n = 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    if (ijk[a] > 0)
+    {
+      out[n++] = p - Stride[a];
+    }
+    if (ijk[a] + 1 < LevelGrid.Geometry.Dims[a])
+    {
+      out[n++] = p + Stride[a];
+    }
+  }
+  return n;
+}
+
+void CVDLevel::Classify()
+{
+  const auto& geo = LevelGrid.Geometry;
+  const auto& mat = LevelGrid.Material;
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(geo.NumberOfVoxels());
+  VoxelClass.assign(n, 0);
+  std::size_t domain = 0;
+#pragma omp parallel for num_threads(Threads) schedule(static) reduction(+ : domain)
+  for (std::ptrdiff_t p = 0; p < n; ++p)
+  {
+    if (mat[p] == Outside)
+    {
+      continue;
+    }
+    ++domain;
+    int ijk[3];
+    geo.IJK(p, ijk[0], ijk[1], ijk[2]);
+    std::int32_t labels[7] = { mat[p] };
+    int distinct = 1;
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int d = -1; d <= 1; d += 2)
+      {
+        const int c = ijk[a] + d;
+        const std::int32_t l = c < 0 || c >= geo.Dims[a] ? Outside : mat[p + d * Stride[a]];
+        if (std::find(labels, labels + distinct, l) == labels + distinct)
+        {
+          labels[distinct++] = l;
+        }
+      }
+    }
+    VoxelClass[p] = static_cast<std::uint8_t>(std::min(distinct, 4));
+  }
+  DomainVoxels = domain;
+}
+
+Element CVDLevel::MakeElement(std::size_t p) const
+{
+  int ijk[3];
+  LevelGrid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
+  return MakeElement(p, ijk);
+}
+
+int CVDLevel::TopClass(const ClusterSums& c) const
+{
+  return Choose(c, nullptr, 0).Class;
+}
+
+std::uint64_t CVDLevel::SiteKey(const ClusterSums& c) const
+{
+  return Choose(c, nullptr, 0).Key;
+}
+
+Vec3 CVDLevel::Site(const ClusterSums& c) const
+{
+  const Choice choice = Constrain ? Choose(c, nullptr, 0) : Choice{};
+  if (choice.Class >= 2) // paper eq. 11: the mean of beta_p on the chosen label set
+  {
+    return { choice.B[0] / choice.M, choice.B[1] / choice.M, choice.B[2] / choice.M };
+  }
+  return { c.S[0] / c.M, c.S[1] / c.M, c.S[2] / c.M }; // eq. 10: the centroid
+}
+
+double CVDLevel::Energy(const ClusterSums& c, const Element* e, int sign) const
+{
+  // E_i = Q_i - 2 z_i.S_i + M_i |z_i|^2 of C_i with e added (sign 1) or removed (sign -1).
+  const int size = c.Size + (e ? sign : 0);
+  if (size <= 0)
+  {
+    return 0;
+  }
+  if (!e)
+  {
+    const Vec3 z = Site(c);
+    return c.Q - 2 * Dot(z, c.S) + c.M * Dot(z, z);
+  }
+  const double m = sign * e->m;
+  const double M = c.M + m;
+  const double Q = c.Q + sign * e->q;
+  const Vec3 S{ c.S[0] + m * e->g[0], c.S[1] + m * e->g[1], c.S[2] + m * e->g[2] };
+  Vec3 z;
+  const Choice choice =
+    Constrain && (e->cls >= 2 || !c.Boundary.empty()) ? Choose(c, e, sign) : Choice{};
+  if (choice.Class >= 2)
+  {
+    const double inverse = 1.0 / choice.M;
+    z = { choice.B[0] * inverse, choice.B[1] * inverse, choice.B[2] * inverse };
+  }
+  else
+  {
+    const double inverse = 1.0 / M;
+    z = { S[0] * inverse, S[1] * inverse, S[2] * inverse };
+  }
+  return Q - 2 * Dot(z, S) + M * Dot(z, z);
+}
+
+double CVDLevel::TotalEnergy() const
+{
+  double total = 0;
+  for (const ClusterSums& c : Clusters)
+  {
+    total += c.E;
+  }
+  return total;
+}
+
+void CVDLevel::SeedAndGrow(int numberOfClusters, std::uint32_t seed)
+{
+  // Seed (ALGORITHM.md section 3): N voxels drawn with probability m_p / sum m, by one sweep
+  // over sorted uniforms; a draw that hits an already seeded voxel moves on to the next voxel.
+  const std::size_t n = LevelGrid.Geometry.NumberOfVoxels();
+  const auto& mat = LevelGrid.Material;
+  ClusterId.assign(n, Outside);
+  double total = 0;
+  for (std::size_t p = 0; p < n; ++p)
+  {
+    if (mat[p] != Outside)
+    {
+      ClusterId[p] = Unassigned;
+      total += Mass(p);
+    }
+  }
+  std::mt19937 engine(seed);
+  std::vector<double> draws(numberOfClusters);
+  for (double& u : draws)
+  {
+    u = (engine() + 0.5) * (total / 4294967296.0);
+  }
+  std::sort(draws.begin(), draws.end());
+  std::vector<std::size_t> seeds;
+  seeds.reserve(numberOfClusters);
+  std::size_t next = 0;
+  std::size_t pending = 0;
+  double accumulated = 0;
+  for (std::size_t p = 0; p < n; ++p)
+  {
+    if (mat[p] == Outside)
+    {
+      continue;
+    }
+    accumulated += Mass(p);
+    for (; next < draws.size() && draws[next] < accumulated; ++next)
+    {
+      ++pending;
+    }
+    if (pending > 0)
+    {
+      ClusterId[p] = static_cast<std::int32_t>(seeds.size());
+      seeds.push_back(p);
+      --pending;
+    }
+  }
+  pending += draws.size() - next;
+  for (std::size_t p = 0; p < n && pending > 0; ++p) // draws carried past the last voxel
+  {
+    if (ClusterId[p] == Unassigned)
+    {
+      ClusterId[p] = static_cast<std::int32_t>(seeds.size());
+      seeds.push_back(p);
+      --pending;
+    }
+  }
+  Clusters.assign(numberOfClusters, ClusterSums{});
+  GrowInto(std::move(seeds));
+}
+
+void CVDLevel::GrowInto(std::vector<std::size_t> front)
+{
+  // Grow: all clusters at once, breadth first over the 6-connected voxel graph, so that each
+  // cluster stays connected to its seed (or to the piece it grows from).
+  std::vector<std::uint32_t> queue(front.begin(), front.end());
+  for (std::size_t head = 0; head < queue.size(); ++head)
+  {
+    const std::size_t p = queue[head];
+    std::size_t nb[6];
+    const int k = Neighbours(p, nb);
+    for (int t = 0; t < k; ++t)
+    {
+      if (ClusterId[nb[t]] == Unassigned)
+      {
+        ClusterId[nb[t]] = ClusterId[p];
+        queue.push_back(static_cast<std::uint32_t>(nb[t]));
+      }
+    }
+  }
+}
+
+void CVDLevel::ProjectFrom(const CVDLevel& coarse)
+{
+  const auto& geo = LevelGrid.Geometry;
+  const auto& cgeo = coarse.Grid().Geometry;
+  const auto& mat = LevelGrid.Material;
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(geo.NumberOfVoxels());
+  ClusterId.assign(n, Outside);
+#pragma omp parallel for num_threads(Threads) schedule(static)
+  for (std::ptrdiff_t p = 0; p < n; ++p)
+  {
+    if (mat[p] != Outside)
+    {
+      int i, j, k;
+      geo.IJK(p, i, j, k);
+      const std::int32_t c = coarse.ClusterId[cgeo.Index(i / 2, j / 2, k / 2)];
+      ClusterId[p] = c >= 0 ? c : Unassigned;
+    }
+  }
+  Clusters.assign(coarse.Clusters.size(), ClusterSums{});
+}
+
+std::vector<std::size_t> CVDLevel::CollectCluster(std::size_t start)
+{
+  const std::int32_t c = ClusterId[start];
+  std::vector<std::size_t> voxels{ start };
+  Flags[start] |= Visited;
+  for (std::size_t head = 0; head < voxels.size(); ++head)
+  {
+    std::size_t nb[6];
+    const int k = Neighbours(voxels[head], nb);
+    for (int t = 0; t < k; ++t)
+    {
+      if (ClusterId[nb[t]] == c && !(Flags[nb[t]] & Visited))
+      {
+        Flags[nb[t]] |= Visited;
+        voxels.push_back(nb[t]);
+      }
+    }
+  }
+  for (std::size_t v : voxels)
+  {
+    Flags[v] &= static_cast<std::uint8_t>(~Visited);
+  }
+  return voxels;
+}
+
+long long CVDLevel::RepairConnectivity()
+{
+  // RepairConnectivity (ALGORITHM.md section 3): each cluster keeps its heaviest 6-connected
+  // piece; the other pieces are released and grown into by their neighbours; released
+  // components that no cluster reaches get a free id (merging the smallest cluster into a
+  // neighbour when none is free); ids left empty re-seed by splitting the worst clusters.
+  const std::size_t n = LevelGrid.Geometry.NumberOfVoxels();
+  const std::size_t numberOfClusters = Clusters.size();
+  std::vector<double> mainMass(numberOfClusters, -1);
+  std::vector<std::size_t> mainStart(numberOfClusters, None);
+  std::vector<std::pair<std::size_t, double>> pieces;
+  long long changed = 0;
+  for (std::size_t p = 0; p < n; ++p)
+  {
+    changed += ClusterId[p] == Unassigned;
+    if (ClusterId[p] < 0 || (Flags[p] & Visited))
+    {
+      continue;
+    }
+    const std::vector<std::size_t> voxels = CollectCluster(p);
+    double mass = 0;
+    for (std::size_t v : voxels)
+    {
+      mass += Mass(v);
+      Flags[v] |= Visited;
+    }
+    const std::int32_t c = ClusterId[p];
+    pieces.emplace_back(p, mass);
+    if (mass > mainMass[c])
+    {
+      mainMass[c] = mass;
+      mainStart[c] = p;
+    }
+  }
+  for (std::uint8_t& f : Flags)
+  {
+    f &= static_cast<std::uint8_t>(~Visited);
+  }
+  for (const auto& piece : pieces)
+  {
+    if (mainStart[ClusterId[piece.first]] != piece.first)
+    {
+      const std::vector<std::size_t> voxels = CollectCluster(piece.first);
+      for (std::size_t v : voxels)
+      {
+        ClusterId[v] = Unassigned;
+      }
+      changed += static_cast<long long>(voxels.size());
+    }
+  }
+  std::vector<std::int32_t> freeIds;
+  for (std::size_t c = 0; c < numberOfClusters; ++c)
+  {
+    if (mainStart[c] == None)
+    {
+      freeIds.push_back(static_cast<std::int32_t>(c));
+    }
+  }
+  if (changed == 0 && freeIds.empty())
+  {
+    Reset();
+    return 0;
+  }
+  std::vector<std::size_t> front;
+  for (std::size_t p = 0; p < n; ++p)
+  {
+    if (ClusterId[p] >= 0)
+    {
+      std::size_t nb[6];
+      const int k = Neighbours(p, nb);
+      for (int t = 0; t < k; ++t)
+      {
+        if (ClusterId[nb[t]] == Unassigned)
+        {
+          front.push_back(p);
+          break;
+        }
+      }
+    }
+  }
+  GrowInto(std::move(front));
+  Reset();
+  if (!AssignOrphanComponents(freeIds))
+  {
+    return -1;
+  }
+  Reset();
+  if (!freeIds.empty())
+  {
+    changed += static_cast<long long>(freeIds.size());
+    SplitWorstClusters(freeIds);
+    Reset();
+  }
+  return changed;
+}
+
+bool CVDLevel::AssignOrphanComponents(std::vector<std::int32_t>& freeIds)
+{
+  // A released component that touches no cluster (an island of the domain) takes a free id.
+  const std::size_t n = LevelGrid.Geometry.NumberOfVoxels();
+  std::vector<char> merged(Clusters.size(), 0);
+  std::reverse(freeIds.begin(), freeIds.end()); // pop_back gives the smallest id first
+  for (std::size_t p = 0; p < n; ++p)
+  {
+    if (ClusterId[p] != Unassigned)
+    {
+      continue;
+    }
+    if (freeIds.empty() && !MergeSmallestCluster(freeIds, merged))
+    {
+      return false;
+    }
+    const std::int32_t id = freeIds.back();
+    freeIds.pop_back();
+    ClusterId[p] = id;
+    GrowInto({ p });
+  }
+  std::reverse(freeIds.begin(), freeIds.end());
+  return true;
+}
+
+bool CVDLevel::MergeSmallestCluster(std::vector<std::int32_t>& freeIds, std::vector<char>& merged)
+{
+  // Frees an id: the lightest cluster that has a neighbour joins the neighbour it shares the
+  // most faces with (the union stays connected). Uses the sums of the last Reset().
+  std::vector<std::int32_t> order;
+  for (std::size_t c = 0; c < Clusters.size(); ++c)
+  {
+    if (!merged[c] && Clusters[c].Size > 0)
+    {
+      order.push_back(static_cast<std::int32_t>(c));
+    }
+  }
+  std::stable_sort(order.begin(),
+    order.end(),
+    [this](std::int32_t a, std::int32_t b) { return Clusters[a].M < Clusters[b].M; });
+  for (std::int32_t c : order)
+  {
+    const std::vector<std::size_t> voxels = CollectCluster(Anchor[c]);
+    std::vector<std::pair<std::int32_t, int>> faces;
+    for (std::size_t v : voxels)
+    {
+      std::size_t nb[6];
+      const int k = Neighbours(v, nb);
+      for (int t = 0; t < k; ++t)
+      {
+        const std::int32_t o = ClusterId[nb[t]];
+        if (o >= 0 && o != c)
+        {
+          faces.emplace_back(o, 1);
+        }
+      }
+    }
+    if (faces.empty())
+    {
+      continue;
+    }
+    std::sort(faces.begin(), faces.end());
+    std::int32_t best = -1;
+    int bestCount = 0;
+    for (std::size_t a = 0; a < faces.size();)
+    {
+      std::size_t b = a;
+      while (b < faces.size() && faces[b].first == faces[a].first)
+      {
+        ++b;
+      }
+      if (static_cast<int>(b - a) > bestCount)
+      {
+        bestCount = static_cast<int>(b - a);
+        best = faces[a].first;
+      }
+      a = b;
+    }
+    for (std::size_t v : voxels)
+    {
+      ClusterId[v] = best;
+    }
+    merged[c] = 1;
+    merged[best] = 1; // its anchor stays valid but its mass is stale: do not merge it again
+    freeIds.push_back(c);
+    return true;
+  }
+  return false;
+}
+
+void CVDLevel::SplitWorstClusters(std::vector<std::int32_t>& freeIds)
+{
+  // Re-seed an empty cluster where the energy is worst: split the cluster of highest E_i
+  // between its voxel a farthest from its site and the voxel b farthest from a, by a
+  // two-source BFS inside the cluster (both halves stay connected).
+  std::priority_queue<std::pair<double, std::int32_t>> heap;
+  for (std::size_t c = 0; c < Clusters.size(); ++c)
+  {
+    if (Clusters[c].Size >= 2)
+    {
+      heap.emplace(Clusters[c].E, static_cast<std::int32_t>(c));
+    }
+  }
+  for (std::int32_t id : freeIds)
+  {
+    while (!heap.empty() && (Clusters[heap.top().second].Size < 2 ||
+                              heap.top().first != Clusters[heap.top().second].E))
+    {
+      heap.pop();
+    }
+    if (heap.empty())
+    {
+      return;
+    }
+    const std::int32_t c = heap.top().second;
+    heap.pop();
+    const std::vector<std::size_t> voxels = CollectCluster(Anchor[c]);
+    const Vec3 z = Site(Clusters[c]);
+    std::size_t a = voxels[0];
+    double far = -1;
+    for (std::size_t v : voxels)
+    {
+      const double d = Dist2(MakeElement(v).g, z);
+      if (d > far)
+      {
+        far = d;
+        a = v;
+      }
+    }
+    const Vec3 ga = MakeElement(a).g;
+    std::size_t b = a;
+    far = -1;
+    for (std::size_t v : voxels)
+    {
+      const double d = Dist2(MakeElement(v).g, ga);
+      if (d > far)
+      {
+        far = d;
+        b = v;
+      }
+    }
+    std::vector<std::size_t> queue{ a, b };
+    Flags[a] |= Visited;
+    Flags[b] |= Visited;
+    ClusterId[b] = id;
+    for (std::size_t head = 0; head < queue.size(); ++head)
+    {
+      std::size_t nb[6];
+      const int k = Neighbours(queue[head], nb);
+      for (int t = 0; t < k; ++t)
+      {
+        if (ClusterId[nb[t]] == c && !(Flags[nb[t]] & Visited))
+        {
+          Flags[nb[t]] |= Visited;
+          ClusterId[nb[t]] = ClusterId[queue[head]];
+          queue.push_back(nb[t]);
+        }
+      }
+    }
+    Clusters[c] = ClusterSums{};
+    Clusters[id] = ClusterSums{};
+    for (std::size_t v : voxels)
+    {
+      Flags[v] &= static_cast<std::uint8_t>(~Visited);
+      Clusters[ClusterId[v]].Add(MakeElement(v), 1);
+    }
+    Clusters[c].E = Energy(Clusters[c], nullptr, 0);
+    Clusters[id].E = Energy(Clusters[id], nullptr, 0);
+    Anchor[c] = a;
+    Anchor[id] = b;
+    for (std::int32_t h : { c, id })
+    {
+      if (Clusters[h].Size >= 2)
+      {
+        heap.emplace(Clusters[h].E, h);
+      }
+    }
+  }
+}
+
+void CVDLevel::Reset()
+{
+  const std::size_t n = LevelGrid.Geometry.NumberOfVoxels();
+  std::fill(Clusters.begin(), Clusters.end(), ClusterSums{});
+  Anchor.assign(Clusters.size(), None);
+  Next.clear();
+  NextEvaluation.clear();
+  Current.clear();
+  CurrentEvaluation.clear();
+  for (std::size_t p = 0; p < n; ++p)
+  {
+    Flags[p] &= static_cast<std::uint8_t>(~Queued);
+    const std::int32_t c = ClusterId[p];
+    if (c < 0)
+    {
+      continue;
+    }
+    Clusters[c].Add(MakeElement(p), 1);
+    if (Anchor[c] == None)
+    {
+      Anchor[c] = p;
+    }
+    std::size_t nb[6];
+    const int k = Neighbours(p, nb);
+    for (int t = 0; t < k; ++t)
+    {
+      if (ClusterId[nb[t]] >= 0 && ClusterId[nb[t]] != c)
+      {
+        Enqueue(p, 0);
+        break;
+      }
+    }
+  }
+  for (ClusterSums& c : Clusters)
+  {
+    c.E = Energy(c, nullptr, 0);
+  }
+  Changed.assign(Clusters.size(), 1); // newer than the queued voxels' evaluation time 0
+  MoveCount = 1;
+}
+
+void CVDLevel::Enqueue(std::size_t p, std::uint64_t lastEvaluation)
+{
+  if (!(Flags[p] & Queued))
+  {
+    Flags[p] |= Queued;
+    Next.push_back(static_cast<std::uint32_t>(p));
+    NextEvaluation.push_back(lastEvaluation);
+  }
+}
+
+void CVDLevel::EnqueueAround(std::size_t p)
+{
+  // The voxels whose boundary status or neighbour clusters a move at p changed; the clusters
+  // involved carry a newer change time, so these voxels will be evaluated again.
+  Enqueue(p, 0);
+  std::size_t nb[6];
+  const int k = Neighbours(p, nb);
+  for (int t = 0; t < k; ++t)
+  {
+    if (ClusterId[nb[t]] >= 0)
+    {
+      Enqueue(nb[t], 0);
+    }
+  }
+}
+
+long long DebugEvaluated = 0;
+long long CVDLevel::SwapPass(int pass)
+{
+  if (std::getenv("CVD_DEBUG"))
+    std::fprintf(stderr, "queue %zu evaluated %lld ", Next.size(), DebugEvaluated);
+  // SwapPass (ACVD): visit the queued cluster-boundary voxels. A voxel is evaluated again only
+  // when its cluster or a neighbouring one changed since its last evaluation (its moves, their
+  // energies and their connectivity depend on nothing else), so a pass without moves proves a
+  // local minimum. Voxels that stay or become boundary go to the next queue.
+  std::swap(Current, Next);
+  std::swap(CurrentEvaluation, NextEvaluation);
+  Next.clear();
+  NextEvaluation.clear();
+  for (std::uint32_t p : Current)
+  {
+    Flags[p] &= static_cast<std::uint8_t>(~Queued);
+  }
+  long long moves = 0;
+  for (std::size_t e = 0; e < Current.size(); ++e)
+  {
+    const std::size_t p = Current[e];
+    const std::int32_t ci = ClusterId[p];
+    int ijk[3];
+    LevelGrid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
+    bool boundary = false;
+    std::uint64_t changed = Changed[ci];
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int d = -1; d <= 1; d += 2)
+      {
+        const int c = ijk[a] + d;
+        if (c < 0 || c >= LevelGrid.Geometry.Dims[a])
+        {
+          continue;
+        }
+        const std::int32_t cq = ClusterId[p + d * Stride[a]];
+        if (cq >= 0 && cq != ci)
+        {
+          boundary = true;
+          changed = std::max(changed, Changed[cq]);
+        }
+      }
+    }
+    if (!boundary)
+    {
+      continue;
+    }
+    if (changed <= CurrentEvaluation[e])
+    {
+      Enqueue(p, CurrentEvaluation[e]);
+    }
+    else if ((++DebugEvaluated, TryMoves(p, ijk)))
+    {
+      ++moves;
+    }
+    else
+    {
+      Enqueue(p, MoveCount);
+    }
+  }
+  (void)pass;
+  return moves;
+}
+
+int CVDLevel::NeighbourhoodLabels(std::size_t p, const int ijk[3], std::int32_t labels[7]) const
+{
+  const auto& geo = LevelGrid.Geometry;
+  labels[0] = LevelGrid.Material[p];
+  int n = 1;
+  for (int a = 0; a < 3; ++a)
+  {
+    for (int d = -1; d <= 1; d += 2)
+    {
+      const int c = ijk[a] + d;
+      const std::int32_t l =
+        c < 0 || c >= geo.Dims[a] ? Outside : LevelGrid.Material[p + d * Stride[a]];
+      int at = n;
+      while (at > 0 && labels[at - 1] > l) // insertion into the sorted distinct list
+      {
+        --at;
+      }
+      if (at > 0 && labels[at - 1] == l)
+      {
+        continue;
+      }
+      for (int b = n; b > at; --b)
+      {
+        labels[b] = labels[b - 1];
+      }
+      labels[at] = l;
+      ++n;
+    }
+  }
+  return n;
+}
+
+Element CVDLevel::MakeElement(std::size_t p, const int ijk[3]) const
+{
+  const auto& geo = LevelGrid.Geometry;
+  Element e;
+  for (int a = 0; a < 3; ++a)
+  {
+    e.g[a] = ijk[a] * geo.Spacing[a] + GridShift[a];
+  }
+  e.m = Mass(p);
+  e.q = e.m * Dot(e.g, e.g);
+  e.cls = VoxelClass[p];
+  if (e.cls < 2)
+  {
+    return e;
+  }
+  // beta_p: the mean of the centres of the faces that lie on dO (ALGORITHM.md section 3).
+  const std::int32_t own = LevelGrid.Material[p];
+  Vec3 sum{ 0, 0, 0 };
+  int faces = 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    for (int d = -1; d <= 1; d += 2)
+    {
+      const int c = ijk[a] + d;
+      if (c < 0 || c >= geo.Dims[a] || LevelGrid.Material[p + d * Stride[a]] != own)
+      {
+        sum[a] += 0.5 * d * geo.Spacing[a];
+        ++faces;
+      }
+    }
+  }
+  for (int b = 0; b < 3; ++b)
+  {
+    e.beta[b] = e.g[b] + sum[b] / faces;
+  }
+  // The label set's key: the sorted labels hashed (FNV-1a over 32-bit words); never 0.
+  std::int32_t labels[7];
+  const int n = NeighbourhoodLabels(p, ijk, labels);
+  std::uint64_t key = 1469598103934665603ull;
+  for (int t = 0; t < n; ++t)
+  {
+    key = (key ^ static_cast<std::uint32_t>(labels[t])) * 1099511628211ull;
+  }
+  e.key = key | 1;
+  return e;
+}
+
+bool CVDLevel::TryMoves(std::size_t p, const int ijk[3])
+{
+  // For each graph edge (p, q) across clusters: the lowest of {as is, p -> C_j, q -> C_i}.
+  const std::int32_t ci = ClusterId[p];
+  const Element ep = MakeElement(p, ijk);
+  const double inf = std::numeric_limits<double>::infinity();
+  const double eiWithoutP = Clusters[ci].Size > 1 ? Energy(Clusters[ci], &ep, -1) : inf;
+  for (int a = 0; a < 3; ++a)
+  {
+    for (int d = -1; d <= 1; d += 2)
+    {
+      int qijk[3] = { ijk[0], ijk[1], ijk[2] };
+      qijk[a] += d;
+      if (qijk[a] < 0 || qijk[a] >= LevelGrid.Geometry.Dims[a])
+      {
+        continue;
+      }
+      const std::size_t q = p + d * Stride[a];
+      const std::int32_t cj = ClusterId[q];
+      if (cj < 0 || cj == ci)
+      {
+        continue;
+      }
+      const ClusterSums& Ci = Clusters[ci];
+      const ClusterSums& Cj = Clusters[cj];
+      const double base = Ci.E + Cj.E;
+      const double tolerance = 1e-12 * std::abs(base); // no cycling on rounding noise
+      const double movePToJ = eiWithoutP + Energy(Cj, &ep, 1) - base;
+      const Element eq = MakeElement(q, qijk);
+      const double moveQToI = Cj.Size > 1 ? Energy(Cj, &eq, -1) + Energy(Ci, &eq, 1) - base : inf;
+      const bool pFirst = movePToJ <= moveQToI;
+      for (int option = 0; option < 2; ++option)
+      {
+        const bool moveP = (option == 0) == pFirst;
+        const double delta = moveP ? movePToJ : moveQToI;
+        if (delta < -tolerance && CanRemove(moveP ? p : q))
+        {
+          if (moveP)
+          {
+            Move(p, ep, cj);
+          }
+          else
+          {
+            Move(q, eq, ci);
+          }
+          return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+void CVDLevel::Move(std::size_t p, const Element& e, std::int32_t to)
+{
+  const std::int32_t from = ClusterId[p];
+  Clusters[from].Add(e, -1);
+  Clusters[to].Add(e, 1);
+  Clusters[from].E = Energy(Clusters[from], nullptr, 0);
+  Clusters[to].E = Energy(Clusters[to], nullptr, 0);
+  ClusterId[p] = to;
+  ++MoveCount;
+  Changed[from] = MoveCount;
+  Changed[to] = MoveCount;
+  EnqueueAround(p);
+}
+
+bool CVDLevel::CanRemove(std::size_t p)
+{
+  // Removing p keeps C_i 6-connected iff p's 6-neighbours in C_i stay connected without p.
+  const std::int32_t c = ClusterId[p];
+  if (Clusters[c].Size <= 1)
+  {
+    return false; // a move never empties a cluster
+  }
+  std::size_t nb[6];
+  const int k = Neighbours(p, nb);
+  std::size_t targets[6];
+  int n = 0;
+  for (int t = 0; t < k; ++t)
+  {
+    if (ClusterId[nb[t]] == c)
+    {
+      targets[n++] = nb[t];
+    }
+  }
+  if (n <= 1)
+  {
+    return n == 1;
+  }
+  return LocallyConnected(p, c, 1) || LocallyConnected(p, c, 2) ||
+         GloballyConnected(p, c, targets, n);
+}
+
+bool CVDLevel::LocallyConnected(std::size_t p, std::int32_t c, int radius) const
+{
+  // Sufficient test in the block of the given radius around p: a path through p enters and
+  // leaves by two 6-neighbours, which a path inside the block can then replace.
+  const auto& dims = LevelGrid.Geometry.Dims;
+  const int w = 2 * radius + 1;
+  int ijk[3];
+  LevelGrid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
+  bool in[125];
+  for (int z = 0; z < w; ++z)
+    for (int y = 0; y < w; ++y)
+      for (int x = 0; x < w; ++x)
+      {
+        const int i = ijk[0] + x - radius, j = ijk[1] + y - radius, k = ijk[2] + z - radius;
+        const bool inside = i >= 0 && j >= 0 && k >= 0 && i < dims[0] && j < dims[1] && k < dims[2];
+        in[(z * w + y) * w + x] =
+          inside && ClusterId[p + (x - radius) * Stride[0] + (y - radius) * Stride[1] +
+                              (z - radius) * Stride[2]] == c;
+      }
+  const int centre = (radius * w + radius) * w + radius;
+  in[centre] = false;
+  const int step[3] = { 1, w, w * w };
+  int faceCells[6];
+  for (int a = 0; a < 3; ++a)
+  {
+    faceCells[2 * a] = centre - step[a];
+    faceCells[2 * a + 1] = centre + step[a];
+  }
+  int stack[125];
+  int top = 0;
+  int wanted = 0;
+  for (int f : faceCells)
+  {
+    wanted += in[f];
+    if (in[f] && top == 0)
+    {
+      stack[top++] = f;
+      in[f] = false;
+    }
+  }
+  bool reached[125] = {};
+  while (top > 0)
+  {
+    const int cell = stack[--top];
+    reached[cell] = true;
+    const int xyz[3] = { cell % w, (cell / w) % w, cell / (w * w) };
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int d = -1; d <= 1; d += 2)
+      {
+        const int v = xyz[a] + d;
+        const int other = cell + d * step[a];
+        if (v >= 0 && v < w && in[other])
+        {
+          in[other] = false;
+          stack[top++] = other;
+        }
+      }
+    }
+  }
+  int found = 0;
+  for (int f : faceCells)
+  {
+    found += reached[f];
+  }
+  return found == wanted;
+}
+
+bool CVDLevel::GloballyConnected(std::size_t p, std::int32_t c, const std::size_t* targets, int n)
+{
+  std::vector<std::size_t> visited{ p, targets[0] };
+  Flags[p] |= Visited;
+  Flags[targets[0]] |= Visited;
+  int found = 1;
+  for (std::size_t head = 1; head < visited.size() && found < n && visited.size() < BfsLimit;
+       ++head)
+  {
+    std::size_t nb[6];
+    const int k = Neighbours(visited[head], nb);
+    for (int t = 0; t < k; ++t)
+    {
+      const std::size_t v = nb[t];
+      if (ClusterId[v] == c && !(Flags[v] & Visited))
+      {
+        Flags[v] |= Visited;
+        visited.push_back(v);
+        found += static_cast<int>(std::count(targets, targets + n, v));
+      }
+    }
+  }
+  for (std::size_t v : visited)
+  {
+    Flags[v] &= static_cast<std::uint8_t>(~Visited);
+  }
+  return found == n;
+}
+} // namespace cvd
+} // namespace voxeltet

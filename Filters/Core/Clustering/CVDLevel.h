@@ -1,0 +1,143 @@
+// One resolution level of the discrete CVD clustering (ALGORITHM.md section 3, paper 4.1):
+// the voxel graph (6-connectivity), the voxel classes, the per-cluster sums that make a move
+// O(1), and the steps Seed, Grow, SwapPass and RepairConnectivity that DiscreteCVD::Run chains
+// from the coarsest level down to the input grid. Internal to the Clustering stage.
+#pragma once
+
+#include "Common/LabelGrid.h"
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace voxeltet
+{
+namespace cvd
+{
+/// ClusterId of a domain voxel that no cluster owns yet (outside the domain: -1).
+constexpr std::int32_t Unassigned = -2;
+
+/// One voxel p as an element of the energy: m_p, gamma_p, m_p |gamma_p|^2, class, beta_p, and
+/// for a boundary voxel (class >= 2) the key of its label set (its and its 6 neighbours').
+struct Element
+{
+  double m = 0;
+  Vec3 g{ 0, 0, 0 };
+  double q = 0;
+  int cls = 1;          // 1 interior .. 4 junction point
+  Vec3 beta{ 0, 0, 0 }; // mean of the voxel's faces on dO (class >= 2 only)
+  std::uint64_t key = 0;
+};
+
+/// The boundary voxels of one cluster that share one label set (one interface, junction curve
+/// or junction point): their count, mass and sum of m_p beta_p (paper eq. 11).
+struct BoundarySums
+{
+  std::uint64_t Key = 0;
+  int Class = 2;
+  std::int32_t Count = 0;
+  double M = 0;
+  Vec3 B{ 0, 0, 0 };
+};
+
+/// The sums of one cluster C_i: M_i, S_i, Q_i = sum m_p |gamma_p|^2, the boundary sums per
+/// label set, and the cached energy E_i.
+struct ClusterSums
+{
+  double M = 0;
+  Vec3 S{ 0, 0, 0 };
+  double Q = 0;
+  std::int32_t Size = 0;
+  double E = 0;
+  std::vector<BoundarySums> Boundary;
+
+  void Add(const Element& e, int sign);
+};
+
+class CVDLevel
+{
+public:
+  /// density: per voxel, or nullptr for uniform; values are floored at densityFloor (> 0) so
+  /// that every cluster has a positive mass. shift: gamma_p = (i,j,k) * spacing + shift.
+  CVDLevel(const LabelGrid& grid,
+    const float* density,
+    float densityFloor,
+    const Vec3& shift,
+    bool constrain,
+    int threads);
+
+  const LabelGrid& Grid() const { return LevelGrid; }
+  const Vec3& Shift() const { return GridShift; }
+  std::size_t NumberOfDomainVoxels() const { return DomainVoxels; }
+
+  /// Voxel classes from the distinct labels among a voxel and its 6 neighbours (outside the
+  /// image counts as background).
+  void Classify();
+  /// Density-weighted random seeds (one seeded engine), then simultaneous BFS growth.
+  void SeedAndGrow(int numberOfClusters, std::uint32_t seed);
+  /// Takes each domain voxel's cluster from its parent voxel on the coarser level.
+  void ProjectFrom(const CVDLevel& coarse);
+  /// Makes every cluster non-empty and 6-connected (see the .cxx). Returns the number of voxels
+  /// that changed cluster, or -1 when the domain has more components than clusters.
+  long long RepairConnectivity();
+  /// Recomputes all cluster sums and energies from the voxels, and queues all boundary voxels.
+  void Reset();
+  /// One ACVD pass over the queued cluster-boundary voxels; returns the number of moves.
+  long long SwapPass(int pass);
+  double TotalEnergy() const;
+
+  Element MakeElement(std::size_t p) const;
+  Element MakeElement(std::size_t p, const int ijk[3]) const;
+  Vec3 Site(const ClusterSums& c) const;
+  /// The highest voxel class present in the cluster (1 interior .. 4 junction point).
+  int TopClass(const ClusterSums& c) const;
+  /// The key of the label set the site is constrained to (0 for an interior cluster).
+  std::uint64_t SiteKey(const ClusterSums& c) const;
+  /// The sorted distinct labels of voxel p and its 6 neighbours (outside = Outside).
+  int NeighbourhoodLabels(std::size_t p, const int ijk[3], std::int32_t labels[7]) const;
+  double Energy(const ClusterSums& c, const Element* e, int sign) const;
+
+  std::vector<std::int32_t> ClusterId;
+  std::vector<std::uint8_t> VoxelClass;
+  std::vector<ClusterSums> Clusters;
+
+private:
+  int Neighbours(std::size_t p, std::size_t out[6]) const;
+  double Mass(std::size_t p) const;
+  void Enqueue(std::size_t p, std::uint64_t lastEvaluation);
+  void EnqueueAround(std::size_t p);
+  bool TryMoves(std::size_t p, const int ijk[3]);
+  void Move(std::size_t p, const Element& e, std::int32_t to);
+  bool CanRemove(std::size_t p);
+  bool LocallyConnected(std::size_t p, std::int32_t c, int radius) const;
+  bool GloballyConnected(std::size_t p, std::int32_t c, const std::size_t* targets, int n);
+  std::vector<std::size_t> CollectCluster(std::size_t start);
+  void GrowInto(std::vector<std::size_t> front);
+  bool AssignOrphanComponents(std::vector<std::int32_t>& freeIds);
+  bool MergeSmallestCluster(std::vector<std::int32_t>& freeIds, std::vector<char>& merged);
+  void SplitWorstClusters(std::vector<std::int32_t>& freeIds);
+
+  const LabelGrid& LevelGrid;
+  const float* Density;
+  float DensityFloor;
+  Vec3 GridShift;
+  bool Constrain;
+  int Threads;
+  double VoxelVolume;
+  std::size_t DomainVoxels = 0;
+  std::array<std::ptrdiff_t, 3> Stride{ 1, 1, 1 };
+
+  std::vector<std::uint8_t> Flags; // per voxel: Queued, Visited bits
+  // The queue: cluster-boundary voxels of this pass and of the next, with the move count at
+  // their last evaluation.
+  std::vector<std::uint32_t> Current;
+  std::vector<std::uint32_t> Next;
+  std::vector<std::uint64_t> CurrentEvaluation;
+  std::vector<std::uint64_t> NextEvaluation;
+  std::vector<std::uint64_t> Changed; // per cluster: the move count when it last changed
+  std::uint64_t MoveCount = 1;
+  std::vector<std::size_t> Anchor; // per cluster: one of its voxels (valid after Reset)
+};
+} // namespace cvd
+} // namespace voxeltet

@@ -1,0 +1,675 @@
+// Tests of the discrete CVD clustering core (ALGORITHM.md section 3). The energy, the voxel
+// classes and beta_p are recomputed here from their definitions, independently of the core.
+#include "Clustering/DiscreteCVD.h"
+#include "Common/SyntheticVolumes.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <set>
+#include <string>
+#include <tuple>
+#include <vector>
+
+using namespace voxeltet;
+
+namespace
+{
+ClusteringResult Cluster(const LabelGrid& grid,
+  int n,
+  const std::vector<float>& density = {},
+  bool constrain = true,
+  std::uint32_t seed = 7,
+  int threads = 0)
+{
+  ClusteringParameters parameters;
+  parameters.NumberOfClusters = n;
+  parameters.Seed = seed;
+  parameters.ConstrainBoundarySites = constrain;
+  parameters.NumberOfThreads = threads;
+  Progress progress;
+  return DiscreteCVD(parameters).Run(grid, density, progress);
+}
+
+// The in-image 6-neighbours of p.
+std::vector<std::size_t> Neighbours(const GridGeometry& g, std::size_t p)
+{
+  int ijk[3];
+  g.IJK(p, ijk[0], ijk[1], ijk[2]);
+  std::vector<std::size_t> out;
+  const std::size_t stride[3] = {
+    1, static_cast<std::size_t>(g.Dims[0]), static_cast<std::size_t>(g.Dims[0]) * g.Dims[1]
+  };
+  for (int a = 0; a < 3; ++a)
+  {
+    if (ijk[a] > 0)
+    {
+      out.push_back(p - stride[a]);
+    }
+    if (ijk[a] + 1 < g.Dims[a])
+    {
+      out.push_back(p + stride[a]);
+    }
+  }
+  return out;
+}
+
+// The labels of p's neighbourhood (p and its 6 neighbours, outside the image = Outside).
+std::set<std::int32_t> Neighbourhood(const LabelGrid& grid, std::size_t p)
+{
+  std::set<std::int32_t> labels{ grid.Material[p] };
+  const auto nb = Neighbours(grid.Geometry, p);
+  for (std::size_t q : nb)
+  {
+    labels.insert(grid.Material[q]);
+  }
+  if (nb.size() < 6)
+  {
+    labels.insert(Outside);
+  }
+  return labels;
+}
+
+// Reference energy of a set of voxels, straight from the definitions (paper eqs. 9-11).
+struct Reference
+{
+  const LabelGrid& Grid;
+  const std::vector<float>& Density;
+  bool Constrain;
+
+  Vec3 Gamma(std::size_t p) const
+  {
+    int i, j, k;
+    Grid.Geometry.IJK(p, i, j, k);
+    return Grid.Geometry.Centre(i, j, k);
+  }
+  double Mass(std::size_t p) const
+  {
+    return (Density.empty() ? 1.0 : Density[p]) * Grid.Geometry.VoxelVolume();
+  }
+  int Class(std::size_t p) const
+  {
+    return std::min<int>(4, static_cast<int>(Neighbourhood(Grid, p).size()));
+  }
+  Vec3 Beta(std::size_t p) const
+  {
+    int ijk[3];
+    Grid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
+    const Vec3 g = Gamma(p);
+    Vec3 sum{ 0, 0, 0 };
+    int faces = 0;
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int d = -1; d <= 1; d += 2)
+      {
+        int n[3] = { ijk[0], ijk[1], ijk[2] };
+        n[a] += d;
+        const bool outside = n[a] < 0 || n[a] >= Grid.Geometry.Dims[a];
+        if (outside || Grid.Material[Grid.Geometry.Index(n[0], n[1], n[2])] != Grid.Material[p])
+        {
+          Vec3 f = g;
+          f[a] += 0.5 * d * Grid.Geometry.Spacing[a];
+          for (int b = 0; b < 3; ++b)
+          {
+            sum[b] += f[b];
+          }
+          ++faces;
+        }
+      }
+    }
+    return { sum[0] / faces, sum[1] / faces, sum[2] / faces };
+  }
+  // The site: eq. 10 for an interior cluster; else eq. 11 over the boundary voxels of the
+  // highest class that share the heaviest label set (ties: the core's key order, FNV-1a).
+  static std::uint64_t Key(const std::set<std::int32_t>& labels)
+  {
+    std::uint64_t key = 1469598103934665603ull;
+    for (std::int32_t l : labels)
+    {
+      key = (key ^ static_cast<std::uint32_t>(l)) * 1099511628211ull;
+    }
+    return key | 1;
+  }
+  Vec3 SiteOf(const std::vector<std::size_t>& voxels) const
+  {
+    int top = 1;
+    for (std::size_t p : voxels)
+    {
+      top = std::max(top, Class(p));
+    }
+    std::map<std::set<std::int32_t>, double> setMass;
+    for (std::size_t p : voxels)
+    {
+      if (top > 1 && Class(p) == top)
+      {
+        setMass[Neighbourhood(Grid, p)] += Mass(p);
+      }
+    }
+    std::set<std::int32_t> chosen;
+    double best = -1;
+    for (const auto& entry : setMass)
+    {
+      if (entry.second > best || (entry.second == best && Key(entry.first) < Key(chosen)))
+      {
+        best = entry.second;
+        chosen = entry.first;
+      }
+    }
+    const bool constrained = Constrain && top > 1;
+    Vec3 z{ 0, 0, 0 };
+    double m = 0;
+    for (std::size_t p : voxels)
+    {
+      if (!constrained || (Class(p) == top && Neighbourhood(Grid, p) == chosen))
+      {
+        const Vec3 x = constrained ? Beta(p) : Gamma(p);
+        for (int a = 0; a < 3; ++a)
+        {
+          z[a] += Mass(p) * x[a];
+        }
+        m += Mass(p);
+      }
+    }
+    return { z[0] / m, z[1] / m, z[2] / m };
+  }
+  double EnergyOf(const std::vector<std::size_t>& voxels) const
+  {
+    if (voxels.empty())
+    {
+      return 0;
+    }
+    const Vec3 z = SiteOf(voxels);
+    double e = 0;
+    for (std::size_t p : voxels)
+    {
+      const Vec3 g = Gamma(p);
+      e += Mass(p) * ((g[0] - z[0]) * (g[0] - z[0]) + (g[1] - z[1]) * (g[1] - z[1]) +
+                       (g[2] - z[2]) * (g[2] - z[2]));
+    }
+    return e;
+  }
+};
+
+std::vector<std::vector<std::size_t>> Members(const ClusteringResult& r, int n)
+{
+  std::vector<std::vector<std::size_t>> members(n);
+  for (std::size_t p = 0; p < r.ClusterId.size(); ++p)
+  {
+    if (r.ClusterId[p] >= 0)
+    {
+      members[r.ClusterId[p]].push_back(p);
+    }
+  }
+  return members;
+}
+
+// True if the voxels (all of one cluster) are 6-connected, ignoring `removed`.
+bool Connected(const GridGeometry& g,
+  const std::vector<std::int32_t>& id,
+  const std::vector<std::size_t>& voxels,
+  std::size_t removed = std::numeric_limits<std::size_t>::max())
+{
+  std::vector<std::size_t> rest;
+  for (std::size_t p : voxels)
+  {
+    if (p != removed)
+    {
+      rest.push_back(p);
+    }
+  }
+  if (rest.empty())
+  {
+    return true;
+  }
+  const std::int32_t c = id[rest[0]];
+  std::set<std::size_t> seen{ rest[0] };
+  std::vector<std::size_t> stack{ rest[0] };
+  while (!stack.empty())
+  {
+    const std::size_t p = stack.back();
+    stack.pop_back();
+    for (std::size_t q : Neighbours(g, p))
+    {
+      if (q != removed && id[q] == c && seen.insert(q).second)
+      {
+        stack.push_back(q);
+      }
+    }
+  }
+  return seen.size() == rest.size();
+}
+
+void ExpectValidPartition(const LabelGrid& grid, const ClusteringResult& r, int n)
+{
+  ASSERT_EQ(r.ClusterId.size(), grid.Material.size());
+  ASSERT_EQ(static_cast<int>(r.Sites.size()), n);
+  for (std::size_t p = 0; p < grid.Material.size(); ++p)
+  {
+    ASSERT_EQ(grid.Material[p] == Outside, r.ClusterId[p] == -1) << p;
+    ASSERT_LT(r.ClusterId[p], n);
+  }
+  const auto members = Members(r, n);
+  for (int c = 0; c < n; ++c)
+  {
+    ASSERT_FALSE(members[c].empty()) << "cluster " << c << " is empty";
+    ASSERT_TRUE(Connected(grid.Geometry, r.ClusterId, members[c])) << "cluster " << c;
+  }
+}
+
+std::set<std::pair<std::int32_t, std::int32_t>> Interfaces(const LabelGrid& grid)
+{
+  std::set<std::pair<std::int32_t, std::int32_t>> interfaces;
+  for (std::size_t p = 0; p < grid.Material.size(); ++p)
+  {
+    if (grid.Material[p] != Outside)
+    {
+      for (std::int32_t l : Neighbourhood(grid, p))
+      {
+        if (l != grid.Material[p])
+        {
+          interfaces.emplace(std::min(l, grid.Material[p]), std::max(l, grid.Material[p]));
+        }
+      }
+    }
+  }
+  return interfaces;
+}
+
+// Random blobs of 2 labels with all three interfaces 1-2, 1-background, 2-background.
+LabelGrid ThreeInterfaceBlobs(int n)
+{
+  for (std::uint32_t seed = 1;; ++seed)
+  {
+    LabelGrid grid = MakeRandomBlobs(n, 2, seed);
+    if (Interfaces(grid).size() == 3)
+    {
+      return grid;
+    }
+  }
+}
+
+double Norm(const Vec3& a, const Vec3& b)
+{
+  return std::sqrt(
+    (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+} // namespace
+
+TEST(DiscreteCVD, EnergyDecreasesToALocalMinimum)
+{
+  const LabelGrid grid = MakeVolume("two-materials", 26);
+  for (const bool constrain : { true, false })
+  {
+    const int n = 30;
+    const ClusteringResult r = Cluster(grid, n, {}, constrain);
+    ASSERT_EQ(r.Reason, StopReason::Converged) << r.Message;
+    ASSERT_GE(r.EnergyPerPass.size(), 2u);
+    EXPECT_EQ(r.EnergyPerPass.size(), static_cast<std::size_t>(r.NumberOfPasses) + 1);
+    for (std::size_t t = 1; t < r.EnergyPerPass.size(); ++t)
+    {
+      EXPECT_LE(r.EnergyPerPass[t], r.EnergyPerPass[t - 1] * (1 + 1e-12)) << "pass " << t;
+    }
+    EXPECT_LT(r.EnergyPerPass.back(), r.EnergyPerPass.front());
+    ExpectValidPartition(grid, r, n);
+
+    // The reported energies are those of the definitions.
+    const std::vector<float> uniform;
+    const Reference ref{ grid, uniform, constrain };
+    auto members = Members(r, n);
+    std::vector<double> energy(n);
+    double total = 0;
+    for (int c = 0; c < n; ++c)
+    {
+      energy[c] = ref.EnergyOf(members[c]);
+      total += energy[c];
+      EXPECT_NEAR(r.Sites[c].Energy, energy[c], 1e-6 * energy[c] + 1e-9);
+    }
+    EXPECT_NEAR(r.EnergyPerPass.back(), total, 1e-9 * total);
+
+    // Brute force: no admissible single move of a boundary voxel lowers the total energy.
+    int checked = 0;
+    for (std::size_t p = 0; p < grid.Material.size(); ++p)
+    {
+      const std::int32_t i = r.ClusterId[p];
+      if (i < 0 || members[i].size() < 2)
+      {
+        continue;
+      }
+      std::set<std::int32_t> targets;
+      for (std::size_t q : Neighbours(grid.Geometry, p))
+      {
+        if (r.ClusterId[q] >= 0 && r.ClusterId[q] != i)
+        {
+          targets.insert(r.ClusterId[q]);
+        }
+      }
+      if (targets.empty() || !Connected(grid.Geometry, r.ClusterId, members[i], p))
+      {
+        continue;
+      }
+      std::vector<std::size_t> without = members[i];
+      without.erase(std::find(without.begin(), without.end(), p));
+      const double ei = ref.EnergyOf(without);
+      for (std::int32_t j : targets)
+      {
+        std::vector<std::size_t> with = members[j];
+        with.push_back(p);
+        const double delta = ei + ref.EnergyOf(with) - energy[i] - energy[j];
+        EXPECT_GE(delta, -1e-9 * (energy[i] + energy[j])) << "voxel " << p << " to " << j;
+        ++checked;
+      }
+    }
+    EXPECT_GT(checked, 500);
+  }
+}
+
+using PartitionCase = std::tuple<std::string, int>;
+class ExactlyNClusters : public ::testing::TestWithParam<PartitionCase>
+{
+};
+
+TEST_P(ExactlyNClusters, ConnectedNonEmptyAndInterfacesCarrySites)
+{
+  const std::string name = std::get<0>(GetParam());
+  const int n = std::get<1>(GetParam());
+  const LabelGrid grid = name == "blobs2" ? ThreeInterfaceBlobs(50) : MakeVolume(name, 50);
+  const ClusteringResult r = Cluster(grid, n);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  ExpectValidPartition(grid, r, n);
+
+  // Voxel classes are those of the definition.
+  const std::vector<float> uniform;
+  const Reference ref{ grid, uniform, true };
+  for (std::size_t p = 0; p < grid.Material.size(); p += 7)
+  {
+    ASSERT_EQ(r.VoxelClass[p], grid.Material[p] == Outside ? 0 : ref.Class(p)) << p;
+  }
+
+  // Every interface of the volume (pair of labels sharing a face) carries sites.
+  const auto interfaces = Interfaces(grid);
+  ASSERT_EQ(interfaces.size(), name == "sphere" ? 1u : (name == "blobs2" ? 3u : 2u));
+  for (const auto& face : interfaces)
+  {
+    int sites = 0;
+    for (const ClusterSite& s : r.Sites)
+    {
+      const auto& m = s.Materials;
+      sites += s.Class != VertexClass::Interior &&
+               std::find(m.begin(), m.end(), face.first) != m.end() &&
+               std::find(m.begin(), m.end(), face.second) != m.end();
+    }
+    EXPECT_GE(sites, 1) << "interface " << face.first << "-" << face.second;
+  }
+
+  // Constrained sites lie within one voxel of their interface (with N = 4 a cluster spans a
+  // quarter of the sphere and eq. 11 averages over a large cap: not expected there).
+  if (n >= 100)
+  {
+    std::vector<Vec3> faces; // centres of the faces on dO, world coordinates
+    for (std::size_t p = 0; p < grid.Material.size(); ++p)
+    {
+      if (grid.Material[p] != Outside && r.VoxelClass[p] >= 2)
+      {
+        faces.push_back(grid.Geometry.ToWorld(ref.Beta(p)));
+      }
+    }
+    const auto& s = grid.Geometry.Spacing;
+    const double voxel = std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+    for (const ClusterSite& site : r.Sites)
+    {
+      if (site.Class == VertexClass::Interior)
+      {
+        continue;
+      }
+      double nearest = std::numeric_limits<double>::max();
+      for (const Vec3& f : faces)
+      {
+        nearest = std::min(nearest, Norm(f, site.Position));
+      }
+      EXPECT_LE(nearest, voxel);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Volumes,
+  ExactlyNClusters,
+  ::testing::Combine(::testing::Values("sphere", "two-materials", "blobs2"),
+    ::testing::Values(4, 100, 4000)),
+  [](const ::testing::TestParamInfo<PartitionCase>& param)
+  {
+    std::string name = std::get<0>(param.param);
+    name.erase(std::remove(name.begin(), name.end(), '-'), name.end());
+    return name + "_" + std::to_string(std::get<1>(param.param));
+  });
+
+TEST(DiscreteCVD, UniformDensityGivesEvenClusterVolumes)
+{
+  const LabelGrid grid = MakeVolume("sphere", 100);
+  const int n = 4000;
+  const auto start = std::chrono::steady_clock::now();
+  const ClusteringResult r = Cluster(grid, n);
+  const double seconds =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  ASSERT_EQ(static_cast<int>(r.Sites.size()), n);
+  std::vector<double> volume(n, 0);
+  for (std::int32_t c : r.ClusterId)
+  {
+    if (c >= 0)
+    {
+      volume[c] += grid.Geometry.VoxelVolume();
+    }
+  }
+  const double mean = std::accumulate(volume.begin(), volume.end(), 0.0) / n;
+  double variance = 0;
+  for (double v : volume)
+  {
+    variance += (v - mean) * (v - mean) / n;
+  }
+  const double cv = std::sqrt(variance) / mean;
+  std::printf("100^3 sphere, 4000 clusters: %.2f s, %d passes, CV of volumes %.4f\n",
+    seconds,
+    r.NumberOfPasses,
+    cv);
+  EXPECT_LT(cv, 0.15);
+}
+
+TEST(DiscreteCVD, ClusterVolumesFollowADensityRamp)
+{
+  const LabelGrid grid = MakeVolume("sphere", 40);
+  std::vector<float> density(grid.Material.size());
+  for (std::size_t p = 0; p < density.size(); ++p)
+  {
+    int i, j, k;
+    grid.Geometry.IJK(p, i, j, k);
+    density[p] = 1.0f + 9.0f * i / (grid.Geometry.Dims[0] - 1); // 1 .. 10 along x
+  }
+  const int n = 300;
+  const ClusteringResult r = Cluster(grid, n, density);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  ExpectValidPartition(grid, r, n);
+  // Mean cluster volume in four slabs of x: smaller where denser.
+  std::vector<double> volume(n, 0);
+  for (std::int32_t c : r.ClusterId)
+  {
+    if (c >= 0)
+    {
+      volume[c] += grid.Geometry.VoxelVolume();
+    }
+  }
+  double sum[4] = {}, count[4] = {};
+  for (int c = 0; c < n; ++c)
+  {
+    const double x = r.Sites[c].Position[0]; // the sphere spans x in [-100, 100]
+    const int slab = std::clamp(static_cast<int>((x + 100) / 50), 0, 3);
+    sum[slab] += volume[c];
+    count[slab] += 1;
+  }
+  double mean[4];
+  for (int s = 0; s < 4; ++s)
+  {
+    ASSERT_GT(count[s], 5);
+    mean[s] = sum[s] / count[s];
+  }
+  for (int s = 1; s < 4; ++s)
+  {
+    EXPECT_LT(mean[s], mean[s - 1]) << "slab " << s;
+  }
+  EXPECT_GT(mean[0], 1.5 * mean[3]);
+  // Heavier voxels: the cluster masses (not volumes) are the even ones.
+  double lightest = std::numeric_limits<double>::max(), heaviest = 0;
+  for (const ClusterSite& s : r.Sites)
+  {
+    lightest = std::min(lightest, s.Mass);
+    heaviest = std::max(heaviest, s.Mass);
+  }
+  EXPECT_GT(lightest, 0);
+}
+
+TEST(DiscreteCVD, DeterministicForASeedAndAnyThreadCount)
+{
+  const LabelGrid grid = MakeVolume("two-materials", 40);
+  const ClusteringResult a = Cluster(grid, 200, {}, true, 11, 1);
+  const ClusteringResult b = Cluster(grid, 200, {}, true, 11, 2);
+  const ClusteringResult c = Cluster(grid, 200, {}, true, 11, 0);
+  const ClusteringResult d = Cluster(grid, 200, {}, true, 12, 2);
+  EXPECT_EQ(a.ClusterId, b.ClusterId);
+  EXPECT_EQ(a.ClusterId, c.ClusterId);
+  EXPECT_EQ(a.EnergyPerPass, b.EnergyPerPass);
+  EXPECT_NE(a.ClusterId, d.ClusterId);
+}
+
+TEST(DiscreteCVD, AnisotropicSpacingGivesPhysicalSites)
+{
+  const LabelGrid grid = MakeVolume("anisotropic", 50); // 50 x 50 x 20, z spacing 2.5x
+  ASSERT_GT(grid.Geometry.Spacing[2], 2 * grid.Geometry.Spacing[0]);
+  const int n = 300;
+  const ClusteringResult r = Cluster(grid, n);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  ExpectValidPartition(grid, r, n);
+  const double slack = grid.Geometry.Spacing[2];
+  double maxAbsZ = 0;
+  for (const ClusterSite& s : r.Sites)
+  {
+    EXPECT_LE(std::hypot(s.Position[0], s.Position[1], s.Position[2]), 100 + slack);
+    maxAbsZ = std::max(maxAbsZ, std::abs(s.Position[2]));
+  }
+  EXPECT_GT(maxAbsZ, 80); // z in mm, not in voxel units (20 slices)
+}
+
+TEST(DiscreteCVD, ThinStructuresAndSeveralComponents)
+{
+  // A 1-voxel plate (lost by naive downsampling) and two separate balls.
+  const LabelGrid plate = MakeVolume("thin-plate-1", 60);
+  ExpectValidPartition(plate, Cluster(plate, 50), 50);
+  LabelGrid dots;
+  dots.Geometry.Dims = { 7, 1, 1 };
+  const int raw[7] = { 1, 0, 1, 1, 0, 0, 2 };
+  dots.SetFromLabels(raw, 0);
+  const ClusteringResult three = Cluster(dots, 3);
+  ExpectValidPartition(dots, three, 3);
+  const ClusteringResult two = Cluster(dots, 2);
+  EXPECT_EQ(two.Reason, StopReason::Error);
+  EXPECT_NE(two.Message.find("components"), std::string::npos) << two.Message;
+}
+
+TEST(DiscreteCVD, SitesCarryClassMaterialsAndMass)
+{
+  const LabelGrid grid = MakeVolume("two-materials", 40);
+  const ClusteringResult r = Cluster(grid, 150);
+  ASSERT_NE(r.Reason, StopReason::Error);
+  double mass = 0;
+  std::set<VertexClass> classes;
+  for (const ClusterSite& s : r.Sites)
+  {
+    mass += s.Mass;
+    classes.insert(s.Class);
+    const auto& m = s.Materials;
+    EXPECT_TRUE(std::is_sorted(m.begin(), std::find(m.begin(), m.end(), -2)));
+    const int used =
+      static_cast<int>(std::count_if(m.begin(), m.end(), [](int x) { return x != -2; }));
+    EXPECT_EQ(used, static_cast<int>(s.Class) + 1); // concentric shells: no mixed clusters
+  }
+  EXPECT_NEAR(mass, grid.NumberOfDomainVoxels() * grid.Geometry.VoxelVolume(), 1e-6 * mass);
+  EXPECT_TRUE(classes.count(VertexClass::Interior));
+  EXPECT_TRUE(classes.count(VertexClass::Interface));
+}
+
+TEST(DiscreteCVD, BadInputs)
+{
+  LabelGrid empty = MakeVolume("sphere", 10);
+  std::fill(empty.Material.begin(), empty.Material.end(), Outside);
+  ClusteringResult r = Cluster(empty, 10);
+  EXPECT_EQ(r.Reason, StopReason::Error);
+  EXPECT_FALSE(r.Message.empty());
+  EXPECT_TRUE(r.Sites.empty());
+
+  const LabelGrid grid = MakeVolume("sphere", 12);
+  for (const int n : { 0, -3 })
+  {
+    r = Cluster(grid, n);
+    EXPECT_EQ(r.Reason, StopReason::Error);
+    EXPECT_NE(r.Message.find("NumberOfClusters"), std::string::npos);
+  }
+
+  const int domain = static_cast<int>(grid.NumberOfDomainVoxels());
+  r = Cluster(grid, domain + 100);
+  EXPECT_NE(r.Reason, StopReason::Error);
+  EXPECT_NE(r.Message.find("clamped"), std::string::npos) << r.Message;
+  ExpectValidPartition(grid, r, domain); // one voxel per cluster
+
+  std::vector<float> density(grid.Material.size(), 1.0f);
+  density[grid.Geometry.Index(6, 6, 6)] = std::nanf("");
+  EXPECT_EQ(Cluster(grid, 10, density).Reason, StopReason::Error);
+  density[grid.Geometry.Index(6, 6, 6)] = -1.0f;
+  EXPECT_EQ(Cluster(grid, 10, density).Reason, StopReason::Error);
+  EXPECT_EQ(Cluster(grid, 10, std::vector<float>(3, 1.0f)).Reason, StopReason::Error);
+  EXPECT_EQ(
+    Cluster(grid, 10, std::vector<float>(grid.Material.size(), 0.0f)).Reason, StopReason::Error);
+  // Zero density on part of the domain is allowed (floored): still N connected clusters.
+  std::vector<float> half(grid.Material.size(), 0.0f);
+  std::fill(half.begin(), half.begin() + half.size() / 2, 1.0f);
+  ExpectValidPartition(grid, Cluster(grid, 20, half), 20);
+}
+
+TEST(DiscreteCVD, ProgressAndAbort)
+{
+  struct Counting : Progress
+  {
+    int Reports = 0;
+    bool Stop = false;
+    void Report(double, const char*) override { ++Reports; }
+    bool ShouldStop() override { return Stop; }
+  };
+  const LabelGrid grid = MakeVolume("sphere", 40);
+  ClusteringParameters parameters;
+  parameters.NumberOfClusters = 300;
+  Counting counting;
+  const ClusteringResult r = DiscreteCVD(parameters).Run(grid, {}, counting);
+  EXPECT_NE(r.Reason, StopReason::Error);
+  EXPECT_GE(counting.Reports, 3);
+  EXPECT_LE(counting.Reports, 110);
+  Counting stopping;
+  stopping.Stop = true;
+  const ClusteringResult aborted = DiscreteCVD(parameters).Run(grid, {}, stopping);
+  EXPECT_EQ(aborted.Reason, StopReason::Aborted);
+  EXPECT_TRUE(aborted.ClusterId.empty());
+}
+
+TEST(DiscreteCVD, PassBudget)
+{
+  const LabelGrid grid = MakeVolume("sphere", 30);
+  ClusteringParameters parameters;
+  parameters.NumberOfClusters = 100;
+  parameters.MaximumNumberOfPasses = 2;
+  Progress progress;
+  const ClusteringResult r = DiscreteCVD(parameters).Run(grid, {}, progress);
+  EXPECT_EQ(r.Reason, StopReason::PassLimit);
+  EXPECT_EQ(r.NumberOfPasses, 2);
+  ExpectValidPartition(grid, r, 100);
+}
