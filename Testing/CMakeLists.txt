@@ -6,3 +6,4 @@ add_subdirectory(Core)
 add_subdirectory(Filters)
 add_subdirectory(Pipeline)
 add_subdirectory(Python)
+add_subdirectory(Install) # after Python: uses PVPYTHON_EXECUTABLE

@@ -1,0 +1,47 @@
+# `cmake --install` into a prefix under the build tree, then a separate consumer project
+# (Consumer/) finds it with find_package(VoxelTet), links VoxelTet::Filters, builds and runs:
+# a ctest fixture install -> configure -> build -> run. Label: install.
+set(voxeltet_test_prefix "${CMAKE_BINARY_DIR}/Testing/install-prefix")
+set(voxeltet_consumer_build "${CMAKE_BINARY_DIR}/Testing/consumer-build")
+
+add_test(NAME Install.CMakeInstall
+  COMMAND "${CMAKE_COMMAND}" --install "${CMAKE_BINARY_DIR}" --prefix "${voxeltet_test_prefix}")
+set_tests_properties(Install.CMakeInstall PROPERTIES FIXTURES_SETUP voxeltet_installed)
+
+add_test(NAME Install.ConsumerConfigure
+  COMMAND "${CMAKE_COMMAND}" --fresh -S "${CMAKE_CURRENT_SOURCE_DIR}/Consumer"
+    -B "${voxeltet_consumer_build}" -G "${CMAKE_GENERATOR}" -DCMAKE_BUILD_TYPE=Release
+    "-DCMAKE_PREFIX_PATH=${voxeltet_test_prefix}")
+set_tests_properties(Install.ConsumerConfigure PROPERTIES
+  FIXTURES_REQUIRED voxeltet_installed FIXTURES_SETUP voxeltet_consumer_configured)
+
+add_test(NAME Install.ConsumerBuild COMMAND "${CMAKE_COMMAND}" --build "${voxeltet_consumer_build}")
+set_tests_properties(Install.ConsumerBuild PROPERTIES
+  FIXTURES_REQUIRED "voxeltet_installed;voxeltet_consumer_configured"
+  FIXTURES_SETUP voxeltet_consumer_built)
+
+add_test(NAME Install.ConsumerRun COMMAND "${voxeltet_consumer_build}/voxeltet-consumer")
+set_tests_properties(Install.ConsumerRun PROPERTIES
+  FIXTURES_REQUIRED "voxeltet_installed;voxeltet_consumer_built"
+  PASS_REGULAR_EXPRESSION "VOXELTET-OK" FAIL_REGULAR_EXPRESSION "VOXELTET-FAIL")
+
+# The installed command-line tool finds the installed library (its RUNPATH is $ORIGIN/../lib).
+add_test(NAME Install.InstalledCli COMMAND "${voxeltet_test_prefix}/${CMAKE_INSTALL_BINDIR}/voxeltet" --help)
+set_tests_properties(Install.InstalledCli PROPERTIES FIXTURES_REQUIRED voxeltet_installed
+  PASS_REGULAR_EXPRESSION "usage: voxeltet INPUT")
+
+if (VOXELTET_BUILD_PLUGIN)
+  add_test(NAME Install.InstalledPythonAndPlugin
+    COMMAND "${PVPYTHON_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/test_installed.py"
+      "${voxeltet_test_prefix}")
+  set_tests_properties(Install.InstalledPythonAndPlugin PROPERTIES
+    FIXTURES_REQUIRED voxeltet_installed
+    ENVIRONMENT "PYTHONPATH=${voxeltet_test_prefix}/${VOXELTET_PYTHON_DESTINATION}"
+    PASS_REGULAR_EXPRESSION "VOXELTET-OK" FAIL_REGULAR_EXPRESSION "Traceback|VOXELTET-FAIL")
+endif ()
+
+set_property(TEST Install.CMakeInstall Install.ConsumerConfigure Install.ConsumerBuild
+  Install.ConsumerRun Install.InstalledCli APPEND PROPERTY LABELS install)
+if (VOXELTET_BUILD_PLUGIN)
+  set_property(TEST Install.InstalledPythonAndPlugin APPEND PROPERTY LABELS install)
+endif ()
