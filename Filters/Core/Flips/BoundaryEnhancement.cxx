@@ -186,14 +186,16 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
           vertices.end(),
           [this](int v) { return this->Topo.MaterialsManifoldAt(v); }))
     {
-      slots = this->Topo.Replace(slots, undo); // would pinch a material: restore
+      // It would pinch a material: restore (in new slots, so the other candidates of this
+      // tet are stale and the tet is left as it was).
+      slots = this->Topo.Replace(slots, undo);
       this->Quality.resize(this->Topo.NumberOfSlots());
       for (int slot : slots)
       {
         const auto& v = this->Topo.Tet(slot);
         this->Quality[slot] = this->Context.Quality(v[0], v[1], v[2], v[3]);
       }
-      continue;
+      return false;
     }
     this->Quality.resize(this->Topo.NumberOfSlots());
     for (int slot : slots)

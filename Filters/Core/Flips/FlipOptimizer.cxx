@@ -129,16 +129,18 @@ bool Session::TryFlips(int t)
     {
       oldWorst = std::min(oldWorst, this->Q[o]);
     }
+    // Accepted only if the local worst quality rises (never lowers the mesh's worst); stop
+    // evaluating at the first new tet that cannot beat that or the best candidate so far.
+    const double bar = std::max(oldWorst, bestQuality);
     newQ.clear();
     double newWorst = std::numeric_limits<double>::infinity();
-    for (const auto& n : cand.New)
+    for (std::size_t i = 0; i < cand.New.size() && newWorst > bar; ++i)
     {
+      const auto& n = cand.New[i];
       newQ.push_back(this->Ctx.Quality(n.V[0], n.V[1], n.V[2], n.V[3]));
       newWorst = std::min(newWorst, newQ.back());
     }
-    // Accepted only if the local worst quality rises (never lowers the mesh's worst).
-    if (newWorst > oldWorst && newWorst > bestQuality &&
-        this->Topo.IsValidReplacement(cand.Old, cand.New, cand.Change))
+    if (newWorst > bar && this->Topo.IsValidReplacement(cand.Old, cand.New, cand.Change))
     {
       best = static_cast<int>(c);
       bestQuality = newWorst;
@@ -197,6 +199,7 @@ bool Session::TrySmoothing(int t)
 
 std::size_t Session::QueuePass(double base, double span, bool& aborted, bool& budgetHit)
 {
+  this->Key.resize(this->Topo.NumberOfSlots(), NotQueued); // the enhancement may add slots
   for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
   {
     this->Push(t);

@@ -1,6 +1,7 @@
 #include "Flips/Flips.h"
 
 #include "Common/MeshValidity.h"
+#include "Flips/FastQuality.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,7 +21,7 @@ const char* ToString(FlipKind kind)
 double FlipContext::Quality(int a, int b, int c, int d) const
 {
   const TetTopology& t = this->Topology;
-  return ComputeQuality(this->Measure, t.Point(a), t.Point(b), t.Point(c), t.Point(d));
+  return FastQuality(this->Measure, t.Point(a), t.Point(b), t.Point(c), t.Point(d));
 }
 
 bool FlipContext::Add(std::vector<NewTet>& tets, int a, int b, int c, int d, std::int32_t m) const
@@ -101,6 +102,7 @@ bool BestRingTriangulation(const FlipContext& c,
   int a,
   int b,
   const std::vector<int>& ring,
+  double bound,
   std::vector<std::array<int, 3>>& triangles)
 {
   const int m = static_cast<int>(ring.size());
@@ -111,12 +113,16 @@ bool BestRingTriangulation(const FlipContext& c,
   {
     const TetTopology& t = c.Topology;
     const int ri = ring[i], rj = ring[j], rk = ring[k];
-    if (ExactOrientation(t.Point(a), t.Point(ri), t.Point(rj), t.Point(rk)) <= 0 ||
+    // Only triangulations whose worst tet beats the bound matter: prune the others early.
+    const double qa = c.Quality(a, ri, rj, rk);
+    const double qb = qa > bound ? c.Quality(b, ri, rk, rj) : none;
+    if (!(std::min(qa, qb) > bound) ||
+        ExactOrientation(t.Point(a), t.Point(ri), t.Point(rj), t.Point(rk)) <= 0 ||
         ExactOrientation(t.Point(b), t.Point(ri), t.Point(rk), t.Point(rj)) <= 0)
     {
       return none;
     }
-    return std::min(c.Quality(a, ri, rj, rk), c.Quality(b, ri, rk, rj));
+    return std::min(qa, qb);
   };
   for (int i = 0; i + 1 < m; ++i)
   {
@@ -182,8 +188,15 @@ void EdgeRemovalFlip::Propose(const FlipContext& c, int tet, std::vector<FlipCan
     {
       continue; // interface edge
     }
+    double bound = c.ImprovingOnly ? std::numeric_limits<double>::infinity()
+                                   : -std::numeric_limits<double>::infinity();
+    for (int t : tets)
+    {
+      const auto& v = topo.Tet(t);
+      bound = c.ImprovingOnly ? std::min(bound, c.Quality(v[0], v[1], v[2], v[3])) : bound;
+    }
     std::vector<std::array<int, 3>> triangles;
-    if (!BestRingTriangulation(c, a, b, ring, triangles))
+    if (!BestRingTriangulation(c, a, b, ring, bound, triangles))
     {
       continue;
     }

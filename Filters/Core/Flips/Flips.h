@@ -44,6 +44,9 @@ struct FlipContext
   int MaximumFaces = 8;         // multi-face removal up to this many faces
   double CoplanarCosine = 1.0;  // boundary flips: cos of the allowed angle; 1 = exactly coplanar
   bool AcrossMaterials = false; // boundary enhancement: cavities may span materials
+  /// Edge removal proposes only a ring triangulation beating the ring's worst tet (the loop
+  /// would reject the others); false lists the best one anyway (tests of the transformation).
+  bool ImprovingOnly = true;
 
   double Quality(int a, int b, int c, int d) const;
   /// Appends a tet of material m in positive order; false if it is flat.

@@ -369,6 +369,19 @@ bool TetTopology::IsValidReplacement(const std::vector<int>& oldTets,
       return false;
     }
   }
+  // Vertices are kept: a vertex whose whole star is in the cavity must stay in use.
+  for (int t : oldTets)
+  {
+    for (int v : this->Tets[t])
+    {
+      if (std::none_of(newTets.begin(),
+            newTets.end(),
+            [v](const NewTet& n) { return std::find(n.V.begin(), n.V.end(), v) != n.V.end(); }))
+      {
+        return false;
+      }
+    }
+  }
   const std::vector<NewFace> faces = NewFaces(newTets);
   std::vector<OuterFace> outer = this->CavityFaces(oldTets);
   std::vector<char> used(outer.size(), 0);

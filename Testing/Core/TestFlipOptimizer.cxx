@@ -1,0 +1,442 @@
+#include "Common/MeshValidity.h"
+#include "Common/TetQuality.h"
+#include "Flips/FlipOptimizer.h"
+#include "Flips/Flips.h"
+#include "Flips/SampleMeshes.h"
+#include "Flips/Smoothing.h"
+#include "Flips/TetTopology.h"
+
+#include "FlipTestUtilities.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace voxeltet;
+
+namespace
+{
+/// Appends the tet {a,b,c,d} of material m, positively ordered.
+void AddTet(TetMesh& mesh, std::array<int, 4> t, int m = 0)
+{
+  const auto& p = mesh.Points;
+  if (SignedVolume(p[t[0]], p[t[1]], p[t[2]], p[t[3]]) < 0)
+  {
+    std::swap(t[2], t[3]);
+  }
+  mesh.Tets.push_back(t);
+  mesh.Material.push_back(m);
+}
+
+/// m tets around the edge joining (0,0,h) and (0,0,-h), the ring on the unit circle.
+TetMesh RingMesh(int m, double h)
+{
+  TetMesh mesh;
+  mesh.Points = { { 0, 0, h }, { 0, 0, -h } };
+  for (int i = 0; i < m; ++i)
+  {
+    const double angle = 2 * M_PI * i / m;
+    mesh.Points.push_back({ std::cos(angle), std::sin(angle), 0 });
+  }
+  for (int i = 0; i < m; ++i)
+  {
+    AddTet(mesh, { 0, 1, 2 + i, 2 + (i + 1) % m });
+  }
+  return mesh;
+}
+
+/// The octahedron of a sliver (a,c up, b,d down) and its four neighbours.
+TetMesh SliverOctahedron()
+{
+  TetMesh mesh;
+  mesh.Points = {
+    { 1, 0, 0.1 }, { 0, 1, -0.1 }, { -1, 0, 0.1 }, { 0, -1, -0.1 }, { 0, 0, 1 }, { 0, 0, -1 }
+  };
+  AddTet(mesh, { 0, 1, 2, 3 });
+  AddTet(mesh, { 4, 0, 2, 1 });
+  AddTet(mesh, { 4, 0, 2, 3 });
+  AddTet(mesh, { 5, 1, 3, 0 });
+  AddTet(mesh, { 5, 1, 3, 2 });
+  return mesh;
+}
+
+/// Two tets on the plane z = 0 sharing the diagonal (0,0,0)-(1,1,0); with `below`, two more
+/// tets of material 1 under the plane (an interface).
+TetMesh CoplanarPair(bool below)
+{
+  TetMesh mesh;
+  mesh.Points = {
+    { 0, 0, 0 }, { 1, 1, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 0.5, 0.5, 1 }, { 0.5, 0.5, -1 }
+  };
+  AddTet(mesh, { 0, 1, 2, 4 });
+  AddTet(mesh, { 0, 1, 3, 4 });
+  if (below)
+  {
+    AddTet(mesh, { 0, 1, 2, 5 }, 1);
+    AddTet(mesh, { 0, 1, 3, 5 }, 1);
+  }
+  else
+  {
+    mesh.Points.pop_back();
+  }
+  return mesh;
+}
+
+/// Proposes with Kind around every tet and returns the first valid candidate of `expected`.
+template<typename Kind>
+bool FindCandidate(const TetTopology& topo, FlipKind expected, FlipCandidate& found)
+{
+  FlipContext context{ topo };
+  context.ImprovingOnly = false; // the transformation itself, improving or not
+  for (int t = 0; t < topo.NumberOfSlots(); ++t)
+  {
+    std::vector<FlipCandidate> candidates;
+    Kind::Propose(context, t, candidates);
+    for (auto& c : candidates)
+    {
+      if (c.Kind == expected && topo.IsValidReplacement(c.Old, c.New, c.Change))
+      {
+        found = c;
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+/// Applies the first valid candidate of a kind; checks validity and exact volumes; returns the
+/// new mesh. With sameSurface, the boundary and interface faces must be identical.
+template<typename Kind>
+TetMesh ApplyKind(const TetMesh& mesh, FlipKind kind, std::size_t newTets, bool sameSurface)
+{
+  EXPECT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  TetTopology topo(mesh);
+  FlipCandidate c;
+  EXPECT_TRUE(FindCandidate<Kind>(topo, kind, c)) << ToString(kind);
+  topo.Replace(c.Old, c.New);
+  const TetMesh after = topo.ToMesh();
+  EXPECT_EQ(c.New.size(), newTets);
+  EXPECT_TRUE(CheckTetMesh(after).Valid()) << CheckTetMesh(after).Summary();
+  EXPECT_EQ(fliptest::ExactVolumes(after), fliptest::ExactVolumes(mesh));
+  if (sameSurface)
+  {
+    EXPECT_EQ(fliptest::SurfaceFaces(after), fliptest::SurfaceFaces(mesh));
+  }
+  return after;
+}
+
+/// Every surface face of `after` lies exactly in the plane z = 0 or is a face of `before`.
+void ExpectSurfaceOnPlaneOrKept(const TetMesh& before, const TetMesh& after)
+{
+  const auto old = fliptest::SurfaceFaces(before);
+  for (const auto& f : fliptest::SurfaceFaces(after))
+  {
+    const auto& v = std::get<0>(f);
+    const bool kept = std::find(old.begin(), old.end(), f) != old.end();
+    const bool onPlane =
+      after.Points[v[0]][2] == 0 && after.Points[v[1]][2] == 0 && after.Points[v[2]][2] == 0;
+    EXPECT_TRUE(kept || onPlane);
+  }
+  EXPECT_EQ(fliptest::SurfaceFaces(after).size(), old.size());
+}
+
+class StopAtOnce : public Progress
+{
+public:
+  bool ShouldStop() override { return true; }
+};
+
+/// Coordinates that lie on the exact planes of MakeKuhnGrid (cube faces, x = 0) stay put.
+void ExpectPlanesKept(const TetMesh& before, const TetMesh& after)
+{
+  ASSERT_EQ(before.Points.size(), after.Points.size());
+  for (std::size_t v = 0; v < before.Points.size(); ++v)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      const double c = before.Points[v][k];
+      if (std::abs(c) == 1.0 || (k == 0 && c == 0.0))
+      {
+        EXPECT_EQ(after.Points[v][k], c) << "vertex " << v << " left its plane";
+      }
+    }
+  }
+}
+} // namespace
+
+TEST(FlipKinds, TwoThreeIsValidAndKeepsVolumeAndSurface)
+{
+  TetMesh mesh;
+  mesh.Points = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 0.3, 0.3, 1 }, { 0.3, 0.3, -1 } };
+  AddTet(mesh, { 0, 1, 2, 3 });
+  AddTet(mesh, { 0, 1, 2, 4 });
+  ApplyKind<FaceFlip23>(mesh, FlipKind::Flip23, 3, true);
+}
+
+TEST(FlipKinds, ThreeTwoIsValidAndKeepsVolumeAndSurface)
+{
+  ApplyKind<EdgeRemovalFlip>(RingMesh(3, 1.0), FlipKind::Flip32, 2, true);
+}
+
+TEST(FlipKinds, FourFourIsValidAndKeepsVolumeAndSurface)
+{
+  ApplyKind<EdgeRemovalFlip>(RingMesh(4, 1.0), FlipKind::Flip44, 4, true);
+  ApplyKind<MultiFaceRemovalFlip>(RingMesh(4, 1.0), FlipKind::Flip44, 4, true);
+}
+
+TEST(FlipKinds, EdgeRemovalOfDegreeSixIsValidAndKeepsVolumeAndSurface)
+{
+  ApplyKind<EdgeRemovalFlip>(RingMesh(6, 1.0), FlipKind::EdgeRemoval, 8, true);
+}
+
+TEST(FlipKinds, MultiFaceRemovalIsValidAndKeepsVolumeAndSurface)
+{
+  // Edge removal on a pentagon ring leaves three faces sandwiched between the apexes.
+  const TetMesh three =
+    ApplyKind<EdgeRemovalFlip>(RingMesh(5, 1.0), FlipKind::EdgeRemoval, 6, true);
+  const TetMesh back = ApplyKind<MultiFaceRemovalFlip>(three, FlipKind::MultiFace, 5, true);
+  EXPECT_EQ(back.Tets.size(), 5u);
+}
+
+TEST(FlipKinds, FiveFourRemovesTheSliverAndKeepsVolumeAndSurface)
+{
+  const TetMesh mesh = SliverOctahedron();
+  const TetMesh after = ApplyKind<SliverFlip54>(mesh, FlipKind::Flip54, 4, true);
+  EXPECT_LT(SummarizeQuality(mesh).Q1.Min, SummarizeQuality(after).Q1.Min);
+}
+
+TEST(FlipKinds, BoundaryTwoTwoKeepsTheBoundaryPlaneAndVolume)
+{
+  const TetMesh mesh = CoplanarPair(false);
+  const TetMesh after = ApplyKind<SurfaceFlip>(mesh, FlipKind::Boundary22, 2, false);
+  ExpectSurfaceOnPlaneOrKept(mesh, after);
+  EXPECT_NE(fliptest::SurfaceFaces(after), fliptest::SurfaceFaces(mesh));
+}
+
+TEST(FlipKinds, InterfaceFourFourKeepsTheInterfacePlaneAndVolumes)
+{
+  const TetMesh mesh = CoplanarPair(true);
+  const TetMesh after = ApplyKind<SurfaceFlip>(mesh, FlipKind::Boundary44, 4, false);
+  ExpectSurfaceOnPlaneOrKept(mesh, after);
+  EXPECT_EQ(fliptest::ExactVolumes(after).size(), 2u);
+}
+
+TEST(FlipKinds, SurfaceFlipsNeedCoplanarFaces)
+{
+  TetMesh mesh = CoplanarPair(true);
+  mesh.Points[3][2] = 1e-9; // lift one corner off the plane
+  TetTopology topo(mesh);
+  FlipCandidate c;
+  EXPECT_FALSE(FindCandidate<SurfaceFlip>(topo, FlipKind::Boundary44, c));
+  EXPECT_FALSE(FindCandidate<SurfaceFlip>(topo, FlipKind::Boundary22, c));
+}
+
+TEST(FlipOptimizer, ImprovesADelaunayBallKeepingSurfaceAndVolumes)
+{
+  const TetMesh mesh = MakeDelaunayBall(1500, 7);
+  Progress progress;
+  const FlipOptimizerResult r = FlipOptimizer({}).Run(mesh, nullptr, nullptr, progress);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  const ValidityReport report = CheckTetMesh(r.Mesh);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  EXPECT_GE(r.After.Q1.Min, r.Before.Q1.Min);
+  EXPECT_GT(r.After.Q1.Mean, r.Before.Q1.Mean);
+  EXPECT_LT(r.After.Below6, r.Before.Below6);
+  EXPECT_EQ(fliptest::ExactVolumes(r.Mesh), fliptest::ExactVolumes(mesh));
+  // The ball's hull and the labelled interface are curved: only interior vertices may move.
+  EXPECT_EQ(fliptest::SurfaceFaces(r.Mesh), fliptest::SurfaceFaces(mesh));
+  for (std::size_t v = 0; v < mesh.Points.size(); ++v)
+  {
+    if (r.VertexClasses[v] > 0)
+    {
+      EXPECT_EQ(r.Mesh.Points[v], mesh.Points[v]);
+    }
+  }
+  std::size_t flips = 0;
+  for (std::size_t n : r.Flips)
+  {
+    flips += n;
+  }
+  EXPECT_GT(flips, 0u);
+  EXPECT_GT(r.VertexMoves, 0u);
+  std::printf("ball: Q1 min %.2f -> %.2f, mean %.2f -> %.2f, <6/12/18: %zu/%zu/%zu -> "
+              "%zu/%zu/%zu\n",
+    r.Before.Q1.Min,
+    r.After.Q1.Min,
+    r.Before.Q1.Mean,
+    r.After.Q1.Mean,
+    r.Before.Below6,
+    r.Before.Below12,
+    r.Before.Below18,
+    r.After.Below6,
+    r.After.Below12,
+    r.After.Below18);
+}
+
+TEST(FlipOptimizer, PlanarInterfaceAndBoundaryVerticesStayInTheirPlanes)
+{
+  const TetMesh mesh = MakeKuhnGrid(6, 0.45, 3);
+  Progress progress;
+  const FlipOptimizerResult r = FlipOptimizer({}).Run(mesh, nullptr, nullptr, progress);
+  const ValidityReport report = CheckTetMesh(r.Mesh);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  EXPECT_GE(r.After.Q1.Min, r.Before.Q1.Min);
+  EXPECT_EQ(fliptest::ExactVolumes(r.Mesh), fliptest::ExactVolumes(mesh));
+  ExpectPlanesKept(mesh, r.Mesh);
+  // The corners of the cube are fixed.
+  for (std::size_t v = 0; v < mesh.Points.size(); ++v)
+  {
+    if (r.VertexClasses[v] == 3)
+    {
+      EXPECT_EQ(r.Mesh.Points[v], mesh.Points[v]);
+    }
+  }
+  std::printf("kuhn: Q1 min %.2f -> %.2f, flips 2-2 %zu, 4-4i %zu, moves %zu\n",
+    r.Before.Q1.Min,
+    r.After.Q1.Min,
+    r.Flips[int(FlipKind::Boundary22)],
+    r.Flips[int(FlipKind::Boundary44)],
+    r.VertexMoves);
+}
+
+TEST(FlipOptimizer, CubeWithPlanarFacesUsesBoundaryFlips)
+{
+  const TetMesh mesh = MakeDelaunayCube(1500, 5);
+  Progress progress;
+  const FlipOptimizerResult r = FlipOptimizer({}).Run(mesh, nullptr, nullptr, progress);
+  EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid()) << CheckTetMesh(r.Mesh).Summary();
+  EXPECT_GE(r.After.Q1.Min, r.Before.Q1.Min);
+  EXPECT_GT(r.Flips[int(FlipKind::Boundary22)], 0u);
+  EXPECT_EQ(fliptest::ExactVolumes(r.Mesh), fliptest::ExactVolumes(mesh));
+  ExpectPlanesKept(mesh, r.Mesh);
+}
+
+TEST(FlipOptimizer, FlipsAloneNeverMoveAVertex)
+{
+  const TetMesh mesh = MakeDelaunayBall(800, 3);
+  FlipOptimizerParameters p;
+  p.Smoothing = false;
+  Progress progress;
+  const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
+  EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid());
+  EXPECT_EQ(r.Mesh.Points, mesh.Points);
+  EXPECT_EQ(r.VertexMoves, 0u);
+  EXPECT_GE(r.After.Q1.Min, r.Before.Q1.Min);
+  EXPECT_EQ(fliptest::ExactVolumes(r.Mesh), fliptest::ExactVolumes(mesh));
+}
+
+TEST(FlipOptimizer, WorstQualityNeverDecreasesForEachMeasure)
+{
+  const TetMesh mesh = MakeDelaunayBall(600, 9);
+  for (QualityMeasure m :
+    { QualityMeasure::MinDihedral, QualityMeasure::RadiusRatio, QualityMeasure::MeanRatio })
+  {
+    FlipOptimizerParameters p;
+    p.Measure = m;
+    p.TargetQuality = m == QualityMeasure::MinDihedral ? 40.0 : 0.8;
+    Progress progress;
+    const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
+    EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid());
+    const MeasureStats& before = m == QualityMeasure::MinDihedral   ? r.Before.Q1
+                                 : m == QualityMeasure::RadiusRatio ? r.Before.Q3
+                                                                    : r.Before.Q4;
+    const MeasureStats& after = m == QualityMeasure::MinDihedral   ? r.After.Q1
+                                : m == QualityMeasure::RadiusRatio ? r.After.Q3
+                                                                   : r.After.Q4;
+    EXPECT_GE(after.Min, before.Min);
+    EXPECT_GT(after.Min, before.Min); // a Delaunay of random points always has a fixable sliver
+  }
+}
+
+TEST(FlipOptimizer, IsDeterministic)
+{
+  const TetMesh mesh = MakeDelaunayCube(700, 21);
+  Progress progress;
+  const FlipOptimizerResult a = FlipOptimizer({}).Run(mesh, nullptr, nullptr, progress);
+  const FlipOptimizerResult b = FlipOptimizer({}).Run(mesh, nullptr, nullptr, progress);
+  EXPECT_EQ(a.Mesh.Tets, b.Mesh.Tets);
+  EXPECT_EQ(a.Mesh.Points, b.Mesh.Points);
+  EXPECT_EQ(a.Mesh.Material, b.Mesh.Material);
+}
+
+TEST(FlipOptimizer, TargetReachedStopsEarly)
+{
+  const TetMesh mesh = MakeKuhnGrid(4, 0.0, 1);
+  FlipOptimizerParameters p;
+  p.TargetQuality = 30.0; // Kuhn tets have a minimal dihedral angle of 45 degrees
+  Progress progress;
+  const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
+  EXPECT_EQ(r.Reason, StopReason::TargetReached);
+  EXPECT_EQ(r.Mesh.Tets, mesh.Tets);
+}
+
+TEST(FlipOptimizer, BadInputIsAnError)
+{
+  Progress progress;
+  TetMesh outOfRange = RingMesh(3, 1.0);
+  outOfRange.Tets[0][0] = 99;
+  EXPECT_EQ(
+    FlipOptimizer({}).Run(outOfRange, nullptr, nullptr, progress).Reason, StopReason::Error);
+  TetMesh overShared = RingMesh(3, 1.0);
+  AddTet(overShared, overShared.Tets[0]); // a duplicate: its inner faces are on three tets
+  EXPECT_EQ(
+    FlipOptimizer({}).Run(overShared, nullptr, nullptr, progress).Reason, StopReason::Error);
+  const TetMesh ok = RingMesh(3, 1.0);
+  std::vector<std::uint8_t> classes(2, 0); // wrong size
+  EXPECT_EQ(FlipOptimizer({}).Run(ok, &classes, nullptr, progress).Reason, StopReason::Error);
+}
+
+TEST(FlipOptimizer, AbortIsReported)
+{
+  const TetMesh mesh = MakeDelaunayBall(3000, 1);
+  StopAtOnce stop;
+  const FlipOptimizerResult r = FlipOptimizer({}).Run(mesh, nullptr, nullptr, stop);
+  EXPECT_EQ(r.Reason, StopReason::Aborted);
+  EXPECT_TRUE(r.Mesh.Tets.empty());
+}
+
+TEST(FlipOptimizer, GivenCornerClassesAreKeptFixed)
+{
+  const TetMesh mesh = MakeDelaunayBall(500, 2);
+  std::vector<std::uint8_t> classes(mesh.Points.size(), 3); // every vertex a corner
+  Progress progress;
+  const FlipOptimizerResult r = FlipOptimizer({}).Run(mesh, &classes, nullptr, progress);
+  EXPECT_EQ(r.Mesh.Points, mesh.Points);
+  EXPECT_EQ(r.VertexMoves, 0u);
+}
+
+TEST(FlipOptimizer, BoundaryEnhancementReducesMisassignedVoxels)
+{
+  // Labels: x < 0.3 is label 1, the rest label 2; the mesh splits its materials at x = 0.1.
+  LabelGrid labels;
+  labels.Geometry.Dims = { 41, 41, 41 };
+  labels.Geometry.Spacing = { 0.05, 0.05, 0.05 };
+  labels.Geometry.Origin = { -1, -1, -1 };
+  labels.LabelValues = { 1, 2 };
+  labels.Material.resize(labels.Geometry.NumberOfVoxels());
+  for (int k = 0; k < 41; ++k)
+    for (int j = 0; j < 41; ++j)
+      for (int i = 0; i < 41; ++i)
+        labels.Material[labels.Geometry.Index(i, j, k)] = -1 + 0.05 * i < 0.3 ? 0 : 1;
+  const TetMesh mesh = MakeDelaunayCube(800, 4);
+  FlipOptimizerParameters p;
+  p.Smoothing = false;
+  Progress progress;
+  const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, &labels, progress);
+  const ValidityReport report = CheckTetMesh(r.Mesh);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  EXPECT_GT(r.EnhancementFlips, 0u);
+  EXPECT_LT(r.MisassignedVoxelsAfter, r.MisassignedVoxelsBefore);
+  EXPECT_GE(r.After.Q1.Min, r.Before.Q1.Min);
+  // The total volume is kept exactly; only the split between the materials moved.
+  fliptest::Rational before = 0, after = 0;
+  for (const auto& [m, v] : fliptest::ExactVolumes(mesh))
+    before += v;
+  for (const auto& [m, v] : fliptest::ExactVolumes(r.Mesh))
+    after += v;
+  EXPECT_EQ(before, after);
+  std::printf("enhancement: %zu changes, misassigned voxels %zu -> %zu\n",
+    r.EnhancementFlips,
+    r.MisassignedVoxelsBefore,
+    r.MisassignedVoxelsAfter);
+}
