@@ -1,0 +1,169 @@
+#include "Dual/DiscreteDual.h"
+
+#include <algorithm>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace voxeltet
+{
+namespace dual
+{
+namespace
+{
+// The distinct clusters of the voxels around grid vertex (i, j, k); returns their number
+// (up to 8) in ids, ascending.
+int ClustersAround(const GridGeometry& geo,
+  const std::vector<std::int32_t>& clusterId,
+  int i,
+  int j,
+  int k,
+  std::array<int, 8>& ids)
+{
+  int n = 0;
+  for (int dk = -1; dk <= 0; ++dk)
+    for (int dj = -1; dj <= 0; ++dj)
+      for (int di = -1; di <= 0; ++di)
+      {
+        const int x = i + di, y = j + dj, z = k + dk;
+        if (x < 0 || y < 0 || z < 0 || x >= geo.Dims[0] || y >= geo.Dims[1] || z >= geo.Dims[2])
+        {
+          continue;
+        }
+        const int id = clusterId[geo.Index(x, y, z)];
+        if (id < 0)
+        {
+          continue;
+        }
+        // Insertion into the sorted prefix (at most 8 ids), skipping repeats.
+        int at = n;
+        while (at > 0 && ids[at - 1] > id)
+        {
+          --at;
+        }
+        if (at > 0 && ids[at - 1] == id)
+        {
+          continue;
+        }
+        for (int s = n; s > at; --s)
+        {
+          ids[s] = ids[s - 1];
+        }
+        ids[at] = id;
+        ++n;
+      }
+  return n;
+}
+
+// True when the 8 voxels around an inner grid vertex all have the same cluster: the common case,
+// tested with fixed offsets before the general gathering.
+bool Uniform(const std::int32_t* first, const std::size_t (&offsets)[8])
+{
+  const std::int32_t id = first[0];
+  for (int o = 1; o < 8; ++o)
+  {
+    if (first[offsets[o]] != id)
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+void ScanSlice(const GridGeometry& geo,
+  const std::vector<std::int32_t>& clusterId,
+  int k,
+  std::vector<std::array<int, 4>>& found,
+  std::size_t& ambiguous)
+{
+  const std::size_t dx = geo.Dims[0], dxy = dx * geo.Dims[1];
+  const std::size_t offsets[8] = { 0, 1, dx, dx + 1, dxy, dxy + 1, dxy + dx, dxy + dx + 1 };
+  const bool innerSlice = k > 0 && k < geo.Dims[2];
+  std::array<int, 8> ids;
+  for (int j = 0; j <= geo.Dims[1]; ++j)
+  {
+    const bool innerRow = innerSlice && j > 0 && j < geo.Dims[1];
+    for (int i = 0; i <= geo.Dims[0]; ++i)
+    {
+      if (innerRow && i > 0 && i < geo.Dims[0] &&
+          Uniform(clusterId.data() + geo.Index(i - 1, j - 1, k - 1), offsets))
+      {
+        continue;
+      }
+      const int n = ClustersAround(geo, clusterId, i, j, k, ids);
+      if (n == 4)
+      {
+        found.push_back({ ids[0], ids[1], ids[2], ids[3] });
+      }
+      else if (n > 4)
+      {
+        ++ambiguous;
+      }
+    }
+  }
+  std::sort(found.begin(), found.end());
+  found.erase(std::unique(found.begin(), found.end()), found.end());
+}
+} // namespace
+
+DiscreteDual FindDiscreteDual(const GridGeometry& geometry,
+  const std::vector<std::int32_t>& clusterId,
+  int numberOfThreads)
+{
+  const int slices = geometry.Dims[2] + 1;
+  std::vector<std::vector<std::array<int, 4>>> found(slices);
+  std::vector<std::size_t> ambiguous(slices, 0);
+#ifdef _OPENMP
+  const int threads = numberOfThreads > 0 ? numberOfThreads : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+#endif
+  for (int k = 0; k < slices; ++k)
+  {
+    ScanSlice(geometry, clusterId, k, found[k], ambiguous[k]);
+  }
+  DiscreteDual dual;
+  for (int k = 0; k < slices; ++k)
+  {
+    dual.Quadruples.insert(dual.Quadruples.end(), found[k].begin(), found[k].end());
+    dual.AmbiguousGridVertices += ambiguous[k];
+  }
+  std::sort(dual.Quadruples.begin(), dual.Quadruples.end());
+  dual.Quadruples.erase(
+    std::unique(dual.Quadruples.begin(), dual.Quadruples.end()), dual.Quadruples.end());
+  return dual;
+}
+
+std::size_t CountTetsInDual(const TetMesh& mesh, const DiscreteDual& dual)
+{
+  std::vector<std::array<int, 4>> tets(mesh.Tets);
+  for (auto& t : tets)
+  {
+    std::sort(t.begin(), t.end());
+  }
+  std::sort(tets.begin(), tets.end());
+  std::size_t matches = 0;
+  // Both lists are sorted sets (a triangulation has no repeated vertex set): one merge.
+  auto a = tets.begin();
+  auto b = dual.Quadruples.begin();
+  while (a != tets.end() && b != dual.Quadruples.end())
+  {
+    if (*a < *b)
+    {
+      ++a;
+    }
+    else if (*b < *a)
+    {
+      ++b;
+    }
+    else
+    {
+      ++matches;
+      ++a;
+      ++b;
+    }
+  }
+  return matches;
+}
+} // namespace dual
+} // namespace voxeltet

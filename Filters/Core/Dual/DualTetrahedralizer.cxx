@@ -1,0 +1,333 @@
+#include "Dual/DualTetrahedralizer.h"
+
+#include "Common/TetQuality.h"
+#include "Dual/CellComplex.h"
+#include "Dual/DiscreteDual.h"
+#include "Dual/ManifoldRepair.h"
+#include "Dual/SiteTriangulation.h"
+#include "Dual/VoxelCoverage.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace voxeltet
+{
+namespace
+{
+// Seconds since `start`, and restarts it.
+double Lap(std::chrono::steady_clock::time_point& start)
+{
+  const auto now = std::chrono::steady_clock::now();
+  const double seconds = std::chrono::duration<double>(now - start).count();
+  start = now;
+  return seconds;
+}
+
+// Per cluster: the centroid of its voxels (world) and the material most of them have; the
+// centroid is where a duplicate site is nudged, the material what a rescued site's tet gets.
+struct ClusterSummary
+{
+  std::vector<Vec3> Centroid;
+  std::vector<std::int32_t> Material;
+};
+
+// The material of each cluster by a majority vote (Boyer-Moore: one pass, O(1) memory per
+// cluster); it is exact when a material has more than half of the voxels, as in any cluster
+// that does not straddle a boundary evenly.
+ClusterSummary SummarizeClusters(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  const std::vector<ClusterSite>& sites)
+{
+  const std::size_t n = sites.size();
+  std::vector<Vec3> sum(n, Vec3{ 0, 0, 0 });
+  std::vector<double> count(n, 0.0);
+  std::vector<std::int32_t> candidate(n, Outside);
+  std::vector<int> votes(n, 0);
+  const GridGeometry& geo = grid.Geometry;
+  std::size_t p = 0;
+  for (int k = 0; k < geo.Dims[2]; ++k)
+    for (int j = 0; j < geo.Dims[1]; ++j)
+      for (int i = 0; i < geo.Dims[0]; ++i, ++p)
+      {
+        const int c = clusterId[p];
+        if (c < 0)
+        {
+          continue;
+        }
+        sum[c][0] += i * geo.Spacing[0];
+        sum[c][1] += j * geo.Spacing[1];
+        sum[c][2] += k * geo.Spacing[2];
+        count[c] += 1;
+        if (votes[c] == 0)
+        {
+          candidate[c] = grid.Material[p];
+        }
+        votes[c] += candidate[c] == grid.Material[p] ? 1 : -1;
+      }
+  ClusterSummary summary;
+  summary.Centroid.resize(n);
+  summary.Material.resize(n);
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    summary.Centroid[c] =
+      count[c] > 0
+        ? geo.ToWorld({ sum[c][0] / count[c], sum[c][1] / count[c], sum[c][2] / count[c] })
+        : sites[c].Position;
+    // An empty cluster (bad input tolerated) falls back on the labels around its site.
+    std::int32_t material = candidate[c];
+    for (int s = 0; s < 4 && material < 0; ++s)
+    {
+      material = sites[c].Materials[s];
+    }
+    summary.Material[c] = std::max(material, 0);
+  }
+  return summary;
+}
+
+TetMesh ExtractMesh(const dual::CellComplex& complex, const std::vector<std::int32_t>& labels)
+{
+  TetMesh mesh;
+  mesh.Points = complex.Points;
+  for (int c = 0; c < complex.NumberOfCells(); ++c)
+  {
+    if (labels[c] >= 0)
+    {
+      mesh.Tets.push_back(complex.Cells[c]);
+      mesh.Material.push_back(labels[c]);
+    }
+  }
+  return mesh;
+}
+} // namespace
+
+DualTetrahedralizer::DualTetrahedralizer(const DualParameters& parameters)
+  : Parameters(parameters)
+{
+}
+
+bool DualTetrahedralizer::Validate(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  const std::vector<ClusterSite>& sites,
+  std::string& error) const
+{
+  const std::size_t voxels = grid.Geometry.NumberOfVoxels();
+  if (voxels == 0 || grid.Material.size() != voxels)
+  {
+    error = "the label grid is empty or its material array does not match its dimensions";
+    return false;
+  }
+  for (double s : grid.Geometry.Spacing)
+  {
+    if (!(s > 0) || !std::isfinite(s))
+    {
+      error = "the voxel spacing must be positive and finite";
+      return false;
+    }
+  }
+  if (clusterId.size() != voxels)
+  {
+    error = "the ClusterId array does not have one value per voxel";
+    return false;
+  }
+  if (sites.size() < 4)
+  {
+    error = "at least 4 sites are needed to make a tetrahedron";
+    return false;
+  }
+  for (const ClusterSite& s : sites)
+  {
+    if (!std::isfinite(s.Position[0]) || !std::isfinite(s.Position[1]) ||
+        !std::isfinite(s.Position[2]))
+    {
+      error = "a site position is not finite";
+      return false;
+    }
+  }
+  const std::int32_t n = static_cast<std::int32_t>(sites.size());
+  for (std::size_t p = 0; p < voxels; ++p)
+  {
+    if (clusterId[p] < -1 || clusterId[p] >= n)
+    {
+      error = "a ClusterId is outside [-1, number of sites)";
+      return false;
+    }
+  }
+  if (Parameters.MaximumRepairVisits < 1)
+  {
+    error = "MaximumRepairVisits must be at least 1";
+    return false;
+  }
+  return true;
+}
+
+DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  const std::vector<ClusterSite>& sites,
+  Progress& progress) const
+{
+  DualResult result;
+  auto fail = [&result](StopReason reason, const std::string& message)
+  {
+    result.Reason = reason;
+    result.Message = message;
+    result.Mesh = TetMesh();
+    return result;
+  };
+  std::string error;
+  if (!Validate(grid, clusterId, sites, error))
+  {
+    return fail(StopReason::Error, error);
+  }
+  std::ostringstream warnings;
+  DualStatistics& st = result.Statistics;
+  auto clock = std::chrono::steady_clock::now();
+
+  // 1. Sites as distinct points, then their Delaunay triangulation (exact predicates).
+  progress.Report(0.0, "Triangulating the sites");
+  const ClusterSummary clusters = SummarizeClusters(grid, clusterId, sites);
+  std::vector<Vec3> points(sites.size());
+  std::transform(
+    sites.begin(), sites.end(), points.begin(), [](const ClusterSite& s) { return s.Position; });
+  const auto& spacing = grid.Geometry.Spacing;
+  dual::QuantizeSites(points, std::min({ spacing[0], spacing[1], spacing[2] }));
+  st.MovedDuplicateSites = dual::SeparateDuplicateSites(points, clusters.Centroid);
+  if (st.MovedDuplicateSites > 0)
+  {
+    warnings << st.MovedDuplicateSites << " sites coincided with another and were moved slightly; ";
+  }
+  dual::CellComplex complex;
+  if (!dual::TriangulateSites(points, complex, error))
+  {
+    return fail(StopReason::Error, error);
+  }
+  st.TriangulationSeconds = Lap(clock);
+  if (progress.ShouldStop())
+  {
+    return fail(StopReason::Aborted, "aborted");
+  }
+
+  // 2. Label vote: each cell takes the dominant label of the voxel centres it covers.
+  progress.Report(0.2, "Labelling the tetrahedra");
+  const dual::CellCoverage coverage = dual::CoverVoxels(complex, grid, Parameters.NumberOfThreads);
+  std::vector<std::int32_t> labels(complex.NumberOfCells(), Outside);
+  for (int c = 0; c < complex.NumberOfCells(); ++c)
+  {
+    if (!complex.IsInfinite(c))
+    {
+      ++st.DelaunayTets;
+      labels[c] = dual::DominantLabel(coverage, c);
+      st.LabelledTets += labels[c] >= 0 ? 1 : 0;
+    }
+  }
+  st.LabellingSeconds = Lap(clock);
+  if (progress.ShouldStop())
+  {
+    return fail(StopReason::Aborted, "aborted");
+  }
+
+  // 3. Manifold repair: every material boundary a closed 2-manifold, every site a vertex.
+  dual::RepairCounts counts;
+  dual::ManifoldRepair repair(
+    complex, coverage, clusters.Material, Parameters.MaximumRepairVisits, labels);
+  const dual::RepairOutcome outcome = repair.Run(progress, 0.5, 0.8, counts);
+  st.RepairSeconds = Lap(clock);
+  if (outcome == dual::RepairOutcome::Aborted)
+  {
+    return fail(StopReason::Aborted, "aborted");
+  }
+  if (outcome == dual::RepairOutcome::Failed)
+  {
+    return fail(StopReason::Error, "the manifold repair left a pinched vertex (a bug)");
+  }
+  st.RelabelledTets = counts.RelabelledTets;
+  st.LocalRepairs = counts.LocalRepairs;
+  st.FallbackRepairs = counts.FallbackRepairs;
+  st.RescuedSites = counts.RescuedSites;
+  if (counts.FallbackRepairs > 0)
+  {
+    warnings << counts.FallbackRepairs
+             << " pinched vertices needed the fallback repair (a material grew there); ";
+  }
+
+  // 4. The mesh, then the figures: voxel agreement, volumes, agreement with the discrete dual.
+  progress.Report(0.8, "Measuring");
+  result.Mesh = ExtractMesh(complex, labels);
+  result.VertexClasses.resize(sites.size());
+  std::transform(sites.begin(),
+    sites.end(),
+    result.VertexClasses.begin(),
+    [](const ClusterSite& s) { return s.Class; });
+  MeasureVoxels(grid, coverage, labels, result);
+  if (Parameters.ComputeDualAgreement)
+  {
+    MeasureDual(grid, clusterId, result);
+  }
+  st.MeasureSeconds = Lap(clock);
+  result.Message = warnings.str();
+  result.Reason = StopReason::Converged;
+  progress.Report(1.0, "Done");
+  return result;
+}
+
+void DualTetrahedralizer::MeasureVoxels(const LabelGrid& grid,
+  const dual::CellCoverage& coverage,
+  const std::vector<std::int32_t>& labels,
+  DualResult& result) const
+{
+  DualStatistics& st = result.Statistics;
+  const int materials = grid.NumberOfMaterials();
+  st.MaterialVolume.assign(materials, 0.0);
+  st.VoxelVolume.assign(materials, 0.0);
+  st.DomainVoxels = 0;
+  for (std::int32_t m : grid.Material)
+  {
+    if (m >= 0)
+    {
+      ++st.DomainVoxels;
+      st.VoxelVolume[m] += grid.Geometry.VoxelVolume();
+    }
+  }
+  long long wrongInTets = 0, domainInTets = 0;
+  for (std::size_t c = 0; c < labels.size(); ++c)
+  {
+    if (labels[c] < 0)
+    {
+      continue;
+    }
+    for (const dual::LabelCount& lc : coverage.Histograms[c])
+    {
+      wrongInTets += lc.Label != labels[c] ? lc.Count : 0;
+      domainInTets += lc.Label >= 0 ? lc.Count : 0;
+    }
+  }
+  const long long uncovered = std::max(0LL, static_cast<long long>(st.DomainVoxels) - domainInTets);
+  st.MisplacedVoxels = static_cast<std::size_t>(wrongInTets + uncovered);
+  st.MisplacedVoxelFraction =
+    st.DomainVoxels > 0 ? static_cast<double>(st.MisplacedVoxels) / st.DomainVoxels : 0.0;
+  const TetMesh& mesh = result.Mesh;
+  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
+  {
+    const auto& v = mesh.Tets[t];
+    st.MaterialVolume[mesh.Material[t]] +=
+      SignedVolume(mesh.Points[v[0]], mesh.Points[v[1]], mesh.Points[v[2]], mesh.Points[v[3]]);
+  }
+}
+
+void DualTetrahedralizer::MeasureDual(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  DualResult& result) const
+{
+  DualStatistics& st = result.Statistics;
+  const dual::DiscreteDual d =
+    dual::FindDiscreteDual(grid.Geometry, clusterId, Parameters.NumberOfThreads);
+  st.DualQuadruples = d.Quadruples.size();
+  st.AmbiguousGridVertices = d.AmbiguousGridVertices;
+  st.TetsInDual = dual::CountTetsInDual(result.Mesh, d);
+  st.DualAgreement =
+    result.Mesh.Tets.empty() ? 0.0 : static_cast<double>(st.TetsInDual) / result.Mesh.Tets.size();
+  st.DualCoverage =
+    st.DualQuadruples > 0 ? static_cast<double>(st.TetsInDual) / st.DualQuadruples : 0.0;
+}
+} // namespace voxeltet

@@ -1,0 +1,95 @@
+// Dual tetrahedralisation of a discrete centroidal Voronoi clustering (paper section 4.2 and
+// 4.2.1, ALGORITHM.md section 4): the sites become the vertices of a valid multi-material
+// tetrahedral mesh, each tet labelled by the voxels it covers.
+#pragma once
+
+#include "Clustering/DiscreteCVD.h"
+#include "Common/LabelGrid.h"
+#include "Common/Progress.h"
+#include "Common/TetMesh.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace voxeltet
+{
+namespace dual
+{
+struct CellCoverage;
+}
+
+struct DualParameters
+{
+  /// Local repairs allowed per vertex before the repair switches to its always-terminating
+  /// fallback (fill a pinched star with one material). Range 1..1000, default 16.
+  int MaximumRepairVisits = 16;
+  /// Measure how many tets are discrete-dual quadruples (one pass over the grid vertices).
+  bool ComputeDualAgreement = true;
+  /// OpenMP threads, 0: all cores. The result does not depend on it.
+  int NumberOfThreads = 0;
+};
+
+/// Figures of one run; "voxel" counts are voxel centres.
+struct DualStatistics
+{
+  std::size_t DelaunayTets = 0;          // finite tets of the Delaunay triangulation of the sites
+  std::size_t LabelledTets = 0;          // tets given a material before the repair
+  std::size_t RelabelledTets = 0;        // label changes made by the manifold repair
+  std::size_t LocalRepairs = 0;          // pinched vertex stars fixed by a least-cost relabelling
+  std::size_t FallbackRepairs = 0;       // pinched stars fixed by the fallback (should be 0)
+  std::size_t RescuedSites = 0;          // sites whose tets were all background, given one tet
+  std::size_t MovedDuplicateSites = 0;   // sites equal to an earlier one, nudged to stay a vertex
+  std::size_t DualQuadruples = 0;        // distinct quadruples of clusters meeting at grid vertices
+  std::size_t AmbiguousGridVertices = 0; // grid vertices where more than 4 clusters meet
+  std::size_t TetsInDual = 0;            // output tets whose 4 clusters form a dual quadruple
+  double DualAgreement = 0;              // TetsInDual / output tets
+  double DualCoverage = 0;               // dual quadruples present as output tets / DualQuadruples
+  std::size_t DomainVoxels = 0;
+  std::size_t MisplacedVoxels = 0;    // domain voxels in no tet or a tet of another material, plus
+                                      // background voxels inside a tet
+  double MisplacedVoxelFraction = 0;  // MisplacedVoxels / DomainVoxels
+  std::vector<double> MaterialVolume; // per material: volume of its tets (world units)
+  std::vector<double> VoxelVolume;    // per material: number of voxels x voxel volume
+  // Wall-clock seconds of the steps (for the benchmark): Delaunay, label vote, repair, figures.
+  double TriangulationSeconds = 0, LabellingSeconds = 0, RepairSeconds = 0, MeasureSeconds = 0;
+};
+
+struct DualResult
+{
+  /// Vertex i is site i (cluster i): Points.size() == number of sites.
+  TetMesh Mesh;
+  std::vector<VertexClass> VertexClasses; // per vertex, from the site
+  DualStatistics Statistics;
+  StopReason Reason = StopReason::Converged;
+  std::string Message; // the error, or warnings (moved sites, fallback repairs)
+};
+
+class DualTetrahedralizer
+{
+public:
+  explicit DualTetrahedralizer(const DualParameters& parameters);
+  /// clusterId: per voxel of grid, the cluster in [0, sites.size()) or -1 outside the domain.
+  /// sites: one per cluster, world coordinates.
+  DualResult Run(const LabelGrid& grid,
+    const std::vector<std::int32_t>& clusterId,
+    const std::vector<ClusterSite>& sites,
+    Progress& progress) const;
+
+private:
+  bool Validate(const LabelGrid& grid,
+    const std::vector<std::int32_t>& clusterId,
+    const std::vector<ClusterSite>& sites,
+    std::string& error) const;
+  void MeasureVoxels(const LabelGrid& grid,
+    const dual::CellCoverage& coverage,
+    const std::vector<std::int32_t>& labels,
+    DualResult& result) const;
+  void MeasureDual(const LabelGrid& grid,
+    const std::vector<std::int32_t>& clusterId,
+    DualResult& result) const;
+
+  DualParameters Parameters;
+};
+} // namespace voxeltet

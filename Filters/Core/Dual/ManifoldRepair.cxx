@@ -1,0 +1,552 @@
+#include "Dual/ManifoldRepair.h"
+
+#include <algorithm>
+
+namespace voxeltet
+{
+namespace dual
+{
+namespace
+{
+// Prefer fewer label changes among repairs that misplace the same number of voxels.
+constexpr double ChangePenalty = 0.01;
+// Each earlier change of a cell makes changing it again dearer by this many voxels: two
+// neighbouring repairs that undo each other settle on another option instead of cycling.
+constexpr double RepeatPenalty = 1.0;
+// An option that fixes m but leaves another material pinched at the same vertex comes last.
+constexpr double UnfinishedPenalty = 1e9;
+} // namespace
+
+ManifoldRepair::ManifoldRepair(const CellComplex& complex,
+  const CellCoverage& coverage,
+  const std::vector<std::int32_t>& siteMaterial,
+  int maximumVisits,
+  std::vector<std::int32_t>& labels)
+  : Complex(complex)
+  , Coverage(coverage)
+  , SiteMaterial(siteMaterial)
+  , MaximumVisits(maximumVisits)
+  , Labels(labels)
+{
+}
+
+RepairOutcome ManifoldRepair::Run(Progress& progress, double from, double to, RepairCounts& counts)
+{
+  const int nv = Complex.NumberOfVertices();
+  Usage.assign(nv, 0);
+  for (int c = 0; c < Complex.NumberOfCells(); ++c)
+  {
+    for (int v : Complex.Cells[c])
+    {
+      if (v >= 0 && Labels[c] >= 0)
+      {
+        ++Usage[v];
+      }
+    }
+  }
+  Visits.assign(nv, 0);
+  TimesChanged.assign(Complex.NumberOfCells(), 0);
+  Queued.assign(nv, 0);
+  for (int v = 0; v < nv; ++v)
+  {
+    Enqueue(v);
+  }
+  // Two rounds: the queue empties only when every vertex was good after its last change; the
+  // verification pass is the independent check, and sends any survivor to the fallback.
+  for (int round = 0; round < 2; ++round)
+  {
+    if (!ProcessQueue(progress, from, to, counts))
+    {
+      return RepairOutcome::Aborted;
+    }
+    for (int v = 0; v < nv; ++v)
+    {
+      if (!IsVertexGood(v))
+      {
+        Fallback = true;
+        Enqueue(v);
+      }
+    }
+    if (Queue.empty())
+    {
+      return RepairOutcome::Done;
+    }
+  }
+  return RepairOutcome::Failed;
+}
+
+void ManifoldRepair::Enqueue(int v)
+{
+  if (v >= 0 && !Queued[v])
+  {
+    Queued[v] = 1;
+    Queue.push_back(v);
+  }
+}
+
+bool ManifoldRepair::ProcessQueue(Progress& progress, double from, double to, RepairCounts& counts)
+{
+  std::size_t processed = 0;
+  while (!Queue.empty())
+  {
+    const int v = Queue.front();
+    Queue.pop_front();
+    Queued[v] = 0;
+    ProcessVertex(v, counts);
+    if (++processed % 8192 == 0)
+    {
+      const double done = static_cast<double>(processed) / (processed + Queue.size());
+      progress.Report(from + (to - from) * done, "Repairing material boundaries");
+      if (progress.ShouldStop())
+      {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+void ManifoldRepair::BuildStar(int v, Star& star) const
+{
+  const auto first = Complex.StarCells.begin() + Complex.StarOffsets[v];
+  const auto last = Complex.StarCells.begin() + Complex.StarOffsets[v + 1];
+  star.Cells.assign(first, last);
+  star.Adj.resize(star.Cells.size());
+  star.Labels.resize(star.Cells.size());
+  for (std::size_t s = 0; s < star.Cells.size(); ++s)
+  {
+    const int c = star.Cells[s];
+    star.Labels[s] = Labels[c];
+    int n = 0;
+    for (int i = 0; i < 4; ++i)
+    {
+      if (Complex.Cells[c][i] != v)
+      {
+        // The face opposite slot i holds v, so the neighbour is in the star too.
+        const int other = Complex.Neighbors[c][i];
+        star.Adj[s][n++] = static_cast<int>(
+          std::lower_bound(star.Cells.begin(), star.Cells.end(), other) - star.Cells.begin());
+      }
+    }
+  }
+}
+
+int ManifoldRepair::Components(const Star& star,
+  const std::vector<char>& inSet,
+  std::vector<int>& comp) const
+{
+  const int n = static_cast<int>(star.Cells.size());
+  comp.assign(n, -1);
+  int count = 0;
+  std::vector<int> stack;
+  for (int s = 0; s < n; ++s)
+  {
+    if (!inSet[s] || comp[s] >= 0)
+    {
+      continue;
+    }
+    comp[s] = count;
+    stack.assign(1, s);
+    while (!stack.empty())
+    {
+      const int a = stack.back();
+      stack.pop_back();
+      for (int b : star.Adj[a])
+      {
+        if (inSet[b] && comp[b] < 0)
+        {
+          comp[b] = count;
+          stack.push_back(b);
+        }
+      }
+    }
+    ++count;
+  }
+  return count;
+}
+
+bool ManifoldRepair::IsManifold(const Star& star, std::int32_t m) const
+{
+  const std::size_t n = star.Cells.size();
+  std::vector<char> inM(n), inRest(n);
+  for (std::size_t s = 0; s < n; ++s)
+  {
+    inM[s] = star.Labels[s] == m;
+    inRest[s] = !inM[s];
+  }
+  std::vector<int> comp;
+  return Components(star, inM, comp) <= 1 && Components(star, inRest, comp) <= 1;
+}
+
+std::int32_t ManifoldRepair::FirstPinchedMaterial(const Star& star) const
+{
+  std::vector<std::int32_t> materials;
+  for (std::int32_t label : star.Labels)
+  {
+    if (label >= 0)
+    {
+      materials.push_back(label);
+    }
+  }
+  std::sort(materials.begin(), materials.end());
+  materials.erase(std::unique(materials.begin(), materials.end()), materials.end());
+  for (std::int32_t m : materials)
+  {
+    if (!IsManifold(star, m))
+    {
+      return m;
+    }
+  }
+  return Outside;
+}
+
+bool ManifoldRepair::HasUniformStar(int v) const
+{
+  std::int32_t label = Outside - 1;
+  for (int k = Complex.StarOffsets[v]; k < Complex.StarOffsets[v + 1]; ++k)
+  {
+    const int c = Complex.StarCells[k];
+    if (Complex.IsInfinite(c))
+    {
+      continue;
+    }
+    if (label != Labels[c] && label != Outside - 1)
+    {
+      return false;
+    }
+    label = Labels[c];
+  }
+  return true;
+}
+
+bool ManifoldRepair::IsVertexGood(int v)
+{
+  if (Usage[v] == 0)
+  {
+    return false;
+  }
+  if (HasUniformStar(v))
+  {
+    return true;
+  }
+  Star star;
+  BuildStar(v, star);
+  return FirstPinchedMaterial(star) == Outside;
+}
+
+void ManifoldRepair::ProcessVertex(int v, RepairCounts& counts)
+{
+  Star star;
+  for (;;)
+  {
+    if (Usage[v] == 0)
+    {
+      Rescue(v, counts);
+    }
+    if (HasUniformStar(v))
+    {
+      return; // one material around v (the finite star is a ball): nothing to test
+    }
+    BuildStar(v, star);
+    const std::int32_t pinched = FirstPinchedMaterial(star);
+    if (pinched == Outside)
+    {
+      return;
+    }
+    if (Fallback)
+    {
+      RepairByFilling(star, counts);
+      continue;
+    }
+    RepairLocally(star, pinched, counts);
+    if (++Visits[v] > MaximumVisits)
+    {
+      Fallback = true; // from now on only monotone fills: the repair terminates
+    }
+  }
+}
+
+// A site whose cells were all background gets the cell of its star that holds most voxels of
+// its cluster's material (paper: every site is a vertex).
+void ManifoldRepair::Rescue(int v, RepairCounts& counts)
+{
+  const std::int32_t material = SiteMaterial[v];
+  int best = -1;
+  long long bestScore = -1;
+  for (int k = Complex.StarOffsets[v]; k < Complex.StarOffsets[v + 1]; ++k)
+  {
+    const int c = Complex.StarCells[k];
+    if (Complex.IsInfinite(c))
+    {
+      continue;
+    }
+    long long domain = 0;
+    for (const LabelCount& lc : Coverage.Histograms[c])
+    {
+      domain += lc.Label >= 0 ? lc.Count : 0;
+    }
+    const long long score = (static_cast<long long>(Coverage.CountOf(c, material)) << 32) + domain;
+    if (score > bestScore)
+    {
+      best = c;
+      bestScore = score;
+    }
+  }
+  Apply({ { best, material } }, counts);
+  ++counts.RescuedSites;
+}
+
+// Least-cost relabelling of the star that makes m a disk at v: keep one component of m (or the
+// whole finite star, or nothing) and fill every other piece of the rest but one.
+void ManifoldRepair::RepairLocally(const Star& star, std::int32_t m, RepairCounts& counts)
+{
+  const std::size_t n = star.Cells.size();
+  std::vector<char> inM(n), finite(n), none(n, 0);
+  for (std::size_t s = 0; s < n; ++s)
+  {
+    inM[s] = Labels[star.Cells[s]] == m;
+    finite[s] = !Complex.IsInfinite(star.Cells[s]);
+  }
+  std::vector<int> comp;
+  const int k = Components(star, inM, comp);
+  std::vector<Option> options;
+  for (int K = 0; K < k; ++K)
+  {
+    std::vector<char> keep(n);
+    for (std::size_t s = 0; s < n; ++s)
+    {
+      keep[s] = comp[s] == K;
+    }
+    options.push_back(KeepAndFill(star, m, keep));
+  }
+  options.push_back(KeepAndFill(star, m, finite));
+  options.push_back(KeepAndFill(star, m, none));
+  const Option* best = nullptr;
+  for (const Option& o : options)
+  {
+    if (o.Feasible && !o.Changes.empty() && (!best || o.Cost < best->Cost))
+    {
+      best = &o;
+    }
+  }
+  // Filling the finite star is always feasible and changes something at a pinched vertex; the
+  // test only guards the invariant.
+  if (!best)
+  {
+    Fallback = true;
+    return;
+  }
+  Apply(best->Changes, counts);
+  ++counts.LocalRepairs;
+}
+
+ManifoldRepair::Option ManifoldRepair::KeepAndFill(const Star& star,
+  std::int32_t m,
+  const std::vector<char>& keep)
+{
+  const std::size_t n = star.Cells.size();
+  std::vector<char> rest(n);
+  for (std::size_t s = 0; s < n; ++s)
+  {
+    rest[s] = !keep[s];
+  }
+  std::vector<int> comp;
+  const int r = Components(star, rest, comp);
+  // The piece of the rest left unfilled: the one with infinite cells, else the dearest to fill.
+  std::vector<double> saving(r, 0.0);
+  std::vector<char> infinite(r, 0);
+  for (std::size_t s = 0; s < n; ++s)
+  {
+    const int c = star.Cells[s];
+    if (comp[s] < 0)
+    {
+      continue;
+    }
+    infinite[comp[s]] |= Complex.IsInfinite(c) ? 1 : 0;
+    saving[comp[s]] += Labels[c] == m ? -RelabelCost(c, m, AlternativeLabel(c, m, true))
+                                      : RelabelCost(c, Labels[c], m);
+  }
+  int unfilled =
+    static_cast<int>(std::find(infinite.begin(), infinite.end(), 1) - infinite.begin());
+  if (unfilled == r)
+  {
+    unfilled = static_cast<int>(std::max_element(saving.begin(), saving.end()) - saving.begin());
+  }
+  Option option;
+  std::vector<std::pair<int, int>> lost; // vertex, cells it would lose to the background
+  for (std::size_t s = 0; s < n && option.Feasible; ++s)
+  {
+    const int c = star.Cells[s];
+    const bool inM = keep[s] || comp[s] != unfilled;
+    if (inM && Labels[c] != m)
+    {
+      option.Changes.push_back({ c, m });
+      option.Cost += RelabelCost(c, Labels[c], m);
+    }
+    else if (!inM && Labels[c] == m)
+    {
+      AddRemoval(option, c, m, lost);
+    }
+  }
+  // Look ahead at this vertex only: the alternative labels may pinch another material here.
+  Star after = star;
+  for (const Change& ch : option.Changes)
+  {
+    const auto at = std::lower_bound(after.Cells.begin(), after.Cells.end(), ch.Cell);
+    after.Labels[at - after.Cells.begin()] = ch.Label;
+  }
+  if (FirstPinchedMaterial(after) != Outside)
+  {
+    option.Cost += UnfinishedPenalty;
+  }
+  return option;
+}
+
+void ManifoldRepair::AddRemoval(Option& option,
+  int cell,
+  std::int32_t m,
+  std::vector<std::pair<int, int>>& lost)
+{
+  auto lostOf = [&lost](int u)
+  {
+    auto it = std::find_if(
+      lost.begin(), lost.end(), [u](const std::pair<int, int>& e) { return e.first == u; });
+    if (it == lost.end())
+    {
+      lost.push_back({ u, 0 });
+      return &lost.back().second;
+    }
+    return &it->second;
+  };
+  // Dropping the cell to the background must not leave a vertex without a kept tet.
+  auto strands = [&]()
+  {
+    for (int u : Complex.Cells[cell])
+    {
+      if (Usage[u] - *lostOf(u) <= 1)
+      {
+        return true;
+      }
+    }
+    return false;
+  };
+  std::int32_t alternative = AlternativeLabel(cell, m, true);
+  if (alternative < 0 && strands())
+  {
+    alternative = AlternativeLabel(cell, m, false);
+    option.Feasible = alternative >= 0;
+  }
+  if (alternative < 0)
+  {
+    for (int u : Complex.Cells[cell])
+    {
+      ++*lostOf(u);
+    }
+  }
+  option.Changes.push_back({ cell, alternative });
+  option.Cost += RelabelCost(cell, m, alternative);
+}
+
+// The best other label for a cell leaving m: most covered voxels, then most face neighbours.
+// Outside (-1) means the background, or "none" when allowOutside is false.
+std::int32_t ManifoldRepair::AlternativeLabel(int cell, std::int32_t m, bool allowOutside) const
+{
+  std::vector<std::pair<std::int32_t, long long>> score; // label, 8 * voxels + neighbours
+  auto add = [&score, m](std::int32_t label, long long value)
+  {
+    if (label == m)
+    {
+      return;
+    }
+    for (auto& e : score)
+    {
+      if (e.first == label)
+      {
+        e.second += value;
+        return;
+      }
+    }
+    score.push_back({ label, value });
+  };
+  if (allowOutside)
+  {
+    add(Outside, 0);
+  }
+  for (const LabelCount& lc : Coverage.Histograms[cell])
+  {
+    if (allowOutside || lc.Label >= 0)
+    {
+      add(lc.Label, 8LL * lc.Count);
+    }
+  }
+  for (int nb : Complex.Neighbors[cell])
+  {
+    if (allowOutside || Labels[nb] >= 0)
+    {
+      add(Labels[nb], 1);
+    }
+  }
+  std::int32_t best = Outside;
+  long long bestScore = -1;
+  for (const auto& e : score)
+  {
+    if (e.second > bestScore || (e.second == bestScore && e.first < best))
+    {
+      best = e.first;
+      bestScore = e.second;
+    }
+  }
+  return best;
+}
+
+double ManifoldRepair::RelabelCost(int cell, std::int32_t from, std::int32_t to) const
+{
+  return Coverage.CountOf(cell, from) - Coverage.CountOf(cell, to) + ChangePenalty +
+         RepeatPenalty * TimesChanged[cell];
+}
+
+// Fallback: the whole finite star takes its highest material index. Labels only go up in this
+// order, so the fallback terminates; it trades accuracy for validity and is counted.
+void ManifoldRepair::RepairByFilling(const Star& star, RepairCounts& counts)
+{
+  std::int32_t top = Outside;
+  for (int c : star.Cells)
+  {
+    top = std::max(top, Labels[c]);
+  }
+  std::vector<Change> changes;
+  for (int c : star.Cells)
+  {
+    if (!Complex.IsInfinite(c) && Labels[c] != top)
+    {
+      changes.push_back({ c, top });
+    }
+  }
+  Apply(changes, counts);
+  ++counts.FallbackRepairs;
+}
+
+void ManifoldRepair::Apply(const std::vector<Change>& changes, RepairCounts& counts)
+{
+  for (const Change& ch : changes)
+  {
+    const std::int32_t old = Labels[ch.Cell];
+    if (old == ch.Label)
+    {
+      continue;
+    }
+    for (int u : Complex.Cells[ch.Cell])
+    {
+      if (u >= 0)
+      {
+        Usage[u] += (ch.Label >= 0 ? 1 : 0) - (old >= 0 ? 1 : 0);
+        Enqueue(u);
+      }
+    }
+    Labels[ch.Cell] = ch.Label;
+    ++TimesChanged[ch.Cell];
+    ++counts.RelabelledTets;
+  }
+}
+} // namespace dual
+} // namespace voxeltet

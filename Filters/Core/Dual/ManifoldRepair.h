@@ -1,0 +1,103 @@
+// Step 3 of the dual tetrahedralisation: relabel Delaunay cells until the boundary of every
+// material is a closed 2-manifold and every site is a vertex of a kept tet (ALGORITHM.md
+// section 4, "non-manifold spots repaired").
+//
+// The test is local: material m is manifold at vertex v iff, in the star of v (infinite cells
+// included, so that its link is a sphere), the cells of m and the other cells each form one
+// face-connected set (or one of them is empty): then the m cells form a disk in the link. This
+// is exactly what CheckTetMesh asks for the edges and vertices of each material boundary.
+#pragma once
+
+#include "Common/Progress.h"
+#include "Dual/CellComplex.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <vector>
+
+namespace voxeltet
+{
+namespace dual
+{
+enum class RepairOutcome
+{
+  Done,
+  Aborted,
+  Failed // a vertex is still pinched after the fallback: never expected, reported if it happens
+};
+
+struct RepairCounts
+{
+  std::size_t RelabelledTets = 0;
+  std::size_t LocalRepairs = 0;
+  std::size_t FallbackRepairs = 0;
+  std::size_t RescuedSites = 0;
+};
+
+class ManifoldRepair
+{
+public:
+  /// labels: per cell (infinite cells Outside, never changed), updated in place.
+  /// siteMaterial: per vertex, the material its cluster's voxels mostly have.
+  ManifoldRepair(const CellComplex& complex,
+    const CellCoverage& coverage,
+    const std::vector<std::int32_t>& siteMaterial,
+    int maximumVisits,
+    std::vector<std::int32_t>& labels);
+  /// Reports progress in [from, to] of the stage.
+  RepairOutcome Run(Progress& progress, double from, double to, RepairCounts& counts);
+
+private:
+  struct Star
+  {
+    std::vector<int> Cells;              // ascending cell ids
+    std::vector<std::array<int, 3>> Adj; // local neighbours across the faces holding v
+    std::vector<std::int32_t> Labels;    // current label of each cell
+  };
+  struct Change
+  {
+    int Cell;
+    std::int32_t Label;
+  };
+  struct Option
+  {
+    std::vector<Change> Changes;
+    double Cost = 0;
+    bool Feasible = true;
+  };
+
+  void BuildStar(int v, Star& star) const;
+  int Components(const Star& star, const std::vector<char>& inSet, std::vector<int>& comp) const;
+  bool IsManifold(const Star& star, std::int32_t m) const;
+  /// The first material that is not manifold at the star's vertex, or Outside if none.
+  std::int32_t FirstPinchedMaterial(const Star& star) const;
+  /// True when all finite cells around v have one label: then every material is manifold at v.
+  bool HasUniformStar(int v) const;
+  bool IsVertexGood(int v);
+  void ProcessVertex(int v, RepairCounts& counts);
+  void Rescue(int v, RepairCounts& counts);
+  void RepairLocally(const Star& star, std::int32_t m, RepairCounts& counts);
+  void RepairByFilling(const Star& star, RepairCounts& counts);
+  Option KeepAndFill(const Star& star, std::int32_t m, const std::vector<char>& keep);
+  void AddRemoval(Option& option, int cell, std::int32_t m, std::vector<std::pair<int, int>>& lost);
+  std::int32_t AlternativeLabel(int cell, std::int32_t m, bool allowOutside) const;
+  double RelabelCost(int cell, std::int32_t from, std::int32_t to) const;
+  void Apply(const std::vector<Change>& changes, RepairCounts& counts);
+  void Enqueue(int v);
+  bool ProcessQueue(Progress& progress, double from, double to, RepairCounts& counts);
+
+  const CellComplex& Complex;
+  const CellCoverage& Coverage;
+  const std::vector<std::int32_t>& SiteMaterial;
+  const int MaximumVisits;
+  std::vector<std::int32_t>& Labels;
+  std::vector<int> Usage;        // per vertex: incident cells with a material
+  std::vector<int> Visits;       // per vertex: local repairs made there
+  std::vector<int> TimesChanged; // per cell: label changes so far
+  std::vector<char> Queued;
+  std::deque<int> Queue;
+  bool Fallback = false;
+};
+} // namespace dual
+} // namespace voxeltet

@@ -1,0 +1,22 @@
+// Step 2 of the dual tetrahedralisation: which voxel centres each Delaunay cell covers, and of
+// which labels (the label vote of ALGORITHM.md section 4 and paper 4.2.3).
+#pragma once
+
+#include "Common/LabelGrid.h"
+#include "Dual/CellComplex.h"
+
+namespace voxeltet
+{
+namespace dual
+{
+/// Rasterises every finite cell over the voxel centres (scan lines along i). A centre on a face
+/// shared by two cells is counted in exactly one of them: both cells evaluate the face's plane
+/// bit-identically and break ties by a fixed symbolic perturbation. OpenMP over cells,
+/// deterministic.
+CellCoverage CoverVoxels(const CellComplex& complex, const LabelGrid& grid, int numberOfThreads);
+
+/// The dominant label of a cell: most covered centres, ties to the centroid's voxel label, then
+/// to the smaller index; the centroid's voxel label when the cell covers no centre.
+std::int32_t DominantLabel(const CellCoverage& coverage, int cell);
+} // namespace dual
+} // namespace voxeltet

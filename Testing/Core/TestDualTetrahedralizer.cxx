@@ -1,0 +1,425 @@
+// The dual tetrahedralisation core (ALGORITHM.md section 4) on clusterings built here: blocks
+// of voxels (a degenerate, co-spherical lattice of sites: a stress test for the predicates) and
+// discrete Voronoi diagrams of random sites (whose dual is their Delaunay triangulation), both
+// with sites snapped on the boundary as the clustering's constrained sites are.
+#include "Clustering/DiscreteCVD.h"
+#include "Common/MeshValidity.h"
+#include "Common/SyntheticVolumes.h"
+#include "Common/TetQuality.h"
+#include "Dual/DiscreteDual.h"
+#include "Dual/DualTetrahedralizer.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+#include <set>
+#include <tuple>
+
+using namespace voxeltet;
+
+namespace
+{
+struct Clustering
+{
+  std::vector<std::int32_t> ClusterId;
+  std::vector<ClusterSite> Sites;
+};
+
+std::int32_t LabelAt(const LabelGrid& grid, int i, int j, int k)
+{
+  const auto& d = grid.Geometry.Dims;
+  if (i < 0 || j < 0 || k < 0 || i >= d[0] || j >= d[1] || k >= d[2])
+  {
+    return Outside;
+  }
+  return grid.Material[grid.Geometry.Index(i, j, k)];
+}
+
+constexpr int Face[6][3] = { { -1, 0, 0 },
+  { 1, 0, 0 },
+  { 0, -1, 0 },
+  { 0, 1, 0 },
+  { 0, 0, -1 },
+  { 0, 0, 1 } };
+
+// Labels of a voxel and its 6 neighbours (ascending), and the mean of its faces on the boundary
+// set (ALGORITHM.md section 3, beta_p), in grid coordinates.
+std::set<std::int32_t> LabelsAround(const LabelGrid& grid, int i, int j, int k, Vec3& beta)
+{
+  std::set<std::int32_t> labels{ LabelAt(grid, i, j, k) };
+  const Vec3 c = grid.Geometry.Centre(i, j, k);
+  beta = { 0, 0, 0 };
+  int faces = 0;
+  for (const auto& f : Face)
+  {
+    const std::int32_t other = LabelAt(grid, i + f[0], j + f[1], k + f[2]);
+    if (other != LabelAt(grid, i, j, k))
+    {
+      labels.insert(other);
+      for (int a = 0; a < 3; ++a)
+      {
+        beta[a] += c[a] + 0.5 * f[a] * grid.Geometry.Spacing[a];
+      }
+      ++faces;
+    }
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    beta[a] = faces > 0 ? beta[a] / faces : c[a];
+  }
+  return labels;
+}
+
+// Sites as the clustering constrains them: the mean boundary point of the cluster's voxels of
+// the highest class present, or the centroid of an interior cluster.
+void PlaceSites(const LabelGrid& grid, Clustering& clustering)
+{
+  struct Accumulator
+  {
+    int Class = -1;
+    Vec3 Sum{ 0, 0, 0 };
+    double Count = 0;
+    std::set<std::int32_t> Labels;
+  };
+  std::vector<Accumulator> acc(clustering.Sites.size());
+  const auto& d = grid.Geometry.Dims;
+  for (int k = 0; k < d[2]; ++k)
+    for (int j = 0; j < d[1]; ++j)
+      for (int i = 0; i < d[0]; ++i)
+      {
+        const int c = clustering.ClusterId[grid.Geometry.Index(i, j, k)];
+        if (c < 0)
+        {
+          continue;
+        }
+        Vec3 beta;
+        const auto labels = LabelsAround(grid, i, j, k, beta);
+        const int cls = std::min(3, static_cast<int>(labels.size()) - 1);
+        Accumulator& a = acc[c];
+        if (cls > a.Class)
+        {
+          a = Accumulator();
+          a.Class = cls;
+        }
+        if (cls == a.Class)
+        {
+          const Vec3 p = cls > 0 ? beta : grid.Geometry.Centre(i, j, k);
+          for (int x = 0; x < 3; ++x)
+          {
+            a.Sum[x] += p[x];
+          }
+          a.Count += 1;
+          a.Labels.insert(labels.begin(), labels.end());
+        }
+      }
+  for (std::size_t c = 0; c < acc.size(); ++c)
+  {
+    ClusterSite& s = clustering.Sites[c];
+    const Accumulator& a = acc[c];
+    s.Position =
+      grid.Geometry.ToWorld({ a.Sum[0] / a.Count, a.Sum[1] / a.Count, a.Sum[2] / a.Count });
+    s.Class = static_cast<VertexClass>(std::max(0, a.Class));
+    int n = 0;
+    for (std::int32_t l : a.Labels)
+    {
+      if (n < 4)
+      {
+        s.Materials[n++] = l;
+      }
+    }
+  }
+}
+
+// Clusters = blocks of b^3 voxels split by material; ids in scan order.
+Clustering BlockClustering(const LabelGrid& grid, int b)
+{
+  Clustering clustering;
+  clustering.ClusterId.assign(grid.Material.size(), -1);
+  std::map<std::tuple<int, int, int, int>, int> ids;
+  const auto& d = grid.Geometry.Dims;
+  for (int k = 0; k < d[2]; ++k)
+    for (int j = 0; j < d[1]; ++j)
+      for (int i = 0; i < d[0]; ++i)
+      {
+        const std::size_t p = grid.Geometry.Index(i, j, k);
+        if (grid.Material[p] < 0)
+        {
+          continue;
+        }
+        const auto key = std::make_tuple(i / b, j / b, k / b, grid.Material[p]);
+        const auto it = ids.emplace(key, static_cast<int>(ids.size())).first;
+        clustering.ClusterId[p] = it->second;
+      }
+  clustering.Sites.resize(ids.size());
+  PlaceSites(grid, clustering);
+  return clustering;
+}
+
+// Discrete Voronoi diagram of `count` random domain voxels (nearest seed, brute force: small
+// grids only), then boundary-snapped sites. Empty cells cannot happen: a seed is its own voxel.
+Clustering VoronoiClustering(const LabelGrid& grid, int count, std::uint32_t seed)
+{
+  std::vector<std::size_t> domain;
+  for (std::size_t p = 0; p < grid.Material.size(); ++p)
+  {
+    if (grid.Material[p] >= 0)
+    {
+      domain.push_back(p);
+    }
+  }
+  std::mt19937 rng(seed);
+  std::shuffle(domain.begin(), domain.end(), rng);
+  count = std::min<int>(count, static_cast<int>(domain.size()));
+  std::vector<Vec3> seeds(count);
+  for (int s = 0; s < count; ++s)
+  {
+    int i, j, k;
+    grid.Geometry.IJK(domain[s], i, j, k);
+    seeds[s] = grid.Geometry.Centre(i, j, k);
+  }
+  Clustering clustering;
+  clustering.ClusterId.assign(grid.Material.size(), -1);
+  for (std::size_t p : domain)
+  {
+    int i, j, k;
+    grid.Geometry.IJK(p, i, j, k);
+    const Vec3 c = grid.Geometry.Centre(i, j, k);
+    double best = HUGE_VAL;
+    for (int s = 0; s < count; ++s)
+    {
+      const double d2 = (c[0] - seeds[s][0]) * (c[0] - seeds[s][0]) +
+                        (c[1] - seeds[s][1]) * (c[1] - seeds[s][1]) +
+                        (c[2] - seeds[s][2]) * (c[2] - seeds[s][2]);
+      if (d2 < best)
+      {
+        best = d2;
+        clustering.ClusterId[p] = s;
+      }
+    }
+  }
+  clustering.Sites.resize(count);
+  PlaceSites(grid, clustering);
+  return clustering;
+}
+
+DualResult Mesh(const LabelGrid& grid, const Clustering& c, int threads = 0)
+{
+  DualParameters parameters;
+  parameters.NumberOfThreads = threads;
+  Progress progress;
+  return DualTetrahedralizer(parameters).Run(grid, c.ClusterId, c.Sites, progress);
+}
+
+// Every mesh goes through the one checker, with no material exempted.
+void ExpectValid(const DualResult& r, std::size_t sites)
+{
+  ASSERT_EQ(r.Reason, StopReason::Converged) << r.Message;
+  EXPECT_EQ(r.Mesh.Points.size(), sites);
+  EXPECT_GT(r.Mesh.Tets.size(), 0u);
+  const ValidityReport report = CheckTetMesh(r.Mesh);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  EXPECT_EQ(r.Statistics.FallbackRepairs, 0u);
+}
+
+double MaxRelativeVolumeError(const DualResult& r)
+{
+  double worst = 0;
+  for (std::size_t m = 0; m < r.Statistics.VoxelVolume.size(); ++m)
+  {
+    const double v = r.Statistics.VoxelVolume[m];
+    worst = std::max(worst, std::abs(r.Statistics.MaterialVolume[m] - v) / v);
+  }
+  return worst;
+}
+
+// Faces of the mesh on the domain boundary (each on one tet only).
+std::vector<std::array<Vec3, 3>> BoundaryTriangles(const TetMesh& mesh)
+{
+  std::map<std::array<int, 3>, int> count;
+  for (const auto& t : mesh.Tets)
+  {
+    for (const auto& f : TetFaces)
+    {
+      std::array<int, 3> key{ t[f[0]], t[f[1]], t[f[2]] };
+      std::sort(key.begin(), key.end());
+      ++count[key];
+    }
+  }
+  std::vector<std::array<Vec3, 3>> triangles;
+  for (const auto& [key, n] : count)
+  {
+    if (n == 1)
+    {
+      triangles.push_back({ mesh.Points[key[0]], mesh.Points[key[1]], mesh.Points[key[2]] });
+    }
+  }
+  return triangles;
+}
+
+double Dot(const Vec3& a, const Vec3& b)
+{
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+Vec3 Sub(const Vec3& a, const Vec3& b)
+{
+  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
+}
+
+// Distance from p to triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5).
+double PointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c)
+{
+  const Vec3 ab = Sub(b, a), ac = Sub(c, a), ap = Sub(p, a);
+  const double d1 = Dot(ab, ap), d2 = Dot(ac, ap);
+  auto dist = [&p](const Vec3& q) { return std::sqrt(Dot(Sub(p, q), Sub(p, q))); };
+  auto lerp = [](const Vec3& x, const Vec3& y, double t) {
+    return Vec3{ x[0] + t * (y[0] - x[0]), x[1] + t * (y[1] - x[1]), x[2] + t * (y[2] - x[2]) };
+  };
+  if (d1 <= 0 && d2 <= 0)
+    return dist(a);
+  const Vec3 bp = Sub(p, b);
+  const double d3 = Dot(ab, bp), d4 = Dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3)
+    return dist(b);
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0)
+    return dist(lerp(a, b, d1 / (d1 - d3)));
+  const Vec3 cp = Sub(p, c);
+  const double d5 = Dot(ab, cp), d6 = Dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6)
+    return dist(c);
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0)
+    return dist(lerp(a, c, d2 / (d2 - d6)));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return dist(lerp(b, c, (d4 - d3) / ((d4 - d3) + (d5 - d6))));
+  const double denom = 1.0 / (va + vb + vc);
+  const double v = vb * denom, w = vc * denom;
+  return dist(
+    { a[0] + ab[0] * v + ac[0] * w, a[1] + ab[1] * v + ac[1] * w, a[2] + ab[2] * v + ac[2] * w });
+}
+
+// Symmetric Hausdorff distance between the mesh boundary and the sphere |x| = radius: boundary
+// triangles sampled at 15 barycentric points, the sphere at 4000 Fibonacci points.
+double HausdorffToSphere(const TetMesh& mesh, double radius)
+{
+  const auto triangles = BoundaryTriangles(mesh);
+  double worst = 0;
+  for (const auto& t : triangles)
+  {
+    for (int u = 0; u <= 4; ++u)
+      for (int v = 0; u + v <= 4; ++v)
+      {
+        const double a = u / 4.0, b = v / 4.0, c = 1 - a - b;
+        const Vec3 p{ a * t[0][0] + b * t[1][0] + c * t[2][0],
+          a * t[0][1] + b * t[1][1] + c * t[2][1],
+          a * t[0][2] + b * t[1][2] + c * t[2][2] };
+        worst = std::max(worst, std::abs(std::sqrt(Dot(p, p)) - radius));
+      }
+  }
+  const int samples = 4000;
+  for (int s = 0; s < samples; ++s)
+  {
+    const double z = 1 - 2 * (s + 0.5) / samples, r = std::sqrt(1 - z * z);
+    const double phi = s * 2.399963229728653; // golden angle
+    const Vec3 p{ radius * r * std::cos(phi), radius * r * std::sin(phi), radius * z };
+    double nearest = HUGE_VAL;
+    for (const auto& t : triangles)
+    {
+      nearest = std::min(nearest, PointTriangleDistance(p, t[0], t[1], t[2]));
+    }
+    worst = std::max(worst, nearest);
+  }
+  return worst;
+}
+} // namespace
+
+TEST(DualTetrahedralizer, SphereBlocksGiveAValidMeshWithEverySiteAVertex)
+{
+  const LabelGrid grid = MakeVolume("sphere", 40);
+  const Clustering c = BlockClustering(grid, 4);
+  const DualResult r = Mesh(grid, c);
+  ExpectValid(r, c.Sites.size());
+  // Boundary sites are means of boundary points, inside the convex surface: at 18 voxels of
+  // radius the mesh is 3.8 % smaller than the voxels (measured 2026-12-14, this test).
+  EXPECT_LT(MaxRelativeVolumeError(r), 0.05);
+}
+
+TEST(DualTetrahedralizer, SphereAtAbout4000SitesKeepsVolumeAndSurface)
+{
+  // Blocks of 4^3 on the 100^3 sphere: 4000-odd clusters, as the paper's second case.
+  const LabelGrid grid = MakeVolume("sphere", 100);
+  const Clustering c = BlockClustering(grid, 5);
+  const DualResult r = Mesh(grid, c);
+  ExpectValid(r, c.Sites.size());
+  EXPECT_GT(c.Sites.size(), 3000u);
+  EXPECT_LT(MaxRelativeVolumeError(r), 0.02);
+  const double diagonal = 200.0 * std::sqrt(3.0);
+  EXPECT_LT(HausdorffToSphere(r.Mesh, 100.0), 0.01 * diagonal);
+}
+
+TEST(DualTetrahedralizer, VoronoiSphereAgreesWithItsDiscreteDual)
+{
+  const LabelGrid grid = MakeVolume("sphere", 32);
+  const Clustering c = VoronoiClustering(grid, 500, 7);
+  const DualResult r = Mesh(grid, c);
+  ExpectValid(r, c.Sites.size());
+  EXPECT_GT(r.Statistics.DualQuadruples, 0u);
+  // Measured 0.30 (2026-12-14, this test): the discrete Voronoi cells are not convex, and
+  // co-spherical sites make ambiguous grid vertices.
+  EXPECT_GT(r.Statistics.DualAgreement, 0.25) << r.Statistics.TetsInDual;
+  EXPECT_LT(r.Statistics.MisplacedVoxelFraction, 0.1);
+}
+
+TEST(DualTetrahedralizer, TwoMaterialsShareTheirInterfaceFaceToFace)
+{
+  const LabelGrid grid = MakeVolume("two-materials", 48);
+  const Clustering c = BlockClustering(grid, 4);
+  const DualResult r = Mesh(grid, c);
+  ExpectValid(r, c.Sites.size());
+  const ValidityReport report = CheckTetMesh(r.Mesh);
+  EXPECT_GT(report.InterfaceFaces, 0u);
+  // The inner ball has 11 voxels of radius here: measured -6.8 % (2026-12-14, this test).
+  EXPECT_LT(MaxRelativeVolumeError(r), 0.08);
+}
+
+TEST(DualTetrahedralizer, TorusAndThinPlateAreValid)
+{
+  for (const char* name : { "torus", "thin-plate" })
+  {
+    const LabelGrid grid = MakeVolume(name, 48);
+    const Clustering c = BlockClustering(grid, 4);
+    const DualResult r = Mesh(grid, c);
+    SCOPED_TRACE(name);
+    ExpectValid(r, c.Sites.size());
+  }
+}
+
+TEST(DualTetrahedralizer, RandomBlobVolumesAllGiveValidMeshes)
+{
+  // 200 random label volumes of 1-4 labels, fixed seeds; clusterings alternate blocks and
+  // Voronoi cells so both site layouts are covered.
+  for (std::uint32_t seed = 1; seed <= 200; ++seed)
+  {
+    const int n = 16 + static_cast<int>(seed % 3) * 4;
+    const LabelGrid grid = MakeRandomBlobs(n, 1 + static_cast<int>(seed % 4), seed);
+    if (grid.NumberOfDomainVoxels() < 64)
+    {
+      continue;
+    }
+    const Clustering c = seed % 2
+                           ? BlockClustering(grid, 2 + static_cast<int>(seed % 3))
+                           : VoronoiClustering(grid, 60 + static_cast<int>(seed % 5) * 20, seed);
+    const DualResult r = Mesh(grid, c);
+    SCOPED_TRACE(seed);
+    ExpectValid(r, c.Sites.size());
+    if (HasFailure())
+    {
+      break;
+    }
+  }
+}
