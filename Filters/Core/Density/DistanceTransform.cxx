@@ -132,13 +132,38 @@ void EnvelopePass(const GridGeometry& geometry,
 {
   const Lines lines(geometry.Dims, axis);
   const double w = geometry.Spacing[axis] * geometry.Spacing[axis];
+  const std::size_t nx = geometry.Dims[0];
 #pragma omp parallel num_threads(threads)
   {
     EnvelopeScratch scratch;
     scratch.Resize(lines.N);
+    // Along z a line crosses a slab per voxel: copy the (x, z) plane of one j to a buffer
+    // first, so that the reads are contiguous runs of x instead of one cache line per voxel.
+    std::vector<float> gb(axis == 2 ? nx * lines.N : 0);
+    std::vector<std::uint32_t> fb(gb.size());
 #pragma omp for schedule(static)
     for (int v = 0; v < lines.Outer; ++v)
     {
+      if (axis == 2)
+      {
+        for (int t = 0; t < lines.N; ++t)
+        {
+          const std::size_t from = lines.Start(0, v) + t * lines.Stride;
+          std::copy_n(g.data() + from, nx, gb.data() + t * nx);
+          std::copy_n(f.data() + from, nx, fb.data() + t * nx);
+        }
+        for (std::size_t u = 0; u < nx; ++u)
+        {
+          EnvelopeLine(gb.data() + u, fb.data() + u, nx, lines.N, w, scratch);
+        }
+        for (int t = 0; t < lines.N; ++t)
+        {
+          const std::size_t to = lines.Start(0, v) + t * lines.Stride;
+          std::copy_n(gb.data() + t * nx, nx, g.data() + to);
+          std::copy_n(fb.data() + t * nx, nx, f.data() + to);
+        }
+        continue;
+      }
       for (int u = 0; u < lines.Inner; ++u)
       {
         const std::size_t start = lines.Start(u, v);
@@ -146,6 +171,62 @@ void EnvelopePass(const GridGeometry& geometry,
       }
     }
   }
+}
+
+/// The face pass along z, a whole row of x at a time (contiguous) for each slab k: the same
+/// result as FacePass along lines, without a cache miss per voxel.
+std::size_t FacePassZ(const LabelGrid& grid,
+  const FaceIndexer& faces,
+  int threads,
+  std::vector<float>& g,
+  std::vector<std::uint32_t>& f)
+{
+  const GridGeometry& geometry = grid.Geometry;
+  const int nx = geometry.Dims[0], ny = geometry.Dims[1], nz = geometry.Dims[2];
+  const std::size_t slab = std::size_t(nx) * ny;
+  const double s = geometry.Spacing[2];
+  const std::int32_t* m = grid.Material.data();
+  std::size_t count = 0;
+#pragma omp parallel num_threads(threads) reduction(+ : count)
+  {
+    std::vector<int> last(nx), next(nx);
+#pragma omp for schedule(static)
+    for (int j = 0; j < ny; ++j)
+    {
+      std::fill(last.begin(), last.end(), -1);
+      for (int k = 0; k < nz; ++k)
+      {
+        for (int i = 0; i < nx; ++i)
+        {
+          const std::size_t p = geometry.Index(i, j, k);
+          if (k > 0 && m[p] != m[p - slab])
+          {
+            last[i] = k - 1;
+            ++count;
+          }
+          const double d = (k - last[i] - 0.5) * s;
+          g[p] = last[i] < 0 ? Infinity : static_cast<float>(d * d);
+          f[p] = last[i] < 0 ? NoFeature : faces.Pack(2 * i, 2 * j, 2 * last[i] + 1);
+        }
+      }
+      std::fill(next.begin(), next.end(), -1);
+      for (int k = nz - 1; k >= 0; --k)
+      {
+        for (int i = 0; i < nx; ++i)
+        {
+          const std::size_t p = geometry.Index(i, j, k);
+          next[i] = k + 1 < nz && m[p] != m[p + slab] ? k : next[i];
+          const double d = (next[i] - k + 0.5) * s;
+          if (next[i] >= 0 && d * d < g[p]) // ties keep the lower face
+          {
+            g[p] = static_cast<float>(d * d);
+            f[p] = faces.Pack(2 * i, 2 * j, 2 * next[i] + 1);
+          }
+        }
+      }
+    }
+  }
+  return count;
 }
 
 /// First pass for the faces normal to `axis`: along each line, the squared distance to the
@@ -259,31 +340,33 @@ int ResolveThreads(int threads)
   return threads > 0 ? threads : omp_get_max_threads();
 }
 
+namespace
+{
+/// Bits needed for the doubled coordinates 0 .. 2n - 2.
+int Bits(int n)
+{
+  int bits = 1;
+  while ((std::uint64_t(1) << bits) < 2 * std::uint64_t(std::max(1, n)) - 1)
+  {
+    ++bits;
+  }
+  return bits;
+}
+} // namespace
+
 FaceIndexer::FaceIndexer(const GridGeometry& geometry)
 {
   for (int a = 0; a < 3; ++a)
   {
     HalfSpacing[a] = 0.5 * geometry.Spacing[a];
   }
-  W = 2 * static_cast<std::uint64_t>(std::max(1, geometry.Dims[0])) - 1;
-  H = 2 * static_cast<std::uint64_t>(std::max(1, geometry.Dims[1])) - 1;
-  const std::uint64_t D = 2 * static_cast<std::uint64_t>(std::max(1, geometry.Dims[2])) - 1;
-  FitsInt32 = W * H * D < NoFeature;
-}
-
-void FaceIndexer::Decode(std::uint32_t id, int& x2, int& y2, int& z2) const
-{
-  const std::uint64_t rest = id / W;
-  x2 = static_cast<int>(id % W);
-  y2 = static_cast<int>(rest % H);
-  z2 = static_cast<int>(rest / H);
-}
-
-Vec3 FaceIndexer::Position(std::uint32_t id) const
-{
-  int x, y, z;
-  this->Decode(id, x, y, z);
-  return { x * HalfSpacing[0], y * HalfSpacing[1], z * HalfSpacing[2] };
+  const int bx = Bits(geometry.Dims[0]), by = Bits(geometry.Dims[1]), bz = Bits(geometry.Dims[2]);
+  ShiftY = bx;
+  ShiftZ = bx + by;
+  MaskX = (std::uint32_t(1) << bx) - 1;
+  MaskY = (std::uint32_t(1) << by) - 1;
+  // NoFeature (all ones) must not be a valid id: keep the top field below its maximum.
+  FitsInt32 = bx + by + bz < 32;
 }
 
 DistanceField BoundaryDistanceTransform(const LabelGrid& grid, int threads)
@@ -293,38 +376,42 @@ DistanceField BoundaryDistanceTransform(const LabelGrid& grid, int threads)
   const std::size_t n = geometry.NumberOfVoxels();
   const FaceIndexer faces(geometry);
   DistanceField result;
-  result.Distance.assign(n, Infinity);
-  result.Feature.assign(n, NoFeature);
+  result.Distance.resize(n);
+  result.Feature.resize(n);
   std::vector<float> g(n);
   std::vector<std::uint32_t> f(n);
   // One exact transform per face orientation (its sites lie on a lattice shifted by half a
-  // voxel along that axis only), then the minimum over the three.
-  for (int axis = 0; axis < 3; ++axis)
+  // voxel along that axis only), then the minimum over the three. The x- and y-face
+  // transforms share their last pass: the z envelope of a minimum is the minimum of the
+  // z envelopes.
+  const std::int64_t count = static_cast<std::int64_t>(n);
+  const auto keepNearer = [&](std::vector<float>& bestG, std::vector<std::uint32_t>& bestF)
   {
-    result.NumberOfBoundaryFaces += FacePass(grid, faces, axis, threads, g, f);
-    for (int other = 0; other < 3; ++other)
-    {
-      if (other != axis)
-      {
-        EnvelopePass(geometry, other, threads, g, f);
-      }
-    }
-    const std::int64_t count = static_cast<std::int64_t>(n);
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::int64_t p = 0; p < count; ++p)
     {
-      if (g[p] < result.Distance[p]) // ties keep the lower axis: deterministic
+      if (g[p] < bestG[p]) // ties keep the earlier orientation: deterministic
       {
-        result.Distance[p] = g[p];
-        result.Feature[p] = f[p];
+        bestG[p] = g[p];
+        bestF[p] = f[p];
       }
     }
-  }
-  const std::int64_t count = static_cast<std::int64_t>(n);
+  };
+  std::vector<float>& best = result.Distance;
+  result.NumberOfBoundaryFaces += FacePass(grid, faces, 0, threads, best, result.Feature);
+  EnvelopePass(geometry, 1, threads, best, result.Feature);
+  result.NumberOfBoundaryFaces += FacePass(grid, faces, 1, threads, g, f);
+  EnvelopePass(geometry, 0, threads, g, f);
+  keepNearer(best, result.Feature);
+  EnvelopePass(geometry, 2, threads, best, result.Feature);
+  result.NumberOfBoundaryFaces += FacePassZ(grid, faces, threads, g, f);
+  EnvelopePass(geometry, 0, threads, g, f);
+  EnvelopePass(geometry, 1, threads, g, f);
+  keepNearer(best, result.Feature);
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::int64_t p = 0; p < count; ++p)
   {
-    result.Distance[p] = std::sqrt(result.Distance[p]);
+    best[p] = std::sqrt(best[p]);
   }
   return result;
 }

@@ -12,26 +12,38 @@ namespace voxeltet
 {
 /// A boundary face is identified by its midpoint on the doubled grid: voxel (i,j,k) is at
 /// (2i, 2j, 2k) and the face between (i,j,k) and (i+1,j,k) at (2i+1, 2j, 2k) (one odd
-/// coordinate). FaceId packs these doubled coordinates into one 32-bit index.
+/// coordinate). FaceIndexer packs these doubled coordinates into 32 bits, each in a bit field
+/// (so that decoding is shifts and masks: the medial axis decodes every feature 6 times).
 class FaceIndexer
 {
 public:
   explicit FaceIndexer(const GridGeometry& geometry);
-  /// False when the doubled grid has more than 2^32 - 1 points (about 1600^3 voxels).
+  /// False when the three bit fields need more than 32 bits (about 1000 x 1000 x 500 voxels).
   bool Fits() const { return this->FitsInt32; }
   std::uint32_t Pack(int x2, int y2, int z2) const
   {
-    return static_cast<std::uint32_t>(
-      x2 + this->W * (static_cast<std::uint64_t>(y2) + static_cast<std::uint64_t>(this->H) * z2));
+    return static_cast<std::uint32_t>(x2) | (static_cast<std::uint32_t>(y2) << this->ShiftY) |
+           (static_cast<std::uint32_t>(z2) << this->ShiftZ);
   }
   /// The doubled coordinates of a face (or voxel) id.
-  void Decode(std::uint32_t id, int& x2, int& y2, int& z2) const;
+  void Decode(std::uint32_t id, int& x2, int& y2, int& z2) const
+  {
+    x2 = static_cast<int>(id & this->MaskX);
+    y2 = static_cast<int>((id >> this->ShiftY) & this->MaskY);
+    z2 = static_cast<int>(id >> this->ShiftZ);
+  }
   /// Midpoint of a face (or a voxel centre, all coordinates even) in grid coordinates.
-  Vec3 Position(std::uint32_t id) const;
+  Vec3 Position(std::uint32_t id) const
+  {
+    int x, y, z;
+    this->Decode(id, x, y, z);
+    return { x * HalfSpacing[0], y * HalfSpacing[1], z * HalfSpacing[2] };
+  }
 
 private:
   Vec3 HalfSpacing;
-  std::uint64_t W = 0, H = 0;
+  int ShiftY = 0, ShiftZ = 0;
+  std::uint32_t MaskX = 0, MaskY = 0;
   bool FitsInt32 = false;
 };
 

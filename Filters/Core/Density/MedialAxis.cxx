@@ -25,11 +25,16 @@ Point Minus(const Point& a, const Point& b)
 struct PairTest
 {
   const LabelGrid& Grid;
-  std::vector<Point> Feature;
-  std::vector<std::uint8_t> HasFeature;
+  const std::vector<std::uint32_t>& Id;
+  FaceIndexer Faces;
   double CosMax = 1.0;
   double ShallowDepth2 = 0;
 
+  Point Feature(std::size_t p) const
+  {
+    const Vec3 f = Faces.Position(Id[p]);
+    return { float(f[0]), float(f[1]), float(f[2]) };
+  }
   Point Centre(int i, int j, int k) const
   {
     const Vec3 c = Grid.Geometry.Centre(i, j, k);
@@ -39,20 +44,25 @@ struct PairTest
   /// feature: far enough apart and seen under a wide enough angle.
   bool Opposite(const Point& fa, const Point& ca, const Point& fb, const Point& cb) const
   {
-    const Point u = Minus(fa, ca), w = Minus(fb, cb), sep = Minus(fa, fb), step = Minus(ca, cb);
-    const double sep2 = Dot(sep, sep), uu = Dot(u, u), ww = Dot(w, w);
+    const Point sep = Minus(fa, fb), step = Minus(ca, cb);
+    const double sep2 = Dot(sep, sep);
+    // Most pairs are translates (a flat boundary): rejected here, before any square root.
+    if (sep2 == 0 || sep2 < MinimumFeatureSeparation * MinimumFeatureSeparation * Dot(step, step))
+    {
+      return false;
+    }
+    const Point u = Minus(fa, ca), w = Minus(fb, cb);
+    const double uu = Dot(u, u), ww = Dot(w, w);
     // Near the boundary only nearly opposite features count (a thin part): the staircase of
     // a voxelised surface makes pairs at 60-90 degrees there.
     const double cosMax = std::min(uu, ww) < ShallowDepth2 ? std::min(CosMax, CosShallow) : CosMax;
-    return sep2 > 0 &&
-           sep2 >= MinimumFeatureSeparation * MinimumFeatureSeparation * Dot(step, step) &&
-           Dot(u, w) <= cosMax * std::sqrt(uu * ww);
+    return Dot(u, w) <= cosMax * std::sqrt(uu * ww);
   }
   /// The voxel of the pair (a, b), a < b, that the pair marks medial: 0 for a, 1 for b, -1
   /// for none. Both voxels evaluate it in this order, so the decision is symmetric.
   int Marks(std::size_t a, const Point& ca, std::size_t b, const Point& cb, bool valid) const
   {
-    if (!valid || !Opposite(Feature[a], ca, Feature[b], cb))
+    if (!valid || !Opposite(Feature(a), ca, Feature(b), cb))
     {
       return -1;
     }
@@ -75,21 +85,21 @@ struct PairTest
     }
     // Sign of |m - fb|^2 - |m - fa|^2 at the midpoint m: which side the bisector lies on.
     const Point m{ 0.5f * (ca[0] + cb[0]), 0.5f * (ca[1] + cb[1]), 0.5f * (ca[2] + cb[2]) };
-    const Point ma = Minus(m, Feature[a]), mb = Minus(m, Feature[b]);
+    const Point ma = Minus(m, Feature(a)), mb = Minus(m, Feature(b));
     return Dot(mb, mb) - Dot(ma, ma) > 0 ? 1 : 0;
   }
   bool Shallow(std::size_t p, const Point& cp) const
   {
-    const Point u = Minus(Feature[p], cp);
+    const Point u = Minus(Feature(p), cp);
     return Dot(u, u) < ShallowDepth2;
   }
   /// The features of p and its 6-neighbours but `partner` that are as near to p as p's own.
   std::vector<Point> Ties(std::size_t p, const Point& cp, std::size_t partner) const
   {
     const GridGeometry& g = Grid.Geometry;
-    const Point own = Minus(Feature[p], cp);
+    const Point own = Minus(Feature(p), cp);
     const double d2 = Dot(own, own), tolerance = 1e-6 * d2 + 1e-9;
-    std::vector<Point> ties{ Feature[p] };
+    std::vector<Point> ties{ Feature(p) };
     int c[3];
     g.IJK(p, c[0], c[1], c[2]);
     const std::size_t strides[3] = {
@@ -104,10 +114,10 @@ struct PairTest
           continue;
         }
         const std::size_t q = s > 0 ? p + strides[axis] : p - strides[axis];
-        const Point v = Minus(Feature[q], cp);
-        if (q != partner && HasFeature[q] && std::abs(Dot(v, v) - d2) <= tolerance)
+        const Point v = Minus(Feature(q), cp);
+        if (q != partner && Id[q] != NoFeature && std::abs(Dot(v, v) - d2) <= tolerance)
         {
-          ties.push_back(Feature[q]);
+          ties.push_back(Feature(q));
         }
       }
     }
@@ -151,21 +161,11 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   threads = ResolveThreads(threads);
   const GridGeometry& g = grid.Geometry;
   const std::int64_t n = static_cast<std::int64_t>(g.NumberOfVoxels());
-  PairTest test{
-    grid, std::vector<Point>(n), std::vector<std::uint8_t>(n), std::cos(pruningAngle * M_PI / 180.0)
-  };
+  PairTest test{ grid, distance.Feature, FaceIndexer(g), std::cos(pruningAngle * M_PI / 180.0) };
   const double coarsest = *std::max_element(g.Spacing.begin(), g.Spacing.end());
   test.ShallowDepth2 = ShallowDepth * ShallowDepth * coarsest * coarsest;
-  const FaceIndexer faces(g);
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (std::int64_t p = 0; p < n; ++p)
-  {
-    const Vec3 f =
-      distance.Feature[p] == NoFeature ? Vec3{ 0, 0, 0 } : faces.Position(distance.Feature[p]);
-    test.Feature[p] = { float(f[0]), float(f[1]), float(f[2]) };
-    test.HasFeature[p] = distance.Feature[p] != NoFeature ? 1 : 0;
-  }
   std::vector<std::uint8_t> medial(n, 0);
+  const float halfCoarsest = static_cast<float>(0.5 * coarsest * (1 + 1e-6));
   const std::size_t strides[3] = { 1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1] };
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int k = 0; k < g.Dims[2]; ++k)
@@ -177,7 +177,8 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
         {
           continue;
         }
-        bool mark = IsThinVoxel(grid, i, j, k);
+        // Only a voxel with a boundary face (at half a spacing) can be 1 voxel thin.
+        bool mark = distance.Distance[p] <= halfCoarsest && IsThinVoxel(grid, i, j, k);
         const Point cp = test.Centre(i, j, k);
         for (int a = 0; a < 3 && !mark; ++a)
         {

@@ -4,6 +4,8 @@
 #include "Density/MedialAxis.h"
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -159,7 +161,6 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
   stop(0.0, "Distance transform");
   DistanceField distance = BoundaryDistanceTransform(grid, threads);
   result.NumberOfBoundaryFaces = distance.NumberOfBoundaryFaces;
-  result.Distance = std::move(distance.Distance);
   result.LocalFeatureSize.assign(n, 0.0f);
   result.MedialAxis.assign(n, 0);
   bool uniform = this->Parameters.Uniform;
@@ -183,6 +184,7 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
       ComputeMedialAxis(grid, distance, this->Parameters.MedialAxisPruning, threads);
     result.NumberOfMedialVoxels = static_cast<std::size_t>(
       std::count(result.MedialAxis.begin(), result.MedialAxis.end(), std::uint8_t(1)));
+    result.Distance = std::move(distance.Distance);
     if (stop(0.55, "Local feature size"))
     {
       result.Reason = StopReason::Aborted;
@@ -265,37 +267,72 @@ void MedialAxisDensity::LocalFeatureSize(const LabelGrid& grid,
 
 namespace
 {
-/// The state of the sizing propagation: h and its site per voxel.
+/// The state of the sizing propagation: h and its site per voxel, and per axis which grid
+/// lines have to be swept again (a voxel on them changed since their last sweep).
 struct Sizing
 {
   const LabelGrid& Grid;
   double K;
   std::vector<float> H;
   std::vector<SizingSite> Site;
+  std::array<std::vector<std::atomic<std::uint8_t>>, 3> Dirty;
 
+  Sizing(const LabelGrid& grid, double k)
+    : Grid(grid)
+    , K(k)
+    , H(grid.Geometry.NumberOfVoxels(), 0.0f)
+    , Site(grid.Geometry.NumberOfVoxels())
+  {
+    const auto& d = grid.Geometry.Dims;
+    const std::size_t lines[3] = {
+      std::size_t(d[1]) * d[2], std::size_t(d[0]) * d[2], std::size_t(d[0]) * d[1]
+    };
+    for (int a = 0; a < 3; ++a)
+    {
+      Dirty[a] = std::vector<std::atomic<std::uint8_t>>(lines[a]);
+      for (auto& flag : Dirty[a])
+      {
+        flag.store(1, std::memory_order_relaxed);
+      }
+    }
+  }
   float Candidate(int i, int j, int k, const SizingSite& y) const
   {
     const Vec3& s = Grid.Geometry.Spacing;
     const double dx = (i - y.I) * s[0], dy = (j - y.J) * s[1], dz = (k - y.K) * s[2];
     return static_cast<float>(y.Weight + K * std::sqrt(dx * dx + dy * dy + dz * dz));
   }
-  /// Offers the site of voxel q to voxel p = (i,j,k); true when h(p) decreased.
-  bool Offer(std::size_t p, int i, int j, int k, std::size_t q)
+  /// The line along `axis` through voxel c.
+  std::size_t Line(int axis, const int* c) const
+  {
+    const auto& d = Grid.Geometry.Dims;
+    return axis == 0 ? c[1] + std::size_t(d[1]) * c[2]
+                     : c[0] + std::size_t(d[0]) * (axis == 1 ? c[2] : c[1]);
+  }
+  /// Offers the site of voxel q to voxel p at c; true when h(p) decreased.
+  bool Offer(std::size_t p, const int* c, std::size_t q, int axis)
   {
     if (Grid.Material[q] == Outside)
     {
       return false;
     }
-    const float c = Candidate(i, j, k, Site[q]);
-    if (c < H[p])
+    const float candidate = Candidate(c[0], c[1], c[2], Site[q]);
+    if (!(candidate < H[p]))
     {
-      H[p] = c;
-      Site[p] = Site[q];
-      return true;
+      return false;
     }
-    return false;
+    H[p] = candidate;
+    Site[p] = Site[q];
+    for (int b = 0; b < 3; ++b)
+    {
+      if (b != axis) // this sweep already carries the change along its own line
+      {
+        Dirty[b][Line(b, c)].store(1, std::memory_order_relaxed);
+      }
+    }
+    return true;
   }
-  /// Forward and backward sweeps along every line of one axis; false if nothing changed.
+  /// Forward and backward sweeps along the dirty lines of one axis; false if nothing changed.
   bool Sweep(int axis, int threads);
 };
 
@@ -314,24 +351,22 @@ bool Sizing::Sweep(int axis, int threads)
       c[inner] = u;
       c[outer] = v;
       c[axis] = 0;
+      if (Dirty[axis][Line(axis, c)].exchange(0, std::memory_order_relaxed) == 0)
+      {
+        continue;
+      }
       const std::size_t start = g.Index(c[0], c[1], c[2]);
       for (int t = 1; t < g.Dims[axis]; ++t)
       {
         const std::size_t p = start + t * stride;
         c[axis] = t;
-        if (Grid.Material[p] != Outside && Offer(p, c[0], c[1], c[2], p - stride))
-        {
-          changed = true;
-        }
+        changed = (Grid.Material[p] != Outside && Offer(p, c, p - stride, axis)) || changed;
       }
       for (int t = g.Dims[axis] - 2; t >= 0; --t)
       {
         const std::size_t p = start + t * stride;
         c[axis] = t;
-        if (Grid.Material[p] != Outside && Offer(p, c[0], c[1], c[2], p + stride))
-        {
-          changed = true;
-        }
+        changed = (Grid.Material[p] != Outside && Offer(p, c, p + stride, axis)) || changed;
       }
     }
   return changed;
@@ -348,9 +383,7 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
   const GridGeometry& g = grid.Geometry;
   const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
   const std::size_t n = g.NumberOfVoxels();
-  Sizing sizing{
-    grid, this->Parameters.Gradation, std::vector<float>(n, 0.0f), std::vector<SizingSite>(n)
-  };
+  Sizing sizing(grid, this->Parameters.Gradation);
   const FaceIndexer faces(g);
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int k = 0; k < g.Dims[2]; ++k)
@@ -370,17 +403,18 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
           lo[a] = twice[a] / 2;
           hi[a] = (twice[a] + 1) / 2;
         }
+        const int* side = hi;
         std::size_t y = g.Index(hi[0], hi[1], hi[2]);
         if (grid.Material[y] != grid.Material[p] || result.LocalFeatureSize[y] == 0)
         {
           const std::size_t other = g.Index(lo[0], lo[1], lo[2]);
+          side = result.LocalFeatureSize[other] > 0 ? lo : hi;
           y = result.LocalFeatureSize[other] > 0 ? other : y;
         }
-        int yi, yj, yk;
-        g.IJK(y, yi, yj, yk);
-        sizing.Site[p] = {
-          std::int16_t(yi), std::int16_t(yj), std::int16_t(yk), result.LocalFeatureSize[y]
-        };
+        sizing.Site[p] = { std::int16_t(side[0]),
+          std::int16_t(side[1]),
+          std::int16_t(side[2]),
+          result.LocalFeatureSize[y] };
         sizing.H[p] = sizing.Candidate(i, j, k, sizing.Site[p]);
       }
   int rounds = 0;
@@ -396,7 +430,9 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
   const double maxSpacing = *std::max_element(g.Spacing.begin(), g.Spacing.end());
   result.MaximumSize = p.MaximumSize > 0 ? p.MaximumSize : std::numeric_limits<double>::infinity();
   result.MinimumSize = p.MinimumSize > 0 ? p.MinimumSize : std::min(maxSpacing, result.MaximumSize);
-  for (std::size_t q = 0; q < n; ++q)
+  const std::int64_t count = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::int64_t q = 0; q < count; ++q)
   {
     result.Size[q] = grid.Material[q] == Outside
                        ? 0.0f
@@ -432,9 +468,10 @@ std::string MedialAxisDensity::Normalise(const LabelGrid& grid,
   }
   const double scale =
     std::pow(this->Parameters.NumberOfVertices / (sites * g.VoxelVolume()), 5.0 / 3.0);
-  const std::size_t n = g.NumberOfVoxels();
+  const std::int64_t n = static_cast<std::int64_t>(g.NumberOfVoxels());
   result.Density.assign(n, 0.0f);
-  for (std::size_t p = 0; p < n; ++p)
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::int64_t p = 0; p < n; ++p)
   {
     if (grid.Material[p] != Outside)
     {
