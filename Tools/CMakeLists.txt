@@ -47,3 +47,6 @@ target_compile_options(voxeltet-volumes PRIVATE ${voxeltet_warnings})
 add_executable(voxeltet-bench-clustering BenchClustering.cxx)
 target_link_libraries(voxeltet-bench-clustering PRIVATE voxeltet_core)
 target_compile_options(voxeltet-bench-clustering PRIVATE ${voxeltet_warnings})
+
+# The benchmark against CGAL and TetGen (issue 7): Tools/benchmark.sh runs it.
+add_subdirectory(Benchmark)

@@ -13,3 +13,6 @@ voxeltet_core_test(TestDualTetrahedralizer)
 voxeltet_core_test(TestDistanceTransform)
 voxeltet_core_test(TestMedialAxisDensity)
 voxeltet_core_test(TestDiscreteCVD)
+# The benchmark's FEM measure (Tools/Benchmark): links the measures library as well.
+voxeltet_core_test(TestFemPoisson)
+target_link_libraries(TestFemPoisson PRIVATE voxeltet_benchmark)

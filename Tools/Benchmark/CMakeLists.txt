@@ -1,0 +1,35 @@
+# The benchmark (issue 7): the CGAL and TetGen peers, the mesh measures, the FEM solve and the
+# driver voxeltet-benchmark. Run by Tools/benchmark.sh, never by ctest (only TestFemPoisson is).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# Global so that Testing/Core can link the measures library, whose link interface names it.
+set_target_properties(Eigen3::Eigen PROPERTIES IMPORTED_GLOBAL TRUE)
+
+# Plain C++ measures (no VTK): linked by the driver and by Testing/Core/TestFemPoisson.
+add_library(voxeltet_benchmark STATIC
+  FemPoisson.cxx
+  MeshMeasures.cxx)
+target_include_directories(voxeltet_benchmark PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(voxeltet_benchmark PUBLIC voxeltet_core PRIVATE Eigen3::Eigen)
+target_compile_options(voxeltet_benchmark PRIVATE ${voxeltet_warnings})
+
+# Volumes, .vtu files (through Adapters/MeshAdapter) and the RESULT protocol.
+add_library(voxeltet_benchmark_io STATIC
+  BenchmarkIO.cxx)
+target_include_directories(voxeltet_benchmark_io PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}"
+  PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
+target_link_libraries(voxeltet_benchmark_io PUBLIC voxeltet_core
+  PRIVATE VoxelTet::Filters VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+target_compile_options(voxeltet_benchmark_io PRIVATE ${voxeltet_warnings})
+
+add_executable(voxeltet-peer-cgal CGALMesher.cxx)
+target_link_libraries(voxeltet-peer-cgal PRIVATE voxeltet_benchmark_io CGAL::CGAL)
+target_compile_options(voxeltet-peer-cgal PRIVATE ${voxeltet_warnings})
+
+add_executable(voxeltet-peer-tetgen TetGenPeer.cxx)
+target_link_libraries(voxeltet-peer-tetgen PRIVATE voxeltet_benchmark_io VTK::CommonCore
+  VTK::CommonDataModel VTK::FiltersCore VTK::FiltersGeneral)
+target_compile_options(voxeltet-peer-tetgen PRIVATE ${voxeltet_warnings})
+
+add_executable(voxeltet-benchmark RunBenchmark.cxx)
+target_link_libraries(voxeltet-benchmark PRIVATE voxeltet_benchmark voxeltet_benchmark_io)
+target_compile_options(voxeltet-benchmark PRIVATE ${voxeltet_warnings})
