@@ -1,6 +1,7 @@
-// One quality measure of a tet, as in Common/TetQuality.h's ComputeQuality but computing only
-// what the measure needs (one acos for the minimal dihedral angle): the flip loop and the
-// smoother evaluate millions of candidate tets, so this is the inner kernel.
+// The rank of a tet under one quality measure: a strictly increasing function of the measure
+// of Common/TetQuality.h (-cos of the minimal dihedral angle, so no acos; the ratios
+// themselves), computing only what the measure needs. The flip loop and the smoother only
+// compare qualities and evaluate millions of candidate tets: this is their inner kernel.
 #pragma once
 
 #include "Common/TetMesh.h"
@@ -11,7 +12,18 @@
 
 namespace voxeltet
 {
-inline double FastQuality(QualityMeasure measure,
+/// Rank of inverted or flat tets: below every valid tet for every measure.
+constexpr double InvalidRank = -2.0;
+
+/// The rank of a value of the measure (degrees for MinDihedral).
+inline double RankOf(QualityMeasure measure, double value)
+{
+  return measure == QualityMeasure::MinDihedral
+           ? -std::cos(std::clamp(value, 0.0, 180.0) * 0.017453292519943295)
+           : value;
+}
+
+inline double QualityRank(QualityMeasure measure,
   const Vec3& a,
   const Vec3& b,
   const Vec3& c,
@@ -27,7 +39,7 @@ inline double FastQuality(QualityMeasure measure,
   const double volume6 = u[0] * vw[0] + u[1] * vw[1] + u[2] * vw[2];
   if (!(volume6 > 0))
   {
-    return 0.0; // inverted or flat: the worst value of every measure
+    return InvalidRank;
   }
   if (measure == QualityMeasure::MeanRatio)
   {
@@ -68,7 +80,7 @@ inline double FastQuality(QualityMeasure measure,
         maxCosine = std::max(maxCosine, -dot / (len[k] * len[l]));
       }
     }
-    return std::acos(std::clamp(maxCosine, -1.0, 1.0)) * 57.29577951308232;
+    return -maxCosine;
   }
   // Radius ratio 3 r_in / R: r_in = 3V / area, R = |num| / (12 V).
   const double wu[3] = {

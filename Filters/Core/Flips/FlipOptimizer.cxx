@@ -2,6 +2,7 @@
 
 #include "Common/MeshValidity.h"
 #include "Flips/BoundaryEnhancement.h"
+#include "Flips/FastQuality.h"
 #include "Flips/Smoothing.h"
 
 #include <algorithm>
@@ -14,7 +15,7 @@ namespace voxeltet
 {
 namespace
 {
-constexpr double NotQueued = -1.0; // qualities are >= 0
+constexpr double NotQueued = -3.0; // below every rank (FastQuality.h)
 
 /// One run's state: the mesh with adjacency, the quality cache and the queue steps.
 class Session
@@ -39,6 +40,7 @@ public:
     {
       this->Ctx.CoplanarCosine = 1.0; // exact coplanarity
     }
+    this->Target = RankOf(p.Measure, p.TargetQuality);
     this->Select.Interior = p.InteriorFlips;
     this->Select.Surface = p.BoundaryFlips;
     this->Q.resize(this->Topo.NumberOfSlots());
@@ -87,7 +89,7 @@ private:
   }
   void Push(int t)
   {
-    if (this->Topo.Alive(t) && this->Q[t] < this->P.TargetQuality && this->Key[t] != this->Q[t])
+    if (this->Topo.Alive(t) && this->Q[t] < this->Target && this->Key[t] != this->Q[t])
     {
       this->Key[t] = this->Q[t];
       this->Heap.push({ this->Q[t], t });
@@ -97,6 +99,7 @@ private:
   bool TrySmoothing(int t);
 
   const FlipOptimizerParameters& P;
+  double Target = 0; // rank of the target quality (FastQuality.h)
   TetTopology Topo;
   std::vector<double> Q;   // per slot quality
   std::vector<double> Key; // per slot key in the heap, NotQueued otherwise
@@ -246,7 +249,7 @@ std::size_t Session::SmoothingSweep()
   std::vector<double> worst(this->Topo.NumberOfPoints(), std::numeric_limits<double>::infinity());
   for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
   {
-    if (this->Topo.Alive(t) && this->Q[t] < this->P.TargetQuality)
+    if (this->Topo.Alive(t) && this->Q[t] < this->Target)
     {
       for (int v : this->Topo.Tet(t))
       {
@@ -346,7 +349,7 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
       result.Message = "aborted during the flip queue";
       return result;
     }
-    if (session.WorstQuality() >= p.TargetQuality)
+    if (session.WorstQuality() >= RankOf(p.Measure, p.TargetQuality))
     {
       result.Reason = StopReason::TargetReached;
       break;

@@ -21,7 +21,7 @@ const char* ToString(FlipKind kind)
 double FlipContext::Quality(int a, int b, int c, int d) const
 {
   const TetTopology& t = this->Topology;
-  return FastQuality(this->Measure, t.Point(a), t.Point(b), t.Point(c), t.Point(d));
+  return QualityRank(this->Measure, t.Point(a), t.Point(b), t.Point(c), t.Point(d));
 }
 
 bool FlipContext::Add(std::vector<NewTet>& tets, int a, int b, int c, int d, std::int32_t m) const
@@ -54,6 +54,21 @@ int ApexAcross(const TetTopology& topo, int t, int f, int n)
     }
   }
   return -1;
+}
+
+/// The two faces of tet t that contain its edge e (the faces opposite the other vertices).
+std::array<int, 2> FacesAtEdge(const int e[2])
+{
+  std::array<int, 2> faces{};
+  int n = 0;
+  for (int f = 0; f < 4; ++f)
+  {
+    if (f != e[0] && f != e[1])
+    {
+      faces[n++] = f;
+    }
+  }
+  return faces;
 }
 
 /// Neighbour of t across face f when it exists and has the same material (any material
@@ -178,7 +193,12 @@ void EdgeRemovalFlip::Propose(const FlipContext& c, int tet, std::vector<FlipCan
   for (const auto& e : TetEdges)
   {
     const int a = topo.Tet(tet)[e[0]], b = topo.Tet(tet)[e[1]];
-    if (!topo.EdgeRing(a, b, tets, ring) || static_cast<int>(tets.size()) > c.MaximumRingSize)
+    const auto faces = FacesAtEdge(e);
+    if (FlipNeighbor(c, tet, faces[0]) < 0 || FlipNeighbor(c, tet, faces[1]) < 0)
+    {
+      continue; // cheap test before the ring: an edge on a surface face is not removable
+    }
+    if (!topo.EdgeRing(a, b, tets, ring, tet) || static_cast<int>(tets.size()) > c.MaximumRingSize)
     {
       continue; // boundary edges keep their surface: only closed rings
     }
@@ -433,7 +453,12 @@ void SurfaceFlip::Propose(const FlipContext& c, int tet, std::vector<FlipCandida
   for (const auto& e : TetEdges)
   {
     const int a = topo.Tet(tet)[e[0]], b = topo.Tet(tet)[e[1]];
-    const bool closed = topo.EdgeRing(a, b, tets, ring);
+    const auto faces = FacesAtEdge(e);
+    if (!topo.IsSurfaceFace(tet, faces[0]) && !topo.IsSurfaceFace(tet, faces[1]))
+    {
+      continue; // every tet at a flippable surface edge has a surface face on that edge
+    }
+    const bool closed = topo.EdgeRing(a, b, tets, ring, tet);
     const std::size_t n = tets.size();
     // Sectors of two tets: open ring of 2 (domain boundary) or closed ring of 4, split in two
     // materials at ring[0] and ring[2].

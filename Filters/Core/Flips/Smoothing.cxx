@@ -137,7 +137,7 @@ double VertexSmoother::TetQuality(int t, int v, const Vec3& p) const
   {
     q[i] = tet[i] == v ? &p : &this->Topo.Point(tet[i]);
   }
-  return FastQuality(this->Measure, *q[0], *q[1], *q[2], *q[3]);
+  return QualityRank(this->Measure, *q[0], *q[1], *q[2], *q[3]);
 }
 
 Vec3 VertexSmoother::IdealApexDirection(int v) const

@@ -122,86 +122,89 @@ int TetTopology::IndexOf(int t, int v) const
   return -1;
 }
 
-bool TetTopology::EdgeRing(int a, int b, std::vector<int>& tets, std::vector<int>& ring) const
+void TetTopology::EdgeLink(int t, int a, int b, int& c, int& d) const
+{
+  const int pa = this->IndexOf(t, a), pb = this->IndexOf(t, b);
+  int rest[2], n = 0;
+  for (int i = 0; i < 4; ++i)
+  {
+    if (i != pa && i != pb)
+    {
+      rest[n++] = i;
+    }
+  }
+  // Parity of the permutation (pa, pb, rest0, rest1) of (0,1,2,3): count inversions.
+  const int perm[4] = { pa, pb, rest[0], rest[1] };
+  int inversions = 0;
+  for (int i = 0; i < 4; ++i)
+  {
+    for (int j = i + 1; j < 4; ++j)
+    {
+      inversions += perm[i] > perm[j];
+    }
+  }
+  c = this->Tets[t][inversions % 2 ? rest[1] : rest[0]];
+  d = this->Tets[t][inversions % 2 ? rest[0] : rest[1]];
+}
+
+bool TetTopology::EdgeRing(int a,
+  int b,
+  std::vector<int>& tets,
+  std::vector<int>& ring,
+  int start) const
 {
   tets.clear();
   ring.clear();
-  std::vector<std::array<int, 3>> links; // (c, d, tet): (a,b,c,d) positive
-  for (int t : this->Incident[a])
+  const auto& incident = this->Incident[a];
+  if (start < 0)
   {
-    const int pa = this->IndexOf(t, a), pb = this->IndexOf(t, b);
-    if (pb < 0)
+    for (int t : incident)
     {
-      continue;
+      start = this->IndexOf(t, b) >= 0 ? t : start;
     }
-    int rest[2], n = 0;
-    for (int i = 0; i < 4; ++i)
-    {
-      if (i != pa && i != pb)
-      {
-        rest[n++] = i;
-      }
-    }
-    // Parity of the permutation (pa, pb, rest0, rest1) of (0,1,2,3): count inversions.
-    const int perm[4] = { pa, pb, rest[0], rest[1] };
-    int inversions = 0;
-    for (int i = 0; i < 4; ++i)
-    {
-      for (int j = i + 1; j < 4; ++j)
-      {
-        inversions += perm[i] > perm[j];
-      }
-    }
-    const int c = this->Tets[t][inversions % 2 ? rest[1] : rest[0]];
-    const int d = this->Tets[t][inversions % 2 ? rest[0] : rest[1]];
-    links.push_back({ c, d, t });
   }
-  if (links.empty())
+  if (start < 0 || this->IndexOf(start, a) < 0 || this->IndexOf(start, b) < 0)
   {
     return false;
   }
-  auto findFrom = [&links](int c)
+  // Walk forward across the face (a, b, d) of each tet (a, b, c, d): O(ring), no search.
+  int c, d;
+  bool closed = false;
+  for (int t = start; t >= 0;)
   {
-    for (std::size_t i = 0; i < links.size(); ++i)
+    this->EdgeLink(t, a, b, c, d);
+    tets.push_back(t);
+    ring.push_back(c);
+    t = this->Neighbors[t][this->IndexOf(t, c)];
+    if (t == start || tets.size() > incident.size())
     {
-      if (links[i][0] == c)
-      {
-        return static_cast<int>(i);
-      }
-    }
-    return -1;
-  };
-  // Start of an open ring: a "from" vertex that is nobody's "to".
-  int start = 0;
-  bool closed = true;
-  for (std::size_t i = 0; i < links.size(); ++i)
-  {
-    const int c = links[i][0];
-    if (std::none_of(links.begin(), links.end(), [c](const auto& l) { return l[1] == c; }))
-    {
-      start = static_cast<int>(i);
-      closed = false;
+      closed = t == start;
       break;
     }
   }
-  int current = start;
-  ring.push_back(links[start][0]);
-  while (current >= 0 && tets.size() <= links.size())
+  if (!closed)
   {
-    tets.push_back(links[current][2]);
-    const int d = links[current][1];
-    if (closed && d == links[start][0])
-    {
-      break;
-    }
     ring.push_back(d);
-    current = findFrom(d);
-  }
-  if (tets.size() != links.size() || (closed && ring.size() != tets.size()))
-  {
-    tets.clear(); // non-manifold edge: several fans
-    ring.clear();
-    return false;
+    // Open ring: walk backward from the start across the faces (a, b, c) to the other end.
+    std::vector<int> backTets, backRing;
+    this->EdgeLink(start, a, b, c, d);
+    for (int t = this->Neighbors[start][this->IndexOf(start, d)]; t >= 0;)
+    {
+      this->EdgeLink(t, a, b, c, d);
+      backTets.push_back(t);
+      backRing.push_back(c);
+      t = this->Neighbors[t][this->IndexOf(t, d)];
+    }
+    tets.insert(tets.begin(), backTets.rbegin(), backTets.rend());
+    ring.insert(ring.begin(), backRing.rbegin(), backRing.rend());
+    // Several fans at a non-manifold edge: not a ring.
+    const auto around = std::count_if(
+      incident.begin(), incident.end(), [&](int t) { return this->IndexOf(t, b) >= 0; });
+    if (static_cast<std::size_t>(around) != tets.size())
+    {
+      tets.clear();
+      ring.clear();
+    }
   }
   return closed;
 }

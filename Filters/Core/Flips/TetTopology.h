@@ -50,8 +50,9 @@ public:
 
   /// Tets around edge (a,b) in rotational order, with ring vertices such that tet i is
   /// (a, b, ring[i], ring[i+1]) positively oriented. Returns true when the ring is closed
-  /// (interior edge); for an open ring, ring has one more vertex than tets.
-  bool EdgeRing(int a, int b, std::vector<int>& tets, std::vector<int>& ring) const;
+  /// (interior edge); for an open ring, ring has one more vertex than tets. start: a tet
+  /// holding the edge, if known. Empty lists when the edge is absent or non-manifold.
+  bool EdgeRing(int a, int b, std::vector<int>& tets, std::vector<int>& ring, int start = -1) const;
 
   /// True when, around vertex v, the boundary faces of every material form one fan (one
   /// cycle of link edges): the material regions are 2-manifolds at v.
@@ -77,6 +78,8 @@ private:
   };
   std::vector<OuterFace> CavityFaces(const std::vector<int>& oldTets) const;
   void BuildAdjacency();
+  /// The other two vertices of tet t, ordered so that (a, b, c, d) is positive.
+  void EdgeLink(int t, int a, int b, int& c, int& d) const;
 
   std::vector<Vec3> Points;
   std::vector<std::array<int, 4>> Tets;
