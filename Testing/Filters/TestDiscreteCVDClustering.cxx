@@ -1,6 +1,8 @@
 // vtkDiscreteCVDClustering through its VTK interface: arrays, geometry, bad input, progress, abort.
 #include "vtkDiscreteCVDClustering.h"
 
+#include "Adapters/ClusteringAdapter.h"
+#include "Clustering/DiscreteCVD.h"
 #include "Common/ArrayNames.h"
 #include "TestHelpers.h"
 
@@ -10,6 +12,7 @@
 #include <vtkFieldData.h>
 #include <vtkFloatArray.h>
 #include <vtkImageData.h>
+#include <vtkLongLongArray.h>
 #include <vtkPointData.h>
 #include <vtkPolyData.h>
 #include <vtkSmartPointer.h>
@@ -29,11 +32,11 @@ using voxeltet::testing::MessageCatcher;
 
 namespace
 {
-struct Run
+struct Clustered
 {
   vtkNew<vtkDiscreteCVDClustering> Filter;
   vtkNew<MessageCatcher> Messages;
-  explicit Run(vtkImageData* image, int clusters = 50)
+  explicit Clustered(vtkImageData* image, int clusters = 50)
   {
     this->Messages->Watch(this->Filter);
     this->Filter->SetInputData(image);
@@ -48,7 +51,7 @@ struct Run
 TEST(DiscreteCVDClustering, WritesClusterIdsAndSites)
 {
   auto image = MakeImage("two-materials", 24);
-  Run run(image, 60);
+  Clustered run(image, 60);
   run.Update();
   EXPECT_EQ(run.Messages->Errors, 0) << run.Messages->LastError;
   vtkDataArray* ids = run.Image()->GetPointData()->GetArray(ArrayNames::ClusterId);
@@ -85,7 +88,7 @@ TEST(DiscreteCVDClustering, CellDataLabelsGiveCellDataClusters)
   cells->SetSpacing(points->GetSpacing());
   cells->SetOrigin(points->GetOrigin());
   cells->GetCellData()->SetScalars(points->GetPointData()->GetScalars());
-  Run run(cells, 20);
+  Clustered run(cells, 20);
   run.Update();
   EXPECT_EQ(run.Messages->Errors, 0) << run.Messages->LastError;
   EXPECT_NE(run.Image()->GetCellData()->GetArray(ArrayNames::ClusterId), nullptr);
@@ -99,7 +102,7 @@ TEST(DiscreteCVDClustering, SitesAreInWorldCoordinates)
   grid.Geometry.Origin = { 1000.0, -500.0, 20.0 };
   grid.Geometry.Direction = { 0, -1, 0, 1, 0, 0, 0, 0, 1 };
   auto image = MakeImage(grid);
-  Run run(image, 40);
+  Clustered run(image, 40);
   run.Update();
   ASSERT_EQ(run.Sites()->GetNumberOfPoints(), 40);
   double bounds[6];
@@ -119,7 +122,7 @@ TEST(DiscreteCVDClustering, SitesAreInWorldCoordinates)
 TEST(DiscreteCVDClustering, SameSeedSameClusters)
 {
   auto image = MakeImage("torus", 24);
-  Run a(image, 30), b(image, 30);
+  Clustered a(image, 30), b(image, 30);
   b.Filter->SetNumberOfThreads(1);
   a.Update();
   b.Update();
@@ -144,14 +147,14 @@ TEST(DiscreteCVDClustering, FloatImageNeedsAnIsoValue)
       p, 100.0f * static_cast<float>(image->GetPointData()->GetScalars()->GetTuple1(p)));
   }
   image->GetPointData()->SetScalars(grey);
-  Run bad(image, 10);
+  Clustered bad(image, 10);
   bad.Update();
   EXPECT_EQ(bad.Messages->Errors, 1);
   EXPECT_NE(bad.Messages->LastError.find("iso-value"), std::string::npos)
     << bad.Messages->LastError;
   EXPECT_EQ(bad.Sites()->GetNumberOfPoints(), 0);
 
-  Run good(image, 10);
+  Clustered good(image, 10);
   good.Filter->UseIsoValueOn();
   good.Filter->SetIsoValue(50.0);
   good.Update();
@@ -164,7 +167,7 @@ TEST(DiscreteCVDClustering, EmptyDomainIsAnError)
   LabelGrid grid = MakeVolume("sphere", 8);
   std::fill(grid.Material.begin(), grid.Material.end(), Outside);
   auto image = MakeImage(grid);
-  Run run(image, 10);
+  Clustered run(image, 10);
   run.Update();
   EXPECT_EQ(run.Messages->Errors, 1);
   EXPECT_EQ(run.Sites()->GetNumberOfPoints(), 0);
@@ -174,7 +177,7 @@ TEST(DiscreteCVDClustering, MissingLabelArrayIsAnError)
 {
   vtkNew<vtkImageData> image;
   image->SetDimensions(4, 4, 4);
-  Run run(image, 10);
+  Clustered run(image, 10);
   run.Update();
   EXPECT_EQ(run.Messages->Errors, 1);
   EXPECT_NE(run.Messages->LastError.find("label array"), std::string::npos);
@@ -184,7 +187,7 @@ TEST(DiscreteCVDClustering, BudgetIsClampedToTheVoxelCount)
 {
   auto image = MakeImage("sphere", 8);
   const int voxels = static_cast<int>(MakeVolume("sphere", 8).NumberOfDomainVoxels());
-  Run run(image, voxels + 1000);
+  Clustered run(image, voxels + 1000);
   run.Update();
   EXPECT_EQ(run.Messages->Errors, 0) << run.Messages->LastError;
   EXPECT_EQ(run.Messages->Warnings, 1);
@@ -202,7 +205,7 @@ TEST(DiscreteCVDClustering, DensityArrayIsCheckedAndUsed)
   density->FillValue(1.0);
   image->GetPointData()->AddArray(density);
 
-  Run missing(image, 10);
+  Clustered missing(image, 10);
   missing.Filter->SetDensityArrayName("NoSuchArray");
   missing.Update();
   EXPECT_EQ(missing.Messages->Errors, 1);
@@ -211,14 +214,14 @@ TEST(DiscreteCVDClustering, DensityArrayIsCheckedAndUsed)
   for (double bad : { std::numeric_limits<double>::quiet_NaN(), -1.0 })
   {
     density->SetValue(7, bad);
-    Run run(image, 10);
+    Clustered run(image, 10);
     run.Filter->SetDensityArrayName("Painted");
     run.Update();
     EXPECT_EQ(run.Messages->Errors, 1) << bad;
     EXPECT_EQ(run.Sites()->GetNumberOfPoints(), 0);
   }
   density->SetValue(7, 1.0);
-  Run good(image, 10);
+  Clustered good(image, 10);
   good.Filter->SetDensityArrayName("Painted");
   good.Update();
   EXPECT_EQ(good.Messages->Errors, 0) << good.Messages->LastError;
@@ -228,7 +231,7 @@ TEST(DiscreteCVDClustering, DensityArrayIsCheckedAndUsed)
 TEST(DiscreteCVDClustering, ProgressReachesOneAndAbortGivesEmptyOutput)
 {
   auto image = MakeImage("sphere", 20);
-  Run run(image, 50);
+  Clustered run(image, 50);
   vtkNew<voxeltet::testing::ProgressCounter> progress;
   run.Filter->AddObserver(vtkCommand::ProgressEvent, progress);
   run.Update();
@@ -236,7 +239,7 @@ TEST(DiscreteCVDClustering, ProgressReachesOneAndAbortGivesEmptyOutput)
   EXPECT_DOUBLE_EQ(progress->Max, 1.0);
 
   // The executive clears AbortExecute when a run starts: abort from a progress observer.
-  Run aborted(image, 50);
+  Clustered aborted(image, 50);
   vtkNew<voxeltet::testing::AbortOnProgress> stopper;
   aborted.Filter->AddObserver(vtkCommand::ProgressEvent, stopper);
   aborted.Update();
@@ -282,5 +285,52 @@ TEST(DiscreteCVDClustering, DefaultsAgreeWithThePluginXml)
          "NumberOfThreads" })
   {
     EXPECT_NE(printed.str().find(p), std::string::npos) << p;
+  }
+}
+
+TEST(DiscreteCVDClustering, HugeLabelsRoundTripThroughTheClusteredImage)
+{
+  // 64-bit labels beyond the int range, and a non-zero background.
+  LabelGrid grid = MakeVolume("two-materials", 20);
+  auto image = MakeImage(grid);
+  vtkNew<vtkLongLongArray> big;
+  big->SetName("BigLabels");
+  big->SetNumberOfValues(image->GetNumberOfPoints());
+  const long long values[3] = { -7, 5000000000LL, 9000000000LL }; // background, object 1, 2
+  for (vtkIdType p = 0; p < image->GetNumberOfPoints(); ++p)
+  {
+    big->SetValue(p, values[static_cast<int>(image->GetPointData()->GetScalars()->GetTuple1(p))]);
+  }
+  image->GetPointData()->SetScalars(big);
+  Clustered run(image, 40);
+  run.Filter->SetBackgroundLabel(-7);
+  run.Update();
+  ASSERT_EQ(run.Messages->Errors, 0) << run.Messages->LastError;
+
+  LabelGrid back;
+  std::vector<std::int32_t> ids;
+  std::vector<ClusterSite> sites;
+  std::string error;
+  ASSERT_TRUE(ReadClustering(run.Image(), nullptr, back, ids, sites, error)) << error;
+  EXPECT_EQ(back.LabelValues, (std::vector<long long>{ 5000000000LL, 9000000000LL }));
+  EXPECT_EQ(back.Material, grid.Material);
+  ASSERT_EQ(sites.size(), 40u);
+  std::set<std::int32_t> seen;
+  for (const ClusterSite& s : sites)
+  {
+    for (std::int32_t m : s.Materials)
+    {
+      seen.insert(m);
+    }
+  }
+  EXPECT_TRUE(seen.count(Outside) && seen.count(0) && seen.count(1)) << "every label appears";
+  // The same sites read from the poly data port.
+  std::vector<ClusterSite> fromPolyData;
+  ASSERT_TRUE(ReadClustering(run.Image(), run.Sites(), back, ids, fromPolyData, error)) << error;
+  ASSERT_EQ(fromPolyData.size(), sites.size());
+  for (std::size_t i = 0; i < sites.size(); ++i)
+  {
+    EXPECT_EQ(fromPolyData[i].Position, sites[i].Position);
+    EXPECT_EQ(fromPolyData[i].Materials, sites[i].Materials);
   }
 }
