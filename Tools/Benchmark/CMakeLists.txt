@@ -33,3 +33,8 @@ target_compile_options(voxeltet-peer-tetgen PRIVATE ${voxeltet_warnings})
 add_executable(voxeltet-benchmark RunBenchmark.cxx)
 target_link_libraries(voxeltet-benchmark PRIVATE voxeltet_benchmark voxeltet_benchmark_io)
 target_compile_options(voxeltet-benchmark PRIVATE ${voxeltet_warnings})
+
+# VoxelTet's four cores chained through their public APIs, each stage timed.
+add_executable(voxeltet-bench-pipeline VoxelTetRunner.cxx)
+target_link_libraries(voxeltet-bench-pipeline PRIVATE voxeltet_benchmark_io)
+target_compile_options(voxeltet-bench-pipeline PRIVATE ${voxeltet_warnings})

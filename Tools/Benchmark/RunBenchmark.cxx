@@ -1,6 +1,6 @@
 // voxeltet-benchmark: the side-by-side benchmark of issue 7. For each case it generates the
-// volume, runs every mesher in a child process of its own (VoxelTet through the `voxeltet`
-// command-line tool, CGAL Mesh_3 with and without perturb/exude, TetGen on a VTK surface),
+// volume, runs every mesher in a child process of its own (VoxelTet's four cores through
+// voxeltet-bench-pipeline, CGAL Mesh_3 with and without perturb/exude, TetGen on a VTK surface),
 // takes the peak memory of that process (wait4's ru_maxrss, i.e. its VmHWM; the peers add
 // their own children's), reads the mesh back and measures it (MeshMeasures.h, FemPoisson.h).
 // It prints markdown tables (also <out>/results.md), writes <out>/results.csv and the per-tet
@@ -24,7 +24,6 @@
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -151,24 +150,11 @@ std::string LastLines(const ChildRun& run)
   return text.empty() ? "exit code " + std::to_string(run.ExitCode) : text;
 }
 
-/// Whether the CLI of this build runs all four stages ("Stages in this build:" of --help).
+/// Whether this build has the VoxelTet pipeline runner (voxeltet-bench-pipeline).
 bool VoxelTetComplete(const Settings& s, std::string& why)
 {
-  const std::string cli = s.Tools + "/voxeltet";
-  if (!Exists(cli))
-  {
-    why = "voxeltet not built";
-    return false;
-  }
-  const ChildRun help = RunChild({ cli, "--help" }, s.Out + "/voxeltet-help.log");
-  for (const auto& line : help.Lines)
-    if (line.rfind("Stages in this build:", 0) == 0)
-    {
-      why = line.find("(missing)") == std::string::npos ? "" : line;
-      return why.empty();
-    }
-  why = "voxeltet --help lists no stages";
-  return false;
+  why = Exists(s.Tools + "/voxeltet-bench-pipeline") ? "" : "voxeltet-bench-pipeline not built";
+  return why.empty();
 }
 
 /// Runs one mesher on one case into `mesh`; fills the row's time, memory and stages.
@@ -183,20 +169,18 @@ bool RunMesher(const Settings& s,
   ChildRun run;
   if (mesher == "voxeltet")
   {
-    const std::string vti = s.Out + "/" + c.Name + ".vti";
-    if (!Exists(vti))
-      RunChild({ s.Tools + "/voxeltet-volumes", c.Volume, std::to_string(c.Size), vti },
-        base + "-volume.log");
-    run =
-      RunChild({ s.Tools + "/voxeltet", vti, "-n", std::to_string(c.TargetVertices), "-o", vtu },
-        base + ".log");
-    const std::regex stage("^([a-z]+): ([0-9.]+) s$");
-    for (const auto& line : run.Lines)
-    {
-      std::smatch m;
-      if (std::regex_match(line, m, stage))
-        row.Stages.emplace_back(m[1], std::atof(m[2].str().c_str()));
-    }
+    run = RunChild({ s.Tools + "/voxeltet-bench-pipeline",
+                     "--volume",
+                     c.Volume,
+                     "--size",
+                     std::to_string(c.Size),
+                     "--target-vertices",
+                     std::to_string(c.TargetVertices),
+                     "--output",
+                     vtu },
+      base + ".log");
+    for (const char* stage : { "density", "clustering", "dual", "flips" })
+      row.Stages.emplace_back(stage, ResultValue(run, std::string("time_") + stage));
   }
   else if (mesher == "tetgen")
   {
@@ -297,6 +281,13 @@ std::string Fixed(double v, int digits)
 {
   char text[64];
   std::snprintf(text, sizeof(text), "%.*f", digits, v);
+  return text;
+}
+
+std::string Scientific(double v)
+{
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.3e", v);
   return text;
 }
 
@@ -404,7 +395,7 @@ std::string AccuracyTable(const std::vector<Row>& rows)
       m.HasSphere ? Fixed(m.HausdorffPercent, 3) : "-",
       volume,
       r.HasFem ? (fem ? std::to_string(r.Fem.Iterations) : "not converged") : "-",
-      fem ? Fixed(r.Fem.RelativeL2Error * 1e4, 3) + "e-4" : "-" });
+      fem ? Scientific(r.Fem.RelativeL2Error) : "-" });
   }
   return t;
 }
