@@ -1,5 +1,6 @@
 # The VoxelTet::Filters VTK module: the four pipeline stages as thin vtkAlgorithm adapters.
 set(classes
+  vtkCVDDualTetrahedralizer
   vtkDiscreteCVDClustering)
 
 set(sources

@@ -1,5 +1,6 @@
 # One server-manager XML per filter; the module is already built, so no MODULE_FILES here.
 set(xmls
+  CVDDualTetrahedralizer.xml
   DiscreteCVDClustering.xml)
 
 paraview_add_plugin(VoxelTetPlugin

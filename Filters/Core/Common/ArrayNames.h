@@ -24,5 +24,10 @@ constexpr const char* Density = "Density";
 // Meshes (vtkCVDDualTetrahedralizer, vtkTetFlipOptimizer)
 constexpr const char* MaterialId = "MaterialId";   // per tet: the object label
 constexpr const char* VertexClass = "VertexClass"; // per vertex: 0 interior .. 3 junction point
+// Field data of the dual mesh (vtkCVDDualTetrahedralizer), one tuple each.
+constexpr const char* DualAgreement = "DualAgreement"; // tets whose clusters meet at a grid vertex
+constexpr const char* DualCoverage = "DualCoverage";   // such quadruples that are tets
+constexpr const char* MisplacedVoxelFraction = "MisplacedVoxelFraction";
+constexpr const char* FallbackRepairs = "FallbackRepairs"; // pinched stars fixed by the fallback
 } // namespace ArrayNames
 } // namespace voxeltet

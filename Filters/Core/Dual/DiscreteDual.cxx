@@ -116,7 +116,9 @@ DiscreteDual FindDiscreteDual(const GridGeometry& geometry,
   std::vector<std::size_t> ambiguous(slices, 0);
 #ifdef _OPENMP
   const int threads = numberOfThreads > 0 ? numberOfThreads : omp_get_max_threads();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  // Small grids run serially: waking a thread team costs more than the scan.
+  const bool parallel = geometry.NumberOfVoxels() > (1u << 18);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (parallel)
 #endif
   for (int k = 0; k < slices; ++k)
   {

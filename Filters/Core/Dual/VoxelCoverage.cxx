@@ -196,7 +196,9 @@ CellCoverage CoverVoxels(const CellComplex& complex, const LabelGrid& grid, int 
   coverage.CentroidLabel.assign(nc, Outside);
 #ifdef _OPENMP
   const int threads = numberOfThreads > 0 ? numberOfThreads : omp_get_max_threads();
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
+  // Small meshes run serially: waking a thread team costs more than the rasterisation.
+  const bool parallel = nc > 16384;
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads) if (parallel)
 #endif
   for (int c = 0; c < nc; ++c)
   {

@@ -1,0 +1,105 @@
+/**
+ * @class   vtkCVDDualTetrahedralizer
+ * @brief   Turns a discrete CVD clustering into a valid multi-material tetrahedral mesh.
+ *
+ * The third stage of VoxelTet (Dardenne, Valette et al. 2009, section 4.2 and 4.2.1): the sites
+ * of the clusters become the vertices of tetrahedra, the dual of the clustering. The tets are
+ * those of the Delaunay triangulation of the sites (CGAL, exact predicates); each gets the
+ * dominant label of the voxel centres it covers (the voxel at its centroid when it covers
+ * none), background tets are dropped, and cells are relabelled where a material boundary would
+ * be pinched, so that the boundary of every material is a closed 2-manifold and every site is
+ * a vertex of a kept tet. The quadruples of clusters meeting at grid vertices (the discrete
+ * dual) measure how far the result agrees with the clustering.
+ *
+ * Input port 0: the clustered image of vtkDiscreteCVDClustering (vtkImageData with the label
+ * array, the per-voxel `ClusterId` array and the sites in its field data). Input port 1
+ * (optional): the clustering's sites (vtkPolyData); when connected, the sites are read from it.
+ *
+ * Output: vtkUnstructuredGrid of VTK_TETRA cells, positively oriented, in world coordinates.
+ * Cell data `MaterialId` (the original label of the tet's object). Point data `VertexClass`
+ * (unsigned char: 0 interior, 1 interface, 2 junction curve, 3 junction point) and `ClusterId`
+ * (int: the cluster the vertex is the site of; vertex i is cluster i). Field data (one tuple
+ * each): `DualAgreement` (fraction of tets whose 4 clusters meet at a grid vertex),
+ * `DualCoverage` (fraction of such quadruples that are tets), `MisplacedVoxelFraction` (domain
+ * voxels in no tet or a tet of another label, plus background voxels in a tet, over the domain
+ * voxels) and `FallbackRepairs` (pinched stars the local repair could not fix at its cost; 0
+ * expected).
+ *
+ * Deterministic: the same input gives the same mesh whatever NumberOfThreads.
+ *
+ * @warning Sites are rounded to multiples of about 1e-6 voxel, and coincident sites are moved
+ * apart by a tiny step (a warning says how many), so that each stays a distinct vertex. Fewer
+ * than 4 sites, or coplanar sites, cannot make a tet: an error and an empty output. The
+ * boundary enhancement of paper 4.2.3 (flips that reduce misplaced voxels) is left to
+ * vtkTetFlipOptimizer.
+ *
+ * @sa vtkDiscreteCVDClustering vtkTetFlipOptimizer vtkVoxelMedialAxisDensity
+ */
+#ifndef vtkCVDDualTetrahedralizer_h
+#define vtkCVDDualTetrahedralizer_h
+
+#include "voxeltetFiltersModule.h" // for export macro
+#include "vtkUnstructuredGridAlgorithm.h"
+
+class VOXELTETFILTERS_EXPORT vtkCVDDualTetrahedralizer : public vtkUnstructuredGridAlgorithm
+{
+public:
+  static vtkCVDDualTetrahedralizer* New();
+  vtkTypeMacro(vtkCVDDualTetrahedralizer, vtkUnstructuredGridAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  ///@{
+  /**
+   * Local repairs allowed at one vertex before the manifold repair switches to its fallback,
+   * which always terminates (a pinched star is filled with one material, at some loss of
+   * accuracy, counted in FallbackRepairs). Default 16, range 1 to 1000.
+   */
+  vtkSetClampMacro(MaximumRepairVisits, int, 1, 1000);
+  vtkGetMacro(MaximumRepairVisits, int);
+  ///@}
+
+  ///@{
+  /**
+   * Measure the agreement with the discrete dual (one pass over the grid vertices).
+   * Default on.
+   */
+  vtkSetMacro(ComputeDualAgreement, bool);
+  vtkGetMacro(ComputeDualAgreement, bool);
+  vtkBooleanMacro(ComputeDualAgreement, bool);
+  ///@}
+
+  ///@{
+  /**
+   * Threads for the parallel parts; 0 (default) uses all cores. The result does not depend on
+   * it. Range 0 to 1024.
+   */
+  vtkSetClampMacro(NumberOfThreads, int, 0, 1024);
+  vtkGetMacro(NumberOfThreads, int);
+  ///@}
+
+  /// Figures of the last execution (also in the output's field data).
+  vtkGetMacro(LastDualAgreement, double);
+  vtkGetMacro(LastMisplacedVoxelFraction, double);
+  vtkGetMacro(LastFallbackRepairs, int);
+
+protected:
+  vtkCVDDualTetrahedralizer();
+  ~vtkCVDDualTetrahedralizer() override = default;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  int MaximumRepairVisits = 16;
+  bool ComputeDualAgreement = true;
+  int NumberOfThreads = 0;
+  double LastDualAgreement = 0.0;
+  double LastMisplacedVoxelFraction = 0.0;
+  int LastFallbackRepairs = 0;
+
+private:
+  vtkCVDDualTetrahedralizer(const vtkCVDDualTetrahedralizer&) = delete;
+  void operator=(const vtkCVDDualTetrahedralizer&) = delete;
+};
+
+#endif
