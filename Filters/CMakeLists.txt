@@ -1,7 +1,9 @@
 # The VoxelTet::Filters VTK module: the four pipeline stages as thin vtkAlgorithm adapters.
 set(classes
   vtkCVDDualTetrahedralizer
-  vtkDiscreteCVDClustering)
+  vtkDiscreteCVDClustering
+  vtkTetFlipOptimizer
+  vtkVoxelMedialAxisDensity)
 
 set(sources
   Adapters/ClusteringAdapter.cxx

@@ -1,7 +1,9 @@
 # One server-manager XML per filter; the module is already built, so no MODULE_FILES here.
 set(xmls
   CVDDualTetrahedralizer.xml
-  DiscreteCVDClustering.xml)
+  DiscreteCVDClustering.xml
+  TetFlipOptimizer.xml
+  VoxelMedialAxisDensity.xml)
 
 paraview_add_plugin(VoxelTetPlugin
   REQUIRED_ON_SERVER

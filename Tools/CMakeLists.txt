@@ -48,5 +48,15 @@ add_executable(voxeltet-bench-clustering BenchClustering.cxx)
 target_link_libraries(voxeltet-bench-clustering PRIVATE voxeltet_core)
 target_compile_options(voxeltet-bench-clustering PRIVATE ${voxeltet_warnings})
 
+# voxeltet-bench-density: time and peak memory (VmHWM) of the density core at 100^3 and 200^3.
+add_executable(voxeltet-bench-density BenchDensity.cxx)
+target_link_libraries(voxeltet-bench-density PRIVATE voxeltet_core)
+target_compile_options(voxeltet-bench-density PRIVATE ${voxeltet_warnings})
+
+# voxeltet-bench-flips: flip optimiser times and before/after quality tables.
+add_executable(voxeltet-bench-flips BenchFlips.cxx)
+target_link_libraries(voxeltet-bench-flips PRIVATE voxeltet_core)
+target_compile_options(voxeltet-bench-flips PRIVATE ${voxeltet_warnings})
+
 # The benchmark against CGAL and TetGen (issue 7): Tools/benchmark.sh runs it.
 add_subdirectory(Benchmark)

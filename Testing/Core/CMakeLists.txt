@@ -13,6 +13,8 @@ voxeltet_core_test(TestDualTetrahedralizer)
 voxeltet_core_test(TestDistanceTransform)
 voxeltet_core_test(TestMedialAxisDensity)
 voxeltet_core_test(TestDiscreteCVD)
+voxeltet_core_test(TestTetTopology)
+voxeltet_core_test(TestFlipOptimizer)
 # The benchmark's FEM measure (Tools/Benchmark): links the measures library as well.
 voxeltet_core_test(TestFemPoisson)
 target_link_libraries(TestFemPoisson PRIVATE voxeltet_benchmark)

@@ -10,3 +10,5 @@ function(voxeltet_filter_test name)
 endfunction()
 
 voxeltet_filter_test(TestDiscreteCVDClustering)
+voxeltet_filter_test(TestTetFlipOptimizer)
+voxeltet_filter_test(TestVoxelMedialAxisDensity)

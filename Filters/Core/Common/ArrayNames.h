@@ -24,6 +24,16 @@ constexpr const char* Density = "Density";
 // Meshes (vtkCVDDualTetrahedralizer, vtkTetFlipOptimizer)
 constexpr const char* MaterialId = "MaterialId";   // per tet: the object label
 constexpr const char* VertexClass = "VertexClass"; // per vertex: 0 interior .. 3 junction point
+// Field data of vtkTetFlipOptimizer's output: what the optimisation did.
+constexpr const char* FlipKinds = "FlipKinds";   // strings: the flip kinds, in FlipCounts order
+constexpr const char* FlipCounts = "FlipCounts"; // flips applied, one value per kind
+constexpr const char* QualityStatisticNames = "QualityStatisticNames"; // strings: rows below
+constexpr const char* QualityBefore = "QualityBefore"; // quality statistics of the input
+constexpr const char* QualityAfter = "QualityAfter";   // the same for the output
+constexpr const char* VertexMoves = "VertexMoves";     // accepted smoothing moves
+constexpr const char* EnhancementFlips = "EnhancementFlips";   // boundary enhancement changes
+constexpr const char* MisassignedVoxels = "MisassignedVoxels"; // before, after the enhancement
+constexpr const char* OptimizerStopReason = "OptimizerStopReason"; // string
 // Field data of the dual mesh (vtkCVDDualTetrahedralizer), one tuple each.
 constexpr const char* DualAgreement = "DualAgreement"; // tets whose clusters meet at a grid vertex
 constexpr const char* DualCoverage = "DualCoverage";   // such quadruples that are tets

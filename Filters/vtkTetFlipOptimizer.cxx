@@ -1,0 +1,294 @@
+#include "vtkTetFlipOptimizer.h"
+
+#include "Adapters/ImageAdapter.h"
+#include "Adapters/MeshAdapter.h"
+#include "Adapters/ProgressAdapter.h"
+#include "Common/ArrayNames.h"
+#include "Flips/FlipOptimizer.h"
+
+#include <vtkDataArray.h>
+#include <vtkDataObject.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkIdTypeArray.h>
+#include <vtkImageData.h>
+#include <vtkInformation.h>
+#include <vtkInformationVector.h>
+#include <vtkNew.h>
+#include <vtkObjectFactory.h>
+#include <vtkPointData.h>
+#include <vtkSmartPointer.h>
+#include <vtkStringArray.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkUnstructuredGrid.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+vtkStandardNewMacro(vtkTetFlipOptimizer);
+
+namespace
+{
+/// The VertexClass point array as bytes (0..3); false with a message when unusable.
+bool ReadVertexClasses(vtkUnstructuredGrid* input,
+  std::vector<std::uint8_t>& classes,
+  bool& present,
+  std::string& error)
+{
+  vtkDataArray* array = input->GetPointData()->GetArray(voxeltet::ArrayNames::VertexClass);
+  present = array != nullptr;
+  if (!array)
+  {
+    return true;
+  }
+  if (array->GetNumberOfComponents() != 1 ||
+      array->GetNumberOfTuples() != input->GetNumberOfPoints())
+  {
+    error = "VertexClass must be a 1-component point array";
+    return false;
+  }
+  classes.resize(static_cast<std::size_t>(array->GetNumberOfTuples()));
+  for (vtkIdType i = 0; i < array->GetNumberOfTuples(); ++i)
+  {
+    classes[i] = static_cast<std::uint8_t>(std::clamp(array->GetComponent(i, 0), 0.0, 3.0));
+  }
+  return true;
+}
+
+/// The image labels with the mesh's material indices (labels the mesh lacks count as outside).
+bool ImageLabels(vtkImageData* image,
+  vtkDataArray* labels,
+  int association,
+  long long background,
+  const std::vector<long long>& meshLabels,
+  voxeltet::LabelGrid& grid,
+  std::string& error)
+{
+  voxeltet::LabelConversion conversion;
+  conversion.BackgroundLabel = background;
+  if (!voxeltet::ToLabelGrid(image, labels, association, conversion, grid, error))
+  {
+    return false;
+  }
+  std::vector<std::int32_t> toMesh(grid.LabelValues.size(), voxeltet::Outside);
+  for (std::size_t i = 0; i < grid.LabelValues.size(); ++i)
+  {
+    const auto it = std::lower_bound(meshLabels.begin(), meshLabels.end(), grid.LabelValues[i]);
+    if (it != meshLabels.end() && *it == grid.LabelValues[i])
+    {
+      toMesh[i] = static_cast<std::int32_t>(it - meshLabels.begin());
+    }
+  }
+  for (auto& m : grid.Material)
+  {
+    m = m == voxeltet::Outside ? m : toMesh[m];
+  }
+  grid.LabelValues = meshLabels;
+  return true;
+}
+
+vtkSmartPointer<vtkDoubleArray> QualityArray(const char* name, const voxeltet::QualitySummary& s)
+{
+  const double values[] = { static_cast<double>(s.NumberOfTets),
+    s.Q1.Min,
+    s.Q1.Mean,
+    s.Q1.P1,
+    s.Q2.Max,
+    s.Q3.Min,
+    s.Q3.Mean,
+    s.Q4.Min,
+    s.Q4.Mean,
+    static_cast<double>(s.Below6),
+    static_cast<double>(s.Below12),
+    static_cast<double>(s.Below18) };
+  auto array = vtkSmartPointer<vtkDoubleArray>::New();
+  array->SetName(name);
+  for (double v : values)
+  {
+    array->InsertNextValue(v);
+  }
+  return array;
+}
+
+void AddCount(vtkFieldData* fd, const char* name, std::initializer_list<std::size_t> values)
+{
+  vtkNew<vtkIdTypeArray> array;
+  array->SetName(name);
+  for (std::size_t v : values)
+  {
+    array->InsertNextValue(static_cast<vtkIdType>(v));
+  }
+  fd->AddArray(array);
+}
+
+void WriteStatistics(const voxeltet::FlipOptimizerResult& r, vtkFieldData* fd)
+{
+  vtkNew<vtkStringArray> kinds;
+  kinds->SetName(voxeltet::ArrayNames::FlipKinds);
+  vtkNew<vtkIdTypeArray> counts;
+  counts->SetName(voxeltet::ArrayNames::FlipCounts);
+  for (int k = 0; k < voxeltet::NumberOfFlipKinds; ++k)
+  {
+    kinds->InsertNextValue(voxeltet::ToString(static_cast<voxeltet::FlipKind>(k)));
+    counts->InsertNextValue(static_cast<vtkIdType>(r.Flips[k]));
+  }
+  fd->AddArray(kinds);
+  fd->AddArray(counts);
+  vtkNew<vtkStringArray> names;
+  names->SetName(voxeltet::ArrayNames::QualityStatisticNames);
+  for (const char* n : { "NumberOfTets",
+         "MinDihedralMin",
+         "MinDihedralMean",
+         "MinDihedralP1",
+         "MaxDihedralMax",
+         "RadiusRatioMin",
+         "RadiusRatioMean",
+         "MeanRatioMin",
+         "MeanRatioMean",
+         "Below6",
+         "Below12",
+         "Below18" })
+  {
+    names->InsertNextValue(n);
+  }
+  fd->AddArray(names);
+  fd->AddArray(QualityArray(voxeltet::ArrayNames::QualityBefore, r.Before));
+  fd->AddArray(QualityArray(voxeltet::ArrayNames::QualityAfter, r.After));
+  AddCount(fd, voxeltet::ArrayNames::VertexMoves, { r.VertexMoves });
+  AddCount(fd, voxeltet::ArrayNames::EnhancementFlips, { r.EnhancementFlips });
+  AddCount(fd,
+    voxeltet::ArrayNames::MisassignedVoxels,
+    { r.MisassignedVoxelsBefore, r.MisassignedVoxelsAfter });
+  vtkNew<vtkStringArray> reason;
+  reason->SetName(voxeltet::ArrayNames::OptimizerStopReason);
+  reason->InsertNextValue(voxeltet::ToString(r.Reason));
+  fd->AddArray(reason);
+}
+} // namespace
+
+vtkTetFlipOptimizer::vtkTetFlipOptimizer()
+{
+  this->SetNumberOfInputPorts(2);
+}
+
+void vtkTetFlipOptimizer::SetImageConnection(vtkAlgorithmOutput* output)
+{
+  this->SetInputConnection(1, output);
+}
+
+int vtkTetFlipOptimizer::FillInputPortInformation(int port, vtkInformation* info)
+{
+  if (port == 0)
+  {
+    info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkUnstructuredGrid");
+    return 1;
+  }
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
+  info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
+  return 1;
+}
+
+int vtkTetFlipOptimizer::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
+{
+  // 1. Fetch.
+  vtkUnstructuredGrid* input = vtkUnstructuredGrid::GetData(inputVector[0]);
+  vtkUnstructuredGrid* output = vtkUnstructuredGrid::GetData(outputVector);
+  vtkImageData* image = vtkImageData::GetData(inputVector[1]);
+  if (!input || !output)
+  {
+    vtkErrorMacro("the input must be a vtkUnstructuredGrid");
+    return 0;
+  }
+
+  // 2-3. Validate and convert once.
+  if (input->GetNumberOfCells() == 0)
+  {
+    return 1; // nothing to optimise: empty output
+  }
+  voxeltet::TetMesh mesh;
+  std::vector<long long> labelValues;
+  std::vector<std::uint8_t> classes;
+  bool hasClasses = false;
+  std::string error;
+  if (!voxeltet::FromUnstructuredGrid(input, mesh, labelValues, error) ||
+      !ReadVertexClasses(input, classes, hasClasses, error))
+  {
+    vtkErrorMacro(<< error);
+    return 0;
+  }
+  voxeltet::LabelGrid labels;
+  const bool enhance = image && this->BoundaryEnhancement;
+  if (enhance)
+  {
+    int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
+    vtkDataArray* array = this->GetInputArrayToProcess(0, inputVector, association);
+    array = array ? array : voxeltet::DefaultLabelArray(image, association);
+    if (!ImageLabels(image, array, association, this->BackgroundLabel, labelValues, labels, error))
+    {
+      vtkErrorMacro(<< "port 1: " << error);
+      return 0;
+    }
+  }
+
+  // 4. Run the core.
+  voxeltet::FlipOptimizerParameters p;
+  p.Measure = static_cast<voxeltet::QualityMeasure>(this->QualityMeasure);
+  p.TargetQuality = this->TargetQuality;
+  p.MaximumNumberOfIterations = this->MaximumNumberOfIterations;
+  p.InteriorFlips = this->InteriorFlips;
+  p.BoundaryFlips = this->BoundaryFlips;
+  p.CoplanarityTolerance = this->CoplanarityTolerance;
+  p.MaximumRingSize = this->MaximumRingSize;
+  p.Smoothing = this->Smoothing;
+  p.NumberOfSmoothingPasses = this->NumberOfSmoothingPasses;
+  p.BoundaryEnhancement = this->BoundaryEnhancement;
+  voxeltet::ProgressAdapter progress(this);
+  const voxeltet::FlipOptimizerResult result = voxeltet::FlipOptimizer(p).Run(
+    mesh, hasClasses ? &classes : nullptr, enhance ? &labels : nullptr, progress);
+
+  // 5. Map the stop reason.
+  if (result.Reason == voxeltet::StopReason::Error)
+  {
+    vtkErrorMacro(<< result.Message);
+    return 0;
+  }
+  if (result.Reason == voxeltet::StopReason::Aborted)
+  {
+    return 1; // empty output
+  }
+
+  // 6. Write the mesh, the point arrays (same points, same order) and the statistics.
+  voxeltet::ToUnstructuredGrid(result.Mesh, labelValues, output);
+  output->GetPointData()->PassData(input->GetPointData());
+  vtkNew<vtkUnsignedCharArray> vertexClass;
+  vertexClass->SetName(voxeltet::ArrayNames::VertexClass);
+  vertexClass->SetNumberOfValues(static_cast<vtkIdType>(result.VertexClasses.size()));
+  for (std::size_t v = 0; v < result.VertexClasses.size(); ++v)
+  {
+    vertexClass->SetValue(static_cast<vtkIdType>(v), result.VertexClasses[v]);
+  }
+  output->GetPointData()->RemoveArray(voxeltet::ArrayNames::VertexClass);
+  output->GetPointData()->AddArray(vertexClass);
+  output->GetFieldData()->PassData(input->GetFieldData());
+  WriteStatistics(result, output->GetFieldData());
+  return 1;
+}
+
+void vtkTetFlipOptimizer::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "QualityMeasure: " << this->QualityMeasure << "\n";
+  os << indent << "TargetQuality: " << this->TargetQuality << "\n";
+  os << indent << "MaximumNumberOfIterations: " << this->MaximumNumberOfIterations << "\n";
+  os << indent << "InteriorFlips: " << this->InteriorFlips << "\n";
+  os << indent << "BoundaryFlips: " << this->BoundaryFlips << "\n";
+  os << indent << "CoplanarityTolerance: " << this->CoplanarityTolerance << "\n";
+  os << indent << "MaximumRingSize: " << this->MaximumRingSize << "\n";
+  os << indent << "Smoothing: " << this->Smoothing << "\n";
+  os << indent << "NumberOfSmoothingPasses: " << this->NumberOfSmoothingPasses << "\n";
+  os << indent << "BoundaryEnhancement: " << this->BoundaryEnhancement << "\n";
+  os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
+}

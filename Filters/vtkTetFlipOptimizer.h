@@ -1,0 +1,193 @@
+/**
+ * @class   vtkTetFlipOptimizer
+ * @brief   Improves a tetrahedral mesh by flips, boundary enhancement and vertex smoothing.
+ *
+ * The last stage of VoxelTet (Dardenne, Valette et al. 2009, sections 4.2.2 and 4.2.3): a
+ * priority queue on the worst tet quality (QualityMeasure: minimal dihedral angle, radius
+ * ratio or mean ratio) applies, to the worst tet first, the flip that most raises the worst
+ * quality of the tets it replaces: 2-3, 3-2, 4-4, edge removal (m tets around an edge),
+ * multi-face removal, the paper's 5-4 sliver removal and, where two surface faces are coplanar,
+ * 2-2 on the domain boundary and 4-4 across an interface. A change is accepted only if it
+ * raises that local worst quality, so the worst quality of the mesh never decreases. Beyond the
+ * paper, when no flip helps, optimisation-based smoothing moves the tet's vertices (interior
+ * vertices freely, interface vertices only inside an exactly planar interface, curve and corner
+ * vertices never). Validity is decided with exact predicates (CGAL Epick): no tet is ever
+ * inverted or flat, interior flips keep the boundary and interface faces, and every material's
+ * volume is kept exactly (the boundary pass moves interfaces on purpose).
+ *
+ * Input port 0: a vtkUnstructuredGrid of VTK_TETRA cells with an integer cell array
+ * `MaterialId` (absent: one material), and optionally the point array `VertexClass`
+ * (0 interior, 1 interface, 2 curve, 3 point) of vtkCVDDualTetrahedralizer; the classes are
+ * also derived from the mesh (labels around each vertex, domain outside included) and the
+ * larger of the two is used.
+ * Input port 1 (optional): the labeled vtkImageData the mesh came from, label array chosen with
+ * SetInputArrayToProcess(0, 1, 0, association, name) (default: the point, else cell, scalars);
+ * with it and BoundaryEnhancement, tets covering voxels of other labels are flipped or
+ * relabelled to reduce those voxels (paper Fig. 8).
+ *
+ * Output: the optimised tets on the same points in the same order (smoothing moves some),
+ * `MaterialId` (the input's values), `VertexClass` (unsigned char) and every other input point
+ * array passed unchanged; input cell arrays other than MaterialId are dropped (the tets
+ * change). Field data: `FlipKinds` + `FlipCounts` (flips per kind), `QualityStatisticNames` +
+ * `QualityBefore` / `QualityAfter` (number of tets, min / mean / first percentile of Q1 in
+ * degrees, max Q2, min / mean Q3 and Q4, tets below 6 / 12 / 18 degrees), `VertexMoves`,
+ * `EnhancementFlips`, `MisassignedVoxels` (before, after) and `OptimizerStopReason`.
+ *
+ * Deterministic: the same input gives the same output (the optimisation is sequential).
+ *
+ * @warning Parameters are clamped to their documented ranges. A non-tetrahedral or
+ * non-conforming input (a face on three tets, a bad index, a non-integer MaterialId) is an
+ * error with an empty output. CoplanarityTolerance > 0 lets boundary flips bend the surface
+ * by that angle, so the volumes are then only approximately kept.
+ *
+ * @sa vtkCVDDualTetrahedralizer vtkDiscreteCVDClustering vtkVoxelMedialAxisDensity
+ */
+#ifndef vtkTetFlipOptimizer_h
+#define vtkTetFlipOptimizer_h
+
+#include "voxeltetFiltersModule.h" // for export macro
+#include "vtkUnstructuredGridAlgorithm.h"
+
+class VOXELTETFILTERS_EXPORT vtkTetFlipOptimizer : public vtkUnstructuredGridAlgorithm
+{
+public:
+  static vtkTetFlipOptimizer* New();
+  vtkTypeMacro(vtkTetFlipOptimizer, vtkUnstructuredGridAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  enum QualityMeasures
+  {
+    MIN_DIHEDRAL = 0,
+    RADIUS_RATIO = 1,
+    MEAN_RATIO = 2
+  };
+
+  ///@{
+  /**
+   * The quality driving the queue: MIN_DIHEDRAL (default, the paper's Q1), RADIUS_RATIO (Q3)
+   * or MEAN_RATIO (Q4).
+   */
+  vtkSetClampMacro(QualityMeasure, int, MIN_DIHEDRAL, MEAN_RATIO);
+  vtkGetMacro(QualityMeasure, int);
+  ///@}
+
+  ///@{
+  /**
+   * Tets below this quality are worked on: degrees for MIN_DIHEDRAL, a ratio in (0, 1] for the
+   * others (above 1: as far as possible). Default 40, range 0 to 180.
+   */
+  vtkSetClampMacro(TargetQuality, double, 0.0, 180.0);
+  vtkGetMacro(TargetQuality, double);
+  ///@}
+
+  ///@{
+  /**
+   * Budget of queue pops per flip pass (each pop tries every flip on one tet). Default
+   * 1000000, range 0 to 1e9.
+   */
+  vtkSetClampMacro(MaximumNumberOfIterations, int, 0, 1000000000);
+  vtkGetMacro(MaximumNumberOfIterations, int);
+  ///@}
+
+  ///@{
+  /**
+   * 2-3, 3-2, 4-4, edge removal, multi-face removal and 5-4 flips inside each material.
+   * Default on.
+   */
+  vtkSetMacro(InteriorFlips, bool);
+  vtkGetMacro(InteriorFlips, bool);
+  vtkBooleanMacro(InteriorFlips, bool);
+  ///@}
+
+  ///@{
+  /**
+   * 2-2 flips on the domain boundary and 4-4 flips across interfaces where the two faces are
+   * coplanar (see CoplanarityTolerance). Default on.
+   */
+  vtkSetMacro(BoundaryFlips, bool);
+  vtkGetMacro(BoundaryFlips, bool);
+  vtkBooleanMacro(BoundaryFlips, bool);
+  ///@}
+
+  ///@{
+  /**
+   * Angle in degrees up to which two surface faces count as coplanar for a boundary flip.
+   * 0 (default) means exactly coplanar (exact predicate): surfaces and volumes are kept
+   * exactly. Range 0 to 10.
+   */
+  vtkSetClampMacro(CoplanarityTolerance, double, 0.0, 10.0);
+  vtkGetMacro(CoplanarityTolerance, double);
+  ///@}
+
+  ///@{
+  /**
+   * Largest number of tets around an edge for edge removal. Default 7, range 3 to 10.
+   */
+  vtkSetClampMacro(MaximumRingSize, int, 3, 10);
+  vtkGetMacro(MaximumRingSize, int);
+  ///@}
+
+  ///@{
+  /**
+   * Optimisation-based vertex smoothing interleaved with the flips. Default on.
+   */
+  vtkSetMacro(Smoothing, bool);
+  vtkGetMacro(Smoothing, bool);
+  vtkBooleanMacro(Smoothing, bool);
+  ///@}
+
+  ///@{
+  /**
+   * Rounds of (flip queue, smoothing sweep) after the first flip queue. Default 4, range 0
+   * to 50.
+   */
+  vtkSetClampMacro(NumberOfSmoothingPasses, int, 0, 50);
+  vtkGetMacro(NumberOfSmoothingPasses, int);
+  ///@}
+
+  ///@{
+  /**
+   * With an image on port 1: the paper's boundary enhancement before the quality flips.
+   * Default on.
+   */
+  vtkSetMacro(BoundaryEnhancement, bool);
+  vtkGetMacro(BoundaryEnhancement, bool);
+  vtkBooleanMacro(BoundaryEnhancement, bool);
+  ///@}
+
+  ///@{
+  /**
+   * Label of the image's voxels outside the domain (port 1 only). Default 0.
+   */
+  vtkSetMacro(BackgroundLabel, long long);
+  vtkGetMacro(BackgroundLabel, long long);
+  ///@}
+
+  /// Sets the optional labeled image (port 1).
+  void SetImageConnection(vtkAlgorithmOutput* output);
+
+protected:
+  vtkTetFlipOptimizer();
+  ~vtkTetFlipOptimizer() override = default;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  int QualityMeasure = MIN_DIHEDRAL;
+  double TargetQuality = 40.0;
+  int MaximumNumberOfIterations = 1000000;
+  bool InteriorFlips = true;
+  bool BoundaryFlips = true;
+  double CoplanarityTolerance = 0.0;
+  int MaximumRingSize = 7;
+  bool Smoothing = true;
+  int NumberOfSmoothingPasses = 4;
+  bool BoundaryEnhancement = true;
+  long long BackgroundLabel = 0;
+
+private:
+  vtkTetFlipOptimizer(const vtkTetFlipOptimizer&) = delete;
+  void operator=(const vtkTetFlipOptimizer&) = delete;
+};
+
+#endif

@@ -1,0 +1,97 @@
+<ServerManagerConfiguration>
+  <ProxyGroup name="filters">
+    <SourceProxy name="TetFlipOptimizer" class="vtkTetFlipOptimizer"
+                 label="VoxelTet Tet Flip Optimizer">
+      <Documentation short_help="Improve a tet mesh by flips, boundary enhancement and smoothing."
+                     long_help="A priority queue on the worst tet applies the flip (2-3, 3-2, 4-4, edge removal, multi-face, 5-4, coplanar boundary 2-2 / interface 4-4) that most raises the local worst quality, with vertex smoothing when no flip helps (Dardenne, Valette et al. 2009, 4.2.2-4.2.3).">
+        Output: the optimised tets with MaterialId and VertexClass, the input point arrays, and
+        in the field data the flip counts and the quality statistics before and after.
+      </Documentation>
+      <InputProperty name="Input" port_index="0" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkUnstructuredGrid"/>
+        </DataTypeDomain>
+        <Documentation>A tetrahedral mesh with an integer MaterialId cell array.</Documentation>
+      </InputProperty>
+      <InputProperty name="Image" port_index="1" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkImageData"/>
+        </DataTypeDomain>
+        <Documentation>Optional: the labeled image (its scalars) for the boundary enhancement.</Documentation>
+        <Hints>
+          <Optional/>
+        </Hints>
+      </InputProperty>
+      <IntVectorProperty name="QualityMeasure" command="SetQualityMeasure"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Minimal dihedral angle"/>
+          <Entry value="1" text="Radius ratio"/>
+          <Entry value="2" text="Mean ratio"/>
+        </EnumerationDomain>
+        <Documentation>The quality the priority queue improves (default: minimal dihedral angle).</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="TargetQuality" command="SetTargetQuality"
+                            number_of_elements="1" default_values="40">
+        <DoubleRangeDomain name="range" min="0" max="180"/>
+        <Documentation>Tets below this quality are worked on (degrees, or a ratio in (0,1]).</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Smoothing" command="SetSmoothing" number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>Interleave optimisation-based vertex smoothing with the flips.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="BoundaryEnhancement" command="SetBoundaryEnhancement"
+                         number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>With an image: flip or relabel tets that cover voxels of other labels.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="BackgroundLabel" command="SetBackgroundLabel"
+                         number_of_elements="1" default_values="0">
+        <IntRangeDomain name="range" min="-2147483648" max="2147483647"/>
+        <Documentation>Label of the image voxels outside the domain.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="NumberOfSmoothingPasses" command="SetNumberOfSmoothingPasses"
+                         number_of_elements="1" default_values="4" panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="50"/>
+        <Documentation>Rounds of flip queue and smoothing sweep after the first queue.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="MaximumNumberOfIterations" command="SetMaximumNumberOfIterations"
+                         number_of_elements="1" default_values="1000000" panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="1000000000"/>
+        <Documentation>Budget of queue pops per flip pass.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="InteriorFlips" command="SetInteriorFlips" number_of_elements="1"
+                         default_values="1" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>Use 2-3, 3-2, 4-4, edge removal, multi-face and 5-4 flips.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="BoundaryFlips" command="SetBoundaryFlips" number_of_elements="1"
+                         default_values="1" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>Use 2-2 / 4-4 flips on coplanar boundary and interface faces.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="CoplanarityTolerance" command="SetCoplanarityTolerance"
+                            number_of_elements="1" default_values="0" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="10"/>
+        <Documentation>Degrees up to which surface faces count as coplanar (0: exactly).</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="MaximumRingSize" command="SetMaximumRingSize"
+                         number_of_elements="1" default_values="7" panel_visibility="advanced">
+        <IntRangeDomain name="range" min="3" max="10"/>
+        <Documentation>Largest number of tets around an edge for edge removal.</Documentation>
+      </IntVectorProperty>
+      <Hints>
+        <ShowInMenu category="VoxelTet"/>
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>
