@@ -1,0 +1,189 @@
+#include "vtkVoxelMedialAxisDensity.h"
+
+#include "Adapters/ImageAdapter.h"
+#include "Adapters/ProgressAdapter.h"
+#include "Common/ArrayNames.h"
+#include "Density/MedialAxisDensity.h"
+
+#include <vtkCellData.h>
+#include <vtkDataArray.h>
+#include <vtkDataObject.h>
+#include <vtkFloatArray.h>
+#include <vtkImageData.h>
+#include <vtkInformation.h>
+#include <vtkInformationVector.h>
+#include <vtkNew.h>
+#include <vtkObjectFactory.h>
+#include <vtkPointData.h>
+#include <vtkStreamingDemandDrivenPipeline.h>
+#include <vtkUnsignedCharArray.h>
+
+#include <algorithm>
+#include <vector>
+
+vtkStandardNewMacro(vtkVoxelMedialAxisDensity);
+
+namespace
+{
+/// Without a selected array: the point scalars, else the cell scalars.
+vtkDataArray* DefaultLabels(vtkImageData* image, int& association)
+{
+  if (vtkDataArray* scalars = image->GetPointData()->GetScalars())
+  {
+    association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
+    return scalars;
+  }
+  association = vtkDataObject::FIELD_ASSOCIATION_CELLS;
+  return image->GetCellData()->GetScalars();
+}
+
+template<typename ArrayT, typename T>
+void AddArray(vtkDataSetAttributes* data, const char* name, const std::vector<T>& values)
+{
+  vtkNew<ArrayT> array;
+  array->SetName(name);
+  array->SetNumberOfValues(static_cast<vtkIdType>(values.size()));
+  std::copy(values.begin(), values.end(), array->GetPointer(0));
+  data->AddArray(array);
+}
+} // namespace
+
+vtkVoxelMedialAxisDensity::vtkVoxelMedialAxisDensity()
+{
+  this->SetNumberOfInputPorts(1);
+  this->SetNumberOfOutputPorts(1);
+}
+
+int vtkVoxelMedialAxisDensity::FillInputPortInformation(int, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
+  return 1;
+}
+
+int vtkVoxelMedialAxisDensity::RequestUpdateExtent(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector*)
+{
+  // Distances are global: the whole volume is always needed.
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(),
+    inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()),
+    6);
+  return 1;
+}
+
+int vtkVoxelMedialAxisDensity::RequestData(vtkInformation*,
+  vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
+{
+  // 1. Fetch.
+  vtkImageData* input = vtkImageData::GetData(inputVector[0]);
+  vtkImageData* output = vtkImageData::GetData(outputVector, 0);
+  if (!input || !output)
+  {
+    vtkErrorMacro("the input must be a vtkImageData");
+    return 0;
+  }
+  output->Initialize(); // every early return leaves an empty output
+  int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
+  vtkDataArray* labels = this->GetInputArrayToProcess(0, inputVector, association);
+  if (!labels)
+  {
+    labels = DefaultLabels(input, association);
+  }
+
+  // 2-3. Validate and convert once.
+  voxeltet::LabelGrid grid;
+  voxeltet::LabelConversion conversion;
+  conversion.BackgroundLabel = this->BackgroundLabel;
+  conversion.UseIsoValue = this->UseIsoValue;
+  conversion.IsoValue = this->IsoValue;
+  std::string error;
+  if (!voxeltet::ToLabelGrid(input, labels, association, conversion, grid, error))
+  {
+    vtkErrorMacro(<< error);
+    return 0;
+  }
+  std::vector<float> painted;
+  if (!this->UserDensityArrayName.empty())
+  {
+    int paintedAssociation = association;
+    vtkDataArray* array =
+      voxeltet::FindVoxelArray(input, this->UserDensityArrayName.c_str(), paintedAssociation);
+    if (!array || paintedAssociation != association)
+    {
+      vtkErrorMacro("the input has no "
+                    << (association == vtkDataObject::FIELD_ASSOCIATION_CELLS ? "cell" : "point")
+                    << " array named '" << this->UserDensityArrayName
+                    << "' (the user density needs the labels' association)");
+      return 0;
+    }
+    if (!voxeltet::ToDensity(array, grid.Geometry.NumberOfVoxels(), painted, error))
+    {
+      vtkErrorMacro(<< error);
+      return 0;
+    }
+  }
+
+  // 4. Run the core.
+  voxeltet::MedialAxisDensityParameters parameters;
+  parameters.Gradation = this->Gradation;
+  parameters.MinimumSize = this->MinimumSize;
+  parameters.MaximumSize = this->MaximumSize;
+  parameters.Uniform = this->Uniform;
+  parameters.MedialAxisPruning = this->MedialAxisPruning;
+  parameters.NumberOfVertices = this->NumberOfVertices;
+  parameters.NumberOfThreads = this->NumberOfThreads;
+  voxeltet::ProgressAdapter progress(this);
+  const voxeltet::MedialAxisDensityResult result =
+    voxeltet::MedialAxisDensity(parameters).Run(grid, painted, progress);
+
+  // 5. Map the stop reason.
+  if (result.Reason == voxeltet::StopReason::Error)
+  {
+    vtkErrorMacro(<< result.Message);
+    return 0;
+  }
+  if (result.Reason == voxeltet::StopReason::Aborted)
+  {
+    return 1; // empty output
+  }
+  if (!result.Message.empty())
+  {
+    vtkWarningMacro(<< result.Message);
+  }
+  this->LastNumberOfMedialVoxels = static_cast<vtkIdType>(result.NumberOfMedialVoxels);
+  this->LastNumberOfSizingRounds = result.NumberOfSizingRounds;
+
+  // 6. Write the named arrays next to the labels.
+  output->ShallowCopy(input);
+  vtkDataSetAttributes* data = association == vtkDataObject::FIELD_ASSOCIATION_CELLS
+                                 ? static_cast<vtkDataSetAttributes*>(output->GetCellData())
+                                 : static_cast<vtkDataSetAttributes*>(output->GetPointData());
+  namespace names = voxeltet::ArrayNames;
+  AddArray<vtkFloatArray>(data, names::Distance, result.Distance);
+  AddArray<vtkUnsignedCharArray>(data, names::MedialAxis, result.MedialAxis);
+  AddArray<vtkFloatArray>(data, names::LocalFeatureSize, result.LocalFeatureSize);
+  AddArray<vtkFloatArray>(data, names::Size, result.Size);
+  AddArray<vtkFloatArray>(data, names::Density, result.Density);
+  this->UpdateProgress(1.0);
+
+  // 7. Done.
+  return 1;
+}
+
+void vtkVoxelMedialAxisDensity::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Gradation: " << this->Gradation << "\n";
+  os << indent << "MinimumSize: " << this->MinimumSize << "\n";
+  os << indent << "MaximumSize: " << this->MaximumSize << "\n";
+  os << indent << "Uniform: " << (this->Uniform ? "On" : "Off") << "\n";
+  os << indent << "MedialAxisPruning: " << this->MedialAxisPruning << "\n";
+  os << indent << "NumberOfVertices: " << this->NumberOfVertices << "\n";
+  os << indent << "UserDensityArrayName: " << this->UserDensityArrayName << "\n";
+  os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
+  os << indent << "UseIsoValue: " << (this->UseIsoValue ? "On" : "Off") << "\n";
+  os << indent << "IsoValue: " << this->IsoValue << "\n";
+  os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+}

@@ -1,0 +1,183 @@
+/**
+ * @class   vtkVoxelMedialAxisDensity
+ * @brief   Density map of a labeled image from its medial axis, to steer the CVD clustering.
+ *
+ * The first stage of VoxelTet (Dardenne, Valette et al. 2009, section 4.1, Fig. 2b-c;
+ * ALGORITHM.md section 2). The boundary set is every face between two voxels of different
+ * labels (background included; the image frame is not a boundary). The filter computes
+ *  - `Distance`: the exact Euclidean distance (physical units, anisotropic spacing honoured)
+ *    from each voxel centre to the nearest boundary-face midpoint; -1 when there is no boundary;
+ *  - `MedialAxis` (unsigned char, 1 = medial): the discrete medial axis of every region, the
+ *    objects and the background (the background's axis, e.g. in a thin gap between two
+ *    objects, shapes the local feature size too), pruned by MedialAxisPruning;
+ *  - `LocalFeatureSize`: on the domain voxels with a boundary face, the distance from their
+ *    boundary point to the nearest medial voxel (lfs); 0 elsewhere;
+ *  - `Size`: the sizing field h(x) = min over boundary voxels y of lfs(y) + K |x - y|, which
+ *    is K-Lipschitz (K = Gradation, Alliez et al. 2005), clamped to [MinimumSize, MaximumSize];
+ *    0 outside the domain;
+ *  - `Density` (ArrayNames::Density): rho = c h^-5 times the optional user density, 0 outside;
+ *    c makes the integral of rho^(3/5) (the predicted number of CVD sites per unit volume)
+ *    over the domain equal NumberOfVertices.
+ *
+ * Input (port 0): vtkImageData with an integer label array, point data (one voxel per point, as
+ * the .vti/.mha/.nii readers deliver) or cell data, chosen with SetInputArrayToProcess(0, ...);
+ * without a selection, the point scalars (else the cell scalars) are used. A float image is
+ * accepted with UseIsoValue (label 1 where value >= IsoValue). Origin and direction are kept.
+ *
+ * Output (port 0): a shallow copy of the input image (so that the labels stay for
+ * vtkDiscreteCVDClustering, which uses the `Density` array when present) plus the five arrays
+ * above, with the association (point or cell) of the labels.
+ *
+ * Deterministic and independent of NumberOfThreads (OpenMP over grid lines and slabs, fixed
+ * order reductions).
+ *
+ * @warning An image with a single label and no background has no boundary: the filter warns
+ * and writes Distance = -1, no medial axis and a uniform Size and Density. An image that is
+ * all background, Gradation <= 0, MinimumSize > MaximumSize (both set), a missing or invalid
+ * user density or label array are errors with an empty output.
+ *
+ * @sa vtkDiscreteCVDClustering vtkCVDDualTetrahedralizer vtkTetFlipOptimizer
+ */
+#ifndef vtkVoxelMedialAxisDensity_h
+#define vtkVoxelMedialAxisDensity_h
+
+#include "voxeltetFiltersModule.h" // for export macro
+#include "vtkImageAlgorithm.h"
+
+#include <string>
+
+class VOXELTETFILTERS_EXPORT vtkVoxelMedialAxisDensity : public vtkImageAlgorithm
+{
+public:
+  static vtkVoxelMedialAxisDensity* New();
+  vtkTypeMacro(vtkVoxelMedialAxisDensity, vtkImageAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  ///@{
+  /**
+   * Gradation K of the sizing field: h grows by at most K per unit length away from the
+   * boundary. Small K: nearly uniform refinement driven by the thinnest part; large K: the
+   * refinement stays local. Default 0.5; must be > 0 (0 is an error).
+   */
+  vtkSetClampMacro(Gradation, double, 0.0, 1.0e6);
+  vtkGetMacro(Gradation, double);
+  ///@}
+
+  ///@{
+  /**
+   * Lower clamp of the size h (physical units). 0 (default): automatic, the largest voxel
+   * spacing (a CVD cell is at least a voxel; this also bounds the effect of 1-voxel noise).
+   */
+  vtkSetClampMacro(MinimumSize, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(MinimumSize, double);
+  ///@}
+
+  ///@{
+  /**
+   * Upper clamp of the size h (physical units). 0 (default): automatic, no upper clamp.
+   * A MinimumSize larger than a set MaximumSize is an error.
+   */
+  vtkSetClampMacro(MaximumSize, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(MaximumSize, double);
+  ///@}
+
+  ///@{
+  /**
+   * Uniform mode: h is the constant (domain volume / NumberOfVertices)^(1/3) and the density is
+   * uniform (times the user density); the medial axis is still computed for display.
+   * Default off.
+   */
+  vtkSetMacro(Uniform, bool);
+  vtkGetMacro(Uniform, bool);
+  vtkBooleanMacro(Uniform, bool);
+  ///@}
+
+  ///@{
+  /**
+   * Pruning of the medial axis: the minimum angle (degrees) between the directions in which
+   * two neighbouring voxels see their nearest boundary faces. Two sides of a thin part are at
+   * 180, a box edge at 90; the branches grown by 1-voxel noise are seen at small angles.
+   * Default 80, range 0 (no pruning) to 180.
+   */
+  vtkSetClampMacro(MedialAxisPruning, double, 0.0, 180.0);
+  vtkGetMacro(MedialAxisPruning, double);
+  ///@}
+
+  ///@{
+  /**
+   * The vertex budget the density predicts (integral of rho^(3/5) over the domain). It only
+   * scales Density; the clustering's NumberOfClusters is set separately. Default 1000.
+   */
+  vtkSetClampMacro(NumberOfVertices, int, 1, VTK_INT_MAX);
+  vtkGetMacro(NumberOfVertices, int);
+  ///@}
+
+  ///@{
+  /**
+   * Name of an optional painted density (one component per voxel, finite, >= 0, same
+   * association as the labels) that multiplies rho. Empty (default): none. A name the input
+   * does not have is an error.
+   */
+  vtkSetStdStringFromCharMacro(UserDensityArrayName);
+  vtkGetCharFromStdStringMacro(UserDensityArrayName);
+  ///@}
+
+  ///@{
+  /**
+   * Label outside the domain. Default 0.
+   */
+  vtkSetMacro(BackgroundLabel, long long);
+  vtkGetMacro(BackgroundLabel, long long);
+  ///@}
+
+  ///@{
+  /**
+   * For a floating-point image: the domain is where value >= IsoValue. Default off, 0.5.
+   */
+  vtkSetMacro(UseIsoValue, bool);
+  vtkGetMacro(UseIsoValue, bool);
+  vtkBooleanMacro(UseIsoValue, bool);
+  vtkSetMacro(IsoValue, double);
+  vtkGetMacro(IsoValue, double);
+  ///@}
+
+  ///@{
+  /**
+   * Threads (0, the default: all cores). The result does not depend on it.
+   */
+  vtkSetClampMacro(NumberOfThreads, int, 0, 1024);
+  vtkGetMacro(NumberOfThreads, int);
+  ///@}
+
+  /// Medial voxels and sizing propagation rounds of the last execution (tests, CLI).
+  vtkGetMacro(LastNumberOfMedialVoxels, vtkIdType);
+  vtkGetMacro(LastNumberOfSizingRounds, int);
+
+protected:
+  vtkVoxelMedialAxisDensity();
+  ~vtkVoxelMedialAxisDensity() override = default;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  double Gradation = 0.5;
+  double MinimumSize = 0.0;
+  double MaximumSize = 0.0;
+  bool Uniform = false;
+  double MedialAxisPruning = 80.0;
+  int NumberOfVertices = 1000;
+  std::string UserDensityArrayName;
+  long long BackgroundLabel = 0;
+  bool UseIsoValue = false;
+  double IsoValue = 0.5;
+  int NumberOfThreads = 0;
+  vtkIdType LastNumberOfMedialVoxels = 0;
+  int LastNumberOfSizingRounds = 0;
+
+private:
+  vtkVoxelMedialAxisDensity(const vtkVoxelMedialAxisDensity&) = delete;
+  void operator=(const vtkVoxelMedialAxisDensity&) = delete;
+};
+
+#endif

@@ -1,0 +1,95 @@
+// voxeltet-bench-density: time and peak memory of the Density stage core (distance
+// transform, medial axis, local feature size, sizing field, density) on synthetic volumes.
+// Usage: voxeltet-bench-density [threads] [volume n ...]; default: sphere and dumbbell at 100
+// and 200. Each case runs in its own child process so that VmHWM is that case's peak.
+#include "Common/SyntheticVolumes.h"
+#include "Density/MedialAxisDensity.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace
+{
+/// Peak resident memory of this process in MiB (VmHWM of /proc/self/status).
+double PeakMemoryMiB()
+{
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+  {
+    if (line.rfind("VmHWM:", 0) == 0)
+    {
+      return std::atof(line.c_str() + 6) / 1024.0;
+    }
+  }
+  return -1;
+}
+
+int RunCase(const std::string& volume, int n, int threads)
+{
+  const voxeltet::LabelGrid grid = voxeltet::MakeVolume(volume, n);
+  const double before = PeakMemoryMiB();
+  voxeltet::MedialAxisDensityParameters parameters;
+  parameters.NumberOfThreads = threads;
+  voxeltet::Progress progress;
+  const auto start = std::chrono::steady_clock::now();
+  const voxeltet::MedialAxisDensityResult result =
+    voxeltet::MedialAxisDensity(parameters).Run(grid, {}, progress);
+  const double seconds =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (result.Reason != voxeltet::StopReason::Converged)
+  {
+    std::fprintf(stderr, "%s %d: %s\n", volume.c_str(), n, result.Message.c_str());
+    return 1;
+  }
+  std::printf("| %-9s | %4d^3 | %9zu | %7d | %8.3f | %9.1f | %9.1f | %8zu | %6d |\n",
+    volume.c_str(),
+    n,
+    grid.Geometry.NumberOfVoxels(),
+    threads,
+    seconds,
+    before,
+    PeakMemoryMiB(),
+    result.NumberOfMedialVoxels,
+    result.NumberOfSizingRounds);
+  std::fflush(stdout);
+  return 0;
+}
+} // namespace
+
+int main(int argc, char** argv)
+{
+  const int threads = argc > 1 ? std::atoi(argv[1]) : 0;
+  std::vector<std::pair<std::string, int>> cases;
+  for (int a = 2; a + 1 < argc; a += 2)
+  {
+    cases.emplace_back(argv[a], std::atoi(argv[a + 1]));
+  }
+  if (cases.empty())
+  {
+    cases = { { "sphere", 100 }, { "dumbbell", 100 }, { "sphere", 200 }, { "dumbbell", 200 } };
+  }
+  std::printf("| volume    | size   | voxels    | threads | time (s) | input MiB | peak MiB  | "
+              "medial   | rounds |\n|---|---|---|---|---|---|---|---|---|\n");
+  std::fflush(stdout);
+  int failures = 0;
+  for (const auto& c : cases)
+  {
+    const pid_t child = fork();
+    if (child == 0)
+    {
+      _exit(RunCase(c.first, c.second, threads));
+    }
+    int status = 0;
+    waitpid(child, &status, 0);
+    failures += WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : 1;
+  }
+  return failures == 0 ? 0 : 1;
+}
