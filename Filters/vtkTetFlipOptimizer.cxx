@@ -8,6 +8,7 @@
 
 #include <vtkDataArray.h>
 #include <vtkDataObject.h>
+#include <vtkDataSetAttributes.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkIdTypeArray.h>
@@ -170,6 +171,9 @@ void WriteStatistics(const voxeltet::FlipOptimizerResult& r, vtkFieldData* fd)
 vtkTetFlipOptimizer::vtkTetFlipOptimizer()
 {
   this->SetNumberOfInputPorts(2);
+  // Default label array: the point scalars of the image on port 1.
+  this->SetInputArrayToProcess(
+    0, 1, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
 }
 
 void vtkTetFlipOptimizer::SetImageConnection(vtkAlgorithmOutput* output)
