@@ -423,3 +423,199 @@ TEST(DualTetrahedralizer, RandomBlobVolumesAllGiveValidMeshes)
     }
   }
 }
+
+TEST(DualTetrahedralizer, ACubeMeshedFromItsCornersIsExact)
+{
+  // A 4^3 voxel cube in a 6^3 grid, 8 clusters (its octants) whose sites are the cube's corners
+  // on the voxel faces: the mesh is the cube, every voxel centre is in a tet of its label.
+  LabelGrid grid;
+  grid.Geometry.Dims = { 6, 6, 6 };
+  grid.Geometry.Spacing = { 1.0, 2.0, 0.5 };
+  grid.Geometry.Origin = { 10, -3, 7 };
+  std::vector<int> raw(216, 0);
+  Clustering c;
+  c.ClusterId.assign(216, -1);
+  for (int k = 1; k <= 4; ++k)
+    for (int j = 1; j <= 4; ++j)
+      for (int i = 1; i <= 4; ++i)
+      {
+        const std::size_t p = grid.Geometry.Index(i, j, k);
+        raw[p] = 1;
+        c.ClusterId[p] = (i > 2) + 2 * (j > 2) + 4 * (k > 2);
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  c.Sites.resize(8);
+  for (int s = 0; s < 8; ++s)
+  {
+    const Vec3 corner{
+      (s & 1 ? 4.5 : 0.5) * 1.0, (s & 2 ? 4.5 : 0.5) * 2.0, (s & 4 ? 4.5 : 0.5) * 0.5
+    };
+    c.Sites[s].Position = grid.Geometry.ToWorld(corner);
+    c.Sites[s].Class = VertexClass::Point;
+  }
+  const DualResult r = Mesh(grid, c);
+  ExpectValid(r, 8);
+  EXPECT_NEAR(r.Statistics.MaterialVolume[0], 64.0, 1e-9);
+  EXPECT_EQ(r.Statistics.MisplacedVoxels, 0u);
+  EXPECT_EQ(r.Statistics.DomainVoxels, 64u);
+}
+
+TEST(DualTetrahedralizer, DiscreteDualFindsQuadruplesAndAmbiguousVertices)
+{
+  GridGeometry g;
+  g.Dims = { 2, 2, 2 };
+  // 8 clusters, one per voxel: the centre vertex is ambiguous (8 meet), each face centre is
+  // the quadruple of its 4 voxels.
+  std::vector<std::int32_t> ids{ 0, 1, 2, 3, 4, 5, 6, 7 };
+  const dual::DiscreteDual d = dual::FindDiscreteDual(g, ids, 1);
+  EXPECT_EQ(d.AmbiguousGridVertices, 1u);
+  ASSERT_EQ(d.Quadruples.size(), 6u);
+  EXPECT_EQ(d.Quadruples[0], (std::array<int, 4>{ 0, 1, 2, 3 }));
+  // Two layers of the same 4 clusters: one quadruple, seen at 3 grid vertices.
+  std::vector<std::int32_t> column{ 0, 1, 2, 3, 0, 1, 2, 3 };
+  const dual::DiscreteDual e = dual::FindDiscreteDual(g, column, 1);
+  EXPECT_EQ(e.AmbiguousGridVertices, 0u);
+  ASSERT_EQ(e.Quadruples.size(), 1u);
+  TetMesh mesh;
+  mesh.Tets = { { 3, 1, 2, 0 }, { 0, 1, 2, 4 } };
+  EXPECT_EQ(dual::CountTetsInDual(mesh, e), 1u);
+}
+
+TEST(DualTetrahedralizer, IsDeterministicAndIndependentOfTheThreadCount)
+{
+  const LabelGrid grid = MakeRandomBlobs(28, 3, 5);
+  const Clustering c = VoronoiClustering(grid, 300, 5);
+  const DualResult a = Mesh(grid, c, 1);
+  const DualResult b = Mesh(grid, c, 2);
+  const DualResult again = Mesh(grid, c, 2);
+  ExpectValid(a, c.Sites.size());
+  EXPECT_EQ(a.Mesh.Tets, b.Mesh.Tets);
+  EXPECT_EQ(a.Mesh.Material, b.Mesh.Material);
+  EXPECT_EQ(a.Mesh.Points, b.Mesh.Points);
+  EXPECT_EQ(b.Mesh.Tets, again.Mesh.Tets);
+  EXPECT_EQ(a.Statistics.MisplacedVoxels, b.Statistics.MisplacedVoxels);
+  EXPECT_EQ(a.Statistics.TetsInDual, b.Statistics.TetsInDual);
+}
+
+TEST(DualTetrahedralizer, BadInputIsAnErrorWithAnEmptyMesh)
+{
+  const LabelGrid grid = MakeVolume("sphere", 16);
+  const Clustering good = BlockClustering(grid, 4);
+  auto expectError = [&grid](const Clustering& c, const LabelGrid& g)
+  {
+    const DualResult r = Mesh(g, c);
+    EXPECT_EQ(r.Reason, StopReason::Error);
+    EXPECT_FALSE(r.Message.empty());
+    EXPECT_TRUE(r.Mesh.Tets.empty());
+    EXPECT_TRUE(r.Mesh.Points.empty());
+  };
+  Clustering few = good;
+  few.Sites.resize(3);
+  for (auto& id : few.ClusterId)
+  {
+    id = id >= 3 ? 0 : id;
+  }
+  {
+    SCOPED_TRACE("few");
+    expectError(few, grid);
+  }
+  Clustering shortIds = good;
+  shortIds.ClusterId.pop_back();
+  {
+    SCOPED_TRACE("shortIds");
+    expectError(shortIds, grid);
+  }
+  Clustering nan = good;
+  nan.Sites[2].Position[1] = std::nan("");
+  {
+    SCOPED_TRACE("nan");
+    expectError(nan, grid);
+  }
+  Clustering outOfRange = good;
+  outOfRange.ClusterId[grid.Geometry.Index(8, 8, 8)] = static_cast<int>(good.Sites.size());
+  {
+    SCOPED_TRACE("outOfRange");
+    expectError(outOfRange, grid);
+  }
+  Clustering flat = good;
+  for (std::size_t i = 0; i < flat.Sites.size(); ++i)
+  {
+    // All sites on the plane z = 1, distinct (a coincidence would be moved off the plane).
+    flat.Sites[i].Position[2] = 1.0;
+    flat.Sites[i].Position[0] += 1e-3 * static_cast<double>(i);
+  }
+  {
+    SCOPED_TRACE("flat");
+    expectError(flat, grid);
+  }
+  LabelGrid badSpacing = grid;
+  badSpacing.Geometry.Spacing[1] = 0;
+  SCOPED_TRACE("spacing");
+  expectError(good, badSpacing);
+}
+
+TEST(DualTetrahedralizer, CoincidentSitesStayDistinctVertices)
+{
+  const LabelGrid grid = MakeVolume("sphere", 24);
+  Clustering c = BlockClustering(grid, 4);
+  c.Sites[1].Position = c.Sites[0].Position;
+  c.Sites[5].Position = c.Sites[0].Position;
+  const DualResult r = Mesh(grid, c);
+  ExpectValid(r, c.Sites.size());
+  EXPECT_EQ(r.Statistics.MovedDuplicateSites, 2u);
+  EXPECT_FALSE(r.Message.empty());
+}
+
+TEST(DualTetrahedralizer, AnIsolatedSiteIsRescuedIntoTheMesh)
+{
+  // A 6^3 block of voxels and a lone voxel 5 voxels away: the lone cluster's Delaunay tets
+  // cover background only, yet its site must be a vertex.
+  LabelGrid grid;
+  grid.Geometry.Dims = { 16, 8, 8 };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  for (int k = 1; k <= 6; ++k)
+    for (int j = 1; j <= 6; ++j)
+      for (int i = 1; i <= 6; ++i)
+        raw[grid.Geometry.Index(i, j, k)] = 1;
+  raw[grid.Geometry.Index(12, 4, 4)] = 1;
+  grid.SetFromLabels(raw.data(), 0);
+  const Clustering c = BlockClustering(grid, 2);
+  const DualResult r = Mesh(grid, c);
+  ExpectValid(r, c.Sites.size());
+  EXPECT_GE(r.Statistics.RescuedSites, 1u);
+}
+
+TEST(DualTetrahedralizer, ReflectedAnisotropicGridGivesTheSameVolumes)
+{
+  LabelGrid grid = MakeVolume("torus", 32);
+  const Clustering plain = BlockClustering(grid, 3);
+  const DualResult a = Mesh(grid, plain);
+  // A rotation about z by 90 degrees composed with a mirror (det -1): world lengths unchanged.
+  grid.Geometry.Direction = { 0, 1, 0, 1, 0, 0, 0, 0, -1 };
+  grid.Geometry.Origin = { 5, -7, 11 };
+  const Clustering mirrored = BlockClustering(grid, 3);
+  const DualResult b = Mesh(grid, mirrored);
+  ExpectValid(b, mirrored.Sites.size());
+  ASSERT_EQ(b.Statistics.MaterialVolume.size(), 1u);
+  EXPECT_NEAR(b.Statistics.VoxelVolume[0], a.Statistics.VoxelVolume[0], 1e-6);
+  EXPECT_NEAR(b.Statistics.MaterialVolume[0] / a.Statistics.MaterialVolume[0], 1.0, 0.01);
+  EXPECT_NEAR(b.Statistics.MisplacedVoxelFraction, a.Statistics.MisplacedVoxelFraction, 0.01);
+}
+
+TEST(DualTetrahedralizer, RealClusteringOfTheSphereAgreesWithItsDual)
+{
+  // The clustering core on the paper's first case (500 vertices on 50^3).
+  const LabelGrid grid = MakeVolume("sphere", 50);
+  ClusteringParameters cp;
+  cp.NumberOfClusters = 500;
+  Progress progress;
+  const ClusteringResult cr = DiscreteCVD(cp).Run(grid, {}, progress);
+  ASSERT_NE(cr.Reason, StopReason::Error) << cr.Message;
+  const DualResult r = Mesh(grid, { cr.ClusterId, cr.Sites });
+  ExpectValid(r, 500u);
+  // Measured (2026-12-14, this test): agreement 0.83, volume -4.3 %, misplaced 4.2 %.
+  EXPECT_GT(r.Statistics.DualAgreement, 0.7);
+  EXPECT_LT(MaxRelativeVolumeError(r), 0.06);
+  EXPECT_LT(r.Statistics.MisplacedVoxelFraction, 0.06);
+  EXPECT_LT(HausdorffToSphere(r.Mesh, 100.0), 0.01 * 200.0 * std::sqrt(3.0));
+}

@@ -154,6 +154,11 @@ bool DualTetrahedralizer::Validate(const LabelGrid& grid,
       return false;
     }
   }
+  if (!(Parameters.BoundarySliverAngle >= 0 && Parameters.BoundarySliverAngle <= 60))
+  {
+    error = "BoundarySliverAngle must be in [0, 60] degrees";
+    return false;
+  }
   if (Parameters.MaximumRepairVisits < 1)
   {
     error = "MaximumRepairVisits must be at least 1";
@@ -232,6 +237,10 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   dual::ManifoldRepair repair(
     complex, coverage, clusters.Material, Parameters.MaximumRepairVisits, labels);
   const dual::RepairOutcome outcome = repair.Run(progress, 0.5, 0.8, counts);
+  if (outcome == dual::RepairOutcome::Done && Parameters.BoundarySliverAngle > 0)
+  {
+    st.PeeledSlivers = repair.PeelBoundarySlivers(Parameters.BoundarySliverAngle);
+  }
   st.RepairSeconds = Lap(clock);
   if (outcome == dual::RepairOutcome::Aborted)
   {

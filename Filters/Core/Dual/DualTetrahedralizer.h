@@ -25,6 +25,10 @@ struct DualParameters
   /// Local repairs allowed per vertex before the repair switches to its always-terminating
   /// fallback (fill a pinched star with one material). Range 1..1000, default 16.
   int MaximumRepairVisits = 16;
+  /// Flat tets on the domain boundary (minimal dihedral angle below this, in degrees, and no
+  /// more voxels of their material than of the background) are dropped where the boundary stays
+  /// manifold. 0 keeps them. Range 0..60, default 10.
+  double BoundarySliverAngle = 10.0;
   /// Measure how many tets are discrete-dual quadruples (one pass over the grid vertices).
   bool ComputeDualAgreement = true;
   /// OpenMP threads, 0: all cores. The result does not depend on it.
@@ -40,6 +44,7 @@ struct DualStatistics
   std::size_t LocalRepairs = 0;          // pinched vertex stars fixed by a least-cost relabelling
   std::size_t FallbackRepairs = 0;       // pinched stars fixed by the fallback (should be 0)
   std::size_t RescuedSites = 0;          // sites whose tets were all background, given one tet
+  std::size_t PeeledSlivers = 0;         // flat boundary tets dropped (BoundarySliverAngle)
   std::size_t MovedDuplicateSites = 0;   // sites equal to an earlier one, nudged to stay a vertex
   std::size_t DualQuadruples = 0;        // distinct quadruples of clusters meeting at grid vertices
   std::size_t AmbiguousGridVertices = 0; // grid vertices where more than 4 clusters meet

@@ -1,5 +1,7 @@
 #include "Dual/ManifoldRepair.h"
 
+#include "Common/TetQuality.h"
+
 #include <algorithm>
 
 namespace voxeltet
@@ -73,6 +75,71 @@ RepairOutcome ManifoldRepair::Run(Progress& progress, double from, double to, Re
     }
   }
   return RepairOutcome::Failed;
+}
+
+bool ManifoldRepair::IsPeelable(int cell, double maximumAngle) const
+{
+  if (Labels[cell] < 0 || Complex.IsInfinite(cell) ||
+      Coverage.CountOf(cell, Labels[cell]) > Coverage.CountOf(cell, Outside))
+  {
+    return false;
+  }
+  const auto& nb = Complex.Neighbors[cell];
+  if (std::none_of(nb.begin(), nb.end(), [this](int n) { return Labels[n] < 0; }))
+  {
+    return false; // not on the domain boundary
+  }
+  const auto& v = Complex.Cells[cell];
+  const auto& p = Complex.Points;
+  return ComputeQualities(p[v[0]], p[v[1]], p[v[2]], p[v[3]]).MinDihedral < maximumAngle;
+}
+
+// A peel only changes the stars of the tet's 4 vertices: testing them decides; a refused peel
+// is undone at once. Peeling exposes the tets behind, which are tried in turn.
+std::size_t ManifoldRepair::PeelBoundarySlivers(double maximumAngle)
+{
+  std::size_t peeled = 0;
+  std::deque<int> candidates;
+  for (int c = 0; c < Complex.NumberOfCells(); ++c)
+  {
+    if (IsPeelable(c, maximumAngle))
+    {
+      candidates.push_back(c);
+    }
+  }
+  while (!candidates.empty())
+  {
+    const int c = candidates.front();
+    candidates.pop_front();
+    if (!IsPeelable(c, maximumAngle))
+    {
+      continue;
+    }
+    const std::int32_t old = Labels[c];
+    Labels[c] = Outside;
+    for (int u : Complex.Cells[c])
+    {
+      --Usage[u];
+    }
+    const auto& v = Complex.Cells[c];
+    if (std::all_of(v.begin(), v.end(), [this](int u) { return IsVertexGood(u); }))
+    {
+      ++peeled;
+      for (int n : Complex.Neighbors[c])
+      {
+        candidates.push_back(n);
+      }
+      continue;
+    }
+    Labels[c] = old;
+    for (int u : Complex.Cells[c])
+    {
+      ++Usage[u];
+    }
+  }
+  Queue.clear();
+  std::fill(Queued.begin(), Queued.end(), 0);
+  return peeled;
 }
 
 void ManifoldRepair::Enqueue(int v)

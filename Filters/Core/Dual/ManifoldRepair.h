@@ -47,6 +47,10 @@ public:
     std::vector<std::int32_t>& labels);
   /// Reports progress in [from, to] of the stage.
   RepairOutcome Run(Progress& progress, double from, double to, RepairCounts& counts);
+  /// After Run: drops the flat tets lying on the domain boundary (minimal dihedral angle below
+  /// maximumAngle degrees, no more voxels of their material than of the background) when the
+  /// boundary stays manifold and every vertex stays used. Returns how many were dropped.
+  std::size_t PeelBoundarySlivers(double maximumAngle);
 
 private:
   struct Star
@@ -85,6 +89,7 @@ private:
   double RelabelCost(int cell, std::int32_t from, std::int32_t to) const;
   void Apply(const std::vector<Change>& changes, RepairCounts& counts);
   void Enqueue(int v);
+  bool IsPeelable(int cell, double maximumAngle) const;
   bool ProcessQueue(Progress& progress, double from, double to, RepairCounts& counts);
 
   const CellComplex& Complex;
