@@ -1,3 +1,7 @@
-#Sources of the Dual stage(see ALGORITHM.md section 4).
-target_sources(voxeltet_core PRIVATE DiscreteDual.cxx DualTetrahedralizer.cxx ManifoldRepair
-                 .cxx SiteTriangulation.cxx VoxelCoverage.cxx)
+# Sources of the Dual stage (see ALGORITHM.md section 4).
+target_sources(voxeltet_core PRIVATE
+  DiscreteDual.cxx
+  DualTetrahedralizer.cxx
+  ManifoldRepair.cxx
+  SiteTriangulation.cxx
+  VoxelCoverage.cxx)
