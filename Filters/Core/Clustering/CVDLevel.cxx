@@ -14,8 +14,8 @@ namespace cvd
 {
 namespace
 {
-constexpr std::uint8_t Queued = 1;
 constexpr std::uint8_t Visited = 2;
+constexpr std::uint8_t Border = 4; // on the image border: some 6-neighbours are missing
 constexpr std::size_t None = std::numeric_limits<std::size_t>::max();
 // A move whose connectivity the 3x3x3 test cannot decide gets a BFS inside the cluster; past
 // this many voxels it is refused (conservative: connectivity is never broken).
@@ -139,7 +139,18 @@ CVDLevel::CVDLevel(const LabelGrid& grid,
 {
   const auto& d = grid.Geometry.Dims;
   Stride = { 1, d[0], static_cast<std::ptrdiff_t>(d[0]) * d[1] };
-  Flags.assign(grid.Geometry.NumberOfVoxels(), 0);
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grid.Geometry.NumberOfVoxels());
+  Flags.assign(n, 0);
+#pragma omp parallel for num_threads(Threads) schedule(static)
+  for (std::ptrdiff_t p = 0; p < n; ++p)
+  {
+    int i, j, k;
+    grid.Geometry.IJK(p, i, j, k);
+    if (i == 0 || j == 0 || k == 0 || i + 1 == d[0] || j + 1 == d[1] || k + 1 == d[2])
+    {
+      Flags[p] = Border;
+    }
+  }
 }
 
 double CVDLevel::Mass(std::size_t p) const
@@ -149,6 +160,15 @@ double CVDLevel::Mass(std::size_t p) const
 
 int CVDLevel::Neighbours(std::size_t p, std::size_t out[6]) const
 {
+  if (!(Flags[p] & Border)) // the common case, without the index division
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      out[2 * a] = p - Stride[a];
+      out[2 * a + 1] = p + Stride[a];
+    }
+    return 6;
+  }
   int ijk[3];
   LevelGrid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
   int n = 0;
@@ -229,6 +249,17 @@ Vec3 CVDLevel::Site(const ClusterSums& c) const
   return { c.S[0] / c.M, c.S[1] / c.M, c.S[2] / c.M }; // eq. 10: the centroid
 }
 
+void CVDLevel::Refresh(ClusterSums& c) const
+{
+  const Choice choice = Constrain ? Choose(c, nullptr, 0) : Choice{};
+  c.Constrained = choice.Class >= 2 && c.Size > 0;
+  if (c.Constrained)
+  {
+    c.Z = { choice.B[0] / choice.M, choice.B[1] / choice.M, choice.B[2] / choice.M };
+  }
+  c.E = Energy(c, nullptr, 0);
+}
+
 double CVDLevel::Energy(const ClusterSums& c, const Element* e, int sign) const
 {
   // E_i = Q_i - 2 z_i.S_i + M_i |z_i|^2 of C_i with e added (sign 1) or removed (sign -1).
@@ -247,17 +278,17 @@ double CVDLevel::Energy(const ClusterSums& c, const Element* e, int sign) const
   const double Q = c.Q + sign * e->q;
   const Vec3 S{ c.S[0] + m * e->g[0], c.S[1] + m * e->g[1], c.S[2] + m * e->g[2] };
   Vec3 z;
-  const Choice choice =
-    Constrain && (e->cls >= 2 || !c.Boundary.empty()) ? Choose(c, e, sign) : Choice{};
-  if (choice.Class >= 2)
+  if (Constrain && e->cls < 2 && c.Constrained)
   {
-    const double inverse = 1.0 / choice.M;
-    z = { choice.B[0] * inverse, choice.B[1] * inverse, choice.B[2] * inverse };
+    z = c.Z; // an interior voxel does not move a constrained site
   }
   else
   {
-    const double inverse = 1.0 / M;
-    z = { S[0] * inverse, S[1] * inverse, S[2] * inverse };
+    const Choice choice =
+      Constrain && (e->cls >= 2 || !c.Boundary.empty()) ? Choose(c, e, sign) : Choice{};
+    const double inverse = 1.0 / (choice.Class >= 2 ? choice.M : M);
+    const Vec3& sum = choice.Class >= 2 ? choice.B : S;
+    z = { sum[0] * inverse, sum[1] * inverse, sum[2] * inverse };
   }
   return Q - 2 * Dot(z, S) + M * Dot(z, z);
 }
@@ -661,8 +692,8 @@ void CVDLevel::SplitWorstClusters(std::vector<std::int32_t>& freeIds)
       Flags[v] &= static_cast<std::uint8_t>(~Visited);
       Clusters[ClusterId[v]].Add(MakeElement(v), 1);
     }
-    Clusters[c].E = Energy(Clusters[c], nullptr, 0);
-    Clusters[id].E = Energy(Clusters[id], nullptr, 0);
+    Refresh(Clusters[c]);
+    Refresh(Clusters[id]);
     Anchor[c] = a;
     Anchor[id] = b;
     for (std::int32_t h : { c, id })
@@ -680,13 +711,13 @@ void CVDLevel::Reset()
   const std::size_t n = LevelGrid.Geometry.NumberOfVoxels();
   std::fill(Clusters.begin(), Clusters.end(), ClusterSums{});
   Anchor.assign(Clusters.size(), None);
-  Next.clear();
-  NextEvaluation.clear();
-  Current.clear();
-  CurrentEvaluation.clear();
+  const std::size_t words = n / 64 + 1;
+  Current.assign(words, 0);
+  Next.assign(words, 0);
+  LastEvaluation.assign(n, 0);
+  Deferred.assign(words, 0);
   for (std::size_t p = 0; p < n; ++p)
   {
-    Flags[p] &= static_cast<std::uint8_t>(~Queued);
     const std::int32_t c = ClusterId[p];
     if (c < 0)
     {
@@ -703,107 +734,156 @@ void CVDLevel::Reset()
     {
       if (ClusterId[nb[t]] >= 0 && ClusterId[nb[t]] != c)
       {
-        Enqueue(p, 0);
+        Enqueue(p);
         break;
       }
     }
   }
   for (ClusterSums& c : Clusters)
   {
-    c.E = Energy(c, nullptr, 0);
+    Refresh(c);
   }
   Changed.assign(Clusters.size(), 1); // newer than the queued voxels' evaluation time 0
-  MoveCount = 1;
+  Phase = 0;
 }
 
-void CVDLevel::Enqueue(std::size_t p, std::uint64_t lastEvaluation)
+void CVDLevel::Enqueue(std::size_t p)
 {
-  if (!(Flags[p] & Queued))
-  {
-    Flags[p] |= Queued;
-    Next.push_back(static_cast<std::uint32_t>(p));
-    NextEvaluation.push_back(lastEvaluation);
-  }
+  // Atomic: the workers of a parallel phase share the bit set (OR commutes: deterministic).
+  __atomic_fetch_or(&Next[p >> 6], std::uint64_t(1) << (p & 63), __ATOMIC_RELAXED);
 }
 
 void CVDLevel::EnqueueAround(std::size_t p)
 {
   // The voxels whose boundary status or neighbour clusters a move at p changed; the clusters
   // involved carry a newer change time, so these voxels will be evaluated again.
-  Enqueue(p, 0);
+  Enqueue(p);
   std::size_t nb[6];
   const int k = Neighbours(p, nb);
   for (int t = 0; t < k; ++t)
   {
     if (ClusterId[nb[t]] >= 0)
     {
-      Enqueue(nb[t], 0);
+      Enqueue(nb[t]);
     }
   }
 }
 
-long long DebugEvaluated = 0;
+void CVDLevel::AssignOwners()
+{
+  // Each cluster belongs to the slab (of z layers) holding its centroid; the slab count
+  // depends on the grid only, never on the thread count.
+  const int layers = LevelGrid.Geometry.Dims[2];
+  Slabs = std::max(1, std::min(4, layers / 8));
+  Owner.resize(Clusters.size());
+  for (std::size_t c = 0; c < Clusters.size(); ++c)
+  {
+    const ClusterSums& sums = Clusters[c];
+    const double z = sums.M > 0 ? sums.S[2] / sums.M : 0;
+    const int layer =
+      static_cast<int>(std::lround((z - GridShift[2]) / LevelGrid.Geometry.Spacing[2]));
+    Owner[c] = std::clamp(layer * Slabs / layers, 0, Slabs - 1);
+  }
+}
+
 long long CVDLevel::SwapPass(int pass)
 {
-  if (std::getenv("CVD_DEBUG"))
-    std::fprintf(stderr, "queue %zu evaluated %lld ", Next.size(), DebugEvaluated);
-  // SwapPass (ACVD): visit the queued cluster-boundary voxels. A voxel is evaluated again only
-  // when its cluster or a neighbouring one changed since its last evaluation (its moves, their
-  // energies and their connectivity depend on nothing else), so a pass without moves proves a
-  // local minimum. Voxels that stay or become boundary go to the next queue.
+  // SwapPass (ACVD): visit the queued cluster-boundary voxels (a bit set, in voxel order). A
+  // voxel is evaluated again only when its cluster or a neighbouring one changed since its last
+  // evaluation (its moves, their energies and their connectivity depend on nothing else), so a
+  // pass without moves proves a local minimum. Voxels that stay or become boundary go to the
+  // next queue. Two phases: (1) in parallel, each slab of z layers moves voxels between the
+  // clusters it owns only (no shared cluster is read or written: the result does not depend
+  // on the threads); (2) sequentially, the voxels that touch a cluster of another slab.
   std::swap(Current, Next);
-  std::swap(CurrentEvaluation, NextEvaluation);
-  Next.clear();
-  NextEvaluation.clear();
-  for (std::uint32_t p : Current)
-  {
-    Flags[p] &= static_cast<std::uint8_t>(~Queued);
-  }
+  std::fill(Next.begin(), Next.end(), 0);
+  Deferred.assign(Current.size(), 0);
+  AssignOwners();
+  const std::uint64_t parallelPhase = ++Phase;
   long long moves = 0;
-  for (std::size_t e = 0; e < Current.size(); ++e)
+  const std::size_t layer = static_cast<std::size_t>(Stride[2]);
+  const int layers = LevelGrid.Geometry.Dims[2];
+#pragma omp parallel for num_threads(Threads) schedule(dynamic, 1) reduction(+ : moves)
+  for (int slab = 0; slab < Slabs; ++slab)
   {
-    const std::size_t p = Current[e];
-    const std::int32_t ci = ClusterId[p];
-    int ijk[3];
-    LevelGrid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
-    bool boundary = false;
-    std::uint64_t changed = Changed[ci];
-    for (int a = 0; a < 3; ++a)
+    const std::size_t from = layer * (static_cast<std::size_t>(slab) * layers / Slabs);
+    const std::size_t to = layer * (static_cast<std::size_t>(slab + 1) * layers / Slabs);
+    std::uint64_t counter = parallelPhase << 32;
+    for (std::size_t w = from / 64; w * 64 < to; ++w)
     {
-      for (int d = -1; d <= 1; d += 2)
+      for (std::uint64_t bits = Current[w]; bits != 0; bits &= bits - 1)
       {
-        const int c = ijk[a] + d;
-        if (c < 0 || c >= LevelGrid.Geometry.Dims[a])
+        const std::size_t p = w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits));
+        if (p >= from && p < to)
         {
-          continue;
-        }
-        const std::int32_t cq = ClusterId[p + d * Stride[a]];
-        if (cq >= 0 && cq != ci)
-        {
-          boundary = true;
-          changed = std::max(changed, Changed[cq]);
+          moves += Visit(p, slab, counter);
         }
       }
     }
-    if (!boundary)
+  }
+  MoveCount = ++Phase << 32;
+  for (std::size_t w = 0; w < Deferred.size(); ++w)
+  {
+    for (std::uint64_t bits = Deferred[w]; bits != 0; bits &= bits - 1)
     {
-      continue;
-    }
-    if (changed <= CurrentEvaluation[e])
-    {
-      Enqueue(p, CurrentEvaluation[e]);
-    }
-    else if ((++DebugEvaluated, TryMoves(p, ijk)))
-    {
-      ++moves;
-    }
-    else
-    {
-      Enqueue(p, MoveCount);
+      moves += Visit(w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits)), -1, MoveCount);
     }
   }
   (void)pass;
   return moves;
+}
+
+int CVDLevel::Visit(std::size_t p, int slab, std::uint64_t& counter)
+{
+  // One queued voxel; slab >= 0: only the clusters of that slab (the others defer p).
+  const std::int32_t ci = ClusterId[p];
+  if (ci < 0)
+  {
+    return 0;
+  }
+  const bool own = slab < 0 || Owner[ci] == slab;
+  std::size_t nb[6];
+  const int k = Neighbours(p, nb);
+  bool boundary = false;
+  bool foreign = !own;
+  std::uint64_t changed = Changed[ci];
+  for (int t = 0; t < k && own; ++t)
+  {
+    const std::int32_t cq = ClusterId[nb[t]];
+    if (cq >= 0 && cq != ci)
+    {
+      boundary = true;
+      if (slab >= 0 && Owner[cq] != slab)
+      {
+        foreign = true;
+      }
+      else
+      {
+        changed = std::max(changed, Changed[cq]);
+      }
+    }
+  }
+  if (foreign)
+  {
+    __atomic_fetch_or(&Deferred[p >> 6], std::uint64_t(1) << (p & 63), __ATOMIC_RELAXED);
+  }
+  if (!own || !boundary)
+  {
+    return 0;
+  }
+  if (changed > LastEvaluation[p] && TryMoves(p, slab, counter))
+  {
+    return 1;
+  }
+  if (changed > LastEvaluation[p] && !foreign)
+  {
+    LastEvaluation[p] = counter; // fully evaluated now (a deferred voxel is not yet)
+  }
+  if (!foreign)
+  {
+    Enqueue(p);
+  }
+  return 0;
 }
 
 int CVDLevel::NeighbourhoodLabels(std::size_t p, const int ijk[3], std::int32_t labels[7]) const
@@ -885,13 +965,18 @@ Element CVDLevel::MakeElement(std::size_t p, const int ijk[3]) const
   return e;
 }
 
-bool CVDLevel::TryMoves(std::size_t p, const int ijk[3])
+bool CVDLevel::TryMoves(std::size_t p, int slab, std::uint64_t& counter)
 {
   // For each graph edge (p, q) across clusters: the lowest of {as is, p -> C_j, q -> C_i}.
   const std::int32_t ci = ClusterId[p];
+  int ijk[3];
+  LevelGrid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
   const Element ep = MakeElement(p, ijk);
   const double inf = std::numeric_limits<double>::infinity();
   const double eiWithoutP = Clusters[ci].Size > 1 ? Energy(Clusters[ci], &ep, -1) : inf;
+  std::int32_t seen[6];
+  double ejWithP[6];
+  int distinct = 0;
   for (int a = 0; a < 3; ++a)
   {
     for (int d = -1; d <= 1; d += 2)
@@ -904,15 +989,25 @@ bool CVDLevel::TryMoves(std::size_t p, const int ijk[3])
       }
       const std::size_t q = p + d * Stride[a];
       const std::int32_t cj = ClusterId[q];
-      if (cj < 0 || cj == ci)
+      if (cj < 0 || cj == ci || (slab >= 0 && Owner[cj] != slab))
       {
         continue;
       }
       const ClusterSums& Ci = Clusters[ci];
       const ClusterSums& Cj = Clusters[cj];
+      int slot = 0;
+      while (slot < distinct && seen[slot] != cj)
+      {
+        ++slot;
+      }
+      if (slot == distinct) // E(C_j + p) once per neighbouring cluster
+      {
+        seen[distinct] = cj;
+        ejWithP[distinct++] = Energy(Cj, &ep, 1);
+      }
       const double base = Ci.E + Cj.E;
       const double tolerance = 1e-12 * std::abs(base); // no cycling on rounding noise
-      const double movePToJ = eiWithoutP + Energy(Cj, &ep, 1) - base;
+      const double movePToJ = eiWithoutP + ejWithP[slot] - base;
       const Element eq = MakeElement(q, qijk);
       const double moveQToI = Cj.Size > 1 ? Energy(Cj, &eq, -1) + Energy(Ci, &eq, 1) - base : inf;
       const bool pFirst = movePToJ <= moveQToI;
@@ -924,11 +1019,11 @@ bool CVDLevel::TryMoves(std::size_t p, const int ijk[3])
         {
           if (moveP)
           {
-            Move(p, ep, cj);
+            Move(p, ep, cj, ++counter);
           }
           else
           {
-            Move(q, eq, ci);
+            Move(q, eq, ci, ++counter);
           }
           return true;
         }
@@ -938,17 +1033,16 @@ bool CVDLevel::TryMoves(std::size_t p, const int ijk[3])
   return false;
 }
 
-void CVDLevel::Move(std::size_t p, const Element& e, std::int32_t to)
+void CVDLevel::Move(std::size_t p, const Element& e, std::int32_t to, std::uint64_t stamp)
 {
   const std::int32_t from = ClusterId[p];
   Clusters[from].Add(e, -1);
   Clusters[to].Add(e, 1);
-  Clusters[from].E = Energy(Clusters[from], nullptr, 0);
-  Clusters[to].E = Energy(Clusters[to], nullptr, 0);
+  Refresh(Clusters[from]);
+  Refresh(Clusters[to]);
   ClusterId[p] = to;
-  ++MoveCount;
-  Changed[from] = MoveCount;
-  Changed[to] = MoveCount;
+  Changed[from] = stamp;
+  Changed[to] = stamp;
   EnqueueAround(p);
 }
 

@@ -50,6 +50,8 @@ struct ClusterSums
   double Q = 0;
   std::int32_t Size = 0;
   double E = 0;
+  bool Constrained = false; // the site is on a label set (eq. 11), at Z
+  Vec3 Z{ 0, 0, 0 };
   std::vector<BoundarySums> Boundary;
 
   void Add(const Element& e, int sign);
@@ -97,6 +99,8 @@ public:
   /// The sorted distinct labels of voxel p and its 6 neighbours (outside = Outside).
   int NeighbourhoodLabels(std::size_t p, const int ijk[3], std::int32_t labels[7]) const;
   double Energy(const ClusterSums& c, const Element* e, int sign) const;
+  /// Recomputes the cached site choice and energy of a cluster after its sums changed.
+  void Refresh(ClusterSums& c) const;
 
   std::vector<std::int32_t> ClusterId;
   std::vector<std::uint8_t> VoxelClass;
@@ -105,10 +109,12 @@ public:
 private:
   int Neighbours(std::size_t p, std::size_t out[6]) const;
   double Mass(std::size_t p) const;
-  void Enqueue(std::size_t p, std::uint64_t lastEvaluation);
+  void Enqueue(std::size_t p);
   void EnqueueAround(std::size_t p);
-  bool TryMoves(std::size_t p, const int ijk[3]);
-  void Move(std::size_t p, const Element& e, std::int32_t to);
+  void AssignOwners();
+  int Visit(std::size_t p, int slab, std::uint64_t& counter);
+  bool TryMoves(std::size_t p, int slab, std::uint64_t& counter);
+  void Move(std::size_t p, const Element& e, std::int32_t to, std::uint64_t stamp);
   bool CanRemove(std::size_t p);
   bool LocallyConnected(std::size_t p, std::int32_t c, int radius) const;
   bool GloballyConnected(std::size_t p, std::int32_t c, const std::size_t* targets, int n);
@@ -129,14 +135,19 @@ private:
   std::array<std::ptrdiff_t, 3> Stride{ 1, 1, 1 };
 
   std::vector<std::uint8_t> Flags; // per voxel: Queued, Visited bits
-  // The queue: cluster-boundary voxels of this pass and of the next, with the move count at
-  // their last evaluation.
-  std::vector<std::uint32_t> Current;
-  std::vector<std::uint32_t> Next;
-  std::vector<std::uint64_t> CurrentEvaluation;
-  std::vector<std::uint64_t> NextEvaluation;
-  std::vector<std::uint64_t> Changed; // per cluster: the move count when it last changed
-  std::uint64_t MoveCount = 1;
+  // The queue: bit sets of the cluster-boundary voxels to visit in this pass and in the next
+  // (and of those deferred to the sequential phase); per voxel the time of its last full
+  // evaluation, per cluster the time it last changed. A time is (phase << 32) + the count of
+  // moves of one worker in that phase: within a phase only one worker touches a cluster.
+  std::vector<std::uint64_t> Current;
+  std::vector<std::uint64_t> Next;
+  std::vector<std::uint64_t> Deferred;
+  std::vector<std::uint64_t> LastEvaluation;
+  std::vector<std::uint64_t> Changed;
+  std::vector<int> Owner; // per cluster: its slab in this pass
+  int Slabs = 1;
+  std::uint64_t Phase = 0;
+  std::uint64_t MoveCount = 0;
   std::vector<std::size_t> Anchor; // per cluster: one of its voxels (valid after Reset)
 };
 } // namespace cvd

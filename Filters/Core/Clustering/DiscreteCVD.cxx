@@ -156,9 +156,6 @@ int RunPasses(cvd::CVDLevel& level,
     }
     ++pass;
     const long long moves = level.SwapPass(pass);
-    if (std::getenv("CVD_DEBUG"))
-      std::fprintf(
-        stderr, "%s pass %d moves %lld E %.8g\n", phase, pass, moves, level.TotalEnergy());
     if (energies)
     {
       energies->push_back(level.TotalEnergy());

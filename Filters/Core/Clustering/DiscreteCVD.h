@@ -6,11 +6,17 @@
 // every output cluster is non-empty and 6-connected. Steps (see CVDLevel.h): Classify, Seed
 // (density-weighted, one seeded engine), Grow (simultaneous BFS), SwapPass (ACVD edge moves
 // over a queue of cluster-boundary voxels, O(1) per move from per-cluster sums; moves that would
-// empty or disconnect a cluster are refused), RepairConnectivity. The clustering runs coarse to
-// fine: on 2x2x2-downsampled grids while they keep >= 8 voxels per cluster, each level's result
-// projected onto the next finer one and refined there; EnergyPerPass and NumberOfPasses are
-// those of the input grid's level. Classification, projection and downsampling use OpenMP;
-// the passes are sequential, so the result does not depend on NumberOfThreads.
+// empty or disconnect a cluster are refused), RepairConnectivity.
+// Constrained site (ConstrainBoundarySites): the mass-weighted mean of beta_p over the cluster's
+// voxels of the highest class present that share one label set, the heaviest one (eq. 11
+// refined: a cluster touching two separate interfaces of one class keeps its site on one of
+// them, not between them); Materials is that label set.
+// Coarse to fine: the clustering first runs on 2x2x2-downsampled grids while they keep >= 8
+// voxels per cluster; each level's result is projected onto the next finer grid and refined
+// there. EnergyPerPass and NumberOfPasses are those of the input grid's level.
+// Threads: classification, projection and downsampling, and the first phase of each pass (slabs
+// of z layers moving voxels between the clusters they own) run in parallel; the slabs depend on
+// the grid only, so the result does not depend on NumberOfThreads.
 #pragma once
 
 #include "Common/LabelGrid.h"
