@@ -123,6 +123,7 @@ int vtkCVDDualTetrahedralizer::RequestData(vtkInformation*,
   // 4. Run the core.
   voxeltet::DualParameters parameters;
   parameters.MaximumRepairVisits = this->MaximumRepairVisits;
+  parameters.BoundarySliverAngle = this->BoundarySliverAngle;
   parameters.ComputeDualAgreement = this->ComputeDualAgreement;
   parameters.NumberOfThreads = this->NumberOfThreads;
   voxeltet::ProgressAdapter progress(this);
@@ -157,6 +158,7 @@ void vtkCVDDualTetrahedralizer::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "MaximumRepairVisits: " << this->MaximumRepairVisits << "\n";
+  os << indent << "BoundarySliverAngle: " << this->BoundarySliverAngle << "\n";
   os << indent << "ComputeDualAgreement: " << this->ComputeDualAgreement << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
 }

@@ -60,6 +60,16 @@ public:
 
   ///@{
   /**
+   * Flat tets on the domain boundary whose minimal dihedral angle is below this (degrees), and
+   * that cover no more voxels of their material than of the background, are dropped where the
+   * material boundary stays a closed manifold. 0 keeps them. Default 10, range 0 to 60.
+   */
+  vtkSetClampMacro(BoundarySliverAngle, double, 0.0, 60.0);
+  vtkGetMacro(BoundarySliverAngle, double);
+  ///@}
+
+  ///@{
+  /**
    * Measure the agreement with the discrete dual (one pass over the grid vertices).
    * Default on.
    */
@@ -91,6 +101,7 @@ protected:
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
   int MaximumRepairVisits = 16;
+  double BoundarySliverAngle = 10.0;
   bool ComputeDualAgreement = true;
   int NumberOfThreads = 0;
   double LastDualAgreement = 0.0;

@@ -31,6 +31,11 @@
         </Hints>
         <Documentation>Optional: the clustering's sites; by default they are read from the image.</Documentation>
       </InputProperty>
+      <DoubleVectorProperty name="BoundarySliverAngle" command="SetBoundarySliverAngle"
+                            number_of_elements="1" default_values="10">
+        <DoubleRangeDomain name="range" min="0" max="60"/>
+        <Documentation>Drop flat boundary tets below this minimal dihedral angle (degrees; 0 keeps them).</Documentation>
+      </DoubleVectorProperty>
       <IntVectorProperty name="ComputeDualAgreement" command="SetComputeDualAgreement"
                          number_of_elements="1" default_values="1" panel_visibility="advanced">
         <BooleanDomain name="bool"/>
