@@ -3,7 +3,8 @@ set(xmls
   CVDDualTetrahedralizer.xml
   DiscreteCVDClustering.xml
   TetFlipOptimizer.xml
-  VoxelMedialAxisDensity.xml)
+  VoxelMedialAxisDensity.xml
+  VoxelTetMesher.xml) # the whole chain as one compound filter
 
 paraview_add_plugin(VoxelTetPlugin
   REQUIRED_ON_SERVER

@@ -1,5 +1,6 @@
 #include "CommandLine.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -32,7 +33,39 @@ std::string KebabCase(const std::string& upperCamel)
 
 void CommandLine::Add(CommandLineOption option)
 {
+  for (auto& existing : this->Options)
+  {
+    if (existing.Name != option.Name)
+    {
+      continue;
+    }
+    auto first = existing.Apply;
+    auto second = option.Apply;
+    existing.Apply = [first, second](const std::string& value, std::string& error)
+    { return first(value, error) && second(value, error); };
+    auto firstDefault = existing.Default;
+    auto secondDefault = option.Default;
+    if (firstDefault && secondDefault)
+    {
+      // Shown once when the filters agree (they should), both otherwise.
+      existing.Default = [firstDefault, secondDefault]
+      {
+        const std::string a = firstDefault(), b = secondDefault();
+        return a == b ? a : a + " / " + b;
+      };
+    }
+    // "Clustering (vtkDiscreteCVDClustering)" -> "(also vtkDiscreteCVDClustering)".
+    const auto open = option.Group.find('(');
+    existing.Help +=
+      " (also " + (open == std::string::npos ? option.Group + ")" : option.Group.substr(open + 1));
+    return;
+  }
   this->Options.push_back(std::move(option));
+}
+
+bool CommandLine::WasGiven(const std::string& name) const
+{
+  return std::find(this->Given.begin(), this->Given.end(), name) != this->Given.end();
 }
 
 const CommandLineOption* CommandLine::Find(const std::string& name) const
@@ -92,6 +125,7 @@ bool CommandLine::Parse(int argc, const char* const* argv, std::string& error)
       error = "invalid value '" + value + "' for --" + option->Name + ": " + why;
       return false;
     }
+    this->Given.push_back(option->Name);
   }
   return true;
 }

@@ -25,17 +25,22 @@ struct CommandLineOption
 class CommandLine
 {
 public:
+  /// Adds an option. An option whose name is already there (a parameter that several filters
+  /// share, like BackgroundLabel) is merged into the first: one option that sets them all.
   void Add(CommandLineOption option);
   /// Parses argv; options are applied in order. Returns false with a message on an unknown
   /// option, a missing or invalid value. Arguments that are not options go to Positional.
   bool Parse(int argc, const char* const* argv, std::string& error);
   void PrintHelp(std::ostream& out) const;
+  /// True when the command line gave the option (by its long name).
+  bool WasGiven(const std::string& name) const;
 
   std::vector<std::string> Positional;
 
 private:
   const CommandLineOption* Find(const std::string& name) const;
   std::vector<CommandLineOption> Options;
+  std::vector<std::string> Given;
 };
 
 /// Value parsers shared by the bindings; false with a message when text is not a value.

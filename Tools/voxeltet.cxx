@@ -30,11 +30,14 @@
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
 #include <vtkDataObject.h>
+#include <vtkDataSetAttributes.h>
+#include <vtkFieldData.h>
 #include <vtkImageData.h>
 #include <vtkLogger.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkSmartPointer.h>
+#include <vtkStringArray.h>
 #include <vtkUnstructuredGrid.h>
 
 #include <chrono>
@@ -111,7 +114,6 @@ struct Settings
   std::string LabelArray;
   Stage LastStage = LastAvailableStage();
   bool StageGiven = false;
-  bool UseDensityStage = HasDensity;
   bool Quiet = false;
   bool Help = false;
 };
@@ -177,17 +179,6 @@ void AddGeneralOptions(voxeltet::CommandLine& cli, Settings& s)
       s.LabelArray = v;
       return true;
     } });
-  cli.Add({ "uniform-density",
-    0,
-    g,
-    "skip the density stage: uniform density (flag)",
-    "",
-    nullptr,
-    [&s](const std::string&, std::string&)
-    {
-      s.UseDensityStage = false;
-      return true;
-    } });
   cli.Add({ "quiet",
     'q',
     g,
@@ -211,6 +202,34 @@ void AddGeneralOptions(voxeltet::CommandLine& cli, Settings& s)
       return true;
     } });
 }
+
+#ifdef VOXELTET_HAS_DENSITY
+void AddDensityOptions(voxeltet::CommandLine& cli, vtkVoxelMedialAxisDensity* f)
+{
+  const std::string g = "Density (vtkVoxelMedialAxisDensity)";
+  VOXELTET_CLAMPED_REAL_OPTION(cli,
+    g,
+    f,
+    Gradation,
+    "gradation K of the sizing field: h grows by at most K per unit length (must be > 0)");
+  VOXELTET_CLAMPED_REAL_OPTION(
+    cli, g, f, MinimumSize, "lower clamp of the size h, physical units (0: the voxel size)");
+  VOXELTET_CLAMPED_REAL_OPTION(
+    cli, g, f, MaximumSize, "upper clamp of the size h, physical units (0: none)");
+  VOXELTET_BOOL_OPTION(cli, g, f, Uniform, "uniform density instead of the medial-axis sizing");
+  VOXELTET_CLAMPED_REAL_OPTION(
+    cli, g, f, MedialAxisPruning, "medial axis pruning angle, degrees (0: no pruning)");
+  VOXELTET_CLAMPED_INT_OPTION(
+    cli, g, f, NumberOfVertices, 0, "vertex count the density predicts (not given: follows -n)");
+  VOXELTET_STRING_OPTION(
+    cli, g, f, UserDensityArrayName, "painted density array that multiplies the density");
+  VOXELTET_INT_OPTION(cli, g, f, BackgroundLabel, "label outside the domain");
+  VOXELTET_BOOL_OPTION(cli, g, f, UseIsoValue, "grey-value image: domain where value >= iso");
+  VOXELTET_REAL_OPTION(cli, g, f, IsoValue, "threshold used with --use-iso-value");
+  VOXELTET_CLAMPED_INT_OPTION(
+    cli, g, f, NumberOfThreads, 0, "threads, 0 = all cores (the result does not depend on it)");
+}
+#endif
 
 void AddClusteringOptions(voxeltet::CommandLine& cli, vtkDiscreteCVDClustering* f)
 {
@@ -239,6 +258,58 @@ void AddClusteringOptions(voxeltet::CommandLine& cli, vtkDiscreteCVDClustering* 
   VOXELTET_CLAMPED_INT_OPTION(
     cli, g, f, NumberOfThreads, 0, "threads, 0 = all cores (the result does not depend on it)");
 }
+
+#ifdef VOXELTET_HAS_DUAL
+void AddDualOptions(voxeltet::CommandLine& cli, vtkCVDDualTetrahedralizer* f)
+{
+  const std::string g = "Dual (vtkCVDDualTetrahedralizer)";
+  VOXELTET_CLAMPED_INT_OPTION(
+    cli, g, f, MaximumRepairVisits, 0, "local manifold repairs at one vertex before the fallback");
+  VOXELTET_BOOL_OPTION(
+    cli, g, f, ComputeDualAgreement, "measure the agreement with the discrete dual");
+  VOXELTET_CLAMPED_INT_OPTION(
+    cli, g, f, NumberOfThreads, 0, "threads, 0 = all cores (the result does not depend on it)");
+}
+#endif
+
+#ifdef VOXELTET_HAS_FLIPS
+void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
+{
+  const std::string g = "Optimizer (vtkTetFlipOptimizer)";
+  VOXELTET_CLAMPED_INT_OPTION(cli,
+    g,
+    f,
+    QualityMeasure,
+    0,
+    "quality driving the flips: 0 min dihedral (Q1), 1 radius ratio (Q3), 2 mean ratio (Q4)");
+  VOXELTET_CLAMPED_REAL_OPTION(cli,
+    g,
+    f,
+    TargetQuality,
+    "tets below this quality are worked on (degrees for Q1, else a ratio)");
+  VOXELTET_CLAMPED_INT_OPTION(
+    cli, g, f, MaximumNumberOfIterations, 0, "budget of queue pops per flip pass");
+  VOXELTET_BOOL_OPTION(cli, g, f, InteriorFlips, "2-3, 3-2, 4-4, edge removal, 5-4 flips");
+  VOXELTET_BOOL_OPTION(
+    cli, g, f, BoundaryFlips, "2-2 / 4-4 flips on coplanar boundary and interface faces");
+  VOXELTET_CLAMPED_REAL_OPTION(cli,
+    g,
+    f,
+    CoplanarityTolerance,
+    "angle (degrees) up to which surface faces count as coplanar (0: exact)");
+  VOXELTET_CLAMPED_INT_OPTION(
+    cli, g, f, MaximumRingSize, 0, "largest number of tets around an edge for edge removal");
+  VOXELTET_BOOL_OPTION(cli, g, f, Smoothing, "optimisation-based vertex smoothing");
+  VOXELTET_CLAMPED_INT_OPTION(
+    cli, g, f, NumberOfSmoothingPasses, 0, "rounds of flips + smoothing after the first");
+  VOXELTET_BOOL_OPTION(cli,
+    g,
+    f,
+    BoundaryEnhancement,
+    "flips that reduce the voxels covered by tets of another label (paper 4.2.3)");
+  VOXELTET_INT_OPTION(cli, g, f, BackgroundLabel, "label outside the domain");
+}
+#endif
 
 void PrintUsage(const voxeltet::CommandLine& cli)
 {
@@ -390,6 +461,24 @@ void PrintClusteringSummary(vtkDiscreteCVDClustering* clustering)
             << clustering->GetLastEnergy() << (ids ? "" : " (no ClusterId array!)") << "\n";
 }
 
+/// The optimizer's FlipKinds / FlipCounts field data as "optimizer: 2-3 12, 3-2 4, ...".
+void PrintFlipCounts(vtkDataObject* mesh)
+{
+  vtkFieldData* fd = mesh->GetFieldData();
+  auto* kinds = vtkStringArray::SafeDownCast(fd->GetAbstractArray(voxeltet::ArrayNames::FlipKinds));
+  vtkDataArray* counts = fd->GetArray(voxeltet::ArrayNames::FlipCounts);
+  if (!kinds || !counts || kinds->GetNumberOfValues() != counts->GetNumberOfTuples())
+  {
+    return;
+  }
+  std::cout << "optimizer flips:";
+  for (vtkIdType i = 0; i < kinds->GetNumberOfValues(); ++i)
+  {
+    std::cout << (i ? ", " : " ") << kinds->GetValue(i) << " " << counts->GetTuple1(i);
+  }
+  std::cout << "\n";
+}
+
 /// Converts, reports and writes the final mesh. Exit code 1 if invalid or not written.
 int FinishMesh(vtkUnstructuredGrid* grid, const Settings& s)
 {
@@ -440,8 +529,8 @@ int FinishImage(vtkImageData* image, const Settings& s)
   return code;
 }
 
-/// The chain from a volume: density (unless skipped), clustering, dual, optimizer, up to
-/// s.LastStage.
+/// The chain from a volume: density, clustering, dual, optimizer (those this build has), up
+/// to s.LastStage.
 int MeshVolume(vtkImageData* image,
   Chain& chain,
   const Settings& s,
@@ -449,24 +538,23 @@ int MeshVolume(vtkImageData* image,
   voxeltet::MessageWindow* messages)
 {
   const int last = static_cast<int>(s.LastStage);
-  const int first = s.UseDensityStage ? 0 : 1;
+  const int first = HasDensity ? 0 : 1;
   const int count = last - first + 1;
   vtkAlgorithm* previous = nullptr;
 #ifdef VOXELTET_HAS_DENSITY
-  if (s.UseDensityStage)
+  chain.Density->SetInputData(image);
+  SelectLabelArray(chain.Density, s);
+  if (!RunStage(chain.Density, Stage::Density, bar, messages, 1, count))
   {
-    chain.Density->SetInputData(image);
-    SelectLabelArray(chain.Density, s);
-    if (!RunStage(chain.Density, Stage::Density, bar, messages, 1, count))
-    {
-      return Failed;
-    }
-    if (last == static_cast<int>(Stage::Density))
-    {
-      return FinishImage(chain.Density->GetOutput(), s);
-    }
-    previous = chain.Density;
+    return Failed;
   }
+  std::cout << "density: " << chain.Density->GetLastNumberOfMedialVoxels() << " medial voxels, "
+            << chain.Density->GetLastNumberOfSizingRounds() << " sizing rounds\n";
+  if (last == static_cast<int>(Stage::Density))
+  {
+    return FinishImage(chain.Density->GetOutput(), s);
+  }
+  previous = chain.Density;
 #endif
   if (previous)
   {
@@ -492,6 +580,9 @@ int MeshVolume(vtkImageData* image,
   {
     return Failed;
   }
+  std::cout << "dual: agreement with the discrete dual " << chain.Dual->GetLastDualAgreement()
+            << ", misplaced voxel fraction " << chain.Dual->GetLastMisplacedVoxelFraction()
+            << ", fallback repairs " << chain.Dual->GetLastFallbackRepairs() << "\n";
   if (last == static_cast<int>(Stage::Dual))
   {
     return FinishMesh(chain.Dual->GetOutput(), s);
@@ -499,10 +590,23 @@ int MeshVolume(vtkImageData* image,
 #endif
 #if defined(VOXELTET_HAS_DUAL) && defined(VOXELTET_HAS_FLIPS)
   chain.Optimizer->SetInputConnection(chain.Dual->GetOutputPort(0));
+  // The labeled image (port 1) drives the boundary enhancement.
+  chain.Optimizer->SetImageConnection(chain.Clustering->GetOutputPort(0));
+  if (!s.LabelArray.empty())
+  {
+    chain.Optimizer->SetInputArrayToProcess(
+      0, 1, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS_THEN_CELLS, s.LabelArray.c_str());
+  }
+  else // the image's active scalars, as for the other stages
+  {
+    chain.Optimizer->SetInputArrayToProcess(
+      0, 1, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS_THEN_CELLS, vtkDataSetAttributes::SCALARS);
+  }
   if (!RunStage(chain.Optimizer, Stage::Optimizer, bar, messages, 4 - first, count))
   {
     return Failed;
   }
+  PrintFlipCounts(chain.Optimizer->GetOutput());
   return FinishMesh(chain.Optimizer->GetOutput(), s);
 #else
   return Failed; // not reached: ValidateOutputs refuses stages this build lacks
@@ -525,6 +629,7 @@ int MeshGrid(vtkUnstructuredGrid* grid,
     {
       return Failed;
     }
+    PrintFlipCounts(chain.Optimizer->GetOutput());
     return FinishMesh(chain.Optimizer->GetOutput(), s);
   }
 #endif
@@ -542,7 +647,16 @@ int main(int argc, char* argv[])
   Chain chain;
   voxeltet::CommandLine cli;
   AddGeneralOptions(cli, settings);
+#ifdef VOXELTET_HAS_DENSITY
+  AddDensityOptions(cli, chain.Density);
+#endif
   AddClusteringOptions(cli, chain.Clustering);
+#ifdef VOXELTET_HAS_DUAL
+  AddDualOptions(cli, chain.Dual);
+#endif
+#ifdef VOXELTET_HAS_FLIPS
+  AddOptimizerOptions(cli, chain.Optimizer);
+#endif
   std::string error;
   if (!cli.Parse(argc, argv, error))
   {
@@ -554,6 +668,13 @@ int main(int argc, char* argv[])
     PrintUsage(cli);
     return Success;
   }
+#ifdef VOXELTET_HAS_DENSITY
+  if (!cli.WasGiven("number-of-vertices"))
+  {
+    // The density predicts the vertex budget of the clustering unless told otherwise.
+    chain.Density->SetNumberOfVertices(chain.Clustering->GetNumberOfClusters());
+  }
+#endif
   voxeltet::InputData input;
   if (!ValidateSettings(cli, settings, error))
   {

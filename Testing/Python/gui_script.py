@@ -34,8 +34,12 @@ try:
     simple.Render(view)
     simple.SaveScreenshot(os.path.join(out, "screenshot.png"), view, ImageResolution=[800, 600])
     # What the Pipeline Browser lists: the registered sources.
-    result["pipeline"] = sorted(name for name, _ in simple.GetSources().keys())
+    sources = simple.GetSources()
+    result["pipeline"] = sorted(name for name, _ in sources.keys())
     result["made"] = [p.GetXMLName() for p in made]
+    # The name under which each filter of the chain is registered (shown in the browser).
+    result["registered"] = [next((n for (n, _), q in sources.items() if q == p), None)
+                            for p in made]
     info = last.GetDataInformation()
     result["cells"] = info.GetNumberOfCells()
     result["points"] = info.GetNumberOfPoints()

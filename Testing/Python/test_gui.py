@@ -40,9 +40,8 @@ check(os.path.isfile(result_path), "the GUI script ran and wrote its result\n" +
 result = json.load(open(result_path))
 check(result["ok"], "the chain ran in the GUI\n%s" % result.get("error", ""))
 print("GUI pipeline:", result["pipeline"], "| stages:", result["made"])
-for stage in result["made"]:
-    check(any(name.startswith(stage) or stage in name for name in result["pipeline"]),
-          "%s appears in the pipeline browser" % stage)
+for stage, name in zip(result["made"], result["registered"]):
+    check(name in result["pipeline"], "%s appears in the pipeline browser as %s" % (stage, name))
 check(result["sites"] == clusters, "the clustering made %d sites" % result["sites"])
 if result["last"] != "DiscreteCVDClustering":
     check(result["cells"] > 0, "the mesh has %d tets" % result["cells"])

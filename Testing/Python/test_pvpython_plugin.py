@@ -35,6 +35,18 @@ if "CVDDualTetrahedralizer" in proxies:
     check(writer.Write() == 1, "the fetched mesh is written to %s" % path)
     print(check_mesh_with_cli(path))
     print("chain %s: %d tets" % (" -> ".join(p.GetXMLName() for p in made), tets))
+    # The one-click compound filter gives the same mesh as the four filters one by one.
+    from voxeltet_chain import function_name
+    check(function_name("VoxelTetMesher") in ns, "the plugin defines the VoxelTet Mesher")
+    reader = simple.XMLImageDataReader(FileName=[volume])
+    mesher = ns[function_name("VoxelTetMesher")](Input=reader)
+    mesher.NumberOfVertices = N
+    mesher.Seed = 3
+    mesher.UpdatePipeline()
+    one_click = servermanager.Fetch(mesher)
+    check(one_click.GetNumberOfCells() == tets and one_click.GetNumberOfPoints() ==
+          grid.GetNumberOfPoints(), "VoxelTetMesher gives the chain's mesh (%d tets)"
+          % one_click.GetNumberOfCells())
 else:
     print("this build has no CVDDualTetrahedralizer: the chain ends at the clustering")
 finish(folder)
