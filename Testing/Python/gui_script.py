@@ -20,15 +20,23 @@ try:
     clusters = int(os.environ["VOXELTET_GUI_CLUSTERS"])
     last, clustering, made = run_chain(ns, simple, os.environ["VOXELTET_GUI_VOLUME"], clusters)
     view = simple.GetActiveViewOrCreate("RenderView")
-    display = simple.Show(last, view)
     if last is clustering:
+        display = simple.Show(last, view)
         display.SetRepresentationType("Slice")  # a slice through the clusters
         simple.ColorBy(display, ("POINTS", "ClusterId"))
     else:
+        # Half of the mesh, whole tets (crinkle clip), so that both materials show.
+        clip = simple.Clip(Input=last)
+        clip.ClipType = "Plane"
+        clip.ClipType.Normal = [0.0, 1.0, 0.0]
+        clip.Crinkleclip = 1
+        clip.Invert = 0  # keep y > 0: the camera (at y < 0) looks at the cut
+        display = simple.Show(clip, view)
+        simple.Hide3DWidgets(proxy=clip.ClipType)
         display.SetRepresentationType("Surface With Edges")
         simple.ColorBy(display, ("CELLS", "MaterialId"))
     display.RescaleTransferFunctionToDataRange(True, False)
-    view.CameraPosition = [300, -400, 250]
+    view.CameraPosition = [250, -450, 200]
     view.CameraViewUp = [0, 0, 1]
     view.ResetCamera()
     simple.Render(view)

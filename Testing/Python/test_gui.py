@@ -12,8 +12,8 @@ import sys
 from voxeltet_testing import check, finish, make_volume, plugin_path, work_dir
 
 folder = work_dir("gui")
-volume = make_volume("two-materials", 24, os.path.join(folder, "two-materials-24.vti"))
-clusters = 300
+volume = make_volume("two-materials", 32, os.path.join(folder, "two-materials-32.vti"))
+clusters = 600
 env = dict(os.environ)
 env.update({
     "PV_PLUGIN_PATH": os.path.dirname(plugin_path()),
