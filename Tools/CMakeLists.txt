@@ -48,6 +48,11 @@ add_executable(voxeltet-bench-clustering BenchClustering.cxx)
 target_link_libraries(voxeltet-bench-clustering PRIVATE voxeltet_core)
 target_compile_options(voxeltet-bench-clustering PRIVATE ${voxeltet_warnings})
 
+# voxeltet-bench-dual: meshing time and raw-mesh quality of the dual on the paper's three cases.
+add_executable(voxeltet-bench-dual BenchDual.cxx)
+target_link_libraries(voxeltet-bench-dual PRIVATE voxeltet_core)
+target_compile_options(voxeltet-bench-dual PRIVATE ${voxeltet_warnings})
+
 # voxeltet-bench-density: time and peak memory (VmHWM) of the density core at 100^3 and 200^3.
 add_executable(voxeltet-bench-density BenchDensity.cxx)
 target_link_libraries(voxeltet-bench-density PRIVATE voxeltet_core)
