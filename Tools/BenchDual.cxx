@@ -51,13 +51,17 @@ bool RunCase(const Case& c, int threads, int repeat)
   voxeltet::DualParameters dp;
   dp.NumberOfThreads = threads;
   voxeltet::DualResult result;
-  double best = 1e300;
+  double best = 1e300, bestCpu = 1e300;
   for (int r = 0; r < std::max(1, repeat); ++r)
   {
+    // CPU time of all threads next to the wall time: on a shared machine the wall time also
+    // counts the waits for a core.
+    const std::clock_t cpu = std::clock();
     start = std::chrono::steady_clock::now();
     result =
       voxeltet::DualTetrahedralizer(dp).Run(grid, clustering.ClusterId, clustering.Sites, progress);
     best = std::min(best, Seconds(start));
+    bestCpu = std::min(bestCpu, static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC);
   }
   if (result.Reason != voxeltet::StopReason::Converged)
   {
