@@ -5,6 +5,7 @@
 #include "Common/SyntheticVolumes.h"
 #include "Density/MedialAxisDensity.h"
 
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,6 +18,15 @@
 
 namespace
 {
+/// CPU time (user + system, all threads) of this process so far, in seconds.
+double CpuSeconds()
+{
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+         1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
 /// Peak resident memory of this process in MiB (VmHWM of /proc/self/status).
 double PeakMemoryMiB()
 {
@@ -39,22 +49,25 @@ int RunCase(const std::string& volume, int n, int threads)
   voxeltet::MedialAxisDensityParameters parameters;
   parameters.NumberOfThreads = threads;
   voxeltet::Progress progress;
+  const double cpuStart = CpuSeconds();
   const auto start = std::chrono::steady_clock::now();
   const voxeltet::MedialAxisDensityResult result =
     voxeltet::MedialAxisDensity(parameters).Run(grid, {}, progress);
   const double seconds =
     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double cpu = CpuSeconds() - cpuStart;
   if (result.Reason != voxeltet::StopReason::Converged)
   {
     std::fprintf(stderr, "%s %d: %s\n", volume.c_str(), n, result.Message.c_str());
     return 1;
   }
-  std::printf("| %-9s | %4d^3 | %9zu | %7d | %8.3f | %9.1f | %9.1f | %8zu | %6d |\n",
+  std::printf("| %-9s | %4d^3 | %9zu | %7d | %8.3f | %7.3f | %9.1f | %9.1f | %8zu | %6d |\n",
     volume.c_str(),
     n,
     grid.Geometry.NumberOfVoxels(),
     threads,
     seconds,
+    cpu,
     before,
     PeakMemoryMiB(),
     result.NumberOfMedialVoxels,
@@ -76,8 +89,10 @@ int main(int argc, char** argv)
   {
     cases = { { "sphere", 100 }, { "dumbbell", 100 }, { "sphere", 200 }, { "dumbbell", 200 } };
   }
-  std::printf("| volume    | size   | voxels    | threads | time (s) | input MiB | peak MiB  | "
-              "medial   | rounds |\n|---|---|---|---|---|---|---|---|---|\n");
+  // Wall time, CPU time of all threads (on a loaded machine the wall time mostly waits), the
+  // peak before the run (the input volume) and after it.
+  std::printf("| volume    | size   | voxels    | threads | wall (s) | CPU (s) | input MiB | "
+              "peak MiB  | medial   | rounds |\n|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   int failures = 0;
   for (const auto& c : cases)

@@ -21,6 +21,13 @@ Point Minus(const Point& a, const Point& b)
   return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
 }
 
+/// A voxel's feature and the features of its neighbours at the same distance.
+struct TieSet
+{
+  std::array<Point, 7> Faces;
+  int Count = 0;
+};
+
 /// Everything a pair test needs: the feature point of every voxel, decoded once.
 struct PairTest
 {
@@ -71,12 +78,12 @@ struct PairTest
     // face of b, passes. The neighbours' features stand for the ties, except the partner's
     // (in a thin part the partner's face is the other side).
     {
-      const std::vector<Point> ta = Ties(a, ca, b), tb = Ties(b, cb, a);
-      for (const Point& fa : ta)
+      const TieSet ta = Ties(a, ca, b), tb = Ties(b, cb, a);
+      for (int x = 0; x < ta.Count; ++x)
       {
-        for (const Point& fb : tb)
+        for (int y = 0; y < tb.Count; ++y)
         {
-          if (!Opposite(fa, ca, fb, cb))
+          if (!Opposite(ta.Faces[x], ca, tb.Faces[y], cb))
           {
             return -1;
           }
@@ -94,12 +101,13 @@ struct PairTest
     return Dot(u, u) < ShallowDepth2;
   }
   /// The features of p and its 6-neighbours but `partner` that are as near to p as p's own.
-  std::vector<Point> Ties(std::size_t p, const Point& cp, std::size_t partner) const
+  TieSet Ties(std::size_t p, const Point& cp, std::size_t partner) const
   {
     const GridGeometry& g = Grid.Geometry;
     const Point own = Minus(Feature(p), cp);
     const double d2 = Dot(own, own), tolerance = 1e-6 * d2 + 1e-9;
-    std::vector<Point> ties{ Feature(p) };
+    TieSet ties;
+    ties.Faces[ties.Count++] = Feature(p);
     int c[3];
     g.IJK(p, c[0], c[1], c[2]);
     const std::size_t strides[3] = {
@@ -117,7 +125,7 @@ struct PairTest
         const Point v = Minus(Feature(q), cp);
         if (q != partner && Id[q] != NoFeature && std::abs(Dot(v, v) - d2) <= tolerance)
         {
-          ties.push_back(Feature(q));
+          ties.Faces[ties.Count++] = Feature(q);
         }
       }
     }
@@ -164,43 +172,58 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   PairTest test{ grid, distance.Feature, FaceIndexer(g), std::cos(pruningAngle * M_PI / 180.0) };
   const double coarsest = *std::max_element(g.Spacing.begin(), g.Spacing.end());
   test.ShallowDepth2 = ShallowDepth * ShallowDepth * coarsest * coarsest;
-  std::vector<std::uint8_t> medial(n, 0);
+  std::vector<std::uint8_t> medial(n, 0), pair(n, 0);
   const float halfCoarsest = static_cast<float>(0.5 * coarsest * (1 + 1e-6));
-  const std::size_t strides[3] = { 1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1] };
+  // Only a voxel with a boundary face (at half a spacing) can be 1 voxel thin.
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int k = 0; k < g.Dims[2]; ++k)
     for (int j = 0; j < g.Dims[1]; ++j)
       for (int i = 0; i < g.Dims[0]; ++i)
       {
         const std::size_t p = g.Index(i, j, k);
-        if (distance.Feature[p] == NoFeature)
+        medial[p] = distance.Feature[p] != NoFeature && distance.Distance[p] <= halfCoarsest &&
+                        IsThinVoxel(grid, i, j, k)
+                      ? 1
+                      : 0;
+      }
+  // Each pair (p, p + e_a) once: pair[p] says which of the two it marks (1: p, 2: p + e_a),
+  // then every voxel gathers the marks of its two pairs along a (no concurrent writes).
+  const std::size_t strides[3] = { 1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1] };
+  for (int a = 0; a < 3; ++a)
+  {
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (int k = 0; k < g.Dims[2]; ++k)
+      for (int j = 0; j < g.Dims[1]; ++j)
+        for (int i = 0; i < g.Dims[0]; ++i)
         {
-          continue;
-        }
-        // Only a voxel with a boundary face (at half a spacing) can be 1 voxel thin.
-        bool mark = distance.Distance[p] <= halfCoarsest && IsThinVoxel(grid, i, j, k);
-        const Point cp = test.Centre(i, j, k);
-        for (int a = 0; a < 3 && !mark; ++a)
-        {
-          for (int s = -1; s <= 1 && !mark; s += 2)
+          const std::size_t p = g.Index(i, j, k);
+          int nb[3] = { i, j, k };
+          ++nb[a];
+          pair[p] = 0;
+          const std::size_t q = p + strides[a];
+          if (nb[a] >= g.Dims[a] || distance.Feature[p] == distance.Feature[q] ||
+              distance.Feature[p] == NoFeature || distance.Feature[q] == NoFeature ||
+              grid.Material[p] != grid.Material[q])
           {
-            int nb[3] = { i, j, k };
-            nb[a] += s;
-            if (nb[a] < 0 || nb[a] >= g.Dims[a])
-            {
-              continue;
-            }
-            const std::size_t q = s > 0 ? p + strides[a] : p - strides[a];
-            const bool valid =
-              grid.Material[q] == grid.Material[p] && distance.Feature[q] != NoFeature;
-            const Point cq = test.Centre(nb[0], nb[1], nb[2]);
-            // Canonical order: the lower index first; p is marked when the pair says so.
-            mark =
-              s > 0 ? test.Marks(p, cp, q, cq, valid) == 0 : test.Marks(q, cq, p, cp, valid) == 1;
+            continue;
+          }
+          const int marked =
+            test.Marks(p, test.Centre(i, j, k), q, test.Centre(nb[0], nb[1], nb[2]), true);
+          pair[p] = static_cast<std::uint8_t>(marked + 1);
+        }
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (int k = 0; k < g.Dims[2]; ++k)
+      for (int j = 0; j < g.Dims[1]; ++j)
+        for (int i = 0; i < g.Dims[0]; ++i)
+        {
+          const std::size_t p = g.Index(i, j, k);
+          const int c[3] = { i, j, k };
+          if (pair[p] == 1 || (c[a] > 0 && pair[p - strides[a]] == 2))
+          {
+            medial[p] = 1;
           }
         }
-        medial[p] = mark ? 1 : 0;
-      }
+  }
   return medial;
 }
 } // namespace voxeltet

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 namespace voxeltet
 {
@@ -19,8 +20,8 @@ constexpr int MaximumSizingRounds = 50;
 /// and its weight lfs(y).
 struct SizingSite
 {
-  std::int16_t I = 0, J = 0, K = 0;
-  float Weight = 0;
+  std::int16_t I, J, K;
+  float Weight;
 };
 
 /// Deterministic sum over the voxels: fixed partials per slab k, added in order.
@@ -162,13 +163,13 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
   DistanceField distance = BoundaryDistanceTransform(grid, threads);
   result.NumberOfBoundaryFaces = distance.NumberOfBoundaryFaces;
   result.LocalFeatureSize.assign(n, 0.0f);
-  result.MedialAxis.assign(n, 0);
   bool uniform = this->Parameters.Uniform;
   if (result.NumberOfBoundaryFaces == 0)
   {
     // One label fills the whole image: no feature anywhere. The documented result is
     // Distance = -1 and a uniform density.
     result.Distance.assign(n, -1.0f);
+    result.MedialAxis.assign(n, 0);
     uniform = true;
     result.Message = "the volume has no boundary (a single label and no background): the "
                      "density is uniform";
@@ -273,15 +274,17 @@ struct Sizing
 {
   const LabelGrid& Grid;
   double K;
-  std::vector<float> H;
-  std::vector<SizingSite> Site;
+  // Uninitialised on purpose: only domain voxels are written and read, so the pages of the
+  // background are never touched (no zero fill of 16 bytes per voxel).
+  std::unique_ptr<float[]> H;
+  std::unique_ptr<SizingSite[]> Site;
   std::array<std::vector<std::atomic<std::uint8_t>>, 3> Dirty;
 
   Sizing(const LabelGrid& grid, double k)
     : Grid(grid)
     , K(k)
-    , H(grid.Geometry.NumberOfVoxels(), 0.0f)
-    , Site(grid.Geometry.NumberOfVoxels())
+    , H(new float[grid.Geometry.NumberOfVoxels()])
+    , Site(new SizingSite[grid.Geometry.NumberOfVoxels()])
   {
     const auto& d = grid.Geometry.Dims;
     const std::size_t lines[3] = {
