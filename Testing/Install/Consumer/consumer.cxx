@@ -1,13 +1,17 @@
 // Uses the installed VoxelTet module as another application would: a labeled image through
-// vtkDiscreteCVDClustering (and the tetrahedralizer when the installed module has it).
+// vtkDiscreteCVDClustering, then through the whole chain (when the installed module has it).
 // Prints VOXELTET-OK when the outputs are right, exits 1 otherwise.
 #include <vtkDiscreteCVDClustering.h>
-#if __has_include(<vtkCVDDualTetrahedralizer.h>)
+#if __has_include(<vtkCVDDualTetrahedralizer.h>) && __has_include(<vtkTetFlipOptimizer.h>) &&   \
+  __has_include(<vtkVoxelMedialAxisDensity.h>)
 #include <vtkCVDDualTetrahedralizer.h>
+#include <vtkTetFlipOptimizer.h>
 #include <vtkUnstructuredGrid.h>
-#define CONSUMER_HAS_DUAL 1
+#include <vtkVoxelMedialAxisDensity.h>
+#define CONSUMER_HAS_CHAIN 1
 #endif
 
+#include <vtkCellData.h>
 #include <vtkDataArray.h>
 #include <vtkImageData.h>
 #include <vtkIntArray.h>
@@ -71,15 +75,27 @@ int main()
     return Fail("not 20 clusters");
   }
   std::cout << "clustering: " << clusters.size() << " clusters\n";
-#ifdef CONSUMER_HAS_DUAL
+#ifdef CONSUMER_HAS_CHAIN
+  // The whole chain, as the user guide's C++ snippet shows it.
+  vtkNew<vtkVoxelMedialAxisDensity> density;
+  density->SetInputData(image);
+  vtkNew<vtkDiscreteCVDClustering> meshClustering;
+  meshClustering->SetInputConnection(density->GetOutputPort());
+  meshClustering->SetNumberOfClusters(40);
   vtkNew<vtkCVDDualTetrahedralizer> dual;
-  dual->SetInputConnection(clustering->GetOutputPort(0));
-  dual->Update();
-  if (dual->GetOutput()->GetNumberOfCells() == 0)
+  dual->SetInputConnection(meshClustering->GetOutputPort(0));
+  vtkNew<vtkTetFlipOptimizer> optimizer;
+  optimizer->SetInputConnection(dual->GetOutputPort());
+  optimizer->SetImageConnection(meshClustering->GetOutputPort(0));
+  optimizer->Update();
+  vtkUnstructuredGrid* mesh = optimizer->GetOutput();
+  if (mesh->GetNumberOfCells() == 0 || mesh->GetNumberOfPoints() != 40 ||
+      !mesh->GetCellData()->GetArray("MaterialId"))
   {
-    return Fail("the tetrahedralizer made no tets");
+    return Fail("the chain did not make a 40-vertex mesh with MaterialId");
   }
-  std::cout << "mesh: " << dual->GetOutput()->GetNumberOfCells() << " tets\n";
+  std::cout << "mesh: " << mesh->GetNumberOfPoints() << " vertices, " << mesh->GetNumberOfCells()
+            << " tets\n";
 #endif
   std::cout << "VOXELTET-OK\n";
   return 0;
