@@ -1,11 +1,14 @@
 // voxeltet-bench-clustering: the clustering time of the paper's three cases (sphere of diameter
 // 200 mm, uniform density): 50^3 -> 500, 100^3 -> 4000, 200^3 -> 36000 clusters (paper:
 // 2.42 s, 34.13 s, 271.96 s). Each case runs in its own process (this program re-executes
-// itself with --case), so that its peak RSS (VmHWM) is its own.
+// itself with --case), so that its peak RSS (VmHWM) is its own. Time is wall-clock time of
+// DiscreteCVD::Run, CPU its user + system time over all threads (a loaded machine shows in the
+// gap between the two).
 // Usage: voxeltet-bench-clustering [--threads T] [--passes P] [--seed S]
 #include "Clustering/DiscreteCVD.h"
 #include "Common/SyntheticVolumes.h"
 
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -49,19 +52,29 @@ int RunCase(int index, const voxeltet::ClusteringParameters& base)
   voxeltet::ClusteringParameters parameters = base;
   parameters.NumberOfClusters = c.Clusters;
   voxeltet::Progress progress;
+  rusage before{};
+  getrusage(RUSAGE_SELF, &before);
+  const double cpuBefore = before.ru_utime.tv_sec + before.ru_stime.tv_sec +
+                           1e-6 * (before.ru_utime.tv_usec + before.ru_stime.tv_usec);
   const auto start = std::chrono::steady_clock::now();
   const voxeltet::ClusteringResult result =
     voxeltet::DiscreteCVD(parameters).Run(grid, {}, progress);
   const double seconds =
     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double rss = PeakRss();
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const double cpu = usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+                     1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) - cpuBefore;
   const double voxels = static_cast<double>(grid.Geometry.NumberOfVoxels());
-  std::printf("| %d^3 | %zu | %d | %zu | %.2f | %.2f | %.1fx | %d | %s | %.6g | %.1f | %.1f |\n",
+  std::printf(
+    "| %d^3 | %zu | %d | %zu | %.2f | %.2f | %.2f | %.1fx | %d | %s | %.6g | %.1f | %.1f |\n",
     c.Size,
     grid.NumberOfDomainVoxels(),
     c.Clusters,
     result.Sites.size(),
     seconds,
+    cpu,
     c.PaperSeconds,
     c.PaperSeconds / seconds,
     result.NumberOfPasses,
@@ -112,9 +125,9 @@ int main(int argc, char** argv)
   {
     return RunCase(onlyCase, parameters);
   }
-  std::printf("| input | domain voxels | N | sites | time (s) | paper (s) | speed-up | passes | "
-              "stop | final energy (mm^5) | peak RSS (MiB) | bytes/voxel |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| input | domain voxels | N | sites | time (s) | CPU (s) | paper (s) | speed-up | "
+              "passes | stop | final energy (mm^5) | peak RSS (MiB) | bytes/voxel |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   int failures = 0;
   for (int index = 0; index < 3; ++index)

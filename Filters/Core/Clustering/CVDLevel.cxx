@@ -293,6 +293,24 @@ double CVDLevel::Energy(const ClusterSums& c, const Element* e, int sign) const
   return Q - 2 * Dot(z, S) + M * Dot(z, z);
 }
 
+double CVDLevel::Delta(const ClusterSums& c, const Element& e, int sign) const
+{
+  // E(C_i with e added or removed) - E_i. An interior voxel leaves a constrained site where it
+  // is (the change is then its own term) and moves a centroid G by a known amount:
+  // E(C + p) - E(C) = m M / (M + m) |gamma_p - G|^2, and likewise for a removal. These closed
+  // forms are also free of the cancellation of Q - 2 z.S + M |z|^2.
+  if (e.cls >= 2 || c.Size + sign <= 0)
+  {
+    return Energy(c, &e, sign) - c.E;
+  }
+  if (c.Constrained && Constrain)
+  {
+    return sign * e.m * Dist2(e.g, c.Z);
+  }
+  const Vec3 centroid{ c.S[0] / c.M, c.S[1] / c.M, c.S[2] / c.M };
+  return sign * e.m * c.M / (c.M + sign * e.m) * Dist2(e.g, centroid);
+}
+
 double CVDLevel::TotalEnergy() const
 {
   double total = 0;
@@ -973,7 +991,7 @@ bool CVDLevel::TryMoves(std::size_t p, int slab, std::uint64_t& counter)
   LevelGrid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
   const Element ep = MakeElement(p, ijk);
   const double inf = std::numeric_limits<double>::infinity();
-  const double eiWithoutP = Clusters[ci].Size > 1 ? Energy(Clusters[ci], &ep, -1) : inf;
+  const double eiWithoutP = Clusters[ci].Size > 1 ? Delta(Clusters[ci], ep, -1) : inf;
   std::int32_t seen[6];
   double ejWithP[6];
   int distinct = 0;
@@ -1003,13 +1021,13 @@ bool CVDLevel::TryMoves(std::size_t p, int slab, std::uint64_t& counter)
       if (slot == distinct) // E(C_j + p) once per neighbouring cluster
       {
         seen[distinct] = cj;
-        ejWithP[distinct++] = Energy(Cj, &ep, 1);
+        ejWithP[distinct++] = Delta(Cj, ep, 1);
       }
       const double base = Ci.E + Cj.E;
-      const double tolerance = 1e-12 * std::abs(base); // no cycling on rounding noise
-      const double movePToJ = eiWithoutP + ejWithP[slot] - base;
+      const double tolerance = 1e-11 * std::abs(base); // no cycling on rounding noise
+      const double movePToJ = eiWithoutP + ejWithP[slot];
       const Element eq = MakeElement(q, qijk);
-      const double moveQToI = Cj.Size > 1 ? Energy(Cj, &eq, -1) + Energy(Ci, &eq, 1) - base : inf;
+      const double moveQToI = Cj.Size > 1 ? Delta(Cj, eq, -1) + Delta(Ci, eq, 1) : inf;
       const bool pFirst = movePToJ <= moveQToI;
       for (int option = 0; option < 2; ++option)
       {
@@ -1069,8 +1087,50 @@ bool CVDLevel::CanRemove(std::size_t p)
   {
     return n == 1;
   }
-  return LocallyConnected(p, c, 1) || LocallyConnected(p, c, 2) ||
-         GloballyConnected(p, c, targets, n);
+  return BlockConnected(p, c) || LocallyConnected(p, c, 2) || GloballyConnected(p, c, targets, n);
+}
+
+bool CVDLevel::BlockConnected(std::size_t p, std::int32_t c) const
+{
+  // The radius-1 test with bit masks: bit x + 3y + 9z of the 3x3x3 block around p, flooded
+  // along the 6 directions (masks stop the x and y shifts from wrapping).
+  std::uint32_t in = 0;
+  if (Flags[p] & Border)
+  {
+    return LocallyConnected(p, c, 1);
+  }
+  for (int z = 0, bit = 0; z < 3; ++z)
+  {
+    for (int y = 0; y < 3; ++y)
+    {
+      const std::size_t row = p + (y - 1) * Stride[1] + (z - 1) * Stride[2] - 1;
+      for (int x = 0; x < 3; ++x, ++bit)
+      {
+        in |= static_cast<std::uint32_t>(ClusterId[row + x] == c) << bit;
+      }
+    }
+  }
+  in &= ~(1u << 13);
+  constexpr std::uint32_t notX0 = 0x6DB6DB6u; // x != 0
+  constexpr std::uint32_t notX2 = 0x36DB6DBu; // x != 2
+  constexpr std::uint32_t notY0 = 0x7E3F1F8u; // y != 0
+  constexpr std::uint32_t notY2 = 0x0FC7E3Fu; // y != 2
+  constexpr std::uint32_t faces =
+    (1u << 4) | (1u << 10) | (1u << 12) | (1u << 14) | (1u << 16) | (1u << 22);
+  const std::uint32_t targets = in & faces;
+  std::uint32_t reached = targets & (~targets + 1); // the lowest face neighbour
+  for (;;)
+  {
+    const std::uint32_t grown = reached | ((reached & notX2) << 1) | ((reached & notX0) >> 1) |
+                                ((reached & notY2) << 3) | ((reached & notY0) >> 3) |
+                                (reached << 9) | (reached >> 9);
+    const std::uint32_t next = grown & in;
+    if (next == reached)
+    {
+      return (reached & targets) == targets;
+    }
+    reached = next;
+  }
 }
 
 bool CVDLevel::LocallyConnected(std::size_t p, std::int32_t c, int radius) const

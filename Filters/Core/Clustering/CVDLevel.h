@@ -99,6 +99,8 @@ public:
   /// The sorted distinct labels of voxel p and its 6 neighbours (outside = Outside).
   int NeighbourhoodLabels(std::size_t p, const int ijk[3], std::int32_t labels[7]) const;
   double Energy(const ClusterSums& c, const Element* e, int sign) const;
+  /// E(c with e added (sign 1) or removed (sign -1)) - E(c).
+  double Delta(const ClusterSums& c, const Element& e, int sign) const;
   /// Recomputes the cached site choice and energy of a cluster after its sums changed.
   void Refresh(ClusterSums& c) const;
 
@@ -117,6 +119,7 @@ private:
   void Move(std::size_t p, const Element& e, std::int32_t to, std::uint64_t stamp);
   bool CanRemove(std::size_t p);
   bool LocallyConnected(std::size_t p, std::int32_t c, int radius) const;
+  bool BlockConnected(std::size_t p, std::int32_t c) const;
   bool GloballyConnected(std::size_t p, std::int32_t c, const std::size_t* targets, int n);
   std::vector<std::size_t> CollectCluster(std::size_t start);
   void GrowInto(std::vector<std::size_t> front);
