@@ -122,3 +122,35 @@ def count_tets(grid):
     n = grid.GetNumberOfCells()
     tets = sum(1 for i in range(n) if grid.GetCellType(i) == 10)
     return tets, tets == n
+
+
+def check_screenshot(png, size=(800, 600)):
+    """A real picture: the expected size and many colours (a blank window has one or two)."""
+    from vtkmodules.vtkIOImage import vtkPNGReader
+    check(os.path.isfile(png), "the screenshot %s exists" % png)
+    reader = vtkPNGReader()
+    reader.SetFileName(png)
+    reader.Update()
+    image = reader.GetOutput()
+    check(image.GetDimensions()[:2] == size, "the screenshot is %dx%d" % size)
+    scalars = image.GetPointData().GetScalars()
+    step = 7  # a sample of the pixels is enough to tell a picture from a blank window
+    colours = {scalars.GetTuple(i)[:3] for i in range(0, scalars.GetNumberOfTuples(), step)}
+    check(len(colours) >= 20, "the screenshot has %d colours" % len(colours))
+
+
+def run_gui(arguments, env, timeout=240):
+    """paraview under xvfb-run in its own session (killed whole on timeout); returns the log."""
+    import signal
+    xvfb = shutil.which("xvfb-run")
+    check(xvfb is not None, "xvfb-run is installed")
+    command = [xvfb, "-a", "-s", "-screen 0 1400x900x24", "paraview", "--dr"] + arguments
+    gui = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           text=True, start_new_session=True)
+    try:
+        log, _ = gui.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(gui.pid, signal.SIGKILL)  # xvfb-run, Xvfb and paraview
+        log, _ = gui.communicate()
+        check(False, "the GUI finished within %d s" % timeout, log)
+    return gui.returncode, log
