@@ -131,4 +131,25 @@ if "vtkCVDDualTetrahedralizer" in available_stages():
     check(len(gtets) == n and all(signed_volume(*(nodes[i] for i in ids)) > 0 for _, ids in gtets),
           "the chain's .msh has the %d tets, all positive" % n)
     check(any(v.startswith("interface_1_2") for v in names.values()), "it has interface_1_2")
+
+    # Same input and seed: the same file, whatever the thread count.
+    one_thread = os.path.join(folder, "one-thread.msh")
+    code, out2, err = run_cli([vti, "-n", "200", "-q", "--number-of-threads", "1", "-o",
+                               one_thread])
+    check(code == 0, "the run with one thread succeeds", out2 + err)
+    check(open(one_thread).read() == open(base + ".msh").read(),
+          "one thread and all threads write the same .msh")
+
+    # The intermediate stages write images.
+    for stage, array in (("density", "Density"), ("clustering", "ClusterId")):
+        image_path = os.path.join(folder, stage + ".vti")
+        code, out3, err = run_cli([vti, "-n", "200", "-q", "--stage", stage, "-o", image_path])
+        check(code == 0, "--stage %s writes %s" % (stage, image_path), out3 + err)
+        from voxeltet_formats import read_vti
+        check(read_vti(image_path).GetPointData().GetArray(array) is not None,
+              "the %s image has %s" % (stage, array))
+    code, out4, err = run_cli([vti, "-n", "200", "-q", "--stage", "dual", "-o",
+                               os.path.join(folder, "dual.vtu")])
+    check(code == 0 and "optimizer:" not in out4 and "validity: valid" in out4,
+          "--stage dual stops before the optimizer with a valid mesh", out4 + err)
 finish(folder)
