@@ -31,6 +31,9 @@ if (VOXELTET_BUILD_PLUGIN)
       "VOXELTET_PLUGIN=$<TARGET_FILE:VoxelTetPlugin>")
     set_property(TEST Python.${voxeltet_plugin_test} PROPERTY TIMEOUT 300)
   endforeach ()
+  # Two `xvfb-run -a` started at the same instant can pick the same display: one at a time.
+  set_property(TEST Python.PluginChainInGui Python.PluginMesherFromGuiMenu PROPERTY
+    RESOURCE_LOCK voxeltet_xvfb)
   # The GUI test keeps its screenshot here (Documentation/ shows a copy of it).
   set_property(TEST Python.PluginChainInGui APPEND PROPERTY ENVIRONMENT
     "VOXELTET_SCREENSHOT=${CMAKE_BINARY_DIR}/Testing/voxeltet-gui.png")
