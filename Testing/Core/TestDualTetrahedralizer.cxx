@@ -619,3 +619,30 @@ TEST(DualTetrahedralizer, RealClusteringOfTheSphereAgreesWithItsDual)
   EXPECT_LT(r.Statistics.MisplacedVoxelFraction, 0.06);
   EXPECT_LT(HausdorffToSphere(r.Mesh, 100.0), 0.01 * 200.0 * std::sqrt(3.0));
 }
+
+TEST(DualTetrahedralizer, RandomBlobVolumesClusteredByTheCoreGiveValidMeshes)
+{
+  // The clustering core on every tenth of the 200 random volumes above (all 200 take ~7 s of
+  // CPU, too long for the suite; they passed on 2026-12-14 with no fallback repair).
+  for (std::uint32_t seed = 1; seed <= 200; seed += 10)
+  {
+    const int n = 16 + static_cast<int>(seed % 3) * 4;
+    const LabelGrid grid = MakeRandomBlobs(n, 1 + static_cast<int>(seed % 4), seed);
+    if (grid.NumberOfDomainVoxels() < 64)
+    {
+      continue;
+    }
+    ClusteringParameters cp;
+    cp.NumberOfClusters = 40 + static_cast<int>(seed % 5) * 30;
+    cp.Seed = seed;
+    Progress progress;
+    const ClusteringResult cr = DiscreteCVD(cp).Run(grid, {}, progress);
+    SCOPED_TRACE(seed);
+    ASSERT_NE(cr.Reason, StopReason::Error) << cr.Message;
+    ExpectValid(Mesh(grid, { cr.ClusterId, cr.Sites }), cr.Sites.size());
+    if (HasFailure())
+    {
+      break;
+    }
+  }
+}
