@@ -37,4 +37,9 @@ if (VOXELTET_BUILD_PLUGIN)
   # The GUI test keeps its screenshot here (Documentation/ shows a copy of it).
   set_property(TEST Python.PluginChainInGui APPEND PROPERTY ENVIRONMENT
     "VOXELTET_SCREENSHOT=${CMAKE_BINARY_DIR}/Testing/voxeltet-gui.png")
+  # The density filter's proxy in pvpython: defaults, range domains, arrays, an error.
+  voxeltet_python_test(Python.DensityPluginInPvpython test_density_plugin.py
+    ${PVPYTHON_EXECUTABLE})
+  set_property(TEST Python.DensityPluginInPvpython APPEND PROPERTY ENVIRONMENT
+    "VOXELTET_PLUGIN=$<TARGET_FILE:VoxelTetPlugin>")
 endif ()
