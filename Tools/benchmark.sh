@@ -5,11 +5,11 @@
 # $BUILD_DIR/benchmark/results.md, .csv) and the quality histograms (Documentation/images/).
 #   Tools/benchmark.sh                      all cases (the 512^3 case needs ~16 GB and minutes)
 #   Tools/benchmark.sh --cases sphere-50,sphere-100 --meshers voxeltet,cgal
-# Environment: BUILD_DIR (default build).
+# Environment: BUILD_DIR (default build), OUT_DIR (default $BUILD_DIR/benchmark).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build="${BUILD_DIR:-build}"
-out="$build/benchmark"
+out="${OUT_DIR:-$build/benchmark}"
 
 missing=()
 command -v tetgen >/dev/null || missing+=(tetgen)

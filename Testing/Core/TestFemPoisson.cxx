@@ -121,7 +121,7 @@ TEST(FemPoisson, KuhnBallMeshesAreValid)
 TEST(FemPoisson, L2ErrorDecreasesAtSecondOrderUnderRefinement)
 {
   std::vector<double> errors;
-  for (int n : { 8, 16, 32 })
+  for (int n : { 6, 12, 24 })
   {
     voxeltet::PoissonParameters p;
     p.Radius = 1.0;
@@ -131,7 +131,7 @@ TEST(FemPoisson, L2ErrorDecreasesAtSecondOrderUnderRefinement)
     EXPECT_EQ(r.BoundaryVertices, static_cast<std::size_t>(6 * n * n + 2));
     errors.push_back(r.L2Error);
   }
-  // Measured orders 1.957 (8 -> 16) and 1.986 (16 -> 32): build-bench/bin/TestFemPoisson,
+  // Measured orders 1.930 (6 -> 12) and 1.978 (12 -> 24): build-bench/bin/TestFemPoisson,
   // 2026-12-14. The band excludes first order and the 3+ of a wrong quadrature.
   for (std::size_t k = 1; k < errors.size(); ++k)
   {

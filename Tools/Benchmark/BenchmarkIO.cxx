@@ -130,7 +130,12 @@ void MatchMaterials(TetMesh& mesh, const std::vector<long long>& meshLabels, con
 
 long PeakMemoryKiB()
 {
-  std::ifstream status("/proc/self/status");
+  return PeakMemoryKiBOf(0);
+}
+
+long PeakMemoryKiBOf(int pid)
+{
+  std::ifstream status(pid > 0 ? "/proc/" + std::to_string(pid) + "/status" : "/proc/self/status");
   std::string line;
   while (std::getline(status, line))
   {

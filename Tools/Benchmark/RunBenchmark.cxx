@@ -1,8 +1,8 @@
 // voxeltet-benchmark: the side-by-side benchmark of issue 7. For each case it generates the
 // volume, runs every mesher in a child process of its own (VoxelTet's four cores through
 // voxeltet-bench-pipeline, CGAL Mesh_3 with and without perturb/exude, TetGen on a VTK surface),
-// takes the peak memory of that process (wait4's ru_maxrss, i.e. its VmHWM; the peers add
-// their own children's), reads the mesh back and measures it (MeshMeasures.h, FemPoisson.h).
+// takes the peak memory of that process (its VmHWM, which TetGen's peer combines with
+// tetgen's), reads the mesh back and measures it (MeshMeasures.h, FemPoisson.h).
 // It prints markdown tables (also <out>/results.md), writes <out>/results.csv and the per-tet
 // qualities <out>/qualities.csv for plot_quality.py. Not part of ctest: Tools/benchmark.sh.
 #include "BenchmarkIO.h"
@@ -200,7 +200,6 @@ bool RunMesher(const Settings& s,
       base + ".log");
     row.Stages = { { "surface", ResultValue(run, "time_surface") },
       { "tetgen", ResultValue(run, "time_tetgen") } };
-    row.PeakKiB = static_cast<long>(ResultValue(run, "peak_kib"));
   }
   else
   {
@@ -225,7 +224,10 @@ bool RunMesher(const Settings& s,
     row.Note = mesher + " failed: " + LastLines(run);
     return false;
   }
-  row.PeakKiB = std::max(row.PeakKiB, run.PeakKiB);
+  // The child's own VmHWM (after exec); wait4's ru_maxrss also counts this driver's pages at
+  // the fork, so it is only the fallback.
+  row.PeakKiB =
+    run.Results.count("peak_kib") ? static_cast<long>(ResultValue(run, "peak_kib")) : run.PeakKiB;
   for (const auto& st : row.Stages)
     row.Total += st.second;
   return true;

@@ -246,7 +246,7 @@ struct TetGenRun
   long PeakKiB = 0;
 };
 
-/// Runs tetgen as a child process (never linked: AGPL) and measures its time and max RSS.
+/// Runs tetgen as a child process (never linked: AGPL) and measures its time and peak memory.
 TetGenRun RunTetGen(const std::string& tetgen, const std::string& switches, const std::string& poly)
 {
   TetGenRun run;
@@ -258,12 +258,19 @@ TetGenRun RunTetGen(const std::string& tetgen, const std::string& switches, cons
       tetgen.c_str(), tetgen.c_str(), switches.c_str(), poly.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
+  // Poll tetgen's VmHWM until it exits (it only grows; the last reading misses at most the
+  // last 2 ms): wait4's ru_maxrss would count this process's pages too (fork).
   int status = 0;
   struct rusage usage;
-  if (pid < 0 || wait4(pid, &status, 0, &usage) != pid)
+  pid_t done = 0;
+  while (pid > 0 && (done = wait4(pid, &status, WNOHANG, &usage)) == 0)
+  {
+    run.PeakKiB = std::max(run.PeakKiB, voxeltet::PeakMemoryKiBOf(pid));
+    usleep(2000);
+  }
+  if (done != pid)
     return run;
   run.Seconds = voxeltet::Now() - start;
-  run.PeakKiB = usage.ru_maxrss;
   run.Ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
   return run;
 }
