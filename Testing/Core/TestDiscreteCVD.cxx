@@ -622,9 +622,13 @@ TEST(DiscreteCVD, AnisotropicSpacingGivesPhysicalSites)
 
 TEST(DiscreteCVD, ThinStructuresAndSeveralComponents)
 {
-  // A 1-voxel plate (lost by naive downsampling) and two separate balls.
+  // A 1-voxel plate, a thin rod and separate components.
   const LabelGrid plate = MakeVolume("thin-plate-1", 60);
   ExpectValidPartition(plate, Cluster(plate, 50), 50);
+  // The rod (radius 10 mm, about 2 voxels) thins out on the coarse level: the projection leaves
+  // fine voxels without a cluster, which the repair must hand out.
+  const LabelGrid dumbbell = MakeVolume("dumbbell", 50);
+  ExpectValidPartition(dumbbell, Cluster(dumbbell, 150), 150);
   LabelGrid dots;
   dots.Geometry.Dims = { 7, 1, 1 };
   const int raw[7] = { 1, 0, 1, 1, 0, 0, 2 };

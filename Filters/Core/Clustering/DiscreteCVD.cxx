@@ -32,9 +32,11 @@ ClusteringResult Failure(StopReason reason, const std::string& message)
   return result;
 }
 
-// The next coarser level: 2x2x2 blocks; a block is in the domain when any child is (so thin
-// parts survive), with the most frequent child material (ties: the smallest index), and the
-// density that keeps the block's mass equal to the sum of its children's masses.
+// The next coarser level: 2x2x2 blocks; a block is in the domain when at least half of its
+// children are (a dilated coarse domain pushes the boundary clusters outwards and ends in a
+// worse minimum; parts too thin to survive are grown into by the repair after projection), with
+// the most frequent child material (ties: the smallest index), and the density that keeps the
+// block's mass equal to the sum of its domain children's masses.
 void Coarsen(const LabelGrid& fine,
   const float* fineDensity,
   float fineFloor,
@@ -59,6 +61,7 @@ void Coarsen(const LabelGrid& fine,
     coarse.Geometry.IJK(c, I, J, K);
     std::int32_t labels[8];
     int count = 0;
+    int children = 0;
     float density = 0;
     for (int dz = 0; dz < 2; ++dz)
       for (int dy = 0; dy < 2; ++dy)
@@ -69,6 +72,7 @@ void Coarsen(const LabelGrid& fine,
           {
             continue;
           }
+          ++children;
           const std::size_t p = fine.Geometry.Index(i, j, k);
           if (fine.Material[p] != Outside)
           {
@@ -76,7 +80,7 @@ void Coarsen(const LabelGrid& fine,
             density += fineDensity ? std::max(fineDensity[p], fineFloor) : 1.0f;
           }
         }
-    if (count == 0)
+    if (2 * count < children)
     {
       continue;
     }
