@@ -86,6 +86,47 @@ ClusterSummary SummarizeClusters(const LabelGrid& grid,
   return summary;
 }
 
+// Site positions as distinct, noise-free points (see QuantizeSites, SeparateDuplicateSites).
+std::vector<Vec3> PrepareSites(const LabelGrid& grid,
+  const std::vector<ClusterSite>& sites,
+  const ClusterSummary& clusters,
+  DualStatistics& st)
+{
+  std::vector<Vec3> points(sites.size());
+  std::transform(
+    sites.begin(), sites.end(), points.begin(), [](const ClusterSite& s) { return s.Position; });
+  const auto& spacing = grid.Geometry.Spacing;
+  dual::QuantizeSites(points, std::min({ spacing[0], spacing[1], spacing[2] }));
+  st.MovedDuplicateSites = dual::SeparateDuplicateSites(points, clusters.Centroid);
+  return points;
+}
+
+// Label vote: each finite cell takes the dominant label of the voxel centres it covers.
+std::vector<std::int32_t> VoteLabels(const dual::CellComplex& complex,
+  const dual::CellCoverage& coverage,
+  DualStatistics& st)
+{
+  std::vector<std::int32_t> labels(complex.NumberOfCells(), Outside);
+  for (int c = 0; c < complex.NumberOfCells(); ++c)
+  {
+    if (!complex.IsInfinite(c))
+    {
+      ++st.DelaunayTets;
+      labels[c] = dual::DominantLabel(coverage, c);
+      st.LabelledTets += labels[c] >= 0 ? 1 : 0;
+    }
+  }
+  return labels;
+}
+
+void CopyCounts(const dual::RepairCounts& counts, DualStatistics& st)
+{
+  st.RelabelledTets = counts.RelabelledTets;
+  st.LocalRepairs = counts.LocalRepairs;
+  st.FallbackRepairs = counts.FallbackRepairs;
+  st.RescuedSites = counts.RescuedSites;
+}
+
 TetMesh ExtractMesh(const dual::CellComplex& complex, const std::vector<std::int32_t>& labels)
 {
   TetMesh mesh;
@@ -192,12 +233,7 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   // 1. Sites as distinct points, then their Delaunay triangulation (exact predicates).
   progress.Report(0.0, "Triangulating the sites");
   const ClusterSummary clusters = SummarizeClusters(grid, clusterId, sites);
-  std::vector<Vec3> points(sites.size());
-  std::transform(
-    sites.begin(), sites.end(), points.begin(), [](const ClusterSite& s) { return s.Position; });
-  const auto& spacing = grid.Geometry.Spacing;
-  dual::QuantizeSites(points, std::min({ spacing[0], spacing[1], spacing[2] }));
-  st.MovedDuplicateSites = dual::SeparateDuplicateSites(points, clusters.Centroid);
+  const std::vector<Vec3> points = PrepareSites(grid, sites, clusters, st);
   if (st.MovedDuplicateSites > 0)
   {
     warnings << st.MovedDuplicateSites << " sites coincided with another and were moved slightly; ";
@@ -216,16 +252,7 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   // 2. Label vote: each cell takes the dominant label of the voxel centres it covers.
   progress.Report(0.2, "Labelling the tetrahedra");
   const dual::CellCoverage coverage = dual::CoverVoxels(complex, grid, Parameters.NumberOfThreads);
-  std::vector<std::int32_t> labels(complex.NumberOfCells(), Outside);
-  for (int c = 0; c < complex.NumberOfCells(); ++c)
-  {
-    if (!complex.IsInfinite(c))
-    {
-      ++st.DelaunayTets;
-      labels[c] = dual::DominantLabel(coverage, c);
-      st.LabelledTets += labels[c] >= 0 ? 1 : 0;
-    }
-  }
+  std::vector<std::int32_t> labels = VoteLabels(complex, coverage, st);
   st.LabellingSeconds = Lap(clock);
   if (progress.ShouldStop())
   {
@@ -250,10 +277,7 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   {
     return fail(StopReason::Error, "the manifold repair left a pinched vertex (a bug)");
   }
-  st.RelabelledTets = counts.RelabelledTets;
-  st.LocalRepairs = counts.LocalRepairs;
-  st.FallbackRepairs = counts.FallbackRepairs;
-  st.RescuedSites = counts.RescuedSites;
+  CopyCounts(counts, st);
   if (counts.FallbackRepairs > 0)
   {
     warnings << counts.FallbackRepairs

@@ -359,6 +359,10 @@ void ManifoldRepair::Rescue(int v, RepairCounts& counts)
       bestScore = score;
     }
   }
+  if (best < 0)
+  {
+    return; // no finite cell: impossible in a 3D triangulation; the verification reports it
+  }
   Apply({ { best, material } }, counts);
   ++counts.RescuedSites;
 }
