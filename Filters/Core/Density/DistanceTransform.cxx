@@ -371,6 +371,14 @@ FaceIndexer::FaceIndexer(const GridGeometry& geometry)
 
 DistanceField BoundaryDistanceTransform(const LabelGrid& grid, int threads)
 {
+  DistanceWorkspace workspace;
+  return BoundaryDistanceTransform(grid, threads, workspace);
+}
+
+DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
+  int threads,
+  DistanceWorkspace& workspace)
+{
   threads = ResolveThreads(threads);
   const GridGeometry& geometry = grid.Geometry;
   const std::size_t n = geometry.NumberOfVoxels();
@@ -378,8 +386,10 @@ DistanceField BoundaryDistanceTransform(const LabelGrid& grid, int threads)
   DistanceField result;
   result.Distance.resize(n);
   result.Feature.resize(n);
-  std::vector<float> g(n);
-  std::vector<std::uint32_t> f(n);
+  std::vector<float>& g = workspace.G;
+  std::vector<std::uint32_t>& f = workspace.F;
+  g.resize(n);
+  f.resize(n);
   // One exact transform per face orientation (its sites lie on a lattice shifted by half a
   // voxel along that axis only), then the minimum over the three. The x- and y-face
   // transforms share their last pass: the z envelope of a minimum is the minimum of the

@@ -57,9 +57,20 @@ struct DistanceField
   std::size_t NumberOfBoundaryFaces = 0;
 };
 
+/// Scratch arrays (one float and one 32-bit value per voxel) that the steps of one run hand on
+/// to each other: fresh memory costs a page fault per 4 KiB on first touch, reused memory not.
+struct DistanceWorkspace
+{
+  std::vector<float> G;
+  std::vector<std::uint32_t> F;
+};
+
 /// The boundary set dO: every face between two 6-neighbours of different Material
 /// (Outside included). The image frame is not a boundary: the volume is cut there.
 /// threads <= 0: all cores. Exact: equals the brute-force minimum over all boundary faces.
+DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
+  int threads,
+  DistanceWorkspace& workspace);
 DistanceField BoundaryDistanceTransform(const LabelGrid& grid, int threads);
 
 /// Squared distance (physical) from each voxel centre to the nearest voxel with site[p] != 0,

@@ -16,14 +16,6 @@ namespace
 {
 constexpr int MaximumSizingRounds = 50;
 
-/// The site of the sizing field a voxel currently uses: a domain voxel y with a boundary face
-/// and its weight lfs(y).
-struct SizingSite
-{
-  std::int16_t I, J, K;
-  float Weight;
-};
-
 /// Deterministic sum over the voxels: fixed partials per slab k, added in order.
 template<typename Term>
 double SlabSum(const GridGeometry& g, int threads, Term&& term)
@@ -160,7 +152,8 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
     return progress.ShouldStop();
   };
   stop(0.0, "Distance transform");
-  DistanceField distance = BoundaryDistanceTransform(grid, threads);
+  DistanceWorkspace workspace; // handed from step to step (see DistanceWorkspace)
+  DistanceField distance = BoundaryDistanceTransform(grid, threads, workspace);
   result.NumberOfBoundaryFaces = distance.NumberOfBoundaryFaces;
   result.LocalFeatureSize.assign(n, 0.0f);
   bool uniform = this->Parameters.Uniform;
@@ -191,7 +184,7 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
       result.Reason = StopReason::Aborted;
       return result;
     }
-    this->LocalFeatureSize(grid, result);
+    this->LocalFeatureSize(grid, workspace, result);
   }
   if (stop(0.7, "Sizing field"))
   {
@@ -201,7 +194,7 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
   result.Size.assign(n, 0.0f);
   if (!uniform)
   {
-    result.NumberOfSizingRounds = this->SizingField(grid, distance.Feature, result);
+    result.NumberOfSizingRounds = this->SizingField(grid, distance.Feature, workspace, result);
   }
   else
   {
@@ -229,13 +222,13 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
 // lfs(y) = distance from the boundary point y of a voxel to the nearest medial voxel
 // (ALGORITHM.md section 2), by a second exact transform whose sites are the medial voxels.
 void MedialAxisDensity::LocalFeatureSize(const LabelGrid& grid,
+  DistanceWorkspace& workspace,
   MedialAxisDensityResult& result) const
 {
   const GridGeometry& g = grid.Geometry;
   const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
-  std::vector<float> squared;
-  std::vector<std::uint32_t> nearest;
-  SiteDistanceTransform(g, result.MedialAxis, threads, squared, nearest);
+  std::vector<std::uint32_t>& nearest = workspace.F;
+  SiteDistanceTransform(g, result.MedialAxis, threads, workspace.G, nearest);
   // Without any medial voxel (only specks), the deepest distance stands in for the feature
   // size. A boundary face is at least half a voxel from any voxel centre: the floor.
   float deepest = 0;
@@ -268,24 +261,32 @@ void MedialAxisDensity::LocalFeatureSize(const LabelGrid& grid,
 
 namespace
 {
-/// The state of the sizing propagation: h and its site per voxel, and per axis which grid
-/// lines have to be swept again (a voxel on them changed since their last sweep).
+/// The state of the sizing propagation, per voxel: h (in the result's Size array) and its
+/// site y (packed grid coordinates) with the weight lfs(y), both in the workspace; and per
+/// axis which grid lines have to be swept again (a voxel on them changed since their last
+/// sweep). Only domain voxels are written and read.
 struct Sizing
 {
   const LabelGrid& Grid;
   double K;
-  // Uninitialised on purpose: only domain voxels are written and read, so the pages of the
-  // background are never touched (no zero fill of 16 bytes per voxel).
-  std::unique_ptr<float[]> H;
-  std::unique_ptr<SizingSite[]> Site;
+  FaceIndexer Packer;
+  float* H;
+  std::uint32_t* Site;
+  float* Weight;
   std::array<std::vector<std::atomic<std::uint8_t>>, 3> Dirty;
 
-  Sizing(const LabelGrid& grid, double k)
+  Sizing(const LabelGrid& grid, double k, std::vector<float>& h, DistanceWorkspace& workspace)
     : Grid(grid)
     , K(k)
-    , H(new float[grid.Geometry.NumberOfVoxels()])
-    , Site(new SizingSite[grid.Geometry.NumberOfVoxels()])
+    , Packer(grid.Geometry)
   {
+    const std::size_t n = grid.Geometry.NumberOfVoxels();
+    h.resize(n);
+    workspace.G.resize(n);
+    workspace.F.resize(n);
+    H = h.data();
+    Weight = workspace.G.data();
+    Site = workspace.F.data();
     const auto& d = grid.Geometry.Dims;
     const std::size_t lines[3] = {
       std::size_t(d[1]) * d[2], std::size_t(d[0]) * d[2], std::size_t(d[0]) * d[1]
@@ -299,11 +300,19 @@ struct Sizing
       }
     }
   }
-  float Candidate(int i, int j, int k, const SizingSite& y) const
+  void SetSite(std::size_t p, int i, int j, int k, float weight)
   {
+    Site[p] = Packer.Pack(2 * i, 2 * j, 2 * k);
+    Weight[p] = weight;
+  }
+  /// lfs(y) + K |x - y| for voxel x = (i,j,k) and the site of voxel q.
+  float Candidate(int i, int j, int k, std::size_t q) const
+  {
+    int y[3];
+    Packer.Decode(Site[q], y[0], y[1], y[2]);
     const Vec3& s = Grid.Geometry.Spacing;
-    const double dx = (i - y.I) * s[0], dy = (j - y.J) * s[1], dz = (k - y.K) * s[2];
-    return static_cast<float>(y.Weight + K * std::sqrt(dx * dx + dy * dy + dz * dz));
+    const double dx = (i - y[0] / 2) * s[0], dy = (j - y[1] / 2) * s[1], dz = (k - y[2] / 2) * s[2];
+    return static_cast<float>(Weight[q] + K * std::sqrt(dx * dx + dy * dy + dz * dz));
   }
   /// The line along `axis` through voxel c.
   std::size_t Line(int axis, const int* c) const
@@ -319,13 +328,14 @@ struct Sizing
     {
       return false;
     }
-    const float candidate = Candidate(c[0], c[1], c[2], Site[q]);
+    const float candidate = Candidate(c[0], c[1], c[2], q);
     if (!(candidate < H[p]))
     {
       return false;
     }
     H[p] = candidate;
     Site[p] = Site[q];
+    Weight[p] = Weight[q];
     for (int b = 0; b < 3; ++b)
     {
       if (b != axis) // this sweep already carries the change along its own line
@@ -381,12 +391,13 @@ bool Sizing::Sweep(int axis, int threads)
 // until nothing changes: then h(p) <= h(q) + K |p - q| for all 6-neighbours (K-Lipschitz).
 int MedialAxisDensity::SizingField(const LabelGrid& grid,
   const std::vector<std::uint32_t>& feature,
+  DistanceWorkspace& workspace,
   MedialAxisDensityResult& result) const
 {
   const GridGeometry& g = grid.Geometry;
   const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
   const std::size_t n = g.NumberOfVoxels();
-  Sizing sizing(grid, this->Parameters.Gradation);
+  Sizing sizing(grid, this->Parameters.Gradation, result.Size, workspace);
   const FaceIndexer faces(g);
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int k = 0; k < g.Dims[2]; ++k)
@@ -414,11 +425,8 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
           side = result.LocalFeatureSize[other] > 0 ? lo : hi;
           y = result.LocalFeatureSize[other] > 0 ? other : y;
         }
-        sizing.Site[p] = { std::int16_t(side[0]),
-          std::int16_t(side[1]),
-          std::int16_t(side[2]),
-          result.LocalFeatureSize[y] };
-        sizing.H[p] = sizing.Candidate(i, j, k, sizing.Site[p]);
+        sizing.SetSite(p, side[0], side[1], side[2], result.LocalFeatureSize[y]);
+        sizing.H[p] = sizing.Candidate(i, j, k, p);
       }
   int rounds = 0;
   for (bool changed = true; changed && rounds < MaximumSizingRounds; ++rounds)
@@ -439,8 +447,8 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
   {
     result.Size[q] = grid.Material[q] == Outside
                        ? 0.0f
-                       : static_cast<float>(
-                           std::clamp<double>(sizing.H[q], result.MinimumSize, result.MaximumSize));
+                       : static_cast<float>(std::clamp<double>(
+                           result.Size[q], result.MinimumSize, result.MaximumSize));
   }
   return rounds;
 }

@@ -11,6 +11,8 @@
 
 namespace voxeltet
 {
+struct DistanceWorkspace;
+
 struct MedialAxisDensityParameters
 {
   /// K > 0: h grows at most by K per unit length away from the boundary (Alliez et al. 2005).
@@ -59,9 +61,12 @@ public:
 
 private:
   std::string Validate(const LabelGrid& grid, const std::vector<float>& userDensity) const;
-  void LocalFeatureSize(const LabelGrid& grid, MedialAxisDensityResult& result) const;
+  void LocalFeatureSize(const LabelGrid& grid,
+    DistanceWorkspace& workspace,
+    MedialAxisDensityResult& result) const;
   int SizingField(const LabelGrid& grid,
     const std::vector<std::uint32_t>& feature,
+    DistanceWorkspace& workspace,
     MedialAxisDensityResult& result) const;
   std::string Normalise(const LabelGrid& grid,
     const std::vector<float>& userDensity,
