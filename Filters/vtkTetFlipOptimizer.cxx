@@ -246,6 +246,8 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   p.BoundaryFlips = this->BoundaryFlips;
   p.CoplanarityTolerance = this->CoplanarityTolerance;
   p.MaximumRingSize = this->MaximumRingSize;
+  p.RemoveBoundarySlivers = this->RemoveBoundarySlivers;
+  p.BoundarySliverAngle = this->BoundarySliverAngle;
   p.Smoothing = this->Smoothing;
   p.NumberOfSmoothingPasses = this->NumberOfSmoothingPasses;
   p.BoundaryEnhancement = this->BoundaryEnhancement;
@@ -291,6 +293,8 @@ void vtkTetFlipOptimizer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "BoundaryFlips: " << this->BoundaryFlips << "\n";
   os << indent << "CoplanarityTolerance: " << this->CoplanarityTolerance << "\n";
   os << indent << "MaximumRingSize: " << this->MaximumRingSize << "\n";
+  os << indent << "RemoveBoundarySlivers: " << this->RemoveBoundarySlivers << "\n";
+  os << indent << "BoundarySliverAngle: " << this->BoundarySliverAngle << "\n";
   os << indent << "Smoothing: " << this->Smoothing << "\n";
   os << indent << "NumberOfSmoothingPasses: " << this->NumberOfSmoothingPasses << "\n";
   os << indent << "BoundaryEnhancement: " << this->BoundaryEnhancement << "\n";

@@ -11,7 +11,8 @@
  * raises that local worst quality, so the worst quality of the mesh never decreases. Beyond the
  * paper, when no flip helps, optimisation-based smoothing moves the tet's vertices (interior
  * vertices freely, interface vertices only inside an exactly planar interface, curve and corner
- * vertices never). Validity is decided with exact predicates (CGAL Epick): no tet is ever
+ * vertices never); as a last resort a flat tet on the curved boundary may be removed
+ * (RemoveBoundarySlivers). Validity is decided with exact predicates (CGAL Epick): no tet is ever
  * inverted or flat, interior flips keep the boundary and interface faces, and every material's
  * volume is kept exactly (the boundary pass moves interfaces on purpose).
  *
@@ -121,6 +122,20 @@ public:
 
   ///@{
   /**
+   * When nothing else raises a flat tet lying on the curved domain boundary (its four vertices
+   * on the surface), remove it if the surface turns by less than BoundarySliverAngle degrees
+   * there, or, with an image, if it covers no voxel of its material. The domain then changes by
+   * that tet's volume. Default on; angle default 20, range 0 to 45.
+   */
+  vtkSetMacro(RemoveBoundarySlivers, bool);
+  vtkGetMacro(RemoveBoundarySlivers, bool);
+  vtkBooleanMacro(RemoveBoundarySlivers, bool);
+  vtkSetClampMacro(BoundarySliverAngle, double, 0.0, 45.0);
+  vtkGetMacro(BoundarySliverAngle, double);
+  ///@}
+
+  ///@{
+  /**
    * Largest number of tets around an edge for edge removal. Default 7, range 3 to 10.
    */
   vtkSetClampMacro(MaximumRingSize, int, 3, 10);
@@ -180,6 +195,8 @@ protected:
   bool BoundaryFlips = true;
   double CoplanarityTolerance = 0.0;
   int MaximumRingSize = 7;
+  bool RemoveBoundarySlivers = true;
+  double BoundarySliverAngle = 20.0;
   bool Smoothing = true;
   int NumberOfSmoothingPasses = 4;
   bool BoundaryEnhancement = true;

@@ -84,6 +84,16 @@
         <DoubleRangeDomain name="range" min="0" max="10"/>
         <Documentation>Degrees up to which surface faces count as coplanar (0: exactly).</Documentation>
       </DoubleVectorProperty>
+      <IntVectorProperty name="RemoveBoundarySlivers" command="SetRemoveBoundarySlivers"
+                         number_of_elements="1" default_values="1" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>Remove a flat tet on the curved boundary when nothing else raises it.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="BoundarySliverAngle" command="SetBoundarySliverAngle"
+                            number_of_elements="1" default_values="20" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="45"/>
+        <Documentation>Largest surface turn (degrees) such a removal may cause.</Documentation>
+      </DoubleVectorProperty>
       <IntVectorProperty name="MaximumRingSize" command="SetMaximumRingSize"
                          number_of_elements="1" default_values="7" panel_visibility="advanced">
         <IntRangeDomain name="range" min="3" max="10"/>

@@ -1,8 +1,14 @@
 // voxeltet-bench-flips: times the flip optimiser (flips only, then flips + smoothing) on the
-// benchmark meshes and prints the before/after quality table (paper Table 3 columns).
+// raw dual meshes of the paper's sphere cases (and two-materials, torus) and on deliberately
+// bad meshes, and prints the before/after quality table (paper Table 3 columns). Only the
+// optimisation is timed; the dual meshes are made first with the default parameters.
 // Usage: voxeltet-bench-flips [case ...]   (default: every case)
+#include "Clustering/DiscreteCVD.h"
 #include "Common/MeshValidity.h"
+#include "Common/SyntheticVolumes.h"
 #include "Common/TetQuality.h"
+#include "Density/MedialAxisDensity.h"
+#include "Dual/DualTetrahedralizer.h"
 #include "Flips/FlipOptimizer.h"
 #include "Flips/SampleMeshes.h"
 
@@ -17,20 +23,64 @@ using namespace voxeltet;
 
 namespace
 {
+/// A benchmark input: the mesh, and for tetrahedralizer meshes the vertex classes and labels.
+struct Input
+{
+  TetMesh Mesh;
+  std::vector<std::uint8_t> Classes;
+  LabelGrid Labels;
+  bool FromPipeline = false;
+};
+
 struct Case
 {
   const char* Name;
-  std::function<TetMesh()> Make;
+  std::function<Input()> Make;
 };
+
+Input Sample(TetMesh mesh)
+{
+  Input in;
+  in.Mesh = std::move(mesh);
+  return in;
+}
+
+/// The raw dual mesh of a synthetic volume: density, clustering, dual (default parameters).
+Input Pipeline(const char* volume, int n, int vertices)
+{
+  Input in;
+  in.Labels = MakeVolume(volume, n);
+  Progress progress;
+  MedialAxisDensityParameters dp;
+  dp.NumberOfVertices = vertices;
+  const auto density = MedialAxisDensity(dp).Run(in.Labels, {}, progress);
+  ClusteringParameters cp;
+  cp.NumberOfClusters = vertices;
+  const auto clusters = DiscreteCVD(cp).Run(in.Labels, density.Density, progress);
+  const auto dual = DualTetrahedralizer(DualParameters{})
+                      .Run(in.Labels, clusters.ClusterId, clusters.Sites, progress);
+  in.Mesh = dual.Mesh;
+  for (VertexClass c : dual.VertexClasses)
+  {
+    in.Classes.push_back(static_cast<std::uint8_t>(c));
+  }
+  in.FromPipeline = true;
+  return in;
+}
 
 std::vector<Case> Cases()
 {
   return {
-    { "kuhn-4k", [] { return MakeKuhnGrid(16, 0.45, 1); } },  // 4913 vertices
-    { "kuhn-36k", [] { return MakeKuhnGrid(32, 0.45, 1); } }, // 35937 vertices
-    { "delaunay-ball-4k", [] { return MakeDelaunayBall(4000, 1); } },
-    { "delaunay-ball-36k", [] { return MakeDelaunayBall(36000, 1); } },
-    { "delaunay-cube-4k", [] { return MakeDelaunayCube(4000, 1); } },
+    // The paper's three sphere cases (Table 1 / ALGORITHM.md section 6).
+    { "sphere-500", [] { return Pipeline("sphere", 50, 500); } },
+    { "sphere-4k", [] { return Pipeline("sphere", 100, 4000); } },
+    { "sphere-36k", [] { return Pipeline("sphere", 200, 36000); } },
+    { "two-materials-4k", [] { return Pipeline("two-materials", 100, 4000); } },
+    { "torus-4k", [] { return Pipeline("torus", 100, 4000); } },
+    // Deliberately bad meshes.
+    { "kuhn-36k", [] { return Sample(MakeKuhnGrid(32, 0.45, 1)); } }, // 35937 vertices
+    { "delaunay-ball-4k", [] { return Sample(MakeDelaunayBall(4000, 1)); } },
+    { "delaunay-ball-36k", [] { return Sample(MakeDelaunayBall(36000, 1)); } },
   };
 }
 
@@ -94,21 +144,32 @@ int main(int argc, char** argv)
     {
       continue;
     }
-    const TetMesh mesh = c.Make();
+    const Input in = c.Make();
     for (bool smoothing : { false, true })
     {
       FlipOptimizerParameters p;
       p.Smoothing = smoothing;
       Progress progress;
       const auto start = std::chrono::steady_clock::now();
-      const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
+      const FlipOptimizerResult r = FlipOptimizer(p).Run(in.Mesh,
+        in.FromPipeline ? &in.Classes : nullptr,
+        in.FromPipeline ? &in.Labels : nullptr,
+        progress);
       const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       ValidityOptions options;
-      options.CheckOverlap = mesh.Tets.size() < 400000;
+      options.CheckOverlap = in.Mesh.Tets.size() < 400000;
       const bool valid = r.Reason != StopReason::Error && CheckTetMesh(r.Mesh, options).Valid();
-      PrintRow(c.Name, smoothing ? "smooth" : "flips", mesh.Points.size(), r, seconds, valid);
+      PrintRow(c.Name, smoothing ? "smooth" : "flips", in.Mesh.Points.size(), r, seconds, valid);
       PrintFlipKinds(c.Name, r);
+      if (in.FromPipeline)
+      {
+        std::printf("  %s enhancement: %zu changes, misassigned voxels %zu -> %zu\n",
+          c.Name,
+          r.EnhancementFlips,
+          r.MisassignedVoxelsBefore,
+          r.MisassignedVoxelsAfter);
+      }
     }
   }
   return 0;

@@ -234,8 +234,10 @@ TEST(FlipKinds, SurfaceFlipsNeedCoplanarFaces)
 TEST(FlipOptimizer, ImprovesADelaunayBallKeepingSurfaceAndVolumes)
 {
   const TetMesh mesh = MakeDelaunayBall(1500, 7);
+  FlipOptimizerParameters p;
+  p.RemoveBoundarySlivers = false; // keeps the hull: volumes and surface exactly
   Progress progress;
-  const FlipOptimizerResult r = FlipOptimizer({}).Run(mesh, nullptr, nullptr, progress);
+  const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
   ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
   const ValidityReport report = CheckTetMesh(r.Mesh);
   EXPECT_TRUE(report.Valid()) << report.Summary();
@@ -302,8 +304,10 @@ TEST(FlipOptimizer, PlanarInterfaceAndBoundaryVerticesStayInTheirPlanes)
 TEST(FlipOptimizer, CubeWithPlanarFacesUsesBoundaryFlips)
 {
   const TetMesh mesh = MakeDelaunayCube(1500, 5);
+  FlipOptimizerParameters p;
+  p.RemoveBoundarySlivers = false; // it could chamfer the cube's edges
   Progress progress;
-  const FlipOptimizerResult r = FlipOptimizer({}).Run(mesh, nullptr, nullptr, progress);
+  const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
   EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid()) << CheckTetMesh(r.Mesh).Summary();
   EXPECT_GE(r.After.Q1.Min, r.Before.Q1.Min);
   EXPECT_GT(r.Flips[int(FlipKind::Boundary22)], 0u);
@@ -316,6 +320,7 @@ TEST(FlipOptimizer, FlipsAloneNeverMoveAVertex)
   const TetMesh mesh = MakeDelaunayBall(800, 3);
   FlipOptimizerParameters p;
   p.Smoothing = false;
+  p.RemoveBoundarySlivers = false;
   Progress progress;
   const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
   EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid());
@@ -421,6 +426,7 @@ TEST(FlipOptimizer, BoundaryEnhancementReducesMisassignedVoxels)
   const TetMesh mesh = MakeDelaunayCube(800, 4);
   FlipOptimizerParameters p;
   p.Smoothing = false;
+  p.RemoveBoundarySlivers = false; // the total volume is then kept exactly
   Progress progress;
   const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, &labels, progress);
   const ValidityReport report = CheckTetMesh(r.Mesh);
@@ -439,4 +445,63 @@ TEST(FlipOptimizer, BoundaryEnhancementReducesMisassignedVoxels)
     r.EnhancementFlips,
     r.MisassignedVoxelsBefore,
     r.MisassignedVoxelsAfter);
+}
+
+TEST(FlipOptimizer, BoundarySliverRemovalRaisesTheWorstHullTetAndStaysValid)
+{
+  // The hull of a Delaunay ball has flat tets on all-fixed (curved) surface vertices.
+  const TetMesh mesh = MakeDelaunayBall(1500, 7);
+  FlipOptimizerParameters keep;
+  keep.RemoveBoundarySlivers = false;
+  Progress progress;
+  const FlipOptimizerResult kept = FlipOptimizer(keep).Run(mesh, nullptr, nullptr, progress);
+  const FlipOptimizerResult peeled = FlipOptimizer({}).Run(mesh, nullptr, nullptr, progress);
+  EXPECT_TRUE(CheckTetMesh(peeled.Mesh).Valid()) << CheckTetMesh(peeled.Mesh).Summary();
+  EXPECT_GT(peeled.Flips[int(FlipKind::BoundaryPeel)], 0u);
+  EXPECT_EQ(kept.Flips[int(FlipKind::BoundaryPeel)], 0u);
+  EXPECT_GT(peeled.After.Q1.Min, kept.After.Q1.Min);
+  EXPECT_GE(peeled.After.Q1.Min, peeled.Before.Q1.Min);
+  // Only slivers go: the volume changes by a small fraction.
+  double before = 0, after = 0;
+  for (const auto& [m, v] : fliptest::ExactVolumes(mesh))
+    before += CGAL::to_double(v);
+  for (const auto& [m, v] : fliptest::ExactVolumes(peeled.Mesh))
+    after += CGAL::to_double(v);
+  EXPECT_LT(after, before);
+  EXPECT_GT(after, 0.99 * before);
+  std::printf("peel: %zu tets removed, Q1 min %.2f (kept hull: %.2f), volume %.5f -> %.5f\n",
+    peeled.Flips[int(FlipKind::BoundaryPeel)],
+    peeled.After.Q1.Min,
+    kept.After.Q1.Min,
+    before / 6,
+    after / 6);
+}
+
+TEST(FlipKinds, BoundaryPeelRemovesAFlatHullTet)
+{
+  // A flat sliver (a, c slightly up) lying on two tets below its diagonal bd.
+  TetMesh mesh;
+  mesh.Points = { { 0, 0, 0.02 }, { 1, 0, 0 }, { 1, 1, 0.02 }, { 0, 1, 0 }, { 0.5, 0.5, -1 } };
+  AddTet(mesh, { 0, 1, 2, 3 }); // the sliver
+  AddTet(mesh, { 0, 1, 3, 4 });
+  AddTet(mesh, { 1, 2, 3, 4 });
+  ASSERT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  TetTopology topo(mesh);
+  FlipContext context{ topo };
+  context.PeelCosine = std::cos(20 * M_PI / 180);
+  std::vector<FlipCandidate> out;
+  BoundaryPeel::Propose(context, 0, out);
+  ASSERT_EQ(out.size(), 1u);
+  ASSERT_TRUE(topo.IsValidReplacement(out[0].Old, out[0].New, out[0].Change));
+  topo.Replace(out[0].Old, out[0].New);
+  const TetMesh after = topo.ToMesh();
+  EXPECT_EQ(after.Tets.size(), 2u);
+  EXPECT_TRUE(CheckTetMesh(after).Valid()) << CheckTetMesh(after).Summary();
+  // A steep tet (the base's faces turn by about 60 degrees) is not a sliver.
+  TetTopology base(after);
+  FlipContext baseContext{ base };
+  baseContext.PeelCosine = context.PeelCosine;
+  out.clear();
+  BoundaryPeel::Propose(baseContext, 0, out);
+  EXPECT_TRUE(out.empty());
 }

@@ -301,6 +301,10 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
   EXPECT_EQ(xmlDefault("BoundaryEnhancement"), f->GetBoundaryEnhancement());
   EXPECT_EQ(core.BoundaryEnhancement, f->GetBoundaryEnhancement());
   EXPECT_EQ(xmlDefault("BackgroundLabel"), f->GetBackgroundLabel());
+  EXPECT_EQ(xmlDefault("RemoveBoundarySlivers"), f->GetRemoveBoundarySlivers());
+  EXPECT_EQ(core.RemoveBoundarySlivers, f->GetRemoveBoundarySlivers());
+  EXPECT_EQ(xmlDefault("BoundarySliverAngle"), f->GetBoundarySliverAngle());
+  EXPECT_EQ(core.BoundarySliverAngle, f->GetBoundarySliverAngle());
   std::ostringstream printed;
   f->Print(printed);
   for (const char* p : { "QualityMeasure",

@@ -21,14 +21,14 @@ BoundaryEnhancement::BoundaryEnhancement(TetTopology& topo,
   this->Context.AcrossMaterials = true;
 }
 
-BoundaryEnhancement::Cover BoundaryEnhancement::CoverOf(const std::array<int, 4>& tet) const
+VoxelCover CoverOf(const LabelGrid& labels, const TetTopology& topo, const std::array<int, 4>& tet)
 {
-  const GridGeometry& g = this->Labels.Geometry;
+  const GridGeometry& g = labels.Geometry;
   Vec3 p[4];
   Vec3 lo{ 1e300, 1e300, 1e300 }, hi{ -1e300, -1e300, -1e300 };
   for (int i = 0; i < 4; ++i)
   {
-    p[i] = g.ToGrid(this->Topo.Point(tet[i]));
+    p[i] = g.ToGrid(topo.Point(tet[i]));
     for (int k = 0; k < 3; ++k)
     {
       lo[k] = std::min(lo[k], p[i][k] / g.Spacing[k]);
@@ -43,7 +43,7 @@ BoundaryEnhancement::Cover BoundaryEnhancement::CoverOf(const std::array<int, 4>
   }
   // A rigid Direction may be a reflection: compare sub-volumes with the tet's own sign.
   const double sign = SignedVolume(p[0], p[1], p[2], p[3]) >= 0 ? 1.0 : -1.0;
-  Cover cover;
+  VoxelCover cover;
   for (int k = first[2]; k <= last[2]; ++k)
   {
     for (int j = first[1]; j <= last[1]; ++j)
@@ -58,7 +58,7 @@ BoundaryEnhancement::Cover BoundaryEnhancement::CoverOf(const std::array<int, 4>
         {
           continue;
         }
-        const std::int32_t m = this->Labels.Material[g.Index(i, j, k)];
+        const std::int32_t m = labels.Material[g.Index(i, j, k)];
         auto it =
           std::find_if(cover.begin(), cover.end(), [m](const auto& e) { return e.first == m; });
         if (it == cover.end())

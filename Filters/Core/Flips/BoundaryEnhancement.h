@@ -14,6 +14,10 @@
 
 namespace voxeltet
 {
+/// Voxel centres inside a tet, counted per material index (Outside for the background).
+using VoxelCover = std::vector<std::pair<std::int32_t, int>>;
+VoxelCover CoverOf(const LabelGrid& labels, const TetTopology& topo, const std::array<int, 4>& tet);
+
 class BoundaryEnhancement
 {
 public:
@@ -28,8 +32,11 @@ public:
   std::size_t Run(double qualityFloor);
 
 private:
-  using Cover = std::vector<std::pair<std::int32_t, int>>; // (material or Outside, voxels)
-  Cover CoverOf(const std::array<int, 4>& tet) const;
+  using Cover = VoxelCover;
+  Cover CoverOf(const std::array<int, 4>& tet) const
+  {
+    return voxeltet::CoverOf(this->Labels, this->Topo, tet);
+  }
   static int Misassigned(const Cover& cover, std::int32_t material);
   std::int32_t Dominant(const Cover& cover, const std::vector<std::int32_t>& allowed) const;
   bool ImproveTet(int t, double floor, std::vector<int>& touched);

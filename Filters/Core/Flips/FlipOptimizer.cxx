@@ -40,6 +40,9 @@ public:
     {
       this->Ctx.CoplanarCosine = 1.0; // exact coplanarity
     }
+    this->Ctx.PeelCosine = p.RemoveBoundarySlivers
+                             ? std::cos(std::clamp(p.BoundarySliverAngle, 0.0, 45.0) * M_PI / 180.0)
+                             : 2.0;
     this->Target = RankOf(p.Measure, p.TargetQuality);
     this->Select.Interior = p.InteriorFlips;
     this->Select.Surface = p.BoundaryFlips;
@@ -62,6 +65,7 @@ public:
   }
 
   TetTopology& Topology() { return this->Topo; }
+  void SetLabels(const LabelGrid* labels) { this->Labels = labels; }
   const FlipContext& Context() const { return this->Ctx; }
   std::vector<double>& Qualities() { return this->Q; }
 
@@ -95,11 +99,15 @@ private:
       this->Heap.push({ this->Q[t], t });
     }
   }
+  int BestCandidate(std::vector<double>& bestQ) const;
+  void Apply(const FlipCandidate& cand, const std::vector<double>& q);
   bool TryFlips(int t);
   bool TrySmoothing(int t);
+  bool TryPeel(int t);
 
   const FlipOptimizerParameters& P;
-  double Target = 0; // rank of the target quality (FastQuality.h)
+  const LabelGrid* Labels = nullptr; // the image, for the boundary peel's voxel test
+  double Target = 0;                 // rank of the target quality (FastQuality.h)
   TetTopology Topo;
   std::vector<double> Q;   // per slot quality
   std::vector<double> Key; // per slot key in the heap, NotQueued otherwise
@@ -117,13 +125,11 @@ private:
   FlipOptimizerResult& R;
 };
 
-bool Session::TryFlips(int t)
+int Session::BestCandidate(std::vector<double>& bestQ) const
 {
-  this->Candidates.clear();
-  ProposeFlips(this->Ctx, this->Select, t, this->Candidates);
   int best = -1;
   double bestQuality = -1;
-  std::vector<double> newQ, bestQ;
+  std::vector<double> newQ;
   for (std::size_t c = 0; c < this->Candidates.size(); ++c)
   {
     const FlipCandidate& cand = this->Candidates[c];
@@ -150,30 +156,91 @@ bool Session::TryFlips(int t)
       bestQ = newQ;
     }
   }
-  if (best < 0)
+  return best;
+}
+
+void Session::Apply(const FlipCandidate& cand, const std::vector<double>& q)
+{
+  std::vector<int> touched; // the tets around the cavity, whose options changed
+  for (int o : cand.Old)
   {
-    return false;
+    for (int f = 0; f < 4; ++f)
+    {
+      touched.push_back(this->Topo.Neighbor(o, f));
+    }
   }
-  const FlipCandidate& cand = this->Candidates[best];
   const std::vector<int> slots = this->Topo.Replace(cand.Old, cand.New);
   this->Q.resize(this->Topo.NumberOfSlots());
   this->Key.resize(this->Topo.NumberOfSlots(), NotQueued);
   for (std::size_t i = 0; i < slots.size(); ++i)
   {
-    this->Q[slots[i]] = bestQ[i];
+    this->Q[slots[i]] = q[i];
   }
-  for (int s : slots)
+  touched.insert(touched.end(), slots.begin(), slots.end());
+  for (int s : touched)
   {
-    this->Push(s);
-    for (int f = 0; f < 4; ++f)
+    if (s >= 0)
     {
-      if (this->Topo.Neighbor(s, f) >= 0)
+      this->Push(s);
+    }
+  }
+  if (cand.Change != SurfaceChange::None || cand.Kind == FlipKind::Boundary44)
+  {
+    // The surface around these vertices changed: their mobility may have too.
+    for (int o : cand.Old)
+    {
+      for (int v : this->Topo.Tet(o))
       {
-        this->Push(this->Topo.Neighbor(s, f));
+        this->Constraints[v] = ComputeConstraint(this->Topo, v, this->Classes[v]);
       }
     }
   }
   ++this->R.Flips[static_cast<int>(cand.Kind)];
+}
+
+bool Session::TryFlips(int t)
+{
+  this->Candidates.clear();
+  ProposeFlips(this->Ctx, this->Select, t, this->Candidates);
+  std::vector<double> q;
+  const int best = this->BestCandidate(q);
+  if (best < 0)
+  {
+    return false;
+  }
+  this->Apply(this->Candidates[best], q);
+  return true;
+}
+
+bool Session::TryPeel(int t)
+{
+  // Only a tet whose four vertices already lie on the surface: no vertex becomes exposed.
+  const auto& tet = this->Topo.Tet(t);
+  if (!this->Select.Surface ||
+      std::any_of(tet.begin(), tet.end(), [this](int v) { return this->Classes[v] == 0; }))
+  {
+    return false;
+  }
+  // With the image, a tet covering no voxel of its own material is not supported by the data
+  // (a spike of the dual, paper 4.2.3): it may go whatever the surface turn.
+  FlipContext context = this->Ctx;
+  if (this->Labels)
+  {
+    const VoxelCover cover = CoverOf(*this->Labels, this->Topo, tet);
+    const std::int32_t m = this->Topo.Material(t);
+    const bool unsupported = std::none_of(
+      cover.begin(), cover.end(), [m](const auto& c) { return c.first == m && c.second > 0; });
+    context.PeelCosine = context.PeelCosine <= 1.0 && unsupported ? -1.0 : context.PeelCosine;
+  }
+  this->Candidates.clear();
+  BoundaryPeel::Propose(context, t, this->Candidates);
+  std::vector<double> q;
+  const int best = this->BestCandidate(q);
+  if (best < 0)
+  {
+    return false;
+  }
+  this->Apply(this->Candidates[best], q);
   return true;
 }
 
@@ -233,7 +300,7 @@ std::size_t Session::QueuePass(double base, double span, bool& aborted, bool& bu
       continue; // stale entry: the tet died or its quality changed (re-pushed then)
     }
     this->Key[t] = NotQueued;
-    operations += this->TryFlips(t) || this->TrySmoothing(t);
+    operations += this->TryFlips(t) || this->TrySmoothing(t) || this->TryPeel(t);
   }
   while (!this->Heap.empty())
   {
@@ -334,6 +401,7 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
     result.EnhancementFlips = enhance.Run(session.WorstQuality());
     result.MisassignedVoxelsAfter = enhance.MisassignedVoxels();
     session.SetClasses(vertexClasses); // the interfaces may have moved
+    session.SetLabels(labels);
   }
   bool aborted = false, budgetHit = false;
   const int rounds = p.Smoothing ? std::clamp(p.NumberOfSmoothingPasses, 0, 50) : 0;

@@ -32,6 +32,13 @@ struct FlipOptimizerParameters
   /// Angle in degrees up to which two surface faces count as coplanar; 0 (default) means
   /// exactly coplanar (exact predicate), which keeps volumes and surfaces exactly. [0, 10].
   double CoplanarityTolerance = 0.0;
+  /// Remove a flat tet lying on the curved domain boundary (its four vertices on the surface)
+  /// when nothing else raises it, if the surface turns by less than BoundarySliverAngle
+  /// there. Changes the domain by that tet's volume. Default on.
+  bool RemoveBoundarySlivers = true;
+  /// Largest turn of the surface, in degrees, that removing a boundary sliver may cause.
+  /// Default 20, range [0, 45].
+  double BoundarySliverAngle = 20.0;
   /// Largest edge degree for edge removal (3..10, default 7).
   int MaximumRingSize = 7;
   /// Vertex smoothing interleaved with the flips. Default on.

@@ -11,9 +11,15 @@ namespace voxeltet
 {
 const char* ToString(FlipKind kind)
 {
-  static const char* names[NumberOfFlipKinds] = {
-    "2-3", "3-2", "4-4", "edge-removal", "multi-face", "5-4", "boundary-2-2", "interface-4-4"
-  };
+  static const char* names[NumberOfFlipKinds] = { "2-3",
+    "3-2",
+    "4-4",
+    "edge-removal",
+    "multi-face",
+    "5-4",
+    "boundary-2-2",
+    "interface-4-4",
+    "boundary-peel" };
   const int k = static_cast<int>(kind);
   return k >= 0 && k < NumberOfFlipKinds ? names[k] : "unknown";
 }
@@ -511,6 +517,56 @@ void SurfaceFlip::Propose(const FlipContext& c, int tet, std::vector<FlipCandida
       out.push_back(std::move(cand));
     }
   }
+}
+
+void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out)
+{
+  const TetTopology& topo = c.Topology;
+  if (c.PeelCosine > 1.0)
+  {
+    return;
+  }
+  const auto& v = topo.Tet(tet);
+  Vec3 n[4];
+  bool boundary[4];
+  int removed = 0;
+  for (int f = 0; f < 4; ++f)
+  {
+    // Outward unit normal of face f; the exposed faces' new outward normal is its opposite.
+    const Vec3& a = topo.Point(v[TetFaces[f][0]]);
+    const Vec3& b = topo.Point(v[TetFaces[f][1]]);
+    const Vec3& d = topo.Point(v[TetFaces[f][2]]);
+    const Vec3 u{ b[0] - a[0], b[1] - a[1], b[2] - a[2] },
+      w{ d[0] - a[0], d[1] - a[1], d[2] - a[2] };
+    n[f] = { u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0] };
+    const double l = std::sqrt(n[f][0] * n[f][0] + n[f][1] * n[f][1] + n[f][2] * n[f][2]);
+    n[f] = { n[f][0] / l, n[f][1] / l, n[f][2] / l };
+    boundary[f] = topo.Neighbor(tet, f) < 0;
+    removed += boundary[f];
+  }
+  if (removed == 0 || removed == 4)
+  {
+    return;
+  }
+  for (int g = 0; g < 4; ++g)
+  {
+    double best = -1.0;
+    for (int f = 0; f < 4 && !boundary[g]; ++f)
+    {
+      best = boundary[f]
+               ? std::max(best, -(n[f][0] * n[g][0] + n[f][1] * n[g][1] + n[f][2] * n[g][2]))
+               : best;
+    }
+    if (!boundary[g] && best < c.PeelCosine)
+    {
+      return; // the surface would turn too much
+    }
+  }
+  FlipCandidate cand;
+  cand.Kind = FlipKind::BoundaryPeel;
+  cand.Old = { tet };
+  cand.Change = SurfaceChange::Peel;
+  out.push_back(std::move(cand));
 }
 
 void ProposeFlips(const FlipContext& c,

@@ -14,14 +14,15 @@ namespace voxeltet
 {
 enum class FlipKind
 {
-  Flip23 = 0,  // face removal: 2 tets -> 3 around the new edge
-  Flip32,      // edge removal, edge of degree 3
-  Flip44,      // edge of degree 4 (or two sandwiched faces) -> the other diagonal
-  EdgeRemoval, // edge of degree m >= 5 -> 2(m-2) tets (Shewchuk 2002)
-  MultiFace,   // k >= 3 faces sandwiched between two vertices -> k+2 tets
-  Flip54,      // the paper's sliver removal: sliver + 4 neighbours (an octahedron) -> 4
-  Boundary22,  // two coplanar domain-boundary faces: 2 tets -> 2
-  Boundary44,  // two coplanar interface faces: 2 + 2 tets -> 2 + 2
+  Flip23 = 0,   // face removal: 2 tets -> 3 around the new edge
+  Flip32,       // edge removal, edge of degree 3
+  Flip44,       // edge of degree 4 (or two sandwiched faces) -> the other diagonal
+  EdgeRemoval,  // edge of degree m >= 5 -> 2(m-2) tets (Shewchuk 2002)
+  MultiFace,    // k >= 3 faces sandwiched between two vertices -> k+2 tets
+  Flip54,       // the paper's sliver removal: sliver + 4 neighbours (an octahedron) -> 4
+  Boundary22,   // two coplanar domain-boundary faces: 2 tets -> 2
+  Boundary44,   // two coplanar interface faces: 2 + 2 tets -> 2 + 2
+  BoundaryPeel, // a flat tet on the domain boundary removed (surface turns by < PeelCosine)
   Count
 };
 constexpr int NumberOfFlipKinds = static_cast<int>(FlipKind::Count);
@@ -43,6 +44,7 @@ struct FlipContext
   int MaximumRingSize = 7;      // edge removal up to this degree
   int MaximumFaces = 8;         // multi-face removal up to this many faces
   double CoplanarCosine = 1.0;  // boundary flips: cos of the allowed angle; 1 = exactly coplanar
+  double PeelCosine = 2.0;      // boundary peel: cos of the largest surface turn; > 1: never
   bool AcrossMaterials = false; // boundary enhancement: cavities may span materials
   /// Edge removal proposes only a ring triangulation beating the ring's worst tet (the loop
   /// would reject the others); false lists the best one anyway (tests of the transformation).
@@ -76,6 +78,13 @@ struct SliverFlip54
 };
 /// 2-2 on the domain boundary and 4-4 across an interface, only where the two surface faces
 /// at an edge are coplanar (within CoplanarCosine).
+/// The last resort for a flat tet lying on the domain boundary (all its vertices on the
+/// surface, which is curved, so neither flips nor smoothing can reach it): remove it, when each
+/// face it exposes is within the PeelCosine angle of a boundary face it removes.
+struct BoundaryPeel
+{
+  static void Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out);
+};
 struct SurfaceFlip
 {
   static void Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out);

@@ -248,12 +248,19 @@ bool SingleCycle(const std::vector<std::array<int, 2>>& link)
 }
 } // namespace
 
-bool TetTopology::MaterialsManifoldAt(int v) const
+bool TetTopology::MaterialsManifoldAt(int v, int excluded) const
 {
   std::vector<std::int32_t> materials;
   for (int t : this->Incident[v])
   {
-    materials.push_back(this->Materials[t]);
+    if (t != excluded)
+    {
+      materials.push_back(this->Materials[t]);
+    }
+  }
+  if (materials.empty())
+  {
+    return false; // v would be used by no tet
   }
   std::sort(materials.begin(), materials.end());
   materials.erase(std::unique(materials.begin(), materials.end()), materials.end());
@@ -265,10 +272,10 @@ bool TetTopology::MaterialsManifoldAt(int v) const
     for (int t : this->Incident[v])
     {
       const auto& tet = this->Tets[t];
-      for (int f = 0; f < 4 && this->Materials[t] == m; ++f)
+      for (int f = 0; f < 4 && t != excluded && this->Materials[t] == m; ++f)
       {
         const int n = this->Neighbors[t][f];
-        if (tet[f] == v || (n >= 0 && this->Materials[n] == m))
+        if (tet[f] == v || (n >= 0 && n != excluded && this->Materials[n] == m))
         {
           continue;
         }
@@ -363,6 +370,14 @@ bool TetTopology::IsValidReplacement(const std::vector<int>& oldTets,
   const std::vector<NewTet>& newTets,
   SurfaceChange change) const
 {
+  if (change == SurfaceChange::Peel)
+  {
+    // One tet removed: its vertices stay in use and every material stays a 2-manifold.
+    return oldTets.size() == 1 && newTets.empty() &&
+           std::all_of(this->Tets[oldTets[0]].begin(),
+             this->Tets[oldTets[0]].end(),
+             [&](int v) { return this->MaterialsManifoldAt(v, oldTets[0]); });
+  }
   for (const auto& t : newTets)
   {
     if (ExactOrientation(
@@ -434,6 +449,26 @@ std::vector<int> TetTopology::Replace(const std::vector<int>& oldTets,
   const std::vector<NewTet>& newTets)
 {
   const std::vector<OuterFace> outer = this->CavityFaces(oldTets);
+  // The outside tets first see the domain boundary; matching new faces relink them below.
+  std::vector<std::pair<int, int>> backLinks(outer.size(), { -1, -1 }); // (outside tet, face)
+  for (std::size_t o = 0; o < outer.size(); ++o)
+  {
+    const int out = outer[o].Outside;
+    for (int g = 0; g < 4 && out >= 0; ++g)
+    {
+      const int n = this->Neighbors[out][g];
+      std::array<int, 3> key;
+      bool even;
+      const auto& v = this->Tets[out];
+      OrientedFaceKey(v[TetFaces[g][0]], v[TetFaces[g][1]], v[TetFaces[g][2]], key, even);
+      if (n >= 0 && key == outer[o].Key &&
+          std::find(oldTets.begin(), oldTets.end(), n) != oldTets.end())
+      {
+        this->Neighbors[out][g] = -1;
+        backLinks[o] = { out, g };
+      }
+    }
+  }
   for (int t : oldTets)
   {
     this->AliveFlag[t] = 0;
@@ -466,29 +501,12 @@ std::vector<int> TetTopology::Replace(const std::vector<int>& oldTets,
       this->Neighbors[s][f.Face] = slots[faces[f.Match].Tet];
       continue;
     }
-    for (const auto& o : outer)
+    for (std::size_t o = 0; o < outer.size(); ++o)
     {
-      if (o.Key != f.Key || o.Outside < 0)
+      if (outer[o].Key == f.Key && backLinks[o].first >= 0)
       {
-        continue;
-      }
-      this->Neighbors[s][f.Face] = o.Outside;
-      // Redirect the outside tet's pointer from the dead tet to the new one.
-      for (int g = 0; g < 4; ++g)
-      {
-        const int n = this->Neighbors[o.Outside][g];
-        if (n >= 0 && !this->AliveFlag[n] &&
-            std::find(oldTets.begin(), oldTets.end(), n) != oldTets.end())
-        {
-          std::array<int, 3> key;
-          bool even;
-          const auto& v = this->Tets[o.Outside];
-          OrientedFaceKey(v[TetFaces[g][0]], v[TetFaces[g][1]], v[TetFaces[g][2]], key, even);
-          if (key == f.Key)
-          {
-            this->Neighbors[o.Outside][g] = s;
-          }
-        }
+        this->Neighbors[s][f.Face] = backLinks[o].first;
+        this->Neighbors[backLinks[o].first][backLinks[o].second] = s;
       }
     }
   }

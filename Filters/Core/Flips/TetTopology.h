@@ -20,8 +20,9 @@ struct NewTet
 /// How a replacement may change the cavity's outer surface.
 enum class SurfaceChange
 {
-  None,          // interior flip: the new tets have exactly the old cavity's outer faces
-  DomainBoundary // boundary 2-2: domain-boundary faces may be re-triangulated (same count)
+  None,           // interior flip: the new tets have exactly the old cavity's outer faces
+  DomainBoundary, // boundary 2-2: domain-boundary faces may be re-triangulated (same count)
+  Peel            // boundary peel: one tet removed, its faces become domain boundary
 };
 
 class TetTopology
@@ -56,7 +57,8 @@ public:
 
   /// True when, around vertex v, the boundary faces of every material form one fan (one
   /// cycle of link edges): the material regions are 2-manifolds at v.
-  bool MaterialsManifoldAt(int v) const;
+  /// excluded: a tet treated as absent (to test a removal before applying it).
+  bool MaterialsManifoldAt(int v, int excluded = -1) const;
 
   /// Checks that replacing oldTets by newTets is a valid re-triangulation of the cavity:
   /// every new tet exactly positive and the oriented outer faces of the new tets equal those

@@ -1,0 +1,183 @@
+// The flip optimiser on real tetrahedralizer meshes (density -> clustering -> dual, through the
+// cores' APIs with default parameters): the output is valid, no vertex leaves its interface,
+// the worst quality never decreases and, on the sphere, ends above the paper's 16.3 degrees.
+// Larger cases (sphere 36000) are in voxeltet-bench-flips.
+#include "Clustering/DiscreteCVD.h"
+#include "Common/MeshValidity.h"
+#include "Common/SyntheticVolumes.h"
+#include "Common/TetQuality.h"
+#include "Density/MedialAxisDensity.h"
+#include "Dual/DualTetrahedralizer.h"
+#include "Flips/FlipOptimizer.h"
+#include "Flips/TetTopology.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <map>
+
+using namespace voxeltet;
+
+namespace
+{
+struct RawMesh
+{
+  LabelGrid Labels;
+  TetMesh Mesh;
+  std::vector<std::uint8_t> Classes;
+};
+
+RawMesh MakeRawMesh(const char* volume, int n, int vertices)
+{
+  RawMesh raw;
+  raw.Labels = MakeVolume(volume, n);
+  Progress progress;
+  MedialAxisDensityParameters dp;
+  dp.NumberOfVertices = vertices;
+  const auto density = MedialAxisDensity(dp).Run(raw.Labels, {}, progress);
+  ClusteringParameters cp;
+  cp.NumberOfClusters = vertices;
+  const auto clusters = DiscreteCVD(cp).Run(raw.Labels, density.Density, progress);
+  const auto dual = DualTetrahedralizer(DualParameters{})
+                      .Run(raw.Labels, clusters.ClusterId, clusters.Sites, progress);
+  EXPECT_NE(dual.Reason, StopReason::Error) << dual.Message;
+  raw.Mesh = dual.Mesh;
+  for (VertexClass c : dual.VertexClasses)
+  {
+    raw.Classes.push_back(static_cast<std::uint8_t>(c));
+  }
+  return raw;
+}
+
+/// A vertex that moved stayed in the plane of each of its surface faces (the output's: the
+/// boundary pass may have moved interfaces before the smoothing), and only interface
+/// vertices moved: curve and corner vertices are fixed.
+void ExpectVerticesOnTheirInterfaces(const TetMesh& before, const FlipOptimizerResult& r)
+{
+  const TetTopology topo(r.Mesh);
+  for (int v = 0; v < topo.NumberOfPoints(); ++v)
+  {
+    const Vec3& was = before.Points[v];
+    if (r.Mesh.Points[v] == was)
+    {
+      continue;
+    }
+    EXPECT_LE(r.VertexClasses[v], 1) << "a curve or corner vertex moved";
+    for (int t : topo.VertexTets(v))
+    {
+      for (int f = 0; f < 4; ++f)
+      {
+        if (topo.Tet(t)[f] == v || !topo.IsSurfaceFace(t, f))
+        {
+          continue;
+        }
+        std::vector<Vec3> others;
+        for (int k : TetFaces[f])
+        {
+          if (topo.Tet(t)[k] != v)
+          {
+            others.push_back(r.Mesh.Points[topo.Tet(t)[k]]);
+          }
+        }
+        EXPECT_EQ(ExactOrientation(others[0], others[1], was, r.Mesh.Points[v]), 0)
+          << "vertex " << v << " left its interface";
+      }
+    }
+  }
+}
+
+void PrintTable3(const char* name, const FlipOptimizerResult& r)
+{
+  std::printf("%s: %zu tets, Q1 min %.2f -> %.2f, mean %.2f -> %.2f, Q4 mean %.3f -> %.3f, "
+              "<6/12/18 deg %zu/%zu/%zu -> %zu/%zu/%zu, misassigned voxels %zu -> %zu\n",
+    name,
+    r.After.NumberOfTets,
+    r.Before.Q1.Min,
+    r.After.Q1.Min,
+    r.Before.Q1.Mean,
+    r.After.Q1.Mean,
+    r.Before.Q4.Mean,
+    r.After.Q4.Mean,
+    r.Before.Below6,
+    r.Before.Below12,
+    r.Before.Below18,
+    r.After.Below6,
+    r.After.Below12,
+    r.After.Below18,
+    r.MisassignedVoxelsBefore,
+    r.MisassignedVoxelsAfter);
+}
+
+/// Runs the optimiser (with the image for the boundary pass) and checks the common properties.
+FlipOptimizerResult Optimize(const char* name,
+  const RawMesh& raw,
+  bool withImage,
+  const FlipOptimizerParameters& p = {})
+{
+  EXPECT_TRUE(CheckTetMesh(raw.Mesh).Valid()) << CheckTetMesh(raw.Mesh).Summary();
+  Progress progress;
+  const FlipOptimizerResult r =
+    FlipOptimizer(p).Run(raw.Mesh, &raw.Classes, withImage ? &raw.Labels : nullptr, progress);
+  EXPECT_NE(r.Reason, StopReason::Error) << r.Message;
+  const ValidityReport report = CheckTetMesh(r.Mesh);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  EXPECT_GE(r.After.Q1.Min, r.Before.Q1.Min);
+  EXPECT_LE(r.After.Below12, r.Before.Below12);
+  ExpectVerticesOnTheirInterfaces(raw.Mesh, r);
+  PrintTable3(name, r);
+  return r;
+}
+} // namespace
+
+TEST(OptimizeMesh, SphereEndsAboveThePapersMinimumDihedralAngle)
+{
+  // The paper's first case: 50^3 voxels, 500 vertices. The 4000 and 36000 vertex spheres are
+  // in voxeltet-bench-flips (where the minimum stays lower: see its table).
+  const RawMesh raw = MakeRawMesh("sphere", 50, 500);
+  const FlipOptimizerResult r = Optimize("sphere-500", raw, true);
+  EXPECT_GT(r.After.Q1.Min, 16.31); // the paper's Table 1, S3
+  EXPECT_EQ(r.After.Below18, 0u);
+}
+
+TEST(OptimizeMesh, TwoMaterialsKeepValidInterfaces)
+{
+  const RawMesh raw = MakeRawMesh("two-materials", 50, 2000);
+  const FlipOptimizerResult r = Optimize("two-materials-2000", raw, true);
+  std::map<int, std::size_t> tets;
+  for (int m : r.Mesh.Material)
+  {
+    ++tets[m];
+  }
+  EXPECT_EQ(tets.size(), 2u);
+}
+
+TEST(OptimizeMesh, TorusWithoutImageKeepsEveryMaterialVolume)
+{
+  const RawMesh raw = MakeRawMesh("torus", 50, 2000);
+  FlipOptimizerParameters p;
+  p.RemoveBoundarySlivers = false;
+  const FlipOptimizerResult r = Optimize("torus-2000", raw, false, p);
+  // Without the boundary pass and the sliver removal the surface is kept, and so the volume
+  // (up to the rounding of the sums).
+  double before = 0, after = 0;
+  for (const auto& t : raw.Mesh.Tets)
+    before += SignedVolume(
+      raw.Mesh.Points[t[0]], raw.Mesh.Points[t[1]], raw.Mesh.Points[t[2]], raw.Mesh.Points[t[3]]);
+  for (const auto& t : r.Mesh.Tets)
+    after += SignedVolume(
+      r.Mesh.Points[t[0]], r.Mesh.Points[t[1]], r.Mesh.Points[t[2]], r.Mesh.Points[t[3]]);
+  EXPECT_NEAR(after, before, 1e-9 * before);
+}
+
+TEST(OptimizeMesh, IsDeterministicOnADualMesh)
+{
+  const RawMesh raw = MakeRawMesh("two-materials", 40, 800);
+  Progress progress;
+  const FlipOptimizerResult a =
+    FlipOptimizer({}).Run(raw.Mesh, &raw.Classes, &raw.Labels, progress);
+  const FlipOptimizerResult b =
+    FlipOptimizer({}).Run(raw.Mesh, &raw.Classes, &raw.Labels, progress);
+  EXPECT_EQ(a.Mesh.Tets, b.Mesh.Tets);
+  EXPECT_EQ(a.Mesh.Points, b.Mesh.Points);
+  EXPECT_EQ(a.Mesh.Material, b.Mesh.Material);
+}
