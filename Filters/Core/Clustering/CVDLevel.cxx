@@ -787,12 +787,20 @@ void CVDLevel::EnqueueAround(std::size_t p)
   }
 }
 
-void CVDLevel::AssignOwners()
+void CVDLevel::AssignOwners(bool shifted)
 {
-  // Each cluster belongs to the slab (of z layers) holding its centroid; the slab count
-  // depends on the grid only, never on the thread count.
+  // Slabs of z layers: S = min(4, layers / 8) of them, or S + 1 shifted by half a slab (their
+  // inner bounds are the middles of the first ones). Each cluster belongs to the slab holding
+  // its centroid. Everything depends on the grid only, never on the thread count.
   const int layers = LevelGrid.Geometry.Dims[2];
-  Slabs = std::max(1, std::min(4, layers / 8));
+  const int s = std::max(1, std::min(4, layers / 8));
+  SlabBounds.clear();
+  SlabBounds.push_back(0);
+  for (int b = 1; b < (shifted ? s + 1 : s); ++b)
+  {
+    SlabBounds.push_back(shifted ? (2 * b - 1) * layers / (2 * s) : b * layers / s);
+  }
+  SlabBounds.push_back(layers);
   Owner.resize(Clusters.size());
   for (std::size_t c = 0; c < Clusters.size(); ++c)
   {
@@ -800,36 +808,32 @@ void CVDLevel::AssignOwners()
     const double z = sums.M > 0 ? sums.S[2] / sums.M : 0;
     const int layer =
       static_cast<int>(std::lround((z - GridShift[2]) / LevelGrid.Geometry.Spacing[2]));
-    Owner[c] = std::clamp(layer * Slabs / layers, 0, Slabs - 1);
+    const auto above = std::upper_bound(SlabBounds.begin() + 1, SlabBounds.end() - 1, layer);
+    Owner[c] = static_cast<int>(above - SlabBounds.begin()) - 1;
   }
 }
 
-long long CVDLevel::SwapPass(int pass)
+long long CVDLevel::ParallelPhase(const std::vector<std::uint64_t>& queue, bool shifted)
 {
-  // SwapPass (ACVD): visit the queued cluster-boundary voxels (a bit set, in voxel order). A
-  // voxel is evaluated again only when its cluster or a neighbouring one changed since its last
-  // evaluation (its moves, their energies and their connectivity depend on nothing else), so a
-  // pass without moves proves a local minimum. Voxels that stay or become boundary go to the
-  // next queue. Two phases: (1) in parallel, each slab of z layers moves voxels between the
-  // clusters it owns only (no shared cluster is read or written: the result does not depend
-  // on the threads); (2) sequentially, the voxels that touch a cluster of another slab.
-  std::swap(Current, Next);
-  std::fill(Next.begin(), Next.end(), 0);
-  Deferred.assign(Current.size(), 0);
-  AssignOwners();
-  const std::uint64_t parallelPhase = ++Phase;
-  long long moves = 0;
+  // One parallel phase: each slab visits the queued voxels of its layers and moves voxels
+  // between the clusters it owns only; the voxels touching another slab's cluster go to
+  // Deferred. No cluster is read or written by two slabs: the result does not depend on the
+  // threads (the bit sets are updated with atomic ORs, which commute).
+  AssignOwners(shifted);
+  Deferred.assign(queue.size(), 0);
+  const std::uint64_t phase = ++Phase;
   const std::size_t layer = static_cast<std::size_t>(Stride[2]);
-  const int layers = LevelGrid.Geometry.Dims[2];
+  const int slabs = static_cast<int>(SlabBounds.size()) - 1;
+  long long moves = 0;
 #pragma omp parallel for num_threads(Threads) schedule(dynamic, 1) reduction(+ : moves)
-  for (int slab = 0; slab < Slabs; ++slab)
+  for (int slab = 0; slab < slabs; ++slab)
   {
-    const std::size_t from = layer * (static_cast<std::size_t>(slab) * layers / Slabs);
-    const std::size_t to = layer * (static_cast<std::size_t>(slab + 1) * layers / Slabs);
-    std::uint64_t counter = parallelPhase << 32;
+    const std::size_t from = layer * static_cast<std::size_t>(SlabBounds[slab]);
+    const std::size_t to = layer * static_cast<std::size_t>(SlabBounds[slab + 1]);
+    std::uint64_t counter = phase << 32;
     for (std::size_t w = from / 64; w * 64 < to; ++w)
     {
-      for (std::uint64_t bits = Current[w]; bits != 0; bits &= bits - 1)
+      for (std::uint64_t bits = queue[w]; bits != 0; bits &= bits - 1)
       {
         const std::size_t p = w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits));
         if (p >= from && p < to)
@@ -839,6 +843,22 @@ long long CVDLevel::SwapPass(int pass)
       }
     }
   }
+  return moves;
+}
+
+long long CVDLevel::SwapPass(int pass)
+{
+  // SwapPass (ACVD): visit the queued cluster-boundary voxels (a bit set, in voxel order). A
+  // voxel is evaluated again only when its cluster or a neighbouring one changed since its last
+  // evaluation (its moves, their energies and their connectivity depend on nothing else), so a
+  // pass without moves proves a local minimum. Voxels that stay or become boundary go to the
+  // next queue. Three phases: slabs in parallel, the voxels they deferred by shifted slabs in
+  // parallel, and the rest sequentially.
+  std::swap(Current, Next);
+  std::fill(Next.begin(), Next.end(), 0);
+  long long moves = ParallelPhase(Current, false);
+  const std::vector<std::uint64_t> deferred = Deferred;
+  moves += ParallelPhase(deferred, true);
   MoveCount = ++Phase << 32;
   for (std::size_t w = 0; w < Deferred.size(); ++w)
   {

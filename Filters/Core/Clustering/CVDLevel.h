@@ -113,7 +113,8 @@ private:
   double Mass(std::size_t p) const;
   void Enqueue(std::size_t p);
   void EnqueueAround(std::size_t p);
-  void AssignOwners();
+  void AssignOwners(bool shifted);
+  long long ParallelPhase(const std::vector<std::uint64_t>& queue, bool shifted);
   int Visit(std::size_t p, int slab, std::uint64_t& counter);
   bool TryMoves(std::size_t p, int slab, std::uint64_t& counter);
   void Move(std::size_t p, const Element& e, std::int32_t to, std::uint64_t stamp);
@@ -147,8 +148,8 @@ private:
   std::vector<std::uint64_t> Deferred;
   std::vector<std::uint64_t> LastEvaluation;
   std::vector<std::uint64_t> Changed;
-  std::vector<int> Owner; // per cluster: its slab in this pass
-  int Slabs = 1;
+  std::vector<int> Owner;      // per cluster: its slab in this phase
+  std::vector<int> SlabBounds; // the first z layer of each slab, then the layer count
   std::uint64_t Phase = 0;
   std::uint64_t MoveCount = 0;
   std::vector<std::size_t> Anchor; // per cluster: one of its voxels (valid after Reset)
