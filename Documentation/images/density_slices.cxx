@@ -2,7 +2,8 @@
 //   g++ -std=c++17 -O2 -fopenmp -IFilters/Core Documentation/images/density_slices.cxx \
 //     Filters/Core/Density/*.cxx Filters/Core/Common/SyntheticVolumes.cxx \
 //     Filters/Core/Common/LabelGrid.cxx -o /tmp/density_slices
-//   /tmp/density_slices dumbbell 120 /tmp/dumbbell.raw && /tmp/density_slices blobs 120 /tmp/blobs.raw
+//   /tmp/density_slices dumbbell 120 /tmp/dumbbell.raw && /tmp/density_slices blobs 120
+//   /tmp/blobs.raw
 //   python3 Documentation/images/density_slices.py /tmp/dumbbell.raw /tmp/blobs.raw \
 //     Documentation/images/density_slices.png
 // The .raw file: int32 nx, ny, then nx*ny float32 values for each of label, Distance,
@@ -42,12 +43,18 @@ int main(int argc, char** argv)
       for (int i = 0; i < nx; ++i)
       {
         const std::size_t p = g.Index(i, j, k);
-        const float values[5] = { float(grid.Material[p] + 1), r.Distance[p],
-          float(r.MedialAxis[p]), r.Size[p], r.Density[p] };
+        const float values[5] = { float(grid.Material[p] + 1),
+          r.Distance[p],
+          float(r.MedialAxis[p]),
+          r.Size[p],
+          r.Density[p] };
         out.write(reinterpret_cast<const char*>(&values[field]), sizeof(float));
       }
   }
-  std::printf("%s: %zu medial voxels, h in [%g, %g]\n", argv[1], r.NumberOfMedialVoxels,
-    r.MinimumSize, r.MaximumSize);
+  std::printf("%s: %zu medial voxels, h in [%g, %g]\n",
+    argv[1],
+    r.NumberOfMedialVoxels,
+    r.MinimumSize,
+    r.MaximumSize);
   return 0;
 }

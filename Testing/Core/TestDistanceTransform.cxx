@@ -171,3 +171,19 @@ TEST(DistanceTransform, SiteTransformEqualsBruteForce)
     EXPECT_NEAR(squared[p], best, 1e-5 * best + 1e-6);
   }
 }
+
+TEST(DistanceTransform, FaceIdsRoundTripAndTheirLimitIsKnown)
+{
+  GridGeometry g;
+  g.Dims = { 1024, 1024, 512 };
+  const FaceIndexer big(g);
+  EXPECT_TRUE(big.Fits());
+  int x, y, z;
+  big.Decode(big.Pack(2047 - 1, 2046, 1021), x, y, z);
+  EXPECT_EQ(x, 2046);
+  EXPECT_EQ(y, 2046);
+  EXPECT_EQ(z, 1021);
+  EXPECT_NE(big.Pack(2046, 2046, 1022), NoFeature);
+  g.Dims = { 1025, 1024, 512 };
+  EXPECT_FALSE(FaceIndexer(g).Fits());
+}

@@ -365,8 +365,9 @@ FaceIndexer::FaceIndexer(const GridGeometry& geometry)
   ShiftZ = bx + by;
   MaskX = (std::uint32_t(1) << bx) - 1;
   MaskY = (std::uint32_t(1) << by) - 1;
-  // NoFeature (all ones) must not be a valid id: keep the top field below its maximum.
-  FitsInt32 = bx + by + bz < 32;
+  // NoFeature (all ones) is never a valid id: the largest doubled coordinate, 2n - 2, is
+  // below the all-ones value of its field.
+  FitsInt32 = bx + by + bz <= 32;
 }
 
 DistanceField BoundaryDistanceTransform(const LabelGrid& grid, int threads)

@@ -18,7 +18,8 @@ class FaceIndexer
 {
 public:
   explicit FaceIndexer(const GridGeometry& geometry);
-  /// False when the three bit fields need more than 32 bits (about 1000 x 1000 x 500 voxels).
+  /// False when the three bit fields need more than 32 bits: each axis of n voxels takes
+  /// ceil(log2(2n - 1)) bits (1024 x 1024 x 512 and 512 x 512 x 2048 voxels fit).
   bool Fits() const { return this->FitsInt32; }
   std::uint32_t Pack(int x2, int y2, int z2) const
   {

@@ -117,10 +117,10 @@ std::string MedialAxisDensity::Validate(const LabelGrid& grid,
   {
     return "the label grid is empty or does not match its dimensions";
   }
-  if (*std::max_element(g.Dims.begin(), g.Dims.end()) > 32767 || !FaceIndexer(g).Fits())
+  if (!FaceIndexer(g).Fits())
   {
-    return "the volume is too large for the density map (at most 32767 voxels an axis and "
-           "about 1600^3 voxels)";
+    return "the volume is too large for the density map: a face is indexed in 32 bits, "
+           "log2(2n - 1) bits an axis of n voxels (1024 x 1024 x 512 voxels fit)";
   }
   if (!userDensity.empty() && userDensity.size() != g.NumberOfVoxels())
   {
