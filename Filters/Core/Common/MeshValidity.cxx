@@ -343,6 +343,10 @@ private:
           c[a] += 0.25 * Mesh.Points[i][a];
         }
       }
+      if (!StrictlyInside(c, v))
+      {
+        continue; // a near-flat tet's rounded centroid may fall outside it: it proves nothing
+      }
       const auto& bucket =
         buckets[(static_cast<std::size_t>(cell(c[2], 2)) * res + cell(c[1], 1)) * res +
                 cell(c[0], 0)];
