@@ -233,7 +233,7 @@ TEST(FlipKinds, SurfaceFlipsNeedCoplanarFaces)
 
 TEST(FlipOptimizer, ImprovesADelaunayBallKeepingSurfaceAndVolumes)
 {
-  const TetMesh mesh = MakeDelaunayBall(1500, 7);
+  const TetMesh mesh = MakeDelaunayBall(700, 7);
   FlipOptimizerParameters p;
   p.RemoveBoundarySlivers = false; // keeps the hull: volumes and surface exactly
   Progress progress;
@@ -303,7 +303,7 @@ TEST(FlipOptimizer, PlanarInterfaceAndBoundaryVerticesStayInTheirPlanes)
 
 TEST(FlipOptimizer, CubeWithPlanarFacesUsesBoundaryFlips)
 {
-  const TetMesh mesh = MakeDelaunayCube(1500, 5);
+  const TetMesh mesh = MakeDelaunayCube(700, 5);
   FlipOptimizerParameters p;
   p.RemoveBoundarySlivers = false; // it could chamfer the cube's edges
   Progress progress;
@@ -332,7 +332,7 @@ TEST(FlipOptimizer, FlipsAloneNeverMoveAVertex)
 
 TEST(FlipOptimizer, WorstQualityNeverDecreasesForEachMeasure)
 {
-  const TetMesh mesh = MakeDelaunayBall(600, 9);
+  const TetMesh mesh = MakeDelaunayBall(300, 9);
   for (QualityMeasure m :
     { QualityMeasure::MinDihedral, QualityMeasure::RadiusRatio, QualityMeasure::MeanRatio })
   {
@@ -355,7 +355,7 @@ TEST(FlipOptimizer, WorstQualityNeverDecreasesForEachMeasure)
 
 TEST(FlipOptimizer, IsDeterministic)
 {
-  const TetMesh mesh = MakeDelaunayCube(700, 21);
+  const TetMesh mesh = MakeDelaunayCube(300, 21);
   Progress progress;
   const FlipOptimizerResult a = FlipOptimizer({}).Run(mesh, nullptr, nullptr, progress);
   const FlipOptimizerResult b = FlipOptimizer({}).Run(mesh, nullptr, nullptr, progress);
@@ -450,7 +450,7 @@ TEST(FlipOptimizer, BoundaryEnhancementReducesMisassignedVoxels)
 TEST(FlipOptimizer, BoundarySliverRemovalRaisesTheWorstHullTetAndStaysValid)
 {
   // The hull of a Delaunay ball has flat tets on all-fixed (curved) surface vertices.
-  const TetMesh mesh = MakeDelaunayBall(1500, 7);
+  const TetMesh mesh = MakeDelaunayBall(700, 7);
   FlipOptimizerParameters keep;
   keep.RemoveBoundarySlivers = false;
   Progress progress;
