@@ -448,7 +448,7 @@ std::vector<std::size_t> CVDLevel::CollectCluster(std::size_t start)
   return voxels;
 }
 
-long long CVDLevel::RepairConnectivity()
+long long CVDLevel::RepairConnectivity(bool sumsAreCurrent)
 {
   // RepairConnectivity (ALGORITHM.md section 3): each cluster keeps its heaviest 6-connected
   // piece; the other pieces are released and grown into by their neighbours; released
@@ -508,7 +508,10 @@ long long CVDLevel::RepairConnectivity()
   }
   if (changed == 0 && freeIds.empty())
   {
-    Reset();
+    if (!sumsAreCurrent)
+    {
+      Reset();
+    }
     return 0;
   }
   std::vector<std::size_t> front;

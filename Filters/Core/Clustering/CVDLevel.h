@@ -81,8 +81,9 @@ public:
   /// Takes each domain voxel's cluster from its parent voxel on the coarser level.
   void ProjectFrom(const CVDLevel& coarse);
   /// Makes every cluster non-empty and 6-connected (see the .cxx). Returns the number of voxels
-  /// that changed cluster, or -1 when the domain has more components than clusters.
-  long long RepairConnectivity();
+  /// that changed cluster, or -1 when the domain has more components than clusters. With
+  /// sumsAreCurrent (after passes), nothing is recomputed when nothing had to change.
+  long long RepairConnectivity(bool sumsAreCurrent = false);
   /// Recomputes all cluster sums and energies from the voxels, and queues all boundary voxels.
   void Reset();
   /// One ACVD pass over the queued cluster-boundary voxels; returns the number of moves.

@@ -385,7 +385,7 @@ ClusteringResult DiscreteCVD::Run(const LabelGrid& grid,
     {
       result.NumberOfPasses = passes;
       // 4. Safety net: the moves keep clusters connected, so this normally changes nothing.
-      const long long repaired = level->RepairConnectivity();
+      const long long repaired = level->RepairConnectivity(true);
       if (repaired > 0)
       {
         result.NumberOfPasses += RunPasses(*level,
