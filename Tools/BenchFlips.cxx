@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <functional>
 #include <string>
 #include <vector>
@@ -89,6 +90,7 @@ void PrintRow(const char* name,
   std::size_t vertices,
   const FlipOptimizerResult& r,
   double seconds,
+  double cpu,
   bool valid)
 {
   std::size_t flips = 0;
@@ -97,7 +99,7 @@ void PrintRow(const char* name,
     flips += n;
   }
   std::printf("| %-17s | %-7s | %6zu | %7zu | %6.2f -> %6.2f | %5.2f -> %5.2f | %5.3f -> %5.3f | "
-              "%zu/%zu/%zu -> %zu/%zu/%zu | %7zu | %7zu | %6.2f s | %s |\n",
+              "%zu/%zu/%zu -> %zu/%zu/%zu | %7zu | %7zu | %6.2f s | %6.2f s | %s |\n",
     name,
     mode,
     vertices,
@@ -117,6 +119,7 @@ void PrintRow(const char* name,
     flips,
     r.VertexMoves,
     seconds,
+    cpu,
     valid ? "valid" : "INVALID");
 }
 
@@ -135,8 +138,8 @@ int main(int argc, char** argv)
 {
   std::vector<std::string> wanted(argv + 1, argv + argc);
   std::printf("| case | mode | vertices | tets | min Q1 | mean Q1 | mean Q4 | <6/12/18 deg | "
-              "flips | moves | time | check |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "flips | moves | wall time | cpu time | check |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<std::string> kinds;
   for (const Case& c : Cases())
   {
@@ -151,16 +154,19 @@ int main(int argc, char** argv)
       p.Smoothing = smoothing;
       Progress progress;
       const auto start = std::chrono::steady_clock::now();
+      const std::clock_t cpuStart = std::clock();
       const FlipOptimizerResult r = FlipOptimizer(p).Run(in.Mesh,
         in.FromPipeline ? &in.Classes : nullptr,
         in.FromPipeline ? &in.Labels : nullptr,
         progress);
       const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double cpu = static_cast<double>(std::clock() - cpuStart) / CLOCKS_PER_SEC;
       ValidityOptions options;
       options.CheckOverlap = in.Mesh.Tets.size() < 400000;
       const bool valid = r.Reason != StopReason::Error && CheckTetMesh(r.Mesh, options).Valid();
-      PrintRow(c.Name, smoothing ? "smooth" : "flips", in.Mesh.Points.size(), r, seconds, valid);
+      PrintRow(
+        c.Name, smoothing ? "smooth" : "flips", in.Mesh.Points.size(), r, seconds, cpu, valid);
       PrintFlipKinds(c.Name, r);
       if (in.FromPipeline)
       {
