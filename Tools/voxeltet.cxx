@@ -529,68 +529,30 @@ int FinishImage(vtkImageData* image, const Settings& s)
   return code;
 }
 
-/// The chain from a volume: density, clustering, dual, optimizer (those this build has), up
-/// to s.LastStage.
-int MeshVolume(vtkImageData* image,
-  Chain& chain,
+#if defined(VOXELTET_HAS_DUAL)
+/// The mesh stages after the clustering: dual, then the optimizer, up to s.LastStage.
+int MeshClusters(Chain& chain,
   const Settings& s,
   voxeltet::ProgressBar* bar,
-  voxeltet::MessageWindow* messages)
+  voxeltet::MessageWindow* messages,
+  int index,
+  int count)
 {
-  const int last = static_cast<int>(s.LastStage);
-  const int first = HasDensity ? 0 : 1;
-  const int count = last - first + 1;
-  vtkAlgorithm* previous = nullptr;
-#ifdef VOXELTET_HAS_DENSITY
-  chain.Density->SetInputData(image);
-  SelectLabelArray(chain.Density, s);
-  if (!RunStage(chain.Density, Stage::Density, bar, messages, 1, count))
-  {
-    return Failed;
-  }
-  std::cout << "density: " << chain.Density->GetLastNumberOfMedialVoxels() << " medial voxels, "
-            << chain.Density->GetLastNumberOfSizingRounds() << " sizing rounds\n";
-  if (last == static_cast<int>(Stage::Density))
-  {
-    return FinishImage(chain.Density->GetOutput(), s);
-  }
-  previous = chain.Density;
-#endif
-  if (previous)
-  {
-    chain.Clustering->SetInputConnection(previous->GetOutputPort(0));
-  }
-  else
-  {
-    chain.Clustering->SetInputData(image);
-  }
-  SelectLabelArray(chain.Clustering, s);
-  if (!RunStage(chain.Clustering, Stage::Clustering, bar, messages, 2 - first, count))
-  {
-    return Failed;
-  }
-  PrintClusteringSummary(chain.Clustering);
-  if (last == static_cast<int>(Stage::Clustering))
-  {
-    return FinishImage(chain.Clustering->GetOutput(0), s);
-  }
-#ifdef VOXELTET_HAS_DUAL
   chain.Dual->SetInputConnection(chain.Clustering->GetOutputPort(0));
-  if (!RunStage(chain.Dual, Stage::Dual, bar, messages, 3 - first, count))
+  if (!RunStage(chain.Dual, Stage::Dual, bar, messages, index, count))
   {
     return Failed;
   }
   std::cout << "dual: agreement with the discrete dual " << chain.Dual->GetLastDualAgreement()
             << ", misplaced voxel fraction " << chain.Dual->GetLastMisplacedVoxelFraction()
             << ", fallback repairs " << chain.Dual->GetLastFallbackRepairs() << "\n";
-  if (last == static_cast<int>(Stage::Dual))
+  if (s.LastStage == Stage::Dual)
   {
     return FinishMesh(chain.Dual->GetOutput(), s);
   }
-#endif
-#if defined(VOXELTET_HAS_DUAL) && defined(VOXELTET_HAS_FLIPS)
+#ifdef VOXELTET_HAS_FLIPS
   chain.Optimizer->SetInputConnection(chain.Dual->GetOutputPort(0));
-  // The labeled image (port 1) drives the boundary enhancement.
+  // The labeled image (port 1) drives the boundary enhancement: the same labels as before.
   chain.Optimizer->SetImageConnection(chain.Clustering->GetOutputPort(0));
   if (!s.LabelArray.empty())
   {
@@ -602,12 +564,56 @@ int MeshVolume(vtkImageData* image,
     chain.Optimizer->SetInputArrayToProcess(
       0, 1, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS_THEN_CELLS, vtkDataSetAttributes::SCALARS);
   }
-  if (!RunStage(chain.Optimizer, Stage::Optimizer, bar, messages, 4 - first, count))
+  if (!RunStage(chain.Optimizer, Stage::Optimizer, bar, messages, index + 1, count))
   {
     return Failed;
   }
   PrintFlipCounts(chain.Optimizer->GetOutput());
   return FinishMesh(chain.Optimizer->GetOutput(), s);
+#else
+  return Failed; // not reached: ValidateOutputs refuses stages this build lacks
+#endif
+}
+#endif
+
+/// The chain from a volume: density, clustering, then the mesh stages (those this build has),
+/// up to s.LastStage.
+int MeshVolume(vtkImageData* image,
+  Chain& chain,
+  const Settings& s,
+  voxeltet::ProgressBar* bar,
+  voxeltet::MessageWindow* messages)
+{
+  const int first = HasDensity ? 0 : 1; // the index of the first stage that runs
+  const int count = static_cast<int>(s.LastStage) - first + 1;
+  chain.Clustering->SetInputData(image);
+#ifdef VOXELTET_HAS_DENSITY
+  chain.Density->SetInputData(image);
+  SelectLabelArray(chain.Density, s);
+  if (!RunStage(chain.Density, Stage::Density, bar, messages, 1, count))
+  {
+    return Failed;
+  }
+  std::cout << "density: " << chain.Density->GetLastNumberOfMedialVoxels() << " medial voxels, "
+            << chain.Density->GetLastNumberOfSizingRounds() << " sizing rounds\n";
+  if (s.LastStage == Stage::Density)
+  {
+    return FinishImage(chain.Density->GetOutput(), s);
+  }
+  chain.Clustering->SetInputConnection(chain.Density->GetOutputPort(0));
+#endif
+  SelectLabelArray(chain.Clustering, s);
+  if (!RunStage(chain.Clustering, Stage::Clustering, bar, messages, 2 - first, count))
+  {
+    return Failed;
+  }
+  PrintClusteringSummary(chain.Clustering);
+  if (s.LastStage == Stage::Clustering)
+  {
+    return FinishImage(chain.Clustering->GetOutput(0), s);
+  }
+#ifdef VOXELTET_HAS_DUAL
+  return MeshClusters(chain, s, bar, messages, 3 - first, count);
 #else
   return Failed; // not reached: ValidateOutputs refuses stages this build lacks
 #endif

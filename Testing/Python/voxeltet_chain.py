@@ -50,7 +50,9 @@ def run_chain(ns, simple, volume_path, clusters):
         last = create(ns, "CVDDualTetrahedralizer", Input=OutputPortOf(clustering, 0))
         made.append(last)
         if "TetFlipOptimizer" in stages:
-            last = create(ns, "TetFlipOptimizer", Input=last)
+            # The clustered image (it keeps the labels) for the boundary enhancement, as the
+            # CLI and the VoxelTet Mesher connect it.
+            last = create(ns, "TetFlipOptimizer", Input=last, Image=clustering)
             made.append(last)
     last.UpdatePipeline()
     return last, clustering, made
