@@ -21,12 +21,14 @@ voxeltet_python_test(Python.ExampleScript test_example.py ${Python3_EXECUTABLE})
 # The plugin: pvpython, a pvserver started by the test, the GUI under Xvfb (a screenshot).
 if (VOXELTET_BUILD_PLUGIN)
   voxeltet_python_test(Python.PluginChainInPvpython test_pvpython_plugin.py ${PVPYTHON_EXECUTABLE})
+  find_program(PVBATCH_EXECUTABLE pvbatch REQUIRED)
+  voxeltet_python_test(Python.PluginChainInPvbatch test_pvpython_plugin.py ${PVBATCH_EXECUTABLE})
   voxeltet_python_test(Python.PluginChainClientServer test_client_server.py ${PVPYTHON_EXECUTABLE})
   voxeltet_python_test(Python.PluginChainInGui test_gui.py ${Python3_EXECUTABLE})
   # The GUI driven by recorded Qt events: Filters > VoxelTet > VoxelTet Mesher, Apply.
   voxeltet_python_test(Python.PluginMesherFromGuiMenu test_gui_menu.py ${Python3_EXECUTABLE})
-  foreach (voxeltet_plugin_test IN ITEMS PluginChainInPvpython PluginChainClientServer
-      PluginChainInGui PluginMesherFromGuiMenu)
+  foreach (voxeltet_plugin_test IN ITEMS PluginChainInPvpython PluginChainInPvbatch
+      PluginChainClientServer PluginChainInGui PluginMesherFromGuiMenu)
     set_property(TEST Python.${voxeltet_plugin_test} APPEND PROPERTY ENVIRONMENT
       "VOXELTET_PLUGIN=$<TARGET_FILE:VoxelTetPlugin>")
     set_property(TEST Python.${voxeltet_plugin_test} PROPERTY TIMEOUT 300)

@@ -1,4 +1,4 @@
-"""pvpython: LoadPlugin, the whole chain through paraview.simple, the output checked (clusters,
+"""pvpython (and pvbatch, the same script): LoadPlugin, the whole chain through paraview.simple, the output checked (clusters,
 and once the tetrahedralizer exists: tets only, MaterialId, CheckTetMesh validity)."""
 import os
 
