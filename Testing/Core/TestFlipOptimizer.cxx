@@ -1,5 +1,6 @@
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
+#include "Flips/FastQuality.h"
 #include "Flips/FlipOptimizer.h"
 #include "Flips/Flips.h"
 #include "Flips/SampleMeshes.h"
@@ -504,4 +505,23 @@ TEST(FlipKinds, BoundaryPeelRemovesAFlatHullTet)
   out.clear();
   BoundaryPeel::Propose(baseContext, 0, out);
   EXPECT_TRUE(out.empty());
+}
+
+TEST(FastQuality, RanksAgreeWithTheCommonQualityMeasures)
+{
+  // The loop's kernel must order tets as Common/TetQuality.h does: rank = RankOf(measure).
+  const TetMesh mesh = MakeDelaunayBall(300, 13);
+  for (QualityMeasure m :
+    { QualityMeasure::MinDihedral, QualityMeasure::RadiusRatio, QualityMeasure::MeanRatio })
+  {
+    for (const auto& t : mesh.Tets)
+    {
+      const auto& p = mesh.Points;
+      const double reference = ComputeQuality(m, p[t[0]], p[t[1]], p[t[2]], p[t[3]]);
+      EXPECT_NEAR(QualityRank(m, p[t[0]], p[t[1]], p[t[2]], p[t[3]]), RankOf(m, reference), 1e-9);
+    }
+  }
+  const Vec3 a{ 0, 0, 0 }, b{ 1, 0, 0 }, c{ 0, 1, 0 };
+  EXPECT_EQ(QualityRank(QualityMeasure::MinDihedral, a, b, c, { 1, 1, 0 }), InvalidRank);
+  EXPECT_EQ(QualityRank(QualityMeasure::MeanRatio, a, c, b, { 0, 0, 1 }), InvalidRank);
 }
