@@ -1,5 +1,6 @@
-"""pvpython (and pvbatch, the same script): LoadPlugin, the whole chain through paraview.simple, the output checked (clusters,
-and once the tetrahedralizer exists: tets only, MaterialId, CheckTetMesh validity)."""
+"""pvpython (and pvbatch, the same script): LoadPlugin, the whole chain through
+paraview.simple, the output checked (clusters, and once the tetrahedralizer exists: tets only,
+MaterialId, CheckTetMesh validity, and the VoxelTet Mesher giving the same mesh)."""
 import os
 
 from voxeltet_testing import (available_stages, check, check_mesh_with_cli, finish,
