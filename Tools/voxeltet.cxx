@@ -552,8 +552,15 @@ int MeshClusters(Chain& chain,
   }
 #ifdef VOXELTET_HAS_FLIPS
   chain.Optimizer->SetInputConnection(chain.Dual->GetOutputPort(0));
-  // The labeled image (port 1) drives the boundary enhancement: the same labels as before.
-  chain.Optimizer->SetImageConnection(chain.Clustering->GetOutputPort(0));
+  if (chain.Clustering->GetUseIsoValue())
+  {
+    // vtkTetFlipOptimizer reads integer labels on port 1 only (it has no iso-value).
+    std::cout << "note: no boundary enhancement for a grey-value image\n";
+  }
+  else // the labeled image (port 1) drives the boundary enhancement: the same labels
+  {
+    chain.Optimizer->SetImageConnection(chain.Clustering->GetOutputPort(0));
+  }
   if (!s.LabelArray.empty())
   {
     chain.Optimizer->SetInputArrayToProcess(

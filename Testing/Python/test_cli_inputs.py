@@ -59,4 +59,30 @@ for name, path in inputs.items():
         check(sum(1 for v in values if v >= 0) == domain,
               "%s: %d domain voxels, as in the .vti" % (name, domain))
         check(len({v for v in values if v >= 0}) == N, "%s: %d clusters" % (name, N))
+# A grey-value image (float, as from a CT scan) with an iso-value: one material, the union.
+from vtkmodules.vtkImagingCore import vtkImageShiftScale  # noqa: E402
+grey = vtkImageShiftScale()
+grey.SetInputData(image)
+grey.SetScale(100.0)
+grey.SetOutputScalarTypeToFloat()
+grey.Update()
+grey_path = os.path.join(folder, "grey.nii.gz")
+write_nifti(grey.GetOutput(), grey_path)
+out = os.path.join(folder, "grey." + ("vtu" if meshing else "vti"))
+stage = [] if meshing else ["--stage", "clustering"]
+code, stdout, stderr = run_cli([grey_path, "-n", N, "-q", "--use-iso-value", "on",
+                                "--iso-value", "50", "-o", out] + stage)
+check(code == 0, "voxeltet meshes a float NIfTI with --use-iso-value", stdout + stderr)
+if meshing:
+    volumes = material_volumes(stdout)
+    total = sum(reference.values())
+    check("validity: valid" in stdout, "the grey-value mesh is valid", stdout)
+    # A loose band: this run has no boundary enhancement (the optimizer takes integer labels
+    # only), so its surface is not the labeled run's (measured 9 % larger, 2026-12-14).
+    check(sorted(volumes) == [1] and abs(volumes[1] - total) <= 0.15 * total,
+          "one material whose volume %s is within 15 %% of the union's %g" % (volumes, total))
+else:
+    ids = read_vti(out).GetPointData().GetArray("ClusterId")
+    count = sum(1 for i in range(ids.GetNumberOfTuples()) if ids.GetTuple1(i) >= 0)
+    check(count == domain, "the iso-value domain has the %d labeled voxels" % domain)
 finish(folder)
