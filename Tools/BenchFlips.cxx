@@ -1,4 +1,5 @@
-// voxeltet-bench-flips: times the flip optimiser (flips only, then flips + smoothing) on the
+// voxeltet-bench-flips: times the flip optimiser (flips only; flips + smoothing with the
+// curved-surface vertices fixed, "fixed"; and with them sliding on the surface, "slide") on the
 // raw dual meshes of the paper's sphere cases (and two-materials, torus) and on deliberately
 // bad meshes, and prints the before/after quality table (paper Table 3 columns). Only the
 // optimisation is timed; the dual meshes are made first with the default parameters.
@@ -148,10 +149,12 @@ int main(int argc, char** argv)
       continue;
     }
     const Input in = c.Make();
-    for (bool smoothing : { false, true })
+    // flips only; smoothing with the curved-surface vertices fixed; smoothing with them sliding.
+    for (int mode : { 0, 1, 2 })
     {
       FlipOptimizerParameters p;
-      p.Smoothing = smoothing;
+      p.Smoothing = mode > 0;
+      p.SmoothBoundaryVertices = mode == 2;
       Progress progress;
       const auto start = std::chrono::steady_clock::now();
       const std::clock_t cpuStart = std::clock();
@@ -165,8 +168,8 @@ int main(int argc, char** argv)
       ValidityOptions options;
       options.CheckOverlap = in.Mesh.Tets.size() < 400000;
       const bool valid = r.Reason != StopReason::Error && CheckTetMesh(r.Mesh, options).Valid();
-      PrintRow(
-        c.Name, smoothing ? "smooth" : "flips", in.Mesh.Points.size(), r, seconds, cpu, valid);
+      const char* modes[] = { "flips", "fixed", "slide" };
+      PrintRow(c.Name, modes[mode], in.Mesh.Points.size(), r, seconds, cpu, valid);
       PrintFlipKinds(c.Name, r);
       if (in.FromPipeline)
       {

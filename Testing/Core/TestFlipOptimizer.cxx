@@ -236,7 +236,8 @@ TEST(FlipOptimizer, ImprovesADelaunayBallKeepingSurfaceAndVolumes)
 {
   const TetMesh mesh = MakeDelaunayBall(700, 7);
   FlipOptimizerParameters p;
-  p.RemoveBoundarySlivers = false; // keeps the hull: volumes and surface exactly
+  p.RemoveBoundarySlivers = false;  // keeps the hull: volumes and surface exactly
+  p.SmoothBoundaryVertices = false; // sliding would re-chord the curved hull
   Progress progress;
   const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
   ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
@@ -306,7 +307,8 @@ TEST(FlipOptimizer, CubeWithPlanarFacesUsesBoundaryFlips)
 {
   const TetMesh mesh = MakeDelaunayCube(700, 5);
   FlipOptimizerParameters p;
-  p.RemoveBoundarySlivers = false; // it could chamfer the cube's edges
+  p.RemoveBoundarySlivers = false;  // it could chamfer the cube's edges
+  p.SmoothBoundaryVertices = false; // its jagged labelled interface would slide: volumes change
   Progress progress;
   const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
   EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid()) << CheckTetMesh(r.Mesh).Summary();
@@ -454,9 +456,12 @@ TEST(FlipOptimizer, BoundarySliverRemovalRaisesTheWorstHullTetAndStaysValid)
   const TetMesh mesh = MakeDelaunayBall(700, 7);
   FlipOptimizerParameters keep;
   keep.RemoveBoundarySlivers = false;
+  keep.SmoothBoundaryVertices = false; // all hull vertices fixed: only the peel reaches them
+  FlipOptimizerParameters peel;
+  peel.SmoothBoundaryVertices = false;
   Progress progress;
   const FlipOptimizerResult kept = FlipOptimizer(keep).Run(mesh, nullptr, nullptr, progress);
-  const FlipOptimizerResult peeled = FlipOptimizer({}).Run(mesh, nullptr, nullptr, progress);
+  const FlipOptimizerResult peeled = FlipOptimizer(peel).Run(mesh, nullptr, nullptr, progress);
   EXPECT_TRUE(CheckTetMesh(peeled.Mesh).Valid()) << CheckTetMesh(peeled.Mesh).Summary();
   EXPECT_GT(peeled.Flips[int(FlipKind::BoundaryPeel)], 0u);
   EXPECT_EQ(kept.Flips[int(FlipKind::BoundaryPeel)], 0u);

@@ -1,6 +1,7 @@
 // The flip optimiser on real tetrahedralizer meshes (density -> clustering -> dual, through the
 // cores' APIs with default parameters): the output is valid, no vertex leaves its interface,
-// the worst quality never decreases and, on the sphere, ends above the paper's 16.3 degrees.
+// the worst quality never decreases and, on the sphere, ends above the paper's 16.3 degrees
+// and the 25 (curved-surface vertices slide on the input's surface).
 // Larger cases (sphere 36000) are in voxeltet-bench-flips.
 #include "Clustering/DiscreteCVD.h"
 #include "Common/MeshValidity.h"
@@ -9,10 +10,13 @@
 #include "Density/MedialAxisDensity.h"
 #include "Dual/DualTetrahedralizer.h"
 #include "Flips/FlipOptimizer.h"
+#include "Flips/Smoothing.h"
 #include "Flips/TetTopology.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 
@@ -49,47 +53,69 @@ RawMesh MakeRawMesh(const char* volume, int n, int vertices)
   return raw;
 }
 
-/// A vertex that moved stayed in the plane of each of its surface faces (the output's: the
-/// boundary pass may have moved interfaces before the smoothing), and only interface
-/// vertices moved: curve and corner vertices are fixed.
+/// The surface triangles (domain boundary and interfaces) of a mesh.
+std::vector<SurfaceTriangle> SurfaceTriangles(const TetMesh& mesh)
+{
+  const TetTopology topo(mesh);
+  std::vector<SurfaceTriangle> triangles;
+  for (int t = 0; t < topo.NumberOfSlots(); ++t)
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      if (topo.IsSurfaceFace(t, f))
+      {
+        const auto& tet = topo.Tet(t);
+        triangles.push_back({ topo.Point(tet[TetFaces[f][0]]),
+          topo.Point(tet[TetFaces[f][1]]),
+          topo.Point(tet[TetFaces[f][2]]) });
+      }
+    }
+  }
+  return triangles;
+}
+
+/// Only interior and interface vertices moved (curve and corner vertices are fixed), and every
+/// interface vertex that moved lies on the input's surface (boundary or interface triangles)
+/// within 1e-9 of the mesh size: planar ones in their plane, curved ones slid on it.
 void ExpectVerticesOnTheirInterfaces(const TetMesh& before, const FlipOptimizerResult& r)
 {
-  const TetTopology topo(r.Mesh);
-  for (int v = 0; v < topo.NumberOfPoints(); ++v)
+  const std::vector<SurfaceTriangle> surface = SurfaceTriangles(before);
+  Vec3 low = before.Points[0], high = before.Points[0];
+  for (const Vec3& p : before.Points)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      low[k] = std::min(low[k], p[k]);
+      high[k] = std::max(high[k], p[k]);
+    }
+  }
+  const double size = std::hypot(high[0] - low[0], high[1] - low[1], high[2] - low[2]);
+  std::size_t slid = 0;
+  for (std::size_t v = 0; v < before.Points.size(); ++v)
   {
     const Vec3& was = before.Points[v];
-    if (r.Mesh.Points[v] == was)
+    const Vec3& now = r.Mesh.Points[v];
+    if (now == was)
     {
       continue;
     }
     EXPECT_LE(r.VertexClasses[v], 1) << "a curve or corner vertex moved";
-    for (int t : topo.VertexTets(v))
+    if (r.VertexClasses[v] == 1)
     {
-      for (int f = 0; f < 4; ++f)
-      {
-        if (topo.Tet(t)[f] == v || !topo.IsSurfaceFace(t, f))
-        {
-          continue;
-        }
-        std::vector<Vec3> others;
-        for (int k : TetFaces[f])
-        {
-          if (topo.Tet(t)[k] != v)
-          {
-            others.push_back(r.Mesh.Points[topo.Tet(t)[k]]);
-          }
-        }
-        EXPECT_EQ(ExactOrientation(others[0], others[1], was, r.Mesh.Points[v]), 0)
-          << "vertex " << v << " left its interface";
-      }
+      const Vec3 q = ClosestPointOnPatch(surface, now);
+      const double d = std::hypot(q[0] - now[0], q[1] - now[1], q[2] - now[2]);
+      EXPECT_LE(d, 1e-9 * size) << "vertex " << v << " left the input's surface";
+      ++slid;
     }
   }
+  std::printf("  %zu interface vertices moved, all checked on the input's surface\n", slid);
 }
 
 void PrintTable3(const char* name, const FlipOptimizerResult& r)
 {
   std::printf("%s: %zu tets, Q1 min %.2f -> %.2f, mean %.2f -> %.2f, Q4 mean %.3f -> %.3f, "
-              "<6/12/18 deg %zu/%zu/%zu -> %zu/%zu/%zu, misassigned voxels %zu -> %zu\n",
+              "<6/12/18 deg %zu/%zu/%zu -> %zu/%zu/%zu, misassigned voxels %zu -> %zu, moves %zu, "
+              "rounds %d\n",
     name,
     r.After.NumberOfTets,
     r.Before.Q1.Min,
@@ -105,7 +131,9 @@ void PrintTable3(const char* name, const FlipOptimizerResult& r)
     r.After.Below12,
     r.After.Below18,
     r.MisassignedVoxelsBefore,
-    r.MisassignedVoxelsAfter);
+    r.MisassignedVoxelsAfter,
+    r.VertexMoves,
+    r.Rounds);
 }
 
 /// Runs the optimiser (with the image for the boundary pass) and checks the common properties.
@@ -137,6 +165,9 @@ TEST(OptimizeMesh, SphereEndsAboveThePapersMinimumDihedralAngle)
   const FlipOptimizerResult r = Optimize("sphere-500", raw, true);
   EXPECT_GT(r.After.Q1.Min, 16.31); // the paper's Table 1, S3
   EXPECT_EQ(r.After.Below18, 0u);
+  // Above the goal of 25 degrees thanks to the sliding of the curved-surface
+  // vertices: measured 40.05 degrees on 2026-12-14 (the default target, 40, is reached).
+  EXPECT_GT(r.After.Q1.Min, 35.0);
 }
 
 TEST(OptimizeMesh, TwoMaterialsKeepValidInterfaces)
@@ -156,6 +187,7 @@ TEST(OptimizeMesh, TorusWithoutImageKeepsEveryMaterialVolume)
   const RawMesh raw = MakeRawMesh("torus", 50, 2000);
   FlipOptimizerParameters p;
   p.RemoveBoundarySlivers = false;
+  p.SmoothBoundaryVertices = false; // sliding re-chords the surface: the volume changes
   const FlipOptimizerResult r = Optimize("torus-2000", raw, false, p);
   // Without the boundary pass and the sliver removal the surface is kept, and so the volume
   // (up to the rounding of the sums).

@@ -16,6 +16,9 @@ namespace voxeltet
 namespace
 {
 constexpr double NotQueued = -3.0; // below every rank (FastQuality.h)
+/// Without given vertex classes, a surface patch turning by more than this (degrees, from its
+/// mean normal) is taken for a sharp feature; a 90 degree edge turns by at least 45.
+constexpr double SharpFeatureAngle = 40.0;
 
 /// One run's state: the mesh with adjacency, the quality cache and the queue steps.
 class Session
@@ -52,15 +55,34 @@ public:
       this->Q[t] = this->TetQuality(t);
     }
     this->Key.assign(this->Q.size(), NotQueued);
+    if (p.Smoothing && p.SmoothBoundaryVertices)
+    {
+      // Kept from the input: sliding vertices project back onto the original surface, not
+      // onto the chords the moves, flips and peels make.
+      this->Patches.resize(this->Topo.NumberOfPoints());
+      for (int v = 0; v < this->Topo.NumberOfPoints(); ++v)
+      {
+        this->Patches[v] = SurfacePatch(this->Topo, v);
+      }
+    }
   }
 
   void SetClasses(const std::vector<std::uint8_t>* given)
   {
     this->Classes = DeriveVertexClasses(this->Topo, given);
+    if (!given)
+    {
+      // Without the mesher's classes, the curves of the surface are unknown (the derived class
+      // sees only labels): keep the vertices of sharp patches, such as a cube's edges, fixed.
+      for (auto& patch : this->Patches)
+      {
+        patch = IsSmoothPatch(patch, SharpFeatureAngle) ? patch : std::vector<SurfaceTriangle>{};
+      }
+    }
     this->Constraints.resize(this->Classes.size());
     for (int v = 0; v < this->Topo.NumberOfPoints(); ++v)
     {
-      this->Constraints[v] = ComputeConstraint(this->Topo, v, this->Classes[v]);
+      this->Constraints[v] = this->ConstraintOf(v);
     }
   }
 
@@ -86,6 +108,11 @@ public:
   std::size_t SmoothingSweep();
 
 private:
+  VertexConstraint ConstraintOf(int v) const
+  {
+    return ComputeConstraint(
+      this->Topo, v, this->Classes[v], this->Patches.empty() ? nullptr : &this->Patches[v]);
+  }
   double TetQuality(int t) const
   {
     const auto& v = this->Topo.Tet(t);
@@ -116,6 +143,7 @@ private:
   VertexSmoother Smoother;
   std::vector<std::uint8_t> Classes;
   std::vector<VertexConstraint> Constraints;
+  std::vector<std::vector<SurfaceTriangle>> Patches; // per vertex, the input's (sliding)
   std::priority_queue<std::pair<double, int>,
     std::vector<std::pair<double, int>>,
     std::greater<std::pair<double, int>>>
@@ -191,7 +219,7 @@ void Session::Apply(const FlipCandidate& cand, const std::vector<double>& q)
     {
       for (int v : this->Topo.Tet(o))
       {
-        this->Constraints[v] = ComputeConstraint(this->Topo, v, this->Classes[v]);
+        this->Constraints[v] = this->ConstraintOf(v);
       }
     }
   }

@@ -43,6 +43,11 @@ struct FlipOptimizerParameters
   int MaximumRingSize = 7;
   /// Vertex smoothing interleaved with the flips. Default on.
   bool Smoothing = true;
+  /// With Smoothing: interface vertices on a curved surface (one surface, not a curve or a
+  /// corner) slide on the input's piecewise-linear surface (tangent step, projected back on
+  /// the input's surface triangles around the vertex). Changes the volumes slightly (the
+  /// surface between the vertices becomes other chords of the same surface). Default on.
+  bool SmoothBoundaryVertices = true;
   /// Rounds of (flip queue, smoothing sweep); 0 = flips only, once. Default 4, range [0, 50].
   int NumberOfSmoothingPasses = 4;
   /// With a label image: the paper's boundary enhancement pass (4.2.3). Default on.

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace voxeltet
 {
@@ -46,7 +47,110 @@ void ForSurfaceFaces(const TetTopology& topo, int v, Visit visit)
     }
   }
 }
+/// Closest point of triangle (a,b,c) to p (Ericson, Real-Time Collision Detection 5.1.5).
+Vec3 ClosestOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c)
+{
+  const Vec3 ab = Sub(b, a), ac = Sub(c, a), ap = Sub(p, a);
+  const double d1 = Dot(ab, ap), d2 = Dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0)
+  {
+    return a;
+  }
+  const Vec3 bp = Sub(p, b);
+  const double d3 = Dot(ab, bp), d4 = Dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3)
+  {
+    return b;
+  }
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0)
+  {
+    return Axpy(d1 / (d1 - d3), ab, a);
+  }
+  const Vec3 cp = Sub(p, c);
+  const double d5 = Dot(ab, cp), d6 = Dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6)
+  {
+    return c;
+  }
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0)
+  {
+    return Axpy(d2 / (d2 - d6), ac, a);
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+  {
+    return Axpy((d4 - d3) / ((d4 - d3) + (d5 - d6)), Sub(c, b), b);
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  return Axpy(vc * denom, ac, Axpy(vb * denom, ab, a));
+}
 } // namespace
+
+std::vector<SurfaceTriangle> SurfacePatch(const TetTopology& topo, int v)
+{
+  std::vector<SurfaceTriangle> patch;
+  const auto& tets = topo.VertexTets(v);
+  if (tets.empty())
+  {
+    return patch;
+  }
+  std::int32_t lowest = topo.Material(tets[0]);
+  for (int t : tets)
+  {
+    lowest = std::min(lowest, topo.Material(t));
+  }
+  ForSurfaceFaces(topo,
+    v,
+    [&](int t, int f)
+    {
+      if (topo.Material(t) == lowest)
+      {
+        const auto& tet = topo.Tet(t);
+        patch.push_back({ topo.Point(tet[TetFaces[f][0]]),
+          topo.Point(tet[TetFaces[f][1]]),
+          topo.Point(tet[TetFaces[f][2]]) });
+      }
+    });
+  return patch;
+}
+
+Vec3 ClosestPointOnPatch(const std::vector<SurfaceTriangle>& patch, const Vec3& p)
+{
+  Vec3 best = p;
+  double bestDistance = std::numeric_limits<double>::infinity();
+  for (const SurfaceTriangle& tri : patch)
+  {
+    const Vec3 q = ClosestOnTriangle(p, tri[0], tri[1], tri[2]);
+    const Vec3 d = Sub(q, p);
+    if (Dot(d, d) < bestDistance)
+    {
+      bestDistance = Dot(d, d);
+      best = q;
+    }
+  }
+  return best;
+}
+
+bool IsSmoothPatch(const std::vector<SurfaceTriangle>& patch, double maxAngle)
+{
+  Vec3 n{ 0, 0, 0 };
+  for (const SurfaceTriangle& tri : patch)
+  {
+    n = Axpy(1.0, Cross(Sub(tri[1], tri[0]), Sub(tri[2], tri[0])), n);
+  }
+  const double cosine = std::cos(maxAngle * M_PI / 180.0);
+  for (const SurfaceTriangle& tri : patch)
+  {
+    const Vec3 m = Cross(Sub(tri[1], tri[0]), Sub(tri[2], tri[0]));
+    if (Dot(m, n) < cosine * Norm(m) * Norm(n))
+    {
+      return false;
+    }
+  }
+  return true;
+}
 
 std::vector<std::uint8_t> DeriveVertexClasses(const TetTopology& topo,
   const std::vector<std::uint8_t>* given)
@@ -81,7 +185,40 @@ std::vector<std::uint8_t> DeriveVertexClasses(const TetTopology& topo,
   return classes;
 }
 
-VertexConstraint ComputeConstraint(const TetTopology& topo, int v, std::uint8_t vertexClass)
+namespace
+{
+/// Smallest rise of the worst quality rank (FastQuality.h) for which a sliding vertex moves.
+constexpr double SlidingGain = 1e-5;
+
+/// A curved-interface vertex slides on its original patch if it has one (else stays fixed).
+VertexConstraint SlidingConstraint(const std::vector<SurfaceTriangle>* patch)
+{
+  VertexConstraint c;
+  if (!patch || patch->empty())
+  {
+    return c;
+  }
+  Vec3 n{ 0, 0, 0 };
+  for (const SurfaceTriangle& tri : *patch)
+  {
+    n = Axpy(1.0, Cross(Sub(tri[1], tri[0]), Sub(tri[2], tri[0])), n); // area-weighted
+  }
+  const double l = Norm(n);
+  if (!(l > 0))
+  {
+    return c;
+  }
+  c.Normal = { n[0] / l, n[1] / l, n[2] / l };
+  c.Patch = patch;
+  c.Mobility = VertexConstraint::Surface;
+  return c;
+}
+} // namespace
+
+VertexConstraint ComputeConstraint(const TetTopology& topo,
+  int v,
+  std::uint8_t vertexClass,
+  const std::vector<SurfaceTriangle>* patch)
 {
   VertexConstraint c;
   if (vertexClass == 0)
@@ -115,7 +252,7 @@ VertexConstraint ComputeConstraint(const TetTopology& topo, int v, std::uint8_t 
   {
     if (ExactOrientation(c.Plane[0], c.Plane[1], c.Plane[2], topo.Point(o)) != 0)
     {
-      return c; // curved interface: moving v would move the surface
+      return SlidingConstraint(patch); // curved: only the original surface may carry v
     }
   }
   const Vec3 n = Cross(Sub(c.Plane[1], c.Plane[0]), Sub(c.Plane[2], c.Plane[0]));
@@ -193,22 +330,35 @@ bool VertexSmoother::TryMove(int v,
   double current)
 {
   Vec3 d = step;
-  if (constraint.Mobility == VertexConstraint::Planar)
+  if (constraint.Mobility != VertexConstraint::Free)
   {
     d = Axpy(-Dot(d, constraint.Normal), constraint.Normal, d); // tangential part
   }
-  const Vec3 p = Axpy(1.0, d, this->Topo.Point(v));
+  Vec3 p = Axpy(1.0, d, this->Topo.Point(v));
+  if (constraint.Mobility == VertexConstraint::Surface)
+  {
+    // Back onto the input's surface: the vertex stays on it (up to rounding) by construction;
+    // the connectivity does not change, so the material boundaries stay closed manifolds.
+    p = ClosestPointOnPatch(*constraint.Patch, p);
+    if (p == this->Topo.Point(v))
+    {
+      return false;
+    }
+  }
   if (constraint.Mobility == VertexConstraint::Planar &&
       ExactOrientation(constraint.Plane[0], constraint.Plane[1], constraint.Plane[2], p) != 0)
   {
     return false; // not exactly in the plane: the interface would bend
   }
+  // A sliding vertex must gain visibly: on a curved patch the projection makes tiny steps
+  // that would otherwise creep for thousands of moves.
+  const double gain = constraint.Mobility == VertexConstraint::Surface ? SlidingGain : 1e-9;
   const auto& tets = this->Topo.VertexTets(v);
   this->Trial.resize(tets.size());
   for (std::size_t i = 0; i < tets.size(); ++i)
   {
     this->Trial[i] = this->TetQuality(tets[i], v, p);
-    if (!(this->Trial[i] > current + 1e-9))
+    if (!(this->Trial[i] > current + gain))
     {
       return false;
     }

@@ -1,7 +1,8 @@
 // Optimisation-based vertex smoothing (beyond the paper, ALGORITHM.md section 5): a vertex moves
 // only if the worst quality of its tets strictly rises and every tet stays exactly positive.
-// Interface vertices move only inside their plane (exactly coplanar), curve and corner
-// vertices never move.
+// Interface vertices move inside their plane (exactly coplanar) or, on a curved surface, slide
+// on the original piecewise-linear surface around them (tangent step, then projection back on
+// the input's surface triangles); curve and corner vertices never move.
 #pragma once
 
 #include "Common/TetQuality.h"
@@ -12,18 +13,36 @@
 
 namespace voxeltet
 {
+/// A triangle of the input's surface (domain boundary or interface), by its corners.
+using SurfaceTriangle = std::array<Vec3, 3>;
+
+/// The surface triangles of the input mesh around v (its star on the surface), seen from the
+/// tets of the lowest material at v so that they are consistently oriented. Empty for an
+/// interior vertex.
+std::vector<SurfaceTriangle> SurfacePatch(const TetTopology& topo, int v);
+
+/// The point of the patch closest to p (p itself for an empty patch).
+Vec3 ClosestPointOnPatch(const std::vector<SurfaceTriangle>& patch, const Vec3& p);
+
+/// True when every triangle of the patch is within maxAngle degrees of its area-weighted
+/// normal: no sharp edge or corner of the surface passes through the patch.
+bool IsSmoothPatch(const std::vector<SurfaceTriangle>& patch, double maxAngle);
+
 /// How a vertex may move.
 struct VertexConstraint
 {
   enum Kind : std::uint8_t
   {
-    Free,   // interior vertex
-    Planar, // interface vertex whose surface faces are exactly coplanar: moves in that plane
-    Fixed   // non-planar interface, curve, corner
+    Free,    // interior vertex
+    Planar,  // interface vertex whose surface faces are exactly coplanar: moves in that plane
+    Surface, // interface vertex on a curved surface: slides on its original surface patch
+    Fixed    // curve, corner (or a curved interface when sliding is off)
   };
   Kind Mobility = Fixed;
-  Vec3 Normal{ 0, 0, 0 };    // unit normal of the plane (Planar)
+  Vec3 Normal{ 0, 0, 0 };    // unit normal of the plane (Planar), area-weighted (Surface)
   std::array<Vec3, 3> Plane; // three points spanning the plane (Planar), for the exact test
+  /// Surface: the input's surface triangles around the vertex (owned by the caller).
+  const std::vector<SurfaceTriangle>* Patch = nullptr;
 };
 
 /// Per vertex: max(given class, class derived from the mesh), the number of distinct labels
@@ -31,8 +50,12 @@ struct VertexConstraint
 std::vector<std::uint8_t> DeriveVertexClasses(const TetTopology& topo,
   const std::vector<std::uint8_t>* given);
 
-/// The constraint of vertex v from its class and its surface faces.
-VertexConstraint ComputeConstraint(const TetTopology& topo, int v, std::uint8_t vertexClass);
+/// The constraint of vertex v from its class and its surface faces. patch: v's original
+/// surface patch (SurfacePatch of the input), or null to keep curved-interface vertices fixed.
+VertexConstraint ComputeConstraint(const TetTopology& topo,
+  int v,
+  std::uint8_t vertexClass,
+  const std::vector<SurfaceTriangle>* patch = nullptr);
 
 class VertexSmoother
 {
