@@ -249,6 +249,7 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   p.RemoveBoundarySlivers = this->RemoveBoundarySlivers;
   p.BoundarySliverAngle = this->BoundarySliverAngle;
   p.Smoothing = this->Smoothing;
+  p.SmoothBoundaryVertices = this->SmoothBoundaryVertices;
   p.NumberOfSmoothingPasses = this->NumberOfSmoothingPasses;
   p.BoundaryEnhancement = this->BoundaryEnhancement;
   voxeltet::ProgressAdapter progress(this);
@@ -296,6 +297,7 @@ void vtkTetFlipOptimizer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "RemoveBoundarySlivers: " << this->RemoveBoundarySlivers << "\n";
   os << indent << "BoundarySliverAngle: " << this->BoundarySliverAngle << "\n";
   os << indent << "Smoothing: " << this->Smoothing << "\n";
+  os << indent << "SmoothBoundaryVertices: " << this->SmoothBoundaryVertices << "\n";
   os << indent << "NumberOfSmoothingPasses: " << this->NumberOfSmoothingPasses << "\n";
   os << indent << "BoundaryEnhancement: " << this->BoundaryEnhancement << "\n";
   os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";

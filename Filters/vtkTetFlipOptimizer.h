@@ -153,6 +153,20 @@ public:
 
   ///@{
   /**
+   * With Smoothing: let interface vertices on a curved surface (one surface, not a curve or a
+   * corner) slide on the input's piecewise-linear surface: a tangential step, projected back
+   * onto the input's boundary or interface triangles around the vertex, accepted only if every
+   * tet stays positive and the local worst quality rises. The surface between vertices then
+   * becomes other chords of the same surface, so volumes change slightly. Off: such vertices
+   * stay fixed (volumes kept exactly). Default on.
+   */
+  vtkSetMacro(SmoothBoundaryVertices, bool);
+  vtkGetMacro(SmoothBoundaryVertices, bool);
+  vtkBooleanMacro(SmoothBoundaryVertices, bool);
+  ///@}
+
+  ///@{
+  /**
    * Rounds of (flip queue, smoothing sweep) after the first flip queue. Default 4, range 0
    * to 50.
    */
@@ -198,6 +212,7 @@ protected:
   bool RemoveBoundarySlivers = true;
   double BoundarySliverAngle = 20.0;
   bool Smoothing = true;
+  bool SmoothBoundaryVertices = true;
   int NumberOfSmoothingPasses = 4;
   bool BoundaryEnhancement = true;
   long long BackgroundLabel = 0;

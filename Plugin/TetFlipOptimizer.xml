@@ -49,6 +49,13 @@
         <BooleanDomain name="bool"/>
         <Documentation>Interleave optimisation-based vertex smoothing with the flips.</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="SmoothBoundaryVertices" command="SetSmoothBoundaryVertices"
+                         number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>With smoothing, let vertices of a curved boundary or interface (not curves
+          or corners) slide on the input's surface: tangential step, projected back onto the
+          input's surface triangles. Changes volumes slightly; off keeps them exactly.</Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="BoundaryEnhancement" command="SetBoundaryEnhancement"
                          number_of_elements="1" default_values="1">
         <BooleanDomain name="bool"/>

@@ -296,6 +296,8 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
   EXPECT_EQ(core.MaximumRingSize, f->GetMaximumRingSize());
   EXPECT_EQ(xmlDefault("Smoothing"), f->GetSmoothing());
   EXPECT_EQ(core.Smoothing, f->GetSmoothing());
+  EXPECT_EQ(xmlDefault("SmoothBoundaryVertices"), f->GetSmoothBoundaryVertices());
+  EXPECT_EQ(core.SmoothBoundaryVertices, f->GetSmoothBoundaryVertices());
   EXPECT_EQ(xmlDefault("NumberOfSmoothingPasses"), f->GetNumberOfSmoothingPasses());
   EXPECT_EQ(core.NumberOfSmoothingPasses, f->GetNumberOfSmoothingPasses());
   EXPECT_EQ(xmlDefault("BoundaryEnhancement"), f->GetBoundaryEnhancement());
@@ -315,6 +317,7 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
          "CoplanarityTolerance",
          "MaximumRingSize",
          "Smoothing",
+         "SmoothBoundaryVertices",
          "NumberOfSmoothingPasses",
          "BoundaryEnhancement",
          "BackgroundLabel" })
