@@ -2,7 +2,9 @@
 
 #include "Adapters/ImageAdapter.h"
 #include "Adapters/MeshAdapter.h"
+#include "Common/MeshValidity.h"
 #include "Common/SyntheticVolumes.h"
+#include "Common/TetQuality.h"
 
 #include <vtkDataObject.h>
 #include <vtkImageData.h>
@@ -160,6 +162,21 @@ void PrintResult(const std::string& key, double value)
   char text[64];
   std::snprintf(text, sizeof(text), "%.9g", value);
   PrintResult(key, std::string(text));
+}
+
+void PrintMeshSummary(const TetMesh& mesh)
+{
+  const QualitySummary q = SummarizeQuality(mesh);
+  PrintResult("q1_min", q.Q1.Min);
+  PrintResult("q1_mean", q.Q1.Mean);
+  PrintResult("q1_p1", q.Q1.P1);
+  PrintResult("q4_min", q.Q4.Min);
+  PrintResult("q4_mean", q.Q4.Mean);
+  PrintResult("below6", static_cast<double>(q.Below6));
+  PrintResult("below12", static_cast<double>(q.Below12));
+  PrintResult("below18", static_cast<double>(q.Below18));
+  const ValidityReport validity = CheckTetMesh(mesh);
+  PrintResult("valid", validity.Valid() ? "yes" : "no: " + validity.Summary());
 }
 
 double Now()

@@ -41,6 +41,11 @@ long PeakMemoryKiBOf(int pid);
 void PrintResult(const std::string& key, const std::string& value);
 void PrintResult(const std::string& key, double value);
 
+/// Prints the mesh's quality summary (SummarizeQuality) and validity (CheckTetMesh) as
+/// RESULT lines, after the timed part: q1_min, q1_mean, q1_p1, q4_min, q4_mean, below6/12/18,
+/// valid (and the checker's summary when invalid).
+void PrintMeshSummary(const TetMesh& mesh);
+
 /// Wall-clock seconds since an arbitrary origin (steady clock).
 double Now();
 } // namespace voxeltet

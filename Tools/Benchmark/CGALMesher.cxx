@@ -5,7 +5,8 @@
 //                         N vertices within 5 %, by a few deterministic trial runs, and prints
 //                         "RESULT mesh_size S";
 //   --mesh-size S         meshes once, writes --output (.vtu, MaterialId = labels) and prints
-//                         the vertex and tet counts, the meshing time and the peak memory.
+//                         the vertex and tet counts, the meshing time, the peak memory, then
+//                         the quality summary and validity of the mesh.
 // The driver runs the search, then the final run in a fresh process so that its time and peak
 // memory are those of one meshing. CGAL Mesh_3 is GPL-3, as this project.
 #include "BenchmarkIO.h"
@@ -218,6 +219,7 @@ int main(int argc, char* argv[])
   voxeltet::PrintResult("vertices", static_cast<double>(mesh.Points.size()));
   voxeltet::PrintResult("tets", static_cast<double>(mesh.Tets.size()));
   voxeltet::PrintResult("peak_kib", static_cast<double>(voxeltet::PeakMemoryKiB()));
+  voxeltet::PrintMeshSummary(mesh);
   if (!o.Output.empty() && !voxeltet::WriteTetMesh(o.Output, mesh, grid.LabelValues, error))
   {
     std::cerr << "voxeltet-peer-cgal: " << error << "\n";

@@ -478,6 +478,7 @@ int main(int argc, char* argv[])
   voxeltet::PrintResult("tets", static_cast<double>(mesh.Tets.size()));
   voxeltet::PrintResult(
     "peak_kib", static_cast<double>(std::max(voxeltet::PeakMemoryKiB(), final.Run.PeakKiB)));
+  voxeltet::PrintMeshSummary(mesh);
   if (!o.Output.empty() && !voxeltet::WriteTetMesh(o.Output, mesh, grid.LabelValues, error))
   {
     std::cerr << "voxeltet-peer-tetgen: " << error << "\n";

@@ -103,6 +103,7 @@ int main(int argc, char* argv[])
   voxeltet::PrintResult("vertices", static_cast<double>(flips.Mesh.Points.size()));
   voxeltet::PrintResult("tets", static_cast<double>(flips.Mesh.Tets.size()));
   voxeltet::PrintResult("peak_kib", static_cast<double>(voxeltet::PeakMemoryKiB()));
+  voxeltet::PrintMeshSummary(flips.Mesh);
   if (!o.Output.empty() && !voxeltet::WriteTetMesh(o.Output, flips.Mesh, grid.LabelValues, error))
   {
     std::cerr << "voxeltet-bench-pipeline: " << error << "\n";
