@@ -530,3 +530,59 @@ TEST(FastQuality, RanksAgreeWithTheCommonQualityMeasures)
   EXPECT_EQ(QualityRank(QualityMeasure::MinDihedral, a, b, c, { 1, 1, 0 }), InvalidRank);
   EXPECT_EQ(QualityRank(QualityMeasure::MeanRatio, a, c, b, { 0, 0, 1 }), InvalidRank);
 }
+
+TEST(Smoothing, ClosestPointOnPatchProjectsOntoTheTriangles)
+{
+  const std::vector<SurfaceTriangle> patch = {
+    { Vec3{ 0, 0, 0 }, Vec3{ 1, 0, 0 }, Vec3{ 0, 1, 0 } },
+    { Vec3{ 1, 0, 0 }, Vec3{ 1, 1, 1 }, Vec3{ 0, 1, 0 } }
+  };
+  const auto expectNear = [&patch](const Vec3& p, const Vec3& expected)
+  {
+    const Vec3 q = ClosestPointOnPatch(patch, p);
+    for (int k = 0; k < 3; ++k)
+    {
+      EXPECT_NEAR(q[k], expected[k], 1e-15) << k;
+    }
+  };
+  expectNear({ 0.2, 0.3, -0.5 }, { 0.2, 0.3, 0 }); // inside the first triangle
+  expectNear({ -1, -2, 0 }, { 0, 0, 0 });          // past a corner
+  expectNear({ 1, 1, 2 }, { 1, 1, 1 });            // past the second triangle's apex
+  EXPECT_TRUE(IsSmoothPatch({ patch[0] }, 1.0));
+  EXPECT_FALSE(IsSmoothPatch(patch, 30.0)); // the two normals are 54.7 degrees apart
+}
+
+TEST(FlipOptimizer, CurvedHullVerticesSlideOnTheInputSurface)
+{
+  // The Delaunay ball's hull is curved: with sliding its vertices move, on the input's hull.
+  const TetMesh mesh = MakeDelaunayBall(700, 7);
+  FlipOptimizerParameters fixedHull, sliding;
+  fixedHull.RemoveBoundarySlivers = sliding.RemoveBoundarySlivers = false;
+  fixedHull.SmoothBoundaryVertices = false;
+  Progress progress;
+  const FlipOptimizerResult kept = FlipOptimizer(fixedHull).Run(mesh, nullptr, nullptr, progress);
+  const FlipOptimizerResult r = FlipOptimizer(sliding).Run(mesh, nullptr, nullptr, progress);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid()) << CheckTetMesh(r.Mesh).Summary();
+  EXPECT_GE(r.After.Q1.Min, r.Before.Q1.Min);
+  EXPECT_GT(r.After.Q1.Min, kept.After.Q1.Min);
+  const TetTopology input(mesh);
+  std::size_t slid = 0;
+  for (int v = 0; v < input.NumberOfPoints(); ++v)
+  {
+    if (r.VertexClasses[v] == 0 || r.Mesh.Points[v] == mesh.Points[v])
+    {
+      continue;
+    }
+    // A vertex projects on its own patch of the input: it stays within rounding of it.
+    const Vec3& p = r.Mesh.Points[v];
+    const Vec3 q = ClosestPointOnPatch(SurfacePatch(input, v), p);
+    EXPECT_LE(std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]), 1e-12) << "vertex " << v;
+    ++slid;
+  }
+  EXPECT_GT(slid, 0u);
+  std::printf("slide: %zu surface vertices moved, Q1 min %.2f (fixed hull: %.2f)\n",
+    slid,
+    r.After.Q1.Min,
+    kept.After.Q1.Min);
+}
