@@ -10,11 +10,13 @@
  * 2-2 on the domain boundary and 4-4 across an interface. A change is accepted only if it
  * raises that local worst quality, so the worst quality of the mesh never decreases. Beyond the
  * paper, when no flip helps, optimisation-based smoothing moves the tet's vertices (interior
- * vertices freely, interface vertices only inside an exactly planar interface, curve and corner
- * vertices never); as a last resort a flat tet on the curved boundary may be removed
+ * vertices freely, interface vertices inside an exactly planar interface or, on a curved one,
+ * sliding on the input's surface triangles (SmoothBoundaryVertices), curve and corner vertices
+ * never); as a last resort a flat tet on the curved boundary may be removed
  * (RemoveBoundarySlivers). Validity is decided with exact predicates (CGAL Epick): no tet is ever
  * inverted or flat, interior flips keep the boundary and interface faces, and every material's
- * volume is kept exactly (the boundary pass moves interfaces on purpose).
+ * volume is kept exactly unless the boundary pass (on purpose), the sliver removal or the
+ * sliding of curved-surface vertices (both by small amounts) change it.
  *
  * Input port 0: a vtkUnstructuredGrid of VTK_TETRA cells with an integer cell array
  * `MaterialId` (absent: one material), and optionally the point array `VertexClass`

@@ -133,6 +133,17 @@ void PrintFlipKinds(const char* name, const FlipOptimizerResult& r)
   }
   std::printf(" | stop: %s, rounds %d\n", ToString(r.Reason), r.Rounds);
 }
+/// The summed volume of the tets (the domain's volume).
+double TotalVolume(const TetMesh& mesh)
+{
+  double volume = 0;
+  for (const auto& t : mesh.Tets)
+  {
+    volume +=
+      SignedVolume(mesh.Points[t[0]], mesh.Points[t[1]], mesh.Points[t[2]], mesh.Points[t[3]]);
+  }
+  return volume;
+}
 } // namespace
 
 int main(int argc, char** argv)
@@ -171,6 +182,9 @@ int main(int argc, char** argv)
       const char* modes[] = { "flips", "fixed", "slide" };
       PrintRow(c.Name, modes[mode], in.Mesh.Points.size(), r, seconds, cpu, valid);
       PrintFlipKinds(c.Name, r);
+      std::printf("  %s volume change: %.3g (relative)\n",
+        c.Name,
+        TotalVolume(r.Mesh) / TotalVolume(in.Mesh) - 1.0);
       if (in.FromPipeline)
       {
         std::printf("  %s enhancement: %zu changes, misassigned voxels %zu -> %zu\n",
