@@ -609,7 +609,8 @@ int main(int argc, char* argv[])
      << QualityTable(rows) << "\n### Accuracy and FEM (P1, -Laplace u = 1, Jacobi-CG 1e-10)\n\n"
      << AccuracyTable(rows) << "\n### Ratios peer / VoxelTet\n\n";
   const std::string ratios = RatioTable(rows);
-  md << (ratios.empty() ? "n/a: no VoxelTet row in this run.\n" : ratios);
+  md << (ratios.empty() ? "n/a: no case of this run has both a VoxelTet row and a peer row.\n"
+                        : ratios);
   std::cout << md.str();
   std::ofstream(s.Out + "/results.md") << md.str();
   return 0;
