@@ -1,8 +1,10 @@
 # The benchmark (issue 7): the CGAL and TetGen peers, the mesh measures, the FEM solve and the
 # driver voxeltet-benchmark. Run by Tools/benchmark.sh, never by ctest (only TestFemPoisson is).
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-# Global so that Testing/Core can link the measures library, whose link interface names it.
-set_target_properties(Eigen3::Eigen PROPERTIES IMPORTED_GLOBAL TRUE)
+if (NOT TARGET Eigen3::Eigen) # found here unless a parent folder already did
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+  # Global so that Testing/Core can link the measures library, whose link interface names it.
+  set_target_properties(Eigen3::Eigen PROPERTIES IMPORTED_GLOBAL TRUE)
+endif ()
 
 # Plain C++ measures (no VTK): linked by the driver and by Testing/Core/TestFemPoisson.
 add_library(voxeltet_benchmark STATIC
