@@ -36,7 +36,7 @@ void PrintMeasure(std::ostream& out, const char* name, const MeasureStats& s, co
   char line[160];
   std::snprintf(line,
     sizeof(line),
-    "  %-26s min %9.4f  mean %9.4f  1%% %9.4f  max %9.4f %s\n",
+    "  %-26s min %9.4f  mean %9.4f  worst 1%% %9.4f  max %9.4f %s\n",
     name,
     s.Min,
     s.Mean,

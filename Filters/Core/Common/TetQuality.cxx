@@ -26,7 +26,8 @@ double Norm(const Vec3& a)
   return std::sqrt(Dot(a, a));
 }
 
-MeasureStats Stats(std::vector<double>& v)
+// P1 is the bound of the worst 1 %: the 1st percentile, or the 99th when larger is worse (Q2).
+MeasureStats Stats(std::vector<double>& v, bool largerIsWorse = false)
 {
   MeasureStats s;
   if (v.empty())
@@ -39,7 +40,7 @@ MeasureStats Stats(std::vector<double>& v)
     sum += x;
   }
   s.Mean = sum / static_cast<double>(v.size());
-  const std::size_t p1 = v.size() / 100;
+  const std::size_t p1 = largerIsWorse ? v.size() - 1 - v.size() / 100 : v.size() / 100;
   std::nth_element(v.begin(), v.begin() + p1, v.end());
   s.P1 = v[p1];
   s.Min = *std::min_element(v.begin(), v.end());
@@ -146,7 +147,7 @@ QualitySummary SummarizeQuality(const TetMesh& mesh)
     s.Below18 += q.MinDihedral < 18.0;
   }
   s.Q1 = Stats(q1);
-  s.Q2 = Stats(q2);
+  s.Q2 = Stats(q2, true);
   s.Q3 = Stats(q3);
   s.Q4 = Stats(q4);
   return s;

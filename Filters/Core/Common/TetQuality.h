@@ -32,7 +32,8 @@ double ComputeQuality(QualityMeasure m, const Vec3& a, const Vec3& b, const Vec3
 
 struct MeasureStats
 {
-  double Min = 0, Mean = 0, P1 = 0, Max = 0; // P1: first percentile
+  // P1 bounds the worst 1 % of the tets: the 1st percentile (the 99th for Q2, where larger is worse)
+  double Min = 0, Mean = 0, P1 = 0, Max = 0;
 };
 
 /// The summary the paper's tables report (Table 1 and 3).
