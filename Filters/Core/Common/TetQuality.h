@@ -32,7 +32,7 @@ double ComputeQuality(QualityMeasure m, const Vec3& a, const Vec3& b, const Vec3
 
 struct MeasureStats
 {
-  // P1 bounds the worst 1 % of the tets: the 1st percentile (the 99th for Q2, where larger is worse)
+  // P1 bounds the worst 1 % of the tets: the 1st percentile (the 99th for Q2: larger is worse)
   double Min = 0, Mean = 0, P1 = 0, Max = 0;
 };
 
