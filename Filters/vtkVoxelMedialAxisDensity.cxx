@@ -25,18 +25,6 @@ vtkStandardNewMacro(vtkVoxelMedialAxisDensity);
 
 namespace
 {
-/// Without a selected array: the point scalars, else the cell scalars.
-vtkDataArray* DefaultLabels(vtkImageData* image, int& association)
-{
-  if (vtkDataArray* scalars = image->GetPointData()->GetScalars())
-  {
-    association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
-    return scalars;
-  }
-  association = vtkDataObject::FIELD_ASSOCIATION_CELLS;
-  return image->GetCellData()->GetScalars();
-}
-
 template<typename ArrayT, typename T>
 void AddArray(vtkDataSetAttributes* data, const char* name, const std::vector<T>& values)
 {
@@ -89,7 +77,7 @@ int vtkVoxelMedialAxisDensity::RequestData(vtkInformation*,
   vtkDataArray* labels = this->GetInputArrayToProcess(0, inputVector, association);
   if (!labels)
   {
-    labels = DefaultLabels(input, association);
+    labels = voxeltet::DefaultLabelArray(input, association);
   }
 
   // 2-3. Validate and convert once.
