@@ -783,7 +783,7 @@ void CVDLevel::EnqueueAround(std::size_t p)
   const int k = Neighbours(p, nb);
   for (int t = 0; t < k; ++t)
   {
-    if (ClusterId[nb[t]] >= 0)
+    if (IdOf(nb[t]) >= 0)
     {
       Enqueue(nb[t]);
     }
@@ -877,7 +877,7 @@ long long CVDLevel::SwapPass(int pass)
 int CVDLevel::Visit(std::size_t p, int slab, std::uint64_t& counter)
 {
   // One queued voxel; slab >= 0: only the clusters of that slab (the others defer p).
-  const std::int32_t ci = ClusterId[p];
+  const std::int32_t ci = IdOf(p);
   if (ci < 0)
   {
     return 0;
@@ -890,7 +890,7 @@ int CVDLevel::Visit(std::size_t p, int slab, std::uint64_t& counter)
   std::uint64_t changed = Changed[ci];
   for (int t = 0; t < k && own; ++t)
   {
-    const std::int32_t cq = ClusterId[nb[t]];
+    const std::int32_t cq = IdOf(nb[t]);
     if (cq >= 0 && cq != ci)
     {
       boundary = true;
@@ -1009,7 +1009,7 @@ Element CVDLevel::MakeElement(std::size_t p, const int ijk[3]) const
 bool CVDLevel::TryMoves(std::size_t p, int slab, std::uint64_t& counter)
 {
   // For each graph edge (p, q) across clusters: the lowest of {as is, p -> C_j, q -> C_i}.
-  const std::int32_t ci = ClusterId[p];
+  const std::int32_t ci = IdOf(p);
   int ijk[3];
   LevelGrid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
   const Element ep = MakeElement(p, ijk);
@@ -1029,7 +1029,7 @@ bool CVDLevel::TryMoves(std::size_t p, int slab, std::uint64_t& counter)
         continue;
       }
       const std::size_t q = p + d * Stride[a];
-      const std::int32_t cj = ClusterId[q];
+      const std::int32_t cj = IdOf(q);
       if (cj < 0 || cj == ci || (slab >= 0 && Owner[cj] != slab))
       {
         continue;
@@ -1076,12 +1076,12 @@ bool CVDLevel::TryMoves(std::size_t p, int slab, std::uint64_t& counter)
 
 void CVDLevel::Move(std::size_t p, const Element& e, std::int32_t to, std::uint64_t stamp)
 {
-  const std::int32_t from = ClusterId[p];
+  const std::int32_t from = IdOf(p);
   Clusters[from].Add(e, -1);
   Clusters[to].Add(e, 1);
   Refresh(Clusters[from]);
   Refresh(Clusters[to]);
-  ClusterId[p] = to;
+  SetId(p, to);
   Changed[from] = stamp;
   Changed[to] = stamp;
   EnqueueAround(p);
@@ -1090,7 +1090,7 @@ void CVDLevel::Move(std::size_t p, const Element& e, std::int32_t to, std::uint6
 bool CVDLevel::CanRemove(std::size_t p)
 {
   // Removing p keeps C_i 6-connected iff p's 6-neighbours in C_i stay connected without p.
-  const std::int32_t c = ClusterId[p];
+  const std::int32_t c = IdOf(p);
   if (Clusters[c].Size <= 1)
   {
     return false; // a move never empties a cluster
@@ -1101,7 +1101,7 @@ bool CVDLevel::CanRemove(std::size_t p)
   int n = 0;
   for (int t = 0; t < k; ++t)
   {
-    if (ClusterId[nb[t]] == c)
+    if (IdOf(nb[t]) == c)
     {
       targets[n++] = nb[t];
     }
@@ -1129,7 +1129,7 @@ bool CVDLevel::BlockConnected(std::size_t p, std::int32_t c) const
       const std::size_t row = p + (y - 1) * Stride[1] + (z - 1) * Stride[2] - 1;
       for (int x = 0; x < 3; ++x, ++bit)
       {
-        in |= static_cast<std::uint32_t>(ClusterId[row + x] == c) << bit;
+        in |= static_cast<std::uint32_t>(IdOf(row + x) == c) << bit;
       }
     }
   }
@@ -1172,8 +1172,8 @@ bool CVDLevel::LocallyConnected(std::size_t p, std::int32_t c, int radius) const
         const int i = ijk[0] + x - radius, j = ijk[1] + y - radius, k = ijk[2] + z - radius;
         const bool inside = i >= 0 && j >= 0 && k >= 0 && i < dims[0] && j < dims[1] && k < dims[2];
         in[(z * w + y) * w + x] =
-          inside && ClusterId[p + (x - radius) * Stride[0] + (y - radius) * Stride[1] +
-                              (z - radius) * Stride[2]] == c;
+          inside && IdOf(p + (x - radius) * Stride[0] + (y - radius) * Stride[1] +
+                         (z - radius) * Stride[2]) == c;
       }
   const int centre = (radius * w + radius) * w + radius;
   in[centre] = false;
@@ -1238,7 +1238,7 @@ bool CVDLevel::GloballyConnected(std::size_t p, std::int32_t c, const std::size_
     for (int t = 0; t < k; ++t)
     {
       const std::size_t v = nb[t];
-      if (ClusterId[v] == c && !(Flags[v] & Visited))
+      if (IdOf(v) == c && !(Flags[v] & Visited))
       {
         Flags[v] |= Visited;
         visited.push_back(v);

@@ -110,6 +110,18 @@ public:
   std::vector<ClusterSums> Clusters;
 
 private:
+  // ClusterId as the swap passes read and write it: in a parallel phase a slab reads the ids of
+  // voxels that another slab may be moving between that slab's own clusters (it only needs to
+  // see that they are foreign), so these are relaxed atomic accesses (plain moves on x86), not
+  // data races.
+  std::int32_t IdOf(std::size_t p) const
+  {
+    return __atomic_load_n(&ClusterId[p], __ATOMIC_RELAXED);
+  }
+  void SetId(std::size_t p, std::int32_t c)
+  {
+    __atomic_store_n(&ClusterId[p], c, __ATOMIC_RELAXED);
+  }
   int Neighbours(std::size_t p, std::size_t out[6]) const;
   double Mass(std::size_t p) const;
   void Enqueue(std::size_t p);
