@@ -1,7 +1,7 @@
 // voxeltet: the command-line mesher. Reads a labeled volume, runs the VoxelTet chain
 //   vtkVoxelMedialAxisDensity -> vtkDiscreteCVDClustering -> vtkCVDDualTetrahedralizer ->
 //   vtkTetFlipOptimizer
-// (the stages this build has), writes the mesh and prints its quality and validity.
+// (up to --stage), writes the mesh and prints its quality and validity.
 //
 // Exit codes: 0 success; 1 meshing failed, the mesh is invalid or an output cannot be written;
 // 2 bad command line; 3 unreadable input.
@@ -16,16 +16,10 @@
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
 
-#include <vtkDiscreteCVDClustering.h>
-#ifdef VOXELTET_HAS_DENSITY
-#include <vtkVoxelMedialAxisDensity.h>
-#endif
-#ifdef VOXELTET_HAS_DUAL
 #include <vtkCVDDualTetrahedralizer.h>
-#endif
-#ifdef VOXELTET_HAS_FLIPS
+#include <vtkDiscreteCVDClustering.h>
 #include <vtkTetFlipOptimizer.h>
-#endif
+#include <vtkVoxelMedialAxisDensity.h>
 
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
@@ -67,44 +61,16 @@ enum class Stage
 struct StageInfo
 {
   const char* Name;
-  const char* ClassName;
-  bool Available;
   bool MakesMesh;
 };
-#ifdef VOXELTET_HAS_DENSITY
-constexpr bool HasDensity = true;
-#else
-constexpr bool HasDensity = false;
-#endif
-#ifdef VOXELTET_HAS_DUAL
-constexpr bool HasDual = true;
-#else
-constexpr bool HasDual = false;
-#endif
-#ifdef VOXELTET_HAS_FLIPS
-constexpr bool HasFlips = true;
-#else
-constexpr bool HasFlips = false;
-#endif
-const StageInfo Stages[4] = { { "density", "vtkVoxelMedialAxisDensity", HasDensity, false },
-  { "clustering", "vtkDiscreteCVDClustering", true, false },
-  { "dual", "vtkCVDDualTetrahedralizer", HasDual, true },
-  { "optimizer", "vtkTetFlipOptimizer", HasFlips, true } };
+const StageInfo Stages[4] = { { "density", false },
+  { "clustering", false },
+  { "dual", true },
+  { "optimizer", true } };
 
 const StageInfo& Info(Stage s)
 {
   return Stages[static_cast<int>(s)];
-}
-
-/// The last stage this build can run.
-Stage LastAvailableStage()
-{
-  int last = static_cast<int>(Stage::Clustering);
-  while (last + 1 < 4 && Stages[last + 1].Available)
-  {
-    ++last;
-  }
-  return static_cast<Stage>(last);
 }
 
 /// Options of the tool itself (the filters' options are bound to the filters).
@@ -112,7 +78,7 @@ struct Settings
 {
   std::vector<std::string> Outputs;
   std::string LabelArray;
-  Stage LastStage = LastAvailableStage();
+  Stage LastStage = Stage::Optimizer;
   bool StageGiven = false;
   bool Quiet = false;
   bool Help = false;
@@ -121,16 +87,10 @@ struct Settings
 /// The filters of the chain, configured by the options before anything runs.
 struct Chain
 {
-#ifdef VOXELTET_HAS_DENSITY
   vtkNew<vtkVoxelMedialAxisDensity> Density;
-#endif
   vtkNew<vtkDiscreteCVDClustering> Clustering;
-#ifdef VOXELTET_HAS_DUAL
   vtkNew<vtkCVDDualTetrahedralizer> Dual;
-#endif
-#ifdef VOXELTET_HAS_FLIPS
   vtkNew<vtkTetFlipOptimizer> Optimizer;
-#endif
 };
 
 void AddGeneralOptions(voxeltet::CommandLine& cli, Settings& s)
@@ -150,10 +110,10 @@ void AddGeneralOptions(voxeltet::CommandLine& cli, Settings& s)
   cli.Add({ "stage",
     0,
     g,
-    "last stage to run: density, clustering, dual or optimizer (default: the last this build "
-    "has); for a mesh input, dual = check and convert only",
+    "last stage to run: density, clustering, dual or optimizer; for a mesh input, dual = "
+    "check and convert only",
     "NAME",
-    [] { return std::string(Info(LastAvailableStage()).Name); },
+    [] { return std::string(Info(Stage::Optimizer).Name); },
     [&s](const std::string& v, std::string& error)
     {
       for (int i = 0; i < 4; ++i)
@@ -203,7 +163,6 @@ void AddGeneralOptions(voxeltet::CommandLine& cli, Settings& s)
     } });
 }
 
-#ifdef VOXELTET_HAS_DENSITY
 void AddDensityOptions(voxeltet::CommandLine& cli, vtkVoxelMedialAxisDensity* f)
 {
   const std::string g = "Density (vtkVoxelMedialAxisDensity)";
@@ -229,7 +188,6 @@ void AddDensityOptions(voxeltet::CommandLine& cli, vtkVoxelMedialAxisDensity* f)
   VOXELTET_CLAMPED_INT_OPTION(
     cli, g, f, NumberOfThreads, 0, "threads, 0 = all cores (the result does not depend on it)");
 }
-#endif
 
 void AddClusteringOptions(voxeltet::CommandLine& cli, vtkDiscreteCVDClustering* f)
 {
@@ -259,7 +217,6 @@ void AddClusteringOptions(voxeltet::CommandLine& cli, vtkDiscreteCVDClustering* 
     cli, g, f, NumberOfThreads, 0, "threads, 0 = all cores (the result does not depend on it)");
 }
 
-#ifdef VOXELTET_HAS_DUAL
 void AddDualOptions(voxeltet::CommandLine& cli, vtkCVDDualTetrahedralizer* f)
 {
   const std::string g = "Dual (vtkCVDDualTetrahedralizer)";
@@ -270,9 +227,7 @@ void AddDualOptions(voxeltet::CommandLine& cli, vtkCVDDualTetrahedralizer* f)
   VOXELTET_CLAMPED_INT_OPTION(
     cli, g, f, NumberOfThreads, 0, "threads, 0 = all cores (the result does not depend on it)");
 }
-#endif
 
-#ifdef VOXELTET_HAS_FLIPS
 void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
 {
   const std::string g = "Optimizer (vtkTetFlipOptimizer)";
@@ -309,7 +264,6 @@ void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
     "flips that reduce the voxels covered by tets of another label (paper 4.2.3)");
   VOXELTET_INT_OPTION(cli, g, f, BackgroundLabel, "label outside the domain");
 }
-#endif
 
 void PrintUsage(const voxeltet::CommandLine& cli)
 {
@@ -320,11 +274,6 @@ void PrintUsage(const voxeltet::CommandLine& cli)
                ".vtk) to optimise and convert. Options take their value as '--name value' or\n"
                "'--name=value'; [..] is the default.\n";
   cli.PrintHelp(std::cout);
-  std::cout << "\nStages in this build:";
-  for (const StageInfo& s : Stages)
-  {
-    std::cout << " " << s.Name << (s.Available ? "" : " (missing)");
-  }
   std::cout << "\nExit codes: 0 success, 1 meshing failed / invalid mesh / output not written,\n"
                "2 bad command line, 3 unreadable input.\n";
 }
@@ -361,22 +310,6 @@ bool ValidateOutputs(const Settings& s, bool meshInput, std::string& error)
   {
     error = "the input is a mesh: --stage must be dual (convert only) or optimizer";
     return false;
-  }
-  if (meshInput && s.StageGiven && s.LastStage == Stage::Optimizer && !HasFlips)
-  {
-    error = "this build has no vtkTetFlipOptimizer to optimise the input mesh";
-    return false;
-  }
-  for (int i = static_cast<int>(Stage::Clustering);
-       !meshInput && i <= static_cast<int>(s.LastStage);
-       ++i)
-  {
-    if (!Stages[i].Available)
-    {
-      error = std::string("this build has no ") + Stages[i].ClassName + " to get to the " +
-              Info(s.LastStage).Name + " stage";
-      return false;
-    }
   }
   const bool makesMesh = meshInput || Info(s.LastStage).MakesMesh;
   for (const std::string& out : s.Outputs)
@@ -529,7 +462,6 @@ int FinishImage(vtkImageData* image, const Settings& s)
   return code;
 }
 
-#if defined(VOXELTET_HAS_DUAL)
 /// The mesh stages after the clustering: dual, then the optimizer, up to s.LastStage.
 int MeshClusters(Chain& chain,
   const Settings& s,
@@ -550,7 +482,6 @@ int MeshClusters(Chain& chain,
   {
     return FinishMesh(chain.Dual->GetOutput(), s);
   }
-#ifdef VOXELTET_HAS_FLIPS
   chain.Optimizer->SetInputConnection(chain.Dual->GetOutputPort(0));
   if (chain.Clustering->GetUseIsoValue())
   {
@@ -577,24 +508,17 @@ int MeshClusters(Chain& chain,
   }
   PrintFlipCounts(chain.Optimizer->GetOutput());
   return FinishMesh(chain.Optimizer->GetOutput(), s);
-#else
-  return Failed; // not reached: ValidateOutputs refuses stages this build lacks
-#endif
 }
-#endif
 
-/// The chain from a volume: density, clustering, then the mesh stages (those this build has),
-/// up to s.LastStage.
+/// The chain from a volume: density, clustering, then the mesh stages, up to s.LastStage.
 int MeshVolume(vtkImageData* image,
   Chain& chain,
   const Settings& s,
   voxeltet::ProgressBar* bar,
   voxeltet::MessageWindow* messages)
 {
-  const int first = HasDensity ? 0 : 1; // the index of the first stage that runs
-  const int count = static_cast<int>(s.LastStage) - first + 1;
+  const int count = static_cast<int>(s.LastStage) + 1;
   chain.Clustering->SetInputData(image);
-#ifdef VOXELTET_HAS_DENSITY
   chain.Density->SetInputData(image);
   SelectLabelArray(chain.Density, s);
   if (!RunStage(chain.Density, Stage::Density, bar, messages, 1, count))
@@ -608,9 +532,8 @@ int MeshVolume(vtkImageData* image,
     return FinishImage(chain.Density->GetOutput(), s);
   }
   chain.Clustering->SetInputConnection(chain.Density->GetOutputPort(0));
-#endif
   SelectLabelArray(chain.Clustering, s);
-  if (!RunStage(chain.Clustering, Stage::Clustering, bar, messages, 2 - first, count))
+  if (!RunStage(chain.Clustering, Stage::Clustering, bar, messages, 2, count))
   {
     return Failed;
   }
@@ -619,14 +542,10 @@ int MeshVolume(vtkImageData* image,
   {
     return FinishImage(chain.Clustering->GetOutput(0), s);
   }
-#ifdef VOXELTET_HAS_DUAL
-  return MeshClusters(chain, s, bar, messages, 3 - first, count);
-#else
-  return Failed; // not reached: ValidateOutputs refuses stages this build lacks
-#endif
+  return MeshClusters(chain, s, bar, messages, 3, count);
 }
 
-/// A tet mesh as input: optimise it when this build has the optimizer (unless --stage dual),
+/// A tet mesh as input: optimise it (unless --stage dual),
 /// then report and convert.
 int MeshGrid(vtkUnstructuredGrid* grid,
   Chain& chain,
@@ -634,7 +553,6 @@ int MeshGrid(vtkUnstructuredGrid* grid,
   voxeltet::ProgressBar* bar,
   voxeltet::MessageWindow* messages)
 {
-#ifdef VOXELTET_HAS_FLIPS
   if (!s.StageGiven || s.LastStage == Stage::Optimizer)
   {
     chain.Optimizer->SetInputData(grid);
@@ -645,7 +563,6 @@ int MeshGrid(vtkUnstructuredGrid* grid,
     PrintFlipCounts(chain.Optimizer->GetOutput());
     return FinishMesh(chain.Optimizer->GetOutput(), s);
   }
-#endif
   std::cout << "input is a mesh: converting it without optimisation\n";
   return FinishMesh(grid, s);
 }
@@ -660,16 +577,10 @@ int main(int argc, char* argv[])
   Chain chain;
   voxeltet::CommandLine cli;
   AddGeneralOptions(cli, settings);
-#ifdef VOXELTET_HAS_DENSITY
   AddDensityOptions(cli, chain.Density);
-#endif
   AddClusteringOptions(cli, chain.Clustering);
-#ifdef VOXELTET_HAS_DUAL
   AddDualOptions(cli, chain.Dual);
-#endif
-#ifdef VOXELTET_HAS_FLIPS
   AddOptimizerOptions(cli, chain.Optimizer);
-#endif
   std::string error;
   if (!cli.Parse(argc, argv, error))
   {
@@ -681,13 +592,11 @@ int main(int argc, char* argv[])
     PrintUsage(cli);
     return Success;
   }
-#ifdef VOXELTET_HAS_DENSITY
   if (!cli.WasGiven("number-of-vertices"))
   {
     // The density predicts the vertex budget of the clustering unless told otherwise.
     chain.Density->SetNumberOfVertices(chain.Clustering->GetNumberOfClusters());
   }
-#endif
   voxeltet::InputData input;
   if (!ValidateSettings(cli, settings, error))
   {
@@ -713,11 +622,6 @@ int main(int argc, char* argv[])
   if (input.Mesh)
   {
     return MeshGrid(input.Mesh, chain, settings, bar, messages);
-  }
-  if (!settings.StageGiven && !Info(Stage::Dual).Available)
-  {
-    std::cout << "note: this build has no vtkCVDDualTetrahedralizer yet: running up to the "
-                 "clustering and writing the clustered image\n";
   }
   return MeshVolume(input.Image, chain, settings, bar, messages);
 }

@@ -5,22 +5,19 @@ import os
 import re
 
 import voxeltet
-from voxeltet_testing import STAGES, available_stages, check, finish, make_volume, run_cli, \
+from voxeltet_testing import check, finish, stage_classes, make_volume, run_cli, \
     work_dir
 
 folder = work_dir("cli-errors")
 vti = make_volume("two-materials", 16, os.path.join(folder, "volume.vti"))
-image_stage = [] if "vtkCVDDualTetrahedralizer" in available_stages() else ["--stage",
-                                                                             "clustering"]
-out_ext = "vtu" if not image_stage else "vti"
-good_out = os.path.join(folder, "out." + out_ext)
+good_out = os.path.join(folder, "out.vtu")
 
 # --help: every option bound to a filter shows that filter's current default.
 code, out, err = run_cli(["--help"])
 check(code == 0 and "usage: voxeltet INPUT -n VERTICES -o OUTPUT" in out, "--help exits 0")
 groups = re.split(r"\n(?=\S[^\n]*:\n)", out)
 checked = 0
-for cls in available_stages():
+for cls in stage_classes():
     group = next((g for g in groups if "(%s)" % cls in g.split("\n")[0]), None)
     check(group is not None, "--help has a section for %s" % cls)
     obj = getattr(voxeltet, cls)()
@@ -76,11 +73,11 @@ expect([vti, "--stage", "clustering", "-o", os.path.join(folder, "out.vtu")], 2,
 expect([vti, "one.vti", "-o", good_out], 2, "more than one INPUT", "two inputs")
 
 # -n above the number of domain voxels (16^3 = 4096 voxels): clamped, with a warning.
-expect([vti, "-n", "100000", "-q", "-o", good_out] + image_stage, 0, "clamped", "-n too large")
+expect([vti, "-n", "100000", "-q", "-o", good_out], 0, "clamped", "-n too large")
 # An unwritable output and an empty domain are failures (exit 1).
-expect([vti, "-n", "50", "-q", "-o", os.path.join(folder, "no", "such", "dir", "o." + out_ext)]
-       + image_stage, 1, "cannot write", "unwritable output")
+expect([vti, "-n", "50", "-q", "-o", os.path.join(folder, "no", "such", "dir", "o.vtu")]
+      , 1, "cannot write", "unwritable output")
 expect([vti, "-n", "50", "-q", "--background-label", "7", "--use-iso-value", "on",
-        "--iso-value", "1000", "-o", good_out] + image_stage, 1, "stage failed",
+        "--iso-value", "1000", "-o", good_out], 1, "stage failed",
        "an empty domain")
 finish(folder)

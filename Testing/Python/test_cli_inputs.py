@@ -1,20 +1,17 @@
 """voxeltet reads every input format: a synthetic .vti is written here as .mha, .mhd, .nrrd,
-.nii, .nii.gz and a DICOM series folder, each is meshed (or clustered, in a build without the
-tetrahedralizer), and the result must match the .vti run: same domain, same cluster count, and
-with a mesh the same per-material volumes."""
+.nii, .nii.gz and a DICOM series folder, each is meshed, and the mesh must match the .vti
+run's: valid, the same materials and the same per-material volumes."""
 import os
 import re
 
-from voxeltet_testing import available_stages, check, finish, make_volume, run_cli, work_dir
-from voxeltet_formats import (labels_of, read_vti, write_dicom_series, write_metaimage,
+from voxeltet_testing import check, finish, make_volume, run_cli, work_dir
+from voxeltet_formats import (read_vti, write_dicom_series, write_metaimage,
                               write_nifti, write_nrrd)
 
 folder = work_dir("cli-inputs")
 vti = make_volume("two-materials", 20, os.path.join(folder, "volume.vti"))
 image = read_vti(vti)
-domain = sum(1 for v in labels_of(image) if v != 0)
 N = 150
-meshing = "vtkCVDDualTetrahedralizer" in available_stages()
 
 inputs = {"vti": vti}
 for ext in ("mha", "mhd"):
@@ -37,28 +34,19 @@ def material_volumes(stdout):
 
 reference = None
 for name, path in inputs.items():
-    out = os.path.join(folder, "out-%s.%s" % (name.replace(".", "-"), "vtu" if meshing else "vti"))
-    stage = [] if meshing else ["--stage", "clustering"]
-    code, stdout, stderr = run_cli([path, "-n", N, "-q", "-o", out] + stage)
+    out = os.path.join(folder, "out-%s.vtu" % name.replace(".", "-"))
+    code, stdout, stderr = run_cli([path, "-n", N, "-q", "-o", out])
     check(code == 0, "voxeltet reads the %s input (exit %d)" % (name, code), stdout + stderr)
     check(os.path.isfile(out), "%s: wrote %s" % (name, out))
-    if meshing:
-        volumes = material_volumes(stdout)
-        check(sorted(volumes) == [1, 2], "%s: materials 1 and 2 (%s)" % (name, volumes))
-        check("validity: valid" in stdout, "%s: the mesh is valid" % name)
-        reference = reference or volumes
-        for label, v in volumes.items():
-            check(abs(v - reference[label]) <= 0.02 * reference[label],
-                  "%s: material %d volume %g matches the .vti run's %g"
-                  % (name, label, v, reference[label]))
-    else:
-        clustered = read_vti(out)
-        ids = clustered.GetPointData().GetArray("ClusterId")
-        check(ids is not None, "%s: ClusterId written" % name)
-        values = [int(ids.GetTuple1(i)) for i in range(ids.GetNumberOfTuples())]
-        check(sum(1 for v in values if v >= 0) == domain,
-              "%s: %d domain voxels, as in the .vti" % (name, domain))
-        check(len({v for v in values if v >= 0}) == N, "%s: %d clusters" % (name, N))
+    volumes = material_volumes(stdout)
+    check(sorted(volumes) == [1, 2], "%s: materials 1 and 2 (%s)" % (name, volumes))
+    check("validity: valid" in stdout, "%s: the mesh is valid" % name)
+    reference = reference or volumes
+    for label, v in volumes.items():
+        check(abs(v - reference[label]) <= 0.02 * reference[label],
+              "%s: material %d volume %g matches the .vti run's %g"
+              % (name, label, v, reference[label]))
+
 # A grey-value image (float, as from a CT scan) with an iso-value: one material, the union.
 from vtkmodules.vtkImagingCore import vtkImageShiftScale  # noqa: E402
 grey = vtkImageShiftScale()
@@ -68,21 +56,15 @@ grey.SetOutputScalarTypeToFloat()
 grey.Update()
 grey_path = os.path.join(folder, "grey.nii.gz")
 write_nifti(grey.GetOutput(), grey_path)
-out = os.path.join(folder, "grey." + ("vtu" if meshing else "vti"))
-stage = [] if meshing else ["--stage", "clustering"]
+out = os.path.join(folder, "grey.vtu")
 code, stdout, stderr = run_cli([grey_path, "-n", N, "-q", "--use-iso-value", "on",
-                                "--iso-value", "50", "-o", out] + stage)
+                                "--iso-value", "50", "-o", out])
 check(code == 0, "voxeltet meshes a float NIfTI with --use-iso-value", stdout + stderr)
-if meshing:
-    volumes = material_volumes(stdout)
-    total = sum(reference.values())
-    check("validity: valid" in stdout, "the grey-value mesh is valid", stdout)
-    # A loose band: this run has no boundary enhancement (the optimizer takes integer labels
-    # only), so its surface is not the labeled run's (measured 9 % larger, 2026-12-14).
-    check(sorted(volumes) == [1] and abs(volumes[1] - total) <= 0.15 * total,
-          "one material whose volume %s is within 15 %% of the union's %g" % (volumes, total))
-else:
-    ids = read_vti(out).GetPointData().GetArray("ClusterId")
-    count = sum(1 for i in range(ids.GetNumberOfTuples()) if ids.GetTuple1(i) >= 0)
-    check(count == domain, "the iso-value domain has the %d labeled voxels" % domain)
+volumes = material_volumes(stdout)
+total = sum(reference.values())
+check("validity: valid" in stdout, "the grey-value mesh is valid", stdout)
+# A loose band: this run has no boundary enhancement (the optimizer takes integer labels
+# only), so its surface is not the labeled run's (measured 9 % larger, 2026-12-14).
+check(sorted(volumes) == [1] and abs(volumes[1] - total) <= 0.15 * total,
+      "one material whose volume %s is within 15 %% of the union's %g" % (volumes, total))
 finish(folder)

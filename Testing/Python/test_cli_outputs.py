@@ -5,7 +5,7 @@ interface areas are known exactly; with the tetrahedralizer in the build the cha
 of a volume goes through the same checks."""
 import os
 
-from voxeltet_testing import available_stages, check, finish, make_volume, run_cli, work_dir
+from voxeltet_testing import check, finish, make_volume, run_cli, work_dir
 from voxeltet_formats import read_gmsh, read_medit, signed_volume, triangle_area
 
 from vtkmodules.vtkCommonCore import vtkIntArray
@@ -118,38 +118,37 @@ expected = {"volume": {1: 1.0 * 2.0 * 2.0, 2: 1.0 * 2.0 * 2.0},
 run_all_formats(grid_path, os.path.join(folder, "grid-out"), ["--stage", "dual"])
 check_outputs(os.path.join(folder, "grid-out"), tets, expected)
 
-# 2. The chain's mesh of a volume, when this build has the tetrahedralizer.
-if "vtkCVDDualTetrahedralizer" in available_stages():
-    vti = make_volume("two-materials", 20, os.path.join(folder, "volume.vti"))
-    out = run_all_formats(vti, os.path.join(folder, "chain-out"), ["-n", "200"])
-    reader = vtkXMLUnstructuredGridReader()
-    reader.SetFileName(os.path.join(folder, "chain-out.vtu"))
-    reader.Update()
-    n = reader.GetOutput().GetNumberOfCells()
-    base = os.path.join(folder, "chain-out")
-    nodes, triangles, gtets, names = read_gmsh(base + ".msh")
-    check(len(gtets) == n and all(signed_volume(*(nodes[i] for i in ids)) > 0 for _, ids in gtets),
-          "the chain's .msh has the %d tets, all positive" % n)
-    check(any(v.startswith("interface_1_2") for v in names.values()), "it has interface_1_2")
+# 2. The chain's mesh of a volume.
+vti = make_volume("two-materials", 20, os.path.join(folder, "volume.vti"))
+out = run_all_formats(vti, os.path.join(folder, "chain-out"), ["-n", "200"])
+reader = vtkXMLUnstructuredGridReader()
+reader.SetFileName(os.path.join(folder, "chain-out.vtu"))
+reader.Update()
+n = reader.GetOutput().GetNumberOfCells()
+base = os.path.join(folder, "chain-out")
+nodes, triangles, gtets, names = read_gmsh(base + ".msh")
+check(len(gtets) == n and all(signed_volume(*(nodes[i] for i in ids)) > 0 for _, ids in gtets),
+      "the chain's .msh has the %d tets, all positive" % n)
+check(any(v.startswith("interface_1_2") for v in names.values()), "it has interface_1_2")
 
-    # Same input and seed: the same file, whatever the thread count.
-    one_thread = os.path.join(folder, "one-thread.msh")
-    code, out2, err = run_cli([vti, "-n", "200", "-q", "--number-of-threads", "1", "-o",
-                               one_thread])
-    check(code == 0, "the run with one thread succeeds", out2 + err)
-    check(open(one_thread).read() == open(base + ".msh").read(),
-          "one thread and all threads write the same .msh")
+# Same input and seed: the same file, whatever the thread count.
+one_thread = os.path.join(folder, "one-thread.msh")
+code, out2, err = run_cli([vti, "-n", "200", "-q", "--number-of-threads", "1", "-o",
+                           one_thread])
+check(code == 0, "the run with one thread succeeds", out2 + err)
+check(open(one_thread).read() == open(base + ".msh").read(),
+      "one thread and all threads write the same .msh")
 
-    # The intermediate stages write images.
-    for stage, array in (("density", "Density"), ("clustering", "ClusterId")):
-        image_path = os.path.join(folder, stage + ".vti")
-        code, out3, err = run_cli([vti, "-n", "200", "-q", "--stage", stage, "-o", image_path])
-        check(code == 0, "--stage %s writes %s" % (stage, image_path), out3 + err)
-        from voxeltet_formats import read_vti
-        check(read_vti(image_path).GetPointData().GetArray(array) is not None,
-              "the %s image has %s" % (stage, array))
-    code, out4, err = run_cli([vti, "-n", "200", "-q", "--stage", "dual", "-o",
-                               os.path.join(folder, "dual.vtu")])
-    check(code == 0 and "optimizer:" not in out4 and "validity: valid" in out4,
-          "--stage dual stops before the optimizer with a valid mesh", out4 + err)
+# The intermediate stages write images.
+for stage, array in (("density", "Density"), ("clustering", "ClusterId")):
+    image_path = os.path.join(folder, stage + ".vti")
+    code, out3, err = run_cli([vti, "-n", "200", "-q", "--stage", stage, "-o", image_path])
+    check(code == 0, "--stage %s writes %s" % (stage, image_path), out3 + err)
+    from voxeltet_formats import read_vti
+    check(read_vti(image_path).GetPointData().GetArray(array) is not None,
+          "the %s image has %s" % (stage, array))
+code, out4, err = run_cli([vti, "-n", "200", "-q", "--stage", "dual", "-o",
+                           os.path.join(folder, "dual.vtu")])
+check(code == 0 and "optimizer:" not in out4 and "validity: valid" in out4,
+      "--stage dual stops before the optimizer with a valid mesh", out4 + err)
 finish(folder)

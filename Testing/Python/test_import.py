@@ -3,21 +3,17 @@
 and the clustering runs on an image built here."""
 import sys
 
-from voxeltet_testing import STAGES, available_stages, check, finish
+from voxeltet_testing import check, stage_classes, finish
 
 from voxeltet import vtkDiscreteCVDClustering  # noqa: E402  (the import under test)
 from vtkmodules.vtkCommonCore import vtkIntArray
 from vtkmodules.vtkCommonDataModel import vtkImageData
 
 print("python:", sys.executable, sys.version.split()[0])
-stages = available_stages()
-check("vtkDiscreteCVDClustering" in stages, "voxeltet has vtkDiscreteCVDClustering")
-for name in stages:
+for name in stage_classes():
     import voxeltet
     obj = getattr(voxeltet, name)()
     check(obj.GetClassName() == name, "%s() is a %s" % (name, obj.GetClassName()))
-print("stages in this build:", ", ".join(stages),
-      "| missing:", ", ".join(c for c, _ in STAGES if c not in stages) or "none")
 
 # A 12^3 image with a 6^3 cube of label 1 (216 domain voxels).
 image = vtkImageData()

@@ -29,33 +29,23 @@ def create(ns, xml_name, **properties):
 
 
 def run_chain(ns, simple, volume_path, clusters):
-    """Reader -> [density] -> clustering -> [dual -> optimizer] with every stage the plugin has.
-    Returns (the last proxy, the clustering proxy, the list of stage proxies)."""
+    """Reader -> density -> clustering -> dual -> optimizer. Returns (the last proxy, the clustering proxy, the list of stage proxies)."""
     stages = proxies_in(ns)
-    check("DiscreteCVDClustering" in stages, "the plugin defines DiscreteCVDClustering")
+    check(all(name in stages for _, name in STAGES), "the plugin defines the four stages",
+          "it has: %s" % stages)
     reader = simple.XMLImageDataReader(FileName=[volume_path])
     reader.PointArrayStatus = ["Labels"]
-    source = reader
-    made = []
-    if "VoxelMedialAxisDensity" in stages:
-        source = create(ns, "VoxelMedialAxisDensity", Input=source)
-        made.append(source)
-    clustering = create(ns, "DiscreteCVDClustering", Input=source)
+    density = create(ns, "VoxelMedialAxisDensity", Input=reader)
+    clustering = create(ns, "DiscreteCVDClustering", Input=density)
     clustering.SetPropertyWithName("LabelArray", ["POINTS", "Labels"])
     clustering.NumberOfClusters = clusters
     clustering.Seed = 3
-    made.append(clustering)
-    last = clustering
-    if "CVDDualTetrahedralizer" in stages:
-        last = create(ns, "CVDDualTetrahedralizer", Input=OutputPortOf(clustering, 0))
-        made.append(last)
-        if "TetFlipOptimizer" in stages:
-            # The clustered image (it keeps the labels) for the boundary enhancement, as the
-            # CLI and the VoxelTet Mesher connect it.
-            last = create(ns, "TetFlipOptimizer", Input=last, Image=clustering)
-            made.append(last)
+    dual = create(ns, "CVDDualTetrahedralizer", Input=OutputPortOf(clustering, 0))
+    # The clustered image (it keeps the labels) for the boundary enhancement, as the CLI and
+    # the VoxelTet Mesher connect it.
+    last = create(ns, "TetFlipOptimizer", Input=dual, Image=clustering)
     last.UpdatePipeline()
-    return last, clustering, made
+    return last, clustering, [density, clustering, dual, last]
 
 
 def OutputPortOf(proxy, port):

@@ -90,10 +90,12 @@ def run_cli(args, timeout=300):
     return result.returncode, result.stdout, result.stderr
 
 
-def available_stages():
-    """The stages whose filter the wrapped module has (import voxeltet first)."""
+def stage_classes():
+    """The four stage classes; fails the test unless the wrapped module has every one."""
     import voxeltet
-    return [c for c, _ in STAGES if hasattr(voxeltet, c)]
+    missing = [c for c, _ in STAGES if not hasattr(voxeltet, c)]
+    check(not missing, "the voxeltet module has all four stage classes", "missing: %s" % missing)
+    return [c for c, _ in STAGES]
 
 
 def check_mesh_with_cli(vtu_path):
