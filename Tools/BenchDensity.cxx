@@ -42,13 +42,55 @@ double PeakMemoryMiB()
   return -1;
 }
 
+/// Minor page faults of this process so far: first touches of fresh memory, which are
+/// expensive on this virtual machine (several microseconds per 4 KiB page).
+long MinorFaults()
+{
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_minflt;
+}
+
+/// Records the wall time of each phase the core reports (a phase ends when the next begins).
+class PhaseTimer : public voxeltet::Progress
+{
+public:
+  void Report(double, const char* phase) override
+  {
+    const auto now = std::chrono::steady_clock::now();
+    if (!this->Names.empty() && this->Names.back() == phase)
+    {
+      return;
+    }
+    this->Close(now);
+    this->Names.emplace_back(phase);
+    this->Begin = now;
+    this->BeginFaults = MinorFaults();
+  }
+  void Close(std::chrono::steady_clock::time_point now)
+  {
+    if (!this->Names.empty() && this->Seconds.size() < this->Names.size())
+    {
+      this->Seconds.push_back(std::chrono::duration<double>(now - this->Begin).count());
+      this->Faults.push_back(MinorFaults() - this->BeginFaults);
+    }
+  }
+  std::vector<std::string> Names;
+  std::vector<double> Seconds;
+  std::vector<long> Faults;
+
+private:
+  std::chrono::steady_clock::time_point Begin;
+  long BeginFaults = 0;
+};
+
 int RunCase(const std::string& volume, int n, int threads)
 {
   const voxeltet::LabelGrid grid = voxeltet::MakeVolume(volume, n);
   const double before = PeakMemoryMiB();
   voxeltet::MedialAxisDensityParameters parameters;
   parameters.NumberOfThreads = threads;
-  voxeltet::Progress progress;
+  PhaseTimer progress;
   const double cpuStart = CpuSeconds();
   const auto start = std::chrono::steady_clock::now();
   const voxeltet::MedialAxisDensityResult result =
@@ -56,6 +98,7 @@ int RunCase(const std::string& volume, int n, int threads)
   const double seconds =
     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double cpu = CpuSeconds() - cpuStart;
+  progress.Close(std::chrono::steady_clock::now());
   if (result.Reason != voxeltet::StopReason::Converged)
   {
     std::fprintf(stderr, "%s %d: %s\n", volume.c_str(), n, result.Message.c_str());
@@ -72,6 +115,20 @@ int RunCase(const std::string& volume, int n, int threads)
     PeakMemoryMiB(),
     result.NumberOfMedialVoxels,
     result.NumberOfSizingRounds);
+  std::string phases;
+  for (std::size_t i = 0; i < progress.Names.size(); ++i)
+  {
+    char text[96];
+    std::snprintf(text,
+      sizeof text,
+      "%s%s %.3f (%ld faults)",
+      i ? ", " : "",
+      progress.Names[i].c_str(),
+      progress.Seconds[i],
+      progress.Faults[i]);
+    phases += text;
+  }
+  std::fprintf(stderr, "  %s %d phases (s): %s\n", volume.c_str(), n, phases.c_str());
   std::fflush(stdout);
   return 0;
 }

@@ -1,5 +1,7 @@
 #include "Density/DistanceTransform.h"
 
+#include "Density/LargeArray.h"
+
 #include <omp.h>
 
 #include <algorithm>
@@ -385,12 +387,12 @@ DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
   const std::size_t n = geometry.NumberOfVoxels();
   const FaceIndexer faces(geometry);
   DistanceField result;
-  result.Distance.resize(n);
-  result.Feature.resize(n);
+  ResizeLarge(result.Distance, n);
+  ResizeLarge(result.Feature, n);
   std::vector<float>& g = workspace.G;
   std::vector<std::uint32_t>& f = workspace.F;
-  g.resize(n);
-  f.resize(n);
+  ResizeLarge(g, n);
+  ResizeLarge(f, n);
   // One exact transform per face orientation (its sites lie on a lattice shifted by half a
   // voxel along that axis only), then the minimum over the three. The x- and y-face
   // transforms share their last pass: the z envelope of a minimum is the minimum of the
@@ -435,8 +437,8 @@ void SiteDistanceTransform(const GridGeometry& geometry,
 {
   threads = ResolveThreads(threads);
   const std::size_t n = geometry.NumberOfVoxels();
-  squaredDistance.resize(n);
-  nearest.resize(n);
+  ResizeLarge(squaredDistance, n);
+  ResizeLarge(nearest, n);
   SitePass(geometry, site, threads, squaredDistance, nearest);
   EnvelopePass(geometry, 1, threads, squaredDistance, nearest);
   EnvelopePass(geometry, 2, threads, squaredDistance, nearest);

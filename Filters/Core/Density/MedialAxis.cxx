@@ -1,5 +1,7 @@
 #include "Density/MedialAxis.h"
 
+#include "Density/LargeArray.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -172,7 +174,9 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   PairTest test{ grid, distance.Feature, FaceIndexer(g), std::cos(pruningAngle * M_PI / 180.0) };
   const double coarsest = *std::max_element(g.Spacing.begin(), g.Spacing.end());
   test.ShallowDepth2 = ShallowDepth * ShallowDepth * coarsest * coarsest;
-  std::vector<std::uint8_t> medial(n, 0), pair(n, 0);
+  std::vector<std::uint8_t> medial, pair;
+  AssignLarge(medial, n, std::uint8_t(0));
+  AssignLarge(pair, n, std::uint8_t(0));
   const float halfCoarsest = static_cast<float>(0.5 * coarsest * (1 + 1e-6));
   // Only a voxel with a boundary face (at half a spacing) can be 1 voxel thin.
 #pragma omp parallel for schedule(static) num_threads(threads)

@@ -1,6 +1,7 @@
 #include "Density/MedialAxisDensity.h"
 
 #include "Density/DistanceTransform.h"
+#include "Density/LargeArray.h"
 #include "Density/MedialAxis.h"
 
 #include <algorithm>
@@ -155,14 +156,14 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
   DistanceWorkspace workspace; // handed from step to step (see DistanceWorkspace)
   DistanceField distance = BoundaryDistanceTransform(grid, threads, workspace);
   result.NumberOfBoundaryFaces = distance.NumberOfBoundaryFaces;
-  result.LocalFeatureSize.assign(n, 0.0f);
+  AssignLarge(result.LocalFeatureSize, n, 0.0f);
   bool uniform = this->Parameters.Uniform;
   if (result.NumberOfBoundaryFaces == 0)
   {
     // One label fills the whole image: no feature anywhere. The documented result is
     // Distance = -1 and a uniform density.
-    result.Distance.assign(n, -1.0f);
-    result.MedialAxis.assign(n, 0);
+    AssignLarge(result.Distance, n, -1.0f);
+    AssignLarge(result.MedialAxis, n, std::uint8_t(0));
     uniform = true;
     result.Message = "the volume has no boundary (a single label and no background): the "
                      "density is uniform";
@@ -191,7 +192,7 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
     result.Reason = StopReason::Aborted;
     return result;
   }
-  result.Size.assign(n, 0.0f);
+  AssignLarge(result.Size, n, 0.0f);
   if (!uniform)
   {
     result.NumberOfSizingRounds = this->SizingField(grid, distance.Feature, workspace, result);
@@ -281,9 +282,9 @@ struct Sizing
     , Packer(grid.Geometry)
   {
     const std::size_t n = grid.Geometry.NumberOfVoxels();
-    h.resize(n);
-    workspace.G.resize(n);
-    workspace.F.resize(n);
+    ResizeLarge(h, n);
+    ResizeLarge(workspace.G, n);
+    ResizeLarge(workspace.F, n);
     H = h.data();
     Weight = workspace.G.data();
     Site = workspace.F.data();
@@ -480,7 +481,7 @@ std::string MedialAxisDensity::Normalise(const LabelGrid& grid,
   const double scale =
     std::pow(this->Parameters.NumberOfVertices / (sites * g.VoxelVolume()), 5.0 / 3.0);
   const std::int64_t n = static_cast<std::int64_t>(g.NumberOfVoxels());
-  result.Density.assign(n, 0.0f);
+  AssignLarge(result.Density, std::size_t(n), 0.0f);
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::int64_t p = 0; p < n; ++p)
   {
