@@ -3,7 +3,9 @@
 // raw dual meshes of the paper's sphere cases (and two-materials, torus) and on deliberately
 // bad meshes, and prints the before/after quality table (paper Table 3 columns). Only the
 // optimisation is timed; the dual meshes are made first with the default parameters.
-// Usage: voxeltet-bench-flips [case ...]   (default: every case)
+// Usage: voxeltet-bench-flips [--mode flips|fixed|slide] [--threads N] [--cache DIR]
+//        [--set Parameter=value ...] [--diagnose] [case ...]
+//        (default: every case, the three modes, one thread)
 #include "Clustering/DiscreteCVD.h"
 #include "Common/MeshValidity.h"
 #include "Common/SyntheticVolumes.h"
@@ -16,8 +18,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -47,11 +51,48 @@ Input Sample(TetMesh mesh)
   return in;
 }
 
+/// --cache DIR: the dual meshes are kept there between runs (the pipeline dominates the run).
+std::string CacheDirectory;
+
+template<typename T>
+bool ReadVector(std::FILE* f, std::vector<T>& v)
+{
+  std::uint64_t n = 0;
+  if (std::fread(&n, sizeof(n), 1, f) != 1)
+  {
+    return false;
+  }
+  v.resize(n);
+  return std::fread(v.data(), sizeof(T), n, f) == n;
+}
+template<typename T>
+void WriteVector(std::FILE* f, const std::vector<T>& v)
+{
+  const std::uint64_t n = v.size();
+  std::fwrite(&n, sizeof(n), 1, f);
+  std::fwrite(v.data(), sizeof(T), n, f);
+}
+
 /// The raw dual mesh of a synthetic volume: density, clustering, dual (default parameters).
 Input Pipeline(const char* volume, int n, int vertices)
 {
   Input in;
   in.Labels = MakeVolume(volume, n);
+  in.FromPipeline = true;
+  const std::string cache = CacheDirectory.empty()
+                              ? std::string()
+                              : CacheDirectory + "/" + volume + "-" + std::to_string(n) + "-" +
+                                  std::to_string(vertices) + ".bin";
+  if (std::FILE* f = cache.empty() ? nullptr : std::fopen(cache.c_str(), "rb"))
+  {
+    const bool ok = ReadVector(f, in.Mesh.Points) && ReadVector(f, in.Mesh.Tets) &&
+                    ReadVector(f, in.Mesh.Material) && ReadVector(f, in.Classes);
+    std::fclose(f);
+    if (ok)
+    {
+      return in;
+    }
+  }
   Progress progress;
   MedialAxisDensityParameters dp;
   dp.NumberOfVertices = vertices;
@@ -66,7 +107,14 @@ Input Pipeline(const char* volume, int n, int vertices)
   {
     in.Classes.push_back(static_cast<std::uint8_t>(c));
   }
-  in.FromPipeline = true;
+  if (std::FILE* f = cache.empty() ? nullptr : std::fopen(cache.c_str(), "wb"))
+  {
+    WriteVector(f, in.Mesh.Points);
+    WriteVector(f, in.Mesh.Tets);
+    WriteVector(f, in.Mesh.Material);
+    WriteVector(f, in.Classes);
+    std::fclose(f);
+  }
   return in;
 }
 
@@ -133,6 +181,61 @@ void PrintFlipKinds(const char* name, const FlipOptimizerResult& r)
   }
   std::printf(" | stop: %s, rounds %d\n", ToString(r.Reason), r.Rounds);
 }
+/// --diagnose: the tets still below 12 degrees after the run, with what pins them (the classes
+/// of their vertices, their surface faces): to see why the optimiser stalls.
+void Diagnose(const FlipOptimizerResult& r)
+{
+  const TetMesh& m = r.Mesh;
+  std::map<std::array<int, 3>, std::vector<int>> faces;
+  for (std::size_t t = 0; t < m.Tets.size(); ++t)
+  {
+    for (const auto& f : TetFaces)
+    {
+      std::array<int, 3> k{ m.Tets[t][f[0]], m.Tets[t][f[1]], m.Tets[t][f[2]] };
+      std::sort(k.begin(), k.end());
+      faces[k].push_back(static_cast<int>(t));
+    }
+  }
+  int shown = 0;
+  for (std::size_t t = 0; t < m.Tets.size() && shown < 40; ++t)
+  {
+    const auto& v = m.Tets[t];
+    const double q = ComputeQuality(
+      QualityMeasure::MinDihedral, m.Points[v[0]], m.Points[v[1]], m.Points[v[2]], m.Points[v[3]]);
+    if (q >= 12)
+    {
+      continue;
+    }
+    ++shown;
+    int boundary = 0, iface = 0;
+    for (const auto& f : TetFaces)
+    {
+      std::array<int, 3> k{ v[f[0]], v[f[1]], v[f[2]] };
+      std::sort(k.begin(), k.end());
+      const auto& l = faces[k];
+      boundary += l.size() == 1;
+      iface += l.size() == 2 && m.Material[l[0]] != m.Material[l[1]];
+    }
+    std::printf("    tet %zu q %.2f classes %d%d%d%d boundary faces %d interface faces %d\n",
+      t,
+      q,
+      r.VertexClasses[v[0]],
+      r.VertexClasses[v[1]],
+      r.VertexClasses[v[2]],
+      r.VertexClasses[v[3]],
+      boundary,
+      iface);
+    if (std::getenv("DIAG_POINTS"))
+    {
+      for (int i : v)
+      {
+        std::printf(
+          "      v%d (%.2f %.2f %.2f)\n", i, m.Points[i][0], m.Points[i][1], m.Points[i][2]);
+      }
+    }
+  }
+}
+
 /// The summed volume of the tets (the domain's volume).
 double TotalVolume(const TetMesh& mesh)
 {
@@ -148,7 +251,41 @@ double TotalVolume(const TetMesh& mesh)
 
 int main(int argc, char** argv)
 {
-  std::vector<std::string> wanted(argv + 1, argv + argc);
+  std::vector<std::string> wanted;
+  std::vector<int> modeList{ 0, 1, 2 };
+  int threads = 1;
+  bool diagnose = false;
+  std::vector<std::string> settings; // --set Name=value: a parameter other than the default
+  const char* modes[] = { "flips", "fixed", "slide" };
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string a = argv[i];
+    if (a == "--mode" && i + 1 < argc)
+    {
+      const std::string m = argv[++i];
+      modeList = { m == "flips" ? 0 : m == "fixed" ? 1 : 2 };
+    }
+    else if (a == "--set" && i + 1 < argc)
+    {
+      settings.push_back(argv[++i]);
+    }
+    else if (a == "--diagnose")
+    {
+      diagnose = true;
+    }
+    else if (a == "--cache" && i + 1 < argc)
+    {
+      CacheDirectory = argv[++i];
+    }
+    else if (a == "--threads" && i + 1 < argc)
+    {
+      threads = std::atoi(argv[++i]);
+    }
+    else
+    {
+      wanted.push_back(a);
+    }
+  }
   std::printf("| case | mode | vertices | tets | min Q1 | mean Q1 | mean Q4 | <6/12/18 deg | "
               "flips | moves | wall time | cpu time | check |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
@@ -161,9 +298,41 @@ int main(int argc, char** argv)
     }
     const Input in = c.Make();
     // flips only; smoothing with the curved-surface vertices fixed; smoothing with them sliding.
-    for (int mode : { 0, 1, 2 })
+    for (int mode : modeList)
     {
       FlipOptimizerParameters p;
+      p.NumberOfThreads = threads;
+      for (const std::string& setting : settings)
+      {
+        const auto eq = setting.find('=');
+        const std::string key = setting.substr(0, eq);
+        const double value = eq == std::string::npos ? 1.0 : std::atof(setting.c_str() + eq + 1);
+        if (key == "CoplanarityTolerance")
+        {
+          p.CoplanarityTolerance = value;
+        }
+        else if (key == "BoundarySliverAngle")
+        {
+          p.BoundarySliverAngle = value;
+        }
+        else if (key == "MaximumRingSize")
+        {
+          p.MaximumRingSize = static_cast<int>(value);
+        }
+        else if (key == "NumberOfSmoothingPasses")
+        {
+          p.NumberOfSmoothingPasses = static_cast<int>(value);
+        }
+        else if (key == "TargetQuality")
+        {
+          p.TargetQuality = value;
+        }
+        else
+        {
+          std::fprintf(stderr, "unknown setting %s\n", key.c_str());
+          return 1;
+        }
+      }
       p.Smoothing = mode > 0;
       p.SmoothBoundaryVertices = mode == 2;
       Progress progress;
@@ -179,9 +348,12 @@ int main(int argc, char** argv)
       ValidityOptions options;
       options.CheckOverlap = in.Mesh.Tets.size() < 400000;
       const bool valid = r.Reason != StopReason::Error && CheckTetMesh(r.Mesh, options).Valid();
-      const char* modes[] = { "flips", "fixed", "slide" };
       PrintRow(c.Name, modes[mode], in.Mesh.Points.size(), r, seconds, cpu, valid);
       PrintFlipKinds(c.Name, r);
+      if (diagnose)
+      {
+        Diagnose(r);
+      }
       std::printf("  %s volume change: %.3g (relative)\n",
         c.Name,
         TotalVolume(r.Mesh) / TotalVolume(in.Mesh) - 1.0);

@@ -12,13 +12,26 @@ namespace voxeltet
 BoundaryEnhancement::BoundaryEnhancement(TetTopology& topo,
   std::vector<double>& quality,
   const FlipContext& context,
-  const LabelGrid& labels)
+  const LabelGrid& labels,
+  int threads)
   : Topo(topo)
   , Quality(quality)
   , Context(context)
   , Labels(labels)
 {
   this->Context.AcrossMaterials = true;
+  // Every tet's misassigned voxels, once (independent per tet: the same for any thread count);
+  // then kept per slot as the changes replace tets.
+  const int n = this->Topo.NumberOfSlots();
+  this->Wrong.assign(n, 0);
+#pragma omp parallel for schedule(dynamic, 512) num_threads(std::max(1, threads)) if (threads > 1)
+  for (int t = 0; t < n; ++t)
+  {
+    if (this->Topo.Alive(t))
+    {
+      this->Wrong[t] = Misassigned(this->CoverOf(this->Topo.Tet(t)), this->Topo.Material(t));
+    }
+  }
 }
 
 VoxelCover CoverOf(const LabelGrid& labels, const TetTopology& topo, const std::array<int, 4>& tet)
@@ -41,9 +54,48 @@ VoxelCover CoverOf(const LabelGrid& labels, const TetTopology& topo, const std::
     first[k] = std::max(0, static_cast<int>(std::ceil(lo[k])));
     last[k] = std::min(g.Dims[k] - 1, static_cast<int>(std::floor(hi[k])));
   }
+  VoxelCover cover;
+  if (first[0] > last[0] || first[1] > last[1] || first[2] > last[2])
+  {
+    return cover;
+  }
   // A rigid Direction may be a reflection: compare sub-volumes with the tet's own sign.
   const double sign = SignedVolume(p[0], p[1], p[2], p[3]) >= 0 ? 1.0 : -1.0;
-  VoxelCover cover;
+  // The reference test is the sign of the four sub-volumes (SignedVolume, c in place of p[f]).
+  // Each is affine in c: evaluate the plane of face f instead, and fall back to the reference
+  // only when the plane value is within rounding of zero (voxel centres on a face are common:
+  // the dual's vertices sit on the voxel lattice), so the decisions are the reference's.
+  double n[4][3], o[4], scale[4];
+  for (int f = 0; f < 4; ++f)
+  {
+    const Vec3& a = p[TetFaces[f][0]];
+    const Vec3& b = p[TetFaces[f][1]];
+    const Vec3& c = p[TetFaces[f][2]];
+    const double u[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
+    const double w[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
+    // Inward normal (towards p[f]) of a positive tet: sub-volume = n.(x - a) / 6 up to sign.
+    n[f][0] = -(u[1] * w[2] - u[2] * w[1]) * sign;
+    n[f][1] = -(u[2] * w[0] - u[0] * w[2]) * sign;
+    n[f][2] = -(u[0] * w[1] - u[1] * w[0]) * sign;
+    o[f] = -(n[f][0] * a[0] + n[f][1] * a[1] + n[f][2] * a[2]);
+    // |u| |w| bounds |n| and its rounding even for a needle face.
+    scale[f] = 1e-9 * std::sqrt((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) *
+                                (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
+  }
+  auto outsideFace = [&](int f, const Vec3& c)
+  {
+    const double value = n[f][0] * c[0] + n[f][1] * c[1] + n[f][2] * c[2] + o[f];
+    const Vec3& a = p[TetFaces[f][0]];
+    const double bound = scale[f] * (std::abs(c[0]) + std::abs(a[0]) + std::abs(c[1]) +
+                                      std::abs(a[1]) + std::abs(c[2]) + std::abs(a[2]));
+    if (std::abs(value) > bound)
+    {
+      return value < 0;
+    }
+    Vec3 q[4] = { p[0], p[1], p[2], p[3] };
+    q[f] = c;
+    return sign * SignedVolume(q[0], q[1], q[2], q[3]) < 0;
+  };
   for (int k = first[2]; k <= last[2]; ++k)
   {
     for (int j = first[1]; j <= last[1]; ++j)
@@ -51,10 +103,7 @@ VoxelCover CoverOf(const LabelGrid& labels, const TetTopology& topo, const std::
       for (int i = first[0]; i <= last[0]; ++i)
       {
         const Vec3 c = g.Centre(i, j, k);
-        if (sign * SignedVolume(c, p[1], p[2], p[3]) < 0 ||
-            sign * SignedVolume(p[0], c, p[2], p[3]) < 0 ||
-            sign * SignedVolume(p[0], p[1], c, p[3]) < 0 ||
-            sign * SignedVolume(p[0], p[1], p[2], c) < 0)
+        if (outsideFace(0, c) || outsideFace(1, c) || outsideFace(2, c) || outsideFace(3, c))
         {
           continue;
         }
@@ -107,18 +156,14 @@ std::size_t BoundaryEnhancement::MisassignedVoxels() const
   std::size_t wrong = 0;
   for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
   {
-    if (this->Topo.Alive(t))
-    {
-      wrong += Misassigned(this->CoverOf(this->Topo.Tet(t)), this->Topo.Material(t));
-    }
+    wrong += this->Topo.Alive(t) ? this->Wrong[t] : 0;
   }
   return wrong;
 }
 
 bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touched)
 {
-  const Cover own = this->CoverOf(this->Topo.Tet(t));
-  if (Misassigned(own, this->Topo.Material(t)) == 0)
+  if (this->Wrong[t] == 0)
   {
     return false;
   }
@@ -136,6 +181,7 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
     std::size_t Index;
   };
   std::vector<Scored> scored;
+  std::vector<std::vector<int>> newWrong(candidates.size());
   for (std::size_t c = 0; c < candidates.size(); ++c)
   {
     FlipCandidate& cand = candidates[c];
@@ -144,7 +190,7 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
     for (int o : cand.Old)
     {
       allowed.push_back(this->Topo.Material(o));
-      before += Misassigned(this->CoverOf(this->Topo.Tet(o)), this->Topo.Material(o));
+      before += this->Wrong[o];
     }
     int after = 0;
     double worst = std::numeric_limits<double>::infinity();
@@ -153,7 +199,8 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
       const Cover cover = this->CoverOf(n.V);
       const std::int32_t m = this->Dominant(cover, allowed);
       n.Material = m == Outside ? n.Material : m; // no voxel of a cavity label: keep
-      after += Misassigned(cover, n.Material);
+      newWrong[c].push_back(Misassigned(cover, n.Material));
+      after += newWrong[c].back();
       worst = std::min(worst, this->Context.Quality(n.V[0], n.V[1], n.V[2], n.V[3]));
     }
     if (after < before && worst >= floor)
@@ -173,10 +220,11 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
       continue;
     }
     std::vector<NewTet> undo;
-    std::vector<int> vertices;
+    std::vector<int> undoWrong, vertices;
     for (int o : cand.Old)
     {
       undo.push_back({ this->Topo.Tet(o), this->Topo.Material(o) });
+      undoWrong.push_back(this->Wrong[o]);
       vertices.insert(vertices.end(), this->Topo.Tet(o).begin(), this->Topo.Tet(o).end());
     }
     std::sort(vertices.begin(), vertices.end());
@@ -190,6 +238,11 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
       // tet are stale and the tet is left as it was).
       slots = this->Topo.Replace(slots, undo);
       this->Quality.resize(this->Topo.NumberOfSlots());
+      this->Wrong.resize(this->Topo.NumberOfSlots(), 0);
+      for (std::size_t i = 0; i < slots.size(); ++i)
+      {
+        this->Wrong[slots[i]] = undoWrong[i];
+      }
       for (int slot : slots)
       {
         const auto& v = this->Topo.Tet(slot);
@@ -198,10 +251,12 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
       return false;
     }
     this->Quality.resize(this->Topo.NumberOfSlots());
-    for (int slot : slots)
+    this->Wrong.resize(this->Topo.NumberOfSlots(), 0);
+    for (std::size_t i = 0; i < slots.size(); ++i)
     {
-      const auto& v = this->Topo.Tet(slot);
-      this->Quality[slot] = this->Context.Quality(v[0], v[1], v[2], v[3]);
+      const auto& v = this->Topo.Tet(slots[i]);
+      this->Quality[slots[i]] = this->Context.Quality(v[0], v[1], v[2], v[3]);
+      this->Wrong[slots[i]] = newWrong[s.Index][i];
     }
     touched = slots;
     return true;
@@ -214,13 +269,9 @@ std::size_t BoundaryEnhancement::Run(double qualityFloor)
   std::priority_queue<std::pair<int, int>> queue; // (misassigned voxels, -slot): worst first
   for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
   {
-    if (this->Topo.Alive(t))
+    if (this->Topo.Alive(t) && this->Wrong[t] > 0)
     {
-      const int wrong = Misassigned(this->CoverOf(this->Topo.Tet(t)), this->Topo.Material(t));
-      if (wrong > 0)
-      {
-        queue.push({ wrong, -t });
-      }
+      queue.push({ this->Wrong[t], -t });
     }
   }
   std::size_t changes = 0;
@@ -237,10 +288,9 @@ std::size_t BoundaryEnhancement::Run(double qualityFloor)
     ++changes;
     for (int s : touched)
     {
-      const int wrong = Misassigned(this->CoverOf(this->Topo.Tet(s)), this->Topo.Material(s));
-      if (wrong > 0)
+      if (this->Wrong[s] > 0)
       {
-        queue.push({ wrong, -s });
+        queue.push({ this->Wrong[s], -s });
       }
     }
   }

@@ -21,10 +21,12 @@ VoxelCover CoverOf(const LabelGrid& labels, const TetTopology& topo, const std::
 class BoundaryEnhancement
 {
 public:
+  /// threads: for the first count of every tet's voxels (the result does not depend on it).
   BoundaryEnhancement(TetTopology& topo,
     std::vector<double>& quality,
     const FlipContext& context,
-    const LabelGrid& labels);
+    const LabelGrid& labels,
+    int threads = 1);
 
   /// Voxels covered by a tet of another material (background voxels included), summed.
   std::size_t MisassignedVoxels() const;
@@ -45,5 +47,6 @@ private:
   std::vector<double>& Quality;
   FlipContext Context;
   const LabelGrid& Labels;
+  std::vector<int> Wrong; // per slot: misassigned voxels of the tet
 };
 } // namespace voxeltet

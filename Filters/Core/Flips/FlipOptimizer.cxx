@@ -11,6 +11,8 @@
 #include <limits>
 #include <queue>
 
+#include <omp.h>
+
 namespace voxeltet
 {
 namespace
@@ -49,8 +51,13 @@ public:
     this->Target = RankOf(p.Measure, p.TargetQuality);
     this->Select.Interior = p.InteriorFlips;
     this->Select.Surface = p.BoundaryFlips;
-    this->Q.resize(this->Topo.NumberOfSlots());
-    for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
+    this->NumberOfThreads =
+      std::clamp(p.NumberOfThreads > 0 ? p.NumberOfThreads : omp_get_max_threads(), 1, 256);
+    const int threads = this->NumberOfThreads;
+    const int slots = this->Topo.NumberOfSlots();
+    this->Q.resize(slots);
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+    for (int t = 0; t < slots; ++t)
     {
       this->Q[t] = this->TetQuality(t);
     }
@@ -59,8 +66,10 @@ public:
     {
       // Kept from the input: sliding vertices project back onto the original surface, not
       // onto the chords the moves, flips and peels make.
-      this->Patches.resize(this->Topo.NumberOfPoints());
-      for (int v = 0; v < this->Topo.NumberOfPoints(); ++v)
+      const int points = this->Topo.NumberOfPoints();
+      this->Patches.resize(points);
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads) if (threads > 1)
+      for (int v = 0; v < points; ++v)
       {
         this->Patches[v] = SurfacePatch(this->Topo, v);
       }
@@ -86,10 +95,26 @@ public:
     }
   }
 
-  TetTopology& Topology() { return this->Topo; }
-  void SetLabels(const LabelGrid* labels) { this->Labels = labels; }
-  const FlipContext& Context() const { return this->Ctx; }
-  std::vector<double>& Qualities() { return this->Q; }
+  TetTopology& Topology()
+  {
+    return this->Topo;
+  }
+  int Threads() const
+  {
+    return this->NumberOfThreads;
+  }
+  void SetLabels(const LabelGrid* labels)
+  {
+    this->Labels = labels;
+  }
+  const FlipContext& Context() const
+  {
+    return this->Ctx;
+  }
+  std::vector<double>& Qualities()
+  {
+    return this->Q;
+  }
 
   double WorstQuality() const
   {
@@ -131,8 +156,10 @@ private:
   bool TryFlips(int t);
   bool TrySmoothing(int t);
   bool TryPeel(int t);
+  bool TryLensPeel(int t);
 
   const FlipOptimizerParameters& P;
+  int NumberOfThreads = 1;
   const LabelGrid* Labels = nullptr; // the image, for the boundary peel's voxel test
   double Target = 0;                 // rank of the target quality (FastQuality.h)
   TetTopology Topo;
@@ -272,6 +299,151 @@ bool Session::TryPeel(int t)
   return true;
 }
 
+namespace
+{
+/// Largest number of tets a lens peel removes at once (keeps it local).
+constexpr std::size_t MaximumLensSize = 64;
+
+Vec3 OutwardUnitNormal(const TetTopology& topo, int t, int f)
+{
+  const auto& v = topo.Tet(t);
+  const Vec3& a = topo.Point(v[TetFaces[f][0]]);
+  const Vec3& b = topo.Point(v[TetFaces[f][1]]);
+  const Vec3& c = topo.Point(v[TetFaces[f][2]]);
+  const Vec3 u{ b[0] - a[0], b[1] - a[1], b[2] - a[2] }, w{ c[0] - a[0], c[1] - a[1], c[2] - a[2] };
+  Vec3 n{ u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0] };
+  const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  return l > 0 ? Vec3{ n[0] / l, n[1] / l, n[2] / l } : Vec3{ 0, 0, 0 };
+}
+} // namespace
+
+bool Session::TryLensPeel(int t)
+{
+  // A thin lens of flat tets whose vertices all lie on the surface (the dual meshes it where a
+  // curved surface has few vertices, e.g. the torus' flat tops): no flip or move reaches inside
+  // it, and a single tet cannot go without pinching the surface at its apex. The lens goes as a
+  // whole (its smallest breadth-first prefix from t that keeps every material a 2-manifold and
+  // turns the surface by less than BoundarySliverAngle).
+  if (!this->Select.Surface || this->Ctx.PeelCosine > 1.0)
+  {
+    return false;
+  }
+  const std::int32_t material = this->Topo.Material(t);
+  const double flat = std::clamp(this->P.BoundarySliverAngle, 0.0, 45.0);
+  auto member = [&](int s)
+  {
+    if (s < 0 || !this->Topo.Alive(s) || this->Topo.Material(s) != material)
+    {
+      return false;
+    }
+    const auto& v = this->Topo.Tet(s);
+    if (std::any_of(v.begin(), v.end(), [this](int x) { return this->Classes[x] == 0; }))
+    {
+      return false;
+    }
+    const TetTopology& g = this->Topo;
+    return ComputeQuality(QualityMeasure::MinDihedral,
+             g.Point(v[0]),
+             g.Point(v[1]),
+             g.Point(v[2]),
+             g.Point(v[3])) < flat;
+  };
+  if (!member(t))
+  {
+    return false;
+  }
+  std::vector<int> lens{ t };
+  for (std::size_t head = 0; head < lens.size() && lens.size() < MaximumLensSize; ++head)
+  {
+    for (int f = 0; f < 4 && lens.size() < MaximumLensSize; ++f)
+    {
+      const int n = this->Topo.Neighbor(lens[head], f);
+      if (member(n) && std::find(lens.begin(), lens.end(), n) == lens.end())
+      {
+        lens.push_back(n);
+      }
+    }
+  }
+  std::vector<int> removed;
+  for (std::size_t k = 2; k <= lens.size(); ++k)
+  {
+    removed.assign(lens.begin(), lens.begin() + k);
+    std::sort(removed.begin(), removed.end());
+    // Faces that leave: the domain-boundary faces; faces exposed: towards the same material
+    // only (an interface never becomes domain boundary).
+    std::vector<Vec3> gone, exposed;
+    bool ok = true;
+    for (int s : removed)
+    {
+      for (int f = 0; f < 4 && ok; ++f)
+      {
+        const int n = this->Topo.Neighbor(s, f);
+        if (n < 0)
+        {
+          gone.push_back(OutwardUnitNormal(this->Topo, s, f));
+        }
+        else if (!std::binary_search(removed.begin(), removed.end(), n))
+        {
+          ok = this->Topo.Material(n) == material;
+          exposed.push_back(OutwardUnitNormal(this->Topo, s, f));
+        }
+      }
+    }
+    if (!ok || gone.empty())
+    {
+      continue;
+    }
+    // Each exposed face (new outward normal: the opposite) near the direction of a face gone.
+    for (std::size_t e = 0; e < exposed.size() && ok; ++e)
+    {
+      double best = -1.0;
+      for (const Vec3& g : gone)
+      {
+        best =
+          std::max(best, -(g[0] * exposed[e][0] + g[1] * exposed[e][1] + g[2] * exposed[e][2]));
+      }
+      ok = best >= this->Ctx.PeelCosine;
+    }
+    std::vector<int> vertices;
+    for (int s : removed)
+    {
+      vertices.insert(vertices.end(), this->Topo.Tet(s).begin(), this->Topo.Tet(s).end());
+    }
+    std::sort(vertices.begin(), vertices.end());
+    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+    ok = ok && std::all_of(vertices.begin(),
+                 vertices.end(),
+                 [&](int v) { return this->Topo.MaterialsManifoldAt(v, removed); });
+    if (!ok)
+    {
+      continue;
+    }
+    std::vector<int> touched;
+    for (int s : removed)
+    {
+      for (int f = 0; f < 4; ++f)
+      {
+        touched.push_back(this->Topo.Neighbor(s, f));
+      }
+    }
+    this->Topo.Replace(removed, {});
+    for (int s : touched)
+    {
+      if (s >= 0 && this->Topo.Alive(s))
+      {
+        this->Push(s);
+      }
+    }
+    for (int v : vertices)
+    {
+      this->Constraints[v] = this->ConstraintOf(v);
+    }
+    ++this->R.Flips[static_cast<int>(FlipKind::LensPeel)];
+    return true;
+  }
+  return false;
+}
+
 bool Session::TrySmoothing(int t)
 {
   if (!this->P.Smoothing)
@@ -328,7 +500,8 @@ std::size_t Session::QueuePass(double base, double span, bool& aborted, bool& bu
       continue; // stale entry: the tet died or its quality changed (re-pushed then)
     }
     this->Key[t] = NotQueued;
-    operations += this->TryFlips(t) || this->TrySmoothing(t) || this->TryPeel(t);
+    operations +=
+      this->TryFlips(t) || this->TrySmoothing(t) || this->TryPeel(t) || this->TryLensPeel(t);
   }
   while (!this->Heap.empty())
   {
@@ -424,7 +597,7 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
   {
     progress.Report(0.0, "boundary enhancement");
     BoundaryEnhancement enhance(
-      session.Topology(), session.Qualities(), session.Context(), *labels);
+      session.Topology(), session.Qualities(), session.Context(), *labels, session.Threads());
     result.MisassignedVoxelsBefore = enhance.MisassignedVoxels();
     result.EnhancementFlips = enhance.Run(session.WorstQuality());
     result.MisassignedVoxelsAfter = enhance.MisassignedVoxels();

@@ -34,7 +34,9 @@ struct FlipOptimizerParameters
   double CoplanarityTolerance = 0.0;
   /// Remove a flat tet lying on the curved domain boundary (its four vertices on the surface)
   /// when nothing else raises it, if the surface turns by less than BoundarySliverAngle
-  /// there. Changes the domain by that tet's volume. Default on.
+  /// there; and a thin lens of such tets (flatter than BoundarySliverAngle, connected, of one
+  /// material, at most 64) as a whole where a single one would pinch the surface. Changes the
+  /// domain by the removed volume. Default on.
   bool RemoveBoundarySlivers = true;
   /// Largest turn of the surface, in degrees, that removing a boundary sliver may cause.
   /// Default 20, range [0, 45].
@@ -52,6 +54,9 @@ struct FlipOptimizerParameters
   int NumberOfSmoothingPasses = 4;
   /// With a label image: the paper's boundary enhancement pass (4.2.3). Default on.
   bool BoundaryEnhancement = true;
+  /// Threads for the smoothing sweeps and the quality evaluations; 0 = all cores. The result
+  /// does not depend on it. Default 0, range [0, 256].
+  int NumberOfThreads = 0;
 };
 
 struct FlipOptimizerResult

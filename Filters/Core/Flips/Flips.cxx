@@ -19,7 +19,8 @@ const char* ToString(FlipKind kind)
     "5-4",
     "boundary-2-2",
     "interface-4-4",
-    "boundary-peel" };
+    "boundary-peel",
+    "lens-peel" };
   const int k = static_cast<int>(kind);
   return k >= 0 && k < NumberOfFlipKinds ? names[k] : "unknown";
 }

@@ -23,6 +23,7 @@ enum class FlipKind
   Boundary22,   // two coplanar domain-boundary faces: 2 tets -> 2
   Boundary44,   // two coplanar interface faces: 2 + 2 tets -> 2 + 2
   BoundaryPeel, // a flat tet on the domain boundary removed (surface turns by < PeelCosine)
+  LensPeel,     // a connected set of flat all-surface-vertex tets removed together
   Count
 };
 constexpr int NumberOfFlipKinds = static_cast<int>(FlipKind::Count);

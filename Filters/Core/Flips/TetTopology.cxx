@@ -250,10 +250,18 @@ bool SingleCycle(const std::vector<std::array<int, 2>>& link)
 
 bool TetTopology::MaterialsManifoldAt(int v, int excluded) const
 {
+  return this->MaterialsManifoldAt(
+    v, excluded >= 0 ? std::vector<int>{ excluded } : std::vector<int>{});
+}
+
+bool TetTopology::MaterialsManifoldAt(int v, const std::vector<int>& excludedSet) const
+{
+  auto excluded = [&excludedSet](int t)
+  { return t >= 0 && std::binary_search(excludedSet.begin(), excludedSet.end(), t); };
   std::vector<std::int32_t> materials;
   for (int t : this->Incident[v])
   {
-    if (t != excluded)
+    if (!excluded(t))
     {
       materials.push_back(this->Materials[t]);
     }
@@ -272,10 +280,11 @@ bool TetTopology::MaterialsManifoldAt(int v, int excluded) const
     for (int t : this->Incident[v])
     {
       const auto& tet = this->Tets[t];
-      for (int f = 0; f < 4 && t != excluded && this->Materials[t] == m; ++f)
+      const bool in = !excluded(t) && this->Materials[t] == m;
+      for (int f = 0; f < 4 && in; ++f)
       {
         const int n = this->Neighbors[t][f];
-        if (tet[f] == v || (n >= 0 && n != excluded && this->Materials[n] == m))
+        if (tet[f] == v || (n >= 0 && !excluded(n) && this->Materials[n] == m))
         {
           continue;
         }

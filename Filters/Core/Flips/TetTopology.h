@@ -59,6 +59,8 @@ public:
   /// cycle of link edges): the material regions are 2-manifolds at v.
   /// excluded: a tet treated as absent (to test a removal before applying it).
   bool MaterialsManifoldAt(int v, int excluded = -1) const;
+  /// The same with a set of tets treated as absent (sorted slot ids).
+  bool MaterialsManifoldAt(int v, const std::vector<int>& excluded) const;
 
   /// Checks that replacing oldTets by newTets is a valid re-triangulation of the cavity:
   /// every new tet exactly positive and the oriented outer faces of the new tets equal those
