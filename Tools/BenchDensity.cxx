@@ -66,6 +66,7 @@ public:
     this->Names.emplace_back(phase);
     this->Begin = now;
     this->BeginFaults = MinorFaults();
+    this->BeginCpu = CpuSeconds();
   }
   void Close(std::chrono::steady_clock::time_point now)
   {
@@ -73,15 +74,18 @@ public:
     {
       this->Seconds.push_back(std::chrono::duration<double>(now - this->Begin).count());
       this->Faults.push_back(MinorFaults() - this->BeginFaults);
+      this->Cpu.push_back(CpuSeconds() - this->BeginCpu);
     }
   }
   std::vector<std::string> Names;
   std::vector<double> Seconds;
   std::vector<long> Faults;
+  std::vector<double> Cpu;
 
 private:
   std::chrono::steady_clock::time_point Begin;
   long BeginFaults = 0;
+  double BeginCpu = 0;
 };
 
 int RunCase(const std::string& volume, int n, int threads)
@@ -118,13 +122,14 @@ int RunCase(const std::string& volume, int n, int threads)
   std::string phases;
   for (std::size_t i = 0; i < progress.Names.size(); ++i)
   {
-    char text[96];
+    char text[128];
     std::snprintf(text,
       sizeof text,
-      "%s%s %.3f (%ld faults)",
+      "%s%s %.3f (CPU %.3f, %ld faults)",
       i ? ", " : "",
       progress.Names[i].c_str(),
       progress.Seconds[i],
+      progress.Cpu[i],
       progress.Faults[i]);
     phases += text;
   }

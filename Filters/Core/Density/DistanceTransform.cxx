@@ -231,74 +231,82 @@ std::size_t FacePassZ(const LabelGrid& grid,
   return count;
 }
 
-/// First pass for the faces normal to `axis`: along each line, the squared distance to the
-/// nearest face between voxels t and t+1 of different material (at position t + 1/2).
-std::size_t FacePass(const LabelGrid& grid,
+/// First pass for the faces normal to `axis` on one line of n voxels (m, g and f point to its
+/// first voxel, stride apart; c holds the doubled coordinates of the line, c[axis] is set
+/// here): the squared distance to the nearest face between voxels t and t+1 of different
+/// material (at position t + 1/2). Returns the number of faces on the line.
+std::size_t FaceLine(const std::int32_t* m,
+  float* g,
+  std::uint32_t* f,
+  std::size_t stride,
+  int n,
+  double s,
   const FaceIndexer& faces,
   int axis,
-  int threads,
-  std::vector<float>& g,
-  std::vector<std::uint32_t>& f)
+  int* c)
 {
-  const Lines lines(grid.Geometry.Dims, axis);
-  const double s = grid.Geometry.Spacing[axis];
-  const std::int32_t* material = grid.Material.data();
   std::size_t count = 0;
-#pragma omp parallel for schedule(static) num_threads(threads) reduction(+ : count)
-  for (int v = 0; v < lines.Outer; ++v)
+  // Forward: the last face at or before t (between e and e+1, e < t).
+  int last = -1;
+  for (int t = 0; t < n; ++t)
   {
-    for (int u = 0; u < lines.Inner; ++u)
+    if (t > 0 && m[t * stride] != m[(t - 1) * stride])
     {
-      const std::size_t start = lines.Start(u, v);
-      const std::int32_t* m = material + start;
-      int c[3];
-      c[lines.InnerAxis] = 2 * u;
-      c[lines.OuterAxis] = 2 * v;
-      // Forward: the last face at or before t (between e and e+1, e < t).
-      int last = -1;
-      for (int t = 0; t < lines.N; ++t)
-      {
-        if (t > 0 && m[t * lines.Stride] != m[(t - 1) * lines.Stride])
-        {
-          last = t - 1;
-          ++count;
-        }
-        const std::size_t p = start + t * lines.Stride;
-        if (last < 0)
-        {
-          g[p] = Infinity;
-          f[p] = NoFeature;
-          continue;
-        }
-        const double d = (t - last - 0.5) * s;
-        g[p] = static_cast<float>(d * d);
-        c[axis] = 2 * last + 1;
-        f[p] = faces.Pack(c[0], c[1], c[2]);
-      }
-      // Backward: the next face after t; strictly closer replaces (ties keep the lower face).
-      int next = -1;
-      for (int t = lines.N - 1; t >= 0; --t)
-      {
-        if (t + 1 < lines.N && m[t * lines.Stride] != m[(t + 1) * lines.Stride])
-        {
-          next = t;
-        }
-        if (next < 0)
-        {
-          continue;
-        }
-        const std::size_t p = start + t * lines.Stride;
-        const double d = (next - t + 0.5) * s;
-        if (d * d < g[p])
-        {
-          g[p] = static_cast<float>(d * d);
-          c[axis] = 2 * next + 1;
-          f[p] = faces.Pack(c[0], c[1], c[2]);
-        }
-      }
+      last = t - 1;
+      ++count;
+    }
+    const std::size_t p = t * stride;
+    if (last < 0)
+    {
+      g[p] = Infinity;
+      f[p] = NoFeature;
+      continue;
+    }
+    const double d = (t - last - 0.5) * s;
+    g[p] = static_cast<float>(d * d);
+    c[axis] = 2 * last + 1;
+    f[p] = faces.Pack(c[0], c[1], c[2]);
+  }
+  // Backward: the next face after t; strictly closer replaces (ties keep the lower face).
+  int next = -1;
+  for (int t = n - 1; t >= 0; --t)
+  {
+    if (t + 1 < n && m[t * stride] != m[(t + 1) * stride])
+    {
+      next = t;
+    }
+    if (next < 0)
+    {
+      continue;
+    }
+    const std::size_t p = t * stride;
+    const double d = (next - t + 0.5) * s;
+    if (d * d < g[p])
+    {
+      g[p] = static_cast<float>(d * d);
+      c[axis] = 2 * next + 1;
+      f[p] = faces.Pack(c[0], c[1], c[2]);
     }
   }
   return count;
+}
+
+/// best <- g where g is strictly nearer, over one slab: ties keep the earlier orientation
+/// (deterministic).
+void KeepNearer(const float* g,
+  const std::uint32_t* f,
+  std::size_t count,
+  float* best,
+  std::uint32_t* bestF)
+{
+  for (std::size_t q = 0; q < count; ++q)
+  {
+    if (g[q] < best[q])
+    {
+      best[q] = g[q];
+      bestF[q] = f[q];
+    }
+  }
 }
 
 /// First pass of the point-site transform: along x, the nearest voxel with site != 0.
@@ -385,6 +393,10 @@ DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
   threads = ResolveThreads(threads);
   const GridGeometry& geometry = grid.Geometry;
   const std::size_t n = geometry.NumberOfVoxels();
+  const int nx = geometry.Dims[0], ny = geometry.Dims[1], nz = geometry.Dims[2];
+  const std::size_t slab = std::size_t(nx) * ny;
+  const double wx = geometry.Spacing[0] * geometry.Spacing[0];
+  const double wy = geometry.Spacing[1] * geometry.Spacing[1];
   const FaceIndexer faces(geometry);
   DistanceField result;
   ResizeLarge(result.Distance, n);
@@ -394,38 +406,88 @@ DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
   ResizeLarge(g, n);
   ResizeLarge(f, n);
   // One exact transform per face orientation (its sites lie on a lattice shifted by half a
-  // voxel along that axis only), then the minimum over the three. The x- and y-face
-  // transforms share their last pass: the z envelope of a minimum is the minimum of the
-  // z envelopes.
-  const std::int64_t count = static_cast<std::int64_t>(n);
-  const auto keepNearer = [&](std::vector<float>& bestG, std::vector<std::uint32_t>& bestF)
+  // voxel along that axis only), then the minimum over the three, ties to the earlier one.
+  // The x- and y-face transforms share their last pass: the z envelope of a minimum is the
+  // minimum of the z envelopes. Their first two passes stay within a slab k: done slab by
+  // slab (the y faces in a per-thread slab buffer), in cache, as is the end of the z faces.
+  float* best = result.Distance.data();
+  std::uint32_t* bestF = result.Feature.data();
+  const std::int32_t* material = grid.Material.data();
+  std::size_t count = 0;
+#pragma omp parallel num_threads(threads) reduction(+ : count)
   {
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::int64_t p = 0; p < count; ++p)
+    EnvelopeScratch scratch;
+    scratch.Resize(std::max(nx, ny));
+    std::vector<float> sg(slab);
+    std::vector<std::uint32_t> sf(slab);
+#pragma omp for schedule(static)
+    for (int k = 0; k < nz; ++k)
     {
-      if (g[p] < bestG[p]) // ties keep the earlier orientation: deterministic
+      const std::size_t base = slab * k;
+      float* bg = best + base;
+      std::uint32_t* bf = bestF + base;
+      for (int j = 0; j < ny; ++j)
       {
-        bestG[p] = g[p];
-        bestF[p] = f[p];
+        int c[3] = { 0, 2 * j, 2 * k };
+        const std::size_t row = std::size_t(nx) * j;
+        count += FaceLine(
+          material + base + row, bg + row, bf + row, 1, nx, geometry.Spacing[0], faces, 0, c);
+      }
+      for (int i = 0; i < nx; ++i)
+      {
+        EnvelopeLine(bg + i, bf + i, nx, ny, wy, scratch);
+      }
+      for (int i = 0; i < nx; ++i)
+      {
+        int c[3] = { 2 * i, 0, 2 * k };
+        count += FaceLine(material + base + i,
+          sg.data() + i,
+          sf.data() + i,
+          nx,
+          ny,
+          geometry.Spacing[1],
+          faces,
+          1,
+          c);
+      }
+      for (int j = 0; j < ny; ++j)
+      {
+        const std::size_t row = std::size_t(nx) * j;
+        EnvelopeLine(sg.data() + row, sf.data() + row, 1, nx, wx, scratch);
+      }
+      KeepNearer(sg.data(), sf.data(), slab, bg, bf);
+    }
+  }
+  EnvelopePass(geometry, 2, threads, result.Distance, result.Feature);
+  count += FacePassZ(grid, faces, threads, g, f);
+#pragma omp parallel num_threads(threads)
+  {
+    EnvelopeScratch scratch;
+    scratch.Resize(std::max(nx, ny));
+#pragma omp for schedule(static)
+    for (int k = 0; k < nz; ++k)
+    {
+      const std::size_t base = slab * k;
+      float* gg = g.data() + base;
+      std::uint32_t* ff = f.data() + base;
+      for (int j = 0; j < ny; ++j)
+      {
+        const std::size_t row = std::size_t(nx) * j;
+        EnvelopeLine(gg + row, ff + row, 1, nx, wx, scratch);
+      }
+      for (int i = 0; i < nx; ++i)
+      {
+        EnvelopeLine(gg + i, ff + i, nx, ny, wy, scratch);
+      }
+      float* bg = best + base;
+      KeepNearer(gg, ff, slab, bg, bestF + base);
+      for (std::size_t q = 0; q < slab; ++q)
+      {
+        bg[q] = std::sqrt(bg[q]);
       }
     }
-  };
-  std::vector<float>& best = result.Distance;
-  result.NumberOfBoundaryFaces += FacePass(grid, faces, 0, threads, best, result.Feature);
-  EnvelopePass(geometry, 1, threads, best, result.Feature);
-  result.NumberOfBoundaryFaces += FacePass(grid, faces, 1, threads, g, f);
-  EnvelopePass(geometry, 0, threads, g, f);
-  keepNearer(best, result.Feature);
-  EnvelopePass(geometry, 2, threads, best, result.Feature);
-  result.NumberOfBoundaryFaces += FacePassZ(grid, faces, threads, g, f);
-  EnvelopePass(geometry, 0, threads, g, f);
-  EnvelopePass(geometry, 1, threads, g, f);
-  keepNearer(best, result.Feature);
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (std::int64_t p = 0; p < count; ++p)
-  {
-    best[p] = std::sqrt(best[p]);
   }
+  result.NumberOfBoundaryFaces = count;
   return result;
 }
 

@@ -325,7 +325,10 @@ struct Sizing
   /// Offers the site of voxel q to voxel p at c; true when h(p) decreased.
   bool Offer(std::size_t p, const int* c, std::size_t q, int axis)
   {
-    if (Grid.Material[q] == Outside)
+    // H[p] is always the candidate of p's own site (weight included), and a candidate is at
+    // least the site's weight (K > 0): these tests reject without the square root, with the
+    // same outcome as the comparison below.
+    if (Grid.Material[q] == Outside || Site[q] == Site[p] || !(Weight[q] < H[p]))
     {
       return false;
     }
@@ -353,36 +356,88 @@ struct Sizing
 bool Sizing::Sweep(int axis, int threads)
 {
   const GridGeometry& g = Grid.Geometry;
+  const int nx = g.Dims[0], n = g.Dims[axis];
   const int inner = axis == 0 ? 1 : 0, outer = axis == 2 ? 1 : 2;
-  const std::size_t strides[3] = { 1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1] };
+  const std::size_t strides[3] = { 1, std::size_t(nx), std::size_t(nx) * g.Dims[1] };
   const std::size_t stride = strides[axis];
+  const std::int32_t* material = Grid.Material.data();
   bool changed = false;
-#pragma omp parallel for schedule(static) num_threads(threads) reduction(|| : changed)
-  for (int v = 0; v < g.Dims[outer]; ++v)
-    for (int u = 0; u < g.Dims[inner]; ++u)
+  if (axis == 0)
+  {
+    // The lines are contiguous rows. Dynamic: the dirty lines gather in a few slabs.
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(|| : changed)
+    for (int v = 0; v < g.Dims[outer]; ++v)
+      for (int u = 0; u < g.Dims[inner]; ++u)
+      {
+        int c[3] = { 0, u, v };
+        if (Dirty[0][Line(0, c)].exchange(0, std::memory_order_relaxed) == 0)
+        {
+          continue;
+        }
+        const std::size_t start = g.Index(0, u, v);
+        for (int t = 1; t < n; ++t)
+        {
+          const std::size_t p = start + t;
+          c[0] = t;
+          changed = (material[p] != Outside && Offer(p, c, p - 1, 0)) || changed;
+        }
+        for (int t = n - 2; t >= 0; --t)
+        {
+          const std::size_t p = start + t;
+          c[0] = t;
+          changed = (material[p] != Outside && Offer(p, c, p + 1, 0)) || changed;
+        }
+      }
+    return changed;
+  }
+  // Lines along y or z: the nx lines of one outer coordinate advance together, a contiguous
+  // row of x per step instead of a cache line per voxel. Each line still gets its forward
+  // then its backward sweep, and a sweep only touches its own line: the same result.
+#pragma omp parallel num_threads(threads) reduction(|| : changed)
+  {
+    std::vector<std::uint8_t> dirty(nx);
+#pragma omp for schedule(dynamic, 1)
+    for (int v = 0; v < g.Dims[outer]; ++v)
     {
-      int c[3];
-      c[inner] = u;
-      c[outer] = v;
-      c[axis] = 0;
-      if (Dirty[axis][Line(axis, c)].exchange(0, std::memory_order_relaxed) == 0)
+      bool any = false;
+      for (int i = 0; i < nx; ++i)
+      {
+        dirty[i] = Dirty[axis][i + std::size_t(nx) * v].exchange(0, std::memory_order_relaxed);
+        any = any || dirty[i];
+      }
+      if (!any)
       {
         continue;
       }
-      const std::size_t start = g.Index(c[0], c[1], c[2]);
-      for (int t = 1; t < g.Dims[axis]; ++t)
+      int c[3];
+      c[outer] = v;
+      const auto row = [&](int t) { return axis == 1 ? g.Index(0, t, v) : g.Index(0, v, t); };
+      for (int t = 1; t < n; ++t)
       {
-        const std::size_t p = start + t * stride;
         c[axis] = t;
-        changed = (Grid.Material[p] != Outside && Offer(p, c, p - stride, axis)) || changed;
+        const std::size_t start = row(t);
+        for (int i = 0; i < nx; ++i)
+        {
+          const std::size_t p = start + i;
+          c[0] = i;
+          changed =
+            (dirty[i] && material[p] != Outside && Offer(p, c, p - stride, axis)) || changed;
+        }
       }
-      for (int t = g.Dims[axis] - 2; t >= 0; --t)
+      for (int t = n - 2; t >= 0; --t)
       {
-        const std::size_t p = start + t * stride;
         c[axis] = t;
-        changed = (Grid.Material[p] != Outside && Offer(p, c, p + stride, axis)) || changed;
+        const std::size_t start = row(t);
+        for (int i = 0; i < nx; ++i)
+        {
+          const std::size_t p = start + i;
+          c[0] = i;
+          changed =
+            (dirty[i] && material[p] != Outside && Offer(p, c, p + stride, axis)) || changed;
+        }
       }
     }
+  }
   return changed;
 }
 } // namespace
@@ -472,7 +527,8 @@ std::string MedialAxisDensity::Normalise(const LabelGrid& grid,
         return 0.0;
       }
       const double h = result.Size[p];
-      return std::pow(painted ? double(userDensity[p]) : 1.0, 0.6) / (h * h * h);
+      // pow(1, 0.6) is exactly 1: skipping it leaves the sum unchanged.
+      return (painted ? std::pow(double(userDensity[p]), 0.6) : 1.0) / (h * h * h);
     });
   if (!(sites > 0) || !std::isfinite(sites))
   {
