@@ -176,58 +176,57 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   test.ShallowDepth2 = ShallowDepth * ShallowDepth * coarsest * coarsest;
   std::vector<std::uint8_t> medial, pair;
   AssignLarge(medial, n, std::uint8_t(0));
-  AssignLarge(pair, n, std::uint8_t(0));
+  ResizeLarge(pair, n);
   const float halfCoarsest = static_cast<float>(0.5 * coarsest * (1 + 1e-6));
-  // Only a voxel with a boundary face (at half a spacing) can be 1 voxel thin.
+  const std::size_t strides[3] = { 1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1] };
+  const std::vector<std::uint32_t>& feature = distance.Feature;
+  // One pass: each pair (p, p + e_a) once, by p. pair[p] bit 0: p is medial (1 voxel thin,
+  // or one of its pairs marks it); bit 1 + a: the pair (p, p + e_a) marks p + e_a. Then every
+  // voxel gathers the marks of its lower neighbours (no concurrent writes).
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int k = 0; k < g.Dims[2]; ++k)
     for (int j = 0; j < g.Dims[1]; ++j)
       for (int i = 0; i < g.Dims[0]; ++i)
       {
         const std::size_t p = g.Index(i, j, k);
-        medial[p] = distance.Feature[p] != NoFeature && distance.Distance[p] <= halfCoarsest &&
-                        IsThinVoxel(grid, i, j, k)
-                      ? 1
-                      : 0;
-      }
-  // Each pair (p, p + e_a) once: pair[p] says which of the two it marks (1: p, 2: p + e_a),
-  // then every voxel gathers the marks of its two pairs along a (no concurrent writes).
-  const std::size_t strides[3] = { 1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1] };
-  for (int a = 0; a < 3; ++a)
-  {
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (int k = 0; k < g.Dims[2]; ++k)
-      for (int j = 0; j < g.Dims[1]; ++j)
-        for (int i = 0; i < g.Dims[0]; ++i)
+        std::uint8_t bits = 0;
+        // Only a voxel with a boundary face (at half a spacing) can be 1 voxel thin.
+        if (feature[p] != NoFeature && distance.Distance[p] <= halfCoarsest &&
+            IsThinVoxel(grid, i, j, k))
         {
-          const std::size_t p = g.Index(i, j, k);
-          int nb[3] = { i, j, k };
-          ++nb[a];
-          pair[p] = 0;
+          bits = 1;
+        }
+        const int c[3] = { i, j, k };
+        for (int a = 0; a < 3; ++a)
+        {
           const std::size_t q = p + strides[a];
-          if (nb[a] >= g.Dims[a] || distance.Feature[p] == distance.Feature[q] ||
-              distance.Feature[p] == NoFeature || distance.Feature[q] == NoFeature ||
-              grid.Material[p] != grid.Material[q])
+          if (c[a] + 1 >= g.Dims[a] || feature[p] == feature[q] || feature[p] == NoFeature ||
+              feature[q] == NoFeature || grid.Material[p] != grid.Material[q])
           {
             continue;
           }
+          int nb[3] = { i, j, k };
+          ++nb[a];
           const int marked =
             test.Marks(p, test.Centre(i, j, k), q, test.Centre(nb[0], nb[1], nb[2]), true);
-          pair[p] = static_cast<std::uint8_t>(marked + 1);
+          bits |= marked == 0 ? 1 : marked == 1 ? std::uint8_t(2 << a) : 0;
         }
+        pair[p] = bits;
+      }
 #pragma omp parallel for schedule(static) num_threads(threads)
-    for (int k = 0; k < g.Dims[2]; ++k)
-      for (int j = 0; j < g.Dims[1]; ++j)
-        for (int i = 0; i < g.Dims[0]; ++i)
+  for (int k = 0; k < g.Dims[2]; ++k)
+    for (int j = 0; j < g.Dims[1]; ++j)
+      for (int i = 0; i < g.Dims[0]; ++i)
+      {
+        const std::size_t p = g.Index(i, j, k);
+        const int c[3] = { i, j, k };
+        bool marked = (pair[p] & 1) != 0;
+        for (int a = 0; a < 3; ++a)
         {
-          const std::size_t p = g.Index(i, j, k);
-          const int c[3] = { i, j, k };
-          if (pair[p] == 1 || (c[a] > 0 && pair[p - strides[a]] == 2))
-          {
-            medial[p] = 1;
-          }
+          marked = marked || (c[a] > 0 && (pair[p - strides[a]] & (2 << a)) != 0);
         }
-  }
+        medial[p] = marked ? 1 : 0;
+      }
   return medial;
 }
 } // namespace voxeltet

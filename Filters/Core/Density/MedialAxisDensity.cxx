@@ -263,9 +263,16 @@ void MedialAxisDensity::LocalFeatureSize(const LabelGrid& grid,
 namespace
 {
 /// The state of the sizing propagation, per voxel: h (in the result's Size array) and its
-/// site y (packed grid coordinates) with the weight lfs(y), both in the workspace; and per
-/// axis which grid lines have to be swept again (a voxel on them changed since their last
-/// sweep). Only domain voxels are written and read.
+/// site y (packed grid coordinates) with the weight lfs(y), both in the workspace; per axis
+/// which grid lines have to be swept again (a voxel on them changed since their last sweep),
+/// and per voxel bit `axis` of Changed: h changed since the last sweep of its line along that
+/// axis. Only domain voxels are written and read.
+///
+/// After a forward and a backward sweep a line is at a fixed point: offering a voxel's site
+/// to its neighbour on the line changes nothing (the neighbour already has that site or a
+/// better one). An offer between two voxels that have not changed since is still a no-op, so
+/// the sweeps make only the offers that touch a changed voxel: the same updates in the same
+/// order as sweeping every voxel of every dirty line.
 struct Sizing
 {
   const LabelGrid& Grid;
@@ -274,6 +281,7 @@ struct Sizing
   float* H;
   std::uint32_t* Site;
   float* Weight;
+  std::uint8_t* Changed = nullptr;
   std::array<std::vector<std::atomic<std::uint8_t>>, 3> Dirty;
 
   Sizing(const LabelGrid& grid, double k, std::vector<float>& h, DistanceWorkspace& workspace)
@@ -345,6 +353,7 @@ struct Sizing
       if (b != axis) // this sweep already carries the change along its own line
       {
         Dirty[b][Line(b, c)].store(1, std::memory_order_relaxed);
+        Changed[p] |= std::uint8_t(1 << b);
       }
     }
     return true;
@@ -361,11 +370,19 @@ bool Sizing::Sweep(int axis, int threads)
   const std::size_t strides[3] = { 1, std::size_t(nx), std::size_t(nx) * g.Dims[1] };
   const std::size_t stride = strides[axis];
   const std::int32_t* material = Grid.Material.data();
+  const std::uint8_t bit = std::uint8_t(1 << axis), keep = std::uint8_t(~bit);
+  // Few dirty lines (the last rounds): one thread, no fork and barrier per sweep.
+  std::size_t dirtyLines = 0;
+  for (const auto& flag : Dirty[axis])
+  {
+    dirtyLines += flag.load(std::memory_order_relaxed);
+  }
+  const int team = dirtyLines < 64 ? 1 : threads;
   bool changed = false;
   if (axis == 0)
   {
     // The lines are contiguous rows. Dynamic: the dirty lines gather in a few slabs.
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) reduction(|| : changed)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(team) reduction(|| : changed)
     for (int v = 0; v < g.Dims[outer]; ++v)
       for (int u = 0; u < g.Dims[inner]; ++u)
       {
@@ -375,17 +392,33 @@ bool Sizing::Sweep(int axis, int threads)
           continue;
         }
         const std::size_t start = g.Index(0, u, v);
+        // prev: the voxel before p changed (since the last sweep of the line, or just now).
+        bool prev = (Changed[start] & bit) != 0;
         for (int t = 1; t < n; ++t)
         {
           const std::size_t p = start + t;
+          bool current = (Changed[p] & bit) != 0;
           c[0] = t;
-          changed = (material[p] != Outside && Offer(p, c, p - 1, 0)) || changed;
+          if ((prev || current) && material[p] != Outside && Offer(p, c, p - 1, 0))
+          {
+            changed = current = true;
+            Changed[p] |= bit;
+          }
+          prev = current;
         }
+        prev = (Changed[start + n - 1] & bit) != 0;
+        Changed[start + n - 1] &= keep;
         for (int t = n - 2; t >= 0; --t)
         {
           const std::size_t p = start + t;
+          bool current = (Changed[p] & bit) != 0;
           c[0] = t;
-          changed = (material[p] != Outside && Offer(p, c, p + 1, 0)) || changed;
+          if ((prev || current) && material[p] != Outside && Offer(p, c, p + 1, 0))
+          {
+            changed = current = true;
+          }
+          Changed[p] &= keep; // the line is at a fixed point up to p
+          prev = current;
         }
       }
     return changed;
@@ -393,9 +426,9 @@ bool Sizing::Sweep(int axis, int threads)
   // Lines along y or z: the nx lines of one outer coordinate advance together, a contiguous
   // row of x per step instead of a cache line per voxel. Each line still gets its forward
   // then its backward sweep, and a sweep only touches its own line: the same result.
-#pragma omp parallel num_threads(threads) reduction(|| : changed)
+#pragma omp parallel num_threads(team) reduction(|| : changed)
   {
-    std::vector<std::uint8_t> dirty(nx);
+    std::vector<std::uint8_t> dirty(nx), prev(nx);
 #pragma omp for schedule(dynamic, 1)
     for (int v = 0; v < g.Dims[outer]; ++v)
     {
@@ -412,6 +445,10 @@ bool Sizing::Sweep(int axis, int threads)
       int c[3];
       c[outer] = v;
       const auto row = [&](int t) { return axis == 1 ? g.Index(0, t, v) : g.Index(0, v, t); };
+      for (int i = 0; i < nx; ++i)
+      {
+        prev[i] = dirty[i] && (Changed[row(0) + i] & bit) != 0;
+      }
       for (int t = 1; t < n; ++t)
       {
         c[axis] = t;
@@ -419,9 +456,22 @@ bool Sizing::Sweep(int axis, int threads)
         for (int i = 0; i < nx; ++i)
         {
           const std::size_t p = start + i;
+          bool current = dirty[i] && (Changed[p] & bit) != 0;
           c[0] = i;
-          changed =
-            (dirty[i] && material[p] != Outside && Offer(p, c, p - stride, axis)) || changed;
+          if ((prev[i] || current) && material[p] != Outside && Offer(p, c, p - stride, axis))
+          {
+            changed = current = true;
+            Changed[p] |= bit;
+          }
+          prev[i] = current;
+        }
+      }
+      {
+        const std::size_t start = row(n - 1);
+        for (int i = 0; i < nx; ++i)
+        {
+          prev[i] = dirty[i] && (Changed[start + i] & bit) != 0;
+          Changed[start + i] &= dirty[i] ? keep : std::uint8_t(0xFF);
         }
       }
       for (int t = n - 2; t >= 0; --t)
@@ -431,9 +481,14 @@ bool Sizing::Sweep(int axis, int threads)
         for (int i = 0; i < nx; ++i)
         {
           const std::size_t p = start + i;
+          bool current = dirty[i] && (Changed[p] & bit) != 0;
           c[0] = i;
-          changed =
-            (dirty[i] && material[p] != Outside && Offer(p, c, p + stride, axis)) || changed;
+          if ((prev[i] || current) && material[p] != Outside && Offer(p, c, p + stride, axis))
+          {
+            changed = current = true;
+          }
+          Changed[p] &= dirty[i] ? keep : std::uint8_t(0xFF);
+          prev[i] = current;
         }
       }
     }
@@ -445,8 +500,9 @@ bool Sizing::Sweep(int axis, int threads)
 // h(x) = min over boundary voxels y of lfs(y) + K |x - y| (Alliez et al. 2005), clamped.
 // Start from the nearest boundary face's voxel, then propagate sites along the grid lines
 // until nothing changes: then h(p) <= h(q) + K |p - q| for all 6-neighbours (K-Lipschitz).
+// feature (the nearest face of each voxel) is used up: its storage holds the change bits.
 int MedialAxisDensity::SizingField(const LabelGrid& grid,
-  const std::vector<std::uint32_t>& feature,
+  std::vector<std::uint32_t>& feature,
   DistanceWorkspace& workspace,
   MedialAxisDensityResult& result) const
 {
@@ -484,6 +540,10 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
         sizing.SetSite(p, side[0], side[1], side[2], result.LocalFeatureSize[y]);
         sizing.H[p] = sizing.Candidate(i, j, k, p);
       }
+  // The features are used up: their first n bytes (unsigned char may alias any object) hold
+  // the change bits, every voxel changed at the start.
+  sizing.Changed = reinterpret_cast<std::uint8_t*>(feature.data());
+  std::fill_n(sizing.Changed, n, std::uint8_t(7));
   int rounds = 0;
   for (bool changed = true; changed && rounds < MaximumSizingRounds; ++rounds)
   {
@@ -493,6 +553,7 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
       changed = sizing.Sweep(axis, threads) || changed;
     }
   }
+  std::vector<std::uint32_t>().swap(feature);
   const MedialAxisDensityParameters& p = this->Parameters;
   const double maxSpacing = *std::max_element(g.Spacing.begin(), g.Spacing.end());
   result.MaximumSize = p.MaximumSize > 0 ? p.MaximumSize : std::numeric_limits<double>::infinity();
@@ -506,6 +567,8 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
                        : static_cast<float>(std::clamp<double>(
                            result.Size[q], result.MinimumSize, result.MaximumSize));
   }
+  // The weights are dead: their storage becomes the density (no fresh pages for it).
+  result.Density = std::move(workspace.G);
   return rounds;
 }
 
@@ -537,16 +600,18 @@ std::string MedialAxisDensity::Normalise(const LabelGrid& grid,
   const double scale =
     std::pow(this->Parameters.NumberOfVertices / (sites * g.VoxelVolume()), 5.0 / 3.0);
   const std::int64_t n = static_cast<std::int64_t>(g.NumberOfVoxels());
-  AssignLarge(result.Density, std::size_t(n), 0.0f);
+  ResizeLarge(result.Density, std::size_t(n)); // every value is written below
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::int64_t p = 0; p < n; ++p)
   {
+    float rho = 0.0f;
     if (grid.Material[p] != Outside)
     {
       const double h = result.Size[p];
       const double u = painted ? userDensity[p] : 1.0;
-      result.Density[p] = static_cast<float>(scale * u / (h * h * h * h * h));
+      rho = static_cast<float>(scale * u / (h * h * h * h * h));
     }
+    result.Density[p] = rho;
   }
   return {};
 }

@@ -65,7 +65,7 @@ private:
     DistanceWorkspace& workspace,
     MedialAxisDensityResult& result) const;
   int SizingField(const LabelGrid& grid,
-    const std::vector<std::uint32_t>& feature,
+    std::vector<std::uint32_t>& feature,
     DistanceWorkspace& workspace,
     MedialAxisDensityResult& result) const;
   std::string Normalise(const LabelGrid& grid,
