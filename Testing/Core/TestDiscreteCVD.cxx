@@ -537,6 +537,40 @@ TEST(DiscreteCVD, UniformDensityGivesEvenClusterVolumes)
   }
 }
 
+TEST(DiscreteCVD, PointDensityFollowsRhoToTheThreeFifths)
+{
+  // A CVD of density rho has about rho^(3/5) sites per unit volume in 3D (Gersho): with a
+  // density step of 32 across the middle of a sphere the dense half holds about 8 times the
+  // sites of the other. The seeds are drawn by rho^(3/5), so the passes only refine.
+  const LabelGrid grid = MakeVolume("sphere", 48);
+  std::vector<float> density(grid.Material.size());
+  for (std::size_t p = 0; p < density.size(); ++p)
+  {
+    int i, j, k;
+    grid.Geometry.IJK(p, i, j, k);
+    density[p] = 2 * i < grid.Geometry.Dims[0] ? 1.0f : 32.0f;
+  }
+  const int n = 900;
+  const ClusteringResult r = Cluster(grid, n, density);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  ExpectValidPartition(grid, r, n);
+  EXPECT_EQ(r.Reason, StopReason::Converged) << r.NumberOfPasses << " passes";
+  int dense = 0;
+  for (const ClusterSite& s : r.Sites)
+  {
+    dense += s.Position[0] > 0;
+  }
+  const double ratio = static_cast<double>(dense) / (n - dense);
+  std::printf("density step 32: %d of %d sites in the dense half (ratio %.2f, theory 8), %d "
+              "passes\n",
+    dense,
+    n,
+    ratio,
+    r.NumberOfPasses);
+  EXPECT_GT(ratio, 5.0);
+  EXPECT_LT(ratio, 12.0);
+}
+
 TEST(DiscreteCVD, ClusterVolumesFollowADensityRamp)
 {
   const LabelGrid grid = MakeVolume("sphere", 40);

@@ -153,6 +153,11 @@ CVDLevel::CVDLevel(const LabelGrid& grid,
   }
 }
 
+double CVDLevel::SeedWeight(std::size_t p) const
+{
+  return Density ? std::pow(static_cast<double>(std::max(Density[p], DensityFloor)), 0.6) : 1.0;
+}
+
 double CVDLevel::Mass(std::size_t p) const
 {
   return Density ? std::max(Density[p], DensityFloor) * VoxelVolume : VoxelVolume;
@@ -323,8 +328,11 @@ double CVDLevel::TotalEnergy() const
 
 void CVDLevel::SeedAndGrow(int numberOfClusters, std::uint32_t seed)
 {
-  // Seed (ALGORITHM.md section 3): N voxels drawn with probability m_p / sum m, by one sweep
+  // Seed (ALGORITHM.md section 3): N voxels drawn with probability w_p / sum w, by one sweep
   // over sorted uniforms; a draw that hits an already seeded voxel moves on to the next voxel.
+  // w_p = rho_p^(3/5), the point density of a CVD of density rho in 3D (Gersho): seeds drawn
+  // by m_p crowd the dense parts (by (rho ratio)^(2/5)) and the passes then spend most of their
+  // time moving clusters out of them.
   const std::size_t n = LevelGrid.Geometry.NumberOfVoxels();
   const auto& mat = LevelGrid.Material;
   ClusterId.assign(n, Outside);
@@ -334,7 +342,7 @@ void CVDLevel::SeedAndGrow(int numberOfClusters, std::uint32_t seed)
     if (mat[p] != Outside)
     {
       ClusterId[p] = Unassigned;
-      total += Mass(p);
+      total += SeedWeight(p);
     }
   }
   std::mt19937 engine(seed);
@@ -355,7 +363,7 @@ void CVDLevel::SeedAndGrow(int numberOfClusters, std::uint32_t seed)
     {
       continue;
     }
-    accumulated += Mass(p);
+    accumulated += SeedWeight(p);
     for (; next < draws.size() && draws[next] < accumulated; ++next)
     {
       ++pending;

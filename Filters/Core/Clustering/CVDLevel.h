@@ -76,7 +76,7 @@ public:
   /// Voxel classes from the distinct labels among a voxel and its 6 neighbours (outside the
   /// image counts as background).
   void Classify();
-  /// Density-weighted random seeds (one seeded engine), then simultaneous BFS growth.
+  /// Random seeds weighted by rho^(3/5) (one seeded engine), then simultaneous BFS growth.
   void SeedAndGrow(int numberOfClusters, std::uint32_t seed);
   /// Takes each domain voxel's cluster from its parent voxel on the coarser level.
   void ProjectFrom(const CVDLevel& coarse);
@@ -124,6 +124,7 @@ private:
   }
   int Neighbours(std::size_t p, std::size_t out[6]) const;
   double Mass(std::size_t p) const;
+  double SeedWeight(std::size_t p) const;
   void Enqueue(std::size_t p);
   void EnqueueAround(std::size_t p);
   void AssignOwners(bool shifted);

@@ -15,14 +15,49 @@ namespace voxeltet
 {
 namespace
 {
-// Coarse-to-fine: a level is added while it keeps this many domain voxels per cluster, so the
-// coarsest clustering is still a meaningful CVD and each finer level only moves boundaries.
+// Coarse-to-fine: a level is added while its small clusters (see SmallClusterVoxels) keep this
+// many voxels, so the coarsest clustering is still a meaningful CVD and each finer level only
+// moves boundaries (clusters of a few voxels freeze in a poor local minimum).
 constexpr double MinVoxelsPerCluster = 8.0;
+// The quantile of the expected cluster sizes that counts as "small".
+constexpr double SmallClusterQuantile = 0.01;
 constexpr int MinCoarseDim = 4;
 // Passes after a final repair that had to change something (normally it finds nothing).
 constexpr int ExtraPasses = 10;
 // Densities are floored at this fraction of the maximum, so that every mass is positive.
 constexpr float DensityFloorFraction = 1e-6f;
+
+// The expected size in voxels of the small clusters of n: a CVD of density rho has about
+// rho^(3/5) points per unit volume in 3D (Gersho), so the cluster around voxel p has about
+// sum_q rho_q^(3/5) / (n rho_p^(3/5)) voxels; this is its SmallClusterQuantile quantile over the
+// domain voxels (domain voxels / n for a uniform density). With the medial-axis density the
+// clusters of the thin parts are several times smaller than the mean.
+double SmallClusterVoxels(const LabelGrid& grid,
+  const std::vector<float>& density,
+  float floor,
+  std::size_t domainVoxels,
+  int n)
+{
+  if (density.empty())
+  {
+    return static_cast<double>(domainVoxels) / n;
+  }
+  std::vector<float> weights;
+  weights.reserve(domainVoxels);
+  double total = 0;
+  for (std::size_t p = 0; p < density.size(); ++p)
+  {
+    if (grid.Material[p] != Outside)
+    {
+      weights.push_back(std::pow(std::max(density[p], floor), 0.6f));
+      total += weights.back();
+    }
+  }
+  // The cluster sizes' low quantile is the weights' high one.
+  const std::size_t k = static_cast<std::size_t>((1 - SmallClusterQuantile) * (weights.size() - 1));
+  std::nth_element(weights.begin(), weights.begin() + k, weights.end());
+  return total / (static_cast<double>(n) * weights[k]);
+}
 
 ClusteringResult Failure(StopReason reason, const std::string& message)
 {
@@ -296,8 +331,8 @@ ClusteringResult DiscreteCVD::Run(const LabelGrid& grid,
   std::vector<float> floors{ density.empty() ? 1.0f : floor };
   const LabelGrid* current = &grid;
   const float* currentDensity = density.empty() ? nullptr : density.data();
-  std::size_t currentDomain = domainVoxels;
-  while (currentDomain / 8.0 >= MinVoxelsPerCluster * n &&
+  double smallClusters = SmallClusterVoxels(grid, density, floor, domainVoxels, n);
+  while (smallClusters / 8 >= MinVoxelsPerCluster &&
          *std::min_element(current->Geometry.Dims.begin(), current->Geometry.Dims.end()) >=
            2 * MinCoarseDim)
   {
@@ -314,7 +349,7 @@ ClusteringResult DiscreteCVD::Run(const LabelGrid& grid,
     grids.push_back(std::move(coarse));
     current = grids.back().get();
     currentDensity = densities.back().data();
-    currentDomain = coarseDomain;
+    smallClusters /= 8;
   }
   std::vector<Vec3> shifts(grids.size() + 1);
   for (int a = 0; a < 3; ++a)

@@ -11,12 +11,13 @@
 // voxels of the highest class present that share one label set, the heaviest one (eq. 11
 // refined: a cluster touching two separate interfaces of one class keeps its site on one of
 // them, not between them); Materials is that label set.
-// Coarse to fine: the clustering first runs on 2x2x2-downsampled grids while they keep >= 8
-// voxels per cluster; each level's result is projected onto the next finer grid and refined
-// there. EnergyPerPass and NumberOfPasses are those of the input grid's level.
-// Threads: classification, projection and downsampling, and the first phase of each pass (slabs
-// of z layers moving voxels between the clusters they own) run in parallel; the slabs depend on
-// the grid only, so the result does not depend on NumberOfThreads.
+// Seeds: drawn with probability rho^(3/5), the point density of a CVD of density rho in 3D.
+// Coarse to fine: the clustering first runs on 2x2x2-downsampled grids while their small
+// clusters (the 1 % smallest expected sizes, from rho^(3/5)) keep >= 8 voxels; each level's
+// result is projected onto the next finer grid and refined there. EnergyPerPass and NumberOfPasses
+// are those of the input grid's level. Threads: classification, projection and downsampling, and
+// the first phase of each pass (slabs of z layers moving voxels between the clusters they own) run
+// in parallel; the slabs depend on the grid only, so the result does not depend on NumberOfThreads.
 #pragma once
 
 #include "Common/LabelGrid.h"
