@@ -179,7 +179,22 @@ void PrintFlipKinds(const char* name, const FlipOptimizerResult& r)
   {
     std::printf(" %s %zu", ToString(static_cast<FlipKind>(k)), r.Flips[k]);
   }
-  std::printf(" | stop: %s, rounds %d\n", ToString(r.Reason), r.Rounds);
+  // A digest of the output mesh: equal across thread counts (the optimiser promises it).
+  std::uint64_t hash = 1469598103934665603ull;
+  auto mix = [&hash](const void* data, std::size_t bytes)
+  {
+    for (std::size_t i = 0; i < bytes; ++i)
+    {
+      hash = (hash ^ static_cast<const unsigned char*>(data)[i]) * 1099511628211ull;
+    }
+  };
+  mix(r.Mesh.Points.data(), r.Mesh.Points.size() * sizeof(Vec3));
+  mix(r.Mesh.Tets.data(), r.Mesh.Tets.size() * sizeof(r.Mesh.Tets[0]));
+  mix(r.Mesh.Material.data(), r.Mesh.Material.size() * sizeof(std::int32_t));
+  std::printf(" | stop: %s, rounds %d | mesh digest %016llx\n",
+    ToString(r.Reason),
+    r.Rounds,
+    static_cast<unsigned long long>(hash));
 }
 /// --diagnose: the tets still below 12 degrees after the run, with what pins them (the classes
 /// of their vertices, their surface faces): to see why the optimiser stalls.

@@ -31,7 +31,9 @@ public:
     Progress& progress,
     FlipOptimizerResult& result)
     : P(p)
-    , Topo(mesh)
+    , NumberOfThreads(
+        std::clamp(p.NumberOfThreads > 0 ? p.NumberOfThreads : omp_get_max_threads(), 1, 256))
+    , Topo(mesh, NumberOfThreads)
     , Ctx{ Topo,
       p.Measure,
       std::clamp(p.MaximumRingSize, 3, 10),
@@ -51,8 +53,6 @@ public:
     this->Target = RankOf(p.Measure, p.TargetQuality);
     this->Select.Interior = p.InteriorFlips;
     this->Select.Surface = p.BoundaryFlips;
-    this->NumberOfThreads =
-      std::clamp(p.NumberOfThreads > 0 ? p.NumberOfThreads : omp_get_max_threads(), 1, 256);
     const int threads = this->NumberOfThreads;
     const int slots = this->Topo.NumberOfSlots();
     this->Q.resize(slots);
@@ -62,6 +62,7 @@ public:
       this->Q[t] = this->TetQuality(t);
     }
     this->Key.assign(this->Q.size(), NotQueued);
+    this->Ctx.Cached = &this->Q;
     if (p.Smoothing && p.SmoothBoundaryVertices)
     {
       // Kept from the input: sliding vertices project back onto the original surface, not
@@ -78,7 +79,7 @@ public:
 
   void SetClasses(const std::vector<std::uint8_t>* given)
   {
-    this->Classes = DeriveVertexClasses(this->Topo, given);
+    this->Classes = DeriveVertexClasses(this->Topo, given, this->NumberOfThreads);
     if (!given)
     {
       // Without the mesher's classes, the curves of the surface are unknown (the derived class
@@ -89,7 +90,10 @@ public:
       }
     }
     this->Constraints.resize(this->Classes.size());
-    for (int v = 0; v < this->Topo.NumberOfPoints(); ++v)
+    const int points = this->Topo.NumberOfPoints();
+#pragma omp parallel for schedule(dynamic, 256)                                                    \
+  num_threads(this->NumberOfThreads) if (this->NumberOfThreads > 1)
+    for (int v = 0; v < points; ++v)
     {
       this->Constraints[v] = this->ConstraintOf(v);
     }
@@ -638,7 +642,7 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
     result.Reason = StopReason::PassLimit;
   }
   result.Mesh = session.Topology().ToMesh();
-  result.VertexClasses = DeriveVertexClasses(session.Topology(), vertexClasses);
+  result.VertexClasses = DeriveVertexClasses(session.Topology(), vertexClasses, session.Threads());
   result.After = SummarizeQuality(result.Mesh);
   progress.Report(1.0, "flips");
   return result;

@@ -31,6 +31,16 @@ double FlipContext::Quality(int a, int b, int c, int d) const
   return QualityRank(this->Measure, t.Point(a), t.Point(b), t.Point(c), t.Point(d));
 }
 
+double FlipContext::TetQuality(int t) const
+{
+  if (this->Cached)
+  {
+    return (*this->Cached)[t];
+  }
+  const auto& v = this->Topology.Tet(t);
+  return this->Quality(v[0], v[1], v[2], v[3]);
+}
+
 bool FlipContext::Add(std::vector<NewTet>& tets, int a, int b, int c, int d, std::int32_t m) const
 {
   std::array<int, 4> v{ a, b, c, d };
@@ -219,8 +229,7 @@ void EdgeRemovalFlip::Propose(const FlipContext& c, int tet, std::vector<FlipCan
                                    : -std::numeric_limits<double>::infinity();
     for (int t : tets)
     {
-      const auto& v = topo.Tet(t);
-      bound = c.ImprovingOnly ? std::min(bound, c.Quality(v[0], v[1], v[2], v[3])) : bound;
+      bound = c.ImprovingOnly ? std::min(bound, c.TetQuality(t)) : bound;
     }
     std::vector<std::array<int, 3>> triangles;
     if (!BestRingTriangulation(c, a, b, ring, bound, triangles))

@@ -50,8 +50,12 @@ struct FlipContext
   /// Edge removal proposes only a ring triangulation beating the ring's worst tet (the loop
   /// would reject the others); false lists the best one anyway (tests of the transformation).
   bool ImprovingOnly = true;
+  /// Per slot, the current quality of every alive tet (kept by the caller), or null.
+  const std::vector<double>* Cached = nullptr;
 
   double Quality(int a, int b, int c, int d) const;
+  /// The quality of the existing tet t (from Cached when given).
+  double TetQuality(int t) const;
   /// Appends a tet of material m in positive order; false if it is flat.
   bool Add(std::vector<NewTet>& tets, int a, int b, int c, int d, std::int32_t m) const;
 };

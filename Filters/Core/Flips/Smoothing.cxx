@@ -153,13 +153,15 @@ bool IsSmoothPatch(const std::vector<SurfaceTriangle>& patch, double maxAngle)
 }
 
 std::vector<std::uint8_t> DeriveVertexClasses(const TetTopology& topo,
-  const std::vector<std::uint8_t>* given)
+  const std::vector<std::uint8_t>* given,
+  int threads)
 {
-  std::vector<std::uint8_t> classes(topo.NumberOfPoints(), 0);
-  std::vector<std::int32_t> labels;
-  for (int v = 0; v < topo.NumberOfPoints(); ++v)
+  const int points = topo.NumberOfPoints();
+  std::vector<std::uint8_t> classes(points, 0);
+#pragma omp parallel for schedule(dynamic, 256) num_threads(std::max(1, threads)) if (threads > 1)
+  for (int v = 0; v < points; ++v)
   {
-    labels.clear();
+    std::vector<std::int32_t> labels;
     for (int t : topo.VertexTets(v))
     {
       labels.push_back(topo.Material(t));

@@ -48,7 +48,8 @@ struct VertexConstraint
 /// Per vertex: max(given class, class derived from the mesh), the number of distinct labels
 /// around the vertex (domain outside included) minus one, capped at 3.
 std::vector<std::uint8_t> DeriveVertexClasses(const TetTopology& topo,
-  const std::vector<std::uint8_t>* given);
+  const std::vector<std::uint8_t>* given,
+  int threads = 1);
 
 /// The constraint of vertex v from its class and its surface faces. patch: v's original
 /// surface patch (SurfacePatch of the input), or null to keep curved-interface vertices fixed.

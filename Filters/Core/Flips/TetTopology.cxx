@@ -34,7 +34,7 @@ bool OrientPositive(const TetTopology& topo, std::array<int, 4>& v)
   return o != 0;
 }
 
-TetTopology::TetTopology(const TetMesh& mesh)
+TetTopology::TetTopology(const TetMesh& mesh, int threads)
   : Points(mesh.Points)
   , Tets(mesh.Tets)
   , Materials(mesh.Material)
@@ -49,41 +49,31 @@ TetTopology::TetTopology(const TetMesh& mesh)
       this->Incident[v].push_back(static_cast<int>(t));
     }
   }
-  this->BuildAdjacency();
+  this->BuildAdjacency(threads);
 }
 
-void TetTopology::BuildAdjacency()
+void TetTopology::BuildAdjacency(int threads)
 {
-  struct Slot
+  // The tet across a face is the other tet around its first vertex holding the two others: a
+  // local search per tet (no global sort), independent per tet, so threads give the same.
+  const int n = static_cast<int>(this->Tets.size());
+  this->Neighbors.assign(n, { -1, -1, -1, -1 });
+#pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) if (threads > 1)
+  for (int t = 0; t < n; ++t)
   {
-    std::array<int, 3> Key;
-    int Tet, Face;
-  };
-  std::vector<Slot> slots;
-  slots.reserve(this->Tets.size() * 4);
-  for (std::size_t t = 0; t < this->Tets.size(); ++t)
-  {
+    const auto& v = this->Tets[t];
     for (int f = 0; f < 4; ++f)
     {
-      std::array<int, 3> key;
-      bool even;
-      const auto& v = this->Tets[t];
-      OrientedFaceKey(v[TetFaces[f][0]], v[TetFaces[f][1]], v[TetFaces[f][2]], key, even);
-      slots.push_back({ key, static_cast<int>(t), f });
-    }
-  }
-  std::sort(slots.begin(),
-    slots.end(),
-    [](const Slot& a, const Slot& b) { return a.Key != b.Key ? a.Key < b.Key : a.Tet < b.Tet; });
-  this->Neighbors.assign(this->Tets.size(), { -1, -1, -1, -1 });
-  for (std::size_t i = 0; i + 1 < slots.size(); ++i)
-  {
-    // A face shared by more than two tets is invalid input; the filter rejects it earlier.
-    if (slots[i].Key == slots[i + 1].Key)
-    {
-      this->Neighbors[slots[i].Tet][slots[i].Face] = slots[i + 1].Tet;
-      this->Neighbors[slots[i + 1].Tet][slots[i + 1].Face] = slots[i].Tet;
-      ++i;
+      const int a = v[TetFaces[f][0]], b = v[TetFaces[f][1]], c = v[TetFaces[f][2]];
+      // A face shared by more than two tets is invalid input; the filter rejects it earlier.
+      for (int s : this->Incident[a])
+      {
+        if (s != t && this->IndexOf(s, b) >= 0 && this->IndexOf(s, c) >= 0)
+        {
+          this->Neighbors[t][f] = s;
+          break;
+        }
+      }
     }
   }
 }

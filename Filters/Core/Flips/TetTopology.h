@@ -28,7 +28,8 @@ enum class SurfaceChange
 class TetTopology
 {
 public:
-  explicit TetTopology(const TetMesh& mesh);
+  /// threads: for the adjacency (the same for any count).
+  explicit TetTopology(const TetMesh& mesh, int threads = 1);
 
   /// The alive tets, compacted, in slot order (deterministic).
   TetMesh ToMesh() const;
@@ -81,7 +82,7 @@ private:
     int Outside;            // tet across, -1 on the domain boundary
   };
   std::vector<OuterFace> CavityFaces(const std::vector<int>& oldTets) const;
-  void BuildAdjacency();
+  void BuildAdjacency(int threads);
   /// The other two vertices of tet t, ordered so that (a, b, c, d) is positive.
   void EdgeLink(int t, int a, int b, int& c, int& d) const;
 
