@@ -59,12 +59,13 @@ void ForEachLine(const Lines& lines, int threads, Body&& body)
 /// Per-thread scratch of the lower-envelope pass.
 struct EnvelopeScratch
 {
-  std::vector<double> G, Z;
+  std::vector<double> G, H, Z;
   std::vector<std::uint32_t> F;
   std::vector<int> V;
   void Resize(int n)
   {
     G.resize(n);
+    H.resize(n);
     F.resize(n);
     V.resize(n);
     Z.resize(n + 1);
@@ -91,8 +92,9 @@ void EnvelopeLine(float* g,
     const double h = value + w * t * t;
     while (count > 0)
     {
+      // s.H holds g[q] + w q^2 of each parabola, the same expression as h: the same bits.
       const int q = s.V[count - 1];
-      const double cut = (h - (s.G[count - 1] + w * q * q)) / (2.0 * w * (t - q));
+      const double cut = (h - s.H[count - 1]) / (2.0 * w * (t - q));
       if (cut > s.Z[count - 1])
       {
         s.Z[count] = cut;
@@ -106,6 +108,7 @@ void EnvelopeLine(float* g,
     }
     s.V[count] = t;
     s.G[count] = value;
+    s.H[count] = h;
     s.F[count] = f[t * stride];
     ++count;
   }

@@ -14,10 +14,19 @@
 
 namespace voxeltet
 {
+#if defined(__linux__)
+#if defined(MADV_POPULATE_WRITE)
+constexpr int VoxelTetPopulateWrite = MADV_POPULATE_WRITE;
+#else
+constexpr int VoxelTetPopulateWrite = 23; // its value in the Linux uapi headers
+#endif
+#endif
+
 /// Asks the kernel to back the whole pages of [data, data + bytes) by transparent huge pages
-/// (Linux MADV_HUGEPAGE; a hint: without THP support, or elsewhere, nothing happens). Call it
-/// before the first write, small arrays are left alone.
-inline void AdviseHugePages(const void* data, std::size_t bytes)
+/// and to map them at once (Linux MADV_HUGEPAGE and MADV_POPULATE_WRITE; hints: without
+/// them, or elsewhere, nothing happens). Call it before the first write of an array that is
+/// about to be written in full; small arrays are left alone.
+inline void AdviseLargeArray(const void* data, std::size_t bytes)
 {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
   constexpr std::size_t huge = std::size_t(2) << 20;
@@ -30,7 +39,12 @@ inline void AdviseHugePages(const void* data, std::size_t bytes)
   const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(data) + bytes) & ~(page - 1);
   if (end > begin)
   {
-    madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+    void* range = reinterpret_cast<void*>(begin);
+    madvise(range, end - begin, MADV_HUGEPAGE);
+    // Fault the whole range in now, in one call: a fault per page costs more (measured on
+    // the benchmark VM: 128 MiB first written in 10-220 ms with THP alone, 11 ms populated).
+    // Linux >= 5.14; older kernels answer EINVAL and the pages fault on first write.
+    madvise(range, end - begin, VoxelTetPopulateWrite);
   }
 #else
   (void)data;
@@ -46,7 +60,7 @@ void AssignLarge(std::vector<T>& v, std::size_t n, const T& value)
   {
     std::vector<T>().swap(v);
     v.reserve(n);
-    AdviseHugePages(v.data(), n * sizeof(T));
+    AdviseLargeArray(v.data(), n * sizeof(T));
   }
   v.assign(n, value);
 }

@@ -175,7 +175,7 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   const double coarsest = *std::max_element(g.Spacing.begin(), g.Spacing.end());
   test.ShallowDepth2 = ShallowDepth * ShallowDepth * coarsest * coarsest;
   std::vector<std::uint8_t> medial, pair;
-  AssignLarge(medial, n, std::uint8_t(0));
+  ResizeLarge(medial, n);
   ResizeLarge(pair, n);
   const float halfCoarsest = static_cast<float>(0.5 * coarsest * (1 + 1e-6));
   const std::size_t strides[3] = { 1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1] };
@@ -213,20 +213,39 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
         }
         pair[p] = bits;
       }
+  // Row by row, branch-free: the marks from the voxel itself and from its lower neighbours.
+  const int nx = g.Dims[0];
+  const std::size_t slab = strides[2];
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int k = 0; k < g.Dims[2]; ++k)
     for (int j = 0; j < g.Dims[1]; ++j)
-      for (int i = 0; i < g.Dims[0]; ++i)
+    {
+      const std::size_t row = g.Index(0, j, k);
+      const std::uint8_t* a = pair.data() + row;
+      std::uint8_t* m = medial.data() + row;
+      for (int i = 0; i < nx; ++i)
       {
-        const std::size_t p = g.Index(i, j, k);
-        const int c[3] = { i, j, k };
-        bool marked = (pair[p] & 1) != 0;
-        for (int a = 0; a < 3; ++a)
-        {
-          marked = marked || (c[a] > 0 && (pair[p - strides[a]] & (2 << a)) != 0);
-        }
-        medial[p] = marked ? 1 : 0;
+        m[i] = a[i] & 1;
       }
+      for (int i = 1; i < nx; ++i)
+      {
+        m[i] |= (a[i - 1] >> 1) & 1;
+      }
+      if (j > 0)
+      {
+        for (int i = 0; i < nx; ++i)
+        {
+          m[i] |= (a[i - nx] >> 2) & 1;
+        }
+      }
+      if (k > 0)
+      {
+        for (int i = 0; i < nx; ++i)
+        {
+          m[i] |= (a[i - slab] >> 3) & 1;
+        }
+      }
+    }
   return medial;
 }
 } // namespace voxeltet

@@ -233,7 +233,9 @@ void MedialAxisDensity::LocalFeatureSize(const LabelGrid& grid,
   // Without any medial voxel (only specks), the deepest distance stands in for the feature
   // size. A boundary face is at least half a voxel from any voxel centre: the floor.
   float deepest = 0;
-  for (std::size_t p = 0; p < result.Distance.size(); ++p)
+  const std::int64_t n = static_cast<std::int64_t>(result.Distance.size());
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : deepest)
+  for (std::int64_t p = 0; p < n; ++p)
   {
     deepest = grid.Material[p] == Outside ? deepest : std::max(deepest, result.Distance[p]);
   }
@@ -340,7 +342,21 @@ struct Sizing
     {
       return false;
     }
-    const float candidate = Candidate(c[0], c[1], c[2], q);
+    int y[3];
+    Packer.Decode(Site[q], y[0], y[1], y[2]);
+    const Vec3& s = Grid.Geometry.Spacing;
+    const double dx = (c[0] - y[0] / 2) * s[0], dy = (c[1] - y[1] / 2) * s[1],
+                 dz = (c[2] - y[2] / 2) * s[2];
+    // Without the square root: here H[p] > Weight[q] >= 0, and K |x - y| > H[p] - Weight[q]
+    // + 1e-6 H[p] leaves a candidate above H[p] by far more than its rounding (~1e-15 H[p]):
+    // rejected below too.
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    const double bound = (double(H[p]) - Weight[q]) + 1e-6 * H[p];
+    if (K * K * d2 > bound * bound)
+    {
+      return false;
+    }
+    const float candidate = static_cast<float>(Weight[q] + K * std::sqrt(d2));
     if (!(candidate < H[p]))
     {
       return false;
@@ -352,7 +368,13 @@ struct Sizing
     {
       if (b != axis) // this sweep already carries the change along its own line
       {
-        Dirty[b][Line(b, c)].store(1, std::memory_order_relaxed);
+        // Other threads set the same flags: test first, a line already set stays shared
+        // in both caches instead of bouncing between them.
+        std::atomic<std::uint8_t>& flag = Dirty[b][Line(b, c)];
+        if (flag.load(std::memory_order_relaxed) == 0)
+        {
+          flag.store(1, std::memory_order_relaxed);
+        }
         Changed[p] |= std::uint8_t(1 << b);
       }
     }
