@@ -3,6 +3,7 @@
 #include "Adapters/ImageAdapter.h"
 #include "Adapters/ProgressAdapter.h"
 #include "Common/ArrayNames.h"
+#include "Density/LargeArray.h"
 #include "Density/MedialAxisDensity.h"
 
 #include <vtkCellData.h>
@@ -25,13 +26,17 @@ vtkStandardNewMacro(vtkVoxelMedialAxisDensity);
 
 namespace
 {
+/// Copies a core array into a new VTK array and frees the core's copy at once: the peak holds
+/// one array twice, not the five. The VTK array is populated in one go (see LargeArray.h).
 template<typename ArrayT, typename T>
-void AddArray(vtkDataSetAttributes* data, const char* name, const std::vector<T>& values)
+void AddArray(vtkDataSetAttributes* data, const char* name, std::vector<T>& values)
 {
   vtkNew<ArrayT> array;
   array->SetName(name);
   array->SetNumberOfValues(static_cast<vtkIdType>(values.size()));
+  voxeltet::AdviseLargeArray(array->GetPointer(0), values.size() * sizeof(T));
   std::copy(values.begin(), values.end(), array->GetPointer(0));
+  std::vector<T>().swap(values);
   data->AddArray(array);
 }
 } // namespace
@@ -123,8 +128,11 @@ int vtkVoxelMedialAxisDensity::RequestData(vtkInformation*,
   parameters.NumberOfVertices = this->NumberOfVertices;
   parameters.NumberOfThreads = this->NumberOfThreads;
   voxeltet::ProgressAdapter progress(this);
-  const voxeltet::MedialAxisDensityResult result =
+  voxeltet::MedialAxisDensityResult result =
     voxeltet::MedialAxisDensity(parameters).Run(grid, painted, progress);
+  // The converted inputs are no longer needed: free them before the outputs are copied.
+  std::vector<std::int32_t>().swap(grid.Material);
+  std::vector<float>().swap(painted);
 
   // 5. Map the stop reason.
   if (result.Reason == voxeltet::StopReason::Error)

@@ -1,9 +1,18 @@
 // voxeltet-bench-density: time and peak memory of the Density stage core (distance
-// transform, medial axis, local feature size, sizing field, density) on synthetic volumes.
-// Usage: voxeltet-bench-density [threads] [volume n ...]; default: sphere and dumbbell at 100
-// and 200. Each case runs in its own child process so that VmHWM is that case's peak.
+// transform, medial axis, local feature size, sizing field, density) on synthetic volumes,
+// then of vtkVoxelMedialAxisDensity through the pipeline (the adapter's conversion and copies
+// on top of the core). Usage: voxeltet-bench-density [threads] [volume n ...]; default: sphere
+// and dumbbell at 100 and 200. Each case runs in its own child process so that VmHWM is that
+// case's peak. The timed region is the core's Run (the filter's Update) only: building the
+// synthetic volume is not in it. Per-phase times and page faults go to stderr.
 #include "Common/SyntheticVolumes.h"
 #include "Density/MedialAxisDensity.h"
+#include "vtkVoxelMedialAxisDensity.h"
+
+#include <vtkImageData.h>
+#include <vtkIntArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -27,19 +36,26 @@ double CpuSeconds()
          1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
-/// Peak resident memory of this process in MiB (VmHWM of /proc/self/status).
-double PeakMemoryMiB()
+/// A line of /proc/self/status in MiB: VmHWM (peak resident memory) or VmRSS (resident now).
+double StatusMiB(const char* key)
 {
   std::ifstream status("/proc/self/status");
   std::string line;
+  const std::string prefix = std::string(key) + ":";
   while (std::getline(status, line))
   {
-    if (line.rfind("VmHWM:", 0) == 0)
+    if (line.rfind(prefix, 0) == 0)
     {
-      return std::atof(line.c_str() + 6) / 1024.0;
+      return std::atof(line.c_str() + prefix.size()) / 1024.0;
     }
   }
   return -1;
+}
+
+/// Memory the run added on top of what was resident before it, in bytes per voxel.
+double BytesPerVoxel(double residentBefore, std::size_t voxels)
+{
+  return (StatusMiB("VmHWM") - residentBefore) * 1048576.0 / double(voxels);
 }
 
 /// Minor page faults of this process so far: first touches of fresh memory, which are
@@ -91,7 +107,7 @@ private:
 int RunCase(const std::string& volume, int n, int threads)
 {
   const voxeltet::LabelGrid grid = voxeltet::MakeVolume(volume, n);
-  const double before = PeakMemoryMiB();
+  const double resident = StatusMiB("VmRSS");
   voxeltet::MedialAxisDensityParameters parameters;
   parameters.NumberOfThreads = threads;
   PhaseTimer progress;
@@ -108,15 +124,18 @@ int RunCase(const std::string& volume, int n, int threads)
     std::fprintf(stderr, "%s %d: %s\n", volume.c_str(), n, result.Message.c_str());
     return 1;
   }
-  std::printf("| %-9s | %4d^3 | %9zu | %7d | %8.3f | %7.3f | %9.1f | %9.1f | %8zu | %6d |\n",
+  const std::size_t voxels = grid.Geometry.NumberOfVoxels();
+  std::printf("| %-9s | %4d^3 | %9zu | %7d | %8.3f | %7.3f | %9.1f | %9.1f | %7.1f | %8zu | "
+              "%6d |\n",
     volume.c_str(),
     n,
-    grid.Geometry.NumberOfVoxels(),
+    voxels,
     threads,
     seconds,
     cpu,
-    before,
-    PeakMemoryMiB(),
+    resident,
+    StatusMiB("VmHWM"),
+    BytesPerVoxel(resident, voxels),
     result.NumberOfMedialVoxels,
     result.NumberOfSizingRounds);
   std::string phases;
@@ -137,6 +156,73 @@ int RunCase(const std::string& volume, int n, int threads)
   std::fflush(stdout);
   return 0;
 }
+
+/// The same case through vtkVoxelMedialAxisDensity: int labels as point data, Update timed.
+int RunFilterCase(const std::string& volume, int n, int threads)
+{
+  vtkNew<vtkImageData> image;
+  std::size_t voxels = 0;
+  {
+    const voxeltet::LabelGrid grid = voxeltet::MakeVolume(volume, n);
+    const auto& g = grid.Geometry;
+    voxels = g.NumberOfVoxels();
+    image->SetDimensions(g.Dims[0], g.Dims[1], g.Dims[2]);
+    image->SetSpacing(g.Spacing[0], g.Spacing[1], g.Spacing[2]);
+    image->SetOrigin(g.Origin[0], g.Origin[1], g.Origin[2]);
+    const std::vector<std::int32_t> raw = voxeltet::RawLabels(grid);
+    vtkNew<vtkIntArray> labels;
+    labels->SetName("Labels");
+    labels->SetNumberOfValues(static_cast<vtkIdType>(raw.size()));
+    std::copy(raw.begin(), raw.end(), labels->GetPointer(0));
+    image->GetPointData()->SetScalars(labels);
+  }
+  vtkNew<vtkVoxelMedialAxisDensity> filter;
+  filter->SetNumberOfThreads(threads);
+  filter->SetInputData(image);
+  const double resident = StatusMiB("VmRSS");
+  const double cpuStart = CpuSeconds();
+  const auto start = std::chrono::steady_clock::now();
+  filter->Update();
+  const double seconds =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double cpu = CpuSeconds() - cpuStart;
+  if (!filter->GetOutput()->GetPointData()->GetArray("Density"))
+  {
+    std::fprintf(stderr, "%s %d: the filter wrote no density\n", volume.c_str(), n);
+    return 1;
+  }
+  std::printf("| %-9s | %4d^3 | %7d | %8.3f | %7.3f | %9.1f | %9.1f | %7.1f |\n",
+    volume.c_str(),
+    n,
+    threads,
+    seconds,
+    cpu,
+    resident,
+    StatusMiB("VmHWM"),
+    BytesPerVoxel(resident, voxels));
+  std::fflush(stdout);
+  return 0;
+}
+
+/// Runs each case in a child process; the number of failed cases.
+template<typename Case>
+int RunAll(const std::vector<std::pair<std::string, int>>& cases, int threads, Case&& run)
+{
+  int failures = 0;
+  for (const auto& c : cases)
+  {
+    std::fflush(stdout);
+    const pid_t child = fork();
+    if (child == 0)
+    {
+      _exit(run(c.first, c.second, threads));
+    }
+    int status = 0;
+    waitpid(child, &status, 0);
+    failures += WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : 1;
+  }
+  return failures;
+}
 } // namespace
 
 int main(int argc, char** argv)
@@ -152,21 +238,16 @@ int main(int argc, char** argv)
     cases = { { "sphere", 100 }, { "dumbbell", 100 }, { "sphere", 200 }, { "dumbbell", 200 } };
   }
   // Wall time, CPU time of all threads (on a loaded machine the wall time mostly waits), the
-  // peak before the run (the input volume) and after it.
-  std::printf("| volume    | size   | voxels    | threads | wall (s) | CPU (s) | input MiB | "
-              "peak MiB  | medial   | rounds |\n|---|---|---|---|---|---|---|---|---|---|\n");
-  std::fflush(stdout);
-  int failures = 0;
-  for (const auto& c : cases)
-  {
-    const pid_t child = fork();
-    if (child == 0)
-    {
-      _exit(RunCase(c.first, c.second, threads));
-    }
-    int status = 0;
-    waitpid(child, &status, 0);
-    failures += WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : 1;
-  }
+  // resident memory before the run (the input volume), the peak, and the peak's growth over
+  // the input in bytes per voxel.
+  std::printf("Core (MedialAxisDensity::Run):\n\n| volume    | size   | voxels    | threads | "
+              "wall (s) | CPU (s) | input MiB | peak MiB  | B/voxel | medial   | rounds |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|\n");
+  int failures = RunAll(cases, threads, RunCase);
+  std::printf("\nThrough the pipeline (vtkVoxelMedialAxisDensity::Update, int point labels; "
+              "the output holds the five arrays):\n\n| volume    | size   | threads | "
+              "wall (s) | CPU (s) | input MiB | peak MiB  | B/voxel |\n"
+              "|---|---|---|---|---|---|---|---|\n");
+  failures += RunAll(cases, threads, RunFilterCase);
   return failures == 0 ? 0 : 1;
 }

@@ -46,6 +46,9 @@ target_compile_options(voxeltet-bench-dual PRIVATE ${voxeltet_warnings})
 # voxeltet-bench-density: time and peak memory (VmHWM) of the density core at 100^3 and 200^3.
 add_executable(voxeltet-bench-density BenchDensity.cxx)
 target_link_libraries(voxeltet-bench-density PRIVATE voxeltet_core)
+# ... and of vtkVoxelMedialAxisDensity through the pipeline (the adapter's own cost).
+target_link_libraries(voxeltet-bench-density PRIVATE VoxelTet::Filters VTK::CommonCore
+  VTK::CommonDataModel VTK::CommonExecutionModel)
 target_compile_options(voxeltet-bench-density PRIVATE ${voxeltet_warnings})
 
 # voxeltet-bench-flips: flip optimiser times and before/after quality tables.
