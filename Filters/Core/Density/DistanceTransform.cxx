@@ -146,7 +146,7 @@ void EnvelopePass(const GridGeometry& geometry,
     // first, so that the reads are contiguous runs of x instead of one cache line per voxel.
     std::vector<float> gb(axis == 2 ? nx * lines.N : 0);
     std::vector<std::uint32_t> fb(gb.size());
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic)
     for (int v = 0; v < lines.Outer; ++v)
     {
       if (axis == 2)
@@ -195,7 +195,7 @@ std::size_t FacePassZ(const LabelGrid& grid,
 #pragma omp parallel num_threads(threads) reduction(+ : count)
   {
     std::vector<int> last(nx), next(nx);
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic)
     for (int j = 0; j < ny; ++j)
     {
       std::fill(last.begin(), last.end(), -1);
@@ -423,7 +423,7 @@ DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
     scratch.Resize(std::max(nx, ny));
     std::vector<float> sg(slab);
     std::vector<std::uint32_t> sf(slab);
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic)
     for (int k = 0; k < nz; ++k)
     {
       const std::size_t base = slab * k;
@@ -467,7 +467,7 @@ DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
   {
     EnvelopeScratch scratch;
     scratch.Resize(std::max(nx, ny));
-#pragma omp for schedule(static)
+#pragma omp for schedule(dynamic)
     for (int k = 0; k < nz; ++k)
     {
       const std::size_t base = slab * k;

@@ -65,7 +65,17 @@ struct PairTest
     // Near the boundary only nearly opposite features count (a thin part): the staircase of
     // a voxelised surface makes pairs at 60-90 degrees there.
     const double cosMax = std::min(uu, ww) < ShallowDepth2 ? std::min(CosMax, CosShallow) : CosMax;
-    return Dot(u, w) <= cosMax * std::sqrt(uu * ww);
+    // The signs often decide without the square root (same answer: sqrt(uu ww) >= 0).
+    const double uw = Dot(u, w);
+    if (uw <= 0 && cosMax >= 0)
+    {
+      return true;
+    }
+    if (uw > 0 && cosMax <= 0)
+    {
+      return false;
+    }
+    return uw <= cosMax * std::sqrt(uu * ww);
   }
   /// The voxel of the pair (a, b), a < b, that the pair marks medial: 0 for a, 1 for b, -1
   /// for none. Both voxels evaluate it in this order, so the decision is symmetric.
@@ -183,7 +193,7 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   // One pass: each pair (p, p + e_a) once, by p. pair[p] bit 0: p is medial (1 voxel thin,
   // or one of its pairs marks it); bit 1 + a: the pair (p, p + e_a) marks p + e_a. Then every
   // voxel gathers the marks of its lower neighbours (no concurrent writes).
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp parallel for schedule(dynamic) num_threads(threads)
   for (int k = 0; k < g.Dims[2]; ++k)
     for (int j = 0; j < g.Dims[1]; ++j)
       for (int i = 0; i < g.Dims[0]; ++i)

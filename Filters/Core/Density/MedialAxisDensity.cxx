@@ -240,7 +240,7 @@ void MedialAxisDensity::LocalFeatureSize(const LabelGrid& grid,
     deepest = grid.Material[p] == Outside ? deepest : std::max(deepest, result.Distance[p]);
   }
   const double floor = 0.5 * *std::min_element(g.Spacing.begin(), g.Spacing.end());
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp parallel for schedule(dynamic) num_threads(threads)
   for (int k = 0; k < g.Dims[2]; ++k)
     for (int j = 0; j < g.Dims[1]; ++j)
       for (int i = 0; i < g.Dims[0]; ++i)
@@ -533,7 +533,7 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
   const std::size_t n = g.NumberOfVoxels();
   Sizing sizing(grid, this->Parameters.Gradation, result.Size, workspace);
   const FaceIndexer faces(g);
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp parallel for schedule(dynamic) num_threads(threads)
   for (int k = 0; k < g.Dims[2]; ++k)
     for (int j = 0; j < g.Dims[1]; ++j)
       for (int i = 0; i < g.Dims[0]; ++i)
