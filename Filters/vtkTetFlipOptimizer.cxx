@@ -6,6 +6,7 @@
 #include "Common/ArrayNames.h"
 #include "Flips/FlipOptimizer.h"
 
+#include <vtkCellData.h>
 #include <vtkDataArray.h>
 #include <vtkDataObject.h>
 #include <vtkDataSetAttributes.h>
@@ -228,8 +229,25 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   if (enhance)
   {
     int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
-    vtkDataArray* array = this->GetInputArrayToProcess(0, inputVector, association);
-    array = array ? array : voxeltet::DefaultLabelArray(image, association);
+    vtkDataArray* array = nullptr;
+    if (!this->LabelArrayName.empty())
+    {
+      const char* name = this->LabelArrayName.c_str();
+      array = image->GetPointData()->GetArray(name);
+      association =
+        array ? vtkDataObject::FIELD_ASSOCIATION_POINTS : vtkDataObject::FIELD_ASSOCIATION_CELLS;
+      array = array ? array : image->GetCellData()->GetArray(name);
+      if (!array)
+      {
+        vtkErrorMacro(<< "port 1: the image has no array named " << this->LabelArrayName);
+        return 0;
+      }
+    }
+    else
+    {
+      array = this->GetInputArrayToProcess(0, inputVector, association);
+      array = array ? array : voxeltet::DefaultLabelArray(image, association);
+    }
     if (!ImageLabels(image, array, association, this->BackgroundLabel, labelValues, labels, error))
     {
       vtkErrorMacro(<< "port 1: " << error);
@@ -252,6 +270,7 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   p.SmoothBoundaryVertices = this->SmoothBoundaryVertices;
   p.NumberOfSmoothingPasses = this->NumberOfSmoothingPasses;
   p.BoundaryEnhancement = this->BoundaryEnhancement;
+  p.NumberOfThreads = this->NumberOfThreads;
   voxeltet::ProgressAdapter progress(this);
   const voxeltet::FlipOptimizerResult result = voxeltet::FlipOptimizer(p).Run(
     mesh, hasClasses ? &classes : nullptr, enhance ? &labels : nullptr, progress);
@@ -301,4 +320,6 @@ void vtkTetFlipOptimizer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "NumberOfSmoothingPasses: " << this->NumberOfSmoothingPasses << "\n";
   os << indent << "BoundaryEnhancement: " << this->BoundaryEnhancement << "\n";
   os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
+  os << indent << "LabelArrayName: " << this->LabelArrayName << "\n";
+  os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
 }

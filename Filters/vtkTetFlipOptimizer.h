@@ -51,6 +51,8 @@
 #include "voxeltetFiltersModule.h" // for export macro
 #include "vtkUnstructuredGridAlgorithm.h"
 
+#include <string>
+
 class VOXELTETFILTERS_EXPORT vtkTetFlipOptimizer : public vtkUnstructuredGridAlgorithm
 {
 public:
@@ -194,6 +196,25 @@ public:
   vtkGetMacro(BackgroundLabel, long long);
   ///@}
 
+  ///@{
+  /**
+   * Name of the image's label array (port 1; point or cell data). Empty (default): the array
+   * set with SetInputArrayToProcess(0, 1, ...), else the shared fallback (the point scalars,
+   * else the cell scalars, else the first integer point array).
+   */
+  vtkSetStdStringFromCharMacro(LabelArrayName);
+  vtkGetCharFromStdStringMacro(LabelArrayName);
+  ///@}
+
+  ///@{
+  /**
+   * Threads for the parallel parts (voxel counts of the boundary enhancement, adjacency,
+   * qualities, vertex classes); 0 (default) uses all cores. The result does not depend on it.
+   */
+  vtkSetClampMacro(NumberOfThreads, int, 0, 1024);
+  vtkGetMacro(NumberOfThreads, int);
+  ///@}
+
   /// Sets the optional labeled image (port 1).
   void SetImageConnection(vtkAlgorithmOutput* output);
 
@@ -218,6 +239,8 @@ protected:
   int NumberOfSmoothingPasses = 4;
   bool BoundaryEnhancement = true;
   long long BackgroundLabel = 0;
+  std::string LabelArrayName;
+  int NumberOfThreads = 0;
 
 private:
   vtkTetFlipOptimizer(const vtkTetFlipOptimizer&) = delete;

@@ -25,11 +25,21 @@
         <DataTypeDomain name="input_type">
           <DataType value="vtkImageData"/>
         </DataTypeDomain>
-        <Documentation>Optional: the labeled image (its scalars) for the boundary enhancement.</Documentation>
+        <InputArrayDomain name="input_array" attribute_type="any" number_of_components="1"/>
+        <Documentation>Optional: the labeled image for the boundary enhancement.</Documentation>
         <Hints>
           <Optional/>
         </Hints>
       </InputProperty>
+      <StringVectorProperty name="LabelArrayName" command="SetLabelArrayName"
+                            number_of_elements="1" default_values="" label="Labels">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Image" function="Input"/>
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>The image's integer label array (point or cell data); empty: its scalars.</Documentation>
+      </StringVectorProperty>
       <IntVectorProperty name="QualityMeasure" command="SetQualityMeasure"
                          number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
@@ -94,7 +104,7 @@
       <IntVectorProperty name="RemoveBoundarySlivers" command="SetRemoveBoundarySlivers"
                          number_of_elements="1" default_values="1" panel_visibility="advanced">
         <BooleanDomain name="bool"/>
-        <Documentation>Remove a flat tet on the curved boundary when nothing else raises it.</Documentation>
+        <Documentation>Remove a flat tet on the curved boundary, or a thin lens of them, when nothing else raises it.</Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="BoundarySliverAngle" command="SetBoundarySliverAngle"
                             number_of_elements="1" default_values="20" panel_visibility="advanced">
@@ -105,6 +115,11 @@
                          number_of_elements="1" default_values="7" panel_visibility="advanced">
         <IntRangeDomain name="range" min="3" max="10"/>
         <Documentation>Largest number of tets around an edge for edge removal.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="NumberOfThreads" command="SetNumberOfThreads"
+                         number_of_elements="1" default_values="0" panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="1024"/>
+        <Documentation>Threads (0: all cores); the result does not depend on it.</Documentation>
       </IntVectorProperty>
       <Hints>
         <ShowInMenu category="VoxelTet"/>

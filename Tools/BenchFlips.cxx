@@ -127,6 +127,7 @@ std::vector<Case> Cases()
     { "sphere-36k", [] { return Pipeline("sphere", 200, 36000); } },
     { "two-materials-4k", [] { return Pipeline("two-materials", 100, 4000); } },
     { "torus-4k", [] { return Pipeline("torus", 100, 4000); } },
+    { "torus-2k", [] { return Pipeline("torus", 50, 2000); } }, // the test suite's torus
     // Deliberately bad meshes.
     { "kuhn-36k", [] { return Sample(MakeKuhnGrid(32, 0.45, 1)); } }, // 35937 vertices
     { "delaunay-ball-4k", [] { return Sample(MakeDelaunayBall(4000, 1)); } },
@@ -196,8 +197,8 @@ void PrintFlipKinds(const char* name, const FlipOptimizerResult& r)
     r.Rounds,
     static_cast<unsigned long long>(hash));
 }
-/// --diagnose: the tets still below 12 degrees after the run, with what pins them (the classes
-/// of their vertices, their surface faces): to see why the optimiser stalls.
+/// --diagnose: the tets still below 25 degrees (the goal) after the run, with what pins them (the
+/// classes of their vertices, their surface faces): to see why the optimiser stalls.
 void Diagnose(const FlipOptimizerResult& r)
 {
   const TetMesh& m = r.Mesh;
@@ -217,7 +218,7 @@ void Diagnose(const FlipOptimizerResult& r)
     const auto& v = m.Tets[t];
     const double q = ComputeQuality(
       QualityMeasure::MinDihedral, m.Points[v[0]], m.Points[v[1]], m.Points[v[2]], m.Points[v[3]]);
-    if (q >= 12)
+    if (q >= 25)
     {
       continue;
     }

@@ -257,6 +257,8 @@ void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
   VOXELTET_BOOL_OPTION(cli, g, f, Smoothing, "optimisation-based vertex smoothing");
   VOXELTET_CLAMPED_INT_OPTION(
     cli, g, f, NumberOfSmoothingPasses, 0, "rounds of flips + smoothing after the first");
+  VOXELTET_CLAMPED_INT_OPTION(
+    cli, g, f, NumberOfThreads, 0, "threads, 0 = all cores (the result does not depend on it)");
   VOXELTET_BOOL_OPTION(cli,
     g,
     f,

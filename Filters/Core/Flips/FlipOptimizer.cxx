@@ -32,7 +32,7 @@ public:
     FlipOptimizerResult& result)
     : P(p)
     , NumberOfThreads(
-        std::clamp(p.NumberOfThreads > 0 ? p.NumberOfThreads : omp_get_max_threads(), 1, 256))
+        std::clamp(p.NumberOfThreads > 0 ? p.NumberOfThreads : omp_get_max_threads(), 1, 1024))
     , Topo(mesh, NumberOfThreads)
     , Ctx{ Topo,
       p.Measure,
@@ -51,6 +51,7 @@ public:
                              ? std::cos(std::clamp(p.BoundarySliverAngle, 0.0, 45.0) * M_PI / 180.0)
                              : 2.0;
     this->Target = RankOf(p.Measure, p.TargetQuality);
+    this->Smoother.SetTarget(this->Target);
     this->Select.Interior = p.InteriorFlips;
     this->Select.Surface = p.BoundaryFlips;
     const int threads = this->NumberOfThreads;

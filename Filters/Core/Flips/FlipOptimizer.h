@@ -55,7 +55,7 @@ struct FlipOptimizerParameters
   /// With a label image: the paper's boundary enhancement pass (4.2.3). Default on.
   bool BoundaryEnhancement = true;
   /// Threads for the smoothing sweeps and the quality evaluations; 0 = all cores. The result
-  /// does not depend on it. Default 0, range [0, 256].
+  /// does not depend on it. Default 0, range [0, 1024].
   int NumberOfThreads = 0;
 };
 

@@ -529,6 +529,80 @@ void SurfaceFlip::Propose(const FlipContext& c, int tet, std::vector<FlipCandida
   }
 }
 
+namespace
+{
+/// Outward unit normal of face f of tet t.
+Vec3 FaceNormal(const TetTopology& topo, int t, int f)
+{
+  const auto& v = topo.Tet(t);
+  const Vec3& a = topo.Point(v[TetFaces[f][0]]);
+  const Vec3& b = topo.Point(v[TetFaces[f][1]]);
+  const Vec3& d = topo.Point(v[TetFaces[f][2]]);
+  const Vec3 u{ b[0] - a[0], b[1] - a[1], b[2] - a[2] }, w{ d[0] - a[0], d[1] - a[1], d[2] - a[2] };
+  const Vec3 m{ u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0] };
+  const double l = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+  return l > 0 ? Vec3{ m[0] / l, m[1] / l, m[2] / l } : Vec3{ 0, 0, 0 };
+}
+
+double Dot3(const Vec3& a, const Vec3& b)
+{
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/// Whether removing the flat tet makes the domain boundary around it strictly smoother: the
+/// sharpest crease (smallest cosine between adjacent boundary faces) over the edges of the
+/// removed faces, before, against the same over the edges of the exposed faces, after. A flat
+/// fin whose two boundary faces fold onto each other goes; a removal that would open a crease
+/// stays.
+bool SmoothsTheSurface(const FlipContext& c, int tet, const Vec3 n[4], const bool boundary[4])
+{
+  const TetTopology& topo = c.Topology;
+  const auto& v = topo.Tet(tet);
+  double before = 1.0, after = 1.0;
+  std::vector<int> tets, ring;
+  for (int f = 0; f < 4; ++f)
+  {
+    for (int g = f + 1; g < 4; ++g)
+    {
+      // Faces f and g meet at the edge of the two other vertices.
+      int e[2], k = 0;
+      for (int i = 0; i < 4; ++i)
+      {
+        if (i != f && i != g)
+        {
+          e[k++] = v[i];
+        }
+      }
+      if (boundary[f] == boundary[g])
+      {
+        // Both removed (a crease before) or both exposed (after, normals reversed).
+        double& side = boundary[f] ? before : after;
+        side = std::min(side, Dot3(n[f], n[g]));
+        continue;
+      }
+      // On the rim: the removed face meets, across the edge, the boundary face H outside the
+      // tet (the other end of the edge's open ring); the exposed face will meet H instead.
+      const int removed = boundary[f] ? f : g, exposed = boundary[f] ? g : f;
+      if (topo.EdgeRing(e[0], e[1], tets, ring, tet) || tets.size() < 2)
+      {
+        return false;
+      }
+      if (tets.front() != tet && tets.back() != tet)
+      {
+        return false;
+      }
+      const bool front = tets.back() == tet;
+      const int end = front ? tets.front() : tets.back();
+      const int opposite = front ? ring[1] : ring[ring.size() - 2];
+      const Vec3 h = FaceNormal(topo, end, topo.IndexOf(end, opposite));
+      before = std::min(before, Dot3(n[removed], h));
+      after = std::min(after, -Dot3(n[exposed], h));
+    }
+  }
+  return after > before;
+}
+} // namespace
+
 void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out)
 {
   const TetTopology& topo = c.Topology;
@@ -558,6 +632,7 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
   {
     return;
   }
+  bool gentle = true;
   for (int g = 0; g < 4; ++g)
   {
     double best = -1.0;
@@ -567,7 +642,18 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
                ? std::max(best, -(n[f][0] * n[g][0] + n[f][1] * n[g][1] + n[f][2] * n[g][2]))
                : best;
     }
-    if (!boundary[g] && best < c.PeelCosine)
+    gentle = gentle && (boundary[g] || best >= c.PeelCosine);
+  }
+  if (!gentle)
+  {
+    // Only a tet flatter than the allowed turn may go on the smoothness test.
+    const double angle = std::acos(std::clamp(c.PeelCosine, -1.0, 1.0)) * 180.0 / M_PI;
+    const bool flat = ComputeQuality(QualityMeasure::MinDihedral,
+                        topo.Point(v[0]),
+                        topo.Point(v[1]),
+                        topo.Point(v[2]),
+                        topo.Point(v[3])) < angle;
+    if (!flat || !SmoothsTheSurface(c, tet, n, boundary))
     {
       return; // the surface would turn too much
     }

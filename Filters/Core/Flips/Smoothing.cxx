@@ -189,8 +189,11 @@ std::vector<std::uint8_t> DeriveVertexClasses(const TetTopology& topo,
 
 namespace
 {
-/// Smallest rise of the worst quality rank (FastQuality.h) for which a sliding vertex moves.
-constexpr double SlidingGain = 1e-5;
+/// A sliding vertex moves only if the worst quality rank (FastQuality.h) of its tets closes
+/// this fraction of its gap to the target: relative, so the same rule for every measure and
+/// every quality level (an absolute step, 1e-5, had no scale and the 36k sphere's worst
+/// tet hinged on it).
+constexpr double SlidingGain = 2e-4;
 
 /// A curved-interface vertex slides on its original patch if it has one (else stays fixed).
 VertexConstraint SlidingConstraint(const std::vector<SurfaceTriangle>* patch)
@@ -353,8 +356,11 @@ bool VertexSmoother::TryMove(int v,
     return false; // not exactly in the plane: the interface would bend
   }
   // A sliding vertex must gain visibly: on a curved patch the projection makes tiny steps
-  // that would otherwise creep for thousands of moves.
-  const double gain = constraint.Mobility == VertexConstraint::Surface ? SlidingGain : 1e-9;
+  // that would otherwise creep for thousands of moves. Free and planar vertices: any rise
+  // beyond rounding.
+  const double gain = constraint.Mobility == VertexConstraint::Surface
+                        ? SlidingGain * std::max(0.0, this->Target - current)
+                        : 1e-9;
   const auto& tets = this->Topo.VertexTets(v);
   this->Trial.resize(tets.size());
   for (std::size_t i = 0; i < tets.size(); ++i)

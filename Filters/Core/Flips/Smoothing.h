@@ -68,6 +68,8 @@ public:
     , Quality(quality)
   {
   }
+  /// The rank (FastQuality.h) the optimiser aims at: moves must close part of the gap to it.
+  void SetTarget(double rank) { this->Target = rank; }
   /// Tries to raise the worst quality of v's tets; true if v moved.
   bool Improve(int v, const VertexConstraint& constraint);
 
@@ -80,6 +82,7 @@ private:
   TetTopology& Topo;
   QualityMeasure Measure;
   std::vector<double>& Quality;
+  double Target = 1.0;
   std::vector<double> Trial; // scratch: qualities of v's tets at a trial position
 };
 } // namespace voxeltet
