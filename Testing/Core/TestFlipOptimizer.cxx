@@ -1,5 +1,9 @@
+#include "Clustering/DiscreteCVD.h"
 #include "Common/MeshValidity.h"
+#include "Common/SyntheticVolumes.h"
 #include "Common/TetQuality.h"
+#include "Density/MedialAxisDensity.h"
+#include "Dual/DualTetrahedralizer.h"
 #include "Flips/FastQuality.h"
 #include "Flips/FlipOptimizer.h"
 #include "Flips/Flips.h"
@@ -585,4 +589,86 @@ TEST(FlipOptimizer, CurvedHullVerticesSlideOnTheInputSurface)
     slid,
     r.After.Q1.Min,
     kept.After.Q1.Min);
+}
+
+namespace
+{
+/// The raw dual mesh of the benchmark's torus-4k case (density, clustering, dual with their
+/// default parameters), made once for the tests below (about 2 s).
+struct DualInput
+{
+  TetMesh Mesh;
+  std::vector<std::uint8_t> Classes;
+  LabelGrid Labels;
+};
+const DualInput& DualTorus()
+{
+  static const DualInput input = []
+  {
+    DualInput in;
+    in.Labels = MakeVolume("torus", 100);
+    Progress progress;
+    MedialAxisDensityParameters dp;
+    dp.NumberOfVertices = 4000;
+    const auto density = MedialAxisDensity(dp).Run(in.Labels, {}, progress);
+    ClusteringParameters cp;
+    cp.NumberOfClusters = 4000;
+    const auto clusters = DiscreteCVD(cp).Run(in.Labels, density.Density, progress);
+    const auto dual = DualTetrahedralizer(DualParameters{})
+                        .Run(in.Labels, clusters.ClusterId, clusters.Sites, progress);
+    in.Mesh = dual.Mesh;
+    for (VertexClass c : dual.VertexClasses)
+    {
+      in.Classes.push_back(static_cast<std::uint8_t>(c));
+    }
+    return in;
+  }();
+  return input;
+}
+} // namespace
+
+TEST(FlipOptimizer, DualTorusEndsAboveTenDegreesWithNoTetBelowSix)
+{
+  // The dual covers the torus' flat tops with thin lenses of flat tets whose vertices all lie
+  // on the surface; before the lens peel it stalled at 0.1 degrees with 46 tets below 6.
+  const DualInput& in = DualTorus();
+  Progress progress;
+  FlipOptimizerParameters p;
+  p.NumberOfThreads = 1;
+  const FlipOptimizerResult r = FlipOptimizer(p).Run(in.Mesh, &in.Classes, &in.Labels, progress);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  const ValidityReport report = CheckTetMesh(r.Mesh);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  EXPECT_GE(r.After.Q1.Min, r.Before.Q1.Min);
+  EXPECT_GT(r.After.Q1.Min, 10.0);
+  EXPECT_EQ(r.After.Below6, 0u);
+  EXPECT_GT(r.Flips[static_cast<int>(FlipKind::LensPeel)], 0u);
+  // Every surface vertex is still on the input's surface (sliding projects back onto it).
+  const TetTopology input(in.Mesh);
+  double worst = 0;
+  for (int v = 0; v < input.NumberOfPoints(); ++v)
+  {
+    const std::vector<SurfaceTriangle> patch = SurfacePatch(input, v);
+    const Vec3& x = r.Mesh.Points[v];
+    const Vec3 q = ClosestPointOnPatch(patch, x);
+    worst = std::max(worst, std::hypot(q[0] - x[0], q[1] - x[1], q[2] - x[2]));
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(FlipOptimizer, SameResultForAnyNumberOfThreadsOnADualMesh)
+{
+  const DualInput& in = DualTorus();
+  Progress progress;
+  FlipOptimizerParameters one, two;
+  one.NumberOfThreads = 1;
+  two.NumberOfThreads = 2;
+  const FlipOptimizerResult a = FlipOptimizer(one).Run(in.Mesh, &in.Classes, &in.Labels, progress);
+  const FlipOptimizerResult b = FlipOptimizer(two).Run(in.Mesh, &in.Classes, &in.Labels, progress);
+  EXPECT_EQ(a.Mesh.Points, b.Mesh.Points);
+  EXPECT_EQ(a.Mesh.Tets, b.Mesh.Tets);
+  EXPECT_EQ(a.Mesh.Material, b.Mesh.Material);
+  EXPECT_EQ(a.Flips, b.Flips);
+  EXPECT_EQ(a.MisassignedVoxelsBefore, b.MisassignedVoxelsBefore);
+  EXPECT_EQ(a.MisassignedVoxelsAfter, b.MisassignedVoxelsAfter);
 }

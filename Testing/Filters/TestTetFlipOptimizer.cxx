@@ -247,6 +247,94 @@ TEST(TetFlipOptimizer, ImageOnPortOneDrivesTheBoundaryEnhancement)
     0);
 }
 
+TEST(TetFlipOptimizer, LabelArrayNamePicksTheImageArray)
+{
+  // The scalars are uniform (no boundary to enhance); the real labels are a named cell array.
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(42, 42, 42);
+  image->SetSpacing(0.05, 0.05, 0.05);
+  image->SetOrigin(-1.025, -1.025, -1.025);
+  vtkNew<vtkIntArray> uniform;
+  uniform->SetName("Uniform");
+  for (vtkIdType p = 0; p < image->GetNumberOfPoints(); ++p)
+  {
+    uniform->InsertNextValue(5);
+  }
+  image->GetPointData()->SetScalars(uniform);
+  vtkNew<vtkIntArray> labels;
+  labels->SetName("Tissue");
+  for (int k = 0; k < 41; ++k)
+    for (int j = 0; j < 41; ++j)
+      for (int i = 0; i < 41; ++i)
+        labels->InsertNextValue(-1 + 0.05 * i < 0.3 ? 5 : 9);
+  image->GetCellData()->AddArray(labels);
+  auto grid = MakeGrid(800, 4);
+  auto misassigned = [](vtkUnstructuredGrid* out)
+  {
+    auto* a =
+      vtkIdTypeArray::SafeDownCast(out->GetFieldData()->GetArray(ArrayNames::MisassignedVoxels));
+    return a ? a->GetValue(0) : -1;
+  };
+
+  vtkNew<vtkTetFlipOptimizer> defaults;
+  EXPECT_STREQ(defaults->GetLabelArrayName(), "");
+  Optimized scalars(grid); // default: the point scalars, one label inside the domain
+  scalars.Filter->SetInputData(1, image);
+  scalars.Filter->SetSmoothing(false);
+  scalars.Update();
+  ASSERT_EQ(scalars.Messages->Errors, 0) << scalars.Messages->LastError;
+
+  Optimized named(grid);
+  named.Filter->SetInputData(1, image);
+  named.Filter->SetSmoothing(false);
+  named.Filter->SetLabelArrayName("Tissue");
+  named.Update();
+  ASSERT_EQ(named.Messages->Errors, 0) << named.Messages->LastError;
+  // The same counts as an image whose only labels are that array.
+  vtkNew<vtkImageData> only;
+  only->SetDimensions(42, 42, 42);
+  only->SetSpacing(0.05, 0.05, 0.05);
+  only->SetOrigin(-1.025, -1.025, -1.025);
+  only->GetCellData()->SetScalars(labels);
+  Optimized reference(grid);
+  reference.Filter->SetInputData(1, only);
+  reference.Filter->SetSmoothing(false);
+  reference.Update();
+  ASSERT_EQ(reference.Messages->Errors, 0) << reference.Messages->LastError;
+  EXPECT_EQ(misassigned(named.Output()), misassigned(reference.Output()));
+  EXPECT_NE(misassigned(named.Output()), misassigned(scalars.Output()));
+
+  Optimized missing(grid);
+  missing.Filter->SetInputData(1, image);
+  missing.Filter->SetLabelArrayName("NoSuchArray");
+  missing.Update();
+  EXPECT_EQ(missing.Messages->Errors, 1);
+  EXPECT_NE(missing.Messages->LastError.find("NoSuchArray"), std::string::npos);
+}
+
+TEST(TetFlipOptimizer, SameOutputForAnyNumberOfThreads)
+{
+  auto grid = MakeGrid(1500, 8);
+  vtkSmartPointer<vtkUnstructuredGrid> outputs[2];
+  for (int threads : { 1, 2 })
+  {
+    Optimized run(grid);
+    run.Filter->SetNumberOfThreads(threads);
+    run.Update();
+    ASSERT_EQ(run.Messages->Errors, 0) << run.Messages->LastError;
+    outputs[threads - 1] = vtkSmartPointer<vtkUnstructuredGrid>::New();
+    outputs[threads - 1]->DeepCopy(run.Output());
+  }
+  TetMesh a, b;
+  std::vector<long long> la, lb;
+  std::string error;
+  ASSERT_TRUE(FromUnstructuredGrid(outputs[0], a, la, error)) << error;
+  ASSERT_TRUE(FromUnstructuredGrid(outputs[1], b, lb, error)) << error;
+  EXPECT_EQ(a.Points, b.Points);
+  EXPECT_EQ(a.Tets, b.Tets);
+  EXPECT_EQ(a.Material, b.Material);
+}
+
 TEST(TetFlipOptimizer, ProgressReachesOneAndAbortGivesEmptyOutput)
 {
   auto grid = MakeGrid(1500, 7);
@@ -307,6 +395,14 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
   EXPECT_EQ(core.RemoveBoundarySlivers, f->GetRemoveBoundarySlivers());
   EXPECT_EQ(xmlDefault("BoundarySliverAngle"), f->GetBoundarySliverAngle());
   EXPECT_EQ(core.BoundarySliverAngle, f->GetBoundarySliverAngle());
+  EXPECT_EQ(xmlDefault("NumberOfThreads"), f->GetNumberOfThreads());
+  EXPECT_EQ(core.NumberOfThreads, f->GetNumberOfThreads());
+  // The label array is picked from the image port's arrays; empty by default (the fallback).
+  EXPECT_TRUE(std::regex_search(xml,
+    std::regex("name=\"LabelArrayName\" command=\"SetLabelArrayName\"[^>]*default_values=\"\"")));
+  EXPECT_TRUE(std::regex_search(xml,
+    std::regex("<ArrayListDomain[^>]*input_domain_name=\"input_array\">\\s*<RequiredProperties>"
+               "\\s*<Property name=\"Image\" function=\"Input\"/>")));
   std::ostringstream printed;
   f->Print(printed);
   for (const char* p : { "QualityMeasure",
@@ -320,7 +416,9 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
          "SmoothBoundaryVertices",
          "NumberOfSmoothingPasses",
          "BoundaryEnhancement",
-         "BackgroundLabel" })
+         "BackgroundLabel",
+         "LabelArrayName",
+         "NumberOfThreads" })
   {
     EXPECT_NE(printed.str().find(p), std::string::npos) << p;
   }
