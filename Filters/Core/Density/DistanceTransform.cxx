@@ -81,6 +81,14 @@ void EnvelopeLine(float* g,
   double w,
   EnvelopeScratch& s)
 {
+  // Raw pointers: the compiler cannot keep the vectors' data pointers in registers across
+  // the stores otherwise. The arithmetic is unchanged, expression by expression.
+  double* G = s.G.data();
+  double* H = s.H.data();
+  double* Z = s.Z.data();
+  int* V = s.V.data();
+  std::uint32_t* F = s.F.data();
+  const double w2 = 2.0 * w; // 2.0 * w * (t - q) groups as (2.0 * w) * (t - q)
   int count = 0;
   for (int t = 0; t < n; ++t)
   {
@@ -92,24 +100,24 @@ void EnvelopeLine(float* g,
     const double h = value + w * t * t;
     while (count > 0)
     {
-      // s.H holds g[q] + w q^2 of each parabola, the same expression as h: the same bits.
-      const int q = s.V[count - 1];
-      const double cut = (h - s.H[count - 1]) / (2.0 * w * (t - q));
-      if (cut > s.Z[count - 1])
+      // H holds g[q] + w q^2 of each parabola, the same expression as h: the same bits.
+      const int q = V[count - 1];
+      const double cut = (h - H[count - 1]) / (w2 * (t - q));
+      if (cut > Z[count - 1])
       {
-        s.Z[count] = cut;
+        Z[count] = cut;
         break;
       }
       --count; // the parabola of q is hidden by its neighbours: drop it
     }
     if (count == 0)
     {
-      s.Z[0] = -std::numeric_limits<double>::infinity();
+      Z[0] = -std::numeric_limits<double>::infinity();
     }
-    s.V[count] = t;
-    s.G[count] = value;
-    s.H[count] = h;
-    s.F[count] = f[t * stride];
+    V[count] = t;
+    G[count] = value;
+    H[count] = h;
+    F[count] = f[t * stride];
     ++count;
   }
   if (count == 0)
@@ -119,13 +127,14 @@ void EnvelopeLine(float* g,
   int k = 0;
   for (int t = 0; t < n; ++t)
   {
-    while (k + 1 < count && s.Z[k + 1] < t)
+    const double position = t;
+    while (k + 1 < count && Z[k + 1] < position)
     {
       ++k;
     }
-    const double d = t - s.V[k];
-    g[t * stride] = static_cast<float>(s.G[k] + w * d * d);
-    f[t * stride] = s.F[k];
+    const double d = t - V[k];
+    g[t * stride] = static_cast<float>(G[k] + w * d * d);
+    f[t * stride] = F[k];
   }
 }
 

@@ -332,21 +332,56 @@ struct Sizing
     return axis == 0 ? c[1] + std::size_t(d[1]) * c[2]
                      : c[0] + std::size_t(d[0]) * (axis == 1 ? c[2] : c[1]);
   }
+  /// Forward and backward sweeps along the dirty lines of one axis; false if nothing changed.
+  bool Sweep(int axis, int threads);
+};
+
+/// What an offer reads and writes, as plain pointers in a local copy: the change bits are
+/// bytes, and a byte store may alias anything, so members reached through a Sizing& would be
+/// reloaded after each one.
+struct OfferView
+{
+  const std::int32_t* Material;
+  float* H;
+  std::uint32_t* Site;
+  float* Weight;
+  std::uint8_t* Changed;
+  std::atomic<std::uint8_t>* Dirty[3];
+  FaceIndexer Packer;
+  double Spacing[3];
+  double K;
+  std::size_t Nx, Ny;
+
+  explicit OfferView(Sizing& sizing)
+    : Material(sizing.Grid.Material.data())
+    , H(sizing.H)
+    , Site(sizing.Site)
+    , Weight(sizing.Weight)
+    , Changed(sizing.Changed)
+    , Dirty{ sizing.Dirty[0].data(), sizing.Dirty[1].data(), sizing.Dirty[2].data() }
+    , Packer(sizing.Packer)
+    , Spacing{ sizing.Grid.Geometry.Spacing[0],
+      sizing.Grid.Geometry.Spacing[1],
+      sizing.Grid.Geometry.Spacing[2] }
+    , K(sizing.K)
+    , Nx(sizing.Grid.Geometry.Dims[0])
+    , Ny(sizing.Grid.Geometry.Dims[1])
+  {
+  }
   /// Offers the site of voxel q to voxel p at c; true when h(p) decreased.
-  bool Offer(std::size_t p, const int* c, std::size_t q, int axis)
+  bool Offer(std::size_t p, const int* c, std::size_t q, int axis) const
   {
     // H[p] is always the candidate of p's own site (weight included), and a candidate is at
     // least the site's weight (K > 0): these tests reject without the square root, with the
     // same outcome as the comparison below.
-    if (Grid.Material[q] == Outside || Site[q] == Site[p] || !(Weight[q] < H[p]))
+    if (Material[q] == Outside || Site[q] == Site[p] || !(Weight[q] < H[p]))
     {
       return false;
     }
     int y[3];
     Packer.Decode(Site[q], y[0], y[1], y[2]);
-    const Vec3& s = Grid.Geometry.Spacing;
-    const double dx = (c[0] - y[0] / 2) * s[0], dy = (c[1] - y[1] / 2) * s[1],
-                 dz = (c[2] - y[2] / 2) * s[2];
+    const double dx = (c[0] - y[0] / 2) * Spacing[0], dy = (c[1] - y[1] / 2) * Spacing[1],
+                 dz = (c[2] - y[2] / 2) * Spacing[2];
     // Without the square root: here H[p] > Weight[q] >= 0, and K |x - y| > H[p] - Weight[q]
     // + 1e-6 H[p] leaves a candidate above H[p] by far more than its rounding (~1e-15 H[p]):
     // rejected below too.
@@ -356,6 +391,7 @@ struct Sizing
     {
       return false;
     }
+    // The same expression as Sizing::Candidate: the same bits.
     const float candidate = static_cast<float>(Weight[q] + K * std::sqrt(d2));
     if (!(candidate < H[p]))
     {
@@ -364,24 +400,26 @@ struct Sizing
     H[p] = candidate;
     Site[p] = Site[q];
     Weight[p] = Weight[q];
+    // The lines through p along the other axes (Sizing::Line) must be swept again.
+    const std::size_t lines[3] = { c[1] + Ny * c[2], c[0] + Nx * c[2], c[0] + Nx * c[1] };
+    std::uint8_t bits = Changed[p];
     for (int b = 0; b < 3; ++b)
     {
       if (b != axis) // this sweep already carries the change along its own line
       {
         // Other threads set the same flags: test first, a line already set stays shared
         // in both caches instead of bouncing between them.
-        std::atomic<std::uint8_t>& flag = Dirty[b][Line(b, c)];
+        std::atomic<std::uint8_t>& flag = Dirty[b][lines[b]];
         if (flag.load(std::memory_order_relaxed) == 0)
         {
           flag.store(1, std::memory_order_relaxed);
         }
-        Changed[p] |= std::uint8_t(1 << b);
+        bits |= std::uint8_t(1 << b);
       }
     }
+    Changed[p] = bits;
     return true;
   }
-  /// Forward and backward sweeps along the dirty lines of one axis; false if nothing changed.
-  bool Sweep(int axis, int threads);
 };
 
 bool Sizing::Sweep(int axis, int threads)
@@ -392,6 +430,7 @@ bool Sizing::Sweep(int axis, int threads)
   const std::size_t strides[3] = { 1, std::size_t(nx), std::size_t(nx) * g.Dims[1] };
   const std::size_t stride = strides[axis];
   const std::int32_t* material = Grid.Material.data();
+  std::uint8_t* Changed = this->Changed;
   const std::uint8_t bit = std::uint8_t(1 << axis), keep = std::uint8_t(~bit);
   // Few dirty lines (the last rounds): one thread, no fork and barrier per sweep.
   std::size_t dirtyLines = 0;
@@ -404,45 +443,49 @@ bool Sizing::Sweep(int axis, int threads)
   if (axis == 0)
   {
     // The lines are contiguous rows. Dynamic: the dirty lines gather in a few slabs.
-#pragma omp parallel for schedule(dynamic, 1) num_threads(team) reduction(|| : changed)
-    for (int v = 0; v < g.Dims[outer]; ++v)
-      for (int u = 0; u < g.Dims[inner]; ++u)
-      {
-        int c[3] = { 0, u, v };
-        if (Dirty[0][Line(0, c)].exchange(0, std::memory_order_relaxed) == 0)
+#pragma omp parallel num_threads(team) reduction(|| : changed)
+    {
+      const OfferView view(*this);
+#pragma omp for schedule(dynamic, 1)
+      for (int v = 0; v < g.Dims[outer]; ++v)
+        for (int u = 0; u < g.Dims[inner]; ++u)
         {
-          continue;
-        }
-        const std::size_t start = g.Index(0, u, v);
-        // prev: the voxel before p changed (since the last sweep of the line, or just now).
-        bool prev = (Changed[start] & bit) != 0;
-        for (int t = 1; t < n; ++t)
-        {
-          const std::size_t p = start + t;
-          bool current = (Changed[p] & bit) != 0;
-          c[0] = t;
-          if ((prev || current) && material[p] != Outside && Offer(p, c, p - 1, 0))
+          int c[3] = { 0, u, v };
+          if (Dirty[0][Line(0, c)].exchange(0, std::memory_order_relaxed) == 0)
           {
-            changed = current = true;
-            Changed[p] |= bit;
+            continue;
           }
-          prev = current;
-        }
-        prev = (Changed[start + n - 1] & bit) != 0;
-        Changed[start + n - 1] &= keep;
-        for (int t = n - 2; t >= 0; --t)
-        {
-          const std::size_t p = start + t;
-          bool current = (Changed[p] & bit) != 0;
-          c[0] = t;
-          if ((prev || current) && material[p] != Outside && Offer(p, c, p + 1, 0))
+          const std::size_t start = g.Index(0, u, v);
+          // prev: the voxel before p changed (since the last sweep of the line, or just now).
+          bool prev = (Changed[start] & bit) != 0;
+          for (int t = 1; t < n; ++t)
           {
-            changed = current = true;
+            const std::size_t p = start + t;
+            bool current = (Changed[p] & bit) != 0;
+            c[0] = t;
+            if ((prev || current) && material[p] != Outside && view.Offer(p, c, p - 1, 0))
+            {
+              changed = current = true;
+              Changed[p] |= bit;
+            }
+            prev = current;
           }
-          Changed[p] &= keep; // the line is at a fixed point up to p
-          prev = current;
+          prev = (Changed[start + n - 1] & bit) != 0;
+          Changed[start + n - 1] &= keep;
+          for (int t = n - 2; t >= 0; --t)
+          {
+            const std::size_t p = start + t;
+            bool current = (Changed[p] & bit) != 0;
+            c[0] = t;
+            if ((prev || current) && material[p] != Outside && view.Offer(p, c, p + 1, 0))
+            {
+              changed = current = true;
+            }
+            Changed[p] &= keep; // the line is at a fixed point up to p
+            prev = current;
+          }
         }
-      }
+    }
     return changed;
   }
   // Lines along y or z: the nx lines of one outer coordinate advance together, a contiguous
@@ -451,6 +494,7 @@ bool Sizing::Sweep(int axis, int threads)
 #pragma omp parallel num_threads(team) reduction(|| : changed)
   {
     std::vector<std::uint8_t> dirty(nx), prev(nx);
+    const OfferView view(*this);
 #pragma omp for schedule(dynamic, 1)
     for (int v = 0; v < g.Dims[outer]; ++v)
     {
@@ -480,7 +524,7 @@ bool Sizing::Sweep(int axis, int threads)
           const std::size_t p = start + i;
           bool current = dirty[i] && (Changed[p] & bit) != 0;
           c[0] = i;
-          if ((prev[i] || current) && material[p] != Outside && Offer(p, c, p - stride, axis))
+          if ((prev[i] || current) && material[p] != Outside && view.Offer(p, c, p - stride, axis))
           {
             changed = current = true;
             Changed[p] |= bit;
@@ -505,7 +549,7 @@ bool Sizing::Sweep(int axis, int threads)
           const std::size_t p = start + i;
           bool current = dirty[i] && (Changed[p] & bit) != 0;
           c[0] = i;
-          if ((prev[i] || current) && material[p] != Outside && Offer(p, c, p + stride, axis))
+          if ((prev[i] || current) && material[p] != Outside && view.Offer(p, c, p + stride, axis))
           {
             changed = current = true;
           }
