@@ -430,7 +430,7 @@ bool Sizing::Sweep(int axis, int threads)
   const std::size_t strides[3] = { 1, std::size_t(nx), std::size_t(nx) * g.Dims[1] };
   const std::size_t stride = strides[axis];
   const std::int32_t* material = Grid.Material.data();
-  std::uint8_t* Changed = this->Changed;
+  std::uint8_t* changedBits = this->Changed;
   const std::uint8_t bit = std::uint8_t(1 << axis), keep = std::uint8_t(~bit);
   // Few dirty lines (the last rounds): one thread, no fork and barrier per sweep.
   std::size_t dirtyLines = 0;
@@ -457,31 +457,31 @@ bool Sizing::Sweep(int axis, int threads)
           }
           const std::size_t start = g.Index(0, u, v);
           // prev: the voxel before p changed (since the last sweep of the line, or just now).
-          bool prev = (Changed[start] & bit) != 0;
+          bool prev = (changedBits[start] & bit) != 0;
           for (int t = 1; t < n; ++t)
           {
             const std::size_t p = start + t;
-            bool current = (Changed[p] & bit) != 0;
+            bool current = (changedBits[p] & bit) != 0;
             c[0] = t;
             if ((prev || current) && material[p] != Outside && view.Offer(p, c, p - 1, 0))
             {
               changed = current = true;
-              Changed[p] |= bit;
+              changedBits[p] |= bit;
             }
             prev = current;
           }
-          prev = (Changed[start + n - 1] & bit) != 0;
-          Changed[start + n - 1] &= keep;
+          prev = (changedBits[start + n - 1] & bit) != 0;
+          changedBits[start + n - 1] &= keep;
           for (int t = n - 2; t >= 0; --t)
           {
             const std::size_t p = start + t;
-            bool current = (Changed[p] & bit) != 0;
+            bool current = (changedBits[p] & bit) != 0;
             c[0] = t;
             if ((prev || current) && material[p] != Outside && view.Offer(p, c, p + 1, 0))
             {
               changed = current = true;
             }
-            Changed[p] &= keep; // the line is at a fixed point up to p
+            changedBits[p] &= keep; // the line is at a fixed point up to p
             prev = current;
           }
         }
@@ -513,7 +513,7 @@ bool Sizing::Sweep(int axis, int threads)
       const auto row = [&](int t) { return axis == 1 ? g.Index(0, t, v) : g.Index(0, v, t); };
       for (int i = 0; i < nx; ++i)
       {
-        prev[i] = dirty[i] && (Changed[row(0) + i] & bit) != 0;
+        prev[i] = dirty[i] && (changedBits[row(0) + i] & bit) != 0;
       }
       for (int t = 1; t < n; ++t)
       {
@@ -522,12 +522,12 @@ bool Sizing::Sweep(int axis, int threads)
         for (int i = 0; i < nx; ++i)
         {
           const std::size_t p = start + i;
-          bool current = dirty[i] && (Changed[p] & bit) != 0;
+          bool current = dirty[i] && (changedBits[p] & bit) != 0;
           c[0] = i;
           if ((prev[i] || current) && material[p] != Outside && view.Offer(p, c, p - stride, axis))
           {
             changed = current = true;
-            Changed[p] |= bit;
+            changedBits[p] |= bit;
           }
           prev[i] = current;
         }
@@ -536,8 +536,8 @@ bool Sizing::Sweep(int axis, int threads)
         const std::size_t start = row(n - 1);
         for (int i = 0; i < nx; ++i)
         {
-          prev[i] = dirty[i] && (Changed[start + i] & bit) != 0;
-          Changed[start + i] &= dirty[i] ? keep : std::uint8_t(0xFF);
+          prev[i] = dirty[i] && (changedBits[start + i] & bit) != 0;
+          changedBits[start + i] &= dirty[i] ? keep : std::uint8_t(0xFF);
         }
       }
       for (int t = n - 2; t >= 0; --t)
@@ -547,13 +547,13 @@ bool Sizing::Sweep(int axis, int threads)
         for (int i = 0; i < nx; ++i)
         {
           const std::size_t p = start + i;
-          bool current = dirty[i] && (Changed[p] & bit) != 0;
+          bool current = dirty[i] && (changedBits[p] & bit) != 0;
           c[0] = i;
           if ((prev[i] || current) && material[p] != Outside && view.Offer(p, c, p + stride, axis))
           {
             changed = current = true;
           }
-          Changed[p] &= dirty[i] ? keep : std::uint8_t(0xFF);
+          changedBits[p] &= dirty[i] ? keep : std::uint8_t(0xFF);
           prev[i] = current;
         }
       }
