@@ -138,9 +138,16 @@ bool BestRingTriangulation(const FlipContext& c,
   std::vector<std::array<int, 3>>& triangles)
 {
   const int m = static_cast<int>(ring.size());
+  constexpr int MaximumRing = 11; // MaximumRingSize is at most 10 (+1 for an open ring)
+  if (m > MaximumRing)
+  {
+    return false;
+  }
   const double none = -std::numeric_limits<double>::infinity();
-  std::vector<double> best(m * m, none);
-  std::vector<int> split(m * m, -1);
+  double best[MaximumRing * MaximumRing];
+  int split[MaximumRing * MaximumRing];
+  std::fill(best, best + m * m, none);
+  std::fill(split, split + m * m, -1);
   auto tri = [&](int i, int j, int k)
   {
     const TetTopology& t = c.Topology;

@@ -362,12 +362,16 @@ bool VertexSmoother::TryMove(int v,
                         ? SlidingGain * std::max(0.0, this->Target - current)
                         : 1e-9;
   const auto& tets = this->Topo.VertexTets(v);
-  this->Trial.resize(tets.size());
-  for (std::size_t i = 0; i < tets.size(); ++i)
+  const std::size_t n = tets.size();
+  this->Trial.resize(n);
+  // All or nothing: start at the tet that refused the last trial (it likely refuses again).
+  for (std::size_t k = 0; k < n; ++k)
   {
+    const std::size_t i = (this->FirstCheck + k) % n;
     this->Trial[i] = this->TetQuality(tets[i], v, p);
     if (!(this->Trial[i] > current + gain))
     {
+      this->FirstCheck = i;
       return false;
     }
   }
@@ -400,9 +404,11 @@ bool VertexSmoother::Improve(int v, const VertexConstraint& constraint)
     return false;
   }
   int worst = tets[0];
-  for (int t : tets)
+  this->FirstCheck = 0;
+  for (std::size_t i = 0; i < tets.size(); ++i)
   {
-    worst = this->Quality[t] < this->Quality[worst] ? t : worst;
+    this->FirstCheck = this->Quality[tets[i]] < this->Quality[worst] ? i : this->FirstCheck;
+    worst = tets[this->FirstCheck];
   }
   const double current = this->Quality[worst];
   const Vec3 ideal = this->IdealApexDirection(v);

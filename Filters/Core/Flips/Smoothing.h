@@ -83,6 +83,7 @@ private:
   QualityMeasure Measure;
   std::vector<double>& Quality;
   double Target = 1.0;
-  std::vector<double> Trial; // scratch: qualities of v's tets at a trial position
+  std::size_t FirstCheck = 0; // index in v's tets where the next trial starts
+  std::vector<double> Trial;  // scratch: qualities of v's tets at a trial position
 };
 } // namespace voxeltet
