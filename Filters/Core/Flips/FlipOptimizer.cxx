@@ -229,6 +229,13 @@ void Session::Apply(const FlipCandidate& cand, const std::vector<double>& q)
       touched.push_back(this->Topo.Neighbor(o, f));
     }
   }
+  for (int o : cand.Old)
+  {
+    for (int v : this->Topo.Tet(o))
+    {
+      this->Smoother.Touch(v); // its star changes
+    }
+  }
   const std::vector<int> slots = this->Topo.Replace(cand.Old, cand.New);
   this->Q.resize(this->Topo.NumberOfSlots());
   this->Key.resize(this->Topo.NumberOfSlots(), NotQueued);
@@ -430,6 +437,10 @@ bool Session::TryLensPeel(int t)
       {
         touched.push_back(this->Topo.Neighbor(s, f));
       }
+    }
+    for (int v : vertices)
+    {
+      this->Smoother.Touch(v);
     }
     this->Topo.Replace(removed, {});
     for (int s : touched)

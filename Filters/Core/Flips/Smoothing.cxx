@@ -392,6 +392,10 @@ bool VertexSmoother::TryMove(int v,
   for (std::size_t i = 0; i < tets.size(); ++i)
   {
     this->Quality[tets[i]] = this->Trial[i];
+    for (int w : this->Topo.Tet(tets[i]))
+    {
+      this->Touch(w); // the stars of v's neighbours changed with v
+    }
   }
   return true;
 }
@@ -402,6 +406,15 @@ bool VertexSmoother::Improve(int v, const VertexConstraint& constraint)
   if (constraint.Mobility == VertexConstraint::Fixed || tets.empty())
   {
     return false;
+  }
+  if (this->Version.size() != static_cast<std::size_t>(this->Topo.NumberOfPoints()))
+  {
+    this->Version.assign(this->Topo.NumberOfPoints(), 0);
+    this->FailedVersion.assign(this->Topo.NumberOfPoints(), 0);
+  }
+  if (this->FailedVersion[v] == this->Version[v] + 1)
+  {
+    return false; // nothing around v changed since it last failed
   }
   int worst = tets[0];
   this->FirstCheck = 0;
@@ -429,6 +442,7 @@ bool VertexSmoother::Improve(int v, const VertexConstraint& constraint)
       return true;
     }
   }
+  this->FailedVersion[v] = this->Version[v] + 1;
   return false;
 }
 } // namespace voxeltet

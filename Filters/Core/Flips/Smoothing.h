@@ -70,8 +70,17 @@ public:
   }
   /// The rank (FastQuality.h) the optimiser aims at: moves must close part of the gap to it.
   void SetTarget(double rank) { this->Target = rank; }
-  /// Tries to raise the worst quality of v's tets; true if v moved.
+  /// Tries to raise the worst quality of v's tets; true if v moved. A vertex whose star did
+  /// not change since its last failure is not tried again (the same trials would fail).
   bool Improve(int v, const VertexConstraint& constraint);
+  /// The star of v changed (its tets were replaced or its constraint changed): try it again.
+  void Touch(int v)
+  {
+    if (v < static_cast<int>(this->Version.size()))
+    {
+      ++this->Version[v];
+    }
+  }
 
 private:
   bool TryMove(int v, const VertexConstraint& constraint, const Vec3& step, double current);
@@ -83,7 +92,9 @@ private:
   QualityMeasure Measure;
   std::vector<double>& Quality;
   double Target = 1.0;
-  std::size_t FirstCheck = 0; // index in v's tets where the next trial starts
-  std::vector<double> Trial;  // scratch: qualities of v's tets at a trial position
+  std::size_t FirstCheck = 0;          // index in v's tets where the next trial starts
+  std::vector<unsigned> Version;       // per vertex: changes of its star
+  std::vector<unsigned> FailedVersion; // per vertex: Version + 1 at its last failure, 0: none
+  std::vector<double> Trial;           // scratch: qualities of v's tets at a trial position
 };
 } // namespace voxeltet
