@@ -368,7 +368,9 @@ struct OfferView
     , Ny(sizing.Grid.Geometry.Dims[1])
   {
   }
-  /// Offers the site of voxel q to voxel p at c; true when h(p) decreased.
+  /// Offers the site of voxel q to voxel p at c; true when h(p) decreased. MarkChanged false:
+  /// the change bits are not written (the first sweep, while every bit is still set).
+  template<bool MarkChanged = true>
   bool Offer(std::size_t p, const int* c, std::size_t q, int axis) const
   {
     // H[p] is always the candidate of p's own site (weight included), and a candidate is at
@@ -402,7 +404,7 @@ struct OfferView
     Weight[p] = Weight[q];
     // The lines through p along the other axes (Sizing::Line) must be swept again.
     const std::size_t lines[3] = { c[1] + Ny * c[2], c[0] + Nx * c[2], c[0] + Nx * c[1] };
-    std::uint8_t bits = Changed[p];
+    std::uint8_t bits = 0;
     for (int b = 0; b < 3; ++b)
     {
       if (b != axis) // this sweep already carries the change along its own line
@@ -417,7 +419,10 @@ struct OfferView
         bits |= std::uint8_t(1 << b);
       }
     }
-    Changed[p] = bits;
+    if (MarkChanged)
+    {
+      Changed[p] |= bits;
+    }
     return true;
   }
 };
@@ -577,44 +582,78 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
   const std::size_t n = g.NumberOfVoxels();
   Sizing sizing(grid, this->Parameters.Gradation, result.Size, workspace);
   const FaceIndexer faces(g);
-#pragma omp parallel for schedule(dynamic) num_threads(threads)
-  for (int k = 0; k < g.Dims[2]; ++k)
-    for (int j = 0; j < g.Dims[1]; ++j)
-      for (int i = 0; i < g.Dims[0]; ++i)
+  const int nx = g.Dims[0];
+  // The seeds, each row of x followed at once by the first sweep of its line along x (while
+  // the row is in cache): that sweep only reads and writes its own line, and in the first
+  // round every voxel counts as changed, so every offer is made, as in Sizing::Sweep.
+  bool firstSweepChanged = false;
+#pragma omp parallel num_threads(threads) reduction(|| : firstSweepChanged)
+  {
+    const OfferView view(sizing);
+#pragma omp for schedule(dynamic)
+    for (int k = 0; k < g.Dims[2]; ++k)
+      for (int j = 0; j < g.Dims[1]; ++j)
       {
-        const std::size_t p = g.Index(i, j, k);
-        if (grid.Material[p] == Outside)
+        const std::size_t start = g.Index(0, j, k);
+        for (int i = 0; i < nx; ++i)
         {
-          continue;
+          const std::size_t p = start + i;
+          if (grid.Material[p] == Outside)
+          {
+            continue;
+          }
+          // The two voxels of the nearest face: take the one of p's material, else the other.
+          int twice[3], lo[3], hi[3];
+          faces.Decode(feature[p], twice[0], twice[1], twice[2]);
+          for (int a = 0; a < 3; ++a)
+          {
+            lo[a] = twice[a] / 2;
+            hi[a] = (twice[a] + 1) / 2;
+          }
+          const int* side = hi;
+          std::size_t y = g.Index(hi[0], hi[1], hi[2]);
+          if (grid.Material[y] != grid.Material[p] || result.LocalFeatureSize[y] == 0)
+          {
+            const std::size_t other = g.Index(lo[0], lo[1], lo[2]);
+            side = result.LocalFeatureSize[other] > 0 ? lo : hi;
+            y = result.LocalFeatureSize[other] > 0 ? other : y;
+          }
+          sizing.SetSite(p, side[0], side[1], side[2], result.LocalFeatureSize[y]);
+          sizing.H[p] = sizing.Candidate(i, j, k, p);
         }
-        // The two voxels of the nearest face: take the one of p's material, else the other.
-        int twice[3], lo[3], hi[3];
-        faces.Decode(feature[p], twice[0], twice[1], twice[2]);
-        for (int a = 0; a < 3; ++a)
+        // The change bits live in the features' storage, still being read: not written here.
+        int c[3] = { 0, j, k };
+        for (int t = 1; t < nx; ++t)
         {
-          lo[a] = twice[a] / 2;
-          hi[a] = (twice[a] + 1) / 2;
+          const std::size_t p = start + t;
+          c[0] = t;
+          if (grid.Material[p] != Outside && view.Offer<false>(p, c, p - 1, 0))
+          {
+            firstSweepChanged = true;
+          }
         }
-        const int* side = hi;
-        std::size_t y = g.Index(hi[0], hi[1], hi[2]);
-        if (grid.Material[y] != grid.Material[p] || result.LocalFeatureSize[y] == 0)
+        for (int t = nx - 2; t >= 0; --t)
         {
-          const std::size_t other = g.Index(lo[0], lo[1], lo[2]);
-          side = result.LocalFeatureSize[other] > 0 ? lo : hi;
-          y = result.LocalFeatureSize[other] > 0 ? other : y;
+          const std::size_t p = start + t;
+          c[0] = t;
+          if (grid.Material[p] != Outside && view.Offer<false>(p, c, p + 1, 0))
+          {
+            firstSweepChanged = true;
+          }
         }
-        sizing.SetSite(p, side[0], side[1], side[2], result.LocalFeatureSize[y]);
-        sizing.H[p] = sizing.Candidate(i, j, k, p);
+        sizing.Dirty[0][sizing.Line(0, c)].store(0, std::memory_order_relaxed);
       }
+  }
   // The features are used up: their first n bytes (unsigned char may alias any object) hold
-  // the change bits, every voxel changed at the start.
+  // the change bits. After the first sweep along x: every voxel changed for y and z, none
+  // for x (its lines are at a fixed point).
   sizing.Changed = reinterpret_cast<std::uint8_t*>(feature.data());
-  std::fill_n(sizing.Changed, n, std::uint8_t(7));
+  std::fill_n(sizing.Changed, n, std::uint8_t(6));
   int rounds = 0;
   for (bool changed = true; changed && rounds < MaximumSizingRounds; ++rounds)
   {
-    changed = false;
-    for (int axis = 0; axis < 3; ++axis)
+    changed = rounds == 0 && firstSweepChanged;
+    for (int axis = rounds == 0 ? 1 : 0; axis < 3; ++axis)
     {
       changed = sizing.Sweep(axis, threads) || changed;
     }
