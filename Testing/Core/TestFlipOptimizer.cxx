@@ -516,6 +516,40 @@ TEST(FlipKinds, BoundaryPeelRemovesAFlatHullTet)
   EXPECT_TRUE(out.empty());
 }
 
+TEST(FlipKinds, BoundaryPeelRemovesAFoldedFin)
+{
+  // A blade W = (A, B, C, D) standing in the V valley between two base tets: its two boundary
+  // faces fold at the ridge CD (11 degrees), so the faces it exposes (the valley's) turn far
+  // from the ones it removes; it goes because the sharpest crease around it opens.
+  TetMesh mesh;
+  mesh.Points = { { 0, 0, 0 }, { 1, 0, 0 }, { 0.5, -1, 5 }, { 0.5, 1, 5 }, { 0.5, 0, -1 } };
+  AddTet(mesh, { 0, 1, 2, 3 }); // W
+  AddTet(mesh, { 0, 1, 2, 4 });
+  AddTet(mesh, { 0, 1, 3, 4 });
+  ASSERT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  const auto& p = mesh.Points;
+  ASSERT_LT(ComputeQuality(QualityMeasure::MinDihedral, p[0], p[1], p[2], p[3]), 20.0);
+  TetTopology topo(mesh);
+  FlipContext context{ topo };
+  context.PeelCosine = std::cos(20 * M_PI / 180);
+  std::vector<FlipCandidate> out;
+  BoundaryPeel::Propose(context, 0, out);
+  ASSERT_EQ(out.size(), 1u);
+  ASSERT_TRUE(topo.IsValidReplacement(out[0].Old, out[0].New, out[0].Change));
+  topo.Replace(out[0].Old, out[0].New);
+  EXPECT_TRUE(CheckTetMesh(topo.ToMesh()).Valid());
+
+  // The same blade but blunt (ridge at 0.3 above the valley edge): not flat, it stays.
+  TetMesh blunt = mesh;
+  blunt.Points[2][2] = blunt.Points[3][2] = 0.3;
+  TetTopology bluntTopo(blunt);
+  FlipContext bluntContext{ bluntTopo };
+  bluntContext.PeelCosine = context.PeelCosine;
+  out.clear();
+  BoundaryPeel::Propose(bluntContext, 0, out);
+  EXPECT_TRUE(out.empty());
+}
+
 TEST(FastQuality, RanksAgreeWithTheCommonQualityMeasures)
 {
   // The loop's kernel must order tets as Common/TetQuality.h does: rank = RankOf(measure).

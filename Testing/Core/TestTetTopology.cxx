@@ -187,3 +187,65 @@ TEST(TetTopology, ReplaceKeepsNeighboursConsistent)
     }
   }
 }
+
+TEST(TetTopology, AdjacencyIsMutualSharesTheFaceAndIsTheSameForAnyThreadCount)
+{
+  const TetMesh mesh = MakeDelaunayBall(1500, 5);
+  const TetTopology one(mesh, 1), two(mesh, 2);
+  int boundary = 0;
+  for (int t = 0; t < one.NumberOfSlots(); ++t)
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      const int n = one.Neighbor(t, f);
+      ASSERT_EQ(n, two.Neighbor(t, f));
+      boundary += n < 0;
+      if (n < 0)
+      {
+        continue;
+      }
+      // n holds the three vertices of face f, and sees t across the face opposite its apex.
+      int shared = 0, apex = -1;
+      for (int i = 0; i < 4; ++i)
+      {
+        const bool in = one.IndexOf(t, one.Tet(n)[i]) >= 0;
+        shared += in;
+        apex = in ? apex : i;
+      }
+      EXPECT_EQ(shared, 3);
+      ASSERT_GE(apex, 0);
+      EXPECT_EQ(one.Neighbor(n, apex), t);
+    }
+  }
+  // The hull of a Delaunay ball: a closed triangulated sphere, F = 2V - 4 over its vertices.
+  std::vector<char> onHull(mesh.Points.size(), 0);
+  for (int t = 0; t < one.NumberOfSlots(); ++t)
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      for (int k = 0; k < 3 && one.Neighbor(t, f) < 0; ++k)
+      {
+        onHull[one.Tet(t)[TetFaces[f][k]]] = 1;
+      }
+    }
+  }
+  const int hullVertices = static_cast<int>(std::count(onHull.begin(), onHull.end(), 1));
+  EXPECT_EQ(boundary, 2 * hullVertices - 4);
+}
+
+TEST(TetTopology, ManifoldTestWithASetOfRemovedTets)
+{
+  // Two tets on each side of the triangle (0,1,2): removing either keeps the other a closed
+  // ball at every vertex; removing both leaves vertices 3 and 4 unused.
+  const TetMesh mesh = Bipyramid({ 0.2, 0.2, 1 }, { 0.2, 0.2, -1 });
+  const TetTopology topo(mesh);
+  for (int v = 0; v < 3; ++v)
+  {
+    EXPECT_EQ(topo.MaterialsManifoldAt(v, 0), topo.MaterialsManifoldAt(v, std::vector<int>{ 0 }));
+    EXPECT_TRUE(topo.MaterialsManifoldAt(v, std::vector<int>{ 1 }));
+    EXPECT_FALSE(topo.MaterialsManifoldAt(v, std::vector<int>{ 0, 1 }));
+  }
+  EXPECT_FALSE(topo.MaterialsManifoldAt(3, std::vector<int>{ 0 })); // its only tet
+  EXPECT_FALSE(topo.MaterialsManifoldAt(4, std::vector<int>{ 1 }));
+  EXPECT_TRUE(topo.MaterialsManifoldAt(3, std::vector<int>{ 1 }));
+}
