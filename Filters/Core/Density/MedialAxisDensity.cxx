@@ -260,15 +260,17 @@ void MedialAxisDensity::LocalFeatureSize(const LabelGrid& grid,
         }
         result.LocalFeatureSize[p] = static_cast<float>(std::max(lfs, floor));
       }
+  // Freed before the sizing field allocates h: that reuses these pages, the peak stays lower.
+  std::vector<std::uint32_t>().swap(nearest);
 }
 
 namespace
 {
 /// The state of the sizing propagation, per voxel: h (in the result's Size array) and its
-/// site y (packed grid coordinates) with the weight lfs(y), both in the workspace; per axis
-/// which grid lines have to be swept again (a voxel on them changed since their last sweep),
-/// and per voxel bit `axis` of Changed: h changed since the last sweep of its line along that
-/// axis. Only domain voxels are written and read.
+/// site y (packed grid coordinates, over the features' storage) with the weight lfs(y) (in
+/// the workspace); per axis which grid lines have to be swept again (a voxel on them changed
+/// since their last sweep), and per voxel bit `axis` of Changed: h changed since the last
+/// sweep of its line along that axis. Only domain voxels are written and read.
 ///
 /// After a forward and a backward sweep a line is at a fixed point: offering a voxel's site
 /// to its neighbour on the line changes nothing (the neighbour already has that site or a
@@ -286,7 +288,11 @@ struct Sizing
   std::uint8_t* Changed = nullptr;
   std::array<std::vector<std::atomic<std::uint8_t>>, 3> Dirty;
 
-  Sizing(const LabelGrid& grid, double k, std::vector<float>& h, DistanceWorkspace& workspace)
+  Sizing(const LabelGrid& grid,
+    double k,
+    std::vector<float>& h,
+    std::vector<std::uint32_t>& site,
+    DistanceWorkspace& workspace)
     : Grid(grid)
     , K(k)
     , Packer(grid.Geometry)
@@ -294,10 +300,10 @@ struct Sizing
     const std::size_t n = grid.Geometry.NumberOfVoxels();
     ResizeLarge(h, n);
     ResizeLarge(workspace.G, n);
-    ResizeLarge(workspace.F, n);
+    ResizeLarge(site, n);
     H = h.data();
     Weight = workspace.G.data();
-    Site = workspace.F.data();
+    Site = site.data();
     const auto& d = grid.Geometry.Dims;
     const std::size_t lines[3] = {
       std::size_t(d[1]) * d[2], std::size_t(d[0]) * d[2], std::size_t(d[0]) * d[1]
@@ -369,7 +375,7 @@ struct OfferView
   {
   }
   /// Offers the site of voxel q to voxel p at c; true when h(p) decreased. MarkChanged false:
-  /// the change bits are not written (the first sweep, while every bit is still set).
+  /// the change bits are not written (the first sweep along x: they are all set afterwards).
   template<bool MarkChanged = true>
   bool Offer(std::size_t p, const int* c, std::size_t q, int axis) const
   {
@@ -571,7 +577,7 @@ bool Sizing::Sweep(int axis, int threads)
 // h(x) = min over boundary voxels y of lfs(y) + K |x - y| (Alliez et al. 2005), clamped.
 // Start from the nearest boundary face's voxel, then propagate sites along the grid lines
 // until nothing changes: then h(p) <= h(q) + K |p - q| for all 6-neighbours (K-Lipschitz).
-// feature (the nearest face of each voxel) is used up: its storage holds the change bits.
+// feature (the nearest face of each voxel) is used up: the sites overwrite it, then it is freed.
 int MedialAxisDensity::SizingField(const LabelGrid& grid,
   std::vector<std::uint32_t>& feature,
   DistanceWorkspace& workspace,
@@ -580,7 +586,8 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
   const GridGeometry& g = grid.Geometry;
   const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
   const std::size_t n = g.NumberOfVoxels();
-  Sizing sizing(grid, this->Parameters.Gradation, result.Size, workspace);
+  // The sites are written over the features, in place: the seed of p reads only feature[p].
+  Sizing sizing(grid, this->Parameters.Gradation, result.Size, feature, workspace);
   const FaceIndexer faces(g);
   const int nx = g.Dims[0];
   // The seeds, each row of x followed at once by the first sweep of its line along x (while
@@ -621,7 +628,7 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
           sizing.SetSite(p, side[0], side[1], side[2], result.LocalFeatureSize[y]);
           sizing.H[p] = sizing.Candidate(i, j, k, p);
         }
-        // The change bits live in the features' storage, still being read: not written here.
+        // The change bits do not exist yet: every one would be set here anyway.
         int c[3] = { 0, j, k };
         for (int t = 1; t < nx; ++t)
         {
@@ -644,11 +651,11 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
         sizing.Dirty[0][sizing.Line(0, c)].store(0, std::memory_order_relaxed);
       }
   }
-  // The features are used up: their first n bytes (unsigned char may alias any object) hold
-  // the change bits. After the first sweep along x: every voxel changed for y and z, none
-  // for x (its lines are at a fixed point).
-  sizing.Changed = reinterpret_cast<std::uint8_t*>(feature.data());
-  std::fill_n(sizing.Changed, n, std::uint8_t(6));
+  // After the first sweep along x: every voxel changed for y and z, none for x (its lines
+  // are at a fixed point).
+  std::vector<std::uint8_t> changedBits;
+  AssignLarge(changedBits, n, std::uint8_t(6));
+  sizing.Changed = changedBits.data();
   int rounds = 0;
   for (bool changed = true; changed && rounds < MaximumSizingRounds; ++rounds)
   {
@@ -658,7 +665,8 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
       changed = sizing.Sweep(axis, threads) || changed;
     }
   }
-  std::vector<std::uint32_t>().swap(feature);
+  std::vector<std::uint8_t>().swap(changedBits);
+  std::vector<std::uint32_t>().swap(feature); // the sites
   const MedialAxisDensityParameters& p = this->Parameters;
   const double maxSpacing = *std::max_element(g.Spacing.begin(), g.Spacing.end());
   result.MaximumSize = p.MaximumSize > 0 ? p.MaximumSize : std::numeric_limits<double>::infinity();
