@@ -507,6 +507,15 @@ TEST(FlipKinds, BoundaryPeelRemovesAFlatHullTet)
   const TetMesh after = topo.ToMesh();
   EXPECT_EQ(after.Tets.size(), 2u);
   EXPECT_TRUE(CheckTetMesh(after).Valid()) << CheckTetMesh(after).Summary();
+  // The same sliver on a base of another material: its faces there are an interface, kept.
+  TetMesh twoMaterials = mesh;
+  twoMaterials.Material = { 0, 1, 1 };
+  TetTopology interfaceTopo(twoMaterials);
+  FlipContext interfaceContext{ interfaceTopo };
+  interfaceContext.PeelCosine = context.PeelCosine;
+  std::vector<FlipCandidate> none;
+  BoundaryPeel::Propose(interfaceContext, 0, none);
+  EXPECT_TRUE(none.empty());
   // A steep tet (the base's faces turn by about 60 degrees) is not a sliver.
   TetTopology base(after);
   FlipContext baseContext{ base };

@@ -634,6 +634,10 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
     n[f] = { n[f][0] / l, n[f][1] / l, n[f][2] / l };
     boundary[f] = topo.Neighbor(tet, f) < 0;
     removed += boundary[f];
+    if (!boundary[f] && topo.Material(topo.Neighbor(tet, f)) != topo.Material(tet))
+    {
+      return; // an interface face would become domain boundary: interfaces stay
+    }
   }
   if (removed == 0 || removed == 4)
   {
