@@ -12,8 +12,8 @@
  * paper, when no flip helps, optimisation-based smoothing moves the tet's vertices (interior
  * vertices freely, interface vertices inside an exactly planar interface or, on a curved one,
  * sliding on the input's surface triangles (SmoothBoundaryVertices), curve and corner vertices
- * never); as a last resort a flat tet on the curved boundary may be removed
- * (RemoveBoundarySlivers). Validity is decided with exact predicates (CGAL Epick): no tet is ever
+ * never); as a last resort a flat tet on the curved boundary, or a thin lens of them, may be
+ * removed (RemoveBoundarySlivers). Validity is decided with exact predicates (CGAL Epick): no tet is ever
  * inverted or flat, interior flips keep the boundary and interface faces, and every material's
  * volume is kept exactly unless the boundary pass (on purpose), the sliver removal or the
  * sliding of curved-surface vertices (both by small amounts) change it.
@@ -23,8 +23,9 @@
  * (0 interior, 1 interface, 2 curve, 3 point) of vtkCVDDualTetrahedralizer; the classes are
  * also derived from the mesh (labels around each vertex, domain outside included) and the
  * larger of the two is used.
- * Input port 1 (optional): the labeled vtkImageData the mesh came from, label array chosen with
- * SetInputArrayToProcess(0, 1, 0, association, name) (default: the point, else cell, scalars);
+ * Input port 1 (optional): the labeled vtkImageData the mesh came from, label array chosen by
+ * LabelArrayName or SetInputArrayToProcess(0, 1, 0, association, name) (default: the point,
+ * else cell, scalars);
  * with it and BoundaryEnhancement, tets covering voxels of other labels are flipped or
  * relabelled to reduce those voxels (paper Fig. 8).
  *
@@ -36,7 +37,8 @@
  * degrees, max Q2, min / mean Q3 and Q4, tets below 6 / 12 / 18 degrees), `VertexMoves`,
  * `EnhancementFlips`, `MisassignedVoxels` (before, after) and `OptimizerStopReason`.
  *
- * Deterministic: the same input gives the same output (the optimisation is sequential).
+ * Deterministic: the same input gives the same output, whatever NumberOfThreads (the flip
+ * queue is sequential; only independent per-tet and per-vertex work is threaded).
  *
  * @warning Parameters are clamped to their documented ranges. A non-tetrahedral or
  * non-conforming input (a face on three tets, a bad index, a non-integer MaterialId) is an
@@ -128,8 +130,11 @@ public:
   /**
    * When nothing else raises a flat tet lying on the curved domain boundary (its four vertices
    * on the surface), remove it if the surface turns by less than BoundarySliverAngle degrees
-   * there, or, with an image, if it covers no voxel of its material. The domain then changes by
-   * that tet's volume. Default on; angle default 20, range 0 to 45.
+   * there, if it is flatter than that angle and the surface around it becomes strictly
+   * smoother (a folded fin), or, with an image, if it covers no voxel of its material; and a
+   * thin lens of such tets (connected, flatter than the angle, one material, at most 64) as a
+   * whole where one alone would pinch the surface. Interface faces are never exposed. The
+   * domain then changes by the removed volume. Default on; angle default 20, range 0 to 45.
    */
   vtkSetMacro(RemoveBoundarySlivers, bool);
   vtkGetMacro(RemoveBoundarySlivers, bool);
