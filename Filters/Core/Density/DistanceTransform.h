@@ -1,6 +1,7 @@
 // Exact Euclidean distance transforms with feature transform on a voxel grid (ALGORITHM.md
 // section 2): separable, linear time (Felzenszwalb-Huttenlocher lower envelopes, the same
-// construction as Maurer et al. 2003), one OpenMP loop over the grid lines of each pass.
+// construction as Maurer et al. 2003), OpenMP over slabs: the passes that stay within a slab
+// run slab by slab, in cache (see BoundaryDistanceTransform).
 #pragma once
 
 #include "Common/LabelGrid.h"
@@ -59,7 +60,8 @@ struct DistanceField
 };
 
 /// Scratch arrays (one float and one 32-bit value per voxel) that the steps of one run hand on
-/// to each other: fresh memory costs a page fault per 4 KiB on first touch, reused memory not.
+/// to each other: fresh memory is expensive on first touch (see LargeArray.h), reused memory
+/// not. The density stage frees F once its last user is done.
 struct DistanceWorkspace
 {
   std::vector<float> G;
