@@ -97,6 +97,48 @@ TEST(VoxelMedialAxisDensity, KeepsTheLabelsAndWritesTheFiveArrays)
   }
 }
 
+// The output arrays take over the core's vectors without a copy: they must outlive the
+// filter and its output, survive a re-execution, and grow (VTK reallocates and releases the
+// held vector) like any array.
+TEST(VoxelMedialAxisDensity, OutputArraysOwnTheirValues)
+{
+  const LabelGrid grid = MakeVolume("dumbbell", 20);
+  Progress silent;
+  const MedialAxisDensityResult core = MedialAxisDensity({}).Run(grid, {}, silent);
+  vtkSmartPointer<vtkFloatArray> density;
+  vtkSmartPointer<vtkUnsignedCharArray> medial;
+  {
+    auto image = MakeImage(grid);
+    DensityRun run(image);
+    run.Update();
+    ASSERT_EQ(run.Messages->Errors, 0) << run.Messages->LastError;
+    density =
+      vtkFloatArray::SafeDownCast(run.Output()->GetPointData()->GetArray(ArrayNames::Density));
+    medial = vtkUnsignedCharArray::SafeDownCast(
+      run.Output()->GetPointData()->GetArray(ArrayNames::MedialAxis));
+    ASSERT_TRUE(density && medial);
+    run.Filter->Modified();
+    run.Update(); // the first output's arrays are released by the output, not by us
+    ASSERT_EQ(run.Messages->Errors, 0) << run.Messages->LastError;
+  }
+  const vtkIdType n = static_cast<vtkIdType>(core.Density.size());
+  ASSERT_EQ(density->GetNumberOfValues(), n);
+  for (vtkIdType p = 0; p < n; ++p)
+  {
+    ASSERT_EQ(density->GetValue(p), core.Density[p]);
+    ASSERT_EQ(medial->GetValue(p), core.MedialAxis[p]);
+  }
+  density->InsertNextValue(1.5f); // reallocates: the held vector goes, the values stay
+  medial->InsertNextValue(1);
+  ASSERT_EQ(density->GetNumberOfValues(), n + 1);
+  EXPECT_EQ(density->GetValue(n), 1.5f);
+  for (vtkIdType p = 0; p < n; ++p)
+  {
+    ASSERT_EQ(density->GetValue(p), core.Density[p]);
+    ASSERT_EQ(medial->GetValue(p), core.MedialAxis[p]);
+  }
+}
+
 TEST(VoxelMedialAxisDensity, CellDataLabelsGiveCellDataArrays)
 {
   auto image = CellImage(MakeVolume("sphere", 16));
