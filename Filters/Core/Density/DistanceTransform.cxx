@@ -411,12 +411,12 @@ DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
   const double wy = geometry.Spacing[1] * geometry.Spacing[1];
   const FaceIndexer faces(geometry);
   DistanceField result;
-  ResizeLarge(result.Distance, n);
-  ResizeLarge(result.Feature, n);
+  ResizeLarge(result.Distance, n, threads);
+  ResizeLarge(result.Feature, n, threads);
   std::vector<float>& g = workspace.G;
   std::vector<std::uint32_t>& f = workspace.F;
-  ResizeLarge(g, n);
-  ResizeLarge(f, n);
+  ResizeLarge(g, n, threads);
+  ResizeLarge(f, n, threads);
   // One exact transform per face orientation (its sites lie on a lattice shifted by half a
   // voxel along that axis only), then the minimum over the three, ties to the earlier one.
   // The x- and y-face transforms share their last pass: the z envelope of a minimum is the
@@ -511,8 +511,8 @@ void SiteDistanceTransform(const GridGeometry& geometry,
 {
   threads = ResolveThreads(threads);
   const std::size_t n = geometry.NumberOfVoxels();
-  ResizeLarge(squaredDistance, n);
-  ResizeLarge(nearest, n);
+  ResizeLarge(squaredDistance, n, threads);
+  ResizeLarge(nearest, n, threads);
   SitePass(geometry, site, threads, squaredDistance, nearest);
   EnvelopePass(geometry, 1, threads, squaredDistance, nearest);
   EnvelopePass(geometry, 2, threads, squaredDistance, nearest);

@@ -185,8 +185,8 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   const double coarsest = *std::max_element(g.Spacing.begin(), g.Spacing.end());
   test.ShallowDepth2 = ShallowDepth * ShallowDepth * coarsest * coarsest;
   std::vector<std::uint8_t> medial, pair;
-  ResizeLarge(medial, n);
-  ResizeLarge(pair, n);
+  ResizeLarge(medial, n, threads);
+  ResizeLarge(pair, n, threads);
   const float halfCoarsest = static_cast<float>(0.5 * coarsest * (1 + 1e-6));
   const std::size_t strides[3] = { 1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1] };
   const std::vector<std::uint32_t>& feature = distance.Feature;

@@ -156,14 +156,14 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
   DistanceWorkspace workspace; // handed from step to step (see DistanceWorkspace)
   DistanceField distance = BoundaryDistanceTransform(grid, threads, workspace);
   result.NumberOfBoundaryFaces = distance.NumberOfBoundaryFaces;
-  AssignLarge(result.LocalFeatureSize, n, 0.0f);
+  AssignLarge(result.LocalFeatureSize, n, 0.0f, threads);
   bool uniform = this->Parameters.Uniform;
   if (result.NumberOfBoundaryFaces == 0)
   {
     // One label fills the whole image: no feature anywhere. The documented result is
     // Distance = -1 and a uniform density.
-    AssignLarge(result.Distance, n, -1.0f);
-    AssignLarge(result.MedialAxis, n, std::uint8_t(0));
+    AssignLarge(result.Distance, n, -1.0f, threads);
+    AssignLarge(result.MedialAxis, n, std::uint8_t(0), threads);
     uniform = true;
     result.Message = "the volume has no boundary (a single label and no background): the "
                      "density is uniform";
@@ -192,7 +192,7 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
     result.Reason = StopReason::Aborted;
     return result;
   }
-  AssignLarge(result.Size, n, 0.0f);
+  AssignLarge(result.Size, n, 0.0f, threads);
   if (!uniform)
   {
     result.NumberOfSizingRounds = this->SizingField(grid, distance.Feature, workspace, result);
@@ -654,7 +654,7 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
   // After the first sweep along x: every voxel changed for y and z, none for x (its lines
   // are at a fixed point).
   std::vector<std::uint8_t> changedBits;
-  AssignLarge(changedBits, n, std::uint8_t(6));
+  AssignLarge(changedBits, n, std::uint8_t(6), threads);
   sizing.Changed = changedBits.data();
   int rounds = 0;
   for (bool changed = true; changed && rounds < MaximumSizingRounds; ++rounds)
@@ -713,7 +713,7 @@ std::string MedialAxisDensity::Normalise(const LabelGrid& grid,
   const double scale =
     std::pow(this->Parameters.NumberOfVertices / (sites * g.VoxelVolume()), 5.0 / 3.0);
   const std::int64_t n = static_cast<std::int64_t>(g.NumberOfVoxels());
-  ResizeLarge(result.Density, std::size_t(n)); // every value is written below
+  ResizeLarge(result.Density, std::size_t(n), threads); // every value is written below
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::int64_t p = 0; p < n; ++p)
   {
