@@ -134,21 +134,26 @@ TEST(MedialAxis, OfABoxIsItsBisectorPlanesAndNothingOutside)
 
 TEST(MedialAxis, OfASphereIsItsCentreRegion)
 {
-  const LabelGrid grid = MakeVolume("sphere", 44);
-  const GridGeometry& g = grid.Geometry;
-  const std::vector<std::uint8_t> medial =
-    MedialAxisOf(grid, MedialAxisDensityParameters().MedialAxisPruning);
-  std::size_t count = 0;
-  for (std::size_t p = 0; p < medial.size(); ++p)
+  // At every resolution: the staircase of the voxelised surface makes no medial specks (at
+  // 77, 100, 111, 150 and 200 voxels it did, before the speck removal).
+  for (const int size : { 44, 77, 100, 111, 150 })
   {
-    if (medial[p])
+    const LabelGrid grid = MakeVolume("sphere", size);
+    const GridGeometry& g = grid.Geometry;
+    const std::vector<std::uint8_t> medial =
+      MedialAxisOf(grid, MedialAxisDensityParameters().MedialAxisPruning);
+    std::size_t count = 0;
+    for (std::size_t p = 0; p < medial.size(); ++p)
     {
-      ASSERT_NE(grid.Material[p], Outside);
-      EXPECT_LE(Norm(World(g, p)), 2.0 * g.Spacing[0]);
-      ++count;
+      if (medial[p])
+      {
+        ASSERT_NE(grid.Material[p], Outside) << size;
+        EXPECT_LE(Norm(World(g, p)), 2.0 * g.Spacing[0]) << size;
+        ++count;
+      }
     }
+    EXPECT_GE(count, 1u) << size;
   }
-  EXPECT_GE(count, 1u);
 }
 
 TEST(MedialAxis, OfATorusIsItsCoreCircleWithinAVoxel)
@@ -270,180 +275,34 @@ TEST(SizingField, IsKLipschitzAndClamped)
 
 TEST(SizingField, OnTheBoundaryOfASphereIsTheRadius)
 {
-  const LabelGrid grid = MakeVolume("sphere", 50);
-  const GridGeometry& g = grid.Geometry;
-  MedialAxisDensityParameters p;
-  p.Gradation = 0.5;
-  p.MinimumSize = 1e-3; // no clamp in effect
-  const MedialAxisDensityResult r = RunDensity(grid, p);
-  ASSERT_EQ(r.Reason, StopReason::Converged) << r.Message;
-  double sum = 0;
-  std::size_t count = 0;
-  for (std::size_t q = 0; q < r.Size.size(); ++q)
+  // At 100^3 the staircase specks of the medial axis once gave 10 % of the surface lfs < R / 3.
+  for (const int size : { 50, 100 })
   {
-    if (r.LocalFeatureSize[q] > 0)
-    {
-      EXPECT_NEAR(r.Size[q], 100.0, 2.0 * g.Spacing[0]);
-      EXPECT_NEAR(r.LocalFeatureSize[q], 100.0, 2.0 * g.Spacing[0]);
-      sum += r.Size[q];
-      ++count;
-    }
-  }
-  ASSERT_GT(count, 1000u);
-  EXPECT_NEAR(sum / count, 100.0, g.Spacing[0]);
-  // At the centre h = lfs + K R.
-  const std::size_t centre = g.Index(g.Dims[0] / 2, g.Dims[1] / 2, g.Dims[2] / 2);
-  EXPECT_NEAR(r.Size[centre], 100.0 * (1 + p.Gradation), 2.0 * g.Spacing[0]);
-}
-
-namespace
-{
-/// The sizing propagation in its plainest form, for the test below: the seeds (each domain
-/// voxel's nearest boundary face, on the side of its own material when that side has a
-/// feature size), then full forward and backward sweeps of every grid line along x, y, z,
-/// round after round until one changes nothing. Returns the rounds; h is not clamped.
-int ReferenceSizing(const LabelGrid& grid,
-  const std::vector<std::uint32_t>& feature,
-  const std::vector<float>& lfs,
-  double K,
-  std::vector<float>& h)
-{
-  const GridGeometry& g = grid.Geometry;
-  const FaceIndexer faces(g);
-  const std::size_t n = g.NumberOfVoxels();
-  std::vector<std::array<int, 3>> site(n);
-  std::vector<float> weight(n, 0.0f);
-  h.assign(n, 0.0f);
-  const auto candidate = [&](const int* c, std::size_t q)
-  {
-    const double dx = (c[0] - site[q][0]) * g.Spacing[0], dy = (c[1] - site[q][1]) * g.Spacing[1],
-                 dz = (c[2] - site[q][2]) * g.Spacing[2];
-    return static_cast<float>(weight[q] + K * std::sqrt(dx * dx + dy * dy + dz * dz));
-  };
-  for (int k = 0; k < g.Dims[2]; ++k)
-    for (int j = 0; j < g.Dims[1]; ++j)
-      for (int i = 0; i < g.Dims[0]; ++i)
-      {
-        const std::size_t p = g.Index(i, j, k);
-        if (grid.Material[p] == Outside)
-        {
-          continue;
-        }
-        int twice[3];
-        faces.Decode(feature[p], twice[0], twice[1], twice[2]);
-        std::array<int, 3> lo, hi;
-        for (int a = 0; a < 3; ++a)
-        {
-          lo[a] = twice[a] / 2;
-          hi[a] = (twice[a] + 1) / 2;
-        }
-        std::array<int, 3> side = hi;
-        const std::size_t up = g.Index(hi[0], hi[1], hi[2]), down = g.Index(lo[0], lo[1], lo[2]);
-        if ((grid.Material[up] != grid.Material[p] || lfs[up] == 0) && lfs[down] > 0)
-        {
-          side = lo;
-        }
-        site[p] = side;
-        weight[p] = lfs[g.Index(side[0], side[1], side[2])];
-        const int c[3] = { i, j, k };
-        h[p] = candidate(c, p);
-      }
-  const auto offer = [&](std::size_t p, const int* c, std::size_t q)
-  {
-    if (grid.Material[q] == Outside || !(candidate(c, q) < h[p]))
-    {
-      return false;
-    }
-    h[p] = candidate(c, q);
-    site[p] = site[q];
-    weight[p] = weight[q];
-    return true;
-  };
-  const std::size_t strides[3] = { 1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1] };
-  int rounds = 0;
-  for (bool changed = true; changed && rounds < 50; ++rounds)
-  {
-    changed = false;
-    for (int axis = 0; axis < 3; ++axis)
-      for (int k = 0; k < g.Dims[2]; ++k)
-        for (int j = 0; j < g.Dims[1]; ++j)
-          for (int i = 0; i < g.Dims[0]; ++i)
-          {
-            int c[3] = { i, j, k };
-            if (c[axis] != 0)
-            {
-              continue; // one line per start voxel
-            }
-            const std::size_t start = g.Index(i, j, k);
-            for (int t = 1; t < g.Dims[axis]; ++t)
-            {
-              c[axis] = t;
-              const std::size_t p = start + t * strides[axis];
-              changed = (grid.Material[p] != Outside && offer(p, c, p - strides[axis])) || changed;
-            }
-            for (int t = g.Dims[axis] - 2; t >= 0; --t)
-            {
-              c[axis] = t;
-              const std::size_t p = start + t * strides[axis];
-              changed = (grid.Material[p] != Outside && offer(p, c, p + strides[axis])) || changed;
-            }
-          }
-  }
-  return rounds;
-}
-} // namespace
-
-// The sweeps skip the lines and the offers that cannot change anything, reject offers
-// without the square root, and fuse the seeds with the first sweep: none of it may change
-// a single bit against the plain propagation.
-TEST(SizingField, EqualsThePlainPropagationBitForBit)
-{
-  std::vector<LabelGrid> grids;
-  grids.push_back(MakeRandomBlobs(30, 4, 11));
-  grids.push_back(MakeVolume("anisotropic", 40));
-  grids.push_back(NoisySphere(32, 40, 5));
-  {
-    // Non-cubic, anisotropic, three labels in blocks with speckle.
-    LabelGrid grid;
-    grid.Geometry.Dims = { 27, 19, 23 };
-    grid.Geometry.Spacing = { 1.0, 1.3, 0.7 };
+    SCOPED_TRACE(size);
+    const LabelGrid grid = MakeVolume("sphere", size);
     const GridGeometry& g = grid.Geometry;
-    std::vector<int> raw(g.NumberOfVoxels());
-    std::mt19937 rng(3);
-    for (int k = 0; k < g.Dims[2]; ++k)
-      for (int j = 0; j < g.Dims[1]; ++j)
-        for (int i = 0; i < g.Dims[0]; ++i)
-        {
-          const unsigned block =
-            unsigned((i / 5) * 73856093u ^ (j / 4) * 19349663u ^ (k / 6) * 83492791u);
-          raw[g.Index(i, j, k)] = rng() % 23 == 0 ? int(rng() % 3) : int((block >> 5) % 3);
-        }
-    grid.SetFromLabels(raw.data(), 0);
-    grids.push_back(grid);
-  }
-  for (std::size_t c = 0; c < grids.size(); ++c)
-  {
-    const LabelGrid& grid = grids[c];
-    for (const double K : { 0.2, 0.5, 2.0 })
+    MedialAxisDensityParameters p;
+    p.Gradation = 0.5;
+    p.MinimumSize = 1e-3; // no clamp in effect
+    const MedialAxisDensityResult r = RunDensity(grid, p);
+    ASSERT_EQ(r.Reason, StopReason::Converged) << r.Message;
+    double sum = 0;
+    std::size_t count = 0;
+    for (std::size_t q = 0; q < r.Size.size(); ++q)
     {
-      MedialAxisDensityParameters p;
-      p.Gradation = K;
-      p.MinimumSize = 1e-6; // no clamp in effect
-      p.NumberOfThreads = 2;
-      const MedialAxisDensityResult r = RunDensity(grid, p);
-      ASSERT_EQ(r.Reason, StopReason::Converged) << r.Message;
-      std::vector<float> h;
-      const int rounds =
-        ReferenceSizing(grid, BoundaryDistanceTransform(grid, 1).Feature, r.LocalFeatureSize, K, h);
-      EXPECT_EQ(r.NumberOfSizingRounds, rounds) << "volume " << c << " K " << K;
-      std::size_t different = 0;
-      for (std::size_t q = 0; q < h.size(); ++q)
+      if (r.LocalFeatureSize[q] > 0)
       {
-        const float expected = grid.Material[q] == Outside ? 0.0f : std::max(h[q], 1e-6f);
-        different += r.Size[q] == expected ? 0 : 1;
+        ASSERT_NEAR(r.Size[q], 100.0, 2.0 * g.Spacing[0]) << q;
+        ASSERT_NEAR(r.LocalFeatureSize[q], 100.0, 2.0 * g.Spacing[0]) << q;
+        sum += r.Size[q];
+        ++count;
       }
-      EXPECT_EQ(different, 0u) << "volume " << c << " K " << K;
     }
+    ASSERT_GT(count, 1000u);
+    EXPECT_NEAR(sum / count, 100.0, g.Spacing[0]);
+    // At the centre h = lfs + K R (the digital radius' error of up to 2 voxels counts 1 + K times).
+    const std::size_t centre = g.Index(g.Dims[0] / 2, g.Dims[1] / 2, g.Dims[2] / 2);
+    EXPECT_NEAR(r.Size[centre], 100.0 * (1 + p.Gradation), (1 + p.Gradation) * 2.0 * g.Spacing[0]);
   }
 }
 

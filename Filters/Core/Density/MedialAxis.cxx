@@ -12,6 +12,8 @@ namespace
 {
 using Point = std::array<float, 3>;
 const double CosShallow = std::cos(ShallowAngle * M_PI / 180.0);
+// Groups of fewer shallow medial voxels are staircase specks (RemoveSurfaceSpecks).
+constexpr std::size_t MinimumSpeckSize = 8;
 
 double Dot(const Point& a, const Point& b)
 {
@@ -171,6 +173,62 @@ bool IsThinVoxel(const LabelGrid& grid, int i, int j, int k)
   }
   return opposite && faces <= 4;
 }
+/// Removes the specks of the digital staircase: 26-connected groups of fewer than
+/// MinimumSpeckSize medial voxels of one material that all lie within ShallowDepth voxels of
+/// the boundary. A voxelised curved surface makes such groups where a few voxels of a row stick
+/// out (on a 100^3 sphere they gave 10 % of the surface a local feature size below R / 3); a
+/// real thin part (a plate or a rod 1-4 voxels thick) makes a large group. `visited`: scratch
+/// space of one byte per voxel.
+void RemoveSurfaceSpecks(const LabelGrid& grid,
+  const DistanceField& distance,
+  float shallow,
+  std::vector<std::uint8_t>& medial,
+  std::vector<std::uint8_t>& visited)
+{
+  const GridGeometry& g = grid.Geometry;
+  std::fill(visited.begin(), visited.end(), std::uint8_t(0));
+  std::vector<std::size_t> group;
+  for (std::size_t start = 0; start < medial.size(); ++start)
+  {
+    if (!medial[start] || visited[start])
+    {
+      continue;
+    }
+    // The whole group, breadth first (a partial visit would leave fragments for later starts).
+    group.assign(1, start);
+    visited[start] = 1;
+    bool keep = false;
+    for (std::size_t head = 0; head < group.size(); ++head)
+    {
+      keep = keep || distance.Distance[group[head]] > shallow;
+      int c[3];
+      g.IJK(group[head], c[0], c[1], c[2]);
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx)
+          {
+            const int i = c[0] + dx, j = c[1] + dy, k = c[2] + dz;
+            if (i < 0 || j < 0 || k < 0 || i >= g.Dims[0] || j >= g.Dims[1] || k >= g.Dims[2])
+            {
+              continue;
+            }
+            const std::size_t q = g.Index(i, j, k);
+            if (medial[q] && !visited[q] && grid.Material[q] == grid.Material[start])
+            {
+              visited[q] = 1;
+              group.push_back(q);
+            }
+          }
+    }
+    if (!keep && group.size() < MinimumSpeckSize)
+    {
+      for (std::size_t q : group)
+      {
+        medial[q] = 0;
+      }
+    }
+  }
+}
 } // namespace
 
 std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
@@ -256,6 +314,7 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
         }
       }
     }
+  RemoveSurfaceSpecks(grid, distance, static_cast<float>(ShallowDepth * coarsest), medial, pair);
   return medial;
 }
 } // namespace voxeltet

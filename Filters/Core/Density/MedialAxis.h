@@ -21,6 +21,8 @@ namespace voxeltet
 ///    sides of a 2-voxel plate are 2 steps apart.
 /// A voxel with boundary faces on two opposite sides and at least two neighbours of its own
 /// material (a 1-voxel-thick plate or rod; not the tip of a 1-voxel bump) is medial too.
+/// Last, groups of fewer than 8 (26-connected) medial voxels all within ShallowDepth voxels of
+/// the boundary are removed: the staircase of a voxelised curved surface makes them.
 /// Returns 1 for medial voxels, 0 elsewhere. Deterministic, independent of threads.
 std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   const DistanceField& distance,
