@@ -13,10 +13,10 @@
  * vertices freely, interface vertices inside an exactly planar interface or, on a curved one,
  * sliding on the input's surface triangles (SmoothBoundaryVertices), curve and corner vertices
  * never); as a last resort a flat tet on the curved boundary, or a thin lens of them, may be
- * removed (RemoveBoundarySlivers). Validity is decided with exact predicates (CGAL Epick): no tet is ever
- * inverted or flat, interior flips keep the boundary and interface faces, and every material's
- * volume is kept exactly unless the boundary pass (on purpose), the sliver removal or the
- * sliding of curved-surface vertices (both by small amounts) change it.
+ * removed (RemoveBoundarySlivers). Validity is decided with exact predicates (CGAL Epick): no tet
+ * is ever inverted or flat, interior flips keep the boundary and interface faces, and every
+ * material's volume is kept exactly unless the boundary pass (on purpose), the sliver removal or
+ * the sliding of curved-surface vertices (both by small amounts) change it.
  *
  * Input port 0: a vtkUnstructuredGrid of VTK_TETRA cells with an integer cell array
  * `MaterialId` (absent: one material), and optionally the point array `VertexClass`
