@@ -537,19 +537,29 @@ TEST(DiscreteCVD, UniformDensityGivesEvenClusterVolumes)
   }
 }
 
+// A per-voxel density that depends on the voxel's x index only.
+template<typename F>
+std::vector<float> DensityAlongX(const LabelGrid& grid, F f)
+{
+  std::vector<float> density(grid.Material.size());
+  for (std::size_t p = 0; p < density.size(); ++p)
+  {
+    int i, j, k;
+    grid.Geometry.IJK(p, i, j, k);
+    density[p] = f(i);
+  }
+  return density;
+}
+
 TEST(DiscreteCVD, PointDensityFollowsRhoToTheThreeFifths)
 {
   // A CVD of density rho has about rho^(3/5) sites per unit volume in 3D (Gersho): with a
   // density step of 32 across the middle of a sphere the dense half holds about 8 times the
   // sites of the other. The seeds are drawn by rho^(3/5), so the passes only refine.
   const LabelGrid grid = MakeVolume("sphere", 48);
-  std::vector<float> density(grid.Material.size());
-  for (std::size_t p = 0; p < density.size(); ++p)
-  {
-    int i, j, k;
-    grid.Geometry.IJK(p, i, j, k);
-    density[p] = 2 * i < grid.Geometry.Dims[0] ? 1.0f : 32.0f;
-  }
+  const int nx = grid.Geometry.Dims[0];
+  const std::vector<float> density =
+    DensityAlongX(grid, [nx](int i) { return 2 * i < nx ? 1.0f : 32.0f; });
   const int n = 900;
   const ClusteringResult r = Cluster(grid, n, density);
   ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
@@ -574,13 +584,9 @@ TEST(DiscreteCVD, PointDensityFollowsRhoToTheThreeFifths)
 TEST(DiscreteCVD, ClusterVolumesFollowADensityRamp)
 {
   const LabelGrid grid = MakeVolume("sphere", 40);
-  std::vector<float> density(grid.Material.size());
-  for (std::size_t p = 0; p < density.size(); ++p)
-  {
-    int i, j, k;
-    grid.Geometry.IJK(p, i, j, k);
-    density[p] = 1.0f + 9.0f * i / (grid.Geometry.Dims[0] - 1); // 1 .. 10 along x
-  }
+  const int nx = grid.Geometry.Dims[0];
+  const std::vector<float> density =
+    DensityAlongX(grid, [nx](int i) { return 1.0f + 9.0f * i / (nx - 1); }); // 1 .. 10
   const int n = 300;
   const ClusteringResult r = Cluster(grid, n, density);
   ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
