@@ -16,6 +16,10 @@ namespace
 {
 constexpr std::uint8_t Visited = 2;
 constexpr std::uint8_t Border = 4; // on the image border: some 6-neighbours are missing
+// Visit's result bits: it moved a voxel; p stays queued for the next pass; p is deferred.
+constexpr int VisitMoved = 1;
+constexpr int VisitQueued = 2;
+constexpr int VisitDeferred = 4;
 constexpr std::size_t None = std::numeric_limits<std::size_t>::max();
 // A move whose connectivity the 3x3x3 test cannot decide gets a BFS inside the cluster; past
 // this many voxels it is refused (conservative: connectivity is never broken).
@@ -175,7 +179,7 @@ int CVDLevel::Neighbours(std::size_t p, std::size_t out[6]) const
     return 6;
   }
   int ijk[3];
-  LevelGrid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
+  IJK(p, ijk);
   int n = 0;
   for (int a = 0; a < 3; ++a)
   {
@@ -227,10 +231,26 @@ void CVDLevel::Classify()
   DomainVoxels = domain;
 }
 
+void CVDLevel::IJK(std::size_t p, int ijk[3]) const
+{
+  // LabelGrid::IJK with 32-bit divisions when the index fits (they are several times faster).
+  const auto& d = LevelGrid.Geometry.Dims;
+  if (p <= std::numeric_limits<std::uint32_t>::max())
+  {
+    const std::uint32_t index = static_cast<std::uint32_t>(p);
+    const std::uint32_t rest = index / static_cast<std::uint32_t>(d[0]);
+    ijk[0] = static_cast<int>(index - rest * static_cast<std::uint32_t>(d[0]));
+    ijk[1] = static_cast<int>(rest % static_cast<std::uint32_t>(d[1]));
+    ijk[2] = static_cast<int>(rest / static_cast<std::uint32_t>(d[1]));
+    return;
+  }
+  LevelGrid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
+}
+
 Element CVDLevel::MakeElement(std::size_t p) const
 {
   int ijk[3];
-  LevelGrid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
+  IJK(p, ijk);
   return MakeElement(p, ijk);
 }
 
@@ -262,6 +282,7 @@ void CVDLevel::Refresh(ClusterSums& c) const
   {
     c.Z = { choice.B[0] / choice.M, choice.B[1] / choice.M, choice.B[2] / choice.M };
   }
+  c.G = { c.S[0] / c.M, c.S[1] / c.M, c.S[2] / c.M };
   c.E = Energy(c, nullptr, 0);
 }
 
@@ -312,8 +333,7 @@ double CVDLevel::Delta(const ClusterSums& c, const Element& e, int sign) const
   {
     return sign * e.m * Dist2(e.g, c.Z);
   }
-  const Vec3 centroid{ c.S[0] / c.M, c.S[1] / c.M, c.S[2] / c.M };
-  return sign * e.m * c.M / (c.M + sign * e.m) * Dist2(e.g, centroid);
+  return sign * e.m * c.M / (c.M + sign * e.m) * Dist2(e.g, c.G);
 }
 
 double CVDLevel::TotalEnergy() const
@@ -844,14 +864,16 @@ long long CVDLevel::ParallelPhase(const std::vector<std::uint64_t>& queue, bool 
     std::uint64_t counter = phase << 32;
     for (std::size_t w = from / 64; w * 64 < to; ++w)
     {
-      for (std::uint64_t bits = queue[w]; bits != 0; bits &= bits - 1)
+      std::uint64_t bits = queue[w];
+      if (w * 64 < from)
       {
-        const std::size_t p = w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits));
-        if (p >= from && p < to)
-        {
-          moves += Visit(p, slab, counter);
-        }
+        bits &= ~std::uint64_t(0) << (from - w * 64);
       }
+      if (w * 64 + 64 > to)
+      {
+        bits &= ~(~std::uint64_t(0) << (to - w * 64));
+      }
+      moves += VisitWord(w, bits, slab, counter);
     }
   }
   return moves;
@@ -873,12 +895,35 @@ long long CVDLevel::SwapPass(int pass)
   MoveCount = ++Phase << 32;
   for (std::size_t w = 0; w < Deferred.size(); ++w)
   {
-    for (std::uint64_t bits = Deferred[w]; bits != 0; bits &= bits - 1)
-    {
-      moves += Visit(w * 64 + static_cast<std::size_t>(__builtin_ctzll(bits)), -1, MoveCount);
-    }
+    moves += VisitWord(w, Deferred[w], -1, MoveCount);
   }
   (void)pass;
+  return moves;
+}
+
+int CVDLevel::VisitWord(std::size_t w, std::uint64_t bits, int slab, std::uint64_t& counter)
+{
+  // The voxels of one word of a queue; the bits they keep in Next and Deferred are gathered and
+  // set with one atomic OR per word (another slab may set bits of the same word: OR commutes).
+  std::uint64_t next = 0;
+  std::uint64_t deferred = 0;
+  int moves = 0;
+  for (; bits != 0; bits &= bits - 1)
+  {
+    const int bit = __builtin_ctzll(bits);
+    const int result = Visit(w * 64 + static_cast<std::size_t>(bit), slab, counter);
+    moves += result & VisitMoved;
+    next |= static_cast<std::uint64_t>((result & VisitQueued) != 0) << bit;
+    deferred |= static_cast<std::uint64_t>((result & VisitDeferred) != 0) << bit;
+  }
+  if (next)
+  {
+    __atomic_fetch_or(&Next[w], next, __ATOMIC_RELAXED);
+  }
+  if (deferred)
+  {
+    __atomic_fetch_or(&Deferred[w], deferred, __ATOMIC_RELAXED);
+  }
   return moves;
 }
 
@@ -890,13 +935,29 @@ int CVDLevel::Visit(std::size_t p, int slab, std::uint64_t& counter)
   {
     return 0;
   }
-  const bool own = slab < 0 || Owner[ci] == slab;
+  if (slab >= 0 && Owner[ci] != slab)
+  {
+    return VisitDeferred;
+  }
   std::size_t nb[6];
-  const int k = Neighbours(p, nb);
+  int k = 6;
+  if (!(Flags[p] & Border)) // the common case: the 6 neighbours without Neighbours()' branches
+  {
+    nb[0] = p - 1;
+    nb[1] = p + 1;
+    nb[2] = p - static_cast<std::size_t>(Stride[1]);
+    nb[3] = p + static_cast<std::size_t>(Stride[1]);
+    nb[4] = p - static_cast<std::size_t>(Stride[2]);
+    nb[5] = p + static_cast<std::size_t>(Stride[2]);
+  }
+  else
+  {
+    k = Neighbours(p, nb);
+  }
   bool boundary = false;
-  bool foreign = !own;
+  bool foreign = false;
   std::uint64_t changed = Changed[ci];
-  for (int t = 0; t < k && own; ++t)
+  for (int t = 0; t < k; ++t)
   {
     const std::int32_t cq = IdOf(nb[t]);
     if (cq >= 0 && cq != ci)
@@ -912,27 +973,22 @@ int CVDLevel::Visit(std::size_t p, int slab, std::uint64_t& counter)
       }
     }
   }
-  if (foreign)
-  {
-    __atomic_fetch_or(&Deferred[p >> 6], std::uint64_t(1) << (p & 63), __ATOMIC_RELAXED);
-  }
-  if (!own || !boundary)
+  if (!boundary)
   {
     return 0;
   }
-  if (changed > LastEvaluation[p] && TryMoves(p, slab, counter))
+  if (changed > LastEvaluation[p])
   {
-    return 1;
+    if (TryMoves(p, slab, counter))
+    {
+      return VisitMoved | (foreign ? VisitDeferred : 0);
+    }
+    if (!foreign)
+    {
+      LastEvaluation[p] = counter; // fully evaluated now (a deferred voxel is not yet)
+    }
   }
-  if (changed > LastEvaluation[p] && !foreign)
-  {
-    LastEvaluation[p] = counter; // fully evaluated now (a deferred voxel is not yet)
-  }
-  if (!foreign)
-  {
-    Enqueue(p);
-  }
-  return 0;
+  return foreign ? VisitDeferred : VisitQueued;
 }
 
 int CVDLevel::NeighbourhoodLabels(std::size_t p, const int ijk[3], std::int32_t labels[7]) const
@@ -1019,7 +1075,7 @@ bool CVDLevel::TryMoves(std::size_t p, int slab, std::uint64_t& counter)
   // For each graph edge (p, q) across clusters: the lowest of {as is, p -> C_j, q -> C_i}.
   const std::int32_t ci = IdOf(p);
   int ijk[3];
-  LevelGrid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
+  IJK(p, ijk);
   const Element ep = MakeElement(p, ijk);
   const double inf = std::numeric_limits<double>::infinity();
   const double eiWithoutP = Clusters[ci].Size > 1 ? Delta(Clusters[ci], ep, -1) : inf;
@@ -1171,7 +1227,7 @@ bool CVDLevel::LocallyConnected(std::size_t p, std::int32_t c, int radius) const
   const auto& dims = LevelGrid.Geometry.Dims;
   const int w = 2 * radius + 1;
   int ijk[3];
-  LevelGrid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
+  IJK(p, ijk);
   bool in[125];
   for (int z = 0; z < w; ++z)
     for (int y = 0; y < w; ++y)

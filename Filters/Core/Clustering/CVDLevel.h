@@ -52,6 +52,7 @@ struct ClusterSums
   double E = 0;
   bool Constrained = false; // the site is on a label set (eq. 11), at Z
   Vec3 Z{ 0, 0, 0 };
+  Vec3 G{ 0, 0, 0 }; // the centroid S / M, cached by Refresh for Delta
   std::vector<BoundarySums> Boundary;
 
   void Add(const Element& e, int sign);
@@ -123,12 +124,14 @@ private:
     __atomic_store_n(&ClusterId[p], c, __ATOMIC_RELAXED);
   }
   int Neighbours(std::size_t p, std::size_t out[6]) const;
+  void IJK(std::size_t p, int ijk[3]) const;
   double Mass(std::size_t p) const;
   double SeedWeight(std::size_t p) const;
   void Enqueue(std::size_t p);
   void EnqueueAround(std::size_t p);
   void AssignOwners(bool shifted);
   long long ParallelPhase(const std::vector<std::uint64_t>& queue, bool shifted);
+  int VisitWord(std::size_t w, std::uint64_t bits, int slab, std::uint64_t& counter);
   int Visit(std::size_t p, int slab, std::uint64_t& counter);
   bool TryMoves(std::size_t p, int slab, std::uint64_t& counter);
   void Move(std::size_t p, const Element& e, std::int32_t to, std::uint64_t stamp);
