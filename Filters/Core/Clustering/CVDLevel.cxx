@@ -840,7 +840,7 @@ void CVDLevel::AssignOwners(bool shifted)
     const int layer =
       static_cast<int>(std::lround((z - GridShift[2]) / LevelGrid.Geometry.Spacing[2]));
     const auto above = std::upper_bound(SlabBounds.begin() + 1, SlabBounds.end() - 1, layer);
-    Owner[c] = static_cast<int>(above - SlabBounds.begin()) - 1;
+    Owner[c] = static_cast<std::uint8_t>(above - SlabBounds.begin() - 1);
   }
 }
 
@@ -1031,13 +1031,20 @@ Element CVDLevel::MakeElement(std::size_t p, const int ijk[3]) const
   {
     e.g[a] = ijk[a] * geo.Spacing[a] + GridShift[a];
   }
-  e.m = Mass(p);
+  e.m = Density ? std::max(Density[p], DensityFloor) * VoxelVolume : VoxelVolume; // Mass(p)
   e.q = e.m * Dot(e.g, e.g);
   e.cls = VoxelClass[p];
-  if (e.cls < 2)
+  if (e.cls >= 2)
   {
-    return e;
+    AddBoundaryTerms(p, ijk, e);
   }
+  return e;
+}
+
+void CVDLevel::AddBoundaryTerms(std::size_t p, const int ijk[3], Element& e) const
+{
+  // Out of line, so that MakeElement stays small for the interior voxels of TryMoves.
+  const auto& geo = LevelGrid.Geometry;
   // beta_p: the mean of the centres of the faces that lie on dO (ALGORITHM.md section 3).
   const std::int32_t own = LevelGrid.Material[p];
   Vec3 sum{ 0, 0, 0 };
@@ -1067,7 +1074,6 @@ Element CVDLevel::MakeElement(std::size_t p, const int ijk[3]) const
     key = (key ^ static_cast<std::uint32_t>(labels[t])) * 1099511628211ull;
   }
   e.key = key | 1;
-  return e;
 }
 
 bool CVDLevel::TryMoves(std::size_t p, int slab, std::uint64_t& counter)

@@ -125,6 +125,7 @@ private:
   }
   int Neighbours(std::size_t p, std::size_t out[6]) const;
   void IJK(std::size_t p, int ijk[3]) const;
+  void AddBoundaryTerms(std::size_t p, const int ijk[3], Element& e) const;
   double Mass(std::size_t p) const;
   double SeedWeight(std::size_t p) const;
   void Enqueue(std::size_t p);
@@ -165,8 +166,8 @@ private:
   std::vector<std::uint64_t> Deferred;
   std::vector<std::uint64_t> LastEvaluation;
   std::vector<std::uint64_t> Changed;
-  std::vector<int> Owner;      // per cluster: its slab in this phase
-  std::vector<int> SlabBounds; // the first z layer of each slab, then the layer count
+  std::vector<std::uint8_t> Owner; // per cluster: its slab in this phase (<= 5: bytes stay cached)
+  std::vector<int> SlabBounds;     // the first z layer of each slab, then the layer count
   std::uint64_t Phase = 0;
   std::uint64_t MoveCount = 0;
   std::vector<std::size_t> Anchor; // per cluster: one of its voxels (valid after Reset)
