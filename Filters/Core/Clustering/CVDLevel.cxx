@@ -954,28 +954,32 @@ int CVDLevel::Visit(std::size_t p, int slab, std::uint64_t& counter)
   {
     k = Neighbours(p, nb);
   }
-  bool boundary = false;
-  bool foreign = false;
-  std::uint64_t changed = Changed[ci];
+  // First the mask of the neighbours in other clusters, without branches (which ones are is
+  // unpredictable), then the slab and change time of those only.
+  std::int32_t ids[6];
+  unsigned others = 0;
   for (int t = 0; t < k; ++t)
   {
-    const std::int32_t cq = IdOf(nb[t]);
-    if (cq >= 0 && cq != ci)
-    {
-      boundary = true;
-      if (slab >= 0 && Owner[cq] != slab)
-      {
-        foreign = true;
-      }
-      else
-      {
-        changed = std::max(changed, Changed[cq]);
-      }
-    }
+    ids[t] = IdOf(nb[t]);
+    others |= static_cast<unsigned>(ids[t] >= 0 && ids[t] != ci) << t;
   }
-  if (!boundary)
+  if (others == 0)
   {
     return 0;
+  }
+  bool foreign = false;
+  std::uint64_t changed = Changed[ci];
+  for (; others != 0; others &= others - 1)
+  {
+    const std::int32_t cq = ids[__builtin_ctz(others)];
+    if (slab >= 0 && Owner[cq] != slab)
+    {
+      foreign = true;
+    }
+    else
+    {
+      changed = std::max(changed, Changed[cq]);
+    }
   }
   if (changed > LastEvaluation[p])
   {
