@@ -10,6 +10,7 @@ voxeltet_core_test(TestLabelGrid)
 voxeltet_core_test(TestMeshValidity)
 voxeltet_core_test(TestTetQuality)
 voxeltet_core_test(TestDualTetrahedralizer)
+target_link_libraries(TestDualTetrahedralizer PRIVATE voxeltet_benchmark) # HausdorffToSphere
 voxeltet_core_test(TestDistanceTransform)
 voxeltet_core_test(TestMedialAxisDensity)
 voxeltet_core_test(TestDiscreteCVD)

@@ -10,6 +10,7 @@
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
 #include "Dual/DualTetrahedralizer.h"
+#include "MeshMeasures.h" // the benchmark's exact-sphere Hausdorff distance
 
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
@@ -102,107 +103,6 @@ std::map<long long, double> VolumeErrors(vtkUnstructuredGrid* grid, const LabelG
   return errors;
 }
 
-double Dot(const Vec3& a, const Vec3& b)
-{
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-// Faces of the mesh on the domain boundary (each on one tet only).
-std::vector<std::array<Vec3, 3>> BoundaryTriangles(const TetMesh& mesh)
-{
-  std::map<std::array<int, 3>, int> count;
-  for (const auto& t : mesh.Tets)
-  {
-    for (const auto& f : TetFaces)
-    {
-      std::array<int, 3> key{ t[f[0]], t[f[1]], t[f[2]] };
-      std::sort(key.begin(), key.end());
-      ++count[key];
-    }
-  }
-  std::vector<std::array<Vec3, 3>> triangles;
-  for (const auto& [key, n] : count)
-  {
-    if (n == 1)
-    {
-      triangles.push_back({ mesh.Points[key[0]], mesh.Points[key[1]], mesh.Points[key[2]] });
-    }
-  }
-  return triangles;
-}
-
-Vec3 Sub(const Vec3& a, const Vec3& b)
-{
-  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
-}
-
-// Distance from p to triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5).
-double PointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c)
-{
-  const Vec3 ab = Sub(b, a), ac = Sub(c, a), ap = Sub(p, a);
-  const double d1 = Dot(ab, ap), d2 = Dot(ac, ap);
-  auto dist = [&p](const Vec3& q) { return std::sqrt(Dot(Sub(p, q), Sub(p, q))); };
-  auto lerp = [](const Vec3& x, const Vec3& y, double t) {
-    return Vec3{ x[0] + t * (y[0] - x[0]), x[1] + t * (y[1] - x[1]), x[2] + t * (y[2] - x[2]) };
-  };
-  if (d1 <= 0 && d2 <= 0)
-    return dist(a);
-  const Vec3 bp = Sub(p, b);
-  const double d3 = Dot(ab, bp), d4 = Dot(ac, bp);
-  if (d3 >= 0 && d4 <= d3)
-    return dist(b);
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0)
-    return dist(lerp(a, b, d1 / (d1 - d3)));
-  const Vec3 cp = Sub(p, c);
-  const double d5 = Dot(ab, cp), d6 = Dot(ac, cp);
-  if (d6 >= 0 && d5 <= d6)
-    return dist(c);
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0)
-    return dist(lerp(a, c, d2 / (d2 - d6)));
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
-    return dist(lerp(b, c, (d4 - d3) / ((d4 - d3) + (d5 - d6))));
-  const double denom = 1.0 / (va + vb + vc);
-  const double v = vb * denom, w = vc * denom;
-  return dist(
-    { a[0] + ab[0] * v + ac[0] * w, a[1] + ab[1] * v + ac[1] * w, a[2] + ab[2] * v + ac[2] * w });
-}
-
-// Symmetric Hausdorff distance between the mesh boundary and the sphere |x| = radius: boundary
-// triangles sampled at 15 barycentric points, the sphere at 4000 Fibonacci points.
-double HausdorffToSphere(const TetMesh& mesh, double radius)
-{
-  const auto triangles = BoundaryTriangles(mesh);
-  double worst = 0;
-  for (const auto& t : triangles)
-  {
-    for (int u = 0; u <= 4; ++u)
-      for (int v = 0; u + v <= 4; ++v)
-      {
-        const double a = u / 4.0, b = v / 4.0, c = 1 - a - b;
-        const Vec3 p{ a * t[0][0] + b * t[1][0] + c * t[2][0],
-          a * t[0][1] + b * t[1][1] + c * t[2][1],
-          a * t[0][2] + b * t[1][2] + c * t[2][2] };
-        worst = std::max(worst, std::abs(std::sqrt(Dot(p, p)) - radius));
-      }
-  }
-  const int samples = 4000;
-  for (int s = 0; s < samples; ++s)
-  {
-    const double z = 1 - 2 * (s + 0.5) / samples, r = std::sqrt(1 - z * z);
-    const double phi = s * 2.399963229728653; // golden angle
-    const Vec3 p{ radius * r * std::cos(phi), radius * r * std::sin(phi), radius * z };
-    double nearest = HUGE_VAL;
-    for (const auto& t : triangles)
-    {
-      nearest = std::min(nearest, PointTriangleDistance(p, t[0], t[1], t[2]));
-    }
-    worst = std::max(worst, nearest);
-  }
-  return worst;
-}
 // default_values of a property in the plugin XML.
 std::string XmlDefault(const std::string& xml, const std::string& property)
 {
@@ -225,7 +125,8 @@ TEST(ClusterToMesh, SphereAt4000VerticesKeepsVolumeAndSurface)
     EXPECT_EQ(label, 1);
     EXPECT_LT(std::abs(error), 0.02);
   }
-  EXPECT_LT(HausdorffToSphere(mesh, 100.0), 0.01 * 200.0 * std::sqrt(3.0));
+  EXPECT_LT(
+    HausdorffToSphere(mesh, { 0, 0, 0 }, 100.0, 1.0).Hausdorff, 0.01 * 200.0 * std::sqrt(3.0));
   EXPECT_GT(chain.Dual->GetLastDualAgreement(), 0.7);
   EXPECT_EQ(chain.Dual->GetLastFallbackRepairs(), 0);
 }
