@@ -8,6 +8,7 @@ endfunction()
 
 voxeltet_core_test(TestLabelGrid)
 voxeltet_core_test(TestMeshValidity)
+voxeltet_core_test(TestMisclassification)
 voxeltet_core_test(TestTetQuality)
 voxeltet_core_test(TestDualTetrahedralizer)
 target_link_libraries(TestDualTetrahedralizer PRIVATE voxeltet_benchmark) # HausdorffToSphere

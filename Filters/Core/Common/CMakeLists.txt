@@ -1,5 +1,6 @@
 target_sources(voxeltet_core PRIVATE
   LabelGrid.cxx
   MeshValidity.cxx
+  Misclassification.cxx
   SyntheticVolumes.cxx
   TetQuality.cxx)

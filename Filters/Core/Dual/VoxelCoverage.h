@@ -9,7 +9,8 @@ namespace voxeltet
 {
 namespace dual
 {
-/// Rasterises every finite cell over the voxel centres (scan lines along i). A centre on a face
+/// Rasterises every finite cell over the voxel centres (Common/Misclassification TetRasterizer,
+/// scan lines along i). A centre on a face
 /// shared by two cells is counted in exactly one of them: both cells evaluate the face's plane
 /// bit-identically and break ties by a fixed symbolic perturbation. OpenMP over cells,
 /// deterministic.

@@ -1,0 +1,386 @@
+#include "Common/Misclassification.h"
+
+#include "Common/TetQuality.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace voxeltet
+{
+namespace
+{
+// Outward plane of a face: inside is N.p + D < 0.
+struct Plane
+{
+  Vec3 N;
+  double D;
+};
+
+double Determinant(const std::array<double, 9>& m)
+{
+  return m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) +
+         m[2] * (m[3] * m[7] - m[4] * m[6]);
+}
+
+// The plane through three vertices, computed from their ids in ascending order so that the two
+// tets sharing the face get the same coefficients up to an exact negation.
+Plane FacePlane(const std::vector<Vec3>& g, int a, int b, int c, bool flip)
+{
+  bool even = true;
+  if (a > b)
+  {
+    std::swap(a, b);
+    even = !even;
+  }
+  if (b > c)
+  {
+    std::swap(b, c);
+    even = !even;
+  }
+  if (a > b)
+  {
+    std::swap(a, b);
+    even = !even;
+  }
+  const Vec3 u{ g[b][0] - g[a][0], g[b][1] - g[a][1], g[b][2] - g[a][2] };
+  const Vec3 w{ g[c][0] - g[a][0], g[c][1] - g[a][1], g[c][2] - g[a][2] };
+  Plane p{ { u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0] },
+    0.0 };
+  p.D = -(p.N[0] * g[a][0] + p.N[1] * g[a][1] + p.N[2] * g[a][2]);
+  if (even == flip)
+  {
+    p.N = { -p.N[0], -p.N[1], -p.N[2] };
+    p.D = -p.D;
+  }
+  return p;
+}
+
+// Clips the scan line (y, z) against the 4 planes: voxel centres x with lo <= x < hi are inside.
+// Ties follow the perturbation p + (e, e^2, e^3): a centre on a plane is inside when the plane's
+// first non-zero normal component is negative.
+bool ClipRow(const Plane (&planes)[4], double y, double z, double& lo, double& hi)
+{
+  lo = -std::numeric_limits<double>::infinity();
+  hi = std::numeric_limits<double>::infinity();
+  for (const Plane& p : planes)
+  {
+    const double value = (p.N[1] * y + p.N[2] * z) + p.D;
+    if (p.N[0] != 0)
+    {
+      const double hit = -value / p.N[0];
+      if (p.N[0] > 0)
+      {
+        hi = std::min(hi, hit);
+      }
+      else
+      {
+        lo = std::max(lo, hit);
+      }
+    }
+    else if (value > 0 || (value == 0 && (p.N[1] > 0 || (p.N[1] == 0 && p.N[2] >= 0))))
+    {
+      return false;
+    }
+  }
+  return lo < hi;
+}
+
+// Index range [first, last] of the grid positions t * spacing within [lo, hi], widened by a
+// relative 1e-9 so that rounding of the division never drops a boundary position (the exact
+// clipping decides). Empty when first > last.
+void IndexRange(double lo, double hi, double spacing, int n, int& first, int& last)
+{
+  const double a = lo / spacing - 1e-9 * (1 + std::abs(lo / spacing));
+  const double b = hi / spacing + 1e-9 * (1 + std::abs(hi / spacing));
+  first = a > 0 ? (a < n ? static_cast<int>(std::ceil(a)) : n) : 0;
+  last = b < n - 1 ? (b >= 0 ? static_cast<int>(std::floor(b)) : -1) : n - 1;
+}
+
+int Threads(int requested)
+{
+#ifdef _OPENMP
+  return requested > 0 ? requested : omp_get_max_threads();
+#else
+  (void)requested;
+  return 1;
+#endif
+}
+
+int ThreadId()
+{
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+} // namespace
+
+TetRasterizer::TetRasterizer(const GridGeometry& geometry, const std::vector<Vec3>& worldPoints)
+  : Geometry(geometry)
+  , Grid(worldPoints.size())
+  , Flip(Determinant(geometry.Direction) < 0)
+{
+  for (std::size_t i = 0; i < worldPoints.size(); ++i)
+  {
+    Grid[i] = geometry.ToGrid(worldPoints[i]);
+  }
+}
+
+void TetRasterizer::SliceRange(const std::array<int, 4>& tet, int& kFirst, int& kLast) const
+{
+  double lo = Grid[tet[0]][2], hi = lo;
+  for (int v : tet)
+  {
+    lo = std::min(lo, Grid[v][2]);
+    hi = std::max(hi, Grid[v][2]);
+  }
+  IndexRange(lo, hi, Geometry.Spacing[2], Geometry.Dims[2], kFirst, kLast);
+}
+
+void TetRasterizer::AppendRows(const std::array<int, 4>& tet, std::vector<VoxelRow>& rows) const
+{
+  AppendRows(tet, 0, Geometry.Dims[2] - 1, rows);
+}
+
+void TetRasterizer::AppendRows(const std::array<int, 4>& tet,
+  int kFirst,
+  int kLast,
+  std::vector<VoxelRow>& rows) const
+{
+  const std::vector<Vec3>& g = Grid;
+  Plane planes[4];
+  Vec3 lo{ g[tet[0]] }, hi{ g[tet[0]] };
+  for (int f = 0; f < 4; ++f)
+  {
+    planes[f] = FacePlane(g, tet[TetFaces[f][0]], tet[TetFaces[f][1]], tet[TetFaces[f][2]], Flip);
+    for (int a = 0; a < 3; ++a)
+    {
+      lo[a] = std::min(lo[a], g[tet[f]][a]);
+      hi[a] = std::max(hi[a], g[tet[f]][a]);
+    }
+  }
+  const GridGeometry& geo = Geometry;
+  int j0, j1, k0, k1;
+  IndexRange(lo[1], hi[1], geo.Spacing[1], geo.Dims[1], j0, j1);
+  IndexRange(lo[2], hi[2], geo.Spacing[2], geo.Dims[2], k0, k1);
+  k0 = std::max(k0, kFirst);
+  k1 = std::min(k1, kLast);
+  for (int k = k0; k <= k1; ++k)
+  {
+    for (int j = j0; j <= j1; ++j)
+    {
+      double xlo, xhi;
+      if (!ClipRow(planes, j * geo.Spacing[1], k * geo.Spacing[2], xlo, xhi))
+      {
+        continue;
+      }
+      int i0, i1;
+      IndexRange(std::max(xlo, lo[0]), std::min(xhi, hi[0]), geo.Spacing[0], geo.Dims[0], i0, i1);
+      // The widened range may hold a position just outside [xlo, xhi): the exact test decides.
+      while (i0 <= i1 && !(i0 * geo.Spacing[0] >= xlo && i0 * geo.Spacing[0] < xhi))
+      {
+        ++i0;
+      }
+      while (i1 >= i0 && !(i1 * geo.Spacing[0] >= xlo && i1 * geo.Spacing[0] < xhi))
+      {
+        --i1;
+      }
+      if (i0 <= i1)
+      {
+        rows.push_back({ j, k, i0, i1 });
+      }
+    }
+  }
+}
+
+MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid, const TetMesh& mesh, int threads)
+{
+  if (mesh.Material.size() != mesh.Tets.size())
+  {
+    throw std::invalid_argument("MeasureLabelAgreement: one material per tet is needed");
+  }
+  const int np = static_cast<int>(mesh.Points.size());
+  for (const auto& t : mesh.Tets)
+  {
+    for (int v : t)
+    {
+      if (v < 0 || v >= np)
+      {
+        throw std::invalid_argument("MeasureLabelAgreement: a tet refers to a missing point");
+      }
+    }
+  }
+  const GridGeometry& geo = grid.Geometry;
+  const int materials = grid.NumberOfMaterials();
+  const double voxelVolume = geo.VoxelVolume();
+  MeshLabelAgreement result;
+  result.Labels.assign(materials, LabelAgreement());
+  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
+  {
+    const std::int32_t m = mesh.Material[t];
+    if (m >= 0 && m < materials)
+    {
+      const auto& v = mesh.Tets[t];
+      result.Labels[m].MeshVolume +=
+        SignedVolume(mesh.Points[v[0]], mesh.Points[v[1]], mesh.Points[v[2]], mesh.Points[v[3]]);
+    }
+  }
+  const int nk = geo.Dims[2];
+  if (nk <= 0 || grid.Material.size() != geo.NumberOfVoxels())
+  {
+    throw std::invalid_argument("MeasureLabelAgreement: the grid's material array is not sized");
+  }
+
+  // Tets per slice (counting sort): each slice is rasterised and counted by one thread, in tet
+  // order, so the counts do not depend on the thread count.
+  const TetRasterizer raster(geo, mesh.Points);
+  const int nt = static_cast<int>(mesh.Tets.size());
+  std::vector<int> first(nt), last(nt);
+  std::vector<std::size_t> offsets(nk + 1, 0);
+  for (int t = 0; t < nt; ++t)
+  {
+    raster.SliceRange(mesh.Tets[t], first[t], last[t]);
+    for (int k = first[t]; k <= last[t]; ++k)
+    {
+      ++offsets[k + 1];
+    }
+  }
+  for (int k = 0; k < nk; ++k)
+  {
+    offsets[k + 1] += offsets[k];
+  }
+  std::vector<int> sliceTets(offsets[nk]);
+  {
+    std::vector<std::size_t> fill(offsets.begin(), offsets.end() - 1);
+    for (int t = 0; t < nt; ++t)
+    {
+      for (int k = first[t]; k <= last[t]; ++k)
+      {
+        sliceTets[fill[k]++] = t;
+      }
+    }
+  }
+
+  // Per thread: per label [voxels, right, covered] and the global counters.
+  const int team = std::max(1, Threads(threads));
+  const std::size_t stride = 3 * static_cast<std::size_t>(materials) + 4;
+  std::vector<std::size_t> counts(stride * team, 0);
+  const std::size_t sliceSize = static_cast<std::size_t>(geo.Dims[0]) * geo.Dims[1];
+#ifdef _OPENMP
+#pragma omp parallel num_threads(team) if (nt > 2048 && team > 1)
+#endif
+  {
+    std::size_t* c = counts.data() + stride * ThreadId();
+    std::size_t* background = c + 3 * materials; // background centres in tets
+    std::size_t* multiple = background + 1;
+    std::size_t* uncovered = background + 2; // foreground centres in no tet
+    std::vector<std::int32_t> owner(sliceSize);
+    std::vector<VoxelRow> rows;
+#ifdef _OPENMP
+#pragma omp for schedule(dynamic, 1)
+#endif
+    for (int k = 0; k < nk; ++k)
+    {
+      std::fill(owner.begin(), owner.end(), -1);
+      for (std::size_t e = offsets[k]; e < offsets[k + 1]; ++e)
+      {
+        const int t = sliceTets[e];
+        rows.clear();
+        raster.AppendRows(mesh.Tets[t], k, k, rows);
+        for (const VoxelRow& r : rows)
+        {
+          std::int32_t* o = owner.data() + static_cast<std::size_t>(r.J) * geo.Dims[0];
+          for (int i = r.I0; i <= r.I1; ++i)
+          {
+            if (o[i] < 0)
+            {
+              o[i] = t;
+            }
+            else
+            {
+              ++*multiple;
+            }
+          }
+        }
+      }
+      const std::int32_t* labels = grid.Material.data() + sliceSize * k;
+      for (std::size_t p = 0; p < sliceSize; ++p)
+      {
+        const std::int32_t l = labels[p];
+        const std::int32_t t = owner[p];
+        const std::int32_t m = t >= 0 ? mesh.Material[t] : Outside;
+        if (l >= 0)
+        {
+          ++c[3 * l];
+          c[3 * l + 1] += t >= 0 && m == l ? 1 : 0;
+          *uncovered += t < 0 ? 1 : 0;
+        }
+        else if (t >= 0)
+        {
+          ++*background;
+        }
+        if (t >= 0 && m >= 0 && m < materials)
+        {
+          ++c[3 * m + 2];
+        }
+      }
+    }
+  }
+  std::size_t multiple = 0, background = 0, uncovered = 0;
+  for (int th = 0; th < team; ++th)
+  {
+    const std::size_t* c = counts.data() + stride * th;
+    for (int m = 0; m < materials; ++m)
+    {
+      result.Labels[m].Voxels += c[3 * m];
+      result.Labels[m].VoxelsRight += c[3 * m + 1];
+      result.Labels[m].CoveredVoxels += c[3 * m + 2];
+    }
+    background += c[3 * materials];
+    multiple += c[3 * materials + 1];
+    uncovered += c[3 * materials + 2];
+  }
+  result.BackgroundVoxelsInTets = background;
+  result.MultiplyCoveredVoxels = multiple;
+  result.UncoveredVoxels = uncovered;
+  std::size_t right = 0;
+  std::vector<double> errors;
+  for (int m = 0; m < materials; ++m)
+  {
+    LabelAgreement& a = result.Labels[m];
+    result.ForegroundVoxels += a.Voxels;
+    right += a.VoxelsRight;
+    a.VoxelVolume = static_cast<double>(a.Voxels) * voxelVolume;
+    a.VolumeError = a.VoxelVolume > 0  ? (a.MeshVolume - a.VoxelVolume) / a.VoxelVolume
+                    : a.MeshVolume > 0 ? std::numeric_limits<double>::infinity()
+                                       : 0.0;
+    if (a.Voxels > 0)
+    {
+      errors.push_back(std::abs(a.VolumeError));
+    }
+  }
+  result.MisclassifiedVoxels = result.ForegroundVoxels - right;
+  if (!errors.empty())
+  {
+    const std::size_t h = errors.size() / 2;
+    std::nth_element(errors.begin(), errors.begin() + h, errors.end());
+    double median = errors[h];
+    if (errors.size() % 2 == 0)
+    {
+      median = 0.5 * (median + *std::max_element(errors.begin(), errors.begin() + h));
+    }
+    result.MedianVolumeError = median;
+  }
+  const double fg = static_cast<double>(result.ForegroundVoxels);
+  result.Misclassification = fg > 0 ? result.MisclassifiedVoxels / fg : 0.0;
+  result.BackgroundFraction = fg > 0 ? result.BackgroundVoxelsInTets / fg : 0.0;
+  return result;
+}
+} // namespace voxeltet
