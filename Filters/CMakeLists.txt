@@ -2,6 +2,7 @@
 set(classes
   vtkCVDDualTetrahedralizer
   vtkDiscreteCVDClustering
+  vtkNIfTILabelReader
   vtkTetFlipOptimizer
   vtkVoxelMedialAxisDensity)
 

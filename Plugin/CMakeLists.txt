@@ -2,6 +2,7 @@
 set(xmls
   CVDDualTetrahedralizer.xml
   DiscreteCVDClustering.xml
+  NIfTILabelReader.xml # File > Open of .nii / .nii.gz (issue 15)
   TetFlipOptimizer.xml
   VoxelMedialAxisDensity.xml
   VoxelTetMesher.xml) # the whole chain as one compound filter

@@ -6,10 +6,11 @@ add_executable(voxeltet voxeltet.cxx
   MeshReport.cxx
   MeshSurfaces.cxx
   Observers.cxx
+  RawVolume.cxx
   VolumeIO.cxx)
 target_link_libraries(voxeltet PRIVATE VoxelTet::Filters voxeltet_core
   VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::IOXML VTK::IOImage
-  VTK::IOLegacy)
+  VTK::IOLegacy VTK::zlib)
 # Exodus II output when ParaView's VTK has the writer (Debian's does).
 if (TARGET VTK::IOExodus)
   # VTK::netcdf and VTK::hdf5 name the targets of libnetcdf-dev / libhdf5-dev, which ParaView

@@ -49,7 +49,8 @@ CommandLineOption RealOption(const std::string& group,
   Get get,
   Set set,
   double minimum,
-  double maximum)
+  double maximum,
+  bool exclusiveMinimum = false)
 {
   CommandLineOption o;
   o.Name = KebabCase(upperCamel);
@@ -62,11 +63,22 @@ CommandLineOption RealOption(const std::string& group,
     s << get();
     return s.str();
   };
-  o.Apply = [set, minimum, maximum](const std::string& text, std::string& error)
+  o.Apply = [set, minimum, maximum, exclusiveMinimum](const std::string& text, std::string& error)
   {
     double value = 0;
-    if (!ParseDouble(text, minimum, maximum, value, error))
+    if (!ParseDouble(text,
+          exclusiveMinimum ? std::numeric_limits<double>::lowest() : minimum,
+          maximum,
+          value,
+          error))
     {
+      return false;
+    }
+    if (exclusiveMinimum && value <= minimum)
+    {
+      std::ostringstream range;
+      range << "out of range (" << minimum << ", " << maximum << "]: must be > " << minimum;
+      error = range.str();
       return false;
     }
     set(value);
@@ -161,6 +173,19 @@ CommandLineOption StringOption(const std::string& group,
     [f = (filter)](double v) { f->Set##Name(v); },                                                 \
     (filter)->Get##Name##MinValue(),                                                               \
     (filter)->Get##Name##MaxValue()))
+
+/// A floating-point parameter set with vtkSetClampMacro whose lower bound is not a valid
+/// value (the Gradation K: h grows by at most K per unit length, K = 0 has no solution).
+#define VOXELTET_POSITIVE_REAL_OPTION(cli, group, filter, Name, help)                              \
+  (cli).Add(voxeltet::RealOption(                                                                  \
+    group,                                                                                         \
+    #Name,                                                                                         \
+    help,                                                                                          \
+    [f = (filter)] { return f->Get##Name(); },                                                     \
+    [f = (filter)](double v) { f->Set##Name(v); },                                                 \
+    (filter)->Get##Name##MinValue(),                                                               \
+    (filter)->Get##Name##MaxValue(),                                                               \
+    true))
 
 /// A floating-point parameter set with vtkSetMacro.
 #define VOXELTET_REAL_OPTION(cli, group, filter, Name, help)                                       \

@@ -34,9 +34,12 @@
 #include <vtkStringArray.h>
 #include <vtkUnstructuredGrid.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -166,7 +169,7 @@ void AddGeneralOptions(voxeltet::CommandLine& cli, Settings& s)
 void AddDensityOptions(voxeltet::CommandLine& cli, vtkVoxelMedialAxisDensity* f)
 {
   const std::string g = "Density (vtkVoxelMedialAxisDensity)";
-  VOXELTET_CLAMPED_REAL_OPTION(cli,
+  VOXELTET_POSITIVE_REAL_OPTION(cli,
     g,
     f,
     Gradation,
@@ -272,8 +275,10 @@ void PrintUsage(const voxeltet::CommandLine& cli)
   std::cout << "usage: voxeltet INPUT -n VERTICES -o OUTPUT [-o OUTPUT ...] [options]\n\n"
                "Tetrahedral mesh of a labeled volume by discrete centroidal Voronoi clustering\n"
                "(Dardenne, Valette et al. 2009). INPUT: .vti, .mha/.mhd, .nrrd/.nhdr,\n"
-               ".nii/.nii.gz, .dcm, a DICOM series folder, .vtk (image), or a tet mesh (.vtu,\n"
-               ".vtk) to optimise and convert. Options take their value as '--name value' or\n"
+               ".nii/.nii.gz, .inr/.inr.gz, .dcm, a DICOM series folder, .vtk (image), or a tet\n"
+               "mesh (.vtu, .vtk) to optimise and convert. The mesh is in the image's physical\n"
+               "coordinates, unconverted (NIfTI: RAS from the sform/qform; MetaImage, DICOM:\n"
+               "LPS; NRRD: its space). Options take their value as '--name value' or\n"
                "'--name=value'; [..] is the default.\n";
   cli.PrintHelp(std::cout);
   std::cout << "\nExit codes: 0 success, 1 meshing failed / invalid mesh / output not written,\n"
@@ -364,22 +369,101 @@ void SelectLabelArray(vtkAlgorithm* filter, const Settings& s)
   }
 }
 
-/// Checks the label array of the volume before anything runs (exit code 3 otherwise).
-bool CheckLabelArray(vtkImageData* image, const Settings& s, std::string& error)
+/// The array the filters will read: --label-array (points, then cells) or the active
+/// scalars (points, then cells); association set to vtkDataObject::FIELD_ASSOCIATION_*.
+vtkDataArray* FindLabelArray(vtkImageData* image, const Settings& s, int& association)
 {
-  if (s.LabelArray.empty())
+  vtkDataArray* array = s.LabelArray.empty()
+                          ? image->GetPointData()->GetScalars()
+                          : image->GetPointData()->GetArray(s.LabelArray.c_str());
+  association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
+  if (!array)
   {
-    if (!image->GetPointData()->GetScalars() && !image->GetCellData()->GetScalars())
+    array = s.LabelArray.empty() ? image->GetCellData()->GetScalars()
+                                 : image->GetCellData()->GetArray(s.LabelArray.c_str());
+    association = vtkDataObject::FIELD_ASSOCIATION_CELLS;
+  }
+  return array;
+}
+
+/// Checks the label array of the volume before anything runs (exit code 3 otherwise): it
+/// exists, has one value per voxel, no NaN or infinity, and the domain (labels other than
+/// the background, or values >= the iso-value) is not empty.
+bool CheckLabelArray(vtkImageData* image,
+  const Settings& s,
+  vtkVoxelMedialAxisDensity* density,
+  std::string& error)
+{
+  int association = 0;
+  vtkDataArray* array = FindLabelArray(image, s, association);
+  if (!array)
+  {
+    error = s.LabelArray.empty()
+              ? "the input has no scalars: name the label array with --label-array"
+              : "the input has no array named '" + s.LabelArray + "'";
+    return false;
+  }
+  const std::string name = array->GetName() ? array->GetName() : "scalars";
+  if (array->GetNumberOfComponents() != 1)
+  {
+    error = "the array '" + name + "' has " + std::to_string(array->GetNumberOfComponents()) +
+            " components: a label or grey-value image has one";
+    return false;
+  }
+  const vtkIdType expected = association == vtkDataObject::FIELD_ASSOCIATION_POINTS
+                               ? image->GetNumberOfPoints()
+                               : image->GetNumberOfCells();
+  if (array->GetNumberOfTuples() != expected)
+  {
+    error = "the array '" + name + "' has " + std::to_string(array->GetNumberOfTuples()) +
+            " values for " + std::to_string(expected) + " voxels";
+    return false;
+  }
+  const int type = array->GetDataType();
+  if (type == VTK_FLOAT || type == VTK_DOUBLE)
+  {
+    for (vtkIdType i = 0; i < expected; ++i)
     {
-      error = "the input has no scalars: name the label array with --label-array";
+      const double v = array->GetComponent(i, 0);
+      if (!std::isfinite(v))
+      {
+        int dims[3];
+        image->GetDimensions(dims);
+        const int nx = association == vtkDataObject::FIELD_ASSOCIATION_POINTS
+                         ? dims[0]
+                         : std::max(1, dims[0] - 1);
+        const int ny = association == vtkDataObject::FIELD_ASSOCIATION_POINTS
+                         ? dims[1]
+                         : std::max(1, dims[1] - 1);
+        std::ostringstream where;
+        where << "the array '" << name << "' holds " << v << " at voxel (" << i % nx << ", "
+              << (i / nx) % ny << ", " << i / (static_cast<vtkIdType>(nx) * ny)
+              << "): every value must be finite";
+        error = where.str();
+        return false;
+      }
+    }
+  }
+  double range[2];
+  array->GetRange(range, 0);
+  std::ostringstream why;
+  if (density->GetUseIsoValue())
+  {
+    if (range[1] < density->GetIsoValue())
+    {
+      why << "no voxel has a value >= the iso-value " << density->GetIsoValue()
+          << " (the values of '" << name << "' are in [" << range[0] << ", " << range[1]
+          << "]): the domain is empty";
+      error = why.str();
       return false;
     }
-    return true;
   }
-  if (!image->GetPointData()->GetArray(s.LabelArray.c_str()) &&
-      !image->GetCellData()->GetArray(s.LabelArray.c_str()))
+  else if (range[0] == range[1] && range[0] == static_cast<double>(density->GetBackgroundLabel()))
   {
-    error = "the input has no array named '" + s.LabelArray + "'";
+    why << "every voxel has the background label " << density->GetBackgroundLabel()
+        << ": the domain is empty (another --background-label, or --use-iso-value for a "
+           "grey-value image?)";
+    error = why.str();
     return false;
   }
   return true;
@@ -607,7 +691,7 @@ int main(int argc, char* argv[])
   }
   messages->SetQuietErrors(true);
   if (!voxeltet::ReadInput(cli.Positional[0], input, error) ||
-      (input.Image && !CheckLabelArray(input.Image, settings, error)))
+      (input.Image && !CheckLabelArray(input.Image, settings, chain.Density, error)))
   {
     std::cerr << "voxeltet: cannot read the input: " << error << "\n";
     return UnreadableInput;
@@ -618,7 +702,8 @@ int main(int argc, char* argv[])
     std::cerr << "voxeltet: " << error << "\n";
     return BadCommandLine;
   }
-  std::cout << "input: " << cli.Positional[0] << " (" << input.Format << ")\n";
+  std::cout << "input: " << cli.Positional[0] << " (" << input.Format
+            << (input.Frame.empty() ? "" : ", coordinates " + input.Frame) << ")\n";
   vtkNew<voxeltet::ProgressBar> bar;
   bar->SetQuiet(settings.Quiet);
   if (input.Mesh)
