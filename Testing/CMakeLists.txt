@@ -1,4 +1,4 @@
-# All tests run under ctest. Labels: core, filters, pipeline, python (ctest -L core).
+# All tests run under ctest. Labels: core, filters, pipeline, python, realdata, fuzz (ctest -L core).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -7,3 +7,4 @@ add_subdirectory(Filters)
 add_subdirectory(Pipeline)
 add_subdirectory(Python)
 add_subdirectory(Install) # after Python: uses PVPYTHON_EXECUTABLE
+add_subdirectory(RealData) # issue 11: real images (label realdata), the fuzz slice (label fuzz)

@@ -1,0 +1,372 @@
+"""Image-to-mesh measures of a VoxelTet (or any) tet mesh against the label image it was made
+from, computed with numpy, scipy.ndimage and vtkmodules only (no VoxelTet code), so that the
+real-data suite (Testing/RealData) and the fuzz harness (Tools/Fuzz/voxeltet_fuzz.py) measure
+every mesher the same way.
+
+Conventions: a label image is a numpy array indexed [k, j, i] (x fastest, as VTK stores point
+data); voxel (i, j, k) is the point origin + (i, j, k) * spacing (the voxel centre); the
+background label is 0 unless told otherwise; a mesh is a .vtu of tetrahedra with the cell array
+MaterialId holding label values.
+
+Measures (measure_mesh):
+- misclassification: the fraction of foreground voxel centres that lie in a tet of another
+  label, or in no tet (vtkProbeFilter with a vtkStaticCellLocator);
+- background_in_mesh: background voxel centres inside a tet, over the foreground voxel count;
+- per label: voxel volume, mesh volume (sum of |det|/6 per MaterialId), volume error in %, the
+  share of its voxel centres that lie in a tet of its own label, its largest 6-connected
+  component;
+- per component (6-connected, of every label): the share of its voxel centres in a tet of its
+  label ("present" when at least component_presence of them are);
+- quality: Q1 (min dihedral, degrees), counts below 6 / 12 / 18 degrees, Q4 (mean ratio
+  12 (3V)^(2/3) / sum l^2), as voxeltet::SummarizeQuality defines them;
+- conformity: tets of volume <= 0, faces shared by more than two tets (a cheap check beside the
+  CLI's CheckTetMesh, which also looks for overlaps).
+"""
+
+import math
+
+import numpy as np
+from scipy import ndimage
+from vtkmodules.util import numpy_support
+from vtkmodules.vtkCommonDataModel import vtkImageData, vtkStaticCellLocator
+from vtkmodules.vtkFiltersCore import vtkProbeFilter
+from vtkmodules.vtkIOXML import (vtkXMLImageDataReader, vtkXMLImageDataWriter,
+                                 vtkXMLUnstructuredGridReader)
+
+VTK_TETRA = 10
+
+
+class Image:
+    """A label (or grey) image: values[k, j, i], spacing, origin (of voxel (0, 0, 0))."""
+
+    def __init__(self, values, spacing=(1.0, 1.0, 1.0), origin=(0.0, 0.0, 0.0)):
+        self.values = np.ascontiguousarray(values)
+        self.spacing = tuple(float(s) for s in spacing)
+        self.origin = tuple(float(o) for o in origin)
+
+    @property
+    def dims(self):
+        """(nx, ny, nz)."""
+        return tuple(int(d) for d in self.values.shape[::-1])
+
+    @property
+    def voxel_volume(self):
+        return self.spacing[0] * self.spacing[1] * self.spacing[2]
+
+
+def write_vti(path, image, name="Labels"):
+    data = vtkImageData()
+    data.SetDimensions(*image.dims)
+    data.SetSpacing(*image.spacing)
+    data.SetOrigin(*image.origin)
+    array = numpy_support.numpy_to_vtk(image.values.ravel(order="C"), deep=True)
+    array.SetName(name)
+    data.GetPointData().SetScalars(array)
+    writer = vtkXMLImageDataWriter()
+    writer.SetFileName(str(path))
+    writer.SetInputData(data)
+    writer.SetDataModeToBinary()
+    writer.SetCompressorTypeToZLib()
+    if writer.Write() != 1:
+        raise IOError("cannot write " + str(path))
+
+
+def read_vti(path):
+    reader = vtkXMLImageDataReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    data = reader.GetOutput()
+    array = data.GetPointData().GetScalars()
+    if array is None:
+        array = data.GetPointData().GetArray(0)
+    nx, ny, nz = data.GetDimensions()
+    values = numpy_support.vtk_to_numpy(array).reshape(nz, ny, nx)
+    return Image(values.copy(), data.GetSpacing(), data.GetOrigin())
+
+
+def read_inr(path):
+    """An INRIMAGE-4 file (.inr or .inr.gz): 256-byte text header (XDIM, YDIM, ZDIM, VDIM=1,
+    TYPE, PIXSIZE, VX, VY, VZ, CPU), then the raw voxels, x fastest."""
+    import gzip
+    opener = gzip.open if str(path).endswith(".gz") else open
+    with opener(path, "rb") as f:
+        raw = f.read()
+    end = raw.index(b"##}\n") + 4
+    header = raw[:end].decode("ascii", "replace")
+    fields = dict(line.split("=", 1) for line in header.splitlines() if "=" in line)
+    nx, ny, nz = (int(fields[k]) for k in ("XDIM", "YDIM", "ZDIM"))
+    if int(fields.get("VDIM", "1")) != 1:
+        raise ValueError("only scalar .inr images are read")
+    bits = int(fields["PIXSIZE"].split()[0])
+    kind = fields["TYPE"].strip()
+    big = fields.get("CPU", "decm").strip() in ("sun", "sgi")
+    if kind == "float":
+        dtype = np.dtype("f%d" % (bits // 8))
+    elif kind == "unsigned fixed":
+        dtype = np.dtype("u%d" % (bits // 8))
+    elif kind == "signed fixed":
+        dtype = np.dtype("i%d" % (bits // 8))
+    else:
+        raise ValueError("unknown .inr TYPE " + kind)
+    dtype = dtype.newbyteorder(">" if big else "<")
+    count = nx * ny * nz
+    values = np.frombuffer(raw, dtype=dtype, count=count, offset=end)
+    values = values.astype(dtype.newbyteorder("=")).reshape(nz, ny, nx)
+    spacing = tuple(float(fields[k]) for k in ("VX", "VY", "VZ"))
+    return Image(values, spacing)
+
+
+def read_nifti(path):
+    """The voxels and spacing of a NIfTI file (vtkNIFTIImageReader); the origin is 0: the tests
+    hand the CLI the .vti they write, so the frame of the mesh is that of the .vti."""
+    from vtkmodules.vtkIOImage import vtkNIFTIImageReader
+    reader = vtkNIFTIImageReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    data = reader.GetOutput()
+    nx, ny, nz = data.GetDimensions()
+    values = numpy_support.vtk_to_numpy(data.GetPointData().GetScalars()).reshape(nz, ny, nx)
+    return Image(values.copy(), data.GetSpacing())
+
+
+def crop_to_foreground(image, background=0, margin=2):
+    fg = np.argwhere(image.values != background)
+    lo = np.maximum(fg.min(axis=0) - margin, 0)
+    hi = np.minimum(fg.max(axis=0) + margin + 1, image.values.shape)
+    values = image.values[lo[0]:hi[0], lo[1]:hi[1], lo[2]:hi[2]]
+    origin = tuple(image.origin[a] + lo[2 - a] * image.spacing[a] for a in range(3))
+    return Image(values.copy(), image.spacing, origin)
+
+
+def subsample(image, factors):
+    """Every f-th voxel along each axis (nearest-neighbour downsampling of a label image);
+    factors = (fx, fy, fz)."""
+    fx, fy, fz = factors
+    values = image.values[::fz, ::fy, ::fx]
+    spacing = (image.spacing[0] * fx, image.spacing[1] * fy, image.spacing[2] * fz)
+    return Image(values.copy(), spacing, image.origin)
+
+
+class Mesh:
+    def __init__(self, points, tets, material):
+        self.points = points
+        self.tets = tets
+        self.material = material
+
+
+def read_vtu(path):
+    reader = vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    grid = reader.GetOutput()
+    return mesh_from_grid(grid), grid
+
+
+def mesh_from_grid(grid):
+    points = numpy_support.vtk_to_numpy(grid.GetPoints().GetData()).astype(np.float64) \
+        if grid.GetNumberOfPoints() else np.zeros((0, 3))
+    n = grid.GetNumberOfCells()
+    if n == 0:
+        return Mesh(points, np.zeros((0, 4), np.int64), np.zeros(0, np.int64))
+    types = numpy_support.vtk_to_numpy(grid.GetCellTypesArray())
+    if not np.all(types == VTK_TETRA):
+        raise ValueError("the mesh has cells that are not tetrahedra")
+    conn = numpy_support.vtk_to_numpy(grid.GetCells().GetConnectivityArray())
+    tets = conn.reshape(n, 4).astype(np.int64)
+    array = grid.GetCellData().GetArray("MaterialId")
+    material = numpy_support.vtk_to_numpy(array).astype(np.int64) if array is not None \
+        else np.ones(n, np.int64)
+    return Mesh(points, tets, material)
+
+
+def signed_volumes(mesh):
+    p = mesh.points[mesh.tets]
+    a, b, c = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0], p[:, 3] - p[:, 0]
+    return np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0
+
+
+def dihedral_angles(mesh):
+    """(m, 6) dihedral angles in degrees, from the outward face normals."""
+    p = mesh.points[mesh.tets]
+    # face k is opposite vertex k
+    faces = [(1, 2, 3), (0, 3, 2), (0, 1, 3), (0, 2, 1)]
+    normals = []
+    vol = signed_volumes(mesh)
+    orient = np.where(vol >= 0, 1.0, -1.0)[:, None]
+    for (a, b, c) in faces:
+        n = np.cross(p[:, b] - p[:, a], p[:, c] - p[:, a]) * orient
+        length = np.linalg.norm(n, axis=1)[:, None]
+        normals.append(n / np.where(length > 0, length, 1.0))
+    angles = []
+    for i in range(4):
+        for j in range(i + 1, 4):
+            cosine = -np.einsum("ij,ij->i", normals[i], normals[j])
+            angles.append(np.degrees(np.arccos(np.clip(cosine, -1.0, 1.0))))
+    angles = np.stack(angles, axis=1)
+    angles[vol <= 0] = 0.0
+    return angles
+
+
+def mean_ratio(mesh):
+    p = mesh.points[mesh.tets]
+    vol = signed_volumes(mesh)
+    sum_l2 = np.zeros(len(vol))
+    for i in range(4):
+        for j in range(i + 1, 4):
+            sum_l2 += np.sum((p[:, i] - p[:, j]) ** 2, axis=1)
+    q = 12.0 * np.cbrt((3.0 * np.maximum(vol, 0.0)) ** 2) / np.where(sum_l2 > 0, sum_l2, 1.0)
+    q[vol <= 0] = 0.0
+    return q
+
+
+def conformity(mesh):
+    """(tets of volume <= 0, faces shared by more than two tets)."""
+    if len(mesh.tets) == 0:
+        return 0, 0
+    vol = signed_volumes(mesh)
+    faces = np.concatenate([mesh.tets[:, [1, 2, 3]], mesh.tets[:, [0, 2, 3]],
+                            mesh.tets[:, [0, 1, 3]], mesh.tets[:, [0, 1, 2]]])
+    faces = np.sort(faces, axis=1)
+    _, counts = np.unique(faces, axis=0, return_counts=True)
+    return int(np.count_nonzero(vol <= 0)), int(np.count_nonzero(counts > 2))
+
+
+NO_TET = np.iinfo(np.int64).min
+
+
+def probe_labels(image, grid):
+    """The MaterialId of the tet containing each voxel centre of the image, NO_TET outside the
+    mesh; same shape as image.values."""
+    probe_grid = vtkImageData()
+    probe_grid.SetDimensions(*image.dims)
+    probe_grid.SetSpacing(*image.spacing)
+    probe_grid.SetOrigin(*image.origin)
+    if grid.GetNumberOfCells() == 0:
+        return np.full(image.values.shape, NO_TET, np.int64)
+    probe = vtkProbeFilter()
+    probe.SetInputData(probe_grid)
+    probe.SetSourceData(grid)
+    locator = vtkStaticCellLocator()
+    probe.SetCellLocatorPrototype(locator)
+    probe.ComputeToleranceOff()
+    probe.SetTolerance(1e-9 * max(image.spacing))
+    probe.PassPointArraysOff()
+    probe.PassCellArraysOff()
+    probe.Update()
+    out = probe.GetOutput()
+    material = numpy_support.vtk_to_numpy(out.GetPointData().GetArray("MaterialId"))
+    valid = numpy_support.vtk_to_numpy(out.GetPointData().GetArray(probe.GetValidPointMaskArrayName()))
+    labels = np.where(valid != 0, np.rint(material).astype(np.int64), NO_TET)
+    return labels.reshape(image.values.shape)
+
+
+def components(labels, background=0):
+    """Every 6-connected component of every label: list of (label, voxel count, index map id),
+    plus the per-label component map."""
+    result = []
+    structure = ndimage.generate_binary_structure(3, 1)
+    maps = {}
+    for value in np.unique(labels):
+        if value == background:
+            continue
+        cmap, count = ndimage.label(labels == value, structure=structure)
+        sizes = np.bincount(cmap.ravel())[1:]
+        maps[int(value)] = cmap
+        for c in range(count):
+            result.append((int(value), int(sizes[c]), c + 1))
+    return result, maps
+
+
+def measure_mesh(image, mesh, grid, n_vertices=None, background=0, presence=0.5,
+                 resolvable_clusters=8.0):
+    """Every measure of the module docstring, as a dict. n_vertices: the vertex budget N the
+    mesh was made with (for the "resolvable" threshold: components of at least
+    resolvable_clusters * foreground / N voxels); default: the mesh's vertex count."""
+    labels = image.values.astype(np.int64)
+    fg_mask = labels != background
+    fg = int(np.count_nonzero(fg_mask))
+    vv = image.voxel_volume
+    n = n_vertices if n_vertices else max(1, len(mesh.points))
+    resolvable = resolvable_clusters * fg / float(n)
+
+    probed = probe_labels(image, grid)
+    correct = probed == labels
+    misclassified = int(np.count_nonzero(fg_mask & ~correct))
+    background_in = int(np.count_nonzero(~fg_mask & (probed != NO_TET)))
+
+    vol = signed_volumes(mesh) if len(mesh.tets) else np.zeros(0)
+    mesh_labels = np.unique(mesh.material)
+    comps, maps = components(labels, background)
+    per_label = {}
+    for value in np.unique(labels[fg_mask]):
+        value = int(value)
+        mask = labels == value
+        voxels = int(np.count_nonzero(mask))
+        mesh_volume = float(np.sum(np.abs(vol[mesh.material == value])))
+        sizes = [c[1] for c in comps if c[0] == value]
+        per_label[value] = {
+            "voxels": voxels,
+            "voxel_volume": voxels * vv,
+            "mesh_volume": mesh_volume,
+            "error_percent": 100.0 * (mesh_volume - voxels * vv) / (voxels * vv),
+            "covered": float(np.count_nonzero(mask & correct)) / voxels,
+            "largest_component": max(sizes),
+            "in_mesh": value in mesh_labels,
+        }
+    per_component = []
+    for value, size, cid in comps:
+        if size < resolvable:
+            continue
+        cmask = maps[value] == cid
+        share = float(np.count_nonzero(cmask & correct)) / size
+        per_component.append({"label": value, "voxels": size, "covered": share,
+                              "present": share >= presence})
+    errors = [abs(v["error_percent"]) for v in per_label.values()]
+    resolvable_labels = [k for k, v in per_label.items() if v["largest_component"] >= resolvable]
+    missing = [k for k in resolvable_labels if not per_label[k]["in_mesh"]]
+    overgrown = [k for k in resolvable_labels
+                 if per_label[k]["mesh_volume"] > 2.0 * per_label[k]["voxel_volume"]]
+    total_mesh = float(np.sum(np.abs(vol)))
+    angles = dihedral_angles(mesh).min(axis=1) if len(mesh.tets) else np.zeros(0)
+    q4 = mean_ratio(mesh) if len(mesh.tets) else np.zeros(0)
+    flat, over_shared = conformity(mesh)
+    return {
+        "vertices": int(len(mesh.points)),
+        "tets": int(len(mesh.tets)),
+        "foreground_voxels": fg,
+        "labels": len(per_label),
+        "misclassification": misclassified / float(max(fg, 1)),
+        "background_in_mesh": background_in / float(max(fg, 1)),
+        "mesh_over_foreground": total_mesh / (fg * vv) if fg else math.inf,
+        "median_volume_error": float(np.median(errors)) if errors else 0.0,
+        "labels_1000_off_10": sorted(k for k, v in per_label.items()
+                                     if v["voxels"] > 1000 and abs(v["error_percent"]) > 10.0),
+        "labels_absent": sorted(k for k, v in per_label.items() if not v["in_mesh"]),
+        "resolvable_voxels": resolvable,
+        "missing_resolvable": sorted(missing),
+        "overgrown_resolvable": sorted(overgrown),
+        "components_checked": len(per_component),
+        "components_missing": [(c["label"], c["voxels"], round(c["covered"], 3))
+                               for c in per_component if not c["present"]],
+        "q1_min": float(angles.min()) if len(angles) else 0.0,
+        "below6": int(np.count_nonzero(angles < 6.0)),
+        "below12": int(np.count_nonzero(angles < 12.0)),
+        "below18": int(np.count_nonzero(angles < 18.0)),
+        "q4_mean": float(q4.mean()) if len(q4) else 0.0,
+        "flat_tets": flat,
+        "over_shared_faces": over_shared,
+        "per_label": per_label,
+    }
+
+
+def summary_line(m):
+    return ("vertices %d, tets %d, misclassification %.2f %%, background in mesh %.2f %%, "
+            "mesh/foreground %.3f, median |volume error| %.2f %%, labels >1000 voxels off >10 %%: "
+            "%d, absent labels %s, missing resolvable %s, overgrown resolvable %s, components "
+            "missing %d of %d, Q1 min %.2f deg, below 6/12/18: %d/%d/%d, mean Q4 %.3f" % (
+                m["vertices"], m["tets"], 100 * m["misclassification"],
+                100 * m["background_in_mesh"], m["mesh_over_foreground"],
+                m["median_volume_error"], len(m["labels_1000_off_10"]), m["labels_absent"],
+                m["missing_resolvable"], m["overgrown_resolvable"], len(m["components_missing"]),
+                m["components_checked"], m["q1_min"], m["below6"], m["below12"], m["below18"],
+                m["q4_mean"]))
