@@ -3,6 +3,7 @@ add_executable(voxeltet voxeltet.cxx
   CommandLine.cxx
   GmshWriter.cxx
   MeditWriter.cxx
+  MeshOutput.cxx
   MeshReport.cxx
   MeshSurfaces.cxx
   Observers.cxx
@@ -10,8 +11,8 @@ add_executable(voxeltet voxeltet.cxx
 target_link_libraries(voxeltet PRIVATE VoxelTet::Filters voxeltet_core
   VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::IOXML VTK::IOImage
   VTK::IOLegacy)
-# Exodus II output when ParaView's VTK has the writer (Debian's does).
-if (TARGET VTK::IOExodus)
+# Exodus II output when ParaView's VTK has the exodusII library (Debian's does).
+if (TARGET VTK::exodusII)
   # VTK::netcdf and VTK::hdf5 name the targets of libnetcdf-dev / libhdf5-dev, which ParaView
   # does not depend on: stub them (GLOBAL, as VTK's targets are checked from the top). The
   # shared libraries are found at run time through libvtkexodusII's own dependencies.
@@ -20,8 +21,29 @@ if (TARGET VTK::IOExodus)
       add_library(${voxeltet_stub} INTERFACE IMPORTED GLOBAL)
     endif ()
   endforeach ()
-  target_link_libraries(voxeltet PRIVATE VTK::IOExodus)
+endif ()
+# The Exodus writer calls VTK's exodusII library (blocks, side sets, node sets with names), whose
+# header includes netcdf.h: libnetcdf-dev (Tools/install-deps.sh) must be there.
+find_path(VOXELTET_NETCDF_INCLUDE_DIR netcdf.h)
+if (TARGET VTK::exodusII AND VOXELTET_NETCDF_INCLUDE_DIR)
+  target_sources(voxeltet PRIVATE ExodusWriter.cxx)
+  target_include_directories(voxeltet PRIVATE "${VOXELTET_NETCDF_INCLUDE_DIR}")
+  target_link_libraries(voxeltet PRIVATE VTK::exodusII)
   target_compile_definitions(voxeltet PRIVATE VOXELTET_HAS_EXODUS)
+else ()
+  message(STATUS "VoxelTet: no Exodus output (needs VTK::exodusII and netcdf.h from libnetcdf-dev)")
+endif ()
+# XDMF + HDF5 output (the mesh format DOLFINx reads natively) with the serial HDF5 C library
+# of libhdf5-dev (a dependency of libnetcdf-dev).
+find_path(VOXELTET_HDF5_INCLUDE_DIR hdf5.h PATH_SUFFIXES hdf5/serial)
+find_library(VOXELTET_HDF5_LIBRARY NAMES hdf5_serial hdf5)
+if (VOXELTET_HDF5_INCLUDE_DIR AND VOXELTET_HDF5_LIBRARY)
+  target_sources(voxeltet PRIVATE XdmfWriter.cxx)
+  target_include_directories(voxeltet PRIVATE "${VOXELTET_HDF5_INCLUDE_DIR}")
+  target_link_libraries(voxeltet PRIVATE "${VOXELTET_HDF5_LIBRARY}")
+  target_compile_definitions(voxeltet PRIVATE VOXELTET_HAS_XDMF)
+else ()
+  message(STATUS "VoxelTet: no XDMF output (needs hdf5.h and libhdf5 from libhdf5-dev)")
 endif ()
 target_include_directories(voxeltet PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
 target_compile_options(voxeltet PRIVATE ${voxeltet_warnings})

@@ -17,7 +17,7 @@ void WritePhysicalNames(std::ostream& out,
   out << "$PhysicalNames\n" << surfaces.Names.size() + tags.size() << "\n";
   for (std::size_t s = 0; s < surfaces.Names.size(); ++s)
   {
-    out << "2 " << s + 1 << " \"" << surfaces.Names[s] << "\"\n";
+    out << "2 " << surfaces.Tags[s] << " \"" << surfaces.Names[s] << "\"\n";
   }
   for (std::size_t m = 0; m < tags.size(); ++m)
   {
@@ -48,7 +48,8 @@ void WriteElements(std::ostream& out,
   std::size_t id = 1;
   for (const SurfaceTriangle& tri : surfaces.Triangles)
   {
-    out << id++ << " 2 2 " << tri.Surface << " " << tri.Surface;
+    const int tag = surfaces.Tags[tri.Surface - 1];
+    out << id++ << " 2 2 " << tag << " " << tag;
     for (int v : tri.Vertices)
     {
       out << " " << v + 1;
@@ -74,6 +75,10 @@ bool WriteGmshMesh(const std::string& fileName,
   const std::vector<long long>& labelValues,
   std::string& error)
 {
+  if (!CheckTaggableLabels(mesh, labelValues, error))
+  {
+    return false;
+  }
   std::ofstream out(fileName);
   if (!out)
   {

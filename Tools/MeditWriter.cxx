@@ -23,7 +23,7 @@ void WriteReferenceComments(std::ostream& out,
   out << "# Triangles references:\n";
   for (std::size_t s = 0; s < surfaces.Names.size(); ++s)
   {
-    out << "#   " << s + 1 << " " << surfaces.Names[s] << "\n";
+    out << "#   " << surfaces.Tags[s] << " " << surfaces.Names[s] << "\n";
   }
 }
 
@@ -43,7 +43,7 @@ void WriteTriangles(std::ostream& out, const MeshSurfaces& surfaces)
   for (const SurfaceTriangle& tri : surfaces.Triangles)
   {
     out << tri.Vertices[0] + 1 << " " << tri.Vertices[1] + 1 << " " << tri.Vertices[2] + 1 << " "
-        << tri.Surface << "\n";
+        << surfaces.Tags[tri.Surface - 1] << "\n";
   }
 }
 
@@ -64,6 +64,10 @@ bool WriteMeditMesh(const std::string& fileName,
   const std::vector<long long>& labelValues,
   std::string& error)
 {
+  if (!CheckTaggableLabels(mesh, labelValues, error))
+  {
+    return false;
+  }
   std::ofstream out(fileName);
   if (!out)
   {

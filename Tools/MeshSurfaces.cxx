@@ -50,6 +50,16 @@ int MaterialOf(const TetMesh& mesh, int tet)
 {
   return mesh.Material.empty() ? 0 : mesh.Material[tet];
 }
+
+int NumberOfMaterials(const TetMesh& mesh, const std::vector<long long>& labelValues)
+{
+  int count = static_cast<int>(labelValues.size());
+  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
+  {
+    count = std::max(count, MaterialOf(mesh, static_cast<int>(t)) + 1);
+  }
+  return count;
+}
 } // namespace
 
 long long MaterialLabel(const std::vector<long long>& labelValues, int m)
@@ -57,32 +67,56 @@ long long MaterialLabel(const std::vector<long long>& labelValues, int m)
   return m >= 0 && m < static_cast<int>(labelValues.size()) ? labelValues[m] : m;
 }
 
-std::vector<int> VolumeTags(const TetMesh& mesh, const std::vector<long long>& labelValues)
+bool CheckTaggableLabels(const TetMesh& mesh,
+  const std::vector<long long>& labelValues,
+  std::string& error)
 {
-  int numberOfMaterials = static_cast<int>(labelValues.size());
+  std::vector<bool> used(NumberOfMaterials(mesh, labelValues), false);
   for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
   {
-    numberOfMaterials = std::max(numberOfMaterials, MaterialOf(mesh, static_cast<int>(t)) + 1);
+    used[MaterialOf(mesh, static_cast<int>(t))] = true;
   }
-  bool labelsAreTags = static_cast<int>(labelValues.size()) == numberOfMaterials;
-  for (long long v : labelValues)
+  for (std::size_t m = 0; m < used.size(); ++m)
   {
-    labelsAreTags = labelsAreTags && v >= 1 && v <= std::numeric_limits<int>::max();
+    const long long label = MaterialLabel(labelValues, static_cast<int>(m));
+    if (used[m] && (label < 1 || label > MaximumTaggedLabel))
+    {
+      error = "label " + std::to_string(label) + " is outside 1.." +
+              std::to_string(MaximumTaggedLabel) + ": the facet tags (boundary L, interface " +
+              std::to_string(InterfaceTagBase) +
+              " * A + B) need labels in that range; relabel the image";
+      return false;
+    }
   }
-  std::vector<int> tags(numberOfMaterials);
-  for (int m = 0; m < numberOfMaterials; ++m)
+  return true;
+}
+
+std::vector<int> VolumeTags(const TetMesh& mesh, const std::vector<long long>& labelValues)
+{
+  std::vector<int> tags(NumberOfMaterials(mesh, labelValues));
+  for (std::size_t m = 0; m < tags.size(); ++m)
   {
-    tags[m] = labelsAreTags ? static_cast<int>(labelValues[m]) : m + 1;
+    tags[m] = static_cast<int>(MaterialLabel(labelValues, static_cast<int>(m)));
   }
   return tags;
 }
 
 MeshSurfaces ExtractSurfaces(const TetMesh& mesh, const std::vector<long long>& labelValues)
 {
-  // Key of a surface: (first material, second material or INT_MAX for the outside).
-  using SurfaceKey = std::pair<int, int>;
-  constexpr int outside = std::numeric_limits<int>::max();
-  std::vector<std::pair<SurfaceKey, std::array<int, 3>>> found;
+  // Key of a surface: (first label, second label or LLONG_MAX for the outside).
+  using SurfaceKey = std::pair<long long, long long>;
+  constexpr long long outside = std::numeric_limits<long long>::max();
+  struct Found
+  {
+    SurfaceKey Key;
+    std::array<int, 3> Vertices;
+    int Tet, Face;
+    bool operator<(const Found& o) const
+    {
+      return Key != o.Key ? Key < o.Key : Vertices < o.Vertices;
+    }
+  };
+  std::vector<Found> found;
   const auto faces = CollectFaces(mesh);
   for (std::size_t i = 0; i < faces.size();)
   {
@@ -93,17 +127,20 @@ MeshSurfaces ExtractSurfaces(const TetMesh& mesh, const std::vector<long long>& 
     }
     if (j - i == 1)
     {
+      const long long a = MaterialLabel(labelValues, MaterialOf(mesh, faces[i].Tet));
       found.push_back(
-        { { MaterialOf(mesh, faces[i].Tet), outside }, OrientedFace(mesh, faces[i]) });
+        { { a, outside }, OrientedFace(mesh, faces[i]), faces[i].Tet, faces[i].Face });
     }
     else if (j - i == 2)
     {
-      const int a = MaterialOf(mesh, faces[i].Tet), b = MaterialOf(mesh, faces[i + 1].Tet);
+      const long long a = MaterialLabel(labelValues, MaterialOf(mesh, faces[i].Tet));
+      const long long b = MaterialLabel(labelValues, MaterialOf(mesh, faces[i + 1].Tet));
       if (a != b)
       {
-        // Oriented outward from the smaller material: take that tet's own (outward) face.
+        // Oriented outward from the smaller label: take that tet's own (outward) face.
         const FaceRecord& from = a < b ? faces[i] : faces[i + 1];
-        found.push_back({ { std::min(a, b), std::max(a, b) }, OrientedFace(mesh, from) });
+        found.push_back(
+          { { std::min(a, b), std::max(a, b) }, OrientedFace(mesh, from), from.Tet, from.Face });
       }
     }
     i = j;
@@ -111,19 +148,25 @@ MeshSurfaces ExtractSurfaces(const TetMesh& mesh, const std::vector<long long>& 
   std::sort(found.begin(), found.end());
   MeshSurfaces surfaces;
   std::map<SurfaceKey, int> index;
-  for (const auto& [key, triangle] : found)
+  for (const Found& f : found)
   {
-    auto it = index.find(key);
+    auto it = index.find(f.Key);
     if (it == index.end())
     {
-      const std::string a = std::to_string(MaterialLabel(labelValues, key.first));
-      surfaces.Names.push_back(
-        key.second == outside
-          ? "boundary_" + a
-          : "interface_" + a + "_" + std::to_string(MaterialLabel(labelValues, key.second)));
-      it = index.emplace(key, static_cast<int>(surfaces.Names.size())).first;
+      const std::string a = std::to_string(f.Key.first);
+      if (f.Key.second == outside)
+      {
+        surfaces.Names.push_back("boundary_" + a);
+        surfaces.Tags.push_back(BoundaryTag(f.Key.first));
+      }
+      else
+      {
+        surfaces.Names.push_back("interface_" + a + "_" + std::to_string(f.Key.second));
+        surfaces.Tags.push_back(InterfaceTag(f.Key.first, f.Key.second));
+      }
+      it = index.emplace(f.Key, static_cast<int>(surfaces.Names.size())).first;
     }
-    surfaces.Triangles.push_back({ triangle, it->second });
+    surfaces.Triangles.push_back({ f.Vertices, it->second, f.Tet, f.Face });
   }
   return surfaces;
 }

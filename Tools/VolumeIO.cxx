@@ -1,9 +1,5 @@
 #include "VolumeIO.h"
 
-#include "GmshWriter.h"
-#include "MeditWriter.h"
-#include "MeshSurfaces.h"
-
 #include "Common/ArrayNames.h"
 
 #include <vtkCellData.h>
@@ -11,7 +7,6 @@
 #include <vtkDataSetReader.h>
 #include <vtkImageData.h>
 #include <vtkImageReader2.h>
-#include <vtkIntArray.h>
 #include <vtkMetaImageReader.h>
 #include <vtkNIFTIImageReader.h>
 #include <vtkNew.h>
@@ -19,14 +14,8 @@
 #include <vtkPointData.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLImageDataReader.h>
-#include <vtkXMLImageDataWriter.h>
 #include <vtkXMLUnstructuredGridReader.h>
-#include <vtkXMLUnstructuredGridWriter.h>
 #include <vtksys/SystemTools.hxx>
-
-#ifdef VOXELTET_HAS_EXODUS
-#include <vtkExodusIIWriter.h>
-#endif
 
 #include <algorithm>
 #include <cctype>
@@ -187,133 +176,4 @@ bool ReadInput(const std::string& path, InputData& input, std::string& error)
   return ReadImageFile(path, name, input, error);
 }
 
-OutputFormat OutputFormatOf(const std::string& path)
-{
-  const std::string name = LowerCase(path);
-  if (EndsWith(name, ".vti"))
-  {
-    return OutputFormat::ImageXML;
-  }
-  if (EndsWith(name, ".vtu"))
-  {
-    return OutputFormat::MeshXML;
-  }
-  if (EndsWith(name, ".msh"))
-  {
-    return OutputFormat::Gmsh;
-  }
-  if (EndsWith(name, ".mesh"))
-  {
-    return OutputFormat::Medit;
-  }
-#ifdef VOXELTET_HAS_EXODUS
-  if (EndsWith(name, ".exo") || EndsWith(name, ".e") || EndsWith(name, ".ex2"))
-  {
-    return OutputFormat::Exodus;
-  }
-#endif
-  return OutputFormat::Unknown;
-}
-
-bool IsMeshFormat(OutputFormat format)
-{
-  return format != OutputFormat::Unknown && format != OutputFormat::ImageXML;
-}
-
-std::string OutputFormatList()
-{
-#ifdef VOXELTET_HAS_EXODUS
-  return ".vtu, .msh (Gmsh 2.2), .mesh (Medit), .exo/.e/.ex2 (Exodus II); .vti for an image stage";
-#else
-  return ".vtu, .msh (Gmsh 2.2), .mesh (Medit); .vti for an image stage";
-#endif
-}
-
-bool WriteImage(const std::string& path, vtkImageData* image, std::string& error)
-{
-  vtkNew<vtkXMLImageDataWriter> writer;
-  writer->SetInputData(image);
-  writer->SetFileName(path.c_str());
-  writer->SetCompressorTypeToZLib();
-  if (writer->Write() != 1 || writer->GetErrorCode() != 0)
-  {
-    error = "cannot write '" + path + "'";
-    return false;
-  }
-  return true;
-}
-
-namespace
-{
-bool WriteXMLMesh(const std::string& path, vtkUnstructuredGrid* grid, std::string& error)
-{
-  vtkNew<vtkXMLUnstructuredGridWriter> writer;
-  writer->SetInputData(grid);
-  writer->SetFileName(path.c_str());
-  writer->SetCompressorTypeToZLib();
-  if (writer->Write() != 1 || writer->GetErrorCode() != 0)
-  {
-    error = "cannot write '" + path + "'";
-    return false;
-  }
-  return true;
-}
-
-#ifdef VOXELTET_HAS_EXODUS
-/// One element block per material: the writer takes the block of each cell from an int array.
-bool WriteExodusMesh(const std::string& path,
-  vtkUnstructuredGrid* grid,
-  const TetMesh& mesh,
-  const std::vector<long long>& labelValues,
-  std::string& error)
-{
-  vtkNew<vtkUnstructuredGrid> copy;
-  copy->ShallowCopy(grid);
-  const std::vector<int> tags = VolumeTags(mesh, labelValues);
-  vtkNew<vtkIntArray> blocks;
-  blocks->SetName("ElementBlockIds");
-  blocks->SetNumberOfValues(static_cast<vtkIdType>(mesh.Tets.size()));
-  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
-  {
-    blocks->SetValue(static_cast<vtkIdType>(t), tags[mesh.Material.empty() ? 0 : mesh.Material[t]]);
-  }
-  copy->GetCellData()->AddArray(blocks);
-  vtkNew<vtkExodusIIWriter> writer;
-  writer->SetInputData(copy);
-  writer->SetFileName(path.c_str());
-  writer->SetBlockIdArrayName("ElementBlockIds");
-  writer->WriteAllTimeStepsOff();
-  if (writer->Write() != 1 || writer->GetErrorCode() != 0)
-  {
-    error = "cannot write '" + path + "'";
-    return false;
-  }
-  return true;
-}
-#endif
-} // namespace
-
-bool WriteMesh(const std::string& path,
-  vtkUnstructuredGrid* grid,
-  const TetMesh& mesh,
-  const std::vector<long long>& labelValues,
-  std::string& error)
-{
-  switch (OutputFormatOf(path))
-  {
-    case OutputFormat::MeshXML:
-      return WriteXMLMesh(path, grid, error);
-    case OutputFormat::Gmsh:
-      return WriteGmshMesh(path, mesh, labelValues, error);
-    case OutputFormat::Medit:
-      return WriteMeditMesh(path, mesh, labelValues, error);
-#ifdef VOXELTET_HAS_EXODUS
-    case OutputFormat::Exodus:
-      return WriteExodusMesh(path, grid, mesh, labelValues, error);
-#endif
-    default:
-      error = "'" + path + "' is not a mesh format (" + OutputFormatList() + ")";
-      return false;
-  }
-}
 } // namespace voxeltet

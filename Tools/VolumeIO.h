@@ -1,4 +1,4 @@
-// File formats of the voxeltet tool: the volume readers (VTK's), and the mesh and image writers.
+// File formats of the voxeltet tool: the volume readers (VTK's). The writers: MeshOutput.h.
 #pragma once
 
 #include "Common/TetMesh.h"
@@ -26,27 +26,4 @@ struct InputData
 /// not exist, the format is unknown, or the reader fails or delivers no data.
 bool ReadInput(const std::string& path, InputData& input, std::string& error);
 
-/// The output formats, chosen by the file name's extension.
-enum class OutputFormat
-{
-  Unknown,
-  ImageXML, // .vti: the clustered image (after --stage density or clustering)
-  MeshXML,  // .vtu
-  Gmsh,     // .msh, version 2.2 ASCII (GmshWriter.h)
-  Medit,    // .mesh (MeditWriter.h)
-  Exodus    // .exo, .e, .ex2: Exodus II through vtkExodusIIWriter, one block per material
-};
-OutputFormat OutputFormatOf(const std::string& path);
-bool IsMeshFormat(OutputFormat format);
-/// The extensions this build writes, for --help.
-std::string OutputFormatList();
-
-bool WriteImage(const std::string& path, vtkImageData* image, std::string& error);
-/// Writes the mesh grid (.vtu, .exo: all its arrays) or the TetMesh (.msh, .mesh: points,
-/// tets, materials and the tagged boundary/interface surfaces).
-bool WriteMesh(const std::string& path,
-  vtkUnstructuredGrid* grid,
-  const TetMesh& mesh,
-  const std::vector<long long>& labelValues,
-  std::string& error);
 } // namespace voxeltet

@@ -7,6 +7,7 @@
 // 2 bad command line; 3 unreadable input.
 #include "CommandLine.h"
 #include "FilterOptions.h"
+#include "MeshOutput.h"
 #include "MeshReport.h"
 #include "Observers.h"
 #include "VolumeIO.h"
@@ -77,6 +78,7 @@ const StageInfo& Info(Stage s)
 struct Settings
 {
   std::vector<std::string> Outputs;
+  voxeltet::OutputOptions Output; // --scale, --surfaces (MeshOutput.h)
   std::string LabelArray;
   Stage LastStage = Stage::Optimizer;
   bool StageGiven = false;
@@ -161,6 +163,7 @@ void AddGeneralOptions(voxeltet::CommandLine& cli, Settings& s)
       s.Help = true;
       return true;
     } });
+  voxeltet::AddOutputOptions(cli, s.Output);
 }
 
 void AddDensityOptions(voxeltet::CommandLine& cli, vtkVoxelMedialAxisDensity* f)
@@ -314,17 +317,7 @@ bool ValidateOutputs(const Settings& s, bool meshInput, std::string& error)
     return false;
   }
   const bool makesMesh = meshInput || Info(s.LastStage).MakesMesh;
-  for (const std::string& out : s.Outputs)
-  {
-    if (voxeltet::IsMeshFormat(voxeltet::OutputFormatOf(out)) != makesMesh)
-    {
-      error = std::string("this run makes ") +
-              (makesMesh ? "a mesh: use .vtu, .msh, .mesh or .exo" : "an image: use .vti") +
-              ", not '" + out + "'";
-      return false;
-    }
-  }
-  return true;
+  return voxeltet::CheckOutputs(s.Outputs, s.Output, makesMesh, error);
 }
 
 /// Runs one filter with the progress bar; false when it reported an error or gave no data.
@@ -431,13 +424,25 @@ int FinishMesh(vtkUnstructuredGrid* grid, const Settings& s)
   int code = Success;
   for (const std::string& out : s.Outputs)
   {
-    if (!voxeltet::WriteMesh(out, grid, mesh, labelValues, error))
+    if (!voxeltet::WriteMesh(out, grid, mesh, labelValues, s.Output, error))
     {
       std::cerr << "voxeltet: " << error << "\n";
       code = Failed;
       continue;
     }
     std::cout << "wrote " << out << "\n";
+  }
+  if (!s.Output.Surfaces.empty())
+  {
+    if (voxeltet::WriteSurfaces(s.Output.Surfaces, mesh, labelValues, s.Output, error))
+    {
+      std::cout << "wrote " << s.Output.Surfaces << "\n";
+    }
+    else
+    {
+      std::cerr << "voxeltet: " << error << "\n";
+      code = Failed;
+    }
   }
   if (!validity.Valid())
   {

@@ -1,0 +1,240 @@
+#include "XdmfWriter.h"
+
+#include "MeshSurfaces.h"
+
+#include <hdf5.h>
+
+#include <cstdint>
+#include <fstream>
+
+namespace voxeltet
+{
+namespace
+{
+/// One HDF5 file, closed on scope exit.
+class HeavyData
+{
+public:
+  explicit HeavyData(const std::string& path)
+  {
+    this->File = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  }
+  ~HeavyData()
+  {
+    for (auto it = this->Groups.rbegin(); it != this->Groups.rend(); ++it)
+    {
+      H5Gclose(*it);
+    }
+    if (this->File >= 0)
+    {
+      H5Fclose(this->File);
+    }
+  }
+  HeavyData(const HeavyData&) = delete;
+  HeavyData& operator=(const HeavyData&) = delete;
+
+  hid_t Group(const char* name)
+  {
+    const hid_t g = H5Gcreate2(this->File, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (g >= 0)
+    {
+      this->Groups.push_back(g);
+    }
+    this->Ok = this->Ok && g >= 0;
+    return g;
+  }
+
+  /// A rows x columns dataset of type (H5T_NATIVE_*, stored as fileType).
+  void Write(hid_t group,
+    const char* name,
+    hid_t fileType,
+    hid_t memoryType,
+    const void* data,
+    std::size_t rows,
+    std::size_t columns)
+  {
+    if (!this->Ok)
+    {
+      return;
+    }
+    const hsize_t dims[2] = { rows, columns };
+    const hid_t space = H5Screate_simple(2, dims, nullptr);
+    const hid_t set =
+      H5Dcreate2(group, name, fileType, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    this->Ok = space >= 0 && set >= 0 &&
+               (rows == 0 || H5Dwrite(set, memoryType, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0);
+    if (set >= 0)
+    {
+      H5Dclose(set);
+    }
+    if (space >= 0)
+    {
+      H5Sclose(space);
+    }
+  }
+
+  hid_t File = -1;
+  bool Ok = true;
+
+private:
+  std::vector<hid_t> Groups;
+};
+
+std::string FileNameOf(const std::string& path)
+{
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+void WriteItem(std::ostream& out,
+  std::size_t rows,
+  std::size_t columns,
+  const char* type,
+  int precision,
+  const std::string& h5,
+  const char* dataset)
+{
+  out << "        <DataItem Dimensions=\"" << rows << " " << columns << "\" NumberType=\"" << type
+      << "\" Precision=\"" << precision << "\" Format=\"HDF\">" << h5 << ":" << dataset
+      << "</DataItem>\n";
+}
+
+void WriteTopology(std::ostream& out,
+  const char* type,
+  std::size_t cells,
+  int nodes,
+  const std::string& h5,
+  const char* dataset)
+{
+  out << "      <Topology TopologyType=\"" << type << "\" NumberOfElements=\"" << cells
+      << "\" NodesPerElement=\"" << nodes << "\">\n";
+  WriteItem(out, cells, static_cast<std::size_t>(nodes), "Int", 8, h5, dataset);
+  out << "      </Topology>\n";
+}
+
+void WriteGeometry(std::ostream& out, std::size_t points, const std::string& h5)
+{
+  out << "      <Geometry GeometryType=\"XYZ\">\n";
+  WriteItem(out, points, 3, "Float", 8, h5, "/Mesh/geometry");
+  out << "      </Geometry>\n";
+}
+
+void WriteAttribute(std::ostream& out,
+  const char* name,
+  std::size_t cells,
+  const std::string& h5,
+  const char* dataset)
+{
+  out << "      <Attribute Name=\"" << name << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n";
+  WriteItem(out, cells, 1, "Int", 4, h5, dataset);
+  out << "      </Attribute>\n";
+}
+} // namespace
+
+std::string XdmfHeavyDataPath(const std::string& xdmfFileName)
+{
+  const auto dot = xdmfFileName.find_last_of('.');
+  const auto slash = xdmfFileName.find_last_of('/');
+  const bool hasExtension = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  return (hasExtension ? xdmfFileName.substr(0, dot) : xdmfFileName) + ".h5";
+}
+
+bool WriteXdmfMesh(const std::string& fileName,
+  const TetMesh& mesh,
+  const std::vector<long long>& labelValues,
+  std::string& error)
+{
+  if (!CheckTaggableLabels(mesh, labelValues, error))
+  {
+    return false;
+  }
+  const MeshSurfaces surfaces = ExtractSurfaces(mesh, labelValues);
+  const std::vector<int> tags = VolumeTags(mesh, labelValues);
+  std::vector<double> points;
+  for (const Vec3& p : mesh.Points)
+  {
+    points.insert(points.end(), p.begin(), p.end());
+  }
+  std::vector<std::int64_t> tets;
+  std::vector<std::int32_t> cellTags;
+  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
+  {
+    tets.insert(tets.end(), mesh.Tets[t].begin(), mesh.Tets[t].end());
+    cellTags.push_back(tags[mesh.Material.empty() ? 0 : mesh.Material[t]]);
+  }
+  std::vector<std::int64_t> triangles;
+  std::vector<std::int32_t> facetTags;
+  for (const SurfaceTriangle& tri : surfaces.Triangles)
+  {
+    triangles.insert(triangles.end(), tri.Vertices.begin(), tri.Vertices.end());
+    facetTags.push_back(surfaces.Tags[tri.Surface - 1]);
+  }
+  const std::string h5Path = XdmfHeavyDataPath(fileName);
+  {
+    HeavyData h5(h5Path);
+    if (h5.File < 0)
+    {
+      error = "cannot create " + h5Path;
+      return false;
+    }
+    const hid_t meshGroup = h5.Group("/Mesh");
+    h5.Write(meshGroup,
+      "geometry",
+      H5T_IEEE_F64LE,
+      H5T_NATIVE_DOUBLE,
+      points.data(),
+      mesh.Points.size(),
+      3);
+    h5.Write(
+      meshGroup, "topology", H5T_STD_I64LE, H5T_NATIVE_INT64, tets.data(), mesh.Tets.size(), 4);
+    const hid_t cellGroup = h5.Group("/CellTags");
+    h5.Write(
+      cellGroup, "values", H5T_STD_I32LE, H5T_NATIVE_INT32, cellTags.data(), cellTags.size(), 1);
+    const hid_t facetGroup = h5.Group("/FacetTags");
+    h5.Write(facetGroup,
+      "topology",
+      H5T_STD_I64LE,
+      H5T_NATIVE_INT64,
+      triangles.data(),
+      facetTags.size(),
+      3);
+    h5.Write(
+      facetGroup, "values", H5T_STD_I32LE, H5T_NATIVE_INT32, facetTags.data(), facetTags.size(), 1);
+    if (!h5.Ok)
+    {
+      error = "error while writing " + h5Path;
+      return false;
+    }
+  }
+  std::ofstream out(fileName);
+  if (!out)
+  {
+    error = "cannot open " + fileName + " for writing";
+    return false;
+  }
+  const std::string h5 = FileNameOf(h5Path);
+  out << "<?xml version=\"1.0\"?>\n<!-- Written by voxeltet. Facet tags: boundary of label L = "
+         "L, interface of labels A < B = "
+      << InterfaceTagBase << " * A + B. -->\n"
+      << "<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n  <Domain>\n";
+  out << "    <Grid Name=\"mesh\" GridType=\"Uniform\">\n";
+  WriteTopology(out, "Tetrahedron", mesh.Tets.size(), 4, h5, "/Mesh/topology");
+  WriteGeometry(out, mesh.Points.size(), h5);
+  out << "    </Grid>\n    <Grid Name=\"cell_tags\" GridType=\"Uniform\">\n";
+  WriteTopology(out, "Tetrahedron", mesh.Tets.size(), 4, h5, "/Mesh/topology");
+  WriteGeometry(out, mesh.Points.size(), h5);
+  WriteAttribute(out, "cell_tags", cellTags.size(), h5, "/CellTags/values");
+  out << "    </Grid>\n    <Grid Name=\"facet_tags\" GridType=\"Uniform\">\n";
+  WriteTopology(out, "Triangle", facetTags.size(), 3, h5, "/FacetTags/topology");
+  WriteGeometry(out, mesh.Points.size(), h5);
+  WriteAttribute(out, "facet_tags", facetTags.size(), h5, "/FacetTags/values");
+  out << "    </Grid>\n  </Domain>\n</Xdmf>\n";
+  out.flush();
+  if (!out)
+  {
+    error = "error while writing " + fileName;
+    return false;
+  }
+  return true;
+}
+} // namespace voxeltet
