@@ -1,6 +1,6 @@
 """voxeltet's help, exit codes and messages: --help lists every filter parameter with the
 filter's own default; bad command lines exit 2, unreadable inputs 3, failed meshing or
-unwritable outputs 1; -n above the voxel count is clamped with a warning. Bad input files
+unwritable outputs 2 (checked before the meshing); -n above the voxel count is clamped with a warning. Bad input files
 (issue 11), written broken here: every one exits 3 with a one-line message that says what is
 wrong, before anything is meshed (never a crash, a hang or a silent wrong result)."""
 import gzip
@@ -88,9 +88,9 @@ expect([vti, "one.vti", "-o", good_out], 2, "more than one INPUT", "two inputs")
 
 # -n above the number of domain voxels (16^3 = 4096 voxels): clamped, with a warning.
 expect([vti, "-n", "100000", "-q", "-o", good_out], 0, "clamped", "-n too large")
-# An unwritable output and an empty domain are failures (exit 1).
+# An unwritable output is a bad command line, found before the meshing (exit 2).
 expect([vti, "-n", "50", "-q", "-o", os.path.join(folder, "no", "such", "dir", "o.vtu")]
-      , 1, "cannot write", "unwritable output")
+      , 2, "cannot write", "unwritable output")
 expect([vti, "-n", "50", "-q", "--background-label", "7", "--use-iso-value", "on",
         "--iso-value", "1000", "-o", good_out], 3, "the domain is empty",
        "an empty domain (iso-value above every value)")
