@@ -39,5 +39,16 @@ constexpr const char* DualAgreement = "DualAgreement"; // tets whose clusters me
 constexpr const char* DualCoverage = "DualCoverage";   // such quadruples that are tets
 constexpr const char* MisplacedVoxelFraction = "MisplacedVoxelFraction";
 constexpr const char* FallbackRepairs = "FallbackRepairs"; // pinched stars fixed by the fallback
+constexpr const char* DroppedSites = "DroppedSites";       // sites the repair left out
+// Field data of a mesh against its image (Common/Misclassification, MeasureLabelAgreement).
+constexpr const char* Misclassification = "Misclassification";   // foreground wrong or in no tet
+constexpr const char* BackgroundFraction = "BackgroundFraction"; // background in tets / foreground
+constexpr const char* MedianVolumeError = "MedianVolumeError";   // median |per-label error|
+// Per label (one tuple per label of the image, in ascending label order).
+constexpr const char* LabelValue = "LabelValue";             // the original label
+constexpr const char* LabelVoxelVolume = "LabelVoxelVolume"; // its voxels x voxel volume
+constexpr const char* LabelMeshVolume = "LabelMeshVolume";   // volume of its tets
+constexpr const char* LabelVolumeError = "LabelVolumeError"; // mesh / voxel volume - 1
+constexpr const char* LabelVoxelsRight = "LabelVoxelsRight"; // fraction of its voxels in its tets
 } // namespace ArrayNames
 } // namespace voxeltet

@@ -124,23 +124,67 @@ void CopyCounts(const dual::RepairCounts& counts, DualStatistics& st)
   st.RelabelledTets = counts.RelabelledTets;
   st.LocalRepairs = counts.LocalRepairs;
   st.FallbackRepairs = counts.FallbackRepairs;
+  st.SettledStars = counts.SettledStars;
+  st.ClearedStars = counts.ClearedStars;
   st.RescuedSites = counts.RescuedSites;
 }
 
-TetMesh ExtractMesh(const dual::CellComplex& complex, const std::vector<std::int32_t>& labels)
+// The labelled cells; the vertices no labelled cell uses (left out by the repair's last resort)
+// are dropped and the others renumbered in order. siteOfVertex: per output vertex, its site.
+TetMesh ExtractMesh(const dual::CellComplex& complex,
+  const std::vector<std::int32_t>& labels,
+  std::vector<int>& siteOfVertex)
 {
-  TetMesh mesh;
-  mesh.Points = complex.Points;
+  const int nv = complex.NumberOfVertices();
+  std::vector<int> index(nv, -1);
   for (int c = 0; c < complex.NumberOfCells(); ++c)
   {
     if (labels[c] >= 0)
     {
-      mesh.Tets.push_back(complex.Cells[c]);
+      for (int v : complex.Cells[c])
+      {
+        index[v] = 0;
+      }
+    }
+  }
+  TetMesh mesh;
+  siteOfVertex.clear();
+  for (int v = 0; v < nv; ++v)
+  {
+    if (index[v] == 0)
+    {
+      index[v] = static_cast<int>(siteOfVertex.size());
+      siteOfVertex.push_back(v);
+      mesh.Points.push_back(complex.Points[v]);
+    }
+  }
+  for (int c = 0; c < complex.NumberOfCells(); ++c)
+  {
+    if (labels[c] >= 0)
+    {
+      const auto& v = complex.Cells[c];
+      mesh.Tets.push_back({ index[v[0]], index[v[1]], index[v[2]], index[v[3]] });
       mesh.Material.push_back(labels[c]);
     }
   }
   return mesh;
 }
+
+// Labels listed in a warning: the first few, then how many more.
+std::string LabelList(const LabelGrid& grid, const std::vector<std::int32_t>& materials)
+{
+  std::ostringstream out;
+  for (std::size_t i = 0; i < materials.size() && i < 8; ++i)
+  {
+    out << (i ? ", " : "") << grid.LabelValues[materials[i]];
+  }
+  if (materials.size() > 8)
+  {
+    out << " and " << materials.size() - 8 << " more";
+  }
+  return out.str();
+}
+
 } // namespace
 
 DualTetrahedralizer::DualTetrahedralizer(const DualParameters& parameters)
@@ -280,19 +324,21 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   CopyCounts(counts, st);
   if (counts.FallbackRepairs > 0)
   {
-    warnings << counts.FallbackRepairs
-             << " pinched vertices needed the fallback repair (a material grew there); ";
+    warnings << counts.FallbackRepairs << " pinched vertices needed the fallback repair ("
+             << counts.SettledStars << " stars settled at their least voxel cost, "
+             << counts.ClearedStars << " cleared to the background); ";
   }
 
   // 4. The mesh, then the figures: voxel agreement, volumes, agreement with the discrete dual.
   progress.Report(0.8, "Measuring");
-  result.Mesh = ExtractMesh(complex, labels);
-  result.VertexClasses.resize(sites.size());
-  std::transform(sites.begin(),
-    sites.end(),
+  result.Mesh = ExtractMesh(complex, labels, result.SiteOfVertex);
+  result.VertexClasses.resize(result.SiteOfVertex.size());
+  std::transform(result.SiteOfVertex.begin(),
+    result.SiteOfVertex.end(),
     result.VertexClasses.begin(),
-    [](const ClusterSite& s) { return s.Class; });
-  MeasureVoxels(grid, coverage, labels, result);
+    [&sites](int s) { return sites[s].Class; });
+  MeasureVoxels(grid, result);
+  Warn(grid, clusters.Material, result, warnings);
   if (Parameters.ComputeDualAgreement)
   {
     MeasureDual(grid, clusterId, result);
@@ -304,47 +350,91 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   return result;
 }
 
-void DualTetrahedralizer::MeasureVoxels(const LabelGrid& grid,
-  const dual::CellCoverage& coverage,
-  const std::vector<std::int32_t>& labels,
-  DualResult& result) const
+void DualTetrahedralizer::MeasureVoxels(const LabelGrid& grid, DualResult& result) const
+{
+  DualStatistics& st = result.Statistics;
+  st.Agreement = MeasureLabelAgreement(grid, result.Mesh, Parameters.NumberOfThreads);
+  const MeshLabelAgreement& a = st.Agreement;
+  st.DomainVoxels = a.ForegroundVoxels;
+  st.MisplacedVoxels = a.MisclassifiedVoxels + a.BackgroundVoxelsInTets;
+  st.MisplacedVoxelFraction =
+    st.DomainVoxels > 0 ? static_cast<double>(st.MisplacedVoxels) / st.DomainVoxels : 0.0;
+  st.MaterialVolume.resize(a.Labels.size());
+  st.VoxelVolume.resize(a.Labels.size());
+  for (std::size_t m = 0; m < a.Labels.size(); ++m)
+  {
+    st.MaterialVolume[m] = a.Labels[m].MeshVolume;
+    st.VoxelVolume[m] = a.Labels[m].VoxelVolume;
+  }
+}
+
+void DualTetrahedralizer::Warn(const LabelGrid& grid,
+  const std::vector<std::int32_t>& siteMaterial,
+  DualResult& result,
+  std::ostringstream& warnings) const
 {
   DualStatistics& st = result.Statistics;
   const int materials = grid.NumberOfMaterials();
-  st.MaterialVolume.assign(materials, 0.0);
-  st.VoxelVolume.assign(materials, 0.0);
-  st.DomainVoxels = 0;
-  for (std::int32_t m : grid.Material)
+  std::vector<int> sitesOf(materials, 0), droppedOf(materials, 0);
+  for (std::int32_t m : siteMaterial)
   {
-    if (m >= 0)
+    ++sitesOf[m];
+  }
+  std::vector<char> used(siteMaterial.size(), 0);
+  for (int s : result.SiteOfVertex)
+  {
+    used[s] = 1;
+  }
+  std::vector<std::int32_t> droppedMaterials;
+  for (std::size_t s = 0; s < used.size(); ++s)
+  {
+    if (!used[s])
     {
-      ++st.DomainVoxels;
-      st.VoxelVolume[m] += grid.Geometry.VoxelVolume();
+      ++st.DroppedSites;
+      if (droppedOf[siteMaterial[s]]++ == 0)
+      {
+        droppedMaterials.push_back(siteMaterial[s]);
+      }
     }
   }
-  long long wrongInTets = 0, domainInTets = 0;
-  for (std::size_t c = 0; c < labels.size(); ++c)
+  std::sort(droppedMaterials.begin(), droppedMaterials.end());
+  if (st.DroppedSites > 0)
   {
-    if (labels[c] < 0)
+    warnings << st.DroppedSites
+             << " sites could not be vertices of a manifold mesh and were left out (labels "
+             << LabelList(grid, droppedMaterials) << "); ";
+  }
+  // Labels whose sites made no tet, and labels far off their voxel volume.
+  std::vector<std::int32_t> off;
+  std::ostringstream offText;
+  for (int m = 0; m < materials; ++m)
+  {
+    const LabelAgreement& a = st.Agreement.Labels[m];
+    if (sitesOf[m] > 0 && a.MeshVolume <= 0)
     {
-      continue;
+      st.VanishedMaterials.push_back(m);
     }
-    for (const dual::LabelCount& lc : coverage.Histograms[c])
+    else if (a.VoxelVolume > 0 && (a.MeshVolume > VolumeWarningFactor * a.VoxelVolume ||
+                                    a.MeshVolume * VolumeWarningFactor < a.VoxelVolume))
     {
-      wrongInTets += lc.Label != labels[c] ? lc.Count : 0;
-      domainInTets += lc.Label >= 0 ? lc.Count : 0;
+      if (off.size() < 8)
+      {
+        offText << (off.empty() ? "" : ", ") << grid.LabelValues[m] << " (" << a.MeshVolume
+                << " against " << a.VoxelVolume << ")";
+      }
+      off.push_back(m);
     }
   }
-  const long long uncovered = std::max(0LL, static_cast<long long>(st.DomainVoxels) - domainInTets);
-  st.MisplacedVoxels = static_cast<std::size_t>(wrongInTets + uncovered);
-  st.MisplacedVoxelFraction =
-    st.DomainVoxels > 0 ? static_cast<double>(st.MisplacedVoxels) / st.DomainVoxels : 0.0;
-  const TetMesh& mesh = result.Mesh;
-  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
+  if (!st.VanishedMaterials.empty())
   {
-    const auto& v = mesh.Tets[t];
-    st.MaterialVolume[mesh.Material[t]] +=
-      SignedVolume(mesh.Points[v[0]], mesh.Points[v[1]], mesh.Points[v[2]], mesh.Points[v[3]]);
+    warnings << "labels " << LabelList(grid, st.VanishedMaterials)
+             << " have sites but no tet in the mesh (too thin for this vertex count); ";
+  }
+  if (!off.empty())
+  {
+    warnings << off.size() << " labels have a mesh volume off their voxel volume by more than a "
+             << "factor " << VolumeWarningFactor << ": " << offText.str()
+             << (off.size() > 8 ? " and more" : "") << "; ";
   }
 }
 

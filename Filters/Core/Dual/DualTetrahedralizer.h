@@ -5,11 +5,13 @@
 
 #include "Clustering/DiscreteCVD.h"
 #include "Common/LabelGrid.h"
+#include "Common/Misclassification.h"
 #include "Common/Progress.h"
 #include "Common/TetMesh.h"
 
 #include <cstddef>
 #include <cstdint>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,10 @@ namespace dual
 {
 struct CellCoverage;
 }
+
+/// A label whose mesh volume is above this factor times its voxel volume, or below its inverse,
+/// is named in a warning.
+constexpr double VolumeWarningFactor = 1.5;
 
 struct DualParameters
 {
@@ -43,6 +49,8 @@ struct DualStatistics
   std::size_t RelabelledTets = 0;        // label changes made by the manifold repair
   std::size_t LocalRepairs = 0;          // pinched vertex stars fixed by a least-cost relabelling
   std::size_t FallbackRepairs = 0;       // pinched stars fixed by the fallback (should be 0)
+  std::size_t SettledStars = 0;          // of them: settled at the least voxel cost
+  std::size_t ClearedStars = 0;          // of them: cleared to the background (last resort)
   std::size_t RescuedSites = 0;          // sites whose tets were all background, given one tet
   std::size_t PeeledSlivers = 0;         // flat boundary tets dropped (BoundarySliverAngle)
   std::size_t MovedDuplicateSites = 0;   // sites equal to an earlier one, nudged to stay a vertex
@@ -51,21 +59,28 @@ struct DualStatistics
   std::size_t TetsInDual = 0;            // output tets whose 4 clusters form a dual quadruple
   double DualAgreement = 0;              // TetsInDual / output tets
   double DualCoverage = 0;               // dual quadruples present as output tets / DualQuadruples
-  std::size_t DomainVoxels = 0;
+  /// The output against the image (Common/Misclassification: one measure for every stage).
+  MeshLabelAgreement Agreement;
+  std::size_t DomainVoxels = 0;       // Agreement.ForegroundVoxels
   std::size_t MisplacedVoxels = 0;    // domain voxels in no tet or a tet of another material, plus
-                                      // background voxels inside a tet
+                                      // background voxels inside a tet (from Agreement)
   double MisplacedVoxelFraction = 0;  // MisplacedVoxels / DomainVoxels
   std::vector<double> MaterialVolume; // per material: volume of its tets (world units)
   std::vector<double> VoxelVolume;    // per material: number of voxels x voxel volume
+  std::size_t DroppedSites = 0;       // sites left out of the mesh (no tet could hold them)
+  std::vector<std::int32_t> VanishedMaterials; // materials with sites but no tet in the mesh
   // Wall-clock seconds of the steps (for the benchmark): Delaunay, label vote, repair, figures.
   double TriangulationSeconds = 0, LabellingSeconds = 0, RepairSeconds = 0, MeasureSeconds = 0;
 };
 
 struct DualResult
 {
-  /// Vertex i is site i (cluster i): Points.size() == number of sites.
+  /// Vertex i is site SiteOfVertex[i]; every site is a vertex unless the manifold repair's last
+  /// resort had to leave some out (Statistics.DroppedSites, with a warning).
   TetMesh Mesh;
   std::vector<VertexClass> VertexClasses; // per vertex, from the site
+  /// Per vertex: its site (cluster). The identity unless sites were left out (DroppedSites).
+  std::vector<int> SiteOfVertex;
   DualStatistics Statistics;
   StopReason Reason = StopReason::Converged;
   std::string Message; // the error, or warnings (moved sites, fallback repairs)
@@ -87,10 +102,11 @@ private:
     const std::vector<std::int32_t>& clusterId,
     const std::vector<ClusterSite>& sites,
     std::string& error) const;
-  void MeasureVoxels(const LabelGrid& grid,
-    const dual::CellCoverage& coverage,
-    const std::vector<std::int32_t>& labels,
-    DualResult& result) const;
+  void MeasureVoxels(const LabelGrid& grid, DualResult& result) const;
+  void Warn(const LabelGrid& grid,
+    const std::vector<std::int32_t>& siteMaterial,
+    DualResult& result,
+    std::ostringstream& warnings) const;
   void MeasureDual(const LabelGrid& grid,
     const std::vector<std::int32_t>& clusterId,
     DualResult& result) const;

@@ -48,13 +48,14 @@ RepairOutcome ManifoldRepair::Run(Progress& progress, double from, double to, Re
   }
   Visits.assign(nv, 0);
   TimesChanged.assign(Complex.NumberOfCells(), 0);
+  Frozen.assign(Complex.NumberOfCells(), 0);
   Queued.assign(nv, 0);
   for (int v = 0; v < nv; ++v)
   {
     Enqueue(v);
   }
   // Two rounds: the queue empties only when every vertex was good after its last change; the
-  // verification pass is the independent check, and sends any survivor to the fallback.
+  // verification pass is the independent check, and sends any survivor to the last resort.
   for (int round = 0; round < 2; ++round)
   {
     if (!ProcessQueue(progress, from, to, counts))
@@ -65,7 +66,7 @@ RepairOutcome ManifoldRepair::Run(Progress& progress, double from, double to, Re
     {
       if (!IsVertexGood(v))
       {
-        Fallback = true;
+        RemovalOnly = true;
         Enqueue(v);
       }
     }
@@ -122,7 +123,7 @@ std::size_t ManifoldRepair::PeelBoundarySlivers(double maximumAngle)
       --Usage[u];
     }
     const auto& v = Complex.Cells[c];
-    if (std::all_of(v.begin(), v.end(), [this](int u) { return IsVertexGood(u); }))
+    if (std::all_of(v.begin(), v.end(), [this](int u) { return Usage[u] > 0 && IsVertexGood(u); }))
     {
       ++peeled;
       for (int n : Complex.Neighbors[c])
@@ -290,7 +291,7 @@ bool ManifoldRepair::IsVertexGood(int v)
 {
   if (Usage[v] == 0)
   {
-    return false;
+    return RemovalOnly; // left out of the mesh in the last resort, else it must be rescued
   }
   if (HasUniformStar(v))
   {
@@ -308,6 +309,10 @@ void ManifoldRepair::ProcessVertex(int v, RepairCounts& counts)
   {
     if (Usage[v] == 0)
     {
+      if (RemovalOnly)
+      {
+        return; // the site is left out of the mesh
+      }
       Rescue(v, counts);
     }
     if (HasUniformStar(v))
@@ -320,26 +325,32 @@ void ManifoldRepair::ProcessVertex(int v, RepairCounts& counts)
     {
       return;
     }
-    if (Fallback)
+    if (RemovalOnly)
     {
-      RepairByFilling(star, counts);
-      continue;
+      Clear(star, pinched, counts);
     }
-    RepairLocally(star, pinched, counts);
-    if (++Visits[v] > MaximumVisits)
+    else if (Visits[v] >= MaximumVisits)
     {
-      Fallback = true; // from now on only monotone fills: the repair terminates
+      // The local repairs here keep undoing each other: settle the star once, at the least
+      // voxel cost, and freeze what changed (each settlement freezes a cell: they terminate).
+      RemovalOnly = !Settle(star, pinched, counts);
+    }
+    else
+    {
+      RepairLocally(star, pinched, counts);
+      ++Visits[v];
     }
   }
 }
 
-// A site whose cells were all background gets the cell of its star that holds most voxels of
-// its cluster's material (paper: every site is a vertex).
+// A site whose cells were all background gets the cell of its star that costs the fewest
+// voxels to give to its cluster's material (paper: every site is a vertex), the smallest such
+// cell on a tie: a flat cell on the boundary rather than one reaching into the background.
 void ManifoldRepair::Rescue(int v, RepairCounts& counts)
 {
   const std::int32_t material = SiteMaterial[v];
   int best = -1;
-  long long bestScore = -1;
+  double bestCost = 0, bestVolume = 0;
   for (int k = Complex.StarOffsets[v]; k < Complex.StarOffsets[v + 1]; ++k)
   {
     const int c = Complex.StarCells[k];
@@ -347,16 +358,15 @@ void ManifoldRepair::Rescue(int v, RepairCounts& counts)
     {
       continue;
     }
-    long long domain = 0;
-    for (const LabelCount& lc : Coverage.Histograms[c])
-    {
-      domain += lc.Label >= 0 ? lc.Count : 0;
-    }
-    const long long score = (static_cast<long long>(Coverage.CountOf(c, material)) << 32) + domain;
-    if (score > bestScore)
+    const double cost = RelabelCost(c, Labels[c], material);
+    const auto& t = Complex.Cells[c];
+    const auto& p = Complex.Points;
+    const double volume = SignedVolume(p[t[0]], p[t[1]], p[t[2]], p[t[3]]);
+    if (best < 0 || cost < bestCost || (cost == bestCost && volume < bestVolume))
     {
       best = c;
-      bestScore = score;
+      bestCost = cost;
+      bestVolume = volume;
     }
   }
   if (best < 0)
@@ -404,7 +414,7 @@ void ManifoldRepair::RepairLocally(const Star& star, std::int32_t m, RepairCount
   // test only guards the invariant.
   if (!best)
   {
-    Fallback = true;
+    RemovalOnly = true;
     return;
   }
   Apply(best->Changes, counts);
@@ -576,24 +586,163 @@ double ManifoldRepair::RelabelCost(int cell, std::int32_t from, std::int32_t to)
          RepeatPenalty * TimesChanged[cell];
 }
 
-// Fallback: the whole finite star takes its highest material index. Labels only go up in this
-// order, so the fallback terminates; it trades accuracy for validity and is counted.
-void ManifoldRepair::RepairByFilling(const Star& star, RepairCounts& counts)
+// Options that only drop cells of the star to the background: keep one component of m and drop
+// the others, drop every cell of m, drop every labelled cell (v is then left out: always fixes v).
+std::vector<ManifoldRepair::Option> ManifoldRepair::RemovalOptions(const Star& star,
+  std::int32_t m) const
 {
-  std::int32_t top = Outside;
-  for (int c : star.Cells)
+  const std::size_t n = star.Cells.size();
+  std::vector<char> inM(n);
+  for (std::size_t s = 0; s < n; ++s)
   {
-    top = std::max(top, Labels[c]);
+    inM[s] = star.Labels[s] == m;
   }
-  std::vector<Change> changes;
-  for (int c : star.Cells)
+  std::vector<int> comp;
+  const int k = Components(star, inM, comp);
+  std::vector<Option> options(k + 2);
+  for (std::size_t s = 0; s < n; ++s)
   {
-    if (!Complex.IsInfinite(c) && Labels[c] != top)
+    const int c = star.Cells[s];
+    const std::int32_t label = star.Labels[s];
+    if (label < 0)
     {
-      changes.push_back({ c, top });
+      continue;
+    }
+    const double cost = Coverage.CountOf(c, label) - Coverage.CountOf(c, Outside) + ChangePenalty;
+    auto drop = [&](Option& o)
+    {
+      o.Changes.push_back({ c, Outside });
+      o.Cost += cost;
+    };
+    if (label == m)
+    {
+      for (int K = 0; K < k; ++K)
+      {
+        if (comp[s] != K)
+        {
+          drop(options[K]);
+        }
+      }
+      drop(options[k]);
+    }
+    drop(options[k + 1]);
+  }
+  return options;
+}
+
+// Whether applying the option would leave a vertex with no labelled cell.
+bool ManifoldRepair::Strands(const Option& option) const
+{
+  std::vector<std::pair<int, int>> delta; // vertex, change of its usage
+  for (const Change& ch : option.Changes)
+  {
+    const int d = (ch.Label >= 0 ? 1 : 0) - (Labels[ch.Cell] >= 0 ? 1 : 0);
+    for (int u : Complex.Cells[ch.Cell])
+    {
+      if (u < 0 || d == 0)
+      {
+        continue;
+      }
+      auto it = std::find_if(
+        delta.begin(), delta.end(), [u](const std::pair<int, int>& e) { return e.first == u; });
+      if (it == delta.end())
+      {
+        delta.push_back({ u, d });
+      }
+      else
+      {
+        it->second += d;
+      }
     }
   }
-  Apply(changes, counts);
+  return std::any_of(delta.begin(),
+    delta.end(),
+    [this](const std::pair<int, int>& e) { return Usage[e.first] + e.second <= 0; });
+}
+
+// Whether applying the option leaves every material manifold at the star's vertex.
+bool ManifoldRepair::FixesVertex(const Star& star, const Option& option) const
+{
+  Star after = star;
+  for (const Change& ch : option.Changes)
+  {
+    const auto at = std::lower_bound(after.Cells.begin(), after.Cells.end(), ch.Cell);
+    after.Labels[at - after.Cells.begin()] = ch.Label;
+  }
+  return FirstPinchedMaterial(after) == Outside;
+}
+
+// A star the local repairs could not settle: the cheapest in voxels of giving the whole finite
+// star one of its materials or dropping cells to the background, among the options that fix v,
+// leave every vertex a labelled cell and change no frozen cell. A large background cell costs its
+// voxels, so it is filled only when every removal costs more material voxels. Returns false when no
+// option is left.
+bool ManifoldRepair::Settle(const Star& star, std::int32_t m, RepairCounts& counts)
+{
+  std::vector<Option> options = RemovalOptions(star, m);
+  std::vector<std::int32_t> materials;
+  for (std::int32_t label : star.Labels)
+  {
+    if (label >= 0 && std::find(materials.begin(), materials.end(), label) == materials.end())
+    {
+      materials.push_back(label);
+    }
+  }
+  for (std::int32_t fill : materials)
+  {
+    Option o;
+    for (std::size_t s = 0; s < star.Cells.size(); ++s)
+    {
+      const int c = star.Cells[s];
+      if (!Complex.IsInfinite(c) && star.Labels[s] != fill)
+      {
+        o.Changes.push_back({ c, fill });
+        o.Cost += Coverage.CountOf(c, star.Labels[s]) - Coverage.CountOf(c, fill) + ChangePenalty;
+      }
+    }
+    options.push_back(o);
+  }
+  const Option* best = nullptr;
+  for (const Option& o : options)
+  {
+    const bool frozen = std::any_of(
+      o.Changes.begin(), o.Changes.end(), [this](const Change& ch) { return Frozen[ch.Cell]; });
+    if (!o.Changes.empty() && !frozen && (!best || o.Cost < best->Cost) && !Strands(o) &&
+        FixesVertex(star, o))
+    {
+      best = &o;
+    }
+  }
+  if (!best)
+  {
+    return false;
+  }
+  Apply(best->Changes, counts);
+  for (const Change& ch : best->Changes)
+  {
+    Frozen[ch.Cell] = 1;
+  }
+  ++counts.SettledStars;
+  ++counts.FallbackRepairs;
+  return true;
+}
+
+// The last resort: only labelled cells dropped to the background, the cheapest option that fixes
+// v. The number of labelled cells only decreases, so it terminates; a vertex left with no
+// labelled cell is left out of the mesh.
+void ManifoldRepair::Clear(const Star& star, std::int32_t m, RepairCounts& counts)
+{
+  const std::vector<Option> options = RemovalOptions(star, m);
+  const Option* best = &options.back(); // every labelled cell dropped: always fixes v
+  for (const Option& o : options)
+  {
+    if (!o.Changes.empty() && o.Cost < best->Cost && FixesVertex(star, o))
+    {
+      best = &o;
+    }
+  }
+  Apply(best->Changes, counts);
+  ++counts.ClearedStars;
   ++counts.FallbackRepairs;
 }
 

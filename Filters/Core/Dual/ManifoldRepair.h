@@ -24,14 +24,16 @@ enum class RepairOutcome
 {
   Done,
   Aborted,
-  Failed // a vertex is still pinched after the fallback: never expected, reported if it happens
+  Failed // a vertex is still pinched after the last resort: never expected, reported if so
 };
 
 struct RepairCounts
 {
   std::size_t RelabelledTets = 0;
   std::size_t LocalRepairs = 0;
-  std::size_t FallbackRepairs = 0;
+  std::size_t FallbackRepairs = 0; // SettledStars + ClearedStars
+  std::size_t SettledStars = 0;    // stars given their cheapest uniform or removal relabelling
+  std::size_t ClearedStars = 0;    // stars fixed by removals only (the terminating last resort)
   std::size_t RescuedSites = 0;
 };
 
@@ -45,12 +47,16 @@ public:
     const std::vector<std::int32_t>& siteMaterial,
     int maximumVisits,
     std::vector<std::int32_t>& labels);
-  /// Reports progress in [from, to] of the stage.
+  /// Reports progress in [from, to] of the stage. Every material is then manifold at every
+  /// vertex; a vertex left without a labelled cell (Usage 0, see IsUsed) happens only when the
+  /// removal-only last resort was needed: it is to be left out of the mesh.
   RepairOutcome Run(Progress& progress, double from, double to, RepairCounts& counts);
   /// After Run: drops the flat tets lying on the domain boundary (minimal dihedral angle below
   /// maximumAngle degrees, no more voxels of their material than of the background) when the
   /// boundary stays manifold and every vertex stays used. Returns how many were dropped.
   std::size_t PeelBoundarySlivers(double maximumAngle);
+  /// After Run: whether vertex v is a vertex of a labelled cell.
+  bool IsUsed(int v) const { return Usage[v] > 0; }
 
 private:
   struct Star
@@ -82,7 +88,11 @@ private:
   void ProcessVertex(int v, RepairCounts& counts);
   void Rescue(int v, RepairCounts& counts);
   void RepairLocally(const Star& star, std::int32_t m, RepairCounts& counts);
-  void RepairByFilling(const Star& star, RepairCounts& counts);
+  bool Settle(const Star& star, std::int32_t m, RepairCounts& counts);
+  void Clear(const Star& star, std::int32_t m, RepairCounts& counts);
+  std::vector<Option> RemovalOptions(const Star& star, std::int32_t m) const;
+  bool FixesVertex(const Star& star, const Option& option) const;
+  bool Strands(const Option& option) const;
   Option KeepAndFill(const Star& star, std::int32_t m, const std::vector<char>& keep);
   void AddRemoval(Option& option, int cell, std::int32_t m, std::vector<std::pair<int, int>>& lost);
   std::int32_t AlternativeLabel(int cell, std::int32_t m, bool allowOutside) const;
@@ -100,9 +110,10 @@ private:
   std::vector<int> Usage;        // per vertex: incident cells with a material
   std::vector<int> Visits;       // per vertex: local repairs made there
   std::vector<int> TimesChanged; // per cell: label changes so far
+  std::vector<char> Frozen;      // per cell: set by a settlement, never settled again
   std::vector<char> Queued;
   std::deque<int> Queue;
-  bool Fallback = false;
+  bool RemovalOnly = false; // the last resort: only labelled -> background changes, terminates
 };
 } // namespace dual
 } // namespace voxeltet
