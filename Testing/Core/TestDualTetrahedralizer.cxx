@@ -547,3 +547,111 @@ TEST(DualTetrahedralizer, RandomBlobVolumesClusteredByTheCoreGiveValidMeshes)
     }
   }
 }
+
+namespace
+{
+// A spherical shell of label 1, radii [inner, outer) in voxels, centred in an n^3 grid.
+LabelGrid SphereShell(int n, double inner, double outer)
+{
+  LabelGrid grid;
+  grid.Geometry.Dims = { n, n, n };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  const double c = 0.5 * (n - 1);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+      {
+        const double r = std::sqrt((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c));
+        raw[grid.Geometry.Index(i, j, k)] = r >= inner && r < outer ? 1 : 0;
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  return grid;
+}
+
+DualResult ClusterAndMesh(const LabelGrid& grid, int clusters, std::uint32_t seed)
+{
+  ClusteringParameters cp;
+  cp.NumberOfClusters = clusters;
+  cp.Seed = seed;
+  Progress progress;
+  const ClusteringResult cr = DiscreteCVD(cp).Run(grid, {}, progress);
+  EXPECT_NE(cr.Reason, StopReason::Error) << cr.Message;
+  return Mesh(grid, { cr.ClusterId, cr.Sites });
+}
+
+// Valid (CheckTetMesh), and every label's mesh volume at most 1.5 times its voxel volume; a
+// label far off its voxels (either way) is named in the warnings.
+void ExpectNoOvergrowth(const DualResult& r)
+{
+  ASSERT_EQ(r.Reason, StopReason::Converged) << r.Message;
+  const ValidityReport report = CheckTetMesh(r.Mesh);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  const MeshLabelAgreement& a = r.Statistics.Agreement;
+  for (std::size_t m = 0; m < a.Labels.size(); ++m)
+  {
+    SCOPED_TRACE(m);
+    const LabelAgreement& l = a.Labels[m];
+    EXPECT_LE(l.MeshVolume, VolumeWarningFactor * l.VoxelVolume) << r.Message;
+    if (l.MeshVolume * VolumeWarningFactor < l.VoxelVolume)
+    {
+      EXPECT_NE(r.Message.find("voxel volume"), std::string::npos) << r.Message;
+    }
+  }
+  EXPECT_EQ(a.MultiplyCoveredVoxels, 0u);
+  EXPECT_EQ(r.Mesh.Points.size(), r.SiteOfVertex.size());
+}
+} // namespace
+
+TEST(DualTetrahedralizer, AOneVoxelShellDoesNotGrowIntoItsHollow)
+{
+  // Issue 11: a sphere shell with a 1-voxel wall at N = 343 gave a mesh 3.5 times its voxels
+  // (here 8.3 times: the fallback filled the hollow ball), with no warning. The wall's sites all
+  // lie on its mid-surface (beta_p of a voxel with faces on both sides is its centre), so no
+  // Delaunay tet lies in the wall: the mesh can only be thinner than the voxels, and says so.
+  const LabelGrid grid = SphereShell(64, 25, 26);
+  const DualResult r = ClusterAndMesh(grid, 343, 0);
+  ExpectNoOvergrowth(r);
+  EXPECT_LT(
+    r.Statistics.Agreement.BackgroundVoxelsInTets, r.Statistics.Agreement.ForegroundVoxels / 2);
+  EXPECT_NE(r.Message.find("voxel volume"), std::string::npos) << r.Message;
+  // Sites left out are counted, named in the warning and the rest stay consistent.
+  if (r.Statistics.DroppedSites > 0)
+  {
+    EXPECT_NE(r.Message.find("left out"), std::string::npos) << r.Message;
+    EXPECT_EQ(r.Mesh.Points.size() + r.Statistics.DroppedSites, 343u);
+  }
+}
+
+TEST(DualTetrahedralizer, AThickShellAndRandomLabelVolumesKeepTheirVolumes)
+{
+  // A 3-voxel wall is resolved at N = 1000: volume and labels right.
+  {
+    SCOPED_TRACE("shell");
+    const LabelGrid grid = SphereShell(48, 17, 20);
+    const DualResult r = ClusterAndMesh(grid, 1000, 0);
+    ExpectNoOvergrowth(r);
+    // Measured 0.265 and 0.241 (2026-12-17, this test): the boundary sites lie on the voxel
+    // faces' means, so the coarse mesh is inside the wall, never outside.
+    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.35);
+    EXPECT_LT(r.Statistics.Agreement.MedianVolumeError, 0.35);
+    EXPECT_LT(r.Statistics.Agreement.BackgroundFraction, 0.05);
+  }
+  // Random balls of 1-4 labels (touching each other and the border) at about 30 voxels per
+  // cluster: valid, no overgrown label, misclassification bounded.
+  for (std::uint32_t seed = 11; seed <= 16; ++seed)
+  {
+    SCOPED_TRACE(seed);
+    const LabelGrid grid = MakeRandomBlobs(40, 1 + static_cast<int>(seed % 4), seed);
+    const int clusters = std::max(20, static_cast<int>(grid.NumberOfDomainVoxels() / 30));
+    const DualResult r = ClusterAndMesh(grid, clusters, seed);
+    ExpectNoOvergrowth(r);
+    // Measured 0.10 .. 0.35 over these seeds (2026-12-17, this test), almost all of it voxels
+    // in no tet (the coarse mesh inside the labels), background in tets at most 0.9 %.
+    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.45);
+    EXPECT_LT(r.Statistics.Agreement.BackgroundFraction, 0.05);
+    if (HasFailure())
+    {
+      break;
+    }
+  }
+}
