@@ -1,6 +1,7 @@
 # voxeltet: the command-line mesher; voxeltet-volumes: writes the synthetic volumes as .vti.
 add_executable(voxeltet voxeltet.cxx
   CommandLine.cxx
+  DICOMSeries.cxx
   GmshWriter.cxx
   MeditWriter.cxx
   MeshReport.cxx

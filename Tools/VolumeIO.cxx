@@ -1,5 +1,6 @@
 #include "VolumeIO.h"
 
+#include "DICOMSeries.h"
 #include "GmshWriter.h"
 #include "MeditWriter.h"
 #include "MeshSurfaces.h"
@@ -9,7 +10,6 @@
 
 #include <vtkCellData.h>
 #include <vtkCommand.h>
-#include <vtkDICOMImageReader.h>
 #include <vtkDataSetReader.h>
 #include <vtkImageData.h>
 #include <vtkIntArray.h>
@@ -196,21 +196,12 @@ bool ReadNIfTIFile(const std::string& path, InputData& input, std::string& error
   return true;
 }
 
-/// Runs a DICOM reader that has already been given its file or folder.
-bool RunDICOMReader(vtkDICOMImageReader* reader,
-  const std::string& path,
-  InputData& input,
-  std::string& error)
+bool ReadDICOM(const std::string& path, InputData& input, std::string& error)
 {
-  vtkNew<ReaderErrors> errors;
-  reader->AddObserver(vtkCommand::ErrorEvent, errors);
-  reader->Update();
-  vtkImageData* image = reader->GetOutput();
-  if (!errors->Message.empty() || reader->GetErrorCode() != 0 || !image ||
-      image->GetNumberOfPoints() == 0)
+  input.Frame = "LPS";
+  vtkSmartPointer<vtkImageData> image;
+  if (!ReadDICOMSeries(path, image, error))
   {
-    error = "the " + input.Format + " reader could not read '" + path + "'" +
-            (errors->Message.empty() ? "" : ": " + errors->Message);
     return false;
   }
   input.Image = image;
@@ -393,15 +384,7 @@ bool ReadVolumeFile(const std::string& path, InputData& input, std::string& erro
   if (EndsWith(name, ".dcm"))
   {
     input.Format = "DICOM";
-    input.Frame = "LPS";
-    vtkNew<vtkDICOMImageReader> reader;
-    if (!reader->CanReadFile(path.c_str()))
-    {
-      error = "'" + path + "' is not a readable DICOM file";
-      return false;
-    }
-    reader->SetFileName(path.c_str());
-    return RunDICOMReader(reader, path, input, error);
+    return ReadDICOM(path, input, error);
   }
   error = "unknown input format '" + path +
           "' (expected .vti, .mha, .mhd, .nrrd, .nhdr, .nii, .nii.gz, .inr, .inr.gz, .dcm, "
@@ -417,10 +400,7 @@ bool ReadInput(const std::string& path, InputData& input, std::string& error)
   if (vtksys::SystemTools::FileIsDirectory(path))
   {
     input.Format = "DICOM series";
-    input.Frame = "LPS";
-    vtkNew<vtkDICOMImageReader> reader;
-    reader->SetDirectoryName(path.c_str());
-    ok = RunDICOMReader(reader, path, input, error);
+    ok = ReadDICOM(path, input, error);
   }
   else if (!vtksys::SystemTools::FileExists(path, true))
   {

@@ -26,10 +26,11 @@ struct InputData
 
 /// Reads .vti, .mha/.mhd, .nrrd/.nhdr, .inr/.inr.gz (RawVolume.h), .nii/.nii.gz
 /// (vtkNIfTILabelReader: sform/qform applied), .vtk (legacy image or grid), .vtu, a DICOM
-/// file or a folder holding one DICOM series. False with a one-line message when the path
-/// does not exist or is empty, the format is unknown, the reader fails, or the image is not
-/// a meshable 3D volume (ValidateImage: 2D, non-finite or non-positive spacing, non-finite
-/// origin, a direction that is not orthonormal, arrays of the wrong length).
+/// file or a folder holding one DICOM series (DICOMSeries.h: patient geometry applied).
+/// False with a one-line message when the path does not exist or is empty, the format is
+/// unknown, the reader fails, or the image is not a meshable 3D volume (ValidateImage: 2D,
+/// non-finite or non-positive spacing, non-finite origin, a direction that is not
+/// orthonormal, arrays of the wrong length).
 bool ReadInput(const std::string& path, InputData& input, std::string& error);
 
 /// The output formats, chosen by the file name's extension.

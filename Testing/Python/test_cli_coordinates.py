@@ -2,7 +2,8 @@
 off-centre box of voxels (label 1) is written with a known voxel-to-world transform in each
 format: NIfTI with an sform (rotation + anisotropic spacing + offset), an sform with a flipped
 slice axis (qfac = -1) next to a different qform (the sform must win), a qform only;
-MetaImage with TransformMatrix/Offset; NRRD with space directions/origin (raw and gzip);
+MetaImage with TransformMatrix/Offset; NRRD with space directions/origin (raw and gzip); a
+DICOM series with a rotated ImageOrientationPatient;
 INRIMAGE-4 (.inr, .inr.gz, big-endian 16-bit). The expected placement is computed here from
 the header's own formula (NIfTI: world = sform * (i, j, k, 1)), independently of VTK. Checked
 for each mesh: valid, volume = voxel count x voxel volume, volume centroid = the world position
@@ -12,8 +13,8 @@ import os
 
 import numpy as np
 
-from voxeltet_geometry import (box_labels, mesh_moments, rotation, write_inr, write_metaimage,
-                               write_nifti, write_nrrd)
+from voxeltet_geometry import (box_labels, mesh_moments, rotation, write_dicom_series,
+                               write_inr, write_metaimage, write_nifti, write_nrrd)
 from voxeltet_testing import check, finish, run_cli, work_dir
 
 folder = work_dir("cli-coordinates")
@@ -98,7 +99,13 @@ for gz in (False, True):
     write_nrrd(path, labels, [R[:, a] * spacing[a] for a in range(3)], offset, gzipped=gz)
     check_placement(name, path, offset, R, spacing, "LPS")
 
-# 6. INRIMAGE-4: spacing only (no orientation in the format); .inr.gz; big-endian 16 bits.
+# 6. A DICOM series: ImagePositionPatient / ImageOrientationPatient / PixelSpacing (row, column)
+#    of each slice, the file names in the reverse of the slice order.
+path = os.path.join(folder, "dicom")
+write_dicom_series(path, labels, spacing, offset, R[:, 0], R[:, 1], reverse_files=True)
+check_placement("dicom", path, offset, R, spacing, "LPS")
+
+# 7. INRIMAGE-4: spacing only (no orientation in the format); .inr.gz; big-endian 16 bits.
 inr_spacing = np.array([0.7, 0.9, 1.6])
 for name, cpu, dtype in (("inr", "decm", np.uint8), ("inr.gz", "decm", np.uint8),
                          ("sun.inr", "sun", np.uint16)):

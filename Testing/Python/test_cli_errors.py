@@ -199,9 +199,17 @@ vtk_bytes = open(os.path.join(folder, "good.vtk"), "rb").read()
 bad("cut.vtk", vtk_bytes[:len(vtk_bytes) - 3000], "cannot read the input", "a truncated .vtk")
 dicom = os.path.join(folder, "dicom")
 write_dicom_series(image, dicom)
-first = sorted(os.listdir(dicom))[0]
-dcm_bytes = open(os.path.join(dicom, first), "rb").read()
-bad("cut.dcm", dcm_bytes[:len(dcm_bytes) - 300], "cannot read the input", "a truncated .dcm")
+slices = sorted(os.listdir(dicom))
+expect([os.path.join(dicom, slices[0]), "-o", good_out], 3, "the image is 2D",
+       "a single DICOM slice")
+cut = os.path.join(dicom, slices[7])
+dcm_bytes = open(cut, "rb").read()
+put(os.path.join(dicom, slices[7]), dcm_bytes[:len(dcm_bytes) - 300])
+expect([dicom, "-o", good_out], 3, "is truncated: its pixel data", "a truncated DICOM slice")
+os.remove(cut)
+expect([dicom, "-o", good_out], 3, "not evenly spaced", "a DICOM series with a missing slice")
+put(cut, dcm_bytes.replace(b"1.2.826.0.1.3680043.2.1125.1001", b"1.2.826.0.1.3680043.2.1125.1002"))
+expect([dicom, "-o", good_out], 3, "holds 2 DICOM series", "a folder with two DICOM series")
 for ext in ("vti", "vtu", "vtk", "mha", "mhd", "nrrd", "nhdr", "nii", "nii.gz", "inr",
             "inr.gz", "dcm"):
     bad("empty." + ext, b"", "is empty", "an empty ." + ext)

@@ -131,3 +131,36 @@ def mesh_moments(path):
     centres = p.mean(axis=1)
     total = vol.sum()
     return total, (centres * vol[:, None]).sum(axis=0) / total, points
+
+
+def write_dicom_series(path, labels, spacing, position, row_dir, col_dir, reverse_files=False):
+    """One CT-like slice per k (16-bit unsigned, explicit VR little endian) with the patient
+    geometry: voxel (i, j, k) at position + i*dx*row_dir + j*dy*col_dir + k*dz*normal. The
+    file names run against the slice order when reverse_files (the reader must sort)."""
+    import os
+    from voxeltet_formats import _ds, _element, _us
+    os.makedirs(path, exist_ok=True)
+    nx, ny, nz = labels.shape
+    row_dir, col_dir = np.asarray(row_dir, float), np.asarray(col_dir, float)
+    normal = np.cross(row_dir, col_dir)
+    syntax, sop_class = b"1.2.840.10008.1.2.1", b"1.2.840.10008.5.1.4.1.1.2"
+    for k in range(nz):
+        instance = b"1.2.826.0.1.3680043.2.1125.7.%d" % (k + 1)
+        meta = (_element(2, 1, b"OB", b"\0\1") + _element(2, 2, b"UI", sop_class) +
+                _element(2, 3, b"UI", instance) + _element(2, 0x10, b"UI", syntax))
+        meta = _element(2, 0, b"UL", struct.pack("<I", len(meta))) + meta
+        ipp = np.asarray(position, float) + k * spacing[2] * normal
+        pixels = np.ascontiguousarray(labels[:, :, k].T).astype("<u2").tobytes()
+        data = (_element(8, 0x16, b"UI", sop_class) + _element(8, 0x18, b"UI", instance) +
+                _element(8, 0x60, b"CS", b"CT") +
+                _element(0x20, 0xD, b"UI", b"1.2.826.0.1.3680043.2.1125.7000") +
+                _element(0x20, 0xE, b"UI", b"1.2.826.0.1.3680043.2.1125.7001") +
+                _ds(0x18, 0x50, [spacing[2]]) + _element(0x20, 0x13, b"IS", b"%d" % (k + 1)) +
+                _ds(0x20, 0x32, list(ipp)) + _ds(0x20, 0x37, list(row_dir) + list(col_dir)) +
+                _us(0x28, 2, 1) + _element(0x28, 4, b"CS", b"MONOCHROME2") +
+                _us(0x28, 0x10, ny) + _us(0x28, 0x11, nx) + _ds(0x28, 0x30, [spacing[1], spacing[0]]) +
+                _us(0x28, 0x100, 16) + _us(0x28, 0x101, 16) + _us(0x28, 0x102, 15) +
+                _us(0x28, 0x103, 0) + _element(0x7FE0, 0x10, b"OW", pixels))
+        name = "s%03d.dcm" % ((nz - 1 - k) if reverse_files else k)
+        with open(os.path.join(path, name), "wb") as f:
+            f.write(b"\0" * 128 + b"DICM" + meta + data)
