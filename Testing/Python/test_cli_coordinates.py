@@ -118,4 +118,42 @@ path = os.path.join(folder, "grey.inr")
 write_inr(path, grey, inr_spacing)
 check_placement("inrimage-float", path, np.zeros(3), np.eye(3), inr_spacing,
                 extra=["--use-iso-value", "on", "--iso-value", "2.5"])
+
+# The reader class itself (the one the plugin registers for .nii / .nii.gz): its geometry, the
+# transform it chose, and an error with an empty output for a missing file.
+import voxeltet  # noqa: E402
+from vtkmodules.vtkCommonCore import vtkCommand  # noqa: E402
+
+
+def read_nifti(name):
+    reader = voxeltet.vtkNIfTILabelReader()
+    errors = []
+    reader.AddObserver(vtkCommand.ErrorEvent, lambda o, e: errors.append(e))
+    reader.SetFileName(os.path.join(folder, name))
+    reader.Update()
+    out = reader.GetOutput()
+    m = out.GetDirectionMatrix()
+    return (reader.GetLastTransform(), np.array(out.GetOrigin()), np.array(out.GetSpacing()),
+            np.array([[m.GetElement(r, c) for c in range(3)] for r in range(3)]),
+            out.GetNumberOfPoints(), errors)
+
+
+how, o, sp, d, n, errors = read_nifti("sform.nii")
+check(how == "sform" and np.allclose(o, offset, atol=1e-4) and np.allclose(sp, spacing, atol=1e-5)
+      and np.allclose(d, R, atol=1e-5) and n == labels.size and not errors,
+      "vtkNIfTILabelReader: %s, origin %s, spacing %s, direction = the sform's rotation"
+      % (how, np.round(o, 4), np.round(sp, 4)))
+how, o, sp, d, n, errors = read_nifti("qform.nii")
+# qfac = -1: vtkNIFTIImageReader stores the slices in reverse order, so the VTK image's first
+# slice is the file's last one: direction R (right-handed), origin at the file's last slice.
+last = q + R3 @ np.diag([1.0, 1.0, -1.0]) @ (spacing * [0, 0, dims[2] - 1])
+check(how == "qform" and np.allclose(d, R3, atol=1e-5) and np.allclose(o, last, atol=1e-4),
+      "vtkNIfTILabelReader: qform with qfac = -1: direction R, origin at the last file slice")
+write_nifti(os.path.join(folder, "pixdim.nii"), labels, spacing)
+how, o, sp, d, n, errors = read_nifti("pixdim.nii")
+check(how == "pixdim" and np.allclose(o, 0) and np.allclose(d, np.eye(3)) and
+      np.allclose(sp, spacing, atol=1e-6), "vtkNIfTILabelReader: no transform: pixdim only")
+how, o, sp, d, n, errors = read_nifti("missing.nii")
+check(how == "" and n == 0 and len(errors) >= 1,
+      "vtkNIfTILabelReader: a missing file is an error with an empty output")
 finish(folder)
