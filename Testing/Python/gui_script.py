@@ -1,5 +1,6 @@
 """Runs inside the ParaView GUI (paraview --script=gui_script.py, started by test_gui.py): the
-chain applied in the GUI session, shown in the render view, a screenshot saved. The GUI does not
+chain applied in the GUI session, shown in the render view, a screenshot saved; then a .nii.gz
+opened with File > Open's reader lookup (OpenDataFile) and meshed with VoxelTet Mesher. The GUI does not
 exit by itself and its print output is lost, so the results go to a JSON file and the script
 ends the process with os._exit."""
 import json
@@ -12,7 +13,7 @@ result = {"ok": False}
 try:
     sys.path.insert(0, os.environ["VOXELTET_TEST_DIR"])
     from paraview import simple
-    from voxeltet_chain import proxies_in, run_chain
+    from voxeltet_chain import function_name, proxies_in, run_chain
 
     # PV_PLUGIN_PATH made the GUI load the plugin at startup: its functions are in simple.
     ns = dict(vars(simple))
@@ -53,6 +54,19 @@ try:
     result["points"] = info.GetNumberOfPoints()
     result["last"] = last.GetXMLName()
     result["sites"] = clustering.GetDataInformation(1).GetNumberOfPoints()
+    # File > Open of a .nii.gz (issue 15): the plugin's reader, then VoxelTet Mesher.
+    nifti = os.environ.get("VOXELTET_GUI_NIFTI")
+    if nifti:
+        image = simple.OpenDataFile(nifti)
+        result["nifti_reader"] = image.GetXMLName() if image else None
+        mesher = ns[function_name("VoxelTetMesher")](Input=image)
+        mesher.NumberOfVertices = int(os.environ["VOXELTET_GUI_NIFTI_VERTICES"])
+        simple.Show(mesher, view)
+        simple.Render(view)
+        mesh_info = mesher.GetDataInformation()
+        result["nifti_cells"] = mesh_info.GetNumberOfCells()
+        result["nifti_bounds"] = list(mesh_info.GetBounds())
+        result["nifti_image_bounds"] = list(image.GetDataInformation().GetBounds())
     result["ok"] = True
 except BaseException:
     result["error"] = traceback.format_exc()
