@@ -2,7 +2,8 @@
 off-centre box of voxels (label 1) is written with a known voxel-to-world transform in each
 format: NIfTI with an sform (rotation + anisotropic spacing + offset), an sform with a flipped
 slice axis (qfac = -1) next to a different qform (the sform must win), a qform only;
-MetaImage with TransformMatrix/Offset; NRRD with space directions/origin (raw and gzip);
+MetaImage with TransformMatrix/Offset; NRRD with space directions/origin (raw and gzip); a
+DICOM series with a rotated ImageOrientationPatient;
 INRIMAGE-4 (.inr, .inr.gz, big-endian 16-bit). The expected placement is computed here from
 the header's own formula (NIfTI: world = sform * (i, j, k, 1)), independently of VTK. Checked
 for each mesh: valid, volume = voxel count x voxel volume, volume centroid = the world position
@@ -12,8 +13,8 @@ import os
 
 import numpy as np
 
-from voxeltet_geometry import (box_labels, mesh_moments, rotation, write_inr, write_metaimage,
-                               write_nifti, write_nrrd)
+from voxeltet_geometry import (box_labels, mesh_moments, rotation, write_dicom_series,
+                               write_inr, write_metaimage, write_nifti, write_nrrd)
 from voxeltet_testing import check, finish, run_cli, work_dir
 
 folder = work_dir("cli-coordinates")
@@ -98,7 +99,13 @@ for gz in (False, True):
     write_nrrd(path, labels, [R[:, a] * spacing[a] for a in range(3)], offset, gzipped=gz)
     check_placement(name, path, offset, R, spacing, "LPS")
 
-# 6. INRIMAGE-4: spacing only (no orientation in the format); .inr.gz; big-endian 16 bits.
+# 6. A DICOM series: ImagePositionPatient / ImageOrientationPatient / PixelSpacing (row, column)
+#    of each slice, the file names in the reverse of the slice order.
+path = os.path.join(folder, "dicom")
+write_dicom_series(path, labels, spacing, offset, R[:, 0], R[:, 1], reverse_files=True)
+check_placement("dicom", path, offset, R, spacing, "LPS")
+
+# 7. INRIMAGE-4: spacing only (no orientation in the format); .inr.gz; big-endian 16 bits.
 inr_spacing = np.array([0.7, 0.9, 1.6])
 for name, cpu, dtype in (("inr", "decm", np.uint8), ("inr.gz", "decm", np.uint8),
                          ("sun.inr", "sun", np.uint16)):
@@ -111,4 +118,42 @@ path = os.path.join(folder, "grey.inr")
 write_inr(path, grey, inr_spacing)
 check_placement("inrimage-float", path, np.zeros(3), np.eye(3), inr_spacing,
                 extra=["--use-iso-value", "on", "--iso-value", "2.5"])
+
+# The reader class itself (the one the plugin registers for .nii / .nii.gz): its geometry, the
+# transform it chose, and an error with an empty output for a missing file.
+import voxeltet  # noqa: E402
+from vtkmodules.vtkCommonCore import vtkCommand  # noqa: E402
+
+
+def read_nifti(name):
+    reader = voxeltet.vtkNIfTILabelReader()
+    errors = []
+    reader.AddObserver(vtkCommand.ErrorEvent, lambda o, e: errors.append(e))
+    reader.SetFileName(os.path.join(folder, name))
+    reader.Update()
+    out = reader.GetOutput()
+    m = out.GetDirectionMatrix()
+    return (reader.GetLastTransform(), np.array(out.GetOrigin()), np.array(out.GetSpacing()),
+            np.array([[m.GetElement(r, c) for c in range(3)] for r in range(3)]),
+            out.GetNumberOfPoints(), errors)
+
+
+how, o, sp, d, n, errors = read_nifti("sform.nii")
+check(how == "sform" and np.allclose(o, offset, atol=1e-4) and np.allclose(sp, spacing, atol=1e-5)
+      and np.allclose(d, R, atol=1e-5) and n == labels.size and not errors,
+      "vtkNIfTILabelReader: %s, origin %s, spacing %s, direction = the sform's rotation"
+      % (how, np.round(o, 4), np.round(sp, 4)))
+how, o, sp, d, n, errors = read_nifti("qform.nii")
+# qfac = -1: vtkNIFTIImageReader stores the slices in reverse order, so the VTK image's first
+# slice is the file's last one: direction R (right-handed), origin at the file's last slice.
+last = q + R3 @ np.diag([1.0, 1.0, -1.0]) @ (spacing * [0, 0, dims[2] - 1])
+check(how == "qform" and np.allclose(d, R3, atol=1e-5) and np.allclose(o, last, atol=1e-4),
+      "vtkNIfTILabelReader: qform with qfac = -1: direction R, origin at the last file slice")
+write_nifti(os.path.join(folder, "pixdim.nii"), labels, spacing)
+how, o, sp, d, n, errors = read_nifti("pixdim.nii")
+check(how == "pixdim" and np.allclose(o, 0) and np.allclose(d, np.eye(3)) and
+      np.allclose(sp, spacing, atol=1e-6), "vtkNIfTILabelReader: no transform: pixdim only")
+how, o, sp, d, n, errors = read_nifti("missing.nii")
+check(how == "" and n == 0 and len(errors) >= 1,
+      "vtkNIfTILabelReader: a missing file is an error with an empty output")
 finish(folder)
