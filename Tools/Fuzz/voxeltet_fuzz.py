@@ -16,7 +16,8 @@ boxes touching at a corner or an edge, a label filling the image; label values a
 anisotropic up to 1:5; N is log-uniform from 4 to 20 % of the foreground voxels.
 
 Each volume is meshed by `voxeltet IN.vti -n N -o OUT.vtu --number-of-threads 1 -q` with a
-timeout (--timeout at 64^3, scaled down with the voxel count, at least 20 s), and classified:
+timeout (--timeout at 64^3 voxels or N = 10000, scaled down with the voxel count and N, at
+least 30 s), and classified:
   crash     killed by a signal (or exit code >= 128)
   hang      not finished within the timeout
   refused   exit 2 or 3 (bad input / option), or exit 1 with "more 6-connected components
@@ -46,6 +47,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import threading
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -56,6 +58,7 @@ import voxeltet_measures as vm  # noqa: E402
 FEATURES = ["ball", "box", "sheet", "tube", "tiny", "border", "junction", "noise", "cavity",
             "tunnel", "corner", "fill"]
 CLASSES = ["valid", "invalid", "crash", "hang", "refused", "failed", "missing", "overgrown"]
+PROGRESS_LOCK = threading.Lock()
 FAILING = {"invalid", "crash", "hang", "failed", "missing", "overgrown"}
 
 
@@ -222,9 +225,10 @@ def generate(seed, index, min_size=16, max_size=64):
 
 
 # ---------------------------------------------------------------- runs
-def timeout_for(voxels, maximum):
-    """maximum at 64^3 and above, proportionally less for smaller volumes, at least 20 s."""
-    return max(20.0, min(maximum, maximum * voxels / 64.0 ** 3))
+def timeout_for(voxels, n, maximum):
+    """maximum at 64^3 voxels or N = 10000 and above, proportionally less for smaller volumes
+    and budgets, at least 30 s (one thread on a shared machine)."""
+    return max(30.0, min(maximum, maximum * max(voxels / 64.0 ** 3, n / 10000.0)))
 
 
 DEFECT_RE = re.compile(r"(\d+) (inverted/flat|over-shared faces|misoriented faces|overlapping|"
@@ -309,7 +313,7 @@ def run_one(args, cli, seed, index, work):
     image = vm.Image(labels, spacing)
     vti = os.path.join(work, "fuzz-%d-%05d.vti" % (seed, index))
     vm.write_vti(vti, image)
-    r = classify(cli, vti, n, image, work, timeout_for(labels.size, args.timeout))
+    r = classify(cli, vti, n, image, work, timeout_for(labels.size, n, args.timeout))
     r.update(desc)
     keep = r["class"] in FAILING or (args.keep_refused and r["class"] == "refused")
     if args.keep and keep:
@@ -318,6 +322,12 @@ def run_one(args, cli, seed, index, work):
         with open(os.path.join(args.keep, os.path.basename(vti)[:-4] + ".json"), "w") as f:
             json.dump(r, f, indent=1, default=str)
     os.remove(vti)
+    with PROGRESS_LOCK:
+        if args.results:  # one line per run as it ends (the file is rewritten in order at the end)
+            with open(args.results + ".partial", "a") as f:
+                f.write(json.dumps(r, default=str) + "\n")
+        sys.stderr.write("%d/%d %s N=%d %s %.1f s\n" % (seed, index, "x".join(map(str, r["dims"])),
+                                                      r["N"], r["class"], r.get("seconds", 0)))
     return r
 
 
@@ -333,7 +343,7 @@ def replay(args, cli, path, work):
     image = vm.read_vti(vti)
     n = int(args.n) if args.n else int(desc["N"])
     r = classify(cli, os.path.abspath(vti), n, image, work,
-                 timeout_for(image.values.size, args.timeout), args.extra)
+                 timeout_for(image.values.size, n, args.timeout), args.extra)
     print("%s: N %d, was %s (%s), now %s: %s (%.1f s)" % (
         vti, n, desc.get("class"), desc.get("message", ""), r["class"], r.get("message", ""),
         r.get("seconds", 0)))
@@ -436,7 +446,7 @@ def main():
     ap.add_argument("--min-size", type=int, default=16)
     ap.add_argument("--max-size", type=int, default=64)
     ap.add_argument("--timeout", type=float, default=120.0,
-                    help="hang threshold at 64^3 (s), scaled down for smaller volumes, >= 20 s")
+                    help="hang threshold (s) at 64^3 or N = 10000, scaled down below, >= 30 s")
     ap.add_argument("--jobs", type=int, default=1, help="CLI runs at once (each one thread)")
     ap.add_argument("--keep", help="copy the failing volumes (.vti + .json) here")
     ap.add_argument("--keep-refused", action="store_true")
@@ -465,6 +475,7 @@ def main():
             with open(args.results, "w") as f:
                 for r in results:
                     f.write(json.dumps(r, default=str) + "\n")
+            os.remove(args.results + ".partial")
         header = ("Fuzz: seed %d, volumes %d..%d, %d^3..%d^3, %s, %.0f s wall, %d job(s)" % (
             args.seed, args.first, args.first + args.count - 1, args.min_size, args.max_size,
             os.path.basename(cli), time.time() - start, args.jobs))

@@ -10,7 +10,8 @@ MaterialId holding label values.
 
 Measures (measure_mesh):
 - misclassification: the fraction of foreground voxel centres that lie in a tet of another
-  label, or in no tet (vtkProbeFilter with a vtkStaticCellLocator);
+  label, or in no tet (every tet rasterised in numpy: barycentric coordinates of the voxel
+  centres of its bounding box);
 - background_in_mesh: background voxel centres inside a tet, over the foreground voxel count;
 - per label: voxel volume, mesh volume (sum of |det|/6 per MaterialId), volume error in %, the
   share of its voxel centres that lie in a tet of its own label, its largest 6-connected
@@ -28,8 +29,7 @@ import math
 import numpy as np
 from scipy import ndimage
 from vtkmodules.util import numpy_support
-from vtkmodules.vtkCommonDataModel import vtkImageData, vtkStaticCellLocator
-from vtkmodules.vtkFiltersCore import vtkProbeFilter
+from vtkmodules.vtkCommonDataModel import vtkImageData
 from vtkmodules.vtkIOXML import (vtkXMLImageDataReader, vtkXMLImageDataWriter,
                                  vtkXMLUnstructuredGridReader)
 
@@ -234,47 +234,78 @@ def conformity(mesh):
 NO_TET = np.iinfo(np.int64).min
 
 
-def probe_labels(image, grid):
+def probe_labels(image, mesh, chunk=2000000, eps=1e-9):
     """The MaterialId of the tet containing each voxel centre of the image, NO_TET outside the
-    mesh; same shape as image.values."""
-    probe_grid = vtkImageData()
-    probe_grid.SetDimensions(*image.dims)
-    probe_grid.SetSpacing(*image.spacing)
-    probe_grid.SetOrigin(*image.origin)
-    if grid.GetNumberOfCells() == 0:
-        return np.full(image.values.shape, NO_TET, np.int64)
-    probe = vtkProbeFilter()
-    probe.SetInputData(probe_grid)
-    probe.SetSourceData(grid)
-    locator = vtkStaticCellLocator()
-    probe.SetCellLocatorPrototype(locator)
-    probe.ComputeToleranceOff()
-    probe.SetTolerance(1e-9 * max(image.spacing))
-    probe.PassPointArraysOff()
-    probe.PassCellArraysOff()
-    probe.Update()
-    out = probe.GetOutput()
-    material = numpy_support.vtk_to_numpy(out.GetPointData().GetArray("MaterialId"))
-    valid = numpy_support.vtk_to_numpy(out.GetPointData().GetArray(probe.GetValidPointMaskArrayName()))
-    labels = np.where(valid != 0, np.rint(material).astype(np.int64), NO_TET)
-    return labels.reshape(image.values.shape)
+    mesh; same shape as image.values. Rasterises every tet in index space: the voxel centres
+    of its bounding box, kept when their barycentric coordinates are all >= -eps (a centre on
+    a face shared by two tets gets one of them)."""
+    out = np.full(image.values.shape, NO_TET, np.int64)
+    if len(mesh.tets) == 0:
+        return out
+    dims = np.array(image.dims)
+    q = (mesh.points - np.array(image.origin)) / np.array(image.spacing)
+    tq = q[mesh.tets]  # (m, 4, 3) in voxel index units (x, y, z)
+    edges = tq[:, 1:] - tq[:, :1]
+    det = np.linalg.det(edges)
+    keep = np.abs(det) > 1e-12
+    lo = np.clip(np.ceil(tq.min(axis=1) - eps), 0, dims - 1).astype(np.int64)
+    hi = np.clip(np.floor(tq.max(axis=1) + eps), 0, dims - 1).astype(np.int64)
+    ext = hi - lo + 1
+    inside_image = np.all(tq.max(axis=1) >= -eps, axis=1) & np.all(tq.min(axis=1) <= dims - 1 + eps,
+                                                                   axis=1)
+    keep &= inside_image & np.all(ext > 0, axis=1)
+    ids = np.nonzero(keep)[0]
+    if len(ids) == 0:
+        return out
+    inv = np.zeros((len(mesh.tets), 3, 3))
+    inv[ids] = np.linalg.inv(edges[ids])
+    count = np.prod(ext[ids], axis=1)
+    flat = out.reshape(-1)
+    nx, ny = int(dims[0]), int(dims[1])
+    begin = 0
+    while begin < len(ids):
+        # a chunk of tets with at most `chunk` candidate centres (at least one tet)
+        total = np.cumsum(count[begin:])
+        stop = begin + max(1, int(np.searchsorted(total, chunk, side="right")))
+        t = ids[begin:stop]
+        c = count[begin:stop]
+        tid = np.repeat(t, c)
+        offsets = np.repeat(np.cumsum(c) - c, c)
+        local = np.arange(int(c.sum()), dtype=np.int64) - offsets
+        e = ext[tid]
+        l0 = lo[tid]
+        i = l0[:, 0] + local % e[:, 0]
+        j = l0[:, 1] + (local // e[:, 0]) % e[:, 1]
+        k = l0[:, 2] + local // (e[:, 0] * e[:, 1])
+        d = np.stack([i, j, k], axis=1) - tq[tid, 0]
+        bary = np.einsum("ni,nij->nj", d, inv[tid])
+        inside = np.all(bary >= -eps, axis=1) & (bary.sum(axis=1) <= 1.0 + eps)
+        flat[(k * ny + j)[inside] * nx + i[inside]] = mesh.material[tid[inside]]
+        begin = stop
+    return out
 
 
-def components(labels, background=0):
-    """Every 6-connected component of every label: list of (label, voxel count, index map id),
-    plus the per-label component map."""
-    result = []
+def label_statistics(labels, correct, background=0):
+    """Per label (6-connected components, in the label's bounding box): voxel count, voxels
+    whose centre is in a tet of the label, and every component as (voxels, covered voxels)."""
     structure = ndimage.generate_binary_structure(3, 1)
-    maps = {}
-    for value in np.unique(labels):
-        if value == background:
-            continue
-        cmap, count = ndimage.label(labels == value, structure=structure)
-        sizes = np.bincount(cmap.ravel())[1:]
-        maps[int(value)] = cmap
-        for c in range(count):
-            result.append((int(value), int(sizes[c]), c + 1))
-    return result, maps
+    values = np.unique(labels)
+    values = values[values != background]
+    # bounding boxes of every label at once: labels -> 1..len(values)
+    index = np.searchsorted(values, labels)
+    index = np.where(labels == background, 0, index + 1)
+    boxes = ndimage.find_objects(index.astype(np.int32))
+    stats = {}
+    for k, value in enumerate(values):
+        box = boxes[k]
+        mask = labels[box] == value
+        covered = correct[box] & mask
+        cmap, count = ndimage.label(mask, structure=structure)
+        sizes = np.bincount(cmap.ravel(), minlength=count + 1)[1:]
+        hits = np.bincount(cmap[covered], minlength=count + 1)[1:]
+        stats[int(value)] = {"voxels": int(sizes.sum()), "covered_voxels": int(hits.sum()),
+                             "components": list(zip(sizes.tolist(), hits.tolist()))}
+    return stats
 
 
 def measure_mesh(image, mesh, grid, n_vertices=None, background=0, presence=0.5,
@@ -289,38 +320,38 @@ def measure_mesh(image, mesh, grid, n_vertices=None, background=0, presence=0.5,
     n = n_vertices if n_vertices else max(1, len(mesh.points))
     resolvable = resolvable_clusters * fg / float(n)
 
-    probed = probe_labels(image, grid)
+    probed = probe_labels(image, mesh)
     correct = probed == labels
     misclassified = int(np.count_nonzero(fg_mask & ~correct))
     background_in = int(np.count_nonzero(~fg_mask & (probed != NO_TET)))
 
     vol = signed_volumes(mesh) if len(mesh.tets) else np.zeros(0)
-    mesh_labels = np.unique(mesh.material)
-    comps, maps = components(labels, background)
+    mesh_labels = set(np.unique(mesh.material).tolist())
+    volume_by_label = {}
+    if len(vol):
+        materials, inverse = np.unique(mesh.material, return_inverse=True)
+        sums = np.bincount(inverse, weights=np.abs(vol))
+        volume_by_label = dict(zip(materials.tolist(), sums.tolist()))
+    stats = label_statistics(labels, correct, background)
     per_label = {}
-    for value in np.unique(labels[fg_mask]):
-        value = int(value)
-        mask = labels == value
-        voxels = int(np.count_nonzero(mask))
-        mesh_volume = float(np.sum(np.abs(vol[mesh.material == value])))
-        sizes = [c[1] for c in comps if c[0] == value]
+    per_component = []
+    for value, st in stats.items():
+        voxels = st["voxels"]
+        mesh_volume = float(volume_by_label.get(value, 0.0))
         per_label[value] = {
             "voxels": voxels,
             "voxel_volume": voxels * vv,
             "mesh_volume": mesh_volume,
             "error_percent": 100.0 * (mesh_volume - voxels * vv) / (voxels * vv),
-            "covered": float(np.count_nonzero(mask & correct)) / voxels,
-            "largest_component": max(sizes),
+            "covered": float(st["covered_voxels"]) / voxels,
+            "largest_component": max(size for size, _ in st["components"]),
             "in_mesh": value in mesh_labels,
         }
-    per_component = []
-    for value, size, cid in comps:
-        if size < resolvable:
-            continue
-        cmask = maps[value] == cid
-        share = float(np.count_nonzero(cmask & correct)) / size
-        per_component.append({"label": value, "voxels": size, "covered": share,
-                              "present": share >= presence})
+        for size, hits in st["components"]:
+            if size >= resolvable:
+                share = float(hits) / size
+                per_component.append({"label": value, "voxels": size, "covered": share,
+                                      "present": share >= presence})
     errors = [abs(v["error_percent"]) for v in per_label.values()]
     resolvable_labels = [k for k, v in per_label.items() if v["largest_component"] >= resolvable]
     missing = [k for k in resolvable_labels if not per_label[k]["in_mesh"]]
