@@ -117,7 +117,7 @@ bool WriteExodusMesh(const std::string& fileName,
       status
         ? status
         : ex_put_block(
-            exoid, EX_ELEM_BLOCK, label, "TETRA4", static_cast<int64_t>(tets.size()), 4, 0, 0, 0);
+            exoid, EX_ELEM_BLOCK, label, "TETRA", static_cast<int64_t>(tets.size()), 4, 0, 0, 0);
     status = status
                ? status
                : ex_put_conn(exoid, EX_ELEM_BLOCK, label, connectivity.data(), nullptr, nullptr);

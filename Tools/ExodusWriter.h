@@ -10,7 +10,7 @@
 namespace voxeltet
 {
 /// The file holds:
-/// - one TETRA4 element block per material: block id = the label, name "material_<label>"
+/// - one TETRA element block (4 nodes) per material: block id = the label, name "material_<label>"
 ///   (elements numbered block after block, in ascending label order);
 /// - one side set per surface of ExtractSurfaces(): id = its tag (MeshSurfaces.h), name
 ///   "boundary_<L>" / "interface_<A>_<B>", sides given as (element of the first material,

@@ -31,6 +31,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cstring>
+#include <fcntl.h>
 #include <limits>
 #include <unistd.h>
 
@@ -50,8 +51,10 @@ bool EndsWith(const std::string& s, const std::string& suffix)
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-/// False with a message when path cannot be created or overwritten. Checked without creating
-/// the file, so that a run stopped by another error leaves nothing behind.
+/// False with a message when path cannot be created or overwritten. Tried for real (root
+/// passes every access() check): an existing file is opened for writing without truncation, a
+/// new one is created and removed at once, so that a run stopped by another error leaves
+/// nothing behind.
 bool CheckWritable(const std::string& path, std::string& error)
 {
   if (vtksys::SystemTools::FileIsDirectory(path))
@@ -59,26 +62,23 @@ bool CheckWritable(const std::string& path, std::string& error)
     error = "cannot write '" + path + "': it is a folder";
     return false;
   }
-  if (vtksys::SystemTools::FileExists(path))
-  {
-    if (access(path.c_str(), W_OK) != 0)
-    {
-      error = "cannot write '" + path + "': " + std::strerror(errno);
-      return false;
-    }
-    return true;
-  }
-  std::string folder = vtksys::SystemTools::GetFilenamePath(path);
-  folder = folder.empty() ? "." : folder;
-  if (!vtksys::SystemTools::FileIsDirectory(folder))
+  const std::string folder = vtksys::SystemTools::GetFilenamePath(path);
+  if (!folder.empty() && !vtksys::SystemTools::FileIsDirectory(folder))
   {
     error = "cannot write '" + path + "': the folder '" + folder + "' does not exist";
     return false;
   }
-  if (access(folder.c_str(), W_OK) != 0)
+  const bool existed = vtksys::SystemTools::FileExists(path);
+  const int fd = open(path.c_str(), existed ? O_WRONLY : (O_WRONLY | O_CREAT | O_EXCL), 0644);
+  if (fd < 0)
   {
-    error = "cannot write '" + path + "': folder '" + folder + "': " + std::strerror(errno);
+    error = "cannot write '" + path + "': " + std::strerror(errno);
     return false;
+  }
+  close(fd);
+  if (!existed)
+  {
+    unlink(path.c_str());
   }
   return true;
 }

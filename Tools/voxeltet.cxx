@@ -3,8 +3,9 @@
 //   vtkTetFlipOptimizer
 // (up to --stage), writes the mesh and prints its quality and validity.
 //
-// Exit codes: 0 success; 1 meshing failed, the mesh is invalid or an output cannot be written;
-// 2 bad command line; 3 unreadable input.
+// Exit codes: 0 success; 1 meshing failed, the mesh is invalid or an output failed to write;
+// 2 bad command line (including outputs that cannot be written, checked before meshing);
+// 3 unreadable input.
 #include "CommandLine.h"
 #include "FilterOptions.h"
 #include "MeshOutput.h"
@@ -280,7 +281,8 @@ void PrintUsage(const voxeltet::CommandLine& cli)
                "'--name=value'; [..] is the default.\n";
   cli.PrintHelp(std::cout);
   std::cout << "\nExit codes: 0 success, 1 meshing failed / invalid mesh / output not written,\n"
-               "2 bad command line, 3 unreadable input.\n";
+               "2 bad command line (unknown or unwritable output, checked before meshing),\n"
+               "3 unreadable input.\n";
 }
 
 /// Checks what the options alone can tell; false with a message (exit code 2).

@@ -1,6 +1,6 @@
 """voxeltet's help, exit codes and messages: --help lists every filter parameter with the
-filter's own default; bad command lines exit 2, unreadable inputs 3, failed meshing or
-unwritable outputs 1; -n above the voxel count is clamped with a warning."""
+filter's own default; bad command lines exit 2, unreadable inputs 3, failed meshing 1,
+unwritable outputs 2; -n above the voxel count is clamped with a warning."""
 import os
 import re
 
@@ -74,9 +74,10 @@ expect([vti, "one.vti", "-o", good_out], 2, "more than one INPUT", "two inputs")
 
 # -n above the number of domain voxels (16^3 = 4096 voxels): clamped, with a warning.
 expect([vti, "-n", "100000", "-q", "-o", good_out], 0, "clamped", "-n too large")
-# An unwritable output and an empty domain are failures (exit 1).
+# An unwritable output is found before the meshing (exit 2: Testing/Python/test_cli_outputs.py
+# has the other cases); an empty domain is a failure (exit 1).
 expect([vti, "-n", "50", "-q", "-o", os.path.join(folder, "no", "such", "dir", "o.vtu")]
-      , 1, "cannot write", "unwritable output")
+      , 2, "cannot write", "unwritable output")
 expect([vti, "-n", "50", "-q", "--background-label", "7", "--use-iso-value", "on",
         "--iso-value", "1000", "-o", good_out], 1, "stage failed",
        "an empty domain")
