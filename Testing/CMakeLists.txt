@@ -6,4 +6,5 @@ add_subdirectory(Core)
 add_subdirectory(Filters)
 add_subdirectory(Pipeline)
 add_subdirectory(Python)
+add_subdirectory(FEM) # FEM codes reading the outputs (when installed)
 add_subdirectory(Install) # after Python: uses PVPYTHON_EXECUTABLE
