@@ -13,11 +13,10 @@ namespace voxeltet
 /// - comment lines (#) naming each reference: "material_<label>" for tets, and
 ///   "boundary_<L>" / "interface_<A>_<B>" for triangles (see ExtractSurfaces());
 /// - Vertices: x y z with reference 0;
-/// - Triangles: the tagged surfaces, reference = 1-based surface index, oriented outward from
-///   the surface's first material;
-/// - Tetrahedra: positively oriented (MMG's convention, which is VTK's), reference =
-///   VolumeTags() (the label when all labels are >= 1).
-/// Returns false with a message when the file cannot be written.
+/// - Triangles: the tagged surfaces, reference = the surface's tag (MeshSurfaces.h), oriented
+///   outward from the surface's first material;
+/// - Tetrahedra: positively oriented (MMG's convention, which is VTK's), reference = the label.
+/// Returns false with a message when a label cannot be tagged or the file cannot be written.
 bool WriteMeditMesh(const std::string& fileName,
   const TetMesh& mesh,
   const std::vector<long long>& labelValues,

@@ -1,14 +1,37 @@
 #!/usr/bin/env bash
 # Installs what VoxelTet needs to build and test on Debian 12 (run as root).
+# - build and core tests: the first list (libnetcdf-dev brings netcdf.h and libhdf5-dev, which
+#   the Exodus and XDMF + HDF5 writers need);
+# - the FEM client tests (Testing/FEM): DOLFINx 0.5.2, Gmsh's Python API, meshio with netCDF4
+#   for Exodus. About 170 packages (MPI, PETSc, ...); when they cannot be installed the build
+#   and the other tests still work, and cmake says which FEM tests it leaves out.
+#   Not installable here: python3-sfepy (it needs python3-vtk9, which conflicts with
+#   python3-paraview).
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 packages=(cmake ninja-build g++ git paraview paraview-dev python3-paraview qtbase5-dev
-  libcgal-dev libtbb-dev libeigen3-dev libgtest-dev python3-numpy xvfb xauth)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
+  libcgal-dev libtbb-dev libeigen3-dev libgtest-dev python3-numpy xvfb xauth libnetcdf-dev)
+fem_packages=(python3-dolfinx python3-gmsh python3-meshio python3-netcdf4)
+
+missing() {
+  local p
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || echo "$p"
+  done
+}
+
+updated=0
+mapfile -t todo < <(missing "${packages[@]}")
+if [ ${#todo[@]} -gt 0 ]; then
   apt-get update
-  apt-get install -y --no-install-recommends "${missing[@]}"
+  updated=1
+  apt-get install -y --no-install-recommends "${todo[@]}"
+fi
+mapfile -t todo < <(missing "${fem_packages[@]}")
+if [ ${#todo[@]} -gt 0 ]; then
+  [ "$updated" = 1 ] || apt-get update
+  if ! apt-get install -y --no-install-recommends "${todo[@]}"; then
+    echo "install-deps: the FEM test packages (${todo[*]}) could not be installed;" \
+      "the FEM.* tests will be left out" >&2
+  fi
 fi
