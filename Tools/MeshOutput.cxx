@@ -13,10 +13,12 @@
 
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
+#include <vtkDataArray.h>
 #include <vtkFieldData.h>
 #include <vtkImageData.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
+#include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkStringArray.h>
@@ -309,6 +311,65 @@ bool CheckOutputs(const std::vector<std::string>& outputs,
   {
     if (!CheckWritable(file, error))
     {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool CheckInputLabelsFitTags(vtkDataSet* input,
+  const std::string& labelArray,
+  long long backgroundLabel,
+  bool useIsoValue,
+  const std::vector<std::string>& outputs,
+  const OutputOptions& options,
+  std::string& error)
+{
+  bool tagged = !options.Surfaces.empty();
+  for (const std::string& out : outputs)
+  {
+    const OutputFormat f = OutputFormatOf(out);
+    tagged = tagged || (IsMeshFormat(f) && f != OutputFormat::MeshXML);
+  }
+  if (!tagged || useIsoValue || !input)
+  {
+    return true;
+  }
+  vtkDataArray* labels = nullptr;
+  const bool isMesh = vtkUnstructuredGrid::SafeDownCast(input) != nullptr;
+  if (isMesh)
+  {
+    labels = input->GetCellData()->GetArray("MaterialId");
+  }
+  else if (!labelArray.empty())
+  {
+    labels = input->GetPointData()->GetArray(labelArray.c_str());
+    labels = labels ? labels : input->GetCellData()->GetArray(labelArray.c_str());
+  }
+  else
+  {
+    labels = input->GetPointData()->GetScalars();
+    labels = labels ? labels : input->GetCellData()->GetScalars();
+  }
+  if (!labels || labels->GetNumberOfComponents() != 1)
+  {
+    return true; // the readers and filters report a missing label array themselves
+  }
+  for (vtkIdType i = 0; i < labels->GetNumberOfTuples(); ++i)
+  {
+    const double value = labels->GetTuple1(i);
+    const auto label = static_cast<long long>(value);
+    if (!isMesh && label == backgroundLabel)
+    {
+      continue;
+    }
+    if (label < 1 || label > MaximumTaggedLabel)
+    {
+      error = "label " + std::to_string(label) + " of the input is outside 1.." +
+              std::to_string(MaximumTaggedLabel) +
+              ": the formats with facet tags (.msh, .mesh, .xdmf, .exo, --surfaces) need labels "
+              "in that range (boundary L = tag L, interface A < B = tag " +
+              std::to_string(InterfaceTagBase) + " A + B); relabel the image or write .vtu";
       return false;
     }
   }

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+class vtkDataSet;
 class vtkImageData;
 class vtkUnstructuredGrid;
 
@@ -46,6 +47,18 @@ void AddOutputOptions(CommandLine& cli, OutputOptions& options);
 bool CheckOutputs(const std::vector<std::string>& outputs,
   const OutputOptions& options,
   bool makesMesh,
+  std::string& error);
+
+/// Before the meshing: when an output has facet tags (.msh, .mesh, .xdmf, .exo, --surfaces),
+/// every label of the input (the labelArray of an image, or its active scalars, without the
+/// background; MaterialId of a mesh) must lie in 1 .. MaximumTaggedLabel (MeshSurfaces.h).
+/// Grey-value runs (useIsoValue) make label 1 only. False with a message otherwise (exit 2).
+bool CheckInputLabelsFitTags(vtkDataSet* input,
+  const std::string& labelArray,
+  long long backgroundLabel,
+  bool useIsoValue,
+  const std::vector<std::string>& outputs,
+  const OutputOptions& options,
   std::string& error);
 
 bool WriteImage(const std::string& path, vtkImageData* image, std::string& error);

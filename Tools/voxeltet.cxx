@@ -620,7 +620,15 @@ int main(int argc, char* argv[])
     return UnreadableInput;
   }
   messages->SetQuietErrors(false);
-  if (!ValidateOutputs(settings, input.Mesh != nullptr, error))
+  if (!ValidateOutputs(settings, input.Mesh != nullptr, error) ||
+      !voxeltet::CheckInputLabelsFitTags(
+        input.Mesh ? static_cast<vtkDataSet*>(input.Mesh) : static_cast<vtkDataSet*>(input.Image),
+        settings.LabelArray,
+        chain.Density->GetBackgroundLabel(),
+        chain.Density->GetUseIsoValue(),
+        settings.Outputs,
+        settings.Output,
+        error))
   {
     std::cerr << "voxeltet: " << error << "\n";
     return BadCommandLine;

@@ -288,11 +288,19 @@ zero_writer.SetInputConnection(zero_tets.GetOutputPort())
 zero_writer.SetFileName(os.path.join(folder, "label0.vtu"))
 zero_writer.Write()
 code, out, err = run_cli([os.path.join(folder, "label0.vtu"), "--stage", "dual", "-q", "-o",
-                          os.path.join(folder, "label0-out.vtu"), "-o",
+                          os.path.join(folder, "label0-out.vtu")])
+check(code == 0 and os.path.isfile(os.path.join(folder, "label0-out.vtu")),
+      "label 0: .vtu (no facet tags) is written", out + err)
+code, out, err = run_cli([os.path.join(folder, "label0.vtu"), "--stage", "dual", "-q", "-o",
                           os.path.join(folder, "label0-out.msh")])
-check(code == 1 and "label 0 is outside 1..21474" in err and
-      os.path.isfile(os.path.join(folder, "label0-out.vtu")),
-      "label 0: .vtu written, .msh refused with a message (exit 1)", out + err)
+check(code == 2 and "label 0 of the input is outside 1..21474" in err and
+      not os.path.exists(os.path.join(folder, "label0-out.msh")),
+      "label 0: .msh refused before the conversion (exit 2)", out + err)
+# The same for an image whose background is not 0 (label 0 becomes a material).
+code, out, err = run_cli([vti, "-n", "200", "-q", "--background-label", "2", "-o",
+                          os.path.join(folder, "bg2.xdmf")])
+check(code == 2 and "label 0 of the input is outside" in err and "density:" not in out,
+      "an image with material label 0: .xdmf refused before the meshing (exit 2)", out + err)
 
 # Output errors are found before the meshing starts: exit 2, a message, no stage run.
 os.makedirs(os.path.join(folder, "a-folder.vtu"))
