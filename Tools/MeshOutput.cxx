@@ -35,6 +35,7 @@
 #include <cstring>
 #include <fcntl.h>
 #include <limits>
+#include <sstream>
 #include <unistd.h>
 
 namespace voxeltet
@@ -224,7 +225,12 @@ void AddOutputOptions(CommandLine& cli, OutputOptions& options)
     "General",
     "multiply every written coordinate by this factor (units: 0.001 turns mm into m)",
     "FACTOR",
-    [&options] { return std::to_string(options.Scale); },
+    [&options]
+    {
+      std::ostringstream text;
+      text << options.Scale;
+      return text.str();
+    },
     [&options](const std::string& v, std::string& error)
     {
       double value = 0;

@@ -18,12 +18,25 @@ public:
   explicit HeavyData(const std::string& path)
   {
     this->File = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    // No modification times in the objects: the same mesh gives the same bytes.
+    this->GroupProperties = H5Pcreate(H5P_GROUP_CREATE);
+    this->DatasetProperties = H5Pcreate(H5P_DATASET_CREATE);
+    this->Ok = this->File >= 0 && this->GroupProperties >= 0 && this->DatasetProperties >= 0 &&
+               H5Pset_obj_track_times(this->GroupProperties, 0) >= 0 &&
+               H5Pset_obj_track_times(this->DatasetProperties, 0) >= 0;
   }
   ~HeavyData()
   {
     for (auto it = this->Groups.rbegin(); it != this->Groups.rend(); ++it)
     {
       H5Gclose(*it);
+    }
+    for (hid_t p : { this->GroupProperties, this->DatasetProperties })
+    {
+      if (p >= 0)
+      {
+        H5Pclose(p);
+      }
     }
     if (this->File >= 0)
     {
@@ -35,7 +48,7 @@ public:
 
   hid_t Group(const char* name)
   {
-    const hid_t g = H5Gcreate2(this->File, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const hid_t g = H5Gcreate2(this->File, name, H5P_DEFAULT, this->GroupProperties, H5P_DEFAULT);
     if (g >= 0)
     {
       this->Groups.push_back(g);
@@ -60,7 +73,7 @@ public:
     const hsize_t dims[2] = { rows, columns };
     const hid_t space = H5Screate_simple(2, dims, nullptr);
     const hid_t set =
-      H5Dcreate2(group, name, fileType, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      H5Dcreate2(group, name, fileType, space, H5P_DEFAULT, this->DatasetProperties, H5P_DEFAULT);
     this->Ok = space >= 0 && set >= 0 &&
                (rows == 0 || H5Dwrite(set, memoryType, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0);
     if (set >= 0)
@@ -74,6 +87,8 @@ public:
   }
 
   hid_t File = -1;
+  hid_t GroupProperties = -1;
+  hid_t DatasetProperties = -1;
   bool Ok = true;
 
 private:

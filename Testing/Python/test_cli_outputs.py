@@ -332,6 +332,13 @@ code, out2, err = run_cli([vti, "-n", "200", "-q", "--number-of-threads", "1", "
 check(code == 0, "the run with one thread succeeds", out2 + err)
 check(open(one_thread).read() == open(base + ".msh").read(),
       "one thread and all threads write the same .msh")
+code, out2, err = run_cli([vti, "-n", "200", "-q", "--number-of-threads", "1", "-o",
+                           os.path.join(folder, "one-thread.xdmf"), "-o",
+                           os.path.join(folder, "one-thread.exo")])
+check(code == 0, "the run with one thread writes .xdmf and .exo", out2 + err)
+for ext in (".h5", ".exo"):
+    check(open(os.path.join(folder, "one-thread" + ext), "rb").read() ==
+          open(base + ext, "rb").read(), "one thread and all threads write the same " + ext)
 
 # The intermediate stages write images.
 for stage, array in (("density", "Density"), ("clustering", "ClusterId")):
