@@ -3,8 +3,9 @@
 # - build and core tests: the first list (libnetcdf-dev brings netcdf.h and libhdf5-dev, which
 #   the Exodus and XDMF + HDF5 writers need);
 # - the FEM client tests (Testing/FEM): DOLFINx 0.5.2, Gmsh's Python API, meshio with netCDF4
-#   for Exodus. About 170 packages (MPI, PETSc, ...); when they cannot be installed the build
-#   and the other tests still work, and cmake says which FEM tests it leaves out.
+#   for Exodus. About 170 packages (MPI, PETSc, ...; python3-dolfinx alone 144); when one
+#   cannot be installed the build and the other tests still work, and cmake says which FEM
+#   tests it leaves out.
 #   Not installable here: python3-sfepy (it needs python3-vtk9, which conflicts with
 #   python3-paraview).
 set -euo pipefail
@@ -30,8 +31,9 @@ fi
 mapfile -t todo < <(missing "${fem_packages[@]}")
 if [ ${#todo[@]} -gt 0 ]; then
   [ "$updated" = 1 ] || apt-get update
-  if ! apt-get install -y --no-install-recommends "${todo[@]}"; then
-    echo "install-deps: the FEM test packages (${todo[*]}) could not be installed;" \
-      "the FEM.* tests will be left out" >&2
-  fi
+  for p in "${todo[@]}"; do # one at a time: a broken one leaves the others installed
+    if ! apt-get install -y --no-install-recommends "$p"; then
+      echo "install-deps: $p could not be installed; the FEM tests that need it are left out" >&2
+    fi
+  done
 fi
