@@ -6,5 +6,6 @@ add_subdirectory(Core)
 add_subdirectory(Filters)
 add_subdirectory(Pipeline)
 add_subdirectory(Python)
+add_subdirectory(FEM) # FEM codes reading the outputs (when installed)
 add_subdirectory(Install) # after Python: uses PVPYTHON_EXECUTABLE
 add_subdirectory(RealData) # issue 11: real images (label realdata), the fuzz slice (label fuzz)

@@ -13,10 +13,12 @@
 
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
+#include <vtkDataArray.h>
 #include <vtkFieldData.h>
 #include <vtkImageData.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
+#include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkStringArray.h>
@@ -31,7 +33,9 @@
 #include <cctype>
 #include <cerrno>
 #include <cstring>
+#include <fcntl.h>
 #include <limits>
+#include <sstream>
 #include <unistd.h>
 
 namespace voxeltet
@@ -50,8 +54,10 @@ bool EndsWith(const std::string& s, const std::string& suffix)
          s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-/// False with a message when path cannot be created or overwritten. Checked without creating
-/// the file, so that a run stopped by another error leaves nothing behind.
+/// False with a message when path cannot be created or overwritten. Tried for real (root
+/// passes every access() check): an existing file is opened for writing without truncation, a
+/// new one is created and removed at once, so that a run stopped by another error leaves
+/// nothing behind.
 bool CheckWritable(const std::string& path, std::string& error)
 {
   if (vtksys::SystemTools::FileIsDirectory(path))
@@ -59,26 +65,23 @@ bool CheckWritable(const std::string& path, std::string& error)
     error = "cannot write '" + path + "': it is a folder";
     return false;
   }
-  if (vtksys::SystemTools::FileExists(path))
-  {
-    if (access(path.c_str(), W_OK) != 0)
-    {
-      error = "cannot write '" + path + "': " + std::strerror(errno);
-      return false;
-    }
-    return true;
-  }
-  std::string folder = vtksys::SystemTools::GetFilenamePath(path);
-  folder = folder.empty() ? "." : folder;
-  if (!vtksys::SystemTools::FileIsDirectory(folder))
+  const std::string folder = vtksys::SystemTools::GetFilenamePath(path);
+  if (!folder.empty() && !vtksys::SystemTools::FileIsDirectory(folder))
   {
     error = "cannot write '" + path + "': the folder '" + folder + "' does not exist";
     return false;
   }
-  if (access(folder.c_str(), W_OK) != 0)
+  const bool existed = vtksys::SystemTools::FileExists(path);
+  const int fd = open(path.c_str(), existed ? O_WRONLY : (O_WRONLY | O_CREAT | O_EXCL), 0644);
+  if (fd < 0)
   {
-    error = "cannot write '" + path + "': folder '" + folder + "': " + std::strerror(errno);
+    error = "cannot write '" + path + "': " + std::strerror(errno);
     return false;
+  }
+  close(fd);
+  if (!existed)
+  {
+    unlink(path.c_str());
   }
   return true;
 }
@@ -222,7 +225,12 @@ void AddOutputOptions(CommandLine& cli, OutputOptions& options)
     "General",
     "multiply every written coordinate by this factor (units: 0.001 turns mm into m)",
     "FACTOR",
-    [&options] { return std::to_string(options.Scale); },
+    [&options]
+    {
+      std::ostringstream text;
+      text << options.Scale;
+      return text.str();
+    },
     [&options](const std::string& v, std::string& error)
     {
       double value = 0;
@@ -309,6 +317,65 @@ bool CheckOutputs(const std::vector<std::string>& outputs,
   {
     if (!CheckWritable(file, error))
     {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool CheckInputLabelsFitTags(vtkDataSet* input,
+  const std::string& labelArray,
+  long long backgroundLabel,
+  bool useIsoValue,
+  const std::vector<std::string>& outputs,
+  const OutputOptions& options,
+  std::string& error)
+{
+  bool tagged = !options.Surfaces.empty();
+  for (const std::string& out : outputs)
+  {
+    const OutputFormat f = OutputFormatOf(out);
+    tagged = tagged || (IsMeshFormat(f) && f != OutputFormat::MeshXML);
+  }
+  if (!tagged || useIsoValue || !input)
+  {
+    return true;
+  }
+  vtkDataArray* labels = nullptr;
+  const bool isMesh = vtkUnstructuredGrid::SafeDownCast(input) != nullptr;
+  if (isMesh)
+  {
+    labels = input->GetCellData()->GetArray("MaterialId");
+  }
+  else if (!labelArray.empty())
+  {
+    labels = input->GetPointData()->GetArray(labelArray.c_str());
+    labels = labels ? labels : input->GetCellData()->GetArray(labelArray.c_str());
+  }
+  else
+  {
+    labels = input->GetPointData()->GetScalars();
+    labels = labels ? labels : input->GetCellData()->GetScalars();
+  }
+  if (!labels || labels->GetNumberOfComponents() != 1)
+  {
+    return true; // the readers and filters report a missing label array themselves
+  }
+  for (vtkIdType i = 0; i < labels->GetNumberOfTuples(); ++i)
+  {
+    const double value = labels->GetTuple1(i);
+    const auto label = static_cast<long long>(value);
+    if (!isMesh && label == backgroundLabel)
+    {
+      continue;
+    }
+    if (label < 1 || label > MaximumTaggedLabel)
+    {
+      error = "label " + std::to_string(label) + " of the input is outside 1.." +
+              std::to_string(MaximumTaggedLabel) +
+              ": the formats with facet tags (.msh, .mesh, .xdmf, .exo, --surfaces) need labels "
+              "in that range (boundary L = tag L, interface A < B = tag " +
+              std::to_string(InterfaceTagBase) + " A + B); relabel the image or write .vtu";
       return false;
     }
   }

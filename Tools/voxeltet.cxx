@@ -3,8 +3,9 @@
 //   vtkTetFlipOptimizer
 // (up to --stage), writes the mesh and prints its quality and validity.
 //
-// Exit codes: 0 success; 1 meshing failed, the mesh is invalid or an output cannot be written;
-// 2 bad command line; 3 unreadable input.
+// Exit codes: 0 success; 1 meshing failed, the mesh is invalid or an output failed to write;
+// 2 bad command line (including outputs that cannot be written, checked before meshing);
+// 3 unreadable input.
 #include "CommandLine.h"
 #include "FilterOptions.h"
 #include "MeshOutput.h"
@@ -285,7 +286,8 @@ void PrintUsage(const voxeltet::CommandLine& cli)
                "'--name=value'; [..] is the default.\n";
   cli.PrintHelp(std::cout);
   std::cout << "\nExit codes: 0 success, 1 meshing failed / invalid mesh / output not written,\n"
-               "2 bad command line, 3 unreadable input.\n";
+               "2 bad command line (unknown or unwritable output, checked before meshing),\n"
+               "3 unreadable input.\n";
 }
 
 /// Checks what the options alone can tell; false with a message (exit code 2).
@@ -702,7 +704,15 @@ int main(int argc, char* argv[])
     return UnreadableInput;
   }
   messages->SetQuietErrors(false);
-  if (!ValidateOutputs(settings, input.Mesh != nullptr, error))
+  if (!ValidateOutputs(settings, input.Mesh != nullptr, error) ||
+      !voxeltet::CheckInputLabelsFitTags(
+        input.Mesh ? static_cast<vtkDataSet*>(input.Mesh) : static_cast<vtkDataSet*>(input.Image),
+        settings.LabelArray,
+        chain.Density->GetBackgroundLabel(),
+        chain.Density->GetUseIsoValue(),
+        settings.Outputs,
+        settings.Output,
+        error))
   {
     std::cerr << "voxeltet: " << error << "\n";
     return BadCommandLine;
