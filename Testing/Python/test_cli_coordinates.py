@@ -104,6 +104,12 @@ for gz in (False, True):
 path = os.path.join(folder, "dicom")
 write_dicom_series(path, labels, spacing, offset, R[:, 0], R[:, 1], reverse_files=True)
 check_placement("dicom", path, offset, R, spacing, "LPS")
+# A CT-like series: stored value = HU + 1024, RescaleIntercept -1024; the domain HU >= 0.5 is
+# the box only if the rescale is applied (the stored background, 1024, is above 0.5).
+path = os.path.join(folder, "dicom-ct")
+write_dicom_series(path, labels, spacing, offset, R[:, 0], R[:, 1], intercept=-1024)
+check_placement("dicom-rescaled", path, offset, R, spacing, "LPS",
+                extra=["--use-iso-value", "on", "--iso-value", "0.5"])
 
 # 7. INRIMAGE-4: spacing only (no orientation in the format); .inr.gz; big-endian 16 bits.
 inr_spacing = np.array([0.7, 0.9, 1.6])

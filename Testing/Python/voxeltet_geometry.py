@@ -133,10 +133,12 @@ def mesh_moments(path):
     return total, (centres * vol[:, None]).sum(axis=0) / total, points
 
 
-def write_dicom_series(path, labels, spacing, position, row_dir, col_dir, reverse_files=False):
+def write_dicom_series(path, labels, spacing, position, row_dir, col_dir, reverse_files=False,
+                       intercept=0):
     """One CT-like slice per k (16-bit unsigned, explicit VR little endian) with the patient
     geometry: voxel (i, j, k) at position + i*dx*row_dir + j*dy*col_dir + k*dz*normal. The
-    file names run against the slice order when reverse_files (the reader must sort)."""
+    file names run against the slice order when reverse_files (the reader must sort). With an
+    intercept, the stored values are labels - intercept and RescaleIntercept says so (CT)."""
     import os
     from voxeltet_formats import _ds, _element, _us
     os.makedirs(path, exist_ok=True)
@@ -150,7 +152,8 @@ def write_dicom_series(path, labels, spacing, position, row_dir, col_dir, revers
                 _element(2, 3, b"UI", instance) + _element(2, 0x10, b"UI", syntax))
         meta = _element(2, 0, b"UL", struct.pack("<I", len(meta))) + meta
         ipp = np.asarray(position, float) + k * spacing[2] * normal
-        pixels = np.ascontiguousarray(labels[:, :, k].T).astype("<u2").tobytes()
+        pixels = (np.ascontiguousarray(labels[:, :, k].T).astype(np.int64) - intercept)
+        pixels = pixels.astype("<u2").tobytes()
         data = (_element(8, 0x16, b"UI", sop_class) + _element(8, 0x18, b"UI", instance) +
                 _element(8, 0x60, b"CS", b"CT") +
                 _element(0x20, 0xD, b"UI", b"1.2.826.0.1.3680043.2.1125.7000") +
@@ -160,7 +163,9 @@ def write_dicom_series(path, labels, spacing, position, row_dir, col_dir, revers
                 _us(0x28, 2, 1) + _element(0x28, 4, b"CS", b"MONOCHROME2") +
                 _us(0x28, 0x10, ny) + _us(0x28, 0x11, nx) + _ds(0x28, 0x30, [spacing[1], spacing[0]]) +
                 _us(0x28, 0x100, 16) + _us(0x28, 0x101, 16) + _us(0x28, 0x102, 15) +
-                _us(0x28, 0x103, 0) + _element(0x7FE0, 0x10, b"OW", pixels))
+                _us(0x28, 0x103, 0) +
+                (_ds(0x28, 0x1052, [intercept]) + _ds(0x28, 0x1053, [1]) if intercept else b"") +
+                _element(0x7FE0, 0x10, b"OW", pixels))
         name = "s%03d.dcm" % ((nz - 1 - k) if reverse_files else k)
         with open(os.path.join(path, name), "wb") as f:
             f.write(b"\0" * 128 + b"DICM" + meta + data)
