@@ -154,6 +154,10 @@ bool vtkNIfTILabelReader::ReadGeometry()
   }
   vtkNew<ErrorCatcher> catcher;
   reader->AddObserver(vtkCommand::ErrorEvent, catcher);
+  // "SFormMatrix is flipped compared to QFormMatrix": handled here (the sform is used as
+  // stored), said below in the reader's own words.
+  vtkNew<ErrorCatcher> warnings;
+  reader->AddObserver(vtkCommand::WarningEvent, warnings);
   reader->SetFileName(path.c_str());
   reader->UpdateInformation();
   vtkNIFTIImageHeader* header = reader->GetNIFTIHeader();
@@ -219,6 +223,12 @@ bool vtkNIfTILabelReader::ReadGeometry()
   if (sform &&
       GeometryFromMatrix(sform, spacing, origin, this->Spacing, this->Origin, this->Direction))
   {
+    if (qform && warnings->Message.find("flipped") != std::string::npos)
+    {
+      vtkWarningMacro("'" << path
+                          << "': the sform and the qform differ in handedness; the "
+                             "sform places the image");
+    }
     this->LastTransform = "sform";
     return true;
   }
@@ -288,6 +298,8 @@ int vtkNIfTILabelReader::RequestData(vtkInformation*,
   vtkNew<vtkNIFTIImageReader> reader;
   vtkNew<ErrorCatcher> catcher;
   reader->AddObserver(vtkCommand::ErrorEvent, catcher);
+  vtkNew<ErrorCatcher> warnings; // said once by ReadGeometry
+  reader->AddObserver(vtkCommand::WarningEvent, warnings);
   reader->SetFileName(this->FileName);
   reader->Update();
   vtkImageData* image = reader->GetOutput();
