@@ -309,6 +309,33 @@ bool ValidateSettings(const voxeltet::CommandLine& cli, const Settings& s, std::
   return true;
 }
 
+/// Checks what the filters' ranges alone cannot: options that must agree with each other.
+/// False with a message (exit code 2) instead of a failure after the reading.
+bool ValidateFilterOptions(const voxeltet::CommandLine& cli, const Chain& chain, std::string& error)
+{
+  const double minimum = chain.Density->GetMinimumSize();
+  const double maximum = chain.Density->GetMaximumSize();
+  if (maximum > 0 && minimum > maximum)
+  {
+    std::ostringstream s;
+    s << "--minimum-size " << minimum << " is larger than --maximum-size " << maximum;
+    error = s.str();
+    return false;
+  }
+  if (cli.WasGiven("target-quality") &&
+      chain.Optimizer->GetQualityMeasure() != vtkTetFlipOptimizer::MIN_DIHEDRAL &&
+      chain.Optimizer->GetTargetQuality() > 1.0)
+  {
+    std::ostringstream s;
+    s << "--target-quality " << chain.Optimizer->GetTargetQuality()
+      << " is not a ratio: with --quality-measure " << chain.Optimizer->GetQualityMeasure()
+      << " the target is in [0, 1]";
+    error = s.str();
+    return false;
+  }
+  return true;
+}
+
 /// Checks that the outputs fit what the run makes: an image for the density and clustering
 /// stages, a mesh otherwise (a mesh input always makes a mesh). False: exit code 2.
 bool ValidateOutputs(const Settings& s, bool meshInput, std::string& error)
@@ -684,7 +711,7 @@ int main(int argc, char* argv[])
     chain.Density->SetNumberOfVertices(chain.Clustering->GetNumberOfClusters());
   }
   voxeltet::InputData input;
-  if (!ValidateSettings(cli, settings, error))
+  if (!ValidateSettings(cli, settings, error) || !ValidateFilterOptions(cli, chain, error))
   {
     std::cerr << "voxeltet: " << error << "\n";
     return BadCommandLine;

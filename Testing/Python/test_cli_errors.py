@@ -98,6 +98,10 @@ expect([vti, "-o", good_out, "-n", "-5"], 2, "out of range", "a negative N")
 expect([vti, "-o", good_out, "--gradation", "0"], 2, "must be > 0", "--gradation 0")
 expect([vti, "-o", good_out, "--gradation", "-1"], 2, "out of range", "--gradation -1")
 expect([vti, "-o", good_out, "--gradation", "nan"], 2, "not a finite number", "--gradation nan")
+expect([vti, "-o", good_out, "--minimum-size", "50", "--maximum-size", "10"], 2,
+       "--minimum-size 50 is larger than --maximum-size 10", "minimum size above the maximum")
+expect([vti, "-o", good_out, "--quality-measure", "1", "--target-quality", "30"], 2,
+       "is not a ratio", "a ratio target above 1")
 
 # ---- Bad input files (issue 11). Reference: a good 20^3 uchar volume in every format.
 image = read_vti(make_volume("two-materials", 20, os.path.join(folder, "good.vti")))
