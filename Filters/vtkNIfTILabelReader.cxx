@@ -12,6 +12,7 @@
 #include <vtkNew.h>
 #include <vtkObjectFactory.h>
 #include <vtkPointData.h>
+#include <vtkSmartPointer.h>
 #include <vtkStreamingDemandDrivenPipeline.h>
 #include <vtksys/SystemTools.hxx>
 
@@ -174,6 +175,18 @@ bool vtkNIfTILabelReader::ReadGeometry()
   info->Get(vtkDataObject::ORIGIN(), origin);
   this->ScalarType = reader->GetDataScalarType();
   this->NumberOfComponents = reader->GetNumberOfScalarComponents();
+  // scl_slope = 0 means "no scaling" (NIfTI-1); otherwise value = slope * stored + inter.
+  this->Slope = header->GetSclSlope() == 0.0 ? 1.0 : header->GetSclSlope();
+  this->Intercept = header->GetSclSlope() == 0.0 ? 0.0 : header->GetSclInter();
+  if (!std::isfinite(this->Slope) || !std::isfinite(this->Intercept))
+  {
+    this->Error = "'" + path + "': scl_slope or scl_inter is not finite";
+    return false;
+  }
+  if (this->Slope != 1.0 || this->Intercept != 0.0)
+  {
+    this->ScalarType = this->ScalarType == VTK_DOUBLE ? VTK_DOUBLE : VTK_FLOAT;
+  }
 
   // A single-file .nii must hold vox_offset + its voxels: vtkNIFTIImageReader reads a
   // truncated one without complaint (the missing voxels are zeros).
@@ -320,6 +333,29 @@ int vtkNIfTILabelReader::RequestData(vtkInformation*,
     return 0;
   }
   output->ShallowCopy(image);
+  if (this->Slope != 1.0 || this->Intercept != 0.0)
+  {
+    vtkSmartPointer<vtkDataArray> scaled;
+    scaled.TakeReference(vtkDataArray::CreateDataArray(this->ScalarType));
+    scaled->SetName(scalars->GetName());
+    scaled->SetNumberOfComponents(scalars->GetNumberOfComponents());
+    scaled->SetNumberOfTuples(scalars->GetNumberOfTuples());
+    const vtkIdType n = scalars->GetNumberOfTuples();
+    const int nc = scalars->GetNumberOfComponents();
+    for (vtkIdType i = 0; i < n; ++i)
+    {
+      if (i % 1048576 == 0 && this->CheckAbort())
+      {
+        output->Initialize();
+        return 1;
+      }
+      for (int c = 0; c < nc; ++c)
+      {
+        scaled->SetComponent(i, c, this->Slope * scalars->GetComponent(i, c) + this->Intercept);
+      }
+    }
+    output->GetPointData()->SetScalars(scaled);
+  }
   output->SetSpacing(this->Spacing);
   output->SetOrigin(this->Origin);
   output->SetDirectionMatrix(this->Direction);
@@ -332,4 +368,5 @@ void vtkNIfTILabelReader::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
   os << indent << "LastTransform: " << this->LastTransform << "\n";
+  os << indent << "Slope, Intercept: " << this->Slope << ", " << this->Intercept << "\n";
 }

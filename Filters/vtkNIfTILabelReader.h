@@ -20,6 +20,10 @@
  * sform's columns not orthogonal) is refused with an error unless the qform can be used
  * instead (then with a warning): the meshing filters need an orthonormal direction.
  *
+ * The voxel values are rescaled by scl_slope / scl_inter when scl_slope is not 0 and they are
+ * not 1 / 0 (the output is then float, or double for a double image), as the NIfTI standard
+ * defines the values; a label map normally has no scaling and keeps its integer type.
+ *
  * RequestData fails (vtkErrorMacro, empty output) on a file that is missing, not NIfTI,
  * truncated, of non-positive or non-finite spacing, or with a non-finite transform.
  */
@@ -79,6 +83,7 @@ private:
   double Direction[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
   int Extent[6] = { 0, -1, 0, -1, 0, -1 };
   int ScalarType = 0;
+  double Slope = 1, Intercept = 0;
   int NumberOfComponents = 1;
 };
 

@@ -87,6 +87,13 @@ path = os.path.join(folder, "qform.nii")
 write_nifti(path, labels, spacing, qform=(R3, q), qfac=-1.0)
 check_placement("nifti-qform", path, q, R3 @ np.diag([1.0, 1.0, -1.0]), spacing, "RAS")
 
+# A NIfTI with scl_inter: stored 12 in the box, 10 around it, scl_inter -10 (values 2 and 0):
+# the domain value >= 1 is the box only if the scaling is applied.
+path = os.path.join(folder, "scaled.nii.gz")
+write_nifti(path, labels * 2 + 10, spacing, sform=sform, inter=-10.0)
+check_placement("nifti-scl-inter", path, offset, R, spacing, "RAS",
+                extra=["--use-iso-value", "on", "--iso-value", "1"])
+
 # 4. MetaImage: TransformMatrix lists the direction of each image axis, then Offset.
 path = os.path.join(folder, "rotated.mha")
 write_metaimage(path, labels, spacing, offset, [R[:, a] for a in range(3)])

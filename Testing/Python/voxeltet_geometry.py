@@ -47,7 +47,7 @@ NIFTI_TYPES = {np.dtype(np.uint8): (2, 8), np.dtype(np.int16): (4, 16),
 
 
 def write_nifti(path, labels, pixdim, sform=None, qform=None, qfac=1.0,
-                sform_code=None, qform_code=None):
+                sform_code=None, qform_code=None, slope=1.0, inter=0.0):
     """A NIfTI-1 single file (.nii or .nii.gz). sform: a 3x4 matrix (srow_x, srow_y, srow_z);
     qform: (rotation 3x3 proper, offset 3): world = R * diag(pixdim * (1, 1, qfac)) * ijk + q."""
     datatype, bitpix = NIFTI_TYPES[labels.dtype]
@@ -57,7 +57,7 @@ def write_nifti(path, labels, pixdim, sform=None, qform=None, qfac=1.0,
     struct.pack_into("<hh", h, 70, datatype, bitpix)
     struct.pack_into("<8f", h, 76, qfac, *pixdim, 0, 0, 0, 0)
     struct.pack_into("<f", h, 108, 352.0)  # vox_offset
-    struct.pack_into("<ff", h, 112, 1.0, 0.0)  # scl_slope, scl_inter
+    struct.pack_into("<ff", h, 112, slope, inter)  # scl_slope, scl_inter
     struct.pack_into("<B", h, 123, 2)  # mm
     if qform is not None:
         r, offset = qform
