@@ -87,6 +87,13 @@ path = os.path.join(folder, "qform.nii")
 write_nifti(path, labels, spacing, qform=(R3, q), qfac=-1.0)
 check_placement("nifti-qform", path, q, R3 @ np.diag([1.0, 1.0, -1.0]), spacing, "RAS")
 
+# A NIfTI with scl_inter: stored 12 in the box, 10 around it, scl_inter -10 (values 2 and 0):
+# the domain value >= 1 is the box only if the scaling is applied.
+path = os.path.join(folder, "scaled.nii.gz")
+write_nifti(path, labels * 2 + 10, spacing, sform=sform, inter=-10.0)
+check_placement("nifti-scl-inter", path, offset, R, spacing, "RAS",
+                extra=["--use-iso-value", "on", "--iso-value", "1"])
+
 # 4. MetaImage: TransformMatrix lists the direction of each image axis, then Offset.
 path = os.path.join(folder, "rotated.mha")
 write_metaimage(path, labels, spacing, offset, [R[:, a] for a in range(3)])
@@ -104,6 +111,12 @@ for gz in (False, True):
 path = os.path.join(folder, "dicom")
 write_dicom_series(path, labels, spacing, offset, R[:, 0], R[:, 1], reverse_files=True)
 check_placement("dicom", path, offset, R, spacing, "LPS")
+# A CT-like series: stored value = HU + 1024, RescaleIntercept -1024; the domain HU >= 0.5 is
+# the box only if the rescale is applied (the stored background, 1024, is above 0.5).
+path = os.path.join(folder, "dicom-ct")
+write_dicom_series(path, labels, spacing, offset, R[:, 0], R[:, 1], intercept=-1024)
+check_placement("dicom-rescaled", path, offset, R, spacing, "LPS",
+                extra=["--use-iso-value", "on", "--iso-value", "0.5"])
 
 # 7. INRIMAGE-4: spacing only (no orientation in the format); .inr.gz; big-endian 16 bits.
 inr_spacing = np.array([0.7, 0.9, 1.6])
