@@ -18,12 +18,21 @@
  * Output: vtkUnstructuredGrid of VTK_TETRA cells, positively oriented, in world coordinates.
  * Cell data `MaterialId` (the original label of the tet's object). Point data `VertexClass`
  * (unsigned char: 0 interior, 1 interface, 2 junction curve, 3 junction point) and `ClusterId`
- * (int: the cluster the vertex is the site of; vertex i is cluster i). Field data (one tuple
- * each): `DualAgreement` (fraction of tets whose 4 clusters meet at a grid vertex),
- * `DualCoverage` (fraction of such quadruples that are tets), `MisplacedVoxelFraction` (domain
- * voxels in no tet or a tet of another label, plus background voxels in a tet, over the domain
- * voxels) and `FallbackRepairs` (pinched stars the local repair could not fix at its cost; 0
- * expected).
+ * (int: the cluster the vertex is the site of; vertex i is cluster i unless `DroppedSites` >
+ * 0). Field data (one tuple each): `DualAgreement` (fraction of tets whose 4 clusters meet at
+ * a grid vertex), `DualCoverage` (fraction of such quadruples that are tets),
+ * `MisplacedVoxelFraction` (domain voxels in no tet or a tet of another label, plus background
+ * voxels in a tet, over the domain voxels), `FallbackRepairs` (pinched stars the local repair
+ * could not fix at its cost; 0 expected), `DroppedSites` (sites the repair's last resort left
+ * out; 0 expected) and the image-to-mesh agreement of MeasureLabelAgreement
+ * (Core/Common/Misclassification.h): `Misclassification` (foreground voxel centres in a tet of
+ * another label or in none, over the foreground), `BackgroundFraction` (background centres in
+ * a tet, over the foreground), `MedianVolumeError` (median over the labels of |mesh volume /
+ * voxel volume - 1|); per label of the image, in ascending order (one tuple each):
+ * `LabelValue`, `LabelVoxelVolume`, `LabelMeshVolume`, `LabelVolumeError` (signed) and
+ * `LabelVoxelsRight` (fraction of its voxel centres in its own tets). A label whose mesh
+ * volume is more than 1.5 times its voxel volume or less than 1/1.5 of it, a label with sites
+ * but no tet, and sites left out are named in a warning.
  *
  * Deterministic: the same input gives the same mesh whatever NumberOfThreads.
  *
@@ -50,9 +59,11 @@ public:
 
   ///@{
   /**
-   * Local repairs allowed at one vertex before the manifold repair switches to its fallback,
-   * which always terminates (a pinched star is filled with one material, at some loss of
-   * accuracy, counted in FallbackRepairs). Default 16, range 1 to 1000.
+   * Local repairs allowed at one vertex before the manifold repair settles its star once with
+   * the relabelling that costs the fewest voxels (a fill with one of the star's materials, or
+   * cells dropped to the background), counted in FallbackRepairs; when no such settlement is
+   * left, a last resort that only drops cells to the background always terminates (sites left
+   * without a tet are then left out). Default 16, range 1 to 1000.
    */
   vtkSetClampMacro(MaximumRepairVisits, int, 1, 1000);
   vtkGetMacro(MaximumRepairVisits, int);

@@ -163,6 +163,38 @@ TEST(ClusterToMesh, OutputArraysAreNamedAndTyped)
     ASSERT_TRUE(a) << name;
     EXPECT_EQ(a->GetNumberOfTuples(), 1);
   }
+  for (const char* name : { ArrayNames::Misclassification,
+         ArrayNames::BackgroundFraction,
+         ArrayNames::MedianVolumeError,
+         ArrayNames::DroppedSites })
+  {
+    vtkDataArray* a = out->GetFieldData()->GetArray(name);
+    ASSERT_TRUE(a) << name;
+    EXPECT_EQ(a->GetNumberOfTuples(), 1);
+  }
+  const double misclassified =
+    out->GetFieldData()->GetArray(ArrayNames::Misclassification)->GetTuple1(0);
+  EXPECT_GT(misclassified, 0.0);
+  EXPECT_LT(misclassified, 0.1);
+  EXPECT_EQ(out->GetFieldData()->GetArray(ArrayNames::DroppedSites)->GetTuple1(0), 0.0);
+  // Per label: the two labels in order, their volumes as VolumeErrors measures them here.
+  const std::map<long long, double> errors = VolumeErrors(out, chain.Grid);
+  vtkDataArray* value = out->GetFieldData()->GetArray(ArrayNames::LabelValue);
+  vtkDataArray* labelError = out->GetFieldData()->GetArray(ArrayNames::LabelVolumeError);
+  for (const char* name :
+    { ArrayNames::LabelVoxelVolume, ArrayNames::LabelMeshVolume, ArrayNames::LabelVoxelsRight })
+  {
+    ASSERT_TRUE(out->GetFieldData()->GetArray(name)) << name;
+    EXPECT_EQ(out->GetFieldData()->GetArray(name)->GetNumberOfTuples(), 2);
+  }
+  ASSERT_TRUE(value && labelError);
+  ASSERT_EQ(value->GetNumberOfTuples(), 2);
+  for (vtkIdType m = 0; m < 2; ++m)
+  {
+    EXPECT_EQ(value->GetTuple1(m), static_cast<double>(m + 1));
+    EXPECT_NEAR(labelError->GetTuple1(m), errors.at(m + 1), 1e-9);
+    EXPECT_GT(out->GetFieldData()->GetArray(ArrayNames::LabelVoxelsRight)->GetTuple1(m), 0.9);
+  }
   const double misplaced =
     out->GetFieldData()->GetArray(ArrayNames::MisplacedVoxelFraction)->GetTuple1(0);
   EXPECT_GE(misplaced, 0.0);

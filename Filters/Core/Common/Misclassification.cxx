@@ -2,6 +2,8 @@
 
 #include "Common/TetQuality.h"
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -15,11 +17,17 @@ namespace voxeltet
 {
 namespace
 {
-// Outward plane of a face: inside is N.p + D < 0.
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+// Outward plane of a face: inside is N.p + D < 0. A face also keeps its vertex ids in ascending
+// order and whether the plane through them in that order is negated, for the exact test.
 struct Plane
 {
   Vec3 N;
   double D;
+  std::array<int, 3> Sorted;
+  bool Negated;
+  double Scale; // |u| |w|: bounds the rounding of N (the plane's coefficients are computed)
 };
 
 double Determinant(const std::array<double, 9>& m)
@@ -51,9 +59,13 @@ Plane FacePlane(const std::vector<Vec3>& g, int a, int b, int c, bool flip)
   const Vec3 u{ g[b][0] - g[a][0], g[b][1] - g[a][1], g[b][2] - g[a][2] };
   const Vec3 w{ g[c][0] - g[a][0], g[c][1] - g[a][1], g[c][2] - g[a][2] };
   Plane p{ { u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0] },
-    0.0 };
+    0.0,
+    { a, b, c },
+    even == flip,
+    std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) *
+      std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) };
   p.D = -(p.N[0] * g[a][0] + p.N[1] * g[a][1] + p.N[2] * g[a][2]);
-  if (even == flip)
+  if (p.Negated)
   {
     p.N = { -p.N[0], -p.N[1], -p.N[2] };
     p.D = -p.D;
@@ -61,34 +73,32 @@ Plane FacePlane(const std::vector<Vec3>& g, int a, int b, int c, bool flip)
   return p;
 }
 
-// Clips the scan line (y, z) against the 4 planes: voxel centres x with lo <= x < hi are inside.
-// Ties follow the perturbation p + (e, e^2, e^3): a centre on a plane is inside when the plane's
-// first non-zero normal component is negative.
-bool ClipRow(const Plane (&planes)[4], double y, double z, double& lo, double& hi)
+// The exact side of a point for one face (CGAL Epick predicates), with the same symbolic
+// perturbation p + (e, e^2, e^3) as the floating-point rule: inside when the exact plane value
+// is negative, or zero and the first non-zero component of the exact normal is negative.
+bool ExactlyInside(const std::vector<Vec3>& g, const Plane& f, const Vec3& x)
 {
-  lo = -std::numeric_limits<double>::infinity();
-  hi = std::numeric_limits<double>::infinity();
-  for (const Plane& p : planes)
+  using P3 = Kernel::Point_3;
+  using P2 = Kernel::Point_2;
+  const Vec3& a = g[f.Sorted[0]];
+  const Vec3& b = g[f.Sorted[1]];
+  const Vec3& c = g[f.Sorted[2]];
+  int s = static_cast<int>(CGAL::orientation(
+    P3(a[0], a[1], a[2]), P3(b[0], b[1], b[2]), P3(c[0], c[1], c[2]), P3(x[0], x[1], x[2])));
+  // Normal components: N0 from the (y, z) projection, N1 from (z, x), N2 from (x, y).
+  const int axes[3][2] = { { 1, 2 }, { 2, 0 }, { 0, 1 } };
+  for (int i = 0; i < 3 && s == 0; ++i)
   {
-    const double value = (p.N[1] * y + p.N[2] * z) + p.D;
-    if (p.N[0] != 0)
-    {
-      const double hit = -value / p.N[0];
-      if (p.N[0] > 0)
-      {
-        hi = std::min(hi, hit);
-      }
-      else
-      {
-        lo = std::max(lo, hit);
-      }
-    }
-    else if (value > 0 || (value == 0 && (p.N[1] > 0 || (p.N[1] == 0 && p.N[2] >= 0))))
-    {
-      return false;
-    }
+    const int p = axes[i][0], q = axes[i][1];
+    s = static_cast<int>(CGAL::orientation(P2(a[p], a[q]), P2(b[p], b[q]), P2(c[p], c[q])));
   }
-  return lo < hi;
+  return (f.Negated ? -s : s) < 0;
+}
+
+// Bound on the rounding of a plane value at points of magnitude up to r (conservative).
+double ValueError(const Plane& f, double r)
+{
+  return 256 * std::numeric_limits<double>::epsilon() * f.Scale * (r + 1);
 }
 
 // Index range [first, last] of the grid positions t * spacing within [lo, hi], widened by a
@@ -172,29 +182,106 @@ void TetRasterizer::AppendRows(const std::array<int, 4>& tet,
   IndexRange(lo[2], hi[2], geo.Spacing[2], geo.Dims[2], k0, k1);
   k0 = std::max(k0, kFirst);
   k1 = std::min(k1, kLast);
+  // Magnitude of the coordinates involved, for the rounding bounds.
+  double r = 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    r = std::max({ r, std::abs(lo[a]), std::abs(hi[a]) });
+  }
+  const double eps = std::numeric_limits<double>::epsilon();
+  int bi0, bi1; // the bounding box's voxel range along i
+  IndexRange(lo[0], hi[0], geo.Spacing[0], geo.Dims[0], bi0, bi1);
+  auto inside = [&](const Vec3& x)
+  {
+    for (const Plane& f : planes)
+    {
+      if (!ExactlyInside(g, f, x))
+      {
+        return false;
+      }
+    }
+    return true;
+  };
   for (int k = k0; k <= k1; ++k)
   {
     for (int j = j0; j <= j1; ++j)
     {
-      double xlo, xhi;
-      if (!ClipRow(planes, j * geo.Spacing[1], k * geo.Spacing[2], xlo, xhi))
+      const double y = j * geo.Spacing[1], z = k * geo.Spacing[2];
+      // Floating-point clipping, with a margin where rounding could change a centre's side:
+      // centres within the margin of an end, or all of them when a face is nearly parallel to
+      // the row, are decided by the exact predicates.
+      double xlo = -std::numeric_limits<double>::infinity();
+      double xhi = std::numeric_limits<double>::infinity();
+      double margin = 0;
+      bool exactRow = false, outside = false;
+      for (const Plane& f : planes)
+      {
+        const double value = (f.N[1] * y + f.N[2] * z) + f.D;
+        const double valueError = ValueError(f, r);
+        const double normalError = 8 * eps * f.Scale;
+        if (std::abs(f.N[0]) > 8 * normalError)
+        {
+          const double hit = -value / f.N[0];
+          margin = std::max(
+            margin, 2 * (valueError + std::abs(hit) * normalError) / std::abs(f.N[0]) + 1e-300);
+          if (f.N[0] > 0)
+          {
+            xhi = std::min(xhi, hit);
+          }
+          else
+          {
+            xlo = std::max(xlo, hit);
+          }
+        }
+        else if (std::abs(value) > valueError + (std::abs(f.N[0]) + normalError) * (r + 1))
+        {
+          // Nearly parallel, and the same side all along the box: value decides.
+          outside = outside || value > 0;
+        }
+        else
+        {
+          exactRow = true;
+        }
+      }
+      if (outside)
       {
         continue;
       }
-      int i0, i1;
-      IndexRange(std::max(xlo, lo[0]), std::min(xhi, hi[0]), geo.Spacing[0], geo.Dims[0], i0, i1);
-      // The widened range may hold a position just outside [xlo, xhi): the exact test decides.
-      while (i0 <= i1 && !(i0 * geo.Spacing[0] >= xlo && i0 * geo.Spacing[0] < xhi))
+      int i0 = bi0, i1 = bi1;
+      if (!exactRow)
       {
-        ++i0;
+        if (!(xlo - margin < xhi + margin))
+        {
+          continue;
+        }
+        int c0, c1;
+        IndexRange(std::max(xlo - margin, lo[0]),
+          std::min(xhi + margin, hi[0]),
+          geo.Spacing[0],
+          geo.Dims[0],
+          c0,
+          c1);
+        i0 = std::max(i0, c0);
+        i1 = std::min(i1, c1);
       }
-      while (i1 >= i0 && !(i1 * geo.Spacing[0] >= xlo && i1 * geo.Spacing[0] < xhi))
+      int run = -1;
+      for (int i = i0; i <= i1 + 1; ++i)
       {
-        --i1;
-      }
-      if (i0 <= i1)
-      {
-        rows.push_back({ j, k, i0, i1 });
+        bool in = false;
+        if (i <= i1)
+        {
+          const double x = i * geo.Spacing[0];
+          in = !exactRow && x >= xlo + margin && x < xhi - margin ? true : inside({ x, y, z });
+        }
+        if (in && run < 0)
+        {
+          run = i;
+        }
+        else if (!in && run >= 0)
+        {
+          rows.push_back({ j, k, run, i - 1 });
+          run = -1;
+        }
       }
     }
   }
