@@ -244,3 +244,27 @@ TEST(Misclassification, IsIndependentOfTheThreadCountAndOfAReflectingDirection)
   EXPECT_EQ(m.BackgroundVoxelsInTets, one.BackgroundVoxelsInTets);
   EXPECT_NEAR(m.MedianVolumeError, one.MedianVolumeError, 1e-9);
 }
+
+TEST(Misclassification, CentresOnEdgesOfRoundedCoordinatesAreCountedExactlyOnce)
+{
+  // Spacing 0.1 and cube corners at 0.05 + 0.1 k: nothing is exact in binary, and every voxel
+  // centre is the centre of a cube, on the main diagonal that its 6 Kuhn tets share (and on 3
+  // of their faces). Floating-point planes alone order the faces' crossings inconsistently
+  // there; the exact predicates put each centre in exactly one tet.
+  LabelGrid grid;
+  grid.Geometry.Dims = { 24, 20, 22 };
+  grid.Geometry.Spacing = { 0.1, 0.1, 0.1 };
+  grid.Geometry.Origin = { 0.3, -0.7, 0.1 };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 1);
+  grid.SetFromLabels(raw.data(), 0);
+  const std::array<int, 3> cubes{ 22, 18, 20 }; // centres 1..22, 1..18, 1..20 inside
+  const Vec3 lo{ 0.05, 0.05, 0.05 };
+  const Vec3 hi{ 0.05 + 0.1 * cubes[0], 0.05 + 0.1 * cubes[1], 0.05 + 0.1 * cubes[2] };
+  const TetMesh mesh = KuhnBox(grid.Geometry, lo, hi, cubes, [](int, int, int) { return 0; });
+  for (int threads : { 1, 2 })
+  {
+    const MeshLabelAgreement a = MeasureLabelAgreement(grid, mesh, threads);
+    EXPECT_EQ(a.MultiplyCoveredVoxels, 0u);
+    EXPECT_EQ(a.Labels[0].CoveredVoxels, static_cast<std::size_t>(cubes[0] * cubes[1] * cubes[2]));
+  }
+}
