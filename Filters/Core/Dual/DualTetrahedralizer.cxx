@@ -31,6 +31,7 @@ struct ClusterSummary
 {
   std::vector<Vec3> Centroid;
   std::vector<std::int32_t> Material;
+  std::vector<double> Voxels; // voxels of the cluster
 };
 
 // The material of each cluster by a majority vote (Boyer-Moore: one pass, O(1) memory per
@@ -69,6 +70,7 @@ ClusterSummary SummarizeClusters(const LabelGrid& grid,
   ClusterSummary summary;
   summary.Centroid.resize(n);
   summary.Material.resize(n);
+  summary.Voxels = count;
   for (std::size_t c = 0; c < n; ++c)
   {
     summary.Centroid[c] =
@@ -306,7 +308,7 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   // 3. Manifold repair: every material boundary a closed 2-manifold, every site a vertex.
   dual::RepairCounts counts;
   dual::ManifoldRepair repair(
-    complex, coverage, clusters.Material, Parameters.MaximumRepairVisits, labels);
+    complex, coverage, clusters.Material, clusters.Voxels, Parameters.MaximumRepairVisits, labels);
   const dual::RepairOutcome outcome = repair.Run(progress, 0.5, 0.8, counts);
   if (outcome == dual::RepairOutcome::Done && Parameters.BoundarySliverAngle > 0)
   {
@@ -401,8 +403,8 @@ void DualTetrahedralizer::Warn(const LabelGrid& grid,
   if (st.DroppedSites > 0)
   {
     warnings << st.DroppedSites
-             << " sites could not be vertices of a manifold mesh and were left out (labels "
-             << LabelList(grid, droppedMaterials) << "); ";
+             << " sites were left out of the mesh: no tet of theirs fits their voxels and keeps "
+             << "the boundaries manifold (labels " << LabelList(grid, droppedMaterials) << "); ";
   }
   // Labels whose sites made no tet, and labels far off their voxel volume.
   std::vector<std::int32_t> off;

@@ -22,11 +22,13 @@ constexpr double UnfinishedPenalty = 1e9;
 ManifoldRepair::ManifoldRepair(const CellComplex& complex,
   const CellCoverage& coverage,
   const std::vector<std::int32_t>& siteMaterial,
+  const std::vector<double>& siteVoxels,
   int maximumVisits,
   std::vector<std::int32_t>& labels)
   : Complex(complex)
   , Coverage(coverage)
   , SiteMaterial(siteMaterial)
+  , SiteVoxels(siteVoxels)
   , MaximumVisits(maximumVisits)
   , Labels(labels)
 {
@@ -50,6 +52,7 @@ RepairOutcome ManifoldRepair::Run(Progress& progress, double from, double to, Re
   TimesChanged.assign(Complex.NumberOfCells(), 0);
   Frozen.assign(Complex.NumberOfCells(), 0);
   Queued.assign(nv, 0);
+  Abandoned.assign(nv, 0);
   for (int v = 0; v < nv; ++v)
   {
     Enqueue(v);
@@ -291,7 +294,8 @@ bool ManifoldRepair::IsVertexGood(int v)
 {
   if (Usage[v] == 0)
   {
-    return RemovalOnly; // left out of the mesh in the last resort, else it must be rescued
+    // Left out of the mesh (abandoned, or in the last resort); else it must be rescued.
+    return RemovalOnly || Abandoned[v];
   }
   if (HasUniformStar(v))
   {
@@ -309,11 +313,15 @@ void ManifoldRepair::ProcessVertex(int v, RepairCounts& counts)
   {
     if (Usage[v] == 0)
     {
-      if (RemovalOnly)
+      if (RemovalOnly || Abandoned[v])
       {
         return; // the site is left out of the mesh
       }
       Rescue(v, counts);
+      if (Abandoned[v])
+      {
+        return;
+      }
     }
     if (HasUniformStar(v))
     {
@@ -345,7 +353,11 @@ void ManifoldRepair::ProcessVertex(int v, RepairCounts& counts)
 
 // A site whose cells were all background gets the cell of its star that costs the fewest
 // voxels to give to its cluster's material (paper: every site is a vertex), the smallest such
-// cell on a tie: a flat cell on the boundary rather than one reaching into the background.
+// cell on a tie: a flat cell on the boundary rather than one reaching into the background. When
+// even that cell holds more voxels of other labels (background included) than the site's
+// cluster has, giving it would grow the material beyond what the site stands for (a 1-voxel
+// sheet whose sites are all on its mid-plane has only tets spanning the background): the site
+// is abandoned, left out of the mesh (counted and named in a warning).
 void ManifoldRepair::Rescue(int v, RepairCounts& counts)
 {
   const std::int32_t material = SiteMaterial[v];
@@ -372,6 +384,12 @@ void ManifoldRepair::Rescue(int v, RepairCounts& counts)
   if (best < 0)
   {
     return; // no finite cell: impossible in a 3D triangulation; the verification reports it
+  }
+  if (bestCost > std::max(1.0, SiteVoxels[v]))
+  {
+    Abandoned[v] = 1;
+    ++counts.AbandonedSites;
+    return;
   }
   Apply({ { best, material } }, counts);
   ++counts.RescuedSites;

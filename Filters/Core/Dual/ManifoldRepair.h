@@ -35,16 +35,19 @@ struct RepairCounts
   std::size_t SettledStars = 0;    // stars given their cheapest uniform or removal relabelling
   std::size_t ClearedStars = 0;    // stars fixed by removals only (the terminating last resort)
   std::size_t RescuedSites = 0;
+  std::size_t AbandonedSites = 0; // sites whose cheapest rescue cost more than their voxels
 };
 
 class ManifoldRepair
 {
 public:
   /// labels: per cell (infinite cells Outside, never changed), updated in place.
-  /// siteMaterial: per vertex, the material its cluster's voxels mostly have.
+  /// siteMaterial: per vertex, the material its cluster's voxels mostly have; siteVoxels: the
+  /// number of voxels of its cluster (a rescue may cost at most that many voxels).
   ManifoldRepair(const CellComplex& complex,
     const CellCoverage& coverage,
     const std::vector<std::int32_t>& siteMaterial,
+    const std::vector<double>& siteVoxels,
     int maximumVisits,
     std::vector<std::int32_t>& labels);
   /// Reports progress in [from, to] of the stage. Every material is then manifold at every
@@ -105,6 +108,7 @@ private:
   const CellComplex& Complex;
   const CellCoverage& Coverage;
   const std::vector<std::int32_t>& SiteMaterial;
+  const std::vector<double>& SiteVoxels;
   const int MaximumVisits;
   std::vector<std::int32_t>& Labels;
   std::vector<int> Usage;        // per vertex: incident cells with a material
@@ -112,6 +116,7 @@ private:
   std::vector<int> TimesChanged; // per cell: label changes so far
   std::vector<char> Frozen;      // per cell: set by a settlement, never settled again
   std::vector<char> Queued;
+  std::vector<char> Abandoned; // per vertex: no cell could take it at an acceptable cost
   std::deque<int> Queue;
   bool RemovalOnly = false; // the last resort: only labelled -> background changes, terminates
 };
