@@ -44,7 +44,7 @@
       <IntVectorProperty name="MaximumRepairVisits" command="SetMaximumRepairVisits"
                          number_of_elements="1" default_values="16" panel_visibility="advanced">
         <IntRangeDomain name="range" min="1" max="1000"/>
-        <Documentation>Local repairs per vertex before the always-terminating fallback repair.</Documentation>
+        <Documentation>Local repairs per vertex before its star is settled once at the least voxel cost (a fill with one of its materials, or cells dropped to the background); a last resort that only drops cells always terminates.</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="NumberOfThreads" command="SetNumberOfThreads"
                          number_of_elements="1" default_values="0" panel_visibility="advanced">

@@ -449,7 +449,23 @@ void DualTetrahedralizer::MeasureDual(const LabelGrid& grid,
     dual::FindDiscreteDual(grid.Geometry, clusterId, Parameters.NumberOfThreads);
   st.DualQuadruples = d.Quadruples.size();
   st.AmbiguousGridVertices = d.AmbiguousGridVertices;
-  st.TetsInDual = dual::CountTetsInDual(result.Mesh, d);
+  if (st.DroppedSites == 0)
+  {
+    st.TetsInDual = dual::CountTetsInDual(result.Mesh, d);
+  }
+  else
+  {
+    TetMesh bySite; // the quadruples are of cluster ids: vertex ids mapped back to sites
+    bySite.Tets = result.Mesh.Tets;
+    for (auto& t : bySite.Tets)
+    {
+      for (int& v : t)
+      {
+        v = result.SiteOfVertex[v];
+      }
+    }
+    st.TetsInDual = dual::CountTetsInDual(bySite, d);
+  }
   st.DualAgreement =
     result.Mesh.Tets.empty() ? 0.0 : static_cast<double>(st.TetsInDual) / result.Mesh.Tets.size();
   st.DualCoverage =

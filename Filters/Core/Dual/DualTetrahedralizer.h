@@ -28,8 +28,10 @@ constexpr double VolumeWarningFactor = 1.5;
 
 struct DualParameters
 {
-  /// Local repairs allowed per vertex before the repair switches to its always-terminating
-  /// fallback (fill a pinched star with one material). Range 1..1000, default 16.
+  /// Local repairs allowed per vertex before its star is settled once at the least voxel cost
+  /// (a fill with one of its materials or cells dropped to the background, frozen after); when
+  /// no settlement is left, a last resort that only drops cells terminates. Range 1..1000,
+  /// default 16.
   int MaximumRepairVisits = 16;
   /// Flat tets on the domain boundary (minimal dihedral angle below this, in degrees, and no
   /// more voxels of their material than of the background) are dropped where the boundary stays
@@ -83,7 +85,9 @@ struct DualResult
   std::vector<int> SiteOfVertex;
   DualStatistics Statistics;
   StopReason Reason = StopReason::Converged;
-  std::string Message; // the error, or warnings (moved sites, fallback repairs)
+  /// The error, or warnings: moved sites, fallback repairs, sites left out, labels with sites but
+  /// no tet, labels whose mesh volume is off their voxel volume by more than VolumeWarningFactor.
+  std::string Message;
 };
 
 class DualTetrahedralizer
