@@ -2,7 +2,10 @@
 
 #include "MeshSurfaces.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <unordered_map>
 
 namespace voxeltet
 {
@@ -74,5 +77,85 @@ void PrintMeshReport(std::ostream& out,
     out << line;
   }
   out << "validity: " << validity.Summary() << "\n";
+}
+
+MeshLabelAgreement MeasureAgainstImage(const LabelGrid& grid,
+  const TetMesh& mesh,
+  const std::vector<long long>& meshLabels,
+  int threads)
+{
+  std::unordered_map<long long, std::int32_t> index;
+  for (std::size_t m = 0; m < grid.LabelValues.size(); ++m)
+  {
+    index.emplace(grid.LabelValues[m], static_cast<std::int32_t>(m));
+  }
+  const auto other = static_cast<std::int32_t>(grid.LabelValues.size()); // "another label"
+  TetMesh mapped = mesh;
+  for (auto& m : mapped.Material)
+  {
+    const auto found = index.find(MaterialLabel(meshLabels, m));
+    m = found == index.end() ? other : found->second;
+  }
+  return MeasureLabelAgreement(grid, mapped, threads);
+}
+
+void PrintLabelAgreement(std::ostream& out,
+  const MeshLabelAgreement& a,
+  const std::vector<long long>& gridLabels)
+{
+  const double foreground = std::max<double>(1.0, static_cast<double>(a.ForegroundVoxels));
+  char line[256];
+  std::snprintf(line,
+    sizeof(line),
+    "image agreement: %.3f %% of the %zu foreground voxels misclassified (%.3f %% in no tet), "
+    "background voxels in tets %.3f %%, median |volume error| per label %.2f %%\n",
+    100.0 * a.Misclassification,
+    a.ForegroundVoxels,
+    100.0 * static_cast<double>(a.UncoveredVoxels) / foreground,
+    100.0 * a.BackgroundFraction,
+    100.0 * a.MedianVolumeError);
+  out << line;
+  std::vector<std::size_t> off, missing;
+  for (std::size_t m = 0; m < a.Labels.size(); ++m)
+  {
+    const LabelAgreement& l = a.Labels[m];
+    if (l.Voxels > 0 && l.MeshVolume <= 0)
+    {
+      missing.push_back(m);
+    }
+    else if (l.Voxels > 0 && std::abs(l.VolumeError) > 0.1)
+    {
+      off.push_back(m);
+    }
+  }
+  const auto byVoxels = [&](std::size_t x, std::size_t y)
+  { return a.Labels[x].Voxels > a.Labels[y].Voxels; };
+  std::sort(off.begin(), off.end(), byVoxels);
+  std::sort(missing.begin(), missing.end(), byVoxels);
+  out << "  labels with a volume error above 10 %: " << off.size();
+  for (std::size_t i = 0; i < std::min<std::size_t>(5, off.size()); ++i)
+  {
+    const LabelAgreement& l = a.Labels[off[i]];
+    std::snprintf(line,
+      sizeof(line),
+      "%s label %lld (%zu voxels) %+.1f %%",
+      i == 0 ? ";" : ",",
+      MaterialLabel(gridLabels, static_cast<int>(off[i])),
+      l.Voxels,
+      100.0 * l.VolumeError);
+    out << line;
+  }
+  out << "\n  labels of the image with no tet: " << missing.size();
+  for (std::size_t i = 0; i < missing.size(); ++i)
+  {
+    std::snprintf(line,
+      sizeof(line),
+      "%s label %lld (%zu voxels)",
+      i == 0 ? ";" : ",",
+      MaterialLabel(gridLabels, static_cast<int>(missing[i])),
+      a.Labels[missing[i]].Voxels);
+    out << line;
+  }
+  out << "\n";
 }
 } // namespace voxeltet

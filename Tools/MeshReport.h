@@ -1,7 +1,9 @@
 // The quality summary the voxeltet tool prints after meshing (paper Table 1 and 3 figures).
 #pragma once
 
+#include "Common/LabelGrid.h"
 #include "Common/MeshValidity.h"
+#include "Common/Misclassification.h"
 #include "Common/TetMesh.h"
 #include "Common/TetQuality.h"
 
@@ -28,4 +30,19 @@ void PrintMeshReport(std::ostream& out,
   const std::vector<long long>& labelValues,
   const QualitySummary& quality,
   const ValidityReport& validity);
+
+/// The image-to-mesh agreement (MeasureLabelAgreement) of a mesh whose Material indexes
+/// meshLabels, against the label grid it was made from: the mesh's materials are mapped onto
+/// the grid's by label value (a label the grid does not have counts as "another label").
+MeshLabelAgreement MeasureAgainstImage(const LabelGrid& grid,
+  const TetMesh& mesh,
+  const std::vector<long long>& meshLabels,
+  int threads);
+
+/// Prints the misclassified and uncovered voxel fractions, the background voxels in tets, the
+/// median per-label volume error, the labels off by more than 10 % (the five largest by
+/// voxels) and every label of the image that has no tet.
+void PrintLabelAgreement(std::ostream& out,
+  const MeshLabelAgreement& agreement,
+  const std::vector<long long>& gridLabels);
 } // namespace voxeltet

@@ -13,6 +13,7 @@
 #include "Observers.h"
 #include "VolumeIO.h"
 
+#include "Adapters/ClusteringAdapter.h"
 #include "Adapters/MeshAdapter.h"
 #include "Common/ArrayNames.h"
 #include "Common/MeshValidity.h"
@@ -521,7 +522,9 @@ void PrintFlipCounts(vtkDataObject* mesh)
 }
 
 /// Converts, reports and writes the final mesh. Exit code 1 if invalid or not written.
-int FinishMesh(vtkUnstructuredGrid* grid, const Settings& s)
+/// Reports, writes and checks the mesh; with `clustered` (the clustering's output image), also
+/// its agreement with the image's labels.
+int FinishMesh(vtkUnstructuredGrid* grid, const Settings& s, vtkImageData* clustered = nullptr)
 {
   voxeltet::TetMesh mesh;
   std::vector<long long> labelValues;
@@ -534,6 +537,14 @@ int FinishMesh(vtkUnstructuredGrid* grid, const Settings& s)
   const voxeltet::ValidityReport validity = voxeltet::CheckTetMesh(mesh);
   voxeltet::PrintMeshReport(
     std::cout, mesh, labelValues, voxeltet::SummarizeQuality(mesh), validity);
+  voxeltet::LabelGrid labels;
+  std::vector<std::int32_t> clusterId;
+  std::vector<voxeltet::ClusterSite> sites;
+  if (clustered && voxeltet::ReadClustering(clustered, nullptr, labels, clusterId, sites, error))
+  {
+    voxeltet::PrintLabelAgreement(
+      std::cout, voxeltet::MeasureAgainstImage(labels, mesh, labelValues, 0), labels.LabelValues);
+  }
   int code = Success;
   for (const std::string& out : s.Outputs)
   {
@@ -600,7 +611,7 @@ int MeshClusters(Chain& chain,
             << ", fallback repairs " << chain.Dual->GetLastFallbackRepairs() << "\n";
   if (s.LastStage == Stage::Dual)
   {
-    return FinishMesh(chain.Dual->GetOutput(), s);
+    return FinishMesh(chain.Dual->GetOutput(), s, chain.Clustering->GetOutput(0));
   }
   chain.Optimizer->SetInputConnection(chain.Dual->GetOutputPort(0));
   if (chain.Clustering->GetUseIsoValue())
@@ -627,7 +638,7 @@ int MeshClusters(Chain& chain,
     return Failed;
   }
   PrintFlipCounts(chain.Optimizer->GetOutput());
-  return FinishMesh(chain.Optimizer->GetOutput(), s);
+  return FinishMesh(chain.Optimizer->GetOutput(), s, chain.Clustering->GetOutput(0));
 }
 
 /// The chain from a volume: density, clustering, then the mesh stages, up to s.LastStage.
