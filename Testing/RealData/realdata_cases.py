@@ -35,6 +35,8 @@ CASES = {
               ["--use-iso-value", "on", "--iso-value", "2.9"]),
     "liver": ("data/images/liver.inr.gz", "inr", (1, 1, 1), []),
     "liver-half": ("data/images/liver.inr.gz", "inr", (2, 2, 1), []),
+    # every 3rd voxel in x and y, every 2nd in z: 1.85 x 1.85 x 2.67 mm, 113x95x70 voxels
+    "liver-coarse": ("data/images/liver.inr.gz", "inr", (3, 3, 2), []),
 }
 
 

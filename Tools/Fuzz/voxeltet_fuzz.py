@@ -342,8 +342,8 @@ def replay(args, cli, path, work):
             desc = json.load(f)
     image = vm.read_vti(vti)
     n = int(args.n) if args.n else int(desc["N"])
-    r = classify(cli, os.path.abspath(vti), n, image, work,
-                 timeout_for(image.values.size, n, args.timeout), args.extra)
+    # a replay waits the full --timeout, whatever the volume's size
+    r = classify(cli, os.path.abspath(vti), n, image, work, args.timeout, args.extra)
     print("%s: N %d, was %s (%s), now %s: %s (%.1f s)" % (
         vti, n, desc.get("class"), desc.get("message", ""), r["class"], r.get("message", ""),
         r.get("seconds", 0)))
