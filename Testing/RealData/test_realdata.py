@@ -40,7 +40,8 @@ LARGE_LABEL_ERROR_MAX = 10.0  # ... are off by at most this (%)
 MIN_DIHEDRAL_FLOOR = 3.0  # degrees: the smallest dihedral angle of the mesh is above this
 RESOLVABLE_CLUSTERS = 8.0  # a component of >= 8 * foreground / N voxels must be present ...
 COMPONENT_PRESENCE = 0.5  # ... with at least half of its voxel centres in a tet of its label
-MESH_OVER_FOREGROUND_MAX = 1.3  # the whole mesh's volume over the foreground's
+MESH_OVER_FOREGROUND_MAX = 1.3  # the whole mesh's volume over the foreground's, and no such
+# resolvable label with more than twice its voxel volume in tets
 # ----------------------------------------------------------------------------------------
 
 import argparse
@@ -129,6 +130,10 @@ def main():
     if len(off) > off_max:
         failures.append("%d labels of > %d voxels off by > %.0f %% (at most %d): %s" % (
             len(off), LARGE_LABEL_VOXELS, LARGE_LABEL_ERROR_MAX, off_max, sorted(off)[:20]))
+    if m["overgrown_resolvable"]:
+        failures.append("labels with a component of >= %.0f voxels have more than twice their "
+                        "voxel volume in tets: %s" % (m["resolvable_voxels"],
+                                                       m["overgrown_resolvable"]))
     if m["mesh_over_foreground"] > MESH_OVER_FOREGROUND_MAX:
         failures.append("mesh volume %.2fx the foreground's" % m["mesh_over_foreground"])
     if m["q1_min"] <= MIN_DIHEDRAL_FLOOR:
