@@ -15,6 +15,9 @@ constexpr double ChangePenalty = 0.01;
 // Each earlier change of a cell makes changing it again dearer by this many voxels: two
 // neighbouring repairs that undo each other settle on another option instead of cycling.
 constexpr double RepeatPenalty = 1.0;
+// A rescue may put at most this fraction of the site's cluster voxels of other labels into its
+// material: rescues alone cannot take a label past 1.5 times its voxel volume (the warning).
+constexpr double RescueAllowance = 0.5;
 // An option that fixes m but leaves another material pinched at the same vertex comes last.
 constexpr double UnfinishedPenalty = 1e9;
 } // namespace
@@ -354,10 +357,10 @@ void ManifoldRepair::ProcessVertex(int v, RepairCounts& counts)
 // A site whose cells were all background gets the cell of its star that costs the fewest
 // voxels to give to its cluster's material (paper: every site is a vertex), the smallest such
 // cell on a tie: a flat cell on the boundary rather than one reaching into the background. When
-// even that cell holds more voxels of other labels (background included) than the site's
-// cluster has, giving it would grow the material beyond what the site stands for (a 1-voxel
-// sheet whose sites are all on its mid-plane has only tets spanning the background): the site
-// is abandoned, left out of the mesh (counted and named in a warning).
+// even that cell holds more voxels of other labels (background included) than half the site's
+// cluster (RescueAllowance), giving it would grow the material beyond what the site stands for (a
+// 1-voxel sheet whose sites are all on its mid-plane has only tets spanning the background): the
+// site is abandoned, left out of the mesh (counted and named in a warning).
 void ManifoldRepair::Rescue(int v, RepairCounts& counts)
 {
   const std::int32_t material = SiteMaterial[v];
@@ -385,7 +388,7 @@ void ManifoldRepair::Rescue(int v, RepairCounts& counts)
   {
     return; // no finite cell: impossible in a 3D triangulation; the verification reports it
   }
-  if (bestCost > std::max(1.0, SiteVoxels[v]))
+  if (bestCost > std::max(1.0, RescueAllowance * SiteVoxels[v]))
   {
     Abandoned[v] = 1;
     ++counts.AbandonedSites;
