@@ -21,10 +21,13 @@ least 30 s), and classified:
   crash     killed by a signal (or exit code >= 128)
   hang      not finished within the timeout
   refused   exit 2 or 3 (bad input / option), or exit 1 with "more 6-connected components
-            than NumberOfClusters" (the clustering refuses the budget), with the message
+            than NumberOfClusters" (the clustering refuses the budget), or exit 1 with "the
+            sites do not span 3D" on a volume no part of which is two voxels thick in every
+            direction (the documented limit of 1-voxel sheets and tubes), with the message
   invalid   exit 1 and the validity line is INVALID (the defects are counted)
   failed    exit 1 otherwise (meshing failed), with the message
   missing   exit 0, but a label with a 6-connected component of >= 8 * foreground / N voxels
+            in its part two voxels thick in every direction (voxeltet_measures.thick_voxels)
             has no tet (MaterialId) in the mesh
   overgrown exit 0, but such a label's mesh volume is more than 2x its voxel volume, or the
             mesh volume is more than 1.3x the foreground volume
@@ -268,6 +271,10 @@ def classify(cli, vti, n, image, work, timeout, extra=()):
                        if int(count) > 0}
             result.update({"class": "invalid", "defects": defects,
                            "message": ", ".join("%d %s" % (c, d) for d, c in defects.items())})
+        elif "do not span 3D" in last and not vm.thick_voxels(image.values != 0).any():
+            # nothing of the foreground is two voxels thick: every site on a mid-surface, the
+            # documented refusal of parts thinner than the clustering can resolve
+            result.update({"class": "refused", "message": last[:300]})
         elif "connected components than NumberOfClusters" in last:
             # the clustering refuses a budget below the component count (issue 11's
             # "refusals"): counted apart from the failures

@@ -303,16 +303,37 @@ def label_statistics(labels, correct, background=0):
         cmap, count = ndimage.label(mask, structure=structure)
         sizes = np.bincount(cmap.ravel(), minlength=count + 1)[1:]
         hits = np.bincount(cmap[covered], minlength=count + 1)[1:]
+        thick = np.bincount(cmap[thick_voxels(mask)], minlength=count + 1)[1:]
         stats[int(value)] = {"voxels": int(sizes.sum()), "covered_voxels": int(hits.sum()),
-                             "components": list(zip(sizes.tolist(), hits.tolist()))}
+                             "components": list(zip(sizes.tolist(), hits.tolist())),
+                             "thick": thick.tolist()}
     return stats
+
+
+def thick_voxels(mask):
+    """The voxels of mask that have a 6-neighbour in mask along each of the three axes (on one
+    side or the other): the part of a region at least two voxels thick in every direction. A
+    1-voxel sheet or tube has none: its boundary-constrained sites all lie on its mid-surface or
+    axis, so no tet of the dual can hold its voxel centres (README, "Parts thinner than the
+    clustering can resolve")."""
+    padded = np.pad(mask, 1)
+    inner = (slice(1, -1),) * 3
+    result = mask.copy()
+    for axis in range(3):
+        lo = [slice(1, -1)] * 3
+        hi = [slice(1, -1)] * 3
+        lo[axis] = slice(0, -2)
+        hi[axis] = slice(2, None)
+        result &= padded[tuple(lo)] | padded[tuple(hi)]
+    return result & padded[inner]
 
 
 def measure_mesh(image, mesh, grid, n_vertices=None, background=0, presence=0.5,
                  resolvable_clusters=8.0):
     """Every measure of the module docstring, as a dict. n_vertices: the vertex budget N the
-    mesh was made with (for the "resolvable" threshold: components of at least
-    resolvable_clusters * foreground / N voxels); default: the mesh's vertex count."""
+    mesh was made with (for the "resolvable" threshold: components with at least
+    resolvable_clusters * foreground / N voxels in their part at least two voxels thick in
+    every direction, thick_voxels); default: the mesh's vertex count."""
     labels = image.values.astype(np.int64)
     fg_mask = labels != background
     fg = int(np.count_nonzero(fg_mask))
@@ -345,15 +366,16 @@ def measure_mesh(image, mesh, grid, n_vertices=None, background=0, presence=0.5,
             "error_percent": 100.0 * (mesh_volume - voxels * vv) / (voxels * vv),
             "covered": float(st["covered_voxels"]) / voxels,
             "largest_component": max(size for size, _ in st["components"]),
+            "largest_thick_part": max(st["thick"]) if st["thick"] else 0,
             "in_mesh": value in mesh_labels,
         }
-        for size, hits in st["components"]:
-            if size >= resolvable:
+        for (size, hits), thick in zip(st["components"], st["thick"]):
+            if thick >= resolvable:
                 share = float(hits) / size
                 per_component.append({"label": value, "voxels": size, "covered": share,
                                       "present": share >= presence})
     errors = [abs(v["error_percent"]) for v in per_label.values()]
-    resolvable_labels = [k for k, v in per_label.items() if v["largest_component"] >= resolvable]
+    resolvable_labels = [k for k, v in per_label.items() if v["largest_thick_part"] >= resolvable]
     missing = [k for k in resolvable_labels if not per_label[k]["in_mesh"]]
     overgrown = [k for k in resolvable_labels
                  if per_label[k]["mesh_volume"] > 2.0 * per_label[k]["voxel_volume"]]
