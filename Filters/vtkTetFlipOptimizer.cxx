@@ -162,6 +162,10 @@ void WriteStatistics(const voxeltet::FlipOptimizerResult& r, vtkFieldData* fd)
   AddCount(fd,
     voxeltet::ArrayNames::MisassignedVoxels,
     { r.MisassignedVoxelsBefore, r.MisassignedVoxelsAfter });
+  // Queue pops and their budget (WorkPerTet); moves and surface flips refused because the
+  // domain boundary would have passed through itself (tets would have overlapped).
+  AddCount(fd, "OptimizerQueuePops", { r.QueuePops, r.WorkBudget });
+  AddCount(fd, "SurfaceGuardRefusals", { r.SurfaceRefusals });
   vtkNew<vtkStringArray> reason;
   reason->SetName(voxeltet::ArrayNames::OptimizerStopReason);
   reason->InsertNextValue(voxeltet::ToString(r.Reason));
@@ -260,6 +264,7 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   p.Measure = static_cast<voxeltet::QualityMeasure>(this->QualityMeasure);
   p.TargetQuality = this->TargetQuality;
   p.MaximumNumberOfIterations = this->MaximumNumberOfIterations;
+  p.WorkPerTet = this->WorkPerTet;
   p.InteriorFlips = this->InteriorFlips;
   p.BoundaryFlips = this->BoundaryFlips;
   p.CoplanarityTolerance = this->CoplanarityTolerance;
@@ -285,6 +290,10 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   {
     return 1; // empty output
   }
+  if (!result.Message.empty())
+  {
+    vtkWarningMacro(<< result.Message); // e.g. the work budget ran out
+  }
 
   // 6. Write the mesh, the point arrays (same points, same order) and the statistics.
   voxeltet::ToUnstructuredGrid(result.Mesh, labelValues, output);
@@ -309,6 +318,7 @@ void vtkTetFlipOptimizer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "QualityMeasure: " << this->QualityMeasure << "\n";
   os << indent << "TargetQuality: " << this->TargetQuality << "\n";
   os << indent << "MaximumNumberOfIterations: " << this->MaximumNumberOfIterations << "\n";
+  os << indent << "WorkPerTet: " << this->WorkPerTet << "\n";
   os << indent << "InteriorFlips: " << this->InteriorFlips << "\n";
   os << indent << "BoundaryFlips: " << this->BoundaryFlips << "\n";
   os << indent << "CoplanarityTolerance: " << this->CoplanarityTolerance << "\n";

@@ -98,6 +98,17 @@ public:
 
   ///@{
   /**
+   * Budget of queue pops over the whole run, per input tet (plus 10000): the optimizer always
+   * ends in a time proportional to the mesh size (a dual mesh needs 0.5 to 10 pops per tet).
+   * Reaching it ends the optimisation with a warning; the mesh stays valid. Default 100,
+   * range 1 to 1e6.
+   */
+  vtkSetClampMacro(WorkPerTet, double, 1.0, 1e6);
+  vtkGetMacro(WorkPerTet, double);
+  ///@}
+
+  ///@{
+  /**
    * 2-3, 3-2, 4-4, edge removal, multi-face removal and 5-4 flips inside each material.
    * Default on.
    */
@@ -233,6 +244,7 @@ protected:
   int QualityMeasure = MIN_DIHEDRAL;
   double TargetQuality = 40.0;
   int MaximumNumberOfIterations = 1000000;
+  double WorkPerTet = 100.0;
   bool InteriorFlips = true;
   bool BoundaryFlips = true;
   double CoplanarityTolerance = 0.0;

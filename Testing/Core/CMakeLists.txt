@@ -19,3 +19,5 @@ voxeltet_core_test(TestFlipOptimizer)
 # The benchmark's FEM measure (Tools/Benchmark): links the measures library as well.
 voxeltet_core_test(TestFemPoisson)
 target_link_libraries(TestFemPoisson PRIVATE voxeltet_benchmark)
+# Random small label volumes through the whole core chain: every mesh valid (issue 11).
+voxeltet_core_test(TestRandomVolumesValidity)

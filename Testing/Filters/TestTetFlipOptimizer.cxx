@@ -374,6 +374,8 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
   EXPECT_EQ(core.TargetQuality, f->GetTargetQuality());
   EXPECT_EQ(xmlDefault("MaximumNumberOfIterations"), f->GetMaximumNumberOfIterations());
   EXPECT_EQ(core.MaximumNumberOfIterations, f->GetMaximumNumberOfIterations());
+  EXPECT_EQ(xmlDefault("WorkPerTet"), f->GetWorkPerTet());
+  EXPECT_EQ(core.WorkPerTet, f->GetWorkPerTet());
   EXPECT_EQ(xmlDefault("InteriorFlips"), f->GetInteriorFlips());
   EXPECT_EQ(core.InteriorFlips, f->GetInteriorFlips());
   EXPECT_EQ(xmlDefault("BoundaryFlips"), f->GetBoundaryFlips());
@@ -408,6 +410,7 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
   for (const char* p : { "QualityMeasure",
          "TargetQuality",
          "MaximumNumberOfIterations",
+         "WorkPerTet",
          "InteriorFlips",
          "BoundaryFlips",
          "CoplanarityTolerance",

@@ -34,7 +34,14 @@ BoundaryEnhancement::BoundaryEnhancement(TetTopology& topo,
   }
 }
 
-VoxelCover CoverOf(const LabelGrid& labels, const TetTopology& topo, const std::array<int, 4>& tet)
+namespace
+{
+/// Calls visit(material) for every voxel centre inside the tet until it returns false.
+template<typename Visit>
+void ForVoxelsInTet(const LabelGrid& labels,
+  const TetTopology& topo,
+  const std::array<int, 4>& tet,
+  Visit visit)
 {
   const GridGeometry& g = labels.Geometry;
   Vec3 p[4];
@@ -54,10 +61,9 @@ VoxelCover CoverOf(const LabelGrid& labels, const TetTopology& topo, const std::
     first[k] = std::max(0, static_cast<int>(std::ceil(lo[k])));
     last[k] = std::min(g.Dims[k] - 1, static_cast<int>(std::floor(hi[k])));
   }
-  VoxelCover cover;
   if (first[0] > last[0] || first[1] > last[1] || first[2] > last[2])
   {
-    return cover;
+    return;
   }
   // A rigid Direction may be a reflection: compare sub-volumes with the tet's own sign.
   const double sign = SignedVolume(p[0], p[1], p[2], p[3]) >= 0 ? 1.0 : -1.0;
@@ -96,32 +102,99 @@ VoxelCover CoverOf(const LabelGrid& labels, const TetTopology& topo, const std::
     q[f] = c;
     return sign * SignedVolume(q[0], q[1], q[2], q[3]) < 0;
   };
+  // Along a row of voxels (j, k fixed) each plane value is affine in i: only the i where every
+  // plane value is at least -2 x its largest rounding bound on the row (one voxel of margin
+  // each side) can pass the reference test, so the scan visits the tet, not its box (a flat
+  // tet of a coarse mesh has a box of many thousand voxels). The decisions are the reference's.
+  const double farthest =
+    std::max(std::abs(first[0] * g.Spacing[0]), std::abs(last[0] * g.Spacing[0]));
   for (int k = first[2]; k <= last[2]; ++k)
   {
     for (int j = first[1]; j <= last[1]; ++j)
     {
-      for (int i = first[0]; i <= last[0]; ++i)
+      const Vec3 row = g.Centre(0, j, k);
+      double from = first[0], to = last[0];
+      for (int f = 0; f < 4 && from <= to; ++f)
+      {
+        const Vec3& a = p[TetFaces[f][0]];
+        const double slack = 2.0 * scale[f] *
+                             (farthest + std::abs(a[0]) + std::abs(row[1]) + std::abs(a[1]) +
+                               std::abs(row[2]) + std::abs(a[2]));
+        const double slope = n[f][0] * g.Spacing[0];
+        const double offset = n[f][1] * row[1] + n[f][2] * row[2] + o[f] + slack;
+        // Possibly inside where slope * i + offset >= 0.
+        if (slope > 0)
+        {
+          from = std::max(from, std::floor(-offset / slope) - 1.0);
+        }
+        else if (slope < 0)
+        {
+          to = std::min(to, std::ceil(-offset / slope) + 1.0);
+        }
+        else if (offset < 0)
+        {
+          to = from - 1; // the row lies outside this face's plane
+        }
+      }
+      if (!(from <= to))
+      {
+        continue;
+      }
+      for (int i = static_cast<int>(from); i <= static_cast<int>(to); ++i)
       {
         const Vec3 c = g.Centre(i, j, k);
         if (outsideFace(0, c) || outsideFace(1, c) || outsideFace(2, c) || outsideFace(3, c))
         {
           continue;
         }
-        const std::int32_t m = labels.Material[g.Index(i, j, k)];
-        auto it =
-          std::find_if(cover.begin(), cover.end(), [m](const auto& e) { return e.first == m; });
-        if (it == cover.end())
+        if (!visit(labels.Material[g.Index(i, j, k)]))
         {
-          cover.push_back({ m, 1 });
-        }
-        else
-        {
-          ++it->second;
+          return;
         }
       }
     }
   }
+}
+} // namespace
+
+VoxelCover CoverOf(const LabelGrid& labels, const TetTopology& topo, const std::array<int, 4>& tet)
+{
+  VoxelCover cover;
+  ForVoxelsInTet(labels,
+    topo,
+    tet,
+    [&cover](std::int32_t m)
+    {
+      auto it =
+        std::find_if(cover.begin(), cover.end(), [m](const auto& e) { return e.first == m; });
+      if (it == cover.end())
+      {
+        cover.push_back({ m, 1 });
+      }
+      else
+      {
+        ++it->second;
+      }
+      return true;
+    });
   return cover;
+}
+
+bool CoversVoxelOf(const LabelGrid& labels,
+  const TetTopology& topo,
+  const std::array<int, 4>& tet,
+  std::int32_t material)
+{
+  bool found = false;
+  ForVoxelsInTet(labels,
+    topo,
+    tet,
+    [&found, material](std::int32_t m)
+    {
+      found = m == material;
+      return !found;
+    });
+  return found;
 }
 
 int BoundaryEnhancement::Misassigned(const Cover& cover, std::int32_t material)
@@ -192,8 +265,19 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
       allowed.push_back(this->Topo.Material(o));
       before += this->Wrong[o];
     }
-    int after = 0;
+    // The quality floor first: it is cheap, and the voxel counts of a candidate below it are
+    // not needed (they cost a scan of each new tet's box, large on a coarse mesh).
     double worst = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < cand.New.size() && worst >= floor; ++i)
+    {
+      const auto& n = cand.New[i];
+      worst = std::min(worst, this->Context.Quality(n.V[0], n.V[1], n.V[2], n.V[3]));
+    }
+    if (worst < floor)
+    {
+      continue;
+    }
+    int after = 0;
     for (auto& n : cand.New)
     {
       const Cover cover = this->CoverOf(n.V);
@@ -201,9 +285,8 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
       n.Material = m == Outside ? n.Material : m; // no voxel of a cavity label: keep
       newWrong[c].push_back(Misassigned(cover, n.Material));
       after += newWrong[c].back();
-      worst = std::min(worst, this->Context.Quality(n.V[0], n.V[1], n.V[2], n.V[3]));
     }
-    if (after < before && worst >= floor)
+    if (after < before)
     {
       scored.push_back({ before - after, worst, c });
     }
@@ -264,7 +347,7 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
   return false;
 }
 
-std::size_t BoundaryEnhancement::Run(double qualityFloor)
+std::size_t BoundaryEnhancement::Run(double qualityFloor, Progress* progress)
 {
   std::priority_queue<std::pair<int, int>> queue; // (misassigned voxels, -slot): worst first
   for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
@@ -279,6 +362,11 @@ std::size_t BoundaryEnhancement::Run(double qualityFloor)
   std::vector<int> touched;
   for (std::size_t pops = 0; !queue.empty() && pops < budget; ++pops)
   {
+    if (progress && pops % 256 == 0 && progress->ShouldStop())
+    {
+      this->Stopped = true;
+      break;
+    }
     const int t = -queue.top().second;
     queue.pop();
     if (!this->Topo.Alive(t) || !this->ImproveTet(t, qualityFloor, touched))

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "Common/LabelGrid.h"
+#include "Common/Progress.h"
 #include "Flips/Flips.h"
 
 #include <cstddef>
@@ -17,6 +18,12 @@ namespace voxeltet
 /// Voxel centres inside a tet, counted per material index (Outside for the background).
 using VoxelCover = std::vector<std::pair<std::int32_t, int>>;
 VoxelCover CoverOf(const LabelGrid& labels, const TetTopology& topo, const std::array<int, 4>& tet);
+/// Whether some voxel centre inside the tet has the material index m (the same test as
+/// CoverOf, stopping at the first such voxel).
+bool CoversVoxelOf(const LabelGrid& labels,
+  const TetTopology& topo,
+  const std::array<int, 4>& tet,
+  std::int32_t m);
 
 class BoundaryEnhancement
 {
@@ -30,8 +37,10 @@ public:
 
   /// Voxels covered by a tet of another material (background voxels included), summed.
   std::size_t MisassignedVoxels() const;
-  /// Applies improving changes, worst tet first; returns how many.
-  std::size_t Run(double qualityFloor);
+  /// Applies improving changes, worst tet first; returns how many. progress (optional): asked
+  /// every 256 tets whether to stop (then Aborted() is true).
+  std::size_t Run(double qualityFloor, Progress* progress = nullptr);
+  bool Aborted() const { return this->Stopped; }
 
 private:
   using Cover = VoxelCover;
@@ -48,5 +57,6 @@ private:
   FlipContext Context;
   const LabelGrid& Labels;
   std::vector<int> Wrong; // per slot: misassigned voxels of the tet
+  bool Stopped = false;
 };
 } // namespace voxeltet

@@ -5,4 +5,5 @@ target_sources(voxeltet_core PRIVATE
   Flips.cxx
   SampleMeshes.cxx
   Smoothing.cxx
+  SurfaceGuard.cxx
   TetTopology.cxx)

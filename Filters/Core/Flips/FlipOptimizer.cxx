@@ -4,6 +4,7 @@
 #include "Flips/BoundaryEnhancement.h"
 #include "Flips/FastQuality.h"
 #include "Flips/Smoothing.h"
+#include "Flips/SurfaceGuard.h"
 
 #include <algorithm>
 #include <cmath>
@@ -43,6 +44,9 @@ public:
     , Prog(progress)
     , R(result)
   {
+    // Every move, flip and peel from now on keeps the domain boundary free of
+    // self-intersections, hence the mesh free of overlaps (SurfaceGuard.h).
+    this->Topo.EnableSurfaceGuard();
     if (p.CoplanarityTolerance <= 0.0)
     {
       this->Ctx.CoplanarCosine = 1.0; // exact coplanarity
@@ -63,6 +67,12 @@ public:
       this->Q[t] = this->TetQuality(t);
     }
     this->Key.assign(this->Q.size(), NotQueued);
+    this->Moves.assign(this->Topo.NumberOfPoints(), 0);
+    // Bounded time whatever the mesh: every pop costs a bounded amount of work, and the pops of
+    // the whole run are at most WorkPerTet per input tet (plus a constant for tiny meshes).
+    this->R.WorkBudget = static_cast<std::size_t>(
+      std::clamp(p.WorkPerTet, 1.0, 1e6) * static_cast<double>(slots) + 10000.0);
+    this->WorkLeft = static_cast<long long>(this->R.WorkBudget);
     this->Ctx.Cached = &this->Q;
     if (p.Smoothing && p.SmoothBoundaryVertices)
     {
@@ -161,6 +171,8 @@ private:
   bool TryFlips(int t);
   bool TrySmoothing(int t);
   bool TryPeel(int t);
+  /// Whether tet t covers a voxel of its own material (cached per slot).
+  bool Supported(int t);
   bool TryLensPeel(int t);
 
   const FlipOptimizerParameters& P;
@@ -181,6 +193,10 @@ private:
     std::greater<std::pair<double, int>>>
     Heap;
   std::vector<FlipCandidate> Candidates;
+  long long WorkLeft = 0;             // queue pops left for the whole run (WorkPerTet)
+  std::vector<unsigned> Moves;        // per vertex: accepted moves (Supported's cache key)
+  std::vector<unsigned> SupportStamp; // per slot: the key of Support, 0 = none
+  std::vector<std::uint8_t> Support;  // per slot: Supported(t)
   Progress& Prog;
   FlipOptimizerResult& R;
 };
@@ -288,27 +304,46 @@ bool Session::TryPeel(int t)
   {
     return false;
   }
-  // With the image, a tet covering no voxel of its own material is not supported by the data
-  // (a spike of the dual, paper 4.2.3): it may go whatever the surface turn.
-  FlipContext context = this->Ctx;
-  if (this->Labels)
-  {
-    const VoxelCover cover = CoverOf(*this->Labels, this->Topo, tet);
-    const std::int32_t m = this->Topo.Material(t);
-    const bool unsupported = std::none_of(
-      cover.begin(), cover.end(), [m](const auto& c) { return c.first == m && c.second > 0; });
-    context.PeelCosine = context.PeelCosine <= 1.0 && unsupported ? -1.0 : context.PeelCosine;
-  }
   this->Candidates.clear();
-  BoundaryPeel::Propose(context, t, this->Candidates);
+  BoundaryPeel::Propose(this->Ctx, t, this->Candidates);
   std::vector<double> q;
-  const int best = this->BestCandidate(q);
+  int best = this->BestCandidate(q);
+  if (best < 0 && this->Candidates.empty() && this->Labels && this->Ctx.PeelCosine <= 1.0 &&
+      !this->Supported(t))
+  {
+    // With the image, a tet covering no voxel of its own material is not supported by the
+    // data (a spike of the dual, paper 4.2.3): it may go whatever the surface turn.
+    FlipContext context = this->Ctx;
+    context.PeelCosine = -1.0;
+    BoundaryPeel::Propose(context, t, this->Candidates);
+    best = this->BestCandidate(q);
+  }
   if (best < 0)
   {
     return false;
   }
   this->Apply(this->Candidates[best], q);
   return true;
+}
+
+bool Session::Supported(int t)
+{
+  // Cached per slot with the sum of the move counts of its vertices (a tet changes its voxels
+  // only when a vertex moves; a replaced tet is a new slot).
+  const auto& tet = this->Topo.Tet(t);
+  const unsigned stamp =
+    1u + this->Moves[tet[0]] + this->Moves[tet[1]] + this->Moves[tet[2]] + this->Moves[tet[3]];
+  if (this->SupportStamp.size() < this->Q.size())
+  {
+    this->SupportStamp.resize(this->Q.size(), 0);
+    this->Support.resize(this->Q.size(), 0);
+  }
+  if (this->SupportStamp[t] != stamp)
+  {
+    this->SupportStamp[t] = stamp;
+    this->Support[t] = CoversVoxelOf(*this->Labels, this->Topo, tet, this->Topo.Material(t));
+  }
+  return this->Support[t] != 0;
 }
 
 namespace
@@ -376,57 +411,94 @@ bool Session::TryLensPeel(int t)
       }
     }
   }
-  std::vector<int> removed;
-  for (std::size_t k = 2; k <= lens.size(); ++k)
+  // Per lens tet and face, once: the neighbour's place in the lens (-1: not in it), the
+  // outward normal, and the largest -cos between it and a removed boundary face so far; the
+  // prefixes k = 2, 3, ... then only add (O(lens^2) faces in all, not per prefix).
+  const std::size_t size = lens.size();
+  std::vector<std::array<int, 4>> place(size);
+  std::vector<std::array<Vec3, 4>> normal(size);
+  std::vector<std::array<double, 4>> best(size);
+  std::size_t limit = size; // prefixes beyond a tet facing another material never pass
+  for (std::size_t i = 0; i < size; ++i)
   {
-    removed.assign(lens.begin(), lens.begin() + k);
-    std::sort(removed.begin(), removed.end());
-    // Faces that leave: the domain-boundary faces; faces exposed: towards the same material
-    // only (an interface never becomes domain boundary).
-    std::vector<Vec3> gone, exposed;
-    bool ok = true;
-    for (int s : removed)
+    for (int f = 0; f < 4; ++f)
     {
-      for (int f = 0; f < 4 && ok; ++f)
+      const int n = this->Topo.Neighbor(lens[i], f);
+      const auto at = std::find(lens.begin(), lens.end(), n);
+      place[i][f] = n >= 0 && at != lens.end() ? static_cast<int>(at - lens.begin()) : -1;
+      normal[i][f] = OutwardUnitNormal(this->Topo, lens[i], f);
+      best[i][f] = -1.0;
+      if (n >= 0 && place[i][f] < 0 && this->Topo.Material(n) != material)
       {
-        const int n = this->Topo.Neighbor(s, f);
-        if (n < 0)
+        limit = std::min(limit, i); // an interface never becomes domain boundary
+      }
+    }
+  }
+  std::vector<Vec3> gone; // outward normals of the removed domain-boundary faces
+  std::vector<int> removed, vertices;
+  auto raise = [&](std::size_t i, int f, const Vec3& g)
+  {
+    const Vec3& e = normal[i][f];
+    best[i][f] = std::max(best[i][f], -(g[0] * e[0] + g[1] * e[1] + g[2] * e[2]));
+  };
+  for (std::size_t k = 1; k <= limit; ++k)
+  {
+    // Tet k-1 joins the prefix: its boundary faces are removed too.
+    const std::size_t added = k - 1;
+    const std::size_t before = gone.size();
+    for (int f = 0; f < 4; ++f)
+    {
+      if (this->Topo.Neighbor(lens[added], f) < 0)
+      {
+        gone.push_back(normal[added][f]);
+      }
+    }
+    for (std::size_t i = 0; i < added; ++i)
+    {
+      for (int f = 0; f < 4; ++f)
+      {
+        for (std::size_t g = before; g < gone.size(); ++g)
         {
-          gone.push_back(OutwardUnitNormal(this->Topo, s, f));
-        }
-        else if (!std::binary_search(removed.begin(), removed.end(), n))
-        {
-          ok = this->Topo.Material(n) == material;
-          exposed.push_back(OutwardUnitNormal(this->Topo, s, f));
+          raise(i, f, gone[g]);
         }
       }
     }
-    if (!ok || gone.empty())
+    for (int f = 0; f < 4; ++f)
+    {
+      for (const Vec3& g : gone)
+      {
+        raise(added, f, g);
+      }
+    }
+    removed.insert(std::lower_bound(removed.begin(), removed.end(), lens[added]), lens[added]);
+    vertices.insert(
+      vertices.end(), this->Topo.Tet(lens[added]).begin(), this->Topo.Tet(lens[added]).end());
+    if (k < 2 || gone.empty())
     {
       continue;
     }
-    // Each exposed face (new outward normal: the opposite) near the direction of a face gone.
-    for (std::size_t e = 0; e < exposed.size() && ok; ++e)
+    // Faces exposed: towards a tet outside the prefix (of the same material, by the limit);
+    // each must face near the direction of a removed boundary face (new outward normal: the
+    // opposite).
+    bool ok = true;
+    for (std::size_t i = 0; i < k && ok; ++i)
     {
-      double best = -1.0;
-      for (const Vec3& g : gone)
+      for (int f = 0; f < 4 && ok; ++f)
       {
-        best =
-          std::max(best, -(g[0] * exposed[e][0] + g[1] * exposed[e][1] + g[2] * exposed[e][2]));
+        const bool exposed = this->Topo.Neighbor(lens[i], f) >= 0 &&
+                             (place[i][f] < 0 || place[i][f] >= static_cast<int>(k));
+        ok = !exposed || best[i][f] >= this->Ctx.PeelCosine;
       }
-      ok = best >= this->Ctx.PeelCosine;
     }
-    std::vector<int> vertices;
-    for (int s : removed)
+    if (!ok)
     {
-      vertices.insert(vertices.end(), this->Topo.Tet(s).begin(), this->Topo.Tet(s).end());
+      continue;
     }
     std::sort(vertices.begin(), vertices.end());
     vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
-    ok = ok && std::all_of(vertices.begin(),
-                 vertices.end(),
-                 [&](int v) { return this->Topo.MaterialsManifoldAt(v, removed); });
-    if (!ok)
+    if (!std::all_of(vertices.begin(),
+          vertices.end(),
+          [&](int v) { return this->Topo.MaterialsManifoldAt(v, removed); }))
     {
       continue;
     }
@@ -473,6 +545,7 @@ bool Session::TrySmoothing(int t)
     if (this->Smoother.Improve(v, this->Constraints[v]))
     {
       moved = true;
+      ++this->Moves[v];
       ++this->R.VertexMoves;
       for (int s : this->Topo.VertexTets(v))
       {
@@ -493,21 +566,30 @@ std::size_t Session::QueuePass(double base, double span, bool& aborted, bool& bu
   const double initial = static_cast<double>(std::max<std::size_t>(1, this->Heap.size()));
   std::size_t operations = 0;
   long long pops = 0;
+  if (this->Prog.ShouldStop())
+  {
+    aborted = true;
+    return operations;
+  }
   while (!this->Heap.empty())
   {
-    if (pops >= this->P.MaximumNumberOfIterations)
+    if (pops >= this->P.MaximumNumberOfIterations || this->WorkLeft <= 0)
     {
       budgetHit = true;
       break;
     }
-    if (++pops % 1024 == 0)
+    --this->WorkLeft;
+    if (++pops % 256 == 0)
     {
       if (this->Prog.ShouldStop())
       {
         aborted = true;
         return operations;
       }
-      this->Prog.Report(base + span * std::min(1.0, pops / (4 * initial)), "flips");
+      if (pops % 1024 == 0)
+      {
+        this->Prog.Report(base + span * std::min(1.0, pops / (4 * initial)), "flips");
+      }
     }
     const auto [q, t] = this->Heap.top();
     this->Heap.pop();
@@ -519,6 +601,7 @@ std::size_t Session::QueuePass(double base, double span, bool& aborted, bool& bu
     operations +=
       this->TryFlips(t) || this->TrySmoothing(t) || this->TryPeel(t) || this->TryLensPeel(t);
   }
+  this->R.QueuePops += static_cast<std::size_t>(pops);
   while (!this->Heap.empty())
   {
     this->Key[this->Heap.top().second] = NotQueued;
@@ -552,7 +635,11 @@ std::size_t Session::SmoothingSweep()
   std::size_t moves = 0;
   for (const auto& [q, v] : order)
   {
-    moves += this->Smoother.Improve(v, this->Constraints[v]);
+    if (this->Smoother.Improve(v, this->Constraints[v]))
+    {
+      ++moves;
+      ++this->Moves[v];
+    }
   }
   this->R.VertexMoves += moves;
   return moves;
@@ -615,7 +702,13 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
     BoundaryEnhancement enhance(
       session.Topology(), session.Qualities(), session.Context(), *labels, session.Threads());
     result.MisassignedVoxelsBefore = enhance.MisassignedVoxels();
-    result.EnhancementFlips = enhance.Run(session.WorstQuality());
+    result.EnhancementFlips = enhance.Run(session.WorstQuality(), &progress);
+    if (enhance.Aborted())
+    {
+      result.Reason = StopReason::Aborted;
+      result.Message = "aborted during the boundary enhancement";
+      return result;
+    }
     result.MisassignedVoxelsAfter = enhance.MisassignedVoxels();
     session.SetClasses(vertexClasses); // the interfaces may have moved
     session.SetLabels(labels);
@@ -639,7 +732,7 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
       result.Reason = StopReason::TargetReached;
       break;
     }
-    if (round == rounds)
+    if (round == rounds || result.QueuePops >= result.WorkBudget)
     {
       break;
     }
@@ -653,6 +746,14 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
   {
     result.Reason = StopReason::PassLimit;
   }
+  if (result.QueuePops >= result.WorkBudget)
+  {
+    result.Reason = StopReason::PassLimit;
+    result.Message = "the optimizer's work budget (" + std::to_string(result.WorkBudget) +
+                     " queue pops, WorkPerTet per input tet) ran out: the mesh is valid but "
+                     "not optimised to convergence";
+  }
+  result.SurfaceRefusals = session.Topology().Guard()->Refusals();
   result.Mesh = session.Topology().ToMesh();
   result.VertexClasses = DeriveVertexClasses(session.Topology(), vertexClasses, session.Threads());
   result.After = SummarizeQuality(result.Mesh);

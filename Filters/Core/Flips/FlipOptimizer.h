@@ -25,6 +25,11 @@ struct FlipOptimizerParameters
   double TargetQuality = 40.0;
   /// Budget of queue pops per flip pass (each pop tries every flip on one tet). Default 1e6.
   int MaximumNumberOfIterations = 1000000;
+  /// Budget of queue pops over the whole run, per input tet (plus 10000): the run ends in a
+  /// time proportional to the mesh size whatever the mesh (a dual mesh needs 0.5-10 pops per
+  /// tet). Reaching it stops the optimisation with StopReason::PassLimit and a message; the mesh
+  /// stays valid. Default 100, range [1, 1e6].
+  double WorkPerTet = 100.0;
   /// 2-3, 3-2, 4-4, edge removal, multi-face removal and 5-4 inside each material.
   bool InteriorFlips = true;
   /// Boundary 2-2 and interface 4-4 where the two faces are coplanar. Default on.
@@ -68,6 +73,11 @@ struct FlipOptimizerResult
   QualitySummary Before, After;
   std::array<std::size_t, NumberOfFlipKinds> Flips{};
   std::size_t VertexMoves = 0;
+  /// Queue pops over all passes, and their budget (WorkPerTet x input tets + 10000).
+  std::size_t QueuePops = 0, WorkBudget = 0;
+  /// Moves and surface flips refused because the domain boundary would pass through itself
+  /// (SurfaceGuard.h): each one would have made tets overlap.
+  std::size_t SurfaceRefusals = 0;
   std::size_t EnhancementFlips = 0;
   /// Boundary enhancement: voxels covered by a tet of another material, before and after.
   std::size_t MisassignedVoxelsBefore = 0, MisassignedVoxelsAfter = 0;

@@ -388,6 +388,12 @@ bool VertexSmoother::TryMove(int v,
       return false;
     }
   }
+  // The star is valid; globally, a surface vertex must not push the domain boundary through a
+  // nearby part of it (the guard of the topology, when enabled).
+  if (!this->Topo.SurfaceStaysEmbedded(v, p))
+  {
+    return false;
+  }
   this->Topo.SetPoint(v, p);
   for (std::size_t i = 0; i < tets.size(); ++i)
   {

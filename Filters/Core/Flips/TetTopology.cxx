@@ -1,6 +1,7 @@
 #include "Flips/TetTopology.h"
 
 #include "Common/MeshValidity.h"
+#include "Flips/SurfaceGuard.h"
 
 #include <algorithm>
 #include <utility>
@@ -50,6 +51,27 @@ TetTopology::TetTopology(const TetMesh& mesh, int threads)
     }
   }
   this->BuildAdjacency(threads);
+}
+
+TetTopology::~TetTopology() = default;
+
+void TetTopology::EnableSurfaceGuard()
+{
+  this->Surface = std::make_unique<SurfaceGuard>(*this);
+}
+
+bool TetTopology::SurfaceStaysEmbedded(int v, const Vec3& p) const
+{
+  return !this->Surface || this->Surface->MoveKeepsSurfaceEmbedded(*this, v, p);
+}
+
+void TetTopology::SetPoint(int v, const Vec3& p)
+{
+  this->Points[v] = p;
+  if (this->Surface)
+  {
+    this->Surface->VertexMoved(*this, v);
+  }
 }
 
 void TetTopology::BuildAdjacency(int threads)
@@ -403,6 +425,7 @@ bool TetTopology::IsValidReplacement(const std::vector<int>& oldTets,
   std::vector<OuterFace> outer = this->CavityFaces(oldTets);
   std::vector<char> used(outer.size(), 0);
   std::size_t unmatchedNew = 0;
+  std::vector<std::array<int, 3>> newBoundary; // new domain-boundary faces (with the guard)
   for (const auto& f : faces)
   {
     if (f.Match >= 0)
@@ -428,6 +451,10 @@ bool TetTopology::IsValidReplacement(const std::vector<int>& oldTets,
       }
     }
     unmatchedNew += !found;
+    if (!found && this->Surface)
+    {
+      newBoundary.push_back(f.Key);
+    }
   }
   std::size_t unmatchedOld = 0;
   for (std::size_t o = 0; o < outer.size(); ++o)
@@ -441,7 +468,9 @@ bool TetTopology::IsValidReplacement(const std::vector<int>& oldTets,
       ++unmatchedOld;
     }
   }
-  return unmatchedNew == unmatchedOld;
+  return unmatchedNew == unmatchedOld &&
+         (newBoundary.empty() ||
+           this->Surface->FacesKeepSurfaceEmbedded(*this, newBoundary, oldTets));
 }
 
 std::vector<int> TetTopology::Replace(const std::vector<int>& oldTets,
@@ -477,6 +506,18 @@ std::vector<int> TetTopology::Replace(const std::vector<int>& oldTets,
       list.erase(std::remove(list.begin(), list.end(), t), list.end());
     }
   }
+  std::vector<int> refresh; // the tets whose faces the guard re-indexes
+  if (this->Surface)
+  {
+    refresh = oldTets;
+    for (const auto& o : outer)
+    {
+      if (o.Outside >= 0)
+      {
+        refresh.push_back(o.Outside);
+      }
+    }
+  }
   std::vector<int> slots;
   for (const auto& t : newTets)
   {
@@ -508,6 +549,11 @@ std::vector<int> TetTopology::Replace(const std::vector<int>& oldTets,
         this->Neighbors[backLinks[o].first][backLinks[o].second] = s;
       }
     }
+  }
+  if (this->Surface)
+  {
+    refresh.insert(refresh.end(), slots.begin(), slots.end());
+    this->Surface->Refresh(*this, refresh);
   }
   return slots;
 }

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace voxeltet
@@ -25,11 +26,25 @@ enum class SurfaceChange
   Peel            // boundary peel: one tet removed, its faces become domain boundary
 };
 
+class SurfaceGuard;
+
 class TetTopology
 {
 public:
   /// threads: for the adjacency (the same for any count).
   explicit TetTopology(const TetMesh& mesh, int threads = 1);
+  ~TetTopology();
+  TetTopology(const TetTopology&) = delete;
+  TetTopology& operator=(const TetTopology&) = delete;
+
+  /// Keeps an index of the domain-boundary faces (SurfaceGuard.h) from now on: SetPoint and
+  /// Replace update it, SurfaceStaysEmbedded and IsValidReplacement (domain-boundary changes)
+  /// then refuse what would make the surface pass through itself, i.e. make tets overlap.
+  void EnableSurfaceGuard();
+  const SurfaceGuard* Guard() const { return this->Surface.get(); }
+  /// Whether moving v to p keeps the domain boundary free of self-intersections (always true
+  /// without the guard). Call it once the tets of v are known to stay positive at p.
+  bool SurfaceStaysEmbedded(int v, const Vec3& p) const;
 
   /// The alive tets, compacted, in slot order (deterministic).
   TetMesh ToMesh() const;
@@ -42,7 +57,7 @@ public:
   /// The tet across face f (opposite vertex f) of tet t, -1 on the domain boundary.
   int Neighbor(int t, int f) const { return this->Neighbors[t][f]; }
   const Vec3& Point(int v) const { return this->Points[v]; }
-  void SetPoint(int v, const Vec3& p) { this->Points[v] = p; }
+  void SetPoint(int v, const Vec3& p);
   const std::vector<int>& VertexTets(int v) const { return this->Incident[v]; }
 
   /// True when face f of t lies on the domain boundary or between two materials.
@@ -66,7 +81,8 @@ public:
   /// Checks that replacing oldTets by newTets is a valid re-triangulation of the cavity:
   /// every new tet exactly positive and the oriented outer faces of the new tets equal those
   /// of the old cavity (surface change: only domain-boundary faces, as many as removed). With
-  /// all tets positive, equal boundaries mean the new tets tile the same region.
+  /// all tets positive, equal boundaries mean the new tets tile the same region. With the
+  /// guard, new domain-boundary faces must not meet the rest of the surface improperly.
   bool IsValidReplacement(const std::vector<int>& oldTets,
     const std::vector<NewTet>& newTets,
     SurfaceChange change) const;
@@ -92,6 +108,7 @@ private:
   std::vector<std::array<int, 4>> Neighbors;
   std::vector<std::uint8_t> AliveFlag;
   std::vector<std::vector<int>> Incident;
+  std::unique_ptr<SurfaceGuard> Surface; // null unless EnableSurfaceGuard
 };
 
 /// Sorted key and parity of an oriented triangle (a,b,c).

@@ -1,0 +1,92 @@
+// The global validity guard of the optimizer (issue 11): with every tet positively oriented and
+// every interior face shared by two tets with opposite orientations, the number of tets covering
+// a point is the winding number of the domain-boundary surface around it, so the mesh is free of
+// overlaps exactly when that surface does not pass through itself. A check inside the star of a
+// moved vertex cannot see a sliding surface vertex pushed through a nearby part of the surface;
+// this guard can: a uniform bucket grid over the domain-boundary faces (kept up to date on every
+// move and replacement) and exact tests (CGAL Epick predicates) of each moved or new boundary
+// face against the boundary faces near it. Two faces may only meet in the vertices and the edge
+// they share; any other contact (touching included) is refused.
+#pragma once
+
+#include "Common/TetMesh.h"
+
+#include <array>
+#include <cstddef>
+#include <unordered_map>
+#include <vector>
+
+namespace voxeltet
+{
+class TetTopology;
+
+/// Whether two triangles, given by vertex ids and positions, meet other than in the vertices
+/// they share (and the edge of two shared vertices): exact. Three shared ids count as a meeting
+/// (the same triangle twice). The triangles must not be degenerate.
+bool TrianglesIntersectImproperly(const std::array<int, 3>& idsA,
+  const std::array<Vec3, 3>& a,
+  const std::array<int, 3>& idsB,
+  const std::array<Vec3, 3>& b);
+
+class SurfaceGuard
+{
+public:
+  /// Indexes the domain-boundary faces (faces without a neighbour) of the alive tets.
+  explicit SurfaceGuard(const TetTopology& topo);
+
+  /// True when the domain-boundary faces around v, with v at p, meet no other domain-boundary
+  /// face improperly (nor one another). The tets of v must be positive at p (non-degenerate
+  /// faces).
+  bool MoveKeepsSurfaceEmbedded(const TetTopology& topo, int v, const Vec3& p);
+
+  /// True when each triangle (vertex ids, current positions) meets the domain-boundary faces,
+  /// except those of the tets in ignored (to be replaced), and the other triangles, only
+  /// properly.
+  bool FacesKeepSurfaceEmbedded(const TetTopology& topo,
+    const std::vector<std::array<int, 3>>& faces,
+    const std::vector<int>& ignored);
+
+  /// Brings the index up to date for the faces of these tets (after a replacement: the old
+  /// tets, the tets around the cavity and the new ones).
+  void Refresh(const TetTopology& topo, const std::vector<int>& tets);
+  /// After a move of vertex v: its domain-boundary faces are re-indexed at their new place.
+  void VertexMoved(const TetTopology& topo, int v);
+
+  /// Pairs of indexed faces that meet improperly (0 for an embedded surface): a whole check,
+  /// for tests and diagnosis.
+  std::size_t CountImproperPairs(const TetTopology& topo);
+
+  /// Number of indexed faces; exact pair tests run; moves or replacements refused.
+  std::size_t NumberOfFaces() const { return this->Boxes.size(); }
+  std::size_t Tests() const { return this->PairTests; }
+  std::size_t Refusals() const { return this->Refused; }
+
+private:
+  struct CellRange
+  {
+    std::array<int, 3> Lo, Hi;
+  };
+  CellRange RangeOf(const std::array<Vec3, 3>& tri) const;
+  void Insert(int face, const CellRange& range);
+  void Erase(int face);
+  /// Candidate face ids whose cells meet the range (sorted, unique) into this->Found.
+  void Collect(const CellRange& range);
+  /// True when the triangle meets an indexed face (skip(face) false) improperly; position of
+  /// vertex v replaced by p.
+  template<typename Skip>
+  bool MeetsIndexed(const TetTopology& topo,
+    const std::array<int, 3>& ids,
+    const std::array<Vec3, 3>& tri,
+    int v,
+    const Vec3& p,
+    Skip skip);
+
+  Vec3 Origin{ 0, 0, 0 };
+  double InverseCell = 1.0;
+  std::array<int, 3> Dims{ 1, 1, 1 };
+  std::vector<std::vector<int>> Buckets;    // per cell: face ids (4 * tet + face)
+  std::unordered_map<int, CellRange> Boxes; // indexed face -> its cells
+  std::vector<int> Found;                   // scratch of Collect
+  std::size_t PairTests = 0, Refused = 0;
+};
+} // namespace voxeltet
