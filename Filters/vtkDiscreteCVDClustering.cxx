@@ -122,6 +122,7 @@ int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
   parameters.MaximumNumberOfPasses = this->MaximumNumberOfPasses;
   parameters.Seed = static_cast<std::uint32_t>(this->Seed);
   parameters.ConstrainBoundarySites = this->ConstrainBoundarySites;
+  parameters.KeepAllComponents = this->KeepAllComponents;
   parameters.NumberOfThreads = this->NumberOfThreads;
   voxeltet::ProgressAdapter progress(this);
   const voxeltet::ClusteringResult result =
@@ -159,6 +160,7 @@ void vtkDiscreteCVDClustering::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaximumNumberOfPasses: " << this->MaximumNumberOfPasses << "\n";
   os << indent << "Seed: " << this->Seed << "\n";
   os << indent << "ConstrainBoundarySites: " << this->ConstrainBoundarySites << "\n";
+  os << indent << "KeepAllComponents: " << this->KeepAllComponents << "\n";
   os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
   os << indent << "UseIsoValue: " << this->UseIsoValue << "\n";
   os << indent << "IsoValue: " << this->IsoValue << "\n";

@@ -87,6 +87,19 @@ public:
 
   ///@{
   /**
+   * Give every 6-connected component of the domain at least one site, however small (the
+   * budget is raised, with a warning, when there are more components than clusters). Default
+   * off: a component of fewer voxels than a mean cluster (domain voxels / NumberOfClusters) is
+   * left out of the clustering (ClusterId -1) and named in a warning with the budget that
+   * would keep it.
+   */
+  vtkSetMacro(KeepAllComponents, bool);
+  vtkGetMacro(KeepAllComponents, bool);
+  vtkBooleanMacro(KeepAllComponents, bool);
+  ///@}
+
+  ///@{
+  /**
    * Label outside the domain. Default 0.
    */
   vtkSetMacro(BackgroundLabel, long long);
@@ -143,6 +156,7 @@ protected:
   int MaximumNumberOfPasses = 200;
   int Seed = 0;
   bool ConstrainBoundarySites = true;
+  bool KeepAllComponents = false;
   long long BackgroundLabel = 0;
   bool UseIsoValue = false;
   double IsoValue = 0.5;

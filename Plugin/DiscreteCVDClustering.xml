@@ -43,6 +43,11 @@
         <BooleanDomain name="bool"/>
         <Documentation>Put the sites of boundary clusters on the boundary (paper eq. 11).</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="KeepAllComponents" command="SetKeepAllComponents"
+                         number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Give every connected component at least one site, however small (the budget is raised when needed). Off: components smaller than a mean cluster are left out and named in a warning.</Documentation>
+      </IntVectorProperty>
       <StringVectorProperty name="DensityArrayName" command="SetDensityArrayName"
                             number_of_elements="1" default_values="" panel_visibility="advanced">
         <Documentation>Per-voxel density array; empty: the Density array if present, else uniform.</Documentation>

@@ -205,6 +205,8 @@ void AddClusteringOptions(voxeltet::CommandLine& cli, vtkDiscreteCVDClustering* 
     f,
     ConstrainBoundarySites,
     "sites of boundary clusters on the label boundaries (paper eq. 11)");
+  VOXELTET_BOOL_OPTION(
+    cli, g, f, KeepAllComponents, "every connected component gets a site, however small");
   VOXELTET_INT_OPTION(cli, g, f, BackgroundLabel, "label outside the domain");
   VOXELTET_BOOL_OPTION(cli, g, f, UseIsoValue, "grey-value image: domain where value >= iso");
   VOXELTET_REAL_OPTION(cli, g, f, IsoValue, "threshold used with --use-iso-value");

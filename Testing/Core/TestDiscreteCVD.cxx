@@ -11,6 +11,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <random>
 #include <set>
 #include <string>
 #include <tuple>
@@ -669,15 +670,42 @@ TEST(DiscreteCVD, ThinStructuresAndSeveralComponents)
   // fine voxels without a cluster, which the repair must hand out.
   const LabelGrid dumbbell = MakeVolume("dumbbell", 50);
   ExpectValidPartition(dumbbell, Cluster(dumbbell, 150), 150);
+  // Components of 1, 2 and 1 voxels: at N = 4 each is a mean cluster and kept; at N = 2 and 3
+  // only the largest is (it would be refused before: more components than clusters), the
+  // others are named; KeepAllComponents gives each a site, raising N to 3.
   LabelGrid dots;
   dots.Geometry.Dims = { 7, 1, 1 };
   const int raw[7] = { 1, 0, 1, 1, 0, 0, 2 };
   dots.SetFromLabels(raw, 0);
-  const ClusteringResult three = Cluster(dots, 3);
-  ExpectValidPartition(dots, three, 3);
-  const ClusteringResult two = Cluster(dots, 2);
-  EXPECT_EQ(two.Reason, StopReason::Error);
-  EXPECT_NE(two.Message.find("components"), std::string::npos) << two.Message;
+  ExpectValidPartition(dots, Cluster(dots, 4), 4);
+  for (const int n : { 2, 3 })
+  {
+    const ClusteringResult r = Cluster(dots, n);
+    ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+    EXPECT_EQ(r.NumberOfComponents, 3u);
+    ASSERT_EQ(r.Sites.size(), 2u);
+    EXPECT_EQ(r.ClusterId,
+      (std::vector<std::int32_t>{ -1, -1, r.ClusterId[2], r.ClusterId[3], -1, -1, -1 }));
+    EXPECT_NE(r.ClusterId[2], r.ClusterId[3]);
+    ASSERT_EQ(r.LeftOutComponents.size(), 2u);
+    for (const SmallComponent& c : r.LeftOutComponents)
+    {
+      EXPECT_EQ(c.Voxels, 1u);
+      EXPECT_EQ(c.KeptFromN, 4);
+    }
+    EXPECT_NE(r.Message.find("label 1 (1 voxels, kept from N >= 4)"), std::string::npos)
+      << r.Message;
+    EXPECT_NE(r.Message.find("label 2 (1 voxels, kept from N >= 4)"), std::string::npos)
+      << r.Message;
+  }
+  ClusteringParameters all;
+  all.NumberOfClusters = 2;
+  all.KeepAllComponents = true;
+  Progress progress;
+  const ClusteringResult forced = DiscreteCVD(all).Run(dots, {}, progress);
+  ExpectValidPartition(dots, forced, 3);
+  EXPECT_TRUE(forced.LeftOutComponents.empty());
+  EXPECT_NE(forced.Message.find("raised from 2 to 3"), std::string::npos) << forced.Message;
 }
 
 TEST(DiscreteCVD, SitesCarryClassMaterialsAndMass)
@@ -774,4 +802,160 @@ TEST(DiscreteCVD, PassBudget)
   EXPECT_EQ(r.Reason, StopReason::PassLimit);
   EXPECT_EQ(r.NumberOfPasses, 2);
   ExpectValidPartition(grid, r, 100);
+}
+
+TEST(DiscreteCVD, InvariantToAConstantFactorOfTheDensityAndToTheScale)
+{
+  // The clustering divides the density by its maximum and works in units of the smallest
+  // spacing: a density times 1000 or 1e-3 and an image scaled by 1e-8 or 1e9 give the same
+  // clusters (the sites scaled with the image). The density is the medial-axis one of two
+  // materials, rho = c h^-5, rounded to powers of two so that the float products are exact.
+  const LabelGrid grid = MakeVolume("two-materials", 30);
+  std::vector<float> density(grid.Material.size(), 0.0f);
+  for (std::size_t p = 0; p < density.size(); ++p)
+  {
+    int i, j, k;
+    grid.Geometry.IJK(p, i, j, k);
+    const double r = std::hypot(i - 14.5, j - 14.5, k - 14.5) / 14.5; // 0 .. 1.7
+    const double h = 0.2 + std::abs(r - 0.5);                         // finest at the interface
+    density[p] = std::exp2(std::round(std::log2(std::pow(h, -5.0))));
+  }
+  const int n = 120;
+  const ClusteringResult reference = Cluster(grid, n, density);
+  ASSERT_NE(reference.Reason, StopReason::Error) << reference.Message;
+  ExpectValidPartition(grid, reference, n);
+  for (const float factor : { 1000.0f, 1e-3f })
+  {
+    std::vector<float> scaled(density);
+    for (float& d : scaled)
+    {
+      d *= factor;
+    }
+    const ClusteringResult r = Cluster(grid, n, scaled);
+    EXPECT_EQ(r.ClusterId, reference.ClusterId) << "density x " << factor;
+  }
+  for (const double scale : { 1e-8, 1e9 })
+  {
+    LabelGrid tiny = grid;
+    for (int a = 0; a < 3; ++a)
+    {
+      tiny.Geometry.Spacing[a] *= scale;
+      tiny.Geometry.Origin[a] *= scale;
+    }
+    const ClusteringResult r = Cluster(tiny, n, density);
+    ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+    EXPECT_EQ(r.ClusterId, reference.ClusterId) << "spacing x " << scale;
+    ASSERT_EQ(r.Sites.size(), reference.Sites.size());
+    for (std::size_t c = 0; c < r.Sites.size(); ++c)
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        ASSERT_NEAR(r.Sites[c].Position[a], reference.Sites[c].Position[a] * scale, 1e-9 * scale)
+          << "site " << c;
+      }
+    }
+  }
+}
+
+TEST(DiscreteCVD, SpecksBesideALargeComponentAreNamedNotRefused)
+{
+  // A ball and 60 one- or two-voxel specks of another label around it, at N = 30: more
+  // components than clusters (refused before). The ball is clustered whole with all 30 sites,
+  // the specks are left out and named; KeepAllComponents gives each speck a site.
+  LabelGrid grid = MakeVolume("sphere", 40);
+  const GridGeometry& g = grid.Geometry;
+  grid.LabelValues = { 1, 2 };
+  std::mt19937 engine(5);
+  int specks = 0;
+  while (specks < 60)
+  {
+    const int i = 1 + engine() % 37, j = 1 + engine() % 37, k = 1 + engine() % 37;
+    bool free = true; // the speck and its 6-neighbourhood are background
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 2; ++dx)
+        {
+          free = free && grid.Material[g.Index(i + dx, j + dy, k + dz)] == Outside;
+        }
+    if (!free)
+    {
+      continue;
+    }
+    grid.Material[g.Index(i, j, k)] = 1;
+    if (specks % 2)
+    {
+      grid.Material[g.Index(i + 1, j, k)] = 1;
+    }
+    ++specks;
+  }
+  std::size_t ball = 0;
+  for (std::int32_t m : grid.Material)
+  {
+    ball += m == 0;
+  }
+  const int n = 30;
+  const ClusteringResult r = Cluster(grid, n);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  EXPECT_EQ(r.NumberOfComponents, 61u);
+  ASSERT_EQ(r.Sites.size(), static_cast<std::size_t>(n));
+  ASSERT_EQ(r.LeftOutComponents.size(), 60u);
+  for (std::size_t p = 0; p < grid.Material.size(); ++p)
+  {
+    ASSERT_EQ(r.ClusterId[p] >= 0, grid.Material[p] == 0) << p; // the ball, and only the ball
+  }
+  for (const SmallComponent& c : r.LeftOutComponents)
+  {
+    EXPECT_EQ(c.Material, 1);
+    EXPECT_LE(c.Voxels, 2u);
+    EXPECT_EQ(c.KeptFromN, static_cast<long long>((ball + 90 + c.Voxels - 1) / c.Voxels));
+  }
+  EXPECT_NE(r.Message.find("60 of the 61 connected components"), std::string::npos) << r.Message;
+  EXPECT_NE(r.Message.find("label 2 (2 voxels, kept from N >= "), std::string::npos) << r.Message;
+  EXPECT_NE(r.Message.find("KeepAllComponents"), std::string::npos) << r.Message;
+
+  ClusteringParameters all;
+  all.NumberOfClusters = n;
+  all.KeepAllComponents = true;
+  Progress progress;
+  const ClusteringResult forced = DiscreteCVD(all).Run(grid, {}, progress);
+  ASSERT_NE(forced.Reason, StopReason::Error) << forced.Message;
+  EXPECT_TRUE(forced.LeftOutComponents.empty());
+  ExpectValidPartition(grid, forced, static_cast<int>(forced.Sites.size()));
+  // Each speck has its cluster, and the ball keeps at least 4.
+  std::set<std::int32_t> speckClusters, ballClusters;
+  for (std::size_t p = 0; p < grid.Material.size(); ++p)
+  {
+    if (grid.Material[p] == 1)
+    {
+      speckClusters.insert(forced.ClusterId[p]);
+    }
+    else if (grid.Material[p] == 0)
+    {
+      ballClusters.insert(forced.ClusterId[p]);
+    }
+  }
+  EXPECT_EQ(speckClusters.size(), 60u);
+  EXPECT_GE(ballClusters.size(), 4u);
+  EXPECT_EQ(forced.Sites.size(), speckClusters.size() + ballClusters.size());
+  EXPECT_NE(forced.Message.find("raised from 30 to"), std::string::npos) << forced.Message;
+}
+
+TEST(DiscreteCVD, AsManyClustersAsVoxelsTerminates)
+{
+  // N = the domain voxel count on random blobs of 3 labels with specks: one voxel per cluster,
+  // at once (a run with N equal to the foreground voxels did not finish in 120 s).
+  LabelGrid grid = MakeRandomBlobs(24, 3, 3);
+  for (std::size_t p = 0; p < grid.Material.size(); p += 97)
+  {
+    grid.Material[p] = grid.Material[p] == Outside ? 0 : Outside; // salt and pepper
+  }
+  const int n = static_cast<int>(grid.NumberOfDomainVoxels());
+  const auto start = std::chrono::steady_clock::now();
+  const ClusteringResult r = Cluster(grid, n);
+  const double seconds =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  ExpectValidPartition(grid, r, n);
+  EXPECT_TRUE(r.LeftOutComponents.empty());
+  EXPECT_LT(seconds, 10.0);
 }

@@ -326,9 +326,35 @@ TEST(Density, IntegralPredictsTheVertexBudget)
     const double c = r.Density[q] * std::pow(double(r.Size[q]), 5.0);
     constant = constant == 0 ? c : constant;
     EXPECT_NEAR(c / constant, 1.0, 1e-5);
-    predicted += std::pow(double(r.Density[q]), 0.6) * grid.Geometry.VoxelVolume();
+    predicted += std::pow(double(r.Density[q]), 0.6); // volumes in voxels
   }
   EXPECT_NEAR(predicted, 777.0, 777.0 * 1e-4);
+}
+
+TEST(Density, DoesNotDependOnTheScaleOfTheImage)
+{
+  // Sizes in voxel units: spacing 1e-8 (was "Density ... inf") and 1e9 (was "density is
+  // zero") give the density of the same image at spacing 1, and the sizes scale with it.
+  LabelGrid grid = MakeVolume("two-materials", 32);
+  grid.Geometry.Spacing = { 1, 1, 1 };
+  MedialAxisDensityParameters p;
+  p.NumberOfVertices = 500;
+  const MedialAxisDensityResult reference = RunDensity(grid, p);
+  ASSERT_EQ(reference.Reason, StopReason::Converged) << reference.Message;
+  for (const double scale : { 1e-8, 1e9 })
+  {
+    LabelGrid scaled = grid;
+    scaled.Geometry.Spacing = { scale, scale, scale };
+    const MedialAxisDensityResult r = RunDensity(scaled, p);
+    ASSERT_EQ(r.Reason, StopReason::Converged) << r.Message;
+    for (std::size_t q = 0; q < r.Density.size(); ++q)
+    {
+      ASSERT_TRUE(std::isfinite(r.Density[q])) << q;
+      ASSERT_NEAR(r.Density[q], reference.Density[q], 1e-4 * reference.Density[q]) << q;
+      ASSERT_NEAR(r.Size[q], reference.Size[q] * scale, 1e-4 * reference.Size[q] * scale) << q;
+      ASSERT_EQ(r.MedialAxis[q], reference.MedialAxis[q]) << q;
+    }
+  }
 }
 
 TEST(Density, UniformModeIsConstantAndUserDensityMultipliesIn)

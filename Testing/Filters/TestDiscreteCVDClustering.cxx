@@ -265,6 +265,7 @@ TEST(DiscreteCVDClustering, DefaultsAgreeWithThePluginXml)
   EXPECT_EQ(xmlDefault("MaximumNumberOfPasses"), std::to_string(f->GetMaximumNumberOfPasses()));
   EXPECT_EQ(xmlDefault("Seed"), std::to_string(f->GetSeed()));
   EXPECT_EQ(xmlDefault("ConstrainBoundarySites"), std::to_string(f->GetConstrainBoundarySites()));
+  EXPECT_EQ(xmlDefault("KeepAllComponents"), std::to_string(f->GetKeepAllComponents()));
   EXPECT_EQ(xmlDefault("BackgroundLabel"), std::to_string(f->GetBackgroundLabel()));
   EXPECT_EQ(xmlDefault("NumberOfThreads"), std::to_string(f->GetNumberOfThreads()));
   EXPECT_EQ(std::stod(xmlDefault("IsoValue")), f->GetIsoValue());
@@ -272,12 +273,14 @@ TEST(DiscreteCVDClustering, DefaultsAgreeWithThePluginXml)
   EXPECT_EQ(core.NumberOfClusters, f->GetNumberOfClusters());
   EXPECT_EQ(core.MaximumNumberOfPasses, f->GetMaximumNumberOfPasses());
   EXPECT_EQ(core.ConstrainBoundarySites, f->GetConstrainBoundarySites());
+  EXPECT_EQ(core.KeepAllComponents, f->GetKeepAllComponents());
   std::ostringstream printed;
   f->Print(printed);
   for (const char* p : { "NumberOfClusters",
          "MaximumNumberOfPasses",
          "Seed",
          "ConstrainBoundarySites",
+         "KeepAllComponents",
          "BackgroundLabel",
          "UseIsoValue",
          "IsoValue",
@@ -333,4 +336,42 @@ TEST(DiscreteCVDClustering, HugeLabelsRoundTripThroughTheClusteredImage)
     EXPECT_EQ(fromPolyData[i].Position, sites[i].Position);
     EXPECT_EQ(fromPolyData[i].Materials, sites[i].Materials);
   }
+}
+
+TEST(DiscreteCVDClustering, SmallComponentsAreNamedOrKeptOnRequest)
+{
+  // A ball and 4 one-voxel specks at N = 20: the specks are left out (ClusterId -1) with one
+  // warning; KeepAllComponents gives each its own cluster (of the 20), without a warning.
+  auto image = MakeImage("sphere", 24);
+  vtkDataArray* labels = image->GetPointData()->GetScalars();
+  const int corners[4][3] = { { 1, 1, 1 }, { 22, 1, 1 }, { 1, 22, 1 }, { 1, 1, 22 } };
+  for (const auto& c : corners)
+  {
+    labels->SetComponent(c[0] + 24 * (c[1] + 24 * c[2]), 0, 1);
+  }
+  Clustered run(image, 20);
+  run.Update();
+  EXPECT_EQ(run.Messages->Errors, 0) << run.Messages->LastError;
+  EXPECT_EQ(run.Messages->Warnings, 1);
+  EXPECT_NE(run.Messages->LastWarning.find("4 of the 5 connected components"), std::string::npos)
+    << run.Messages->LastWarning;
+  EXPECT_EQ(run.Sites()->GetNumberOfPoints(), 20);
+  vtkDataArray* ids = run.Image()->GetPointData()->GetArray(ArrayNames::ClusterId);
+  for (const auto& c : corners)
+  {
+    EXPECT_EQ(ids->GetComponent(c[0] + 24 * (c[1] + 24 * c[2]), 0), -1);
+  }
+  run.Filter->KeepAllComponentsOn();
+  run.Update();
+  EXPECT_EQ(run.Messages->Errors, 0) << run.Messages->LastError;
+  EXPECT_EQ(run.Messages->Warnings, 1);
+  EXPECT_EQ(run.Sites()->GetNumberOfPoints(), 20);
+  ids = run.Image()->GetPointData()->GetArray(ArrayNames::ClusterId);
+  std::set<int> specks;
+  for (const auto& c : corners)
+  {
+    specks.insert(static_cast<int>(ids->GetComponent(c[0] + 24 * (c[1] + 24 * c[2]), 0)));
+  }
+  EXPECT_EQ(specks.size(), 4u);
+  EXPECT_EQ(specks.count(-1), 0u);
 }

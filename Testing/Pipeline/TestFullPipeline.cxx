@@ -13,6 +13,7 @@
 
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
+#include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkSmartPointer.h>
@@ -137,4 +138,59 @@ TEST(FullPipeline, SameSeedGivesTheSameMeshAfterEveryStage)
   EXPECT_TRUE(same(a.Optimized()->GetPoints()->GetData(), b.Optimized()->GetPoints()->GetData()));
   EXPECT_TRUE(same(a.Optimized()->GetCells()->GetConnectivityArray(),
     b.Optimized()->GetCells()->GetConnectivityArray()));
+}
+
+TEST(FullPipeline, TheDensityBudgetAndTheImageScaleDoNotChangeTheClustering)
+{
+  // The GUI chain leaves the density filter's NumberOfVertices at its default (1000) while the
+  // clustering has N: the density then differs by a constant factor only, which the clustering
+  // divides out. Scaling the image by 1e-8 or 1e9 (spacing and origin) gives the same clusters
+  // and a valid mesh (the density failed there with "inf" or "zero" before).
+  Chain reference("two-materials-48.vti", 700);
+  reference.Density->SetNumberOfVertices(700);
+  reference.Clustering->Update();
+  vtkDataArray* expected =
+    reference.Clustering->GetOutput()->GetPointData()->GetArray(ArrayNames::ClusterId);
+  ASSERT_NE(expected, nullptr);
+  auto same = [expected](vtkImageData* image)
+  {
+    vtkDataArray* ids = image->GetPointData()->GetArray(ArrayNames::ClusterId);
+    if (!ids || ids->GetNumberOfValues() != expected->GetNumberOfValues())
+    {
+      return false;
+    }
+    for (vtkIdType p = 0; p < ids->GetNumberOfValues(); ++p)
+    {
+      if (ids->GetComponent(p, 0) != expected->GetComponent(p, 0))
+      {
+        return false;
+      }
+    }
+    return true;
+  };
+  Chain gui("two-materials-48.vti", 700); // density NumberOfVertices left at 1000
+  gui.Clustering->Update();
+  EXPECT_TRUE(same(gui.Clustering->GetOutput()));
+  for (const double scale : { 1e-8, 1e9 })
+  {
+    SCOPED_TRACE(scale);
+    Chain chain("two-materials-48.vti", 700);
+    chain.Reader->Update();
+    vtkNew<vtkImageData> scaled;
+    scaled->ShallowCopy(chain.Reader->GetOutput());
+    double spacing[3], origin[3];
+    scaled->GetSpacing(spacing);
+    scaled->GetOrigin(origin);
+    scaled->SetSpacing(spacing[0] * scale, spacing[1] * scale, spacing[2] * scale);
+    scaled->SetOrigin(origin[0] * scale, origin[1] * scale, origin[2] * scale);
+    chain.Density->SetInputData(scaled);
+    chain.Density->SetNumberOfVertices(700);
+    chain.Optimizer->Update();
+    EXPECT_EQ(chain.Messages->Errors, 0) << chain.Messages->LastError;
+    EXPECT_TRUE(same(chain.Clustering->GetOutput()));
+    std::vector<long long> labels;
+    const TetMesh mesh = ToCore(chain.Optimized(), labels);
+    const ValidityReport report = CheckTetMesh(mesh);
+    EXPECT_TRUE(report.Valid()) << report.Summary();
+  }
 }

@@ -130,16 +130,20 @@ Choice Choose(const ClusterSums& c, const Element* e, int sign)
 CVDLevel::CVDLevel(const LabelGrid& grid,
   const float* density,
   float densityFloor,
+  double unit,
   const Vec3& shift,
   bool constrain,
   int threads)
   : LevelGrid(grid)
   , Density(density)
   , DensityFloor(densityFloor)
+  , LevelSpacing{ grid.Geometry.Spacing[0] / unit,
+    grid.Geometry.Spacing[1] / unit,
+    grid.Geometry.Spacing[2] / unit }
   , GridShift(shift)
   , Constrain(constrain)
   , Threads(std::max(1, threads))
-  , VoxelVolume(grid.Geometry.VoxelVolume())
+  , VoxelVolume(LevelSpacing[0] * LevelSpacing[1] * LevelSpacing[2])
 {
   const auto& d = grid.Geometry.Dims;
   Stride = { 1, d[0], static_cast<std::ptrdiff_t>(d[0]) * d[1] };
@@ -589,7 +593,13 @@ bool CVDLevel::AssignOrphanComponents(std::vector<std::int32_t>& freeIds)
     }
     if (freeIds.empty() && !MergeSmallestCluster(freeIds, merged))
     {
-      return false;
+      // Every cluster took part in a merge since the last sums: refresh them and go on.
+      Reset();
+      std::fill(merged.begin(), merged.end(), 0);
+      if (!MergeSmallestCluster(freeIds, merged))
+      {
+        return false;
+      }
     }
     const std::int32_t id = freeIds.back();
     freeIds.pop_back();
@@ -600,14 +610,16 @@ bool CVDLevel::AssignOrphanComponents(std::vector<std::int32_t>& freeIds)
   return true;
 }
 
-bool CVDLevel::MergeSmallestCluster(std::vector<std::int32_t>& freeIds, std::vector<char>& merged)
+bool CVDLevel::MergeSmallestCluster(std::vector<std::int32_t>& freeIds,
+  std::vector<char>& merged,
+  const std::vector<char>* eligible)
 {
   // Frees an id: the lightest cluster that has a neighbour joins the neighbour it shares the
   // most faces with (the union stays connected). Uses the sums of the last Reset().
   std::vector<std::int32_t> order;
   for (std::size_t c = 0; c < Clusters.size(); ++c)
   {
-    if (!merged[c] && Clusters[c].Size > 0)
+    if (!merged[c] && Clusters[c].Size > 0 && (!eligible || (*eligible)[c]))
     {
       order.push_back(static_cast<std::int32_t>(c));
     }
@@ -665,7 +677,8 @@ bool CVDLevel::MergeSmallestCluster(std::vector<std::int32_t>& freeIds, std::vec
   return false;
 }
 
-void CVDLevel::SplitWorstClusters(std::vector<std::int32_t>& freeIds)
+void CVDLevel::SplitWorstClusters(std::vector<std::int32_t>& freeIds,
+  const std::vector<char>* eligible)
 {
   // Re-seed an empty cluster where the energy is worst: split the cluster of highest E_i
   // between its voxel a farthest from its site and the voxel b farthest from a, by a
@@ -673,7 +686,7 @@ void CVDLevel::SplitWorstClusters(std::vector<std::int32_t>& freeIds)
   std::priority_queue<std::pair<double, std::int32_t>> heap;
   for (std::size_t c = 0; c < Clusters.size(); ++c)
   {
-    if (Clusters[c].Size >= 2)
+    if (Clusters[c].Size >= 2 && (!eligible || (*eligible)[c]))
     {
       heap.emplace(Clusters[c].E, static_cast<std::int32_t>(c));
     }
@@ -753,6 +766,52 @@ void CVDLevel::SplitWorstClusters(std::vector<std::int32_t>& freeIds)
       }
     }
   }
+}
+
+int CVDLevel::EnsureMinimumClusters(const std::vector<std::int32_t>& component,
+  const std::vector<int>& minimum)
+{
+  // Each cluster lies in one domain component (it is connected): count them per component.
+  const std::size_t numberOfClusters = Clusters.size();
+  std::vector<std::int32_t> of(numberOfClusters, -1);
+  std::vector<int> count(minimum.size(), 0);
+  for (std::size_t c = 0; c < numberOfClusters; ++c)
+  {
+    if (Anchor[c] != None)
+    {
+      of[c] = component[Anchor[c]];
+      ++count[of[c]];
+    }
+  }
+  int moved = 0;
+  for (std::size_t k = 0; k < minimum.size(); ++k)
+  {
+    while (count[k] < minimum[k])
+    {
+      // An id from a cluster of a component above its minimum (merged into a neighbour of its
+      // own component, which stays connected), then a split of the worst cluster of k.
+      std::vector<char> donor(numberOfClusters, 0), target(numberOfClusters, 0);
+      for (std::size_t c = 0; c < numberOfClusters; ++c)
+      {
+        donor[c] = of[c] >= 0 && count[of[c]] > minimum[of[c]];
+        target[c] = of[c] == static_cast<std::int32_t>(k);
+      }
+      std::vector<std::int32_t> freeIds;
+      std::vector<char> merged(numberOfClusters, 0);
+      if (!MergeSmallestCluster(freeIds, merged, &donor))
+      {
+        return moved; // nothing to take: the minimums exceed the budget (not expected)
+      }
+      Reset();
+      --count[of[freeIds[0]]];
+      of[freeIds[0]] = static_cast<std::int32_t>(k);
+      ++count[k];
+      SplitWorstClusters(freeIds, &target);
+      Reset();
+      ++moved;
+    }
+  }
+  return moved;
 }
 
 void CVDLevel::Reset()
@@ -837,8 +896,7 @@ void CVDLevel::AssignOwners(bool shifted)
   {
     const ClusterSums& sums = Clusters[c];
     const double z = sums.M > 0 ? sums.S[2] / sums.M : 0;
-    const int layer =
-      static_cast<int>(std::lround((z - GridShift[2]) / LevelGrid.Geometry.Spacing[2]));
+    const int layer = static_cast<int>(std::lround((z - GridShift[2]) / LevelSpacing[2]));
     const auto above = std::upper_bound(SlabBounds.begin() + 1, SlabBounds.end() - 1, layer);
     Owner[c] = static_cast<std::uint8_t>(above - SlabBounds.begin() - 1);
   }
@@ -1029,11 +1087,10 @@ int CVDLevel::NeighbourhoodLabels(std::size_t p, const int ijk[3], std::int32_t 
 
 Element CVDLevel::MakeElement(std::size_t p, const int ijk[3]) const
 {
-  const auto& geo = LevelGrid.Geometry;
   Element e;
   for (int a = 0; a < 3; ++a)
   {
-    e.g[a] = ijk[a] * geo.Spacing[a] + GridShift[a];
+    e.g[a] = ijk[a] * LevelSpacing[a] + GridShift[a];
   }
   e.m = Density ? std::max(Density[p], DensityFloor) * VoxelVolume : VoxelVolume; // Mass(p)
   e.q = e.m * Dot(e.g, e.g);
@@ -1060,7 +1117,7 @@ void CVDLevel::AddBoundaryTerms(std::size_t p, const int ijk[3], Element& e) con
       const int c = ijk[a] + d;
       if (c < 0 || c >= geo.Dims[a] || LevelGrid.Material[p + d * Stride[a]] != own)
       {
-        sum[a] += 0.5 * d * geo.Spacing[a];
+        sum[a] += 0.5 * d * LevelSpacing[a];
         ++faces;
       }
     }

@@ -62,15 +62,20 @@ class CVDLevel
 {
 public:
   /// density: per voxel, or nullptr for uniform; values are floored at densityFloor (> 0) so
-  /// that every cluster has a positive mass. shift: gamma_p = (i,j,k) * spacing + shift.
+  /// that every cluster has a positive mass. unit: the length unit of the level's coordinates
+  /// (scale-free sums: spacing / unit is about 1); shift: gamma_p = (i,j,k) * spacing / unit +
+  /// shift.
   CVDLevel(const LabelGrid& grid,
     const float* density,
     float densityFloor,
+    double unit,
     const Vec3& shift,
     bool constrain,
     int threads);
 
   const LabelGrid& Grid() const { return LevelGrid; }
+  /// The voxel size in the level's length unit.
+  const Vec3& Spacing() const { return LevelSpacing; }
   const Vec3& Shift() const { return GridShift; }
   std::size_t NumberOfDomainVoxels() const { return DomainVoxels; }
 
@@ -85,6 +90,12 @@ public:
   /// that changed cluster, or -1 when the domain has more components than clusters. With
   /// sumsAreCurrent (after passes), nothing is recomputed when nothing had to change.
   long long RepairConnectivity(bool sumsAreCurrent = false);
+  /// Gives each domain component (component: per voxel, its index or -1) at least minimum[c]
+  /// clusters, taking the ids from the lightest clusters of the components above their minimum
+  /// (merged into a neighbour) and splitting the worst clusters of the components below it.
+  /// Needs current sums (after RepairConnectivity); returns the number of clusters moved.
+  int EnsureMinimumClusters(const std::vector<std::int32_t>& component,
+    const std::vector<int>& minimum);
   /// Recomputes all cluster sums and energies from the voxels, and queues all boundary voxels.
   void Reset();
   /// One ACVD pass over the queued cluster-boundary voxels; returns the number of moves.
@@ -143,12 +154,18 @@ private:
   std::vector<std::size_t> CollectCluster(std::size_t start);
   void GrowInto(std::vector<std::size_t> front);
   bool AssignOrphanComponents(std::vector<std::int32_t>& freeIds);
-  bool MergeSmallestCluster(std::vector<std::int32_t>& freeIds, std::vector<char>& merged);
-  void SplitWorstClusters(std::vector<std::int32_t>& freeIds);
+  /// eligible: per cluster, may it be merged away (nullptr: all).
+  bool MergeSmallestCluster(std::vector<std::int32_t>& freeIds,
+    std::vector<char>& merged,
+    const std::vector<char>* eligible = nullptr);
+  /// eligible: per cluster, may it be split (nullptr: all).
+  void SplitWorstClusters(std::vector<std::int32_t>& freeIds,
+    const std::vector<char>* eligible = nullptr);
 
   const LabelGrid& LevelGrid;
   const float* Density;
   float DensityFloor;
+  Vec3 LevelSpacing;
   Vec3 GridShift;
   bool Constrain;
   int Threads;

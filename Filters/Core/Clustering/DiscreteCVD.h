@@ -37,7 +37,21 @@ struct ClusteringParameters
   int MaximumNumberOfPasses = 200;    // budget of ACVD swap passes
   std::uint32_t Seed = 0;             // the one seed of all randomness
   bool ConstrainBoundarySites = true; // paper eq. 11: sites on the highest voxel class present
-  int NumberOfThreads = 0;            // 0: all cores; the result does not depend on it
+  /// Every 6-connected component of the domain gets at least one site, however small (N is
+  /// raised when there are more components than N). Off: a component of fewer voxels than a
+  /// mean cluster (domain voxels / N) is left out of the clustering and named in the message.
+  bool KeepAllComponents = false;
+  int NumberOfThreads = 0; // 0: all cores; the result does not depend on it
+};
+
+/// A 6-connected component of the domain that the budget N does not resolve (left out).
+struct SmallComponent
+{
+  std::int32_t Material = 0;  // the material index of its first voxel (in voxel order)
+  bool Mixed = false;         // it holds more than one material
+  std::size_t Voxels = 0;     // its voxel count
+  std::size_t FirstVoxel = 0; // its first voxel (in voxel order)
+  long long KeptFromN = 0;    // the smallest N that keeps it (domain voxels / its voxels)
 };
 
 /// One cluster's site, in world coordinates.
@@ -47,6 +61,9 @@ struct ClusterSite
   VertexClass Class = VertexClass::Interior;
   /// Material indices around the site, ascending, Outside (-1) for the background; unused = -2.
   std::array<std::int32_t, 4> Materials{ -2, -2, -2, -2 };
+  // With m_p = rho'_p * voxel volume (world units), rho' the clustering's density: the input
+  // density divided by its maximum (1 for a uniform one), capped where its clusters would be
+  // smaller than 8 voxels (see DiscreteCVD.cxx).
   double Energy = 0; // sum of m_p |gamma_p - z_i|^2 over the cluster
   double Mass = 0;   // M_i = sum of m_p
 };
@@ -57,8 +74,11 @@ struct ClusteringResult
   std::vector<std::int32_t> ClusterId;
   /// Per voxel: 0 outside, else 1 interior, 2 interface, 3 junction curve, 4 junction point.
   std::vector<std::uint8_t> VoxelClass;
-  std::vector<ClusterSite> Sites;    // exactly N, each from a non-empty connected cluster
-  std::vector<double> EnergyPerPass; // total energy after initialisation, then after each pass
+  std::vector<ClusterSite> Sites; // exactly N, each from a non-empty connected cluster
+  /// The components left out (ClusterId -1, VoxelClass 0 on their voxels), largest first.
+  std::vector<SmallComponent> LeftOutComponents;
+  std::size_t NumberOfComponents = 0; // 6-connected components of the domain
+  std::vector<double> EnergyPerPass;  // total energy after initialisation, then after each pass
   int NumberOfPasses = 0;
   StopReason Reason = StopReason::Converged;
   std::string Message; // the error, or warnings such as the clamp of N

@@ -40,6 +40,7 @@ struct PairTest
   FaceIndexer Faces;
   double CosMax = 1.0;
   double ShallowDepth2 = 0;
+  double TieFloor = 1e-9; // absolute tie tolerance, in squared lengths (scaled with the grid)
 
   Point Feature(std::size_t p) const
   {
@@ -119,7 +120,7 @@ struct PairTest
   {
     const GridGeometry& g = Grid.Geometry;
     const Point own = Minus(Feature(p), cp);
-    const double d2 = Dot(own, own), tolerance = 1e-6 * d2 + 1e-9;
+    const double d2 = Dot(own, own), tolerance = 1e-6 * d2 + TieFloor;
     TieSet ties;
     ties.Faces[ties.Count++] = Feature(p);
     int c[3];
@@ -242,6 +243,8 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   PairTest test{ grid, distance.Feature, FaceIndexer(g), std::cos(pruningAngle * M_PI / 180.0) };
   const double coarsest = *std::max_element(g.Spacing.begin(), g.Spacing.end());
   test.ShallowDepth2 = ShallowDepth * ShallowDepth * coarsest * coarsest;
+  const double finest = *std::min_element(g.Spacing.begin(), g.Spacing.end());
+  test.TieFloor = 1e-9 * finest * finest; // scale-free: 1e-9 at spacing 1
   std::vector<std::uint8_t> medial, pair;
   ResizeLarge(medial, n, threads);
   ResizeLarge(pair, n, threads);

@@ -114,6 +114,13 @@ std::string MedialAxisDensity::Validate(const LabelGrid& grid,
   {
     return "NumberOfVertices must be at least 1";
   }
+  for (const double s : g.Spacing)
+  {
+    if (!(s > 0) || !std::isfinite(s))
+    {
+      return "the voxel spacing must be positive and finite";
+    }
+  }
   if (grid.Material.size() != g.NumberOfVoxels() || g.NumberOfVoxels() == 0)
   {
     return "the label grid is empty or does not match its dimensions";
@@ -143,6 +150,37 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
   if (!result.Message.empty())
   {
     result.Reason = StopReason::Error;
+    return result;
+  }
+  const double finest =
+    *std::min_element(grid.Geometry.Spacing.begin(), grid.Geometry.Spacing.end());
+  if (finest != 1.0)
+  {
+    // Scale-free: the same computation in units of the finest spacing (ties between distances
+    // are then as exact as at spacing 1, and any positive finite spacing works), with the
+    // lengths scaled back to physical units at the end.
+    LabelGrid unitGrid;
+    unitGrid.Geometry = grid.Geometry;
+    for (double& s : unitGrid.Geometry.Spacing)
+    {
+      s /= finest;
+    }
+    unitGrid.Material = grid.Material;
+    unitGrid.LabelValues = grid.LabelValues;
+    MedialAxisDensityParameters unit = this->Parameters;
+    unit.MinimumSize /= finest;
+    unit.MaximumSize /= finest;
+    result = MedialAxisDensity(unit).Run(unitGrid, userDensity, progress);
+    const float scale = static_cast<float>(finest);
+    for (std::vector<float>* lengths : { &result.Distance, &result.LocalFeatureSize, &result.Size })
+    {
+      for (float& v : *lengths)
+      {
+        v = v > 0 ? v * scale : v; // -1: no boundary
+      }
+    }
+    result.MinimumSize *= finest;
+    result.MaximumSize *= finest;
     return result;
   }
   const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
@@ -685,8 +723,11 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
   return rounds;
 }
 
-// rho = c h^-5 u, with c such that the integral of rho^(3/5) (the asymptotic number of CVD
-// sites per unit volume, Gersho 1979 in 3D) over the domain is NumberOfVertices.
+// rho = c (h / v)^-5 u, with v the cube root of the voxel volume and c such that the sum over
+// the domain voxels of rho^(3/5) (the asymptotic number of CVD sites per voxel, Gersho 1979 in
+// 3D) is NumberOfVertices: the integral of rho^(3/5) with volumes in voxels. The sizes enter
+// in voxel units, so that the values do not depend on the scale of the image (any positive
+// finite spacing: 1e-8 or 1e9 give the density of spacing 1) and stay in the float range.
 std::string MedialAxisDensity::Normalise(const LabelGrid& grid,
   const std::vector<float>& userDensity,
   MedialAxisDensityResult& result) const
@@ -694,6 +735,7 @@ std::string MedialAxisDensity::Normalise(const LabelGrid& grid,
   const GridGeometry& g = grid.Geometry;
   const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
   const bool painted = !userDensity.empty();
+  const double voxel = std::cbrt(g.VoxelVolume());
   const double sites = SlabSum(g,
     threads,
     [&](std::size_t p)
@@ -702,7 +744,7 @@ std::string MedialAxisDensity::Normalise(const LabelGrid& grid,
       {
         return 0.0;
       }
-      const double h = result.Size[p];
+      const double h = result.Size[p] / voxel;
       // pow(1, 0.6) is exactly 1: skipping it leaves the sum unchanged.
       return (painted ? std::pow(double(userDensity[p]), 0.6) : 1.0) / (h * h * h);
     });
@@ -710,8 +752,7 @@ std::string MedialAxisDensity::Normalise(const LabelGrid& grid,
   {
     return "the user density is zero on the whole domain";
   }
-  const double scale =
-    std::pow(this->Parameters.NumberOfVertices / (sites * g.VoxelVolume()), 5.0 / 3.0);
+  const double scale = std::pow(this->Parameters.NumberOfVertices / sites, 5.0 / 3.0);
   const std::int64_t n = static_cast<std::int64_t>(g.NumberOfVoxels());
   ResizeLarge(result.Density, std::size_t(n), threads); // every value is written below
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -720,7 +761,7 @@ std::string MedialAxisDensity::Normalise(const LabelGrid& grid,
     float rho = 0.0f;
     if (grid.Material[p] != Outside)
     {
-      const double h = result.Size[p];
+      const double h = result.Size[p] / voxel;
       const double u = painted ? userDensity[p] : 1.0;
       rho = static_cast<float>(scale * u / (h * h * h * h * h));
     }

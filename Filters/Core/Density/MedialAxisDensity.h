@@ -28,7 +28,9 @@ struct MedialAxisDensityParameters
   /// Minimum angle (degrees, 0..180) between the feature vectors of two neighbours for them
   /// to make a medial voxel (see ComputeMedialAxis). 0 keeps every branch.
   double MedialAxisPruning = 80.0;
-  /// The vertex budget N that the density predicts: integral of rho^(3/5) over the domain.
+  /// The vertex budget N that the density predicts: the sum of rho^(3/5) over the domain voxels
+  /// (the integral with volumes in voxels). It scales the Density array only: the clustering
+  /// does not depend on a constant factor of the density.
   int NumberOfVertices = 1000;
   int NumberOfThreads = 0; // 0: all cores; the result does not depend on it
 };
@@ -40,7 +42,7 @@ struct MedialAxisDensityResult
   std::vector<std::uint8_t> MedialAxis;    // 1 on the medial axis of any region (background too)
   std::vector<float> LocalFeatureSize;     // on domain voxels with a boundary face, 0 elsewhere
   std::vector<float> Size;                 // h(x) on the domain, 0 outside
-  std::vector<float> Density;              // rho on the domain, 0 outside
+  std::vector<float> Density;              // rho on the domain (per voxel volume), 0 outside
   double MinimumSize = 0, MaximumSize = 0; // the clamps used (MaximumSize inf: none)
   std::size_t NumberOfBoundaryFaces = 0;
   std::size_t NumberOfMedialVoxels = 0;
