@@ -2,6 +2,7 @@
 // classes and beta_p are recomputed here from their definitions, independently of the core.
 #include "Clustering/DiscreteCVD.h"
 #include "Common/SyntheticVolumes.h"
+#include "Density/MedialAxisDensity.h"
 
 #include <gtest/gtest.h>
 
@@ -958,4 +959,48 @@ TEST(DiscreteCVD, AsManyClustersAsVoxelsTerminates)
   ExpectValidPartition(grid, r, n);
   EXPECT_TRUE(r.LeftOutComponents.empty());
   EXPECT_LT(seconds, 10.0);
+}
+
+TEST(DiscreteCVD, MedialAxisDensityOfInterleavedLabelsKeepsClustersAboveTheGridResolution)
+{
+  // The scrambled atlases in small: a ball with an octant cut into 2-voxel slabs of 3 labels,
+  // the rest a thick fourth label. The medial-axis density (h = 1 voxel in the slabs) asks for
+  // clusters of a few voxels there; such clusters cannot be centroidal on the grid, their sites
+  // sit on voxel faces and the dual's label vote pinches around them (aal at N = 20000: 11196
+  // fallback repairs, 97.7 % of the voxels in a tet of another label). The clustering caps the
+  // density where its clusters would be under 24 voxels: now at most 2 % of the clusters have
+  // fewer than 8 voxels (45 of the 600 before the cap, 1 with it).
+  const int size = 48;
+  LabelGrid grid;
+  grid.Geometry.Dims = { size, size, size };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  const double c = (size - 1) / 2.0;
+  for (int k = 0; k < size; ++k)
+    for (int j = 0; j < size; ++j)
+      for (int i = 0; i < size; ++i)
+      {
+        if (std::hypot(i - c, j - c, k - c) < 0.45 * size)
+        {
+          raw[grid.Geometry.Index(i, j, k)] = i < c && j < c && k < c ? 1 + (i / 2 + j / 4) % 3 : 4;
+        }
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  MedialAxisDensityParameters dp;
+  dp.NumberOfVertices = 600;
+  Progress progress;
+  const MedialAxisDensityResult density = MedialAxisDensity(dp).Run(grid, {}, progress);
+  ASSERT_EQ(density.Reason, StopReason::Converged) << density.Message;
+  const int n = 600;
+  const ClusteringResult r = Cluster(grid, n, density.Density);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  ExpectValidPartition(grid, r, n);
+  std::vector<int> voxels(n, 0);
+  for (std::int32_t id : r.ClusterId)
+  {
+    voxels[id >= 0 ? id : 0] += id >= 0;
+  }
+  const int tiny =
+    static_cast<int>(std::count_if(voxels.begin(), voxels.end(), [](int v) { return v < 8; }));
+  std::printf("clusters under 8 voxels: %d of %d\n", tiny, n);
+  EXPECT_LE(tiny, n / 50);
 }
