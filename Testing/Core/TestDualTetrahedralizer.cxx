@@ -568,7 +568,7 @@ LabelGrid SphereShell(int n, double inner, double outer)
   return grid;
 }
 
-DualResult ClusterAndMesh(const LabelGrid& grid, int clusters, std::uint32_t seed)
+DualResult ClusterAndMesh(const LabelGrid& grid, int clusters, std::uint32_t seed, int threads = 0)
 {
   ClusteringParameters cp;
   cp.NumberOfClusters = clusters;
@@ -576,7 +576,7 @@ DualResult ClusterAndMesh(const LabelGrid& grid, int clusters, std::uint32_t see
   Progress progress;
   const ClusteringResult cr = DiscreteCVD(cp).Run(grid, {}, progress);
   EXPECT_NE(cr.Reason, StopReason::Error) << cr.Message;
-  return Mesh(grid, { cr.ClusterId, cr.Sites });
+  return Mesh(grid, { cr.ClusterId, cr.Sites }, threads);
 }
 
 // Valid (CheckTetMesh), and every label's mesh volume at most 1.5 times its voxel volume; a
@@ -614,6 +614,11 @@ TEST(DualTetrahedralizer, AOneVoxelShellDoesNotGrowIntoItsHollow)
   EXPECT_LT(
     r.Statistics.Agreement.BackgroundVoxelsInTets, r.Statistics.Agreement.ForegroundVoxels / 2);
   EXPECT_NE(r.Message.find("voxel volume"), std::string::npos) << r.Message;
+  // The same mesh whatever the thread count, sites left out included.
+  const DualResult one = ClusterAndMesh(grid, 343, 0, 1);
+  EXPECT_EQ(one.Mesh.Tets, r.Mesh.Tets);
+  EXPECT_EQ(one.Mesh.Material, r.Mesh.Material);
+  EXPECT_EQ(one.SiteOfVertex, r.SiteOfVertex);
   // Sites left out are counted, named in the warning and the rest stay consistent.
   if (r.Statistics.DroppedSites > 0)
   {
