@@ -22,12 +22,13 @@ least 30 s), and classified:
   hang      not finished within the timeout
   refused   exit 2 or 3 (bad input / option), or exit 1 with "more 6-connected components
             than NumberOfClusters" (the clustering refuses the budget), or exit 1 with "the
-            sites do not span 3D" on a volume no part of which is two voxels thick in every
-            direction (the documented limit of 1-voxel sheets and tubes), with the message
+            sites do not span 3D" / "at least 4 sites are needed" on a volume no part of which
+            is three voxels thick in every direction (the documented limit of 1- and 2-voxel sheets and
+            tubes) or with no resolvable component (see missing) at this N, with the message
   invalid   exit 1 and the validity line is INVALID (the defects are counted)
   failed    exit 1 otherwise (meshing failed), with the message
   missing   exit 0, but a label with a 6-connected component of >= 8 * foreground / N voxels
-            in its part two voxels thick in every direction (voxeltet_measures.thick_voxels)
+            in its part three voxels thick in every direction (voxeltet_measures.thick_voxels)
             has no tet (MaterialId) in the mesh
   overgrown exit 0, but such a label's mesh volume is more than 2x its voxel volume, or the
             mesh volume is more than 1.3x the foreground volume
@@ -271,9 +272,12 @@ def classify(cli, vti, n, image, work, timeout, extra=()):
                        if int(count) > 0}
             result.update({"class": "invalid", "defects": defects,
                            "message": ", ".join("%d %s" % (c, d) for d, c in defects.items())})
-        elif "do not span 3D" in last and not vm.thick_voxels(image.values != 0).any():
-            # nothing of the foreground is two voxels thick: every site on a mid-surface, the
-            # documented refusal of parts thinner than the clustering can resolve
+        elif ("do not span 3D" in last or "sites are needed" in last) and (
+                not vm.thick_voxels(image.values != 0).any() or
+                not vm.resolvable_components(image, n)):
+            # nothing of the foreground is three voxels thick (every site on a mid-surface: the
+            # documented limit of parts thinner than the clustering can resolve), or no
+            # component is resolvable at this N: the dual's refusal to make no tetrahedron
             result.update({"class": "refused", "message": last[:300]})
         elif "connected components than NumberOfClusters" in last:
             # the clustering refuses a budget below the component count (issue 11's

@@ -310,29 +310,41 @@ def label_statistics(labels, correct, background=0):
     return stats
 
 
+def resolvable_components(image, n_vertices, background=0, resolvable_clusters=8.0):
+    """The (label, voxels) of the 6-connected components whose part three voxels thick in every
+    direction has at least resolvable_clusters * foreground / N voxels: what a mesh of N
+    vertices must show (measure_mesh's "resolvable")."""
+    labels = image.values.astype(np.int64)
+    fg = int(np.count_nonzero(labels != background))
+    threshold = resolvable_clusters * fg / float(max(1, n_vertices))
+    structure = ndimage.generate_binary_structure(3, 1)
+    found = []
+    for value in np.unique(labels):
+        if value == background:
+            continue
+        mask = labels == value
+        cmap, count = ndimage.label(mask, structure=structure)
+        sizes = np.bincount(cmap.ravel(), minlength=count + 1)[1:]
+        thick = np.bincount(cmap[thick_voxels(mask)], minlength=count + 1)[1:]
+        found += [(int(value), int(size)) for size, t in zip(sizes, thick) if t >= threshold]
+    return found
+
+
 def thick_voxels(mask):
-    """The voxels of mask that have a 6-neighbour in mask along each of the three axes (on one
-    side or the other): the part of a region at least two voxels thick in every direction. A
-    1-voxel sheet or tube has none: its boundary-constrained sites all lie on its mid-surface or
-    axis, so no tet of the dual can hold its voxel centres (README, "Parts thinner than the
-    clustering can resolve")."""
-    padded = np.pad(mask, 1)
-    inner = (slice(1, -1),) * 3
-    result = mask.copy()
-    for axis in range(3):
-        lo = [slice(1, -1)] * 3
-        hi = [slice(1, -1)] * 3
-        lo[axis] = slice(0, -2)
-        hi[axis] = slice(2, None)
-        result &= padded[tuple(lo)] | padded[tuple(hi)]
-    return result & padded[inner]
+    """The voxels of mask whose six face neighbours are all in mask (a 6-erosion): the part of
+    a region at least three voxels thick in every direction. A 1- or 2-voxel sheet or tube has
+    none: clusters span its thickness, so their boundary-constrained sites (and centroids) all
+    lie on its mid-surface or axis and no tet of the dual can hold its voxel centres (README,
+    "Parts thinner than the clustering can resolve")."""
+    return ndimage.binary_erosion(mask, structure=ndimage.generate_binary_structure(3, 1),
+                                  border_value=0)
 
 
 def measure_mesh(image, mesh, grid, n_vertices=None, background=0, presence=0.5,
                  resolvable_clusters=8.0):
     """Every measure of the module docstring, as a dict. n_vertices: the vertex budget N the
     mesh was made with (for the "resolvable" threshold: components with at least
-    resolvable_clusters * foreground / N voxels in their part at least two voxels thick in
+    resolvable_clusters * foreground / N voxels in their part at least three voxels thick in
     every direction, thick_voxels); default: the mesh's vertex count."""
     labels = image.values.astype(np.int64)
     fg_mask = labels != background
