@@ -98,7 +98,7 @@ public:
 
   ///@{
   /**
-   * Budget of queue pops over the whole run, per input tet (plus 10000): the optimizer always
+   * Budget of queue pops over the whole run, per input tet (plus 1000): the optimizer always
    * ends in a time proportional to the mesh size (a dual mesh needs 0.5 to 10 pops per tet).
    * Reaching it ends the optimisation with a warning; the mesh stays valid. Default 100,
    * range 1 to 1e6.

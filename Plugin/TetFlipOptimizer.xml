@@ -89,7 +89,7 @@
       <DoubleVectorProperty name="WorkPerTet" command="SetWorkPerTet" number_of_elements="1"
                             default_values="100" panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="1" max="1000000"/>
-        <Documentation>Budget of queue pops over the whole run, per input tet (plus 10000): the
+        <Documentation>Budget of queue pops over the whole run, per input tet (plus 1000): the
         optimizer ends in a time proportional to the mesh size; reaching it ends the
         optimisation with a warning (the mesh stays valid).</Documentation>
       </DoubleVectorProperty>

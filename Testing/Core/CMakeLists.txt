@@ -21,3 +21,4 @@ voxeltet_core_test(TestFemPoisson)
 target_link_libraries(TestFemPoisson PRIVATE voxeltet_benchmark)
 # Random small label volumes through the whole core chain: every mesh valid (issue 11).
 voxeltet_core_test(TestRandomVolumesValidity)
+voxeltet_core_test(TestSurfaceGuard)

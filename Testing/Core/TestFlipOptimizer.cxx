@@ -715,3 +715,27 @@ TEST(FlipOptimizer, SameResultForAnyNumberOfThreadsOnADualMesh)
   EXPECT_EQ(a.MisassignedVoxelsBefore, b.MisassignedVoxelsBefore);
   EXPECT_EQ(a.MisassignedVoxelsAfter, b.MisassignedVoxelsAfter);
 }
+
+TEST(FlipOptimizer, WorkBudgetBoundsTheRunAndSaysSo)
+{
+  // The whole run pops at most WorkPerTet x input tets + 1000 tets from the queue; reaching the
+  // budget ends the run with PassLimit and a message, and the mesh stays valid.
+  const DualInput& in = DualTorus();
+  Progress progress;
+  FlipOptimizerParameters p;
+  p.NumberOfThreads = 1;
+  const FlipOptimizerResult full = FlipOptimizer(p).Run(in.Mesh, &in.Classes, &in.Labels, progress);
+  EXPECT_EQ(full.WorkBudget, 100 * in.Mesh.Tets.size() + 1000);
+  EXPECT_LT(full.QueuePops, full.WorkBudget);
+  EXPECT_TRUE(full.Message.empty()) << full.Message;
+  p.WorkPerTet = 1.0;
+  const FlipOptimizerResult cut = FlipOptimizer(p).Run(in.Mesh, &in.Classes, &in.Labels, progress);
+  ASSERT_GT(full.QueuePops, in.Mesh.Tets.size() + 1000) << "the test needs a longer run";
+  EXPECT_EQ(cut.WorkBudget, in.Mesh.Tets.size() + 1000);
+  EXPECT_EQ(cut.QueuePops, cut.WorkBudget);
+  EXPECT_EQ(cut.Reason, StopReason::PassLimit);
+  EXPECT_NE(cut.Message.find("work budget"), std::string::npos) << cut.Message;
+  const ValidityReport report = CheckTetMesh(cut.Mesh);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  EXPECT_GE(cut.After.Q1.Min, cut.Before.Q1.Min);
+}

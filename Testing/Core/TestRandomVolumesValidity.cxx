@@ -235,10 +235,72 @@ Outcome RunChain(const Case& c)
 }
 } // namespace
 
+TEST(RandomVolumes, TheThinAnisotropicBorderVolumeThatHungFinishes)
+{
+  // A fuzz case of issue 11 (two sheets 4-5 voxels thick and a tube, label 1, cut by the
+  // border of a 77^3 grid of 0.5 x 0.5 x 2.5 mm, N = 541): the optimizer ran for minutes (the
+  // voxel scans of its huge flat tets and the lens peel's prefixes), the CLI did not finish in
+  // 60 s; now about 1 s. The shapes are those of the fuzzer's volume, in voxel indices.
+  Case c;
+  GridGeometry& g = c.Grid.Geometry;
+  g.Dims = { 77, 77, 77 };
+  g.Spacing = { 0.5, 0.5, 2.5 };
+  struct Shape
+  {
+    bool Tube;
+    double C[3], Radius, A[3], Thickness;
+  };
+  const Shape shapes[] = { { false,
+                             { 26.40181295709296, 26.90350114032034, 83.53991709322952 },
+                             25.462847677553686,
+                             { 0.39404319748155414, 0.9023242377840675, 0.17475963042394727 },
+                             2.2003826936175743 },
+    { true,
+      { 82.73812274592142, 68.71507958568057, 64.85349264175673 },
+      4.706963788590401,
+      { 0.7925657273728446, -0.011488429490885077, 0.6096782625137513 },
+      1.5590089560334885 },
+    { false,
+      { 62.47471169838377, 42.182805681425904, 2.175719259779525 },
+      33.7496057872781,
+      { 0.9240116265267712, 0.30170326876399506, 0.23489923724965828 },
+      2.2739289816532438 } };
+  std::vector<std::int32_t> raw(g.NumberOfVoxels(), 0);
+  for (const Shape& s : shapes)
+  {
+    const double reach = s.Radius * 1.5;
+    for (int k = 0; k < 77; ++k)
+    {
+      for (int j = 0; j < 77; ++j)
+      {
+        for (int i = 0; i < 77; ++i)
+        {
+          const double dx = i - s.C[0], dy = j - s.C[1], dz = k - s.C[2];
+          const double along = dx * s.A[0] + dy * s.A[1] + dz * s.A[2];
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          const bool inside =
+            s.Tube ? r2 - along * along <= s.Thickness * s.Thickness && std::abs(along) <= reach
+                   : std::abs(along) <= s.Thickness && r2 <= reach * reach;
+          raw[g.Index(i, j, k)] = inside ? 1 : raw[g.Index(i, j, k)];
+        }
+      }
+    }
+  }
+  c.Grid.SetFromLabels(raw.data(), 0);
+  c.N = 541;
+  c.Description = "the 77^3 fuzz volume of issue 11";
+  const Outcome o = RunChain(c);
+  ASSERT_TRUE(o.Meshed) << o.Report;
+  EXPECT_TRUE(o.DualValid) << o.Report;
+  EXPECT_TRUE(o.OptimizedValid) << o.Report;
+  EXPECT_TRUE(o.Finished) << "the optimizer ran for more than 20 s";
+  std::cout << "chain " << o.Seconds << " s: " << o.Report << "\n";
+}
+
 TEST(RandomVolumes, EveryDualAndOptimizedMeshIsValid)
 {
   // VOXELTET_RANDOM_VOLUMES overrides the number of volumes (for a longer local run).
-  int cases = 60;
+  int cases = 100;
   if (const char* env = std::getenv("VOXELTET_RANDOM_VOLUMES"))
   {
     cases = std::max(1, std::atoi(env));

@@ -71,7 +71,7 @@ public:
     // Bounded time whatever the mesh: every pop costs a bounded amount of work, and the pops of
     // the whole run are at most WorkPerTet per input tet (plus a constant for tiny meshes).
     this->R.WorkBudget = static_cast<std::size_t>(
-      std::clamp(p.WorkPerTet, 1.0, 1e6) * static_cast<double>(slots) + 10000.0);
+      std::clamp(p.WorkPerTet, 1.0, 1e6) * static_cast<double>(slots) + 1000.0);
     this->WorkLeft = static_cast<long long>(this->R.WorkBudget);
     this->Ctx.Cached = &this->Q;
     if (p.Smoothing && p.SmoothBoundaryVertices)

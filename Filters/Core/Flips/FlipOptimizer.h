@@ -25,7 +25,7 @@ struct FlipOptimizerParameters
   double TargetQuality = 40.0;
   /// Budget of queue pops per flip pass (each pop tries every flip on one tet). Default 1e6.
   int MaximumNumberOfIterations = 1000000;
-  /// Budget of queue pops over the whole run, per input tet (plus 10000): the run ends in a
+  /// Budget of queue pops over the whole run, per input tet (plus 1000): the run ends in a
   /// time proportional to the mesh size whatever the mesh (a dual mesh needs 0.5-10 pops per
   /// tet). Reaching it stops the optimisation with StopReason::PassLimit and a message; the mesh
   /// stays valid. Default 100, range [1, 1e6].
@@ -73,7 +73,7 @@ struct FlipOptimizerResult
   QualitySummary Before, After;
   std::array<std::size_t, NumberOfFlipKinds> Flips{};
   std::size_t VertexMoves = 0;
-  /// Queue pops over all passes, and their budget (WorkPerTet x input tets + 10000).
+  /// Queue pops over all passes, and their budget (WorkPerTet x input tets + 1000).
   std::size_t QueuePops = 0, WorkBudget = 0;
   /// Moves and surface flips refused because the domain boundary would pass through itself
   /// (SurfaceGuard.h): each one would have made tets overlap.
