@@ -123,6 +123,14 @@ TEST(TetFlipOptimizer, WritesAValidMeshArraysAndStatistics)
     Statistic(out, ArrayNames::QualityBefore, "Below12"));
   EXPECT_NE(out->GetFieldData()->GetAbstractArray(ArrayNames::OptimizerStopReason), nullptr);
   EXPECT_NE(out->GetFieldData()->GetArray(ArrayNames::VertexMoves), nullptr);
+  // The work (queue pops) within its budget, and the guard's refusals.
+  auto* pops = vtkIdTypeArray::SafeDownCast(out->GetFieldData()->GetArray("OptimizerQueuePops"));
+  ASSERT_NE(pops, nullptr);
+  ASSERT_EQ(pops->GetNumberOfValues(), 2);
+  EXPECT_GT(pops->GetValue(0), 0);
+  EXPECT_LE(pops->GetValue(0), pops->GetValue(1));
+  EXPECT_EQ(pops->GetValue(1), static_cast<vtkIdType>(100 * grid->GetNumberOfCells() + 1000));
+  EXPECT_NE(out->GetFieldData()->GetArray("SurfaceGuardRefusals"), nullptr);
 }
 
 TEST(TetFlipOptimizer, GivenCornerClassesKeepEveryPoint)
@@ -429,4 +437,27 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
   EXPECT_EQ(f->GetTargetQuality(), 180.0);
   f->SetMaximumRingSize(1);
   EXPECT_EQ(f->GetMaximumRingSize(), 3);
+}
+
+TEST(TetFlipOptimizer, WorkBudgetGivesAWarningAndAValidMesh)
+{
+  auto grid = MakeGrid(3000, 3);
+  Optimized run(grid);
+  run.Filter->SetWorkPerTet(1.0);
+  run.Update();
+  ASSERT_EQ(run.Messages->Errors, 0) << run.Messages->LastError;
+  EXPECT_EQ(run.Messages->Warnings, 1);
+  vtkUnstructuredGrid* out = run.Output();
+  auto* reason = vtkStringArray::SafeDownCast(
+    out->GetFieldData()->GetAbstractArray(ArrayNames::OptimizerStopReason));
+  ASSERT_NE(reason, nullptr);
+  EXPECT_EQ(reason->GetValue(0), "pass limit");
+  auto* pops = vtkIdTypeArray::SafeDownCast(out->GetFieldData()->GetArray("OptimizerQueuePops"));
+  ASSERT_NE(pops, nullptr);
+  EXPECT_EQ(pops->GetValue(0), pops->GetValue(1));
+  TetMesh mesh;
+  std::vector<long long> labels;
+  std::string error;
+  ASSERT_TRUE(FromUnstructuredGrid(out, mesh, labels, error)) << error;
+  EXPECT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
 }
