@@ -10,6 +10,8 @@
 #include "Density/MedialAxisDensity.h"
 #include "Dual/DualTetrahedralizer.h"
 #include "Flips/FlipOptimizer.h"
+#include "Flips/SurfaceGuard.h"
+#include "Flips/TetTopology.h"
 
 #include <gtest/gtest.h>
 
@@ -172,6 +174,15 @@ private:
   std::chrono::steady_clock::time_point End;
 };
 
+/// Pairs of domain-boundary faces that meet improperly (an exact whole-surface check, stricter
+/// than CheckTetMesh's centroid test: a surface passing through itself).
+std::size_t SurfaceSelfIntersections(const TetMesh& mesh)
+{
+  TetTopology topo(mesh);
+  topo.EnableSurfaceGuard();
+  return topo.Guard()->CountImproperPairs(topo);
+}
+
 struct Outcome
 {
   bool Meshed = false; // the chain reached the optimizer
@@ -227,9 +238,15 @@ Outcome RunChain(const Case& c)
     FlipOptimizer(fp).Run(dual.Mesh, &classes, &c.Grid, deadline);
   o.Finished = optimized.Reason != StopReason::Aborted;
   const ValidityReport report = CheckTetMesh(optimized.Mesh);
-  o.OptimizedValid = optimized.Reason != StopReason::Error && report.Valid();
-  o.Report = "dual: " + dualReport.Summary() + "; optimizer (" + ToString(optimized.Reason) +
-             "): " + report.Summary();
+  // The optimizer keeps an embedded boundary surface embedded.
+  const std::size_t dualCrossings = SurfaceSelfIntersections(dual.Mesh);
+  const std::size_t crossings = SurfaceSelfIntersections(optimized.Mesh);
+  o.OptimizedValid = optimized.Reason != StopReason::Error && report.Valid() &&
+                     (dualCrossings > 0 || crossings == 0);
+  o.Report = "dual: " + dualReport.Summary() + ", " + std::to_string(dualCrossings) +
+             " surface self-intersections; optimizer (" + ToString(optimized.Reason) +
+             "): " + report.Summary() + ", " + std::to_string(crossings) +
+             " surface self-intersections";
   o.Seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return o;
 }

@@ -125,7 +125,7 @@ TEST(SurfaceGuard, RefusesAMoveThatIsValidInItsStarButOverlapsElsewhere)
   topo.EnableSurfaceGuard();
   ASSERT_NE(topo.Guard(), nullptr);
   EXPECT_EQ(topo.Guard()->NumberOfFaces(), 12u);
-  EXPECT_EQ(const_cast<SurfaceGuard*>(topo.Guard())->CountImproperPairs(topo), 0u);
+  EXPECT_EQ(topo.Guard()->CountImproperPairs(topo), 0u);
   // The apex of A pushed into B: A stays positive (a star check accepts it), the tets overlap.
   const Vec3 inside{ 0.2, 0.2, 2.5 };
   EXPECT_GT(OrientationWith(topo, 0, 3, inside), 0);
@@ -152,7 +152,7 @@ TEST(SurfaceGuard, FollowsMovesAndReplacements)
   EXPECT_EQ(topo.Guard()->NumberOfFaces(), 8u);
   topo.SetPoint(3, { 0.2, 0.2, 1 });
   EXPECT_TRUE(topo.SurfaceStaysEmbedded(3, { 0.2, 0.2, 2.5 }));
-  EXPECT_EQ(const_cast<SurfaceGuard*>(topo.Guard())->CountImproperPairs(topo), 0u);
+  EXPECT_EQ(topo.Guard()->CountImproperPairs(topo), 0u);
 }
 
 TEST(SurfaceGuard, PeelExposesFacesThatAreIndexed)

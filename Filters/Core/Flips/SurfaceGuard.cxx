@@ -96,8 +96,18 @@ bool TrianglesIntersectImproperly(const std::array<int, 3>& idsA,
   const Point& a2 = pa[(ia[0] + 2) % 3];
   const Point& b1 = pb[(ib[0] + 1) % 3];
   const Point& b2 = pb[(ib[0] + 2) % 3];
-  if (CGAL::orientation(s, a1, a2, b1) == CGAL::COPLANAR &&
-      CGAL::orientation(s, a1, a2, b2) == CGAL::COPLANAR)
+  const CGAL::Orientation o1 = CGAL::orientation(s, a1, a2, b1);
+  const CGAL::Orientation o2 = CGAL::orientation(s, a1, a2, b2);
+  if (o1 == o2 && o1 != CGAL::COPLANAR)
+  {
+    return false; // B off A's plane but at s: the common case of two faces around a vertex
+  }
+  const CGAL::Orientation o3 = CGAL::orientation(s, b1, b2, a1);
+  if (o3 != CGAL::COPLANAR && o3 == CGAL::orientation(s, b1, b2, a2))
+  {
+    return false;
+  }
+  if (o1 == CGAL::COPLANAR && o2 == CGAL::COPLANAR)
   {
     // In one plane: the triangles overlap beyond s exactly when their sectors at s share a
     // ray, i.e. a boundary ray of one lies in the other's closed sector.
@@ -245,9 +255,9 @@ void SurfaceGuard::Erase(int face)
   this->Boxes.erase(it);
 }
 
-void SurfaceGuard::Collect(const CellRange& r)
+void SurfaceGuard::Collect(const CellRange& r, std::vector<int>& found) const
 {
-  this->Found.clear();
+  found.clear();
   for (int k = r.Lo[2]; k <= r.Hi[2]; ++k)
   {
     for (int j = r.Lo[1]; j <= r.Hi[1]; ++j)
@@ -256,12 +266,12 @@ void SurfaceGuard::Collect(const CellRange& r)
       {
         const auto& bucket =
           this->Buckets[(static_cast<std::size_t>(k) * this->Dims[1] + j) * this->Dims[0] + i];
-        this->Found.insert(this->Found.end(), bucket.begin(), bucket.end());
+        found.insert(found.end(), bucket.begin(), bucket.end());
       }
     }
   }
-  std::sort(this->Found.begin(), this->Found.end());
-  this->Found.erase(std::unique(this->Found.begin(), this->Found.end()), this->Found.end());
+  std::sort(found.begin(), found.end());
+  found.erase(std::unique(found.begin(), found.end()), found.end());
 }
 
 template<typename Skip>
@@ -272,7 +282,7 @@ bool SurfaceGuard::MeetsIndexed(const TetTopology& topo,
   const Vec3& p,
   Skip skip)
 {
-  this->Collect(this->RangeOf(tri));
+  this->Collect(this->RangeOf(tri), this->Found);
   for (int g : this->Found)
   {
     if (skip(g))
@@ -374,7 +384,7 @@ bool SurfaceGuard::FacesKeepSurfaceEmbedded(const TetTopology& topo,
   return true;
 }
 
-std::size_t SurfaceGuard::CountImproperPairs(const TetTopology& topo)
+std::size_t SurfaceGuard::CountImproperPairs(const TetTopology& topo) const
 {
   std::vector<int> faces;
   for (const auto& entry : this->Boxes)
@@ -387,8 +397,8 @@ std::size_t SurfaceGuard::CountImproperPairs(const TetTopology& topo)
   {
     const std::array<int, 3> ids = FaceIds(topo, id / 4, id % 4);
     const std::array<Vec3, 3> tri = FacePoints(topo, ids);
-    this->Collect(this->RangeOf(tri));
-    const std::vector<int> near = this->Found;
+    std::vector<int> near;
+    this->Collect(this->RangeOf(tri), near);
     for (int g : near)
     {
       if (g > id)

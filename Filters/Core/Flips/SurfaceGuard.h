@@ -54,7 +54,7 @@ public:
 
   /// Pairs of indexed faces that meet improperly (0 for an embedded surface): a whole check,
   /// for tests and diagnosis.
-  std::size_t CountImproperPairs(const TetTopology& topo);
+  std::size_t CountImproperPairs(const TetTopology& topo) const;
 
   /// Number of indexed faces; exact pair tests run; moves or replacements refused.
   std::size_t NumberOfFaces() const { return this->Boxes.size(); }
@@ -69,8 +69,8 @@ private:
   CellRange RangeOf(const std::array<Vec3, 3>& tri) const;
   void Insert(int face, const CellRange& range);
   void Erase(int face);
-  /// Candidate face ids whose cells meet the range (sorted, unique) into this->Found.
-  void Collect(const CellRange& range);
+  /// Candidate face ids whose cells meet the range (sorted, unique).
+  void Collect(const CellRange& range, std::vector<int>& found) const;
   /// True when the triangle meets an indexed face (skip(face) false) improperly; position of
   /// vertex v replaced by p.
   template<typename Skip>
