@@ -15,9 +15,11 @@
  *  - `Size`: the sizing field h(x) = min over boundary voxels y of lfs(y) + K |x - y|, which
  *    is K-Lipschitz (K = Gradation, Alliez et al. 2005), clamped to [MinimumSize, MaximumSize];
  *    0 outside the domain;
- *  - `Density` (ArrayNames::Density): rho = c h^-5 times the optional user density, 0 outside;
- *    c makes the integral of rho^(3/5) (the predicted number of CVD sites per unit volume)
- *    over the domain equal NumberOfVertices.
+ *  - `Density` (ArrayNames::Density): rho = c (h / v)^-5 times the optional user density, 0
+ *    outside, with v the cube root of the voxel volume; c makes the sum of rho^(3/5) (the
+ *    predicted number of CVD sites per voxel) over the domain voxels equal NumberOfVertices.
+ *    Per voxel, not per unit volume: the values do not depend on the scale of the image (any
+ *    positive finite spacing). The clustering does not depend on a constant factor of it.
  *
  * Input (port 0): vtkImageData with an integer label array, point data (one voxel per point, as
  * the .vti/.mha/.nii readers deliver) or cell data, chosen with SetInputArrayToProcess(0, ...);
@@ -105,8 +107,9 @@ public:
 
   ///@{
   /**
-   * The vertex budget the density predicts (integral of rho^(3/5) over the domain). It only
-   * scales Density; the clustering's NumberOfClusters is set separately. Default 1000.
+   * The vertex budget the density predicts (sum of rho^(3/5) over the domain voxels). It only
+   * scales Density, which the clustering divides out: the clustering's NumberOfClusters alone
+   * sets the vertex count, and the result is the same whatever this value. Default 1000.
    */
   vtkSetClampMacro(NumberOfVertices, int, 1, VTK_INT_MAX);
   vtkGetMacro(NumberOfVertices, int);

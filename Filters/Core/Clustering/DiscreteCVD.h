@@ -11,6 +11,14 @@
 // voxels of the highest class present that share one label set, the heaviest one (eq. 11
 // refined: a cluster touching two separate interfaces of one class keeps its site on one of
 // them, not between them); Materials is that label set.
+// The density: only its shape matters. It is divided by its maximum (a constant factor of it,
+// e.g. the density filter's NumberOfVertices, changes nothing) and capped where it would ask
+// for clusters under 24 voxels (smaller clusters cannot be centroidal on the grid and scramble
+// the dual's labels, see PointDensity in the .cxx). The sums are in units of the finest
+// spacing: the result does not depend on the scale of the image.
+// Components: a 6-connected component of the domain with fewer voxels than a mean cluster
+// (domain voxels / N) is left out and named in Message (KeepAllComponents keeps it); every kept
+// component gets at least min(4, its voxels / mean cluster) clusters.
 // Seeds: drawn with probability rho^(3/5), the point density of a CVD of density rho in 3D.
 // Coarse to fine: the clustering first runs on 2x2x2-downsampled grids while their small
 // clusters (the 1 % smallest expected sizes, from rho^(3/5)) keep >= 8 voxels; each level's
