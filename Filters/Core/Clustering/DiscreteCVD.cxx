@@ -534,9 +534,16 @@ ClusteringResult DiscreteCVD::Run(const LabelGrid& inputGrid,
          " connected components are smaller than a mean cluster at N = " + std::to_string(n) +
          " and left out of the mesh: " + names + " (KeepAllComponents keeps every component)");
   }
-  for (std::int32_t& id : components.Id)
+  if (minimum.size() > 1)
   {
-    id = id >= 0 ? renumber[id] : -1;
+    for (std::int32_t& id : components.Id)
+    {
+      id = id >= 0 ? renumber[id] : -1;
+    }
+  }
+  else
+  {
+    std::vector<std::int32_t>().swap(components.Id); // one component: its minimum <= 4 <= N
   }
   const LabelGrid& grid = leftOut ? reduced : inputGrid;
   const std::size_t domainVoxels = keptVoxels;
@@ -655,7 +662,10 @@ ClusteringResult DiscreteCVD::Run(const LabelGrid& inputGrid,
     }
     if (l == 0)
     {
-      level->EnsureMinimumClusters(components.Id, minimum);
+      if (minimum.size() > 1)
+      {
+        level->EnsureMinimumClusters(components.Id, minimum);
+      }
       result.EnergyPerPass.push_back(level->TotalEnergy());
     }
     const int passes = RunPasses(*level,
