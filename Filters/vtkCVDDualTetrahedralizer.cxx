@@ -32,42 +32,6 @@ void AddFigure(vtkFieldData* field, const char* name, double value)
   field->AddArray(array);
 }
 
-// Field data of MeasureLabelAgreement: the three figures, and one tuple per label.
-void WriteAgreement(const voxeltet::MeshLabelAgreement& a,
-  const std::vector<long long>& labelValues,
-  vtkFieldData* field)
-{
-  namespace names = voxeltet::ArrayNames;
-  AddFigure(field, names::Misclassification, a.Misclassification);
-  AddFigure(field, names::BackgroundFraction, a.BackgroundFraction);
-  AddFigure(field, names::MedianVolumeError, a.MedianVolumeError);
-  const char* perLabel[5] = { names::LabelValue,
-    names::LabelVoxelVolume,
-    names::LabelMeshVolume,
-    names::LabelVolumeError,
-    names::LabelVoxelsRight };
-  vtkNew<vtkDoubleArray> arrays[5];
-  for (int i = 0; i < 5; ++i)
-  {
-    arrays[i]->SetName(perLabel[i]);
-    arrays[i]->SetNumberOfValues(static_cast<vtkIdType>(a.Labels.size()));
-  }
-  for (std::size_t m = 0; m < a.Labels.size(); ++m)
-  {
-    const voxeltet::LabelAgreement& l = a.Labels[m];
-    const vtkIdType id = static_cast<vtkIdType>(m);
-    arrays[0]->SetValue(id, static_cast<double>(labelValues[m]));
-    arrays[1]->SetValue(id, l.VoxelVolume);
-    arrays[2]->SetValue(id, l.MeshVolume);
-    arrays[3]->SetValue(id, l.VolumeError);
-    arrays[4]->SetValue(id, l.Voxels > 0 ? static_cast<double>(l.VoxelsRight) / l.Voxels : 0.0);
-  }
-  for (auto& array : arrays)
-  {
-    field->AddArray(array);
-  }
-}
-
 // Point data VertexClass and ClusterId, field data with the agreement figures.
 void WriteArrays(const voxeltet::DualResult& result,
   const std::vector<long long>& labelValues,
@@ -96,7 +60,7 @@ void WriteArrays(const voxeltet::DualResult& result,
   AddFigure(field, voxeltet::ArrayNames::MisplacedVoxelFraction, st.MisplacedVoxelFraction);
   AddFigure(field, voxeltet::ArrayNames::FallbackRepairs, static_cast<double>(st.FallbackRepairs));
   AddFigure(field, voxeltet::ArrayNames::DroppedSites, static_cast<double>(st.DroppedSites));
-  WriteAgreement(st.Agreement, labelValues, field);
+  voxeltet::WriteLabelAgreement(st.Agreement, labelValues, field);
 }
 } // namespace
 

@@ -59,20 +59,10 @@ bool ReadVertexClasses(vtkUnstructuredGrid* input,
 }
 
 /// The image labels with the mesh's material indices (labels the mesh lacks count as outside).
-bool ImageLabels(vtkImageData* image,
-  vtkDataArray* labels,
-  int association,
-  long long background,
-  const std::vector<long long>& meshLabels,
-  voxeltet::LabelGrid& grid,
-  std::string& error)
+// The image's labels in the mesh's material indices (labels the mesh lacks are background).
+voxeltet::LabelGrid InMeshMaterials(voxeltet::LabelGrid grid,
+  const std::vector<long long>& meshLabels)
 {
-  voxeltet::LabelConversion conversion;
-  conversion.BackgroundLabel = background;
-  if (!voxeltet::ToLabelGrid(image, labels, association, conversion, grid, error))
-  {
-    return false;
-  }
   std::vector<std::int32_t> toMesh(grid.LabelValues.size(), voxeltet::Outside);
   for (std::size_t i = 0; i < grid.LabelValues.size(); ++i)
   {
@@ -87,7 +77,7 @@ bool ImageLabels(vtkImageData* image,
     m = m == voxeltet::Outside ? m : toMesh[m];
   }
   grid.LabelValues = meshLabels;
-  return true;
+  return grid;
 }
 
 vtkSmartPointer<vtkDoubleArray> QualityArray(const char* name, const voxeltet::QualitySummary& s)
@@ -228,9 +218,10 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
     vtkErrorMacro(<< error);
     return 0;
   }
-  voxeltet::LabelGrid labels;
+  voxeltet::LabelGrid imageLabels; // as in the image: for the agreement of the output
+  voxeltet::LabelGrid labels;      // in the mesh's material indices: for the enhancement
   const bool enhance = image && this->BoundaryEnhancement;
-  if (enhance)
+  if (image)
   {
     int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
     vtkDataArray* array = nullptr;
@@ -252,10 +243,16 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
       array = this->GetInputArrayToProcess(0, inputVector, association);
       array = array ? array : voxeltet::DefaultLabelArray(image, association);
     }
-    if (!ImageLabels(image, array, association, this->BackgroundLabel, labelValues, labels, error))
+    voxeltet::LabelConversion conversion;
+    conversion.BackgroundLabel = this->BackgroundLabel;
+    if (!voxeltet::ToLabelGrid(image, array, association, conversion, imageLabels, error))
     {
       vtkErrorMacro(<< "port 1: " << error);
       return 0;
+    }
+    if (enhance)
+    {
+      labels = InMeshMaterials(imageLabels, labelValues);
     }
   }
 
@@ -309,6 +306,18 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   output->GetPointData()->AddArray(vertexClass);
   output->GetFieldData()->PassData(input->GetFieldData());
   WriteStatistics(result, output->GetFieldData());
+  // The input's agreement figures describe the input mesh: measured anew, or dropped.
+  if (image)
+  {
+    voxeltet::WriteLabelAgreement(
+      voxeltet::MeasureLabelAgreement(imageLabels, result.Mesh, labelValues, this->NumberOfThreads),
+      imageLabels.LabelValues,
+      output->GetFieldData());
+  }
+  else
+  {
+    voxeltet::RemoveLabelAgreement(output->GetFieldData());
+  }
   return 1;
 }
 

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <unordered_map>
 
 namespace voxeltet
 {
@@ -77,26 +76,6 @@ void PrintMeshReport(std::ostream& out,
     out << line;
   }
   out << "validity: " << validity.Summary() << "\n";
-}
-
-MeshLabelAgreement MeasureAgainstImage(const LabelGrid& grid,
-  const TetMesh& mesh,
-  const std::vector<long long>& meshLabels,
-  int threads)
-{
-  std::unordered_map<long long, std::int32_t> index;
-  for (std::size_t m = 0; m < grid.LabelValues.size(); ++m)
-  {
-    index.emplace(grid.LabelValues[m], static_cast<std::int32_t>(m));
-  }
-  const auto other = static_cast<std::int32_t>(grid.LabelValues.size()); // "another label"
-  TetMesh mapped = mesh;
-  for (auto& m : mapped.Material)
-  {
-    const auto found = index.find(MaterialLabel(meshLabels, m));
-    m = found == index.end() ? other : found->second;
-  }
-  return MeasureLabelAgreement(grid, mapped, threads);
 }
 
 void PrintLabelAgreement(std::ostream& out,

@@ -31,15 +31,8 @@ void PrintMeshReport(std::ostream& out,
   const QualitySummary& quality,
   const ValidityReport& validity);
 
-/// The image-to-mesh agreement (MeasureLabelAgreement) of a mesh whose Material indexes
-/// meshLabels, against the label grid it was made from: the mesh's materials are mapped onto
-/// the grid's by label value (a label the grid does not have counts as "another label").
-MeshLabelAgreement MeasureAgainstImage(const LabelGrid& grid,
-  const TetMesh& mesh,
-  const std::vector<long long>& meshLabels,
-  int threads);
-
-/// Prints the misclassified and uncovered voxel fractions, the background voxels in tets, the
+/// Prints the image-to-mesh agreement (MeasureLabelAgreement): the misclassified and uncovered
+/// voxel fractions, the background voxels in tets, the
 /// median per-label volume error, the labels off by more than 10 % (the five largest by
 /// voxels) and every label of the image that has no tet.
 void PrintLabelAgreement(std::ostream& out,

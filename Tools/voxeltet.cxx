@@ -254,6 +254,11 @@ void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
     "tets below this quality are worked on (degrees for Q1, else a ratio)");
   VOXELTET_CLAMPED_INT_OPTION(
     cli, g, f, MaximumNumberOfIterations, 0, "budget of queue pops per flip pass");
+  VOXELTET_CLAMPED_REAL_OPTION(cli,
+    g,
+    f,
+    WorkPerTet,
+    "queue pops of the whole run per input tet (+ 1000): the bound on its time");
   VOXELTET_BOOL_OPTION(cli, g, f, InteriorFlips, "2-3, 3-2, 4-4, edge removal, 5-4 flips");
   VOXELTET_BOOL_OPTION(
     cli, g, f, BoundaryFlips, "2-2 / 4-4 flips on coplanar boundary and interface faces");
@@ -545,7 +550,7 @@ int FinishMesh(vtkUnstructuredGrid* grid, const Settings& s, vtkImageData* clust
   if (clustered && voxeltet::ReadClustering(clustered, nullptr, labels, clusterId, sites, error))
   {
     voxeltet::PrintLabelAgreement(
-      std::cout, voxeltet::MeasureAgainstImage(labels, mesh, labelValues, 0), labels.LabelValues);
+      std::cout, voxeltet::MeasureLabelAgreement(labels, mesh, labelValues, 0), labels.LabelValues);
   }
   int code = Success;
   for (const std::string& out : s.Outputs)

@@ -8,6 +8,7 @@
 #include <vtkCellType.h>
 #include <vtkDataArray.h>
 #include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
 #include <vtkIdTypeArray.h>
 #include <vtkIntArray.h>
 #include <vtkLongLongArray.h>
@@ -135,5 +136,68 @@ bool FromUnstructuredGrid(vtkUnstructuredGrid* grid,
       std::lower_bound(labelValues.begin(), labelValues.end(), raw[c]) - labelValues.begin());
   }
   return true;
+}
+
+namespace
+{
+const char* const AgreementFigures[3] = { ArrayNames::Misclassification,
+  ArrayNames::BackgroundFraction,
+  ArrayNames::MedianVolumeError };
+const char* const AgreementPerLabel[4] = { ArrayNames::LabelVoxelVolume,
+  ArrayNames::LabelMeshVolume,
+  ArrayNames::LabelVolumeError,
+  ArrayNames::LabelVoxelsRight };
+} // namespace
+
+void WriteLabelAgreement(const MeshLabelAgreement& a,
+  const std::vector<long long>& gridLabels,
+  vtkFieldData* field)
+{
+  RemoveLabelAgreement(field);
+  const double figures[3] = { a.Misclassification, a.BackgroundFraction, a.MedianVolumeError };
+  for (int i = 0; i < 3; ++i)
+  {
+    vtkNew<vtkDoubleArray> array;
+    array->SetName(AgreementFigures[i]);
+    array->InsertNextValue(figures[i]);
+    field->AddArray(array);
+  }
+  const vtkIdType n = static_cast<vtkIdType>(a.Labels.size());
+  vtkNew<vtkLongLongArray> value;
+  value->SetName(ArrayNames::LabelValue);
+  value->SetNumberOfValues(n);
+  vtkNew<vtkDoubleArray> perLabel[4];
+  for (int i = 0; i < 4; ++i)
+  {
+    perLabel[i]->SetName(AgreementPerLabel[i]);
+    perLabel[i]->SetNumberOfValues(n);
+  }
+  for (vtkIdType m = 0; m < n; ++m)
+  {
+    const LabelAgreement& l = a.Labels[static_cast<std::size_t>(m)];
+    value->SetValue(m, gridLabels[static_cast<std::size_t>(m)]);
+    perLabel[0]->SetValue(m, l.VoxelVolume);
+    perLabel[1]->SetValue(m, l.MeshVolume);
+    perLabel[2]->SetValue(m, l.VolumeError);
+    perLabel[3]->SetValue(m, l.Voxels > 0 ? static_cast<double>(l.VoxelsRight) / l.Voxels : 0.0);
+  }
+  field->AddArray(value);
+  for (auto& array : perLabel)
+  {
+    field->AddArray(array);
+  }
+}
+
+void RemoveLabelAgreement(vtkFieldData* field)
+{
+  for (const char* name : AgreementFigures)
+  {
+    field->RemoveArray(name);
+  }
+  field->RemoveArray(ArrayNames::LabelValue);
+  for (const char* name : AgreementPerLabel)
+  {
+    field->RemoveArray(name);
+  }
 }
 } // namespace voxeltet

@@ -1,11 +1,13 @@
 // voxeltet::TetMesh <-> vtkUnstructuredGrid of VTK_TETRA cells with a MaterialId cell array.
 #pragma once
 
+#include "Common/Misclassification.h"
 #include "Common/TetMesh.h"
 
 #include <string>
 #include <vector>
 
+class vtkFieldData;
 class vtkUnstructuredGrid;
 
 namespace voxeltet
@@ -23,4 +25,15 @@ bool FromUnstructuredGrid(vtkUnstructuredGrid* grid,
   TetMesh& mesh,
   std::vector<long long>& labelValues,
   std::string& error);
+
+/// The image agreement as field data (replacing arrays of the same names): Misclassification,
+/// BackgroundFraction, MedianVolumeError (one value each) and one tuple per label of the grid:
+/// LabelValue (64-bit integer), LabelVoxelVolume, LabelMeshVolume, LabelVolumeError,
+/// LabelVoxelsRight (the share of the label's voxel centres in a tet of the label).
+void WriteLabelAgreement(const MeshLabelAgreement& agreement,
+  const std::vector<long long>& gridLabels,
+  vtkFieldData* field);
+
+/// Removes what WriteLabelAgreement writes (a stage that changes the mesh without the image).
+void RemoveLabelAgreement(vtkFieldData* field);
 } // namespace voxeltet

@@ -2,6 +2,7 @@
 // progress, abort, defaults.
 #include "vtkTetFlipOptimizer.h"
 
+#include "Adapters/ImageAdapter.h"
 #include "Adapters/MeshAdapter.h"
 #include "Common/ArrayNames.h"
 #include "Common/MeshValidity.h"
@@ -460,4 +461,61 @@ TEST(TetFlipOptimizer, WorkBudgetGivesAWarningAndAValidMesh)
   std::string error;
   ASSERT_TRUE(FromUnstructuredGrid(out, mesh, labels, error)) << error;
   EXPECT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+}
+
+TEST(TetFlipOptimizer, OutputCarriesItsOwnImageAgreement)
+{
+  // Labels 5 (x < 0.3) and 9 over the cube; the mesh's materials split at x = 0.1.
+  vtkNew<vtkImageData> image;
+  image->SetDimensions(41, 41, 41);
+  image->SetSpacing(0.05, 0.05, 0.05);
+  image->SetOrigin(-1, -1, -1);
+  vtkNew<vtkIntArray> labels;
+  labels->SetName("Labels");
+  for (int k = 0; k < 41; ++k)
+    for (int j = 0; j < 41; ++j)
+      for (int i = 0; i < 41; ++i)
+        labels->InsertNextValue(-1 + 0.05 * i < 0.3 ? 5 : 9);
+  image->GetPointData()->SetScalars(labels);
+  auto grid = MakeGrid(800, 4);
+  // A stale figure from an earlier stage, as the dual leaves it.
+  WriteLabelAgreement(MeshLabelAgreement(), {}, grid->GetFieldData());
+
+  Optimized run(grid);
+  run.Filter->SetInputData(1, image);
+  run.Filter->SetSmoothing(false);
+  run.Update();
+  ASSERT_EQ(run.Messages->Errors, 0) << run.Messages->LastError;
+  TetMesh mesh;
+  std::vector<long long> values;
+  std::string error;
+  ASSERT_TRUE(FromUnstructuredGrid(run.Output(), mesh, values, error));
+  LabelGrid imageGrid;
+  ASSERT_TRUE(ToLabelGrid(
+    image, labels, vtkDataObject::FIELD_ASSOCIATION_POINTS, LabelConversion(), imageGrid, error));
+  const MeshLabelAgreement expected = MeasureLabelAgreement(imageGrid, mesh, values, 1);
+  vtkFieldData* field = run.Output()->GetFieldData();
+  ASSERT_NE(field->GetArray(ArrayNames::Misclassification), nullptr);
+  EXPECT_DOUBLE_EQ(
+    field->GetArray(ArrayNames::Misclassification)->GetTuple1(0), expected.Misclassification);
+  EXPECT_GT(expected.Misclassification, 0.0); // the mesh's split is not the image's
+  EXPECT_DOUBLE_EQ(
+    field->GetArray(ArrayNames::MedianVolumeError)->GetTuple1(0), expected.MedianVolumeError);
+  ASSERT_EQ(field->GetArray(ArrayNames::LabelValue)->GetNumberOfTuples(), 2);
+  EXPECT_EQ(field->GetArray(ArrayNames::LabelValue)->GetTuple1(1), 9);
+  EXPECT_DOUBLE_EQ(
+    field->GetArray(ArrayNames::LabelMeshVolume)->GetTuple1(1), expected.Labels[1].MeshVolume);
+  // The enhancement moved the split towards the image's: fewer voxels on the wrong side than
+  // the input mesh had.
+  TetMesh inputMesh;
+  ASSERT_TRUE(FromUnstructuredGrid(grid, inputMesh, values, error));
+  EXPECT_LT(expected.Misclassification,
+    MeasureLabelAgreement(imageGrid, inputMesh, values, 1).Misclassification);
+
+  // Without the image the input's figures would describe another mesh: they are dropped.
+  Optimized plain(grid);
+  plain.Filter->SetSmoothing(false);
+  plain.Update();
+  EXPECT_EQ(plain.Output()->GetFieldData()->GetArray(ArrayNames::Misclassification), nullptr);
+  EXPECT_EQ(plain.Output()->GetFieldData()->GetArray(ArrayNames::LabelValue), nullptr);
 }

@@ -470,4 +470,27 @@ MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid, const TetMesh& m
   result.BackgroundFraction = fg > 0 ? result.BackgroundVoxelsInTets / fg : 0.0;
   return result;
 }
+
+MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,
+  const TetMesh& mesh,
+  const std::vector<long long>& meshLabels,
+  int threads)
+{
+  const auto other = static_cast<std::int32_t>(grid.LabelValues.size()); // "another label"
+  TetMesh mapped = mesh;
+  for (auto& m : mapped.Material)
+  {
+    if (m < 0 || static_cast<std::size_t>(m) >= meshLabels.size())
+    {
+      m = other;
+      continue;
+    }
+    const auto it =
+      std::lower_bound(grid.LabelValues.begin(), grid.LabelValues.end(), meshLabels[m]);
+    m = it != grid.LabelValues.end() && *it == meshLabels[m]
+          ? static_cast<std::int32_t>(it - grid.LabelValues.begin())
+          : other;
+  }
+  return MeasureLabelAgreement(grid, mapped, threads);
+}
 } // namespace voxeltet

@@ -82,4 +82,11 @@ struct MeshLabelAgreement
 /// std::invalid_argument when mesh.Material does not have one entry per tet or a tet refers to
 /// a missing point. A tet material outside [0, grid.NumberOfMaterials()) is "another label".
 MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid, const TetMesh& mesh, int threads);
+
+/// The same for a mesh whose Material indexes meshLabels (label values) rather than the grid's
+/// materials: they are matched by value; a label the grid does not have is "another label".
+MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,
+  const TetMesh& mesh,
+  const std::vector<long long>& meshLabels,
+  int threads);
 } // namespace voxeltet
