@@ -172,7 +172,7 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
     unit.MaximumSize /= finest;
     result = MedialAxisDensity(unit).Run(unitGrid, userDensity, progress);
     const float scale = static_cast<float>(finest);
-    for (std::vector<float>* lengths : { &result.Distance, &result.LocalFeatureSize, &result.Size })
+    for (std::vector<float>* lengths : { &result.Distance, &result.LocalFeatureSize })
     {
       for (float& v : *lengths)
       {
@@ -181,6 +181,16 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
     }
     result.MinimumSize *= finest;
     result.MaximumSize *= finest;
+    // h scaled back stays within the physical clamps exactly (a user's MaximumSize 20 is 20,
+    // not 20 + 1 ulp after the round trip through voxel units).
+    const float lowest = static_cast<float>(
+      this->Parameters.MinimumSize > 0 ? this->Parameters.MinimumSize : result.MinimumSize);
+    const float highest = static_cast<float>(
+      this->Parameters.MaximumSize > 0 ? this->Parameters.MaximumSize : result.MaximumSize);
+    for (float& v : result.Size)
+    {
+      v = v > 0 ? std::min(std::max(v * scale, lowest), highest) : v; // 0: outside the domain
+    }
     return result;
   }
   const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
