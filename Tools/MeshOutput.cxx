@@ -1,5 +1,7 @@
 #include "MeshOutput.h"
 
+#include "FileNames.h"
+
 #include "CommandLine.h"
 #include "GmshWriter.h"
 #include "MeditWriter.h"
@@ -42,18 +44,6 @@ namespace voxeltet
 {
 namespace
 {
-std::string LowerCase(std::string s)
-{
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
-bool EndsWith(const std::string& s, const std::string& suffix)
-{
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 /// False with a message when path cannot be created or overwritten. Tried for real (root
 /// passes every access() check): an existing file is opened for writing without truncation, a
 /// new one is created and removed at once, so that a run stopped by another error leaves

@@ -1,5 +1,7 @@
 #include "RawVolume.h"
 
+#include "FileNames.h"
+
 #include <vtkDataArray.h>
 #include <vtkImageData.h>
 #include <vtkPointData.h>
@@ -38,18 +40,6 @@ std::string Trim(const std::string& s)
   }
   const auto last = s.find_last_not_of(" \t\r\n");
   return s.substr(first, last - first + 1);
-}
-
-std::string Lower(std::string s)
-{
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
-bool EndsWith(const std::string& s, const std::string& suffix)
-{
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 std::vector<std::string> Words(const std::string& s)
@@ -260,7 +250,7 @@ bool MetaType(const std::string& name, int& type)
 
 bool IsTrue(const std::string& value)
 {
-  const std::string v = Lower(Trim(value));
+  const std::string v = LowerCase(Trim(value));
   return v == "true" || v == "1" || v == "yes";
 }
 
@@ -321,7 +311,7 @@ bool ReadMetaImageHeader(const std::string& path, RawVolumeHeader& h, std::strin
     }
     return std::string();
   };
-  if (fields.count("ObjectType") && Lower(fields["ObjectType"]) != "image")
+  if (fields.count("ObjectType") && LowerCase(fields["ObjectType"]) != "image")
   {
     error = where + "ObjectType is '" + fields["ObjectType"] + "', not Image";
     return false;
@@ -429,7 +419,7 @@ bool ReadMetaImageHeader(const std::string& path, RawVolumeHeader& h, std::strin
   }
   else
   {
-    if (file.find('%') != std::string::npos || Lower(Words(file)[0]) == "list")
+    if (file.find('%') != std::string::npos || LowerCase(Words(file)[0]) == "list")
     {
       error = where + "ElementDataFile '" + file + "' (a list of slice files) is not supported";
       return false;
@@ -495,7 +485,7 @@ bool NrrdType(const std::string& name, int& type)
     { "uint64_t", VTK_UNSIGNED_LONG_LONG },
     { "float", VTK_FLOAT },
     { "double", VTK_DOUBLE } };
-  const auto it = types.find(Lower(Trim(name)));
+  const auto it = types.find(LowerCase(Trim(name)));
   if (it == types.end())
   {
     return false;
@@ -552,7 +542,7 @@ bool NrrdVectors(const std::string& text, std::vector<std::array<double, 3>>& ve
 
 std::string NrrdFrame(const std::string& space)
 {
-  const std::string s = Lower(Trim(space));
+  const std::string s = LowerCase(Trim(space));
   if (s == "left-posterior-superior" || s == "lps" || s == "scanner-xyz")
   {
     return "LPS";
@@ -609,7 +599,7 @@ bool ReadNrrdHeader(const std::string& path, RawVolumeHeader& h, std::string& er
       error = where + "not a NRRD field line: '" + line.substr(0, 60) + "'";
       return false;
     }
-    fields[Lower(line.substr(0, colon))] = Trim(line.substr(colon + 2));
+    fields[LowerCase(line.substr(0, colon))] = Trim(line.substr(colon + 2));
     if (read > (1 << 20))
     {
       break;
@@ -649,7 +639,7 @@ bool ReadNrrdHeader(const std::string& path, RawVolumeHeader& h, std::string& er
     error = where + "sizes '" + fields["sizes"] + "' is not three integers";
     return false;
   }
-  const std::string encoding = Lower(fields["encoding"]);
+  const std::string encoding = LowerCase(fields["encoding"]);
   if (encoding == "gzip" || encoding == "gz")
   {
     h.Encoding = RawVolumeHeader::Compression::Zlib;
@@ -659,7 +649,7 @@ bool ReadNrrdHeader(const std::string& path, RawVolumeHeader& h, std::string& er
     error = where + "encoding '" + fields["encoding"] + "' is not supported (raw or gzip)";
     return false;
   }
-  const std::string endian = Lower(fields["endian"]);
+  const std::string endian = LowerCase(fields["endian"]);
   if (!endian.empty() && endian != "little" && endian != "big")
   {
     error = where + "endian '" + fields["endian"] + "' is neither little nor big";
@@ -720,7 +710,7 @@ bool ReadNrrdHeader(const std::string& path, RawVolumeHeader& h, std::string& er
   {
     const std::string file = fields.count("data file") ? fields["data file"] : fields["datafile"];
     if (file.find('%') != std::string::npos || Words(file).size() != 1 ||
-        Lower(file).compare(0, 4, "list") == 0)
+        LowerCase(file).compare(0, 4, "list") == 0)
     {
       error = where + "data file '" + file + "' (several data files) is not supported";
       return false;
@@ -831,7 +821,7 @@ bool ReadInrHeader(const std::string& path, RawVolumeHeader& h, std::string& err
     error = where + "VDIM=" + fields["VDIM"] + ": a label image has one value per voxel";
     return false;
   }
-  const std::string type = Lower(fields["TYPE"]);
+  const std::string type = LowerCase(fields["TYPE"]);
   long long bits = 0;
   const std::vector<std::string> pixsize = Words(fields["PIXSIZE"]);
   if (pixsize.empty() || !ToInteger(pixsize[0], bits))
@@ -866,7 +856,7 @@ bool ReadInrHeader(const std::string& path, RawVolumeHeader& h, std::string& err
             "' is not supported (unsigned fixed, signed fixed or float)";
     return false;
   }
-  const std::string cpu = Lower(fields["CPU"]);
+  const std::string cpu = LowerCase(fields["CPU"]);
   if (cpu == "sun" || cpu == "sgi")
   {
     h.BigEndian = true;
@@ -893,8 +883,8 @@ bool ReadInrHeader(const std::string& path, RawVolumeHeader& h, std::string& err
   }
   h.DataFile = path;
   h.DataOffset = static_cast<long long>(text.size());
-  h.Encoding = EndsWith(Lower(path), ".gz") ? RawVolumeHeader::Compression::WholeFile
-                                            : RawVolumeHeader::Compression::None;
+  h.Encoding = EndsWith(LowerCase(path), ".gz") ? RawVolumeHeader::Compression::WholeFile
+                                                : RawVolumeHeader::Compression::None;
   return CheckGeometry(path, h, error);
 }
 
@@ -1099,7 +1089,7 @@ bool IsRawVolumeFile(const std::string& name)
 bool ReadRawVolumeHeader(const std::string& path, RawVolumeHeader& header, std::string& error)
 {
   header = RawVolumeHeader();
-  const std::string name = Lower(path);
+  const std::string name = LowerCase(path);
   if (vtksys::SystemTools::FileLength(path) == 0)
   {
     error = "'" + path + "' is empty";

@@ -1,5 +1,7 @@
 #include "VolumeIO.h"
 
+#include "FileNames.h"
+
 #include "DICOMSeries.h"
 #include "RawVolume.h"
 
@@ -30,18 +32,6 @@ namespace voxeltet
 {
 namespace
 {
-std::string LowerCase(std::string s)
-{
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
-bool EndsWith(const std::string& s, const std::string& suffix)
-{
-  return s.size() >= suffix.size() &&
-         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
 /// Keeps the first error a reader reports (observed errors are not printed by VTK), without
 /// VTK's "ERROR: In file, line N / vtkClass (0x...):" prefix.
 class ReaderErrors : public vtkCommand

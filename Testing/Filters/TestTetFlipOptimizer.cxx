@@ -64,6 +64,24 @@ struct Optimized
   void Update() { this->Filter->Update(); }
 };
 
+/// The cube [-1, 1]^3 as a 41^3 label image: 5 where x < 0.3, else 9 (MakeGrid's materials are
+/// split at x = 0.1, so the two disagree on a slab).
+vtkSmartPointer<vtkImageData> SplitImage()
+{
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  image->SetDimensions(41, 41, 41);
+  image->SetSpacing(0.05, 0.05, 0.05);
+  image->SetOrigin(-1, -1, -1);
+  vtkNew<vtkIntArray> labels;
+  labels->SetName("Labels");
+  for (int k = 0; k < 41; ++k)
+    for (int j = 0; j < 41; ++j)
+      for (int i = 0; i < 41; ++i)
+        labels->InsertNextValue(-1 + 0.05 * i < 0.3 ? 5 : 9);
+  image->GetPointData()->SetScalars(labels);
+  return image;
+}
+
 double Statistic(vtkUnstructuredGrid* grid, const char* array, const std::string& name)
 {
   auto* names = vtkStringArray::SafeDownCast(
@@ -215,17 +233,7 @@ TEST(TetFlipOptimizer, FaceOnThreeTetsIsAnError)
 TEST(TetFlipOptimizer, ImageOnPortOneDrivesTheBoundaryEnhancement)
 {
   // Labels 5 (x < 0.3) and 9; the mesh splits its materials at x = 0.1.
-  vtkNew<vtkImageData> image;
-  image->SetDimensions(41, 41, 41);
-  image->SetSpacing(0.05, 0.05, 0.05);
-  image->SetOrigin(-1, -1, -1);
-  vtkNew<vtkIntArray> labels;
-  labels->SetName("Labels");
-  for (int k = 0; k < 41; ++k)
-    for (int j = 0; j < 41; ++j)
-      for (int i = 0; i < 41; ++i)
-        labels->InsertNextValue(-1 + 0.05 * i < 0.3 ? 5 : 9);
-  image->GetPointData()->SetScalars(labels);
+  auto image = SplitImage();
   auto grid = MakeGrid(800, 4);
   Optimized run(grid);
   run.Filter->SetInputData(1, image);
@@ -466,17 +474,8 @@ TEST(TetFlipOptimizer, WorkBudgetGivesAWarningAndAValidMesh)
 TEST(TetFlipOptimizer, OutputCarriesItsOwnImageAgreement)
 {
   // Labels 5 (x < 0.3) and 9 over the cube; the mesh's materials split at x = 0.1.
-  vtkNew<vtkImageData> image;
-  image->SetDimensions(41, 41, 41);
-  image->SetSpacing(0.05, 0.05, 0.05);
-  image->SetOrigin(-1, -1, -1);
-  vtkNew<vtkIntArray> labels;
-  labels->SetName("Labels");
-  for (int k = 0; k < 41; ++k)
-    for (int j = 0; j < 41; ++j)
-      for (int i = 0; i < 41; ++i)
-        labels->InsertNextValue(-1 + 0.05 * i < 0.3 ? 5 : 9);
-  image->GetPointData()->SetScalars(labels);
+  auto image = SplitImage();
+  vtkDataArray* labels = image->GetPointData()->GetScalars();
   auto grid = MakeGrid(800, 4);
   // A stale figure from an earlier stage, as the dual leaves it.
   WriteLabelAgreement(MeshLabelAgreement(), {}, grid->GetFieldData());
