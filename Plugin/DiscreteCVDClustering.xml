@@ -31,7 +31,7 @@
       </StringVectorProperty>
       <IntVectorProperty name="NumberOfClusters" command="SetNumberOfClusters"
                          number_of_elements="1" default_values="1000">
-        <IntRangeDomain name="range" min="1" max="1000000"/>
+        <IntRangeDomain name="range" min="1"/>
         <Documentation>The vertex budget: number of clusters (mesh vertices).</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="BackgroundLabel" command="SetBackgroundLabel"
@@ -70,6 +70,10 @@
       <DoubleVectorProperty name="IsoValue" command="SetIsoValue" number_of_elements="1"
                             default_values="0.5" panel_visibility="advanced">
         <Documentation>Threshold used with UseIsoValue.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="UseIsoValue" value="1"/>
+        </Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="NumberOfThreads" command="SetNumberOfThreads"
                          number_of_elements="1" default_values="0" panel_visibility="advanced">

@@ -65,6 +65,10 @@
         <Documentation>With smoothing, let vertices of a curved boundary or interface (not curves
           or corners) slide on the input's surface: tangential step, projected back onto the
           input's surface triangles. Changes volumes slightly; off keeps them exactly.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Smoothing" value="1"/>
+        </Hints>
       </IntVectorProperty>
       <IntVectorProperty name="BoundaryEnhancement" command="SetBoundaryEnhancement"
                          number_of_elements="1" default_values="1">
@@ -117,6 +121,10 @@
                             number_of_elements="1" default_values="20" panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0" max="45"/>
         <Documentation>Largest surface turn (degrees) such a removal may cause.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="RemoveBoundarySlivers" value="1"/>
+        </Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="MaximumRingSize" command="SetMaximumRingSize"
                          number_of_elements="1" default_values="7" panel_visibility="advanced">

@@ -29,12 +29,12 @@
       </StringVectorProperty>
       <DoubleVectorProperty name="Gradation" command="SetGradation" number_of_elements="1"
                             default_values="0.5">
-        <DoubleRangeDomain name="range" min="0.01" max="5"/>
+        <DoubleRangeDomain name="range" min="0" max="1000000"/>
         <Documentation>K (> 0): how fast the size may grow away from the boundary (h is K-Lipschitz).</Documentation>
       </DoubleVectorProperty>
       <IntVectorProperty name="NumberOfVertices" command="SetNumberOfVertices"
                          number_of_elements="1" default_values="1000">
-        <IntRangeDomain name="range" min="1" max="1000000"/>
+        <IntRangeDomain name="range" min="1"/>
         <Documentation>Vertex budget the density predicts (it scales Density only; set the clustering's count separately).</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="Uniform" command="SetUniform" number_of_elements="1"
@@ -44,12 +44,12 @@
       </IntVectorProperty>
       <DoubleVectorProperty name="MinimumSize" command="SetMinimumSize" number_of_elements="1"
                             default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="1000"/>
+        <DoubleRangeDomain name="range" min="0"/>
         <Documentation>Lower clamp of the size h in physical units; 0: automatic (the largest voxel spacing).</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MaximumSize" command="SetMaximumSize" number_of_elements="1"
                             default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="1000"/>
+        <DoubleRangeDomain name="range" min="0"/>
         <Documentation>Upper clamp of the size h in physical units; 0: automatic (no upper clamp).</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MedialAxisPruning" command="SetMedialAxisPruning"
@@ -73,8 +73,11 @@
       </IntVectorProperty>
       <DoubleVectorProperty name="IsoValue" command="SetIsoValue" number_of_elements="1"
                             default_values="0.5" panel_visibility="advanced">
-        <DoubleRangeDomain name="range" min="-1e30" max="1e30"/>
         <Documentation>Threshold used with UseIsoValue.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="UseIsoValue" value="1"/>
+        </Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="NumberOfThreads" command="SetNumberOfThreads"
                          number_of_elements="1" default_values="0" panel_visibility="advanced">

@@ -72,6 +72,12 @@ CommandLineOption RealOption(const std::string& group,
           value,
           error))
     {
+      if (exclusiveMinimum && error.rfind("out of range", 0) == 0)
+      {
+        std::ostringstream range; // the range the value must be in, not the parse's
+        range << "out of range (" << minimum << ", " << maximum << "]";
+        error = range.str();
+      }
       return false;
     }
     if (exclusiveMinimum && value <= minimum)
@@ -169,6 +175,19 @@ CommandLineOption StringOption(const std::string& group,
     group,                                                                                         \
     #Name,                                                                                         \
     help,                                                                                          \
+    [f = (filter)] { return f->Get##Name(); },                                                     \
+    [f = (filter)](double v) { f->Set##Name(v); },                                                 \
+    (filter)->Get##Name##MinValue(),                                                               \
+    (filter)->Get##Name##MaxValue()))
+
+/// A floating-point parameter set with vtkSetClampMacro, under another option name (two
+/// filters have different parameters of the same name: --OptionName in kebab-case sets this
+/// one; its help names the filter property).
+#define VOXELTET_CLAMPED_REAL_OPTION_AS(cli, group, filter, Name, OptionName, help)                \
+  (cli).Add(voxeltet::RealOption(                                                                  \
+    group,                                                                                         \
+    #OptionName,                                                                                   \
+    std::string(help) + " (filter property " #Name ")",                                            \
     [f = (filter)] { return f->Get##Name(); },                                                     \
     [f = (filter)](double v) { f->Set##Name(v); },                                                 \
     (filter)->Get##Name##MinValue(),                                                               \

@@ -138,9 +138,10 @@ void AddGeneralOptions(voxeltet::CommandLine& cli, Settings& s)
   cli.Add({ "label-array",
     0,
     g,
-    "the label array of the input (point or cell data; default: the active scalars)",
+    "the label array of the input (point or cell data; none: the active scalars), for every "
+    "stage (the filters' LabelArray, the optimizer's LabelArrayName)",
     "NAME",
-    nullptr,
+    [&s] { return s.LabelArray.empty() ? std::string("none") : s.LabelArray; },
     [&s](const std::string& v, std::string&)
     {
       s.LabelArray = v;
@@ -232,6 +233,12 @@ void AddDualOptions(voxeltet::CommandLine& cli, vtkCVDDualTetrahedralizer* f)
   const std::string g = "Dual (vtkCVDDualTetrahedralizer)";
   VOXELTET_CLAMPED_INT_OPTION(
     cli, g, f, MaximumRepairVisits, 0, "local manifold repairs at one vertex before the fallback");
+  VOXELTET_CLAMPED_REAL_OPTION_AS(cli,
+    g,
+    f,
+    BoundarySliverAngle,
+    DualBoundarySliverAngle,
+    "drop flat boundary tets below this minimal dihedral angle, degrees (0 keeps them)");
   VOXELTET_BOOL_OPTION(
     cli, g, f, ComputeDualAgreement, "measure the agreement with the discrete dual");
   VOXELTET_CLAMPED_INT_OPTION(
@@ -269,7 +276,20 @@ void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
     "angle (degrees) up to which surface faces count as coplanar (0: exact)");
   VOXELTET_CLAMPED_INT_OPTION(
     cli, g, f, MaximumRingSize, 0, "largest number of tets around an edge for edge removal");
+  VOXELTET_BOOL_OPTION(cli,
+    g,
+    f,
+    RemoveBoundarySlivers,
+    "remove a flat tet (or a thin lens of them) on the curved boundary when nothing else "
+    "raises it");
+  VOXELTET_CLAMPED_REAL_OPTION(
+    cli, g, f, BoundarySliverAngle, "largest surface turn such a removal may cause, degrees");
   VOXELTET_BOOL_OPTION(cli, g, f, Smoothing, "optimisation-based vertex smoothing");
+  VOXELTET_BOOL_OPTION(cli,
+    g,
+    f,
+    SmoothBoundaryVertices,
+    "with smoothing, curved boundary and interface vertices slide on the input's surface");
   VOXELTET_CLAMPED_INT_OPTION(
     cli, g, f, NumberOfSmoothingPasses, 0, "rounds of flips + smoothing after the first");
   VOXELTET_CLAMPED_INT_OPTION(

@@ -19,6 +19,8 @@ voxeltet_python_test(Python.CliErrors test_cli_errors.py ${Python3_EXECUTABLE})
 # Scanner coordinates: NIfTI sform/qform, MetaImage TransformMatrix, NRRD space directions, INR.
 voxeltet_python_test(Python.CliCoordinates test_cli_coordinates.py ${Python3_EXECUTABLE})
 voxeltet_python_test(Python.CliImageAgreement test_cli_agreement.py ${Python3_EXECUTABLE})
+# One source per parameter: plugin XML, filter defaults and clamps, CLI options, user guide.
+voxeltet_python_test(Python.Parameters test_parameters.py ${Python3_EXECUTABLE})
 # The user guide's example script (Documentation/Examples/mesh_volume.py), run in pvpython.
 voxeltet_python_test(Python.ExampleScript test_example.py ${Python3_EXECUTABLE})
 # The plugin: pvpython, a pvserver started by the test, the GUI under Xvfb (a screenshot).

@@ -34,6 +34,8 @@ for cls in stage_classes():
     obj = getattr(voxeltet, cls)()
     for m in re.finditer(r"--([a-z0-9-]+) \S+ .*\[([^\]]*)\]", group):
         camel = "".join(w.capitalize() for w in m.group(1).split("-"))
+        renamed = re.search(r"\(filter property (\w+)\)", m.group(0))  # --dual-boundary-...
+        camel = renamed.group(1) if renamed else camel
         getter = getattr(obj, "Get" + camel, None)
         check(getter is not None, "--%s is %s::Set/Get%s" % (m.group(1), cls, camel))
         value = getter()
