@@ -46,6 +46,7 @@ clustering.SetNumberOfClusters(vertices)
 clustering.SetMaximumNumberOfPasses(200)
 clustering.SetSeed(0)
 clustering.SetConstrainBoundarySites(True)
+clustering.SetKeepAllComponents(False)  # True: every component gets a site, however small
 clustering.SetBackgroundLabel(0)
 clustering.SetUseIsoValue(False)
 clustering.SetIsoValue(0.5)
@@ -56,6 +57,7 @@ clustering.SetNumberOfThreads(0)
 dual = vtkCVDDualTetrahedralizer()
 dual.SetInputConnection(clustering.GetOutputPort(0))
 dual.SetMaximumRepairVisits(16)
+dual.SetBoundarySliverAngle(10.0)    # degrees: flat boundary tets below it are dropped
 dual.SetComputeDualAgreement(True)
 dual.SetNumberOfThreads(0)
 
@@ -67,14 +69,20 @@ optimizer.SetInputArrayToProcess(0, 1, 0, POINTS, labels)
 optimizer.SetQualityMeasure(vtkTetFlipOptimizer.MIN_DIHEDRAL)
 optimizer.SetTargetQuality(40.0)     # degrees for MIN_DIHEDRAL
 optimizer.SetMaximumNumberOfIterations(1000000)
+optimizer.SetWorkPerTet(100.0)       # queue pops of the whole run per input tet
 optimizer.SetInteriorFlips(True)
 optimizer.SetBoundaryFlips(True)
 optimizer.SetCoplanarityTolerance(0.0)
 optimizer.SetMaximumRingSize(7)
+optimizer.SetRemoveBoundarySlivers(True)
+optimizer.SetBoundarySliverAngle(20.0)  # degrees; not the dual's BoundarySliverAngle
 optimizer.SetSmoothing(True)
+optimizer.SetSmoothBoundaryVertices(True)
 optimizer.SetNumberOfSmoothingPasses(4)
 optimizer.SetBoundaryEnhancement(True)
 optimizer.SetBackgroundLabel(0)
+optimizer.SetLabelArrayName("")      # empty: the array set with SetInputArrayToProcess above
+optimizer.SetNumberOfThreads(0)
 
 writer = vtkXMLUnstructuredGridWriter()
 writer.SetInputConnection(optimizer.GetOutputPort())

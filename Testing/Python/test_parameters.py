@@ -12,10 +12,10 @@ For each filter parameter (the XML properties of the four filters, inputs except
   property name, default and range); every option of a stage's section is a property of it;
 - Documentation/UserGuide.md section 6 has a row `Name` with the same CLI option, default and
   range, in the filter's table.
+Documentation/Examples/mesh_volume.py calls every Set<Name> (it says it sets every parameter).
 The VoxelTet Mesher's exposed properties must exist in the filters it drives and have a row in
 the guide's Mesher table. All drifts are listed at once, then the test fails.
 """
-import math
 import os
 import re
 import sys
@@ -94,7 +94,8 @@ properties = []
 for cls, proxy in STAGES:
     root = ET.parse(os.path.join(PLUGIN, proxy + ".xml")).getroot()
     source = root.find(".//SourceProxy[@name='%s']" % proxy)
-    check(source is not None and source.get("class") == cls, "%s.xml is the %s proxy" % (proxy, cls))
+    check(source is not None and source.get("class") == cls,
+          "%s.xml is the %s proxy" % (proxy, cls))
     for element in source:
         if element.tag.endswith("VectorProperty"):
             properties.append(Property(proxy, cls, element))
@@ -291,10 +292,7 @@ for p in properties:
         drift("%s: the guide names the CLI option %r, the tool has --%s" % (what, row[1], name))
     if not label and not guide_default_matches(row[2], value):
         drift("%s: the guide's default %r, the filter's %r" % (what, row[2], value))
-    if frange is not None and not p.xml_range and frange == (None, None):
-        expected = (None, None)
-    else:
-        expected = frange if frange is not None else (None, None)
+    expected = frange or (None, None)  # booleans, strings and the label array: no range
     grange = guide_range(row[3], p.integer)
     if not (same(grange[0], expected[0]) and same(grange[1], expected[1])):
         drift("%s: the guide's range %r, the filter clamps to %s" % (what, row[3], show(expected)))
@@ -316,6 +314,16 @@ for name, o in options.items():
         if (cls, option_property(name)) not in names:
             drift("--%s (%s) is no XML property %s of %s" % (name, o["group"],
                                                              option_property(name), cls))
+
+# The example script (Documentation/Examples/mesh_volume.py) says it sets every parameter.
+with open(os.path.join(SOURCE, "Documentation", "Examples", "mesh_volume.py")) as f:
+    example = f.read()
+variables = {"vtkVoxelMedialAxisDensity": "density", "vtkDiscreteCVDClustering": "clustering",
+             "vtkCVDDualTetrahedralizer": "dual", "vtkTetFlipOptimizer": "optimizer"}
+for p in properties:
+    call = "%s.%s(" % (variables[p.cls], p.command)
+    if call not in example:
+        drift("%s %s: the example script has no %s...)" % (p.proxy, p.name, call))
 
 # The Mesher: exposed properties exist in the filters it drives, and have a guide row.
 mesher = ET.parse(os.path.join(PLUGIN, "VoxelTetMesher.xml")).getroot()
