@@ -80,6 +80,19 @@
         <IntRangeDomain name="range" min="0" max="1024"/>
         <Documentation>Threads (0: all cores); the result does not depend on it.</Documentation>
       </IntVectorProperty>
+      <PropertyGroup label="Clustering">
+        <Property name="NumberOfClusters"/>
+        <Property name="ConstrainBoundarySites"/>
+        <Property name="KeepAllComponents"/>
+        <Property name="DensityArrayName"/>
+        <Property name="MaximumNumberOfPasses"/>
+        <Property name="Seed"/>
+      </PropertyGroup>
+      <PropertyGroup label="Domain">
+        <Property name="BackgroundLabel"/>
+        <Property name="UseIsoValue"/>
+        <Property name="IsoValue"/>
+      </PropertyGroup>
       <Hints>
         <ShowInMenu category="VoxelTet"/>
       </Hints>

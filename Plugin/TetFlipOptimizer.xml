@@ -136,6 +136,27 @@
         <IntRangeDomain name="range" min="0" max="1024"/>
         <Documentation>Threads (0: all cores); the result does not depend on it.</Documentation>
       </IntVectorProperty>
+      <PropertyGroup label="Flips">
+        <Property name="QualityMeasure"/>
+        <Property name="TargetQuality"/>
+        <Property name="InteriorFlips"/>
+        <Property name="BoundaryFlips"/>
+        <Property name="CoplanarityTolerance"/>
+        <Property name="MaximumRingSize"/>
+        <Property name="MaximumNumberOfIterations"/>
+        <Property name="WorkPerTet"/>
+      </PropertyGroup>
+      <PropertyGroup label="Smoothing">
+        <Property name="Smoothing"/>
+        <Property name="SmoothBoundaryVertices"/>
+        <Property name="NumberOfSmoothingPasses"/>
+      </PropertyGroup>
+      <PropertyGroup label="Boundary">
+        <Property name="BoundaryEnhancement"/>
+        <Property name="BackgroundLabel"/>
+        <Property name="RemoveBoundarySlivers"/>
+        <Property name="BoundarySliverAngle"/>
+      </PropertyGroup>
       <Hints>
         <ShowInMenu category="VoxelTet"/>
       </Hints>

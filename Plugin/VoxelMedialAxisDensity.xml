@@ -84,6 +84,20 @@
         <IntRangeDomain name="range" min="0" max="1024"/>
         <Documentation>Threads (0: all cores); the result does not depend on it.</Documentation>
       </IntVectorProperty>
+      <PropertyGroup label="Sizing">
+        <Property name="Gradation"/>
+        <Property name="NumberOfVertices"/>
+        <Property name="Uniform"/>
+        <Property name="MinimumSize"/>
+        <Property name="MaximumSize"/>
+        <Property name="MedialAxisPruning"/>
+        <Property name="UserDensityArrayName"/>
+      </PropertyGroup>
+      <PropertyGroup label="Domain">
+        <Property name="BackgroundLabel"/>
+        <Property name="UseIsoValue"/>
+        <Property name="IsoValue"/>
+      </PropertyGroup>
       <Hints>
         <ShowInMenu category="VoxelTet"/>
       </Hints>

@@ -13,7 +13,8 @@ For each filter parameter (the XML properties of the four filters, inputs except
 - Documentation/UserGuide.md section 6 has a row `Name` with the same CLI option, default and
   range, in the filter's table.
 Documentation/Examples/mesh_volume.py calls every Set<Name> (it says it sets every parameter).
-The VoxelTet Mesher's exposed properties must exist in the filters it drives and have a row in
+Property groups and visibility decorators must name properties of their proxy. The VoxelTet
+Mesher's exposed properties must exist in the filters it drives and have a row in
 the guide's Mesher table. All drifts are listed at once, then the test fails.
 """
 import os
@@ -99,6 +100,13 @@ for cls, proxy in STAGES:
     for element in source:
         if element.tag.endswith("VectorProperty"):
             properties.append(Property(proxy, cls, element))
+    # Property groups and visibility decorators name properties of this proxy.
+    own = {e.get("name") for e in source if e.tag.endswith("Property")}
+    referenced = [e.get("name") for e in source.findall("PropertyGroup/Property")] + \
+        [e.get("property") for e in source.findall(".//PropertyWidgetDecorator")]
+    for name in referenced:
+        if name not in own:
+            drift("%s: a property group or decorator names %s, no property of it" % (proxy, name))
 check(len(properties) >= 40, "%d filter properties in the plugin XMLs" % len(properties))
 stage_classes()
 
