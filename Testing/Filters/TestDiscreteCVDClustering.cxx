@@ -19,6 +19,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -111,10 +113,16 @@ TEST(DiscreteCVDClustering, SitesAreInWorldCoordinates)
   const double h = 0.5 * (grid.Geometry.Dims[0] - 1) * grid.Geometry.Spacing[0];
   const Vec3 centre =
     grid.Geometry.ToWorld({ h, h, 0.5 * (grid.Geometry.Dims[2] - 1) * grid.Geometry.Spacing[2] });
+  // Sites lie on the voxel faces of the domain: up to half a voxel beyond the centres, where the
+  // ball meets the image's sides (junction curves of the ball's surface and the image border).
+  const double reach =
+    101.0 +
+    0.5 *
+      std::max({ grid.Geometry.Spacing[0], grid.Geometry.Spacing[1], grid.Geometry.Spacing[2] });
   for (int a = 0; a < 3; ++a)
   {
-    EXPECT_GT(bounds[2 * a], centre[a] - 101.0) << a;
-    EXPECT_LT(bounds[2 * a + 1], centre[a] + 101.0) << a;
+    EXPECT_GT(bounds[2 * a], centre[a] - reach) << a;
+    EXPECT_LT(bounds[2 * a + 1], centre[a] + reach) << a;
     EXPECT_GT(bounds[2 * a + 1] - bounds[2 * a], 100.0) << "sites spread over the ball " << a;
   }
 }

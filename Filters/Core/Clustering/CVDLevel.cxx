@@ -223,7 +223,7 @@ void CVDLevel::Classify()
       for (int d = -1; d <= 1; d += 2)
       {
         const int c = ijk[a] + d;
-        const std::int32_t l = c < 0 || c >= geo.Dims[a] ? Outside : mat[p + d * Stride[a]];
+        const std::int32_t l = c < 0 || c >= geo.Dims[a] ? ImageSide(a, d) : mat[p + d * Stride[a]];
         if (std::find(labels, labels + distinct, l) == labels + distinct)
         {
           labels[distinct++] = l;
@@ -1064,7 +1064,7 @@ int CVDLevel::NeighbourhoodLabels(std::size_t p, const int ijk[3], std::int32_t 
     {
       const int c = ijk[a] + d;
       const std::int32_t l =
-        c < 0 || c >= geo.Dims[a] ? Outside : LevelGrid.Material[p + d * Stride[a]];
+        c < 0 || c >= geo.Dims[a] ? ImageSide(a, d) : LevelGrid.Material[p + d * Stride[a]];
       int at = n;
       while (at > 0 && labels[at - 1] > l) // insertion into the sorted distinct list
       {

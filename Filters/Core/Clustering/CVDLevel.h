@@ -17,6 +17,14 @@ namespace cvd
 {
 /// ClusterId of a domain voxel that no cluster owns yet (outside the domain: -1).
 constexpr std::int32_t Unassigned = -2;
+/// The six sides of the image as labels of the voxel classes and label sets (-8 .. -3, below
+/// Outside): the image border is the domain's boundary, and where two or three sides meet (the
+/// box's edges and corners) a voxel is a junction curve or point, so sites are held there and the
+/// hull of the sites does not cut the image's edges and corners off.
+inline std::int32_t ImageSide(int axis, int direction)
+{
+  return -8 + 2 * axis + (direction > 0 ? 1 : 0);
+}
 
 /// One voxel p as an element of the energy: m_p, gamma_p, m_p |gamma_p|^2, class, beta_p, and
 /// for a boundary voxel (class >= 2) the key of its label set (its and its 6 neighbours').
@@ -80,7 +88,7 @@ public:
   std::size_t NumberOfDomainVoxels() const { return DomainVoxels; }
 
   /// Voxel classes from the distinct labels among a voxel and its 6 neighbours (outside the
-  /// image counts as background).
+  /// image, each side of the image counts as a label of its own: ImageSide).
   void Classify();
   /// Random seeds weighted by rho^(3/5) (one seeded engine), then simultaneous BFS growth.
   void SeedAndGrow(int numberOfClusters, std::uint32_t seed);
@@ -109,7 +117,7 @@ public:
   int TopClass(const ClusterSums& c) const;
   /// The key of the label set the site is constrained to (0 for an interior cluster).
   std::uint64_t SiteKey(const ClusterSums& c) const;
-  /// The sorted distinct labels of voxel p and its 6 neighbours (outside = Outside).
+  /// The sorted distinct labels of voxel p and its 6 neighbours (outside the image: ImageSide).
   int NeighbourhoodLabels(std::size_t p, const int ijk[3], std::int32_t labels[7]) const;
   double Energy(const ClusterSums& c, const Element* e, int sign) const;
   /// E(c with e added (sign 1) or removed (sign -1)) - E(c).

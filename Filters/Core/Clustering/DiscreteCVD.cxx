@@ -381,7 +381,16 @@ void FillMaterials(const LabelGrid& grid, const cvd::CVDLevel& level, Clustering
       }
       std::int32_t labels[7];
       const int n = level.NeighbourhoodLabels(p, ijk, labels);
-      std::copy(labels, labels + std::min(n, 4), m.begin());
+      // The sides of the image are the background for the sites' materials.
+      int used = 0;
+      for (int t = 0; t < n && used < 4; ++t)
+      {
+        const std::int32_t l = labels[t] < Outside ? Outside : labels[t];
+        if (std::find(m.begin(), m.begin() + used, l) == m.begin() + used)
+        {
+          m[used++] = l;
+        }
+      }
     }
     result.Sites[c].Materials = m;
     done[c] = 1;
