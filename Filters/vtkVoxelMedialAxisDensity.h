@@ -3,8 +3,8 @@
  * @brief   Density map of a labeled image from its medial axis, to steer the CVD clustering.
  *
  * The first stage of VoxelTet (Dardenne, Valette et al. 2009, section 4.1, Fig. 2b-c;
- * ALGORITHM.md section 2). The boundary set is every face between two voxels of different
- * labels (background included; the image frame is not a boundary). The filter computes
+ * Documentation/Algorithm.md section 2). The boundary set is every face between two voxels of
+ * different labels (background included; the image frame is not a boundary). The filter computes
  *  - `Distance`: the exact Euclidean distance (physical units, anisotropic spacing honoured)
  *    from each voxel centre to the nearest boundary-face midpoint; -1 when there is no boundary;
  *  - `MedialAxis` (unsigned char, 1 = medial): the discrete medial axis of every region, the

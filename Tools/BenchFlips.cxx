@@ -121,7 +121,7 @@ Input Pipeline(const char* volume, int n, int vertices)
 std::vector<Case> Cases()
 {
   return {
-    // The paper's three sphere cases (Table 1 / ALGORITHM.md section 6).
+    // The paper's three sphere cases (Table 1 / Documentation/Algorithm.md section 6).
     { "sphere-500", [] { return Pipeline("sphere", 50, 500); } },
     { "sphere-4k", [] { return Pipeline("sphere", 100, 4000); } },
     { "sphere-36k", [] { return Pipeline("sphere", 200, 36000); } },

@@ -1,5 +1,5 @@
-// Tests of the discrete CVD clustering core (ALGORITHM.md section 3). The energy, the voxel
-// classes and beta_p are recomputed here from their definitions, independently of the core.
+// Tests of the discrete CVD clustering core (Documentation/Algorithm.md section 3). The energy, the
+// voxel classes and beta_p are recomputed here from their definitions, independently of the core.
 #include "Clustering/DiscreteCVD.h"
 #include "Common/SyntheticVolumes.h"
 #include "Density/MedialAxisDensity.h"

@@ -1,7 +1,8 @@
-// The dual tetrahedralisation core (ALGORITHM.md section 4) on clusterings built here: blocks
-// of voxels (a degenerate, co-spherical lattice of sites: a stress test for the predicates) and
-// discrete Voronoi diagrams of random sites (whose dual is their Delaunay triangulation), both
-// with sites snapped on the boundary as the clustering's constrained sites are.
+// The dual tetrahedralisation core (Documentation/Algorithm.md section 4) on clusterings built
+// here: blocks of voxels (a degenerate, co-spherical lattice of sites: a stress test for the
+// predicates) and discrete Voronoi diagrams of random sites (whose dual is their Delaunay
+// triangulation), both with sites snapped on the boundary as the clustering's constrained sites
+// are.
 #include "Clustering/DiscreteCVD.h"
 #include "Common/MeshValidity.h"
 #include "Common/SyntheticVolumes.h"
@@ -47,7 +48,7 @@ constexpr int Face[6][3] = { { -1, 0, 0 },
   { 0, 0, 1 } };
 
 // Labels of a voxel and its 6 neighbours (ascending), and the mean of its faces on the boundary
-// set (ALGORITHM.md section 3, beta_p), in grid coordinates.
+// set (Documentation/Algorithm.md section 3, beta_p), in grid coordinates.
 std::set<std::int32_t> LabelsAround(const LabelGrid& grid, int i, int j, int k, Vec3& beta)
 {
   std::set<std::int32_t> labels{ LabelAt(grid, i, j, k) };

@@ -352,9 +352,9 @@ double CVDLevel::TotalEnergy() const
 
 void CVDLevel::SeedAndGrow(int numberOfClusters, std::uint32_t seed)
 {
-  // Seed (ALGORITHM.md section 3): N voxels drawn with probability w_p / sum w, by one sweep
-  // over sorted uniforms; a draw that hits an already seeded voxel moves on to the next voxel.
-  // w_p = rho_p^(3/5), the point density of a CVD of density rho in 3D (Gersho): seeds drawn
+  // Seed (Documentation/Algorithm.md section 3): N voxels drawn with probability w_p / sum w, by
+  // one sweep over sorted uniforms; a draw that hits an already seeded voxel moves on to the next
+  // voxel. w_p = rho_p^(3/5), the point density of a CVD of density rho in 3D (Gersho): seeds drawn
   // by m_p crowd the dense parts (by (rho ratio)^(2/5)) and the passes then spend most of their
   // time moving clusters out of them.
   const std::size_t n = LevelGrid.Geometry.NumberOfVoxels();
@@ -482,8 +482,8 @@ std::vector<std::size_t> CVDLevel::CollectCluster(std::size_t start)
 
 long long CVDLevel::RepairConnectivity(bool sumsAreCurrent)
 {
-  // RepairConnectivity (ALGORITHM.md section 3): each cluster keeps its heaviest 6-connected
-  // piece; the other pieces are released and grown into by their neighbours; released
+  // RepairConnectivity (Documentation/Algorithm.md section 3): each cluster keeps its heaviest
+  // 6-connected piece; the other pieces are released and grown into by their neighbours; released
   // components that no cluster reaches get a free id (merging the smallest cluster into a
   // neighbour when none is free); ids left empty re-seed by splitting the worst clusters.
   const std::size_t n = LevelGrid.Geometry.NumberOfVoxels();
@@ -1106,7 +1106,8 @@ void CVDLevel::AddBoundaryTerms(std::size_t p, const int ijk[3], Element& e) con
 {
   // Out of line, so that MakeElement stays small for the interior voxels of TryMoves.
   const auto& geo = LevelGrid.Geometry;
-  // beta_p: the mean of the centres of the faces that lie on dO (ALGORITHM.md section 3).
+  // beta_p: the mean of the centres of the faces that lie on dO (Documentation/Algorithm.md section
+  // 3).
   const std::int32_t own = LevelGrid.Material[p];
   Vec3 sum{ 0, 0, 0 };
   int faces = 0;

@@ -1,6 +1,6 @@
-// One resolution level of the discrete CVD clustering (ALGORITHM.md section 3, paper 4.1):
-// the voxel graph (6-connectivity), the voxel classes, the per-cluster sums that make a move
-// O(1), and the steps Seed, Grow, SwapPass and RepairConnectivity that DiscreteCVD::Run chains
+// One resolution level of the discrete CVD clustering (Documentation/Algorithm.md section 3,
+// paper 4.1): the voxel graph (6-connectivity), the voxel classes, the per-cluster sums that make a
+// move O(1), and the steps Seed, Grow, SwapPass and RepairConnectivity that DiscreteCVD::Run chains
 // from the coarsest level down to the input grid. Internal to the Clustering stage.
 #pragma once
 

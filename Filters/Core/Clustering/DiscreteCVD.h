@@ -1,5 +1,5 @@
 // Discrete centroidal Voronoi clustering of the domain voxels with boundary-constrained sites
-// (paper section 4.1, ALGORITHM.md section 3).
+// (paper section 4.1, Documentation/Algorithm.md section 3).
 //
 // Elements are the domain voxels (Material != Outside) with weight m_p = density_p * voxel
 // volume; the voxel graph and the cluster connectivity are 6-connectivity (face neighbours):

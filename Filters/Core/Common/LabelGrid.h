@@ -13,8 +13,9 @@ namespace voxeltet
 using Vec3 = std::array<double, 3>;
 
 /// Geometry of a grid of voxel centres. "Grid coordinates" are (i*sx, j*sy, k*sz): physical
-/// lengths along the image axes; world = Origin + Direction * grid (ALGORITHM.md section 0).
-/// The cores compute in grid coordinates (distances are the same) and map to world at the end.
+/// lengths along the image axes; world = Origin + Direction * grid (Documentation/Algorithm.md
+/// section 0). The cores compute in grid coordinates (distances are the same) and map to world at
+/// the end.
 struct GridGeometry
 {
   std::array<int, 3> Dims{ 0, 0, 0 }; // number of voxels along i, j, k

@@ -10,8 +10,8 @@
 
 namespace voxeltet
 {
-/// Class of a site / vertex: the number of distinct labels around it, minus one (ALGORITHM.md
-/// section 3: interior, interface, junction curve, junction point).
+/// Class of a site / vertex: the number of distinct labels around it, minus one
+/// (Documentation/Algorithm.md section 3: interior, interface, junction curve, junction point).
 enum class VertexClass : std::uint8_t
 {
   Interior = 0,

@@ -1,5 +1,5 @@
-// The paper's quality measures Q1..Q4 (ALGORITHM.md section 1), computed from face normals.
-// vtkMeshQuality's tet MinAngle is not the minimal dihedral angle: do not substitute it.
+// The paper's quality measures Q1..Q4 (Documentation/Algorithm.md section 1), computed from face
+// normals. vtkMeshQuality's tet MinAngle is not the minimal dihedral angle: do not substitute it.
 #pragma once
 
 #include "Common/TetMesh.h"

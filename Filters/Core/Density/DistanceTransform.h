@@ -1,7 +1,7 @@
-// Exact Euclidean distance transforms with feature transform on a voxel grid (ALGORITHM.md
-// section 2): separable, linear time (Felzenszwalb-Huttenlocher lower envelopes, the same
-// construction as Maurer et al. 2003), OpenMP over slabs: the passes that stay within a slab
-// run slab by slab, in cache (see BoundaryDistanceTransform).
+// Exact Euclidean distance transforms with feature transform on a voxel grid
+// (Documentation/Algorithm.md section 2): separable, linear time (Felzenszwalb-Huttenlocher lower
+// envelopes, the same construction as Maurer et al. 2003), OpenMP over slabs: the passes that stay
+// within a slab run slab by slab, in cache (see BoundaryDistanceTransform).
 #pragma once
 
 #include "Common/LabelGrid.h"

@@ -1,6 +1,6 @@
 // The discrete medial axis of every region (each label and the background) from the feature
-// transform of the boundary distance (ALGORITHM.md section 2; Hesselink & Roerdink 2008's
-// integer medial axis, with an angle criterion against boundary noise).
+// transform of the boundary distance (Documentation/Algorithm.md section 2; Hesselink & Roerdink
+// 2008's integer medial axis, with an angle criterion against boundary noise).
 #pragma once
 
 #include "Common/LabelGrid.h"

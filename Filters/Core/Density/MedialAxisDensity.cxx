@@ -42,7 +42,7 @@ double SlabSum(const GridGeometry& g, int threads, Term&& term)
 }
 
 /// Mean of the midpoints of the boundary faces of voxel (i,j,k) (the boundary point beta_p of
-/// ALGORITHM.md section 3); false when it has none.
+/// Documentation/Algorithm.md section 3); false when it has none.
 bool BoundaryPoint(const LabelGrid& grid, int i, int j, int k, Vec3& beta)
 {
   const GridGeometry& g = grid.Geometry;
@@ -269,7 +269,8 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
 }
 
 // lfs(y) = distance from the boundary point y of a voxel to the nearest medial voxel
-// (ALGORITHM.md section 2), by a second exact transform whose sites are the medial voxels.
+// (Documentation/Algorithm.md section 2), by a second exact transform whose sites are the medial
+// voxels.
 void MedialAxisDensity::LocalFeatureSize(const LabelGrid& grid,
   DistanceWorkspace& workspace,
   MedialAxisDensityResult& result) const

@@ -1,5 +1,5 @@
-// The density map of paper section 4.1 (Fig. 2c), ALGORITHM.md section 2: boundary distance,
-// medial axis, local feature size, the K-Lipschitz sizing field h and rho = h^-5.
+// The density map of paper section 4.1 (Fig. 2c), Documentation/Algorithm.md section 2: boundary
+// distance, medial axis, local feature size, the K-Lipschitz sizing field h and rho = h^-5.
 #pragma once
 
 #include "Common/LabelGrid.h"

@@ -1,6 +1,6 @@
 // The Delaunay triangulation of the sites as plain arrays, shared by the steps of the dual
-// tetrahedralisation (ALGORITHM.md section 4). Infinite cells are kept so that the star of every
-// vertex is a closed ball: its link is a sphere, which the manifold test relies on.
+// tetrahedralisation (Documentation/Algorithm.md section 4). Infinite cells are kept so that the
+// star of every vertex is a closed ball: its link is a sphere, which the manifold test relies on.
 #pragma once
 
 #include "Common/LabelGrid.h"

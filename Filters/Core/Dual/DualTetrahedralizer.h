@@ -1,6 +1,6 @@
 // Dual tetrahedralisation of a discrete centroidal Voronoi clustering (paper section 4.2 and
-// 4.2.1, ALGORITHM.md section 4): the sites become the vertices of a valid multi-material
-// tetrahedral mesh, each tet labelled by the voxels it covers.
+// 4.2.1, Documentation/Algorithm.md section 4): the sites become the vertices of a valid
+// multi-material tetrahedral mesh, each tet labelled by the voxels it covers.
 #pragma once
 
 #include "Clustering/DiscreteCVD.h"

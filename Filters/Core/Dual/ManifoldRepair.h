@@ -1,6 +1,6 @@
 // Step 3 of the dual tetrahedralisation: relabel Delaunay cells until the boundary of every
-// material is a closed 2-manifold and every site is a vertex of a kept tet (ALGORITHM.md
-// section 4, "non-manifold spots repaired").
+// material is a closed 2-manifold and every site is a vertex of a kept tet
+// (Documentation/Algorithm.md section 4, "non-manifold spots repaired").
 //
 // The test is local: material m is manifold at vertex v iff, in the star of v (infinite cells
 // included, so that its link is a sphere), the cells of m and the other cells each form one

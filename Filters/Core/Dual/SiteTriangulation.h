@@ -1,5 +1,6 @@
 // Step 1 of the dual tetrahedralisation: the Delaunay triangulation of the sites with CGAL's
-// exact predicates (Epick), turned into a canonical CellComplex (ALGORITHM.md section 4).
+// exact predicates (Epick), turned into a canonical CellComplex (Documentation/Algorithm.md section
+// 4).
 #pragma once
 
 #include "Dual/CellComplex.h"

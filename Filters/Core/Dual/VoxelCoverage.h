@@ -1,5 +1,5 @@
 // Step 2 of the dual tetrahedralisation: which voxel centres each Delaunay cell covers, and of
-// which labels (the label vote of ALGORITHM.md section 4 and paper 4.2.3).
+// which labels (the label vote of Documentation/Algorithm.md section 4 and paper 4.2.3).
 #pragma once
 
 #include "Common/LabelGrid.h"

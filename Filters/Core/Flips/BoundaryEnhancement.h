@@ -1,8 +1,8 @@
-// The paper's boundary enhancement (section 4.2.3, ALGORITHM.md section 5): a tet whose voxels
-// carry several labels is a spike; the flip (or relabelling) that most reduces the voxels of
-// non-dominant labels is applied, the new tets taking their dominant label. A change is kept
-// only if the material boundaries stay 2-manifolds around it and the worst quality stays
-// at or above the floor.
+// The paper's boundary enhancement (section 4.2.3, Documentation/Algorithm.md section 5): a tet
+// whose voxels carry several labels is a spike; the flip (or relabelling) that most reduces the
+// voxels of non-dominant labels is applied, the new tets taking their dominant label. A change is
+// kept only if the material boundaries stay 2-manifolds around it and the worst quality stays at or
+// above the floor.
 #pragma once
 
 #include "Common/LabelGrid.h"

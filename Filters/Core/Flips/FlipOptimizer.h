@@ -1,6 +1,7 @@
 // Topological optimisation, boundary enhancement and smoothing of a tet mesh (paper 4.2.2 and
-// 4.2.3, ALGORITHM.md section 5): one priority queue on the worst quality whose operations are
-// the flip kinds of Flips.h, with vertex smoothing as the fallback when no flip helps.
+// 4.2.3, Documentation/Algorithm.md section 5): one priority queue on the worst quality whose
+// operations are the flip kinds of Flips.h, with vertex smoothing as the fallback when no flip
+// helps.
 #pragma once
 
 #include "Common/LabelGrid.h"

@@ -1,7 +1,8 @@
-// The flip kinds of ALGORITHM.md section 5 as small types that propose cavity re-triangulations
-// around one tet; the single priority-queue loop of FlipOptimizer evaluates and applies them.
-// A proposal only lists old tets and new vertex quadruples: TetTopology::IsValidReplacement
-// decides (exact orientation + equal cavity boundary), so no kind needs its own validity code.
+// The flip kinds of Documentation/Algorithm.md section 5 as small types that propose cavity
+// re-triangulations around one tet; the single priority-queue loop of FlipOptimizer evaluates and
+// applies them. A proposal only lists old tets and new vertex quadruples:
+// TetTopology::IsValidReplacement decides (exact orientation + equal cavity boundary), so no kind
+// needs its own validity code.
 #pragma once
 
 #include "Common/TetQuality.h"

@@ -1,7 +1,7 @@
-// Optimisation-based vertex smoothing (beyond the paper, ALGORITHM.md section 5): a vertex moves
-// only if the worst quality of its tets strictly rises and every tet stays exactly positive.
-// Interface vertices move inside their plane (exactly coplanar) or, on a curved surface, slide
-// on the original piecewise-linear surface around them (tangent step, then projection back on
+// Optimisation-based vertex smoothing (beyond the paper, Documentation/Algorithm.md section 5): a
+// vertex moves only if the worst quality of its tets strictly rises and every tet stays exactly
+// positive. Interface vertices move inside their plane (exactly coplanar) or, on a curved surface,
+// slide on the original piecewise-linear surface around them (tangent step, then projection back on
 // the input's surface triangles); curve and corner vertices never move.
 #pragma once
 

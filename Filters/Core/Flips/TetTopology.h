@@ -1,5 +1,5 @@
 // A mutable tetrahedral mesh with tet-tet adjacency and vertex-tet incidence, so that every flip
-// is a local cavity replacement (no global rebuild). ALGORITHM.md section 5.
+// is a local cavity replacement (no global rebuild). Documentation/Algorithm.md section 5.
 #pragma once
 
 #include "Common/TetMesh.h"
