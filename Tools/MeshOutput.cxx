@@ -29,6 +29,7 @@
 #include <vtkXMLImageDataWriter.h>
 #include <vtkXMLPolyDataWriter.h>
 #include <vtkXMLUnstructuredGridWriter.h>
+#include <vtkXMLWriter.h>
 #include <vtksys/SystemTools.hxx>
 
 #include <algorithm>
@@ -44,6 +45,23 @@ namespace voxeltet
 {
 namespace
 {
+/// Writes data with a VTK XML writer, zlib-compressed; false with a message on failure.
+bool WriteXML(vtkXMLWriter* writer,
+  vtkDataObject* data,
+  const std::string& path,
+  std::string& error)
+{
+  writer->SetInputData(data);
+  writer->SetFileName(path.c_str());
+  writer->SetCompressorTypeToZLib();
+  if (writer->Write() != 1 || writer->GetErrorCode() != 0)
+  {
+    error = "cannot write '" + path + "'";
+    return false;
+  }
+  return true;
+}
+
 /// False with a message when path cannot be created or overwritten. Tried for real (root
 /// passes every access() check): an existing file is opened for writing without truncation, a
 /// new one is created and removed at once, so that a run stopped by another error leaves
@@ -145,15 +163,7 @@ bool WriteXMLMesh(const std::string& path,
   std::string& error)
 {
   vtkNew<vtkXMLUnstructuredGridWriter> writer;
-  writer->SetInputData(PortableGrid(grid, scale));
-  writer->SetFileName(path.c_str());
-  writer->SetCompressorTypeToZLib();
-  if (writer->Write() != 1 || writer->GetErrorCode() != 0)
-  {
-    error = "cannot write '" + path + "'";
-    return false;
-  }
-  return true;
+  return WriteXML(writer, PortableGrid(grid, scale), path, error);
 }
 } // namespace
 
@@ -375,15 +385,7 @@ bool CheckInputLabelsFitTags(vtkDataSet* input,
 bool WriteImage(const std::string& path, vtkImageData* image, std::string& error)
 {
   vtkNew<vtkXMLImageDataWriter> writer;
-  writer->SetInputData(image);
-  writer->SetFileName(path.c_str());
-  writer->SetCompressorTypeToZLib();
-  if (writer->Write() != 1 || writer->GetErrorCode() != 0)
-  {
-    error = "cannot write '" + path + "'";
-    return false;
-  }
-  return true;
+  return WriteXML(writer, image, path, error);
 }
 
 bool WriteMesh(const std::string& path,
@@ -463,14 +465,6 @@ bool WriteSurfaces(const std::string& path,
   poly->GetCellData()->AddArray(second);
   poly->GetCellData()->SetActiveScalars("SurfaceTag");
   vtkNew<vtkXMLPolyDataWriter> writer;
-  writer->SetInputData(poly);
-  writer->SetFileName(path.c_str());
-  writer->SetCompressorTypeToZLib();
-  if (writer->Write() != 1 || writer->GetErrorCode() != 0)
-  {
-    error = "cannot write '" + path + "'";
-    return false;
-  }
-  return true;
+  return WriteXML(writer, poly, path, error);
 }
 } // namespace voxeltet
