@@ -7,6 +7,7 @@ function(voxeltet_core_test name)
 endfunction()
 
 voxeltet_core_test(TestLabelGrid)
+voxeltet_core_test(TestParallel)
 voxeltet_core_test(TestMeshValidity)
 voxeltet_core_test(TestMisclassification)
 voxeltet_core_test(TestTetQuality)
