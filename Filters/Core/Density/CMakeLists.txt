@@ -1,4 +1,4 @@
-# Sources of the Density stage (see ALGORITHM.md).
+# Sources of the Density stage (Documentation/Algorithm.md section 2).
 target_sources(voxeltet_core PRIVATE
   DistanceTransform.cxx
   MedialAxis.cxx

@@ -1,4 +1,4 @@
-# Sources of the Dual stage (see ALGORITHM.md section 4).
+# Sources of the Dual stage (Documentation/Algorithm.md section 4).
 target_sources(voxeltet_core PRIVATE
   DiscreteDual.cxx
   DualTetrahedralizer.cxx

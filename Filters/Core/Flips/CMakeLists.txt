@@ -1,4 +1,4 @@
-# Sources of the Flips stage (see ALGORITHM.md section 5).
+# Sources of the Flips stage (Documentation/Algorithm.md section 5).
 target_sources(voxeltet_core PRIVATE
   BoundaryEnhancement.cxx
   FlipOptimizer.cxx
@@ -6,4 +6,5 @@ target_sources(voxeltet_core PRIVATE
   SampleMeshes.cxx
   Smoothing.cxx
   SurfaceGuard.cxx
+  SurfaceTarget.cxx
   TetTopology.cxx)
