@@ -13,6 +13,7 @@ if (NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif ()
 option(BUILD_SHARED_LIBS "Build shared libraries" ON)
 option(VOXELTET_BUILD_PLUGIN "Build the ParaView plugin" ON)
+option(VOXELTET_BUILD_BENCHMARKS "Build the benchmarks and peers of Benchmarks/ (never installed)" ON)
 
 # COMPONENTS RemotingCore: without it the ParaView config asks for Qt5Svg, Qt5Help, ...
 find_package(ParaView 5.11 REQUIRED COMPONENTS RemotingCore)
@@ -87,7 +88,10 @@ if (VOXELTET_BUILD_PLUGIN)
     TARGET VoxelTet::plugins)
 endif ()
 
-add_subdirectory(Tools)
+add_subdirectory(Tools) # the installed command-line tool
+if (VOXELTET_BUILD_BENCHMARKS)
+  add_subdirectory(Benchmarks) # BENCHMARKS.md
+endif ()
 
 include(CMakePackageConfigHelpers)
 configure_package_config_file(VoxelTetConfig.cmake.in

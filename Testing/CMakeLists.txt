@@ -2,6 +2,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+add_subdirectory(Common) # voxeltet-volumes
 add_subdirectory(Core)
 add_subdirectory(Filters)
 add_subdirectory(Pipeline)

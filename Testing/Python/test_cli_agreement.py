@@ -1,5 +1,5 @@
 """The CLI's image-agreement report (voxeltet::MeasureLabelAgreement, issue 11) equals the
-independent numpy measure of Tools/Fuzz/voxeltet_measures.py on the same mesh and image: the
+independent numpy measure of Testing/Fuzz/voxeltet_measures.py on the same mesh and image: the
 misclassified fraction within 0.2 % of the foreground (the two rasterisations may decide voxel
 centres that lie exactly on a face differently), the median per-label volume error within 0.05 %
 (both sum the same tet volumes), and the labels without a tet alike. Two synthetic volumes: two
@@ -8,8 +8,8 @@ import os
 import re
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
-                                "Tools", "Fuzz"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..",
+                                "Fuzz"))
 import voxeltet_measures as vm  # noqa: E402
 
 from voxeltet_testing import check, finish, make_volume, run_cli, work_dir  # noqa: E402

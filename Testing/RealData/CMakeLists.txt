@@ -1,5 +1,5 @@
 # Issue 11: the real-data regression suite (label realdata) and a 200-volume slice of the fuzz
-# harness Tools/Fuzz/voxeltet_fuzz.py (label fuzz). Both run the CLI and measure its meshes in
+# harness Testing/Fuzz/voxeltet_fuzz.py (label fuzz). Both run the CLI and measure its meshes in
 # Python (numpy, scipy, vtkmodules) against the images. The images come from Debian packages
 # (mricron-data, libcgal-demo; Tools/install-deps.sh installs them): a test whose package is
 # missing is skipped (exit 77). The .vti of each case is written into this build folder at test
@@ -29,7 +29,7 @@ endforeach ()
 foreach (voxeltet_first IN ITEMS 0 50 100 150)
   set(voxeltet_name Fuzz.Slice${voxeltet_first})
   add_test(NAME ${voxeltet_name}
-    COMMAND ${Python3_EXECUTABLE} "${PROJECT_SOURCE_DIR}/Tools/Fuzz/voxeltet_fuzz.py"
+    COMMAND ${Python3_EXECUTABLE} "${PROJECT_SOURCE_DIR}/Testing/Fuzz/voxeltet_fuzz.py"
       --cli ${voxeltet_cli} --seed 11 --first ${voxeltet_first} --count 50 --min-size 12
       --max-size 24 --timeout 60 --assert --keep "${voxeltet_realdata_work}/fuzz-failures")
   set_tests_properties(${voxeltet_name} PROPERTIES LABELS fuzz TIMEOUT 600)

@@ -4,7 +4,7 @@ Each case is read from a Debian package's file (mricron-data: the brain atlases;
 CGAL's demo images inside /usr/share/doc/libcgal-dev/data.tar.gz), cropped to the bounding box
 of its foreground (2 voxels of margin) and, where CI time needs it, downsampled by taking every
 f-th voxel; the .vti has origin 0 (+ the crop offset) and the file's spacing, so that the mesh
-the CLI makes from it and the measures of Tools/Fuzz/voxeltet_measures.py share one frame.
+the CLI makes from it and the measures of Testing/Fuzz/voxeltet_measures.py share one frame.
 
     /usr/bin/python3 realdata_cases.py CASE OUT.vti     # writes one case (used by the tests)
 """
@@ -14,7 +14,7 @@ import sys
 import tarfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "..", "Tools", "Fuzz"))
+sys.path.insert(0, os.path.join(HERE, "..", "Fuzz"))
 import voxeltet_measures as vm  # noqa: E402
 
 TEMPLATES = "/usr/share/mricron/templates"

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Real-data regression test (issue 11): one image of realdata_cases.py at one vertex budget N,
-meshed by the CLI with its default parameters, measured by Tools/Fuzz/voxeltet_measures.py
+meshed by the CLI with its default parameters, measured by Testing/Fuzz/voxeltet_measures.py
 against the image (not by VoxelTet's own code), and held to the bounds below.
 
     /usr/bin/python3 test_realdata.py --cli build/bin/voxeltet --case aal-2mm -n 3000 --work DIR
@@ -36,7 +36,7 @@ BOUNDS = {
     ("liver-coarse", 9078): (0.030, 13.1, 1, 0, 6.6),  # 2.70 %, 11.88 %, 0, 0, 13.24
 }
 # Issue 11's targets per case, from CGAL Mesh_3 (voxeltet-peer-cgal, perturb + exude, the vertex
-# count within 5 % of N) measured by Tools/Fuzz/realdata_benchmark.py --meshers cgal on
+# count within 5 % of N) measured by Benchmarks/realdata_benchmark.py --meshers cgal on
 # 2026-12-17 (BENCHMARKS.md, "Real data and fuzzing"): misclassification, median volume error,
 # labels off; 1.5 % and 0 where CGAL is better. The skull's CGAL mesh is of its thresholded label
 # image; on the coarse liver the peer's size search ended at 1374 and 8377 vertices.
@@ -69,7 +69,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-sys.path.insert(0, os.path.join(HERE, "..", "..", "Tools", "Fuzz"))
+sys.path.insert(0, os.path.join(HERE, "..", "Fuzz"))
 import realdata_cases  # noqa: E402
 import voxeltet_measures as vm  # noqa: E402
 

@@ -2,8 +2,8 @@
 """Fuzz harness of the VoxelTet CLI (issue 11): random label volumes, one CLI run each, every
 run classified. Run with /usr/bin/python3 (numpy, scipy, vtkmodules).
 
-    /usr/bin/python3 Tools/Fuzz/voxeltet_fuzz.py --count 2000 --seed 1 --keep /tmp/fuzz-fails
-    /usr/bin/python3 Tools/Fuzz/voxeltet_fuzz.py --replay /tmp/fuzz-fails/fuzz-1-00042.json
+    /usr/bin/python3 Testing/Fuzz/voxeltet_fuzz.py --count 2000 --seed 1 --keep /tmp/fuzz-fails
+    /usr/bin/python3 Testing/Fuzz/voxeltet_fuzz.py --replay /tmp/fuzz-fails/fuzz-1-00042.json
 
 Volume i of seed s is drawn from numpy's Generator(PCG64([s, i])): the same (seed, index,
 --min-size, --max-size) gives the same volume and N on every machine. A volume has 1 to 8

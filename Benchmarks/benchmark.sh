@@ -3,8 +3,8 @@
 # volumes at the same vertex count. Installs tetgen and python3-matplotlib if missing (Debian),
 # builds the benchmark targets, runs the cases, writes the tables (stdout and
 # $BUILD_DIR/benchmark/results.md, .csv) and the quality histograms (Documentation/images/).
-#   Tools/benchmark.sh                      all cases (the 512^3 case needs ~16 GB and minutes)
-#   Tools/benchmark.sh --cases sphere-50,sphere-100 --meshers voxeltet,cgal
+#   Benchmarks/benchmark.sh                      all cases (the 512^3 case needs ~16 GB and minutes)
+#   Benchmarks/benchmark.sh --cases sphere-50,sphere-100 --meshers voxeltet,cgal
 # Environment: BUILD_DIR (default build), OUT_DIR (default $BUILD_DIR/benchmark).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -37,10 +37,10 @@ mkdir -p "$out"
   echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
   echo "tetgen: $(dpkg-query -W -f='${Version}' tetgen 2>/dev/null || echo unknown)"
   echo "cgal: $(dpkg-query -W -f='${Version}' libcgal-dev 2>/dev/null || echo unknown)"
-  echo "command: Tools/benchmark.sh $*"
+  echo "command: Benchmarks/benchmark.sh $*"
 } > "$out/machine.txt"
 cat "$out/machine.txt"
 
 "$build/bin/voxeltet-benchmark" --out "$out" --tools "$build/bin" "$@"
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)" >> "$out/machine.txt"
-/usr/bin/python3.11 Tools/Benchmark/plot_quality.py "$out/qualities.csv" Documentation/images
+/usr/bin/python3.11 Benchmarks/plot_quality.py "$out/qualities.csv" Documentation/images

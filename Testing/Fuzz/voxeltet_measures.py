@@ -1,6 +1,6 @@
 """Image-to-mesh measures of a VoxelTet (or any) tet mesh against the label image it was made
 from, computed with numpy, scipy.ndimage and vtkmodules only (no VoxelTet code), so that the
-real-data suite (Testing/RealData) and the fuzz harness (Tools/Fuzz/voxeltet_fuzz.py) measure
+real-data suite (Testing/RealData) and the fuzz harness (Testing/Fuzz/voxeltet_fuzz.py) measure
 every mesher the same way.
 
 Conventions: a label image is a numpy array indexed [k, j, i] (x fastest, as VTK stores point

@@ -1,5 +1,5 @@
 # The benchmark (issue 7): the CGAL and TetGen peers, the mesh measures, the FEM solve and the
-# driver voxeltet-benchmark. Run by Tools/benchmark.sh, never by ctest (only TestFemPoisson is).
+# driver voxeltet-benchmark. Run by Benchmarks/benchmark.sh, never by ctest (only TestFemPoisson is).
 if (NOT TARGET Eigen3::Eigen) # found here unless a parent folder already did
   find_package(Eigen3 3.3 REQUIRED NO_MODULE)
   # Global so that Testing/Core can link the measures library, whose link interface names it.
@@ -40,3 +40,6 @@ target_compile_options(voxeltet-benchmark PRIVATE ${voxeltet_warnings})
 add_executable(voxeltet-bench-pipeline VoxelTetRunner.cxx)
 target_link_libraries(voxeltet-bench-pipeline PRIVATE voxeltet_benchmark_io)
 target_compile_options(voxeltet-bench-pipeline PRIVATE ${voxeltet_warnings})
+
+# One stage at a time: clustering, density, dual, flips.
+add_subdirectory(Stages)

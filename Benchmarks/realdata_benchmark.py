@@ -2,7 +2,7 @@
 """VoxelTet's CLI and the CGAL Mesh_3 peer (voxeltet-peer-cgal, perturb + exude) side by side
 on the real label images of Testing/RealData, measured the same way by voxeltet_measures.
 
-    /usr/bin/python3 Tools/Fuzz/realdata_benchmark.py --bin build/bin --work /tmp/rd \
+    /usr/bin/python3 Benchmarks/realdata_benchmark.py --bin build/bin --work /tmp/rd \
         aal-1mm:20000 harvardoxford-1mm:20000 jhu-2mm:5000 liver:9078
 
 Each case is run once per mesher. VoxelTet: `voxeltet IN.vti -n N -o OUT.vtu -q` with the
@@ -21,8 +21,8 @@ import sys
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
-sys.path.insert(0, os.path.join(HERE, "..", "..", "Testing", "RealData"))
+sys.path.insert(0, os.path.join(HERE, "..", "Testing", "Fuzz"))
+sys.path.insert(0, os.path.join(HERE, "..", "Testing", "RealData"))
 import voxeltet_measures as vm  # noqa: E402
 import realdata_cases  # noqa: E402
 
