@@ -16,6 +16,7 @@ target_link_libraries(TestDualTetrahedralizer PRIVATE voxeltet_benchmark) # Haus
 voxeltet_core_test(TestDistanceTransform)
 voxeltet_core_test(TestMedialAxisDensity)
 voxeltet_core_test(TestDiscreteCVD)
+voxeltet_core_test(TestClusteringHash)
 voxeltet_core_test(TestTetTopology)
 voxeltet_core_test(TestFlipOptimizer)
 # The benchmark's FEM measure (Tools/Benchmark): links the measures library as well.
