@@ -4,7 +4,7 @@ cmake_minimum_required(VERSION 3.16)
 # CXX only: enabling C makes FindMPI try a C compile against the missing MPI headers.
 project(VoxelTet VERSION 0.1.0 LANGUAGES CXX)
 
-set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)

@@ -17,6 +17,7 @@ voxeltet_core_test(TestDistanceTransform)
 voxeltet_core_test(TestMedialAxisDensity)
 voxeltet_core_test(TestDiscreteCVD)
 voxeltet_core_test(TestClusteringHash)
+voxeltet_core_test(TestClusteringSteps)
 voxeltet_core_test(TestTetTopology)
 voxeltet_core_test(TestFlipOptimizer)
 # The benchmark's FEM measure (Tools/Benchmark): links the measures library as well.

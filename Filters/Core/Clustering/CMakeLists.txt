@@ -1,4 +1,10 @@
-# Sources of the Clustering stage (Documentation/Algorithm.md section 3).
+# Sources of the Clustering stage (Documentation/Algorithm.md section 3); CVDLevel.h maps them.
 target_sources(voxeltet_core PRIVATE
+  ClusterConnectivity.cxx
+  ClusterEnergy.cxx
+  ClusterRepair.cxx
+  CoarseToFine.cxx
   CVDLevel.cxx
-  DiscreteCVD.cxx)
+  DiscreteCVD.cxx
+  SwapPasses.cxx
+  VoxelGraph.cxx)

@@ -3,10 +3,12 @@
 //
 // Elements are the domain voxels (Material != Outside) with weight m_p = density_p * voxel
 // volume; the voxel graph and the cluster connectivity are 6-connectivity (face neighbours):
-// every output cluster is non-empty and 6-connected. Steps (see CVDLevel.h): Classify, Seed
-// (density-weighted, one seeded engine), Grow (simultaneous BFS), SwapPass (ACVD edge moves
-// over a queue of cluster-boundary voxels, O(1) per move from per-cluster sums; moves that would
-// empty or disconnect a cluster are refused), RepairConnectivity.
+// every output cluster is non-empty and 6-connected. Steps (DiscreteCVD.cxx names them; the
+// files are mapped in CVDLevel.h): Classify, Seed (density-weighted, one seeded engine), Grow
+// (simultaneous BFS), SwapPass (ACVD edge moves over a queue of cluster-boundary voxels, O(1) per
+// move from per-cluster sums; moves that would empty or disconnect a cluster are refused),
+// RepairConnectivity. A stop request is polled by the workers of the passes: Run then returns
+// StopReason::Aborted, whichever step it came in.
 // Constrained site (ConstrainBoundarySites): the mass-weighted mean of beta_p over the cluster's
 // voxels of the highest class present that share one label set, the heaviest one (eq. 11
 // refined: a cluster touching two separate interfaces of one class keeps its site on one of

@@ -1,0 +1,62 @@
+// The local connectivity tests of the swap passes (Documentation/Algorithm.md section 3): may a
+// voxel leave its cluster without cutting the cluster in two? Cheapest first:
+//   BlockConnected      the 3x3x3 block around p as a 27-bit mask, flooded with shifts
+//   LocallyConnected    the same flood in the 5x5x5 block (and the 3x3x3 one on the border)
+//   GloballyConnected   a flood fill inside the cluster, refused past BfsLimit voxels
+// A move is allowed only when a test proves the cluster stays 6-connected (conservative).
+// Also the relaxed atomic access to the cluster ids that the parallel phases share.
+// Internal to the Clustering stage.
+#pragma once
+
+#include "Clustering/VoxelGraph.h"
+
+#include <atomic>
+#include <cstdint>
+#include <vector>
+
+namespace voxeltet
+{
+namespace cvd
+{
+/// ClusterId as the swap passes read and write it: in a parallel phase a slab reads the ids of
+/// voxels that another slab may be moving between that slab's own clusters (it only needs to see
+/// that they are foreign), so these are relaxed atomic accesses (plain moves on x86), not data
+/// races.
+inline std::int32_t LoadId(const std::vector<std::int32_t>& ids, std::size_t p)
+{
+  // atomic_ref<const T> is C++26: the vector is not const, only this view of it.
+  return std::atomic_ref<std::int32_t>(const_cast<std::int32_t&>(ids[p]))
+    .load(std::memory_order_relaxed);
+}
+inline void StoreId(std::vector<std::int32_t>& ids, std::size_t p, std::int32_t c)
+{
+  std::atomic_ref<std::int32_t>(ids[p]).store(c, std::memory_order_relaxed);
+}
+
+class ConnectivityTest
+{
+public:
+  /// visited: per voxel, zero outside a test (a test sets and clears the entries of its
+  /// cluster's voxels only, so the slabs of a parallel phase can share it).
+  ConnectivityTest(const VoxelGraph& graph,
+    const std::vector<std::int32_t>& clusterId,
+    std::vector<std::uint8_t>& visited)
+    : Graph(graph)
+    , ClusterId(clusterId)
+    , Visited(visited)
+  {
+  }
+  /// Removing p (of cluster c, which has more voxels than p) keeps c 6-connected, proven.
+  bool CanRemove(std::size_t p, std::int32_t c) const;
+
+private:
+  bool BlockConnected(std::size_t p, std::int32_t c) const;
+  bool LocallyConnected(std::size_t p, std::int32_t c, int radius) const;
+  bool GloballyConnected(std::size_t p, std::int32_t c, const std::size_t* targets, int n) const;
+
+  const VoxelGraph& Graph;
+  const std::vector<std::int32_t>& ClusterId;
+  std::vector<std::uint8_t>& Visited;
+};
+} // namespace cvd
+} // namespace voxeltet

@@ -1,0 +1,91 @@
+// The energy model of the clustering (Documentation/Algorithm.md section 3, paper eqs. 9-11),
+// free of the grid: a voxel is an Element, a cluster is its ClusterSums, and EnergyModel says
+// where a cluster's site lies and what moving one voxel between two clusters costs, in O(1).
+//   Element         one voxel p: m_p, gamma_p, m_p |gamma_p|^2, its class, beta_p, its label set
+//   ClusterSums     M_i, S_i, Q_i of a cluster C_i, its boundary sums per label set (eq. 11)
+//   EnergyModel     Site (eq. 10 or 11), Energy E_i = Q_i - 2 z_i.S_i + M_i |z_i|^2 (eq. 9),
+//                   Delta (E_i with one voxel added or removed), MoveDelta (a move's gain)
+// Internal to the Clustering stage.
+#pragma once
+
+#include "Common/LabelGrid.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace voxeltet
+{
+namespace cvd
+{
+/// One voxel p as an element of the energy, and for a boundary voxel (Class >= 2) its label set
+/// (its and its 6 neighbours' labels).
+struct Element
+{
+  double Mass = 0;          // m_p
+  Vec3 Gamma{ 0, 0, 0 };    // gamma_p, the voxel centre
+  double Inertia = 0;       // m_p |gamma_p|^2
+  int Class = 1;            // 1 interior .. 4 junction point
+  Vec3 Beta{ 0, 0, 0 };     // beta_p: the mean of the voxel's faces on dO (Class >= 2 only)
+  std::uint64_t LabelSet{}; // the key of its label set (Class >= 2 only; never 0)
+};
+
+/// The boundary voxels of one cluster that share one label set (one interface, junction curve
+/// or junction point): their count, mass and sum of m_p beta_p (paper eq. 11).
+struct BoundarySums
+{
+  std::uint64_t LabelSet = 0;
+  int Class = 2;
+  std::int32_t Count = 0;
+  double Mass = 0;
+  Vec3 MassBeta{ 0, 0, 0 };
+};
+
+/// The sums of one cluster C_i: M_i, S_i = sum m_p gamma_p, Q_i = sum m_p |gamma_p|^2, the
+/// boundary sums per label set, and what EnergyModel::Refresh caches from them.
+struct ClusterSums
+{
+  double Mass = 0;          // M_i
+  Vec3 Moment{ 0, 0, 0 };   // S_i
+  double Inertia = 0;       // Q_i
+  std::int32_t Size = 0;    // voxel count
+  double Energy = 0;        // E_i (cached)
+  bool Constrained = false; // the site is on a label set (eq. 11), at ConstrainedSite
+  Vec3 ConstrainedSite{ 0, 0, 0 };
+  Vec3 Centroid{ 0, 0, 0 }; // S_i / M_i (cached, for Delta)
+  std::vector<BoundarySums> Boundary;
+
+  /// Adds (sign 1) or removes (sign -1) one voxel.
+  void Add(const Element& e, int sign);
+};
+
+class EnergyModel
+{
+public:
+  /// constrain: sites of boundary clusters on their label set (eq. 11), else centroids (eq. 10).
+  explicit EnergyModel(bool constrain)
+    : Constrain(constrain)
+  {
+  }
+  bool Constrained() const { return Constrain; }
+
+  /// The site z_i: eq. 11 on the chosen label set (see the .cxx), else eq. 10, the centroid.
+  Vec3 Site(const ClusterSums& c) const;
+  /// The highest voxel class present in the cluster (1 interior .. 4 junction point).
+  int TopClass(const ClusterSums& c) const;
+  /// The key of the label set the site is constrained to (0 for an interior cluster).
+  std::uint64_t SiteLabelSet(const ClusterSums& c) const;
+  /// E_i of c, or of c with e added (sign 1) or removed (sign -1) when e is given.
+  double Energy(const ClusterSums& c, const Element* e, int sign) const;
+  /// E(c with e added (sign 1) or removed (sign -1)) - E(c), from the cached values.
+  double Delta(const ClusterSums& c, const Element& e, int sign) const;
+  /// The change of E_from + E_to when e moves from `from` to `to` (+inf when it would empty
+  /// `from`).
+  double MoveDelta(const ClusterSums& from, const ClusterSums& to, const Element& e) const;
+  /// Recomputes the cached site choice and energy of a cluster after its sums changed.
+  void Refresh(ClusterSums& c) const;
+
+private:
+  bool Constrain;
+};
+} // namespace cvd
+} // namespace voxeltet

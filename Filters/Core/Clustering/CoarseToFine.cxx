@@ -1,0 +1,295 @@
+// The clustering's density and the coarse-to-fine chain (see CoarseToFine.h).
+#include "Clustering/CoarseToFine.h"
+
+#include "Common/Parallel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+
+namespace voxeltet
+{
+namespace cvd
+{
+namespace
+{
+// Coarse-to-fine: a level is added while its small clusters (see SmallClusterVoxels) keep this
+// many voxels, so the coarsest clustering is still a meaningful CVD and each finer level only
+// moves boundaries (clusters of a few voxels freeze in a poor local minimum).
+constexpr double MinVoxelsPerCluster = 8.0;
+// The quantile of the expected cluster sizes that counts as "small".
+constexpr double SmallClusterQuantile = 0.01;
+constexpr int MinCoarseDim = 4;
+// The smallest expected cluster the density may ask for (about 3 voxels across; 8 still
+// scrambles aal, 24 keeps 3 clusters across the rod of the 48^3 dumbbell): see
+// PointDensity.
+constexpr double MinimumClusterVoxels = 24.0;
+// Densities are floored at this fraction of the maximum, so that every mass is positive.
+constexpr float DensityFloorFraction = 1e-6f;
+
+// The expected size in voxels of the small clusters: a CVD of density rho has about
+// rho^(3/5) points per unit volume in 3D (Gersho), so with the clustering's density the voxel p
+// expects sites[p] = n rho_p^(3/5) / sum_q rho_q^(3/5) sites, and its cluster 1 / sites[p]
+// voxels; this is the SmallClusterQuantile quantile of those sizes over the domain.
+double SmallClusterVoxels(const std::vector<float>& sites, std::size_t domainVoxels, int n)
+{
+  if (sites.empty())
+  {
+    return static_cast<double>(domainVoxels) / n;
+  }
+  std::vector<float> weights;
+  weights.reserve(domainVoxels);
+  for (const float w : sites)
+  {
+    if (w > 0)
+    {
+      weights.push_back(w);
+    }
+  }
+  // The cluster sizes' low quantile is the weights' high one.
+  const std::size_t k = static_cast<std::size_t>((1 - SmallClusterQuantile) * (weights.size() - 1));
+  std::nth_element(weights.begin(), weights.begin() + k, weights.end());
+  return 1.0 / weights[k];
+}
+
+// The clustering's point density (expected sites per voxel), from the input density: rho is
+// divided by its maximum (so that a constant factor of the density changes nothing: the
+// division is correctly rounded), floored at DensityFloorFraction, raised to 3/5 (Gersho) and
+// scaled to sum to n over the domain; where a cluster would then be smaller than
+// MinimumClusterVoxels it is capped at 1 / MinimumClusterVoxels and the rest scaled up again
+// (water filling), so that the total stays n. Without the cap the medial-axis density of a
+// label map with thin parts (h = one voxel wherever two labels interleave) asks for clusters
+// of about 9 voxels, which the passes shrink to 1..4 voxels: a cluster that small cannot be
+// centroidal on the grid, its site sits on a voxel face, and the Delaunay triangulation of such
+// sites no longer follows the clusters (dual agreement 0.45 against 0.66 with a uniform density
+// on aal), so that the label vote of the dual pinches its materials (aal at N = 20000: 11196
+// pinched stars for the fallback repair, 97.7 % of the voxels in a tet of another label after
+// it; with the cap: no fallback, 10.4 % at the dual). Empty when the result is uniform.
+std::vector<float> PointDensity(const LabelGrid& grid,
+  const std::vector<float>& density,
+  float maximum,
+  std::size_t domainVoxels,
+  int n)
+{
+  const double cap = 1.0 / MinimumClusterVoxels;
+  if (density.empty() || domainVoxels * cap <= n)
+  {
+    return {}; // uniform, or even the cap everywhere leaves fewer than n sites: uniform
+  }
+  const std::size_t size = density.size();
+  std::vector<float> w(size, 0.0f);
+  double total = 0;
+  float largest = 0;
+  for (std::size_t p = 0; p < size; ++p)
+  {
+    if (grid.Material[p] != Outside)
+    {
+      const double r = std::max<double>(
+        density[p] / static_cast<double>(maximum), static_cast<double>(DensityFloorFraction));
+      w[p] = static_cast<float>(std::pow(r, 0.6));
+      total += w[p];
+      largest = std::max(largest, w[p]);
+    }
+  }
+  double lambda = n / total;
+  if (lambda * largest > cap)
+  {
+    // Water filling: the k largest weights capped, lambda = (n - k cap) / (the other weights).
+    std::vector<float> sorted;
+    sorted.reserve(domainVoxels);
+    for (std::size_t p = 0; p < size; ++p)
+    {
+      if (grid.Material[p] != Outside)
+      {
+        sorted.push_back(w[p]);
+      }
+    }
+    std::sort(sorted.begin(), sorted.end(), std::greater<float>());
+    double rest = total;
+    for (std::size_t k = 0; k < sorted.size(); ++k)
+    {
+      // With the first k capped: is the (k+1)-th below the cap?
+      const double candidate = (n - k * cap) / rest;
+      if (candidate * sorted[k] <= cap)
+      {
+        lambda = candidate;
+        break;
+      }
+      rest -= sorted[k];
+    }
+  }
+  for (std::size_t p = 0; p < size; ++p)
+  {
+    if (grid.Material[p] != Outside)
+    {
+      w[p] = static_cast<float>(std::min(lambda * w[p], cap));
+    }
+  }
+  return w;
+}
+
+// One block of Coarsen: the material (Outside when fewer than half of the children are in the
+// domain) and the summed density of the domain children.
+std::int32_t CoarsenBlock(const LabelGrid& fine,
+  const float* fineDensity,
+  float fineFloor,
+  int I,
+  int J,
+  int K,
+  float& density)
+{
+  const auto& fd = fine.Geometry.Dims;
+  std::int32_t labels[8];
+  int count = 0;
+  int children = 0;
+  density = 0;
+  for (int dz = 0; dz < 2; ++dz)
+    for (int dy = 0; dy < 2; ++dy)
+      for (int dx = 0; dx < 2; ++dx)
+      {
+        const int i = 2 * I + dx, j = 2 * J + dy, k = 2 * K + dz;
+        if (i >= fd[0] || j >= fd[1] || k >= fd[2])
+        {
+          continue;
+        }
+        ++children;
+        const std::size_t p = fine.Geometry.Index(i, j, k);
+        if (fine.Material[p] != Outside)
+        {
+          labels[count++] = fine.Material[p];
+          density += fineDensity ? std::max(fineDensity[p], fineFloor) : 1.0f;
+        }
+      }
+  if (2 * count < children)
+  {
+    return Outside;
+  }
+  std::int32_t best = labels[0];
+  int bestCount = 0;
+  for (int a = 0; a < count; ++a) // majority of at most 8 values; ties: the smallest index
+  {
+    const int times = static_cast<int>(std::count(labels, labels + count, labels[a]));
+    if (times > bestCount || (times == bestCount && labels[a] < best))
+    {
+      bestCount = times;
+      best = labels[a];
+    }
+  }
+  return best;
+}
+
+// The next coarser level: 2x2x2 blocks; a block is in the domain when at least half of its
+// children are (a dilated coarse domain pushes the boundary clusters outwards and ends in a
+// worse minimum; parts too thin to survive are grown into by the repair after projection), with
+// the most frequent child material (ties: the smallest index), and the density that keeps the
+// block's mass equal to the sum of its domain children's masses.
+void Coarsen(const LabelGrid& fine,
+  const float* fineDensity,
+  float fineFloor,
+  LabelGrid& coarse,
+  std::vector<float>& coarseDensity,
+  int threads)
+{
+  const auto& fd = fine.Geometry.Dims;
+  coarse.Geometry.Dims = { (fd[0] + 1) / 2, (fd[1] + 1) / 2, (fd[2] + 1) / 2 };
+  for (int a = 0; a < 3; ++a)
+  {
+    coarse.Geometry.Spacing[a] = 2 * fine.Geometry.Spacing[a];
+  }
+  coarse.LabelValues = fine.LabelValues;
+  const std::int64_t n = static_cast<std::int64_t>(coarse.Geometry.NumberOfVoxels());
+  coarse.Material.assign(static_cast<std::size_t>(n), Outside);
+  coarseDensity.assign(static_cast<std::size_t>(n), 0.0f);
+  ParallelFor(0,
+    n,
+    1 << 14,
+    threads,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int)
+    {
+      for (std::int64_t c = lo; c < hi; ++c)
+      {
+        int I, J, K;
+        coarse.Geometry.IJK(static_cast<std::size_t>(c), I, J, K);
+        float density = 0;
+        const std::int32_t material = CoarsenBlock(fine, fineDensity, fineFloor, I, J, K, density);
+        if (material != Outside)
+        {
+          coarse.Material[c] = material;
+          coarseDensity[c] = density / 8;
+        }
+      }
+    });
+}
+} // namespace
+
+LevelChain BuildLevels(const LabelGrid& grid,
+  const std::vector<float>& density,
+  float maximum,
+  std::size_t domainVoxels,
+  int n,
+  double unit,
+  int threads)
+{
+  // Level 0: the clustering's density (see PointDensity), sites per voxel -> rho' = w^(5/3).
+  LevelChain chain;
+  chain.Input = &grid;
+  chain.Densities.push_back(PointDensity(grid, density, maximum, domainVoxels, n));
+  std::vector<float>& level0 = chain.Densities[0];
+  double smallClusters = SmallClusterVoxels(level0, domainVoxels, n);
+  float level0Floor = 1.0f;
+  if (!level0.empty())
+  {
+    level0Floor = std::numeric_limits<float>::max();
+    for (float& w : level0)
+    {
+      if (w > 0)
+      {
+        w = static_cast<float>(std::pow(static_cast<double>(w), 5.0 / 3.0));
+        level0Floor = std::min(level0Floor, w);
+      }
+    }
+  }
+  chain.Floors.push_back(level0Floor);
+  // The coarser levels, while their small clusters keep MinVoxelsPerCluster voxels.
+  const LabelGrid* current = &grid;
+  const float* currentDensity = chain.Density(0);
+  while (smallClusters / 8 >= MinVoxelsPerCluster &&
+         *std::min_element(current->Geometry.Dims.begin(), current->Geometry.Dims.end()) >=
+           2 * MinCoarseDim)
+  {
+    auto coarse = std::make_unique<LabelGrid>();
+    std::vector<float> coarseDensity;
+    Coarsen(*current, currentDensity, chain.Floors.back(), *coarse, coarseDensity, threads);
+    if (coarse->NumberOfDomainVoxels() < MinVoxelsPerCluster * n)
+    {
+      break;
+    }
+    chain.Floors.push_back(chain.Floors.back() / 8);
+    chain.Densities.push_back(std::move(coarseDensity));
+    chain.Coarse.push_back(std::move(coarse));
+    current = chain.Coarse.back().get();
+    currentDensity = chain.Densities.back().data();
+    smallClusters /= 8;
+  }
+  // The voxel centres of each level in the unit, level 0 centred (less cancellation).
+  const auto& dims = grid.Geometry.Dims;
+  const auto& spacing = grid.Geometry.Spacing;
+  chain.Shifts.resize(chain.Coarse.size() + 1);
+  for (int a = 0; a < 3; ++a)
+  {
+    chain.Shifts[0][a] = -0.5 * (dims[a] - 1) * (spacing[a] / unit);
+  }
+  for (std::size_t l = 1; l < chain.Shifts.size(); ++l)
+  {
+    const LabelGrid& finer = chain.Grid(static_cast<int>(l) - 1);
+    for (int a = 0; a < 3; ++a)
+    {
+      chain.Shifts[l][a] = chain.Shifts[l - 1][a] + 0.5 * (finer.Geometry.Spacing[a] / unit);
+    }
+  }
+  return chain;
+}
+} // namespace cvd
+} // namespace voxeltet

@@ -1,0 +1,43 @@
+// The steps DiscreteCVD::Run applies to one level after its initialisation
+// (Documentation/Algorithm.md section 3): the swap passes until convergence, the budget or a
+// stop, and the safety net after the last level's passes. Internal to the Clustering stage
+// (declared here so that the tests can drive them on a level they prepared).
+#pragma once
+
+#include "Clustering/CVDLevel.h"
+#include "Common/Parallel.h"
+
+#include <vector>
+
+namespace voxeltet
+{
+namespace cvd
+{
+struct PassOutcome
+{
+  int Passes = 0;         // passes started
+  bool Converged = false; // the last pass moved nothing
+  bool Aborted = false;   // the stop flag was set (the level is then unfinished)
+};
+
+/// The swap passes of one level until a pass moves nothing, maxPasses ran or stop is set (polled
+/// before each pass and by the workers within it). Progress over the passes goes to `range`;
+/// the total energy after each pass to `energies` (may be null).
+PassOutcome RunPasses(CVDLevel& level,
+  int maxPasses,
+  const ProgressRange& range,
+  const char* phase,
+  StopFlag& stop,
+  std::vector<double>* energies);
+
+/// The safety net after the passes: the moves keep the clusters connected and non-empty, so
+/// RepairConnectivity normally changes nothing; when it did, up to ExtraPasses more passes (their
+/// count added to outcome.Passes, their convergence replacing outcome.Converged, a stop during
+/// them setting outcome.Aborted) and a last repair.
+void RepairAfterPasses(CVDLevel& level,
+  const ProgressRange& range,
+  StopFlag& stop,
+  std::vector<double>* energies,
+  PassOutcome& outcome);
+} // namespace cvd
+} // namespace voxeltet

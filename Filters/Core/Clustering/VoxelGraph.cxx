@@ -1,0 +1,67 @@
+// The voxel graph (see VoxelGraph.h): the border flags, and the label set of a voxel.
+#include "Clustering/VoxelGraph.h"
+
+#include "Common/Parallel.h"
+
+namespace voxeltet
+{
+namespace cvd
+{
+VoxelGraph::VoxelGraph(const GridGeometry& geometry, int threads)
+  : Geometry(geometry)
+{
+  const auto& d = geometry.Dims;
+  Strides = { 1, d[0], static_cast<std::ptrdiff_t>(d[0]) * d[1] };
+  const std::int64_t n = static_cast<std::int64_t>(geometry.NumberOfVoxels());
+  Border.assign(static_cast<std::size_t>(n), 0);
+  ParallelFor(0,
+    n,
+    1 << 16,
+    threads,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int)
+    {
+      for (std::int64_t p = lo; p < hi; ++p)
+      {
+        int i, j, k;
+        geometry.IJK(static_cast<std::size_t>(p), i, j, k);
+        Border[p] = i == 0 || j == 0 || k == 0 || i + 1 == d[0] || j + 1 == d[1] || k + 1 == d[2];
+      }
+    });
+}
+
+int VoxelGraph::LabelSet(const std::vector<std::int32_t>& material,
+  std::size_t p,
+  const int ijk[3],
+  std::int32_t labels[7]) const
+{
+  labels[0] = material[p];
+  int n = 1;
+  for (int a = 0; a < 3; ++a)
+  {
+    for (int d = -1; d <= 1; d += 2)
+    {
+      const int c = ijk[a] + d;
+      const std::int32_t l =
+        c < 0 || c >= Geometry.Dims[a] ? ImageSide(a, d) : material[p + d * Strides[a]];
+      int at = n;
+      while (at > 0 && labels[at - 1] > l) // insertion into the sorted distinct list
+      {
+        --at;
+      }
+      if (at > 0 && labels[at - 1] == l)
+      {
+        continue;
+      }
+      for (int b = n; b > at; --b)
+      {
+        labels[b] = labels[b - 1];
+      }
+      labels[at] = l;
+      ++n;
+    }
+  }
+  return n;
+}
+} // namespace cvd
+} // namespace voxeltet

@@ -1,0 +1,237 @@
+// Unit tests of the clustering's parts (issue 16): the energy model on three voxels (paper eqs.
+// 9-11 against sums written out), and the abort of the passes after the final repair.
+#include "Clustering/CVDLevel.h"
+#include "Clustering/ClusterEnergy.h"
+#include "Clustering/DiscreteCVD.h"
+#include "Clustering/LevelSteps.h"
+#include "Common/SyntheticVolumes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+using namespace voxeltet;
+using namespace voxeltet::cvd;
+
+namespace
+{
+Element Voxel(double mass,
+  const Vec3& gamma,
+  int cls = 1,
+  const Vec3& beta = {},
+  std::uint64_t set = 0)
+{
+  Element e;
+  e.Mass = mass;
+  e.Gamma = gamma;
+  e.Inertia = mass * (gamma[0] * gamma[0] + gamma[1] * gamma[1] + gamma[2] * gamma[2]);
+  e.Class = cls;
+  e.Beta = beta;
+  e.LabelSet = set;
+  return e;
+}
+
+ClusterSums Sums(const EnergyModel& model, const std::vector<Element>& elements)
+{
+  ClusterSums c;
+  for (const Element& e : elements)
+  {
+    c.Add(e, 1);
+  }
+  model.Refresh(c);
+  return c;
+}
+
+// sum m_p |gamma_p - z|^2, written out (eq. 9).
+double Direct(const std::vector<Element>& elements, const Vec3& z)
+{
+  double e = 0;
+  for (const Element& v : elements)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      e += v.Mass * (v.Gamma[a] - z[a]) * (v.Gamma[a] - z[a]);
+    }
+  }
+  return e;
+}
+
+Vec3 Centroid(const std::vector<Element>& elements)
+{
+  Vec3 s{ 0, 0, 0 };
+  double m = 0;
+  for (const Element& v : elements)
+  {
+    m += v.Mass;
+    for (int a = 0; a < 3; ++a)
+    {
+      s[a] += v.Mass * v.Gamma[a];
+    }
+  }
+  return { s[0] / m, s[1] / m, s[2] / m };
+}
+} // namespace
+
+TEST(ClusteringEnergy, ThreeInteriorVoxelsCentroidAndMoves)
+{
+  // Three voxels in a row with masses 1, 2, 3 (eq. 10: the site is the centroid).
+  const EnergyModel model(true);
+  const std::vector<Element> v{
+    Voxel(1, { 0, 0, 0 }), Voxel(2, { 1, 0, 0 }), Voxel(3, { 2, 0, 0 })
+  };
+  const ClusterSums all = Sums(model, v);
+  const Vec3 g = Centroid(v); // (0 + 2 + 6) / 6 = 4/3
+  EXPECT_NEAR(g[0], 4.0 / 3.0, 1e-15);
+  EXPECT_NEAR(model.Site(all)[0], g[0], 1e-15);
+  EXPECT_NEAR(all.Energy, Direct(v, g), 1e-12);
+  EXPECT_NEAR(all.Energy, 1 * 16.0 / 9 + 2 * 1.0 / 9 + 3 * 4.0 / 9, 1e-12);
+  EXPECT_FALSE(all.Constrained);
+  EXPECT_EQ(model.TopClass(all), 1);
+  EXPECT_EQ(model.SiteLabelSet(all), 0u);
+  // Delta: one voxel removed or added, against the energies written out.
+  const std::vector<Element> firstTwo{ v[0], v[1] };
+  const ClusterSums two = Sums(model, firstTwo);
+  EXPECT_NEAR(model.Delta(all, v[2], -1), Direct(firstTwo, Centroid(firstTwo)) - all.Energy, 1e-12);
+  EXPECT_NEAR(model.Delta(two, v[2], 1), all.Energy - two.Energy, 1e-12);
+  EXPECT_NEAR(model.Energy(two, &v[2], 1), all.Energy, 1e-12);
+  // The move gain of voxel 1 from {0, 1} to {2}: E({0}) + E({1, 2}) - E({0, 1}) - E({2}).
+  const ClusterSums last = Sums(model, { v[2] });
+  const std::vector<Element> moved{ v[1], v[2] };
+  EXPECT_NEAR(
+    model.MoveDelta(two, last, v[1]), 0 + Direct(moved, Centroid(moved)) - two.Energy - 0, 1e-12);
+  EXPECT_EQ(model.MoveDelta(last, two, v[2]), std::numeric_limits<double>::infinity());
+  // Add then remove returns to the same sums.
+  ClusterSums c = two;
+  c.Add(v[2], 1);
+  c.Add(v[2], -1);
+  model.Refresh(c);
+  EXPECT_EQ(c.Size, 2);
+  EXPECT_NEAR(c.Energy, two.Energy, 1e-12);
+}
+
+TEST(ClusteringEnergy, ConstrainedSiteOnTheHeaviestLabelSetOfTheTopClass)
+{
+  // Voxel 0 interior, voxels 1 and 2 on two interfaces (class 2, label sets 7 and 9); voxel 2
+  // heavier: the site is beta_2 (eq. 11 refined). A junction voxel (class 3) would win.
+  const EnergyModel model(true);
+  const Vec3 beta1{ 1.5, 0, 0 }, beta2{ 2.5, 0, 0 };
+  const std::vector<Element> v{
+    Voxel(1, { 0, 0, 0 }), Voxel(1, { 1, 0, 0 }, 2, beta1, 7), Voxel(2, { 2, 0, 0 }, 2, beta2, 9)
+  };
+  const ClusterSums c = Sums(model, v);
+  EXPECT_TRUE(c.Constrained);
+  EXPECT_EQ(model.TopClass(c), 2);
+  EXPECT_EQ(model.SiteLabelSet(c), 9u);
+  EXPECT_DOUBLE_EQ(model.Site(c)[0], 2.5);
+  EXPECT_NEAR(c.Energy, Direct(v, beta2), 1e-12);
+  // An interior voxel does not move a constrained site: its Delta is its own term.
+  const Element inner = Voxel(4, { 3, 1, 0 });
+  EXPECT_NEAR(model.Delta(c, inner, 1), 4 * (0.25 + 1), 1e-12);
+  std::vector<Element> w = v;
+  w.push_back(inner);
+  EXPECT_NEAR(model.Delta(c, inner, 1), Direct(w, beta2) - c.Energy, 1e-12);
+  // Equal masses on the two sets: the smaller key wins.
+  const ClusterSums tie =
+    Sums(model, { Voxel(1, { 1, 0, 0 }, 2, beta1, 7), Voxel(1, { 2, 0, 0 }, 2, beta2, 9) });
+  EXPECT_EQ(model.SiteLabelSet(tie), 7u);
+  EXPECT_DOUBLE_EQ(model.Site(tie)[0], 1.5);
+  // A boundary voxel that changes the choice: Delta against the energy of the sums it makes.
+  const Element junction = Voxel(1, { 2, 1, 0 }, 3, { 2, 0.5, 0 }, 11);
+  w = v;
+  w.push_back(junction);
+  EXPECT_NEAR(model.Delta(c, junction, 1), Direct(w, { 2, 0.5, 0 }) - c.Energy, 1e-12);
+  EXPECT_NEAR(model.Delta(c, v[2], -1), Direct({ v[0], v[1] }, beta1) - c.Energy, 1e-12);
+  // Unconstrained: the centroid, whatever the classes.
+  const EnergyModel free(false);
+  const ClusterSums u = Sums(free, v);
+  EXPECT_FALSE(u.Constrained);
+  EXPECT_NEAR(free.Site(u)[0], Centroid(v)[0], 1e-15);
+  EXPECT_NEAR(u.Energy, Direct(v, Centroid(v)), 1e-12);
+}
+
+namespace
+{
+struct StopAfter : Progress
+{
+  long long Calls = 0;
+  long long StopAt = std::numeric_limits<long long>::max(); // the call that answers true first
+  bool ShouldStop() override { return ++Calls >= StopAt; }
+};
+} // namespace
+
+TEST(ClusteringSteps, AbortDuringThePassesAfterTheFinalRepairIsReported)
+{
+  // A level whose clusters converged, then one voxel moved into a cluster it does not touch: the
+  // final repair changes something and runs extra passes; a stop during them is an abort.
+  const LabelGrid grid = MakeVolume("sphere", 20);
+  const auto prepare = [&grid](CVDLevel& level)
+  {
+    level.Classify();
+    level.SeedAndGrow(12, 1);
+    ASSERT_EQ(level.RepairConnectivity(), 0);
+    const std::size_t p = grid.Geometry.Index(10, 10, 10); // the centre, inside the ball
+    const std::int32_t own = level.ClusterId[p];
+    const auto& d = grid.Geometry.Dims;
+    const std::size_t strides[3] = { 1, std::size_t(d[0]), std::size_t(d[0]) * d[1] };
+    const auto touches = [&](std::int32_t c)
+    {
+      bool found = false;
+      for (std::size_t s : strides)
+      {
+        found = found || level.ClusterId[p - s] == c || level.ClusterId[p + s] == c;
+      }
+      return found;
+    };
+    std::int32_t other = -1;
+    for (std::size_t q = 0; q < grid.Material.size() && other < 0; ++q)
+    {
+      const std::int32_t c = level.ClusterId[q];
+      other = c >= 0 && c != own && !touches(c) ? c : -1;
+    }
+    ASSERT_GE(other, 0);
+    level.ClusterId[p] = other;
+    level.Reset();
+  };
+  CVDLevel stopped(grid, nullptr, 1.0f, grid.Geometry.Spacing[0], { 0, 0, 0 }, true, 1);
+  prepare(stopped);
+  StopAfter always;
+  always.StopAt = 1;
+  StopFlag stop(&always);
+  PassOutcome outcome;
+  RepairAfterPasses(stopped, ProgressRange(&always), stop, nullptr, outcome);
+  EXPECT_TRUE(outcome.Aborted);
+
+  CVDLevel finished(grid, nullptr, 1.0f, grid.Geometry.Spacing[0], { 0, 0, 0 }, true, 1);
+  prepare(finished);
+  StopAfter never;
+  StopFlag noStop(&never);
+  PassOutcome completed;
+  RepairAfterPasses(finished, ProgressRange(&never), noStop, nullptr, completed);
+  EXPECT_FALSE(completed.Aborted);
+  EXPECT_GE(completed.Passes, 1);
+  EXPECT_EQ(finished.RepairConnectivity(true), 0); // connected again
+}
+
+TEST(ClusteringSteps, AStopAtAnyPointOfTheRunIsAnAbort)
+{
+  // One thread: the stop is asked on the calling thread only, so the calls are deterministic.
+  const LabelGrid grid = MakeVolume("two-materials", 20);
+  ClusteringParameters parameters;
+  parameters.NumberOfClusters = 30;
+  parameters.NumberOfThreads = 1;
+  StopAfter count;
+  const ClusteringResult full = DiscreteCVD(parameters).Run(grid, {}, count);
+  ASSERT_EQ(full.Reason, StopReason::Converged) << full.Message;
+  const long long calls = count.Calls;
+  ASSERT_GE(calls, 3);
+  for (long long at : { 1LL, calls / 2, calls })
+  {
+    StopAfter stopping;
+    stopping.StopAt = at;
+    const ClusteringResult r = DiscreteCVD(parameters).Run(grid, {}, stopping);
+    EXPECT_EQ(r.Reason, StopReason::Aborted) << "stop at call " << at << " of " << calls;
+    EXPECT_TRUE(r.ClusterId.empty());
+  }
+}
