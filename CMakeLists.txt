@@ -89,6 +89,10 @@ if (VOXELTET_BUILD_PLUGIN)
 endif ()
 
 add_subdirectory(Tools) # the installed command-line tool
+# Test fixtures, shared by the tests and the benchmarks (never installed).
+if (BUILD_TESTING OR VOXELTET_BUILD_BENCHMARKS)
+  add_subdirectory(Testing/Common)
+endif ()
 if (VOXELTET_BUILD_BENCHMARKS)
   add_subdirectory(Benchmarks) # BENCHMARKS.md
 endif ()

@@ -11,7 +11,7 @@ add_library(voxeltet_benchmark STATIC
   FemPoisson.cxx
   MeshMeasures.cxx)
 target_include_directories(voxeltet_benchmark PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(voxeltet_benchmark PUBLIC voxeltet_core PRIVATE Eigen3::Eigen)
+target_link_libraries(voxeltet_benchmark PUBLIC voxeltet_test_fixtures PRIVATE Eigen3::Eigen)
 target_compile_options(voxeltet_benchmark PRIVATE ${voxeltet_warnings})
 
 # Volumes, .vtu files (through Adapters/MeshAdapter) and the RESULT protocol.

@@ -8,32 +8,14 @@
 #include "Common/TetMesh.h"
 #include "Common/TetQuality.h"
 
+#include "SphereDistance.h" // Testing/Common: DomainBoundaryFaces, HausdorffToSphere
+
 #include <array>
 #include <cstddef>
 #include <vector>
 
 namespace voxeltet
 {
-/// The faces that belong to one tet only (the domain boundary), oriented outward.
-std::vector<std::array<int, 3>> DomainBoundaryFaces(const TetMesh& mesh);
-
-struct SphereHausdorff
-{
-  double MeshToSphere = 0; // max over the boundary of the distance to the sphere (mm)
-  double SphereToMesh = 0; // max over the sphere samples of the distance to the boundary (mm)
-  double Hausdorff = 0;    // the larger one (mm)
-  std::size_t SphereSamples = 0;
-};
-
-/// Mesh -> sphere is exact: over a triangle, |p - c| is largest at a vertex and smallest at
-/// the point of the triangle closest to c. Sphere -> mesh samples the sphere (Fibonacci
-/// points) and measures the distance to the boundary triangles with a CGAL AABB tree; the
-/// sampling misses at most the samples' covering radius, about 0.6 x sampleSpacing.
-SphereHausdorff HausdorffToSphere(const TetMesh& mesh,
-  const Vec3& centre,
-  double radius,
-  double sampleSpacing);
-
 /// Volume of each material of the mesh (mm^3); tets with a material outside [0, count) are
 /// ignored.
 std::vector<double> MaterialVolumes(const TetMesh& mesh, int numberOfMaterials);

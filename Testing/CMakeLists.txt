@@ -2,7 +2,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_subdirectory(Common) # voxeltet-volumes
+# Common/ (fixtures, voxeltet-volumes) is added by the top level, before Benchmarks/.
 add_subdirectory(Core)
 add_subdirectory(Filters)
 add_subdirectory(Pipeline)

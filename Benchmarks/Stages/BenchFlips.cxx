@@ -13,7 +13,7 @@
 #include "Density/MedialAxisDensity.h"
 #include "Dual/DualTetrahedralizer.h"
 #include "Flips/FlipOptimizer.h"
-#include "Flips/SampleMeshes.h"
+#include "SampleMeshes.h" // Testing/Common
 
 #include <algorithm>
 #include <chrono>

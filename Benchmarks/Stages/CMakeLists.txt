@@ -20,5 +20,5 @@ target_compile_options(voxeltet-bench-density PRIVATE ${voxeltet_warnings})
 
 # voxeltet-bench-flips: flip optimiser times and before/after quality tables.
 add_executable(voxeltet-bench-flips BenchFlips.cxx)
-target_link_libraries(voxeltet-bench-flips PRIVATE voxeltet_core)
+target_link_libraries(voxeltet-bench-flips PRIVATE voxeltet_test_fixtures) # SampleMeshes
 target_compile_options(voxeltet-bench-flips PRIVATE ${voxeltet_warnings})

@@ -1,4 +1,4 @@
-# Tests of the plain C++ cores: they link voxeltet_core only.
+# Tests of the plain C++ cores: they link voxeltet_core (and the fixtures of Testing/Common).
 function(voxeltet_core_test name)
   add_executable(${name} ${name}.cxx)
   target_link_libraries(${name} PRIVATE voxeltet_core GTest::gtest_main)
@@ -12,15 +12,20 @@ voxeltet_core_test(TestMeshValidity)
 voxeltet_core_test(TestMisclassification)
 voxeltet_core_test(TestTetQuality)
 voxeltet_core_test(TestDualTetrahedralizer)
-target_link_libraries(TestDualTetrahedralizer PRIVATE voxeltet_benchmark) # HausdorffToSphere
+target_link_libraries(TestDualTetrahedralizer PRIVATE voxeltet_test_fixtures) # HausdorffToSphere
 voxeltet_core_test(TestDistanceTransform)
 voxeltet_core_test(TestMedialAxisDensity)
 voxeltet_core_test(TestDiscreteCVD)
 voxeltet_core_test(TestTetTopology)
+target_link_libraries(TestTetTopology PRIVATE voxeltet_test_fixtures) # SampleMeshes
 voxeltet_core_test(TestFlipOptimizer)
-# The benchmark's FEM measure (Tools/Benchmark): links the measures library as well.
-voxeltet_core_test(TestFemPoisson)
-target_link_libraries(TestFemPoisson PRIVATE voxeltet_benchmark)
+target_link_libraries(TestFlipOptimizer PRIVATE voxeltet_test_fixtures)
+# The benchmark's own test: its FEM measure (Benchmarks/FemPoisson.h), the one test that links
+# the benchmark's measures library.
+if (TARGET voxeltet_benchmark)
+  voxeltet_core_test(TestFemPoisson)
+  target_link_libraries(TestFemPoisson PRIVATE voxeltet_benchmark)
+endif ()
 # Random small label volumes through the whole core chain: every mesh valid (issue 11).
 voxeltet_core_test(TestRandomVolumesValidity)
 voxeltet_core_test(TestSurfaceGuard)

@@ -9,7 +9,7 @@
 #include "Common/TetQuality.h"
 #include "Dual/DiscreteDual.h"
 #include "Dual/DualTetrahedralizer.h"
-#include "MeshMeasures.h" // the benchmark's exact-sphere Hausdorff distance
+#include "SphereDistance.h" // Testing/Common: the exact-sphere Hausdorff distance
 
 #include <gtest/gtest.h>
 

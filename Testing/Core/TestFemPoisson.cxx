@@ -1,4 +1,4 @@
-// The benchmark's FEM measure (Tools/Benchmark/FemPoisson.h) checked on analytic cases: the
+// The benchmark's FEM measure (Benchmarks/FemPoisson.h) checked on analytic cases: the
 // quadrature is exact to degree 5, and on a sequence of refined ball meshes the L2 error of
 // the P1 solution of -Laplace(u) = 1 decreases at second order, so the benchmark can trust it.
 #include "FemPoisson.h"

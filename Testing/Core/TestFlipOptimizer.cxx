@@ -7,7 +7,7 @@
 #include "Flips/FastQuality.h"
 #include "Flips/FlipOptimizer.h"
 #include "Flips/Flips.h"
-#include "Flips/SampleMeshes.h"
+#include "SampleMeshes.h" // Testing/Common
 #include "Flips/Smoothing.h"
 #include "Flips/TetTopology.h"
 

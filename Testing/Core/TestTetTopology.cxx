@@ -1,7 +1,7 @@
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
 #include "Flips/Flips.h"
-#include "Flips/SampleMeshes.h"
+#include "SampleMeshes.h" // Testing/Common
 #include "Flips/TetTopology.h"
 
 #include "FlipTestUtilities.h"

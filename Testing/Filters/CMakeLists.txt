@@ -11,4 +11,5 @@ endfunction()
 
 voxeltet_filter_test(TestDiscreteCVDClustering)
 voxeltet_filter_test(TestTetFlipOptimizer)
+target_link_libraries(TestTetFlipOptimizer PRIVATE voxeltet_test_fixtures) # SampleMeshes
 voxeltet_filter_test(TestVoxelMedialAxisDensity)

@@ -7,7 +7,7 @@
 #include "Common/ArrayNames.h"
 #include "Common/MeshValidity.h"
 #include "Flips/FlipOptimizer.h"
-#include "Flips/SampleMeshes.h"
+#include "SampleMeshes.h" // Testing/Common
 #include "TestHelpers.h"
 
 #include <vtkCellArray.h>

@@ -9,6 +9,6 @@ function(voxeltet_pipeline_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS pipeline DISCOVERY_TIMEOUT 60)
 endfunction()
 voxeltet_pipeline_test(TestClusterToMesh)
-target_link_libraries(TestClusterToMesh PRIVATE voxeltet_benchmark) # HausdorffToSphere
+target_link_libraries(TestClusterToMesh PRIVATE voxeltet_test_fixtures) # HausdorffToSphere
 voxeltet_pipeline_test(TestFullPipeline)
 voxeltet_pipeline_test(TestOptimizeMesh)

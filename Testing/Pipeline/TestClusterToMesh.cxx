@@ -10,7 +10,7 @@
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
 #include "Dual/DualTetrahedralizer.h"
-#include "MeshMeasures.h" // the benchmark's exact-sphere Hausdorff distance
+#include "SphereDistance.h" // Testing/Common: the exact-sphere Hausdorff distance
 
 #include <vtkCellData.h>
 #include <vtkDataArray.h>

@@ -3,7 +3,6 @@ target_sources(voxeltet_core PRIVATE
   BoundaryEnhancement.cxx
   FlipOptimizer.cxx
   Flips.cxx
-  SampleMeshes.cxx
   Smoothing.cxx
   SurfaceGuard.cxx
   SurfaceTarget.cxx

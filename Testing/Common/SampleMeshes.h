@@ -1,6 +1,7 @@
 // Tet meshes for the Flips tests and benchmark while no tetrahedralizer output is at hand:
 // a perturbed Kuhn grid (planar interface and boundary) and CGAL Delaunay triangulations of
-// random points (deliberately bad meshes with slivers). Deterministic for a seed.
+// random points (deliberately bad meshes with slivers). Deterministic for a seed. A test
+// fixture (Testing/Common, library voxeltet_test_fixtures), not part of voxeltet_core.
 #pragma once
 
 #include "Common/TetMesh.h"

@@ -1,4 +1,4 @@
-#include "Flips/SampleMeshes.h"
+#include "SampleMeshes.h"
 
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
