@@ -32,8 +32,17 @@ target_link_libraries(voxeltet-peer-tetgen PRIVATE voxeltet_benchmark_io VTK::Co
   VTK::CommonDataModel VTK::FiltersCore VTK::FiltersGeneral)
 target_compile_options(voxeltet-peer-tetgen PRIVATE ${voxeltet_warnings})
 
+# RealData.cxx: the real images read by the CLI's readers (Tools/: voxeltet_volume_io), the
+# generated CT-like volume (CTLikeVolume.cxx), the image agreement and the histograms.
+add_library(voxeltet_benchmark_realdata STATIC CTLikeVolume.cxx RealData.cxx)
+target_include_directories(voxeltet_benchmark_realdata PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(voxeltet_benchmark_realdata PUBLIC voxeltet_benchmark voxeltet_benchmark_io
+  voxeltet_volume_io PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+target_compile_options(voxeltet_benchmark_realdata PRIVATE ${voxeltet_warnings})
 add_executable(voxeltet-benchmark RunBenchmark.cxx)
-target_link_libraries(voxeltet-benchmark PRIVATE voxeltet_benchmark voxeltet_benchmark_io)
+target_link_libraries(voxeltet-benchmark PRIVATE voxeltet_benchmark_realdata)
+# The real-data cases run the installed CLI: build it with the driver.
+add_dependencies(voxeltet-benchmark voxeltet)
 target_compile_options(voxeltet-benchmark PRIVATE ${voxeltet_warnings})
 
 # VoxelTet's four cores chained through their public APIs, each stage timed.

@@ -4,10 +4,14 @@
 // takes the peak memory of that process (its VmHWM, which TetGen's peer combines with
 // tetgen's), reads the mesh back and measures it (MeshMeasures.h, FemPoisson.h).
 // It prints markdown tables (also <out>/results.md), writes <out>/results.csv and the per-tet
-// qualities <out>/qualities.csv for plot_quality.py. Not part of ctest: Tools/benchmark.sh.
+// qualities <out>/qualities.csv for plot_quality.py. Not part of ctest: Benchmarks/benchmark.sh.
+// The real-data cases (RealData.h: the atlases, the CT-like volume, the liver) run the voxeltet
+// CLI against CGAL Mesh_3 with perturb + exude, alternately (--repeat R), and add the image
+// agreement and the dihedral-angle histograms.
 #include "BenchmarkIO.h"
 #include "FemPoisson.h"
 #include "MeshMeasures.h"
+#include "RealData.h"
 
 #include "Common/SyntheticVolumes.h"
 
@@ -37,6 +41,8 @@ struct Case
   long TargetVertices;
   bool Peers;  // the 512^3 scale case is VoxelTet only
   bool Sphere; // exact surface known: Hausdorff distance and the FEM solve
+  /// Real data: the image's name (RealData.h); Volume becomes its .vti when the case runs.
+  std::string Image = "";
 };
 
 const std::vector<Case>& AllCases()
@@ -47,7 +53,44 @@ const std::vector<Case>& AllCases()
     { "two-materials-100", "two-materials", 100, 8000, true, false },
     { "dumbbell-200", "dumbbell", 200, 20000, true, false },
     { "phantom-512", "blobs", 512, 1000000, false, false } };
-  return cases;
+  static const std::vector<Case> all = []
+  {
+    std::vector<Case> list = cases;
+    for (const auto& image : voxeltet::RealImageNames())
+      for (const long n : { 5000L, 20000L, 50000L })
+        list.push_back({ image + "-" + std::to_string(n), "", 0, n, true, false, image });
+    return list;
+  }();
+  return all;
+}
+
+/// Names that stand for several cases: the synthetic set (the default), the atlases or all the
+/// real data at one vertex count or at all, and the one-minute check.
+std::vector<std::string> ExpandCases(const std::string& name)
+{
+  std::vector<std::string> out;
+  const std::vector<std::string> atlases = { "aal", "harvardoxford", "jhu-1mm", "jhu-2mm" };
+  auto add = [&](const std::vector<std::string>& images, const std::string& n)
+  {
+    for (const auto& image : images)
+      out.push_back(image + "-" + n);
+  };
+  for (const std::string n : { "5000", "20000", "50000" })
+  {
+    if (name == "atlases-" + n || name == "atlases")
+      add(atlases, n);
+    if (name == "realdata-" + n || name == "realdata")
+      add(voxeltet::RealImageNames(), n);
+  }
+  if (name == "synthetic")
+    out = {
+      "sphere-50", "sphere-100", "sphere-200", "two-materials-100", "dumbbell-200", "phantom-512"
+    };
+  else if (name == "quick")
+    out = { "jhu-2mm-5000" };
+  if (out.empty())
+    out.push_back(name);
+  return out;
 }
 
 const std::vector<std::string> Meshers = { "voxeltet", "cgal", "cgal-opt", "tetgen" };
@@ -59,6 +102,7 @@ struct Settings
   std::string Out = "benchmark";
   std::string Tools; // folder of voxeltet, voxeltet-volumes and the peers
   std::string TetGen = "tetgen";
+  int Repeat = 1; // alternating runs of every mesher: time and peak memory are their medians
 };
 
 struct ChildRun
@@ -134,7 +178,24 @@ struct Row
   std::vector<voxeltet::TetQualities> PerTet;
   bool HasFem = false;
   voxeltet::PoissonResult Fem;
+  std::vector<double> Times; // each run's Total
+  std::vector<long> Peaks;   // each run's PeakKiB
+  // Real data only:
+  bool RealData = false;
+  voxeltet::MeshLabelAgreement Agreement;
+  std::vector<std::size_t> Histogram;
+  std::size_t ImageVoxels = 0;
+  std::string ImageText;
 };
+
+template<typename T>
+T Median(std::vector<T> v)
+{
+  if (v.empty())
+    return T{};
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
+}
 
 bool Exists(const std::string& path)
 {
@@ -167,7 +228,25 @@ bool RunMesher(const Settings& s,
   const std::string base = s.Out + "/" + c.Name + "-" + mesher;
   const std::string vtu = base + ".vtu";
   ChildRun run;
-  if (mesher == "voxeltet")
+  row.Stages.clear();
+  row.Total = 0;
+  if (mesher == "voxeltet" && !c.Image.empty())
+  {
+    // The installed program, default parameters; its stages print "name: seconds s".
+    run = RunChild(
+      { s.Tools + "/voxeltet", c.Volume, "-n", std::to_string(c.TargetVertices), "-o", vtu, "-q" },
+      base + ".log");
+    for (const auto& line : run.Lines)
+    {
+      char stage[32];
+      double seconds = 0;
+      int end = 0;
+      if (std::sscanf(line.c_str(), "%31[a-z]: %lf s%n", stage, &seconds, &end) == 2 &&
+          end == static_cast<int>(line.size()))
+        row.Stages.emplace_back(stage, seconds);
+    }
+  }
+  else if (mesher == "voxeltet")
   {
     run = RunChild({ s.Tools + "/voxeltet-bench-pipeline",
                      "--volume",
@@ -224,12 +303,14 @@ bool RunMesher(const Settings& s,
     row.Note = mesher + " failed: " + LastLines(run);
     return false;
   }
-  // The child's own VmHWM (after exec); wait4's ru_maxrss also counts this driver's pages at
-  // the fork, so it is only the fallback.
+  // The child's own VmHWM (after exec); wait4's ru_maxrss (the CLI's figure) is at least this
+  // driver's resident size at the fork, so the driver holds no volume while meshers run.
   row.PeakKiB =
     run.Results.count("peak_kib") ? static_cast<long>(ResultValue(run, "peak_kib")) : run.PeakKiB;
   for (const auto& st : row.Stages)
     row.Total += st.second;
+  row.Times.push_back(row.Total);
+  row.Peaks.push_back(row.PeakKiB);
   return true;
 }
 
@@ -247,6 +328,11 @@ void MeasureRow(const Settings& s, const Case& c, const voxeltet::LabelGrid& gri
   }
   voxeltet::MatchMaterials(mesh, labels, grid);
   row.Measures = voxeltet::MeasureMesh(mesh, grid, c.Sphere ? 100.0 : 0.0, { 0, 0, 0 });
+  if (row.RealData)
+  {
+    row.Agreement = voxeltet::MeasureLabelAgreement(grid, mesh, 0);
+    row.Histogram = voxeltet::DihedralHistogram(mesh);
+  }
   if (c.Peers)
     for (const auto& t : mesh.Tets)
     {
@@ -446,7 +532,7 @@ void WriteResultsCsv(const std::string& path, const std::vector<Row>& rows)
   out << "case,mesher,available,target,vertices,tets,time_s,peak_mib,valid,q1_min,q1_mean,"
          "q1_p1,q2_max,q2_mean,q3_min,q3_mean,q3_p1,q4_min,q4_mean,q4_p1,below6,below12,"
          "below18,hausdorff_percent,max_abs_volume_error_percent,cg_iterations,l2_error,"
-         "l2_relative\n";
+         "l2_relative,misclassified,median_volume_error,runs\n";
   for (const auto& r : rows)
   {
     const auto& m = r.Measures;
@@ -458,8 +544,9 @@ void WriteResultsCsv(const std::string& path, const std::vector<Row>& rows)
         << q.Q3.P1 << "," << q.Q4.Min << "," << q.Q4.Mean << "," << q.Q4.P1 << "," << q.Below6
         << "," << q.Below12 << "," << q.Below18 << "," << (m.HasSphere ? m.HausdorffPercent : -1)
         << "," << m.MaxAbsVolumeErrorPercent << "," << (r.HasFem ? r.Fem.Iterations : -1) << ","
-        << (r.HasFem ? r.Fem.L2Error : -1) << "," << (r.HasFem ? r.Fem.RelativeL2Error : -1)
-        << "\n";
+        << (r.HasFem ? r.Fem.L2Error : -1) << "," << (r.HasFem ? r.Fem.RelativeL2Error : -1) << ","
+        << (r.RealData ? r.Agreement.Misclassification : -1) << ","
+        << (r.RealData ? r.Agreement.MedianVolumeError : -1) << "," << r.Times.size() << "\n";
   }
 }
 
@@ -483,9 +570,7 @@ std::vector<std::string> Split(const std::string& list)
 
 bool ParseSettings(int argc, char* argv[], Settings& s, std::string& error)
 {
-  std::vector<std::string> cases;
-  for (const auto& c : AllCases())
-    cases.push_back(c.Name);
+  std::vector<std::string> cases = ExpandCases("synthetic");
   for (int a = 1; a < argc; ++a)
   {
     const std::string key = argv[a];
@@ -496,7 +581,12 @@ bool ParseSettings(int argc, char* argv[], Settings& s, std::string& error)
     }
     const std::string value = argv[++a];
     if (key == "--cases")
-      cases = Split(value);
+    {
+      cases.clear();
+      for (const auto& name : Split(value))
+        for (const auto& one : ExpandCases(name))
+          cases.push_back(one);
+    }
     else if (key == "--meshers")
       s.Meshers = Split(value);
     else if (key == "--out")
@@ -505,6 +595,8 @@ bool ParseSettings(int argc, char* argv[], Settings& s, std::string& error)
       s.Tools = value;
     else if (key == "--tetgen")
       s.TetGen = value;
+    else if (key == "--repeat")
+      s.Repeat = std::max(1, std::atoi(value.c_str()));
     else
     {
       error = "unknown option " + key;
@@ -531,42 +623,121 @@ bool ParseSettings(int argc, char* argv[], Settings& s, std::string& error)
   return true;
 }
 
-/// All meshers on one case, in the order of s.Meshers.
-std::vector<Row> RunCase(const Settings& s,
-  const Case& c,
+/// Why a mesher does not run on the case ("" when it does).
+std::string SkipNote(const Case& c,
+  const std::string& mesher,
   bool voxeltetComplete,
   const std::string& voxeltetWhy)
 {
-  voxeltet::LabelGrid grid = voxeltet::MakeVolume(c.Volume, c.Size);
+  if (mesher == "voxeltet" && c.Image.empty() && !voxeltetComplete)
+    return voxeltetWhy;
+  if (mesher != "voxeltet" && !c.Peers)
+    return "peers skipped on the scale case";
+  if (!c.Image.empty() && mesher != "voxeltet" && mesher != "cgal-opt")
+    return "the real-data cases compare voxeltet and cgal-opt";
+  return "";
+}
+
+/// All meshers on one case: s.Repeat rounds, each running the meshers in the order of s.Meshers
+/// (alternating runs), then the last meshes measured. The volume is loaded after the runs, so
+/// that the driver is small when it forks a mesher.
+std::vector<Row> RunCase(const Settings& s,
+  Case c,
+  bool voxeltetComplete,
+  const std::string& voxeltetWhy)
+{
   std::vector<Row> rows;
-  double cgalSize = 0;
-  std::string cgalNote;
+  std::string prepared;
+  if (!c.Image.empty() && !voxeltet::PrepareRealImage(c.Image, s.Out, c.Volume, prepared))
+    std::cerr << "[benchmark] " << c.Name << ": " << prepared << std::endl;
   for (const auto& mesher : s.Meshers)
   {
     Row row;
     row.CaseName = c.Name;
     row.Mesher = mesher;
     row.Target = c.TargetVertices;
-    std::cerr << "[benchmark] " << c.Name << " " << mesher << std::endl;
-    if (mesher == "voxeltet" && !voxeltetComplete)
-      row.Note = voxeltetWhy;
-    else if (mesher != "voxeltet" && !c.Peers)
-      row.Note = "peers skipped on the scale case";
-    else
-    {
-      if (mesher.rfind("cgal", 0) == 0 && cgalSize <= 0 && cgalNote.empty())
-        cgalSize = SearchCgalSize(s, c, cgalNote);
-      if (mesher.rfind("cgal", 0) == 0 && cgalSize <= 0)
-        row.Note = cgalNote;
-      else if (RunMesher(s, c, mesher, cgalSize, row))
-      {
-        row.Available = true;
-        MeasureRow(s, c, grid, row);
-      }
-    }
+    row.RealData = !c.Image.empty();
+    row.Note = prepared.empty() ? SkipNote(c, mesher, voxeltetComplete, voxeltetWhy) : prepared;
     rows.push_back(std::move(row));
   }
+  double cgalSize = 0;
+  std::string cgalNote;
+  std::vector<bool> failed(rows.size(), false);
+  for (int round = 0; round < s.Repeat; ++round)
+    for (std::size_t k = 0; k < rows.size(); ++k)
+    {
+      Row& row = rows[k];
+      if (!row.Note.empty() || failed[k])
+        continue;
+      std::cerr << "[benchmark] " << c.Name << " " << row.Mesher << " run " << round + 1 << "/"
+                << s.Repeat << std::endl;
+      if (row.Mesher.rfind("cgal", 0) == 0 && cgalSize <= 0 && cgalNote.empty())
+        cgalSize = SearchCgalSize(s, c, cgalNote);
+      if (row.Mesher.rfind("cgal", 0) == 0 && cgalSize <= 0)
+        row.Note = cgalNote;
+      else if (!RunMesher(s, c, row.Mesher, cgalSize, row))
+        failed[k] = true;
+    }
+  bool any = false;
+  for (std::size_t k = 0; k < rows.size(); ++k)
+  {
+    rows[k].Available = rows[k].Note.empty() && !failed[k] && !rows[k].Times.empty();
+    any = any || rows[k].Available;
+  }
+  if (!any)
+    return rows;
+  voxeltet::LabelGrid grid;
+  std::string error;
+  if (!voxeltet::LoadVolume(c.Volume, c.Size, grid, error))
+  {
+    for (auto& row : rows)
+      if (row.Available)
+        row.Available = false, row.Note = error;
+    return rows;
+  }
+  char dims[160];
+  const auto& g = grid.Geometry;
+  std::snprintf(dims,
+    sizeof(dims),
+    "%dx%dx%d, %.3g x %.3g x %.3g mm, %zu labels",
+    g.Dims[0],
+    g.Dims[1],
+    g.Dims[2],
+    g.Spacing[0],
+    g.Spacing[1],
+    g.Spacing[2],
+    grid.LabelValues.size());
+  for (auto& row : rows)
+  {
+    row.ImageVoxels = g.NumberOfVoxels();
+    row.ImageText = dims;
+    if (!row.Available)
+      continue;
+    row.Total = Median(row.Times);
+    row.PeakKiB = Median(row.Peaks);
+    MeasureRow(s, c, grid, row);
+  }
   return rows;
+}
+
+voxeltet::RealDataRow ToRealDataRow(const Row& r)
+{
+  voxeltet::RealDataRow out;
+  out.Case = r.CaseName;
+  out.Mesher = r.Mesher;
+  out.Target = r.Target;
+  out.Available = r.Available;
+  out.Note = r.Note;
+  out.Times = r.Times;
+  out.PeakKiB = r.Peaks;
+  out.Time = r.Total;
+  out.Peak = r.PeakKiB;
+  out.ImageVoxels = r.ImageVoxels;
+  out.ImageText = r.ImageText;
+  out.Measures = r.Measures;
+  out.Agreement = r.Agreement;
+  out.Histogram = r.Histogram;
+  return out;
 }
 } // namespace
 
@@ -578,7 +749,9 @@ int main(int argc, char* argv[])
   {
     std::cerr << "voxeltet-benchmark: " << error
               << "\nusage: voxeltet-benchmark [--cases a,b] [--meshers voxeltet,cgal,cgal-opt,"
-                 "tetgen] [--out DIR] [--tools DIR] [--tetgen PATH]\ncases:";
+                 "tetgen] [--out DIR] [--tools DIR] [--tetgen PATH] [--repeat R]\ngroups: "
+                 "synthetic (the default), quick, atlases-N, atlases, realdata-N, realdata "
+                 "(N = 5000, 20000, 50000)\ncases:";
     for (const auto& c : AllCases())
       std::cerr << " " << c.Name;
     std::cerr << "\n";
@@ -603,14 +776,31 @@ int main(int argc, char* argv[])
       rows.push_back(std::move(row));
     }
   WriteResultsCsv(s.Out + "/results.csv", rows);
+  std::vector<Row> synthetic;
+  std::vector<voxeltet::RealDataRow> real;
+  for (const auto& row : rows)
+    if (row.RealData)
+      real.push_back(ToRealDataRow(row));
+    else
+      synthetic.push_back(row);
   std::ostringstream md;
-  md << "### Size, time, memory\n\n"
-     << SizeTable(rows) << "\n### Quality\n\n"
-     << QualityTable(rows) << "\n### Accuracy and FEM (P1, -Laplace u = 1, Jacobi-CG 1e-10)\n\n"
-     << AccuracyTable(rows) << "\n### Ratios peer / VoxelTet\n\n";
-  const std::string ratios = RatioTable(rows);
-  md << (ratios.empty() ? "n/a: no case of this run has both a VoxelTet row and a peer row.\n"
-                        : ratios);
+  if (!synthetic.empty())
+  {
+    md << "### Size, time, memory\n\n"
+       << SizeTable(synthetic) << "\n### Quality\n\n"
+       << QualityTable(synthetic)
+       << "\n### Accuracy and FEM (P1, -Laplace u = 1, Jacobi-CG 1e-10)\n\n"
+       << AccuracyTable(synthetic) << "\n### Ratios peer / VoxelTet\n\n";
+    const std::string ratios = RatioTable(synthetic);
+    md << (ratios.empty() ? "n/a: no case of this run has both a VoxelTet row and a peer row.\n"
+                          : ratios);
+  }
+  if (!real.empty())
+    md << (synthetic.empty() ? "" : "\n") << voxeltet::RealDataTables(real);
+  // A mesher's peak from wait4 (the CLI's) is at least the driver's resident size at the fork,
+  // which is at most this.
+  md << "\nDriver peak memory (VmHWM): " << Fixed(voxeltet::PeakMemoryKiB() / 1024.0, 0)
+     << " MiB; runs per mesher: " << s.Repeat << ".\n";
   std::cout << md.str();
   std::ofstream(s.Out + "/results.md") << md.str();
   return 0;

@@ -3,8 +3,9 @@
 # volumes at the same vertex count. Installs tetgen and python3-matplotlib if missing (Debian),
 # builds the benchmark targets, runs the cases, writes the tables (stdout and
 # $BUILD_DIR/benchmark/results.md, .csv) and the quality histograms (Documentation/images/).
-#   Benchmarks/benchmark.sh                      all cases (the 512^3 case needs ~16 GB and minutes)
+#   Benchmarks/benchmark.sh                      the synthetic cases (the 512^3 one needs ~16 GB)
 #   Benchmarks/benchmark.sh --cases sphere-50,sphere-100 --meshers voxeltet,cgal
+#   Benchmarks/benchmark.sh --cases realdata --meshers voxeltet,cgal-opt --repeat 3  (BENCHMARKS.md)
 # Environment: BUILD_DIR (default build), OUT_DIR (default $BUILD_DIR/benchmark).
 set -euo pipefail
 cd "$(dirname "$0")/.."

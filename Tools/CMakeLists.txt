@@ -1,17 +1,26 @@
 # voxeltet: the command-line mesher, the one program installed. The benchmarks and peers are in
 # Benchmarks/, the test volume writer voxeltet-volumes in Testing/Common/.
+# The volume readers (VolumeIO.h: .vti, MetaImage, NRRD, NIfTI, INR, DICOM, legacy .vtk), a
+# library of their own so that Benchmarks/ reads the real images exactly as the tool does.
+add_library(voxeltet_volume_io STATIC
+  DICOMSeries.cxx
+  RawVolume.cxx
+  VolumeIO.cxx)
+target_include_directories(voxeltet_volume_io PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}"
+  PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
+target_link_libraries(voxeltet_volume_io PUBLIC voxeltet_core VTK::CommonCore
+  VTK::CommonDataModel PRIVATE VoxelTet::Filters VTK::IOXML VTK::IOImage VTK::IOLegacy VTK::zlib)
+target_compile_options(voxeltet_volume_io PRIVATE ${voxeltet_warnings})
+
 add_executable(voxeltet voxeltet.cxx
   CommandLine.cxx
-  DICOMSeries.cxx
   GmshWriter.cxx
   MeditWriter.cxx
   MeshOutput.cxx
   MeshReport.cxx
   MeshSurfaces.cxx
-  Observers.cxx
-  RawVolume.cxx
-  VolumeIO.cxx)
-target_link_libraries(voxeltet PRIVATE VoxelTet::Filters voxeltet_core
+  Observers.cxx)
+target_link_libraries(voxeltet PRIVATE voxeltet_volume_io VoxelTet::Filters voxeltet_core
   VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::IOXML VTK::IOImage
   VTK::IOLegacy VTK::zlib)
 # Exodus II output when ParaView's VTK has the exodusII library (Debian's does).

@@ -20,11 +20,14 @@ voxeltet_core_test(TestTetTopology)
 target_link_libraries(TestTetTopology PRIVATE voxeltet_test_fixtures) # SampleMeshes
 voxeltet_core_test(TestFlipOptimizer)
 target_link_libraries(TestFlipOptimizer PRIVATE voxeltet_test_fixtures)
-# The benchmark's own test: its FEM measure (Benchmarks/FemPoisson.h), the one test that links
-# the benchmark's measures library.
+# The benchmark's own tests, the only ones that link its code: its FEM measure
+# (Benchmarks/FemPoisson.h)
 if (TARGET voxeltet_benchmark)
   voxeltet_core_test(TestFemPoisson)
   target_link_libraries(TestFemPoisson PRIVATE voxeltet_benchmark)
+  # ... and its real-data cases: the CT-like volume, the dihedral histogram.
+  voxeltet_core_test(TestRealDataBenchmark)
+  target_link_libraries(TestRealDataBenchmark PRIVATE voxeltet_benchmark_realdata)
 endif ()
 # Random small label volumes through the whole core chain: every mesh valid (issue 11).
 voxeltet_core_test(TestRandomVolumesValidity)
