@@ -331,6 +331,8 @@ std::string RealDataTables(const std::vector<RealDataRow>& rows)
         std::snprintf(line, sizeof(line), " %-33s", r->Mesher.c_str());
         histograms += line;
       }
+      while (histograms.back() == ' ')
+        histograms.pop_back();
       histograms += "\n";
       for (int b = 0; b < 18; ++b)
       {
