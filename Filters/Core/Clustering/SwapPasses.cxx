@@ -139,6 +139,10 @@ long long CVDLevel::SwapPass(StopFlag* stop)
   long long moves = ParallelPhase(Queue.Current, false, stop);
   const std::vector<std::uint64_t> deferred = Queue.Deferred;
   moves += ParallelPhase(deferred, true, stop);
+  if (stop && stop->Requested())
+  {
+    return moves; // unfinished: the caller aborts
+  }
   Queue.MoveCount = ++Queue.Phase << 32;
   for (std::size_t w = 0; w < Queue.Deferred.size(); ++w)
   {
