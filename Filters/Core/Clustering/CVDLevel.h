@@ -8,6 +8,8 @@
 //   CVDLevel.cxx                 construction, Classify, MakeElement, ProjectFrom, Reset
 //   ClusterRepair.cxx            SeedAndGrow, RepairConnectivity, EnsureMinimumClusters
 //   SwapPasses.cxx               SwapPass: the parallel slab phases and the sequential rest
+//   CoarseToFine.{h,cxx}         the clustering's density and the chain of coarser grids
+//   LevelSteps.h, DiscreteCVD.cxx  Run's named steps (ValidateInput .. FillResult)
 // Internal to the Clustering stage.
 #pragma once
 

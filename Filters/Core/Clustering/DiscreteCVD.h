@@ -25,9 +25,10 @@
 // Coarse to fine: the clustering first runs on 2x2x2-downsampled grids while their small
 // clusters (the 1 % smallest expected sizes, from rho^(3/5)) keep >= 8 voxels; each level's
 // result is projected onto the next finer grid and refined there. EnergyPerPass and NumberOfPasses
-// are those of the input grid's level. Threads: classification, projection and downsampling, and
-// the first phase of each pass (slabs of z layers moving voxels between the clusters they own) run
-// in parallel; the slabs depend on the grid only, so the result does not depend on NumberOfThreads.
+// are those of the input grid's level. Threads (Common/Parallel.h): classification, projection and
+// downsampling, and the two parallel phases of each pass (slabs of z layers moving voxels between
+// the clusters they own) run in parallel; the slabs depend on the grid only, so the result does
+// not depend on NumberOfThreads.
 #pragma once
 
 #include "Common/LabelGrid.h"
