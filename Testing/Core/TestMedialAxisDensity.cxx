@@ -463,6 +463,44 @@ TEST(MedialAxisDensity, AbortStopsTheRun)
   EXPECT_EQ(r.Reason, StopReason::Aborted);
 }
 
+// The workers of a step poll the stop flag (Common/Parallel.h): a stop asked for during the
+// distance transform ends the run there, before the next phase is even reported; and a stop at
+// any later poll gives Aborted too, never a partial result.
+TEST(MedialAxisDensity, WorkersSeeTheStopWithinAStep)
+{
+  class StopAt : public Progress
+  {
+  public:
+    explicit StopAt(int asks)
+      : Asks(asks)
+    {
+    }
+    void Report(double, const char* phase) override { this->Phases.push_back(phase); }
+    bool ShouldStop() override { return ++this->Asked >= this->Asks; }
+    int Asks, Asked = 0;
+    std::vector<std::string> Phases;
+  };
+  const LabelGrid grid = MakeVolume("dumbbell", 24);
+  MedialAxisDensityParameters p;
+  p.NumberOfThreads = 2;
+  StopAt first(1);
+  const MedialAxisDensityResult r = MedialAxisDensity(p).Run(grid, {}, first);
+  EXPECT_EQ(r.Reason, StopReason::Aborted);
+  EXPECT_TRUE(r.Density.empty());
+  ASSERT_EQ(first.Phases.size(), 1u);
+  EXPECT_EQ(first.Phases[0], "Distance transform");
+  StopAt never(1 << 30);
+  ASSERT_EQ(MedialAxisDensity(p).Run(grid, {}, never).Reason, StopReason::Converged);
+  // The polls of a whole run, each one a place where a stop is honoured.
+  for (int asks : { 2, never.Asked / 2, never.Asked })
+  {
+    StopAt later(asks);
+    const MedialAxisDensityResult s = MedialAxisDensity(p).Run(grid, {}, later);
+    EXPECT_EQ(s.Reason, StopReason::Aborted) << "stop at ask " << asks << " of " << never.Asked;
+    EXPECT_TRUE(s.Density.empty());
+  }
+}
+
 namespace
 {
 /// Distinct clusters among the domain voxels of the voxel layer nearest to x = 0: the rod's

@@ -1,5 +1,6 @@
 #include "Common/Misclassification.h"
 
+#include "Common/Parallel.h"
 #include "Common/TetQuality.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -8,10 +9,6 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace voxeltet
 {
@@ -112,24 +109,6 @@ void IndexRange(double lo, double hi, double spacing, int n, int& first, int& la
   last = b < n - 1 ? (b >= 0 ? static_cast<int>(std::floor(b)) : -1) : n - 1;
 }
 
-int Threads(int requested)
-{
-#ifdef _OPENMP
-  return requested > 0 ? requested : omp_get_max_threads();
-#else
-  (void)requested;
-  return 1;
-#endif
-}
-
-int ThreadId()
-{
-#ifdef _OPENMP
-  return omp_get_thread_num();
-#else
-  return 0;
-#endif
-}
 } // namespace
 
 TetRasterizer::TetRasterizer(const GridGeometry& geometry, const std::vector<Vec3>& worldPoints)
@@ -287,7 +266,9 @@ void TetRasterizer::AppendRows(const std::array<int, 4>& tet,
   }
 }
 
-MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid, const TetMesh& mesh, int threads)
+namespace
+{
+void CheckMeasureInput(const LabelGrid& grid, const TetMesh& mesh)
 {
   if (mesh.Material.size() != mesh.Tets.size())
   {
@@ -304,144 +285,150 @@ MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid, const TetMesh& m
       }
     }
   }
-  const GridGeometry& geo = grid.Geometry;
-  const int materials = grid.NumberOfMaterials();
-  const double voxelVolume = geo.VoxelVolume();
-  MeshLabelAgreement result;
-  result.Labels.assign(materials, LabelAgreement());
-  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
-  {
-    const std::int32_t m = mesh.Material[t];
-    if (m >= 0 && m < materials)
-    {
-      const auto& v = mesh.Tets[t];
-      result.Labels[m].MeshVolume +=
-        SignedVolume(mesh.Points[v[0]], mesh.Points[v[1]], mesh.Points[v[2]], mesh.Points[v[3]]);
-    }
-  }
-  const int nk = geo.Dims[2];
-  if (nk <= 0 || grid.Material.size() != geo.NumberOfVoxels())
+  if (grid.Geometry.Dims[2] <= 0 || grid.Material.size() != grid.Geometry.NumberOfVoxels())
   {
     throw std::invalid_argument("MeasureLabelAgreement: the grid's material array is not sized");
   }
+}
 
-  // Tets per slice (counting sort): each slice is rasterised and counted by one thread, in tet
-  // order, so the counts do not depend on the thread count.
-  const TetRasterizer raster(geo, mesh.Points);
-  const int nt = static_cast<int>(mesh.Tets.size());
-  std::vector<int> first(nt), last(nt);
-  std::vector<std::size_t> offsets(nk + 1, 0);
-  for (int t = 0; t < nt; ++t)
+/// The tets that reach each slice k (a counting sort): Tets[Offsets[k] .. Offsets[k + 1]), in
+/// tet order.
+struct SliceTets
+{
+  std::vector<std::size_t> Offsets;
+  std::vector<int> Tets;
+
+  SliceTets(const TetRasterizer& raster, const TetMesh& mesh, int nk)
+    : Offsets(nk + 1, 0)
   {
-    raster.SliceRange(mesh.Tets[t], first[t], last[t]);
-    for (int k = first[t]; k <= last[t]; ++k)
+    const int nt = static_cast<int>(mesh.Tets.size());
+    std::vector<int> first(nt), last(nt);
+    for (int t = 0; t < nt; ++t)
     {
-      ++offsets[k + 1];
+      raster.SliceRange(mesh.Tets[t], first[t], last[t]);
+      for (int k = first[t]; k <= last[t]; ++k)
+      {
+        ++Offsets[k + 1];
+      }
     }
-  }
-  for (int k = 0; k < nk; ++k)
-  {
-    offsets[k + 1] += offsets[k];
-  }
-  std::vector<int> sliceTets(offsets[nk]);
-  {
-    std::vector<std::size_t> fill(offsets.begin(), offsets.end() - 1);
+    for (int k = 0; k < nk; ++k)
+    {
+      Offsets[k + 1] += Offsets[k];
+    }
+    Tets.resize(Offsets[nk]);
+    std::vector<std::size_t> fill(Offsets.begin(), Offsets.end() - 1);
     for (int t = 0; t < nt; ++t)
     {
       for (int k = first[t]; k <= last[t]; ++k)
       {
-        sliceTets[fill[k]++] = t;
+        Tets[fill[k]++] = t;
       }
     }
   }
+};
 
-  // Per thread: per label [voxels, right, covered] and the global counters.
-  const int team = std::max(1, Threads(threads));
-  const std::size_t stride = 3 * static_cast<std::size_t>(materials) + 4;
-  std::vector<std::size_t> counts(stride * team, 0);
+/// The counters of one thread: per label [voxels, right, covered], then the background centres
+/// in tets, the multiply covered and the uncovered foreground centres; with its scratch.
+struct SliceCounter
+{
+  std::vector<std::size_t> Counts;
+  std::vector<std::int32_t> Owner; // per voxel of a slice: the first tet covering it, or -1
+  std::vector<VoxelRow> Rows;
+};
+
+/// Rasterises the tets of slice k in tet order (the first tet covering a centre owns it) and
+/// counts the slice's voxels into the thread's counters.
+void CountSlice(const LabelGrid& grid,
+  const TetMesh& mesh,
+  const TetRasterizer& raster,
+  const SliceTets& slices,
+  int k,
+  SliceCounter& counter)
+{
+  const GridGeometry& geo = grid.Geometry;
+  const int materials = grid.NumberOfMaterials();
   const std::size_t sliceSize = static_cast<std::size_t>(geo.Dims[0]) * geo.Dims[1];
-#ifdef _OPENMP
-#pragma omp parallel num_threads(team) if (nt > 2048 && team > 1)
-#endif
+  std::size_t* c = counter.Counts.data();
+  std::size_t* background = c + 3 * materials; // background centres in tets
+  std::size_t* multiple = background + 1;
+  std::size_t* uncovered = background + 2; // foreground centres in no tet
+  std::vector<std::int32_t>& owner = counter.Owner;
+  owner.assign(sliceSize, -1);
+  for (std::size_t e = slices.Offsets[k]; e < slices.Offsets[k + 1]; ++e)
   {
-    std::size_t* c = counts.data() + stride * ThreadId();
-    std::size_t* background = c + 3 * materials; // background centres in tets
-    std::size_t* multiple = background + 1;
-    std::size_t* uncovered = background + 2; // foreground centres in no tet
-    std::vector<std::int32_t> owner(sliceSize);
-    std::vector<VoxelRow> rows;
-#ifdef _OPENMP
-#pragma omp for schedule(dynamic, 1)
-#endif
-    for (int k = 0; k < nk; ++k)
+    const int t = slices.Tets[e];
+    counter.Rows.clear();
+    raster.AppendRows(mesh.Tets[t], k, k, counter.Rows);
+    for (const VoxelRow& r : counter.Rows)
     {
-      std::fill(owner.begin(), owner.end(), -1);
-      for (std::size_t e = offsets[k]; e < offsets[k + 1]; ++e)
+      std::int32_t* o = owner.data() + static_cast<std::size_t>(r.J) * geo.Dims[0];
+      for (int i = r.I0; i <= r.I1; ++i)
       {
-        const int t = sliceTets[e];
-        rows.clear();
-        raster.AppendRows(mesh.Tets[t], k, k, rows);
-        for (const VoxelRow& r : rows)
+        if (o[i] < 0)
         {
-          std::int32_t* o = owner.data() + static_cast<std::size_t>(r.J) * geo.Dims[0];
-          for (int i = r.I0; i <= r.I1; ++i)
-          {
-            if (o[i] < 0)
-            {
-              o[i] = t;
-            }
-            else
-            {
-              ++*multiple;
-            }
-          }
+          o[i] = t;
         }
-      }
-      const std::int32_t* labels = grid.Material.data() + sliceSize * k;
-      for (std::size_t p = 0; p < sliceSize; ++p)
-      {
-        const std::int32_t l = labels[p];
-        const std::int32_t t = owner[p];
-        const std::int32_t m = t >= 0 ? mesh.Material[t] : Outside;
-        if (l >= 0)
+        else
         {
-          ++c[3 * l];
-          c[3 * l + 1] += t >= 0 && m == l ? 1 : 0;
-          *uncovered += t < 0 ? 1 : 0;
-        }
-        else if (t >= 0)
-        {
-          ++*background;
-        }
-        if (t >= 0 && m >= 0 && m < materials)
-        {
-          ++c[3 * m + 2];
+          ++*multiple;
         }
       }
     }
   }
-  std::size_t multiple = 0, background = 0, uncovered = 0;
-  for (int th = 0; th < team; ++th)
+  const std::int32_t* labels = grid.Material.data() + sliceSize * k;
+  for (std::size_t p = 0; p < sliceSize; ++p)
   {
-    const std::size_t* c = counts.data() + stride * th;
+    const std::int32_t l = labels[p];
+    const std::int32_t t = owner[p];
+    const std::int32_t m = t >= 0 ? mesh.Material[t] : Outside;
+    if (l >= 0)
+    {
+      ++c[3 * l];
+      c[3 * l + 1] += t >= 0 && m == l ? 1 : 0;
+      *uncovered += t < 0 ? 1 : 0;
+    }
+    else if (t >= 0)
+    {
+      ++*background;
+    }
+    if (t >= 0 && m >= 0 && m < materials)
+    {
+      ++c[3 * m + 2];
+    }
+  }
+}
+
+/// The counters of every thread added into the result (integer sums: in any order).
+void AddCounters(const std::vector<SliceCounter>& counters,
+  int materials,
+  MeshLabelAgreement& result)
+{
+  for (const SliceCounter& counter : counters)
+  {
+    if (counter.Counts.empty())
+    {
+      continue;
+    }
+    const std::size_t* c = counter.Counts.data();
     for (int m = 0; m < materials; ++m)
     {
       result.Labels[m].Voxels += c[3 * m];
       result.Labels[m].VoxelsRight += c[3 * m + 1];
       result.Labels[m].CoveredVoxels += c[3 * m + 2];
     }
-    background += c[3 * materials];
-    multiple += c[3 * materials + 1];
-    uncovered += c[3 * materials + 2];
+    result.BackgroundVoxelsInTets += c[3 * materials];
+    result.MultiplyCoveredVoxels += c[3 * materials + 1];
+    result.UncoveredVoxels += c[3 * materials + 2];
   }
-  result.BackgroundVoxelsInTets = background;
-  result.MultiplyCoveredVoxels = multiple;
-  result.UncoveredVoxels = uncovered;
+}
+
+/// The figures from the counts: per label volumes and errors, the median error, the fractions.
+void Summarize(double voxelVolume, MeshLabelAgreement& result)
+{
   std::size_t right = 0;
   std::vector<double> errors;
-  for (int m = 0; m < materials; ++m)
+  for (LabelAgreement& a : result.Labels)
   {
-    LabelAgreement& a = result.Labels[m];
     result.ForegroundVoxels += a.Voxels;
     right += a.VoxelsRight;
     a.VoxelVolume = static_cast<double>(a.Voxels) * voxelVolume;
@@ -468,13 +455,59 @@ MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid, const TetMesh& m
   const double fg = static_cast<double>(result.ForegroundVoxels);
   result.Misclassification = fg > 0 ? result.MisclassifiedVoxels / fg : 0.0;
   result.BackgroundFraction = fg > 0 ? result.BackgroundVoxelsInTets / fg : 0.0;
+}
+} // namespace
+
+MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,
+  const TetMesh& mesh,
+  int threads,
+  StopFlag* stop)
+{
+  CheckMeasureInput(grid, mesh);
+  const GridGeometry& geo = grid.Geometry;
+  const int materials = grid.NumberOfMaterials();
+  MeshLabelAgreement result;
+  result.Labels.assign(materials, LabelAgreement());
+  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
+  {
+    const std::int32_t m = mesh.Material[t];
+    if (m >= 0 && m < materials)
+    {
+      const auto& v = mesh.Tets[t];
+      result.Labels[m].MeshVolume +=
+        SignedVolume(mesh.Points[v[0]], mesh.Points[v[1]], mesh.Points[v[2]], mesh.Points[v[3]]);
+    }
+  }
+  // Each slice is rasterised and counted by one thread, in tet order, so the counts do not
+  // depend on the thread count. Small meshes run serially.
+  const TetRasterizer raster(geo, mesh.Points);
+  const SliceTets slices(raster, mesh, geo.Dims[2]);
+  const int team = mesh.Tets.size() > 2048 ? ResolveThreads(threads) : 1;
+  std::vector<SliceCounter> counters(team);
+  ParallelFor(0,
+    geo.Dims[2],
+    1,
+    team,
+    stop,
+    [&](std::int64_t k, std::int64_t, int thread)
+    {
+      SliceCounter& counter = counters[thread];
+      if (counter.Counts.empty())
+      {
+        counter.Counts.assign(3 * static_cast<std::size_t>(materials) + 4, 0);
+      }
+      CountSlice(grid, mesh, raster, slices, int(k), counter);
+    });
+  AddCounters(counters, materials, result);
+  Summarize(geo.VoxelVolume(), result);
   return result;
 }
 
 MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,
   const TetMesh& mesh,
   const std::vector<long long>& meshLabels,
-  int threads)
+  int threads,
+  StopFlag* stop)
 {
   const auto other = static_cast<std::int32_t>(grid.LabelValues.size()); // "another label"
   TetMesh mapped = mesh;
@@ -491,6 +524,6 @@ MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,
           ? static_cast<std::int32_t>(it - grid.LabelValues.begin())
           : other;
   }
-  return MeasureLabelAgreement(grid, mapped, threads);
+  return MeasureLabelAgreement(grid, mapped, threads, stop);
 }
 } // namespace voxeltet

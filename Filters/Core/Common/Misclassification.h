@@ -13,6 +13,7 @@
 
 namespace voxeltet
 {
+class StopFlag; // Common/Parallel.h
 /// Voxel centres I0..I1 (inclusive) of row (J, K) of the grid.
 struct VoxelRow
 {
@@ -78,15 +79,20 @@ struct MeshLabelAgreement
 };
 
 /// Measures the mesh (world coordinates, per-tet Material indices into grid.LabelValues) against
-/// the grid. threads: OpenMP threads, 0 = all; the result does not depend on it. Throws
+/// the grid. threads: as ResolveThreads; the result does not depend on it. Throws
 /// std::invalid_argument when mesh.Material does not have one entry per tet or a tet refers to
 /// a missing point. A tet material outside [0, grid.NumberOfMaterials()) is "another label".
-MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid, const TetMesh& mesh, int threads);
+/// stop (optional): polled before each slice; once set the counts are incomplete.
+MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,
+  const TetMesh& mesh,
+  int threads,
+  StopFlag* stop = nullptr);
 
 /// The same for a mesh whose Material indexes meshLabels (label values) rather than the grid's
 /// materials: they are matched by value; a label the grid does not have is "another label".
 MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,
   const TetMesh& mesh,
   const std::vector<long long>& meshLabels,
-  int threads);
+  int threads,
+  StopFlag* stop = nullptr);
 } // namespace voxeltet

@@ -1,8 +1,7 @@
 #include "Density/DistanceTransform.h"
 
+#include "Common/Parallel.h"
 #include "Density/LargeArray.h"
-
-#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -42,18 +41,25 @@ struct Lines
   std::size_t Start(int u, int v) const { return u * InnerStride + v * OuterStride; }
 };
 
-/// Runs body(u, v, start) for every line, one OpenMP loop over the outer coordinate.
+/// Runs body(u, v, start) for every line, the lines of one outer coordinate per chunk.
 template<typename Body>
-void ForEachLine(const Lines& lines, int threads, Body&& body)
+void ForEachLine(const Lines& lines, int threads, StopFlag* stop, Body&& body)
 {
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (int v = 0; v < lines.Outer; ++v)
-  {
-    for (int u = 0; u < lines.Inner; ++u)
+  ParallelFor(0,
+    lines.Outer,
+    1,
+    threads,
+    stop,
+    [&](std::int64_t lo, std::int64_t hi, int)
     {
-      body(u, v, lines.Start(u, v));
-    }
-  }
+      for (int v = int(lo); v < int(hi); ++v)
+      {
+        for (int u = 0; u < lines.Inner; ++u)
+        {
+          body(u, v, lines.Start(u, v));
+        }
+      }
+    });
 }
 
 /// Per-thread scratch of the lower-envelope pass.
@@ -138,109 +144,152 @@ void EnvelopeLine(float* g,
   }
 }
 
+/// The scratch of one thread of an envelope pass: allocated by that thread on its first chunk.
+struct EnvelopeWorker
+{
+  bool Ready = false;
+  EnvelopeScratch Scratch;
+  std::vector<float> G;         // one (x, z) plane of g, for the pass along z
+  std::vector<std::uint32_t> F; // the same plane of f
+};
+
+/// The pass along z for the lines of one j: the (x, z) plane is copied to a buffer first, so
+/// that the reads are contiguous runs of x instead of one cache line per voxel.
+void EnvelopePlaneZ(const Lines& lines,
+  int v,
+  std::size_t nx,
+  double w,
+  EnvelopeWorker& worker,
+  std::vector<float>& g,
+  std::vector<std::uint32_t>& f)
+{
+  float* gb = worker.G.data();
+  std::uint32_t* fb = worker.F.data();
+  for (int t = 0; t < lines.N; ++t)
+  {
+    const std::size_t from = lines.Start(0, v) + t * lines.Stride;
+    std::copy_n(g.data() + from, nx, gb + t * nx);
+    std::copy_n(f.data() + from, nx, fb + t * nx);
+  }
+  for (std::size_t u = 0; u < nx; ++u)
+  {
+    EnvelopeLine(gb + u, fb + u, nx, lines.N, w, worker.Scratch);
+  }
+  for (int t = 0; t < lines.N; ++t)
+  {
+    const std::size_t to = lines.Start(0, v) + t * lines.Stride;
+    std::copy_n(gb + t * nx, nx, g.data() + to);
+    std::copy_n(fb + t * nx, nx, f.data() + to);
+  }
+}
+
 void EnvelopePass(const GridGeometry& geometry,
   int axis,
   int threads,
+  StopFlag* stop,
   std::vector<float>& g,
   std::vector<std::uint32_t>& f)
 {
   const Lines lines(geometry.Dims, axis);
   const double w = geometry.Spacing[axis] * geometry.Spacing[axis];
   const std::size_t nx = geometry.Dims[0];
-#pragma omp parallel num_threads(threads)
-  {
-    EnvelopeScratch scratch;
-    scratch.Resize(lines.N);
-    // Along z a line crosses a slab per voxel: copy the (x, z) plane of one j to a buffer
-    // first, so that the reads are contiguous runs of x instead of one cache line per voxel.
-    std::vector<float> gb(axis == 2 ? nx * lines.N : 0);
-    std::vector<std::uint32_t> fb(gb.size());
-#pragma omp for schedule(dynamic)
-    for (int v = 0; v < lines.Outer; ++v)
+  std::vector<EnvelopeWorker> workers(threads);
+  ParallelFor(0,
+    lines.Outer,
+    1,
+    threads,
+    stop,
+    [&](std::int64_t lo, std::int64_t hi, int thread)
     {
-      if (axis == 2)
+      EnvelopeWorker& worker = workers[thread];
+      if (!worker.Ready)
       {
-        for (int t = 0; t < lines.N; ++t)
-        {
-          const std::size_t from = lines.Start(0, v) + t * lines.Stride;
-          std::copy_n(g.data() + from, nx, gb.data() + t * nx);
-          std::copy_n(f.data() + from, nx, fb.data() + t * nx);
-        }
-        for (std::size_t u = 0; u < nx; ++u)
-        {
-          EnvelopeLine(gb.data() + u, fb.data() + u, nx, lines.N, w, scratch);
-        }
-        for (int t = 0; t < lines.N; ++t)
-        {
-          const std::size_t to = lines.Start(0, v) + t * lines.Stride;
-          std::copy_n(gb.data() + t * nx, nx, g.data() + to);
-          std::copy_n(fb.data() + t * nx, nx, f.data() + to);
-        }
-        continue;
+        worker.Scratch.Resize(lines.N);
+        worker.G.resize(axis == 2 ? nx * lines.N : 0);
+        worker.F.resize(worker.G.size());
+        worker.Ready = true;
       }
-      for (int u = 0; u < lines.Inner; ++u)
+      for (int v = int(lo); v < int(hi); ++v)
       {
-        const std::size_t start = lines.Start(u, v);
-        EnvelopeLine(g.data() + start, f.data() + start, lines.Stride, lines.N, w, scratch);
+        if (axis == 2)
+        {
+          EnvelopePlaneZ(lines, v, nx, w, worker, g, f);
+          continue;
+        }
+        for (int u = 0; u < lines.Inner; ++u)
+        {
+          const std::size_t start = lines.Start(u, v);
+          EnvelopeLine(
+            g.data() + start, f.data() + start, lines.Stride, lines.N, w, worker.Scratch);
+        }
       }
-    }
-  }
+    });
 }
 
 /// The face pass along z, a whole row of x at a time (contiguous) for each slab k: the same
-/// result as FacePass along lines, without a cache miss per voxel.
-std::size_t FacePassZ(const LabelGrid& grid,
+/// result as FacePass along lines, without a cache miss per voxel. The (x, z) plane of one j;
+/// returns its number of faces.
+std::size_t FacePlaneZ(const LabelGrid& grid,
   const FaceIndexer& faces,
-  int threads,
+  int j,
   std::vector<float>& g,
   std::vector<std::uint32_t>& f)
 {
   const GridGeometry& geometry = grid.Geometry;
-  const int nx = geometry.Dims[0], ny = geometry.Dims[1], nz = geometry.Dims[2];
-  const std::size_t slab = std::size_t(nx) * ny;
+  const int nx = geometry.Dims[0], nz = geometry.Dims[2];
+  const std::size_t slab = std::size_t(nx) * geometry.Dims[1];
   const double s = geometry.Spacing[2];
   const std::int32_t* m = grid.Material.data();
   std::size_t count = 0;
-#pragma omp parallel num_threads(threads) reduction(+ : count)
+  std::vector<int> last(nx, -1), next(nx, -1);
+  for (int k = 0; k < nz; ++k)
   {
-    std::vector<int> last(nx), next(nx);
-#pragma omp for schedule(dynamic)
-    for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
     {
-      std::fill(last.begin(), last.end(), -1);
-      for (int k = 0; k < nz; ++k)
+      const std::size_t p = geometry.Index(i, j, k);
+      if (k > 0 && m[p] != m[p - slab])
       {
-        for (int i = 0; i < nx; ++i)
-        {
-          const std::size_t p = geometry.Index(i, j, k);
-          if (k > 0 && m[p] != m[p - slab])
-          {
-            last[i] = k - 1;
-            ++count;
-          }
-          const double d = (k - last[i] - 0.5) * s;
-          g[p] = last[i] < 0 ? Infinity : static_cast<float>(d * d);
-          f[p] = last[i] < 0 ? NoFeature : faces.Pack(2 * i, 2 * j, 2 * last[i] + 1);
-        }
+        last[i] = k - 1;
+        ++count;
       }
-      std::fill(next.begin(), next.end(), -1);
-      for (int k = nz - 1; k >= 0; --k)
+      const double d = (k - last[i] - 0.5) * s;
+      g[p] = last[i] < 0 ? Infinity : static_cast<float>(d * d);
+      f[p] = last[i] < 0 ? NoFeature : faces.Pack(2 * i, 2 * j, 2 * last[i] + 1);
+    }
+  }
+  for (int k = nz - 1; k >= 0; --k)
+  {
+    for (int i = 0; i < nx; ++i)
+    {
+      const std::size_t p = geometry.Index(i, j, k);
+      next[i] = k + 1 < nz && m[p] != m[p + slab] ? k : next[i];
+      const double d = (next[i] - k + 0.5) * s;
+      if (next[i] >= 0 && d * d < g[p]) // ties keep the lower face
       {
-        for (int i = 0; i < nx; ++i)
-        {
-          const std::size_t p = geometry.Index(i, j, k);
-          next[i] = k + 1 < nz && m[p] != m[p + slab] ? k : next[i];
-          const double d = (next[i] - k + 0.5) * s;
-          if (next[i] >= 0 && d * d < g[p]) // ties keep the lower face
-          {
-            g[p] = static_cast<float>(d * d);
-            f[p] = faces.Pack(2 * i, 2 * j, 2 * next[i] + 1);
-          }
-        }
+        g[p] = static_cast<float>(d * d);
+        f[p] = faces.Pack(2 * i, 2 * j, 2 * next[i] + 1);
       }
     }
   }
   return count;
+}
+
+std::size_t FacePassZ(const LabelGrid& grid,
+  const FaceIndexer& faces,
+  int threads,
+  StopFlag* stop,
+  std::vector<float>& g,
+  std::vector<std::uint32_t>& f)
+{
+  return ParallelReduce<std::size_t>(
+    0,
+    grid.Geometry.Dims[1],
+    1,
+    threads,
+    stop,
+    0,
+    [&](std::int64_t lo, std::int64_t) { return FacePlaneZ(grid, faces, int(lo), g, f); },
+    [](std::size_t a, std::size_t b) { return a + b; });
 }
 
 /// First pass for the faces normal to `axis` on one line of n voxels (m, g and f point to its
@@ -325,6 +374,7 @@ void KeepNearer(const float* g,
 void SitePass(const GridGeometry& geometry,
   const std::vector<std::uint8_t>& site,
   int threads,
+  StopFlag* stop,
   std::vector<float>& g,
   std::vector<std::uint32_t>& f)
 {
@@ -332,6 +382,7 @@ void SitePass(const GridGeometry& geometry,
   const double s = geometry.Spacing[0];
   ForEachLine(lines,
     threads,
+    stop,
     [&](int, int, std::size_t start)
     {
       int last = -1;
@@ -356,11 +407,6 @@ void SitePass(const GridGeometry& geometry,
     });
 }
 } // namespace
-
-int ResolveThreads(int threads)
-{
-  return threads > 0 ? threads : omp_get_max_threads();
-}
 
 namespace
 {
@@ -392,6 +438,105 @@ FaceIndexer::FaceIndexer(const GridGeometry& geometry)
   FitsInt32 = bx + by + bz <= 32;
 }
 
+namespace
+{
+/// The scratch of one thread of the slab passes.
+struct SlabWorker
+{
+  bool Ready = false;
+  EnvelopeScratch Scratch;
+  std::vector<float> G;         // one slab of the y-face transform
+  std::vector<std::uint32_t> F; // its features
+  void Prepare(int nx, int ny)
+  {
+    if (!this->Ready)
+    {
+      this->Scratch.Resize(std::max(nx, ny));
+      this->G.resize(std::size_t(nx) * ny);
+      this->F.resize(this->G.size());
+      this->Ready = true;
+    }
+  }
+};
+
+/// The x- and y-face transforms of slab k over their first two passes (they stay within the
+/// slab), their minimum into best/bestF. Returns the number of x and y faces of the slab.
+std::size_t XYFacesOfSlab(const LabelGrid& grid,
+  const FaceIndexer& faces,
+  int k,
+  SlabWorker& worker,
+  float* best,
+  std::uint32_t* bestF)
+{
+  const GridGeometry& geometry = grid.Geometry;
+  const int nx = geometry.Dims[0], ny = geometry.Dims[1];
+  const std::size_t slab = std::size_t(nx) * ny, base = slab * k;
+  const double wx = geometry.Spacing[0] * geometry.Spacing[0];
+  const double wy = geometry.Spacing[1] * geometry.Spacing[1];
+  const std::int32_t* material = grid.Material.data() + base;
+  float* bg = best + base;
+  std::uint32_t* bf = bestF + base;
+  float* sg = worker.G.data();
+  std::uint32_t* sf = worker.F.data();
+  std::size_t count = 0;
+  for (int j = 0; j < ny; ++j)
+  {
+    int c[3] = { 0, 2 * j, 2 * k };
+    const std::size_t row = std::size_t(nx) * j;
+    count += FaceLine(material + row, bg + row, bf + row, 1, nx, geometry.Spacing[0], faces, 0, c);
+  }
+  for (int i = 0; i < nx; ++i)
+  {
+    EnvelopeLine(bg + i, bf + i, nx, ny, wy, worker.Scratch);
+  }
+  for (int i = 0; i < nx; ++i)
+  {
+    int c[3] = { 2 * i, 0, 2 * k };
+    count += FaceLine(material + i, sg + i, sf + i, nx, ny, geometry.Spacing[1], faces, 1, c);
+  }
+  for (int j = 0; j < ny; ++j)
+  {
+    const std::size_t row = std::size_t(nx) * j;
+    EnvelopeLine(sg + row, sf + row, 1, nx, wx, worker.Scratch);
+  }
+  KeepNearer(sg, sf, slab, bg, bf);
+  return count;
+}
+
+/// The last two passes of the z-face transform (g, f) in slab k, its minimum with best/bestF,
+/// and the square root: best is then the distance.
+void FinishSlab(const GridGeometry& geometry,
+  int k,
+  SlabWorker& worker,
+  std::vector<float>& g,
+  std::vector<std::uint32_t>& f,
+  float* best,
+  std::uint32_t* bestF)
+{
+  const int nx = geometry.Dims[0], ny = geometry.Dims[1];
+  const std::size_t slab = std::size_t(nx) * ny, base = slab * k;
+  const double wx = geometry.Spacing[0] * geometry.Spacing[0];
+  const double wy = geometry.Spacing[1] * geometry.Spacing[1];
+  float* gg = g.data() + base;
+  std::uint32_t* ff = f.data() + base;
+  for (int j = 0; j < ny; ++j)
+  {
+    const std::size_t row = std::size_t(nx) * j;
+    EnvelopeLine(gg + row, ff + row, 1, nx, wx, worker.Scratch);
+  }
+  for (int i = 0; i < nx; ++i)
+  {
+    EnvelopeLine(gg + i, ff + i, nx, ny, wy, worker.Scratch);
+  }
+  float* bg = best + base;
+  KeepNearer(gg, ff, slab, bg, bestF + base);
+  for (std::size_t q = 0; q < slab; ++q)
+  {
+    bg[q] = std::sqrt(bg[q]);
+  }
+}
+} // namespace
+
 DistanceField BoundaryDistanceTransform(const LabelGrid& grid, int threads)
 {
   DistanceWorkspace workspace;
@@ -400,15 +545,13 @@ DistanceField BoundaryDistanceTransform(const LabelGrid& grid, int threads)
 
 DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
   int threads,
-  DistanceWorkspace& workspace)
+  DistanceWorkspace& workspace,
+  StopFlag* stop)
 {
   threads = ResolveThreads(threads);
   const GridGeometry& geometry = grid.Geometry;
   const std::size_t n = geometry.NumberOfVoxels();
   const int nx = geometry.Dims[0], ny = geometry.Dims[1], nz = geometry.Dims[2];
-  const std::size_t slab = std::size_t(nx) * ny;
-  const double wx = geometry.Spacing[0] * geometry.Spacing[0];
-  const double wy = geometry.Spacing[1] * geometry.Spacing[1];
   const FaceIndexer faces(geometry);
   DistanceField result;
   ResizeLarge(result.Distance, n, threads);
@@ -424,80 +567,33 @@ DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
   // slab (the y faces in a per-thread slab buffer), in cache, as is the end of the z faces.
   float* best = result.Distance.data();
   std::uint32_t* bestF = result.Feature.data();
-  const std::int32_t* material = grid.Material.data();
-  std::size_t count = 0;
-#pragma omp parallel num_threads(threads) reduction(+ : count)
-  {
-    EnvelopeScratch scratch;
-    scratch.Resize(std::max(nx, ny));
-    std::vector<float> sg(slab);
-    std::vector<std::uint32_t> sf(slab);
-#pragma omp for schedule(dynamic)
-    for (int k = 0; k < nz; ++k)
+  std::vector<SlabWorker> workers(threads);
+  std::vector<std::size_t> faceCount(threads, 0);
+  ParallelFor(0,
+    nz,
+    1,
+    threads,
+    stop,
+    [&](std::int64_t k, std::int64_t, int thread)
     {
-      const std::size_t base = slab * k;
-      float* bg = best + base;
-      std::uint32_t* bf = bestF + base;
-      for (int j = 0; j < ny; ++j)
-      {
-        int c[3] = { 0, 2 * j, 2 * k };
-        const std::size_t row = std::size_t(nx) * j;
-        count += FaceLine(
-          material + base + row, bg + row, bf + row, 1, nx, geometry.Spacing[0], faces, 0, c);
-      }
-      for (int i = 0; i < nx; ++i)
-      {
-        EnvelopeLine(bg + i, bf + i, nx, ny, wy, scratch);
-      }
-      for (int i = 0; i < nx; ++i)
-      {
-        int c[3] = { 2 * i, 0, 2 * k };
-        count += FaceLine(material + base + i,
-          sg.data() + i,
-          sf.data() + i,
-          nx,
-          ny,
-          geometry.Spacing[1],
-          faces,
-          1,
-          c);
-      }
-      for (int j = 0; j < ny; ++j)
-      {
-        const std::size_t row = std::size_t(nx) * j;
-        EnvelopeLine(sg.data() + row, sf.data() + row, 1, nx, wx, scratch);
-      }
-      KeepNearer(sg.data(), sf.data(), slab, bg, bf);
-    }
-  }
-  EnvelopePass(geometry, 2, threads, result.Distance, result.Feature);
-  count += FacePassZ(grid, faces, threads, g, f);
-#pragma omp parallel num_threads(threads)
-  {
-    EnvelopeScratch scratch;
-    scratch.Resize(std::max(nx, ny));
-#pragma omp for schedule(dynamic)
-    for (int k = 0; k < nz; ++k)
+      workers[thread].Prepare(nx, ny);
+      faceCount[thread] += XYFacesOfSlab(grid, faces, int(k), workers[thread], best, bestF);
+    });
+  EnvelopePass(geometry, 2, threads, stop, result.Distance, result.Feature);
+  std::size_t count = FacePassZ(grid, faces, threads, stop, g, f);
+  ParallelFor(0,
+    nz,
+    1,
+    threads,
+    stop,
+    [&](std::int64_t k, std::int64_t, int thread)
     {
-      const std::size_t base = slab * k;
-      float* gg = g.data() + base;
-      std::uint32_t* ff = f.data() + base;
-      for (int j = 0; j < ny; ++j)
-      {
-        const std::size_t row = std::size_t(nx) * j;
-        EnvelopeLine(gg + row, ff + row, 1, nx, wx, scratch);
-      }
-      for (int i = 0; i < nx; ++i)
-      {
-        EnvelopeLine(gg + i, ff + i, nx, ny, wy, scratch);
-      }
-      float* bg = best + base;
-      KeepNearer(gg, ff, slab, bg, bestF + base);
-      for (std::size_t q = 0; q < slab; ++q)
-      {
-        bg[q] = std::sqrt(bg[q]);
-      }
-    }
+      workers[thread].Prepare(nx, ny);
+      FinishSlab(geometry, int(k), workers[thread], g, f, best, bestF);
+    });
+  for (const std::size_t c : faceCount)
+  {
+    count += c;
   }
   result.NumberOfBoundaryFaces = count;
   return result;
@@ -507,14 +603,15 @@ void SiteDistanceTransform(const GridGeometry& geometry,
   const std::vector<std::uint8_t>& site,
   int threads,
   std::vector<float>& squaredDistance,
-  std::vector<std::uint32_t>& nearest)
+  std::vector<std::uint32_t>& nearest,
+  StopFlag* stop)
 {
   threads = ResolveThreads(threads);
   const std::size_t n = geometry.NumberOfVoxels();
   ResizeLarge(squaredDistance, n, threads);
   ResizeLarge(nearest, n, threads);
-  SitePass(geometry, site, threads, squaredDistance, nearest);
-  EnvelopePass(geometry, 1, threads, squaredDistance, nearest);
-  EnvelopePass(geometry, 2, threads, squaredDistance, nearest);
+  SitePass(geometry, site, threads, stop, squaredDistance, nearest);
+  EnvelopePass(geometry, 1, threads, stop, squaredDistance, nearest);
+  EnvelopePass(geometry, 2, threads, stop, squaredDistance, nearest);
 }
 } // namespace voxeltet

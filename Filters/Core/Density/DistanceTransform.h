@@ -1,10 +1,12 @@
 // Exact Euclidean distance transforms with feature transform on a voxel grid
 // (Documentation/Algorithm.md section 2): separable, linear time (Felzenszwalb-Huttenlocher lower
-// envelopes, the same construction as Maurer et al. 2003), OpenMP over slabs: the passes that stay
-// within a slab run slab by slab, in cache (see BoundaryDistanceTransform).
+// envelopes, the same construction as Maurer et al. 2003), in parallel over slabs
+// (Common/Parallel.h): the passes that stay within a slab run slab by slab, in cache (see
+// BoundaryDistanceTransform).
 #pragma once
 
 #include "Common/LabelGrid.h"
+#include "Common/Parallel.h"
 
 #include <cstdint>
 #include <vector>
@@ -70,10 +72,13 @@ struct DistanceWorkspace
 
 /// The boundary set dO: every face between two 6-neighbours of different Material
 /// (Outside included). The image frame is not a boundary: the volume is cut there.
-/// threads <= 0: all cores. Exact: equals the brute-force minimum over all boundary faces.
+/// threads: as ResolveThreads. Exact: equals the brute-force minimum over all boundary faces.
+/// stop (optional): polled before each slab or plane of work; once set the passes skip the
+/// rest and the field is incomplete (the caller checks stop->Requested()).
 DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
   int threads,
-  DistanceWorkspace& workspace);
+  DistanceWorkspace& workspace,
+  StopFlag* stop = nullptr);
 DistanceField BoundaryDistanceTransform(const LabelGrid& grid, int threads);
 
 /// Squared distance (physical) from each voxel centre to the nearest voxel with site[p] != 0,
@@ -82,8 +87,6 @@ void SiteDistanceTransform(const GridGeometry& geometry,
   const std::vector<std::uint8_t>& site,
   int threads,
   std::vector<float>& squaredDistance,
-  std::vector<std::uint32_t>& nearest);
-
-/// Number of threads to use for a request (<= 0: all cores).
-int ResolveThreads(int threads);
+  std::vector<std::uint32_t>& nearest,
+  StopFlag* stop = nullptr);
 } // namespace voxeltet

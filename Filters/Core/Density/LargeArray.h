@@ -4,6 +4,8 @@
 // Transparent huge pages take one fault per 2 MiB where the kernel allows it.
 #pragma once
 
+#include "Common/Parallel.h"
+
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -49,16 +51,20 @@ inline void AdviseLargeArray(const void* data, std::size_t bytes, int threads = 
   // older kernels answer EINVAL and the pages fault on first write. Shares end on 2 MiB.
   const int shares = threads > 1 ? threads : 1;
   const std::uintptr_t share = ((end - begin) / shares + huge - 1) & ~(huge - 1);
-#pragma omp parallel for schedule(static) num_threads(shares)
-  for (int s = 0; s < shares; ++s)
-  {
-    const std::uintptr_t from = begin + s * share;
-    const std::uintptr_t to = from + share < end ? from + share : end;
-    if (from < to)
+  ParallelFor(0,
+    shares,
+    1,
+    shares,
+    nullptr,
+    [&](std::int64_t s, std::int64_t, int)
     {
-      madvise(reinterpret_cast<void*>(from), to - from, VoxelTetPopulateWrite);
-    }
-  }
+      const std::uintptr_t from = begin + s * share;
+      const std::uintptr_t to = from + share < end ? from + share : end;
+      if (from < to)
+      {
+        madvise(reinterpret_cast<void*>(from), to - from, VoxelTetPopulateWrite);
+      }
+    });
 #else
   (void)data;
   (void)bytes;

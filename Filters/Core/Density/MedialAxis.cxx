@@ -232,10 +232,95 @@ void RemoveSurfaceSpecks(const LabelGrid& grid,
 }
 } // namespace
 
+namespace
+{
+/// One slab k of the pair pass: each pair (p, p + e_a) once, by p. pair[p] bit 0: p is medial
+/// (1 voxel thin, or one of its pairs marks it); bit 1 + a: the pair (p, p + e_a) marks p + e_a.
+void MarkPairsOfSlab(const PairTest& test,
+  const DistanceField& distance,
+  float halfCoarsest,
+  int k,
+  std::vector<std::uint8_t>& pair)
+{
+  const LabelGrid& grid = test.Grid;
+  const GridGeometry& g = grid.Geometry;
+  const std::size_t strides[3] = { 1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1] };
+  const std::vector<std::uint32_t>& feature = distance.Feature;
+  for (int j = 0; j < g.Dims[1]; ++j)
+    for (int i = 0; i < g.Dims[0]; ++i)
+    {
+      const std::size_t p = g.Index(i, j, k);
+      std::uint8_t bits = 0;
+      // Only a voxel with a boundary face (at half a spacing) can be 1 voxel thin.
+      if (feature[p] != NoFeature && distance.Distance[p] <= halfCoarsest &&
+          IsThinVoxel(grid, i, j, k))
+      {
+        bits = 1;
+      }
+      const int c[3] = { i, j, k };
+      for (int a = 0; a < 3; ++a)
+      {
+        const std::size_t q = p + strides[a];
+        if (c[a] + 1 >= g.Dims[a] || feature[p] == feature[q] || feature[p] == NoFeature ||
+            feature[q] == NoFeature || grid.Material[p] != grid.Material[q])
+        {
+          continue;
+        }
+        int nb[3] = { i, j, k };
+        ++nb[a];
+        const int marked =
+          test.Marks(p, test.Centre(i, j, k), q, test.Centre(nb[0], nb[1], nb[2]), true);
+        bits |= marked == 0 ? 1 : marked == 1 ? std::uint8_t(2 << a) : 0;
+      }
+      pair[p] = bits;
+    }
+}
+
+/// Slab k of the medial voxels: the marks from the voxel itself and from its lower neighbours,
+/// row by row, branch-free (no concurrent writes).
+void GatherMarksOfSlab(const GridGeometry& g,
+  int k,
+  const std::vector<std::uint8_t>& pair,
+  std::vector<std::uint8_t>& medial)
+{
+  const int nx = g.Dims[0];
+  const std::size_t slab = std::size_t(nx) * g.Dims[1];
+  for (int j = 0; j < g.Dims[1]; ++j)
+  {
+    const std::size_t row = g.Index(0, j, k);
+    const std::uint8_t* a = pair.data() + row;
+    std::uint8_t* m = medial.data() + row;
+    for (int i = 0; i < nx; ++i)
+    {
+      m[i] = a[i] & 1;
+    }
+    for (int i = 1; i < nx; ++i)
+    {
+      m[i] |= (a[i - 1] >> 1) & 1;
+    }
+    if (j > 0)
+    {
+      for (int i = 0; i < nx; ++i)
+      {
+        m[i] |= (a[i - nx] >> 2) & 1;
+      }
+    }
+    if (k > 0)
+    {
+      for (int i = 0; i < nx; ++i)
+      {
+        m[i] |= (a[i - slab] >> 3) & 1;
+      }
+    }
+  }
+}
+} // namespace
+
 std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   const DistanceField& distance,
   double pruningAngle,
-  int threads)
+  int threads,
+  StopFlag* stop)
 {
   threads = ResolveThreads(threads);
   const GridGeometry& g = grid.Geometry;
@@ -249,74 +334,24 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   ResizeLarge(medial, n, threads);
   ResizeLarge(pair, n, threads);
   const float halfCoarsest = static_cast<float>(0.5 * coarsest * (1 + 1e-6));
-  const std::size_t strides[3] = { 1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1] };
-  const std::vector<std::uint32_t>& feature = distance.Feature;
-  // One pass: each pair (p, p + e_a) once, by p. pair[p] bit 0: p is medial (1 voxel thin,
-  // or one of its pairs marks it); bit 1 + a: the pair (p, p + e_a) marks p + e_a. Then every
-  // voxel gathers the marks of its lower neighbours (no concurrent writes).
-#pragma omp parallel for schedule(dynamic) num_threads(threads)
-  for (int k = 0; k < g.Dims[2]; ++k)
-    for (int j = 0; j < g.Dims[1]; ++j)
-      for (int i = 0; i < g.Dims[0]; ++i)
-      {
-        const std::size_t p = g.Index(i, j, k);
-        std::uint8_t bits = 0;
-        // Only a voxel with a boundary face (at half a spacing) can be 1 voxel thin.
-        if (feature[p] != NoFeature && distance.Distance[p] <= halfCoarsest &&
-            IsThinVoxel(grid, i, j, k))
-        {
-          bits = 1;
-        }
-        const int c[3] = { i, j, k };
-        for (int a = 0; a < 3; ++a)
-        {
-          const std::size_t q = p + strides[a];
-          if (c[a] + 1 >= g.Dims[a] || feature[p] == feature[q] || feature[p] == NoFeature ||
-              feature[q] == NoFeature || grid.Material[p] != grid.Material[q])
-          {
-            continue;
-          }
-          int nb[3] = { i, j, k };
-          ++nb[a];
-          const int marked =
-            test.Marks(p, test.Centre(i, j, k), q, test.Centre(nb[0], nb[1], nb[2]), true);
-          bits |= marked == 0 ? 1 : marked == 1 ? std::uint8_t(2 << a) : 0;
-        }
-        pair[p] = bits;
-      }
-  // Row by row, branch-free: the marks from the voxel itself and from its lower neighbours.
-  const int nx = g.Dims[0];
-  const std::size_t slab = strides[2];
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (int k = 0; k < g.Dims[2]; ++k)
-    for (int j = 0; j < g.Dims[1]; ++j)
-    {
-      const std::size_t row = g.Index(0, j, k);
-      const std::uint8_t* a = pair.data() + row;
-      std::uint8_t* m = medial.data() + row;
-      for (int i = 0; i < nx; ++i)
-      {
-        m[i] = a[i] & 1;
-      }
-      for (int i = 1; i < nx; ++i)
-      {
-        m[i] |= (a[i - 1] >> 1) & 1;
-      }
-      if (j > 0)
-      {
-        for (int i = 0; i < nx; ++i)
-        {
-          m[i] |= (a[i - nx] >> 2) & 1;
-        }
-      }
-      if (k > 0)
-      {
-        for (int i = 0; i < nx; ++i)
-        {
-          m[i] |= (a[i - slab] >> 3) & 1;
-        }
-      }
-    }
+  // Two passes over slabs: the pairs, then every voxel gathers the marks of its pairs.
+  ParallelFor(0,
+    g.Dims[2],
+    1,
+    threads,
+    stop,
+    [&](std::int64_t k, std::int64_t, int)
+    { MarkPairsOfSlab(test, distance, halfCoarsest, int(k), pair); });
+  ParallelFor(0,
+    g.Dims[2],
+    1,
+    threads,
+    stop,
+    [&](std::int64_t k, std::int64_t, int) { GatherMarksOfSlab(g, int(k), pair, medial); });
+  if (stop && stop->Requested())
+  {
+    return medial; // incomplete: the caller stops
+  }
   RemoveSurfaceSpecks(grid, distance, static_cast<float>(ShallowDepth * coarsest), medial, pair);
   return medial;
 }

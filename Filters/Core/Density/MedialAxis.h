@@ -23,11 +23,13 @@ namespace voxeltet
 /// material (a 1-voxel-thick plate or rod; not the tip of a 1-voxel bump) is medial too.
 /// Last, groups of fewer than 8 (26-connected) medial voxels all within ShallowDepth voxels of
 /// the boundary are removed: the staircase of a voxelised curved surface makes them.
-/// Returns 1 for medial voxels, 0 elsewhere. Deterministic, independent of threads.
+/// Returns 1 for medial voxels, 0 elsewhere. Deterministic, independent of threads. stop
+/// (optional): polled before each slab; once set the result is incomplete.
 std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   const DistanceField& distance,
   double pruningAngle,
-  int threads);
+  int threads,
+  StopFlag* stop = nullptr);
 
 constexpr double MinimumFeatureSeparation = 1.95;
 /// Within ShallowDepth voxels of the boundary a pair needs an angle >= ShallowAngle degrees.

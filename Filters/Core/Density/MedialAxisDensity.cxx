@@ -1,5 +1,6 @@
 #include "Density/MedialAxisDensity.h"
 
+#include "Common/Parallel.h"
 #include "Density/DistanceTransform.h"
 #include "Density/LargeArray.h"
 #include "Density/MedialAxis.h"
@@ -21,24 +22,41 @@ constexpr int MaximumSizingRounds = 50;
 template<typename Term>
 double SlabSum(const GridGeometry& g, int threads, Term&& term)
 {
-  std::vector<double> partial(g.Dims[2], 0.0);
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (int k = 0; k < g.Dims[2]; ++k)
-  {
-    double sum = 0;
-    const std::size_t begin = g.Index(0, 0, k), end = begin + std::size_t(g.Dims[0]) * g.Dims[1];
-    for (std::size_t p = begin; p < end; ++p)
+  return ParallelReduce<double>(
+    0,
+    std::int64_t(g.NumberOfVoxels()),
+    std::int64_t(g.Dims[0]) * g.Dims[1],
+    threads,
+    nullptr,
+    0.0,
+    [&](std::int64_t lo, std::int64_t hi)
     {
-      sum += term(p);
-    }
-    partial[k] = sum;
-  }
-  double total = 0;
-  for (double s : partial)
-  {
-    total += s;
-  }
-  return total;
+      double sum = 0;
+      for (std::int64_t p = lo; p < hi; ++p)
+      {
+        sum += term(std::size_t(p));
+      }
+      return sum;
+    },
+    [](double a, double b) { return a + b; });
+}
+
+/// body(p) for every voxel, in fixed chunks (for the independent per-voxel steps).
+template<typename Body>
+void ForEachVoxel(std::size_t n, int threads, Body&& body)
+{
+  ParallelFor(0,
+    std::int64_t(n),
+    std::int64_t(1) << 16,
+    threads,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int)
+    {
+      for (std::int64_t p = lo; p < hi; ++p)
+      {
+        body(std::size_t(p));
+      }
+    });
 }
 
 /// Mean of the midpoints of the boundary faces of voxel (i,j,k) (the boundary point beta_p of
@@ -154,108 +172,116 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
   }
   const double finest =
     *std::min_element(grid.Geometry.Spacing.begin(), grid.Geometry.Spacing.end());
-  if (finest != 1.0)
+  return finest != 1.0 ? this->RunInFinestUnits(grid, userDensity, finest, progress)
+                       : this->RunAtUnitSpacing(grid, userDensity, progress);
+}
+
+// Scale-free: the same computation in units of the finest spacing (ties between distances are
+// then as exact as at spacing 1, and any positive finite spacing works), with the lengths
+// scaled back to physical units at the end.
+MedialAxisDensityResult MedialAxisDensity::RunInFinestUnits(const LabelGrid& grid,
+  const std::vector<float>& userDensity,
+  double finest,
+  Progress& progress) const
+{
+  LabelGrid unitGrid;
+  unitGrid.Geometry = grid.Geometry;
+  for (double& s : unitGrid.Geometry.Spacing)
   {
-    // Scale-free: the same computation in units of the finest spacing (ties between distances
-    // are then as exact as at spacing 1, and any positive finite spacing works), with the
-    // lengths scaled back to physical units at the end.
-    LabelGrid unitGrid;
-    unitGrid.Geometry = grid.Geometry;
-    for (double& s : unitGrid.Geometry.Spacing)
-    {
-      s /= finest;
-    }
-    unitGrid.Material = grid.Material;
-    unitGrid.LabelValues = grid.LabelValues;
-    MedialAxisDensityParameters unit = this->Parameters;
-    unit.MinimumSize /= finest;
-    unit.MaximumSize /= finest;
-    result = MedialAxisDensity(unit).Run(unitGrid, userDensity, progress);
-    const float scale = static_cast<float>(finest);
-    for (std::vector<float>* lengths : { &result.Distance, &result.LocalFeatureSize })
-    {
-      for (float& v : *lengths)
-      {
-        v = v > 0 ? v * scale : v; // -1: no boundary
-      }
-    }
-    result.MinimumSize *= finest;
-    result.MaximumSize *= finest;
-    // h scaled back stays within the physical clamps exactly (a user's MaximumSize 20 is 20,
-    // not 20 + 1 ulp after the round trip through voxel units).
-    const float lowest = static_cast<float>(
-      this->Parameters.MinimumSize > 0 ? this->Parameters.MinimumSize : result.MinimumSize);
-    const float highest = static_cast<float>(
-      this->Parameters.MaximumSize > 0 ? this->Parameters.MaximumSize : result.MaximumSize);
-    for (float& v : result.Size)
-    {
-      v = v > 0 ? std::min(std::max(v * scale, lowest), highest) : v; // 0: outside the domain
-    }
-    return result;
+    s /= finest;
   }
+  unitGrid.Material = grid.Material;
+  unitGrid.LabelValues = grid.LabelValues;
+  MedialAxisDensityParameters unit = this->Parameters;
+  unit.MinimumSize /= finest;
+  unit.MaximumSize /= finest;
+  MedialAxisDensityResult result = MedialAxisDensity(unit).Run(unitGrid, userDensity, progress);
+  const float scale = static_cast<float>(finest);
+  for (std::vector<float>* lengths : { &result.Distance, &result.LocalFeatureSize })
+  {
+    for (float& v : *lengths)
+    {
+      v = v > 0 ? v * scale : v; // -1: no boundary
+    }
+  }
+  result.MinimumSize *= finest;
+  result.MaximumSize *= finest;
+  // h scaled back stays within the physical clamps exactly (a user's MaximumSize 20 is 20,
+  // not 20 + 1 ulp after the round trip through voxel units).
+  const float lowest = static_cast<float>(
+    this->Parameters.MinimumSize > 0 ? this->Parameters.MinimumSize : result.MinimumSize);
+  const float highest = static_cast<float>(
+    this->Parameters.MaximumSize > 0 ? this->Parameters.MaximumSize : result.MaximumSize);
+  for (float& v : result.Size)
+  {
+    v = v > 0 ? std::min(std::max(v * scale, lowest), highest) : v; // 0: outside the domain
+  }
+  return result;
+}
+
+// The steps of section 2 at unit finest spacing: boundary distance, medial axis, local feature
+// size, sizing field, density. Every step's workers poll one stop flag.
+MedialAxisDensityResult MedialAxisDensity::RunAtUnitSpacing(const LabelGrid& grid,
+  const std::vector<float>& userDensity,
+  Progress& progress) const
+{
+  MedialAxisDensityResult result;
   const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
   const std::size_t n = grid.Geometry.NumberOfVoxels();
-  const auto stop = [&progress](double fraction, const char* phase)
+  const ProgressRange range(&progress);
+  StopFlag stop(&progress);
+  const auto aborted = [&result, &stop]()
   {
-    progress.Report(fraction, phase);
-    return progress.ShouldStop();
+    if (!stop.Requested() && !stop.Poll())
+    {
+      return false;
+    }
+    result = MedialAxisDensityResult();
+    result.Reason = StopReason::Aborted;
+    result.Message = "aborted";
+    return true;
   };
-  stop(0.0, "Distance transform");
+  range.Report(0.0, "Distance transform");
   DistanceWorkspace workspace; // handed from step to step (see DistanceWorkspace)
-  DistanceField distance = BoundaryDistanceTransform(grid, threads, workspace);
+  DistanceField distance = BoundaryDistanceTransform(grid, threads, workspace, &stop);
+  if (aborted())
+  {
+    return result;
+  }
   result.NumberOfBoundaryFaces = distance.NumberOfBoundaryFaces;
   AssignLarge(result.LocalFeatureSize, n, 0.0f, threads);
-  bool uniform = this->Parameters.Uniform;
+  const bool uniform = this->Parameters.Uniform || result.NumberOfBoundaryFaces == 0;
   if (result.NumberOfBoundaryFaces == 0)
   {
     // One label fills the whole image: no feature anywhere. The documented result is
     // Distance = -1 and a uniform density.
     AssignLarge(result.Distance, n, -1.0f, threads);
     AssignLarge(result.MedialAxis, n, std::uint8_t(0), threads);
-    uniform = true;
     result.Message = "the volume has no boundary (a single label and no background): the "
                      "density is uniform";
   }
-  else
+  else if (!this->MedialAxisAndFeatureSize(
+             grid, range.Sub(0.4, 0.7), stop, distance, workspace, result))
   {
-    if (stop(0.4, "Medial axis"))
-    {
-      result.Reason = StopReason::Aborted;
-      return result;
-    }
-    result.MedialAxis =
-      ComputeMedialAxis(grid, distance, this->Parameters.MedialAxisPruning, threads);
-    result.NumberOfMedialVoxels = static_cast<std::size_t>(
-      std::count(result.MedialAxis.begin(), result.MedialAxis.end(), std::uint8_t(1)));
-    result.Distance = std::move(distance.Distance);
-    if (stop(0.55, "Local feature size"))
-    {
-      result.Reason = StopReason::Aborted;
-      return result;
-    }
-    this->LocalFeatureSize(grid, workspace, result);
-  }
-  if (stop(0.7, "Sizing field"))
-  {
-    result.Reason = StopReason::Aborted;
+    aborted(); // the step stopped: the result says so
     return result;
   }
+  range.Report(0.7, "Sizing field");
   AssignLarge(result.Size, n, 0.0f, threads);
   if (!uniform)
   {
-    result.NumberOfSizingRounds = this->SizingField(grid, distance.Feature, workspace, result);
+    result.NumberOfSizingRounds =
+      this->SizingField(grid, distance.Feature, workspace, stop, result);
   }
   else
   {
-    const double volume = grid.NumberOfDomainVoxels() * grid.Geometry.VoxelVolume();
-    const float h = static_cast<float>(std::cbrt(volume / this->Parameters.NumberOfVertices));
-    for (std::size_t p = 0; p < n; ++p)
-    {
-      result.Size[p] = grid.Material[p] == Outside ? 0.0f : h;
-    }
-    result.MinimumSize = result.MaximumSize = h;
+    this->UniformSize(grid, result);
   }
-  progress.Report(0.9, "Density");
+  if (aborted())
+  {
+    return result;
+  }
+  range.Report(0.9, "Density");
   const std::string error = this->Normalise(grid, userDensity, result);
   if (!error.empty())
   {
@@ -264,8 +290,45 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
     result.Message = error;
     return result;
   }
-  progress.Report(1.0, "Density");
+  range.Report(1.0, "Density");
   return result;
+}
+
+// The medial axis (from the boundary distance's features) and the local feature size; the
+// distance moves into the result. False when stopped.
+bool MedialAxisDensity::MedialAxisAndFeatureSize(const LabelGrid& grid,
+  const ProgressRange& range,
+  StopFlag& stop,
+  DistanceField& distance,
+  DistanceWorkspace& workspace,
+  MedialAxisDensityResult& result) const
+{
+  const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
+  range.Report(0.0, "Medial axis");
+  result.MedialAxis =
+    ComputeMedialAxis(grid, distance, this->Parameters.MedialAxisPruning, threads, &stop);
+  if (stop.Requested() || stop.Poll())
+  {
+    return false;
+  }
+  result.NumberOfMedialVoxels = static_cast<std::size_t>(
+    std::count(result.MedialAxis.begin(), result.MedialAxis.end(), std::uint8_t(1)));
+  result.Distance = std::move(distance.Distance);
+  range.Report(0.5, "Local feature size");
+  this->LocalFeatureSize(grid, workspace, stop, result);
+  return !stop.Requested();
+}
+
+// h is the constant (domain volume / NumberOfVertices)^(1/3) on the domain.
+void MedialAxisDensity::UniformSize(const LabelGrid& grid, MedialAxisDensityResult& result) const
+{
+  const double volume = grid.NumberOfDomainVoxels() * grid.Geometry.VoxelVolume();
+  const float h = static_cast<float>(std::cbrt(volume / this->Parameters.NumberOfVertices));
+  for (std::size_t p = 0; p < result.Size.size(); ++p)
+  {
+    result.Size[p] = grid.Material[p] == Outside ? 0.0f : h;
+  }
+  result.MinimumSize = result.MaximumSize = h;
 }
 
 // lfs(y) = distance from the boundary point y of a voxel to the nearest medial voxel
@@ -273,42 +336,59 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
 // voxels.
 void MedialAxisDensity::LocalFeatureSize(const LabelGrid& grid,
   DistanceWorkspace& workspace,
+  StopFlag& stop,
   MedialAxisDensityResult& result) const
 {
   const GridGeometry& g = grid.Geometry;
   const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
   std::vector<std::uint32_t>& nearest = workspace.F;
-  SiteDistanceTransform(g, result.MedialAxis, threads, workspace.G, nearest);
+  SiteDistanceTransform(g, result.MedialAxis, threads, workspace.G, nearest, &stop);
   // Without any medial voxel (only specks), the deepest distance stands in for the feature
   // size. A boundary face is at least half a voxel from any voxel centre: the floor.
-  float deepest = 0;
-  const std::int64_t n = static_cast<std::int64_t>(result.Distance.size());
-#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : deepest)
-  for (std::int64_t p = 0; p < n; ++p)
-  {
-    deepest = grid.Material[p] == Outside ? deepest : std::max(deepest, result.Distance[p]);
-  }
-  const double floor = 0.5 * *std::min_element(g.Spacing.begin(), g.Spacing.end());
-#pragma omp parallel for schedule(dynamic) num_threads(threads)
-  for (int k = 0; k < g.Dims[2]; ++k)
-    for (int j = 0; j < g.Dims[1]; ++j)
-      for (int i = 0; i < g.Dims[0]; ++i)
+  const float deepest = ParallelReduce<float>(
+    0,
+    std::int64_t(result.Distance.size()),
+    std::int64_t(1) << 16,
+    threads,
+    &stop,
+    0.0f,
+    [&](std::int64_t lo, std::int64_t hi)
+    {
+      float d = 0;
+      for (std::int64_t p = lo; p < hi; ++p)
       {
-        const std::size_t p = g.Index(i, j, k);
-        Vec3 beta;
-        if (grid.Material[p] == Outside || !BoundaryPoint(grid, i, j, k, beta))
-        {
-          continue;
-        }
-        double lfs = deepest;
-        if (nearest[p] != NoFeature)
-        {
-          int mi, mj, mk;
-          g.IJK(nearest[p], mi, mj, mk);
-          lfs = Length(beta, g.Centre(mi, mj, mk));
-        }
-        result.LocalFeatureSize[p] = static_cast<float>(std::max(lfs, floor));
+        d = grid.Material[p] == Outside ? d : std::max(d, result.Distance[p]);
       }
+      return d;
+    },
+    [](float a, float b) { return std::max(a, b); });
+  const double floor = 0.5 * *std::min_element(g.Spacing.begin(), g.Spacing.end());
+  ParallelFor(0,
+    g.Dims[2],
+    1,
+    threads,
+    &stop,
+    [&](std::int64_t k, std::int64_t, int)
+    {
+      for (int j = 0; j < g.Dims[1]; ++j)
+        for (int i = 0; i < g.Dims[0]; ++i)
+        {
+          const std::size_t p = g.Index(i, j, int(k));
+          Vec3 beta;
+          if (grid.Material[p] == Outside || !BoundaryPoint(grid, i, j, int(k), beta))
+          {
+            continue;
+          }
+          double lfs = deepest;
+          if (nearest[p] != NoFeature)
+          {
+            int mi, mj, mk;
+            g.IJK(nearest[p], mi, mj, mk);
+            lfs = Length(beta, g.Centre(mi, mj, mk));
+          }
+          result.LocalFeatureSize[p] = static_cast<float>(std::max(lfs, floor));
+        }
+    });
   // Freed before the sizing field allocates h: that reuses these pages, the peak stays lower.
   std::vector<std::uint32_t>().swap(nearest);
 }
@@ -326,6 +406,8 @@ namespace
 /// better one). An offer between two voxels that have not changed since is still a no-op, so
 /// the sweeps make only the offers that touch a changed voxel: the same updates in the same
 /// order as sweeping every voxel of every dirty line.
+struct OfferView;
+
 struct Sizing
 {
   const LabelGrid& Grid;
@@ -387,8 +469,11 @@ struct Sizing
     return axis == 0 ? c[1] + std::size_t(d[1]) * c[2]
                      : c[0] + std::size_t(d[0]) * (axis == 1 ? c[2] : c[1]);
   }
-  /// Forward and backward sweeps along the dirty lines of one axis; false if nothing changed.
-  bool Sweep(int axis, int threads);
+  /// Forward and backward sweeps along the dirty lines of one axis; false if nothing changed
+  /// (or stopped: the caller checks the flag).
+  bool Sweep(int axis, int threads, StopFlag& stop);
+  bool SweepRowsX(const OfferView& view, int v);
+  bool SweepPlane(const OfferView& view, int axis, int v);
 };
 
 /// What an offer reads and writes, as plain pointers in a local copy: the change bits are
@@ -482,16 +567,129 @@ struct OfferView
   }
 };
 
-bool Sizing::Sweep(int axis, int threads)
+// The lines are contiguous rows. prev: the voxel before p changed (since the last sweep of
+// the line, or just now).
+bool Sizing::SweepRowsX(const OfferView& view, int v)
+{
+  const GridGeometry& g = Grid.Geometry;
+  const int n = g.Dims[0];
+  const std::int32_t* material = Grid.Material.data();
+  std::uint8_t* changedBits = this->Changed;
+  const std::uint8_t bit = 1, keep = std::uint8_t(~bit);
+  bool changed = false;
+  for (int u = 0; u < g.Dims[1]; ++u)
+  {
+    int c[3] = { 0, u, v };
+    if (Dirty[0][Line(0, c)].exchange(0, std::memory_order_relaxed) == 0)
+    {
+      continue;
+    }
+    const std::size_t start = g.Index(0, u, v);
+    bool prev = (changedBits[start] & bit) != 0;
+    for (int t = 1; t < n; ++t)
+    {
+      const std::size_t p = start + t;
+      bool current = (changedBits[p] & bit) != 0;
+      c[0] = t;
+      if ((prev || current) && material[p] != Outside && view.Offer(p, c, p - 1, 0))
+      {
+        changed = current = true;
+        changedBits[p] |= bit;
+      }
+      prev = current;
+    }
+    prev = (changedBits[start + n - 1] & bit) != 0;
+    changedBits[start + n - 1] &= keep;
+    for (int t = n - 2; t >= 0; --t)
+    {
+      const std::size_t p = start + t;
+      bool current = (changedBits[p] & bit) != 0;
+      c[0] = t;
+      if ((prev || current) && material[p] != Outside && view.Offer(p, c, p + 1, 0))
+      {
+        changed = current = true;
+      }
+      changedBits[p] &= keep; // the line is at a fixed point up to p
+      prev = current;
+    }
+  }
+  return changed;
+}
+
+// Lines along y or z: the nx lines of one outer coordinate v advance together, a contiguous
+// row of x per step instead of a cache line per voxel. Each line still gets its forward then
+// its backward sweep, and a sweep only touches its own line: the same result.
+bool Sizing::SweepPlane(const OfferView& view, int axis, int v)
 {
   const GridGeometry& g = Grid.Geometry;
   const int nx = g.Dims[0], n = g.Dims[axis];
-  const int inner = axis == 0 ? 1 : 0, outer = axis == 2 ? 1 : 2;
-  const std::size_t strides[3] = { 1, std::size_t(nx), std::size_t(nx) * g.Dims[1] };
-  const std::size_t stride = strides[axis];
+  const std::size_t stride = axis == 1 ? std::size_t(nx) : std::size_t(nx) * g.Dims[1];
   const std::int32_t* material = Grid.Material.data();
   std::uint8_t* changedBits = this->Changed;
   const std::uint8_t bit = std::uint8_t(1 << axis), keep = std::uint8_t(~bit);
+  std::vector<std::uint8_t> dirty(nx), prev(nx);
+  bool any = false;
+  for (int i = 0; i < nx; ++i)
+  {
+    dirty[i] = Dirty[axis][i + std::size_t(nx) * v].exchange(0, std::memory_order_relaxed);
+    any = any || dirty[i];
+  }
+  if (!any)
+  {
+    return false;
+  }
+  bool changed = false;
+  int c[3];
+  c[axis == 2 ? 1 : 2] = v;
+  const auto row = [&](int t) { return axis == 1 ? g.Index(0, t, v) : g.Index(0, v, t); };
+  // One step t of the sweep (forward: from t - 1, else from t + 1) for the dirty lines.
+  const auto step = [&](int t, bool forward)
+  {
+    c[axis] = t;
+    const std::size_t start = row(t);
+    for (int i = 0; i < nx; ++i)
+    {
+      const std::size_t p = start + i;
+      bool current = dirty[i] && (changedBits[p] & bit) != 0;
+      c[0] = i;
+      if ((prev[i] || current) && material[p] != Outside &&
+          view.Offer(p, c, forward ? p - stride : p + stride, axis))
+      {
+        changed = current = true;
+        changedBits[p] |= forward ? bit : std::uint8_t(0);
+      }
+      if (!forward)
+      {
+        changedBits[p] &= dirty[i] ? keep : std::uint8_t(0xFF);
+      }
+      prev[i] = current;
+    }
+  };
+  for (int i = 0; i < nx; ++i)
+  {
+    prev[i] = dirty[i] && (changedBits[row(0) + i] & bit) != 0;
+  }
+  for (int t = 1; t < n; ++t)
+  {
+    step(t, true);
+  }
+  const std::size_t last = row(n - 1);
+  for (int i = 0; i < nx; ++i)
+  {
+    prev[i] = dirty[i] && (changedBits[last + i] & bit) != 0;
+    changedBits[last + i] &= dirty[i] ? keep : std::uint8_t(0xFF);
+  }
+  for (int t = n - 2; t >= 0; --t)
+  {
+    step(t, false);
+  }
+  return changed;
+}
+
+bool Sizing::Sweep(int axis, int threads, StopFlag& stop)
+{
+  const GridGeometry& g = Grid.Geometry;
+  const int outer = axis == 2 ? 1 : 2;
   // Few dirty lines (the last rounds): one thread, no fork and barrier per sweep.
   std::size_t dirtyLines = 0;
   for (const auto& flag : Dirty[axis])
@@ -499,126 +697,83 @@ bool Sizing::Sweep(int axis, int threads)
     dirtyLines += flag.load(std::memory_order_relaxed);
   }
   const int team = dirtyLines < 64 ? 1 : threads;
+  // Chunks of one outer coordinate, handed out dynamically: the dirty lines gather in a few
+  // slabs. The lines of a chunk are disjoint from every other chunk's.
+  return ParallelReduce<int>(
+           0,
+           g.Dims[outer],
+           1,
+           team,
+           &stop,
+           0,
+           [&](std::int64_t v, std::int64_t)
+           {
+             const OfferView view(*this);
+             return int(
+               axis == 0 ? this->SweepRowsX(view, int(v)) : this->SweepPlane(view, axis, int(v)));
+           },
+           [](int a, int b) { return a | b; }) != 0;
+}
+
+/// The seeds of the row (j, k): the site of each domain voxel is the voxel of its nearest
+/// face that has p's material, else the other one. The row's first sweep along x follows at
+/// once (while the row is in cache): that sweep only reads and writes its own line, and in the
+/// first round every voxel counts as changed, so every offer is made, as in Sizing::Sweep.
+/// Returns whether that sweep changed h.
+bool SeedRow(Sizing& sizing,
+  const FaceIndexer& faces,
+  const std::vector<std::uint32_t>& feature,
+  const MedialAxisDensityResult& result,
+  int j,
+  int k)
+{
+  const LabelGrid& grid = sizing.Grid;
+  const GridGeometry& g = grid.Geometry;
+  const int nx = g.Dims[0];
+  const std::size_t start = g.Index(0, j, k);
+  for (int i = 0; i < nx; ++i)
+  {
+    const std::size_t p = start + i;
+    if (grid.Material[p] == Outside)
+    {
+      continue;
+    }
+    // The two voxels of the nearest face: take the one of p's material, else the other.
+    int twice[3], lo[3], hi[3];
+    faces.Decode(feature[p], twice[0], twice[1], twice[2]);
+    for (int a = 0; a < 3; ++a)
+    {
+      lo[a] = twice[a] / 2;
+      hi[a] = (twice[a] + 1) / 2;
+    }
+    const int* side = hi;
+    std::size_t y = g.Index(hi[0], hi[1], hi[2]);
+    if (grid.Material[y] != grid.Material[p] || result.LocalFeatureSize[y] == 0)
+    {
+      const std::size_t other = g.Index(lo[0], lo[1], lo[2]);
+      side = result.LocalFeatureSize[other] > 0 ? lo : hi;
+      y = result.LocalFeatureSize[other] > 0 ? other : y;
+    }
+    sizing.SetSite(p, side[0], side[1], side[2], result.LocalFeatureSize[y]);
+    sizing.H[p] = sizing.Candidate(i, j, k, p);
+  }
+  // The change bits do not exist yet: every one would be set here anyway.
+  const OfferView view(sizing);
   bool changed = false;
-  if (axis == 0)
+  int c[3] = { 0, j, k };
+  for (int t = 1; t < nx; ++t)
   {
-    // The lines are contiguous rows. Dynamic: the dirty lines gather in a few slabs.
-#pragma omp parallel num_threads(team) reduction(|| : changed)
-    {
-      const OfferView view(*this);
-#pragma omp for schedule(dynamic, 1)
-      for (int v = 0; v < g.Dims[outer]; ++v)
-        for (int u = 0; u < g.Dims[inner]; ++u)
-        {
-          int c[3] = { 0, u, v };
-          if (Dirty[0][Line(0, c)].exchange(0, std::memory_order_relaxed) == 0)
-          {
-            continue;
-          }
-          const std::size_t start = g.Index(0, u, v);
-          // prev: the voxel before p changed (since the last sweep of the line, or just now).
-          bool prev = (changedBits[start] & bit) != 0;
-          for (int t = 1; t < n; ++t)
-          {
-            const std::size_t p = start + t;
-            bool current = (changedBits[p] & bit) != 0;
-            c[0] = t;
-            if ((prev || current) && material[p] != Outside && view.Offer(p, c, p - 1, 0))
-            {
-              changed = current = true;
-              changedBits[p] |= bit;
-            }
-            prev = current;
-          }
-          prev = (changedBits[start + n - 1] & bit) != 0;
-          changedBits[start + n - 1] &= keep;
-          for (int t = n - 2; t >= 0; --t)
-          {
-            const std::size_t p = start + t;
-            bool current = (changedBits[p] & bit) != 0;
-            c[0] = t;
-            if ((prev || current) && material[p] != Outside && view.Offer(p, c, p + 1, 0))
-            {
-              changed = current = true;
-            }
-            changedBits[p] &= keep; // the line is at a fixed point up to p
-            prev = current;
-          }
-        }
-    }
-    return changed;
+    const std::size_t p = start + t;
+    c[0] = t;
+    changed = (grid.Material[p] != Outside && view.Offer<false>(p, c, p - 1, 0)) || changed;
   }
-  // Lines along y or z: the nx lines of one outer coordinate advance together, a contiguous
-  // row of x per step instead of a cache line per voxel. Each line still gets its forward
-  // then its backward sweep, and a sweep only touches its own line: the same result.
-#pragma omp parallel num_threads(team) reduction(|| : changed)
+  for (int t = nx - 2; t >= 0; --t)
   {
-    std::vector<std::uint8_t> dirty(nx), prev(nx);
-    const OfferView view(*this);
-#pragma omp for schedule(dynamic, 1)
-    for (int v = 0; v < g.Dims[outer]; ++v)
-    {
-      bool any = false;
-      for (int i = 0; i < nx; ++i)
-      {
-        dirty[i] = Dirty[axis][i + std::size_t(nx) * v].exchange(0, std::memory_order_relaxed);
-        any = any || dirty[i];
-      }
-      if (!any)
-      {
-        continue;
-      }
-      int c[3];
-      c[outer] = v;
-      const auto row = [&](int t) { return axis == 1 ? g.Index(0, t, v) : g.Index(0, v, t); };
-      for (int i = 0; i < nx; ++i)
-      {
-        prev[i] = dirty[i] && (changedBits[row(0) + i] & bit) != 0;
-      }
-      for (int t = 1; t < n; ++t)
-      {
-        c[axis] = t;
-        const std::size_t start = row(t);
-        for (int i = 0; i < nx; ++i)
-        {
-          const std::size_t p = start + i;
-          bool current = dirty[i] && (changedBits[p] & bit) != 0;
-          c[0] = i;
-          if ((prev[i] || current) && material[p] != Outside && view.Offer(p, c, p - stride, axis))
-          {
-            changed = current = true;
-            changedBits[p] |= bit;
-          }
-          prev[i] = current;
-        }
-      }
-      {
-        const std::size_t start = row(n - 1);
-        for (int i = 0; i < nx; ++i)
-        {
-          prev[i] = dirty[i] && (changedBits[start + i] & bit) != 0;
-          changedBits[start + i] &= dirty[i] ? keep : std::uint8_t(0xFF);
-        }
-      }
-      for (int t = n - 2; t >= 0; --t)
-      {
-        c[axis] = t;
-        const std::size_t start = row(t);
-        for (int i = 0; i < nx; ++i)
-        {
-          const std::size_t p = start + i;
-          bool current = dirty[i] && (changedBits[p] & bit) != 0;
-          c[0] = i;
-          if ((prev[i] || current) && material[p] != Outside && view.Offer(p, c, p + stride, axis))
-          {
-            changed = current = true;
-          }
-          changedBits[p] &= dirty[i] ? keep : std::uint8_t(0xFF);
-          prev[i] = current;
-        }
-      }
-    }
+    const std::size_t p = start + t;
+    c[0] = t;
+    changed = (grid.Material[p] != Outside && view.Offer<false>(p, c, p + 1, 0)) || changed;
   }
+  sizing.Dirty[0][sizing.Line(0, c)].store(0, std::memory_order_relaxed);
   return changed;
 }
 } // namespace
@@ -627,9 +782,11 @@ bool Sizing::Sweep(int axis, int threads)
 // Start from the nearest boundary face's voxel, then propagate sites along the grid lines
 // until nothing changes: then h(p) <= h(q) + K |p - q| for all 6-neighbours (K-Lipschitz).
 // feature (the nearest face of each voxel) is used up: the sites overwrite it, then it is freed.
+// Returns the number of rounds (incomplete when stopped: the caller checks the flag).
 int MedialAxisDensity::SizingField(const LabelGrid& grid,
   std::vector<std::uint32_t>& feature,
   DistanceWorkspace& workspace,
+  StopFlag& stop,
   MedialAxisDensityResult& result) const
 {
   const GridGeometry& g = grid.Geometry;
@@ -638,100 +795,64 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
   // The sites are written over the features, in place: the seed of p reads only feature[p].
   Sizing sizing(grid, this->Parameters.Gradation, result.Size, feature, workspace);
   const FaceIndexer faces(g);
-  const int nx = g.Dims[0];
-  // The seeds, each row of x followed at once by the first sweep of its line along x (while
-  // the row is in cache): that sweep only reads and writes its own line, and in the first
-  // round every voxel counts as changed, so every offer is made, as in Sizing::Sweep.
-  bool firstSweepChanged = false;
-#pragma omp parallel num_threads(threads) reduction(|| : firstSweepChanged)
-  {
-    const OfferView view(sizing);
-#pragma omp for schedule(dynamic)
-    for (int k = 0; k < g.Dims[2]; ++k)
-      for (int j = 0; j < g.Dims[1]; ++j)
-      {
-        const std::size_t start = g.Index(0, j, k);
-        for (int i = 0; i < nx; ++i)
-        {
-          const std::size_t p = start + i;
-          if (grid.Material[p] == Outside)
-          {
-            continue;
-          }
-          // The two voxels of the nearest face: take the one of p's material, else the other.
-          int twice[3], lo[3], hi[3];
-          faces.Decode(feature[p], twice[0], twice[1], twice[2]);
-          for (int a = 0; a < 3; ++a)
-          {
-            lo[a] = twice[a] / 2;
-            hi[a] = (twice[a] + 1) / 2;
-          }
-          const int* side = hi;
-          std::size_t y = g.Index(hi[0], hi[1], hi[2]);
-          if (grid.Material[y] != grid.Material[p] || result.LocalFeatureSize[y] == 0)
-          {
-            const std::size_t other = g.Index(lo[0], lo[1], lo[2]);
-            side = result.LocalFeatureSize[other] > 0 ? lo : hi;
-            y = result.LocalFeatureSize[other] > 0 ? other : y;
-          }
-          sizing.SetSite(p, side[0], side[1], side[2], result.LocalFeatureSize[y]);
-          sizing.H[p] = sizing.Candidate(i, j, k, p);
-        }
-        // The change bits do not exist yet: every one would be set here anyway.
-        int c[3] = { 0, j, k };
-        for (int t = 1; t < nx; ++t)
-        {
-          const std::size_t p = start + t;
-          c[0] = t;
-          if (grid.Material[p] != Outside && view.Offer<false>(p, c, p - 1, 0))
-          {
-            firstSweepChanged = true;
-          }
-        }
-        for (int t = nx - 2; t >= 0; --t)
-        {
-          const std::size_t p = start + t;
-          c[0] = t;
-          if (grid.Material[p] != Outside && view.Offer<false>(p, c, p + 1, 0))
-          {
-            firstSweepChanged = true;
-          }
-        }
-        sizing.Dirty[0][sizing.Line(0, c)].store(0, std::memory_order_relaxed);
-      }
-  }
+  const bool firstSweepChanged = ParallelReduce<int>(
+                                   0,
+                                   g.Dims[2],
+                                   1,
+                                   threads,
+                                   &stop,
+                                   0,
+                                   [&](std::int64_t k, std::int64_t)
+                                   {
+                                     int changed = 0;
+                                     for (int j = 0; j < g.Dims[1]; ++j)
+                                     {
+                                       changed |=
+                                         SeedRow(sizing, faces, feature, result, j, int(k));
+                                     }
+                                     return changed;
+                                   },
+                                   [](int a, int b) { return a | b; }) != 0;
   // After the first sweep along x: every voxel changed for y and z, none for x (its lines
   // are at a fixed point).
   std::vector<std::uint8_t> changedBits;
   AssignLarge(changedBits, n, std::uint8_t(6), threads);
   sizing.Changed = changedBits.data();
   int rounds = 0;
-  for (bool changed = true; changed && rounds < MaximumSizingRounds; ++rounds)
+  for (bool changed = true; changed && rounds < MaximumSizingRounds && !stop.Requested(); ++rounds)
   {
     changed = rounds == 0 && firstSweepChanged;
     for (int axis = rounds == 0 ? 1 : 0; axis < 3; ++axis)
     {
-      changed = sizing.Sweep(axis, threads) || changed;
+      changed = sizing.Sweep(axis, threads, stop) || changed;
     }
   }
   std::vector<std::uint8_t>().swap(changedBits);
   std::vector<std::uint32_t>().swap(feature); // the sites
+  this->ClampSizes(grid, result);
+  // The weights are dead: their storage becomes the density (no fresh pages for it).
+  result.Density = std::move(workspace.G);
+  return rounds;
+}
+
+// h within [MinimumSize, MaximumSize] (automatic: the largest spacing, no upper clamp) on the
+// domain, 0 outside.
+void MedialAxisDensity::ClampSizes(const LabelGrid& grid, MedialAxisDensityResult& result) const
+{
+  const GridGeometry& g = grid.Geometry;
   const MedialAxisDensityParameters& p = this->Parameters;
   const double maxSpacing = *std::max_element(g.Spacing.begin(), g.Spacing.end());
   result.MaximumSize = p.MaximumSize > 0 ? p.MaximumSize : std::numeric_limits<double>::infinity();
   result.MinimumSize = p.MinimumSize > 0 ? p.MinimumSize : std::min(maxSpacing, result.MaximumSize);
-  const std::int64_t count = static_cast<std::int64_t>(n);
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (std::int64_t q = 0; q < count; ++q)
-  {
-    result.Size[q] = grid.Material[q] == Outside
-                       ? 0.0f
-                       : static_cast<float>(std::clamp<double>(
-                           result.Size[q], result.MinimumSize, result.MaximumSize));
-  }
-  // The weights are dead: their storage becomes the density (no fresh pages for it).
-  result.Density = std::move(workspace.G);
-  return rounds;
+  ForEachVoxel(g.NumberOfVoxels(),
+    ResolveThreads(p.NumberOfThreads),
+    [&](std::size_t q)
+    {
+      result.Size[q] = grid.Material[q] == Outside
+                         ? 0.0f
+                         : static_cast<float>(std::clamp<double>(
+                             result.Size[q], result.MinimumSize, result.MaximumSize));
+    });
 }
 
 // rho = c (h / v)^-5 u, with v the cube root of the voxel volume and c such that the sum over
@@ -766,18 +887,19 @@ std::string MedialAxisDensity::Normalise(const LabelGrid& grid,
   const double scale = std::pow(this->Parameters.NumberOfVertices / sites, 5.0 / 3.0);
   const std::int64_t n = static_cast<std::int64_t>(g.NumberOfVoxels());
   ResizeLarge(result.Density, std::size_t(n), threads); // every value is written below
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (std::int64_t p = 0; p < n; ++p)
-  {
-    float rho = 0.0f;
-    if (grid.Material[p] != Outside)
+  ForEachVoxel(std::size_t(n),
+    threads,
+    [&](std::size_t p)
     {
-      const double h = result.Size[p] / voxel;
-      const double u = painted ? userDensity[p] : 1.0;
-      rho = static_cast<float>(scale * u / (h * h * h * h * h));
-    }
-    result.Density[p] = rho;
-  }
+      float rho = 0.0f;
+      if (grid.Material[p] != Outside)
+      {
+        const double h = result.Size[p] / voxel;
+        const double u = painted ? userDensity[p] : 1.0;
+        rho = static_cast<float>(scale * u / (h * h * h * h * h));
+      }
+      result.Density[p] = rho;
+    });
   return {};
 }
 } // namespace voxeltet

@@ -11,7 +11,10 @@
 
 namespace voxeltet
 {
+class StopFlag;      // Common/Parallel.h
+class ProgressRange; // Common/Parallel.h
 struct DistanceWorkspace;
+struct DistanceField;
 
 struct MedialAxisDensityParameters
 {
@@ -63,13 +66,30 @@ public:
 
 private:
   std::string Validate(const LabelGrid& grid, const std::vector<float>& userDensity) const;
+  MedialAxisDensityResult RunInFinestUnits(const LabelGrid& grid,
+    const std::vector<float>& userDensity,
+    double finest,
+    Progress& progress) const;
+  MedialAxisDensityResult RunAtUnitSpacing(const LabelGrid& grid,
+    const std::vector<float>& userDensity,
+    Progress& progress) const;
+  bool MedialAxisAndFeatureSize(const LabelGrid& grid,
+    const ProgressRange& range,
+    StopFlag& stop,
+    DistanceField& distance,
+    DistanceWorkspace& workspace,
+    MedialAxisDensityResult& result) const;
   void LocalFeatureSize(const LabelGrid& grid,
     DistanceWorkspace& workspace,
+    StopFlag& stop,
     MedialAxisDensityResult& result) const;
   int SizingField(const LabelGrid& grid,
     std::vector<std::uint32_t>& feature,
     DistanceWorkspace& workspace,
+    StopFlag& stop,
     MedialAxisDensityResult& result) const;
+  void UniformSize(const LabelGrid& grid, MedialAxisDensityResult& result) const;
+  void ClampSizes(const LabelGrid& grid, MedialAxisDensityResult& result) const;
   std::string Normalise(const LabelGrid& grid,
     const std::vector<float>& userDensity,
     MedialAxisDensityResult& result) const;

@@ -1,10 +1,8 @@
 #include "Dual/DiscreteDual.h"
 
-#include <algorithm>
+#include "Common/Parallel.h"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
+#include <algorithm>
 
 namespace voxeltet
 {
@@ -109,21 +107,21 @@ void ScanSlice(const GridGeometry& geo,
 
 DiscreteDual FindDiscreteDual(const GridGeometry& geometry,
   const std::vector<std::int32_t>& clusterId,
-  int numberOfThreads)
+  int numberOfThreads,
+  StopFlag* stop)
 {
   const int slices = geometry.Dims[2] + 1;
   std::vector<std::vector<std::array<int, 4>>> found(slices);
   std::vector<std::size_t> ambiguous(slices, 0);
-#ifdef _OPENMP
-  const int threads = numberOfThreads > 0 ? numberOfThreads : omp_get_max_threads();
   // Small grids run serially: waking a thread team costs more than the scan.
   const bool parallel = geometry.NumberOfVoxels() > (1u << 18);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (parallel)
-#endif
-  for (int k = 0; k < slices; ++k)
-  {
-    ScanSlice(geometry, clusterId, k, found[k], ambiguous[k]);
-  }
+  ParallelFor(0,
+    slices,
+    1,
+    parallel ? ResolveThreads(numberOfThreads) : 1,
+    stop,
+    [&](std::int64_t k, std::int64_t, int)
+    { ScanSlice(geometry, clusterId, int(k), found[k], ambiguous[k]); });
   DiscreteDual dual;
   for (int k = 0; k < slices; ++k)
   {

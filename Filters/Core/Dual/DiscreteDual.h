@@ -3,6 +3,7 @@
 #pragma once
 
 #include "Common/LabelGrid.h"
+#include "Common/Parallel.h"
 #include "Common/TetMesh.h"
 
 #include <array>
@@ -23,10 +24,12 @@ struct DiscreteDual
 };
 
 /// Scans the (n+1)^3 grid vertices; a vertex's clusters are those of its up to 8 voxels
-/// (background ignored). OpenMP over slices, deterministic.
+/// (background ignored). In parallel over slices (threads: as ResolveThreads), deterministic.
+/// stop (optional): polled before each slice; once set the result is incomplete.
 DiscreteDual FindDiscreteDual(const GridGeometry& geometry,
   const std::vector<std::int32_t>& clusterId,
-  int numberOfThreads);
+  int numberOfThreads,
+  StopFlag* stop = nullptr);
 
 /// Number of tets whose vertex set is a quadruple of the dual (equivalently, of quadruples that
 /// are a tet: both are sets). Vertex i of the mesh is cluster i.

@@ -1,5 +1,6 @@
 #include "Dual/DualTetrahedralizer.h"
 
+#include "Common/Parallel.h"
 #include "Common/TetQuality.h"
 #include "Dual/CellComplex.h"
 #include "Dual/DiscreteDual.h"
@@ -187,6 +188,38 @@ std::string LabelList(const LabelGrid& grid, const std::vector<std::int32_t>& ma
   return out.str();
 }
 
+// Step 3, the manifold repair (every material boundary a closed 2-manifold, every site a
+// vertex), then the peeling of flat boundary tets; the counts and warnings go to st.
+dual::RepairOutcome RepairBoundaries(dual::CellComplex& complex,
+  const dual::CellCoverage& coverage,
+  const ClusterSummary& clusters,
+  const DualParameters& parameters,
+  std::vector<std::int32_t>& labels,
+  Progress& progress,
+  DualStatistics& st,
+  std::ostringstream& warnings)
+{
+  dual::RepairCounts counts;
+  dual::ManifoldRepair repair(
+    complex, coverage, clusters.Material, clusters.Voxels, parameters.MaximumRepairVisits, labels);
+  const dual::RepairOutcome outcome = repair.Run(progress, 0.5, 0.8, counts);
+  if (outcome == dual::RepairOutcome::Done && parameters.BoundarySliverAngle > 0)
+  {
+    st.PeeledSlivers = repair.PeelBoundarySlivers(parameters.BoundarySliverAngle);
+  }
+  if (outcome != dual::RepairOutcome::Done)
+  {
+    return outcome;
+  }
+  CopyCounts(counts, st);
+  if (counts.FallbackRepairs > 0)
+  {
+    warnings << counts.FallbackRepairs << " pinched vertices needed the fallback repair ("
+             << counts.SettledStars << " stars settled at their least voxel cost, "
+             << counts.ClearedStars << " cleared to the background); ";
+  }
+  return outcome;
+}
 } // namespace
 
 DualTetrahedralizer::DualTetrahedralizer(const DualParameters& parameters)
@@ -275,6 +308,7 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   std::ostringstream warnings;
   DualStatistics& st = result.Statistics;
   auto clock = std::chrono::steady_clock::now();
+  StopFlag stop(&progress); // polled by the workers of the label vote and the measures
 
   // 1. Sites as distinct points, then their Delaunay triangulation (exact predicates).
   progress.Report(0.0, "Triangulating the sites");
@@ -290,30 +324,25 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
     return fail(StopReason::Error, error);
   }
   st.TriangulationSeconds = Lap(clock);
-  if (progress.ShouldStop())
+  if (stop.Poll())
   {
     return fail(StopReason::Aborted, "aborted");
   }
 
   // 2. Label vote: each cell takes the dominant label of the voxel centres it covers.
   progress.Report(0.2, "Labelling the tetrahedra");
-  const dual::CellCoverage coverage = dual::CoverVoxels(complex, grid, Parameters.NumberOfThreads);
-  std::vector<std::int32_t> labels = VoteLabels(complex, coverage, st);
-  st.LabellingSeconds = Lap(clock);
-  if (progress.ShouldStop())
+  const dual::CellCoverage coverage =
+    dual::CoverVoxels(complex, grid, Parameters.NumberOfThreads, &stop);
+  if (stop.Requested() || stop.Poll())
   {
     return fail(StopReason::Aborted, "aborted");
   }
+  std::vector<std::int32_t> labels = VoteLabels(complex, coverage, st);
+  st.LabellingSeconds = Lap(clock);
 
   // 3. Manifold repair: every material boundary a closed 2-manifold, every site a vertex.
-  dual::RepairCounts counts;
-  dual::ManifoldRepair repair(
-    complex, coverage, clusters.Material, clusters.Voxels, Parameters.MaximumRepairVisits, labels);
-  const dual::RepairOutcome outcome = repair.Run(progress, 0.5, 0.8, counts);
-  if (outcome == dual::RepairOutcome::Done && Parameters.BoundarySliverAngle > 0)
-  {
-    st.PeeledSlivers = repair.PeelBoundarySlivers(Parameters.BoundarySliverAngle);
-  }
+  const dual::RepairOutcome outcome =
+    RepairBoundaries(complex, coverage, clusters, Parameters, labels, progress, st, warnings);
   st.RepairSeconds = Lap(clock);
   if (outcome == dual::RepairOutcome::Aborted)
   {
@@ -322,13 +351,6 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   if (outcome == dual::RepairOutcome::Failed)
   {
     return fail(StopReason::Error, "the manifold repair left a pinched vertex (a bug)");
-  }
-  CopyCounts(counts, st);
-  if (counts.FallbackRepairs > 0)
-  {
-    warnings << counts.FallbackRepairs << " pinched vertices needed the fallback repair ("
-             << counts.SettledStars << " stars settled at their least voxel cost, "
-             << counts.ClearedStars << " cleared to the background); ";
   }
 
   // 4. The mesh, then the figures: voxel agreement, volumes, agreement with the discrete dual.
@@ -339,11 +361,15 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
     result.SiteOfVertex.end(),
     result.VertexClasses.begin(),
     [&sites](int s) { return sites[s].Class; });
-  MeasureVoxels(grid, result);
+  MeasureVoxels(grid, result, &stop);
   Warn(grid, clusters.Material, result, warnings);
-  if (Parameters.ComputeDualAgreement)
+  if (Parameters.ComputeDualAgreement && !stop.Requested())
   {
-    MeasureDual(grid, clusterId, result);
+    MeasureDual(grid, clusterId, result, &stop);
+  }
+  if (stop.Requested())
+  {
+    return fail(StopReason::Aborted, "aborted");
   }
   st.MeasureSeconds = Lap(clock);
   result.Message = warnings.str();
@@ -352,10 +378,12 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   return result;
 }
 
-void DualTetrahedralizer::MeasureVoxels(const LabelGrid& grid, DualResult& result) const
+void DualTetrahedralizer::MeasureVoxels(const LabelGrid& grid,
+  DualResult& result,
+  StopFlag* stop) const
 {
   DualStatistics& st = result.Statistics;
-  st.Agreement = MeasureLabelAgreement(grid, result.Mesh, Parameters.NumberOfThreads);
+  st.Agreement = MeasureLabelAgreement(grid, result.Mesh, Parameters.NumberOfThreads, stop);
   const MeshLabelAgreement& a = st.Agreement;
   st.DomainVoxels = a.ForegroundVoxels;
   st.MisplacedVoxels = a.MisclassifiedVoxels + a.BackgroundVoxelsInTets;
@@ -442,11 +470,12 @@ void DualTetrahedralizer::Warn(const LabelGrid& grid,
 
 void DualTetrahedralizer::MeasureDual(const LabelGrid& grid,
   const std::vector<std::int32_t>& clusterId,
-  DualResult& result) const
+  DualResult& result,
+  StopFlag* stop) const
 {
   DualStatistics& st = result.Statistics;
   const dual::DiscreteDual d =
-    dual::FindDiscreteDual(grid.Geometry, clusterId, Parameters.NumberOfThreads);
+    dual::FindDiscreteDual(grid.Geometry, clusterId, Parameters.NumberOfThreads, stop);
   st.DualQuadruples = d.Quadruples.size();
   st.AmbiguousGridVertices = d.AmbiguousGridVertices;
   if (st.DroppedSites == 0)

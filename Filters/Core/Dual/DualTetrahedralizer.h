@@ -17,6 +17,7 @@
 
 namespace voxeltet
 {
+class StopFlag; // Common/Parallel.h
 namespace dual
 {
 struct CellCoverage;
@@ -106,14 +107,15 @@ private:
     const std::vector<std::int32_t>& clusterId,
     const std::vector<ClusterSite>& sites,
     std::string& error) const;
-  void MeasureVoxels(const LabelGrid& grid, DualResult& result) const;
+  void MeasureVoxels(const LabelGrid& grid, DualResult& result, StopFlag* stop) const;
   void Warn(const LabelGrid& grid,
     const std::vector<std::int32_t>& siteMaterial,
     DualResult& result,
     std::ostringstream& warnings) const;
   void MeasureDual(const LabelGrid& grid,
     const std::vector<std::int32_t>& clusterId,
-    DualResult& result) const;
+    DualResult& result,
+    StopFlag* stop) const;
 
   DualParameters Parameters;
 };

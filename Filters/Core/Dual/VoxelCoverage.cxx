@@ -1,15 +1,12 @@
 #include "Dual/VoxelCoverage.h"
 
 #include "Common/Misclassification.h"
+#include "Common/Parallel.h"
 #include "Common/TetMesh.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace voxeltet
 {
@@ -47,52 +44,66 @@ std::int32_t VoxelLabelAt(const LabelGrid& grid, const Vec3& g)
   return grid.Material[geo.Index(ijk[0], ijk[1], ijk[2])];
 }
 
-} // namespace
-
-CellCoverage CoverVoxels(const CellComplex& complex, const LabelGrid& grid, int numberOfThreads)
+// The histogram and the centroid label of one finite cell; rows: the caller's scratch.
+void CoverCell(const TetRasterizer& raster,
+  const CellComplex& complex,
+  const LabelGrid& grid,
+  int c,
+  std::vector<VoxelRow>& rows,
+  CellCoverage& coverage)
 {
-  const TetRasterizer raster(grid.Geometry, complex.Points);
   const std::vector<Vec3>& g = raster.GridPoints();
   const GridGeometry& geo = grid.Geometry;
+  rows.clear();
+  raster.AppendRows(complex.Cells[c], rows);
+  for (const VoxelRow& r : rows)
+  {
+    const std::size_t row = geo.Index(0, r.J, r.K);
+    for (int i = r.I0; i <= r.I1; ++i)
+    {
+      AddCount(coverage.Histograms[c], grid.Material[row + i]);
+    }
+  }
+  Vec3 centroid{ 0, 0, 0 };
+  for (int v : complex.Cells[c])
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      centroid[a] += 0.25 * g[v][a];
+    }
+  }
+  coverage.CentroidLabel[c] = VoxelLabelAt(grid, centroid);
+}
+} // namespace
+
+CellCoverage CoverVoxels(const CellComplex& complex,
+  const LabelGrid& grid,
+  int numberOfThreads,
+  StopFlag* stop)
+{
+  const TetRasterizer raster(grid.Geometry, complex.Points);
   const int nc = complex.NumberOfCells();
   CellCoverage coverage;
   coverage.Histograms.resize(nc);
   coverage.CentroidLabel.assign(nc, Outside);
-#ifdef _OPENMP
-  const int threads = numberOfThreads > 0 ? numberOfThreads : omp_get_max_threads();
   // Small meshes run serially: waking a thread team costs more than the rasterisation.
-  const bool parallel = nc > 16384;
-#endif
-  std::vector<VoxelRow> rows;
-#ifdef _OPENMP
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads) if (parallel) private(rows)
-#endif
-  for (int c = 0; c < nc; ++c)
-  {
-    if (complex.IsInfinite(c))
+  const int threads = nc > 16384 ? ResolveThreads(numberOfThreads) : 1;
+  std::vector<std::vector<VoxelRow>> rows(threads); // per thread
+  ParallelFor(0,
+    nc,
+    256,
+    threads,
+    stop,
+    [&](std::int64_t lo, std::int64_t hi, int thread)
     {
-      continue;
-    }
-    rows.clear();
-    raster.AppendRows(complex.Cells[c], rows);
-    for (const VoxelRow& r : rows)
-    {
-      const std::size_t row = geo.Index(0, r.J, r.K);
-      for (int i = r.I0; i <= r.I1; ++i)
+      for (int c = int(lo); c < int(hi); ++c)
       {
-        AddCount(coverage.Histograms[c], grid.Material[row + i]);
+        if (!complex.IsInfinite(c))
+        {
+          CoverCell(raster, complex, grid, c, rows[thread], coverage);
+        }
       }
-    }
-    Vec3 centroid{ 0, 0, 0 };
-    for (int v : complex.Cells[c])
-    {
-      for (int a = 0; a < 3; ++a)
-      {
-        centroid[a] += 0.25 * g[v][a];
-      }
-    }
-    coverage.CentroidLabel[c] = VoxelLabelAt(grid, centroid);
-  }
+    });
   return coverage;
 }
 

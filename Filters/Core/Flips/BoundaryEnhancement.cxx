@@ -1,5 +1,6 @@
 #include "Flips/BoundaryEnhancement.h"
 
+#include "Common/Parallel.h"
 #include "Common/TetQuality.h"
 
 #include <algorithm>
@@ -13,7 +14,8 @@ BoundaryEnhancement::BoundaryEnhancement(TetTopology& topo,
   std::vector<double>& quality,
   const FlipContext& context,
   const LabelGrid& labels,
-  int threads)
+  int threads,
+  Progress* progress)
   : Topo(topo)
   , Quality(quality)
   , Context(context)
@@ -24,14 +26,22 @@ BoundaryEnhancement::BoundaryEnhancement(TetTopology& topo,
   // then kept per slot as the changes replace tets.
   const int n = this->Topo.NumberOfSlots();
   this->Wrong.assign(n, 0);
-#pragma omp parallel for schedule(dynamic, 512) num_threads(std::max(1, threads)) if (threads > 1)
-  for (int t = 0; t < n; ++t)
-  {
-    if (this->Topo.Alive(t))
+  StopFlag stop(progress);
+  this->Stopped = !ParallelFor(0,
+    n,
+    512,
+    ResolveThreads(threads),
+    &stop,
+    [&](std::int64_t lo, std::int64_t hi, int)
     {
-      this->Wrong[t] = Misassigned(this->CoverOf(this->Topo.Tet(t)), this->Topo.Material(t));
-    }
-  }
+      for (int t = int(lo); t < int(hi); ++t)
+      {
+        if (this->Topo.Alive(t))
+        {
+          this->Wrong[t] = Misassigned(this->CoverOf(this->Topo.Tet(t)), this->Topo.Material(t));
+        }
+      }
+    });
 }
 
 namespace
@@ -349,6 +359,10 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
 
 std::size_t BoundaryEnhancement::Run(double qualityFloor, Progress* progress)
 {
+  if (this->Stopped)
+  {
+    return 0; // stopped during the first count
+  }
   std::priority_queue<std::pair<int, int>> queue; // (misassigned voxels, -slot): worst first
   for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
   {

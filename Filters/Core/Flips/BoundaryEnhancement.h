@@ -28,12 +28,15 @@ bool CoversVoxelOf(const LabelGrid& labels,
 class BoundaryEnhancement
 {
 public:
-  /// threads: for the first count of every tet's voxels (the result does not depend on it).
+  /// threads: for the first count of every tet's voxels (as ResolveThreads; the result does
+  /// not depend on it). progress (optional): its workers stop when it asks to (then Aborted()
+  /// is true and Run does nothing).
   BoundaryEnhancement(TetTopology& topo,
     std::vector<double>& quality,
     const FlipContext& context,
     const LabelGrid& labels,
-    int threads = 1);
+    int threads = 1,
+    Progress* progress = nullptr);
 
   /// Voxels covered by a tet of another material (background voxels included), summed.
   std::size_t MisassignedVoxels() const;
