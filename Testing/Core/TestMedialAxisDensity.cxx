@@ -489,9 +489,12 @@ TEST(MedialAxisDensity, WorkersSeeTheStopWithinAStep)
   EXPECT_TRUE(r.Density.empty());
   ASSERT_EQ(first.Phases.size(), 1u);
   EXPECT_EQ(first.Phases[0], "Distance transform");
+  // With one thread every poll is the calling thread's: the asks of a run are the same in every
+  // run, and a stop at any of them (the first, the middle, the last) gives Aborted.
+  p.NumberOfThreads = 1;
   StopAt never(1 << 30);
   ASSERT_EQ(MedialAxisDensity(p).Run(grid, {}, never).Reason, StopReason::Converged);
-  // The polls of a whole run, each one a place where a stop is honoured.
+  ASSERT_GT(never.Asked, 10); // polled within the steps, not only between them
   for (int asks : { 2, never.Asked / 2, never.Asked })
   {
     StopAt later(asks);
