@@ -2,6 +2,8 @@
 // No VTK type here; Filters/Adapters converts vtkImageData into this once.
 #pragma once
 
+#include "Common/Vec3.h"
+
 #include <algorithm>
 #include <array>
 #include <cstddef>
@@ -10,8 +12,6 @@
 
 namespace voxeltet
 {
-using Vec3 = std::array<double, 3>;
-
 /// Geometry of a grid of voxel centres. "Grid coordinates" are (i*sx, j*sy, k*sz): physical
 /// lengths along the image axes; world = Origin + Direction * grid (Documentation/Algorithm.md
 /// section 0). The cores compute in grid coordinates (distances are the same) and map to world at

@@ -2,6 +2,7 @@
 
 #include "Common/Parallel.h"
 #include "Common/TetQuality.h"
+#include "Common/Vec3.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
@@ -53,15 +54,10 @@ Plane FacePlane(const std::vector<Vec3>& g, int a, int b, int c, bool flip)
     std::swap(a, b);
     even = !even;
   }
-  const Vec3 u{ g[b][0] - g[a][0], g[b][1] - g[a][1], g[b][2] - g[a][2] };
-  const Vec3 w{ g[c][0] - g[a][0], g[c][1] - g[a][1], g[c][2] - g[a][2] };
-  Plane p{ { u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0] },
-    0.0,
-    { a, b, c },
-    even == flip,
-    std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) *
-      std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) };
-  p.D = -(p.N[0] * g[a][0] + p.N[1] * g[a][1] + p.N[2] * g[a][2]);
+  const Vec3 u = Sub(g[b], g[a]);
+  const Vec3 w = Sub(g[c], g[a]);
+  Plane p{ Cross(u, w), 0.0, { a, b, c }, even == flip, Norm(u) * Norm(w) };
+  p.D = -Dot(p.N, g[a]);
   if (p.Negated)
   {
     p.N = { -p.N[0], -p.N[1], -p.N[2] };

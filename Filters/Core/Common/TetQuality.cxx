@@ -1,5 +1,7 @@
 #include "Common/TetQuality.h"
 
+#include "Common/Vec3.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -8,23 +10,6 @@ namespace voxeltet
 namespace
 {
 constexpr double RadToDeg = 57.29577951308232;
-
-Vec3 Sub(const Vec3& a, const Vec3& b)
-{
-  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
-}
-Vec3 Cross(const Vec3& a, const Vec3& b)
-{
-  return { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
-}
-double Dot(const Vec3& a, const Vec3& b)
-{
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-double Norm(const Vec3& a)
-{
-  return std::sqrt(Dot(a, a));
-}
 
 // P1 is the bound of the worst 1 %: the 1st percentile, or the 99th when larger is worse (Q2).
 MeasureStats Stats(std::vector<double>& v, bool largerIsWorse = false)

@@ -1,5 +1,6 @@
 #include "Density/MedialAxis.h"
 
+#include "Common/Vec3.h"
 #include "Density/LargeArray.h"
 
 #include <algorithm>
@@ -10,20 +11,10 @@ namespace voxeltet
 {
 namespace
 {
-using Point = std::array<float, 3>;
+using Point = std::array<float, 3>; // compact: Vec3.h's Sub and Dot work on it (Dot in double)
 const double CosShallow = std::cos(ShallowAngle * M_PI / 180.0);
 // Groups of fewer shallow medial voxels are staircase specks (RemoveSurfaceSpecks).
 constexpr std::size_t MinimumSpeckSize = 8;
-
-double Dot(const Point& a, const Point& b)
-{
-  return double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2];
-}
-
-Point Minus(const Point& a, const Point& b)
-{
-  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
-}
 
 /// A voxel's feature and the features of its neighbours at the same distance.
 struct TieSet
@@ -56,14 +47,14 @@ struct PairTest
   /// feature: far enough apart and seen under a wide enough angle.
   bool Opposite(const Point& fa, const Point& ca, const Point& fb, const Point& cb) const
   {
-    const Point sep = Minus(fa, fb), step = Minus(ca, cb);
+    const Point sep = Sub(fa, fb), step = Sub(ca, cb);
     const double sep2 = Dot(sep, sep);
     // Most pairs are translates (a flat boundary): rejected here, before any square root.
     if (sep2 == 0 || sep2 < MinimumFeatureSeparation * MinimumFeatureSeparation * Dot(step, step))
     {
       return false;
     }
-    const Point u = Minus(fa, ca), w = Minus(fb, cb);
+    const Point u = Sub(fa, ca), w = Sub(fb, cb);
     const double uu = Dot(u, u), ww = Dot(w, w);
     // Near the boundary only nearly opposite features count (a thin part): the staircase of
     // a voxelised surface makes pairs at 60-90 degrees there.
@@ -107,19 +98,19 @@ struct PairTest
     }
     // Sign of |m - fb|^2 - |m - fa|^2 at the midpoint m: which side the bisector lies on.
     const Point m{ 0.5f * (ca[0] + cb[0]), 0.5f * (ca[1] + cb[1]), 0.5f * (ca[2] + cb[2]) };
-    const Point ma = Minus(m, Feature(a)), mb = Minus(m, Feature(b));
+    const Point ma = Sub(m, Feature(a)), mb = Sub(m, Feature(b));
     return Dot(mb, mb) - Dot(ma, ma) > 0 ? 1 : 0;
   }
   bool Shallow(std::size_t p, const Point& cp) const
   {
-    const Point u = Minus(Feature(p), cp);
+    const Point u = Sub(Feature(p), cp);
     return Dot(u, u) < ShallowDepth2;
   }
   /// The features of p and its 6-neighbours but `partner` that are as near to p as p's own.
   TieSet Ties(std::size_t p, const Point& cp, std::size_t partner) const
   {
     const GridGeometry& g = Grid.Geometry;
-    const Point own = Minus(Feature(p), cp);
+    const Point own = Sub(Feature(p), cp);
     const double d2 = Dot(own, own), tolerance = 1e-6 * d2 + TieFloor;
     TieSet ties;
     ties.Faces[ties.Count++] = Feature(p);
@@ -137,7 +128,7 @@ struct PairTest
           continue;
         }
         const std::size_t q = s > 0 ? p + strides[axis] : p - strides[axis];
-        const Point v = Minus(Feature(q), cp);
+        const Point v = Sub(Feature(q), cp);
         if (q != partner && Id[q] != NoFeature && std::abs(Dot(v, v) - d2) <= tolerance)
         {
           ties.Faces[ties.Count++] = Feature(q);

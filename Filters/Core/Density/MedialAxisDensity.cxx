@@ -1,6 +1,7 @@
 #include "Density/MedialAxisDensity.h"
 
 #include "Common/Parallel.h"
+#include "Common/Vec3.h"
 #include "Density/DistanceTransform.h"
 #include "Density/LargeArray.h"
 #include "Density/MedialAxis.h"
@@ -93,11 +94,6 @@ bool BoundaryPoint(const LabelGrid& grid, int i, int j, int k, Vec3& beta)
   return count > 0;
 }
 
-double Length(const Vec3& a, const Vec3& b)
-{
-  return std::sqrt(
-    (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
-}
 } // namespace
 
 MedialAxisDensity::MedialAxisDensity(const MedialAxisDensityParameters& parameters)
@@ -384,7 +380,7 @@ void MedialAxisDensity::LocalFeatureSize(const LabelGrid& grid,
           {
             int mi, mj, mk;
             g.IJK(nearest[p], mi, mj, mk);
-            lfs = Length(beta, g.Centre(mi, mj, mk));
+            lfs = Distance(beta, g.Centre(mi, mj, mk));
           }
           result.LocalFeatureSize[p] = static_cast<float>(std::max(lfs, floor));
         }

@@ -2,6 +2,7 @@
 
 #include "Common/Parallel.h"
 #include "Common/TetQuality.h"
+#include "Common/Vec3.h"
 
 #include <algorithm>
 #include <cmath>
@@ -81,22 +82,21 @@ void ForVoxelsInTet(const LabelGrid& labels,
   // Each is affine in c: evaluate the plane of face f instead, and fall back to the reference
   // only when the plane value is within rounding of zero (voxel centres on a face are common:
   // the dual's vertices sit on the voxel lattice), so the decisions are the reference's.
-  double n[4][3], o[4], scale[4];
+  Vec3 n[4];
+  double o[4], scale[4];
   for (int f = 0; f < 4; ++f)
   {
     const Vec3& a = p[TetFaces[f][0]];
     const Vec3& b = p[TetFaces[f][1]];
     const Vec3& c = p[TetFaces[f][2]];
-    const double u[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
-    const double w[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
+    const Vec3 u = Sub(b, a);
+    const Vec3 w = Sub(c, a);
     // Inward normal (towards p[f]) of a positive tet: sub-volume = n.(x - a) / 6 up to sign.
-    n[f][0] = -(u[1] * w[2] - u[2] * w[1]) * sign;
-    n[f][1] = -(u[2] * w[0] - u[0] * w[2]) * sign;
-    n[f][2] = -(u[0] * w[1] - u[1] * w[0]) * sign;
-    o[f] = -(n[f][0] * a[0] + n[f][1] * a[1] + n[f][2] * a[2]);
+    const Vec3 normal = Cross(u, w);
+    n[f] = { -normal[0] * sign, -normal[1] * sign, -normal[2] * sign };
+    o[f] = -Dot(n[f], a);
     // |u| |w| bounds |n| and its rounding even for a needle face.
-    scale[f] = 1e-9 * std::sqrt((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) *
-                                (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
+    scale[f] = 1e-9 * std::sqrt(Dot(u, u) * Dot(w, w));
   }
   auto outsideFace = [&](int f, const Vec3& c)
   {

@@ -1,0 +1,48 @@
+// The 3-vector of the cores and its few operations, in one place. Templates over the component
+// type (double for Vec3, float for the medial axis' compact points); the products of Dot are
+// taken in double. Each is the plain expression, component by component in order, so a result
+// has the same bits as the same expression written out by hand.
+#pragma once
+
+#include <array>
+#include <cmath>
+
+namespace voxeltet
+{
+using Vec3 = std::array<double, 3>;
+
+/// a - b.
+template<typename T>
+std::array<T, 3> Sub(const std::array<T, 3>& a, const std::array<T, 3>& b)
+{
+  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
+}
+
+/// a x b.
+template<typename T>
+std::array<T, 3> Cross(const std::array<T, 3>& a, const std::array<T, 3>& b)
+{
+  return { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
+}
+
+/// a . b, in double.
+template<typename T>
+double Dot(const std::array<T, 3>& a, const std::array<T, 3>& b)
+{
+  return double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2];
+}
+
+/// |a|.
+template<typename T>
+double Norm(const std::array<T, 3>& a)
+{
+  return std::sqrt(Dot(a, a));
+}
+
+/// |a - b|.
+template<typename T>
+double Distance(const std::array<T, 3>& a, const std::array<T, 3>& b)
+{
+  return Norm(Sub(a, b));
+}
+} // namespace voxeltet
