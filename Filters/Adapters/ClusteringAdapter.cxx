@@ -133,6 +133,102 @@ void WriteClustering(const ClusteringResult& result,
   sites->GetPointData()->SetActiveScalars(ArrayNames::SiteClass);
 }
 
+namespace
+{
+/// The label grid of a clustered image: its label array (named in the field data) when it is an
+/// integer array of the ClusterId's association; else the domain as the clusters give it (a
+/// float image made binary by an iso-value, or labels of another association).
+bool ClusteredLabelGrid(vtkImageData* clustered,
+  const char* labelName,
+  vtkDataArray* ids,
+  int association,
+  const LabelConversion& conversion,
+  LabelGrid& grid,
+  std::string& error)
+{
+  int labelAssociation = association;
+  vtkDataArray* labels = FindVoxelArray(clustered, labelName, labelAssociation);
+  if (labels && (labels->GetDataType() == VTK_FLOAT || labels->GetDataType() == VTK_DOUBLE))
+  {
+    labels = nullptr; // made binary by an iso-value: the clusters say where the domain is
+  }
+  if (labels && labelAssociation == association)
+  {
+    return ToLabelGrid(clustered, labels, association, conversion, grid, error);
+  }
+  grid.Geometry = VoxelGeometry(clustered, association);
+  std::vector<unsigned char> inside(static_cast<std::size_t>(ids->GetNumberOfTuples()));
+  for (vtkIdType p = 0; p < ids->GetNumberOfTuples(); ++p)
+  {
+    inside[p] = ids->GetComponent(p, 0) >= 0 ? 1 : 0;
+  }
+  grid.SetFromLabels(inside.data(), 0);
+  return true;
+}
+
+/// The material index of a label value: Outside for the background or a label the grid lacks.
+std::int32_t MaterialOf(const LabelGrid& grid, long long background, long long v)
+{
+  const auto it = std::lower_bound(grid.LabelValues.begin(), grid.LabelValues.end(), v);
+  return v == background ? Outside
+         : (it != grid.LabelValues.end() && *it == v)
+           ? static_cast<std::int32_t>(it - grid.LabelValues.begin())
+           : Outside;
+}
+
+/// The sites: position, class and the set of materials around each (from the 4 label values
+/// of SiteLabels, read exactly through the array's own type).
+bool ReadSites(vtkImageData* clustered,
+  vtkPolyData* sites,
+  const LabelGrid& grid,
+  long long background,
+  std::vector<ClusterSite>& siteList,
+  std::string& error)
+{
+  vtkFieldData* field = clustered->GetFieldData();
+  vtkFieldData* siteData = sites ? static_cast<vtkFieldData*>(sites->GetPointData()) : field;
+  vtkDataArray* position = sites ? sites->GetPoints() ? sites->GetPoints()->GetData() : nullptr
+                                 : field->GetArray(ArrayNames::SitePosition);
+  vtkDataArray* siteClass = siteData->GetArray(ArrayNames::SiteClass);
+  vtkDataArray* siteLabels = siteData->GetArray(ArrayNames::SiteLabels);
+  std::vector<long long> labelValues;
+  if (!position || !siteClass || !siteLabels || siteLabels->GetNumberOfComponents() != 4 ||
+      position->GetNumberOfTuples() != siteClass->GetNumberOfTuples() ||
+      siteLabels->GetNumberOfTuples() != position->GetNumberOfTuples())
+  {
+    error = "the clustering's sites are missing (SitePosition, SiteClass, SiteLabels)";
+    return false;
+  }
+  if (!ReadIntegers(siteLabels, labelValues, error))
+  {
+    return false;
+  }
+  const vtkIdType n = position->GetNumberOfTuples();
+  siteList.assign(static_cast<std::size_t>(n), ClusterSite());
+  for (vtkIdType i = 0; i < n; ++i)
+  {
+    ClusterSite& s = siteList[i];
+    position->GetTuple(i, s.Position.data());
+    s.Class = static_cast<VertexClass>(std::clamp(static_cast<int>(siteClass->GetTuple1(i)), 0, 3));
+    std::vector<std::int32_t> materials;
+    for (int c = 0; c < 4; ++c)
+    {
+      const std::int32_t m = MaterialOf(grid, background, labelValues[4 * i + c]);
+      if (std::find(materials.begin(), materials.end(), m) == materials.end())
+      {
+        materials.push_back(m);
+      }
+    }
+    std::sort(materials.begin(), materials.end());
+    for (std::size_t c = 0; c < materials.size(); ++c)
+    {
+      s.Materials[c] = materials[c];
+    }
+  }
+  return true;
+}
+} // namespace
+
 bool ReadClustering(vtkImageData* clustered,
   vtkPolyData* sites,
   LabelGrid& grid,
@@ -152,76 +248,18 @@ bool ReadClustering(vtkImageData* clustered,
             "data written by vtkDiscreteCVDClustering";
     return false;
   }
-  int labelAssociation = association;
-  vtkDataArray* labels = FindVoxelArray(clustered, name->GetValue(0).c_str(), labelAssociation);
   LabelConversion conversion;
   conversion.BackgroundLabel = background->GetValue(0);
-  if (labels && (labels->GetDataType() == VTK_FLOAT || labels->GetDataType() == VTK_DOUBLE))
+  if (!ClusteredLabelGrid(
+        clustered, name->GetValue(0).c_str(), ids, association, conversion, grid, error))
   {
-    // A float image was made binary by an iso-value: the clusters say where the domain is.
-    labels = nullptr;
-  }
-  if (labels && labelAssociation == association)
-  {
-    if (!ToLabelGrid(clustered, labels, association, conversion, grid, error))
-    {
-      return false;
-    }
-  }
-  else
-  {
-    grid.Geometry = VoxelGeometry(clustered, association);
-    std::vector<unsigned char> inside(static_cast<std::size_t>(ids->GetNumberOfTuples()));
-    for (vtkIdType p = 0; p < ids->GetNumberOfTuples(); ++p)
-    {
-      inside[p] = ids->GetComponent(p, 0) >= 0 ? 1 : 0;
-    }
-    grid.SetFromLabels(inside.data(), 0);
+    return false;
   }
   clusterId.resize(static_cast<std::size_t>(ids->GetNumberOfTuples()));
   for (vtkIdType p = 0; p < ids->GetNumberOfTuples(); ++p)
   {
-    clusterId[p] = static_cast<std::int32_t>(ids->GetComponent(p, 0));
+    clusterId[p] = static_cast<std::int32_t>(ids->GetComponent(p, 0)); // int32: exact in double
   }
-
-  vtkFieldData* siteData = sites ? static_cast<vtkFieldData*>(sites->GetPointData()) : field;
-  vtkDataArray* position = sites ? sites->GetPoints() ? sites->GetPoints()->GetData() : nullptr
-                                 : field->GetArray(ArrayNames::SitePosition);
-  vtkDataArray* siteClass = siteData->GetArray(ArrayNames::SiteClass);
-  vtkDataArray* siteLabels = siteData->GetArray(ArrayNames::SiteLabels);
-  if (!position || !siteClass || !siteLabels || siteLabels->GetNumberOfComponents() != 4 ||
-      position->GetNumberOfTuples() != siteClass->GetNumberOfTuples())
-  {
-    error = "the clustering's sites are missing (SitePosition, SiteClass, SiteLabels)";
-    return false;
-  }
-  const vtkIdType n = position->GetNumberOfTuples();
-  siteList.assign(static_cast<std::size_t>(n), ClusterSite());
-  for (vtkIdType i = 0; i < n; ++i)
-  {
-    ClusterSite& s = siteList[i];
-    position->GetTuple(i, s.Position.data());
-    s.Class = static_cast<VertexClass>(std::clamp(static_cast<int>(siteClass->GetTuple1(i)), 0, 3));
-    std::vector<std::int32_t> materials;
-    for (int c = 0; c < 4; ++c)
-    {
-      const long long v = static_cast<long long>(siteLabels->GetComponent(i, c));
-      const auto it = std::lower_bound(grid.LabelValues.begin(), grid.LabelValues.end(), v);
-      const std::int32_t m = v == conversion.BackgroundLabel ? Outside
-                             : (it != grid.LabelValues.end() && *it == v)
-                               ? static_cast<std::int32_t>(it - grid.LabelValues.begin())
-                               : Outside;
-      if (std::find(materials.begin(), materials.end(), m) == materials.end())
-      {
-        materials.push_back(m);
-      }
-    }
-    std::sort(materials.begin(), materials.end());
-    for (std::size_t c = 0; c < materials.size(); ++c)
-    {
-      s.Materials[c] = materials[c];
-    }
-  }
-  return true;
+  return ReadSites(clustered, sites, grid, conversion.BackgroundLabel, siteList, error);
 }
 } // namespace voxeltet

@@ -1,18 +1,106 @@
 #include "Adapters/ImageAdapter.h"
 
+#include <vtkArrayDispatch.h>
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
+#include <vtkDataArrayRange.h>
 #include <vtkDataObject.h>
 #include <vtkImageData.h>
 #include <vtkMatrix3x3.h>
 #include <vtkPointData.h>
 #include <vtkType.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
+#include <type_traits>
 
 namespace voxeltet
 {
+namespace
+{
+/// True when every value of an integer type converts to long long exactly (only unsigned 64-bit
+/// values above 2^63 - 1 do not).
+template<typename T>
+bool FitsLongLong(const T* values, std::size_t n)
+{
+  if constexpr (std::is_unsigned_v<T> && sizeof(T) >= sizeof(long long))
+  {
+    constexpr T largest = static_cast<T>(std::numeric_limits<long long>::max());
+    return std::all_of(values, values + n, [](T v) { return v <= largest; });
+  }
+  else
+  {
+    (void)values;
+    (void)n;
+    return true;
+  }
+}
+
+constexpr const char* TooLargeLabel = "a label is above 2^63 - 1 (labels are signed 64-bit)";
+
+/// grid.SetFromLabels(values), or false for a label that long long cannot hold.
+template<typename T>
+bool SetLabels(const T* values,
+  std::size_t n,
+  long long background,
+  const char* name,
+  LabelGrid& grid,
+  std::string& error)
+{
+  if (!FitsLongLong(values, n))
+  {
+    error = std::string("label array '") + (name ? name : "") + "': " + TooLargeLabel;
+    return false;
+  }
+  grid.SetFromLabels(values, background);
+  return true;
+}
+
+/// vtkArrayDispatch worker: copies the values of an integer array of any storage.
+struct CopyIntegers
+{
+  std::vector<long long>* Values = nullptr;
+  bool Fits = true;
+  template<typename ArrayT>
+  void operator()(ArrayT* array)
+  {
+    using T = vtk::GetAPIType<ArrayT>;
+    const auto range = vtk::DataArrayValueRange(array);
+    this->Values->resize(static_cast<std::size_t>(range.size()));
+    for (vtkIdType i = 0; i < range.size(); ++i)
+    {
+      const T v = range[i];
+      if constexpr (std::is_unsigned_v<T> && sizeof(T) >= sizeof(long long))
+      {
+        this->Fits = this->Fits && v <= static_cast<T>(std::numeric_limits<long long>::max());
+      }
+      (*this->Values)[static_cast<std::size_t>(i)] = static_cast<long long>(v);
+    }
+  }
+};
+} // namespace
+
+bool ReadIntegers(vtkDataArray* array, std::vector<long long>& values, std::string& error)
+{
+  CopyIntegers copy;
+  copy.Values = &values;
+  if (!vtkArrayDispatch::DispatchByValueType<vtkArrayDispatch::Integrals>::Execute(array, copy))
+  {
+    error = std::string("array '") + (array->GetName() ? array->GetName() : "") +
+            "' is not an integer array";
+    return false;
+  }
+  if (!copy.Fits)
+  {
+    error =
+      std::string("array '") + (array->GetName() ? array->GetName() : "") + "': " + TooLargeLabel;
+    return false;
+  }
+  return true;
+}
+
 GridGeometry VoxelGeometry(vtkImageData* image, int association)
 {
   GridGeometry g;
@@ -101,10 +189,16 @@ bool ToLabelGrid(vtkImageData* image,
     grid.SetFromLabels(binary.data(), 0);
     return true;
   }
+  // Through the array's own type: every label exactly (a 64-bit label above 2^53 too).
+  const std::size_t n = grid.Geometry.NumberOfVoxels();
   switch (type)
   {
-    vtkTemplateMacro(grid.SetFromLabels(
-      static_cast<const VTK_TT*>(labels->GetVoidPointer(0)), conversion.BackgroundLabel));
+    vtkTemplateMacro(return SetLabels(static_cast<const VTK_TT*>(labels->GetVoidPointer(0)),
+      n,
+      conversion.BackgroundLabel,
+      labels->GetName(),
+      grid,
+      error));
     default:
       error = "label array has an unsupported data type";
       return false;

@@ -39,6 +39,12 @@ bool ToDensity(vtkDataArray* density,
   std::vector<float>& out,
   std::string& error);
 
+/// The values of an integer array (all components, tuple by tuple), exactly: read through the
+/// array's own type, never through double (a label above 2^53 keeps every bit). Returns false
+/// with a message for a floating-point array or an unsigned 64-bit value above 2^63 - 1 (labels
+/// are signed 64-bit inside).
+bool ReadIntegers(vtkDataArray* array, std::vector<long long>& values, std::string& error);
+
 /// Finds an array by name among point data, then cell data; sets association. Null if absent.
 vtkDataArray* FindVoxelArray(vtkImageData* image, const char* name, int& association);
 } // namespace voxeltet

@@ -1,5 +1,6 @@
 #include "Adapters/MeshAdapter.h"
 
+#include "Adapters/ImageAdapter.h"
 #include "Common/ArrayNames.h"
 #include "Common/TetQuality.h"
 
@@ -14,6 +15,7 @@
 #include <vtkLongLongArray.h>
 #include <vtkNew.h>
 #include <vtkPoints.h>
+#include <vtkSmartPointer.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkUnstructuredGrid.h>
 
@@ -22,6 +24,41 @@
 
 namespace voxeltet
 {
+namespace
+{
+/// The label value of every tet, written through the array's own type (int when every label
+/// fits, else 64-bit): exact, never through double.
+template<typename ArrayT>
+vtkSmartPointer<vtkDataArray> LabelsOfTets(const TetMesh& mesh,
+  const std::vector<long long>& labelValues)
+{
+  using T = typename ArrayT::ValueType;
+  auto material = vtkSmartPointer<ArrayT>::New();
+  const vtkIdType nt = static_cast<vtkIdType>(mesh.Tets.size());
+  material->SetNumberOfValues(nt);
+  for (vtkIdType t = 0; t < nt; ++t)
+  {
+    const std::int32_t m = mesh.Material.empty() ? 0 : mesh.Material[t];
+    material->SetValue(t, static_cast<T>(labelValues.empty() ? m : labelValues[m]));
+  }
+  return material;
+}
+
+vtkSmartPointer<vtkDataArray> MaterialArray(const TetMesh& mesh,
+  const std::vector<long long>& labelValues)
+{
+  const bool fitsInt = std::all_of(labelValues.begin(),
+    labelValues.end(),
+    [](long long v)
+    { return v >= std::numeric_limits<int>::min() && v <= std::numeric_limits<int>::max(); });
+  vtkSmartPointer<vtkDataArray> material = fitsInt
+                                             ? LabelsOfTets<vtkIntArray>(mesh, labelValues)
+                                             : LabelsOfTets<vtkLongLongArray>(mesh, labelValues);
+  material->SetName(ArrayNames::MaterialId);
+  return material;
+}
+} // namespace
+
 void ToUnstructuredGrid(const TetMesh& mesh,
   const std::vector<long long>& labelValues,
   vtkUnstructuredGrid* grid)
@@ -53,28 +90,7 @@ void ToUnstructuredGrid(const TetMesh& mesh,
   cells->SetData(offsets, connectivity);
   grid->SetCells(VTK_TETRA, cells);
 
-  const bool fitsInt = std::all_of(labelValues.begin(),
-    labelValues.end(),
-    [](long long v)
-    { return v >= std::numeric_limits<int>::min() && v <= std::numeric_limits<int>::max(); });
-  vtkSmartPointer<vtkDataArray> material;
-  if (fitsInt)
-  {
-    material = vtkSmartPointer<vtkIntArray>::New();
-  }
-  else
-  {
-    material = vtkSmartPointer<vtkLongLongArray>::New();
-  }
-  material->SetName(ArrayNames::MaterialId);
-  material->SetNumberOfTuples(nt);
-  for (vtkIdType t = 0; t < nt; ++t)
-  {
-    const std::int32_t m = mesh.Material.empty() ? 0 : mesh.Material[t];
-    const double value = labelValues.empty() ? m : static_cast<double>(labelValues[m]);
-    material->SetTuple1(t, value);
-  }
-  grid->GetCellData()->AddArray(material);
+  grid->GetCellData()->AddArray(MaterialArray(mesh, labelValues));
   grid->GetCellData()->SetActiveScalars(ArrayNames::MaterialId);
 }
 
@@ -100,6 +116,15 @@ bool FromUnstructuredGrid(vtkUnstructuredGrid* grid,
     return false;
   }
   std::vector<long long> raw(static_cast<std::size_t>(nc), 0);
+  if (material && !ReadIntegers(material, raw, error))
+  {
+    return false;
+  }
+  if (material && raw.size() != static_cast<std::size_t>(nc))
+  {
+    error = "MaterialId must have one value per cell";
+    return false;
+  }
   mesh.Tets.resize(static_cast<std::size_t>(nc));
   for (vtkIdType c = 0; c < nc; ++c)
   {
@@ -120,10 +145,6 @@ bool FromUnstructuredGrid(vtkUnstructuredGrid* grid,
         0)
     {
       std::swap(t[2], t[3]);
-    }
-    if (material)
-    {
-      raw[c] = static_cast<long long>(material->GetComponent(c, 0));
     }
   }
   labelValues = raw;
