@@ -51,6 +51,16 @@
         <IntRangeDomain name="range" min="0" max="1024"/>
         <Documentation>Threads (0: all cores); the result does not depend on it.</Documentation>
       </IntVectorProperty>
+      <PropertyGroup label="Mesh">
+        <Property name="BoundarySliverAngle"/>
+        <Property name="MaximumRepairVisits"/>
+      </PropertyGroup>
+      <PropertyGroup label="Measures">
+        <Property name="ComputeDualAgreement"/>
+      </PropertyGroup>
+      <PropertyGroup label="Execution">
+        <Property name="NumberOfThreads"/>
+      </PropertyGroup>
       <Hints>
         <ShowInMenu category="VoxelTet"/>
       </Hints>

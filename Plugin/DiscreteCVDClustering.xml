@@ -89,9 +89,13 @@
         <Property name="Seed"/>
       </PropertyGroup>
       <PropertyGroup label="Domain">
+        <Property name="LabelArray"/>
         <Property name="BackgroundLabel"/>
         <Property name="UseIsoValue"/>
         <Property name="IsoValue"/>
+      </PropertyGroup>
+      <PropertyGroup label="Execution">
+        <Property name="NumberOfThreads"/>
       </PropertyGroup>
       <Hints>
         <ShowInMenu category="VoxelTet"/>

@@ -14,6 +14,9 @@
         <FileListDomain name="files"/>
         <Documentation>The NIfTI file.</Documentation>
       </StringVectorProperty>
+      <PropertyGroup label="File">
+        <Property name="FileName"/>
+      </PropertyGroup>
       <Hints>
         <ReaderFactory extensions="nii nii.gz" file_description="NIfTI image (VoxelTet)"/>
       </Hints>

@@ -31,6 +31,10 @@
                             default_values="0.5">
         <DoubleRangeDomain name="range" min="0" max="1000000"/>
         <Documentation>K (> 0): how fast the size may grow away from the boundary (h is K-Lipschitz).</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Uniform" value="0"/>
+        </Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="NumberOfVertices" command="SetNumberOfVertices"
                          number_of_elements="1" default_values="1000">
@@ -46,11 +50,19 @@
                             default_values="0">
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>Lower clamp of the size h in physical units; 0: automatic (the largest voxel spacing).</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Uniform" value="0"/>
+        </Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MaximumSize" command="SetMaximumSize" number_of_elements="1"
                             default_values="0">
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>Upper clamp of the size h in physical units; 0: automatic (no upper clamp).</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Uniform" value="0"/>
+        </Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MedialAxisPruning" command="SetMedialAxisPruning"
                             number_of_elements="1" default_values="80" panel_visibility="advanced">
@@ -94,9 +106,13 @@
         <Property name="UserDensityArrayName"/>
       </PropertyGroup>
       <PropertyGroup label="Domain">
+        <Property name="LabelArray"/>
         <Property name="BackgroundLabel"/>
         <Property name="UseIsoValue"/>
         <Property name="IsoValue"/>
+      </PropertyGroup>
+      <PropertyGroup label="Execution">
+        <Property name="NumberOfThreads"/>
       </PropertyGroup>
       <Hints>
         <ShowInMenu category="VoxelTet"/>

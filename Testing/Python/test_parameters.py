@@ -13,7 +13,8 @@ For each filter parameter (the XML properties of the four filters, inputs except
 - Documentation/UserGuide.md section 6 has a row `Name` with the same CLI option, default and
   range, in the filter's table.
 Documentation/Examples/mesh_volume.py calls every Set<Name> (it says it sets every parameter).
-Property groups and visibility decorators must name properties of their proxy. The VoxelTet
+Property groups and visibility decorators must name properties of their proxy, and every
+property of a plugin proxy sits in exactly one labelled group. The VoxelTet
 Mesher's exposed properties must exist in the filters it drives and have a row in
 the guide's Mesher table. All drifts are listed at once, then the test fails.
 """
@@ -108,6 +109,31 @@ for cls, proxy in STAGES:
         if name not in own:
             drift("%s: a property group or decorator names %s, no property of it" % (proxy, name))
 check(len(properties) >= 40, "%d filter properties in the plugin XMLs" % len(properties))
+
+
+# --- Property groups: every property of every plugin proxy sits in exactly one group ---------
+# The optimizer's XML is owned elsewhere; it is checked once its owner has grouped it (its
+# LabelArrayName and NumberOfThreads are ungrouped today).
+GROUPS_PENDING = {"TetFlipOptimizer"}
+grouped_proxies = 0
+for xml in sorted(f for f in os.listdir(PLUGIN) if f.endswith(".xml")):
+    for source in ET.parse(os.path.join(PLUGIN, xml)).getroot().iter("SourceProxy"):
+        name = source.get("name")
+        props = [e.get("name") for e in source
+                 if e.tag.endswith("VectorProperty") or e.tag == "ProxyProperty"]
+        if not props or name in GROUPS_PENDING:
+            continue
+        grouped_proxies += 1
+        groups = source.findall("PropertyGroup")
+        for g in groups:
+            if not g.get("label"):
+                drift("%s: a property group without a label" % name)
+        membership = [e.get("name") for g in groups for e in g.findall("Property")]
+        for prop in props:
+            count = membership.count(prop)
+            if count != 1:
+                drift("%s: property %s is in %d property groups, not 1" % (name, prop, count))
+check(grouped_proxies >= 4, "%d plugin proxies checked for property groups" % grouped_proxies)
 stage_classes()
 
 
