@@ -59,6 +59,50 @@ int vtkDiscreteCVDClustering::RequestUpdateExtent(vtkInformation*,
   return 1;
 }
 
+namespace
+{
+/// The density: the array DensityArrayName, or without a name the density filter's "Density"
+/// array when there is one (else none: uniform), as one float per voxel; the error, or an empty
+/// string.
+std::string ReadDensity(vtkImageData* input,
+  const std::string& name,
+  int association,
+  const voxeltet::LabelGrid& grid,
+  std::vector<float>& density)
+{
+  int densityAssociation = association;
+  vtkDataArray* array = voxeltet::FindVoxelArray(
+    input, name.empty() ? voxeltet::ArrayNames::Density : name.c_str(), densityAssociation);
+  if (!name.empty() && !array)
+  {
+    return "the input has no density array named '" + name + "'";
+  }
+  if (!array)
+  {
+    return {};
+  }
+  if (densityAssociation != association)
+  {
+    return "the density array must have the association (point/cell) of the labels";
+  }
+  std::string error;
+  voxeltet::ToDensity(array, grid.Geometry.NumberOfVoxels(), density, error);
+  return error;
+}
+
+voxeltet::ClusteringParameters CoreParameters(vtkDiscreteCVDClustering* f)
+{
+  voxeltet::ClusteringParameters parameters;
+  parameters.NumberOfClusters = f->GetNumberOfClusters();
+  parameters.MaximumNumberOfPasses = f->GetMaximumNumberOfPasses();
+  parameters.Seed = static_cast<std::uint32_t>(f->GetSeed());
+  parameters.ConstrainBoundarySites = f->GetConstrainBoundarySites();
+  parameters.KeepAllComponents = f->GetKeepAllComponents();
+  parameters.NumberOfThreads = f->GetNumberOfThreads();
+  return parameters;
+}
+} // namespace
+
 int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
   vtkInformationVector** inputVector,
   vtkInformationVector* outputVector)
@@ -92,41 +136,17 @@ int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
     return 0;
   }
   std::vector<float> density;
-  int densityAssociation = association;
-  const bool named = !this->DensityArrayName.empty();
-  vtkDataArray* densityArray = voxeltet::FindVoxelArray(input,
-    named ? this->DensityArrayName.c_str() : voxeltet::ArrayNames::Density,
-    densityAssociation);
-  if (named && !densityArray)
+  error = ReadDensity(input, this->DensityArrayName, association, grid, density);
+  if (!error.empty())
   {
-    vtkErrorMacro("the input has no density array named '" << this->DensityArrayName << "'");
+    vtkErrorMacro(<< error);
     return 0;
-  }
-  if (densityArray)
-  {
-    if (densityAssociation != association)
-    {
-      vtkErrorMacro("the density array must have the association (point/cell) of the labels");
-      return 0;
-    }
-    if (!voxeltet::ToDensity(densityArray, grid.Geometry.NumberOfVoxels(), density, error))
-    {
-      vtkErrorMacro(<< error);
-      return 0;
-    }
   }
 
   // 4. Run the core.
-  voxeltet::ClusteringParameters parameters;
-  parameters.NumberOfClusters = this->NumberOfClusters;
-  parameters.MaximumNumberOfPasses = this->MaximumNumberOfPasses;
-  parameters.Seed = static_cast<std::uint32_t>(this->Seed);
-  parameters.ConstrainBoundarySites = this->ConstrainBoundarySites;
-  parameters.KeepAllComponents = this->KeepAllComponents;
-  parameters.NumberOfThreads = this->NumberOfThreads;
   voxeltet::ProgressAdapter progress(this);
   const voxeltet::ClusteringResult result =
-    voxeltet::DiscreteCVD(parameters).Run(grid, density, progress);
+    voxeltet::DiscreteCVD(CoreParameters(this)).Run(grid, density, progress);
 
   // 5. Map the stop reason.
   if (result.Reason == voxeltet::StopReason::Error)

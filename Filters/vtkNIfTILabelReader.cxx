@@ -113,6 +113,117 @@ bool GeometryFromMatrix(vtkMatrix4x4* m,
   }
   return true;
 }
+/// A single-file .nii must hold vox_offset + its voxels: vtkNIFTIImageReader reads a truncated
+/// one without complaint (the missing voxels are zeros). The error, or an empty string.
+std::string CheckFileSize(const std::string& path, vtkNIFTIImageHeader* header)
+{
+  const std::string lower = vtksys::SystemTools::LowerCase(path);
+  if (lower.size() <= 4 || lower.compare(lower.size() - 4, 4, ".nii") != 0)
+  {
+    return {};
+  }
+  long long voxels = 1;
+  const int ndim = static_cast<int>(header->GetDim(0));
+  for (int d = 1; d <= ndim && d <= 7; ++d)
+  {
+    voxels *= std::max<long long>(1, static_cast<long long>(header->GetDim(d)));
+  }
+  const long long needed =
+    static_cast<long long>(header->GetVoxOffset()) + voxels * (header->GetBitPix() / 8);
+  const long long size = static_cast<long long>(vtksys::SystemTools::FileLength(path));
+  if (size >= needed)
+  {
+    return {};
+  }
+  std::ostringstream s;
+  s << "'" << path << "' is truncated: " << size << " bytes where its header needs " << needed;
+  return s.str();
+}
+
+/// The voxel spacing must be finite and positive. The error, or an empty string.
+std::string CheckSpacing(const std::string& path,
+  vtkNIFTIImageHeader* header,
+  const double* spacing)
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    if (!std::isfinite(spacing[a]) || spacing[a] <= 0 || !std::isfinite(header->GetPixDim(a + 1)) ||
+        header->GetPixDim(a + 1) < 0)
+    {
+      std::ostringstream s;
+      s << "'" << path << "': the voxel spacing (pixdim " << header->GetPixDim(1) << " "
+        << header->GetPixDim(2) << " " << header->GetPixDim(3) << ") is not finite and positive";
+      return s.str();
+    }
+  }
+  return {};
+}
+
+/// Where the image lies: the transform used (sform, qform or pixdim), or the error; a warning.
+struct Placement
+{
+  std::string Transform, Error, Warning;
+};
+
+/// The sform when it is a rigid map with scaling, else the qform when it is a rotation, else
+/// the pixdim spacing alone (no transform in the header).
+Placement PlaceImage(vtkNIFTIImageReader* reader,
+  vtkNIFTIImageHeader* header,
+  const std::string& path,
+  bool flippedWarning,
+  const double* spacing,
+  const double* origin,
+  double* outSpacing,
+  double* outOrigin,
+  double* outDirection)
+{
+  vtkMatrix4x4* sform = header->GetSFormCode() > 0 ? reader->GetSFormMatrix() : nullptr;
+  vtkMatrix4x4* qform = header->GetQFormCode() > 0 ? reader->GetQFormMatrix() : nullptr;
+  for (vtkMatrix4x4* m : { sform, qform })
+  {
+    if (m && !Finite(&m->Element[0][0], 16))
+    {
+      return { {},
+        "'" + path + "': the " + (m == sform ? "sform" : "qform") +
+          " transform of the header is not finite",
+        {} };
+    }
+  }
+  if (sform && GeometryFromMatrix(sform, spacing, origin, outSpacing, outOrigin, outDirection))
+  {
+    return { "sform",
+      {},
+      qform && flippedWarning
+        ? "'" + path + "': the sform and the qform differ in handedness; the sform places the image"
+        : std::string() };
+  }
+  if (sform && !qform)
+  {
+    return { {},
+      "'" + path +
+        "': the sform has shear (its axes are not orthogonal) and there is no qform: a sheared "
+        "grid cannot be meshed",
+      {} };
+  }
+  const std::string shear =
+    sform ? "'" + path + "': the sform has shear; the qform places the image" : std::string();
+  if (qform && GeometryFromMatrix(qform, spacing, origin, outSpacing, outOrigin, outDirection))
+  {
+    return { "qform", {}, shear };
+  }
+  if (qform)
+  {
+    return { {}, "'" + path + "': the qform is not a rotation", shear };
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    outSpacing[a] = spacing[a];
+    outOrigin[a] = origin[a];
+  }
+  const double identity[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+  std::copy(identity, identity + 9, outDirection);
+  return { "pixdim", {}, {} };
+}
 } // namespace
 
 vtkNIfTILabelReader::vtkNIfTILabelReader()
@@ -188,93 +299,28 @@ bool vtkNIfTILabelReader::ReadGeometry()
     this->ScalarType = this->ScalarType == VTK_DOUBLE ? VTK_DOUBLE : VTK_FLOAT;
   }
 
-  // A single-file .nii must hold vox_offset + its voxels: vtkNIFTIImageReader reads a
-  // truncated one without complaint (the missing voxels are zeros).
-  const std::string lower = vtksys::SystemTools::LowerCase(path);
-  if (lower.size() > 4 && lower.compare(lower.size() - 4, 4, ".nii") == 0)
+  std::string error = CheckFileSize(path, header);
+  error = error.empty() ? CheckSpacing(path, header, spacing) : error;
+  const Placement place = error.empty() ? PlaceImage(reader,
+                                            header,
+                                            path,
+                                            warnings->Message.find("flipped") != std::string::npos,
+                                            spacing,
+                                            origin,
+                                            this->Spacing,
+                                            this->Origin,
+                                            this->Direction)
+                                        : Placement{ {}, error, {} };
+  if (!place.Warning.empty())
   {
-    long long voxels = 1;
-    const int ndim = static_cast<int>(header->GetDim(0));
-    for (int d = 1; d <= ndim && d <= 7; ++d)
-    {
-      voxels *= std::max<long long>(1, static_cast<long long>(header->GetDim(d)));
-    }
-    const long long needed =
-      static_cast<long long>(header->GetVoxOffset()) + voxels * (header->GetBitPix() / 8);
-    const long long size = static_cast<long long>(vtksys::SystemTools::FileLength(path));
-    if (size < needed)
-    {
-      std::ostringstream s;
-      s << "'" << path << "' is truncated: " << size << " bytes where its header needs " << needed;
-      this->Error = s.str();
-      return false;
-    }
+    vtkWarningMacro(<< place.Warning);
   }
-  for (int a = 0; a < 3; ++a)
+  if (!place.Error.empty())
   {
-    if (!std::isfinite(spacing[a]) || spacing[a] <= 0 || !std::isfinite(header->GetPixDim(a + 1)) ||
-        header->GetPixDim(a + 1) < 0)
-    {
-      std::ostringstream s;
-      s << "'" << path << "': the voxel spacing (pixdim " << header->GetPixDim(1) << " "
-        << header->GetPixDim(2) << " " << header->GetPixDim(3) << ") is not finite and positive";
-      this->Error = s.str();
-      return false;
-    }
-  }
-  vtkMatrix4x4* sform = header->GetSFormCode() > 0 ? reader->GetSFormMatrix() : nullptr;
-  vtkMatrix4x4* qform = header->GetQFormCode() > 0 ? reader->GetQFormMatrix() : nullptr;
-  for (vtkMatrix4x4* m : { sform, qform })
-  {
-    if (m && !Finite(&m->Element[0][0], 16))
-    {
-      this->Error = "'" + path + "': the " + (m == sform ? "sform" : "qform") +
-                    " transform of the header is not finite";
-      return false;
-    }
-  }
-  if (sform &&
-      GeometryFromMatrix(sform, spacing, origin, this->Spacing, this->Origin, this->Direction))
-  {
-    if (qform && warnings->Message.find("flipped") != std::string::npos)
-    {
-      vtkWarningMacro("'" << path
-                          << "': the sform and the qform differ in handedness; the "
-                             "sform places the image");
-    }
-    this->LastTransform = "sform";
-    return true;
-  }
-  if (sform && !qform)
-  {
-    this->Error = "'" + path +
-                  "': the sform has shear (its axes are not orthogonal) and there is no "
-                  "qform: a sheared grid cannot be meshed";
+    this->Error = place.Error;
     return false;
   }
-  if (sform)
-  {
-    vtkWarningMacro("'" << path << "': the sform has shear; the qform places the image");
-  }
-  if (qform &&
-      GeometryFromMatrix(qform, spacing, origin, this->Spacing, this->Origin, this->Direction))
-  {
-    this->LastTransform = "qform";
-    return true;
-  }
-  if (qform)
-  {
-    this->Error = "'" + path + "': the qform is not a rotation";
-    return false;
-  }
-  for (int a = 0; a < 3; ++a)
-  {
-    this->Spacing[a] = spacing[a];
-    this->Origin[a] = origin[a];
-  }
-  const double identity[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
-  std::copy(identity, identity + 9, this->Direction);
-  this->LastTransform = "pixdim";
+  this->LastTransform = place.Transform;
   return true;
 }
 

@@ -114,6 +114,47 @@ int vtkVoxelMedialAxisDensity::RequestUpdateExtent(vtkInformation*,
   return 1;
 }
 
+namespace
+{
+/// The user density (UserDensityArrayName, none when empty) as one float per voxel; the error,
+/// or an empty string.
+std::string ReadUserDensity(vtkImageData* input,
+  const std::string& name,
+  int association,
+  const voxeltet::LabelGrid& grid,
+  std::vector<float>& painted)
+{
+  if (name.empty())
+  {
+    return {};
+  }
+  int paintedAssociation = association;
+  vtkDataArray* array = voxeltet::FindVoxelArray(input, name.c_str(), paintedAssociation);
+  if (!array || paintedAssociation != association)
+  {
+    return std::string("the input has no ") +
+           (association == vtkDataObject::FIELD_ASSOCIATION_CELLS ? "cell" : "point") +
+           " array named '" + name + "' (the user density needs the labels' association)";
+  }
+  std::string error;
+  voxeltet::ToDensity(array, grid.Geometry.NumberOfVoxels(), painted, error);
+  return error;
+}
+
+voxeltet::MedialAxisDensityParameters CoreParameters(vtkVoxelMedialAxisDensity* f)
+{
+  voxeltet::MedialAxisDensityParameters parameters;
+  parameters.Gradation = f->GetGradation();
+  parameters.MinimumSize = f->GetMinimumSize();
+  parameters.MaximumSize = f->GetMaximumSize();
+  parameters.Uniform = f->GetUniform();
+  parameters.MedialAxisPruning = f->GetMedialAxisPruning();
+  parameters.NumberOfVertices = f->GetNumberOfVertices();
+  parameters.NumberOfThreads = f->GetNumberOfThreads();
+  return parameters;
+}
+} // namespace
+
 int vtkVoxelMedialAxisDensity::RequestData(vtkInformation*,
   vtkInformationVector** inputVector,
   vtkInformationVector* outputVector)
@@ -147,38 +188,17 @@ int vtkVoxelMedialAxisDensity::RequestData(vtkInformation*,
     return 0;
   }
   std::vector<float> painted;
-  if (!this->UserDensityArrayName.empty())
+  error = ReadUserDensity(input, this->UserDensityArrayName, association, grid, painted);
+  if (!error.empty())
   {
-    int paintedAssociation = association;
-    vtkDataArray* array =
-      voxeltet::FindVoxelArray(input, this->UserDensityArrayName.c_str(), paintedAssociation);
-    if (!array || paintedAssociation != association)
-    {
-      vtkErrorMacro("the input has no "
-                    << (association == vtkDataObject::FIELD_ASSOCIATION_CELLS ? "cell" : "point")
-                    << " array named '" << this->UserDensityArrayName
-                    << "' (the user density needs the labels' association)");
-      return 0;
-    }
-    if (!voxeltet::ToDensity(array, grid.Geometry.NumberOfVoxels(), painted, error))
-    {
-      vtkErrorMacro(<< error);
-      return 0;
-    }
+    vtkErrorMacro(<< error);
+    return 0;
   }
 
   // 4. Run the core.
-  voxeltet::MedialAxisDensityParameters parameters;
-  parameters.Gradation = this->Gradation;
-  parameters.MinimumSize = this->MinimumSize;
-  parameters.MaximumSize = this->MaximumSize;
-  parameters.Uniform = this->Uniform;
-  parameters.MedialAxisPruning = this->MedialAxisPruning;
-  parameters.NumberOfVertices = this->NumberOfVertices;
-  parameters.NumberOfThreads = this->NumberOfThreads;
   voxeltet::ProgressAdapter progress(this);
   voxeltet::MedialAxisDensityResult result =
-    voxeltet::MedialAxisDensity(parameters).Run(grid, painted, progress);
+    voxeltet::MedialAxisDensity(CoreParameters(this)).Run(grid, painted, progress);
   // The converted inputs are no longer needed: free them before the outputs are copied.
   std::vector<std::int32_t>().swap(grid.Material);
   std::vector<float>().swap(painted);

@@ -105,6 +105,155 @@ void IndexRange(double lo, double hi, double spacing, int n, int& first, int& la
   last = b < n - 1 ? (b >= 0 ? static_cast<int>(std::floor(b)) : -1) : n - 1;
 }
 
+/// The floating-point clipping of one row (j, k) of centres against the four face planes: the
+/// centres with x in (Lo + Margin, Hi - Margin) are inside for sure; within the margin of an end,
+/// or everywhere when a face is nearly parallel to the row (Exact), the exact predicates decide.
+struct RowClip
+{
+  double Y = 0, Z = 0;
+  double Lo = -std::numeric_limits<double>::infinity();
+  double Hi = std::numeric_limits<double>::infinity();
+  double Margin = 0;
+  bool Exact = false, Outside = false;
+  /// Narrows the voxel range [i0, i1] to the clipped interval; false when it is empty.
+  template<typename Clip>
+  bool Range(const Clip& clip, const GridGeometry& geo, int& i0, int& i1) const
+  {
+    if (this->Exact)
+    {
+      return true;
+    }
+    if (!(this->Lo - this->Margin < this->Hi + this->Margin))
+    {
+      return false;
+    }
+    int c0, c1;
+    IndexRange(std::max(this->Lo - this->Margin, clip.Lo[0]),
+      std::min(this->Hi + this->Margin, clip.Hi[0]),
+      geo.Spacing[0],
+      geo.Dims[0],
+      c0,
+      c1);
+    i0 = std::max(i0, c0);
+    i1 = std::min(i1, c1);
+    return true;
+  }
+};
+
+/// A tet's four face planes (in grid coordinates, from the vertex ids: bit-identical in every
+/// tet sharing a face), its bounding box and the magnitude of its coordinates.
+struct TetClip
+{
+  const std::vector<Vec3>& G;
+  Plane Planes[4];
+  Vec3 Lo, Hi;
+  double R = 0;        // magnitude of the coordinates involved, for the rounding bounds
+  int I0 = 0, I1 = -1; // the bounding box's voxel range along i
+
+  TetClip(const std::vector<Vec3>& g,
+    const GridGeometry& geo,
+    const std::array<int, 4>& tet,
+    bool flip)
+    : G(g)
+    , Lo(g[tet[0]])
+    , Hi(g[tet[0]])
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      Planes[f] = FacePlane(g, tet[TetFaces[f][0]], tet[TetFaces[f][1]], tet[TetFaces[f][2]], flip);
+      for (int a = 0; a < 3; ++a)
+      {
+        Lo[a] = std::min(Lo[a], g[tet[f]][a]);
+        Hi[a] = std::max(Hi[a], g[tet[f]][a]);
+      }
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      R = std::max({ R, std::abs(Lo[a]), std::abs(Hi[a]) });
+    }
+    IndexRange(Lo[0], Hi[0], geo.Spacing[0], geo.Dims[0], I0, I1);
+  }
+  bool Inside(const Vec3& x) const
+  {
+    for (const Plane& f : Planes)
+    {
+      if (!ExactlyInside(G, f, x))
+      {
+        return false;
+      }
+    }
+    return true;
+  }
+  /// The clipping of the row at (y, z), with a margin where rounding could change a side.
+  RowClip Row(double y, double z) const
+  {
+    const double eps = std::numeric_limits<double>::epsilon();
+    RowClip row;
+    row.Y = y;
+    row.Z = z;
+    for (const Plane& f : Planes)
+    {
+      const double value = (f.N[1] * y + f.N[2] * z) + f.D;
+      const double valueError = ValueError(f, R);
+      const double normalError = 8 * eps * f.Scale;
+      if (std::abs(f.N[0]) > 8 * normalError)
+      {
+        const double hit = -value / f.N[0];
+        row.Margin = std::max(
+          row.Margin, 2 * (valueError + std::abs(hit) * normalError) / std::abs(f.N[0]) + 1e-300);
+        if (f.N[0] > 0)
+        {
+          row.Hi = std::min(row.Hi, hit);
+        }
+        else
+        {
+          row.Lo = std::max(row.Lo, hit);
+        }
+      }
+      else if (std::abs(value) > valueError + (std::abs(f.N[0]) + normalError) * (R + 1))
+      {
+        // Nearly parallel, and the same side all along the box: value decides.
+        row.Outside = row.Outside || value > 0;
+      }
+      else
+      {
+        row.Exact = true;
+      }
+    }
+    return row;
+  }
+  /// Appends the runs of inside centres i0..i1 of the row (j, k).
+  void AppendRuns(const RowClip& row,
+    const GridGeometry& geo,
+    int j,
+    int k,
+    int i0,
+    int i1,
+    std::vector<VoxelRow>& rows) const
+  {
+    int run = -1;
+    for (int i = i0; i <= i1 + 1; ++i)
+    {
+      bool in = false;
+      if (i <= i1)
+      {
+        const double x = i * geo.Spacing[0];
+        in = !row.Exact && x >= row.Lo + row.Margin && x < row.Hi - row.Margin
+               ? true
+               : this->Inside({ x, row.Y, row.Z });
+      }
+      if (in && run < 0)
+      {
+        run = i;
+      }
+      else if (!in && run >= 0)
+      {
+        rows.push_back({ j, k, run, i - 1 });
+        run = -1;
+      }
+    }
+  }
+};
 } // namespace
 
 TetRasterizer::TetRasterizer(const GridGeometry& geometry, const std::vector<Vec3>& worldPoints)
@@ -139,125 +288,24 @@ void TetRasterizer::AppendRows(const std::array<int, 4>& tet,
   int kLast,
   std::vector<VoxelRow>& rows) const
 {
-  const std::vector<Vec3>& g = Grid;
-  Plane planes[4];
-  Vec3 lo{ g[tet[0]] }, hi{ g[tet[0]] };
-  for (int f = 0; f < 4; ++f)
-  {
-    planes[f] = FacePlane(g, tet[TetFaces[f][0]], tet[TetFaces[f][1]], tet[TetFaces[f][2]], Flip);
-    for (int a = 0; a < 3; ++a)
-    {
-      lo[a] = std::min(lo[a], g[tet[f]][a]);
-      hi[a] = std::max(hi[a], g[tet[f]][a]);
-    }
-  }
+  const TetClip clip(Grid, Geometry, tet, Flip);
   const GridGeometry& geo = Geometry;
   int j0, j1, k0, k1;
-  IndexRange(lo[1], hi[1], geo.Spacing[1], geo.Dims[1], j0, j1);
-  IndexRange(lo[2], hi[2], geo.Spacing[2], geo.Dims[2], k0, k1);
+  IndexRange(clip.Lo[1], clip.Hi[1], geo.Spacing[1], geo.Dims[1], j0, j1);
+  IndexRange(clip.Lo[2], clip.Hi[2], geo.Spacing[2], geo.Dims[2], k0, k1);
   k0 = std::max(k0, kFirst);
   k1 = std::min(k1, kLast);
-  // Magnitude of the coordinates involved, for the rounding bounds.
-  double r = 0;
-  for (int a = 0; a < 3; ++a)
-  {
-    r = std::max({ r, std::abs(lo[a]), std::abs(hi[a]) });
-  }
-  const double eps = std::numeric_limits<double>::epsilon();
-  int bi0, bi1; // the bounding box's voxel range along i
-  IndexRange(lo[0], hi[0], geo.Spacing[0], geo.Dims[0], bi0, bi1);
-  auto inside = [&](const Vec3& x)
-  {
-    for (const Plane& f : planes)
-    {
-      if (!ExactlyInside(g, f, x))
-      {
-        return false;
-      }
-    }
-    return true;
-  };
   for (int k = k0; k <= k1; ++k)
   {
     for (int j = j0; j <= j1; ++j)
     {
-      const double y = j * geo.Spacing[1], z = k * geo.Spacing[2];
-      // Floating-point clipping, with a margin where rounding could change a centre's side:
-      // centres within the margin of an end, or all of them when a face is nearly parallel to
-      // the row, are decided by the exact predicates.
-      double xlo = -std::numeric_limits<double>::infinity();
-      double xhi = std::numeric_limits<double>::infinity();
-      double margin = 0;
-      bool exactRow = false, outside = false;
-      for (const Plane& f : planes)
-      {
-        const double value = (f.N[1] * y + f.N[2] * z) + f.D;
-        const double valueError = ValueError(f, r);
-        const double normalError = 8 * eps * f.Scale;
-        if (std::abs(f.N[0]) > 8 * normalError)
-        {
-          const double hit = -value / f.N[0];
-          margin = std::max(
-            margin, 2 * (valueError + std::abs(hit) * normalError) / std::abs(f.N[0]) + 1e-300);
-          if (f.N[0] > 0)
-          {
-            xhi = std::min(xhi, hit);
-          }
-          else
-          {
-            xlo = std::max(xlo, hit);
-          }
-        }
-        else if (std::abs(value) > valueError + (std::abs(f.N[0]) + normalError) * (r + 1))
-        {
-          // Nearly parallel, and the same side all along the box: value decides.
-          outside = outside || value > 0;
-        }
-        else
-        {
-          exactRow = true;
-        }
-      }
-      if (outside)
+      const RowClip row = clip.Row(j * geo.Spacing[1], k * geo.Spacing[2]);
+      int i0 = clip.I0, i1 = clip.I1;
+      if (row.Outside || !row.Range(clip, geo, i0, i1))
       {
         continue;
       }
-      int i0 = bi0, i1 = bi1;
-      if (!exactRow)
-      {
-        if (!(xlo - margin < xhi + margin))
-        {
-          continue;
-        }
-        int c0, c1;
-        IndexRange(std::max(xlo - margin, lo[0]),
-          std::min(xhi + margin, hi[0]),
-          geo.Spacing[0],
-          geo.Dims[0],
-          c0,
-          c1);
-        i0 = std::max(i0, c0);
-        i1 = std::min(i1, c1);
-      }
-      int run = -1;
-      for (int i = i0; i <= i1 + 1; ++i)
-      {
-        bool in = false;
-        if (i <= i1)
-        {
-          const double x = i * geo.Spacing[0];
-          in = !exactRow && x >= xlo + margin && x < xhi - margin ? true : inside({ x, y, z });
-        }
-        if (in && run < 0)
-        {
-          run = i;
-        }
-        else if (!in && run >= 0)
-        {
-          rows.push_back({ j, k, run, i - 1 });
-          run = -1;
-        }
-      }
+      clip.AppendRuns(row, geo, j, k, i0, i1, rows);
     }
   }
 }

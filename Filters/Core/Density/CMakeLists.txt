@@ -2,4 +2,5 @@
 target_sources(voxeltet_core PRIVATE
   DistanceTransform.cxx
   MedialAxis.cxx
-  MedialAxisDensity.cxx)
+  MedialAxisDensity.cxx
+  SizingPropagation.cxx)

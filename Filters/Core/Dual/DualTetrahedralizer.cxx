@@ -188,6 +188,38 @@ std::string LabelList(const LabelGrid& grid, const std::vector<std::int32_t>& ma
   return out.str();
 }
 
+// Step 1: the sites as distinct points (a duplicate nudged towards its cluster's centroid),
+// then their Delaunay triangulation.
+bool TriangulateDistinctSites(const LabelGrid& grid,
+  const std::vector<ClusterSite>& sites,
+  const ClusterSummary& clusters,
+  DualStatistics& st,
+  std::ostringstream& warnings,
+  dual::CellComplex& complex,
+  std::string& error)
+{
+  const std::vector<Vec3> points = PrepareSites(grid, sites, clusters, st);
+  if (st.MovedDuplicateSites > 0)
+  {
+    warnings << st.MovedDuplicateSites << " sites coincided with another and were moved slightly; ";
+  }
+  return dual::TriangulateSites(points, complex, error);
+}
+
+// Step 4a: the tets of the labelled finite cells, their vertices' sites and classes.
+void MeshOfCells(const dual::CellComplex& complex,
+  const std::vector<std::int32_t>& labels,
+  const std::vector<ClusterSite>& sites,
+  DualResult& result)
+{
+  result.Mesh = ExtractMesh(complex, labels, result.SiteOfVertex);
+  result.VertexClasses.resize(result.SiteOfVertex.size());
+  std::transform(result.SiteOfVertex.begin(),
+    result.SiteOfVertex.end(),
+    result.VertexClasses.begin(),
+    [&sites](int s) { return sites[s].Class; });
+}
+
 // Step 3, the manifold repair (every material boundary a closed 2-manifold, every site a
 // vertex), then the peeling of flat boundary tets; the counts and warnings go to st.
 dual::RepairOutcome RepairBoundaries(dual::CellComplex& complex,
@@ -313,13 +345,8 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   // 1. Sites as distinct points, then their Delaunay triangulation (exact predicates).
   progress.Report(0.0, "Triangulating the sites");
   const ClusterSummary clusters = SummarizeClusters(grid, clusterId, sites);
-  const std::vector<Vec3> points = PrepareSites(grid, sites, clusters, st);
-  if (st.MovedDuplicateSites > 0)
-  {
-    warnings << st.MovedDuplicateSites << " sites coincided with another and were moved slightly; ";
-  }
   dual::CellComplex complex;
-  if (!dual::TriangulateSites(points, complex, error))
+  if (!TriangulateDistinctSites(grid, sites, clusters, st, warnings, complex, error))
   {
     return fail(StopReason::Error, error);
   }
@@ -355,12 +382,7 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
 
   // 4. The mesh, then the figures: voxel agreement, volumes, agreement with the discrete dual.
   progress.Report(0.8, "Measuring");
-  result.Mesh = ExtractMesh(complex, labels, result.SiteOfVertex);
-  result.VertexClasses.resize(result.SiteOfVertex.size());
-  std::transform(result.SiteOfVertex.begin(),
-    result.SiteOfVertex.end(),
-    result.VertexClasses.begin(),
-    [&sites](int s) { return sites[s].Class; });
+  MeshOfCells(complex, labels, sites, result);
   MeasureVoxels(grid, result, &stop);
   Warn(grid, clusters.Material, result, warnings);
   if (Parameters.ComputeDualAgreement && !stop.Requested())

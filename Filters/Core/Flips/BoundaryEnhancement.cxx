@@ -47,6 +47,86 @@ BoundaryEnhancement::BoundaryEnhancement(TetTopology& topo,
 
 namespace
 {
+/// The inside test of one tet (grid coordinates). The reference test is the sign of the four
+/// sub-volumes (SignedVolume, c in place of p[f]). Each is affine in c: evaluate the plane of
+/// face f instead, and fall back to the reference only when the plane value is within rounding
+/// of zero (voxel centres on a face are common: the dual's vertices sit on the voxel lattice), so
+/// the decisions are the reference's.
+struct TetInside
+{
+  Vec3 P[4];
+  double Sign = 1;                 // a rigid Direction may be a reflection: the tet's own sign
+  Vec3 N[4];                       // inward normal (towards P[f]) of face f
+  double Offset[4], RoundingOf[4]; // plane offset; |u| |w| 1e-9, bounds |N| and its rounding
+
+  TetInside(const Vec3 (&p)[4])
+  {
+    std::copy(p, p + 4, this->P);
+    this->Sign = SignedVolume(p[0], p[1], p[2], p[3]) >= 0 ? 1.0 : -1.0;
+    for (int f = 0; f < 4; ++f)
+    {
+      const Vec3& a = p[TetFaces[f][0]];
+      const Vec3 u = Sub(p[TetFaces[f][1]], a);
+      const Vec3 w = Sub(p[TetFaces[f][2]], a);
+      // Sub-volume = N.(x - a) / 6 up to sign.
+      const Vec3 normal = Cross(u, w);
+      this->N[f] = { -normal[0] * this->Sign, -normal[1] * this->Sign, -normal[2] * this->Sign };
+      this->Offset[f] = -Dot(this->N[f], a);
+      this->RoundingOf[f] = 1e-9 * std::sqrt(Dot(u, u) * Dot(w, w));
+    }
+  }
+  bool OutsideFace(int f, const Vec3& c) const
+  {
+    const Vec3& n = this->N[f];
+    const double value = n[0] * c[0] + n[1] * c[1] + n[2] * c[2] + this->Offset[f];
+    const Vec3& a = this->P[TetFaces[f][0]];
+    const double bound = this->RoundingOf[f] * (std::abs(c[0]) + std::abs(a[0]) + std::abs(c[1]) +
+                                                 std::abs(a[1]) + std::abs(c[2]) + std::abs(a[2]));
+    if (std::abs(value) > bound)
+    {
+      return value < 0;
+    }
+    Vec3 q[4] = { this->P[0], this->P[1], this->P[2], this->P[3] };
+    q[f] = c;
+    return this->Sign * SignedVolume(q[0], q[1], q[2], q[3]) < 0;
+  }
+  bool Inside(const Vec3& c) const
+  {
+    return !(this->OutsideFace(0, c) || this->OutsideFace(1, c) || this->OutsideFace(2, c) ||
+             this->OutsideFace(3, c));
+  }
+  /// Along a row of voxels (centre `row` at i = 0) each plane value is affine in i: only the i
+  /// where every plane value is at least -2 x its largest rounding bound on the row (one voxel
+  /// of margin each side) can pass the reference test, so the scan visits the tet, not its box
+  /// (a flat tet of a coarse mesh has a box of many thousand voxels). Narrows [from, to].
+  void NarrowRow(const Vec3& row, double spacing, double farthest, double& from, double& to) const
+  {
+    for (int f = 0; f < 4 && from <= to; ++f)
+    {
+      const Vec3& a = this->P[TetFaces[f][0]];
+      const double slack = 2.0 * this->RoundingOf[f] *
+                           (farthest + std::abs(a[0]) + std::abs(row[1]) + std::abs(a[1]) +
+                             std::abs(row[2]) + std::abs(a[2]));
+      const double slope = this->N[f][0] * spacing;
+      const double offset =
+        this->N[f][1] * row[1] + this->N[f][2] * row[2] + this->Offset[f] + slack;
+      // Possibly inside where slope * i + offset >= 0.
+      if (slope > 0)
+      {
+        from = std::max(from, std::floor(-offset / slope) - 1.0);
+      }
+      else if (slope < 0)
+      {
+        to = std::min(to, std::ceil(-offset / slope) + 1.0);
+      }
+      else if (offset < 0)
+      {
+        to = from - 1; // the row lies outside this face's plane
+      }
+    }
+  }
+};
+
 /// Calls visit(material) for every voxel centre inside the tet until it returns false.
 template<typename Visit>
 void ForVoxelsInTet(const LabelGrid& labels,
@@ -76,88 +156,22 @@ void ForVoxelsInTet(const LabelGrid& labels,
   {
     return;
   }
-  // A rigid Direction may be a reflection: compare sub-volumes with the tet's own sign.
-  const double sign = SignedVolume(p[0], p[1], p[2], p[3]) >= 0 ? 1.0 : -1.0;
-  // The reference test is the sign of the four sub-volumes (SignedVolume, c in place of p[f]).
-  // Each is affine in c: evaluate the plane of face f instead, and fall back to the reference
-  // only when the plane value is within rounding of zero (voxel centres on a face are common:
-  // the dual's vertices sit on the voxel lattice), so the decisions are the reference's.
-  Vec3 n[4];
-  double o[4], scale[4];
-  for (int f = 0; f < 4; ++f)
-  {
-    const Vec3& a = p[TetFaces[f][0]];
-    const Vec3& b = p[TetFaces[f][1]];
-    const Vec3& c = p[TetFaces[f][2]];
-    const Vec3 u = Sub(b, a);
-    const Vec3 w = Sub(c, a);
-    // Inward normal (towards p[f]) of a positive tet: sub-volume = n.(x - a) / 6 up to sign.
-    const Vec3 normal = Cross(u, w);
-    n[f] = { -normal[0] * sign, -normal[1] * sign, -normal[2] * sign };
-    o[f] = -Dot(n[f], a);
-    // |u| |w| bounds |n| and its rounding even for a needle face.
-    scale[f] = 1e-9 * std::sqrt(Dot(u, u) * Dot(w, w));
-  }
-  auto outsideFace = [&](int f, const Vec3& c)
-  {
-    const double value = n[f][0] * c[0] + n[f][1] * c[1] + n[f][2] * c[2] + o[f];
-    const Vec3& a = p[TetFaces[f][0]];
-    const double bound = scale[f] * (std::abs(c[0]) + std::abs(a[0]) + std::abs(c[1]) +
-                                      std::abs(a[1]) + std::abs(c[2]) + std::abs(a[2]));
-    if (std::abs(value) > bound)
-    {
-      return value < 0;
-    }
-    Vec3 q[4] = { p[0], p[1], p[2], p[3] };
-    q[f] = c;
-    return sign * SignedVolume(q[0], q[1], q[2], q[3]) < 0;
-  };
-  // Along a row of voxels (j, k fixed) each plane value is affine in i: only the i where every
-  // plane value is at least -2 x its largest rounding bound on the row (one voxel of margin
-  // each side) can pass the reference test, so the scan visits the tet, not its box (a flat
-  // tet of a coarse mesh has a box of many thousand voxels). The decisions are the reference's.
+  const TetInside inside(p);
   const double farthest =
     std::max(std::abs(first[0] * g.Spacing[0]), std::abs(last[0] * g.Spacing[0]));
   for (int k = first[2]; k <= last[2]; ++k)
   {
     for (int j = first[1]; j <= last[1]; ++j)
     {
-      const Vec3 row = g.Centre(0, j, k);
       double from = first[0], to = last[0];
-      for (int f = 0; f < 4 && from <= to; ++f)
-      {
-        const Vec3& a = p[TetFaces[f][0]];
-        const double slack = 2.0 * scale[f] *
-                             (farthest + std::abs(a[0]) + std::abs(row[1]) + std::abs(a[1]) +
-                               std::abs(row[2]) + std::abs(a[2]));
-        const double slope = n[f][0] * g.Spacing[0];
-        const double offset = n[f][1] * row[1] + n[f][2] * row[2] + o[f] + slack;
-        // Possibly inside where slope * i + offset >= 0.
-        if (slope > 0)
-        {
-          from = std::max(from, std::floor(-offset / slope) - 1.0);
-        }
-        else if (slope < 0)
-        {
-          to = std::min(to, std::ceil(-offset / slope) + 1.0);
-        }
-        else if (offset < 0)
-        {
-          to = from - 1; // the row lies outside this face's plane
-        }
-      }
+      inside.NarrowRow(g.Centre(0, j, k), g.Spacing[0], farthest, from, to);
       if (!(from <= to))
       {
         continue;
       }
       for (int i = static_cast<int>(from); i <= static_cast<int>(to); ++i)
       {
-        const Vec3 c = g.Centre(i, j, k);
-        if (outsideFace(0, c) || outsideFace(1, c) || outsideFace(2, c) || outsideFace(3, c))
-        {
-          continue;
-        }
-        if (!visit(labels.Material[g.Index(i, j, k)]))
+        if (inside.Inside(g.Centre(i, j, k)) && !visit(labels.Material[g.Index(i, j, k)]))
         {
           return;
         }
@@ -244,6 +258,8 @@ std::size_t BoundaryEnhancement::MisassignedVoxels() const
   return wrong;
 }
 
+// The relabelling of tet t and the interior flips around it, each scored by the misassigned
+// voxels it removes; applied best first, the first valid one that keeps the materials manifold.
 bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touched)
 {
   if (this->Wrong[t] == 0)
@@ -256,15 +272,28 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
   FlipSelection interior;
   interior.Surface = false;
   ProposeFlips(this->Context, interior, t, candidates);
-
-  struct Scored
-  {
-    int Gain;
-    double Worst;
-    std::size_t Index;
-  };
-  std::vector<Scored> scored;
   std::vector<std::vector<int>> newWrong(candidates.size());
+  for (const ScoredChange& s : this->Score(candidates, floor, newWrong))
+  {
+    const FlipCandidate& cand = candidates[s.Index];
+    if (!this->Topo.IsValidReplacement(cand.Old, cand.New, SurfaceChange::None))
+    {
+      continue;
+    }
+    return this->Apply(cand, newWrong[s.Index], touched);
+  }
+  return false;
+}
+
+// The candidates above the quality floor that lower the misassigned voxels, best gain first
+// (ties: the better worst quality). newWrong[c]: the misassigned voxels of c's new tets, whose
+// materials become their dominant labels.
+std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
+  std::vector<FlipCandidate>& candidates,
+  double floor,
+  std::vector<std::vector<int>>& newWrong) const
+{
+  std::vector<ScoredChange> scored;
   for (std::size_t c = 0; c < candidates.size(); ++c)
   {
     FlipCandidate& cand = candidates[c];
@@ -303,58 +332,54 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
   }
   std::sort(scored.begin(),
     scored.end(),
-    [](const Scored& a, const Scored& b)
+    [](const ScoredChange& a, const ScoredChange& b)
     { return a.Gain != b.Gain ? a.Gain > b.Gain : a.Worst > b.Worst; });
-  for (const Scored& s : scored)
+  return scored;
+}
+
+// Replaces the candidate's old tets by its new ones; restores them when a material would be
+// pinched at one of their vertices (then false: in new slots, so the other candidates of this
+// tet are stale and the tet is left as it was).
+bool BoundaryEnhancement::Apply(const FlipCandidate& cand,
+  const std::vector<int>& newWrong,
+  std::vector<int>& touched)
+{
+  std::vector<NewTet> undo;
+  std::vector<int> undoWrong, vertices;
+  for (int o : cand.Old)
   {
-    const FlipCandidate& cand = candidates[s.Index];
-    if (!this->Topo.IsValidReplacement(cand.Old, cand.New, SurfaceChange::None))
-    {
-      continue;
-    }
-    std::vector<NewTet> undo;
-    std::vector<int> undoWrong, vertices;
-    for (int o : cand.Old)
-    {
-      undo.push_back({ this->Topo.Tet(o), this->Topo.Material(o) });
-      undoWrong.push_back(this->Wrong[o]);
-      vertices.insert(vertices.end(), this->Topo.Tet(o).begin(), this->Topo.Tet(o).end());
-    }
-    std::sort(vertices.begin(), vertices.end());
-    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
-    std::vector<int> slots = this->Topo.Replace(cand.Old, cand.New);
-    if (!std::all_of(vertices.begin(),
-          vertices.end(),
-          [this](int v) { return this->Topo.MaterialsManifoldAt(v); }))
-    {
-      // It would pinch a material: restore (in new slots, so the other candidates of this
-      // tet are stale and the tet is left as it was).
-      slots = this->Topo.Replace(slots, undo);
-      this->Quality.resize(this->Topo.NumberOfSlots());
-      this->Wrong.resize(this->Topo.NumberOfSlots(), 0);
-      for (std::size_t i = 0; i < slots.size(); ++i)
-      {
-        this->Wrong[slots[i]] = undoWrong[i];
-      }
-      for (int slot : slots)
-      {
-        const auto& v = this->Topo.Tet(slot);
-        this->Quality[slot] = this->Context.Quality(v[0], v[1], v[2], v[3]);
-      }
-      return false;
-    }
-    this->Quality.resize(this->Topo.NumberOfSlots());
-    this->Wrong.resize(this->Topo.NumberOfSlots(), 0);
-    for (std::size_t i = 0; i < slots.size(); ++i)
-    {
-      const auto& v = this->Topo.Tet(slots[i]);
-      this->Quality[slots[i]] = this->Context.Quality(v[0], v[1], v[2], v[3]);
-      this->Wrong[slots[i]] = newWrong[s.Index][i];
-    }
-    touched = slots;
-    return true;
+    undo.push_back({ this->Topo.Tet(o), this->Topo.Material(o) });
+    undoWrong.push_back(this->Wrong[o]);
+    vertices.insert(vertices.end(), this->Topo.Tet(o).begin(), this->Topo.Tet(o).end());
   }
-  return false;
+  std::sort(vertices.begin(), vertices.end());
+  vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+  std::vector<int> slots = this->Topo.Replace(cand.Old, cand.New);
+  const bool manifold = std::all_of(
+    vertices.begin(), vertices.end(), [this](int v) { return this->Topo.MaterialsManifoldAt(v); });
+  if (!manifold)
+  {
+    slots = this->Topo.Replace(slots, undo);
+  }
+  this->Store(slots, manifold ? newWrong : undoWrong);
+  if (manifold)
+  {
+    touched = slots;
+  }
+  return manifold;
+}
+
+// The quality and the misassigned voxels of new slots.
+void BoundaryEnhancement::Store(const std::vector<int>& slots, const std::vector<int>& wrong)
+{
+  this->Quality.resize(this->Topo.NumberOfSlots());
+  this->Wrong.resize(this->Topo.NumberOfSlots(), 0);
+  for (std::size_t i = 0; i < slots.size(); ++i)
+  {
+    const auto& v = this->Topo.Tet(slots[i]);
+    this->Quality[slots[i]] = this->Context.Quality(v[0], v[1], v[2], v[3]);
+    this->Wrong[slots[i]] = wrong[i];
+  }
 }
 
 std::size_t BoundaryEnhancement::Run(double qualityFloor, Progress* progress)

@@ -54,6 +54,19 @@ private:
   static int Misassigned(const Cover& cover, std::int32_t material);
   std::int32_t Dominant(const Cover& cover, const std::vector<std::int32_t>& allowed) const;
   bool ImproveTet(int t, double floor, std::vector<int>& touched);
+  struct ScoredChange
+  {
+    int Gain;          // misassigned voxels removed
+    double Worst;      // worst quality of the new tets
+    std::size_t Index; // of the candidate
+  };
+  std::vector<ScoredChange> Score(std::vector<FlipCandidate>& candidates,
+    double floor,
+    std::vector<std::vector<int>>& newWrong) const;
+  bool Apply(const FlipCandidate& cand,
+    const std::vector<int>& newWrong,
+    std::vector<int>& touched);
+  void Store(const std::vector<int>& slots, const std::vector<int>& wrong);
 
   TetTopology& Topo;
   std::vector<double>& Quality;
