@@ -234,7 +234,7 @@ dual::RepairOutcome RepairBoundaries(dual::CellComplex& complex,
   dual::RepairCounts counts;
   dual::ManifoldRepair repair(
     complex, coverage, clusters.Material, clusters.Voxels, parameters.MaximumRepairVisits, labels);
-  const dual::RepairOutcome outcome = repair.Run(progress, 0.5, 0.8, counts);
+  const dual::RepairOutcome outcome = repair.Run(ProgressRange(&progress).Sub(0.5, 0.8), counts);
   if (outcome == dual::RepairOutcome::Done && parameters.BoundarySliverAngle > 0)
   {
     st.PeeledSlivers = repair.PeelBoundarySlivers(parameters.BoundarySliverAngle);

@@ -37,7 +37,7 @@ ManifoldRepair::ManifoldRepair(const CellComplex& complex,
 {
 }
 
-RepairOutcome ManifoldRepair::Run(Progress& progress, double from, double to, RepairCounts& counts)
+RepairOutcome ManifoldRepair::Run(const ProgressRange& progress, RepairCounts& counts)
 {
   const int nv = Complex.NumberOfVertices();
   Usage.assign(nv, 0);
@@ -64,7 +64,7 @@ RepairOutcome ManifoldRepair::Run(Progress& progress, double from, double to, Re
   // verification pass is the independent check, and sends any survivor to the last resort.
   for (int round = 0; round < 2; ++round)
   {
-    if (!ProcessQueue(progress, from, to, counts))
+    if (!ProcessQueue(progress, counts))
     {
       return RepairOutcome::Aborted;
     }
@@ -158,7 +158,7 @@ void ManifoldRepair::Enqueue(int v)
   }
 }
 
-bool ManifoldRepair::ProcessQueue(Progress& progress, double from, double to, RepairCounts& counts)
+bool ManifoldRepair::ProcessQueue(const ProgressRange& progress, RepairCounts& counts)
 {
   std::size_t processed = 0;
   while (!Queue.empty())
@@ -170,7 +170,7 @@ bool ManifoldRepair::ProcessQueue(Progress& progress, double from, double to, Re
     if (++processed % 8192 == 0)
     {
       const double done = static_cast<double>(processed) / (processed + Queue.size());
-      progress.Report(from + (to - from) * done, "Repairing material boundaries");
+      progress.Report(done, "Repairing material boundaries");
       if (progress.ShouldStop())
       {
         return false;

@@ -8,6 +8,7 @@
 // is exactly what CheckTetMesh asks for the edges and vertices of each material boundary.
 #pragma once
 
+#include "Common/Parallel.h"
 #include "Common/Progress.h"
 #include "Dual/CellComplex.h"
 
@@ -50,10 +51,11 @@ public:
     const std::vector<double>& siteVoxels,
     int maximumVisits,
     std::vector<std::int32_t>& labels);
-  /// Reports progress in [from, to] of the stage. Every material is then manifold at every
-  /// vertex; a vertex left without a labelled cell (Usage 0, see IsUsed) happens only when the
-  /// removal-only last resort was needed: it is to be left out of the mesh.
-  RepairOutcome Run(Progress& progress, double from, double to, RepairCounts& counts);
+  /// Reports progress through its part of the stage (and asks it to stop) every 8192 vertices.
+  /// Every material is then manifold at every vertex; a vertex left without a labelled cell
+  /// (Usage 0, see IsUsed) happens only when the removal-only last resort was needed: it is to
+  /// be left out of the mesh.
+  RepairOutcome Run(const ProgressRange& progress, RepairCounts& counts);
   /// After Run: drops the flat tets lying on the domain boundary (minimal dihedral angle below
   /// maximumAngle degrees, no more voxels of their material than of the background) when the
   /// boundary stays manifold and every vertex stays used. Returns how many were dropped.
@@ -103,7 +105,7 @@ private:
   void Apply(const std::vector<Change>& changes, RepairCounts& counts);
   void Enqueue(int v);
   bool IsPeelable(int cell, double maximumAngle) const;
-  bool ProcessQueue(Progress& progress, double from, double to, RepairCounts& counts);
+  bool ProcessQueue(const ProgressRange& progress, RepairCounts& counts);
 
   const CellComplex& Complex;
   const CellCoverage& Coverage;
