@@ -1,6 +1,8 @@
 #include "Common/Misclassification.h"
 
+#include "Common/Parallel.h"
 #include "Common/TetQuality.h"
+#include "Common/Vec3.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
@@ -8,10 +10,6 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace voxeltet
 {
@@ -56,15 +54,10 @@ Plane FacePlane(const std::vector<Vec3>& g, int a, int b, int c, bool flip)
     std::swap(a, b);
     even = !even;
   }
-  const Vec3 u{ g[b][0] - g[a][0], g[b][1] - g[a][1], g[b][2] - g[a][2] };
-  const Vec3 w{ g[c][0] - g[a][0], g[c][1] - g[a][1], g[c][2] - g[a][2] };
-  Plane p{ { u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0] },
-    0.0,
-    { a, b, c },
-    even == flip,
-    std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) *
-      std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) };
-  p.D = -(p.N[0] * g[a][0] + p.N[1] * g[a][1] + p.N[2] * g[a][2]);
+  const Vec3 u = Sub(g[b], g[a]);
+  const Vec3 w = Sub(g[c], g[a]);
+  Plane p{ Cross(u, w), 0.0, { a, b, c }, even == flip, Norm(u) * Norm(w) };
+  p.D = -Dot(p.N, g[a]);
   if (p.Negated)
   {
     p.N = { -p.N[0], -p.N[1], -p.N[2] };
@@ -112,24 +105,155 @@ void IndexRange(double lo, double hi, double spacing, int n, int& first, int& la
   last = b < n - 1 ? (b >= 0 ? static_cast<int>(std::floor(b)) : -1) : n - 1;
 }
 
-int Threads(int requested)
+/// The floating-point clipping of one row (j, k) of centres against the four face planes: the
+/// centres with x in (Lo + Margin, Hi - Margin) are inside for sure; within the margin of an end,
+/// or everywhere when a face is nearly parallel to the row (Exact), the exact predicates decide.
+struct RowClip
 {
-#ifdef _OPENMP
-  return requested > 0 ? requested : omp_get_max_threads();
-#else
-  (void)requested;
-  return 1;
-#endif
-}
+  double Y = 0, Z = 0;
+  double Lo = -std::numeric_limits<double>::infinity();
+  double Hi = std::numeric_limits<double>::infinity();
+  double Margin = 0;
+  bool Exact = false, Outside = false;
+  /// Narrows the voxel range [i0, i1] to the clipped interval; false when it is empty.
+  template<typename Clip>
+  bool Range(const Clip& clip, const GridGeometry& geo, int& i0, int& i1) const
+  {
+    if (this->Exact)
+    {
+      return true;
+    }
+    if (!(this->Lo - this->Margin < this->Hi + this->Margin))
+    {
+      return false;
+    }
+    int c0, c1;
+    IndexRange(std::max(this->Lo - this->Margin, clip.Lo[0]),
+      std::min(this->Hi + this->Margin, clip.Hi[0]),
+      geo.Spacing[0],
+      geo.Dims[0],
+      c0,
+      c1);
+    i0 = std::max(i0, c0);
+    i1 = std::min(i1, c1);
+    return true;
+  }
+};
 
-int ThreadId()
+/// A tet's four face planes (in grid coordinates, from the vertex ids: bit-identical in every
+/// tet sharing a face), its bounding box and the magnitude of its coordinates.
+struct TetClip
 {
-#ifdef _OPENMP
-  return omp_get_thread_num();
-#else
-  return 0;
-#endif
-}
+  const std::vector<Vec3>& G;
+  Plane Planes[4];
+  Vec3 Lo, Hi;
+  double R = 0;        // magnitude of the coordinates involved, for the rounding bounds
+  int I0 = 0, I1 = -1; // the bounding box's voxel range along i
+
+  TetClip(const std::vector<Vec3>& g,
+    const GridGeometry& geo,
+    const std::array<int, 4>& tet,
+    bool flip)
+    : G(g)
+    , Lo(g[tet[0]])
+    , Hi(g[tet[0]])
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      Planes[f] = FacePlane(g, tet[TetFaces[f][0]], tet[TetFaces[f][1]], tet[TetFaces[f][2]], flip);
+      for (int a = 0; a < 3; ++a)
+      {
+        Lo[a] = std::min(Lo[a], g[tet[f]][a]);
+        Hi[a] = std::max(Hi[a], g[tet[f]][a]);
+      }
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      R = std::max({ R, std::abs(Lo[a]), std::abs(Hi[a]) });
+    }
+    IndexRange(Lo[0], Hi[0], geo.Spacing[0], geo.Dims[0], I0, I1);
+  }
+  bool Inside(const Vec3& x) const
+  {
+    for (const Plane& f : Planes)
+    {
+      if (!ExactlyInside(G, f, x))
+      {
+        return false;
+      }
+    }
+    return true;
+  }
+  /// The clipping of the row at (y, z), with a margin where rounding could change a side.
+  RowClip Row(double y, double z) const
+  {
+    const double eps = std::numeric_limits<double>::epsilon();
+    RowClip row;
+    row.Y = y;
+    row.Z = z;
+    for (const Plane& f : Planes)
+    {
+      const double value = (f.N[1] * y + f.N[2] * z) + f.D;
+      const double valueError = ValueError(f, R);
+      const double normalError = 8 * eps * f.Scale;
+      if (std::abs(f.N[0]) > 8 * normalError)
+      {
+        const double hit = -value / f.N[0];
+        row.Margin = std::max(
+          row.Margin, 2 * (valueError + std::abs(hit) * normalError) / std::abs(f.N[0]) + 1e-300);
+        if (f.N[0] > 0)
+        {
+          row.Hi = std::min(row.Hi, hit);
+        }
+        else
+        {
+          row.Lo = std::max(row.Lo, hit);
+        }
+      }
+      else if (std::abs(value) > valueError + (std::abs(f.N[0]) + normalError) * (R + 1))
+      {
+        // Nearly parallel, and the same side all along the box: value decides.
+        row.Outside = row.Outside || value > 0;
+      }
+      else
+      {
+        row.Exact = true;
+      }
+    }
+    return row;
+  }
+  /// Appends the runs of inside centres i0..i1 of the row (j, k).
+  void AppendRuns(const RowClip& row,
+    const GridGeometry& geo,
+    int j,
+    int k,
+    int i0,
+    int i1,
+    std::vector<VoxelRow>& rows) const
+  {
+    int run = -1;
+    for (int i = i0; i <= i1 + 1; ++i)
+    {
+      bool in = false;
+      if (i <= i1)
+      {
+        const double x = i * geo.Spacing[0];
+        in = !row.Exact && x >= row.Lo + row.Margin && x < row.Hi - row.Margin
+               ? true
+               : this->Inside({ x, row.Y, row.Z });
+      }
+      if (in && run < 0)
+      {
+        run = i;
+      }
+      else if (!in && run >= 0)
+      {
+        rows.push_back({ j, k, run, i - 1 });
+        run = -1;
+      }
+    }
+  }
+};
 } // namespace
 
 TetRasterizer::TetRasterizer(const GridGeometry& geometry, const std::vector<Vec3>& worldPoints)
@@ -164,130 +288,31 @@ void TetRasterizer::AppendRows(const std::array<int, 4>& tet,
   int kLast,
   std::vector<VoxelRow>& rows) const
 {
-  const std::vector<Vec3>& g = Grid;
-  Plane planes[4];
-  Vec3 lo{ g[tet[0]] }, hi{ g[tet[0]] };
-  for (int f = 0; f < 4; ++f)
-  {
-    planes[f] = FacePlane(g, tet[TetFaces[f][0]], tet[TetFaces[f][1]], tet[TetFaces[f][2]], Flip);
-    for (int a = 0; a < 3; ++a)
-    {
-      lo[a] = std::min(lo[a], g[tet[f]][a]);
-      hi[a] = std::max(hi[a], g[tet[f]][a]);
-    }
-  }
+  const TetClip clip(Grid, Geometry, tet, Flip);
   const GridGeometry& geo = Geometry;
   int j0, j1, k0, k1;
-  IndexRange(lo[1], hi[1], geo.Spacing[1], geo.Dims[1], j0, j1);
-  IndexRange(lo[2], hi[2], geo.Spacing[2], geo.Dims[2], k0, k1);
+  IndexRange(clip.Lo[1], clip.Hi[1], geo.Spacing[1], geo.Dims[1], j0, j1);
+  IndexRange(clip.Lo[2], clip.Hi[2], geo.Spacing[2], geo.Dims[2], k0, k1);
   k0 = std::max(k0, kFirst);
   k1 = std::min(k1, kLast);
-  // Magnitude of the coordinates involved, for the rounding bounds.
-  double r = 0;
-  for (int a = 0; a < 3; ++a)
-  {
-    r = std::max({ r, std::abs(lo[a]), std::abs(hi[a]) });
-  }
-  const double eps = std::numeric_limits<double>::epsilon();
-  int bi0, bi1; // the bounding box's voxel range along i
-  IndexRange(lo[0], hi[0], geo.Spacing[0], geo.Dims[0], bi0, bi1);
-  auto inside = [&](const Vec3& x)
-  {
-    for (const Plane& f : planes)
-    {
-      if (!ExactlyInside(g, f, x))
-      {
-        return false;
-      }
-    }
-    return true;
-  };
   for (int k = k0; k <= k1; ++k)
   {
     for (int j = j0; j <= j1; ++j)
     {
-      const double y = j * geo.Spacing[1], z = k * geo.Spacing[2];
-      // Floating-point clipping, with a margin where rounding could change a centre's side:
-      // centres within the margin of an end, or all of them when a face is nearly parallel to
-      // the row, are decided by the exact predicates.
-      double xlo = -std::numeric_limits<double>::infinity();
-      double xhi = std::numeric_limits<double>::infinity();
-      double margin = 0;
-      bool exactRow = false, outside = false;
-      for (const Plane& f : planes)
-      {
-        const double value = (f.N[1] * y + f.N[2] * z) + f.D;
-        const double valueError = ValueError(f, r);
-        const double normalError = 8 * eps * f.Scale;
-        if (std::abs(f.N[0]) > 8 * normalError)
-        {
-          const double hit = -value / f.N[0];
-          margin = std::max(
-            margin, 2 * (valueError + std::abs(hit) * normalError) / std::abs(f.N[0]) + 1e-300);
-          if (f.N[0] > 0)
-          {
-            xhi = std::min(xhi, hit);
-          }
-          else
-          {
-            xlo = std::max(xlo, hit);
-          }
-        }
-        else if (std::abs(value) > valueError + (std::abs(f.N[0]) + normalError) * (r + 1))
-        {
-          // Nearly parallel, and the same side all along the box: value decides.
-          outside = outside || value > 0;
-        }
-        else
-        {
-          exactRow = true;
-        }
-      }
-      if (outside)
+      const RowClip row = clip.Row(j * geo.Spacing[1], k * geo.Spacing[2]);
+      int i0 = clip.I0, i1 = clip.I1;
+      if (row.Outside || !row.Range(clip, geo, i0, i1))
       {
         continue;
       }
-      int i0 = bi0, i1 = bi1;
-      if (!exactRow)
-      {
-        if (!(xlo - margin < xhi + margin))
-        {
-          continue;
-        }
-        int c0, c1;
-        IndexRange(std::max(xlo - margin, lo[0]),
-          std::min(xhi + margin, hi[0]),
-          geo.Spacing[0],
-          geo.Dims[0],
-          c0,
-          c1);
-        i0 = std::max(i0, c0);
-        i1 = std::min(i1, c1);
-      }
-      int run = -1;
-      for (int i = i0; i <= i1 + 1; ++i)
-      {
-        bool in = false;
-        if (i <= i1)
-        {
-          const double x = i * geo.Spacing[0];
-          in = !exactRow && x >= xlo + margin && x < xhi - margin ? true : inside({ x, y, z });
-        }
-        if (in && run < 0)
-        {
-          run = i;
-        }
-        else if (!in && run >= 0)
-        {
-          rows.push_back({ j, k, run, i - 1 });
-          run = -1;
-        }
-      }
+      clip.AppendRuns(row, geo, j, k, i0, i1, rows);
     }
   }
 }
 
-MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid, const TetMesh& mesh, int threads)
+namespace
+{
+void CheckMeasureInput(const LabelGrid& grid, const TetMesh& mesh)
 {
   if (mesh.Material.size() != mesh.Tets.size())
   {
@@ -304,144 +329,150 @@ MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid, const TetMesh& m
       }
     }
   }
-  const GridGeometry& geo = grid.Geometry;
-  const int materials = grid.NumberOfMaterials();
-  const double voxelVolume = geo.VoxelVolume();
-  MeshLabelAgreement result;
-  result.Labels.assign(materials, LabelAgreement());
-  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
-  {
-    const std::int32_t m = mesh.Material[t];
-    if (m >= 0 && m < materials)
-    {
-      const auto& v = mesh.Tets[t];
-      result.Labels[m].MeshVolume +=
-        SignedVolume(mesh.Points[v[0]], mesh.Points[v[1]], mesh.Points[v[2]], mesh.Points[v[3]]);
-    }
-  }
-  const int nk = geo.Dims[2];
-  if (nk <= 0 || grid.Material.size() != geo.NumberOfVoxels())
+  if (grid.Geometry.Dims[2] <= 0 || grid.Material.size() != grid.Geometry.NumberOfVoxels())
   {
     throw std::invalid_argument("MeasureLabelAgreement: the grid's material array is not sized");
   }
+}
 
-  // Tets per slice (counting sort): each slice is rasterised and counted by one thread, in tet
-  // order, so the counts do not depend on the thread count.
-  const TetRasterizer raster(geo, mesh.Points);
-  const int nt = static_cast<int>(mesh.Tets.size());
-  std::vector<int> first(nt), last(nt);
-  std::vector<std::size_t> offsets(nk + 1, 0);
-  for (int t = 0; t < nt; ++t)
+/// The tets that reach each slice k (a counting sort): Tets[Offsets[k] .. Offsets[k + 1]), in
+/// tet order.
+struct SliceTets
+{
+  std::vector<std::size_t> Offsets;
+  std::vector<int> Tets;
+
+  SliceTets(const TetRasterizer& raster, const TetMesh& mesh, int nk)
+    : Offsets(nk + 1, 0)
   {
-    raster.SliceRange(mesh.Tets[t], first[t], last[t]);
-    for (int k = first[t]; k <= last[t]; ++k)
+    const int nt = static_cast<int>(mesh.Tets.size());
+    std::vector<int> first(nt), last(nt);
+    for (int t = 0; t < nt; ++t)
     {
-      ++offsets[k + 1];
+      raster.SliceRange(mesh.Tets[t], first[t], last[t]);
+      for (int k = first[t]; k <= last[t]; ++k)
+      {
+        ++Offsets[k + 1];
+      }
     }
-  }
-  for (int k = 0; k < nk; ++k)
-  {
-    offsets[k + 1] += offsets[k];
-  }
-  std::vector<int> sliceTets(offsets[nk]);
-  {
-    std::vector<std::size_t> fill(offsets.begin(), offsets.end() - 1);
+    for (int k = 0; k < nk; ++k)
+    {
+      Offsets[k + 1] += Offsets[k];
+    }
+    Tets.resize(Offsets[nk]);
+    std::vector<std::size_t> fill(Offsets.begin(), Offsets.end() - 1);
     for (int t = 0; t < nt; ++t)
     {
       for (int k = first[t]; k <= last[t]; ++k)
       {
-        sliceTets[fill[k]++] = t;
+        Tets[fill[k]++] = t;
       }
     }
   }
+};
 
-  // Per thread: per label [voxels, right, covered] and the global counters.
-  const int team = std::max(1, Threads(threads));
-  const std::size_t stride = 3 * static_cast<std::size_t>(materials) + 4;
-  std::vector<std::size_t> counts(stride * team, 0);
+/// The counters of one thread: per label [voxels, right, covered], then the background centres
+/// in tets, the multiply covered and the uncovered foreground centres; with its scratch.
+struct SliceCounter
+{
+  std::vector<std::size_t> Counts;
+  std::vector<std::int32_t> Owner; // per voxel of a slice: the first tet covering it, or -1
+  std::vector<VoxelRow> Rows;
+};
+
+/// Rasterises the tets of slice k in tet order (the first tet covering a centre owns it) and
+/// counts the slice's voxels into the thread's counters.
+void CountSlice(const LabelGrid& grid,
+  const TetMesh& mesh,
+  const TetRasterizer& raster,
+  const SliceTets& slices,
+  int k,
+  SliceCounter& counter)
+{
+  const GridGeometry& geo = grid.Geometry;
+  const int materials = grid.NumberOfMaterials();
   const std::size_t sliceSize = static_cast<std::size_t>(geo.Dims[0]) * geo.Dims[1];
-#ifdef _OPENMP
-#pragma omp parallel num_threads(team) if (nt > 2048 && team > 1)
-#endif
+  std::size_t* c = counter.Counts.data();
+  std::size_t* background = c + 3 * materials; // background centres in tets
+  std::size_t* multiple = background + 1;
+  std::size_t* uncovered = background + 2; // foreground centres in no tet
+  std::vector<std::int32_t>& owner = counter.Owner;
+  owner.assign(sliceSize, -1);
+  for (std::size_t e = slices.Offsets[k]; e < slices.Offsets[k + 1]; ++e)
   {
-    std::size_t* c = counts.data() + stride * ThreadId();
-    std::size_t* background = c + 3 * materials; // background centres in tets
-    std::size_t* multiple = background + 1;
-    std::size_t* uncovered = background + 2; // foreground centres in no tet
-    std::vector<std::int32_t> owner(sliceSize);
-    std::vector<VoxelRow> rows;
-#ifdef _OPENMP
-#pragma omp for schedule(dynamic, 1)
-#endif
-    for (int k = 0; k < nk; ++k)
+    const int t = slices.Tets[e];
+    counter.Rows.clear();
+    raster.AppendRows(mesh.Tets[t], k, k, counter.Rows);
+    for (const VoxelRow& r : counter.Rows)
     {
-      std::fill(owner.begin(), owner.end(), -1);
-      for (std::size_t e = offsets[k]; e < offsets[k + 1]; ++e)
+      std::int32_t* o = owner.data() + static_cast<std::size_t>(r.J) * geo.Dims[0];
+      for (int i = r.I0; i <= r.I1; ++i)
       {
-        const int t = sliceTets[e];
-        rows.clear();
-        raster.AppendRows(mesh.Tets[t], k, k, rows);
-        for (const VoxelRow& r : rows)
+        if (o[i] < 0)
         {
-          std::int32_t* o = owner.data() + static_cast<std::size_t>(r.J) * geo.Dims[0];
-          for (int i = r.I0; i <= r.I1; ++i)
-          {
-            if (o[i] < 0)
-            {
-              o[i] = t;
-            }
-            else
-            {
-              ++*multiple;
-            }
-          }
+          o[i] = t;
         }
-      }
-      const std::int32_t* labels = grid.Material.data() + sliceSize * k;
-      for (std::size_t p = 0; p < sliceSize; ++p)
-      {
-        const std::int32_t l = labels[p];
-        const std::int32_t t = owner[p];
-        const std::int32_t m = t >= 0 ? mesh.Material[t] : Outside;
-        if (l >= 0)
+        else
         {
-          ++c[3 * l];
-          c[3 * l + 1] += t >= 0 && m == l ? 1 : 0;
-          *uncovered += t < 0 ? 1 : 0;
-        }
-        else if (t >= 0)
-        {
-          ++*background;
-        }
-        if (t >= 0 && m >= 0 && m < materials)
-        {
-          ++c[3 * m + 2];
+          ++*multiple;
         }
       }
     }
   }
-  std::size_t multiple = 0, background = 0, uncovered = 0;
-  for (int th = 0; th < team; ++th)
+  const std::int32_t* labels = grid.Material.data() + sliceSize * k;
+  for (std::size_t p = 0; p < sliceSize; ++p)
   {
-    const std::size_t* c = counts.data() + stride * th;
+    const std::int32_t l = labels[p];
+    const std::int32_t t = owner[p];
+    const std::int32_t m = t >= 0 ? mesh.Material[t] : Outside;
+    if (l >= 0)
+    {
+      ++c[3 * l];
+      c[3 * l + 1] += t >= 0 && m == l ? 1 : 0;
+      *uncovered += t < 0 ? 1 : 0;
+    }
+    else if (t >= 0)
+    {
+      ++*background;
+    }
+    if (t >= 0 && m >= 0 && m < materials)
+    {
+      ++c[3 * m + 2];
+    }
+  }
+}
+
+/// The counters of every thread added into the result (integer sums: in any order).
+void AddCounters(const std::vector<SliceCounter>& counters,
+  int materials,
+  MeshLabelAgreement& result)
+{
+  for (const SliceCounter& counter : counters)
+  {
+    if (counter.Counts.empty())
+    {
+      continue;
+    }
+    const std::size_t* c = counter.Counts.data();
     for (int m = 0; m < materials; ++m)
     {
       result.Labels[m].Voxels += c[3 * m];
       result.Labels[m].VoxelsRight += c[3 * m + 1];
       result.Labels[m].CoveredVoxels += c[3 * m + 2];
     }
-    background += c[3 * materials];
-    multiple += c[3 * materials + 1];
-    uncovered += c[3 * materials + 2];
+    result.BackgroundVoxelsInTets += c[3 * materials];
+    result.MultiplyCoveredVoxels += c[3 * materials + 1];
+    result.UncoveredVoxels += c[3 * materials + 2];
   }
-  result.BackgroundVoxelsInTets = background;
-  result.MultiplyCoveredVoxels = multiple;
-  result.UncoveredVoxels = uncovered;
+}
+
+/// The figures from the counts: per label volumes and errors, the median error, the fractions.
+void Summarize(double voxelVolume, MeshLabelAgreement& result)
+{
   std::size_t right = 0;
   std::vector<double> errors;
-  for (int m = 0; m < materials; ++m)
+  for (LabelAgreement& a : result.Labels)
   {
-    LabelAgreement& a = result.Labels[m];
     result.ForegroundVoxels += a.Voxels;
     right += a.VoxelsRight;
     a.VoxelVolume = static_cast<double>(a.Voxels) * voxelVolume;
@@ -468,13 +499,59 @@ MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid, const TetMesh& m
   const double fg = static_cast<double>(result.ForegroundVoxels);
   result.Misclassification = fg > 0 ? result.MisclassifiedVoxels / fg : 0.0;
   result.BackgroundFraction = fg > 0 ? result.BackgroundVoxelsInTets / fg : 0.0;
+}
+} // namespace
+
+MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,
+  const TetMesh& mesh,
+  int threads,
+  StopFlag* stop)
+{
+  CheckMeasureInput(grid, mesh);
+  const GridGeometry& geo = grid.Geometry;
+  const int materials = grid.NumberOfMaterials();
+  MeshLabelAgreement result;
+  result.Labels.assign(materials, LabelAgreement());
+  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
+  {
+    const std::int32_t m = mesh.Material[t];
+    if (m >= 0 && m < materials)
+    {
+      const auto& v = mesh.Tets[t];
+      result.Labels[m].MeshVolume +=
+        SignedVolume(mesh.Points[v[0]], mesh.Points[v[1]], mesh.Points[v[2]], mesh.Points[v[3]]);
+    }
+  }
+  // Each slice is rasterised and counted by one thread, in tet order, so the counts do not
+  // depend on the thread count. Small meshes run serially.
+  const TetRasterizer raster(geo, mesh.Points);
+  const SliceTets slices(raster, mesh, geo.Dims[2]);
+  const int team = mesh.Tets.size() > 2048 ? ResolveThreads(threads) : 1;
+  std::vector<SliceCounter> counters(team);
+  ParallelFor(0,
+    geo.Dims[2],
+    1,
+    team,
+    stop,
+    [&](std::int64_t k, std::int64_t, int thread)
+    {
+      SliceCounter& counter = counters[thread];
+      if (counter.Counts.empty())
+      {
+        counter.Counts.assign(3 * static_cast<std::size_t>(materials) + 4, 0);
+      }
+      CountSlice(grid, mesh, raster, slices, int(k), counter);
+    });
+  AddCounters(counters, materials, result);
+  Summarize(geo.VoxelVolume(), result);
   return result;
 }
 
 MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,
   const TetMesh& mesh,
   const std::vector<long long>& meshLabels,
-  int threads)
+  int threads,
+  StopFlag* stop)
 {
   const auto other = static_cast<std::int32_t>(grid.LabelValues.size()); // "another label"
   TetMesh mapped = mesh;
@@ -491,6 +568,6 @@ MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,
           ? static_cast<std::int32_t>(it - grid.LabelValues.begin())
           : other;
   }
-  return MeasureLabelAgreement(grid, mapped, threads);
+  return MeasureLabelAgreement(grid, mapped, threads, stop);
 }
 } // namespace voxeltet

@@ -1,5 +1,6 @@
 #include "Density/MedialAxis.h"
 
+#include "Common/Vec3.h"
 #include "Density/LargeArray.h"
 
 #include <algorithm>
@@ -10,20 +11,10 @@ namespace voxeltet
 {
 namespace
 {
-using Point = std::array<float, 3>;
+using Point = std::array<float, 3>; // compact: Vec3.h's Sub and Dot work on it (Dot in double)
 const double CosShallow = std::cos(ShallowAngle * M_PI / 180.0);
 // Groups of fewer shallow medial voxels are staircase specks (RemoveSurfaceSpecks).
 constexpr std::size_t MinimumSpeckSize = 8;
-
-double Dot(const Point& a, const Point& b)
-{
-  return double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2];
-}
-
-Point Minus(const Point& a, const Point& b)
-{
-  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
-}
 
 /// A voxel's feature and the features of its neighbours at the same distance.
 struct TieSet
@@ -56,14 +47,14 @@ struct PairTest
   /// feature: far enough apart and seen under a wide enough angle.
   bool Opposite(const Point& fa, const Point& ca, const Point& fb, const Point& cb) const
   {
-    const Point sep = Minus(fa, fb), step = Minus(ca, cb);
+    const Point sep = Sub(fa, fb), step = Sub(ca, cb);
     const double sep2 = Dot(sep, sep);
     // Most pairs are translates (a flat boundary): rejected here, before any square root.
     if (sep2 == 0 || sep2 < MinimumFeatureSeparation * MinimumFeatureSeparation * Dot(step, step))
     {
       return false;
     }
-    const Point u = Minus(fa, ca), w = Minus(fb, cb);
+    const Point u = Sub(fa, ca), w = Sub(fb, cb);
     const double uu = Dot(u, u), ww = Dot(w, w);
     // Near the boundary only nearly opposite features count (a thin part): the staircase of
     // a voxelised surface makes pairs at 60-90 degrees there.
@@ -107,19 +98,19 @@ struct PairTest
     }
     // Sign of |m - fb|^2 - |m - fa|^2 at the midpoint m: which side the bisector lies on.
     const Point m{ 0.5f * (ca[0] + cb[0]), 0.5f * (ca[1] + cb[1]), 0.5f * (ca[2] + cb[2]) };
-    const Point ma = Minus(m, Feature(a)), mb = Minus(m, Feature(b));
+    const Point ma = Sub(m, Feature(a)), mb = Sub(m, Feature(b));
     return Dot(mb, mb) - Dot(ma, ma) > 0 ? 1 : 0;
   }
   bool Shallow(std::size_t p, const Point& cp) const
   {
-    const Point u = Minus(Feature(p), cp);
+    const Point u = Sub(Feature(p), cp);
     return Dot(u, u) < ShallowDepth2;
   }
   /// The features of p and its 6-neighbours but `partner` that are as near to p as p's own.
   TieSet Ties(std::size_t p, const Point& cp, std::size_t partner) const
   {
     const GridGeometry& g = Grid.Geometry;
-    const Point own = Minus(Feature(p), cp);
+    const Point own = Sub(Feature(p), cp);
     const double d2 = Dot(own, own), tolerance = 1e-6 * d2 + TieFloor;
     TieSet ties;
     ties.Faces[ties.Count++] = Feature(p);
@@ -137,7 +128,7 @@ struct PairTest
           continue;
         }
         const std::size_t q = s > 0 ? p + strides[axis] : p - strides[axis];
-        const Point v = Minus(Feature(q), cp);
+        const Point v = Sub(Feature(q), cp);
         if (q != partner && Id[q] != NoFeature && std::abs(Dot(v, v) - d2) <= tolerance)
         {
           ties.Faces[ties.Count++] = Feature(q);
@@ -232,10 +223,95 @@ void RemoveSurfaceSpecks(const LabelGrid& grid,
 }
 } // namespace
 
+namespace
+{
+/// One slab k of the pair pass: each pair (p, p + e_a) once, by p. pair[p] bit 0: p is medial
+/// (1 voxel thin, or one of its pairs marks it); bit 1 + a: the pair (p, p + e_a) marks p + e_a.
+void MarkPairsOfSlab(const PairTest& test,
+  const DistanceField& distance,
+  float halfCoarsest,
+  int k,
+  std::vector<std::uint8_t>& pair)
+{
+  const LabelGrid& grid = test.Grid;
+  const GridGeometry& g = grid.Geometry;
+  const std::size_t strides[3] = { 1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1] };
+  const std::vector<std::uint32_t>& feature = distance.Feature;
+  for (int j = 0; j < g.Dims[1]; ++j)
+    for (int i = 0; i < g.Dims[0]; ++i)
+    {
+      const std::size_t p = g.Index(i, j, k);
+      std::uint8_t bits = 0;
+      // Only a voxel with a boundary face (at half a spacing) can be 1 voxel thin.
+      if (feature[p] != NoFeature && distance.Distance[p] <= halfCoarsest &&
+          IsThinVoxel(grid, i, j, k))
+      {
+        bits = 1;
+      }
+      const int c[3] = { i, j, k };
+      for (int a = 0; a < 3; ++a)
+      {
+        const std::size_t q = p + strides[a];
+        if (c[a] + 1 >= g.Dims[a] || feature[p] == feature[q] || feature[p] == NoFeature ||
+            feature[q] == NoFeature || grid.Material[p] != grid.Material[q])
+        {
+          continue;
+        }
+        int nb[3] = { i, j, k };
+        ++nb[a];
+        const int marked =
+          test.Marks(p, test.Centre(i, j, k), q, test.Centre(nb[0], nb[1], nb[2]), true);
+        bits |= marked == 0 ? 1 : marked == 1 ? std::uint8_t(2 << a) : 0;
+      }
+      pair[p] = bits;
+    }
+}
+
+/// Slab k of the medial voxels: the marks from the voxel itself and from its lower neighbours,
+/// row by row, branch-free (no concurrent writes).
+void GatherMarksOfSlab(const GridGeometry& g,
+  int k,
+  const std::vector<std::uint8_t>& pair,
+  std::vector<std::uint8_t>& medial)
+{
+  const int nx = g.Dims[0];
+  const std::size_t slab = std::size_t(nx) * g.Dims[1];
+  for (int j = 0; j < g.Dims[1]; ++j)
+  {
+    const std::size_t row = g.Index(0, j, k);
+    const std::uint8_t* a = pair.data() + row;
+    std::uint8_t* m = medial.data() + row;
+    for (int i = 0; i < nx; ++i)
+    {
+      m[i] = a[i] & 1;
+    }
+    for (int i = 1; i < nx; ++i)
+    {
+      m[i] |= (a[i - 1] >> 1) & 1;
+    }
+    if (j > 0)
+    {
+      for (int i = 0; i < nx; ++i)
+      {
+        m[i] |= (a[i - nx] >> 2) & 1;
+      }
+    }
+    if (k > 0)
+    {
+      for (int i = 0; i < nx; ++i)
+      {
+        m[i] |= (a[i - slab] >> 3) & 1;
+      }
+    }
+  }
+}
+} // namespace
+
 std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   const DistanceField& distance,
   double pruningAngle,
-  int threads)
+  int threads,
+  StopFlag* stop)
 {
   threads = ResolveThreads(threads);
   const GridGeometry& g = grid.Geometry;
@@ -249,74 +325,24 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   ResizeLarge(medial, n, threads);
   ResizeLarge(pair, n, threads);
   const float halfCoarsest = static_cast<float>(0.5 * coarsest * (1 + 1e-6));
-  const std::size_t strides[3] = { 1, std::size_t(g.Dims[0]), std::size_t(g.Dims[0]) * g.Dims[1] };
-  const std::vector<std::uint32_t>& feature = distance.Feature;
-  // One pass: each pair (p, p + e_a) once, by p. pair[p] bit 0: p is medial (1 voxel thin,
-  // or one of its pairs marks it); bit 1 + a: the pair (p, p + e_a) marks p + e_a. Then every
-  // voxel gathers the marks of its lower neighbours (no concurrent writes).
-#pragma omp parallel for schedule(dynamic) num_threads(threads)
-  for (int k = 0; k < g.Dims[2]; ++k)
-    for (int j = 0; j < g.Dims[1]; ++j)
-      for (int i = 0; i < g.Dims[0]; ++i)
-      {
-        const std::size_t p = g.Index(i, j, k);
-        std::uint8_t bits = 0;
-        // Only a voxel with a boundary face (at half a spacing) can be 1 voxel thin.
-        if (feature[p] != NoFeature && distance.Distance[p] <= halfCoarsest &&
-            IsThinVoxel(grid, i, j, k))
-        {
-          bits = 1;
-        }
-        const int c[3] = { i, j, k };
-        for (int a = 0; a < 3; ++a)
-        {
-          const std::size_t q = p + strides[a];
-          if (c[a] + 1 >= g.Dims[a] || feature[p] == feature[q] || feature[p] == NoFeature ||
-              feature[q] == NoFeature || grid.Material[p] != grid.Material[q])
-          {
-            continue;
-          }
-          int nb[3] = { i, j, k };
-          ++nb[a];
-          const int marked =
-            test.Marks(p, test.Centre(i, j, k), q, test.Centre(nb[0], nb[1], nb[2]), true);
-          bits |= marked == 0 ? 1 : marked == 1 ? std::uint8_t(2 << a) : 0;
-        }
-        pair[p] = bits;
-      }
-  // Row by row, branch-free: the marks from the voxel itself and from its lower neighbours.
-  const int nx = g.Dims[0];
-  const std::size_t slab = strides[2];
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (int k = 0; k < g.Dims[2]; ++k)
-    for (int j = 0; j < g.Dims[1]; ++j)
-    {
-      const std::size_t row = g.Index(0, j, k);
-      const std::uint8_t* a = pair.data() + row;
-      std::uint8_t* m = medial.data() + row;
-      for (int i = 0; i < nx; ++i)
-      {
-        m[i] = a[i] & 1;
-      }
-      for (int i = 1; i < nx; ++i)
-      {
-        m[i] |= (a[i - 1] >> 1) & 1;
-      }
-      if (j > 0)
-      {
-        for (int i = 0; i < nx; ++i)
-        {
-          m[i] |= (a[i - nx] >> 2) & 1;
-        }
-      }
-      if (k > 0)
-      {
-        for (int i = 0; i < nx; ++i)
-        {
-          m[i] |= (a[i - slab] >> 3) & 1;
-        }
-      }
-    }
+  // Two passes over slabs: the pairs, then every voxel gathers the marks of its pairs.
+  ParallelFor(0,
+    g.Dims[2],
+    1,
+    threads,
+    stop,
+    [&](std::int64_t k, std::int64_t, int)
+    { MarkPairsOfSlab(test, distance, halfCoarsest, int(k), pair); });
+  ParallelFor(0,
+    g.Dims[2],
+    1,
+    threads,
+    stop,
+    [&](std::int64_t k, std::int64_t, int) { GatherMarksOfSlab(g, int(k), pair, medial); });
+  if (stop && stop->Requested())
+  {
+    return medial; // incomplete: the caller stops
+  }
   RemoveSurfaceSpecks(grid, distance, static_cast<float>(ShallowDepth * coarsest), medial, pair);
   return medial;
 }
