@@ -22,7 +22,8 @@ least 30 s), and classified:
   hang      not finished within the timeout
   refused   exit 2 or 3 (bad input / option), or exit 1 with "more 6-connected components
             than NumberOfClusters" (the clustering refuses the budget), or exit 1 with "the
-            sites do not span 3D" / "at least 4 sites are needed" on a volume no part of which
+            sites do not span 3D" / "at least 4 sites are needed" / "no tetrahedron is left" on a
+            volume no part of which
             is three voxels thick in every direction (the documented limit of 1- and 2-voxel sheets and
             tubes) or with no resolvable component (see missing) at this N, with the message
   invalid   exit 1 and the validity line is INVALID (the defects are counted)
@@ -272,7 +273,8 @@ def classify(cli, vti, n, image, work, timeout, extra=()):
                        if int(count) > 0}
             result.update({"class": "invalid", "defects": defects,
                            "message": ", ".join("%d %s" % (c, d) for d, c in defects.items())})
-        elif ("do not span 3D" in last or "sites are needed" in last) and (
+        elif ("do not span 3D" in last or "sites are needed" in last or
+              "no tetrahedron is left" in last) and (
                 not vm.thick_voxels(image.values != 0).any() or
                 not vm.resolvable_components(image, n)):
             # nothing of the foreground is three voxels thick (every site on a mid-surface: the

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <string>
 
 namespace voxeltet
 {
@@ -383,6 +384,15 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   // 4. The mesh, then the figures: voxel agreement, volumes, agreement with the discrete dual.
   progress.Report(0.8, "Measuring");
   MeshOfCells(complex, labels, sites, result);
+  if (result.Mesh.Tets.empty())
+  {
+    // Every cell was dropped to keep the boundaries manifold (e.g. 4 sites on two thin parts):
+    // an empty mesh is no result, say so instead of emitting it.
+    return fail(StopReason::Error,
+      "no tetrahedron is left: the " + std::to_string(sites.size()) +
+        " sites cannot make a tet that fits the labels' voxels (the parts are too thin or "
+        "too small for this vertex count); raise the number of vertices");
+  }
   MeasureVoxels(grid, result, &stop);
   Warn(grid, clusters.Material, result, warnings);
   if (Parameters.ComputeDualAgreement && !stop.Requested())
