@@ -118,7 +118,7 @@ int vtkCVDDualTetrahedralizer::RequestData(vtkInformation*,
   std::vector<std::int32_t> clusterId;
   std::vector<voxeltet::ClusterSite> siteList;
   std::string error;
-  if (!voxeltet::ReadClustering(input, sites, grid, clusterId, siteList, error))
+  if (!voxeltet::ReadClustering(input, sites, grid, clusterId, siteList, error, this->CropToDomain))
   {
     vtkErrorMacro(<< error);
     return 0;
@@ -165,4 +165,5 @@ void vtkCVDDualTetrahedralizer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "BoundarySliverAngle: " << this->BoundarySliverAngle << "\n";
   os << indent << "ComputeDualAgreement: " << this->ComputeDualAgreement << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+  os << indent << "CropToDomain: " << (this->CropToDomain ? "On" : "Off") << "\n";
 }

@@ -91,6 +91,19 @@ public:
 
   ///@{
   /**
+   * CropToDomain: the stage works on the domain's bounding box only (time and memory scale with
+   * the box, not with the image).
+   * Only the domain's bounding box grown by 8 voxels (see CropMargin in Common/LabelGrid.h)
+   * of the clustered image is converted and held in memory (the domain and every cluster are in
+   * it). Default on.
+   */
+  vtkSetMacro(CropToDomain, bool);
+  vtkGetMacro(CropToDomain, bool);
+  vtkBooleanMacro(CropToDomain, bool);
+  ///@}
+
+  ///@{
+  /**
    * Threads for the parallel parts; 0 (default) uses all cores. The result does not depend on
    * it. Range 0 to 1024.
    */
@@ -115,6 +128,7 @@ protected:
   double BoundarySliverAngle = 10.0;
   bool ComputeDualAgreement = true;
   int NumberOfThreads = 0;
+  bool CropToDomain = true;
   double LastDualAgreement = 0.0;
   double LastMisplacedVoxelFraction = 0.0;
   int LastFallbackRepairs = 0;

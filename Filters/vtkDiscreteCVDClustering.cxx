@@ -85,6 +85,7 @@ int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
   conversion.BackgroundLabel = this->BackgroundLabel;
   conversion.UseIsoValue = this->UseIsoValue;
   conversion.IsoValue = this->IsoValue;
+  conversion.Crop = this->CropToDomain;
   std::string error;
   if (!voxeltet::ToLabelGrid(input, labels, association, conversion, grid, error))
   {
@@ -109,7 +110,7 @@ int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
       vtkErrorMacro("the density array must have the association (point/cell) of the labels");
       return 0;
     }
-    if (!voxeltet::ToDensity(densityArray, grid.Geometry.NumberOfVoxels(), density, error))
+    if (!voxeltet::ToDensity(densityArray, grid, density, error))
     {
       vtkErrorMacro(<< error);
       return 0;
@@ -166,4 +167,5 @@ void vtkDiscreteCVDClustering::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "IsoValue: " << this->IsoValue << "\n";
   os << indent << "DensityArrayName: " << this->DensityArrayName << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+  os << indent << "CropToDomain: " << (this->CropToDomain ? "On" : "Off") << "\n";
 }

@@ -129,6 +129,21 @@ public:
 
   ///@{
   /**
+   * CropToDomain: the stage works on the domain's bounding box only (time and memory scale with
+   * the box, not with the image).
+   * Only the domain's bounding box grown by 8 voxels (aligned, see CropMargin in
+   * Common/LabelGrid.h) is clustered and held in memory; ClusterId and VoxelClass still cover the
+   * whole image (-1 and 0 outside the domain, as without the crop). The clustering of the box is
+   * not bitwise that of the whole image (the passes' slabs and the centring of the coordinates
+   * follow the grid's extent: Documentation/Algorithm.md section 0). Default on.
+   */
+  vtkSetMacro(CropToDomain, bool);
+  vtkGetMacro(CropToDomain, bool);
+  vtkBooleanMacro(CropToDomain, bool);
+  ///@}
+
+  ///@{
+  /**
    * Threads for the parallel parts; 0 (default) uses all cores. The result does not depend on it.
    */
   vtkSetClampMacro(NumberOfThreads, int, 0, 1024);
@@ -162,6 +177,7 @@ protected:
   double IsoValue = 0.5;
   std::string DensityArrayName;
   int NumberOfThreads = 0;
+  bool CropToDomain = true;
   int LastNumberOfPasses = 0;
   double LastEnergy = 0.0;
 

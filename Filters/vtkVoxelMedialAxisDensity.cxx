@@ -21,6 +21,7 @@
 #include <memory>
 #include <mutex>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 vtkStandardNewMacro(vtkVoxelMedialAxisDensity);
@@ -76,10 +77,22 @@ private:
 };
 
 /// Hands a core array to a new VTK array (no copy: the peak through the pipeline is the
-/// core's own) and empties `values`.
+/// core's own) and empties `values`. A cropped grid's array is first put into the whole image,
+/// `fill` outside the crop.
 template<typename ArrayT, typename T>
-void AddArray(vtkDataSetAttributes* data, const char* name, std::vector<T>& values)
+void AddArray(vtkDataSetAttributes* data,
+  const char* name,
+  std::vector<T>& values,
+  const voxeltet::GridCrop& crop,
+  T fill)
 {
+  if (crop.IsCrop())
+  {
+    std::vector<T> full(crop.FullNumberOfVoxels());
+    voxeltet::UncropVoxels(values.data(), crop, fill, full.data());
+    std::vector<T>().swap(values);
+    values.swap(full);
+  }
   vtkNew<ArrayT> array;
   array->SetName(name);
   const vtkIdType count = static_cast<vtkIdType>(values.size());
@@ -140,6 +153,7 @@ int vtkVoxelMedialAxisDensity::RequestData(vtkInformation*,
   conversion.BackgroundLabel = this->BackgroundLabel;
   conversion.UseIsoValue = this->UseIsoValue;
   conversion.IsoValue = this->IsoValue;
+  conversion.Crop = this->CropToDomain;
   std::string error;
   if (!voxeltet::ToLabelGrid(input, labels, association, conversion, grid, error))
   {
@@ -160,7 +174,7 @@ int vtkVoxelMedialAxisDensity::RequestData(vtkInformation*,
                     << "' (the user density needs the labels' association)");
       return 0;
     }
-    if (!voxeltet::ToDensity(array, grid.Geometry.NumberOfVoxels(), painted, error))
+    if (!voxeltet::ToDensity(array, grid, painted, error))
     {
       vtkErrorMacro(<< error);
       return 0;
@@ -177,8 +191,10 @@ int vtkVoxelMedialAxisDensity::RequestData(vtkInformation*,
   parameters.NumberOfVertices = this->NumberOfVertices;
   parameters.NumberOfThreads = this->NumberOfThreads;
   voxeltet::ProgressAdapter progress(this);
+  const voxeltet::GridCrop crop = grid.Crop;
+  // The grid is given away (an anisotropic spacing is rescaled in it, not on a copy).
   voxeltet::MedialAxisDensityResult result =
-    voxeltet::MedialAxisDensity(parameters).Run(grid, painted, progress);
+    voxeltet::MedialAxisDensity(parameters).Run(std::move(grid), painted, progress);
   // The converted inputs are no longer needed: free them before the outputs are copied.
   std::vector<std::int32_t>().swap(grid.Material);
   std::vector<float>().swap(painted);
@@ -206,11 +222,12 @@ int vtkVoxelMedialAxisDensity::RequestData(vtkInformation*,
                                  ? static_cast<vtkDataSetAttributes*>(output->GetCellData())
                                  : static_cast<vtkDataSetAttributes*>(output->GetPointData());
   namespace names = voxeltet::ArrayNames;
-  AddArray<vtkFloatArray>(data, names::Distance, result.Distance);
-  AddArray<vtkUnsignedCharArray>(data, names::MedialAxis, result.MedialAxis);
-  AddArray<vtkFloatArray>(data, names::LocalFeatureSize, result.LocalFeatureSize);
-  AddArray<vtkFloatArray>(data, names::Size, result.Size);
-  AddArray<vtkFloatArray>(data, names::Density, result.Density);
+  // Outside a crop: not computed (Distance -1, MedialAxis 0), outside the domain (the others 0).
+  AddArray<vtkFloatArray>(data, names::Distance, result.Distance, crop, -1.0f);
+  AddArray<vtkUnsignedCharArray>(data, names::MedialAxis, result.MedialAxis, crop, std::uint8_t(0));
+  AddArray<vtkFloatArray>(data, names::LocalFeatureSize, result.LocalFeatureSize, crop, 0.0f);
+  AddArray<vtkFloatArray>(data, names::Size, result.Size, crop, 0.0f);
+  AddArray<vtkFloatArray>(data, names::Density, result.Density, crop, 0.0f);
   this->UpdateProgress(1.0);
 
   // 7. Done.
@@ -231,4 +248,5 @@ void vtkVoxelMedialAxisDensity::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "UseIsoValue: " << (this->UseIsoValue ? "On" : "Off") << "\n";
   os << indent << "IsoValue: " << this->IsoValue << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+  os << indent << "CropToDomain: " << (this->CropToDomain ? "On" : "Off") << "\n";
 }

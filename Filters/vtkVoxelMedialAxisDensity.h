@@ -146,6 +146,22 @@ public:
 
   ///@{
   /**
+   * CropToDomain: the stage works on the domain's bounding box only (time and memory scale with
+   * the box, not with the image).
+   * Only the domain's bounding box grown by 8 voxels (aligned, see CropMargin in
+   * Common/LabelGrid.h) is computed and held in memory; the output arrays still cover the whole
+   * image: outside the box Distance is -1 and MedialAxis 0 (not computed there), the other
+   * arrays 0 as everywhere outside the domain. The density of the domain can differ from the
+   * uncropped one only where a boundary point's nearest medial voxel is a background one more
+   * than 7 voxels outside the domain's box (Documentation/Algorithm.md section 0). Default on.
+   */
+  vtkSetMacro(CropToDomain, bool);
+  vtkGetMacro(CropToDomain, bool);
+  vtkBooleanMacro(CropToDomain, bool);
+  ///@}
+
+  ///@{
+  /**
    * Threads (0, the default: all cores). The result does not depend on it.
    */
   vtkSetClampMacro(NumberOfThreads, int, 0, 1024);
@@ -175,6 +191,7 @@ protected:
   bool UseIsoValue = false;
   double IsoValue = 0.5;
   int NumberOfThreads = 0;
+  bool CropToDomain = true;
   vtkIdType LastNumberOfMedialVoxels = 0;
   int LastNumberOfSizingRounds = 0;
 

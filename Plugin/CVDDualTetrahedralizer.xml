@@ -46,6 +46,11 @@
         <IntRangeDomain name="range" min="1" max="1000"/>
         <Documentation>Local repairs per vertex before its star is settled once at the least voxel cost (a fill with one of its materials, or cells dropped to the background); a last resort that only drops cells always terminates.</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="CropToDomain" command="SetCropToDomain" number_of_elements="1"
+                         default_values="1" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>Only the domain's bounding box (+ 8 voxels) of the clustered image is read and held in memory.</Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="NumberOfThreads" command="SetNumberOfThreads"
                          number_of_elements="1" default_values="0" panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" max="1024"/>

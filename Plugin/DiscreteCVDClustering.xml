@@ -75,6 +75,11 @@
                                    property="UseIsoValue" value="1"/>
         </Hints>
       </DoubleVectorProperty>
+      <IntVectorProperty name="CropToDomain" command="SetCropToDomain" number_of_elements="1"
+                         default_values="1" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>Only the domain's bounding box (+ 8 voxels) is clustered: time and memory follow the box, not the image. Not bitwise the clustering of the whole image (slabs and coordinates follow the extent).</Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="NumberOfThreads" command="SetNumberOfThreads"
                          number_of_elements="1" default_values="0" panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" max="1024"/>

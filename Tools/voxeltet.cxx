@@ -37,6 +37,8 @@
 #include <vtkStringArray.h>
 #include <vtkUnstructuredGrid.h>
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -172,6 +174,10 @@ void AddGeneralOptions(voxeltet::CommandLine& cli, Settings& s)
   voxeltet::AddOutputOptions(cli, s.Output);
 }
 
+/// One option for the three stages that read the image (same name: it sets all three).
+const char* const CropHelp = "density, clustering and dual work on the domain's bounding box "
+                             "(+ 8 voxels) only; off: on the whole image";
+
 void AddDensityOptions(voxeltet::CommandLine& cli, vtkVoxelMedialAxisDensity* f)
 {
   const std::string g = "Density (vtkVoxelMedialAxisDensity)";
@@ -196,6 +202,7 @@ void AddDensityOptions(voxeltet::CommandLine& cli, vtkVoxelMedialAxisDensity* f)
   VOXELTET_REAL_OPTION(cli, g, f, IsoValue, "threshold used with --use-iso-value");
   VOXELTET_CLAMPED_INT_OPTION(
     cli, g, f, NumberOfThreads, 0, "threads, 0 = all cores (the result does not depend on it)");
+  VOXELTET_BOOL_OPTION(cli, g, f, CropToDomain, CropHelp);
 }
 
 void AddClusteringOptions(voxeltet::CommandLine& cli, vtkDiscreteCVDClustering* f)
@@ -226,6 +233,7 @@ void AddClusteringOptions(voxeltet::CommandLine& cli, vtkDiscreteCVDClustering* 
     "per-voxel density array (none: Density if present, else uniform)");
   VOXELTET_CLAMPED_INT_OPTION(
     cli, g, f, NumberOfThreads, 0, "threads, 0 = all cores (the result does not depend on it)");
+  VOXELTET_BOOL_OPTION(cli, g, f, CropToDomain, CropHelp);
 }
 
 void AddDualOptions(voxeltet::CommandLine& cli, vtkCVDDualTetrahedralizer* f)
@@ -243,6 +251,7 @@ void AddDualOptions(voxeltet::CommandLine& cli, vtkCVDDualTetrahedralizer* f)
     cli, g, f, ComputeDualAgreement, "measure the agreement with the discrete dual");
   VOXELTET_CLAMPED_INT_OPTION(
     cli, g, f, NumberOfThreads, 0, "threads, 0 = all cores (the result does not depend on it)");
+  VOXELTET_BOOL_OPTION(cli, g, f, CropToDomain, CropHelp);
 }
 
 void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
@@ -382,6 +391,15 @@ bool ValidateOutputs(const Settings& s, bool meshInput, std::string& error)
   return voxeltet::CheckOutputs(s.Outputs, s.Output, makesMesh, error);
 }
 
+/// User + system time of the process so far (all threads), seconds.
+double CpuSeconds()
+{
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
+         1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
 /// Runs one filter with the progress bar; false when it reported an error or gave no data.
 bool RunStage(vtkAlgorithm* filter,
   Stage stage,
@@ -396,9 +414,11 @@ bool RunStage(vtkAlgorithm* filter,
   bar->Watch(filter);
   messages->ClearErrors();
   const auto start = std::chrono::steady_clock::now();
+  const double cpuStart = CpuSeconds();
   filter->Update();
   const double seconds =
     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double cpu = CpuSeconds() - cpuStart;
   auto* data = vtkDataSet::SafeDownCast(filter->GetOutputDataObject(0));
   if (messages->HasError() || !data || data->GetNumberOfPoints() == 0)
   {
@@ -406,7 +426,16 @@ bool RunStage(vtkAlgorithm* filter,
               << (messages->HasError() ? ": " + messages->GetFirstError() : "") << "\n";
     return false;
   }
-  std::fprintf(stdout, "%s: %.3f s\n", Info(stage).Name, seconds);
+  // The CPU time of all threads (on a loaded machine the wall time is not the stage's cost) and
+  // the process's peak resident memory so far (Linux: ru_maxrss in KiB).
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  std::fprintf(stdout,
+    "%s: %.3f s (cpu %.3f s), peak memory %.0f MiB\n",
+    Info(stage).Name,
+    seconds,
+    cpu,
+    usage.ru_maxrss / 1024.0);
   return true;
 }
 
@@ -525,9 +554,16 @@ void PrintClusteringSummary(vtkDiscreteCVDClustering* clustering)
   vtkDataArray* ids = out->GetPointData()->GetArray(voxeltet::ArrayNames::ClusterId);
   ids = ids ? ids : out->GetCellData()->GetArray(voxeltet::ArrayNames::ClusterId);
   const auto sites = vtkDataSet::SafeDownCast(clustering->GetOutputDataObject(1));
-  std::cout << "clustering: " << (sites ? sites->GetNumberOfPoints() : 0) << " clusters, "
-            << clustering->GetLastNumberOfPasses() << " passes, energy "
-            << clustering->GetLastEnergy() << (ids ? "" : " (no ClusterId array!)") << "\n";
+  // The result has the passes of the finest level only (the coarse levels' are not reported);
+  // a run that used the whole budget stopped before a pass without moves.
+  const int passes = clustering->GetLastNumberOfPasses();
+  std::cout << "clustering: " << (sites ? sites->GetNumberOfPoints() : 0) << " clusters, " << passes
+            << " passes on the finest level"
+            << (passes >= clustering->GetMaximumNumberOfPasses()
+                   ? " (the pass budget: not converged)"
+                   : " (converged)")
+            << ", energy " << clustering->GetLastEnergy() << (ids ? "" : " (no ClusterId array!)")
+            << "\n";
 }
 
 /// The optimizer's FlipKinds / FlipCounts field data as "optimizer: 2-3 12, 3-2 4, ...".
@@ -688,6 +724,18 @@ int MeshVolume(vtkImageData* image,
   if (s.LastStage == Stage::Density)
   {
     return FinishImage(chain.Density->GetOutput(), s);
+  }
+  // The clustering reads the labels and Density only: the density's other per-voxel arrays
+  // (13 bytes per image voxel) are dropped before it runs instead of staying to the end.
+  vtkPointData* densityPoints = chain.Density->GetOutput()->GetPointData();
+  vtkCellData* densityCells = chain.Density->GetOutput()->GetCellData();
+  for (const char* name : { voxeltet::ArrayNames::Distance,
+         voxeltet::ArrayNames::MedialAxis,
+         voxeltet::ArrayNames::LocalFeatureSize,
+         voxeltet::ArrayNames::Size })
+  {
+    densityPoints->RemoveArray(name);
+    densityCells->RemoveArray(name);
   }
   chain.Clustering->SetInputConnection(chain.Density->GetOutputPort(0));
   SelectLabelArray(chain.Clustering, s);

@@ -37,6 +37,7 @@ density.SetMedialAxisPruning(80.0)   # degrees
 density.SetNumberOfVertices(vertices)
 density.SetUserDensityArrayName("")  # a painted density that multiplies in, if any
 density.SetNumberOfThreads(0)        # 0: all cores
+density.SetCropToDomain(True)        # work on the domain's bounding box only
 
 # 2. Discrete CVD clustering: one cluster per mesh vertex, sites on the label boundaries.
 clustering = vtkDiscreteCVDClustering()
@@ -52,6 +53,7 @@ clustering.SetUseIsoValue(False)
 clustering.SetIsoValue(0.5)
 clustering.SetDensityArrayName("")   # empty: the "Density" array of step 1
 clustering.SetNumberOfThreads(0)
+clustering.SetCropToDomain(True)
 
 # 3. The dual tetrahedralisation of the clustering.
 dual = vtkCVDDualTetrahedralizer()
@@ -60,6 +62,7 @@ dual.SetMaximumRepairVisits(16)
 dual.SetBoundarySliverAngle(10.0)    # degrees: flat boundary tets below it are dropped
 dual.SetComputeDualAgreement(True)
 dual.SetNumberOfThreads(0)
+dual.SetCropToDomain(True)
 
 # 4. Flips, boundary enhancement (with the labeled image on port 1) and smoothing.
 optimizer = vtkTetFlipOptimizer()

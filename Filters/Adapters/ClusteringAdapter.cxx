@@ -88,15 +88,29 @@ void WriteClustering(const ClusteringResult& result,
   vtkImageData* image,
   vtkPolyData* sites)
 {
-  const vtkIdType nv = static_cast<vtkIdType>(result.ClusterId.size());
+  // A cropped grid's arrays go back into the whole image (outside the domain: -1 and 0).
+  const bool crop = grid.Crop.IsCrop();
+  const vtkIdType nv =
+    static_cast<vtkIdType>(crop ? grid.Crop.FullNumberOfVoxels() : result.ClusterId.size());
   vtkNew<vtkIntArray> clusterId;
   clusterId->SetName(ArrayNames::ClusterId);
   clusterId->SetNumberOfValues(nv);
-  std::copy(result.ClusterId.begin(), result.ClusterId.end(), clusterId->GetPointer(0));
   vtkNew<vtkUnsignedCharArray> voxelClass;
   voxelClass->SetName(ArrayNames::VoxelClass);
   voxelClass->SetNumberOfValues(nv);
-  std::copy(result.VoxelClass.begin(), result.VoxelClass.end(), voxelClass->GetPointer(0));
+  if (crop)
+  {
+    UncropVoxels(result.ClusterId.data(), grid.Crop, -1, clusterId->GetPointer(0));
+    UncropVoxels(result.VoxelClass.data(),
+      grid.Crop,
+      static_cast<unsigned char>(0),
+      voxelClass->GetPointer(0));
+  }
+  else
+  {
+    std::copy(result.ClusterId.begin(), result.ClusterId.end(), clusterId->GetPointer(0));
+    std::copy(result.VoxelClass.begin(), result.VoxelClass.end(), voxelClass->GetPointer(0));
+  }
   vtkDataSetAttributes* attributes = Attributes(image, association);
   attributes->AddArray(clusterId);
   attributes->AddArray(voxelClass);
@@ -138,7 +152,8 @@ bool ReadClustering(vtkImageData* clustered,
   LabelGrid& grid,
   std::vector<std::int32_t>& clusterId,
   std::vector<ClusterSite>& siteList,
-  std::string& error)
+  std::string& error,
+  bool crop)
 {
   vtkFieldData* field = clustered->GetFieldData();
   auto* name = vtkStringArray::SafeDownCast(field->GetAbstractArray(ArrayNames::LabelArrayName));
@@ -163,6 +178,7 @@ bool ReadClustering(vtkImageData* clustered,
   }
   if (labels && labelAssociation == association)
   {
+    conversion.Crop = crop;
     if (!ToLabelGrid(clustered, labels, association, conversion, grid, error))
     {
       return false;
@@ -170,18 +186,53 @@ bool ReadClustering(vtkImageData* clustered,
   }
   else
   {
-    grid.Geometry = VoxelGeometry(clustered, association);
+    const GridGeometry full = VoxelGeometry(clustered, association);
     std::vector<unsigned char> inside(static_cast<std::size_t>(ids->GetNumberOfTuples()));
     for (vtkIdType p = 0; p < ids->GetNumberOfTuples(); ++p)
     {
       inside[p] = ids->GetComponent(p, 0) >= 0 ? 1 : 0;
     }
+    grid.Geometry = full;
+    grid.Crop = GridCrop();
+    const VoxelBox box = crop ? DomainBox(
+                                  full.Dims,
+                                  [&inside](std::size_t p) { return inside[p] != 0; },
+                                  CropMargin,
+                                  CropAlignment)
+                              : VoxelBox();
+    if (!box.Empty() && box.NumberOfVoxels() < full.NumberOfVoxels())
+    {
+      std::vector<unsigned char> part(box.NumberOfVoxels());
+      CropVoxels(inside.data(), full.Dims, box, part.data());
+      inside.swap(part);
+      grid.Geometry = CropGeometry(full, box);
+      grid.Crop.FullDims = full.Dims;
+      grid.Crop.Box = box;
+    }
     grid.SetFromLabels(inside.data(), 0);
   }
-  clusterId.resize(static_cast<std::size_t>(ids->GetNumberOfTuples()));
-  for (vtkIdType p = 0; p < ids->GetNumberOfTuples(); ++p)
+  if (static_cast<std::size_t>(ids->GetNumberOfTuples()) !=
+      (grid.Crop.IsCrop() ? grid.Crop.FullNumberOfVoxels() : grid.Geometry.NumberOfVoxels()))
   {
-    clusterId[p] = static_cast<std::int32_t>(ids->GetComponent(p, 0));
+    error = "the ClusterId array does not have one value per voxel";
+    return false;
+  }
+  clusterId.resize(grid.Geometry.NumberOfVoxels());
+  if (grid.Crop.IsCrop())
+  {
+    std::vector<std::int32_t> all(static_cast<std::size_t>(ids->GetNumberOfTuples()));
+    for (vtkIdType p = 0; p < ids->GetNumberOfTuples(); ++p)
+    {
+      all[p] = static_cast<std::int32_t>(ids->GetComponent(p, 0));
+    }
+    CropVoxels(all.data(), grid.Crop.FullDims, grid.Crop.Box, clusterId.data());
+  }
+  else
+  {
+    for (vtkIdType p = 0; p < ids->GetNumberOfTuples(); ++p)
+    {
+      clusterId[p] = static_cast<std::int32_t>(ids->GetComponent(p, 0));
+    }
   }
 
   vtkFieldData* siteData = sites ? static_cast<vtkFieldData*>(sites->GetPointData()) : field;

@@ -26,10 +26,12 @@ void WriteClustering(const ClusteringResult& result,
 
 /// Reads what WriteClustering wrote (the sites from `sites` if given, else from the image's field
 /// data). Returns false with a readable message when the image is not a clustering output.
+/// crop: grid and clusterId hold only the domain's bounding box (grid.Crop, LabelGrid.h).
 bool ReadClustering(vtkImageData* clustered,
   vtkPolyData* sites,
   LabelGrid& grid,
   std::vector<std::int32_t>& clusterId,
   std::vector<ClusterSite>& siteList,
-  std::string& error);
+  std::string& error,
+  bool crop = false);
 } // namespace voxeltet

@@ -13,6 +13,54 @@
 
 namespace voxeltet
 {
+namespace
+{
+// grid.Material from the labels of the whole image (full geometry), of the domain's box only
+// when cropping. `inside`: the domain test of a voxel of the whole image.
+template<typename T, typename Inside>
+void ConvertLabels(const T* labels,
+  long long background,
+  bool crop,
+  Inside inside,
+  const GridGeometry& full,
+  LabelGrid& grid)
+{
+  grid.Crop = GridCrop();
+  grid.Geometry = full;
+  if (crop)
+  {
+    const VoxelBox box = DomainBox(full.Dims, inside, CropMargin, CropAlignment);
+    if (!box.Empty() && box.NumberOfVoxels() < full.NumberOfVoxels())
+    {
+      std::vector<T> part(box.NumberOfVoxels());
+      CropVoxels(labels, full.Dims, box, part.data());
+      grid.Geometry = CropGeometry(full, box);
+      grid.Crop.FullDims = full.Dims;
+      grid.Crop.Box = box;
+      grid.SetFromLabels(part.data(), background);
+      return;
+    }
+  }
+  grid.SetFromLabels(labels, background);
+}
+
+template<typename T>
+void ConvertTyped(const T* labels,
+  const LabelConversion& conversion,
+  const GridGeometry& full,
+  LabelGrid& grid)
+{
+  const long long background = conversion.BackgroundLabel;
+  ConvertLabels(
+    labels,
+    background,
+    conversion.Crop,
+    [labels, background](std::size_t p) { return static_cast<long long>(labels[p]) != background; },
+    full,
+    grid);
+}
+} // namespace
+
 GridGeometry VoxelGeometry(vtkImageData* image, int association)
 {
   GridGeometry g;
@@ -36,15 +84,18 @@ GridGeometry VoxelGeometry(vtkImageData* image, int association)
     g.Spacing[a] = std::abs(spacing[a]);
   }
   g.Origin = { origin[0], origin[1], origin[2] };
-  if (cells)
+  // The first voxel is the point at the extent's lower corner (the origin is that of index 0:
+  // an extract of an image keeps its origin), cell centres half a voxel further inside.
+  int extent[6];
+  image->GetExtent(extent);
+  Vec3 first;
+  for (int a = 0; a < 3; ++a)
   {
-    // Cell centres sit half a voxel inside the point grid, along each image axis.
-    Vec3 half;
-    for (int a = 0; a < 3; ++a)
-    {
-      half[a] = dims[a] > 1 ? 0.5 * spacing[a] : 0.0;
-    }
-    g.Origin = g.ToWorld(half);
+    first[a] = extent[2 * a] * spacing[a] + (cells && dims[a] > 1 ? 0.5 * spacing[a] : 0.0);
+  }
+  if (first[0] != 0 || first[1] != 0 || first[2] != 0)
+  {
+    g.Origin = g.ToWorld(first);
   }
   return g;
 }
@@ -67,7 +118,8 @@ bool ToLabelGrid(vtkImageData* image,
             std::to_string(labels->GetNumberOfComponents()) + " components, not 1";
     return false;
   }
-  grid.Geometry = VoxelGeometry(image, association);
+  const GridGeometry full = VoxelGeometry(image, association);
+  grid.Geometry = full;
   for (double s : grid.Geometry.Spacing)
   {
     if (!(s > 0) || !std::isfinite(s))
@@ -98,13 +150,19 @@ bool ToLabelGrid(vtkImageData* image,
     {
       binary[p] = labels->GetComponent(p, 0) >= conversion.IsoValue ? 1 : 0;
     }
-    grid.SetFromLabels(binary.data(), 0);
+    ConvertLabels(
+      binary.data(),
+      0,
+      conversion.Crop,
+      [&binary](std::size_t p) { return binary[p] != 0; },
+      full,
+      grid);
     return true;
   }
   switch (type)
   {
-    vtkTemplateMacro(grid.SetFromLabels(
-      static_cast<const VTK_TT*>(labels->GetVoidPointer(0)), conversion.BackgroundLabel));
+    vtkTemplateMacro(
+      ConvertTyped(static_cast<const VTK_TT*>(labels->GetVoidPointer(0)), conversion, full, grid));
     default:
       error = "label array has an unsupported data type";
       return false;
@@ -113,25 +171,39 @@ bool ToLabelGrid(vtkImageData* image,
 }
 
 bool ToDensity(vtkDataArray* density,
-  std::size_t numberOfVoxels,
+  const LabelGrid& grid,
   std::vector<float>& out,
   std::string& error)
 {
   const std::string name = density->GetName() ? density->GetName() : "";
+  const std::size_t imageVoxels =
+    grid.Crop.IsCrop() ? grid.Crop.FullNumberOfVoxels() : grid.Geometry.NumberOfVoxels();
   if (density->GetNumberOfComponents() != 1 ||
-      static_cast<std::size_t>(density->GetNumberOfTuples()) != numberOfVoxels)
+      static_cast<std::size_t>(density->GetNumberOfTuples()) != imageVoxels)
   {
     error = "density array '" + name + "' must have 1 component per voxel";
     return false;
   }
+  const std::size_t numberOfVoxels = grid.Geometry.NumberOfVoxels();
   out.resize(numberOfVoxels);
+  const auto& box = grid.Crop.Box;
+  const auto& fullDims = grid.Crop.FullDims;
   for (std::size_t p = 0; p < numberOfVoxels; ++p)
   {
-    const double v = density->GetComponent(static_cast<vtkIdType>(p), 0);
+    vtkIdType at = static_cast<vtkIdType>(p);
+    if (grid.Crop.IsCrop())
+    {
+      int i, j, k;
+      grid.Geometry.IJK(p, i, j, k);
+      at = ((static_cast<vtkIdType>(k) + box.Lower[2]) * fullDims[1] + j + box.Lower[1]) *
+             fullDims[0] +
+           i + box.Lower[0];
+    }
+    const double v = density->GetComponent(at, 0);
     if (!std::isfinite(v) || v < 0)
     {
       std::ostringstream s;
-      s << "density array '" << name << "' has an invalid value " << v << " at voxel " << p
+      s << "density array '" << name << "' has an invalid value " << v << " at voxel " << at
         << " (densities must be finite and >= 0)";
       error = s.str();
       return false;

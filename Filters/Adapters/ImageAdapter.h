@@ -21,6 +21,9 @@ struct LabelConversion
   long long BackgroundLabel = 0;
   bool UseIsoValue = false; // a float image becomes binary: label 1 where value >= IsoValue
   double IsoValue = 0.0;
+  /// Crop: the grid holds only the domain's bounding box grown by CropMargin voxels
+  /// (LabelGrid.h; grid.Crop says where it sits in the image). Off: the whole image.
+  bool Crop = false;
 };
 
 /// Converts the label array (already selected, of the given association) into a LabelGrid.
@@ -32,10 +35,11 @@ bool ToLabelGrid(vtkImageData* image,
   LabelGrid& grid,
   std::string& error);
 
-/// Copies a per-voxel density (any numeric type, 1 component) checking for NaN, infinity and
+/// Copies a per-voxel density (any numeric type, 1 component, one value per voxel of the image)
+/// for the voxels of `grid` (those of its crop when it is one), checking for NaN, infinity and
 /// negative values. Returns false with a message otherwise.
 bool ToDensity(vtkDataArray* density,
-  std::size_t numberOfVoxels,
+  const LabelGrid& grid,
   std::vector<float>& out,
   std::string& error);
 

@@ -12,3 +12,4 @@ voxeltet_pipeline_test(TestClusterToMesh)
 target_link_libraries(TestClusterToMesh PRIVATE voxeltet_benchmark) # HausdorffToSphere
 voxeltet_pipeline_test(TestFullPipeline)
 voxeltet_pipeline_test(TestOptimizeMesh)
+voxeltet_pipeline_test(TestCropToDomain)

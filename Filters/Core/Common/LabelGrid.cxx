@@ -22,6 +22,14 @@ Vec3 GridGeometry::ToGrid(const Vec3& w) const
     d[2] * r[0] + d[5] * r[1] + d[8] * r[2] };
 }
 
+GridGeometry CropGeometry(const GridGeometry& full, const VoxelBox& box)
+{
+  GridGeometry g = full;
+  g.Dims = box.Dims();
+  g.Origin = full.ToWorld(full.Centre(box.Lower[0], box.Lower[1], box.Lower[2]));
+  return g;
+}
+
 std::size_t LabelGrid::NumberOfDomainVoxels() const
 {
   return static_cast<std::size_t>(

@@ -152,46 +152,9 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
     result.Reason = StopReason::Error;
     return result;
   }
-  const double finest =
-    *std::min_element(grid.Geometry.Spacing.begin(), grid.Geometry.Spacing.end());
-  if (finest != 1.0)
+  if (*std::min_element(grid.Geometry.Spacing.begin(), grid.Geometry.Spacing.end()) != 1.0)
   {
-    // Scale-free: the same computation in units of the finest spacing (ties between distances
-    // are then as exact as at spacing 1, and any positive finite spacing works), with the
-    // lengths scaled back to physical units at the end.
-    LabelGrid unitGrid;
-    unitGrid.Geometry = grid.Geometry;
-    for (double& s : unitGrid.Geometry.Spacing)
-    {
-      s /= finest;
-    }
-    unitGrid.Material = grid.Material;
-    unitGrid.LabelValues = grid.LabelValues;
-    MedialAxisDensityParameters unit = this->Parameters;
-    unit.MinimumSize /= finest;
-    unit.MaximumSize /= finest;
-    result = MedialAxisDensity(unit).Run(unitGrid, userDensity, progress);
-    const float scale = static_cast<float>(finest);
-    for (std::vector<float>* lengths : { &result.Distance, &result.LocalFeatureSize })
-    {
-      for (float& v : *lengths)
-      {
-        v = v > 0 ? v * scale : v; // -1: no boundary
-      }
-    }
-    result.MinimumSize *= finest;
-    result.MaximumSize *= finest;
-    // h scaled back stays within the physical clamps exactly (a user's MaximumSize 20 is 20,
-    // not 20 + 1 ulp after the round trip through voxel units).
-    const float lowest = static_cast<float>(
-      this->Parameters.MinimumSize > 0 ? this->Parameters.MinimumSize : result.MinimumSize);
-    const float highest = static_cast<float>(
-      this->Parameters.MaximumSize > 0 ? this->Parameters.MaximumSize : result.MaximumSize);
-    for (float& v : result.Size)
-    {
-      v = v > 0 ? std::min(std::max(v * scale, lowest), highest) : v; // 0: outside the domain
-    }
-    return result;
+    return this->Run(LabelGrid(grid), userDensity, progress); // rescaled on a copy
   }
   const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
   const std::size_t n = grid.Geometry.NumberOfVoxels();
@@ -266,6 +229,58 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
   }
   progress.Report(1.0, "Density");
   return result;
+}
+
+MedialAxisDensityResult MedialAxisDensity::Run(LabelGrid&& grid,
+  const std::vector<float>& userDensity,
+  Progress& progress) const
+{
+  MedialAxisDensityResult result;
+  result.Message = this->Validate(grid, userDensity);
+  if (!result.Message.empty())
+  {
+    result.Reason = StopReason::Error;
+    return result;
+  }
+  const double finest =
+    *std::min_element(grid.Geometry.Spacing.begin(), grid.Geometry.Spacing.end());
+  if (finest != 1.0)
+  {
+    // Scale-free: the same computation in units of the finest spacing (ties between distances
+    // are then as exact as at spacing 1, and any positive finite spacing works), with the
+    // lengths scaled back to physical units at the end.
+    for (double& s : grid.Geometry.Spacing) // the grid is ours: no copy of its materials
+    {
+      s /= finest;
+    }
+    MedialAxisDensityParameters unit = this->Parameters;
+    unit.MinimumSize /= finest;
+    unit.MaximumSize /= finest;
+    result =
+      MedialAxisDensity(unit).Run(static_cast<const LabelGrid&>(grid), userDensity, progress);
+    const float scale = static_cast<float>(finest);
+    for (std::vector<float>* lengths : { &result.Distance, &result.LocalFeatureSize })
+    {
+      for (float& v : *lengths)
+      {
+        v = v > 0 ? v * scale : v; // -1: no boundary
+      }
+    }
+    result.MinimumSize *= finest;
+    result.MaximumSize *= finest;
+    // h scaled back stays within the physical clamps exactly (a user's MaximumSize 20 is 20,
+    // not 20 + 1 ulp after the round trip through voxel units).
+    const float lowest = static_cast<float>(
+      this->Parameters.MinimumSize > 0 ? this->Parameters.MinimumSize : result.MinimumSize);
+    const float highest = static_cast<float>(
+      this->Parameters.MaximumSize > 0 ? this->Parameters.MaximumSize : result.MaximumSize);
+    for (float& v : result.Size)
+    {
+      v = v > 0 ? std::min(std::max(v * scale, lowest), highest) : v; // 0: outside the domain
+    }
+    return result;
+  }
+  return this->Run(static_cast<const LabelGrid&>(grid), userDensity, progress);
 }
 
 // lfs(y) = distance from the boundary point y of a voxel to the nearest medial voxel

@@ -60,6 +60,11 @@ public:
   MedialAxisDensityResult Run(const LabelGrid& grid,
     const std::vector<float>& userDensity,
     Progress& progress) const;
+  /// The same on a grid the caller gives away: an anisotropic spacing is rescaled in place
+  /// instead of on a copy of the materials (4 bytes per voxel less at the peak).
+  MedialAxisDensityResult Run(LabelGrid&& grid,
+    const std::vector<float>& userDensity,
+    Progress& progress) const;
 
 private:
   std::string Validate(const LabelGrid& grid, const std::vector<float>& userDensity) const;
