@@ -162,9 +162,11 @@ VoxelBox DomainBox(const std::array<int, 3>& dims, Inside inside, int margin, in
       }
       if (first >= 0)
       {
-        box.Lower = { std::min(box.Lower[0], first), std::min(box.Lower[1], j),
-          std::min(box.Lower[2], k) };
-        box.Upper = { std::max(box.Upper[0], last + 1), std::max(box.Upper[1], j + 1),
+        box.Lower = {
+          std::min(box.Lower[0], first), std::min(box.Lower[1], j), std::min(box.Lower[2], k)
+        };
+        box.Upper = { std::max(box.Upper[0], last + 1),
+          std::max(box.Upper[1], j + 1),
           std::max(box.Upper[2], k + 1) };
       }
     }
@@ -210,7 +212,8 @@ void UncropVoxels(const T* cropped, const GridCrop& crop, U fill, U* full)
   {
     for (int j = 0; j < d[1]; ++j)
     {
-      const bool row = k >= box.Lower[2] && k < box.Upper[2] && j >= box.Lower[1] && j < box.Upper[1];
+      const bool row =
+        k >= box.Lower[2] && k < box.Upper[2] && j >= box.Lower[1] && j < box.Upper[1];
       for (int i = 0; i < d[0]; ++i, ++p)
       {
         full[p] = row && i >= box.Lower[0] && i < box.Upper[0] ? static_cast<U>(*cropped++) : fill;
