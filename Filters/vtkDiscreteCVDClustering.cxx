@@ -86,7 +86,7 @@ std::string ReadDensity(vtkImageData* input,
     return "the density array must have the association (point/cell) of the labels";
   }
   std::string error;
-  voxeltet::ToDensity(array, grid.Geometry.NumberOfVoxels(), density, error);
+  voxeltet::ToDensity(array, grid, density, error);
   return error;
 }
 
@@ -129,6 +129,7 @@ int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
   conversion.BackgroundLabel = this->BackgroundLabel;
   conversion.UseIsoValue = this->UseIsoValue;
   conversion.IsoValue = this->IsoValue;
+  conversion.Crop = this->CropToDomain;
   std::string error;
   if (!voxeltet::ToLabelGrid(input, labels, association, conversion, grid, error))
   {
@@ -186,4 +187,5 @@ void vtkDiscreteCVDClustering::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "IsoValue: " << this->IsoValue << "\n";
   os << indent << "DensityArrayName: " << this->DensityArrayName << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
+  os << indent << "CropToDomain: " << (this->CropToDomain ? "On" : "Off") << "\n";
 }

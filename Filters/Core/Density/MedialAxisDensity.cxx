@@ -167,30 +167,44 @@ MedialAxisDensityResult MedialAxisDensity::Run(const LabelGrid& grid,
   }
   const double finest =
     *std::min_element(grid.Geometry.Spacing.begin(), grid.Geometry.Spacing.end());
-  return finest != 1.0 ? this->RunInFinestUnits(grid, userDensity, finest, progress)
+  return finest != 1.0 ? this->RunInFinestUnits(LabelGrid(grid), userDensity, finest, progress)
+                       : this->RunAtUnitSpacing(grid, userDensity, progress);
+}
+
+MedialAxisDensityResult MedialAxisDensity::Run(LabelGrid&& grid,
+  const std::vector<float>& userDensity,
+  Progress& progress) const
+{
+  MedialAxisDensityResult result;
+  result.Message = this->Validate(grid, userDensity);
+  if (!result.Message.empty())
+  {
+    result.Reason = StopReason::Error;
+    return result;
+  }
+  const double finest =
+    *std::min_element(grid.Geometry.Spacing.begin(), grid.Geometry.Spacing.end());
+  return finest != 1.0 ? this->RunInFinestUnits(std::move(grid), userDensity, finest, progress)
                        : this->RunAtUnitSpacing(grid, userDensity, progress);
 }
 
 // Scale-free: the same computation in units of the finest spacing (ties between distances are
 // then as exact as at spacing 1, and any positive finite spacing works), with the lengths
-// scaled back to physical units at the end.
-MedialAxisDensityResult MedialAxisDensity::RunInFinestUnits(const LabelGrid& grid,
+// scaled back to physical units at the end. The grid is ours: rescaled in place, no copy of
+// its materials.
+MedialAxisDensityResult MedialAxisDensity::RunInFinestUnits(LabelGrid&& grid,
   const std::vector<float>& userDensity,
   double finest,
   Progress& progress) const
 {
-  LabelGrid unitGrid;
-  unitGrid.Geometry = grid.Geometry;
-  for (double& s : unitGrid.Geometry.Spacing)
+  for (double& s : grid.Geometry.Spacing)
   {
     s /= finest;
   }
-  unitGrid.Material = grid.Material;
-  unitGrid.LabelValues = grid.LabelValues;
   MedialAxisDensityParameters unit = this->Parameters;
   unit.MinimumSize /= finest;
   unit.MaximumSize /= finest;
-  MedialAxisDensityResult result = MedialAxisDensity(unit).Run(unitGrid, userDensity, progress);
+  MedialAxisDensityResult result = MedialAxisDensity(unit).Run(grid, userDensity, progress);
   const float scale = static_cast<float>(finest);
   for (std::vector<float>* lengths : { &result.Distance, &result.LocalFeatureSize })
   {
