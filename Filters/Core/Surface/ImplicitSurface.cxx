@@ -1,0 +1,326 @@
+#include "Surface/ImplicitSurface.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace voxeltet
+{
+namespace
+{
+constexpr int MaximumIterations = 30;
+/// How much a centre's own material must exceed the others after the correction (the
+/// functions are indicator-like, of range [0, 1]).
+constexpr double Margin = 0.05;
+
+double Dot(const Vec3& a, const Vec3& b)
+{
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+double Distance(const Vec3& a, const Vec3& b)
+{
+  const Vec3 d{ a[0] - b[0], a[1] - b[1], a[2] - b[2] };
+  return std::sqrt(Dot(d, d));
+}
+
+/// Solves the n x n system A y = r (n <= 3) by Gaussian elimination with partial pivoting;
+/// false when A is (numerically) singular.
+bool SolveSmall(int n, double a[3][3], double r[3], double y[3])
+{
+  double scale = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      scale = std::max(scale, std::abs(a[i][j]));
+  for (int c = 0; c < n; ++c)
+  {
+    int pivot = c;
+    for (int i = c + 1; i < n; ++i)
+      pivot = std::abs(a[i][c]) > std::abs(a[pivot][c]) ? i : pivot;
+    if (!(std::abs(a[pivot][c]) > 1e-12 * scale))
+    {
+      return false;
+    }
+    std::swap(a[c], a[pivot]);
+    std::swap(r[c], r[pivot]);
+    for (int i = c + 1; i < n; ++i)
+    {
+      const double f = a[i][c] / a[c][c];
+      for (int j = c; j < n; ++j)
+        a[i][j] -= f * a[c][j];
+      r[i] -= f * r[c];
+    }
+  }
+  for (int c = n - 1; c >= 0; --c)
+  {
+    double s = r[c];
+    for (int j = c + 1; j < n; ++j)
+      s -= a[c][j] * y[j];
+    y[c] = s / a[c][c];
+  }
+  return true;
+}
+
+/// The Gauss-Newton step for J step = -e: minimum norm for up to three equations (a patch, a
+/// curve, a point), least squares beyond.
+bool NewtonStep(const Vec3* j, const double* e, int rows, Vec3& step)
+{
+  double a[3][3], r[3], y[3];
+  if (rows <= 3)
+  {
+    for (int i = 0; i < rows; ++i)
+    {
+      for (int k = 0; k < rows; ++k)
+        a[i][k] = Dot(j[i], j[k]);
+      r[i] = -e[i];
+    }
+    if (!SolveSmall(rows, a, r, y))
+    {
+      return false;
+    }
+    step = { 0, 0, 0 };
+    for (int i = 0; i < rows; ++i)
+      for (int k = 0; k < 3; ++k)
+        step[k] += y[i] * j[i][k];
+    return true;
+  }
+  for (int i = 0; i < 3; ++i)
+  {
+    r[i] = 0;
+    for (int k = 0; k < 3; ++k)
+    {
+      a[i][k] = 0;
+      for (int q = 0; q < rows; ++q)
+        a[i][k] += j[q][i] * j[q][k];
+    }
+    for (int q = 0; q < rows; ++q)
+      r[i] -= j[q][i] * e[q];
+  }
+  if (!SolveSmall(3, a, r, y))
+  {
+    return false;
+  }
+  step = { y[0], y[1], y[2] };
+  return true;
+}
+/// The equations of the set where the materials meet, e = 0 with Jacobian j (count - 1 rows).
+/// Without Outside: f_0 = f_k for every k. With Outside (first) on a curve: the domain's
+/// boundary f_Outside = sum of the others (as the patches against Outside are, where one
+/// material is near), and f_1 = f_k among the others: the curve where the materials' interfaces
+/// meet the boundary, not the point where all functions are equal (a third each, well inside
+/// the domain for smoothed indicators).
+void Equations(const std::int32_t* materials,
+  int count,
+  const double* values,
+  const Vec3* gradients,
+  double* e,
+  Vec3* j)
+{
+  const bool boundary = materials[0] == Outside && count >= 3;
+  const int first = boundary ? 1 : 0;
+  for (int r = 0; r < count - 1; ++r)
+  {
+    const int a = r == 0 ? 0 : first, b = r + 1;
+    e[r] = values[a] - values[b];
+    for (int k = 0; k < 3; ++k)
+      j[r][k] = gradients[a][k] - gradients[b][k];
+  }
+  if (boundary)
+  {
+    for (int b = 2; b < count; ++b)
+    {
+      e[0] -= values[b];
+      for (int k = 0; k < 3; ++k)
+        j[0][k] -= gradients[b][k];
+    }
+  }
+}
+} // namespace
+
+ImplicitSurface::ImplicitSurface(const GridGeometry& geometry)
+  : Grid(geometry)
+  , MinimumSpacing(std::min({ geometry.Spacing[0], geometry.Spacing[1], geometry.Spacing[2] }))
+{
+}
+
+bool ImplicitSurface::Solve(const std::int32_t* materials,
+  int count,
+  const Vec3& p,
+  double radius,
+  Vec3& x) const
+{
+  if (count < 2 || count > MaximumMaterials)
+  {
+    return false;
+  }
+  const int rows = count - 1;
+  double values[MaximumMaterials], e[MaximumMaterials];
+  Vec3 gradients[MaximumMaterials], j[MaximumMaterials];
+  const double tolerance = 1e-3 * this->MinimumSpacing;
+  const double longest = 0.5 * this->MinimumSpacing; // per Newton step
+  x = p;
+  Cell cell;
+  for (int iteration = 0; iteration < MaximumIterations; ++iteration)
+  {
+    this->Corrected(materials, count, x, cell, values, gradients);
+    double residual = 0; // largest first-order distance to one of the equal-value sets
+    Equations(materials, count, values, gradients, e, j);
+    for (int r = 0; r < rows; ++r)
+    {
+      const double norm = std::sqrt(Dot(j[r], j[r]));
+      if (!(norm > 1e-12))
+      {
+        return false; // flat: no surface in reach
+      }
+      residual = std::max(residual, std::abs(e[r]) / norm);
+    }
+    if (residual < tolerance && rows <= 3)
+    {
+      return Distance(x, p) <= radius;
+    }
+    Vec3 step;
+    if (!NewtonStep(j, e, rows, step))
+    {
+      return false;
+    }
+    const double length = std::sqrt(Dot(step, step));
+    const double shrink = length > longest ? longest / length : 1.0;
+    for (int k = 0; k < 3; ++k)
+      x[k] += shrink * step[k];
+    if (Distance(x, p) > radius + longest)
+    {
+      return false;
+    }
+  }
+  return false;
+}
+
+void ImplicitSurface::Corrected(const std::int32_t* materials,
+  int count,
+  const Vec3& x,
+  Cell& cell,
+  double* values,
+  Vec3* gradients) const
+{
+  this->Evaluate(materials, count, x, values, gradients);
+  if (this->AgreesWithLabelsByConstruction())
+  {
+    return;
+  }
+  int base[3];
+  double f[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    const double u = x[a] / this->Grid.Spacing[a];
+    base[a] = static_cast<int>(std::floor(u));
+    f[a] = u - base[a];
+  }
+  if (!cell.Valid || !std::equal(base, base + 3, cell.Base))
+  {
+    cell.Valid = true;
+    std::copy(base, base + 3, cell.Base);
+    double v[MaximumMaterials];
+    Vec3 g[MaximumMaterials];
+    for (int corner = 0; corner < 8; ++corner)
+    {
+      const int i = base[0] + (corner & 1), j = base[1] + ((corner >> 1) & 1),
+                k = base[2] + ((corner >> 2) & 1);
+      std::fill(cell.Raise[corner], cell.Raise[corner] + count, 0.0);
+      const std::int32_t label = this->VoxelMaterial(i, j, k);
+      const int own = static_cast<int>(std::find(materials, materials + count, label) - materials);
+      if (own == count)
+      {
+        continue; // another material's centre: not this surface's to order
+      }
+      this->Evaluate(materials, count, this->Grid.Centre(i, j, k), v, g);
+      double other = -1e300;
+      for (int q = 0; q < count; ++q)
+        other = q == own ? other : std::max(other, v[q]);
+      cell.Raise[corner][own] = std::max(0.0, other + Margin - v[own]);
+    }
+  }
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    const int di = corner & 1, dj = (corner >> 1) & 1, dk = (corner >> 2) & 1;
+    const double wx = di ? f[0] : 1 - f[0], wy = dj ? f[1] : 1 - f[1], wz = dk ? f[2] : 1 - f[2];
+    const Vec3 dw{ (di ? 1 : -1) * wy * wz / this->Grid.Spacing[0],
+      (dj ? 1 : -1) * wx * wz / this->Grid.Spacing[1],
+      (dk ? 1 : -1) * wx * wy / this->Grid.Spacing[2] };
+    for (int q = 0; q < count; ++q)
+    {
+      const double r = cell.Raise[corner][q];
+      if (r != 0)
+      {
+        values[q] += wx * wy * wz * r;
+        for (int a = 0; a < 3; ++a)
+          gradients[q][a] += dw[a] * r;
+      }
+    }
+  }
+}
+
+bool ImplicitSurface::InTransitionCell(const std::int32_t* materials,
+  int count,
+  const Vec3& x) const
+{
+  int base[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    base[a] = static_cast<int>(std::floor(x[a] / this->Grid.Spacing[a]));
+  }
+  unsigned present = 0;
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    const std::int32_t label = this->VoxelMaterial(
+      base[0] + (corner & 1), base[1] + ((corner >> 1) & 1), base[2] + ((corner >> 2) & 1));
+    const int own = static_cast<int>(std::find(materials, materials + count, label) - materials);
+    present |= own < count ? 1u << own : 0u;
+  }
+  int kinds = 0;
+  for (; present; present &= present - 1)
+    ++kinds;
+  return kinds >= 2;
+}
+
+bool ImplicitSurface::ProjectOntoPatch(std::int32_t a,
+  std::int32_t b,
+  const Vec3& p,
+  double radius,
+  Vec3& out) const
+{
+  return this->ProjectOntoCurve({ a, b }, p, radius, out);
+}
+
+bool ImplicitSurface::ProjectOntoCurve(const std::vector<std::int32_t>& materials,
+  const Vec3& p,
+  double radius,
+  Vec3& out) const
+{
+  const int count = static_cast<int>(materials.size());
+  Vec3 x;
+  if (count > MaximumMaterials ||
+      !this->Solve(materials.data(), count, this->Grid.ToGrid(p), radius, x) ||
+      !this->InTransitionCell(materials.data(), count, x))
+  {
+    return false;
+  }
+  out = this->Grid.ToWorld(x);
+  return true;
+}
+
+double ImplicitSurface::PatchLevel(std::int32_t a,
+  std::int32_t b,
+  const Vec3& p,
+  Vec3& gradient) const
+{
+  const std::int32_t materials[2] = { a, b };
+  double values[2];
+  Vec3 g[2];
+  Cell cell;
+  this->Corrected(materials, 2, this->Grid.ToGrid(p), cell, values, g);
+  const Vec3 d{ g[0][0] - g[1][0], g[0][1] - g[1][1], g[0][2] - g[1][2] };
+  const Vec3 origin = this->Grid.ToWorld({ 0, 0, 0 });
+  const Vec3 w = this->Grid.ToWorld(d);
+  gradient = { w[0] - origin[0], w[1] - origin[1], w[2] - origin[2] };
+  return values[0] - values[1];
+}
+} // namespace voxeltet

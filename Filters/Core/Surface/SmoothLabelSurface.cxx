@@ -1,0 +1,164 @@
+#include "Surface/SmoothLabelSurface.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace voxeltet
+{
+namespace
+{
+constexpr double Reach = 3.5; // stencil half-width in standard deviations
+constexpr double InverseSqrt2 = 0.70710678118654752440;
+constexpr double InverseSqrt2Pi = 0.39894228040143267794;
+
+double NormalCdf(double t)
+{
+  return 0.5 * std::erfc(-t * InverseSqrt2);
+}
+
+double NormalPdf(double t)
+{
+  return InverseSqrt2Pi * std::exp(-0.5 * t * t);
+}
+} // namespace
+
+SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels, double sigma)
+  : ImplicitSurface(labels.Geometry)
+  , Labels(labels)
+{
+  const Vec3& s = labels.Geometry.Spacing;
+  const double mean = std::cbrt(s[0] * s[1] * s[2]);
+  double world = std::clamp(sigma, 0.1, 4.0) * mean;
+  for (int a = 0; a < 3; ++a)
+  {
+    // The stencil 2 (Reach sigma + 1) + 1 voxels must fit in MaximumStencil.
+    const double largest = ((MaximumStencil - 1) / 2 - 1) / Reach * s[a];
+    world = std::min(world, largest);
+  }
+  this->SigmaWorld = world;
+  for (int a = 0; a < 3; ++a)
+  {
+    this->SigmaVoxels[a] = world / s[a];
+  }
+}
+
+void SmoothLabelSurface::Weights(int axis, double x, AxisWeights& out) const
+{
+  // Voxel i spans [i - 1/2, i + 1/2] in this axis's voxel units u = x / spacing; its weight is
+  // the Gaussian mass over that span, its derivative (per world unit) the density difference.
+  const double u = x / this->Labels.Geometry.Spacing[axis];
+  const double s = this->SigmaVoxels[axis];
+  const int first = static_cast<int>(std::floor(u - Reach * s - 0.5));
+  const int last = static_cast<int>(std::ceil(u + Reach * s + 0.5));
+  out.First = first;
+  out.Count = std::min(last - first + 1, MaximumStencil);
+  const double perWorld = 1.0 / this->SigmaWorld;
+  double previousT = (u - (first - 0.5)) / s;
+  double previousCdf = NormalCdf(previousT), previousPdf = NormalPdf(previousT);
+  for (int n = 0; n < out.Count; ++n)
+  {
+    const double t = (u - (first + n + 0.5)) / s;
+    const double cdf = NormalCdf(t), pdf = NormalPdf(t);
+    out.W[n] = previousCdf - cdf;
+    out.D[n] = (previousPdf - pdf) * perWorld;
+    out.D2[n] = (t * pdf - previousT * previousPdf) * perWorld * perWorld; // pdf' = -t pdf
+    previousT = t;
+    previousCdf = cdf;
+    previousPdf = pdf;
+  }
+}
+
+std::int32_t SmoothLabelSurface::VoxelMaterial(int i, int j, int k) const
+{
+  const auto& d = this->Labels.Geometry.Dims;
+  if (i < 0 || j < 0 || k < 0 || i >= d[0] || j >= d[1] || k >= d[2])
+  {
+    return Outside;
+  }
+  return this->Labels.Material[this->Labels.Geometry.Index(i, j, k)];
+}
+
+void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
+  int count,
+  const Vec3& x,
+  double* values,
+  Vec3* gradients) const
+{
+  AxisWeights w[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    this->Weights(a, x[a], w[a]);
+  }
+  std::fill(values, values + count, 0.0);
+  std::fill(gradients, gradients + count, Vec3{ 0, 0, 0 });
+  double h[6] = { 0, 0, 0, 0, 0, 0 }; // Hessian of phi_0 - phi_1: xx yy zz xy xz yz
+  const bool patch = count == 2;
+  for (int n2 = 0; n2 < w[2].Count; ++n2)
+  {
+    const int k = w[2].First + n2;
+    for (int n1 = 0; n1 < w[1].Count; ++n1)
+    {
+      const int j = w[1].First + n1;
+      const double y = w[1].W[n1], dy = w[1].D[n1], z = w[2].W[n2], dz = w[2].D[n2];
+      const double yz[6] = { y * z, w[1].D2[n1] * z, y * w[2].D2[n2], dy * z, y * dz, dy * dz };
+      for (int n0 = 0; n0 < w[0].Count; ++n0)
+      {
+        const std::int32_t label = this->VoxelMaterial(w[0].First + n0, j, k);
+        const int q = static_cast<int>(std::find(materials, materials + count, label) - materials);
+        if (q == count)
+        {
+          continue;
+        }
+        const double wx = w[0].W[n0], dx = w[0].D[n0];
+        values[q] += wx * yz[0];
+        gradients[q][0] += dx * yz[0];
+        gradients[q][1] += wx * yz[3];
+        gradients[q][2] += wx * yz[4];
+        if (patch)
+        {
+          const double sign = q == 0 ? 1.0 : -1.0;
+          h[0] += sign * w[0].D2[n0] * yz[0];
+          h[1] += sign * wx * yz[1];
+          h[2] += sign * wx * yz[2];
+          h[3] += sign * dx * yz[3];
+          h[4] += sign * dx * yz[4];
+          h[5] += sign * wx * yz[5];
+        }
+      }
+    }
+  }
+  if (patch)
+  {
+    this->Deblur(values, gradients, h);
+  }
+}
+
+void SmoothLabelSurface::Deblur(double* values, const Vec3* gradients, const double* h) const
+{
+  // f = phi_0 - phi_1, g its gradient: the sum of the principal curvatures of the level set
+  // (positive where material 0 is convex) is -div(g / |g|) = -(tr H / |g| - g'Hg / |g|^3).
+  const Vec3 g{ gradients[0][0] - gradients[1][0],
+    gradients[0][1] - gradients[1][1],
+    gradients[0][2] - gradients[1][2] };
+  const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+  if (!(g2 > 1e-24))
+  {
+    return;
+  }
+  const double norm = std::sqrt(g2);
+  const double gHg = h[0] * g[0] * g[0] + h[1] * g[1] * g[1] + h[2] * g[2] * g[2] +
+                     2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
+  const double curvature = -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
+  const double s = this->SigmaWorld;
+  const double shift = std::clamp(0.5 * s * s * curvature, -0.25 * s, 0.25 * s);
+  values[0] += shift * norm; // the zero level moves by shift toward material 1
+}
+
+double SmoothLabelSurface::Indicator(std::int32_t m, const Vec3& p) const
+{
+  double value;
+  Vec3 gradient;
+  this->Evaluate(&m, 1, this->Labels.Geometry.ToGrid(p), &value, &gradient);
+  return value;
+}
+} // namespace voxeltet

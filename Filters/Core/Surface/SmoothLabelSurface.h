@@ -1,0 +1,57 @@
+// The smooth sub-voxel surface of a label image (Documentation/Algorithm.md section 5.1): per
+// material m, phi_m = the indicator of m's voxels (Outside: the background, the space beyond the
+// image included) convolved with an isotropic Gaussian of standard deviation sigma (world
+// units). The patch between a and b is {phi_a = phi_b}, a curve where several phi are equal.
+// Nothing is stored per voxel: phi and its gradient are computed on demand, exactly (the voxel
+// is a box, so its convolution is a product of differences of error functions), from the labels
+// in a stencil of +-3.5 sigma around the point. Memory: the label grid only, whatever the
+// number of labels. Smoothing moves a curved surface toward its concave side by sigma^2 times
+// its mean curvature (to first order); for a patch that shift is undone from the curvature of
+// the level set itself (from the Hessian, also exact), limited to sigma / 4.
+#pragma once
+
+#include "Surface/ImplicitSurface.h"
+
+namespace voxeltet
+{
+class SmoothLabelSurface : public ImplicitSurface
+{
+public:
+  /// labels: kept by reference (must outlive this). sigma: in voxels; the Gaussian is
+  /// isotropic in world units, sigma times the geometric mean of the spacings. Clamped to
+  /// [0.1, 4] voxels and to the stencil's size along the finest axis.
+  SmoothLabelSurface(const LabelGrid& labels, double sigma);
+
+  /// The smoothed indicator of material m at world point p.
+  double Indicator(std::int32_t m, const Vec3& p) const;
+  /// The standard deviation of the Gaussian in world units.
+  double Sigma() const { return this->SigmaWorld; }
+
+  /// Largest number of voxels of the stencil along one axis.
+  static constexpr int MaximumStencil = 64;
+
+protected:
+  void Evaluate(const std::int32_t* materials,
+    int count,
+    const Vec3& x,
+    double* values,
+    Vec3* gradients) const override;
+  std::int32_t VoxelMaterial(int i, int j, int k) const override;
+
+private:
+  struct AxisWeights
+  {
+    int First = 0, Count = 0;
+    // weight of each voxel, its first and second derivatives (per world unit)
+    double W[MaximumStencil], D[MaximumStencil], D2[MaximumStencil];
+  };
+  void Weights(int axis, double x, AxisWeights& out) const;
+  /// For a patch: values[0] += the first-order curvature shift (h: the Hessian of
+  /// phi_0 - phi_1 as xx yy zz xy xz yz) times |grad(phi_0 - phi_1)|.
+  void Deblur(double* values, const Vec3* gradients, const double* h) const;
+
+  const LabelGrid& Labels;
+  double SigmaWorld = 1.0;
+  Vec3 SigmaVoxels{ 1, 1, 1 }; // per axis, in that axis's voxels
+};
+} // namespace voxeltet

@@ -1,0 +1,254 @@
+// The sub-voxel target surfaces (Filters/Core/Surface, Documentation/Algorithm.md section 5.1):
+// points of the voxel-face staircase of exactly known shapes, projected onto the target, land on
+// the exact surface (mean signed distance <= 0.1 voxel, largest <= 0.5 voxel), and the target
+// respects the voxel labels (no centre flipped, nothing found away from the labels' surface).
+#include "Common/SyntheticVolumes.h"
+#include "Surface/GreyIsoSurface.h"
+#include "Surface/SmoothLabelSurface.h"
+#include "SurfaceTestUtilities.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace voxeltet;
+using namespace voxeltet::surfacetest;
+
+namespace
+{
+struct Projected
+{
+  Spread Distance; // signed distance to the exact surface, in voxels
+  std::size_t Failed = 0, Total = 0;
+};
+
+Projected ProjectStaircase(const LabelGrid& grid,
+  const SurfaceTarget& target,
+  std::int32_t a,
+  std::int32_t b,
+  const SignedDistance& exact)
+{
+  const double voxel = grid.Geometry.Spacing[0];
+  std::vector<double> distances;
+  Projected r;
+  for (const Vec3& p : StaircasePoints(grid, a, b, 3000))
+  {
+    Vec3 q;
+    ++r.Total;
+    if (!target.ProjectOntoPatch(a, b, p, 2.0 * voxel, q))
+    {
+      ++r.Failed;
+      continue;
+    }
+    distances.push_back(exact(q) / voxel);
+  }
+  r.Distance = SpreadOf(distances);
+  return r;
+}
+
+void ExpectOnSurface(const Projected& r, const std::string& what)
+{
+  SCOPED_TRACE(what);
+  std::cout << what << ": " << r.Total << " staircase points, " << r.Failed
+            << " not projected, signed distance mean " << r.Distance.Mean << " max "
+            << r.Distance.MaxAbs << " rms " << r.Distance.Rms << " voxel\n";
+  EXPECT_GT(r.Total, 100u);
+  EXPECT_LE(r.Failed, r.Total / 100); // the surface is found near (almost) every face
+  EXPECT_LE(std::abs(r.Distance.Mean), 0.1);
+  EXPECT_LE(r.Distance.MaxAbs, 0.5);
+}
+} // namespace
+
+TEST(SubVoxelSurface, SphereStaircaseProjectsOntoTheSphere)
+{
+  for (int n : { 40, 60, 100 })
+  {
+    const LabelGrid grid = MakeVolume("sphere", n);
+    const SmoothLabelSurface target(grid, 1.0);
+    ExpectOnSurface(
+      ProjectStaircase(grid, target, Outside, 0, Sphere(100.0)), "sphere " + std::to_string(n));
+  }
+}
+
+TEST(SubVoxelSurface, TorusStaircaseProjectsOntoTheTorus)
+{
+  for (int n : { 50, 80, 120 })
+  {
+    const LabelGrid grid = MakeVolume("torus", n);
+    const SmoothLabelSurface target(grid, 1.0);
+    ExpectOnSurface(
+      ProjectStaircase(grid, target, Outside, 0, Torus()), "torus " + std::to_string(n));
+  }
+}
+
+TEST(SubVoxelSurface, NestedSpheresGiveBothSurfaces)
+{
+  const LabelGrid grid = MakeVolume("two-materials", 80); // material 0 inside, 1 the shell
+  const SmoothLabelSurface target(grid, 1.0);
+  ExpectOnSurface(ProjectStaircase(grid, target, 0, 1, Sphere(50.0)), "interface r = 50");
+  ExpectOnSurface(ProjectStaircase(grid, target, Outside, 1, Sphere(100.0)), "boundary r = 100");
+  // The outer boundary of the inner ball does not exist: it never touches the background.
+  Vec3 q;
+  EXPECT_FALSE(target.ProjectOntoPatch(Outside, 0, { 50.0, 0, 0 }, 5.0, q));
+}
+
+TEST(SubVoxelSurface, AnisotropicSpacingUsesWorldUnits)
+{
+  const LabelGrid grid = MakeVolume("anisotropic", 60); // spacing (s, s, 2.5 s)
+  const SmoothLabelSurface target(grid, 1.0);
+  const double mean = std::cbrt(grid.Geometry.VoxelVolume());
+  EXPECT_NEAR(target.Sigma(), mean, 1e-9);
+  std::vector<double> distances;
+  std::size_t failed = 0;
+  const double coarse = grid.Geometry.Spacing[2];
+  for (const Vec3& p : StaircasePoints(grid, Outside, 0, 3000))
+  {
+    Vec3 q;
+    if (!target.ProjectOntoPatch(Outside, 0, p, 2.0 * coarse, q))
+    {
+      ++failed;
+      continue;
+    }
+    distances.push_back(Sphere(100.0)(q) / coarse); // in the coarse voxels
+  }
+  const Spread s = SpreadOf(distances);
+  std::cout << "anisotropic: mean " << s.Mean << " max " << s.MaxAbs << " coarse voxel, " << failed
+            << " not projected\n";
+  EXPECT_LE(std::abs(s.Mean), 0.1);
+  EXPECT_LE(s.MaxAbs, 0.5);
+  EXPECT_LE(failed, s.Count / 100);
+}
+
+TEST(SubVoxelSurface, TheTargetFlipsNoVoxelCentre)
+{
+  // A plate one voxel thick: a Gaussian of one voxel smooths it below one half everywhere, so
+  // the smoothed surface alone would lose it; the centre correction keeps every centre of the
+  // plate inside and its surface about the plate's faces.
+  const LabelGrid plate = MakeVolume("thin-plate-1", 40);
+  const SmoothLabelSurface target(plate, 1.0);
+  const double s = plate.Geometry.Spacing[0];
+  EXPECT_LT(target.Indicator(0, { 0, 0, 0 }), 0.5); // the raw smoothed indicator
+  std::vector<double> offFace;
+  std::size_t failed = 0;
+  for (const Vec3& p : StaircasePoints(plate, Outside, 0))
+  {
+    Vec3 q;
+    if (std::abs(p[2]) < 0.25 * s || std::max(std::abs(p[0]), std::abs(p[1])) > 70.0)
+    {
+      continue; // the plate's rim
+    }
+    if (!target.ProjectOntoPatch(Outside, 0, p, 2.0 * s, q))
+    {
+      ++failed;
+      continue;
+    }
+    offFace.push_back((std::abs(q[2]) - 0.5 * s) / s);
+  }
+  const Spread d = SpreadOf(offFace);
+  std::cout << "plate: " << d.Count << " points, " << failed << " not projected, off the faces"
+            << " mean " << d.Mean << " max " << d.MaxAbs << " voxel\n";
+  EXPECT_GT(d.Count, 1000u);
+  EXPECT_EQ(failed, 0u);
+  EXPECT_LE(d.MaxAbs, 0.5);
+  // Every centre keeps its label: Outside - plate is negative at the plate's centres and
+  // positive at the centres next to them.
+  Vec3 gradient;
+  for (double x : { -50.0, 0.0, 30.0 })
+  {
+    EXPECT_LT(target.PatchLevel(Outside, 0, { x, 0.3 * x, 0.0 }, gradient), 0.0);
+    EXPECT_GT(target.PatchLevel(Outside, 0, { x, 0.3 * x, s }, gradient), 0.0);
+  }
+  // Away from any surface nothing is found within the radius.
+  const LabelGrid sphere = MakeVolume("sphere", 40);
+  const SmoothLabelSurface round(sphere, 1.0);
+  Vec3 q;
+  EXPECT_FALSE(round.ProjectOntoPatch(Outside, 0, { 0, 0, 0 }, 10.0, q));
+  EXPECT_FALSE(round.ProjectOntoPatch(Outside, 0, { 80.0, 0, 0 }, 5.0, q)); // 20 mm inside
+  EXPECT_TRUE(round.ProjectOntoPatch(Outside, 0, { 98.0, 0, 0 }, 5.0, q));
+  EXPECT_NEAR(std::hypot(q[0], q[1], q[2]), 100.0, 0.5 * sphere.Geometry.Spacing[0]);
+}
+
+TEST(SubVoxelSurface, JunctionCurveOfThreeMaterials)
+{
+  // Two half balls (x < 0: label 1, x >= 0: label 2) in the background: their three
+  // materials meet on the circle x = 0, y^2 + z^2 = 100^2 (up to the voxel placement of the
+  // plane: the plane between the centres at x = -s/2 and x = +s/2 is exactly x = 0).
+  LabelGrid grid;
+  const int n = 60;
+  const double s = 220.0 / n;
+  grid.Geometry.Dims = { n, n, n };
+  grid.Geometry.Spacing = { s, s, s };
+  grid.Geometry.Origin = { -0.5 * (n - 1) * s, -0.5 * (n - 1) * s, -0.5 * (n - 1) * s };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+      {
+        const Vec3 w = grid.Geometry.ToWorld(grid.Geometry.Centre(i, j, k));
+        if (w[0] * w[0] + w[1] * w[1] + w[2] * w[2] <= 100.0 * 100.0)
+        {
+          raw[grid.Geometry.Index(i, j, k)] = w[0] < 0 ? 1 : 2;
+        }
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  const SmoothLabelSurface target(grid, 1.0);
+  std::vector<double> offCircle;
+  for (int step = 0; step < 64; ++step)
+  {
+    const double angle = step * 2 * M_PI / 64;
+    // Start a voxel off the circle, in x and radially.
+    const Vec3 p{
+      0.6 * s, (100.0 - 0.7 * s) * std::cos(angle), (100.0 - 0.7 * s) * std::sin(angle)
+    };
+    Vec3 q;
+    ASSERT_TRUE(target.ProjectOntoCurve({ Outside, 0, 1 }, p, 2.5 * s, q)) << angle;
+    offCircle.push_back(std::hypot(q[0], std::hypot(q[1], q[2]) - 100.0) / s);
+  }
+  const Spread d = SpreadOf(offCircle);
+  std::cout << "junction circle: mean distance " << d.Mean << " max " << d.MaxAbs << " voxel\n";
+  EXPECT_LE(d.Mean, 0.25);
+  EXPECT_LE(d.MaxAbs, 0.5);
+}
+
+TEST(SubVoxelSurface, SkullGreyValuesGiveTheTrilinearIsoSurface)
+{
+  GridGeometry g;
+  std::vector<float> values;
+  if (!ReadFloatInr("/work/data/data/images/skull_2.9.inr", g, values))
+  {
+    GTEST_SKIP() << "skull_2.9.inr (CGAL demo data) not found";
+  }
+  LabelGrid labels;
+  labels.Geometry = g;
+  std::vector<int> binary(values.size());
+  for (std::size_t p = 0; p < values.size(); ++p)
+  {
+    binary[p] = values[p] >= 2.9f ? 1 : 0; // UseIsoValue's thresholding
+  }
+  labels.SetFromLabels(binary.data(), 0);
+  const GreyIsoSurface target(g, values, 2.9);
+  const double voxel = std::min({ g.Spacing[0], g.Spacing[1], g.Spacing[2] });
+  std::size_t failed = 0, total = 0;
+  std::vector<double> distances;
+  for (const Vec3& p : StaircasePoints(labels, Outside, 0, 3000))
+  {
+    Vec3 q;
+    ++total;
+    if (!target.ProjectOntoPatch(Outside, 0, p, 2.0 * voxel, q))
+    {
+      ++failed;
+      continue;
+    }
+    // First-order distance to {value = iso}: |g - iso| / |grad g|.
+    Vec3 gradient;
+    const double level = target.PatchLevel(Outside, 0, q, gradient);
+    distances.push_back(
+      std::abs(level) / std::hypot(gradient[0], gradient[1], gradient[2]) / voxel);
+  }
+  const Spread s = SpreadOf(distances);
+  std::cout << "skull: " << total << " staircase points, " << failed << " not projected, distance"
+            << " to the iso-surface max " << s.MaxAbs << " voxel\n";
+  EXPECT_GT(total, 1000u);
+  EXPECT_LE(failed, total / 50);
+  EXPECT_LE(s.MaxAbs, 0.25);
+}
