@@ -219,8 +219,8 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
     return 0;
   }
   voxeltet::LabelGrid imageLabels; // as in the image: for the agreement of the output
-  voxeltet::LabelGrid labels;      // in the mesh's material indices: for the enhancement
-  const bool enhance = image && this->BoundaryEnhancement;
+  voxeltet::LabelGrid labels;      // in the mesh's material indices: enhancement, surface fit
+  const bool enhance = image && (this->BoundaryEnhancement || this->FitSurface);
   if (image)
   {
     int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
@@ -272,6 +272,8 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   p.SmoothBoundaryVertices = this->SmoothBoundaryVertices;
   p.NumberOfSmoothingPasses = this->NumberOfSmoothingPasses;
   p.BoundaryEnhancement = this->BoundaryEnhancement;
+  p.FitSurface = this->FitSurface;
+  p.SurfaceSmoothingScale = this->SurfaceSmoothingScale;
   p.NumberOfThreads = this->NumberOfThreads;
   voxeltet::ProgressAdapter progress(this);
   const voxeltet::FlipOptimizerResult result = voxeltet::FlipOptimizer(p).Run(
@@ -338,6 +340,8 @@ void vtkTetFlipOptimizer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "SmoothBoundaryVertices: " << this->SmoothBoundaryVertices << "\n";
   os << indent << "NumberOfSmoothingPasses: " << this->NumberOfSmoothingPasses << "\n";
   os << indent << "BoundaryEnhancement: " << this->BoundaryEnhancement << "\n";
+  os << indent << "FitSurface: " << this->FitSurface << "\n";
+  os << indent << "SurfaceSmoothingScale: " << this->SurfaceSmoothingScale << "\n";
   os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
   os << indent << "LabelArrayName: " << this->LabelArrayName << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";

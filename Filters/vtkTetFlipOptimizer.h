@@ -206,6 +206,27 @@ public:
 
   ///@{
   /**
+   * With an image on port 1: boundary and interface vertices move onto the smooth sub-voxel
+   * surface of the labels (Gaussian-smoothed label indicators, Documentation/Algorithm.md
+   * section 5.1), every move guarded, before and between the rounds and after the last. Off
+   * keeps the voxel-face surface. Without an image nothing is fitted. Default on.
+   */
+  vtkSetMacro(FitSurface, bool);
+  vtkGetMacro(FitSurface, bool);
+  vtkBooleanMacro(FitSurface, bool);
+  ///@}
+
+  ///@{
+  /**
+   * Standard deviation, in voxels, of the Gaussian that smooths the labels into the target
+   * surface of FitSurface. Default 1, range 0.25 to 3.
+   */
+  vtkSetClampMacro(SurfaceSmoothingScale, double, 0.25, 3.0);
+  vtkGetMacro(SurfaceSmoothingScale, double);
+  ///@}
+
+  ///@{
+  /**
    * Label of the image's voxels outside the domain (port 1 only). Default 0.
    */
   vtkSetMacro(BackgroundLabel, long long);
@@ -255,6 +276,8 @@ protected:
   bool SmoothBoundaryVertices = true;
   int NumberOfSmoothingPasses = 4;
   bool BoundaryEnhancement = true;
+  bool FitSurface = true;
+  double SurfaceSmoothingScale = 1.0;
   long long BackgroundLabel = 0;
   std::string LabelArrayName;
   int NumberOfThreads = 0;

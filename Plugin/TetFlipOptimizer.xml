@@ -75,6 +75,23 @@
         <BooleanDomain name="bool"/>
         <Documentation>With an image: flip or relabel tets that cover voxels of other labels.</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="FitSurface" command="SetFitSurface"
+                         number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>With an image: move boundary and interface vertices onto the smooth
+          sub-voxel surface of the labels (every move guarded). Off keeps the voxel-face
+          surface.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="SurfaceSmoothingScale" command="SetSurfaceSmoothingScale"
+                            number_of_elements="1" default_values="1" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.25" max="3"/>
+        <Documentation>Standard deviation, in voxels, of the Gaussian that smooths the labels
+          into the target surface of FitSurface.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="FitSurface" value="1"/>
+        </Hints>
+      </DoubleVectorProperty>
       <IntVectorProperty name="BackgroundLabel" command="SetBackgroundLabel"
                          number_of_elements="1" default_values="0">
         <IntRangeDomain name="range" min="-2147483648" max="2147483647"/>
@@ -153,6 +170,8 @@
       </PropertyGroup>
       <PropertyGroup label="Boundary">
         <Property name="BoundaryEnhancement"/>
+        <Property name="FitSurface"/>
+        <Property name="SurfaceSmoothingScale"/>
         <Property name="BackgroundLabel"/>
         <Property name="RemoveBoundarySlivers"/>
         <Property name="BoundarySliverAngle"/>

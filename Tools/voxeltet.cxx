@@ -299,6 +299,16 @@ void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
     f,
     BoundaryEnhancement,
     "flips that reduce the voxels covered by tets of another label (paper 4.2.3)");
+  VOXELTET_BOOL_OPTION(cli,
+    g,
+    f,
+    FitSurface,
+    "boundary and interface vertices onto the smooth sub-voxel surface of the labels");
+  VOXELTET_CLAMPED_REAL_OPTION(cli,
+    g,
+    f,
+    SurfaceSmoothingScale,
+    "Gaussian standard deviation (voxels) smoothing the labels into that surface");
   VOXELTET_INT_OPTION(cli, g, f, BackgroundLabel, "label outside the domain");
 }
 

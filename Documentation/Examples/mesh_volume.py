@@ -80,6 +80,8 @@ optimizer.SetSmoothing(True)
 optimizer.SetSmoothBoundaryVertices(True)
 optimizer.SetNumberOfSmoothingPasses(4)
 optimizer.SetBoundaryEnhancement(True)
+optimizer.SetFitSurface(True)
+optimizer.SetSurfaceSmoothingScale(1.0)
 optimizer.SetBackgroundLabel(0)
 optimizer.SetLabelArrayName("")      # empty: the array set with SetInputArrayToProcess above
 optimizer.SetNumberOfThreads(0)

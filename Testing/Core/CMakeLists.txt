@@ -24,3 +24,7 @@ target_link_libraries(TestFemPoisson PRIVATE voxeltet_benchmark)
 # Random small label volumes through the whole core chain: every mesh valid (issue 11).
 voxeltet_core_test(TestRandomVolumesValidity)
 voxeltet_core_test(TestSurfaceGuard)
+# The sub-voxel target surfaces (issue 13).
+voxeltet_core_test(TestSubVoxelSurface)
+voxeltet_core_test(TestSurfaceFitting)
+target_link_libraries(TestSurfaceFitting PRIVATE voxeltet_benchmark) # MeshMeasures

@@ -6,5 +6,6 @@ target_sources(voxeltet_core PRIVATE
   SampleMeshes.cxx
   Smoothing.cxx
   SurfaceGuard.cxx
+  SurfaceFitting.cxx
   SurfaceTarget.cxx
   TetTopology.cxx)

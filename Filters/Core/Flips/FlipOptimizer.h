@@ -17,6 +17,8 @@
 
 namespace voxeltet
 {
+class SurfaceTarget;
+
 struct FlipOptimizerParameters
 {
   /// Quality driving the queue (default: minimal dihedral angle, the paper's Q1).
@@ -60,6 +62,14 @@ struct FlipOptimizerParameters
   int NumberOfSmoothingPasses = 4;
   /// With a label image: the paper's boundary enhancement pass (4.2.3). Default on.
   bool BoundaryEnhancement = true;
+  /// With a label image (or a given target): boundary and interface vertices move onto the
+  /// smooth sub-voxel surface of the labels (Documentation/Algorithm.md section 5.1), guarded,
+  /// before and between the rounds and after the last; off keeps the voxel-face surface.
+  /// Without an image or target, nothing is fitted. Default on.
+  bool FitSurface = true;
+  /// Standard deviation, in voxels, of the Gaussian that smooths the labels into that target
+  /// surface. Default 1, range [0.25, 3].
+  double SurfaceSmoothingScale = 1.0;
   /// Threads for the smoothing sweeps and the quality evaluations; 0 = all cores. The result
   /// does not depend on it. Default 0, range [0, 1024].
   int NumberOfThreads = 0;
@@ -80,6 +90,8 @@ struct FlipOptimizerResult
   /// (SurfaceGuard.h): each one would have made tets overlap.
   std::size_t SurfaceRefusals = 0;
   std::size_t EnhancementFlips = 0;
+  /// Surface fitting: vertex moves toward the target surface (all fits of the run).
+  std::size_t SurfaceFitMoves = 0;
   /// Boundary enhancement: voxels covered by a tet of another material, before and after.
   std::size_t MisassignedVoxelsBefore = 0, MisassignedVoxelsAfter = 0;
   int Rounds = 0;
@@ -91,13 +103,16 @@ class FlipOptimizer
 {
 public:
   explicit FlipOptimizer(const FlipOptimizerParameters& parameters);
-  /// vertexClasses (optional, per vertex) and labels (optional, for the boundary pass) may be
-  /// null. The mesh must be valid (positively oriented, conforming); the result has the same
-  /// vertices in the same order.
+  /// vertexClasses (optional, per vertex) and labels (optional, for the boundary pass and the
+  /// surface fit) may be null. surface (optional): the target of the surface fit instead of
+  /// the smooth surface of the labels (e.g. the iso-surface of a grey image). The mesh must be
+  /// valid (positively oriented, conforming); the result has the same vertices in the same
+  /// order.
   FlipOptimizerResult Run(const TetMesh& mesh,
     const std::vector<std::uint8_t>* vertexClasses,
     const LabelGrid* labels,
-    Progress& progress) const;
+    Progress& progress,
+    const SurfaceTarget* surface = nullptr) const;
 
 private:
   FlipOptimizerParameters Parameters;

@@ -1,0 +1,279 @@
+#include "Flips/SurfaceFitting.h"
+
+#include "Common/MeshValidity.h"
+#include "Common/Parallel.h"
+#include "Flips/FastQuality.h"
+#include "Flips/TetTopology.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace voxeltet
+{
+namespace
+{
+/// A surface vertex and where the target wants it.
+struct Candidate
+{
+  int Vertex = -1;
+  bool Found = false;
+  Vec3 Goal{ 0, 0, 0 };
+};
+
+/// The rank of tet t with vertex v at p.
+double RankWith(const TetTopology& topo, QualityMeasure measure, int t, int v, const Vec3& p)
+{
+  const auto& tet = topo.Tet(t);
+  const Vec3* q[4];
+  for (int i = 0; i < 4; ++i)
+  {
+    q[i] = tet[i] == v ? &p : &topo.Point(tet[i]);
+  }
+  return QualityRank(measure, *q[0], *q[1], *q[2], *q[3]);
+}
+
+/// The guarded move of v to p: every tet of the star exactly positive and at least
+/// min(current worst, floor) (meshGuard: at least floor, already min(mesh worst, Floor)), and
+/// the domain boundary still embedded.
+bool TryMove(TetTopology& topo,
+  QualityMeasure measure,
+  double floorRank,
+  bool meshGuard,
+  int v,
+  const Vec3& p)
+{
+  const auto& tets = topo.VertexTets(v);
+  double current = std::numeric_limits<double>::infinity();
+  for (int t : tets)
+  {
+    current = std::min(current, RankWith(topo, measure, t, v, topo.Point(v)));
+  }
+  const double least = meshGuard ? floorRank : std::min(current, floorRank);
+  for (int t : tets)
+  {
+    if (!(RankWith(topo, measure, t, v, p) >= least))
+    {
+      return false;
+    }
+  }
+  for (int t : tets)
+  {
+    const auto& tet = topo.Tet(t);
+    const Vec3* q[4];
+    for (int i = 0; i < 4; ++i)
+    {
+      q[i] = tet[i] == v ? &p : &topo.Point(tet[i]);
+    }
+    if (ExactOrientation(*q[0], *q[1], *q[2], *q[3]) <= 0)
+    {
+      return false;
+    }
+  }
+  if (!topo.SurfaceStaysEmbedded(v, p))
+  {
+    return false;
+  }
+  topo.SetPoint(v, p);
+  return true;
+}
+
+/// The chord compensation of patch vertex v (CompensateChords): 3/4 of the area-weighted mean
+/// of (projection - centroid) over its surface triangles; zero if none is found.
+Vec3 ChordCompensation(const TetTopology& topo,
+  const SurfaceTarget& target,
+  int v,
+  std::int32_t a,
+  std::int32_t b,
+  double radius)
+{
+  Vec3 sum{ 0, 0, 0 };
+  double area = 0;
+  for (int t : topo.VertexTets(v))
+  {
+    const int own = topo.IndexOf(t, v);
+    for (int f = 0; f < 4; ++f)
+    {
+      const int n = topo.Neighbor(t, f);
+      // Each surface face once: from its only tet, or from the lower material's side.
+      if (f == own || !(n < 0 || topo.Material(t) < topo.Material(n)))
+      {
+        continue;
+      }
+      const auto& tet = topo.Tet(t);
+      Vec3 c{ 0, 0, 0 }, q;
+      const Vec3* corner[3];
+      for (int i = 0, k = 0; i < 4; ++i)
+      {
+        if (i != f)
+        {
+          corner[k++] = &topo.Point(tet[i]);
+          for (int d = 0; d < 3; ++d)
+            c[d] += topo.Point(tet[i])[d] / 3.0;
+        }
+      }
+      const Vec3 u{ (*corner[1])[0] - (*corner[0])[0],
+        (*corner[1])[1] - (*corner[0])[1],
+        (*corner[1])[2] - (*corner[0])[2] };
+      const Vec3 w{ (*corner[2])[0] - (*corner[0])[0],
+        (*corner[2])[1] - (*corner[0])[1],
+        (*corner[2])[2] - (*corner[0])[2] };
+      const double weight =
+        std::hypot(u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]);
+      if (target.ProjectOntoPatch(a, b, c, radius, q))
+      {
+        for (int d = 0; d < 3; ++d)
+          sum[d] += weight * (q[d] - c[d]);
+        area += weight;
+      }
+    }
+  }
+  const double scale = area > 0 ? 0.75 / area : 0.0;
+  Vec3 d{ scale * sum[0], scale * sum[1], scale * sum[2] };
+  // At most Radius / 16 (1/8 voxel with the optimizer's radius): where the triangles are
+  // coarse for the curvature, the vertices stay near the surface rather than the volume exact.
+  const double length = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  const double shrink = length > radius / 16 ? radius / 16 / length : 1.0;
+  return { shrink * d[0], shrink * d[1], shrink * d[2] };
+}
+
+/// The surface vertices to fit in this sweep (ascending ids): not corners, not on the target
+/// already (onTarget), with the materials around them.
+std::vector<Candidate> SurfaceVertices(const TetTopology& topo,
+  const std::vector<std::uint8_t>* classes,
+  const std::vector<Vec3>* onTarget,
+  std::vector<std::vector<std::int32_t>>& materials)
+{
+  std::vector<Candidate> list;
+  for (int v = 0; v < topo.NumberOfPoints(); ++v)
+  {
+    if (topo.VertexTets(v).empty() || (classes && (*classes)[v] >= 3) ||
+        (onTarget && (*onTarget)[v] == topo.Point(v)))
+    {
+      continue;
+    }
+    std::vector<std::int32_t> around = MaterialsAround(topo, v);
+    if (around.size() < 2 || around.size() > 3)
+    {
+      continue; // interior, or a corner where four or more materials meet
+    }
+    Candidate c;
+    c.Vertex = v;
+    list.push_back(c);
+    materials.push_back(std::move(around));
+  }
+  return list;
+}
+
+/// One sweep: projections in parallel, then the guarded moves in vertex order. Returns the
+/// number of vertices that moved.
+std::size_t Sweep(TetTopology& topo,
+  const SurfaceTarget& target,
+  const std::vector<std::uint8_t>* classes,
+  const SurfaceFittingParameters& p,
+  std::vector<Vec3>* onTarget,
+  double floorRank,
+  SurfaceFittingResult& r,
+  bool first)
+{
+  std::vector<std::vector<std::int32_t>> materials;
+  std::vector<Candidate> list = SurfaceVertices(topo, classes, onTarget, materials);
+  ParallelFor(0,
+    static_cast<std::int64_t>(list.size()),
+    64,
+    ResolveThreads(p.NumberOfThreads),
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int)
+    {
+      for (std::int64_t i = lo; i < hi; ++i)
+      {
+        Candidate& c = list[i];
+        const auto& m = materials[i];
+        const Vec3& x = topo.Point(c.Vertex);
+        c.Found = m.size() == 2 ? target.ProjectOntoPatch(m[0], m[1], x, p.Radius, c.Goal)
+                                : target.ProjectOntoCurve(m, x, p.Radius, c.Goal);
+        if (c.Found && m.size() == 2 && p.CompensateChords)
+        {
+          const Vec3 d = ChordCompensation(topo, target, c.Vertex, m[0], m[1], p.Radius);
+          c.Goal = { c.Goal[0] + d[0], c.Goal[1] + d[1], c.Goal[2] + d[2] };
+        }
+      }
+    });
+  std::size_t moved = 0;
+  for (const Candidate& c : list)
+  {
+    const Vec3 from = topo.Point(c.Vertex);
+    if (!c.Found)
+    {
+      r.NotFound += first;
+      continue;
+    }
+    if (c.Goal == from)
+    {
+      if (onTarget)
+      {
+        (*onTarget)[c.Vertex] = from;
+      }
+      continue;
+    }
+    int accepted = -1; // the halving that was accepted
+    for (int attempt = 0; attempt <= std::max(0, p.Halvings) && accepted < 0; ++attempt)
+    {
+      const double alpha = std::ldexp(1.0, -attempt);
+      const Vec3 to{ from[0] + alpha * (c.Goal[0] - from[0]),
+        from[1] + alpha * (c.Goal[1] - from[1]),
+        from[2] + alpha * (c.Goal[2] - from[2]) };
+      accepted =
+        TryMove(topo, p.Measure, floorRank, p.Guard == FitGuard::Mesh, c.Vertex, to) ? attempt : -1;
+    }
+    if (accepted == 0 && onTarget)
+    {
+      (*onTarget)[c.Vertex] = c.Goal; // reached: skipped until something moves it again
+    }
+    r.Reached += accepted == 0;
+    r.Partial += accepted > 0;
+    r.Refused += accepted < 0;
+    if (accepted >= 0)
+    {
+      ++moved;
+      r.Moved.push_back(c.Vertex);
+    }
+  }
+  return moved;
+}
+} // namespace
+
+SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
+  const SurfaceTarget& target,
+  const std::vector<std::uint8_t>* classes,
+  const SurfaceFittingParameters& parameters,
+  std::vector<Vec3>* onTarget)
+{
+  SurfaceFittingResult r;
+  if (onTarget)
+  {
+    onTarget->resize(topo.NumberOfPoints(), Vec3{ std::nan(""), 0, 0 });
+  }
+  double floorRank = RankOf(parameters.Measure, parameters.Floor);
+  if (parameters.Guard == FitGuard::Mesh)
+  {
+    for (int t = 0; t < topo.NumberOfSlots(); ++t)
+    {
+      if (topo.Alive(t))
+      {
+        floorRank = std::min(floorRank, RankWith(topo, parameters.Measure, t, -1, Vec3{}));
+      }
+    }
+  }
+  for (int sweep = 0; sweep < std::max(1, parameters.Sweeps); ++sweep)
+  {
+    if (Sweep(topo, target, classes, parameters, onTarget, floorRank, r, sweep == 0) == 0)
+    {
+      break;
+    }
+  }
+  std::sort(r.Moved.begin(), r.Moved.end());
+  r.Moved.erase(std::unique(r.Moved.begin(), r.Moved.end()), r.Moved.end());
+  return r;
+}
+} // namespace voxeltet

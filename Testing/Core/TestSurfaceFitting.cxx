@@ -1,0 +1,291 @@
+// Surface fitting through the core chain (density -> clustering -> dual -> optimizer, the
+// defaults, one thread), Documentation/Algorithm.md section 5.1: the boundary and interface
+// vertices of exactly known shapes lie on the exact surface to a fraction of a voxel, the
+// volumes are kept to 0.5 %, the mesh stays valid and the sphere's minimal dihedral angle stays
+// above 30 degrees. Without the fit (FitSurface off) the same vertices sit on the voxel faces.
+#include "Clustering/DiscreteCVD.h"
+#include "Common/MeshValidity.h"
+#include "Common/SyntheticVolumes.h"
+#include "Density/MedialAxisDensity.h"
+#include "Dual/DualTetrahedralizer.h"
+#include "Flips/FlipOptimizer.h"
+#include "Flips/SurfaceFitting.h"
+#include "Flips/TetTopology.h"
+#include "MeshMeasures.h"
+#include "Surface/GreyIsoSurface.h"
+#include "Surface/SmoothLabelSurface.h"
+#include "SurfaceTestUtilities.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <set>
+
+using namespace voxeltet;
+using namespace voxeltet::surfacetest;
+
+namespace
+{
+struct Chain
+{
+  DualResult Dual;
+  std::vector<std::uint8_t> Classes;
+  FlipOptimizerResult Optimized;
+};
+
+/// The dual of the grid at n vertices, then the optimizer (with a target: instead of the
+/// labels' smooth surface).
+Chain RunChain(const LabelGrid& grid, int n, bool fit, const SurfaceTarget* target = nullptr)
+{
+  Chain c;
+  Progress progress;
+  MedialAxisDensityParameters dp;
+  dp.NumberOfVertices = n;
+  dp.NumberOfThreads = 1;
+  const MedialAxisDensityResult density = MedialAxisDensity(dp).Run(grid, {}, progress);
+  ClusteringParameters cp;
+  cp.NumberOfClusters = n;
+  cp.NumberOfThreads = 1;
+  const ClusteringResult clusters = DiscreteCVD(cp).Run(grid, density.Density, progress);
+  DualParameters up;
+  up.NumberOfThreads = 1;
+  c.Dual = DualTetrahedralizer(up).Run(grid, clusters.ClusterId, clusters.Sites, progress);
+  for (VertexClass v : c.Dual.VertexClasses)
+  {
+    c.Classes.push_back(static_cast<std::uint8_t>(v));
+  }
+  FlipOptimizerParameters fp;
+  fp.NumberOfThreads = 1;
+  fp.FitSurface = fit;
+  c.Optimized = FlipOptimizer(fp).Run(c.Dual.Mesh, &c.Classes, &grid, progress, target);
+  return c;
+}
+
+/// Vertices with tets of material a and either material b, or (b = Outside) a domain-boundary
+/// face.
+std::vector<int> SurfaceVertices(const TetMesh& mesh, std::int32_t a, std::int32_t b)
+{
+  TetTopology topo(mesh);
+  std::vector<int> list;
+  for (int v = 0; v < topo.NumberOfPoints(); ++v)
+  {
+    const std::vector<std::int32_t> m = MaterialsAround(topo, v);
+    if (std::count(m.begin(), m.end(), a) && std::count(m.begin(), m.end(), b))
+    {
+      list.push_back(v);
+    }
+  }
+  return list;
+}
+
+Spread DistancesInVoxels(const TetMesh& mesh,
+  const std::vector<int>& vertices,
+  const SignedDistance& exact,
+  double voxel)
+{
+  std::vector<double> d;
+  for (int v : vertices)
+  {
+    d.push_back(exact(mesh.Points[v]) / voxel);
+  }
+  return SpreadOf(d);
+}
+
+double VolumeErrorPercent(const TetMesh& mesh, int material, int materials, double exact)
+{
+  return 100.0 * (MaterialVolumes(mesh, materials)[material] - exact) / exact;
+}
+
+void ExpectFitted(const Chain& c,
+  const LabelGrid& grid,
+  const SignedDistance& exact,
+  double exactVolume,
+  const std::string& what)
+{
+  SCOPED_TRACE(what);
+  const TetMesh& mesh = c.Optimized.Mesh;
+  const double voxel = grid.Geometry.Spacing[0];
+  const std::vector<int> boundary = SurfaceVertices(mesh, Outside, 0);
+  const Spread before =
+    DistancesInVoxels(c.Dual.Mesh, SurfaceVertices(c.Dual.Mesh, Outside, 0), exact, voxel);
+  const Spread after = DistancesInVoxels(mesh, boundary, exact, voxel);
+  // The optimizer keeps the vertex ids: a vertex beyond half a voxel must have been as far in
+  // the dual already (out of the fit's reach of two voxels, or a corner).
+  std::size_t far = 0, madeFar = 0;
+  for (int v : boundary)
+  {
+    const double d = std::abs(exact(mesh.Points[v])) / voxel;
+    far += d > 0.5;
+    madeFar += d > 0.5 && d > std::abs(exact(c.Dual.Mesh.Points[v])) / voxel + 1e-9;
+  }
+  const double volume = VolumeErrorPercent(mesh, 0, 1, exactVolume);
+  std::cout << what << ": " << mesh.Points.size() << " vertices, boundary vertices signed distance"
+            << " (voxel) dual mean " << before.Mean << " max " << before.MaxAbs << ", fitted mean "
+            << after.Mean << " max " << after.MaxAbs << " rms " << after.Rms << " (" << far
+            << " beyond 0.5); volume error " << volume << " %; min dihedral "
+            << c.Optimized.After.Q1.Min << " deg; fit moves " << c.Optimized.SurfaceFitMoves
+            << "\n";
+  EXPECT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  EXPECT_LE(std::abs(after.Mean), 0.1);
+  EXPECT_EQ(madeFar, 0u);
+  EXPECT_LE(far, boundary.size() / 200);
+  EXPECT_GT(after.Count, 50u);
+}
+} // namespace
+
+TEST(SurfaceFitting, SphereVerticesLieOnTheSphere)
+{
+  const double exactVolume = 4.0 / 3.0 * M_PI * 1e6;
+  for (const auto& [n, vertices] : { std::pair<int, int>{ 40, 500 }, { 60, 1500 }, { 100, 4000 } })
+  {
+    const LabelGrid grid = MakeVolume("sphere", n);
+    const Chain c = RunChain(grid, vertices, true);
+    ExpectFitted(c, grid, Sphere(100.0), exactVolume, "sphere " + std::to_string(n));
+    EXPECT_GE(c.Optimized.After.Q1.Min, 30.0);
+    const SphereHausdorff h = HausdorffToSphere(c.Optimized.Mesh, { 0, 0, 0 }, 100.0, 1.0);
+    std::cout << "  Hausdorff to the sphere " << h.Hausdorff / grid.Geometry.Spacing[0]
+              << " voxel\n";
+    EXPECT_LE(h.Hausdorff, 0.5 * grid.Geometry.Spacing[0]);
+    if (n == 100)
+    {
+      EXPECT_LT(std::abs(VolumeErrorPercent(c.Optimized.Mesh, 0, 1, exactVolume)), 0.5);
+    }
+  }
+}
+
+TEST(SurfaceFitting, TorusVerticesLieOnTheTorus)
+{
+  const double exactVolume = 2.0 * M_PI * M_PI * 60.0 * 28.0 * 28.0;
+  for (const auto& [n, vertices] : { std::pair<int, int>{ 50, 800 }, { 80, 2000 }, { 100, 3000 } })
+  {
+    const LabelGrid grid = MakeVolume("torus", n);
+    const Chain c = RunChain(grid, vertices, true);
+    ExpectFitted(c, grid, Torus(), exactVolume, "torus " + std::to_string(n));
+    if (n == 100)
+    {
+      EXPECT_LT(std::abs(VolumeErrorPercent(c.Optimized.Mesh, 0, 1, exactVolume)), 0.5);
+    }
+  }
+}
+
+TEST(SurfaceFitting, WithoutTheFitTheVerticesStayOnTheVoxelFaces)
+{
+  const LabelGrid grid = MakeVolume("sphere", 60);
+  const Chain c = RunChain(grid, 1500, false);
+  EXPECT_EQ(c.Optimized.SurfaceFitMoves, 0u);
+  const double voxel = grid.Geometry.Spacing[0];
+  const TetMesh& mesh = c.Optimized.Mesh;
+  // Without the fit the boundary vertices stay on the voxel faces or slide on the input's
+  // surface: inscribed in the staircase, on average inside the sphere.
+  const Spread s = DistancesInVoxels(mesh, SurfaceVertices(mesh, Outside, 0), Sphere(100.0), voxel);
+  std::cout << "sphere 60 without the fit: mean " << s.Mean << " max " << s.MaxAbs << "\n";
+  EXPECT_LT(s.Mean, -0.1); // inscribed in the staircase
+}
+
+TEST(SurfaceFitting, NestedSpheresInterfaceAndVolumes)
+{
+  const LabelGrid grid = MakeVolume("two-materials", 80);
+  const Chain c = RunChain(grid, 3000, true);
+  const TetMesh& mesh = c.Optimized.Mesh;
+  const double voxel = grid.Geometry.Spacing[0];
+  EXPECT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  const Spread inner = DistancesInVoxels(mesh, SurfaceVertices(mesh, 0, 1), Sphere(50.0), voxel);
+  const Spread outer =
+    DistancesInVoxels(mesh, SurfaceVertices(mesh, Outside, 1), Sphere(100.0), voxel);
+  const double ball = 4.0 / 3.0 * M_PI * 50.0 * 50.0 * 50.0;
+  const double shell = 4.0 / 3.0 * M_PI * 1e6 - ball;
+  const double e0 = VolumeErrorPercent(mesh, 0, 2, ball),
+               e1 = VolumeErrorPercent(mesh, 1, 2, shell);
+  const double dual0 = VolumeErrorPercent(c.Dual.Mesh, 0, 2, ball);
+  std::vector<double> interface;
+  for (int v : SurfaceVertices(mesh, 0, 1))
+  {
+    interface.push_back(std::abs(Sphere(50.0)(mesh.Points[v])) / voxel);
+  }
+  std::sort(interface.begin(), interface.end());
+  const double p95 = interface[interface.size() * 95 / 100];
+  std::cout << "nested spheres: interface mean " << inner.Mean << " 95 % " << p95 << " max "
+            << inner.MaxAbs << " voxel, boundary mean " << outer.Mean << " max " << outer.MaxAbs
+            << "; volume errors " << e0 << " % (dual " << dual0 << " %), " << e1
+            << " %; min dihedral " << c.Optimized.After.Q1.Min << "\n";
+  // 95 % of the interface vertices within a quarter voxel; the others are vertices the
+  // boundary enhancement made interface vertices by relabelling tets (up to 4 voxels away).
+  EXPECT_LE(p95, 0.25);
+  EXPECT_LE(std::abs(inner.Mean), 0.1);
+  EXPECT_LE(std::abs(outer.Mean), 0.1);
+  EXPECT_LT(std::abs(e1), 0.5);
+  // The inner ball (494 interface vertices on a radius of 18 voxels): the fit halves the
+  // dual's volume error; 0.5 % needs finer interface triangles than this test affords.
+  EXPECT_LT(std::abs(e0), 0.6 * std::abs(dual0));
+}
+
+TEST(SurfaceFitting, SkullVerticesLieOnTheTrilinearIsoSurface)
+{
+  GridGeometry g;
+  std::vector<float> values;
+  if (!ReadFloatInr("/work/data/data/images/skull_2.9.inr", g, values))
+  {
+    GTEST_SKIP() << "skull_2.9.inr (CGAL demo data) not found";
+  }
+  LabelGrid labels;
+  labels.Geometry = g;
+  std::vector<int> binary(values.size());
+  for (std::size_t p = 0; p < values.size(); ++p)
+  {
+    binary[p] = values[p] >= 2.9f ? 1 : 0;
+  }
+  labels.SetFromLabels(binary.data(), 0);
+  const GreyIsoSurface target(g, values, 2.9);
+  const double voxel = std::min({ g.Spacing[0], g.Spacing[1], g.Spacing[2] });
+  double within[2] = { 0, 0 };
+  for (bool fit : { false, true })
+  {
+    const Chain c = RunChain(labels, 3000, fit, &target);
+    const TetMesh& mesh = c.Optimized.Mesh;
+    EXPECT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+    std::vector<double> distances;
+    for (int v : SurfaceVertices(mesh, Outside, 0))
+    {
+      // First-order distance to {value = iso}: |g - iso| / |grad g|.
+      Vec3 gradient;
+      const double level = target.PatchLevel(Outside, 0, mesh.Points[v], gradient);
+      distances.push_back(
+        std::abs(level) / std::hypot(gradient[0], gradient[1], gradient[2]) / voxel);
+    }
+    std::sort(distances.begin(), distances.end());
+    within[fit] = static_cast<double>(std::upper_bound(distances.begin(), distances.end(), 0.25) -
+                                      distances.begin()) /
+                  distances.size();
+    std::cout << "skull, fit " << (fit ? "on" : "off") << ": " << distances.size()
+              << " boundary vertices, median distance to the iso-surface "
+              << distances[distances.size() / 2] << " voxel, " << 100 * within[fit]
+              << " % within 0.25 voxel\n";
+    EXPECT_GT(distances.size(), 500u);
+  }
+  // The thin bones at 3000 vertices: in a few places the dual's surface is more than the fit's
+  // two voxels from the iso-surface, or the quality guard holds a vertex back.
+  EXPECT_GE(within[1], 0.95);
+  EXPECT_GE(within[1], within[0] + 0.3);
+}
+
+TEST(SurfaceFitting, GuardedMovesKeepEveryTetPositive)
+{
+  // The fit alone on the dual of a coarse sphere, with a floor above every tet: no move may
+  // lower any star's worst quality, and the mesh stays valid.
+  const LabelGrid grid = MakeVolume("sphere", 40);
+  const Chain c = RunChain(grid, 500, false);
+  TetTopology topo(c.Dual.Mesh);
+  topo.EnableSurfaceGuard();
+  const SmoothLabelSurface target(grid, 1.0);
+  SurfaceFittingParameters p;
+  p.Floor = 180.0;
+  p.Radius = 2.0 * grid.Geometry.Spacing[0];
+  const MeasureStats q0 = SummarizeQuality(c.Dual.Mesh).Q1;
+  const SurfaceFittingResult r = FitSurfaceVertices(topo, target, &c.Classes, p);
+  const TetMesh fitted = topo.ToMesh();
+  EXPECT_GT(r.Moved.size(), 0u);
+  EXPECT_TRUE(CheckTetMesh(fitted).Valid());
+  EXPECT_GE(SummarizeQuality(fitted).Q1.Min, q0.Min - 1e-9);
+}
