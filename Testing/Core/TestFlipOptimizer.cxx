@@ -434,6 +434,7 @@ TEST(FlipOptimizer, BoundaryEnhancementReducesMisassignedVoxels)
   FlipOptimizerParameters p;
   p.Smoothing = false;
   p.RemoveBoundarySlivers = false; // the total volume is then kept exactly
+  p.FitSurface = false;            // so is the surface (no sub-voxel fit)
   Progress progress;
   const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, &labels, progress);
   const ValidityReport report = CheckTetMesh(r.Mesh);
@@ -678,6 +679,7 @@ TEST(FlipOptimizer, DualTorusEndsAboveTenDegreesWithNoTetBelowSix)
   Progress progress;
   FlipOptimizerParameters p;
   p.NumberOfThreads = 1;
+  p.FitSurface = false; // the surface vertices stay on the input's surface (checked below)
   const FlipOptimizerResult r = FlipOptimizer(p).Run(in.Mesh, &in.Classes, &in.Labels, progress);
   ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
   const ValidityReport report = CheckTetMesh(r.Mesh);

@@ -9,7 +9,8 @@ endif ()
 # Plain C++ measures (no VTK): linked by the driver and by Testing/Core/TestFemPoisson.
 add_library(voxeltet_benchmark STATIC
   FemPoisson.cxx
-  MeshMeasures.cxx)
+  MeshMeasures.cxx
+  SurfaceAccuracy.cxx)
 target_include_directories(voxeltet_benchmark PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(voxeltet_benchmark PUBLIC voxeltet_core PRIVATE Eigen3::Eigen)
 target_compile_options(voxeltet_benchmark PRIVATE ${voxeltet_warnings})
@@ -40,3 +41,10 @@ target_compile_options(voxeltet-benchmark PRIVATE ${voxeltet_warnings})
 add_executable(voxeltet-bench-pipeline VoxelTetRunner.cxx)
 target_link_libraries(voxeltet-bench-pipeline PRIVATE voxeltet_benchmark_io)
 target_compile_options(voxeltet-bench-pipeline PRIVATE ${voxeltet_warnings})
+
+# The sub-voxel surface benchmark (issue 13): VoxelTet with and without the surface fit and CGAL
+# on shapes with an exact surface.
+add_executable(voxeltet-bench-surface SurfaceBenchmark.cxx)
+target_link_libraries(voxeltet-bench-surface PRIVATE voxeltet_benchmark voxeltet_benchmark_io
+  VTK::CommonDataModel VTK::IOXML)
+target_compile_options(voxeltet-bench-surface PRIVATE ${voxeltet_warnings})

@@ -6,13 +6,11 @@
 #include "Flips/Smoothing.h"
 #include "Flips/SurfaceFitting.h"
 #include "Flips/SurfaceGuard.h"
-#include "Surface/SmoothLabelSurface.h"
 
 #include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
-#include <memory>
 #include <queue>
 
 #include <omp.h>
@@ -146,38 +144,23 @@ public:
 
   /// Section 5.1: the surface vertices onto the target (guarded moves); the quality cache,
   /// the smoother and the constraints follow (a sliding vertex slides on the fitted surface).
-  void FitSurface(const SurfaceTarget& target,
-    const std::vector<std::uint8_t>* given,
-    double radius,
-    FitGuard guard,
-    std::vector<Vec3>& onTarget)
+  /// Run calls it after each flip queue with FitGuard::Mesh (a star may drop to the mesh's
+  /// worst tet, never below it) and after the last round with FitGuard::Star.
+  void FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given, FitGuard guard)
   {
-    SurfaceFittingParameters fp;
-    fp.Guard = guard;
-    fp.Measure = this->P.Measure;
-    fp.Floor = this->P.TargetQuality;
-    fp.Radius = radius;
-    fp.NumberOfThreads = this->NumberOfThreads;
-    const SurfaceFittingResult fit = FitSurfaceVertices(this->Topo, target, given, fp, &onTarget);
-    std::vector<int> touched;
+    const SurfaceFittingResult fit = surface.Fit(
+      this->Topo, given, this->P.Measure, this->P.TargetQuality, guard, this->NumberOfThreads);
     for (int v : fit.Moved)
     {
       ++this->Moves[v];
       for (int t : this->Topo.VertexTets(v))
-      {
         this->Q[t] = this->TetQuality(t);
-        touched.insert(touched.end(), this->Topo.Tet(t).begin(), this->Topo.Tet(t).end());
-      }
     }
-    std::sort(touched.begin(), touched.end());
-    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
-    for (int w : touched)
+    for (int w : fit.Touched)
     {
       this->Smoother.Touch(w);
       if (!this->Patches.empty() && !this->Patches[w].empty())
-      {
         this->Patches[w] = SurfacePatch(this->Topo, w);
-      }
       this->Constraints[w] = this->ConstraintOf(w);
     }
     this->R.SurfaceFitMoves += fit.Moved.size();
@@ -756,28 +739,8 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
     session.SetClasses(vertexClasses); // the interfaces may have moved
     session.SetLabels(labels);
   }
-  // Section 5.1: the target of the surface fit, looked for within two voxels of a vertex.
-  std::unique_ptr<SmoothLabelSurface> smooth;
-  if (p.FitSurface && !surface && labels)
-  {
-    smooth =
-      std::make_unique<SmoothLabelSurface>(*labels, std::clamp(p.SurfaceSmoothingScale, 0.25, 3.0));
-    surface = smooth.get();
-  }
-  const auto* grid = dynamic_cast<const ImplicitSurface*>(surface);
-  const Vec3 spacing = grid ? grid->Geometry().Spacing : labels ? labels->Geometry.Spacing : Vec3{};
-  std::vector<Vec3> onTarget;
-  // After each flip queue: a move may lower a star down to the mesh's worst tet (never the
-  // mesh's worst itself; the smoothing and the flips that follow raise the star). The last
-  // fit, after the last smoothing sweep, may not lower a star below min(its worst, target).
-  const auto fit = [&](FitGuard guard)
-  {
-    if (p.FitSurface && surface && spacing[0] > 0)
-    {
-      const double radius = 2.0 * std::max({ spacing[0], spacing[1], spacing[2] });
-      session.FitSurface(*surface, vertexClasses, radius, guard, onTarget);
-    }
-  };
+  SurfaceFit fit(
+    p.FitSurface ? surface : nullptr, p.FitSurface ? labels : nullptr, p.SurfaceSmoothingScale);
   bool aborted = false, budgetHit = false;
   const int rounds = p.Smoothing ? std::clamp(p.NumberOfSmoothingPasses, 0, 50) : 0;
   result.Reason = StopReason::Converged;
@@ -792,7 +755,7 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
       result.Message = "aborted during the flip queue";
       return result;
     }
-    fit(FitGuard::Mesh);
+    session.FitSurface(fit, vertexClasses, FitGuard::Mesh);
     if (session.WorstQuality() >= RankOf(p.Measure, p.TargetQuality))
     {
       result.Reason = StopReason::TargetReached;
@@ -808,7 +771,7 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
       break;
     }
   }
-  fit(FitGuard::Star); // the last smoothing sweep moved some surface vertices off the target
+  session.FitSurface(fit, vertexClasses, FitGuard::Star); // after the last smoothing sweep
   if (budgetHit && result.Reason == StopReason::Converged)
   {
     result.Reason = StopReason::PassLimit;

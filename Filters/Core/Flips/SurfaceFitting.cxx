@@ -4,6 +4,7 @@
 #include "Common/Parallel.h"
 #include "Flips/FastQuality.h"
 #include "Flips/TetTopology.h"
+#include "Surface/SmoothLabelSurface.h"
 
 #include <algorithm>
 #include <cmath>
@@ -274,6 +275,46 @@ SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
   }
   std::sort(r.Moved.begin(), r.Moved.end());
   r.Moved.erase(std::unique(r.Moved.begin(), r.Moved.end()), r.Moved.end());
+  for (int v : r.Moved)
+    for (int t : topo.VertexTets(v))
+      r.Touched.insert(r.Touched.end(), topo.Tet(t).begin(), topo.Tet(t).end());
+  std::sort(r.Touched.begin(), r.Touched.end());
+  r.Touched.erase(std::unique(r.Touched.begin(), r.Touched.end()), r.Touched.end());
   return r;
+}
+
+SurfaceFit::SurfaceFit(const SurfaceTarget* given, const LabelGrid* labels, double scale)
+{
+  if (!given && labels)
+  {
+    this->Own = std::make_unique<SmoothLabelSurface>(*labels, std::clamp(scale, 0.25, 3.0));
+  }
+  this->Target = given ? given : this->Own.get();
+  const auto* implicit = dynamic_cast<const ImplicitSurface*>(this->Target);
+  const Vec3 s =
+    implicit ? implicit->Geometry().Spacing : (labels ? labels->Geometry.Spacing : Vec3{ 0, 0, 0 });
+  this->Radius = 2.0 * std::max({ s[0], s[1], s[2] });
+}
+
+SurfaceFit::~SurfaceFit() = default;
+
+SurfaceFittingResult SurfaceFit::Fit(TetTopology& topo,
+  const std::vector<std::uint8_t>* classes,
+  QualityMeasure measure,
+  double floor,
+  FitGuard guard,
+  int threads)
+{
+  if (!this->Active())
+  {
+    return {};
+  }
+  SurfaceFittingParameters p;
+  p.Measure = measure;
+  p.Floor = floor;
+  p.Guard = guard;
+  p.Radius = this->Radius;
+  p.NumberOfThreads = threads;
+  return FitSurfaceVertices(topo, *this->Target, classes, p, &this->OnTarget);
 }
 } // namespace voxeltet

@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace voxeltet
@@ -53,8 +54,9 @@ struct SurfaceFittingResult
   /// Over all sweeps: moves all the way onto the target, part of the way, refused (every step);
   /// in the first sweep: surface vertices whose target was not found within the radius.
   std::size_t Reached = 0, Partial = 0, Refused = 0, NotFound = 0;
-  /// The vertices that moved (sorted, unique).
-  std::vector<int> Moved;
+  /// The vertices that moved, and those whose star changed: the moved ones and their
+  /// neighbours (sorted, unique).
+  std::vector<int> Moved, Touched;
 };
 
 /// Moves the surface vertices of topo toward their projection on target. classes (optional,
@@ -67,4 +69,31 @@ SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
   const std::vector<std::uint8_t>* classes,
   const SurfaceFittingParameters& parameters,
   std::vector<Vec3>* onTarget = nullptr);
+
+class SmoothLabelSurface;
+
+/// The optimizer's surface fit (FlipOptimizer.h, FitSurface): its target, the given one or else
+/// the smooth surface of the labels (SmoothLabelSurface, sigma = scale voxels), projections
+/// looked for within two of the largest voxel spacings, and the vertices found on the target
+/// so far (FitSurfaceVertices' onTarget). Without a target or a grid it fits nothing.
+class SurfaceFit
+{
+public:
+  SurfaceFit(const SurfaceTarget* given, const LabelGrid* labels, double scale);
+  ~SurfaceFit();
+  bool Active() const { return this->Target != nullptr && this->Radius > 0; }
+  /// One FitSurfaceVertices call with these settings (an empty result when not Active).
+  SurfaceFittingResult Fit(TetTopology& topo,
+    const std::vector<std::uint8_t>* classes,
+    QualityMeasure measure,
+    double floor,
+    FitGuard guard,
+    int threads);
+
+private:
+  std::unique_ptr<SmoothLabelSurface> Own;
+  const SurfaceTarget* Target = nullptr;
+  double Radius = 0;
+  std::vector<Vec3> OnTarget;
+};
 } // namespace voxeltet

@@ -1,0 +1,41 @@
+// The benchmark's distance measures on shapes with an exact surface (issue 13): two-sided
+// Hausdorff distance, area-weighted RMS and mean signed distance of the mesh boundary to the
+// surface, and the volume error against the exact volume (not the voxels').
+#pragma once
+
+#include "Common/TetMesh.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace voxeltet
+{
+struct ExactShape
+{
+  std::string Name;
+  /// Signed Euclidean distance to the surface, positive outside (world, mm).
+  std::function<double(const Vec3&)> SignedDistance;
+  /// Points on the surface, dense enough for the surface -> mesh distance.
+  std::vector<Vec3> Samples;
+  double Volume = 0; // mm^3
+};
+
+/// The synthetic volumes' shapes (SyntheticVolumes.h): the sphere of radius r, the torus of
+/// radii (R, r) about z, the ellipsoid of semi-axes (a, b, c); samples about `spacing` apart.
+ExactShape ExactSphere(double r, double spacing);
+ExactShape ExactTorus(double R, double r, double spacing);
+ExactShape ExactEllipsoid(const Vec3& axes, double spacing);
+
+struct SurfaceAccuracy
+{
+  double MeshToSurface = 0, SurfaceToMesh = 0, Hausdorff = 0; // mm
+  double Rms = 0, MeanSigned = 0; // over the boundary area, mm (positive: outside)
+  double VolumeErrorPercent = 0;  // 100 (V_mesh - V_exact) / V_exact
+};
+
+/// The boundary triangles are sampled about `spacing` apart (vertices included).
+SurfaceAccuracy MeasureSurfaceAccuracy(const TetMesh& mesh,
+  const ExactShape& shape,
+  double spacing);
+} // namespace voxeltet

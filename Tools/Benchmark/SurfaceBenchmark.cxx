@@ -1,0 +1,202 @@
+// voxeltet-bench-surface: the sub-voxel surface benchmark of issue 13, side by side in one run.
+// Sphere, torus and ellipsoid at 100^3 (exact surfaces known): VoxelTet with the surface fit,
+// VoxelTet without it (FitSurface off: the voxel-face surface) and CGAL Mesh_3 (the peer
+// voxeltet-peer-cgal, perturb + exude, at VoxelTet's vertex count). Measures: two-sided
+// Hausdorff distance, RMS and mean signed distance of the boundary to the exact surface,
+// volume error against the exact volume, the minimal dihedral angle and, on the sphere, the P1
+// Poisson L2 error (FemPoisson.h). Not part of ctest.
+#include "BenchmarkIO.h"
+#include "FemPoisson.h"
+#include "SurfaceAccuracy.h"
+
+#include "Clustering/DiscreteCVD.h"
+#include "Common/SyntheticVolumes.h"
+#include "Common/TetQuality.h"
+#include "Density/MedialAxisDensity.h"
+#include "Dual/DualTetrahedralizer.h"
+#include "Flips/FlipOptimizer.h"
+
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkXMLImageDataWriter.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+namespace
+{
+using namespace voxeltet;
+
+/// The ellipsoid of semi-axes (100, 70, 50) mm in the synthetic volumes' 220 mm cube.
+LabelGrid Ellipsoid(int n)
+{
+  LabelGrid grid;
+  const double s = 220.0 / n;
+  grid.Geometry.Dims = { n, n, n };
+  grid.Geometry.Spacing = { s, s, s };
+  for (int a = 0; a < 3; ++a)
+    grid.Geometry.Origin[a] = -0.5 * (n - 1) * s;
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels());
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+      {
+        const Vec3 w = grid.Geometry.ToWorld(grid.Geometry.Centre(i, j, k));
+        const double e = w[0] * w[0] / 1e4 + w[1] * w[1] / 4900.0 + w[2] * w[2] / 2500.0;
+        raw[grid.Geometry.Index(i, j, k)] = e <= 1.0 ? 1 : 0;
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  return grid;
+}
+
+TetMesh RunVoxelTet(const LabelGrid& grid, int n, bool fit, double& seconds)
+{
+  const double start = Now();
+  Progress progress;
+  MedialAxisDensityParameters dp;
+  dp.NumberOfVertices = n;
+  const auto density = MedialAxisDensity(dp).Run(grid, {}, progress);
+  ClusteringParameters cp;
+  cp.NumberOfClusters = n;
+  const auto clusters = DiscreteCVD(cp).Run(grid, density.Density, progress);
+  const auto dual =
+    DualTetrahedralizer(DualParameters{}).Run(grid, clusters.ClusterId, clusters.Sites, progress);
+  std::vector<std::uint8_t> classes;
+  for (auto v : dual.VertexClasses)
+    classes.push_back(static_cast<std::uint8_t>(v));
+  FlipOptimizerParameters fp;
+  fp.FitSurface = fit;
+  const auto optimized = FlipOptimizer(fp).Run(dual.Mesh, &classes, &grid, progress);
+  seconds = Now() - start;
+  return optimized.Mesh;
+}
+
+/// The value of "RESULT key value" in a log file, 0 if absent.
+double ResultIn(const std::string& log, const std::string& key)
+{
+  std::ifstream in(log);
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("RESULT " + key + " ", 0) == 0)
+      return std::atof(line.substr(8 + key.size()).c_str());
+  return 0;
+}
+
+/// CGAL Mesh_3 (perturb + exude) at about `vertices` vertices through the peer; false when it
+/// is not available.
+bool RunCgal(const std::string& tools,
+  const std::string& out,
+  const std::string& name,
+  const LabelGrid& grid,
+  int vertices,
+  TetMesh& mesh,
+  double& seconds)
+{
+  const std::string vti = out + "/" + name + ".vti", vtu = out + "/" + name + "-cgal.vtu";
+  vtkNew<vtkImageData> image;
+  ToLabelImage(grid, image);
+  vtkNew<vtkXMLImageDataWriter> writer;
+  writer->SetInputData(image);
+  writer->SetFileName(vti.c_str());
+  writer->Write();
+  const std::string peer = tools + "/voxeltet-peer-cgal --volume " + vti + " --size " +
+                           std::to_string(grid.Geometry.Dims[0]);
+  const std::string searchLog = out + "/" + name + "-cgal-search.log";
+  if (std::system(
+        (peer + " --target-vertices " + std::to_string(vertices) + " > " + searchLog + " 2>&1")
+          .c_str()) != 0)
+    return false;
+  char size[64];
+  std::snprintf(size, sizeof(size), "%.9g", ResultIn(searchLog, "mesh_size"));
+  const std::string log = out + "/" + name + "-cgal.log";
+  if (std::system(
+        (peer + " --mesh-size " + size + " --optimize on --output " + vtu + " > " + log + " 2>&1")
+          .c_str()) != 0)
+    return false;
+  seconds = ResultIn(log, "time_mesh");
+  std::vector<long long> labels;
+  std::string error;
+  return ReadTetMesh(vtu, mesh, labels, error);
+}
+
+void Row(const std::string& shape,
+  const std::string& mesher,
+  const TetMesh& mesh,
+  const ExactShape& exact,
+  double voxel,
+  double seconds,
+  bool fem)
+{
+  const SurfaceAccuracy a = MeasureSurfaceAccuracy(mesh, exact, 0.25 * voxel);
+  const QualitySummary q = SummarizeQuality(mesh);
+  std::string l2 = "-";
+  if (fem)
+  {
+    const PoissonResult p = SolvePoisson(mesh, PoissonParameters{});
+    char text[32];
+    std::snprintf(text, sizeof(text), "%.3e", p.RelativeL2Error);
+    l2 = p.Converged ? text : "not converged";
+  }
+  std::printf("| %s | %s | %zu | %.3f (%.2f) | %.3f (%.3f) | %+.3f | %+.3f | %.2f | %s | %.1f |\n",
+    shape.c_str(),
+    mesher.c_str(),
+    mesh.Points.size(),
+    a.Hausdorff,
+    a.Hausdorff / voxel,
+    a.Rms,
+    a.Rms / voxel,
+    a.MeanSigned / voxel,
+    a.VolumeErrorPercent,
+    q.Q1.Min,
+    l2.c_str(),
+    seconds);
+  std::fflush(stdout);
+}
+} // namespace
+
+int main(int argc, char* argv[])
+{
+  const std::string self = argv[0];
+  const std::string tools =
+    self.find('/') == std::string::npos ? "." : self.substr(0, self.rfind('/'));
+  const std::string out = argc > 1 ? argv[1] : "bench-surface";
+  const int n = argc > 2 ? std::atoi(argv[2]) : 100;
+  std::system(("mkdir -p " + out).c_str());
+  std::printf("| shape | mesher | vertices | Hausdorff mm (voxel) | RMS mm (voxel) | mean signed"
+              " (voxel) | volume error %% | Q1 min deg | FEM L2 (rel.) | time s |\n"
+              "|---|---|---|---|---|---|---|---|---|---|\n");
+  struct Shape
+  {
+    std::string Name;
+    LabelGrid Grid;
+    ExactShape Exact;
+    int Vertices;
+  };
+  const double voxel = 220.0 / n;
+  const std::vector<Shape> shapes = {
+    { "sphere", MakeVolume("sphere", n), ExactSphere(100, 0.25 * voxel), 4000 },
+    { "torus", MakeVolume("torus", n), ExactTorus(60, 28, 0.25 * voxel), 3000 },
+    { "ellipsoid", Ellipsoid(n), ExactEllipsoid({ 100, 70, 50 }, 0.25 * voxel), 3000 }
+  };
+  for (const Shape& s : shapes)
+  {
+    double seconds = 0;
+    const bool fem = s.Name == "sphere";
+    const TetMesh fitted = RunVoxelTet(s.Grid, s.Vertices, true, seconds);
+    Row(s.Name, "voxeltet", fitted, s.Exact, voxel, seconds, fem);
+    const TetMesh staircase = RunVoxelTet(s.Grid, s.Vertices, false, seconds);
+    Row(s.Name, "voxeltet, FitSurface off", staircase, s.Exact, voxel, seconds, fem);
+    TetMesh cgal;
+    if (RunCgal(tools, out, s.Name, s.Grid, static_cast<int>(fitted.Points.size()), cgal, seconds))
+      Row(s.Name, "CGAL Mesh_3 (perturb + exude)", cgal, s.Exact, voxel, seconds, fem);
+    else
+      std::printf("| %s | CGAL Mesh_3 | n/a (voxeltet-peer-cgal failed, see %s) |\n",
+        s.Name.c_str(),
+        out.c_str());
+  }
+  return 0;
+}
