@@ -409,6 +409,10 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
   EXPECT_EQ(core.NumberOfSmoothingPasses, f->GetNumberOfSmoothingPasses());
   EXPECT_EQ(xmlDefault("BoundaryEnhancement"), f->GetBoundaryEnhancement());
   EXPECT_EQ(core.BoundaryEnhancement, f->GetBoundaryEnhancement());
+  EXPECT_EQ(xmlDefault("FitSurface"), f->GetFitSurface());
+  EXPECT_EQ(core.FitSurface, f->GetFitSurface());
+  EXPECT_EQ(xmlDefault("SurfaceSmoothingScale"), f->GetSurfaceSmoothingScale());
+  EXPECT_EQ(core.SurfaceSmoothingScale, f->GetSurfaceSmoothingScale());
   EXPECT_EQ(xmlDefault("BackgroundLabel"), f->GetBackgroundLabel());
   EXPECT_EQ(xmlDefault("RemoveBoundarySlivers"), f->GetRemoveBoundarySlivers());
   EXPECT_EQ(core.RemoveBoundarySlivers, f->GetRemoveBoundarySlivers());
@@ -436,6 +440,8 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
          "SmoothBoundaryVertices",
          "NumberOfSmoothingPasses",
          "BoundaryEnhancement",
+         "FitSurface",
+         "SurfaceSmoothingScale",
          "BackgroundLabel",
          "LabelArrayName",
          "NumberOfThreads" })
@@ -446,6 +452,8 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
   EXPECT_EQ(f->GetTargetQuality(), 180.0);
   f->SetMaximumRingSize(1);
   EXPECT_EQ(f->GetMaximumRingSize(), 3);
+  f->SetSurfaceSmoothingScale(10);
+  EXPECT_EQ(f->GetSurfaceSmoothingScale(), 3.0);
 }
 
 TEST(TetFlipOptimizer, WorkBudgetGivesAWarningAndAValidMesh)

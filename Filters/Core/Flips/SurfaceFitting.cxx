@@ -143,12 +143,13 @@ Vec3 ChordCompensation(const TetTopology& topo,
 std::vector<Candidate> SurfaceVertices(const TetTopology& topo,
   const std::vector<std::uint8_t>* classes,
   const std::vector<Vec3>* onTarget,
+  const std::vector<char>& active,
   std::vector<std::vector<std::int32_t>>& materials)
 {
   std::vector<Candidate> list;
   for (int v = 0; v < topo.NumberOfPoints(); ++v)
   {
-    if (topo.VertexTets(v).empty() || (classes && (*classes)[v] >= 3) ||
+    if (!active[v] || topo.VertexTets(v).empty() || (classes && (*classes)[v] >= 3) ||
         (onTarget && (*onTarget)[v] == topo.Point(v)))
     {
       continue;
@@ -173,12 +174,13 @@ std::size_t Sweep(TetTopology& topo,
   const std::vector<std::uint8_t>* classes,
   const SurfaceFittingParameters& p,
   std::vector<Vec3>* onTarget,
+  const std::vector<char>& active,
   double floorRank,
   SurfaceFittingResult& r,
   bool first)
 {
   std::vector<std::vector<std::int32_t>> materials;
-  std::vector<Candidate> list = SurfaceVertices(topo, classes, onTarget, materials);
+  std::vector<Candidate> list = SurfaceVertices(topo, classes, onTarget, active, materials);
   ParallelFor(0,
     static_cast<std::int64_t>(list.size()),
     64,
@@ -207,6 +209,10 @@ std::size_t Sweep(TetTopology& topo,
     if (!c.Found)
     {
       r.NotFound += first;
+      if (onTarget)
+      {
+        (*onTarget)[c.Vertex] = from; // no target from here: skipped until moved
+      }
       continue;
     }
     if (c.Goal == from)
@@ -266,12 +272,20 @@ SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
       }
     }
   }
+  // The first sweep tries every surface vertex; the later ones those whose star changed.
+  std::vector<char> active(topo.NumberOfPoints(), 1);
   for (int sweep = 0; sweep < std::max(1, parameters.Sweeps); ++sweep)
   {
-    if (Sweep(topo, target, classes, parameters, onTarget, floorRank, r, sweep == 0) == 0)
+    const std::size_t before = r.Moved.size();
+    if (Sweep(topo, target, classes, parameters, onTarget, active, floorRank, r, sweep == 0) == 0)
     {
       break;
     }
+    std::fill(active.begin(), active.end(), 0);
+    for (std::size_t i = before; i < r.Moved.size(); ++i)
+      for (int t : topo.VertexTets(r.Moved[i]))
+        for (int w : topo.Tet(t))
+          active[w] = 1;
   }
   std::sort(r.Moved.begin(), r.Moved.end());
   r.Moved.erase(std::unique(r.Moved.begin(), r.Moved.end()), r.Moved.end());

@@ -1,7 +1,11 @@
 #include "Surface/ImplicitSurface.h"
 
 #include <algorithm>
+#include <array>
+#include <atomic>
+#include <climits>
 #include <cmath>
+#include <unordered_map>
 
 namespace voxeltet
 {
@@ -134,11 +138,40 @@ void Equations(const std::int32_t* materials,
     }
   }
 }
+/// The raise of one voxel centre for one set of materials (a pure function of both), cached
+/// per thread so that the projections near a centre evaluate it once; cleared when large.
+struct RaiseKey
+{
+  std::uint64_t Surface; // ImplicitSurface::Serial: never reused, unlike an address
+  int I, J, K;
+  std::array<std::int32_t, ImplicitSurface::MaximumMaterials> Materials;
+  bool operator==(const RaiseKey& o) const
+  {
+    return Surface == o.Surface && I == o.I && J == o.J && K == o.K && Materials == o.Materials;
+  }
+};
+
+struct RaiseHash
+{
+  std::size_t operator()(const RaiseKey& k) const
+  {
+    std::uint64_t h = k.Surface * 0x9E3779B97F4A7C15ull;
+    for (long long v :
+      { static_cast<long long>(k.I), static_cast<long long>(k.J), static_cast<long long>(k.K) })
+      h = (h ^ static_cast<std::uint64_t>(v)) * 0x100000001B3ull;
+    for (std::int32_t m : k.Materials)
+      h = (h ^ static_cast<std::uint32_t>(m)) * 0x100000001B3ull;
+    return static_cast<std::size_t>(h);
+  }
+};
+
+std::atomic<std::uint64_t> NextSerial{ 1 };
 } // namespace
 
 ImplicitSurface::ImplicitSurface(const GridGeometry& geometry)
   : Grid(geometry)
   , MinimumSpacing(std::min({ geometry.Spacing[0], geometry.Spacing[1], geometry.Spacing[2] }))
+  , Serial(NextSerial.fetch_add(1))
 {
 }
 
@@ -231,11 +264,26 @@ void ImplicitSurface::Corrected(const std::int32_t* materials,
       {
         continue; // another material's centre: not this surface's to order
       }
+      thread_local std::unordered_map<RaiseKey, double, RaiseHash> cache;
+      RaiseKey key{ this->Serial, i, j, k, {} };
+      key.Materials.fill(INT_MIN);
+      std::copy(materials, materials + count, key.Materials.begin());
+      const auto found = cache.find(key);
+      if (found != cache.end())
+      {
+        cell.Raise[corner][own] = found->second;
+        continue;
+      }
       this->Evaluate(materials, count, this->Grid.Centre(i, j, k), v, g);
       double other = -1e300;
       for (int q = 0; q < count; ++q)
         other = q == own ? other : std::max(other, v[q]);
       cell.Raise[corner][own] = std::max(0.0, other + Margin - v[own]);
+      if (cache.size() > 200000)
+      {
+        cache.clear();
+      }
+      cache.emplace(key, cell.Raise[corner][own]);
     }
   }
   for (int corner = 0; corner < 8; ++corner)

@@ -77,5 +77,6 @@ private:
 
   GridGeometry Grid;
   double MinimumSpacing = 1.0;
+  std::uint64_t Serial; // identifies this surface in the per-thread cache of centre raises
 };
 } // namespace voxeltet
