@@ -77,7 +77,11 @@ std::vector<SurfaceTriangle> SurfaceTriangles(const TetMesh& mesh)
 /// Only interior and interface vertices moved (curve and corner vertices are fixed), and every
 /// interface vertex that moved lies on the input's surface (boundary or interface triangles)
 /// within 1e-9 of the mesh size: planar ones in their plane, curved ones slid on it.
-void ExpectVerticesOnTheirInterfaces(const TetMesh& before, const FlipOptimizerResult& r)
+/// fitted: the surface fit ran (FitSurface with the image): the vertices then stay within
+/// two voxels of the input's surface (Documentation/Algorithm.md section 5.1), else on it.
+void ExpectVerticesOnTheirInterfaces(const TetMesh& before,
+  const FlipOptimizerResult& r,
+  double fitted = 0)
 {
   const std::vector<SurfaceTriangle> surface = SurfaceTriangles(before);
   Vec3 low = before.Points[0], high = before.Points[0];
@@ -104,11 +108,11 @@ void ExpectVerticesOnTheirInterfaces(const TetMesh& before, const FlipOptimizerR
     {
       const Vec3 q = ClosestPointOnPatch(surface, now);
       const double d = std::hypot(q[0] - now[0], q[1] - now[1], q[2] - now[2]);
-      EXPECT_LE(d, 1e-9 * size) << "vertex " << v << " left the input's surface";
+      EXPECT_LE(d, std::max(1e-9 * size, fitted)) << "vertex " << v << " left the input's surface";
       ++slid;
     }
   }
-  std::printf("  %zu interface vertices moved, all checked on the input's surface\n", slid);
+  std::printf("  %zu interface vertices moved, all checked against the input's surface\n", slid);
 }
 
 void PrintTable3(const char* name, const FlipOptimizerResult& r)
@@ -151,7 +155,9 @@ FlipOptimizerResult Optimize(const char* name,
   EXPECT_TRUE(report.Valid()) << report.Summary();
   EXPECT_GE(r.After.Q1.Min, r.Before.Q1.Min);
   EXPECT_LE(r.After.Below12, r.Before.Below12);
-  ExpectVerticesOnTheirInterfaces(raw.Mesh, r);
+  const auto& spacing = raw.Labels.Geometry.Spacing;
+  const double voxel = std::max({ spacing[0], spacing[1], spacing[2] });
+  ExpectVerticesOnTheirInterfaces(raw.Mesh, r, withImage && p.FitSurface ? 2 * voxel : 0.0);
   PrintTable3(name, r);
   return r;
 }
