@@ -86,7 +86,8 @@ Vec3 ChordCompensation(const TetTopology& topo,
   int v,
   std::int32_t a,
   std::int32_t b,
-  double radius)
+  double radius,
+  double largest)
 {
   Vec3 sum{ 0, 0, 0 };
   double area = 0;
@@ -131,10 +132,10 @@ Vec3 ChordCompensation(const TetTopology& topo,
   }
   const double scale = area > 0 ? 0.75 / area : 0.0;
   Vec3 d{ scale * sum[0], scale * sum[1], scale * sum[2] };
-  // At most Radius / 16 (1/8 voxel with the optimizer's radius): where the triangles are
+  // At most `largest` (1/8 of the finest voxel in the optimizer): where the triangles are
   // coarse for the curvature, the vertices stay near the surface rather than the volume exact.
   const double length = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-  const double shrink = length > radius / 16 ? radius / 16 / length : 1.0;
+  const double shrink = length > largest ? largest / length : 1.0;
   return { shrink * d[0], shrink * d[1], shrink * d[2] };
 }
 
@@ -197,7 +198,13 @@ std::size_t Sweep(TetTopology& topo,
                                 : target.ProjectOntoCurve(m, x, p.Radius, c.Goal);
         if (c.Found && m.size() == 2 && p.CompensateChords)
         {
-          const Vec3 d = ChordCompensation(topo, target, c.Vertex, m[0], m[1], p.Radius);
+          const Vec3 d = ChordCompensation(topo,
+            target,
+            c.Vertex,
+            m[0],
+            m[1],
+            p.Radius,
+            p.MaximumOffset > 0 ? p.MaximumOffset : p.Radius / 16);
           c.Goal = { c.Goal[0] + d[0], c.Goal[1] + d[1], c.Goal[2] + d[2] };
         }
       }
@@ -308,6 +315,7 @@ SurfaceFit::SurfaceFit(const SurfaceTarget* given, const LabelGrid* labels, doub
   const Vec3 s =
     implicit ? implicit->Geometry().Spacing : (labels ? labels->Geometry.Spacing : Vec3{ 0, 0, 0 });
   this->Radius = 2.0 * std::max({ s[0], s[1], s[2] });
+  this->Offset = std::min({ s[0], s[1], s[2] }) / 8;
 }
 
 SurfaceFit::~SurfaceFit() = default;
@@ -328,6 +336,7 @@ SurfaceFittingResult SurfaceFit::Fit(TetTopology& topo,
   p.Floor = floor;
   p.Guard = guard;
   p.Radius = this->Radius;
+  p.MaximumOffset = this->Offset;
   p.NumberOfThreads = threads;
   return FitSurfaceVertices(topo, *this->Target, classes, p, &this->OnTarget);
 }

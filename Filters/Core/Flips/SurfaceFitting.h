@@ -43,8 +43,10 @@ struct SurfaceFittingParameters
   /// Patch vertices go beyond the target by 3/4 of the mean gap between their surface
   /// triangles' centroids and the target (the gap of a chord triangle averages 3/4 of its
   /// centroid's): the faces then straddle the target and the enclosed volume is kept, instead
-  /// of the polyhedron being inscribed in the surface. At most Radius / 16. Default on.
+  /// of the polyhedron being inscribed in the surface. At most MaximumOffset. Default on.
   bool CompensateChords = true;
+  /// The largest chord compensation (world units); <= 0: Radius / 16.
+  double MaximumOffset = 0;
   /// Threads for the projections (the result does not depend on it); 0 = all cores.
   int NumberOfThreads = 1;
 };
@@ -93,7 +95,7 @@ public:
 private:
   std::unique_ptr<SmoothLabelSurface> Own;
   const SurfaceTarget* Target = nullptr;
-  double Radius = 0;
+  double Radius = 0, Offset = 0; // projection radius, largest chord compensation
   std::vector<Vec3> OnTarget;
 };
 } // namespace voxeltet
