@@ -9,7 +9,8 @@ endif ()
 # Plain C++ measures (no VTK): linked by the driver and by Testing/Core/TestFemPoisson.
 add_library(voxeltet_benchmark STATIC
   FemPoisson.cxx
-  MeshMeasures.cxx)
+  MeshMeasures.cxx
+  SurfaceAccuracy.cxx)
 target_include_directories(voxeltet_benchmark PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(voxeltet_benchmark PUBLIC voxeltet_test_fixtures PRIVATE Eigen3::Eigen)
 target_compile_options(voxeltet_benchmark PRIVATE ${voxeltet_warnings})
@@ -52,3 +53,10 @@ target_compile_options(voxeltet-bench-pipeline PRIVATE ${voxeltet_warnings})
 
 # One stage at a time: clustering, density, dual, flips.
 add_subdirectory(Stages)
+
+# The sub-voxel surface benchmark (issue 13): VoxelTet with and without the surface fit and CGAL
+# on shapes with an exact surface.
+add_executable(voxeltet-bench-surface SurfaceBenchmark.cxx)
+target_link_libraries(voxeltet-bench-surface PRIVATE voxeltet_benchmark voxeltet_benchmark_io
+  VTK::CommonDataModel VTK::IOXML)
+target_compile_options(voxeltet-bench-surface PRIVATE ${voxeltet_warnings})

@@ -5,5 +5,6 @@ target_sources(voxeltet_core PRIVATE
   Flips.cxx
   Smoothing.cxx
   SurfaceGuard.cxx
+  SurfaceFitting.cxx
   SurfaceTarget.cxx
   TetTopology.cxx)

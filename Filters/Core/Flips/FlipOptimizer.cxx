@@ -4,6 +4,7 @@
 #include "Flips/BoundaryEnhancement.h"
 #include "Flips/FastQuality.h"
 #include "Flips/Smoothing.h"
+#include "Flips/SurfaceFitting.h"
 #include "Flips/SurfaceGuard.h"
 
 #include <algorithm>
@@ -139,6 +140,30 @@ public:
       worst = this->Topo.Alive(t) ? std::min(worst, this->Q[t]) : worst;
     }
     return worst;
+  }
+
+  /// Section 5.1: the surface vertices onto the target (guarded moves); the quality cache,
+  /// the smoother and the constraints follow (a sliding vertex slides on the fitted surface).
+  /// Run calls it after each flip queue with FitGuard::Mesh (a star may drop to the mesh's
+  /// worst tet, never below it) and after the last round with FitGuard::Star.
+  void FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given, FitGuard guard)
+  {
+    const SurfaceFittingResult fit = surface.Fit(
+      this->Topo, given, this->P.Measure, this->P.TargetQuality, guard, this->NumberOfThreads);
+    for (int v : fit.Moved)
+    {
+      ++this->Moves[v];
+      for (int t : this->Topo.VertexTets(v))
+        this->Q[t] = this->TetQuality(t);
+    }
+    for (int w : fit.Touched)
+    {
+      this->Smoother.Touch(w);
+      if (!this->Patches.empty() && !this->Patches[w].empty())
+        this->Patches[w] = SurfacePatch(this->Topo, w);
+      this->Constraints[w] = this->ConstraintOf(w);
+    }
+    this->R.SurfaceFitMoves += fit.Moved.size();
   }
 
   /// Paper 4.2.2: pop the worst tet, apply the flip with the best local worst quality, else
@@ -685,7 +710,8 @@ FlipOptimizer::FlipOptimizer(const FlipOptimizerParameters& parameters)
 FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
   const std::vector<std::uint8_t>* vertexClasses,
   const LabelGrid* labels,
-  Progress& progress) const
+  Progress& progress,
+  const SurfaceTarget* surface) const
 {
   FlipOptimizerResult result;
   if (!ValidateInput(mesh, vertexClasses, result))
@@ -713,6 +739,8 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
     session.SetClasses(vertexClasses); // the interfaces may have moved
     session.SetLabels(labels);
   }
+  SurfaceFit fit(
+    p.FitSurface ? surface : nullptr, p.FitSurface ? labels : nullptr, p.SurfaceSmoothingScale);
   bool aborted = false, budgetHit = false;
   const int rounds = p.Smoothing ? std::clamp(p.NumberOfSmoothingPasses, 0, 50) : 0;
   result.Reason = StopReason::Converged;
@@ -727,6 +755,7 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
       result.Message = "aborted during the flip queue";
       return result;
     }
+    session.FitSurface(fit, vertexClasses, FitGuard::Mesh);
     if (session.WorstQuality() >= RankOf(p.Measure, p.TargetQuality))
     {
       result.Reason = StopReason::TargetReached;
@@ -742,6 +771,7 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
       break;
     }
   }
+  session.FitSurface(fit, vertexClasses, FitGuard::Star); // after the last smoothing sweep
   if (budgetHit && result.Reason == StopReason::Converged)
   {
     result.Reason = StopReason::PassLimit;
