@@ -117,9 +117,11 @@ int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
   }
 
   // 4. Run the core.
+  this->LastLevelReport.clear();
   voxeltet::ClusteringParameters parameters;
   parameters.NumberOfClusters = this->NumberOfClusters;
   parameters.MaximumNumberOfPasses = this->MaximumNumberOfPasses;
+  parameters.EnergyTolerance = this->EnergyTolerance;
   parameters.Seed = static_cast<std::uint32_t>(this->Seed);
   parameters.ConstrainBoundarySites = this->ConstrainBoundarySites;
   parameters.KeepAllComponents = this->KeepAllComponents;
@@ -150,6 +152,7 @@ int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
     result, grid, association, labelName, this->BackgroundLabel, output, sites);
   this->LastNumberOfPasses = result.NumberOfPasses;
   this->LastEnergy = result.EnergyPerPass.empty() ? 0.0 : result.EnergyPerPass.back();
+  this->LastLevelReport = voxeltet::LevelReportText(result);
   return 1;
 }
 
@@ -158,6 +161,7 @@ void vtkDiscreteCVDClustering::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "NumberOfClusters: " << this->NumberOfClusters << "\n";
   os << indent << "MaximumNumberOfPasses: " << this->MaximumNumberOfPasses << "\n";
+  os << indent << "EnergyTolerance: " << this->EnergyTolerance << "\n";
   os << indent << "Seed: " << this->Seed << "\n";
   os << indent << "ConstrainBoundarySites: " << this->ConstrainBoundarySites << "\n";
   os << indent << "KeepAllComponents: " << this->KeepAllComponents << "\n";

@@ -69,6 +69,16 @@ public:
 
   ///@{
   /**
+   * The passes of a level end when its energy decreased by at most this fraction over the last
+   * 5 passes (converged by the energy tolerance). 0: only a pass without moves, or the budget,
+   * ends them. Default 1e-4, range 0 to 1.
+   */
+  vtkSetClampMacro(EnergyTolerance, double, 0.0, 1.0);
+  vtkGetMacro(EnergyTolerance, double);
+  ///@}
+
+  ///@{
+  /**
    * Seed of the random initialisation. Default 0.
    */
   vtkSetClampMacro(Seed, int, 0, VTK_INT_MAX);
@@ -138,9 +148,13 @@ public:
   /// The sites (output port 1); GetOutput() is the clustered image (port 0).
   vtkPolyData* GetSitesOutput();
 
-  /// Passes run and the final energy of the last execution (for tests and the CLI).
+  /// Passes run (on the input grid) and the final energy of the last execution (for tests and
+  /// the CLI).
   vtkGetMacro(LastNumberOfPasses, int);
   vtkGetMacro(LastEnergy, double);
+  /// The passes of each level of the last execution, coarsest first, one line each: grid,
+  /// domain voxels, passes, moves of the first and the last pass, why they ended.
+  vtkGetCharFromStdStringMacro(LastLevelReport);
 
 protected:
   vtkDiscreteCVDClustering();
@@ -154,6 +168,7 @@ protected:
 
   int NumberOfClusters = 1000;
   int MaximumNumberOfPasses = 200;
+  double EnergyTolerance = 1e-4;
   int Seed = 0;
   bool ConstrainBoundarySites = true;
   bool KeepAllComponents = false;
@@ -164,6 +179,7 @@ protected:
   int NumberOfThreads = 0;
   int LastNumberOfPasses = 0;
   double LastEnergy = 0.0;
+  std::string LastLevelReport;
 
 private:
   vtkDiscreteCVDClustering(const vtkDiscreteCVDClustering&) = delete;

@@ -55,8 +55,13 @@
       <IntVectorProperty name="MaximumNumberOfPasses" command="SetMaximumNumberOfPasses"
                          number_of_elements="1" default_values="200" panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" max="100000"/>
-        <Documentation>Budget of swap passes (it usually converges earlier).</Documentation>
+        <Documentation>Budget of swap passes per level (it usually converges earlier).</Documentation>
       </IntVectorProperty>
+      <DoubleVectorProperty name="EnergyTolerance" command="SetEnergyTolerance"
+                            number_of_elements="1" default_values="0.0001" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>A level's passes end when the energy decreased by at most this fraction over the last 5 passes (0: only a pass without moves or the budget ends them).</Documentation>
+      </DoubleVectorProperty>
       <IntVectorProperty name="Seed" command="SetSeed" number_of_elements="1" default_values="0"
                          panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" max="2147483647"/>
@@ -86,6 +91,7 @@
         <Property name="KeepAllComponents"/>
         <Property name="DensityArrayName"/>
         <Property name="MaximumNumberOfPasses"/>
+        <Property name="EnergyTolerance"/>
         <Property name="Seed"/>
       </PropertyGroup>
       <PropertyGroup label="Domain">

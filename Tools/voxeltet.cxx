@@ -207,7 +207,13 @@ void AddClusteringOptions(voxeltet::CommandLine& cli, vtkDiscreteCVDClustering* 
     NumberOfClusters,
     'n',
     "vertex budget N: number of clusters = mesh vertices (clamped to the domain voxels)");
-  VOXELTET_CLAMPED_INT_OPTION(cli, g, f, MaximumNumberOfPasses, 0, "budget of swap passes");
+  VOXELTET_CLAMPED_INT_OPTION(
+    cli, g, f, MaximumNumberOfPasses, 0, "budget of swap passes (per level)");
+  VOXELTET_CLAMPED_REAL_OPTION(cli,
+    g,
+    f,
+    EnergyTolerance,
+    "a level ends when its energy decreased by at most this fraction over 5 passes (0: never)");
   VOXELTET_CLAMPED_INT_OPTION(cli, g, f, Seed, 0, "seed of the random initialisation");
   VOXELTET_BOOL_OPTION(cli,
     g,
@@ -528,6 +534,7 @@ void PrintClusteringSummary(vtkDiscreteCVDClustering* clustering)
   std::cout << "clustering: " << (sites ? sites->GetNumberOfPoints() : 0) << " clusters, "
             << clustering->GetLastNumberOfPasses() << " passes, energy "
             << clustering->GetLastEnergy() << (ids ? "" : " (no ClusterId array!)") << "\n";
+  std::cout << clustering->GetLastLevelReport();
 }
 
 /// The optimizer's FlipKinds / FlipCounts field data as "optimizer: 2-3 12, 3-2 4, ...".

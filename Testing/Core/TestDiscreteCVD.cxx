@@ -27,9 +27,11 @@ ClusteringResult Cluster(const LabelGrid& grid,
   const std::vector<float>& density = {},
   bool constrain = true,
   std::uint32_t seed = 7,
-  int threads = 0)
+  int threads = 0,
+  double tolerance = ClusteringParameters{}.EnergyTolerance)
 {
   ClusteringParameters parameters;
+  parameters.EnergyTolerance = tolerance;
   parameters.NumberOfClusters = n;
   parameters.Seed = seed;
   parameters.ConstrainBoundarySites = constrain;
@@ -317,8 +319,12 @@ TEST(DiscreteCVD, EnergyDecreasesToALocalMinimum)
   for (const bool constrain : { true, false })
   {
     const int n = 30;
-    const ClusteringResult r = Cluster(grid, n, {}, constrain);
+    // No energy tolerance: the passes run to a pass without moves, a local minimum.
+    const ClusteringResult r = Cluster(grid, n, {}, constrain, 7, 0, 0.0);
     ASSERT_EQ(r.Reason, StopReason::Converged) << r.Message;
+    ASSERT_FALSE(r.Levels.empty());
+    EXPECT_EQ(r.Levels.back().Stop, LevelStop::NoMoves);
+    EXPECT_EQ(r.Levels.back().LastMoves, 0);
     ASSERT_GE(r.EnergyPerPass.size(), 2u);
     EXPECT_EQ(r.EnergyPerPass.size(), static_cast<std::size_t>(r.NumberOfPasses) + 1);
     for (std::size_t t = 1; t < r.EnergyPerPass.size(); ++t)
@@ -790,6 +796,57 @@ TEST(DiscreteCVD, ProgressAndAbort)
   const ClusteringResult aborted = DiscreteCVD(parameters).Run(grid, {}, stopping);
   EXPECT_EQ(aborted.Reason, StopReason::Aborted);
   EXPECT_TRUE(aborted.ClusterId.empty());
+}
+
+TEST(DiscreteCVD, EnergyToleranceEndsALevelAndEachLevelIsReported)
+{
+  // A density ramp on two materials, N = 150: a coarse level, then the passes without a tolerance
+  // run to a pass without moves; with a coarse tolerance (1 %) they end at the first pass after
+  // which the energy fell by at most 1 % over the last 5, reported as converged by the tolerance.
+  const LabelGrid grid = MakeVolume("two-materials", 40);
+  const int nx = grid.Geometry.Dims[0];
+  const std::vector<float> density =
+    DensityAlongX(grid, [nx](int i) { return 1.0f + 4.0f * i / nx; });
+  const int n = 150;
+  const ClusteringResult exact = Cluster(grid, n, density, true, 7, 0, 0.0);
+  const ClusteringResult loose = Cluster(grid, n, density, true, 7, 0, 1e-2);
+  ASSERT_EQ(exact.Reason, StopReason::Converged) << exact.Message;
+  ASSERT_EQ(loose.Reason, StopReason::Converged) << loose.Message;
+  ExpectValidPartition(grid, loose, n);
+  for (const ClusteringResult* r : { &exact, &loose })
+  {
+    ASSERT_GE(r->Levels.size(), 2u)
+      << "a coarse level is expected at " << grid.NumberOfDomainVoxels() / n << " voxels a cluster";
+    const LevelReport& level0 = r->Levels.back();
+    EXPECT_EQ(level0.Dims, grid.Geometry.Dims);
+    EXPECT_EQ(level0.DomainVoxels, grid.NumberOfDomainVoxels());
+    EXPECT_EQ(level0.Passes, r->NumberOfPasses);
+    for (const LevelReport& level : r->Levels)
+    {
+      EXPECT_GE(level.Passes, 1);
+      EXPECT_GT(level.FirstMoves, 0);
+      EXPECT_NE(level.Stop, LevelStop::PassLimit);
+    }
+    const std::string text = LevelReportText(*r);
+    EXPECT_EQ(
+      static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')), r->Levels.size());
+    std::printf("%s", text.c_str());
+  }
+  EXPECT_EQ(exact.Levels.back().Stop, LevelStop::NoMoves);
+  EXPECT_EQ(loose.Levels.back().Stop, LevelStop::Tolerance);
+  EXPECT_GT(loose.Levels.back().LastMoves, 0);
+  EXPECT_LT(loose.NumberOfPasses, exact.NumberOfPasses);
+  // The stop rule on the reported energies: met at the last pass, not before.
+  const std::vector<double>& e = loose.EnergyPerPass;
+  const int t = loose.NumberOfPasses, w = 5;
+  ASSERT_GE(t, w);
+  EXPECT_LE(e[t - w] - e[t], 1e-2 * e[t - w]);
+  for (int s = w; s < t; ++s)
+  {
+    EXPECT_GT(e[s - w] - e[s], 1e-2 * e[s - w]) << "met at pass " << s << " already";
+  }
+  // Not much worse than the local minimum.
+  EXPECT_LT(e.back(), exact.EnergyPerPass.back() * 1.05);
 }
 
 TEST(DiscreteCVD, PassBudget)

@@ -14,12 +14,15 @@ namespace cvd
 {
 namespace
 {
-// Coarse-to-fine: a level is added while its small clusters (see SmallClusterVoxels) keep this
-// many voxels, so the coarsest clustering is still a meaningful CVD and each finer level only
-// moves boundaries (clusters of a few voxels freeze in a poor local minimum).
+// Coarse-to-fine: a level is added while its typical clusters (see TypicalClusterVoxels) keep
+// this many voxels, so the coarsest clustering is still a meaningful CVD and each finer level
+// mostly moves boundaries.
 constexpr double MinVoxelsPerCluster = 8.0;
-// The quantile of the expected cluster sizes that counts as "small".
-constexpr double SmallClusterQuantile = 0.01;
+// The quantile of the expected cluster sizes that counts as "typical": the median. (The 1 %
+// quantile was used before; with the density capped at MinimumClusterVoxels = 24 < 8 x 8 it
+// never allowed a coarse level on a medial-axis density, and the CT liver ran all of its 200
+// passes on the full grid, the first one moving 31 % of the domain.)
+constexpr double TypicalClusterQuantile = 0.5;
 constexpr int MinCoarseDim = 4;
 // The smallest expected cluster the density may ask for (about 3 voxels across; 8 still
 // scrambles aal, 24 keeps 3 clusters across the rod of the 48^3 dumbbell): see
@@ -28,11 +31,11 @@ constexpr double MinimumClusterVoxels = 24.0;
 // Densities are floored at this fraction of the maximum, so that every mass is positive.
 constexpr float DensityFloorFraction = 1e-6f;
 
-// The expected size in voxels of the small clusters: a CVD of density rho has about
+// The expected size in voxels of the typical clusters: a CVD of density rho has about
 // rho^(3/5) points per unit volume in 3D (Gersho), so with the clustering's density the voxel p
 // expects sites[p] = n rho_p^(3/5) / sum_q rho_q^(3/5) sites, and its cluster 1 / sites[p]
-// voxels; this is the SmallClusterQuantile quantile of those sizes over the domain.
-double SmallClusterVoxels(const std::vector<float>& sites, std::size_t domainVoxels, int n)
+// voxels; this is the TypicalClusterQuantile quantile of those sizes over the domain.
+double TypicalClusterVoxels(const std::vector<float>& sites, std::size_t domainVoxels, int n)
 {
   if (sites.empty())
   {
@@ -47,8 +50,9 @@ double SmallClusterVoxels(const std::vector<float>& sites, std::size_t domainVox
       weights.push_back(w);
     }
   }
-  // The cluster sizes' low quantile is the weights' high one.
-  const std::size_t k = static_cast<std::size_t>((1 - SmallClusterQuantile) * (weights.size() - 1));
+  // A quantile q of the cluster sizes is the quantile 1 - q of the weights.
+  const std::size_t k =
+    static_cast<std::size_t>((1 - TypicalClusterQuantile) * (weights.size() - 1));
   std::nth_element(weights.begin(), weights.begin() + k, weights.end());
   return 1.0 / weights[k];
 }
@@ -237,7 +241,7 @@ LevelChain BuildLevels(const LabelGrid& grid,
   chain.Input = &grid;
   chain.Densities.push_back(PointDensity(grid, density, maximum, domainVoxels, n));
   std::vector<float>& level0 = chain.Densities[0];
-  double smallClusters = SmallClusterVoxels(level0, domainVoxels, n);
+  double typicalClusters = TypicalClusterVoxels(level0, domainVoxels, n);
   float level0Floor = 1.0f;
   if (!level0.empty())
   {
@@ -252,10 +256,10 @@ LevelChain BuildLevels(const LabelGrid& grid,
     }
   }
   chain.Floors.push_back(level0Floor);
-  // The coarser levels, while their small clusters keep MinVoxelsPerCluster voxels.
+  // The coarser levels, while their typical clusters keep MinVoxelsPerCluster voxels.
   const LabelGrid* current = &grid;
   const float* currentDensity = chain.Density(0);
-  while (smallClusters / 8 >= MinVoxelsPerCluster &&
+  while (typicalClusters / 8 >= MinVoxelsPerCluster &&
          *std::min_element(current->Geometry.Dims.begin(), current->Geometry.Dims.end()) >=
            2 * MinCoarseDim)
   {
@@ -271,7 +275,7 @@ LevelChain BuildLevels(const LabelGrid& grid,
     chain.Coarse.push_back(std::move(coarse));
     current = chain.Coarse.back().get();
     currentDensity = chain.Densities.back().data();
-    smallClusters /= 8;
+    typicalClusters /= 8;
   }
   // The voxel centres of each level in the unit, level 0 centred (less cancellation).
   const auto& dims = grid.Geometry.Dims;

@@ -35,6 +35,7 @@ constexpr int ExtraPasses = 10;
 
 PassOutcome RunPasses(CVDLevel& level,
   int maxPasses,
+  double tolerance,
   const ProgressRange& range,
   const char* phase,
   StopFlag& stop,
@@ -42,6 +43,7 @@ PassOutcome RunPasses(CVDLevel& level,
 {
   PassOutcome outcome;
   const int reportEvery = std::max(1, maxPasses / 25);
+  std::vector<double> history(1, level.TotalEnergy()); // before the passes, then after each
   while (outcome.Passes < maxPasses)
   {
     if (stop.Poll())
@@ -56,13 +58,26 @@ PassOutcome RunPasses(CVDLevel& level,
       outcome.Aborted = true;
       return outcome;
     }
+    outcome.FirstMoves = outcome.Passes == 1 ? moves : outcome.FirstMoves;
+    outcome.LastMoves = moves;
+    history.push_back(level.TotalEnergy());
     if (energies)
     {
-      energies->push_back(level.TotalEnergy());
+      energies->push_back(history.back());
     }
     if (moves == 0)
     {
       outcome.Converged = true;
+      break;
+    }
+    // The energy tolerance (Algorithm.md section 3, step 5): the moves may creep on for hundreds of
+    // passes while the energy no longer changes in its first four digits.
+    const double before = history[std::max(0, outcome.Passes - EnergyToleranceWindow)];
+    if (tolerance > 0 && outcome.Passes >= EnergyToleranceWindow &&
+        before - history.back() <= tolerance * std::abs(before))
+    {
+      outcome.Converged = true;
+      outcome.ByTolerance = true;
       break;
     }
     if (outcome.Passes % reportEvery == 0)
@@ -74,6 +89,7 @@ PassOutcome RunPasses(CVDLevel& level,
 }
 
 void RepairAfterPasses(CVDLevel& level,
+  double tolerance,
   const ProgressRange& range,
   StopFlag& stop,
   std::vector<double>* energies,
@@ -83,10 +99,12 @@ void RepairAfterPasses(CVDLevel& level,
   {
     return;
   }
-  const PassOutcome extra =
-    RunPasses(level, ExtraPasses, range, "Clustering: passes after repair", stop, energies);
+  const PassOutcome extra = RunPasses(
+    level, ExtraPasses, tolerance, range, "Clustering: passes after repair", stop, energies);
   outcome.Passes += extra.Passes;
   outcome.Converged = extra.Converged;
+  outcome.ByTolerance = extra.ByTolerance;
+  outcome.LastMoves = extra.Passes > 0 ? extra.LastMoves : outcome.LastMoves;
   outcome.Aborted = extra.Aborted;
   if (!extra.Aborted)
   {
@@ -450,6 +468,61 @@ void FillResult(cvd::CVDLevel& level, double unit, ClusteringResult& result)
   result.ClusterId = std::move(level.ClusterId);
   result.VoxelClass = std::move(level.VoxelClass);
 }
+LevelStop StopOf(const cvd::PassOutcome& outcome)
+{
+  if (outcome.Aborted)
+  {
+    return LevelStop::Aborted;
+  }
+  if (outcome.Converged)
+  {
+    return outcome.ByTolerance ? LevelStop::Tolerance : LevelStop::NoMoves;
+  }
+  return LevelStop::PassLimit;
+}
+
+LevelReport ReportOf(const cvd::CVDLevel& level, const cvd::PassOutcome& outcome)
+{
+  LevelReport report;
+  report.Dims = level.Grid().Geometry.Dims;
+  report.DomainVoxels = level.NumberOfDomainVoxels();
+  report.Passes = outcome.Passes;
+  report.FirstMoves = outcome.FirstMoves;
+  report.LastMoves = outcome.LastMoves;
+  report.Energy = outcome.Aborted ? 0.0 : level.TotalEnergy();
+  report.Stop = StopOf(outcome);
+  return report;
+}
+
+// Steps 5-6 on an initialised level (l == 0: the input grid's, its energies recorded).
+cvd::PassOutcome PassLevel(cvd::CVDLevel& level,
+  int l,
+  const ClusteringParameters& parameters,
+  const ProgressRange& range,
+  StopFlag& stop,
+  ClusteringResult& result)
+{
+  std::vector<double>* energies = l == 0 ? &result.EnergyPerPass : nullptr;
+  if (energies)
+  {
+    energies->push_back(level.TotalEnergy());
+  }
+  cvd::PassOutcome outcome = cvd::RunPasses(level,
+    std::max(0, parameters.MaximumNumberOfPasses),
+    parameters.EnergyTolerance,
+    range,
+    l == 0 ? "Clustering: swap passes" : "Clustering: coarse passes",
+    stop,
+    energies);
+  if (l == 0 && !outcome.Aborted)
+  {
+    cvd::RepairAfterPasses(
+      level, parameters.EnergyTolerance, range.Sub(1, 1), stop, energies, outcome);
+  }
+  result.Levels.push_back(ReportOf(level, outcome));
+  return outcome;
+}
+
 // Steps 4-7 over the levels, coarsest first; level 0's passes are the ones reported in
 // EnergyPerPass. A coarse level whose domain has more components than clusters is skipped (level
 // 0 then seeds). Returns the result's reason (Error: level 0 has more components than clusters).
@@ -481,33 +554,21 @@ StopReason ClusterLevels(const cvd::LevelChain& chain,
     range.Report(0, "Clustering: initialisation");
     const bool initialised = InitialiseLevel(*level, coarser.get(), n, parameters.Seed);
     coarser.reset();
+    if (!initialised && l > 0)
+    {
+      result.Levels.push_back(ReportOf(*level, cvd::PassOutcome{}));
+      result.Levels.back().Stop = LevelStop::Skipped;
+      continue; // the next finer level seeds
+    }
     if (!initialised)
     {
-      if (l > 0)
-      {
-        continue; // the next finer level seeds
-      }
       return StopReason::Error;
     }
     if (l == 0 && plan.Minimum.size() > 1)
     {
       level->EnsureMinimumClusters(plan.Components.Id, plan.Minimum);
     }
-    std::vector<double>* energies = l == 0 ? &result.EnergyPerPass : nullptr;
-    if (energies)
-    {
-      energies->push_back(level->TotalEnergy());
-    }
-    cvd::PassOutcome outcome = cvd::RunPasses(*level,
-      std::max(0, parameters.MaximumNumberOfPasses),
-      range,
-      l == 0 ? "Clustering: swap passes" : "Clustering: coarse passes",
-      stop,
-      energies);
-    if (l == 0 && !outcome.Aborted)
-    {
-      cvd::RepairAfterPasses(*level, range.Sub(1, 1), stop, energies, outcome);
-    }
+    const cvd::PassOutcome outcome = PassLevel(*level, l, parameters, range, stop, result);
     if (outcome.Aborted)
     {
       return StopReason::Aborted;
@@ -525,6 +586,45 @@ StopReason ClusterLevels(const cvd::LevelChain& chain,
   return StopReason::Error; // not reached: level 0 returns
 }
 } // namespace
+
+const char* ToString(LevelStop stop)
+{
+  switch (stop)
+  {
+    case LevelStop::NoMoves:
+      return "no moves";
+    case LevelStop::Tolerance:
+      return "energy tolerance";
+    case LevelStop::PassLimit:
+      return "pass limit";
+    case LevelStop::Skipped:
+      return "skipped";
+    case LevelStop::Aborted:
+      return "aborted";
+  }
+  return "unknown";
+}
+
+std::string LevelReportText(const ClusteringResult& result)
+{
+  std::string text;
+  const std::size_t levels = result.Levels.size();
+  for (std::size_t i = 0; i < levels; ++i)
+  {
+    const LevelReport& r = result.Levels[i];
+    text += "clustering level " + std::to_string(levels - 1 - i) + ": " +
+            std::to_string(r.Dims[0]) + "x" + std::to_string(r.Dims[1]) + "x" +
+            std::to_string(r.Dims[2]) + " grid, " + std::to_string(r.DomainVoxels) +
+            " domain voxels, " + std::to_string(r.Passes) + " passes";
+    if (r.Passes > 0)
+    {
+      text += ", moves " + std::to_string(r.FirstMoves) + " first / " +
+              std::to_string(r.LastMoves) + " last";
+    }
+    text += std::string(", ") + ToString(r.Stop) + "\n";
+  }
+  return text;
+}
 
 DiscreteCVD::DiscreteCVD(const ClusteringParameters& parameters)
   : Parameters(parameters)

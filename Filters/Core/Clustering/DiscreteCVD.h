@@ -22,12 +22,15 @@
 // (domain voxels / N) is left out and named in Message (KeepAllComponents keeps it); every kept
 // component gets at least min(4, its voxels / mean cluster) clusters.
 // Seeds: drawn with probability rho^(3/5), the point density of a CVD of density rho in 3D.
-// Coarse to fine: the clustering first runs on 2x2x2-downsampled grids while their small
-// clusters (the 1 % smallest expected sizes, from rho^(3/5)) keep >= 8 voxels; each level's
-// result is projected onto the next finer grid and refined there. EnergyPerPass and NumberOfPasses
-// are those of the input grid's level. Threads: classification, projection and downsampling, and
-// the first phase of each pass (slabs of z layers moving voxels between the clusters they own) run
-// in parallel; the slabs depend on the grid only, so the result does not depend on NumberOfThreads.
+// Coarse to fine: the clustering first runs on 2x2x2-downsampled grids while their typical
+// clusters (the median expected size, from rho^(3/5)) keep >= 8 voxels; each level's result is
+// projected onto the next finer grid and refined there. A level's passes end when a pass moves
+// nothing, when the energy decreased by at most EnergyTolerance (relative) over the last 5
+// passes, or after MaximumNumberOfPasses. EnergyPerPass and NumberOfPasses are those of the
+// input grid's level; Levels reports each level's passes. Threads: classification, projection
+// and downsampling, and the first phase of each pass (slabs of z layers moving voxels between
+// the clusters they own) run in parallel; the slabs depend on the grid only, so the result does
+// not depend on NumberOfThreads.
 #pragma once
 
 #include "Common/LabelGrid.h"
@@ -43,8 +46,11 @@ namespace voxeltet
 {
 struct ClusteringParameters
 {
-  int NumberOfClusters = 1000;        // N, the vertex budget (clamped to the domain voxel count)
-  int MaximumNumberOfPasses = 200;    // budget of ACVD swap passes
+  int NumberOfClusters = 1000;     // N, the vertex budget (clamped to the domain voxel count)
+  int MaximumNumberOfPasses = 200; // budget of ACVD swap passes (per level)
+  /// A level ends when its energy decreased by at most this fraction over the last 5 passes
+  /// (0: only a pass without moves ends it, or the budget).
+  double EnergyTolerance = 1e-4;
   std::uint32_t Seed = 0;             // the one seed of all randomness
   bool ConstrainBoundarySites = true; // paper eq. 11: sites on the highest voxel class present
   /// Every 6-connected component of the domain gets at least one site, however small (N is
@@ -78,6 +84,29 @@ struct ClusterSite
   double Mass = 0;   // M_i = sum of m_p
 };
 
+/// Why the passes of one level ended.
+enum class LevelStop
+{
+  NoMoves,   // a pass moved nothing
+  Tolerance, // the energy tolerance was met
+  PassLimit, // MaximumNumberOfPasses ran
+  Skipped,   // the level's domain has more components than clusters: not clustered
+  Aborted
+};
+const char* ToString(LevelStop stop);
+
+/// The passes of one level of the coarse-to-fine scheme.
+struct LevelReport
+{
+  std::array<int, 3> Dims{ 0, 0, 0 }; // the level's grid
+  std::size_t DomainVoxels = 0;
+  int Passes = 0;            // including the passes after a final repair (level 0)
+  long long FirstMoves = -1; // moves of the first pass (-1: no pass)
+  long long LastMoves = -1;  // moves of the last pass
+  double Energy = 0;         // after the passes, in the level's length unit (not world units)
+  LevelStop Stop = LevelStop::NoMoves;
+};
+
 struct ClusteringResult
 {
   /// Per voxel: cluster index in [0, N), or -1 outside the domain.
@@ -89,10 +118,15 @@ struct ClusteringResult
   std::vector<SmallComponent> LeftOutComponents;
   std::size_t NumberOfComponents = 0; // 6-connected components of the domain
   std::vector<double> EnergyPerPass;  // total energy after initialisation, then after each pass
-  int NumberOfPasses = 0;
+  int NumberOfPasses = 0;             // level 0's passes
+  std::vector<LevelReport> Levels;    // coarsest first, the input grid's level last
   StopReason Reason = StopReason::Converged;
   std::string Message; // the error, or warnings such as the clamp of N
 };
+
+/// result.Levels as text, one line per level, coarsest first ("clustering level 1: 219x177x83
+/// grid, ... voxels, 12 passes, moves 1234 first / 56 last, energy tolerance").
+std::string LevelReportText(const ClusteringResult& result);
 
 class DiscreteCVD
 {
