@@ -80,6 +80,14 @@ TEST(DiscreteCVDClustering, WritesClusterIdsAndSites)
   vtkFieldData* field = run.Image()->GetFieldData();
   ASSERT_NE(field->GetArray(ArrayNames::SitePosition), nullptr);
   EXPECT_EQ(field->GetArray(ArrayNames::SitePosition)->GetNumberOfTuples(), 60);
+  // The per-level report: its last line is the input grid's level with the passes reported.
+  const std::string report = run.Filter->GetLastLevelReport();
+  const std::string level0 = "clustering level 0: 24x24x24 grid, ";
+  ASSERT_NE(report.find(level0), std::string::npos) << report;
+  EXPECT_NE(report.find(" " + std::to_string(run.Filter->GetLastNumberOfPasses()) + " passes",
+              report.find(level0)),
+    std::string::npos)
+    << report;
 }
 
 TEST(DiscreteCVDClustering, CellDataLabelsGiveCellDataClusters)
@@ -277,15 +285,18 @@ TEST(DiscreteCVDClustering, DefaultsAgreeWithThePluginXml)
   EXPECT_EQ(xmlDefault("BackgroundLabel"), std::to_string(f->GetBackgroundLabel()));
   EXPECT_EQ(xmlDefault("NumberOfThreads"), std::to_string(f->GetNumberOfThreads()));
   EXPECT_EQ(std::stod(xmlDefault("IsoValue")), f->GetIsoValue());
+  EXPECT_EQ(std::stod(xmlDefault("EnergyTolerance")), f->GetEnergyTolerance());
   voxeltet::ClusteringParameters core;
   EXPECT_EQ(core.NumberOfClusters, f->GetNumberOfClusters());
   EXPECT_EQ(core.MaximumNumberOfPasses, f->GetMaximumNumberOfPasses());
+  EXPECT_EQ(core.EnergyTolerance, f->GetEnergyTolerance());
   EXPECT_EQ(core.ConstrainBoundarySites, f->GetConstrainBoundarySites());
   EXPECT_EQ(core.KeepAllComponents, f->GetKeepAllComponents());
   std::ostringstream printed;
   f->Print(printed);
   for (const char* p : { "NumberOfClusters",
          "MaximumNumberOfPasses",
+         "EnergyTolerance",
          "Seed",
          "ConstrainBoundarySites",
          "KeepAllComponents",
