@@ -3,7 +3,7 @@
 // classes and materials, the energy per pass and the pass count), against constants recorded
 // from the code before the clustering was split by concern (commit b5edeb1, CVDLevel.cxx of 1388
 // lines). A refactor must leave them unchanged; a change of result must be stated and the
-// constant re-recorded with the reason (see the constants). Each volume is also run with 1 and 2
+// constant re-recorded with the reason. Each volume is also run with 1 and 2
 // threads. The constants hold for this toolchain (x86-64, GCC, glibc's pow): another libm may
 // differ.
 #include "Clustering/DiscreteCVD.h"
@@ -108,15 +108,25 @@ std::vector<Case> Cases()
     c.Parameters.ConstrainBoundarySites = false;
     cases.push_back(c);
   }
-  // Recorded with the code of commit b5edeb1 (before the split), this toolchain; the sphere's
-  // re-recorded when the passes of a level got the energy tolerance (EnergyTolerance 1e-4 over
-  // 5 passes, issue 14): its level 0 now ends by the tolerance at pass 30 with 2 moves left
-  // (0x0c0814862d9d259b before). The other three end each level by a pass without moves before
-  // the tolerance is met, and their coarse levels are the same with the median expected cluster
-  // size as with the 1 % quantile (uniform or mild densities): unchanged.
-  const std::uint64_t expected[] = {
-    0x127d1d8544f081baull, 0x91f78cf852fb311cull, 0xdcac7718bc08dacfull, 0x67b2c2cf125cced7ull
-  };
+  {
+    // The sphere with a coarser energy tolerance: level 0 ends by the tolerance (at pass 30,
+    // 2 moves left), not by a pass without moves.
+    Case c{ "sphere-tolerance", MakeVolume("sphere", 40), {}, {}, 0ull };
+    c.Parameters.NumberOfClusters = 100;
+    c.Parameters.Seed = 3;
+    c.Parameters.EnergyTolerance = 1e-4;
+    cases.push_back(c);
+  }
+  // The first four recorded with the code of commit b5edeb1 (before the split), this toolchain;
+  // unchanged by the energy tolerance (issue 14, default 3e-5 over 5 passes: each of their levels
+  // ends by a pass without moves before it is met) and by the coarse levels chosen from the
+  // median expected cluster size instead of the 1 % quantile (the same levels for these uniform
+  // or mild densities). The fifth recorded when the tolerance was added (issue 14).
+  const std::uint64_t expected[] = { 0x0c0814862d9d259bull,
+    0x91f78cf852fb311cull,
+    0xdcac7718bc08dacfull,
+    0x67b2c2cf125cced7ull,
+    0x127d1d8544f081baull };
   for (std::size_t k = 0; k < cases.size(); ++k)
   {
     cases[k].Expected = expected[k];
