@@ -95,6 +95,7 @@ voxeltet::ClusteringParameters CoreParameters(vtkDiscreteCVDClustering* f)
   voxeltet::ClusteringParameters parameters;
   parameters.NumberOfClusters = f->GetNumberOfClusters();
   parameters.MaximumNumberOfPasses = f->GetMaximumNumberOfPasses();
+  parameters.EnergyTolerance = f->GetEnergyTolerance();
   parameters.Seed = static_cast<std::uint32_t>(f->GetSeed());
   parameters.ConstrainBoundarySites = f->GetConstrainBoundarySites();
   parameters.KeepAllComponents = f->GetKeepAllComponents();
@@ -145,6 +146,7 @@ int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
   }
 
   // 4. Run the core.
+  this->LastLevelReport.clear();
   voxeltet::ProgressAdapter progress(this);
   const voxeltet::ClusteringResult result =
     voxeltet::DiscreteCVD(CoreParameters(this)).Run(grid, density, progress);
@@ -171,6 +173,7 @@ int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
     result, grid, association, labelName, this->BackgroundLabel, output, sites);
   this->LastNumberOfPasses = result.NumberOfPasses;
   this->LastEnergy = result.EnergyPerPass.empty() ? 0.0 : result.EnergyPerPass.back();
+  this->LastLevelReport = voxeltet::LevelReportText(result);
   return 1;
 }
 
@@ -179,6 +182,7 @@ void vtkDiscreteCVDClustering::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "NumberOfClusters: " << this->NumberOfClusters << "\n";
   os << indent << "MaximumNumberOfPasses: " << this->MaximumNumberOfPasses << "\n";
+  os << indent << "EnergyTolerance: " << this->EnergyTolerance << "\n";
   os << indent << "Seed: " << this->Seed << "\n";
   os << indent << "ConstrainBoundarySites: " << this->ConstrainBoundarySites << "\n";
   os << indent << "KeepAllComponents: " << this->KeepAllComponents << "\n";

@@ -214,7 +214,13 @@ void AddClusteringOptions(voxeltet::CommandLine& cli, vtkDiscreteCVDClustering* 
     NumberOfClusters,
     'n',
     "vertex budget N: number of clusters = mesh vertices (clamped to the domain voxels)");
-  VOXELTET_CLAMPED_INT_OPTION(cli, g, f, MaximumNumberOfPasses, 0, "budget of swap passes");
+  VOXELTET_CLAMPED_INT_OPTION(
+    cli, g, f, MaximumNumberOfPasses, 0, "budget of swap passes (per level)");
+  VOXELTET_CLAMPED_REAL_OPTION(cli,
+    g,
+    f,
+    EnergyTolerance,
+    "a level ends when its energy decreased by at most this fraction over 5 passes (0: never)");
   VOXELTET_CLAMPED_INT_OPTION(cli, g, f, Seed, 0, "seed of the random initialisation");
   VOXELTET_BOOL_OPTION(cli,
     g,
@@ -564,16 +570,10 @@ void PrintClusteringSummary(vtkDiscreteCVDClustering* clustering)
   vtkDataArray* ids = out->GetPointData()->GetArray(voxeltet::ArrayNames::ClusterId);
   ids = ids ? ids : out->GetCellData()->GetArray(voxeltet::ArrayNames::ClusterId);
   const auto sites = vtkDataSet::SafeDownCast(clustering->GetOutputDataObject(1));
-  // The result has the passes of the finest level only (the coarse levels' are not reported);
-  // a run that used the whole budget stopped before a pass without moves.
-  const int passes = clustering->GetLastNumberOfPasses();
-  std::cout << "clustering: " << (sites ? sites->GetNumberOfPoints() : 0) << " clusters, " << passes
-            << " passes on the finest level"
-            << (passes >= clustering->GetMaximumNumberOfPasses()
-                   ? " (the pass budget: not converged)"
-                   : " (converged)")
-            << ", energy " << clustering->GetLastEnergy() << (ids ? "" : " (no ClusterId array!)")
-            << "\n";
+  std::cout << "clustering: " << (sites ? sites->GetNumberOfPoints() : 0) << " clusters, "
+            << clustering->GetLastNumberOfPasses() << " passes, energy "
+            << clustering->GetLastEnergy() << (ids ? "" : " (no ClusterId array!)") << "\n";
+  std::cout << clustering->GetLastLevelReport();
 }
 
 /// The optimizer's FlipKinds / FlipCounts field data as "optimizer: 2-3 12, 3-2 4, ...".
