@@ -18,11 +18,14 @@ namespace
 // this many voxels, so the coarsest clustering is still a meaningful CVD and each finer level
 // mostly moves boundaries.
 constexpr double MinVoxelsPerCluster = 8.0;
-// The quantile of the expected cluster sizes that counts as "typical": the median. (The 1 %
-// quantile was used before; with the density capped at MinimumClusterVoxels = 24 < 8 x 8 it
+// The quantile of the expected cluster sizes that counts as "typical": the 10 % quantile. (The
+// 1 % quantile was used before; with the density capped at MinimumClusterVoxels = 24 < 8 x 8 it
 // never allowed a coarse level on a medial-axis density, and the CT liver ran all of its 200
-// passes on the full grid, the first one moving 31 % of the domain.)
-constexpr double TypicalClusterQuantile = 0.5;
+// passes on the full grid, the first one moving 31 % of the domain. The median gave the liver
+// its coarse level too but also the 48^3 dumbbell, whose rod then kept 2 clusters across
+// instead of 3 (so did the quartile); 10 % keeps both: liver level 1 of 178x151x78, 63 + 75
+// passes.)
+constexpr double TypicalClusterQuantile = 0.1;
 constexpr int MinCoarseDim = 4;
 // The smallest expected cluster the density may ask for (about 3 voxels across; 8 still
 // scrambles aal, 24 keeps 3 clusters across the rod of the 48^3 dumbbell): see
