@@ -50,7 +50,9 @@ bool TryMove(TetTopology& topo,
   {
     current = std::min(current, RankWith(topo, measure, t, v, topo.Point(v)));
   }
-  const double least = meshGuard ? floorRank : std::min(current, floorRank);
+  // A star already below the floor may not get worse; the others may drop to the floor.
+  const double least = std::min(current, floorRank);
+  (void)meshGuard; // the guard only sets the floor (FitSurfaceVertices)
   for (int t : tets)
   {
     if (!(RankWith(topo, measure, t, v, p) >= least))
@@ -271,13 +273,19 @@ SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
   double floorRank = RankOf(parameters.Measure, parameters.Floor);
   if (parameters.Guard == FitGuard::Mesh)
   {
+    // A star may drop to the mesh's worst tet, but never below a quarter of the target: with the
+    // mesh's worst alone (a 1.7 deg sliver of an atlas) every star could fall to it (JHU 2 mm,
+    // N 5000: 509 tets below 6 deg instead of 3).
+    double worst = floorRank;
     for (int t = 0; t < topo.NumberOfSlots(); ++t)
     {
       if (topo.Alive(t))
       {
-        floorRank = std::min(floorRank, RankWith(topo, parameters.Measure, t, -1, Vec3{}));
+        worst = std::min(worst, RankWith(topo, parameters.Measure, t, -1, Vec3{}));
       }
     }
+    floorRank =
+      std::min(floorRank, std::max(worst, RankOf(parameters.Measure, 0.25 * parameters.Floor)));
   }
   // The first sweep tries every surface vertex; the later ones those whose star changed.
   std::vector<char> active(topo.NumberOfPoints(), 1);
