@@ -7,9 +7,9 @@
 #include "Flips/FastQuality.h"
 #include "Flips/FlipOptimizer.h"
 #include "Flips/Flips.h"
-#include "SampleMeshes.h" // Testing/Common
 #include "Flips/Smoothing.h"
 #include "Flips/TetTopology.h"
+#include "SampleMeshes.h" // Testing/Common
 
 #include "FlipTestUtilities.h"
 

@@ -1,8 +1,8 @@
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
 #include "Flips/Flips.h"
-#include "SampleMeshes.h" // Testing/Common
 #include "Flips/TetTopology.h"
+#include "SampleMeshes.h" // Testing/Common
 
 #include "FlipTestUtilities.h"
 
