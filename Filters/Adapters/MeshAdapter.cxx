@@ -10,6 +10,7 @@
 #include <vtkDataArray.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
+#include <vtkFloatArray.h>
 #include <vtkIdTypeArray.h>
 #include <vtkIntArray.h>
 #include <vtkLongLongArray.h>
@@ -57,6 +58,32 @@ vtkSmartPointer<vtkDataArray> MaterialArray(const TetMesh& mesh,
   material->SetName(ArrayNames::MaterialId);
   return material;
 }
+/// Q1..Q4 of every tet as one 4-component float array (TetQuality.h's measures).
+vtkSmartPointer<vtkFloatArray> QualityArray(const TetMesh& mesh)
+{
+  auto quality = vtkSmartPointer<vtkFloatArray>::New();
+  quality->SetName(ArrayNames::TetQuality);
+  quality->SetNumberOfComponents(4);
+  const char* names[4] = { "MinDihedral", "MaxDihedral", "RadiusRatio", "MeanRatio" };
+  for (int c = 0; c < 4; ++c)
+  {
+    quality->SetComponentName(c, names[c]);
+  }
+  const vtkIdType nt = static_cast<vtkIdType>(mesh.Tets.size());
+  quality->SetNumberOfTuples(nt);
+  for (vtkIdType t = 0; t < nt; ++t)
+  {
+    const auto& tet = mesh.Tets[t];
+    const TetQualities q = ComputeQualities(
+      mesh.Points[tet[0]], mesh.Points[tet[1]], mesh.Points[tet[2]], mesh.Points[tet[3]]);
+    const float values[4] = { static_cast<float>(q.MinDihedral),
+      static_cast<float>(q.MaxDihedral),
+      static_cast<float>(q.RadiusRatio),
+      static_cast<float>(q.MeanRatio) };
+    quality->SetTypedTuple(t, values);
+  }
+  return quality;
+}
 } // namespace
 
 void ToUnstructuredGrid(const TetMesh& mesh,
@@ -91,6 +118,7 @@ void ToUnstructuredGrid(const TetMesh& mesh,
   grid->SetCells(VTK_TETRA, cells);
 
   grid->GetCellData()->AddArray(MaterialArray(mesh, labelValues));
+  grid->GetCellData()->AddArray(QualityArray(mesh));
   grid->GetCellData()->SetActiveScalars(ArrayNames::MaterialId);
 }
 

@@ -12,8 +12,9 @@ class vtkUnstructuredGrid;
 
 namespace voxeltet
 {
-/// Writes the points, tets and MaterialId (original labels from labelValues, or the material
-/// index if labelValues is empty). Replaces the grid's content.
+/// Writes the points, tets, MaterialId (original labels from labelValues, or the material
+/// index if labelValues is empty) and TetQuality (Q1..Q4 of every tet, so that a user sees in
+/// ParaView where the bad tets are). Replaces the grid's content.
 void ToUnstructuredGrid(const TetMesh& mesh,
   const std::vector<long long>& labelValues,
   vtkUnstructuredGrid* grid);

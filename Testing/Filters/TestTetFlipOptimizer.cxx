@@ -15,6 +15,7 @@
 #include <vtkCellType.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
+#include <vtkFloatArray.h>
 #include <vtkIdTypeArray.h>
 #include <vtkImageData.h>
 #include <vtkIntArray.h>
@@ -26,6 +27,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -140,6 +142,18 @@ TEST(TetFlipOptimizer, WritesAValidMeshArraysAndStatistics)
   EXPECT_EQ(Statistic(out, ArrayNames::QualityAfter, "NumberOfTets"), out->GetNumberOfCells());
   EXPECT_LE(Statistic(out, ArrayNames::QualityAfter, "Below12"),
     Statistic(out, ArrayNames::QualityBefore, "Below12"));
+  // The per-tet quality agrees with the statistics: its least MinDihedral is the mesh's.
+  auto* quality = vtkFloatArray::SafeDownCast(out->GetCellData()->GetArray(ArrayNames::TetQuality));
+  ASSERT_NE(quality, nullptr);
+  ASSERT_EQ(quality->GetNumberOfComponents(), 4);
+  ASSERT_EQ(quality->GetNumberOfTuples(), out->GetNumberOfCells());
+  EXPECT_STREQ(quality->GetComponentName(0), "MinDihedral");
+  double range[2];
+  quality->GetRange(range, 0);
+  EXPECT_NEAR(range[0], after, 1e-4 * std::max(1.0, after));
+  quality->GetRange(range, 3);
+  EXPECT_GT(range[0], 0.0);
+  EXPECT_LE(range[1], 1.0 + 1e-6);
   EXPECT_NE(out->GetFieldData()->GetAbstractArray(ArrayNames::OptimizerStopReason), nullptr);
   EXPECT_NE(out->GetFieldData()->GetArray(ArrayNames::VertexMoves), nullptr);
   // The work (queue pops) within its budget, and the guard's refusals.

@@ -24,6 +24,8 @@ constexpr const char* Density = "Density";
 // Meshes (vtkCVDDualTetrahedralizer, vtkTetFlipOptimizer)
 constexpr const char* MaterialId = "MaterialId";   // per tet: the object label
 constexpr const char* VertexClass = "VertexClass"; // per vertex: 0 interior .. 3 junction point
+// per tet, 4 float components Q1..Q4 (named MinDihedral, MaxDihedral, RadiusRatio, MeanRatio)
+constexpr const char* TetQuality = "TetQuality";
 // Field data of vtkTetFlipOptimizer's output: what the optimisation did.
 constexpr const char* FlipKinds = "FlipKinds";   // strings: the flip kinds, in FlipCounts order
 constexpr const char* FlipCounts = "FlipCounts"; // flips applied, one value per kind
