@@ -60,6 +60,27 @@ bool LoadVolume(const std::string& name, int size, LabelGrid& grid, std::string&
   return ToLabelGrid(image, labels, association, LabelConversion{}, grid, error);
 }
 
+int StartProgram(const char* program,
+  bool parsed,
+  const char* usage,
+  const std::string& volume,
+  int size,
+  LabelGrid& grid)
+{
+  if (!parsed)
+  {
+    std::cerr << "usage: " << program << " " << usage << "\n";
+    return 2;
+  }
+  std::string error;
+  if (!LoadVolume(volume, size, grid, error))
+  {
+    std::cerr << program << ": " << error << "\n";
+    return 3;
+  }
+  return 0;
+}
+
 void ToLabelImage(const LabelGrid& grid, vtkImageData* image)
 {
   const auto& g = grid.Geometry;

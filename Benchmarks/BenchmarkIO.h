@@ -16,6 +16,14 @@ namespace voxeltet
 /// A synthetic volume (SyntheticVolumes.h) when `name` is one, else a .vti file read by VTK
 /// (its default label array, background 0). False with a message otherwise.
 bool LoadVolume(const std::string& name, int size, LabelGrid& grid, std::string& error);
+/// The start of a peer or runner program: 2 with "usage: program usage" when its command line
+/// did not parse, 3 with "program: reason" when the volume cannot be loaded, else 0 with the grid.
+int StartProgram(const char* program,
+  bool parsed,
+  const char* usage,
+  const std::string& volume,
+  int size,
+  LabelGrid& grid);
 /// The labels of a grid as a vtkImageData point array "Labels" (background 0), for VTK filters
 /// and the .vti writer; the direction is ignored (the synthetic volumes are axis-aligned).
 void ToLabelImage(const LabelGrid& grid, vtkImageData* image);

@@ -189,19 +189,19 @@ double SearchMeshSize(const Domain& domain, const voxeltet::LabelGrid& grid, lon
 int main(int argc, char* argv[])
 {
   Options o;
-  if (!ParseOptions(argc, argv, o))
-  {
-    std::cerr << "usage: voxeltet-peer-cgal --volume NAME|FILE.vti --size N "
-                 "(--target-vertices N | --mesh-size S --output FILE.vtu) [--optimize on|off]\n";
-    return 2;
-  }
+  const bool parsed = ParseOptions(argc, argv, o);
   voxeltet::LabelGrid grid;
-  std::string error;
-  if (!voxeltet::LoadVolume(o.Volume, o.Size, grid, error))
+  if (const int code = voxeltet::StartProgram("voxeltet-peer-cgal",
+        parsed,
+        "--volume NAME|FILE.vti --size N "
+        "(--target-vertices N | --mesh-size S --output FILE.vtu) [--optimize on|off]",
+        o.Volume,
+        o.Size,
+        grid))
   {
-    std::cerr << "voxeltet-peer-cgal: " << error << "\n";
-    return 3;
+    return code;
   }
+  std::string error;
   const CGAL::Image_3 image = ToImage(grid);
   CGAL::Random random(0);
   const Domain domain = Domain::create_labeled_image_mesh_domain(

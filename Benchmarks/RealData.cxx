@@ -2,6 +2,7 @@
 
 #include "BenchmarkIO.h"
 #include "CTLikeVolume.h"
+#include "MarkdownTable.h"
 #include "VolumeIO.h"
 
 #include <vtkImageData.h>
@@ -32,13 +33,6 @@ bool Exists(const std::string& path)
   return stat(path.c_str(), &s) == 0;
 }
 
-std::string Fixed(double v, int digits)
-{
-  char text[64];
-  std::snprintf(text, sizeof(text), "%.*f", digits, v);
-  return text;
-}
-
 /// The checker's first line without "INVALID:" and the zero counts.
 std::string ShortValidity(const ValidityReport& report)
 {
@@ -63,19 +57,6 @@ std::string ShortValidity(const ValidityReport& report)
     from = to + 1;
   }
   return out.empty() ? text : out;
-}
-
-std::string Cells(const std::vector<std::string>& cells)
-{
-  std::string line = "|";
-  for (const auto& c : cells)
-    line += " " + c + " |";
-  return line + "\n";
-}
-
-std::string Header(const std::vector<std::string>& names)
-{
-  return Cells(names) + Cells(std::vector<std::string>(names.size(), "---"));
 }
 
 /// The liver file, extracting data/images/liver.inr.gz from CGAL's archive into outDir if
@@ -218,7 +199,7 @@ std::vector<std::size_t> DihedralHistogram(const TetMesh& mesh)
 
 std::string RealDataTables(const std::vector<RealDataRow>& rows)
 {
-  std::string t = Header({ "case",
+  std::string t = MarkdownHeader({ "case",
     "image",
     "mesher",
     "vertices",
@@ -236,7 +217,7 @@ std::string RealDataTables(const std::vector<RealDataRow>& rows)
   {
     if (!r.Available)
     {
-      t += Cells({ r.Case,
+      t += MarkdownRow({ r.Case,
         r.ImageText,
         r.Mesher,
         "n/a: " + r.Note,
@@ -257,7 +238,7 @@ std::string RealDataTables(const std::vector<RealDataRow>& rows)
     std::string runs;
     for (const double s : r.Times)
       runs += (runs.empty() ? "" : " / ") + Fixed(s, 2);
-    t += Cells({ r.Case,
+    t += MarkdownRow({ r.Case,
       r.ImageText,
       r.Mesher,
       std::to_string(m.Vertices) + " (" + std::to_string(r.Target) + ")",
@@ -273,7 +254,7 @@ std::string RealDataTables(const std::vector<RealDataRow>& rows)
       Fixed(r.Peak / 1024.0, 0),
       Fixed(1024.0 * r.Peak / static_cast<double>(std::max<std::size_t>(1, r.ImageVoxels)), 1) });
   }
-  std::string ratios = Header({ "case",
+  std::string ratios = MarkdownHeader({ "case",
     "peer / voxeltet",
     "time",
     "peak memory",
@@ -299,7 +280,7 @@ std::string RealDataTables(const std::vector<RealDataRow>& rows)
         continue;
       any = true;
       const auto &q = r.Measures.Quality, &q0 = base.Measures.Quality;
-      ratios += Cells({ r.Case,
+      ratios += MarkdownRow({ r.Case,
         r.Mesher,
         ratio(r.Time, base.Time),
         ratio(r.Peak, base.Peak),

@@ -10,6 +10,7 @@
 // agreement and the dihedral-angle histograms.
 #include "BenchmarkIO.h"
 #include "FemPoisson.h"
+#include "MarkdownTable.h"
 #include "MeshMeasures.h"
 #include "RealData.h"
 
@@ -34,6 +35,10 @@
 
 namespace
 {
+using voxeltet::Fixed;
+using voxeltet::MarkdownHeader;
+using voxeltet::MarkdownRow;
+
 struct Case
 {
   std::string Name, Volume;
@@ -365,13 +370,6 @@ double SearchCgalSize(const Settings& s, const Case& c, std::string& note)
   return size;
 }
 
-std::string Fixed(double v, int digits)
-{
-  char text[64];
-  std::snprintf(text, sizeof(text), "%.*f", digits, v);
-  return text;
-}
-
 std::string Scientific(double v)
 {
   char text[64];
@@ -387,28 +385,15 @@ std::string StageText(const Row& r)
   return text;
 }
 
-std::string Cells(const std::vector<std::string>& cells)
-{
-  std::string line = "|";
-  for (const auto& c : cells)
-    line += " " + c + " |";
-  return line + "\n";
-}
-
-std::string Header(const std::vector<std::string>& names)
-{
-  return Cells(names) + Cells(std::vector<std::string>(names.size(), "---"));
-}
-
 std::string SizeTable(const std::vector<Row>& rows)
 {
-  std::string t = Header(
+  std::string t = MarkdownHeader(
     { "case", "mesher", "vertices (target)", "tets", "time s", "stages s", "peak MiB", "valid" });
   for (const auto& r : rows)
   {
     if (!r.Available)
     {
-      t += Cells({ r.CaseName,
+      t += MarkdownRow({ r.CaseName,
         r.Mesher,
         "n/a (" + std::to_string(r.Target) + ")",
         "n/a",
@@ -420,7 +405,7 @@ std::string SizeTable(const std::vector<Row>& rows)
     }
     const auto& m = r.Measures;
     const double off = 100.0 * (static_cast<double>(m.Vertices) - r.Target) / r.Target;
-    t += Cells({ r.CaseName,
+    t += MarkdownRow({ r.CaseName,
       r.Mesher,
       std::to_string(m.Vertices) + " (" + std::to_string(r.Target) + ", " + (off >= 0 ? "+" : "") +
         Fixed(off, 1) + " %)",
@@ -435,7 +420,7 @@ std::string SizeTable(const std::vector<Row>& rows)
 
 std::string QualityTable(const std::vector<Row>& rows)
 {
-  std::string t = Header({ "case",
+  std::string t = MarkdownHeader({ "case",
     "mesher",
     "Q1 min / mean / P1 (deg)",
     "Q2 max / mean",
@@ -449,7 +434,7 @@ std::string QualityTable(const std::vector<Row>& rows)
     const auto& q = r.Measures.Quality;
     auto three = [](const voxeltet::MeasureStats& s, int d)
     { return Fixed(s.Min, d) + " / " + Fixed(s.Mean, d) + " / " + Fixed(s.P1, d); };
-    t += Cells({ r.CaseName,
+    t += MarkdownRow({ r.CaseName,
       r.Mesher,
       three(q.Q1, 2),
       Fixed(q.Q2.Max, 2) + " / " + Fixed(q.Q2.Mean, 2),
@@ -463,7 +448,7 @@ std::string QualityTable(const std::vector<Row>& rows)
 
 std::string AccuracyTable(const std::vector<Row>& rows)
 {
-  std::string t = Header({ "case",
+  std::string t = MarkdownHeader({ "case",
     "mesher",
     "Hausdorff % diag",
     "volume error % per material",
@@ -478,7 +463,7 @@ std::string AccuracyTable(const std::vector<Row>& rows)
     for (const double e : m.VolumeErrorPercent)
       volume += (volume.empty() ? "" : " / ") + std::string(e >= 0 ? "+" : "") + Fixed(e, 3);
     const bool fem = r.HasFem && r.Fem.Converged;
-    t += Cells({ r.CaseName,
+    t += MarkdownRow({ r.CaseName,
       r.Mesher,
       m.HasSphere ? Fixed(m.HausdorffPercent, 3) : "-",
       volume,
@@ -491,7 +476,7 @@ std::string AccuracyTable(const std::vector<Row>& rows)
 /// Peer / VoxelTet for the figures where VoxelTet exists in the same case.
 std::string RatioTable(const std::vector<Row>& rows)
 {
-  std::string t = Header({ "case",
+  std::string t = MarkdownHeader({ "case",
     "peer",
     "time",
     "peak memory",
@@ -511,7 +496,7 @@ std::string RatioTable(const std::vector<Row>& rows)
       auto ratio = [](double a, double b) { return b != 0 ? Fixed(a / b, 2) : "-"; };
       const auto &q = r.Measures.Quality, &q0 = base.Measures.Quality;
       const bool fem = r.HasFem && base.HasFem;
-      t += Cells({ r.CaseName,
+      t += MarkdownRow({ r.CaseName,
         r.Mesher,
         ratio(r.Total, base.Total),
         ratio(r.PeakKiB, base.PeakKiB),

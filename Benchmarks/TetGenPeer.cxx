@@ -433,19 +433,19 @@ Attempt Search(const Options& o,
 int main(int argc, char* argv[])
 {
   Options o;
-  if (!ParseOptions(argc, argv, o))
-  {
-    std::cerr << "usage: voxeltet-peer-tetgen --volume NAME|FILE.vti --size N --target-vertices N"
-                 " --work PREFIX --output FILE.vtu [--tetgen PATH]\n";
-    return 2;
-  }
+  const bool parsed = ParseOptions(argc, argv, o);
   voxeltet::LabelGrid grid;
-  std::string error;
-  if (!voxeltet::LoadVolume(o.Volume, o.Size, grid, error))
+  if (const int code = voxeltet::StartProgram("voxeltet-peer-tetgen",
+        parsed,
+        "--volume NAME|FILE.vti --size N --target-vertices N"
+        " --work PREFIX --output FILE.vtu [--tetgen PATH]",
+        o.Volume,
+        o.Size,
+        grid))
   {
-    std::cerr << "voxeltet-peer-tetgen: " << error << "\n";
-    return 3;
+    return code;
   }
+  std::string error;
   voxeltet::TetMesh mesh;
   SurfaceCache cache;
   cache.Extracted = LabelSurface(grid);

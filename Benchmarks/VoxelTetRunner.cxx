@@ -61,19 +61,19 @@ bool Finish(const char* stage,
 int main(int argc, char* argv[])
 {
   Options o;
-  if (!ParseOptions(argc, argv, o))
-  {
-    std::cerr << "usage: voxeltet-bench-pipeline --volume NAME|FILE.vti --size N "
-                 "--target-vertices N [--output FILE.vtu]\n";
-    return 2;
-  }
+  const bool parsed = ParseOptions(argc, argv, o);
   voxeltet::LabelGrid grid;
-  std::string error;
-  if (!voxeltet::LoadVolume(o.Volume, o.Size, grid, error))
+  if (const int code = voxeltet::StartProgram("voxeltet-bench-pipeline",
+        parsed,
+        "--volume NAME|FILE.vti --size N "
+        "--target-vertices N [--output FILE.vtu]",
+        o.Volume,
+        o.Size,
+        grid))
   {
-    std::cerr << "voxeltet-bench-pipeline: " << error << "\n";
-    return 3;
+    return code;
   }
+  std::string error;
   voxeltet::Progress progress;
   double start = voxeltet::Now();
   voxeltet::MedialAxisDensityParameters dp;
