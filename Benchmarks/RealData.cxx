@@ -175,6 +175,17 @@ bool PrepareRealImage(const std::string& name,
   return WriteImage(input.Image, vtiPath, error);
 }
 
+bool ParseStageTime(const std::string& line, std::string& stage, double& seconds)
+{
+  char name[32];
+  int end = 0;
+  if (std::sscanf(line.c_str(), "%31[a-z]: %lf s%n", name, &seconds, &end) != 2 ||
+      !(end == static_cast<int>(line.size()) || line.compare(end, 6, " (cpu ") == 0))
+    return false;
+  stage = name;
+  return true;
+}
+
 std::vector<std::size_t> DihedralHistogram(const TetMesh& mesh)
 {
   std::vector<std::size_t> bins(18, 0);

@@ -29,6 +29,10 @@ bool PrepareRealImage(const std::string& name,
   std::string& vtiPath,
   std::string& error);
 
+/// One stage-time line of the CLI's report, "name: seconds s", optionally followed by
+/// " (cpu seconds s), peak memory M MiB": true with the stage and its wall seconds.
+bool ParseStageTime(const std::string& line, std::string& stage, double& seconds);
+
 /// Dihedral angles of every tet (six each) in 10-degree bins 0-10, ..., 170-180.
 std::vector<std::size_t> DihedralHistogram(const TetMesh& mesh);
 

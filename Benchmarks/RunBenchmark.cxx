@@ -237,17 +237,16 @@ bool RunMesher(const Settings& s,
   row.Total = 0;
   if (mesher == "voxeltet" && !c.Image.empty())
   {
-    // The installed program, default parameters; its stages print "name: seconds s".
+    // The installed program, default parameters; its stages print "name: seconds s" and
+    // optionally " (cpu seconds s), peak memory M MiB".
     run = RunChild(
       { s.Tools + "/voxeltet", c.Volume, "-n", std::to_string(c.TargetVertices), "-o", vtu, "-q" },
       base + ".log");
     for (const auto& line : run.Lines)
     {
-      char stage[32];
+      std::string stage;
       double seconds = 0;
-      int end = 0;
-      if (std::sscanf(line.c_str(), "%31[a-z]: %lf s%n", stage, &seconds, &end) == 2 &&
-          end == static_cast<int>(line.size()))
+      if (voxeltet::ParseStageTime(line, stage, seconds))
         row.Stages.emplace_back(stage, seconds);
     }
   }

@@ -1,7 +1,8 @@
 // The benchmark's own test for its real-data cases (Benchmarks/CTLikeVolume.h, RealData.h): the
 // generated CT-like volume depends on its seed only and has the structures it promises (a mostly
 // background anisotropic image, four labels, a wall two voxels thin, vessels two to three voxels
-// wide), and the dihedral-angle histogram counts six angles per tet in the right bins.
+// wide), the dihedral-angle histogram counts six angles per tet in the right bins, and the
+// driver reads the CLI's stage times.
 #include "CTLikeVolume.h"
 #include "RealData.h"
 
@@ -127,4 +128,21 @@ TEST(DihedralHistogram, CountsSixAnglesPerTetInTheirBins)
   EXPECT_EQ(total, 6u);
   EXPECT_EQ(bins[0], 3u);
   EXPECT_EQ(bins[17], 3u);
+}
+
+// The driver reads the CLI's stage lines (voxeltet.cxx) for the time column: with and without
+// the CPU and memory tail, and not the stage's other report lines.
+TEST(RealDataBenchmark, ReadsTheStageTimesOfTheCliReport)
+{
+  std::string stage;
+  double seconds = 0;
+  EXPECT_TRUE(voxeltet::ParseStageTime(
+    "clustering: 218.884 s (cpu 101.501 s), peak memory 560 MiB", stage, seconds));
+  EXPECT_EQ(stage, "clustering");
+  EXPECT_DOUBLE_EQ(seconds, 218.884);
+  EXPECT_TRUE(voxeltet::ParseStageTime("dual: 0.5 s", stage, seconds));
+  EXPECT_EQ(stage, "dual");
+  EXPECT_FALSE(voxeltet::ParseStageTime("clustering: 5000 clusters, 9 passes", stage, seconds));
+  EXPECT_FALSE(voxeltet::ParseStageTime("density: 8688 medial voxels", stage, seconds));
+  EXPECT_FALSE(voxeltet::ParseStageTime("dual: 0.5 s and more", stage, seconds));
 }
