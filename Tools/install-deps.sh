@@ -11,7 +11,7 @@
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 packages=(cmake ninja-build g++ git paraview paraview-dev python3-paraview qtbase5-dev
-  libcgal-dev libtbb-dev libeigen3-dev libgtest-dev python3-numpy xvfb xauth libnetcdf-dev
+  libcgal-dev libeigen3-dev libgtest-dev python3-numpy xvfb xauth libnetcdf-dev
   python3-scipy mricron-data libcgal-demo)
 # mricron-data: the brain atlases of Testing/RealData (/usr/share/mricron/templates);
 # libcgal-demo: CGAL's demo images (/usr/share/doc/libcgal-dev/data.tar.gz: skull_2.9.inr,
