@@ -1,6 +1,7 @@
 #include "Flips/FlipOptimizer.h"
 
 #include "Common/MeshValidity.h"
+#include "Common/Parallel.h"
 #include "Flips/BoundaryEnhancement.h"
 #include "Flips/FastQuality.h"
 #include "Flips/Smoothing.h"
@@ -12,8 +13,6 @@
 #include <functional>
 #include <limits>
 #include <queue>
-
-#include <omp.h>
 
 namespace voxeltet
 {
@@ -33,9 +32,9 @@ public:
     Progress& progress,
     FlipOptimizerResult& result)
     : P(p)
-    , NumberOfThreads(
-        std::clamp(p.NumberOfThreads > 0 ? p.NumberOfThreads : omp_get_max_threads(), 1, 1024))
-    , Topo(mesh, NumberOfThreads)
+    , NumberOfThreads(ResolveThreads(p.NumberOfThreads))
+    , Stop(&progress)
+    , Topo(mesh, NumberOfThreads, &Stop)
     , Ctx{ Topo,
       p.Measure,
       std::clamp(p.MaximumRingSize, 3, 10),
@@ -45,6 +44,10 @@ public:
     , Prog(progress)
     , R(result)
   {
+    if (this->Stop.Requested())
+    {
+      return; // stopped while building the adjacency: Run returns at once
+    }
     // Every move, flip and peel from now on keeps the domain boundary free of
     // self-intersections, hence the mesh free of overlaps (SurfaceGuard.h).
     this->Topo.EnableSurfaceGuard();
@@ -59,14 +62,9 @@ public:
     this->Smoother.SetTarget(this->Target);
     this->Select.Interior = p.InteriorFlips;
     this->Select.Surface = p.BoundaryFlips;
-    const int threads = this->NumberOfThreads;
     const int slots = this->Topo.NumberOfSlots();
     this->Q.resize(slots);
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
-    for (int t = 0; t < slots; ++t)
-    {
-      this->Q[t] = this->TetQuality(t);
-    }
+    this->ForEach(slots, 1024, [this](int t) { this->Q[t] = this->TetQuality(t); });
     this->Key.assign(this->Q.size(), NotQueued);
     this->Moves.assign(this->Topo.NumberOfPoints(), 0);
     // Bounded time whatever the mesh: every pop costs a bounded amount of work, and the pops of
@@ -79,19 +77,16 @@ public:
     {
       // Kept from the input: sliding vertices project back onto the original surface, not
       // onto the chords the moves, flips and peels make.
-      const int points = this->Topo.NumberOfPoints();
-      this->Patches.resize(points);
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads) if (threads > 1)
-      for (int v = 0; v < points; ++v)
-      {
-        this->Patches[v] = SurfacePatch(this->Topo, v);
-      }
+      this->Patches.resize(this->Topo.NumberOfPoints());
+      this->ForEach(this->Topo.NumberOfPoints(),
+        256,
+        [this](int v) { this->Patches[v] = SurfacePatch(this->Topo, v); });
     }
   }
 
   void SetClasses(const std::vector<std::uint8_t>* given)
   {
-    this->Classes = DeriveVertexClasses(this->Topo, given, this->NumberOfThreads);
+    this->Classes = DeriveVertexClasses(this->Topo, given, this->NumberOfThreads, &this->Stop);
     if (!given)
     {
       // Without the mesher's classes, the curves of the surface are unknown (the derived class
@@ -102,35 +97,19 @@ public:
       }
     }
     this->Constraints.resize(this->Classes.size());
-    const int points = this->Topo.NumberOfPoints();
-#pragma omp parallel for schedule(dynamic, 256)                                                    \
-  num_threads(this->NumberOfThreads) if (this->NumberOfThreads > 1)
-    for (int v = 0; v < points; ++v)
-    {
-      this->Constraints[v] = this->ConstraintOf(v);
-    }
+    this->ForEach(this->Topo.NumberOfPoints(),
+      256,
+      [this](int v) { this->Constraints[v] = this->ConstraintOf(v); });
   }
 
-  TetTopology& Topology()
-  {
-    return this->Topo;
-  }
-  int Threads() const
-  {
-    return this->NumberOfThreads;
-  }
-  void SetLabels(const LabelGrid* labels)
-  {
-    this->Labels = labels;
-  }
-  const FlipContext& Context() const
-  {
-    return this->Ctx;
-  }
-  std::vector<double>& Qualities()
-  {
-    return this->Q;
-  }
+  /// True once the user asked to stop (a parallel loop of the set-up then skipped its rest).
+  bool Stopped() const { return this->Stop.Requested(); }
+
+  TetTopology& Topology() { return this->Topo; }
+  int Threads() const { return this->NumberOfThreads; }
+  void SetLabels(const LabelGrid* labels) { this->Labels = labels; }
+  const FlipContext& Context() const { return this->Ctx; }
+  std::vector<double>& Qualities() { return this->Q; }
 
   double WorstQuality() const
   {
@@ -173,6 +152,23 @@ public:
   std::size_t SmoothingSweep();
 
 private:
+  /// body(i) for i in [0, n), in parallel chunks of `grain`; the workers poll the stop flag.
+  template<class Body>
+  void ForEach(int n, int grain, Body&& body)
+  {
+    ParallelFor(0,
+      n,
+      grain,
+      this->NumberOfThreads,
+      &this->Stop,
+      [&](std::int64_t lo, std::int64_t hi, int)
+      {
+        for (int i = int(lo); i < int(hi); ++i)
+        {
+          body(i);
+        }
+      });
+  }
   VertexConstraint ConstraintOf(int v) const
   {
     return ComputeConstraint(
@@ -202,6 +198,7 @@ private:
 
   const FlipOptimizerParameters& P;
   int NumberOfThreads = 1;
+  StopFlag Stop;                     // polled by the workers of the parallel loops
   const LabelGrid* Labels = nullptr; // the image, for the boundary peel's voxel test
   double Target = 0;                 // rank of the target quality (FastQuality.h)
   TetTopology Topo;
@@ -720,7 +717,16 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
   }
   result.Before = SummarizeQuality(mesh);
   Session session(this->Parameters, mesh, progress, result);
-  session.SetClasses(vertexClasses);
+  if (!session.Stopped())
+  {
+    session.SetClasses(vertexClasses);
+  }
+  if (session.Stopped())
+  {
+    result.Reason = StopReason::Aborted;
+    result.Message = "aborted while setting up the mesh";
+    return result;
+  }
   const FlipOptimizerParameters& p = this->Parameters;
   if (labels && p.BoundaryEnhancement)
   {

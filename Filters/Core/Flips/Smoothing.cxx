@@ -1,6 +1,7 @@
 #include "Flips/Smoothing.h"
 
 #include "Common/MeshValidity.h"
+#include "Common/Parallel.h"
 #include "Flips/FastQuality.h"
 
 #include <algorithm>
@@ -152,38 +153,54 @@ bool IsSmoothPatch(const std::vector<SurfaceTriangle>& patch, double maxAngle)
   return true;
 }
 
+namespace
+{
+/// The class of one vertex (DeriveVertexClasses).
+std::uint8_t DerivedClass(const TetTopology& topo, int v, const std::vector<std::uint8_t>* given)
+{
+  std::vector<std::int32_t> labels;
+  for (int t : topo.VertexTets(v))
+  {
+    labels.push_back(topo.Material(t));
+  }
+  ForSurfaceFaces(topo,
+    v,
+    [&](int t, int f)
+    {
+      if (topo.Neighbor(t, f) < 0)
+      {
+        labels.push_back(Outside);
+      }
+    });
+  std::sort(labels.begin(), labels.end());
+  const auto distinct = std::unique(labels.begin(), labels.end()) - labels.begin();
+  std::uint8_t c = static_cast<std::uint8_t>(std::clamp<long>(distinct - 1, 0, 3));
+  if (given && v < static_cast<int>(given->size()))
+  {
+    c = std::max(c, std::min<std::uint8_t>((*given)[v], 3));
+  }
+  return c;
+}
+} // namespace
+
 std::vector<std::uint8_t> DeriveVertexClasses(const TetTopology& topo,
   const std::vector<std::uint8_t>* given,
-  int threads)
+  int threads,
+  StopFlag* stop)
 {
-  const int points = topo.NumberOfPoints();
-  std::vector<std::uint8_t> classes(points, 0);
-#pragma omp parallel for schedule(dynamic, 256) num_threads(std::max(1, threads)) if (threads > 1)
-  for (int v = 0; v < points; ++v)
-  {
-    std::vector<std::int32_t> labels;
-    for (int t : topo.VertexTets(v))
+  std::vector<std::uint8_t> classes(topo.NumberOfPoints(), 0);
+  ParallelFor(0,
+    topo.NumberOfPoints(),
+    256,
+    threads,
+    stop,
+    [&](std::int64_t lo, std::int64_t hi, int)
     {
-      labels.push_back(topo.Material(t));
-    }
-    ForSurfaceFaces(topo,
-      v,
-      [&](int t, int f)
+      for (int v = int(lo); v < int(hi); ++v)
       {
-        if (topo.Neighbor(t, f) < 0)
-        {
-          labels.push_back(Outside);
-        }
-      });
-    std::sort(labels.begin(), labels.end());
-    const auto distinct = std::unique(labels.begin(), labels.end()) - labels.begin();
-    std::uint8_t c = static_cast<std::uint8_t>(std::clamp<long>(distinct - 1, 0, 3));
-    if (given && v < static_cast<int>(given->size()))
-    {
-      c = std::max(c, std::min<std::uint8_t>((*given)[v], 3));
-    }
-    classes[v] = c;
-  }
+        classes[v] = DerivedClass(topo, v, given);
+      }
+    });
   return classes;
 }
 

@@ -13,6 +13,7 @@
 
 namespace voxeltet
 {
+class StopFlag;
 /// A triangle of the input's surface (domain boundary or interface), by its corners.
 using SurfaceTriangle = std::array<Vec3, 3>;
 
@@ -46,10 +47,13 @@ struct VertexConstraint
 };
 
 /// Per vertex: max(given class, class derived from the mesh), the number of distinct labels
-/// around the vertex (domain outside included) minus one, capped at 3.
+/// around the vertex (domain outside included) minus one, capped at 3. threads: at least 1
+/// (the result does not depend on it); stop (optional, Common/Parallel.h): polled by the
+/// workers, the classes are incomplete once it is set.
 std::vector<std::uint8_t> DeriveVertexClasses(const TetTopology& topo,
   const std::vector<std::uint8_t>* given,
-  int threads = 1);
+  int threads = 1,
+  StopFlag* stop = nullptr);
 
 /// The constraint of vertex v from its class and its surface faces. patch: v's original
 /// surface patch (SurfacePatch of the input), or null to keep curved-interface vertices fixed.

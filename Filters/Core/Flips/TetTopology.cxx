@@ -1,6 +1,7 @@
 #include "Flips/TetTopology.h"
 
 #include "Common/MeshValidity.h"
+#include "Common/Parallel.h"
 #include "Flips/SurfaceGuard.h"
 
 #include <algorithm>
@@ -35,7 +36,7 @@ bool OrientPositive(const TetTopology& topo, std::array<int, 4>& v)
   return o != 0;
 }
 
-TetTopology::TetTopology(const TetMesh& mesh, int threads)
+TetTopology::TetTopology(const TetMesh& mesh, int threads, StopFlag* stop)
   : Points(mesh.Points)
   , Tets(mesh.Tets)
   , Materials(mesh.Material)
@@ -50,7 +51,7 @@ TetTopology::TetTopology(const TetMesh& mesh, int threads)
       this->Incident[v].push_back(static_cast<int>(t));
     }
   }
-  this->BuildAdjacency(threads);
+  this->BuildAdjacency(threads, stop);
 }
 
 TetTopology::~TetTopology() = default;
@@ -74,27 +75,38 @@ void TetTopology::SetPoint(int v, const Vec3& p)
   }
 }
 
-void TetTopology::BuildAdjacency(int threads)
+void TetTopology::BuildAdjacency(int threads, StopFlag* stop)
 {
   // The tet across a face is the other tet around its first vertex holding the two others: a
   // local search per tet (no global sort), independent per tet, so threads give the same.
-  const int n = static_cast<int>(this->Tets.size());
-  this->Neighbors.assign(n, { -1, -1, -1, -1 });
-#pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) if (threads > 1)
-  for (int t = 0; t < n; ++t)
-  {
-    const auto& v = this->Tets[t];
-    for (int f = 0; f < 4; ++f)
+  this->Neighbors.assign(this->Tets.size(), { -1, -1, -1, -1 });
+  ParallelFor(0,
+    static_cast<std::int64_t>(this->Tets.size()),
+    1024,
+    threads,
+    stop,
+    [this](std::int64_t lo, std::int64_t hi, int)
     {
-      const int a = v[TetFaces[f][0]], b = v[TetFaces[f][1]], c = v[TetFaces[f][2]];
-      // A face shared by more than two tets is invalid input; the filter rejects it earlier.
-      for (int s : this->Incident[a])
+      for (int t = int(lo); t < int(hi); ++t)
       {
-        if (s != t && this->IndexOf(s, b) >= 0 && this->IndexOf(s, c) >= 0)
-        {
-          this->Neighbors[t][f] = s;
-          break;
-        }
+        this->FindNeighbors(t);
+      }
+    });
+}
+
+void TetTopology::FindNeighbors(int t)
+{
+  const auto& v = this->Tets[t];
+  for (int f = 0; f < 4; ++f)
+  {
+    const int a = v[TetFaces[f][0]], b = v[TetFaces[f][1]], c = v[TetFaces[f][2]];
+    // A face shared by more than two tets is invalid input; the filter rejects it earlier.
+    for (int s : this->Incident[a])
+    {
+      if (s != t && this->IndexOf(s, b) >= 0 && this->IndexOf(s, c) >= 0)
+      {
+        this->Neighbors[t][f] = s;
+        break;
       }
     }
   }

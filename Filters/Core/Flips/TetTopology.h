@@ -26,13 +26,15 @@ enum class SurfaceChange
   Peel            // boundary peel: one tet removed, its faces become domain boundary
 };
 
+class StopFlag;
 class SurfaceGuard;
 
 class TetTopology
 {
 public:
-  /// threads: for the adjacency (the same for any count).
-  explicit TetTopology(const TetMesh& mesh, int threads = 1);
+  /// threads: for the adjacency (the same for any count). stop (optional, Common/Parallel.h):
+  /// polled by the adjacency's workers; once it is set the adjacency is incomplete.
+  explicit TetTopology(const TetMesh& mesh, int threads = 1, StopFlag* stop = nullptr);
   ~TetTopology();
   TetTopology(const TetTopology&) = delete;
   TetTopology& operator=(const TetTopology&) = delete;
@@ -98,7 +100,8 @@ private:
     int Outside;            // tet across, -1 on the domain boundary
   };
   std::vector<OuterFace> CavityFaces(const std::vector<int>& oldTets) const;
-  void BuildAdjacency(int threads);
+  void BuildAdjacency(int threads, StopFlag* stop);
+  void FindNeighbors(int t); // the four entries of Neighbors[t]
   /// The other two vertices of tet t, ordered so that (a, b, c, d) is positive.
   void EdgeLink(int t, int a, int b, int& c, int& d) const;
 
