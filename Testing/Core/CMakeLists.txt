@@ -11,6 +11,7 @@ voxeltet_core_test(TestParallel)
 voxeltet_core_test(TestMeshValidity)
 voxeltet_core_test(TestMisclassification)
 voxeltet_core_test(TestTetQuality)
+voxeltet_core_test(TestVec3)
 voxeltet_core_test(TestDualTetrahedralizer)
 target_link_libraries(TestDualTetrahedralizer PRIVATE voxeltet_test_fixtures) # HausdorffToSphere
 voxeltet_core_test(TestDistanceTransform)

@@ -7,6 +7,7 @@
 #include "Clustering/CVDLevel.h"
 
 #include "Common/Parallel.h"
+#include "Common/Vec3.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,11 +21,6 @@ namespace
 {
 constexpr std::size_t None = std::numeric_limits<std::size_t>::max();
 constexpr std::int64_t Grain = 1 << 16; // voxels per chunk of the parallel loops
-
-double Dot(const Vec3& a, const Vec3& b)
-{
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
 } // namespace
 
 void SwapQueue::Clear(std::size_t n, std::size_t clusters)

@@ -6,6 +6,8 @@
 //   Delta, MoveDelta   the closed forms the swap passes use for a move's gain
 #include "Clustering/ClusterEnergy.h"
 
+#include "Common/Vec3.h"
+
 #include <algorithm>
 #include <limits>
 
@@ -15,17 +17,6 @@ namespace cvd
 {
 namespace
 {
-double Dot(const Vec3& a, const Vec3& b)
-{
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-double Dist2(const Vec3& a, const Vec3& b)
-{
-  const Vec3 d{ a[0] - b[0], a[1] - b[1], a[2] - b[2] };
-  return Dot(d, d);
-}
-
 // The label set a constrained site lies on (a refinement of paper eq. 11): among the cluster's
 // boundary voxels of the highest class, those of the heaviest label set (ties: smallest key),
 // so that a cluster touching two separate interfaces of one class keeps its site on one of
@@ -203,9 +194,9 @@ double EnergyModel::Delta(const ClusterSums& c, const Element& e, int sign) cons
   }
   if (c.Constrained && Constrain)
   {
-    return sign * e.Mass * Dist2(e.Gamma, c.ConstrainedSite);
+    return sign * e.Mass * SquaredDistance(e.Gamma, c.ConstrainedSite);
   }
-  return sign * e.Mass * c.Mass / (c.Mass + sign * e.Mass) * Dist2(e.Gamma, c.Centroid);
+  return sign * e.Mass * c.Mass / (c.Mass + sign * e.Mass) * SquaredDistance(e.Gamma, c.Centroid);
 }
 
 double EnergyModel::MoveDelta(const ClusterSums& from,

@@ -9,6 +9,8 @@
 //   EnsureMinimumClusters  the minimum number of clusters per domain component
 #include "Clustering/CVDLevel.h"
 
+#include "Common/Vec3.h"
+
 #include <algorithm>
 #include <limits>
 #include <queue>
@@ -21,12 +23,6 @@ namespace cvd
 namespace
 {
 constexpr std::size_t None = std::numeric_limits<std::size_t>::max();
-
-double Dist2(const Vec3& a, const Vec3& b)
-{
-  const Vec3 d{ a[0] - b[0], a[1] - b[1], a[2] - b[2] };
-  return d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-}
 } // namespace
 
 void CVDLevel::SeedAndGrow(int numberOfClusters, std::uint32_t seed)
@@ -384,7 +380,7 @@ void CVDLevel::SplitCluster(std::int32_t c, std::int32_t id)
     double far = -1;
     for (std::size_t v : voxels)
     {
-      const double d = Dist2(MakeElement(v).Gamma, from);
+      const double d = SquaredDistance(MakeElement(v).Gamma, from);
       if (d > far)
       {
         far = d;

@@ -45,4 +45,27 @@ double Distance(const std::array<T, 3>& a, const std::array<T, 3>& b)
 {
   return Norm(Sub(a, b));
 }
+
+/// |a - b|^2.
+template<typename T>
+double SquaredDistance(const std::array<T, 3>& a, const std::array<T, 3>& b)
+{
+  const std::array<T, 3> d = Sub(a, b);
+  return Dot(d, d);
+}
+
+/// s a + b.
+template<typename T>
+std::array<T, 3> Axpy(T s, const std::array<T, 3>& a, const std::array<T, 3>& b)
+{
+  return { s * a[0] + b[0], s * a[1] + b[1], s * a[2] + b[2] };
+}
+
+/// a / |a|, or the zero vector for a zero a.
+template<typename T>
+std::array<T, 3> Normalized(const std::array<T, 3>& a)
+{
+  const T l = static_cast<T>(Norm(a));
+  return l > 0 ? std::array<T, 3>{ a[0] / l, a[1] / l, a[2] / l } : std::array<T, 3>{ 0, 0, 0 };
+}
 } // namespace voxeltet

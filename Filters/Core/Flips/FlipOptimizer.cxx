@@ -2,6 +2,7 @@
 
 #include "Common/MeshValidity.h"
 #include "Common/Parallel.h"
+#include "Common/Vec3.h"
 #include "Flips/BoundaryEnhancement.h"
 #include "Flips/FastQuality.h"
 #include "Flips/Smoothing.h"
@@ -372,18 +373,6 @@ namespace
 {
 /// Largest number of tets a lens peel removes at once (keeps it local).
 constexpr std::size_t MaximumLensSize = 64;
-
-Vec3 OutwardUnitNormal(const TetTopology& topo, int t, int f)
-{
-  const auto& v = topo.Tet(t);
-  const Vec3& a = topo.Point(v[TetFaces[f][0]]);
-  const Vec3& b = topo.Point(v[TetFaces[f][1]]);
-  const Vec3& c = topo.Point(v[TetFaces[f][2]]);
-  const Vec3 u{ b[0] - a[0], b[1] - a[1], b[2] - a[2] }, w{ c[0] - a[0], c[1] - a[1], c[2] - a[2] };
-  Vec3 n{ u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0] };
-  const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-  return l > 0 ? Vec3{ n[0] / l, n[1] / l, n[2] / l } : Vec3{ 0, 0, 0 };
-}
 } // namespace
 
 bool Session::TryLensPeel(int t)
@@ -461,7 +450,7 @@ bool Session::TryLensPeel(int t)
   auto raise = [&](std::size_t i, int f, const Vec3& g)
   {
     const Vec3& e = normal[i][f];
-    best[i][f] = std::max(best[i][f], -(g[0] * e[0] + g[1] * e[1] + g[2] * e[2]));
+    best[i][f] = std::max(best[i][f], -Dot(g, e));
   };
   for (std::size_t k = 1; k <= limit; ++k)
   {

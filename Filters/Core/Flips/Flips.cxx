@@ -1,6 +1,7 @@
 #include "Flips/Flips.h"
 
 #include "Common/MeshValidity.h"
+#include "Common/Vec3.h"
 #include "Flips/FastQuality.h"
 
 #include <algorithm>
@@ -455,17 +456,9 @@ bool Coplanar(const FlipContext& ctx, int a, int b, int c, int d)
     return ExactOrientation(t.Point(a), t.Point(b), t.Point(c), t.Point(d)) == 0;
   }
   auto normal = [&t](int p, int q, int r)
-  {
-    const Vec3 &x = t.Point(p), &y = t.Point(q), &z = t.Point(r);
-    const Vec3 u{ y[0] - x[0], y[1] - x[1], y[2] - x[2] },
-      v{ z[0] - x[0], z[1] - x[1], z[2] - x[2] };
-    Vec3 n{ u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0] };
-    const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    return Vec3{ n[0] / l, n[1] / l, n[2] / l };
-  };
+  { return Normalized(Cross(Sub(t.Point(q), t.Point(p)), Sub(t.Point(r), t.Point(p)))); };
   // Both triangles oriented (a,b,.) then (b,a,.): coplanar means parallel normals.
-  const Vec3 n1 = normal(a, b, c), n2 = normal(b, a, d);
-  return n1[0] * n2[0] + n1[1] * n2[1] + n1[2] * n2[2] >= ctx.CoplanarCosine;
+  return Dot(normal(a, b, c), normal(b, a, d)) >= ctx.CoplanarCosine;
 }
 } // namespace
 
@@ -538,24 +531,6 @@ void SurfaceFlip::Propose(const FlipContext& c, int tet, std::vector<FlipCandida
 
 namespace
 {
-/// Outward unit normal of face f of tet t.
-Vec3 FaceNormal(const TetTopology& topo, int t, int f)
-{
-  const auto& v = topo.Tet(t);
-  const Vec3& a = topo.Point(v[TetFaces[f][0]]);
-  const Vec3& b = topo.Point(v[TetFaces[f][1]]);
-  const Vec3& d = topo.Point(v[TetFaces[f][2]]);
-  const Vec3 u{ b[0] - a[0], b[1] - a[1], b[2] - a[2] }, w{ d[0] - a[0], d[1] - a[1], d[2] - a[2] };
-  const Vec3 m{ u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0] };
-  const double l = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
-  return l > 0 ? Vec3{ m[0] / l, m[1] / l, m[2] / l } : Vec3{ 0, 0, 0 };
-}
-
-double Dot3(const Vec3& a, const Vec3& b)
-{
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
 /// Whether removing the flat tet makes the domain boundary around it strictly smoother: the
 /// sharpest crease (smallest cosine between adjacent boundary faces) over the edges of the
 /// removed faces, before, against the same over the edges of the exposed faces, after. A flat
@@ -584,7 +559,7 @@ bool SmoothsTheSurface(const FlipContext& c, int tet, const Vec3 n[4], const boo
       {
         // Both removed (a crease before) or both exposed (after, normals reversed).
         double& side = boundary[f] ? before : after;
-        side = std::min(side, Dot3(n[f], n[g]));
+        side = std::min(side, Dot(n[f], n[g]));
         continue;
       }
       // On the rim: the removed face meets, across the edge, the boundary face H outside the
@@ -601,9 +576,9 @@ bool SmoothsTheSurface(const FlipContext& c, int tet, const Vec3 n[4], const boo
       const bool front = tets.back() == tet;
       const int end = front ? tets.front() : tets.back();
       const int opposite = front ? ring[1] : ring[ring.size() - 2];
-      const Vec3 h = FaceNormal(topo, end, topo.IndexOf(end, opposite));
-      before = std::min(before, Dot3(n[removed], h));
-      after = std::min(after, -Dot3(n[exposed], h));
+      const Vec3 h = OutwardUnitNormal(topo, end, topo.IndexOf(end, opposite));
+      before = std::min(before, Dot(n[removed], h));
+      after = std::min(after, -Dot(n[exposed], h));
     }
   }
   return after > before;
@@ -623,15 +598,8 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
   int removed = 0;
   for (int f = 0; f < 4; ++f)
   {
-    // Outward unit normal of face f; the exposed faces' new outward normal is its opposite.
-    const Vec3& a = topo.Point(v[TetFaces[f][0]]);
-    const Vec3& b = topo.Point(v[TetFaces[f][1]]);
-    const Vec3& d = topo.Point(v[TetFaces[f][2]]);
-    const Vec3 u{ b[0] - a[0], b[1] - a[1], b[2] - a[2] },
-      w{ d[0] - a[0], d[1] - a[1], d[2] - a[2] };
-    n[f] = { u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0] };
-    const double l = std::sqrt(n[f][0] * n[f][0] + n[f][1] * n[f][1] + n[f][2] * n[f][2]);
-    n[f] = { n[f][0] / l, n[f][1] / l, n[f][2] / l };
+    // The exposed faces' new outward normal is the opposite of n[f].
+    n[f] = OutwardUnitNormal(topo, tet, f);
     boundary[f] = topo.Neighbor(tet, f) < 0;
     removed += boundary[f];
     if (!boundary[f] && topo.Material(topo.Neighbor(tet, f)) != topo.Material(tet))

@@ -2,6 +2,7 @@
 
 #include "Common/MeshValidity.h"
 #include "Common/Parallel.h"
+#include "Common/Vec3.h"
 #include "Flips/FastQuality.h"
 
 #include <algorithm>
@@ -12,27 +13,6 @@ namespace voxeltet
 {
 namespace
 {
-Vec3 Sub(const Vec3& a, const Vec3& b)
-{
-  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
-}
-Vec3 Cross(const Vec3& a, const Vec3& b)
-{
-  return { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
-}
-double Dot(const Vec3& a, const Vec3& b)
-{
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-double Norm(const Vec3& a)
-{
-  return std::sqrt(Dot(a, a));
-}
-Vec3 Axpy(double s, const Vec3& x, const Vec3& y)
-{
-  return { s * x[0] + y[0], s * x[1] + y[1], s * x[2] + y[2] };
-}
-
 /// Calls visit(t, f) for every surface face f of an incident tet t that contains v.
 template<typename Visit>
 void ForSurfaceFaces(const TetTopology& topo, int v, Visit visit)

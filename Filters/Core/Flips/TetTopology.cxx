@@ -2,6 +2,7 @@
 
 #include "Common/MeshValidity.h"
 #include "Common/Parallel.h"
+#include "Common/Vec3.h"
 #include "Flips/SurfaceGuard.h"
 
 #include <algorithm>
@@ -34,6 +35,14 @@ bool OrientPositive(const TetTopology& topo, std::array<int, 4>& v)
     std::swap(v[2], v[3]);
   }
   return o != 0;
+}
+
+Vec3 OutwardUnitNormal(const TetTopology& topo, int t, int f)
+{
+  const auto& v = topo.Tet(t);
+  const Vec3& a = topo.Point(v[TetFaces[f][0]]);
+  return Normalized(
+    Cross(Sub(topo.Point(v[TetFaces[f][1]]), a), Sub(topo.Point(v[TetFaces[f][2]]), a)));
 }
 
 TetTopology::TetTopology(const TetMesh& mesh, int threads, StopFlag* stop)
