@@ -161,6 +161,102 @@ void WriteStatistics(const voxeltet::FlipOptimizerResult& r, vtkFieldData* fd)
   reason->InsertNextValue(voxeltet::ToString(r.Reason));
   fd->AddArray(reason);
 }
+
+/// The image's labels: the array named `name` (point data, else cell data) or, without a name,
+/// `chosen` (SetInputArrayToProcess) else the shared fallback; false with a message.
+bool ReadImageLabels(vtkImageData* image,
+  const std::string& name,
+  vtkDataArray* chosen,
+  int association,
+  long long background,
+  voxeltet::LabelGrid& labels,
+  std::string& error)
+{
+  vtkDataArray* array = chosen;
+  if (!name.empty())
+  {
+    array = image->GetPointData()->GetArray(name.c_str());
+    association =
+      array ? vtkDataObject::FIELD_ASSOCIATION_POINTS : vtkDataObject::FIELD_ASSOCIATION_CELLS;
+    array = array ? array : image->GetCellData()->GetArray(name.c_str());
+    if (!array)
+    {
+      error = "the image has no array named " + name;
+      return false;
+    }
+  }
+  else
+  {
+    array = array ? array : voxeltet::DefaultLabelArray(image, association);
+  }
+  voxeltet::LabelConversion conversion;
+  conversion.BackgroundLabel = background;
+  return voxeltet::ToLabelGrid(image, array, association, conversion, labels, error);
+}
+
+voxeltet::FlipOptimizerParameters CoreParameters(vtkTetFlipOptimizer* f)
+{
+  voxeltet::FlipOptimizerParameters p;
+  p.Measure = static_cast<voxeltet::QualityMeasure>(f->GetQualityMeasure());
+  p.TargetQuality = f->GetTargetQuality();
+  p.MaximumNumberOfIterations = f->GetMaximumNumberOfIterations();
+  p.WorkPerTet = f->GetWorkPerTet();
+  p.InteriorFlips = f->GetInteriorFlips();
+  p.BoundaryFlips = f->GetBoundaryFlips();
+  p.CoplanarityTolerance = f->GetCoplanarityTolerance();
+  p.MaximumRingSize = f->GetMaximumRingSize();
+  p.RemoveBoundarySlivers = f->GetRemoveBoundarySlivers();
+  p.BoundarySliverAngle = f->GetBoundarySliverAngle();
+  p.Smoothing = f->GetSmoothing();
+  p.SmoothBoundaryVertices = f->GetSmoothBoundaryVertices();
+  p.NumberOfSmoothingPasses = f->GetNumberOfSmoothingPasses();
+  p.BoundaryEnhancement = f->GetBoundaryEnhancement();
+  p.FitSurface = f->GetFitSurface();
+  p.SurfaceSmoothingScale = f->GetSurfaceSmoothingScale();
+  p.NumberOfThreads = f->GetNumberOfThreads();
+  return p;
+}
+
+/// The input's point arrays (same points, same order), VertexClass, the input's field data and
+/// the optimizer's statistics.
+void WriteArrays(vtkUnstructuredGrid* input,
+  const voxeltet::FlipOptimizerResult& result,
+  vtkUnstructuredGrid* output)
+{
+  output->GetPointData()->PassData(input->GetPointData());
+  vtkNew<vtkUnsignedCharArray> vertexClass;
+  vertexClass->SetName(voxeltet::ArrayNames::VertexClass);
+  vertexClass->SetNumberOfValues(static_cast<vtkIdType>(result.VertexClasses.size()));
+  for (std::size_t v = 0; v < result.VertexClasses.size(); ++v)
+  {
+    vertexClass->SetValue(static_cast<vtkIdType>(v), result.VertexClasses[v]);
+  }
+  output->GetPointData()->RemoveArray(voxeltet::ArrayNames::VertexClass);
+  output->GetPointData()->AddArray(vertexClass);
+  output->GetFieldData()->PassData(input->GetFieldData());
+  WriteStatistics(result, output->GetFieldData());
+}
+
+/// The input's agreement figures describe the input mesh: measured anew against the image,
+/// or dropped without one.
+void WriteAgreement(const voxeltet::LabelGrid* imageLabels,
+  const voxeltet::FlipOptimizerResult& result,
+  const std::vector<long long>& labelValues,
+  int threads,
+  vtkUnstructuredGrid* output)
+{
+  if (imageLabels)
+  {
+    voxeltet::WriteLabelAgreement(
+      voxeltet::MeasureLabelAgreement(*imageLabels, result.Mesh, labelValues, threads),
+      imageLabels->LabelValues,
+      output->GetFieldData());
+  }
+  else
+  {
+    voxeltet::RemoveLabelAgreement(output->GetFieldData());
+  }
+}
 } // namespace
 
 vtkTetFlipOptimizer::vtkTetFlipOptimizer()
@@ -219,65 +315,34 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
     return 0;
   }
   voxeltet::LabelGrid imageLabels; // as in the image: for the agreement of the output
-  voxeltet::LabelGrid labels;      // in the mesh's material indices: enhancement, surface fit
-  const bool enhance = image && (this->BoundaryEnhancement || this->FitSurface);
   if (image)
   {
     int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
-    vtkDataArray* array = nullptr;
-    if (!this->LabelArrayName.empty())
-    {
-      const char* name = this->LabelArrayName.c_str();
-      array = image->GetPointData()->GetArray(name);
-      association =
-        array ? vtkDataObject::FIELD_ASSOCIATION_POINTS : vtkDataObject::FIELD_ASSOCIATION_CELLS;
-      array = array ? array : image->GetCellData()->GetArray(name);
-      if (!array)
-      {
-        vtkErrorMacro(<< "port 1: the image has no array named " << this->LabelArrayName);
-        return 0;
-      }
-    }
-    else
-    {
-      array = this->GetInputArrayToProcess(0, inputVector, association);
-      array = array ? array : voxeltet::DefaultLabelArray(image, association);
-    }
-    voxeltet::LabelConversion conversion;
-    conversion.BackgroundLabel = this->BackgroundLabel;
-    if (!voxeltet::ToLabelGrid(image, array, association, conversion, imageLabels, error))
+    vtkDataArray* chosen = this->LabelArrayName.empty()
+                             ? this->GetInputArrayToProcess(0, inputVector, association)
+                             : nullptr;
+    if (!ReadImageLabels(image,
+          this->LabelArrayName,
+          chosen,
+          association,
+          this->BackgroundLabel,
+          imageLabels,
+          error))
     {
       vtkErrorMacro(<< "port 1: " << error);
       return 0;
     }
-    if (enhance)
-    {
-      labels = InMeshMaterials(imageLabels, labelValues);
-    }
   }
+  // In the mesh's material indices: for the enhancement and the surface fit.
+  const bool enhance = image && (this->BoundaryEnhancement || this->FitSurface);
+  const voxeltet::LabelGrid labels =
+    enhance ? InMeshMaterials(imageLabels, labelValues) : voxeltet::LabelGrid();
 
   // 4. Run the core.
-  voxeltet::FlipOptimizerParameters p;
-  p.Measure = static_cast<voxeltet::QualityMeasure>(this->QualityMeasure);
-  p.TargetQuality = this->TargetQuality;
-  p.MaximumNumberOfIterations = this->MaximumNumberOfIterations;
-  p.WorkPerTet = this->WorkPerTet;
-  p.InteriorFlips = this->InteriorFlips;
-  p.BoundaryFlips = this->BoundaryFlips;
-  p.CoplanarityTolerance = this->CoplanarityTolerance;
-  p.MaximumRingSize = this->MaximumRingSize;
-  p.RemoveBoundarySlivers = this->RemoveBoundarySlivers;
-  p.BoundarySliverAngle = this->BoundarySliverAngle;
-  p.Smoothing = this->Smoothing;
-  p.SmoothBoundaryVertices = this->SmoothBoundaryVertices;
-  p.NumberOfSmoothingPasses = this->NumberOfSmoothingPasses;
-  p.BoundaryEnhancement = this->BoundaryEnhancement;
-  p.FitSurface = this->FitSurface;
-  p.SurfaceSmoothingScale = this->SurfaceSmoothingScale;
-  p.NumberOfThreads = this->NumberOfThreads;
   voxeltet::ProgressAdapter progress(this);
-  const voxeltet::FlipOptimizerResult result = voxeltet::FlipOptimizer(p).Run(
-    mesh, hasClasses ? &classes : nullptr, enhance ? &labels : nullptr, progress);
+  const voxeltet::FlipOptimizerResult result =
+    voxeltet::FlipOptimizer(CoreParameters(this))
+      .Run(mesh, hasClasses ? &classes : nullptr, enhance ? &labels : nullptr, progress);
 
   // 5. Map the stop reason.
   if (result.Reason == voxeltet::StopReason::Error)
@@ -296,30 +361,9 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
 
   // 6. Write the mesh, the point arrays (same points, same order) and the statistics.
   voxeltet::ToUnstructuredGrid(result.Mesh, labelValues, output);
-  output->GetPointData()->PassData(input->GetPointData());
-  vtkNew<vtkUnsignedCharArray> vertexClass;
-  vertexClass->SetName(voxeltet::ArrayNames::VertexClass);
-  vertexClass->SetNumberOfValues(static_cast<vtkIdType>(result.VertexClasses.size()));
-  for (std::size_t v = 0; v < result.VertexClasses.size(); ++v)
-  {
-    vertexClass->SetValue(static_cast<vtkIdType>(v), result.VertexClasses[v]);
-  }
-  output->GetPointData()->RemoveArray(voxeltet::ArrayNames::VertexClass);
-  output->GetPointData()->AddArray(vertexClass);
-  output->GetFieldData()->PassData(input->GetFieldData());
-  WriteStatistics(result, output->GetFieldData());
-  // The input's agreement figures describe the input mesh: measured anew, or dropped.
-  if (image)
-  {
-    voxeltet::WriteLabelAgreement(
-      voxeltet::MeasureLabelAgreement(imageLabels, result.Mesh, labelValues, this->NumberOfThreads),
-      imageLabels.LabelValues,
-      output->GetFieldData());
-  }
-  else
-  {
-    voxeltet::RemoveLabelAgreement(output->GetFieldData());
-  }
+  WriteArrays(input, result, output);
+  WriteAgreement(
+    image ? &imageLabels : nullptr, result, labelValues, this->NumberOfThreads, output);
   return 1;
 }
 

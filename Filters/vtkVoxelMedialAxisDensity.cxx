@@ -166,6 +166,20 @@ voxeltet::MedialAxisDensityParameters CoreParameters(vtkVoxelMedialAxisDensity* 
   parameters.NumberOfThreads = f->GetNumberOfThreads();
   return parameters;
 }
+
+/// The stage's arrays, in the whole image. Outside a crop: not computed (Distance -1,
+/// MedialAxis 0), outside the domain (the others 0).
+void WriteArrays(vtkDataSetAttributes* data,
+  voxeltet::MedialAxisDensityResult& result,
+  const voxeltet::GridCrop& crop)
+{
+  namespace names = voxeltet::ArrayNames;
+  AddArray<vtkFloatArray>(data, names::Distance, result.Distance, crop, -1.0f);
+  AddArray<vtkUnsignedCharArray>(data, names::MedialAxis, result.MedialAxis, crop, std::uint8_t(0));
+  AddArray<vtkFloatArray>(data, names::LocalFeatureSize, result.LocalFeatureSize, crop, 0.0f);
+  AddArray<vtkFloatArray>(data, names::Size, result.Size, crop, 0.0f);
+  AddArray<vtkFloatArray>(data, names::Density, result.Density, crop, 0.0f);
+}
 } // namespace
 
 int vtkVoxelMedialAxisDensity::RequestData(vtkInformation*,
@@ -238,16 +252,11 @@ int vtkVoxelMedialAxisDensity::RequestData(vtkInformation*,
 
   // 6. Write the named arrays next to the labels.
   output->ShallowCopy(input);
-  vtkDataSetAttributes* data = association == vtkDataObject::FIELD_ASSOCIATION_CELLS
-                                 ? static_cast<vtkDataSetAttributes*>(output->GetCellData())
-                                 : static_cast<vtkDataSetAttributes*>(output->GetPointData());
-  namespace names = voxeltet::ArrayNames;
-  // Outside a crop: not computed (Distance -1, MedialAxis 0), outside the domain (the others 0).
-  AddArray<vtkFloatArray>(data, names::Distance, result.Distance, crop, -1.0f);
-  AddArray<vtkUnsignedCharArray>(data, names::MedialAxis, result.MedialAxis, crop, std::uint8_t(0));
-  AddArray<vtkFloatArray>(data, names::LocalFeatureSize, result.LocalFeatureSize, crop, 0.0f);
-  AddArray<vtkFloatArray>(data, names::Size, result.Size, crop, 0.0f);
-  AddArray<vtkFloatArray>(data, names::Density, result.Density, crop, 0.0f);
+  WriteArrays(association == vtkDataObject::FIELD_ASSOCIATION_CELLS
+                ? static_cast<vtkDataSetAttributes*>(output->GetCellData())
+                : static_cast<vtkDataSetAttributes*>(output->GetPointData()),
+    result,
+    crop);
   this->UpdateProgress(1.0);
 
   // 7. Done.

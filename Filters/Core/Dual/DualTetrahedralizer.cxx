@@ -393,13 +393,7 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
         " sites cannot make a tet that fits the labels' voxels (the parts are too thin or "
         "too small for this vertex count); raise the number of vertices");
   }
-  MeasureVoxels(grid, result, &stop);
-  Warn(grid, clusters.Material, result, warnings);
-  if (Parameters.ComputeDualAgreement && !stop.Requested())
-  {
-    MeasureDual(grid, clusterId, result, &stop);
-  }
-  if (stop.Requested())
+  if (!this->Measure(grid, clusterId, clusters.Material, result, stop, warnings))
   {
     return fail(StopReason::Aborted, "aborted");
   }
@@ -408,6 +402,22 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   result.Reason = StopReason::Converged;
   progress.Report(1.0, "Done");
   return result;
+}
+
+bool DualTetrahedralizer::Measure(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  const std::vector<std::int32_t>& siteMaterial,
+  DualResult& result,
+  StopFlag& stop,
+  std::ostringstream& warnings) const
+{
+  this->MeasureVoxels(grid, result, &stop);
+  this->Warn(grid, siteMaterial, result, warnings);
+  if (this->Parameters.ComputeDualAgreement && !stop.Requested())
+  {
+    this->MeasureDual(grid, clusterId, result, &stop);
+  }
+  return !stop.Requested();
 }
 
 void DualTetrahedralizer::MeasureVoxels(const LabelGrid& grid,

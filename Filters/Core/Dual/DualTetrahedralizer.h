@@ -107,6 +107,14 @@ private:
     const std::vector<std::int32_t>& clusterId,
     const std::vector<ClusterSite>& sites,
     std::string& error) const;
+  /// Step 4's figures of the mesh: the voxel agreement and volumes (MeasureVoxels), the
+  /// warnings (Warn), the agreement with the discrete dual (MeasureDual). False when stopped.
+  bool Measure(const LabelGrid& grid,
+    const std::vector<std::int32_t>& clusterId,
+    const std::vector<std::int32_t>& siteMaterial,
+    DualResult& result,
+    StopFlag& stop,
+    std::ostringstream& warnings) const;
   void MeasureVoxels(const LabelGrid& grid, DualResult& result, StopFlag* stop) const;
   void Warn(const LabelGrid& grid,
     const std::vector<std::int32_t>& siteMaterial,

@@ -3,6 +3,7 @@ target_sources(voxeltet_core PRIVATE
   BoundaryEnhancement.cxx
   FlipOptimizer.cxx
   Flips.cxx
+  LensPeel.cxx
   Smoothing.cxx
   SurfaceGuard.cxx
   SurfaceFitting.cxx

@@ -2,9 +2,9 @@
 
 #include "Common/MeshValidity.h"
 #include "Common/Parallel.h"
-#include "Common/Vec3.h"
 #include "Flips/BoundaryEnhancement.h"
 #include "Flips/FastQuality.h"
+#include "Flips/LensPeel.h"
 #include "Flips/Smoothing.h"
 #include "Flips/SurfaceFitting.h"
 #include "Flips/SurfaceGuard.h"
@@ -85,8 +85,14 @@ public:
     }
   }
 
-  void SetClasses(const std::vector<std::uint8_t>* given)
+  /// The vertex classes and constraints (again after the enhancement: interfaces may move).
+  /// False when stopped, here or while the constructor built the adjacency.
+  bool SetClasses(const std::vector<std::uint8_t>* given)
   {
+    if (this->Stopped())
+    {
+      return this->Abort("while setting up the mesh");
+    }
     this->Classes = DeriveVertexClasses(this->Topo, given, this->NumberOfThreads, &this->Stop);
     if (!given)
     {
@@ -101,16 +107,11 @@ public:
     this->ForEach(this->Topo.NumberOfPoints(),
       256,
       [this](int v) { this->Constraints[v] = this->ConstraintOf(v); });
+    return !this->Stopped() || this->Abort("while setting up the mesh");
   }
 
   /// True once the user asked to stop (a parallel loop of the set-up then skipped its rest).
   bool Stopped() const { return this->Stop.Requested(); }
-
-  TetTopology& Topology() { return this->Topo; }
-  int Threads() const { return this->NumberOfThreads; }
-  void SetLabels(const LabelGrid* labels) { this->Labels = labels; }
-  const FlipContext& Context() const { return this->Ctx; }
-  std::vector<double>& Qualities() { return this->Q; }
 
   double WorstQuality() const
   {
@@ -146,13 +147,27 @@ public:
     this->R.SurfaceFitMoves += fit.Moved.size();
   }
 
-  /// Paper 4.2.2: pop the worst tet, apply the flip with the best local worst quality, else
-  /// smooth its vertices. Returns the number of operations; false in aborted on a stop request.
-  std::size_t QueuePass(double base, double span, bool& aborted, bool& budgetHit);
-  /// Smooths, worst first, every vertex of a tet below the target once.
-  std::size_t SmoothingSweep();
+  /// Paper 4.2.3 with the image: the boundary enhancement, then the classes again; from then
+  /// on the peels know the image (Supported). False when stopped.
+  bool Enhance(const LabelGrid& labels, const std::vector<std::uint8_t>* given);
+  /// The rounds of (flip queue, surface fit, smoothing sweep) until the target, the round
+  /// count, the work budget or no change. False when stopped.
+  bool Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given);
+  /// The last fit, the stop reason of a spent budget, the output mesh and its measures.
+  void Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given);
 
 private:
+  /// Paper 4.2.2: pop the worst tet, apply the flip with the best local worst quality, else
+  /// smooth its vertices. Returns the number of operations (check Stopped() after it).
+  std::size_t QueuePass(double base, double span);
+  /// Smooths, worst first, every vertex of a tet below the target once.
+  std::size_t SmoothingSweep();
+  bool Abort(const char* when)
+  {
+    this->R.Reason = StopReason::Aborted;
+    this->R.Message = std::string("aborted ") + when;
+    return false;
+  }
   /// body(i) for i in [0, n), in parallel chunks of `grain`; the workers poll the stop flag.
   template<class Body>
   void ForEach(int n, int grain, Body&& body)
@@ -222,6 +237,7 @@ private:
   std::vector<std::uint8_t> Support;  // per slot: Supported(t)
   Progress& Prog;
   FlipOptimizerResult& R;
+  bool BudgetHit = false; // a flip queue ran out of MaximumNumberOfIterations or WorkLeft
 };
 
 int Session::BestCandidate(std::vector<double>& bestQ) const
@@ -369,178 +385,49 @@ bool Session::Supported(int t)
   return this->Support[t] != 0;
 }
 
-namespace
-{
-/// Largest number of tets a lens peel removes at once (keeps it local).
-constexpr std::size_t MaximumLensSize = 64;
-} // namespace
-
 bool Session::TryLensPeel(int t)
 {
-  // A thin lens of flat tets whose vertices all lie on the surface (the dual meshes it where a
-  // curved surface has few vertices, e.g. the torus' flat tops): no flip or move reaches inside
-  // it, and a single tet cannot go without pinching the surface at its apex. The lens goes as a
-  // whole (its smallest breadth-first prefix from t that keeps every material a 2-manifold and
-  // turns the surface by less than BoundarySliverAngle).
+  // The lens goes as a whole (LensPeel.h): its smallest breadth-first prefix from t that keeps
+  // every material a 2-manifold and turns the surface by less than BoundarySliverAngle.
   if (!this->Select.Surface || this->Ctx.PeelCosine > 1.0)
   {
     return false;
   }
-  const std::int32_t material = this->Topo.Material(t);
-  const double flat = std::clamp(this->P.BoundarySliverAngle, 0.0, 45.0);
-  auto member = [&](int s)
-  {
-    if (s < 0 || !this->Topo.Alive(s) || this->Topo.Material(s) != material)
-    {
-      return false;
-    }
-    const auto& v = this->Topo.Tet(s);
-    if (std::any_of(v.begin(), v.end(), [this](int x) { return this->Classes[x] == 0; }))
-    {
-      return false;
-    }
-    const TetTopology& g = this->Topo;
-    return ComputeQuality(QualityMeasure::MinDihedral,
-             g.Point(v[0]),
-             g.Point(v[1]),
-             g.Point(v[2]),
-             g.Point(v[3])) < flat;
-  };
-  if (!member(t))
+  const LensRemoval lens = FindLensPeel(this->Topo,
+    this->Classes,
+    t,
+    std::clamp(this->P.BoundarySliverAngle, 0.0, 45.0),
+    this->Ctx.PeelCosine);
+  if (lens.Tets.empty())
   {
     return false;
   }
-  std::vector<int> lens{ t };
-  for (std::size_t head = 0; head < lens.size() && lens.size() < MaximumLensSize; ++head)
-  {
-    for (int f = 0; f < 4 && lens.size() < MaximumLensSize; ++f)
-    {
-      const int n = this->Topo.Neighbor(lens[head], f);
-      if (member(n) && std::find(lens.begin(), lens.end(), n) == lens.end())
-      {
-        lens.push_back(n);
-      }
-    }
-  }
-  // Per lens tet and face, once: the neighbour's place in the lens (-1: not in it), the
-  // outward normal, and the largest -cos between it and a removed boundary face so far; the
-  // prefixes k = 2, 3, ... then only add (O(lens^2) faces in all, not per prefix).
-  const std::size_t size = lens.size();
-  std::vector<std::array<int, 4>> place(size);
-  std::vector<std::array<Vec3, 4>> normal(size);
-  std::vector<std::array<double, 4>> best(size);
-  std::size_t limit = size; // prefixes beyond a tet facing another material never pass
-  for (std::size_t i = 0; i < size; ++i)
+  std::vector<int> touched;
+  for (int s : lens.Tets)
   {
     for (int f = 0; f < 4; ++f)
     {
-      const int n = this->Topo.Neighbor(lens[i], f);
-      const auto at = std::find(lens.begin(), lens.end(), n);
-      place[i][f] = n >= 0 && at != lens.end() ? static_cast<int>(at - lens.begin()) : -1;
-      normal[i][f] = OutwardUnitNormal(this->Topo, lens[i], f);
-      best[i][f] = -1.0;
-      if (n >= 0 && place[i][f] < 0 && this->Topo.Material(n) != material)
-      {
-        limit = std::min(limit, i); // an interface never becomes domain boundary
-      }
+      touched.push_back(this->Topo.Neighbor(s, f));
     }
   }
-  std::vector<Vec3> gone; // outward normals of the removed domain-boundary faces
-  std::vector<int> removed, vertices;
-  auto raise = [&](std::size_t i, int f, const Vec3& g)
+  for (int v : lens.Vertices)
   {
-    const Vec3& e = normal[i][f];
-    best[i][f] = std::max(best[i][f], -Dot(g, e));
-  };
-  for (std::size_t k = 1; k <= limit; ++k)
-  {
-    // Tet k-1 joins the prefix: its boundary faces are removed too.
-    const std::size_t added = k - 1;
-    const std::size_t before = gone.size();
-    for (int f = 0; f < 4; ++f)
-    {
-      if (this->Topo.Neighbor(lens[added], f) < 0)
-      {
-        gone.push_back(normal[added][f]);
-      }
-    }
-    for (std::size_t i = 0; i < added; ++i)
-    {
-      for (int f = 0; f < 4; ++f)
-      {
-        for (std::size_t g = before; g < gone.size(); ++g)
-        {
-          raise(i, f, gone[g]);
-        }
-      }
-    }
-    for (int f = 0; f < 4; ++f)
-    {
-      for (const Vec3& g : gone)
-      {
-        raise(added, f, g);
-      }
-    }
-    removed.insert(std::lower_bound(removed.begin(), removed.end(), lens[added]), lens[added]);
-    vertices.insert(
-      vertices.end(), this->Topo.Tet(lens[added]).begin(), this->Topo.Tet(lens[added]).end());
-    if (k < 2 || gone.empty())
-    {
-      continue;
-    }
-    // Faces exposed: towards a tet outside the prefix (of the same material, by the limit);
-    // each must face near the direction of a removed boundary face (new outward normal: the
-    // opposite).
-    bool ok = true;
-    for (std::size_t i = 0; i < k && ok; ++i)
-    {
-      for (int f = 0; f < 4 && ok; ++f)
-      {
-        const bool exposed = this->Topo.Neighbor(lens[i], f) >= 0 &&
-                             (place[i][f] < 0 || place[i][f] >= static_cast<int>(k));
-        ok = !exposed || best[i][f] >= this->Ctx.PeelCosine;
-      }
-    }
-    if (!ok)
-    {
-      continue;
-    }
-    std::sort(vertices.begin(), vertices.end());
-    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
-    if (!std::all_of(vertices.begin(),
-          vertices.end(),
-          [&](int v) { return this->Topo.MaterialsManifoldAt(v, removed); }))
-    {
-      continue;
-    }
-    std::vector<int> touched;
-    for (int s : removed)
-    {
-      for (int f = 0; f < 4; ++f)
-      {
-        touched.push_back(this->Topo.Neighbor(s, f));
-      }
-    }
-    for (int v : vertices)
-    {
-      this->Smoother.Touch(v);
-    }
-    this->Topo.Replace(removed, {});
-    for (int s : touched)
-    {
-      if (s >= 0 && this->Topo.Alive(s))
-      {
-        this->Push(s);
-      }
-    }
-    for (int v : vertices)
-    {
-      this->Constraints[v] = this->ConstraintOf(v);
-    }
-    ++this->R.Flips[static_cast<int>(FlipKind::LensPeel)];
-    return true;
+    this->Smoother.Touch(v);
   }
-  return false;
+  this->Topo.Replace(lens.Tets, {});
+  for (int s : touched)
+  {
+    if (s >= 0 && this->Topo.Alive(s))
+    {
+      this->Push(s);
+    }
+  }
+  for (int v : lens.Vertices)
+  {
+    this->Constraints[v] = this->ConstraintOf(v);
+  }
+  ++this->R.Flips[static_cast<int>(FlipKind::LensPeel)];
+  return true;
 }
 
 bool Session::TrySmoothing(int t)
@@ -567,7 +454,7 @@ bool Session::TrySmoothing(int t)
   return moved;
 }
 
-std::size_t Session::QueuePass(double base, double span, bool& aborted, bool& budgetHit)
+std::size_t Session::QueuePass(double base, double span)
 {
   this->Key.resize(this->Topo.NumberOfSlots(), NotQueued); // the enhancement may add slots
   for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
@@ -577,24 +464,22 @@ std::size_t Session::QueuePass(double base, double span, bool& aborted, bool& bu
   const double initial = static_cast<double>(std::max<std::size_t>(1, this->Heap.size()));
   std::size_t operations = 0;
   long long pops = 0;
-  if (this->Prog.ShouldStop())
+  if (this->Stop.Poll())
   {
-    aborted = true;
     return operations;
   }
   while (!this->Heap.empty())
   {
     if (pops >= this->P.MaximumNumberOfIterations || this->WorkLeft <= 0)
     {
-      budgetHit = true;
+      this->BudgetHit = true;
       break;
     }
     --this->WorkLeft;
     if (++pops % 256 == 0)
     {
-      if (this->Prog.ShouldStop())
+      if (this->Stop.Poll())
       {
-        aborted = true;
         return operations;
       }
       if (pops % 1024 == 0)
@@ -656,6 +541,75 @@ std::size_t Session::SmoothingSweep()
   return moves;
 }
 
+bool Session::Enhance(const LabelGrid& labels, const std::vector<std::uint8_t>* given)
+{
+  this->Prog.Report(0.0, "boundary enhancement");
+  BoundaryEnhancement enhance(this->Topo, this->Q, this->Ctx, labels, this->NumberOfThreads);
+  this->R.MisassignedVoxelsBefore = enhance.MisassignedVoxels();
+  this->R.EnhancementFlips = enhance.Run(this->WorstQuality(), &this->Prog);
+  if (enhance.Aborted())
+  {
+    return this->Abort("during the boundary enhancement");
+  }
+  this->R.MisassignedVoxelsAfter = enhance.MisassignedVoxels();
+  this->Labels = &labels;
+  return this->SetClasses(given); // the interfaces may have moved
+}
+
+bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
+{
+  const int rounds = this->P.Smoothing ? std::clamp(this->P.NumberOfSmoothingPasses, 0, 50) : 0;
+  this->R.Reason = StopReason::Converged;
+  for (int round = 0; round <= rounds; ++round)
+  {
+    this->R.Rounds = round + 1;
+    const double span = 1.0 / (rounds + 1);
+    std::size_t operations = this->QueuePass(round * span, span);
+    if (this->Stopped())
+    {
+      return this->Abort("during the flip queue");
+    }
+    this->FitSurface(fit, given, FitGuard::Mesh);
+    if (this->WorstQuality() >= this->Target)
+    {
+      this->R.Reason = StopReason::TargetReached;
+      break;
+    }
+    if (round == rounds || this->R.QueuePops >= this->R.WorkBudget)
+    {
+      break;
+    }
+    operations += this->SmoothingSweep();
+    if (operations == 0)
+    {
+      break;
+    }
+  }
+  return true;
+}
+
+void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
+{
+  this->FitSurface(fit, given, FitGuard::Star); // after the last smoothing sweep
+  FlipOptimizerResult& r = this->R;
+  if (this->BudgetHit && r.Reason == StopReason::Converged)
+  {
+    r.Reason = StopReason::PassLimit;
+  }
+  if (r.QueuePops >= r.WorkBudget)
+  {
+    r.Reason = StopReason::PassLimit;
+    r.Message = "the optimizer's work budget (" + std::to_string(r.WorkBudget) +
+                " queue pops, WorkPerTet per input tet) ran out: the mesh is valid but "
+                "not optimised to convergence";
+  }
+  r.SurfaceRefusals = this->Topo.Guard()->Refusals();
+  r.Mesh = this->Topo.ToMesh();
+  r.VertexClasses = DeriveVertexClasses(this->Topo, given, this->NumberOfThreads);
+  r.After = SummarizeQuality(r.Mesh);
+  this->Prog.Report(1.0, "flips");
+}
+
 bool ValidateInput(const TetMesh& mesh,
   const std::vector<std::uint8_t>* classes,
   FlipOptimizerResult& result)
@@ -705,84 +659,17 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
     return result;
   }
   result.Before = SummarizeQuality(mesh);
-  Session session(this->Parameters, mesh, progress, result);
-  if (!session.Stopped())
-  {
-    session.SetClasses(vertexClasses);
-  }
-  if (session.Stopped())
-  {
-    result.Reason = StopReason::Aborted;
-    result.Message = "aborted while setting up the mesh";
-    return result;
-  }
   const FlipOptimizerParameters& p = this->Parameters;
-  if (labels && p.BoundaryEnhancement)
-  {
-    progress.Report(0.0, "boundary enhancement");
-    BoundaryEnhancement enhance(
-      session.Topology(), session.Qualities(), session.Context(), *labels, session.Threads());
-    result.MisassignedVoxelsBefore = enhance.MisassignedVoxels();
-    result.EnhancementFlips = enhance.Run(session.WorstQuality(), &progress);
-    if (enhance.Aborted())
-    {
-      result.Reason = StopReason::Aborted;
-      result.Message = "aborted during the boundary enhancement";
-      return result;
-    }
-    result.MisassignedVoxelsAfter = enhance.MisassignedVoxels();
-    session.SetClasses(vertexClasses); // the interfaces may have moved
-    session.SetLabels(labels);
-  }
+  Session session(p, mesh, progress, result);
+  // The surface fit's target: the given one, else the smooth surface of the labels (if any).
   SurfaceFit fit(
     p.FitSurface ? surface : nullptr, p.FitSurface ? labels : nullptr, p.SurfaceSmoothingScale);
-  bool aborted = false, budgetHit = false;
-  const int rounds = p.Smoothing ? std::clamp(p.NumberOfSmoothingPasses, 0, 50) : 0;
-  result.Reason = StopReason::Converged;
-  for (int round = 0; round <= rounds; ++round)
+  if (session.SetClasses(vertexClasses) &&
+      (!labels || !p.BoundaryEnhancement || session.Enhance(*labels, vertexClasses)) &&
+      session.Optimise(fit, vertexClasses))
   {
-    result.Rounds = round + 1;
-    const double span = 1.0 / (rounds + 1);
-    std::size_t operations = session.QueuePass(round * span, span, aborted, budgetHit);
-    if (aborted)
-    {
-      result.Reason = StopReason::Aborted;
-      result.Message = "aborted during the flip queue";
-      return result;
-    }
-    session.FitSurface(fit, vertexClasses, FitGuard::Mesh);
-    if (session.WorstQuality() >= RankOf(p.Measure, p.TargetQuality))
-    {
-      result.Reason = StopReason::TargetReached;
-      break;
-    }
-    if (round == rounds || result.QueuePops >= result.WorkBudget)
-    {
-      break;
-    }
-    operations += session.SmoothingSweep();
-    if (operations == 0)
-    {
-      break;
-    }
+    session.Finish(fit, vertexClasses);
   }
-  session.FitSurface(fit, vertexClasses, FitGuard::Star); // after the last smoothing sweep
-  if (budgetHit && result.Reason == StopReason::Converged)
-  {
-    result.Reason = StopReason::PassLimit;
-  }
-  if (result.QueuePops >= result.WorkBudget)
-  {
-    result.Reason = StopReason::PassLimit;
-    result.Message = "the optimizer's work budget (" + std::to_string(result.WorkBudget) +
-                     " queue pops, WorkPerTet per input tet) ran out: the mesh is valid but "
-                     "not optimised to convergence";
-  }
-  result.SurfaceRefusals = session.Topology().Guard()->Refusals();
-  result.Mesh = session.Topology().ToMesh();
-  result.VertexClasses = DeriveVertexClasses(session.Topology(), vertexClasses, session.Threads());
-  result.After = SummarizeQuality(result.Mesh);
-  progress.Report(1.0, "flips");
   return result;
 }
 } // namespace voxeltet

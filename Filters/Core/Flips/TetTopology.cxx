@@ -406,6 +406,37 @@ std::vector<NewFace> NewFaces(const std::vector<NewTet>& newTets)
   }
   return faces;
 }
+
+bool AllPositive(const TetTopology& topo, const std::vector<NewTet>& tets)
+{
+  return std::all_of(tets.begin(),
+    tets.end(),
+    [&](const NewTet& t)
+    {
+      return ExactOrientation(
+               topo.Point(t.V[0]), topo.Point(t.V[1]), topo.Point(t.V[2]), topo.Point(t.V[3])) > 0;
+    });
+}
+
+/// Vertices are kept: a vertex whose whole star is in the cavity must stay in use.
+bool KeepsEveryVertex(const TetTopology& topo,
+  const std::vector<int>& oldTets,
+  const std::vector<NewTet>& newTets)
+{
+  for (int t : oldTets)
+  {
+    for (int v : topo.Tet(t))
+    {
+      if (std::none_of(newTets.begin(),
+            newTets.end(),
+            [v](const NewTet& n) { return std::find(n.V.begin(), n.V.end(), v) != n.V.end(); }))
+      {
+        return false;
+      }
+    }
+  }
+  return true;
+}
 } // namespace
 
 bool TetTopology::IsValidReplacement(const std::vector<int>& oldTets,
@@ -420,27 +451,9 @@ bool TetTopology::IsValidReplacement(const std::vector<int>& oldTets,
              this->Tets[oldTets[0]].end(),
              [&](int v) { return this->MaterialsManifoldAt(v, oldTets[0]); });
   }
-  for (const auto& t : newTets)
+  if (!AllPositive(*this, newTets) || !KeepsEveryVertex(*this, oldTets, newTets))
   {
-    if (ExactOrientation(
-          this->Points[t.V[0]], this->Points[t.V[1]], this->Points[t.V[2]], this->Points[t.V[3]]) <=
-        0)
-    {
-      return false;
-    }
-  }
-  // Vertices are kept: a vertex whose whole star is in the cavity must stay in use.
-  for (int t : oldTets)
-  {
-    for (int v : this->Tets[t])
-    {
-      if (std::none_of(newTets.begin(),
-            newTets.end(),
-            [v](const NewTet& n) { return std::find(n.V.begin(), n.V.end(), v) != n.V.end(); }))
-      {
-        return false;
-      }
-    }
+    return false;
   }
   const std::vector<NewFace> faces = NewFaces(newTets);
   std::vector<OuterFace> outer = this->CavityFaces(oldTets);
@@ -494,11 +507,10 @@ bool TetTopology::IsValidReplacement(const std::vector<int>& oldTets,
            this->Surface->FacesKeepSurfaceEmbedded(*this, newBoundary, oldTets));
 }
 
-std::vector<int> TetTopology::Replace(const std::vector<int>& oldTets,
-  const std::vector<NewTet>& newTets)
+std::vector<std::pair<int, int>> TetTopology::DetachCavity(const std::vector<int>& oldTets,
+  const std::vector<OuterFace>& outer)
 {
-  const std::vector<OuterFace> outer = this->CavityFaces(oldTets);
-  // The outside tets first see the domain boundary; matching new faces relink them below.
+  // The outside tets first see the domain boundary; matching new faces relink them (Replace).
   std::vector<std::pair<int, int>> backLinks(outer.size(), { -1, -1 }); // (outside tet, face)
   for (std::size_t o = 0; o < outer.size(); ++o)
   {
@@ -527,18 +539,11 @@ std::vector<int> TetTopology::Replace(const std::vector<int>& oldTets,
       list.erase(std::remove(list.begin(), list.end(), t), list.end());
     }
   }
-  std::vector<int> refresh; // the tets whose faces the guard re-indexes
-  if (this->Surface)
-  {
-    refresh = oldTets;
-    for (const auto& o : outer)
-    {
-      if (o.Outside >= 0)
-      {
-        refresh.push_back(o.Outside);
-      }
-    }
-  }
+  return backLinks;
+}
+
+std::vector<int> TetTopology::AppendTets(const std::vector<NewTet>& newTets)
+{
   std::vector<int> slots;
   for (const auto& t : newTets)
   {
@@ -553,6 +558,27 @@ std::vector<int> TetTopology::Replace(const std::vector<int>& oldTets,
       this->Incident[v].push_back(s);
     }
   }
+  return slots;
+}
+
+std::vector<int> TetTopology::Replace(const std::vector<int>& oldTets,
+  const std::vector<NewTet>& newTets)
+{
+  const std::vector<OuterFace> outer = this->CavityFaces(oldTets);
+  const std::vector<std::pair<int, int>> backLinks = this->DetachCavity(oldTets, outer);
+  std::vector<int> refresh; // the tets whose faces the guard re-indexes
+  if (this->Surface)
+  {
+    refresh = oldTets;
+    for (const auto& o : outer)
+    {
+      if (o.Outside >= 0)
+      {
+        refresh.push_back(o.Outside);
+      }
+    }
+  }
+  const std::vector<int> slots = this->AppendTets(newTets);
   const std::vector<NewFace> faces = NewFaces(newTets);
   for (const auto& f : faces)
   {

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace voxeltet
@@ -100,6 +101,12 @@ private:
     int Outside;            // tet across, -1 on the domain boundary
   };
   std::vector<OuterFace> CavityFaces(const std::vector<int>& oldTets) const;
+  /// Replace's first half: unlinks the outside tets from the cavity (returns, per outer face,
+  /// the outside tet and its face, or -1) and kills the old tets.
+  std::vector<std::pair<int, int>> DetachCavity(const std::vector<int>& oldTets,
+    const std::vector<OuterFace>& outer);
+  /// New slots for the tets, unlinked; returns them.
+  std::vector<int> AppendTets(const std::vector<NewTet>& newTets);
   void BuildAdjacency(int threads, StopFlag* stop);
   void FindNeighbors(int t); // the four entries of Neighbors[t]
   /// The other two vertices of tet t, ordered so that (a, b, c, d) is positive.
