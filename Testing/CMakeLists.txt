@@ -1,4 +1,5 @@
-# All tests run under ctest. Labels: core, filters, pipeline, python, realdata, fuzz (ctest -L core).
+# All tests run under ctest. Labels: core, filters, pipeline, python, code, realdata, fuzz
+# (ctest -L core).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 

@@ -21,6 +21,10 @@ voxeltet_python_test(Python.CliCoordinates test_cli_coordinates.py ${Python3_EXE
 voxeltet_python_test(Python.CliImageAgreement test_cli_agreement.py ${Python3_EXECUTABLE})
 # One source per parameter: plugin XML, filter defaults and clamps, CLI options, user guide.
 voxeltet_python_test(Python.Parameters test_parameters.py ${Python3_EXECUTABLE})
+# The code limits of the standards (file and function length, threads only through
+# Common/Parallel.h), read from the sources; label code: `ctest -L code`.
+voxeltet_python_test(Python.CodeLimits test_code_limits.py ${Python3_EXECUTABLE})
+set_property(TEST Python.CodeLimits APPEND PROPERTY LABELS code)
 # The user guide's example script (Documentation/Examples/mesh_volume.py), run in pvpython.
 voxeltet_python_test(Python.ExampleScript test_example.py ${Python3_EXECUTABLE})
 # The plugin: pvpython, a pvserver started by the test, the GUI under Xvfb (a screenshot).
