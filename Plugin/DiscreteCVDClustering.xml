@@ -34,10 +34,10 @@
         <IntRangeDomain name="range" min="1"/>
         <Documentation>The vertex budget: number of clusters (mesh vertices).</Documentation>
       </IntVectorProperty>
-      <IntVectorProperty name="BackgroundLabel" command="SetBackgroundLabel"
-                         number_of_elements="1" default_values="0">
-        <Documentation>Label of the voxels outside the domain.</Documentation>
-      </IntVectorProperty>
+      <IdTypeVectorProperty name="BackgroundLabel" command="SetBackgroundLabel"
+                            number_of_elements="1" default_values="0">
+        <Documentation>Label of the voxels outside the domain (any 64-bit integer).</Documentation>
+      </IdTypeVectorProperty>
       <IntVectorProperty name="ConstrainBoundarySites" command="SetConstrainBoundarySites"
                          number_of_elements="1" default_values="1">
         <BooleanDomain name="bool"/>

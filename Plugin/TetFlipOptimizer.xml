@@ -92,15 +92,18 @@
                                    property="FitSurface" value="1"/>
         </Hints>
       </DoubleVectorProperty>
-      <IntVectorProperty name="BackgroundLabel" command="SetBackgroundLabel"
-                         number_of_elements="1" default_values="0">
-        <IntRangeDomain name="range" min="-2147483648" max="2147483647"/>
-        <Documentation>Label of the image voxels outside the domain.</Documentation>
-      </IntVectorProperty>
+      <IdTypeVectorProperty name="BackgroundLabel" command="SetBackgroundLabel"
+                            number_of_elements="1" default_values="0">
+        <Documentation>Label of the image voxels outside the domain (any 64-bit integer).</Documentation>
+      </IdTypeVectorProperty>
       <IntVectorProperty name="NumberOfSmoothingPasses" command="SetNumberOfSmoothingPasses"
                          number_of_elements="1" default_values="4" panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" max="50"/>
         <Documentation>Rounds of flip queue and smoothing sweep after the first queue.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Smoothing" value="1"/>
+        </Hints>
       </IntVectorProperty>
       <IntVectorProperty name="MaximumNumberOfIterations" command="SetMaximumNumberOfIterations"
                          number_of_elements="1" default_values="1000000" panel_visibility="advanced">
@@ -128,11 +131,20 @@
                             number_of_elements="1" default_values="0" panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0" max="10"/>
         <Documentation>Degrees up to which surface faces count as coplanar (0: exactly).</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="BoundaryFlips" value="1"/>
+        </Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="RemoveBoundarySlivers" command="SetRemoveBoundarySlivers"
                          number_of_elements="1" default_values="1" panel_visibility="advanced">
         <BooleanDomain name="bool"/>
-        <Documentation>Remove a flat tet on the curved boundary, or a thin lens of them, when nothing else raises it.</Documentation>
+        <Documentation>Remove a flat tet on the curved boundary, or a thin lens of them, when
+          nothing else raises it (a surface change: with BoundaryFlips only).</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="BoundaryFlips" value="1"/>
+        </Hints>
       </IntVectorProperty>
       <DoubleVectorProperty name="BoundarySliverAngle" command="SetBoundarySliverAngle"
                             number_of_elements="1" default_values="20" panel_visibility="advanced">
@@ -147,6 +159,10 @@
                          number_of_elements="1" default_values="7" panel_visibility="advanced">
         <IntRangeDomain name="range" min="3" max="10"/>
         <Documentation>Largest number of tets around an edge for edge removal.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="InteriorFlips" value="1"/>
+        </Hints>
       </IntVectorProperty>
       <IntVectorProperty name="NumberOfThreads" command="SetNumberOfThreads"
                          number_of_elements="1" default_values="0" panel_visibility="advanced">
@@ -157,24 +173,30 @@
         <Property name="QualityMeasure"/>
         <Property name="TargetQuality"/>
         <Property name="InteriorFlips"/>
-        <Property name="BoundaryFlips"/>
-        <Property name="CoplanarityTolerance"/>
         <Property name="MaximumRingSize"/>
         <Property name="MaximumNumberOfIterations"/>
         <Property name="WorkPerTet"/>
+      </PropertyGroup>
+      <PropertyGroup label="Boundary">
+        <Property name="BoundaryFlips"/>
+        <Property name="CoplanarityTolerance"/>
+        <Property name="RemoveBoundarySlivers"/>
+        <Property name="BoundarySliverAngle"/>
       </PropertyGroup>
       <PropertyGroup label="Smoothing">
         <Property name="Smoothing"/>
         <Property name="SmoothBoundaryVertices"/>
         <Property name="NumberOfSmoothingPasses"/>
       </PropertyGroup>
-      <PropertyGroup label="Boundary">
+      <PropertyGroup label="Image">
+        <Property name="LabelArrayName"/>
+        <Property name="BackgroundLabel"/>
         <Property name="BoundaryEnhancement"/>
         <Property name="FitSurface"/>
         <Property name="SurfaceSmoothingScale"/>
-        <Property name="BackgroundLabel"/>
-        <Property name="RemoveBoundarySlivers"/>
-        <Property name="BoundarySliverAngle"/>
+      </PropertyGroup>
+      <PropertyGroup label="Execution">
+        <Property name="NumberOfThreads"/>
       </PropertyGroup>
       <Hints>
         <ShowInMenu category="VoxelTet"/>

@@ -73,11 +73,10 @@
                             number_of_elements="1" default_values="" panel_visibility="advanced">
         <Documentation>Optional painted density array (>= 0, labels' association) that multiplies the density; empty: none.</Documentation>
       </StringVectorProperty>
-      <IntVectorProperty name="BackgroundLabel" command="SetBackgroundLabel"
-                         number_of_elements="1" default_values="0">
-        <IntRangeDomain name="range" min="-2147483648" max="2147483647"/>
-        <Documentation>Label of the voxels outside the domain.</Documentation>
-      </IntVectorProperty>
+      <IdTypeVectorProperty name="BackgroundLabel" command="SetBackgroundLabel"
+                            number_of_elements="1" default_values="0">
+        <Documentation>Label of the voxels outside the domain (any 64-bit integer).</Documentation>
+      </IdTypeVectorProperty>
       <IntVectorProperty name="UseIsoValue" command="SetUseIsoValue" number_of_elements="1"
                          default_values="0" panel_visibility="advanced">
         <BooleanDomain name="bool"/>

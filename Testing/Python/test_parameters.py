@@ -71,11 +71,13 @@ def show(bounds):
 class Property:
     def __init__(self, proxy, cls, element):
         self.proxy, self.cls, self.name = proxy, cls, element.get("name")
-        self.kind = element.tag  # IntVectorProperty, DoubleVectorProperty, StringVectorProperty
+        # IntVectorProperty (int), IdTypeVectorProperty (64-bit: long long), DoubleVectorProperty,
+        # StringVectorProperty
+        self.kind = element.tag
         self.command = element.get("command")
         self.default = element.get("default_values")
         self.boolean = element.find("BooleanDomain") is not None
-        self.integer = self.kind == "IntVectorProperty"
+        self.integer = self.kind in ("IntVectorProperty", "IdTypeVectorProperty")
         self.xml_range = None
         domain = element.find("IntRangeDomain")
         if domain is None:
@@ -88,8 +90,8 @@ class Property:
         if enum is not None:
             values = [int(e.get("value")) for e in enum.findall("Entry")]
             self.xml_range = (min(values), max(values))
-        self.numeric = self.kind in ("IntVectorProperty", "DoubleVectorProperty") and \
-            not self.boolean
+        self.numeric = self.kind in ("IntVectorProperty", "IdTypeVectorProperty",
+                                     "DoubleVectorProperty") and not self.boolean
 
 
 properties = []
@@ -112,16 +114,13 @@ check(len(properties) >= 40, "%d filter properties in the plugin XMLs" % len(pro
 
 
 # --- Property groups: every property of every plugin proxy sits in exactly one group ---------
-# The optimizer's XML is owned elsewhere; it is checked once its owner has grouped it (its
-# LabelArrayName and NumberOfThreads are ungrouped today).
-GROUPS_PENDING = {"TetFlipOptimizer"}
 grouped_proxies = 0
 for xml in sorted(f for f in os.listdir(PLUGIN) if f.endswith(".xml")):
     for source in ET.parse(os.path.join(PLUGIN, xml)).getroot().iter("SourceProxy"):
         name = source.get("name")
         props = [e.get("name") for e in source
                  if e.tag.endswith("VectorProperty") or e.tag == "ProxyProperty"]
-        if not props or name in GROUPS_PENDING:
+        if not props:
             continue
         grouped_proxies += 1
         groups = source.findall("PropertyGroup")
@@ -133,7 +132,7 @@ for xml in sorted(f for f in os.listdir(PLUGIN) if f.endswith(".xml")):
             count = membership.count(prop)
             if count != 1:
                 drift("%s: property %s is in %d property groups, not 1" % (name, prop, count))
-check(grouped_proxies >= 4, "%d plugin proxies checked for property groups" % grouped_proxies)
+check(grouped_proxies >= 5, "%d plugin proxies checked for property groups" % grouped_proxies)
 stage_classes()
 
 
@@ -158,6 +157,16 @@ def filter_range(p):
             drift("%s::%s: Set(+-huge) reads back %s, Min/MaxValue say %s"
                   % (p.cls, p.name, show(bounds), show(macro)))
     return tuple(bounds)
+
+
+def filter_is_64_bit(p):
+    """Whether the filter's Set<Name> keeps a value beyond 32 bits (a long long parameter)."""
+    f = getattr(voxeltet, p.cls)()
+    try:
+        getattr(f, "Set" + p.name)(2 ** 40 + 1)
+    except (OverflowError, TypeError, ValueError):
+        return False
+    return getattr(f, "Get" + p.name)() == 2 ** 40 + 1
 
 
 # --- The command-line tool -----------------------------------------------------------------
@@ -294,6 +303,13 @@ for p in properties:
             ok = p.default is not None and same(float(p.default), float(value))
         if not ok:
             drift("%s: XML default %r, filter default %r" % (what, p.default, value))
+    # The XML type vs the filter's: a 64-bit parameter (the labels) is an IdTypeVectorProperty,
+    # which ParaView passes as vtkIdType (an IntVectorProperty would cut it to 32 bits).
+    if p.integer and not p.boolean and not label:
+        wide = filter_is_64_bit(p)
+        if wide != (p.kind == "IdTypeVectorProperty"):
+            drift("%s: the XML has an %s, the filter's Set%s takes %s" % (
+                what, p.kind, p.name, "64-bit values" if wide else "32-bit values"))
     # XML range vs the filter's clamp range.
     frange = filter_range(p) if p.numeric and not label else None
     if frange is not None and p.xml_range is not None:
