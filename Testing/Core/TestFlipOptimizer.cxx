@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 using namespace voxeltet;
 
@@ -404,6 +405,45 @@ TEST(FlipOptimizer, AbortIsReported)
   StopAtOnce stop;
   const FlipOptimizerResult r = FlipOptimizer({}).Run(mesh, nullptr, nullptr, stop);
   EXPECT_EQ(r.Reason, StopReason::Aborted);
+  EXPECT_TRUE(r.Mesh.Tets.empty());
+}
+
+/// Asks to stop from the moment the optimizer reports the given phase.
+class StopAtPhase : public Progress
+{
+public:
+  explicit StopAtPhase(const char* phase)
+    : Phase(phase)
+  {
+  }
+  void Report(double, const char* phase) override { this->Reached |= this->Phase == phase; }
+  bool ShouldStop() override { return this->Reached; }
+
+private:
+  std::string Phase;
+  bool Reached = false;
+};
+
+TEST(FlipOptimizer, AbortDuringTheEnhancementStopsItsFirstCount)
+{
+  LabelGrid labels;
+  labels.Geometry.Dims = { 21, 21, 21 };
+  labels.Geometry.Spacing = { 0.1, 0.1, 0.1 };
+  labels.Geometry.Origin = { -1, -1, -1 };
+  labels.LabelValues = { 1, 2 };
+  labels.Material.resize(labels.Geometry.NumberOfVoxels());
+  for (std::size_t p = 0; p < labels.Material.size(); ++p)
+    labels.Material[p] = p % 21 < 13 ? 0 : 1;
+  FlipOptimizerParameters p;
+  p.NumberOfThreads = 1;
+  StopAtPhase stop("boundary enhancement");
+  const FlipOptimizerResult r =
+    FlipOptimizer(p).Run(MakeDelaunayCube(800, 4), nullptr, &labels, stop);
+  EXPECT_EQ(r.Reason, StopReason::Aborted);
+  EXPECT_EQ(r.Message, "aborted during the boundary enhancement");
+  // The optimizer hands its Progress to the enhancement: the per-tet voxel count polls it
+  // before its first chunk, so nothing was counted.
+  EXPECT_EQ(r.MisassignedVoxelsBefore, 0u);
   EXPECT_TRUE(r.Mesh.Tets.empty());
 }
 

@@ -160,7 +160,8 @@ private:
   /// Paper 4.2.2: pop the worst tet, apply the flip with the best local worst quality, else
   /// smooth its vertices. Returns the number of operations (check Stopped() after it).
   std::size_t QueuePass(double base, double span);
-  /// Smooths, worst first, every vertex of a tet below the target once.
+  /// Smooths, worst first, every vertex of a tet below the target once; polls the stop flag
+  /// every 256 vertices (check Stopped() after it).
   std::size_t SmoothingSweep();
   bool Abort(const char* when)
   {
@@ -529,8 +530,13 @@ std::size_t Session::SmoothingSweep()
   }
   std::sort(order.begin(), order.end());
   std::size_t moves = 0;
-  for (const auto& [q, v] : order)
+  for (std::size_t i = 0; i < order.size(); ++i)
   {
+    const int v = order[i].second;
+    if (i % 256 == 255 && this->Stop.Poll())
+    {
+      break; // Optimise reports the stop
+    }
     if (this->Smoother.Improve(v, this->Constraints[v]))
     {
       ++moves;
@@ -544,7 +550,9 @@ std::size_t Session::SmoothingSweep()
 bool Session::Enhance(const LabelGrid& labels, const std::vector<std::uint8_t>* given)
 {
   this->Prog.Report(0.0, "boundary enhancement");
-  BoundaryEnhancement enhance(this->Topo, this->Q, this->Ctx, labels, this->NumberOfThreads);
+  // Its first count of every tet's voxels polls the Progress per chunk, its queue every 256 pops.
+  BoundaryEnhancement enhance(
+    this->Topo, this->Q, this->Ctx, labels, this->NumberOfThreads, &this->Prog);
   this->R.MisassignedVoxelsBefore = enhance.MisassignedVoxels();
   this->R.EnhancementFlips = enhance.Run(this->WorstQuality(), &this->Prog);
   if (enhance.Aborted())
@@ -580,6 +588,10 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
       break;
     }
     operations += this->SmoothingSweep();
+    if (this->Stopped())
+    {
+      return this->Abort("during a smoothing sweep");
+    }
     if (operations == 0)
     {
       break;
