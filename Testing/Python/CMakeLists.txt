@@ -22,7 +22,8 @@ voxeltet_python_test(Python.CliImageAgreement test_cli_agreement.py ${Python3_EX
 # One source per parameter: plugin XML, filter defaults and clamps, CLI options, user guide.
 voxeltet_python_test(Python.Parameters test_parameters.py ${Python3_EXECUTABLE})
 # The code limits of the standards (file and function length, threads only through
-# Common/Parallel.h), read from the sources; label code: `ctest -L code`.
+# Common/Parallel.h, an opening comment in every core file, cited Algorithm.md sections exist),
+# read from the sources; label code: `ctest -L code`.
 voxeltet_python_test(Python.CodeLimits test_code_limits.py ${Python3_EXECUTABLE})
 set_property(TEST Python.CodeLimits APPEND PROPERTY LABELS code)
 # The user guide's example script (Documentation/Examples/mesh_volume.py), run in pvpython.

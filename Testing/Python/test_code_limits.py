@@ -3,7 +3,10 @@
 - no function in Filters/ whose body (opening to closing brace) is over 80 lines; a lambda or
   a local class counts toward the function around it, a function defined in a class body
   (headers) is a function, a constructor's member initialisers are not its body;
-- no `#pragma omp` in Filters/ outside Common/Parallel.h (threads go through its helpers).
+- no `#pragma omp` in Filters/ outside Common/Parallel.h (threads go through its helpers);
+- every source file in Filters/Core/ opens with a comment (what it is for, or its map);
+- every "Algorithm.md section N" cited in Filters/, Tools/, Testing/, Plugin/, Benchmarks/ and
+  the documents names a numbered heading of Documentation/Algorithm.md.
 The function finder is first checked on synthetic sources (it must find an 81-line function,
 see through initialiser braces, lambdas and class bodies), then run on the tree. Every
 violation is listed, then the test fails.
@@ -227,6 +230,8 @@ def file_violations(name, text):
     for first, length, function in long_functions(text):
         found.append("%s:%d: function %s is %d lines (at most %d)"
                      % (name, first, function, length, MAX_FUNCTION_LINES))
+    if name.startswith("Filters/Core/") and not re.match(r"\s*(//|/\*)", text):
+        found.append("%s: does not open with a comment saying what it is for" % name)
     if not name.endswith("Common/Parallel.h"):
         for k, line in enumerate(text.split("\n"), 1):
             if re.match(r"\s*#\s*pragma\s+omp\b", line):
@@ -236,11 +241,14 @@ def file_violations(name, text):
 
 long_file = "".join("int v%d = %d;\n" % (k, k) for k in range(801))
 omp = "void f(int n)\n{\n#pragma omp parallel for\n  for (int i = 0; i < n; ++i)\n    g(i);\n}\n"
-check(len(file_violations("Filters/Core/X.cxx", long_file)) == 1 and
-      len(file_violations("Filters/Core/X.cxx", omp)) == 1 and
-      file_violations("Filters/Core/Common/Parallel.h", omp) == [] and
-      len(file_violations("Filters/Core/X.cxx", long_fn)) == 1,
-      "an 801-line file, a #pragma omp outside Parallel.h and a long function are violations")
+check(len(file_violations("Filters/X.cxx", long_file)) == 1 and
+      len(file_violations("Filters/X.cxx", omp)) == 1 and
+      file_violations("Filters/Core/Common/Parallel.h", "// the helpers\n" + omp) == [] and
+      len(file_violations("Filters/X.cxx", long_fn)) == 1 and
+      len(file_violations("Filters/Core/X.cxx", "#include <a>\n")) == 1 and
+      file_violations("Filters/Core/X.cxx", "// what it is for\n#include <a>\n") == [],
+      "an 801-line file, a #pragma omp outside Parallel.h, a long function and a core file "
+      "without an opening comment are violations")
 
 violations = []
 checked = 0
@@ -249,6 +257,41 @@ for path in sources("Filters"):
     violations += file_violations(rel(path).replace(os.sep, "/"), text)
     checked += 1
 check(checked >= 80, "%d sources of Filters/ read" % checked)
+
+# Cited sections of Documentation/Algorithm.md exist (numbered headings: "## 5." "### 5.1").
+algorithm = open(os.path.join(SOURCE, "Documentation", "Algorithm.md"), encoding="utf-8").read()
+sections = set(re.findall(r"^#+\s+(\d+(?:\.\d+)*)\.?\s", algorithm, re.M))
+check({"1", "5", "5.1"} <= sections,
+      "Algorithm.md has the numbered sections %s" % ", ".join(sorted(sections)))
+# "Algorithm.md section 5", "Algorithm.md sections 3 and 4", across a comment's line break too.
+CITE = re.compile(r"Algorithm\.md(?:\s|/|\*|#|,)*sections?\s+((?:\d+(?:\.\d+)*)"
+                  r"(?:\s*(?:,|and|to|-)\s*\d+(?:\.\d+)*)*)")
+
+
+def cited_sections(text):
+    """(line, section) of every section number cited in the text."""
+    for m in CITE.finditer(text):
+        for number in re.findall(r"\d+(?:\.\d+)*", m.group(1)):
+            yield text.count("\n", 0, m.start()) + 1, number
+
+
+check(list(cited_sections("/// see Documentation/Algorithm.md\n/// section 5.1, and Algorithm.md "
+                          "sections 3 and 4.")) == [(1, "5.1"), (2, "3"), (2, "4")],
+      "citations across a line break and lists of sections are read")
+documents = [os.path.join(SOURCE, f) for f in ("README.md", "BENCHMARKS.md")] + \
+    [os.path.join(SOURCE, "Documentation", f)
+     for f in sorted(os.listdir(os.path.join(SOURCE, "Documentation"))) if f.endswith(".md")]
+citations = 0
+for path in list(sources("Filters", "Tools", "Testing", "Plugin", "Benchmarks",
+                         extensions=CXX + (".py", ".md", ".xml", ".txt"))) + documents:
+    if path.endswith("test_code_limits.py"):
+        continue  # its own examples
+    for line, number in cited_sections(open(path, encoding="utf-8").read()):
+        citations += 1
+        if number not in sections:
+            violations.append("%s:%d: cites Algorithm.md section %s, which it does not have"
+                              % (rel(path), line, number))
+check(citations >= 30, "%d citations of Algorithm.md sections read" % citations)
 
 for v in violations:
     print("violation: " + v, flush=True)

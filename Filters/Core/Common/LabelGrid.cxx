@@ -1,3 +1,5 @@
+// LabelGrid.h's geometry: grid <-> world coordinates (ToWorld, ToGrid), the crop box of the
+// domain (CropGeometry, Documentation/Algorithm.md section 0) and the domain's voxel count.
 #include "Common/LabelGrid.h"
 
 #include <algorithm>

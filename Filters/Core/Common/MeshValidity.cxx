@@ -1,3 +1,7 @@
+// CheckTetMesh (MeshValidity.h) as one Checker pass after another: CheckTets (indices, exact
+// orientation), CheckFaces (conforming, over-shared, misoriented), CheckUsage (unused vertices),
+// CheckMaterialBoundaries (closed 2-manifolds: CountFans), CheckOverlap (a tet's centroid strictly
+// inside another).
 #include "Common/MeshValidity.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>

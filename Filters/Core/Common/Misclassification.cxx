@@ -1,3 +1,6 @@
+// MeasureLabelAgreement (Misclassification.h): TetRasterizer lists, slice by slice, the voxel
+// centres inside each tet (exact inside test near faces: ExactlyInside); CountSlice counts them
+// per label in parallel over slices, Summarize turns the counts into the report.
 #include "Common/Misclassification.h"
 
 #include "Common/Parallel.h"

@@ -1,3 +1,6 @@
+// The synthetic volumes of SyntheticVolumes.h: each a predicate on world points (Cube, Ball, ...)
+// sampled at the voxel centres (Sample); MakeVolume picks one by name, MakeRandomBlobs draws
+// the fuzz volumes.
 #include "Common/SyntheticVolumes.h"
 
 #include <algorithm>

@@ -1,3 +1,5 @@
+// The quality measures of TetQuality.h (Documentation/Algorithm.md section 1): SignedVolume,
+// ComputeQualities (Q1..Q4 of one tet from its face normals) and SummarizeQuality over a mesh.
 #include "Common/TetQuality.h"
 
 #include "Common/Vec3.h"

@@ -1,3 +1,7 @@
+// The distance transforms of DistanceTransform.h, separable passes of lower envelopes of
+// parabolas (EnvelopeLine, EnvelopePass). BoundaryDistanceTransform: one exact transform per
+// face orientation (XYFacesOfSlab slab by slab, in cache, then the z envelope; FacePassZ for the
+// z faces), the minimum of the three. SiteDistanceTransform: SitePass, then the y and z envelopes.
 #include "Density/DistanceTransform.h"
 
 #include "Common/Parallel.h"

@@ -1,3 +1,7 @@
+// ComputeMedialAxis (MedialAxis.h): per slab in parallel, a pair of neighbouring voxels whose
+// nearest boundary points (feature transform) are seen at a wide angle marks the medial axis
+// (MarkPairsOfSlab, then GatherMarksOfSlab); 1-voxel-thin parts are medial (IsThinVoxel), small
+// groups of shallow medial voxels are staircase specks (RemoveSurfaceSpecks).
 #include "Density/MedialAxis.h"
 
 #include "Common/Vec3.h"

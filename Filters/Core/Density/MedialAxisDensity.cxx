@@ -1,3 +1,6 @@
+// MedialAxisDensity::Run (MedialAxisDensity.h) as its steps: Validate, then in the finest
+// spacing's units (RunInFinestUnits, RunAtUnitSpacing) MedialAxisAndFeatureSize,
+// LocalFeatureSize, SizingField (SizingPropagation.h), ClampSizes and Normalise to rho = h^-5.
 #include "Density/MedialAxisDensity.h"
 
 #include "Common/Parallel.h"

@@ -1,3 +1,5 @@
+// FindDiscreteDual (DiscreteDual.h): per slice in parallel (ScanSlice), the clusters around each
+// grid vertex (ClustersAround); four distinct ones are a tet of the discrete dual.
 #include "Dual/DiscreteDual.h"
 
 #include "Common/Parallel.h"

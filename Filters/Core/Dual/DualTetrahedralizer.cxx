@@ -1,3 +1,7 @@
+// DualTetrahedralizer::Run (DualTetrahedralizer.h) in its four steps: 1. the sites and their
+// Delaunay triangulation (TriangulateDistinctSites), 2. the label vote (VoteLabels over
+// VoxelCoverage), 3. the manifold repair (RepairBoundaries), 4. the mesh (MeshOfCells) and its
+// figures (Measure: MeasureVoxels, Warn, MeasureDual).
 #include "Dual/DualTetrahedralizer.h"
 
 #include "Common/Parallel.h"

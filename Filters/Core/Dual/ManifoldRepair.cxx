@@ -1,3 +1,8 @@
+// ManifoldRepair::Run (ManifoldRepair.h): flat boundary cells peeled first
+// (PeelBoundarySlivers), then a queue of vertices (ProcessQueue, ProcessVertex): a pinched one is
+// repaired locally by the cheapest relabelling of cells in its star (RepairLocally,
+// RemovalOptions, RelabelCost), by the fallbacks Settle and Clear once MaximumRepairVisits is
+// spent; a site left without a tet gets a cell back or is abandoned (Rescue).
 #include "Dual/ManifoldRepair.h"
 
 #include "Common/TetQuality.h"

@@ -1,3 +1,7 @@
+// TriangulateSites (SiteTriangulation.h): duplicate sites separated (QuantizeSites,
+// SeparateDuplicateSites), CGAL's Delaunay triangulation read into the CellComplex in a
+// canonical order (ReadCells, Canonicalize, BuildStars), so the result does not depend on CGAL's
+// internal order.
 #include "Dual/SiteTriangulation.h"
 
 #include <CGAL/Delaunay_triangulation_3.h>

@@ -1,3 +1,5 @@
+// CoverVoxels (VoxelCoverage.h): per cell in parallel, the voxel centres inside it and their
+// labels (CoverCell, VoxelLabelAt); DominantLabel is the vote.
 #include "Dual/VoxelCoverage.h"
 
 #include "Common/Misclassification.h"

@@ -1,3 +1,7 @@
+// BoundaryEnhancement (BoundaryEnhancement.h): the voxels of a tet are found by TetInside and
+// ForVoxelsInTet (row by row, exact near faces); the constructor counts every tet's misassigned
+// voxels in parallel, Run pops the worst tet and applies the best change (ImproveTet: Score the
+// candidates, Apply, Store).
 #include "Flips/BoundaryEnhancement.h"
 
 #include "Common/Parallel.h"

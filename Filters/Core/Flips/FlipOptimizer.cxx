@@ -1,3 +1,6 @@
+// FlipOptimizer::Run (FlipOptimizer.h) on a Session, one run's state: SetClasses, Enhance (the
+// boundary enhancement), Optimise (rounds of QueuePass, FitSurface and SmoothingSweep), Finish.
+// A queue pop tries, in order, TryFlips, TrySmoothing, TryPeel and TryLensPeel (LensPeel.h).
 #include "Flips/FlipOptimizer.h"
 
 #include "Common/MeshValidity.h"

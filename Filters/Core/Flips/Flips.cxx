@@ -1,3 +1,6 @@
+// The flip kinds of Flips.h, each a Propose: FaceFlip23, EdgeRemovalFlip, MultiFaceRemovalFlip,
+// SliverFlip54 (interior), SurfaceFlip (coplanar boundary and interface faces), BoundaryPeel;
+// ProposeFlips calls those the selection allows.
 #include "Flips/Flips.h"
 
 #include "Common/MeshValidity.h"

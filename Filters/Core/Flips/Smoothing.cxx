@@ -1,3 +1,7 @@
+// Smoothing.h: the input's surface patches (SurfacePatch, ClosestPointOnPatch, IsSmoothPatch),
+// the vertex classes (DeriveVertexClasses) and constraints (ComputeConstraint), and the
+// VertexSmoother's move: a step along the worst tet's gradient or towards the ideal apex, kept
+// only if the star's worst quality rises (TryMove, Improve).
 #include "Flips/Smoothing.h"
 
 #include "Common/MeshValidity.h"

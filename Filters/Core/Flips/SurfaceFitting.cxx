@@ -1,3 +1,5 @@
+// SurfaceFit::Fit (SurfaceFitting.h): sweeps over the surface vertices (Sweep), each projected
+// onto its patch or curve in parallel, then moved serially by guarded steps (TryMove).
 #include "Flips/SurfaceFitting.h"
 
 #include "Common/MeshValidity.h"

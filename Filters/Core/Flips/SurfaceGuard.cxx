@@ -1,3 +1,6 @@
+// SurfaceGuard (SurfaceGuard.h): a grid index of the domain-boundary faces (Insert, Erase,
+// Refresh, VertexMoved) and the exact tests of new or moved faces against the indexed ones near
+// them (MoveKeepsSurfaceEmbedded, FacesKeepSurfaceEmbedded, TrianglesIntersectImproperly).
 #include "Flips/SurfaceGuard.h"
 
 #include "Flips/TetTopology.h"

@@ -1,3 +1,5 @@
+// SurfaceTarget.h's helper: the materials around a vertex (MaterialsAround), which name the
+// patch or curve it is constrained to.
 #include "Flips/SurfaceTarget.h"
 
 #include "Flips/TetTopology.h"

@@ -1,3 +1,6 @@
+// TetTopology (TetTopology.h): the adjacency (BuildAdjacency), local queries (EdgeRing,
+// MaterialsManifoldAt, CavityFaces), and the cavity replacement every flip goes through:
+// IsValidReplacement decides, Replace applies (DetachCavity, AppendTets, relink).
 #include "Flips/TetTopology.h"
 
 #include "Common/MeshValidity.h"

@@ -1,3 +1,5 @@
+// GreyIsoSurface (GreyIsoSurface.h): the trilinear interpolation of the grey values (Trilinear,
+// Evaluate) behind the ImplicitSurface projections.
 #include "Surface/GreyIsoSurface.h"
 
 #include <algorithm>

@@ -1,3 +1,6 @@
+// ImplicitSurface (ImplicitSurface.h): Newton projections onto a patch {f_a = f_b} or a curve
+// (ProjectOntoPatch, ProjectOntoCurve, Solve with NewtonStep), on the corrected functions
+// (Corrected) that order the materials at every voxel centre as the labels do.
 #include "Surface/ImplicitSurface.h"
 
 #include <algorithm>

@@ -1,3 +1,6 @@
+// SmoothLabelSurface (SmoothLabelSurface.h): per material, the label indicator convolved with a
+// Gaussian, evaluated from separable weights (Weights, Evaluate), with the deblurring correction
+// (Deblur, Indicator).
 #include "Surface/SmoothLabelSurface.h"
 
 #include <algorithm>
