@@ -408,6 +408,25 @@ TEST(FlipOptimizer, AbortIsReported)
   EXPECT_TRUE(r.Mesh.Tets.empty());
 }
 
+namespace
+{
+/// A label image on [-1, 1]^3 sampled n times per axis: x < 0.3 is label 1, the rest label 2.
+LabelGrid SplitLabels(int n)
+{
+  const double spacing = 2.0 / (n - 1);
+  LabelGrid labels;
+  labels.Geometry.Dims = { n, n, n };
+  labels.Geometry.Spacing = { spacing, spacing, spacing };
+  labels.Geometry.Origin = { -1, -1, -1 };
+  labels.LabelValues = { 1, 2 };
+  labels.Material.resize(labels.Geometry.NumberOfVoxels());
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        labels.Material[labels.Geometry.Index(i, j, k)] = -1 + spacing * i < 0.3 ? 0 : 1;
+  return labels;
+}
+
 /// Asks to stop from the moment the optimizer reports the given phase.
 class StopAtPhase : public Progress
 {
@@ -423,17 +442,11 @@ private:
   std::string Phase;
   bool Reached = false;
 };
+} // namespace
 
 TEST(FlipOptimizer, AbortDuringTheEnhancementStopsItsFirstCount)
 {
-  LabelGrid labels;
-  labels.Geometry.Dims = { 21, 21, 21 };
-  labels.Geometry.Spacing = { 0.1, 0.1, 0.1 };
-  labels.Geometry.Origin = { -1, -1, -1 };
-  labels.LabelValues = { 1, 2 };
-  labels.Material.resize(labels.Geometry.NumberOfVoxels());
-  for (std::size_t p = 0; p < labels.Material.size(); ++p)
-    labels.Material[p] = p % 21 < 13 ? 0 : 1;
+  const LabelGrid labels = SplitLabels(21);
   FlipOptimizerParameters p;
   p.NumberOfThreads = 1;
   StopAtPhase stop("boundary enhancement");
@@ -460,16 +473,7 @@ TEST(FlipOptimizer, GivenCornerClassesAreKeptFixed)
 TEST(FlipOptimizer, BoundaryEnhancementReducesMisassignedVoxels)
 {
   // Labels: x < 0.3 is label 1, the rest label 2; the mesh splits its materials at x = 0.1.
-  LabelGrid labels;
-  labels.Geometry.Dims = { 41, 41, 41 };
-  labels.Geometry.Spacing = { 0.05, 0.05, 0.05 };
-  labels.Geometry.Origin = { -1, -1, -1 };
-  labels.LabelValues = { 1, 2 };
-  labels.Material.resize(labels.Geometry.NumberOfVoxels());
-  for (int k = 0; k < 41; ++k)
-    for (int j = 0; j < 41; ++j)
-      for (int i = 0; i < 41; ++i)
-        labels.Material[labels.Geometry.Index(i, j, k)] = -1 + 0.05 * i < 0.3 ? 0 : 1;
+  const LabelGrid labels = SplitLabels(41);
   const TetMesh mesh = MakeDelaunayCube(800, 4);
   FlipOptimizerParameters p;
   p.Smoothing = false;
