@@ -1,6 +1,12 @@
+// Smoothing.h: the input's surface patches (SurfacePatch, ClosestPointOnPatch, IsSmoothPatch),
+// the vertex classes (DeriveVertexClasses) and constraints (ComputeConstraint), and the
+// VertexSmoother's move: a step along the worst tet's gradient or towards the ideal apex, kept
+// only if the star's worst quality rises (TryMove, Improve).
 #include "Flips/Smoothing.h"
 
 #include "Common/MeshValidity.h"
+#include "Common/Parallel.h"
+#include "Common/Vec3.h"
 #include "Flips/FastQuality.h"
 
 #include <algorithm>
@@ -11,27 +17,6 @@ namespace voxeltet
 {
 namespace
 {
-Vec3 Sub(const Vec3& a, const Vec3& b)
-{
-  return { a[0] - b[0], a[1] - b[1], a[2] - b[2] };
-}
-Vec3 Cross(const Vec3& a, const Vec3& b)
-{
-  return { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
-}
-double Dot(const Vec3& a, const Vec3& b)
-{
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-double Norm(const Vec3& a)
-{
-  return std::sqrt(Dot(a, a));
-}
-Vec3 Axpy(double s, const Vec3& x, const Vec3& y)
-{
-  return { s * x[0] + y[0], s * x[1] + y[1], s * x[2] + y[2] };
-}
-
 /// Calls visit(t, f) for every surface face f of an incident tet t that contains v.
 template<typename Visit>
 void ForSurfaceFaces(const TetTopology& topo, int v, Visit visit)
@@ -152,38 +137,54 @@ bool IsSmoothPatch(const std::vector<SurfaceTriangle>& patch, double maxAngle)
   return true;
 }
 
+namespace
+{
+/// The class of one vertex (DeriveVertexClasses).
+std::uint8_t DerivedClass(const TetTopology& topo, int v, const std::vector<std::uint8_t>* given)
+{
+  std::vector<std::int32_t> labels;
+  for (int t : topo.VertexTets(v))
+  {
+    labels.push_back(topo.Material(t));
+  }
+  ForSurfaceFaces(topo,
+    v,
+    [&](int t, int f)
+    {
+      if (topo.Neighbor(t, f) < 0)
+      {
+        labels.push_back(Outside);
+      }
+    });
+  std::sort(labels.begin(), labels.end());
+  const auto distinct = std::unique(labels.begin(), labels.end()) - labels.begin();
+  std::uint8_t c = static_cast<std::uint8_t>(std::clamp<long>(distinct - 1, 0, 3));
+  if (given && v < static_cast<int>(given->size()))
+  {
+    c = std::max(c, std::min<std::uint8_t>((*given)[v], 3));
+  }
+  return c;
+}
+} // namespace
+
 std::vector<std::uint8_t> DeriveVertexClasses(const TetTopology& topo,
   const std::vector<std::uint8_t>* given,
-  int threads)
+  int threads,
+  StopFlag* stop)
 {
-  const int points = topo.NumberOfPoints();
-  std::vector<std::uint8_t> classes(points, 0);
-#pragma omp parallel for schedule(dynamic, 256) num_threads(std::max(1, threads)) if (threads > 1)
-  for (int v = 0; v < points; ++v)
-  {
-    std::vector<std::int32_t> labels;
-    for (int t : topo.VertexTets(v))
+  std::vector<std::uint8_t> classes(topo.NumberOfPoints(), 0);
+  ParallelFor(0,
+    topo.NumberOfPoints(),
+    256,
+    threads,
+    stop,
+    [&](std::int64_t lo, std::int64_t hi, int)
     {
-      labels.push_back(topo.Material(t));
-    }
-    ForSurfaceFaces(topo,
-      v,
-      [&](int t, int f)
+      for (int v = int(lo); v < int(hi); ++v)
       {
-        if (topo.Neighbor(t, f) < 0)
-        {
-          labels.push_back(Outside);
-        }
-      });
-    std::sort(labels.begin(), labels.end());
-    const auto distinct = std::unique(labels.begin(), labels.end()) - labels.begin();
-    std::uint8_t c = static_cast<std::uint8_t>(std::clamp<long>(distinct - 1, 0, 3));
-    if (given && v < static_cast<int>(given->size()))
-    {
-      c = std::max(c, std::min<std::uint8_t>((*given)[v], 3));
-    }
-    classes[v] = c;
-  }
+        classes[v] = DerivedClass(topo, v, given);
+      }
+    });
   return classes;
 }
 

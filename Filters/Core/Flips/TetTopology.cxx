@@ -1,6 +1,11 @@
+// TetTopology (TetTopology.h): the adjacency (BuildAdjacency), local queries (EdgeRing,
+// MaterialsManifoldAt, CavityFaces), and the cavity replacement every flip goes through:
+// IsValidReplacement decides, Replace applies (DetachCavity, AppendTets, relink).
 #include "Flips/TetTopology.h"
 
 #include "Common/MeshValidity.h"
+#include "Common/Parallel.h"
+#include "Common/Vec3.h"
 #include "Flips/SurfaceGuard.h"
 
 #include <algorithm>
@@ -35,7 +40,15 @@ bool OrientPositive(const TetTopology& topo, std::array<int, 4>& v)
   return o != 0;
 }
 
-TetTopology::TetTopology(const TetMesh& mesh, int threads)
+Vec3 OutwardUnitNormal(const TetTopology& topo, int t, int f)
+{
+  const auto& v = topo.Tet(t);
+  const Vec3& a = topo.Point(v[TetFaces[f][0]]);
+  return Normalized(
+    Cross(Sub(topo.Point(v[TetFaces[f][1]]), a), Sub(topo.Point(v[TetFaces[f][2]]), a)));
+}
+
+TetTopology::TetTopology(const TetMesh& mesh, int threads, StopFlag* stop)
   : Points(mesh.Points)
   , Tets(mesh.Tets)
   , Materials(mesh.Material)
@@ -50,7 +63,7 @@ TetTopology::TetTopology(const TetMesh& mesh, int threads)
       this->Incident[v].push_back(static_cast<int>(t));
     }
   }
-  this->BuildAdjacency(threads);
+  this->BuildAdjacency(threads, stop);
 }
 
 TetTopology::~TetTopology() = default;
@@ -74,27 +87,38 @@ void TetTopology::SetPoint(int v, const Vec3& p)
   }
 }
 
-void TetTopology::BuildAdjacency(int threads)
+void TetTopology::BuildAdjacency(int threads, StopFlag* stop)
 {
   // The tet across a face is the other tet around its first vertex holding the two others: a
   // local search per tet (no global sort), independent per tet, so threads give the same.
-  const int n = static_cast<int>(this->Tets.size());
-  this->Neighbors.assign(n, { -1, -1, -1, -1 });
-#pragma omp parallel for schedule(static) num_threads(std::max(1, threads)) if (threads > 1)
-  for (int t = 0; t < n; ++t)
-  {
-    const auto& v = this->Tets[t];
-    for (int f = 0; f < 4; ++f)
+  this->Neighbors.assign(this->Tets.size(), { -1, -1, -1, -1 });
+  ParallelFor(0,
+    static_cast<std::int64_t>(this->Tets.size()),
+    1024,
+    threads,
+    stop,
+    [this](std::int64_t lo, std::int64_t hi, int)
     {
-      const int a = v[TetFaces[f][0]], b = v[TetFaces[f][1]], c = v[TetFaces[f][2]];
-      // A face shared by more than two tets is invalid input; the filter rejects it earlier.
-      for (int s : this->Incident[a])
+      for (int t = int(lo); t < int(hi); ++t)
       {
-        if (s != t && this->IndexOf(s, b) >= 0 && this->IndexOf(s, c) >= 0)
-        {
-          this->Neighbors[t][f] = s;
-          break;
-        }
+        this->FindNeighbors(t);
+      }
+    });
+}
+
+void TetTopology::FindNeighbors(int t)
+{
+  const auto& v = this->Tets[t];
+  for (int f = 0; f < 4; ++f)
+  {
+    const int a = v[TetFaces[f][0]], b = v[TetFaces[f][1]], c = v[TetFaces[f][2]];
+    // A face shared by more than two tets is invalid input; the filter rejects it earlier.
+    for (int s : this->Incident[a])
+    {
+      if (s != t && this->IndexOf(s, b) >= 0 && this->IndexOf(s, c) >= 0)
+      {
+        this->Neighbors[t][f] = s;
+        break;
       }
     }
   }
@@ -385,6 +409,37 @@ std::vector<NewFace> NewFaces(const std::vector<NewTet>& newTets)
   }
   return faces;
 }
+
+bool AllPositive(const TetTopology& topo, const std::vector<NewTet>& tets)
+{
+  return std::all_of(tets.begin(),
+    tets.end(),
+    [&](const NewTet& t)
+    {
+      return ExactOrientation(
+               topo.Point(t.V[0]), topo.Point(t.V[1]), topo.Point(t.V[2]), topo.Point(t.V[3])) > 0;
+    });
+}
+
+/// Vertices are kept: a vertex whose whole star is in the cavity must stay in use.
+bool KeepsEveryVertex(const TetTopology& topo,
+  const std::vector<int>& oldTets,
+  const std::vector<NewTet>& newTets)
+{
+  for (int t : oldTets)
+  {
+    for (int v : topo.Tet(t))
+    {
+      if (std::none_of(newTets.begin(),
+            newTets.end(),
+            [v](const NewTet& n) { return std::find(n.V.begin(), n.V.end(), v) != n.V.end(); }))
+      {
+        return false;
+      }
+    }
+  }
+  return true;
+}
 } // namespace
 
 bool TetTopology::IsValidReplacement(const std::vector<int>& oldTets,
@@ -399,27 +454,9 @@ bool TetTopology::IsValidReplacement(const std::vector<int>& oldTets,
              this->Tets[oldTets[0]].end(),
              [&](int v) { return this->MaterialsManifoldAt(v, oldTets[0]); });
   }
-  for (const auto& t : newTets)
+  if (!AllPositive(*this, newTets) || !KeepsEveryVertex(*this, oldTets, newTets))
   {
-    if (ExactOrientation(
-          this->Points[t.V[0]], this->Points[t.V[1]], this->Points[t.V[2]], this->Points[t.V[3]]) <=
-        0)
-    {
-      return false;
-    }
-  }
-  // Vertices are kept: a vertex whose whole star is in the cavity must stay in use.
-  for (int t : oldTets)
-  {
-    for (int v : this->Tets[t])
-    {
-      if (std::none_of(newTets.begin(),
-            newTets.end(),
-            [v](const NewTet& n) { return std::find(n.V.begin(), n.V.end(), v) != n.V.end(); }))
-      {
-        return false;
-      }
-    }
+    return false;
   }
   const std::vector<NewFace> faces = NewFaces(newTets);
   std::vector<OuterFace> outer = this->CavityFaces(oldTets);
@@ -473,11 +510,10 @@ bool TetTopology::IsValidReplacement(const std::vector<int>& oldTets,
            this->Surface->FacesKeepSurfaceEmbedded(*this, newBoundary, oldTets));
 }
 
-std::vector<int> TetTopology::Replace(const std::vector<int>& oldTets,
-  const std::vector<NewTet>& newTets)
+std::vector<std::pair<int, int>> TetTopology::DetachCavity(const std::vector<int>& oldTets,
+  const std::vector<OuterFace>& outer)
 {
-  const std::vector<OuterFace> outer = this->CavityFaces(oldTets);
-  // The outside tets first see the domain boundary; matching new faces relink them below.
+  // The outside tets first see the domain boundary; matching new faces relink them (Replace).
   std::vector<std::pair<int, int>> backLinks(outer.size(), { -1, -1 }); // (outside tet, face)
   for (std::size_t o = 0; o < outer.size(); ++o)
   {
@@ -506,18 +542,11 @@ std::vector<int> TetTopology::Replace(const std::vector<int>& oldTets,
       list.erase(std::remove(list.begin(), list.end(), t), list.end());
     }
   }
-  std::vector<int> refresh; // the tets whose faces the guard re-indexes
-  if (this->Surface)
-  {
-    refresh = oldTets;
-    for (const auto& o : outer)
-    {
-      if (o.Outside >= 0)
-      {
-        refresh.push_back(o.Outside);
-      }
-    }
-  }
+  return backLinks;
+}
+
+std::vector<int> TetTopology::AppendTets(const std::vector<NewTet>& newTets)
+{
   std::vector<int> slots;
   for (const auto& t : newTets)
   {
@@ -532,6 +561,27 @@ std::vector<int> TetTopology::Replace(const std::vector<int>& oldTets,
       this->Incident[v].push_back(s);
     }
   }
+  return slots;
+}
+
+std::vector<int> TetTopology::Replace(const std::vector<int>& oldTets,
+  const std::vector<NewTet>& newTets)
+{
+  const std::vector<OuterFace> outer = this->CavityFaces(oldTets);
+  const std::vector<std::pair<int, int>> backLinks = this->DetachCavity(oldTets, outer);
+  std::vector<int> refresh; // the tets whose faces the guard re-indexes
+  if (this->Surface)
+  {
+    refresh = oldTets;
+    for (const auto& o : outer)
+    {
+      if (o.Outside >= 0)
+      {
+        refresh.push_back(o.Outside);
+      }
+    }
+  }
+  const std::vector<int> slots = this->AppendTets(newTets);
   const std::vector<NewFace> faces = NewFaces(newTets);
   for (const auto& f : faces)
   {

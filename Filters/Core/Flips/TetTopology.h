@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace voxeltet
@@ -26,13 +27,15 @@ enum class SurfaceChange
   Peel            // boundary peel: one tet removed, its faces become domain boundary
 };
 
+class StopFlag;
 class SurfaceGuard;
 
 class TetTopology
 {
 public:
-  /// threads: for the adjacency (the same for any count).
-  explicit TetTopology(const TetMesh& mesh, int threads = 1);
+  /// threads: for the adjacency (the same for any count). stop (optional, Common/Parallel.h):
+  /// polled by the adjacency's workers; once it is set the adjacency is incomplete.
+  explicit TetTopology(const TetMesh& mesh, int threads = 1, StopFlag* stop = nullptr);
   ~TetTopology();
   TetTopology(const TetTopology&) = delete;
   TetTopology& operator=(const TetTopology&) = delete;
@@ -98,7 +101,14 @@ private:
     int Outside;            // tet across, -1 on the domain boundary
   };
   std::vector<OuterFace> CavityFaces(const std::vector<int>& oldTets) const;
-  void BuildAdjacency(int threads);
+  /// Replace's first half: unlinks the outside tets from the cavity (returns, per outer face,
+  /// the outside tet and its face, or -1) and kills the old tets.
+  std::vector<std::pair<int, int>> DetachCavity(const std::vector<int>& oldTets,
+    const std::vector<OuterFace>& outer);
+  /// New slots for the tets, unlinked; returns them.
+  std::vector<int> AppendTets(const std::vector<NewTet>& newTets);
+  void BuildAdjacency(int threads, StopFlag* stop);
+  void FindNeighbors(int t); // the four entries of Neighbors[t]
   /// The other two vertices of tet t, ordered so that (a, b, c, d) is positive.
   void EdgeLink(int t, int a, int b, int& c, int& d) const;
 
@@ -115,4 +125,6 @@ private:
 void OrientedFaceKey(int a, int b, int c, std::array<int, 3>& key, bool& even);
 /// Orders (a,b,c,d) into a positive tet if the exact orientation is non-zero; false if flat.
 bool OrientPositive(const TetTopology& topo, std::array<int, 4>& v);
+/// The outward unit normal of face f (opposite vertex f) of tet t; zero for a zero-area face.
+Vec3 OutwardUnitNormal(const TetTopology& topo, int t, int f);
 } // namespace voxeltet
