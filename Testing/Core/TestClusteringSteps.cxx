@@ -151,6 +151,41 @@ TEST(ClusteringEnergy, ConstrainedSiteOnTheHeaviestLabelSetOfTheTopClass)
   EXPECT_NEAR(u.Energy, Direct(v, Centroid(v)), 1e-12);
 }
 
+TEST(ClusteringEnergy, ConstrainedSiteKeepsOneSideOfATwoVoxelSheet)
+{
+  // A cluster across a sheet two voxels thick (y = 0 and y = 1, faces on dO at y = -0.5 and
+  // 1.5): all four voxels share one label set, two face -y and two +y. The mean of the four beta
+  // is on the mid-plane y = 0.5, off the boundary; the site keeps the heavier side, y = 1.5.
+  const EnergyModel model(true);
+  const auto sheet = [](double mass, double x, int layer)
+  {
+    Element e = Voxel(mass, { x, double(layer), 0 }, 2, { x, layer ? 1.5 : -0.5, 0 }, 5);
+    e.Normal = { 0, static_cast<std::int8_t>(layer ? 1 : -1), 0 };
+    return e;
+  };
+  const std::vector<Element> v{ sheet(1, 0, 0), sheet(1, 1, 0), sheet(2, 0, 1), sheet(1, 1, 1) };
+  const ClusterSums c = Sums(model, v);
+  EXPECT_TRUE(c.Constrained);
+  EXPECT_DOUBLE_EQ(model.Site(c)[1], 1.5);
+  EXPECT_DOUBLE_EQ(model.Site(c)[0], 1.0 / 3.0);
+  EXPECT_NEAR(c.Energy, Direct(v, model.Site(c)), 1e-12);
+  // Delta against the energy of the sums it makes: removing the heavy upper voxel makes the
+  // lower side the heavier one.
+  const std::vector<Element> rest{ v[0], v[1], v[3] };
+  EXPECT_NEAR(model.Delta(c, v[2], -1), Direct(rest, { 0.5, -0.5, 0 }) - c.Energy, 1e-12);
+  // A cap around a pole: voxels facing +x and -x that both face +y are one side (mean kept).
+  const auto cap = [](double x, int wayX)
+  {
+    Element e = Voxel(1, { x, 0, 0 }, 2, { x + 0.25 * wayX, 0.25, 0 }, 5);
+    e.Normal = { static_cast<std::int8_t>(wayX), 1, 0 };
+    return e;
+  };
+  const std::vector<Element> pole{ cap(-1, -1), cap(0, 0), cap(1, 1) };
+  const ClusterSums p = Sums(model, pole);
+  EXPECT_DOUBLE_EQ(model.Site(p)[0], 0.0);
+  EXPECT_DOUBLE_EQ(model.Site(p)[1], 0.25);
+}
+
 namespace
 {
 struct StopAfter : Progress

@@ -137,8 +137,88 @@ struct Reference
     }
     return { sum[0] / faces, sum[1] / faces, sum[2] / faces };
   }
+  // Along axis a, for an interface voxel (class 2, else 0): +1 or -1 when its faces on dO face
+  // that way, 0 both ways or neither; times -1 when its label is the larger of the pair.
+  int Facing(std::size_t p, int a) const
+  {
+    if (Class(p) != 2)
+    {
+      return 0;
+    }
+    const std::int32_t own = Grid.Material[p];
+    const std::int32_t other = *Sets[p].begin() == own ? *Sets[p].rbegin() : *Sets[p].begin();
+    const int orientation = own < other ? 1 : -1;
+    int ijk[3];
+    Grid.Geometry.IJK(p, ijk[0], ijk[1], ijk[2]);
+    int way = 0;
+    for (int d = -1; d <= 1; d += 2)
+    {
+      int n[3] = { ijk[0], ijk[1], ijk[2] };
+      n[a] += d;
+      const bool outside = n[a] < 0 || n[a] >= Grid.Geometry.Dims[a];
+      if (outside || Grid.Material[Grid.Geometry.Index(n[0], n[1], n[2])] != Grid.Material[p])
+      {
+        way += d;
+      }
+    }
+    return way * orientation;
+  }
+  // The voxels of the chosen label set the site is the mean of: all of them, or, when along an
+  // axis some face +a and some -a and the net normals of the two sides (those not facing -a,
+  // those not facing +a) are more than 120 deg apart, the heavier side (of such axes, the one
+  // whose lighter facing part is heaviest; ties: the side facing +a).
+  std::vector<std::size_t> Side(const std::vector<std::size_t>& set) const
+  {
+    int axis = -1, dropWay = 0;
+    double opposed = 0;
+    for (int a = 0; a < 3; ++a)
+    {
+      double facing[2] = { 0, 0 }, side[2] = { 0, 0 }; // [0]: +a, [1]: -a
+      Vec3 normal[2] = { { 0, 0, 0 }, { 0, 0, 0 } };   // of the side not facing -a, not +a
+      for (std::size_t p : set)
+      {
+        const int f = Facing(p, a);
+        facing[0] += f > 0 ? Mass(p) : 0;
+        facing[1] += f < 0 ? Mass(p) : 0;
+        for (int s = 0; s < 2; ++s)
+        {
+          if (f != (s == 0 ? -1 : 1))
+          {
+            side[s] += Mass(p);
+            for (int b = 0; b < 3; ++b)
+            {
+              normal[s][b] += Mass(p) * Facing(p, b);
+            }
+          }
+        }
+      }
+      const double dot =
+        normal[0][0] * normal[1][0] + normal[0][1] * normal[1][1] + normal[0][2] * normal[1][2];
+      const double n0 = std::sqrt(
+        normal[0][0] * normal[0][0] + normal[0][1] * normal[0][1] + normal[0][2] * normal[0][2]);
+      const double n1 = std::sqrt(
+        normal[1][0] * normal[1][0] + normal[1][1] * normal[1][1] + normal[1][2] * normal[1][2]);
+      const double lighter = std::min(facing[0], facing[1]);
+      if (lighter > 0 && dot < -0.5 * n0 * n1 && lighter > opposed)
+      {
+        opposed = lighter;
+        axis = a;
+        dropWay = side[0] >= side[1] ? -1 : 1;
+      }
+    }
+    std::vector<std::size_t> kept;
+    for (std::size_t p : set)
+    {
+      if (axis < 0 || Facing(p, axis) != dropWay)
+      {
+        kept.push_back(p);
+      }
+    }
+    return kept;
+  }
   // The site: eq. 10 for an interior cluster; else eq. 11 over the boundary voxels of the
-  // highest class that share the heaviest label set (ties: the core's key order, FNV-1a).
+  // highest class that share the heaviest label set (ties: the core's key order, FNV-1a), on
+  // one side of it when its voxels face opposite ways (Side).
   static std::uint64_t Key(const std::set<std::int32_t>& labels)
   {
     std::uint64_t key = 1469598103934665603ull;
@@ -174,19 +254,28 @@ struct Reference
       }
     }
     const bool constrained = Constrain && top > 1;
-    Vec3 z{ 0, 0, 0 };
-    double m = 0;
+    std::vector<std::size_t> used;
     for (std::size_t p : voxels)
     {
       if (!constrained || (Class(p) == top && Sets[p] == chosen))
       {
-        const Vec3 x = constrained ? Beta(p) : Gamma(p);
-        for (int a = 0; a < 3; ++a)
-        {
-          z[a] += Mass(p) * x[a];
-        }
-        m += Mass(p);
+        used.push_back(p);
       }
+    }
+    if (constrained)
+    {
+      used = Side(used);
+    }
+    Vec3 z{ 0, 0, 0 };
+    double m = 0;
+    for (std::size_t p : used)
+    {
+      const Vec3 x = constrained ? Beta(p) : Gamma(p);
+      for (int a = 0; a < 3; ++a)
+      {
+        z[a] += Mass(p) * x[a];
+      }
+      m += Mass(p);
     }
     return { z[0] / m, z[1] / m, z[2] / m };
   }

@@ -138,17 +138,32 @@ void CVDLevel::AddBoundaryTerms(std::size_t p, const int ijk[3], Element& e) con
   const std::int32_t own = LevelGrid.Material[p];
   Vec3 sum{ 0, 0, 0 };
   int faces = 0;
+  int way[3] = { 0, 0, 0 };     // +1 or -1: the voxel faces one way along the axis
+  std::int32_t other = Outside; // the label beyond its faces on dO (one label for class 2)
   for (int a = 0; a < 3; ++a)
   {
     for (int d = -1; d <= 1; d += 2)
     {
       const int c = ijk[a] + d;
-      if (c < 0 || c >= dims[a] || LevelGrid.Material[p + d * VoxelNeighbours.Stride(a)] != own)
+      const std::int32_t beyond = c < 0 || c >= dims[a]
+                                    ? ImageSide(a, d)
+                                    : LevelGrid.Material[p + d * VoxelNeighbours.Stride(a)];
+      if (beyond != own)
       {
         sum[a] += 0.5 * d * LevelSpacing[a];
         ++faces;
+        way[a] += d;
+        other = beyond;
       }
     }
+  }
+  // Normal (the sides of a thin part, ClusterEnergy.cxx), on interfaces only, oriented from the
+  // smaller label of the pair to the larger: the voxels of both labels on one interface face one
+  // way, the two faces of a sheet opposite ways.
+  const int orientation = e.Class == 2 ? (own < other ? 1 : -1) : 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    e.Normal[a] = static_cast<std::int8_t>(way[a] * orientation);
   }
   for (int b = 0; b < 3; ++b)
   {

@@ -26,32 +26,82 @@ double Dist2(const Vec3& a, const Vec3& b)
   return Dot(d, d);
 }
 
+// Two sides of one label set: a cluster across a part about as thin as itself (a sheet of two
+// voxels, both of whose layers are interface voxels of the same label set) holds voxels that face
+// opposite ways, and the mean of their beta_p lies on the mid-surface of the part, off the
+// boundary; every site of such a sheet lies on one plane and the dual has no tet there (fuzz seed
+// 1, volume 441: the sheet's label grew to 1.8x its voxels through the repairs of the flat stars).
+// Along the axis a where both ways are present, the faces are opposed when the net normals of the
+// two sides (the voxels not facing -a, those not facing +a) are more than 120 deg apart (a cap
+// around a pole also holds voxels facing +a and -a, but both sides face the pole); then the site
+// keeps the heavier side. Of several such axes, the one whose lighter side is heaviest.
+constexpr double OpposedCosine = -0.5;
+
+void SideOf(const BoundarySums& b, double& mass, Vec3& massBeta)
+{
+  mass = b.Mass;
+  massBeta = b.MassBeta;
+  const SideSums* drop = nullptr;
+  double opposed = 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    const SideSums& plus = b.Sides[2 * a];
+    const SideSums& minus = b.Sides[2 * a + 1];
+    if (plus.Count == 0 || minus.Count == 0)
+    {
+      continue;
+    }
+    const Vec3 np{ b.MassNormal[0] - minus.MassNormal[0],
+      b.MassNormal[1] - minus.MassNormal[1],
+      b.MassNormal[2] - minus.MassNormal[2] };
+    const Vec3 nm{ b.MassNormal[0] - plus.MassNormal[0],
+      b.MassNormal[1] - plus.MassNormal[1],
+      b.MassNormal[2] - plus.MassNormal[2] };
+    const double dot = Dot(np, nm);
+    const double lighter = std::min(plus.Mass, minus.Mass);
+    if (dot < 0 && dot * dot > OpposedCosine * OpposedCosine * Dot(np, np) * Dot(nm, nm) &&
+        lighter > opposed)
+    {
+      opposed = lighter;
+      drop = plus.Mass >= minus.Mass ? &minus : &plus;
+    }
+  }
+  if (drop)
+  {
+    mass -= drop->Mass;
+    for (int a = 0; a < 3; ++a)
+    {
+      massBeta[a] -= drop->MassBeta[a];
+    }
+  }
+}
+
 // The label set a constrained site lies on (a refinement of paper eq. 11): among the cluster's
 // boundary voxels of the highest class, those of the heaviest label set (ties: smallest key),
 // so that a cluster touching two separate interfaces of one class keeps its site on one of
-// them instead of between them. `e` is added (sign 1) or removed (sign -1) first.
+// them instead of between them; on that label set, one side when its voxels face opposite ways
+// (SideOf). `e` is added (sign 1) or removed (sign -1) first.
 struct Choice
 {
   int Class = 1;
   double Mass = 0;
   Vec3 MassBeta{ 0, 0, 0 };
   std::uint64_t LabelSet = 0;
-
-  void Offer(int cls, double mass, const Vec3& massBeta, std::uint64_t labelSet)
-  {
-    if (cls > Class || (cls == Class && (mass > Mass || (mass == Mass && labelSet < LabelSet))))
-    {
-      Class = cls;
-      Mass = mass;
-      MassBeta = massBeta;
-      LabelSet = labelSet;
-    }
-  }
 };
 
 Choice Choose(const ClusterSums& c, const Element* e, int sign)
 {
-  Choice best;
+  const BoundarySums* best = nullptr;
+  const auto offer = [&best](const BoundarySums& b)
+  {
+    if (!best || b.Class > best->Class ||
+        (b.Class == best->Class &&
+          (b.Mass > best->Mass || (b.Mass == best->Mass && b.LabelSet < best->LabelSet))))
+    {
+      best = &b;
+    }
+  };
+  BoundarySums changed; // the label set of e, with e added or removed
   bool matched = false;
   for (const BoundarySums& b : c.Boundary)
   {
@@ -60,28 +110,31 @@ Choice Choose(const ClusterSums& c, const Element* e, int sign)
       matched = true;
       if (b.Count + sign > 0)
       {
-        const double m = sign * e->Mass;
-        best.Offer(b.Class,
-          b.Mass + m,
-          { b.MassBeta[0] + m * e->Beta[0],
-            b.MassBeta[1] + m * e->Beta[1],
-            b.MassBeta[2] + m * e->Beta[2] },
-          b.LabelSet);
+        changed = b;
+        changed.Add(*e, sign);
+        offer(changed);
       }
     }
     else
     {
-      best.Offer(b.Class, b.Mass, b.MassBeta, b.LabelSet);
+      offer(b);
     }
   }
   if (e && e->Class >= 2 && !matched && sign > 0)
   {
-    best.Offer(e->Class,
-      e->Mass,
-      { e->Mass * e->Beta[0], e->Mass * e->Beta[1], e->Mass * e->Beta[2] },
-      e->LabelSet);
+    changed.LabelSet = e->LabelSet;
+    changed.Class = e->Class;
+    changed.Add(*e, sign);
+    offer(changed);
   }
-  return best;
+  Choice choice;
+  if (best)
+  {
+    choice.Class = best->Class;
+    choice.LabelSet = best->LabelSet;
+    SideOf(*best, choice.Mass, choice.MassBeta);
+  }
+  return choice;
 }
 } // namespace
 
@@ -104,19 +157,48 @@ void ClusterSums::Add(const Element& e, int sign)
     [&e](const BoundarySums& b) { return b.LabelSet == e.LabelSet; });
   if (it == Boundary.end())
   {
-    Boundary.push_back(BoundarySums{ e.LabelSet, e.Class, 0, 0, { 0, 0, 0 } });
+    Boundary.push_back(BoundarySums{});
     it = Boundary.end() - 1;
+    it->LabelSet = e.LabelSet;
+    it->Class = e.Class;
   }
-  it->Count += sign;
-  it->Mass += m;
-  for (int a = 0; a < 3; ++a)
-  {
-    it->MassBeta[a] += m * e.Beta[a];
-  }
+  it->Add(e, sign);
   if (it->Count == 0)
   {
     *it = Boundary.back();
     Boundary.pop_back();
+  }
+}
+
+void BoundarySums::Add(const Element& e, int sign)
+{
+  const double m = sign * e.Mass;
+  Count += sign;
+  Mass += m;
+  for (int a = 0; a < 3; ++a)
+  {
+    MassBeta[a] += m * e.Beta[a];
+    MassNormal[a] += m * e.Normal[a];
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    if (e.Normal[a] == 0)
+    {
+      continue;
+    }
+    SideSums& side = Sides[2 * a + (e.Normal[a] < 0)];
+    side.Count += sign;
+    if (side.Count == 0)
+    {
+      side = SideSums{}; // no rounding residue in an empty side
+      continue;
+    }
+    side.Mass += m;
+    for (int b = 0; b < 3; ++b)
+    {
+      side.MassBeta[b] += m * e.Beta[b];
+      side.MassNormal[b] += m * e.Normal[b];
+    }
   }
 }
 

@@ -10,6 +10,7 @@
 
 #include "Common/LabelGrid.h"
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -27,6 +28,20 @@ struct Element
   int Class = 1;            // 1 interior .. 4 junction point
   Vec3 Beta{ 0, 0, 0 };     // beta_p: the mean of the voxel's faces on dO (Class >= 2 only)
   std::uint64_t LabelSet{}; // the key of its label set (Class >= 2 only; never 0)
+  /// Class 2 only (else 0): per axis, +1 or -1 when the voxel's faces on dO face one way along
+  /// it, 0 when both ways or neither; oriented from the smaller label of the interface's pair to
+  /// the larger (the voxels on both sides of one interface face one way).
+  std::array<std::int8_t, 3> Normal{ 0, 0, 0 };
+};
+
+/// The voxels of one label set in one cluster that face one way along one axis (Normal[a] of
+/// +1, or -1): the two sides of a thin part (Documentation/Algorithm.md section 3).
+struct SideSums
+{
+  std::int32_t Count = 0;
+  double Mass = 0;
+  Vec3 MassBeta{ 0, 0, 0 };
+  Vec3 MassNormal{ 0, 0, 0 }; // sum of m_p Normal_p
 };
 
 /// The boundary voxels of one cluster that share one label set (one interface, junction curve
@@ -38,6 +53,11 @@ struct BoundarySums
   std::int32_t Count = 0;
   double Mass = 0;
   Vec3 MassBeta{ 0, 0, 0 };
+  Vec3 MassNormal{ 0, 0, 0 };
+  std::array<SideSums, 6> Sides{}; // 2a: Normal[a] = +1, 2a + 1: Normal[a] = -1
+
+  /// Adds (sign 1) or removes (sign -1) one voxel of this label set.
+  void Add(const Element& e, int sign);
 };
 
 /// The sums of one cluster C_i: M_i, S_i = sum m_p gamma_p, Q_i = sum m_p |gamma_p|^2, the
