@@ -270,3 +270,74 @@ TEST(ClusteringSteps, AStopAtAnyPointOfTheRunIsAnAbort)
     EXPECT_TRUE(r.ClusterId.empty());
   }
 }
+
+TEST(ClusteringSteps, SpreadLabelSitesSplitsALabelWhoseSitesAreFlat)
+{
+  // A hemisphere of label 1 (radius 9) standing on a box of label 2, cut into four quadrant
+  // clusters, the box into 32 cubes: each quadrant has a piece of the rim where 1, 2 and the
+  // background meet (a junction curve), so its site lies on the rim and all four sites of the
+  // hemisphere lie in the plane of its base: the dual would give it no tet (fuzz seed 1 volume
+  // 103). SpreadLabelSites splits a quadrant from its voxel farthest from the site: a site of
+  // label 1 above the base afterwards.
+  GridGeometry geometry;
+  geometry.Dims = { 26, 26, 24 };
+  std::vector<std::int32_t> raw(geometry.NumberOfVoxels(), 0);
+  for (int k = 0; k < 24; ++k)
+  {
+    for (int j = 0; j < 26; ++j)
+    {
+      for (int i = 0; i < 26; ++i)
+      {
+        const double r2 = (i - 12.5) * (i - 12.5) + (j - 12.5) * (j - 12.5) + (k - 12) * (k - 12);
+        const bool box = i >= 3 && i <= 22 && j >= 3 && j <= 22 && k >= 2 && k <= 11;
+        raw[geometry.Index(i, j, k)] = box ? 2 : (k >= 12 && r2 <= 81 ? 1 : 0);
+      }
+    }
+  }
+  LabelGrid grid;
+  grid.Geometry = geometry;
+  grid.SetFromLabels(raw.data(), 0);
+  CVDLevel level(grid, nullptr, 1.0f, 1.0, { 0, 0, 0 }, true, 1);
+  level.Classify();
+  level.ClusterId.assign(raw.size(), Outside);
+  for (std::size_t p = 0; p < raw.size(); ++p)
+  {
+    int i, j, k;
+    geometry.IJK(p, i, j, k);
+    if (raw[p] == 1)
+    {
+      level.ClusterId[p] = (i < 13 ? 0 : 1) + (j < 13 ? 0 : 2);
+    }
+    else if (raw[p] == 2)
+    {
+      level.ClusterId[p] = 4 + (i - 3) / 5 + 4 * ((j - 3) / 5) + 16 * ((k - 2) / 5);
+    }
+  }
+  level.Clusters.assign(36, ClusterSums{});
+  level.Reset();
+  const auto highestLabel1Site = [&level, &raw]()
+  {
+    double top = -1;
+    for (std::size_t p = 0; p < raw.size(); ++p)
+    {
+      const std::int32_t c = level.ClusterId[p];
+      if (raw[p] == 1 && c >= 0)
+      {
+        top = std::max(top, level.Model().Site(level.Clusters[c])[2]);
+      }
+    }
+    return top;
+  };
+  EXPECT_LT(highestLabel1Site(), 12.0); // the rim: the base of the hemisphere
+  EXPECT_EQ(level.SpreadLabelSites({}, {}), 1);
+  EXPECT_GT(highestLabel1Site(), 15.0);
+  EXPECT_EQ(level.Clusters.size(), 36u);
+  EXPECT_EQ(level.RepairConnectivity(true), 0); // every cluster connected and non-empty
+  // A ball clustered from seeds has sites all around it: nothing to split.
+  const LabelGrid sphere = MakeVolume("sphere", 20);
+  CVDLevel seeded(sphere, nullptr, 1.0f, sphere.Geometry.Spacing[0], { 0, 0, 0 }, true, 1);
+  seeded.Classify();
+  seeded.SeedAndGrow(12, 1);
+  ASSERT_EQ(seeded.RepairConnectivity(), 0);
+  EXPECT_EQ(seeded.SpreadLabelSites({}, {}), 0);
+}

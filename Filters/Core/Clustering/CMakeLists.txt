@@ -6,5 +6,6 @@ target_sources(voxeltet_core PRIVATE
   CoarseToFine.cxx
   CVDLevel.cxx
   DiscreteCVD.cxx
+  LabelSites.cxx
   SwapPasses.cxx
   VoxelGraph.cxx)

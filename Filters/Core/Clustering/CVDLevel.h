@@ -7,6 +7,7 @@
 //   ClusterConnectivity.{h,cxx}  may a voxel leave its cluster (the local connectivity tests)
 //   CVDLevel.cxx                 construction, Classify, MakeElement, ProjectFrom, Reset
 //   ClusterRepair.cxx            SeedAndGrow, RepairConnectivity, EnsureMinimumClusters
+//   LabelSites.cxx               SpreadLabelSites: the sites of each resolvable label component
 //   SwapPasses.cxx               SwapPass: the parallel slab phases and the sequential rest
 //   CoarseToFine.{h,cxx}         the clustering's density and the chain of coarser grids
 //   LevelSteps.h, DiscreteCVD.cxx  Run's named steps (ValidateInput .. FillResult)
@@ -20,6 +21,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace voxeltet
@@ -93,6 +95,12 @@ public:
   /// Needs current sums (after RepairConnectivity); returns the number of clusters moved.
   int EnsureMinimumClusters(const std::vector<std::int32_t>& component,
     const std::vector<int>& minimum);
+  /// Splits, for each resolvable component of a label (at least 8 mean clusters) whose sites are
+  /// flat in it, its cluster holding most of its voxels, the id taken from the lightest cluster
+  /// of a domain component above its minimum (component, minimum: as for
+  /// EnsureMinimumClusters) and of no such label component (see LabelSites.cxx). Needs current
+  /// sums; returns the number of clusters split (0: nothing changed).
+  int SpreadLabelSites(const std::vector<std::int32_t>& component, const std::vector<int>& minimum);
   /// Recomputes all cluster sums and energies from the voxels, and queues all boundary voxels.
   void Reset();
   /// One ACVD pass over the queued cluster-boundary voxels; returns the number of moves. The
@@ -127,7 +135,10 @@ private:
   /// eligible: per cluster, may it be split (nullptr: all).
   void SplitWorstClusters(std::vector<std::int32_t>& freeIds,
     const std::vector<char>* eligible = nullptr);
-  void SplitCluster(std::int32_t c, std::int32_t id);
+  /// from: the voxel of c the split starts from (default: the one farthest from the site).
+  void SplitCluster(std::int32_t c,
+    std::int32_t id,
+    std::size_t from = std::numeric_limits<std::size_t>::max());
 
   // The swap passes (SwapPasses.cxx).
   void EnqueueAround(std::size_t p);

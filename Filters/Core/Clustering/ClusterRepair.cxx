@@ -372,19 +372,19 @@ void CVDLevel::SplitWorstClusters(std::vector<std::int32_t>& freeIds,
   }
 }
 
-void CVDLevel::SplitCluster(std::int32_t c, std::int32_t id)
+void CVDLevel::SplitCluster(std::int32_t c, std::int32_t id, std::size_t from)
 {
-  // Cluster c (of at least 2 voxels) split between its voxel a farthest from its site and the
-  // voxel b farthest from a, by a two-source flood fill inside c (both halves stay connected);
-  // b's half takes the empty id. Both clusters' sums are recomputed.
+  // Cluster c (of at least 2 voxels) split between its voxel a farthest from its site (or
+  // `from`) and the voxel b farthest from a, by a two-source flood fill inside c (both halves
+  // stay connected); b's half takes the empty id. Both clusters' sums are recomputed.
   const std::vector<std::size_t> voxels = CollectCluster(Anchor[c]);
-  const auto farthest = [&](const Vec3& from)
+  const auto farthest = [&](const Vec3& origin)
   {
     std::size_t best = voxels[0];
     double far = -1;
     for (std::size_t v : voxels)
     {
-      const double d = Dist2(MakeElement(v).Gamma, from);
+      const double d = Dist2(MakeElement(v).Gamma, origin);
       if (d > far)
       {
         far = d;
@@ -393,7 +393,7 @@ void CVDLevel::SplitCluster(std::int32_t c, std::int32_t id)
     }
     return best;
   };
-  const std::size_t a = farthest(Energy.Site(Clusters[c]));
+  const std::size_t a = from != None ? from : farthest(Energy.Site(Clusters[c]));
   const std::size_t b = farthest(MakeElement(a).Gamma);
   std::vector<std::size_t> queue{ a, b };
   Visited[a] = 1;

@@ -31,6 +31,9 @@ namespace
 {
 // Passes after a final repair that had to change something (normally it finds nothing).
 constexpr int ExtraPasses = 10;
+// Rounds of SpreadLabelSites, and the passes after each.
+constexpr int SpreadRounds = 3;
+constexpr int SpreadPasses = 50;
 } // namespace
 
 PassOutcome RunPasses(CVDLevel& level,
@@ -109,6 +112,40 @@ void RepairAfterPasses(CVDLevel& level,
   if (!extra.Aborted)
   {
     level.RepairConnectivity();
+  }
+}
+
+void SpreadSites(CVDLevel& level,
+  const std::vector<std::int32_t>& component,
+  const std::vector<int>& minimum,
+  double tolerance,
+  const ProgressRange& range,
+  StopFlag& stop,
+  std::vector<double>* energies,
+  PassOutcome& outcome)
+{
+  for (int round = 0; round < SpreadRounds && !outcome.Aborted; ++round)
+  {
+    if (level.SpreadLabelSites(component, minimum) == 0)
+    {
+      return;
+    }
+    const PassOutcome extra = RunPasses(level,
+      SpreadPasses,
+      tolerance,
+      range,
+      "Clustering: passes after spreading sites",
+      stop,
+      energies);
+    outcome.Passes += extra.Passes;
+    outcome.Converged = extra.Converged;
+    outcome.ByTolerance = extra.ByTolerance;
+    outcome.LastMoves = extra.Passes > 0 ? extra.LastMoves : outcome.LastMoves;
+    outcome.Aborted = extra.Aborted;
+    if (!extra.Aborted)
+    {
+      RepairAfterPasses(level, tolerance, range, stop, energies, outcome);
+    }
   }
 }
 } // namespace cvd
@@ -494,9 +531,11 @@ LevelReport ReportOf(const cvd::CVDLevel& level, const cvd::PassOutcome& outcome
   return report;
 }
 
-// Steps 5-6 on an initialised level (l == 0: the input grid's, its energies recorded).
+// Steps 5-6 on an initialised level (l == 0: the input grid's, its energies recorded; then the
+// label sites spread, step 6).
 cvd::PassOutcome PassLevel(cvd::CVDLevel& level,
   int l,
+  const ComponentPlan& plan,
   const ClusteringParameters& parameters,
   const ProgressRange& range,
   StopFlag& stop,
@@ -518,6 +557,14 @@ cvd::PassOutcome PassLevel(cvd::CVDLevel& level,
   {
     cvd::RepairAfterPasses(
       level, parameters.EnergyTolerance, range.Sub(1, 1), stop, energies, outcome);
+    cvd::SpreadSites(level,
+      plan.Components.Id,
+      plan.Minimum,
+      parameters.EnergyTolerance,
+      range.Sub(1, 1),
+      stop,
+      energies,
+      outcome);
   }
   result.Levels.push_back(ReportOf(level, outcome));
   return outcome;
@@ -568,7 +615,7 @@ StopReason ClusterLevels(const cvd::LevelChain& chain,
     {
       level->EnsureMinimumClusters(plan.Components.Id, plan.Minimum);
     }
-    const cvd::PassOutcome outcome = PassLevel(*level, l, parameters, range, stop, result);
+    const cvd::PassOutcome outcome = PassLevel(*level, l, plan, parameters, range, stop, result);
     if (outcome.Aborted)
     {
       return StopReason::Aborted;

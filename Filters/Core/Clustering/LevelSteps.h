@@ -50,5 +50,16 @@ void RepairAfterPasses(CVDLevel& level,
   StopFlag& stop,
   std::vector<double>* energies,
   PassOutcome& outcome);
+/// On level 0 after RepairAfterPasses: up to 3 rounds of CVDLevel::SpreadLabelSites, each that
+/// split something followed by up to 50 passes and RepairAfterPasses (counted in outcome as
+/// there).
+void SpreadSites(CVDLevel& level,
+  const std::vector<std::int32_t>& component,
+  const std::vector<int>& minimum,
+  double tolerance,
+  const ProgressRange& range,
+  StopFlag& stop,
+  std::vector<double>* energies,
+  PassOutcome& outcome);
 } // namespace cvd
 } // namespace voxeltet

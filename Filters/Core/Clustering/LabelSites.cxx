@@ -1,0 +1,364 @@
+// SpreadLabelSites (Documentation/Algorithm.md section 3, step 6): every resolvable component of
+// a label keeps sites that span it. With a graded density the sites of a component's clusters can
+// all gather where its mass is, on its contact with other labels: fuzz seed 1, volume 103 (N 66),
+// a ball of 4676 voxels touching a junction of three labels had its 8 sites on that contact
+// surface and its rim, the tets between them were flat, and the dual gave the ball no tet. Such a
+// component is flat in its sites: along the direction in which its sites spread least, their
+// variance is below FlatVariance times the component's. Its cluster holding most of its voxels is
+// split from the component's voxel farthest from the site, the id taken from the lightest cluster
+// elsewhere (merged into a neighbour), and the passes run again.
+#include "Clustering/CVDLevel.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace voxeltet
+{
+namespace cvd
+{
+namespace
+{
+constexpr std::size_t None = std::numeric_limits<std::size_t>::max();
+// A component spans this many mean clusters (domain voxels / N) or more: resolvable (issue 11).
+constexpr double ResolvableClusters = 8.0;
+// Flat: the sites' variance along their least direction below this fraction of the component's
+// (the voxel's own extent added to both). Measured: 0.024 for the ball of volume 103, 0.8 to 1.1
+// for the other labels there, 0.008 to 0.16 for the thin labels of JHU 2 mm at N 5000 that the
+// mesh shrinks to a third of their volume.
+constexpr double FlatVariance = 0.1;
+
+using Matrix3 = std::array<std::array<double, 3>, 3>;
+
+// The eigenvector of the smallest eigenvalue of a symmetric 3x3 matrix (cyclic Jacobi).
+Vec3 LeastDirection(Matrix3 a)
+{
+  Matrix3 v{ { { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } } };
+  for (int sweep = 0; sweep < 32; ++sweep)
+  {
+    const double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+    if (off <= 1e-30 * (a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2]))
+    {
+      break;
+    }
+    for (int p = 0; p < 2; ++p)
+    {
+      for (int q = p + 1; q < 3; ++q)
+      {
+        if (a[p][q] == 0)
+        {
+          continue;
+        }
+        const double theta = (a[q][q] - a[p][p]) / (2 * a[p][q]);
+        const double t = (theta >= 0 ? 1 : -1) / (std::abs(theta) + std::sqrt(theta * theta + 1));
+        const double c = 1 / std::sqrt(t * t + 1), s = t * c;
+        for (int k = 0; k < 3; ++k) // a = J^T a J, v = v J
+        {
+          const double akp = a[k][p], akq = a[k][q];
+          a[k][p] = c * akp - s * akq;
+          a[k][q] = s * akp + c * akq;
+        }
+        for (int k = 0; k < 3; ++k)
+        {
+          const double apk = a[p][k], aqk = a[q][k];
+          a[p][k] = c * apk - s * aqk;
+          a[q][k] = s * apk + c * aqk;
+          const double vkp = v[k][p], vkq = v[k][q];
+          v[k][p] = c * vkp - s * vkq;
+          v[k][q] = s * vkp + c * vkq;
+        }
+      }
+    }
+  }
+  int least = 0;
+  for (int k = 1; k < 3; ++k)
+  {
+    least = a[k][k] < a[least][least] ? k : least;
+  }
+  return { v[0][least], v[1][least], v[2][least] };
+}
+
+// Sums of points: count, first and second moments.
+struct Moments
+{
+  double Count = 0;
+  Vec3 Sum{ 0, 0, 0 };
+  Matrix3 Outer{};
+
+  void Add(const Vec3& x)
+  {
+    Count += 1;
+    for (int a = 0; a < 3; ++a)
+    {
+      Sum[a] += x[a];
+      for (int b = 0; b < 3; ++b)
+      {
+        Outer[a][b] += x[a] * x[b];
+      }
+    }
+  }
+  /// The covariance plus `extent` on the diagonal.
+  Matrix3 Covariance(const Vec3& extent) const
+  {
+    Matrix3 c{};
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int b = 0; b < 3; ++b)
+      {
+        c[a][b] =
+          Outer[a][b] / Count - Sum[a] * Sum[b] / (Count * Count) + (a == b ? extent[a] : 0);
+      }
+    }
+    return c;
+  }
+};
+
+double Along(const Matrix3& m, const Vec3& u)
+{
+  double s = 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    for (int b = 0; b < 3; ++b)
+    {
+      s += u[a] * m[a][b] * u[b];
+    }
+  }
+  return s;
+}
+
+// A resolvable component of one label: its voxel moments, and per cluster that holds some of its
+// voxels how many (sorted by cluster).
+struct LabelComponent
+{
+  std::int32_t Material = 0;
+  Moments Voxels;
+  std::vector<std::pair<std::int32_t, std::size_t>> Clusters;
+  std::size_t Farthest = None; // set for a flat component: its split source
+};
+
+// Per cluster: the labels of the label set its site lies on (its material when interior).
+std::vector<std::vector<std::int32_t>> SiteLabels(const CVDLevel& level)
+{
+  const std::size_t clusters = level.Clusters.size();
+  std::vector<std::vector<std::int32_t>> labels(clusters);
+  std::vector<std::uint64_t> key(clusters);
+  for (std::size_t c = 0; c < clusters; ++c)
+  {
+    key[c] = level.Model().SiteLabelSet(level.Clusters[c]);
+  }
+  const auto& mat = level.Grid().Material;
+  for (std::size_t p = 0; p < level.ClusterId.size(); ++p)
+  {
+    const std::int32_t c = level.ClusterId[p];
+    if (c < 0 || !labels[c].empty() || (key[c] != 0 && level.VoxelClass[p] < 2))
+    {
+      continue;
+    }
+    if (key[c] == 0)
+    {
+      labels[c].push_back(mat[p]);
+      continue;
+    }
+    int ijk[3];
+    level.Graph().IJK(p, ijk);
+    if (level.MakeElement(p, ijk).LabelSet == key[c])
+    {
+      std::int32_t set[7];
+      const int n = level.Graph().LabelSet(mat, p, ijk, set);
+      labels[c].assign(set, set + n);
+    }
+  }
+  return labels;
+}
+
+// The clusters of one component with their voxel counts, from one entry per voxel.
+void CountClusters(std::vector<std::pair<std::int32_t, std::size_t>>& clusters)
+{
+  std::sort(clusters.begin(), clusters.end());
+  std::size_t w = 0;
+  for (std::size_t r = 0; r < clusters.size(); ++r)
+  {
+    if (w > 0 && clusters[w - 1].first == clusters[r].first)
+    {
+      clusters[w - 1].second += clusters[r].second;
+    }
+    else
+    {
+      clusters[w++] = clusters[r];
+    }
+  }
+  clusters.resize(w);
+}
+
+// The resolvable 6-connected components of each label; id: per voxel its component, or -1.
+std::vector<LabelComponent> FindLabelComponents(const CVDLevel& level,
+  std::vector<std::int32_t>& id)
+{
+  const std::vector<std::int32_t>& cluster = level.ClusterId;
+  const std::size_t n = cluster.size();
+  const double resolvable =
+    ResolvableClusters * level.NumberOfDomainVoxels() / level.Clusters.size();
+  const auto& mat = level.Grid().Material;
+  std::vector<LabelComponent> list;
+  std::vector<char> seen(n, 0);
+  std::vector<std::size_t> queue;
+  id.assign(n, -1);
+  for (std::size_t start = 0; start < n; ++start)
+  {
+    if (cluster[start] < 0 || seen[start])
+    {
+      continue;
+    }
+    queue.assign(1, start);
+    seen[start] = 1;
+    level.Graph().FloodFill(queue,
+      0,
+      [&](std::size_t, std::size_t q)
+      {
+        if (cluster[q] < 0 || seen[q] || mat[q] != mat[start])
+        {
+          return false;
+        }
+        seen[q] = 1;
+        return true;
+      });
+    if (static_cast<double>(queue.size()) < resolvable)
+    {
+      continue;
+    }
+    LabelComponent k;
+    k.Material = mat[start];
+    for (std::size_t p : queue)
+    {
+      id[p] = static_cast<std::int32_t>(list.size());
+      k.Voxels.Add(level.MakeElement(p).Gamma);
+      k.Clusters.emplace_back(cluster[p], 1);
+    }
+    CountClusters(k.Clusters);
+    list.push_back(std::move(k));
+  }
+  return list;
+}
+
+// Marks the flat components (see the top of the file): their Farthest is the voxel of the
+// component, in its cluster holding most of its voxels, farthest from that cluster's site.
+// Returns per flat component that cluster.
+std::vector<std::int32_t> MarkFlatComponents(const CVDLevel& level,
+  const std::vector<std::int32_t>& id,
+  std::vector<LabelComponent>& list)
+{
+  const std::vector<std::vector<std::int32_t>> labels = SiteLabels(level);
+  Vec3 extent;
+  for (int a = 0; a < 3; ++a)
+  {
+    extent[a] = level.Spacing()[a] * level.Spacing()[a] / 12; // a voxel is not a point
+  }
+  std::vector<std::int32_t> split(list.size(), -1);
+  for (std::size_t k = 0; k < list.size(); ++k)
+  {
+    LabelComponent& component = list[k];
+    Moments sites;
+    std::pair<std::int32_t, std::size_t> most{ -1, 0 };
+    for (const auto& [c, count] : component.Clusters)
+    {
+      const auto& l = labels[c];
+      if (std::find(l.begin(), l.end(), component.Material) != l.end())
+      {
+        sites.Add(level.Model().Site(level.Clusters[c]));
+      }
+      most = count > most.second ? std::make_pair(c, count) : most;
+    }
+    bool flat = sites.Count < 4;
+    if (!flat)
+    {
+      const Matrix3 s = sites.Covariance(extent);
+      const Vec3 u = LeastDirection(s);
+      flat = Along(s, u) < FlatVariance * Along(component.Voxels.Covariance(extent), u);
+    }
+    split[k] = flat ? most.first : -1;
+  }
+  // The split sources, in one sweep over the voxels.
+  std::vector<double> far(list.size(), -1);
+  for (std::size_t p = 0; p < id.size(); ++p)
+  {
+    const std::int32_t k = id[p];
+    if (k < 0 || split[k] < 0 || level.ClusterId[p] != split[k])
+    {
+      continue;
+    }
+    const Vec3 z = level.Model().Site(level.Clusters[split[k]]);
+    const Vec3 g = level.MakeElement(p).Gamma;
+    const double d =
+      (g[0] - z[0]) * (g[0] - z[0]) + (g[1] - z[1]) * (g[1] - z[1]) + (g[2] - z[2]) * (g[2] - z[2]);
+    if (d > far[k])
+    {
+      far[k] = d;
+      list[k].Farthest = p;
+    }
+  }
+  return split;
+}
+} // namespace
+
+int CVDLevel::SpreadLabelSites(const std::vector<std::int32_t>& component,
+  const std::vector<int>& minimum)
+{
+  std::vector<std::int32_t> id;
+  std::vector<LabelComponent> list = FindLabelComponents(*this, id);
+  const std::vector<std::int32_t> split = MarkFlatComponents(*this, id, list);
+  // Donors of an id: clusters of no flat component, in a domain component above its minimum.
+  const std::size_t clusters = Clusters.size();
+  std::vector<char> donor(clusters, 1);
+  for (std::size_t k = 0; k < list.size(); ++k)
+  {
+    for (const auto& entry : list[k].Clusters)
+    {
+      donor[entry.first] = split[k] < 0 ? donor[entry.first] : 0;
+    }
+  }
+  std::vector<int> count(minimum.size(), 0);
+  for (std::size_t c = 0; c < clusters && !component.empty(); ++c)
+  {
+    count[component[Anchor[c]]] += Anchor[c] != None;
+  }
+  for (std::size_t c = 0; c < clusters && !component.empty(); ++c)
+  {
+    const std::int32_t d = Anchor[c] != None ? component[Anchor[c]] : -1;
+    donor[c] = donor[c] && d >= 0 && count[d] > minimum[d];
+  }
+  std::vector<std::int32_t> freeIds;
+  std::vector<char> merged(clusters, 0);
+  std::vector<std::pair<std::int32_t, std::size_t>> splits; // cluster, source voxel
+  for (std::size_t k = 0; k < list.size(); ++k)
+  {
+    if (split[k] < 0 || list[k].Farthest == None || merged[split[k]] ||
+        Clusters[split[k]].Size < 2 || !MergeSmallestCluster(freeIds, merged, &donor))
+    {
+      continue;
+    }
+    merged[split[k]] = 1; // one split per cluster and round
+    splits.emplace_back(split[k], list[k].Farthest);
+    const std::int32_t d = component.empty() ? -1 : component[Anchor[freeIds.back()]];
+    if (d >= 0 && --count[d] <= minimum[d])
+    {
+      for (std::size_t c = 0; c < clusters; ++c) // d is at its minimum: no more donors there
+      {
+        donor[c] = donor[c] && (Anchor[c] == None || component[Anchor[c]] != d);
+      }
+    }
+  }
+  if (splits.empty())
+  {
+    return 0;
+  }
+  Reset();
+  for (std::size_t s = 0; s < splits.size(); ++s)
+  {
+    SplitCluster(splits[s].first, freeIds[s], splits[s].second);
+  }
+  Reset();
+  return static_cast<int>(splits.size());
+}
+} // namespace cvd
+} // namespace voxeltet
