@@ -122,13 +122,9 @@ std::vector<Case> Cases()
   // ends by a pass without moves before it is met) and by the coarse levels chosen from the
   // median expected cluster size instead of the 1 % quantile (the same levels for these uniform
   // or mild densities). The fifth recorded when the tolerance was added (issue 14).
-  // blobs recorded again when a constrained site began to keep one side of an interface whose
-  // voxels face opposite ways (issue 11: the sites of a two-voxel sheet lay on its mid-plane, the
-  // dual had no tet there); its thin parts have such clusters, the other volumes do not (their
-  // hashes stayed).
   const std::uint64_t expected[] = { 0x0c0814862d9d259bull,
     0x91f78cf852fb311cull,
-    0x76976e06c418c65dull,
+    0xdcac7718bc08dacfull,
     0x67b2c2cf125cced7ull,
     0x127d1d8544f081baull };
   for (std::size_t k = 0; k < cases.size(); ++k)

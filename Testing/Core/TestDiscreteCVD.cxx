@@ -164,22 +164,25 @@ struct Reference
     return way * orientation;
   }
   // The voxels of the chosen label set the site is the mean of: all of them, or, when along an
-  // axis some face +a and some -a and the net normals of the two sides (those not facing -a,
-  // those not facing +a) are more than 120 deg apart, the heavier side (of such axes, the one
-  // whose lighter facing part is heaviest; ties: the side facing +a).
+  // axis some face +a and some -a, their mean beta at most 2.5 voxels apart, and the net normals
+  // of the two sides (those not facing -a, those not facing +a) more than 120 deg apart, the
+  // heavier side (of such axes, the one whose lighter facing part is heaviest; ties: the side
+  // facing +a).
   std::vector<std::size_t> Side(const std::vector<std::size_t>& set) const
   {
     int axis = -1, dropWay = 0;
     double opposed = 0;
     for (int a = 0; a < 3; ++a)
     {
-      double facing[2] = { 0, 0 }, side[2] = { 0, 0 }; // [0]: +a, [1]: -a
-      Vec3 normal[2] = { { 0, 0, 0 }, { 0, 0, 0 } };   // of the side not facing -a, not +a
+      double facing[2] = { 0, 0 }, side[2] = { 0, 0 }, beta[2] = { 0, 0 }; // [0]: +a, [1]: -a
+      Vec3 normal[2] = { { 0, 0, 0 }, { 0, 0, 0 } }; // of the side not facing -a, not +a
       for (std::size_t p : set)
       {
         const int f = Facing(p, a);
         facing[0] += f > 0 ? Mass(p) : 0;
         facing[1] += f < 0 ? Mass(p) : 0;
+        beta[0] += f > 0 ? Mass(p) * Beta(p)[a] : 0;
+        beta[1] += f < 0 ? Mass(p) * Beta(p)[a] : 0;
         for (int s = 0; s < 2; ++s)
         {
           if (f != (s == 0 ? -1 : 1))
@@ -199,7 +202,9 @@ struct Reference
       const double n1 = std::sqrt(
         normal[1][0] * normal[1][0] + normal[1][1] * normal[1][1] + normal[1][2] * normal[1][2]);
       const double lighter = std::min(facing[0], facing[1]);
-      if (lighter > 0 && dot < -0.5 * n0 * n1 && lighter > opposed)
+      const bool thin = lighter > 0 && std::abs(beta[0] / facing[0] - beta[1] / facing[1]) <=
+                                         2.5 * Grid.Geometry.Spacing[a];
+      if (thin && dot < -0.5 * n0 * n1 && lighter > opposed)
       {
         opposed = lighter;
         axis = a;

@@ -58,7 +58,10 @@ CVDLevel::CVDLevel(const LabelGrid& grid,
     grid.Geometry.Spacing[1] / unit,
     grid.Geometry.Spacing[2] / unit }
   , GridShift(shift)
-  , Energy(constrain)
+  , Energy(constrain,
+      { grid.Geometry.Spacing[0] / unit,
+        grid.Geometry.Spacing[1] / unit,
+        grid.Geometry.Spacing[2] / unit })
   , Threads(std::max(1, threads))
   , VoxelVolume(LevelSpacing[0] * LevelSpacing[1] * LevelSpacing[2])
   , VoxelNeighbours(grid.Geometry, Threads)

@@ -35,9 +35,14 @@ double Dist2(const Vec3& a, const Vec3& b)
 // two sides (the voxels not facing -a, those not facing +a) are more than 120 deg apart (a cap
 // around a pole also holds voxels facing +a and -a, but both sides face the pole); then the site
 // keeps the heavier side. Of several such axes, the one whose lighter side is heaviest.
+// Only parts up to MaximumSideGap voxels thick (the mean beta of the two sides that far apart):
+// across a thicker part the sites of one cluster's two sides are not all on one plane, and on a
+// thick part the choice of a side flips with the moves (the CT liver's vessels, up to 4 voxels
+// across: 119 passes instead of 75 without this bound).
 constexpr double OpposedCosine = -0.5;
+constexpr double MaximumSideGap = 2.5;
 
-void SideOf(const BoundarySums& b, double& mass, Vec3& massBeta)
+void SideOf(const BoundarySums& b, const Vec3& gap, double& mass, Vec3& massBeta)
 {
   mass = b.Mass;
   massBeta = b.MassBeta;
@@ -58,6 +63,11 @@ void SideOf(const BoundarySums& b, double& mass, Vec3& massBeta)
       b.MassNormal[1] - plus.MassNormal[1],
       b.MassNormal[2] - plus.MassNormal[2] };
     const double dot = Dot(np, nm);
+    const double apart = plus.MassBeta[a] / plus.Mass - minus.MassBeta[a] / minus.Mass;
+    if (std::abs(apart) > gap[a])
+    {
+      continue;
+    }
     const double lighter = std::min(plus.Mass, minus.Mass);
     if (dot < 0 && dot * dot > OpposedCosine * OpposedCosine * Dot(np, np) * Dot(nm, nm) &&
         lighter > opposed)
@@ -89,7 +99,7 @@ struct Choice
   std::uint64_t LabelSet = 0;
 };
 
-Choice Choose(const ClusterSums& c, const Element* e, int sign)
+Choice Choose(const ClusterSums& c, const Element* e, int sign, const Vec3& gap)
 {
   const BoundarySums* best = nullptr;
   const auto offer = [&best](const BoundarySums& b)
@@ -132,7 +142,7 @@ Choice Choose(const ClusterSums& c, const Element* e, int sign)
   {
     choice.Class = best->Class;
     choice.LabelSet = best->LabelSet;
-    SideOf(*best, choice.Mass, choice.MassBeta);
+    SideOf(*best, gap, choice.Mass, choice.MassBeta);
   }
   return choice;
 }
@@ -202,19 +212,25 @@ void BoundarySums::Add(const Element& e, int sign)
   }
 }
 
+EnergyModel::EnergyModel(bool constrain, const Vec3& spacing)
+  : Constrain(constrain)
+  , SideGap{ MaximumSideGap * spacing[0], MaximumSideGap * spacing[1], MaximumSideGap * spacing[2] }
+{
+}
+
 int EnergyModel::TopClass(const ClusterSums& c) const
 {
-  return Choose(c, nullptr, 0).Class;
+  return Choose(c, nullptr, 0, SideGap).Class;
 }
 
 std::uint64_t EnergyModel::SiteLabelSet(const ClusterSums& c) const
 {
-  return Choose(c, nullptr, 0).LabelSet;
+  return Choose(c, nullptr, 0, SideGap).LabelSet;
 }
 
 Vec3 EnergyModel::Site(const ClusterSums& c) const
 {
-  const Choice choice = Constrain ? Choose(c, nullptr, 0) : Choice{};
+  const Choice choice = Constrain ? Choose(c, nullptr, 0, SideGap) : Choice{};
   if (choice.Class >= 2) // paper eq. 11: the mean of beta_p on the chosen label set
   {
     return { choice.MassBeta[0] / choice.Mass,
@@ -226,7 +242,7 @@ Vec3 EnergyModel::Site(const ClusterSums& c) const
 
 void EnergyModel::Refresh(ClusterSums& c) const
 {
-  const Choice choice = Constrain ? Choose(c, nullptr, 0) : Choice{};
+  const Choice choice = Constrain ? Choose(c, nullptr, 0, SideGap) : Choice{};
   c.Constrained = choice.Class >= 2 && c.Size > 0;
   if (c.Constrained)
   {
@@ -265,7 +281,7 @@ double EnergyModel::Energy(const ClusterSums& c, const Element* e, int sign) con
   else
   {
     const Choice choice =
-      Constrain && (e->Class >= 2 || !c.Boundary.empty()) ? Choose(c, e, sign) : Choice{};
+      Constrain && (e->Class >= 2 || !c.Boundary.empty()) ? Choose(c, e, sign, SideGap) : Choice{};
     const double inverse = 1.0 / (choice.Class >= 2 ? choice.Mass : mass);
     const Vec3& sum = choice.Class >= 2 ? choice.MassBeta : moment;
     z = { sum[0] * inverse, sum[1] * inverse, sum[2] * inverse };

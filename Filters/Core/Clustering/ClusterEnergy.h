@@ -82,10 +82,9 @@ class EnergyModel
 {
 public:
   /// constrain: sites of boundary clusters on their label set (eq. 11), else centroids (eq. 10).
-  explicit EnergyModel(bool constrain)
-    : Constrain(constrain)
-  {
-  }
+  /// spacing: the voxel size in the model's length unit (the sides of a thin part are told
+  /// apart up to a thickness in voxels, see the .cxx).
+  explicit EnergyModel(bool constrain, const Vec3& spacing = { 1, 1, 1 });
   bool Constrained() const { return Constrain; }
 
   /// The site z_i: eq. 11 on the chosen label set (see the .cxx), else eq. 10, the centroid.
@@ -106,6 +105,7 @@ public:
 
 private:
   bool Constrain;
+  Vec3 SideGap; // per axis: the largest distance between the two sides of a thin part
 };
 } // namespace cvd
 } // namespace voxeltet

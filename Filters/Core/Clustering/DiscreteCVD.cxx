@@ -6,7 +6,8 @@
 //   4. InitialiseLevel      per level, coarsest first: Classify, then SeedAndGrow (coarsest) or
 //                           ProjectFrom (the coarser result), RepairConnectivity
 //   5. RunPasses            the swap passes of the level (SwapPasses.cxx) until convergence
-//   6. RepairAfterPasses    the safety net on level 0 (normally changes nothing)
+//   6. RepairAfterPasses    the safety net on level 0 (normally changes nothing), then
+//      SpreadSites          the sites of each resolvable label component made to span it
 //   7. FillResult           sites, classes and materials in world coordinates
 // A stop request (Progress::ShouldStop, polled through a StopFlag by the workers of the passes)
 // returns StopReason::Aborted from any step after the validation.

@@ -12,7 +12,9 @@
 // Constrained site (ConstrainBoundarySites): the mass-weighted mean of beta_p over the cluster's
 // voxels of the highest class present that share one label set, the heaviest one (eq. 11
 // refined: a cluster touching two separate interfaces of one class keeps its site on one of
-// them, not between them); Materials is that label set.
+// them, not between them), on one side of it across a thin part (ClusterEnergy.cxx); Materials
+// is that label set. After the passes every resolvable label component gets sites that span it
+// (LabelSites.cxx).
 // The density: only its shape matters. It is divided by its maximum (a constant factor of it,
 // e.g. the density filter's NumberOfVertices, changes nothing) and capped where it would ask
 // for clusters under 24 voxels (smaller clusters cannot be centroidal on the grid and scramble
