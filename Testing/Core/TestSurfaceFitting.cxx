@@ -265,9 +265,12 @@ TEST(SurfaceFitting, SkullVerticesLieOnTheTrilinearIsoSurface)
     EXPECT_GT(distances.size(), 500u);
   }
   // The thin bones at 3000 vertices: in a few places the dual's surface is more than the fit's
-  // two voxels from the iso-surface, or the quality guard holds a vertex back.
-  EXPECT_GE(within[1], 0.95);
-  EXPECT_GE(within[1], within[0] + 0.3);
+  // two voxels from the iso-surface, or the quality guard holds a vertex back. (Since the
+  // clustering keeps one side of a thin part, issue 11, the unfitted vertices are closer: 72.3 %
+  // within 0.25 voxel instead of 60.1 %, fitted 94.9 % instead of 95.9 %, median 0.062 voxel
+  // instead of 0.080.)
+  EXPECT_GE(within[1], 0.94);
+  EXPECT_GE(within[1], within[0] + 0.2);
 }
 
 TEST(SurfaceFitting, GuardedMovesKeepEveryTetPositive)
