@@ -320,7 +320,10 @@ int CVDLevel::SpreadLabelSites(const std::vector<std::int32_t>& component,
   std::vector<int> count(minimum.size(), 0);
   for (std::size_t c = 0; c < clusters && !component.empty(); ++c)
   {
-    count[component[Anchor[c]]] += Anchor[c] != None;
+    if (Anchor[c] != None)
+    {
+      ++count[component[Anchor[c]]];
+    }
   }
   for (std::size_t c = 0; c < clusters && !component.empty(); ++c)
   {
