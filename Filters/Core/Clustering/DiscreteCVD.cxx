@@ -6,7 +6,8 @@
 //   4. InitialiseLevel      per level, coarsest first: Classify, then SeedAndGrow (coarsest) or
 //                           ProjectFrom (the coarser result), RepairConnectivity
 //   5. RunPasses            the swap passes of the level (SwapPasses.cxx) until convergence
-//   6. RepairAfterPasses    the safety net on level 0 (normally changes nothing)
+//   6. RepairAfterPasses    the safety net on level 0 (normally changes nothing), then
+//      SpreadSites          the sites of each resolvable label component made to span it
 //   7. FillResult           sites, classes and materials in world coordinates
 // A stop request (Progress::ShouldStop, polled through a StopFlag by the workers of the passes)
 // returns StopReason::Aborted from any step after the validation.
@@ -31,6 +32,9 @@ namespace
 {
 // Passes after a final repair that had to change something (normally it finds nothing).
 constexpr int ExtraPasses = 10;
+// Rounds of SpreadLabelSites, and the passes after each.
+constexpr int SpreadRounds = 3;
+constexpr int SpreadPasses = 50;
 } // namespace
 
 PassOutcome RunPasses(CVDLevel& level,
@@ -109,6 +113,40 @@ void RepairAfterPasses(CVDLevel& level,
   if (!extra.Aborted)
   {
     level.RepairConnectivity();
+  }
+}
+
+void SpreadSites(CVDLevel& level,
+  const std::vector<std::int32_t>& component,
+  const std::vector<int>& minimum,
+  double tolerance,
+  const ProgressRange& range,
+  StopFlag& stop,
+  std::vector<double>* energies,
+  PassOutcome& outcome)
+{
+  for (int round = 0; round < SpreadRounds && !outcome.Aborted; ++round)
+  {
+    if (level.SpreadLabelSites(component, minimum) == 0)
+    {
+      return;
+    }
+    const PassOutcome extra = RunPasses(level,
+      SpreadPasses,
+      tolerance,
+      range,
+      "Clustering: passes after spreading sites",
+      stop,
+      energies);
+    outcome.Passes += extra.Passes;
+    outcome.Converged = extra.Converged;
+    outcome.ByTolerance = extra.ByTolerance;
+    outcome.LastMoves = extra.Passes > 0 ? extra.LastMoves : outcome.LastMoves;
+    outcome.Aborted = extra.Aborted;
+    if (!extra.Aborted)
+    {
+      RepairAfterPasses(level, tolerance, range, stop, energies, outcome);
+    }
   }
 }
 } // namespace cvd
@@ -494,9 +532,11 @@ LevelReport ReportOf(const cvd::CVDLevel& level, const cvd::PassOutcome& outcome
   return report;
 }
 
-// Steps 5-6 on an initialised level (l == 0: the input grid's, its energies recorded).
+// Steps 5-6 on an initialised level (l == 0: the input grid's, its energies recorded; then the
+// label sites spread, step 6).
 cvd::PassOutcome PassLevel(cvd::CVDLevel& level,
   int l,
+  const ComponentPlan& plan,
   const ClusteringParameters& parameters,
   const ProgressRange& range,
   StopFlag& stop,
@@ -518,6 +558,14 @@ cvd::PassOutcome PassLevel(cvd::CVDLevel& level,
   {
     cvd::RepairAfterPasses(
       level, parameters.EnergyTolerance, range.Sub(1, 1), stop, energies, outcome);
+    cvd::SpreadSites(level,
+      plan.Components.Id,
+      plan.Minimum,
+      parameters.EnergyTolerance,
+      range.Sub(1, 1),
+      stop,
+      energies,
+      outcome);
   }
   result.Levels.push_back(ReportOf(level, outcome));
   return outcome;
@@ -568,7 +616,7 @@ StopReason ClusterLevels(const cvd::LevelChain& chain,
     {
       level->EnsureMinimumClusters(plan.Components.Id, plan.Minimum);
     }
-    const cvd::PassOutcome outcome = PassLevel(*level, l, parameters, range, stop, result);
+    const cvd::PassOutcome outcome = PassLevel(*level, l, plan, parameters, range, stop, result);
     if (outcome.Aborted)
     {
       return StopReason::Aborted;
