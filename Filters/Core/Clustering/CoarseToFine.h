@@ -4,7 +4,7 @@
 //                  where a cluster would be under MinimumClusterVoxels (water filling)
 //   Coarsen        the next coarser grid: 2x2x2 blocks, majority label, mass-preserving density
 //   BuildLevels    level 0 (the input grid with rho') and the coarser levels while their typical
-//                  clusters (the 10 % quantile of the expected sizes) keep MinVoxelsPerCluster
+//                  clusters (the 20 % quantile of the expected sizes) keep MinVoxelsPerCluster
 //                  voxels, each with its density floor and the shift of its voxel centres
 // Internal to the Clustering stage.
 #pragma once
