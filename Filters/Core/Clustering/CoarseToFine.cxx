@@ -21,12 +21,13 @@ constexpr double MinVoxelsPerCluster = 8.0;
 // The quantile of the expected cluster sizes that counts as "typical": the 20 % quantile, so
 // that thin parts holding under a fifth of the domain do not keep the whole chain fine. (The
 // 1 % quantile never allowed a coarse level on a medial-axis density capped at
-// MinimumClusterVoxels = 24 < 8 x 8. The 10 % quantile gave the CT-like case and the liver one
-// coarse level only although their clusters average 1500 and 385 voxels (10 % quantiles 281
-// and 190 voxels, 20 % 1484 and 516): ct-like ran 123 passes on its 7.5 M voxels, 100 s CPU;
-// with a second coarse level 87 passes, 63 s, misclassified 7.8 % against 9.2 %. The median and
-// the quartile also coarsened the 48^3 dumbbell (20 % quantile 58 voxels < 64: not coarsened),
-// whose rod then kept 2 clusters across instead of 3.)
+// MinimumClusterVoxels = 24 < 8 x 8. The 10 % quantile gave the CT-like case one coarse level
+// only although its clusters average 1500 voxels (10 % quantile 281 voxels, 20 % 1484): it ran
+// 123 passes on its 7.5 M voxels, 100 s CPU; with a second coarse level 87 passes, 62 s,
+// misclassified 7.8 % against 9.2 %. The liver (20 % quantile 516) keeps one: its next level
+// would average 6 voxels per cluster. The median and the quartile also coarsened the 48^3
+// dumbbell (20 % quantile 58 voxels < 64: not coarsened), whose rod then kept 2 clusters
+// across instead of 3.)
 constexpr double TypicalClusterQuantile = 0.2;
 constexpr int MinCoarseDim = 4;
 // The smallest expected cluster the density may ask for (about 3 voxels across; 8 still
