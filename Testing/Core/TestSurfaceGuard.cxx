@@ -183,3 +183,53 @@ TEST(SurfaceGuard, PeelExposesFacesThatAreIndexed)
   EXPECT_FALSE(topo.SurfaceStaysEmbedded(8, { 0.4, 0.4, 0.2 }));
   EXPECT_TRUE(topo.SurfaceStaysEmbedded(8, { 0.4, 0.4, -0.2 }));
 }
+
+/// The shell between a tetrahedral void (0..3) and the same tet scaled 4x about its centroid
+/// (4..7): per void face a prism of three tets, split by the lower vertex ids so that the
+/// prisms agree on their shared quads.
+TetMesh ShellAroundTetrahedralVoid()
+{
+  TetMesh mesh;
+  mesh.Points = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 0.25, 0.25, 0.6 } };
+  const Vec3 c{ 0.3125, 0.3125, 0.15 };
+  for (int i = 0; i < 4; ++i)
+  {
+    const Vec3& p = mesh.Points[i];
+    mesh.Points.push_back(
+      { c[0] + 4 * (p[0] - c[0]), c[1] + 4 * (p[1] - c[1]), c[2] + 4 * (p[2] - c[2]) });
+  }
+  for (const auto& f : TetFaces)
+  {
+    std::array<int, 3> v{ f[0], f[1], f[2] };
+    std::sort(v.begin(), v.end());
+    const int a = v[0], b = v[1], d = v[2];
+    AddTet(mesh, { a, b, d, d + 4 });
+    AddTet(mesh, { a, b, b + 4, d + 4 });
+    AddTet(mesh, { a, a + 4, b + 4, d + 4 });
+  }
+  return mesh;
+}
+
+TEST(SurfaceGuard, RefusesAMoveThatTurnsAVoidInsideOut)
+{
+  // Fuzz volume 11/73 with the surface fit: a vertex of a tetrahedral void crossed the void's
+  // opposite face. The four void faces still meet only in their edges at the end (a check of
+  // the end positions accepted it), but the void turned inside out and the tets around it
+  // overlapped. The path of the vertex crosses the face: refused.
+  const TetMesh mesh = ShellAroundTetrahedralVoid();
+  ASSERT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  TetTopology topo(mesh);
+  topo.EnableSurfaceGuard();
+  EXPECT_EQ(topo.Guard()->NumberOfFaces(), 8u);
+  EXPECT_EQ(topo.Guard()->CountImproperPairs(topo), 0u);
+  const Vec3 through{ 0.25, 0.25, -0.2 };
+  EXPECT_FALSE(topo.SurfaceStaysEmbedded(3, through));
+  // The end positions alone are embedded: the four faces of the inverted void meet properly.
+  const Tri down{ Vec3{ 0, 0, 0 }, Vec3{ 1, 0, 0 }, through };
+  EXPECT_FALSE(Improper(
+    { 0, 1, 3 }, down, { 0, 1, 2 }, Tri{ mesh.Points[0], mesh.Points[1], mesh.Points[2] }));
+  // Moves that keep the void a void are fine, also one that ends close to the face.
+  EXPECT_TRUE(topo.SurfaceStaysEmbedded(3, { 0.3, 0.25, 0.7 }));
+  EXPECT_TRUE(topo.SurfaceStaysEmbedded(3, { 0.25, 0.25, 0.05 }));
+  EXPECT_EQ(topo.Guard()->Refusals(), 1u);
+}

@@ -326,7 +326,7 @@ def run_one(args, cli, seed, index, work):
     image = vm.Image(labels, spacing)
     vti = os.path.join(work, "fuzz-%d-%05d.vti" % (seed, index))
     vm.write_vti(vti, image)
-    r = classify(cli, vti, n, image, work, timeout_for(labels.size, n, args.timeout))
+    r = classify(cli, vti, n, image, work, timeout_for(labels.size, n, args.timeout), args.extra)
     r.update(desc)
     keep = r["class"] in FAILING or (args.keep_refused and r["class"] == "refused")
     if args.keep and keep:
@@ -466,7 +466,7 @@ def main():
     ap.add_argument("--replay", nargs="+", help=".json or .vti files kept by --keep")
     ap.add_argument("-n", help="with --replay: another N")
     ap.add_argument("--extra", nargs=argparse.REMAINDER, default=[],
-                    help="with --replay: more CLI options (last on the line)")
+                    help="more CLI options for every run (last on the line)")
     ap.add_argument("--results", help="write every run as one JSON line here")
     ap.add_argument("--summary", help="write the markdown summary here (also printed)")
     ap.add_argument("--assert", dest="check", action="store_true",

@@ -34,3 +34,12 @@ foreach (voxeltet_first IN ITEMS 0 50 100 150)
       --max-size 24 --timeout 60 --assert --keep "${voxeltet_realdata_work}/fuzz-failures")
   set_tests_properties(${voxeltet_name} PROPERTIES LABELS fuzz TIMEOUT 600)
 endforeach ()
+
+# Issue 13's regression: volume 73 of seed 11 (14x13x17, N 85) with the surface fit, where a
+# fit move turned a tetrahedral void inside out and the mesh overlapped (SurfaceGuard's sweep
+# test). Seconds: no label, so the fast suite runs it.
+add_test(NAME Fuzz.FitSurfaceVoid
+  COMMAND ${Python3_EXECUTABLE} "${PROJECT_SOURCE_DIR}/Testing/Fuzz/voxeltet_fuzz.py"
+    --cli ${voxeltet_cli} --seed 11 --first 73 --count 1 --min-size 12 --max-size 24
+    --timeout 60 --assert --extra --fit-surface on)
+set_tests_properties(Fuzz.FitSurfaceVoid PROPERTIES TIMEOUT 120)

@@ -354,7 +354,110 @@ bool SurfaceGuard::MoveKeepsSurfaceEmbedded(const TetTopology& topo, int v, cons
       }
     }
   }
+  return this->SweepKeepsSurfaceEmbedded(topo, v, p, fan);
+}
+
+bool SurfaceGuard::SweepKeepsSurfaceEmbedded(const TetTopology& topo,
+  int v,
+  const Vec3& p,
+  std::vector<int> fan)
+{
+  // The end positions alone miss a surface passed through entirely: a small void closed by
+  // v's fan and one more face (four faces around a tetrahedral hole) turns inside out when v
+  // crosses that face, and its four faces still meet properly (fuzz volume 11/73 with the
+  // surface fit). On the straight path the star stays positive (orientation is affine in v),
+  // fan face (v, a, b) sweeps the tetrahedron (v, p, a, b); the surface stays embedded all the
+  // way when no other face meets the sides (v, p, a) nor has a vertex inside the tetrahedra.
+  const Vec3& from = topo.Point(v);
+  if (from == p)
+  {
+    return true;
+  }
+  std::sort(fan.begin(), fan.end());
+  auto inFan = [&fan](int g) { return std::binary_search(fan.begin(), fan.end(), g); };
+  std::vector<std::array<int, 2>> edges; // the fan faces' edges opposite v
+  std::vector<int> link;
+  for (int g : fan)
+  {
+    std::array<int, 2> e{ -1, -1 };
+    int k = 0;
+    for (int w : FaceIds(topo, g / 4, g % 4))
+    {
+      if (w != v && k < 2)
+      {
+        e[k++] = w;
+      }
+    }
+    edges.push_back(e);
+    link.insert(link.end(), e.begin(), e.end());
+  }
+  std::sort(link.begin(), link.end());
+  link.erase(std::unique(link.begin(), link.end()), link.end());
+  const Point p0 = ToPoint(from), p1 = ToPoint(p);
+  for (int a : link)
+  {
+    const std::array<Vec3, 3> side{ from, p, topo.Point(a) };
+    // A degenerate side (a on the path's line) is refused: the exact tests need a triangle.
+    if (CGAL::collinear(p0, p1, ToPoint(side[2])) ||
+        this->MeetsIndexed(topo, { v, -2, a }, side, v, p, inFan))
+    {
+      ++this->Refused;
+      return false;
+    }
+  }
+  for (const auto& e : edges)
+  {
+    if (this->VertexInSweep(topo, v, p, e, inFan))
+    {
+      ++this->Refused;
+      return false;
+    }
+  }
   return true;
+}
+
+template<typename Skip>
+bool SurfaceGuard::VertexInSweep(const TetTopology& topo,
+  int v,
+  const Vec3& p,
+  const std::array<int, 2>& e,
+  Skip skip)
+{
+  const Point q[4] = {
+    ToPoint(topo.Point(v)), ToPoint(p), ToPoint(topo.Point(e[0])), ToPoint(topo.Point(e[1]))
+  };
+  const CGAL::Orientation o = CGAL::orientation(q[0], q[1], q[2], q[3]);
+  if (o == CGAL::COPLANAR)
+  {
+    return false; // a flat sweep has no inside; its sides were tested
+  }
+  CellRange r = this->RangeOf({ topo.Point(v), p, topo.Point(e[0]) });
+  const CellRange s = this->RangeOf({ topo.Point(v), p, topo.Point(e[1]) });
+  for (int k = 0; k < 3; ++k)
+  {
+    r.Lo[k] = std::min(r.Lo[k], s.Lo[k]);
+    r.Hi[k] = std::max(r.Hi[k], s.Hi[k]);
+  }
+  this->Collect(r, this->Found);
+  for (int g : this->Found)
+  {
+    for (int w : FaceIds(topo, g / 4, g % 4))
+    {
+      if (skip(g) || w == e[0] || w == e[1])
+      {
+        continue;
+      }
+      const Point x = ToPoint(topo.Point(w));
+      if (CGAL::orientation(x, q[1], q[2], q[3]) == o &&
+          CGAL::orientation(q[0], x, q[2], q[3]) == o &&
+          CGAL::orientation(q[0], q[1], x, q[3]) == o &&
+          CGAL::orientation(q[0], q[1], q[2], x) == o)
+      {
+        return true;
+      }
+    }
+  }
+  return false;
 }
 
 bool SurfaceGuard::FacesKeepSurfaceEmbedded(const TetTopology& topo,

@@ -69,6 +69,20 @@ private:
   CellRange RangeOf(const std::array<Vec3, 3>& tri) const;
   void Insert(int face, const CellRange& range);
   void Erase(int face);
+  /// The straight path of v to p (MoveKeepsSurfaceEmbedded, after the end positions passed):
+  /// no other domain-boundary face crosses what v's fan sweeps.
+  bool SweepKeepsSurfaceEmbedded(const TetTopology& topo,
+    int v,
+    const Vec3& p,
+    std::vector<int> fan);
+  /// True when a vertex of an indexed face (skip(face) false), other than e's, lies strictly
+  /// inside the tetrahedron (v, p, e[0], e[1]).
+  template<typename Skip>
+  bool VertexInSweep(const TetTopology& topo,
+    int v,
+    const Vec3& p,
+    const std::array<int, 2>& e,
+    Skip skip);
   /// Candidate face ids whose cells meet the range (sorted, unique).
   void Collect(const CellRange& range, std::vector<int>& found) const;
   /// True when the triangle meets an indexed face (skip(face) false) improperly; position of
