@@ -276,7 +276,7 @@ protected:
   bool SmoothBoundaryVertices = true;
   int NumberOfSmoothingPasses = 4;
   bool BoundaryEnhancement = true;
-  bool FitSurface = false;
+  bool FitSurface = true;
   double SurfaceSmoothingScale = 1.0;
   long long BackgroundLabel = 0;
   std::string LabelArrayName;

@@ -76,7 +76,7 @@
         <Documentation>With an image: flip or relabel tets that cover voxels of other labels.</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="FitSurface" command="SetFitSurface"
-                         number_of_elements="1" default_values="0">
+                         number_of_elements="1" default_values="1">
         <BooleanDomain name="bool"/>
         <Documentation>With an image: move boundary and interface vertices onto the smooth
           sub-voxel surface of the labels (every move guarded). Off keeps the voxel-face

@@ -144,12 +144,12 @@ public:
 
   /// Section 5.1: the surface vertices onto the target (guarded moves); the quality cache,
   /// the smoother and the constraints follow (a sliding vertex slides on the fitted surface).
-  /// Run calls it after each flip queue with FitGuard::Mesh (a star may drop to the mesh's
-  /// worst tet, never below it) and after the last round with FitGuard::Star.
-  void FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given, FitGuard guard)
+  /// Run calls it after each flip queue and after the last round; a move lowers no tet below
+  /// min(its star's worst, TargetQuality), so the fit costs no quality the flips must repair.
+  void FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given)
   {
-    const SurfaceFittingResult fit = surface.Fit(
-      this->Topo, given, this->P.Measure, this->P.TargetQuality, guard, this->NumberOfThreads);
+    const SurfaceFittingResult fit =
+      surface.Fit(this->Topo, given, this->P.Measure, this->P.TargetQuality, this->NumberOfThreads);
     for (int v : fit.Moved)
     {
       ++this->Moves[v];
@@ -755,7 +755,7 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
       result.Message = "aborted during the flip queue";
       return result;
     }
-    session.FitSurface(fit, vertexClasses, FitGuard::Mesh);
+    session.FitSurface(fit, vertexClasses);
     if (session.WorstQuality() >= RankOf(p.Measure, p.TargetQuality))
     {
       result.Reason = StopReason::TargetReached;
@@ -771,7 +771,7 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
       break;
     }
   }
-  session.FitSurface(fit, vertexClasses, FitGuard::Star); // after the last smoothing sweep
+  session.FitSurface(fit, vertexClasses); // after the last smoothing sweep
   if (budgetHit && result.Reason == StopReason::Converged)
   {
     result.Reason = StopReason::PassLimit;

@@ -65,9 +65,8 @@ struct FlipOptimizerParameters
   /// With a label image (or a given target): boundary and interface vertices move onto the
   /// smooth sub-voxel surface of the labels (Documentation/Algorithm.md section 5.1), guarded,
   /// before and between the rounds and after the last; off keeps the voxel-face surface.
-  /// Without an image or target, nothing is fitted. Default off for now (one fuzz volume gave
-  /// overlapping boundary faces with it; see the UserGuide).
-  bool FitSurface = false;
+  /// Without an image or target, nothing is fitted. Default on.
+  bool FitSurface = true;
   /// Standard deviation, in voxels, of the Gaussian that smooths the labels into that target
   /// surface. Default 1, range [0.25, 3].
   double SurfaceSmoothingScale = 1.0;

@@ -35,14 +35,8 @@ double RankWith(const TetTopology& topo, QualityMeasure measure, int t, int v, c
 }
 
 /// The guarded move of v to p: every tet of the star exactly positive and at least
-/// min(current worst, floor) (meshGuard: at least floor, already min(mesh worst, Floor)), and
-/// the domain boundary still embedded.
-bool TryMove(TetTopology& topo,
-  QualityMeasure measure,
-  double floorRank,
-  bool meshGuard,
-  int v,
-  const Vec3& p)
+/// min(current worst, floor), and the domain boundary still embedded.
+bool TryMove(TetTopology& topo, QualityMeasure measure, double floorRank, int v, const Vec3& p)
 {
   const auto& tets = topo.VertexTets(v);
   double current = std::numeric_limits<double>::infinity();
@@ -52,7 +46,6 @@ bool TryMove(TetTopology& topo,
   }
   // A star already below the floor may not get worse; the others may drop to the floor.
   const double least = std::min(current, floorRank);
-  (void)meshGuard; // the guard only sets the floor (FitSurfaceVertices)
   for (int t : tets)
   {
     if (!(RankWith(topo, measure, t, v, p) >= least))
@@ -239,8 +232,7 @@ std::size_t Sweep(TetTopology& topo,
       const Vec3 to{ from[0] + alpha * (c.Goal[0] - from[0]),
         from[1] + alpha * (c.Goal[1] - from[1]),
         from[2] + alpha * (c.Goal[2] - from[2]) };
-      accepted =
-        TryMove(topo, p.Measure, floorRank, p.Guard == FitGuard::Mesh, c.Vertex, to) ? attempt : -1;
+      accepted = TryMove(topo, p.Measure, floorRank, c.Vertex, to) ? attempt : -1;
     }
     if (accepted == 0 && onTarget)
     {
@@ -270,23 +262,7 @@ SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
   {
     onTarget->resize(topo.NumberOfPoints(), Vec3{ std::nan(""), 0, 0 });
   }
-  double floorRank = RankOf(parameters.Measure, parameters.Floor);
-  if (parameters.Guard == FitGuard::Mesh)
-  {
-    // A star may drop to the mesh's worst tet, but never below a quarter of the target: with the
-    // mesh's worst alone (a 1.7 deg sliver of an atlas) every star could fall to it (JHU 2 mm,
-    // N 5000: 509 tets below 6 deg instead of 3).
-    double worst = floorRank;
-    for (int t = 0; t < topo.NumberOfSlots(); ++t)
-    {
-      if (topo.Alive(t))
-      {
-        worst = std::min(worst, RankWith(topo, parameters.Measure, t, -1, Vec3{}));
-      }
-    }
-    floorRank =
-      std::min(floorRank, std::max(worst, RankOf(parameters.Measure, 0.25 * parameters.Floor)));
-  }
+  const double floorRank = RankOf(parameters.Measure, parameters.Floor);
   // The first sweep tries every surface vertex; the later ones those whose star changed.
   std::vector<char> active(topo.NumberOfPoints(), 1);
   for (int sweep = 0; sweep < std::max(1, parameters.Sweeps); ++sweep)
@@ -332,7 +308,6 @@ SurfaceFittingResult SurfaceFit::Fit(TetTopology& topo,
   const std::vector<std::uint8_t>* classes,
   QualityMeasure measure,
   double floor,
-  FitGuard guard,
   int threads)
 {
   if (!this->Active())
@@ -342,7 +317,6 @@ SurfaceFittingResult SurfaceFit::Fit(TetTopology& topo,
   SurfaceFittingParameters p;
   p.Measure = measure;
   p.Floor = floor;
-  p.Guard = guard;
   p.Radius = this->Radius;
   p.MaximumOffset = this->Offset;
   p.NumberOfThreads = threads;

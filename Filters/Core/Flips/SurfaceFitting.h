@@ -18,22 +18,15 @@ namespace voxeltet
 {
 class TetTopology;
 
-/// What a move may not go below: Star, min(the star's current worst, Floor); Mesh,
-/// min(the mesh's current worst tet, Floor), so that a move may lower a poor star down to the
-/// worst tet of the mesh (for flips and smoothing that follow to raise).
-enum class FitGuard
-{
-  Star,
-  Mesh
-};
-
 struct SurfaceFittingParameters
 {
   QualityMeasure Measure = QualityMeasure::MinDihedral;
-  /// A move may lower the worst quality of a star down to min(its current worst, Floor) (or
-  /// the mesh's, see Guard), in the measure's units (degrees for MinDihedral). Default 40.
+  /// A move may lower the worst quality of a star down to min(its current worst, Floor), in
+  /// the measure's units (degrees for MinDihedral), never further: a star below the floor may
+  /// not get worse. (Letting a star drop to the mesh's worst tet, or to a quarter, half or
+  /// three quarters of the floor, for the flips and smoothing that follow to raise, left JHU
+  /// 2 mm at N 5000 with a lower mean Q4, 0.64 to 0.75 against 0.76 without the fit.) Default 40.
   double Floor = 40.0;
-  FitGuard Guard = FitGuard::Star;
   /// How far from a vertex its projection is looked for (world units); must be positive.
   double Radius = 1.0;
   /// Sweeps over the surface vertices (each from the positions the last one left). Default 4.
@@ -89,7 +82,6 @@ public:
     const std::vector<std::uint8_t>* classes,
     QualityMeasure measure,
     double floor,
-    FitGuard guard,
     int threads);
 
 private:
