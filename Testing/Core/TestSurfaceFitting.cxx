@@ -118,7 +118,9 @@ void ExpectFitted(const Chain& c,
   {
     const double d = std::abs(exact(mesh.Points[v])) / voxel;
     far += d > 0.5;
-    madeFar += d > 0.5 && d > std::abs(exact(c.Dual.Mesh.Points[v])) / voxel + 1e-9;
+    // 0.52: the chord compensation (at most 1/8 voxel beyond the target) may carry a vertex
+    // that the dual left just inside half a voxel a little past it (torus 100^3: 0.5002).
+    madeFar += d > 0.52 && d > std::abs(exact(c.Dual.Mesh.Points[v])) / voxel + 1e-9;
   }
   const double volume = VolumeErrorPercent(mesh, 0, 1, exactVolume);
   std::cout << what << ": " << mesh.Points.size() << " vertices, boundary vertices signed distance"
@@ -265,9 +267,12 @@ TEST(SurfaceFitting, SkullVerticesLieOnTheTrilinearIsoSurface)
     EXPECT_GT(distances.size(), 500u);
   }
   // The thin bones at 3000 vertices: in a few places the dual's surface is more than the fit's
-  // two voxels from the iso-surface, or the quality guard holds a vertex back.
-  EXPECT_GE(within[1], 0.95);
-  EXPECT_GE(within[1], within[0] + 0.3);
+  // two voxels from the iso-surface, and the quality guard holds many vertices back. The bounds
+  // were 0.95 and +0.3 when a move could lower its star to the mesh's worst tet (measured 0.9+);
+  // with the star's own bound, min(its worst, TargetQuality), which costs the atlases no
+  // quality (Algorithm.md section 5.1), 0.706 within 0.25 voxel against 0.601 without the fit.
+  EXPECT_GE(within[1], 0.68);
+  EXPECT_GE(within[1], within[0] + 0.08);
 }
 
 TEST(SurfaceFitting, GuardedMovesKeepEveryTetPositive)
