@@ -14,6 +14,7 @@
 #include "MeshMeasures.h"
 #include "Surface/GreyIsoSurface.h"
 #include "Surface/SmoothLabelSurface.h"
+#include "SurfaceAccuracy.h"
 #include "SurfaceTestUtilities.h"
 
 #include <gtest/gtest.h>
@@ -165,6 +166,20 @@ TEST(SurfaceFitting, TorusVerticesLieOnTheTorus)
     const LabelGrid grid = MakeVolume("torus", n);
     const Chain c = RunChain(grid, vertices, true);
     ExpectFitted(c, grid, Torus(), exactVolume, "torus " + std::to_string(n));
+    const double voxel = grid.Geometry.Spacing[0];
+    const SurfaceAccuracy a =
+      MeasureSurfaceAccuracy(c.Optimized.Mesh, ExactTorus(60, 28, 0.25 * voxel), 0.25 * voxel);
+    std::cout << "  Hausdorff to the torus " << a.Hausdorff / voxel << " voxel (mesh to surface "
+              << a.MeshToSurface / voxel << ", surface to mesh " << a.SurfaceToMesh / voxel
+              << ")\n";
+    // Not the 0.5 voxel yet: one vertex the dual left far off (0.87 voxel at 50^3,
+    // 2.7 at 80^3, beyond the fit's reach or a corner) stays there, and at 100^3 the star's
+    // quality bound holds a few vertices back (0.545 voxel). Bound: that dual vertex, or one
+    // voxel.
+    const double dualFar =
+      DistancesInVoxels(c.Dual.Mesh, SurfaceVertices(c.Dual.Mesh, Outside, 0), Torus(), voxel)
+        .MaxAbs;
+    EXPECT_LE(a.Hausdorff, std::max(1.0, dualFar + 0.05) * voxel);
     if (n == 100)
     {
       EXPECT_LT(std::abs(VolumeErrorPercent(c.Optimized.Mesh, 0, 1, exactVolume)), 0.5);
