@@ -103,9 +103,11 @@ std::array<Eigen::Vector3d, 4> BarycentricGradients(const TetMesh& mesh,
   return g;
 }
 
-/// Stiffness triplets (interior-interior only) and load vector b_i = sum of V/4.
+/// Stiffness triplets (interior-interior only) and load vector b_i = sum of V/4, less the
+/// stiffness times the known values (known[v], boundary vertices) of the Dirichlet vertices.
 void Assemble(const TetMesh& mesh,
   const std::vector<int>& unknown,
+  const std::vector<double>& known,
   Triplets& triplets,
   Eigen::VectorXd& b)
 {
@@ -126,6 +128,10 @@ void Assemble(const TetMesh& mesh,
         if (unknown[t[c]] >= 0)
         {
           triplets.emplace_back(ia, unknown[t[c]], V * g[a].dot(g[c]));
+        }
+        else
+        {
+          b[ia] -= V * g[a].dot(g[c]) * known[t[c]];
         }
     }
   }
@@ -206,9 +212,14 @@ PoissonResult SolvePoisson(const TetMesh& mesh, const PoissonParameters& paramet
     result.Message = "the mesh has no interior vertex";
     return result;
   }
+  std::vector<double> known(mesh.Points.size(), 0.0);
+  for (std::size_t v = 0; v < known.size() && parameters.ExactBoundaryValues; ++v)
+  {
+    known[v] = boundary[v] ? Exact(parameters, mesh.Points[v]) : 0.0;
+  }
   Triplets triplets;
   Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
-  Assemble(mesh, unknown, triplets, b);
+  Assemble(mesh, unknown, known, triplets, b);
   Eigen::SparseMatrix<double> A(n, n);
   A.setFromTriplets(triplets.begin(), triplets.end());
   // Jacobi (diagonal) preconditioning: its iteration count follows the conditioning that the
@@ -231,7 +242,7 @@ PoissonResult SolvePoisson(const TetMesh& mesh, const PoissonParameters& paramet
   std::vector<double> uh(mesh.Points.size(), 0.0);
   for (std::size_t v = 0; v < uh.size(); ++v)
   {
-    uh[v] = unknown[v] >= 0 ? x[unknown[v]] : 0.0;
+    uh[v] = unknown[v] >= 0 ? x[unknown[v]] : known[v];
   }
   double error2 = 0, norm2 = 0;
   L2Errors(mesh, uh, parameters, error2, norm2);

@@ -1,6 +1,7 @@
 // The paper's FEM argument, measured: P1 finite elements for -Laplace(u) = 1 on a tet mesh with
-// u = 0 on the boundary vertices, solved by Jacobi-preconditioned conjugate gradients, and the
-// L2 error against the exact solution on a ball, u = (R^2 - r^2) / 6.
+// u = 0 (or the exact u, ExactBoundaryValues) on the boundary vertices, solved by
+// Jacobi-preconditioned conjugate gradients, and the L2 error against the exact solution on a ball,
+// u = (R^2 - r^2) / 6.
 #pragma once
 
 #include "Common/TetMesh.h"
@@ -18,6 +19,9 @@ struct PoissonParameters
   double Radius = 100.0;     // R of the exact solution (mm)
   double Tolerance = 1e-10;  // CG stop: |r| / |b| below this (Eigen's relative residual)
   int MaximumIterations = 0; // 0: 10 x the number of unknowns
+  /// Boundary vertices take the exact solution's value instead of 0: the error then measures
+  /// the interior elements alone, not the boundary's distance from the sphere (issue 13).
+  bool ExactBoundaryValues = false;
 };
 
 struct PoissonResult

@@ -4,7 +4,8 @@
 // voxeltet-peer-cgal, perturb + exude, at VoxelTet's vertex count). Measures: two-sided
 // Hausdorff distance, RMS and mean signed distance of the boundary to the exact surface,
 // volume error against the exact volume, the minimal dihedral angle and, on the sphere, the P1
-// Poisson L2 error (FemPoisson.h). Not part of ctest.
+// Poisson L2 error (FemPoisson.h), with u = 0 and with the exact u on the boundary vertices
+// (the interior elements alone). Not part of ctest.
 #include "BenchmarkIO.h"
 #include "FemPoisson.h"
 #include "SurfaceAccuracy.h"
@@ -133,15 +134,18 @@ void Row(const std::string& shape,
 {
   const SurfaceAccuracy a = MeasureSurfaceAccuracy(mesh, exact, 0.25 * voxel);
   const QualitySummary q = SummarizeQuality(mesh);
-  std::string l2 = "-";
-  if (fem)
+  std::string l2[2] = { "-", "-" }; // u = 0 on the boundary; the exact u there
+  for (int exactValues = 0; exactValues < 2 && fem; ++exactValues)
   {
-    const PoissonResult p = SolvePoisson(mesh, PoissonParameters{});
+    PoissonParameters parameters;
+    parameters.ExactBoundaryValues = exactValues != 0;
+    const PoissonResult p = SolvePoisson(mesh, parameters);
     char text[32];
     std::snprintf(text, sizeof(text), "%.3e", p.RelativeL2Error);
-    l2 = p.Converged ? text : "not converged";
+    l2[exactValues] = p.Converged ? text : "not converged";
   }
-  std::printf("| %s | %s | %zu | %.3f (%.2f) | %.3f (%.3f) | %+.3f | %+.3f | %.2f | %s | %.1f |\n",
+  std::printf(
+    "| %s | %s | %zu | %.3f (%.2f) | %.3f (%.3f) | %+.3f | %+.3f | %.2f | %s | %s | %.1f |\n",
     shape.c_str(),
     mesher.c_str(),
     mesh.Points.size(),
@@ -152,7 +156,8 @@ void Row(const std::string& shape,
     a.MeanSigned / voxel,
     a.VolumeErrorPercent,
     q.Q1.Min,
-    l2.c_str(),
+    l2[0].c_str(),
+    l2[1].c_str(),
     seconds);
   std::fflush(stdout);
 }
@@ -167,8 +172,9 @@ int main(int argc, char* argv[])
   const int n = argc > 2 ? std::atoi(argv[2]) : 100;
   std::system(("mkdir -p " + out).c_str());
   std::printf("| shape | mesher | vertices | Hausdorff mm (voxel) | RMS mm (voxel) | mean signed"
-              " (voxel) | volume error %% | Q1 min deg | FEM L2 (rel.) | time s |\n"
-              "|---|---|---|---|---|---|---|---|---|---|\n");
+              " (voxel) | volume error %% | Q1 min deg | FEM L2 (rel.) | FEM L2, exact boundary"
+              " values | time s |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|\n");
   struct Shape
   {
     std::string Name;

@@ -154,6 +154,26 @@ TEST(FemPoisson, ScalesWithTheRadiusAsTheExactSolution)
   EXPECT_LT(a.RelativeL2Error, 0.05);
 }
 
+TEST(FemPoisson, ExactBoundaryValuesMeasureTheInteriorAlone)
+{
+  // A ball of radius 0.9 against the exact solution of radius 1: with u = 0 on its boundary
+  // the error is that of the wrong domain (u is 0.19 / 6 there); with the exact u there it is
+  // the interior elements' own, second order, as on the unit ball.
+  voxeltet::PoissonParameters zero, exact;
+  zero.Radius = exact.Radius = 1.0;
+  exact.ExactBoundaryValues = true;
+  const TetMesh small = KuhnBall(8, 0.9);
+  const auto a = voxeltet::SolvePoisson(small, zero);
+  const auto b = voxeltet::SolvePoisson(small, exact);
+  ASSERT_TRUE(a.Converged && b.Converged);
+  EXPECT_GT(a.RelativeL2Error, 0.1);
+  EXPECT_LT(b.RelativeL2Error, 0.05);
+  // On the unit ball the boundary vertices lie on the sphere, where u = 0: the same solution.
+  const auto c = voxeltet::SolvePoisson(KuhnBall(8, 1.0), zero);
+  const auto d = voxeltet::SolvePoisson(KuhnBall(8, 1.0), exact);
+  EXPECT_NEAR(c.L2Error, d.L2Error, 1e-6 * c.L2Error);
+}
+
 TEST(FemPoisson, AMeshWithoutInteriorVertexIsReported)
 {
   TetMesh one;
