@@ -25,7 +25,8 @@ struct SurfaceFittingParameters
   /// the measure's units (degrees for MinDihedral), never further: a star below the floor may
   /// not get worse. (Letting a star drop to the mesh's worst tet, or to a quarter, half or
   /// three quarters of the floor, for the flips and smoothing that follow to raise, left JHU
-  /// 2 mm at N 5000 with a lower mean Q4, 0.64 to 0.75 against 0.76 without the fit.) Default 40.
+  /// 2 mm at N 5000 with a lower mean Q4, 0.64 to 0.75 against 0.76 without the fit: see
+  /// Documentation/Algorithm.md section 5.1.) Default 40.
   double Floor = 40.0;
   /// How far from a vertex its projection is looked for (world units); must be positive.
   double Radius = 1.0;
