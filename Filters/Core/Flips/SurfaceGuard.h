@@ -35,8 +35,8 @@ public:
   explicit SurfaceGuard(const TetTopology& topo);
 
   /// True when the domain-boundary faces around v, with v at p, meet no other domain-boundary
-  /// face improperly (nor one another). The tets of v must be positive at p (non-degenerate
-  /// faces).
+  /// face improperly (nor one another), and no other one is crossed on v's straight path to p
+  /// (SweepKeepsSurfaceEmbedded). The tets of v must be positive at p (non-degenerate faces).
   bool MoveKeepsSurfaceEmbedded(const TetTopology& topo, int v, const Vec3& p);
 
   /// True when each triangle (vertex ids, current positions) meets the domain-boundary faces,
