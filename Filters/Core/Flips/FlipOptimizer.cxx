@@ -128,12 +128,12 @@ public:
 
   /// Section 5.1: the surface vertices onto the target (guarded moves); the quality cache,
   /// the smoother and the constraints follow (a sliding vertex slides on the fitted surface).
-  /// Run calls it after each flip queue with FitGuard::Mesh (a star may drop to the mesh's
-  /// worst tet, never below it) and after the last round with FitGuard::Star.
-  void FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given, FitGuard guard)
+  /// Run calls it after each flip queue and after the last round; a move lowers no tet below
+  /// min(its star's worst, TargetQuality), so the fit costs no quality the flips must repair.
+  void FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given)
   {
-    const SurfaceFittingResult fit = surface.Fit(
-      this->Topo, given, this->P.Measure, this->P.TargetQuality, guard, this->NumberOfThreads);
+    const SurfaceFittingResult fit =
+      surface.Fit(this->Topo, given, this->P.Measure, this->P.TargetQuality, this->NumberOfThreads);
     for (int v : fit.Moved)
     {
       ++this->Moves[v];
@@ -580,7 +580,7 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
     {
       return this->Abort("during the flip queue");
     }
-    this->FitSurface(fit, given, FitGuard::Mesh);
+    this->FitSurface(fit, given);
     if (this->WorstQuality() >= this->Target)
     {
       this->R.Reason = StopReason::TargetReached;
@@ -605,7 +605,7 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
 
 void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
 {
-  this->FitSurface(fit, given, FitGuard::Star); // after the last smoothing sweep
+  this->FitSurface(fit, given); // after the last smoothing sweep
   FlipOptimizerResult& r = this->R;
   if (this->BudgetHit && r.Reason == StopReason::Converged)
   {

@@ -35,8 +35,8 @@ public:
   explicit SurfaceGuard(const TetTopology& topo);
 
   /// True when the domain-boundary faces around v, with v at p, meet no other domain-boundary
-  /// face improperly (nor one another). The tets of v must be positive at p (non-degenerate
-  /// faces).
+  /// face improperly (nor one another), and no other one is crossed on v's straight path to p
+  /// (SweepKeepsSurfaceEmbedded). The tets of v must be positive at p (non-degenerate faces).
   bool MoveKeepsSurfaceEmbedded(const TetTopology& topo, int v, const Vec3& p);
 
   /// True when each triangle (vertex ids, current positions) meets the domain-boundary faces,
@@ -69,6 +69,20 @@ private:
   CellRange RangeOf(const std::array<Vec3, 3>& tri) const;
   void Insert(int face, const CellRange& range);
   void Erase(int face);
+  /// The straight path of v to p (MoveKeepsSurfaceEmbedded, after the end positions passed):
+  /// no other domain-boundary face crosses what v's fan sweeps.
+  bool SweepKeepsSurfaceEmbedded(const TetTopology& topo,
+    int v,
+    const Vec3& p,
+    std::vector<int> fan);
+  /// True when a vertex of an indexed face (skip(face) false), other than e's, lies strictly
+  /// inside the tetrahedron (v, p, e[0], e[1]).
+  template<typename Skip>
+  bool VertexInSweep(const TetTopology& topo,
+    int v,
+    const Vec3& p,
+    const std::array<int, 2>& e,
+    Skip skip);
   /// Candidate face ids whose cells meet the range (sorted, unique).
   void Collect(const CellRange& range, std::vector<int>& found) const;
   /// True when the triangle meets an indexed face (skip(face) false) improperly; position of
