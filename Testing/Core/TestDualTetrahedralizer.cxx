@@ -661,3 +661,59 @@ TEST(DualTetrahedralizer, AThickShellAndRandomLabelVolumesKeepTheirVolumes)
     }
   }
 }
+
+TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsLeftOutRatherThanGrown)
+{
+  // Issue 11, fuzz seed 1 volume 1827 in small: a sheet one voxel thick (label 2, i = 6, spacing
+  // 1 x 0.5 x 0.5, 1012 voxels) 2 units from a ball (label 1, 455 voxels). The sheet's sites all
+  // lie on its mid-plane, so its Delaunay tets reach from the plane to the ball across the
+  // background. The repair used to keep every rescued sheet site at any cost and filled the
+  // background around them: measured before the change (2026-12-23, this test) at N 200 / 250 /
+  // 300, background voxels in tets 63 / 79 / 84 % of the foreground, the sheet at 1.23 / 1.27 /
+  // 1.62x its voxels, the whole mesh 1.07 / 1.25 / 1.33x, no site left out. A site is now worth
+  // what its rescue may cost: 8-10 % background, the ball at 0.77-0.84 of its volume, the sheet
+  // at 0.21-0.28 with 30-64 sites left out and named in the warning.
+  LabelGrid grid;
+  grid.Geometry.Dims = { 24, 48, 24 };
+  grid.Geometry.Spacing = { 1.0, 0.5, 0.5 };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  for (int k = 0; k < 24; ++k)
+    for (int j = 0; j < 48; ++j)
+      for (int i = 0; i < 24; ++i)
+      {
+        const Vec3 p = grid.Geometry.Centre(i, j, k);
+        const double d2 =
+          (p[0] - 11) * (p[0] - 11) + (p[1] - 12) * (p[1] - 12) + (p[2] - 6) * (p[2] - 6);
+        if (d2 <= 9)
+        {
+          raw[grid.Geometry.Index(i, j, k)] = 1;
+        }
+        else if (i == 6 && j >= 1 && j <= 46 && k >= 1 && k <= 22)
+        {
+          raw[grid.Geometry.Index(i, j, k)] = 2;
+        }
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  ASSERT_EQ(grid.LabelValues, (std::vector<long long>{ 1, 2 }));
+  for (int clusters : { 200, 250, 300 })
+  {
+    SCOPED_TRACE(clusters);
+    const DualResult r = ClusterAndMesh(grid, clusters, 0);
+    ExpectNoOvergrowth(r);
+    const MeshLabelAgreement& a = r.Statistics.Agreement;
+    double mesh = 0, voxels = 0;
+    for (const LabelAgreement& l : a.Labels)
+    {
+      mesh += l.MeshVolume;
+      voxels += l.VoxelVolume;
+    }
+    EXPECT_LE(mesh, 1.3 * voxels); // the fuzz harness's bound for the whole mesh
+    EXPECT_LT(a.BackgroundFraction, 0.2);
+    // The ball (resolvable: 455 voxels, 3 units thick) is there with most of its volume.
+    EXPECT_GT(a.Labels[0].MeshVolume, 0.6 * a.Labels[0].VoxelVolume);
+    // The sheet is thinner than the clustering resolves: its sites left out, and said so.
+    EXPECT_GT(r.Statistics.DroppedSites, 0u);
+    EXPECT_NE(r.Message.find("(labels 2)"), std::string::npos) << r.Message;
+    EXPECT_EQ(r.Mesh.Points.size() + r.Statistics.DroppedSites, static_cast<std::size_t>(clusters));
+  }
+}

@@ -2,6 +2,7 @@
 target_sources(voxeltet_core PRIVATE
   DiscreteDual.cxx
   DualTetrahedralizer.cxx
+  ManifoldFallback.cxx
   ManifoldRepair.cxx
   SiteTriangulation.cxx
   VoxelCoverage.cxx)

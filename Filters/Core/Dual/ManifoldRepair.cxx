@@ -1,8 +1,9 @@
-// ManifoldRepair::Run (ManifoldRepair.h): flat boundary cells peeled first
-// (PeelBoundarySlivers), then a queue of vertices (ProcessQueue, ProcessVertex): a pinched one is
-// repaired locally by the cheapest relabelling of cells in its star (RepairLocally,
-// RemovalOptions, RelabelCost), by the fallbacks Settle and Clear once MaximumRepairVisits is
-// spent; a site left without a tet gets a cell back or is abandoned (Rescue).
+// ManifoldRepair::Run (ManifoldRepair.h): a queue of vertices (ProcessQueue, ProcessVertex): a
+// pinched one is repaired locally by the cheapest relabelling of cells in its star
+// (RepairLocally, KeepAndFill, AddRemoval, RelabelCost), by the fallbacks Settle and Clear
+// (ManifoldFallback.cxx) once MaximumRepairVisits is spent; a site left without a tet by the vote
+// gets a cell back or is abandoned (Rescue), one stranded by a repair is left out (Apply). Then
+// the flat boundary cells are peeled (PeelBoundarySlivers).
 #include "Dual/ManifoldRepair.h"
 
 #include "Common/TetQuality.h"
@@ -15,13 +16,12 @@ namespace dual
 {
 namespace
 {
-// Prefer fewer label changes among repairs that misplace the same number of voxels.
-constexpr double ChangePenalty = 0.01;
 // Each earlier change of a cell makes changing it again dearer by this many voxels: two
 // neighbouring repairs that undo each other settle on another option instead of cycling.
 constexpr double RepeatPenalty = 1.0;
 // A rescue may put at most this fraction of the site's cluster voxels of other labels into its
 // material: rescues alone cannot take a label past 1.5 times its voxel volume (the warning).
+// It is also what a site is worth to the local repairs (SiteWorth, AddRemoval).
 constexpr double RescueAllowance = 0.5;
 // An option that fixes m but leaves another material pinched at the same vertex comes last.
 constexpr double UnfinishedPenalty = 1e9;
@@ -393,7 +393,7 @@ void ManifoldRepair::Rescue(int v, RepairCounts& counts)
   {
     return; // no finite cell: impossible in a 3D triangulation; the verification reports it
   }
-  if (bestCost > std::max(1.0, RescueAllowance * SiteVoxels[v]))
+  if (bestCost > SiteWorth(v))
   {
     Abandoned[v] = 1;
     ++counts.AbandonedSites;
@@ -431,7 +431,7 @@ void ManifoldRepair::RepairLocally(const Star& star, std::int32_t m, RepairCount
   const Option* best = nullptr;
   for (const Option& o : options)
   {
-    if (o.Feasible && !o.Changes.empty() && (!best || o.Cost < best->Cost))
+    if (!o.Changes.empty() && (!best || o.Cost < best->Cost))
     {
       best = &o;
     }
@@ -481,7 +481,7 @@ ManifoldRepair::Option ManifoldRepair::KeepAndFill(const Star& star,
   }
   Option option;
   std::vector<std::pair<int, int>> lost; // vertex, cells it would lose to the background
-  for (std::size_t s = 0; s < n && option.Feasible; ++s)
+  for (std::size_t s = 0; s < n; ++s)
   {
     const int c = star.Cells[s];
     const bool inM = keep[s] || comp[s] != unfilled;
@@ -509,6 +509,12 @@ ManifoldRepair::Option ManifoldRepair::KeepAndFill(const Star& star,
   return option;
 }
 
+// Dropping a cell of m to the background may leave one of its vertices without a labelled cell.
+// Such a site is worth SiteWorth voxels (what a rescue may spend on it): the cell goes to another
+// material when that costs less than the background plus the worth of the sites it strands,
+// else it goes to the background and the sites it strands are left out (Apply). Before, a site
+// could never be stranded here, so a 1-voxel sheet's rescued sites made the repairs fill the
+// background around them (fuzz seed 1 volume 1827: the sheet's label at 2.3x its voxels).
 void ManifoldRepair::AddRemoval(Option& option,
   int cell,
   std::int32_t m,
@@ -525,26 +531,23 @@ void ManifoldRepair::AddRemoval(Option& option,
     }
     return &it->second;
   };
-  // Dropping the cell to the background must not leave a vertex without a kept tet.
-  auto strands = [&]()
-  {
-    for (int u : Complex.Cells[cell])
-    {
-      if (Usage[u] - *lostOf(u) <= 1)
-      {
-        return true;
-      }
-    }
-    return false;
-  };
   std::int32_t alternative = AlternativeLabel(cell, m, true);
-  if (alternative < 0 && strands())
+  double stranded = 0; // worth of the sites the cell's removal would leave without a cell
+  for (int u : Complex.Cells[cell])
   {
-    alternative = AlternativeLabel(cell, m, false);
-    option.Feasible = alternative >= 0;
+    stranded += Usage[u] - *lostOf(u) == 1 ? SiteWorth(u) : 0.0; // its last cell
+  }
+  if (alternative < 0 && stranded > 0)
+  {
+    const std::int32_t keeper = AlternativeLabel(cell, m, false);
+    if (keeper >= 0 && RelabelCost(cell, m, keeper) <= RelabelCost(cell, m, Outside) + stranded)
+    {
+      alternative = keeper;
+    }
   }
   if (alternative < 0)
   {
+    option.Cost += stranded;
     for (int u : Complex.Cells[cell])
     {
       ++*lostOf(u);
@@ -606,170 +609,15 @@ std::int32_t ManifoldRepair::AlternativeLabel(int cell, std::int32_t m, bool all
   return best;
 }
 
+double ManifoldRepair::SiteWorth(int v) const
+{
+  return std::max(1.0, RescueAllowance * SiteVoxels[v]);
+}
+
 double ManifoldRepair::RelabelCost(int cell, std::int32_t from, std::int32_t to) const
 {
   return Coverage.CountOf(cell, from) - Coverage.CountOf(cell, to) + ChangePenalty +
          RepeatPenalty * TimesChanged[cell];
-}
-
-// Options that only drop cells of the star to the background: keep one component of m and drop
-// the others, drop every cell of m, drop every labelled cell (v is then left out: always fixes v).
-std::vector<ManifoldRepair::Option> ManifoldRepair::RemovalOptions(const Star& star,
-  std::int32_t m) const
-{
-  const std::size_t n = star.Cells.size();
-  std::vector<char> inM(n);
-  for (std::size_t s = 0; s < n; ++s)
-  {
-    inM[s] = star.Labels[s] == m;
-  }
-  std::vector<int> comp;
-  const int k = Components(star, inM, comp);
-  std::vector<Option> options(k + 2);
-  for (std::size_t s = 0; s < n; ++s)
-  {
-    const int c = star.Cells[s];
-    const std::int32_t label = star.Labels[s];
-    if (label < 0)
-    {
-      continue;
-    }
-    const double cost = Coverage.CountOf(c, label) - Coverage.CountOf(c, Outside) + ChangePenalty;
-    auto drop = [&](Option& o)
-    {
-      o.Changes.push_back({ c, Outside });
-      o.Cost += cost;
-    };
-    if (label == m)
-    {
-      for (int K = 0; K < k; ++K)
-      {
-        if (comp[s] != K)
-        {
-          drop(options[K]);
-        }
-      }
-      drop(options[k]);
-    }
-    drop(options[k + 1]);
-  }
-  return options;
-}
-
-// Whether applying the option would leave a vertex with no labelled cell.
-bool ManifoldRepair::Strands(const Option& option) const
-{
-  std::vector<std::pair<int, int>> delta; // vertex, change of its usage
-  for (const Change& ch : option.Changes)
-  {
-    const int d = (ch.Label >= 0 ? 1 : 0) - (Labels[ch.Cell] >= 0 ? 1 : 0);
-    for (int u : Complex.Cells[ch.Cell])
-    {
-      if (u < 0 || d == 0)
-      {
-        continue;
-      }
-      auto it = std::find_if(
-        delta.begin(), delta.end(), [u](const std::pair<int, int>& e) { return e.first == u; });
-      if (it == delta.end())
-      {
-        delta.push_back({ u, d });
-      }
-      else
-      {
-        it->second += d;
-      }
-    }
-  }
-  return std::any_of(delta.begin(),
-    delta.end(),
-    [this](const std::pair<int, int>& e) { return Usage[e.first] + e.second <= 0; });
-}
-
-// Whether applying the option leaves every material manifold at the star's vertex.
-bool ManifoldRepair::FixesVertex(const Star& star, const Option& option) const
-{
-  Star after = star;
-  for (const Change& ch : option.Changes)
-  {
-    const auto at = std::lower_bound(after.Cells.begin(), after.Cells.end(), ch.Cell);
-    after.Labels[at - after.Cells.begin()] = ch.Label;
-  }
-  return FirstPinchedMaterial(after) == Outside;
-}
-
-// A star the local repairs could not settle: the cheapest in voxels of giving the whole finite
-// star one of its materials or dropping cells to the background, among the options that fix v,
-// leave every vertex a labelled cell and change no frozen cell. A large background cell costs its
-// voxels, so it is filled only when every removal costs more material voxels. Returns false when no
-// option is left.
-bool ManifoldRepair::Settle(const Star& star, std::int32_t m, RepairCounts& counts)
-{
-  std::vector<Option> options = RemovalOptions(star, m);
-  std::vector<std::int32_t> materials;
-  for (std::int32_t label : star.Labels)
-  {
-    if (label >= 0 && std::find(materials.begin(), materials.end(), label) == materials.end())
-    {
-      materials.push_back(label);
-    }
-  }
-  for (std::int32_t fill : materials)
-  {
-    Option o;
-    for (std::size_t s = 0; s < star.Cells.size(); ++s)
-    {
-      const int c = star.Cells[s];
-      if (!Complex.IsInfinite(c) && star.Labels[s] != fill)
-      {
-        o.Changes.push_back({ c, fill });
-        o.Cost += Coverage.CountOf(c, star.Labels[s]) - Coverage.CountOf(c, fill) + ChangePenalty;
-      }
-    }
-    options.push_back(o);
-  }
-  const Option* best = nullptr;
-  for (const Option& o : options)
-  {
-    const bool frozen = std::any_of(
-      o.Changes.begin(), o.Changes.end(), [this](const Change& ch) { return Frozen[ch.Cell]; });
-    if (!o.Changes.empty() && !frozen && (!best || o.Cost < best->Cost) && !Strands(o) &&
-        FixesVertex(star, o))
-    {
-      best = &o;
-    }
-  }
-  if (!best)
-  {
-    return false;
-  }
-  Apply(best->Changes, counts);
-  for (const Change& ch : best->Changes)
-  {
-    Frozen[ch.Cell] = 1;
-  }
-  ++counts.SettledStars;
-  ++counts.FallbackRepairs;
-  return true;
-}
-
-// The last resort: only labelled cells dropped to the background, the cheapest option that fixes
-// v. The number of labelled cells only decreases, so it terminates; a vertex left with no
-// labelled cell is left out of the mesh.
-void ManifoldRepair::Clear(const Star& star, std::int32_t m, RepairCounts& counts)
-{
-  const std::vector<Option> options = RemovalOptions(star, m);
-  const Option* best = &options.back(); // every labelled cell dropped: always fixes v
-  for (const Option& o : options)
-  {
-    if (!o.Changes.empty() && o.Cost < best->Cost && FixesVertex(star, o))
-    {
-      best = &o;
-    }
-  }
-  Apply(best->Changes, counts);
-  ++counts.ClearedStars;
-  ++counts.FallbackRepairs;
 }
 
 void ManifoldRepair::Apply(const std::vector<Change>& changes, RepairCounts& counts)
@@ -786,6 +634,13 @@ void ManifoldRepair::Apply(const std::vector<Change>& changes, RepairCounts& cou
       if (u >= 0)
       {
         Usage[u] += (ch.Label >= 0 ? 1 : 0) - (old >= 0 ? 1 : 0);
+        if (Usage[u] == 0 && !RemovalOnly && !Abandoned[u])
+        {
+          // Stranded by a local repair that found the site not worth its cost: left out, not
+          // rescued again (a rescue would start the same repairs over).
+          Abandoned[u] = 1;
+          ++counts.AbandonedSites;
+        }
         Enqueue(u);
       }
     }

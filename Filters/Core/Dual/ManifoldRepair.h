@@ -36,7 +36,7 @@ struct RepairCounts
   std::size_t SettledStars = 0;    // stars given their cheapest uniform or removal relabelling
   std::size_t ClearedStars = 0;    // stars fixed by removals only (the terminating last resort)
   std::size_t RescuedSites = 0;
-  std::size_t AbandonedSites = 0; // sites whose cheapest rescue cost more than their voxels
+  std::size_t AbandonedSites = 0; // sites left out: no rescue, or stranded by a local repair
 };
 
 class ManifoldRepair
@@ -52,9 +52,10 @@ public:
     int maximumVisits,
     std::vector<std::int32_t>& labels);
   /// Reports progress through its part of the stage (and asks it to stop) every 8192 vertices.
-  /// Every material is then manifold at every vertex; a vertex left without a labelled cell
-  /// (Usage 0, see IsUsed) happens only when the removal-only last resort was needed: it is to
-  /// be left out of the mesh.
+  /// Every material is then manifold at every vertex. A vertex left without a labelled cell
+  /// (Usage 0, see IsUsed) is to be left out of the mesh: a site no cell could take at an
+  /// acceptable cost (Rescue), one whose last cell a local repair dropped because keeping it
+  /// cost more than the site is worth (AddRemoval), or one of the removal-only last resort.
   RepairOutcome Run(const ProgressRange& progress, RepairCounts& counts);
   /// After Run: drops the flat tets lying on the domain boundary (minimal dihedral angle below
   /// maximumAngle degrees, no more voxels of their material than of the background) when the
@@ -64,6 +65,9 @@ public:
   bool IsUsed(int v) const { return Usage[v] > 0; }
 
 private:
+  // Prefer fewer label changes among repairs that misplace the same number of voxels.
+  static constexpr double ChangePenalty = 0.01;
+
   struct Star
   {
     std::vector<int> Cells;              // ascending cell ids
@@ -79,7 +83,6 @@ private:
   {
     std::vector<Change> Changes;
     double Cost = 0;
-    bool Feasible = true;
   };
 
   void BuildStar(int v, Star& star) const;
@@ -102,6 +105,8 @@ private:
   void AddRemoval(Option& option, int cell, std::int32_t m, std::vector<std::pair<int, int>>& lost);
   std::int32_t AlternativeLabel(int cell, std::int32_t m, bool allowOutside) const;
   double RelabelCost(int cell, std::int32_t from, std::int32_t to) const;
+  /// The voxels a repair may spend to keep site v a vertex (as much as its rescue may).
+  double SiteWorth(int v) const;
   void Apply(const std::vector<Change>& changes, RepairCounts& counts);
   void Enqueue(int v);
   bool IsPeelable(int cell, double maximumAngle) const;
