@@ -508,8 +508,9 @@ void DualTetrahedralizer::Warn(const LabelGrid& grid,
   }
   if (!off.empty())
   {
-    warnings << off.size() << " labels have a mesh volume off their voxel volume by more than a "
-             << "factor " << VolumeWarningFactor << ": " << offText.str()
+    // The dual's mesh: the optimizer's boundary enhancement may still bring them back.
+    warnings << off.size() << " labels have a dual-mesh volume off their voxel volume by more "
+             << "than a factor " << VolumeWarningFactor << ": " << offText.str()
              << (off.size() > 8 ? " and more" : "") << "; ";
   }
 }
