@@ -5,6 +5,7 @@
 #include "Adapters/ProgressAdapter.h"
 #include "Common/ArrayNames.h"
 #include "Flips/FlipOptimizer.h"
+#include "Surface/GreyIsoSurface.h"
 
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
@@ -25,6 +26,7 @@
 #include <vtkUnstructuredGrid.h>
 
 #include <algorithm>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -162,36 +164,96 @@ void WriteStatistics(const voxeltet::FlipOptimizerResult& r, vtkFieldData* fd)
   fd->AddArray(reason);
 }
 
-/// The image's labels: the array named `name` (point data, else cell data) or, without a name,
-/// `chosen` (SetInputArrayToProcess) else the shared fallback; false with a message.
-bool ReadImageLabels(vtkImageData* image,
+/// The image's label array: the one named `name` (point data, else cell data) or, without a
+/// name, `chosen` (SetInputArrayToProcess) else the shared fallback; null with a message.
+vtkDataArray* SelectImageArray(vtkImageData* image,
   const std::string& name,
   vtkDataArray* chosen,
-  int association,
-  long long background,
-  voxeltet::LabelGrid& labels,
+  int& association,
   std::string& error)
 {
-  vtkDataArray* array = chosen;
-  if (!name.empty())
+  if (name.empty())
   {
-    array = image->GetPointData()->GetArray(name.c_str());
-    association =
-      array ? vtkDataObject::FIELD_ASSOCIATION_POINTS : vtkDataObject::FIELD_ASSOCIATION_CELLS;
-    array = array ? array : image->GetCellData()->GetArray(name.c_str());
-    if (!array)
-    {
-      error = "the image has no array named " + name;
-      return false;
-    }
+    return chosen ? chosen : voxeltet::DefaultLabelArray(image, association);
   }
-  else
+  vtkDataArray* array = image->GetPointData()->GetArray(name.c_str());
+  association =
+    array ? vtkDataObject::FIELD_ASSOCIATION_POINTS : vtkDataObject::FIELD_ASSOCIATION_CELLS;
+  array = array ? array : image->GetCellData()->GetArray(name.c_str());
+  if (!array)
   {
-    array = array ? array : voxeltet::DefaultLabelArray(image, association);
+    error = "the image has no array named " + name;
+  }
+  return array;
+}
+
+/// The grey values of `array` (one per voxel, first component) for the iso-surface target.
+std::vector<float> GreyValues(vtkDataArray* array)
+{
+  std::vector<float> values(static_cast<std::size_t>(array->GetNumberOfTuples()));
+  for (vtkIdType p = 0; p < array->GetNumberOfTuples(); ++p)
+  {
+    values[static_cast<std::size_t>(p)] = static_cast<float>(array->GetComponent(p, 0));
+  }
+  return values;
+}
+
+/// What port 1 gives: the labels as in the image (for the agreement of the output) and, for a
+/// grey image with UseIsoValue and FitSurface, its values (the iso-surface target's).
+struct ImageInput
+{
+  voxeltet::LabelGrid Labels;
+  std::vector<float> Grey;
+};
+
+bool ReadImage(vtkTetFlipOptimizer* f,
+  vtkImageData* image,
+  vtkDataArray* chosen,
+  int association,
+  ImageInput& in,
+  std::string& error)
+{
+  const std::string name = f->GetLabelArrayName() ? f->GetLabelArrayName() : "";
+  vtkDataArray* array = SelectImageArray(image, name, chosen, association, error);
+  if (!error.empty())
+  {
+    return false;
   }
   voxeltet::LabelConversion conversion;
-  conversion.BackgroundLabel = background;
-  return voxeltet::ToLabelGrid(image, array, association, conversion, labels, error);
+  conversion.BackgroundLabel = f->GetBackgroundLabel();
+  conversion.UseIsoValue = f->GetUseIsoValue();
+  conversion.IsoValue = f->GetIsoValue();
+  if (!voxeltet::ToLabelGrid(image, array, association, conversion, in.Labels, error))
+  {
+    return false;
+  }
+  if (f->GetUseIsoValue() && f->GetFitSurface())
+  {
+    in.Grey = GreyValues(array);
+  }
+  return true;
+}
+
+/// A grey image's fit target, the trilinear iso-surface of its values (Algorithm.md section
+/// 5.1); null without grey values. Its material 0, the image's label 1, must be the mesh's one
+/// material.
+bool GreyTarget(const ImageInput& in,
+  const std::vector<long long>& meshLabels,
+  double isoValue,
+  std::unique_ptr<voxeltet::GreyIsoSurface>& target,
+  std::string& error)
+{
+  if (in.Grey.empty())
+  {
+    return true;
+  }
+  if (meshLabels != std::vector<long long>{ 1 })
+  {
+    error = "UseIsoValue: the mesh must have the one material 1 of the thresholded image";
+    return false;
+  }
+  target = std::make_unique<voxeltet::GreyIsoSurface>(in.Labels.Geometry, in.Grey, isoValue);
+  return true;
 }
 
 voxeltet::FlipOptimizerParameters CoreParameters(vtkTetFlipOptimizer* f)
@@ -314,20 +376,14 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
     vtkErrorMacro(<< error);
     return 0;
   }
-  voxeltet::LabelGrid imageLabels; // as in the image: for the agreement of the output
+  ImageInput in;
   if (image)
   {
     int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
     vtkDataArray* chosen = this->LabelArrayName.empty()
                              ? this->GetInputArrayToProcess(0, inputVector, association)
                              : nullptr;
-    if (!ReadImageLabels(image,
-          this->LabelArrayName,
-          chosen,
-          association,
-          this->BackgroundLabel,
-          imageLabels,
-          error))
+    if (!ReadImage(this, image, chosen, association, in, error))
     {
       vtkErrorMacro(<< "port 1: " << error);
       return 0;
@@ -336,13 +392,20 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   // In the mesh's material indices: for the enhancement and the surface fit.
   const bool enhance = image && (this->BoundaryEnhancement || this->FitSurface);
   const voxeltet::LabelGrid labels =
-    enhance ? InMeshMaterials(imageLabels, labelValues) : voxeltet::LabelGrid();
+    enhance ? InMeshMaterials(in.Labels, labelValues) : voxeltet::LabelGrid();
+  std::unique_ptr<voxeltet::GreyIsoSurface> grey;
+  if (!GreyTarget(in, labelValues, this->IsoValue, grey, error))
+  {
+    vtkErrorMacro(<< error);
+    return 0;
+  }
 
   // 4. Run the core.
   voxeltet::ProgressAdapter progress(this);
   const voxeltet::FlipOptimizerResult result =
     voxeltet::FlipOptimizer(CoreParameters(this))
-      .Run(mesh, hasClasses ? &classes : nullptr, enhance ? &labels : nullptr, progress);
+      .Run(
+        mesh, hasClasses ? &classes : nullptr, enhance ? &labels : nullptr, progress, grey.get());
 
   // 5. Map the stop reason.
   if (result.Reason == voxeltet::StopReason::Error)
@@ -362,8 +425,7 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   // 6. Write the mesh, the point arrays (same points, same order) and the statistics.
   voxeltet::ToUnstructuredGrid(result.Mesh, labelValues, output);
   WriteArrays(input, result, output);
-  WriteAgreement(
-    image ? &imageLabels : nullptr, result, labelValues, this->NumberOfThreads, output);
+  WriteAgreement(image ? &in.Labels : nullptr, result, labelValues, this->NumberOfThreads, output);
   return 1;
 }
 
@@ -386,6 +448,8 @@ void vtkTetFlipOptimizer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "BoundaryEnhancement: " << this->BoundaryEnhancement << "\n";
   os << indent << "FitSurface: " << this->FitSurface << "\n";
   os << indent << "SurfaceSmoothingScale: " << this->SurfaceSmoothingScale << "\n";
+  os << indent << "UseIsoValue: " << this->UseIsoValue << "\n";
+  os << indent << "IsoValue: " << this->IsoValue << "\n";
   os << indent << "BackgroundLabel: " << this->BackgroundLabel << "\n";
   os << indent << "LabelArrayName: " << this->LabelArrayName << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";

@@ -27,7 +27,8 @@
  * LabelArrayName or SetInputArrayToProcess(0, 1, 0, association, name) (default: the point,
  * else cell, scalars);
  * with it and BoundaryEnhancement, tets covering voxels of other labels are flipped or
- * relabelled to reduce those voxels (paper Fig. 8).
+ * relabelled to reduce those voxels (paper Fig. 8). A grey-value image (UseIsoValue) is
+ * thresholded like the clustering's; its fit target is the grey values' iso-surface.
  *
  * Output: the optimised tets on the same points in the same order (smoothing moves some),
  * `MaterialId` (the input's values), `VertexClass` (unsigned char) and every other input point
@@ -227,6 +228,21 @@ public:
 
   ///@{
   /**
+   * For a grey-value image on port 1 (the clustering's output of a grey image carries it): the
+   * domain is where value >= IsoValue, as for vtkDiscreteCVDClustering, and the target of
+   * FitSurface is the trilinear iso-surface {value = IsoValue} of the grey values themselves
+   * (Documentation/Algorithm.md section 5.1), not a smoothing of the thresholded labels. Give
+   * the clustering's values. Default off, 0.5.
+   */
+  vtkSetMacro(UseIsoValue, bool);
+  vtkGetMacro(UseIsoValue, bool);
+  vtkBooleanMacro(UseIsoValue, bool);
+  vtkSetMacro(IsoValue, double);
+  vtkGetMacro(IsoValue, double);
+  ///@}
+
+  ///@{
+  /**
    * Label of the image's voxels outside the domain (port 1 only). Default 0.
    */
   vtkSetMacro(BackgroundLabel, long long);
@@ -278,6 +294,8 @@ protected:
   bool BoundaryEnhancement = true;
   bool FitSurface = true;
   double SurfaceSmoothingScale = 1.0;
+  bool UseIsoValue = false;
+  double IsoValue = 0.5;
   long long BackgroundLabel = 0;
   std::string LabelArrayName;
   int NumberOfThreads = 0;

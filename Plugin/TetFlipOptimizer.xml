@@ -26,7 +26,7 @@
           <DataType value="vtkImageData"/>
         </DataTypeDomain>
         <InputArrayDomain name="input_array" attribute_type="any" number_of_components="1"/>
-        <Documentation>Optional: the labeled image for the boundary enhancement.</Documentation>
+        <Documentation>Optional: the labeled image (or, with UseIsoValue, the grey-value image) for the boundary enhancement and the surface fit.</Documentation>
         <Hints>
           <Optional/>
         </Hints>
@@ -90,6 +90,21 @@
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="FitSurface" value="1"/>
+        </Hints>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="UseIsoValue" command="SetUseIsoValue" number_of_elements="1"
+                         default_values="0" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>For a grey-value image (e.g. the clustering's output of one): the domain is
+          where the value is at least IsoValue, and FitSurface moves the boundary vertices onto
+          the trilinear iso-surface of the grey values. Set it as for the clustering.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="IsoValue" command="SetIsoValue" number_of_elements="1"
+                            default_values="0.5" panel_visibility="advanced">
+        <Documentation>Threshold used with UseIsoValue (the clustering's).</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="UseIsoValue" value="1"/>
         </Hints>
       </DoubleVectorProperty>
       <IdTypeVectorProperty name="BackgroundLabel" command="SetBackgroundLabel"
@@ -194,6 +209,8 @@
         <Property name="BoundaryEnhancement"/>
         <Property name="FitSurface"/>
         <Property name="SurfaceSmoothingScale"/>
+        <Property name="UseIsoValue"/>
+        <Property name="IsoValue"/>
       </PropertyGroup>
       <PropertyGroup label="Execution">
         <Property name="NumberOfThreads"/>

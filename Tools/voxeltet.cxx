@@ -325,6 +325,8 @@ void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
     SurfaceSmoothingScale,
     "Gaussian standard deviation (voxels) smoothing the labels into that surface");
   VOXELTET_INT_OPTION(cli, g, f, BackgroundLabel, "label outside the domain");
+  VOXELTET_BOOL_OPTION(cli, g, f, UseIsoValue, "grey-value image: domain where value >= iso");
+  VOXELTET_REAL_OPTION(cli, g, f, IsoValue, "threshold used with --use-iso-value");
 }
 
 void PrintUsage(const voxeltet::CommandLine& cli)
@@ -687,15 +689,9 @@ int MeshClusters(Chain& chain,
     return FinishMesh(chain.Dual->GetOutput(), s, chain.Clustering->GetOutput(0));
   }
   chain.Optimizer->SetInputConnection(chain.Dual->GetOutputPort(0));
-  if (chain.Clustering->GetUseIsoValue())
-  {
-    // vtkTetFlipOptimizer reads integer labels on port 1 only (it has no iso-value).
-    std::cout << "note: no boundary enhancement for a grey-value image\n";
-  }
-  else // the labeled image (port 1) drives the boundary enhancement: the same labels
-  {
-    chain.Optimizer->SetImageConnection(chain.Clustering->GetOutputPort(0));
-  }
+  // The clustered image (port 1) still has the labels, or the grey values of UseIsoValue: it
+  // drives the boundary enhancement and the surface fit's target (Algorithm.md section 5.1).
+  chain.Optimizer->SetImageConnection(chain.Clustering->GetOutputPort(0));
   if (!s.LabelArray.empty())
   {
     chain.Optimizer->SetInputArrayToProcess(

@@ -86,6 +86,8 @@ optimizer.SetNumberOfSmoothingPasses(4)
 optimizer.SetBoundaryEnhancement(True)
 optimizer.SetFitSurface(True)
 optimizer.SetSurfaceSmoothingScale(1.0)
+optimizer.SetUseIsoValue(False)      # as the clustering's: the grey image's iso-surface target
+optimizer.SetIsoValue(0.5)
 optimizer.SetBackgroundLabel(0)
 optimizer.SetLabelArrayName("")      # empty: the array set with SetInputArrayToProcess above
 optimizer.SetNumberOfThreads(0)

@@ -23,6 +23,14 @@ foreach (voxeltet_case IN ITEMS aal-2mm:3000 aal-2mm:8000 harvardoxford-2mm:3000
     SKIP_RETURN_CODE 77)
 endforeach ()
 
+# Issue 13: a grey image (the CGAL skull, --use-iso-value 2.9) meshed with the fit on and off;
+# with it the boundary vertices lie on the trilinear iso-surface of the grey values.
+add_test(NAME RealData.GreyIsoSurface
+  COMMAND ${Python3_EXECUTABLE} "${CMAKE_CURRENT_SOURCE_DIR}/test_grey_iso.py"
+    --cli ${voxeltet_cli} -n 3000 --work "${voxeltet_realdata_work}")
+set_tests_properties(RealData.GreyIsoSurface PROPERTIES LABELS realdata TIMEOUT 300
+  SKIP_RETURN_CODE 77)
+
 # The fuzz slice: volumes 0..199 of seed 11, 12^3..24^3, in four tests of 50 (ctest -j2 runs
 # two at once); each fails on a crash, hang, invalid mesh, failed run, or missing / overgrown
 # resolvable label. Refusals ("more components than clusters") are counted, not failed.
