@@ -14,3 +14,4 @@ voxeltet_filter_test(TestTetFlipOptimizer)
 target_link_libraries(TestTetFlipOptimizer PRIVATE voxeltet_test_fixtures) # SampleMeshes
 voxeltet_filter_test(TestVoxelMedialAxisDensity)
 voxeltet_filter_test(TestExactLabels)
+voxeltet_filter_test(TestGreyIsoFit)

@@ -428,6 +428,8 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
   EXPECT_EQ(xmlDefault("SurfaceSmoothingScale"), f->GetSurfaceSmoothingScale());
   EXPECT_EQ(core.SurfaceSmoothingScale, f->GetSurfaceSmoothingScale());
   EXPECT_EQ(xmlDefault("BackgroundLabel"), f->GetBackgroundLabel());
+  EXPECT_EQ(xmlDefault("UseIsoValue"), f->GetUseIsoValue());
+  EXPECT_EQ(xmlDefault("IsoValue"), f->GetIsoValue());
   EXPECT_EQ(xmlDefault("RemoveBoundarySlivers"), f->GetRemoveBoundarySlivers());
   EXPECT_EQ(core.RemoveBoundarySlivers, f->GetRemoveBoundarySlivers());
   EXPECT_EQ(xmlDefault("BoundarySliverAngle"), f->GetBoundarySliverAngle());
@@ -456,6 +458,8 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
          "BoundaryEnhancement",
          "FitSurface",
          "SurfaceSmoothingScale",
+         "UseIsoValue",
+         "IsoValue",
          "BackgroundLabel",
          "LabelArrayName",
          "NumberOfThreads" })

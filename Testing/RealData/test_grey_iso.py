@@ -2,10 +2,12 @@
 trilinear iso-surface of the grey values themselves (Documentation/Algorithm.md section 5.1).
 
 CGAL's grey skull (skull_2.9.inr, libcgal-demo; iso-value 2.9) is meshed by the CLI with the fit
-on and off; the boundary vertices' first-order distance |g - iso| / |grad g| to the trilinear
+on and off, and its thresholded label image (the smoothed labels' target) with the fit; the
+boundary vertices' first-order distance |g - iso| / |grad g| to the trilinear
 iso-surface is measured in voxels. With the fit, at least MIN_WITHIN of them must lie within 0.25
 voxel (the core test SurfaceFitting.SkullVerticesLieOnTheTrilinearIsoSurface's bound) and
-MIN_GAIN more than without it; both meshes valid (the CLI's check, and no tet of volume <= 0).
+MIN_GAIN more than without it and MIN_GAIN_OVER_LABELS more than the labels' fit; every mesh
+valid (the CLI's check, and no tet of volume <= 0).
 
     test_grey_iso.py --cli build/bin/voxeltet --work DIR [-n 3000]     # exit 77: no data
 """
@@ -26,6 +28,10 @@ import voxeltet_measures as vm  # noqa: E402
 ISO = 2.9
 MIN_WITHIN = 0.78  # share of boundary vertices within 0.25 voxel with the fit
 MIN_GAIN = 0.06    # over the same run without it
+# Over the fit of the thresholded label image (no --use-iso-value: the smoothed labels' surface,
+# what a user could fit before the optimizer took grey images), measured 76.2 % at N 3000
+# against 81.0 % (71.9 % unfitted): the grey values' own iso-surface is the one fitted.
+MIN_GAIN_OVER_LABELS = 0.03
 
 
 def trilinear(image, points):
@@ -66,9 +72,13 @@ def boundary_vertices(mesh):
 
 
 def mesh_and_measure(cli, vti, n, fit, base):
+    """fit: "on", "off", or "labels" (the thresholded label image, its smoothed labels' fit)."""
     out = "%s-fit-%s.vtu" % (base, fit)
-    cmd = [cli, vti, "-n", str(n), "-o", out, "-q", "--number-of-threads", "1",
-           "--use-iso-value", "on", "--iso-value", str(ISO), "--fit-surface", fit]
+    cmd = [cli, vti, "-n", str(n), "-o", out, "-q", "--number-of-threads", "1"]
+    if fit == "labels":
+        cmd[1] = base + "-labels.vti"
+    else:
+        cmd += ["--use-iso-value", "on", "--iso-value", str(ISO), "--fit-surface", fit]
     print(" ".join(cmd), flush=True)
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                        errors="replace")
@@ -94,10 +104,11 @@ def main():
     os.makedirs(args.work, exist_ok=True)
     base = os.path.join(args.work, "grey-iso-skull-%d" % args.n)
     image = realdata_cases.write_case("skull", base + ".vti")
+    vm.write_vti(base + "-labels.vti", realdata_cases.reference_labels("skull", image))
     voxel = min(image.spacing)
     within = {}
     failures = []
-    for fit in ("off", "on"):
+    for fit in ("off", "on", "labels"):
         mesh, error = mesh_and_measure(args.cli, base + ".vti", args.n, fit, base)
         if error:
             failures.append(error)
@@ -114,7 +125,10 @@ def main():
     if "on" in within and within["on"] < MIN_WITHIN:
         failures.append("fit on: %.1f %% within 0.25 voxel, below %.0f %%" % (
             100 * within["on"], 100 * MIN_WITHIN))
-    if len(within) == 2 and within["on"] < within["off"] + MIN_GAIN:
+    if "labels" in within and within["on"] < within["labels"] + MIN_GAIN_OVER_LABELS:
+        failures.append("the grey fit is %.1f points above the labels' fit, below %.0f" % (
+            100 * (within["on"] - within["labels"]), 100 * MIN_GAIN_OVER_LABELS))
+    if "on" in within and "off" in within and within["on"] < within["off"] + MIN_GAIN:
         failures.append("the fit gains %.1f points, below %.0f" % (
             100 * (within["on"] - within["off"]), 100 * MIN_GAIN))
     if failures:
