@@ -318,7 +318,8 @@ void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
     g,
     f,
     FitSurface,
-    "boundary and interface vertices onto the smooth sub-voxel surface of the labels");
+    "boundary and interface vertices onto the smooth sub-voxel surface of the labels (of a "
+    "grey image: its iso-surface)");
   VOXELTET_CLAMPED_REAL_OPTION(cli,
     g,
     f,

@@ -61,10 +61,30 @@ code, stdout, stderr = run_cli([grey_path, "-n", N, "-q", "--use-iso-value", "on
                                 "--iso-value", "50", "-o", out])
 check(code == 0, "voxeltet meshes a float NIfTI with --use-iso-value", stdout + stderr)
 volumes = material_volumes(stdout)
-total = sum(reference.values())
 check("validity: valid" in stdout, "the grey-value mesh is valid", stdout)
-# A loose band: this run has no boundary enhancement (the optimizer takes integer labels
-# only), so its surface is not the labeled run's (measured 9 % larger, 2026-12-14).
-check(sorted(volumes) == [1] and abs(volumes[1] - total) <= 0.15 * total,
-      "one material whose volume %s is within 15 %% of the union's %g" % (volumes, total))
+
+
+def iso_volume(image, iso, samples=6):
+    """Volume inside the trilinear iso-surface {g >= iso} of the point scalars (the surface fit's
+    target, Algorithm.md section 5.1; beyond the image g = min(minimum, 2 iso - maximum)), by
+    samples^3 points per voxel."""
+    import numpy as np
+    from scipy.ndimage import map_coordinates
+    from vtkmodules.util import numpy_support
+    nx, ny, nz = image.GetDimensions()
+    g = numpy_support.vtk_to_numpy(image.GetPointData().GetScalars()).reshape(nz, ny, nx)
+    beyond = min(float(g.min()), 2 * iso - float(g.max()))
+    step = 1.0 / samples
+    grid = np.mgrid[-1 + step / 2:nz:step, -1 + step / 2:ny:step, -1 + step / 2:nx:step]
+    inside = map_coordinates(g.astype(float), grid, order=1, mode="constant", cval=beyond) >= iso
+    sx, sy, sz = image.GetSpacing()
+    return float(inside.sum()) * sx * sy * sz / samples ** 3
+
+
+# The mesh of the grey values' iso-surface, which lies outside the voxels of label 2 (200 against
+# 0, the iso-value 50 a quarter of the way): measured 4.11e6 against 4.50e6 (-8.7 %; the label
+# run's union, inscribed in the voxels, is 3.30e6).
+target = iso_volume(grey.GetOutput(), 50.0)
+check(sorted(volumes) == [1] and abs(volumes[1] - target) <= 0.15 * target,
+      "one material whose volume %s is within 15 %% of the iso-surface's %g" % (volumes, target))
 finish(folder)
