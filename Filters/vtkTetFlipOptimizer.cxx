@@ -26,6 +26,7 @@
 #include <vtkUnstructuredGrid.h>
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -187,15 +188,22 @@ vtkDataArray* SelectImageArray(vtkImageData* image,
   return array;
 }
 
-/// The grey values of `array` (one per voxel, first component) for the iso-surface target.
-std::vector<float> GreyValues(vtkDataArray* array)
+/// The grey values of `array` (one per voxel, first component) for the iso-surface target;
+/// false with a message at a value that is not finite (the target would not be defined there).
+bool ReadGreyValues(vtkDataArray* array, std::vector<float>& values, std::string& error)
 {
-  std::vector<float> values(static_cast<std::size_t>(array->GetNumberOfTuples()));
+  values.resize(static_cast<std::size_t>(array->GetNumberOfTuples()));
   for (vtkIdType p = 0; p < array->GetNumberOfTuples(); ++p)
   {
-    values[static_cast<std::size_t>(p)] = static_cast<float>(array->GetComponent(p, 0));
+    const double g = array->GetComponent(p, 0);
+    if (!std::isfinite(g))
+    {
+      error = "the grey value of voxel " + std::to_string(p) + " is not finite";
+      return false;
+    }
+    values[static_cast<std::size_t>(p)] = static_cast<float>(g);
   }
-  return values;
+  return true;
 }
 
 /// What port 1 gives: the labels as in the image (for the agreement of the output) and, for a
@@ -227,11 +235,7 @@ bool ReadImage(vtkTetFlipOptimizer* f,
   {
     return false;
   }
-  if (f->GetUseIsoValue() && f->GetFitSurface())
-  {
-    in.Grey = GreyValues(array);
-  }
-  return true;
+  return !(f->GetUseIsoValue() && f->GetFitSurface()) || ReadGreyValues(array, in.Grey, error);
 }
 
 /// A grey image's fit target, the trilinear iso-surface of its values (Algorithm.md section

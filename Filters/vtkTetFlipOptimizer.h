@@ -209,8 +209,9 @@ public:
   /**
    * With an image on port 1: boundary and interface vertices move onto the smooth sub-voxel
    * surface of the labels (Gaussian-smoothed label indicators, Documentation/Algorithm.md
-   * section 5.1), every move guarded, before and between the rounds and after the last. Off
-   * keeps the voxel-face surface. Without an image nothing is fitted. Default on.
+   * section 5.1; for a grey image with UseIsoValue, the iso-surface of its values), every move
+   * guarded, before and between the rounds and after the last. Off keeps the voxel-face
+   * surface. Without an image nothing is fitted. Default on.
    */
   vtkSetMacro(FitSurface, bool);
   vtkGetMacro(FitSurface, bool);

@@ -79,8 +79,8 @@
                          number_of_elements="1" default_values="1">
         <BooleanDomain name="bool"/>
         <Documentation>With an image: move boundary and interface vertices onto the smooth
-          sub-voxel surface of the labels (every move guarded). Off keeps the voxel-face
-          surface.</Documentation>
+          sub-voxel surface of the labels (of a grey image with UseIsoValue: its iso-surface;
+          every move guarded). Off keeps the voxel-face surface.</Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="SurfaceSmoothingScale" command="SetSurfaceSmoothingScale"
                             number_of_elements="1" default_values="1" panel_visibility="advanced">

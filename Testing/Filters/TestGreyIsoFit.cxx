@@ -100,9 +100,13 @@ Summary Summarize(const std::vector<double>& d)
 
 /// The chain clustering -> dual -> optimizer on the grey sphere, the optimizer's port 1 the
 /// clustering's output; the optimized mesh (empty on an error).
-TetMesh MeshGreySphere(bool fit, bool optimizerIso, int& errors)
+TetMesh MeshGreySphere(bool fit, bool optimizerIso, int& errors, bool nanCorner = false)
 {
   auto image = GreySphere();
+  if (nanCorner) // outside the domain for the clustering (NaN >= iso is false)
+  {
+    image->GetPointData()->GetScalars()->SetComponent(0, 0, std::nan(""));
+  }
   vtkNew<vtkDiscreteCVDClustering> clustering;
   clustering->SetInputData(image);
   clustering->SetNumberOfClusters(400);
@@ -163,4 +167,14 @@ TEST(GreyIsoFit, GreyImageWithoutUseIsoValueIsAnError)
   int errors = 0;
   MeshGreySphere(true, false, errors);
   EXPECT_GT(errors, 0);
+}
+
+TEST(GreyIsoFit, NonFiniteGreyValueIsAnError)
+{
+  // The iso-surface target is not defined at a NaN: the optimizer refuses the image.
+  int errors = 0;
+  MeshGreySphere(true, true, errors, true);
+  EXPECT_GT(errors, 0);
+  MeshGreySphere(false, true, errors, true); // without the fit the values are not read
+  EXPECT_EQ(errors, 0);
 }
