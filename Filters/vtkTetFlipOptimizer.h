@@ -27,7 +27,8 @@
  * LabelArrayName or SetInputArrayToProcess(0, 1, 0, association, name) (default: the point,
  * else cell, scalars);
  * with it and BoundaryEnhancement, tets covering voxels of other labels are flipped or
- * relabelled to reduce those voxels (paper Fig. 8).
+ * relabelled to reduce those voxels (paper Fig. 8). A grey-value image (UseIsoValue) is
+ * thresholded like the clustering's; its fit target is the grey values' iso-surface.
  *
  * Output: the optimised tets on the same points in the same order (smoothing moves some),
  * `MaterialId` (the input's values), `VertexClass` (unsigned char) and every other input point
@@ -208,8 +209,9 @@ public:
   /**
    * With an image on port 1: boundary and interface vertices move onto the smooth sub-voxel
    * surface of the labels (Gaussian-smoothed label indicators, Documentation/Algorithm.md
-   * section 5.1), every move guarded, before and between the rounds and after the last. Off
-   * keeps the voxel-face surface. Without an image nothing is fitted. Default on.
+   * section 5.1; for a grey image with UseIsoValue, the iso-surface of its values), every move
+   * guarded, before and between the rounds and after the last. Off keeps the voxel-face
+   * surface. Without an image nothing is fitted. Default on.
    */
   vtkSetMacro(FitSurface, bool);
   vtkGetMacro(FitSurface, bool);
@@ -223,6 +225,21 @@ public:
    */
   vtkSetClampMacro(SurfaceSmoothingScale, double, 0.25, 3.0);
   vtkGetMacro(SurfaceSmoothingScale, double);
+  ///@}
+
+  ///@{
+  /**
+   * For a grey-value image on port 1 (the clustering's output of a grey image carries it): the
+   * domain is where value >= IsoValue, as for vtkDiscreteCVDClustering, and the target of
+   * FitSurface is the trilinear iso-surface {value = IsoValue} of the grey values themselves
+   * (Documentation/Algorithm.md section 5.1), not a smoothing of the thresholded labels. Give
+   * the clustering's values. Default off, 0.5.
+   */
+  vtkSetMacro(UseIsoValue, bool);
+  vtkGetMacro(UseIsoValue, bool);
+  vtkBooleanMacro(UseIsoValue, bool);
+  vtkSetMacro(IsoValue, double);
+  vtkGetMacro(IsoValue, double);
   ///@}
 
   ///@{
@@ -278,6 +295,8 @@ protected:
   bool BoundaryEnhancement = true;
   bool FitSurface = true;
   double SurfaceSmoothingScale = 1.0;
+  bool UseIsoValue = false;
+  double IsoValue = 0.5;
   long long BackgroundLabel = 0;
   std::string LabelArrayName;
   int NumberOfThreads = 0;
