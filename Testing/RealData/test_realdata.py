@@ -38,9 +38,11 @@ BOUNDS = {
     ("jhu-2mm", 5000): (0.198, 23.8, 1, 0, 0.85),  # 17.96 %, 21.56 %, 0, 0, 1.73
     # skull: re-set when the optimizer took the grey image (issue 13: boundary pass on the
     # thresholded labels, fit onto the grey values' iso-surface), same margins; it was
-    # 23.23 %, 13.51 %, 1, 0, 10.46 (N 1000) and 6.43 %, 4.14 %, 0, 0, 6.28 (N 4000).
+    # 23.23 %, 13.51 %, 1, 0, 10.46 (N 1000) and 6.43 %, 4.14 %, 0, 0, 6.28 (N 4000). N 4000
+    # re-set again on the merge with the dual's stranded-site rule (h3-sheet: a site may lose its
+    # last tet to the background, skull 4000 alone 4.70 %): 5.38 %, 4.34 %, Q1 min 27.47.
     ("skull", 1000): (0.161, 4.9, 1, 0, 9.2),  # 14.60 %, 4.48 %, 0, 0, 18.49
-    ("skull", 4000): (0.058, 4.0, 1, 0, 9.1),  # 5.22 %, 3.61 %, 0, 0, 18.20
+    ("skull", 4000): (0.058, 4.8, 1, 0, 9.1),  # 5.38 %, 4.34 %, 0, 0, 27.47
     ("liver-coarse", 2000): (0.107, 16.4, 1, 0, 4.7),  # 9.70 %, 14.85 %, 0, 0, 9.56
     ("liver-coarse", 9078): (0.030, 14.7, 1, 0, 6.6),  # 2.70 %, 11.88 %, 0, 0, 13.24
 }
