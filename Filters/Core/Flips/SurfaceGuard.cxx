@@ -50,6 +50,46 @@ std::array<Vec3, 3> FacePoints(const TetTopology& topo,
   }
   return tri;
 }
+
+/// The bounding box of n points (exact: min and max do not round).
+SurfaceGuard::Box BoxOf(const Vec3* points, std::size_t n)
+{
+  SurfaceGuard::Box b{ points[0], points[0] };
+  for (std::size_t i = 1; i < n; ++i)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      b.Lo[k] = std::min(b.Lo[k], points[i][k]);
+      b.Hi[k] = std::max(b.Hi[k], points[i][k]);
+    }
+  }
+  return b;
+}
+
+bool Meet(const SurfaceGuard::Box& a, const SurfaceGuard::Box& b)
+{
+  return a.Lo[0] <= b.Hi[0] && b.Lo[0] <= a.Hi[0] && a.Lo[1] <= b.Hi[1] && b.Lo[1] <= a.Hi[1] &&
+         a.Lo[2] <= b.Hi[2] && b.Lo[2] <= a.Hi[2];
+}
+
+bool Contains(const SurfaceGuard::Box& b, const Vec3& x)
+{
+  return b.Lo[0] <= x[0] && x[0] <= b.Hi[0] && b.Lo[1] <= x[1] && x[1] <= b.Hi[1] &&
+         b.Lo[2] <= x[2] && x[2] <= b.Hi[2];
+}
+
+/// The next query stamp of a dedupe array (SurfaceGuard::FaceSeen): all stamps reset when the
+/// counter wraps.
+unsigned NextQuery(unsigned& query, std::vector<unsigned>& a, std::vector<unsigned>& b)
+{
+  if (++query == 0)
+  {
+    std::fill(a.begin(), a.end(), 0u);
+    std::fill(b.begin(), b.end(), 0u);
+    query = 1;
+  }
+  return query;
+}
 } // namespace
 
 bool TrianglesIntersectImproperly(const std::array<int, 3>& idsA,
@@ -139,6 +179,7 @@ SurfaceGuard::SurfaceGuard(const TetTopology& topo)
       hi[k] = std::max(hi[k], topo.Point(v)[k]);
     }
   }
+  this->VertexSeen.assign(topo.NumberOfPoints(), 0u);
   std::vector<int> faces;
   double edges = 0;
   for (int t = 0; t < topo.NumberOfSlots(); ++t)
@@ -188,34 +229,42 @@ SurfaceGuard::SurfaceGuard(const TetTopology& topo)
     this->Dims[k] = static_cast<int>(std::floor((hi[k] - lo[k]) / cell)) + 1;
   }
   this->Buckets.resize(static_cast<std::size_t>(this->Dims[0]) * this->Dims[1] * this->Dims[2]);
-  this->Boxes.reserve(faces.size() * 2);
   for (int id : faces)
   {
-    this->Insert(id, this->RangeOf(FacePoints(topo, FaceIds(topo, id / 4, id % 4))));
+    this->Insert(id, FacePoints(topo, FaceIds(topo, id / 4, id % 4)));
   }
 }
 
-SurfaceGuard::CellRange SurfaceGuard::RangeOf(const std::array<Vec3, 3>& tri) const
+SurfaceGuard::CellRange SurfaceGuard::RangeOf(const Box& box) const
 {
   CellRange r;
   for (int k = 0; k < 3; ++k)
   {
-    const double lo = std::min({ tri[0][k], tri[1][k], tri[2][k] });
-    const double hi = std::max({ tri[0][k], tri[1][k], tri[2][k] });
     // Monotone in the coordinate, clamped: overlapping boxes always share a cell.
     auto cellOf = [&](double x)
     {
       const double c = std::floor((x - this->Origin[k]) * this->InverseCell);
       return static_cast<int>(std::clamp(c, 0.0, static_cast<double>(this->Dims[k] - 1)));
     };
-    r.Lo[k] = cellOf(lo);
-    r.Hi[k] = cellOf(hi);
+    r.Lo[k] = cellOf(box.Lo[k]);
+    r.Hi[k] = cellOf(box.Hi[k]);
   }
   return r;
 }
 
-void SurfaceGuard::Insert(int face, const CellRange& r)
+void SurfaceGuard::Insert(int face, const std::array<Vec3, 3>& tri)
 {
+  if (face >= static_cast<int>(this->Faces.size()))
+  {
+    this->Faces.resize(face + 1);
+    this->FaceSeen.resize(face + 1, 0u);
+  }
+  Entry& entry = this->Faces[face];
+  entry.Bounds = BoxOf(tri.data(), 3);
+  entry.Range = this->RangeOf(entry.Bounds);
+  entry.Indexed = true;
+  ++this->Indexed;
+  const CellRange& r = entry.Range;
   for (int k = r.Lo[2]; k <= r.Hi[2]; ++k)
   {
     for (int j = r.Lo[1]; j <= r.Hi[1]; ++j)
@@ -227,17 +276,15 @@ void SurfaceGuard::Insert(int face, const CellRange& r)
       }
     }
   }
-  this->Boxes[face] = r;
 }
 
 void SurfaceGuard::Erase(int face)
 {
-  const auto it = this->Boxes.find(face);
-  if (it == this->Boxes.end())
+  if (face >= static_cast<int>(this->Faces.size()) || !this->Faces[face].Indexed)
   {
     return;
   }
-  const CellRange r = it->second;
+  const CellRange r = this->Faces[face].Range;
   for (int k = r.Lo[2]; k <= r.Hi[2]; ++k)
   {
     for (int j = r.Lo[1]; j <= r.Hi[1]; ++j)
@@ -255,60 +302,66 @@ void SurfaceGuard::Erase(int face)
       }
     }
   }
-  this->Boxes.erase(it);
+  this->Faces[face].Indexed = false;
+  --this->Indexed;
 }
 
-void SurfaceGuard::Collect(const CellRange& r, std::vector<int>& found) const
+void SurfaceGuard::FacesNear(const Box& box, std::vector<int>& found) const
 {
   found.clear();
+  if (this->Faces.empty())
+  {
+    return;
+  }
+  const unsigned query = NextQuery(this->Query, this->FaceSeen, this->VertexSeen);
+  const CellRange r = this->RangeOf(box);
   for (int k = r.Lo[2]; k <= r.Hi[2]; ++k)
   {
     for (int j = r.Lo[1]; j <= r.Hi[1]; ++j)
     {
       for (int i = r.Lo[0]; i <= r.Hi[0]; ++i)
       {
-        const auto& bucket =
-          this->Buckets[(static_cast<std::size_t>(k) * this->Dims[1] + j) * this->Dims[0] + i];
-        found.insert(found.end(), bucket.begin(), bucket.end());
+        for (int g :
+          this->Buckets[(static_cast<std::size_t>(k) * this->Dims[1] + j) * this->Dims[0] + i])
+        {
+          if (this->FaceSeen[g] != query)
+          {
+            this->FaceSeen[g] = query;
+            if (Meet(this->Faces[g].Bounds, box))
+            {
+              found.push_back(g);
+            }
+          }
+        }
       }
     }
   }
-  std::sort(found.begin(), found.end());
-  found.erase(std::unique(found.begin(), found.end()), found.end());
 }
 
 template<typename Skip>
-bool SurfaceGuard::MeetsIndexed(const TetTopology& topo,
-  const std::array<int, 3>& ids,
-  const std::array<Vec3, 3>& tri,
-  int v,
-  const Vec3& p,
-  Skip skip)
+void SurfaceGuard::GatherNear(const Box& region, Skip skip)
 {
-  this->Collect(this->RangeOf(tri), this->Found);
-  for (int g : this->Found)
+  this->FacesNear(region, this->Near);
+  this->Near.erase(std::remove_if(this->Near.begin(), this->Near.end(), skip), this->Near.end());
+}
+
+bool SurfaceGuard::MeetsNear(const TetTopology& topo,
+  const std::array<int, 3>& ids,
+  const std::array<Vec3, 3>& tri)
+{
+  // Only faces whose boxes meet the triangle's can meet it (the boxes are exact); no face of
+  // Near holds the moved vertex (all its boundary faces are its fan), so their points are the
+  // current ones.
+  const Box box = BoxOf(tri.data(), 3);
+  for (int g : this->Near)
   {
-    if (skip(g))
+    if (!Meet(this->Faces[g].Bounds, box))
     {
       continue;
     }
     const std::array<int, 3> other = FaceIds(topo, g / 4, g % 4);
-    const std::array<Vec3, 3> otherTri = FacePoints(topo, other, v, &p);
-    // Boxes first (cheap, and exact: no rounding in min/max).
-    bool apart = false;
-    for (int k = 0; k < 3 && !apart; ++k)
-    {
-      apart = std::max({ tri[0][k], tri[1][k], tri[2][k] }) <
-                std::min({ otherTri[0][k], otherTri[1][k], otherTri[2][k] }) ||
-              std::max({ otherTri[0][k], otherTri[1][k], otherTri[2][k] }) <
-                std::min({ tri[0][k], tri[1][k], tri[2][k] });
-    }
-    if (apart)
-    {
-      continue;
-    }
     ++this->PairTests;
-    if (TrianglesIntersectImproperly(ids, tri, other, otherTri))
+    if (TrianglesIntersectImproperly(ids, tri, other, FacePoints(topo, other)))
     {
       return true;
     }
@@ -321,6 +374,7 @@ bool SurfaceGuard::MoveKeepsSurfaceEmbedded(const TetTopology& topo, int v, cons
   // v's boundary faces: moved together, so they are tested against one another explicitly
   // (their indexed boxes are those of the old position).
   std::vector<int> fan;
+  std::vector<Vec3> corners{ topo.Point(v), p };
   for (int t : topo.VertexTets(v))
   {
     for (int f = 0; f < 4; ++f)
@@ -328,6 +382,10 @@ bool SurfaceGuard::MoveKeepsSurfaceEmbedded(const TetTopology& topo, int v, cons
       if (topo.Tet(t)[f] != v && topo.Neighbor(t, f) < 0)
       {
         fan.push_back(4 * t + f);
+        for (int w : FaceIds(topo, t, f))
+        {
+          corners.push_back(w == v ? p : topo.Point(w));
+        }
       }
     }
   }
@@ -336,12 +394,15 @@ bool SurfaceGuard::MoveKeepsSurfaceEmbedded(const TetTopology& topo, int v, cons
     return true; // an interior vertex: its positive star is enough
   }
   std::sort(fan.begin(), fan.end());
-  auto inFan = [&fan](int g) { return std::binary_search(fan.begin(), fan.end(), g); };
+  // Every test below (the fan at p, the sides and tets it sweeps) lies in the box of v's two
+  // positions and the fan's corners.
+  this->GatherNear(BoxOf(corners.data(), corners.size()),
+    [&fan](int g) { return std::binary_search(fan.begin(), fan.end(), g); });
   for (std::size_t i = 0; i < fan.size(); ++i)
   {
     const std::array<int, 3> ids = FaceIds(topo, fan[i] / 4, fan[i] % 4);
     const std::array<Vec3, 3> tri = FacePoints(topo, ids, v, &p);
-    if (this->MeetsIndexed(topo, ids, tri, v, p, inFan))
+    if (this->MeetsNear(topo, ids, tri))
     {
       ++this->Refused;
       return false;
@@ -363,7 +424,7 @@ bool SurfaceGuard::MoveKeepsSurfaceEmbedded(const TetTopology& topo, int v, cons
 bool SurfaceGuard::SweepKeepsSurfaceEmbedded(const TetTopology& topo,
   int v,
   const Vec3& p,
-  std::vector<int> fan)
+  const std::vector<int>& fan)
 {
   // The end positions alone miss a surface passed through entirely: a small void closed by
   // v's fan and one more face (four faces around a tetrahedral hole) turns inside out when v
@@ -376,8 +437,6 @@ bool SurfaceGuard::SweepKeepsSurfaceEmbedded(const TetTopology& topo,
   {
     return true;
   }
-  std::sort(fan.begin(), fan.end());
-  auto inFan = [&fan](int g) { return std::binary_search(fan.begin(), fan.end(), g); };
   std::vector<std::array<int, 2>> edges; // the fan faces' edges opposite v
   std::vector<int> link;
   for (int g : fan)
@@ -401,16 +460,30 @@ bool SurfaceGuard::SweepKeepsSurfaceEmbedded(const TetTopology& topo,
   {
     const std::array<Vec3, 3> side{ from, p, topo.Point(a) };
     // A degenerate side (a on the path's line) is refused: the exact tests need a triangle.
-    if (CGAL::collinear(p0, p1, ToPoint(side[2])) ||
-        this->MeetsIndexed(topo, { v, -2, a }, side, v, p, inFan))
+    if (CGAL::collinear(p0, p1, ToPoint(side[2])) || this->MeetsNear(topo, { v, -2, a }, side))
     {
       ++this->Refused;
       return false;
     }
   }
+  // The vertices of Near, once each: one strictly inside a swept tet lies in the region, so
+  // its faces' boxes meet it.
+  this->NearVertices.clear();
+  const unsigned query = NextQuery(this->Query, this->FaceSeen, this->VertexSeen);
+  for (int g : this->Near)
+  {
+    for (int w : FaceIds(topo, g / 4, g % 4))
+    {
+      if (this->VertexSeen[w] != query)
+      {
+        this->VertexSeen[w] = query;
+        this->NearVertices.push_back(w);
+      }
+    }
+  }
   for (const auto& e : edges)
   {
-    if (this->VertexInSweep(topo, v, p, e, inFan))
+    if (this->VertexInSweep(topo, v, p, e))
     {
       ++this->Refused;
       return false;
@@ -419,45 +492,34 @@ bool SurfaceGuard::SweepKeepsSurfaceEmbedded(const TetTopology& topo,
   return true;
 }
 
-template<typename Skip>
 bool SurfaceGuard::VertexInSweep(const TetTopology& topo,
   int v,
   const Vec3& p,
-  const std::array<int, 2>& e,
-  Skip skip)
+  const std::array<int, 2>& e)
 {
+  const Vec3 corners[4] = { topo.Point(v), p, topo.Point(e[0]), topo.Point(e[1]) };
   const Point q[4] = {
-    ToPoint(topo.Point(v)), ToPoint(p), ToPoint(topo.Point(e[0])), ToPoint(topo.Point(e[1]))
+    ToPoint(corners[0]), ToPoint(corners[1]), ToPoint(corners[2]), ToPoint(corners[3])
   };
   const CGAL::Orientation o = CGAL::orientation(q[0], q[1], q[2], q[3]);
   if (o == CGAL::COPLANAR)
   {
     return false; // a flat sweep has no inside; its sides were tested
   }
-  CellRange r = this->RangeOf({ topo.Point(v), p, topo.Point(e[0]) });
-  const CellRange s = this->RangeOf({ topo.Point(v), p, topo.Point(e[1]) });
-  for (int k = 0; k < 3; ++k)
+  const Box box = BoxOf(corners, 4);
+  for (int w : this->NearVertices)
   {
-    r.Lo[k] = std::min(r.Lo[k], s.Lo[k]);
-    r.Hi[k] = std::max(r.Hi[k], s.Hi[k]);
-  }
-  this->Collect(r, this->Found);
-  for (int g : this->Found)
-  {
-    for (int w : FaceIds(topo, g / 4, g % 4))
+    // Outside the tet's box is outside the tet (exact comparisons).
+    if (w == e[0] || w == e[1] || !Contains(box, topo.Point(w)))
     {
-      if (skip(g) || w == e[0] || w == e[1])
-      {
-        continue;
-      }
-      const Point x = ToPoint(topo.Point(w));
-      if (CGAL::orientation(x, q[1], q[2], q[3]) == o &&
-          CGAL::orientation(q[0], x, q[2], q[3]) == o &&
-          CGAL::orientation(q[0], q[1], x, q[3]) == o &&
-          CGAL::orientation(q[0], q[1], q[2], x) == o)
-      {
-        return true;
-      }
+      continue;
+    }
+    const Point x = ToPoint(topo.Point(w));
+    if (CGAL::orientation(x, q[1], q[2], q[3]) == o &&
+        CGAL::orientation(q[0], x, q[2], q[3]) == o &&
+        CGAL::orientation(q[0], q[1], x, q[3]) == o && CGAL::orientation(q[0], q[1], q[2], x) == o)
+    {
+      return true;
     }
   }
   return false;
@@ -467,12 +529,23 @@ bool SurfaceGuard::FacesKeepSurfaceEmbedded(const TetTopology& topo,
   const std::vector<std::array<int, 3>>& faces,
   const std::vector<int>& ignored)
 {
-  auto skip = [&ignored](int g)
-  { return std::find(ignored.begin(), ignored.end(), g / 4) != ignored.end(); };
+  std::vector<std::array<Vec3, 3>> tris;
+  std::vector<Vec3> corners;
+  for (const auto& ids : faces)
+  {
+    tris.push_back(FacePoints(topo, ids));
+    corners.insert(corners.end(), tris.back().begin(), tris.back().end());
+  }
+  if (faces.empty())
+  {
+    return true;
+  }
+  this->GatherNear(BoxOf(corners.data(), corners.size()),
+    [&ignored](int g)
+    { return std::find(ignored.begin(), ignored.end(), g / 4) != ignored.end(); });
   for (std::size_t i = 0; i < faces.size(); ++i)
   {
-    const std::array<Vec3, 3> tri = FacePoints(topo, faces[i]);
-    if (this->MeetsIndexed(topo, faces[i], tri, -1, tri[0], skip))
+    if (this->MeetsNear(topo, faces[i], tris[i]))
     {
       ++this->Refused;
       return false;
@@ -480,7 +553,7 @@ bool SurfaceGuard::FacesKeepSurfaceEmbedded(const TetTopology& topo,
     for (std::size_t j = i + 1; j < faces.size(); ++j)
     {
       ++this->PairTests;
-      if (TrianglesIntersectImproperly(faces[i], tri, faces[j], FacePoints(topo, faces[j])))
+      if (TrianglesIntersectImproperly(faces[i], tris[i], faces[j], tris[j]))
       {
         ++this->Refused;
         return false;
@@ -492,19 +565,17 @@ bool SurfaceGuard::FacesKeepSurfaceEmbedded(const TetTopology& topo,
 
 std::size_t SurfaceGuard::CountImproperPairs(const TetTopology& topo) const
 {
-  std::vector<int> faces;
-  for (const auto& entry : this->Boxes)
-  {
-    faces.push_back(entry.first);
-  }
-  std::sort(faces.begin(), faces.end());
   std::size_t pairs = 0;
-  for (int id : faces)
+  std::vector<int> near;
+  for (int id = 0; id < static_cast<int>(this->Faces.size()); ++id)
   {
+    if (!this->Faces[id].Indexed)
+    {
+      continue;
+    }
     const std::array<int, 3> ids = FaceIds(topo, id / 4, id % 4);
     const std::array<Vec3, 3> tri = FacePoints(topo, ids);
-    std::vector<int> near;
-    this->Collect(this->RangeOf(tri), near);
+    this->FacesNear(this->Faces[id].Bounds, near);
     for (int g : near)
     {
       if (g > id)
@@ -528,14 +599,14 @@ void SurfaceGuard::Refresh(const TetTopology& topo, const std::vector<int>& tets
     {
       const int id = 4 * t + f;
       const bool boundary = topo.Alive(t) && topo.Neighbor(t, f) < 0;
-      const bool indexed = this->Boxes.count(id) != 0;
+      const bool indexed = id < static_cast<int>(this->Faces.size()) && this->Faces[id].Indexed;
       if (indexed && !boundary)
       {
         this->Erase(id);
       }
       else if (boundary && !indexed)
       {
-        this->Insert(id, this->RangeOf(FacePoints(topo, FaceIds(topo, t, f))));
+        this->Insert(id, FacePoints(topo, FaceIds(topo, t, f)));
       }
     }
   }
@@ -550,7 +621,7 @@ void SurfaceGuard::VertexMoved(const TetTopology& topo, int v)
       if (topo.Tet(t)[f] != v && topo.Neighbor(t, f) < 0)
       {
         this->Erase(4 * t + f);
-        this->Insert(4 * t + f, this->RangeOf(FacePoints(topo, FaceIds(topo, t, f))));
+        this->Insert(4 * t + f, FacePoints(topo, FaceIds(topo, t, f)));
       }
     }
   }

@@ -3,9 +3,10 @@
 // a point is the winding number of the domain-boundary surface around it, so the mesh is free of
 // overlaps exactly when that surface does not pass through itself. A check inside the star of a
 // moved vertex cannot see a sliding surface vertex pushed through a nearby part of the surface;
-// this guard can: a uniform bucket grid over the domain-boundary faces (kept up to date on every
-// move and replacement) and exact tests (CGAL Epick predicates) of each moved or new boundary
-// face against the boundary faces near it. Two faces may only meet in the vertices and the edge
+// this guard can: a uniform bucket grid over the domain-boundary faces and their boxes (kept up
+// to date on every move and replacement) and exact tests (CGAL Epick predicates) of each moved or
+// new boundary face against the boundary faces whose boxes meet it (a check asks the grid once,
+// for the region of all its tests). Two faces may only meet in the vertices and the edge
 // they share; any other contact (touching included) is refused.
 #pragma once
 
@@ -13,7 +14,6 @@
 
 #include <array>
 #include <cstddef>
-#include <unordered_map>
 #include <vector>
 
 namespace voxeltet
@@ -56,8 +56,17 @@ public:
   /// for tests and diagnosis.
   std::size_t CountImproperPairs(const TetTopology& topo) const;
 
+  /// An axis-aligned box (closed).
+  struct Box
+  {
+    Vec3 Lo, Hi;
+  };
+  /// The indexed faces (4 * tet + face) whose bounding boxes meet the box (touching counts),
+  /// each once, in no particular order: what every check of a move asks the grid.
+  void FacesNear(const Box& box, std::vector<int>& found) const;
+
   /// Number of indexed faces; exact pair tests run; moves or replacements refused.
-  std::size_t NumberOfFaces() const { return this->Boxes.size(); }
+  std::size_t NumberOfFaces() const { return this->Indexed; }
   std::size_t Tests() const { return this->PairTests; }
   std::size_t Refusals() const { return this->Refused; }
 
@@ -66,41 +75,44 @@ private:
   {
     std::array<int, 3> Lo, Hi;
   };
-  CellRange RangeOf(const std::array<Vec3, 3>& tri) const;
-  void Insert(int face, const CellRange& range);
+  /// An indexed face: its cells and its bounding box at its current place.
+  struct Entry
+  {
+    CellRange Range;
+    Box Bounds;
+    bool Indexed = false;
+  };
+  CellRange RangeOf(const Box& box) const;
+  void Insert(int face, const std::array<Vec3, 3>& tri);
   void Erase(int face);
   /// The straight path of v to p (MoveKeepsSurfaceEmbedded, after the end positions passed):
-  /// no other domain-boundary face crosses what v's fan sweeps.
+  /// no other domain-boundary face crosses what v's fan sweeps. Uses Near.
   bool SweepKeepsSurfaceEmbedded(const TetTopology& topo,
     int v,
     const Vec3& p,
-    std::vector<int> fan);
-  /// True when a vertex of an indexed face (skip(face) false), other than e's, lies strictly
-  /// inside the tetrahedron (v, p, e[0], e[1]).
+    const std::vector<int>& fan);
+  /// True when a vertex of a face of Near, other than e's, lies strictly inside the
+  /// tetrahedron (v, p, e[0], e[1]). Uses NearVertices.
+  bool VertexInSweep(const TetTopology& topo, int v, const Vec3& p, const std::array<int, 2>& e);
+  /// Near = the indexed faces (skip(face) false) whose boxes meet the region: every later
+  /// test of the same check lies inside it, so each asks Near instead of the grid.
   template<typename Skip>
-  bool VertexInSweep(const TetTopology& topo,
-    int v,
-    const Vec3& p,
-    const std::array<int, 2>& e,
-    Skip skip);
-  /// Candidate face ids whose cells meet the range (sorted, unique).
-  void Collect(const CellRange& range, std::vector<int>& found) const;
-  /// True when the triangle meets an indexed face (skip(face) false) improperly; position of
-  /// vertex v replaced by p.
-  template<typename Skip>
-  bool MeetsIndexed(const TetTopology& topo,
+  void GatherNear(const Box& region, Skip skip);
+  /// True when the triangle meets a face of Near improperly.
+  bool MeetsNear(const TetTopology& topo,
     const std::array<int, 3>& ids,
-    const std::array<Vec3, 3>& tri,
-    int v,
-    const Vec3& p,
-    Skip skip);
+    const std::array<Vec3, 3>& tri);
 
   Vec3 Origin{ 0, 0, 0 };
   double InverseCell = 1.0;
   std::array<int, 3> Dims{ 1, 1, 1 };
-  std::vector<std::vector<int>> Buckets;    // per cell: face ids (4 * tet + face)
-  std::unordered_map<int, CellRange> Boxes; // indexed face -> its cells
-  std::vector<int> Found;                   // scratch of Collect
+  std::vector<std::vector<int>> Buckets; // per cell: face ids (4 * tet + face)
+  std::vector<Entry> Faces;              // per face id
+  std::size_t Indexed = 0;               // faces with Entry::Indexed
+  // Per face id and per vertex: the query that saw it last (dedupe without sorting).
+  mutable std::vector<unsigned> FaceSeen, VertexSeen;
+  mutable unsigned Query = 0;
+  std::vector<int> Near, NearVertices; // scratch of one check
   std::size_t PairTests = 0, Refused = 0;
 };
 } // namespace voxeltet
