@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace voxeltet
@@ -77,14 +78,10 @@ bool TryMove(TetTopology& topo, QualityMeasure measure, double floorRank, int v,
 }
 
 /// The chord compensation of patch vertex v (CompensateChords): 3/4 of the area-weighted mean
-/// of (projection - centroid) over its surface triangles; zero if none is found.
-Vec3 ChordCompensation(const TetTopology& topo,
-  const SurfaceTarget& target,
-  int v,
-  std::int32_t a,
-  std::int32_t b,
-  double radius,
-  double largest)
+/// of (projection - centroid) over its surface triangles; zero if none is found. project(c, q):
+/// the projection of c onto v's patch.
+template<typename Project>
+Vec3 ChordCompensation(const TetTopology& topo, int v, double largest, Project project)
 {
   Vec3 sum{ 0, 0, 0 };
   double area = 0;
@@ -119,7 +116,7 @@ Vec3 ChordCompensation(const TetTopology& topo,
         (*corner[2])[2] - (*corner[0])[2] };
       const double weight =
         std::hypot(u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]);
-      if (target.ProjectOntoPatch(a, b, c, radius, q))
+      if (project(c, q))
       {
         for (int d = 0; d < 3; ++d)
           sum[d] += weight * (q[d] - c[d]);
@@ -165,6 +162,52 @@ std::vector<Candidate> SurfaceVertices(const TetTopology& topo,
   return list;
 }
 
+/// The goals of the sweep's candidates, in parallel (through the memo, if any).
+void ProjectCandidates(const TetTopology& topo,
+  const SurfaceTarget& target,
+  const SurfaceFittingParameters& p,
+  ProjectionMemo* memo,
+  std::vector<Candidate>& list,
+  const std::vector<std::vector<std::int32_t>>& materials)
+{
+  const int threads = ResolveThreads(p.NumberOfThreads);
+  if (memo)
+  {
+    // About two calls' worth of queries: a surface vertex and a couple of triangles each.
+    memo->Prepare(threads, 4 * static_cast<std::size_t>(topo.NumberOfPoints()) + 4096);
+  }
+  ParallelFor(0,
+    static_cast<std::int64_t>(list.size()),
+    64,
+    threads,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int thread)
+    {
+      for (std::int64_t i = lo; i < hi; ++i)
+      {
+        Candidate& c = list[i];
+        const auto& m = materials[i];
+        auto project = [&](const Vec3& x, Vec3& out)
+        {
+          return memo            ? memo->Project(target, thread, m, x, p.Radius, out)
+                 : m.size() == 2 ? target.ProjectOntoPatch(m[0], m[1], x, p.Radius, out)
+                                 : target.ProjectOntoCurve(m, x, p.Radius, out);
+        };
+        c.Found = project(topo.Point(c.Vertex), c.Goal);
+        if (c.Found && m.size() == 2 && p.CompensateChords)
+        {
+          const Vec3 d = ChordCompensation(
+            topo, c.Vertex, p.MaximumOffset > 0 ? p.MaximumOffset : p.Radius / 16, project);
+          c.Goal = { c.Goal[0] + d[0], c.Goal[1] + d[1], c.Goal[2] + d[2] };
+        }
+      }
+    });
+  if (memo)
+  {
+    memo->Merge();
+  }
+}
+
 /// One sweep: projections in parallel, then the guarded moves in vertex order. Returns the
 /// number of vertices that moved.
 std::size_t Sweep(TetTopology& topo,
@@ -172,6 +215,7 @@ std::size_t Sweep(TetTopology& topo,
   const std::vector<std::uint8_t>* classes,
   const SurfaceFittingParameters& p,
   std::vector<Vec3>* onTarget,
+  ProjectionMemo* memo,
   const std::vector<char>& active,
   double floorRank,
   SurfaceFittingResult& r,
@@ -179,33 +223,7 @@ std::size_t Sweep(TetTopology& topo,
 {
   std::vector<std::vector<std::int32_t>> materials;
   std::vector<Candidate> list = SurfaceVertices(topo, classes, onTarget, active, materials);
-  ParallelFor(0,
-    static_cast<std::int64_t>(list.size()),
-    64,
-    ResolveThreads(p.NumberOfThreads),
-    nullptr,
-    [&](std::int64_t lo, std::int64_t hi, int)
-    {
-      for (std::int64_t i = lo; i < hi; ++i)
-      {
-        Candidate& c = list[i];
-        const auto& m = materials[i];
-        const Vec3& x = topo.Point(c.Vertex);
-        c.Found = m.size() == 2 ? target.ProjectOntoPatch(m[0], m[1], x, p.Radius, c.Goal)
-                                : target.ProjectOntoCurve(m, x, p.Radius, c.Goal);
-        if (c.Found && m.size() == 2 && p.CompensateChords)
-        {
-          const Vec3 d = ChordCompensation(topo,
-            target,
-            c.Vertex,
-            m[0],
-            m[1],
-            p.Radius,
-            p.MaximumOffset > 0 ? p.MaximumOffset : p.Radius / 16);
-          c.Goal = { c.Goal[0] + d[0], c.Goal[1] + d[1], c.Goal[2] + d[2] };
-        }
-      }
-    });
+  ProjectCandidates(topo, target, p, memo, list, materials);
   std::size_t moved = 0;
   for (const Candidate& c : list)
   {
@@ -253,11 +271,91 @@ std::size_t Sweep(TetTopology& topo,
 }
 } // namespace
 
+std::size_t ProjectionMemo::Hash::operator()(const Query& q) const
+{
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (std::int32_t m : q.Materials)
+    h = (h ^ static_cast<std::uint32_t>(m)) * 0x100000001B3ull;
+  for (std::uint64_t b : q.Bits)
+    h = (h ^ b ^ (b >> 29)) * 0x100000001B3ull;
+  return static_cast<std::size_t>(h ^ (h >> 32));
+}
+
+void ProjectionMemo::Prepare(int threads, std::size_t limit)
+{
+  this->Limit = std::max<std::size_t>(limit, 1);
+  this->Fresh.assign(std::max(threads, 1), {});
+  this->Counts.assign(std::max(threads, 1), { 0, 0 });
+}
+
+bool ProjectionMemo::Project(const SurfaceTarget& target,
+  int thread,
+  const std::vector<std::int32_t>& materials,
+  const Vec3& p,
+  double radius,
+  Vec3& out)
+{
+  Query q;
+  q.Materials.fill(std::numeric_limits<std::int32_t>::min());
+  const bool memorable = materials.size() <= q.Materials.size();
+  std::copy_n(
+    materials.begin(), std::min(materials.size(), q.Materials.size()), q.Materials.begin());
+  std::memcpy(q.Bits.data(), p.data(), 3 * sizeof(double));
+  std::memcpy(&q.Bits[3], &radius, sizeof(double));
+  // Only the maps merged before this loop are read here: no other thread writes them now.
+  for (const Map* map : { &this->Recent, &this->Older })
+  {
+    const auto it = memorable ? map->find(q) : map->end();
+    if (it != map->end())
+    {
+      ++this->Counts[thread][0];
+      out = it->second.Point;
+      if (map == &this->Older)
+      {
+        this->Fresh[thread].emplace_back(q, it->second); // still asked: kept on
+      }
+      return it->second.Found;
+    }
+  }
+  Answer a;
+  a.Found = materials.size() == 2
+              ? target.ProjectOntoPatch(materials[0], materials[1], p, radius, a.Point)
+              : target.ProjectOntoCurve(materials, p, radius, a.Point);
+  ++this->Counts[thread][1];
+  if (memorable)
+  {
+    this->Fresh[thread].emplace_back(q, a);
+  }
+  out = a.Point;
+  return a.Found;
+}
+
+void ProjectionMemo::Merge()
+{
+  for (std::size_t t = 0; t < this->Fresh.size(); ++t)
+  {
+    this->HitCount += this->Counts[t][0];
+    this->SolvedCount += this->Counts[t][1];
+    for (const auto& entry : this->Fresh[t])
+    {
+      if (this->Recent.size() >= this->Limit)
+      {
+        this->Older = std::move(this->Recent); // the answers before the latest Limit go
+        this->Recent = Map();
+      }
+      this->Recent.insert(entry);
+    }
+    this->Fresh[t].clear();
+    this->Counts[t] = { 0, 0 };
+  }
+}
+
 SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
   const SurfaceTarget& target,
   const std::vector<std::uint8_t>* classes,
   const SurfaceFittingParameters& parameters,
-  std::vector<Vec3>* onTarget)
+  std::vector<Vec3>* onTarget,
+  ProjectionMemo* memo)
 {
   SurfaceFittingResult r;
   if (onTarget)
@@ -270,7 +368,8 @@ SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
   for (int sweep = 0; sweep < std::max(1, parameters.Sweeps); ++sweep)
   {
     const std::size_t before = r.Moved.size();
-    if (Sweep(topo, target, classes, parameters, onTarget, active, floorRank, r, sweep == 0) == 0)
+    if (Sweep(
+          topo, target, classes, parameters, onTarget, memo, active, floorRank, r, sweep == 0) == 0)
     {
       break;
     }
@@ -322,6 +421,6 @@ SurfaceFittingResult SurfaceFit::Fit(TetTopology& topo,
   p.Radius = this->Radius;
   p.MaximumOffset = this->Offset;
   p.NumberOfThreads = threads;
-  return FitSurfaceVertices(topo, *this->Target, classes, p, &this->OnTarget);
+  return FitSurfaceVertices(topo, *this->Target, classes, p, &this->OnTarget, &this->Memo);
 }
 } // namespace voxeltet

@@ -9,9 +9,12 @@
 #include "Common/TetQuality.h"
 #include "Flips/SurfaceTarget.h"
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace voxeltet
@@ -55,23 +58,74 @@ struct SurfaceFittingResult
   std::vector<int> Moved, Touched;
 };
 
+/// The target's answers so far: a projection is a pure function of its query (materials,
+/// point, radius), so a query asked again (the point of a vertex, or the centroid of a surface
+/// triangle, that did not move since) is looked up instead of solved. Every thread of a
+/// parallel loop reads the answers merged so far and adds what it solves to its own list;
+/// Merge, after the loop, files those (no thread writes what another reads). The answers are
+/// the target's, bit for bit: a fit gives the same result with or without the memo.
+class ProjectionMemo
+{
+public:
+  /// Before a parallel loop of `threads` threads; at most about 2 * limit answers are kept
+  /// (the latest limit, and the ones before).
+  void Prepare(int threads, std::size_t limit);
+  /// The target's ProjectOntoPatch (two materials) or ProjectOntoCurve, on thread `thread`.
+  bool Project(const SurfaceTarget& target,
+    int thread,
+    const std::vector<std::int32_t>& materials,
+    const Vec3& p,
+    double radius,
+    Vec3& out);
+  /// After the loop (one thread): the answers of every thread filed.
+  void Merge();
+  /// Queries answered from the memo, and solved.
+  std::size_t Hits() const { return this->HitCount; }
+  std::size_t Solved() const { return this->SolvedCount; }
+
+private:
+  struct Query
+  {
+    std::array<std::int32_t, 4> Materials; // the materials, unused entries INT32_MIN
+    std::array<std::uint64_t, 4> Bits;     // of the point and the radius
+    bool operator==(const Query& o) const { return Materials == o.Materials && Bits == o.Bits; }
+  };
+  struct Hash
+  {
+    std::size_t operator()(const Query& q) const;
+  };
+  struct Answer
+  {
+    bool Found = false;
+    Vec3 Point{ 0, 0, 0 };
+  };
+  using Map = std::unordered_map<Query, Answer, Hash>;
+  Map Recent, Older;
+  std::vector<std::vector<std::pair<Query, Answer>>> Fresh; // per thread, since Prepare
+  std::vector<std::array<std::size_t, 2>> Counts;           // per thread: hits, solved
+  std::size_t Limit = 1 << 16, HitCount = 0, SolvedCount = 0;
+};
+
 /// Moves the surface vertices of topo toward their projection on target. classes (optional,
 /// per vertex, as the mesher's VertexClass: 3 = corner) keeps corners fixed; without it, a
 /// vertex is a corner when four or more materials meet there. onTarget (optional, per vertex,
 /// kept by the caller between calls) remembers where a vertex was last found on the target, so
-/// that a later call skips the vertices nothing has moved since.
+/// that a later call skips the vertices nothing has moved since. memo (optional, kept by the
+/// caller between calls) spares the projections asked before (ProjectionMemo).
 SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
   const SurfaceTarget& target,
   const std::vector<std::uint8_t>* classes,
   const SurfaceFittingParameters& parameters,
-  std::vector<Vec3>* onTarget = nullptr);
+  std::vector<Vec3>* onTarget = nullptr,
+  ProjectionMemo* memo = nullptr);
 
 class SmoothLabelSurface;
 
 /// The optimizer's surface fit (FlipOptimizer.h, FitSurface): its target, the given one or else
 /// the smooth surface of the labels (SmoothLabelSurface, sigma = scale voxels), projections
 /// looked for within two of the largest voxel spacings, and the vertices found on the target
-/// so far (FitSurfaceVertices' onTarget). Without a target or a grid it fits nothing.
+/// so far (FitSurfaceVertices' onTarget) and the projections so far (its memo). Without a target
+/// or a grid it fits nothing.
 class SurfaceFit
 {
 public:
@@ -90,5 +144,6 @@ private:
   const SurfaceTarget* Target = nullptr;
   double Radius = 0, Offset = 0; // projection radius, largest chord compensation
   std::vector<Vec3> OnTarget;
+  ProjectionMemo Memo;
 };
 } // namespace voxeltet
