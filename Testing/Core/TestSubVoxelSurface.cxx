@@ -9,7 +9,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 using namespace voxeltet;
 using namespace voxeltet::surfacetest;
@@ -251,4 +254,134 @@ TEST(SubVoxelSurface, SkullGreyValuesGiveTheTrilinearIsoSurface)
   EXPECT_GT(total, 1000u);
   EXPECT_LE(failed, total / 50);
   EXPECT_LE(s.MaxAbs, 0.25);
+}
+
+namespace
+{
+/// The smoothed indicators themselves (SmoothLabelSurface::Evaluate is protected).
+class ProbeSurface : public SmoothLabelSurface
+{
+public:
+  using SmoothLabelSurface::Evaluate;
+  using SmoothLabelSurface::SmoothLabelSurface;
+};
+
+/// SmoothLabelSurface::Evaluate written out voxel by voxel: each voxel of the stencil
+/// (+-3.5 sigma + 1/2 voxel) adds its Gaussian mass (products of cdf differences) and their
+/// derivatives; a patch's first value gets the curvature shift of SmoothLabelSurface.h.
+void EvaluateByVoxel(const LabelGrid& grid,
+  double sigma,
+  const std::vector<std::int32_t>& m,
+  const Vec3& x,
+  std::vector<double>& values,
+  std::vector<Vec3>& gradients)
+{
+  const int count = static_cast<int>(m.size());
+  values.assign(count, 0.0);
+  gradients.assign(count, Vec3{ 0, 0, 0 });
+  std::array<std::vector<double>, 3> w, d, d2;
+  std::array<int, 3> first{};
+  for (int a = 0; a < 3; ++a)
+  {
+    const double u = x[a] / grid.Geometry.Spacing[a], s = sigma / grid.Geometry.Spacing[a];
+    first[a] = static_cast<int>(std::floor(u - 3.5 * s - 0.5));
+    const int last = static_cast<int>(std::ceil(u + 3.5 * s + 0.5));
+    for (int i = first[a]; i <= last; ++i)
+    {
+      const double t0 = (u - (i - 0.5)) / s, t1 = (u - (i + 0.5)) / s;
+      const double p0 = std::exp(-0.5 * t0 * t0) / std::sqrt(2 * M_PI);
+      const double p1 = std::exp(-0.5 * t1 * t1) / std::sqrt(2 * M_PI);
+      w[a].push_back(0.5 * std::erfc(-t0 / std::sqrt(2.0)) - 0.5 * std::erfc(-t1 / std::sqrt(2.0)));
+      d[a].push_back((p0 - p1) / sigma);
+      d2[a].push_back((t1 * p1 - t0 * p0) / (sigma * sigma));
+    }
+  }
+  double h[6] = { 0, 0, 0, 0, 0, 0 };
+  for (std::size_t k = 0; k < w[2].size(); ++k)
+    for (std::size_t j = 0; j < w[1].size(); ++j)
+      for (std::size_t i = 0; i < w[0].size(); ++i)
+      {
+        const int vi = first[0] + int(i), vj = first[1] + int(j), vk = first[2] + int(k);
+        const auto& dims = grid.Geometry.Dims;
+        const bool in =
+          vi >= 0 && vj >= 0 && vk >= 0 && vi < dims[0] && vj < dims[1] && vk < dims[2];
+        const std::int32_t label = in ? grid.Material[grid.Geometry.Index(vi, vj, vk)] : Outside;
+        const auto q = std::find(m.begin(), m.end(), label) - m.begin();
+        if (q == count)
+          continue;
+        values[q] += w[0][i] * w[1][j] * w[2][k];
+        gradients[q][0] += d[0][i] * w[1][j] * w[2][k];
+        gradients[q][1] += w[0][i] * d[1][j] * w[2][k];
+        gradients[q][2] += w[0][i] * w[1][j] * d[2][k];
+        const double sign = q == 0 ? 1.0 : -1.0;
+        h[0] += sign * d2[0][i] * w[1][j] * w[2][k];
+        h[1] += sign * w[0][i] * d2[1][j] * w[2][k];
+        h[2] += sign * w[0][i] * w[1][j] * d2[2][k];
+        h[3] += sign * d[0][i] * d[1][j] * w[2][k];
+        h[4] += sign * d[0][i] * w[1][j] * d[2][k];
+        h[5] += sign * w[0][i] * d[1][j] * d[2][k];
+      }
+  if (count != 2)
+    return;
+  const Vec3 g{ gradients[0][0] - gradients[1][0],
+    gradients[0][1] - gradients[1][1],
+    gradients[0][2] - gradients[1][2] };
+  const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2], norm = std::sqrt(g2);
+  if (!(g2 > 1e-24))
+    return;
+  const double gHg = h[0] * g[0] * g[0] + h[1] * g[1] * g[1] + h[2] * g[2] * g[2] +
+                     2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
+  const double curvature = -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
+  values[0] += std::clamp(0.5 * sigma * sigma * curvature, -0.25 * sigma, 0.25 * sigma) * norm;
+}
+} // namespace
+
+TEST(SubVoxelSurface, RunSumsEqualTheVoxelByVoxelSums)
+{
+  // Evaluate sums a run of equal labels along x as the difference of the cdf at its two ends:
+  // the same sums as voxel by voxel, up to rounding. Random blocks of three materials and
+  // background on an anisotropic grid; points inside, near the sides and beyond the grid.
+  LabelGrid grid;
+  grid.Geometry.Dims = { 14, 11, 9 };
+  grid.Geometry.Spacing = { 1.0, 1.3, 0.8 };
+  grid.LabelValues = { 1, 2, 3 };
+  grid.Material.resize(grid.Geometry.NumberOfVoxels());
+  std::uint64_t seed = 12345;
+  auto random = [&seed]()
+  {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(seed >> 11) / 9007199254740992.0;
+  };
+  for (std::size_t v = 0; v < grid.Material.size(); ++v)
+  {
+    // Runs along x of random length: mostly the previous voxel's label.
+    grid.Material[v] =
+      v > 0 && random() < 0.7 ? grid.Material[v - 1] : static_cast<std::int32_t>(random() * 4) - 1;
+  }
+  const std::vector<std::vector<std::int32_t>> sets{
+    { 0 }, { Outside, 0 }, { 0, 1 }, { 1, 2 }, { Outside, 0, 1 }, { 0, 1, 2 }
+  };
+  for (double sigma : { 0.6, 1.0, 2.5 })
+  {
+    const ProbeSurface surface(grid, sigma);
+    for (int trial = 0; trial < 200; ++trial)
+    {
+      const Vec3 x{
+        (random() * 18 - 2) * 1.0, (random() * 15 - 2) * 1.3, (random() * 13 - 2) * 0.8
+      };
+      for (const auto& m : sets)
+      {
+        std::vector<double> expected, values(m.size());
+        std::vector<Vec3> expectedGradients, gradients(m.size());
+        EvaluateByVoxel(grid, surface.Sigma(), m, x, expected, expectedGradients);
+        surface.Evaluate(m.data(), static_cast<int>(m.size()), x, values.data(), gradients.data());
+        for (std::size_t q = 0; q < m.size(); ++q)
+        {
+          EXPECT_NEAR(values[q], expected[q], 1e-12);
+          for (int a = 0; a < 3; ++a)
+            EXPECT_NEAR(gradients[q][a], expectedGradients[q][a], 1e-11);
+        }
+      }
+    }
+  }
 }

@@ -56,18 +56,18 @@ void SmoothLabelSurface::Weights(int axis, double x, AxisWeights& out) const
   out.First = first;
   out.Count = std::min(last - first + 1, MaximumStencil);
   const double perWorld = 1.0 / this->SigmaWorld;
-  double previousT = (u - (first - 0.5)) / s;
-  double previousCdf = NormalCdf(previousT), previousPdf = NormalPdf(previousT);
+  for (int n = 0; n <= out.Count; ++n)
+  {
+    const double t = (u - (first + n - 0.5)) / s;
+    out.Cdf[n] = NormalCdf(t);
+    out.Pdf[n] = NormalPdf(t);
+    out.TPdf[n] = t * out.Pdf[n];
+  }
   for (int n = 0; n < out.Count; ++n)
   {
-    const double t = (u - (first + n + 0.5)) / s;
-    const double cdf = NormalCdf(t), pdf = NormalPdf(t);
-    out.W[n] = previousCdf - cdf;
-    out.D[n] = (previousPdf - pdf) * perWorld;
-    out.D2[n] = (t * pdf - previousT * previousPdf) * perWorld * perWorld; // pdf' = -t pdf
-    previousT = t;
-    previousCdf = cdf;
-    previousPdf = pdf;
+    out.W[n] = out.Cdf[n] - out.Cdf[n + 1];
+    out.D[n] = (out.Pdf[n] - out.Pdf[n + 1]) * perWorld;
+    out.D2[n] = (out.TPdf[n + 1] - out.TPdf[n]) * perWorld * perWorld; // pdf' = -t pdf
   }
 }
 
@@ -79,6 +79,22 @@ std::int32_t SmoothLabelSurface::VoxelMaterial(int i, int j, int k) const
     return Outside;
   }
   return this->Labels.Material[this->Labels.Geometry.Index(i, j, k)];
+}
+
+void SmoothLabelSurface::RowLabels(const AxisWeights& wx, int j, int k, std::int32_t* labels) const
+{
+  const auto& d = this->Labels.Geometry.Dims;
+  std::fill(labels, labels + wx.Count, Outside);
+  if (j < 0 || k < 0 || j >= d[1] || k >= d[2])
+  {
+    return;
+  }
+  const std::int32_t* row = &this->Labels.Material[this->Labels.Geometry.Index(0, j, k)];
+  const int lo = std::max(0, -wx.First), hi = std::min(wx.Count, d[0] - wx.First);
+  for (int n = lo; n < hi; ++n)
+  {
+    labels[n] = row[wx.First + n];
+  }
 }
 
 void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
@@ -96,37 +112,57 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
   std::fill(gradients, gradients + count, Vec3{ 0, 0, 0 });
   double h[6] = { 0, 0, 0, 0, 0, 0 }; // Hessian of phi_0 - phi_1: xx yy zz xy xz yz
   const bool patch = count == 2;
+  const double perWorld = 1.0 / this->SigmaWorld;
+  std::int32_t labels[MaximumStencil];
+  const AxisWeights& wx = w[0];
   for (int n2 = 0; n2 < w[2].Count; ++n2)
   {
-    const int k = w[2].First + n2;
     for (int n1 = 0; n1 < w[1].Count; ++n1)
     {
-      const int j = w[1].First + n1;
+      this->RowLabels(wx, w[1].First + n1, w[2].First + n2, labels);
+      // Per material, the row's sums of the x weights and their derivatives: a run of one
+      // label sums to the difference of its two boundaries (the weights are cdf differences).
+      double sx[MaximumMaterials], sdx[MaximumMaterials], sxx[MaximumMaterials];
+      std::fill(sx, sx + count, 0.0);
+      std::fill(sdx, sdx + count, 0.0);
+      std::fill(sxx, sxx + count, 0.0);
+      bool any = false;
+      for (int start = 0, end = 0; start < wx.Count; start = end)
+      {
+        for (end = start + 1; end < wx.Count && labels[end] == labels[start];)
+          ++end;
+        const int q =
+          static_cast<int>(std::find(materials, materials + count, labels[start]) - materials);
+        if (q < count)
+        {
+          sx[q] += wx.Cdf[start] - wx.Cdf[end];
+          sdx[q] += (wx.Pdf[start] - wx.Pdf[end]) * perWorld;
+          sxx[q] += (wx.TPdf[end] - wx.TPdf[start]) * perWorld * perWorld;
+          any = true;
+        }
+      }
+      if (!any)
+      {
+        continue;
+      }
       const double y = w[1].W[n1], dy = w[1].D[n1], z = w[2].W[n2], dz = w[2].D[n2];
       const double yz[6] = { y * z, w[1].D2[n1] * z, y * w[2].D2[n2], dy * z, y * dz, dy * dz };
-      for (int n0 = 0; n0 < w[0].Count; ++n0)
+      for (int q = 0; q < count; ++q)
       {
-        const std::int32_t label = this->VoxelMaterial(w[0].First + n0, j, k);
-        const int q = static_cast<int>(std::find(materials, materials + count, label) - materials);
-        if (q == count)
-        {
-          continue;
-        }
-        const double wx = w[0].W[n0], dx = w[0].D[n0];
-        values[q] += wx * yz[0];
-        gradients[q][0] += dx * yz[0];
-        gradients[q][1] += wx * yz[3];
-        gradients[q][2] += wx * yz[4];
-        if (patch)
-        {
-          const double sign = q == 0 ? 1.0 : -1.0;
-          h[0] += sign * w[0].D2[n0] * yz[0];
-          h[1] += sign * wx * yz[1];
-          h[2] += sign * wx * yz[2];
-          h[3] += sign * dx * yz[3];
-          h[4] += sign * dx * yz[4];
-          h[5] += sign * wx * yz[5];
-        }
+        values[q] += sx[q] * yz[0];
+        gradients[q][0] += sdx[q] * yz[0];
+        gradients[q][1] += sx[q] * yz[3];
+        gradients[q][2] += sx[q] * yz[4];
+      }
+      if (patch)
+      {
+        const double dxx = sxx[0] - sxx[1], dx = sdx[0] - sdx[1], xx = sx[0] - sx[1];
+        h[0] += dxx * yz[0];
+        h[1] += xx * yz[1];
+        h[2] += xx * yz[2];
+        h[3] += dx * yz[3];
+        h[4] += dx * yz[4];
+        h[5] += xx * yz[5];
       }
     }
   }

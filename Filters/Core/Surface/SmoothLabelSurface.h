@@ -44,8 +44,13 @@ private:
     int First = 0, Count = 0;
     // weight of each voxel, its first and second derivatives (per world unit)
     double W[MaximumStencil], D[MaximumStencil], D2[MaximumStencil];
+    // at the voxel boundaries (Count + 1): the normal cdf, pdf and t pdf (voxel n spans
+    // boundaries n and n + 1), so that a run of voxels sums to a difference of two boundaries
+    double Cdf[MaximumStencil + 1], Pdf[MaximumStencil + 1], TPdf[MaximumStencil + 1];
   };
   void Weights(int axis, double x, AxisWeights& out) const;
+  /// The labels of the stencil's row (j, k) along x: Outside beyond the grid.
+  void RowLabels(const AxisWeights& wx, int j, int k, std::int32_t* labels) const;
   /// For a patch: values[0] += the first-order curvature shift (h: the Hessian of
   /// phi_0 - phi_1 as xx yy zz xy xz yz) times |grad(phi_0 - phi_1)|.
   void Deblur(double* values, const Vec3* gradients, const double* h) const;
