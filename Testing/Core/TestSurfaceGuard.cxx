@@ -7,6 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
 using namespace voxeltet;
 
 namespace
@@ -232,4 +236,85 @@ TEST(SurfaceGuard, RefusesAMoveThatTurnsAVoidInsideOut)
   EXPECT_TRUE(topo.SurfaceStaysEmbedded(3, { 0.3, 0.25, 0.7 }));
   EXPECT_TRUE(topo.SurfaceStaysEmbedded(3, { 0.25, 0.25, 0.05 }));
   EXPECT_EQ(topo.Guard()->Refusals(), 1u);
+}
+
+TEST(SurfaceGuard, FacesNearFindsWhatAScanFinds)
+{
+  // The grid query behind every check (FacesNear): on 300 small random tets (1200 boundary
+  // faces), random boxes find exactly the boundary faces whose bounding boxes meet them, as a
+  // scan of all faces does; also after moves (faces re-indexed) and after removing tets.
+  std::uint64_t seed = 7;
+  auto random = [&seed]()
+  {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(seed >> 11) / 9007199254740992.0;
+  };
+  TetMesh mesh;
+  for (int t = 0; t < 300; ++t)
+  {
+    const Vec3 c{ 20 * random(), 20 * random(), 20 * random() };
+    const double size = 0.2 + 1.5 * random();
+    const int base = static_cast<int>(mesh.Points.size());
+    mesh.Points.push_back(c);
+    mesh.Points.push_back({ c[0] + size, c[1], c[2] });
+    mesh.Points.push_back({ c[0], c[1] + size, c[2] });
+    mesh.Points.push_back({ c[0] + size * random(), c[1] + size * random(), c[2] + size });
+    AddTet(mesh, { base, base + 1, base + 2, base + 3 });
+  }
+  TetTopology topo(mesh);
+  topo.EnableSurfaceGuard();
+  auto scan = [&topo](const SurfaceGuard::Box& box)
+  {
+    std::vector<int> found;
+    for (int t = 0; t < topo.NumberOfSlots(); ++t)
+      for (int f = 0; f < 4 && topo.Alive(t); ++f)
+      {
+        Vec3 lo = topo.Point(topo.Tet(t)[TetFaces[f][0]]), hi = lo;
+        for (int k = 1; k < 3; ++k)
+          for (int a = 0; a < 3; ++a)
+          {
+            lo[a] = std::min(lo[a], topo.Point(topo.Tet(t)[TetFaces[f][k]])[a]);
+            hi[a] = std::max(hi[a], topo.Point(topo.Tet(t)[TetFaces[f][k]])[a]);
+          }
+        bool meet = true;
+        for (int a = 0; a < 3; ++a)
+          meet = meet && lo[a] <= box.Hi[a] && box.Lo[a] <= hi[a];
+        if (meet)
+          found.push_back(4 * t + f);
+      }
+    return found;
+  };
+  auto compare = [&](int queries)
+  {
+    std::size_t total = 0;
+    for (int q = 0; q < queries; ++q)
+    {
+      SurfaceGuard::Box box;
+      for (int a = 0; a < 3; ++a)
+      {
+        const double x = 24 * random() - 2, w = 4 * random() * random();
+        box.Lo[a] = x;
+        box.Hi[a] = x + w;
+      }
+      std::vector<int> found;
+      topo.Guard()->FacesNear(box, found);
+      std::sort(found.begin(), found.end());
+      EXPECT_EQ(found, scan(box));
+      total += found.size();
+    }
+    EXPECT_GT(total, 0u); // the boxes do find faces
+  };
+  compare(300);
+  for (int m = 0; m < 200; ++m)
+  {
+    const int v = static_cast<int>(random() * mesh.Points.size());
+    Vec3 p = topo.Point(v);
+    p[static_cast<int>(random() * 3)] += 0.3 * (random() - 0.5);
+    if (OrientationWith(topo, topo.VertexTets(v)[0], v, p) > 0)
+      topo.SetPoint(v, p);
+  }
+  compare(300);
+  topo.Replace({ 3, 50, 51, 299 }, {});
+  EXPECT_EQ(topo.Guard()->NumberOfFaces(), 4u * 296);
+  compare(300);
 }
