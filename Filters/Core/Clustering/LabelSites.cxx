@@ -172,23 +172,31 @@ std::vector<std::vector<std::int32_t>> SiteLabels(const CVDLevel& level)
   return labels;
 }
 
-// The clusters of one component with their voxel counts, from one entry per voxel.
-void CountClusters(std::vector<std::pair<std::int32_t, std::size_t>>& clusters)
+// The clusters of one component's voxels with their voxel counts, in cluster order. count is
+// scratch of one zero per cluster, left zero: no entry per voxel (on the 200^3 sphere those took
+// 146 MiB of the clustering's peak).
+std::vector<std::pair<std::int32_t, std::size_t>> CountClusters(
+  const std::vector<std::size_t>& voxels,
+  const std::vector<std::int32_t>& cluster,
+  std::vector<std::size_t>& count)
 {
-  std::sort(clusters.begin(), clusters.end());
-  std::size_t w = 0;
-  for (std::size_t r = 0; r < clusters.size(); ++r)
+  std::vector<std::int32_t> touched;
+  for (std::size_t p : voxels)
   {
-    if (w > 0 && clusters[w - 1].first == clusters[r].first)
+    if (count[cluster[p]]++ == 0)
     {
-      clusters[w - 1].second += clusters[r].second;
-    }
-    else
-    {
-      clusters[w++] = clusters[r];
+      touched.push_back(cluster[p]);
     }
   }
-  clusters.resize(w);
+  std::sort(touched.begin(), touched.end());
+  std::vector<std::pair<std::int32_t, std::size_t>> clusters;
+  clusters.reserve(touched.size());
+  for (std::int32_t c : touched)
+  {
+    clusters.emplace_back(c, count[c]);
+    count[c] = 0;
+  }
+  return clusters;
 }
 
 // The resolvable 6-connected components of each label; id: per voxel its component, or -1.
@@ -203,6 +211,7 @@ std::vector<LabelComponent> FindLabelComponents(const CVDLevel& level,
   std::vector<LabelComponent> list;
   std::vector<char> seen(n, 0);
   std::vector<std::size_t> queue;
+  std::vector<std::size_t> count(level.Clusters.size(), 0);
   id.assign(n, -1);
   for (std::size_t start = 0; start < n; ++start)
   {
@@ -233,9 +242,8 @@ std::vector<LabelComponent> FindLabelComponents(const CVDLevel& level,
     {
       id[p] = static_cast<std::int32_t>(list.size());
       k.Voxels.Add(level.MakeElement(p).Gamma);
-      k.Clusters.emplace_back(cluster[p], 1);
     }
-    CountClusters(k.Clusters);
+    k.Clusters = CountClusters(queue, cluster, count);
     list.push_back(std::move(k));
   }
   return list;
