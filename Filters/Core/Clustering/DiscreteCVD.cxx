@@ -92,6 +92,20 @@ PassOutcome RunPasses(CVDLevel& level,
   return outcome;
 }
 
+namespace
+{
+/// Extra passes after a level's own: their count added, their convergence and stop replacing
+/// the level's (the last moves too, when they ran).
+void AppendPasses(const PassOutcome& extra, PassOutcome& outcome)
+{
+  outcome.Passes += extra.Passes;
+  outcome.Converged = extra.Converged;
+  outcome.ByTolerance = extra.ByTolerance;
+  outcome.LastMoves = extra.Passes > 0 ? extra.LastMoves : outcome.LastMoves;
+  outcome.Aborted = extra.Aborted;
+}
+} // namespace
+
 void RepairAfterPasses(CVDLevel& level,
   double tolerance,
   const ProgressRange& range,
@@ -105,11 +119,7 @@ void RepairAfterPasses(CVDLevel& level,
   }
   const PassOutcome extra = RunPasses(
     level, ExtraPasses, tolerance, range, "Clustering: passes after repair", stop, energies);
-  outcome.Passes += extra.Passes;
-  outcome.Converged = extra.Converged;
-  outcome.ByTolerance = extra.ByTolerance;
-  outcome.LastMoves = extra.Passes > 0 ? extra.LastMoves : outcome.LastMoves;
-  outcome.Aborted = extra.Aborted;
+  AppendPasses(extra, outcome);
   if (!extra.Aborted)
   {
     level.RepairConnectivity();
@@ -138,11 +148,7 @@ void SpreadSites(CVDLevel& level,
       "Clustering: passes after spreading sites",
       stop,
       energies);
-    outcome.Passes += extra.Passes;
-    outcome.Converged = extra.Converged;
-    outcome.ByTolerance = extra.ByTolerance;
-    outcome.LastMoves = extra.Passes > 0 ? extra.LastMoves : outcome.LastMoves;
-    outcome.Aborted = extra.Aborted;
+    AppendPasses(extra, outcome);
     if (!extra.Aborted)
     {
       RepairAfterPasses(level, tolerance, range, stop, energies, outcome);
