@@ -177,10 +177,7 @@ vtkDataArray* SelectImageArray(vtkImageData* image,
   {
     return chosen ? chosen : voxeltet::DefaultLabelArray(image, association);
   }
-  vtkDataArray* array = image->GetPointData()->GetArray(name.c_str());
-  association =
-    array ? vtkDataObject::FIELD_ASSOCIATION_POINTS : vtkDataObject::FIELD_ASSOCIATION_CELLS;
-  array = array ? array : image->GetCellData()->GetArray(name.c_str());
+  vtkDataArray* array = voxeltet::FindVoxelArray(image, name.c_str(), association);
   if (!array)
   {
     error = "the image has no array named " + name;
