@@ -134,19 +134,10 @@ int vtkCVDDualTetrahedralizer::RequestData(vtkInformation*,
   const voxeltet::DualResult result =
     voxeltet::DualTetrahedralizer(parameters).Run(grid, clusterId, siteList, progress);
 
-  // 5. Map the stop reason.
-  if (result.Reason == voxeltet::StopReason::Error)
+  // 5. Map the stop reason (an abort leaves the output empty).
+  if (const int done = voxeltet::MapStopReason(this, result.Reason, result.Message); done >= 0)
   {
-    vtkErrorMacro(<< result.Message);
-    return 0;
-  }
-  if (result.Reason == voxeltet::StopReason::Aborted)
-  {
-    return 1; // empty output
-  }
-  if (!result.Message.empty())
-  {
-    vtkWarningMacro(<< result.Message);
+    return done;
   }
 
   // 6. Write the mesh (world coordinates, MaterialId as original labels) and named arrays.

@@ -151,19 +151,10 @@ int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
   const voxeltet::ClusteringResult result =
     voxeltet::DiscreteCVD(CoreParameters(this)).Run(grid, density, progress);
 
-  // 5. Map the stop reason.
-  if (result.Reason == voxeltet::StopReason::Error)
+  // 5. Map the stop reason (an abort leaves the output empty).
+  if (const int done = voxeltet::MapStopReason(this, result.Reason, result.Message); done >= 0)
   {
-    vtkErrorMacro(<< result.Message);
-    return 0;
-  }
-  if (result.Reason == voxeltet::StopReason::Aborted)
-  {
-    return 1; // empty outputs
-  }
-  if (!result.Message.empty())
-  {
-    vtkWarningMacro(<< result.Message);
+    return done;
   }
 
   // 6. Write the named arrays.

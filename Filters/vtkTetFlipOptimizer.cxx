@@ -408,19 +408,10 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
       .Run(
         mesh, hasClasses ? &classes : nullptr, enhance ? &labels : nullptr, progress, grey.get());
 
-  // 5. Map the stop reason.
-  if (result.Reason == voxeltet::StopReason::Error)
+  // 5. Map the stop reason (an abort leaves the output empty).
+  if (const int done = voxeltet::MapStopReason(this, result.Reason, result.Message); done >= 0)
   {
-    vtkErrorMacro(<< result.Message);
-    return 0;
-  }
-  if (result.Reason == voxeltet::StopReason::Aborted)
-  {
-    return 1; // empty output
-  }
-  if (!result.Message.empty())
-  {
-    vtkWarningMacro(<< result.Message); // e.g. the work budget ran out
+    return done;
   }
 
   // 6. Write the mesh, the point arrays (same points, same order) and the statistics.

@@ -233,19 +233,10 @@ int vtkVoxelMedialAxisDensity::RequestData(vtkInformation*,
   std::vector<std::int32_t>().swap(grid.Material);
   std::vector<float>().swap(painted);
 
-  // 5. Map the stop reason.
-  if (result.Reason == voxeltet::StopReason::Error)
+  // 5. Map the stop reason (an abort leaves the output empty).
+  if (const int done = voxeltet::MapStopReason(this, result.Reason, result.Message); done >= 0)
   {
-    vtkErrorMacro(<< result.Message);
-    return 0;
-  }
-  if (result.Reason == voxeltet::StopReason::Aborted)
-  {
-    return 1; // empty output
-  }
-  if (!result.Message.empty())
-  {
-    vtkWarningMacro(<< result.Message);
+    return done;
   }
   this->LastNumberOfMedialVoxels = static_cast<vtkIdType>(result.NumberOfMedialVoxels);
   this->LastNumberOfSizingRounds = result.NumberOfSizingRounds;
