@@ -4,7 +4,11 @@
 # library of their own so that Benchmarks/ reads the real images exactly as the tool does.
 add_library(voxeltet_volume_io STATIC
   DICOMSeries.cxx
+  InrHeader.cxx
+  MetaImageHeader.cxx
+  NrrdHeader.cxx
   RawVolume.cxx
+  RawVolumeFormats.cxx
   VolumeIO.cxx)
 target_include_directories(voxeltet_volume_io PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}"
   PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
