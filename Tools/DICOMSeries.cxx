@@ -181,6 +181,179 @@ bool Numbers(const std::string& text, std::size_t n, double* out)
   return true;
 }
 
+/// The transfer syntax of the file meta information (group 2, always explicit VR little
+/// endian) from p = 132; p is left on the first element after it. False on a truncated header.
+bool ReadTransferSyntax(const Bytes& b, std::size_t& p, std::string& syntax)
+{
+  Element e;
+  while (ReadElement(b, p, true, e) && e.Group == 0x0002)
+  {
+    if (e.Value + e.Length > b.size())
+    {
+      return false;
+    }
+    if (e.Number == 0x0010)
+    {
+      syntax = Text(b, e);
+    }
+    p = e.Value + e.Length;
+  }
+  return true;
+}
+
+/// Stores the value of one element the slice needs (the others are ignored). False with error
+/// set on an invalid PixelSpacing.
+bool StoreElement(const Bytes& b, const Element& e, Slice& s, std::string& error)
+{
+  const unsigned tag = (e.Group << 16) | e.Number;
+  const bool us = e.Length >= 2;
+  switch (tag)
+  {
+    case 0x0020000Eu:
+      s.SeriesUID = Text(b, e);
+      break;
+    case 0x00200013u:
+      s.InstanceNumber = std::atoll(Text(b, e).c_str());
+      break;
+    case 0x00200032u:
+      s.HasPosition = Numbers(Text(b, e), 3, s.Position.data());
+      break;
+    case 0x00200037u:
+      s.HasOrientation = Numbers(Text(b, e), 6, s.Orientation.data());
+      break;
+    case 0x00280030u:
+      if (!Numbers(Text(b, e), 2, s.PixelSpacing.data()))
+      {
+        error = "'" + s.File + "': PixelSpacing '" + Text(b, e) + "' is not two numbers";
+        return false;
+      }
+      break;
+    case 0x00180050u:
+      Numbers(Text(b, e), 1, &s.SliceThickness);
+      break;
+    case 0x00180088u:
+      Numbers(Text(b, e), 1, &s.SpacingBetweenSlices);
+      break;
+    case 0x00281052u:
+      Numbers(Text(b, e), 1, &s.Intercept);
+      break;
+    case 0x00281053u:
+      Numbers(Text(b, e), 1, &s.Slope);
+      break;
+    case 0x00280008u:
+      s.Frames = std::atoll(Text(b, e).c_str());
+      break;
+    case 0x00280002u:
+      s.Samples = us ? static_cast<int>(U16(b, e.Value)) : 0;
+      break;
+    case 0x00280010u:
+      s.Rows = us ? static_cast<int>(U16(b, e.Value)) : 0;
+      break;
+    case 0x00280011u:
+      s.Columns = us ? static_cast<int>(U16(b, e.Value)) : 0;
+      break;
+    case 0x00280100u:
+      s.BitsAllocated = us ? static_cast<int>(U16(b, e.Value)) : 0;
+      break;
+    case 0x00280103u:
+      s.PixelRepresentation = us ? static_cast<int>(U16(b, e.Value)) : 0;
+      break;
+    default:
+      break;
+  }
+  return true;
+}
+
+/// The elements of the data set up to the pixel data, stored in s. False with error set.
+bool ReadDataSet(const Bytes& b, std::size_t p, bool explicitVR, Slice& s, std::string& error)
+{
+  const std::string& path = s.File;
+  Element e;
+  while (true)
+  {
+    if (!ReadElement(b, p, explicitVR, e))
+    {
+      error = "'" + path + "' is truncated: it ends before its pixel data";
+      return false;
+    }
+    if (((e.Group << 16) | e.Number) == 0x7FE00010u)
+    {
+      if (e.Length == Undefined)
+      {
+        error = "'" + path + "': encapsulated (compressed) pixel data are not supported";
+        return false;
+      }
+      s.PixelOffset = static_cast<long long>(e.Value);
+      s.PixelLength = e.Length;
+      if (e.Value + static_cast<std::size_t>(e.Length) > b.size())
+      {
+        error = "'" + path + "' is truncated: its pixel data have " +
+                std::to_string(b.size() - std::min(b.size(), e.Value)) + " of " +
+                std::to_string(e.Length) + " bytes";
+        return false;
+      }
+      return true;
+    }
+    if (e.Length == Undefined)
+    {
+      p = SkipSequence(b, e.Value, explicitVR && e.VR != "UN");
+      if (p == 0)
+      {
+        error = "'" + path + "' is truncated or corrupt inside a sequence";
+        return false;
+      }
+      continue;
+    }
+    if (e.Value + e.Length > b.size())
+    {
+      error = "'" + path + "' is truncated: it ends before its pixel data";
+      return false;
+    }
+    if (!StoreElement(b, e, s, error))
+    {
+      return false;
+    }
+    p = e.Value + e.Length;
+  }
+}
+
+/// What the reader supports and the geometry needs: a single-frame, one-sample image of 8, 16
+/// or 32 bits with its pixel data complete, positive spacing, a finite non-zero rescale.
+bool CheckSlice(const Slice& s, std::string& error)
+{
+  const std::string where = "'" + s.File + "': ";
+  if (s.Rows <= 0 || s.Columns <= 0)
+  {
+    error = where + "no valid Rows/Columns";
+    return false;
+  }
+  if (s.Samples != 1 || s.Frames > 1)
+  {
+    error = where + "only single-frame images of one sample per pixel are read (" +
+            std::to_string(s.Samples) + " samples, " + std::to_string(s.Frames) + " frames)";
+    return false;
+  }
+  if (s.BitsAllocated != 8 && s.BitsAllocated != 16 && s.BitsAllocated != 32)
+  {
+    error = where + "BitsAllocated " + std::to_string(s.BitsAllocated) + " is not supported";
+    return false;
+  }
+  const long long needed = static_cast<long long>(s.Rows) * s.Columns * (s.BitsAllocated / 8);
+  if (s.PixelLength < needed)
+  {
+    error = where + "the pixel data have " + std::to_string(s.PixelLength) +
+            " bytes where Rows x Columns x BitsAllocated needs " + std::to_string(needed);
+    return false;
+  }
+  if (s.PixelSpacing[0] <= 0 || s.PixelSpacing[1] <= 0 || !std::isfinite(s.Slope) ||
+      !std::isfinite(s.Intercept) || s.Slope == 0)
+  {
+    error = where + "PixelSpacing or RescaleSlope/Intercept is not valid";
+    return false;
+  }
+  return true;
+}
+
 /// 1: a slice was parsed; 0: the file is not DICOM (no DICM signature); -1: error.
 int ParseSlice(const std::string& path, Slice& s, std::string& error)
 {
@@ -194,161 +367,19 @@ int ParseSlice(const std::string& path, Slice& s, std::string& error)
   }
   std::size_t p = 132;
   std::string syntax;
-  Element e;
-  // The file meta information (group 2) is always explicit VR little endian.
-  while (ReadElement(b, p, true, e) && e.Group == 0x0002)
+  if (!ReadTransferSyntax(b, p, syntax))
   {
-    if (e.Value + e.Length > b.size())
-    {
-      error = "'" + path + "' is truncated in its DICOM header";
-      return -1;
-    }
-    if (e.Number == 0x0010)
-    {
-      syntax = Text(b, e);
-    }
-    p = e.Value + e.Length;
+    error = "'" + path + "' is truncated in its DICOM header";
+    return -1;
   }
-  bool explicitVR = true;
-  if (syntax == "1.2.840.10008.1.2")
-  {
-    explicitVR = false;
-  }
-  else if (syntax != "1.2.840.10008.1.2.1")
+  if (syntax != "1.2.840.10008.1.2" && syntax != "1.2.840.10008.1.2.1")
   {
     error = "'" + path + "': DICOM transfer syntax '" + syntax +
             "' is not supported (uncompressed little endian only)";
     return -1;
   }
-  while (true)
-  {
-    if (!ReadElement(b, p, explicitVR, e))
-    {
-      error = "'" + path + "' is truncated: it ends before its pixel data";
-      return -1;
-    }
-    const unsigned tag = (e.Group << 16) | e.Number;
-    if (tag == 0x7FE00010u)
-    {
-      if (e.Length == Undefined)
-      {
-        error = "'" + path + "': encapsulated (compressed) pixel data are not supported";
-        return -1;
-      }
-      s.PixelOffset = static_cast<long long>(e.Value);
-      s.PixelLength = e.Length;
-      if (e.Value + static_cast<std::size_t>(e.Length) > b.size())
-      {
-        error = "'" + path + "' is truncated: its pixel data have " +
-                std::to_string(b.size() - std::min(b.size(), e.Value)) + " of " +
-                std::to_string(e.Length) + " bytes";
-        return -1;
-      }
-      break;
-    }
-    if (e.Length == Undefined)
-    {
-      p = SkipSequence(b, e.Value, explicitVR && e.VR != "UN");
-      if (p == 0)
-      {
-        error = "'" + path + "' is truncated or corrupt inside a sequence";
-        return -1;
-      }
-      continue;
-    }
-    if (e.Value + e.Length > b.size())
-    {
-      error = "'" + path + "' is truncated: it ends before its pixel data";
-      return -1;
-    }
-    const bool us = e.Length >= 2;
-    switch (tag)
-    {
-      case 0x0020000Eu:
-        s.SeriesUID = Text(b, e);
-        break;
-      case 0x00200013u:
-        s.InstanceNumber = std::atoll(Text(b, e).c_str());
-        break;
-      case 0x00200032u:
-        s.HasPosition = Numbers(Text(b, e), 3, s.Position.data());
-        break;
-      case 0x00200037u:
-        s.HasOrientation = Numbers(Text(b, e), 6, s.Orientation.data());
-        break;
-      case 0x00280030u:
-        if (!Numbers(Text(b, e), 2, s.PixelSpacing.data()))
-        {
-          error = "'" + path + "': PixelSpacing '" + Text(b, e) + "' is not two numbers";
-          return -1;
-        }
-        break;
-      case 0x00180050u:
-        Numbers(Text(b, e), 1, &s.SliceThickness);
-        break;
-      case 0x00180088u:
-        Numbers(Text(b, e), 1, &s.SpacingBetweenSlices);
-        break;
-      case 0x00281052u:
-        Numbers(Text(b, e), 1, &s.Intercept);
-        break;
-      case 0x00281053u:
-        Numbers(Text(b, e), 1, &s.Slope);
-        break;
-      case 0x00280008u:
-        s.Frames = std::atoll(Text(b, e).c_str());
-        break;
-      case 0x00280002u:
-        s.Samples = us ? static_cast<int>(U16(b, e.Value)) : 0;
-        break;
-      case 0x00280010u:
-        s.Rows = us ? static_cast<int>(U16(b, e.Value)) : 0;
-        break;
-      case 0x00280011u:
-        s.Columns = us ? static_cast<int>(U16(b, e.Value)) : 0;
-        break;
-      case 0x00280100u:
-        s.BitsAllocated = us ? static_cast<int>(U16(b, e.Value)) : 0;
-        break;
-      case 0x00280103u:
-        s.PixelRepresentation = us ? static_cast<int>(U16(b, e.Value)) : 0;
-        break;
-      default:
-        break;
-    }
-    p = e.Value + e.Length;
-  }
-  const std::string where = "'" + path + "': ";
-  if (s.Rows <= 0 || s.Columns <= 0)
-  {
-    error = where + "no valid Rows/Columns";
-    return -1;
-  }
-  if (s.Samples != 1 || s.Frames > 1)
-  {
-    error = where + "only single-frame images of one sample per pixel are read (" +
-            std::to_string(s.Samples) + " samples, " + std::to_string(s.Frames) + " frames)";
-    return -1;
-  }
-  if (s.BitsAllocated != 8 && s.BitsAllocated != 16 && s.BitsAllocated != 32)
-  {
-    error = where + "BitsAllocated " + std::to_string(s.BitsAllocated) + " is not supported";
-    return -1;
-  }
-  const long long needed = static_cast<long long>(s.Rows) * s.Columns * (s.BitsAllocated / 8);
-  if (s.PixelLength < needed)
-  {
-    error = where + "the pixel data have " + std::to_string(s.PixelLength) +
-            " bytes where Rows x Columns x BitsAllocated needs " + std::to_string(needed);
-    return -1;
-  }
-  if (s.PixelSpacing[0] <= 0 || s.PixelSpacing[1] <= 0 || !std::isfinite(s.Slope) ||
-      !std::isfinite(s.Intercept) || s.Slope == 0)
-  {
-    error = where + "PixelSpacing or RescaleSlope/Intercept is not valid";
-    return -1;
-  }
-  return 1;
+  const bool explicitVR = syntax == "1.2.840.10008.1.2.1";
+  return ReadDataSet(b, p, explicitVR, s, error) && CheckSlice(s, error) ? 1 : -1;
 }
 
 int ScalarType(const Slice& s)
@@ -391,13 +422,9 @@ double StoredValue(const Slice& s, const unsigned char* data, std::size_t i)
       return ValueAt<std::uint32_t>(data, i);
   }
 }
-} // namespace
-
-bool ReadDICOMSeries(const std::string& path,
-  vtkSmartPointer<vtkImageData>& image,
-  std::string& error)
+/// The files of a series folder (sorted, folders and DICOMDIR left out), or the one file.
+bool ListSeriesFiles(const std::string& path, std::vector<std::string>& files, std::string& error)
 {
-  std::vector<std::string> files;
   if (vtksys::SystemTools::FileIsDirectory(path))
   {
     vtksys::Directory dir;
@@ -421,7 +448,18 @@ bool ReadDICOMSeries(const std::string& path,
   {
     files.push_back(path);
   }
-  std::vector<Slice> slices;
+  return true;
+}
+
+/// The DICOM slices of the files (non-DICOM files skipped): one series whose slices agree in
+/// size, type, rescale, pixel spacing and orientation. placed: every slice has a position and
+/// an orientation.
+bool ParseSeries(const std::string& path,
+  const std::vector<std::string>& files,
+  std::vector<Slice>& slices,
+  bool& placed,
+  std::string& error)
+{
   for (const std::string& file : files)
   {
     Slice s;
@@ -452,7 +490,7 @@ bool ReadDICOMSeries(const std::string& path,
     return false;
   }
   const Slice& first = slices.front();
-  bool placed = true;
+  placed = true;
   for (const Slice& s : slices)
   {
     placed = placed && s.HasPosition && s.HasOrientation;
@@ -474,13 +512,18 @@ bool ReadDICOMSeries(const std::string& path,
       return false;
     }
   }
-  const double* r = first.Orientation.data(); // row direction, then column direction
-  const std::array<double, 3> normal = {
-    r[1] * r[5] - r[2] * r[4], r[2] * r[3] - r[0] * r[5], r[0] * r[4] - r[1] * r[3]
-  };
-  double step = first.SpacingBetweenSlices > 0 ? first.SpacingBetweenSlices
-                : first.SliceThickness > 0     ? first.SliceThickness
-                                               : 1.0;
+  return true;
+}
+
+/// Sorts the slices along the normal of their orientation (placed) or by instance number, and
+/// sets step to the median distance between them; false when they are not evenly spaced.
+bool OrderSlices(const std::string& path,
+  bool placed,
+  const std::array<double, 3>& normal,
+  std::vector<Slice>& slices,
+  double& step,
+  std::string& error)
+{
   if (placed)
   {
     for (Slice& s : slices)
@@ -522,10 +565,19 @@ bool ReadDICOMSeries(const std::string& path,
       slices.end(),
       [](const Slice& a, const Slice& b) { return a.InstanceNumber < b.InstanceNumber; });
   }
+  return true;
+}
+
+/// The voxels of the ordered slices, rescaled to float when a slice says so (slope, intercept).
+bool ReadPixels(const std::string& path,
+  const std::vector<Slice>& slices,
+  vtkSmartPointer<vtkDataArray>& array,
+  std::string& error)
+{
+  const Slice& first = slices.front();
   const bool rescale = first.Slope != 1.0 || first.Intercept != 0.0;
   const int type = rescale ? VTK_FLOAT : ScalarType(first);
   const std::size_t perSlice = static_cast<std::size_t>(first.Rows) * first.Columns;
-  vtkSmartPointer<vtkDataArray> array;
   try
   {
     array.TakeReference(vtkDataArray::CreateDataArray(type));
@@ -566,6 +618,35 @@ bool ReadDICOMSeries(const std::string& path,
     {
       std::memcpy(static_cast<char*>(array->GetVoidPointer(0)) + k * bytes, data.data(), bytes);
     }
+  }
+  return true;
+}
+} // namespace
+
+bool ReadDICOMSeries(const std::string& path,
+  vtkSmartPointer<vtkImageData>& image,
+  std::string& error)
+{
+  std::vector<std::string> files;
+  std::vector<Slice> slices;
+  bool placed = false;
+  if (!ListSeriesFiles(path, files, error) || !ParseSeries(path, files, slices, placed, error))
+  {
+    return false;
+  }
+  const Slice& first = slices.front();
+  const double* r = first.Orientation.data(); // row direction, then column direction
+  const std::array<double, 3> normal = {
+    r[1] * r[5] - r[2] * r[4], r[2] * r[3] - r[0] * r[5], r[0] * r[4] - r[1] * r[3]
+  };
+  double step = first.SpacingBetweenSlices > 0 ? first.SpacingBetweenSlices
+                : first.SliceThickness > 0     ? first.SliceThickness
+                                               : 1.0;
+  vtkSmartPointer<vtkDataArray> array;
+  if (!OrderSlices(path, placed, normal, slices, step, error) ||
+      !ReadPixels(path, slices, array, error))
+  {
+    return false;
   }
   image = vtkSmartPointer<vtkImageData>::New();
   image->SetDimensions(first.Columns, first.Rows, static_cast<int>(slices.size()));
