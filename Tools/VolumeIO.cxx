@@ -222,6 +222,23 @@ bool ReadXMLFile(const std::string& path, bool image, InputData& input, std::str
   return true;
 }
 
+/// Bytes per value of a legacy VTK data type name; 0 for a type not checked here.
+int LegacyTypeSize(const std::string& type)
+{
+  static const std::map<std::string, int> sizes = { { "unsigned_char", 1 },
+    { "char", 1 },
+    { "unsigned_short", 2 },
+    { "short", 2 },
+    { "unsigned_int", 4 },
+    { "int", 4 },
+    { "float", 4 },
+    { "double", 8 },
+    { "vtktypeint64", 8 },
+    { "vtktypeuint64", 8 } };
+  const auto size = sizes.find(type);
+  return size == sizes.end() ? 0 : size->second;
+}
+
 /// vtkDataSetReader reads a truncated BINARY legacy file without an error (the missing values
 /// are zeros). Checks that the file holds the first attribute array (SCALARS with its
 /// LOOKUP_TABLE line, or COLOR_SCALARS) in full: tuples x components x type size bytes.
@@ -285,22 +302,12 @@ bool CheckLegacyBinarySize(const std::string& path, std::string& error)
       {
         words >> components;
       }
-      static const std::map<std::string, int> sizes = { { "unsigned_char", 1 },
-        { "char", 1 },
-        { "unsigned_short", 2 },
-        { "short", 2 },
-        { "unsigned_int", 4 },
-        { "int", 4 },
-        { "float", 4 },
-        { "double", 8 },
-        { "vtktypeint64", 8 },
-        { "vtktypeuint64", 8 } };
-      const auto size = sizes.find(type);
-      if (size == sizes.end())
+      const int size = LegacyTypeSize(type);
+      if (size == 0)
       {
         return true;
       }
-      const long long needed = position + tuples * components * size->second;
+      const long long needed = position + tuples * components * size;
       const long long length = static_cast<long long>(vtksys::SystemTools::FileLength(path));
       if (length < needed)
       {

@@ -144,6 +144,103 @@ void WriteAttribute(std::ostream& out,
   WriteItem(out, cells, 1, "Int", 4, h5, dataset);
   out << "      </Attribute>\n";
 }
+/// The arrays of the heavy-data file: points, tets, their cell tags, the tagged facets.
+struct XdmfArrays
+{
+  std::vector<double> Points;
+  std::vector<std::int64_t> Tets, Triangles;
+  std::vector<std::int32_t> CellTags, FacetTags;
+};
+
+XdmfArrays CollectArrays(const TetMesh& mesh, const std::vector<long long>& labelValues)
+{
+  const MeshSurfaces surfaces = ExtractSurfaces(mesh, labelValues);
+  const std::vector<int> tags = VolumeTags(mesh, labelValues);
+  XdmfArrays a;
+  for (const Vec3& p : mesh.Points)
+  {
+    a.Points.insert(a.Points.end(), p.begin(), p.end());
+  }
+  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
+  {
+    a.Tets.insert(a.Tets.end(), mesh.Tets[t].begin(), mesh.Tets[t].end());
+    a.CellTags.push_back(tags[mesh.Material.empty() ? 0 : mesh.Material[t]]);
+  }
+  for (const SurfaceTriangle& tri : surfaces.Triangles)
+  {
+    a.Triangles.insert(a.Triangles.end(), tri.Vertices.begin(), tri.Vertices.end());
+    a.FacetTags.push_back(surfaces.Tags[tri.Surface - 1]);
+  }
+  return a;
+}
+
+/// The HDF5 file the XDMF file points into (groups /Mesh, /CellTags, /FacetTags).
+bool WriteHeavyData(const std::string& h5Path, const XdmfArrays& a, std::string& error)
+{
+  HeavyData h5(h5Path);
+  if (h5.File < 0)
+  {
+    error = "cannot create " + h5Path;
+    return false;
+  }
+  const hid_t meshGroup = h5.Group("/Mesh");
+  h5.Write(meshGroup,
+    "geometry",
+    H5T_IEEE_F64LE,
+    H5T_NATIVE_DOUBLE,
+    a.Points.data(),
+    a.Points.size() / 3,
+    3);
+  h5.Write(
+    meshGroup, "topology", H5T_STD_I64LE, H5T_NATIVE_INT64, a.Tets.data(), a.Tets.size() / 4, 4);
+  const hid_t cellGroup = h5.Group("/CellTags");
+  h5.Write(
+    cellGroup, "values", H5T_STD_I32LE, H5T_NATIVE_INT32, a.CellTags.data(), a.CellTags.size(), 1);
+  const hid_t facetGroup = h5.Group("/FacetTags");
+  h5.Write(facetGroup,
+    "topology",
+    H5T_STD_I64LE,
+    H5T_NATIVE_INT64,
+    a.Triangles.data(),
+    a.FacetTags.size(),
+    3);
+  h5.Write(facetGroup,
+    "values",
+    H5T_STD_I32LE,
+    H5T_NATIVE_INT32,
+    a.FacetTags.data(),
+    a.FacetTags.size(),
+    1);
+  if (!h5.Ok)
+  {
+    error = "error while writing " + h5Path;
+    return false;
+  }
+  return true;
+}
+
+/// The light-data XML: the mesh, its cell tags and its facet tags as three grids.
+void WriteXdmfXml(std::ostream& out, const std::string& h5Path, const XdmfArrays& a)
+{
+  const std::size_t points = a.Points.size() / 3, tets = a.Tets.size() / 4;
+  const std::string h5 = FileNameOf(h5Path);
+  out << "<?xml version=\"1.0\"?>\n<!-- Written by voxeltet. Facet tags: boundary of label L = "
+         "L, interface of labels A < B = "
+      << InterfaceTagBase << " * A + B. -->\n"
+      << "<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n  <Domain>\n";
+  out << "    <Grid Name=\"mesh\" GridType=\"Uniform\">\n";
+  WriteTopology(out, "Tetrahedron", tets, 4, h5, "/Mesh/topology");
+  WriteGeometry(out, points, h5);
+  out << "    </Grid>\n    <Grid Name=\"cell_tags\" GridType=\"Uniform\">\n";
+  WriteTopology(out, "Tetrahedron", tets, 4, h5, "/Mesh/topology");
+  WriteGeometry(out, points, h5);
+  WriteAttribute(out, "cell_tags", a.CellTags.size(), h5, "/CellTags/values");
+  out << "    </Grid>\n    <Grid Name=\"facet_tags\" GridType=\"Uniform\">\n";
+  WriteTopology(out, "Triangle", a.FacetTags.size(), 3, h5, "/FacetTags/topology");
+  WriteGeometry(out, points, h5);
+  WriteAttribute(out, "facet_tags", a.FacetTags.size(), h5, "/FacetTags/values");
+  out << "    </Grid>\n  </Domain>\n</Xdmf>\n";
+}
 } // namespace
 
 std::string XdmfHeavyDataPath(const std::string& xdmfFileName)
@@ -163,63 +260,11 @@ bool WriteXdmfMesh(const std::string& fileName,
   {
     return false;
   }
-  const MeshSurfaces surfaces = ExtractSurfaces(mesh, labelValues);
-  const std::vector<int> tags = VolumeTags(mesh, labelValues);
-  std::vector<double> points;
-  for (const Vec3& p : mesh.Points)
-  {
-    points.insert(points.end(), p.begin(), p.end());
-  }
-  std::vector<std::int64_t> tets;
-  std::vector<std::int32_t> cellTags;
-  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
-  {
-    tets.insert(tets.end(), mesh.Tets[t].begin(), mesh.Tets[t].end());
-    cellTags.push_back(tags[mesh.Material.empty() ? 0 : mesh.Material[t]]);
-  }
-  std::vector<std::int64_t> triangles;
-  std::vector<std::int32_t> facetTags;
-  for (const SurfaceTriangle& tri : surfaces.Triangles)
-  {
-    triangles.insert(triangles.end(), tri.Vertices.begin(), tri.Vertices.end());
-    facetTags.push_back(surfaces.Tags[tri.Surface - 1]);
-  }
+  const XdmfArrays arrays = CollectArrays(mesh, labelValues);
   const std::string h5Path = XdmfHeavyDataPath(fileName);
+  if (!WriteHeavyData(h5Path, arrays, error))
   {
-    HeavyData h5(h5Path);
-    if (h5.File < 0)
-    {
-      error = "cannot create " + h5Path;
-      return false;
-    }
-    const hid_t meshGroup = h5.Group("/Mesh");
-    h5.Write(meshGroup,
-      "geometry",
-      H5T_IEEE_F64LE,
-      H5T_NATIVE_DOUBLE,
-      points.data(),
-      mesh.Points.size(),
-      3);
-    h5.Write(
-      meshGroup, "topology", H5T_STD_I64LE, H5T_NATIVE_INT64, tets.data(), mesh.Tets.size(), 4);
-    const hid_t cellGroup = h5.Group("/CellTags");
-    h5.Write(
-      cellGroup, "values", H5T_STD_I32LE, H5T_NATIVE_INT32, cellTags.data(), cellTags.size(), 1);
-    const hid_t facetGroup = h5.Group("/FacetTags");
-    h5.Write(facetGroup,
-      "topology",
-      H5T_STD_I64LE,
-      H5T_NATIVE_INT64,
-      triangles.data(),
-      facetTags.size(),
-      3);
-    h5.Write(
-      facetGroup, "values", H5T_STD_I32LE, H5T_NATIVE_INT32, facetTags.data(), facetTags.size(), 1);
-    if (!h5.Ok)
-    {
-      error = "error while writing " + h5Path;
-      return false;
-    }
+    return false;
   }
   std::ofstream out(fileName);
   if (!out)
@@ -227,23 +272,7 @@ bool WriteXdmfMesh(const std::string& fileName,
     error = "cannot open " + fileName + " for writing";
     return false;
   }
-  const std::string h5 = FileNameOf(h5Path);
-  out << "<?xml version=\"1.0\"?>\n<!-- Written by voxeltet. Facet tags: boundary of label L = "
-         "L, interface of labels A < B = "
-      << InterfaceTagBase << " * A + B. -->\n"
-      << "<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n  <Domain>\n";
-  out << "    <Grid Name=\"mesh\" GridType=\"Uniform\">\n";
-  WriteTopology(out, "Tetrahedron", mesh.Tets.size(), 4, h5, "/Mesh/topology");
-  WriteGeometry(out, mesh.Points.size(), h5);
-  out << "    </Grid>\n    <Grid Name=\"cell_tags\" GridType=\"Uniform\">\n";
-  WriteTopology(out, "Tetrahedron", mesh.Tets.size(), 4, h5, "/Mesh/topology");
-  WriteGeometry(out, mesh.Points.size(), h5);
-  WriteAttribute(out, "cell_tags", cellTags.size(), h5, "/CellTags/values");
-  out << "    </Grid>\n    <Grid Name=\"facet_tags\" GridType=\"Uniform\">\n";
-  WriteTopology(out, "Triangle", facetTags.size(), 3, h5, "/FacetTags/topology");
-  WriteGeometry(out, mesh.Points.size(), h5);
-  WriteAttribute(out, "facet_tags", facetTags.size(), h5, "/FacetTags/values");
-  out << "    </Grid>\n  </Domain>\n</Xdmf>\n";
+  WriteXdmfXml(out, h5Path, arrays);
   out.flush();
   if (!out)
   {
