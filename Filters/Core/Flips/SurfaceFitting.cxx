@@ -77,9 +77,181 @@ bool TryMove(TetTopology& topo, QualityMeasure measure, double floorRank, int v,
   return true;
 }
 
+/// True when w lies inside one material (no domain-boundary face, one material around it): a
+/// move of w that keeps its star positive keeps the mesh valid, without the surface guard.
+bool IsFree(const TetTopology& topo, int w)
+{
+  const auto& tets = topo.VertexTets(w);
+  if (tets.empty())
+  {
+    return false;
+  }
+  for (int t : tets)
+  {
+    const int own = topo.IndexOf(t, w);
+    for (int f = 0; f < 4; ++f)
+    {
+      if (f != own && topo.Neighbor(t, f) < 0)
+      {
+        return false;
+      }
+    }
+    if (topo.Material(t) != topo.Material(tets[0]))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+/// The worst rank of w's star with w at p; worst: that tet.
+double StarWorst(const TetTopology& topo, QualityMeasure measure, int w, const Vec3& p, int& worst)
+{
+  double least = std::numeric_limits<double>::infinity();
+  for (int t : topo.VertexTets(w))
+  {
+    const double r = RankWith(topo, measure, t, w, p);
+    worst = r < least ? t : worst;
+    least = std::min(least, r);
+  }
+  return least;
+}
+
+/// Pattern search for free vertex w: steps (a quarter of its shortest edge, halved when no
+/// direction helps) along the normal of its worst tet's opposite face and the six axes, each
+/// taken only if the star's worst rank rises. Moves w (SetPoint) when it found better.
+void Relax(TetTopology& topo, QualityMeasure measure, int w)
+{
+  Vec3 x = topo.Point(w);
+  int worst = -1;
+  double best = StarWorst(topo, measure, w, x, worst);
+  double h = std::numeric_limits<double>::infinity();
+  for (int t : topo.VertexTets(w))
+    for (int u : topo.Tet(t))
+      h = u == w ? h : std::min(h, Distance(x, topo.Point(u)));
+  const double smallest = h / 256;
+  h /= 4;
+  for (int step = 0; step < 32 && h > smallest; ++step)
+  {
+    const auto& tet = topo.Tet(worst);
+    const int own = topo.IndexOf(worst, w);
+    const Vec3& a = topo.Point(tet[(own + 1) % 4]);
+    Vec3 n = Cross(Sub(topo.Point(tet[(own + 2) % 4]), a), Sub(topo.Point(tet[(own + 3) % 4]), a));
+    const double side = Dot(n, Sub(x, a)) < 0 ? -1.0 : 1.0;
+    const double length = Norm(n);
+    n = length > 0 ? Vec3{ side * n[0] / length, side * n[1] / length, side * n[2] / length }
+                   : Vec3{ 0, 0, 0 };
+    const Vec3 directions[7] = {
+      n, { 1, 0, 0 }, { -1, 0, 0 }, { 0, 1, 0 }, { 0, -1, 0 }, { 0, 0, 1 }, { 0, 0, -1 }
+    };
+    bool improved = false;
+    for (const Vec3& d : directions)
+    {
+      const Vec3 y = Axpy(h, d, x);
+      int at = worst;
+      const double r = StarWorst(topo, measure, w, y, at);
+      if (r > best)
+      {
+        best = r;
+        x = y;
+        worst = at;
+        improved = true;
+        break;
+      }
+    }
+    h *= improved ? 1.0 : 0.5;
+  }
+  if (x != topo.Point(w))
+  {
+    topo.SetPoint(w, x);
+  }
+}
+
+/// The guarded move of v to p when the plain one (TryMove) falls below the quality bound: v
+/// moves, then the free vertices of its tets that fall below relax (Relax), and the whole is
+/// kept only if every star (v's and theirs) keeps its own bound, min(its worst, floor), with
+/// every tet exactly positive. relaxed: the free vertices that moved (when accepted).
+bool TryMoveRelaxed(TetTopology& topo,
+  QualityMeasure measure,
+  double floorRank,
+  int v,
+  const Vec3& p,
+  std::vector<int>& relaxed)
+{
+  relaxed.clear();
+  int worst = -1;
+  const Vec3 from = topo.Point(v);
+  const double least = std::min(StarWorst(topo, measure, v, from, worst), floorRank);
+  std::vector<int> free;
+  for (int t : topo.VertexTets(v))
+  {
+    const double r = RankWith(topo, measure, t, v, p);
+    if (r == InvalidRank)
+    {
+      return false; // the guard below needs v's faces non-degenerate at p
+    }
+    for (int w : topo.Tet(t))
+      if (r < least && w != v && IsFree(topo, w))
+        free.push_back(w);
+  }
+  std::sort(free.begin(), free.end());
+  free.erase(std::unique(free.begin(), free.end()), free.end());
+  if (free.empty() || !topo.SurfaceStaysEmbedded(v, p))
+  {
+    return false;
+  }
+  // Per tet of the stars: the largest bound of the stars holding it.
+  std::vector<std::pair<int, double>> bound;
+  for (int t : topo.VertexTets(v))
+    bound.emplace_back(t, least);
+  for (int w : free)
+  {
+    const double own = std::min(StarWorst(topo, measure, w, topo.Point(w), worst), floorRank);
+    for (int t : topo.VertexTets(w))
+      bound.emplace_back(t, own);
+  }
+  std::vector<Vec3> saved;
+  for (int w : free)
+    saved.push_back(topo.Point(w));
+  topo.SetPoint(v, p);
+  for (int w : free)
+    Relax(topo, measure, w);
+  bool ok = true;
+  for (const auto& [t, b] : bound)
+  {
+    const auto& tet = topo.Tet(t);
+    ok =
+      ok &&
+      QualityRank(
+        measure, topo.Point(tet[0]), topo.Point(tet[1]), topo.Point(tet[2]), topo.Point(tet[3])) >=
+        b &&
+      ExactOrientation(
+        topo.Point(tet[0]), topo.Point(tet[1]), topo.Point(tet[2]), topo.Point(tet[3])) > 0;
+  }
+  for (std::size_t i = 0; i < free.size(); ++i)
+  {
+    if (!ok && topo.Point(free[i]) != saved[i])
+    {
+      topo.SetPoint(free[i], saved[i]);
+    }
+    if (ok && topo.Point(free[i]) != saved[i])
+    {
+      relaxed.push_back(free[i]);
+    }
+  }
+  if (!ok)
+  {
+    topo.SetPoint(v, from);
+  }
+  return ok;
+}
+
 /// The chord compensation of patch vertex v (CompensateChords): 3/4 of the area-weighted mean
-/// of (projection - centroid) over its surface triangles; zero if none is found. project(c, q):
-/// the projection of c onto v's patch.
+/// of (projection - centroid) over its surface triangles, each taken with its corners on the
+/// target (their projections): the gap of the inscribed triangle, whatever offset the corners
+/// carry now (measured on the current corners, the gap shrinks by their own compensation and
+/// the sweeps oscillate about 3/7 of it). Zero if none is found. project(x, q): the
+/// projection of x onto v's patch.
 template<typename Project>
 Vec3 ChordCompensation(const TetTopology& topo, int v, double largest, Project project)
 {
@@ -97,29 +269,20 @@ Vec3 ChordCompensation(const TetTopology& topo, int v, double largest, Project p
         continue;
       }
       const auto& tet = topo.Tet(t);
-      Vec3 c{ 0, 0, 0 }, q;
-      const Vec3* corner[3];
-      for (int i = 0, k = 0; i < 4; ++i)
+      Vec3 corner[3], c{ 0, 0, 0 }, q;
+      bool found = true;
+      for (int i = 0, k = 0; i < 4 && found; ++i)
       {
         if (i != f)
         {
-          corner[k++] = &topo.Point(tet[i]);
-          for (int d = 0; d < 3; ++d)
-            c[d] += topo.Point(tet[i])[d] / 3.0;
+          found = project(topo.Point(tet[i]), corner[k]);
+          c = Axpy(1.0 / 3.0, corner[k++], c);
         }
       }
-      const Vec3 u{ (*corner[1])[0] - (*corner[0])[0],
-        (*corner[1])[1] - (*corner[0])[1],
-        (*corner[1])[2] - (*corner[0])[2] };
-      const Vec3 w{ (*corner[2])[0] - (*corner[0])[0],
-        (*corner[2])[1] - (*corner[0])[1],
-        (*corner[2])[2] - (*corner[0])[2] };
-      const double weight =
-        std::hypot(u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]);
-      if (project(c, q))
+      if (found && project(c, q))
       {
-        for (int d = 0; d < 3; ++d)
-          sum[d] += weight * (q[d] - c[d]);
+        const double weight = Norm(Cross(Sub(corner[1], corner[0]), Sub(corner[2], corner[0])));
+        sum = Axpy(weight, Sub(q, c), sum);
         area += weight;
       }
     }
@@ -128,7 +291,7 @@ Vec3 ChordCompensation(const TetTopology& topo, int v, double largest, Project p
   Vec3 d{ scale * sum[0], scale * sum[1], scale * sum[2] };
   // At most `largest` (1/8 of the finest voxel in the optimizer): where the triangles are
   // coarse for the curvature, the vertices stay near the surface rather than the volume exact.
-  const double length = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  const double length = Norm(d);
   const double shrink = length > largest ? largest / length : 1.0;
   return { shrink * d[0], shrink * d[1], shrink * d[2] };
 }
@@ -176,35 +339,43 @@ void ProjectCandidates(const TetTopology& topo,
     // About two calls' worth of queries: a surface vertex and a couple of triangles each.
     memo->Prepare(threads, 4 * static_cast<std::size_t>(topo.NumberOfPoints()) + 4096);
   }
-  ParallelFor(0,
-    static_cast<std::int64_t>(list.size()),
-    64,
-    threads,
-    nullptr,
-    [&](std::int64_t lo, std::int64_t hi, int thread)
-    {
-      for (std::int64_t i = lo; i < hi; ++i)
-      {
-        Candidate& c = list[i];
-        const auto& m = materials[i];
-        auto project = [&](const Vec3& x, Vec3& out)
-        {
-          return memo            ? memo->Project(target, thread, m, x, p.Radius, out)
-                 : m.size() == 2 ? target.ProjectOntoPatch(m[0], m[1], x, p.Radius, out)
-                                 : target.ProjectOntoCurve(m, x, p.Radius, out);
-        };
-        c.Found = project(topo.Point(c.Vertex), c.Goal);
-        if (c.Found && m.size() == 2 && p.CompensateChords)
-        {
-          const Vec3 d = ChordCompensation(
-            topo, c.Vertex, p.MaximumOffset > 0 ? p.MaximumOffset : p.Radius / 16, project);
-          c.Goal = { c.Goal[0] + d[0], c.Goal[1] + d[1], c.Goal[2] + d[2] };
-        }
-      }
-    });
-  if (memo)
+  // Two loops: the goals, then (their answers merged into the memo) the chord compensations,
+  // whose triangle corners are mostly other candidates' points, answered from the memo.
+  for (int phase = 0; phase < (p.CompensateChords ? 2 : 1); ++phase)
   {
-    memo->Merge();
+    ParallelFor(0,
+      static_cast<std::int64_t>(list.size()),
+      64,
+      threads,
+      nullptr,
+      [&](std::int64_t lo, std::int64_t hi, int thread)
+      {
+        for (std::int64_t i = lo; i < hi; ++i)
+        {
+          Candidate& c = list[i];
+          const auto& m = materials[i];
+          auto project = [&](const Vec3& x, Vec3& out)
+          {
+            return memo            ? memo->Project(target, thread, m, x, p.Radius, out)
+                   : m.size() == 2 ? target.ProjectOntoPatch(m[0], m[1], x, p.Radius, out)
+                                   : target.ProjectOntoCurve(m, x, p.Radius, out);
+          };
+          if (phase == 0)
+          {
+            c.Found = project(topo.Point(c.Vertex), c.Goal);
+          }
+          else if (c.Found && m.size() == 2)
+          {
+            const Vec3 d = ChordCompensation(
+              topo, c.Vertex, p.MaximumOffset > 0 ? p.MaximumOffset : p.Radius / 16, project);
+            c.Goal = { c.Goal[0] + d[0], c.Goal[1] + d[1], c.Goal[2] + d[2] };
+          }
+        }
+      });
+    if (memo)
+    {
+      memo->Merge();
+    }
   }
 }
 
@@ -225,6 +396,7 @@ std::size_t Sweep(TetTopology& topo,
   std::vector<Candidate> list = SurfaceVertices(topo, classes, onTarget, active, materials);
   ProjectCandidates(topo, target, p, memo, list, materials);
   std::size_t moved = 0;
+  std::vector<int> relaxed;
   for (const Candidate& c : list)
   {
     const Vec3 from = topo.Point(c.Vertex);
@@ -253,6 +425,13 @@ std::size_t Sweep(TetTopology& topo,
         from[1] + alpha * (c.Goal[1] - from[1]),
         from[2] + alpha * (c.Goal[2] - from[2]) };
       accepted = TryMove(topo, p.Measure, floorRank, c.Vertex, to) ? attempt : -1;
+      if (accepted < 0 && p.Relax &&
+          TryMoveRelaxed(topo, p.Measure, floorRank, c.Vertex, to, relaxed))
+      {
+        accepted = attempt;
+        r.Moved.insert(r.Moved.end(), relaxed.begin(), relaxed.end());
+        r.Relaxed += 1;
+      }
     }
     if (accepted == 0 && onTarget)
     {

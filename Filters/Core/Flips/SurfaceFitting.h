@@ -44,6 +44,10 @@ struct SurfaceFittingParameters
   bool CompensateChords = true;
   /// The largest chord compensation (world units); <= 0: Radius / 16.
   double MaximumOffset = 0;
+  /// A move the quality bound refuses is tried again with the free (interior) vertices of the
+  /// tets it spoils relaxed around it (a local pattern search on their stars' worst quality):
+  /// kept when every star involved keeps its own bound. Default on.
+  bool Relax = true;
   /// Threads for the projections (the result does not depend on it); 0 = all cores.
   int NumberOfThreads = 1;
 };
@@ -53,6 +57,8 @@ struct SurfaceFittingResult
   /// Over all sweeps: moves all the way onto the target, part of the way, refused (every step);
   /// in the first sweep: surface vertices whose target was not found within the radius.
   std::size_t Reached = 0, Partial = 0, Refused = 0, NotFound = 0;
+  /// Moves accepted with their free neighbours relaxed (SurfaceFittingParameters::Relax).
+  std::size_t Relaxed = 0;
   /// The vertices that moved, and those whose star changed: the moved ones and their
   /// neighbours (sorted, unique).
   std::vector<int> Moved, Touched;
