@@ -262,6 +262,7 @@ namespace
 class ProbeSurface : public SmoothLabelSurface
 {
 public:
+  using SmoothLabelSurface::CentreNeedsNoRaise;
   using SmoothLabelSurface::Evaluate;
   using SmoothLabelSurface::SmoothLabelSurface;
 };
@@ -384,4 +385,83 @@ TEST(SubVoxelSurface, RunSumsEqualTheVoxelByVoxelSums)
       }
     }
   }
+}
+
+TEST(SubVoxelSurface, CentresWithoutRaiseNeedNone)
+{
+  // CentreNeedsNoRaise skips the centre correction (ImplicitSurface::Corrected) where a block
+  // of voxels around a centre proves it needless: there, for every set of materials holding
+  // the centre's label, the uncorrected functions (deblurred, for a patch) already put that
+  // label ahead of the others by CentreMargin. Blocky random labels (runs along x, layers
+  // copied along y and z) give many such centres near others.
+  LabelGrid grid;
+  grid.Geometry.Dims = { 24, 20, 18 };
+  grid.Geometry.Spacing = { 1.0, 1.0, 1.0 };
+  grid.LabelValues = { 1, 2, 3 };
+  grid.Material.resize(grid.Geometry.NumberOfVoxels());
+  std::uint64_t seed = 777;
+  auto random = [&seed]()
+  {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(seed >> 11) / 9007199254740992.0;
+  };
+  const auto& d = grid.Geometry.Dims;
+  for (int k = 0; k < d[2]; ++k)
+    for (int j = 0; j < d[1]; ++j)
+      for (int i = 0; i < d[0]; ++i)
+      {
+        const std::size_t v = grid.Geometry.Index(i, j, k);
+        const bool copy = (j > 0 && random() < 0.85) || (k > 0 && random() < 0.85);
+        grid.Material[v] =
+          copy ? grid.Material[grid.Geometry.Index(i, j > 0 ? j - 1 : j, j > 0 ? k : k - 1)]
+          : i > 0 && random() < 0.8 ? grid.Material[v - 1]
+                                    : static_cast<std::int32_t>(random() * 4) - 1;
+      }
+  const std::vector<std::vector<std::int32_t>> sets{
+    { Outside, 0 }, { 0, 1 }, { 1, 2 }, { Outside, 2 }, { Outside, 0, 1 }, { 0, 1, 2 }
+  };
+  std::size_t skipped = 0, checked = 0;
+  for (double sigma : { 0.5, 1.0 })
+  {
+    const ProbeSurface surface(grid, sigma);
+    for (int k = -1; k <= d[2]; ++k)
+      for (int j = -1; j <= d[1]; ++j)
+        for (int i = -1; i <= d[0]; ++i)
+        {
+          const std::int32_t label = MaterialAt(grid, i, j, k);
+          if (!surface.CentreNeedsNoRaise(i, j, k, label))
+          {
+            continue;
+          }
+          ++skipped;
+          for (const auto& m : sets)
+          {
+            const auto own = std::find(m.begin(), m.end(), label) - m.begin();
+            if (own == static_cast<long>(m.size()))
+            {
+              continue;
+            }
+            std::vector<double> values(m.size());
+            std::vector<Vec3> gradients(m.size());
+            surface.Evaluate(m.data(),
+              static_cast<int>(m.size()),
+              grid.Geometry.Centre(i, j, k),
+              values.data(),
+              gradients.data());
+            for (std::size_t q = 0; q < m.size(); ++q)
+            {
+              ++checked;
+              if (static_cast<long>(q) != own)
+              {
+                EXPECT_GE(values[own] - values[q], ImplicitSurface::CentreMargin);
+              }
+            }
+          }
+        }
+  }
+  std::cout << skipped << " centres need no raise, " << checked << " values checked\n";
+  EXPECT_GT(skipped, 1000u);
+  // A larger sigma: no block of at most 7^3 voxels holds the mass the proof needs.
+  const ProbeSurface wide(grid, 2.5);
+  EXPECT_FALSE(wide.CentreNeedsNoRaise(-5, -5, -5, Outside));
 }

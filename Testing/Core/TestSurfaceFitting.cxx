@@ -153,7 +153,9 @@ TEST(SurfaceFitting, SphereVerticesLieOnTheSphere)
     EXPECT_LE(h.Hausdorff, 0.5 * grid.Geometry.Spacing[0]);
     if (n == 100)
     {
-      EXPECT_LT(std::abs(VolumeErrorPercent(c.Optimized.Mesh, 0, 1, exactVolume)), 0.5);
+      // Measured -0.11 % (+0.13 % before: the chord compensation measured on the current
+      // corners swung between too little and too much).
+      EXPECT_LT(std::abs(VolumeErrorPercent(c.Optimized.Mesh, 0, 1, exactVolume)), 0.25);
     }
   }
 }
@@ -172,17 +174,20 @@ TEST(SurfaceFitting, TorusVerticesLieOnTheTorus)
     std::cout << "  Hausdorff to the torus " << a.Hausdorff / voxel << " voxel (mesh to surface "
               << a.MeshToSurface / voxel << ", surface to mesh " << a.SurfaceToMesh / voxel
               << ")\n";
-    // Not the issue's 0.5 voxel yet: one vertex the dual left far off (0.87 voxel at 50^3,
-    // 2.7 at 80^3, beyond the fit's reach or a corner) stays there, and at 100^3 the star's
-    // quality bound holds a few vertices back (0.545 voxel). Bound: that dual vertex, or one
-    // voxel.
+    // The issue's 0.5 voxel at 100^3 (measured 0.480 with the relaxed moves, 0.545 before).
+    // Not yet at 50^3 and 80^3: at 50^3 one vertex whose move the quality bound refuses even
+    // with its free neighbours relaxed (0.84 voxel: its star's other vertices are surface
+    // vertices), at 80^3 a pit the peels opened 2.7 voxels deep (a vertex the dual had inside,
+    // its target beyond the fit's reach of two voxels and its star inverted at the target).
+    // Bound there: that dual vertex, or one voxel.
     const double dualFar =
       DistancesInVoxels(c.Dual.Mesh, SurfaceVertices(c.Dual.Mesh, Outside, 0), Torus(), voxel)
         .MaxAbs;
-    EXPECT_LE(a.Hausdorff, std::max(1.0, dualFar + 0.05) * voxel);
+    EXPECT_LE(a.Hausdorff, (n == 100 ? 0.5 : std::max(1.0, dualFar + 0.05)) * voxel);
     if (n == 100)
     {
-      EXPECT_LT(std::abs(VolumeErrorPercent(c.Optimized.Mesh, 0, 1, exactVolume)), 0.5);
+      // Measured -0.05 % (-0.12 % before the relaxed moves and the corner-projected chords).
+      EXPECT_LT(std::abs(VolumeErrorPercent(c.Optimized.Mesh, 0, 1, exactVolume)), 0.25);
     }
   }
 }
@@ -233,9 +238,13 @@ TEST(SurfaceFitting, NestedSpheresInterfaceAndVolumes)
   EXPECT_LE(std::abs(inner.Mean), 0.1);
   EXPECT_LE(std::abs(outer.Mean), 0.1);
   EXPECT_LT(std::abs(e1), 0.5);
-  // The inner ball (494 interface vertices on a radius of 18 voxels): the fit halves the
-  // dual's volume error; 0.5 % needs finer interface triangles than this test affords.
-  EXPECT_LT(std::abs(e0), 0.6 * std::abs(dual0));
+  // The inner ball (494 interface vertices on a radius of 18 voxels): measured -0.74 % against
+  // the dual's -2.02 % (-1.18 % before the chord compensation took the triangles' corners on
+  // the target: measured on the current corners, it settled near 3/7 of the chord gap instead
+  // of 3/4). The rest: the target itself lies 0.024 voxel inside on average there (-0.4 %),
+  // and the quality bound holds some vertices back. 0.5 % needs finer interface triangles.
+  EXPECT_LT(std::abs(e0), 0.9);
+  EXPECT_LT(std::abs(e0), 0.45 * std::abs(dual0));
 }
 
 TEST(SurfaceFitting, SkullVerticesLieOnTheTrilinearIsoSurface)
@@ -282,13 +291,14 @@ TEST(SurfaceFitting, SkullVerticesLieOnTheTrilinearIsoSurface)
     EXPECT_GT(distances.size(), 500u);
   }
   // The thin bones at 3000 vertices: in a few places the dual's surface is more than the fit's
-  // two voxels from the iso-surface, and the quality guard holds vertices back. The bounds were
-  // 0.95 and +0.3 when a move could lower its star to the mesh's worst tet; with the star's own
-  // bound, min(its worst, TargetQuality), which costs the atlases no quality (Algorithm.md
-  // section 5.1), and the clustering keeping one side of a thin part (issue 11): measured 81.7 %
-  // within 0.25 voxel fitted against 72.3 % unfitted (median 0.091 against 0.141 voxel).
-  EXPECT_GE(within[1], 0.78);
-  EXPECT_GE(within[1], within[0] + 0.06);
+  // two voxels from the iso-surface, and the quality bound, min(its worst, TargetQuality),
+  // holds vertices back (Algorithm.md section 5.1: of the 402 beyond 0.25 voxel, 321 refused by
+  // the bound, 63 inverting their star at the target, 17 without a target within two voxels):
+  // on thin bones a star's other vertices are mostly surface vertices, which the relaxed move
+  // does not move. Measured 82.4 % within 0.25 voxel fitted (79.7 % before the relaxed moves)
+  // against 72.9 % unfitted (median 0.075 against 0.138 voxel).
+  EXPECT_GE(within[1], 0.80);
+  EXPECT_GE(within[1], within[0] + 0.08);
 }
 
 TEST(SurfaceFitting, GuardedMovesKeepEveryTetPositive)
@@ -309,4 +319,37 @@ TEST(SurfaceFitting, GuardedMovesKeepEveryTetPositive)
   EXPECT_GT(r.Moved.size(), 0u);
   EXPECT_TRUE(CheckTetMesh(fitted).Valid());
   EXPECT_GE(SummarizeQuality(fitted).Q1.Min, q0.Min - 1e-9);
+}
+
+TEST(SurfaceFitting, RelaxedMovesReachMoreAndKeepTheBound)
+{
+  // The fit alone on the dual of a sphere with the optimizer's floor (40 deg): a move the
+  // floor refuses is retried with the free vertices of the tets it spoils relaxed. More
+  // vertices reach the target than without, the mesh stays valid, and no star falls below
+  // min(its worst, floor): the mesh's worst tet is no worse than min(its worst before, floor).
+  const LabelGrid grid = MakeVolume("sphere", 60);
+  const Chain c = RunChain(grid, 1500, false);
+  const SmoothLabelSurface target(grid, 1.0);
+  const double before = SummarizeQuality(c.Dual.Mesh).Q1.Min;
+  std::size_t reached[2] = { 0, 0 };
+  for (bool relax : { false, true })
+  {
+    TetTopology topo(c.Dual.Mesh);
+    topo.EnableSurfaceGuard();
+    SurfaceFittingParameters p;
+    p.Floor = 40.0;
+    p.Radius = 2.0 * grid.Geometry.Spacing[0];
+    p.Relax = relax;
+    const SurfaceFittingResult r = FitSurfaceVertices(topo, target, &c.Classes, p);
+    const TetMesh fitted = topo.ToMesh();
+    const double after = SummarizeQuality(fitted).Q1.Min;
+    reached[relax] = r.Reached;
+    std::cout << "relax " << relax << ": reached " << r.Reached << " partial " << r.Partial
+              << " refused " << r.Refused << " relaxed " << r.Relaxed << "; min dihedral " << before
+              << " -> " << after << "\n";
+    EXPECT_TRUE(CheckTetMesh(fitted).Valid()) << CheckTetMesh(fitted).Summary();
+    EXPECT_GE(after, std::min(before, 40.0) - 1e-9);
+    EXPECT_EQ(r.Relaxed > 0, relax);
+  }
+  EXPECT_GT(reached[1], reached[0]);
 }

@@ -8,16 +8,14 @@
 #include <atomic>
 #include <climits>
 #include <cmath>
-#include <unordered_map>
+#include <vector>
 
 namespace voxeltet
 {
 namespace
 {
 constexpr int MaximumIterations = 30;
-/// How much a centre's own material must exceed the others after the correction (the
-/// functions are indicator-like, of range [0, 1]).
-constexpr double Margin = 0.05;
+constexpr double Margin = ImplicitSurface::CentreMargin;
 
 double Dot(const Vec3& a, const Vec3& b)
 {
@@ -141,31 +139,87 @@ void Equations(const std::int32_t* materials,
     }
   }
 }
-/// The raise of one voxel centre for one set of materials (a pure function of both), cached
-/// per thread so that the projections near a centre evaluate it once; cleared when large.
-struct RaiseKey
+/// The raises of voxel centres for sets of up to three materials (a pure function of both),
+/// per thread, so that the projections near a centre evaluate it once: a two-way set-associative
+/// table of fixed size (10 MiB per thread; the most recent of two entries kept first), no
+/// allocation per entry and no clearing: an old entry gives way to a new one.
+class RaiseCache
 {
-  std::uint64_t Surface; // ImplicitSurface::Serial: never reused, unlike an address
-  int I, J, K;
-  std::array<std::int32_t, ImplicitSurface::MaximumMaterials> Materials;
-  bool operator==(const RaiseKey& o) const
+public:
+  static constexpr int MaximumCount = 3;
+  /// The slot holding the key, or null; on a miss, Insert files it.
+  const double* Find(std::uint64_t surface, int i, int j, int k, const std::int32_t* m, int count)
   {
-    return Surface == o.Surface && I == o.I && J == o.J && K == o.K && Materials == o.Materials;
+    if (count > MaximumCount)
+    {
+      return nullptr;
+    }
+    this->Make(surface, i, j, k, m, count);
+    if (this->Slots.empty())
+    {
+      this->Slots.resize(2 * Sets);
+    }
+    Slot* set = &this->Slots[2 * (this->Hash() & (Sets - 1))];
+    for (int w = 0; w < 2; ++w)
+    {
+      if (set[w].Same(this->Key))
+      {
+        if (w == 1)
+        {
+          std::swap(set[0], set[1]);
+        }
+        return &set[0].Raise;
+      }
+    }
+    return nullptr;
   }
-};
+  /// After a Find that missed (same key): the raise filed first in its set.
+  void Insert(int count, double raise)
+  {
+    if (count > MaximumCount)
+    {
+      return;
+    }
+    Slot* set = &this->Slots[2 * (this->Hash() & (Sets - 1))];
+    set[1] = set[0];
+    set[0] = this->Key;
+    set[0].Raise = raise;
+  }
 
-struct RaiseHash
-{
-  std::size_t operator()(const RaiseKey& k) const
+private:
+  static constexpr std::size_t Sets = std::size_t(1) << 17;
+  struct Slot
   {
-    std::uint64_t h = k.Surface * 0x9E3779B97F4A7C15ull;
-    for (long long v :
-      { static_cast<long long>(k.I), static_cast<long long>(k.J), static_cast<long long>(k.K) })
-      h = (h ^ static_cast<std::uint64_t>(v)) * 0x100000001B3ull;
-    for (std::int32_t m : k.Materials)
-      h = (h ^ static_cast<std::uint32_t>(m)) * 0x100000001B3ull;
-    return static_cast<std::size_t>(h);
+    std::uint64_t Surface = 0; // ImplicitSurface::Serial (never 0, never reused): 0 is empty
+    std::int32_t I = 0, J = 0, K = 0;
+    std::int32_t Materials[MaximumCount] = { 0, 0, 0 };
+    double Raise = 0;
+    bool Same(const Slot& o) const
+    {
+      return Surface == o.Surface && I == o.I && J == o.J && K == o.K &&
+             std::equal(Materials, Materials + MaximumCount, o.Materials);
+    }
+  };
+  void Make(std::uint64_t surface, int i, int j, int k, const std::int32_t* m, int count)
+  {
+    this->Key.Surface = surface;
+    this->Key.I = i;
+    this->Key.J = j;
+    this->Key.K = k;
+    for (int q = 0; q < MaximumCount; ++q)
+      this->Key.Materials[q] = q < count ? m[q] : INT_MIN;
   }
+  std::uint64_t Hash() const
+  {
+    std::uint64_t h = this->Key.Surface * 0x9E3779B97F4A7C15ull;
+    for (std::int32_t v : { this->Key.I, this->Key.J, this->Key.K })
+      h = (h ^ static_cast<std::uint32_t>(v)) * 0x100000001B3ull;
+    for (std::int32_t m : this->Key.Materials)
+      h = (h ^ static_cast<std::uint32_t>(m)) * 0x100000001B3ull;
+    return h ^ (h >> 29);
+  }
+  std::vector<Slot> Slots;
+  Slot Key;
 };
 
 std::atomic<std::uint64_t> NextSerial{ 1 };
@@ -263,18 +317,14 @@ void ImplicitSurface::Corrected(const std::int32_t* materials,
       std::fill(cell.Raise[corner], cell.Raise[corner] + count, 0.0);
       const std::int32_t label = this->VoxelMaterial(i, j, k);
       const int own = static_cast<int>(std::find(materials, materials + count, label) - materials);
-      if (own == count)
+      if (own == count || this->CentreNeedsNoRaise(i, j, k, label))
       {
-        continue; // another material's centre: not this surface's to order
+        continue; // another material's centre (not this surface's to order), or no raise
       }
-      thread_local std::unordered_map<RaiseKey, double, RaiseHash> cache;
-      RaiseKey key{ this->Serial, i, j, k, {} };
-      key.Materials.fill(INT_MIN);
-      std::copy(materials, materials + count, key.Materials.begin());
-      const auto found = cache.find(key);
-      if (found != cache.end())
+      thread_local RaiseCache cache;
+      if (const double* known = cache.Find(this->Serial, i, j, k, materials, count))
       {
-        cell.Raise[corner][own] = found->second;
+        cell.Raise[corner][own] = *known;
         continue;
       }
       this->Evaluate(materials, count, this->Grid.Centre(i, j, k), v, g);
@@ -282,11 +332,7 @@ void ImplicitSurface::Corrected(const std::int32_t* materials,
       for (int q = 0; q < count; ++q)
         other = q == own ? other : std::max(other, v[q]);
       cell.Raise[corner][own] = std::max(0.0, other + Margin - v[own]);
-      if (cache.size() > 200000)
-      {
-        cache.clear();
-      }
-      cache.emplace(key, cell.Raise[corner][own]);
+      cache.Insert(count, cell.Raise[corner][own]);
     }
   }
   for (int corner = 0; corner < 8; ++corner)

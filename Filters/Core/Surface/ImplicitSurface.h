@@ -36,6 +36,9 @@ public:
 
   const GridGeometry& Geometry() const { return this->Grid; }
 
+  /// How much a centre's own material must exceed the others after the centre correction (the
+  /// functions are indicator-like, of range [0, 1]).
+  static constexpr double CentreMargin = 0.05;
   /// Up to this many materials in one evaluation (a curve or a corner).
   static constexpr int MaximumMaterials = 8;
 
@@ -52,6 +55,10 @@ protected:
   /// True when the functions order the materials at every voxel centre as the labels do by
   /// construction (then no centre correction is needed).
   virtual bool AgreesWithLabelsByConstruction() const { return false; }
+  /// True when the centre of voxel (i, j, k), labelled `label`, provably needs no raise for
+  /// any set of materials (then Corrected neither evaluates nor caches it): a cheap exact
+  /// shortcut, never a guess.
+  virtual bool CentreNeedsNoRaise(int, int, int, std::int32_t) const { return false; }
 
 private:
   /// The corrections of one cell of eight voxel centres (see Corrected).

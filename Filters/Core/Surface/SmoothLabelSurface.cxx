@@ -43,6 +43,35 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels, double sigma)
   {
     this->SigmaVoxels[a] = world / s[a];
   }
+  // A centre whose block of (2 r + 1)^3 voxels all carry its label has phi_own >= the block's
+  // Gaussian mass m, and every other phi <= 1 - m (the phi sum to at most 1); a patch's
+  // deblurring shifts a value by at most sigma / 4 times |grad(phi_a - phi_b)| <= 2 / (sigma
+  // sqrt(2 pi)), i.e. 0.2. So with m >= (1 + Margin + 0.2) / 2 (+ rounding) no raise is needed.
+  for (int r = 1; r <= 3 && this->Block == 0; ++r)
+  {
+    double mass = 1;
+    for (int a = 0; a < 3; ++a)
+    {
+      const double t = (r + 0.5) / this->SigmaVoxels[a];
+      mass *= NormalCdf(t) - NormalCdf(-t);
+    }
+    this->Block = mass >= 0.5 * (1.0 + CentreMargin + 0.2) + 1e-6 ? r : 0;
+  }
+}
+
+bool SmoothLabelSurface::CentreNeedsNoRaise(int i, int j, int k, std::int32_t label) const
+{
+  const int r = this->Block;
+  if (r == 0)
+  {
+    return false;
+  }
+  for (int c = k - r; c <= k + r; ++c)
+    for (int b = j - r; b <= j + r; ++b)
+      for (int a = i - r; a <= i + r; ++a)
+        if (this->VoxelMaterial(a, b, c) != label)
+          return false;
+  return true;
 }
 
 void SmoothLabelSurface::Weights(int axis, double x, AxisWeights& out) const

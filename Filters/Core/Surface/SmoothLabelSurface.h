@@ -37,6 +37,7 @@ protected:
     double* values,
     Vec3* gradients) const override;
   std::int32_t VoxelMaterial(int i, int j, int k) const override;
+  bool CentreNeedsNoRaise(int i, int j, int k, std::int32_t label) const override;
 
 private:
   struct AxisWeights
@@ -58,5 +59,6 @@ private:
   const LabelGrid& Labels;
   double SigmaWorld = 1.0;
   Vec3 SigmaVoxels{ 1, 1, 1 }; // per axis, in that axis's voxels
+  int Block = 0; // CentreNeedsNoRaise: the half-width (voxels) of a block that proves it, 0: none
 };
 } // namespace voxeltet
