@@ -26,12 +26,14 @@ import realdata_cases  # noqa: E402
 import voxeltet_measures as vm  # noqa: E402
 
 ISO = 2.9
-MIN_WITHIN = 0.78  # share of boundary vertices within 0.25 voxel with the fit
-MIN_GAIN = 0.06    # over the same run without it
+# Measured at N 3000 with the relaxed moves (Algorithm.md section 5.1): 83.6 % within 0.25 voxel
+# with the fit (81.0 % before them), 71.5 % without, 77.2 % fitting the thresholded labels.
+MIN_WITHIN = 0.81  # share of boundary vertices within 0.25 voxel with the fit
+MIN_GAIN = 0.09    # over the same run without it
 # Over the fit of the thresholded label image (no --use-iso-value: the smoothed labels' surface,
-# what a user could fit before the optimizer took grey images), measured 76.2 % at N 3000
-# against 81.0 % (71.9 % unfitted): the grey values' own iso-surface is the one fitted.
-MIN_GAIN_OVER_LABELS = 0.03
+# what a user could fit before the optimizer took grey images): the grey values' own
+# iso-surface is the one fitted.
+MIN_GAIN_OVER_LABELS = 0.04
 
 
 def trilinear(image, points):

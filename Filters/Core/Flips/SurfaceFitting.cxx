@@ -104,39 +104,81 @@ bool IsFree(const TetTopology& topo, int w)
   return true;
 }
 
-/// The worst rank of w's star with w at p; worst: that tet.
-double StarWorst(const TetTopology& topo, QualityMeasure measure, int w, const Vec3& p, int& worst)
+/// A vertex placed elsewhere than topo says (the relaxed move's trial place of the moving
+/// vertex: no SetPoint, hence no surface-guard update, until the move is kept).
+struct Moved
+{
+  int Vertex = -1;
+  Vec3 Point{ 0, 0, 0 };
+  const Vec3& At(const TetTopology& topo, int u) const
+  {
+    return u == this->Vertex ? this->Point : topo.Point(u);
+  }
+};
+
+/// The rank of tet t with w at p and `other` at its place.
+double RankWith(const TetTopology& topo,
+  QualityMeasure measure,
+  int t,
+  int w,
+  const Vec3& p,
+  const Moved& other)
+{
+  const auto& tet = topo.Tet(t);
+  const Vec3* q[4];
+  for (int i = 0; i < 4; ++i)
+  {
+    q[i] = tet[i] == w ? &p : &other.At(topo, tet[i]);
+  }
+  return QualityRank(measure, *q[0], *q[1], *q[2], *q[3]);
+}
+
+/// The worst rank of w's star with w at p (and `other` at its place); worst: that tet. Stops
+/// at the first tet at or below `stop` (then the rank returned is only known to be <= stop).
+double StarWorst(const TetTopology& topo,
+  QualityMeasure measure,
+  int w,
+  const Vec3& p,
+  int& worst,
+  const Moved& other = {},
+  double stop = -std::numeric_limits<double>::infinity())
 {
   double least = std::numeric_limits<double>::infinity();
   for (int t : topo.VertexTets(w))
   {
-    const double r = RankWith(topo, measure, t, w, p);
+    const double r = RankWith(topo, measure, t, w, p, other);
     worst = r < least ? t : worst;
     least = std::min(least, r);
+    if (!(least > stop))
+    {
+      break; // at or below `stop`: the caller needs no more
+    }
   }
   return least;
 }
 
-/// Pattern search for free vertex w: steps (a quarter of its shortest edge, halved when no
-/// direction helps) along the normal of its worst tet's opposite face and the six axes, each
-/// taken only if the star's worst rank rises. Moves w (SetPoint) when it found better.
-void Relax(TetTopology& topo, QualityMeasure measure, int w)
+/// Pattern search for free vertex w (`other` at its place): steps (a quarter of its shortest
+/// edge, halved when no direction helps) along the normal of its worst tet's opposite face and
+/// the six axes, each taken only if the star's worst rank rises. Moves w (SetPoint) and returns
+/// true when it found better.
+bool Relax(TetTopology& topo, QualityMeasure measure, int w, const Moved& other)
 {
   Vec3 x = topo.Point(w);
   int worst = -1;
-  double best = StarWorst(topo, measure, w, x, worst);
+  double best = StarWorst(topo, measure, w, x, worst, other);
   double h = std::numeric_limits<double>::infinity();
   for (int t : topo.VertexTets(w))
     for (int u : topo.Tet(t))
-      h = u == w ? h : std::min(h, Distance(x, topo.Point(u)));
+      h = u == w ? h : std::min(h, Distance(x, other.At(topo, u)));
   const double smallest = h / 256;
   h /= 4;
   for (int step = 0; step < 32 && h > smallest; ++step)
   {
     const auto& tet = topo.Tet(worst);
     const int own = topo.IndexOf(worst, w);
-    const Vec3& a = topo.Point(tet[(own + 1) % 4]);
-    Vec3 n = Cross(Sub(topo.Point(tet[(own + 2) % 4]), a), Sub(topo.Point(tet[(own + 3) % 4]), a));
+    const Vec3& a = other.At(topo, tet[(own + 1) % 4]);
+    Vec3 n =
+      Cross(Sub(other.At(topo, tet[(own + 2) % 4]), a), Sub(other.At(topo, tet[(own + 3) % 4]), a));
     const double side = Dot(n, Sub(x, a)) < 0 ? -1.0 : 1.0;
     const double length = Norm(n);
     n = length > 0 ? Vec3{ side * n[0] / length, side * n[1] / length, side * n[2] / length }
@@ -149,7 +191,13 @@ void Relax(TetTopology& topo, QualityMeasure measure, int w)
     {
       const Vec3 y = Axpy(h, d, x);
       int at = worst;
-      const double r = StarWorst(topo, measure, w, y, at);
+      // Only a trial above `best` matters: its tets are ranked until one is not (the worst
+      // tet first, the likeliest to fail), then all of them for the new best.
+      if (!(RankWith(topo, measure, worst, w, y, other) > best))
+      {
+        continue;
+      }
+      const double r = StarWorst(topo, measure, w, y, at, other, best);
       if (r > best)
       {
         best = r;
@@ -161,16 +209,39 @@ void Relax(TetTopology& topo, QualityMeasure measure, int w)
     }
     h *= improved ? 1.0 : 0.5;
   }
-  if (x != topo.Point(w))
+  if (x == topo.Point(w))
   {
-    topo.SetPoint(w, x);
+    return false;
   }
+  topo.SetPoint(w, x);
+  return true;
 }
 
-/// The guarded move of v to p when the plain one (TryMove) falls below the quality bound: v
-/// moves, then the free vertices of its tets that fall below relax (Relax), and the whole is
-/// kept only if every star (v's and theirs) keeps its own bound, min(its worst, floor), with
-/// every tet exactly positive. relaxed: the free vertices that moved (when accepted).
+/// Every tet of `bound` exactly positive and at least its bound (with `other` at its place).
+bool BoundsHold(const TetTopology& topo,
+  QualityMeasure measure,
+  const std::vector<std::pair<int, double>>& bound,
+  const Moved& other)
+{
+  for (const auto& [t, b] : bound)
+  {
+    const auto& tet = topo.Tet(t);
+    const Vec3 &a = other.At(topo, tet[0]), &c = other.At(topo, tet[1]),
+               &d = other.At(topo, tet[2]), &e = other.At(topo, tet[3]);
+    if (!(QualityRank(measure, a, c, d, e) >= b) || ExactOrientation(a, c, d, e) <= 0)
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+/// The guarded move of v to p when the plain one (TryMove) falls below the quality bound: with
+/// v at p, the free vertices of its tets that fall below relax (Relax), and the whole is kept
+/// only if every star (v's and theirs) keeps its own bound, min(its worst, floor), with every
+/// tet exactly positive, and v's move keeps the surface embedded (the free vertices, interior,
+/// do not change what the guard sees, so it is asked last). relaxed: the free vertices that
+/// moved (when accepted).
 bool TryMoveRelaxed(TetTopology& topo,
   QualityMeasure measure,
   double floorRank,
@@ -180,15 +251,14 @@ bool TryMoveRelaxed(TetTopology& topo,
 {
   relaxed.clear();
   int worst = -1;
-  const Vec3 from = topo.Point(v);
-  const double least = std::min(StarWorst(topo, measure, v, from, worst), floorRank);
+  const double least = std::min(StarWorst(topo, measure, v, topo.Point(v), worst), floorRank);
   std::vector<int> free;
   for (int t : topo.VertexTets(v))
   {
     const double r = RankWith(topo, measure, t, v, p);
     if (r == InvalidRank)
     {
-      return false; // the guard below needs v's faces non-degenerate at p
+      return false; // the guard needs v's faces non-degenerate at p
     }
     for (int w : topo.Tet(t))
       if (r < least && w != v && IsFree(topo, w))
@@ -196,11 +266,11 @@ bool TryMoveRelaxed(TetTopology& topo,
   }
   std::sort(free.begin(), free.end());
   free.erase(std::unique(free.begin(), free.end()), free.end());
-  if (free.empty() || !topo.SurfaceStaysEmbedded(v, p))
+  if (free.empty())
   {
     return false;
   }
-  // Per tet of the stars: the largest bound of the stars holding it.
+  // Per tet of the stars: the bound of each star holding it.
   std::vector<std::pair<int, double>> bound;
   for (int t : topo.VertexTets(v))
     bound.emplace_back(t, least);
@@ -213,35 +283,23 @@ bool TryMoveRelaxed(TetTopology& topo,
   std::vector<Vec3> saved;
   for (int w : free)
     saved.push_back(topo.Point(w));
-  topo.SetPoint(v, p);
+  const Moved trial{ v, p };
   for (int w : free)
-    Relax(topo, measure, w);
-  bool ok = true;
-  for (const auto& [t, b] : bound)
-  {
-    const auto& tet = topo.Tet(t);
-    ok =
-      ok &&
-      QualityRank(
-        measure, topo.Point(tet[0]), topo.Point(tet[1]), topo.Point(tet[2]), topo.Point(tet[3])) >=
-        b &&
-      ExactOrientation(
-        topo.Point(tet[0]), topo.Point(tet[1]), topo.Point(tet[2]), topo.Point(tet[3])) > 0;
-  }
+    Relax(topo, measure, w, trial);
+  const bool ok = BoundsHold(topo, measure, bound, trial) && topo.SurfaceStaysEmbedded(v, p);
   for (std::size_t i = 0; i < free.size(); ++i)
   {
-    if (!ok && topo.Point(free[i]) != saved[i])
+    if (topo.Point(free[i]) != saved[i])
     {
-      topo.SetPoint(free[i], saved[i]);
-    }
-    if (ok && topo.Point(free[i]) != saved[i])
-    {
-      relaxed.push_back(free[i]);
+      if (ok)
+        relaxed.push_back(free[i]);
+      else
+        topo.SetPoint(free[i], saved[i]);
     }
   }
-  if (!ok)
+  if (ok)
   {
-    topo.SetPoint(v, from);
+    topo.SetPoint(v, p);
   }
   return ok;
 }
