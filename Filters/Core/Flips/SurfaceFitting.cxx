@@ -1,5 +1,6 @@
 // SurfaceFit::Fit (SurfaceFitting.h): sweeps over the surface vertices (Sweep), each projected
-// onto its patch or curve in parallel, then moved serially by guarded steps (TryMove).
+// onto its patch or curve in parallel, then moved serially by guarded steps (TryMove, and
+// TryMoveRelaxed with Relax where the quality bound refuses one).
 #include "Flips/SurfaceFitting.h"
 
 #include "Common/MeshValidity.h"

@@ -2,8 +2,9 @@
 // of a tet mesh move onto a SurfaceTarget, patch vertices onto their patch, curve vertices onto
 // their curve, corners stay. Every move is guarded as the smoother's are: all tets of the star
 // exactly positive, the domain boundary still embedded (TetTopology::SurfaceStaysEmbedded), no
-// tet below min(the star's current worst quality, a floor); a refused move is retried at half
-// the step, then a quarter, ...
+// tet below min(the star's current worst quality, a floor); a move the floor refuses is tried
+// again with the interior vertices of the tets it spoils relaxed, and a refused move is retried
+// at half the step, then a quarter, ...
 #pragma once
 
 #include "Common/TetQuality.h"
