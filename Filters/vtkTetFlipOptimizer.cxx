@@ -272,6 +272,8 @@ voxeltet::FlipOptimizerParameters CoreParameters(vtkTetFlipOptimizer* f)
   p.BoundarySliverAngle = f->GetBoundarySliverAngle();
   p.Smoothing = f->GetSmoothing();
   p.SmoothBoundaryVertices = f->GetSmoothBoundaryVertices();
+  p.SmoothCurveVertices = f->GetSmoothCurveVertices();
+  p.MaximumNormalDeviation = f->GetMaximumNormalDeviation();
   p.NumberOfSmoothingPasses = f->GetNumberOfSmoothingPasses();
   p.BoundaryEnhancement = f->GetBoundaryEnhancement();
   p.FitSurface = f->GetFitSurface();
@@ -445,6 +447,8 @@ void vtkTetFlipOptimizer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "BoundarySliverAngle: " << this->BoundarySliverAngle << "\n";
   os << indent << "Smoothing: " << this->Smoothing << "\n";
   os << indent << "SmoothBoundaryVertices: " << this->SmoothBoundaryVertices << "\n";
+  os << indent << "SmoothCurveVertices: " << this->SmoothCurveVertices << "\n";
+  os << indent << "MaximumNormalDeviation: " << this->MaximumNormalDeviation << "\n";
   os << indent << "NumberOfSmoothingPasses: " << this->NumberOfSmoothingPasses << "\n";
   os << indent << "BoundaryEnhancement: " << this->BoundaryEnhancement << "\n";
   os << indent << "FitSurface: " << this->FitSurface << "\n";

@@ -188,6 +188,30 @@ public:
 
   ///@{
   /**
+   * With Smoothing: let vertices of a junction curve (where three labels meet, or the domain
+   * boundary and an interface) slide along the input's piecewise-linear curve: a step along
+   * the curve, projected back onto the curve's two segments around the vertex, accepted under
+   * the same guards. Corners (where curves meet or end) stay. Off: curve vertices stay fixed.
+   * Default on.
+   */
+  vtkSetMacro(SmoothCurveVertices, bool);
+  vtkGetMacro(SmoothCurveVertices, bool);
+  vtkBooleanMacro(SmoothCurveVertices, bool);
+  ///@}
+
+  ///@{
+  /**
+   * Sliding boundary, interface and curve vertices: the largest angle (degrees) between a
+   * surface face around the moved vertex and its interface's normal around the vertex; a move
+   * may leave a face beyond it only if that face's angle does not grow. 180: no bound.
+   * Default 30, range 0 to 180.
+   */
+  vtkSetClampMacro(MaximumNormalDeviation, double, 0.0, 180.0);
+  vtkGetMacro(MaximumNormalDeviation, double);
+  ///@}
+
+  ///@{
+  /**
    * Rounds of (flip queue, smoothing sweep) after the first flip queue. Default 4, range 0
    * to 50.
    */
@@ -291,6 +315,8 @@ protected:
   double BoundarySliverAngle = 20.0;
   bool Smoothing = true;
   bool SmoothBoundaryVertices = true;
+  bool SmoothCurveVertices = true;
+  double MaximumNormalDeviation = 30.0;
   int NumberOfSmoothingPasses = 4;
   bool BoundaryEnhancement = true;
   bool FitSurface = true;

@@ -70,6 +70,28 @@
                                    property="Smoothing" value="1"/>
         </Hints>
       </IntVectorProperty>
+      <IntVectorProperty name="SmoothCurveVertices" command="SetSmoothCurveVertices"
+                         number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>With smoothing, let vertices of a junction curve (three labels, or the
+          boundary and an interface) slide along the input's curve: a step along the curve,
+          projected back onto its segments. Corners stay.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Smoothing" value="1"/>
+        </Hints>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="MaximumNormalDeviation" command="SetMaximumNormalDeviation"
+                            number_of_elements="1" default_values="30"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="180"/>
+        <Documentation>Largest angle (degrees) between a surface face around a sliding vertex and
+          its interface's normal there; a face beyond it may not turn further. 180: no bound.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="Smoothing" value="1"/>
+        </Hints>
+      </DoubleVectorProperty>
       <IntVectorProperty name="BoundaryEnhancement" command="SetBoundaryEnhancement"
                          number_of_elements="1" default_values="1">
         <BooleanDomain name="bool"/>
@@ -201,6 +223,8 @@
       <PropertyGroup label="Smoothing">
         <Property name="Smoothing"/>
         <Property name="SmoothBoundaryVertices"/>
+        <Property name="SmoothCurveVertices"/>
+        <Property name="MaximumNormalDeviation"/>
         <Property name="NumberOfSmoothingPasses"/>
       </PropertyGroup>
       <PropertyGroup label="Image">

@@ -305,6 +305,17 @@ void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
     f,
     SmoothBoundaryVertices,
     "with smoothing, curved boundary and interface vertices slide on the input's surface");
+  VOXELTET_BOOL_OPTION(cli,
+    g,
+    f,
+    SmoothCurveVertices,
+    "with smoothing, junction-curve vertices slide along the input's curve (corners stay)");
+  VOXELTET_CLAMPED_REAL_OPTION(cli,
+    g,
+    f,
+    MaximumNormalDeviation,
+    "largest angle of a surface face around a sliding vertex from its interface's normal, "
+    "degrees");
   VOXELTET_CLAMPED_INT_OPTION(
     cli, g, f, NumberOfSmoothingPasses, 0, "rounds of flips + smoothing after the first");
   VOXELTET_CLAMPED_INT_OPTION(

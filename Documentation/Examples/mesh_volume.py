@@ -82,6 +82,8 @@ optimizer.SetRemoveBoundarySlivers(True)
 optimizer.SetBoundarySliverAngle(20.0)  # degrees; not the dual's BoundarySliverAngle
 optimizer.SetSmoothing(True)
 optimizer.SetSmoothBoundaryVertices(True)
+optimizer.SetSmoothCurveVertices(True)
+optimizer.SetMaximumNormalDeviation(30.0)  # degrees
 optimizer.SetNumberOfSmoothingPasses(4)
 optimizer.SetBoundaryEnhancement(True)
 optimizer.SetFitSurface(True)

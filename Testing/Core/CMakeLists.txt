@@ -39,3 +39,5 @@ voxeltet_core_test(TestSurfaceGuard)
 voxeltet_core_test(TestSubVoxelSurface)
 voxeltet_core_test(TestSurfaceFitting)
 target_link_libraries(TestSurfaceFitting PRIVATE voxeltet_benchmark) # MeshMeasures
+# The vertex-constraint model: junction curves, interfaces and volumes kept (issue 12).
+voxeltet_core_test(TestVertexConstraint)

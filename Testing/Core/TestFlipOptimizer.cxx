@@ -314,6 +314,7 @@ TEST(FlipOptimizer, CubeWithPlanarFacesUsesBoundaryFlips)
   FlipOptimizerParameters p;
   p.RemoveBoundarySlivers = false;  // it could chamfer the cube's edges
   p.SmoothBoundaryVertices = false; // its jagged labelled interface would slide: volumes change
+  p.SmoothCurveVertices = false;    // and the curves where it meets the boundary
   Progress progress;
   const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
   EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid()) << CheckTetMesh(r.Mesh).Summary();

@@ -419,6 +419,10 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
   EXPECT_EQ(core.Smoothing, f->GetSmoothing());
   EXPECT_EQ(xmlDefault("SmoothBoundaryVertices"), f->GetSmoothBoundaryVertices());
   EXPECT_EQ(core.SmoothBoundaryVertices, f->GetSmoothBoundaryVertices());
+  EXPECT_EQ(xmlDefault("SmoothCurveVertices"), f->GetSmoothCurveVertices());
+  EXPECT_EQ(core.SmoothCurveVertices, f->GetSmoothCurveVertices());
+  EXPECT_EQ(xmlDefault("MaximumNormalDeviation"), f->GetMaximumNormalDeviation());
+  EXPECT_EQ(core.MaximumNormalDeviation, f->GetMaximumNormalDeviation());
   EXPECT_EQ(xmlDefault("NumberOfSmoothingPasses"), f->GetNumberOfSmoothingPasses());
   EXPECT_EQ(core.NumberOfSmoothingPasses, f->GetNumberOfSmoothingPasses());
   EXPECT_EQ(xmlDefault("BoundaryEnhancement"), f->GetBoundaryEnhancement());
@@ -454,6 +458,8 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
          "MaximumRingSize",
          "Smoothing",
          "SmoothBoundaryVertices",
+         "SmoothCurveVertices",
+         "MaximumNormalDeviation",
          "NumberOfSmoothingPasses",
          "BoundaryEnhancement",
          "FitSurface",

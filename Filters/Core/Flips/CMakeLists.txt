@@ -8,4 +8,5 @@ target_sources(voxeltet_core PRIVATE
   SurfaceGuard.cxx
   SurfaceFitting.cxx
   SurfaceTarget.cxx
-  TetTopology.cxx)
+  TetTopology.cxx
+  VertexConstraint.cxx)

@@ -77,15 +77,14 @@ public:
       std::clamp(p.WorkPerTet, 1.0, 1e6) * static_cast<double>(slots) + 1000.0);
     this->WorkLeft = static_cast<long long>(this->R.WorkBudget);
     this->Ctx.Cached = &this->Q;
-    if (p.Smoothing && p.SmoothBoundaryVertices)
-    {
-      // Kept from the input: sliding vertices project back onto the original surface, not
-      // onto the chords the moves, flips and peels make.
-      this->Patches.resize(this->Topo.NumberOfPoints());
-      this->ForEach(this->Topo.NumberOfPoints(),
-        256,
-        [this](int v) { this->Patches[v] = SurfacePatch(this->Topo, v); });
-    }
+    // Kept from the input: sliding vertices project back onto the original surface and
+    // curves, not onto the chords the moves, flips and peels make.
+    this->Model.Capture(this->Topo,
+      p.Smoothing && p.SmoothBoundaryVertices,
+      p.Smoothing && p.SmoothCurveVertices,
+      this->NumberOfThreads,
+      &this->Stop);
+    this->Smoother.SetNormalDeviation(p.MaximumNormalDeviation);
   }
 
   /// The vertex classes and constraints (again after the enhancement: interfaces may move).
@@ -101,10 +100,7 @@ public:
     {
       // Without the mesher's classes, the curves of the surface are unknown (the derived class
       // sees only labels): keep the vertices of sharp patches, such as a cube's edges, fixed.
-      for (auto& patch : this->Patches)
-      {
-        patch = IsSmoothPatch(patch, SharpFeatureAngle) ? patch : std::vector<SurfaceTriangle>{};
-      }
+      this->Model.DropSharpPatches(SharpFeatureAngle);
     }
     this->Constraints.resize(this->Classes.size());
     this->ForEach(this->Topo.NumberOfPoints(),
@@ -143,8 +139,7 @@ public:
     for (int w : fit.Touched)
     {
       this->Smoother.Touch(w);
-      if (!this->Patches.empty() && !this->Patches[w].empty())
-        this->Patches[w] = SurfacePatch(this->Topo, w);
+      this->Model.Refresh(this->Topo, w);
       this->Constraints[w] = this->ConstraintOf(w);
     }
     this->R.SurfaceFitMoves += fit.Moved.size();
@@ -191,8 +186,7 @@ private:
   }
   VertexConstraint ConstraintOf(int v) const
   {
-    return ComputeConstraint(
-      this->Topo, v, this->Classes[v], this->Patches.empty() ? nullptr : &this->Patches[v]);
+    return this->Model.Compute(this->Topo, v, this->Classes[v]);
   }
   double TetQuality(int t) const
   {
@@ -229,7 +223,7 @@ private:
   VertexSmoother Smoother;
   std::vector<std::uint8_t> Classes;
   std::vector<VertexConstraint> Constraints;
-  std::vector<std::vector<SurfaceTriangle>> Patches; // per vertex, the input's (sliding)
+  ConstraintModel Model; // the input's surfaces and curves around the sliding vertices
   std::priority_queue<std::pair<double, int>,
     std::vector<std::pair<double, int>>,
     std::greater<std::pair<double, int>>>
@@ -571,6 +565,13 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
 {
   const int rounds = this->P.Smoothing ? std::clamp(this->P.NumberOfSmoothingPasses, 0, 50) : 0;
   this->R.Reason = StopReason::Converged;
+  if (fit.Active())
+  {
+    // A curve vertex the fit put on the target slides along the target's curve (section 5.1).
+    this->Smoother.SetTargetProjection([this, &fit](int v, Vec3& p)
+      { return fit.KeepOnTarget(this->Topo, v, p); },
+      [&fit](int v, const Vec3& p) { fit.MarkOnTarget(v, p); });
+  }
   for (int round = 0; round <= rounds; ++round)
   {
     this->R.Rounds = round + 1;

@@ -58,6 +58,15 @@ struct FlipOptimizerParameters
   /// the input's surface triangles around the vertex). Changes the volumes slightly (the
   /// surface between the vertices becomes other chords of the same surface). Default on.
   bool SmoothBoundaryVertices = true;
+  /// With Smoothing: vertices of a junction curve (three labels, or the boundary and an
+  /// interface) slide along the input's piecewise-linear curve (tangent step, projected back on
+  /// its two segments around the vertex); corners stay. Default on.
+  bool SmoothCurveVertices = true;
+  /// Sliding patch and curve vertices: a move may leave a surface face around the vertex at
+  /// more than this angle (degrees) from its interface's normal around the vertex (the input's,
+  /// or the fitted surface's after a fit) only if that angle does not grow. Default 30, range
+  /// [0, 180] (180: no bound).
+  double MaximumNormalDeviation = 30.0;
   /// Rounds of (flip queue, smoothing sweep); 0 = flips only, once. Default 4, range [0, 50].
   int NumberOfSmoothingPasses = 4;
   /// With a label image: the paper's boundary enhancement pass (4.2.3). Default on.

@@ -1,66 +1,31 @@
 // Optimisation-based vertex smoothing (beyond the paper, Documentation/Algorithm.md section 5): a
 // vertex moves only if the worst quality of its tets strictly rises and every tet stays exactly
-// positive. Interface vertices move inside their plane (exactly coplanar) or, on a curved surface,
-// slide on the original piecewise-linear surface around them (tangent step, then projection back on
-// the input's surface triangles); curve and corner vertices never move.
+// positive, as its constraint allows (VertexConstraint.h): interior vertices freely, patch
+// vertices inside their plane (exactly coplanar) or sliding on the input's piecewise-linear
+// surface, curve vertices along the input's junction curve (tangent step, then projection back
+// onto the input's triangles or segments), corners never. A patch or curve move also keeps the
+// normals of the surface faces around the vertex within a bound (KeepsSurfaceNormals).
 #pragma once
 
 #include "Common/TetQuality.h"
 #include "Flips/TetTopology.h"
+#include "Flips/VertexConstraint.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace voxeltet
 {
-class StopFlag;
-/// A triangle of the input's surface (domain boundary or interface), by its corners.
-using SurfaceTriangle = std::array<Vec3, 3>;
-
-/// The surface triangles of the input mesh around v (its star on the surface), seen from the
-/// tets of the lowest material at v so that they are consistently oriented. Empty for an
-/// interior vertex.
-std::vector<SurfaceTriangle> SurfacePatch(const TetTopology& topo, int v);
-
-/// The point of the patch closest to p (p itself for an empty patch).
-Vec3 ClosestPointOnPatch(const std::vector<SurfaceTriangle>& patch, const Vec3& p);
-
-/// True when every triangle of the patch is within maxAngle degrees of its area-weighted
-/// normal: no sharp edge or corner of the surface passes through the patch.
-bool IsSmoothPatch(const std::vector<SurfaceTriangle>& patch, double maxAngle);
-
-/// How a vertex may move.
-struct VertexConstraint
-{
-  enum Kind : std::uint8_t
-  {
-    Free,    // interior vertex
-    Planar,  // interface vertex whose surface faces are exactly coplanar: moves in that plane
-    Surface, // interface vertex on a curved surface: slides on its original surface patch
-    Fixed    // curve, corner (or a curved interface when sliding is off)
-  };
-  Kind Mobility = Fixed;
-  Vec3 Normal{ 0, 0, 0 };    // unit normal of the plane (Planar), area-weighted (Surface)
-  std::array<Vec3, 3> Plane; // three points spanning the plane (Planar), for the exact test
-  /// Surface: the input's surface triangles around the vertex (owned by the caller).
-  const std::vector<SurfaceTriangle>* Patch = nullptr;
-};
-
-/// Per vertex: max(given class, class derived from the mesh), the number of distinct labels
-/// around the vertex (domain outside included) minus one, capped at 3. threads: at least 1
-/// (the result does not depend on it); stop (optional, Common/Parallel.h): polled by the
-/// workers, the classes are incomplete once it is set.
-std::vector<std::uint8_t> DeriveVertexClasses(const TetTopology& topo,
-  const std::vector<std::uint8_t>* given,
-  int threads = 1,
-  StopFlag* stop = nullptr);
-
-/// The constraint of vertex v from its class and its surface faces. patch: v's original
-/// surface patch (SurfacePatch of the input), or null to keep curved-interface vertices fixed.
-VertexConstraint ComputeConstraint(const TetTopology& topo,
-  int v,
-  std::uint8_t vertexClass,
-  const std::vector<SurfaceTriangle>* patch = nullptr);
+/// Keeps a vertex the surface fit put on its target there (Documentation/Algorithm.md section
+/// 5.1): given a trial position p of v (already on v's constraint), returns 0 when v is not on
+/// the target (p stays), 1 after moving p onto the target, -1 when p must be refused (the
+/// target is not found there: v would leave it).
+using TargetProjection = std::function<int(int v, Vec3& p)>;
+/// Told of an accepted move of v to p that TargetProjection placed on the target.
+using TargetMove = std::function<void(int v, const Vec3& p)>;
 
 class VertexSmoother
 {
@@ -74,6 +39,18 @@ public:
   }
   /// The rank (FastQuality.h) the optimiser aims at: moves must close part of the gap to it.
   void SetTarget(double rank) { this->Target = rank; }
+  /// Patch and curve moves: the largest angle, in degrees, between a surface face's normal and
+  /// its interface's (KeepsSurfaceNormals); 180 bounds nothing. Default 180.
+  void SetNormalDeviation(double degrees)
+  {
+    this->NormalCosine = std::cos(std::clamp(degrees, 0.0, 180.0) * M_PI / 180.0);
+  }
+  /// Curve vertices the surface fit put on its target stay on it (null: none).
+  void SetTargetProjection(TargetProjection onto, TargetMove moved)
+  {
+    this->OntoTarget = std::move(onto);
+    this->MovedOnTarget = std::move(moved);
+  }
   /// Tries to raise the worst quality of v's tets; true if v moved. A vertex whose star did
   /// not change since its last failure is not tried again (the same trials would fail).
   bool Improve(int v, const VertexConstraint& constraint);
@@ -87,6 +64,11 @@ public:
   }
 
 private:
+  /// The position of v after the step, on its constraint; false when there is no such
+  /// position or it does not move.
+  bool TrialPoint(int v, const VertexConstraint& constraint, const Vec3& step, Vec3& p) const;
+  /// Whether every tet of v is above bar with v at p (their qualities left in Trial).
+  bool RaisesAll(int v, const Vec3& p, double bar);
   bool TryMove(int v, const VertexConstraint& constraint, const Vec3& step, double current);
   Vec3 IdealApexDirection(int v) const;
   Vec3 WorstTetGradient(int v, int worst) const;
@@ -96,6 +78,9 @@ private:
   QualityMeasure Measure;
   std::vector<double>& Quality;
   double Target = 1.0;
+  double NormalCosine = -1.0;
+  TargetProjection OntoTarget;
+  TargetMove MovedOnTarget;
   std::size_t FirstCheck = 0;          // index in v's tets where the next trial starts
   std::vector<unsigned> Version;       // per vertex: changes of its star
   std::vector<unsigned> FailedVersion; // per vertex: Version + 1 at its last failure, 0: none

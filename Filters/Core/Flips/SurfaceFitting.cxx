@@ -405,6 +405,35 @@ SurfaceFit::SurfaceFit(const SurfaceTarget* given, const LabelGrid* labels, doub
 
 SurfaceFit::~SurfaceFit() = default;
 
+int SurfaceFit::KeepOnTarget(const TetTopology& topo, int v, Vec3& p) const
+{
+  if (!this->Active() || v >= static_cast<int>(this->OnTarget.size()) ||
+      !(this->OnTarget[v] == topo.Point(v)))
+  {
+    return 0;
+  }
+  const std::vector<std::int32_t> materials = MaterialsAround(topo, v);
+  if (materials.size() != 3)
+  {
+    return 0;
+  }
+  Vec3 q;
+  if (!this->Target->ProjectOntoCurve(materials, p, this->Radius, q))
+  {
+    return -1;
+  }
+  p = q;
+  return 1;
+}
+
+void SurfaceFit::MarkOnTarget(int v, const Vec3& p)
+{
+  if (v < static_cast<int>(this->OnTarget.size()))
+  {
+    this->OnTarget[v] = p;
+  }
+}
+
 SurfaceFittingResult SurfaceFit::Fit(TetTopology& topo,
   const std::vector<std::uint8_t>* classes,
   QualityMeasure measure,

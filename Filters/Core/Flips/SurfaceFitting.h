@@ -139,6 +139,14 @@ public:
     double floor,
     int threads);
 
+  /// For the smoother (Smoothing.h, TargetProjection): when curve vertex v is where the last
+  /// fit left it on the target, p moved onto v's curve of the target (1; -1 when not found
+  /// there); 0 for any other vertex (a patch vertex's goal is off the target by the chord
+  /// compensation: the next fit places it again).
+  int KeepOnTarget(const TetTopology& topo, int v, Vec3& p) const;
+  /// v moved to p on the target: the next fit skips it.
+  void MarkOnTarget(int v, const Vec3& p);
+
 private:
   std::unique_ptr<SmoothLabelSurface> Own;
   const SurfaceTarget* Target = nullptr;
