@@ -11,12 +11,14 @@
  * raises that local worst quality, so the worst quality of the mesh never decreases. Beyond the
  * paper, when no flip helps, optimisation-based smoothing moves the tet's vertices (interior
  * vertices freely, interface vertices inside an exactly planar interface or, on a curved one,
- * sliding on the input's surface triangles (SmoothBoundaryVertices), curve and corner vertices
- * never); as a last resort a flat tet on the curved boundary, or a thin lens of them, may be
- * removed (RemoveBoundarySlivers). Validity is decided with exact predicates (CGAL Epick): no tet
- * is ever inverted or flat, interior flips keep the boundary and interface faces, and every
- * material's volume is kept exactly unless the boundary pass (on purpose), the sliver removal or
- * the sliding of curved-surface vertices (both by small amounts) change it.
+ * sliding on the input's surface triangles (SmoothBoundaryVertices), junction-curve vertices
+ * along the input's curve (SmoothCurveVertices), corner vertices never; a curve move keeps the
+ * surface faces' normals within MaximumNormalDeviation); as a last resort a flat tet on the
+ * curved boundary, or a thin lens of them, may be removed (RemoveBoundarySlivers). Validity is
+ * decided with exact predicates (CGAL Epick): no tet is ever inverted or flat, interior flips keep
+ * the boundary and interface faces, and every material's volume is kept exactly unless the boundary
+ * pass (on purpose), the sliver removal or the sliding of curved-surface and curve vertices (both
+ * by small amounts) change it.
  *
  * Input port 0: a vtkUnstructuredGrid of VTK_TETRA cells with an integer cell array
  * `MaterialId` (absent: one material), and optionally the point array `VertexClass`
@@ -201,10 +203,10 @@ public:
 
   ///@{
   /**
-   * Sliding boundary, interface and curve vertices: the largest angle (degrees) between a
-   * surface face around the moved vertex and its interface's normal around the vertex; a move
-   * may leave a face beyond it only if that face's angle does not grow. 180: no bound.
-   * Default 30, range 0 to 180.
+   * Sliding curve vertices: the largest angle (degrees) between a surface face around the
+   * moved vertex and its interface's normal around the vertex; a move may leave a face beyond
+   * it (and beyond the input's own spread there) only if that face's angle does not grow.
+   * Patch vertices are not bounded. 180: no bound. Default 30, range 0 to 180.
    */
   vtkSetClampMacro(MaximumNormalDeviation, double, 0.0, 180.0);
   vtkGetMacro(MaximumNormalDeviation, double);

@@ -85,8 +85,8 @@
                             number_of_elements="1" default_values="30"
                             panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0" max="180"/>
-        <Documentation>Largest angle (degrees) between a surface face around a sliding vertex and
-          its interface's normal there; a face beyond it may not turn further. 180: no bound.</Documentation>
+        <Documentation>Largest angle (degrees) between a surface face around a sliding curve vertex
+          and its interface's normal there; a face beyond it may not turn further. 180: no bound.</Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="Smoothing" value="1"/>

@@ -314,8 +314,8 @@ void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
     g,
     f,
     MaximumNormalDeviation,
-    "largest angle of a surface face around a sliding vertex from its interface's normal, "
-    "degrees");
+    "largest angle of a surface face around a sliding curve vertex from its interface's "
+    "normal, degrees");
   VOXELTET_CLAMPED_INT_OPTION(
     cli, g, f, NumberOfSmoothingPasses, 0, "rounds of flips + smoothing after the first");
   VOXELTET_CLAMPED_INT_OPTION(

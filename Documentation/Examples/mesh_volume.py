@@ -83,7 +83,7 @@ optimizer.SetBoundarySliverAngle(20.0)  # degrees; not the dual's BoundarySliver
 optimizer.SetSmoothing(True)
 optimizer.SetSmoothBoundaryVertices(True)
 optimizer.SetSmoothCurveVertices(True)
-optimizer.SetMaximumNormalDeviation(30.0)  # degrees
+optimizer.SetMaximumNormalDeviation(30.0)  # degrees; 180: no bound
 optimizer.SetNumberOfSmoothingPasses(4)
 optimizer.SetBoundaryEnhancement(True)
 optimizer.SetFitSurface(True)

@@ -62,10 +62,11 @@ struct FlipOptimizerParameters
   /// interface) slide along the input's piecewise-linear curve (tangent step, projected back on
   /// its two segments around the vertex); corners stay. Default on.
   bool SmoothCurveVertices = true;
-  /// Sliding patch and curve vertices: a move may leave a surface face around the vertex at
-  /// more than this angle (degrees) from its interface's normal around the vertex (the input's,
-  /// or the fitted surface's after a fit) only if that angle does not grow. Default 30, range
-  /// [0, 180] (180: no bound).
+  /// Sliding curve vertices: a move may leave a surface face around the vertex at more than
+  /// this angle (degrees) from its interface's normal around the vertex (the input's, or the
+  /// fitted surface's after a fit) and the input's own spread there only if that angle does not
+  /// grow. Patch vertices are not bounded (on a smooth one-material surface any bound cost
+  /// quality, Algorithm.md section 5). Default 30, range [0, 180] (180: no bound).
   double MaximumNormalDeviation = 30.0;
   /// Rounds of (flip queue, smoothing sweep); 0 = flips only, once. Default 4, range [0, 50].
   int NumberOfSmoothingPasses = 4;

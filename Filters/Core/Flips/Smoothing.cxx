@@ -164,7 +164,9 @@ bool VertexSmoother::TryMove(int v,
       return false;
     }
   }
-  if (sliding && !KeepsSurfaceNormals(this->Topo, v, p, constraint, this->NormalCosine))
+  // Curve moves only: on a smooth patch (a one-material torus) any bound cost quality.
+  if (constraint.Mobility == VertexConstraint::Curve && this->NormalCosine >= -1.0 &&
+      !KeepsSurfaceNormals(this->Topo, v, p, constraint, this->NormalCosine))
   {
     return false; // the surface would turn too far from its interface's normal
   }

@@ -3,7 +3,7 @@
 // positive, as its constraint allows (VertexConstraint.h): interior vertices freely, patch
 // vertices inside their plane (exactly coplanar) or sliding on the input's piecewise-linear
 // surface, curve vertices along the input's junction curve (tangent step, then projection back
-// onto the input's triangles or segments), corners never. A patch or curve move also keeps the
+// onto the input's triangles or segments), corners never. A curve move also keeps the
 // normals of the surface faces around the vertex within a bound (KeepsSurfaceNormals).
 #pragma once
 
@@ -39,11 +39,11 @@ public:
   }
   /// The rank (FastQuality.h) the optimiser aims at: moves must close part of the gap to it.
   void SetTarget(double rank) { this->Target = rank; }
-  /// Patch and curve moves: the largest angle, in degrees, between a surface face's normal and
-  /// its interface's (KeepsSurfaceNormals); 180 bounds nothing. Default 180.
+  /// Curve moves: the largest angle, in degrees, between a surface face's normal and its
+  /// interface's (KeepsSurfaceNormals); 180 bounds nothing. Default 180.
   void SetNormalDeviation(double degrees)
   {
-    this->NormalCosine = std::cos(std::clamp(degrees, 0.0, 180.0) * M_PI / 180.0);
+    this->NormalCosine = degrees >= 180.0 ? -2.0 : std::cos(std::max(degrees, 0.0) * M_PI / 180.0);
   }
   /// Curve vertices the surface fit put on its target stay on it (null: none).
   void SetTargetProjection(TargetProjection onto, TargetMove moved)
@@ -78,7 +78,7 @@ private:
   QualityMeasure Measure;
   std::vector<double>& Quality;
   double Target = 1.0;
-  double NormalCosine = -1.0;
+  double NormalCosine = -2.0; // below -1: no bound
   TargetProjection OntoTarget;
   TargetMove MovedOnTarget;
   std::size_t FirstCheck = 0;          // index in v's tets where the next trial starts
