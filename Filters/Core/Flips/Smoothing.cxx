@@ -21,7 +21,6 @@ namespace
 /// every quality level (an absolute step, 1e-5, had no scale and the 36k sphere's worst
 /// tet hinged on it).
 constexpr double SlidingGain = 2e-4;
-
 } // namespace
 
 double VertexSmoother::TetQuality(int t, int v, const Vec3& p) const
