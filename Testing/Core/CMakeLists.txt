@@ -39,3 +39,5 @@ voxeltet_core_test(TestSurfaceGuard)
 voxeltet_core_test(TestSubVoxelSurface)
 voxeltet_core_test(TestSurfaceFitting)
 target_link_libraries(TestSurfaceFitting PRIVATE voxeltet_benchmark) # MeshMeasures
+# Surface flips on faces coplanar within the tolerance, their volume budget (issue 12).
+voxeltet_core_test(TestInterfaceFlips)

@@ -242,6 +242,7 @@ TEST(FlipOptimizer, ImprovesADelaunayBallKeepingSurfaceAndVolumes)
   const TetMesh mesh = MakeDelaunayBall(700, 7);
   FlipOptimizerParameters p;
   p.RemoveBoundarySlivers = false;  // keeps the hull: volumes and surface exactly
+  p.CoplanarityTolerance = 0.0;     // so do exactly coplanar surface flips
   p.SmoothBoundaryVertices = false; // sliding would re-chord the curved hull
   Progress progress;
   const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
@@ -313,6 +314,7 @@ TEST(FlipOptimizer, CubeWithPlanarFacesUsesBoundaryFlips)
   const TetMesh mesh = MakeDelaunayCube(700, 5);
   FlipOptimizerParameters p;
   p.RemoveBoundarySlivers = false;  // it could chamfer the cube's edges
+  p.CoplanarityTolerance = 0.0;     // exactly coplanar surface flips: volumes exactly kept
   p.SmoothBoundaryVertices = false; // its jagged labelled interface would slide: volumes change
   Progress progress;
   const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
@@ -329,6 +331,7 @@ TEST(FlipOptimizer, FlipsAloneNeverMoveAVertex)
   FlipOptimizerParameters p;
   p.Smoothing = false;
   p.RemoveBoundarySlivers = false;
+  p.CoplanarityTolerance = 0.0; // exact volumes below
   Progress progress;
   const FlipOptimizerResult r = FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
   EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid());

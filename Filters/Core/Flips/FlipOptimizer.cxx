@@ -44,6 +44,7 @@ public:
       std::clamp(p.MaximumRingSize, 3, 10),
       8,
       std::cos(std::clamp(p.CoplanarityTolerance, 0.0, 10.0) * M_PI / 180.0) }
+    , Budget(Topo)
     , Smoother(Topo, p.Measure, Q)
     , Prog(progress)
     , R(result)
@@ -59,6 +60,9 @@ public:
     {
       this->Ctx.CoplanarCosine = 1.0; // exact coplanarity
     }
+    // Inexact surface flips move volume: at most the budget of the dual's (section 5).
+    this->Ctx.Budget = &this->Budget;
+    this->Ctx.Classes = &this->Classes; // set by SetClasses before any queue
     this->Ctx.PeelCosine = p.RemoveBoundarySlivers
                              ? std::cos(std::clamp(p.BoundarySliverAngle, 0.0, 45.0) * M_PI / 180.0)
                              : 2.0;
@@ -225,6 +229,7 @@ private:
   std::vector<double> Q;   // per slot quality
   std::vector<double> Key; // per slot key in the heap, NotQueued otherwise
   FlipContext Ctx;
+  MaterialVolumeBudget Budget; // what the inexact surface flips may still move
   FlipSelection Select;
   VertexSmoother Smoother;
   std::vector<std::uint8_t> Classes;
@@ -319,6 +324,15 @@ void Session::Apply(const FlipCandidate& cand, const std::vector<double>& q)
       {
         this->Constraints[v] = this->ConstraintOf(v);
       }
+    }
+  }
+  if (cand.VolumeChange > 0.0)
+  {
+    // A 2-2 changes one material (the domain), a 4-4 both sides of the interface.
+    this->Budget.Charge(cand.New.front().Material, cand.VolumeChange);
+    if (cand.Kind == FlipKind::Boundary44)
+    {
+      this->Budget.Charge(cand.New.back().Material, cand.VolumeChange);
     }
   }
   ++this->R.Flips[static_cast<int>(cand.Kind)];

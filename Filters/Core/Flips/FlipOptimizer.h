@@ -37,9 +37,11 @@ struct FlipOptimizerParameters
   bool InteriorFlips = true;
   /// Boundary 2-2 and interface 4-4 where the two faces are coplanar. Default on.
   bool BoundaryFlips = true;
-  /// Angle in degrees up to which two surface faces count as coplanar; 0 (default) means
-  /// exactly coplanar (exact predicate), which keeps volumes and surfaces exactly. [0, 10].
-  double CoplanarityTolerance = 0.0;
+  /// Angle in degrees up to which two surface faces count as coplanar; the flips it allows
+  /// move at most MaterialVolumeBudget's share of each material's volume (Flips.h). 0 means
+  /// exactly coplanar (exact predicate), which keeps volumes and surfaces exactly. Default 5,
+  /// range [0, 10].
+  double CoplanarityTolerance = 5.0;
   /// Remove a flat tet lying on the curved domain boundary (its four vertices on the surface)
   /// when nothing else raises it, if the surface turns by less than BoundarySliverAngle
   /// there; and a thin lens of such tets (flatter than BoundarySliverAngle, connected, of one

@@ -463,6 +463,187 @@ bool Coplanar(const FlipContext& ctx, int a, int b, int c, int d)
   // Both triangles oriented (a,b,.) then (b,a,.): coplanar means parallel normals.
   return Dot(normal(a, b, c), normal(b, a, d)) >= ctx.CoplanarCosine;
 }
+
+bool EdgeExists(const TetTopology& topo, int c, int d)
+{
+  const bool fewer = topo.VertexTets(c).size() <= topo.VertexTets(d).size();
+  const int from = fewer ? c : d, to = fewer ? d : c;
+  const auto& star = topo.VertexTets(from);
+  return std::any_of(star.begin(), star.end(), [&](int t) { return Contains(topo.Tet(t), to); });
+}
+
+double TetVolume(const TetTopology& topo, int t)
+{
+  const auto& v = topo.Tet(t);
+  return std::abs(
+    SignedVolume(topo.Point(v[0]), topo.Point(v[1]), topo.Point(v[2]), topo.Point(v[3])));
+}
+
+/// Inexact coplanarity: the volume between the old and the new surface, |vol(a,b,c,d)|, must
+/// fit the budget of each material it changes (both sides of an interface). Returns it, or a
+/// negative value when it does not fit.
+double BudgetedVolumeChange(const FlipContext& ctx,
+  const std::vector<int>& tets,
+  std::size_t first,
+  int a,
+  int b,
+  int c,
+  int d)
+{
+  const TetTopology& t = ctx.Topology;
+  if (!ctx.Budget)
+  {
+    return -1.0;
+  }
+  const double dv = std::abs(SignedVolume(t.Point(a), t.Point(b), t.Point(c), t.Point(d)));
+  // Per sector (tets [0, first), then [first, end)): its material and its volume.
+  for (std::size_t lo = 0; lo < tets.size();)
+  {
+    const std::size_t hi = lo == 0 ? first : tets.size();
+    double local = 0.0;
+    for (std::size_t i = lo; i < hi; ++i)
+    {
+      local += TetVolume(t, tets[i]);
+    }
+    if (!ctx.Budget->Allows(t.Material(tets[lo]), dv, local))
+    {
+      return -1.0;
+    }
+    lo = hi;
+  }
+  return dv;
+}
+} // namespace
+
+MaterialVolumeBudget::MaterialVolumeBudget(const TetTopology& topology)
+{
+  for (int t = 0; t < topology.NumberOfSlots(); ++t)
+  {
+    if (topology.Alive(t))
+    {
+      this->Labels.push_back(topology.Material(t));
+    }
+  }
+  std::sort(this->Labels.begin(), this->Labels.end());
+  this->Labels.erase(std::unique(this->Labels.begin(), this->Labels.end()), this->Labels.end());
+  this->Volumes.assign(this->Labels.size(), 0.0);
+  this->Used.assign(this->Labels.size(), 0.0);
+  for (int t = 0; t < topology.NumberOfSlots(); ++t)
+  {
+    if (topology.Alive(t))
+    {
+      this->Volumes[this->Index(topology.Material(t))] += TetVolume(topology, t);
+    }
+  }
+}
+
+int MaterialVolumeBudget::Index(std::int32_t m) const
+{
+  const auto it = std::lower_bound(this->Labels.begin(), this->Labels.end(), m);
+  return it != this->Labels.end() && *it == m ? static_cast<int>(it - this->Labels.begin()) : -1;
+}
+
+bool MaterialVolumeBudget::Allows(std::int32_t m, double dv, double local) const
+{
+  const int i = this->Index(m);
+  return i >= 0 && dv <= PerFlipFraction * local &&
+         this->Used[i] + dv <= TotalFraction * this->Volumes[i];
+}
+
+void MaterialVolumeBudget::Charge(std::int32_t m, double dv)
+{
+  const int i = this->Index(m);
+  if (i >= 0)
+  {
+    this->Used[i] += dv;
+  }
+}
+
+double MaterialVolumeBudget::Volume(std::int32_t m) const
+{
+  const int i = this->Index(m);
+  return i >= 0 ? this->Volumes[i] : 0.0;
+}
+
+double MaterialVolumeBudget::Spent(std::int32_t m) const
+{
+  const int i = this->Index(m);
+  return i >= 0 ? this->Used[i] : 0.0;
+}
+
+namespace
+{
+/// The ring of a surface edge (a,b) as the sectors the flip re-triangulates: an open ring of
+/// one material (domain boundary, one sector), or a closed ring of two materials in two
+/// contiguous sectors (one interface patch), rotated so that a sector starts at ring[0];
+/// returns the tets of the first sector (0 if the edge is neither). ring ends closed.
+std::size_t SurfaceSectors(const TetTopology& topo,
+  bool closed,
+  std::vector<int>& tets,
+  std::vector<int>& ring)
+{
+  const std::size_t n = tets.size();
+  if (!closed)
+  {
+    const bool one = std::all_of(
+      tets.begin(), tets.end(), [&](int t) { return topo.Material(t) == topo.Material(tets[0]); });
+    return one ? n : 0;
+  }
+  std::vector<std::size_t> changes; // i where the material differs from tet i-1's
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    if (topo.Material(tets[i]) != topo.Material(tets[(i + n - 1) % n]))
+    {
+      changes.push_back(i);
+    }
+  }
+  if (changes.size() != 2)
+  {
+    return 0; // inside one material, or a junction curve of three or more sectors
+  }
+  std::rotate(tets.begin(), tets.begin() + changes[0], tets.end());
+  std::rotate(ring.begin(), ring.begin() + changes[0], ring.end());
+  ring.push_back(ring[0]);
+  return changes[1] - changes[0];
+}
+
+/// The sector's tets (a, b, ring[i], ring[i+1]) for i in [first, last) re-split around the
+/// new surface edge (ring[first], ring[last]): the best triangulation of its polygon, beating
+/// the bound, apexes a and b (Klincsek, as an edge removal inside the sector).
+bool ResplitSector(const FlipContext& c,
+  int a,
+  int b,
+  const std::vector<int>& ring,
+  std::size_t first,
+  std::size_t last,
+  double bound,
+  std::int32_t material,
+  std::vector<NewTet>& out)
+{
+  const std::vector<int> polygon(ring.begin() + first, ring.begin() + last + 1);
+  std::vector<std::array<int, 3>> triangles;
+  if (!BestRingTriangulation(c, a, b, polygon, bound, triangles))
+  {
+    return false;
+  }
+  for (const auto& t : triangles)
+  {
+    out.push_back({ { a, t[0], t[1], t[2] }, material });
+    out.push_back({ { b, t[0], t[2], t[1] }, material });
+  }
+  return true;
+}
+
+bool OnSurface(const FlipContext& c, int tet, int a, int b, const int e[2])
+{
+  if (c.Classes)
+  {
+    return (*c.Classes)[a] > 0 && (*c.Classes)[b] > 0;
+  }
+  // Without classes: only a tet with a surface face at the edge (the 2-2 and 4-4 cases).
+  const auto faces = FacesAtEdge(e);
+  return c.Topology.IsSurfaceFace(tet, faces[0]) || c.Topology.IsSurfaceFace(tet, faces[1]);
+}
 } // namespace
 
 void SurfaceFlip::Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out)
@@ -472,61 +653,46 @@ void SurfaceFlip::Propose(const FlipContext& c, int tet, std::vector<FlipCandida
   for (const auto& e : TetEdges)
   {
     const int a = topo.Tet(tet)[e[0]], b = topo.Tet(tet)[e[1]];
-    const auto faces = FacesAtEdge(e);
-    if (!topo.IsSurfaceFace(tet, faces[0]) && !topo.IsSurfaceFace(tet, faces[1]))
+    if (!OnSurface(c, tet, a, b, e))
     {
-      continue; // every tet at a flippable surface edge has a surface face on that edge
+      continue;
     }
     const bool closed = topo.EdgeRing(a, b, tets, ring, tet);
-    const std::size_t n = tets.size();
-    // Sectors of two tets: open ring of 2 (domain boundary) or closed ring of 4, split in two
-    // materials at ring[0] and ring[2].
-    if (!(!closed && n == 2) && !(closed && n == 4))
+    const std::size_t first = tets.empty() ? 0 : SurfaceSectors(topo, closed, tets, ring);
+    const std::size_t n = tets.size(), second = n - first;
+    // Each sector keeps at least one triangle (a single tet would be the lens itself).
+    const int most = c.MaximumRingSize;
+    if (first < 2 || first > std::size_t(most) ||
+        (closed && (second < 2 || second > std::size_t(most))))
     {
       continue;
     }
-    if (closed)
-    {
-      // Rotate so that the material changes at ring[0] and ring[2].
-      int shift = -1;
-      for (int s = 0; s < 2 && shift < 0; ++s)
-      {
-        const bool split = topo.Material(tets[s]) == topo.Material(tets[s + 1]) &&
-                           topo.Material(tets[(s + 2) % 4]) == topo.Material(tets[(s + 3) % 4]) &&
-                           topo.Material(tets[s]) != topo.Material(tets[(s + 2) % 4]);
-        shift = split ? s : -1;
-      }
-      if (shift < 0)
-      {
-        continue;
-      }
-      std::rotate(tets.begin(), tets.begin() + shift, tets.end());
-      std::rotate(ring.begin(), ring.begin() + shift, ring.end());
-      ring.push_back(ring[0]);
-    }
-    else if (topo.Material(tets[0]) != topo.Material(tets[1]))
+    const int cv = ring[0], dv = ring[first];
+    if (!Coplanar(c, a, b, cv, dv) || EdgeExists(topo, cv, dv))
     {
       continue;
     }
-    const int cv = ring[0], dv = ring[2];
-    if (!Coplanar(c, a, b, cv, dv))
+    const double moved =
+      c.CoplanarCosine >= 1.0 ? 0.0 : BudgetedVolumeChange(c, tets, first, a, b, cv, dv);
+    if (moved < 0.0)
     {
       continue;
+    }
+    double bound = c.ImprovingOnly ? std::numeric_limits<double>::infinity()
+                                   : -std::numeric_limits<double>::infinity();
+    for (int t : tets)
+    {
+      bound = c.ImprovingOnly ? std::min(bound, c.TetQuality(t)) : bound;
     }
     FlipCandidate cand;
     cand.Kind = closed ? FlipKind::Boundary44 : FlipKind::Boundary22;
     cand.Change = closed ? SurfaceChange::None : SurfaceChange::DomainBoundary;
-    cand.Old = tets;
-    bool ok = true;
-    for (std::size_t s = 0; s + 1 < n && ok; s += 2)
+    cand.VolumeChange = moved;
+    if (ResplitSector(c, a, b, ring, 0, first, bound, topo.Material(tets[0]), cand.New) &&
+        (!closed ||
+          ResplitSector(c, a, b, ring, first, n, bound, topo.Material(tets[first]), cand.New)))
     {
-      const int p = ring[s + 1];
-      const std::int32_t m = topo.Material(tets[s]);
-      ok = c.Add(cand.New, ring[s], ring[s + 2], p, a, m) &&
-           c.Add(cand.New, ring[s], ring[s + 2], p, b, m);
-    }
-    if (ok)
-    {
+      cand.Old = tets;
       out.push_back(std::move(cand));
     }
   }

@@ -36,6 +36,32 @@ struct FlipCandidate
   std::vector<int> Old;
   std::vector<NewTet> New;
   SurfaceChange Change = SurfaceChange::None;
+  /// Surface flips on faces coplanar within the tolerance: the volume the flip moves (out of
+  /// or into the domain for a 2-2, from one material to the other for a 4-4); 0 otherwise.
+  double VolumeChange = 0.0;
+};
+
+/// The volume the surface flips on faces coplanar within a tolerance may move, per material
+/// (Documentation/Algorithm.md section 5): the sum of |dV| over the run at most TotalFraction
+/// of the material's volume in the mesh the budget was made from (the dual), and one flip's
+/// |dV| at most PerFlipFraction of the volume of its old tets of that material.
+class MaterialVolumeBudget
+{
+public:
+  static constexpr double TotalFraction = 0.005;
+  static constexpr double PerFlipFraction = 0.25;
+  explicit MaterialVolumeBudget(const TetTopology& topology);
+  /// Whether material m may still move dv (>= 0), with local the volume of its old tets.
+  bool Allows(std::int32_t m, double dv, double local) const;
+  void Charge(std::int32_t m, double dv);
+  /// Volume of m at the start and the sum of |dV| charged to it so far (0 for an unknown m).
+  double Volume(std::int32_t m) const;
+  double Spent(std::int32_t m) const;
+
+private:
+  int Index(std::int32_t m) const;
+  std::vector<std::int32_t> Labels; // sorted
+  std::vector<double> Volumes, Used;
 };
 
 /// What the kinds need to know: the mesh, the measure, the limits.
@@ -53,6 +79,12 @@ struct FlipContext
   bool ImprovingOnly = true;
   /// Per slot, the current quality of every alive tet (kept by the caller), or null.
   const std::vector<double>* Cached = nullptr;
+  /// With CoplanarCosine < 1: the per-material volume the surface flips may still move; a
+  /// null budget allows no inexact surface flip.
+  const MaterialVolumeBudget* Budget = nullptr;
+  /// Per vertex, its class (0 interior, Smoothing.h), or null: the surface flips then try only
+  /// the edges of the tet's surface faces.
+  const std::vector<std::uint8_t>* Classes = nullptr;
 
   double Quality(int a, int b, int c, int d) const;
   /// The quality of the existing tet t (from Cached when given).
@@ -82,8 +114,6 @@ struct SliverFlip54
 {
   static void Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out);
 };
-/// 2-2 on the domain boundary and 4-4 across an interface, only where the two surface faces
-/// at an edge are coplanar (within CoplanarCosine).
 /// The last resort for a flat tet lying on the domain boundary (all its vertices on the
 /// surface, which is curved, so neither flips nor smoothing can reach it): remove it, when each
 /// face it exposes is within the PeelCosine angle of a boundary face it removes.
@@ -91,6 +121,13 @@ struct BoundaryPeel
 {
   static void Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out);
 };
+/// A surface edge (a,b) flipped to (c,d), where its two surface faces (a,b,c) and (a,b,d) are
+/// coplanar: exactly (CoplanarCosine 1), or with normals within CoplanarCosine and the moved
+/// volume |vol(a,b,c,d)| within the Budget. The edge is inside one patch: an open ring of one
+/// material (domain boundary; two tets: the 2-2) or a closed ring of two materials in two
+/// sectors (an interface; two tets each: the 4-4), the same label pair on both faces, never a
+/// junction curve. Each sector is re-split around (c,d) by its best polygon triangulation
+/// (as an edge removal); the new edge is not in the mesh yet.
 struct SurfaceFlip
 {
   static void Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out);

@@ -1,0 +1,252 @@
+// Surface flips on faces coplanar within the tolerance (Documentation/Algorithm.md section 5)
+// through the core chain (density -> clustering -> dual -> optimizer, one thread) on label maps
+// with exact answers: nested shells (a ball in a shell in a shell, 3 labels), a sandwich (a
+// layer 3 voxels thick between two labels) and a plane between two labels. The optimizer runs
+// without the image (no enhancement, no surface fit), without sliding and without peels, so the
+// flips are the only operations that change a material: every material's volume stays within
+// MaterialVolumeBudget::TotalFraction of the dual's, every interface's area within 1 % of the
+// dual's, the min dihedral above a floor and at least the exact path's (tolerance 0); the exact
+// path keeps every volume exactly.
+#include "Clustering/DiscreteCVD.h"
+#include "Common/MeshValidity.h"
+#include "Common/Vec3.h"
+#include "Density/MedialAxisDensity.h"
+#include "Dual/DualTetrahedralizer.h"
+#include "FlipTestUtilities.h"
+#include "Flips/FlipOptimizer.h"
+#include "Flips/TetTopology.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <utility>
+
+using namespace voxeltet;
+
+namespace
+{
+/// Labels of a box of dims voxels of 1 mm, centred on the origin.
+LabelGrid MakeGrid(const std::array<int, 3>& dims,
+  const std::function<long long(double, double, double)>& label)
+{
+  LabelGrid grid;
+  grid.Geometry.Dims = dims;
+  for (int a = 0; a < 3; ++a)
+  {
+    grid.Geometry.Origin[a] = -0.5 * (dims[a] - 1);
+  }
+  std::vector<long long> raw(grid.Geometry.NumberOfVoxels());
+  for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j)
+      for (int i = 0; i < dims[0]; ++i)
+      {
+        const Vec3& o = grid.Geometry.Origin;
+        raw[grid.Geometry.Index(i, j, k)] = label(o[0] + i, o[1] + j, o[2] + k);
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  return grid;
+}
+
+LabelGrid NestedShells()
+{
+  return MakeGrid({ 30, 30, 30 },
+    [](double x, double y, double z)
+    {
+      const double r = std::sqrt(x * x + y * y + z * z);
+      return r < 5.5 ? 1LL : r < 9.5 ? 2LL : r < 13.5 ? 3LL : 0LL;
+    });
+}
+
+LabelGrid Sandwich()
+{
+  // z centres -7 .. 7: labels 1 below -1.5, 2 on the three layers -1, 0, 1, 3 above.
+  return MakeGrid(
+    { 24, 24, 15 }, [](double, double, double z) { return z < -1.5  ? 1LL
+                                                          : z < 1.5 ? 2LL
+                                                                    : 3LL; });
+}
+
+LabelGrid PlaneInterface()
+{
+  return MakeGrid({ 24, 24, 24 }, [](double, double, double z) { return z < 0 ? 1LL : 2LL; });
+}
+
+struct Dual
+{
+  TetMesh Mesh;
+  std::vector<std::uint8_t> Classes;
+};
+
+Dual MakeDual(const LabelGrid& grid, int n)
+{
+  Progress progress;
+  MedialAxisDensityParameters dp;
+  dp.NumberOfVertices = n;
+  dp.NumberOfThreads = 1;
+  const MedialAxisDensityResult density = MedialAxisDensity(dp).Run(grid, {}, progress);
+  ClusteringParameters cp;
+  cp.NumberOfClusters = n;
+  cp.NumberOfThreads = 1;
+  const ClusteringResult clusters = DiscreteCVD(cp).Run(grid, density.Density, progress);
+  DualParameters up;
+  up.NumberOfThreads = 1;
+  DualResult dual = DualTetrahedralizer(up).Run(grid, clusters.ClusterId, clusters.Sites, progress);
+  Dual d{ dual.Mesh, {} };
+  for (VertexClass v : dual.VertexClasses)
+  {
+    d.Classes.push_back(static_cast<std::uint8_t>(v));
+  }
+  return d;
+}
+
+/// Without the image (no enhancement, no surface fit). isolated: without sliding and peels
+/// too, so that the surface flips are the only operations that change a material.
+FlipOptimizerResult Optimise(const Dual& d, double tolerance, bool isolated)
+{
+  FlipOptimizerParameters p;
+  p.NumberOfThreads = 1;
+  p.CoplanarityTolerance = tolerance;
+  p.SmoothBoundaryVertices = !isolated;
+  p.RemoveBoundarySlivers = !isolated;
+  Progress progress;
+  return FlipOptimizer(p).Run(d.Mesh, &d.Classes, nullptr, progress);
+}
+
+std::map<int, double> Volumes(const TetMesh& mesh)
+{
+  std::map<int, double> v;
+  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
+  {
+    const auto& T = mesh.Tets[t];
+    const auto& P = mesh.Points;
+    v[mesh.Material[t]] += SignedVolume(P[T[0]], P[T[1]], P[T[2]], P[T[3]]);
+  }
+  return v;
+}
+
+/// Area of every interface (material pair, the domain outside as -1).
+std::map<std::pair<int, int>, double> InterfaceAreas(const TetMesh& mesh)
+{
+  TetTopology topo(mesh);
+  std::map<std::pair<int, int>, double> areas;
+  for (int t = 0; t < topo.NumberOfSlots(); ++t)
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      const int n = topo.Neighbor(t, f);
+      const int m = topo.Material(t), o = n < 0 ? -1 : topo.Material(n);
+      if (o < m) // each interface face once (from its higher side), boundary faces once
+      {
+        const auto& v = topo.Tet(t);
+        const Vec3& a = topo.Point(v[TetFaces[f][0]]);
+        const Vec3 c =
+          Cross(Sub(topo.Point(v[TetFaces[f][1]]), a), Sub(topo.Point(v[TetFaces[f][2]]), a));
+        areas[{ o, m }] += 0.5 * Norm(c);
+      }
+    }
+  }
+  return areas;
+}
+
+std::size_t SurfaceFlips(const FlipOptimizerResult& r)
+{
+  return r.Flips[static_cast<int>(FlipKind::Boundary22)] +
+         r.Flips[static_cast<int>(FlipKind::Boundary44)];
+}
+
+/// The isolated runs bound the volumes and areas; the runs with sliding and peels (the
+/// defaults without an image) must reach the floor and at least the exact path's min dihedral.
+void ExpectBoundedFlips(const LabelGrid& grid, int n, double floor, const char* what)
+{
+  SCOPED_TRACE(what);
+  const double tolerance = FlipOptimizerParameters().CoplanarityTolerance;
+  const Dual d = MakeDual(grid, n);
+  const FlipOptimizerResult exact = Optimise(d, 0.0, true);
+  const FlipOptimizerResult r = Optimise(d, tolerance, true);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  const ValidityReport report = CheckTetMesh(r.Mesh);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  EXPECT_GT(SurfaceFlips(r), SurfaceFlips(exact));
+  EXPECT_GT(r.Flips[static_cast<int>(FlipKind::Boundary44)], 0u);
+  const std::map<int, double> before = Volumes(d.Mesh), after = Volumes(r.Mesh);
+  ASSERT_EQ(before.size(), after.size());
+  for (const auto& [m, v] : before)
+  {
+    EXPECT_LE(std::abs(after.at(m) - v), MaterialVolumeBudget::TotalFraction * v * (1 + 1e-9))
+      << "material " << m;
+  }
+  const auto areasBefore = InterfaceAreas(d.Mesh), areasAfter = InterfaceAreas(r.Mesh);
+  ASSERT_EQ(areasBefore.size(), areasAfter.size());
+  for (const auto& [pair, area] : areasBefore)
+  {
+    EXPECT_LE(std::abs(areasAfter.at(pair) - area), 0.01 * area)
+      << "interface " << pair.first << "/" << pair.second;
+  }
+  EXPECT_GE(r.After.Q1.Min, exact.After.Q1.Min);
+  const FlipOptimizerResult exactFull = Optimise(d, 0.0, false);
+  const FlipOptimizerResult full = Optimise(d, tolerance, false);
+  EXPECT_TRUE(CheckTetMesh(full.Mesh).Valid());
+  EXPECT_TRUE(CheckTetMesh(exactFull.Mesh).Valid());
+  EXPECT_GE(full.After.Q1.Min, floor);
+  EXPECT_GE(full.After.Q1.Min, exactFull.After.Q1.Min);
+  EXPECT_LE(full.After.Below18, exactFull.After.Below18);
+  std::cout << what << ": surface flips " << SurfaceFlips(exact) << " -> " << SurfaceFlips(r)
+            << ", isolated min dihedral " << exact.After.Q1.Min << " -> " << r.After.Q1.Min
+            << "; with sliding and peels " << exactFull.After.Q1.Min << " -> " << full.After.Q1.Min
+            << ", below 18 deg " << exactFull.After.Below18 << " -> " << full.After.Below18 << "\n";
+}
+} // namespace
+
+TEST(InterfaceFlips, NestedShellsKeepVolumesAndAreas)
+{
+  // Measured: 18.2 deg at tolerance 0, 25.0 at the default.
+  ExpectBoundedFlips(NestedShells(), 800, 22.0, "nested shells");
+}
+
+TEST(InterfaceFlips, SandwichKeepsVolumesAndAreas)
+{
+  // The worst tets (1.2 deg) lie where the layer meets the box's side: all four vertices on
+  // junction curves, out of the surface flips' reach (Algorithm.md section 5).
+  ExpectBoundedFlips(Sandwich(), 600, 1.0, "sandwich");
+}
+
+TEST(InterfaceFlips, PlaneInterfaceKeepsVolumesAndAreas)
+{
+  // Measured: 11.1 deg either way (the worst tets are at the box's edges).
+  ExpectBoundedFlips(PlaneInterface(), 500, 10.0, "plane");
+}
+
+TEST(InterfaceFlips, ExactToleranceKeepsEveryVolumeExactly)
+{
+  const Dual d = MakeDual(NestedShells(), 800);
+  const FlipOptimizerResult r = Optimise(d, 0.0, true);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid());
+  EXPECT_EQ(fliptest::ExactVolumes(r.Mesh), fliptest::ExactVolumes(d.Mesh));
+}
+
+TEST(InterfaceFlips, BudgetBoundsEveryMaterial)
+{
+  // Two unit cubes' worth of tets of materials 3 and 7: the totals and the per-flip bound.
+  TetMesh mesh;
+  mesh.Points = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 }, { 0, 0, -1 } };
+  mesh.Tets = { { 0, 1, 2, 3 }, { 0, 2, 1, 4 } };
+  mesh.Material = { 3, 7 };
+  TetTopology topo(mesh);
+  MaterialVolumeBudget budget(topo);
+  const double v = 1.0 / 6.0;
+  EXPECT_DOUBLE_EQ(budget.Volume(3), v);
+  EXPECT_DOUBLE_EQ(budget.Volume(7), v);
+  EXPECT_EQ(budget.Volume(5), 0.0);
+  const double step = 0.4 * MaterialVolumeBudget::TotalFraction * v;
+  EXPECT_TRUE(budget.Allows(3, step, v));
+  EXPECT_FALSE(budget.Allows(3, step, step / MaterialVolumeBudget::PerFlipFraction * 0.5));
+  EXPECT_FALSE(budget.Allows(5, 0.0, v)); // unknown material
+  budget.Charge(3, step);
+  budget.Charge(3, step);
+  EXPECT_FALSE(budget.Allows(3, step, v)); // 1.2 x the total
+  EXPECT_TRUE(budget.Allows(7, step, v));
+  EXPECT_DOUBLE_EQ(budget.Spent(3), 2 * step);
+}
