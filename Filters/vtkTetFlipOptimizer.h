@@ -43,8 +43,8 @@
  *
  * @warning Parameters are clamped to their documented ranges. A non-tetrahedral or
  * non-conforming input (a face on three tets, a bad index, a non-integer MaterialId) is an
- * error with an empty output. CoplanarityTolerance > 0 (default 5) lets boundary flips bend
- * the surface by that angle, so the volumes are then kept within 0.5 % per material.
+ * error with an empty output. CoplanarityTolerance > 0 (default 5) lets interface flips bend
+ * an interface by that angle, so the volumes are then kept within 0.5 % per material.
  *
  * @sa vtkCVDDualTetrahedralizer vtkDiscreteCVDClustering vtkVoxelMedialAxisDensity
  */
@@ -130,10 +130,11 @@ public:
 
   ///@{
   /**
-   * Angle in degrees up to which two surface faces count as coplanar for a boundary or
-   * interface flip; such flips move at most 0.5 % of each material's volume over the run
-   * (Documentation/Algorithm.md section 5). 0 means exactly coplanar (exact predicate):
-   * surfaces and volumes are kept exactly. Default 5, range 0 to 10.
+   * Angle in degrees up to which two interface faces count as coplanar for an interface flip;
+   * such flips move at most 0.5 % of each material's volume over the run
+   * (Documentation/Algorithm.md section 5). Domain-boundary 2-2 flips stay exact. 0 means
+   * exactly coplanar (exact predicate): surfaces and volumes are kept exactly. Default 5,
+   * range 0 to 10.
    */
   vtkSetClampMacro(CoplanarityTolerance, double, 0.0, 10.0);
   vtkGetMacro(CoplanarityTolerance, double);

@@ -145,7 +145,7 @@
       <DoubleVectorProperty name="CoplanarityTolerance" command="SetCoplanarityTolerance"
                             number_of_elements="1" default_values="5" panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0" max="10"/>
-        <Documentation>Degrees up to which surface faces count as coplanar; each material's volume then changes by at most 0.5 % over the run (0: exactly coplanar, volumes exactly kept).</Documentation>
+        <Documentation>Degrees up to which interface faces count as coplanar for an interface flip; each material's volume then changes by at most 0.5 % over the run. Domain-boundary flips stay exact (0: exactly coplanar everywhere, volumes exactly kept).</Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="BoundaryFlips" value="1"/>

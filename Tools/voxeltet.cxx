@@ -288,7 +288,7 @@ void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
     g,
     f,
     CoplanarityTolerance,
-    "angle (degrees) up to which surface faces count as coplanar (0: exact, volumes kept)");
+    "angle (degrees) up to which interface faces count as coplanar (0: exact, volumes kept)");
   VOXELTET_CLAMPED_INT_OPTION(
     cli, g, f, MaximumRingSize, 0, "largest number of tets around an edge for edge removal");
   VOXELTET_BOOL_OPTION(cli,

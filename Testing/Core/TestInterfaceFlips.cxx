@@ -1,12 +1,12 @@
-// Surface flips on faces coplanar within the tolerance (Documentation/Algorithm.md section 5)
+// Interface flips on faces coplanar within the tolerance (Documentation/Algorithm.md section 5)
 // through the core chain (density -> clustering -> dual -> optimizer, one thread) on label maps
 // with exact answers: nested shells (a ball in a shell in a shell, 3 labels), a sandwich (a
-// layer 3 voxels thick between two labels) and a plane between two labels. The optimizer runs
-// without the image (no enhancement, no surface fit), without sliding and without peels, so the
-// flips are the only operations that change a material: every material's volume stays within
-// MaterialVolumeBudget::TotalFraction of the dual's, every interface's area within 1 % of the
-// dual's, the min dihedral above a floor and at least the exact path's (tolerance 0); the exact
-// path keeps every volume exactly.
+// tilted layer 3 voxels thick between two labels) and a tilted plane between two labels. With
+// the defaults and the image, the default tolerance against 0: interface flips happen, the min
+// dihedral is above a floor and at least the exact path's. On the fitted dual optimised without
+// the image, sliding and peels (the flips then are the only operations that change a material):
+// every material's volume within MaterialVolumeBudget::TotalFraction of the fitted dual's,
+// every interface's area within 1 %; the exact path (tolerance 0) keeps every volume exactly.
 #include "Clustering/DiscreteCVD.h"
 #include "Common/MeshValidity.h"
 #include "Common/Vec3.h"
@@ -18,6 +18,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -59,18 +60,23 @@ LabelGrid NestedShells()
     });
 }
 
+/// A layer 3 voxels thick (along z) between labels 1 and 3, tilted so that its interfaces
+/// are voxel staircases (an axis-aligned one is exactly planar: the exact flips reach it).
 LabelGrid Sandwich()
 {
-  // z centres -7 .. 7: labels 1 below -1.5, 2 on the three layers -1, 0, 1, 3 above.
-  return MakeGrid(
-    { 24, 24, 15 }, [](double, double, double z) { return z < -1.5  ? 1LL
-                                                          : z < 1.5 ? 2LL
-                                                                    : 3LL; });
+  return MakeGrid({ 24, 24, 18 },
+    [](double x, double, double z)
+    {
+      const double s = z - 0.25 * x;
+      return s < -1.5 ? 1LL : s < 1.5 ? 2LL : 3LL;
+    });
 }
 
+/// Two labels on either side of a tilted plane.
 LabelGrid PlaneInterface()
 {
-  return MakeGrid({ 24, 24, 24 }, [](double, double, double z) { return z < 0 ? 1LL : 2LL; });
+  return MakeGrid({ 24, 24, 24 },
+    [](double x, double y, double z) { return z - 0.25 * x - 0.15 * y < 0 ? 1LL : 2LL; });
 }
 
 struct Dual
@@ -101,9 +107,10 @@ Dual MakeDual(const LabelGrid& grid, int n)
   return d;
 }
 
-/// Without the image (no enhancement, no surface fit). isolated: without sliding and peels
-/// too, so that the surface flips are the only operations that change a material.
-FlipOptimizerResult Optimise(const Dual& d, double tolerance, bool isolated)
+/// isolated: without the image (no enhancement, no surface fit), without sliding and peels,
+/// so that the surface flips are the only operations that change a material; otherwise the
+/// defaults with the image.
+FlipOptimizerResult Optimise(const Dual& d, double tolerance, bool isolated, const LabelGrid& grid)
 {
   FlipOptimizerParameters p;
   p.NumberOfThreads = 1;
@@ -111,7 +118,7 @@ FlipOptimizerResult Optimise(const Dual& d, double tolerance, bool isolated)
   p.SmoothBoundaryVertices = !isolated;
   p.RemoveBoundarySlivers = !isolated;
   Progress progress;
-  return FlipOptimizer(p).Run(d.Mesh, &d.Classes, nullptr, progress);
+  return FlipOptimizer(p).Run(d.Mesh, &d.Classes, isolated ? nullptr : &grid, progress);
 }
 
 std::map<int, double> Volumes(const TetMesh& mesh)
@@ -150,78 +157,98 @@ std::map<std::pair<int, int>, double> InterfaceAreas(const TetMesh& mesh)
   return areas;
 }
 
-std::size_t SurfaceFlips(const FlipOptimizerResult& r)
+/// The dual with its surfaces fitted to the labels' smooth surface, nothing else: interfaces
+/// that are no longer voxel staircases, not optimised yet.
+Dual FitOnly(const Dual& d, const LabelGrid& grid)
 {
-  return r.Flips[static_cast<int>(FlipKind::Boundary22)] +
-         r.Flips[static_cast<int>(FlipKind::Boundary44)];
+  FlipOptimizerParameters p;
+  p.NumberOfThreads = 1;
+  p.InteriorFlips = p.BoundaryFlips = p.Smoothing = p.BoundaryEnhancement = false;
+  Progress progress;
+  const FlipOptimizerResult r = FlipOptimizer(p).Run(d.Mesh, &d.Classes, &grid, progress);
+  return { r.Mesh, r.VertexClasses };
 }
 
-/// The isolated runs bound the volumes and areas; the runs with sliding and peels (the
-/// defaults without an image) must reach the floor and at least the exact path's min dihedral.
+/// The defaults with the image at the default tolerance against tolerance 0: the floor, at
+/// least the exact path's min dihedral and a better mean Q4. Then the fitted dual (FitOnly)
+/// optimised isolated: interface flips happen, every material's volume stays within the budget of
+/// the fitted dual's, every interface's area within 1 %, the min dihedral at least the exact
+/// path's.
 void ExpectBoundedFlips(const LabelGrid& grid, int n, double floor, const char* what)
 {
   SCOPED_TRACE(what);
   const double tolerance = FlipOptimizerParameters().CoplanarityTolerance;
   const Dual d = MakeDual(grid, n);
-  const FlipOptimizerResult exact = Optimise(d, 0.0, true);
-  const FlipOptimizerResult r = Optimise(d, tolerance, true);
-  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
-  const ValidityReport report = CheckTetMesh(r.Mesh);
-  EXPECT_TRUE(report.Valid()) << report.Summary();
-  EXPECT_GT(SurfaceFlips(r), SurfaceFlips(exact));
-  EXPECT_GT(r.Flips[static_cast<int>(FlipKind::Boundary44)], 0u);
-  const std::map<int, double> before = Volumes(d.Mesh), after = Volumes(r.Mesh);
+  const FlipOptimizerResult exactFull = Optimise(d, 0.0, false, grid);
+  const FlipOptimizerResult full = Optimise(d, tolerance, false, grid);
+  ASSERT_NE(full.Reason, StopReason::Error) << full.Message;
+  EXPECT_TRUE(CheckTetMesh(full.Mesh).Valid()) << CheckTetMesh(full.Mesh).Summary();
+  EXPECT_TRUE(CheckTetMesh(exactFull.Mesh).Valid());
+  EXPECT_GE(full.After.Q1.Min, floor);
+  EXPECT_GE(full.After.Q1.Min, exactFull.After.Q1.Min);
+  EXPECT_GT(full.After.Q4.Mean, exactFull.After.Q4.Mean);
+  const int interface = static_cast<int>(FlipKind::Boundary44);
+  EXPECT_GT(full.Flips[interface], exactFull.Flips[interface]);
+
+  const Dual fitted = FitOnly(d, grid);
+  const FlipOptimizerResult exact = Optimise(fitted, 0.0, true, grid);
+  const FlipOptimizerResult r = Optimise(fitted, tolerance, true, grid);
+  EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid()) << CheckTetMesh(r.Mesh).Summary();
+  EXPECT_GT(r.Flips[interface], exact.Flips[interface]);
+  EXPECT_EQ(fliptest::ExactVolumes(exact.Mesh), fliptest::ExactVolumes(fitted.Mesh));
+  const std::map<int, double> before = Volumes(fitted.Mesh), after = Volumes(r.Mesh);
   ASSERT_EQ(before.size(), after.size());
+  double volumeChange = 0, areaChange = 0; // the largest, relative
   for (const auto& [m, v] : before)
   {
+    volumeChange = std::max(volumeChange, std::abs(after.at(m) - v) / v);
     EXPECT_LE(std::abs(after.at(m) - v), MaterialVolumeBudget::TotalFraction * v * (1 + 1e-9))
       << "material " << m;
   }
-  const auto areasBefore = InterfaceAreas(d.Mesh), areasAfter = InterfaceAreas(r.Mesh);
+  const auto areasBefore = InterfaceAreas(fitted.Mesh), areasAfter = InterfaceAreas(r.Mesh);
   ASSERT_EQ(areasBefore.size(), areasAfter.size());
   for (const auto& [pair, area] : areasBefore)
   {
+    areaChange = std::max(areaChange, std::abs(areasAfter.at(pair) - area) / area);
     EXPECT_LE(std::abs(areasAfter.at(pair) - area), 0.01 * area)
       << "interface " << pair.first << "/" << pair.second;
   }
   EXPECT_GE(r.After.Q1.Min, exact.After.Q1.Min);
-  const FlipOptimizerResult exactFull = Optimise(d, 0.0, false);
-  const FlipOptimizerResult full = Optimise(d, tolerance, false);
-  EXPECT_TRUE(CheckTetMesh(full.Mesh).Valid());
-  EXPECT_TRUE(CheckTetMesh(exactFull.Mesh).Valid());
-  EXPECT_GE(full.After.Q1.Min, floor);
-  EXPECT_GE(full.After.Q1.Min, exactFull.After.Q1.Min);
-  EXPECT_LE(full.After.Below18, exactFull.After.Below18);
-  std::cout << what << ": surface flips " << SurfaceFlips(exact) << " -> " << SurfaceFlips(r)
-            << ", isolated min dihedral " << exact.After.Q1.Min << " -> " << r.After.Q1.Min
-            << "; with sliding and peels " << exactFull.After.Q1.Min << " -> " << full.After.Q1.Min
-            << ", below 18 deg " << exactFull.After.Below18 << " -> " << full.After.Below18 << "\n";
+  std::cout << what << ": defaults, interface flips " << exactFull.Flips[interface] << " -> "
+            << full.Flips[interface] << ", min dihedral " << exactFull.After.Q1.Min << " -> "
+            << full.After.Q1.Min << ", below 18 deg " << exactFull.After.Below18 << " -> "
+            << full.After.Below18 << ", mean Q4 " << exactFull.After.Q4.Mean << " -> "
+            << full.After.Q4.Mean << "; isolated again: interface flips " << exact.Flips[interface]
+            << " -> " << r.Flips[interface] << ", largest volume change " << 100 * volumeChange
+            << " %, area change " << 100 * areaChange << " %\n";
 }
 } // namespace
 
 TEST(InterfaceFlips, NestedShellsKeepVolumesAndAreas)
 {
-  // Measured: 18.2 deg at tolerance 0, 25.0 at the default.
+  // Measured: 23.53 deg at tolerance 0, 23.55 at the default (mean Q4 0.726 -> 0.730).
   ExpectBoundedFlips(NestedShells(), 800, 22.0, "nested shells");
 }
 
 TEST(InterfaceFlips, SandwichKeepsVolumesAndAreas)
 {
-  // The worst tets (1.2 deg) lie where the layer meets the box's side: all four vertices on
-  // junction curves, out of the surface flips' reach (Algorithm.md section 5).
-  ExpectBoundedFlips(Sandwich(), 600, 1.0, "sandwich");
+  // Measured: 10.98 deg either way (the worst tets lie where the layer meets the box's side,
+  // all four vertices on junction curves), mean Q4 0.819 -> 0.827.
+  ExpectBoundedFlips(Sandwich(), 600, 10.0, "sandwich");
 }
 
 TEST(InterfaceFlips, PlaneInterfaceKeepsVolumesAndAreas)
 {
-  // Measured: 11.1 deg either way (the worst tets are at the box's edges).
-  ExpectBoundedFlips(PlaneInterface(), 500, 10.0, "plane");
+  // Measured: 12.60 deg either way (the worst tets are at the box's edges), mean Q4 0.827 ->
+  // 0.841.
+  ExpectBoundedFlips(PlaneInterface(), 500, 12.0, "plane");
 }
 
 TEST(InterfaceFlips, ExactToleranceKeepsEveryVolumeExactly)
 {
-  const Dual d = MakeDual(NestedShells(), 800);
-  const FlipOptimizerResult r = Optimise(d, 0.0, true);
+  const LabelGrid grid = NestedShells();
+  const Dual d = MakeDual(grid, 800);
+  const FlipOptimizerResult r = Optimise(d, 0.0, true, grid);
   ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
   EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid());
   EXPECT_EQ(fliptest::ExactVolumes(r.Mesh), fliptest::ExactVolumes(d.Mesh));

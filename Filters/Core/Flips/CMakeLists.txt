@@ -5,6 +5,7 @@ target_sources(voxeltet_core PRIVATE
   Flips.cxx
   LensPeel.cxx
   Smoothing.cxx
+  SurfaceFlips.cxx
   SurfaceGuard.cxx
   SurfaceFitting.cxx
   SurfaceTarget.cxx

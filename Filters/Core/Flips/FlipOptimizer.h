@@ -35,12 +35,13 @@ struct FlipOptimizerParameters
   double WorkPerTet = 100.0;
   /// 2-3, 3-2, 4-4, edge removal, multi-face removal and 5-4 inside each material.
   bool InteriorFlips = true;
-  /// Boundary 2-2 and interface 4-4 where the two faces are coplanar. Default on.
+  /// Boundary 2-2 and interface 4-4 (and their ring generalisations, Flips.h SurfaceFlip) where
+  /// the two faces are coplanar. Default on.
   bool BoundaryFlips = true;
-  /// Angle in degrees up to which two surface faces count as coplanar; the flips it allows
-  /// move at most MaterialVolumeBudget's share of each material's volume (Flips.h). 0 means
-  /// exactly coplanar (exact predicate), which keeps volumes and surfaces exactly. Default 5,
-  /// range [0, 10].
+  /// Angle in degrees up to which two interface faces count as coplanar for an interface flip;
+  /// these flips move at most MaterialVolumeBudget's share of each material's volume (Flips.h).
+  /// Domain-boundary 2-2 flips stay exact. 0 means exactly coplanar (exact predicate), which
+  /// keeps volumes and surfaces exactly. Default 5, range [0, 10].
   double CoplanarityTolerance = 5.0;
   /// Remove a flat tet lying on the curved domain boundary (its four vertices on the surface)
   /// when nothing else raises it, if the surface turns by less than BoundarySliverAngle

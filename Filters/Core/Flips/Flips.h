@@ -71,7 +71,7 @@ struct FlipContext
   QualityMeasure Measure = QualityMeasure::MinDihedral;
   int MaximumRingSize = 7;      // edge removal up to this degree
   int MaximumFaces = 8;         // multi-face removal up to this many faces
-  double CoplanarCosine = 1.0;  // boundary flips: cos of the allowed angle; 1 = exactly coplanar
+  double CoplanarCosine = 1.0;  // interface flips: cos of the allowed angle; 1 = exactly coplanar
   double PeelCosine = 2.0;      // boundary peel: cos of the largest surface turn; > 1: never
   bool AcrossMaterials = false; // boundary enhancement: cavities may span materials
   /// Edge removal proposes only a ring triangulation beating the ring's worst tet (the loop
@@ -122,7 +122,7 @@ struct BoundaryPeel
   static void Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out);
 };
 /// A surface edge (a,b) flipped to (c,d), where its two surface faces (a,b,c) and (a,b,d) are
-/// coplanar: exactly (CoplanarCosine 1), or with normals within CoplanarCosine and the moved
+/// coplanar: exactly, or (interfaces only) with normals within CoplanarCosine and the moved
 /// volume |vol(a,b,c,d)| within the Budget. The edge is inside one patch: an open ring of one
 /// material (domain boundary; two tets: the 2-2) or a closed ring of two materials in two
 /// sectors (an interface; two tets each: the 4-4), the same label pair on both faces, never a
@@ -139,6 +139,16 @@ struct FlipSelection
   bool Interior = true; // 2-3, edge removal, multi-face, 5-4
   bool Surface = true;  // boundary 2-2 / interface 4-4
 };
+
+/// Klincsek's dynamic programme over a ring polygon: the triangulation maximising the worst
+/// quality of the tets (a, ri, rj, rk) and (b, ri, rk, rj) (Shewchuk 2002, edge removal), all
+/// exactly positive and above bound; false if there is none (or the ring has over 11 vertices).
+bool BestRingTriangulation(const FlipContext& c,
+  int a,
+  int b,
+  const std::vector<int>& ring,
+  double bound,
+  std::vector<std::array<int, 3>>& triangles);
 
 /// All proposals of the selected kinds around one tet.
 void ProposeFlips(const FlipContext& c,
