@@ -60,7 +60,8 @@ public:
     {
       this->Ctx.CoplanarCosine = 1.0; // exact coplanarity
     }
-    // Inexact surface flips move volume: at most the budget of the dual's (section 5).
+    // Interface flips within the tolerance move volume: at most the budget of the dual's
+    // (section 5).
     this->Ctx.Budget = &this->Budget;
     this->Ctx.Classes = &this->Classes; // set by SetClasses before any queue
     this->Ctx.PeelCosine = p.RemoveBoundarySlivers
@@ -328,12 +329,10 @@ void Session::Apply(const FlipCandidate& cand, const std::vector<double>& q)
   }
   if (cand.VolumeChange > 0.0)
   {
-    // A 2-2 changes one material (the domain), a 4-4 both sides of the interface.
+    // An interface flip within the tolerance moved the lens from one side to the other (the
+    // first and the last new tets are of the two sectors): both materials changed.
     this->Budget.Charge(cand.New.front().Material, cand.VolumeChange);
-    if (cand.Kind == FlipKind::Boundary44)
-    {
-      this->Budget.Charge(cand.New.back().Material, cand.VolumeChange);
-    }
+    this->Budget.Charge(cand.New.back().Material, cand.VolumeChange);
   }
   ++this->R.Flips[static_cast<int>(cand.Kind)];
 }

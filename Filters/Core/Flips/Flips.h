@@ -36,12 +36,12 @@ struct FlipCandidate
   std::vector<int> Old;
   std::vector<NewTet> New;
   SurfaceChange Change = SurfaceChange::None;
-  /// Surface flips on faces coplanar within the tolerance: the volume the flip moves (out of
-  /// or into the domain for a 2-2, from one material to the other for a 4-4); 0 otherwise.
+  /// Interface flips on faces coplanar within the tolerance: the volume the flip moves from
+  /// one material to the other; 0 otherwise.
   double VolumeChange = 0.0;
 };
 
-/// The volume the surface flips on faces coplanar within a tolerance may move, per material
+/// The volume the interface flips on faces coplanar within a tolerance may move, per material
 /// (Documentation/Algorithm.md section 5): the sum of |dV| over the run at most TotalFraction
 /// of the material's volume in the mesh the budget was made from (the dual), and one flip's
 /// |dV| at most PerFlipFraction of the volume of its old tets of that material.
