@@ -41,3 +41,5 @@ voxeltet_core_test(TestSurfaceFitting)
 target_link_libraries(TestSurfaceFitting PRIVATE voxeltet_benchmark) # MeshMeasures
 # The vertex-constraint model: junction curves, interfaces and volumes kept (issue 12).
 voxeltet_core_test(TestVertexConstraint)
+# Surface flips on faces coplanar within the tolerance, their volume budget (issue 12).
+voxeltet_core_test(TestInterfaceFlips)

@@ -44,6 +44,7 @@ public:
       std::clamp(p.MaximumRingSize, 3, 10),
       8,
       std::cos(std::clamp(p.CoplanarityTolerance, 0.0, 10.0) * M_PI / 180.0) }
+    , Budget(Topo)
     , Smoother(Topo, p.Measure, Q)
     , Prog(progress)
     , R(result)
@@ -59,6 +60,10 @@ public:
     {
       this->Ctx.CoplanarCosine = 1.0; // exact coplanarity
     }
+    // Interface flips within the tolerance move volume: at most the budget of the dual's
+    // (section 5).
+    this->Ctx.Budget = &this->Budget;
+    this->Ctx.Classes = &this->Classes; // set by SetClasses before any queue
     this->Ctx.PeelCosine = p.RemoveBoundarySlivers
                              ? std::cos(std::clamp(p.BoundarySliverAngle, 0.0, 45.0) * M_PI / 180.0)
                              : 2.0;
@@ -219,6 +224,7 @@ private:
   std::vector<double> Q;   // per slot quality
   std::vector<double> Key; // per slot key in the heap, NotQueued otherwise
   FlipContext Ctx;
+  MaterialVolumeBudget Budget; // what the inexact surface flips may still move
   FlipSelection Select;
   VertexSmoother Smoother;
   std::vector<std::uint8_t> Classes;
@@ -314,6 +320,13 @@ void Session::Apply(const FlipCandidate& cand, const std::vector<double>& q)
         this->Constraints[v] = this->ConstraintOf(v);
       }
     }
+  }
+  if (cand.VolumeChange > 0.0)
+  {
+    // An interface flip within the tolerance moved the lens from one side to the other (the
+    // first and the last new tets are of the two sectors): both materials changed.
+    this->Budget.Charge(cand.New.front().Material, cand.VolumeChange);
+    this->Budget.Charge(cand.New.back().Material, cand.VolumeChange);
   }
   ++this->R.Flips[static_cast<int>(cand.Kind)];
 }

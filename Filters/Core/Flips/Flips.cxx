@@ -1,6 +1,6 @@
 // The flip kinds of Flips.h, each a Propose: FaceFlip23, EdgeRemovalFlip, MultiFaceRemovalFlip,
-// SliverFlip54 (interior), SurfaceFlip (coplanar boundary and interface faces), BoundaryPeel;
-// ProposeFlips calls those the selection allows.
+// SliverFlip54 (interior), BoundaryPeel; ProposeFlips calls those the selection allows
+// (SurfaceFlip and its MaterialVolumeBudget: SurfaceFlips.cxx).
 #include "Flips/Flips.h"
 
 #include "Common/MeshValidity.h"
@@ -130,8 +130,6 @@ void FaceFlip23::Propose(const FlipContext& c, int tet, std::vector<FlipCandidat
   }
 }
 
-namespace
-{
 /// Klincsek's dynamic programme over the ring polygon: the triangulation maximising the worst
 /// quality of the tets (a, ri, rj, rk) and (b, ri, rk, rj) (Shewchuk 2002, edge removal).
 bool BestRingTriangulation(const FlipContext& c,
@@ -212,8 +210,6 @@ bool BestRingTriangulation(const FlipContext& c,
   }
   return true;
 }
-} // namespace
-
 void EdgeRemovalFlip::Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out)
 {
   const TetTopology& topo = c.Topology;
@@ -443,91 +439,6 @@ void SliverFlip54::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
       {
         out.push_back(std::move(cand));
       }
-    }
-  }
-}
-
-namespace
-{
-/// Whether the triangles (a,b,c) and (a,b,d) lie in one plane with c, d on opposite sides
-/// of ab, within the tolerance (1 = exactly, with exact predicates).
-bool Coplanar(const FlipContext& ctx, int a, int b, int c, int d)
-{
-  const TetTopology& t = ctx.Topology;
-  if (ctx.CoplanarCosine >= 1.0)
-  {
-    return ExactOrientation(t.Point(a), t.Point(b), t.Point(c), t.Point(d)) == 0;
-  }
-  auto normal = [&t](int p, int q, int r)
-  { return Normalized(Cross(Sub(t.Point(q), t.Point(p)), Sub(t.Point(r), t.Point(p)))); };
-  // Both triangles oriented (a,b,.) then (b,a,.): coplanar means parallel normals.
-  return Dot(normal(a, b, c), normal(b, a, d)) >= ctx.CoplanarCosine;
-}
-} // namespace
-
-void SurfaceFlip::Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out)
-{
-  const TetTopology& topo = c.Topology;
-  std::vector<int> tets, ring;
-  for (const auto& e : TetEdges)
-  {
-    const int a = topo.Tet(tet)[e[0]], b = topo.Tet(tet)[e[1]];
-    const auto faces = FacesAtEdge(e);
-    if (!topo.IsSurfaceFace(tet, faces[0]) && !topo.IsSurfaceFace(tet, faces[1]))
-    {
-      continue; // every tet at a flippable surface edge has a surface face on that edge
-    }
-    const bool closed = topo.EdgeRing(a, b, tets, ring, tet);
-    const std::size_t n = tets.size();
-    // Sectors of two tets: open ring of 2 (domain boundary) or closed ring of 4, split in two
-    // materials at ring[0] and ring[2].
-    if (!(!closed && n == 2) && !(closed && n == 4))
-    {
-      continue;
-    }
-    if (closed)
-    {
-      // Rotate so that the material changes at ring[0] and ring[2].
-      int shift = -1;
-      for (int s = 0; s < 2 && shift < 0; ++s)
-      {
-        const bool split = topo.Material(tets[s]) == topo.Material(tets[s + 1]) &&
-                           topo.Material(tets[(s + 2) % 4]) == topo.Material(tets[(s + 3) % 4]) &&
-                           topo.Material(tets[s]) != topo.Material(tets[(s + 2) % 4]);
-        shift = split ? s : -1;
-      }
-      if (shift < 0)
-      {
-        continue;
-      }
-      std::rotate(tets.begin(), tets.begin() + shift, tets.end());
-      std::rotate(ring.begin(), ring.begin() + shift, ring.end());
-      ring.push_back(ring[0]);
-    }
-    else if (topo.Material(tets[0]) != topo.Material(tets[1]))
-    {
-      continue;
-    }
-    const int cv = ring[0], dv = ring[2];
-    if (!Coplanar(c, a, b, cv, dv))
-    {
-      continue;
-    }
-    FlipCandidate cand;
-    cand.Kind = closed ? FlipKind::Boundary44 : FlipKind::Boundary22;
-    cand.Change = closed ? SurfaceChange::None : SurfaceChange::DomainBoundary;
-    cand.Old = tets;
-    bool ok = true;
-    for (std::size_t s = 0; s + 1 < n && ok; s += 2)
-    {
-      const int p = ring[s + 1];
-      const std::int32_t m = topo.Material(tets[s]);
-      ok = c.Add(cand.New, ring[s], ring[s + 2], p, a, m) &&
-           c.Add(cand.New, ring[s], ring[s + 2], p, b, m);
-    }
-    if (ok)
-    {
-      out.push_back(std::move(cand));
     }
   }
 }
