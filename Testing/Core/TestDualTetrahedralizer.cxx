@@ -9,6 +9,8 @@
 #include "Common/TetQuality.h"
 #include "Dual/DiscreteDual.h"
 #include "Dual/DualTetrahedralizer.h"
+#include "Dual/ManifoldRepair.h"
+#include "Dual/SiteTriangulation.h"
 #include "SphereDistance.h" // Testing/Common: the exact-sphere Hausdorff distance
 
 #include <gtest/gtest.h>
@@ -716,4 +718,117 @@ TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsLeftOutRatherThanGrown)
     EXPECT_NE(r.Message.find("(labels 2)"), std::string::npos) << r.Message;
     EXPECT_EQ(r.Mesh.Points.size() + r.Statistics.DroppedSites, static_cast<std::size_t>(clusters));
   }
+}
+
+TEST(DualTetrahedralizer, ARepairAtAJunctionOfPinchedMaterialsDoesNotFillTheStar)
+{
+  // Issue 11, JHU 2 mm at N 5000: a site where two materials were pinched took the 62 cells of
+  // its star, 3346 background voxels, and its label grew to 32x its voxels. Every option that
+  // fixed the first material left the second pinched and was priced out (a flat 1e9); filling
+  // the whole finite star (a uniform star is never pinched) won at any cost. Here the star of
+  // the centre: 8 octant cells, material 0 in two opposite octants of the upper half, material
+  // 1 in two of the lower half (each pinched at the centre), the other four cells background
+  // holding 100 background voxels each. Measured before the change (2026-12-23, this test):
+  // all 8 cells given material 0, 400 background voxels in tets.
+  std::vector<Vec3> points{ { 0, 0, 0 } };
+  for (int a = 0; a < 3; ++a)
+  {
+    for (double s : { -4.0, 4.0 })
+    {
+      Vec3 p{ 0, 0, 0 };
+      p[a] = s;
+      points.push_back(p);
+    }
+  }
+  dual::CellComplex complex;
+  std::string error;
+  ASSERT_TRUE(dual::TriangulateSites(points, complex, error)) << error;
+  dual::CellCoverage coverage;
+  coverage.Histograms.resize(complex.NumberOfCells());
+  coverage.CentroidLabel.assign(complex.NumberOfCells(), Outside);
+  std::vector<std::int32_t> labels(complex.NumberOfCells(), Outside);
+  std::vector<int> background;
+  for (int c = 0; c < complex.NumberOfCells(); ++c)
+  {
+    if (complex.IsInfinite(c))
+    {
+      continue;
+    }
+    Vec3 centroid{ 0, 0, 0 };
+    for (int v : complex.Cells[c])
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        centroid[a] += points[v][a];
+      }
+    }
+    const bool x = centroid[0] > 0, y = centroid[1] > 0, z = centroid[2] > 0;
+    std::int32_t m = Outside;
+    if (z && x == y)
+    {
+      m = 0; // (+,+,+) and (-,-,+): not face neighbours
+    }
+    else if (!z && x != y)
+    {
+      m = 1; // (+,-,-) and (-,+,-)
+    }
+    labels[c] = m;
+    coverage.CentroidLabel[c] = m;
+    coverage.Histograms[c].push_back({ m, m == Outside ? 100 : 1 });
+    if (m == Outside)
+    {
+      background.push_back(c);
+    }
+  }
+  ASSERT_EQ(background.size(), 4u);
+  const std::vector<std::int32_t> siteMaterial(points.size(), 0);
+  const std::vector<double> siteVoxels(points.size(), 2.0);
+  dual::ManifoldRepair repair(complex, coverage, siteMaterial, siteVoxels, 16, labels);
+  dual::RepairCounts counts;
+  Progress progress;
+  ASSERT_EQ(repair.Run(ProgressRange(&progress), counts), dual::RepairOutcome::Done);
+  EXPECT_EQ(counts.FallbackRepairs, 0u);
+  for (int c : background)
+  {
+    EXPECT_EQ(labels[c], Outside) << "cell " << c << " of 100 background voxels was filled";
+  }
+  // The repaired labels: every material a 2-manifold (CheckTetMesh on the labelled cells).
+  TetMesh mesh;
+  mesh.Points = points;
+  for (int c = 0; c < complex.NumberOfCells(); ++c)
+  {
+    if (labels[c] >= 0)
+    {
+      mesh.Tets.push_back(complex.Cells[c]);
+      mesh.Material.push_back(labels[c]);
+    }
+  }
+  ASSERT_FALSE(mesh.Tets.empty());
+  std::vector<char> used(points.size(), 0);
+  for (const auto& t : mesh.Tets)
+  {
+    for (int v : t)
+    {
+      used[v] = 1;
+    }
+  }
+  // Vertices left without a cell are left out of the mesh (as ExtractMesh does).
+  std::vector<int> index(points.size(), -1);
+  TetMesh compact;
+  for (std::size_t v = 0; v < points.size(); ++v)
+  {
+    if (used[v])
+    {
+      index[v] = static_cast<int>(compact.Points.size());
+      compact.Points.push_back(points[v]);
+    }
+  }
+  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
+  {
+    const auto& v = mesh.Tets[t];
+    compact.Tets.push_back({ index[v[0]], index[v[1]], index[v[2]], index[v[3]] });
+    compact.Material.push_back(mesh.Material[t]);
+  }
+  const ValidityReport report = CheckTetMesh(compact);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
 }

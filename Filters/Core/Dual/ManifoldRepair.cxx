@@ -23,8 +23,9 @@ constexpr double RepeatPenalty = 1.0;
 // material: rescues alone cannot take a label past 1.5 times its voxel volume (the warning).
 // It is also what a site is worth to the local repairs (SiteWorth, AddRemoval).
 constexpr double RescueAllowance = 0.5;
-// An option that fixes m but leaves another material pinched at the same vertex comes last.
+// An option after which the star is still pinched MaximumLookAhead repairs later comes last.
 constexpr double UnfinishedPenalty = 1e9;
+constexpr int MaximumLookAhead = 4;
 } // namespace
 
 ManifoldRepair::ManifoldRepair(const CellComplex& complex,
@@ -404,14 +405,43 @@ void ManifoldRepair::Rescue(int v, RepairCounts& counts)
 }
 
 // Least-cost relabelling of the star that makes m a disk at v: keep one component of m (or the
-// whole finite star, or nothing) and fill every other piece of the rest but one.
+// whole finite star, or nothing) and fill every other piece of the rest but one. An option is
+// priced with what it costs to make the whole star good afterwards (FinishCost), not only m.
 void ManifoldRepair::RepairLocally(const Star& star, std::int32_t m, RepairCounts& counts)
+{
+  std::vector<Option> options = CandidateOptions(star, m);
+  const Option* best = nullptr;
+  for (Option& o : options)
+  {
+    if (o.Changes.empty())
+    {
+      continue;
+    }
+    o.Cost += FinishCost(After(star, o), MaximumLookAhead);
+    if (!best || o.Cost < best->Cost)
+    {
+      best = &o;
+    }
+  }
+  // Filling the finite star is always feasible and changes something at a pinched vertex; the
+  // test only guards the invariant.
+  if (!best)
+  {
+    RemovalOnly = true;
+    return;
+  }
+  Apply(best->Changes, counts);
+  ++counts.LocalRepairs;
+}
+
+std::vector<ManifoldRepair::Option> ManifoldRepair::CandidateOptions(const Star& star,
+  std::int32_t m)
 {
   const std::size_t n = star.Cells.size();
   std::vector<char> inM(n), finite(n), none(n, 0);
   for (std::size_t s = 0; s < n; ++s)
   {
-    inM[s] = Labels[star.Cells[s]] == m;
+    inM[s] = star.Labels[s] == m;
     finite[s] = !Complex.IsInfinite(star.Cells[s]);
   }
   std::vector<int> comp;
@@ -428,23 +458,56 @@ void ManifoldRepair::RepairLocally(const Star& star, std::int32_t m, RepairCount
   }
   options.push_back(KeepAndFill(star, m, finite));
   options.push_back(KeepAndFill(star, m, none));
-  const Option* best = nullptr;
-  for (const Option& o : options)
+  return options;
+}
+
+ManifoldRepair::Star ManifoldRepair::After(const Star& star, const Option& option)
+{
+  Star after = star;
+  for (const Change& ch : option.Changes)
   {
-    if (!o.Changes.empty() && (!best || o.Cost < best->Cost))
+    const auto at = std::lower_bound(after.Cells.begin(), after.Cells.end(), ch.Cell);
+    after.Labels[at - after.Cells.begin()] = ch.Label;
+  }
+  return after;
+}
+
+// The voxels it costs to make every material manifold at the star's vertex: the repairs that the
+// loop of ProcessVertex would make next, each the cheapest for the first pinched material, up
+// to `steps` of them (UnfinishedPenalty when the star is still pinched then). A flat penalty for
+// any material left pinched made filling the whole finite star (a uniform star, never pinched)
+// win at a junction of several pinched materials, whatever it cost: on JHU 2 mm at N 5000 one
+// site of a 113-voxel label took 62 cells over the background, 3346 voxels.
+double ManifoldRepair::FinishCost(Star star, int steps)
+{
+  double cost = 0;
+  for (int step = 0;; ++step)
+  {
+    const std::int32_t pinched = FirstPinchedMaterial(star);
+    if (pinched == Outside)
     {
-      best = &o;
+      return cost;
     }
+    if (step == steps)
+    {
+      return cost + UnfinishedPenalty;
+    }
+    const std::vector<Option> options = CandidateOptions(star, pinched);
+    const Option* best = nullptr;
+    for (const Option& o : options)
+    {
+      if (!o.Changes.empty() && (!best || o.Cost < best->Cost))
+      {
+        best = &o;
+      }
+    }
+    if (!best)
+    {
+      return cost + UnfinishedPenalty;
+    }
+    cost += best->Cost;
+    star = After(star, *best);
   }
-  // Filling the finite star is always feasible and changes something at a pinched vertex; the
-  // test only guards the invariant.
-  if (!best)
-  {
-    RemovalOnly = true;
-    return;
-  }
-  Apply(best->Changes, counts);
-  ++counts.LocalRepairs;
 }
 
 ManifoldRepair::Option ManifoldRepair::KeepAndFill(const Star& star,
@@ -470,8 +533,8 @@ ManifoldRepair::Option ManifoldRepair::KeepAndFill(const Star& star,
       continue;
     }
     infinite[comp[s]] |= Complex.IsInfinite(c) ? 1 : 0;
-    saving[comp[s]] += Labels[c] == m ? -RelabelCost(c, m, AlternativeLabel(c, m, true))
-                                      : RelabelCost(c, Labels[c], m);
+    saving[comp[s]] += star.Labels[s] == m ? -RelabelCost(c, m, AlternativeLabel(c, m, true))
+                                           : RelabelCost(c, star.Labels[s], m);
   }
   int unfilled =
     static_cast<int>(std::find(infinite.begin(), infinite.end(), 1) - infinite.begin());
@@ -485,26 +548,15 @@ ManifoldRepair::Option ManifoldRepair::KeepAndFill(const Star& star,
   {
     const int c = star.Cells[s];
     const bool inM = keep[s] || comp[s] != unfilled;
-    if (inM && Labels[c] != m)
+    if (inM && star.Labels[s] != m)
     {
       option.Changes.push_back({ c, m });
-      option.Cost += RelabelCost(c, Labels[c], m);
+      option.Cost += RelabelCost(c, star.Labels[s], m);
     }
-    else if (!inM && Labels[c] == m)
+    else if (!inM && star.Labels[s] == m)
     {
       AddRemoval(option, c, m, lost);
     }
-  }
-  // Look ahead at this vertex only: the alternative labels may pinch another material here.
-  Star after = star;
-  for (const Change& ch : option.Changes)
-  {
-    const auto at = std::lower_bound(after.Cells.begin(), after.Cells.end(), ch.Cell);
-    after.Labels[at - after.Cells.begin()] = ch.Label;
-  }
-  if (FirstPinchedMaterial(after) != Outside)
-  {
-    option.Cost += UnfinishedPenalty;
   }
   return option;
 }

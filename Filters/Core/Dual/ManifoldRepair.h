@@ -102,6 +102,10 @@ private:
   bool FixesVertex(const Star& star, const Option& option) const;
   bool Strands(const Option& option) const;
   Option KeepAndFill(const Star& star, std::int32_t m, const std::vector<char>& keep);
+  /// The options of RepairLocally for m, priced by their own changes only.
+  std::vector<Option> CandidateOptions(const Star& star, std::int32_t m);
+  static Star After(const Star& star, const Option& option);
+  double FinishCost(Star star, int steps);
   void AddRemoval(Option& option, int cell, std::int32_t m, std::vector<std::pair<int, int>>& lost);
   std::int32_t AlternativeLabel(int cell, std::int32_t m, bool allowOutside) const;
   double RelabelCost(int cell, std::int32_t from, std::int32_t to) const;
