@@ -272,6 +272,8 @@ voxeltet::FlipOptimizerParameters CoreParameters(vtkTetFlipOptimizer* f)
   p.BoundarySliverAngle = f->GetBoundarySliverAngle();
   p.Smoothing = f->GetSmoothing();
   p.SmoothBoundaryVertices = f->GetSmoothBoundaryVertices();
+  p.SmoothCurveVertices = f->GetSmoothCurveVertices();
+  p.MaximumNormalDeviation = f->GetMaximumNormalDeviation();
   p.NumberOfSmoothingPasses = f->GetNumberOfSmoothingPasses();
   p.BoundaryEnhancement = f->GetBoundaryEnhancement();
   p.FitSurface = f->GetFitSurface();
@@ -408,19 +410,10 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
       .Run(
         mesh, hasClasses ? &classes : nullptr, enhance ? &labels : nullptr, progress, grey.get());
 
-  // 5. Map the stop reason.
-  if (result.Reason == voxeltet::StopReason::Error)
+  // 5. Map the stop reason (an abort leaves the output empty).
+  if (const int done = voxeltet::MapStopReason(this, result.Reason, result.Message); done >= 0)
   {
-    vtkErrorMacro(<< result.Message);
-    return 0;
-  }
-  if (result.Reason == voxeltet::StopReason::Aborted)
-  {
-    return 1; // empty output
-  }
-  if (!result.Message.empty())
-  {
-    vtkWarningMacro(<< result.Message); // e.g. the work budget ran out
+    return done;
   }
 
   // 6. Write the mesh, the point arrays (same points, same order) and the statistics.
@@ -445,6 +438,8 @@ void vtkTetFlipOptimizer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "BoundarySliverAngle: " << this->BoundarySliverAngle << "\n";
   os << indent << "Smoothing: " << this->Smoothing << "\n";
   os << indent << "SmoothBoundaryVertices: " << this->SmoothBoundaryVertices << "\n";
+  os << indent << "SmoothCurveVertices: " << this->SmoothCurveVertices << "\n";
+  os << indent << "MaximumNormalDeviation: " << this->MaximumNormalDeviation << "\n";
   os << indent << "NumberOfSmoothingPasses: " << this->NumberOfSmoothingPasses << "\n";
   os << indent << "BoundaryEnhancement: " << this->BoundaryEnhancement << "\n";
   os << indent << "FitSurface: " << this->FitSurface << "\n";

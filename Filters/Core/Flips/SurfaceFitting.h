@@ -2,8 +2,9 @@
 // of a tet mesh move onto a SurfaceTarget, patch vertices onto their patch, curve vertices onto
 // their curve, corners stay. Every move is guarded as the smoother's are: all tets of the star
 // exactly positive, the domain boundary still embedded (TetTopology::SurfaceStaysEmbedded), no
-// tet below min(the star's current worst quality, a floor); a refused move is retried at half
-// the step, then a quarter, ...
+// tet below min(the star's current worst quality, a floor); a move the floor refuses is tried
+// again with the interior vertices of the tets it spoils relaxed, and a refused move is retried
+// at half the step, then a quarter, ...
 #pragma once
 
 #include "Common/TetQuality.h"
@@ -44,6 +45,10 @@ struct SurfaceFittingParameters
   bool CompensateChords = true;
   /// The largest chord compensation (world units); <= 0: Radius / 16.
   double MaximumOffset = 0;
+  /// A move the quality bound refuses is tried again with the free (interior) vertices of the
+  /// tets it spoils relaxed around it (a local pattern search on their stars' worst quality):
+  /// kept when every star involved keeps its own bound. Default on.
+  bool Relax = true;
   /// Threads for the projections (the result does not depend on it); 0 = all cores.
   int NumberOfThreads = 1;
 };
@@ -53,6 +58,8 @@ struct SurfaceFittingResult
   /// Over all sweeps: moves all the way onto the target, part of the way, refused (every step);
   /// in the first sweep: surface vertices whose target was not found within the radius.
   std::size_t Reached = 0, Partial = 0, Refused = 0, NotFound = 0;
+  /// Moves accepted with their free neighbours relaxed (SurfaceFittingParameters::Relax).
+  std::size_t Relaxed = 0;
   /// The vertices that moved, and those whose star changed: the moved ones and their
   /// neighbours (sorted, unique).
   std::vector<int> Moved, Touched;
@@ -138,6 +145,14 @@ public:
     QualityMeasure measure,
     double floor,
     int threads);
+
+  /// For the smoother (Smoothing.h, TargetProjection): when curve vertex v is where the last
+  /// fit left it on the target, p moved onto v's curve of the target (1; -1 when not found
+  /// there); 0 for any other vertex (a patch vertex's goal is off the target by the chord
+  /// compensation: the next fit places it again).
+  int KeepOnTarget(const TetTopology& topo, int v, Vec3& p) const;
+  /// v moved to p on the target: the next fit skips it.
+  void MarkOnTarget(int v, const Vec3& p);
 
 private:
   std::unique_ptr<SmoothLabelSurface> Own;
