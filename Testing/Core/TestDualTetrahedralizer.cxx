@@ -9,6 +9,8 @@
 #include "Common/TetQuality.h"
 #include "Dual/DiscreteDual.h"
 #include "Dual/DualTetrahedralizer.h"
+#include "Dual/ManifoldRepair.h"
+#include "Dual/SiteTriangulation.h"
 #include "SphereDistance.h" // Testing/Common: the exact-sphere Hausdorff distance
 
 #include <gtest/gtest.h>
@@ -438,16 +440,19 @@ TEST(DualTetrahedralizer, BadInputIsAnErrorWithAnEmptyMesh)
     SCOPED_TRACE("outOfRange");
     expectError(outOfRange, grid);
   }
-  Clustering flat = good;
-  for (std::size_t i = 0; i < flat.Sites.size(); ++i)
   {
-    // All sites on the plane z = 1, distinct (a coincidence would be moved off the plane).
-    flat.Sites[i].Position[2] = 1.0;
-    flat.Sites[i].Position[0] += 1e-3 * static_cast<double>(i);
-  }
-  {
+    // Coplanar sites: no tetrahedron. (Through Run a clustering's sites are pushed to their
+    // background faces first, which takes them off any plane of a domain that has volume.)
     SCOPED_TRACE("flat");
-    expectError(flat, grid);
+    std::vector<Vec3> flat;
+    for (const ClusterSite& site : good.Sites)
+    {
+      flat.push_back({ site.Position[0], site.Position[1] + 1e-3 * flat.size(), 1.0 });
+    }
+    dual::CellComplex complex;
+    std::string error;
+    EXPECT_FALSE(dual::TriangulateSites(flat, complex, error));
+    EXPECT_NE(error.find("coplanar"), std::string::npos) << error;
   }
   LabelGrid badSpacing = grid;
   badSpacing.Geometry.Spacing[1] = 0;
@@ -459,8 +464,40 @@ TEST(DualTetrahedralizer, CoincidentSitesStayDistinctVertices)
 {
   const LabelGrid grid = MakeVolume("sphere", 24);
   Clustering c = BlockClustering(grid, 4);
-  c.Sites[1].Position = c.Sites[0].Position;
-  c.Sites[5].Position = c.Sites[0].Position;
+  // Clusters with no voxel face on the background: their sites are not pushed (PushBoundarySites)
+  // and stay where they are put.
+  std::vector<char> boundary(c.Sites.size(), 0);
+  const auto& d = grid.Geometry.Dims;
+  for (int k = 0; k < d[2]; ++k)
+    for (int j = 0; j < d[1]; ++j)
+      for (int i = 0; i < d[0]; ++i)
+      {
+        const int id = c.ClusterId[grid.Geometry.Index(i, j, k)];
+        const int n[6][3] = { { i - 1, j, k },
+          { i + 1, j, k },
+          { i, j - 1, k },
+          { i, j + 1, k },
+          { i, j, k - 1 },
+          { i, j, k + 1 } };
+        for (const auto& q : n)
+        {
+          if (id >= 0 && LabelAt(grid, q[0], q[1], q[2]) == Outside)
+          {
+            boundary[id] = 1;
+          }
+        }
+      }
+  std::vector<int> interior;
+  for (std::size_t s = 0; s < boundary.size(); ++s)
+  {
+    if (!boundary[s])
+    {
+      interior.push_back(static_cast<int>(s));
+    }
+  }
+  ASSERT_GE(interior.size(), 3u);
+  c.Sites[interior[1]].Position = c.Sites[interior[0]].Position;
+  c.Sites[interior[2]].Position = c.Sites[interior[0]].Position;
   const DualResult r = Mesh(grid, c);
   ExpectValid(r, c.Sites.size());
   EXPECT_EQ(r.Statistics.MovedDuplicateSites, 2u);
@@ -608,13 +645,15 @@ TEST(DualTetrahedralizer, AOneVoxelShellDoesNotGrowIntoItsHollow)
   // Issue 11: a sphere shell with a 1-voxel wall at N = 343 gave a mesh 3.5 times its voxels
   // (here 8.3 times: the fallback filled the hollow ball), with no warning. The wall's sites all
   // lie on its mid-surface (beta_p of a voxel with faces on both sides is its centre), so no
-  // Delaunay tet lies in the wall: the mesh can only be thinner than the voxels, and says so.
+  // Delaunay tet lies in the wall; the dual pushes them out to the outer faces (the net normal
+  // of a wall's cluster points outwards), so the wall gets tets between the two. Measured
+  // (2026-12-23, this test): mesh 0.31x the voxels before the push (with the warning), 0.70x
+  // after, background voxels in tets 9 % and 24 % of the foreground.
   const LabelGrid grid = SphereShell(64, 25, 26);
   const DualResult r = ClusterAndMesh(grid, 343, 0);
   ExpectNoOvergrowth(r);
   EXPECT_LT(
     r.Statistics.Agreement.BackgroundVoxelsInTets, r.Statistics.Agreement.ForegroundVoxels / 2);
-  EXPECT_NE(r.Message.find("voxel volume"), std::string::npos) << r.Message;
   // The same mesh whatever the thread count, sites left out included.
   const DualResult one = ClusterAndMesh(grid, 343, 0, 1);
   EXPECT_EQ(one.Mesh.Tets, r.Mesh.Tets);
@@ -636,10 +675,12 @@ TEST(DualTetrahedralizer, AThickShellAndRandomLabelVolumesKeepTheirVolumes)
     const LabelGrid grid = SphereShell(48, 17, 20);
     const DualResult r = ClusterAndMesh(grid, 1000, 0);
     ExpectNoOvergrowth(r);
-    // Measured 0.265 and 0.241 (2026-12-17, this test): the boundary sites lie on the voxel
-    // faces' means, so the coarse mesh is inside the wall, never outside.
-    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.35);
-    EXPECT_LT(r.Statistics.Agreement.MedianVolumeError, 0.35);
+    // Measured (2026-12-23, this test) with the boundary sites at their voxel faces' means:
+    // misclassified 0.180, median volume error 0.171, background 0.018 (the coarse mesh inside
+    // the wall); with the sites pushed out towards their outermost faces (PushBoundarySites):
+    // 0.085, 0.070, 0.021.
+    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.12);
+    EXPECT_LT(r.Statistics.Agreement.MedianVolumeError, 0.12);
     EXPECT_LT(r.Statistics.Agreement.BackgroundFraction, 0.05);
   }
   // Random balls of 1-4 labels (touching each other and the border) at about 30 voxels per
@@ -652,17 +693,14 @@ TEST(DualTetrahedralizer, AThickShellAndRandomLabelVolumesKeepTheirVolumes)
     const DualResult r = ClusterAndMesh(grid, clusters, seed);
     ExpectNoOvergrowth(r);
     // Measured 0.10 .. 0.35 over these seeds (2026-12-17, this test), almost all of it voxels
-    // in no tet (the coarse mesh inside the labels), background in tets at most 0.9 %.
-    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.45);
+    // in no tet (the coarse mesh inside the labels), background in tets at most 0.9 %; with the
+    // boundary sites pushed out (2026-12-23): 0.051 .. 0.252, background at most 0.8 %.
+    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.3);
     EXPECT_LT(r.Statistics.Agreement.BackgroundFraction, 0.05);
-    if (HasFailure())
-    {
-      break;
-    }
   }
 }
 
-TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsLeftOutRatherThanGrown)
+TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsMeshedRatherThanGrown)
 {
   // Issue 11, fuzz seed 1 volume 1827 in small: a sheet one voxel thick (label 2, i = 6, spacing
   // 1 x 0.5 x 0.5, 1012 voxels) 2 units from a ball (label 1, 455 voxels). The sheet's sites all
@@ -670,9 +708,12 @@ TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsLeftOutRatherThanGrown)
   // background. The repair used to keep every rescued sheet site at any cost and filled the
   // background around them: measured before the change (2026-12-23, this test) at N 200 / 250 /
   // 300, background voxels in tets 63 / 79 / 84 % of the foreground, the sheet at 1.23 / 1.27 /
-  // 1.62x its voxels, the whole mesh 1.07 / 1.25 / 1.33x, no site left out. A site is now worth
+  // 1.62x its voxels, the whole mesh 1.07 / 1.25 / 1.33x, no site left out. With a site worth
   // what its rescue may cost: 8-10 % background, the ball at 0.77-0.84 of its volume, the sheet
-  // at 0.21-0.28 with 30-64 sites left out and named in the warning.
+  // at 0.21-0.28 with 30-64 sites left out, 59-61 % misclassified. With the boundary sites pushed
+  // out (PushBoundarySites), a sheet's cluster to one of its two faces (alternately): 2.9-3.5 %
+  // background, the ball at 0.87-0.91, the sheet at 0.75-0.83, 5-12 % misclassified, no site
+  // left out.
   LabelGrid grid;
   grid.Geometry.Dims = { 24, 48, 24 };
   grid.Geometry.Spacing = { 1.0, 0.5, 0.5 };
@@ -708,12 +749,148 @@ TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsLeftOutRatherThanGrown)
       voxels += l.VoxelVolume;
     }
     EXPECT_LE(mesh, 1.3 * voxels); // the fuzz harness's bound for the whole mesh
-    EXPECT_LT(a.BackgroundFraction, 0.2);
-    // The ball (resolvable: 455 voxels, 3 units thick) is there with most of its volume.
-    EXPECT_GT(a.Labels[0].MeshVolume, 0.6 * a.Labels[0].VoxelVolume);
-    // The sheet is thinner than the clustering resolves: its sites left out, and said so.
-    EXPECT_GT(r.Statistics.DroppedSites, 0u);
-    EXPECT_NE(r.Message.find("(labels 2)"), std::string::npos) << r.Message;
+    EXPECT_LT(a.BackgroundFraction, 0.1);
+    // The ball (resolvable: 455 voxels, 3 units thick) and the sheet with most of their volume.
+    EXPECT_GT(a.Labels[0].MeshVolume, 0.8 * a.Labels[0].VoxelVolume);
+    EXPECT_GT(a.Labels[1].MeshVolume, 0.6 * a.Labels[1].VoxelVolume);
+    EXPECT_LT(a.Misclassification, 0.2);
     EXPECT_EQ(r.Mesh.Points.size() + r.Statistics.DroppedSites, static_cast<std::size_t>(clusters));
   }
+}
+
+TEST(DualTetrahedralizer, ARepairAtAJunctionOfPinchedMaterialsDoesNotFillTheStar)
+{
+  // Issue 11, JHU 2 mm at N 5000: a site where two materials were pinched took the 62 cells of
+  // its star, 3346 background voxels, and its label grew to 32x its voxels. Every option that
+  // fixed the first material left the second pinched and was priced out (a flat 1e9); filling
+  // the whole finite star (a uniform star is never pinched) won at any cost. Here the star of
+  // the centre: 8 octant cells, material 0 in two opposite octants of the upper half, material
+  // 1 in two of the lower half (each pinched at the centre), the other four cells background
+  // holding 100 background voxels each. Measured before the change (2026-12-23, this test):
+  // all 8 cells given material 0, 400 background voxels in tets.
+  std::vector<Vec3> points{ { 0, 0, 0 } };
+  for (int a = 0; a < 3; ++a)
+  {
+    for (double s : { -4.0, 4.0 })
+    {
+      Vec3 p{ 0, 0, 0 };
+      p[a] = s;
+      points.push_back(p);
+    }
+  }
+  dual::CellComplex complex;
+  std::string error;
+  ASSERT_TRUE(dual::TriangulateSites(points, complex, error)) << error;
+  dual::CellCoverage coverage;
+  coverage.Histograms.resize(complex.NumberOfCells());
+  coverage.CentroidLabel.assign(complex.NumberOfCells(), Outside);
+  std::vector<std::int32_t> labels(complex.NumberOfCells(), Outside);
+  std::vector<int> background;
+  for (int c = 0; c < complex.NumberOfCells(); ++c)
+  {
+    if (complex.IsInfinite(c))
+    {
+      continue;
+    }
+    Vec3 centroid{ 0, 0, 0 };
+    for (int v : complex.Cells[c])
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        centroid[a] += points[v][a];
+      }
+    }
+    const bool x = centroid[0] > 0, y = centroid[1] > 0, z = centroid[2] > 0;
+    std::int32_t m = Outside;
+    if (z && x == y)
+    {
+      m = 0; // (+,+,+) and (-,-,+): not face neighbours
+    }
+    else if (!z && x != y)
+    {
+      m = 1; // (+,-,-) and (-,+,-)
+    }
+    labels[c] = m;
+    coverage.CentroidLabel[c] = m;
+    coverage.Histograms[c].push_back({ m, m == Outside ? 100 : 1 });
+    if (m == Outside)
+    {
+      background.push_back(c);
+    }
+  }
+  ASSERT_EQ(background.size(), 4u);
+  const std::vector<std::int32_t> siteMaterial(points.size(), 0);
+  const std::vector<double> siteVoxels(points.size(), 2.0);
+  dual::ManifoldRepair repair(complex, coverage, siteMaterial, siteVoxels, 16, labels);
+  dual::RepairCounts counts;
+  Progress progress;
+  ASSERT_EQ(repair.Run(ProgressRange(&progress), counts), dual::RepairOutcome::Done);
+  EXPECT_EQ(counts.FallbackRepairs, 0u);
+  for (int c : background)
+  {
+    EXPECT_EQ(labels[c], Outside) << "cell " << c << " of 100 background voxels was filled";
+  }
+  // The repaired labels: every material a 2-manifold (CheckTetMesh on the labelled cells).
+  TetMesh mesh;
+  mesh.Points = points;
+  for (int c = 0; c < complex.NumberOfCells(); ++c)
+  {
+    if (labels[c] >= 0)
+    {
+      mesh.Tets.push_back(complex.Cells[c]);
+      mesh.Material.push_back(labels[c]);
+    }
+  }
+  ASSERT_FALSE(mesh.Tets.empty());
+  std::vector<char> used(points.size(), 0);
+  for (const auto& t : mesh.Tets)
+  {
+    for (int v : t)
+    {
+      used[v] = 1;
+    }
+  }
+  // Vertices left without a cell are left out of the mesh (as ExtractMesh does).
+  std::vector<int> index(points.size(), -1);
+  TetMesh compact;
+  for (std::size_t v = 0; v < points.size(); ++v)
+  {
+    if (used[v])
+    {
+      index[v] = static_cast<int>(compact.Points.size());
+      compact.Points.push_back(points[v]);
+    }
+  }
+  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
+  {
+    const auto& v = mesh.Tets[t];
+    compact.Tets.push_back({ index[v[0]], index[v[1]], index[v[2]], index[v[3]] });
+    compact.Material.push_back(mesh.Material[t]);
+  }
+  const ValidityReport report = CheckTetMesh(compact);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+}
+
+TEST(DualTetrahedralizer, AThinSlabAtASmallVertexCountStillGivesAMesh)
+{
+  // Fuzz seed 3 volume 309 in small: a box 10 x 3 x 10 voxels, spacing 4.83 x 1 x 2.74, at
+  // N 39. Every cluster spans the 3 voxels of the thin axis, every site (the mean of its beta_p)
+  // lay on the mid-plane: "the sites do not span 3D" and no mesh (measured before the change,
+  // 2026-12-23). A thin part's cluster now has its site on one of the two faces.
+  LabelGrid grid;
+  grid.Geometry.Dims = { 14, 7, 14 };
+  grid.Geometry.Spacing = { 4.8339738596437805, 1.0, 2.742824965983851 };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  for (int k = 2; k < 12; ++k)
+    for (int j = 2; j < 5; ++j)
+      for (int i = 2; i < 12; ++i)
+      {
+        raw[grid.Geometry.Index(i, j, k)] = 3;
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  const DualResult r = ClusterAndMesh(grid, 39, 0);
+  ASSERT_EQ(r.Reason, StopReason::Converged) << r.Message;
+  ExpectNoOvergrowth(r);
+  EXPECT_GT(r.Statistics.Agreement.Labels[0].MeshVolume,
+    0.2 * r.Statistics.Agreement.Labels[0].VoxelVolume);
 }
