@@ -1,7 +1,7 @@
 // One level of the clustering (see CVDLevel.h for the map of the stage's files):
 //   CVDLevel      the level's sums in its length unit, its voxel graph
 //   Classify      the voxel classes from the label sets (VoxelGraph::LabelSet)
-//   MakeElement   one voxel as an element of the energy: m_p, gamma_p, beta_p, its label set
+//   AddBoundaryTerms  a boundary voxel's beta_p, normal and label set (MakeElement, in the .h)
 //   ProjectFrom   the clusters of the coarser level onto this one
 //   Reset         every cluster's sums from its voxels, every cluster-boundary voxel queued
 #include "Clustering/CVDLevel.h"
@@ -28,10 +28,10 @@ void SwapQueue::Clear(std::size_t n, std::size_t clusters)
   const std::size_t words = n / 64 + 1;
   Current.assign(words, 0);
   Next.assign(words, 0);
-  LastEvaluation.assign(n, 0);
   Deferred.assign(words, 0);
-  Changed.assign(clusters, 1); // newer than the queued voxels' evaluation time 0
-  Phase = 0;
+  Threshold.assign(n, -1.0);
+  Drift.assign(clusters, 0.0);
+  Bounded = false;
 }
 
 void SwapQueue::Enqueue(std::size_t p)
@@ -63,6 +63,11 @@ CVDLevel::CVDLevel(const LabelGrid& grid,
   , VoxelNeighbours(grid.Geometry, Threads)
   , Visited(grid.Geometry.NumberOfVoxels(), 0)
 {
+  // A relative change of mass of 1 counts as two voxel edges of drift, and a threshold allows
+  // at most half an edge: a quarter of the mass (SwapPasses.cxx, Slack).
+  Queue.MassScale = 2 * std::cbrt(VoxelVolume);
+  Queue.MaximumSlack = Queue.MassScale / 4;
+  Queue.MassShrink = std::exp(-Queue.MaximumSlack / Queue.MassScale);
 }
 
 double CVDLevel::SeedWeight(std::size_t p) const
@@ -102,30 +107,6 @@ void CVDLevel::Classify()
       return domain;
     },
     [](std::size_t a, std::size_t b) { return a + b; });
-}
-
-Element CVDLevel::MakeElement(std::size_t p) const
-{
-  int ijk[3];
-  VoxelNeighbours.IJK(p, ijk);
-  return MakeElement(p, ijk);
-}
-
-Element CVDLevel::MakeElement(std::size_t p, const int ijk[3]) const
-{
-  Element e;
-  for (int a = 0; a < 3; ++a)
-  {
-    e.Gamma[a] = ijk[a] * LevelSpacing[a] + GridShift[a];
-  }
-  e.Mass = Mass(p);
-  e.Inertia = e.Mass * Dot(e.Gamma, e.Gamma);
-  e.Class = VoxelClass[p];
-  if (e.Class >= 2)
-  {
-    AddBoundaryTerms(p, ijk, e);
-  }
-  return e;
 }
 
 void CVDLevel::AddBoundaryTerms(std::size_t p, const int ijk[3], Element& e) const

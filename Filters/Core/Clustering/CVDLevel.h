@@ -18,6 +18,7 @@
 #include "Clustering/ClusterEnergy.h"
 #include "Clustering/VoxelGraph.h"
 #include "Common/LabelGrid.h"
+#include "Common/Vec3.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -33,23 +34,28 @@ namespace cvd
 constexpr std::int32_t Unassigned = -2;
 
 /// The state of the swap passes (SwapPasses.cxx). The queue: bit sets of the cluster-boundary
-/// voxels to visit in this pass and in the next (and of those deferred to the sequential phase);
-/// per voxel the time of its last full evaluation, per cluster the time it last changed. A time
-/// is (phase << 32) + the count of moves of one worker in that phase: within a phase only one
-/// worker touches a cluster.
+/// voxels to visit in this pass and in the next (and of those deferred to the sequential phase).
+/// Whether a queued voxel must be evaluated again (Documentation/Algorithm.md section 3): per
+/// cluster its Drift, the length its site and (scaled by MassScale) the logarithm of its mass
+/// have travelled since the last Reset (monotone); per voxel a Threshold on the summed drift of
+/// its cluster and its neighbours' clusters, up to which no move of the voxel can gain (the
+/// drift at its last evaluation plus what its moves' gains allow, see SwapPasses.cxx); -1 when
+/// it must be evaluated.
 struct SwapQueue
 {
   std::vector<std::uint64_t> Current;
   std::vector<std::uint64_t> Next;
   std::vector<std::uint64_t> Deferred;
-  std::vector<std::uint64_t> LastEvaluation;
-  std::vector<std::uint64_t> Changed;
+  std::vector<double> Threshold;
+  std::vector<double> Drift;
   std::vector<std::uint8_t> Owner; // per cluster: its slab in this phase (<= 5: bytes stay cached)
   std::vector<int> SlabBounds;     // the first z layer of each slab, then the layer count
-  std::uint64_t Phase = 0;
-  std::uint64_t MoveCount = 0;
+  double MassScale = 1;            // the length that a relative change of mass counts as
+  double MaximumSlack = 0;         // the largest drift a threshold allows (MassScale / 4)
+  double MassShrink = 1;           // exp(-MaximumSlack / MassScale): the smallest mass factor
+  bool Bounded = false;            // the evaluations compute their slack (else 0)
 
-  /// Empties the queue for n voxels and marks every cluster changed.
+  /// Empties the queue for n voxels and clusters: every voxel to evaluate, no drift.
   void Clear(std::size_t n, std::size_t clusters);
   /// Queues p for the next pass (atomic: the workers of a phase share the bit set; OR commutes).
   void Enqueue(std::size_t p);
@@ -108,8 +114,33 @@ public:
   long long SwapPass(StopFlag* stop);
   double TotalEnergy() const;
 
-  Element MakeElement(std::size_t p) const;
-  Element MakeElement(std::size_t p, const int ijk[3]) const;
+  Element MakeElement(std::size_t p) const
+  {
+    int ijk[3];
+    VoxelNeighbours.IJK(p, ijk);
+    return MakeElement(p, ijk);
+  }
+  /// Inline: the swap passes build the elements of interior voxels at every evaluation.
+  Element MakeElement(std::size_t p, const int ijk[3]) const
+  {
+    Element e;
+    e.Gamma = Gamma(ijk);
+    e.Mass = Mass(p);
+    e.Inertia = e.Mass * Dot(e.Gamma, e.Gamma);
+    e.Class = VoxelClass[p];
+    if (e.Class >= 2)
+    {
+      AddBoundaryTerms(p, ijk, e);
+    }
+    return e;
+  }
+  /// gamma_p of the voxel (i, j, k).
+  Vec3 Gamma(const int ijk[3]) const
+  {
+    return { ijk[0] * LevelSpacing[0] + GridShift[0],
+      ijk[1] * LevelSpacing[1] + GridShift[1],
+      ijk[2] * LevelSpacing[2] + GridShift[2] };
+  }
 
   std::vector<std::int32_t> ClusterId;
   std::vector<std::uint8_t> VoxelClass;
@@ -144,10 +175,19 @@ private:
   void EnqueueAround(std::size_t p);
   void AssignOwners(bool shifted);
   long long ParallelPhase(const std::vector<std::uint64_t>& queue, bool shifted, StopFlag* stop);
-  int VisitWord(std::size_t w, std::uint64_t bits, int slab, std::uint64_t& counter);
-  int Visit(std::size_t p, int slab, std::uint64_t& counter);
-  bool TryMoves(std::size_t p, int slab, std::uint64_t& counter);
-  void Move(std::size_t p, const Element& e, std::int32_t to, std::uint64_t stamp);
+  int VisitWord(std::size_t w, std::uint64_t bits, int slab);
+  int Visit(std::size_t p, int slab);
+  /// slack: when no move was found, how far p's clusters may drift before one could gain.
+  bool TryMoves(std::size_t p, int slab, double& slack);
+  bool TryFace(std::size_t p,
+    const Element& ep,
+    std::int32_t ci,
+    std::size_t q,
+    const Element& eq,
+    std::int32_t cj,
+    double movePToJ,
+    double moveQToI);
+  void Move(std::size_t p, const Element& e, std::int32_t to);
   bool CanRemove(std::size_t p);
 
   const LabelGrid& LevelGrid;

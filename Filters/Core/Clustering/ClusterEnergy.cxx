@@ -290,11 +290,7 @@ double EnergyModel::Delta(const ClusterSums& c, const Element& e, int sign) cons
   {
     return Energy(c, &e, sign) - c.Energy;
   }
-  if (c.Constrained && Constrain)
-  {
-    return sign * e.Mass * SquaredDistance(e.Gamma, c.ConstrainedSite);
-  }
-  return sign * e.Mass * c.Mass / (c.Mass + sign * e.Mass) * SquaredDistance(e.Gamma, c.Centroid);
+  return InteriorDelta(c, e.Mass, SquaredDistance(e.Gamma, InteriorSite(c)), sign);
 }
 
 double EnergyModel::MoveDelta(const ClusterSums& from,

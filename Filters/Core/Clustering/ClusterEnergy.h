@@ -102,6 +102,21 @@ public:
   double MoveDelta(const ClusterSums& from, const ClusterSums& to, const Element& e) const;
   /// Recomputes the cached site choice and energy of a cluster after its sums changed.
   void Refresh(ClusterSums& c) const;
+  /// The site the gain of an interior voxel (Class 1) is measured from: the constrained site,
+  /// else the centroid.
+  const Vec3& InteriorSite(const ClusterSums& c) const
+  {
+    return c.Constrained && Constrain ? c.ConstrainedSite : c.Centroid;
+  }
+  /// Delta for an interior voxel of mass m at squared distance d2 from InteriorSite(c), when
+  /// c.Size + sign > 0 (inline: the swap passes' closed form). An interior voxel leaves a
+  /// constrained site where it is, and moves a centroid G by a known amount:
+  /// E(C + p) - E(C) = m M / (M + m) |gamma_p - G|^2, and likewise for a removal.
+  double InteriorDelta(const ClusterSums& c, double m, double d2, int sign) const
+  {
+    return c.Constrained && Constrain ? sign * m * d2
+                                      : sign * m * c.Mass / (c.Mass + sign * m) * d2;
+  }
 
 private:
   bool Constrain;

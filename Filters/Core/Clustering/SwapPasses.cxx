@@ -5,16 +5,20 @@
 //                             next to another slab's cluster is deferred
 //   ParallelPhase(shifted)    the deferred voxels, by slabs shifted by half a slab
 //   sequential                what is still deferred, in voxel order
-// Per voxel: Visit (is it due: did its or a neighbouring cluster change since its last
-// evaluation?), TryMoves (the best move across each of its faces: p to the neighbour's cluster or
-// the neighbour to p's), Move (the O(1) sums update, the neighbours queued). A move is refused
-// when it would empty or disconnect a cluster (ClusterConnectivity). The slabs depend on the grid
-// only and no cluster is touched by two slabs: the result does not depend on the thread count.
+// Per voxel: Visit (is it due: have its and its neighbours' clusters drifted beyond what its last
+// evaluation allows, see MoveSlack?), TryMoves (the best move across each of its faces: p to the
+// neighbour's cluster or the neighbour to p's), Move (the O(1) sums update, the drift, the
+// neighbours queued). A move is refused when it would empty or disconnect a cluster
+// (ClusterConnectivity). The slabs depend on the grid only and no cluster is moved by two
+// slabs: the result does not depend on the thread count. A voxel is skipped only when TryMoves
+// would find no move, so the skips change the work, never the result.
 #include "Clustering/CVDLevel.h"
 
 #include "Common/Parallel.h"
+#include "Common/Vec3.h"
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <limits>
@@ -31,6 +35,43 @@ constexpr int VisitQueued = 2;
 constexpr int VisitDeferred = 4;
 // The workers poll the stop flag once per this many words of the queue (64 voxels a word).
 constexpr std::size_t PollWords = 1024;
+
+// The drifts and thresholds are read by the workers of other slabs (a voxel next to a foreign
+// cluster reads that cluster's drift): relaxed atomics, plain moves on x86-64.
+double LoadRelaxed(const std::vector<double>& values, std::size_t i)
+{
+  return std::atomic_ref<double>(const_cast<double&>(values[i])).load(std::memory_order_relaxed);
+}
+void StoreRelaxed(std::vector<double>& values, std::size_t i, double value)
+{
+  std::atomic_ref<double>(values[i]).store(value, std::memory_order_relaxed);
+}
+
+// The slack of a voxel evaluated on all its faces without a move: how far its clusters may drift
+// before one of its moves could gain (Documentation/Algorithm.md section 3). The gain of moving
+// an interior voxel e (mass m, centre gamma) from C_i to C_j is a closed form in their sites s
+// and masses M (EnergyModel::InteriorDelta):
+//   -w_i |gamma - s_i|^2 + w_j |gamma - s_j|^2,  w_i in [m, m M_i / (M_i - m)],
+//   w_j in [m M_j / (M_j + m), m]  (m for a constrained site).
+// While each site moved by at most X and each mass by a factor within exp(+-X / MassScale) (the
+// summed drift grew by at most X <= MaximumSlack), it is at least -a (r_i + X)^2 + b (r_j - X)^2
+// (a, b: the weights' bounds at the smallest masses, r: the distances at the evaluation), which
+// is positive below X = (sqrt(b) r_j - sqrt(a) r_i) / (sqrt(a) + sqrt(b)). A face with a
+// boundary voxel (whose moves shift constrained sites) gives 0: the voxel is evaluated again at
+// the next change of one of its clusters.
+// MoveSlack is that bound for one move: rFrom, rTo the distances of the voxel to the two sites,
+// u and v its mass over the smallest masses the two clusters may reach; the roots of the weights
+// bounded without roots (sqrt(m) drops out): 1 / sqrt(1 - u) <= 1 + u (u <= 1/2),
+// 1 / sqrt(1 + v) >= 1 - v / 2, and num / (a + b) >= num (1 - u / 2) / 2 (b <= 1).
+double MoveSlack(double rFrom, double rTo, double u, double v)
+{
+  if (u >= 0.5 || v >= 2)
+  {
+    return 0;
+  }
+  const double num = (1 - 0.5 * v) * rTo - (1 + u) * rFrom;
+  return num > 0 ? 0.5 * num * (1 - 0.5 * u) : 0;
+}
 } // namespace
 
 void CVDLevel::EnqueueAround(std::size_t p)
@@ -85,7 +126,6 @@ long long CVDLevel::ParallelPhase(const std::vector<std::uint64_t>& queue,
   // threads (the bit sets are updated with atomic ORs, which commute).
   AssignOwners(shifted);
   Queue.Deferred.assign(queue.size(), 0);
-  const std::uint64_t phase = ++Queue.Phase;
   const std::size_t layer = static_cast<std::size_t>(VoxelNeighbours.Stride(2));
   const std::vector<int>& bounds = Queue.SlabBounds;
   const int slabs = static_cast<int>(bounds.size()) - 1;
@@ -99,7 +139,6 @@ long long CVDLevel::ParallelPhase(const std::vector<std::uint64_t>& queue,
     {
       const std::size_t from = layer * static_cast<std::size_t>(bounds[slab]);
       const std::size_t to = layer * static_cast<std::size_t>(bounds[slab + 1]);
-      std::uint64_t counter = phase << 32;
       for (std::size_t w = from / 64; w * 64 < to; ++w)
       {
         if (stop && (w - from / 64) % PollWords == PollWords - 1 && stop->Poll())
@@ -115,7 +154,7 @@ long long CVDLevel::ParallelPhase(const std::vector<std::uint64_t>& queue,
         {
           bits &= ~(~std::uint64_t(0) << (to - w * 64));
         }
-        moves[slab] += VisitWord(w, bits, static_cast<int>(slab), counter);
+        moves[slab] += VisitWord(w, bits, static_cast<int>(slab));
       }
     });
   long long total = 0;
@@ -129,11 +168,11 @@ long long CVDLevel::ParallelPhase(const std::vector<std::uint64_t>& queue,
 long long CVDLevel::SwapPass(StopFlag* stop)
 {
   // SwapPass (ACVD): visit the queued cluster-boundary voxels (a bit set, in voxel order). A
-  // voxel is evaluated again only when its cluster or a neighbouring one changed since its last
-  // evaluation (its moves, their energies and their connectivity depend on nothing else), so a
-  // pass without moves proves a local minimum. Voxels that stay or become boundary go to the
-  // next queue. Three phases: slabs in parallel, the voxels they deferred by shifted slabs in
-  // parallel, and the rest sequentially.
+  // voxel is evaluated again only when its cluster or a neighbouring one drifted beyond its
+  // threshold since its last evaluation (its moves, their energies and their connectivity depend
+  // on nothing else), so a pass without moves proves a local minimum. Voxels that stay or become
+  // boundary go to the next queue. Three phases: slabs in parallel, the voxels they deferred by
+  // shifted slabs in parallel, and the rest sequentially.
   std::swap(Queue.Current, Queue.Next);
   std::fill(Queue.Next.begin(), Queue.Next.end(), 0);
   long long moves = ParallelPhase(Queue.Current, false, stop);
@@ -143,19 +182,21 @@ long long CVDLevel::SwapPass(StopFlag* stop)
   {
     return moves; // unfinished: the caller aborts
   }
-  Queue.MoveCount = ++Queue.Phase << 32;
   for (std::size_t w = 0; w < Queue.Deferred.size(); ++w)
   {
     if (stop && w % PollWords == PollWords - 1 && stop->Poll())
     {
       break;
     }
-    moves += VisitWord(w, Queue.Deferred[w], -1, Queue.MoveCount);
+    moves += VisitWord(w, Queue.Deferred[w], -1);
   }
+  // While many voxels move, every cluster drifts past the slacks before they could save an
+  // evaluation: they are computed once the moves are down to 2 % of the domain.
+  Queue.Bounded = moves * 50 < static_cast<long long>(DomainVoxels);
   return moves;
 }
 
-int CVDLevel::VisitWord(std::size_t w, std::uint64_t bits, int slab, std::uint64_t& counter)
+int CVDLevel::VisitWord(std::size_t w, std::uint64_t bits, int slab)
 {
   // The voxels of one word of a queue; the bits they keep in Next and Deferred are gathered and
   // set with one atomic OR per word (another slab may set bits of the same word: OR commutes).
@@ -165,7 +206,7 @@ int CVDLevel::VisitWord(std::size_t w, std::uint64_t bits, int slab, std::uint64
   for (; bits != 0; bits &= bits - 1)
   {
     const int bit = std::countr_zero(bits);
-    const int result = Visit(w * 64 + static_cast<std::size_t>(bit), slab, counter);
+    const int result = Visit(w * 64 + static_cast<std::size_t>(bit), slab);
     moves += result & VisitMoved;
     next |= static_cast<std::uint64_t>((result & VisitQueued) != 0) << bit;
     deferred |= static_cast<std::uint64_t>((result & VisitDeferred) != 0) << bit;
@@ -181,7 +222,7 @@ int CVDLevel::VisitWord(std::size_t w, std::uint64_t bits, int slab, std::uint64
   return moves;
 }
 
-int CVDLevel::Visit(std::size_t p, int slab, std::uint64_t& counter)
+int CVDLevel::Visit(std::size_t p, int slab)
 {
   // One queued voxel; slab >= 0: only the clusters of that slab (the others defer p).
   const std::int32_t ci = LoadId(ClusterId, p);
@@ -197,7 +238,7 @@ int CVDLevel::Visit(std::size_t p, int slab, std::uint64_t& counter)
   std::size_t nb[6];
   const int k = VoxelNeighbours.Neighbours(p, nb);
   // First the mask of the neighbours in other clusters, without branches (which ones are is
-  // unpredictable), then the slab and change time of those only.
+  // unpredictable), then the slab and drift of those only.
   std::int32_t ids[6];
   unsigned others = 0;
   for (int t = 0; t < k; ++t)
@@ -209,45 +250,58 @@ int CVDLevel::Visit(std::size_t p, int slab, std::uint64_t& counter)
   {
     return 0;
   }
+  // A neighbour moved by another slab invalidates p's threshold before its new id is stored
+  // (Move): if an id read above is new, the invalidation is seen below.
+  std::atomic_thread_fence(std::memory_order_acquire);
   bool foreign = false;
-  std::uint64_t changed = Queue.Changed[ci];
+  double drift = LoadRelaxed(Queue.Drift, static_cast<std::size_t>(ci));
   for (; others != 0; others &= others - 1)
   {
     const std::int32_t cq = ids[std::countr_zero(others)];
-    if (slab >= 0 && owner[cq] != slab)
-    {
-      foreign = true;
-    }
-    else
-    {
-      changed = std::max(changed, Queue.Changed[cq]);
-    }
+    foreign = foreign || (slab >= 0 && owner[cq] != slab);
+    drift += LoadRelaxed(Queue.Drift, static_cast<std::size_t>(cq));
   }
-  if (changed > Queue.LastEvaluation[p])
+  // A foreign cluster's drift may grow while it is read: a larger sum only evaluates p once more
+  // (TryMoves then finds no move on the faces it may use), so the outcome does not depend on it.
+  if (drift > LoadRelaxed(Queue.Threshold, p))
   {
-    if (TryMoves(p, slab, counter))
+    double slack = 0;
+    if (TryMoves(p, slab, slack))
     {
       return VisitMoved | (foreign ? VisitDeferred : 0);
     }
-    if (!foreign)
+    if (!foreign) // fully evaluated now (a deferred voxel is not yet)
     {
-      Queue.LastEvaluation[p] = counter; // fully evaluated now (a deferred voxel is not yet)
+      // Rounding: a little less than the bound.
+      slack = std::max(0.0, slack * (1 - 1e-9) - 1e-12 * Queue.MassScale);
+      StoreRelaxed(Queue.Threshold, p, drift + slack);
     }
   }
   return foreign ? VisitDeferred : VisitQueued;
 }
 
-bool CVDLevel::TryMoves(std::size_t p, int slab, std::uint64_t& counter)
+bool CVDLevel::TryMoves(std::size_t p, int slab, double& slack)
 {
   // For each graph edge (p, q) across clusters: the lowest of {as is, p -> C_j, q -> C_i}.
+  // Interior voxels take the closed forms of EnergyModel::InteriorDelta (the same values as
+  // Delta) from squared distances kept for the slack.
   const std::int32_t ci = LoadId(ClusterId, p);
   int ijk[3];
   VoxelNeighbours.IJK(p, ijk);
   const Element ep = MakeElement(p, ijk);
-  const double eiWithoutP = Clusters[ci].Size > 1 ? Energy.Delta(Clusters[ci], ep, -1)
-                                                  : std::numeric_limits<double>::infinity();
+  const ClusterSums& Ci = Clusters[ci];
+  const bool interior = ep.Class < 2;
+  const double pi2 = interior ? SquaredDistance(ep.Gamma, Energy.InteriorSite(Ci)) : 0;
+  const double infinity = std::numeric_limits<double>::infinity();
+  const double eiWithoutP = Ci.Size <= 1 ? infinity
+                            : interior   ? Energy.InteriorDelta(Ci, ep.Mass, pi2, -1)
+                                         : Energy.Delta(Ci, ep, -1);
+  const bool bounded = interior && Queue.Bounded;
+  const double iScale = bounded ? 1 / (Ci.Mass * Queue.MassShrink) : 0;
+  const double pi = bounded ? std::sqrt(pi2) : 0;
+  slack = bounded ? Queue.MaximumSlack : 0;
   std::int32_t seen[6];
-  double ejWithP[6];
+  double ejWithP[6], pj[6], jScale[6];
   int distinct = 0;
   for (int a = 0; a < 3; ++a)
   {
@@ -265,7 +319,6 @@ bool CVDLevel::TryMoves(std::size_t p, int slab, std::uint64_t& counter)
       {
         continue;
       }
-      const ClusterSums& Ci = Clusters[ci];
       const ClusterSums& Cj = Clusters[cj];
       int slot = 0;
       while (slot < distinct && seen[slot] != cj)
@@ -275,46 +328,109 @@ bool CVDLevel::TryMoves(std::size_t p, int slab, std::uint64_t& counter)
       if (slot == distinct) // E(C_j + p) once per neighbouring cluster
       {
         seen[distinct] = cj;
-        ejWithP[distinct++] = Energy.Delta(Cj, ep, 1);
+        pj[slot] = interior ? SquaredDistance(ep.Gamma, Energy.InteriorSite(Cj)) : 0;
+        ejWithP[slot] =
+          interior ? Energy.InteriorDelta(Cj, ep.Mass, pj[slot], 1) : Energy.Delta(Cj, ep, 1);
+        pj[slot] = bounded ? std::sqrt(pj[slot]) : 0;
+        jScale[slot] = bounded ? 1 / (Cj.Mass * Queue.MassShrink) : 0;
+        ++distinct;
       }
-      const double base = Ci.Energy + Cj.Energy;
-      const double tolerance = 1e-11 * std::abs(base); // no cycling on rounding noise
-      const double movePToJ = eiWithoutP + ejWithP[slot];
       const Element eq = MakeElement(q, qijk);
-      const double moveQToI = Energy.MoveDelta(Cj, Ci, eq);
-      const bool pFirst = movePToJ <= moveQToI;
-      for (int option = 0; option < 2; ++option)
+      double moveQToI = 0;
+      if (interior && eq.Class < 2)
       {
-        const bool moveP = (option == 0) == pFirst;
-        const double delta = moveP ? movePToJ : moveQToI;
-        if (delta < -tolerance && CanRemove(moveP ? p : q))
+        const double qj2 = SquaredDistance(eq.Gamma, Energy.InteriorSite(Cj));
+        const double qi2 = SquaredDistance(eq.Gamma, Energy.InteriorSite(Ci));
+        moveQToI = Cj.Size > 1 ? Energy.InteriorDelta(Cj, eq.Mass, qj2, -1) +
+                                   Energy.InteriorDelta(Ci, eq.Mass, qi2, 1)
+                               : infinity;
+        if (bounded && slack > 0)
         {
-          if (moveP)
-          {
-            Move(p, ep, cj, ++counter);
-          }
-          else
-          {
-            Move(q, eq, ci, ++counter);
-          }
-          return true;
+          slack = std::min({ slack,
+            MoveSlack(pi, pj[slot], ep.Mass * iScale, ep.Mass * jScale[slot]),
+            MoveSlack(std::sqrt(qj2), std::sqrt(qi2), eq.Mass * jScale[slot], eq.Mass * iScale) });
         }
+      }
+      else
+      {
+        moveQToI = Energy.MoveDelta(Cj, Ci, eq);
+        slack = 0;
+      }
+      if (TryFace(p, ep, ci, q, eq, cj, eiWithoutP + ejWithP[slot], moveQToI))
+      {
+        return true;
       }
     }
   }
   return false;
 }
 
-void CVDLevel::Move(std::size_t p, const Element& e, std::int32_t to, std::uint64_t stamp)
+bool CVDLevel::TryFace(std::size_t p,
+  const Element& ep,
+  std::int32_t ci,
+  std::size_t q,
+  const Element& eq,
+  std::int32_t cj,
+  double movePToJ,
+  double moveQToI)
+{
+  // The better of the two moves across the face first, each only if it gains beyond the
+  // rounding noise (no cycling) and keeps the cluster it leaves connected.
+  const double base = Clusters[ci].Energy + Clusters[cj].Energy;
+  const double tolerance = 1e-11 * std::abs(base);
+  const bool pFirst = movePToJ <= moveQToI;
+  for (int option = 0; option < 2; ++option)
+  {
+    const bool moveP = (option == 0) == pFirst;
+    const double delta = moveP ? movePToJ : moveQToI;
+    if (delta < -tolerance && CanRemove(moveP ? p : q))
+    {
+      if (moveP)
+      {
+        Move(p, ep, cj);
+      }
+      else
+      {
+        Move(q, eq, ci);
+      }
+      return true;
+    }
+  }
+  return false;
+}
+
+void CVDLevel::Move(std::size_t p, const Element& e, std::int32_t to)
 {
   const std::int32_t from = LoadId(ClusterId, p);
-  Clusters[from].Add(e, -1);
-  Clusters[to].Add(e, 1);
-  Energy.Refresh(Clusters[from]);
-  Energy.Refresh(Clusters[to]);
+  ClusterSums& source = Clusters[from];
+  ClusterSums& target = Clusters[to];
+  const Vec3 sourceSite = Energy.InteriorSite(source), targetSite = Energy.InteriorSite(target);
+  const double targetMass = target.Mass;
+  source.Add(e, -1);
+  target.Add(e, 1);
+  Energy.Refresh(source);
+  Energy.Refresh(target);
+  // The drifts (SwapQueue): the site's displacement and the mass's relative change.
+  const double scale = Queue.MassScale;
+  StoreRelaxed(Queue.Drift,
+    static_cast<std::size_t>(from),
+    Queue.Drift[from] + std::sqrt(SquaredDistance(Energy.InteriorSite(source), sourceSite)) +
+      scale * e.Mass / source.Mass);
+  StoreRelaxed(Queue.Drift,
+    static_cast<std::size_t>(to),
+    Queue.Drift[to] + std::sqrt(SquaredDistance(Energy.InteriorSite(target), targetSite)) +
+      scale * e.Mass / targetMass);
+  // p's and its neighbours' sets of clusters change: their thresholds are void, and they are so
+  // before the new id is visible to another slab (Visit's acquire fence).
+  std::size_t nb[6];
+  const int k = VoxelNeighbours.Neighbours(p, nb);
+  StoreRelaxed(Queue.Threshold, p, -1.0);
+  for (int t = 0; t < k; ++t)
+  {
+    StoreRelaxed(Queue.Threshold, nb[t], -1.0);
+  }
+  std::atomic_thread_fence(std::memory_order_release);
   StoreId(ClusterId, p, to);
-  Queue.Changed[from] = stamp;
-  Queue.Changed[to] = stamp;
   EnqueueAround(p);
 }
 
