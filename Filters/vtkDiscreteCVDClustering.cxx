@@ -15,6 +15,8 @@
 #include <vtkPolyData.h>
 #include <vtkStreamingDemandDrivenPipeline.h>
 
+#include <utility>
+
 vtkStandardNewMacro(vtkDiscreteCVDClustering);
 
 vtkDiscreteCVDClustering::vtkDiscreteCVDClustering()
@@ -149,7 +151,7 @@ int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
   this->LastLevelReport.clear();
   voxeltet::ProgressAdapter progress(this);
   const voxeltet::ClusteringResult result =
-    voxeltet::DiscreteCVD(CoreParameters(this)).Run(grid, density, progress);
+    voxeltet::DiscreteCVD(CoreParameters(this)).Run(grid, std::move(density), progress);
 
   // 5. Map the stop reason.
   if (result.Reason == voxeltet::StopReason::Error)

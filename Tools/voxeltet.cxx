@@ -613,10 +613,19 @@ int FinishMesh(vtkUnstructuredGrid* grid, const Settings& s, vtkImageData* clust
   const voxeltet::ValidityReport validity = voxeltet::CheckTetMesh(mesh);
   voxeltet::PrintMeshReport(
     std::cout, mesh, labelValues, voxeltet::SummarizeQuality(mesh), validity);
+  // The stage that made the mesh (dual, or the optimizer with the image) measured its agreement
+  // already: printed from its field data, measured here only when it is missing.
+  voxeltet::MeshLabelAgreement agreement;
+  std::vector<long long> gridLabels;
   voxeltet::LabelGrid labels;
   std::vector<std::int32_t> clusterId;
   std::vector<voxeltet::ClusterSite> sites;
-  if (clustered && voxeltet::ReadClustering(clustered, nullptr, labels, clusterId, sites, error))
+  if (clustered && voxeltet::ReadLabelAgreement(grid->GetFieldData(), agreement, gridLabels))
+  {
+    voxeltet::PrintLabelAgreement(std::cout, agreement, gridLabels);
+  }
+  else if (clustered &&
+           voxeltet::ReadClustering(clustered, nullptr, labels, clusterId, sites, error))
   {
     voxeltet::PrintLabelAgreement(
       std::cout, voxeltet::MeasureLabelAgreement(labels, mesh, labelValues, 0), labels.LabelValues);

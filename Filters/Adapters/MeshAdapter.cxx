@@ -21,6 +21,7 @@
 #include <vtkUnstructuredGrid.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace voxeltet
@@ -235,6 +236,79 @@ void WriteLabelAgreement(const MeshLabelAgreement& a,
   {
     field->AddArray(array);
   }
+  const std::pair<const char*, std::size_t> counts[2] = { { ArrayNames::ForegroundVoxels,
+                                                            a.ForegroundVoxels },
+    { ArrayNames::UncoveredVoxels, a.UncoveredVoxels } };
+  for (const auto& [name, count] : counts)
+  {
+    vtkNew<vtkLongLongArray> array;
+    array->SetName(name);
+    array->InsertNextValue(static_cast<long long>(count));
+    field->AddArray(array);
+  }
+  vtkNew<vtkLongLongArray> voxels;
+  voxels->SetName(ArrayNames::LabelVoxels);
+  voxels->SetNumberOfValues(n);
+  for (vtkIdType m = 0; m < n; ++m)
+  {
+    voxels->SetValue(m, static_cast<long long>(a.Labels[static_cast<std::size_t>(m)].Voxels));
+  }
+  field->AddArray(voxels);
+}
+
+bool ReadLabelAgreement(vtkFieldData* field,
+  MeshLabelAgreement& a,
+  std::vector<long long>& gridLabels)
+{
+  double figures[3];
+  for (int i = 0; i < 3; ++i)
+  {
+    vtkDataArray* array = field->GetArray(AgreementFigures[i]);
+    if (!array || array->GetNumberOfTuples() != 1)
+    {
+      return false;
+    }
+    figures[i] = array->GetTuple1(0);
+  }
+  auto* foreground = vtkLongLongArray::SafeDownCast(field->GetArray(ArrayNames::ForegroundVoxels));
+  auto* uncovered = vtkLongLongArray::SafeDownCast(field->GetArray(ArrayNames::UncoveredVoxels));
+  auto* value = vtkLongLongArray::SafeDownCast(field->GetArray(ArrayNames::LabelValue));
+  auto* voxels = vtkLongLongArray::SafeDownCast(field->GetArray(ArrayNames::LabelVoxels));
+  if (!foreground || !uncovered || !value || !voxels || foreground->GetNumberOfValues() != 1 ||
+      uncovered->GetNumberOfValues() != 1 ||
+      voxels->GetNumberOfValues() != value->GetNumberOfValues())
+  {
+    return false;
+  }
+  const vtkIdType n = value->GetNumberOfValues();
+  vtkDataArray* perLabel[4];
+  for (int i = 0; i < 4; ++i)
+  {
+    perLabel[i] = field->GetArray(AgreementPerLabel[i]);
+    if (!perLabel[i] || perLabel[i]->GetNumberOfTuples() != n)
+    {
+      return false;
+    }
+  }
+  a = MeshLabelAgreement();
+  a.Misclassification = figures[0];
+  a.BackgroundFraction = figures[1];
+  a.MedianVolumeError = figures[2];
+  a.ForegroundVoxels = static_cast<std::size_t>(foreground->GetValue(0));
+  a.UncoveredVoxels = static_cast<std::size_t>(uncovered->GetValue(0));
+  a.Labels.resize(static_cast<std::size_t>(n));
+  gridLabels.resize(static_cast<std::size_t>(n));
+  for (vtkIdType m = 0; m < n; ++m)
+  {
+    LabelAgreement& l = a.Labels[static_cast<std::size_t>(m)];
+    gridLabels[static_cast<std::size_t>(m)] = value->GetValue(m);
+    l.Voxels = static_cast<std::size_t>(voxels->GetValue(m));
+    l.VoxelVolume = perLabel[0]->GetTuple1(m);
+    l.MeshVolume = perLabel[1]->GetTuple1(m);
+    l.VolumeError = perLabel[2]->GetTuple1(m);
+    l.VoxelsRight = static_cast<std::size_t>(std::llround(perLabel[3]->GetTuple1(m) * l.Voxels));
+  }
+  return true;
 }
 
 void RemoveLabelAgreement(vtkFieldData* field)
@@ -245,6 +319,11 @@ void RemoveLabelAgreement(vtkFieldData* field)
   }
   field->RemoveArray(ArrayNames::LabelValue);
   for (const char* name : AgreementPerLabel)
+  {
+    field->RemoveArray(name);
+  }
+  for (const char* name :
+    { ArrayNames::ForegroundVoxels, ArrayNames::UncoveredVoxels, ArrayNames::LabelVoxels })
   {
     field->RemoveArray(name);
   }

@@ -28,12 +28,21 @@ bool FromUnstructuredGrid(vtkUnstructuredGrid* grid,
   std::string& error);
 
 /// The image agreement as field data (replacing arrays of the same names): Misclassification,
-/// BackgroundFraction, MedianVolumeError (one value each) and one tuple per label of the grid:
-/// LabelValue (64-bit integer), LabelVoxelVolume, LabelMeshVolume, LabelVolumeError,
-/// LabelVoxelsRight (the share of the label's voxel centres in a tet of the label).
+/// BackgroundFraction, MedianVolumeError (one value each), ForegroundVoxels, UncoveredVoxels
+/// (64-bit integers) and one tuple per label of the grid: LabelValue, LabelVoxels (64-bit
+/// integers), LabelVoxelVolume, LabelMeshVolume, LabelVolumeError, LabelVoxelsRight (the share
+/// of the label's voxel centres in a tet of the label).
 void WriteLabelAgreement(const MeshLabelAgreement& agreement,
   const std::vector<long long>& gridLabels,
   vtkFieldData* field);
+
+/// Reads back what WriteLabelAgreement wrote (the stage that made the mesh measured it): false
+/// when the field data lacks some of it. VoxelsRight is rounded from the share; the counts of
+/// MeasureLabelAgreement that are not written (CoveredVoxels, MisclassifiedVoxels,
+/// BackgroundVoxelsInTets, MultiplyCoveredVoxels) are left 0.
+bool ReadLabelAgreement(vtkFieldData* field,
+  MeshLabelAgreement& agreement,
+  std::vector<long long>& gridLabels);
 
 /// Removes what WriteLabelAgreement writes (a stage that changes the mesh without the image).
 void RemoveLabelAgreement(vtkFieldData* field);

@@ -8,6 +8,7 @@
 #include "Adapters/MeshAdapter.h"
 #include "Common/ArrayNames.h"
 #include "Common/MeshValidity.h"
+#include "Common/Misclassification.h"
 #include "Common/TetQuality.h"
 #include "Dual/DualTetrahedralizer.h"
 #include "SphereDistance.h" // Testing/Common: the exact-sphere Hausdorff distance
@@ -195,6 +196,32 @@ TEST(ClusterToMesh, OutputArraysAreNamedAndTyped)
     EXPECT_NEAR(labelError->GetTuple1(m), errors.at(m + 1), 1e-9);
     EXPECT_GT(out->GetFieldData()->GetArray(ArrayNames::LabelVoxelsRight)->GetTuple1(m), 0.9);
   }
+  // What the CLI prints from the field data (ReadLabelAgreement) is the measure of this mesh
+  // against the grid, counts included.
+  std::vector<long long> meshLabels;
+  const TetMesh mesh = ToCore(out, meshLabels);
+  const MeshLabelAgreement measured = MeasureLabelAgreement(chain.Grid, mesh, meshLabels, 1);
+  MeshLabelAgreement read;
+  std::vector<long long> readLabels;
+  ASSERT_TRUE(ReadLabelAgreement(out->GetFieldData(), read, readLabels));
+  EXPECT_EQ(readLabels, chain.Grid.LabelValues);
+  EXPECT_EQ(read.ForegroundVoxels, measured.ForegroundVoxels);
+  EXPECT_EQ(read.UncoveredVoxels, measured.UncoveredVoxels);
+  EXPECT_EQ(read.Misclassification, measured.Misclassification);
+  EXPECT_EQ(read.BackgroundFraction, measured.BackgroundFraction);
+  EXPECT_EQ(read.MedianVolumeError, measured.MedianVolumeError);
+  ASSERT_EQ(read.Labels.size(), measured.Labels.size());
+  for (std::size_t m = 0; m < read.Labels.size(); ++m)
+  {
+    EXPECT_EQ(read.Labels[m].Voxels, measured.Labels[m].Voxels);
+    EXPECT_EQ(read.Labels[m].VoxelsRight, measured.Labels[m].VoxelsRight);
+    EXPECT_EQ(read.Labels[m].MeshVolume, measured.Labels[m].MeshVolume);
+    EXPECT_EQ(read.Labels[m].VolumeError, measured.Labels[m].VolumeError);
+  }
+  vtkNew<vtkFieldData> partial; // without the counts: not read
+  partial->DeepCopy(out->GetFieldData());
+  partial->RemoveArray(ArrayNames::UncoveredVoxels);
+  EXPECT_FALSE(ReadLabelAgreement(partial, read, readLabels));
   const double misplaced =
     out->GetFieldData()->GetArray(ArrayNames::MisplacedVoxelFraction)->GetTuple1(0);
   EXPECT_GE(misplaced, 0.0);

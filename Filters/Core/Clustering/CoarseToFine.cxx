@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <utility>
 
 namespace voxeltet
 {
@@ -76,19 +77,19 @@ double TypicalClusterVoxels(const std::vector<float>& sites, std::size_t domainV
 // on aal), so that the label vote of the dual pinches its materials (aal at N = 20000: 11196
 // pinched stars for the fallback repair, 97.7 % of the voxels in a tet of another label after
 // it; with the cap: no fallback, 10.4 % at the dual). Empty when the result is uniform.
+// w: the input density, turned into the point density in place.
 std::vector<float> PointDensity(const LabelGrid& grid,
-  const std::vector<float>& density,
+  std::vector<float> w,
   float maximum,
   std::size_t domainVoxels,
   int n)
 {
   const double cap = 1.0 / MinimumClusterVoxels;
-  if (density.empty() || domainVoxels * cap <= n)
+  if (w.empty() || domainVoxels * cap <= n)
   {
     return {}; // uniform, or even the cap everywhere leaves fewer than n sites: uniform
   }
-  const std::size_t size = density.size();
-  std::vector<float> w(size, 0.0f);
+  const std::size_t size = w.size();
   double total = 0;
   float largest = 0;
   for (std::size_t p = 0; p < size; ++p)
@@ -96,10 +97,14 @@ std::vector<float> PointDensity(const LabelGrid& grid,
     if (grid.Material[p] != Outside)
     {
       const double r = std::max<double>(
-        density[p] / static_cast<double>(maximum), static_cast<double>(DensityFloorFraction));
+        w[p] / static_cast<double>(maximum), static_cast<double>(DensityFloorFraction));
       w[p] = static_cast<float>(std::pow(r, 0.6));
       total += w[p];
       largest = std::max(largest, w[p]);
+    }
+    else
+    {
+      w[p] = 0.0f;
     }
   }
   double lambda = n / total;
@@ -235,7 +240,7 @@ void Coarsen(const LabelGrid& fine,
 } // namespace
 
 LevelChain BuildLevels(const LabelGrid& grid,
-  const std::vector<float>& density,
+  std::vector<float> density,
   float maximum,
   std::size_t domainVoxels,
   int n,
@@ -245,7 +250,7 @@ LevelChain BuildLevels(const LabelGrid& grid,
   // Level 0: the clustering's density (see PointDensity), sites per voxel -> rho' = w^(5/3).
   LevelChain chain;
   chain.Input = &grid;
-  chain.Densities.push_back(PointDensity(grid, density, maximum, domainVoxels, n));
+  chain.Densities.push_back(PointDensity(grid, std::move(density), maximum, domainVoxels, n));
   std::vector<float>& level0 = chain.Densities[0];
   double typicalClusters = TypicalClusterVoxels(level0, domainVoxels, n);
   float level0Floor = 1.0f;

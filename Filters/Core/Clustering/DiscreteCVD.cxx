@@ -23,6 +23,7 @@
 #include <limits>
 #include <memory>
 #include <numeric>
+#include <utility>
 
 namespace voxeltet
 {
@@ -689,6 +690,13 @@ ClusteringResult DiscreteCVD::Run(const LabelGrid& inputGrid,
   const std::vector<float>& density,
   Progress& progress) const
 {
+  return Run(inputGrid, std::vector<float>(density), progress);
+}
+
+ClusteringResult DiscreteCVD::Run(const LabelGrid& inputGrid,
+  std::vector<float>&& density,
+  Progress& progress) const
+{
   // 1. ValidateInput.
   std::string message;
   float maximum = 0;
@@ -720,7 +728,7 @@ ClusteringResult DiscreteCVD::Run(const LabelGrid& inputGrid,
   const auto& spacing = inputGrid.Geometry.Spacing;
   const double unit = std::min({ spacing[0], spacing[1], spacing[2] });
   const cvd::LevelChain chain =
-    cvd::BuildLevels(grid, density, maximum, plan.KeptVoxels, n, unit, threads);
+    cvd::BuildLevels(grid, std::move(density), maximum, plan.KeptVoxels, n, unit, threads);
   // 4.-7. ClusterLevels: InitialiseLevel, RunPasses, RepairAfterPasses, FillResult.
   result.Message = message;
   StopFlag stop(&progress);

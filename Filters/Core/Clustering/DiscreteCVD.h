@@ -138,6 +138,11 @@ public:
   ClusteringResult Run(const LabelGrid& grid,
     const std::vector<float>& density,
     Progress& progress) const;
+  /// The same with a density the caller gives away: the clustering's point density takes its
+  /// storage (4 bytes per voxel less at the peak).
+  ClusteringResult Run(const LabelGrid& grid,
+    std::vector<float>&& density,
+    Progress& progress) const;
 
 private:
   ClusteringParameters Parameters;

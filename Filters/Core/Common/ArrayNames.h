@@ -46,11 +46,14 @@ constexpr const char* DroppedSites = "DroppedSites";       // sites the repair l
 constexpr const char* Misclassification = "Misclassification";   // foreground wrong or in no tet
 constexpr const char* BackgroundFraction = "BackgroundFraction"; // background in tets / foreground
 constexpr const char* MedianVolumeError = "MedianVolumeError";   // median |per-label error|
+constexpr const char* ForegroundVoxels = "ForegroundVoxels";     // voxel centres of the labels
+constexpr const char* UncoveredVoxels = "UncoveredVoxels";       // of them, in no tet
 // Per label (one tuple per label of the image, in ascending label order).
 constexpr const char* LabelValue = "LabelValue";             // the original label
 constexpr const char* LabelVoxelVolume = "LabelVoxelVolume"; // its voxels x voxel volume
 constexpr const char* LabelMeshVolume = "LabelMeshVolume";   // volume of its tets
 constexpr const char* LabelVolumeError = "LabelVolumeError"; // mesh / voxel volume - 1
 constexpr const char* LabelVoxelsRight = "LabelVoxelsRight"; // fraction of its voxels in its tets
+constexpr const char* LabelVoxels = "LabelVoxels";           // its voxel centres (a count)
 } // namespace ArrayNames
 } // namespace voxeltet
