@@ -35,6 +35,8 @@ constexpr int VisitQueued = 2;
 constexpr int VisitDeferred = 4;
 // The workers poll the stop flag once per this many words of the queue (64 voxels a word).
 constexpr std::size_t PollWords = 1024;
+// The least drift of a move, in MassScale units (far above the rounding of sums of drifts).
+constexpr double MinimumDrift = 1e-9;
 
 // The drifts and thresholds are read by the workers of other slabs (a voxel next to a foreign
 // cluster reads that cluster's drift): relaxed atomics, plain moves on x86-64.
@@ -272,8 +274,8 @@ int CVDLevel::Visit(std::size_t p, int slab)
     }
     if (!foreign) // fully evaluated now (a deferred voxel is not yet)
     {
-      // Rounding: a little less than the bound.
-      slack = std::max(0.0, slack * (1 - 1e-9) - 1e-12 * Queue.MassScale);
+      // Rounding: a little less than the bound, less the rounding of the two sums of drifts.
+      slack = std::max(0.0, slack * (1 - 1e-9) - MinimumDrift * Queue.MassScale - 1e-14 * drift);
       StoreRelaxed(Queue.Threshold, p, drift + slack);
     }
   }
@@ -320,11 +322,7 @@ bool CVDLevel::TryMoves(std::size_t p, int slab, double& slack)
         continue;
       }
       const ClusterSums& Cj = Clusters[cj];
-      int slot = 0;
-      while (slot < distinct && seen[slot] != cj)
-      {
-        ++slot;
-      }
+      const int slot = static_cast<int>(std::find(seen, seen + distinct, cj) - seen);
       if (slot == distinct) // E(C_j + p) once per neighbouring cluster
       {
         seen[distinct] = cj;
@@ -410,16 +408,21 @@ void CVDLevel::Move(std::size_t p, const Element& e, std::int32_t to)
   target.Add(e, 1);
   Energy.Refresh(source);
   Energy.Refresh(target);
-  // The drifts (SwapQueue): the site's displacement and the mass's relative change.
+  // The drifts (SwapQueue): the site's displacement and the mass's relative change, at least
+  // MinimumDrift, so that every move raises the summed drifts of the voxels around it above
+  // their rounding (a slack of 0 then still means "evaluate at the next change").
   const double scale = Queue.MassScale;
+  const double least = MinimumDrift * scale;
   StoreRelaxed(Queue.Drift,
     static_cast<std::size_t>(from),
-    Queue.Drift[from] + std::sqrt(SquaredDistance(Energy.InteriorSite(source), sourceSite)) +
-      scale * e.Mass / source.Mass);
+    Queue.Drift[from] + std::max(least,
+                          std::sqrt(SquaredDistance(Energy.InteriorSite(source), sourceSite)) +
+                            scale * e.Mass / source.Mass));
   StoreRelaxed(Queue.Drift,
     static_cast<std::size_t>(to),
-    Queue.Drift[to] + std::sqrt(SquaredDistance(Energy.InteriorSite(target), targetSite)) +
-      scale * e.Mass / targetMass);
+    Queue.Drift[to] + std::max(least,
+                        std::sqrt(SquaredDistance(Energy.InteriorSite(target), targetSite)) +
+                          scale * e.Mass / targetMass));
   // p's and its neighbours' sets of clusters change: their thresholds are void, and they are so
   // before the new id is visible to another slab (Visit's acquire fence).
   std::size_t nb[6];
