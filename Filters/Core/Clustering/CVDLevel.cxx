@@ -64,7 +64,7 @@ CVDLevel::CVDLevel(const LabelGrid& grid,
   , Visited(grid.Geometry.NumberOfVoxels(), 0)
 {
   // A relative change of mass of 1 counts as two voxel edges of drift, and a threshold allows
-  // at most half an edge: a quarter of the mass (SwapPasses.cxx, Slack).
+  // at most half an edge: a quarter of the mass (SwapPasses.cxx, MoveSlack).
   Queue.MassScale = 2 * std::cbrt(VoxelVolume);
   Queue.MaximumSlack = Queue.MassScale / 4;
   Queue.MassShrink = std::exp(-Queue.MaximumSlack / Queue.MassScale);

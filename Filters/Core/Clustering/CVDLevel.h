@@ -36,11 +36,11 @@ constexpr std::int32_t Unassigned = -2;
 /// The state of the swap passes (SwapPasses.cxx). The queue: bit sets of the cluster-boundary
 /// voxels to visit in this pass and in the next (and of those deferred to the sequential phase).
 /// Whether a queued voxel must be evaluated again (Documentation/Algorithm.md section 3): per
-/// cluster its Drift, the length its site and (scaled by MassScale) the logarithm of its mass
-/// have travelled since the last Reset (monotone); per voxel a Threshold on the summed drift of
-/// its cluster and its neighbours' clusters, up to which no move of the voxel can gain (the
-/// drift at its last evaluation plus what its moves' gains allow, see SwapPasses.cxx); -1 when
-/// it must be evaluated.
+/// cluster its Drift, the length its site travelled plus MassScale times the relative changes of
+/// its mass since the last Reset (monotone, each move at least MinimumDrift); per voxel a Threshold
+/// on the summed drift of its cluster and its neighbours' clusters, up to which no move of the
+/// voxel can gain (the drift at its last evaluation plus what its moves' gains allow, see
+/// SwapPasses.cxx); -1 when it must be evaluated.
 struct SwapQueue
 {
   std::vector<std::uint64_t> Current;
