@@ -32,6 +32,10 @@ void SwapQueue::Clear(std::size_t n, std::size_t clusters)
   Threshold.assign(n, -1.0);
   Drift.assign(clusters, 0.0);
   Bounded = false;
+  for (auto& refused : Refused)
+  {
+    refused.clear();
+  }
 }
 
 void SwapQueue::Enqueue(std::size_t p)

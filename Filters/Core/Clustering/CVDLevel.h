@@ -21,8 +21,11 @@
 #include "Common/Vec3.h"
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <limits>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace voxeltet
@@ -54,6 +57,9 @@ struct SwapQueue
   double MaximumSlack = 0;         // the largest drift a threshold allows (MassScale / 4)
   double MassShrink = 1;           // exp(-MaximumSlack / MassScale): the smallest mass factor
   bool Bounded = false;            // the evaluations compute their slack (else 0)
+  /// Per slab + 1: the voxels whose removal from their cluster was refused, with the cluster and
+  /// its drift then (valid while the drift is the same).
+  std::array<std::unordered_map<std::size_t, std::pair<std::int32_t, double>>, 7> Refused;
 
   /// Empties the queue for n voxels and clusters: every voxel to evaluate, no drift.
   void Clear(std::size_t n, std::size_t clusters);
@@ -179,7 +185,8 @@ private:
   int Visit(std::size_t p, int slab);
   /// slack: when no move was found, how far p's clusters may drift before one could gain.
   bool TryMoves(std::size_t p, int slab, double& slack);
-  bool TryFace(std::size_t p,
+  bool TryFace(int slab,
+    std::size_t p,
     const Element& ep,
     std::int32_t ci,
     std::size_t q,
@@ -188,7 +195,8 @@ private:
     double movePToJ,
     double moveQToI);
   void Move(std::size_t p, const Element& e, std::int32_t to);
-  bool CanRemove(std::size_t p);
+  /// slab: the worker's slab (-1: the sequential phase), whose refusals it remembers.
+  bool CanRemove(std::size_t p, int slab);
 
   const LabelGrid& LevelGrid;
   const float* Density;

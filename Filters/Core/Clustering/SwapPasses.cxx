@@ -37,6 +37,8 @@ constexpr int VisitDeferred = 4;
 constexpr std::size_t PollWords = 1024;
 // The least drift of a move, in MassScale units (far above the rounding of sums of drifts).
 constexpr double MinimumDrift = 1e-9;
+// The connectivity refusals remembered per slab (CanRemove).
+constexpr std::size_t RefusalsPerSlab = 1 << 14;
 
 // The drifts and thresholds are read by the workers of other slabs (a voxel next to a foreign
 // cluster reads that cluster's drift): relaxed atomics, plain moves on x86-64.
@@ -354,7 +356,7 @@ bool CVDLevel::TryMoves(std::size_t p, int slab, double& slack)
         moveQToI = Energy.MoveDelta(Cj, Ci, eq);
         slack = 0;
       }
-      if (TryFace(p, ep, ci, q, eq, cj, eiWithoutP + ejWithP[slot], moveQToI))
+      if (TryFace(slab, p, ep, ci, q, eq, cj, eiWithoutP + ejWithP[slot], moveQToI))
       {
         return true;
       }
@@ -363,7 +365,8 @@ bool CVDLevel::TryMoves(std::size_t p, int slab, double& slack)
   return false;
 }
 
-bool CVDLevel::TryFace(std::size_t p,
+bool CVDLevel::TryFace(int slab,
+  std::size_t p,
   const Element& ep,
   std::int32_t ci,
   std::size_t q,
@@ -381,7 +384,7 @@ bool CVDLevel::TryFace(std::size_t p,
   {
     const bool moveP = (option == 0) == pFirst;
     const double delta = moveP ? movePToJ : moveQToI;
-    if (delta < -tolerance && CanRemove(moveP ? p : q))
+    if (delta < -tolerance && CanRemove(moveP ? p : q, slab))
     {
       if (moveP)
       {
@@ -437,17 +440,35 @@ void CVDLevel::Move(std::size_t p, const Element& e, std::int32_t to)
   EnqueueAround(p);
 }
 
-bool CVDLevel::CanRemove(std::size_t p)
+bool CVDLevel::CanRemove(std::size_t p, int slab)
 {
   // Removing p keeps C_i 6-connected iff p's 6-neighbours in C_i stay connected without p; a
-  // move never empties a cluster.
+  // move never empties a cluster. A refusal depends on C_i's voxels only, which change exactly
+  // when its drift does: it is remembered (per slab, so that no two workers share a map) until
+  // then, and the flood fill that proved it is not run again.
   const std::int32_t c = LoadId(ClusterId, p);
   if (Clusters[c].Size <= 1)
   {
     return false;
   }
+  auto& refused = Queue.Refused[static_cast<std::size_t>(slab + 1)];
+  const double drift = LoadRelaxed(Queue.Drift, static_cast<std::size_t>(c));
+  const auto known = refused.find(p);
+  if (known != refused.end() && known->second.first == c && known->second.second == drift)
+  {
+    return false;
+  }
   // Visited is scratch shared by the slabs: each test touches its own cluster's voxels only.
-  return ConnectivityTest(VoxelNeighbours, ClusterId, Visited).CanRemove(p, c);
+  if (ConnectivityTest(VoxelNeighbours, ClusterId, Visited).CanRemove(p, c))
+  {
+    return true;
+  }
+  if (refused.size() >= RefusalsPerSlab)
+  {
+    refused.clear(); // a bound on the memory; the answers do not depend on it
+  }
+  refused[p] = { c, drift };
+  return false;
 }
 } // namespace cvd
 } // namespace voxeltet
