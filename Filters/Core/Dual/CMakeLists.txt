@@ -4,6 +4,5 @@ target_sources(voxeltet_core PRIVATE
   DualTetrahedralizer.cxx
   ManifoldFallback.cxx
   ManifoldRepair.cxx
-  SitePlacement.cxx
   SiteTriangulation.cxx
   VoxelCoverage.cxx)
