@@ -270,6 +270,7 @@ voxeltet::FlipOptimizerParameters CoreParameters(vtkTetFlipOptimizer* f)
   p.MaximumRingSize = f->GetMaximumRingSize();
   p.RemoveBoundarySlivers = f->GetRemoveBoundarySlivers();
   p.BoundarySliverAngle = f->GetBoundarySliverAngle();
+  p.RelabelInterfaceSlivers = f->GetRelabelInterfaceSlivers();
   p.Smoothing = f->GetSmoothing();
   p.SmoothBoundaryVertices = f->GetSmoothBoundaryVertices();
   p.SmoothCurveVertices = f->GetSmoothCurveVertices();
@@ -436,6 +437,7 @@ void vtkTetFlipOptimizer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaximumRingSize: " << this->MaximumRingSize << "\n";
   os << indent << "RemoveBoundarySlivers: " << this->RemoveBoundarySlivers << "\n";
   os << indent << "BoundarySliverAngle: " << this->BoundarySliverAngle << "\n";
+  os << indent << "RelabelInterfaceSlivers: " << this->RelabelInterfaceSlivers << "\n";
   os << indent << "Smoothing: " << this->Smoothing << "\n";
   os << indent << "SmoothBoundaryVertices: " << this->SmoothBoundaryVertices << "\n";
   os << indent << "SmoothCurveVertices: " << this->SmoothCurveVertices << "\n";

@@ -161,6 +161,19 @@ public:
 
   ///@{
   /**
+   * When nothing else raises a flat tet between materials (flatter than BoundarySliverAngle,
+   * no domain-boundary face), give it to the neighbouring material sharing the most face area
+   * with it, within the 0.5 % volume budget of both materials, never removing a component of
+   * its material and keeping every material a 2-manifold; its vertices may then move and the
+   * interior flips remove it. Default on.
+   */
+  vtkSetMacro(RelabelInterfaceSlivers, bool);
+  vtkGetMacro(RelabelInterfaceSlivers, bool);
+  vtkBooleanMacro(RelabelInterfaceSlivers, bool);
+  ///@}
+
+  ///@{
+  /**
    * Largest number of tets around an edge for edge removal. Default 7, range 3 to 10.
    */
   vtkSetClampMacro(MaximumRingSize, int, 3, 10);
@@ -317,6 +330,7 @@ protected:
   int MaximumRingSize = 7;
   bool RemoveBoundarySlivers = true;
   double BoundarySliverAngle = 20.0;
+  bool RelabelInterfaceSlivers = true;
   bool Smoothing = true;
   bool SmoothBoundaryVertices = true;
   bool SmoothCurveVertices = true;

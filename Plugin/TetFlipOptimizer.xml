@@ -192,6 +192,14 @@
                                    property="RemoveBoundarySlivers" value="1"/>
         </Hints>
       </DoubleVectorProperty>
+      <IntVectorProperty name="RelabelInterfaceSlivers" command="SetRelabelInterfaceSlivers"
+                         number_of_elements="1" default_values="1" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>Give a flat tet between materials, which nothing else raises, to the
+          neighbouring material sharing the most face area with it (within each material's
+          0.5 % volume budget, never removing a component, keeping the materials
+          manifold).</Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="MaximumRingSize" command="SetMaximumRingSize"
                          number_of_elements="1" default_values="7" panel_visibility="advanced">
         <IntRangeDomain name="range" min="3" max="10"/>
@@ -219,6 +227,7 @@
         <Property name="CoplanarityTolerance"/>
         <Property name="RemoveBoundarySlivers"/>
         <Property name="BoundarySliverAngle"/>
+        <Property name="RelabelInterfaceSlivers"/>
       </PropertyGroup>
       <PropertyGroup label="Smoothing">
         <Property name="Smoothing"/>

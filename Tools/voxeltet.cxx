@@ -299,6 +299,11 @@ void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
     "raises it");
   VOXELTET_CLAMPED_REAL_OPTION(
     cli, g, f, BoundarySliverAngle, "largest surface turn such a removal may cause, degrees");
+  VOXELTET_BOOL_OPTION(cli,
+    g,
+    f,
+    RelabelInterfaceSlivers,
+    "give a flat tet between materials that nothing else raises to its neighbour material");
   VOXELTET_BOOL_OPTION(cli, g, f, Smoothing, "optimisation-based vertex smoothing");
   VOXELTET_BOOL_OPTION(cli,
     g,

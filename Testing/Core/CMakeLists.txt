@@ -43,3 +43,5 @@ target_link_libraries(TestSurfaceFitting PRIVATE voxeltet_benchmark) # MeshMeasu
 voxeltet_core_test(TestVertexConstraint)
 # Surface flips on faces coplanar within the tolerance, their volume budget (issue 12).
 voxeltet_core_test(TestInterfaceFlips)
+# The relabel of flat interface tets between junction vertices (issue 12).
+voxeltet_core_test(TestInterfaceRelabel)

@@ -2,6 +2,7 @@
 target_sources(voxeltet_core PRIVATE
   BoundaryEnhancement.cxx
   FlipOptimizer.cxx
+  InterfaceRelabel.cxx
   Flips.cxx
   LensPeel.cxx
   Smoothing.cxx

@@ -1,12 +1,14 @@
 // FlipOptimizer::Run (FlipOptimizer.h) on a Session, one run's state: SetClasses, Enhance (the
 // boundary enhancement), Optimise (rounds of QueuePass, FitSurface and SmoothingSweep), Finish.
-// A queue pop tries, in order, TryFlips, TrySmoothing, TryPeel and TryLensPeel (LensPeel.h).
+// A queue pop tries, in order, TryFlips, TrySmoothing, TryPeel, TryLensPeel (LensPeel.h) and
+// TryRelabel (InterfaceRelabel.h).
 #include "Flips/FlipOptimizer.h"
 
 #include "Common/MeshValidity.h"
 #include "Common/Parallel.h"
 #include "Flips/BoundaryEnhancement.h"
 #include "Flips/FastQuality.h"
+#include "Flips/InterfaceRelabel.h"
 #include "Flips/LensPeel.h"
 #include "Flips/Smoothing.h"
 #include "Flips/SurfaceFitting.h"
@@ -214,6 +216,7 @@ private:
   /// Whether tet t covers a voxel of its own material (cached per slot).
   bool Supported(int t);
   bool TryLensPeel(int t);
+  bool TryRelabel(int t);
 
   const FlipOptimizerParameters& P;
   int NumberOfThreads = 1;
@@ -235,10 +238,11 @@ private:
     std::greater<std::pair<double, int>>>
     Heap;
   std::vector<FlipCandidate> Candidates;
-  long long WorkLeft = 0;             // queue pops left for the whole run (WorkPerTet)
-  std::vector<unsigned> Moves;        // per vertex: accepted moves (Supported's cache key)
-  std::vector<unsigned> SupportStamp; // per slot: the key of Support, 0 = none
-  std::vector<std::uint8_t> Support;  // per slot: Supported(t)
+  long long WorkLeft = 0;               // queue pops left for the whole run (WorkPerTet)
+  std::vector<unsigned> Moves;          // per vertex: accepted moves (Supported's cache key)
+  std::vector<unsigned> SupportStamp;   // per slot: the key of Support, 0 = none
+  std::vector<std::uint8_t> Support;    // per slot: Supported(t)
+  std::vector<std::uint8_t> Relabelled; // per slot: made by TryRelabel (never relabelled again)
   Progress& Prog;
   FlipOptimizerResult& R;
   bool BudgetHit = false; // a flip queue ran out of MaximumNumberOfIterations or WorkLeft
@@ -441,6 +445,57 @@ bool Session::TryLensPeel(int t)
   return true;
 }
 
+bool Session::TryRelabel(int t)
+{
+  // Section 5, interface slivers: t goes to its neighbour material B once (no way back), and
+  // its vertices' classes drop by the labels they lost (a given class keeps its excess).
+  if (!this->P.RelabelInterfaceSlivers ||
+      (t < static_cast<int>(this->Relabelled.size()) && this->Relabelled[t]))
+  {
+    return false;
+  }
+  const std::optional<std::int32_t> b = FindInterfaceRelabel(
+    this->Topo, this->Budget, t, std::clamp(this->P.BoundarySliverAngle, 0.0, 45.0));
+  if (!b)
+  {
+    return false;
+  }
+  const std::array<int, 4> tet = this->Topo.Tet(t);
+  const std::int32_t a = this->Topo.Material(t);
+  const double dv = std::abs(SignedVolume(this->Topo.Point(tet[0]),
+    this->Topo.Point(tet[1]),
+    this->Topo.Point(tet[2]),
+    this->Topo.Point(tet[3])));
+  std::array<int, 4> before{};
+  for (int i = 0; i < 4; ++i)
+  {
+    before[i] = DeriveVertexClass(this->Topo, tet[i]);
+  }
+  FlipCandidate cand;
+  cand.Kind = FlipKind::InterfaceRelabel;
+  cand.Old = { t };
+  cand.New = { { tet, *b } };
+  this->Apply(cand, { this->Q[t] }); // counts it, pushes t's neighbours
+  const int s = this->Topo.NumberOfSlots() - 1;
+  this->Relabelled.resize(this->Topo.NumberOfSlots(), 0);
+  this->Relabelled[s] = 1;
+  this->Budget.Charge(a, dv);
+  this->Budget.Charge(*b, dv);
+  for (int i = 0; i < 4; ++i)
+  {
+    const int v = tet[i];
+    const int c = this->Classes[v] + DeriveVertexClass(this->Topo, v) - before[i];
+    this->Classes[v] = static_cast<std::uint8_t>(std::clamp(c, 0, 3));
+    this->Model.Refresh(this->Topo, v);
+    this->Constraints[v] = this->ConstraintOf(v);
+    for (int n : this->Topo.VertexTets(v))
+    {
+      this->Push(n); // the vertex may move now: its star may improve
+    }
+  }
+  return true;
+}
+
 bool Session::TrySmoothing(int t)
 {
   if (!this->P.Smoothing)
@@ -505,8 +560,8 @@ std::size_t Session::QueuePass(double base, double span)
       continue; // stale entry: the tet died or its quality changed (re-pushed then)
     }
     this->Key[t] = NotQueued;
-    operations +=
-      this->TryFlips(t) || this->TrySmoothing(t) || this->TryPeel(t) || this->TryLensPeel(t);
+    operations += this->TryFlips(t) || this->TrySmoothing(t) || this->TryPeel(t) ||
+                  this->TryLensPeel(t) || this->TryRelabel(t);
   }
   this->R.QueuePops += static_cast<std::size_t>(pops);
   while (!this->Heap.empty())

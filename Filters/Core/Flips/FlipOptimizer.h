@@ -52,6 +52,12 @@ struct FlipOptimizerParameters
   /// Largest turn of the surface, in degrees, that removing a boundary sliver may cause.
   /// Default 20, range [0, 45].
   double BoundarySliverAngle = 20.0;
+  /// A flat tet between materials (flatter than BoundarySliverAngle, no domain-boundary face)
+  /// that nothing else raises goes to the neighbouring material sharing the most face area
+  /// with it, within the MaterialVolumeBudget of both, never removing a component of its own
+  /// material and keeping every material a 2-manifold; its vertices' classes then drop
+  /// (InterfaceRelabel.h). Default on.
+  bool RelabelInterfaceSlivers = true;
   /// Largest edge degree for edge removal (3..10, default 7).
   int MaximumRingSize = 7;
   /// Vertex smoothing interleaved with the flips. Default on.

@@ -24,7 +24,8 @@ const char* ToString(FlipKind kind)
     "boundary-2-2",
     "interface-4-4",
     "boundary-peel",
-    "lens-peel" };
+    "lens-peel",
+    "interface-relabel" };
   const int k = static_cast<int>(kind);
   return k >= 0 && k < NumberOfFlipKinds ? names[k] : "unknown";
 }

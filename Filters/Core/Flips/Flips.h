@@ -15,16 +15,17 @@ namespace voxeltet
 {
 enum class FlipKind
 {
-  Flip23 = 0,   // face removal: 2 tets -> 3 around the new edge
-  Flip32,       // edge removal, edge of degree 3
-  Flip44,       // edge of degree 4 (or two sandwiched faces) -> the other diagonal
-  EdgeRemoval,  // edge of degree m >= 5 -> 2(m-2) tets (Shewchuk 2002)
-  MultiFace,    // k >= 3 faces sandwiched between two vertices -> k+2 tets
-  Flip54,       // the paper's sliver removal: sliver + 4 neighbours (an octahedron) -> 4
-  Boundary22,   // two coplanar domain-boundary faces: 2 tets -> 2
-  Boundary44,   // two coplanar interface faces: 2 + 2 tets -> 2 + 2
-  BoundaryPeel, // a flat tet on the domain boundary removed (surface turns by < PeelCosine)
-  LensPeel,     // a connected set of flat all-surface-vertex tets removed together
+  Flip23 = 0,       // face removal: 2 tets -> 3 around the new edge
+  Flip32,           // edge removal, edge of degree 3
+  Flip44,           // edge of degree 4 (or two sandwiched faces) -> the other diagonal
+  EdgeRemoval,      // edge of degree m >= 5 -> 2(m-2) tets (Shewchuk 2002)
+  MultiFace,        // k >= 3 faces sandwiched between two vertices -> k+2 tets
+  Flip54,           // the paper's sliver removal: sliver + 4 neighbours (an octahedron) -> 4
+  Boundary22,       // two coplanar domain-boundary faces: 2 tets -> 2
+  Boundary44,       // two coplanar interface faces: 2 + 2 tets -> 2 + 2
+  BoundaryPeel,     // a flat tet on the domain boundary removed (surface turns by < PeelCosine)
+  LensPeel,         // a connected set of flat all-surface-vertex tets removed together
+  InterfaceRelabel, // a flat tet between materials given to a neighbouring one
   Count
 };
 constexpr int NumberOfFlipKinds = static_cast<int>(FlipKind::Count);

@@ -292,14 +292,27 @@ bool TetTopology::MaterialsManifoldAt(int v, int excluded) const
 
 bool TetTopology::MaterialsManifoldAt(int v, const std::vector<int>& excludedSet) const
 {
-  auto excluded = [&excludedSet](int t)
-  { return t >= 0 && std::binary_search(excludedSet.begin(), excludedSet.end(), t); };
+  return this->ManifoldWith(v,
+    [&](int t)
+    {
+      return std::binary_search(excludedSet.begin(), excludedSet.end(), t) ? Absent
+                                                                           : this->Materials[t];
+    });
+}
+
+bool TetTopology::MaterialsManifoldAfterRelabel(int v, int t, std::int32_t material) const
+{
+  return this->ManifoldWith(v, [&](int s) { return s == t ? material : this->Materials[s]; });
+}
+
+bool TetTopology::ManifoldWith(int v, const std::function<std::int32_t(int)>& materialOf) const
+{
   std::vector<std::int32_t> materials;
   for (int t : this->Incident[v])
   {
-    if (!excluded(t))
+    if (materialOf(t) != Absent)
     {
-      materials.push_back(this->Materials[t]);
+      materials.push_back(materialOf(t));
     }
   }
   if (materials.empty())
@@ -316,11 +329,11 @@ bool TetTopology::MaterialsManifoldAt(int v, const std::vector<int>& excludedSet
     for (int t : this->Incident[v])
     {
       const auto& tet = this->Tets[t];
-      const bool in = !excluded(t) && this->Materials[t] == m;
+      const bool in = materialOf(t) == m;
       for (int f = 0; f < 4 && in; ++f)
       {
         const int n = this->Neighbors[t][f];
-        if (tet[f] == v || (n >= 0 && !excluded(n) && this->Materials[n] == m))
+        if (tet[f] == v || (n >= 0 && materialOf(n) == m))
         {
           continue;
         }

@@ -5,7 +5,9 @@
 #include "Common/TetMesh.h"
 
 #include <array>
+#include <climits>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -80,6 +82,8 @@ public:
   bool MaterialsManifoldAt(int v, int excluded = -1) const;
   /// The same with a set of tets treated as absent (sorted slot ids).
   bool MaterialsManifoldAt(int v, const std::vector<int>& excluded) const;
+  /// The same with tet t of the given material instead of its own (a relabel before it).
+  bool MaterialsManifoldAfterRelabel(int v, int t, std::int32_t material) const;
 
   /// Checks that replacing oldTets by newTets is a valid re-triangulation of the cavity:
   /// every new tet exactly positive and the oriented outer faces of the new tets equal those
@@ -94,6 +98,9 @@ public:
   std::vector<int> Replace(const std::vector<int>& oldTets, const std::vector<NewTet>& newTets);
 
 private:
+  static constexpr std::int32_t Absent = INT32_MIN; // ManifoldWith: a tet treated as absent
+  /// MaterialsManifoldAt with materialOf(t) the material of each tet (Absent: none).
+  bool ManifoldWith(int v, const std::function<std::int32_t(int)>& materialOf) const;
   struct OuterFace
   {
     std::array<int, 3> Key; // sorted vertex ids

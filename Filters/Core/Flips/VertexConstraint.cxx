@@ -166,6 +166,11 @@ std::uint8_t DerivedClass(const TetTopology& topo, int v, const std::vector<std:
 }
 } // namespace
 
+std::uint8_t DeriveVertexClass(const TetTopology& topo, int v)
+{
+  return DerivedClass(topo, v, nullptr);
+}
+
 std::vector<std::uint8_t> DeriveVertexClasses(const TetTopology& topo,
   const std::vector<std::uint8_t>* given,
   int threads,

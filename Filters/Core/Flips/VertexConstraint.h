@@ -97,6 +97,10 @@ std::vector<std::uint8_t> DeriveVertexClasses(const TetTopology& topo,
   int threads = 1,
   StopFlag* stop = nullptr);
 
+/// The class of v derived from the mesh alone (no given class): after a relabel, the change of
+/// this value is the change of v's class.
+std::uint8_t DeriveVertexClass(const TetTopology& topo, int v);
+
 /// The constraint of vertex v from its class and its surface faces. around: v's captured
 /// surroundings, or null to keep curved-patch and curve vertices fixed; a curve vertex whose
 /// materials are no longer those of its captured curve (the boundary enhancement relabelled a

@@ -1,0 +1,27 @@
+// The interface relabel of the optimizer (Documentation/Algorithm.md section 5, "interface
+// slivers"): a flat tet between materials whose four vertices lie on junction curves or corners
+// cannot move and no flip applies (every face is an interface); given to the neighbouring
+// material it shares the most face area with, it lies (mostly) inside that material, its
+// vertices' classes drop and the interior flips and smoothing can remove it. This file finds
+// the relabel; FlipOptimizer.cxx applies it.
+#pragma once
+
+#include "Flips/Flips.h"
+#include "Flips/TetTopology.h"
+
+#include <cstdint>
+#include <optional>
+
+namespace voxeltet
+{
+/// The material interface tet t may take instead of its own A: t must be flatter than
+/// flatAngle (minimal dihedral, degrees) with no domain-boundary face; the choice is the
+/// neighbouring material B with the largest shared face area (ties: the smaller label). The
+/// relabel must keep every material a 2-manifold at t's vertices, keep A face-connected (t's
+/// neighbours of A reach each other without t; t is never A's last tet of a component), and
+/// t's volume must fit the budget of A and B. std::nullopt when any of that fails.
+std::optional<std::int32_t> FindInterfaceRelabel(const TetTopology& topo,
+  const MaterialVolumeBudget& budget,
+  int t,
+  double flatAngle);
+} // namespace voxeltet

@@ -1,0 +1,170 @@
+// The interface relabel (Documentation/Algorithm.md section 5, "interface slivers") on a
+// hand-built case with an exact answer: a flat tet (a sliver of an octahedron, its four
+// vertices on junction curves or corners) between materials inside a cube. The cube around the
+// octahedron is cut into face cones, edge wedges and vertex pyramids: the top half at y > 0 is
+// A (the sliver's material), the top half at y < 0 B, the bottom half C, and each vertex
+// pyramid a material of its own (D the +y one). No move or flip raises the sliver (every
+// face of it is an interface, or in A's case its only link to A); relabelled to C (its two
+// bottom faces, the larger share) it is inside C and a 3-2 flip removes it. With the relabel
+// the min dihedral rises above a floor, every material keeps its volume within
+// MaterialVolumeBudget::TotalFraction, no label vanishes, the mesh stays valid (materials
+// manifold) and does not depend on the thread count; without it the sliver stays.
+#include "Common/MeshValidity.h"
+#include "Flips/FlipOptimizer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+using namespace voxeltet;
+
+namespace
+{
+constexpr double L = 4.0;    // half the cube's side
+constexpr double H = 0.03;   // the sliver's vertices at z = +-H
+constexpr double Floor = 15; // degrees: the min dihedral with the relabel (measured 16.05)
+enum
+{
+  A = 1,
+  B = 2,
+  C = 3,
+  D = 4
+};
+
+void AddTet(TetMesh& mesh, std::array<int, 4> t, int m)
+{
+  const auto& p = mesh.Points;
+  if (SignedVolume(p[t[0]], p[t[1]], p[t[2]], p[t[3]]) < 0)
+  {
+    std::swap(t[2], t[3]);
+  }
+  mesh.Tets.push_back(t);
+  mesh.Material.push_back(m);
+}
+
+/// Material of an outer tet from its centroid (top half split at y = 0, bottom half C).
+int OuterMaterial(const TetMesh& mesh, const std::array<int, 4>& t)
+{
+  Vec3 c{ 0, 0, 0 };
+  for (int v : t)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      c[a] += 0.25 * mesh.Points[v][a];
+    }
+  }
+  return c[2] > 1e-9 ? (c[1] > 0 ? A : B) : C;
+}
+
+TetMesh SliverInCube()
+{
+  TetMesh mesh;
+  // The octahedron: 0 +x, 1 +y, 2 -x, 3 -y (the sliver 0123), 4 +z, 5 -z.
+  mesh.Points = {
+    { 1, 0, H }, { 0, 1, -H }, { -1, 0, H }, { 0, -1, -H }, { 0, 0, 1 }, { 0, 0, -1 }
+  };
+  auto corner = [&](int sx, int sy, int sz) { return 6 + (sx > 0) + 2 * (sy > 0) + 4 * (sz > 0); };
+  for (int k = 0; k < 8; ++k)
+  {
+    mesh.Points.push_back({ k & 1 ? L : -L, k & 2 ? L : -L, k & 4 ? L : -L });
+  }
+  AddTet(mesh, { 0, 1, 2, 3 }, A);
+  AddTet(mesh, { 4, 0, 2, 1 }, A);
+  AddTet(mesh, { 4, 0, 2, 3 }, B);
+  AddTet(mesh, { 5, 1, 3, 0 }, C);
+  AddTet(mesh, { 5, 1, 3, 2 }, C);
+  const int xs[2] = { 2, 0 }, ys[2] = { 3, 1 }, zs[2] = { 5, 4 }; // vertex of axis side -, +
+  std::vector<std::array<int, 4>> outer;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j)
+    {
+      const int sx = 2 * i - 1, sy = 2 * j - 1;
+      for (int k = 0; k < 2; ++k)
+      {
+        const int sz = 2 * k - 1;
+        outer.push_back({ xs[i], ys[j], zs[k], corner(sx, sy, sz) });             // face cone
+        outer.push_back({ xs[i], zs[k], corner(sx, -1, sz), corner(sx, 1, sz) }); // x-z wedge
+        outer.push_back({ ys[j], zs[k], corner(-1, sy, sz), corner(1, sy, sz) }); // y-z wedge
+      }
+      outer.push_back({ xs[i], ys[j], corner(sx, sy, -1), corner(sx, sy, 1) }); // x-y wedge
+    }
+  // The x-z and y-z wedges were added twice (once per j, once per i): keep one of each.
+  std::sort(outer.begin(), outer.end());
+  outer.erase(std::unique(outer.begin(), outer.end()), outer.end());
+  for (const auto& t : outer)
+  {
+    AddTet(mesh, t, OuterMaterial(mesh, t));
+  }
+  // Vertex pyramids: the axis vertex and its cube face, split along one diagonal.
+  for (int axis = 0; axis < 3; ++axis)
+    for (int s = -1; s <= 1; s += 2)
+    {
+      const int v = axis == 0 ? xs[s > 0] : axis == 1 ? ys[s > 0] : zs[s > 0];
+      auto c = [&](int u, int w) {
+        return axis == 0 ? corner(s, u, w) : axis == 1 ? corner(u, s, w) : corner(u, w, s);
+      };
+      const std::array<int, 4> p = { v, c(-1, -1), c(1, -1), c(1, 1) },
+                               q = { v, c(-1, -1), c(1, 1), c(-1, 1) };
+      const int m = axis == 1 && s > 0 ? D : D + 1 + 2 * axis + (s > 0);
+      AddTet(mesh, p, m);
+      AddTet(mesh, q, m);
+    }
+  return mesh;
+}
+
+std::map<int, double> Volumes(const TetMesh& mesh)
+{
+  std::map<int, double> v;
+  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
+  {
+    const auto& T = mesh.Tets[t];
+    const auto& P = mesh.Points;
+    v[mesh.Material[t]] += SignedVolume(P[T[0]], P[T[1]], P[T[2]], P[T[3]]);
+  }
+  return v;
+}
+
+FlipOptimizerResult Optimise(const TetMesh& mesh, bool relabel, int threads)
+{
+  FlipOptimizerParameters p;
+  p.NumberOfThreads = threads;
+  p.RelabelInterfaceSlivers = relabel;
+  Progress progress;
+  return FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
+}
+} // namespace
+
+TEST(InterfaceRelabel, AJunctionSliverGoesWithinTheBudgetAndTheMaterialsStay)
+{
+  const TetMesh mesh = SliverInCube();
+  ASSERT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  const std::map<int, double> before = Volumes(mesh);
+  double total = 0;
+  for (const auto& [m, v] : before)
+  {
+    total += v;
+  }
+  ASSERT_NEAR(total, 8 * L * L * L, 1e-9);
+  const FlipOptimizerResult off = Optimise(mesh, false, 1);
+  const FlipOptimizerResult on = Optimise(mesh, true, 1);
+  ASSERT_NE(on.Reason, StopReason::Error) << on.Message;
+  const int relabel = static_cast<int>(FlipKind::InterfaceRelabel);
+  EXPECT_EQ(off.Flips[relabel], 0u);
+  EXPECT_EQ(on.Flips[relabel], 1u);
+  EXPECT_TRUE(CheckTetMesh(on.Mesh).Valid()) << CheckTetMesh(on.Mesh).Summary();
+  EXPECT_TRUE(CheckTetMesh(off.Mesh).Valid()) << CheckTetMesh(off.Mesh).Summary();
+  std::cout << "min dihedral: input " << on.Before.Q1.Min << ", off " << off.After.Q1.Min << ", on "
+            << on.After.Q1.Min << " deg\n";
+  EXPECT_LT(off.After.Q1.Min, 5.0); // the sliver (4.85 deg) stays
+  EXPECT_GE(on.After.Q1.Min, Floor);
+  const std::map<int, double> after = Volumes(on.Mesh);
+  ASSERT_EQ(before.size(), after.size()); // no label vanishes
+  for (const auto& [m, v] : before)
+  {
+    EXPECT_LE(std::abs(after.at(m) - v), MaterialVolumeBudget::TotalFraction * v) << m;
+  }
+  const FlipOptimizerResult two = Optimise(mesh, true, 2);
+  EXPECT_EQ(two.Mesh.Tets, on.Mesh.Tets);
+  EXPECT_EQ(two.Mesh.Material, on.Mesh.Material);
+}
