@@ -165,7 +165,9 @@ public:
    * no domain-boundary face), give it to the neighbouring material sharing the most face area
    * with it, within the 0.5 % volume budget of both materials, never removing a component of
    * its material and keeping every material a 2-manifold; its vertices may then move and the
-   * interior flips remove it. Default on.
+   * interior flips remove it. With BoundaryFlips only; none with CoplanarityTolerance 0
+   * (volumes kept exactly).
+   * Default on.
    */
   vtkSetMacro(RelabelInterfaceSlivers, bool);
   vtkGetMacro(RelabelInterfaceSlivers, bool);

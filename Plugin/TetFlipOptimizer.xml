@@ -198,7 +198,7 @@
         <Documentation>Give a flat tet between materials, which nothing else raises, to the
           neighbouring material sharing the most face area with it (within each material's
           0.5 % volume budget, never removing a component, keeping the materials
-          manifold).</Documentation>
+          manifold). With BoundaryFlips only; none with CoplanarityTolerance 0.</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="MaximumRingSize" command="SetMaximumRingSize"
                          number_of_elements="1" default_values="7" panel_visibility="advanced">

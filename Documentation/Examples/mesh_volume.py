@@ -80,6 +80,7 @@ optimizer.SetCoplanarityTolerance(0.0)
 optimizer.SetMaximumRingSize(7)
 optimizer.SetRemoveBoundarySlivers(True)
 optimizer.SetBoundarySliverAngle(20.0)  # degrees; not the dual's BoundarySliverAngle
+optimizer.SetRelabelInterfaceSlivers(True)  # none with CoplanarityTolerance 0 (exact volumes)
 optimizer.SetSmoothing(True)
 optimizer.SetSmoothBoundaryVertices(True)
 optimizer.SetSmoothCurveVertices(True)

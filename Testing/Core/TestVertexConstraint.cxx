@@ -110,6 +110,7 @@ FlipOptimizerResult Optimize(const DualResult& dual,
   FlipOptimizerParameters p;
   p.SmoothCurveVertices = curves;
   p.FitSurface = fit;
+  p.RelabelInterfaceSlivers = false; // a relabel drops curve vertices off their curves
   p.NumberOfThreads = threads;
   std::vector<std::uint8_t> classes(dual.VertexClasses.size());
   std::transform(dual.VertexClasses.begin(),

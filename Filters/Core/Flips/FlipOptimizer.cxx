@@ -449,7 +449,10 @@ bool Session::TryRelabel(int t)
 {
   // Section 5, interface slivers: t goes to its neighbour material B once (no way back), and
   // its vertices' classes drop by the labels they lost (a given class keeps its excess).
-  if (!this->P.RelabelInterfaceSlivers ||
+  // A surface change (with BoundaryFlips only); with CoplanarityTolerance 0 every material
+  // keeps its volume exactly: no relabel.
+  if (!this->P.RelabelInterfaceSlivers || !this->Select.Surface ||
+      this->Ctx.CoplanarCosine >= 1.0 ||
       (t < static_cast<int>(this->Relabelled.size()) && this->Relabelled[t]))
   {
     return false;

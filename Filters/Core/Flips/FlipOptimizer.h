@@ -56,7 +56,8 @@ struct FlipOptimizerParameters
   /// that nothing else raises goes to the neighbouring material sharing the most face area
   /// with it, within the MaterialVolumeBudget of both, never removing a component of its own
   /// material and keeping every material a 2-manifold; its vertices' classes then drop
-  /// (InterfaceRelabel.h). Default on.
+  /// (InterfaceRelabel.h). With BoundaryFlips only, and none with CoplanarityTolerance 0
+  /// (volumes kept exactly). Default on.
   bool RelabelInterfaceSlivers = true;
   /// Largest edge degree for edge removal (3..10, default 7).
   int MaximumRingSize = 7;
