@@ -5,7 +5,6 @@
 #include "Common/TetMesh.h"
 
 #include <array>
-#include <climits>
 #include <cstdint>
 #include <functional>
 #include <memory>
