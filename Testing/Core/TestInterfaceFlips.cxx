@@ -122,42 +122,6 @@ FlipOptimizerResult Optimise(const Dual& d, double tolerance, bool isolated, con
   return FlipOptimizer(p).Run(d.Mesh, &d.Classes, isolated ? nullptr : &grid, progress);
 }
 
-std::map<int, double> Volumes(const TetMesh& mesh)
-{
-  std::map<int, double> v;
-  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
-  {
-    const auto& T = mesh.Tets[t];
-    const auto& P = mesh.Points;
-    v[mesh.Material[t]] += SignedVolume(P[T[0]], P[T[1]], P[T[2]], P[T[3]]);
-  }
-  return v;
-}
-
-/// Area of every interface (material pair, the domain outside as -1).
-std::map<std::pair<int, int>, double> InterfaceAreas(const TetMesh& mesh)
-{
-  TetTopology topo(mesh);
-  std::map<std::pair<int, int>, double> areas;
-  for (int t = 0; t < topo.NumberOfSlots(); ++t)
-  {
-    for (int f = 0; f < 4; ++f)
-    {
-      const int n = topo.Neighbor(t, f);
-      const int m = topo.Material(t), o = n < 0 ? -1 : topo.Material(n);
-      if (o < m) // each interface face once (from its higher side), boundary faces once
-      {
-        const auto& v = topo.Tet(t);
-        const Vec3& a = topo.Point(v[TetFaces[f][0]]);
-        const Vec3 c =
-          Cross(Sub(topo.Point(v[TetFaces[f][1]]), a), Sub(topo.Point(v[TetFaces[f][2]]), a));
-        areas[{ o, m }] += 0.5 * Norm(c);
-      }
-    }
-  }
-  return areas;
-}
-
 /// The defaults with the image at the default tolerance against tolerance 0: the floor, at
 /// least the exact path's min dihedral (within 0.25 deg) and a better mean Q4. Then the dual
 /// optimised isolated: interface flips happen, every material's volume stays within the budget of
@@ -188,7 +152,8 @@ void ExpectBoundedFlips(const LabelGrid& grid, int n, double floor, const char* 
   EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid()) << CheckTetMesh(r.Mesh).Summary();
   EXPECT_GT(r.Flips[interface], exact.Flips[interface]);
   EXPECT_EQ(fliptest::ExactVolumes(exact.Mesh), fliptest::ExactVolumes(fitted.Mesh));
-  const std::map<int, double> before = Volumes(fitted.Mesh), after = Volumes(r.Mesh);
+  const std::map<int, double> before = fliptest::Volumes(fitted.Mesh),
+                              after = fliptest::Volumes(r.Mesh);
   ASSERT_EQ(before.size(), after.size());
   double volumeChange = 0, areaChange = 0; // the largest, relative
   for (const auto& [m, v] : before)
@@ -197,7 +162,8 @@ void ExpectBoundedFlips(const LabelGrid& grid, int n, double floor, const char* 
     EXPECT_LE(std::abs(after.at(m) - v), MaterialVolumeBudget::TotalFraction * v * (1 + 1e-9))
       << "material " << m;
   }
-  const auto areasBefore = InterfaceAreas(fitted.Mesh), areasAfter = InterfaceAreas(r.Mesh);
+  const auto areasBefore = fliptest::InterfaceAreas(fitted.Mesh),
+             areasAfter = fliptest::InterfaceAreas(r.Mesh);
   ASSERT_EQ(areasBefore.size(), areasAfter.size());
   for (const auto& [pair, area] : areasBefore)
   {

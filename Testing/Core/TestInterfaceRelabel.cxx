@@ -10,6 +10,7 @@
 // MaterialVolumeBudget::TotalFraction, no label vanishes, the mesh stays valid (materials
 // manifold) and does not depend on the thread count; without it the sliver stays.
 #include "Common/MeshValidity.h"
+#include "FlipTestUtilities.h"
 #include "Flips/FlipOptimizer.h"
 
 #include <gtest/gtest.h>
@@ -113,18 +114,6 @@ TetMesh SliverInCube()
   return mesh;
 }
 
-std::map<int, double> Volumes(const TetMesh& mesh)
-{
-  std::map<int, double> v;
-  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
-  {
-    const auto& T = mesh.Tets[t];
-    const auto& P = mesh.Points;
-    v[mesh.Material[t]] += SignedVolume(P[T[0]], P[T[1]], P[T[2]], P[T[3]]);
-  }
-  return v;
-}
-
 FlipOptimizerResult Optimise(const TetMesh& mesh, bool relabel, int threads)
 {
   FlipOptimizerParameters p;
@@ -139,7 +128,7 @@ TEST(InterfaceRelabel, AJunctionSliverGoesWithinTheBudgetAndTheMaterialsStay)
 {
   const TetMesh mesh = SliverInCube();
   ASSERT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
-  const std::map<int, double> before = Volumes(mesh);
+  const std::map<int, double> before = fliptest::Volumes(mesh);
   double total = 0;
   for (const auto& [m, v] : before)
   {
@@ -158,7 +147,7 @@ TEST(InterfaceRelabel, AJunctionSliverGoesWithinTheBudgetAndTheMaterialsStay)
             << on.After.Q1.Min << " deg\n";
   EXPECT_LT(off.After.Q1.Min, 5.0); // the sliver (4.85 deg) stays
   EXPECT_GE(on.After.Q1.Min, Floor);
-  const std::map<int, double> after = Volumes(on.Mesh);
+  const std::map<int, double> after = fliptest::Volumes(on.Mesh);
   ASSERT_EQ(before.size(), after.size()); // no label vanishes
   for (const auto& [m, v] : before)
   {

@@ -14,6 +14,7 @@
 #include "Common/Vec3.h"
 #include "Density/MedialAxisDensity.h"
 #include "Dual/DualTetrahedralizer.h"
+#include "FlipTestUtilities.h"
 #include "Flips/FlipOptimizer.h"
 #include "Flips/SurfaceTarget.h"
 #include "Flips/TetTopology.h"
@@ -172,42 +173,6 @@ double Length(const TetMesh& mesh, const std::vector<std::array<int, 2>>& edges)
   return l;
 }
 
-/// Per pair of materials (the lower may be Outside, -1): the area of their interface.
-std::map<std::pair<int, int>, double> InterfaceAreas(const TetMesh& mesh)
-{
-  TetTopology topo(mesh);
-  std::map<std::pair<int, int>, double> area;
-  for (int t = 0; t < topo.NumberOfSlots(); ++t)
-    for (int f = 0; f < 4; ++f)
-    {
-      const int n = topo.Neighbor(t, f);
-      const int a = topo.Material(t), b = n < 0 ? -1 : topo.Material(n);
-      if (topo.IsSurfaceFace(t, f) && (n < 0 || a < b))
-      {
-        const auto& v = topo.Tet(t);
-        const Vec3& p = topo.Point(v[TetFaces[f][0]]);
-        area[{ std::min(a, b), std::max(a, b) }] +=
-          0.5 *
-          Norm(Cross(Sub(topo.Point(v[TetFaces[f][1]]), p), Sub(topo.Point(v[TetFaces[f][2]]), p)));
-      }
-    }
-  return area;
-}
-
-std::map<int, double> Volumes(const TetMesh& mesh)
-{
-  std::map<int, double> volume;
-  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
-  {
-    const auto& v = mesh.Tets[t];
-    const Vec3& a = mesh.Points[v[0]];
-    volume[mesh.Material[t]] +=
-      Dot(Sub(mesh.Points[v[1]], a), Cross(Sub(mesh.Points[v[2]], a), Sub(mesh.Points[v[3]], a))) /
-      6.0;
-  }
-  return volume;
-}
-
 double DistanceToCurve(const Vec3& p,
   const TetMesh& mesh,
   const std::vector<std::array<int, 2>>& edges)
@@ -273,7 +238,8 @@ void CheckCase(const LabelGrid& grid, int n, const Bounds& bounds)
     EXPECT_NEAR(after, before, bounds.CurveLength * before);
     worst[0] = std::max(worst[0], std::abs(after - before) / before);
   }
-  const auto areasBefore = InterfaceAreas(dual.Mesh), areasAfter = InterfaceAreas(on.Mesh);
+  const auto areasBefore = fliptest::InterfaceAreas(dual.Mesh),
+             areasAfter = fliptest::InterfaceAreas(on.Mesh);
   double largest = 0;
   for (const auto& [pair, area] : areasBefore)
   {
@@ -289,7 +255,8 @@ void CheckCase(const LabelGrid& grid, int n, const Bounds& bounds)
     EXPECT_NEAR(areasAfter.at(pair), area, bounds.InterfaceArea * area)
       << pair.first << "/" << pair.second;
   }
-  const auto volumesBefore = Volumes(dual.Mesh), volumesAfter = Volumes(on.Mesh);
+  const auto volumesBefore = fliptest::Volumes(dual.Mesh),
+             volumesAfter = fliptest::Volumes(on.Mesh);
   for (const auto& [m, volume] : volumesBefore)
   {
     worst[2] = std::max(worst[2], std::abs(volumesAfter.at(m) - volume) / volume);
