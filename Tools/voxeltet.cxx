@@ -260,6 +260,7 @@ void AddDualOptions(voxeltet::CommandLine& cli, vtkCVDDualTetrahedralizer* f)
   VOXELTET_BOOL_OPTION(cli, g, f, CropToDomain, CropHelp);
 }
 
+/// The optimizer's queue and flip options.
 void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
 {
   const std::string g = "Optimizer (vtkTetFlipOptimizer)";
@@ -304,6 +305,13 @@ void AddOptimizerOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
     f,
     RelabelInterfaceSlivers,
     "give a flat tet between materials that nothing else raises to its neighbour material");
+}
+
+/// The optimizer's smoothing, boundary enhancement, surface fit and image options, listed after
+/// its flip options (the same group in the help).
+void AddOptimizerSmoothingOptions(voxeltet::CommandLine& cli, vtkTetFlipOptimizer* f)
+{
+  const std::string g = "Optimizer (vtkTetFlipOptimizer)";
   VOXELTET_BOOL_OPTION(cli, g, f, Smoothing, "optimisation-based vertex smoothing");
   VOXELTET_BOOL_OPTION(cli,
     g,
@@ -819,6 +827,7 @@ int main(int argc, char* argv[])
   AddClusteringOptions(cli, chain.Clustering);
   AddDualOptions(cli, chain.Dual);
   AddOptimizerOptions(cli, chain.Optimizer);
+  AddOptimizerSmoothingOptions(cli, chain.Optimizer);
   std::string error;
   if (!cli.Parse(argc, argv, error))
   {
