@@ -1,7 +1,9 @@
 #include "SampleMeshes.h"
 
+#include "Clustering/DiscreteCVD.h"
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
+#include "Density/MedialAxisDensity.h"
 #include "Flips/TetTopology.h"
 
 #include <CGAL/Delaunay_triangulation_3.h>
@@ -181,5 +183,21 @@ TetMesh MakeDelaunayCube(int n, std::uint32_t seed)
     points.push_back({ unit(engine), unit(engine), unit(engine) });
   }
   return DelaunayMesh(points, [](const Vec3& c) { return c[0] > 0.1 ? 1 : 0; });
+}
+
+DualResult MakeDualMesh(const LabelGrid& grid, int n)
+{
+  Progress progress;
+  MedialAxisDensityParameters dp;
+  dp.NumberOfVertices = n;
+  dp.NumberOfThreads = 1;
+  const MedialAxisDensityResult density = MedialAxisDensity(dp).Run(grid, {}, progress);
+  ClusteringParameters cp;
+  cp.NumberOfClusters = n;
+  cp.NumberOfThreads = 1;
+  const ClusteringResult clusters = DiscreteCVD(cp).Run(grid, density.Density, progress);
+  DualParameters up;
+  up.NumberOfThreads = 1;
+  return DualTetrahedralizer(up).Run(grid, clusters.ClusterId, clusters.Sites, progress);
 }
 } // namespace voxeltet

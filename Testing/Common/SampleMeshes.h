@@ -1,10 +1,12 @@
-// Tet meshes for the Flips tests and benchmark while no tetrahedralizer output is at hand:
+// Tet meshes for the Flips tests and benchmark: the dual of a label grid through the core chain,
 // a perturbed Kuhn grid (planar interface and boundary) and CGAL Delaunay triangulations of
 // random points (deliberately bad meshes with slivers). Deterministic for a seed. A test
 // fixture (Testing/Common, library voxeltet_test_fixtures), not part of voxeltet_core.
 #pragma once
 
+#include "Common/LabelGrid.h"
 #include "Common/TetMesh.h"
+#include "Dual/DualTetrahedralizer.h"
 
 #include <cstdint>
 
@@ -23,4 +25,8 @@ TetMesh MakeDelaunayBall(int n, std::uint32_t seed);
 /// coordinate exactly +-1) and the corners, so that the boundary is exactly planar;
 /// material 1 for tets whose centroid has x > 0.1, 0 elsewhere.
 TetMesh MakeDelaunayCube(int n, std::uint32_t seed);
+
+/// The dual mesh of a label grid at n vertices: density -> clustering -> dual with default
+/// parameters, one thread (the input of the optimizer tests on synthetic volumes).
+DualResult MakeDualMesh(const LabelGrid& grid, int n);
 } // namespace voxeltet

@@ -41,7 +41,9 @@ voxeltet_core_test(TestSurfaceFitting)
 target_link_libraries(TestSurfaceFitting PRIVATE voxeltet_benchmark) # MeshMeasures
 # The vertex-constraint model: junction curves, interfaces and volumes kept (issue 12).
 voxeltet_core_test(TestVertexConstraint)
+target_link_libraries(TestVertexConstraint PRIVATE voxeltet_test_fixtures) # MakeDualMesh
 # Surface flips on faces coplanar within the tolerance, their volume budget (issue 12).
 voxeltet_core_test(TestInterfaceFlips)
+target_link_libraries(TestInterfaceFlips PRIVATE voxeltet_test_fixtures) # MakeDualMesh
 # The relabel of flat interface tets between junction vertices (issue 12).
 voxeltet_core_test(TestInterfaceRelabel)

@@ -7,14 +7,13 @@
 // the image, sliding and peels (the flips then are the only operations that change a material):
 // every material's volume within MaterialVolumeBudget::TotalFraction of the dual's,
 // every interface's area within 1 %; the exact path (tolerance 0) keeps every volume exactly.
-#include "Clustering/DiscreteCVD.h"
 #include "Common/MeshValidity.h"
 #include "Common/Vec3.h"
-#include "Density/MedialAxisDensity.h"
 #include "Dual/DualTetrahedralizer.h"
 #include "FlipTestUtilities.h"
 #include "Flips/FlipOptimizer.h"
 #include "Flips/TetTopology.h"
+#include "SampleMeshes.h"
 
 #include <gtest/gtest.h>
 
@@ -87,18 +86,7 @@ struct Dual
 
 Dual MakeDual(const LabelGrid& grid, int n)
 {
-  Progress progress;
-  MedialAxisDensityParameters dp;
-  dp.NumberOfVertices = n;
-  dp.NumberOfThreads = 1;
-  const MedialAxisDensityResult density = MedialAxisDensity(dp).Run(grid, {}, progress);
-  ClusteringParameters cp;
-  cp.NumberOfClusters = n;
-  cp.NumberOfThreads = 1;
-  const ClusteringResult clusters = DiscreteCVD(cp).Run(grid, density.Density, progress);
-  DualParameters up;
-  up.NumberOfThreads = 1;
-  DualResult dual = DualTetrahedralizer(up).Run(grid, clusters.ClusterId, clusters.Sites, progress);
+  const DualResult dual = MakeDualMesh(grid, n);
   Dual d{ dual.Mesh, {} };
   for (VertexClass v : dual.VertexClasses)
   {

@@ -3,15 +3,14 @@
 // vertices of exactly known shapes lie on the exact surface to a fraction of a voxel, the
 // volumes are kept to 0.5 %, the mesh stays valid and the sphere's minimal dihedral angle stays
 // above 30 degrees. Without the fit (FitSurface off) the same vertices sit on the voxel faces.
-#include "Clustering/DiscreteCVD.h"
 #include "Common/MeshValidity.h"
 #include "Common/SyntheticVolumes.h"
-#include "Density/MedialAxisDensity.h"
 #include "Dual/DualTetrahedralizer.h"
 #include "Flips/FlipOptimizer.h"
 #include "Flips/SurfaceFitting.h"
 #include "Flips/TetTopology.h"
 #include "MeshMeasures.h"
+#include "SampleMeshes.h"
 #include "Surface/GreyIsoSurface.h"
 #include "Surface/SmoothLabelSurface.h"
 #include "SurfaceAccuracy.h"
@@ -42,17 +41,7 @@ Chain RunChain(const LabelGrid& grid, int n, bool fit, const SurfaceTarget* targ
 {
   Chain c;
   Progress progress;
-  MedialAxisDensityParameters dp;
-  dp.NumberOfVertices = n;
-  dp.NumberOfThreads = 1;
-  const MedialAxisDensityResult density = MedialAxisDensity(dp).Run(grid, {}, progress);
-  ClusteringParameters cp;
-  cp.NumberOfClusters = n;
-  cp.NumberOfThreads = 1;
-  const ClusteringResult clusters = DiscreteCVD(cp).Run(grid, density.Density, progress);
-  DualParameters up;
-  up.NumberOfThreads = 1;
-  c.Dual = DualTetrahedralizer(up).Run(grid, clusters.ClusterId, clusters.Sites, progress);
+  c.Dual = MakeDualMesh(grid, n);
   for (VertexClass v : c.Dual.VertexClasses)
   {
     c.Classes.push_back(static_cast<std::uint8_t>(v));

@@ -9,16 +9,15 @@
 // dual is on that curve after the optimizer, the curves' lengths, the interfaces' areas and the
 // materials' volumes stay within the bounds stated below, and sliding the curve vertices raises
 // the quality.
-#include "Clustering/DiscreteCVD.h"
 #include "Common/MeshValidity.h"
 #include "Common/Vec3.h"
-#include "Density/MedialAxisDensity.h"
 #include "Dual/DualTetrahedralizer.h"
 #include "FlipTestUtilities.h"
 #include "Flips/FlipOptimizer.h"
 #include "Flips/SurfaceTarget.h"
 #include "Flips/TetTopology.h"
 #include "Flips/VertexConstraint.h"
+#include "SampleMeshes.h"
 
 #include <gtest/gtest.h>
 
@@ -88,18 +87,7 @@ LabelGrid SectorCylinder(int n, double r, double h)
 /// The dual mesh of the grid at N vertices and its vertex classes (one thread).
 DualResult Dual(const LabelGrid& grid, int n)
 {
-  Progress progress;
-  MedialAxisDensityParameters dp;
-  dp.NumberOfVertices = n;
-  dp.NumberOfThreads = 1;
-  const MedialAxisDensityResult density = MedialAxisDensity(dp).Run(grid, {}, progress);
-  ClusteringParameters cp;
-  cp.NumberOfClusters = n;
-  cp.NumberOfThreads = 1;
-  const ClusteringResult clusters = DiscreteCVD(cp).Run(grid, density.Density, progress);
-  DualParameters up;
-  up.NumberOfThreads = 1;
-  return DualTetrahedralizer(up).Run(grid, clusters.ClusterId, clusters.Sites, progress);
+  return MakeDualMesh(grid, n);
 }
 
 FlipOptimizerResult Optimize(const DualResult& dual,
