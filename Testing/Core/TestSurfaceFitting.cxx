@@ -236,6 +236,62 @@ TEST(SurfaceFitting, NestedSpheresInterfaceAndVolumes)
   EXPECT_LT(std::abs(e0), 0.45 * std::abs(dual0));
 }
 
+TEST(SurfaceFitting, FourMaterialCornersGoOntoTheTargetsPoint)
+{
+  // A cube of three labels (x < 0; x > 0 and y < 0; x > 0 and y > 0) in background: the
+  // three-label line x = y = 0 ends on the top and bottom faces in points where four materials
+  // meet (the three labels and the background). The fit moves a vertex where exactly four
+  // materials meet onto the target's point where their four functions are equal (where the
+  // quality bound lets it); the dual leaves it a third of a voxel inside the voxel faces.
+  LabelGrid grid;
+  const int n = 32;
+  grid.Geometry.Dims = { n, n, n };
+  grid.Geometry.Spacing = { 1, 1, 1 };
+  grid.Geometry.Origin = { -0.5 * (n - 1), -0.5 * (n - 1), -0.5 * (n - 1) };
+  std::vector<std::int32_t> raw(grid.Geometry.NumberOfVoxels());
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+      {
+        const double x = grid.Geometry.Origin[0] + i, y = grid.Geometry.Origin[1] + j,
+                     z = grid.Geometry.Origin[2] + k;
+        const bool in = std::max({ std::abs(x), std::abs(y), std::abs(z) }) < 11;
+        raw[grid.Geometry.Index(i, j, k)] = !in ? 0 : x < 0 ? 1 : y < 0 ? 2 : 3;
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  const SmoothLabelSurface target(grid, 1.0);
+  // The distance (voxels) of every four-material vertex from its projection onto the point.
+  auto distances = [&](const TetMesh& mesh)
+  {
+    TetTopology topo(mesh);
+    std::vector<double> d;
+    for (int v = 0; v < topo.NumberOfPoints(); ++v)
+    {
+      const std::vector<std::int32_t> m = MaterialsAround(topo, v);
+      Vec3 q;
+      if (m.size() == 4 && target.ProjectOntoCurve(m, topo.Point(v), 2.0, q))
+      {
+        const Vec3 e{ q[0] - topo.Point(v)[0], q[1] - topo.Point(v)[1], q[2] - topo.Point(v)[2] };
+        d.push_back(std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]));
+      }
+    }
+    return d;
+  };
+  const Chain c = RunChain(grid, 800, true);
+  const std::vector<double> dual = distances(c.Dual.Mesh), fitted = distances(c.Optimized.Mesh);
+  auto onPoint = [](const std::vector<double>& d)
+  { return std::count_if(d.begin(), d.end(), [](double x) { return x < 0.05; }); };
+  std::cout << "four-material corners: dual " << dual.size() << ", " << onPoint(dual)
+            << " within 0.05 voxel of their point; fitted " << fitted.size() << ", "
+            << onPoint(fitted) << "; min dihedral " << c.Optimized.After.Q1.Min << "\n";
+  EXPECT_TRUE(CheckTetMesh(c.Optimized.Mesh).Valid()) << CheckTetMesh(c.Optimized.Mesh).Summary();
+  ASSERT_GE(fitted.size(), 2u);
+  // Measured: the dual's two corners 0.36 voxel from their point; the fit takes one onto it,
+  // the quality bound refuses the other (its star's worst tet, 28 deg, would lose 1.3 deg).
+  EXPECT_EQ(onPoint(dual), 0);
+  EXPECT_GE(2 * onPoint(fitted), static_cast<std::ptrdiff_t>(fitted.size()));
+}
+
 TEST(SurfaceFitting, SkullVerticesLieOnTheTrilinearIsoSurface)
 {
   GridGeometry g;

@@ -355,8 +355,11 @@ Vec3 ChordCompensation(const TetTopology& topo, int v, double largest, Project p
   return { shrink * d[0], shrink * d[1], shrink * d[2] };
 }
 
-/// The surface vertices to fit in this sweep (ascending ids): not corners, not on the target
-/// already (onTarget), with the materials around them.
+/// The surface vertices to fit in this sweep (ascending ids), with the materials around them:
+/// not on the target already (onTarget); a corner only where exactly four materials meet, the
+/// target's point where their four functions are equal (three equations, three unknowns).
+/// Corners of five or more materials, and corners of the curves' topology (fewer than four
+/// materials: a curve's end or kink), stay where they are.
 std::vector<Candidate> SurfaceVertices(const TetTopology& topo,
   const std::vector<std::uint8_t>* classes,
   const std::vector<Vec3>* onTarget,
@@ -366,15 +369,15 @@ std::vector<Candidate> SurfaceVertices(const TetTopology& topo,
   std::vector<Candidate> list;
   for (int v = 0; v < topo.NumberOfPoints(); ++v)
   {
-    if (!active[v] || topo.VertexTets(v).empty() || (classes && (*classes)[v] >= 3) ||
-        (onTarget && (*onTarget)[v] == topo.Point(v)))
+    if (!active[v] || topo.VertexTets(v).empty() || (onTarget && (*onTarget)[v] == topo.Point(v)))
     {
       continue;
     }
     std::vector<std::int32_t> around = MaterialsAround(topo, v);
-    if (around.size() < 2 || around.size() > 3)
+    const bool corner = (classes && (*classes)[v] >= 3) || around.size() > 3;
+    if (around.size() < 2 || (corner && around.size() != 4))
     {
-      continue; // interior, or a corner where four or more materials meet
+      continue; // interior, or a corner with no target point
     }
     Candidate c;
     c.Vertex = v;

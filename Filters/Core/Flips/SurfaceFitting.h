@@ -1,10 +1,10 @@
 // Surface fitting (Documentation/Algorithm.md section 5.1): the boundary and interface vertices
 // of a tet mesh move onto a SurfaceTarget, patch vertices onto their patch, curve vertices onto
-// their curve, corners stay. Every move is guarded as the smoother's are: all tets of the star
-// exactly positive, the domain boundary still embedded (TetTopology::SurfaceStaysEmbedded), no
-// tet below min(the star's current worst quality, a floor); a move the floor refuses is tried
-// again with the interior vertices of the tets it spoils relaxed, and a refused move is retried
-// at half the step, then a quarter, ...
+// their curve, four-material corners onto the target's point, other corners stay. Every move is
+// guarded as the smoother's are: all tets of the star exactly positive, the domain boundary still
+// embedded (TetTopology::SurfaceStaysEmbedded), no tet below min(the star's current worst quality,
+// a floor); a move the floor refuses is tried again with the interior vertices of the tets it
+// spoils relaxed, and a refused move is retried at half the step, then a quarter, ...
 #pragma once
 
 #include "Common/TetQuality.h"
@@ -114,8 +114,9 @@ private:
 };
 
 /// Moves the surface vertices of topo toward their projection on target. classes (optional,
-/// per vertex, as the mesher's VertexClass: 3 = corner) keeps corners fixed; without it, a
-/// vertex is a corner when four or more materials meet there. onTarget (optional, per vertex,
+/// per vertex, as the mesher's VertexClass: 3 = corner) marks corners (without it, a vertex is
+/// a corner when four or more materials meet there): a corner of exactly four materials moves
+/// onto their common point of the target, the others stay. onTarget (optional, per vertex,
 /// kept by the caller between calls) remembers where a vertex was last found on the target, so
 /// that a later call skips the vertices nothing has moved since. memo (optional, kept by the
 /// caller between calls) spares the projections asked before (ProjectionMemo).
