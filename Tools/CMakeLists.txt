@@ -17,6 +17,7 @@ target_link_libraries(voxeltet_volume_io PUBLIC voxeltet_core VTK::CommonCore
 target_compile_options(voxeltet_volume_io PRIVATE ${voxeltet_warnings})
 
 add_executable(voxeltet voxeltet.cxx
+  CliOptions.cxx
   CommandLine.cxx
   GmshWriter.cxx
   MeditWriter.cxx
