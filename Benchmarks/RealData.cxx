@@ -208,7 +208,10 @@ std::vector<std::size_t> DihedralHistogram(const TetMesh& mesh)
   return bins;
 }
 
-std::string RealDataTables(const std::vector<RealDataRow>& rows)
+namespace
+{
+/// One row per mesher and case: the measures.
+std::string MeasureTable(const std::vector<RealDataRow>& rows)
 {
   std::string t = MarkdownHeader({ "case",
     "image",
@@ -265,6 +268,12 @@ std::string RealDataTables(const std::vector<RealDataRow>& rows)
       Fixed(r.Peak / 1024.0, 0),
       Fixed(1024.0 * r.Peak / static_cast<double>(std::max<std::size_t>(1, r.ImageVoxels)), 1) });
   }
+  return t;
+}
+
+/// Each peer against VoxelTet on the same case; empty when no case has both.
+std::string RatioTable(const std::vector<RealDataRow>& rows)
+{
   std::string ratios = MarkdownHeader({ "case",
     "peer / voxeltet",
     "time",
@@ -302,6 +311,54 @@ std::string RealDataTables(const std::vector<RealDataRow>& rows)
         ratio(r.Agreement.MedianVolumeError, base.Agreement.MedianVolumeError) });
     }
   }
+  return any ? ratios : std::string();
+}
+
+/// The dihedral-angle histograms of one case's meshers side by side (10-degree bins).
+std::string HistogramBlock(const std::string& name, const std::vector<const RealDataRow*>& group)
+{
+  std::string histograms;
+  histograms += name + ": dihedral angles, % of all (6 per tet; # = 1 %)\n```\n";
+  char line[256];
+  std::snprintf(line, sizeof(line), "%-9s", "degrees");
+  histograms += line;
+  for (const auto* r : group)
+  {
+    std::snprintf(line, sizeof(line), " %-33s", r->Mesher.c_str());
+    histograms += line;
+  }
+  while (histograms.back() == ' ')
+    histograms.pop_back();
+  histograms += "\n";
+  for (int b = 0; b < 18; ++b)
+  {
+    std::snprintf(line, sizeof(line), "%3d-%3d  ", 10 * b, 10 * b + 10);
+    histograms += line;
+    for (const auto* r : group)
+    {
+      std::size_t total = 0;
+      for (const auto c : r->Histogram)
+        total += c;
+      const double percent = total ? 100.0 * r->Histogram[b] / total : 0.0;
+      const int bars = std::min(25, static_cast<int>(std::lround(percent)));
+      std::snprintf(line,
+        sizeof(line),
+        " %6.2f %-26s",
+        percent,
+        (std::string(bars, '#') + (percent > 25.5 ? "+" : "")).c_str());
+      histograms += line;
+    }
+    while (!histograms.empty() && histograms.back() == ' ')
+      histograms.pop_back();
+    histograms += "\n";
+  }
+  histograms += "```\n\n";
+  return histograms;
+}
+
+/// The histograms of every case, one block per case.
+std::string Histograms(const std::vector<RealDataRow>& rows)
+{
   std::string histograms;
   for (std::size_t first = 0; first < rows.size();)
   {
@@ -314,48 +371,22 @@ std::string RealDataTables(const std::vector<RealDataRow>& rows)
         group.push_back(&rows[k]);
     if (!group.empty())
     {
-      histograms += rows[first].Case + ": dihedral angles, % of all (6 per tet; # = 1 %)\n```\n";
-      char line[256];
-      std::snprintf(line, sizeof(line), "%-9s", "degrees");
-      histograms += line;
-      for (const auto* r : group)
-      {
-        std::snprintf(line, sizeof(line), " %-33s", r->Mesher.c_str());
-        histograms += line;
-      }
-      while (histograms.back() == ' ')
-        histograms.pop_back();
-      histograms += "\n";
-      for (int b = 0; b < 18; ++b)
-      {
-        std::snprintf(line, sizeof(line), "%3d-%3d  ", 10 * b, 10 * b + 10);
-        histograms += line;
-        for (const auto* r : group)
-        {
-          std::size_t total = 0;
-          for (const auto c : r->Histogram)
-            total += c;
-          const double percent = total ? 100.0 * r->Histogram[b] / total : 0.0;
-          const int bars = std::min(25, static_cast<int>(std::lround(percent)));
-          std::snprintf(line,
-            sizeof(line),
-            " %6.2f %-26s",
-            percent,
-            (std::string(bars, '#') + (percent > 25.5 ? "+" : "")).c_str());
-          histograms += line;
-        }
-        while (!histograms.empty() && histograms.back() == ' ')
-          histograms.pop_back();
-        histograms += "\n";
-      }
-      histograms += "```\n\n";
+      histograms += HistogramBlock(rows[first].Case, group);
     }
     first = last;
   }
+  return histograms;
+}
+} // namespace
+
+std::string RealDataTables(const std::vector<RealDataRow>& rows)
+{
+  const std::string ratios = RatioTable(rows);
   return "### Real data (time: meshing only, median of the alternating runs; peak: the "
          "mesher process's; bytes / voxel: peak / image voxels)\n\n" +
-         t + "\n### Real data: ratios peer / VoxelTet\n\n" +
-         (any ? ratios : std::string("n/a: no case has both a VoxelTet row and a peer row.\n")) +
-         "\n### Real data: dihedral-angle histograms\n\n" + histograms;
+         MeasureTable(rows) + "\n### Real data: ratios peer / VoxelTet\n\n" +
+         (!ratios.empty() ? ratios
+                          : std::string("n/a: no case has both a VoxelTet row and a peer row.\n")) +
+         "\n### Real data: dihedral-angle histograms\n\n" + Histograms(rows);
 }
 } // namespace voxeltet

@@ -223,18 +223,17 @@ bool VoxelTetComplete(const Settings& s, std::string& why)
   return why.empty();
 }
 
-/// Runs one mesher on one case into `mesh`; fills the row's time, memory and stages.
-bool RunMesher(const Settings& s,
+/// Starts one mesher on one case (its output: base + ".vtu", its log: base + ".log") and
+/// waits for it; stages: the stage times it printed.
+ChildRun LaunchMesher(const Settings& s,
   const Case& c,
   const std::string& mesher,
   double cgalSize,
-  Row& row)
+  const std::string& base,
+  std::vector<std::pair<std::string, double>>& stages)
 {
-  const std::string base = s.Out + "/" + c.Name + "-" + mesher;
   const std::string vtu = base + ".vtu";
   ChildRun run;
-  row.Stages.clear();
-  row.Total = 0;
   if (mesher == "voxeltet" && !c.Image.empty())
   {
     // The installed program, default parameters; its stages print "name: seconds s" and
@@ -247,7 +246,7 @@ bool RunMesher(const Settings& s,
       std::string stage;
       double seconds = 0;
       if (voxeltet::ParseStageTime(line, stage, seconds))
-        row.Stages.emplace_back(stage, seconds);
+        stages.emplace_back(stage, seconds);
     }
   }
   else if (mesher == "voxeltet")
@@ -263,7 +262,7 @@ bool RunMesher(const Settings& s,
                      vtu },
       base + ".log");
     for (const char* stage : { "density", "clustering", "dual", "flips" })
-      row.Stages.emplace_back(stage, ResultValue(run, std::string("time_") + stage));
+      stages.emplace_back(stage, ResultValue(run, std::string("time_") + stage));
   }
   else if (mesher == "tetgen")
   {
@@ -281,7 +280,7 @@ bool RunMesher(const Settings& s,
                      "--tetgen",
                      s.TetGen },
       base + ".log");
-    row.Stages = { { "surface", ResultValue(run, "time_surface") },
+    stages = { { "surface", ResultValue(run, "time_surface") },
       { "tetgen", ResultValue(run, "time_tetgen") } };
   }
   else
@@ -300,8 +299,23 @@ bool RunMesher(const Settings& s,
                      "--output",
                      vtu },
       base + ".log");
-    row.Stages = { { "mesh_3", ResultValue(run, "time_mesh") } };
+    stages = { { "mesh_3", ResultValue(run, "time_mesh") } };
   }
+  return run;
+}
+
+/// Runs one mesher on one case into `mesh`; fills the row's time, memory and stages.
+bool RunMesher(const Settings& s,
+  const Case& c,
+  const std::string& mesher,
+  double cgalSize,
+  Row& row)
+{
+  const std::string base = s.Out + "/" + c.Name + "-" + mesher;
+  const std::string vtu = base + ".vtu";
+  row.Stages.clear();
+  row.Total = 0;
+  const ChildRun run = LaunchMesher(s, c, mesher, cgalSize, base, row.Stages);
   if (!run.Started || run.ExitCode != 0 || !Exists(vtu))
   {
     row.Note = mesher + " failed: " + LastLines(run);

@@ -32,42 +32,13 @@ double Seconds(std::chrono::steady_clock::time_point start)
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// Runs one case; the meshing time is the best of `repeat` runs (the machine is shared).
-bool RunCase(const Case& c, int threads, int repeat)
+// Prints the table row of one case and its step figures; false when the mesh is invalid.
+bool PrintRow(const Case& c,
+  const voxeltet::DualResult& result,
+  double clusteringSeconds,
+  double best,
+  double bestCpu)
 {
-  const voxeltet::LabelGrid grid = voxeltet::MakeVolume("sphere", c.Size);
-  voxeltet::ClusteringParameters cp;
-  cp.NumberOfClusters = c.Vertices;
-  cp.NumberOfThreads = threads;
-  voxeltet::Progress progress;
-  auto start = std::chrono::steady_clock::now();
-  const voxeltet::ClusteringResult clustering = voxeltet::DiscreteCVD(cp).Run(grid, {}, progress);
-  const double clusteringSeconds = Seconds(start);
-  if (clustering.Reason == voxeltet::StopReason::Error)
-  {
-    std::fprintf(stderr, "clustering failed: %s\n", clustering.Message.c_str());
-    return false;
-  }
-  voxeltet::DualParameters dp;
-  dp.NumberOfThreads = threads;
-  voxeltet::DualResult result;
-  double best = 1e300, bestCpu = 1e300;
-  for (int r = 0; r < std::max(1, repeat); ++r)
-  {
-    // CPU time of all threads next to the wall time: on a shared machine the wall time also
-    // counts the waits for a core.
-    const std::clock_t cpu = std::clock();
-    start = std::chrono::steady_clock::now();
-    result =
-      voxeltet::DualTetrahedralizer(dp).Run(grid, clustering.ClusterId, clustering.Sites, progress);
-    best = std::min(best, Seconds(start));
-    bestCpu = std::min(bestCpu, static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC);
-  }
-  if (result.Reason != voxeltet::StopReason::Converged)
-  {
-    std::fprintf(stderr, "dual failed: %s\n", result.Message.c_str());
-    return false;
-  }
   const voxeltet::ValidityReport validity = voxeltet::CheckTetMesh(result.Mesh);
   const voxeltet::QualitySummary q = voxeltet::SummarizeQuality(result.Mesh);
   const voxeltet::DualStatistics& st = result.Statistics;
@@ -121,6 +92,45 @@ bool RunCase(const Case& c, int threads, int repeat)
   }
   std::fflush(stdout);
   return validity.Valid();
+}
+
+// Runs one case; the meshing time is the best of `repeat` runs (the machine is shared).
+bool RunCase(const Case& c, int threads, int repeat)
+{
+  const voxeltet::LabelGrid grid = voxeltet::MakeVolume("sphere", c.Size);
+  voxeltet::ClusteringParameters cp;
+  cp.NumberOfClusters = c.Vertices;
+  cp.NumberOfThreads = threads;
+  voxeltet::Progress progress;
+  auto start = std::chrono::steady_clock::now();
+  const voxeltet::ClusteringResult clustering = voxeltet::DiscreteCVD(cp).Run(grid, {}, progress);
+  const double clusteringSeconds = Seconds(start);
+  if (clustering.Reason == voxeltet::StopReason::Error)
+  {
+    std::fprintf(stderr, "clustering failed: %s\n", clustering.Message.c_str());
+    return false;
+  }
+  voxeltet::DualParameters dp;
+  dp.NumberOfThreads = threads;
+  voxeltet::DualResult result;
+  double best = 1e300, bestCpu = 1e300;
+  for (int r = 0; r < std::max(1, repeat); ++r)
+  {
+    // CPU time of all threads next to the wall time: on a shared machine the wall time also
+    // counts the waits for a core.
+    const std::clock_t cpu = std::clock();
+    start = std::chrono::steady_clock::now();
+    result =
+      voxeltet::DualTetrahedralizer(dp).Run(grid, clustering.ClusterId, clustering.Sites, progress);
+    best = std::min(best, Seconds(start));
+    bestCpu = std::min(bestCpu, static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC);
+  }
+  if (result.Reason != voxeltet::StopReason::Converged)
+  {
+    std::fprintf(stderr, "dual failed: %s\n", result.Message.c_str());
+    return false;
+  }
+  return PrintRow(c, result, clusteringSeconds, best, bestCpu);
 }
 } // namespace
 

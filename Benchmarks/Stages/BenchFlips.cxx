@@ -263,6 +263,81 @@ double TotalVolume(const TetMesh& mesh)
   }
   return volume;
 }
+/// --set Name=value: the parameters other than the default; false on an unknown name.
+bool ApplySettings(const std::vector<std::string>& settings, FlipOptimizerParameters& p)
+{
+  for (const std::string& setting : settings)
+  {
+    const auto eq = setting.find('=');
+    const std::string key = setting.substr(0, eq);
+    const double value = eq == std::string::npos ? 1.0 : std::atof(setting.c_str() + eq + 1);
+    if (key == "CoplanarityTolerance")
+    {
+      p.CoplanarityTolerance = value;
+    }
+    else if (key == "BoundarySliverAngle")
+    {
+      p.BoundarySliverAngle = value;
+    }
+    else if (key == "MaximumRingSize")
+    {
+      p.MaximumRingSize = static_cast<int>(value);
+    }
+    else if (key == "NumberOfSmoothingPasses")
+    {
+      p.NumberOfSmoothingPasses = static_cast<int>(value);
+    }
+    else if (key == "TargetQuality")
+    {
+      p.TargetQuality = value;
+    }
+    else
+    {
+      std::fprintf(stderr, "unknown setting %s\n", key.c_str());
+      return false;
+    }
+  }
+  return true;
+}
+
+/// One optimizer run on a case's input, its table row and figures.
+void RunMode(const Case& c,
+  const Input& in,
+  const char* mode,
+  const FlipOptimizerParameters& p,
+  bool diagnose)
+{
+  Progress progress;
+  const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpuStart = std::clock();
+  const FlipOptimizerResult r = FlipOptimizer(p).Run(in.Mesh,
+    in.FromPipeline ? &in.Classes : nullptr,
+    in.FromPipeline ? &in.Labels : nullptr,
+    progress);
+  const double seconds =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double cpu = static_cast<double>(std::clock() - cpuStart) / CLOCKS_PER_SEC;
+  ValidityOptions options;
+  options.CheckOverlap = in.Mesh.Tets.size() < 400000;
+  const bool valid = r.Reason != StopReason::Error && CheckTetMesh(r.Mesh, options).Valid();
+  PrintRow(c.Name, mode, in.Mesh.Points.size(), r, seconds, cpu, valid);
+  PrintFlipKinds(c.Name, r);
+  if (diagnose)
+  {
+    Diagnose(r);
+  }
+  std::printf("  %s volume change: %.3g (relative)\n",
+    c.Name,
+    TotalVolume(r.Mesh) / TotalVolume(in.Mesh) - 1.0);
+  if (in.FromPipeline)
+  {
+    std::printf("  %s enhancement: %zu changes, misassigned voxels %zu -> %zu\n",
+      c.Name,
+      r.EnhancementFlips,
+      r.MisassignedVoxelsBefore,
+      r.MisassignedVoxelsAfter);
+  }
+}
 } // namespace
 
 int main(int argc, char** argv)
@@ -318,69 +393,13 @@ int main(int argc, char** argv)
     {
       FlipOptimizerParameters p;
       p.NumberOfThreads = threads;
-      for (const std::string& setting : settings)
+      if (!ApplySettings(settings, p))
       {
-        const auto eq = setting.find('=');
-        const std::string key = setting.substr(0, eq);
-        const double value = eq == std::string::npos ? 1.0 : std::atof(setting.c_str() + eq + 1);
-        if (key == "CoplanarityTolerance")
-        {
-          p.CoplanarityTolerance = value;
-        }
-        else if (key == "BoundarySliverAngle")
-        {
-          p.BoundarySliverAngle = value;
-        }
-        else if (key == "MaximumRingSize")
-        {
-          p.MaximumRingSize = static_cast<int>(value);
-        }
-        else if (key == "NumberOfSmoothingPasses")
-        {
-          p.NumberOfSmoothingPasses = static_cast<int>(value);
-        }
-        else if (key == "TargetQuality")
-        {
-          p.TargetQuality = value;
-        }
-        else
-        {
-          std::fprintf(stderr, "unknown setting %s\n", key.c_str());
-          return 1;
-        }
+        return 1;
       }
       p.Smoothing = mode > 0;
       p.SmoothBoundaryVertices = mode == 2;
-      Progress progress;
-      const auto start = std::chrono::steady_clock::now();
-      const std::clock_t cpuStart = std::clock();
-      const FlipOptimizerResult r = FlipOptimizer(p).Run(in.Mesh,
-        in.FromPipeline ? &in.Classes : nullptr,
-        in.FromPipeline ? &in.Labels : nullptr,
-        progress);
-      const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      const double cpu = static_cast<double>(std::clock() - cpuStart) / CLOCKS_PER_SEC;
-      ValidityOptions options;
-      options.CheckOverlap = in.Mesh.Tets.size() < 400000;
-      const bool valid = r.Reason != StopReason::Error && CheckTetMesh(r.Mesh, options).Valid();
-      PrintRow(c.Name, modes[mode], in.Mesh.Points.size(), r, seconds, cpu, valid);
-      PrintFlipKinds(c.Name, r);
-      if (diagnose)
-      {
-        Diagnose(r);
-      }
-      std::printf("  %s volume change: %.3g (relative)\n",
-        c.Name,
-        TotalVolume(r.Mesh) / TotalVolume(in.Mesh) - 1.0);
-      if (in.FromPipeline)
-      {
-        std::printf("  %s enhancement: %zu changes, misassigned voxels %zu -> %zu\n",
-          c.Name,
-          r.EnhancementFlips,
-          r.MisassignedVoxelsBefore,
-          r.MisassignedVoxelsAfter);
-      }
+      RunMode(c, in, modes[mode], p, diagnose);
     }
   }
   return 0;

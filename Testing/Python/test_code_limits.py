@@ -1,8 +1,8 @@
 """The code limits of the standards, on the sources:
 - no file in Filters/ over 800 lines;
-- no function in Filters/ or Tools/ whose body (opening to closing brace) is over 80 lines; a lambda or
-  a local class counts toward the function around it, a function defined in a class body
-  (headers) is a function, a constructor's member initialisers are not its body;
+- no function in Filters/, Tools/ or Benchmarks/ whose body (opening to closing brace) is over
+  80 lines; a lambda or a local class counts toward the function around it, a function defined
+  in a class body (headers) is a function, a constructor's member initialisers are not its body;
 - no `#pragma omp` in Filters/ outside Common/Parallel.h (threads go through its helpers);
 - every source file in Filters/Core/ opens with a comment (what it is for, or its map);
 - every "Algorithm.md section N" cited in Filters/, Tools/, Testing/, Plugin/, Benchmarks/ and
@@ -257,17 +257,18 @@ for path in sources("Filters"):
     violations += file_violations(rel(path).replace(os.sep, "/"), text)
     checked += 1
 check(checked >= 80, "%d sources of Filters/ read" % checked)
-# The command-line tool keeps the function limit too (its files may be longer: the option
-# tables).
-tools = 0
-for path in sources("Tools"):
-    text = open(path, encoding="utf-8").read()
-    for first, length, function in long_functions(text):
-        violations.append("%s:%d: function %s is %d lines (at most %d)"
-                          % (rel(path).replace(os.sep, "/"), first, function, length,
-                             MAX_FUNCTION_LINES))
-    tools += 1
-check(tools >= 20, "%d sources of Tools/ read" % tools)
+# The command-line tool and the benchmarks keep the function limit too (their files may be
+# longer: the option tables, the case lists).
+for folder, least in (("Tools", 20), ("Benchmarks", 15)):
+    count = 0
+    for path in sources(folder):
+        text = open(path, encoding="utf-8").read()
+        for first, length, function in long_functions(text):
+            violations.append("%s:%d: function %s is %d lines (at most %d)"
+                              % (rel(path).replace(os.sep, "/"), first, function, length,
+                                 MAX_FUNCTION_LINES))
+        count += 1
+    check(count >= least, "%d sources of %s/ read" % (count, folder))
 
 # Cited sections of Documentation/Algorithm.md exist (numbered headings: "## 5." "### 5.1").
 algorithm = open(os.path.join(SOURCE, "Documentation", "Algorithm.md"), encoding="utf-8").read()
