@@ -56,7 +56,7 @@ add_subdirectory(Stages)
 
 # The sub-voxel surface benchmark (issue 13): VoxelTet with and without the surface fit and CGAL
 # on shapes with an exact surface.
-add_executable(voxeltet-bench-surface SurfaceBenchmark.cxx)
+add_executable(voxeltet-bench-surface SurfaceBenchmark.cxx ClosedSurfaces.cxx)
 target_link_libraries(voxeltet-bench-surface PRIVATE voxeltet_benchmark voxeltet_benchmark_io
-  VTK::CommonDataModel VTK::IOXML)
+  VTK::CommonDataModel VTK::FiltersCore VTK::IOXML)
 target_compile_options(voxeltet-bench-surface PRIVATE ${voxeltet_warnings})

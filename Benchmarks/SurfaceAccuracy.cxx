@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 namespace voxeltet
 {
@@ -109,6 +110,51 @@ ExactShape ExactEllipsoid(const Vec3& a, double spacing)
     Fibonacci(static_cast<std::size_t>(4 * M_PI * largest * largest / (spacing * spacing))))
     s.Samples.push_back({ a[0] * u[0], a[1] * u[1], a[2] * u[2] });
   s.Volume = 4.0 / 3.0 * M_PI * a[0] * a[1] * a[2];
+  return s;
+}
+
+ExactShape ExactTriangulated(const std::string& name,
+  const std::vector<Vec3>& points,
+  const std::vector<std::array<int, 3>>& triangles,
+  const std::function<bool(const Vec3&)>& inside,
+  double spacing)
+{
+  ExactShape s;
+  s.Name = name;
+  auto mesh = std::make_shared<Triangles>();
+  double volume = 0;
+  s.Samples = points;
+  for (const auto& t : triangles)
+  {
+    const Vec3 &a = points[t[0]], &b = points[t[1]], &c = points[t[2]];
+    mesh->emplace_back(
+      K::Point_3(a[0], a[1], a[2]), K::Point_3(b[0], b[1], b[2]), K::Point_3(c[0], c[1], c[2]));
+    volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+                a[2] * (b[0] * c[1] - b[1] * c[0])) /
+              6.0;
+    for (int e = 0; e < 3; ++e) // each edge twice (both triangles): cheap, harmless for a max
+    {
+      const Vec3 &p = points[t[e]], &q = points[t[(e + 1) % 3]];
+      const int n =
+        static_cast<int>(std::ceil(std::hypot(q[0] - p[0], q[1] - p[1], q[2] - p[2]) / spacing));
+      for (int k = 1; k < n; ++k)
+      {
+        const double u = static_cast<double>(k) / n;
+        s.Samples.push_back(
+          { p[0] + u * (q[0] - p[0]), p[1] + u * (q[1] - p[1]), p[2] + u * (q[2] - p[2]) });
+      }
+    }
+    s.Samples.push_back(
+      { (a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3 });
+  }
+  s.Volume = std::abs(volume);
+  auto tree = std::make_shared<Tree>(mesh->begin(), mesh->end());
+  tree->accelerate_distance_queries();
+  s.SignedDistance = [mesh, tree, inside](const Vec3& p)
+  {
+    const double d = std::sqrt(tree->squared_distance(K::Point_3(p[0], p[1], p[2])));
+    return inside(p) ? -d : d;
+  };
   return s;
 }
 

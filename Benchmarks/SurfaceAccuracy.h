@@ -5,6 +5,7 @@
 
 #include "Common/TetMesh.h"
 
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -26,6 +27,14 @@ struct ExactShape
 ExactShape ExactSphere(double r, double spacing);
 ExactShape ExactTorus(double R, double r, double spacing);
 ExactShape ExactEllipsoid(const Vec3& axes, double spacing);
+/// A closed triangulated surface (outward triangles): the distance to the triangles (an AABB
+/// tree), signed by `inside` (true inside); the samples are the vertices and the edges cut
+/// `spacing` apart; the volume by the divergence theorem.
+ExactShape ExactTriangulated(const std::string& name,
+  const std::vector<Vec3>& points,
+  const std::vector<std::array<int, 3>>& triangles,
+  const std::function<bool(const Vec3&)>& inside,
+  double spacing);
 
 struct SurfaceAccuracy
 {

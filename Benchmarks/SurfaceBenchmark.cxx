@@ -5,8 +5,14 @@
 // Hausdorff distance, RMS and mean signed distance of the boundary to the exact surface,
 // volume error against the exact volume, the minimal dihedral angle and, on the sphere, the P1
 // Poisson L2 error (FemPoisson.h), with u = 0 and with the exact u on the boundary vertices
-// (the interior elements alone). Not part of ctest.
+// (the interior elements alone). The voxelised closed meshes are the "armadillo" and
+// "bunny" shapes of ClosedSurfaces.h, 200 voxels long, at the vertex counts (11065,
+// 20598), their reference surface written to OUT/NAME-reference.vtp (the meshes to OUT/NAME-*.vtu);
+// their Hausdorff and RMS are also given in % of the bounding-box diagonal. Usage:
+// voxeltet-bench-surface [OUT [N [SHAPE,SHAPE,...]]] (default bench-surface 100
+// sphere,torus,ellipsoid; N is the analytic shapes' resolution). Not part of ctest.
 #include "BenchmarkIO.h"
+#include "ClosedSurfaces.h"
 #include "FemPoisson.h"
 #include "SurfaceAccuracy.h"
 
@@ -21,6 +27,8 @@
 #include <vtkNew.h>
 #include <vtkXMLImageDataWriter.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -124,6 +132,19 @@ bool RunCgal(const std::string& tools,
   return ReadTetMesh(vtu, mesh, labels, error);
 }
 
+/// The bounding-box diagonal of the reference samples.
+double Diagonal(const std::vector<Vec3>& samples)
+{
+  Vec3 lo = samples.front(), hi = samples.front();
+  for (const Vec3& p : samples)
+    for (int a = 0; a < 3; ++a)
+    {
+      lo[a] = std::min(lo[a], p[a]);
+      hi[a] = std::max(hi[a], p[a]);
+    }
+  return std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+}
+
 void Row(const std::string& shape,
   const std::string& mesher,
   const TetMesh& mesh,
@@ -134,6 +155,7 @@ void Row(const std::string& shape,
 {
   const SurfaceAccuracy a = MeasureSurfaceAccuracy(mesh, exact, 0.25 * voxel);
   const QualitySummary q = SummarizeQuality(mesh);
+  const double diagonal = 0.01 * Diagonal(exact.Samples); // 1 % of it
   std::string l2[2] = { "-", "-" }; // u = 0 on the boundary; the exact u there
   for (int exactValues = 0; exactValues < 2 && fem; ++exactValues)
   {
@@ -145,14 +167,17 @@ void Row(const std::string& shape,
     l2[exactValues] = p.Converged ? text : "not converged";
   }
   std::printf(
-    "| %s | %s | %zu | %.3f (%.2f) | %.3f (%.3f) | %+.3f | %+.3f | %.2f | %s | %s | %.1f |\n",
+    "| %s | %s | %zu | %.3f (%.2f; %.3f %%) | %.3f (%.3f; %.4f %%) | %+.3f | %+.3f | %.2f | %s | %s"
+    " | %.1f |\n",
     shape.c_str(),
     mesher.c_str(),
     mesh.Points.size(),
     a.Hausdorff,
     a.Hausdorff / voxel,
+    a.Hausdorff / diagonal,
     a.Rms,
     a.Rms / voxel,
+    a.Rms / diagonal,
     a.MeanSigned / voxel,
     a.VolumeErrorPercent,
     q.Q1.Min,
@@ -170,38 +195,57 @@ int main(int argc, char* argv[])
     self.find('/') == std::string::npos ? "." : self.substr(0, self.rfind('/'));
   const std::string out = argc > 1 ? argv[1] : "bench-surface";
   const int n = argc > 2 ? std::atoi(argv[2]) : 100;
+  const std::string cases = argc > 3 ? argv[3] : "sphere,torus,ellipsoid";
   std::system(("mkdir -p " + out).c_str());
-  std::printf("| shape | mesher | vertices | Hausdorff mm (voxel) | RMS mm (voxel) | mean signed"
-              " (voxel) | volume error %% | Q1 min deg | FEM L2 (rel.) | FEM L2, exact boundary"
-              " values | time s |\n"
+  std::printf("| shape | mesher | vertices | Hausdorff mm (voxel; %% of bbox diagonal) | RMS mm"
+              " (voxel; %% of diagonal) | mean signed (voxel) | volume error %% | Q1 min deg |"
+              " FEM L2 (rel.) | FEM L2, exact boundary values | time s |\n"
               "|---|---|---|---|---|---|---|---|---|---|---|\n");
-  struct Shape
+  std::stringstream list(cases);
+  std::string name;
+  while (std::getline(list, name, ','))
   {
-    std::string Name;
-    LabelGrid Grid;
-    ExactShape Exact;
-    int Vertices;
-  };
-  const double voxel = 220.0 / n;
-  const std::vector<Shape> shapes = {
-    { "sphere", MakeVolume("sphere", n), ExactSphere(100, 0.25 * voxel), 4000 },
-    { "torus", MakeVolume("torus", n), ExactTorus(60, 28, 0.25 * voxel), 3000 },
-    { "ellipsoid", Ellipsoid(n), ExactEllipsoid({ 100, 70, 50 }, 0.25 * voxel), 3000 }
-  };
-  for (const Shape& s : shapes)
-  {
+    double voxel = 220.0 / n;
+    int vertices = 3000;
+    LabelGrid grid;
+    ExactShape exact;
+    if (name == "sphere" || name == "torus" || name == "ellipsoid")
+    {
+      grid = name == "ellipsoid" ? Ellipsoid(n) : MakeVolume(name, n);
+      exact = name == "sphere"  ? ExactSphere(100, 0.25 * voxel)
+              : name == "torus" ? ExactTorus(60, 28, 0.25 * voxel)
+                                : ExactEllipsoid({ 100, 70, 50 }, 0.25 * voxel);
+      vertices = name == "sphere" ? 4000 : 3000;
+    }
+    else // the closed-mesh cases: 200 voxels long (1 mm), the vertex counts
+    {
+      voxel = 1.0;
+      ClosedSurfaceCase c =
+        MakeClosedSurface(name, 200, 0.25 * voxel, out + "/" + name + "-reference.vtp");
+      if (c.Grid.Material.empty())
+      {
+        std::fprintf(stderr, "voxeltet-bench-surface: unknown shape %s\n", name.c_str());
+        return 1;
+      }
+      grid = std::move(c.Grid);
+      exact = std::move(c.Exact);
+      vertices = name == "armadillo" ? 11065 : 20598;
+    }
     double seconds = 0;
-    const bool fem = s.Name == "sphere";
-    const TetMesh fitted = RunVoxelTet(s.Grid, s.Vertices, true, seconds);
-    Row(s.Name, "voxeltet", fitted, s.Exact, voxel, seconds, fem);
-    const TetMesh staircase = RunVoxelTet(s.Grid, s.Vertices, false, seconds);
-    Row(s.Name, "voxeltet, FitSurface off", staircase, s.Exact, voxel, seconds, fem);
+    const bool fem = name == "sphere";
+    const TetMesh fitted = RunVoxelTet(grid, vertices, true, seconds);
+    Row(name, "voxeltet", fitted, exact, voxel, seconds, fem);
+    std::string error;
+    WriteTetMesh(out + "/" + name + "-voxeltet.vtu", fitted, grid.LabelValues, error);
+    const TetMesh staircase = RunVoxelTet(grid, vertices, false, seconds);
+    WriteTetMesh(out + "/" + name + "-voxeltet-fit-off.vtu", staircase, grid.LabelValues, error);
+    Row(name, "voxeltet, FitSurface off", staircase, exact, voxel, seconds, fem);
     TetMesh cgal;
-    if (RunCgal(tools, out, s.Name, s.Grid, static_cast<int>(fitted.Points.size()), cgal, seconds))
-      Row(s.Name, "CGAL Mesh_3 (perturb + exude)", cgal, s.Exact, voxel, seconds, fem);
+    if (RunCgal(tools, out, name, grid, static_cast<int>(fitted.Points.size()), cgal, seconds))
+      Row(name, "CGAL Mesh_3 (perturb + exude)", cgal, exact, voxel, seconds, fem);
     else
       std::printf("| %s | CGAL Mesh_3 | n/a (voxeltet-peer-cgal failed, see %s) |\n",
-        s.Name.c_str(),
+        name.c_str(),
         out.c_str());
   }
   return 0;
