@@ -230,9 +230,20 @@ TEST(SurfaceFitting, NestedSpheresInterfaceAndVolumes)
   // The inner ball (494 interface vertices on a radius of 18 voxels): measured -0.74 % against
   // the dual's -2.02 % (-1.18 % before the chord compensation took the triangles' corners on
   // the target: measured on the current corners, it settled near 3/7 of the chord gap instead
-  // of 3/4). The rest: the target itself lies 0.024 voxel inside on average there (-0.4 %),
-  // and the quality bound holds some vertices back. 0.5 % needs finer interface triangles.
+  // of 3/4). Most of it is the labels': the ball's 25064 voxels hold 0.448 % less than the
+  // exact ball, and the target keeps the voxels' volume (the target lying 0.024 voxel inside
+  // on average there). Against the voxels' volume the ball is at -0.3 %; the rest is the chord
+  // gap the compensation leaves and vertices the quality bound holds back. The interface flips'
+  // volume budget, the relabel and the enhancement move at most 0.03 % of it (CLI, each off).
   EXPECT_LT(std::abs(e0), 0.9);
+  double voxels = 0;
+  for (const std::int32_t m : grid.Material)
+  {
+    voxels += m == 0 ? grid.Geometry.VoxelVolume() : 0.0;
+  }
+  const double e0Voxels = VolumeErrorPercent(mesh, 0, 2, voxels);
+  std::cout << "  inner ball against its voxels' volume " << e0Voxels << " %\n";
+  EXPECT_LT(std::abs(e0Voxels), 0.5);
   EXPECT_LT(std::abs(e0), 0.45 * std::abs(dual0));
 }
 
