@@ -190,6 +190,39 @@ void ModelBox(const Blobby& shape, Vec3& lower, Vec3& upper)
         }
       }
 }
+/// The zero set of the sampled field by flying edges, as points and triangles; written to
+/// `surfaceFile` (.vtp) unless it is empty.
+void ZeroSet(vtkImageData* fine,
+  const std::string& surfaceFile,
+  std::vector<Vec3>& points,
+  std::vector<std::array<int, 3>>& triangles)
+{
+  vtkNew<vtkFlyingEdges3D> edges;
+  edges->SetInputData(fine);
+  edges->SetValue(0, 0.0);
+  edges->ComputeNormalsOff();
+  edges->ComputeGradientsOff();
+  edges->ComputeScalarsOff();
+  edges->Update();
+  vtkPolyData* surface = edges->GetOutput();
+  if (!surfaceFile.empty())
+  {
+    vtkNew<vtkXMLPolyDataWriter> writer;
+    writer->SetInputData(surface);
+    writer->SetFileName(surfaceFile.c_str());
+    writer->Write();
+  }
+  points.resize(surface->GetNumberOfPoints());
+  for (vtkIdType p = 0; p < surface->GetNumberOfPoints(); ++p)
+    surface->GetPoint(p, points[p].data());
+  const vtkIdType* cell = nullptr;
+  vtkIdType size = 0;
+  auto polys = surface->GetPolys();
+  for (polys->InitTraversal(); polys->GetNextCell(size, cell);)
+    if (size == 3)
+      triangles.push_back(
+        { static_cast<int>(cell[0]), static_cast<int>(cell[1]), static_cast<int>(cell[2]) });
+}
 } // namespace
 
 ClosedSurfaceCase MakeClosedSurface(const std::string& name,
@@ -226,40 +259,9 @@ ClosedSurfaceCase MakeClosedSurface(const std::string& name,
           field->GetValue(fine->ComputePointId(const_cast<int*>(ijk))) < 0 ? 1 : 0;
       }
   c.Grid.SetFromLabels(raw.data(), 0);
-  vtkNew<vtkFlyingEdges3D> edges;
-  edges->SetInputData(fine);
-  edges->SetValue(0, 0.0);
-  edges->ComputeNormalsOff();
-  edges->ComputeGradientsOff();
-  edges->ComputeScalarsOff();
-  edges->Update();
-  vtkPolyData* surface = edges->GetOutput();
-  if (!surfaceFile.empty())
-  {
-    vtkNew<vtkXMLPolyDataWriter> writer;
-    writer->SetInputData(surface);
-    writer->SetFileName(surfaceFile.c_str());
-    writer->Write();
-  }
-  std::vector<Vec3> points(surface->GetNumberOfPoints());
-  for (vtkIdType p = 0; p < surface->GetNumberOfPoints(); ++p)
-    surface->GetPoint(p, points[p].data());
+  std::vector<Vec3> points;
   std::vector<std::array<int, 3>> triangles;
-  const vtkIdType* cell = nullptr;
-  vtkIdType size = 0;
-  auto polys = surface->GetPolys();
-  for (polys->InitTraversal(); polys->GetNextCell(size, cell);)
-    if (size == 3)
-      triangles.push_back(
-        { static_cast<int>(cell[0]), static_cast<int>(cell[1]), static_cast<int>(cell[2]) });
-  Vec3 lo = points.front(), hi = points.front();
-  for (const Vec3& p : points)
-    for (int a = 0; a < 3; ++a)
-    {
-      lo[a] = std::min(lo[a], p[a]);
-      hi[a] = std::max(hi[a], p[a]);
-    }
-  c.Diagonal = std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+  ZeroSet(fine, surfaceFile, points, triangles);
   c.Exact = ExactTriangulated(
     name,
     points,

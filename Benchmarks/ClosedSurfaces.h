@@ -17,9 +17,8 @@ namespace voxeltet
 {
 struct ClosedSurfaceCase
 {
-  LabelGrid Grid;      // label 1 inside, 0 outside, `voxel` mm voxels, background margin
-  ExactShape Exact;    // the fine triangulation of the zero set
-  double Diagonal = 0; // of the reference surface's bounding box, mm
+  LabelGrid Grid;   // label 1 inside, 0 outside, `voxel` mm voxels, background margin
+  ExactShape Exact; // the fine triangulation of the zero set
 };
 
 /// "armadillo" or "bunny", scaled so that the longest bounding-box side is `length` voxels;
