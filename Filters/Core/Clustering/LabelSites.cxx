@@ -134,8 +134,33 @@ struct LabelComponent
   std::int32_t Material = 0;
   Moments Voxels;
   std::vector<std::pair<std::int32_t, std::size_t>> Clusters;
+  std::size_t Start = None;    // its first voxel (in voxel order)
   std::size_t Farthest = None; // set for a flat component: its split source
 };
+
+// The 6-connected component of one label from start (the voxels of a cluster, of start's
+// label), flood-filled in queue; seen: one bit per voxel, set on the voxels reached.
+void FillLabelComponent(const CVDLevel& level,
+  std::size_t start,
+  std::vector<bool>& seen,
+  std::vector<std::size_t>& queue)
+{
+  const std::vector<std::int32_t>& cluster = level.ClusterId;
+  const auto& mat = level.Grid().Material;
+  queue.assign(1, start);
+  seen[start] = true;
+  level.Graph().FloodFill(queue,
+    0,
+    [&](std::size_t, std::size_t q)
+    {
+      if (cluster[q] < 0 || seen[q] || mat[q] != mat[start])
+      {
+        return false;
+      }
+      seen[q] = true;
+      return true;
+    });
+}
 
 // Per cluster: the labels of the label set its site lies on (its material when interior).
 std::vector<std::vector<std::int32_t>> SiteLabels(const CVDLevel& level)
@@ -199,48 +224,34 @@ std::vector<std::pair<std::int32_t, std::size_t>> CountClusters(
   return clusters;
 }
 
-// The resolvable 6-connected components of each label; id: per voxel its component, or -1.
-std::vector<LabelComponent> FindLabelComponents(const CVDLevel& level,
-  std::vector<std::int32_t>& id)
+// The resolvable 6-connected components of each label. No per-voxel component id (4 bytes per
+// voxel at the clustering's peak): the few flat ones are filled again from their Start.
+std::vector<LabelComponent> FindLabelComponents(const CVDLevel& level)
 {
   const std::vector<std::int32_t>& cluster = level.ClusterId;
   const std::size_t n = cluster.size();
   const double resolvable =
     ResolvableClusters * level.NumberOfDomainVoxels() / level.Clusters.size();
-  const auto& mat = level.Grid().Material;
   std::vector<LabelComponent> list;
-  std::vector<char> seen(n, 0);
+  std::vector<bool> seen(n, false);
   std::vector<std::size_t> queue;
   std::vector<std::size_t> count(level.Clusters.size(), 0);
-  id.assign(n, -1);
   for (std::size_t start = 0; start < n; ++start)
   {
     if (cluster[start] < 0 || seen[start])
     {
       continue;
     }
-    queue.assign(1, start);
-    seen[start] = 1;
-    level.Graph().FloodFill(queue,
-      0,
-      [&](std::size_t, std::size_t q)
-      {
-        if (cluster[q] < 0 || seen[q] || mat[q] != mat[start])
-        {
-          return false;
-        }
-        seen[q] = 1;
-        return true;
-      });
+    FillLabelComponent(level, start, seen, queue);
     if (static_cast<double>(queue.size()) < resolvable)
     {
       continue;
     }
     LabelComponent k;
-    k.Material = mat[start];
+    k.Material = level.Grid().Material[start];
+    k.Start = start;
     for (std::size_t p : queue)
     {
-      id[p] = static_cast<std::int32_t>(list.size());
       k.Voxels.Add(level.MakeElement(p).Gamma);
     }
     k.Clusters = CountClusters(queue, cluster, count);
@@ -249,11 +260,36 @@ std::vector<LabelComponent> FindLabelComponents(const CVDLevel& level,
   return list;
 }
 
+// The split source of a flat component k: of its voxels in cluster c, the one farthest from
+// c's site (the first in voxel order on a tie).
+void FindFarthest(const CVDLevel& level, std::int32_t c, LabelComponent& k)
+{
+  std::vector<bool> seen(level.ClusterId.size(), false);
+  std::vector<std::size_t> queue;
+  FillLabelComponent(level, k.Start, seen, queue);
+  const Vec3 z = level.Model().Site(level.Clusters[c]);
+  double far = -1;
+  for (std::size_t p : queue)
+  {
+    if (level.ClusterId[p] != c)
+    {
+      continue;
+    }
+    const Vec3 g = level.MakeElement(p).Gamma;
+    const double d =
+      (g[0] - z[0]) * (g[0] - z[0]) + (g[1] - z[1]) * (g[1] - z[1]) + (g[2] - z[2]) * (g[2] - z[2]);
+    if (d > far || (d == far && p < k.Farthest))
+    {
+      far = d;
+      k.Farthest = p;
+    }
+  }
+}
+
 // Marks the flat components (see the top of the file): their Farthest is the voxel of the
 // component, in its cluster holding most of its voxels, farthest from that cluster's site.
 // Returns per flat component that cluster.
 std::vector<std::int32_t> MarkFlatComponents(const CVDLevel& level,
-  const std::vector<std::int32_t>& id,
   std::vector<LabelComponent>& list)
 {
   const std::vector<std::vector<std::int32_t>> labels = SiteLabels(level);
@@ -286,23 +322,11 @@ std::vector<std::int32_t> MarkFlatComponents(const CVDLevel& level,
     }
     split[k] = flat ? most.first : -1;
   }
-  // The split sources, in one sweep over the voxels.
-  std::vector<double> far(list.size(), -1);
-  for (std::size_t p = 0; p < id.size(); ++p)
+  for (std::size_t k = 0; k < list.size(); ++k)
   {
-    const std::int32_t k = id[p];
-    if (k < 0 || split[k] < 0 || level.ClusterId[p] != split[k])
+    if (split[k] >= 0)
     {
-      continue;
-    }
-    const Vec3 z = level.Model().Site(level.Clusters[split[k]]);
-    const Vec3 g = level.MakeElement(p).Gamma;
-    const double d =
-      (g[0] - z[0]) * (g[0] - z[0]) + (g[1] - z[1]) * (g[1] - z[1]) + (g[2] - z[2]) * (g[2] - z[2]);
-    if (d > far[k])
-    {
-      far[k] = d;
-      list[k].Farthest = p;
+      FindFarthest(level, split[k], list[k]);
     }
   }
   return split;
@@ -312,9 +336,8 @@ std::vector<std::int32_t> MarkFlatComponents(const CVDLevel& level,
 int CVDLevel::SpreadLabelSites(const std::vector<std::int32_t>& component,
   const std::vector<int>& minimum)
 {
-  std::vector<std::int32_t> id;
-  std::vector<LabelComponent> list = FindLabelComponents(*this, id);
-  const std::vector<std::int32_t> split = MarkFlatComponents(*this, id, list);
+  std::vector<LabelComponent> list = FindLabelComponents(*this);
+  const std::vector<std::int32_t> split = MarkFlatComponents(*this, list);
   // Donors of an id: clusters of no flat component, in a domain component above its minimum.
   const std::size_t clusters = Clusters.size();
   std::vector<char> donor(clusters, 1);
