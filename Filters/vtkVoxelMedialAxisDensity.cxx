@@ -168,16 +168,29 @@ voxeltet::MedialAxisDensityParameters CoreParameters(vtkVoxelMedialAxisDensity* 
 }
 
 /// The stage's arrays, in the whole image. Outside a crop: not computed (Distance -1,
-/// MedialAxis 0), outside the domain (the others 0).
+/// MedialAxis 0), outside the domain (the others 0). Without the feature arrays they are freed
+/// first: the output then needs the pages of Density alone.
 void WriteArrays(vtkDataSetAttributes* data,
   voxeltet::MedialAxisDensityResult& result,
-  const voxeltet::GridCrop& crop)
+  const voxeltet::GridCrop& crop,
+  bool features)
 {
   namespace names = voxeltet::ArrayNames;
-  AddArray<vtkFloatArray>(data, names::Distance, result.Distance, crop, -1.0f);
-  AddArray<vtkUnsignedCharArray>(data, names::MedialAxis, result.MedialAxis, crop, std::uint8_t(0));
-  AddArray<vtkFloatArray>(data, names::LocalFeatureSize, result.LocalFeatureSize, crop, 0.0f);
-  AddArray<vtkFloatArray>(data, names::Size, result.Size, crop, 0.0f);
+  if (!features)
+  {
+    std::vector<float>().swap(result.Distance);
+    std::vector<std::uint8_t>().swap(result.MedialAxis);
+    std::vector<float>().swap(result.LocalFeatureSize);
+    std::vector<float>().swap(result.Size);
+  }
+  else
+  {
+    AddArray<vtkFloatArray>(data, names::Distance, result.Distance, crop, -1.0f);
+    AddArray<vtkUnsignedCharArray>(
+      data, names::MedialAxis, result.MedialAxis, crop, std::uint8_t(0));
+    AddArray<vtkFloatArray>(data, names::LocalFeatureSize, result.LocalFeatureSize, crop, 0.0f);
+    AddArray<vtkFloatArray>(data, names::Size, result.Size, crop, 0.0f);
+  }
   AddArray<vtkFloatArray>(data, names::Density, result.Density, crop, 0.0f);
 }
 } // namespace
@@ -247,7 +260,8 @@ int vtkVoxelMedialAxisDensity::RequestData(vtkInformation*,
                 ? static_cast<vtkDataSetAttributes*>(output->GetCellData())
                 : static_cast<vtkDataSetAttributes*>(output->GetPointData()),
     result,
-    crop);
+    crop,
+    this->OutputFeatureArrays);
   this->UpdateProgress(1.0);
 
   // 7. Done.
@@ -269,4 +283,5 @@ void vtkVoxelMedialAxisDensity::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "IsoValue: " << this->IsoValue << "\n";
   os << indent << "NumberOfThreads: " << this->NumberOfThreads << "\n";
   os << indent << "CropToDomain: " << (this->CropToDomain ? "On" : "Off") << "\n";
+  os << indent << "OutputFeatureArrays: " << (this->OutputFeatureArrays ? "On" : "Off") << "\n";
 }

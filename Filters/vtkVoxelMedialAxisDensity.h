@@ -27,8 +27,9 @@
  * accepted with UseIsoValue (label 1 where value >= IsoValue). Origin and direction are kept.
  *
  * Output (port 0): a shallow copy of the input image (so that the labels stay for
- * vtkDiscreteCVDClustering, which uses the `Density` array when present) plus the five arrays
- * above, with the association (point or cell) of the labels.
+ * vtkDiscreteCVDClustering, which uses the `Density` array when present) plus `Density`, and
+ * the four other arrays above with OutputFeatureArrays, with the association (point or cell) of
+ * the labels.
  *
  * Deterministic and independent of NumberOfThreads (OpenMP over grid lines and slabs, fixed
  * order reductions).
@@ -162,6 +163,18 @@ public:
 
   ///@{
   /**
+   * OutputFeatureArrays: also output Distance, MedialAxis, LocalFeatureSize and Size (13 bytes
+   * per image voxel; the clustering reads Density only). Off (default): the output has the
+   * labels and Density, and the stage's peak memory is lower (the arrays are freed before the
+   * output is written).
+   */
+  vtkSetMacro(OutputFeatureArrays, bool);
+  vtkGetMacro(OutputFeatureArrays, bool);
+  vtkBooleanMacro(OutputFeatureArrays, bool);
+  ///@}
+
+  ///@{
+  /**
    * Threads (0, the default: all cores). The result does not depend on it.
    */
   vtkSetClampMacro(NumberOfThreads, int, 0, 1024);
@@ -192,6 +205,7 @@ protected:
   double IsoValue = 0.5;
   int NumberOfThreads = 0;
   bool CropToDomain = true;
+  bool OutputFeatureArrays = false;
   vtkIdType LastNumberOfMedialVoxels = 0;
   int LastNumberOfSizingRounds = 0;
 

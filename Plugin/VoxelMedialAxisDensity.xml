@@ -4,8 +4,9 @@
                  label="VoxelTet Medial Axis Density">
       <Documentation short_help="Density map of a labeled image from its medial axis."
                      long_help="Exact distance to the boundaries between labels, the medial axis, the local feature size, the K-Lipschitz sizing field h and the density rho = h^-5 that makes vtkDiscreteCVDClustering place more vertices in thin parts (Dardenne, Valette et al. 2009, section 4.1).">
-        Output: the input image plus the arrays Distance, MedialAxis, LocalFeatureSize, Size
-        and Density, with the association (point or cell) of the labels.
+        Output: the input image plus the array Density (and Distance, MedialAxis,
+        LocalFeatureSize and Size with OutputFeatureArrays), with the association (point or
+        cell) of the labels.
       </Documentation>
       <InputProperty name="Input" command="SetInputConnection">
         <ProxyGroupDomain name="groups">
@@ -95,6 +96,11 @@
         <BooleanDomain name="bool"/>
         <Documentation>Only the domain's bounding box (+ 8 voxels) is computed: time and memory follow the box, not the image. Outside it Distance is -1 and MedialAxis 0 (not computed).</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="OutputFeatureArrays" command="SetOutputFeatureArrays"
+                         number_of_elements="1" default_values="0" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>Also output Distance, MedialAxis, LocalFeatureSize and Size (13 bytes per voxel; the clustering reads Density only). Off: the labels and Density.</Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="NumberOfThreads" command="SetNumberOfThreads"
                          number_of_elements="1" default_values="0" panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" max="1024"/>
@@ -117,6 +123,7 @@
       </PropertyGroup>
       <PropertyGroup label="Execution">
         <Property name="CropToDomain"/>
+        <Property name="OutputFeatureArrays"/>
         <Property name="NumberOfThreads"/>
       </PropertyGroup>
       <Hints>

@@ -203,6 +203,11 @@ void AddDensityOptions(voxeltet::CommandLine& cli, vtkVoxelMedialAxisDensity* f)
   VOXELTET_CLAMPED_INT_OPTION(
     cli, g, f, NumberOfThreads, 0, "threads, 0 = all cores (the result does not depend on it)");
   VOXELTET_BOOL_OPTION(cli, g, f, CropToDomain, CropHelp);
+  VOXELTET_BOOL_OPTION(cli,
+    g,
+    f,
+    OutputFeatureArrays,
+    "also output Distance, MedialAxis, LocalFeatureSize and Size (--stage density)");
 }
 
 void AddClusteringOptions(voxeltet::CommandLine& cli, vtkDiscreteCVDClustering* f)

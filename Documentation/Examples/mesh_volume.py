@@ -38,6 +38,7 @@ density.SetNumberOfVertices(vertices)
 density.SetUserDensityArrayName("")  # a painted density that multiplies in, if any
 density.SetNumberOfThreads(0)        # 0: all cores
 density.SetCropToDomain(True)        # work on the domain's bounding box only
+density.SetOutputFeatureArrays(False)  # True: also Distance, MedialAxis, LocalFeatureSize, Size
 
 # 2. Discrete CVD clustering: one cluster per mesh vertex, sites on the label boundaries.
 clustering = vtkDiscreteCVDClustering()

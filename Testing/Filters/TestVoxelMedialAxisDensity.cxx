@@ -38,6 +38,7 @@ struct DensityRun
   {
     this->Messages->Watch(this->Filter);
     this->Filter->SetInputData(image);
+    this->Filter->OutputFeatureArraysOn(); // the tests look at every array
   }
   vtkImageData* Output()
   {
@@ -94,6 +95,44 @@ TEST(VoxelMedialAxisDensity, KeepsTheLabelsAndWritesTheFiveArrays)
   {
     ASSERT_EQ(density->GetComponent(p, 0), core.Density[p]);
     ASSERT_EQ(medial->GetValue(p), core.MedialAxis[p]);
+  }
+}
+
+// By default only Density is added to the labels (the clustering reads nothing else), the same
+// values as with the feature arrays, cropped or not.
+TEST(VoxelMedialAxisDensity, WithoutFeatureArraysTheOutputHasTheDensityOnly)
+{
+  auto image = MakeImage("dumbbell", 24);
+  for (const bool crop : { true, false })
+  {
+    DensityRun all(image), density(image);
+    all.Filter->SetCropToDomain(crop);
+    density.Filter->SetCropToDomain(crop);
+    density.Filter->OutputFeatureArraysOff();
+    all.Update();
+    density.Update();
+    ASSERT_EQ(density.Messages->Errors, 0) << density.Messages->LastError;
+    vtkPointData* pd = density.Output()->GetPointData();
+    EXPECT_EQ(pd->GetNumberOfArrays(), 2);
+    ASSERT_NE(pd->GetArray("Labels"), nullptr);
+    for (const char* name : { ArrayNames::Distance,
+           ArrayNames::MedialAxis,
+           ArrayNames::LocalFeatureSize,
+           ArrayNames::Size })
+    {
+      EXPECT_EQ(pd->GetArray(name), nullptr) << name;
+      EXPECT_NE(all.Output()->GetPointData()->GetArray(name), nullptr) << name;
+    }
+    vtkDataArray* a = all.Output()->GetPointData()->GetArray(ArrayNames::Density);
+    vtkDataArray* b = pd->GetArray(ArrayNames::Density);
+    ASSERT_NE(b, nullptr);
+    ASSERT_EQ(a->GetNumberOfTuples(), b->GetNumberOfTuples());
+    for (vtkIdType p = 0; p < a->GetNumberOfTuples(); ++p)
+    {
+      ASSERT_EQ(a->GetComponent(p, 0), b->GetComponent(p, 0)) << p;
+    }
+    EXPECT_EQ(
+      density.Filter->GetLastNumberOfMedialVoxels(), all.Filter->GetLastNumberOfMedialVoxels());
   }
 }
 
@@ -364,6 +403,8 @@ TEST(VoxelMedialAxisDensity, DefaultsAgreeWithThePluginXmlAndTheCore)
   EXPECT_EQ(xmlDefault("UseIsoValue"), f->GetUseIsoValue());
   EXPECT_EQ(xmlDefault("IsoValue"), f->GetIsoValue());
   EXPECT_EQ(xmlDefault("NumberOfThreads"), f->GetNumberOfThreads());
+  EXPECT_EQ(xmlDefault("OutputFeatureArrays"), f->GetOutputFeatureArrays());
+  EXPECT_FALSE(f->GetOutputFeatureArrays());
   EXPECT_NE(xml.find("name=\"UserDensityArrayName\""), std::string::npos);
   EXPECT_NE(xml.find("ShowInMenu category=\"VoxelTet\""), std::string::npos);
   EXPECT_EQ(core.Gradation, f->GetGradation());
@@ -385,7 +426,8 @@ TEST(VoxelMedialAxisDensity, DefaultsAgreeWithThePluginXmlAndTheCore)
          "BackgroundLabel",
          "UseIsoValue",
          "IsoValue",
-         "NumberOfThreads" })
+         "NumberOfThreads",
+         "OutputFeatureArrays" })
   {
     EXPECT_NE(printed.str().find(p), std::string::npos) << p;
   }

@@ -67,6 +67,7 @@ struct Chain
   {
     this->Density->SetInputData(image);
     this->Density->SetNumberOfVertices(300);
+    this->Density->OutputFeatureArraysOn(); // the test compares them cropped and not
     this->Clustering->SetInputConnection(this->Density->GetOutputPort());
     this->Clustering->SetNumberOfClusters(300);
     this->Dual->SetInputConnection(this->Clustering->GetOutputPort(0));

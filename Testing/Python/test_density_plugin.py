@@ -30,7 +30,9 @@ for name in ("Gradation", "NumberOfVertices", "MinimumSize", "MaximumSize",
     check(density.GetProperty(name).SMProperty.GetDomain("range") is not None,
           "%s has a range domain" % name)
 
+check(density.OutputFeatureArrays == 0, "OutputFeatureArrays defaults to off")
 density.NumberOfVertices = 200
+density.OutputFeatureArrays = 1
 density.UpdatePipeline()
 info = density.GetDataInformation()
 point_data = info.GetPointDataInformation()
