@@ -138,8 +138,8 @@ struct LabelComponent
   std::size_t Farthest = None; // set for a flat component: its split source
 };
 
-// The 6-connected component of one label from start (the voxels of a cluster, of start's
-// label), flood-filled in queue; seen: one bit per voxel, set on the voxels reached.
+// The 6-connected component of start's label that holds start (clustered voxels only), flood-
+// filled into queue; seen: one bit per voxel, set on the voxels reached.
 void FillLabelComponent(const CVDLevel& level,
   std::size_t start,
   std::vector<bool>& seen,
