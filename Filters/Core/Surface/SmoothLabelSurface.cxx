@@ -23,6 +23,24 @@ double NormalPdf(double t)
 {
   return InverseSqrt2Pi * std::exp(-0.5 * t * t);
 }
+
+/// Per voxel, the length of the run of its label along +x from it, capped at 255.
+std::vector<std::uint8_t> RunLengths(const LabelGrid& labels)
+{
+  const auto& d = labels.Geometry.Dims;
+  std::vector<std::uint8_t> run(labels.Material.size(), 1);
+  for (std::size_t row = 0; d[0] > 0 && row < run.size(); row += d[0])
+  {
+    for (int i = d[0] - 2; i >= 0; --i)
+    {
+      if (labels.Material[row + i] == labels.Material[row + i + 1])
+      {
+        run[row + i] = static_cast<std::uint8_t>(std::min(255, run[row + i + 1] + 1));
+      }
+    }
+  }
+  return run;
+}
 } // namespace
 
 SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels, double sigma)
@@ -39,6 +57,7 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels, double sigma)
     world = std::min(world, largest);
   }
   this->SigmaWorld = world;
+  this->RunLength = RunLengths(labels);
   for (int a = 0; a < 3; ++a)
   {
     this->SigmaVoxels[a] = world / s[a];
@@ -110,20 +129,50 @@ std::int32_t SmoothLabelSurface::VoxelMaterial(int i, int j, int k) const
   return this->Labels.Material[this->Labels.Geometry.Index(i, j, k)];
 }
 
-void SmoothLabelSurface::RowLabels(const AxisWeights& wx, int j, int k, std::int32_t* labels) const
+int SmoothLabelSurface::RowRuns(const AxisWeights& wx,
+  int j,
+  int k,
+  std::int32_t* labels,
+  int* ends) const
 {
   const auto& d = this->Labels.Geometry.Dims;
-  std::fill(labels, labels + wx.Count, Outside);
+  int runs = 0;
+  const auto add = [&](std::int32_t label, int end)
+  {
+    if (runs > 0 && labels[runs - 1] == label)
+    {
+      ends[runs - 1] = end; // Outside beyond the grid continues Outside inside it
+      return;
+    }
+    labels[runs] = label;
+    ends[runs++] = end;
+  };
   if (j < 0 || k < 0 || j >= d[1] || k >= d[2])
   {
-    return;
+    add(Outside, wx.Count);
+    return runs;
   }
-  const std::int32_t* row = &this->Labels.Material[this->Labels.Geometry.Index(0, j, k)];
-  const int lo = std::max(0, -wx.First), hi = std::min(wx.Count, d[0] - wx.First);
-  for (int n = lo; n < hi; ++n)
+  const std::size_t base = this->Labels.Geometry.Index(0, j, k);
+  const std::int32_t* row = &this->Labels.Material[base];
+  const std::uint8_t* length = &this->RunLength[base];
+  const int lo = std::min(std::max(0, -wx.First), wx.Count);
+  const int hi = std::min(wx.Count, d[0] - wx.First);
+  if (lo > 0)
   {
-    labels[n] = row[wx.First + n];
+    add(Outside, lo);
   }
+  for (int n = lo; n < hi;)
+  {
+    const int i = wx.First + n;
+    const int end = std::min(hi, n + length[i]);
+    add(row[i], end);
+    n = end;
+  }
+  if (hi < wx.Count)
+  {
+    add(Outside, wx.Count);
+  }
+  return runs;
 }
 
 void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
@@ -142,13 +191,14 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
   double h[6] = { 0, 0, 0, 0, 0, 0 }; // Hessian of phi_0 - phi_1: xx yy zz xy xz yz
   const bool patch = count == 2;
   const double perWorld = 1.0 / this->SigmaWorld;
-  std::int32_t labels[MaximumStencil];
+  std::int32_t labels[MaximumStencil + 2];
+  int ends[MaximumStencil + 2];
   const AxisWeights& wx = w[0];
   for (int n2 = 0; n2 < w[2].Count; ++n2)
   {
     for (int n1 = 0; n1 < w[1].Count; ++n1)
     {
-      this->RowLabels(wx, w[1].First + n1, w[2].First + n2, labels);
+      const int runs = this->RowRuns(wx, w[1].First + n1, w[2].First + n2, labels, ends);
       // Per material, the row's sums of the x weights and their derivatives: a run of one
       // label sums to the difference of its two boundaries (the weights are cdf differences).
       double sx[MaximumMaterials], sdx[MaximumMaterials], sxx[MaximumMaterials];
@@ -156,12 +206,11 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
       std::fill(sdx, sdx + count, 0.0);
       std::fill(sxx, sxx + count, 0.0);
       bool any = false;
-      for (int start = 0, end = 0; start < wx.Count; start = end)
+      for (int r = 0, start = 0; r < runs; start = ends[r++])
       {
-        for (end = start + 1; end < wx.Count && labels[end] == labels[start];)
-          ++end;
+        const int end = ends[r];
         const int q =
-          static_cast<int>(std::find(materials, materials + count, labels[start]) - materials);
+          static_cast<int>(std::find(materials, materials + count, labels[r]) - materials);
         if (q < count)
         {
           sx[q] += wx.Cdf[start] - wx.Cdf[end];

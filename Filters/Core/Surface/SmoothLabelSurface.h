@@ -12,6 +12,8 @@
 
 #include "Surface/ImplicitSurface.h"
 
+#include <vector>
+
 namespace voxeltet
 {
 class SmoothLabelSurface : public ImplicitSurface
@@ -50,13 +52,18 @@ private:
     double Cdf[MaximumStencil + 1], Pdf[MaximumStencil + 1], TPdf[MaximumStencil + 1];
   };
   void Weights(int axis, double x, AxisWeights& out) const;
-  /// The labels of the stencil's row (j, k) along x: Outside beyond the grid.
-  void RowLabels(const AxisWeights& wx, int j, int k, std::int32_t* labels) const;
+  /// The runs of one label along the stencil's row (j, k) in x (Outside beyond the grid), as
+  /// (label, first index of the next run) pairs; returns their number. Adjacent runs never
+  /// share a label.
+  int RowRuns(const AxisWeights& wx, int j, int k, std::int32_t* labels, int* ends) const;
   /// For a patch: values[0] += the first-order curvature shift (h: the Hessian of
   /// phi_0 - phi_1 as xx yy zz xy xz yz) times |grad(phi_0 - phi_1)|.
   void Deblur(double* values, const Vec3* gradients, const double* h) const;
 
   const LabelGrid& Labels;
+  // Per voxel: the length of its label's run along +x from it (the voxel included), at most
+  // 255 (longer than any stencil): a row of the stencil is walked run by run.
+  std::vector<std::uint8_t> RunLength;
   double SigmaWorld = 1.0;
   Vec3 SigmaVoxels{ 1, 1, 1 }; // per axis, in that axis's voxels
   int Block = 0; // CentreNeedsNoRaise: the half-width (voxels) of a block that proves it, 0: none
