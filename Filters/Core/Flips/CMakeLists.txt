@@ -9,6 +9,7 @@ target_sources(voxeltet_core PRIVATE
   SurfaceFlips.cxx
   SurfaceGuard.cxx
   SurfaceFitting.cxx
+  SurfaceFittingChords.cxx
   SurfaceTarget.cxx
   TetTopology.cxx
   VertexConstraint.cxx)

@@ -6,6 +6,7 @@
 #include "Common/MeshValidity.h"
 #include "Common/Parallel.h"
 #include "Flips/FastQuality.h"
+#include "Flips/SurfaceFittingChords.h"
 #include "Flips/TetTopology.h"
 #include "Surface/SmoothLabelSurface.h"
 
@@ -305,56 +306,6 @@ bool TryMoveRelaxed(TetTopology& topo,
   return ok;
 }
 
-/// The chord compensation of patch vertex v (CompensateChords): 3/4 of the area-weighted mean
-/// of (projection - centroid) over its surface triangles, each taken with its corners on the
-/// target (their projections): the gap of the inscribed triangle, whatever offset the corners
-/// carry now (measured on the current corners, the gap shrinks by their own compensation and
-/// the sweeps oscillate about 3/7 of it). Zero if none is found. project(x, q): the
-/// projection of x onto v's patch.
-template<typename Project>
-Vec3 ChordCompensation(const TetTopology& topo, int v, double largest, Project project)
-{
-  Vec3 sum{ 0, 0, 0 };
-  double area = 0;
-  for (int t : topo.VertexTets(v))
-  {
-    const int own = topo.IndexOf(t, v);
-    for (int f = 0; f < 4; ++f)
-    {
-      const int n = topo.Neighbor(t, f);
-      // Each surface face once: from its only tet, or from the lower material's side.
-      if (f == own || !(n < 0 || topo.Material(t) < topo.Material(n)))
-      {
-        continue;
-      }
-      const auto& tet = topo.Tet(t);
-      Vec3 corner[3], c{ 0, 0, 0 }, q;
-      bool found = true;
-      for (int i = 0, k = 0; i < 4 && found; ++i)
-      {
-        if (i != f)
-        {
-          found = project(topo.Point(tet[i]), corner[k]);
-          c = Axpy(1.0 / 3.0, corner[k++], c);
-        }
-      }
-      if (found && project(c, q))
-      {
-        const double weight = Norm(Cross(Sub(corner[1], corner[0]), Sub(corner[2], corner[0])));
-        sum = Axpy(weight, Sub(q, c), sum);
-        area += weight;
-      }
-    }
-  }
-  const double scale = area > 0 ? 0.75 / area : 0.0;
-  Vec3 d{ scale * sum[0], scale * sum[1], scale * sum[2] };
-  // At most `largest` (1/8 of the finest voxel in the optimizer): where the triangles are
-  // coarse for the curvature, the vertices stay near the surface rather than the volume exact.
-  const double length = Norm(d);
-  const double shrink = length > largest ? largest / length : 1.0;
-  return { shrink * d[0], shrink * d[1], shrink * d[2] };
-}
-
 /// The surface vertices to fit in this sweep (ascending ids): not corners, not on the target
 /// already (onTarget), with the materials around them.
 std::vector<Candidate> SurfaceVertices(const TetTopology& topo,
@@ -398,43 +349,59 @@ void ProjectCandidates(const TetTopology& topo,
     // About two calls' worth of queries: a surface vertex and a couple of triangles each.
     memo->Prepare(threads, 4 * static_cast<std::size_t>(topo.NumberOfPoints()) + 4096);
   }
-  // Two loops: the goals, then (their answers merged into the memo) the chord compensations,
-  // whose triangle corners are mostly other candidates' points, answered from the memo.
-  for (int phase = 0; phase < (p.CompensateChords ? 2 : 1); ++phase)
-  {
-    ParallelFor(0,
-      static_cast<std::int64_t>(list.size()),
-      64,
-      threads,
-      nullptr,
-      [&](std::int64_t lo, std::int64_t hi, int thread)
-      {
-        for (std::int64_t i = lo; i < hi; ++i)
-        {
-          Candidate& c = list[i];
-          const auto& m = materials[i];
-          auto project = [&](const Vec3& x, Vec3& out)
-          {
-            return memo            ? memo->Project(target, thread, m, x, p.Radius, out)
-                   : m.size() == 2 ? target.ProjectOntoPatch(m[0], m[1], x, p.Radius, out)
-                                   : target.ProjectOntoCurve(m, x, p.Radius, out);
-          };
-          if (phase == 0)
-          {
-            c.Found = project(topo.Point(c.Vertex), c.Goal);
-          }
-          else if (c.Found && m.size() == 2)
-          {
-            const Vec3 d = ChordCompensation(
-              topo, c.Vertex, p.MaximumOffset > 0 ? p.MaximumOffset : p.Radius / 16, project);
-            c.Goal = { c.Goal[0] + d[0], c.Goal[1] + d[1], c.Goal[2] + d[2] };
-          }
-        }
-      });
-    if (memo)
+  // The goals, then (their answers merged into the memo) the chord compensations, whose
+  // triangle corners are mostly other candidates' points, answered from the memo.
+  ParallelFor(0,
+    static_cast<std::int64_t>(list.size()),
+    64,
+    threads,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int thread)
     {
-      memo->Merge();
+      for (std::int64_t i = lo; i < hi; ++i)
+      {
+        Candidate& c = list[i];
+        const auto& m = materials[i];
+        const Vec3& x = topo.Point(c.Vertex);
+        c.Found = memo            ? memo->Project(target, thread, m, x, p.Radius, c.Goal)
+                  : m.size() == 2 ? target.ProjectOntoPatch(m[0], m[1], x, p.Radius, c.Goal)
+                                  : target.ProjectOntoCurve(m, x, p.Radius, c.Goal);
+      }
+    });
+  if (memo)
+  {
+    memo->Merge();
+  }
+  if (!p.CompensateChords)
+  {
+    return;
+  }
+  std::vector<int> patch;
+  std::vector<const std::vector<std::int32_t>*> around;
+  std::vector<std::size_t> index;
+  for (std::size_t i = 0; i < list.size(); ++i)
+  {
+    if (list[i].Found && materials[i].size() == 2)
+    {
+      patch.push_back(list[i].Vertex);
+      around.push_back(&materials[i]);
+      index.push_back(i);
     }
+  }
+  std::vector<Vec3> offsets;
+  ChordCompensations(topo,
+    target,
+    p.Radius,
+    p.MaximumOffset > 0 ? p.MaximumOffset : p.Radius / 16,
+    threads,
+    memo,
+    patch,
+    around,
+    offsets);
+  for (std::size_t k = 0; k < index.size(); ++k)
+  {
+    Vec3& goal = list[index[k]].Goal;
+    goal = { goal[0] + offsets[k][0], goal[1] + offsets[k][1], goal[2] + offsets[k][2] };
   }
 }
 

@@ -60,6 +60,11 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels, double sigma)
   this->RunLength = RunLengths(labels);
   for (int a = 0; a < 3; ++a)
   {
+    int first;
+    this->Weights(a, 0.0, this->Centre[a], first); // Centre[a].Count is 0: computed into it
+  }
+  for (int a = 0; a < 3; ++a)
+  {
     this->SigmaVoxels[a] = world / s[a];
   }
   // A centre whose block of (2 r + 1)^3 voxels all carry its label has phi_own >= the block's
@@ -93,16 +98,25 @@ bool SmoothLabelSurface::CentreNeedsNoRaise(int i, int j, int k, std::int32_t la
   return true;
 }
 
-void SmoothLabelSurface::Weights(int axis, double x, AxisWeights& out) const
+const SmoothLabelSurface::AxisWeights& SmoothLabelSurface::Weights(int axis,
+  double x,
+  AxisWeights& out,
+  int& first) const
 {
   // Voxel i spans [i - 1/2, i + 1/2] in this axis's voxel units u = x / spacing; its weight is
   // the Gaussian mass over that span, its derivative (per world unit) the density difference.
   const double u = x / this->Labels.Geometry.Spacing[axis];
   const double s = this->SigmaVoxels[axis];
-  const int first = static_cast<int>(std::floor(u - Reach * s - 0.5));
+  first = static_cast<int>(std::floor(u - Reach * s - 0.5));
   const int last = static_cast<int>(std::ceil(u + Reach * s + 0.5));
-  out.First = first;
-  out.Count = std::min(last - first + 1, MaximumStencil);
+  const int count = std::min(last - first + 1, MaximumStencil);
+  const AxisWeights& centre = this->Centre[axis];
+  if (u == std::floor(u) && first - u == centre.First && count == centre.Count)
+  {
+    return centre; // the same t (u - first is exact), hence the same weights bit for bit
+  }
+  out.First = first - static_cast<int>(std::floor(u)); // relative, for the centre table
+  out.Count = count;
   const double perWorld = 1.0 / this->SigmaWorld;
   for (int n = 0; n <= out.Count; ++n)
   {
@@ -117,6 +131,7 @@ void SmoothLabelSurface::Weights(int axis, double x, AxisWeights& out) const
     out.D[n] = (out.Pdf[n] - out.Pdf[n + 1]) * perWorld;
     out.D2[n] = (out.TPdf[n + 1] - out.TPdf[n]) * perWorld * perWorld; // pdf' = -t pdf
   }
+  return out;
 }
 
 std::int32_t SmoothLabelSurface::VoxelMaterial(int i, int j, int k) const
@@ -130,6 +145,7 @@ std::int32_t SmoothLabelSurface::VoxelMaterial(int i, int j, int k) const
 }
 
 int SmoothLabelSurface::RowRuns(const AxisWeights& wx,
+  int first,
   int j,
   int k,
   std::int32_t* labels,
@@ -155,15 +171,15 @@ int SmoothLabelSurface::RowRuns(const AxisWeights& wx,
   const std::size_t base = this->Labels.Geometry.Index(0, j, k);
   const std::int32_t* row = &this->Labels.Material[base];
   const std::uint8_t* length = &this->RunLength[base];
-  const int lo = std::min(std::max(0, -wx.First), wx.Count);
-  const int hi = std::min(wx.Count, d[0] - wx.First);
+  const int lo = std::min(std::max(0, -first), wx.Count);
+  const int hi = std::min(wx.Count, d[0] - first);
   if (lo > 0)
   {
     add(Outside, lo);
   }
   for (int n = lo; n < hi;)
   {
-    const int i = wx.First + n;
+    const int i = first + n;
     const int end = std::min(hi, n + length[i]);
     add(row[i], end);
     n = end;
@@ -181,11 +197,14 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
   double* values,
   Vec3* gradients) const
 {
-  AxisWeights w[3];
+  AxisWeights scratch[3];
+  const AxisWeights* axis[3];
+  int first[3];
   for (int a = 0; a < 3; ++a)
   {
-    this->Weights(a, x[a], w[a]);
+    axis[a] = &this->Weights(a, x[a], scratch[a], first[a]);
   }
+  const AxisWeights* w[3] = { axis[0], axis[1], axis[2] };
   std::fill(values, values + count, 0.0);
   std::fill(gradients, gradients + count, Vec3{ 0, 0, 0 });
   double h[6] = { 0, 0, 0, 0, 0, 0 }; // Hessian of phi_0 - phi_1: xx yy zz xy xz yz
@@ -193,12 +212,12 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
   const double perWorld = 1.0 / this->SigmaWorld;
   std::int32_t labels[MaximumStencil + 2];
   int ends[MaximumStencil + 2];
-  const AxisWeights& wx = w[0];
-  for (int n2 = 0; n2 < w[2].Count; ++n2)
+  const AxisWeights& wx = *w[0];
+  for (int n2 = 0; n2 < w[2]->Count; ++n2)
   {
-    for (int n1 = 0; n1 < w[1].Count; ++n1)
+    for (int n1 = 0; n1 < w[1]->Count; ++n1)
     {
-      const int runs = this->RowRuns(wx, w[1].First + n1, w[2].First + n2, labels, ends);
+      const int runs = this->RowRuns(wx, first[0], first[1] + n1, first[2] + n2, labels, ends);
       // Per material, the row's sums of the x weights and their derivatives: a run of one
       // label sums to the difference of its two boundaries (the weights are cdf differences).
       double sx[MaximumMaterials], sdx[MaximumMaterials], sxx[MaximumMaterials];
@@ -223,8 +242,8 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
       {
         continue;
       }
-      const double y = w[1].W[n1], dy = w[1].D[n1], z = w[2].W[n2], dz = w[2].D[n2];
-      const double yz[6] = { y * z, w[1].D2[n1] * z, y * w[2].D2[n2], dy * z, y * dz, dy * dz };
+      const double y = w[1]->W[n1], dy = w[1]->D[n1], z = w[2]->W[n2], dz = w[2]->D[n2];
+      const double yz[6] = { y * z, w[1]->D2[n1] * z, y * w[2]->D2[n2], dy * z, y * dz, dy * dz };
       for (int q = 0; q < count; ++q)
       {
         values[q] += sx[q] * yz[0];

@@ -44,18 +44,21 @@ protected:
 private:
   struct AxisWeights
   {
-    int First = 0, Count = 0;
+    int First = 0, Count = 0; // First: the stencil's first voxel minus floor(u)
     // weight of each voxel, its first and second derivatives (per world unit)
     double W[MaximumStencil], D[MaximumStencil], D2[MaximumStencil];
     // at the voxel boundaries (Count + 1): the normal cdf, pdf and t pdf (voxel n spans
     // boundaries n and n + 1), so that a run of voxels sums to a difference of two boundaries
     double Cdf[MaximumStencil + 1], Pdf[MaximumStencil + 1], TPdf[MaximumStencil + 1];
   };
-  void Weights(int axis, double x, AxisWeights& out) const;
+  /// The weights along `axis` at coordinate x: the table of the voxel centres (Centre) when x is
+  /// one, else computed into scratch. first: the stencil's first voxel.
+  const AxisWeights& Weights(int axis, double x, AxisWeights& scratch, int& first) const;
   /// The runs of one label along the stencil's row (j, k) in x (Outside beyond the grid), as
   /// (label, first index of the next run) pairs; returns their number. Adjacent runs never
   /// share a label.
-  int RowRuns(const AxisWeights& wx, int j, int k, std::int32_t* labels, int* ends) const;
+  int RowRuns(const AxisWeights& wx, int first, int j, int k, std::int32_t* labels, int* ends)
+    const;
   /// For a patch: values[0] += the first-order curvature shift (h: the Hessian of
   /// phi_0 - phi_1 as xx yy zz xy xz yz) times |grad(phi_0 - phi_1)|.
   void Deblur(double* values, const Vec3* gradients, const double* h) const;
@@ -64,6 +67,9 @@ private:
   // Per voxel: the length of its label's run along +x from it (the voxel included), at most
   // 255 (longer than any stencil): a row of the stencil is walked run by run.
   std::vector<std::uint8_t> RunLength;
+  // Per axis, the weights at a voxel centre (the same for every centre: the centre corrections
+  // evaluate there), First relative to the centre; Count 0 until the constructor made them.
+  AxisWeights Centre[3];
   double SigmaWorld = 1.0;
   Vec3 SigmaVoxels{ 1, 1, 1 }; // per axis, in that axis's voxels
   int Block = 0; // CentreNeedsNoRaise: the half-width (voxels) of a block that proves it, 0: none

@@ -1,0 +1,227 @@
+// ChordCompensations (SurfaceFittingChords.h): the surface triangles of the sweep's patch
+// vertices and their corners, each projected once (SurfaceTriangles, ProjectOnce), then summed
+// per vertex in the order of its star.
+#include "Flips/SurfaceFittingChords.h"
+
+#include "Common/Parallel.h"
+#include "Flips/TetTopology.h"
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <utility>
+
+namespace voxeltet
+{
+namespace
+{
+/// A surface triangle (face f of tet t, seen from its only tet or its lower material's side) on
+/// the patch `Materials`, and what its chord misses of it.
+struct Triangle
+{
+  int Tet = -1, Face = -1;
+  const std::vector<std::int32_t>* Materials = nullptr;
+  bool Found = false;
+  double Weight = 0; // twice the area of the triangle of its corners' projections
+  Vec3 Gap{ 0, 0, 0 };
+};
+
+/// A point to project onto a patch, and the answer.
+struct Query
+{
+  int Vertex = -1;
+  const std::vector<std::int32_t>* Materials = nullptr;
+  bool Found = false;
+  Vec3 Point{ 0, 0, 0 };
+};
+
+/// The surface faces of v's star, in the order ChordCompensations sums them, as t * 4 + f.
+template<typename Visit>
+void ForSurfaceFaces(const TetTopology& topo, int v, Visit visit)
+{
+  for (int t : topo.VertexTets(v))
+  {
+    const int own = topo.IndexOf(t, v);
+    for (int f = 0; f < 4; ++f)
+    {
+      const int n = topo.Neighbor(t, f);
+      // Each surface face once: from its only tet, or from the lower material's side.
+      if (f != own && (n < 0 || topo.Material(t) < topo.Material(n)))
+      {
+        visit(t * 4 + f);
+      }
+    }
+  }
+}
+
+/// The distinct surface triangles of the vertices (sorted by face key), each with the patch of
+/// the first vertex that has it (a face between a and b: every patch vertex of it is on (a, b)).
+std::vector<Triangle> SurfaceTriangles(const TetTopology& topo,
+  const std::vector<int>& vertices,
+  const std::vector<const std::vector<std::int32_t>*>& materials)
+{
+  std::vector<std::pair<long long, int>> keys; // (face key, index of the vertex)
+  for (std::size_t i = 0; i < vertices.size(); ++i)
+  {
+    ForSurfaceFaces(
+      topo, vertices[i], [&](long long key) { keys.emplace_back(key, static_cast<int>(i)); });
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<Triangle> triangles;
+  for (std::size_t k = 0; k < keys.size(); ++k)
+  {
+    if (k == 0 || keys[k].first != keys[k - 1].first)
+    {
+      Triangle t;
+      t.Tet = static_cast<int>(keys[k].first / 4);
+      t.Face = static_cast<int>(keys[k].first % 4);
+      t.Materials = materials[keys[k].second];
+      triangles.push_back(t);
+    }
+  }
+  return triangles;
+}
+
+/// The target's answers to the queries, in parallel (through the memo, if any).
+template<typename Point>
+void ProjectOnce(const SurfaceTarget& target,
+  double radius,
+  int threads,
+  ProjectionMemo* memo,
+  std::vector<Query>& queries,
+  Point point)
+{
+  // The memo was prepared for this sweep's threads (ProjectCandidates); Merge leaves it so.
+  ParallelFor(0,
+    static_cast<std::int64_t>(queries.size()),
+    64,
+    threads,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int thread)
+    {
+      for (std::int64_t i = lo; i < hi; ++i)
+      {
+        Query& q = queries[i];
+        const std::vector<std::int32_t>& m = *q.Materials;
+        const Vec3 x = point(i);
+        q.Found = memo ? memo->Project(target, thread, m, x, radius, q.Point)
+                       : target.ProjectOntoPatch(m[0], m[1], x, radius, q.Point);
+      }
+    });
+  if (memo)
+  {
+    memo->Merge();
+  }
+}
+/// Each triangle's gap and weight: its corners, each (vertex, patch) once, projected, then the
+/// centroids of the triangles of projected corners.
+void TriangleGaps(const TetTopology& topo,
+  const SurfaceTarget& target,
+  double radius,
+  int threads,
+  ProjectionMemo* memo,
+  std::vector<Triangle>& triangles)
+{
+  // Sorted by vertex, then by the patch's materials.
+  std::vector<Query> corners;
+  for (const Triangle& t : triangles)
+    for (int i = 0; i < 4; ++i)
+      if (i != t.Face)
+        corners.push_back({ topo.Tet(t.Tet)[i], t.Materials });
+  const auto less = [](const Query& a, const Query& b)
+  { return a.Vertex != b.Vertex ? a.Vertex < b.Vertex : *a.Materials < *b.Materials; };
+  std::sort(corners.begin(), corners.end(), less);
+  corners.erase(std::unique(corners.begin(),
+                  corners.end(),
+                  [](const Query& a, const Query& b)
+                  { return a.Vertex == b.Vertex && *a.Materials == *b.Materials; }),
+    corners.end());
+  ProjectOnce(target,
+    radius,
+    threads,
+    memo,
+    corners,
+    [&](std::int64_t i) { return topo.Point(corners[i].Vertex); });
+  // The centroids of the triangles of projected corners, then their projections.
+  std::vector<Query> centroids;
+  std::vector<std::size_t> which;
+  std::vector<Vec3> at;
+  std::vector<std::array<Vec3, 3>> projected;
+  for (std::size_t k = 0; k < triangles.size(); ++k)
+  {
+    Triangle& t = triangles[k];
+    std::array<Vec3, 3> corner;
+    Vec3 c{ 0, 0, 0 };
+    t.Found = true;
+    for (int i = 0, n = 0; i < 4 && t.Found; ++i)
+    {
+      if (i != t.Face)
+      {
+        const Query key{ topo.Tet(t.Tet)[i], t.Materials };
+        const Query& q = *std::lower_bound(corners.begin(), corners.end(), key, less);
+        t.Found = q.Found;
+        corner[n] = q.Point;
+        c = Axpy(1.0 / 3.0, corner[n++], c);
+      }
+    }
+    if (t.Found)
+    {
+      centroids.push_back({ -1, t.Materials });
+      which.push_back(k);
+      at.push_back(c);
+      projected.push_back(corner);
+    }
+  }
+  ProjectOnce(target, radius, threads, memo, centroids, [&](std::int64_t i) { return at[i]; });
+  for (std::size_t a = 0; a < centroids.size(); ++a)
+  {
+    Triangle& t = triangles[which[a]];
+    const auto& corner = projected[a];
+    t.Found = centroids[a].Found;
+    t.Gap = Sub(centroids[a].Point, at[a]);
+    t.Weight = Norm(Cross(Sub(corner[1], corner[0]), Sub(corner[2], corner[0])));
+  }
+}
+} // namespace
+
+void ChordCompensations(const TetTopology& topo,
+  const SurfaceTarget& target,
+  double radius,
+  double largest,
+  int threads,
+  ProjectionMemo* memo,
+  const std::vector<int>& vertices,
+  const std::vector<const std::vector<std::int32_t>*>& materials,
+  std::vector<Vec3>& offsets)
+{
+  std::vector<Triangle> triangles = SurfaceTriangles(topo, vertices, materials);
+  TriangleGaps(topo, target, radius, threads, memo, triangles);
+  offsets.assign(vertices.size(), Vec3{ 0, 0, 0 });
+  for (std::size_t i = 0; i < vertices.size(); ++i)
+  {
+    Vec3 sum{ 0, 0, 0 };
+    double area = 0;
+    ForSurfaceFaces(topo,
+      vertices[i],
+      [&](long long key)
+      {
+        const auto it = std::lower_bound(triangles.begin(),
+          triangles.end(),
+          key,
+          [](const Triangle& t, long long k) { return t.Tet * 4LL + t.Face < k; });
+        if (it->Found)
+        {
+          sum = Axpy(it->Weight, it->Gap, sum);
+          area += it->Weight;
+        }
+      });
+    const double scale = area > 0 ? 0.75 / area : 0.0;
+    const Vec3 d{ scale * sum[0], scale * sum[1], scale * sum[2] };
+    // At most `largest` (1/8 of the finest voxel in the optimizer): where the triangles are
+    // coarse for the curvature, the vertices stay near the surface rather than the volume exact.
+    const double length = Norm(d);
+    const double shrink = length > largest ? largest / length : 1.0;
+    offsets[i] = { shrink * d[0], shrink * d[1], shrink * d[2] };
+  }
+}
+} // namespace voxeltet
