@@ -141,7 +141,8 @@ void Equations(const std::int32_t* materials,
 }
 /// The raises of voxel centres for sets of up to three materials (a pure function of both),
 /// per thread, so that the projections near a centre evaluate it once: a two-way set-associative
-/// table of fixed size (10 MiB per thread; the most recent of two entries kept first), no
+/// table of fixed size (20 MiB per thread: at 10, aal N 20000 evaluated
+/// 1.6 million centres, at 40 1.0 million; the most recent of two entries kept first), no
 /// allocation per entry and no clearing: an old entry gives way to a new one.
 class RaiseCache
 {
@@ -187,7 +188,7 @@ public:
   }
 
 private:
-  static constexpr std::size_t Sets = std::size_t(1) << 17;
+  static constexpr std::size_t Sets = std::size_t(1) << 18;
   struct Slot
   {
     std::uint64_t Surface = 0; // ImplicitSurface::Serial (never 0, never reused): 0 is empty
