@@ -341,7 +341,8 @@ TEST(SubVoxelSurface, RunSumsEqualTheVoxelByVoxelSums)
 {
   // Evaluate sums a run of equal labels along x as the difference of the cdf at its two ends:
   // the same sums as voxel by voxel, up to rounding. Random blocks of three materials and
-  // background on an anisotropic grid; points inside, near the sides and beyond the grid.
+  // background on an anisotropic grid; points inside, near the sides and beyond the grid, and
+  // voxel centres.
   LabelGrid grid;
   grid.Geometry.Dims = { 14, 11, 9 };
   grid.Geometry.Spacing = { 1.0, 1.3, 0.8 };
@@ -365,11 +366,15 @@ TEST(SubVoxelSurface, RunSumsEqualTheVoxelByVoxelSums)
   for (double sigma : { 0.6, 1.0, 2.5 })
   {
     const ProbeSurface surface(grid, sigma);
-    for (int trial = 0; trial < 200; ++trial)
+    for (int trial = 0; trial < 260; ++trial)
     {
-      const Vec3 x{
-        (random() * 18 - 2) * 1.0, (random() * 15 - 2) * 1.3, (random() * 13 - 2) * 0.8
-      };
+      // The last 60 at voxel centres, whose axis weights come from a table (Centre).
+      const Vec3 x =
+        trial < 200
+          ? Vec3{ (random() * 18 - 2) * 1.0, (random() * 15 - 2) * 1.3, (random() * 13 - 2) * 0.8 }
+          : grid.Geometry.Centre(static_cast<int>(random() * 16) - 1,
+              static_cast<int>(random() * 13) - 1,
+              static_cast<int>(random() * 11) - 1);
       for (const auto& m : sets)
       {
         std::vector<double> expected, values(m.size());

@@ -60,12 +60,12 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels, double sigma)
   this->RunLength = RunLengths(labels);
   for (int a = 0; a < 3; ++a)
   {
-    int first;
-    this->Weights(a, 0.0, this->Centre[a], first); // Centre[a].Count is 0: computed into it
+    this->SigmaVoxels[a] = world / s[a];
   }
   for (int a = 0; a < 3; ++a)
   {
-    this->SigmaVoxels[a] = world / s[a];
+    int first;
+    this->Weights(a, 0.0, this->Centre[a], first); // Centre[a].Count is 0: computed into it
   }
   // A centre whose block of (2 r + 1)^3 voxels all carry its label has phi_own >= the block's
   // Gaussian mass m, and every other phi <= 1 - m (the phi sum to at most 1); a patch's
