@@ -440,16 +440,19 @@ TEST(DualTetrahedralizer, BadInputIsAnErrorWithAnEmptyMesh)
     SCOPED_TRACE("outOfRange");
     expectError(outOfRange, grid);
   }
-  Clustering flat = good;
-  for (std::size_t i = 0; i < flat.Sites.size(); ++i)
   {
-    // All sites on the plane z = 1, distinct (a coincidence would be moved off the plane).
-    flat.Sites[i].Position[2] = 1.0;
-    flat.Sites[i].Position[0] += 1e-3 * static_cast<double>(i);
-  }
-  {
+    // Coplanar sites: no tetrahedron. (Through Run a clustering's sites are pushed to their
+    // background faces first, which takes them off any plane of a domain that has volume.)
     SCOPED_TRACE("flat");
-    expectError(flat, grid);
+    std::vector<Vec3> flat;
+    for (const ClusterSite& site : good.Sites)
+    {
+      flat.push_back({ site.Position[0], site.Position[1] + 1e-3 * flat.size(), 1.0 });
+    }
+    dual::CellComplex complex;
+    std::string error;
+    EXPECT_FALSE(dual::TriangulateSites(flat, complex, error));
+    EXPECT_NE(error.find("coplanar"), std::string::npos) << error;
   }
   LabelGrid badSpacing = grid;
   badSpacing.Geometry.Spacing[1] = 0;
@@ -461,8 +464,40 @@ TEST(DualTetrahedralizer, CoincidentSitesStayDistinctVertices)
 {
   const LabelGrid grid = MakeVolume("sphere", 24);
   Clustering c = BlockClustering(grid, 4);
-  c.Sites[1].Position = c.Sites[0].Position;
-  c.Sites[5].Position = c.Sites[0].Position;
+  // Clusters with no voxel face on the background: their sites are not pushed (PushBoundarySites)
+  // and stay where they are put.
+  std::vector<char> boundary(c.Sites.size(), 0);
+  const auto& d = grid.Geometry.Dims;
+  for (int k = 0; k < d[2]; ++k)
+    for (int j = 0; j < d[1]; ++j)
+      for (int i = 0; i < d[0]; ++i)
+      {
+        const int id = c.ClusterId[grid.Geometry.Index(i, j, k)];
+        const int n[6][3] = { { i - 1, j, k },
+          { i + 1, j, k },
+          { i, j - 1, k },
+          { i, j + 1, k },
+          { i, j, k - 1 },
+          { i, j, k + 1 } };
+        for (const auto& q : n)
+        {
+          if (id >= 0 && LabelAt(grid, q[0], q[1], q[2]) == Outside)
+          {
+            boundary[id] = 1;
+          }
+        }
+      }
+  std::vector<int> interior;
+  for (std::size_t s = 0; s < boundary.size(); ++s)
+  {
+    if (!boundary[s])
+    {
+      interior.push_back(static_cast<int>(s));
+    }
+  }
+  ASSERT_GE(interior.size(), 3u);
+  c.Sites[interior[1]].Position = c.Sites[interior[0]].Position;
+  c.Sites[interior[2]].Position = c.Sites[interior[0]].Position;
   const DualResult r = Mesh(grid, c);
   ExpectValid(r, c.Sites.size());
   EXPECT_EQ(r.Statistics.MovedDuplicateSites, 2u);
@@ -610,13 +645,15 @@ TEST(DualTetrahedralizer, AOneVoxelShellDoesNotGrowIntoItsHollow)
   // Issue 11: a sphere shell with a 1-voxel wall at N = 343 gave a mesh 3.5 times its voxels
   // (here 8.3 times: the fallback filled the hollow ball), with no warning. The wall's sites all
   // lie on its mid-surface (beta_p of a voxel with faces on both sides is its centre), so no
-  // Delaunay tet lies in the wall: the mesh can only be thinner than the voxels, and says so.
+  // Delaunay tet lies in the wall; the dual pushes them out to the outer faces (the net normal
+  // of a wall's cluster points outwards), so the wall gets tets between the two. Measured
+  // (2026-12-23, this test): mesh 0.31x the voxels before the push (with the warning), 0.70x
+  // after, background voxels in tets 9 % and 24 % of the foreground.
   const LabelGrid grid = SphereShell(64, 25, 26);
   const DualResult r = ClusterAndMesh(grid, 343, 0);
   ExpectNoOvergrowth(r);
   EXPECT_LT(
     r.Statistics.Agreement.BackgroundVoxelsInTets, r.Statistics.Agreement.ForegroundVoxels / 2);
-  EXPECT_NE(r.Message.find("voxel volume"), std::string::npos) << r.Message;
   // The same mesh whatever the thread count, sites left out included.
   const DualResult one = ClusterAndMesh(grid, 343, 0, 1);
   EXPECT_EQ(one.Mesh.Tets, r.Mesh.Tets);
@@ -638,11 +675,13 @@ TEST(DualTetrahedralizer, AThickShellAndRandomLabelVolumesKeepTheirVolumes)
     const LabelGrid grid = SphereShell(48, 17, 20);
     const DualResult r = ClusterAndMesh(grid, 1000, 0);
     ExpectNoOvergrowth(r);
-    // Measured 0.265 and 0.241 (2026-12-17, this test): the boundary sites lie on the voxel
-    // faces' means, so the coarse mesh is inside the wall, never outside.
-    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.35);
-    EXPECT_LT(r.Statistics.Agreement.MedianVolumeError, 0.35);
-    EXPECT_LT(r.Statistics.Agreement.BackgroundFraction, 0.05);
+    // Measured (2026-12-23, this test) with the boundary sites at their voxel faces' means:
+    // misclassified 0.180, median volume error 0.171, background 0.018 (the coarse mesh inside
+    // the wall); with the sites pushed out to their outermost faces (PushBoundarySites): 0.028,
+    // 0.062, 0.089.
+    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.06);
+    EXPECT_LT(r.Statistics.Agreement.MedianVolumeError, 0.12);
+    EXPECT_LT(r.Statistics.Agreement.BackgroundFraction, 0.12);
   }
   // Random balls of 1-4 labels (touching each other and the border) at about 30 voxels per
   // cluster: valid, no overgrown label, misclassification bounded.
@@ -654,17 +693,14 @@ TEST(DualTetrahedralizer, AThickShellAndRandomLabelVolumesKeepTheirVolumes)
     const DualResult r = ClusterAndMesh(grid, clusters, seed);
     ExpectNoOvergrowth(r);
     // Measured 0.10 .. 0.35 over these seeds (2026-12-17, this test), almost all of it voxels
-    // in no tet (the coarse mesh inside the labels), background in tets at most 0.9 %.
-    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.45);
+    // in no tet (the coarse mesh inside the labels), background in tets at most 0.9 %; with the
+    // boundary sites pushed out (2026-12-23): 0.015 .. 0.136, background at most 2.6 %.
+    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.2);
     EXPECT_LT(r.Statistics.Agreement.BackgroundFraction, 0.05);
-    if (HasFailure())
-    {
-      break;
-    }
   }
 }
 
-TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsLeftOutRatherThanGrown)
+TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsMeshedRatherThanGrown)
 {
   // Issue 11, fuzz seed 1 volume 1827 in small: a sheet one voxel thick (label 2, i = 6, spacing
   // 1 x 0.5 x 0.5, 1012 voxels) 2 units from a ball (label 1, 455 voxels). The sheet's sites all
@@ -672,9 +708,12 @@ TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsLeftOutRatherThanGrown)
   // background. The repair used to keep every rescued sheet site at any cost and filled the
   // background around them: measured before the change (2026-12-23, this test) at N 200 / 250 /
   // 300, background voxels in tets 63 / 79 / 84 % of the foreground, the sheet at 1.23 / 1.27 /
-  // 1.62x its voxels, the whole mesh 1.07 / 1.25 / 1.33x, no site left out. A site is now worth
+  // 1.62x its voxels, the whole mesh 1.07 / 1.25 / 1.33x, no site left out. With a site worth
   // what its rescue may cost: 8-10 % background, the ball at 0.77-0.84 of its volume, the sheet
-  // at 0.21-0.28 with 30-64 sites left out and named in the warning.
+  // at 0.21-0.28 with 30-64 sites left out, 59-61 % misclassified. With the boundary sites pushed
+  // out (PushBoundarySites), a sheet's cluster to one of its two faces (alternately): 1.8-4.9 %
+  // background, the ball at 0.99-1.0, the sheet at 0.78-0.80, 1.2-2.1 % misclassified, at most
+  // one site left out.
   LabelGrid grid;
   grid.Geometry.Dims = { 24, 48, 24 };
   grid.Geometry.Spacing = { 1.0, 0.5, 0.5 };
@@ -710,12 +749,11 @@ TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsLeftOutRatherThanGrown)
       voxels += l.VoxelVolume;
     }
     EXPECT_LE(mesh, 1.3 * voxels); // the fuzz harness's bound for the whole mesh
-    EXPECT_LT(a.BackgroundFraction, 0.2);
-    // The ball (resolvable: 455 voxels, 3 units thick) is there with most of its volume.
-    EXPECT_GT(a.Labels[0].MeshVolume, 0.6 * a.Labels[0].VoxelVolume);
-    // The sheet is thinner than the clustering resolves: its sites left out, and said so.
-    EXPECT_GT(r.Statistics.DroppedSites, 0u);
-    EXPECT_NE(r.Message.find("(labels 2)"), std::string::npos) << r.Message;
+    EXPECT_LT(a.BackgroundFraction, 0.1);
+    // The ball (resolvable: 455 voxels, 3 units thick) and the sheet with most of their volume.
+    EXPECT_GT(a.Labels[0].MeshVolume, 0.9 * a.Labels[0].VoxelVolume);
+    EXPECT_GT(a.Labels[1].MeshVolume, 0.6 * a.Labels[1].VoxelVolume);
+    EXPECT_LT(a.Misclassification, 0.1);
     EXPECT_EQ(r.Mesh.Points.size() + r.Statistics.DroppedSites, static_cast<std::size_t>(clusters));
   }
 }

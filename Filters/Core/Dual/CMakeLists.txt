@@ -4,5 +4,6 @@ target_sources(voxeltet_core PRIVATE
   DualTetrahedralizer.cxx
   ManifoldFallback.cxx
   ManifoldRepair.cxx
+  SitePlacement.cxx
   SiteTriangulation.cxx
   VoxelCoverage.cxx)

@@ -9,6 +9,7 @@
 #include "Dual/CellComplex.h"
 #include "Dual/DiscreteDual.h"
 #include "Dual/ManifoldRepair.h"
+#include "Dual/SitePlacement.h"
 #include "Dual/SiteTriangulation.h"
 #include "Dual/VoxelCoverage.h"
 
@@ -94,8 +95,10 @@ ClusterSummary SummarizeClusters(const LabelGrid& grid,
   return summary;
 }
 
-// Site positions as distinct, noise-free points (see QuantizeSites, SeparateDuplicateSites).
+// Site positions as distinct, noise-free points, the boundary sites moved out to their voxels'
+// background faces (see PushBoundarySites, QuantizeSites, SeparateDuplicateSites).
 std::vector<Vec3> PrepareSites(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
   const std::vector<ClusterSite>& sites,
   const ClusterSummary& clusters,
   DualStatistics& st)
@@ -103,6 +106,7 @@ std::vector<Vec3> PrepareSites(const LabelGrid& grid,
   std::vector<Vec3> points(sites.size());
   std::transform(
     sites.begin(), sites.end(), points.begin(), [](const ClusterSite& s) { return s.Position; });
+  st.PushedSites = dual::PushBoundarySites(grid, clusterId, points);
   const auto& spacing = grid.Geometry.Spacing;
   dual::QuantizeSites(points, std::min({ spacing[0], spacing[1], spacing[2] }));
   st.MovedDuplicateSites = dual::SeparateDuplicateSites(points, clusters.Centroid);
@@ -193,9 +197,10 @@ std::string LabelList(const LabelGrid& grid, const std::vector<std::int32_t>& ma
   return out.str();
 }
 
-// Step 1: the sites as distinct points (a duplicate nudged towards its cluster's centroid),
-// then their Delaunay triangulation.
+// Step 1: the sites as distinct points (the boundary ones pushed out, a duplicate nudged
+// towards its cluster's centroid), then their Delaunay triangulation.
 bool TriangulateDistinctSites(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
   const std::vector<ClusterSite>& sites,
   const ClusterSummary& clusters,
   DualStatistics& st,
@@ -203,7 +208,7 @@ bool TriangulateDistinctSites(const LabelGrid& grid,
   dual::CellComplex& complex,
   std::string& error)
 {
-  const std::vector<Vec3> points = PrepareSites(grid, sites, clusters, st);
+  const std::vector<Vec3> points = PrepareSites(grid, clusterId, sites, clusters, st);
   if (st.MovedDuplicateSites > 0)
   {
     warnings << st.MovedDuplicateSites << " sites coincided with another and were moved slightly; ";
@@ -351,7 +356,7 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   progress.Report(0.0, "Triangulating the sites");
   const ClusterSummary clusters = SummarizeClusters(grid, clusterId, sites);
   dual::CellComplex complex;
-  if (!TriangulateDistinctSites(grid, sites, clusters, st, warnings, complex, error))
+  if (!TriangulateDistinctSites(grid, clusterId, sites, clusters, st, warnings, complex, error))
   {
     return fail(StopReason::Error, error);
   }

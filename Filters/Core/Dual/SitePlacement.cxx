@@ -1,0 +1,168 @@
+// PushBoundarySites (SitePlacement.h): two scans of the background faces of the domain voxels
+// (ForEachBackgroundFace), the first summing each cluster's outward normal, the second finding
+// its face farthest along that normal.
+//
+// Why (Documentation/Algorithm.md section 4): a boundary site is the mean of beta_p over its
+// cluster (paper eq. 11), and on a convex part that mean lies inside the voxels: by half a voxel
+// for a cluster of 2-3 voxels round an edge of a tube 2 voxels thick. The dual's boundary
+// triangles join the sites, so the voxel centres next to the background fell outside the mesh:
+// on JHU 2 mm at N 5000, 12.6 % of the foreground voxels were in no tet of the dual, 18 % of
+// the voxels with a background face and 45 % of those with three. On a flat part the faces lie
+// on one plane through the mean and nothing moves.
+//
+// A cluster across a part thinner than itself (a sheet of 1-3 voxels) has faces on both sides
+// that cancel in its net normal: when the net normal is under a quarter of the face area, it
+// goes to one of the two faces of the axis with the most area on both sides, the + face for an
+// even cluster id, the - face for an odd one, so that the sheet's sites lie on both faces and
+// its tets span it. Before, every site of such a sheet lay on its mid-plane: no tet there, the
+// sites left out (a 1-voxel sheet beside a ball: the sheet at 0.21-0.28 of its volume), or no
+// tetrahedron at all (fuzz seed 3 volume 309: a slab 3 voxels thick, all 39 sites coplanar).
+#include "Dual/SitePlacement.h"
+
+#include "Common/Vec3.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace voxeltet
+{
+namespace dual
+{
+namespace
+{
+// Calls f(cluster, voxel centre (grid coordinates), axis, side) for every face of a domain voxel
+// whose neighbour across it is outside the domain or beyond the grid.
+template<typename F>
+void ForEachBackgroundFace(const LabelGrid& grid, const std::vector<std::int32_t>& clusterId, F f)
+{
+  const GridGeometry& geo = grid.Geometry;
+  std::size_t p = 0;
+  for (int k = 0; k < geo.Dims[2]; ++k)
+    for (int j = 0; j < geo.Dims[1]; ++j)
+      for (int i = 0; i < geo.Dims[0]; ++i, ++p)
+      {
+        if (clusterId[p] < 0 || grid.Material[p] < 0)
+        {
+          continue;
+        }
+        const int ijk[3] = { i, j, k };
+        for (int a = 0; a < 3; ++a)
+        {
+          for (int side = -1; side <= 1; side += 2)
+          {
+            int n[3] = { i, j, k };
+            n[a] += side;
+            if (n[a] >= 0 && n[a] < geo.Dims[a] &&
+                grid.Material[geo.Index(n[0], n[1], n[2])] != Outside)
+            {
+              continue;
+            }
+            f(clusterId[p], geo.Centre(ijk[0], ijk[1], ijk[2]), a, side);
+          }
+        }
+      }
+}
+
+// The length of the chord of a voxel through its centre along the unit vector n.
+double VoxelExtent(const Vec3& spacing, const Vec3& n)
+{
+  double extent = HUGE_VAL;
+  for (int a = 0; a < 3; ++a)
+  {
+    if (n[a] != 0)
+    {
+      extent = std::min(extent, spacing[a] / std::abs(n[a]));
+    }
+  }
+  return extent;
+}
+} // namespace
+
+std::size_t PushBoundarySites(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  std::vector<Vec3>& points)
+{
+  const GridGeometry& geo = grid.Geometry;
+  const std::size_t n = points.size();
+  std::vector<Vec3> site(n), normal(n, Vec3{ 0, 0, 0 });
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    site[c] = geo.ToGrid(points[c]);
+  }
+  const Vec3& s = geo.Spacing;
+  const Vec3 area{ s[1] * s[2], s[0] * s[2], s[0] * s[1] };
+  std::vector<std::array<double, 6>> sideArea(n, std::array<double, 6>{});
+  ForEachBackgroundFace(grid,
+    clusterId,
+    [&](int c, const Vec3&, int a, int side)
+    {
+      normal[c][a] += side * area[a];
+      sideArea[c][2 * a + (side > 0)] += area[a];
+    });
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    Vec3& v = normal[c];
+    double total = 0;
+    for (double x : sideArea[c])
+    {
+      total += x;
+    }
+    if (Dot(v, v) < 0.0625 * total * total)
+    {
+      int best = -1;
+      double opposed = 0;
+      for (int a = 0; a < 3; ++a)
+      {
+        const double both = std::min(sideArea[c][2 * a], sideArea[c][2 * a + 1]);
+        if (both > opposed)
+        {
+          opposed = both;
+          best = a;
+        }
+      }
+      if (best >= 0)
+      {
+        v = Vec3{ 0, 0, 0 };
+        v[best] = c % 2 == 0 ? 1.0 : -1.0;
+      }
+    }
+    const double length = std::sqrt(Dot(v, v));
+    for (double& x : v)
+    {
+      x = length > 0 ? x / length : 0.0;
+    }
+  }
+  std::vector<double> reach(n, 0.0); // farthest face centre along the normal, from the site
+  ForEachBackgroundFace(grid,
+    clusterId,
+    [&](int c, const Vec3& centre, int a, int side)
+    {
+      Vec3 face = centre;
+      face[a] += 0.5 * side * s[a];
+      double t = 0;
+      for (int b = 0; b < 3; ++b)
+      {
+        t += (face[b] - site[c][b]) * normal[c][b];
+      }
+      reach[c] = std::max(reach[c], t);
+    });
+  std::size_t moved = 0;
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    const double t = std::min(reach[c], VoxelExtent(s, normal[c]));
+    if (!(t > 0))
+    {
+      continue;
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      site[c][a] += t * normal[c][a];
+    }
+    points[c] = geo.ToWorld(site[c]);
+    ++moved;
+  }
+  return moved;
+}
+} // namespace dual
+} // namespace voxeltet

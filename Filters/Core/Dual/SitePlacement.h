@@ -1,0 +1,28 @@
+// Step 1 of the dual tetrahedralisation, before the Delaunay triangulation: the sites of the
+// clusters on the domain boundary moved out to the outermost of their voxels' background faces
+// (Documentation/Algorithm.md section 4).
+#pragma once
+
+#include "Common/LabelGrid.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace voxeltet
+{
+namespace dual
+{
+/// For each cluster with voxel faces on the background (a neighbour outside the domain or the
+/// grid): n, the unit mean outward normal of those faces (area-weighted; when it is under a
+/// quarter of their area, faces on both sides of a thin part: the axis with the most area on
+/// both sides, + for an even cluster id, - for an odd one); the site moves along n to the plane,
+/// normal to n, through the face centre farthest along n, by at most one voxel's chord along n.
+/// A site already beyond every face (a corner site) stays. points: the sites in world
+/// coordinates, one per cluster, moved in place; clusterId: per voxel of grid, -1 outside the
+/// domain. Returns how many sites moved.
+std::size_t PushBoundarySites(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  std::vector<Vec3>& points);
+} // namespace dual
+} // namespace voxeltet
