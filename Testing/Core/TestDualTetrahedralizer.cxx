@@ -677,11 +677,11 @@ TEST(DualTetrahedralizer, AThickShellAndRandomLabelVolumesKeepTheirVolumes)
     ExpectNoOvergrowth(r);
     // Measured (2026-12-23, this test) with the boundary sites at their voxel faces' means:
     // misclassified 0.180, median volume error 0.171, background 0.018 (the coarse mesh inside
-    // the wall); with the sites pushed out to their outermost faces (PushBoundarySites): 0.028,
-    // 0.062, 0.089.
-    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.06);
+    // the wall); with the sites pushed out towards their outermost faces (PushBoundarySites):
+    // 0.085, 0.070, 0.021.
+    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.12);
     EXPECT_LT(r.Statistics.Agreement.MedianVolumeError, 0.12);
-    EXPECT_LT(r.Statistics.Agreement.BackgroundFraction, 0.12);
+    EXPECT_LT(r.Statistics.Agreement.BackgroundFraction, 0.05);
   }
   // Random balls of 1-4 labels (touching each other and the border) at about 30 voxels per
   // cluster: valid, no overgrown label, misclassification bounded.
@@ -694,8 +694,8 @@ TEST(DualTetrahedralizer, AThickShellAndRandomLabelVolumesKeepTheirVolumes)
     ExpectNoOvergrowth(r);
     // Measured 0.10 .. 0.35 over these seeds (2026-12-17, this test), almost all of it voxels
     // in no tet (the coarse mesh inside the labels), background in tets at most 0.9 %; with the
-    // boundary sites pushed out (2026-12-23): 0.015 .. 0.136, background at most 2.6 %.
-    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.2);
+    // boundary sites pushed out (2026-12-23): 0.051 .. 0.252, background at most 0.8 %.
+    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.3);
     EXPECT_LT(r.Statistics.Agreement.BackgroundFraction, 0.05);
   }
 }
@@ -711,9 +711,9 @@ TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsMeshedRatherThanGrown)
   // 1.62x its voxels, the whole mesh 1.07 / 1.25 / 1.33x, no site left out. With a site worth
   // what its rescue may cost: 8-10 % background, the ball at 0.77-0.84 of its volume, the sheet
   // at 0.21-0.28 with 30-64 sites left out, 59-61 % misclassified. With the boundary sites pushed
-  // out (PushBoundarySites), a sheet's cluster to one of its two faces (alternately): 1.8-4.9 %
-  // background, the ball at 0.99-1.0, the sheet at 0.78-0.80, 1.2-2.1 % misclassified, at most
-  // one site left out.
+  // out (PushBoundarySites), a sheet's cluster to one of its two faces (alternately): 2.9-3.5 %
+  // background, the ball at 0.87-0.91, the sheet at 0.75-0.83, 5-12 % misclassified, no site
+  // left out.
   LabelGrid grid;
   grid.Geometry.Dims = { 24, 48, 24 };
   grid.Geometry.Spacing = { 1.0, 0.5, 0.5 };
@@ -751,9 +751,9 @@ TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsMeshedRatherThanGrown)
     EXPECT_LE(mesh, 1.3 * voxels); // the fuzz harness's bound for the whole mesh
     EXPECT_LT(a.BackgroundFraction, 0.1);
     // The ball (resolvable: 455 voxels, 3 units thick) and the sheet with most of their volume.
-    EXPECT_GT(a.Labels[0].MeshVolume, 0.9 * a.Labels[0].VoxelVolume);
+    EXPECT_GT(a.Labels[0].MeshVolume, 0.8 * a.Labels[0].VoxelVolume);
     EXPECT_GT(a.Labels[1].MeshVolume, 0.6 * a.Labels[1].VoxelVolume);
-    EXPECT_LT(a.Misclassification, 0.1);
+    EXPECT_LT(a.Misclassification, 0.2);
     EXPECT_EQ(r.Mesh.Points.size() + r.Statistics.DroppedSites, static_cast<std::size_t>(clusters));
   }
 }

@@ -188,11 +188,14 @@ TEST(SurfaceFitting, WithoutTheFitTheVerticesStayOnTheVoxelFaces)
   EXPECT_EQ(c.Optimized.SurfaceFitMoves, 0u);
   const double voxel = grid.Geometry.Spacing[0];
   const TetMesh& mesh = c.Optimized.Mesh;
-  // Without the fit the boundary vertices stay on the voxel faces or slide on the input's
-  // surface: inscribed in the staircase, on average inside the sphere.
+  // Without the fit the boundary vertices stay where the dual put them or slide on the input's
+  // surface: the dual's sites at their voxel faces' means, pushed out towards their outermost
+  // face (Documentation/Algorithm.md section 4; measured 2026-12-23: mean 0.055 voxel outside
+  // the sphere, the means alone were inscribed in the staircase, below -0.1).
   const Spread s = DistancesInVoxels(mesh, SurfaceVertices(mesh, Outside, 0), Sphere(100.0), voxel);
   std::cout << "sphere 60 without the fit: mean " << s.Mean << " max " << s.MaxAbs << "\n";
-  EXPECT_LT(s.Mean, -0.1); // inscribed in the staircase
+  EXPECT_GT(s.Mean, -0.1); // no longer inscribed
+  EXPECT_LT(s.Mean, 0.1);
 }
 
 TEST(SurfaceFitting, NestedSpheresInterfaceAndVolumes)
