@@ -38,6 +38,9 @@ namespace
 // was 0.87 % short (the optimizer's fit then misjudged it); 0.45 keeps it at 0.09 voxel and
 // 0.41 % (SurfaceFitting tests), 0.5 gave 0.55 % on the nested spheres' shell.
 constexpr double PushFraction = 0.45;
+// A cluster whose background faces' normals sum to less than this fraction of their area lies
+// across a thin part (faces on both sides).
+constexpr double ThinPartRatio = 0.25;
 
 // Calls f(cluster, voxel centre (grid coordinates), axis, side) for every face of a domain voxel
 // whose neighbour across it is outside the domain or beyond the grid.
@@ -85,23 +88,21 @@ double VoxelExtent(const Vec3& spacing, const Vec3& n)
   }
   return extent;
 }
-} // namespace
 
-std::size_t PushBoundarySites(const LabelGrid& grid,
+// Per cluster: the unit area-weighted mean outward normal of its background faces (0 without
+// any); for a cluster whose normals nearly cancel (under ThinPartRatio of their area: faces on
+// both sides of a thin part), the + or - direction (even or odd id) of the axis with the most
+// area on both sides, and twoSided set.
+std::vector<Vec3> OutwardNormals(const LabelGrid& grid,
   const std::vector<std::int32_t>& clusterId,
-  std::vector<Vec3>& points)
+  std::size_t n,
+  std::vector<char>& twoSided)
 {
-  const GridGeometry& geo = grid.Geometry;
-  const std::size_t n = points.size();
-  std::vector<Vec3> site(n), normal(n, Vec3{ 0, 0, 0 });
-  for (std::size_t c = 0; c < n; ++c)
-  {
-    site[c] = geo.ToGrid(points[c]);
-  }
-  const Vec3& s = geo.Spacing;
+  const Vec3& s = grid.Geometry.Spacing;
   const Vec3 area{ s[1] * s[2], s[0] * s[2], s[0] * s[1] };
+  std::vector<Vec3> normal(n, Vec3{ 0, 0, 0 });
   std::vector<std::array<double, 6>> sideArea(n, std::array<double, 6>{});
-  std::vector<char> twoSided(n, 0);
+  twoSided.assign(n, 0);
   ForEachBackgroundFace(grid,
     clusterId,
     [&](int c, const Vec3&, int a, int side)
@@ -112,30 +113,23 @@ std::size_t PushBoundarySites(const LabelGrid& grid,
   for (std::size_t c = 0; c < n; ++c)
   {
     Vec3& v = normal[c];
-    double total = 0;
-    for (double x : sideArea[c])
+    double total = 0, opposed = 0;
+    int axis = -1;
+    for (int a = 0; a < 3; ++a)
     {
-      total += x;
+      total += sideArea[c][2 * a] + sideArea[c][2 * a + 1];
+      const double both = std::min(sideArea[c][2 * a], sideArea[c][2 * a + 1]);
+      if (both > opposed)
+      {
+        opposed = both;
+        axis = a;
+      }
     }
-    if (Dot(v, v) < 0.0625 * total * total)
+    if (axis >= 0 && Dot(v, v) < ThinPartRatio * ThinPartRatio * total * total)
     {
-      int best = -1;
-      double opposed = 0;
-      for (int a = 0; a < 3; ++a)
-      {
-        const double both = std::min(sideArea[c][2 * a], sideArea[c][2 * a + 1]);
-        if (both > opposed)
-        {
-          opposed = both;
-          best = a;
-        }
-      }
-      if (best >= 0)
-      {
-        twoSided[c] = 1;
-        v = Vec3{ 0, 0, 0 };
-        v[best] = c % 2 == 0 ? 1.0 : -1.0;
-      }
+      twoSided[c] = 1;
+      v = Vec3{ 0, 0, 0 };
+      v[axis] = c % 2 == 0 ? 1.0 : -1.0;
     }
     const double length = std::sqrt(Dot(v, v));
     for (double& x : v)
@@ -143,6 +137,24 @@ std::size_t PushBoundarySites(const LabelGrid& grid,
       x = length > 0 ? x / length : 0.0;
     }
   }
+  return normal;
+}
+} // namespace
+
+std::size_t PushBoundarySites(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  std::vector<Vec3>& points)
+{
+  const GridGeometry& geo = grid.Geometry;
+  const Vec3& s = geo.Spacing;
+  const std::size_t n = points.size();
+  std::vector<Vec3> site(n);
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    site[c] = geo.ToGrid(points[c]);
+  }
+  std::vector<char> twoSided;
+  const std::vector<Vec3> normal = OutwardNormals(grid, clusterId, n, twoSided);
   std::vector<double> reach(n, 0.0); // farthest face centre along the normal, from the site
   ForEachBackgroundFace(grid,
     clusterId,
