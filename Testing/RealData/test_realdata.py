@@ -30,12 +30,16 @@ BOUNDS = {
     # 37.86 %, volume error 27.54 % against 31.18 %), median volume error 13.35 % (was 11.88 %;
     # the median of three labels). The other seven cases moved within their bounds, mostly down
     # (skull 1000: 23.23 % against 31.36 %).
-    ("aal-2mm", 3000): (0.24, 13.4, 36, 1, 0.07),  # measured 21.87 %, 10.27 %, 32, 1 of 68, 0.15
+    # aal-2mm 3000 and jhu-2mm 1500 / 5000 re-set from h3-labels (session 6: the dual's repair
+    # priced with the repairs that finish a star, boundary sites pushed out to their faces),
+    # same margins; they were 21.87 %, 10.27 %, 32, 0.15 / 33.08 %, 27.54 %, 0.26 / 17.96 %,
+    # 21.56 %, 1.73 (measured as below, one thread, 2026-12-23).
+    ("aal-2mm", 3000): (0.191, 6.7, 10, 1, 0.115),  # measured 17.31 %, 6.09 %, 9, 0 of 68, 0.23
     ("aal-2mm", 8000): (0.135, 6.6, 8, 0, 0.08),  # 12.20 %, 5.98 %, 7, 0 of 93, 0.17
     ("harvardoxford-2mm", 3000): (0.205, 7.9, 14, 0, 0.02),  # 18.64 %, 7.13 %, 12, 0, 0.04
     ("harvardoxford-2mm", 8000): (0.107, 5.3, 4, 0, 0.005),  # 9.66 %, 4.76 %, 3, 0, 0.01
-    ("jhu-2mm", 1500): (0.417, 34.5, 3, 1, 0.13),  # 37.86 %, 31.18 %, 2, 1 of 14, 3.28
-    ("jhu-2mm", 5000): (0.198, 23.8, 1, 0, 0.85),  # 17.96 %, 21.56 %, 0, 0, 1.73
+    ("jhu-2mm", 1500): (0.271, 26.7, 2, 1, 1.58),  # 24.58 %, 24.22 %, 1, 0 of 14, 3.16
+    ("jhu-2mm", 5000): (0.139, 17.5, 1, 0, 1.46),  # 12.61 %, 15.89 %, 0, 0, 2.92
     # skull: re-set when the optimizer took the grey image (issue 13: boundary pass on the
     # thresholded labels, fit onto the grey values' iso-surface), same margins; it was
     # 23.23 %, 13.51 %, 1, 0, 10.46 (N 1000) and 6.43 %, 4.14 %, 0, 0, 6.28 (N 4000). N 4000
