@@ -870,3 +870,27 @@ TEST(DualTetrahedralizer, ARepairAtAJunctionOfPinchedMaterialsDoesNotFillTheStar
   const ValidityReport report = CheckTetMesh(compact);
   EXPECT_TRUE(report.Valid()) << report.Summary();
 }
+
+TEST(DualTetrahedralizer, AThinSlabAtASmallVertexCountStillGivesAMesh)
+{
+  // Fuzz seed 3 volume 309 in small: a box 10 x 3 x 10 voxels, spacing 4.83 x 1 x 2.74, at
+  // N 39. Every cluster spans the 3 voxels of the thin axis, every site (the mean of its beta_p)
+  // lay on the mid-plane: "the sites do not span 3D" and no mesh (measured before the change,
+  // 2026-12-23). A thin part's cluster now has its site on one of the two faces.
+  LabelGrid grid;
+  grid.Geometry.Dims = { 14, 7, 14 };
+  grid.Geometry.Spacing = { 4.8339738596437805, 1.0, 2.742824965983851 };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  for (int k = 2; k < 12; ++k)
+    for (int j = 2; j < 5; ++j)
+      for (int i = 2; i < 12; ++i)
+      {
+        raw[grid.Geometry.Index(i, j, k)] = 3;
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  const DualResult r = ClusterAndMesh(grid, 39, 0);
+  ASSERT_EQ(r.Reason, StopReason::Converged) << r.Message;
+  ExpectNoOvergrowth(r);
+  EXPECT_GT(r.Statistics.Agreement.Labels[0].MeshVolume,
+    0.2 * r.Statistics.Agreement.Labels[0].VoxelVolume);
+}
