@@ -4,6 +4,7 @@ target_sources(voxeltet_core PRIVATE
   DualTetrahedralizer.cxx
   ManifoldFallback.cxx
   ManifoldRepair.cxx
+  PitFill.cxx
   SitePlacement.cxx
   SiteTriangulation.cxx
   VoxelCoverage.cxx)

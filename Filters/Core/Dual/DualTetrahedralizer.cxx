@@ -231,10 +231,13 @@ void MeshOfCells(const dual::CellComplex& complex,
 }
 
 // Step 3, the manifold repair (every material boundary a closed 2-manifold, every site a
-// vertex), then the peeling of flat boundary tets; the counts and warnings go to st.
+// vertex), then the peeling of flat boundary tets and the filling of pits (a site whose cluster
+// does not touch the background, onBackground 0, left on the boundary); the counts and warnings
+// go to st.
 dual::RepairOutcome RepairBoundaries(dual::CellComplex& complex,
   const dual::CellCoverage& coverage,
   const ClusterSummary& clusters,
+  const std::vector<char>& onBackground,
   const DualParameters& parameters,
   std::vector<std::int32_t>& labels,
   Progress& progress,
@@ -247,7 +250,11 @@ dual::RepairOutcome RepairBoundaries(dual::CellComplex& complex,
   const dual::RepairOutcome outcome = repair.Run(ProgressRange(&progress).Sub(0.5, 0.8), counts);
   if (outcome == dual::RepairOutcome::Done && parameters.BoundarySliverAngle > 0)
   {
-    st.PeeledSlivers = repair.PeelBoundarySlivers(parameters.BoundarySliverAngle);
+    st.PeeledSlivers = repair.PeelBoundarySlivers(parameters.BoundarySliverAngle, onBackground);
+  }
+  if (outcome == dual::RepairOutcome::Done)
+  {
+    st.FilledPits = repair.FillPits(onBackground);
   }
   if (outcome != dual::RepairOutcome::Done)
   {
@@ -378,8 +385,15 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   st.LabellingSeconds = Lap(clock);
 
   // 3. Manifold repair: every material boundary a closed 2-manifold, every site a vertex.
-  const dual::RepairOutcome outcome =
-    RepairBoundaries(complex, coverage, clusters, Parameters, labels, progress, st, warnings);
+  const dual::RepairOutcome outcome = RepairBoundaries(complex,
+    coverage,
+    clusters,
+    dual::ClustersOnBackground(grid, clusterId, sites.size()),
+    Parameters,
+    labels,
+    progress,
+    st,
+    warnings);
   st.RepairSeconds = Lap(clock);
   if (outcome == dual::RepairOutcome::Aborted)
   {

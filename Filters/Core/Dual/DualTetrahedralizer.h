@@ -56,6 +56,7 @@ struct DualStatistics
   std::size_t ClearedStars = 0;          // of them: cleared to the background (last resort)
   std::size_t RescuedSites = 0;          // sites whose tets were all background, given one tet
   std::size_t PeeledSlivers = 0;         // flat boundary tets dropped (BoundarySliverAngle)
+  std::size_t FilledPits = 0;            // background cells filled around deep sites (pits)
   std::size_t PushedSites = 0;           // boundary sites moved out to their background faces
   std::size_t MovedDuplicateSites = 0;   // sites equal to an earlier one, nudged to stay a vertex
   std::size_t DualQuadruples = 0;        // distinct quadruples of clusters meeting at grid vertices

@@ -3,7 +3,7 @@
 // (RepairLocally, KeepAndFill, AddRemoval, RelabelCost), by the fallbacks Settle and Clear
 // (ManifoldFallback.cxx) once MaximumRepairVisits is spent; a site left without a tet by the vote
 // gets a cell back or is abandoned (Rescue), one stranded by a repair is left out (Apply). Then
-// the flat boundary cells are peeled (PeelBoundarySlivers).
+// the flat boundary cells are peeled (PeelBoundarySlivers) and the pits filled (PitFill.cxx).
 #include "Dual/ManifoldRepair.h"
 
 #include "Common/TetQuality.h"
@@ -90,32 +90,39 @@ RepairOutcome ManifoldRepair::Run(const ProgressRange& progress, RepairCounts& c
   return RepairOutcome::Failed;
 }
 
-bool ManifoldRepair::IsPeelable(int cell, double maximumAngle) const
+bool ManifoldRepair::IsPeelable(int cell,
+  double maximumAngle,
+  const std::vector<char>& onBackground) const
 {
   if (Labels[cell] < 0 || Complex.IsInfinite(cell) ||
       Coverage.CountOf(cell, Labels[cell]) > Coverage.CountOf(cell, Outside))
   {
     return false;
   }
+  const auto& v = Complex.Cells[cell];
+  if (std::any_of(v.begin(), v.end(), [&onBackground](int u) { return !onBackground[u]; }))
+  {
+    return false; // it would open a pit (FillPits)
+  }
   const auto& nb = Complex.Neighbors[cell];
   if (std::none_of(nb.begin(), nb.end(), [this](int n) { return Labels[n] < 0; }))
   {
     return false; // not on the domain boundary
   }
-  const auto& v = Complex.Cells[cell];
   const auto& p = Complex.Points;
   return ComputeQualities(p[v[0]], p[v[1]], p[v[2]], p[v[3]]).MinDihedral < maximumAngle;
 }
 
 // A peel only changes the stars of the tet's 4 vertices: testing them decides; a refused peel
 // is undone at once. Peeling exposes the tets behind, which are tried in turn.
-std::size_t ManifoldRepair::PeelBoundarySlivers(double maximumAngle)
+std::size_t ManifoldRepair::PeelBoundarySlivers(double maximumAngle,
+  const std::vector<char>& onBackground)
 {
   std::size_t peeled = 0;
   std::deque<int> candidates;
   for (int c = 0; c < Complex.NumberOfCells(); ++c)
   {
-    if (IsPeelable(c, maximumAngle))
+    if (IsPeelable(c, maximumAngle, onBackground))
     {
       candidates.push_back(c);
     }
@@ -124,7 +131,7 @@ std::size_t ManifoldRepair::PeelBoundarySlivers(double maximumAngle)
   {
     const int c = candidates.front();
     candidates.pop_front();
-    if (!IsPeelable(c, maximumAngle))
+    if (!IsPeelable(c, maximumAngle, onBackground))
     {
       continue;
     }

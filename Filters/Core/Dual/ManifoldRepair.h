@@ -60,7 +60,15 @@ public:
   /// After Run: drops the flat tets lying on the domain boundary (minimal dihedral angle below
   /// maximumAngle degrees, no more voxels of their material than of the background) when the
   /// boundary stays manifold and every vertex stays used. Returns how many were dropped.
-  std::size_t PeelBoundarySlivers(double maximumAngle);
+  /// onBackground: per vertex, whether its cluster has a voxel face on the background; a peel
+  /// never makes a vertex without one a boundary vertex.
+  std::size_t PeelBoundarySlivers(double maximumAngle, const std::vector<char>& onBackground);
+  /// After Run and the peel: a vertex whose cluster has no voxel face on the background
+  /// (onBackground 0) but lies on the domain boundary, the bottom of a pit, gets the background
+  /// cells of its star filled, each with its best material (AlternativeLabel), when that costs
+  /// at most what the site is worth (SiteWorth) and every material stays manifold at the filled
+  /// cells' vertices. Returns how many cells were filled (PitFill.cxx).
+  std::size_t FillPits(const std::vector<char>& onBackground);
   /// After Run: whether vertex v is a vertex of a labelled cell.
   bool IsUsed(int v) const { return Usage[v] > 0; }
 
@@ -113,7 +121,10 @@ private:
   double SiteWorth(int v) const;
   void Apply(const std::vector<Change>& changes, RepairCounts& counts);
   void Enqueue(int v);
-  bool IsPeelable(int cell, double maximumAngle) const;
+  bool IsPeelable(int cell, double maximumAngle, const std::vector<char>& onBackground) const;
+  /// The background cells of v's star and their best materials, and the voxels that costs;
+  /// false when there are none or v is on the hull (an infinite cell in its star).
+  bool PitCells(int v, std::vector<Change>& fill, double& cost) const;
   bool ProcessQueue(const ProgressRange& progress, RepairCounts& counts);
 
   const CellComplex& Complex;

@@ -187,5 +187,14 @@ std::size_t PushBoundarySites(const LabelGrid& grid,
   }
   return moved;
 }
+
+std::vector<char> ClustersOnBackground(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  std::size_t n)
+{
+  std::vector<char> on(n, 0);
+  ForEachBackgroundFace(grid, clusterId, [&on](int c, const Vec3&, int, int) { on[c] = 1; });
+  return on;
+}
 } // namespace dual
 } // namespace voxeltet

@@ -24,5 +24,12 @@ namespace dual
 std::size_t PushBoundarySites(const LabelGrid& grid,
   const std::vector<std::int32_t>& clusterId,
   std::vector<Vec3>& points);
+
+/// Per cluster (n of them): 1 when one of its voxels has a face on the background (a neighbour
+/// outside the domain or the grid), the clusters whose sites the dual may put on the domain
+/// boundary (ManifoldRepair::FillPits).
+std::vector<char> ClustersOnBackground(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  std::size_t n);
 } // namespace dual
 } // namespace voxeltet
