@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib> // TEMPDIAG
 #include <sstream>
 #include <string>
 
@@ -30,6 +31,15 @@ double Lap(std::chrono::steady_clock::time_point& start)
   const double seconds = std::chrono::duration<double>(now - start).count();
   start = now;
   return seconds;
+}
+
+// The distance within which the optimizer's surface fit looks for the target surface around a
+// boundary vertex (two of the largest voxel spacings, SurfaceFitting.h): a site farther than
+// that from its cluster's background faces is kept off the boundary (ManifoldRepair::FillPits).
+double FitReach(const LabelGrid& grid)
+{
+  const Vec3& s = grid.Geometry.Spacing;
+  return 2.0 * std::max({ s[0], s[1], s[2] });
 }
 
 // Per cluster: the centroid of its voxels (world) and the material most of them have; the
@@ -106,7 +116,8 @@ std::vector<Vec3> PrepareSites(const LabelGrid& grid,
   std::vector<Vec3> points(sites.size());
   std::transform(
     sites.begin(), sites.end(), points.begin(), [](const ClusterSite& s) { return s.Position; });
-  st.PushedSites = dual::PushBoundarySites(grid, clusterId, points);
+  if (!std::getenv("VT_NOPUSH"))
+    st.PushedSites = dual::PushBoundarySites(grid, clusterId, points); // TEMPDIAG
   const auto& spacing = grid.Geometry.Spacing;
   dual::QuantizeSites(points, std::min({ spacing[0], spacing[1], spacing[2] }));
   st.MovedDuplicateSites = dual::SeparateDuplicateSites(points, clusters.Centroid);
@@ -388,7 +399,7 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   const dual::RepairOutcome outcome = RepairBoundaries(complex,
     coverage,
     clusters,
-    dual::ClustersOnBackground(grid, clusterId, sites.size()),
+    dual::ClustersOnBackground(grid, clusterId, complex.Points, FitReach(grid)),
     Parameters,
     labels,
     progress,

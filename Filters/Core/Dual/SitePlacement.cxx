@@ -190,10 +190,24 @@ std::size_t PushBoundarySites(const LabelGrid& grid,
 
 std::vector<char> ClustersOnBackground(const LabelGrid& grid,
   const std::vector<std::int32_t>& clusterId,
-  std::size_t n)
+  const std::vector<Vec3>& points,
+  double reach)
 {
-  std::vector<char> on(n, 0);
-  ForEachBackgroundFace(grid, clusterId, [&on](int c, const Vec3&, int, int) { on[c] = 1; });
+  const GridGeometry& geo = grid.Geometry;
+  std::vector<Vec3> site(points.size());
+  for (std::size_t c = 0; c < points.size(); ++c)
+  {
+    site[c] = geo.ToGrid(points[c]);
+  }
+  std::vector<char> on(points.size(), 0);
+  ForEachBackgroundFace(grid,
+    clusterId,
+    [&](int c, const Vec3& centre, int a, int side)
+    {
+      Vec3 face = centre;
+      face[a] += 0.5 * side * geo.Spacing[a];
+      on[c] = on[c] || SquaredDistance(face, site[c]) <= reach * reach;
+    });
   return on;
 }
 } // namespace dual

@@ -25,11 +25,13 @@ std::size_t PushBoundarySites(const LabelGrid& grid,
   const std::vector<std::int32_t>& clusterId,
   std::vector<Vec3>& points);
 
-/// Per cluster (n of them): 1 when one of its voxels has a face on the background (a neighbour
-/// outside the domain or the grid), the clusters whose sites the dual may put on the domain
-/// boundary (ManifoldRepair::FillPits).
+/// Per site (points, world): 1 when one of its cluster's voxels has a face on the background (a
+/// neighbour outside the domain or the grid) whose centre is within reach of it, the sites the
+/// dual may put on the domain boundary (ManifoldRepair::FillPits): the optimizer's surface fit
+/// looks for the target within two voxels of a boundary vertex.
 std::vector<char> ClustersOnBackground(const LabelGrid& grid,
   const std::vector<std::int32_t>& clusterId,
-  std::size_t n);
+  const std::vector<Vec3>& points,
+  double reach);
 } // namespace dual
 } // namespace voxeltet

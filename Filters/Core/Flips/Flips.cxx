@@ -446,6 +446,22 @@ void SliverFlip54::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
 
 namespace
 {
+/// Whether v has a face on the domain boundary.
+bool OnDomainBoundary(const TetTopology& topo, int v)
+{
+  for (int t : topo.VertexTets(v))
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      if (topo.Tet(t)[f] != v && topo.Neighbor(t, f) < 0)
+      {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
 /// Whether removing the flat tet makes the domain boundary around it strictly smoother: the
 /// sharpest crease (smallest cosine between adjacent boundary faces) over the edges of the
 /// removed faces, before, against the same over the edges of the exposed faces, after. A flat
@@ -525,6 +541,13 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
   if (removed == 0 || removed == 4)
   {
     return;
+  }
+  for (int f = 0; f < 4 && removed == 1; ++f)
+  {
+    if (boundary[f] && !OnDomainBoundary(topo, v[f]))
+    {
+      return; // it would expose an interior vertex: a pit the surface fit cannot close
+    }
   }
   bool gentle = true;
   for (int g = 0; g < 4; ++g)
