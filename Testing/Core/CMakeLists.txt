@@ -13,7 +13,7 @@ voxeltet_core_test(TestMisclassification)
 voxeltet_core_test(TestTetQuality)
 voxeltet_core_test(TestVec3)
 voxeltet_core_test(TestDualTetrahedralizer)
-target_link_libraries(TestDualTetrahedralizer PRIVATE voxeltet_test_fixtures) # HausdorffToSphere
+target_link_libraries(TestDualTetrahedralizer PRIVATE voxeltet_test_fixtures) # HausdorffToSphere, MakeDualMesh
 voxeltet_core_test(TestDistanceTransform)
 voxeltet_core_test(TestMedialAxisDensity)
 voxeltet_core_test(TestDiscreteCVD)

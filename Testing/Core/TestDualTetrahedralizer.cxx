@@ -11,6 +11,7 @@
 #include "Dual/DualTetrahedralizer.h"
 #include "Dual/ManifoldRepair.h"
 #include "Dual/SiteTriangulation.h"
+#include "SampleMeshes.h"   // Testing/Common: MakeDualMesh
 #include "SphereDistance.h" // Testing/Common: the exact-sphere Hausdorff distance
 
 #include <gtest/gtest.h>
@@ -893,4 +894,43 @@ TEST(DualTetrahedralizer, AThinSlabAtASmallVertexCountStillGivesAMesh)
   ExpectNoOvergrowth(r);
   EXPECT_GT(r.Statistics.Agreement.Labels[0].MeshVolume,
     0.2 * r.Statistics.Agreement.Labels[0].VoxelVolume);
+}
+
+TEST(DualTetrahedralizer, NoSiteDeepInsideIsLeftOnTheBoundary)
+{
+  // The torus of TestSurfaceFitting through the default chain (MakeDualMesh). A Delaunay cell
+  // between three boundary sites and a site 2.7-3 voxels deep lost its label (torus 100^3: a
+  // vote of 5 voxel centres, 3 on the background; torus 80^3 without the push of step 1: the
+  // sliver peel of a flat cell covering none), and the deep site was a boundary vertex beyond
+  // the surface fit's reach: measured 2.98 and 2.69 voxels before the pit fill, 0.47 and 0.39
+  // after (2026-12-23). Algorithm.md section 4, step 4.
+  for (const auto& [n, vertices] : { std::pair<int, int>{ 80, 2000 }, { 100, 3000 } })
+  {
+    SCOPED_TRACE(n);
+    const LabelGrid grid = MakeVolume("torus", n);
+    const DualResult r = MakeDualMesh(grid, vertices);
+    ASSERT_EQ(r.Reason, StopReason::Converged) << r.Message;
+    EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid()) << CheckTetMesh(r.Mesh).Summary();
+    std::map<std::array<int, 3>, int> faces; // boundary faces: those of one tet
+    for (const auto& t : r.Mesh.Tets)
+    {
+      for (const auto& f : TetFaces)
+      {
+        std::array<int, 3> key{ t[f[0]], t[f[1]], t[f[2]] };
+        std::sort(key.begin(), key.end());
+        ++faces[key];
+      }
+    }
+    double far = 0;
+    for (const auto& [key, count] : faces)
+    {
+      for (int v : key)
+      {
+        const Vec3& p = r.Mesh.Points[v];
+        const double torus = std::hypot(60.0 - std::hypot(p[0], p[1]), p[2]) - 28.0;
+        far = count == 1 ? std::max(far, std::abs(torus) / grid.Geometry.Spacing[0]) : far;
+      }
+    }
+    EXPECT_LT(far, 1.0);
+  }
 }

@@ -163,19 +163,16 @@ TEST(SurfaceFitting, TorusVerticesLieOnTheTorus)
     std::cout << "  Hausdorff to the torus " << a.Hausdorff / voxel << " voxel (mesh to surface "
               << a.MeshToSurface / voxel << ", surface to mesh " << a.SurfaceToMesh / voxel
               << ")\n";
-    // The 0.5 voxel at 100^3 (measured 0.480 with the relaxed moves, 0.545 before).
-    // Not yet at 50^3 and 80^3: at 50^3 one vertex whose move the quality bound refuses even
-    // with its free neighbours relaxed (0.84 voxel: its star's other vertices are surface
-    // vertices), at 80^3 a pit the peels opened 2.7 voxels deep (a vertex the dual had inside,
-    // its target beyond the fit's reach of two voxels and its star inverted at the target).
-    // Bound there: that dual vertex, or one voxel.
-    const double dualFar =
-      DistancesInVoxels(c.Dual.Mesh, SurfaceVertices(c.Dual.Mesh, Outside, 0), Torus(), voxel)
-        .MaxAbs;
-    EXPECT_LE(a.Hausdorff, (n == 100 ? 0.5 : std::max(1.0, dualFar + 0.05)) * voxel);
+    // The 0.5 voxel at every size. Measured 0.487 / 0.441 / 0.476 (2026-12-23, the
+    // push of the boundary sites and the dual's pit fill); before, with the push: 0.62 / 2.42
+    // / 2.98, a site 2.7-3 voxels deep left on the dual's boundary (Algorithm.md section 4,
+    // step 4) and one the optimizer's boundary peel exposed; without the push 0.84 / 2.72 /
+    // 0.48.
+    EXPECT_LE(a.Hausdorff, 0.5 * voxel);
     if (n == 100)
     {
-      // Measured -0.05 % (-0.12 % before the relaxed moves and the corner-projected chords).
+      // Measured +0.02 % (2026-12-23; -0.05 % without the push of the boundary sites, -0.12 %
+      // before the relaxed moves and the corner-projected chords).
       EXPECT_LT(std::abs(VolumeErrorPercent(c.Optimized.Mesh, 0, 1, exactVolume)), 0.25);
     }
   }

@@ -16,7 +16,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib> // TEMPDIAG
 #include <sstream>
 #include <string>
 
@@ -116,8 +115,7 @@ std::vector<Vec3> PrepareSites(const LabelGrid& grid,
   std::vector<Vec3> points(sites.size());
   std::transform(
     sites.begin(), sites.end(), points.begin(), [](const ClusterSite& s) { return s.Position; });
-  if (!std::getenv("VT_NOPUSH"))
-    st.PushedSites = dual::PushBoundarySites(grid, clusterId, points); // TEMPDIAG
+  st.PushedSites = dual::PushBoundarySites(grid, clusterId, points);
   const auto& spacing = grid.Geometry.Spacing;
   dual::QuantizeSites(points, std::min({ spacing[0], spacing[1], spacing[2] }));
   st.MovedDuplicateSites = dual::SeparateDuplicateSites(points, clusters.Centroid);
@@ -242,9 +240,9 @@ void MeshOfCells(const dual::CellComplex& complex,
 }
 
 // Step 3, the manifold repair (every material boundary a closed 2-manifold, every site a
-// vertex), then the peeling of flat boundary tets and the filling of pits (a site whose cluster
-// does not touch the background, onBackground 0, left on the boundary); the counts and warnings
-// go to st.
+// vertex), then the peeling of flat boundary tets and the filling of pits (a site none of whose
+// cluster's background faces is within the fit's reach, onBackground 0, left on the boundary);
+// the counts and warnings go to st.
 dual::RepairOutcome RepairBoundaries(dual::CellComplex& complex,
   const dual::CellCoverage& coverage,
   const ClusterSummary& clusters,

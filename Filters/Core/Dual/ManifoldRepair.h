@@ -60,11 +60,11 @@ public:
   /// After Run: drops the flat tets lying on the domain boundary (minimal dihedral angle below
   /// maximumAngle degrees, no more voxels of their material than of the background) when the
   /// boundary stays manifold and every vertex stays used. Returns how many were dropped.
-  /// onBackground: per vertex, whether its cluster has a voxel face on the background; a peel
-  /// never makes a vertex without one a boundary vertex.
+  /// onBackground: per vertex, whether one of its cluster's background faces is near it
+  /// (SitePlacement.h, ClustersOnBackground); a peel never makes another vertex a boundary one.
   std::size_t PeelBoundarySlivers(double maximumAngle, const std::vector<char>& onBackground);
-  /// After Run and the peel: a vertex whose cluster has no voxel face on the background
-  /// (onBackground 0) but lies on the domain boundary, the bottom of a pit, gets the background
+  /// After Run and the peel: a vertex with no background face of its cluster near it
+  /// (onBackground 0) that lies on the domain boundary, the bottom of a pit, gets the background
   /// cells of its star filled, each with its best material (AlternativeLabel), when that costs
   /// at most what the site is worth (SiteWorth) and every material stays manifold at the filled
   /// cells' vertices. Returns how many cells were filled (PitFill.cxx).

@@ -1,15 +1,18 @@
 // ManifoldRepair::FillPits (ManifoldRepair.h), the last step of the dual's boundary
-// (Documentation/Algorithm.md section 4, step 4): the sites of the clusters that do not touch
-// the background are kept off the domain boundary.
+// (Documentation/Algorithm.md section 4, step 4): a site none of whose cluster's background faces
+// is within the surface fit's reach (two voxels) is kept off the domain boundary.
 //
 // Why: the dual of a Voronoi diagram restricted to the domain has on its boundary exactly the
-// sites whose cells meet the boundary. A Delaunay cell between three boundary sites and a site
+// sites whose cells meet the boundary, and the optimizer's fit moves a boundary vertex onto the
+// target only within its reach. A Delaunay cell between three boundary sites and a site
 // two to three voxels deep can still lose its label: the vote of a cell of a few voxel centres,
 // 3 of its 5 on the background in the band between its boundary triangle (pushed out with its
 // sites, step 1) and the staircase (torus 100^3, N 3000), or the sliver peel of a flat cell
 // covering no centre (torus 80^3, N 2000, without the push). The deep site is then a boundary
 // vertex at the bottom of a pit, 2.7-3 voxels from the surface, beyond the optimizer's surface
-// fit (it looks for the target within two voxels): the pit stayed in the output.
+// fit (it looks for the target within two voxels): the pit stayed in the output. A cluster that
+// touches the background only at voxels 3 voxels from its site (torus 100^3: two corner voxels
+// of a 20-voxel cluster, its site 0.73 voxel deep, exposed by a tied vote) is treated alike.
 #include "Dual/ManifoldRepair.h"
 
 #include <algorithm>
