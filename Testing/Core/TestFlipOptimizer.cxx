@@ -735,7 +735,12 @@ TEST(FlipOptimizer, DualTorusEndsAboveTenDegreesWithNoTetBelowSix)
   EXPECT_GE(r.After.Q1.Min, r.Before.Q1.Min);
   EXPECT_GT(r.After.Q1.Min, 10.0);
   EXPECT_EQ(r.After.Below6, 0u);
-  EXPECT_GT(r.Flips[static_cast<int>(FlipKind::LensPeel)], 0u);
+  // With the dual's boundary sites pushed out and its pits filled (Algorithm.md section 4) the
+  // flat tops go by single peels: measured 2026-12-23, 137 tets below 6 deg in, 21.7 deg
+  // after, 11 boundary peels and no lens peel (main before: lens peels).
+  EXPECT_GT(r.Flips[static_cast<int>(FlipKind::LensPeel)] +
+              r.Flips[static_cast<int>(FlipKind::BoundaryPeel)],
+    0u);
   // Every surface vertex is still on the input's surface (sliding projects back onto it).
   const TetTopology input(in.Mesh);
   double worst = 0;
