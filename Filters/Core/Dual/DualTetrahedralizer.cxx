@@ -48,6 +48,9 @@ struct ClusterSummary
   std::vector<Vec3> Centroid;
   std::vector<std::int32_t> Material;
   std::vector<double> Voxels; // voxels of the cluster
+  // Whether a background face of the cluster is within the fit's reach of its site (as placed
+  // for the Delaunay, SitePlacement.h): the sites the dual may leave on the domain boundary.
+  std::vector<char> NearBackground;
 };
 
 // The material of each cluster by a majority vote (Boyer-Moore: one pass, O(1) memory per
@@ -207,11 +210,12 @@ std::string LabelList(const LabelGrid& grid, const std::vector<std::int32_t>& ma
 }
 
 // Step 1: the sites as distinct points (the boundary ones pushed out, a duplicate nudged
-// towards its cluster's centroid), then their Delaunay triangulation.
+// towards its cluster's centroid), which of them are NearBackground, then their Delaunay
+// triangulation.
 bool TriangulateDistinctSites(const LabelGrid& grid,
   const std::vector<std::int32_t>& clusterId,
   const std::vector<ClusterSite>& sites,
-  const ClusterSummary& clusters,
+  ClusterSummary& clusters,
   DualStatistics& st,
   std::ostringstream& warnings,
   dual::CellComplex& complex,
@@ -222,6 +226,7 @@ bool TriangulateDistinctSites(const LabelGrid& grid,
   {
     warnings << st.MovedDuplicateSites << " sites coincided with another and were moved slightly; ";
   }
+  clusters.NearBackground = dual::ClustersOnBackground(grid, clusterId, points, FitReach(grid));
   return dual::TriangulateSites(points, complex, error);
 }
 
@@ -240,13 +245,11 @@ void MeshOfCells(const dual::CellComplex& complex,
 }
 
 // Step 3, the manifold repair (every material boundary a closed 2-manifold, every site a
-// vertex), then the peeling of flat boundary tets and the filling of pits (a site none of whose
-// cluster's background faces is within the fit's reach, onBackground 0, left on the boundary);
-// the counts and warnings go to st.
+// vertex), then the peeling of flat boundary tets and the filling of pits (a site not
+// NearBackground left on the boundary); the counts and warnings go to st.
 dual::RepairOutcome RepairBoundaries(dual::CellComplex& complex,
   const dual::CellCoverage& coverage,
   const ClusterSummary& clusters,
-  const std::vector<char>& onBackground,
   const DualParameters& parameters,
   std::vector<std::int32_t>& labels,
   Progress& progress,
@@ -259,11 +262,12 @@ dual::RepairOutcome RepairBoundaries(dual::CellComplex& complex,
   const dual::RepairOutcome outcome = repair.Run(ProgressRange(&progress).Sub(0.5, 0.8), counts);
   if (outcome == dual::RepairOutcome::Done && parameters.BoundarySliverAngle > 0)
   {
-    st.PeeledSlivers = repair.PeelBoundarySlivers(parameters.BoundarySliverAngle, onBackground);
+    st.PeeledSlivers =
+      repair.PeelBoundarySlivers(parameters.BoundarySliverAngle, clusters.NearBackground);
   }
   if (outcome == dual::RepairOutcome::Done)
   {
-    st.FilledPits = repair.FillPits(onBackground);
+    st.FilledPits = repair.FillPits(clusters.NearBackground);
   }
   if (outcome != dual::RepairOutcome::Done)
   {
@@ -370,7 +374,7 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
 
   // 1. Sites as distinct points, then their Delaunay triangulation (exact predicates).
   progress.Report(0.0, "Triangulating the sites");
-  const ClusterSummary clusters = SummarizeClusters(grid, clusterId, sites);
+  ClusterSummary clusters = SummarizeClusters(grid, clusterId, sites);
   dual::CellComplex complex;
   if (!TriangulateDistinctSites(grid, clusterId, sites, clusters, st, warnings, complex, error))
   {
@@ -394,15 +398,8 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
   st.LabellingSeconds = Lap(clock);
 
   // 3. Manifold repair: every material boundary a closed 2-manifold, every site a vertex.
-  const dual::RepairOutcome outcome = RepairBoundaries(complex,
-    coverage,
-    clusters,
-    dual::ClustersOnBackground(grid, clusterId, complex.Points, FitReach(grid)),
-    Parameters,
-    labels,
-    progress,
-    st,
-    warnings);
+  const dual::RepairOutcome outcome =
+    RepairBoundaries(complex, coverage, clusters, Parameters, labels, progress, st, warnings);
   st.RepairSeconds = Lap(clock);
   if (outcome == dual::RepairOutcome::Aborted)
   {
