@@ -252,10 +252,13 @@ void CheckCase(const LabelGrid& grid, int n, const Bounds& bounds)
   }
   EXPECT_GT(on.After.Q1.Min, bounds.MinimumDihedral);
   // Sliding the curve vertices leaves fewer bad tets (the worst one, at a sharp edge of the
-  // domain, is the same).
+  // domain, is the same). Below 18 deg: with the dual's boundary sites pushed out (Algorithm.md
+  // section 4) the sector cylinder has 3 tets below 12 deg either way and 4 against 10 below 18
+  // (measured 2026-12-23; before, fewer below 12).
   EXPECT_GE(on.After.Q1.Min, off.After.Q1.Min);
   EXPECT_LE(on.After.Below6, off.After.Below6);
-  EXPECT_LT(on.After.Below12, off.After.Below12);
+  EXPECT_LE(on.After.Below12, off.After.Below12);
+  EXPECT_LT(on.After.Below18, off.After.Below18);
   std::printf("curves on: min %.2f, below 6/12/18: %zu/%zu/%zu, mean Q4 %.4f; off: min %.2f, "
               "%zu/%zu/%zu, %.4f; %zu of %zu curve vertices moved; largest changes: curve length "
               "%.4f, interface area %.4f, volume %.4f\n",

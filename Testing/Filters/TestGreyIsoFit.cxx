@@ -155,10 +155,13 @@ TEST(GreyIsoFit, BoundaryVerticesGoOntoTheGreyIsoSurface)
             << " % within 0.25 voxel of the iso-surface fitted (signed mean " << on.Mean
             << " voxel), " << 100 * off.Within << " % unfitted (" << off.Mean << ")\n";
   // Measured 96.2 % (mean +0.029: the fit's outward offset of Algorithm.md section 5.1 keeps
-  // the faces straddling the surface) against 90.2 % (-0.158: inscribed in the staircase).
+  // the faces straddling the surface) against 90.2 % (-0.158: inscribed in the staircase);
+  // with the dual's boundary sites pushed out (section 4) 99.4 % (+0.065) against 95.0 %
+  // (-0.042, no longer inscribed: the mean is held to issue 13's 0.1 voxel instead of half
+  // the unfitted one's; measured 2026-12-23).
   EXPECT_GE(on.Within, 0.93);
   EXPECT_GT(on.Within, off.Within);
-  EXPECT_LT(std::abs(on.Mean), 0.5 * std::abs(off.Mean));
+  EXPECT_LE(std::abs(on.Mean), 0.1);
 }
 
 TEST(GreyIsoFit, GreyImageWithoutUseIsoValueIsAnError)
