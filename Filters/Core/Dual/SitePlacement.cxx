@@ -8,7 +8,10 @@
 // triangles join the sites, so the voxel centres next to the background fell outside the mesh:
 // on JHU 2 mm at N 5000, 12.6 % of the foreground voxels were in no tet of the dual, 18 % of
 // the voxels with a background face and 45 % of those with three. On a flat part the faces lie
-// on one plane through the mean and nothing moves.
+// on one plane through the mean and nothing moves. The faces on the image border do not count:
+// the border cuts the domain along exact planes, not a sampled surface, and a site pushed off
+// them at the box's edges left flat tets there (a sandwich of labels filling the image,
+// TestInterfaceFlips: min dihedral 10.98 -> 1.88 deg).
 //
 // A cluster across a part thinner than itself (a sheet of 1-3 voxels) has faces on both sides
 // that cancel in its net normal: when the net normal is under a quarter of the face area, it
@@ -43,9 +46,12 @@ constexpr double PushFraction = 0.45;
 constexpr double ThinPartRatio = 0.25;
 
 // Calls f(cluster, voxel centre (grid coordinates), axis, side) for every face of a domain voxel
-// whose neighbour across it is outside the domain or beyond the grid.
+// whose neighbour across it is outside the domain, or beyond the grid when border is set.
 template<typename F>
-void ForEachBackgroundFace(const LabelGrid& grid, const std::vector<std::int32_t>& clusterId, F f)
+void ForEachBackgroundFace(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  bool border,
+  F f)
 {
   const GridGeometry& geo = grid.Geometry;
   std::size_t p = 0;
@@ -64,8 +70,8 @@ void ForEachBackgroundFace(const LabelGrid& grid, const std::vector<std::int32_t
           {
             int n[3] = { i, j, k };
             n[a] += side;
-            if (n[a] >= 0 && n[a] < geo.Dims[a] &&
-                grid.Material[geo.Index(n[0], n[1], n[2])] != Outside)
+            const bool inside = n[a] >= 0 && n[a] < geo.Dims[a];
+            if (inside ? grid.Material[geo.Index(n[0], n[1], n[2])] != Outside : !border)
             {
               continue;
             }
@@ -105,6 +111,7 @@ std::vector<Vec3> OutwardNormals(const LabelGrid& grid,
   twoSided.assign(n, 0);
   ForEachBackgroundFace(grid,
     clusterId,
+    false,
     [&](int c, const Vec3&, int a, int side)
     {
       normal[c][a] += side * area[a];
@@ -158,6 +165,7 @@ std::size_t PushBoundarySites(const LabelGrid& grid,
   std::vector<double> reach(n, 0.0); // farthest face centre along the normal, from the site
   ForEachBackgroundFace(grid,
     clusterId,
+    false,
     [&](int c, const Vec3& centre, int a, int side)
     {
       Vec3 face = centre;
@@ -202,6 +210,7 @@ std::vector<char> ClustersOnBackground(const LabelGrid& grid,
   std::vector<char> on(points.size(), 0);
   ForEachBackgroundFace(grid,
     clusterId,
+    true,
     [&](int c, const Vec3& centre, int a, int side)
     {
       Vec3 face = centre;

@@ -13,14 +13,14 @@ namespace voxeltet
 {
 namespace dual
 {
-/// For each cluster with voxel faces on the background (a neighbour outside the domain or the
-/// grid): n, the unit mean outward normal of those faces (area-weighted; when it is under a
-/// quarter of their area, faces on both sides of a thin part: the axis with the most area on
-/// both sides, + for an even cluster id, - for an odd one); the site moves along n to the plane,
-/// normal to n, through the face centre farthest along n, by at most one voxel's chord along n.
-/// A site already beyond every face (a corner site) stays. points: the sites in world
-/// coordinates, one per cluster, moved in place; clusterId: per voxel of grid, -1 outside the
-/// domain. Returns how many sites moved.
+/// For each cluster with voxel faces on the background (a neighbour outside the domain; faces on
+/// the image border do not count: the border is exactly flat): n, the unit mean outward normal of
+/// those faces (area-weighted; when it is under a quarter of their area, faces on both sides of a
+/// thin part: the axis with the most area on both sides, + for an even cluster id, - for an odd
+/// one); the site moves along n to the plane, normal to n, through the face centre farthest along
+/// n, by at most one voxel's chord along n. A site already beyond every face (a corner site) stays.
+/// points: the sites in world coordinates, one per cluster, moved in place; clusterId: per voxel of
+/// grid, -1 outside the domain. Returns how many sites moved.
 std::size_t PushBoundarySites(const LabelGrid& grid,
   const std::vector<std::int32_t>& clusterId,
   std::vector<Vec3>& points);
