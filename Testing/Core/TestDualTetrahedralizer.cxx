@@ -11,6 +11,7 @@
 #include "Dual/DualTetrahedralizer.h"
 #include "Dual/ManifoldRepair.h"
 #include "Dual/SiteTriangulation.h"
+#include "SampleMeshes.h"   // Testing/Common: MakeDualMesh
 #include "SphereDistance.h" // Testing/Common: the exact-sphere Hausdorff distance
 
 #include <gtest/gtest.h>
@@ -440,16 +441,19 @@ TEST(DualTetrahedralizer, BadInputIsAnErrorWithAnEmptyMesh)
     SCOPED_TRACE("outOfRange");
     expectError(outOfRange, grid);
   }
-  Clustering flat = good;
-  for (std::size_t i = 0; i < flat.Sites.size(); ++i)
   {
-    // All sites on the plane z = 1, distinct (a coincidence would be moved off the plane).
-    flat.Sites[i].Position[2] = 1.0;
-    flat.Sites[i].Position[0] += 1e-3 * static_cast<double>(i);
-  }
-  {
+    // Coplanar sites: no tetrahedron. (Through Run a clustering's sites are pushed to their
+    // background faces first, which takes them off any plane of a domain that has volume.)
     SCOPED_TRACE("flat");
-    expectError(flat, grid);
+    std::vector<Vec3> flat;
+    for (const ClusterSite& site : good.Sites)
+    {
+      flat.push_back({ site.Position[0], site.Position[1] + 1e-3 * flat.size(), 1.0 });
+    }
+    dual::CellComplex complex;
+    std::string error;
+    EXPECT_FALSE(dual::TriangulateSites(flat, complex, error));
+    EXPECT_NE(error.find("coplanar"), std::string::npos) << error;
   }
   LabelGrid badSpacing = grid;
   badSpacing.Geometry.Spacing[1] = 0;
@@ -461,8 +465,40 @@ TEST(DualTetrahedralizer, CoincidentSitesStayDistinctVertices)
 {
   const LabelGrid grid = MakeVolume("sphere", 24);
   Clustering c = BlockClustering(grid, 4);
-  c.Sites[1].Position = c.Sites[0].Position;
-  c.Sites[5].Position = c.Sites[0].Position;
+  // Clusters with no voxel face on the background: their sites are not pushed (PushBoundarySites)
+  // and stay where they are put.
+  std::vector<char> boundary(c.Sites.size(), 0);
+  const auto& d = grid.Geometry.Dims;
+  for (int k = 0; k < d[2]; ++k)
+    for (int j = 0; j < d[1]; ++j)
+      for (int i = 0; i < d[0]; ++i)
+      {
+        const int id = c.ClusterId[grid.Geometry.Index(i, j, k)];
+        const int n[6][3] = { { i - 1, j, k },
+          { i + 1, j, k },
+          { i, j - 1, k },
+          { i, j + 1, k },
+          { i, j, k - 1 },
+          { i, j, k + 1 } };
+        for (const auto& q : n)
+        {
+          if (id >= 0 && LabelAt(grid, q[0], q[1], q[2]) == Outside)
+          {
+            boundary[id] = 1;
+          }
+        }
+      }
+  std::vector<int> interior;
+  for (std::size_t s = 0; s < boundary.size(); ++s)
+  {
+    if (!boundary[s])
+    {
+      interior.push_back(static_cast<int>(s));
+    }
+  }
+  ASSERT_GE(interior.size(), 3u);
+  c.Sites[interior[1]].Position = c.Sites[interior[0]].Position;
+  c.Sites[interior[2]].Position = c.Sites[interior[0]].Position;
   const DualResult r = Mesh(grid, c);
   ExpectValid(r, c.Sites.size());
   EXPECT_EQ(r.Statistics.MovedDuplicateSites, 2u);
@@ -610,13 +646,15 @@ TEST(DualTetrahedralizer, AOneVoxelShellDoesNotGrowIntoItsHollow)
   // Issue 11: a sphere shell with a 1-voxel wall at N = 343 gave a mesh 3.5 times its voxels
   // (here 8.3 times: the fallback filled the hollow ball), with no warning. The wall's sites all
   // lie on its mid-surface (beta_p of a voxel with faces on both sides is its centre), so no
-  // Delaunay tet lies in the wall: the mesh can only be thinner than the voxels, and says so.
+  // Delaunay tet lies in the wall; the dual pushes them out to the outer faces (the net normal
+  // of a wall's cluster points outwards), so the wall gets tets between the two. Measured
+  // (2026-12-23, this test): mesh 0.31x the voxels before the push (with the warning), 0.70x
+  // after, background voxels in tets 9 % and 24 % of the foreground.
   const LabelGrid grid = SphereShell(64, 25, 26);
   const DualResult r = ClusterAndMesh(grid, 343, 0);
   ExpectNoOvergrowth(r);
   EXPECT_LT(
     r.Statistics.Agreement.BackgroundVoxelsInTets, r.Statistics.Agreement.ForegroundVoxels / 2);
-  EXPECT_NE(r.Message.find("voxel volume"), std::string::npos) << r.Message;
   // The same mesh whatever the thread count, sites left out included.
   const DualResult one = ClusterAndMesh(grid, 343, 0, 1);
   EXPECT_EQ(one.Mesh.Tets, r.Mesh.Tets);
@@ -638,10 +676,12 @@ TEST(DualTetrahedralizer, AThickShellAndRandomLabelVolumesKeepTheirVolumes)
     const LabelGrid grid = SphereShell(48, 17, 20);
     const DualResult r = ClusterAndMesh(grid, 1000, 0);
     ExpectNoOvergrowth(r);
-    // Measured 0.265 and 0.241 (2026-12-17, this test): the boundary sites lie on the voxel
-    // faces' means, so the coarse mesh is inside the wall, never outside.
-    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.35);
-    EXPECT_LT(r.Statistics.Agreement.MedianVolumeError, 0.35);
+    // Measured (2026-12-23, this test) with the boundary sites at their voxel faces' means:
+    // misclassified 0.180, median volume error 0.171, background 0.018 (the coarse mesh inside
+    // the wall); with the sites pushed out towards their outermost faces (PushBoundarySites):
+    // 0.085, 0.070, 0.021.
+    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.12);
+    EXPECT_LT(r.Statistics.Agreement.MedianVolumeError, 0.12);
     EXPECT_LT(r.Statistics.Agreement.BackgroundFraction, 0.05);
   }
   // Random balls of 1-4 labels (touching each other and the border) at about 30 voxels per
@@ -654,17 +694,14 @@ TEST(DualTetrahedralizer, AThickShellAndRandomLabelVolumesKeepTheirVolumes)
     const DualResult r = ClusterAndMesh(grid, clusters, seed);
     ExpectNoOvergrowth(r);
     // Measured 0.10 .. 0.35 over these seeds (2026-12-17, this test), almost all of it voxels
-    // in no tet (the coarse mesh inside the labels), background in tets at most 0.9 %.
-    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.45);
+    // in no tet (the coarse mesh inside the labels), background in tets at most 0.9 %; with the
+    // boundary sites pushed out (2026-12-23): 0.051 .. 0.252, background at most 0.8 %.
+    EXPECT_LT(r.Statistics.Agreement.Misclassification, 0.3);
     EXPECT_LT(r.Statistics.Agreement.BackgroundFraction, 0.05);
-    if (HasFailure())
-    {
-      break;
-    }
   }
 }
 
-TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsLeftOutRatherThanGrown)
+TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsMeshedRatherThanGrown)
 {
   // Issue 11, fuzz seed 1 volume 1827 in small: a sheet one voxel thick (label 2, i = 6, spacing
   // 1 x 0.5 x 0.5, 1012 voxels) 2 units from a ball (label 1, 455 voxels). The sheet's sites all
@@ -672,9 +709,12 @@ TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsLeftOutRatherThanGrown)
   // background. The repair used to keep every rescued sheet site at any cost and filled the
   // background around them: measured before the change (2026-12-23, this test) at N 200 / 250 /
   // 300, background voxels in tets 63 / 79 / 84 % of the foreground, the sheet at 1.23 / 1.27 /
-  // 1.62x its voxels, the whole mesh 1.07 / 1.25 / 1.33x, no site left out. A site is now worth
+  // 1.62x its voxels, the whole mesh 1.07 / 1.25 / 1.33x, no site left out. With a site worth
   // what its rescue may cost: 8-10 % background, the ball at 0.77-0.84 of its volume, the sheet
-  // at 0.21-0.28 with 30-64 sites left out and named in the warning.
+  // at 0.21-0.28 with 30-64 sites left out, 59-61 % misclassified. With the boundary sites pushed
+  // out (PushBoundarySites), a sheet's cluster to one of its two faces (alternately): 2.9-3.5 %
+  // background, the ball at 0.87-0.91, the sheet at 0.75-0.83, 5-12 % misclassified, no site
+  // left out.
   LabelGrid grid;
   grid.Geometry.Dims = { 24, 48, 24 };
   grid.Geometry.Spacing = { 1.0, 0.5, 0.5 };
@@ -710,12 +750,11 @@ TEST(DualTetrahedralizer, AOneVoxelSheetBesideABallIsLeftOutRatherThanGrown)
       voxels += l.VoxelVolume;
     }
     EXPECT_LE(mesh, 1.3 * voxels); // the fuzz harness's bound for the whole mesh
-    EXPECT_LT(a.BackgroundFraction, 0.2);
-    // The ball (resolvable: 455 voxels, 3 units thick) is there with most of its volume.
-    EXPECT_GT(a.Labels[0].MeshVolume, 0.6 * a.Labels[0].VoxelVolume);
-    // The sheet is thinner than the clustering resolves: its sites left out, and said so.
-    EXPECT_GT(r.Statistics.DroppedSites, 0u);
-    EXPECT_NE(r.Message.find("(labels 2)"), std::string::npos) << r.Message;
+    EXPECT_LT(a.BackgroundFraction, 0.1);
+    // The ball (resolvable: 455 voxels, 3 units thick) and the sheet with most of their volume.
+    EXPECT_GT(a.Labels[0].MeshVolume, 0.8 * a.Labels[0].VoxelVolume);
+    EXPECT_GT(a.Labels[1].MeshVolume, 0.6 * a.Labels[1].VoxelVolume);
+    EXPECT_LT(a.Misclassification, 0.2);
     EXPECT_EQ(r.Mesh.Points.size() + r.Statistics.DroppedSites, static_cast<std::size_t>(clusters));
   }
 }
@@ -831,4 +870,67 @@ TEST(DualTetrahedralizer, ARepairAtAJunctionOfPinchedMaterialsDoesNotFillTheStar
   }
   const ValidityReport report = CheckTetMesh(compact);
   EXPECT_TRUE(report.Valid()) << report.Summary();
+}
+
+TEST(DualTetrahedralizer, AThinSlabAtASmallVertexCountStillGivesAMesh)
+{
+  // Fuzz seed 3 volume 309 in small: a box 10 x 3 x 10 voxels, spacing 4.83 x 1 x 2.74, at
+  // N 39. Every cluster spans the 3 voxels of the thin axis, every site (the mean of its beta_p)
+  // lay on the mid-plane: "the sites do not span 3D" and no mesh (measured before the change,
+  // 2026-12-23). A thin part's cluster now has its site on one of the two faces.
+  LabelGrid grid;
+  grid.Geometry.Dims = { 14, 7, 14 };
+  grid.Geometry.Spacing = { 4.8339738596437805, 1.0, 2.742824965983851 };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  for (int k = 2; k < 12; ++k)
+    for (int j = 2; j < 5; ++j)
+      for (int i = 2; i < 12; ++i)
+      {
+        raw[grid.Geometry.Index(i, j, k)] = 3;
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  const DualResult r = ClusterAndMesh(grid, 39, 0);
+  ASSERT_EQ(r.Reason, StopReason::Converged) << r.Message;
+  ExpectNoOvergrowth(r);
+  EXPECT_GT(r.Statistics.Agreement.Labels[0].MeshVolume,
+    0.2 * r.Statistics.Agreement.Labels[0].VoxelVolume);
+}
+
+TEST(DualTetrahedralizer, NoSiteDeepInsideIsLeftOnTheBoundary)
+{
+  // The torus of TestSurfaceFitting through the default chain (MakeDualMesh). A Delaunay cell
+  // between three boundary sites and a site 2.7-3 voxels deep lost its label (torus 100^3: a
+  // vote of 5 voxel centres, 3 on the background; torus 80^3 without the push of step 1: the
+  // sliver peel of a flat cell covering none), and the deep site was a boundary vertex beyond
+  // the surface fit's reach: measured 2.98 and 2.69 voxels before the pit fill, 0.47 and 0.39
+  // after (2026-12-23). Algorithm.md section 4, step 4.
+  for (const auto& [n, vertices] : { std::pair<int, int>{ 80, 2000 }, { 100, 3000 } })
+  {
+    SCOPED_TRACE(n);
+    const LabelGrid grid = MakeVolume("torus", n);
+    const DualResult r = MakeDualMesh(grid, vertices);
+    ASSERT_EQ(r.Reason, StopReason::Converged) << r.Message;
+    EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid()) << CheckTetMesh(r.Mesh).Summary();
+    std::map<std::array<int, 3>, int> faces; // boundary faces: those of one tet
+    for (const auto& t : r.Mesh.Tets)
+    {
+      for (const auto& f : TetFaces)
+      {
+        std::array<int, 3> key{ t[f[0]], t[f[1]], t[f[2]] };
+        std::sort(key.begin(), key.end());
+        ++faces[key];
+      }
+    }
+    double far = 0;
+    for (const auto& [key, count] : faces)
+    {
+      for (int v : key)
+      {
+        const Vec3& p = r.Mesh.Points[v];
+        const double torus = std::hypot(60.0 - std::hypot(p[0], p[1]), p[2]) - 28.0;
+        far = count == 1 ? std::max(far, std::abs(torus) / grid.Geometry.Spacing[0]) : far;
+      }
+    }
+    EXPECT_LT(far, 1.0);
+  }
 }

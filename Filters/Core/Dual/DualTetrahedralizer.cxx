@@ -9,6 +9,7 @@
 #include "Dual/CellComplex.h"
 #include "Dual/DiscreteDual.h"
 #include "Dual/ManifoldRepair.h"
+#include "Dual/SitePlacement.h"
 #include "Dual/SiteTriangulation.h"
 #include "Dual/VoxelCoverage.h"
 
@@ -31,6 +32,15 @@ double Lap(std::chrono::steady_clock::time_point& start)
   return seconds;
 }
 
+// The distance within which the optimizer's surface fit looks for the target surface around a
+// boundary vertex (two of the largest voxel spacings, SurfaceFitting.h): a site farther than
+// that from its cluster's background faces is kept off the boundary (ManifoldRepair::FillPits).
+double FitReach(const LabelGrid& grid)
+{
+  const Vec3& s = grid.Geometry.Spacing;
+  return 2.0 * std::max({ s[0], s[1], s[2] });
+}
+
 // Per cluster: the centroid of its voxels (world) and the material most of them have; the
 // centroid is where a duplicate site is nudged, the material what a rescued site's tet gets.
 struct ClusterSummary
@@ -38,6 +48,9 @@ struct ClusterSummary
   std::vector<Vec3> Centroid;
   std::vector<std::int32_t> Material;
   std::vector<double> Voxels; // voxels of the cluster
+  // Whether a background face of the cluster is within the fit's reach of its site (as placed
+  // for the Delaunay, SitePlacement.h): the sites the dual may leave on the domain boundary.
+  std::vector<char> NearBackground;
 };
 
 // The material of each cluster by a majority vote (Boyer-Moore: one pass, O(1) memory per
@@ -94,8 +107,10 @@ ClusterSummary SummarizeClusters(const LabelGrid& grid,
   return summary;
 }
 
-// Site positions as distinct, noise-free points (see QuantizeSites, SeparateDuplicateSites).
+// Site positions as distinct, noise-free points, the boundary sites moved out to their voxels'
+// background faces (see PushBoundarySites, QuantizeSites, SeparateDuplicateSites).
 std::vector<Vec3> PrepareSites(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
   const std::vector<ClusterSite>& sites,
   const ClusterSummary& clusters,
   DualStatistics& st)
@@ -103,6 +118,7 @@ std::vector<Vec3> PrepareSites(const LabelGrid& grid,
   std::vector<Vec3> points(sites.size());
   std::transform(
     sites.begin(), sites.end(), points.begin(), [](const ClusterSite& s) { return s.Position; });
+  st.PushedSites = dual::PushBoundarySites(grid, clusterId, points);
   const auto& spacing = grid.Geometry.Spacing;
   dual::QuantizeSites(points, std::min({ spacing[0], spacing[1], spacing[2] }));
   st.MovedDuplicateSites = dual::SeparateDuplicateSites(points, clusters.Centroid);
@@ -193,21 +209,24 @@ std::string LabelList(const LabelGrid& grid, const std::vector<std::int32_t>& ma
   return out.str();
 }
 
-// Step 1: the sites as distinct points (a duplicate nudged towards its cluster's centroid),
-// then their Delaunay triangulation.
+// Step 1: the sites as distinct points (the boundary ones pushed out, a duplicate nudged
+// towards its cluster's centroid), which of them are NearBackground, then their Delaunay
+// triangulation.
 bool TriangulateDistinctSites(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
   const std::vector<ClusterSite>& sites,
-  const ClusterSummary& clusters,
+  ClusterSummary& clusters,
   DualStatistics& st,
   std::ostringstream& warnings,
   dual::CellComplex& complex,
   std::string& error)
 {
-  const std::vector<Vec3> points = PrepareSites(grid, sites, clusters, st);
+  const std::vector<Vec3> points = PrepareSites(grid, clusterId, sites, clusters, st);
   if (st.MovedDuplicateSites > 0)
   {
     warnings << st.MovedDuplicateSites << " sites coincided with another and were moved slightly; ";
   }
+  clusters.NearBackground = dual::ClustersOnBackground(grid, clusterId, points, FitReach(grid));
   return dual::TriangulateSites(points, complex, error);
 }
 
@@ -226,7 +245,8 @@ void MeshOfCells(const dual::CellComplex& complex,
 }
 
 // Step 3, the manifold repair (every material boundary a closed 2-manifold, every site a
-// vertex), then the peeling of flat boundary tets; the counts and warnings go to st.
+// vertex), then the peeling of flat boundary tets and the filling of pits (a site not
+// NearBackground left on the boundary); the counts and warnings go to st.
 dual::RepairOutcome RepairBoundaries(dual::CellComplex& complex,
   const dual::CellCoverage& coverage,
   const ClusterSummary& clusters,
@@ -242,7 +262,12 @@ dual::RepairOutcome RepairBoundaries(dual::CellComplex& complex,
   const dual::RepairOutcome outcome = repair.Run(ProgressRange(&progress).Sub(0.5, 0.8), counts);
   if (outcome == dual::RepairOutcome::Done && parameters.BoundarySliverAngle > 0)
   {
-    st.PeeledSlivers = repair.PeelBoundarySlivers(parameters.BoundarySliverAngle);
+    st.PeeledSlivers =
+      repair.PeelBoundarySlivers(parameters.BoundarySliverAngle, clusters.NearBackground);
+  }
+  if (outcome == dual::RepairOutcome::Done)
+  {
+    st.FilledPits = repair.FillPits(clusters.NearBackground);
   }
   if (outcome != dual::RepairOutcome::Done)
   {
@@ -349,9 +374,9 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
 
   // 1. Sites as distinct points, then their Delaunay triangulation (exact predicates).
   progress.Report(0.0, "Triangulating the sites");
-  const ClusterSummary clusters = SummarizeClusters(grid, clusterId, sites);
+  ClusterSummary clusters = SummarizeClusters(grid, clusterId, sites);
   dual::CellComplex complex;
-  if (!TriangulateDistinctSites(grid, sites, clusters, st, warnings, complex, error))
+  if (!TriangulateDistinctSites(grid, clusterId, sites, clusters, st, warnings, complex, error))
   {
     return fail(StopReason::Error, error);
   }

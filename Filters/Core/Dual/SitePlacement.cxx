@@ -1,0 +1,223 @@
+// PushBoundarySites (SitePlacement.h): two scans of the background faces of the domain voxels
+// (ForEachBackgroundFace), the first summing each cluster's outward normal, the second finding
+// its face farthest along that normal.
+//
+// Why (Documentation/Algorithm.md section 4): a boundary site is the mean of beta_p over its
+// cluster (paper eq. 11), and on a convex part that mean lies inside the voxels: by half a voxel
+// for a cluster of 2-3 voxels round an edge of a tube 2 voxels thick. The dual's boundary
+// triangles join the sites, so the voxel centres next to the background fell outside the mesh:
+// on JHU 2 mm at N 5000, 12.6 % of the foreground voxels were in no tet of the dual, 18 % of
+// the voxels with a background face and 45 % of those with three. On a flat part the faces lie
+// on one plane through the mean and nothing moves. The faces on the image border do not count:
+// the border cuts the domain along exact planes, not a sampled surface, and a site pushed off
+// them at the box's edges left flat tets there (a sandwich of labels filling the image,
+// TestInterfaceFlips: min dihedral 10.98 -> 1.88 deg).
+//
+// A cluster across a part thinner than itself (a sheet of 1-3 voxels) has faces on both sides
+// that cancel in its net normal: when the net normal is under a quarter of the face area, it
+// goes to one of the two faces of the axis with the most area on both sides, the + face for an
+// even cluster id, the - face for an odd one, so that the sheet's sites lie on both faces and
+// its tets span it. Before, every site of such a sheet lay on its mid-plane: no tet there, the
+// sites left out (a 1-voxel sheet beside a ball: the sheet at 0.21-0.28 of its volume), or no
+// tetrahedron at all (fuzz seed 3 volume 309: a slab 3 voxels thick, all 39 sites coplanar).
+#include "Dual/SitePlacement.h"
+
+#include "Common/Vec3.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace voxeltet
+{
+namespace dual
+{
+namespace
+{
+// The fraction of the way to the farthest face that a site moves (a site of a thin part's
+// cluster: all of it, to one face). The farthest face of a cluster on a smooth oblique surface
+// is a tip of the staircase, about 0.3 voxel beyond the surface: with the whole way the dual of
+// the 100-unit sphere (4000 sites) lay 0.34 voxel outside it on average and its fitted volume
+// was 0.87 % short (the optimizer's fit then misjudged it); 0.45 keeps it at 0.09 voxel and
+// 0.41 % (SurfaceFitting tests), 0.5 gave 0.55 % on the nested spheres' shell.
+constexpr double PushFraction = 0.45;
+// A cluster whose background faces' normals sum to less than this fraction of their area lies
+// across a thin part (faces on both sides).
+constexpr double ThinPartRatio = 0.25;
+
+// Calls f(cluster, voxel centre (grid coordinates), axis, side) for every face of a domain voxel
+// whose neighbour across it is outside the domain, or beyond the grid when border is set.
+template<typename F>
+void ForEachBackgroundFace(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  bool border,
+  F f)
+{
+  const GridGeometry& geo = grid.Geometry;
+  std::size_t p = 0;
+  for (int k = 0; k < geo.Dims[2]; ++k)
+    for (int j = 0; j < geo.Dims[1]; ++j)
+      for (int i = 0; i < geo.Dims[0]; ++i, ++p)
+      {
+        if (clusterId[p] < 0 || grid.Material[p] < 0)
+        {
+          continue;
+        }
+        const int ijk[3] = { i, j, k };
+        for (int a = 0; a < 3; ++a)
+        {
+          for (int side = -1; side <= 1; side += 2)
+          {
+            int n[3] = { i, j, k };
+            n[a] += side;
+            const bool inside = n[a] >= 0 && n[a] < geo.Dims[a];
+            if (inside ? grid.Material[geo.Index(n[0], n[1], n[2])] != Outside : !border)
+            {
+              continue;
+            }
+            f(clusterId[p], geo.Centre(ijk[0], ijk[1], ijk[2]), a, side);
+          }
+        }
+      }
+}
+
+// The length of the chord of a voxel through its centre along the unit vector n.
+double VoxelExtent(const Vec3& spacing, const Vec3& n)
+{
+  double extent = HUGE_VAL;
+  for (int a = 0; a < 3; ++a)
+  {
+    if (n[a] != 0)
+    {
+      extent = std::min(extent, spacing[a] / std::abs(n[a]));
+    }
+  }
+  return extent;
+}
+
+// Per cluster: the unit area-weighted mean outward normal of its background faces (0 without
+// any); for a cluster whose normals nearly cancel (under ThinPartRatio of their area: faces on
+// both sides of a thin part), the + or - direction (even or odd id) of the axis with the most
+// area on both sides, and twoSided set.
+std::vector<Vec3> OutwardNormals(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  std::size_t n,
+  std::vector<char>& twoSided)
+{
+  const Vec3& s = grid.Geometry.Spacing;
+  const Vec3 area{ s[1] * s[2], s[0] * s[2], s[0] * s[1] };
+  std::vector<Vec3> normal(n, Vec3{ 0, 0, 0 });
+  std::vector<std::array<double, 6>> sideArea(n, std::array<double, 6>{});
+  twoSided.assign(n, 0);
+  ForEachBackgroundFace(grid,
+    clusterId,
+    false,
+    [&](int c, const Vec3&, int a, int side)
+    {
+      normal[c][a] += side * area[a];
+      sideArea[c][2 * a + (side > 0)] += area[a];
+    });
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    Vec3& v = normal[c];
+    double total = 0, opposed = 0;
+    int axis = -1;
+    for (int a = 0; a < 3; ++a)
+    {
+      total += sideArea[c][2 * a] + sideArea[c][2 * a + 1];
+      const double both = std::min(sideArea[c][2 * a], sideArea[c][2 * a + 1]);
+      if (both > opposed)
+      {
+        opposed = both;
+        axis = a;
+      }
+    }
+    if (axis >= 0 && Dot(v, v) < ThinPartRatio * ThinPartRatio * total * total)
+    {
+      twoSided[c] = 1;
+      v = Vec3{ 0, 0, 0 };
+      v[axis] = c % 2 == 0 ? 1.0 : -1.0;
+    }
+    const double length = std::sqrt(Dot(v, v));
+    for (double& x : v)
+    {
+      x = length > 0 ? x / length : 0.0;
+    }
+  }
+  return normal;
+}
+} // namespace
+
+std::size_t PushBoundarySites(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  std::vector<Vec3>& points)
+{
+  const GridGeometry& geo = grid.Geometry;
+  const Vec3& s = geo.Spacing;
+  const std::size_t n = points.size();
+  std::vector<Vec3> site(n);
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    site[c] = geo.ToGrid(points[c]);
+  }
+  std::vector<char> twoSided;
+  const std::vector<Vec3> normal = OutwardNormals(grid, clusterId, n, twoSided);
+  std::vector<double> reach(n, 0.0); // farthest face centre along the normal, from the site
+  ForEachBackgroundFace(grid,
+    clusterId,
+    false,
+    [&](int c, const Vec3& centre, int a, int side)
+    {
+      Vec3 face = centre;
+      face[a] += 0.5 * side * s[a];
+      double t = 0;
+      for (int b = 0; b < 3; ++b)
+      {
+        t += (face[b] - site[c][b]) * normal[c][b];
+      }
+      reach[c] = std::max(reach[c], t);
+    });
+  std::size_t moved = 0;
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    const double t =
+      (twoSided[c] ? 1.0 : PushFraction) * std::min(reach[c], VoxelExtent(s, normal[c]));
+    if (!(t > 0))
+    {
+      continue;
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      site[c][a] += t * normal[c][a];
+    }
+    points[c] = geo.ToWorld(site[c]);
+    ++moved;
+  }
+  return moved;
+}
+
+std::vector<char> ClustersOnBackground(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  const std::vector<Vec3>& points,
+  double reach)
+{
+  const GridGeometry& geo = grid.Geometry;
+  std::vector<Vec3> site(points.size());
+  for (std::size_t c = 0; c < points.size(); ++c)
+  {
+    site[c] = geo.ToGrid(points[c]);
+  }
+  std::vector<char> on(points.size(), 0);
+  ForEachBackgroundFace(grid,
+    clusterId,
+    true,
+    [&](int c, const Vec3& centre, int a, int side)
+    {
+      Vec3 face = centre;
+      face[a] += 0.5 * side * geo.Spacing[a];
+      on[c] = on[c] || SquaredDistance(face, site[c]) <= reach * reach;
+    });
+  return on;
+}
+} // namespace dual
+} // namespace voxeltet
