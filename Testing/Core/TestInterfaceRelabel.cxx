@@ -9,9 +9,14 @@
 // the min dihedral rises above a floor, every material keeps its volume within
 // MaterialVolumeBudget::TotalFraction, no label vanishes, the mesh stays valid (materials
 // manifold) and does not depend on the thread count; without it the sliver stays.
+// The same sliver under the octahedron's top half alone (one tet of A, one of B) has two faces
+// on the domain boundary and one on each of A and B: no relabel applied to it before (it has a
+// domain-boundary face) nor a peel (it has interface faces). Now the relabel gives it to B (its
+// only other neighbour; the domain does not change) and the peel removes it within A's budget.
 #include "Common/MeshValidity.h"
 #include "FlipTestUtilities.h"
 #include "Flips/FlipOptimizer.h"
+#include "Flips/InterfaceRelabel.h"
 
 #include <gtest/gtest.h>
 
@@ -114,11 +119,35 @@ TetMesh SliverInCube()
   return mesh;
 }
 
-FlipOptimizerResult Optimise(const TetMesh& mesh, bool relabel, int threads)
+/// The sliver (tet 0, A) under the top half of the octahedron: (4,0,2,1) of A, (4,0,2,3) of B;
+/// a regular tet of A and one of B (edge 10) far away give both materials the volume whose
+/// budget (MaterialVolumeBudget::TotalFraction) the sliver fits.
+TetMesh SliverUnderPyramid()
+{
+  TetMesh mesh;
+  mesh.Points = { { 1, 0, H }, { 0, 1, -H }, { -1, 0, H }, { 0, -1, -H }, { 0, 0, 1 } };
+  AddTet(mesh, { 0, 1, 2, 3 }, A);
+  AddTet(mesh, { 4, 0, 2, 1 }, A);
+  AddTet(mesh, { 4, 0, 2, 3 }, B);
+  for (int m = A; m <= B; ++m)
+  {
+    const double x = 20.0 * m;
+    const int o = static_cast<int>(mesh.Points.size());
+    mesh.Points.push_back({ x, 0, 0 });
+    mesh.Points.push_back({ x + 10, 0, 0 });
+    mesh.Points.push_back({ x + 5, 5 * std::sqrt(3.0), 0 });
+    mesh.Points.push_back({ x + 5, 5 / std::sqrt(3.0), 10 * std::sqrt(2.0 / 3.0) });
+    AddTet(mesh, { o, o + 1, o + 2, o + 3 }, m);
+  }
+  return mesh;
+}
+
+FlipOptimizerResult Optimise(const TetMesh& mesh, bool relabel, int threads, bool peel = true)
 {
   FlipOptimizerParameters p;
   p.NumberOfThreads = threads;
   p.RelabelInterfaceSlivers = relabel;
+  p.RemoveBoundarySlivers = peel;
   Progress progress;
   return FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
 }
@@ -156,4 +185,67 @@ TEST(InterfaceRelabel, AJunctionSliverGoesWithinTheBudgetAndTheMaterialsStay)
   const FlipOptimizerResult two = Optimise(mesh, true, 2);
   EXPECT_EQ(two.Mesh.Tets, on.Mesh.Tets);
   EXPECT_EQ(two.Mesh.Material, on.Mesh.Material);
+}
+
+TEST(InterfaceRelabel, ABoundarySliverGoesToItsInterfaceNeighbour)
+{
+  const TetMesh mesh = SliverUnderPyramid();
+  ASSERT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  TetTopology topo(mesh);
+  const MaterialVolumeBudget budget(topo);
+  ASSERT_EQ(topo.Material(0), A);
+  int onBoundary = 0;
+  for (int f = 0; f < 4; ++f)
+  {
+    onBoundary += topo.Neighbor(0, f) < 0;
+  }
+  ASSERT_EQ(onBoundary, 2);
+  // Its faces: two on the void, (0,1,2) on A, (0,2,3) on B: B is the only choice.
+  const std::optional<std::int32_t> b = FindInterfaceRelabel(topo, budget, 0, 20.0);
+  ASSERT_TRUE(b.has_value());
+  EXPECT_EQ(*b, B);
+  EXPECT_FALSE(FindInterfaceRelabel(topo, budget, 0, 4.0).has_value()); // 4.85 deg: not flat
+  // With the peels off, the optimizer relabels it (once) and keeps the domain.
+  const FlipOptimizerResult relabelled = Optimise(mesh, true, 1, false);
+  ASSERT_NE(relabelled.Reason, StopReason::Error) << relabelled.Message;
+  EXPECT_EQ(relabelled.Flips[static_cast<int>(FlipKind::InterfaceRelabel)], 1u);
+  EXPECT_TRUE(CheckTetMesh(relabelled.Mesh).Valid()) << CheckTetMesh(relabelled.Mesh).Summary();
+}
+
+TEST(InterfaceRelabel, ABoundarySliverWithInterfaceFacesIsPeeledWithinTheBudget)
+{
+  const TetMesh mesh = SliverUnderPyramid();
+  const std::map<int, double> before = fliptest::Volumes(mesh);
+  const double sliver = SignedVolume(mesh.Points[mesh.Tets[0][0]],
+    mesh.Points[mesh.Tets[0][1]],
+    mesh.Points[mesh.Tets[0][2]],
+    mesh.Points[mesh.Tets[0][3]]);
+  ASSERT_GT(sliver, 0.0);
+  FlipOptimizerParameters p;
+  p.NumberOfThreads = 1;
+  p.RemoveBoundarySlivers = false;
+  p.RelabelInterfaceSlivers = false;
+  Progress progress;
+  const FlipOptimizerResult off = FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
+  const FlipOptimizerResult on = Optimise(mesh, true, 1);
+  ASSERT_NE(on.Reason, StopReason::Error) << on.Message;
+  EXPECT_TRUE(CheckTetMesh(on.Mesh).Valid()) << CheckTetMesh(on.Mesh).Summary();
+  std::cout << "min dihedral: input " << on.Before.Q1.Min << ", off " << off.After.Q1.Min << ", on "
+            << on.After.Q1.Min << " deg\n";
+  EXPECT_LT(off.After.Q1.Min, 6.0); // the sliver stays (smoothing moves it 4.85 -> 5.04)
+  EXPECT_EQ(on.Flips[static_cast<int>(FlipKind::BoundaryPeel)], 1u);
+  EXPECT_EQ(on.Mesh.Tets.size() + 1, mesh.Tets.size());
+  EXPECT_GE(on.After.Q1.Min, Floor);
+  // A loses the sliver, within its budget; no label vanishes. The surface vertices then slide
+  // (chords of the same surface): every volume within the budget of the interface changes.
+  const std::map<int, double> after = fliptest::Volumes(on.Mesh);
+  ASSERT_EQ(before.size(), after.size());
+  EXPECT_LE(sliver, MaterialVolumeBudget::TotalFraction * before.at(A));
+  EXPECT_LE(after.at(A), before.at(A) - sliver + 1e-9);
+  for (const auto& [m, v] : before)
+  {
+    EXPECT_LE(std::abs(after.at(m) - v), MaterialVolumeBudget::TotalFraction * v) << m;
+  }
+  const FlipOptimizerResult two = Optimise(mesh, true, 2);
+  EXPECT_EQ(two.Mesh.Tets, on.Mesh.Tets);
 }

@@ -299,6 +299,7 @@ void Session::Apply(const FlipCandidate& cand, const std::vector<double>& q)
       this->Smoother.Touch(v); // its star changes
     }
   }
+  const std::int32_t peeled = this->Topo.Material(cand.Old.front());
   const std::vector<int> slots = this->Topo.Replace(cand.Old, cand.New);
   this->Q.resize(this->Topo.NumberOfSlots());
   this->Key.resize(this->Topo.NumberOfSlots(), NotQueued);
@@ -316,16 +317,22 @@ void Session::Apply(const FlipCandidate& cand, const std::vector<double>& q)
   }
   if (cand.Change != SurfaceChange::None || cand.Kind == FlipKind::Boundary44)
   {
-    // The surface around these vertices changed: their mobility may have too.
+    // The surface around these vertices changed: their mobility may have too (a peel across
+    // an interface puts its vertices on the domain boundary: their class may rise).
     for (int o : cand.Old)
     {
       for (int v : this->Topo.Tet(o))
       {
+        this->Classes[v] = std::max(this->Classes[v], DeriveVertexClass(this->Topo, v));
         this->Constraints[v] = this->ConstraintOf(v);
       }
     }
   }
-  if (cand.VolumeChange > 0.0)
+  if (cand.VolumeChange > 0.0 && cand.New.empty())
+  {
+    this->Budget.Charge(peeled, cand.VolumeChange); // a peel across an interface
+  }
+  else if (cand.VolumeChange > 0.0)
   {
     // An interface flip within the tolerance moved the lens from one side to the other (the
     // first and the last new tets are of the two sectors): both materials changed.
@@ -692,7 +699,13 @@ void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
   }
   r.SurfaceRefusals = this->Topo.Guard()->Refusals();
   r.Mesh = this->Topo.ToMesh();
-  r.VertexClasses = DeriveVertexClasses(this->Topo, given, this->NumberOfThreads);
+  // The final classes: those the relabels lowered (a given class keeps its excess only where
+  // no relabel took it), raised where a peel exposed a vertex to more labels.
+  r.VertexClasses.resize(this->Classes.size());
+  for (int v = 0; v < this->Topo.NumberOfPoints(); ++v)
+  {
+    r.VertexClasses[v] = std::max(this->Classes[v], DeriveVertexClass(this->Topo, v));
+  }
   r.After = SummarizeQuality(r.Mesh);
   this->Prog.Report(1.0, "flips");
 }

@@ -98,8 +98,8 @@ struct FlipOptimizerParameters
 struct FlipOptimizerResult
 {
   TetMesh Mesh;
-  /// Per vertex: 0 interior, 1 interface, 2 curve, 3 point (given classes, completed from the
-  /// mesh).
+  /// Per vertex: 0 interior, 1 interface, 2 curve, 3 point, the classes the optimizer ended
+  /// with (given classes completed from the mesh, lowered by the interface relabels).
   std::vector<std::uint8_t> VertexClasses;
   QualitySummary Before, After;
   std::array<std::size_t, NumberOfFlipKinds> Flips{};

@@ -510,19 +510,29 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
   const auto& v = topo.Tet(tet);
   Vec3 n[4];
   bool boundary[4];
-  int removed = 0;
+  int removed = 0, interfaces = 0;
   for (int f = 0; f < 4; ++f)
   {
     // The exposed faces' new outward normal is the opposite of n[f].
     n[f] = OutwardUnitNormal(topo, tet, f);
     boundary[f] = topo.Neighbor(tet, f) < 0;
     removed += boundary[f];
-    if (!boundary[f] && topo.Material(topo.Neighbor(tet, f)) != topo.Material(tet))
-    {
-      return; // an interface face would become domain boundary: interfaces stay
-    }
+    interfaces += !boundary[f] && topo.Material(topo.Neighbor(tet, f)) != topo.Material(tet);
   }
-  if (removed == 0 || removed == 4)
+  const double flatAngle = std::acos(std::clamp(c.PeelCosine, -1.0, 1.0)) * 180.0 / M_PI;
+  const double quality = ComputeQuality(QualityMeasure::MinDihedral,
+    topo.Point(v[0]),
+    topo.Point(v[1]),
+    topo.Point(v[2]),
+    topo.Point(v[3]));
+  const double dv =
+    std::abs(SignedVolume(topo.Point(v[0]), topo.Point(v[1]), topo.Point(v[2]), topo.Point(v[3])));
+  const std::int32_t m = topo.Material(tet);
+  // An interface face may become domain boundary only for a flat tet whose volume fits its
+  // material's budget (the interface flips' one, Algorithm.md section 5).
+  if (removed == 0 || removed == 4 ||
+      (interfaces > 0 && (!c.Budget || c.CoplanarCosine >= 1.0 || quality >= flatAngle ||
+                           !c.Budget->Allows(m, dv, c.Budget->Volume(m)))))
   {
     return;
   }
@@ -538,24 +548,16 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
     }
     gentle = gentle && (boundary[g] || best >= c.PeelCosine);
   }
-  if (!gentle)
+  // Only a tet flatter than the allowed turn may go on the smoothness test.
+  if (!gentle && (quality >= flatAngle || !SmoothsTheSurface(c, tet, n, boundary)))
   {
-    // Only a tet flatter than the allowed turn may go on the smoothness test.
-    const double angle = std::acos(std::clamp(c.PeelCosine, -1.0, 1.0)) * 180.0 / M_PI;
-    const bool flat = ComputeQuality(QualityMeasure::MinDihedral,
-                        topo.Point(v[0]),
-                        topo.Point(v[1]),
-                        topo.Point(v[2]),
-                        topo.Point(v[3])) < angle;
-    if (!flat || !SmoothsTheSurface(c, tet, n, boundary))
-    {
-      return; // the surface would turn too much
-    }
+    return; // the surface would turn too much
   }
   FlipCandidate cand;
   cand.Kind = FlipKind::BoundaryPeel;
   cand.Old = { tet };
   cand.Change = SurfaceChange::Peel;
+  cand.VolumeChange = interfaces > 0 ? dv : 0.0; // charged to m alone (the domain shrinks)
   out.push_back(std::move(cand));
 }
 
