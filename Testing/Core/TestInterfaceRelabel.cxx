@@ -10,13 +10,13 @@
 // MaterialVolumeBudget::TotalFraction, no label vanishes, the mesh stays valid (materials
 // manifold) and does not depend on the thread count; without it the sliver stays.
 // The same sliver under the octahedron's top half alone (one tet of A, one of B) has two faces
-// on the domain boundary and one on each of A and B: no relabel applied to it before (it has a
-// domain-boundary face) nor a peel (it has interface faces). Now the relabel gives it to B (its
-// only other neighbour; the domain does not change) and the peel removes it within A's budget.
+// on the domain boundary and one on each of A and B: the relabel does not apply (it has a
+// domain-boundary face), and the peel did not while an interface face would become domain
+// boundary. The peel now removes it within A's volume budget; without it the sliver stays.
 #include "Common/MeshValidity.h"
 #include "FlipTestUtilities.h"
 #include "Flips/FlipOptimizer.h"
-#include "Flips/InterfaceRelabel.h"
+#include "Flips/VertexConstraint.h"
 
 #include <gtest/gtest.h>
 
@@ -147,7 +147,7 @@ FlipOptimizerResult Optimise(const TetMesh& mesh, bool relabel, int threads, boo
   FlipOptimizerParameters p;
   p.NumberOfThreads = threads;
   p.RelabelInterfaceSlivers = relabel;
-  p.RemoveBoundarySlivers = peel;
+  p.RemoveBoundarySlivers = peel; // the boundary peels
   Progress progress;
   return FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
 }
@@ -187,29 +187,28 @@ TEST(InterfaceRelabel, AJunctionSliverGoesWithinTheBudgetAndTheMaterialsStay)
   EXPECT_EQ(two.Mesh.Material, on.Mesh.Material);
 }
 
-TEST(InterfaceRelabel, ABoundarySliverGoesToItsInterfaceNeighbour)
+TEST(InterfaceRelabel, TheOutputClassesAreTheLoweredOnes)
 {
-  const TetMesh mesh = SliverUnderPyramid();
-  ASSERT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
-  TetTopology topo(mesh);
-  const MaterialVolumeBudget budget(topo);
-  ASSERT_EQ(topo.Material(0), A);
-  int onBoundary = 0;
-  for (int f = 0; f < 4; ++f)
+  // Given the mesher's classes (here: those of the input mesh), the relabel lowers the classes
+  // of the sliver's vertices; the output shows the lowered classes, not the given ones.
+  const TetMesh mesh = SliverInCube();
+  const TetTopology input(mesh);
+  const std::vector<std::uint8_t> given = DeriveVertexClasses(input, nullptr);
+  FlipOptimizerParameters p;
+  p.NumberOfThreads = 1;
+  Progress progress;
+  const FlipOptimizerResult on = FlipOptimizer(p).Run(mesh, &given, nullptr, progress);
+  ASSERT_NE(on.Reason, StopReason::Error) << on.Message;
+  EXPECT_EQ(on.Flips[static_cast<int>(FlipKind::InterfaceRelabel)], 1u);
+  const TetTopology output(on.Mesh);
+  EXPECT_EQ(on.VertexClasses, DeriveVertexClasses(output, nullptr));
+  int lowered = 0;
+  for (int v = 0; v < 4; ++v)
   {
-    onBoundary += topo.Neighbor(0, f) < 0;
+    EXPECT_LE(on.VertexClasses[v], given[v]) << v;
+    lowered += on.VertexClasses[v] < given[v];
   }
-  ASSERT_EQ(onBoundary, 2);
-  // Its faces: two on the void, (0,1,2) on A, (0,2,3) on B: B is the only choice.
-  const std::optional<std::int32_t> b = FindInterfaceRelabel(topo, budget, 0, 20.0);
-  ASSERT_TRUE(b.has_value());
-  EXPECT_EQ(*b, B);
-  EXPECT_FALSE(FindInterfaceRelabel(topo, budget, 0, 4.0).has_value()); // 4.85 deg: not flat
-  // With the peels off, the optimizer relabels it (once) and keeps the domain.
-  const FlipOptimizerResult relabelled = Optimise(mesh, true, 1, false);
-  ASSERT_NE(relabelled.Reason, StopReason::Error) << relabelled.Message;
-  EXPECT_EQ(relabelled.Flips[static_cast<int>(FlipKind::InterfaceRelabel)], 1u);
-  EXPECT_TRUE(CheckTetMesh(relabelled.Mesh).Valid()) << CheckTetMesh(relabelled.Mesh).Summary();
+  EXPECT_GE(lowered, 1);
 }
 
 TEST(InterfaceRelabel, ABoundarySliverWithInterfaceFacesIsPeeledWithinTheBudget)
@@ -221,18 +220,15 @@ TEST(InterfaceRelabel, ABoundarySliverWithInterfaceFacesIsPeeledWithinTheBudget)
     mesh.Points[mesh.Tets[0][2]],
     mesh.Points[mesh.Tets[0][3]]);
   ASSERT_GT(sliver, 0.0);
-  FlipOptimizerParameters p;
-  p.NumberOfThreads = 1;
-  p.RemoveBoundarySlivers = false;
-  p.RelabelInterfaceSlivers = false;
-  Progress progress;
-  const FlipOptimizerResult off = FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
+  ASSERT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  const FlipOptimizerResult off = Optimise(mesh, true, 1, false);
   const FlipOptimizerResult on = Optimise(mesh, true, 1);
   ASSERT_NE(on.Reason, StopReason::Error) << on.Message;
   EXPECT_TRUE(CheckTetMesh(on.Mesh).Valid()) << CheckTetMesh(on.Mesh).Summary();
   std::cout << "min dihedral: input " << on.Before.Q1.Min << ", off " << off.After.Q1.Min << ", on "
             << on.After.Q1.Min << " deg\n";
   EXPECT_LT(off.After.Q1.Min, 6.0); // the sliver stays (smoothing moves it 4.85 -> 5.04)
+  EXPECT_EQ(off.Flips[static_cast<int>(FlipKind::InterfaceRelabel)], 0u);
   EXPECT_EQ(on.Flips[static_cast<int>(FlipKind::BoundaryPeel)], 1u);
   EXPECT_EQ(on.Mesh.Tets.size() + 1, mesh.Tets.size());
   EXPECT_GE(on.After.Q1.Min, Floor);

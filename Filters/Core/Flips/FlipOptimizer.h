@@ -46,8 +46,9 @@ struct FlipOptimizerParameters
   /// Remove a flat tet lying on the curved domain boundary (its four vertices on the surface)
   /// when nothing else raises it, if the surface turns by less than BoundarySliverAngle
   /// there; and a thin lens of such tets (flatter than BoundarySliverAngle, connected, of one
-  /// material, at most 64) as a whole where a single one would pinch the surface. Changes the
-  /// domain by the removed volume. Default on.
+  /// material, at most 64) as a whole where a single one would pinch the surface. A single
+  /// flat tet may expose interface faces (they become domain boundary) if its volume fits its
+  /// material's MaterialVolumeBudget. Changes the domain by the removed volume. Default on.
   bool RemoveBoundarySlivers = true;
   /// Largest turn of the surface, in degrees, that removing a boundary sliver may cause.
   /// Default 20, range [0, 45].

@@ -38,7 +38,8 @@ struct FlipCandidate
   std::vector<NewTet> New;
   SurfaceChange Change = SurfaceChange::None;
   /// Interface flips on faces coplanar within the tolerance: the volume the flip moves from
-  /// one material to the other; 0 otherwise.
+  /// one material to the other; a peel exposing interface faces: the volume its material
+  /// loses; 0 otherwise.
   double VolumeChange = 0.0;
 };
 
@@ -117,7 +118,9 @@ struct SliverFlip54
 };
 /// The last resort for a flat tet lying on the domain boundary (all its vertices on the
 /// surface, which is curved, so neither flips nor smoothing can reach it): remove it, when each
-/// face it exposes is within the PeelCosine angle of a boundary face it removes.
+/// face it exposes is within the PeelCosine angle of a boundary face it removes. An interface
+/// face may be exposed (it becomes domain boundary) only by a tet flatter than that angle whose
+/// volume its material's Budget allows (VolumeChange, charged to that material).
 struct BoundaryPeel
 {
   static void Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out);

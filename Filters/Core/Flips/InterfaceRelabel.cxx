@@ -1,4 +1,4 @@
-// FindInterfaceRelabel (InterfaceRelabel.h): the flatness test, the neighbouring
+// FindInterfaceRelabel (InterfaceRelabel.h): the flatness and boundary test, the neighbouring
 // material of the largest shared area, then the budget, the connectivity and the manifold
 // tests.
 #include "Flips/InterfaceRelabel.h"
@@ -85,8 +85,11 @@ std::optional<std::int32_t> FindInterfaceRelabel(const TetTopology& topo,
   for (int f = 0; f < 4; ++f)
   {
     const int n = topo.Neighbor(t, f);
-    // A domain-boundary face stays one (of B): the domain does not change.
-    if (n >= 0 && topo.Material(n) != a)
+    if (n < 0)
+    {
+      return std::nullopt; // the domain boundary would change: the peels' case
+    }
+    if (topo.Material(n) != a)
     {
       shared[topo.Material(n)] += FaceArea(topo, t, f);
     }

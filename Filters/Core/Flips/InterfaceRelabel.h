@@ -15,9 +15,8 @@
 namespace voxeltet
 {
 /// The material interface tet t may take instead of its own A: t must be flatter than
-/// flatAngle (minimal dihedral, degrees) with at least one interface face; the choice is the
-/// neighbouring material B with the largest shared face area (ties: the smaller label). Its
-/// domain-boundary faces, if any, become B's: the domain does not change. The
+/// flatAngle (minimal dihedral, degrees) with no domain-boundary face; the choice is the
+/// neighbouring material B with the largest shared face area (ties: the smaller label). The
 /// relabel must keep every material a 2-manifold at t's vertices, keep A face-connected (t's
 /// neighbours of A reach each other without t; t is never A's last tet of a component), and
 /// t's volume must fit the budget of A and B. std::nullopt when any of that fails.
