@@ -120,8 +120,9 @@ TetMesh SliverInCube()
 }
 
 /// The sliver (tet 0, A) under the top half of the octahedron: (4,0,2,1) of A, (4,0,2,3) of B;
-/// a regular tet of A and one of B (edge 10) far away give both materials the volume whose
-/// budget (MaterialVolumeBudget::TotalFraction) the sliver fits.
+/// far away, a tet of A and one of B on the two sides of an equilateral triangle of side 30 give
+/// both materials the volume, and the pair A/B the interface area, whose budgets
+/// (MaterialVolumeBudget::TotalFraction) the sliver fits.
 TetMesh SliverUnderPyramid()
 {
   TetMesh mesh;
@@ -129,16 +130,15 @@ TetMesh SliverUnderPyramid()
   AddTet(mesh, { 0, 1, 2, 3 }, A);
   AddTet(mesh, { 4, 0, 2, 1 }, A);
   AddTet(mesh, { 4, 0, 2, 3 }, B);
-  for (int m = A; m <= B; ++m)
-  {
-    const double x = 20.0 * m;
-    const int o = static_cast<int>(mesh.Points.size());
-    mesh.Points.push_back({ x, 0, 0 });
-    mesh.Points.push_back({ x + 10, 0, 0 });
-    mesh.Points.push_back({ x + 5, 5 * std::sqrt(3.0), 0 });
-    mesh.Points.push_back({ x + 5, 5 / std::sqrt(3.0), 10 * std::sqrt(2.0 / 3.0) });
-    AddTet(mesh, { o, o + 1, o + 2, o + 3 }, m);
-  }
+  constexpr double S = 30, X = 20;
+  const double h = S * std::sqrt(2.0 / 3.0);
+  mesh.Points.push_back({ X, 0, 0 });
+  mesh.Points.push_back({ X + S, 0, 0 });
+  mesh.Points.push_back({ X + S / 2, S * std::sqrt(3.0) / 2, 0 });
+  mesh.Points.push_back({ X + S / 2, S / (2 * std::sqrt(3.0)), h });
+  mesh.Points.push_back({ X + S / 2, S / (2 * std::sqrt(3.0)), -h });
+  AddTet(mesh, { 5, 6, 7, 8 }, A);
+  AddTet(mesh, { 5, 6, 7, 9 }, B);
   return mesh;
 }
 

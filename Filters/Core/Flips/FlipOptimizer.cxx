@@ -47,6 +47,7 @@ public:
       8,
       std::cos(std::clamp(p.CoplanarityTolerance, 0.0, 10.0) * M_PI / 180.0) }
     , Budget(Topo)
+    , Areas(Topo)
     , Smoother(Topo, p.Measure, Q)
     , Prog(progress)
     , R(result)
@@ -65,6 +66,7 @@ public:
     // Interface flips within the tolerance move volume: at most the budget of the dual's
     // (section 5).
     this->Ctx.Budget = &this->Budget;
+    this->Ctx.Areas = &this->Areas;     // and the interface peels the pairs' areas
     this->Ctx.Classes = &this->Classes; // set by SetClasses before any queue
     this->Ctx.PeelCosine = p.RemoveBoundarySlivers
                              ? std::cos(std::clamp(p.BoundarySliverAngle, 0.0, 45.0) * M_PI / 180.0)
@@ -228,6 +230,7 @@ private:
   std::vector<double> Key; // per slot key in the heap, NotQueued otherwise
   FlipContext Ctx;
   MaterialVolumeBudget Budget; // what the inexact surface flips may still move
+  InterfaceAreaBudget Areas;   // the interface area the peels may still expose
   FlipSelection Select;
   VertexSmoother Smoother;
   std::vector<std::uint8_t> Classes;
@@ -300,6 +303,10 @@ void Session::Apply(const FlipCandidate& cand, const std::vector<double>& q)
     }
   }
   const std::int32_t peeled = this->Topo.Material(cand.Old.front());
+  if (cand.VolumeChange > 0.0 && cand.New.empty())
+  {
+    this->Areas.ChargePeel(this->Topo, cand.Old.front()); // its interface faces, before it goes
+  }
   const std::vector<int> slots = this->Topo.Replace(cand.Old, cand.New);
   this->Q.resize(this->Topo.NumberOfSlots());
   this->Key.resize(this->Topo.NumberOfSlots(), NotQueued);

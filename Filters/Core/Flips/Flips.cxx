@@ -531,8 +531,9 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
   // An interface face may become domain boundary only for a flat tet whose volume fits its
   // material's budget (the interface flips' one, Algorithm.md section 5).
   if (removed == 0 || removed == 4 ||
-      (interfaces > 0 && (!c.Budget || c.CoplanarCosine >= 1.0 || quality >= flatAngle ||
-                           !c.Budget->Allows(m, dv, c.Budget->Volume(m)))))
+      (interfaces > 0 &&
+        (!c.Budget || !c.Areas || c.CoplanarCosine >= 1.0 || quality >= flatAngle ||
+          !c.Budget->Allows(m, dv, c.Budget->Volume(m)) || !c.Areas->AllowsPeel(topo, tet))))
   {
     return;
   }
@@ -559,6 +560,70 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
   cand.Change = SurfaceChange::Peel;
   cand.VolumeChange = interfaces > 0 ? dv : 0.0; // charged to m alone (the domain shrinks)
   out.push_back(std::move(cand));
+}
+
+InterfaceAreaBudget::InterfaceAreaBudget(const TetTopology& topology)
+{
+  for (int t = 0; t < topology.NumberOfSlots(); ++t)
+  {
+    if (!topology.Alive(t))
+    {
+      continue;
+    }
+    for (const auto& [pair, area] : Faces(topology, t))
+    {
+      this->Areas[pair][0] += 0.5 * area; // each interface face is seen from both sides
+    }
+  }
+}
+
+std::vector<std::pair<InterfaceAreaBudget::Pair, double>> InterfaceAreaBudget::Faces(
+  const TetTopology& topology,
+  int t)
+{
+  std::vector<std::pair<Pair, double>> faces;
+  const auto& v = topology.Tet(t);
+  for (int f = 0; f < 4; ++f)
+  {
+    const int n = topology.Neighbor(t, f);
+    if (n < 0 || topology.Material(n) == topology.Material(t))
+    {
+      continue;
+    }
+    const Vec3& a = topology.Point(v[TetFaces[f][0]]);
+    const double area = 0.5 * Norm(Cross(Sub(topology.Point(v[TetFaces[f][1]]), a),
+                                Sub(topology.Point(v[TetFaces[f][2]]), a)));
+    const std::int32_t m = topology.Material(t), o = topology.Material(n);
+    faces.push_back({ { std::min(m, o), std::max(m, o) }, area });
+  }
+  return faces;
+}
+
+bool InterfaceAreaBudget::AllowsPeel(const TetTopology& topology, int t) const
+{
+  std::map<Pair, double> need;
+  for (const auto& [pair, area] : Faces(topology, t))
+  {
+    need[pair] += area;
+  }
+  for (const auto& [pair, area] : need)
+  {
+    const auto it = this->Areas.find(pair);
+    if (it == this->Areas.end() ||
+        it->second[1] + area > MaterialVolumeBudget::TotalFraction * it->second[0])
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+void InterfaceAreaBudget::ChargePeel(const TetTopology& topology, int t)
+{
+  for (const auto& [pair, area] : Faces(topology, t))
+  {
+    this->Areas[pair][1] += area;
+  }
 }
 
 void ProposeFlips(const FlipContext& c,

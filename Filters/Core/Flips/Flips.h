@@ -9,6 +9,9 @@
 #include "Flips/TetTopology.h"
 
 #include <array>
+#include <cstdint>
+#include <map>
+#include <utility>
 #include <vector>
 
 namespace voxeltet
@@ -66,6 +69,26 @@ private:
   std::vector<double> Volumes, Used;
 };
 
+/// The interface area the peels may turn into domain boundary (a peel of a tet with interface
+/// faces, BoundaryPeel), per pair of materials: over the run at most
+/// MaterialVolumeBudget::TotalFraction of the pair's area in the mesh the budget was made from
+/// (the dual), so that the peels keep every interface and its junction curves.
+class InterfaceAreaBudget
+{
+public:
+  explicit InterfaceAreaBudget(const TetTopology& topology);
+  /// Whether the interface faces of tet t fit their pairs' budgets (true without any).
+  bool AllowsPeel(const TetTopology& topology, int t) const;
+  /// Charges the interface faces of tet t (call it before t is removed).
+  void ChargePeel(const TetTopology& topology, int t);
+
+private:
+  using Pair = std::pair<std::int32_t, std::int32_t>; // (lower, higher) label
+  /// The interface faces of t: their pairs and areas.
+  static std::vector<std::pair<Pair, double>> Faces(const TetTopology& topology, int t);
+  std::map<Pair, std::array<double, 2>> Areas; // per pair: area at the start, spent
+};
+
 /// What the kinds need to know: the mesh, the measure, the limits.
 struct FlipContext
 {
@@ -84,6 +107,8 @@ struct FlipContext
   /// With CoplanarCosine < 1: the per-material volume the surface flips may still move; a
   /// null budget allows no inexact surface flip.
   const MaterialVolumeBudget* Budget = nullptr;
+  /// The interface area the peels may expose; null: a peel exposes no interface face.
+  const InterfaceAreaBudget* Areas = nullptr;
   /// Per vertex, its class (0 interior, Smoothing.h), or null: the surface flips then try only
   /// the edges of the tet's surface faces.
   const std::vector<std::uint8_t>* Classes = nullptr;
@@ -120,7 +145,8 @@ struct SliverFlip54
 /// surface, which is curved, so neither flips nor smoothing can reach it): remove it, when each
 /// face it exposes is within the PeelCosine angle of a boundary face it removes. An interface
 /// face may be exposed (it becomes domain boundary) only by a tet flatter than that angle whose
-/// volume its material's Budget allows (VolumeChange, charged to that material).
+/// volume its material's Budget allows (VolumeChange, charged to that material) and whose
+/// interface faces the Areas budget allows.
 struct BoundaryPeel
 {
   static void Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out);
