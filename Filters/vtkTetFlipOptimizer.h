@@ -150,8 +150,9 @@ public:
    * smoother (a folded fin), or, with an image, if it covers no voxel of its material; and a
    * thin lens of such tets (connected, flatter than the angle, one material, at most 64) as a
    * whole where one alone would pinch the surface. A lens never exposes interface faces; a
-   * single flat tet may, within its material's 0.5 % volume budget (the interface flips'). The
-   * domain then changes by the removed volume. Default on; angle default 20, range 0 to 45.
+   * single flat tet may, within its material's 0.5 % volume budget (the interface flips') and
+   * 0.5 % of each interface's area. The domain then changes by the removed volume. Default on;
+   * angle default 20, range 0 to 45.
    */
   vtkSetMacro(RemoveBoundarySlivers, bool);
   vtkGetMacro(RemoveBoundarySlivers, bool);

@@ -48,7 +48,8 @@ struct FlipOptimizerParameters
   /// there; and a thin lens of such tets (flatter than BoundarySliverAngle, connected, of one
   /// material, at most 64) as a whole where a single one would pinch the surface. A single
   /// flat tet may expose interface faces (they become domain boundary) if its volume fits its
-  /// material's MaterialVolumeBudget. Changes the domain by the removed volume. Default on.
+  /// material's MaterialVolumeBudget and their area their pairs' InterfaceAreaBudget (Flips.h).
+  /// Changes the domain by the removed volume. Default on.
   bool RemoveBoundarySlivers = true;
   /// Largest turn of the surface, in degrees, that removing a boundary sliver may cause.
   /// Default 20, range [0, 45].
