@@ -1,6 +1,6 @@
 // The flip kinds of Flips.h, each a Propose: FaceFlip23, EdgeRemovalFlip, MultiFaceRemovalFlip,
-// SliverFlip54 (interior), BoundaryPeel; ProposeFlips calls those the selection allows
-// (SurfaceFlip and its MaterialVolumeBudget: SurfaceFlips.cxx).
+// SliverFlip54 (interior), BoundaryPeel and its InterfaceAreaBudget; ProposeFlips calls those
+// the selection allows (SurfaceFlip and its MaterialVolumeBudget: SurfaceFlips.cxx).
 #include "Flips/Flips.h"
 
 #include "Common/MeshValidity.h"
@@ -529,7 +529,8 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
     std::abs(SignedVolume(topo.Point(v[0]), topo.Point(v[1]), topo.Point(v[2]), topo.Point(v[3])));
   const std::int32_t m = topo.Material(tet);
   // An interface face may become domain boundary only for a flat tet whose volume fits its
-  // material's budget (the interface flips' one, Algorithm.md section 5).
+  // material's budget (the interface flips' one) and whose interface faces fit their pairs'
+  // area budget (Algorithm.md section 5).
   if (removed == 0 || removed == 4 ||
       (interfaces > 0 &&
         (!c.Budget || !c.Areas || c.CoplanarCosine >= 1.0 || quality >= flatAngle ||
