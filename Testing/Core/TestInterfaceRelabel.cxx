@@ -9,9 +9,14 @@
 // the min dihedral rises above a floor, every material keeps its volume within
 // MaterialVolumeBudget::TotalFraction, no label vanishes, the mesh stays valid (materials
 // manifold) and does not depend on the thread count; without it the sliver stays.
+// The same sliver under the octahedron's top half alone (one tet of A, one of B) has two faces
+// on the domain boundary and one on each of A and B: the relabel does not apply (it has a
+// domain-boundary face), and the peel did not while an interface face would become domain
+// boundary. The peel now removes it within A's volume budget; without it the sliver stays.
 #include "Common/MeshValidity.h"
 #include "FlipTestUtilities.h"
 #include "Flips/FlipOptimizer.h"
+#include "Flips/VertexConstraint.h"
 
 #include <gtest/gtest.h>
 
@@ -114,11 +119,35 @@ TetMesh SliverInCube()
   return mesh;
 }
 
-FlipOptimizerResult Optimise(const TetMesh& mesh, bool relabel, int threads)
+/// The sliver (tet 0, A) under the top half of the octahedron: (4,0,2,1) of A, (4,0,2,3) of B;
+/// far away, a tet of A and one of B on the two sides of an equilateral triangle of side 30 give
+/// both materials the volume, and the pair A/B the interface area, whose budgets
+/// (MaterialVolumeBudget::TotalFraction) the sliver fits.
+TetMesh SliverUnderPyramid()
+{
+  TetMesh mesh;
+  mesh.Points = { { 1, 0, H }, { 0, 1, -H }, { -1, 0, H }, { 0, -1, -H }, { 0, 0, 1 } };
+  AddTet(mesh, { 0, 1, 2, 3 }, A);
+  AddTet(mesh, { 4, 0, 2, 1 }, A);
+  AddTet(mesh, { 4, 0, 2, 3 }, B);
+  constexpr double S = 30, X = 20;
+  const double h = S * std::sqrt(2.0 / 3.0);
+  mesh.Points.push_back({ X, 0, 0 });
+  mesh.Points.push_back({ X + S, 0, 0 });
+  mesh.Points.push_back({ X + S / 2, S * std::sqrt(3.0) / 2, 0 });
+  mesh.Points.push_back({ X + S / 2, S / (2 * std::sqrt(3.0)), h });
+  mesh.Points.push_back({ X + S / 2, S / (2 * std::sqrt(3.0)), -h });
+  AddTet(mesh, { 5, 6, 7, 8 }, A);
+  AddTet(mesh, { 5, 6, 7, 9 }, B);
+  return mesh;
+}
+
+FlipOptimizerResult Optimise(const TetMesh& mesh, bool relabel, int threads, bool peel = true)
 {
   FlipOptimizerParameters p;
   p.NumberOfThreads = threads;
   p.RelabelInterfaceSlivers = relabel;
+  p.RemoveBoundarySlivers = peel; // the boundary peels
   Progress progress;
   return FlipOptimizer(p).Run(mesh, nullptr, nullptr, progress);
 }
@@ -156,4 +185,63 @@ TEST(InterfaceRelabel, AJunctionSliverGoesWithinTheBudgetAndTheMaterialsStay)
   const FlipOptimizerResult two = Optimise(mesh, true, 2);
   EXPECT_EQ(two.Mesh.Tets, on.Mesh.Tets);
   EXPECT_EQ(two.Mesh.Material, on.Mesh.Material);
+}
+
+TEST(InterfaceRelabel, TheOutputClassesAreTheLoweredOnes)
+{
+  // Given the mesher's classes (here: those of the input mesh), the relabel lowers the classes
+  // of the sliver's vertices; the output shows the lowered classes, not the given ones.
+  const TetMesh mesh = SliverInCube();
+  const TetTopology input(mesh);
+  const std::vector<std::uint8_t> given = DeriveVertexClasses(input, nullptr);
+  FlipOptimizerParameters p;
+  p.NumberOfThreads = 1;
+  Progress progress;
+  const FlipOptimizerResult on = FlipOptimizer(p).Run(mesh, &given, nullptr, progress);
+  ASSERT_NE(on.Reason, StopReason::Error) << on.Message;
+  EXPECT_EQ(on.Flips[static_cast<int>(FlipKind::InterfaceRelabel)], 1u);
+  const TetTopology output(on.Mesh);
+  EXPECT_EQ(on.VertexClasses, DeriveVertexClasses(output, nullptr));
+  int lowered = 0;
+  for (int v = 0; v < 4; ++v)
+  {
+    EXPECT_LE(on.VertexClasses[v], given[v]) << v;
+    lowered += on.VertexClasses[v] < given[v];
+  }
+  EXPECT_GE(lowered, 1);
+}
+
+TEST(InterfaceRelabel, ABoundarySliverWithInterfaceFacesIsPeeledWithinTheBudget)
+{
+  const TetMesh mesh = SliverUnderPyramid();
+  const std::map<int, double> before = fliptest::Volumes(mesh);
+  const double sliver = SignedVolume(mesh.Points[mesh.Tets[0][0]],
+    mesh.Points[mesh.Tets[0][1]],
+    mesh.Points[mesh.Tets[0][2]],
+    mesh.Points[mesh.Tets[0][3]]);
+  ASSERT_GT(sliver, 0.0);
+  ASSERT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  const FlipOptimizerResult off = Optimise(mesh, true, 1, false);
+  const FlipOptimizerResult on = Optimise(mesh, true, 1);
+  ASSERT_NE(on.Reason, StopReason::Error) << on.Message;
+  EXPECT_TRUE(CheckTetMesh(on.Mesh).Valid()) << CheckTetMesh(on.Mesh).Summary();
+  std::cout << "min dihedral: input " << on.Before.Q1.Min << ", off " << off.After.Q1.Min << ", on "
+            << on.After.Q1.Min << " deg\n";
+  EXPECT_LT(off.After.Q1.Min, 6.0); // the sliver stays (smoothing moves it 4.85 -> 5.04)
+  EXPECT_EQ(off.Flips[static_cast<int>(FlipKind::InterfaceRelabel)], 0u);
+  EXPECT_EQ(on.Flips[static_cast<int>(FlipKind::BoundaryPeel)], 1u);
+  EXPECT_EQ(on.Mesh.Tets.size() + 1, mesh.Tets.size());
+  EXPECT_GE(on.After.Q1.Min, Floor);
+  // A loses the sliver, within its budget; no label vanishes. The surface vertices then slide
+  // (chords of the same surface): every volume within the budget of the interface changes.
+  const std::map<int, double> after = fliptest::Volumes(on.Mesh);
+  ASSERT_EQ(before.size(), after.size());
+  EXPECT_LE(sliver, MaterialVolumeBudget::TotalFraction * before.at(A));
+  EXPECT_LE(after.at(A), before.at(A) - sliver + 1e-9);
+  for (const auto& [m, v] : before)
+  {
+    EXPECT_LE(std::abs(after.at(m) - v), MaterialVolumeBudget::TotalFraction * v) << m;
+  }
+  const FlipOptimizerResult two = Optimise(mesh, true, 2);
+  EXPECT_EQ(two.Mesh.Tets, on.Mesh.Tets);
 }

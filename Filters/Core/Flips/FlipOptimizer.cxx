@@ -47,6 +47,7 @@ public:
       8,
       std::cos(std::clamp(p.CoplanarityTolerance, 0.0, 10.0) * M_PI / 180.0) }
     , Budget(Topo)
+    , Areas(Topo)
     , Smoother(Topo, p.Measure, Q)
     , Prog(progress)
     , R(result)
@@ -65,6 +66,7 @@ public:
     // Interface flips within the tolerance move volume: at most the budget of the dual's
     // (section 5).
     this->Ctx.Budget = &this->Budget;
+    this->Ctx.Areas = &this->Areas;     // and the interface peels the pairs' areas
     this->Ctx.Classes = &this->Classes; // set by SetClasses before any queue
     this->Ctx.PeelCosine = p.RemoveBoundarySlivers
                              ? std::cos(std::clamp(p.BoundarySliverAngle, 0.0, 45.0) * M_PI / 180.0)
@@ -228,6 +230,7 @@ private:
   std::vector<double> Key; // per slot key in the heap, NotQueued otherwise
   FlipContext Ctx;
   MaterialVolumeBudget Budget; // what the inexact surface flips may still move
+  InterfaceAreaBudget Areas;   // the interface area the peels may still expose
   FlipSelection Select;
   VertexSmoother Smoother;
   std::vector<std::uint8_t> Classes;
@@ -299,6 +302,11 @@ void Session::Apply(const FlipCandidate& cand, const std::vector<double>& q)
       this->Smoother.Touch(v); // its star changes
     }
   }
+  const std::int32_t peeled = this->Topo.Material(cand.Old.front());
+  if (cand.VolumeChange > 0.0 && cand.New.empty())
+  {
+    this->Areas.ChargePeel(this->Topo, cand.Old.front()); // its interface faces, before it goes
+  }
   const std::vector<int> slots = this->Topo.Replace(cand.Old, cand.New);
   this->Q.resize(this->Topo.NumberOfSlots());
   this->Key.resize(this->Topo.NumberOfSlots(), NotQueued);
@@ -316,16 +324,22 @@ void Session::Apply(const FlipCandidate& cand, const std::vector<double>& q)
   }
   if (cand.Change != SurfaceChange::None || cand.Kind == FlipKind::Boundary44)
   {
-    // The surface around these vertices changed: their mobility may have too.
+    // The surface around these vertices changed: their mobility may have too (a peel across
+    // an interface puts its vertices on the domain boundary: their class may rise).
     for (int o : cand.Old)
     {
       for (int v : this->Topo.Tet(o))
       {
+        this->Classes[v] = std::max(this->Classes[v], DeriveVertexClass(this->Topo, v));
         this->Constraints[v] = this->ConstraintOf(v);
       }
     }
   }
-  if (cand.VolumeChange > 0.0)
+  if (cand.VolumeChange > 0.0 && cand.New.empty())
+  {
+    this->Budget.Charge(peeled, cand.VolumeChange); // a peel across an interface
+  }
+  else if (cand.VolumeChange > 0.0)
   {
     // An interface flip within the tolerance moved the lens from one side to the other (the
     // first and the last new tets are of the two sectors): both materials changed.
@@ -692,7 +706,13 @@ void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
   }
   r.SurfaceRefusals = this->Topo.Guard()->Refusals();
   r.Mesh = this->Topo.ToMesh();
-  r.VertexClasses = DeriveVertexClasses(this->Topo, given, this->NumberOfThreads);
+  // The final classes: those the relabels lowered (a given class keeps its excess only where
+  // no relabel took it), raised where a peel exposed a vertex to more labels.
+  r.VertexClasses.resize(this->Classes.size());
+  for (int v = 0; v < this->Topo.NumberOfPoints(); ++v)
+  {
+    r.VertexClasses[v] = std::max(this->Classes[v], DeriveVertexClass(this->Topo, v));
+  }
   r.After = SummarizeQuality(r.Mesh);
   this->Prog.Report(1.0, "flips");
 }

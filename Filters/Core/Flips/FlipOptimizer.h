@@ -46,8 +46,10 @@ struct FlipOptimizerParameters
   /// Remove a flat tet lying on the curved domain boundary (its four vertices on the surface)
   /// when nothing else raises it, if the surface turns by less than BoundarySliverAngle
   /// there; and a thin lens of such tets (flatter than BoundarySliverAngle, connected, of one
-  /// material, at most 64) as a whole where a single one would pinch the surface. Changes the
-  /// domain by the removed volume. Default on.
+  /// material, at most 64) as a whole where a single one would pinch the surface. A single
+  /// flat tet may expose interface faces (they become domain boundary) if its volume fits its
+  /// material's MaterialVolumeBudget and their area their pairs' InterfaceAreaBudget (Flips.h).
+  /// Changes the domain by the removed volume. Default on.
   bool RemoveBoundarySlivers = true;
   /// Largest turn of the surface, in degrees, that removing a boundary sliver may cause.
   /// Default 20, range [0, 45].
@@ -98,8 +100,8 @@ struct FlipOptimizerParameters
 struct FlipOptimizerResult
 {
   TetMesh Mesh;
-  /// Per vertex: 0 interior, 1 interface, 2 curve, 3 point (given classes, completed from the
-  /// mesh).
+  /// Per vertex: 0 interior, 1 interface, 2 curve, 3 point, the classes the optimizer ended
+  /// with (given classes completed from the mesh, lowered by the interface relabels).
   std::vector<std::uint8_t> VertexClasses;
   QualitySummary Before, After;
   std::array<std::size_t, NumberOfFlipKinds> Flips{};

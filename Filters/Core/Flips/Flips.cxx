@@ -1,6 +1,6 @@
 // The flip kinds of Flips.h, each a Propose: FaceFlip23, EdgeRemovalFlip, MultiFaceRemovalFlip,
-// SliverFlip54 (interior), BoundaryPeel; ProposeFlips calls those the selection allows
-// (SurfaceFlip and its MaterialVolumeBudget: SurfaceFlips.cxx).
+// SliverFlip54 (interior), BoundaryPeel and its InterfaceAreaBudget; ProposeFlips calls those
+// the selection allows (SurfaceFlip and its MaterialVolumeBudget: SurfaceFlips.cxx).
 #include "Flips/Flips.h"
 
 #include "Common/MeshValidity.h"
@@ -526,19 +526,31 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
   const auto& v = topo.Tet(tet);
   Vec3 n[4];
   bool boundary[4];
-  int removed = 0;
+  int removed = 0, interfaces = 0;
   for (int f = 0; f < 4; ++f)
   {
     // The exposed faces' new outward normal is the opposite of n[f].
     n[f] = OutwardUnitNormal(topo, tet, f);
     boundary[f] = topo.Neighbor(tet, f) < 0;
     removed += boundary[f];
-    if (!boundary[f] && topo.Material(topo.Neighbor(tet, f)) != topo.Material(tet))
-    {
-      return; // an interface face would become domain boundary: interfaces stay
-    }
+    interfaces += !boundary[f] && topo.Material(topo.Neighbor(tet, f)) != topo.Material(tet);
   }
-  if (removed == 0 || removed == 4)
+  const double flatAngle = std::acos(std::clamp(c.PeelCosine, -1.0, 1.0)) * 180.0 / M_PI;
+  const double quality = ComputeQuality(QualityMeasure::MinDihedral,
+    topo.Point(v[0]),
+    topo.Point(v[1]),
+    topo.Point(v[2]),
+    topo.Point(v[3]));
+  const double dv =
+    std::abs(SignedVolume(topo.Point(v[0]), topo.Point(v[1]), topo.Point(v[2]), topo.Point(v[3])));
+  const std::int32_t m = topo.Material(tet);
+  // An interface face may become domain boundary only for a flat tet whose volume fits its
+  // material's budget (the interface flips' one) and whose interface faces fit their pairs'
+  // area budget (Algorithm.md section 5).
+  if (removed == 0 || removed == 4 ||
+      (interfaces > 0 &&
+        (!c.Budget || !c.Areas || c.CoplanarCosine >= 1.0 || quality >= flatAngle ||
+          !c.Budget->Allows(m, dv, c.Budget->Volume(m)) || !c.Areas->AllowsPeel(topo, tet))))
   {
     return;
   }
@@ -561,25 +573,81 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
     }
     gentle = gentle && (boundary[g] || best >= c.PeelCosine);
   }
-  if (!gentle)
+  // Only a tet flatter than the allowed turn may go on the smoothness test.
+  if (!gentle && (quality >= flatAngle || !SmoothsTheSurface(c, tet, n, boundary)))
   {
-    // Only a tet flatter than the allowed turn may go on the smoothness test.
-    const double angle = std::acos(std::clamp(c.PeelCosine, -1.0, 1.0)) * 180.0 / M_PI;
-    const bool flat = ComputeQuality(QualityMeasure::MinDihedral,
-                        topo.Point(v[0]),
-                        topo.Point(v[1]),
-                        topo.Point(v[2]),
-                        topo.Point(v[3])) < angle;
-    if (!flat || !SmoothsTheSurface(c, tet, n, boundary))
-    {
-      return; // the surface would turn too much
-    }
+    return; // the surface would turn too much
   }
   FlipCandidate cand;
   cand.Kind = FlipKind::BoundaryPeel;
   cand.Old = { tet };
   cand.Change = SurfaceChange::Peel;
+  cand.VolumeChange = interfaces > 0 ? dv : 0.0; // charged to m alone (the domain shrinks)
   out.push_back(std::move(cand));
+}
+
+InterfaceAreaBudget::InterfaceAreaBudget(const TetTopology& topology)
+{
+  for (int t = 0; t < topology.NumberOfSlots(); ++t)
+  {
+    if (!topology.Alive(t))
+    {
+      continue;
+    }
+    for (const auto& [pair, area] : Faces(topology, t))
+    {
+      this->Areas[pair][0] += 0.5 * area; // each interface face is seen from both sides
+    }
+  }
+}
+
+std::vector<std::pair<InterfaceAreaBudget::Pair, double>> InterfaceAreaBudget::Faces(
+  const TetTopology& topology,
+  int t)
+{
+  std::vector<std::pair<Pair, double>> faces;
+  const auto& v = topology.Tet(t);
+  for (int f = 0; f < 4; ++f)
+  {
+    const int n = topology.Neighbor(t, f);
+    if (n < 0 || topology.Material(n) == topology.Material(t))
+    {
+      continue;
+    }
+    const Vec3& a = topology.Point(v[TetFaces[f][0]]);
+    const double area = 0.5 * Norm(Cross(Sub(topology.Point(v[TetFaces[f][1]]), a),
+                                Sub(topology.Point(v[TetFaces[f][2]]), a)));
+    const std::int32_t m = topology.Material(t), o = topology.Material(n);
+    faces.push_back({ { std::min(m, o), std::max(m, o) }, area });
+  }
+  return faces;
+}
+
+bool InterfaceAreaBudget::AllowsPeel(const TetTopology& topology, int t) const
+{
+  std::map<Pair, double> need;
+  for (const auto& [pair, area] : Faces(topology, t))
+  {
+    need[pair] += area;
+  }
+  for (const auto& [pair, area] : need)
+  {
+    const auto it = this->Areas.find(pair);
+    if (it == this->Areas.end() ||
+        it->second[1] + area > MaterialVolumeBudget::TotalFraction * it->second[0])
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+void InterfaceAreaBudget::ChargePeel(const TetTopology& topology, int t)
+{
+  for (const auto& [pair, area] : Faces(topology, t))
+  {
+    this->Areas[pair][1] += area;
+  }
 }
 
 void ProposeFlips(const FlipContext& c,
