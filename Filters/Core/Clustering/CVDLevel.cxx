@@ -29,7 +29,7 @@ void SwapQueue::Clear(std::size_t n, std::size_t clusters)
   Current.assign(words, 0);
   Next.assign(words, 0);
   Deferred.assign(words, 0);
-  Threshold.assign(n, -1.0f);
+  Threshold.assign(n, -1.0);
   Drift.assign(clusters, 0.0);
   Bounded = false;
   for (auto& refused : Refused)

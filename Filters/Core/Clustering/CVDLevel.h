@@ -49,7 +49,7 @@ struct SwapQueue
   std::vector<std::uint64_t> Current;
   std::vector<std::uint64_t> Next;
   std::vector<std::uint64_t> Deferred;
-  std::vector<float> Threshold; // rounded down (SwapPasses.cxx, StoreThreshold)
+  std::vector<double> Threshold;
   std::vector<double> Drift;
   std::vector<std::uint8_t> Owner; // per cluster: its slab in this phase (<= 5: bytes stay cached)
   std::vector<int> SlabBounds;     // the first z layer of each slab, then the layer count

@@ -50,21 +50,6 @@ void StoreRelaxed(std::vector<double>& values, std::size_t i, double value)
 {
   std::atomic_ref<double>(values[i]).store(value, std::memory_order_relaxed);
 }
-double LoadRelaxed(const std::vector<float>& values, std::size_t i)
-{
-  return std::atomic_ref<float>(const_cast<float&>(values[i])).load(std::memory_order_relaxed);
-}
-// A threshold is kept as a float (4 bytes per voxel less), rounded down: a smaller threshold
-// only evaluates a voxel once more, which then finds no move, so the result stays the same.
-void StoreThreshold(std::vector<float>& values, std::size_t i, double value)
-{
-  float rounded = static_cast<float>(value);
-  if (static_cast<double>(rounded) > value)
-  {
-    rounded = std::nextafter(rounded, -std::numeric_limits<float>::infinity());
-  }
-  std::atomic_ref<float>(values[i]).store(rounded, std::memory_order_relaxed);
-}
 
 // The slack of a voxel evaluated on all its faces without a move: how far its clusters may drift
 // before one of its moves could gain (Documentation/Algorithm.md section 3). The gain of moving
@@ -293,7 +278,7 @@ int CVDLevel::Visit(std::size_t p, int slab)
     {
       // Rounding: a little less than the bound, less the rounding of the two sums of drifts.
       slack = std::max(0.0, slack * (1 - 1e-9) - MinimumDrift * Queue.MassScale - 1e-14 * drift);
-      StoreThreshold(Queue.Threshold, p, drift + slack);
+      StoreRelaxed(Queue.Threshold, p, drift + slack);
     }
   }
   return foreign ? VisitDeferred : VisitQueued;
@@ -445,10 +430,10 @@ void CVDLevel::Move(std::size_t p, const Element& e, std::int32_t to)
   // before the new id is visible to another slab (Visit's acquire fence).
   std::size_t nb[6];
   const int k = VoxelNeighbours.Neighbours(p, nb);
-  StoreThreshold(Queue.Threshold, p, -1.0);
+  StoreRelaxed(Queue.Threshold, p, -1.0);
   for (int t = 0; t < k; ++t)
   {
-    StoreThreshold(Queue.Threshold, nb[t], -1.0);
+    StoreRelaxed(Queue.Threshold, nb[t], -1.0);
   }
   std::atomic_thread_fence(std::memory_order_release);
   StoreId(ClusterId, p, to);
