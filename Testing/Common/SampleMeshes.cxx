@@ -185,6 +185,28 @@ TetMesh MakeDelaunayCube(int n, std::uint32_t seed)
   return DelaunayMesh(points, [](const Vec3& c) { return c[0] > 0.1 ? 1 : 0; });
 }
 
+LabelGrid MakeCentredGrid(const std::array<int, 3>& dims,
+  const std::function<long long(double, double, double)>& label)
+{
+  LabelGrid grid;
+  grid.Geometry.Dims = dims;
+  grid.Geometry.Spacing = { 1, 1, 1 };
+  for (int a = 0; a < 3; ++a)
+  {
+    grid.Geometry.Origin[a] = -0.5 * (dims[a] - 1);
+  }
+  std::vector<long long> raw(grid.Geometry.NumberOfVoxels());
+  for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j)
+      for (int i = 0; i < dims[0]; ++i)
+      {
+        const Vec3& o = grid.Geometry.Origin;
+        raw[grid.Geometry.Index(i, j, k)] = label(o[0] + i, o[1] + j, o[2] + k);
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  return grid;
+}
+
 DualResult MakeDualMesh(const LabelGrid& grid, int n)
 {
   Progress progress;

@@ -8,7 +8,9 @@
 #include "Common/TetMesh.h"
 #include "Dual/DualTetrahedralizer.h"
 
+#include <array>
 #include <cstdint>
+#include <functional>
 
 namespace voxeltet
 {
@@ -25,6 +27,11 @@ TetMesh MakeDelaunayBall(int n, std::uint32_t seed);
 /// coordinate exactly +-1) and the corners, so that the boundary is exactly planar;
 /// material 1 for tets whose centroid has x > 0.1, 0 elsewhere.
 TetMesh MakeDelaunayCube(int n, std::uint32_t seed);
+
+/// A label grid of dims voxels of unit size centred on the origin: label(x, y, z) at each voxel
+/// centre, 0 the background.
+LabelGrid MakeCentredGrid(const std::array<int, 3>& dims,
+  const std::function<long long(double, double, double)>& label);
 
 /// The dual mesh of a label grid at n vertices: density -> clustering -> dual with default
 /// parameters, one thread (the input of the optimizer tests on synthetic volumes).

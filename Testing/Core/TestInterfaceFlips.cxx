@@ -27,31 +27,9 @@ using namespace voxeltet;
 
 namespace
 {
-/// Labels of a box of dims voxels of 1 mm, centred on the origin.
-LabelGrid MakeGrid(const std::array<int, 3>& dims,
-  const std::function<long long(double, double, double)>& label)
-{
-  LabelGrid grid;
-  grid.Geometry.Dims = dims;
-  for (int a = 0; a < 3; ++a)
-  {
-    grid.Geometry.Origin[a] = -0.5 * (dims[a] - 1);
-  }
-  std::vector<long long> raw(grid.Geometry.NumberOfVoxels());
-  for (int k = 0; k < dims[2]; ++k)
-    for (int j = 0; j < dims[1]; ++j)
-      for (int i = 0; i < dims[0]; ++i)
-      {
-        const Vec3& o = grid.Geometry.Origin;
-        raw[grid.Geometry.Index(i, j, k)] = label(o[0] + i, o[1] + j, o[2] + k);
-      }
-  grid.SetFromLabels(raw.data(), 0);
-  return grid;
-}
-
 LabelGrid NestedShells()
 {
-  return MakeGrid({ 30, 30, 30 },
+  return MakeCentredGrid({ 30, 30, 30 },
     [](double x, double y, double z)
     {
       const double r = std::sqrt(x * x + y * y + z * z);
@@ -63,7 +41,7 @@ LabelGrid NestedShells()
 /// are voxel staircases (an axis-aligned one is exactly planar: the exact flips reach it).
 LabelGrid Sandwich()
 {
-  return MakeGrid({ 24, 24, 18 },
+  return MakeCentredGrid({ 24, 24, 18 },
     [](double x, double, double z)
     {
       const double s = z - 0.25 * x;
@@ -74,7 +52,7 @@ LabelGrid Sandwich()
 /// Two labels on either side of a tilted plane.
 LabelGrid PlaneInterface()
 {
-  return MakeGrid({ 24, 24, 24 },
+  return MakeCentredGrid({ 24, 24, 24 },
     [](double x, double y, double z) { return z - 0.25 * x - 0.15 * y < 0 ? 1LL : 2LL; });
 }
 

@@ -254,22 +254,12 @@ TEST(SurfaceFitting, FourMaterialCornersGoOntoTheTargetsPoint)
   // meet (the three labels and the background). The fit moves a vertex where exactly four
   // materials meet onto the target's point where their four functions are equal (where the
   // quality bound lets it); the dual leaves it a third of a voxel inside the voxel faces.
-  LabelGrid grid;
-  const int n = 32;
-  grid.Geometry.Dims = { n, n, n };
-  grid.Geometry.Spacing = { 1, 1, 1 };
-  grid.Geometry.Origin = { -0.5 * (n - 1), -0.5 * (n - 1), -0.5 * (n - 1) };
-  std::vector<std::int32_t> raw(grid.Geometry.NumberOfVoxels());
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i)
-      {
-        const double x = grid.Geometry.Origin[0] + i, y = grid.Geometry.Origin[1] + j,
-                     z = grid.Geometry.Origin[2] + k;
-        const bool in = std::max({ std::abs(x), std::abs(y), std::abs(z) }) < 11;
-        raw[grid.Geometry.Index(i, j, k)] = !in ? 0 : x < 0 ? 1 : y < 0 ? 2 : 3;
-      }
-  grid.SetFromLabels(raw.data(), 0);
+  const LabelGrid grid = MakeCentredGrid({ 32, 32, 32 },
+    [](double x, double y, double z) -> long long
+    {
+      const bool in = std::max({ std::abs(x), std::abs(y), std::abs(z) }) < 11;
+      return !in ? 0 : x < 0 ? 1 : y < 0 ? 2 : 3;
+    });
   const SmoothLabelSurface target(grid, 1.0);
   // The distance (voxels) of every four-material vertex from its projection onto the point.
   auto distances = [&](const TetMesh& mesh)

@@ -35,30 +35,10 @@ namespace
 {
 using Materials = std::vector<std::int32_t>;
 
-/// A label volume of n^3 unit voxels centred on the origin, label(x, y, z) at the centres
-/// (0: background).
-LabelGrid MakeGrid(int n, const std::function<std::int32_t(double, double, double)>& label)
-{
-  LabelGrid grid;
-  grid.Geometry.Dims = { n, n, n };
-  grid.Geometry.Spacing = { 1, 1, 1 };
-  grid.Geometry.Origin = { -0.5 * (n - 1), -0.5 * (n - 1), -0.5 * (n - 1) };
-  std::vector<std::int32_t> raw(grid.Geometry.NumberOfVoxels());
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i)
-      {
-        const Vec3& o = grid.Geometry.Origin;
-        raw[grid.Geometry.Index(i, j, k)] = label(o[0] + i, o[1] + j, o[2] + k);
-      }
-  grid.SetFromLabels(raw.data(), 0);
-  return grid;
-}
-
 /// Eight labels by octant inside a cube of half-width h (in voxels), background around it.
 LabelGrid OctantCube(int n, double h)
 {
-  return MakeGrid(n,
+  return MakeCentredGrid({ n, n, n },
     [h](double x, double y, double z) -> std::int32_t
     {
       if (std::max({ std::abs(x), std::abs(y), std::abs(z) }) > h)
@@ -72,7 +52,7 @@ LabelGrid OctantCube(int n, double h)
 /// Three 120-degree sectors (labels 1..3) of a cylinder of radius r and half-length h along z.
 LabelGrid SectorCylinder(int n, double r, double h)
 {
-  return MakeGrid(n,
+  return MakeCentredGrid({ n, n, n },
     [r, h](double x, double y, double z) -> std::int32_t
     {
       if (x * x + y * y > r * r || std::abs(z) > h)
