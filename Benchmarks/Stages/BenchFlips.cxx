@@ -380,7 +380,6 @@ int main(int argc, char** argv)
   std::printf("| case | mode | vertices | tets | min Q1 | mean Q1 | mean Q4 | <6/12/18 deg | "
               "flips | moves | wall time | cpu time | check |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  std::vector<std::string> kinds;
   for (const Case& c : Cases())
   {
     if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), c.Name) == wanted.end())

@@ -535,24 +535,34 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
     removed += boundary[f];
     interfaces += !boundary[f] && topo.Material(topo.Neighbor(tet, f)) != topo.Material(tet);
   }
-  const double flatAngle = std::acos(std::clamp(c.PeelCosine, -1.0, 1.0)) * 180.0 / M_PI;
-  const double quality = ComputeQuality(QualityMeasure::MinDihedral,
-    topo.Point(v[0]),
-    topo.Point(v[1]),
-    topo.Point(v[2]),
-    topo.Point(v[3]));
-  const double dv =
-    std::abs(SignedVolume(topo.Point(v[0]), topo.Point(v[1]), topo.Point(v[2]), topo.Point(v[3])));
-  const std::int32_t m = topo.Material(tet);
-  // An interface face may become domain boundary only for a flat tet whose volume fits its
-  // material's budget (the interface flips' one) and whose interface faces fit their pairs'
-  // area budget (Algorithm.md section 5).
-  if (removed == 0 || removed == 4 ||
-      (interfaces > 0 &&
-        (!c.Budget || !c.Areas || c.CoplanarCosine >= 1.0 || quality >= flatAngle ||
-          !c.Budget->Allows(m, dv, c.Budget->Volume(m)) || !c.Areas->AllowsPeel(topo, tet))))
+  if (removed == 0 || removed == 4)
   {
     return;
+  }
+  // Flatness and volume only where a test needs them (most proposals are gentle peels).
+  const double flatAngle = std::acos(std::clamp(c.PeelCosine, -1.0, 1.0)) * 180.0 / M_PI;
+  auto flat = [&]
+  {
+    return !(ComputeQuality(QualityMeasure::MinDihedral,
+               topo.Point(v[0]),
+               topo.Point(v[1]),
+               topo.Point(v[2]),
+               topo.Point(v[3])) >= flatAngle);
+  };
+  double dv = 0;
+  if (interfaces > 0)
+  {
+    // An interface face may become domain boundary only for a flat tet whose volume fits its
+    // material's budget (the interface flips' one) and whose interface faces fit their pairs'
+    // area budget (Algorithm.md section 5).
+    dv = std::abs(
+      SignedVolume(topo.Point(v[0]), topo.Point(v[1]), topo.Point(v[2]), topo.Point(v[3])));
+    const std::int32_t m = topo.Material(tet);
+    if (!c.Budget || !c.Areas || c.CoplanarCosine >= 1.0 || !flat() ||
+        !c.Budget->Allows(m, dv, c.Budget->Volume(m)) || !c.Areas->AllowsPeel(topo, tet))
+    {
+      return;
+    }
   }
   for (int f = 0; f < 4 && removed == 1; ++f)
   {
@@ -574,7 +584,7 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
     gentle = gentle && (boundary[g] || best >= c.PeelCosine);
   }
   // Only a tet flatter than the allowed turn may go on the smoothness test.
-  if (!gentle && (quality >= flatAngle || !SmoothsTheSurface(c, tet, n, boundary)))
+  if (!gentle && (!flat() || !SmoothsTheSurface(c, tet, n, boundary)))
   {
     return; // the surface would turn too much
   }
@@ -582,7 +592,7 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
   cand.Kind = FlipKind::BoundaryPeel;
   cand.Old = { tet };
   cand.Change = SurfaceChange::Peel;
-  cand.VolumeChange = interfaces > 0 ? dv : 0.0; // charged to m alone (the domain shrinks)
+  cand.VolumeChange = dv; // charged to the tet's material alone (the domain shrinks)
   out.push_back(std::move(cand));
 }
 
