@@ -31,6 +31,7 @@ void ProgressBar::Execute(vtkObject* caller, unsigned long event, void* callData
   if (event == vtkCommand::StartEvent)
   {
     this->LastPercent = -1;
+    this->Start = std::chrono::steady_clock::now();
     this->Draw(0.0, "", false);
   }
   else if (event == vtkCommand::ProgressEvent && callData)
@@ -58,14 +59,30 @@ void ProgressBar::Draw(double fraction, const char* phase, bool final)
   const int filled = percent * width / 100;
   std::string bar(static_cast<std::size_t>(filled), '#');
   bar.append(static_cast<std::size_t>(width - filled), '.');
+  const double elapsed =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - this->Start).count();
+  char timing[64] = "";
+  if (final)
+  {
+    std::snprintf(timing, sizeof(timing), " %.1f s", elapsed);
+  }
+  else if (elapsed >= 2.0 && fraction >= 0.05)
+  {
+    std::snprintf(timing,
+      sizeof(timing),
+      " %.0f s, ~%.0f s left",
+      elapsed,
+      elapsed * (1.0 - fraction) / fraction);
+  }
   char line[256];
   std::snprintf(line,
     sizeof(line),
-    "%s [%s] %3d%% %-28.28s",
+    "%s [%s] %3d%% %-28.28s%-20s",
     this->Label.c_str(),
     bar.c_str(),
     percent,
-    phase ? phase : "");
+    phase ? phase : "",
+    timing);
   std::cerr << (this->Terminal ? "\r" : "") << line << (this->Terminal && !final ? "" : "\n")
             << std::flush;
 }

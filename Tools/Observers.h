@@ -5,14 +5,17 @@
 #include <vtkCommand.h>
 #include <vtkOutputWindow.h>
 
+#include <chrono>
 #include <string>
 
 class vtkAlgorithm;
 
 namespace voxeltet
 {
-/// Draws "[stage i/n] name [#####.....]  50% phase" on stderr from vtkCommand::ProgressEvent.
-/// On a terminal the line is redrawn in place; otherwise a line is printed every 10 %.
+/// Draws "[stage i/n] name [#####.....]  50% phase  12 s, ~12 s left" on stderr from
+/// vtkCommand::ProgressEvent. On a terminal the line is redrawn in place; otherwise a line is
+/// printed every 10 %. The rest is extrapolated from the elapsed time and the fraction done,
+/// shown once a stage has run 2 s and done 5 %, so that the first noisy figures stay hidden.
 class ProgressBar : public vtkCommand
 {
 public:
@@ -31,6 +34,7 @@ private:
   bool Quiet = false;
   bool Terminal = false;
   int LastPercent = -1;
+  std::chrono::steady_clock::time_point Start;
 };
 
 /// Replaces VTK's output window for the tool: warnings become "voxeltet: warning: ..." lines,
