@@ -164,6 +164,7 @@ voxeltet::MedialAxisDensityParameters CoreParameters(vtkVoxelMedialAxisDensity* 
   parameters.MedialAxisPruning = f->GetMedialAxisPruning();
   parameters.NumberOfVertices = f->GetNumberOfVertices();
   parameters.NumberOfThreads = f->GetNumberOfThreads();
+  parameters.KeepFeatureArrays = f->GetOutputFeatureArrays();
   return parameters;
 }
 

@@ -238,9 +238,9 @@ void PrintFlipCounts(vtkDataObject* mesh)
   std::cout << "\n";
 }
 
-/// Converts, reports and writes the final mesh. Exit code 1 if invalid or not written.
-/// Reports, writes and checks the mesh; with `clustered` (the clustering's output image), also
-/// its agreement with the image's labels.
+/// Reports, writes and checks the mesh (exit code 1 if invalid or not written); with `clustered`
+/// (the image the mesh came from), also its agreement with the image's labels: from the mesh's
+/// field data, else measured here when the image is the clustering's (has ClusterId).
 int FinishMesh(vtkUnstructuredGrid* grid, const Settings& s, vtkImageData* clustered = nullptr)
 {
   voxeltet::TetMesh mesh;
@@ -319,15 +319,38 @@ int FinishImage(vtkImageData* image, const Settings& s)
   return code;
 }
 
-/// The mesh stages after the clustering: dual, then the optimizer, up to s.LastStage.
+/// A stage's output cut from its filter: a shallow copy for the next stage (SetInputData, so that
+/// nothing upstream runs again), the filter's own output released. An array then lives only as
+/// long as a copy that still holds it (the CLI drops each one once no later stage reads it).
+template<typename T>
+vtkSmartPointer<T> Detach(vtkAlgorithm* filter, int port = 0)
+{
+  vtkDataObject* output = filter->GetOutputDataObject(port);
+  auto copy = vtkSmartPointer<T>::New();
+  copy->ShallowCopy(output);
+  output->ReleaseData();
+  return copy;
+}
+
+void RemoveVoxelArray(vtkImageData* image, const char* name)
+{
+  image->GetPointData()->RemoveArray(name);
+  image->GetCellData()->RemoveArray(name);
+}
+
+/// The mesh stages after the clustering: dual, then the optimizer, up to s.LastStage. clustered:
+/// the clustering's image (labels, ClusterId, VoxelClass), dropped once the dual has read it;
+/// image: the input volume, whose labels (or grey values) the optimizer reads.
 int MeshClusters(Chain& chain,
+  vtkSmartPointer<vtkImageData> clustered,
+  vtkImageData* image,
   const Settings& s,
   voxeltet::ProgressBar* bar,
   voxeltet::MessageWindow* messages,
   int index,
   int count)
 {
-  chain.Dual->SetInputConnection(chain.Clustering->GetOutputPort(0));
+  chain.Dual->SetInputData(clustered);
   if (!RunStage(chain.Dual, Stage::Dual, bar, messages, index, count))
   {
     return Failed;
@@ -337,12 +360,17 @@ int MeshClusters(Chain& chain,
             << ", fallback repairs " << chain.Dual->GetLastFallbackRepairs() << "\n";
   if (s.LastStage == Stage::Dual)
   {
-    return FinishMesh(chain.Dual->GetOutput(), s, chain.Clustering->GetOutput(0));
+    return FinishMesh(chain.Dual->GetOutput(), s, clustered);
   }
-  chain.Optimizer->SetInputConnection(chain.Dual->GetOutputPort(0));
-  // The clustered image (port 1) still has the labels, or the grey values of UseIsoValue: it
-  // drives the boundary enhancement and the surface fit's target (Algorithm.md section 5.1).
-  chain.Optimizer->SetImageConnection(chain.Clustering->GetOutputPort(0));
+  // The optimizer needs the labels only: the cluster ids and classes (5 bytes per image voxel)
+  // are freed before it runs.
+  const vtkSmartPointer<vtkUnstructuredGrid> dualMesh = Detach<vtkUnstructuredGrid>(chain.Dual);
+  chain.Dual->SetInputData(nullptr);
+  clustered = nullptr;
+  chain.Optimizer->SetInputData(dualMesh);
+  // The input volume still has the labels, or the grey values of UseIsoValue: they drive the
+  // boundary enhancement and the surface fit's target (Algorithm.md section 5.1).
+  chain.Optimizer->SetInputData(1, image);
   if (!s.LabelArray.empty())
   {
     chain.Optimizer->SetInputArrayToProcess(
@@ -358,10 +386,13 @@ int MeshClusters(Chain& chain,
     return Failed;
   }
   PrintFlipCounts(chain.Optimizer->GetOutput());
-  return FinishMesh(chain.Optimizer->GetOutput(), s, chain.Clustering->GetOutput(0));
+  return FinishMesh(chain.Optimizer->GetOutput(), s, image);
 }
 
-/// The chain from a volume: density, clustering, then the mesh stages, up to s.LastStage.
+/// The chain from a volume: density, clustering, then the mesh stages, up to s.LastStage. Each
+/// stage reads a detached copy of the one before, so that each per-voxel array is freed once
+/// no later stage needs it (the density's Density after the clustering, which keeps its own
+/// copy of it).
 int MeshVolume(vtkImageData* image,
   Chain& chain,
   const Settings& s,
@@ -369,7 +400,6 @@ int MeshVolume(vtkImageData* image,
   voxeltet::MessageWindow* messages)
 {
   const int count = static_cast<int>(s.LastStage) + 1;
-  chain.Clustering->SetInputData(image);
   chain.Density->SetInputData(image);
   SelectLabelArray(chain.Density, s);
   if (!RunStage(chain.Density, Stage::Density, bar, messages, 1, count))
@@ -382,19 +412,18 @@ int MeshVolume(vtkImageData* image,
   {
     return FinishImage(chain.Density->GetOutput(), s);
   }
-  // The clustering reads the labels and Density only: the density's other per-voxel arrays
-  // (13 bytes per image voxel) are dropped before it runs instead of staying to the end.
-  vtkPointData* densityPoints = chain.Density->GetOutput()->GetPointData();
-  vtkCellData* densityCells = chain.Density->GetOutput()->GetCellData();
+  // The clustering reads the labels and Density only (the feature arrays of
+  // --output-feature-arrays are not kept for it).
+  vtkSmartPointer<vtkImageData> density = Detach<vtkImageData>(chain.Density);
+  chain.Density->SetInputData(nullptr);
   for (const char* name : { voxeltet::ArrayNames::Distance,
          voxeltet::ArrayNames::MedialAxis,
          voxeltet::ArrayNames::LocalFeatureSize,
          voxeltet::ArrayNames::Size })
   {
-    densityPoints->RemoveArray(name);
-    densityCells->RemoveArray(name);
+    RemoveVoxelArray(density, name);
   }
-  chain.Clustering->SetInputConnection(chain.Density->GetOutputPort(0));
+  chain.Clustering->SetInputData(density);
   SelectLabelArray(chain.Clustering, s);
   if (!RunStage(chain.Clustering, Stage::Clustering, bar, messages, 2, count))
   {
@@ -405,7 +434,12 @@ int MeshVolume(vtkImageData* image,
   {
     return FinishImage(chain.Clustering->GetOutput(0), s);
   }
-  return MeshClusters(chain, s, bar, messages, 3, count);
+  // The dual reads the labels, ClusterId, VoxelClass and the sites' field data, not Density.
+  const vtkSmartPointer<vtkImageData> clustered = Detach<vtkImageData>(chain.Clustering);
+  chain.Clustering->SetInputData(nullptr);
+  density = nullptr;
+  RemoveVoxelArray(clustered, voxeltet::ArrayNames::Density);
+  return MeshClusters(chain, clustered, image, s, bar, messages, 3, count);
 }
 
 /// A tet mesh as input: optimise it (unless --stage dual),

@@ -19,6 +19,7 @@
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
+#include <array>
 
 namespace voxeltet
 {
@@ -257,6 +258,38 @@ bool ReadSites(vtkImageData* clustered,
   }
   return true;
 }
+/// The ids of the grid's voxels (of its box only when cropped: no full-size copy), straight from
+/// the array's memory when it is the clustering's own int array.
+void ReadClusterIds(vtkDataArray* ids, const LabelGrid& grid, std::vector<std::int32_t>& clusterId)
+{
+  clusterId.resize(grid.Geometry.NumberOfVoxels());
+  auto* typed = vtkIntArray::SafeDownCast(ids);
+  const bool crop = grid.Crop.IsCrop();
+  if (typed && typed->GetNumberOfComponents() == 1)
+  {
+    const int* all = typed->GetPointer(0);
+    if (crop)
+    {
+      CropVoxels(all, grid.Crop.FullDims, grid.Crop.Box, clusterId.data());
+    }
+    else
+    {
+      std::copy(all, all + clusterId.size(), clusterId.begin());
+    }
+    return;
+  }
+  const std::array<int, 3>& dims = crop ? grid.Crop.FullDims : grid.Geometry.Dims;
+  const VoxelBox box = crop ? grid.Crop.Box : VoxelBox{ { 0, 0, 0 }, dims };
+  std::size_t out = 0;
+  for (int k = box.Lower[2]; k < box.Upper[2]; ++k)
+    for (int j = box.Lower[1]; j < box.Upper[1]; ++j)
+      for (int i = box.Lower[0]; i < box.Upper[0]; ++i)
+      {
+        const vtkIdType p =
+          i + static_cast<vtkIdType>(dims[0]) * (j + static_cast<vtkIdType>(dims[1]) * k);
+        clusterId[out++] = static_cast<std::int32_t>(ids->GetComponent(p, 0));
+      }
+}
 } // namespace
 
 bool ReadClustering(vtkImageData* clustered,
@@ -293,23 +326,7 @@ bool ReadClustering(vtkImageData* clustered,
     error = "the ClusterId array does not have one value per voxel";
     return false;
   }
-  clusterId.resize(grid.Geometry.NumberOfVoxels());
-  if (grid.Crop.IsCrop())
-  {
-    std::vector<std::int32_t> all(static_cast<std::size_t>(ids->GetNumberOfTuples()));
-    for (vtkIdType p = 0; p < ids->GetNumberOfTuples(); ++p)
-    {
-      all[p] = static_cast<std::int32_t>(ids->GetComponent(p, 0));
-    }
-    CropVoxels(all.data(), grid.Crop.FullDims, grid.Crop.Box, clusterId.data());
-  }
-  else
-  {
-    for (vtkIdType p = 0; p < ids->GetNumberOfTuples(); ++p)
-    {
-      clusterId[p] = static_cast<std::int32_t>(ids->GetComponent(p, 0));
-    }
-  }
+  ReadClusterIds(ids, grid, clusterId);
   return ReadSites(clustered, sites, grid, conversion.BackgroundLabel, siteList, error);
 }
 } // namespace voxeltet

@@ -117,6 +117,12 @@ std::vector<Case> Cases()
     c.Parameters.EnergyTolerance = 1e-4;
     cases.push_back(c);
   }
+  // The first four keep the tolerance they were recorded with (3e-5, the default until issue 14
+  // raised it to 3e-4): they guard the bits of the passes, not the default.
+  for (std::size_t k = 0; k < 4; ++k)
+  {
+    cases[k].Parameters.EnergyTolerance = 3e-5;
+  }
   // The first four recorded with the code of commit b5edeb1 (before the split), this toolchain;
   // unchanged by the energy tolerance (issue 14, default 3e-5 over 5 passes: each of their levels
   // ends by a pass without moves before it is met) and by the coarse levels chosen from the

@@ -21,6 +21,16 @@ namespace voxeltet
 {
 namespace
 {
+/// Frees a per-voxel array that no later step reads (unless it is kept as an output).
+template<typename T>
+void FreeUnless(bool keep, std::vector<T>& array)
+{
+  if (!keep)
+  {
+    std::vector<T>().swap(array);
+  }
+}
+
 /// Deterministic sum over the voxels: fixed partials per slab k, added in order.
 template<typename Term>
 double SlabSum(const GridGeometry& g, int threads, Term&& term)
@@ -261,12 +271,13 @@ MedialAxisDensityResult MedialAxisDensity::RunAtUnitSpacing(const LabelGrid& gri
     return result;
   }
   result.NumberOfBoundaryFaces = distance.NumberOfBoundaryFaces;
-  AssignLarge(result.LocalFeatureSize, n, 0.0f, threads);
   const bool uniform = this->Parameters.Uniform || result.NumberOfBoundaryFaces == 0;
+  const bool keep = this->Parameters.KeepFeatureArrays;
   if (result.NumberOfBoundaryFaces == 0)
   {
     // One label fills the whole image: no feature anywhere. The documented result is
     // Distance = -1 and a uniform density.
+    AssignLarge(result.LocalFeatureSize, n, 0.0f, threads);
     AssignLarge(result.Distance, n, -1.0f, threads);
     AssignLarge(result.MedialAxis, n, std::uint8_t(0), threads);
     result.Message = "the volume has no boundary (a single label and no background): the "
@@ -279,6 +290,7 @@ MedialAxisDensityResult MedialAxisDensity::RunAtUnitSpacing(const LabelGrid& gri
     return result;
   }
   range.Report(0.7, "Sizing field");
+  FreeUnless(keep, result.MedialAxis);
   AssignLarge(result.Size, n, 0.0f, threads);
   if (!uniform)
   {
@@ -289,6 +301,7 @@ MedialAxisDensityResult MedialAxisDensity::RunAtUnitSpacing(const LabelGrid& gri
   {
     this->UniformSize(grid, result);
   }
+  FreeUnless(keep, result.LocalFeatureSize);
   if (aborted())
   {
     return result;
@@ -302,6 +315,7 @@ MedialAxisDensityResult MedialAxisDensity::RunAtUnitSpacing(const LabelGrid& gri
     result.Message = error;
     return result;
   }
+  FreeUnless(keep, result.Size);
   range.Report(1.0, "Density");
   return result;
 }
@@ -316,6 +330,7 @@ bool MedialAxisDensity::MedialAxisAndFeatureSize(const LabelGrid& grid,
   MedialAxisDensityResult& result) const
 {
   const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
+  const bool keep = this->Parameters.KeepFeatureArrays;
   range.Report(0.0, "Medial axis");
   result.MedialAxis =
     ComputeMedialAxis(grid, distance, this->Parameters.MedialAxisPruning, threads, &stop);
@@ -325,9 +340,35 @@ bool MedialAxisDensity::MedialAxisAndFeatureSize(const LabelGrid& grid,
   }
   result.NumberOfMedialVoxels = static_cast<std::size_t>(
     std::count(result.MedialAxis.begin(), result.MedialAxis.end(), std::uint8_t(1)));
-  result.Distance = std::move(distance.Distance);
+  // Without any medial voxel (only specks), the deepest distance stands in for the feature
+  // size. The distance is dead after it unless it is an output: freed before the feature size's
+  // transform and array (the stage's peak).
+  const std::vector<float>& d = distance.Distance;
+  const float deepest = ParallelReduce<float>(
+    0,
+    std::int64_t(d.size()),
+    std::int64_t(1) << 16,
+    threads,
+    &stop,
+    0.0f,
+    [&](std::int64_t lo, std::int64_t hi)
+    {
+      float deep = 0;
+      for (std::int64_t p = lo; p < hi; ++p)
+      {
+        deep = grid.Material[p] == Outside ? deep : std::max(deep, d[p]);
+      }
+      return deep;
+    },
+    [](float a, float b) { return std::max(a, b); });
+  if (keep)
+  {
+    result.Distance = std::move(distance.Distance);
+  }
+  std::vector<float>().swap(distance.Distance); // moved out, or dead
   range.Report(0.5, "Local feature size");
-  this->LocalFeatureSize(grid, workspace, stop, result);
+  AssignLarge(result.LocalFeatureSize, grid.Geometry.NumberOfVoxels(), 0.0f, threads);
+  this->LocalFeatureSize(grid, deepest, workspace, stop, result);
   return !stop.Requested();
 }
 
@@ -347,6 +388,7 @@ void MedialAxisDensity::UniformSize(const LabelGrid& grid, MedialAxisDensityResu
 // (Documentation/Algorithm.md section 2), by a second exact transform whose sites are the medial
 // voxels.
 void MedialAxisDensity::LocalFeatureSize(const LabelGrid& grid,
+  float deepest,
   DistanceWorkspace& workspace,
   StopFlag& stop,
   MedialAxisDensityResult& result) const
@@ -355,25 +397,8 @@ void MedialAxisDensity::LocalFeatureSize(const LabelGrid& grid,
   const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
   std::vector<std::uint32_t>& nearest = workspace.F;
   SiteDistanceTransform(g, result.MedialAxis, threads, workspace.G, nearest, &stop);
-  // Without any medial voxel (only specks), the deepest distance stands in for the feature
-  // size. A boundary face is at least half a voxel from any voxel centre: the floor.
-  const float deepest = ParallelReduce<float>(
-    0,
-    std::int64_t(result.Distance.size()),
-    std::int64_t(1) << 16,
-    threads,
-    &stop,
-    0.0f,
-    [&](std::int64_t lo, std::int64_t hi)
-    {
-      float d = 0;
-      for (std::int64_t p = lo; p < hi; ++p)
-      {
-        d = grid.Material[p] == Outside ? d : std::max(d, result.Distance[p]);
-      }
-      return d;
-    },
-    [](float a, float b) { return std::max(a, b); });
+  // deepest: the feature size where no medial voxel is found (only specks). A boundary face is
+  // at least half a voxel from any voxel centre: the floor.
   const double floor = 0.5 * *std::min_element(g.Spacing.begin(), g.Spacing.end());
   ParallelFor(0,
     g.Dims[2],

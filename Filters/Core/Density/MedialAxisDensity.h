@@ -36,6 +36,10 @@ struct MedialAxisDensityParameters
   /// does not depend on a constant factor of the density.
   int NumberOfVertices = 1000;
   int NumberOfThreads = 0; // 0: all cores; the result does not depend on it
+  /// false: Distance, MedialAxis, LocalFeatureSize and Size are freed as soon as the next step
+  /// has what it needs and come back empty (the filter without OutputFeatureArrays: up to 5
+  /// bytes per voxel less at the stage's peak).
+  bool KeepFeatureArrays = true;
 };
 
 struct MedialAxisDensityResult
@@ -85,6 +89,7 @@ private:
     DistanceWorkspace& workspace,
     MedialAxisDensityResult& result) const;
   void LocalFeatureSize(const LabelGrid& grid,
+    float deepest,
     DistanceWorkspace& workspace,
     StopFlag& stop,
     MedialAxisDensityResult& result) const;
