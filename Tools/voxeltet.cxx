@@ -45,6 +45,7 @@
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace
@@ -435,11 +436,11 @@ int MeshVolume(vtkImageData* image,
     return FinishImage(chain.Clustering->GetOutput(0), s);
   }
   // The dual reads the labels, ClusterId, VoxelClass and the sites' field data, not Density.
-  const vtkSmartPointer<vtkImageData> clustered = Detach<vtkImageData>(chain.Clustering);
+  vtkSmartPointer<vtkImageData> clustered = Detach<vtkImageData>(chain.Clustering);
   chain.Clustering->SetInputData(nullptr);
   density = nullptr;
   RemoveVoxelArray(clustered, voxeltet::ArrayNames::Density);
-  return MeshClusters(chain, clustered, image, s, bar, messages, 3, count);
+  return MeshClusters(chain, std::move(clustered), image, s, bar, messages, 3, count);
 }
 
 /// A tet mesh as input: optimise it (unless --stage dual),
