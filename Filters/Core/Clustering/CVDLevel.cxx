@@ -10,6 +10,7 @@
 #include "Common/Vec3.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -23,13 +24,28 @@ constexpr std::size_t None = std::numeric_limits<std::size_t>::max();
 constexpr std::int64_t Grain = 1 << 16; // voxels per chunk of the parallel loops
 } // namespace
 
-void SwapQueue::Clear(std::size_t n, std::size_t clusters)
+void SwapQueue::Clear(const std::vector<std::int32_t>& material, std::size_t clusters)
 {
+  const std::size_t n = material.size();
   const std::size_t words = n / 64 + 1;
   Current.assign(words, 0);
   Next.assign(words, 0);
   Deferred.assign(words, 0);
-  Threshold.assign(n, -1.0);
+  Domain.assign(words, 0);
+  DomainBefore.assign(words, 0);
+  std::uint32_t domain = 0;
+  for (std::size_t w = 0; w < words; ++w)
+  {
+    DomainBefore[w] = domain;
+    std::uint64_t bits = 0;
+    for (std::size_t p = 64 * w; p < std::min(n, 64 * w + 64); ++p)
+    {
+      bits |= static_cast<std::uint64_t>(material[p] != Outside) << (p & 63);
+    }
+    Domain[w] = bits;
+    domain += static_cast<std::uint32_t>(std::popcount(bits));
+  }
+  Threshold.assign(domain, -1.0);
   Drift.assign(clusters, 0.0);
   Bounded = false;
   for (auto& refused : Refused)
@@ -197,7 +213,7 @@ void CVDLevel::Reset()
   const std::size_t n = LevelGrid.Geometry.NumberOfVoxels();
   std::fill(Clusters.begin(), Clusters.end(), ClusterSums{});
   Anchor.assign(Clusters.size(), None);
-  Queue.Clear(n, Clusters.size());
+  Queue.Clear(LevelGrid.Material, Clusters.size());
   for (std::size_t p = 0; p < n; ++p)
   {
     const std::int32_t c = ClusterId[p];

@@ -22,6 +22,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <limits>
 #include <unordered_map>
@@ -43,13 +44,17 @@ constexpr std::int32_t Unassigned = -2;
 /// its mass since the last Reset (monotone, each move at least MinimumDrift); per voxel a Threshold
 /// on the summed drift of its cluster and its neighbours' clusters, up to which no move of the
 /// voxel can gain (the drift at its last evaluation plus what its moves' gains allow, see
-/// SwapPasses.cxx); -1 when it must be evaluated.
+/// SwapPasses.cxx); -1 when it must be evaluated. The thresholds are kept for the domain voxels
+/// only (Slot: their rank in voxel order), 8 bytes per domain voxel instead of per voxel of the
+/// level's box.
 struct SwapQueue
 {
   std::vector<std::uint64_t> Current;
   std::vector<std::uint64_t> Next;
   std::vector<std::uint64_t> Deferred;
-  std::vector<double> Threshold;
+  std::vector<double> Threshold;           // per domain voxel, at its Slot
+  std::vector<std::uint64_t> Domain;       // one bit per voxel: in the domain
+  std::vector<std::uint32_t> DomainBefore; // per word of Domain: the domain voxels before it
   std::vector<double> Drift;
   std::vector<std::uint8_t> Owner; // per cluster: its slab in this phase (<= 5: bytes stay cached)
   std::vector<int> SlabBounds;     // the first z layer of each slab, then the layer count
@@ -61,8 +66,16 @@ struct SwapQueue
   /// its drift then (valid while the drift is the same).
   std::array<std::unordered_map<std::size_t, std::pair<std::int32_t, double>>, 7> Refused;
 
-  /// Empties the queue for n voxels and clusters: every voxel to evaluate, no drift.
-  void Clear(std::size_t n, std::size_t clusters);
+  /// Empties the queue for the voxels of material (the domain: not Outside) and clusters: every
+  /// voxel to evaluate, no drift.
+  void Clear(const std::vector<std::int32_t>& material, std::size_t clusters);
+  bool InDomain(std::size_t p) const { return (Domain[p >> 6] >> (p & 63)) & 1; }
+  /// The index of a domain voxel's threshold: the number of domain voxels before it.
+  std::size_t Slot(std::size_t p) const
+  {
+    const std::uint64_t below = (std::uint64_t(1) << (p & 63)) - 1;
+    return DomainBefore[p >> 6] + static_cast<std::size_t>(std::popcount(Domain[p >> 6] & below));
+  }
   /// Queues p for the next pass (atomic: the workers of a phase share the bit set; OR commutes).
   void Enqueue(std::size_t p);
 };

@@ -193,10 +193,10 @@ DomainComponents FindComponents(const LabelGrid& grid, int threads)
     SmallComponent c;
     c.Material = grid.Material[start];
     c.FirstVoxel = start;
-    queue.assign(1, start);
+    c.Voxels = 1;
     result.Id[start] = id;
-    graph.FloodFill(queue,
-      0,
+    graph.FloodFront(start,
+      queue,
       [&](std::size_t, std::size_t q)
       {
         if (grid.Material[q] == Outside || result.Id[q] >= 0)
@@ -204,13 +204,10 @@ DomainComponents FindComponents(const LabelGrid& grid, int threads)
           return false;
         }
         result.Id[q] = id;
+        c.Mixed = c.Mixed || grid.Material[q] != c.Material;
+        ++c.Voxels;
         return true;
       });
-    for (std::size_t p : queue)
-    {
-      c.Mixed = c.Mixed || grid.Material[p] != c.Material;
-    }
-    c.Voxels = queue.size();
     result.List.push_back(c);
   }
   return result;

@@ -138,19 +138,22 @@ struct LabelComponent
   std::size_t Farthest = None; // set for a flat component: its split source
 };
 
-// The 6-connected component of start's label that holds start (clustered voxels only), flood-
-// filled into queue; seen: one bit per voxel, set on the voxels reached.
+// The 6-connected component of start's label that holds start (clustered voxels only): visit(q)
+// once per voxel reached, start first, in flood order; seen: one bit per voxel, set on the voxels
+// reached; queue: scratch (the flood's front only, see VoxelGraph::FloodFront).
+template<class Visit>
 void FillLabelComponent(const CVDLevel& level,
   std::size_t start,
   std::vector<bool>& seen,
-  std::vector<std::size_t>& queue)
+  std::vector<std::size_t>& queue,
+  Visit&& visit)
 {
   const std::vector<std::int32_t>& cluster = level.ClusterId;
   const auto& mat = level.Grid().Material;
-  queue.assign(1, start);
   seen[start] = true;
-  level.Graph().FloodFill(queue,
-    0,
+  visit(start);
+  level.Graph().FloodFront(start,
+    queue,
     [&](std::size_t, std::size_t q)
     {
       if (cluster[q] < 0 || seen[q] || mat[q] != mat[start])
@@ -158,6 +161,7 @@ void FillLabelComponent(const CVDLevel& level,
         return false;
       }
       seen[q] = true;
+      visit(q);
       return true;
     });
 }
@@ -197,35 +201,41 @@ std::vector<std::vector<std::int32_t>> SiteLabels(const CVDLevel& level)
   return labels;
 }
 
-// The clusters of one component's voxels with their voxel counts, in cluster order. count is
-// scratch of one zero per cluster, left zero: no entry per voxel (on the 200^3 sphere those took
-// 146 MiB of the clustering's peak).
-std::vector<std::pair<std::int32_t, std::size_t>> CountClusters(
-  const std::vector<std::size_t>& voxels,
-  const std::vector<std::int32_t>& cluster,
-  std::vector<std::size_t>& count)
+// The voxels of one component per cluster, counted as they are reached: one zero per cluster of
+// scratch (Count), the clusters touched, and no entry per voxel (on the 200^3 sphere a list of the
+// component's voxels took up to 48 MiB of the clustering's peak).
+struct ClusterCounter
 {
-  std::vector<std::int32_t> touched;
-  for (std::size_t p : voxels)
+  std::vector<std::size_t> Count;
+  std::vector<std::int32_t> Touched;
+
+  void Add(std::int32_t c)
   {
-    if (count[cluster[p]]++ == 0)
+    if (Count[c]++ == 0)
     {
-      touched.push_back(cluster[p]);
+      Touched.push_back(c);
     }
   }
-  std::sort(touched.begin(), touched.end());
-  std::vector<std::pair<std::int32_t, std::size_t>> clusters;
-  clusters.reserve(touched.size());
-  for (std::int32_t c : touched)
+  /// The clusters with their counts, in cluster order; Count left zero for the next component.
+  std::vector<std::pair<std::int32_t, std::size_t>> Take()
   {
-    clusters.emplace_back(c, count[c]);
-    count[c] = 0;
+    std::sort(Touched.begin(), Touched.end());
+    std::vector<std::pair<std::int32_t, std::size_t>> clusters;
+    clusters.reserve(Touched.size());
+    for (std::int32_t c : Touched)
+    {
+      clusters.emplace_back(c, Count[c]);
+      Count[c] = 0;
+    }
+    Touched.clear();
+    return clusters;
   }
-  return clusters;
-}
+};
 
 // The resolvable 6-connected components of each label. No per-voxel component id (4 bytes per
-// voxel at the clustering's peak): the few flat ones are filled again from their Start.
+// voxel at the clustering's peak) and no list of a component's voxels: its moments and counts
+// are summed as the flood reaches them (in the same order as from a list), and the few flat
+// ones are filled again from their Start.
 std::vector<LabelComponent> FindLabelComponents(const CVDLevel& level)
 {
   const std::vector<std::int32_t>& cluster = level.ClusterId;
@@ -235,26 +245,35 @@ std::vector<LabelComponent> FindLabelComponents(const CVDLevel& level)
   std::vector<LabelComponent> list;
   std::vector<bool> seen(n, false);
   std::vector<std::size_t> queue;
-  std::vector<std::size_t> count(level.Clusters.size(), 0);
+  ClusterCounter counter;
+  counter.Count.assign(level.Clusters.size(), 0);
   for (std::size_t start = 0; start < n; ++start)
   {
     if (cluster[start] < 0 || seen[start])
     {
       continue;
     }
-    FillLabelComponent(level, start, seen, queue);
-    if (static_cast<double>(queue.size()) < resolvable)
+    LabelComponent k;
+    std::size_t voxels = 0;
+    FillLabelComponent(level,
+      start,
+      seen,
+      queue,
+      [&](std::size_t p)
+      {
+        int ijk[3];
+        level.Graph().IJK(p, ijk);
+        k.Voxels.Add(level.Gamma(ijk));
+        counter.Add(cluster[p]);
+        ++voxels;
+      });
+    k.Clusters = counter.Take();
+    if (static_cast<double>(voxels) < resolvable)
     {
       continue;
     }
-    LabelComponent k;
     k.Material = level.Grid().Material[start];
     k.Start = start;
-    for (std::size_t p : queue)
-    {
-      k.Voxels.Add(level.MakeElement(p).Gamma);
-    }
-    k.Clusters = CountClusters(queue, cluster, count);
     list.push_back(std::move(k));
   }
   return list;
@@ -266,24 +285,29 @@ void FindFarthest(const CVDLevel& level, std::int32_t c, LabelComponent& k)
 {
   std::vector<bool> seen(level.ClusterId.size(), false);
   std::vector<std::size_t> queue;
-  FillLabelComponent(level, k.Start, seen, queue);
   const Vec3 z = level.Model().Site(level.Clusters[c]);
   double far = -1;
-  for (std::size_t p : queue)
-  {
-    if (level.ClusterId[p] != c)
+  FillLabelComponent(level,
+    k.Start,
+    seen,
+    queue,
+    [&](std::size_t p)
     {
-      continue;
-    }
-    const Vec3 g = level.MakeElement(p).Gamma;
-    const double d =
-      (g[0] - z[0]) * (g[0] - z[0]) + (g[1] - z[1]) * (g[1] - z[1]) + (g[2] - z[2]) * (g[2] - z[2]);
-    if (d > far || (d == far && p < k.Farthest))
-    {
-      far = d;
-      k.Farthest = p;
-    }
-  }
+      if (level.ClusterId[p] != c)
+      {
+        return;
+      }
+      int ijk[3];
+      level.Graph().IJK(p, ijk);
+      const Vec3 g = level.Gamma(ijk);
+      const double d = (g[0] - z[0]) * (g[0] - z[0]) + (g[1] - z[1]) * (g[1] - z[1]) +
+                       (g[2] - z[2]) * (g[2] - z[2]);
+      if (d > far || (d == far && p < k.Farthest))
+      {
+        far = d;
+        k.Farthest = p;
+      }
+    });
 }
 
 // Marks the flat components (see the top of the file): their Farthest is the voxel of the

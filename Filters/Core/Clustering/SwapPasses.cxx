@@ -267,7 +267,8 @@ int CVDLevel::Visit(std::size_t p, int slab)
   }
   // A foreign cluster's drift may grow while it is read: a larger sum only evaluates p once more
   // (TryMoves then finds no move on the faces it may use), so the outcome does not depend on it.
-  if (drift > LoadRelaxed(Queue.Threshold, p))
+  const std::size_t slot = Queue.Slot(p);
+  if (drift > LoadRelaxed(Queue.Threshold, slot))
   {
     double slack = 0;
     if (TryMoves(p, slab, slack))
@@ -278,7 +279,7 @@ int CVDLevel::Visit(std::size_t p, int slab)
     {
       // Rounding: a little less than the bound, less the rounding of the two sums of drifts.
       slack = std::max(0.0, slack * (1 - 1e-9) - MinimumDrift * Queue.MassScale - 1e-14 * drift);
-      StoreRelaxed(Queue.Threshold, p, drift + slack);
+      StoreRelaxed(Queue.Threshold, slot, drift + slack);
     }
   }
   return foreign ? VisitDeferred : VisitQueued;
@@ -430,10 +431,13 @@ void CVDLevel::Move(std::size_t p, const Element& e, std::int32_t to)
   // before the new id is visible to another slab (Visit's acquire fence).
   std::size_t nb[6];
   const int k = VoxelNeighbours.Neighbours(p, nb);
-  StoreRelaxed(Queue.Threshold, p, -1.0);
+  StoreRelaxed(Queue.Threshold, Queue.Slot(p), -1.0);
   for (int t = 0; t < k; ++t)
   {
-    StoreRelaxed(Queue.Threshold, nb[t], -1.0);
+    if (Queue.InDomain(nb[t]))
+    {
+      StoreRelaxed(Queue.Threshold, Queue.Slot(nb[t]), -1.0);
+    }
   }
   std::atomic_thread_fence(std::memory_order_release);
   StoreId(ClusterId, p, to);

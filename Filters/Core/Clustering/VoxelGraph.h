@@ -116,6 +116,35 @@ public:
     FloodFill(queue, head, enter, [] { return true; });
   }
 
+  /// FloodFill from start without keeping what it reached: enter(p, q) sees the same voxels in
+  /// the same order, but the queue drops the voxels it has expanded, so it holds the front of
+  /// the flood, not every voxel (a component of the whole domain: its surface, not 8 bytes per
+  /// voxel). start must already be marked reached.
+  template<class Enter>
+  void FloodFront(std::size_t start, std::vector<std::size_t>& queue, Enter&& enter) const
+  {
+    queue.assign(1, start);
+    std::size_t head = 0;
+    while (head < queue.size())
+    {
+      if (head >= FrontCompaction && 2 * head >= queue.size())
+      {
+        queue.erase(queue.begin(), queue.begin() + static_cast<std::ptrdiff_t>(head));
+        head = 0;
+      }
+      const std::size_t p = queue[head++];
+      std::size_t nb[6];
+      const int k = Neighbours(p, nb);
+      for (int t = 0; t < k; ++t)
+      {
+        if (enter(p, nb[t]))
+        {
+          queue.push_back(nb[t]);
+        }
+      }
+    }
+  }
+
   /// The sorted distinct labels of voxel p and its 6 neighbours (outside the image: ImageSide);
   /// returns their count (1..7).
   int LabelSet(const std::vector<std::int32_t>& material,
@@ -124,6 +153,8 @@ public:
     std::int32_t labels[7]) const;
 
 private:
+  // FloodFront drops its expanded voxels once they are this many and half of its queue.
+  static constexpr std::size_t FrontCompaction = 1 << 16;
   const GridGeometry& Geometry;
   std::array<std::ptrdiff_t, 3> Strides{ 1, 1, 1 };
   std::vector<std::uint8_t> Border; // per voxel: 1 on the image border
