@@ -357,6 +357,32 @@ TEST(Density, DoesNotDependOnTheScaleOfTheImage)
   }
 }
 
+TEST(Density, WithoutTheFeatureArraysIsTheSameDensity)
+{
+  // KeepFeatureArrays off (the filter without OutputFeatureArrays) frees the intermediate arrays
+  // as soon as they are dead: the same Density to the bit, the four others empty; also with an
+  // anisotropic spacing (the run in units of the finest spacing) and with a medial axis.
+  for (const char* name : { "dumbbell", "anisotropic" })
+  {
+    const LabelGrid grid = MakeVolume(name, 40);
+    MedialAxisDensityParameters p;
+    p.NumberOfVertices = 600;
+    const MedialAxisDensityResult kept = RunDensity(grid, p);
+    p.KeepFeatureArrays = false;
+    const MedialAxisDensityResult freed = RunDensity(grid, p);
+    ASSERT_EQ(kept.Reason, StopReason::Converged) << kept.Message;
+    ASSERT_EQ(freed.Reason, StopReason::Converged) << freed.Message;
+    EXPECT_GT(kept.NumberOfMedialVoxels, 0u) << name;
+    EXPECT_EQ(freed.NumberOfMedialVoxels, kept.NumberOfMedialVoxels) << name;
+    EXPECT_EQ(freed.NumberOfSizingRounds, kept.NumberOfSizingRounds) << name;
+    EXPECT_EQ(freed.Density, kept.Density) << name;
+    EXPECT_EQ(kept.Size.size(), grid.Material.size()) << name;
+    EXPECT_TRUE(freed.Distance.empty() && freed.MedialAxis.empty() &&
+                freed.LocalFeatureSize.empty() && freed.Size.empty())
+      << name;
+  }
+}
+
 TEST(Density, UniformModeIsConstantAndUserDensityMultipliesIn)
 {
   const LabelGrid grid = MakeVolume("dumbbell", 32);
