@@ -134,7 +134,7 @@ public:
   /// Section 5.1: the surface vertices onto the target (guarded moves); the quality cache,
   /// the smoother and the constraints follow (a sliding vertex slides on the fitted surface).
   /// Run calls it after each flip queue and after the last round; a move lowers no tet below
-  /// min(its star's worst, TargetQuality), so the fit costs no quality the flips must repair.
+  /// min(its star's worst, SurfaceFit::FloorFraction x TargetQuality).
   void FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given)
   {
     const SurfaceFittingResult fit =

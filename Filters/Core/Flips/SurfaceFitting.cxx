@@ -608,7 +608,9 @@ SurfaceFit::SurfaceFit(const SurfaceTarget* given, const LabelGrid* labels, doub
   const Vec3 s =
     implicit ? implicit->Geometry().Spacing : (labels ? labels->Geometry.Spacing : Vec3{ 0, 0, 0 });
   this->Radius = 2.0 * std::max({ s[0], s[1], s[2] });
-  this->Offset = std::min({ s[0], s[1], s[2] }) / 8;
+  // Half a voxel: at 1/8 the compensation was cut short on folded surfaces (aal N 20000: 7.88 %
+  // of the voxels misclassified against 7.52 % at 1/2, the quality the same; section 5.1).
+  this->Offset = std::min({ s[0], s[1], s[2] }) / 2;
 }
 
 SurfaceFit::~SurfaceFit() = default;
@@ -654,7 +656,7 @@ SurfaceFittingResult SurfaceFit::Fit(TetTopology& topo,
   }
   SurfaceFittingParameters p;
   p.Measure = measure;
-  p.Floor = floor;
+  p.Floor = FloorFraction * floor;
   p.Radius = this->Radius;
   p.MaximumOffset = this->Offset;
   p.NumberOfThreads = threads;

@@ -27,10 +27,9 @@ struct SurfaceFittingParameters
   QualityMeasure Measure = QualityMeasure::MinDihedral;
   /// A move may lower the worst quality of a star down to min(its current worst, Floor), in
   /// the measure's units (degrees for MinDihedral), never further: a star below the floor may
-  /// not get worse. (Letting a star drop to the mesh's worst tet, or to a quarter, half or
-  /// three quarters of the floor, for the flips and smoothing that follow to raise, left JHU
-  /// 2 mm at N 5000 with a lower mean Q4, 0.64 to 0.75 against 0.76 without the fit: see
-  /// Documentation/Algorithm.md section 5.1.) Default 40.
+  /// not get worse. The optimizer's fit passes SurfaceFit::FloorFraction of its target (the
+  /// trade of quality for reach is measured in Documentation/Algorithm.md section 5.1).
+  /// Default 40.
   double Floor = 40.0;
   /// How far from a vertex its projection is looked for (world units); must be positive.
   double Radius = 1.0;
@@ -131,16 +130,23 @@ class SmoothLabelSurface;
 
 /// The optimizer's surface fit (FlipOptimizer.h, FitSurface): its target, the given one or else
 /// the smooth surface of the labels (SmoothLabelSurface, sigma = scale voxels), projections
-/// looked for within two of the largest voxel spacings, and the vertices found on the target
-/// so far (FitSurfaceVertices' onTarget) and the projections so far (its memo). Without a target
-/// or a grid it fits nothing.
+/// looked for within two of the largest voxel spacings, chord compensations of at most half the
+/// finest spacing, a quality floor of FloorFraction of the optimizer's target, and the vertices
+/// found on the target so far (FitSurfaceVertices' onTarget) and the projections so far (its
+/// memo). Without a target or a grid it fits nothing.
 class SurfaceFit
 {
 public:
   SurfaceFit(const SurfaceTarget* given, const LabelGrid* labels, double scale);
   ~SurfaceFit();
   bool Active() const { return this->Target != nullptr && this->Radius > 0; }
-  /// One FitSurfaceVertices call with these settings (an empty result when not Active).
+  /// A fit move may lower a star to min(its worst, FloorFraction x the target quality), in the
+  /// measure's units (22.5 deg of the default 40): with the whole target as the floor most moves
+  /// onto the target were refused and the layer of voxels next to the background stayed
+  /// uncovered (Documentation/Algorithm.md section 5.1 has the measures).
+  static constexpr double FloorFraction = 0.5625;
+  /// One FitSurfaceVertices call with these settings, floor = the optimizer's target quality
+  /// (an empty result when not Active).
   SurfaceFittingResult Fit(TetTopology& topo,
     const std::vector<std::uint8_t>* classes,
     QualityMeasure measure,
