@@ -4,6 +4,7 @@
 // volumes are kept to 0.5 %, the mesh stays valid and the sphere's minimal dihedral angle stays
 // above 30 degrees. Without the fit (FitSurface off) the same vertices sit on the voxel faces.
 #include "Common/MeshValidity.h"
+#include "Common/Misclassification.h"
 #include "Common/SyntheticVolumes.h"
 #include "Dual/DualTetrahedralizer.h"
 #include "Flips/FlipOptimizer.h"
@@ -291,6 +292,27 @@ TEST(SurfaceFitting, FourMaterialCornersGoOntoTheTargetsPoint)
   // the quality bound refuses the other (its star's worst tet, 28 deg, would lose 1.3 deg).
   EXPECT_EQ(onPoint(dual), 0);
   EXPECT_GE(2 * onPoint(fitted), static_cast<std::ptrdiff_t>(fitted.size()));
+}
+
+TEST(SurfaceFitting, TheFitCoversTheVoxelsOfAThinPlate)
+{
+  // A thin plate (60^3, N 2000): with the fit's floor at the optimizer's whole target and the
+  // chord compensation at 1/8 voxel, 4.06 % of the plate's voxel centres lay in no tet; with
+  // the floor at 9/16 of it and compensations up to half a voxel, 3.38 %, the quality the same
+  // (min dihedral 6.37 deg either way, mean Q4 0.733 -> 0.732; Algorithm.md section 5.1).
+  const LabelGrid grid = MakeVolume("thin-plate", 60);
+  const Chain c = RunChain(grid, 2000, true);
+  const TetMesh& mesh = c.Optimized.Mesh;
+  EXPECT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  const MeshLabelAgreement a = MeasureLabelAgreement(grid, mesh, 1);
+  const double uncovered = static_cast<double>(a.UncoveredVoxels) / a.ForegroundVoxels;
+  const QualitySummary q = SummarizeQuality(mesh);
+  std::cout << "thin plate 60: " << 100 * uncovered << " % of the voxels in no tet, "
+            << 100 * a.Misclassification << " % misclassified; min dihedral " << q.Q1.Min
+            << ", mean Q4 " << q.Q4.Mean << "\n";
+  EXPECT_LT(uncovered, 0.037);
+  EXPECT_GE(q.Q1.Min, 6.0);
+  EXPECT_GE(q.Q4.Mean, 0.72);
 }
 
 TEST(SurfaceFitting, SkullVerticesLieOnTheTrilinearIsoSurface)
