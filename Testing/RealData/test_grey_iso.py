@@ -26,9 +26,10 @@ import realdata_cases  # noqa: E402
 import voxeltet_measures as vm  # noqa: E402
 
 ISO = 2.9
-# Measured at N 3000 with the relaxed moves (Algorithm.md section 5.1): 83.6 % within 0.25 voxel
-# with the fit (81.0 % before them), 71.5 % without, 77.2 % fitting the thresholded labels.
-MIN_WITHIN = 0.81  # share of boundary vertices within 0.25 voxel with the fit
+# Measured at N 3000 (Algorithm.md section 5.1): 97.2 % within 0.25 voxel with the fit (89.4 %
+# with the fit's floor at the whole target and compensations of at most 1/8 voxel), 74.5 %
+# without, 85.5 % fitting the thresholded labels.
+MIN_WITHIN = 0.93  # share of boundary vertices within 0.25 voxel with the fit
 MIN_GAIN = 0.09    # over the same run without it
 # Over the fit of the thresholded label image (no --use-iso-value: the smoothed labels' surface,
 # what a user could fit before the optimizer took grey images): the grey values' own
