@@ -58,8 +58,9 @@ def check_placement(name, path, origin, direction, spacing, frame=None, extra=()
         along = points @ direction[:, a]
         width = along.max() - along.min()
         # The fitted surface (FitSurface, Documentation/Algorithm.md 5.1) may pass a little
-        # beyond the voxel faces at the box's edges (measured 0.21 voxel on each side).
-        check((size[a] - 1.3) * spacing[a] <= width <= (size[a] + 0.6) * spacing[a],
+        # beyond the voxel faces at the box's edges, and the chord compensation (up to half a
+        # voxel) moves the vertices there further out (measured up to 0.42 voxel on each side).
+        check((size[a] - 1.3) * spacing[a] <= width <= (size[a] + 1.0) * spacing[a],
               "%s: extent %.3f along image axis %d is %d voxels x %g (less up to one voxel)"
               % (name, width, a, size[a], spacing[a]))
 
