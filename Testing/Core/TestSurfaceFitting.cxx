@@ -359,13 +359,12 @@ TEST(SurfaceFitting, SkullVerticesLieOnTheTrilinearIsoSurface)
     EXPECT_GT(distances.size(), 500u);
   }
   // The thin bones at 3000 vertices: in a few places the dual's surface is more than the fit's
-  // two voxels from the iso-surface, and the quality bound, min(its worst, TargetQuality),
-  // holds vertices back (Algorithm.md section 5.1: of the 402 beyond 0.25 voxel, 321 refused by
-  // the bound, 63 inverting their star at the target, 17 without a target within two voxels):
-  // on thin bones a star's other vertices are mostly surface vertices, which the relaxed move
-  // does not move. Measured 82.4 % within 0.25 voxel fitted (79.7 % before the relaxed moves)
-  // against 72.9 % unfitted (median 0.075 against 0.138 voxel).
-  EXPECT_GE(within[1], 0.80);
+  // two voxels from the iso-surface, and the quality bound holds vertices back (on thin bones a
+  // star's other vertices are mostly surface vertices, which the relaxed move does not move).
+  // With the bound min(its worst, TargetQuality) 82.4 % lay within 0.25 voxel fitted (of the
+  // 402 beyond, 321 refused by the bound); with min(its worst, 9/16 of it) and compensations
+  // up to half a voxel 96.8 % (median 0.062 voxel), against 75.7 % unfitted (Algorithm.md 5.1).
+  EXPECT_GE(within[1], 0.93);
   EXPECT_GE(within[1], within[0] + 0.08);
 }
 
