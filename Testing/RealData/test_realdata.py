@@ -45,7 +45,9 @@ BOUNDS = {
     # 23.23 %, 13.51 %, 1, 0, 10.46 (N 1000) and 6.43 %, 4.14 %, 0, 0, 6.28 (N 4000). N 4000
     # re-set again on the merge with the dual's stranded-site rule (h3-sheet: a site may lose its
     # last tet to the background, skull 4000 alone 4.70 %): 5.38 %, 4.34 %, Q1 min 27.47.
-    ("skull", 1000): (0.161, 4.9, 1, 0, 9.2),  # 14.60 %, 4.48 %, 0, 0, 18.49
+    # skull 1000 re-set with the fit's floor at 9/16 of the target and compensations up to half
+    # a voxel (h3-fitreach; Algorithm.md 5.1), same margins: it was 14.60 %, 4.48 %, 0, 0, 18.49.
+    ("skull", 1000): (0.094, 5.4, 1, 0, 10.6),  # 8.51 %, 4.92 %, 0, 0, 21.28
     ("skull", 4000): (0.058, 4.8, 1, 0, 9.1),  # 5.38 %, 4.34 %, 0, 0, 27.47
     ("liver-coarse", 2000): (0.107, 16.4, 1, 0, 4.7),  # 9.70 %, 14.85 %, 0, 0, 9.56
     ("liver-coarse", 9078): (0.030, 14.7, 1, 0, 6.6),  # 2.70 %, 11.88 %, 0, 0, 13.24
