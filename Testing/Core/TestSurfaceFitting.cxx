@@ -4,6 +4,7 @@
 // volumes are kept to 0.5 %, the mesh stays valid and the sphere's minimal dihedral angle stays
 // above 30 degrees. Without the fit (FitSurface off) the same vertices sit on the voxel faces.
 #include "Common/MeshValidity.h"
+#include "Common/Misclassification.h"
 #include "Common/SyntheticVolumes.h"
 #include "Dual/DualTetrahedralizer.h"
 #include "Flips/FlipOptimizer.h"
@@ -293,6 +294,27 @@ TEST(SurfaceFitting, FourMaterialCornersGoOntoTheTargetsPoint)
   EXPECT_GE(2 * onPoint(fitted), static_cast<std::ptrdiff_t>(fitted.size()));
 }
 
+TEST(SurfaceFitting, TheFitCoversTheVoxelsOfAThinPlate)
+{
+  // A thin plate (60^3, N 2000): with the fit's floor at the optimizer's whole target and the
+  // chord compensation at 1/8 voxel, 4.06 % of the plate's voxel centres lay in no tet; with
+  // the floor at 9/16 of it and compensations up to half a voxel, 3.38 %, the quality the same
+  // (min dihedral 6.37 deg either way, mean Q4 0.733 -> 0.732; Algorithm.md section 5.1).
+  const LabelGrid grid = MakeVolume("thin-plate", 60);
+  const Chain c = RunChain(grid, 2000, true);
+  const TetMesh& mesh = c.Optimized.Mesh;
+  EXPECT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  const MeshLabelAgreement a = MeasureLabelAgreement(grid, mesh, 1);
+  const double uncovered = static_cast<double>(a.UncoveredVoxels) / a.ForegroundVoxels;
+  const QualitySummary q = SummarizeQuality(mesh);
+  std::cout << "thin plate 60: " << 100 * uncovered << " % of the voxels in no tet, "
+            << 100 * a.Misclassification << " % misclassified; min dihedral " << q.Q1.Min
+            << ", mean Q4 " << q.Q4.Mean << "\n";
+  EXPECT_LT(uncovered, 0.037);
+  EXPECT_GE(q.Q1.Min, 6.0);
+  EXPECT_GE(q.Q4.Mean, 0.72);
+}
+
 TEST(SurfaceFitting, SkullVerticesLieOnTheTrilinearIsoSurface)
 {
   GridGeometry g;
@@ -337,13 +359,12 @@ TEST(SurfaceFitting, SkullVerticesLieOnTheTrilinearIsoSurface)
     EXPECT_GT(distances.size(), 500u);
   }
   // The thin bones at 3000 vertices: in a few places the dual's surface is more than the fit's
-  // two voxels from the iso-surface, and the quality bound, min(its worst, TargetQuality),
-  // holds vertices back (Algorithm.md section 5.1: of the 402 beyond 0.25 voxel, 321 refused by
-  // the bound, 63 inverting their star at the target, 17 without a target within two voxels):
-  // on thin bones a star's other vertices are mostly surface vertices, which the relaxed move
-  // does not move. Measured 82.4 % within 0.25 voxel fitted (79.7 % before the relaxed moves)
-  // against 72.9 % unfitted (median 0.075 against 0.138 voxel).
-  EXPECT_GE(within[1], 0.80);
+  // two voxels from the iso-surface, and the quality bound holds vertices back (on thin bones a
+  // star's other vertices are mostly surface vertices, which the relaxed move does not move).
+  // With the bound min(its worst, TargetQuality) 82.4 % lay within 0.25 voxel fitted (of the
+  // 402 beyond, 321 refused by the bound); with min(its worst, 9/16 of it) and compensations
+  // up to half a voxel 96.8 % (median 0.062 voxel), against 75.7 % unfitted (Algorithm.md 5.1).
+  EXPECT_GE(within[1], 0.93);
   EXPECT_GE(within[1], within[0] + 0.08);
 }
 
