@@ -71,7 +71,7 @@ public:
   /**
    * The passes of a level end when its energy decreased by at most this fraction over the last
    * 5 passes (converged by the energy tolerance). 0: only a pass without moves, or the budget,
-   * ends them. Default 3e-4, range 0 to 1.
+   * ends them. Default 1e-4, range 0 to 1.
    */
   vtkSetClampMacro(EnergyTolerance, double, 0.0, 1.0);
   vtkGetMacro(EnergyTolerance, double);
@@ -183,7 +183,7 @@ protected:
 
   int NumberOfClusters = 1000;
   int MaximumNumberOfPasses = 200;
-  double EnergyTolerance = 3e-4;
+  double EnergyTolerance = 1e-4;
   int Seed = 0;
   bool ConstrainBoundarySites = true;
   bool KeepAllComponents = false;

@@ -118,7 +118,7 @@ std::vector<Case> Cases()
     cases.push_back(c);
   }
   // The first four keep the tolerance they were recorded with (3e-5, the default until issue 14
-  // raised it to 3e-4): they guard the bits of the passes, not the default.
+  // raised it to 1e-4): they guard the bits of the passes, not the default.
   for (std::size_t k = 0; k < 4; ++k)
   {
     cases[k].Parameters.EnergyTolerance = 3e-5;
