@@ -77,7 +77,7 @@ void ProgressBar::Draw(double fraction, const char* phase, bool final)
   char line[256];
   std::snprintf(line,
     sizeof(line),
-    "%s [%s] %3d%% %-28.28s%-20s",
+    "%s [%s] %3d%% %-36.36s%-20s",
     this->Label.c_str(),
     bar.c_str(),
     percent,

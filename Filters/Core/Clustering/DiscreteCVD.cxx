@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <numeric>
@@ -47,8 +48,8 @@ PassOutcome RunPasses(CVDLevel& level,
   std::vector<double>* energies)
 {
   PassOutcome outcome;
-  const int reportEvery = std::max(1, maxPasses / 25);
   std::vector<double> history(1, level.TotalEnergy()); // before the passes, then after each
+  double firstGain = 0, shown = 0;
   while (outcome.Passes < maxPasses)
   {
     if (stop.Poll())
@@ -85,10 +86,28 @@ PassOutcome RunPasses(CVDLevel& level,
       outcome.ByTolerance = true;
       break;
     }
-    if (outcome.Passes % reportEvery == 0)
+    // The bar follows whichever end comes first: the pass budget, or the energy gain over the
+    // window falling from its first value to the tolerance (linear in its logarithm, as the
+    // gain falls about geometrically), so a level that converges by the tolerance does not sit
+    // at passes / budget and then jump.
+    double fraction = static_cast<double>(outcome.Passes) / maxPasses;
+    if (tolerance > 0 && outcome.Passes >= EnergyToleranceWindow)
     {
-      range.Report(static_cast<double>(outcome.Passes) / maxPasses, phase);
+      const double gain = (before - history.back()) / std::max(std::abs(before), 1e-300);
+      firstGain = firstGain > 0 ? firstGain : gain;
+      if (firstGain > tolerance && gain > 0)
+      {
+        fraction = std::max(fraction, std::log(firstGain / gain) / std::log(firstGain / tolerance));
+      }
     }
+    fraction = std::max(shown, std::min(fraction, 0.99));
+    if (std::floor(50 * fraction) > std::floor(50 * shown) || outcome.Passes % 10 == 0)
+    {
+      char text[96];
+      std::snprintf(text, sizeof(text), "%s, pass %d", phase, outcome.Passes);
+      range.Report(fraction, text);
+    }
+    shown = fraction;
   }
   return outcome;
 }
