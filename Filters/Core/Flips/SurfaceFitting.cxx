@@ -255,6 +255,7 @@ bool TryMoveRelaxed(TetTopology& topo,
   int worst = -1;
   const double least = std::min(StarWorst(topo, measure, v, topo.Point(v), worst), floorRank);
   std::vector<int> free;
+  bool stuck = false; // a tet below the bound with no free vertex: no relaxation can lift it
   for (int t : topo.VertexTets(v))
   {
     const double r = RankWith(topo, measure, t, v, p);
@@ -262,15 +263,17 @@ bool TryMoveRelaxed(TetTopology& topo,
     {
       return false; // the guard needs v's faces non-degenerate at p
     }
+    const std::size_t before = free.size();
     for (int w : topo.Tet(t))
       if (r < least && w != v && IsFree(topo, w))
         free.push_back(w);
+    stuck = stuck || (r < least && free.size() == before);
   }
   std::sort(free.begin(), free.end());
   free.erase(std::unique(free.begin(), free.end()), free.end());
-  if (free.empty())
+  if (free.empty() || stuck)
   {
-    return false;
+    return false; // (stuck: BoundsHold would refuse it after the relaxations)
   }
   // Per tet of the stars: the bound of each star holding it.
   std::vector<std::pair<int, double>> bound;
