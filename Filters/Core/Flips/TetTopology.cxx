@@ -145,19 +145,6 @@ bool TetTopology::IsSurfaceFace(int t, int f) const
   return n < 0 || this->Materials[n] != this->Materials[t];
 }
 
-int TetTopology::IndexOf(int t, int v) const
-{
-  const auto& tet = this->Tets[t];
-  for (int i = 0; i < 4; ++i)
-  {
-    if (tet[i] == v)
-    {
-      return i;
-    }
-  }
-  return -1;
-}
-
 void TetTopology::EdgeLink(int t, int a, int b, int& c, int& d) const
 {
   const int pa = this->IndexOf(t, a), pb = this->IndexOf(t, b);
@@ -192,12 +179,9 @@ bool TetTopology::EdgeRing(int a,
   tets.clear();
   ring.clear();
   const auto& incident = this->Incident[a];
-  if (start < 0)
+  for (auto t = incident.rbegin(); start < 0 && t != incident.rend(); ++t)
   {
-    for (int t : incident)
-    {
-      start = this->IndexOf(t, b) >= 0 ? t : start;
-    }
+    start = this->IndexOf(*t, b) >= 0 ? *t : start; // the last such tet, as before
   }
   if (start < 0 || this->IndexOf(start, a) < 0 || this->IndexOf(start, b) < 0)
   {

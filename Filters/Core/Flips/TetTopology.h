@@ -66,8 +66,13 @@ public:
 
   /// True when face f of t lies on the domain boundary or between two materials.
   bool IsSurfaceFace(int t, int f) const;
-  /// Position (0..3) of vertex v in tet t, -1 if absent.
-  int IndexOf(int t, int v) const;
+  /// Position (0..3) of vertex v in tet t, -1 if absent (inline: the flips, the smoother and
+  /// the fit ask it millions of times).
+  int IndexOf(int t, int v) const
+  {
+    const auto& tet = this->Tets[t];
+    return tet[0] == v ? 0 : tet[1] == v ? 1 : tet[2] == v ? 2 : tet[3] == v ? 3 : -1;
+  }
 
   /// Tets around edge (a,b) in rotational order, with ring vertices such that tet i is
   /// (a, b, ring[i], ring[i+1]) positively oriented. Returns true when the ring is closed

@@ -213,17 +213,31 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
   std::int32_t labels[MaximumStencil + 2];
   int ends[MaximumStencil + 2];
   const AxisWeights& wx = *w[0];
+  const auto& d = this->Labels.Geometry.Dims;
+  // A row inside the grid whose first voxel's run spans it is one run (the common case away
+  // from the surface): read from the run lengths here, without walking it.
+  const bool inX = first[0] >= 0 && first[0] + wx.Count <= d[0];
   for (int n2 = 0; n2 < w[2]->Count; ++n2)
   {
+    const int k = first[2] + n2;
     for (int n1 = 0; n1 < w[1]->Count; ++n1)
     {
-      const int runs = this->RowRuns(wx, first[0], first[1] + n1, first[2] + n2, labels, ends);
+      const int j = first[1] + n1;
+      int runs;
+      if (inX && j >= 0 && k >= 0 && j < d[1] && k < d[2] &&
+          this->RunLength[this->Labels.Geometry.Index(first[0], j, k)] >= wx.Count)
+      {
+        labels[0] = this->Labels.Material[this->Labels.Geometry.Index(first[0], j, k)];
+        ends[0] = wx.Count;
+        runs = 1;
+      }
+      else
+      {
+        runs = this->RowRuns(wx, first[0], j, k, labels, ends);
+      }
       // Per material, the row's sums of the x weights and their derivatives: a run of one
       // label sums to the difference of its two boundaries (the weights are cdf differences).
-      double sx[MaximumMaterials], sdx[MaximumMaterials], sxx[MaximumMaterials];
-      std::fill(sx, sx + count, 0.0);
-      std::fill(sdx, sdx + count, 0.0);
-      std::fill(sxx, sxx + count, 0.0);
+      double sx[MaximumMaterials] = {}, sdx[MaximumMaterials] = {}, sxx[MaximumMaterials] = {};
       bool any = false;
       for (int r = 0, start = 0; r < runs; start = ends[r++])
       {
