@@ -40,15 +40,16 @@ double RankWith(const TetTopology& topo, QualityMeasure measure, int t, int v, c
 }
 
 /// The guarded move of v to p: every tet of the star exactly positive and at least
-/// min(current worst, floor), and the domain boundary still embedded.
-bool TryMove(TetTopology& topo, QualityMeasure measure, double floorRank, int v, const Vec3& p)
+/// min(current, floor), and the domain boundary still embedded. current: the star's worst rank
+/// now (StarWorst; the same for every halving of one candidate).
+bool TryMove(TetTopology& topo,
+  QualityMeasure measure,
+  double floorRank,
+  int v,
+  const Vec3& p,
+  double current)
 {
   const auto& tets = topo.VertexTets(v);
-  double current = std::numeric_limits<double>::infinity();
-  for (int t : tets)
-  {
-    current = std::min(current, RankWith(topo, measure, t, v, topo.Point(v)));
-  }
   // A star already below the floor may not get worse; the others may drop to the floor.
   const double least = std::min(current, floorRank);
   for (int t : tets)
@@ -249,11 +250,12 @@ bool TryMoveRelaxed(TetTopology& topo,
   double floorRank,
   int v,
   const Vec3& p,
+  double current,
   std::vector<int>& relaxed)
 {
   relaxed.clear();
   int worst = -1;
-  const double least = std::min(StarWorst(topo, measure, v, topo.Point(v), worst), floorRank);
+  const double least = std::min(current, floorRank);
   std::vector<int> free;
   bool stuck = false; // a tet below the bound with no free vertex: no relaxation can lift it
   for (int t : topo.VertexTets(v))
@@ -449,6 +451,8 @@ std::size_t Sweep(TetTopology& topo,
       }
       continue;
     }
+    int worst = -1;
+    const double current = StarWorst(topo, p.Measure, c.Vertex, from, worst);
     int accepted = -1; // the halving that was accepted
     for (int attempt = 0; attempt <= std::max(0, p.Halvings) && accepted < 0; ++attempt)
     {
@@ -456,9 +460,9 @@ std::size_t Sweep(TetTopology& topo,
       const Vec3 to{ from[0] + alpha * (c.Goal[0] - from[0]),
         from[1] + alpha * (c.Goal[1] - from[1]),
         from[2] + alpha * (c.Goal[2] - from[2]) };
-      accepted = TryMove(topo, p.Measure, floorRank, c.Vertex, to) ? attempt : -1;
+      accepted = TryMove(topo, p.Measure, floorRank, c.Vertex, to, current) ? attempt : -1;
       if (accepted < 0 && p.Relax &&
-          TryMoveRelaxed(topo, p.Measure, floorRank, c.Vertex, to, relaxed))
+          TryMoveRelaxed(topo, p.Measure, floorRank, c.Vertex, to, current, relaxed))
       {
         accepted = attempt;
         r.Moved.insert(r.Moved.end(), relaxed.begin(), relaxed.end());
