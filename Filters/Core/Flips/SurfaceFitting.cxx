@@ -239,6 +239,35 @@ bool BoundsHold(const TetTopology& topo,
   return true;
 }
 
+/// Relax (in order) each of `free` (sorted), with `other` at its place, and whether every tet
+/// of `bound` then holds its bound (BoundsHold). A tet is checked as soon as its last free
+/// vertex relaxed: a refusal skips the relaxations after it, with the same answer.
+bool RelaxedBoundsHold(TetTopology& topo,
+  QualityMeasure measure,
+  const std::vector<int>& free,
+  const std::vector<std::pair<int, double>>& bound,
+  const Moved& other)
+{
+  std::vector<std::vector<std::pair<int, double>>> stage(free.size() + 1);
+  for (const auto& entry : bound)
+  {
+    int last = -1; // the position in free of the tet's last free vertex
+    for (int u : topo.Tet(entry.first))
+    {
+      const auto it = std::lower_bound(free.begin(), free.end(), u);
+      last = it != free.end() && *it == u ? std::max(last, int(it - free.begin())) : last;
+    }
+    stage[last + 1].push_back(entry);
+  }
+  bool ok = BoundsHold(topo, measure, stage[0], other);
+  for (std::size_t i = 0; ok && i < free.size(); ++i)
+  {
+    Relax(topo, measure, free[i], other);
+    ok = BoundsHold(topo, measure, stage[i + 1], other);
+  }
+  return ok;
+}
+
 /// The guarded move of v to p when the plain one (TryMove) falls below the quality bound: with
 /// v at p, the free vertices of its tets that fall below relax (Relax), and the whole is kept
 /// only if every star (v's and theirs) keeps its own bound, min(its worst, floor), with every
@@ -291,9 +320,8 @@ bool TryMoveRelaxed(TetTopology& topo,
   for (int w : free)
     saved.push_back(topo.Point(w));
   const Moved trial{ v, p };
-  for (int w : free)
-    Relax(topo, measure, w, trial);
-  const bool ok = BoundsHold(topo, measure, bound, trial) && topo.SurfaceStaysEmbedded(v, p);
+  const bool ok =
+    RelaxedBoundsHold(topo, measure, free, bound, trial) && topo.SurfaceStaysEmbedded(v, p);
   for (std::size_t i = 0; i < free.size(); ++i)
   {
     if (topo.Point(free[i]) != saved[i])
