@@ -191,6 +191,30 @@ int SmoothLabelSurface::RowRuns(const AxisWeights& wx,
   return runs;
 }
 
+inline int SmoothLabelSurface::StencilRow(const AxisWeights& wx,
+  int first,
+  bool inX,
+  int j,
+  int k,
+  std::int32_t* labels,
+  int* ends) const
+{
+  // A row inside the grid whose first voxel's run spans it is one run (the common case away
+  // from the surface): read from the run lengths, without walking it.
+  const auto& d = this->Labels.Geometry.Dims;
+  if (inX && j >= 0 && k >= 0 && j < d[1] && k < d[2])
+  {
+    const std::size_t i = this->Labels.Geometry.Index(first, j, k);
+    if (this->RunLength[i] >= wx.Count)
+    {
+      labels[0] = this->Labels.Material[i];
+      ends[0] = wx.Count;
+      return 1;
+    }
+  }
+  return this->RowRuns(wx, first, j, k, labels, ends);
+}
+
 void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
   int count,
   const Vec3& x,
@@ -214,27 +238,13 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
   int ends[MaximumStencil + 2];
   const AxisWeights& wx = *w[0];
   const auto& d = this->Labels.Geometry.Dims;
-  // A row inside the grid whose first voxel's run spans it is one run (the common case away
-  // from the surface): read from the run lengths here, without walking it.
   const bool inX = first[0] >= 0 && first[0] + wx.Count <= d[0];
   for (int n2 = 0; n2 < w[2]->Count; ++n2)
   {
-    const int k = first[2] + n2;
     for (int n1 = 0; n1 < w[1]->Count; ++n1)
     {
-      const int j = first[1] + n1;
-      int runs;
-      if (inX && j >= 0 && k >= 0 && j < d[1] && k < d[2] &&
-          this->RunLength[this->Labels.Geometry.Index(first[0], j, k)] >= wx.Count)
-      {
-        labels[0] = this->Labels.Material[this->Labels.Geometry.Index(first[0], j, k)];
-        ends[0] = wx.Count;
-        runs = 1;
-      }
-      else
-      {
-        runs = this->RowRuns(wx, first[0], j, k, labels, ends);
-      }
+      const int runs =
+        this->StencilRow(wx, first[0], inX, first[1] + n1, first[2] + n2, labels, ends);
       // Per material, the row's sums of the x weights and their derivatives: a run of one
       // label sums to the difference of its two boundaries (the weights are cdf differences).
       double sx[MaximumMaterials] = {}, sdx[MaximumMaterials] = {}, sxx[MaximumMaterials] = {};

@@ -59,6 +59,15 @@ private:
   /// share a label.
   int RowRuns(const AxisWeights& wx, int first, int j, int k, std::int32_t* labels, int* ends)
     const;
+  /// RowRuns, with the row that is one run inside the grid (inX: the row's x range is) read
+  /// from RunLength alone.
+  int StencilRow(const AxisWeights& wx,
+    int first,
+    bool inX,
+    int j,
+    int k,
+    std::int32_t* labels,
+    int* ends) const;
   /// For a patch: values[0] += the first-order curvature shift (h: the Hessian of
   /// phi_0 - phi_1 as xx yy zz xy xz yz) times |grad(phi_0 - phi_1)|.
   void Deblur(double* values, const Vec3* gradients, const double* h) const;
