@@ -40,15 +40,16 @@ double RankWith(const TetTopology& topo, QualityMeasure measure, int t, int v, c
 }
 
 /// The guarded move of v to p: every tet of the star exactly positive and at least
-/// min(current worst, floor), and the domain boundary still embedded.
-bool TryMove(TetTopology& topo, QualityMeasure measure, double floorRank, int v, const Vec3& p)
+/// min(current, floor), and the domain boundary still embedded. current: the star's worst rank
+/// now (StarWorst; the same for every halving of one candidate).
+bool TryMove(TetTopology& topo,
+  QualityMeasure measure,
+  double floorRank,
+  int v,
+  const Vec3& p,
+  double current)
 {
   const auto& tets = topo.VertexTets(v);
-  double current = std::numeric_limits<double>::infinity();
-  for (int t : tets)
-  {
-    current = std::min(current, RankWith(topo, measure, t, v, topo.Point(v)));
-  }
   // A star already below the floor may not get worse; the others may drop to the floor.
   const double least = std::min(current, floorRank);
   for (int t : tets)
@@ -238,6 +239,35 @@ bool BoundsHold(const TetTopology& topo,
   return true;
 }
 
+/// Relax (in order) each of `free` (sorted), with `other` at its place, and whether every tet
+/// of `bound` then holds its bound (BoundsHold). A tet is checked as soon as its last free
+/// vertex relaxed: a refusal skips the relaxations after it, with the same answer.
+bool RelaxedBoundsHold(TetTopology& topo,
+  QualityMeasure measure,
+  const std::vector<int>& free,
+  const std::vector<std::pair<int, double>>& bound,
+  const Moved& other)
+{
+  std::vector<std::vector<std::pair<int, double>>> stage(free.size() + 1);
+  for (const auto& entry : bound)
+  {
+    int last = -1; // the position in free of the tet's last free vertex
+    for (int u : topo.Tet(entry.first))
+    {
+      const auto it = std::lower_bound(free.begin(), free.end(), u);
+      last = it != free.end() && *it == u ? std::max(last, int(it - free.begin())) : last;
+    }
+    stage[last + 1].push_back(entry);
+  }
+  bool ok = BoundsHold(topo, measure, stage[0], other);
+  for (std::size_t i = 0; ok && i < free.size(); ++i)
+  {
+    Relax(topo, measure, free[i], other);
+    ok = BoundsHold(topo, measure, stage[i + 1], other);
+  }
+  return ok;
+}
+
 /// The guarded move of v to p when the plain one (TryMove) falls below the quality bound: with
 /// v at p, the free vertices of its tets that fall below relax (Relax), and the whole is kept
 /// only if every star (v's and theirs) keeps its own bound, min(its worst, floor), with every
@@ -249,12 +279,14 @@ bool TryMoveRelaxed(TetTopology& topo,
   double floorRank,
   int v,
   const Vec3& p,
+  double current,
   std::vector<int>& relaxed)
 {
   relaxed.clear();
   int worst = -1;
-  const double least = std::min(StarWorst(topo, measure, v, topo.Point(v), worst), floorRank);
+  const double least = std::min(current, floorRank);
   std::vector<int> free;
+  bool stuck = false; // a tet below the bound with no free vertex: no relaxation can lift it
   for (int t : topo.VertexTets(v))
   {
     const double r = RankWith(topo, measure, t, v, p);
@@ -262,15 +294,17 @@ bool TryMoveRelaxed(TetTopology& topo,
     {
       return false; // the guard needs v's faces non-degenerate at p
     }
+    const std::size_t before = free.size();
     for (int w : topo.Tet(t))
       if (r < least && w != v && IsFree(topo, w))
         free.push_back(w);
+    stuck = stuck || (r < least && free.size() == before);
   }
   std::sort(free.begin(), free.end());
   free.erase(std::unique(free.begin(), free.end()), free.end());
-  if (free.empty())
+  if (free.empty() || stuck)
   {
-    return false;
+    return false; // (stuck: BoundsHold would refuse it after the relaxations)
   }
   // Per tet of the stars: the bound of each star holding it.
   std::vector<std::pair<int, double>> bound;
@@ -286,9 +320,8 @@ bool TryMoveRelaxed(TetTopology& topo,
   for (int w : free)
     saved.push_back(topo.Point(w));
   const Moved trial{ v, p };
-  for (int w : free)
-    Relax(topo, measure, w, trial);
-  const bool ok = BoundsHold(topo, measure, bound, trial) && topo.SurfaceStaysEmbedded(v, p);
+  const bool ok =
+    RelaxedBoundsHold(topo, measure, free, bound, trial) && topo.SurfaceStaysEmbedded(v, p);
   for (std::size_t i = 0; i < free.size(); ++i)
   {
     if (topo.Point(free[i]) != saved[i])
@@ -446,6 +479,8 @@ std::size_t Sweep(TetTopology& topo,
       }
       continue;
     }
+    int worst = -1;
+    const double current = StarWorst(topo, p.Measure, c.Vertex, from, worst);
     int accepted = -1; // the halving that was accepted
     for (int attempt = 0; attempt <= std::max(0, p.Halvings) && accepted < 0; ++attempt)
     {
@@ -453,9 +488,9 @@ std::size_t Sweep(TetTopology& topo,
       const Vec3 to{ from[0] + alpha * (c.Goal[0] - from[0]),
         from[1] + alpha * (c.Goal[1] - from[1]),
         from[2] + alpha * (c.Goal[2] - from[2]) };
-      accepted = TryMove(topo, p.Measure, floorRank, c.Vertex, to) ? attempt : -1;
+      accepted = TryMove(topo, p.Measure, floorRank, c.Vertex, to, current) ? attempt : -1;
       if (accepted < 0 && p.Relax &&
-          TryMoveRelaxed(topo, p.Measure, floorRank, c.Vertex, to, relaxed))
+          TryMoveRelaxed(topo, p.Measure, floorRank, c.Vertex, to, current, relaxed))
       {
         accepted = attempt;
         r.Moved.insert(r.Moved.end(), relaxed.begin(), relaxed.end());
