@@ -2,6 +2,7 @@
 target_sources(voxeltet_core PRIVATE
   BoundaryEnhancement.cxx
   FlipOptimizer.cxx
+  FlipOptimizerInput.cxx
   InterfaceRelabel.cxx
   Flips.cxx
   LensPeel.cxx
@@ -12,4 +13,5 @@ target_sources(voxeltet_core PRIVATE
   SurfaceFittingChords.cxx
   SurfaceTarget.cxx
   TetTopology.cxx
-  VertexConstraint.cxx)
+  VertexConstraint.cxx
+  VertexRelocation.cxx)

@@ -1,18 +1,19 @@
 // FlipOptimizer::Run (FlipOptimizer.h) on a Session, one run's state: SetClasses, Enhance (the
 // boundary enhancement), Optimise (rounds of QueuePass, FitSurface and SmoothingSweep), Finish.
-// A queue pop tries, in order, TryFlips, TrySmoothing, TryPeel, TryLensPeel (LensPeel.h) and
-// TryRelabel (InterfaceRelabel.h).
+// A queue pop tries, in order, TryFlips, TrySmoothing, TryPeel, TryLensPeel (LensPeel.h),
+// TryRelabel (InterfaceRelabel.h) and TryRelocate (VertexRelocation.h).
 #include "Flips/FlipOptimizer.h"
 
-#include "Common/MeshValidity.h"
 #include "Common/Parallel.h"
 #include "Flips/BoundaryEnhancement.h"
 #include "Flips/FastQuality.h"
+#include "Flips/FlipOptimizerInput.h"
 #include "Flips/InterfaceRelabel.h"
 #include "Flips/LensPeel.h"
 #include "Flips/Smoothing.h"
 #include "Flips/SurfaceFitting.h"
 #include "Flips/SurfaceGuard.h"
+#include "Flips/VertexRelocation.h"
 
 #include <algorithm>
 #include <cmath>
@@ -28,6 +29,8 @@ constexpr double NotQueued = -3.0; // below every rank (FastQuality.h)
 /// Without given vertex classes, a surface patch turning by more than this (degrees, from its
 /// mean normal) is taken for a sharp feature; a 90 degree edge turns by at least 45.
 constexpr double SharpFeatureAngle = 40.0;
+/// Tets below this fraction of TargetQuality may have their vertices relocated.
+constexpr double RelocationFraction = 0.5;
 
 /// One run's state: the mesh with adjacency, the quality cache and the queue steps.
 class Session
@@ -49,6 +52,7 @@ public:
     , Budget(Topo)
     , Areas(Topo)
     , Smoother(Topo, p.Measure, Q)
+    , Relocation(Topo)
     , Prog(progress)
     , R(result)
   {
@@ -72,6 +76,7 @@ public:
                              ? std::cos(std::clamp(p.BoundarySliverAngle, 0.0, 45.0) * M_PI / 180.0)
                              : 2.0;
     this->Target = RankOf(p.Measure, p.TargetQuality);
+    this->RelocateBelow = RankOf(p.Measure, RelocationFraction * p.TargetQuality);
     this->Smoother.SetTarget(this->Target);
     this->Select.Interior = p.InteriorFlips;
     this->Select.Surface = p.BoundaryFlips;
@@ -219,6 +224,7 @@ private:
   bool Supported(int t);
   bool TryLensPeel(int t);
   bool TryRelabel(int t);
+  bool TryRelocate(int t);
 
   const FlipOptimizerParameters& P;
   int NumberOfThreads = 1;
@@ -233,6 +239,8 @@ private:
   InterfaceAreaBudget Areas;   // the interface area the peels may still expose
   FlipSelection Select;
   VertexSmoother Smoother;
+  RelocationBudget Relocation; // what the relocations may still move
+  double RelocateBelow = 0;    // rank below which a tet's vertices may be relocated
   std::vector<std::uint8_t> Classes;
   std::vector<VertexConstraint> Constraints;
   ConstraintModel Model; // the input's surfaces and curves around the sliding vertices
@@ -513,6 +521,38 @@ bool Session::TryRelabel(int t)
   return true;
 }
 
+bool Session::TryRelocate(int t)
+{
+  // The last resort: a constrained vertex of t moves freely, within the relocation budget.
+  if (!this->P.Smoothing || !(this->Q[t] < this->RelocateBelow))
+  {
+    return false;
+  }
+  for (int v : this->Topo.Tet(t))
+  {
+    if (this->Constraints[v].Mobility == VertexConstraint::Free ||
+        !this->Smoother.Relocate(
+          v, [this, v](const Vec3& p) { return this->Relocation.Allows(this->Topo, v, p); }))
+    {
+      continue;
+    }
+    this->Relocation.Charge();
+    ++this->Moves[v];
+    ++this->R.VertexMoves;
+    for (int s : this->Topo.VertexTets(v))
+    {
+      this->Push(s);
+      for (int w : this->Topo.Tet(s))
+      {
+        this->Model.Refresh(this->Topo, w); // its surface or curve moved with v
+        this->Constraints[w] = this->ConstraintOf(w);
+      }
+    }
+    return true;
+  }
+  return false;
+}
+
 bool Session::TrySmoothing(int t)
 {
   if (!this->P.Smoothing)
@@ -578,7 +618,7 @@ std::size_t Session::QueuePass(double base, double span)
     }
     this->Key[t] = NotQueued;
     operations += this->TryFlips(t) || this->TrySmoothing(t) || this->TryPeel(t) ||
-                  this->TryLensPeel(t) || this->TryRelabel(t);
+                  this->TryLensPeel(t) || this->TryRelabel(t) || this->TryRelocate(t);
   }
   this->R.QueuePops += static_cast<std::size_t>(pops);
   while (!this->Heap.empty())
@@ -717,36 +757,6 @@ void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
   this->Prog.Report(1.0, "flips");
 }
 
-bool ValidateInput(const TetMesh& mesh,
-  const std::vector<std::uint8_t>* classes,
-  FlipOptimizerResult& result)
-{
-  ValidityOptions options;
-  options.CheckOverlap = false;
-  options.CheckMaterialBoundaries = false;
-  options.RequireAllVerticesUsed = false;
-  const ValidityReport report = CheckTetMesh(mesh, options);
-  std::string problem;
-  if (!mesh.Material.empty() && mesh.Material.size() != mesh.Tets.size())
-  {
-    problem = "the material array does not match the number of tets";
-  }
-  else if (classes && classes->size() != mesh.Points.size())
-  {
-    problem = "the vertex class array does not match the number of points";
-  }
-  else if (report.BadIndices + report.OverSharedFaces + report.MisorientedFaces > 0)
-  {
-    problem = "the input is not a conforming tet mesh: " + report.Summary();
-  }
-  if (!problem.empty())
-  {
-    result.Reason = StopReason::Error;
-    result.Message = problem;
-    return false;
-  }
-  return true;
-}
 } // namespace
 
 FlipOptimizer::FlipOptimizer(const FlipOptimizerParameters& parameters)

@@ -21,6 +21,9 @@ namespace
 /// every quality level (an absolute step, 1e-5, had no scale and the 36k sphere's worst
 /// tet hinged on it).
 constexpr double SlidingGain = 2e-4;
+/// A relocation moves volume and area within a budget: it must close this fraction of the
+/// gap, so that the budget goes to moves that matter.
+constexpr double RelocationGain = 0.02;
 } // namespace
 
 double VertexSmoother::TetQuality(int t, int v, const Vec3& p) const
@@ -145,7 +148,9 @@ bool VertexSmoother::TryMove(int v,
   // A sliding vertex must gain visibly: on a curved patch the projection makes tiny steps
   // that would otherwise creep for thousands of moves. Free and planar vertices: any rise
   // beyond rounding.
-  const double gain = sliding ? SlidingGain * std::max(0.0, this->Target - current) : 1e-9;
+  const double gain = this->Check ? RelocationGain * std::max(0.0, this->Target - current)
+                      : sliding   ? SlidingGain * std::max(0.0, this->Target - current)
+                                  : 1e-9;
   const auto& tets = this->Topo.VertexTets(v);
   if (!this->RaisesAll(v, p, current + gain))
   {
@@ -184,7 +189,7 @@ bool VertexSmoother::TryMove(int v,
   }
   // The star is valid; globally, a surface vertex must not push the domain boundary through a
   // nearby part of it (the guard of the topology, when enabled).
-  if (!this->Topo.SurfaceStaysEmbedded(v, p))
+  if (!this->Topo.SurfaceStaysEmbedded(v, p) || (this->Check && !(*this->Check)(p)))
   {
     return false;
   }
@@ -204,22 +209,57 @@ bool VertexSmoother::TryMove(int v,
   return true;
 }
 
-bool VertexSmoother::Improve(int v, const VertexConstraint& constraint)
+void VertexSmoother::Prepare()
 {
-  const auto& tets = this->Topo.VertexTets(v);
-  if (constraint.Mobility == VertexConstraint::Fixed || tets.empty())
-  {
-    return false;
-  }
   if (this->Version.size() != static_cast<std::size_t>(this->Topo.NumberOfPoints()))
   {
     this->Version.assign(this->Topo.NumberOfPoints(), 0);
     this->FailedVersion.assign(this->Topo.NumberOfPoints(), 0);
+    this->RelocationFailed.assign(this->Topo.NumberOfPoints(), 0);
   }
+}
+
+bool VertexSmoother::Improve(int v, const VertexConstraint& constraint)
+{
+  if (constraint.Mobility == VertexConstraint::Fixed || this->Topo.VertexTets(v).empty())
+  {
+    return false;
+  }
+  this->Prepare();
   if (this->FailedVersion[v] == this->Version[v] + 1)
   {
     return false; // nothing around v changed since it last failed
   }
+  if (this->Search(v, constraint))
+  {
+    return true;
+  }
+  this->FailedVersion[v] = this->Version[v] + 1;
+  return false;
+}
+
+bool VertexSmoother::Relocate(int v, const MoveCheck& check)
+{
+  this->Prepare();
+  if (this->Topo.VertexTets(v).empty() || this->RelocationFailed[v] == this->Version[v] + 1)
+  {
+    return false;
+  }
+  VertexConstraint free;
+  free.Mobility = VertexConstraint::Free;
+  this->Check = &check;
+  const bool moved = this->Search(v, free);
+  this->Check = nullptr;
+  if (!moved)
+  {
+    this->RelocationFailed[v] = this->Version[v] + 1;
+  }
+  return moved;
+}
+
+bool VertexSmoother::Search(int v, const VertexConstraint& constraint)
+{
+  const auto& tets = this->Topo.VertexTets(v);
   int worst = tets[0];
   this->FirstCheck = 0;
   for (std::size_t i = 0; i < tets.size(); ++i)
@@ -246,7 +286,6 @@ bool VertexSmoother::Improve(int v, const VertexConstraint& constraint)
       return true;
     }
   }
-  this->FailedVersion[v] = this->Version[v] + 1;
   return false;
 }
 } // namespace voxeltet

@@ -26,6 +26,8 @@ namespace voxeltet
 using TargetProjection = std::function<int(int v, Vec3& p)>;
 /// Told of an accepted move of v to p that TargetProjection placed on the target.
 using TargetMove = std::function<void(int v, const Vec3& p)>;
+/// Whether a relocation of the vertex to p is allowed (VertexRelocation.h: its budget).
+using MoveCheck = std::function<bool(const Vec3& p)>;
 
 class VertexSmoother
 {
@@ -54,6 +56,10 @@ public:
   /// Tries to raise the worst quality of v's tets; true if v moved. A vertex whose star did
   /// not change since its last failure is not tried again (the same trials would fail).
   bool Improve(int v, const VertexConstraint& constraint);
+  /// The relocation (VertexRelocation.h): v moves freely in space, whatever its constraint,
+  /// to a position check allows, if the worst quality of its tets rises by RelocationGain of
+  /// its gap to the target; true if v moved. Not tried again until its star changes.
+  bool Relocate(int v, const MoveCheck& check);
   /// The star of v changed (its tets were replaced or its constraint changed): try it again.
   void Touch(int v)
   {
@@ -70,6 +76,10 @@ private:
   /// Whether every tet of v is above bar with v at p (their qualities left in Trial).
   bool RaisesAll(int v, const Vec3& p, double bar);
   bool TryMove(int v, const VertexConstraint& constraint, const Vec3& step, double current);
+  /// The steps of Improve and Relocate: along the ideal apex, then the worst tet's gradient.
+  bool Search(int v, const VertexConstraint& constraint);
+  /// Sizes the per-vertex versions to the mesh.
+  void Prepare();
   Vec3 IdealApexDirection(int v) const;
   Vec3 WorstTetGradient(int v, int worst) const;
   double TetQuality(int t, int v, const Vec3& p) const;
@@ -81,9 +91,11 @@ private:
   double NormalCosine = -2.0; // below -1: no bound
   TargetProjection OntoTarget;
   TargetMove MovedOnTarget;
-  std::size_t FirstCheck = 0;          // index in v's tets where the next trial starts
-  std::vector<unsigned> Version;       // per vertex: changes of its star
-  std::vector<unsigned> FailedVersion; // per vertex: Version + 1 at its last failure, 0: none
-  std::vector<double> Trial;           // scratch: qualities of v's tets at a trial position
+  std::size_t FirstCheck = 0;             // index in v's tets where the next trial starts
+  std::vector<unsigned> Version;          // per vertex: changes of its star
+  std::vector<unsigned> FailedVersion;    // per vertex: Version + 1 at its last failure, 0: none
+  std::vector<unsigned> RelocationFailed; // the same for Relocate
+  const MoveCheck* Check = nullptr;       // during Relocate: its check
+  std::vector<double> Trial;              // scratch: qualities of v's tets at a trial position
 };
 } // namespace voxeltet

@@ -1,0 +1,133 @@
+// RelocationBudget (VertexRelocation.h): the dual's volumes and interface areas, and the
+// per-material and per-pair changes of a vertex move from the tets and surface faces around it.
+#include "Flips/VertexRelocation.h"
+
+#include "Common/LabelGrid.h"
+#include "Common/TetQuality.h"
+
+#include <cmath>
+
+namespace voxeltet
+{
+namespace
+{
+/// The four corners of tet t with v at p.
+std::array<const Vec3*, 4> Corners(const TetTopology& topo, int t, int v, const Vec3& p)
+{
+  std::array<const Vec3*, 4> q{};
+  for (int i = 0; i < 4; ++i)
+  {
+    q[i] = topo.Tet(t)[i] == v ? &p : &topo.Point(topo.Tet(t)[i]);
+  }
+  return q;
+}
+
+double FaceArea(const std::array<const Vec3*, 4>& q, int f)
+{
+  const Vec3& a = *q[TetFaces[f][0]];
+  return 0.5 * Norm(Cross(Sub(*q[TetFaces[f][1]], a), Sub(*q[TetFaces[f][2]], a)));
+}
+
+/// Calls visit(pair, f) for every face f of t on a material boundary, once per face over
+/// the mesh: from the lower material's side, or from t on the domain boundary.
+template<typename Visit>
+void ForBoundaryFaces(const TetTopology& topo, int t, Visit visit)
+{
+  const std::int32_t own = topo.Material(t);
+  for (int f = 0; f < 4; ++f)
+  {
+    const int n = topo.Neighbor(t, f);
+    const std::int32_t other = n < 0 ? Outside : topo.Material(n);
+    if (other == Outside || own < other)
+    {
+      visit(std::make_pair(std::min(own, other), std::max(own, other)), f);
+    }
+  }
+}
+
+template<typename Key>
+void Add(std::vector<std::pair<Key, double>>& changes, const Key& key, double d)
+{
+  for (auto& c : changes)
+  {
+    if (c.first == key)
+    {
+      c.second += d;
+      return;
+    }
+  }
+  changes.push_back({ key, d });
+}
+
+template<typename Key>
+bool Fits(const std::map<Key, std::array<double, 2>>& budget,
+  const std::vector<std::pair<Key, double>>& changes,
+  double fraction)
+{
+  for (const auto& [key, d] : changes)
+  {
+    const auto it = budget.find(key);
+    if (it == budget.end() || it->second[1] + std::abs(d) > fraction * it->second[0])
+    {
+      return false;
+    }
+  }
+  return true;
+}
+} // namespace
+
+RelocationBudget::RelocationBudget(const TetTopology& topo)
+{
+  for (int t = 0; t < topo.NumberOfSlots(); ++t)
+  {
+    if (!topo.Alive(t))
+    {
+      continue;
+    }
+    const auto& v = topo.Tet(t);
+    const auto q = Corners(topo, t, -1, topo.Point(v[0]));
+    this->Volumes[topo.Material(t)][0] += std::abs(SignedVolume(*q[0], *q[1], *q[2], *q[3]));
+    ForBoundaryFaces(
+      topo, t, [&](const Pair& pair, int f) { this->Areas[pair][0] += FaceArea(q, f); });
+  }
+}
+
+bool RelocationBudget::Allows(const TetTopology& topo, int v, const Vec3& p)
+{
+  this->VolumeChange.clear();
+  this->AreaChange.clear();
+  for (int t : topo.VertexTets(v))
+  {
+    const auto now = Corners(topo, t, -1, p);
+    const auto then = Corners(topo, t, v, p);
+    Add(this->VolumeChange,
+      topo.Material(t),
+      SignedVolume(*then[0], *then[1], *then[2], *then[3]) -
+        SignedVolume(*now[0], *now[1], *now[2], *now[3]));
+    const int i = topo.IndexOf(t, v);
+    ForBoundaryFaces(topo,
+      t,
+      [&](const Pair& pair, int f)
+      {
+        if (f != i) // a face through v
+        {
+          Add(this->AreaChange, pair, FaceArea(then, f) - FaceArea(now, f));
+        }
+      });
+  }
+  return Fits(this->Volumes, this->VolumeChange, VolumeFraction) &&
+         Fits(this->Areas, this->AreaChange, AreaFraction);
+}
+
+void RelocationBudget::Charge()
+{
+  for (const auto& [m, d] : this->VolumeChange)
+  {
+    this->Volumes[m][1] += std::abs(d);
+  }
+  for (const auto& [pair, d] : this->AreaChange)
+  {
+    this->Areas[pair][1] += std::abs(d);
+  }
+}
+} // namespace voxeltet

@@ -1,0 +1,44 @@
+// The optimizer's relocation (Documentation/Algorithm.md section 5, "relocation"): where many
+// materials meet, nearly every vertex lies on a junction curve or is a corner, so a flat tet
+// there has no vertex its constraint lets move far enough, and no flip, peel or relabel
+// removes it. Its last resort moves one of its constrained vertices freely in space
+// (VertexSmoother::Relocate): the connectivity stays, so the mesh stays valid and every
+// material a 2-manifold, but the material volumes and interface areas around the vertex change.
+// RelocationBudget bounds that change against the dual's, per material and per label pair.
+#pragma once
+
+#include "Common/Vec3.h"
+#include "Flips/TetTopology.h"
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <utility>
+#include <vector>
+
+namespace voxeltet
+{
+class RelocationBudget
+{
+public:
+  /// Over the run, the sum of |dV| of the relocations charged to a material is at most this
+  /// fraction of its volume in the mesh the budget was made from (the dual), and the sum of
+  /// |dA| charged to a label pair at most this fraction of the pair's area there (Outside for
+  /// the domain boundary). Together with the flips' and peels' budgets (0.5 % each, Flips.h)
+  /// no material or interface drifts by more than 1 % through the optimizer's own changes.
+  static constexpr double VolumeFraction = 0.005;
+  static constexpr double AreaFraction = 0.005;
+  explicit RelocationBudget(const TetTopology& topo);
+  /// Whether moving v to p fits what is left; the changes are kept for Charge.
+  bool Allows(const TetTopology& topo, int v, const Vec3& p);
+  /// Charges the changes of the last move Allows accepted.
+  void Charge();
+
+private:
+  using Pair = std::pair<std::int32_t, std::int32_t>;        // (lower, higher) label
+  std::map<std::int32_t, std::array<double, 2>> Volumes;     // per material: at the start, spent
+  std::map<Pair, std::array<double, 2>> Areas;               // per pair: at the start, spent
+  std::vector<std::pair<std::int32_t, double>> VolumeChange; // of the last allowed move
+  std::vector<std::pair<Pair, double>> AreaChange;
+};
+} // namespace voxeltet
