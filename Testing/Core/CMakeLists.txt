@@ -47,3 +47,5 @@ voxeltet_core_test(TestInterfaceFlips)
 target_link_libraries(TestInterfaceFlips PRIVATE voxeltet_test_fixtures) # MakeDualMesh
 # The relabel of flat interface tets between junction vertices (issue 12).
 voxeltet_core_test(TestInterfaceRelabel)
+voxeltet_core_test(TestVertexRelocation)
+target_link_libraries(TestVertexRelocation PRIVATE voxeltet_test_fixtures) # MakeDualMesh

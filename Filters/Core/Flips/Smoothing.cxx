@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace voxeltet
@@ -90,6 +91,10 @@ bool VertexSmoother::TrialPoint(int v,
   Vec3& p) const
 {
   Vec3 d = step;
+  for (std::size_t k = 0; k < this->KeptCount; ++k)
+  {
+    d = Axpy(-Dot(d, this->Kept[k]), this->Kept[k], d); // no first-order volume change
+  }
   if (constraint.Mobility == VertexConstraint::Curve)
   {
     d = { Dot(d, constraint.Tangent) * constraint.Tangent[0],
@@ -238,6 +243,43 @@ bool VertexSmoother::Improve(int v, const VertexConstraint& constraint)
   return false;
 }
 
+void VertexSmoother::KeepVolumes(int v)
+{
+  // Per material of v's star, the gradient of its volume in v: the sum over its tets of the
+  // area vector of the face opposite v (pointing toward v, a third of it), orthonormalised.
+  std::vector<std::pair<std::int32_t, Vec3>> gradients;
+  for (int t : this->Topo.VertexTets(v))
+  {
+    const auto& tet = this->Topo.Tet(t);
+    const auto& f = TetFaces[this->Topo.IndexOf(t, v)];
+    const Vec3& a = this->Topo.Point(tet[f[0]]);
+    const Vec3 n = Cross(Sub(this->Topo.Point(tet[f[1]]), a), Sub(this->Topo.Point(tet[f[2]]), a));
+    auto it = std::find_if(gradients.begin(),
+      gradients.end(),
+      [&](const auto& g) { return g.first == this->Topo.Material(t); });
+    if (it == gradients.end())
+    {
+      gradients.push_back({ this->Topo.Material(t), Vec3{ 0, 0, 0 } });
+      it = gradients.end() - 1;
+    }
+    it->second = Axpy(-1.0, n, it->second);
+  }
+  this->KeptCount = 0;
+  for (const auto& [m, g] : gradients)
+  {
+    Vec3 e = g;
+    for (std::size_t k = 0; k < this->KeptCount; ++k)
+    {
+      e = Axpy(-Dot(e, this->Kept[k]), this->Kept[k], e);
+    }
+    // A gradient within 1e-3 of the span so far adds no constraint (an interface's two sides).
+    if (this->KeptCount < 3 && Norm(e) > 1e-3 * Norm(g))
+    {
+      this->Kept[this->KeptCount++] = Normalized(e);
+    }
+  }
+}
+
 bool VertexSmoother::Relocate(int v, const MoveCheck& check)
 {
   this->Prepare();
@@ -248,7 +290,12 @@ bool VertexSmoother::Relocate(int v, const MoveCheck& check)
   VertexConstraint free;
   free.Mobility = VertexConstraint::Free;
   this->Check = &check;
-  const bool moved = this->Search(v, free);
+  // First the steps that keep every volume of the star to first order (a junction-curve vertex
+  // leaves its chords along the curve), then the plain ones.
+  this->KeepVolumes(v);
+  bool moved = this->KeptCount < 3 && this->Search(v, free);
+  this->KeptCount = 0;
+  moved = moved || this->Search(v, free);
   this->Check = nullptr;
   if (!moved)
   {
@@ -284,6 +331,51 @@ bool VertexSmoother::Search(int v, const VertexConstraint& constraint)
     if (this->TryMove(v, constraint, { alpha * g[0], alpha * g[1], alpha * g[2] }, current))
     {
       return true;
+    }
+  }
+  return this->Check && this->SearchActiveSet(v, constraint, current);
+}
+
+bool VertexSmoother::SearchActiveSet(int v, const VertexConstraint& constraint, double current)
+{
+  // The steepest ascent of the minimum of the two (three) worst tets: the least-norm point of
+  // the segment between their gradients (their sum), where one tet's gradient alone lowers
+  // the other.
+  std::vector<std::pair<double, int>> order;
+  for (int t : this->Topo.VertexTets(v))
+  {
+    order.push_back({ this->Quality[t], t });
+  }
+  if (order.size() < 2)
+  {
+    return false;
+  }
+  std::partial_sort(
+    order.begin(), order.begin() + std::min<std::size_t>(3, order.size()), order.end());
+  const Vec3 g1 = this->WorstTetGradient(v, order[0].second);
+  const Vec3 g2 = this->WorstTetGradient(v, order[1].second);
+  const Vec3 d = Sub(g2, g1);
+  const double l = Dot(d, d);
+  const double u = l > 0 ? std::clamp(-Dot(g1, d) / l, 0.0, 1.0) : 0.0;
+  std::vector<Vec3> directions{ Axpy(u, d, g1) };
+  if (order.size() >= 3)
+  {
+    directions.push_back(Axpy(1.0, this->WorstTetGradient(v, order[2].second), Axpy(1.0, g1, g2)));
+  }
+  for (const Vec3& g : directions)
+  {
+    const double n = Norm(g), scale = Norm(g1);
+    if (!(n > 0))
+    {
+      continue;
+    }
+    for (double alpha : { 1.0, 0.3, 0.1, 0.03 })
+    {
+      const double a = alpha * scale / n;
+      if (this->TryMove(v, constraint, { a * g[0], a * g[1], a * g[2] }, current))
+      {
+        return true;
+      }
     }
   }
   return false;

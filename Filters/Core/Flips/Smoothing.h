@@ -12,6 +12,7 @@
 #include "Flips/VertexConstraint.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -78,8 +79,12 @@ private:
   bool TryMove(int v, const VertexConstraint& constraint, const Vec3& step, double current);
   /// The steps of Improve and Relocate: along the ideal apex, then the worst tet's gradient.
   bool Search(int v, const VertexConstraint& constraint);
+  /// Relocations only: steps along the ascent of the two or three worst tets together.
+  bool SearchActiveSet(int v, const VertexConstraint& constraint, double current);
   /// Sizes the per-vertex versions to the mesh.
   void Prepare();
+  /// Kept: an orthonormal basis of the gradients of the star's material volumes in v.
+  void KeepVolumes(int v);
   Vec3 IdealApexDirection(int v) const;
   Vec3 WorstTetGradient(int v, int worst) const;
   double TetQuality(int t, int v, const Vec3& p) const;
@@ -96,6 +101,8 @@ private:
   std::vector<unsigned> FailedVersion;    // per vertex: Version + 1 at its last failure, 0: none
   std::vector<unsigned> RelocationFailed; // the same for Relocate
   const MoveCheck* Check = nullptr;       // during Relocate: its check
+  std::array<Vec3, 3> Kept{};             // directions a step loses (KeepVolumes)
+  std::size_t KeptCount = 0;              // how many of them
   std::vector<double> Trial;              // scratch: qualities of v's tets at a trial position
 };
 } // namespace voxeltet

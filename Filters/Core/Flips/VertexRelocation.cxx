@@ -59,8 +59,8 @@ void Add(std::vector<std::pair<Key, double>>& changes, const Key& key, double d)
   changes.push_back({ key, d });
 }
 
-template<typename Key>
-bool Fits(const std::map<Key, std::array<double, 2>>& budget,
+template<typename Key, std::size_t N>
+bool Fits(const std::map<Key, std::array<double, N>>& budget,
   const std::vector<std::pair<Key, double>>& changes,
   double fraction)
 {
@@ -75,6 +75,19 @@ bool Fits(const std::map<Key, std::array<double, 2>>& budget,
   return true;
 }
 } // namespace
+
+bool KeepsMeanRatio(const TetTopology& topo, int v, const Vec3& p)
+{
+  double before = 0, after = 0;
+  for (int t : topo.VertexTets(v))
+  {
+    const auto now = Corners(topo, t, -1, p);
+    const auto then = Corners(topo, t, v, p);
+    before += ComputeQuality(QualityMeasure::MeanRatio, *now[0], *now[1], *now[2], *now[3]);
+    after += ComputeQuality(QualityMeasure::MeanRatio, *then[0], *then[1], *then[2], *then[3]);
+  }
+  return after >= before;
+}
 
 RelocationBudget::RelocationBudget(const TetTopology& topo)
 {
@@ -115,8 +128,14 @@ bool RelocationBudget::Allows(const TetTopology& topo, int v, const Vec3& p)
         }
       });
   }
-  return Fits(this->Volumes, this->VolumeChange, VolumeFraction) &&
-         Fits(this->Areas, this->AreaChange, AreaFraction);
+  bool fits = Fits(this->Volumes, this->VolumeChange, VolumeFraction) &&
+              Fits(this->Areas, this->AreaChange, AreaFraction);
+  for (const auto& [m, d] : this->VolumeChange)
+  {
+    const auto it = this->Volumes.find(m); // found: Fits checked it
+    fits = fits && std::abs(it->second[2] + d) <= NetVolumeFraction * it->second[0];
+  }
+  return fits;
 }
 
 void RelocationBudget::Charge()
@@ -124,6 +143,7 @@ void RelocationBudget::Charge()
   for (const auto& [m, d] : this->VolumeChange)
   {
     this->Volumes[m][1] += std::abs(d);
+    this->Volumes[m][2] += d;
   }
   for (const auto& [pair, d] : this->AreaChange)
   {

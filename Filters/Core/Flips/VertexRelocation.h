@@ -18,6 +18,10 @@
 
 namespace voxeltet
 {
+/// Whether moving v to p keeps the sum of the mean ratios (Q4) of its tets: a relocation
+/// raises the worst tet without lowering the star as a whole.
+bool KeepsMeanRatio(const TetTopology& topo, int v, const Vec3& p);
+
 class RelocationBudget
 {
 public:
@@ -28,6 +32,9 @@ public:
   /// no material or interface drifts by more than 1 % through the optimizer's own changes.
   static constexpr double VolumeFraction = 0.005;
   static constexpr double AreaFraction = 0.005;
+  /// And the net (signed) change of a material's volume at most this fraction of it: the
+  /// relocations move volume back and forth, they do not grow or shrink a material.
+  static constexpr double NetVolumeFraction = 0.001;
   explicit RelocationBudget(const TetTopology& topo);
   /// Whether moving v to p fits what is left; the changes are kept for Charge.
   bool Allows(const TetTopology& topo, int v, const Vec3& p);
@@ -36,7 +43,7 @@ public:
 
 private:
   using Pair = std::pair<std::int32_t, std::int32_t>;        // (lower, higher) label
-  std::map<std::int32_t, std::array<double, 2>> Volumes;     // per material: at the start, spent
+  std::map<std::int32_t, std::array<double, 3>> Volumes;     // per material: start, spent, net
   std::map<Pair, std::array<double, 2>> Areas;               // per pair: at the start, spent
   std::vector<std::pair<std::int32_t, double>> VolumeChange; // of the last allowed move
   std::vector<std::pair<Pair, double>> AreaChange;
