@@ -534,7 +534,8 @@ bool Session::TryRelocate(int t)
   }
   for (int v : this->Topo.Tet(t))
   {
-    if (this->Constraints[v].Mobility == VertexConstraint::Free ||
+    // Junction-curve and corner vertices: a patch vertex slides already.
+    if (this->Classes[v] < 2 || this->Constraints[v].Mobility == VertexConstraint::Free ||
         !this->Smoother.Relocate(
           v, [this, v](const Vec3& p) { return this->Relocation.Allows(this->Topo, v, p); }))
     {
@@ -584,6 +585,7 @@ bool Session::TrySmoothing(int t)
 std::size_t Session::QueuePass(double base, double span)
 {
   this->Key.resize(this->Topo.NumberOfSlots(), NotQueued); // the enhancement may add slots
+  this->Relocation.Refresh(this->Topo); // the fit and the flips changed the volumes
   for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
   {
     this->Push(t);
@@ -687,6 +689,7 @@ bool Session::Enhance(const LabelGrid& labels, const std::vector<std::uint8_t>* 
   }
   this->R.MisassignedVoxelsAfter = enhance.MisassignedVoxels();
   this->Labels = &labels;
+  this->Relocation.SetImage(labels);
   return this->SetClasses(given); // the interfaces may have moved
 }
 

@@ -333,51 +333,6 @@ bool VertexSmoother::Search(int v, const VertexConstraint& constraint)
       return true;
     }
   }
-  return this->Check && this->SearchActiveSet(v, constraint, current);
-}
-
-bool VertexSmoother::SearchActiveSet(int v, const VertexConstraint& constraint, double current)
-{
-  // The steepest ascent of the minimum of the two (three) worst tets: the least-norm point of
-  // the segment between their gradients (their sum), where one tet's gradient alone lowers
-  // the other.
-  std::vector<std::pair<double, int>> order;
-  for (int t : this->Topo.VertexTets(v))
-  {
-    order.push_back({ this->Quality[t], t });
-  }
-  if (order.size() < 2)
-  {
-    return false;
-  }
-  std::partial_sort(
-    order.begin(), order.begin() + std::min<std::size_t>(3, order.size()), order.end());
-  const Vec3 g1 = this->WorstTetGradient(v, order[0].second);
-  const Vec3 g2 = this->WorstTetGradient(v, order[1].second);
-  const Vec3 d = Sub(g2, g1);
-  const double l = Dot(d, d);
-  const double u = l > 0 ? std::clamp(-Dot(g1, d) / l, 0.0, 1.0) : 0.0;
-  std::vector<Vec3> directions{ Axpy(u, d, g1) };
-  if (order.size() >= 3)
-  {
-    directions.push_back(Axpy(1.0, this->WorstTetGradient(v, order[2].second), Axpy(1.0, g1, g2)));
-  }
-  for (const Vec3& g : directions)
-  {
-    const double n = Norm(g), scale = Norm(g1);
-    if (!(n > 0))
-    {
-      continue;
-    }
-    for (double alpha : { 1.0, 0.3, 0.1, 0.03 })
-    {
-      const double a = alpha * scale / n;
-      if (this->TryMove(v, constraint, { a * g[0], a * g[1], a * g[2] }, current))
-      {
-        return true;
-      }
-    }
-  }
   return false;
 }
 } // namespace voxeltet

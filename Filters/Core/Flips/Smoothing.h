@@ -79,8 +79,6 @@ private:
   bool TryMove(int v, const VertexConstraint& constraint, const Vec3& step, double current);
   /// The steps of Improve and Relocate: along the ideal apex, then the worst tet's gradient.
   bool Search(int v, const VertexConstraint& constraint);
-  /// Relocations only: steps along the ascent of the two or three worst tets together.
-  bool SearchActiveSet(int v, const VertexConstraint& constraint, double current);
   /// Sizes the per-vertex versions to the mesh.
   void Prepare();
   /// Kept: an orthonormal basis of the gradients of the star's material volumes in v.

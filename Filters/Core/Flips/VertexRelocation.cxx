@@ -5,6 +5,7 @@
 #include "Common/LabelGrid.h"
 #include "Common/TetQuality.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace voxeltet
@@ -76,19 +77,6 @@ bool Fits(const std::map<Key, std::array<double, N>>& budget,
 }
 } // namespace
 
-bool KeepsMeanRatio(const TetTopology& topo, int v, const Vec3& p)
-{
-  double before = 0, after = 0;
-  for (int t : topo.VertexTets(v))
-  {
-    const auto now = Corners(topo, t, -1, p);
-    const auto then = Corners(topo, t, v, p);
-    before += ComputeQuality(QualityMeasure::MeanRatio, *now[0], *now[1], *now[2], *now[3]);
-    after += ComputeQuality(QualityMeasure::MeanRatio, *then[0], *then[1], *then[2], *then[3]);
-  }
-  return after >= before;
-}
-
 RelocationBudget::RelocationBudget(const TetTopology& topo)
 {
   for (int t = 0; t < topo.NumberOfSlots(); ++t)
@@ -105,8 +93,50 @@ RelocationBudget::RelocationBudget(const TetTopology& topo)
   }
 }
 
+void RelocationBudget::SetImage(const LabelGrid& labels)
+{
+  const auto& h = labels.Geometry.Spacing;
+  this->Reach = MaximumOffset * std::min({ h[0], h[1], h[2] });
+  this->Image.clear();
+  for (const std::int32_t m : labels.Material)
+  {
+    if (m != Outside)
+    {
+      this->Image[m][0] += labels.Geometry.VoxelVolume();
+    }
+  }
+}
+
+void RelocationBudget::Refresh(const TetTopology& topo)
+{
+  for (auto& [m, image] : this->Image)
+  {
+    image[1] = 0;
+  }
+  for (int t = 0; t < topo.NumberOfSlots(); ++t)
+  {
+    const auto it = topo.Alive(t) ? this->Image.find(topo.Material(t)) : this->Image.end();
+    if (it != this->Image.end())
+    {
+      const auto q = Corners(topo, t, -1, topo.Point(0));
+      it->second[1] += std::abs(SignedVolume(*q[0], *q[1], *q[2], *q[3]));
+    }
+  }
+}
+
 bool RelocationBudget::Allows(const TetTopology& topo, int v, const Vec3& p)
 {
+  this->Moved = v;
+  this->From = topo.Point(v);
+  if (this->Anchors.size() < static_cast<std::size_t>(topo.NumberOfPoints()))
+  {
+    this->Anchors.resize(topo.NumberOfPoints(), { NAN, NAN, NAN });
+  }
+  const Vec3& anchor = std::isnan(this->Anchors[v][0]) ? topo.Point(v) : this->Anchors[v];
+  if (!(SquaredDistance(anchor, p) <= this->Reach * this->Reach))
+  {
+    return false; // the surface would leave the image's by more than MaximumOffset voxel
+  }
   this->VolumeChange.clear();
   this->AreaChange.clear();
   for (int t : topo.VertexTets(v))
@@ -135,15 +165,34 @@ bool RelocationBudget::Allows(const TetTopology& topo, int v, const Vec3& p)
     const auto it = this->Volumes.find(m); // found: Fits checked it
     fits = fits && std::abs(it->second[2] + d) <= NetVolumeFraction * it->second[0];
   }
-  return fits;
+  double error = 0; // the change of the star's materials' summed volume error
+  for (const auto& [m, d] : this->VolumeChange)
+  {
+    const auto it = this->Image.find(m);
+    if (it != this->Image.end())
+    {
+      const double off = it->second[1] - it->second[0];
+      error += std::abs(off + d) - std::abs(off);
+    }
+  }
+  return fits && error <= 0;
 }
 
 void RelocationBudget::Charge()
 {
+  if (std::isnan(this->Anchors[this->Moved][0]))
+  {
+    this->Anchors[this->Moved] = this->From;
+  }
   for (const auto& [m, d] : this->VolumeChange)
   {
     this->Volumes[m][1] += std::abs(d);
     this->Volumes[m][2] += d;
+    const auto it = this->Image.find(m);
+    if (it != this->Image.end())
+    {
+      it->second[1] += d;
+    }
   }
   for (const auto& [pair, d] : this->AreaChange)
   {

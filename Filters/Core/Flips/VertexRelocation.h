@@ -7,21 +7,19 @@
 // RelocationBudget bounds that change against the dual's, per material and per label pair.
 #pragma once
 
+#include "Common/LabelGrid.h"
 #include "Common/Vec3.h"
 #include "Flips/TetTopology.h"
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <utility>
 #include <vector>
 
 namespace voxeltet
 {
-/// Whether moving v to p keeps the sum of the mean ratios (Q4) of its tets: a relocation
-/// raises the worst tet without lowering the star as a whole.
-bool KeepsMeanRatio(const TetTopology& topo, int v, const Vec3& p);
-
 class RelocationBudget
 {
 public:
@@ -35,16 +33,29 @@ public:
   /// And the net (signed) change of a material's volume at most this fraction of it: the
   /// relocations move volume back and forth, they do not grow or shrink a material.
   static constexpr double NetVolumeFraction = 0.001;
+  /// With the image: a vertex ends at most this many voxels from where its first relocation
+  /// found it (a one-material surface has a large volume budget, not a large reach).
+  static constexpr double MaximumOffset = 0.5;
   explicit RelocationBudget(const TetTopology& topo);
+  /// With the image: a move must also not take the star's materials, summed, further from
+  /// their voxels' volumes (the relocations then never add to the volume error).
+  void SetImage(const LabelGrid& labels);
+  /// The materials' current volumes (call it when other changes moved them: the fit, peels).
+  void Refresh(const TetTopology& topo);
   /// Whether moving v to p fits what is left; the changes are kept for Charge.
   bool Allows(const TetTopology& topo, int v, const Vec3& p);
   /// Charges the changes of the last move Allows accepted.
   void Charge();
 
 private:
-  using Pair = std::pair<std::int32_t, std::int32_t>;        // (lower, higher) label
-  std::map<std::int32_t, std::array<double, 3>> Volumes;     // per material: start, spent, net
-  std::map<Pair, std::array<double, 2>> Areas;               // per pair: at the start, spent
+  using Pair = std::pair<std::int32_t, std::int32_t>;    // (lower, higher) label
+  std::map<std::int32_t, std::array<double, 3>> Volumes; // per material: start, spent, net
+  std::map<Pair, std::array<double, 2>> Areas;           // per pair: start, spent
+  std::map<std::int32_t, std::array<double, 2>> Image;   // per material: voxels', current
+  std::vector<Vec3> Anchors; // per vertex: where its first relocation found it (NaN: none)
+  double Reach = std::numeric_limits<double>::infinity();    // MaximumOffset voxels
+  int Moved = -1;                                            // the vertex of the last Allows
+  Vec3 From{ 0, 0, 0 };                                      // and where it was
   std::vector<std::pair<std::int32_t, double>> VolumeChange; // of the last allowed move
   std::vector<std::pair<Pair, double>> AreaChange;
 };
