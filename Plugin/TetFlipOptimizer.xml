@@ -198,7 +198,10 @@
         <Documentation>Give a flat tet between materials, which nothing else raises, to the
           neighbouring material sharing the most face area with it (within each material's
           0.5 % volume budget, never removing a component, keeping the materials
-          manifold). With BoundaryFlips only; none with CoplanarityTolerance 0.</Documentation>
+          manifold). With BoundaryFlips only; none with CoplanarityTolerance 0. With the
+          image, FitSurface and Smoothing it also lets a tet below half the TargetQuality move
+          one of its junction-curve or corner vertices freely, within a volume and area
+          budget (the relocation).</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="MaximumRingSize" command="SetMaximumRingSize"
                          number_of_elements="1" default_values="7" panel_visibility="advanced">

@@ -523,10 +523,9 @@ bool Session::TryRelabel(int t)
 
 bool Session::TryRelocate(int t)
 {
-  // The last resort: a constrained vertex of t moves freely, within the relocation budget.
-  // Only with the image (its dual is what the budget keeps) and volumes not kept exactly.
-  // With the image and its fit only (its dual is what the budget keeps; without the fit the
-  // surface vertices keep to the input's surface), and volumes not kept exactly.
+  // The last resort: a constrained vertex of t moves freely, within the relocation budget;
+  // with the image and its fit only (without the fit the surface vertices keep to the
+  // input's surface), and none when the volumes are kept exactly.
   if (!this->P.Smoothing || !this->P.RelabelInterfaceSlivers || !this->Labels ||
       !this->P.FitSurface || this->Ctx.CoplanarCosine >= 1.0 || !(this->Q[t] < this->RelocateBelow))
   {

@@ -59,7 +59,10 @@ struct FlipOptimizerParameters
   /// with it, within the MaterialVolumeBudget of both, never removing a component of its own
   /// material and keeping every material a 2-manifold; its vertices' classes then drop
   /// (InterfaceRelabel.h). With BoundaryFlips only, and none with CoplanarityTolerance 0
-  /// (volumes kept exactly). Default on.
+  /// (volumes kept exactly). With a label image, FitSurface and Smoothing, the same switch
+  /// lets a tet below half the TargetQuality that nothing else raised move one of its
+  /// junction-curve or corner vertices freely, within RelocationBudget (VertexRelocation.h).
+  /// Default on.
   bool RelabelInterfaceSlivers = true;
   /// Largest edge degree for edge removal (3..10, default 7).
   int MaximumRingSize = 7;
