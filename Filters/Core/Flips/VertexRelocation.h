@@ -35,7 +35,7 @@ public:
   static constexpr double NetVolumeFraction = 0.001;
   /// With the image: a vertex ends at most this many voxels from where its first relocation
   /// found it (a one-material surface has a large volume budget, not a large reach).
-  static constexpr double MaximumOffset = 0.5;
+  static constexpr double MaximumOffset = 2.0;
   explicit RelocationBudget(const TetTopology& topo);
   /// With the image: a move must also not take the star's materials, summed, further from
   /// their voxels' volumes (the relocations then never add to the volume error).
