@@ -114,6 +114,9 @@ TEST(VertexRelocation, TheThreeLabelCubeStaysValidAndNearTheDualsVolumes)
             << r.After.Q1.Min << ", below 12 deg " << r.Before.Below12 << " -> " << r.After.Below12
             << ", mean Q4 " << r.Before.Q4.Mean << " -> " << r.After.Q4.Mean
             << ", largest volume change against the dual " << 100 * worst << " %\n";
+  // Measured 2026-12-23: 0.32 -> 12.04 deg, 175 -> 0 tets below 12 deg, mean Q4 0.782 ->
+  // 0.816, at most 1.52 % of a material's dual volume (the fit's share included).
   EXPECT_GT(r.After.Q1.Min, r.Before.Q1.Min);
-  EXPECT_LT(worst, 0.05);
+  EXPECT_EQ(r.After.Below12, 0u);
+  EXPECT_LT(worst, 0.02);
 }
