@@ -21,6 +21,9 @@ namespace
 /// every quality level (an absolute step, 1e-5, had no scale and the 36k sphere's worst
 /// tet hinged on it).
 constexpr double SlidingGain = 2e-4;
+/// A relocation moves volume and area within a budget: it must close this fraction of the
+/// gap, so that the budget goes to moves that matter.
+constexpr double RelocationGain = 0.02;
 } // namespace
 
 double VertexSmoother::TetQuality(int t, int v, const Vec3& p) const
@@ -87,6 +90,10 @@ bool VertexSmoother::TrialPoint(int v,
   Vec3& p) const
 {
   Vec3 d = step;
+  for (std::size_t k = 0; k < this->KeptCount; ++k)
+  {
+    d = Axpy(-Dot(d, this->Kept[k]), this->Kept[k], d); // no first-order volume change
+  }
   if (constraint.Mobility == VertexConstraint::Curve)
   {
     d = { Dot(d, constraint.Tangent) * constraint.Tangent[0],
@@ -145,7 +152,9 @@ bool VertexSmoother::TryMove(int v,
   // A sliding vertex must gain visibly: on a curved patch the projection makes tiny steps
   // that would otherwise creep for thousands of moves. Free and planar vertices: any rise
   // beyond rounding.
-  const double gain = sliding ? SlidingGain * std::max(0.0, this->Target - current) : 1e-9;
+  const double gain = this->Check ? RelocationGain * std::max(0.0, this->Target - current)
+                      : sliding   ? SlidingGain * std::max(0.0, this->Target - current)
+                                  : 1e-9;
   const auto& tets = this->Topo.VertexTets(v);
   if (!this->RaisesAll(v, p, current + gain))
   {
@@ -184,7 +193,7 @@ bool VertexSmoother::TryMove(int v,
   }
   // The star is valid; globally, a surface vertex must not push the domain boundary through a
   // nearby part of it (the guard of the topology, when enabled).
-  if (!this->Topo.SurfaceStaysEmbedded(v, p))
+  if (!this->Topo.SurfaceStaysEmbedded(v, p) || (this->Check && !(*this->Check)(p)))
   {
     return false;
   }
@@ -204,22 +213,99 @@ bool VertexSmoother::TryMove(int v,
   return true;
 }
 
-bool VertexSmoother::Improve(int v, const VertexConstraint& constraint)
+void VertexSmoother::Prepare()
 {
-  const auto& tets = this->Topo.VertexTets(v);
-  if (constraint.Mobility == VertexConstraint::Fixed || tets.empty())
-  {
-    return false;
-  }
   if (this->Version.size() != static_cast<std::size_t>(this->Topo.NumberOfPoints()))
   {
     this->Version.assign(this->Topo.NumberOfPoints(), 0);
     this->FailedVersion.assign(this->Topo.NumberOfPoints(), 0);
+    this->RelocationFailed.assign(this->Topo.NumberOfPoints(), 0);
   }
+}
+
+bool VertexSmoother::Improve(int v, const VertexConstraint& constraint)
+{
+  if (constraint.Mobility == VertexConstraint::Fixed || this->Topo.VertexTets(v).empty())
+  {
+    return false;
+  }
+  this->Prepare();
   if (this->FailedVersion[v] == this->Version[v] + 1)
   {
     return false; // nothing around v changed since it last failed
   }
+  if (this->Search(v, constraint))
+  {
+    return true;
+  }
+  this->FailedVersion[v] = this->Version[v] + 1;
+  return false;
+}
+
+void VertexSmoother::KeepVolumes(int v)
+{
+  // Per material of v's star, the gradient of its volume in v: the sum over its tets of the
+  // area vector of the face opposite v (pointing toward v, a third of it), orthonormalised.
+  std::vector<std::pair<std::int32_t, Vec3>> gradients;
+  for (int t : this->Topo.VertexTets(v))
+  {
+    const auto& tet = this->Topo.Tet(t);
+    const auto& f = TetFaces[this->Topo.IndexOf(t, v)];
+    const Vec3& a = this->Topo.Point(tet[f[0]]);
+    const Vec3 n = Cross(Sub(this->Topo.Point(tet[f[1]]), a), Sub(this->Topo.Point(tet[f[2]]), a));
+    auto it = std::find_if(gradients.begin(),
+      gradients.end(),
+      [&](const auto& g) { return g.first == this->Topo.Material(t); });
+    if (it == gradients.end())
+    {
+      gradients.push_back({ this->Topo.Material(t), Vec3{ 0, 0, 0 } });
+      it = gradients.end() - 1;
+    }
+    it->second = Axpy(-1.0, n, it->second);
+  }
+  this->KeptCount = 0;
+  for (const auto& [m, g] : gradients)
+  {
+    Vec3 e = g;
+    for (std::size_t k = 0; k < this->KeptCount; ++k)
+    {
+      e = Axpy(-Dot(e, this->Kept[k]), this->Kept[k], e);
+    }
+    // A gradient within 1e-3 of the span so far adds no constraint (an interface's two sides).
+    if (this->KeptCount < 3 && Norm(e) > 1e-3 * Norm(g))
+    {
+      this->Kept[this->KeptCount++] = Normalized(e);
+    }
+  }
+}
+
+bool VertexSmoother::Relocate(int v, const MoveCheck& check)
+{
+  this->Prepare();
+  if (this->Topo.VertexTets(v).empty() || this->RelocationFailed[v] == this->Version[v] + 1)
+  {
+    return false;
+  }
+  VertexConstraint free;
+  free.Mobility = VertexConstraint::Free;
+  this->Check = &check;
+  // First the steps that keep every volume of the star to first order (a junction-curve vertex
+  // leaves its chords along the curve), then the plain ones.
+  this->KeepVolumes(v);
+  bool moved = this->KeptCount < 3 && this->Search(v, free);
+  this->KeptCount = 0;
+  moved = moved || this->Search(v, free);
+  this->Check = nullptr;
+  if (!moved)
+  {
+    this->RelocationFailed[v] = this->Version[v] + 1;
+  }
+  return moved;
+}
+
+bool VertexSmoother::Search(int v, const VertexConstraint& constraint)
+{
+  const auto& tets = this->Topo.VertexTets(v);
   int worst = tets[0];
   this->FirstCheck = 0;
   for (std::size_t i = 0; i < tets.size(); ++i)
@@ -246,7 +332,6 @@ bool VertexSmoother::Improve(int v, const VertexConstraint& constraint)
       return true;
     }
   }
-  this->FailedVersion[v] = this->Version[v] + 1;
   return false;
 }
 } // namespace voxeltet
