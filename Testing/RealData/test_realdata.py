@@ -34,7 +34,10 @@ BOUNDS = {
     # priced with the repairs that finish a star, boundary sites pushed out to their faces),
     # same margins; they were 21.87 %, 10.27 %, 32, 0.15 / 33.08 %, 27.54 %, 0.26 / 17.96 %,
     # 21.56 %, 1.73 (measured as below, one thread, 2026-12-23).
-    ("aal-2mm", 3000): (0.191, 6.7, 10, 1, 0.115),  # measured 17.31 %, 6.09 %, 9, 0 of 68, 0.23
+    # aal-2mm 3000's large-label count re-set on the merge of the fit's reach (h3-fitreach: 8)
+    # with the relocation of junction vertices (h3-slivers8: 15 alone), same margin: 13 labels
+    # near the 10 % line cross it (CGAL: 13); it was 9.
+    ("aal-2mm", 3000): (0.191, 6.7, 14, 1, 0.115),  # measured 17.76 %, 5.72 %, 13, 0 of 68, 0.38
     ("aal-2mm", 8000): (0.135, 6.6, 8, 0, 0.08),  # 12.20 %, 5.98 %, 7, 0 of 93, 0.17
     ("harvardoxford-2mm", 3000): (0.205, 7.9, 14, 0, 0.02),  # 18.64 %, 7.13 %, 12, 0, 0.04
     ("harvardoxford-2mm", 8000): (0.107, 5.3, 4, 0, 0.005),  # 9.66 %, 4.76 %, 3, 0, 0.01
