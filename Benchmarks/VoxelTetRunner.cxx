@@ -78,20 +78,24 @@ int main(int argc, char* argv[])
   double start = voxeltet::Now();
   voxeltet::MedialAxisDensityParameters dp;
   dp.NumberOfVertices = o.TargetVertices;
-  const auto density = voxeltet::MedialAxisDensity(dp).Run(grid, {}, progress);
+  auto density = voxeltet::MedialAxisDensity(dp).Run(grid, {}, progress);
   if (!Finish("density", start, density.Reason, density.Message))
     return 1;
   start = voxeltet::Now();
   voxeltet::ClusteringParameters cp;
   cp.NumberOfClusters = o.TargetVertices;
-  const auto clusters = voxeltet::DiscreteCVD(cp).Run(grid, density.Density, progress);
+  auto clusters = voxeltet::DiscreteCVD(cp).Run(grid, density.Density, progress);
   if (!Finish("clustering", start, clusters.Reason, clusters.Message))
     return 1;
+  // Each stage's per-voxel output is freed once the next stage has what it needs, as the CLI
+  // does, so that the peak is the pipeline's and not the sum of the stages'.
+  density = {};
   start = voxeltet::Now();
   const auto dual = voxeltet::DualTetrahedralizer(voxeltet::DualParameters{})
                       .Run(grid, clusters.ClusterId, clusters.Sites, progress);
   if (!Finish("dual", start, dual.Reason, dual.Message))
     return 1;
+  clusters = {};
   start = voxeltet::Now();
   std::vector<std::uint8_t> classes(dual.VertexClasses.size());
   for (std::size_t v = 0; v < classes.size(); ++v)

@@ -62,7 +62,6 @@ bool ReadVertexClasses(vtkUnstructuredGrid* input,
 }
 
 /// The image labels with the mesh's material indices (labels the mesh lacks count as outside).
-// The image's labels in the mesh's material indices (labels the mesh lacks are background).
 voxeltet::LabelGrid InMeshMaterials(voxeltet::LabelGrid grid,
   const std::vector<long long>& meshLabels)
 {
@@ -393,10 +392,13 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
       return 0;
     }
   }
-  // In the mesh's material indices: for the enhancement and the surface fit.
+  // In the mesh's material indices: for the enhancement and the surface fit. When the mesh has
+  // every label of the image (the usual case) those are the image's own indices: no copy.
   const bool enhance = image && (this->BoundaryEnhancement || this->FitSurface);
-  const voxeltet::LabelGrid labels =
-    enhance ? InMeshMaterials(in.Labels, labelValues) : voxeltet::LabelGrid();
+  const bool sameLabels = in.Labels.LabelValues == labelValues;
+  const voxeltet::LabelGrid mapped =
+    enhance && !sameLabels ? InMeshMaterials(in.Labels, labelValues) : voxeltet::LabelGrid();
+  const voxeltet::LabelGrid* labels = !enhance ? nullptr : sameLabels ? &in.Labels : &mapped;
   std::unique_ptr<voxeltet::GreyIsoSurface> grey;
   if (!GreyTarget(in, labelValues, this->IsoValue, grey, error))
   {
@@ -408,8 +410,7 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   voxeltet::ProgressAdapter progress(this);
   const voxeltet::FlipOptimizerResult result =
     voxeltet::FlipOptimizer(CoreParameters(this))
-      .Run(
-        mesh, hasClasses ? &classes : nullptr, enhance ? &labels : nullptr, progress, grey.get());
+      .Run(mesh, hasClasses ? &classes : nullptr, labels, progress, grey.get());
 
   // 5. Map the stop reason (an abort leaves the output empty).
   if (const int done = voxeltet::MapStopReason(this, result.Reason, result.Message); done >= 0)
