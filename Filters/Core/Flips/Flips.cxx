@@ -555,8 +555,7 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
     // An interface face may become domain boundary only for a flat tet whose volume fits its
     // material's budget (the interface flips' one) and whose interface faces fit their pairs'
     // area budget (Algorithm.md section 5).
-    dv = std::abs(
-      SignedVolume(topo.Point(v[0]), topo.Point(v[1]), topo.Point(v[2]), topo.Point(v[3])));
+    dv = topo.Volume(tet);
     const std::int32_t m = topo.Material(tet);
     if (!c.Budget || !c.Areas || c.CoplanarCosine >= 1.0 || !flat() ||
         !c.Budget->Allows(m, dv, c.Budget->Volume(m)) || !c.Areas->AllowsPeel(topo, tet))

@@ -42,13 +42,6 @@ bool EdgeExists(const TetTopology& topo, int c, int d)
     });
 }
 
-double TetVolume(const TetTopology& topo, int t)
-{
-  const auto& v = topo.Tet(t);
-  return std::abs(
-    SignedVolume(topo.Point(v[0]), topo.Point(v[1]), topo.Point(v[2]), topo.Point(v[3])));
-}
-
 /// Inexact coplanarity: the volume between the old and the new surface, |vol(a,b,c,d)|, must
 /// fit the budget of each material it changes (both sides of an interface). Returns it, or a
 /// negative value when it does not fit.
@@ -73,7 +66,7 @@ double BudgetedVolumeChange(const FlipContext& ctx,
     double local = 0.0;
     for (std::size_t i = lo; i < hi; ++i)
     {
-      local += TetVolume(t, tets[i]);
+      local += t.Volume(tets[i]);
     }
     if (!ctx.Budget->Allows(t.Material(tets[lo]), dv, local))
     {
@@ -102,7 +95,7 @@ MaterialVolumeBudget::MaterialVolumeBudget(const TetTopology& topology)
   {
     if (topology.Alive(t))
     {
-      this->Volumes[this->Index(topology.Material(t))] += TetVolume(topology, t);
+      this->Volumes[this->Index(topology.Material(t))] += topology.Volume(t);
     }
   }
 }

@@ -5,10 +5,12 @@
 
 #include "Common/MeshValidity.h"
 #include "Common/Parallel.h"
+#include "Common/TetQuality.h"
 #include "Common/Vec3.h"
 #include "Flips/SurfaceGuard.h"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 namespace voxeltet
@@ -143,6 +145,13 @@ bool TetTopology::IsSurfaceFace(int t, int f) const
 {
   const int n = this->Neighbors[t][f];
   return n < 0 || this->Materials[n] != this->Materials[t];
+}
+
+double TetTopology::Volume(int t) const
+{
+  const auto& v = this->Tets[t];
+  return std::abs(
+    SignedVolume(this->Point(v[0]), this->Point(v[1]), this->Point(v[2]), this->Point(v[3])));
 }
 
 void TetTopology::EdgeLink(int t, int a, int b, int& c, int& d) const

@@ -66,6 +66,8 @@ public:
 
   /// True when face f of t lies on the domain boundary or between two materials.
   bool IsSurfaceFace(int t, int f) const;
+  /// The (unsigned) volume of tet t.
+  double Volume(int t) const;
   /// Position (0..3) of vertex v in tet t, -1 if absent (inline: the flips, the smoother and
   /// the fit ask it millions of times).
   int IndexOf(int t, int v) const

@@ -85,9 +85,8 @@ RelocationBudget::RelocationBudget(const TetTopology& topo)
     {
       continue;
     }
-    const auto& v = topo.Tet(t);
-    const auto q = Corners(topo, t, -1, topo.Point(v[0]));
-    this->Volumes[topo.Material(t)][0] += std::abs(SignedVolume(*q[0], *q[1], *q[2], *q[3]));
+    const auto q = Corners(topo, t, -1, Vec3{}); // v = -1: t's own corners
+    this->Volumes[topo.Material(t)][0] += topo.Volume(t);
     ForBoundaryFaces(
       topo, t, [&](const Pair& pair, int f) { this->Areas[pair][0] += FaceArea(q, f); });
   }
@@ -118,8 +117,7 @@ void RelocationBudget::Refresh(const TetTopology& topo)
     const auto it = topo.Alive(t) ? this->Image.find(topo.Material(t)) : this->Image.end();
     if (it != this->Image.end())
     {
-      const auto q = Corners(topo, t, -1, topo.Point(0));
-      it->second[1] += std::abs(SignedVolume(*q[0], *q[1], *q[2], *q[3]));
+      it->second[1] += topo.Volume(t);
     }
   }
 }
@@ -141,7 +139,7 @@ bool RelocationBudget::Allows(const TetTopology& topo, int v, const Vec3& p)
   this->AreaChange.clear();
   for (int t : topo.VertexTets(v))
   {
-    const auto now = Corners(topo, t, -1, p);
+    const auto now = Corners(topo, t, -1, p); // v = -1: t's own corners
     const auto then = Corners(topo, t, v, p);
     Add(this->VolumeChange,
       topo.Material(t),
