@@ -2,6 +2,7 @@
 target_sources(voxeltet_core PRIVATE
   BoundaryEnhancement.cxx
   FlipOptimizer.cxx
+  FlipSession.cxx
   FlipOptimizerInput.cxx
   InterfaceRelabel.cxx
   Flips.cxx

@@ -1,0 +1,465 @@
+// FlipSession.h: the set-up of a run (the adjacency, the quality cache, the vertex classes and
+// constraints, the surface fit's bookkeeping) and the steps a queue pop tries, in the order
+// QueuePass tries them (FlipOptimizer.cxx).
+#include "Flips/FlipSession.h"
+
+#include "Flips/BoundaryEnhancement.h"
+#include "Flips/FastQuality.h"
+#include "Flips/InterfaceRelabel.h"
+#include "Flips/LensPeel.h"
+#include "Flips/SurfaceGuard.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace voxeltet
+{
+namespace flipsession
+{
+namespace
+{
+/// Without given vertex classes, a surface patch turning by more than this (degrees, from its
+/// mean normal) is taken for a sharp feature; a 90 degree edge turns by at least 45.
+constexpr double SharpFeatureAngle = 40.0;
+/// Tets below this fraction of TargetQuality may have their vertices relocated.
+constexpr double RelocationFraction = 0.5;
+} // namespace
+
+Session::Session(const FlipOptimizerParameters& p,
+  const TetMesh& mesh,
+  Progress& progress,
+  FlipOptimizerResult& result)
+  : P(p)
+  , NumberOfThreads(ResolveThreads(p.NumberOfThreads))
+  , Stop(&progress)
+  , Topo(mesh, NumberOfThreads, &Stop)
+  , Ctx{ Topo,
+    p.Measure,
+    std::clamp(p.MaximumRingSize, 3, 10),
+    8,
+    std::cos(std::clamp(p.CoplanarityTolerance, 0.0, 10.0) * M_PI / 180.0) }
+  , Budget(Topo)
+  , Areas(Topo)
+  , Smoother(Topo, p.Measure, Q)
+  , Relocation(Topo)
+  , Prog(progress)
+  , R(result)
+{
+  if (this->Stop.Requested())
+  {
+    return; // stopped while building the adjacency: Run returns at once
+  }
+  // Every move, flip and peel from now on keeps the domain boundary free of
+  // self-intersections, hence the mesh free of overlaps (SurfaceGuard.h).
+  this->Topo.EnableSurfaceGuard();
+  if (p.CoplanarityTolerance <= 0.0)
+  {
+    this->Ctx.CoplanarCosine = 1.0; // exact coplanarity
+  }
+  // Interface flips within the tolerance move volume: at most the budget of the dual's
+  // (section 5).
+  this->Ctx.Budget = &this->Budget;
+  this->Ctx.Areas = &this->Areas;     // and the interface peels the pairs' areas
+  this->Ctx.Classes = &this->Classes; // set by SetClasses before any queue
+  this->Ctx.PeelCosine = p.RemoveBoundarySlivers
+                           ? std::cos(std::clamp(p.BoundarySliverAngle, 0.0, 45.0) * M_PI / 180.0)
+                           : 2.0;
+  this->Target = RankOf(p.Measure, p.TargetQuality);
+  this->RelocateBelow = RankOf(p.Measure, RelocationFraction * p.TargetQuality);
+  this->Smoother.SetTarget(this->Target);
+  this->Select.Interior = p.InteriorFlips;
+  this->Select.Surface = p.BoundaryFlips;
+  const int slots = this->Topo.NumberOfSlots();
+  this->Q.resize(slots);
+  this->ForEach(slots, 1024, [this](int t) { this->Q[t] = this->TetQuality(t); });
+  this->Key.assign(this->Q.size(), NotQueued);
+  this->Moves.assign(this->Topo.NumberOfPoints(), 0);
+  // Bounded time whatever the mesh: every pop costs a bounded amount of work, and the pops of
+  // the whole run are at most WorkPerTet per input tet (plus a constant for tiny meshes).
+  this->R.WorkBudget = static_cast<std::size_t>(
+    std::clamp(p.WorkPerTet, 1.0, 1e6) * static_cast<double>(slots) + 1000.0);
+  this->WorkLeft = static_cast<long long>(this->R.WorkBudget);
+  this->Ctx.Cached = &this->Q;
+  // Kept from the input: sliding vertices project back onto the original surface and
+  // curves, not onto the chords the moves, flips and peels make.
+  this->Model.Capture(this->Topo,
+    p.Smoothing && p.SmoothBoundaryVertices,
+    p.Smoothing && p.SmoothCurveVertices,
+    this->NumberOfThreads,
+    &this->Stop);
+  this->Smoother.SetNormalDeviation(p.MaximumNormalDeviation);
+}
+
+bool Session::SetClasses(const std::vector<std::uint8_t>* given)
+{
+  if (this->Stopped())
+  {
+    return this->Abort("while setting up the mesh");
+  }
+  this->Classes = DeriveVertexClasses(this->Topo, given, this->NumberOfThreads, &this->Stop);
+  if (!given)
+  {
+    // Without the mesher's classes, the curves of the surface are unknown (the derived class
+    // sees only labels): keep the vertices of sharp patches, such as a cube's edges, fixed.
+    this->Model.DropSharpPatches(SharpFeatureAngle);
+  }
+  this->Constraints.resize(this->Classes.size());
+  this->ForEach(this->Topo.NumberOfPoints(),
+    256,
+    [this](int v) { this->Constraints[v] = this->ConstraintOf(v); });
+  return !this->Stopped() || this->Abort("while setting up the mesh");
+}
+
+double Session::WorstQuality() const
+{
+  double worst = std::numeric_limits<double>::infinity();
+  for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
+  {
+    worst = this->Topo.Alive(t) ? std::min(worst, this->Q[t]) : worst;
+  }
+  return worst;
+}
+
+void Session::FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given)
+{
+  const SurfaceFittingResult fit =
+    surface.Fit(this->Topo, given, this->P.Measure, this->P.TargetQuality, this->NumberOfThreads);
+  for (int v : fit.Moved)
+  {
+    ++this->Moves[v];
+    for (int t : this->Topo.VertexTets(v))
+      this->Q[t] = this->TetQuality(t);
+  }
+  for (int w : fit.Touched)
+  {
+    this->Smoother.Touch(w);
+    this->Model.Refresh(this->Topo, w);
+    this->Constraints[w] = this->ConstraintOf(w);
+  }
+  this->R.SurfaceFitMoves += fit.Moved.size();
+}
+
+int Session::BestCandidate(std::vector<double>& bestQ) const
+{
+  int best = -1;
+  double bestQuality = -1;
+  std::vector<double> newQ;
+  for (std::size_t c = 0; c < this->Candidates.size(); ++c)
+  {
+    const FlipCandidate& cand = this->Candidates[c];
+    double oldWorst = std::numeric_limits<double>::infinity();
+    for (int o : cand.Old)
+    {
+      oldWorst = std::min(oldWorst, this->Q[o]);
+    }
+    // Accepted only if the local worst quality rises (never lowers the mesh's worst); stop
+    // evaluating at the first new tet that cannot beat that or the best candidate so far.
+    const double bar = std::max(oldWorst, bestQuality);
+    newQ.clear();
+    double newWorst = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < cand.New.size() && newWorst > bar; ++i)
+    {
+      const auto& n = cand.New[i];
+      newQ.push_back(this->Ctx.Quality(n.V[0], n.V[1], n.V[2], n.V[3]));
+      newWorst = std::min(newWorst, newQ.back());
+    }
+    if (newWorst > bar && this->Topo.IsValidReplacement(cand.Old, cand.New, cand.Change))
+    {
+      best = static_cast<int>(c);
+      bestQuality = newWorst;
+      bestQ = newQ;
+    }
+  }
+  return best;
+}
+
+void Session::Apply(const FlipCandidate& cand, const std::vector<double>& q)
+{
+  std::vector<int> touched; // the tets around the cavity, whose options changed
+  for (int o : cand.Old)
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      touched.push_back(this->Topo.Neighbor(o, f));
+    }
+  }
+  for (int o : cand.Old)
+  {
+    for (int v : this->Topo.Tet(o))
+    {
+      this->Smoother.Touch(v); // its star changes
+    }
+  }
+  const std::int32_t peeled = this->Topo.Material(cand.Old.front());
+  if (cand.VolumeChange > 0.0 && cand.New.empty())
+  {
+    this->Areas.ChargePeel(this->Topo, cand.Old.front()); // its interface faces, before it goes
+  }
+  const std::vector<int> slots = this->Topo.Replace(cand.Old, cand.New);
+  this->Q.resize(this->Topo.NumberOfSlots());
+  this->Key.resize(this->Topo.NumberOfSlots(), NotQueued);
+  for (std::size_t i = 0; i < slots.size(); ++i)
+  {
+    this->Q[slots[i]] = q[i];
+  }
+  touched.insert(touched.end(), slots.begin(), slots.end());
+  for (int s : touched)
+  {
+    if (s >= 0)
+    {
+      this->Push(s);
+    }
+  }
+  if (cand.Change != SurfaceChange::None || cand.Kind == FlipKind::Boundary44)
+  {
+    // The surface around these vertices changed: their mobility may have too (a peel across
+    // an interface puts its vertices on the domain boundary: their class may rise).
+    for (int o : cand.Old)
+    {
+      for (int v : this->Topo.Tet(o))
+      {
+        this->Classes[v] = std::max(this->Classes[v], DeriveVertexClass(this->Topo, v));
+        this->Constraints[v] = this->ConstraintOf(v);
+      }
+    }
+  }
+  if (cand.VolumeChange > 0.0 && cand.New.empty())
+  {
+    this->Budget.Charge(peeled, cand.VolumeChange); // a peel across an interface
+  }
+  else if (cand.VolumeChange > 0.0)
+  {
+    // An interface flip within the tolerance moved the lens from one side to the other (the
+    // first and the last new tets are of the two sectors): both materials changed.
+    this->Budget.Charge(cand.New.front().Material, cand.VolumeChange);
+    this->Budget.Charge(cand.New.back().Material, cand.VolumeChange);
+  }
+  ++this->R.Flips[static_cast<int>(cand.Kind)];
+}
+
+bool Session::TryFlips(int t)
+{
+  this->Candidates.clear();
+  ProposeFlips(this->Ctx, this->Select, t, this->Candidates);
+  std::vector<double> q;
+  const int best = this->BestCandidate(q);
+  if (best < 0)
+  {
+    return false;
+  }
+  this->Apply(this->Candidates[best], q);
+  return true;
+}
+
+bool Session::TryPeel(int t)
+{
+  // Only a tet whose four vertices already lie on the surface: no vertex becomes exposed.
+  const auto& tet = this->Topo.Tet(t);
+  if (!this->Select.Surface ||
+      std::any_of(tet.begin(), tet.end(), [this](int v) { return this->Classes[v] == 0; }))
+  {
+    return false;
+  }
+  this->Candidates.clear();
+  BoundaryPeel::Propose(this->Ctx, t, this->Candidates);
+  std::vector<double> q;
+  int best = this->BestCandidate(q);
+  if (best < 0 && this->Candidates.empty() && this->Labels && this->Ctx.PeelCosine <= 1.0 &&
+      !this->Supported(t))
+  {
+    // With the image, a tet covering no voxel of its own material is not supported by the
+    // data (a spike of the dual, paper 4.2.3): it may go whatever the surface turn.
+    FlipContext context = this->Ctx;
+    context.PeelCosine = -1.0;
+    BoundaryPeel::Propose(context, t, this->Candidates);
+    best = this->BestCandidate(q);
+  }
+  if (best < 0)
+  {
+    return false;
+  }
+  this->Apply(this->Candidates[best], q);
+  return true;
+}
+
+bool Session::Supported(int t)
+{
+  // Cached per slot with the sum of the move counts of its vertices (a tet changes its voxels
+  // only when a vertex moves; a replaced tet is a new slot).
+  const auto& tet = this->Topo.Tet(t);
+  const unsigned stamp =
+    1u + this->Moves[tet[0]] + this->Moves[tet[1]] + this->Moves[tet[2]] + this->Moves[tet[3]];
+  if (this->SupportStamp.size() < this->Q.size())
+  {
+    this->SupportStamp.resize(this->Q.size(), 0);
+    this->Support.resize(this->Q.size(), 0);
+  }
+  if (this->SupportStamp[t] != stamp)
+  {
+    this->SupportStamp[t] = stamp;
+    this->Support[t] = CoversVoxelOf(*this->Labels, this->Topo, tet, this->Topo.Material(t));
+  }
+  return this->Support[t] != 0;
+}
+
+bool Session::TryLensPeel(int t)
+{
+  // The lens goes as a whole (LensPeel.h): its smallest breadth-first prefix from t that keeps
+  // every material a 2-manifold and turns the surface by less than BoundarySliverAngle.
+  if (!this->Select.Surface || this->Ctx.PeelCosine > 1.0)
+  {
+    return false;
+  }
+  const LensRemoval lens = FindLensPeel(this->Topo,
+    this->Classes,
+    t,
+    std::clamp(this->P.BoundarySliverAngle, 0.0, 45.0),
+    this->Ctx.PeelCosine);
+  if (lens.Tets.empty())
+  {
+    return false;
+  }
+  std::vector<int> touched;
+  for (int s : lens.Tets)
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      touched.push_back(this->Topo.Neighbor(s, f));
+    }
+  }
+  for (int v : lens.Vertices)
+  {
+    this->Smoother.Touch(v);
+  }
+  this->Topo.Replace(lens.Tets, {});
+  for (int s : touched)
+  {
+    if (s >= 0 && this->Topo.Alive(s))
+    {
+      this->Push(s);
+    }
+  }
+  for (int v : lens.Vertices)
+  {
+    this->Constraints[v] = this->ConstraintOf(v);
+  }
+  ++this->R.Flips[static_cast<int>(FlipKind::LensPeel)];
+  return true;
+}
+
+bool Session::TryRelabel(int t)
+{
+  // Section 5, interface slivers: t goes to its neighbour material B once (no way back), and
+  // its vertices' classes drop by the labels they lost (a given class keeps its excess).
+  // A surface change (with BoundaryFlips only); with CoplanarityTolerance 0 every material
+  // keeps its volume exactly: no relabel.
+  if (!this->P.RelabelInterfaceSlivers || !this->Select.Surface ||
+      this->Ctx.CoplanarCosine >= 1.0 ||
+      (t < static_cast<int>(this->Relabelled.size()) && this->Relabelled[t]))
+  {
+    return false;
+  }
+  const std::optional<std::int32_t> b = FindInterfaceRelabel(
+    this->Topo, this->Budget, t, std::clamp(this->P.BoundarySliverAngle, 0.0, 45.0));
+  if (!b)
+  {
+    return false;
+  }
+  const std::array<int, 4> tet = this->Topo.Tet(t);
+  const std::int32_t a = this->Topo.Material(t);
+  const double dv = std::abs(SignedVolume(this->Topo.Point(tet[0]),
+    this->Topo.Point(tet[1]),
+    this->Topo.Point(tet[2]),
+    this->Topo.Point(tet[3])));
+  std::array<int, 4> before{};
+  for (int i = 0; i < 4; ++i)
+  {
+    before[i] = DeriveVertexClass(this->Topo, tet[i]);
+  }
+  FlipCandidate cand;
+  cand.Kind = FlipKind::InterfaceRelabel;
+  cand.Old = { t };
+  cand.New = { { tet, *b } };
+  this->Apply(cand, { this->Q[t] }); // counts it, pushes t's neighbours
+  const int s = this->Topo.NumberOfSlots() - 1;
+  this->Relabelled.resize(this->Topo.NumberOfSlots(), 0);
+  this->Relabelled[s] = 1;
+  this->Budget.Charge(a, dv);
+  this->Budget.Charge(*b, dv);
+  for (int i = 0; i < 4; ++i)
+  {
+    const int v = tet[i];
+    const int c = this->Classes[v] + DeriveVertexClass(this->Topo, v) - before[i];
+    this->Classes[v] = static_cast<std::uint8_t>(std::clamp(c, 0, 3));
+    this->Model.Refresh(this->Topo, v);
+    this->Constraints[v] = this->ConstraintOf(v);
+    for (int n : this->Topo.VertexTets(v))
+    {
+      this->Push(n); // the vertex may move now: its star may improve
+    }
+  }
+  return true;
+}
+
+bool Session::TryRelocate(int t)
+{
+  // The last resort: a constrained vertex of t moves freely, within the relocation budget;
+  // with the image and its fit only (without the fit the surface vertices keep to the
+  // input's surface), and none when the volumes are kept exactly.
+  if (!this->P.Smoothing || !this->P.RelabelInterfaceSlivers || !this->Labels ||
+      !this->P.FitSurface || this->Ctx.CoplanarCosine >= 1.0 || !(this->Q[t] < this->RelocateBelow))
+  {
+    return false;
+  }
+  for (int v : this->Topo.Tet(t))
+  {
+    // Junction-curve and corner vertices: a patch vertex slides already.
+    if (this->Classes[v] < 2 || this->Constraints[v].Mobility == VertexConstraint::Free ||
+        !this->Smoother.Relocate(
+          v, [this, v](const Vec3& p) { return this->Relocation.Allows(this->Topo, v, p); }))
+    {
+      continue;
+    }
+    this->Relocation.Charge();
+    ++this->Moves[v];
+    ++this->R.VertexMoves;
+    for (int s : this->Topo.VertexTets(v))
+    {
+      this->Push(s);
+      for (int w : this->Topo.Tet(s))
+      {
+        this->Model.Refresh(this->Topo, w); // its surface or curve moved with v
+        this->Constraints[w] = this->ConstraintOf(w);
+      }
+    }
+    return true;
+  }
+  return false;
+}
+
+bool Session::TrySmoothing(int t)
+{
+  if (!this->P.Smoothing)
+  {
+    return false;
+  }
+  bool moved = false;
+  const std::array<int, 4> tet = this->Topo.Tet(t);
+  for (int v : tet)
+  {
+    if (this->Smoother.Improve(v, this->Constraints[v]))
+    {
+      moved = true;
+      ++this->Moves[v];
+      ++this->R.VertexMoves;
+      for (int s : this->Topo.VertexTets(v))
+      {
+        this->Push(s);
+      }
+    }
+  }
+  return moved;
+}
+} // namespace flipsession
+} // namespace voxeltet

@@ -1,0 +1,152 @@
+// The state of one FlipOptimizer::Run (FlipOptimizer.h): the mesh with adjacency, the quality
+// cache, the queue and its steps. FlipSession.cxx holds the set-up and the steps a queue pop
+// tries (TryFlips, TrySmoothing, TryPeel, TryLensPeel, TryRelabel, TryRelocate); FlipOptimizer.cxx
+// the schedule (QueuePass, SmoothingSweep, Enhance, Optimise, Finish). Internal to the stage.
+#ifndef voxeltet_FlipSession_h
+#define voxeltet_FlipSession_h
+
+#include "Common/Parallel.h"
+#include "Flips/FlipOptimizer.h"
+#include "Flips/Flips.h"
+#include "Flips/Smoothing.h"
+#include "Flips/SurfaceFitting.h"
+#include "Flips/VertexConstraint.h"
+#include "Flips/VertexRelocation.h"
+
+#include <functional>
+#include <queue>
+#include <string>
+#include <vector>
+
+namespace voxeltet
+{
+namespace flipsession
+{
+inline constexpr double NotQueued = -3.0; // below every rank (FastQuality.h)
+
+/// One run's state: the mesh with adjacency, the quality cache and the queue steps.
+class Session
+{
+public:
+  Session(const FlipOptimizerParameters& p,
+    const TetMesh& mesh,
+    Progress& progress,
+    FlipOptimizerResult& result);
+
+  /// The vertex classes and constraints (again after the enhancement: interfaces may move).
+  /// False when stopped, here or while the constructor built the adjacency.
+  bool SetClasses(const std::vector<std::uint8_t>* given);
+
+  /// True once the user asked to stop (a parallel loop of the set-up then skipped its rest).
+  bool Stopped() const { return this->Stop.Requested(); }
+
+  double WorstQuality() const;
+
+  /// Section 5.1: the surface vertices onto the target (guarded moves); the quality cache,
+  /// the smoother and the constraints follow (a sliding vertex slides on the fitted surface).
+  /// Run calls it after each flip queue and after the last round; a move lowers no tet below
+  /// min(its star's worst, SurfaceFit::FloorFraction x TargetQuality).
+  void FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given);
+
+  /// Paper 4.2.3 with the image: the boundary enhancement, then the classes again; from then
+  /// on the peels know the image (Supported). False when stopped.
+  bool Enhance(const LabelGrid& labels, const std::vector<std::uint8_t>* given);
+  /// The rounds of (flip queue, surface fit, smoothing sweep) until the target, the round
+  /// count, the work budget or no change. False when stopped.
+  bool Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given);
+  /// The last fit, the stop reason of a spent budget, the output mesh and its measures.
+  void Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given);
+
+private:
+  /// Paper 4.2.2: pop the worst tet, apply the flip with the best local worst quality, else
+  /// smooth its vertices. Returns the number of operations (check Stopped() after it).
+  std::size_t QueuePass(double base, double span);
+  /// Smooths, worst first, every vertex of a tet below the target once; polls the stop flag
+  /// every 256 vertices (check Stopped() after it).
+  std::size_t SmoothingSweep();
+  bool Abort(const char* when)
+  {
+    this->R.Reason = StopReason::Aborted;
+    this->R.Message = std::string("aborted ") + when;
+    return false;
+  }
+  /// body(i) for i in [0, n), in parallel chunks of `grain`; the workers poll the stop flag.
+  template<class Body>
+  void ForEach(int n, int grain, Body&& body)
+  {
+    ParallelFor(0,
+      n,
+      grain,
+      this->NumberOfThreads,
+      &this->Stop,
+      [&](std::int64_t lo, std::int64_t hi, int)
+      {
+        for (int i = int(lo); i < int(hi); ++i)
+        {
+          body(i);
+        }
+      });
+  }
+  VertexConstraint ConstraintOf(int v) const
+  {
+    return this->Model.Compute(this->Topo, v, this->Classes[v]);
+  }
+  double TetQuality(int t) const
+  {
+    const auto& v = this->Topo.Tet(t);
+    return this->Ctx.Quality(v[0], v[1], v[2], v[3]);
+  }
+  void Push(int t)
+  {
+    if (this->Topo.Alive(t) && this->Q[t] < this->Target && this->Key[t] != this->Q[t])
+    {
+      this->Key[t] = this->Q[t];
+      this->Heap.push({ this->Q[t], t });
+    }
+  }
+  int BestCandidate(std::vector<double>& bestQ) const;
+  void Apply(const FlipCandidate& cand, const std::vector<double>& q);
+  bool TryFlips(int t);
+  bool TrySmoothing(int t);
+  bool TryPeel(int t);
+  /// Whether tet t covers a voxel of its own material (cached per slot).
+  bool Supported(int t);
+  bool TryLensPeel(int t);
+  bool TryRelabel(int t);
+  bool TryRelocate(int t);
+
+  const FlipOptimizerParameters& P;
+  int NumberOfThreads = 1;
+  StopFlag Stop;                     // polled by the workers of the parallel loops
+  const LabelGrid* Labels = nullptr; // the image, for the boundary peel's voxel test
+  double Target = 0;                 // rank of the target quality (FastQuality.h)
+  TetTopology Topo;
+  std::vector<double> Q;   // per slot quality
+  std::vector<double> Key; // per slot key in the heap, NotQueued otherwise
+  FlipContext Ctx;
+  MaterialVolumeBudget Budget; // what the inexact surface flips may still move
+  InterfaceAreaBudget Areas;   // the interface area the peels may still expose
+  FlipSelection Select;
+  VertexSmoother Smoother;
+  RelocationBudget Relocation; // what the relocations may still move
+  double RelocateBelow = 0;    // rank below which a tet's vertices may be relocated
+  std::vector<std::uint8_t> Classes;
+  std::vector<VertexConstraint> Constraints;
+  ConstraintModel Model; // the input's surfaces and curves around the sliding vertices
+  std::priority_queue<std::pair<double, int>,
+    std::vector<std::pair<double, int>>,
+    std::greater<std::pair<double, int>>>
+    Heap;
+  std::vector<FlipCandidate> Candidates;
+  long long WorkLeft = 0;               // queue pops left for the whole run (WorkPerTet)
+  std::vector<unsigned> Moves;          // per vertex: accepted moves (Supported's cache key)
+  std::vector<unsigned> SupportStamp;   // per slot: the key of Support, 0 = none
+  std::vector<std::uint8_t> Support;    // per slot: Supported(t)
+  std::vector<std::uint8_t> Relabelled; // per slot: made by TryRelabel (never relabelled again)
+  Progress& Prog;
+  FlipOptimizerResult& R;
+  bool BudgetHit = false; // a flip queue ran out of MaximumNumberOfIterations or WorkLeft
+};
+} // namespace flipsession
+} // namespace voxeltet
+#endif
