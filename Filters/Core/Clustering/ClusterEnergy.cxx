@@ -9,6 +9,7 @@
 #include "Common/Vec3.h"
 
 #include <algorithm>
+#include <array>
 #include <limits>
 
 namespace voxeltet
@@ -33,7 +34,77 @@ namespace
 constexpr double OpposedCosine = -0.5;
 constexpr double MaximumSideGap = 2.5;
 
-void SideOf(const BoundarySums& b, const Vec3& gap, double& mass, Vec3& massBeta)
+// One label set's sums as Choose and SideOf read them, with a voxel added or removed on the fly
+// (the arithmetic of BoundarySums::Add): only the sides the voxel faces are copied, not the
+// whole BoundarySums (a copy and a zeroing of 430 bytes per evaluation were a sixth of aal's
+// clustering time).
+struct BoundaryView
+{
+  double Mass = 0;
+  Vec3 MassBeta{ 0, 0, 0 };
+  Vec3 MassNormal{ 0, 0, 0 };
+  std::array<const SideSums*, 6> Sides{};
+  std::array<SideSums, 3> Changed{}; // the sides e faces, changed
+
+  BoundaryView(const BoundarySums& b, const Element* e, int sign)
+    : Mass(b.Mass)
+    , MassBeta(b.MassBeta)
+    , MassNormal(b.MassNormal)
+  {
+    for (int s = 0; s < 6; ++s)
+    {
+      Sides[s] = &b.Sides[s];
+    }
+    if (e)
+    {
+      Apply(*e, sign);
+    }
+  }
+  /// A label set new to the cluster, holding e only.
+  explicit BoundaryView(const Element& e)
+  {
+    static const SideSums empty{};
+    Sides.fill(&empty);
+    Apply(e, 1);
+  }
+
+private:
+  void Apply(const Element& e, int sign)
+  {
+    const double m = sign * e.Mass;
+    Mass += m;
+    for (int a = 0; a < 3; ++a)
+    {
+      MassBeta[a] += m * e.Beta[a];
+      MassNormal[a] += m * e.Normal[a];
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      if (e.Normal[a] == 0)
+      {
+        continue;
+      }
+      const int s = 2 * a + (e.Normal[a] < 0);
+      SideSums& side = Changed[a];
+      side = *Sides[s];
+      Sides[s] = &side;
+      side.Count += sign;
+      if (side.Count == 0)
+      {
+        side = SideSums{};
+        continue;
+      }
+      side.Mass += m;
+      for (int b = 0; b < 3; ++b)
+      {
+        side.MassBeta[b] += m * e.Beta[b];
+        side.MassNormal[b] += m * e.Normal[b];
+      }
+    }
+  }
+};
+
+void SideOf(const BoundaryView& b, const Vec3& gap, double& mass, Vec3& massBeta)
 {
   mass = b.Mass;
   massBeta = b.MassBeta;
@@ -41,8 +112,8 @@ void SideOf(const BoundarySums& b, const Vec3& gap, double& mass, Vec3& massBeta
   double opposed = 0;
   for (int a = 0; a < 3; ++a)
   {
-    const SideSums& plus = b.Sides[2 * a];
-    const SideSums& minus = b.Sides[2 * a + 1];
+    const SideSums& plus = *b.Sides[2 * a];
+    const SideSums& minus = *b.Sides[2 * a + 1];
     if (plus.Count == 0 || minus.Count == 0)
     {
       continue;
@@ -92,48 +163,59 @@ struct Choice
 
 Choice Choose(const ClusterSums& c, const Element* e, int sign, const Vec3& gap)
 {
-  const BoundarySums* best = nullptr;
-  const auto offer = [&best](const BoundarySums& b)
+  // The candidates by their key (class, mass, label set); e's label set with e's mass applied
+  // as BoundarySums::Add would (the same rounding).
+  struct Key
   {
-    if (!best || b.Class > best->Class ||
-        (b.Class == best->Class &&
-          (b.Mass > best->Mass || (b.Mass == best->Mass && b.LabelSet < best->LabelSet))))
+    int Class = 0;
+    double Mass = 0;
+    std::uint64_t LabelSet = 0;
+  };
+  const BoundarySums* best = nullptr;
+  Key top;
+  bool bestChanged = false;
+  const auto offer = [&](const BoundarySums* b, const Key& k, bool changed)
+  {
+    if (!best || k.Class > top.Class ||
+        (k.Class == top.Class &&
+          (k.Mass > top.Mass || (k.Mass == top.Mass && k.LabelSet < top.LabelSet))))
     {
-      best = &b;
+      best = b;
+      top = k;
+      bestChanged = changed;
     }
   };
-  BoundarySums changed; // the label set of e, with e added or removed
+  const bool boundary = e && e->Class >= 2;
   bool matched = false;
   for (const BoundarySums& b : c.Boundary)
   {
-    if (e && e->Class >= 2 && b.LabelSet == e->LabelSet)
+    if (boundary && b.LabelSet == e->LabelSet)
     {
       matched = true;
       if (b.Count + sign > 0)
       {
-        changed = b;
-        changed.Add(*e, sign);
-        offer(changed);
+        offer(&b, { b.Class, b.Mass + sign * e->Mass, b.LabelSet }, true);
       }
     }
     else
     {
-      offer(b);
+      offer(&b, { b.Class, b.Mass, b.LabelSet }, false);
     }
   }
-  if (e && e->Class >= 2 && !matched && sign > 0)
+  static const BoundarySums none{};
+  if (boundary && !matched && sign > 0)
   {
-    changed.LabelSet = e->LabelSet;
-    changed.Class = e->Class;
-    changed.Add(*e, sign);
-    offer(changed);
+    offer(&none, { e->Class, 0.0 + sign * e->Mass, e->LabelSet }, true);
   }
   Choice choice;
   if (best)
   {
-    choice.Class = best->Class;
-    choice.LabelSet = best->LabelSet;
-    SideOf(*best, gap, choice.Mass, choice.MassBeta);
+    choice.Class = top.Class;
+    choice.LabelSet = top.LabelSet;
+    const BoundaryView view = !bestChanged    ? BoundaryView(*best, nullptr, 0)
+                              : best == &none ? BoundaryView(*e)
+                                              : BoundaryView(*best, e, sign);
+    SideOf(view, gap, choice.Mass, choice.MassBeta);
   }
   return choice;
 }
