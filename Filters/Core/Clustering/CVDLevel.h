@@ -65,6 +65,8 @@ struct SwapQueue
   /// Per slab + 1: the voxels whose removal from their cluster was refused, with the cluster and
   /// its drift then (valid while the drift is the same).
   std::array<std::unordered_map<std::size_t, std::pair<std::int32_t, double>>, 7> Refused;
+  /// Per slab + 1: the connectivity tests' flood queues.
+  std::array<FloodScratch, 7> Scratch;
 
   /// Empties the queue for the voxels of material (the domain: not Outside) and clusters: every
   /// voxel to evaluate, no drift.

@@ -154,7 +154,8 @@ bool ConnectivityTest::GloballyConnected(std::size_t p,
   int n) const
 {
   // From the first target, inside c without p, until every target is reached (or BfsLimit).
-  std::vector<std::size_t> visited{ p, targets[0] };
+  std::vector<std::size_t>& visited = Scratch.Queue;
+  visited.assign({ p, targets[0] });
   Visited[p] = 1;
   Visited[targets[0]] = 1;
   int found = 1;

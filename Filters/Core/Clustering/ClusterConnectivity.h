@@ -33,17 +33,27 @@ inline void StoreId(std::vector<std::int32_t>& ids, std::size_t p, std::int32_t 
   std::atomic_ref<std::int32_t>(ids[p]).store(c, std::memory_order_relaxed);
 }
 
+/// The flood fills' queues, kept by their caller between tests (one per worker): no allocation
+/// per test.
+struct FloodScratch
+{
+  std::vector<std::size_t> Queue;
+};
+
 class ConnectivityTest
 {
 public:
   /// visited: per voxel, zero outside a test (a test sets and clears the entries of its
-  /// cluster's voxels only, so the slabs of a parallel phase can share it).
+  /// cluster's voxels only, so the slabs of a parallel phase can share it); scratch: the
+  /// caller's own.
   ConnectivityTest(const VoxelGraph& graph,
     const std::vector<std::int32_t>& clusterId,
-    std::vector<std::uint8_t>& visited)
+    std::vector<std::uint8_t>& visited,
+    FloodScratch& scratch)
     : Graph(graph)
     , ClusterId(clusterId)
     , Visited(visited)
+    , Scratch(scratch)
   {
   }
   /// Removing p (of cluster c, which has more voxels than p) keeps c 6-connected, proven.
@@ -57,6 +67,7 @@ private:
   const VoxelGraph& Graph;
   const std::vector<std::int32_t>& ClusterId;
   std::vector<std::uint8_t>& Visited;
+  FloodScratch& Scratch;
 };
 } // namespace cvd
 } // namespace voxeltet
