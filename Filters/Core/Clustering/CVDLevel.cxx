@@ -43,7 +43,7 @@ void SwapQueue::Clear(const std::vector<std::int32_t>& material, std::size_t clu
       bits |= static_cast<std::uint64_t>(material[p] != Outside) << (p & 63);
     }
     Domain[w] = bits;
-    domain += static_cast<std::uint32_t>(std::popcount(bits));
+    domain += static_cast<std::uint32_t>(CountBits(bits));
   }
   Threshold.assign(domain, -1.0);
   Drift.assign(clusters, 0.0);

@@ -34,6 +34,16 @@ namespace voxeltet
 class StopFlag;
 namespace cvd
 {
+/// The set bits of x. std::popcount is a libgcc call without the POPCNT instruction (not in
+/// this build's baseline x86-64; 2 % of the sphere's clustering in perf): the SWAR count, inline.
+inline int CountBits(std::uint64_t x)
+{
+  x = x - ((x >> 1) & 0x5555555555555555ull);
+  x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+  x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0Full;
+  return static_cast<int>((x * 0x0101010101010101ull) >> 56);
+}
+
 /// ClusterId of a domain voxel that no cluster owns yet (outside the domain: -1).
 constexpr std::int32_t Unassigned = -2;
 
@@ -76,7 +86,7 @@ struct SwapQueue
   std::size_t Slot(std::size_t p) const
   {
     const std::uint64_t below = (std::uint64_t(1) << (p & 63)) - 1;
-    return DomainBefore[p >> 6] + static_cast<std::size_t>(std::popcount(Domain[p >> 6] & below));
+    return DomainBefore[p >> 6] + static_cast<std::size_t>(CountBits(Domain[p >> 6] & below));
   }
   /// Queues p for the next pass (atomic: the workers of a phase share the bit set; OR commutes).
   void Enqueue(std::size_t p);
