@@ -186,6 +186,50 @@ TEST(ClusteringEnergy, ConstrainedSiteKeepsOneSideOfATwoVoxelSheet)
   EXPECT_DOUBLE_EQ(model.Site(p)[1], 0.25);
 }
 
+TEST(ClusteringEnergy, EnergyWithAVoxelAddedOrRemovedIsThatOfTheChangedSums)
+{
+  // Energy(c, e, sign) applies e to c's label set on the fly (ClusterEnergy.cxx, BoundaryView):
+  // it must be the energy of the sums that ClusterSums::Add makes (up to the rounding of the
+  // site's division, a product with the inverse there), for each voxel removed and added, for a
+  // voxel of a new label set, and when a removal empties a side or a label set. Two clusters: a
+  // two-voxel sheet whose sides are told apart (its site on the heavier side) with an interior
+  // voxel, and the same with a junction curve (its site on the curve).
+  const EnergyModel model(true);
+  const auto sheet = [](double mass, double x, int layer)
+  {
+    Element e = Voxel(mass, { x, double(layer), 0 }, 2, { x, layer ? 1.5 : -0.5, 0 }, 5);
+    e.Normal = { 0, static_cast<std::int8_t>(layer ? 1 : -1), 0 };
+    return e;
+  };
+  std::vector<Element> v{ sheet(1, 0, 0), sheet(1, 1, 0), sheet(2, 0, 1), sheet(1, 1, 1) };
+  v.push_back(Voxel(1, { 0, 2, 0 }));
+  for (int withCurve = 0; withCurve < 2; ++withCurve)
+  {
+    if (withCurve)
+    {
+      v.push_back(Voxel(0.5, { 2, 1, 0 }, 3, { 2.5, 1.5, 0 }, 9));
+    }
+    const ClusterSums c = Sums(model, v);
+    const auto changed = [&](const Element& e, int sign)
+    {
+      ClusterSums d = c;
+      d.Add(e, sign);
+      model.Refresh(d);
+      return d.Energy;
+    };
+    for (const Element& e : v)
+    {
+      EXPECT_NEAR(model.Energy(c, &e, -1), changed(e, -1), 1e-12);
+      EXPECT_NEAR(model.Energy(c, &e, 1), changed(e, 1), 1e-12);
+    }
+    Element other = sheet(3, 2, 1); // a new interface, heavier than the sheet
+    other.LabelSet = 7;
+    EXPECT_NEAR(model.Energy(c, &other, 1), changed(other, 1), 1e-12);
+    Element curve = Voxel(4, { 2, 2, 0 }, 3, { 2.5, 2.5, 0 }, 11); // a new junction curve
+    EXPECT_NEAR(model.Energy(c, &curve, 1), changed(curve, 1), 1e-12);
+  }
+}
+
 namespace
 {
 struct StopAfter : Progress

@@ -3,6 +3,8 @@
 
 #include "Common/Parallel.h"
 
+#include <algorithm>
+
 namespace voxeltet
 {
 namespace cvd
@@ -12,20 +14,33 @@ VoxelGraph::VoxelGraph(const GridGeometry& geometry, int threads)
 {
   const auto& d = geometry.Dims;
   Strides = { 1, d[0], static_cast<std::ptrdiff_t>(d[0]) * d[1] };
-  const std::int64_t n = static_cast<std::int64_t>(geometry.NumberOfVoxels());
-  Border.assign(static_cast<std::size_t>(n), 0);
+  const std::size_t n = geometry.NumberOfVoxels();
+  Voxels = n;
+  // One bit per voxel (a byte per voxel was 8 MB of the sphere 200^3's peak); the workers
+  // write whole words.
+  const std::int64_t words = static_cast<std::int64_t>(n / 64 + 1);
+  Border.assign(static_cast<std::size_t>(words), 0);
   ParallelFor(0,
-    n,
-    1 << 16,
+    words,
+    1 << 10,
     threads,
     nullptr,
     [&](std::int64_t lo, std::int64_t hi, int)
     {
-      for (std::int64_t p = lo; p < hi; ++p)
+      for (std::int64_t w = lo; w < hi; ++w)
       {
-        int i, j, k;
-        geometry.IJK(static_cast<std::size_t>(p), i, j, k);
-        Border[p] = i == 0 || j == 0 || k == 0 || i + 1 == d[0] || j + 1 == d[1] || k + 1 == d[2];
+        std::uint64_t bits = 0;
+        for (std::size_t p = 64 * static_cast<std::size_t>(w);
+             p < std::min(n, 64 * static_cast<std::size_t>(w) + 64);
+             ++p)
+        {
+          int i, j, k;
+          geometry.IJK(p, i, j, k);
+          const bool border =
+            i == 0 || j == 0 || k == 0 || i + 1 == d[0] || j + 1 == d[1] || k + 1 == d[2];
+          bits |= static_cast<std::uint64_t>(border) << (p & 63);
+        }
+        Border[w] = bits;
       }
     });
 }

@@ -36,10 +36,10 @@ public:
   VoxelGraph(const GridGeometry& geometry, int threads);
 
   const std::array<int, 3>& Dims() const { return Geometry.Dims; }
-  std::size_t NumberOfVoxels() const { return Border.size(); }
+  std::size_t NumberOfVoxels() const { return Voxels; }
   std::ptrdiff_t Stride(int axis) const { return Strides[axis]; }
   /// Some 6-neighbours of p are missing (p is on the image border).
-  bool OnBorder(std::size_t p) const { return Border[p] != 0; }
+  bool OnBorder(std::size_t p) const { return (Border[p >> 6] >> (p & 63)) & 1; }
 
   /// GridGeometry::IJK with 32-bit divisions when the index fits (several times faster).
   void IJK(std::size_t p, int ijk[3]) const
@@ -60,7 +60,7 @@ public:
   /// The in-image 6-neighbours of p (-x, +x, -y, +y, -z, +z); returns their count.
   int Neighbours(std::size_t p, std::size_t out[6]) const
   {
-    if (!Border[p]) // the common case, without the index division
+    if (!OnBorder(p)) // the common case, without the index division
     {
       for (int a = 0; a < 3; ++a)
       {
@@ -157,7 +157,8 @@ private:
   static constexpr std::size_t FrontCompaction = 1 << 16;
   const GridGeometry& Geometry;
   std::array<std::ptrdiff_t, 3> Strides{ 1, 1, 1 };
-  std::vector<std::uint8_t> Border; // per voxel: 1 on the image border
+  std::size_t Voxels = 0;
+  std::vector<std::uint64_t> Border; // one bit per voxel: on the image border
 };
 } // namespace cvd
 } // namespace voxeltet
