@@ -81,7 +81,7 @@ CVDLevel::CVDLevel(const LabelGrid& grid,
   , Threads(std::max(1, threads))
   , VoxelVolume(LevelSpacing[0] * LevelSpacing[1] * LevelSpacing[2])
   , VoxelNeighbours(grid.Geometry, Threads)
-  , Visited(grid.Geometry.NumberOfVoxels(), 0)
+  , Visited(grid.Geometry.NumberOfVoxels())
 {
   // A relative change of mass of 1 counts as two voxel edges of drift, and a threshold allows
   // at most half an edge: a quarter of the mass (SwapPasses.cxx, MoveSlack).

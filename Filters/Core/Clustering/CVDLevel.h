@@ -44,6 +44,24 @@ inline int CountBits(std::uint64_t x)
   return static_cast<int>((x * 0x0101010101010101ull) >> 56);
 }
 
+/// One bit per voxel, for the sequential flood fills (a byte per voxel was 8 MB of the sphere
+/// 200^3's peak).
+class VoxelBits
+{
+public:
+  explicit VoxelBits(std::size_t n)
+    : Words(n / 64 + 1, 0)
+  {
+  }
+  bool operator[](std::size_t p) const { return (Words[p >> 6] >> (p & 63)) & 1; }
+  void Set(std::size_t p) { Words[p >> 6] |= std::uint64_t(1) << (p & 63); }
+  void Reset(std::size_t p) { Words[p >> 6] &= ~(std::uint64_t(1) << (p & 63)); }
+  void Clear() { std::fill(Words.begin(), Words.end(), 0); }
+
+private:
+  std::vector<std::uint64_t> Words;
+};
+
 /// ClusterId of a domain voxel that no cluster owns yet (outside the domain: -1).
 constexpr std::int32_t Unassigned = -2;
 
@@ -233,7 +251,7 @@ private:
   double VoxelVolume;
   std::size_t DomainVoxels = 0;
   VoxelGraph VoxelNeighbours;
-  std::vector<std::uint8_t> Visited; // per voxel: scratch of the flood fills, zero between them
+  VoxelBits Visited; // per voxel: scratch of the repair's flood fills, clear between them
   SwapQueue Queue;
   std::vector<std::size_t> Anchor; // per cluster: one of its voxels (valid after Reset)
 };

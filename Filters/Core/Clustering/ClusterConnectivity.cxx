@@ -16,6 +16,34 @@ namespace
 constexpr std::size_t BfsLimit = 1u << 10;
 } // namespace
 
+void FloodScratch::Begin()
+{
+  if (Slots.empty() || (++Test >> 32) != 0) // first use, or the stamps ran out: clear
+  {
+    Slots.assign(std::size_t(1) << SlotBits, 0);
+    Test = 1;
+  }
+}
+
+bool FloodScratch::Insert(std::size_t p)
+{
+  const std::uint64_t entry = (Test << 32) | static_cast<std::uint32_t>(p);
+  const std::size_t mask = Slots.size() - 1;
+  for (std::size_t s = (static_cast<std::uint32_t>(p) * 2654435761u) >> (32 - SlotBits);;
+       s = (s + 1) & mask)
+  {
+    if (Slots[s] == entry)
+    {
+      return false;
+    }
+    if ((Slots[s] >> 32) != Test) // free in this test
+    {
+      Slots[s] = entry;
+      return true;
+    }
+  }
+}
+
 bool ConnectivityTest::CanRemove(std::size_t p, std::int32_t c) const
 {
   std::size_t nb[6];
@@ -156,27 +184,23 @@ bool ConnectivityTest::GloballyConnected(std::size_t p,
   // From the first target, inside c without p, until every target is reached (or BfsLimit).
   std::vector<std::size_t>& visited = Scratch.Queue;
   visited.assign({ p, targets[0] });
-  Visited[p] = 1;
-  Visited[targets[0]] = 1;
+  Scratch.Begin();
+  Scratch.Insert(p);
+  Scratch.Insert(targets[0]);
   int found = 1;
   Graph.FloodFill(
     visited,
     1,
     [&](std::size_t, std::size_t q)
     {
-      if (LoadId(ClusterId, q) != c || Visited[q])
+      if (LoadId(ClusterId, q) != c || !Scratch.Insert(q))
       {
         return false;
       }
-      Visited[q] = 1;
       found += static_cast<int>(std::count(targets, targets + n, q));
       return true;
     },
     [&] { return found < n && visited.size() < BfsLimit; });
-  for (std::size_t v : visited)
-  {
-    Visited[v] = 0;
-  }
   return found == n;
 }
 } // namespace cvd

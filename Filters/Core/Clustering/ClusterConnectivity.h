@@ -33,26 +33,35 @@ inline void StoreId(std::vector<std::int32_t>& ids, std::size_t p, std::int32_t 
   std::atomic_ref<std::int32_t>(ids[p]).store(c, std::memory_order_relaxed);
 }
 
-/// The flood fills' queues, kept by their caller between tests (one per worker): no allocation
-/// per test.
-struct FloodScratch
+/// A worker's scratch for the flood fills of the tests, kept between them (no allocation per
+/// test): the queue, and the set of the voxels reached (open addressing, each entry stamped with
+/// its test, so nothing is cleared between tests; 32 KiB that stay in cache, where a byte per
+/// voxel shared by the workers was 8 MB of the sphere 200^3's peak).
+class FloodScratch
 {
+public:
   std::vector<std::size_t> Queue;
+
+  /// Starts a test: the set is empty.
+  void Begin();
+  /// Adds voxel p (< 2^32); false when it was in the set already.
+  bool Insert(std::size_t p);
+
+private:
+  static constexpr int SlotBits = 12; // 4096 slots for at most BfsLimit + 6 voxels
+  std::vector<std::uint64_t> Slots;   // (test << 32) | voxel
+  std::uint64_t Test = 0;
 };
 
 class ConnectivityTest
 {
 public:
-  /// visited: per voxel, zero outside a test (a test sets and clears the entries of its
-  /// cluster's voxels only, so the slabs of a parallel phase can share it); scratch: the
-  /// caller's own.
+  /// scratch: the calling worker's own.
   ConnectivityTest(const VoxelGraph& graph,
     const std::vector<std::int32_t>& clusterId,
-    std::vector<std::uint8_t>& visited,
     FloodScratch& scratch)
     : Graph(graph)
     , ClusterId(clusterId)
-    , Visited(visited)
     , Scratch(scratch)
   {
   }
@@ -66,7 +75,6 @@ private:
 
   const VoxelGraph& Graph;
   const std::vector<std::int32_t>& ClusterId;
-  std::vector<std::uint8_t>& Visited;
   FloodScratch& Scratch;
 };
 } // namespace cvd

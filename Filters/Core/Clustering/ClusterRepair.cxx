@@ -110,7 +110,7 @@ std::vector<std::size_t> CVDLevel::CollectCluster(std::size_t start)
   // The 6-connected piece of start's cluster that holds start.
   const std::int32_t c = ClusterId[start];
   std::vector<std::size_t> voxels{ start };
-  Visited[start] = 1;
+  Visited.Set(start);
   VoxelNeighbours.FloodFill(voxels,
     0,
     [&](std::size_t, std::size_t q)
@@ -119,12 +119,12 @@ std::vector<std::size_t> CVDLevel::CollectCluster(std::size_t start)
       {
         return false;
       }
-      Visited[q] = 1;
+      Visited.Set(q);
       return true;
     });
   for (std::size_t v : voxels)
   {
-    Visited[v] = 0;
+    Visited.Reset(v);
   }
   return voxels;
 }
@@ -150,7 +150,7 @@ std::vector<std::size_t> CVDLevel::ReleaseDetachedPieces(long long& changed)
     for (std::size_t v : voxels)
     {
       mass += Mass(v);
-      Visited[v] = 1; // the piece is done: the sweep skips its voxels
+      Visited.Set(v); // the piece is done: the sweep skips its voxels
     }
     const std::int32_t c = ClusterId[p];
     pieces.push_back(p);
@@ -160,7 +160,7 @@ std::vector<std::size_t> CVDLevel::ReleaseDetachedPieces(long long& changed)
       mainStart[c] = p;
     }
   }
-  std::fill(Visited.begin(), Visited.end(), 0);
+  Visited.Clear();
   for (std::size_t piece : pieces)
   {
     if (mainStart[ClusterId[piece]] != piece)
@@ -392,8 +392,8 @@ void CVDLevel::SplitCluster(std::int32_t c, std::int32_t id, std::size_t from)
   const std::size_t a = from != None ? from : farthest(Energy.Site(Clusters[c]));
   const std::size_t b = farthest(MakeElement(a).Gamma);
   std::vector<std::size_t> queue{ a, b };
-  Visited[a] = 1;
-  Visited[b] = 1;
+  Visited.Set(a);
+  Visited.Set(b);
   ClusterId[b] = id;
   VoxelNeighbours.FloodFill(queue,
     0,
@@ -403,7 +403,7 @@ void CVDLevel::SplitCluster(std::int32_t c, std::int32_t id, std::size_t from)
       {
         return false;
       }
-      Visited[q] = 1;
+      Visited.Set(q);
       ClusterId[q] = ClusterId[p];
       return true;
     });
@@ -411,7 +411,7 @@ void CVDLevel::SplitCluster(std::int32_t c, std::int32_t id, std::size_t from)
   Clusters[id] = ClusterSums{};
   for (std::size_t v : voxels)
   {
-    Visited[v] = 0;
+    Visited.Reset(v);
     Clusters[ClusterId[v]].Add(MakeElement(v), 1);
   }
   Energy.Refresh(Clusters[c]);

@@ -462,9 +462,7 @@ bool CVDLevel::CanRemove(std::size_t p, int slab)
   {
     return false;
   }
-  // Visited is scratch shared by the slabs: each test touches its own cluster's voxels only.
-  if (ConnectivityTest(VoxelNeighbours, ClusterId, Visited, Queue.Scratch[slab + 1])
-        .CanRemove(p, c))
+  if (ConnectivityTest(VoxelNeighbours, ClusterId, Queue.Scratch[slab + 1]).CanRemove(p, c))
   {
     return true;
   }
