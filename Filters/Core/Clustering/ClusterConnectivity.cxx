@@ -25,25 +25,6 @@ void FloodScratch::Begin()
   }
 }
 
-bool FloodScratch::Insert(std::size_t p)
-{
-  const std::uint64_t entry = (Test << 32) | static_cast<std::uint32_t>(p);
-  const std::size_t mask = Slots.size() - 1;
-  for (std::size_t s = (static_cast<std::uint32_t>(p) * 2654435761u) >> (32 - SlotBits);;
-       s = (s + 1) & mask)
-  {
-    if (Slots[s] == entry)
-    {
-      return false;
-    }
-    if ((Slots[s] >> 32) != Test) // free in this test
-    {
-      Slots[s] = entry;
-      return true;
-    }
-  }
-}
-
 bool ConnectivityTest::CanRemove(std::size_t p, std::int32_t c) const
 {
   std::size_t nb[6];

@@ -44,8 +44,26 @@ public:
 
   /// Starts a test: the set is empty.
   void Begin();
-  /// Adds voxel p (< 2^32); false when it was in the set already.
-  bool Insert(std::size_t p);
+  /// Adds voxel p (< 2^32); false when it was in the set already (inline: the flood's inner
+  /// loop).
+  bool Insert(std::size_t p)
+  {
+    const std::uint64_t entry = (Test << 32) | static_cast<std::uint32_t>(p);
+    const std::size_t mask = Slots.size() - 1;
+    for (std::size_t s = (static_cast<std::uint32_t>(p) * 2654435761u) >> (32 - SlotBits);;
+         s = (s + 1) & mask)
+    {
+      if (Slots[s] == entry)
+      {
+        return false;
+      }
+      if ((Slots[s] >> 32) != Test) // free in this test
+      {
+        Slots[s] = entry;
+        return true;
+      }
+    }
+  }
 
 private:
   static constexpr int SlotBits = 12; // 4096 slots for at most BfsLimit + 6 voxels
