@@ -215,30 +215,31 @@ inline int SmoothLabelSurface::StencilRow(const AxisWeights& wx,
   return this->RowRuns(wx, first, j, k, labels, ends);
 }
 
-void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
+template<int N>
+void SmoothLabelSurface::Sum(const std::int32_t* materials,
   int count,
-  const Vec3& x,
+  const AxisWeights* const* w,
+  const int* first,
   double* values,
-  Vec3* gradients) const
+  Vec3* gradients,
+  double* h) const
 {
-  AxisWeights scratch[3];
-  const AxisWeights* axis[3];
-  int first[3];
-  for (int a = 0; a < 3; ++a)
-  {
-    axis[a] = &this->Weights(a, x[a], scratch[a], first[a]);
-  }
-  const AxisWeights* w[3] = { axis[0], axis[1], axis[2] };
-  std::fill(values, values + count, 0.0);
-  std::fill(gradients, gradients + count, Vec3{ 0, 0, 0 });
-  double h[6] = { 0, 0, 0, 0, 0, 0 }; // Hessian of phi_0 - phi_1: xx yy zz xy xz yz
-  const bool patch = count == 2;
+  // N > 0: count == N, known here, so that the per-row sums stay in registers (a run-time count
+  // spilled them to the stack and reloaded them wider than stored: a store-forwarding stall
+  // per row). N == 0: any count. The sums are the same, operation for operation.
+  constexpr int Size = N > 0 ? N : MaximumMaterials;
+  const int n = N > 0 ? N : count;
+  const bool patch = n == 2;
   const double perWorld = 1.0 / this->SigmaWorld;
   std::int32_t labels[MaximumStencil + 2];
   int ends[MaximumStencil + 2];
   const AxisWeights& wx = *w[0];
   const auto& d = this->Labels.Geometry.Dims;
   const bool inX = first[0] >= 0 && first[0] + wx.Count <= d[0];
+  // A row of one run sums to the whole stencil's boundaries (0 and Count).
+  const double rowX = 0.0 + (wx.Cdf[0] - wx.Cdf[wx.Count]);
+  const double rowDx = 0.0 + (wx.Pdf[0] - wx.Pdf[wx.Count]) * perWorld;
+  const double rowXx = 0.0 + (wx.TPdf[wx.Count] - wx.TPdf[0]) * perWorld * perWorld;
   for (int n2 = 0; n2 < w[2]->Count; ++n2)
   {
     for (int n1 = 0; n1 < w[1]->Count; ++n1)
@@ -247,20 +248,25 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
         this->StencilRow(wx, first[0], inX, first[1] + n1, first[2] + n2, labels, ends);
       // Per material, the row's sums of the x weights and their derivatives: a run of one
       // label sums to the difference of its two boundaries (the weights are cdf differences).
-      double sx[MaximumMaterials] = {}, sdx[MaximumMaterials] = {}, sxx[MaximumMaterials] = {};
+      double sx[Size] = {}, sdx[Size] = {}, sxx[Size] = {};
       bool any = false;
       for (int r = 0, start = 0; r < runs; start = ends[r++])
       {
-        const int end = ends[r];
-        const int q =
-          static_cast<int>(std::find(materials, materials + count, labels[r]) - materials);
-        if (q < count)
+        int q = 0;
+        while (q < n && materials[q] != labels[r])
+          ++q;
+        if (q == n)
+          continue;
+        any = true;
+        if (runs == 1)
         {
-          sx[q] += wx.Cdf[start] - wx.Cdf[end];
-          sdx[q] += (wx.Pdf[start] - wx.Pdf[end]) * perWorld;
-          sxx[q] += (wx.TPdf[end] - wx.TPdf[start]) * perWorld * perWorld;
-          any = true;
+          sx[q] = rowX, sdx[q] = rowDx, sxx[q] = rowXx;
+          break;
         }
+        const int end = ends[r];
+        sx[q] += wx.Cdf[start] - wx.Cdf[end];
+        sdx[q] += (wx.Pdf[start] - wx.Pdf[end]) * perWorld;
+        sxx[q] += (wx.TPdf[end] - wx.TPdf[start]) * perWorld * perWorld;
       }
       if (!any)
       {
@@ -268,7 +274,7 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
       }
       const double y = w[1]->W[n1], dy = w[1]->D[n1], z = w[2]->W[n2], dz = w[2]->D[n2];
       const double yz[6] = { y * z, w[1]->D2[n1] * z, y * w[2]->D2[n2], dy * z, y * dz, dy * dz };
-      for (int q = 0; q < count; ++q)
+      for (int q = 0; q < n; ++q)
       {
         values[q] += sx[q] * yz[0];
         gradients[q][0] += sdx[q] * yz[0];
@@ -287,7 +293,39 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
       }
     }
   }
-  if (patch)
+}
+
+void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
+  int count,
+  const Vec3& x,
+  double* values,
+  Vec3* gradients) const
+{
+  AxisWeights scratch[3];
+  const AxisWeights* w[3];
+  int first[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    w[a] = &this->Weights(a, x[a], scratch[a], first[a]);
+  }
+  std::fill(values, values + count, 0.0);
+  std::fill(gradients, gradients + count, Vec3{ 0, 0, 0 });
+  double h[6] = { 0, 0, 0, 0, 0, 0 }; // Hessian of phi_0 - phi_1: xx yy zz xy xz yz
+  switch (count)
+  {
+    case 1:
+      this->Sum<1>(materials, count, w, first, values, gradients, h);
+      break;
+    case 2:
+      this->Sum<2>(materials, count, w, first, values, gradients, h);
+      break;
+    case 3:
+      this->Sum<3>(materials, count, w, first, values, gradients, h);
+      break;
+    default:
+      this->Sum<0>(materials, count, w, first, values, gradients, h);
+  }
+  if (count == 2)
   {
     this->Deblur(values, gradients, h);
   }

@@ -68,6 +68,16 @@ private:
     int k,
     std::int32_t* labels,
     int* ends) const;
+  /// Evaluate's sums over the stencil's rows, into values, gradients and (count 2) h, the
+  /// Hessian of phi_0 - phi_1 (xx yy zz xy xz yz); N: count when > 0 (see the definition).
+  template<int N>
+  void Sum(const std::int32_t* materials,
+    int count,
+    const AxisWeights* const* w,
+    const int* first,
+    double* values,
+    Vec3* gradients,
+    double* h) const;
   /// For a patch: values[0] += the first-order curvature shift (h: the Hessian of
   /// phi_0 - phi_1 as xx yy zz xy xz yz) times |grad(phi_0 - phi_1)|.
   void Deblur(double* values, const Vec3* gradients, const double* h) const;
