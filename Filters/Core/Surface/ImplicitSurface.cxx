@@ -140,10 +140,12 @@ void Equations(const std::int32_t* materials,
   }
 }
 /// The raises of voxel centres for sets of up to three materials (a pure function of both),
-/// per thread, so that the projections near a centre evaluate it once: a two-way set-associative
-/// table of fixed size (20 MiB per thread: at 10, aal N 20000 evaluated
-/// 1.6 million centres, at 40 1.0 million; the most recent of two entries kept first), no
-/// allocation per entry and no clearing: an old entry gives way to a new one.
+/// per thread, so that the projections near a centre evaluate it once: a four-way
+/// set-associative table of fixed size (16 MiB per thread, 32-byte slots; aal N 20000 evaluated
+/// 1.27 million centres with the two-way 20 MiB table of 40-byte slots, 1.07 million now, 0.74
+/// million at 32 MiB (the peak 23 MiB higher at 2 threads), 0.68 million with no eviction; the
+/// most recent entries of a set kept first), no allocation per entry: an old entry gives way to
+/// a new one. It holds one surface's raises at a time (cleared when another surface asks).
 class RaiseCache
 {
 public:
@@ -151,76 +153,85 @@ public:
   /// The slot holding the key, or null; on a miss, Insert files it.
   const double* Find(std::uint64_t surface, int i, int j, int k, const std::int32_t* m, int count)
   {
-    if (count > MaximumCount)
+    if (count > MaximumCount || !this->Make(i, j, k, m, count))
     {
+      this->Keyed = false;
       return nullptr;
     }
-    this->Make(surface, i, j, k, m, count);
-    if (this->Slots.empty())
+    this->Keyed = true;
+    if (this->Slots.empty() || surface != this->Surface)
     {
-      this->Slots.resize(2 * Sets);
+      this->Slots.assign(Ways * Sets, Slot{});
+      this->Surface = surface;
     }
-    Slot* set = &this->Slots[2 * (this->Hash() & (Sets - 1))];
-    for (int w = 0; w < 2; ++w)
+    Slot* set = &this->Slots[Ways * (this->Hash() & (Sets - 1))];
+    for (int w = 0; w < Ways; ++w)
     {
       if (set[w].Same(this->Key))
       {
-        if (w == 1)
-        {
-          std::swap(set[0], set[1]);
-        }
+        std::rotate(set, set + w, set + w + 1); // the most recent first
         return &set[0].Raise;
       }
     }
     return nullptr;
   }
   /// After a Find that missed (same key): the raise filed first in its set.
-  void Insert(int count, double raise)
+  void Insert(double raise)
   {
-    if (count > MaximumCount)
+    if (!this->Keyed)
     {
       return;
     }
-    Slot* set = &this->Slots[2 * (this->Hash() & (Sets - 1))];
-    set[1] = set[0];
+    Slot* set = &this->Slots[Ways * (this->Hash() & (Sets - 1))];
+    std::copy_backward(set, set + Ways - 1, set + Ways); // the least recent goes
     set[0] = this->Key;
     set[0].Raise = raise;
   }
 
 private:
-  static constexpr std::size_t Sets = std::size_t(1) << 18;
+  static constexpr std::size_t Sets = std::size_t(1) << 17;
+  static constexpr int Ways = 4;
+  static constexpr int Bits = 21; // per grid coordinate in a key, offset by half the range
   struct Slot
   {
-    std::uint64_t Surface = 0; // ImplicitSurface::Serial (never 0, never reused): 0 is empty
-    std::int32_t I = 0, J = 0, K = 0;
+    std::uint64_t Voxel = 0; // (i, j, k) packed, 0: empty (no key packs to 0)
     std::int32_t Materials[MaximumCount] = { 0, 0, 0 };
     double Raise = 0;
     bool Same(const Slot& o) const
     {
-      return Surface == o.Surface && I == o.I && J == o.J && K == o.K &&
-             std::equal(Materials, Materials + MaximumCount, o.Materials);
+      return Voxel == o.Voxel && Materials[0] == o.Materials[0] && Materials[1] == o.Materials[1] &&
+             Materials[2] == o.Materials[2];
     }
   };
-  void Make(std::uint64_t surface, int i, int j, int k, const std::int32_t* m, int count)
+  /// The key; false when a coordinate does not fit its bits (then nothing is cached).
+  bool Make(int i, int j, int k, const std::int32_t* m, int count)
   {
-    this->Key.Surface = surface;
-    this->Key.I = i;
-    this->Key.J = j;
-    this->Key.K = k;
+    constexpr int half = 1 << (Bits - 1);
+    std::uint64_t packed = 1; // a leading 1: never 0
+    for (int c : { i, j, k })
+    {
+      if (c <= -half || c >= half)
+      {
+        return false;
+      }
+      packed = (packed << Bits) | static_cast<std::uint64_t>(c + half);
+    }
+    this->Key.Voxel = packed;
     for (int q = 0; q < MaximumCount; ++q)
       this->Key.Materials[q] = q < count ? m[q] : INT_MIN;
+    return true;
   }
   std::uint64_t Hash() const
   {
-    std::uint64_t h = this->Key.Surface * 0x9E3779B97F4A7C15ull;
-    for (std::int32_t v : { this->Key.I, this->Key.J, this->Key.K })
-      h = (h ^ static_cast<std::uint32_t>(v)) * 0x100000001B3ull;
+    std::uint64_t h = this->Key.Voxel * 0x9E3779B97F4A7C15ull;
     for (std::int32_t m : this->Key.Materials)
       h = (h ^ static_cast<std::uint32_t>(m)) * 0x100000001B3ull;
     return h ^ (h >> 29);
   }
   std::vector<Slot> Slots;
+  std::uint64_t Surface = 0; // ImplicitSurface::Serial of the slots (never 0, never reused)
   Slot Key;
+  bool Keyed = false; // the last Find made a key
 };
 
 std::atomic<std::uint64_t> NextSerial{ 1 };
@@ -333,7 +344,7 @@ void ImplicitSurface::Corrected(const std::int32_t* materials,
       for (int q = 0; q < count; ++q)
         other = q == own ? other : std::max(other, v[q]);
       cell.Raise[corner][own] = std::max(0.0, other + Margin - v[own]);
-      cache.Insert(count, cell.Raise[corner][own]);
+      cache.Insert(cell.Raise[corner][own]);
     }
   }
   for (int corner = 0; corner < 8; ++corner)
