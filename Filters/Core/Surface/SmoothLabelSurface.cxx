@@ -144,75 +144,84 @@ std::int32_t SmoothLabelSurface::VoxelMaterial(int i, int j, int k) const
   return this->Labels.Material[this->Labels.Geometry.Index(i, j, k)];
 }
 
-int SmoothLabelSurface::RowRuns(const AxisWeights& wx,
-  int first,
-  int j,
-  int k,
-  std::int32_t* labels,
-  int* ends) const
-{
-  const auto& d = this->Labels.Geometry.Dims;
-  int runs = 0;
-  const auto add = [&](std::int32_t label, int end)
-  {
-    if (runs > 0 && labels[runs - 1] == label)
-    {
-      ends[runs - 1] = end; // Outside beyond the grid continues Outside inside it
-      return;
-    }
-    labels[runs] = label;
-    ends[runs++] = end;
-  };
-  if (j < 0 || k < 0 || j >= d[1] || k >= d[2])
-  {
-    add(Outside, wx.Count);
-    return runs;
-  }
-  const std::size_t base = this->Labels.Geometry.Index(0, j, k);
-  const std::int32_t* row = &this->Labels.Material[base];
-  const std::uint8_t* length = &this->RunLength[base];
-  const int lo = std::min(std::max(0, -first), wx.Count);
-  const int hi = std::min(wx.Count, d[0] - first);
-  if (lo > 0)
-  {
-    add(Outside, lo);
-  }
-  for (int n = lo; n < hi;)
-  {
-    const int i = first + n;
-    const int end = std::min(hi, n + length[i]);
-    add(row[i], end);
-    n = end;
-  }
-  if (hi < wx.Count)
-  {
-    add(Outside, wx.Count);
-  }
-  return runs;
-}
-
-inline int SmoothLabelSurface::StencilRow(const AxisWeights& wx,
+template<int N>
+bool SmoothLabelSurface::RowSums(const AxisWeights& wx,
   int first,
   bool inX,
   int j,
   int k,
-  std::int32_t* labels,
-  int* ends) const
+  const std::int32_t* materials,
+  int count,
+  const double* whole,
+  double* sx,
+  double* sdx,
+  double* sxx) const
 {
-  // A row inside the grid whose first voxel's run spans it is one run (the common case away
-  // from the surface): read from the run lengths, without walking it.
-  const auto& d = this->Labels.Geometry.Dims;
-  if (inX && j >= 0 && k >= 0 && j < d[1] && k < d[2])
+  const int n = N > 0 ? N : count;
+  const auto indexOf = [&](std::int32_t label)
   {
-    const std::size_t i = this->Labels.Geometry.Index(first, j, k);
-    if (this->RunLength[i] >= wx.Count)
-    {
-      labels[0] = this->Labels.Material[i];
-      ends[0] = wx.Count;
-      return 1;
-    }
+    int q = 0;
+    while (q < n && materials[q] != label)
+      ++q;
+    return q;
+  };
+  const auto wholeRow = [&](std::int32_t label)
+  {
+    const int q = indexOf(label);
+    if (q < n)
+      sx[q] = whole[0], sdx[q] = whole[1], sxx[q] = whole[2];
+    return q < n;
+  };
+  const auto& d = this->Labels.Geometry.Dims;
+  if (j < 0 || k < 0 || j >= d[1] || k >= d[2])
+  {
+    return wholeRow(Outside);
   }
-  return this->RowRuns(wx, first, j, k, labels, ends);
+  const std::size_t base = this->Labels.Geometry.Index(0, j, k);
+  const std::int32_t* row = &this->Labels.Material[base];
+  const std::uint8_t* length = &this->RunLength[base];
+  if (inX && length[first] >= wx.Count)
+  {
+    return wholeRow(row[first]); // inside the grid, one run: read from the run lengths
+  }
+  // The runs of one label, in order (a run of Outside beyond the grid continues one inside it,
+  // and a run longer than RunLength's cap continues itself): each added to its material's sums.
+  const double perWorld = 1.0 / this->SigmaWorld;
+  bool any = false, open = false;
+  std::int32_t label = Outside;
+  int start = 0, position = 0;
+  const auto flush = [&]()
+  {
+    const int q = indexOf(label);
+    if (q < n)
+    {
+      sx[q] += wx.Cdf[start] - wx.Cdf[position];
+      sdx[q] += (wx.Pdf[start] - wx.Pdf[position]) * perWorld;
+      sxx[q] += (wx.TPdf[position] - wx.TPdf[start]) * perWorld * perWorld;
+      any = true;
+    }
+  };
+  const auto add = [&](std::int32_t next, int end)
+  {
+    if (open && next != label)
+      flush();
+    start = open && next == label ? start : position;
+    label = next, position = end, open = true;
+  };
+  const int lo = std::min(std::max(0, -first), wx.Count);
+  const int hi = std::min(wx.Count, d[0] - first);
+  if (lo > 0)
+    add(Outside, lo);
+  for (int m = lo; m < hi;)
+  {
+    const int end = std::min(hi, m + length[first + m]);
+    add(row[first + m], end);
+    m = end;
+  }
+  if (hi < wx.Count)
+    add(Outside, wx.Count);
+  flush();
+  return any;
 }
 
 template<int N>
@@ -231,43 +240,21 @@ void SmoothLabelSurface::Sum(const std::int32_t* materials,
   const int n = N > 0 ? N : count;
   const bool patch = n == 2;
   const double perWorld = 1.0 / this->SigmaWorld;
-  std::int32_t labels[MaximumStencil + 2];
-  int ends[MaximumStencil + 2];
   const AxisWeights& wx = *w[0];
   const auto& d = this->Labels.Geometry.Dims;
   const bool inX = first[0] >= 0 && first[0] + wx.Count <= d[0];
   // A row of one run sums to the whole stencil's boundaries (0 and Count).
-  const double rowX = 0.0 + (wx.Cdf[0] - wx.Cdf[wx.Count]);
-  const double rowDx = 0.0 + (wx.Pdf[0] - wx.Pdf[wx.Count]) * perWorld;
-  const double rowXx = 0.0 + (wx.TPdf[wx.Count] - wx.TPdf[0]) * perWorld * perWorld;
+  const double whole[3] = { 0.0 + (wx.Cdf[0] - wx.Cdf[wx.Count]),
+    0.0 + (wx.Pdf[0] - wx.Pdf[wx.Count]) * perWorld,
+    0.0 + (wx.TPdf[wx.Count] - wx.TPdf[0]) * perWorld * perWorld };
   for (int n2 = 0; n2 < w[2]->Count; ++n2)
   {
     for (int n1 = 0; n1 < w[1]->Count; ++n1)
     {
-      const int runs =
-        this->StencilRow(wx, first[0], inX, first[1] + n1, first[2] + n2, labels, ends);
-      // Per material, the row's sums of the x weights and their derivatives: a run of one
-      // label sums to the difference of its two boundaries (the weights are cdf differences).
+      // Per material, the row's sums of the x weights and their derivatives.
       double sx[Size] = {}, sdx[Size] = {}, sxx[Size] = {};
-      bool any = false;
-      for (int r = 0, start = 0; r < runs; start = ends[r++])
-      {
-        int q = 0;
-        while (q < n && materials[q] != labels[r])
-          ++q;
-        if (q == n)
-          continue;
-        any = true;
-        if (runs == 1)
-        {
-          sx[q] = rowX, sdx[q] = rowDx, sxx[q] = rowXx;
-          break;
-        }
-        const int end = ends[r];
-        sx[q] += wx.Cdf[start] - wx.Cdf[end];
-        sdx[q] += (wx.Pdf[start] - wx.Pdf[end]) * perWorld;
-        sxx[q] += (wx.TPdf[end] - wx.TPdf[start]) * perWorld * perWorld;
-      }
+      const bool any = this->RowSums<N>(
+        wx, first[0], inX, first[1] + n1, first[2] + n2, materials, n, whole, sx, sdx, sxx);
       if (!any)
       {
         continue;

@@ -54,20 +54,23 @@ private:
   /// The weights along `axis` at coordinate x: the table of the voxel centres (Centre) when x is
   /// one, else computed into scratch. first: the stencil's first voxel.
   const AxisWeights& Weights(int axis, double x, AxisWeights& scratch, int& first) const;
-  /// The runs of one label along the stencil's row (j, k) in x (Outside beyond the grid), as
-  /// (label, first index of the next run) pairs; returns their number. Adjacent runs never
-  /// share a label.
-  int RowRuns(const AxisWeights& wx, int first, int j, int k, std::int32_t* labels, int* ends)
-    const;
-  /// RowRuns, with the row that is one run inside the grid (inX: the row's x range is) read
-  /// from RunLength alone.
-  int StencilRow(const AxisWeights& wx,
+  /// Adds the row (j, k) of the stencil (Outside beyond the grid) to the sums of the x weights
+  /// (sx), their first and second derivatives (sdx, sxx) of each material: a run of one label
+  /// sums to the difference of its two boundaries (the weights are cdf differences), a whole
+  /// row to `whole`; inX: the row's x range is inside the grid. False when no voxel of the row
+  /// has one of the materials. N: count when > 0 (Sum).
+  template<int N>
+  bool RowSums(const AxisWeights& wx,
     int first,
     bool inX,
     int j,
     int k,
-    std::int32_t* labels,
-    int* ends) const;
+    const std::int32_t* materials,
+    int count,
+    const double* whole,
+    double* sx,
+    double* sdx,
+    double* sxx) const;
   /// Evaluate's sums over the stencil's rows, into values, gradients and (count 2) h, the
   /// Hessian of phi_0 - phi_1 (xx yy zz xy xz yz); N: count when > 0 (see the definition).
   template<int N>
