@@ -24,25 +24,6 @@ constexpr double SlidingGain = 2e-4;
 /// A relocation moves volume and area within a budget: it must close this fraction of the
 /// gap, so that the budget goes to moves that matter.
 constexpr double RelocationGain = 0.02;
-
-/// Every tet of v's star exactly positive with v at p.
-bool StarPositive(const TetTopology& topo, int v, const Vec3& p)
-{
-  for (int t : topo.VertexTets(v))
-  {
-    const auto& tet = topo.Tet(t);
-    const Vec3* q[4];
-    for (int i = 0; i < 4; ++i)
-    {
-      q[i] = tet[i] == v ? &p : &topo.Point(tet[i]);
-    }
-    if (ExactOrientation(*q[0], *q[1], *q[2], *q[3]) <= 0)
-    {
-      return false;
-    }
-  }
-  return true;
-}
 } // namespace
 
 double VertexSmoother::TetQuality(int t, int v, const Vec3& p) const
@@ -179,38 +160,36 @@ bool VertexSmoother::TryMove(int v,
   {
     return false;
   }
-  // Curve moves only: on a smooth patch (a one-material torus) any bound cost quality.
-  const bool curve = constraint.Mobility == VertexConstraint::Curve;
-  const bool bounded = curve && this->NormalCosine >= -1.0;
-  const auto turnsTooFar = [&](const Vec3& x) // from the interface's normal
-  { return bounded && !KeepsSurfaceNormals(this->Topo, v, x, constraint, this->NormalCosine); };
-  bool checked = false; // the bound holds at p
-  if (curve && this->OntoTarget)
+  if (constraint.Mobility == VertexConstraint::Curve && this->OntoTarget)
   {
     // On the fit's target curve, v stays there: the target's point near the chord's, asked
-    // only for a trial the chord already accepts, its normals included (a projection costs
-    // Newton steps: on aal N 20000 the chord's normals spare 92k of 370k projections, of which
-    // the target's point would have kept 9.7k).
-    if (turnsTooFar(p))
-    {
-      return false;
-    }
+    // only for a trial the chord already accepts (a projection costs Newton steps).
     const int kept = this->OntoTarget(v, p);
     onTarget = kept > 0;
-    checked = kept == 0; // p did not move
     if (kept < 0 ||
         (onTarget && (p == this->Topo.Point(v) || !this->RaisesAll(v, p, current + gain))))
     {
       return false;
     }
   }
-  if (!checked && turnsTooFar(p))
+  // Curve moves only: on a smooth patch (a one-material torus) any bound cost quality.
+  if (constraint.Mobility == VertexConstraint::Curve && this->NormalCosine >= -1.0 &&
+      !KeepsSurfaceNormals(this->Topo, v, p, constraint, this->NormalCosine))
   {
-    return false;
+    return false; // the surface would turn too far from its interface's normal
   }
-  if (!StarPositive(this->Topo, v, p))
+  for (int t : tets)
   {
-    return false;
+    const auto& tet = this->Topo.Tet(t);
+    const Vec3* q[4];
+    for (int i = 0; i < 4; ++i)
+    {
+      q[i] = tet[i] == v ? &p : &this->Topo.Point(tet[i]);
+    }
+    if (ExactOrientation(*q[0], *q[1], *q[2], *q[3]) <= 0)
+    {
+      return false;
+    }
   }
   // The star is valid; globally, a surface vertex must not push the domain boundary through a
   // nearby part of it (the guard of the topology, when enabled).
