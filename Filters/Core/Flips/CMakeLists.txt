@@ -1,6 +1,7 @@
 # Sources of the Flips stage (Documentation/Algorithm.md section 5).
 target_sources(voxeltet_core PRIVATE
   BoundaryEnhancement.cxx
+  EdgeContraction.cxx
   FlipOptimizer.cxx
   FlipSession.cxx
   FlipOptimizerInput.cxx

@@ -1,7 +1,8 @@
 // FlipOptimizer::Run (FlipOptimizer.h) on a Session (FlipSession.h), one run's state:
 // SetClasses, Enhance (the boundary enhancement), Optimise (rounds of QueuePass, FitSurface and
 // SmoothingSweep), Finish. A queue pop tries, in order, TryFlips, TrySmoothing, TryPeel,
-// TryLensPeel (LensPeel.h), TryRelabel (InterfaceRelabel.h) and TryRelocate (VertexRelocation.h).
+// TryLensPeel (LensPeel.h), TryRelabel (InterfaceRelabel.h), TryRelocate (VertexRelocation.h) and
+// TryContract (EdgeContraction.h).
 #include "Flips/FlipOptimizer.h"
 
 #include "Flips/BoundaryEnhancement.h"
@@ -21,6 +22,7 @@ std::size_t Session::QueuePass(double base, double span)
 {
   this->Key.resize(this->Topo.NumberOfSlots(), NotQueued); // the enhancement may add slots
   this->Relocation.Refresh(this->Topo); // the fit and the flips changed the volumes
+  this->Contraction.Refresh(this->Topo);
   for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
   {
     this->Push(t);
@@ -59,7 +61,8 @@ std::size_t Session::QueuePass(double base, double span)
     }
     this->Key[t] = NotQueued;
     operations += this->TryFlips(t) || this->TrySmoothing(t) || this->TryPeel(t) ||
-                  this->TryLensPeel(t) || this->TryRelabel(t) || this->TryRelocate(t);
+                  this->TryLensPeel(t) || this->TryRelabel(t) || this->TryRelocate(t) ||
+                  this->TryContract(t);
   }
   this->R.QueuePops += static_cast<std::size_t>(pops);
   while (!this->Heap.empty())
@@ -125,6 +128,9 @@ bool Session::Enhance(const LabelGrid& labels, const std::vector<std::uint8_t>* 
   this->R.MisassignedVoxelsAfter = enhance.MisassignedVoxels();
   this->Labels = &labels;
   this->Relocation.SetImage(labels);
+  // A contraction moves a vertex all the way onto its neighbour: no reach, but the same
+  // volume, area and voxel-volume bounds, on a budget of their own.
+  this->Contraction.SetImage(labels, std::numeric_limits<double>::infinity());
   return this->SetClasses(given); // the interfaces may have moved
 }
 

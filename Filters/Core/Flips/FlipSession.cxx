@@ -24,6 +24,8 @@ namespace
 constexpr double SharpFeatureAngle = 40.0;
 /// Tets below this fraction of TargetQuality may have their vertices relocated.
 constexpr double RelocationFraction = 0.5;
+/// A contraction's removed vertex goes back into the best split of this many largest tets.
+constexpr int InsertionCandidates = 8;
 } // namespace
 
 Session::Session(const FlipOptimizerParameters& p,
@@ -43,6 +45,7 @@ Session::Session(const FlipOptimizerParameters& p,
   , Areas(Topo)
   , Smoother(Topo, p.Measure, Q)
   , Relocation(Topo)
+  , Contraction(Topo)
   , Prog(progress)
   , R(result)
 {
@@ -402,13 +405,18 @@ bool Session::TryRelabel(int t)
   return true;
 }
 
+bool Session::LastResort(int t) const
+{
+  // With the image and its fit only (without the fit the surface vertices keep to the input's
+  // surface), and none when the volumes are kept exactly.
+  return this->P.Smoothing && this->P.RelabelInterfaceSlivers && this->Labels &&
+         this->P.FitSurface && this->Ctx.CoplanarCosine < 1.0 && this->Q[t] < this->RelocateBelow;
+}
+
 bool Session::TryRelocate(int t)
 {
-  // The last resort: a constrained vertex of t moves freely, within the relocation budget;
-  // with the image and its fit only (without the fit the surface vertices keep to the
-  // input's surface), and none when the volumes are kept exactly.
-  if (!this->P.Smoothing || !this->P.RelabelInterfaceSlivers || !this->Labels ||
-      !this->P.FitSurface || this->Ctx.CoplanarCosine >= 1.0 || !(this->Q[t] < this->RelocateBelow))
+  // The last resort: a constrained vertex of t moves freely, within the relocation budget.
+  if (!this->LastResort(t))
   {
     return false;
   }
@@ -436,6 +444,118 @@ bool Session::TryRelocate(int t)
     return true;
   }
   return false;
+}
+
+bool Session::TryContract(int t)
+{
+  // Section 5, contraction: the best edge of t to contract (its new tets' worst), within the
+  // contraction's budget, and its removed vertex put back where the best 1-4 split of a large
+  // tet is; taken when both raise the worst tet of what they replace.
+  if (!this->LastResort(t))
+  {
+    return false;
+  }
+  const std::array<int, 4> tet = this->Topo.Tet(t);
+  EdgeContraction best, c;
+  std::vector<double> bestQ, q;
+  double bestWorst = InvalidRank, bestOld = 0;
+  for (int a : tet)
+  {
+    for (int b : tet)
+    {
+      if (a == b || !ProposeContraction(this->Topo, a, b, c))
+      {
+        continue;
+      }
+      double oldWorst = std::numeric_limits<double>::infinity();
+      for (int o : c.Old)
+      {
+        oldWorst = std::min(oldWorst, this->Q[o]);
+      }
+      q.clear();
+      double worst = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < c.New.size() && worst > std::max(oldWorst, bestWorst); ++i)
+      {
+        const auto& v = c.New[i].V;
+        q.push_back(this->Ctx.Quality(v[0], v[1], v[2], v[3]));
+        worst = std::min(worst, q.back());
+      }
+      if (worst > std::max(oldWorst, bestWorst) && ContractionKeepsMaterials(this->Topo, c) &&
+          this->Contraction.Allows(this->Topo, a, this->Topo.Point(b)))
+      {
+        std::swap(best, c);
+        std::swap(bestQ, q);
+        bestWorst = worst;
+        bestOld = oldWorst;
+      }
+    }
+  }
+  VertexInsertion insertion;
+  if (best.Removed < 0 ||
+      !ProposeInsertion(
+        this->Topo, best.Removed, best.Old, this->P.Measure, InsertionCandidates, insertion))
+  {
+    return false;
+  }
+  const double inserted = *std::min_element(insertion.Quality.begin(), insertion.Quality.end());
+  if (!(std::min(bestWorst, inserted) > std::min(bestOld, this->Q[insertion.Tet])))
+  {
+    return false;
+  }
+  this->Contraction.Allows(this->Topo, best.Removed, this->Topo.Point(best.Kept)); // the best's
+  this->Contraction.Charge();
+  this->ApplyContraction(best, bestQ, insertion);
+  return true;
+}
+
+void Session::ApplyContraction(const EdgeContraction& c,
+  const std::vector<double>& q,
+  const VertexInsertion& insertion)
+{
+  std::vector<int> touched, star; // the tets around both cavities; the vertices of a's star
+  std::vector<int> cavities = c.Old;
+  cavities.push_back(insertion.Tet);
+  for (int o : cavities)
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      touched.push_back(this->Topo.Neighbor(o, f));
+      star.push_back(this->Topo.Tet(o)[f]);
+      this->Smoother.Touch(this->Topo.Tet(o)[f]);
+    }
+  }
+  const std::vector<int> contracted = this->Topo.Replace(c.Old, c.New);
+  this->Topo.SetPoint(c.Removed, insertion.Point); // a has no tet now: its old position goes
+  const std::vector<int> split = this->Topo.Replace({ insertion.Tet }, insertion.New);
+  this->Q.resize(this->Topo.NumberOfSlots());
+  this->Key.resize(this->Topo.NumberOfSlots(), NotQueued);
+  for (std::size_t i = 0; i < contracted.size(); ++i)
+  {
+    this->Q[contracted[i]] = q[i];
+  }
+  for (std::size_t i = 0; i < split.size(); ++i)
+  {
+    this->Q[split[i]] = insertion.Quality[i];
+  }
+  touched.insert(touched.end(), contracted.begin(), contracted.end());
+  touched.insert(touched.end(), split.begin(), split.end());
+  for (int s : touched)
+  {
+    if (s >= 0)
+    {
+      this->Push(s);
+    }
+  }
+  // Every vertex keeps its materials (ContractionKeepsMaterials), hence its class; the removed
+  // one is interior now. Their surfaces changed: they slide on the new ones.
+  this->Classes[c.Removed] = 0;
+  ++this->Moves[c.Removed];
+  for (int w : star)
+  {
+    this->Model.Refresh(this->Topo, w);
+    this->Constraints[w] = this->ConstraintOf(w);
+  }
+  ++this->R.Flips[static_cast<int>(FlipKind::EdgeContraction)];
 }
 
 bool Session::TrySmoothing(int t)

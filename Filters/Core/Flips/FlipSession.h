@@ -1,11 +1,13 @@
 // The state of one FlipOptimizer::Run (FlipOptimizer.h): the mesh with adjacency, the quality
 // cache, the queue and its steps. FlipSession.cxx holds the set-up and the steps a queue pop
-// tries (TryFlips, TrySmoothing, TryPeel, TryLensPeel, TryRelabel, TryRelocate); FlipOptimizer.cxx
-// the schedule (QueuePass, SmoothingSweep, Enhance, Optimise, Finish). Internal to the stage.
+// tries (TryFlips, TrySmoothing, TryPeel, TryLensPeel, TryRelabel, TryRelocate, TryContract);
+// FlipOptimizer.cxx the schedule (QueuePass, SmoothingSweep, Enhance, Optimise, Finish).
+// Internal to the stage.
 #ifndef voxeltet_FlipSession_h
 #define voxeltet_FlipSession_h
 
 #include "Common/Parallel.h"
+#include "Flips/EdgeContraction.h"
 #include "Flips/FlipOptimizer.h"
 #include "Flips/Flips.h"
 #include "Flips/Smoothing.h"
@@ -113,7 +115,14 @@ private:
   bool Supported(int t);
   bool TryLensPeel(int t);
   bool TryRelabel(int t);
+  /// Whether t may have its vertices relocated or an edge contracted (the last resorts).
+  bool LastResort(int t) const;
   bool TryRelocate(int t);
+  bool TryContract(int t);
+  /// Applies a contraction and the re-insertion of its removed vertex (EdgeContraction.h).
+  void ApplyContraction(const EdgeContraction& c,
+    const std::vector<double>& q,
+    const VertexInsertion& insertion);
 
   const FlipOptimizerParameters& P;
   int NumberOfThreads = 1;
@@ -128,8 +137,9 @@ private:
   InterfaceAreaBudget Areas;   // the interface area the peels may still expose
   FlipSelection Select;
   VertexSmoother Smoother;
-  RelocationBudget Relocation; // what the relocations may still move
-  double RelocateBelow = 0;    // rank below which a tet's vertices may be relocated
+  RelocationBudget Relocation;  // what the relocations may still move
+  RelocationBudget Contraction; // and the contractions, on their own
+  double RelocateBelow = 0;     // rank below which a tet's vertices may be relocated
   std::vector<std::uint8_t> Classes;
   std::vector<VertexConstraint> Constraints;
   ConstraintModel Model; // the input's surfaces and curves around the sliding vertices

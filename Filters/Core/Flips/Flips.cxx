@@ -25,7 +25,8 @@ const char* ToString(FlipKind kind)
     "interface-4-4",
     "boundary-peel",
     "lens-peel",
-    "interface-relabel" };
+    "interface-relabel",
+    "edge-contraction" };
   const int k = static_cast<int>(kind);
   return k >= 0 && k < NumberOfFlipKinds ? names[k] : "unknown";
 }

@@ -29,6 +29,7 @@ enum class FlipKind
   BoundaryPeel,     // a flat tet on the domain boundary removed (surface turns by < PeelCosine)
   LensPeel,         // a connected set of flat all-surface-vertex tets removed together
   InterfaceRelabel, // a flat tet between materials given to a neighbouring one
+  EdgeContraction,  // an edge of a flat tet contracted, its vertex put back elsewhere (N kept)
   Count
 };
 constexpr int NumberOfFlipKinds = static_cast<int>(FlipKind::Count);

@@ -92,10 +92,10 @@ RelocationBudget::RelocationBudget(const TetTopology& topo)
   }
 }
 
-void RelocationBudget::SetImage(const LabelGrid& labels)
+void RelocationBudget::SetImage(const LabelGrid& labels, double reach)
 {
   const auto& h = labels.Geometry.Spacing;
-  this->Reach = MaximumOffset * std::min({ h[0], h[1], h[2] });
+  this->Reach = reach * std::min({ h[0], h[1], h[2] });
   this->Image.clear();
   for (const std::int32_t m : labels.Material)
   {

@@ -38,8 +38,9 @@ public:
   static constexpr double MaximumOffset = 2.0;
   explicit RelocationBudget(const TetTopology& topo);
   /// With the image: a move must also not take the star's materials, summed, further from
-  /// their voxels' volumes (the relocations then never add to the volume error).
-  void SetImage(const LabelGrid& labels);
+  /// their voxels' volumes (the relocations then never add to the volume error), and a vertex
+  /// may end at most `reach` voxels from its anchor.
+  void SetImage(const LabelGrid& labels, double reach = MaximumOffset);
   /// The materials' current volumes (call it when other changes moved them: the fit, peels).
   void Refresh(const TetTopology& topo);
   /// Whether moving v to p fits what is left; the changes are kept for Charge.

@@ -1,0 +1,371 @@
+// EdgeContraction.h: the contraction's new tets (ProposeContraction), its topology test on the
+// stars of the vertices it touches, before and after, built locally without changing the mesh
+// (ContractionKeepsMaterials), and the vertex's re-insertion (ProposeInsertion).
+#include "Flips/EdgeContraction.h"
+
+#include "Common/LabelGrid.h"
+#include "Common/MeshValidity.h"
+#include "Flips/FastQuality.h"
+
+#include <algorithm>
+#include <utility>
+
+namespace voxeltet
+{
+namespace
+{
+struct LocalTet
+{
+  std::array<int, 4> V;
+  std::int32_t M;
+};
+
+using Materials = std::vector<std::int32_t>; // sorted, unique; Outside for the domain boundary
+
+/// What the topology test compares around one vertex w: the materials around it, around each
+/// of its edges (w, x), and whether every material is a 2-manifold there.
+struct StarSummary
+{
+  Materials Around;
+  std::vector<std::pair<int, Materials>> Edges; // sorted by x
+  bool Manifold = true;
+};
+
+void AddTo(Materials& m, std::int32_t label)
+{
+  const auto it = std::lower_bound(m.begin(), m.end(), label);
+  if (it == m.end() || *it != label)
+  {
+    m.insert(it, label);
+  }
+}
+
+Materials& EdgeOf(StarSummary& s, int x)
+{
+  auto it = std::lower_bound(s.Edges.begin(),
+    s.Edges.end(),
+    x,
+    [](const std::pair<int, Materials>& e, int key) { return e.first < key; });
+  if (it == s.Edges.end() || it->first != x)
+  {
+    it = s.Edges.insert(it, { x, {} });
+  }
+  return it->second;
+}
+
+const Materials* FindEdge(const StarSummary& s, int x)
+{
+  const auto it = std::lower_bound(s.Edges.begin(),
+    s.Edges.end(),
+    x,
+    [](const std::pair<int, Materials>& e, int key) { return e.first < key; });
+  return it != s.Edges.end() && it->first == x ? &it->second : nullptr;
+}
+
+/// True when the link edges form one cycle (every vertex twice, connected).
+bool OneCycle(const std::vector<std::array<int, 2>>& link)
+{
+  std::vector<std::pair<int, int>> ends; // (vertex, edge)
+  for (std::size_t e = 0; e < link.size(); ++e)
+  {
+    ends.push_back({ link[e][0], int(e) });
+    ends.push_back({ link[e][1], int(e) });
+  }
+  std::sort(ends.begin(), ends.end());
+  for (std::size_t i = 0; i < ends.size(); i += 2)
+  {
+    if (ends[i].first != ends[i + 1].first ||
+        (i + 2 < ends.size() && ends[i + 2].first == ends[i].first))
+    {
+      return false; // a vertex not on exactly two link edges
+    }
+  }
+  // Walk the cycle from edge 0: it must visit every edge.
+  std::size_t visited = 1;
+  int edge = 0, at = link[0][1];
+  while (at != link[0][0] && visited <= link.size())
+  {
+    const auto it = std::lower_bound(ends.begin(), ends.end(), std::make_pair(at, -1));
+    edge = it->second == edge ? (it + 1)->second : it->second;
+    at = link[edge][0] == at ? link[edge][1] : link[edge][0];
+    ++visited;
+  }
+  return visited == link.size();
+}
+
+/// The summary of the star `tets` of w (every tet holds w). A face through w in one tet only
+/// is on the domain boundary.
+StarSummary Summarize(const std::vector<LocalTet>& tets, int w)
+{
+  struct Face
+  {
+    std::array<int, 3> Key;
+    int Tet, X, Y;
+  };
+  std::vector<Face> faces;
+  StarSummary s;
+  for (std::size_t i = 0; i < tets.size(); ++i)
+  {
+    AddTo(s.Around, tets[i].M);
+    for (int f = 0; f < 4; ++f)
+    {
+      const auto& v = tets[i].V;
+      if (v[f] == w)
+      {
+        continue;
+      }
+      Face face{ {}, int(i), -1, -1 };
+      for (int k : TetFaces[f])
+      {
+        if (v[k] != w)
+        {
+          (face.X < 0 ? face.X : face.Y) = v[k];
+        }
+      }
+      face.Key = { w, face.X, face.Y };
+      std::sort(face.Key.begin(), face.Key.end());
+      faces.push_back(face);
+    }
+    for (int x : tets[i].V)
+    {
+      if (x != w)
+      {
+        AddTo(EdgeOf(s, x), tets[i].M);
+      }
+    }
+  }
+  std::sort(faces.begin(),
+    faces.end(),
+    [](const Face& p, const Face& q) { return p.Key != q.Key ? p.Key < q.Key : p.Tet < q.Tet; });
+  std::vector<int> partner(faces.size(), -1);
+  for (std::size_t i = 0; i + 1 < faces.size(); ++i)
+  {
+    if (faces[i].Key == faces[i + 1].Key)
+    {
+      partner[i] = faces[i + 1].Tet;
+      partner[i + 1] = faces[i].Tet;
+    }
+  }
+  for (std::size_t i = 0; i < faces.size(); ++i)
+  {
+    if (partner[i] < 0)
+    {
+      AddTo(s.Around, Outside);
+      AddTo(EdgeOf(s, faces[i].X), Outside);
+      AddTo(EdgeOf(s, faces[i].Y), Outside);
+    }
+  }
+  std::vector<std::array<int, 2>> link;
+  for (std::int32_t m : s.Around)
+  {
+    link.clear();
+    for (std::size_t i = 0; i < faces.size(); ++i)
+    {
+      if (tets[faces[i].Tet].M == m && (partner[i] < 0 || tets[partner[i]].M != m))
+      {
+        link.push_back({ faces[i].X, faces[i].Y });
+      }
+    }
+    s.Manifold = s.Manifold && (link.empty() || OneCycle(link));
+  }
+  return s;
+}
+
+std::vector<LocalTet> StarBefore(const TetTopology& topo, int w)
+{
+  std::vector<LocalTet> star;
+  for (int t : topo.VertexTets(w))
+  {
+    star.push_back({ topo.Tet(t), topo.Material(t) });
+  }
+  return star;
+}
+
+std::vector<LocalTet> StarAfter(const TetTopology& topo, const EdgeContraction& c, int w)
+{
+  std::vector<LocalTet> star;
+  for (int t : topo.VertexTets(w))
+  {
+    if (!std::binary_search(c.Old.begin(), c.Old.end(), t))
+    {
+      star.push_back({ topo.Tet(t), topo.Material(t) });
+    }
+  }
+  for (const NewTet& n : c.New)
+  {
+    if (std::find(n.V.begin(), n.V.end(), w) != n.V.end())
+    {
+      star.push_back({ n.V, n.Material });
+    }
+  }
+  return star;
+}
+
+/// Whether edge (w, x) after the contraction has the union of the materials of the edges it
+/// replaces, and is a junction-curve edge (three materials or more) exactly when one of them
+/// was.
+bool EdgeKept(const Materials& after, const std::vector<const Materials*>& before)
+{
+  Materials all;
+  int curves = 0;
+  for (const Materials* m : before)
+  {
+    if (m)
+    {
+      for (std::int32_t label : *m)
+      {
+        AddTo(all, label);
+      }
+      curves += m->size() >= 3;
+    }
+  }
+  return !all.empty() && all == after && curves <= 1 && (after.size() >= 3) == (curves == 1);
+}
+} // namespace
+
+bool ProposeContraction(const TetTopology& topo, int a, int b, EdgeContraction& out)
+{
+  out.Removed = a;
+  out.Kept = b;
+  out.Old = topo.VertexTets(a);
+  std::sort(out.Old.begin(), out.Old.end());
+  out.New.clear();
+  bool adjacent = false;
+  for (int t : out.Old)
+  {
+    const int ia = topo.IndexOf(t, a);
+    for (int f = 0; f < 4; ++f)
+    {
+      if (f != ia && topo.Neighbor(t, f) < 0)
+      {
+        return false; // a face through a on the domain boundary
+      }
+    }
+    if (topo.IndexOf(t, b) >= 0)
+    {
+      adjacent = true;
+      continue; // around the edge: goes
+    }
+    std::array<int, 4> v = topo.Tet(t);
+    v[ia] = b;
+    if (ExactOrientation(topo.Point(v[0]), topo.Point(v[1]), topo.Point(v[2]), topo.Point(v[3])) <=
+        0)
+    {
+      return false;
+    }
+    out.New.push_back({ v, topo.Material(t) });
+  }
+  return a != b && adjacent;
+}
+
+bool ContractionKeepsMaterials(const TetTopology& topo, const EdgeContraction& c)
+{
+  const int a = c.Removed, b = c.Kept;
+  const StarSummary removed = Summarize(StarBefore(topo, a), a);
+  const Materials* ab = FindEdge(removed, b);
+  if (!ab || *ab != removed.Around)
+  {
+    return false; // the edge leaves a's patch, curve or corner
+  }
+  std::vector<int> star; // the vertices of a's star but a
+  for (int t : c.Old)
+  {
+    for (int w : topo.Tet(t))
+    {
+      star.push_back(w);
+    }
+  }
+  std::sort(star.begin(), star.end());
+  star.erase(std::unique(star.begin(), star.end()), star.end());
+  star.erase(std::find(star.begin(), star.end(), a));
+  for (int w : star)
+  {
+    const StarSummary before = Summarize(StarBefore(topo, w), w);
+    const StarSummary after = Summarize(StarAfter(topo, c, w), w);
+    if (after.Around != before.Around || !after.Manifold)
+    {
+      return false;
+    }
+    for (const auto& [x, materials] : after.Edges)
+    {
+      if (!std::binary_search(star.begin(), star.end(), x))
+      {
+        continue; // an edge of tets the contraction leaves alone
+      }
+      // (w, x) replaces itself, (w, a) when x is b, (a, x) when w is b.
+      const std::vector<const Materials*> replaced = { FindEdge(before, x),
+        x == b ? FindEdge(before, a) : nullptr,
+        w == b ? FindEdge(removed, x) : nullptr };
+      if (!EdgeKept(materials, replaced))
+      {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+bool ProposeInsertion(const TetTopology& topo,
+  int v,
+  const std::vector<int>& excluded,
+  QualityMeasure measure,
+  int candidates,
+  VertexInsertion& out)
+{
+  std::vector<std::pair<double, int>> largest; // (-volume, slot): the first is the largest
+  for (int t = 0; t < topo.NumberOfSlots(); ++t)
+  {
+    if (!topo.Alive(t) || std::binary_search(excluded.begin(), excluded.end(), t))
+    {
+      continue;
+    }
+    const std::pair<double, int> key{ -topo.Volume(t), t };
+    if (static_cast<int>(largest.size()) < candidates || key < largest.back())
+    {
+      largest.insert(std::upper_bound(largest.begin(), largest.end(), key), key);
+      if (static_cast<int>(largest.size()) > candidates)
+      {
+        largest.pop_back();
+      }
+    }
+  }
+  double best = InvalidRank;
+  for (const auto& [volume, t] : largest)
+  {
+    const auto& tet = topo.Tet(t);
+    std::array<const Vec3*, 4> q{};
+    Vec3 p{ 0, 0, 0 };
+    for (int i = 0; i < 4; ++i)
+    {
+      q[i] = &topo.Point(tet[i]);
+      p = Axpy(0.25, *q[i], p);
+    }
+    std::vector<NewTet> children;
+    std::vector<double> quality;
+    double worst = 1e300;
+    for (int i = 0; i < 4 && worst > best; ++i)
+    {
+      std::array<const Vec3*, 4> r = q;
+      r[i] = &p;
+      if (ExactOrientation(*r[0], *r[1], *r[2], *r[3]) <= 0)
+      {
+        worst = InvalidRank;
+        break;
+      }
+      children.push_back({ tet, topo.Material(t) });
+      children.back().V[i] = v;
+      quality.push_back(QualityRank(measure, *r[0], *r[1], *r[2], *r[3]));
+      worst = std::min(worst, quality.back());
+    }
+    if (worst > best)
+    {
+      best = worst;
+      out.Tet = t;
+      out.Point = p;
+      out.New = std::move(children);
+      out.Quality = std::move(quality);
+    }
+  }
+  return best > InvalidRank;
+}
+} // namespace voxeltet
