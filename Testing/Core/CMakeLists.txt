@@ -49,3 +49,6 @@ target_link_libraries(TestInterfaceFlips PRIVATE voxeltet_test_fixtures) # MakeD
 voxeltet_core_test(TestInterfaceRelabel)
 voxeltet_core_test(TestVertexRelocation)
 target_link_libraries(TestVertexRelocation PRIVATE voxeltet_test_fixtures) # MakeDualMesh
+# The contraction of flat tets' edges, the vertex put back elsewhere (issue 12).
+voxeltet_core_test(TestEdgeContraction)
+target_link_libraries(TestEdgeContraction PRIVATE voxeltet_test_fixtures) # MakeDualMesh

@@ -15,5 +15,6 @@ target_sources(voxeltet_core PRIVATE
   SurfaceFittingChords.cxx
   SurfaceTarget.cxx
   TetTopology.cxx
+  TetTopologyContraction.cxx
   VertexConstraint.cxx
   VertexRelocation.cxx)

@@ -5,6 +5,7 @@
 
 #include "Common/LabelGrid.h"
 #include "Common/MeshValidity.h"
+#include "Flips/BoundaryEnhancement.h"
 #include "Flips/FastQuality.h"
 
 #include <algorithm>
@@ -221,6 +222,63 @@ bool EdgeKept(const Materials& after, const std::vector<const Materials*>& befor
   }
   return !all.empty() && all == after && curves <= 1 && (after.size() >= 3) == (curves == 1);
 }
+
+/// The `count` longest edges (squared length descending, then ids) of alive tets not in
+/// excluded whose ring is closed (off the domain boundary), has no excluded tet nor any below
+/// floor and, when surfaceOnly, two materials or more.
+std::vector<std::pair<double, std::pair<int, int>>> LongestEdges(const TetTopology& topo,
+  const std::vector<int>& excluded,
+  const std::vector<double>& quality,
+  double floor,
+  int count,
+  bool surfaceOnly)
+{
+  std::vector<std::pair<double, std::pair<int, int>>> longest; // (-length^2, (p, q))
+  std::vector<int> tets, ring;
+  for (int t = 0; t < topo.NumberOfSlots(); ++t)
+  {
+    if (!topo.Alive(t) || quality[t] < floor ||
+        std::binary_search(excluded.begin(), excluded.end(), t))
+    {
+      continue;
+    }
+    for (int i = 0; i < 4; ++i)
+    {
+      for (int j = i + 1; j < 4; ++j)
+      {
+        const int p = std::min(topo.Tet(t)[i], topo.Tet(t)[j]);
+        const int q = std::max(topo.Tet(t)[i], topo.Tet(t)[j]);
+        const std::pair<double, std::pair<int, int>> key{
+          -SquaredDistance(topo.Point(p), topo.Point(q)), { p, q }
+        };
+        if (static_cast<int>(longest.size()) == count && !(key < longest.back()))
+        {
+          continue;
+        }
+        const auto at = std::lower_bound(longest.begin(), longest.end(), key);
+        if ((at != longest.end() && *at == key) || !topo.EdgeRing(p, q, tets, ring, t) ||
+            std::any_of(tets.begin(),
+              tets.end(),
+              [&](int s) {
+                return quality[s] < floor ||
+                       std::binary_search(excluded.begin(), excluded.end(), s);
+              }) ||
+            (surfaceOnly && std::all_of(tets.begin(),
+                              tets.end(),
+                              [&](int s) { return topo.Material(s) == topo.Material(t); })))
+        {
+          continue;
+        }
+        longest.insert(at, key);
+        if (static_cast<int>(longest.size()) > count)
+        {
+          longest.pop_back();
+        }
+      }
+    }
+  }
+  return longest;
+}
 } // namespace
 
 bool ProposeContraction(const TetTopology& topo, int a, int b, EdgeContraction& out)
@@ -234,13 +292,6 @@ bool ProposeContraction(const TetTopology& topo, int a, int b, EdgeContraction& 
   for (int t : out.Old)
   {
     const int ia = topo.IndexOf(t, a);
-    for (int f = 0; f < 4; ++f)
-    {
-      if (f != ia && topo.Neighbor(t, f) < 0)
-      {
-        return false; // a face through a on the domain boundary
-      }
-    }
     if (topo.IndexOf(t, b) >= 0)
     {
       adjacent = true;
@@ -305,65 +356,84 @@ bool ContractionKeepsMaterials(const TetTopology& topo, const EdgeContraction& c
   return true;
 }
 
+bool ContractionKeepsVoxels(const LabelGrid& labels,
+  const TetTopology& topo,
+  const EdgeContraction& c)
+{
+  // (own, background) voxels; the misclassified ones of the region both cover are its
+  // foreground voxels less the own ones.
+  const auto count = [&](const std::array<int, 4>& tet, std::int32_t m, std::array<int, 2>& n)
+  {
+    for (const auto& [label, voxels] : CoverOf(labels, topo, tet))
+    {
+      n[0] += label == m ? voxels : 0;
+      n[1] += label == Outside ? voxels : 0;
+    }
+  };
+  std::array<int, 2> before{ 0, 0 }, after{ 0, 0 };
+  for (int t : c.Old)
+  {
+    count(topo.Tet(t), topo.Material(t), before);
+  }
+  for (const NewTet& n : c.New)
+  {
+    count(n.V, n.Material, after);
+  }
+  return after[0] >= before[0] && after[1] <= before[1];
+}
+
 bool ProposeInsertion(const TetTopology& topo,
   int v,
   const std::vector<int>& excluded,
+  const std::vector<double>& quality,
+  double floor,
   QualityMeasure measure,
   int candidates,
+  bool surfaceOnly,
   VertexInsertion& out)
 {
-  std::vector<std::pair<double, int>> largest; // (-volume, slot): the first is the largest
-  for (int t = 0; t < topo.NumberOfSlots(); ++t)
-  {
-    if (!topo.Alive(t) || std::binary_search(excluded.begin(), excluded.end(), t))
-    {
-      continue;
-    }
-    const std::pair<double, int> key{ -topo.Volume(t), t };
-    if (static_cast<int>(largest.size()) < candidates || key < largest.back())
-    {
-      largest.insert(std::upper_bound(largest.begin(), largest.end(), key), key);
-      if (static_cast<int>(largest.size()) > candidates)
-      {
-        largest.pop_back();
-      }
-    }
-  }
+  const auto longest = LongestEdges(topo, excluded, quality, floor, candidates, surfaceOnly);
   double best = InvalidRank;
-  for (const auto& [volume, t] : largest)
+  std::vector<int> tets, ring;
+  for (const auto& [length, edge] : longest)
   {
-    const auto& tet = topo.Tet(t);
-    std::array<const Vec3*, 4> q{};
-    Vec3 p{ 0, 0, 0 };
-    for (int i = 0; i < 4; ++i)
-    {
-      q[i] = &topo.Point(tet[i]);
-      p = Axpy(0.25, *q[i], p);
-    }
+    const auto [p, q] = edge;
+    topo.EdgeRing(p, q, tets, ring);
+    const Vec3 m = Axpy(0.5, Sub(topo.Point(q), topo.Point(p)), topo.Point(p));
     std::vector<NewTet> children;
-    std::vector<double> quality;
+    std::vector<double> ranks;
     double worst = 1e300;
-    for (int i = 0; i < 4 && worst > best; ++i)
+    for (std::size_t k = 0; k < tets.size() && worst > best; ++k)
     {
-      std::array<const Vec3*, 4> r = q;
-      r[i] = &p;
-      if (ExactOrientation(*r[0], *r[1], *r[2], *r[3]) <= 0)
+      for (int end : { p, q })
       {
-        worst = InvalidRank;
-        break;
+        // The tet with one end at the midpoint: the same orientation if m is on the edge.
+        NewTet child{ topo.Tet(tets[k]), topo.Material(tets[k]) };
+        std::array<const Vec3*, 4> r{};
+        for (int i = 0; i < 4; ++i)
+        {
+          r[i] = child.V[i] == end ? &m : &topo.Point(child.V[i]);
+          child.V[i] = child.V[i] == end ? v : child.V[i];
+        }
+        if (ExactOrientation(*r[0], *r[1], *r[2], *r[3]) <= 0)
+        {
+          worst = InvalidRank;
+          break;
+        }
+        children.push_back(child);
+        ranks.push_back(QualityRank(measure, *r[0], *r[1], *r[2], *r[3]));
+        worst = std::min(worst, ranks.back());
       }
-      children.push_back({ tet, topo.Material(t) });
-      children.back().V[i] = v;
-      quality.push_back(QualityRank(measure, *r[0], *r[1], *r[2], *r[3]));
-      worst = std::min(worst, quality.back());
     }
     if (worst > best)
     {
       best = worst;
-      out.Tet = t;
-      out.Point = p;
+      out.P = p;
+      out.Q = q;
+      out.Point = m;
+      out.Old = tets;
       out.New = std::move(children);
-      out.Quality = std::move(quality);
+      out.Quality = std::move(ranks);
     }
   }
   return best > InvalidRank;

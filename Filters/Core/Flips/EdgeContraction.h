@@ -8,6 +8,7 @@
 // it replaces.
 #pragma once
 
+#include "Common/LabelGrid.h"
 #include "Common/TetQuality.h"
 #include "Common/Vec3.h"
 #include "Flips/TetTopology.h"
@@ -25,9 +26,9 @@ struct EdgeContraction
   std::vector<NewTet> New;
 };
 
-/// The contraction of a onto b when it is a valid re-triangulation of a's star: a not on the
-/// domain boundary (its star is a closed ball, so every new tet exactly positive means the new
-/// tets tile it) and every new tet positive. False otherwise (out is then unspecified).
+/// The contraction of a onto b, if b is a's neighbour and every new tet is exactly positive
+/// (out is unspecified otherwise). TetTopology::IsValidContraction then says whether the mesh
+/// stays valid (on the domain boundary, whether the surface stays embedded).
 bool ProposeContraction(const TetTopology& topo, int a, int b, EdgeContraction& out);
 
 /// Whether the contraction keeps every material's topology: a's materials are the edge's (a
@@ -38,22 +39,37 @@ bool ProposeContraction(const TetTopology& topo, int a, int b, EdgeContraction& 
 /// edge made of interface edges, no two curve edges merged).
 bool ContractionKeepsMaterials(const TetTopology& topo, const EdgeContraction& c);
 
-/// Vertex v put back into the mesh: tet Tet split at Point into New (v the new vertex).
+/// Whether the contraction's new tets cover at least as many voxels of their own material, and
+/// at most as many of the background, as its old tets: no voxel more is misclassified.
+bool ContractionKeepsVoxels(const LabelGrid& labels,
+  const TetTopology& topo,
+  const EdgeContraction& c);
+
+/// Vertex v put back into the mesh: edge (P, Q) split at its midpoint Point, each tet of Old
+/// (the tets around the edge) into two of New (v the new vertex).
 struct VertexInsertion
 {
-  int Tet = -1;
+  int P = -1, Q = -1;
   Vec3 Point{ 0, 0, 0 };
+  std::vector<int> Old;
   std::vector<NewTet> New;
   std::vector<double> Quality; // per new tet (FastQuality.h ranks)
 };
 
-/// The 1-4 split at the centroid, with v as the new vertex, among the `candidates` largest
-/// alive tets not in `excluded` (sorted slots): the one whose worst new tet is best (ties: the
-/// larger tet, then the lower slot). False when no split has four exactly positive tets.
+/// The edge split, with v as the new vertex, among the `candidates` longest edges off the
+/// domain boundary (a closed ring) with no tet in `excluded` (sorted slots) and every tet at or
+/// above `floor` (quality: per slot, the FastQuality.h rank), and only interface edges (two
+/// materials or more around) when surfaceOnly: the one whose worst new tet is best
+/// (ties: the longer edge, then the lower ids). The new vertex has the edge's materials, so
+/// every material keeps its topology, and the split keeps every volume. False when no split
+/// has all its tets exactly positive.
 bool ProposeInsertion(const TetTopology& topo,
   int v,
   const std::vector<int>& excluded,
+  const std::vector<double>& quality,
+  double floor,
   QualityMeasure measure,
   int candidates,
+  bool surfaceOnly,
   VertexInsertion& out);
 } // namespace voxeltet

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace voxeltet
@@ -24,8 +25,12 @@ namespace
 constexpr double SharpFeatureAngle = 40.0;
 /// Tets below this fraction of TargetQuality may have their vertices relocated.
 constexpr double RelocationFraction = 0.5;
-/// A contraction's removed vertex goes back into the best split of this many largest tets.
-constexpr int InsertionCandidates = 8;
+/// Tets below this fraction of TargetQuality may have an edge contracted (after the relocation
+/// failed); the removed vertex goes back at the midpoint of the best of this many longest
+/// interface edges (section 5, contraction: measured against the interior edges and the
+/// fractions 0.15 and 0.3).
+constexpr double ContractionFraction = 0.5;
+constexpr int InsertionCandidates = 16;
 } // namespace
 
 Session::Session(const FlipOptimizerParameters& p,
@@ -70,6 +75,7 @@ Session::Session(const FlipOptimizerParameters& p,
                            : 2.0;
   this->Target = RankOf(p.Measure, p.TargetQuality);
   this->RelocateBelow = RankOf(p.Measure, RelocationFraction * p.TargetQuality);
+  this->ContractBelow = RankOf(p.Measure, ContractionFraction * p.TargetQuality);
   this->Smoother.SetTarget(this->Target);
   this->Select.Interior = p.InteriorFlips;
   this->Select.Surface = p.BoundaryFlips;
@@ -101,6 +107,10 @@ bool Session::SetClasses(const std::vector<std::uint8_t>* given)
     return this->Abort("while setting up the mesh");
   }
   this->Classes = DeriveVertexClasses(this->Topo, given, this->NumberOfThreads, &this->Stop);
+  if (given)
+  {
+    this->Given = *given; // a contraction's vertex takes the class of where it goes
+  }
   if (!given)
   {
     // Without the mesher's classes, the curves of the surface are unknown (the derived class
@@ -126,8 +136,11 @@ double Session::WorstQuality() const
 
 void Session::FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given)
 {
-  const SurfaceFittingResult fit =
-    surface.Fit(this->Topo, given, this->P.Measure, this->P.TargetQuality, this->NumberOfThreads);
+  const SurfaceFittingResult fit = surface.Fit(this->Topo,
+    given ? &this->Given : nullptr,
+    this->P.Measure,
+    this->P.TargetQuality,
+    this->NumberOfThreads);
   for (int v : fit.Moved)
   {
     ++this->Moves[v];
@@ -446,65 +459,92 @@ bool Session::TryRelocate(int t)
   return false;
 }
 
-bool Session::TryContract(int t)
+bool Session::BestContraction(int t, EdgeContraction& best, std::vector<double>& q)
 {
-  // Section 5, contraction: the best edge of t to contract (its new tets' worst), within the
-  // contraction's budget, and its removed vertex put back where the best 1-4 split of a large
-  // tet is; taken when both raise the worst tet of what they replace.
-  if (!this->LastResort(t))
+  // The contraction of an edge of t whose new tets' worst is best and above its old tets',
+  // that keeps every material's topology, fits the contraction's budget, keeps the mesh valid
+  // and misclassifies no voxel more (the checks in the order of their cost).
+  EdgeContraction c;
+  std::vector<double> trial;
+  double bestWorst = InvalidRank;
+  best.Removed = -1;
+  for (int a : this->Topo.Tet(t))
   {
-    return false;
-  }
-  const std::array<int, 4> tet = this->Topo.Tet(t);
-  EdgeContraction best, c;
-  std::vector<double> bestQ, q;
-  double bestWorst = InvalidRank, bestOld = 0;
-  for (int a : tet)
-  {
-    for (int b : tet)
+    for (int b : this->Topo.Tet(t))
     {
       if (a == b || !ProposeContraction(this->Topo, a, b, c))
       {
         continue;
       }
-      double oldWorst = std::numeric_limits<double>::infinity();
+      double old = std::numeric_limits<double>::infinity();
       for (int o : c.Old)
       {
-        oldWorst = std::min(oldWorst, this->Q[o]);
+        old = std::min(old, this->Q[o]);
       }
-      q.clear();
+      const double bar = std::max(old, bestWorst); // the old tets' worst, or the best so far
+      trial.clear();
       double worst = std::numeric_limits<double>::infinity();
-      for (std::size_t i = 0; i < c.New.size() && worst > std::max(oldWorst, bestWorst); ++i)
+      for (std::size_t i = 0; i < c.New.size() && worst > bar; ++i)
       {
         const auto& v = c.New[i].V;
-        q.push_back(this->Ctx.Quality(v[0], v[1], v[2], v[3]));
-        worst = std::min(worst, q.back());
+        trial.push_back(this->Ctx.Quality(v[0], v[1], v[2], v[3]));
+        worst = std::min(worst, trial.back());
       }
-      if (worst > std::max(oldWorst, bestWorst) && ContractionKeepsMaterials(this->Topo, c) &&
-          this->Contraction.Allows(this->Topo, a, this->Topo.Point(b)))
+      if (worst > bar && this->Contraction.Allows(this->Topo, a, this->Topo.Point(b)) &&
+          ContractionKeepsMaterials(this->Topo, c) && this->Topo.IsValidContraction(c.Old, c.New) &&
+          ContractionKeepsVoxels(*this->Labels, this->Topo, c))
       {
         std::swap(best, c);
-        std::swap(bestQ, q);
+        std::swap(q, trial);
         bestWorst = worst;
-        bestOld = oldWorst;
       }
     }
   }
-  VertexInsertion insertion;
-  if (best.Removed < 0 ||
-      !ProposeInsertion(
-        this->Topo, best.Removed, best.Old, this->P.Measure, InsertionCandidates, insertion))
+  return best.Removed >= 0;
+}
+
+bool Session::TryContract(int t)
+{
+  // Section 5, contraction: where the relocation failed on a tet below ContractionFraction of
+  // the target, the best contraction of one of its edges, and its removed vertex put back at
+  // the midpoint of a long interface edge; taken when both raise the worst tet of what they
+  // replace.
+  if (!this->LastResort(t) || !(this->Q[t] < this->ContractBelow))
   {
     return false;
   }
-  const double inserted = *std::min_element(insertion.Quality.begin(), insertion.Quality.end());
-  if (!(std::min(bestWorst, inserted) > std::min(bestOld, this->Q[insertion.Tet])))
+  EdgeContraction best;
+  std::vector<double> q;
+  VertexInsertion insertion;
+  if (!this->BestContraction(t, best, q) || !ProposeInsertion(this->Topo,
+                                              best.Removed,
+                                              best.Old,
+                                              this->Q,
+                                              this->RelocateBelow,
+                                              this->P.Measure,
+                                              InsertionCandidates,
+                                              true,
+                                              insertion))
+  {
+    return false;
+  }
+  double old = std::numeric_limits<double>::infinity();
+  for (const auto& cavity : { best.Old, insertion.Old })
+  {
+    for (int o : cavity)
+    {
+      old = std::min(old, this->Q[o]);
+    }
+  }
+  const double worst = std::min(*std::min_element(q.begin(), q.end()),
+    *std::min_element(insertion.Quality.begin(), insertion.Quality.end()));
+  if (!(worst > old))
   {
     return false;
   }
   this->Contraction.Allows(this->Topo, best.Removed, this->Topo.Point(best.Kept)); // the best's
   this->Contraction.Charge();
-  this->ApplyContraction(best, bestQ, insertion);
+  this->ApplyContraction(best, q, insertion);
   return true;
 }
 
@@ -514,7 +554,7 @@ void Session::ApplyContraction(const EdgeContraction& c,
 {
   std::vector<int> touched, star; // the tets around both cavities; the vertices of a's star
   std::vector<int> cavities = c.Old;
-  cavities.push_back(insertion.Tet);
+  cavities.insert(cavities.end(), insertion.Old.begin(), insertion.Old.end());
   for (int o : cavities)
   {
     for (int f = 0; f < 4; ++f)
@@ -526,7 +566,7 @@ void Session::ApplyContraction(const EdgeContraction& c,
   }
   const std::vector<int> contracted = this->Topo.Replace(c.Old, c.New);
   this->Topo.SetPoint(c.Removed, insertion.Point); // a has no tet now: its old position goes
-  const std::vector<int> split = this->Topo.Replace({ insertion.Tet }, insertion.New);
+  const std::vector<int> split = this->Topo.Replace(insertion.Old, insertion.New);
   this->Q.resize(this->Topo.NumberOfSlots());
   this->Key.resize(this->Topo.NumberOfSlots(), NotQueued);
   for (std::size_t i = 0; i < contracted.size(); ++i)
@@ -547,8 +587,13 @@ void Session::ApplyContraction(const EdgeContraction& c,
     }
   }
   // Every vertex keeps its materials (ContractionKeepsMaterials), hence its class; the removed
-  // one is interior now. Their surfaces changed: they slide on the new ones.
-  this->Classes[c.Removed] = 0;
+  // one has the split edge's now. Their surfaces changed: they slide on the new ones.
+  this->Classes[c.Removed] = DeriveVertexClass(this->Topo, c.Removed);
+  if (!this->Given.empty())
+  {
+    this->Given[c.Removed] = this->Classes[c.Removed];
+  }
+  this->Model.Recapture(this->Topo, c.Removed);
   ++this->Moves[c.Removed];
   for (int w : star)
   {

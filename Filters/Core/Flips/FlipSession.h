@@ -118,6 +118,8 @@ private:
   /// Whether t may have its vertices relocated or an edge contracted (the last resorts).
   bool LastResort(int t) const;
   bool TryRelocate(int t);
+  /// The best contraction of an edge of t (q: its new tets' qualities); false if none.
+  bool BestContraction(int t, EdgeContraction& best, std::vector<double>& q);
   bool TryContract(int t);
   /// Applies a contraction and the re-insertion of its removed vertex (EdgeContraction.h).
   void ApplyContraction(const EdgeContraction& c,
@@ -140,7 +142,9 @@ private:
   RelocationBudget Relocation;  // what the relocations may still move
   RelocationBudget Contraction; // and the contractions, on their own
   double RelocateBelow = 0;     // rank below which a tet's vertices may be relocated
+  double ContractBelow = 0;     // and its edges contracted
   std::vector<std::uint8_t> Classes;
+  std::vector<std::uint8_t> Given; // the given classes (if any), as the contractions left them
   std::vector<VertexConstraint> Constraints;
   ConstraintModel Model; // the input's surfaces and curves around the sliding vertices
   std::priority_queue<std::pair<double, int>,

@@ -100,6 +100,16 @@ public:
     const std::vector<NewTet>& newTets,
     SurfaceChange change) const;
 
+  /// IsValidReplacement for an edge contraction (TetTopologyContraction.cxx, EdgeContraction.h):
+  /// oldTets the star of the removed vertex, which the new tets no longer use, and the
+  /// domain-boundary faces through it become as many fewer faces through the kept one. Every
+  /// new tet exactly positive, every old outer face with a tet across it matched with its
+  /// orientation, the new faces paired with opposite orientations, and the new domain-boundary
+  /// faces neither an existing face nor meeting the rest of the surface improperly (with the
+  /// guard).
+  bool IsValidContraction(const std::vector<int>& oldTets,
+    const std::vector<NewTet>& newTets) const;
+
   /// Applies a replacement checked by IsValidReplacement; returns the new slots.
   std::vector<int> Replace(const std::vector<int>& oldTets, const std::vector<NewTet>& newTets);
 

@@ -554,6 +554,15 @@ void ConstraintModel::Refresh(const TetTopology& topo, int v)
   }
 }
 
+void ConstraintModel::Recapture(const TetTopology& topo, int v)
+{
+  if (v < static_cast<int>(this->Around.size()))
+  {
+    this->Around[v] = {};
+    this->Update(topo, v, true);
+  }
+}
+
 void ConstraintModel::Update(const TetTopology& topo, int v, bool first)
 {
   // Only what v had at the capture is refreshed: a sharp patch dropped there stays dropped,

@@ -145,6 +145,9 @@ public:
   /// The surface around v moved (a surface fit): v slides on the new one from now on (if it
   /// slides at all).
   void Refresh(const TetTopology& topo, int v);
+  /// v is a new vertex (a contraction put it back elsewhere, EdgeContraction.h): its
+  /// surroundings are captured again from the current mesh.
+  void Recapture(const TetTopology& topo, int v);
   /// The constraint of v of the given class in the current mesh.
   VertexConstraint Compute(const TetTopology& topo, int v, std::uint8_t vertexClass) const
   {

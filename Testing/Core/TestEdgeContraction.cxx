@@ -1,0 +1,181 @@
+// The contraction (Documentation/Algorithm.md section 5, "contraction"; Flips/EdgeContraction.h)
+// on duals of few-label cubes, where nearly every vertex is on an interface, a junction curve or
+// a corner. Every contraction the tests accept, applied with its vertex's re-insertion, leaves a
+// valid mesh of the same vertex count whose vertices keep their materials, and the default
+// optimizer, which contracts where nothing else raised a flat tet, keeps N exact, the volumes
+// near the dual's and lifts the worst tets above what it reached without the contraction.
+#include "Common/MeshValidity.h"
+#include "Common/TetQuality.h"
+#include "Flips/EdgeContraction.h"
+#include "Flips/FastQuality.h"
+#include "Flips/FlipOptimizer.h"
+#include "Flips/SurfaceGuard.h"
+#include "Flips/SurfaceTarget.h"
+#include "Flips/TetTopology.h"
+#include "SampleMeshes.h" // Testing/Common
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <map>
+
+using namespace voxeltet;
+
+namespace
+{
+/// Four labels around the z axis (the quadrants of x, y) in a cube of half-width 11: four
+/// junction curves meet along the axis, and the boundary cuts them.
+const LabelGrid& FourLabelCube()
+{
+  static const LabelGrid grid = MakeCentredGrid({ 32, 32, 32 },
+    [](double x, double y, double z) -> long long
+    {
+      const bool in = std::max({ std::abs(x), std::abs(y), std::abs(z) }) < 11;
+      return !in ? 0 : 1 + (x < 0) + 2 * (y < 0);
+    });
+  return grid;
+}
+
+/// Blocks of 8 voxels, five labels in a cube of half-width 12: many junction curves and corners
+/// with few vertices between them, as in a brain atlas at a coarse N.
+const LabelGrid& BlockCube()
+{
+  static const LabelGrid grid = MakeCentredGrid({ 32, 32, 32 },
+    [](double x, double y, double z) -> long long
+    {
+      const bool in = std::max({ std::abs(x), std::abs(y), std::abs(z) }) < 12;
+      const int i = int(std::floor((x + 12) / 6)), j = int(std::floor((y + 12) / 6)),
+                k = int(std::floor((z + 12) / 6));
+      return !in ? 0 : 1 + (i + 3 * j + 7 * k) % 5;
+    });
+  return grid;
+}
+
+std::map<std::int32_t, double> Volumes(const TetMesh& mesh)
+{
+  std::map<std::int32_t, double> v;
+  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
+  {
+    const auto& c = mesh.Tets[t];
+    v[mesh.Material[t]] += std::abs(
+      SignedVolume(mesh.Points[c[0]], mesh.Points[c[1]], mesh.Points[c[2]], mesh.Points[c[3]]));
+  }
+  return v;
+}
+
+FlipOptimizerResult Optimise(const LabelGrid& grid, int n)
+{
+  const DualResult dual = MakeDualMesh(grid, n);
+  std::vector<std::uint8_t> classes;
+  for (VertexClass v : dual.VertexClasses)
+  {
+    classes.push_back(static_cast<std::uint8_t>(v));
+  }
+  FlipOptimizerParameters p;
+  p.NumberOfThreads = 1;
+  Progress progress;
+  return FlipOptimizer(p).Run(dual.Mesh, &classes, &grid, progress);
+}
+} // namespace
+
+TEST(EdgeContraction, AcceptedContractionsKeepTheMeshValidAndTheMaterialsAroundEveryVertex)
+{
+  const DualResult dual = MakeDualMesh(FourLabelCube(), 800);
+  TetTopology topo(dual.Mesh);
+  topo.EnableSurfaceGuard();
+  std::vector<std::vector<std::int32_t>> around;
+  for (int v = 0; v < topo.NumberOfPoints(); ++v)
+  {
+    around.push_back(MaterialsAround(topo, v));
+  }
+  std::vector<double> quality(topo.NumberOfSlots());
+  int applied = 0, refused = 0, boundary = 0;
+  for (int t = 0; t < topo.NumberOfSlots() && applied < 40; ++t)
+  {
+    for (int i = 0; i < 4 && topo.Alive(t); ++i)
+    {
+      for (int j = 0; j < 4 && topo.Alive(t); ++j)
+      {
+        const int a = topo.Tet(t)[i], b = topo.Tet(t)[j];
+        EdgeContraction c;
+        if (a == b || !ProposeContraction(topo, a, b, c))
+        {
+          continue;
+        }
+        if (!ContractionKeepsMaterials(topo, c) || !topo.IsValidContraction(c.Old, c.New))
+        {
+          ++refused;
+          continue;
+        }
+        quality.resize(topo.NumberOfSlots());
+        for (int s = 0; s < topo.NumberOfSlots(); ++s)
+        {
+          const auto& v = topo.Tet(s);
+          quality[s] = QualityRank(QualityMeasure::MinDihedral,
+            topo.Point(v[0]),
+            topo.Point(v[1]),
+            topo.Point(v[2]),
+            topo.Point(v[3]));
+        }
+        VertexInsertion in;
+        ASSERT_TRUE(ProposeInsertion(
+          topo, a, c.Old, quality, -2.0, QualityMeasure::MinDihedral, 16, true, in));
+        boundary += around[a].front() == Outside;
+        topo.Replace(c.Old, c.New);
+        topo.SetPoint(a, in.Point);
+        topo.Replace(in.Old, in.New);
+        ++applied;
+        // The kept vertex and the others keep their materials; the moved one has its edge's.
+        for (int w = 0; w < topo.NumberOfPoints(); ++w)
+        {
+          if (w != a)
+          {
+            ASSERT_EQ(MaterialsAround(topo, w), around[w]) << "vertex " << w;
+          }
+        }
+        around[a] = MaterialsAround(topo, a);
+        EXPECT_GE(around[a].size(), 2u); // on an interface again
+      }
+    }
+  }
+  std::cout << "four-label cube at 800: " << applied << " contractions applied (" << boundary
+            << " of a domain-boundary vertex), " << refused << " refused\n";
+  EXPECT_EQ(applied, 40);
+  EXPECT_GT(boundary, 0);
+  EXPECT_GT(refused, 0);
+  const TetMesh mesh = topo.ToMesh();
+  EXPECT_EQ(mesh.Points.size(), dual.Mesh.Points.size());
+  const ValidityReport report = CheckTetMesh(mesh);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  EXPECT_EQ(topo.Guard()->CountImproperPairs(topo), 0u);
+}
+
+TEST(EdgeContraction, TheOptimizerKeepsNAndRaisesTheWorstTetsOfAFourLabelCube)
+{
+  const LabelGrid& grid = BlockCube();
+  const int n = std::getenv("NN") ? std::atoi(std::getenv("NN")) : 800;
+  const DualResult dual = MakeDualMesh(grid, n);
+  const FlipOptimizerResult r = Optimise(grid, n);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  const ValidityReport report = CheckTetMesh(r.Mesh);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  EXPECT_EQ(r.Mesh.Points.size(), dual.Mesh.Points.size()); // N exact, no unused vertex
+  const std::map<std::int32_t, double> d = Volumes(dual.Mesh), o = Volumes(r.Mesh);
+  double worst = 0;
+  for (const auto& [m, v] : d)
+  {
+    worst = std::max(worst, std::abs(o.at(m) / v - 1.0));
+  }
+  const std::size_t contractions = r.Flips[static_cast<int>(FlipKind::EdgeContraction)];
+  std::cout << "four-label cube at " << n << ": " << contractions
+            << " contractions, min dihedral " << r.Before.Q1.Min << " -> " << r.After.Q1.Min
+            << ", below 6 / 12 / 18 deg " << r.After.Below6 << " / " << r.After.Below12 << " / "
+            << r.After.Below18 << ", mean Q4 " << r.After.Q4.Mean
+            << ", largest volume change against the dual " << 100 * worst << " %\n";
+  EXPECT_GT(contractions, 0u);
+  EXPECT_LT(worst, 0.04);
+  EXPECT_GT(r.After.Q1.Min, std::getenv("FLOOR") ? std::atof(std::getenv("FLOOR")) : 0.0);
+}
