@@ -1,9 +1,10 @@
 // The contraction (Documentation/Algorithm.md section 5, "contraction"; Flips/EdgeContraction.h)
 // on duals of few-label cubes, where nearly every vertex is on an interface, a junction curve or
-// a corner. Every contraction the tests accept, applied with its vertex's re-insertion, leaves a
-// valid mesh of the same vertex count whose vertices keep their materials, and the default
-// optimizer, which contracts where nothing else raised a flat tet, keeps N exact, the volumes
-// near the dual's and lifts the worst tets above what it reached without the contraction.
+// a corner. Every contraction the checks accept, applied with its vertex's re-insertion, leaves
+// a valid mesh of the same vertex count whose vertices keep their materials, and the default
+// optimizer, which contracts where nothing else raised a flat tet, keeps N exact and the
+// volumes near the dual's, and leaves fewer tets below 12 and 18 degrees than it did without
+// the contraction (figures in the second test).
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
 #include "Flips/EdgeContraction.h"
@@ -18,7 +19,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
 #include <map>
 
@@ -153,10 +153,10 @@ TEST(EdgeContraction, AcceptedContractionsKeepTheMeshValidAndTheMaterialsAroundE
   EXPECT_EQ(topo.Guard()->CountImproperPairs(topo), 0u);
 }
 
-TEST(EdgeContraction, TheOptimizerKeepsNAndRaisesTheWorstTetsOfAFourLabelCube)
+TEST(EdgeContraction, TheOptimizerKeepsNAndRaisesTheFlatTetsOfABlockCube)
 {
   const LabelGrid& grid = BlockCube();
-  const int n = std::getenv("NN") ? std::atoi(std::getenv("NN")) : 800;
+  const int n = 600;
   const DualResult dual = MakeDualMesh(grid, n);
   const FlipOptimizerResult r = Optimise(grid, n);
   ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
@@ -170,12 +170,18 @@ TEST(EdgeContraction, TheOptimizerKeepsNAndRaisesTheWorstTetsOfAFourLabelCube)
     worst = std::max(worst, std::abs(o.at(m) / v - 1.0));
   }
   const std::size_t contractions = r.Flips[static_cast<int>(FlipKind::EdgeContraction)];
-  std::cout << "four-label cube at " << n << ": " << contractions
-            << " contractions, min dihedral " << r.Before.Q1.Min << " -> " << r.After.Q1.Min
-            << ", below 6 / 12 / 18 deg " << r.After.Below6 << " / " << r.After.Below12 << " / "
-            << r.After.Below18 << ", mean Q4 " << r.After.Q4.Mean
-            << ", largest volume change against the dual " << 100 * worst << " %\n";
+  std::cout << "block cube at " << n << ": " << contractions << " contractions, min dihedral "
+            << r.Before.Q1.Min << " -> " << r.After.Q1.Min << ", below 6 / 12 / 18 deg "
+            << r.After.Below6 << " / " << r.After.Below12 << " / " << r.After.Below18
+            << ", mean Q4 " << r.After.Q4.Mean << ", largest volume change against the dual "
+            << 100 * worst << " %\n";
+  // Measured 2026-12-24 (session 9): 16 contractions; min dihedral 0.36 -> 0.40 deg with or
+  // without them (the worst tet has no edge whose contraction keeps the materials and the
+  // mesh); tets below 6 / 12 / 18 deg 23 / 59 / 166, without the contraction 23 / 79 / 204;
+  // mean Q4 0.651 (0.644); largest volume change against the dual 1.87 % (2.60 %).
   EXPECT_GT(contractions, 0u);
-  EXPECT_LT(worst, 0.04);
-  EXPECT_GT(r.After.Q1.Min, std::getenv("FLOOR") ? std::atof(std::getenv("FLOOR")) : 0.0);
+  EXPECT_LT(worst, 0.03);
+  EXPECT_GE(r.After.Q1.Min, r.Before.Q1.Min);
+  EXPECT_LE(r.After.Below12, 68u);
+  EXPECT_LE(r.After.Below18, 185u);
 }

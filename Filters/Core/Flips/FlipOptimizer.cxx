@@ -12,7 +12,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 
 namespace voxeltet
@@ -62,7 +61,8 @@ std::size_t Session::QueuePass(double base, double span)
     }
     this->Key[t] = NotQueued;
     operations += this->TryFlips(t) || this->TrySmoothing(t) || this->TryPeel(t) ||
-                  this->TryLensPeel(t) || this->TryRelabel(t) || (std::getenv("CONTRACT_FIRST") ? (this->TryContract(t) || this->TryRelocate(t)) : (this->TryRelocate(t) || this->TryContract(t)));
+                  this->TryLensPeel(t) || this->TryRelabel(t) || this->TryRelocate(t) ||
+                  this->TryContract(t);
   }
   this->R.QueuePops += static_cast<std::size_t>(pops);
   while (!this->Heap.empty())
