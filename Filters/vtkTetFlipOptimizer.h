@@ -168,7 +168,10 @@ public:
    * with it, within the 0.5 % volume budget of both materials, never removing a component of
    * its material and keeping every material a 2-manifold; its vertices may then move and the
    * interior flips remove it. With BoundaryFlips only; none with CoplanarityTolerance 0
-   * (volumes kept exactly).
+   * (volumes kept exactly). With the label image, FitSurface and Smoothing it also moves a
+   * junction-curve or corner vertex of a tet below half the TargetQuality freely (the
+   * relocation), or else contracts one of the tet's edges and puts the removed vertex back
+   * on a long interface edge (the contraction: the vertex count stays).
    * Default on.
    */
   vtkSetMacro(RelabelInterfaceSlivers, bool);

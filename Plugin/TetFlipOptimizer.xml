@@ -201,7 +201,8 @@
           manifold). With BoundaryFlips only; none with CoplanarityTolerance 0. With the
           image, FitSurface and Smoothing it also lets a tet below half the TargetQuality move
           one of its junction-curve or corner vertices freely, within a volume and area
-          budget (the relocation).</Documentation>
+          budget (the relocation), or else contract one of its edges and put the removed
+          vertex back on a long interface edge (the contraction: N stays exact).</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="MaximumRingSize" command="SetMaximumRingSize"
                          number_of_elements="1" default_values="7" panel_visibility="advanced">

@@ -221,7 +221,8 @@ void AddOptimizerOptions(CommandLine& cli, vtkTetFlipOptimizer* f)
     g,
     f,
     RelabelInterfaceSlivers,
-    "give a flat tet between materials that nothing else raises to its neighbour material");
+    "give a flat tet between materials that nothing else raises to its neighbour material "
+    "(with the image: also relocate one of its vertices, or contract one of its edges)");
 }
 
 /// The optimizer's smoothing, boundary enhancement, surface fit and image options, listed after

@@ -61,8 +61,9 @@ struct FlipOptimizerParameters
   /// (InterfaceRelabel.h). With BoundaryFlips only, and none with CoplanarityTolerance 0
   /// (volumes kept exactly). With a label image, FitSurface and Smoothing, the same switch
   /// lets a tet below half the TargetQuality that nothing else raised move one of its
-  /// junction-curve or corner vertices freely, within RelocationBudget (VertexRelocation.h).
-  /// Default on.
+  /// junction-curve or corner vertices freely, within RelocationBudget (VertexRelocation.h),
+  /// or else contract one of its edges and put the removed vertex back elsewhere
+  /// (EdgeContraction.h: the vertex count stays). Default on.
   bool RelabelInterfaceSlivers = true;
   /// Largest edge degree for edge removal (3..10, default 7).
   int MaximumRingSize = 7;
