@@ -11,7 +11,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 
 namespace voxeltet
@@ -111,7 +110,7 @@ bool Session::SetClasses(const std::vector<std::uint8_t>* given)
   {
     this->Given = *given; // a contraction's vertex takes the class of where it goes
   }
-  if (!given)
+  else
   {
     // Without the mesher's classes, the curves of the surface are unknown (the derived class
     // sees only labels): keep the vertices of sharp patches, such as a cube's edges, fixed.
@@ -552,7 +551,7 @@ void Session::ApplyContraction(const EdgeContraction& c,
   const std::vector<double>& q,
   const VertexInsertion& insertion)
 {
-  std::vector<int> touched, star; // the tets around both cavities; the vertices of a's star
+  std::vector<int> touched, star; // the tets around both cavities, and their vertices
   std::vector<int> cavities = c.Old;
   cavities.insert(cavities.end(), insertion.Old.begin(), insertion.Old.end());
   for (int o : cavities)
