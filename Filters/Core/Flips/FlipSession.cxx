@@ -24,6 +24,12 @@ namespace
 constexpr double SharpFeatureAngle = 40.0;
 /// Tets below this fraction of TargetQuality may have their vertices relocated.
 constexpr double RelocationFraction = 0.5;
+/// Tets below this fraction of TargetQuality may have an edge contracted (after the relocation
+/// failed); the removed vertex goes back at the midpoint of the best of this many longest
+/// interface edges (section 5, contraction: measured against the interior edges and the
+/// fractions 0.15 and 0.3).
+constexpr double ContractionFraction = 0.5;
+constexpr int InsertionCandidates = 16;
 } // namespace
 
 Session::Session(const FlipOptimizerParameters& p,
@@ -43,6 +49,7 @@ Session::Session(const FlipOptimizerParameters& p,
   , Areas(Topo)
   , Smoother(Topo, p.Measure, Q)
   , Relocation(Topo)
+  , Contraction(Topo)
   , Prog(progress)
   , R(result)
 {
@@ -67,6 +74,7 @@ Session::Session(const FlipOptimizerParameters& p,
                            : 2.0;
   this->Target = RankOf(p.Measure, p.TargetQuality);
   this->RelocateBelow = RankOf(p.Measure, RelocationFraction * p.TargetQuality);
+  this->ContractBelow = RankOf(p.Measure, ContractionFraction * p.TargetQuality);
   this->Smoother.SetTarget(this->Target);
   this->Select.Interior = p.InteriorFlips;
   this->Select.Surface = p.BoundaryFlips;
@@ -98,7 +106,11 @@ bool Session::SetClasses(const std::vector<std::uint8_t>* given)
     return this->Abort("while setting up the mesh");
   }
   this->Classes = DeriveVertexClasses(this->Topo, given, this->NumberOfThreads, &this->Stop);
-  if (!given)
+  if (given)
+  {
+    this->Given = *given; // a contraction's vertex takes the class of where it goes
+  }
+  else
   {
     // Without the mesher's classes, the curves of the surface are unknown (the derived class
     // sees only labels): keep the vertices of sharp patches, such as a cube's edges, fixed.
@@ -123,8 +135,11 @@ double Session::WorstQuality() const
 
 void Session::FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given)
 {
-  const SurfaceFittingResult fit =
-    surface.Fit(this->Topo, given, this->P.Measure, this->P.TargetQuality, this->NumberOfThreads);
+  const SurfaceFittingResult fit = surface.Fit(this->Topo,
+    given ? &this->Given : nullptr,
+    this->P.Measure,
+    this->P.TargetQuality,
+    this->NumberOfThreads);
   for (int v : fit.Moved)
   {
     ++this->Moves[v];
@@ -402,13 +417,18 @@ bool Session::TryRelabel(int t)
   return true;
 }
 
+bool Session::LastResort(int t) const
+{
+  // With the image and its fit only (without the fit the surface vertices keep to the input's
+  // surface), and none when the volumes are kept exactly.
+  return this->P.Smoothing && this->P.RelabelInterfaceSlivers && this->Labels &&
+         this->P.FitSurface && this->Ctx.CoplanarCosine < 1.0 && this->Q[t] < this->RelocateBelow;
+}
+
 bool Session::TryRelocate(int t)
 {
-  // The last resort: a constrained vertex of t moves freely, within the relocation budget;
-  // with the image and its fit only (without the fit the surface vertices keep to the
-  // input's surface), and none when the volumes are kept exactly.
-  if (!this->P.Smoothing || !this->P.RelabelInterfaceSlivers || !this->Labels ||
-      !this->P.FitSurface || this->Ctx.CoplanarCosine >= 1.0 || !(this->Q[t] < this->RelocateBelow))
+  // The last resort: a constrained vertex of t moves freely, within the relocation budget.
+  if (!this->LastResort(t))
   {
     return false;
   }
@@ -436,6 +456,150 @@ bool Session::TryRelocate(int t)
     return true;
   }
   return false;
+}
+
+bool Session::BestContraction(int t, EdgeContraction& best, std::vector<double>& q)
+{
+  // The contraction of an edge of t whose new tets' worst is best and above its old tets',
+  // that keeps every material's topology, fits the contraction's budget, keeps the mesh valid
+  // and misclassifies no voxel more (the checks in the order of their cost).
+  EdgeContraction c;
+  std::vector<double> trial;
+  double bestWorst = InvalidRank;
+  best.Removed = -1;
+  for (int a : this->Topo.Tet(t))
+  {
+    for (int b : this->Topo.Tet(t))
+    {
+      if (a == b || !ProposeContraction(this->Topo, a, b, c))
+      {
+        continue;
+      }
+      double old = std::numeric_limits<double>::infinity();
+      for (int o : c.Old)
+      {
+        old = std::min(old, this->Q[o]);
+      }
+      const double bar = std::max(old, bestWorst); // the old tets' worst, or the best so far
+      trial.clear();
+      double worst = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < c.New.size() && worst > bar; ++i)
+      {
+        const auto& v = c.New[i].V;
+        trial.push_back(this->Ctx.Quality(v[0], v[1], v[2], v[3]));
+        worst = std::min(worst, trial.back());
+      }
+      if (worst > bar && this->Contraction.Allows(this->Topo, a, this->Topo.Point(b)) &&
+          ContractionKeepsMaterials(this->Topo, c) && this->Topo.IsValidContraction(c.Old, c.New) &&
+          ContractionKeepsVoxels(*this->Labels, this->Topo, c))
+      {
+        std::swap(best, c);
+        std::swap(q, trial);
+        bestWorst = worst;
+      }
+    }
+  }
+  return best.Removed >= 0;
+}
+
+bool Session::TryContract(int t)
+{
+  // Section 5, contraction: where the relocation failed on a tet below ContractionFraction of
+  // the target, the best contraction of one of its edges, and its removed vertex put back at
+  // the midpoint of a long interface edge; taken when both raise the worst tet of what they
+  // replace.
+  if (!this->LastResort(t) || !(this->Q[t] < this->ContractBelow))
+  {
+    return false;
+  }
+  EdgeContraction best;
+  std::vector<double> q;
+  VertexInsertion insertion;
+  if (!this->BestContraction(t, best, q) || !ProposeInsertion(this->Topo,
+                                              best.Removed,
+                                              best.Old,
+                                              this->Q,
+                                              this->RelocateBelow,
+                                              this->P.Measure,
+                                              InsertionCandidates,
+                                              true,
+                                              insertion))
+  {
+    return false;
+  }
+  double old = std::numeric_limits<double>::infinity();
+  for (const auto& cavity : { best.Old, insertion.Old })
+  {
+    for (int o : cavity)
+    {
+      old = std::min(old, this->Q[o]);
+    }
+  }
+  const double worst = std::min(*std::min_element(q.begin(), q.end()),
+    *std::min_element(insertion.Quality.begin(), insertion.Quality.end()));
+  if (!(worst > old))
+  {
+    return false;
+  }
+  this->Contraction.Allows(this->Topo, best.Removed, this->Topo.Point(best.Kept)); // the best's
+  this->Contraction.Charge();
+  this->ApplyContraction(best, q, insertion);
+  return true;
+}
+
+void Session::ApplyContraction(const EdgeContraction& c,
+  const std::vector<double>& q,
+  const VertexInsertion& insertion)
+{
+  std::vector<int> touched, star; // the tets around both cavities, and their vertices
+  std::vector<int> cavities = c.Old;
+  cavities.insert(cavities.end(), insertion.Old.begin(), insertion.Old.end());
+  for (int o : cavities)
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      touched.push_back(this->Topo.Neighbor(o, f));
+      star.push_back(this->Topo.Tet(o)[f]);
+      this->Smoother.Touch(this->Topo.Tet(o)[f]);
+    }
+  }
+  const std::vector<int> contracted = this->Topo.Replace(c.Old, c.New);
+  this->Topo.SetPoint(c.Removed, insertion.Point); // a has no tet now: its old position goes
+  const std::vector<int> split = this->Topo.Replace(insertion.Old, insertion.New);
+  this->Q.resize(this->Topo.NumberOfSlots());
+  this->Key.resize(this->Topo.NumberOfSlots(), NotQueued);
+  for (std::size_t i = 0; i < contracted.size(); ++i)
+  {
+    this->Q[contracted[i]] = q[i];
+  }
+  for (std::size_t i = 0; i < split.size(); ++i)
+  {
+    this->Q[split[i]] = insertion.Quality[i];
+  }
+  touched.insert(touched.end(), contracted.begin(), contracted.end());
+  touched.insert(touched.end(), split.begin(), split.end());
+  for (int s : touched)
+  {
+    if (s >= 0)
+    {
+      this->Push(s);
+    }
+  }
+  // Every vertex keeps its materials (ContractionKeepsMaterials), hence its class; the removed
+  // one has the split edge's now. Their surfaces changed: they slide on the new ones.
+  this->Classes[c.Removed] = DeriveVertexClass(this->Topo, c.Removed);
+  if (!this->Given.empty())
+  {
+    this->Given[c.Removed] = this->Classes[c.Removed];
+  }
+  this->Model.Recapture(this->Topo, c.Removed);
+  ++this->Moves[c.Removed];
+  for (int w : star)
+  {
+    this->Model.Refresh(this->Topo, w);
+    this->Constraints[w] = this->ConstraintOf(w);
+  }
+  ++this->R.Flips[static_cast<int>(FlipKind::EdgeContraction)];
 }
 
 bool Session::TrySmoothing(int t)

@@ -1,0 +1,75 @@
+// The optimizer's contraction (Documentation/Algorithm.md section 5, "contraction"): where many
+// materials meet, a flat tet whose vertices lie on interfaces, junction curves and corners is
+// often left by every flip, peel, relabel and relocation. Contracting one of its edges removes
+// it with the other tets around that edge; the removed vertex is put back at the centroid of a
+// large tet elsewhere (a 1-4 split), so the vertex count stays the user's N, and the vertex,
+// interior there, is free for the smoother. Together the two are one move of the vertex
+// "through" the mesh; the optimizer takes it only when it raises the worst quality of the tets
+// it replaces.
+#pragma once
+
+#include "Common/LabelGrid.h"
+#include "Common/TetQuality.h"
+#include "Common/Vec3.h"
+#include "Flips/TetTopology.h"
+
+#include <vector>
+
+namespace voxeltet
+{
+/// Contracting vertex Removed onto its neighbour Kept: Old are the tets around Removed, New
+/// those of them not around the edge, with Removed replaced by Kept (positively oriented).
+struct EdgeContraction
+{
+  int Removed = -1, Kept = -1;
+  std::vector<int> Old;
+  std::vector<NewTet> New;
+};
+
+/// The contraction of a onto b, if b is a's neighbour and every new tet is exactly positive
+/// (out is unspecified otherwise). TetTopology::IsValidContraction then says whether the mesh
+/// stays valid (on the domain boundary, whether the surface stays embedded).
+bool ProposeContraction(const TetTopology& topo, int a, int b, EdgeContraction& out);
+
+/// Whether the contraction keeps every material's topology: a's materials are the edge's (a
+/// patch vertex goes along its patch, a curve vertex along its curve, a corner only onto a
+/// vertex of the same materials), and around every vertex of the star the materials are the
+/// same, every material stays a 2-manifold, every edge keeps the materials of the edges it
+/// replaces, and the junction curves are those of before with the edge contracted (no curve
+/// edge made of interface edges, no two curve edges merged).
+bool ContractionKeepsMaterials(const TetTopology& topo, const EdgeContraction& c);
+
+/// Whether the contraction's new tets cover at least as many voxels of their own material, and
+/// at most as many of the background, as its old tets: no voxel more is misclassified.
+bool ContractionKeepsVoxels(const LabelGrid& labels,
+  const TetTopology& topo,
+  const EdgeContraction& c);
+
+/// Vertex v put back into the mesh: edge (P, Q) split at its midpoint Point, each tet of Old
+/// (the tets around the edge) into two of New (v the new vertex).
+struct VertexInsertion
+{
+  int P = -1, Q = -1;
+  Vec3 Point{ 0, 0, 0 };
+  std::vector<int> Old;
+  std::vector<NewTet> New;
+  std::vector<double> Quality; // per new tet (FastQuality.h ranks)
+};
+
+/// The edge split, with v as the new vertex, among the `candidates` longest edges off the
+/// domain boundary (a closed ring) with no tet in `excluded` (sorted slots) and every tet at or
+/// above `floor` (quality: per slot, the FastQuality.h rank), and only interface edges (two
+/// materials or more around) when surfaceOnly: the one whose worst new tet is best
+/// (ties: the longer edge, then the lower ids). The new vertex has the edge's materials, so
+/// every material keeps its topology, and the split keeps every volume. False when no split
+/// has all its tets exactly positive.
+bool ProposeInsertion(const TetTopology& topo,
+  int v,
+  const std::vector<int>& excluded,
+  const std::vector<double>& quality,
+  double floor,
+  QualityMeasure measure,
+  int candidates,
+  bool surfaceOnly,
+  VertexInsertion& out);
+} // namespace voxeltet
