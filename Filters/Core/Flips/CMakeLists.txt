@@ -7,6 +7,7 @@ target_sources(voxeltet_core PRIVATE
   InterfaceRelabel.cxx
   Flips.cxx
   LensPeel.cxx
+  QualitySweep.cxx
   Smoothing.cxx
   SurfaceFlips.cxx
   SurfaceGuard.cxx

@@ -173,7 +173,11 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
 
 void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
 {
+  // Section 5, mean quality: the sweep before the last fit (which places the moved surface
+  // vertices back onto the target), then once more inside the materials only.
+  this->RaiseMeanQuality(3, true);
   this->FitSurface(fit, given); // after the last smoothing sweep
+  this->RaiseMeanQuality(1, false);
   FlipOptimizerResult& r = this->R;
   if (this->BudgetHit && r.Reason == StopReason::Converged)
   {

@@ -64,6 +64,10 @@ private:
   /// Smooths, worst first, every vertex of a tet below the target once; polls the stop flag
   /// every 256 vertices (check Stopped() after it).
   std::size_t SmoothingSweep();
+  /// The mean-quality sweep (QualitySweep.h, defined in QualitySweep.cxx): passes of flips and
+  /// vertex moves that raise the mean ratio and keep the bad tets; without surface, only
+  /// interior flips and free vertices (the surfaces stay as they are).
+  void RaiseMeanQuality(int passes, bool surface);
   bool Abort(const char* when)
   {
     this->R.Reason = StopReason::Aborted;

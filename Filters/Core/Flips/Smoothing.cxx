@@ -136,6 +136,21 @@ bool VertexSmoother::RaisesAll(int v, const Vec3& p, double bar)
   return true;
 }
 
+bool VertexSmoother::Admits(int v, const Vec3& p, double bar)
+{
+  if (!this->Accept)
+  {
+    return this->RaisesAll(v, p, bar);
+  }
+  const auto& tets = this->Topo.VertexTets(v);
+  this->Trial.resize(tets.size());
+  for (std::size_t i = 0; i < tets.size(); ++i)
+  {
+    this->Trial[i] = this->TetQuality(tets[i], v, p);
+  }
+  return (*this->Accept)(p, this->Trial);
+}
+
 bool VertexSmoother::TryMove(int v,
   const VertexConstraint& constraint,
   const Vec3& step,
@@ -156,7 +171,7 @@ bool VertexSmoother::TryMove(int v,
                       : sliding   ? SlidingGain * std::max(0.0, this->Target - current)
                                   : 1e-9;
   const auto& tets = this->Topo.VertexTets(v);
-  if (!this->RaisesAll(v, p, current + gain))
+  if (!this->Admits(v, p, current + gain))
   {
     return false;
   }
@@ -166,8 +181,7 @@ bool VertexSmoother::TryMove(int v,
     // only for a trial the chord already accepts (a projection costs Newton steps).
     const int kept = this->OntoTarget(v, p);
     onTarget = kept > 0;
-    if (kept < 0 ||
-        (onTarget && (p == this->Topo.Point(v) || !this->RaisesAll(v, p, current + gain))))
+    if (kept < 0 || (onTarget && (p == this->Topo.Point(v) || !this->Admits(v, p, current + gain))))
     {
       return false;
     }
@@ -240,6 +254,22 @@ bool VertexSmoother::Improve(int v, const VertexConstraint& constraint)
   }
   this->FailedVersion[v] = this->Version[v] + 1;
   return false;
+}
+
+bool VertexSmoother::Step(int v,
+  const VertexConstraint& constraint,
+  const Vec3& step,
+  const StarAcceptance& accept)
+{
+  if (constraint.Mobility == VertexConstraint::Fixed || this->Topo.VertexTets(v).empty())
+  {
+    return false;
+  }
+  this->Prepare();
+  this->Accept = &accept;
+  const bool moved = this->TryMove(v, constraint, step, 0.0);
+  this->Accept = nullptr;
+  return moved;
 }
 
 void VertexSmoother::KeepVolumes(int v)

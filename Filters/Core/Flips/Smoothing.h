@@ -29,6 +29,9 @@ using TargetProjection = std::function<int(int v, Vec3& p)>;
 using TargetMove = std::function<void(int v, const Vec3& p)>;
 /// Whether a relocation of the vertex to p is allowed (VertexRelocation.h: its budget).
 using MoveCheck = std::function<bool(const Vec3& p)>;
+/// Whether a trial position p of v is better (QualitySweep.h), given the ranks of v's tets
+/// there (in VertexTets order).
+using StarAcceptance = std::function<bool(const Vec3& p, const std::vector<double>& ranks)>;
 
 class VertexSmoother
 {
@@ -61,6 +64,13 @@ public:
   /// to a position check allows, if the worst quality of its tets rises by RelocationGain of
   /// its gap to the target; true if v moved. Not tried again until its star changes.
   bool Relocate(int v, const MoveCheck& check);
+  /// One move of v by step, onto its constraint and guarded as Improve's moves are (the
+  /// target projection, the surface normals, exact positivity, the surface guard), kept when
+  /// accept says so instead of when the worst quality rises; true if v moved.
+  bool Step(int v,
+    const VertexConstraint& constraint,
+    const Vec3& step,
+    const StarAcceptance& accept);
   /// The star of v changed (its tets were replaced or its constraint changed): try it again.
   void Touch(int v)
   {
@@ -76,6 +86,8 @@ private:
   bool TrialPoint(int v, const VertexConstraint& constraint, const Vec3& step, Vec3& p) const;
   /// Whether every tet of v is above bar with v at p (their qualities left in Trial).
   bool RaisesAll(int v, const Vec3& p, double bar);
+  /// RaisesAll, or during Step its acceptance (the qualities left in Trial either way).
+  bool Admits(int v, const Vec3& p, double bar);
   bool TryMove(int v, const VertexConstraint& constraint, const Vec3& step, double current);
   /// The steps of Improve and Relocate: along the ideal apex, then the worst tet's gradient.
   bool Search(int v, const VertexConstraint& constraint);
@@ -99,6 +111,7 @@ private:
   std::vector<unsigned> FailedVersion;    // per vertex: Version + 1 at its last failure, 0: none
   std::vector<unsigned> RelocationFailed; // the same for Relocate
   const MoveCheck* Check = nullptr;       // during Relocate: its check
+  const StarAcceptance* Accept = nullptr; // during Step: its acceptance
   std::array<Vec3, 3> Kept{};             // directions a step loses (KeepVolumes)
   std::size_t KeptCount = 0;              // how many of them
   std::vector<double> Trial;              // scratch: qualities of v's tets at a trial position

@@ -1,0 +1,295 @@
+// QualitySweep.h: the mean-raising vertex moves (along the gradient of the star's summed mean
+// ratio, through VertexSmoother::Step) and interior flips, both kept only where they keep the
+// bad tets (KeepsTheBadTets).
+#include "Flips/QualitySweep.h"
+
+#include "Common/Parallel.h"
+#include "Common/Vec3.h"
+#include "Flips/FastQuality.h"
+#include "Flips/FlipSession.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+namespace voxeltet
+{
+namespace
+{
+/// A move or a flip must raise the summed mean ratio by this much per tet it changes: above
+/// rounding, and no creeping by tiny steps.
+constexpr double MinimumGain = 1e-5;
+/// The steps of a vertex move, in mean edge lengths of its star, longest first.
+constexpr double StepLengths[] = { 0.2, 0.08, 0.03, 0.01 };
+/// The floor of the sweep (KeepsTheBadTets), as a fraction of TargetQuality: 18 deg of the
+/// default 40, the highest of the three counts the summary reports (tets below 6, 12, 18 deg).
+constexpr double MeanFloorFraction = 0.45;
+} // namespace
+
+bool KeepsTheBadTets(std::vector<double> before,
+  std::vector<double> after,
+  double floor,
+  double target)
+{
+  const double worst = *std::min_element(before.begin(), before.end());
+  if (after.empty() || *std::min_element(after.begin(), after.end()) < std::min(worst, target))
+  {
+    return false;
+  }
+  const auto bad = [floor](std::vector<double>& r)
+  {
+    r.erase(
+      std::remove_if(r.begin(), r.end(), [floor](double x) { return !(x < floor); }), r.end());
+    std::sort(r.begin(), r.end());
+  };
+  bad(before);
+  bad(after);
+  if (after.size() > before.size())
+  {
+    return false;
+  }
+  for (std::size_t k = 0; k < after.size(); ++k)
+  {
+    if (after[k] < before[k])
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+double MeanRatioWith(const TetTopology& topo, int t, int v, const Vec3& p)
+{
+  const auto& tet = topo.Tet(t);
+  const Vec3* q[4];
+  for (int i = 0; i < 4; ++i)
+  {
+    q[i] = tet[i] == v ? &p : &topo.Point(tet[i]);
+  }
+  return std::max(0.0, QualityRank(QualityMeasure::MeanRatio, *q[0], *q[1], *q[2], *q[3]));
+}
+
+Vec3 MeanRatioGradient(const TetTopology& topo, int v)
+{
+  // Q4 = 12 (3V)^(2/3) / S (S: the summed squared edges), so grad Q4 = Q4 (2/3 grad V / V -
+  // grad S / S); V is linear in v (grad V = -n / 6, n the opposite face's normal pointing
+  // away from v) and grad S = 2 (3 v - a - b - c).
+  const Vec3& p = topo.Point(v);
+  Vec3 g{ 0, 0, 0 };
+  for (int t : topo.VertexTets(v))
+  {
+    const auto& tet = topo.Tet(t);
+    const auto& f = TetFaces[topo.IndexOf(t, v)];
+    const Vec3& a = topo.Point(tet[f[0]]);
+    const Vec3& b = topo.Point(tet[f[1]]);
+    const Vec3& c = topo.Point(tet[f[2]]);
+    const Vec3 n = Cross(Sub(b, a), Sub(c, a));
+    const double volume = -Dot(Sub(p, a), n) / 6.0;
+    double s = 0;
+    for (const auto& e : TetEdges)
+    {
+      s += SquaredDistance(topo.Point(tet[e[0]]), topo.Point(tet[e[1]]));
+    }
+    const double q = MeanRatioWith(topo, t, -1, p);
+    if (!(volume > 0) || !(s > 0) || !(q > 0))
+    {
+      continue;
+    }
+    for (int k = 0; k < 3; ++k)
+    {
+      const double dv = -n[k] / 6.0;
+      const double ds = 2.0 * (3.0 * p[k] - a[k] - b[k] - c[k]);
+      g[k] += q * (2.0 / 3.0 * dv / volume - ds / s);
+    }
+  }
+  return g;
+}
+
+bool QualitySweep::MoveVertex(int v, const VertexConstraint& constraint)
+{
+  const auto& tets = this->Topo.VertexTets(v);
+  if (tets.empty() || constraint.Mobility == VertexConstraint::Fixed)
+  {
+    return false;
+  }
+  const Vec3 g = MeanRatioGradient(this->Topo, v);
+  const double norm = Norm(g);
+  if (!(norm > 0))
+  {
+    return false;
+  }
+  double edge = 0, sum = 0;
+  std::vector<double> ranks;
+  this->Before.clear();
+  for (int t : tets)
+  {
+    for (int w : this->Topo.Tet(t))
+    {
+      edge += w == v ? 0.0 : Distance(this->Topo.Point(v), this->Topo.Point(w));
+    }
+    this->Before.push_back(MeanRatioWith(this->Topo, t, -1, {}));
+    sum += this->Before.back();
+    ranks.push_back(this->Ranks[t]);
+  }
+  edge /= 3.0 * static_cast<double>(tets.size());
+  const double bar = sum + MinimumGain * static_cast<double>(tets.size());
+  const StarAcceptance accept = [&](const Vec3& p, const std::vector<double>& trial)
+  {
+    double after = 0;
+    for (std::size_t i = 0; i < tets.size(); ++i)
+    {
+      after += MeanRatioWith(this->Topo, tets[i], v, p);
+    }
+    return after > bar && KeepsTheBadTets(ranks, trial, this->Floor, this->Target);
+  };
+  for (double length : StepLengths)
+  {
+    const double s = length * edge / norm;
+    if (this->Smoother.Step(v, constraint, { s * g[0], s * g[1], s * g[2] }, accept))
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
+std::size_t QualitySweep::SmoothVertices(const std::vector<VertexConstraint>& constraints,
+  bool interiorOnly,
+  StopFlag* stop)
+{
+  std::size_t moves = 0;
+  for (int v = 0; v < this->Topo.NumberOfPoints(); ++v)
+  {
+    if (v % 256 == 255 && stop && stop->Poll())
+    {
+      break;
+    }
+    if (!interiorOnly || constraints[v].Mobility == VertexConstraint::Free)
+    {
+      moves += this->MoveVertex(v, constraints[v]) ? 1 : 0;
+    }
+  }
+  return moves;
+}
+
+std::size_t QualitySweep::Flip(const FlipContext& context,
+  const FlipSelection& kinds,
+  const ApplyFlip& apply,
+  StopFlag* stop)
+{
+  double sum = 0, count = 0;
+  for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
+  {
+    if (this->Topo.Alive(t))
+    {
+      sum += MeanRatioWith(this->Topo, t, -1, {});
+      count += 1;
+    }
+  }
+  std::vector<FlipCandidate> candidates;
+  std::vector<double> before, after, best;
+  std::size_t flips = 0;
+  const int slots = this->Topo.NumberOfSlots();
+  for (int t = 0; t < slots; ++t)
+  {
+    if (t % 256 == 255 && stop && stop->Poll())
+    {
+      break;
+    }
+    if (!this->Topo.Alive(t))
+    {
+      continue;
+    }
+    candidates.clear();
+    ProposeFlips(context, kinds, t, candidates);
+    int chosen = -1;
+    double bestGain = 0;
+    for (std::size_t c = 0; c < candidates.size(); ++c)
+    {
+      const FlipCandidate& cand = candidates[c];
+      const double added =
+        static_cast<double>(cand.New.size()) - static_cast<double>(cand.Old.size());
+      double gain = -added * sum / count; // the mesh's mean rises: the new tets beat it
+      before.clear();
+      after.clear();
+      for (int o : cand.Old)
+      {
+        before.push_back(this->Ranks[o]);
+        gain -= MeanRatioWith(this->Topo, o, -1, {});
+      }
+      for (const NewTet& n : cand.New)
+      {
+        after.push_back(context.Quality(n.V[0], n.V[1], n.V[2], n.V[3]));
+        gain += std::max(0.0,
+          QualityRank(QualityMeasure::MeanRatio,
+            this->Topo.Point(n.V[0]),
+            this->Topo.Point(n.V[1]),
+            this->Topo.Point(n.V[2]),
+            this->Topo.Point(n.V[3])));
+      }
+      if (gain > std::max(bestGain, MinimumGain * static_cast<double>(cand.New.size())) &&
+          KeepsTheBadTets(before, after, this->Floor, this->Target) &&
+          this->Topo.IsValidReplacement(cand.Old, cand.New, cand.Change))
+      {
+        chosen = static_cast<int>(c);
+        bestGain = gain;
+        best = after;
+      }
+    }
+    if (chosen >= 0)
+    {
+      const FlipCandidate& cand = candidates[chosen];
+      const double added =
+        static_cast<double>(cand.New.size()) - static_cast<double>(cand.Old.size());
+      sum += bestGain + added * sum / count;
+      count += added;
+      apply(cand, best);
+      ++flips;
+    }
+  }
+  return flips;
+}
+
+namespace flipsession
+{
+void Session::RaiseMeanQuality(int passes, bool surface)
+{
+  if (this->R.Reason == StopReason::TargetReached)
+  {
+    return; // the optimizer stops once every tet is above the target
+  }
+  QualitySweep sweep(this->Topo,
+    this->Smoother,
+    this->Q,
+    RankOf(this->P.Measure, MeanFloorFraction * this->P.TargetQuality),
+    this->Target);
+  FlipContext context = this->Ctx;
+  context.ImprovingOnly = false; // the sweep's own rule decides
+  FlipSelection kinds = this->Select;
+  kinds.Surface = kinds.Surface && surface;
+  const auto apply = [this](const FlipCandidate& c, const std::vector<double>& q)
+  { this->Apply(c, q); };
+  for (int pass = 0; pass < passes && !this->Stopped(); ++pass)
+  {
+    std::size_t changes = 0;
+    if (kinds.Interior || kinds.Surface)
+    {
+      const std::size_t flips = sweep.Flip(context, kinds, apply, &this->Stop);
+      this->R.MeanFlips += flips;
+      changes += flips;
+    }
+    if (this->P.Smoothing && !this->Stopped())
+    {
+      const std::size_t moves = sweep.SmoothVertices(this->Constraints, !surface, &this->Stop);
+      this->R.VertexMoves += moves;
+      this->R.MeanMoves += moves;
+      changes += moves;
+    }
+    if (changes == 0)
+    {
+      break;
+    }
+  }
+}
+} // namespace flipsession
+} // namespace voxeltet

@@ -1,0 +1,82 @@
+// The mean-quality sweep (Documentation/Algorithm.md section 5, "mean quality"): after the
+// worst-first queue, which only works on tets below the target, vertex moves and interior flips
+// that raise the mean ratio (Q4) of the mesh where they keep its bad tets: no tet below the
+// floor (the target quality) gets worse, and no new one falls below it (KeepsTheBadTets).
+// Vertex moves go through VertexSmoother::Step, so they keep to the vertex's constraint (patch,
+// curve, the fit's target curve, corners fixed) and to the smoother's guards.
+#pragma once
+
+#include "Flips/Flips.h"
+#include "Flips/Smoothing.h"
+#include "Flips/TetTopology.h"
+#include "Flips/VertexConstraint.h"
+
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+namespace voxeltet
+{
+class StopFlag;
+
+/// Whether the tets after a change (ranks after; before: not empty) keep the worst and the bad
+/// tets of before: the worst after is at least min(the worst before, target), and, sorted, the
+/// after's below the floor rank are no more than the before's and each is at least the
+/// before's of the same place. So the mesh's worst tet never gets worse, and no count of tets
+/// below a quality up to the floor grows.
+bool KeepsTheBadTets(std::vector<double> before,
+  std::vector<double> after,
+  double floor,
+  double target);
+
+/// The mean ratio (Q4) of tet t of topo with vertex v at p (v = -1: as it is).
+double MeanRatioWith(const TetTopology& topo, int t, int v, const Vec3& p);
+
+/// The gradient in v of the sum over v's tets of their mean ratio.
+Vec3 MeanRatioGradient(const TetTopology& topo, int v);
+
+class QualitySweep
+{
+public:
+  /// ranks: per tet slot, the measure's rank (FastQuality.h), kept up to date by the smoother
+  /// and by the caller's Apply; floor, target: the ranks of KeepsTheBadTets.
+  QualitySweep(TetTopology& topo,
+    VertexSmoother& smoother,
+    std::vector<double>& ranks,
+    double floor,
+    double target)
+    : Topo(topo)
+    , Smoother(smoother)
+    , Ranks(ranks)
+    , Floor(floor)
+    , Target(target)
+  {
+  }
+  /// One pass over the movable vertices (interiorOnly: the free ones) in index order: each
+  /// moves along the gradient of its star's summed mean ratio (shorter steps after a refusal)
+  /// to the first position that raises that sum and keeps the star's bad tets. Returns the
+  /// moves; polls stop every 256.
+  std::size_t SmoothVertices(const std::vector<VertexConstraint>& constraints,
+    bool interiorOnly,
+    StopFlag* stop);
+
+  /// Applies a checked flip (the caller keeps its caches), given the new tets' ranks.
+  using ApplyFlip = std::function<void(const FlipCandidate&, const std::vector<double>&)>;
+  /// One pass over the tet slots: the flip of the given kinds (ProposeFlips) around each alive
+  /// tet that raises the mesh's mean ratio most while keeping the bad tets. Returns the flips;
+  /// polls stop every 256 slots.
+  std::size_t Flip(const FlipContext& context,
+    const FlipSelection& kinds,
+    const ApplyFlip& apply,
+    StopFlag* stop);
+
+private:
+  bool MoveVertex(int v, const VertexConstraint& constraint);
+
+  TetTopology& Topo;
+  VertexSmoother& Smoother;
+  std::vector<double>& Ranks;
+  double Floor, Target;
+  std::vector<double> Before; // scratch: the star's mean ratios before a move
+};
+} // namespace voxeltet
