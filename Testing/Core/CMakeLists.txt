@@ -49,3 +49,6 @@ target_link_libraries(TestInterfaceFlips PRIVATE voxeltet_test_fixtures) # MakeD
 voxeltet_core_test(TestInterfaceRelabel)
 voxeltet_core_test(TestVertexRelocation)
 target_link_libraries(TestVertexRelocation PRIVATE voxeltet_test_fixtures) # MakeDualMesh
+# The mean-quality sweep: flips and vertex moves that raise the mean ratio (issue 12).
+voxeltet_core_test(TestQualitySweep)
+target_link_libraries(TestQualitySweep PRIVATE voxeltet_test_fixtures) # MakeDualMesh

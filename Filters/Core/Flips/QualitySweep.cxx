@@ -23,19 +23,13 @@ constexpr double MinimumGain = 1e-5;
 constexpr double StepLengths[] = { 0.2, 0.08, 0.03, 0.01 };
 /// The floor of the sweep (KeepsTheBadTets), as a fraction of TargetQuality: 18 deg of the
 /// default 40, the highest of the three counts the summary reports (tets below 6, 12, 18 deg).
+/// Measured on aal N20000: with a floor of 40 deg (the target) the mean Q4 rose 0.647 -> 0.649,
+/// 22.5 deg 0.679, 18 deg 0.70; keeping every star's worst as well, 0.655.
 constexpr double MeanFloorFraction = 0.45;
 } // namespace
 
-bool KeepsTheBadTets(std::vector<double> before,
-  std::vector<double> after,
-  double floor,
-  double target)
+bool KeepsTheBadTets(std::vector<double> before, std::vector<double> after, double floor)
 {
-  const double worst = *std::min_element(before.begin(), before.end());
-  if (after.empty() || *std::min_element(after.begin(), after.end()) < std::min(worst, target))
-  {
-    return false;
-  }
   const auto bad = [floor](std::vector<double>& r)
   {
     r.erase(
@@ -140,7 +134,7 @@ bool QualitySweep::MoveVertex(int v, const VertexConstraint& constraint)
     {
       after += MeanRatioWith(this->Topo, tets[i], v, p);
     }
-    return after > bar && KeepsTheBadTets(ranks, trial, this->Floor, this->Target);
+    return after > bar && KeepsTheBadTets(ranks, trial, this->Floor);
   };
   for (double length : StepLengths)
   {
@@ -228,7 +222,7 @@ std::size_t QualitySweep::Flip(const FlipContext& context,
             this->Topo.Point(n.V[3])));
       }
       if (gain > std::max(bestGain, MinimumGain * static_cast<double>(cand.New.size())) &&
-          KeepsTheBadTets(before, after, this->Floor, this->Target) &&
+          KeepsTheBadTets(before, after, this->Floor) &&
           this->Topo.IsValidReplacement(cand.Old, cand.New, cand.Change))
       {
         chosen = static_cast<int>(c);
@@ -258,11 +252,12 @@ void Session::RaiseMeanQuality(int passes, bool surface)
   {
     return; // the optimizer stops once every tet is above the target
   }
-  QualitySweep sweep(this->Topo,
-    this->Smoother,
-    this->Q,
-    RankOf(this->P.Measure, MeanFloorFraction * this->P.TargetQuality),
-    this->Target);
+  // The floor: 18 deg of the default target, or the mesh's worst if that is higher (so the
+  // worst is never lowered), at most the target.
+  const double floor = std::min(this->Target,
+    std::max(
+      RankOf(this->P.Measure, MeanFloorFraction * this->P.TargetQuality), this->WorstQuality()));
+  QualitySweep sweep(this->Topo, this->Smoother, this->Q, floor);
   FlipContext context = this->Ctx;
   context.ImprovingOnly = false; // the sweep's own rule decides
   FlipSelection kinds = this->Select;

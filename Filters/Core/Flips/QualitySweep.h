@@ -1,7 +1,7 @@
 // The mean-quality sweep (Documentation/Algorithm.md section 5, "mean quality"): after the
-// worst-first queue, which only works on tets below the target, vertex moves and interior flips
-// that raise the mean ratio (Q4) of the mesh where they keep its bad tets: no tet below the
-// floor (the target quality) gets worse, and no new one falls below it (KeepsTheBadTets).
+// worst-first queue, which only works on tets below the target, flips and vertex moves that
+// raise the mean ratio (Q4) of the mesh where they keep its bad tets: no tet below the floor
+// gets worse, and no new one falls below it (KeepsTheBadTets).
 // Vertex moves go through VertexSmoother::Step, so they keep to the vertex's constraint (patch,
 // curve, the fit's target curve, corners fixed) and to the smoother's guards.
 #pragma once
@@ -19,15 +19,12 @@ namespace voxeltet
 {
 class StopFlag;
 
-/// Whether the tets after a change (ranks after; before: not empty) keep the worst and the bad
-/// tets of before: the worst after is at least min(the worst before, target), and, sorted, the
-/// after's below the floor rank are no more than the before's and each is at least the
-/// before's of the same place. So the mesh's worst tet never gets worse, and no count of tets
-/// below a quality up to the floor grows.
-bool KeepsTheBadTets(std::vector<double> before,
-  std::vector<double> after,
-  double floor,
-  double target);
+/// Whether the tets after a change (ranks after) keep those of before below the floor rank:
+/// sorted, the after's below the floor are no more than the before's and each is at least the
+/// before's of the same place. So no count of tets below a quality up to the floor grows, and
+/// the worst of the change stays at least min(its worst before, the floor): with a floor at
+/// least the mesh's worst, the mesh's worst tet never gets worse.
+bool KeepsTheBadTets(std::vector<double> before, std::vector<double> after, double floor);
 
 /// The mean ratio (Q4) of tet t of topo with vertex v at p (v = -1: as it is).
 double MeanRatioWith(const TetTopology& topo, int t, int v, const Vec3& p);
@@ -39,17 +36,15 @@ class QualitySweep
 {
 public:
   /// ranks: per tet slot, the measure's rank (FastQuality.h), kept up to date by the smoother
-  /// and by the caller's Apply; floor, target: the ranks of KeepsTheBadTets.
+  /// and by the caller's Apply; floor: the rank of KeepsTheBadTets.
   QualitySweep(TetTopology& topo,
     VertexSmoother& smoother,
     std::vector<double>& ranks,
-    double floor,
-    double target)
+    double floor)
     : Topo(topo)
     , Smoother(smoother)
     , Ranks(ranks)
     , Floor(floor)
-    , Target(target)
   {
   }
   /// One pass over the movable vertices (interiorOnly: the free ones) in index order: each
@@ -76,7 +71,7 @@ private:
   TetTopology& Topo;
   VertexSmoother& Smoother;
   std::vector<double>& Ranks;
-  double Floor, Target;
+  double Floor;
   std::vector<double> Before; // scratch: the star's mean ratios before a move
 };
 } // namespace voxeltet

@@ -1,0 +1,119 @@
+// The mean-quality sweep (Documentation/Algorithm.md section 5, "mean quality";
+// Flips/QualitySweep.h): its rule on the bad tets, and on the dual of a cube cut into four
+// labels (quadrants around the z axis) at 1500 vertices, where most vertices are on an
+// interface, a junction curve or a corner: the sweep raises the mean ratio by a stated margin,
+// keeps the mesh valid, its worst tet and its counts below 6/12/18 deg, and moves no corner.
+#include "Common/MeshValidity.h"
+#include "Common/TetQuality.h"
+#include "Flips/FastQuality.h"
+#include "Flips/Flips.h"
+#include "Flips/QualitySweep.h"
+#include "Flips/Smoothing.h"
+#include "Flips/TetTopology.h"
+#include "Flips/VertexConstraint.h"
+#include "SampleMeshes.h" // Testing/Common
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+using namespace voxeltet;
+
+TEST(QualitySweep, TheBadTetsMayOnlyGetBetter)
+{
+  // Below the floor 0.4: as many or fewer, and each at least the one it replaces (sorted).
+  EXPECT_TRUE(KeepsTheBadTets({ 0.1, 0.5, 0.9 }, { 0.2, 0.45, 0.6 }, 0.4));
+  EXPECT_TRUE(KeepsTheBadTets({ 0.1, 0.3 }, { 0.3, 0.1 }, 0.4));   // the same, swapped
+  EXPECT_TRUE(KeepsTheBadTets({ 0.5, 0.9 }, { 0.4, 0.4 }, 0.4));   // down to the floor
+  EXPECT_FALSE(KeepsTheBadTets({ 0.1, 0.5 }, { 0.2, 0.3 }, 0.4));  // one more below
+  EXPECT_FALSE(KeepsTheBadTets({ 0.1, 0.3 }, { 0.09, 0.5 }, 0.4)); // the worst lower
+  EXPECT_FALSE(KeepsTheBadTets({ 0.5, 0.9 }, { 0.39, 0.9 }, 0.4)); // one falls below
+}
+
+TEST(QualitySweep, RaisesTheMeanRatioOfAFourLabelCube)
+{
+  const LabelGrid grid = MakeCentredGrid({ 32, 32, 32 },
+    [](double x, double y, double z) -> long long
+    {
+      const bool in = std::max({ std::abs(x), std::abs(y), std::abs(z) }) < 11;
+      return !in ? 0 : 1 + (x < 0 ? 0 : 1) + (y < 0 ? 0 : 2);
+    });
+  const DualResult dual = MakeDualMesh(grid, 1500);
+  ASSERT_TRUE(CheckTetMesh(dual.Mesh).Valid());
+  TetTopology topo(dual.Mesh);
+  topo.EnableSurfaceGuard();
+  const QualityMeasure measure = QualityMeasure::MinDihedral;
+  const std::vector<std::uint8_t> classes = DeriveVertexClasses(topo, nullptr);
+  ConstraintModel model;
+  model.Capture(topo, true, true, 1, nullptr);
+  std::vector<VertexConstraint> constraints(classes.size());
+  for (int v = 0; v < topo.NumberOfPoints(); ++v)
+  {
+    constraints[v] = model.Compute(topo, v, classes[v]);
+  }
+  std::vector<double> q(topo.NumberOfSlots());
+  for (int t = 0; t < topo.NumberOfSlots(); ++t)
+  {
+    const auto& c = topo.Tet(t);
+    q[t] =
+      QualityRank(measure, topo.Point(c[0]), topo.Point(c[1]), topo.Point(c[2]), topo.Point(c[3]));
+  }
+  VertexSmoother smoother(topo, measure, q);
+  smoother.SetTarget(RankOf(measure, 40.0));
+  FlipContext context{ topo, measure };
+  context.Cached = &q;
+  context.ImprovingOnly = false;
+  FlipSelection interior;
+  interior.Surface = false;
+  const auto apply = [&](const FlipCandidate& c, const std::vector<double>& ranks)
+  {
+    for (int o : c.Old)
+    {
+      for (int v : topo.Tet(o))
+      {
+        smoother.Touch(v);
+      }
+    }
+    const std::vector<int> slots = topo.Replace(c.Old, c.New);
+    q.resize(topo.NumberOfSlots());
+    for (std::size_t i = 0; i < slots.size(); ++i)
+    {
+      q[slots[i]] = ranks[i];
+    }
+  };
+  const QualitySummary before = SummarizeQuality(topo.ToMesh());
+  const double floor = std::max(RankOf(measure, 18.0), RankOf(measure, before.Q1.Min));
+  QualitySweep sweep(topo, smoother, q, floor);
+  std::size_t flips = 0, moves = 0;
+  for (int pass = 0; pass < 3; ++pass)
+  {
+    flips += sweep.Flip(context, interior, apply, nullptr);
+    moves += sweep.SmoothVertices(constraints, false, nullptr);
+  }
+  const TetMesh out = topo.ToMesh();
+  const ValidityReport report = CheckTetMesh(out);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  const QualitySummary after = SummarizeQuality(out);
+  std::cout << "four-label cube at 1500: " << flips << " flips, " << moves << " moves; mean Q4 "
+            << before.Q4.Mean << " -> " << after.Q4.Mean << ", min dihedral " << before.Q1.Min
+            << " -> " << after.Q1.Min << ", below 6/12/18 deg " << before.Below6 << "/"
+            << before.Below12 << "/" << before.Below18 << " -> " << after.Below6 << "/"
+            << after.Below12 << "/" << after.Below18 << "\n";
+  EXPECT_GT(flips, 0u);
+  EXPECT_GT(moves, 0u);
+  // Measured 2026-12-24: 1057 flips, 3991 moves; mean Q4 0.780 -> 0.880, min dihedral 0.40 ->
+  // 0.62 deg, below 6/12/18 deg 102/262/491 -> 23/42/71 (the bad tets may rise, never fall).
+  EXPECT_GT(after.Q4.Mean, before.Q4.Mean + 0.05);
+  EXPECT_GE(after.Q1.Min, before.Q1.Min);
+  EXPECT_LE(after.Below6, before.Below6);
+  EXPECT_LE(after.Below12, before.Below12);
+  EXPECT_LE(after.Below18, before.Below18);
+  for (int v = 0; v < topo.NumberOfPoints(); ++v)
+  {
+    if (constraints[v].Mobility == VertexConstraint::Fixed)
+    {
+      EXPECT_EQ(out.Points[v], dual.Mesh.Points[v]) << v; // corners stay
+    }
+  }
+}
