@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 
 namespace voxeltet
 {
@@ -166,6 +167,37 @@ std::size_t QualitySweep::SmoothVertices(const std::vector<VertexConstraint>& co
   return moves;
 }
 
+double QualitySweep::FlipGain(const FlipContext& context,
+  const FlipCandidate& cand,
+  double mean,
+  std::vector<double>& after)
+{
+  // The mesh's mean rises when the new tets' sum beats the old ones' plus the mean for each
+  // tet added.
+  double gain =
+    -mean * (static_cast<double>(cand.New.size()) - static_cast<double>(cand.Old.size()));
+  this->Before.clear();
+  after.clear();
+  for (int o : cand.Old)
+  {
+    this->Before.push_back(this->Ranks[o]);
+    gain -= MeanRatioWith(this->Topo, o, -1, {});
+  }
+  for (const NewTet& n : cand.New)
+  {
+    after.push_back(context.Quality(n.V[0], n.V[1], n.V[2], n.V[3]));
+    gain += std::max(0.0,
+      QualityRank(QualityMeasure::MeanRatio,
+        this->Topo.Point(n.V[0]),
+        this->Topo.Point(n.V[1]),
+        this->Topo.Point(n.V[2]),
+        this->Topo.Point(n.V[3])));
+  }
+  return KeepsTheBadTets(this->Before, after, this->Floor)
+           ? gain
+           : -std::numeric_limits<double>::infinity();
+}
+
 std::size_t QualitySweep::Flip(const FlipContext& context,
   const FlipSelection& kinds,
   const ApplyFlip& apply,
@@ -181,7 +213,7 @@ std::size_t QualitySweep::Flip(const FlipContext& context,
     }
   }
   std::vector<FlipCandidate> candidates;
-  std::vector<double> before, after, best;
+  std::vector<double> after, best;
   std::size_t flips = 0;
   const int slots = this->Topo.NumberOfSlots();
   for (int t = 0; t < slots; ++t)
@@ -201,28 +233,8 @@ std::size_t QualitySweep::Flip(const FlipContext& context,
     for (std::size_t c = 0; c < candidates.size(); ++c)
     {
       const FlipCandidate& cand = candidates[c];
-      const double added =
-        static_cast<double>(cand.New.size()) - static_cast<double>(cand.Old.size());
-      double gain = -added * sum / count; // the mesh's mean rises: the new tets beat it
-      before.clear();
-      after.clear();
-      for (int o : cand.Old)
-      {
-        before.push_back(this->Ranks[o]);
-        gain -= MeanRatioWith(this->Topo, o, -1, {});
-      }
-      for (const NewTet& n : cand.New)
-      {
-        after.push_back(context.Quality(n.V[0], n.V[1], n.V[2], n.V[3]));
-        gain += std::max(0.0,
-          QualityRank(QualityMeasure::MeanRatio,
-            this->Topo.Point(n.V[0]),
-            this->Topo.Point(n.V[1]),
-            this->Topo.Point(n.V[2]),
-            this->Topo.Point(n.V[3])));
-      }
+      const double gain = this->FlipGain(context, cand, sum / count, after);
       if (gain > std::max(bestGain, MinimumGain * static_cast<double>(cand.New.size())) &&
-          KeepsTheBadTets(before, after, this->Floor) &&
           this->Topo.IsValidReplacement(cand.Old, cand.New, cand.Change))
       {
         chosen = static_cast<int>(c);

@@ -67,11 +67,17 @@ public:
 
 private:
   bool MoveVertex(int v, const VertexConstraint& constraint);
+  /// How much cand raises the mesh's summed mean ratio beyond mean per added tet (-inf when it
+  /// does not keep the bad tets); after: the new tets' ranks.
+  double FlipGain(const FlipContext& context,
+    const FlipCandidate& cand,
+    double mean,
+    std::vector<double>& after);
 
   TetTopology& Topo;
   VertexSmoother& Smoother;
   std::vector<double>& Ranks;
   double Floor;
-  std::vector<double> Before; // scratch: the star's mean ratios before a move
+  std::vector<double> Before; // scratch: the mean ratios (a move) or ranks (a flip) before
 };
 } // namespace voxeltet
