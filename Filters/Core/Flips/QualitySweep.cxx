@@ -10,7 +10,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 
 namespace voxeltet
@@ -114,17 +113,15 @@ bool QualitySweep::MoveVertex(int v, const VertexConstraint& constraint)
     return false;
   }
   double edge = 0, sum = 0;
-  std::vector<double> ranks;
-  this->Before.clear();
+  this->Before.clear(); // the star's ranks
   for (int t : tets)
   {
     for (int w : this->Topo.Tet(t))
     {
       edge += w == v ? 0.0 : Distance(this->Topo.Point(v), this->Topo.Point(w));
     }
-    this->Before.push_back(MeanRatioWith(this->Topo, t, -1, {}));
-    sum += this->Before.back();
-    ranks.push_back(this->Ranks[t]);
+    sum += MeanRatioWith(this->Topo, t, -1, {});
+    this->Before.push_back(this->Ranks[t]);
   }
   edge /= 3.0 * static_cast<double>(tets.size());
   const double bar = sum + MinimumGain * static_cast<double>(tets.size());
@@ -135,7 +132,7 @@ bool QualitySweep::MoveVertex(int v, const VertexConstraint& constraint)
     {
       after += MeanRatioWith(this->Topo, tets[i], v, p);
     }
-    return after > bar && KeepsTheBadTets(ranks, trial, this->Floor);
+    return after > bar && KeepsTheBadTets(this->Before, trial, this->Floor);
   };
   for (double length : StepLengths)
   {

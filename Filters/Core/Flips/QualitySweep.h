@@ -78,6 +78,6 @@ private:
   VertexSmoother& Smoother;
   std::vector<double>& Ranks;
   double Floor;
-  std::vector<double> Before; // scratch: the mean ratios (a move) or ranks (a flip) before
+  std::vector<double> Before; // scratch: the ranks of the tets before a move or a flip
 };
 } // namespace voxeltet
