@@ -5,6 +5,7 @@
 #include "Flips/FlipOptimizer.h"
 
 #include "Flips/BoundaryEnhancement.h"
+#include "Flips/FastQuality.h"
 #include "Flips/FlipOptimizerInput.h"
 #include "Flips/FlipSession.h"
 #include "Flips/SurfaceGuard.h"
@@ -174,8 +175,14 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
 void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
 {
   // Section 5, mean quality: the sweep before the last fit (which places the moved surface
-  // vertices back onto the target), then once more inside the materials only.
-  this->RaiseMeanQuality(3, true);
+  // vertices back onto the target), then once more inside the materials only. The fit may
+  // lower a star to the fit's floor: where the mesh's worst is above it, the surface stays.
+  const bool surface = this->WorstQuality() <
+                       RankOf(this->P.Measure, SurfaceFit::FloorFraction * this->P.TargetQuality);
+  if (surface)
+  {
+    this->RaiseMeanQuality(3, true);
+  }
   this->FitSurface(fit, given); // after the last smoothing sweep
   this->RaiseMeanQuality(1, false);
   FlipOptimizerResult& r = this->R;

@@ -219,7 +219,9 @@ std::size_t QualitySweep::Flip(const FlipContext& context,
     {
       break;
     }
-    if (!this->Topo.Alive(t))
+    // Around a tet above the mean a flip rarely raises it: those are not tried (on the
+    // sphere's 197k tets most of the sweep's time went to them).
+    if (!this->Topo.Alive(t) || MeanRatioWith(this->Topo, t, -1, {}) >= sum / count)
     {
       continue;
     }
