@@ -117,7 +117,7 @@ struct FlipOptimizerResult
   std::size_t EnhancementFlips = 0;
   /// Surface fitting: vertex moves toward the target surface (all fits of the run).
   std::size_t SurfaceFitMoves = 0;
-  /// The mean-quality sweep (QualitySweep.h): its interior flips and vertex moves (also
+  /// The mean-quality sweep (QualitySweep.h): its flips and vertex moves (also
   /// counted in Flips and VertexMoves).
   std::size_t MeanFlips = 0, MeanMoves = 0;
   /// Boundary enhancement: voxels covered by a tet of another material, before and after.
