@@ -52,3 +52,6 @@ target_link_libraries(TestVertexRelocation PRIVATE voxeltet_test_fixtures) # Mak
 # The contraction of flat tets' edges, the vertex put back elsewhere (issue 12).
 voxeltet_core_test(TestEdgeContraction)
 target_link_libraries(TestEdgeContraction PRIVATE voxeltet_test_fixtures) # MakeDualMesh
+# The mean-quality sweep: flips and vertex moves that raise the mean ratio (issue 12).
+voxeltet_core_test(TestQualitySweep)
+target_link_libraries(TestQualitySweep PRIVATE voxeltet_test_fixtures) # MakeDualMesh

@@ -6,6 +6,7 @@
 #include "Flips/FlipOptimizer.h"
 
 #include "Flips/BoundaryEnhancement.h"
+#include "Flips/FastQuality.h"
 #include "Flips/FlipOptimizerInput.h"
 #include "Flips/FlipSession.h"
 #include "Flips/SurfaceGuard.h"
@@ -179,7 +180,22 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
 
 void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
 {
+  // Section 5, mean quality: the sweep before the last fit (which places the moved surface
+  // vertices back onto the target), then once more inside the materials only. Only where the
+  // mesh's worst is below the fit's floor (stars the queue left locked): above it the queue
+  // nearly reached the target, and there (the 200^3 sphere at 37.8 deg) the sweep cost 5x the
+  // rest of the optimizer for +0.02 mean Q4 and lost 1.4 deg of the minimum.
+  const bool sweep = this->WorstQuality() <
+                     RankOf(this->P.Measure, SurfaceFit::FloorFraction * this->P.TargetQuality);
+  if (sweep)
+  {
+    this->RaiseMeanQuality(3, true);
+  }
   this->FitSurface(fit, given); // after the last smoothing sweep
+  if (sweep)
+  {
+    this->RaiseMeanQuality(1, false);
+  }
   FlipOptimizerResult& r = this->R;
   if (this->BudgetHit && r.Reason == StopReason::Converged)
   {
