@@ -108,6 +108,10 @@ bool VertexSmoother::TrialPoint(int v,
   // construction; the connectivity does not change, so the material boundaries stay closed
   // manifolds.
   p = ProjectOntoConstraint(constraint, Axpy(1.0, d, this->Topo.Point(v)));
+  if (constraint.Mobility == VertexConstraint::Surface)
+  {
+    p = this->KeepStarVolume(v, p);
+  }
   if (p == this->Topo.Point(v))
   {
     return false;
@@ -115,6 +119,29 @@ bool VertexSmoother::TrialPoint(int v,
   // Not exactly in the plane: the interface would bend.
   return constraint.Mobility != VertexConstraint::Planar ||
          ExactOrientation(constraint.Plane[0], constraint.Plane[1], constraint.Plane[2], p) == 0;
+}
+
+Vec3 VertexSmoother::KeepStarVolume(int v, const Vec3& p) const
+{
+  // The volume of one material of the star is affine in v's position, with gradient g (the
+  // area vectors of the faces opposite v, a sixth of them): p - (g.(p - x) / |g|^2) g has the
+  // volume of x. A patch vertex has one material pair (its other side is the outside or a
+  // material whose volume changes by the opposite amount), so all its volumes are kept.
+  const std::int32_t m = this->Topo.Material(this->Topo.VertexTets(v)[0]);
+  Vec3 g{ 0, 0, 0 };
+  for (int t : this->Topo.VertexTets(v))
+  {
+    if (this->Topo.Material(t) == m)
+    {
+      const auto& tet = this->Topo.Tet(t);
+      const auto& f = TetFaces[this->Topo.IndexOf(t, v)];
+      const Vec3& a = this->Topo.Point(tet[f[0]]);
+      g = Axpy(
+        -1.0, Cross(Sub(this->Topo.Point(tet[f[1]]), a), Sub(this->Topo.Point(tet[f[2]]), a)), g);
+    }
+  }
+  const double gg = Dot(g, g);
+  return gg > 0 ? Axpy(-Dot(g, Sub(p, this->Topo.Point(v))) / gg, g, p) : p;
 }
 
 bool VertexSmoother::RaisesAll(int v, const Vec3& p, double bar)
