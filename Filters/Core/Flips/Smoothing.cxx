@@ -9,6 +9,7 @@
 #include "Flips/FastQuality.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -108,7 +109,8 @@ bool VertexSmoother::TrialPoint(int v,
   // construction; the connectivity does not change, so the material boundaries stay closed
   // manifolds.
   p = ProjectOntoConstraint(constraint, Axpy(1.0, d, this->Topo.Point(v)));
-  if (constraint.Mobility == VertexConstraint::Surface)
+  if (constraint.Mobility == VertexConstraint::Surface ||
+      constraint.Mobility == VertexConstraint::Curve)
   {
     p = this->KeepStarVolume(v, p);
   }
@@ -123,25 +125,56 @@ bool VertexSmoother::TrialPoint(int v,
 
 Vec3 VertexSmoother::KeepStarVolume(int v, const Vec3& p) const
 {
-  // The volume of one material of the star is affine in v's position, with gradient g (the
-  // area vectors of the faces opposite v, a sixth of them): p - (g.(p - x) / |g|^2) g has the
-  // volume of x. A patch vertex has one material pair (its other side is the outside or a
-  // material whose volume changes by the opposite amount), so all its volumes are kept.
-  const std::int32_t m = this->Topo.Material(this->Topo.VertexTets(v)[0]);
-  Vec3 g{ 0, 0, 0 };
+  // Each material's volume in v's star is affine in v's position, with gradient g_m (the area
+  // vectors of the faces opposite v, a sixth of them): removing from p - x its components
+  // along the span of the g_m keeps every volume of x exactly. A patch vertex has one
+  // independent gradient (its other side is the outside, or a material that changes by the
+  // opposite amount), a curve vertex two: it keeps one direction, along its curve.
+  constexpr std::size_t Most = 8;
+  std::array<std::int32_t, Most> materials{};
+  std::array<Vec3, Most> g{};
+  std::size_t count = 0;
   for (int t : this->Topo.VertexTets(v))
   {
-    if (this->Topo.Material(t) == m)
+    const std::int32_t m = this->Topo.Material(t);
+    std::size_t k = 0;
+    while (k < count && materials[k] != m)
     {
-      const auto& tet = this->Topo.Tet(t);
-      const auto& f = TetFaces[this->Topo.IndexOf(t, v)];
-      const Vec3& a = this->Topo.Point(tet[f[0]]);
-      g = Axpy(
-        -1.0, Cross(Sub(this->Topo.Point(tet[f[1]]), a), Sub(this->Topo.Point(tet[f[2]]), a)), g);
+      ++k;
+    }
+    if (k == Most)
+    {
+      return p; // a star of more materials than any patch or curve has
+    }
+    if (k == count)
+    {
+      materials[count] = m;
+      g[count++] = Vec3{ 0, 0, 0 };
+    }
+    const auto& tet = this->Topo.Tet(t);
+    const auto& f = TetFaces[this->Topo.IndexOf(t, v)];
+    const Vec3& a = this->Topo.Point(tet[f[0]]);
+    g[k] = Axpy(
+      -1.0, Cross(Sub(this->Topo.Point(tet[f[1]]), a), Sub(this->Topo.Point(tet[f[2]]), a)), g[k]);
+  }
+  Vec3 d = Sub(p, this->Topo.Point(v));
+  std::size_t basis = 0;
+  for (std::size_t k = 0; k < count; ++k)
+  {
+    Vec3 e = g[k];
+    for (std::size_t b = 0; b < basis; ++b)
+    {
+      e = Axpy(-Dot(e, g[b]), g[b], e);
+    }
+    // Within 1e-3 of the span so far: no new constraint (an interface's two sides).
+    if (Norm(e) > 1e-3 * Norm(g[k]))
+    {
+      g[basis] = Normalized(e);
+      d = Axpy(-Dot(d, g[basis]), g[basis], d);
+      ++basis;
     }
   }
-  const double gg = Dot(g, g);
-  return gg > 0 ? Axpy(-Dot(g, Sub(p, this->Topo.Point(v))) / gg, g, p) : p;
+  return Axpy(1.0, d, this->Topo.Point(v));
 }
 
 bool VertexSmoother::RaisesAll(int v, const Vec3& p, double bar)

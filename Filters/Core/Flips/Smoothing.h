@@ -74,8 +74,9 @@ private:
   /// The position of v after the step, on its constraint; false when there is no such
   /// position or it does not move.
   bool TrialPoint(int v, const VertexConstraint& constraint, const Vec3& step, Vec3& p) const;
-  /// p moved along the gradient of v's star's material volume until that volume is v's own
-  /// (a slid patch vertex keeps its volumes; Algorithm.md section 5).
+  /// p with its step from v stripped of its components along the gradients of the star's
+  /// material volumes: a slid patch or curve vertex keeps every volume of its star
+  /// (Algorithm.md section 5).
   Vec3 KeepStarVolume(int v, const Vec3& p) const;
   /// Whether every tet of v is above bar with v at p (their qualities left in Trial).
   bool RaisesAll(int v, const Vec3& p, double bar);
