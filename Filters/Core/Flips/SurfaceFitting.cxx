@@ -24,6 +24,7 @@ struct Candidate
 {
   int Vertex = -1;
   bool Found = false;
+  bool OffCurve = false; // a curve vertex whose goal is off the target's curve (a chord offset)
   Vec3 Goal{ 0, 0, 0 };
 };
 
@@ -412,15 +413,15 @@ void ProjectCandidates(const TetTopology& topo,
   {
     return;
   }
-  std::vector<int> patch;
-  std::vector<const std::vector<std::int32_t>*> around;
+  // Every vertex found on its target: a curve or corner vertex's surface triangles cut their
+  // chords as a patch vertex's do (Algorithm.md section 5.1).
+  std::vector<int> surface;
   std::vector<std::size_t> index;
   for (std::size_t i = 0; i < list.size(); ++i)
   {
-    if (list[i].Found && materials[i].size() == 2)
+    if (list[i].Found)
     {
-      patch.push_back(list[i].Vertex);
-      around.push_back(&materials[i]);
+      surface.push_back(list[i].Vertex);
       index.push_back(i);
     }
   }
@@ -431,13 +432,13 @@ void ProjectCandidates(const TetTopology& topo,
     p.MaximumOffset > 0 ? p.MaximumOffset : p.Radius / 16,
     threads,
     memo,
-    patch,
-    around,
+    surface,
     offsets);
   for (std::size_t k = 0; k < index.size(); ++k)
   {
-    Vec3& goal = list[index[k]].Goal;
-    goal = { goal[0] + offsets[k][0], goal[1] + offsets[k][1], goal[2] + offsets[k][2] };
+    Candidate& c = list[index[k]];
+    c.Goal = { c.Goal[0] + offsets[k][0], c.Goal[1] + offsets[k][1], c.Goal[2] + offsets[k][2] };
+    c.OffCurve = materials[index[k]].size() == 3 && !(offsets[k] == Vec3{ 0, 0, 0 });
   }
 }
 
@@ -473,7 +474,7 @@ std::size_t Sweep(TetTopology& topo,
     }
     if (c.Goal == from)
     {
-      if (onTarget)
+      if (onTarget && !c.OffCurve)
       {
         (*onTarget)[c.Vertex] = from;
       }
@@ -497,9 +498,12 @@ std::size_t Sweep(TetTopology& topo,
         r.Relaxed += 1;
       }
     }
-    if (accepted == 0 && onTarget)
+    // Reached: skipped until something moves it again. Not a curve vertex off the curve: the
+    // smoother would put it back on the target's curve (SurfaceFit::KeepOnTarget), and the
+    // next fit places it again, as a slid patch vertex.
+    if (accepted == 0 && onTarget && !c.OffCurve)
     {
-      (*onTarget)[c.Vertex] = c.Goal; // reached: skipped until something moves it again
+      (*onTarget)[c.Vertex] = c.Goal;
     }
     r.Reached += accepted == 0;
     r.Partial += accepted > 0;

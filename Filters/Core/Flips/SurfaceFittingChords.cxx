@@ -4,6 +4,7 @@
 #include "Flips/SurfaceFittingChords.h"
 
 #include "Common/Parallel.h"
+#include "Flips/SurfaceTarget.h"
 #include "Flips/TetTopology.h"
 
 #include <algorithm>
@@ -20,7 +21,8 @@ namespace
 struct Triangle
 {
   int Tet = -1, Face = -1;
-  const std::vector<std::int32_t>* Materials = nullptr;
+  std::vector<std::int32_t> Pair;                       // the materials on its two sides
+  const std::vector<std::int32_t>* Materials = nullptr; // &Pair, once the list is complete
   bool Found = false;
   double Weight = 0; // twice the area of the triangle of its corners' projections
   Vec3 Gap{ 0, 0, 0 };
@@ -54,30 +56,29 @@ void ForSurfaceFaces(const TetTopology& topo, int v, Visit visit)
   }
 }
 
-/// The distinct surface triangles of the vertices (sorted by face key), each with the patch of
-/// the first vertex that has it (a face between a and b: every patch vertex of it is on (a, b)).
-std::vector<Triangle> SurfaceTriangles(const TetTopology& topo,
-  const std::vector<int>& vertices,
-  const std::vector<const std::vector<std::int32_t>*>& materials)
+/// The distinct surface triangles of the vertices (sorted by face key), each on its own patch:
+/// the materials of its two sides (Outside for the domain's outside). A patch vertex's faces
+/// are all on its patch; a curve or corner vertex's lie on the patches that meet there.
+std::vector<Triangle> SurfaceTriangles(const TetTopology& topo, const std::vector<int>& vertices)
 {
-  std::vector<std::pair<long long, int>> keys; // (face key, index of the vertex)
-  for (std::size_t i = 0; i < vertices.size(); ++i)
+  std::vector<long long> keys;
+  for (int v : vertices)
   {
-    ForSurfaceFaces(
-      topo, vertices[i], [&](long long key) { keys.emplace_back(key, static_cast<int>(i)); });
+    ForSurfaceFaces(topo, v, [&](long long key) { keys.push_back(key); });
   }
   std::sort(keys.begin(), keys.end());
-  std::vector<Triangle> triangles;
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::vector<Triangle> triangles(keys.size());
   for (std::size_t k = 0; k < keys.size(); ++k)
   {
-    if (k == 0 || keys[k].first != keys[k - 1].first)
-    {
-      Triangle t;
-      t.Tet = static_cast<int>(keys[k].first / 4);
-      t.Face = static_cast<int>(keys[k].first % 4);
-      t.Materials = materials[keys[k].second];
-      triangles.push_back(t);
-    }
+    Triangle& t = triangles[k];
+    t.Tet = static_cast<int>(keys[k] / 4);
+    t.Face = static_cast<int>(keys[k] % 4);
+    const int n = topo.Neighbor(t.Tet, t.Face);
+    // ForSurfaceFaces takes a face from its lower material's side: the pair is sorted.
+    t.Pair = { n < 0 ? Outside : topo.Material(t.Tet),
+      n < 0 ? topo.Material(t.Tet) : topo.Material(n) };
+    t.Materials = &t.Pair;
   }
   return triangles;
 }
@@ -191,10 +192,9 @@ void ChordCompensations(const TetTopology& topo,
   int threads,
   ProjectionMemo* memo,
   const std::vector<int>& vertices,
-  const std::vector<const std::vector<std::int32_t>*>& materials,
   std::vector<Vec3>& offsets)
 {
-  std::vector<Triangle> triangles = SurfaceTriangles(topo, vertices, materials);
+  std::vector<Triangle> triangles = SurfaceTriangles(topo, vertices);
   TriangleGaps(topo, target, radius, threads, memo, triangles);
   offsets.assign(vertices.size(), Vec3{ 0, 0, 0 });
   for (std::size_t i = 0; i < vertices.size(); ++i)

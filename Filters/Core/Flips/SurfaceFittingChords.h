@@ -11,7 +11,8 @@
 namespace voxeltet
 {
 /// offsets[i]: 3/4 of the area-weighted mean gap (projection - centroid) over the surface
-/// triangles of patch vertex vertices[i] (materials[i], two of them), each triangle taken with
+/// triangles of vertex vertices[i] (a patch, curve or corner vertex), each triangle taken on
+/// its own patch (the materials of its two sides) and with
 /// its corners on the target (their projections): the gap of the inscribed triangle, whatever
 /// offset the corners carry now (measured on the current corners, the gap shrinks by their own
 /// compensation and the sweeps oscillate about 3/7 of it). At most `largest` long; zero if
@@ -25,6 +26,5 @@ void ChordCompensations(const TetTopology& topo,
   int threads,
   ProjectionMemo* memo,
   const std::vector<int>& vertices,
-  const std::vector<const std::vector<std::int32_t>*>& materials,
   std::vector<Vec3>& offsets);
 } // namespace voxeltet
