@@ -420,3 +420,104 @@ TEST(SurfaceFitting, RelaxedMovesReachMoreAndKeepTheBound)
   }
   EXPECT_GT(reached[1], reached[0]);
 }
+
+namespace
+{
+/// A ball of radius 20 voxels in a 48^3 grid, cut by the plane x = 0 into two labels: their
+/// interface meets the boundary on a junction curve (the equator).
+LabelGrid SplitBall()
+{
+  LabelGrid grid;
+  grid.Geometry.Dims = { 48, 48, 48 };
+  grid.Geometry.Spacing = { 1.0, 1.0, 1.0 };
+  std::vector<long long> labels(grid.Geometry.NumberOfVoxels());
+  for (int k = 0; k < 48; ++k)
+    for (int j = 0; j < 48; ++j)
+      for (int i = 0; i < 48; ++i)
+      {
+        const double x = i - 23.5, y = j - 23.5, z = k - 23.5;
+        labels[grid.Geometry.Index(i, j, k)] = x * x + y * y + z * z < 400.0 ? (x < 0 ? 1 : 2) : 0;
+      }
+  grid.SetFromLabels(labels.data(), 0);
+  return grid;
+}
+
+std::vector<double> VoxelVolumes(const LabelGrid& grid)
+{
+  std::vector<double> v(grid.NumberOfMaterials(), 0.0);
+  for (const std::int32_t m : grid.Material)
+  {
+    if (m != Outside)
+    {
+      v[m] += grid.Geometry.VoxelVolume();
+    }
+  }
+  return v;
+}
+} // namespace
+
+TEST(SurfaceFitting, SlidingVerticesKeepTheVolumes)
+{
+  // Without the fit and with every other operation that changes a volume off, the smoothing's
+  // slides are all that is left besides the interior flips (which keep volumes exactly): a
+  // patch or curve vertex slides on the input's surface and then drops the components of its
+  // step along its star's volume gradients (Algorithm.md section 5). Measured on the split
+  // ball at N 800: before, -0.64 % and -1.87 % of the dual's volumes (a slide on a convex
+  // surface cuts its chords inside); now within 1e-5.
+  const LabelGrid grid = SplitBall();
+  Progress progress;
+  const DualResult dual = MakeDualMesh(grid, 800);
+  std::vector<std::uint8_t> classes;
+  for (VertexClass v : dual.VertexClasses)
+  {
+    classes.push_back(static_cast<std::uint8_t>(v));
+  }
+  FlipOptimizerParameters fp;
+  fp.NumberOfThreads = 1;
+  fp.FitSurface = false;
+  fp.BoundaryFlips = false;
+  fp.RemoveBoundarySlivers = false;
+  fp.RelabelInterfaceSlivers = false;
+  fp.BoundaryEnhancement = false;
+  const FlipOptimizerResult r = FlipOptimizer(fp).Run(dual.Mesh, &classes, &grid, progress);
+  EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid()) << CheckTetMesh(r.Mesh).Summary();
+  const std::vector<double> before = MaterialVolumes(dual.Mesh, 2);
+  const std::vector<double> after = MaterialVolumes(r.Mesh, 2);
+  std::size_t moved = 0;
+  for (std::size_t v = 0; v < r.Mesh.Points.size(); ++v)
+  {
+    moved += !(r.Mesh.Points[v] == dual.Mesh.Points[v]);
+  }
+  std::cout << "split ball, slides only: volumes " << before[0] << " -> " << after[0] << ", "
+            << before[1] << " -> " << after[1] << "; " << moved << " vertices moved; min dihedral "
+            << r.After.Q1.Min << "\n";
+  EXPECT_GT(moved, 100u);
+  for (int m = 0; m < 2; ++m)
+  {
+    EXPECT_LT(std::abs(after[m] - before[m]), 1e-5 * before[m]) << "material " << m;
+  }
+}
+
+TEST(SurfaceFitting, CurveVerticesCompensateTheirChords)
+{
+  // The split ball at N 2000 with the optimizer's defaults: each half's volume against its
+  // voxels'. The equator's curve vertices take the chord compensation of their surface
+  // triangles (each on its own patch) as patch vertices do: measured -0.11 % and -0.08 %
+  // without it, -0.03 % and -0.03 % with it (misclassified 0.143 -> 0.107 %; Algorithm.md
+  // section 5.1).
+  const LabelGrid grid = SplitBall();
+  const Chain c = RunChain(grid, 2000, true);
+  const TetMesh& mesh = c.Optimized.Mesh;
+  EXPECT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  const std::vector<double> voxels = VoxelVolumes(grid);
+  const std::vector<double> volumes = MaterialVolumes(mesh, 2);
+  const MeshLabelAgreement a = MeasureLabelAgreement(grid, mesh, 1);
+  std::cout << "split ball 2000: volume errors " << 100 * (volumes[0] / voxels[0] - 1) << " %, "
+            << 100 * (volumes[1] / voxels[1] - 1) << " %; misclassified "
+            << 100 * a.Misclassification << " %; min dihedral " << c.Optimized.After.Q1.Min << "\n";
+  for (int m = 0; m < 2; ++m)
+  {
+    EXPECT_LT(std::abs(volumes[m] / voxels[m] - 1), 0.0006) << "material " << m;
+  }
+  EXPECT_GE(c.Optimized.After.Q1.Min, 15.0); // 17.44 deg with or without it
+}
