@@ -664,21 +664,30 @@ TEST(FlipOptimizer, CurvedHullVerticesSlideOnTheInputSurface)
   EXPECT_GT(r.After.Q1.Min, kept.After.Q1.Min);
   const TetTopology input(mesh);
   std::size_t slid = 0;
+  double farthest = 0;
   for (int v = 0; v < input.NumberOfPoints(); ++v)
   {
     if (r.VertexClasses[v] == 0 || r.Mesh.Points[v] == mesh.Points[v])
     {
       continue;
     }
-    // A vertex projects on its own patch of the input: it stays within rounding of it.
+    // A vertex projects on its own patch of the input, then keeps its star's volume
+    // (Algorithm.md section 5): it stays within the chords' cut of the patch.
     const Vec3& p = r.Mesh.Points[v];
     const Vec3 q = ClosestPointOnPatch(SurfacePatch(input, v), p);
-    EXPECT_LE(std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]), 1e-12) << "vertex " << v;
+    farthest = std::max(farthest, std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]));
     ++slid;
   }
   EXPECT_GT(slid, 0u);
-  std::printf("slide: %zu surface vertices moved, Q1 min %.2f (fixed hull: %.2f)\n",
+  // Measured 0.036 (the ball's radius is 1); 0 before the slides kept the volumes.
+  EXPECT_LT(farthest, 0.05);
+  const double before = fliptest::Volumes(mesh).at(0), after = fliptest::Volumes(r.Mesh).at(0);
+  std::printf("slide: %zu surface vertices moved, farthest %.4f from the input's patch, volume "
+              "%.9f -> %.9f, Q1 min %.2f (fixed hull: %.2f)\n",
     slid,
+    farthest,
+    before,
+    after,
     r.After.Q1.Min,
     kept.After.Q1.Min);
 }
@@ -741,7 +750,8 @@ TEST(FlipOptimizer, DualTorusEndsAboveTenDegreesWithNoTetBelowSix)
   EXPECT_GT(r.Flips[static_cast<int>(FlipKind::LensPeel)] +
               r.Flips[static_cast<int>(FlipKind::BoundaryPeel)],
     0u);
-  // Every surface vertex is still on the input's surface (sliding projects back onto it).
+  // Every surface vertex is still near the input's surface (sliding projects back onto it, then
+  // keeps its star's volume: Algorithm.md section 5): measured 0.21 voxel.
   const TetTopology input(in.Mesh);
   double worst = 0;
   for (int v = 0; v < input.NumberOfPoints(); ++v)
@@ -751,7 +761,9 @@ TEST(FlipOptimizer, DualTorusEndsAboveTenDegreesWithNoTetBelowSix)
     const Vec3 q = ClosestPointOnPatch(patch, x);
     worst = std::max(worst, std::hypot(q[0] - x[0], q[1] - x[1], q[2] - x[2]));
   }
-  EXPECT_LT(worst, 1e-9);
+  std::printf("dual torus: surface vertices at most %.3f voxel from the input's surface\n",
+    worst / in.Labels.Geometry.Spacing[0]);
+  EXPECT_LT(worst, 0.3 * in.Labels.Geometry.Spacing[0]);
 }
 
 TEST(FlipOptimizer, SameResultForAnyNumberOfThreadsOnADualMesh)

@@ -109,8 +109,7 @@ bool VertexSmoother::TrialPoint(int v,
   // construction; the connectivity does not change, so the material boundaries stay closed
   // manifolds.
   p = ProjectOntoConstraint(constraint, Axpy(1.0, d, this->Topo.Point(v)));
-  if (constraint.Mobility == VertexConstraint::Surface ||
-      constraint.Mobility == VertexConstraint::Curve)
+  if (constraint.Mobility == VertexConstraint::Surface)
   {
     p = this->KeepStarVolume(v, p);
   }
@@ -158,6 +157,8 @@ Vec3 VertexSmoother::KeepStarVolume(int v, const Vec3& p) const
       -1.0, Cross(Sub(this->Topo.Point(tet[f[1]]), a), Sub(this->Topo.Point(tet[f[2]]), a)), g[k]);
   }
   Vec3 d = Sub(p, this->Topo.Point(v));
+  const Vec3 step = d;
+  const double length = Norm(step);
   std::size_t basis = 0;
   for (std::size_t k = 0; k < count; ++k)
   {
@@ -173,6 +174,16 @@ Vec3 VertexSmoother::KeepStarVolume(int v, const Vec3& p) const
       d = Axpy(-Dot(d, g[basis]), g[basis], d);
       ++basis;
     }
+  }
+  // A slide along a straight curve or a flat patch keeps the volumes already: left as it is,
+  // so that it stays exactly on the line or plane (no rounding of a correction). A correction
+  // of more than half the step is no chord's cut but a step across a sharp feature (a curve
+  // vertex at a corner of the domain, where the captured curve turns): left as it is too,
+  // for the constraint's own checks (Algorithm.md section 5).
+  const double correction = Norm(Sub(step, d));
+  if (correction <= 1e-12 * length || correction > 0.5 * length)
+  {
+    return p;
   }
   return Axpy(1.0, d, this->Topo.Point(v));
 }
