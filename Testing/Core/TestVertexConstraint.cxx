@@ -6,10 +6,9 @@
 // along three lines of the mantle). Through the whole core chain (density, clustering, dual,
 // optimizer; one thread), with the surface fit off so that the input's piecewise-linear
 // surfaces and curves are the constraints: every vertex that was on a junction curve of the
-// dual stays near that curve after the optimizer (a slid vertex keeps its star's volumes, which
-// takes it off the curve by the cut of the chords, Algorithm.md section 5), the curves'
-// lengths, the interfaces' areas and the materials' volumes stay within the bounds stated
-// below, and sliding the curve vertices raises the quality.
+// dual is on that curve after the optimizer, the curves' lengths, the interfaces' areas and the
+// materials' volumes stay within the bounds stated below, and sliding the curve vertices raises
+// the quality.
 #include "Common/MeshValidity.h"
 #include "Common/Vec3.h"
 #include "Dual/DualTetrahedralizer.h"
@@ -165,15 +164,8 @@ struct Bounds
 {
   double CurveLength = 0.27; // relative change of each curve's length
   double InterfaceArea =
-    0.10; // relative change of each interface's area (1 % of the largest or more)
-  // Relative change of each material's volume: measured 0.0023 (octants) and 0.0010 (sectors)
-  // with the slides keeping their stars' volumes, 0.0179 and 0.0123 before (the peels and the
-  // relabels change volumes too).
-  double Volume = 0.005;
-  // Distance of a dual curve vertex from the dual's curve after the optimizer, in voxels:
-  // measured 0.67 (octants) and 0.98 (sectors): the volume correction of slides across the
-  // staircase's corners.
-  double CurveDistance = 1.25;
+    0.10;                // relative change of each interface's area (1 % of the largest or more)
+  double Volume = 0.025; // relative change of each material's volume
   double MinimumDihedral = 0.0; // degrees, after the optimizer
 };
 
@@ -192,7 +184,6 @@ void CheckCase(const LabelGrid& grid, int n, const Bounds& bounds)
   const Curves input = FindCurves(dual.Mesh);
   ASSERT_FALSE(input.Edges.empty());
   std::size_t moved = 0, checked = 0;
-  double farthest = 0;
   for (const auto& [materials, edges] : input.Edges)
   {
     std::set<int> vertices;
@@ -202,9 +193,7 @@ void CheckCase(const LabelGrid& grid, int n, const Bounds& bounds)
     {
       ++checked;
       moved += !(on.Mesh.Points[v] == dual.Mesh.Points[v]);
-      const double d = DistanceToCurve(on.Mesh.Points[v], dual.Mesh, edges);
-      farthest = std::max(farthest, d);
-      EXPECT_LT(d, bounds.CurveDistance * grid.Geometry.Spacing[0]) << "vertex " << v;
+      EXPECT_LT(DistanceToCurve(on.Mesh.Points[v], dual.Mesh, edges), 1e-9) << "vertex " << v;
     }
   }
   EXPECT_GT(moved, checked / 10) << "curve vertices that slid, of " << checked;
@@ -254,7 +243,7 @@ void CheckCase(const LabelGrid& grid, int n, const Bounds& bounds)
   EXPECT_LT(on.After.Below18, off.After.Below18);
   std::printf("curves on: min %.2f, below 6/12/18: %zu/%zu/%zu, mean Q4 %.4f; off: min %.2f, "
               "%zu/%zu/%zu, %.4f; %zu of %zu curve vertices moved; largest changes: curve length "
-              "%.4f, interface area %.4f, volume %.4f; farthest from the dual's curve %.3f\n",
+              "%.4f, interface area %.4f, volume %.4f\n",
     on.After.Q1.Min,
     on.After.Below6,
     on.After.Below12,
@@ -269,8 +258,7 @@ void CheckCase(const LabelGrid& grid, int n, const Bounds& bounds)
     checked,
     worst[0],
     worst[1],
-    worst[2],
-    farthest);
+    worst[2]);
 }
 } // namespace
 

@@ -128,7 +128,7 @@ Vec3 VertexSmoother::KeepStarVolume(int v, const Vec3& p) const
   // vectors of the faces opposite v, a sixth of them): removing from p - x its components
   // along the span of the g_m keeps every volume of x exactly. A patch vertex has one
   // independent gradient (its other side is the outside, or a material that changes by the
-  // opposite amount), a curve vertex two: it keeps one direction, along its curve.
+  // opposite amount).
   constexpr std::size_t Most = 8;
   std::array<std::int32_t, Most> materials{};
   std::array<Vec3, Most> g{};
@@ -175,13 +175,10 @@ Vec3 VertexSmoother::KeepStarVolume(int v, const Vec3& p) const
       ++basis;
     }
   }
-  // A slide along a straight curve or a flat patch keeps the volumes already: left as it is,
-  // so that it stays exactly on the line or plane (no rounding of a correction). A correction
-  // of more than half the step is no chord's cut but a step across a sharp feature (a curve
-  // vertex at a corner of the domain, where the captured curve turns): left as it is too,
-  // for the constraint's own checks (Algorithm.md section 5).
+  // A slide along a flat patch keeps the volumes already: left as it is, so that it stays
+  // exactly in its plane (no rounding of a correction).
   const double correction = Norm(Sub(step, d));
-  if (correction <= 1e-12 * length || correction > 0.5 * length)
+  if (correction <= 1e-12 * length)
   {
     return p;
   }

@@ -75,8 +75,8 @@ private:
   /// position or it does not move.
   bool TrialPoint(int v, const VertexConstraint& constraint, const Vec3& step, Vec3& p) const;
   /// p with its step from v stripped of its components along the gradients of the star's
-  /// material volumes: a slid patch or curve vertex keeps every volume of its star
-  /// (Algorithm.md section 5).
+  /// material volumes: a slid patch vertex keeps every volume of its star (Algorithm.md
+  /// section 5).
   Vec3 KeepStarVolume(int v, const Vec3& p) const;
   /// Whether every tet of v is above bar with v at p (their qualities left in Trial).
   bool RaisesAll(int v, const Vec3& p, double bar);
