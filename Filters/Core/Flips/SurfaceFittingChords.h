@@ -1,5 +1,5 @@
 // The chord compensation of the surface fit (SurfaceFitting.h, CompensateChords; Documentation/
-// Algorithm.md section 5.1), for all the patch vertices of a sweep at once: each surface
+// Algorithm.md section 5.1), for all the surface vertices of a sweep at once: each surface
 // triangle and each of its corners is projected once, however many of its vertices move.
 #pragma once
 
