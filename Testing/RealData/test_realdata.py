@@ -24,6 +24,10 @@ image's Debian package (mricron-data, libcgal-demo) is not installed (ctest: ski
 #   LARGE_LABEL_VOXELS voxels allowed off by more than LARGE_LABEL_ERROR_MAX, resolvable
 #   components allowed missing, min dihedral floor in degrees)
 BOUNDS = {
+    # Every case re-set from the h3-lowmis measure (session 9: a slid patch vertex keeps its
+    # star's volumes; curve and corner vertices take the fit's chord compensation; CLI, one
+    # thread, 2026-12-24), same margins; the comment after each bound is that measure (the
+    # figures they replaced are in git). Skull 4000's min dihedral fell from 27.47 to 18.13.
     # aal-2mm 3000, jhu-2mm 1500, liver-coarse 9078: one bound each re-set from the h3-labels
     # measure (the clustering's sides of thin parts, issue 11), same margins: median volume error
     # 12.13 % (was 10.27 %), min dihedral 0.26 deg (was 3.28; misclassification 33.08 % against
@@ -37,12 +41,12 @@ BOUNDS = {
     # aal-2mm 3000's large-label count re-set on the merge of the fit's reach (h3-fitreach: 8)
     # with the relocation of junction vertices (h3-slivers8: 15 alone), same margin: 13 labels
     # near the 10 % line cross it (CGAL: 13); it was 9.
-    ("aal-2mm", 3000): (0.191, 6.7, 14, 1, 0.115),  # measured 17.76 %, 5.72 %, 13, 0 of 68, 0.38
+    ("aal-2mm", 3000): (0.181, 5.3, 9, 1, 0.43),  # measured 16.38 %, 4.73 %, 8, 0 of 68, 0.86
     ("aal-2mm", 8000): (0.135, 6.6, 8, 0, 0.08),  # 12.20 %, 5.98 %, 7, 0 of 93, 0.17
-    ("harvardoxford-2mm", 3000): (0.205, 7.9, 14, 0, 0.02),  # 18.64 %, 7.13 %, 12, 0, 0.04
-    ("harvardoxford-2mm", 8000): (0.107, 5.3, 4, 0, 0.005),  # 9.66 %, 4.76 %, 3, 0, 0.01
-    ("jhu-2mm", 1500): (0.271, 26.7, 2, 1, 1.58),  # 24.58 %, 24.22 %, 1, 0 of 14, 3.16
-    ("jhu-2mm", 5000): (0.139, 17.5, 1, 0, 1.46),  # 12.61 %, 15.89 %, 0, 0, 2.92
+    ("harvardoxford-2mm", 3000): (0.142, 3.9, 4, 0, 0.51),  # 12.84 %, 3.50 %, 3, 0, 1.03
+    ("harvardoxford-2mm", 8000): (0.071, 1.3, 1, 0, 1.01),  # 6.43 %, 1.16 %, 0, 0, 2.03
+    ("jhu-2mm", 1500): (0.228, 17.2, 1, 1, 5.28),  # 20.65 %, 15.58 %, 0, 0 of 14, 10.56
+    ("jhu-2mm", 5000): (0.105, 8.8, 1, 0, 7.73),  # 9.51 %, 7.96 %, 0, 0, 15.46
     # skull: re-set when the optimizer took the grey image (issue 13: boundary pass on the
     # thresholded labels, fit onto the grey values' iso-surface), same margins; it was
     # 23.23 %, 13.51 %, 1, 0, 10.46 (N 1000) and 6.43 %, 4.14 %, 0, 0, 6.28 (N 4000). N 4000
@@ -50,10 +54,10 @@ BOUNDS = {
     # last tet to the background, skull 4000 alone 4.70 %): 5.38 %, 4.34 %, Q1 min 27.47.
     # skull 1000 re-set with the fit's floor at 9/16 of the target and compensations up to half
     # a voxel (h3-fitreach; Algorithm.md 5.1), same margins: it was 14.60 %, 4.48 %, 0, 0, 18.49.
-    ("skull", 1000): (0.094, 5.4, 1, 0, 10.6),  # 8.51 %, 4.92 %, 0, 0, 21.28
-    ("skull", 4000): (0.058, 4.8, 1, 0, 9.1),  # 5.38 %, 4.34 %, 0, 0, 27.47
-    ("liver-coarse", 2000): (0.107, 16.4, 1, 0, 4.7),  # 9.70 %, 14.85 %, 0, 0, 9.56
-    ("liver-coarse", 9078): (0.030, 14.7, 1, 0, 6.6),  # 2.70 %, 11.88 %, 0, 0, 13.24
+    ("skull", 1000): (0.088, 4.6, 1, 0, 11.25),  # 7.99 %, 4.16 %, 0, 0, 22.50
+    ("skull", 4000): (0.039, 3.2, 1, 0, 9.06),  # 3.49 %, 2.83 %, 0, 0, 18.13
+    ("liver-coarse", 2000): (0.026, 1.2, 1, 0, 10.95),  # 2.29 %, 1.05 %, 0, 0, 21.90
+    ("liver-coarse", 9078): (0.010, 1.7, 1, 0, 11.25),  # 0.86 %, 1.50 %, 0, 0, 22.50
 }
 # Issue 11's targets per case, from CGAL Mesh_3 (voxeltet-peer-cgal, perturb + exude, the vertex
 # count within 5 % of N) measured by Benchmarks/realdata_benchmark.py --meshers cgal on
