@@ -27,7 +27,7 @@ BOUNDS = {
     # Every case re-set from the h3-lowmis measure (session 9: a slid patch vertex keeps its
     # star's volumes; curve and corner vertices take the fit's chord compensation; CLI, one
     # thread, 2026-12-24), same margins; the comment after each bound is that measure (the
-    # figures they replaced are in git). Skull 4000's min dihedral fell from 27.47 to 18.13.
+    # figures they replaced are in git). Skull 4000's min dihedral: 18.13 deg, main 22.50.
     # aal-2mm 3000, jhu-2mm 1500, liver-coarse 9078: one bound each re-set from the h3-labels
     # measure (the clustering's sides of thin parts, issue 11), same margins: median volume error
     # 12.13 % (was 10.27 %), min dihedral 0.26 deg (was 3.28; misclassification 33.08 % against
