@@ -198,9 +198,10 @@ public:
    * With Smoothing: let interface vertices on a curved surface (one surface, not a curve or a
    * corner) slide on the input's piecewise-linear surface: a tangential step, projected back
    * onto the input's boundary or interface triangles around the vertex, accepted only if every
-   * tet stays positive and the local worst quality rises. The surface between vertices then
-   * becomes other chords of the same surface, so volumes change slightly. Off: such vertices
-   * stay fixed (volumes kept exactly). Default on.
+   * tet stays positive and the local worst quality rises. The step then drops its component
+   * along the star's volume gradient, so the volumes around the vertex are kept (to rounding)
+   * and the vertex ends by the chords' cut off the input's surface. Off: such vertices stay
+   * fixed. Default on.
    */
   vtkSetMacro(SmoothBoundaryVertices, bool);
   vtkGetMacro(SmoothBoundaryVertices, bool);

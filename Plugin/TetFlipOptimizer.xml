@@ -64,7 +64,8 @@
         <BooleanDomain name="bool"/>
         <Documentation>With smoothing, let vertices of a curved boundary or interface (not curves
           or corners) slide on the input's surface: tangential step, projected back onto the
-          input's surface triangles. Changes volumes slightly; off keeps them exactly.</Documentation>
+          input's surface triangles, then corrected along the volume gradient so that the
+          volumes around the vertex are kept.</Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="Smoothing" value="1"/>

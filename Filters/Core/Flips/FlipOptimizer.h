@@ -70,8 +70,9 @@ struct FlipOptimizerParameters
   bool Smoothing = true;
   /// With Smoothing: interface vertices on a curved surface (one surface, not a curve or a
   /// corner) slide on the input's piecewise-linear surface (tangent step, projected back on
-  /// the input's surface triangles around the vertex). Changes the volumes slightly (the
-  /// surface between the vertices becomes other chords of the same surface). Default on.
+  /// the input's surface triangles around the vertex, then moved along the star's volume
+  /// gradient so that the star's volumes stay: a slide along a convex surface would otherwise
+  /// shrink it; the vertex ends by the chords' cut off the input's surface). Default on.
   bool SmoothBoundaryVertices = true;
   /// With Smoothing: vertices of a junction curve (three labels, or the boundary and an
   /// interface) slide along the input's piecewise-linear curve (tangent step, projected back on
