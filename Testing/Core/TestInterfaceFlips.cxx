@@ -106,7 +106,10 @@ void ExpectBoundedFlips(const LabelGrid& grid, int n, double floor, const char* 
   EXPECT_GE(full.After.Q1.Min, floor);
   // Within 0.25 deg: the plane's worst tet loses 0.095 deg on the tolerance path (14.02 -> 13.93).
   EXPECT_GE(full.After.Q1.Min, exactFull.After.Q1.Min - 0.25);
-  EXPECT_GT(full.After.Q4.Mean, exactFull.After.Q4.Mean);
+  // Mean Q4 not below the exact path's by more than 0.005: nested shells 0.6896 -> 0.6993 when
+  // a slid patch vertex cut its chords; 0.7093 -> 0.7056 since it keeps its star's volumes
+  // (Algorithm.md section 5), which raised the exact path most.
+  EXPECT_GT(full.After.Q4.Mean, exactFull.After.Q4.Mean - 0.005);
   const int interface = static_cast<int>(FlipKind::Boundary44);
   EXPECT_GT(full.Flips[interface], exactFull.Flips[interface]);
 

@@ -514,8 +514,8 @@ TEST(SurfaceFitting, CurveVerticesCompensateTheirChords)
 {
   // The split ball at N 2000 with the optimizer's defaults: each half's volume against its
   // voxels'. The equator's curve vertices take the chord compensation of their surface
-  // triangles (each on its own patch) as patch vertices do: measured here -0.032 % and
-  // -0.023 %; through the CLI (one thread) -0.11 % and -0.09 % without it, -0.04 % and -0.02 %
+  // triangles (each on its own patch) as patch vertices do: measured here -0.040 % and
+  // -0.015 %; through the CLI (one thread) -0.11 % and -0.09 % without it, -0.04 % and -0.02 %
   // with it (Algorithm.md section 5.1).
   const LabelGrid grid = SplitBall();
   const Chain c = RunChain(grid, 2000, true);

@@ -413,13 +413,14 @@ void ProjectCandidates(const TetTopology& topo,
   {
     return;
   }
-  // Every vertex found on its target: a curve or corner vertex's surface triangles cut their
-  // chords as a patch vertex's do (Algorithm.md section 5.1).
+  // The patch and curve vertices found on their target: a curve vertex's surface triangles cut
+  // their chords as a patch vertex's do (Algorithm.md section 5.1). A corner stays on its
+  // target point.
   std::vector<int> surface;
   std::vector<std::size_t> index;
   for (std::size_t i = 0; i < list.size(); ++i)
   {
-    if (list[i].Found)
+    if (list[i].Found && materials[i].size() <= 3)
     {
       surface.push_back(list[i].Vertex);
       index.push_back(i);
