@@ -37,7 +37,7 @@ struct SurfaceFittingParameters
   int Sweeps = 4;
   /// Step halvings after a refused full step. Default 4 (down to 1/16 of the step).
   int Halvings = 4;
-  /// Patch, curve and corner vertices go beyond the target by 3/4 of the mean gap between
+  /// Patch and curve vertices go beyond the target by 3/4 of the mean gap between
   /// their surface triangles' centroids and the target, each triangle on its own patch (the
   /// gap of a chord triangle averages 3/4 of its centroid's): the faces then straddle the
   /// target and the enclosed volume is kept, instead of the polyhedron being inscribed in the

@@ -58,7 +58,7 @@ void ForSurfaceFaces(const TetTopology& topo, int v, Visit visit)
 
 /// The distinct surface triangles of the vertices (sorted by face key), each on its own patch:
 /// the materials of its two sides (Outside for the domain's outside). A patch vertex's faces
-/// are all on its patch; a curve or corner vertex's lie on the patches that meet there.
+/// are all on its patch; a curve vertex's lie on the patches that meet there.
 std::vector<Triangle> SurfaceTriangles(const TetTopology& topo, const std::vector<int>& vertices)
 {
   std::vector<long long> keys;

@@ -11,7 +11,7 @@
 namespace voxeltet
 {
 /// offsets[i]: 3/4 of the area-weighted mean gap (projection - centroid) over the surface
-/// triangles of vertex vertices[i] (a patch, curve or corner vertex), each triangle taken on
+/// triangles of vertex vertices[i] (a patch or curve vertex), each triangle taken on
 /// its own patch (the materials of its two sides) and with
 /// its corners on the target (their projections): the gap of the inscribed triangle, whatever
 /// offset the corners carry now (measured on the current corners, the gap shrinks by their own
