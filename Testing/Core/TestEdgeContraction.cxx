@@ -7,6 +7,7 @@
 // the contraction (figures in the second test).
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
+#include "FlipTestUtilities.h"
 #include "Flips/EdgeContraction.h"
 #include "Flips/FastQuality.h"
 #include "Flips/FlipOptimizer.h"
@@ -52,18 +53,6 @@ const LabelGrid& BlockCube()
       return !in ? 0 : 1 + (i + 3 * j + 7 * k) % 5;
     });
   return grid;
-}
-
-std::map<std::int32_t, double> Volumes(const TetMesh& mesh)
-{
-  std::map<std::int32_t, double> v;
-  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
-  {
-    const auto& c = mesh.Tets[t];
-    v[mesh.Material[t]] += std::abs(
-      SignedVolume(mesh.Points[c[0]], mesh.Points[c[1]], mesh.Points[c[2]], mesh.Points[c[3]]));
-  }
-  return v;
 }
 
 FlipOptimizerResult Optimise(const LabelGrid& grid, int n)
@@ -163,7 +152,8 @@ TEST(EdgeContraction, TheOptimizerKeepsNAndRaisesTheFlatTetsOfABlockCube)
   const ValidityReport report = CheckTetMesh(r.Mesh);
   EXPECT_TRUE(report.Valid()) << report.Summary();
   EXPECT_EQ(r.Mesh.Points.size(), dual.Mesh.Points.size()); // N exact, no unused vertex
-  const std::map<std::int32_t, double> d = Volumes(dual.Mesh), o = Volumes(r.Mesh);
+  const std::map<std::int32_t, double> d = fliptest::Volumes(dual.Mesh),
+                                       o = fliptest::Volumes(r.Mesh);
   double worst = 0;
   for (const auto& [m, v] : d)
   {

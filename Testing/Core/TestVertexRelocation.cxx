@@ -6,6 +6,7 @@
 // valid, keeps every material's volume near the dual's and raises the dual's worst tets.
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
+#include "FlipTestUtilities.h"
 #include "Flips/FlipOptimizer.h"
 #include "Flips/SurfaceTarget.h"
 #include "Flips/TetTopology.h"
@@ -36,17 +37,6 @@ const LabelGrid& ThreeLabelCube()
   return grid;
 }
 
-std::map<std::int32_t, double> Volumes(const TetMesh& mesh)
-{
-  std::map<std::int32_t, double> v;
-  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
-  {
-    const auto& c = mesh.Tets[t];
-    v[mesh.Material[t]] += std::abs(
-      SignedVolume(mesh.Points[c[0]], mesh.Points[c[1]], mesh.Points[c[2]], mesh.Points[c[3]]));
-  }
-  return v;
-}
 } // namespace
 
 TEST(VertexRelocation, TheBudgetBoundsWhatTheMovesOfACornerChange)
@@ -77,9 +67,9 @@ TEST(VertexRelocation, TheBudgetBoundsWhatTheMovesOfACornerChange)
   EXPECT_GT(charged, 1);
   EXPECT_LT(charged, 100000);
   // The move is the mesh's: the volume each material gains is the change of its volume.
-  const std::map<std::int32_t, double> before = Volumes(topo.ToMesh());
+  const std::map<std::int32_t, double> before = fliptest::Volumes(topo.ToMesh());
   topo.SetPoint(corner, far);
-  const std::map<std::int32_t, double> after = Volumes(topo.ToMesh());
+  const std::map<std::int32_t, double> after = fliptest::Volumes(topo.ToMesh());
   double moved = 0;
   for (const auto& [m, v] : before)
   {
@@ -104,7 +94,8 @@ TEST(VertexRelocation, TheThreeLabelCubeStaysValidAndNearTheVoxelVolumes)
   ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
   const ValidityReport report = CheckTetMesh(r.Mesh);
   EXPECT_TRUE(report.Valid()) << report.Summary();
-  const std::map<std::int32_t, double> d = Volumes(dual.Mesh), o = Volumes(r.Mesh);
+  const std::map<std::int32_t, double> d = fliptest::Volumes(dual.Mesh),
+                                       o = fliptest::Volumes(r.Mesh);
   std::map<std::int32_t, double> voxels;
   for (std::int32_t m : grid.Material)
   {
