@@ -34,6 +34,31 @@ namespace
 constexpr double OpposedCosine = -0.5;
 constexpr double MaximumSideGap = 2.5;
 
+// The arithmetic of BoundarySums::Add, shared with BoundaryView: e's mass moments (m = sign x
+// its mass) into a label set's or a side's sums.
+void AddMoments(double& mass, Vec3& massBeta, Vec3& massNormal, const Element& e, double m)
+{
+  mass += m;
+  for (int a = 0; a < 3; ++a)
+  {
+    massBeta[a] += m * e.Beta[a];
+    massNormal[a] += m * e.Normal[a];
+  }
+}
+
+// e into (sign 1) or out of (-1) one side it faces; an emptied side is zeroed (no rounding
+// residue).
+void AddToSide(SideSums& side, const Element& e, int sign)
+{
+  side.Count += sign;
+  if (side.Count == 0)
+  {
+    side = SideSums{};
+    return;
+  }
+  AddMoments(side.Mass, side.MassBeta, side.MassNormal, e, sign * e.Mass);
+}
+
 // One label set's sums as Choose and SideOf read them, with a voxel added or removed on the fly
 // (the arithmetic of BoundarySums::Add): only the sides the voxel faces are copied, not the
 // whole BoundarySums (a copy and a zeroing of 430 bytes per evaluation were a sixth of aal's
@@ -71,13 +96,7 @@ struct BoundaryView
 private:
   void Apply(const Element& e, int sign)
   {
-    const double m = sign * e.Mass;
-    Mass += m;
-    for (int a = 0; a < 3; ++a)
-    {
-      MassBeta[a] += m * e.Beta[a];
-      MassNormal[a] += m * e.Normal[a];
-    }
+    AddMoments(Mass, MassBeta, MassNormal, e, sign * e.Mass);
     for (int a = 0; a < 3; ++a)
     {
       if (e.Normal[a] == 0)
@@ -88,18 +107,7 @@ private:
       SideSums& side = Changed[a];
       side = *Sides[s];
       Sides[s] = &side;
-      side.Count += sign;
-      if (side.Count == 0)
-      {
-        side = SideSums{};
-        continue;
-      }
-      side.Mass += m;
-      for (int b = 0; b < 3; ++b)
-      {
-        side.MassBeta[b] += m * e.Beta[b];
-        side.MassNormal[b] += m * e.Normal[b];
-      }
+      AddToSide(side, e, sign);
     }
   }
 };
@@ -255,32 +263,13 @@ void ClusterSums::Add(const Element& e, int sign)
 
 void BoundarySums::Add(const Element& e, int sign)
 {
-  const double m = sign * e.Mass;
   Count += sign;
-  Mass += m;
+  AddMoments(Mass, MassBeta, MassNormal, e, sign * e.Mass);
   for (int a = 0; a < 3; ++a)
   {
-    MassBeta[a] += m * e.Beta[a];
-    MassNormal[a] += m * e.Normal[a];
-  }
-  for (int a = 0; a < 3; ++a)
-  {
-    if (e.Normal[a] == 0)
+    if (e.Normal[a] != 0)
     {
-      continue;
-    }
-    SideSums& side = Sides[2 * a + (e.Normal[a] < 0)];
-    side.Count += sign;
-    if (side.Count == 0)
-    {
-      side = SideSums{}; // no rounding residue in an empty side
-      continue;
-    }
-    side.Mass += m;
-    for (int b = 0; b < 3; ++b)
-    {
-      side.MassBeta[b] += m * e.Beta[b];
-      side.MassNormal[b] += m * e.Normal[b];
+      AddToSide(Sides[2 * a + (e.Normal[a] < 0)], e, sign);
     }
   }
 }
