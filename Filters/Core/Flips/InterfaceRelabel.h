@@ -3,7 +3,7 @@
 // cannot move and no flip applies (every face is an interface); given to the neighbouring
 // material it shares the most face area with, it lies (mostly) inside that material, its
 // vertices' classes drop and the interior flips and smoothing can remove it. This file finds
-// the relabel; FlipOptimizer.cxx applies it.
+// the relabel; FlipSession.cxx applies it.
 #pragma once
 
 #include "Flips/Flips.h"

@@ -2,7 +2,7 @@
 // lenses"): a thin lens of flat tets whose vertices all lie on the surface (the dual meshes it
 // where a curved surface has few vertices, e.g. the torus' flat tops). No flip or move reaches
 // inside it, and a single tet cannot go without pinching the surface at its apex, so the lens
-// goes as a whole. This file finds it; FlipOptimizer.cxx applies it.
+// goes as a whole. This file finds it; FlipSession.cxx applies it.
 #pragma once
 
 #include "Flips/TetTopology.h"
