@@ -6,6 +6,7 @@
 
 #include "Common/TetMesh.h"
 #include "Common/TetQuality.h"
+#include "Flips/TetTopology.h"
 
 #include <algorithm>
 #include <cmath>
@@ -102,5 +103,17 @@ inline double QualityRank(QualityMeasure measure,
   const double inR = 3.0 * volume / (0.5 * (len[0] + len[1] + len[2] + len[3]));
   const double circumR = std::sqrt(num2) / (12.0 * volume);
   return 3.0 * inR / circumR;
+}
+
+/// The rank of tet t of topo with its vertex v at p (v = -1: as it is).
+inline double RankWith(const TetTopology& topo, QualityMeasure measure, int t, int v, const Vec3& p)
+{
+  const auto& tet = topo.Tet(t);
+  const Vec3* q[4];
+  for (int i = 0; i < 4; ++i)
+  {
+    q[i] = tet[i] == v ? &p : &topo.Point(tet[i]);
+  }
+  return QualityRank(measure, *q[0], *q[1], *q[2], *q[3]);
 }
 } // namespace voxeltet

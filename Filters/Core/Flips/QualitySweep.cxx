@@ -54,13 +54,7 @@ bool KeepsTheBadTets(std::vector<double> before, std::vector<double> after, doub
 
 double MeanRatioWith(const TetTopology& topo, int t, int v, const Vec3& p)
 {
-  const auto& tet = topo.Tet(t);
-  const Vec3* q[4];
-  for (int i = 0; i < 4; ++i)
-  {
-    q[i] = tet[i] == v ? &p : &topo.Point(tet[i]);
-  }
-  return std::max(0.0, QualityRank(QualityMeasure::MeanRatio, *q[0], *q[1], *q[2], *q[3]));
+  return std::max(0.0, RankWith(topo, QualityMeasure::MeanRatio, t, v, p));
 }
 
 Vec3 MeanRatioGradient(const TetTopology& topo, int v)

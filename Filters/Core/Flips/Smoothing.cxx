@@ -29,13 +29,7 @@ constexpr double RelocationGain = 0.02;
 
 double VertexSmoother::TetQuality(int t, int v, const Vec3& p) const
 {
-  const auto& tet = this->Topo.Tet(t);
-  const Vec3* q[4];
-  for (int i = 0; i < 4; ++i)
-  {
-    q[i] = tet[i] == v ? &p : &this->Topo.Point(tet[i]);
-  }
-  return QualityRank(this->Measure, *q[0], *q[1], *q[2], *q[3]);
+  return RankWith(this->Topo, this->Measure, t, v, p);
 }
 
 Vec3 VertexSmoother::IdealApexDirection(int v) const

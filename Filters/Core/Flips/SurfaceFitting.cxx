@@ -28,18 +28,6 @@ struct Candidate
   Vec3 Goal{ 0, 0, 0 };
 };
 
-/// The rank of tet t with vertex v at p.
-double RankWith(const TetTopology& topo, QualityMeasure measure, int t, int v, const Vec3& p)
-{
-  const auto& tet = topo.Tet(t);
-  const Vec3* q[4];
-  for (int i = 0; i < 4; ++i)
-  {
-    q[i] = tet[i] == v ? &p : &topo.Point(tet[i]);
-  }
-  return QualityRank(measure, *q[0], *q[1], *q[2], *q[3]);
-}
-
 /// The guarded move of v to p: every tet of the star exactly positive and at least
 /// min(current, floor), and the domain boundary still embedded. current: the star's worst rank
 /// now (StarWorst; the same for every halving of one candidate).
