@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <ctime>
 #include <random>
 #include <sstream>
 #include <string>
@@ -158,20 +159,20 @@ Case MakeCase(std::uint32_t seed)
   return c;
 }
 
-/// Stops a run after a wall-clock limit (a hang becomes an Aborted result, not a stuck test).
+/// Stops a run after a limit of process CPU time (a hang becomes an Aborted result, not a stuck
+/// test). CPU time, not wall time: the chain runs on one thread, and a loaded machine (a parallel
+/// ctest beside other jobs) must not turn a run of a few seconds into a false hang.
 class Deadline : public Progress
 {
 public:
   explicit Deadline(double seconds)
-    : End(std::chrono::steady_clock::now() +
-          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-            std::chrono::duration<double>(seconds)))
+    : End(std::clock() + static_cast<std::clock_t>(seconds * CLOCKS_PER_SEC))
   {
   }
-  bool ShouldStop() override { return std::chrono::steady_clock::now() > this->End; }
+  bool ShouldStop() override { return std::clock() > this->End; }
 
 private:
-  std::chrono::steady_clock::time_point End;
+  std::clock_t End;
 };
 
 /// Pairs of domain-boundary faces that meet improperly (an exact whole-surface check, stricter
@@ -310,7 +311,7 @@ TEST(RandomVolumes, TheThinAnisotropicBorderVolumeThatHungFinishes)
   ASSERT_TRUE(o.Meshed) << o.Report;
   EXPECT_TRUE(o.DualValid) << o.Report;
   EXPECT_TRUE(o.OptimizedValid) << o.Report;
-  EXPECT_TRUE(o.Finished) << "the optimizer ran for more than 20 s";
+  EXPECT_TRUE(o.Finished) << "the optimizer ran for more than 20 s of CPU time";
   std::cout << "chain " << o.Seconds << " s: " << o.Report << "\n";
 }
 
@@ -343,11 +344,12 @@ TEST(RandomVolumes, EveryDualAndOptimizedMeshIsValid)
     unfinished += !o.Finished;
     EXPECT_TRUE(o.DualValid) << c.Description << "\n" << o.Report;
     EXPECT_TRUE(o.OptimizedValid) << c.Description << "\n" << o.Report;
-    EXPECT_TRUE(o.Finished) << "the optimizer ran for more than 20 s: " << c.Description;
+    EXPECT_TRUE(o.Finished) << "the optimizer ran for more than 20 s of CPU time: "
+                            << c.Description;
   }
   std::cout << cases << " volumes, " << meshed << " meshed: " << dualInvalid
             << " invalid dual meshes, " << invalid << " invalid optimized meshes, " << unfinished
-            << " optimizer runs over 20 s; slowest chain " << slowest << " s\n";
+            << " optimizer runs over 20 s of CPU time; slowest chain " << slowest << " s\n";
   // Most volumes must reach the optimizer (the others: more components than N, refused).
   EXPECT_GE(meshed, cases * 3 / 4);
 }

@@ -53,7 +53,7 @@ check("-n, --number-of-clusters" in out, "-n is --number-of-clusters")
 
 
 def expect(args, code, needle, what):
-    got, out, err = run_cli(args, timeout=60)
+    got, out, err = run_cli(args, timeout=120)  # a hang, not a slow start on a loaded machine
     lines = [line for line in err.splitlines() if line.startswith("voxeltet:")]
     check(got == code and needle in (out + err),
           "%s: exit %d and '%s'" % (what, code, needle), "exit %d\n%s%s" % (got, out, err))
