@@ -175,3 +175,85 @@ TEST(EdgeContraction, TheOptimizerKeepsNAndRaisesTheFlatTetsOfABlockCube)
   EXPECT_LE(r.After.Below12, 68u);
   EXPECT_LE(r.After.Below18, 185u);
 }
+
+TEST(EdgeContraction, ContractionsBetweenTheEndsKeepTheMeshValidAndReachWhatTheEndsDoNot)
+{
+  // Both ends of an edge onto one point between them (section 5, contraction): where a's star
+  // cannot be seen whole from b nor b's from a, a point between often sees both.
+  const LabelGrid& grid = FourLabelCube();
+  const DualResult dual = MakeDualMesh(grid, 800);
+  TetTopology topo(dual.Mesh);
+  topo.EnableSurfaceGuard();
+  std::vector<std::vector<std::int32_t>> around;
+  for (int v = 0; v < topo.NumberOfPoints(); ++v)
+  {
+    around.push_back(MaterialsAround(topo, v));
+  }
+  const auto endPasses = [&](int a, int b)
+  {
+    EdgeContraction c;
+    return ProposeContraction(topo, a, b, c) && ContractionKeepsMaterials(topo, c) &&
+           topo.IsValidContraction(c.Old, c.New);
+  };
+  int applied = 0, onlyBetween = 0, refused = 0;
+  for (int t = 0; t < topo.NumberOfSlots() && applied < 30; ++t)
+  {
+    for (int i = 0; i < 4 && topo.Alive(t); ++i)
+    {
+      for (int j = i + 1; j < 4 && topo.Alive(t); ++j)
+      {
+        const int a = topo.Tet(t)[i], b = topo.Tet(t)[j];
+        if (around[a] != around[b] || around[a].size() > 3)
+        {
+          continue; // not both on one patch or curve (or interior)
+        }
+        Vec3 at{ 0, 0, 0 };
+        const double worst = BestContractionPoint(topo, QualityMeasure::MinDihedral, a, b, at);
+        const Vec3 from = topo.Point(b);
+        EdgeContraction c;
+        const bool ok = worst > InvalidRank && ProposeContractionBetween(topo, &grid, a, b, at, c);
+        ASSERT_EQ(topo.Point(b), from); // the proposal leaves the mesh as it was
+        if (!ok)
+        {
+          ++refused;
+          continue;
+        }
+        onlyBetween += !endPasses(a, b) && !endPasses(b, a);
+        // The new tets have the rank BestContractionPoint found as their worst.
+        const std::vector<double> ranks = ContractionRanks(topo, QualityMeasure::MinDihedral, c);
+        ASSERT_EQ(ranks.size(), c.New.size() + c.Moved.size());
+        EXPECT_EQ(*std::min_element(ranks.begin(), ranks.end()), worst);
+        std::vector<int> changed = c.Old;
+        changed.insert(changed.end(), c.Moved.begin(), c.Moved.end());
+        std::sort(changed.begin(), changed.end());
+        std::vector<double> quality(topo.NumberOfSlots(), 0.0);
+        VertexInsertion in;
+        ASSERT_TRUE(ProposeInsertion(
+          topo, a, changed, quality, -2.0, QualityMeasure::MinDihedral, 16, true, in));
+        topo.SetPoint(b, at);
+        topo.Replace(c.Old, c.New);
+        topo.SetPoint(a, in.Point);
+        topo.Replace(in.Old, in.New);
+        ++applied;
+        for (int w = 0; w < topo.NumberOfPoints(); ++w)
+        {
+          if (w != a)
+          {
+            ASSERT_EQ(MaterialsAround(topo, w), around[w]) << "vertex " << w;
+          }
+        }
+        around[a] = MaterialsAround(topo, a);
+      }
+    }
+  }
+  std::cout << "four-label cube at 800: " << applied << " contractions between the ends applied ("
+            << onlyBetween << " where neither end's passes), " << refused << " refused\n";
+  EXPECT_EQ(applied, 30);
+  EXPECT_GT(onlyBetween, 0);
+  EXPECT_GT(refused, 0);
+  const TetMesh mesh = topo.ToMesh();
+  EXPECT_EQ(mesh.Points.size(), dual.Mesh.Points.size());
+  const ValidityReport report = CheckTetMesh(mesh);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  EXPECT_EQ(topo.Guard()->CountImproperPairs(topo), 0u);
+}

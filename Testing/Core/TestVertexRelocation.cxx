@@ -126,3 +126,61 @@ TEST(VertexRelocation, TheThreeLabelCubeStaysValidAndNearTheVoxelVolumes)
   EXPECT_LT(toImage, dualToImage);
   EXPECT_LT(worst, 0.04);
 }
+
+TEST(VertexRelocation, AForgottenAnchorLetsAVertexPutBackElsewhereMove)
+{
+  // A contraction takes its removed vertex out and puts it back far away (EdgeContraction.h);
+  // with the anchor of its first relocation kept, the reach refused every later relocation.
+  const LabelGrid& grid = ThreeLabelCube();
+  const DualResult dual = MakeDualMesh(grid, 800);
+  TetTopology topo(dual.Mesh);
+  const std::vector<std::uint8_t> classes = DeriveVertexClasses(topo, nullptr);
+  int corner = -1;
+  for (int v = 0; v < topo.NumberOfPoints() && corner < 0; ++v)
+  {
+    corner = classes[v] == 3 && MaterialsAround(topo, v).size() == 4 ? v : -1;
+  }
+  ASSERT_GE(corner, 0);
+  RelocationBudget budget(topo);
+  budget.SetImage(grid, RelocationBudget::MaximumOffset);
+  budget.Refresh(topo);
+  const Vec3 start = topo.Point(corner);
+  // The first of six tiny steps the budget allows (a step and its opposite change the
+  // voxel-volume error with opposite signs), charged: the anchor is set at start.
+  const auto allowedSteps = [&]()
+  {
+    int allowed = 0;
+    for (int axis = 0; axis < 3; ++axis)
+    {
+      for (const double sign : { -1.0, 1.0 })
+      {
+        Vec3 p = topo.Point(corner);
+        p[axis] += sign * 1e-4;
+        allowed += budget.Allows(topo, corner, p);
+      }
+    }
+    return allowed;
+  };
+  ASSERT_GT(allowedSteps(), 0);
+  Vec3 step = start;
+  for (int axis = 0; axis < 3 && step == start; ++axis)
+  {
+    for (const double sign : { -1.0, 1.0 })
+    {
+      Vec3 p = start;
+      p[axis] += sign * 1e-4;
+      if (step == start && budget.Allows(topo, corner, p))
+      {
+        step = p;
+      }
+    }
+  }
+  ASSERT_TRUE(budget.Allows(topo, corner, step));
+  budget.Charge();
+  // Put back 5 voxels away: every step there leaves the anchor's reach, until it is forgotten.
+  topo.SetPoint(corner, { start[0] + 5.0, start[1], start[2] });
+  EXPECT_EQ(allowedSteps(), 0);
+  budget.Forget(corner);
+  EXPECT_GT(allowedSteps(), 0);
+  topo.SetPoint(corner, start);
+}

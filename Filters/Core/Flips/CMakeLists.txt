@@ -9,6 +9,7 @@ target_sources(voxeltet_core PRIVATE
   Flips.cxx
   LensPeel.cxx
   QualitySweep.cxx
+  SessionContraction.cxx
   Smoothing.cxx
   SurfaceFlips.cxx
   SurfaceGuard.cxx

@@ -279,6 +279,19 @@ std::vector<std::pair<double, std::pair<int, int>>> LongestEdges(const TetTopolo
   }
   return longest;
 }
+/// Adds the voxels of its own material m and of the background the tet covers to n.
+void CountCover(const LabelGrid& labels,
+  const TetTopology& topo,
+  const std::array<int, 4>& tet,
+  std::int32_t m,
+  std::array<int, 2>& n)
+{
+  for (const auto& [label, voxels] : CoverOf(labels, topo, tet))
+  {
+    n[0] += label == m ? voxels : 0;
+    n[1] += label == Outside ? voxels : 0;
+  }
+}
 } // namespace
 
 bool ProposeContraction(const TetTopology& topo, int a, int b, EdgeContraction& out)
@@ -288,6 +301,8 @@ bool ProposeContraction(const TetTopology& topo, int a, int b, EdgeContraction& 
   out.Old = topo.VertexTets(a);
   std::sort(out.Old.begin(), out.Old.end());
   out.New.clear();
+  out.Moves = false;
+  out.Moved.clear();
   bool adjacent = false;
   for (int t : out.Old)
   {
@@ -360,26 +375,161 @@ bool ContractionKeepsVoxels(const LabelGrid& labels,
   const TetTopology& topo,
   const EdgeContraction& c)
 {
-  // (own, background) voxels; the misclassified ones of the region both cover are its
-  // foreground voxels less the own ones.
-  const auto count = [&](const std::array<int, 4>& tet, std::int32_t m, std::array<int, 2>& n)
-  {
-    for (const auto& [label, voxels] : CoverOf(labels, topo, tet))
-    {
-      n[0] += label == m ? voxels : 0;
-      n[1] += label == Outside ? voxels : 0;
-    }
-  };
   std::array<int, 2> before{ 0, 0 }, after{ 0, 0 };
   for (int t : c.Old)
   {
-    count(topo.Tet(t), topo.Material(t), before);
+    CountCover(labels, topo, topo.Tet(t), topo.Material(t), before);
   }
   for (const NewTet& n : c.New)
   {
-    count(n.V, n.Material, after);
+    CountCover(labels, topo, n.V, n.Material, after);
   }
   return after[0] >= before[0] && after[1] <= before[1];
+}
+
+double BestContractionPoint(const TetTopology& topo, QualityMeasure measure, int a, int b, Vec3& at)
+{
+  std::vector<int> tets; // around a or b but not both (no tet twice)
+  for (int v : { a, b })
+  {
+    for (int t : topo.VertexTets(v))
+    {
+      if (topo.IndexOf(t, a) < 0 || topo.IndexOf(t, b) < 0)
+      {
+        tets.push_back(t);
+      }
+    }
+  }
+  const Vec3 from = topo.Point(a), d = Sub(topo.Point(b), from);
+  const auto worstAt = [&](double s, Vec3& p)
+  {
+    p = Axpy(s, d, from);
+    double worst = 1e300;
+    for (std::size_t k = 0; k < tets.size() && worst > InvalidRank; ++k)
+    {
+      const auto& v = topo.Tet(tets[k]);
+      std::array<const Vec3*, 4> q{};
+      for (int i = 0; i < 4; ++i)
+      {
+        q[i] = v[i] == a || v[i] == b ? &p : &topo.Point(v[i]);
+      }
+      worst = std::min(worst, QualityRank(measure, *q[0], *q[1], *q[2], *q[3]));
+    }
+    return worst;
+  };
+  double best = InvalidRank, bestS = 0.5;
+  Vec3 p{ 0, 0, 0 };
+  const auto tryAt = [&](double s)
+  {
+    const double w = worstAt(s, p);
+    if (w > best)
+    {
+      best = w;
+      bestS = s;
+      at = p;
+    }
+  };
+  for (int k = 1; k < 16; ++k)
+  {
+    tryAt(k / 16.0);
+  }
+  for (const double h : { 1.0 / 32, 1.0 / 64 })
+  {
+    const double centre = bestS;
+    tryAt(centre - h);
+    tryAt(centre + h);
+  }
+  return best;
+}
+
+bool ProposeContractionBetween(TetTopology& topo,
+  const LabelGrid* labels,
+  int a,
+  int b,
+  const Vec3& at,
+  EdgeContraction& out)
+{
+  std::vector<int> moved; // b's tets not around the edge
+  std::array<int, 2> before{ 0, 0 }, after{ 0, 0 };
+  for (int t : topo.VertexTets(b))
+  {
+    const auto& v = topo.Tet(t);
+    std::array<const Vec3*, 4> q{};
+    for (int i = 0; i < 4; ++i)
+    {
+      q[i] = v[i] == b ? &at : &topo.Point(v[i]);
+    }
+    if (ExactOrientation(*q[0], *q[1], *q[2], *q[3]) <= 0)
+    {
+      return false; // the edge's tets too: the guard needs them positive
+    }
+    if (topo.IndexOf(t, a) < 0)
+    {
+      moved.push_back(t);
+      if (labels)
+      {
+        CountCover(*labels, topo, v, topo.Material(t), before);
+      }
+    }
+  }
+  if (!topo.SurfaceStaysEmbedded(b, at))
+  {
+    return false;
+  }
+  for (int t : topo.VertexTets(a))
+  {
+    if (labels)
+    {
+      CountCover(*labels, topo, topo.Tet(t), topo.Material(t), before);
+    }
+  }
+  const Vec3 from = topo.Point(b);
+  topo.SetPoint(b, at);
+  bool ok = ProposeContraction(topo, a, b, out) && ContractionKeepsMaterials(topo, out) &&
+            topo.IsValidContraction(out.Old, out.New);
+  if (ok && labels)
+  {
+    for (const NewTet& n : out.New)
+    {
+      CountCover(*labels, topo, n.V, n.Material, after);
+    }
+    for (int t : moved)
+    {
+      CountCover(*labels, topo, topo.Tet(t), topo.Material(t), after);
+    }
+    ok = after[0] >= before[0] && after[1] <= before[1];
+  }
+  topo.SetPoint(b, from);
+  std::sort(moved.begin(), moved.end());
+  out.Moves = true;
+  out.At = at;
+  out.Moved = std::move(moved);
+  return ok;
+}
+
+std::vector<double> ContractionRanks(const TetTopology& topo,
+  QualityMeasure measure,
+  const EdgeContraction& c)
+{
+  std::vector<double> ranks;
+  const auto rank = [&](const std::array<int, 4>& v)
+  {
+    std::array<const Vec3*, 4> q{};
+    for (int i = 0; i < 4; ++i)
+    {
+      q[i] = c.Moves && v[i] == c.Kept ? &c.At : &topo.Point(v[i]);
+    }
+    ranks.push_back(QualityRank(measure, *q[0], *q[1], *q[2], *q[3]));
+  };
+  for (const NewTet& n : c.New)
+  {
+    rank(n.V);
+  }
+  for (int t : c.Moved)
+  {
+    rank(topo.Tet(t));
+  }
+  return ranks;
 }
 
 bool ProposeInsertion(const TetTopology& topo,

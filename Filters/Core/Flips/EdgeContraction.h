@@ -24,6 +24,11 @@ struct EdgeContraction
   int Removed = -1, Kept = -1;
   std::vector<int> Old;
   std::vector<NewTet> New;
+  /// Onto a point between the ends (ProposeContractionBetween): Kept goes to At, and Moved
+  /// are its tets not around the edge (sorted), which stay, with Kept there.
+  bool Moves = false;
+  Vec3 At{ 0, 0, 0 };
+  std::vector<int> Moved;
 };
 
 /// The contraction of a onto b, if b is a's neighbour and every new tet is exactly positive
@@ -43,6 +48,34 @@ bool ContractionKeepsMaterials(const TetTopology& topo, const EdgeContraction& c
 /// at most as many of the background, as its old tets: no voxel more is misclassified.
 bool ContractionKeepsVoxels(const LabelGrid& labels,
   const TetTopology& topo,
+  const EdgeContraction& c);
+
+/// Where on edge (a, b) both ends are best contracted to one vertex: the worst rank of the
+/// tets around a or b but not the edge, with a and b at p = a + s (b - a), sampled at s = k / 16
+/// (0 < k < 16) and refined twice around the best. Returns that worst (InvalidRank if every
+/// sample flattens a tet) and p in at.
+double BestContractionPoint(const TetTopology& topo,
+  QualityMeasure measure,
+  int a,
+  int b,
+  Vec3& at);
+
+/// The contraction of a and b onto at (between them): b moved there, then a contracted onto b,
+/// with the checks of ProposeContraction, ContractionKeepsMaterials and
+/// TetTopology::IsValidContraction, b's other tets exactly positive at at and, with the guard,
+/// its domain-boundary faces embedded there; with labels, no voxel more misclassified over both
+/// stars (ContractionKeepsVoxels). The caller checks that a and b may move along the edge (the
+/// same materials, neither fixed). topo is left as it was (b is moved for the checks only).
+bool ProposeContractionBetween(TetTopology& topo,
+  const LabelGrid* labels,
+  int a,
+  int b,
+  const Vec3& at,
+  EdgeContraction& out);
+
+/// The ranks of c's tets once applied: New's, then Moved's (Kept at At).
+std::vector<double> ContractionRanks(const TetTopology& topo,
+  QualityMeasure measure,
   const EdgeContraction& c);
 
 /// Vertex v put back into the mesh: edge (P, Q) split at its midpoint Point, each tet of Old

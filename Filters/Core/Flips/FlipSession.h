@@ -1,7 +1,8 @@
 // The state of one FlipOptimizer::Run (FlipOptimizer.h): the mesh with adjacency, the quality
 // cache, the queue and its steps. FlipSession.cxx holds the set-up and the steps a queue pop
-// tries (TryFlips, TrySmoothing, TryPeel, TryLensPeel, TryRelabel, TryRelocate, TryContract);
-// FlipOptimizer.cxx the schedule (QueuePass, SmoothingSweep, Enhance, Optimise, Finish).
+// tries (TryFlips, TrySmoothing, TryPeel, TryLensPeel, TryRelabel, TryRelocate),
+// SessionContraction.cxx the last one (TryContract); FlipOptimizer.cxx the schedule
+// (QueuePass, SmoothingSweep, Enhance, Optimise, Finish).
 // Internal to the stage.
 #ifndef voxeltet_FlipSession_h
 #define voxeltet_FlipSession_h
@@ -124,6 +125,14 @@ private:
   bool TryRelocate(int t);
   /// The best contraction of an edge of t (q: its new tets' qualities); false if none.
   bool BestContraction(int t, EdgeContraction& best, std::vector<double>& q);
+  /// Whether edge (a, b) may be contracted onto a point between its ends (SessionContraction.cxx).
+  bool MayContractBetween(int a, int b) const;
+  /// The best such contraction of an edge of t, if its worst beats bestWorst (then best, q and
+  /// bestWorst are its).
+  void BestContractionBetween(int t,
+    EdgeContraction& best,
+    std::vector<double>& q,
+    double& bestWorst);
   bool TryContract(int t);
   /// Applies a contraction and the re-insertion of its removed vertex (EdgeContraction.h).
   void ApplyContraction(const EdgeContraction& c,

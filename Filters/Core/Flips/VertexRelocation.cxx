@@ -12,13 +12,19 @@ namespace voxeltet
 {
 namespace
 {
-/// The four corners of tet t with v at p.
-std::array<const Vec3*, 4> Corners(const TetTopology& topo, int t, int v, const Vec3& p)
+using Move = RelocationBudget::Move;
+
+/// The four corners of tet t with the moved vertices at their new places.
+std::array<const Vec3*, 4> Corners(const TetTopology& topo, int t, const std::vector<Move>& moves)
 {
   std::array<const Vec3*, 4> q{};
   for (int i = 0; i < 4; ++i)
   {
-    q[i] = topo.Tet(t)[i] == v ? &p : &topo.Point(topo.Tet(t)[i]);
+    q[i] = &topo.Point(topo.Tet(t)[i]);
+    for (const auto& [v, p] : moves)
+    {
+      q[i] = topo.Tet(t)[i] == v ? &p : q[i];
+    }
   }
   return q;
 }
@@ -85,7 +91,7 @@ RelocationBudget::RelocationBudget(const TetTopology& topo)
     {
       continue;
     }
-    const auto q = Corners(topo, t, -1, Vec3{}); // v = -1: t's own corners
+    const auto q = Corners(topo, t, {}); // t's own corners
     this->Volumes[topo.Material(t)][0] += topo.Volume(t);
     ForBoundaryFaces(
       topo, t, [&](const Pair& pair, int f) { this->Areas[pair][0] += FaceArea(q, f); });
@@ -122,35 +128,51 @@ void RelocationBudget::Refresh(const TetTopology& topo)
   }
 }
 
-bool RelocationBudget::Allows(const TetTopology& topo, int v, const Vec3& p)
+bool RelocationBudget::Allows(const TetTopology& topo, const std::vector<Move>& moves)
 {
-  this->Moved = v;
-  this->From = topo.Point(v);
+  this->From.clear();
   if (this->Anchors.size() < static_cast<std::size_t>(topo.NumberOfPoints()))
   {
     this->Anchors.resize(topo.NumberOfPoints(), { NAN, NAN, NAN });
   }
-  const Vec3& anchor = std::isnan(this->Anchors[v][0]) ? topo.Point(v) : this->Anchors[v];
-  if (!(SquaredDistance(anchor, p) <= this->Reach * this->Reach))
+  std::vector<int> tets; // around any moved vertex, each once, in the order first met
+  for (const auto& [v, p] : moves)
   {
-    return false; // the surface would leave the image's by more than MaximumOffset voxel
+    this->From.push_back({ v, topo.Point(v) });
+    const Vec3& anchor = std::isnan(this->Anchors[v][0]) ? topo.Point(v) : this->Anchors[v];
+    if (!(SquaredDistance(anchor, p) <= this->Reach * this->Reach))
+    {
+      return false; // the surface would leave the image's by more than MaximumOffset voxel
+    }
+    for (int t : topo.VertexTets(v))
+    {
+      if (std::find(tets.begin(), tets.end(), t) == tets.end())
+      {
+        tets.push_back(t);
+      }
+    }
   }
   this->VolumeChange.clear();
   this->AreaChange.clear();
-  for (int t : topo.VertexTets(v))
+  const std::vector<Move> none;
+  for (int t : tets)
   {
-    const auto now = Corners(topo, t, -1, p); // v = -1: t's own corners
-    const auto then = Corners(topo, t, v, p);
+    const auto now = Corners(topo, t, none);
+    const auto then = Corners(topo, t, moves);
     Add(this->VolumeChange,
       topo.Material(t),
       SignedVolume(*then[0], *then[1], *then[2], *then[3]) -
         SignedVolume(*now[0], *now[1], *now[2], *now[3]));
-    const int i = topo.IndexOf(t, v);
+    int through = 0; // bit i: corner i moves
+    for (int i = 0; i < 4; ++i)
+    {
+      through |= then[i] != now[i] ? 1 << i : 0;
+    }
     ForBoundaryFaces(topo,
       t,
       [&](const Pair& pair, int f)
       {
-        if (f != i) // a face through v
+        if (through & ~(1 << f)) // a face through a moved vertex
         {
           Add(this->AreaChange, pair, FaceArea(then, f) - FaceArea(now, f));
         }
@@ -178,9 +200,12 @@ bool RelocationBudget::Allows(const TetTopology& topo, int v, const Vec3& p)
 
 void RelocationBudget::Charge()
 {
-  if (std::isnan(this->Anchors[this->Moved][0]))
+  for (const auto& [v, from] : this->From)
   {
-    this->Anchors[this->Moved] = this->From;
+    if (std::isnan(this->Anchors[v][0]))
+    {
+      this->Anchors[v] = from;
+    }
   }
   for (const auto& [m, d] : this->VolumeChange)
   {
@@ -195,6 +220,14 @@ void RelocationBudget::Charge()
   for (const auto& [pair, d] : this->AreaChange)
   {
     this->Areas[pair][1] += std::abs(d);
+  }
+}
+
+void RelocationBudget::Forget(int v)
+{
+  if (static_cast<std::size_t>(v) < this->Anchors.size())
+  {
+    this->Anchors[v] = { NAN, NAN, NAN };
   }
 }
 } // namespace voxeltet

@@ -43,10 +43,21 @@ public:
   void SetImage(const LabelGrid& labels, double reach = MaximumOffset);
   /// The materials' current volumes (call it when other changes moved them: the fit, peels).
   void Refresh(const TetTopology& topo);
+  /// A vertex and where it goes.
+  using Move = std::pair<int, Vec3>;
   /// Whether moving v to p fits what is left; the changes are kept for Charge.
-  bool Allows(const TetTopology& topo, int v, const Vec3& p);
+  bool Allows(const TetTopology& topo, int v, const Vec3& p)
+  {
+    return this->Allows(topo, std::vector<Move>{ { v, p } });
+  }
+  /// The same for vertices moved together (a contraction onto a point between the edge's
+  /// ends moves both to it): the changes of the tets around any of them, all moved.
+  bool Allows(const TetTopology& topo, const std::vector<Move>& moves);
   /// Charges the changes of the last move Allows accepted.
   void Charge();
+  /// Forgets v's anchor: v was taken out and put back elsewhere (a contraction's
+  /// re-insertion), so its next relocation anchors where it is then.
+  void Forget(int v);
 
 private:
   using Pair = std::pair<std::int32_t, std::int32_t>;    // (lower, higher) label
@@ -54,9 +65,8 @@ private:
   std::map<Pair, std::array<double, 2>> Areas;           // per pair: start, spent
   std::map<std::int32_t, std::array<double, 2>> Image;   // per material: voxels', current
   std::vector<Vec3> Anchors; // per vertex: where its first relocation found it (NaN: none)
-  double Reach = std::numeric_limits<double>::infinity();    // MaximumOffset voxels
-  int Moved = -1;                                            // the vertex of the last Allows
-  Vec3 From{ 0, 0, 0 };                                      // and where it was
+  double Reach = std::numeric_limits<double>::infinity(); // MaximumOffset voxels
+  std::vector<Move> From; // the vertices of the last Allows, and where they were
   std::vector<std::pair<std::int32_t, double>> VolumeChange; // of the last allowed move
   std::vector<std::pair<Pair, double>> AreaChange;
 };
