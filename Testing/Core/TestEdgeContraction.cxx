@@ -208,7 +208,8 @@ TEST(EdgeContraction, ContractionsBetweenTheEndsKeepTheMeshValidAndReachWhatTheE
           continue; // not both on one patch or curve (or interior)
         }
         Vec3 at{ 0, 0, 0 };
-        const double worst = BestContractionPoint(topo, QualityMeasure::MinDihedral, a, b, at);
+        const double worst =
+          BestContractionPoint(topo, QualityMeasure::MinDihedral, a, b, topo.Point(a), at);
         const Vec3 from = topo.Point(b);
         EdgeContraction c;
         const bool ok = worst > InvalidRank && ProposeContractionBetween(topo, &grid, a, b, at, c);

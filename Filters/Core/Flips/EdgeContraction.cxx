@@ -387,7 +387,12 @@ bool ContractionKeepsVoxels(const LabelGrid& labels,
   return after[0] >= before[0] && after[1] <= before[1];
 }
 
-double BestContractionPoint(const TetTopology& topo, QualityMeasure measure, int a, int b, Vec3& at)
+double BestContractionPoint(const TetTopology& topo,
+  QualityMeasure measure,
+  int a,
+  int b,
+  const Vec3& to,
+  Vec3& at)
 {
   std::vector<int> tets; // around a or b but not both (no tet twice)
   for (int v : { a, b })
@@ -400,7 +405,7 @@ double BestContractionPoint(const TetTopology& topo, QualityMeasure measure, int
       }
     }
   }
-  const Vec3 from = topo.Point(a), d = Sub(topo.Point(b), from);
+  const Vec3 from = topo.Point(b), d = Sub(to, from);
   const auto worstAt = [&](double s, Vec3& p)
   {
     p = Axpy(s, d, from);

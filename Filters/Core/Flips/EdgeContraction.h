@@ -50,22 +50,24 @@ bool ContractionKeepsVoxels(const LabelGrid& labels,
   const TetTopology& topo,
   const EdgeContraction& c);
 
-/// Where on edge (a, b) both ends are best contracted to one vertex: the worst rank of the
-/// tets around a or b but not the edge, with a and b at p = a + s (b - a), sampled at s = k / 16
-/// (0 < k < 16) and refined twice around the best. Returns that worst (InvalidRank if every
-/// sample flattens a tet) and p in at.
+/// Where on the segment from b to `to` (toward a along the edge, or along b's curve) the
+/// contraction of a and b onto one vertex is best: the worst rank of the tets around a or b
+/// but not the edge, with a and b at p = b + s (to - b), sampled at s = k / 16 (0 < k < 16)
+/// and refined twice around the best. Returns that worst (InvalidRank if every sample
+/// flattens a tet) and p in at.
 double BestContractionPoint(const TetTopology& topo,
   QualityMeasure measure,
   int a,
   int b,
+  const Vec3& to,
   Vec3& at);
 
-/// The contraction of a and b onto at (between them): b moved there, then a contracted onto b,
-/// with the checks of ProposeContraction, ContractionKeepsMaterials and
+/// The contraction of a and b onto at (BestContractionPoint): b moved there, then a contracted onto
+/// b, with the checks of ProposeContraction, ContractionKeepsMaterials and
 /// TetTopology::IsValidContraction, b's other tets exactly positive at at and, with the guard,
 /// its domain-boundary faces embedded there; with labels, no voxel more misclassified over both
-/// stars (ContractionKeepsVoxels). The caller checks that a and b may move along the edge (the
-/// same materials, neither fixed). topo is left as it was (b is moved for the checks only).
+/// stars (ContractionKeepsVoxels). The caller checks that b may move to at (at on b's patch or
+/// curve, b not fixed). topo is left as it was (b is moved for the checks only).
 bool ProposeContractionBetween(TetTopology& topo,
   const LabelGrid* labels,
   int a,

@@ -133,6 +133,8 @@ private:
     EdgeContraction& best,
     std::vector<double>& q,
     double& bestWorst);
+  /// Removes t if it has no face neighbour (an island of its material; SessionContraction.cxx).
+  bool TryDropIsland(int t);
   bool TryContract(int t);
   /// Applies a contraction and the re-insertion of its removed vertex (EdgeContraction.h).
   void ApplyContraction(const EdgeContraction& c,

@@ -5,6 +5,7 @@
 
 #include "Flips/FastQuality.h"
 #include "Flips/SurfaceTarget.h"
+#include "Flips/VertexConstraint.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,6 +20,10 @@ namespace
 /// The removed vertex goes back at the midpoint of the best of this many longest interface
 /// edges (section 5, contraction: measured against the interior edges).
 constexpr int InsertionCandidates = 16;
+/// Only tets below this fraction of TargetQuality try the contractions onto a point between
+/// the ends or along the kept vertex's curve (section 5, contraction: below 0.5, the
+/// contraction's own fraction, they left more voxels misclassified on HarvardOxford N 5000).
+constexpr double BetweenFraction = 0.3;
 
 /// The worst of the qualities of the tets around any of the vertices.
 double WorstAround(const TetTopology& topo,
@@ -78,7 +83,10 @@ bool Session::BestContraction(int t, EdgeContraction& best, std::vector<double>&
       }
     }
   }
-  this->BestContractionBetween(t, best, q, bestWorst);
+  if (this->Q[t] < RankOf(this->P.Measure, BetweenFraction * this->P.TargetQuality))
+  {
+    this->BestContractionBetween(t, best, q, bestWorst);
+  }
   return best.Removed >= 0;
 }
 
@@ -97,34 +105,98 @@ void Session::BestContractionBetween(int t,
   std::vector<double>& q,
   double& bestWorst)
 {
-  // Section 5, contraction: both ends of an edge of t onto the point between them where the
-  // worst new tet is best, when that beats the contractions onto an end and the old tets.
+  // Section 5, contraction: a onto b with b moved to where the worst new tet is best, along
+  // the edge (both ends on one patch or curve) or along b's curve, when that beats the
+  // contractions onto an end and the old tets.
   EdgeContraction c;
   const std::array<int, 4> tet = this->Topo.Tet(t);
-  for (int i = 0; i < 4; ++i)
+  for (int a : tet)
   {
-    for (int j = i + 1; j < 4; ++j)
+    for (int b : tet)
     {
-      const int a = tet[i], b = tet[j];
-      if (!this->MayContractBetween(a, b))
+      std::vector<Vec3> ends; // where b may go
+      if (a < b && this->MayContractBetween(a, b))
       {
-        continue;
+        ends.push_back(this->Topo.Point(a));
       }
-      Vec3 at{ 0, 0, 0 };
-      const double worst = BestContractionPoint(this->Topo, this->P.Measure, a, b, at);
-      if (!(worst > std::max(bestWorst, WorstAround(this->Topo, this->Q, { a, b }))))
+      if (a != b && this->Classes[b] == 2 &&
+          this->Constraints[b].Mobility == VertexConstraint::Curve)
       {
-        continue;
+        // b's curve neighbours (JunctionCurve: (w1, b), (b, w2)) other than a (toward a: only
+        // along the edge, above).
+        for (const CurveSegment& s : JunctionCurve(this->Topo, b))
+        {
+          const Vec3& end = s[0] == this->Topo.Point(b) ? s[1] : s[0];
+          if (end != this->Topo.Point(a))
+          {
+            ends.push_back(end);
+          }
+        }
       }
-      if (this->Contraction.Allows(this->Topo, { { a, at }, { b, at } }) &&
-          ProposeContractionBetween(this->Topo, this->Labels, a, b, at, c))
+      for (const Vec3& to : ends)
       {
-        std::swap(best, c);
-        q = ContractionRanks(this->Topo, this->P.Measure, best);
-        bestWorst = worst;
+        Vec3 at{ 0, 0, 0 };
+        const double worst = BestContractionPoint(this->Topo, this->P.Measure, a, b, to, at);
+        if (!(worst > std::max(bestWorst, WorstAround(this->Topo, this->Q, { a, b }))))
+        {
+          continue;
+        }
+        if (this->Contraction.Allows(this->Topo, { { a, at }, { b, at } }) &&
+            ProposeContractionBetween(this->Topo, this->Labels, a, b, at, c))
+        {
+          std::swap(best, c);
+          q = ContractionRanks(this->Topo, this->P.Measure, best);
+          bestWorst = worst;
+        }
       }
     }
   }
+}
+
+bool Session::TryDropIsland(int t)
+{
+  // A tet with no face neighbour is an island of its material hanging on the mesh by edges or
+  // vertices (HarvardOxford N 50000's two worst tets): no flip, peel, relocation or
+  // contraction removes it. Flat (TryContract's floor), it goes whole within the peels' volume
+  // budget, which also bounds the voxels it held; its vertices stay in other tets (N exact).
+  const std::array<int, 4> tet = this->Topo.Tet(t);
+  const std::int32_t m = this->Topo.Material(t);
+  const double dv = this->Topo.Volume(t);
+  for (int f = 0; f < 4; ++f)
+  {
+    if (this->Topo.Neighbor(t, f) >= 0 || this->Topo.VertexTets(tet[f]).size() < 2)
+    {
+      return false;
+    }
+  }
+  if (!this->Budget.Allows(m, dv, this->Budget.Volume(m)))
+  {
+    return false;
+  }
+  std::array<int, 4> before{};
+  for (int i = 0; i < 4; ++i)
+  {
+    before[i] = DeriveVertexClass(this->Topo, tet[i]);
+  }
+  FlipCandidate cand;
+  cand.Kind = FlipKind::BoundaryPeel;
+  cand.Old = { t };
+  this->Apply(cand, {}); // counts it, pushes the tets around its vertices' stars below
+  this->Budget.Charge(m, dv);
+  for (int i = 0; i < 4; ++i)
+  {
+    // The vertex may have lost m: its class falls by what the mesh's says.
+    const int v = tet[i];
+    const int c = this->Classes[v] + DeriveVertexClass(this->Topo, v) - before[i];
+    this->Classes[v] = static_cast<std::uint8_t>(std::clamp(c, 0, 3));
+    this->Model.Refresh(this->Topo, v);
+    this->Constraints[v] = this->ConstraintOf(v);
+    for (int n : this->Topo.VertexTets(v))
+    {
+      this->Push(n);
+    }
+  }
+  return true;
 }
 
 bool Session::TryContract(int t)
@@ -140,6 +212,10 @@ bool Session::TryContract(int t)
   EdgeContraction best;
   std::vector<double> q;
   VertexInsertion insertion;
+  if (this->TryDropIsland(t))
+  {
+    return true;
+  }
   if (!this->BestContraction(t, best, q))
   {
     return false;
