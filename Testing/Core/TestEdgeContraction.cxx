@@ -258,3 +258,47 @@ TEST(EdgeContraction, ContractionsBetweenTheEndsKeepTheMeshValidAndReachWhatTheE
   EXPECT_TRUE(report.Valid()) << report.Summary();
   EXPECT_EQ(topo.Guard()->CountImproperPairs(topo), 0u);
 }
+
+TEST(EdgeContraction, AFlatIslandHangingByTwoEdgesGoesWholeAndTheMeshStaysValid)
+{
+  // HarvardOxford N 50000's worst tets: a flat tet of one material whose four faces are all on
+  // the domain boundary, held by two opposite edges to tets of another material. Here tet 2
+  // (material 2) hangs by edge (a, b) on tet 0 and by edge (c, d) on tet 1 (material 1).
+  const double h = 0.05; // c and d this far above a and b: a sliver
+  TetMesh mesh;
+  mesh.Points = { { 0, 0, 0 },
+    { 4, 0, 0 },
+    { 2, -2, h },
+    { 2, 2, h }, // a, b, c, d
+    { 2, -1, -3 },
+    { 2, 1, -3 },
+    { 1.5, 0, h + 3 },
+    { 2.5, 0, h + 3 } };
+  const auto positive = [&](std::array<int, 4> v)
+  {
+    const auto& p = mesh.Points;
+    if (SignedVolume(p[v[0]], p[v[1]], p[v[2]], p[v[3]]) < 0)
+    {
+      std::swap(v[2], v[3]);
+    }
+    return v;
+  };
+  mesh.Tets = { positive({ 0, 1, 4, 5 }), positive({ 2, 3, 6, 7 }), positive({ 0, 1, 2, 3 }) };
+  mesh.Material = { 1, 1, 2 };
+  ASSERT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  TetTopology topo(mesh);
+  topo.EnableSurfaceGuard();
+  const auto& p = mesh.Points;
+  EXPECT_LT(ComputeQuality(QualityMeasure::MinDihedral, p[0], p[1], p[2], p[3]), 6.0);
+  // Tets 0 and 1 have no face neighbour either, but vertices of their own: not islands.
+  EXPECT_FALSE(IsIsland(topo, 0));
+  EXPECT_FALSE(IsIsland(topo, 1));
+  ASSERT_TRUE(IsIsland(topo, 2));
+  topo.Replace({ 2 }, {});
+  const TetMesh after = topo.ToMesh();
+  EXPECT_EQ(after.Points.size(), mesh.Points.size()); // no vertex left unused
+  EXPECT_EQ(after.Tets.size(), 2u);
+  const ValidityReport report = CheckTetMesh(after);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  EXPECT_EQ(topo.Guard()->CountImproperPairs(topo), 0u);
+}

@@ -537,6 +537,18 @@ std::vector<double> ContractionRanks(const TetTopology& topo,
   return ranks;
 }
 
+bool IsIsland(const TetTopology& topo, int t)
+{
+  for (int f = 0; f < 4; ++f)
+  {
+    if (topo.Neighbor(t, f) >= 0 || topo.VertexTets(topo.Tet(t)[f]).size() < 2)
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
 bool ProposeInsertion(const TetTopology& topo,
   int v,
   const std::vector<int>& excluded,

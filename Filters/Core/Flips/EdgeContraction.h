@@ -1,11 +1,11 @@
 // The optimizer's contraction (Documentation/Algorithm.md section 5, "contraction"): where many
 // materials meet, a flat tet whose vertices lie on interfaces, junction curves and corners is
 // often left by every flip, peel, relabel and relocation. Contracting one of its edges removes
-// it with the other tets around that edge; the removed vertex is put back at the centroid of a
-// large tet elsewhere (a 1-4 split), so the vertex count stays the user's N, and the vertex,
-// interior there, is free for the smoother. Together the two are one move of the vertex
-// "through" the mesh; the optimizer takes it only when it raises the worst quality of the tets
-// it replaces.
+// it with the other tets around that edge, onto one end or onto a point between the ends (or
+// along the kept end's curve) where the kept vertex may slide; the removed vertex is put back
+// at the midpoint of a long interface edge elsewhere (every tet around it split in two), so the
+// vertex count stays the user's N. Together the two are one move of the vertex "through" the
+// mesh; the optimizer takes it only when it raises the worst quality of the tets it replaces.
 #pragma once
 
 #include "Common/LabelGrid.h"
@@ -79,6 +79,11 @@ bool ProposeContractionBetween(TetTopology& topo,
 std::vector<double> ContractionRanks(const TetTopology& topo,
   QualityMeasure measure,
   const EdgeContraction& c);
+
+/// Whether tet t has no face neighbour and each of its vertices is in another tet: an island
+/// of its material hanging on the mesh by edges or vertices, which can go whole (the mesh stays
+/// valid, no vertex is left unused).
+bool IsIsland(const TetTopology& topo, int t);
 
 /// Vertex v put back into the mesh: edge (P, Q) split at its midpoint Point, each tet of Old
 /// (the tets around the edge) into two of New (v the new vertex).

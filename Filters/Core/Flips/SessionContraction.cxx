@@ -162,14 +162,7 @@ bool Session::TryDropIsland(int t)
   const std::array<int, 4> tet = this->Topo.Tet(t);
   const std::int32_t m = this->Topo.Material(t);
   const double dv = this->Topo.Volume(t);
-  for (int f = 0; f < 4; ++f)
-  {
-    if (this->Topo.Neighbor(t, f) >= 0 || this->Topo.VertexTets(tet[f]).size() < 2)
-    {
-      return false;
-    }
-  }
-  if (!this->Budget.Allows(m, dv, this->Budget.Volume(m)))
+  if (!IsIsland(this->Topo, t) || !this->Budget.Allows(m, dv, this->Budget.Volume(m)))
   {
     return false;
   }
