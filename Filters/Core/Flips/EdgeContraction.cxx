@@ -279,7 +279,9 @@ std::vector<std::pair<double, std::pair<int, int>>> LongestEdges(const TetTopolo
   }
   return longest;
 }
-/// Adds the voxels of its own material m and of the background the tet covers to n.
+
+/// Adds the voxels of its own material m and of the background the tet covers to n (the
+/// misclassified ones of a region are its foreground voxels less the own ones).
 void CountCover(const LabelGrid& labels,
   const TetTopology& topo,
   const std::array<int, 4>& tet,
