@@ -1,11 +1,11 @@
 // The optimizer's contraction (Documentation/Algorithm.md section 5, "contraction"): where many
 // materials meet, a flat tet whose vertices lie on interfaces, junction curves and corners is
 // often left by every flip, peel, relabel and relocation. Contracting one of its edges removes
-// it with the other tets around that edge; the removed vertex is put back at the centroid of a
-// large tet elsewhere (a 1-4 split), so the vertex count stays the user's N, and the vertex,
-// interior there, is free for the smoother. Together the two are one move of the vertex
-// "through" the mesh; the optimizer takes it only when it raises the worst quality of the tets
-// it replaces.
+// it with the other tets around that edge, onto one end or onto a point between the ends (or
+// along the kept end's curve) where the kept vertex may slide; the removed vertex is put back
+// at the midpoint of a long interface edge elsewhere (every tet around it split in two), so the
+// vertex count stays the user's N. Together the two are one move of the vertex "through" the
+// mesh; the optimizer takes it only when it raises the worst quality of the tets it replaces.
 #pragma once
 
 #include "Common/LabelGrid.h"
@@ -24,6 +24,11 @@ struct EdgeContraction
   int Removed = -1, Kept = -1;
   std::vector<int> Old;
   std::vector<NewTet> New;
+  /// Onto a point between the ends (ProposeContractionBetween): Kept goes to At, and Moved
+  /// are its tets not around the edge (sorted), which stay, with Kept there.
+  bool Moves = false;
+  Vec3 At{ 0, 0, 0 };
+  std::vector<int> Moved;
 };
 
 /// The contraction of a onto b, if b is a's neighbour and every new tet is exactly positive
@@ -44,6 +49,41 @@ bool ContractionKeepsMaterials(const TetTopology& topo, const EdgeContraction& c
 bool ContractionKeepsVoxels(const LabelGrid& labels,
   const TetTopology& topo,
   const EdgeContraction& c);
+
+/// Where on the segment from b to `to` (toward a along the edge, or along b's curve) the
+/// contraction of a and b onto one vertex is best: the worst rank of the tets around a or b
+/// but not the edge, with a and b at p = b + s (to - b), sampled at s = k / 16 (0 < k < 16)
+/// and refined twice around the best. Returns that worst (InvalidRank if every sample
+/// flattens a tet) and p in at.
+double BestContractionPoint(const TetTopology& topo,
+  QualityMeasure measure,
+  int a,
+  int b,
+  const Vec3& to,
+  Vec3& at);
+
+/// The contraction of a and b onto at (BestContractionPoint): b moved there, then a contracted onto
+/// b, with the checks of ProposeContraction, ContractionKeepsMaterials and
+/// TetTopology::IsValidContraction, b's other tets exactly positive at at and, with the guard,
+/// its domain-boundary faces embedded there; with labels, no voxel more misclassified over both
+/// stars (ContractionKeepsVoxels). The caller checks that b may move to at (at on b's patch or
+/// curve, b not fixed). topo is left as it was (b is moved for the checks only).
+bool ProposeContractionBetween(TetTopology& topo,
+  const LabelGrid* labels,
+  int a,
+  int b,
+  const Vec3& at,
+  EdgeContraction& out);
+
+/// The ranks of c's tets once applied: New's, then Moved's (Kept at At).
+std::vector<double> ContractionRanks(const TetTopology& topo,
+  QualityMeasure measure,
+  const EdgeContraction& c);
+
+/// Whether tet t has no face neighbour and each of its vertices is in another tet: an island
+/// of its material hanging on the mesh by edges or vertices, which can go whole (the mesh stays
+/// valid, no vertex is left unused).
+bool IsIsland(const TetTopology& topo, int t);
 
 /// Vertex v put back into the mesh: edge (P, Q) split at its midpoint Point, each tet of Old
 /// (the tets around the edge) into two of New (v the new vertex).
