@@ -127,15 +127,12 @@ std::vector<Case> Cases()
   // unchanged by the energy tolerance (issue 14, default 3e-5 over 5 passes: each of their levels
   // ends by a pass without moves before it is met) and by the coarse levels chosen from the
   // median expected cluster size instead of the 1 % quantile (the same levels for these uniform
-  // or mild densities). The fifth recorded when the tolerance was added (issue 14). All five
-  // re-recorded when the seeds were stratified along an octree walk and the late passes' queue
-  // became an active set (issue 14, session 10: a changed result, its quality checked in
-  // BENCHMARKS.md).
-  const std::uint64_t expected[] = { 0xc0298febf780df58ull,
-    0x32031280ee6f35daull,
-    0x861f9417bd1b2b38ull,
-    0x2d27940b232620dcull,
-    0xf669fda60521703aull };
+  // or mild densities). The fifth recorded when the tolerance was added (issue 14).
+  const std::uint64_t expected[] = { 0x0c0814862d9d259bull,
+    0x91f78cf852fb311cull,
+    0xdcac7718bc08dacfull,
+    0x67b2c2cf125cced7ull,
+    0x127d1d8544f081baull };
   for (std::size_t k = 0; k < cases.size(); ++k)
   {
     cases[k].Expected = expected[k];

@@ -1,7 +1,6 @@
 // Initialisation and connectivity repair of a level (Documentation/Algorithm.md section 3), all
 // built on VoxelGraph::FloodFill:
-//   SeedAndGrow            N seeds drawn by rho^(3/5), stratified along an octree walk, grown
-//                          all at once (GrowInto)
+//   SeedAndGrow            N seeds drawn by rho^(3/5), grown all at once (GrowInto)
 //   RepairConnectivity     each cluster keeps its heaviest 6-connected piece (CollectCluster);
 //                          the rest is released and grown into by the neighbours; released
 //                          islands take free ids (AssignOrphanComponents, MergeSmallestCluster);
@@ -26,41 +25,13 @@ namespace
 constexpr std::size_t None = std::numeric_limits<std::size_t>::max();
 } // namespace
 
-namespace
-{
-// Calls visit(p) for every voxel of the grid in the order of an octree walk (Morton order),
-// cubes beyond the grid skipped: consecutive voxels fill compact blocks.
-template<class Visit>
-void WalkOctree(const GridGeometry& geo, int x, int y, int z, int size, Visit& visit)
-{
-  const auto& dims = geo.Dims;
-  if (x >= dims[0] || y >= dims[1] || z >= dims[2])
-  {
-    return;
-  }
-  if (size == 1)
-  {
-    visit(geo.Index(x, y, z));
-    return;
-  }
-  const int h = size / 2;
-  for (int octant = 0; octant < 8; ++octant)
-  {
-    WalkOctree(
-      geo, x + (octant & 1) * h, y + (octant >> 1 & 1) * h, z + (octant >> 2) * h, h, visit);
-  }
-}
-} // namespace
-
 void CVDLevel::SeedAndGrow(int numberOfClusters, std::uint32_t seed)
 {
-  // Seed (Documentation/Algorithm.md section 3): N voxels drawn with probability w_p / sum w,
-  // stratified: draw k lies in the k-th of N equal parts of the accumulated weight, taken along
-  // an octree walk of the grid, so that the seeds are spread like a jittered grid (independent
-  // draws clump, and the passes from them spent most of aal's clustering spreading them). A draw
-  // that hits an already seeded voxel moves on to the next voxel. w_p = rho_p^(3/5), the point
-  // density of a CVD of density rho in 3D (Gersho): seeds drawn by m_p crowd the dense parts (by
-  // (rho ratio)^(2/5)) and the passes then spend most of their time moving clusters out of them.
+  // Seed (Documentation/Algorithm.md section 3): N voxels drawn with probability w_p / sum w, by
+  // one sweep over sorted uniforms; a draw that hits an already seeded voxel moves on to the next
+  // voxel. w_p = rho_p^(3/5), the point density of a CVD of density rho in 3D (Gersho): seeds drawn
+  // by m_p crowd the dense parts (by (rho ratio)^(2/5)) and the passes then spend most of their
+  // time moving clusters out of them.
   const std::size_t n = LevelGrid.Geometry.NumberOfVoxels();
   const auto& mat = LevelGrid.Material;
   ClusterId.assign(n, Outside);
@@ -75,20 +46,21 @@ void CVDLevel::SeedAndGrow(int numberOfClusters, std::uint32_t seed)
   }
   std::mt19937 engine(seed);
   std::vector<double> draws(numberOfClusters);
-  for (std::size_t k = 0; k < draws.size(); ++k)
+  for (double& u : draws)
   {
-    draws[k] = (static_cast<double>(k) + (engine() + 0.5) / 4294967296.0) * (total / draws.size());
+    u = (engine() + 0.5) * (total / 4294967296.0);
   }
+  std::sort(draws.begin(), draws.end());
   std::vector<std::size_t> seeds;
   seeds.reserve(numberOfClusters);
   std::size_t next = 0;
   std::size_t pending = 0;
   double accumulated = 0;
-  auto visit = [&](std::size_t p)
+  for (std::size_t p = 0; p < n; ++p)
   {
     if (mat[p] == Outside)
     {
-      return;
+      continue;
     }
     accumulated += SeedWeight(p);
     for (; next < draws.size() && draws[next] < accumulated; ++next)
@@ -101,14 +73,7 @@ void CVDLevel::SeedAndGrow(int numberOfClusters, std::uint32_t seed)
       seeds.push_back(p);
       --pending;
     }
-  };
-  const auto& dims = LevelGrid.Geometry.Dims;
-  int size = 1;
-  while (size < std::max({ dims[0], dims[1], dims[2] }))
-  {
-    size *= 2;
   }
-  WalkOctree(LevelGrid.Geometry, 0, 0, 0, size, visit);
   pending += draws.size() - next;
   for (std::size_t p = 0; p < n && pending > 0; ++p) // draws carried past the last voxel
   {
