@@ -3,9 +3,13 @@
 // labels (quadrants around the z axis) at 1500 vertices, where most vertices are on an
 // interface, a junction curve or a corner: the sweep raises the mean ratio by a stated margin,
 // keeps the mesh valid, its worst tet and its counts below 6/12/18 deg, and moves no corner.
+// Where the sweep follows, a flip queue pass that stalls stops (Algorithm.md section 5, a
+// stalled queue): on the same cube's dual the optimizer stops its passes after a seventh of
+// the pops it took without the stop, with the same counts of bad tets.
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
 #include "Flips/FastQuality.h"
+#include "Flips/FlipOptimizer.h"
 #include "Flips/Flips.h"
 #include "Flips/QualitySweep.h"
 #include "Flips/Smoothing.h"
@@ -20,6 +24,21 @@
 
 using namespace voxeltet;
 
+namespace
+{
+/// A cube cut into four labels, the quadrants around the z axis.
+const LabelGrid& FourLabelCube()
+{
+  static const LabelGrid grid = MakeCentredGrid({ 32, 32, 32 },
+    [](double x, double y, double z) -> long long
+    {
+      const bool in = std::max({ std::abs(x), std::abs(y), std::abs(z) }) < 11;
+      return !in ? 0 : 1 + (x < 0 ? 0 : 1) + (y < 0 ? 0 : 2);
+    });
+  return grid;
+}
+} // namespace
+
 TEST(QualitySweep, TheBadTetsMayOnlyGetBetter)
 {
   // Below the floor 0.4: as many or fewer, and each at least the one it replaces (sorted).
@@ -33,13 +52,7 @@ TEST(QualitySweep, TheBadTetsMayOnlyGetBetter)
 
 TEST(QualitySweep, RaisesTheMeanRatioOfAFourLabelCube)
 {
-  const LabelGrid grid = MakeCentredGrid({ 32, 32, 32 },
-    [](double x, double y, double z) -> long long
-    {
-      const bool in = std::max({ std::abs(x), std::abs(y), std::abs(z) }) < 11;
-      return !in ? 0 : 1 + (x < 0 ? 0 : 1) + (y < 0 ? 0 : 2);
-    });
-  const DualResult dual = MakeDualMesh(grid, 1500);
+  const DualResult dual = MakeDualMesh(FourLabelCube(), 1500);
   ASSERT_TRUE(CheckTetMesh(dual.Mesh).Valid());
   TetTopology topo(dual.Mesh);
   topo.EnableSurfaceGuard();
@@ -116,4 +129,36 @@ TEST(QualitySweep, RaisesTheMeanRatioOfAFourLabelCube)
       EXPECT_EQ(out.Points[v], dual.Mesh.Points[v]) << v; // corners stay
     }
   }
+}
+
+TEST(QualitySweep, AStalledQueuePassStops)
+{
+  const LabelGrid& grid = FourLabelCube();
+  const DualResult dual = MakeDualMesh(grid, 1500);
+  std::vector<std::uint8_t> classes;
+  for (VertexClass v : dual.VertexClasses)
+  {
+    classes.push_back(static_cast<std::uint8_t>(v));
+  }
+  FlipOptimizerParameters p;
+  p.NumberOfThreads = 1;
+  Progress progress;
+  const FlipOptimizerResult r = FlipOptimizer(p).Run(dual.Mesh, &classes, &grid, progress);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  const ValidityReport report = CheckTetMesh(r.Mesh);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  std::cout << "four-label cube at 1500, optimizer: " << r.Rounds << " rounds, " << r.StalledPasses
+            << " stalled passes, " << r.QueuePops << " of " << r.WorkBudget
+            << " queue pops; min dihedral " << r.Before.Q1.Min << " -> " << r.After.Q1.Min
+            << ", below 6/12/18 deg " << r.After.Below6 << "/" << r.After.Below12 << "/"
+            << r.After.Below18 << ", mean Q4 " << r.After.Q4.Mean << "\n";
+  // Measured 2026-12-24 (session 10): 5 rounds, 5 stalled passes, 51625 of 791800 queue pops;
+  // min dihedral 0.40 -> 17.52 deg, below 6/12/18 deg 0/0/1, mean Q4 0.8837. Without the stop:
+  // 381291 pops, 17.63 deg, 0/0/1, 0.8839.
+  EXPECT_GT(r.StalledPasses, 0u);
+  EXPECT_LT(r.QueuePops, 150000u);
+  EXPECT_GE(r.After.Q1.Min, 15.0);
+  EXPECT_EQ(r.After.Below12, 0u);
+  EXPECT_LE(r.After.Below18, 3u);
+  EXPECT_GT(r.After.Q4.Mean, 0.87);
 }

@@ -12,11 +12,69 @@
 #include "Flips/SurfaceGuard.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 namespace voxeltet
 {
+namespace
+{
+/// The fractions of TargetQuality whose counts of tets below judge whether a flip queue still
+/// progresses (Algorithm.md section 5, a stalled queue): 6 / 12 / 18 deg of the default 40,
+/// the counts the quality summary reports.
+constexpr double ProgressFractions[] = { 0.15, 0.3, 0.45 };
+
+/// A queue's progress: the worst rank and the tets below each ProgressFractions rank.
+struct QueueProgress
+{
+  double Worst = std::numeric_limits<double>::infinity();
+  std::array<std::size_t, std::size(ProgressFractions)> Below{};
+
+  /// Whether this is better than before: the worst rose or a count fell.
+  bool Beyond(const QueueProgress& before) const
+  {
+    bool fewer = false;
+    for (std::size_t k = 0; k < this->Below.size(); ++k)
+    {
+      fewer = fewer || this->Below[k] < before.Below[k];
+    }
+    return fewer || this->Worst > before.Worst;
+  }
+};
+
+QueueProgress MeasureProgress(const TetTopology& topo,
+  const std::vector<double>& q,
+  const FlipOptimizerParameters& p)
+{
+  std::array<double, std::size(ProgressFractions)> ranks{};
+  for (std::size_t k = 0; k < ranks.size(); ++k)
+  {
+    ranks[k] = RankOf(p.Measure, ProgressFractions[k] * p.TargetQuality);
+  }
+  QueueProgress progress;
+  for (int t = 0; t < topo.NumberOfSlots(); ++t)
+  {
+    if (topo.Alive(t))
+    {
+      progress.Worst = std::min(progress.Worst, q[t]);
+      for (std::size_t k = 0; k < ranks.size(); ++k)
+      {
+        progress.Below[k] += q[t] < ranks[k] ? 1 : 0;
+      }
+    }
+  }
+  return progress;
+}
+
+/// The rank below which the mean-quality sweep runs (Session::Finish): the fit's floor.
+double SweepBelow(const FlipOptimizerParameters& p)
+{
+  return RankOf(p.Measure, SurfaceFit::FloorFraction * p.TargetQuality);
+}
+} // namespace
+
 namespace flipsession
 {
 std::size_t Session::QueuePass(double base, double span)
@@ -24,8 +82,10 @@ std::size_t Session::QueuePass(double base, double span)
   this->Key.resize(this->Topo.NumberOfSlots(), NotQueued); // the enhancement may add slots
   this->Relocation.Refresh(this->Topo); // the fit and the flips changed the volumes
   this->Contraction.Refresh(this->Topo);
+  long long tets = 0;
   for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
   {
+    tets += this->Topo.Alive(t) ? 1 : 0;
     this->Push(t);
   }
   const double initial = static_cast<double>(std::max<std::size_t>(1, this->Heap.size()));
@@ -35,12 +95,29 @@ std::size_t Session::QueuePass(double base, double span)
   {
     return operations;
   }
+  // Section 5, a stalled queue: every `window` pops (one per tet), the pass stops if the last
+  // window neither raised the worst nor lowered a count of ProgressFractions, where the
+  // mean-quality sweep follows (the worst below its gate). Its pops went to tets near the
+  // target by then, and the sweep's moves supersede theirs (aal N 20000: a pass ran to
+  // MaximumNumberOfIterations, 83 % of its pops stale, the counts still after the first 40 %).
+  const long long window = std::max<long long>(1024, tets);
+  QueueProgress last = MeasureProgress(this->Topo, this->Q, this->P);
   while (!this->Heap.empty())
   {
     if (pops >= this->P.MaximumNumberOfIterations || this->WorkLeft <= 0)
     {
       this->BudgetHit = true;
       break;
+    }
+    if (pops > 0 && pops % window == 0)
+    {
+      const QueueProgress now = MeasureProgress(this->Topo, this->Q, this->P);
+      if (now.Worst < SweepBelow(this->P) && !now.Beyond(last))
+      {
+        ++this->R.StalledPasses;
+        break;
+      }
+      last = now;
     }
     --this->WorkLeft;
     if (++pops % 256 == 0)
@@ -185,8 +262,7 @@ void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
   // mesh's worst is below the fit's floor (stars the queue left locked): above it the queue
   // nearly reached the target, and there (the 200^3 sphere at 37.8 deg) the sweep cost 5x the
   // rest of the optimizer for +0.02 mean Q4 and lost 1.4 deg of the minimum.
-  const bool sweep = this->WorstQuality() <
-                     RankOf(this->P.Measure, SurfaceFit::FloorFraction * this->P.TargetQuality);
+  const bool sweep = this->WorstQuality() < SweepBelow(this->P);
   if (sweep)
   {
     this->RaiseMeanQuality(3, true);
