@@ -116,17 +116,19 @@ bool VertexSmoother::TrialPoint(int v,
          ExactOrientation(constraint.Plane[0], constraint.Plane[1], constraint.Plane[2], p) == 0;
 }
 
-Vec3 VertexSmoother::KeepStarVolume(int v, const Vec3& p) const
+void VertexSmoother::SlideVolumes(int v)
 {
   // Each material's volume in v's star is affine in v's position, with gradient g_m (the area
   // vectors of the faces opposite v, a sixth of them): removing from p - x its components
   // along the span of the g_m keeps every volume of x exactly. A patch vertex has one
   // independent gradient (its other side is the outside, or a material that changes by the
-  // opposite amount).
-  constexpr std::size_t Most = 8;
+  // opposite amount). The gradients depend on v's neighbours only: once per Search or Step.
+  constexpr std::size_t Most = std::tuple_size<decltype(VertexSmoother::Slide)>::value;
   std::array<std::int32_t, Most> materials{};
-  std::array<Vec3, Most> g{};
+  std::array<Vec3, Most>& g = this->Slide;
   std::size_t count = 0;
+  this->SlideCount = 0;
+  this->SlideKept = false;
   for (int t : this->Topo.VertexTets(v))
   {
     const std::int32_t m = this->Topo.Material(t);
@@ -137,7 +139,7 @@ Vec3 VertexSmoother::KeepStarVolume(int v, const Vec3& p) const
     }
     if (k == Most)
     {
-      return p; // a star of more materials than any patch or curve has
+      return; // a star of more materials than any patch or curve has: no correction
     }
     if (k == count)
     {
@@ -150,9 +152,6 @@ Vec3 VertexSmoother::KeepStarVolume(int v, const Vec3& p) const
     g[k] = Axpy(
       -1.0, Cross(Sub(this->Topo.Point(tet[f[1]]), a), Sub(this->Topo.Point(tet[f[2]]), a)), g[k]);
   }
-  Vec3 d = Sub(p, this->Topo.Point(v));
-  const Vec3 step = d;
-  const double length = Norm(step);
   std::size_t basis = 0;
   for (std::size_t k = 0; k < count; ++k)
   {
@@ -164,10 +163,25 @@ Vec3 VertexSmoother::KeepStarVolume(int v, const Vec3& p) const
     // Within 1e-3 of the span so far: no new constraint (an interface's two sides).
     if (Norm(e) > 1e-3 * Norm(g[k]))
     {
-      g[basis] = Normalized(e);
-      d = Axpy(-Dot(d, g[basis]), g[basis], d);
-      ++basis;
+      g[basis++] = Normalized(e);
     }
+  }
+  this->SlideCount = basis;
+  this->SlideKept = true;
+}
+
+Vec3 VertexSmoother::KeepStarVolume(int v, const Vec3& p) const
+{
+  if (!this->SlideKept)
+  {
+    return p;
+  }
+  Vec3 d = Sub(p, this->Topo.Point(v));
+  const Vec3 step = d;
+  const double length = Norm(step);
+  for (std::size_t b = 0; b < this->SlideCount; ++b)
+  {
+    d = Axpy(-Dot(d, this->Slide[b]), this->Slide[b], d);
   }
   // A slide along a flat patch keeps the volumes already: left as it is, so that it stays
   // exactly in its plane (no rounding of a correction).
@@ -328,6 +342,10 @@ bool VertexSmoother::Step(int v,
     return false;
   }
   this->Prepare();
+  if (constraint.Mobility == VertexConstraint::Surface)
+  {
+    this->SlideVolumes(v);
+  }
   this->Accept = &accept;
   const bool moved = this->TryMove(v, constraint, step, 0.0);
   this->Accept = nullptr;
@@ -397,6 +415,10 @@ bool VertexSmoother::Relocate(int v, const MoveCheck& check)
 
 bool VertexSmoother::Search(int v, const VertexConstraint& constraint)
 {
+  if (constraint.Mobility == VertexConstraint::Surface)
+  {
+    this->SlideVolumes(v);
+  }
   const auto& tets = this->Topo.VertexTets(v);
   int worst = tets[0];
   this->FirstCheck = 0;

@@ -85,9 +85,11 @@ private:
   /// position or it does not move.
   bool TrialPoint(int v, const VertexConstraint& constraint, const Vec3& step, Vec3& p) const;
   /// p with its step from v stripped of its components along the gradients of the star's
-  /// material volumes: a slid patch vertex keeps every volume of its star (Algorithm.md
-  /// section 5).
+  /// material volumes (SlideVolumes, for this v): a slid patch vertex keeps every volume of
+  /// its star (Algorithm.md section 5).
   Vec3 KeepStarVolume(int v, const Vec3& p) const;
+  /// Kept for KeepStarVolume: an orthonormal basis of those gradients in v.
+  void SlideVolumes(int v);
   /// Whether every tet of v is above bar with v at p (their qualities left in Trial).
   bool RaisesAll(int v, const Vec3& p, double bar);
   /// RaisesAll, or during Step its acceptance (the qualities left in Trial either way).
@@ -118,6 +120,9 @@ private:
   const StarAcceptance* Accept = nullptr; // during Step: its acceptance
   std::array<Vec3, 3> Kept{};             // directions a step loses (KeepVolumes)
   std::size_t KeptCount = 0;              // how many of them
+  std::array<Vec3, 8> Slide{};            // the slides' kept directions (SlideVolumes)
+  std::size_t SlideCount = 0;             // how many of them
+  bool SlideKept = false;                 // false: the star has too many materials, no correction
   std::vector<double> Trial;              // scratch: qualities of v's tets at a trial position
 };
 } // namespace voxeltet
