@@ -25,12 +25,17 @@ namespace
 /// progresses (Algorithm.md section 5, a stalled queue): 6 / 12 / 18 deg of the default 40,
 /// the counts the quality summary reports.
 constexpr double ProgressFractions[] = { 0.15, 0.3, 0.45 };
+/// Windows in a row without progress that stop a pass.
+constexpr int StalledWindows = 2;
+/// A window progresses too where the bad tets' summed gap fell by this fraction.
+constexpr double DeficitProgress = 0.005;
 
 /// A queue's progress: the worst rank and the tets below each ProgressFractions rank.
 struct QueueProgress
 {
   double Worst = std::numeric_limits<double>::infinity();
   std::array<std::size_t, std::size(ProgressFractions)> Below{};
+  double Deficit = 0; // the summed rank gaps of the tets below the last fraction to it
 
   /// Whether this is better than before: the worst rose or a count fell.
   bool Beyond(const QueueProgress& before) const
@@ -40,7 +45,8 @@ struct QueueProgress
     {
       fewer = fewer || this->Below[k] < before.Below[k];
     }
-    return fewer || this->Worst > before.Worst;
+    return fewer || this->Worst > before.Worst ||
+           this->Deficit < (1.0 - DeficitProgress) * before.Deficit;
   }
 };
 
@@ -63,10 +69,67 @@ QueueProgress MeasureProgress(const TetTopology& topo,
       {
         progress.Below[k] += q[t] < ranks[k] ? 1 : 0;
       }
+      progress.Deficit += std::max(0.0, ranks.back() - q[t]);
     }
   }
   return progress;
 }
+
+/// The rounds after the first (Session::Optimise).
+int SmoothingRounds(const FlipOptimizerParameters& p)
+{
+  return p.Smoothing ? std::clamp(p.NumberOfSmoothingPasses, 0, 50) : 0;
+}
+
+/// The rank below which a stalled queue pass stops: the second progress fraction.
+double StallBelow(const FlipOptimizerParameters& p)
+{
+  return RankOf(p.Measure, ProgressFractions[1] * p.TargetQuality);
+}
+
+/// Section 5, a stalled queue: every window of pops (one per tet, stale entries included, as
+/// MaximumNumberOfIterations counts them) the queue's progress is measured; StalledWindows of
+/// them in a row without progress while the worst is below StallBelow stop the pass. The
+/// last round's pass runs on (the worst may still rise there).
+class StallWatch
+{
+public:
+  StallWatch(const TetTopology& topo,
+    const std::vector<double>& q,
+    const FlipOptimizerParameters& p,
+    long long tets,
+    bool last)
+    : Topo(topo)
+    , Q(q)
+    , P(p)
+    , Window(std::max<long long>(1024, tets))
+    , Last(last)
+    , Before(MeasureProgress(topo, q, p))
+  {
+  }
+  /// Whether the pass stops after `pops` pops.
+  bool Stalled(long long pops)
+  {
+    if (this->Last || pops == 0 || pops % this->Window != 0)
+    {
+      return false;
+    }
+    const QueueProgress now = MeasureProgress(this->Topo, this->Q, this->P);
+    const bool still = now.Worst < StallBelow(this->P) && !now.Beyond(this->Before);
+    this->Windows = still ? this->Windows + 1 : 0;
+    this->Before = now;
+    return this->Windows == StalledWindows;
+  }
+
+private:
+  const TetTopology& Topo;
+  const std::vector<double>& Q;
+  const FlipOptimizerParameters& P;
+  long long Window;
+  bool Last;
+  QueueProgress Before;
+  int Windows = 0; // in a row without progress
+};
 
 /// The rank below which the mean-quality sweep runs (Session::Finish): the fit's floor.
 double SweepBelow(const FlipOptimizerParameters& p)
@@ -95,13 +158,9 @@ std::size_t Session::QueuePass(double base, double span)
   {
     return operations;
   }
-  // Section 5, a stalled queue: every `window` pops (one per tet), the pass stops if the last
-  // window neither raised the worst nor lowered a count of ProgressFractions, where the
-  // mean-quality sweep follows (the worst below its gate). Its pops went to tets near the
-  // target by then, and the sweep's moves supersede theirs (aal N 20000: a pass ran to
-  // MaximumNumberOfIterations, 83 % of its pops stale, the counts still after the first 40 %).
-  const long long window = std::max<long long>(1024, tets);
-  QueueProgress last = MeasureProgress(this->Topo, this->Q, this->P);
+  // Section 5, a stalled queue: the pops left would go to tets near the target, whose gains
+  // the mean-quality sweep supersedes.
+  StallWatch watch(this->Topo, this->Q, this->P, tets, this->R.Rounds > SmoothingRounds(this->P));
   while (!this->Heap.empty())
   {
     if (pops >= this->P.MaximumNumberOfIterations || this->WorkLeft <= 0)
@@ -109,15 +168,10 @@ std::size_t Session::QueuePass(double base, double span)
       this->BudgetHit = true;
       break;
     }
-    if (pops > 0 && pops % window == 0)
+    if (watch.Stalled(pops))
     {
-      const QueueProgress now = MeasureProgress(this->Topo, this->Q, this->P);
-      if (now.Worst < SweepBelow(this->P) && !now.Beyond(last))
-      {
-        ++this->R.StalledPasses;
-        break;
-      }
-      last = now;
+      ++this->R.StalledPasses;
+      break;
     }
     --this->WorkLeft;
     if (++pops % 256 == 0)
@@ -214,7 +268,7 @@ bool Session::Enhance(const LabelGrid& labels, const std::vector<std::uint8_t>* 
 
 bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
 {
-  const int rounds = this->P.Smoothing ? std::clamp(this->P.NumberOfSmoothingPasses, 0, 50) : 0;
+  const int rounds = SmoothingRounds(this->P);
   this->R.Reason = StopReason::Converged;
   if (fit.Active())
   {

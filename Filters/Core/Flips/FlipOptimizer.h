@@ -113,9 +113,9 @@ struct FlipOptimizerResult
   std::size_t VertexMoves = 0;
   /// Queue pops over all passes, and their budget (WorkPerTet x input tets + 1000).
   std::size_t QueuePops = 0, WorkBudget = 0;
-  /// Flip queue passes stopped because a window of pops (one per tet) no longer raised the
+  /// Flip queue passes stopped because two windows of pops (one per tet) no longer raised the
   /// worst tet nor lowered the counts below 15 / 30 / 45 % of TargetQuality (Algorithm.md
-  /// section 5, a stalled queue; only where the mean-quality sweep follows).
+  /// section 5, a stalled queue; only while the worst is below 30 % of it, never the last).
   std::size_t StalledPasses = 0;
   /// Moves and surface flips refused because the domain boundary would pass through itself
   /// (SurfaceGuard.h): each one would have made tets overlap.
