@@ -37,7 +37,8 @@ struct QueueProgress
   std::array<std::size_t, std::size(ProgressFractions)> Below{};
   double Deficit = 0; // the summed rank gaps of the tets below the last fraction to it
 
-  /// Whether this is better than before: the worst rose or a count fell.
+  /// Whether this is better than before: the worst rose, a count fell or the gap fell by
+  /// DeficitProgress of itself.
   bool Beyond(const QueueProgress& before) const
   {
     bool fewer = false;
