@@ -12,11 +12,133 @@
 #include "Flips/SurfaceGuard.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 namespace voxeltet
 {
+namespace
+{
+/// The fractions of TargetQuality whose counts of tets below judge whether a flip queue still
+/// progresses (Algorithm.md section 5, a stalled queue): 6 / 12 / 18 deg of the default 40,
+/// the counts the quality summary reports.
+constexpr double ProgressFractions[] = { 0.15, 0.3, 0.45 };
+/// Windows in a row without progress that stop a pass.
+constexpr int StalledWindows = 2;
+/// A window progresses too where the bad tets' summed gap fell by this fraction.
+constexpr double DeficitProgress = 0.005;
+
+/// A queue's progress: the worst rank and the tets below each ProgressFractions rank.
+struct QueueProgress
+{
+  double Worst = std::numeric_limits<double>::infinity();
+  std::array<std::size_t, std::size(ProgressFractions)> Below{};
+  double Deficit = 0; // the summed rank gaps of the tets below the last fraction to it
+
+  /// Whether this is better than before: the worst rose, a count fell or the gap fell by
+  /// DeficitProgress of itself.
+  bool Beyond(const QueueProgress& before) const
+  {
+    bool fewer = false;
+    for (std::size_t k = 0; k < this->Below.size(); ++k)
+    {
+      fewer = fewer || this->Below[k] < before.Below[k];
+    }
+    return fewer || this->Worst > before.Worst ||
+           this->Deficit < (1.0 - DeficitProgress) * before.Deficit;
+  }
+};
+
+QueueProgress MeasureProgress(const TetTopology& topo,
+  const std::vector<double>& q,
+  const FlipOptimizerParameters& p)
+{
+  std::array<double, std::size(ProgressFractions)> ranks{};
+  for (std::size_t k = 0; k < ranks.size(); ++k)
+  {
+    ranks[k] = RankOf(p.Measure, ProgressFractions[k] * p.TargetQuality);
+  }
+  QueueProgress progress;
+  for (int t = 0; t < topo.NumberOfSlots(); ++t)
+  {
+    if (topo.Alive(t))
+    {
+      progress.Worst = std::min(progress.Worst, q[t]);
+      for (std::size_t k = 0; k < ranks.size(); ++k)
+      {
+        progress.Below[k] += q[t] < ranks[k] ? 1 : 0;
+      }
+      progress.Deficit += std::max(0.0, ranks.back() - q[t]);
+    }
+  }
+  return progress;
+}
+
+/// The rounds after the first (Session::Optimise).
+int SmoothingRounds(const FlipOptimizerParameters& p)
+{
+  return p.Smoothing ? std::clamp(p.NumberOfSmoothingPasses, 0, 50) : 0;
+}
+
+/// The rank below which a stalled queue pass stops: the second progress fraction.
+double StallBelow(const FlipOptimizerParameters& p)
+{
+  return RankOf(p.Measure, ProgressFractions[1] * p.TargetQuality);
+}
+
+/// Section 5, a stalled queue: every window of pops (one per tet, stale entries included, as
+/// MaximumNumberOfIterations counts them) the queue's progress is measured; StalledWindows of
+/// them in a row without progress while the worst is below StallBelow stop the pass. The
+/// last round's pass runs on (the worst may still rise there).
+class StallWatch
+{
+public:
+  StallWatch(const TetTopology& topo,
+    const std::vector<double>& q,
+    const FlipOptimizerParameters& p,
+    long long tets,
+    bool last)
+    : Topo(topo)
+    , Q(q)
+    , P(p)
+    , Window(std::max<long long>(1024, tets))
+    , Last(last)
+    , Before(MeasureProgress(topo, q, p))
+  {
+  }
+  /// Whether the pass stops after `pops` pops.
+  bool Stalled(long long pops)
+  {
+    if (this->Last || pops == 0 || pops % this->Window != 0)
+    {
+      return false;
+    }
+    const QueueProgress now = MeasureProgress(this->Topo, this->Q, this->P);
+    const bool still = now.Worst < StallBelow(this->P) && !now.Beyond(this->Before);
+    this->Windows = still ? this->Windows + 1 : 0;
+    this->Before = now;
+    return this->Windows == StalledWindows;
+  }
+
+private:
+  const TetTopology& Topo;
+  const std::vector<double>& Q;
+  const FlipOptimizerParameters& P;
+  long long Window;
+  bool Last;
+  QueueProgress Before;
+  int Windows = 0; // in a row without progress
+};
+
+/// The rank below which the mean-quality sweep runs (Session::Finish): the fit's floor.
+double SweepBelow(const FlipOptimizerParameters& p)
+{
+  return RankOf(p.Measure, SurfaceFit::FloorFraction * p.TargetQuality);
+}
+} // namespace
+
 namespace flipsession
 {
 std::size_t Session::QueuePass(double base, double span)
@@ -24,8 +146,10 @@ std::size_t Session::QueuePass(double base, double span)
   this->Key.resize(this->Topo.NumberOfSlots(), NotQueued); // the enhancement may add slots
   this->Relocation.Refresh(this->Topo); // the fit and the flips changed the volumes
   this->Contraction.Refresh(this->Topo);
+  long long tets = 0;
   for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
   {
+    tets += this->Topo.Alive(t) ? 1 : 0;
     this->Push(t);
   }
   const double initial = static_cast<double>(std::max<std::size_t>(1, this->Heap.size()));
@@ -35,11 +159,19 @@ std::size_t Session::QueuePass(double base, double span)
   {
     return operations;
   }
+  // Section 5, a stalled queue: the pops left would go to tets near the target, whose gains
+  // the mean-quality sweep supersedes.
+  StallWatch watch(this->Topo, this->Q, this->P, tets, this->R.Rounds > SmoothingRounds(this->P));
   while (!this->Heap.empty())
   {
     if (pops >= this->P.MaximumNumberOfIterations || this->WorkLeft <= 0)
     {
       this->BudgetHit = true;
+      break;
+    }
+    if (watch.Stalled(pops))
+    {
+      ++this->R.StalledPasses;
       break;
     }
     --this->WorkLeft;
@@ -137,7 +269,7 @@ bool Session::Enhance(const LabelGrid& labels, const std::vector<std::uint8_t>* 
 
 bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
 {
-  const int rounds = this->P.Smoothing ? std::clamp(this->P.NumberOfSmoothingPasses, 0, 50) : 0;
+  const int rounds = SmoothingRounds(this->P);
   this->R.Reason = StopReason::Converged;
   if (fit.Active())
   {
@@ -185,8 +317,7 @@ void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
   // mesh's worst is below the fit's floor (stars the queue left locked): above it the queue
   // nearly reached the target, and there (the 200^3 sphere at 37.8 deg) the sweep cost 5x the
   // rest of the optimizer for +0.02 mean Q4 and lost 1.4 deg of the minimum.
-  const bool sweep = this->WorstQuality() <
-                     RankOf(this->P.Measure, SurfaceFit::FloorFraction * this->P.TargetQuality);
+  const bool sweep = this->WorstQuality() < SweepBelow(this->P);
   if (sweep)
   {
     this->RaiseMeanQuality(3, true);
