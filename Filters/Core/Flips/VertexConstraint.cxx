@@ -363,6 +363,24 @@ std::vector<InterfaceNormal> InterfaceNormals(const TetTopology& topo, int v)
 
 namespace
 {
+/// How far a patch vertex's surface may move from its anchor (KeepsAnchor): this fraction of
+/// the mean length of its surface edges (from the vertex) at the capture.
+constexpr double AnchorFraction = 0.1;
+
+double AnchorReach(const std::vector<SurfaceTriangle>& patch, const Vec3& x)
+{
+  double sum = 0;
+  int count = 0;
+  for (const SurfaceTriangle& tri : patch)
+    for (const Vec3& corner : tri)
+      if (!(corner == x))
+      {
+        sum += Distance(corner, x);
+        ++count;
+      }
+  return count > 0 ? AnchorFraction * sum / count : 0.0;
+}
+
 /// A curved-patch vertex slides on its captured patch if it has one (else stays fixed).
 VertexConstraint SlidingConstraint(const VertexSurroundings* around)
 {
@@ -512,6 +530,33 @@ bool KeepsSurfaceNormals(const TetTopology& topo,
   return keeps;
 }
 
+bool KeepsAnchor(const TetTopology& topo, int v, const Vec3& p, const VertexConstraint& c)
+{
+  if (!c.Around || !(c.Around->Reach > 0))
+  {
+    return true;
+  }
+  const Vec3& anchor = c.Around->Anchor;
+  double before = std::numeric_limits<double>::infinity(), after = before;
+  ForSurfaceFaces(topo,
+    v,
+    [&](int t, int f)
+    {
+      const auto& tet = topo.Tet(t);
+      const auto& face = TetFaces[f];
+      const Vec3* q[3];
+      for (int i = 0; i < 3; ++i)
+      {
+        q[i] = tet[face[i]] == v ? &p : &topo.Point(tet[face[i]]);
+      }
+      before = std::min(before,
+        Distance(anchor, ClosestOnTriangle(anchor, topo.Point(tet[face[0]]),
+                           topo.Point(tet[face[1]]), topo.Point(tet[face[2]]))));
+      after = std::min(after, Distance(anchor, ClosestOnTriangle(anchor, *q[0], *q[1], *q[2])));
+    });
+  return after <= std::max(before, c.Around->Reach);
+}
+
 void ConstraintModel::Capture(const TetTopology& topo,
   bool slidePatches,
   bool slideCurves,
@@ -573,6 +618,11 @@ void ConstraintModel::Update(const TetTopology& topo, int v, bool first)
   if (this->SlidePatches && materials.size() == 2 && (first || !a.Patch.empty()))
   {
     a.Patch = SurfacePatch(topo, v);
+    if (first)
+    {
+      a.Anchor = topo.Point(v);
+      a.Reach = AnchorReach(a.Patch, a.Anchor);
+    }
   }
   if (this->SlideCurves && materials.size() >= 3 && (first || !a.Curve.empty()))
   {

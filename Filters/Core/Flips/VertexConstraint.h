@@ -67,6 +67,10 @@ struct VertexSurroundings
   std::vector<CurveSegment> Curve;      // its junction-curve segments (JunctionCurve)
   std::vector<InterfaceNormal> Normals; // per interface around it (InterfaceNormals)
   std::vector<std::int32_t> Materials;  // around it then (MaterialsAround)
+  /// Where a patch vertex was at the first capture, and how far from it its star's surface may
+  /// move (KeepsAnchor; a fraction of its surface edges' mean length then, 0: no bound).
+  Vec3 Anchor{ 0, 0, 0 };
+  double Reach = 0;
 };
 
 /// How a vertex may move.
@@ -125,6 +129,12 @@ bool KeepsSurfaceNormals(const TetTopology& topo,
   const Vec3& p,
   const VertexConstraint& c,
   double cosine);
+
+/// Whether moving patch vertex v to p keeps its anchor (VertexSurroundings::Anchor) within
+/// max(its distance now, Reach) of v's surface faces: a slide never takes the surface away from
+/// where the vertex was captured, as it would at the tip of a thin part, taking the vertex down
+/// its cone (Documentation/Algorithm.md section 5.1). True without an anchor.
+bool KeepsAnchor(const TetTopology& topo, int v, const Vec3& p, const VertexConstraint& c);
 
 /// The per-vertex surroundings of the optimizer's constraints: captured from the input, kept
 /// for the vertices whose sliding is enabled, refreshed where a surface fit moved the surface.
