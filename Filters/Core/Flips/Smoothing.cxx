@@ -254,7 +254,8 @@ bool VertexSmoother::TryMove(int v,
   {
     return false; // the surface would turn too far from its interface's normal
   }
-  if (constraint.Mobility == VertexConstraint::Surface && !KeepsAnchor(this->Topo, v, p, constraint))
+  if (constraint.Mobility == VertexConstraint::Surface &&
+      !KeepsAnchor(this->Topo, v, p, constraint))
   {
     return false; // the surface would leave where v was captured (a tip, Algorithm.md 5.1)
   }

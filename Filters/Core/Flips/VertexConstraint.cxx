@@ -364,21 +364,30 @@ std::vector<InterfaceNormal> InterfaceNormals(const TetTopology& topo, int v)
 namespace
 {
 /// How far a patch vertex's surface may move from its anchor (KeepsAnchor): this fraction of
-/// the mean length of its surface edges (from the vertex) at the capture.
-constexpr double AnchorFraction = 0.1;
+/// the mean length of its surface edges (from the vertex) at the capture, and only for a
+/// patch whose |sum of area vectors| / area is below SharpRatio (a tip or a ridge: a cone of
+/// half-angle 53 degrees gives 0.8, a flat patch 1; the armadillo's ear and tail tips
+/// 0.25-0.77, 31 of its 3841 boundary vertices below 0.8).
+constexpr double AnchorFraction = 0.1, SharpRatio = 0.8;
 
 double AnchorReach(const std::vector<SurfaceTriangle>& patch, const Vec3& x)
 {
-  double sum = 0;
+  double sum = 0, area = 0;
   int count = 0;
+  Vec3 n{ 0, 0, 0 };
   for (const SurfaceTriangle& tri : patch)
+  {
+    const Vec3 m = Cross(Sub(tri[1], tri[0]), Sub(tri[2], tri[0]));
+    n = Axpy(1.0, m, n);
+    area += Norm(m);
     for (const Vec3& corner : tri)
       if (!(corner == x))
       {
         sum += Distance(corner, x);
         ++count;
       }
-  return count > 0 ? AnchorFraction * sum / count : 0.0;
+  }
+  return count > 0 && Norm(n) < SharpRatio * area ? AnchorFraction * sum / count : 0.0;
 }
 
 /// A curved-patch vertex slides on its captured patch if it has one (else stays fixed).
@@ -543,15 +552,16 @@ bool KeepsAnchor(const TetTopology& topo, int v, const Vec3& p, const VertexCons
     [&](int t, int f)
     {
       const auto& tet = topo.Tet(t);
-      const auto& face = TetFaces[f];
       const Vec3* q[3];
       for (int i = 0; i < 3; ++i)
       {
-        q[i] = tet[face[i]] == v ? &p : &topo.Point(tet[face[i]]);
+        q[i] = &topo.Point(tet[TetFaces[f][i]]);
       }
-      before = std::min(before,
-        Distance(anchor, ClosestOnTriangle(anchor, topo.Point(tet[face[0]]),
-                           topo.Point(tet[face[1]]), topo.Point(tet[face[2]]))));
+      before = std::min(before, Distance(anchor, ClosestOnTriangle(anchor, *q[0], *q[1], *q[2])));
+      for (int i = 0; i < 3; ++i)
+      {
+        q[i] = tet[TetFaces[f][i]] == v ? &p : q[i];
+      }
       after = std::min(after, Distance(anchor, ClosestOnTriangle(anchor, *q[0], *q[1], *q[2])));
     });
   return after <= std::max(before, c.Around->Reach);
