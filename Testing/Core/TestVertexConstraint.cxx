@@ -290,3 +290,57 @@ TEST(VertexConstraint, FittedCurvesStayValidAndDoNotDependOnTheThreads)
   EXPECT_EQ(one.Mesh.Tets, two.Mesh.Tets);
   EXPECT_GT(one.SurfaceFitMoves, 0u);
 }
+
+namespace
+{
+/// A square pyramid of apex (0, 0, height) over the base [-1, 1]^2 at z = 0, four tets around
+/// an interior point: the apex is a boundary patch vertex with the four side faces.
+TetMesh Pyramid(double height)
+{
+  TetMesh mesh;
+  mesh.Points = { { 0, 0, height },
+    { -1, -1, 0 },
+    { 1, -1, 0 },
+    { 1, 1, 0 },
+    { -1, 1, 0 },
+    { 0, 0, 0.25 * height } };
+  for (int i = 0; i < 4; ++i)
+  {
+    std::array<int, 4> t{ 0, 1 + i, 1 + (i + 1) % 4, 5 };
+    const auto& p = mesh.Points;
+    if (Dot(Cross(Sub(p[t[1]], p[t[0]]), Sub(p[t[2]], p[t[0]])), Sub(p[t[3]], p[t[0]])) < 0)
+    {
+      std::swap(t[1], t[2]);
+    }
+    mesh.Tets.push_back(t);
+    mesh.Material.push_back(0);
+  }
+  return mesh;
+}
+} // namespace
+
+TEST(VertexConstraint, ASharpTipKeepsItsAnchor)
+{
+  // A sharp tip (|sum of its faces' area vectors| / area 0.24) may not slide down its cone:
+  // its surface may move at most 0.1 of its mean surface edge (0.42 here) from where it was
+  // captured (Algorithm.md section 5.1, the armadillo's tail and ears). A blunt apex (0.98) is
+  // not bound.
+  const TetMesh sharp = Pyramid(4.0);
+  ASSERT_TRUE(CheckTetMesh(sharp).Valid()) << CheckTetMesh(sharp).Summary();
+  TetTopology topo(sharp);
+  ConstraintModel model;
+  model.Capture(topo, true, true, 1, nullptr);
+  const VertexConstraint c = model.Compute(topo, 0, 1);
+  ASSERT_EQ(c.Mobility, VertexConstraint::Surface);
+  EXPECT_FALSE(KeepsAnchor(topo, 0, { 0, 0, 3.0 }, c));   // one unit down the axis
+  EXPECT_FALSE(KeepsAnchor(topo, 0, { 0.2, 0, 3.2 }, c)); // down a side
+  EXPECT_TRUE(KeepsAnchor(topo, 0, { 0, 0, 3.7 }, c));    // within the reach
+  EXPECT_TRUE(KeepsAnchor(topo, 0, { 0.05, 0, 4.0 }, c)); // sideways, a little
+  const TetMesh blunt = Pyramid(0.2);
+  TetTopology flat(blunt);
+  ConstraintModel free;
+  free.Capture(flat, true, true, 1, nullptr);
+  const VertexConstraint d = free.Compute(flat, 0, 1);
+  ASSERT_EQ(d.Mobility, VertexConstraint::Surface);
+  EXPECT_TRUE(KeepsAnchor(flat, 0, { 0.5, 0, 0.1 }, d));
+}
