@@ -322,7 +322,7 @@ TetMesh Pyramid(double height)
 TEST(VertexConstraint, ASharpTipKeepsItsAnchor)
 {
   // A sharp tip (|sum of its faces' area vectors| / area 0.24) may not slide down its cone:
-  // its surface may move at most 0.1 of its mean surface edge (0.42 here) from where it was
+  // its surface may move at most 1/20 of its mean surface edge (0.21 here) from where it was
   // captured (Algorithm.md section 5.1, the armadillo's tail and ears). A blunt apex (0.98) is
   // not bound.
   const TetMesh sharp = Pyramid(4.0);
@@ -332,9 +332,9 @@ TEST(VertexConstraint, ASharpTipKeepsItsAnchor)
   model.Capture(topo, true, true, 1, nullptr);
   const VertexConstraint c = model.Compute(topo, 0, 1);
   ASSERT_EQ(c.Mobility, VertexConstraint::Surface);
-  EXPECT_FALSE(KeepsAnchor(topo, 0, { 0, 0, 3.0 }, c));   // one unit down the axis
+  EXPECT_FALSE(KeepsAnchor(topo, 0, { 0, 0, 3.7 }, c));   // 0.3 down the axis
   EXPECT_FALSE(KeepsAnchor(topo, 0, { 0.2, 0, 3.2 }, c)); // down a side
-  EXPECT_TRUE(KeepsAnchor(topo, 0, { 0, 0, 3.7 }, c));    // within the reach
+  EXPECT_TRUE(KeepsAnchor(topo, 0, { 0, 0, 3.85 }, c));   // within the reach
   EXPECT_TRUE(KeepsAnchor(topo, 0, { 0.05, 0, 4.0 }, c)); // sideways, a little
   const TetMesh blunt = Pyramid(0.2);
   TetTopology flat(blunt);
