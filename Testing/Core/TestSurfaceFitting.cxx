@@ -225,6 +225,28 @@ TEST(SurfaceFitting, NestedSpheresInterfaceAndVolumes)
   // 95 % of the interface vertices within a quarter voxel; the others are vertices the
   // boundary enhancement made interface vertices by relabelling tets (up to 4 voxels away).
   EXPECT_LE(p95, 0.25);
+  // The quarter voxel, vertex by vertex (measured 2026-12-24, session 10): 479 of the
+  // 494 within it; 13 at 0.25-0.33 voxel, where the target itself lies 0.16-0.25 voxel outside
+  // the sphere (the labels of a radius of 18 voxels) and the chord compensation adds the rest;
+  // 2 interior vertices of the dual that the enhancement's relabel put on the interface 3.3
+  // and 3.8 voxels out, with no target within the fit's two voxels.
+  const std::vector<int> dualInterface = SurfaceVertices(c.Dual.Mesh, 0, 1);
+  std::size_t within = 0;
+  double farthestOfTheDuals = 0;
+  for (int v : SurfaceVertices(mesh, 0, 1))
+  {
+    const double d = std::abs(Sphere(50.0)(mesh.Points[v])) / voxel;
+    within += d <= 0.25;
+    if (std::binary_search(dualInterface.begin(), dualInterface.end(), v))
+    {
+      farthestOfTheDuals = std::max(farthestOfTheDuals, d);
+    }
+  }
+  std::cout << "  " << within << " of " << interface.size()
+            << " interface vertices within 0.25 voxel; the dual's interface vertices at most "
+            << farthestOfTheDuals << " voxel\n";
+  EXPECT_GE(within, interface.size() * 96 / 100);
+  EXPECT_LE(farthestOfTheDuals, 0.36);
   EXPECT_LE(std::abs(inner.Mean), 0.1);
   EXPECT_LE(std::abs(outer.Mean), 0.1);
   EXPECT_LT(std::abs(e1), 0.5);
