@@ -323,8 +323,8 @@ TEST(VertexConstraint, ASharpTipKeepsItsAnchor)
 {
   // A sharp tip (|sum of its faces' area vectors| / area 0.24) may not slide down its cone:
   // its surface may move at most 1/20 of its mean surface edge (0.21 here) from where it was
-  // captured (Algorithm.md section 5.1, the armadillo's tail and ears). A blunt apex (0.98) is
-  // not bound.
+  // captured (Algorithm.md section 5, tips kept; the armadillo's tail and ears). A blunt apex
+  // (0.98) is not bound.
   const TetMesh sharp = Pyramid(4.0);
   ASSERT_TRUE(CheckTetMesh(sharp).Valid()) << CheckTetMesh(sharp).Summary();
   TetTopology topo(sharp);

@@ -28,7 +28,8 @@ import voxeltet_measures as vm  # noqa: E402
 ISO = 2.9
 # Measured at N 3000 (Algorithm.md section 5.1): 97.2 % within 0.25 voxel with the fit (89.4 %
 # with the fit's floor at the whole target and compensations of at most 1/8 voxel), 74.5 %
-# without, 85.5 % fitting the thresholded labels.
+# without, 85.5 % fitting the thresholded labels. Session 10: 96.7 % at the session-9 head,
+# 96.5 % with the tips kept (Algorithm.md section 5; 97.2 % at N 4000), 69.0 % without the fit.
 MIN_WITHIN = 0.93  # share of boundary vertices within 0.25 voxel with the fit
 MIN_GAIN = 0.09    # over the same run without it
 # Over the fit of the thresholded label image (no --use-iso-value: the smoothed labels' surface,

@@ -257,7 +257,7 @@ bool VertexSmoother::TryMove(int v,
   if (constraint.Mobility == VertexConstraint::Surface &&
       !KeepsAnchor(this->Topo, v, p, constraint))
   {
-    return false; // the surface would leave where v was captured (a tip, Algorithm.md 5.1)
+    return false; // the surface would leave where v was captured (a tip, Algorithm.md 5)
   }
   for (int t : tets)
   {

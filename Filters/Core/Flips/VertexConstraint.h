@@ -133,7 +133,7 @@ bool KeepsSurfaceNormals(const TetTopology& topo,
 /// Whether moving patch vertex v to p keeps its anchor (VertexSurroundings::Anchor) within
 /// max(its distance now, Reach) of v's surface faces: a slide never takes the surface away from
 /// where the vertex was captured, as it would at the tip of a thin part, taking the vertex down
-/// its cone (Documentation/Algorithm.md section 5.1). True without an anchor.
+/// its cone (Documentation/Algorithm.md section 5, tips kept). True without an anchor.
 bool KeepsAnchor(const TetTopology& topo, int v, const Vec3& p, const VertexConstraint& c);
 
 /// The per-vertex surroundings of the optimizer's constraints: captured from the input, kept
