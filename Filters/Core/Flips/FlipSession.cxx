@@ -29,6 +29,9 @@ constexpr double RelocationFraction = 0.5;
 /// interface edges (section 5, contraction: measured against the interior edges and the
 /// fractions 0.15 and 0.3).
 constexpr double ContractionFraction = 0.5;
+/// The slides of a star below this fraction of TargetQuality are not held to their anchor
+/// (KeepsAnchor, section 5, tips kept): they may rescue a bad tet.
+constexpr double AnchorBarFraction = 0.25;
 constexpr int InsertionCandidates = 16;
 } // namespace
 
@@ -76,6 +79,7 @@ Session::Session(const FlipOptimizerParameters& p,
   this->RelocateBelow = RankOf(p.Measure, RelocationFraction * p.TargetQuality);
   this->ContractBelow = RankOf(p.Measure, ContractionFraction * p.TargetQuality);
   this->Smoother.SetTarget(this->Target);
+  this->Smoother.SetAnchorBar(RankOf(p.Measure, AnchorBarFraction * p.TargetQuality));
   this->Select.Interior = p.InteriorFlips;
   this->Select.Surface = p.BoundaryFlips;
   const int slots = this->Topo.NumberOfSlots();

@@ -254,7 +254,7 @@ bool VertexSmoother::TryMove(int v,
   {
     return false; // the surface would turn too far from its interface's normal
   }
-  if (constraint.Mobility == VertexConstraint::Surface &&
+  if (constraint.Mobility == VertexConstraint::Surface && current >= this->AnchorBar &&
       !KeepsAnchor(this->Topo, v, p, constraint))
   {
     return false; // the surface would leave where v was captured (a tip, Algorithm.md 5)

@@ -45,6 +45,9 @@ public:
   }
   /// The rank (FastQuality.h) the optimiser aims at: moves must close part of the gap to it.
   void SetTarget(double rank) { this->Target = rank; }
+  /// Slides of a star at or above this rank keep their anchor (KeepsAnchor, the tips of thin
+  /// parts); below it a slide may rescue the star wherever it takes the surface.
+  void SetAnchorBar(double rank) { this->AnchorBar = rank; }
   /// Curve moves: the largest angle, in degrees, between a surface face's normal and its
   /// interface's (KeepsSurfaceNormals); 180 bounds nothing. Default 180.
   void SetNormalDeviation(double degrees)
@@ -107,6 +110,7 @@ private:
   QualityMeasure Measure;
   std::vector<double>& Quality;
   double Target = 1.0;
+  double AnchorBar = 0.0;     // SetAnchorBar
   double NormalCosine = -2.0; // below -1: no bound
   TargetProjection OntoTarget;
   TargetMove MovedOnTarget;

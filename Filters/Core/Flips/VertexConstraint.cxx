@@ -631,8 +631,10 @@ void ConstraintModel::Update(const TetTopology& topo, int v, bool first)
   if (this->SlidePatches && materials.size() == 2 && (first || !a.Patch.empty()))
   {
     a.Patch = SurfacePatch(topo, v);
-    if (first)
+    if (first && materials.front() == Outside)
     {
+      // The domain boundary only: on the atlases' interfaces the bound cost volume
+      // (HarvardOxford 2 mm N 3000 median volume error 3.16 -> 4.33 %).
       a.Anchor = topo.Point(v);
       a.Reach = AnchorReach(a.Patch, a.Anchor);
     }
