@@ -367,7 +367,8 @@ namespace
 /// the mean length of its surface edges (from the vertex) at the capture, and only for a
 /// patch whose |sum of area vectors| / area is below SharpRatio (a tip or a ridge: a cone of
 /// half-angle 44 degrees gives 0.7, a flat patch 1; 13 of the 3841 boundary vertices of the
-/// armadillo's dual, at its ear and tail tips). Measured (Algorithm.md section 5): the
+/// armadillo's dual, at its ear and tail tips). Measured on every sharp patch vertex, before
+/// the exemption of bad stars (Algorithm.md section 5, tips kept): the
 /// armadillo's tips and the skull's share on its iso-surface at (0.8, 1/10) 3.06 voxels and
 /// 95.4 %, (0.8, 1/20) 2.43 and 95.4 %, (0.7, 1/10) 3.03 and 95.8 %, (0.7, 1/20) 2.50 and
 /// 96.5 %, (0.5, 1/10) 5.06 and 96.7 %, none 5.44 and 96.7 %.

@@ -67,8 +67,9 @@ struct VertexSurroundings
   std::vector<CurveSegment> Curve;      // its junction-curve segments (JunctionCurve)
   std::vector<InterfaceNormal> Normals; // per interface around it (InterfaceNormals)
   std::vector<std::int32_t> Materials;  // around it then (MaterialsAround)
-  /// Where a patch vertex was at the first capture, and how far from it its star's surface may
-  /// move (KeepsAnchor; a fraction of its surface edges' mean length then, 0: no bound).
+  /// Where a domain-boundary patch vertex was at the first capture, and how far from it its
+  /// star's surface may move (KeepsAnchor; a fraction of its surface edges' mean length then
+  /// at a tip or a ridge, 0: no bound).
   Vec3 Anchor{ 0, 0, 0 };
   double Reach = 0;
 };
