@@ -268,6 +268,11 @@ bool VertexSmoother::TryMove(int v,
   {
     return false; // the surface would turn too far from its interface's normal
   }
+  if (constraint.Mobility == VertexConstraint::Surface && current >= this->AnchorBar &&
+      !KeepsAnchor(this->Topo, v, p, constraint))
+  {
+    return false; // the surface would leave where v was captured (a tip, Algorithm.md 5)
+  }
   for (int t : tets)
   {
     const auto& tet = this->Topo.Tet(t);

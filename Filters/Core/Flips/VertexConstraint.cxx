@@ -363,6 +363,37 @@ std::vector<InterfaceNormal> InterfaceNormals(const TetTopology& topo, int v)
 
 namespace
 {
+/// How far a patch vertex's surface may move from its anchor (KeepsAnchor): this fraction of
+/// the mean length of its surface edges (from the vertex) at the capture, and only for a
+/// patch whose |sum of area vectors| / area is below SharpRatio (a tip or a ridge: a cone of
+/// half-angle 44 degrees gives 0.7, a flat patch 1; 13 of the 3841 boundary vertices of the
+/// armadillo's dual, at its ear and tail tips). Measured on every sharp patch vertex, before
+/// the exemption of bad stars (Algorithm.md section 5, tips kept): the
+/// armadillo's tips and the skull's share on its iso-surface at (0.8, 1/10) 3.06 voxels and
+/// 95.4 %, (0.8, 1/20) 2.43 and 95.4 %, (0.7, 1/10) 3.03 and 95.8 %, (0.7, 1/20) 2.50 and
+/// 96.5 %, (0.5, 1/10) 5.06 and 96.7 %, none 5.44 and 96.7 %.
+constexpr double AnchorFraction = 0.05, SharpRatio = 0.7;
+
+double AnchorReach(const std::vector<SurfaceTriangle>& patch, const Vec3& x)
+{
+  double sum = 0, area = 0;
+  int count = 0;
+  Vec3 n{ 0, 0, 0 };
+  for (const SurfaceTriangle& tri : patch)
+  {
+    const Vec3 m = Cross(Sub(tri[1], tri[0]), Sub(tri[2], tri[0]));
+    n = Axpy(1.0, m, n);
+    area += Norm(m);
+    for (const Vec3& corner : tri)
+      if (!(corner == x))
+      {
+        sum += Distance(corner, x);
+        ++count;
+      }
+  }
+  return count > 0 && Norm(n) < SharpRatio * area ? AnchorFraction * sum / count : 0.0;
+}
+
 /// A curved-patch vertex slides on its captured patch if it has one (else stays fixed).
 VertexConstraint SlidingConstraint(const VertexSurroundings* around)
 {
@@ -512,6 +543,34 @@ bool KeepsSurfaceNormals(const TetTopology& topo,
   return keeps;
 }
 
+bool KeepsAnchor(const TetTopology& topo, int v, const Vec3& p, const VertexConstraint& c)
+{
+  if (!c.Around || !(c.Around->Reach > 0))
+  {
+    return true;
+  }
+  const Vec3& anchor = c.Around->Anchor;
+  double before = std::numeric_limits<double>::infinity(), after = before;
+  ForSurfaceFaces(topo,
+    v,
+    [&](int t, int f)
+    {
+      const auto& tet = topo.Tet(t);
+      const Vec3* q[3];
+      for (int i = 0; i < 3; ++i)
+      {
+        q[i] = &topo.Point(tet[TetFaces[f][i]]);
+      }
+      before = std::min(before, Distance(anchor, ClosestOnTriangle(anchor, *q[0], *q[1], *q[2])));
+      for (int i = 0; i < 3; ++i)
+      {
+        q[i] = tet[TetFaces[f][i]] == v ? &p : q[i];
+      }
+      after = std::min(after, Distance(anchor, ClosestOnTriangle(anchor, *q[0], *q[1], *q[2])));
+    });
+  return after <= std::max(before, c.Around->Reach);
+}
+
 void ConstraintModel::Capture(const TetTopology& topo,
   bool slidePatches,
   bool slideCurves,
@@ -573,6 +632,13 @@ void ConstraintModel::Update(const TetTopology& topo, int v, bool first)
   if (this->SlidePatches && materials.size() == 2 && (first || !a.Patch.empty()))
   {
     a.Patch = SurfacePatch(topo, v);
+    if (first && materials.front() == Outside)
+    {
+      // The domain boundary only: on the atlases' interfaces the bound cost volume
+      // (HarvardOxford 2 mm N 3000 median volume error 3.16 -> 4.33 %).
+      a.Anchor = topo.Point(v);
+      a.Reach = AnchorReach(a.Patch, a.Anchor);
+    }
   }
   if (this->SlideCurves && materials.size() >= 3 && (first || !a.Curve.empty()))
   {
