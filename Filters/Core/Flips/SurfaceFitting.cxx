@@ -26,6 +26,7 @@ struct Candidate
   bool Found = false;
   bool OffCurve = false; // a curve vertex whose goal is off the target's curve (a chord offset)
   Vec3 Goal{ 0, 0, 0 };
+  Vec3 OnCurve{ 0, 0, 0 }; // with OffCurve: the target curve's point itself
 };
 
 /// The guarded move of v to p: every tet of the star exactly positive and at least
@@ -426,9 +427,41 @@ void ProjectCandidates(const TetTopology& topo,
   for (std::size_t k = 0; k < index.size(); ++k)
   {
     Candidate& c = list[index[k]];
+    c.OnCurve = c.Goal;
     c.Goal = { c.Goal[0] + offsets[k][0], c.Goal[1] + offsets[k][1], c.Goal[2] + offsets[k][2] };
     c.OffCurve = materials[index[k]].size() == 3 && !(offsets[k] == Vec3{ 0, 0, 0 });
   }
+}
+
+/// The guarded move of v from `from` toward goal, halving the step: the halving accepted, or -1.
+int GuardedApproach(TetTopology& topo,
+  const SurfaceFittingParameters& p,
+  double floorRank,
+  int v,
+  const Vec3& from,
+  const Vec3& goal,
+  double current,
+  std::vector<int>& relaxed,
+  SurfaceFittingResult& r)
+{
+  for (int attempt = 0; attempt <= std::max(0, p.Halvings); ++attempt)
+  {
+    const double alpha = std::ldexp(1.0, -attempt);
+    const Vec3 to{ from[0] + alpha * (goal[0] - from[0]),
+      from[1] + alpha * (goal[1] - from[1]),
+      from[2] + alpha * (goal[2] - from[2]) };
+    if (TryMove(topo, p.Measure, floorRank, v, to, current))
+    {
+      return attempt;
+    }
+    if (p.Relax && TryMoveRelaxed(topo, p.Measure, floorRank, v, to, current, relaxed))
+    {
+      r.Moved.insert(r.Moved.end(), relaxed.begin(), relaxed.end());
+      r.Relaxed += 1;
+      return attempt;
+    }
+  }
+  return -1;
 }
 
 /// One sweep: projections in parallel, then the guarded moves in vertex order. Returns the
@@ -471,28 +504,22 @@ std::size_t Sweep(TetTopology& topo,
     }
     int worst = -1;
     const double current = StarWorst(topo, p.Measure, c.Vertex, from, worst);
-    int accepted = -1; // the halving that was accepted
-    for (int attempt = 0; attempt <= std::max(0, p.Halvings) && accepted < 0; ++attempt)
+    int accepted = GuardedApproach(topo, p, floorRank, c.Vertex, from, c.Goal, current, relaxed, r);
+    // A curve vertex refused its compensated goal: the curve's point itself (the offset's star
+    // may be the one that cannot rise; section 5.1).
+    bool onCurve = !c.OffCurve;
+    if (accepted < 0 && c.OffCurve)
     {
-      const double alpha = std::ldexp(1.0, -attempt);
-      const Vec3 to{ from[0] + alpha * (c.Goal[0] - from[0]),
-        from[1] + alpha * (c.Goal[1] - from[1]),
-        from[2] + alpha * (c.Goal[2] - from[2]) };
-      accepted = TryMove(topo, p.Measure, floorRank, c.Vertex, to, current) ? attempt : -1;
-      if (accepted < 0 && p.Relax &&
-          TryMoveRelaxed(topo, p.Measure, floorRank, c.Vertex, to, current, relaxed))
-      {
-        accepted = attempt;
-        r.Moved.insert(r.Moved.end(), relaxed.begin(), relaxed.end());
-        r.Relaxed += 1;
-      }
+      accepted =
+        GuardedApproach(topo, p, floorRank, c.Vertex, from, c.OnCurve, current, relaxed, r);
+      onCurve = true;
     }
     // Reached: skipped until something moves it again. Not a curve vertex off the curve: the
     // smoother would put it back on the target's curve (SurfaceFit::KeepOnTarget), and the
     // next fit places it again, as a slid patch vertex.
-    if (accepted == 0 && onTarget && !c.OffCurve)
+    if (accepted == 0 && onTarget && onCurve)
     {
-      (*onTarget)[c.Vertex] = c.Goal;
+      (*onTarget)[c.Vertex] = c.OffCurve ? c.OnCurve : c.Goal;
     }
     r.Reached += accepted == 0;
     r.Partial += accepted > 0;
