@@ -222,4 +222,17 @@ DualResult MakeDualMesh(const LabelGrid& grid, int n)
   up.NumberOfThreads = 1;
   return DualTetrahedralizer(up).Run(grid, clusters.ClusterId, clusters.Sites, progress);
 }
+
+FlipOptimizerResult OptimiseDual(const DualResult& dual,
+  const LabelGrid& grid,
+  const FlipOptimizerParameters& p)
+{
+  std::vector<std::uint8_t> classes;
+  for (VertexClass v : dual.VertexClasses)
+  {
+    classes.push_back(static_cast<std::uint8_t>(v));
+  }
+  Progress progress;
+  return FlipOptimizer(p).Run(dual.Mesh, &classes, &grid, progress);
+}
 } // namespace voxeltet

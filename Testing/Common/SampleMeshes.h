@@ -7,6 +7,7 @@
 #include "Common/LabelGrid.h"
 #include "Common/TetMesh.h"
 #include "Dual/DualTetrahedralizer.h"
+#include "Flips/FlipOptimizer.h"
 
 #include <array>
 #include <cstdint>
@@ -36,4 +37,10 @@ LabelGrid MakeCentredGrid(const std::array<int, 3>& dims,
 /// The dual mesh of a label grid at n vertices: density -> clustering -> dual with default
 /// parameters, one thread (the input of the optimizer tests on synthetic volumes).
 DualResult MakeDualMesh(const LabelGrid& grid, int n);
+
+/// The optimizer on a dual mesh of grid, with the dual's vertex classes (the chain's last
+/// stage as the CLI runs it).
+FlipOptimizerResult OptimiseDual(const DualResult& dual,
+  const LabelGrid& grid,
+  const FlipOptimizerParameters& p);
 } // namespace voxeltet

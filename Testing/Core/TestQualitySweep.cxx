@@ -134,16 +134,9 @@ TEST(QualitySweep, RaisesTheMeanRatioOfAFourLabelCube)
 
 FlipOptimizerResult Optimise(const LabelGrid& grid, int n)
 {
-  const DualResult dual = MakeDualMesh(grid, n);
-  std::vector<std::uint8_t> classes;
-  for (VertexClass v : dual.VertexClasses)
-  {
-    classes.push_back(static_cast<std::uint8_t>(v));
-  }
   FlipOptimizerParameters p;
   p.NumberOfThreads = 1;
-  Progress progress;
-  return FlipOptimizer(p).Run(dual.Mesh, &classes, &grid, progress);
+  return OptimiseDual(MakeDualMesh(grid, n), grid, p);
 }
 
 void Report(const char* what, const FlipOptimizerResult& r)

@@ -82,15 +82,9 @@ TEST(VertexRelocation, TheThreeLabelCubeStaysValidAndNearTheVoxelVolumes)
 {
   const LabelGrid& grid = ThreeLabelCube();
   const DualResult dual = MakeDualMesh(grid, 800);
-  std::vector<std::uint8_t> classes;
-  for (VertexClass v : dual.VertexClasses)
-  {
-    classes.push_back(static_cast<std::uint8_t>(v));
-  }
   FlipOptimizerParameters p;
   p.NumberOfThreads = 1;
-  Progress progress;
-  const FlipOptimizerResult r = FlipOptimizer(p).Run(dual.Mesh, &classes, &grid, progress);
+  const FlipOptimizerResult r = OptimiseDual(dual, grid, p);
   ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
   const ValidityReport report = CheckTetMesh(r.Mesh);
   EXPECT_TRUE(report.Valid()) << report.Summary();
