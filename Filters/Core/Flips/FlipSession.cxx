@@ -388,11 +388,7 @@ bool Session::TryRelabel(int t)
     this->Topo.Point(tet[1]),
     this->Topo.Point(tet[2]),
     this->Topo.Point(tet[3])));
-  std::array<int, 4> before{};
-  for (int i = 0; i < 4; ++i)
-  {
-    before[i] = DeriveVertexClass(this->Topo, tet[i]);
-  }
+  const std::array<int, 4> before = this->DerivedClasses(tet);
   FlipCandidate cand;
   cand.Kind = FlipKind::InterfaceRelabel;
   cand.Old = { t };
@@ -403,6 +399,22 @@ bool Session::TryRelabel(int t)
   this->Relabelled[s] = 1;
   this->Budget.Charge(a, dv);
   this->Budget.Charge(*b, dv);
+  this->Reclassify(tet, before);
+  return true;
+}
+
+std::array<int, 4> Session::DerivedClasses(const std::array<int, 4>& tet) const
+{
+  std::array<int, 4> classes{};
+  for (int i = 0; i < 4; ++i)
+  {
+    classes[i] = DeriveVertexClass(this->Topo, tet[i]);
+  }
+  return classes;
+}
+
+void Session::Reclassify(const std::array<int, 4>& tet, const std::array<int, 4>& before)
+{
   for (int i = 0; i < 4; ++i)
   {
     const int v = tet[i];
@@ -415,7 +427,6 @@ bool Session::TryRelabel(int t)
       this->Push(n); // the vertex may move now: its star may improve
     }
   }
-  return true;
 }
 
 bool Session::LastResort(int t) const

@@ -16,6 +16,7 @@
 #include "Flips/VertexConstraint.h"
 #include "Flips/VertexRelocation.h"
 
+#include <array>
 #include <functional>
 #include <queue>
 #include <string>
@@ -120,6 +121,12 @@ private:
   bool Supported(int t);
   bool TryLensPeel(int t);
   bool TryRelabel(int t);
+  /// The mesh-derived classes of a tet's vertices, before a change that may take a material
+  /// from them (the relabel, an island's removal).
+  std::array<int, 4> DerivedClasses(const std::array<int, 4>& tet) const;
+  /// After that change: each vertex's class falls by what the mesh's fell, its constraint is
+  /// recomputed and its star queued (the vertex may move now).
+  void Reclassify(const std::array<int, 4>& tet, const std::array<int, 4>& before);
   /// Whether t may have its vertices relocated or an edge contracted (the last resorts).
   bool LastResort(int t) const;
   bool TryRelocate(int t);

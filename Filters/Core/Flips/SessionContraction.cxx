@@ -166,29 +166,13 @@ bool Session::TryDropIsland(int t)
   {
     return false;
   }
-  std::array<int, 4> before{};
-  for (int i = 0; i < 4; ++i)
-  {
-    before[i] = DeriveVertexClass(this->Topo, tet[i]);
-  }
+  const std::array<int, 4> before = this->DerivedClasses(tet);
   FlipCandidate cand;
   cand.Kind = FlipKind::BoundaryPeel;
   cand.Old = { t };
-  this->Apply(cand, {}); // counts it, pushes the tets around its vertices' stars below
+  this->Apply(cand, {}); // counts it; Reclassify pushes the vertices' stars
   this->Budget.Charge(m, dv);
-  for (int i = 0; i < 4; ++i)
-  {
-    // The vertex may have lost m: its class falls by what the mesh's says.
-    const int v = tet[i];
-    const int c = this->Classes[v] + DeriveVertexClass(this->Topo, v) - before[i];
-    this->Classes[v] = static_cast<std::uint8_t>(std::clamp(c, 0, 3));
-    this->Model.Refresh(this->Topo, v);
-    this->Constraints[v] = this->ConstraintOf(v);
-    for (int n : this->Topo.VertexTets(v))
-    {
-      this->Push(n);
-    }
-  }
+  this->Reclassify(tet, before); // a vertex may have lost m
   return true;
 }
 
