@@ -37,18 +37,26 @@ const LabelGrid& ThreeLabelCube()
   return grid;
 }
 
+/// The first corner vertex with four materials around it (-1 if none).
+int FourMaterialCorner(const TetTopology& topo)
+{
+  const std::vector<std::uint8_t> classes = DeriveVertexClasses(topo, nullptr);
+  for (int v = 0; v < topo.NumberOfPoints(); ++v)
+  {
+    if (classes[v] == 3 && MaterialsAround(topo, v).size() == 4)
+    {
+      return v;
+    }
+  }
+  return -1;
+}
 } // namespace
 
 TEST(VertexRelocation, TheBudgetBoundsWhatTheMovesOfACornerChange)
 {
   const DualResult dual = MakeDualMesh(ThreeLabelCube(), 800);
   TetTopology topo(dual.Mesh);
-  const std::vector<std::uint8_t> classes = DeriveVertexClasses(topo, nullptr);
-  int corner = -1;
-  for (int v = 0; v < topo.NumberOfPoints() && corner < 0; ++v)
-  {
-    corner = classes[v] == 3 && MaterialsAround(topo, v).size() == 4 ? v : -1;
-  }
+  const int corner = FourMaterialCorner(topo);
   ASSERT_GE(corner, 0);
   RelocationBudget budget(topo);
   const Vec3 start = topo.Point(corner);
@@ -128,12 +136,7 @@ TEST(VertexRelocation, AForgottenAnchorLetsAVertexPutBackElsewhereMove)
   const LabelGrid& grid = ThreeLabelCube();
   const DualResult dual = MakeDualMesh(grid, 800);
   TetTopology topo(dual.Mesh);
-  const std::vector<std::uint8_t> classes = DeriveVertexClasses(topo, nullptr);
-  int corner = -1;
-  for (int v = 0; v < topo.NumberOfPoints() && corner < 0; ++v)
-  {
-    corner = classes[v] == 3 && MaterialsAround(topo, v).size() == 4 ? v : -1;
-  }
+  const int corner = FourMaterialCorner(topo);
   ASSERT_GE(corner, 0);
   RelocationBudget budget(topo);
   budget.SetImage(grid, RelocationBudget::MaximumOffset);
