@@ -78,7 +78,7 @@ bool Contains(const SurfaceGuard::Box& b, const Vec3& x)
          b.Lo[2] <= x[2] && x[2] <= b.Hi[2];
 }
 
-/// The next query stamp of a dedupe array (SurfaceGuard::FaceSeen): all stamps reset when the
+/// The next query stamp of a dedupe array (SurfaceGuard::EntrySeen): all stamps reset when the
 /// counter wraps.
 unsigned NextQuery(unsigned& query, std::vector<unsigned>& a, std::vector<unsigned>& b)
 {
@@ -254,15 +254,26 @@ SurfaceGuard::CellRange SurfaceGuard::RangeOf(const Box& box) const
 
 void SurfaceGuard::Insert(int face, const std::array<Vec3, 3>& tri)
 {
-  if (face >= static_cast<int>(this->Faces.size()))
+  if (face >= static_cast<int>(this->EntryIds.size()))
   {
-    this->Faces.resize(face + 1);
-    this->FaceSeen.resize(face + 1, 0u);
+    this->EntryIds.resize(face + 1, -1);
   }
-  Entry& entry = this->Faces[face];
+  int id = this->EntryIds[face];
+  if (id < 0 && !this->FreeEntries.empty())
+  {
+    id = this->FreeEntries.back();
+    this->FreeEntries.pop_back();
+  }
+  else if (id < 0)
+  {
+    id = static_cast<int>(this->Entries.size());
+    this->Entries.emplace_back();
+    this->EntrySeen.push_back(0u);
+  }
+  this->EntryIds[face] = id;
+  Entry& entry = this->Entries[id];
   entry.Bounds = BoxOf(tri.data(), 3);
   entry.Range = this->RangeOf(entry.Bounds);
-  entry.Indexed = true;
   ++this->Indexed;
   const CellRange& r = entry.Range;
   for (int k = r.Lo[2]; k <= r.Hi[2]; ++k)
@@ -280,11 +291,12 @@ void SurfaceGuard::Insert(int face, const std::array<Vec3, 3>& tri)
 
 void SurfaceGuard::Erase(int face)
 {
-  if (face >= static_cast<int>(this->Faces.size()) || !this->Faces[face].Indexed)
+  const int id = this->EntryOf(face);
+  if (id < 0)
   {
     return;
   }
-  const CellRange r = this->Faces[face].Range;
+  const CellRange r = this->Entries[id].Range;
   for (int k = r.Lo[2]; k <= r.Hi[2]; ++k)
   {
     for (int j = r.Lo[1]; j <= r.Hi[1]; ++j)
@@ -302,18 +314,19 @@ void SurfaceGuard::Erase(int face)
       }
     }
   }
-  this->Faces[face].Indexed = false;
+  this->EntryIds[face] = -1;
+  this->FreeEntries.push_back(id);
   --this->Indexed;
 }
 
 void SurfaceGuard::FacesNear(const Box& box, std::vector<int>& found) const
 {
   found.clear();
-  if (this->Faces.empty())
+  if (this->Entries.empty())
   {
     return;
   }
-  const unsigned query = NextQuery(this->Query, this->FaceSeen, this->VertexSeen);
+  const unsigned query = NextQuery(this->Query, this->EntrySeen, this->VertexSeen);
   const CellRange r = this->RangeOf(box);
   for (int k = r.Lo[2]; k <= r.Hi[2]; ++k)
   {
@@ -324,10 +337,11 @@ void SurfaceGuard::FacesNear(const Box& box, std::vector<int>& found) const
         for (int g :
           this->Buckets[(static_cast<std::size_t>(k) * this->Dims[1] + j) * this->Dims[0] + i])
         {
-          if (this->FaceSeen[g] != query)
+          const int id = this->EntryIds[g];
+          if (this->EntrySeen[id] != query)
           {
-            this->FaceSeen[g] = query;
-            if (Meet(this->Faces[g].Bounds, box))
+            this->EntrySeen[id] = query;
+            if (Meet(this->Entries[id].Bounds, box))
             {
               found.push_back(g);
             }
@@ -355,7 +369,7 @@ bool SurfaceGuard::MeetsNear(const TetTopology& topo,
   const Box box = BoxOf(tri.data(), 3);
   for (int g : this->Near)
   {
-    if (!Meet(this->Faces[g].Bounds, box))
+    if (!Meet(this->Entries[this->EntryIds[g]].Bounds, box))
     {
       continue;
     }
@@ -469,7 +483,7 @@ bool SurfaceGuard::SweepKeepsSurfaceEmbedded(const TetTopology& topo,
   // The vertices of Near, once each: one strictly inside a swept tet lies in the region, so
   // its faces' boxes meet it.
   this->NearVertices.clear();
-  const unsigned query = NextQuery(this->Query, this->FaceSeen, this->VertexSeen);
+  const unsigned query = NextQuery(this->Query, this->EntrySeen, this->VertexSeen);
   for (int g : this->Near)
   {
     for (int w : FaceIds(topo, g / 4, g % 4))
@@ -567,15 +581,15 @@ std::size_t SurfaceGuard::CountImproperPairs(const TetTopology& topo) const
 {
   std::size_t pairs = 0;
   std::vector<int> near;
-  for (int id = 0; id < static_cast<int>(this->Faces.size()); ++id)
+  for (int id = 0; id < static_cast<int>(this->EntryIds.size()); ++id)
   {
-    if (!this->Faces[id].Indexed)
+    if (this->EntryIds[id] < 0)
     {
       continue;
     }
     const std::array<int, 3> ids = FaceIds(topo, id / 4, id % 4);
     const std::array<Vec3, 3> tri = FacePoints(topo, ids);
-    this->FacesNear(this->Faces[id].Bounds, near);
+    this->FacesNear(this->Entries[this->EntryIds[id]].Bounds, near);
     for (int g : near)
     {
       if (g > id)
@@ -599,7 +613,7 @@ void SurfaceGuard::Refresh(const TetTopology& topo, const std::vector<int>& tets
     {
       const int id = 4 * t + f;
       const bool boundary = topo.Alive(t) && topo.Neighbor(t, f) < 0;
-      const bool indexed = id < static_cast<int>(this->Faces.size()) && this->Faces[id].Indexed;
+      const bool indexed = this->EntryOf(id) >= 0;
       if (indexed && !boundary)
       {
         this->Erase(id);

@@ -80,7 +80,6 @@ private:
   {
     CellRange Range;
     Box Bounds;
-    bool Indexed = false;
   };
   CellRange RangeOf(const Box& box) const;
   void Insert(int face, const std::array<Vec3, 3>& tri);
@@ -106,11 +105,19 @@ private:
   Vec3 Origin{ 0, 0, 0 };
   double InverseCell = 1.0;
   std::array<int, 3> Dims{ 1, 1, 1 };
+  /// The entry of an indexed face id, -1 for the others (most: the slots grow with the flips
+  /// and few faces lie on the domain boundary, so entries live in a pool of their own).
+  int EntryOf(int face) const
+  {
+    return face < static_cast<int>(this->EntryIds.size()) ? this->EntryIds[face] : -1;
+  }
   std::vector<std::vector<int>> Buckets; // per cell: face ids (4 * tet + face)
-  std::vector<Entry> Faces;              // per face id
-  std::size_t Indexed = 0;               // faces with Entry::Indexed
-  // Per face id and per vertex: the query that saw it last (dedupe without sorting).
-  mutable std::vector<unsigned> FaceSeen, VertexSeen;
+  std::vector<int> EntryIds;             // per face id: its entry in Entries, or -1
+  std::vector<Entry> Entries;            // the indexed faces' (and free ones)
+  std::vector<int> FreeEntries;          // entries of erased faces, for the next inserts
+  std::size_t Indexed = 0;               // faces with an entry
+  // Per entry and per vertex: the query that saw it last (dedupe without sorting).
+  mutable std::vector<unsigned> EntrySeen, VertexSeen;
   mutable unsigned Query = 0;
   std::vector<int> Near, NearVertices; // scratch of one check
   std::size_t PairTests = 0, Refused = 0;
