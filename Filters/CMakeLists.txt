@@ -8,11 +8,13 @@ set(classes
 
 set(sources
   Adapters/ClusteringAdapter.cxx
+  Adapters/HeldVectors.cxx
   Adapters/ImageAdapter.cxx
   Adapters/MeshAdapter.cxx)
 
 set(private_headers
   Adapters/ClusteringAdapter.h
+  Adapters/HeldVectors.h
   Adapters/ImageAdapter.h
   Adapters/MeshAdapter.h
   Adapters/ProgressAdapter.h)

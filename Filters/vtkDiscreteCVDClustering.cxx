@@ -6,12 +6,14 @@
 #include "Clustering/DiscreteCVD.h"
 #include "Common/ArrayNames.h"
 
+#include <vtkCellData.h>
 #include <vtkDataArray.h>
 #include <vtkDataObject.h>
 #include <vtkImageData.h>
 #include <vtkInformation.h>
 #include <vtkInformationVector.h>
 #include <vtkObjectFactory.h>
+#include <vtkPointData.h>
 #include <vtkPolyData.h>
 #include <vtkStreamingDemandDrivenPipeline.h>
 
@@ -65,13 +67,17 @@ namespace
 {
 /// The density: the array DensityArrayName, or without a name the density filter's "Density"
 /// array when there is one (else none: uniform), as one float per voxel; the error, or an empty
-/// string.
+/// string. consume: the pipeline releases the input after this run, so the density filter's
+/// array may give its storage away (taken: the array it emptied, else null).
 std::string ReadDensity(vtkImageData* input,
   const std::string& name,
   int association,
   const voxeltet::LabelGrid& grid,
-  std::vector<float>& density)
+  bool consume,
+  std::vector<float>& density,
+  vtkDataArray*& taken)
 {
+  taken = nullptr;
   int densityAssociation = association;
   vtkDataArray* array = voxeltet::FindVoxelArray(
     input, name.empty() ? voxeltet::ArrayNames::Density : name.c_str(), densityAssociation);
@@ -88,7 +94,9 @@ std::string ReadDensity(vtkImageData* input,
     return "the density array must have the association (point/cell) of the labels";
   }
   std::string error;
-  voxeltet::ToDensity(array, grid, density, error);
+  bool emptied = false;
+  voxeltet::TakeOrCopyDensity(array, grid, consume, density, emptied, error);
+  taken = emptied ? array : nullptr;
   return error;
 }
 
@@ -140,7 +148,10 @@ int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
     return 0;
   }
   std::vector<float> density;
-  error = ReadDensity(input, this->DensityArrayName, association, grid, density);
+  vtkDataArray* taken = nullptr;
+  const bool consume =
+    inputVector[0]->GetInformationObject(0)->Get(vtkDemandDrivenPipeline::RELEASE_DATA()) != 0;
+  error = ReadDensity(input, this->DensityArrayName, association, grid, consume, density, taken);
   if (!error.empty())
   {
     vtkErrorMacro(<< error);
@@ -163,6 +174,11 @@ int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
   // arrays are made, the stage's peak on aal 228 -> 201 MiB).
   std::vector<std::int32_t>().swap(grid.Material);
   output->ShallowCopy(input);
+  if (taken) // emptied: not an output
+  {
+    output->GetPointData()->RemoveArray(taken->GetName());
+    output->GetCellData()->RemoveArray(taken->GetName());
+  }
   const std::string labelName = labels->GetName() ? labels->GetName() : "";
   voxeltet::WriteClustering(
     result, grid, association, labelName, this->BackgroundLabel, output, sites);

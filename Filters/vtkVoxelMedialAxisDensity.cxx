@@ -1,5 +1,6 @@
 #include "vtkVoxelMedialAxisDensity.h"
 
+#include "Adapters/HeldVectors.h"
 #include "Adapters/ImageAdapter.h"
 #include "Adapters/ProgressAdapter.h"
 #include "Common/ArrayNames.h"
@@ -18,9 +19,6 @@
 #include <vtkStreamingDemandDrivenPipeline.h>
 #include <vtkUnsignedCharArray.h>
 
-#include <memory>
-#include <mutex>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -28,54 +26,6 @@ vtkStandardNewMacro(vtkVoxelMedialAxisDensity);
 
 namespace
 {
-/// The core's output vectors handed to VTK arrays without a copy. VTK's free function gets
-/// only the data pointer, so each vector is kept here under its pointer until VTK releases
-/// it (the array is deleted, or reallocated: vtkBuffer then copies and frees the old one).
-/// Never destroyed: an array may outlive static destruction.
-class HeldVectors
-{
-public:
-  template<typename T>
-  static T* Hold(std::vector<T>& values)
-  {
-    auto held = std::make_unique<Held<T>>();
-    held->Values.swap(values);
-    T* data = held->Values.data();
-    const std::lock_guard<std::mutex> lock(Instance().Mutex);
-    Instance().ByData[data] = std::move(held);
-    return data;
-  }
-  static void Release(void* data)
-  {
-    std::unique_ptr<Base> released;
-    const std::lock_guard<std::mutex> lock(Instance().Mutex);
-    auto found = Instance().ByData.find(data);
-    if (found != Instance().ByData.end())
-    {
-      released = std::move(found->second);
-      Instance().ByData.erase(found);
-    }
-  }
-
-private:
-  struct Base
-  {
-    virtual ~Base() = default;
-  };
-  template<typename T>
-  struct Held : Base
-  {
-    std::vector<T> Values;
-  };
-  static HeldVectors& Instance()
-  {
-    static HeldVectors* instance = new HeldVectors;
-    return *instance;
-  }
-  std::mutex Mutex;
-  std::unordered_map<void*, std::unique_ptr<Base>> ByData;
-};
-
 /// Hands a core array to a new VTK array (no copy: the peak through the pipeline is the
 /// core's own) and empties `values`. A cropped grid's array is first put into the whole image,
 /// `fill` outside the crop.
@@ -96,9 +46,9 @@ void AddArray(vtkDataSetAttributes* data,
   vtkNew<ArrayT> array;
   array->SetName(name);
   const vtkIdType count = static_cast<vtkIdType>(values.size());
-  T* held = HeldVectors::Hold(values);
+  T* held = voxeltet::HeldVectors::Hold(values);
   array->SetArray(held, count, 0, ArrayT::VTK_DATA_ARRAY_USER_DEFINED);
-  array->SetArrayFreeFunction(&HeldVectors::Release); // after SetArray, which sets free()
+  array->SetArrayFreeFunction(&voxeltet::HeldVectors::Release); // after SetArray, which sets free()
   data->AddArray(array);
 }
 } // namespace

@@ -27,6 +27,7 @@
 #include <vtkDataArray.h>
 #include <vtkDataObject.h>
 #include <vtkDataSetAttributes.h>
+#include <vtkDemandDrivenPipeline.h>
 #include <vtkFieldData.h>
 #include <vtkImageData.h>
 #include <vtkLogger.h>
@@ -425,6 +426,13 @@ int MeshVolume(vtkImageData* image,
     RemoveVoxelArray(density, name);
   }
   chain.Clustering->SetInputData(density);
+  if (s.LastStage != Stage::Clustering)
+  {
+    // The density image is released after the clustering: it may take the Density array's
+    // storage instead of copying it (4 bytes per voxel off the stage's peak).
+    vtkDemandDrivenPipeline::SafeDownCast(chain.Clustering->GetInputAlgorithm()->GetExecutive())
+      ->SetReleaseDataFlag(0, 1);
+  }
   SelectLabelArray(chain.Clustering, s);
   if (!RunStage(chain.Clustering, Stage::Clustering, bar, messages, 2, count))
   {

@@ -1,5 +1,7 @@
 #include "Adapters/ImageAdapter.h"
 
+#include "Adapters/HeldVectors.h"
+
 #include <vtkArrayDispatch.h>
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
@@ -259,11 +261,51 @@ bool ToLabelGrid(vtkImageData* image,
   return true;
 }
 
+namespace
+{
+/// The image voxel of the grid's voxel p (the same unless the grid is a crop).
+vtkIdType ImageVoxel(const LabelGrid& grid, std::size_t p)
+{
+  if (!grid.Crop.IsCrop())
+  {
+    return static_cast<vtkIdType>(p);
+  }
+  const auto& box = grid.Crop.Box;
+  const auto& fullDims = grid.Crop.FullDims;
+  int i, j, k;
+  grid.Geometry.IJK(p, i, j, k);
+  return ((static_cast<vtkIdType>(k) + box.Lower[2]) * fullDims[1] + j + box.Lower[1]) *
+           fullDims[0] +
+         i + box.Lower[0];
+}
+
+bool DensityError(const std::string& name, vtkIdType at, double v, std::string& error)
+{
+  std::ostringstream s;
+  s << "density array '" << name << "' has an invalid value " << v << " at voxel " << at
+    << " (densities must be finite and >= 0)";
+  error = s.str();
+  return false;
+}
+} // namespace
+
 bool ToDensity(vtkDataArray* density,
   const LabelGrid& grid,
   std::vector<float>& out,
   std::string& error)
 {
+  bool taken = false;
+  return TakeOrCopyDensity(density, grid, false, out, taken, error);
+}
+
+bool TakeOrCopyDensity(vtkDataArray* density,
+  const LabelGrid& grid,
+  bool consume,
+  std::vector<float>& out,
+  bool& taken,
+  std::string& error)
+{
+  taken = false;
   const std::string name = density->GetName() ? density->GetName() : "";
   const std::size_t imageVoxels =
     grid.Crop.IsCrop() ? grid.Crop.FullNumberOfVoxels() : grid.Geometry.NumberOfVoxels();
@@ -274,28 +316,32 @@ bool ToDensity(vtkDataArray* density,
     return false;
   }
   const std::size_t numberOfVoxels = grid.Geometry.NumberOfVoxels();
-  out.resize(numberOfVoxels);
-  const auto& box = grid.Crop.Box;
-  const auto& fullDims = grid.Crop.FullDims;
-  for (std::size_t p = 0; p < numberOfVoxels; ++p)
+  if (consume && HeldVectors::TakeFloats(density, out))
   {
-    vtkIdType at = static_cast<vtkIdType>(p);
+    // In place: a crop's voxel p is at or after p in the image (the reads stay ahead).
+    taken = true;
     if (grid.Crop.IsCrop())
     {
-      int i, j, k;
-      grid.Geometry.IJK(p, i, j, k);
-      at = ((static_cast<vtkIdType>(k) + box.Lower[2]) * fullDims[1] + j + box.Lower[1]) *
-             fullDims[0] +
-           i + box.Lower[0];
+      CropVoxels(out.data(), grid.Crop.FullDims, grid.Crop.Box, out.data());
+      out.resize(numberOfVoxels);
     }
+    for (std::size_t p = 0; p < numberOfVoxels; ++p)
+    {
+      if (!std::isfinite(out[p]) || out[p] < 0)
+      {
+        return DensityError(name, ImageVoxel(grid, p), out[p], error);
+      }
+    }
+    return true;
+  }
+  out.resize(numberOfVoxels);
+  for (std::size_t p = 0; p < numberOfVoxels; ++p)
+  {
+    const vtkIdType at = ImageVoxel(grid, p);
     const double v = density->GetComponent(at, 0);
     if (!std::isfinite(v) || v < 0)
     {
-      std::ostringstream s;
-      s << "density array '" << name << "' has an invalid value " << v << " at voxel " << at
-        << " (densities must be finite and >= 0)";
-      error = s.str();
-      return false;
+      return DensityError(name, at, v, error);
     }
     out[p] = static_cast<float>(v);
   }

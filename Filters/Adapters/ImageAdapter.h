@@ -42,6 +42,16 @@ bool ToDensity(vtkDataArray* density,
   const LabelGrid& grid,
   std::vector<float>& out,
   std::string& error);
+/// ToDensity, or with `consume` (the pipeline releases the input after this run) and a float
+/// array of vtkVoxelMedialAxisDensity referenced once (HeldVectors.h): the array's own storage,
+/// cropped in place and checked; `taken` then says so and the array is left empty (no copy of a
+/// full-image float array next to the stage's own).
+bool TakeOrCopyDensity(vtkDataArray* density,
+  const LabelGrid& grid,
+  bool consume,
+  std::vector<float>& out,
+  bool& taken,
+  std::string& error);
 
 /// The values of an integer array (all components, tuple by tuple), exactly: read through the
 /// array's own type, never through double (a label above 2^53 keeps every bit). Returns false
