@@ -1,5 +1,6 @@
 // vtkDiscreteCVDClustering through its VTK interface: arrays, geometry, bad input, progress, abort.
 #include "vtkDiscreteCVDClustering.h"
+#include "vtkVoxelMedialAxisDensity.h"
 
 #include "Adapters/ClusteringAdapter.h"
 #include "Clustering/DiscreteCVD.h"
@@ -8,6 +9,7 @@
 
 #include <vtkCellData.h>
 #include <vtkDataArray.h>
+#include <vtkDemandDrivenPipeline.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkFloatArray.h>
@@ -20,13 +22,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <regex>
 #include <set>
 #include <sstream>
+#include <vector>
 
 using namespace voxeltet;
 using voxeltet::testing::MakeImage;
@@ -393,4 +395,58 @@ TEST(DiscreteCVDClustering, SmallComponentsAreNamedOrKeptOnRequest)
   }
   EXPECT_EQ(specks.size(), 4u);
   EXPECT_EQ(specks.count(-1), 0u);
+}
+
+// A pipeline that releases the clustering's input lets it take the density filter's Density
+// storage (cropped in place) instead of copying it: the same clusters, the input's array left
+// empty and none in the output; an array referenced twice is copied, as without the flag.
+TEST(DiscreteCVDClustering, AReleasedDensityIsTakenNotCopied)
+{
+  auto image = MakeImage("sphere", 40);
+  const auto densityOf = [&image]()
+  {
+    vtkNew<vtkVoxelMedialAxisDensity> density;
+    density->SetInputData(image);
+    density->SetNumberOfVertices(80);
+    density->Update();
+    auto copy = vtkSmartPointer<vtkImageData>::New();
+    copy->ShallowCopy(density->GetOutput());
+    density->GetOutput()->ReleaseData(); // the copy alone holds Density
+    return copy;
+  };
+  const auto clusterIds = [](vtkImageData* out)
+  {
+    std::vector<double> ids;
+    vtkDataArray* a = out->GetPointData()->GetArray(ArrayNames::ClusterId);
+    for (vtkIdType p = 0; a && p < a->GetNumberOfTuples(); ++p)
+    {
+      ids.push_back(a->GetTuple1(p));
+    }
+    return ids;
+  };
+  auto kept = densityOf();
+  Clustered copied(kept, 80);
+  copied.Update();
+  ASSERT_EQ(copied.Messages->Errors, 0) << copied.Messages->LastError;
+  EXPECT_NE(copied.Image()->GetPointData()->GetArray(ArrayNames::Density), nullptr);
+  EXPECT_EQ(kept->GetPointData()->GetArray(ArrayNames::Density)->GetNumberOfTuples(),
+    kept->GetNumberOfPoints());
+
+  for (const bool shared : { false, true })
+  {
+    auto given = densityOf();
+    vtkSmartPointer<vtkDataArray> other =
+      shared ? given->GetPointData()->GetArray(ArrayNames::Density) : nullptr;
+    Clustered released(given, 80);
+    vtkDemandDrivenPipeline::SafeDownCast(released.Filter->GetInputAlgorithm()->GetExecutive())
+      ->SetReleaseDataFlag(0, 1);
+    released.Update();
+    ASSERT_EQ(released.Messages->Errors, 0) << released.Messages->LastError;
+    EXPECT_EQ(clusterIds(released.Image()), clusterIds(copied.Image())) << shared;
+    EXPECT_EQ(released.Image()->GetPointData()->GetArray(ArrayNames::Density) != nullptr, shared);
+    if (shared)
+    {
+      EXPECT_EQ(other->GetNumberOfTuples(), kept->GetNumberOfPoints()) << "not taken";
+    }
+  }
 }
