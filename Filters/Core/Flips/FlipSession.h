@@ -28,6 +28,20 @@ namespace flipsession
 {
 inline constexpr double NotQueued = -3.0; // below every rank (FastQuality.h)
 
+/// A queue entry (rank, slot), ordered as std::pair<double, int>, in 12 bytes instead of 16:
+/// the heap also holds the stale entries (millions on the large meshes).
+#pragma pack(push, 4)
+struct QueueEntry
+{
+  double first;
+  int second;
+};
+#pragma pack(pop)
+inline bool operator>(const QueueEntry& a, const QueueEntry& b)
+{
+  return b.first < a.first || (!(a.first < b.first) && b.second < a.second);
+}
+
 /// One run's state: the mesh with adjacency, the quality cache and the queue steps.
 class Session
 {
@@ -169,10 +183,7 @@ private:
   std::vector<std::uint8_t> Given; // the given classes (if any), as the contractions left them
   std::vector<VertexConstraint> Constraints;
   ConstraintModel Model; // the input's surfaces and curves around the sliding vertices
-  std::priority_queue<std::pair<double, int>,
-    std::vector<std::pair<double, int>>,
-    std::greater<std::pair<double, int>>>
-    Heap;
+  std::priority_queue<QueueEntry, std::vector<QueueEntry>, std::greater<QueueEntry>> Heap;
   std::vector<FlipCandidate> Candidates;
   long long WorkLeft = 0;               // queue pops left for the whole run (WorkPerTet)
   std::vector<unsigned> Moves;          // per vertex: accepted moves (Supported's cache key)
