@@ -37,6 +37,7 @@
 #include <vtkStringArray.h>
 #include <vtkUnstructuredGrid.h>
 
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -476,6 +477,11 @@ int MeshGrid(vtkUnstructuredGrid* grid,
 
 int main(int argc, char* argv[])
 {
+  // Per-voxel arrays (megabytes) always in their own mappings, returned to the system when
+  // freed: glibc's default threshold rises to the size of a freed mapping (up to 32 MiB), and
+  // the stages' later arrays of that size then stay in the heap after they are freed (the
+  // process peak grows stage by stage).
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
   vtkNew<voxeltet::MessageWindow> messages;
   vtkOutputWindow::SetInstance(messages);
   vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF); // messages has them already

@@ -332,6 +332,10 @@ bool MedialAxisDensity::MedialAxisAndFeatureSize(const LabelGrid& grid,
   const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
   const bool keep = this->Parameters.KeepFeatureArrays;
   range.Report(0.0, "Medial axis");
+  // The workspace is dead until the feature size's transform: freed for the medial axis's
+  // arrays (the stage's peak was there, 2 bytes per voxel higher).
+  std::vector<float>().swap(workspace.G);
+  std::vector<std::uint32_t>().swap(workspace.F);
   result.MedialAxis =
     ComputeMedialAxis(grid, distance, this->Parameters.MedialAxisPruning, threads, &stop);
   if (stop.Requested() || stop.Poll())
@@ -367,7 +371,6 @@ bool MedialAxisDensity::MedialAxisAndFeatureSize(const LabelGrid& grid,
   }
   std::vector<float>().swap(distance.Distance); // moved out, or dead
   range.Report(0.5, "Local feature size");
-  AssignLarge(result.LocalFeatureSize, grid.Geometry.NumberOfVoxels(), 0.0f, threads);
   this->LocalFeatureSize(grid, deepest, workspace, stop, result);
   return !stop.Requested();
 }
@@ -397,6 +400,11 @@ void MedialAxisDensity::LocalFeatureSize(const LabelGrid& grid,
   const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
   std::vector<std::uint32_t>& nearest = workspace.F;
   SiteDistanceTransform(g, result.MedialAxis, threads, workspace.G, nearest, &stop);
+  // The squared distances are dead: their storage becomes the feature size (0 but at the
+  // boundary points), no fresh pages next to the transform's.
+  result.LocalFeatureSize = std::move(workspace.G);
+  ForEachVoxel(
+    g.NumberOfVoxels(), threads, [&](std::size_t q) { result.LocalFeatureSize[q] = 0.0f; });
   // deepest: the feature size where no medial voxel is found (only specks). A boundary face is
   // at least half a voxel from any voxel centre: the floor.
   const double floor = 0.5 * *std::min_element(g.Spacing.begin(), g.Spacing.end());
@@ -444,6 +452,7 @@ int MedialAxisDensity::SizingField(const LabelGrid& grid,
   const int rounds = PropagateSizes(grid,
     this->Parameters.Gradation,
     result.LocalFeatureSize,
+    this->Parameters.KeepFeatureArrays,
     feature,
     workspace,
     result.Size,

@@ -400,7 +400,8 @@ bool SeedRow(Sizing& sizing,
 
 int PropagateSizes(const LabelGrid& grid,
   double gradation,
-  const std::vector<float>& localFeatureSize,
+  std::vector<float>& localFeatureSize,
+  bool keepFeatureSize,
   std::vector<std::uint32_t>& feature,
   DistanceWorkspace& workspace,
   std::vector<float>& size,
@@ -429,6 +430,10 @@ int PropagateSizes(const LabelGrid& grid,
         return changed;
       },
       [](int a, int b) { return a | b; }) != 0;
+  if (!keepFeatureSize)
+  {
+    std::vector<float>().swap(localFeatureSize); // read by the seeds only
+  }
   // After the first sweep along x: every voxel changed for y and z, none for x (its lines
   // are at a fixed point).
   std::vector<std::uint8_t> changedBits;

@@ -20,12 +20,15 @@ constexpr int MaximumSizingRounds = 50;
 /// the sites then take over) weighted by its local feature size, then propagates the sites
 /// along the grid lines until nothing changes: then h(p) <= h(q) + K |p - q| for all
 /// 6-neighbours. size: h on the domain (unclamped; other voxels unspecified); workspace.G ends
-/// up holding the weights (dead: the caller may reuse it). Returns the number of rounds.
+/// up holding the weights (dead: the caller may reuse it). Without keepFeatureSize the local
+/// feature size is freed once the seeds have read it (before the sweeps' per-voxel flags).
+/// Returns the number of rounds.
 /// Deterministic whatever the thread count (a sweep's chunks touch disjoint lines); stop is
 /// polled before each chunk, and once set the field is incomplete.
 int PropagateSizes(const LabelGrid& grid,
   double gradation,
-  const std::vector<float>& localFeatureSize,
+  std::vector<float>& localFeatureSize,
+  bool keepFeatureSize,
   std::vector<std::uint32_t>& feature,
   DistanceWorkspace& workspace,
   std::vector<float>& size,
