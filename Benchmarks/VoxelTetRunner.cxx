@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <string>
+#include <utility>
 
 namespace
 {
@@ -84,7 +85,8 @@ int main(int argc, char* argv[])
   start = voxeltet::Now();
   voxeltet::ClusteringParameters cp;
   cp.NumberOfClusters = o.TargetVertices;
-  auto clusters = voxeltet::DiscreteCVD(cp).Run(grid, density.Density, progress);
+  // The density is given away: the clustering's point density is computed in its storage.
+  auto clusters = voxeltet::DiscreteCVD(cp).Run(grid, std::move(density.Density), progress);
   if (!Finish("clustering", start, clusters.Reason, clusters.Message))
     return 1;
   // Each stage's per-voxel output is freed once the next stage has what it needs, as the CLI
