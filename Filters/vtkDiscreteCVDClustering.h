@@ -131,7 +131,10 @@ public:
   /**
    * Name of a per-voxel density array (finite, >= 0; larger = smaller clusters). Empty (the
    * default): the "Density" array if the input has one, else a uniform density. A name that
-   * the input does not have is an error.
+   * the input does not have is an error. When the input's producer releases its output after
+   * this run (vtkDemandDrivenPipeline::SetReleaseDataFlag, as the CLI does) and the array is
+   * vtkVoxelMedialAxisDensity's, referenced once, the filter takes its storage instead of a
+   * copy: the input's array is left empty and the output has none.
    */
   vtkSetStdStringFromCharMacro(DensityArrayName);
   vtkGetCharFromStdStringMacro(DensityArrayName);
