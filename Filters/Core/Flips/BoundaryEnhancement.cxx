@@ -102,9 +102,20 @@ struct TetInside
   /// Along a row of voxels (centre `row` at i = 0) each plane value is affine in i: only the i
   /// where every plane value is at least -2 x its largest rounding bound on the row (one voxel
   /// of margin each side) can pass the reference test, so the scan visits the tet, not its box
-  /// (a flat tet of a coarse mesh has a box of many thousand voxels). Narrows [from, to].
-  void NarrowRow(const Vec3& row, double spacing, double farthest, double& from, double& to) const
+  /// (a flat tet of a coarse mesh has a box of many thousand voxels). Narrows [from, to]. And
+  /// the i where every plane value is at least +2 x that bound (again one voxel of margin)
+  /// pass it surely (the value beats its bound, by far more than its rounding): [sureFrom,
+  /// sureTo] (narrowed from [from, to]) needs no test per voxel.
+  void NarrowRow(const Vec3& row,
+    double spacing,
+    double farthest,
+    double& from,
+    double& to,
+    double& sureFrom,
+    double& sureTo) const
   {
+    sureFrom = from;
+    sureTo = to;
     for (int f = 0; f < 4 && from <= to; ++f)
     {
       const Vec3& a = this->P[TetFaces[f][0]];
@@ -112,20 +123,24 @@ struct TetInside
                            (farthest + std::abs(a[0]) + std::abs(row[1]) + std::abs(a[1]) +
                              std::abs(row[2]) + std::abs(a[2]));
       const double slope = this->N[f][0] * spacing;
-      const double offset =
-        this->N[f][1] * row[1] + this->N[f][2] * row[2] + this->Offset[f] + slack;
-      // Possibly inside where slope * i + offset >= 0.
+      const double plane = this->N[f][1] * row[1] + this->N[f][2] * row[2] + this->Offset[f];
+      const double offset = plane + slack;
+      const double sure = plane - slack;
+      // Possibly inside where slope * i + offset >= 0, surely where slope * i + sure >= 0.
       if (slope > 0)
       {
         from = std::max(from, std::floor(-offset / slope) - 1.0);
+        sureFrom = std::max(sureFrom, std::ceil(-sure / slope) + 1.0);
       }
       else if (slope < 0)
       {
         to = std::min(to, std::ceil(-offset / slope) + 1.0);
+        sureTo = std::min(sureTo, std::floor(-sure / slope) - 1.0);
       }
-      else if (offset < 0)
+      else
       {
-        to = from - 1; // the row lies outside this face's plane
+        to = offset < 0 ? from - 1 : to; // the row lies outside this face's plane
+        sureTo = sure < 0 ? sureFrom - 1 : sureTo;
       }
     }
   }
@@ -167,15 +182,16 @@ void ForVoxelsInTet(const LabelGrid& labels,
   {
     for (int j = first[1]; j <= last[1]; ++j)
     {
-      double from = first[0], to = last[0];
-      inside.NarrowRow(g.Centre(0, j, k), g.Spacing[0], farthest, from, to);
+      double from = first[0], to = last[0], sureFrom = 0, sureTo = -1;
+      inside.NarrowRow(g.Centre(0, j, k), g.Spacing[0], farthest, from, to, sureFrom, sureTo);
       if (!(from <= to))
       {
         continue;
       }
       for (int i = static_cast<int>(from); i <= static_cast<int>(to); ++i)
       {
-        if (inside.Inside(g.Centre(i, j, k)) && !visit(labels.Material[g.Index(i, j, k)]))
+        const bool sure = i >= sureFrom && i <= sureTo;
+        if ((sure || inside.Inside(g.Centre(i, j, k))) && !visit(labels.Material[g.Index(i, j, k)]))
         {
           return;
         }
@@ -295,7 +311,7 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
 std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
   std::vector<FlipCandidate>& candidates,
   double floor,
-  std::vector<std::vector<int>>& newWrong) const
+  std::vector<std::vector<int>>& newWrong)
 {
   std::vector<ScoredChange> scored;
   for (std::size_t c = 0; c < candidates.size(); ++c)
@@ -321,9 +337,11 @@ std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
       continue;
     }
     int after = 0;
-    for (auto& n : cand.New)
+    // Stops once the candidate cannot gain (its new tets' materials matter only if it does).
+    for (std::size_t i = 0; i < cand.New.size() && after < before; ++i)
     {
-      const Cover cover = this->CoverOf(n.V);
+      NewTet& n = cand.New[i];
+      const Cover& cover = this->MemoCoverOf(n.V);
       const std::int32_t m = this->Dominant(cover, allowed);
       n.Material = m == Outside ? n.Material : m; // no voxel of a cavity label: keep
       newWrong[c].push_back(Misassigned(cover, n.Material));
@@ -339,6 +357,21 @@ std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
     [](const ScoredChange& a, const ScoredChange& b)
     { return a.Gain != b.Gain ? a.Gain > b.Gain : a.Worst > b.Worst; });
   return scored;
+}
+
+const BoundaryEnhancement::Cover& BoundaryEnhancement::MemoCoverOf(const std::array<int, 4>& tet)
+{
+  // Bounded: emptied when full (the answers are the same either way).
+  if (this->Covers.size() >= (std::size_t(1) << 16))
+  {
+    this->Covers.clear();
+  }
+  const auto [it, added] = this->Covers.try_emplace(tet);
+  if (added)
+  {
+    it->second = this->CoverOf(tet);
+  }
+  return it->second;
 }
 
 // Replaces the candidate's old tets by its new ones; restores them when a material would be

@@ -198,11 +198,7 @@ std::size_t Session::QueuePass(double base, double span)
                   this->TryContract(t);
   }
   this->R.QueuePops += static_cast<std::size_t>(pops);
-  while (!this->Heap.empty())
-  {
-    this->Key[this->Heap.top().second] = NotQueued;
-    this->Heap.pop();
-  }
+  this->Heap.Drain([this](const RankQueue::Entry& e) { this->Key[e.second] = NotQueued; });
   return operations;
 }
 

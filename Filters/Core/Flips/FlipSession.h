@@ -11,6 +11,7 @@
 #include "Flips/EdgeContraction.h"
 #include "Flips/FlipOptimizer.h"
 #include "Flips/Flips.h"
+#include "Flips/RankQueue.h"
 #include "Flips/Smoothing.h"
 #include "Flips/SurfaceFitting.h"
 #include "Flips/VertexConstraint.h"
@@ -18,7 +19,6 @@
 
 #include <array>
 #include <functional>
-#include <queue>
 #include <string>
 #include <vector>
 
@@ -169,10 +169,7 @@ private:
   std::vector<std::uint8_t> Given; // the given classes (if any), as the contractions left them
   std::vector<VertexConstraint> Constraints;
   ConstraintModel Model; // the input's surfaces and curves around the sliding vertices
-  std::priority_queue<std::pair<double, int>,
-    std::vector<std::pair<double, int>>,
-    std::greater<std::pair<double, int>>>
-    Heap;
+  RankQueue Heap;        // (rank, slot), the least first; stale entries stay (QueuePass)
   std::vector<FlipCandidate> Candidates;
   long long WorkLeft = 0;               // queue pops left for the whole run (WorkPerTet)
   std::vector<unsigned> Moves;          // per vertex: accepted moves (Supported's cache key)
