@@ -311,7 +311,7 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
 std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
   std::vector<FlipCandidate>& candidates,
   double floor,
-  std::vector<std::vector<int>>& newWrong)
+  std::vector<std::vector<int>>& newWrong) const
 {
   std::vector<ScoredChange> scored;
   for (std::size_t c = 0; c < candidates.size(); ++c)
@@ -341,7 +341,7 @@ std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
     for (std::size_t i = 0; i < cand.New.size() && after < before; ++i)
     {
       NewTet& n = cand.New[i];
-      const Cover& cover = this->MemoCoverOf(n.V);
+      const Cover cover = this->CoverOf(n.V);
       const std::int32_t m = this->Dominant(cover, allowed);
       n.Material = m == Outside ? n.Material : m; // no voxel of a cavity label: keep
       newWrong[c].push_back(Misassigned(cover, n.Material));
@@ -357,21 +357,6 @@ std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
     [](const ScoredChange& a, const ScoredChange& b)
     { return a.Gain != b.Gain ? a.Gain > b.Gain : a.Worst > b.Worst; });
   return scored;
-}
-
-const BoundaryEnhancement::Cover& BoundaryEnhancement::MemoCoverOf(const std::array<int, 4>& tet)
-{
-  // Bounded: emptied when full (the answers are the same either way).
-  if (this->Covers.size() >= (std::size_t(1) << 16))
-  {
-    this->Covers.clear();
-  }
-  const auto [it, added] = this->Covers.try_emplace(tet);
-  if (added)
-  {
-    it->second = this->CoverOf(tet);
-  }
-  return it->second;
 }
 
 // Replaces the candidate's old tets by its new ones; restores them when a material would be

@@ -9,10 +9,7 @@
 #include "Common/Progress.h"
 #include "Flips/Flips.h"
 
-#include <array>
 #include <cstddef>
-#include <cstdint>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -54,9 +51,6 @@ private:
   {
     return voxeltet::CoverOf(this->Labels, this->Topo, tet);
   }
-  /// CoverOf through Covers: no vertex moves during Run, so a tet's cover is a function of its
-  /// vertex ids (in their order); the candidates of neighbouring tets share new tets.
-  const Cover& MemoCoverOf(const std::array<int, 4>& tet);
   static int Misassigned(const Cover& cover, std::int32_t material);
   std::int32_t Dominant(const Cover& cover, const std::vector<std::int32_t>& allowed) const;
   bool ImproveTet(int t, double floor, std::vector<int>& touched);
@@ -68,7 +62,7 @@ private:
   };
   std::vector<ScoredChange> Score(std::vector<FlipCandidate>& candidates,
     double floor,
-    std::vector<std::vector<int>>& newWrong);
+    std::vector<std::vector<int>>& newWrong) const;
   bool Apply(const FlipCandidate& cand,
     const std::vector<int>& newWrong,
     std::vector<int>& touched);
@@ -79,19 +73,6 @@ private:
   FlipContext Context;
   const LabelGrid& Labels;
   std::vector<int> Wrong; // per slot: misassigned voxels of the tet
-  struct QuadHash
-  {
-    std::size_t operator()(const std::array<int, 4>& v) const
-    {
-      std::uint64_t h = 0xcbf29ce484222325ull;
-      for (int i : v)
-      {
-        h = (h ^ static_cast<std::uint32_t>(i)) * 0x100000001B3ull;
-      }
-      return static_cast<std::size_t>(h ^ (h >> 29));
-    }
-  };
-  std::unordered_map<std::array<int, 4>, Cover, QuadHash> Covers; // MemoCoverOf's answers
   bool Stopped = false;
 };
 } // namespace voxeltet
