@@ -7,6 +7,7 @@
 #include "Flips/FastQuality.h"
 #include "Flips/FlipOptimizer.h"
 #include "Flips/Flips.h"
+#include "Flips/RankQueue.h"
 #include "Flips/Smoothing.h"
 #include "Flips/TetTopology.h"
 #include "SampleMeshes.h" // Testing/Common
@@ -15,7 +16,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <queue>
+#include <random>
 #include <string>
 
 using namespace voxeltet;
@@ -808,4 +813,49 @@ TEST(FlipOptimizer, WorkBudgetBoundsTheRunAndSaysSo)
   const ValidityReport report = CheckTetMesh(cut.Mesh);
   EXPECT_TRUE(report.Valid()) << report.Summary();
   EXPECT_GE(cut.After.Q1.Min, cut.Before.Q1.Min);
+}
+
+// The flip queue's heap must pop exactly what std::priority_queue popped (QueuePass counts
+// stale entries as pops): interleaved pushes and pops, many equal ranks and repeated entries.
+TEST(FlipOptimizer, RankQueuePopsAsAPriorityQueue)
+{
+  std::mt19937 random(7);
+  std::uniform_int_distribution<int> rank(0, 40), slot(0, 200), op(0, 2);
+  RankQueue queue;
+  std::
+    priority_queue<RankQueue::Entry, std::vector<RankQueue::Entry>, std::greater<RankQueue::Entry>>
+      reference;
+  std::size_t pops = 0;
+  for (int step = 0; step < 200000; ++step)
+  {
+    if (op(random) > 0 || reference.empty())
+    {
+      const RankQueue::Entry e{ -0.5 + 0.01 * rank(random), slot(random) };
+      queue.push(e);
+      reference.push(e);
+    }
+    else
+    {
+      ASSERT_FALSE(queue.empty());
+      ASSERT_EQ(queue.top(), reference.top()) << "at step " << step;
+      queue.pop();
+      reference.pop();
+      ++pops;
+    }
+    ASSERT_EQ(queue.size(), reference.size());
+  }
+  EXPECT_GT(pops, 50000u);
+  EXPECT_GT(queue.size(), 10000u);
+  // Drain visits every entry once: the same multiset as the reference's.
+  std::vector<RankQueue::Entry> drained, expected;
+  queue.Drain([&](const RankQueue::Entry& e) { drained.push_back(e); });
+  for (; !reference.empty(); reference.pop())
+  {
+    expected.push_back(reference.top());
+  }
+  std::sort(drained.begin(), drained.end());
+  EXPECT_EQ(drained, expected);
+  EXPECT_TRUE(queue.empty());
+  queue.push({ 1.0, 3 });
+  EXPECT_EQ(queue.top(), RankQueue::Entry(1.0, 3));
 }
