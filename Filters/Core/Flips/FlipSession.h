@@ -11,6 +11,7 @@
 #include "Flips/EdgeContraction.h"
 #include "Flips/FlipOptimizer.h"
 #include "Flips/Flips.h"
+#include "Flips/RankQueue.h"
 #include "Flips/Smoothing.h"
 #include "Flips/SurfaceFitting.h"
 #include "Flips/VertexConstraint.h"
@@ -18,7 +19,6 @@
 
 #include <array>
 #include <functional>
-#include <queue>
 #include <string>
 #include <vector>
 
@@ -27,20 +27,6 @@ namespace voxeltet
 namespace flipsession
 {
 inline constexpr double NotQueued = -3.0; // below every rank (FastQuality.h)
-
-/// A queue entry (rank, slot), ordered as std::pair<double, int>, in 12 bytes instead of 16:
-/// the heap also holds the stale entries (millions on the large meshes).
-#pragma pack(push, 4)
-struct QueueEntry
-{
-  double first;
-  int second;
-};
-#pragma pack(pop)
-inline bool operator>(const QueueEntry& a, const QueueEntry& b)
-{
-  return b.first < a.first || (!(a.first < b.first) && b.second < a.second);
-}
 
 /// One run's state: the mesh with adjacency, the quality cache and the queue steps.
 class Session
@@ -183,7 +169,7 @@ private:
   std::vector<std::uint8_t> Given; // the given classes (if any), as the contractions left them
   std::vector<VertexConstraint> Constraints;
   ConstraintModel Model; // the input's surfaces and curves around the sliding vertices
-  std::priority_queue<QueueEntry, std::vector<QueueEntry>, std::greater<QueueEntry>> Heap;
+  RankQueue Heap;        // (rank, slot), the least first; stale entries stay (QueuePass)
   std::vector<FlipCandidate> Candidates;
   long long WorkLeft = 0;               // queue pops left for the whole run (WorkPerTet)
   std::vector<unsigned> Moves;          // per vertex: accepted moves (Supported's cache key)
