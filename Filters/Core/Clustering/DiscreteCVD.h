@@ -25,7 +25,8 @@
 // component gets at least min(4, its voxels / mean cluster) clusters.
 // Seeds: drawn with probability rho^(3/5), the point density of a CVD of density rho in 3D.
 // Coarse to fine: the clustering first runs on 2x2x2-downsampled grids while their typical
-// clusters (the 10 % quantile of the expected sizes, from rho^(3/5)) keep >= 8 voxels; each level's
+// clusters (the 20 % quantile of the expected sizes, from rho^(3/5)) keep >= 8 voxels and their
+// mean cluster >= 8; each level's
 // result is projected onto the next finer grid and refined there. A level's passes end when a pass
 // moves nothing, when the energy decreased by at most EnergyTolerance (relative) over the last 5
 // passes, or after MaximumNumberOfPasses. EnergyPerPass and NumberOfPasses are those of the
