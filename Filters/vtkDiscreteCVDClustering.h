@@ -183,7 +183,7 @@ protected:
 
   int NumberOfClusters = 1000;
   int MaximumNumberOfPasses = 200;
-  double EnergyTolerance = 1e-4;
+  double EnergyTolerance = 3e-4;
   int Seed = 0;
   bool ConstrainBoundarySites = true;
   bool KeepAllComponents = false;

@@ -58,7 +58,7 @@
         <Documentation>Budget of swap passes per level (it usually converges earlier).</Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="EnergyTolerance" command="SetEnergyTolerance"
-                            number_of_elements="1" default_values="0.0001" panel_visibility="advanced">
+                            number_of_elements="1" default_values="0.0003" panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0" max="1"/>
         <Documentation>A level's passes end when the energy decreased by at most this fraction over the last 5 passes (0: only a pass without moves or the budget ends them).</Documentation>
       </DoubleVectorProperty>

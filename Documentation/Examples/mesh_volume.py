@@ -46,7 +46,7 @@ clustering.SetInputConnection(density.GetOutputPort())
 clustering.SetInputArrayToProcess(0, 0, 0, POINTS, labels)
 clustering.SetNumberOfClusters(vertices)
 clustering.SetMaximumNumberOfPasses(200)
-clustering.SetEnergyTolerance(1e-4)
+clustering.SetEnergyTolerance(3e-4)
 clustering.SetSeed(0)
 clustering.SetConstrainBoundarySites(True)
 clustering.SetKeepAllComponents(False)  # True: every component gets a site, however small

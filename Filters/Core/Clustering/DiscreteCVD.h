@@ -53,7 +53,7 @@ struct ClusteringParameters
   int MaximumNumberOfPasses = 200; // budget of ACVD swap passes (per level)
   /// A level ends when its energy decreased by at most this fraction over the last 5 passes
   /// (0: only a pass without moves ends it, or the budget).
-  double EnergyTolerance = 1e-4;
+  double EnergyTolerance = 3e-4;
   std::uint32_t Seed = 0;             // the one seed of all randomness
   bool ConstrainBoundarySites = true; // paper eq. 11: sites on the highest voxel class present
   /// Every 6-connected component of the domain gets at least one site, however small (N is
