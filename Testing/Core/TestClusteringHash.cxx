@@ -127,14 +127,12 @@ std::vector<Case> Cases()
   // unchanged by the energy tolerance (issue 14, default 3e-5 over 5 passes: each of their levels
   // ends by a pass without moves before it is met) and by the coarse levels chosen from the
   // median expected cluster size instead of the 1 % quantile (the same levels for these uniform
-  // or mild densities). The fifth recorded when the tolerance was added (issue 14). Re-recorded
-  // when the late passes' queue became an active set (issue 14, session 11: a changed result,
-  // its quality checked in BENCHMARKS.md; the blobs' bits did not change).
-  const std::uint64_t expected[] = { 0xc7339e007e6dc9ddull,
-    0x14c17f60b9b02bf2ull,
+  // or mild densities). The fifth recorded when the tolerance was added (issue 14).
+  const std::uint64_t expected[] = { 0x0c0814862d9d259bull,
+    0x91f78cf852fb311cull,
     0xdcac7718bc08dacfull,
-    0x2036bfbff7258b2aull,
-    0x903df6b317549e2bull };
+    0x67b2c2cf125cced7ull,
+    0x127d1d8544f081baull };
   for (std::size_t k = 0; k < cases.size(); ++k)
   {
     cases[k].Expected = expected[k];

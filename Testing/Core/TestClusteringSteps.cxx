@@ -385,28 +385,3 @@ TEST(ClusteringSteps, SpreadLabelSitesSplitsALabelWhoseSitesAreFlat)
   ASSERT_EQ(seeded.RepairConnectivity(), 0);
   EXPECT_EQ(seeded.SpreadLabelSites({}, {}), 0);
 }
-
-TEST(ClusteringSteps, APassWithoutMovesOfTheActiveSetIsALocalMinimum)
-{
-  // The late passes visit only the voxels around their moves and in the boxes of the clusters
-  // they changed (Algorithm.md section 3, step 5): when such a pass moves nothing, a pass over
-  // every boundary voxel from freshly summed clusters must move nothing either.
-  for (const char* name : { "sphere", "blobs" })
-  {
-    const LabelGrid grid = MakeVolume(name, 32);
-    CVDLevel level(grid, nullptr, 1.0f, grid.Geometry.Spacing[0], { 0, 0, 0 }, true, 2);
-    level.Classify();
-    level.SeedAndGrow(60, 5);
-    ASSERT_GE(level.RepairConnectivity(), 0);
-    long long moves = 1;
-    int passes = 0;
-    for (; passes < 500 && moves > 0; ++passes)
-    {
-      moves = level.SwapPass(nullptr);
-    }
-    ASSERT_EQ(moves, 0) << name << ": no pass without moves in " << passes;
-    EXPECT_GT(passes, 3) << name; // the active set took part
-    level.Reset();                // every boundary voxel queued, every threshold void
-    EXPECT_EQ(level.SwapPass(nullptr), 0) << name;
-  }
-}

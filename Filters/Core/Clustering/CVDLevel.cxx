@@ -48,15 +48,6 @@ void SwapQueue::Clear(const std::vector<std::int32_t>& material, std::size_t clu
   Threshold.assign(domain, -1.0);
   Drift.assign(clusters, 0.0);
   Bounded = false;
-  Active = false;
-  Box.assign(clusters,
-    { std::numeric_limits<int>::max(),
-      std::numeric_limits<int>::max(),
-      std::numeric_limits<int>::max(),
-      -1,
-      -1,
-      -1 });
-  Changed.assign(clusters, 0);
   for (auto& refused : Refused)
   {
     refused.clear();
@@ -67,41 +58,6 @@ void SwapQueue::Enqueue(std::size_t p)
 {
   std::atomic_ref<std::uint64_t>(Next[p >> 6])
     .fetch_or(std::uint64_t(1) << (p & 63), std::memory_order_relaxed);
-}
-
-void SwapQueue::EnqueueChangedBoxes(const GridGeometry& geometry)
-{
-  const auto& dims = geometry.Dims;
-  for (std::size_t c = 0; c < Changed.size(); ++c)
-  {
-    if (!Changed[c])
-    {
-      continue;
-    }
-    Changed[c] = 0;
-    const std::array<int, 6>& box = Box[c];
-    const int x0 = std::max(0, box[0] - 1), x1 = std::min(dims[0] - 1, box[3] + 1);
-    for (int k = std::max(0, box[2] - 1); k <= std::min(dims[2] - 1, box[5] + 1); ++k)
-    {
-      for (int j = std::max(0, box[1] - 1); j <= std::min(dims[1] - 1, box[4] + 1); ++j)
-      {
-        const std::size_t first = geometry.Index(x0, j, k), last = geometry.Index(x1, j, k);
-        for (std::size_t w = first >> 6; w <= last >> 6; ++w)
-        {
-          std::uint64_t bits = Domain[w];
-          if (w == first >> 6)
-          {
-            bits &= ~std::uint64_t(0) << (first & 63);
-          }
-          if (w == last >> 6)
-          {
-            bits &= ~std::uint64_t(0) >> (63 - (last & 63));
-          }
-          Next[w] |= bits;
-        }
-      }
-    }
-  }
 }
 
 CVDLevel::CVDLevel(const LabelGrid& grid,
@@ -265,15 +221,7 @@ void CVDLevel::Reset()
     {
       continue;
     }
-    int ijk[3];
-    VoxelNeighbours.IJK(p, ijk);
-    Clusters[c].Add(MakeElement(p, ijk), 1);
-    std::array<int, 6>& box = Queue.Box[c];
-    for (int a = 0; a < 3; ++a)
-    {
-      box[a] = std::min(box[a], ijk[a]);
-      box[a + 3] = std::max(box[a + 3], ijk[a]);
-    }
+    Clusters[c].Add(MakeElement(p), 1);
     if (Anchor[c] == None)
     {
       Anchor[c] = p;

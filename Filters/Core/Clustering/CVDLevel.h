@@ -90,13 +90,6 @@ struct SwapQueue
   double MaximumSlack = 0;         // the largest drift a threshold allows (MassScale / 4)
   double MassShrink = 1;           // exp(-MaximumSlack / MassScale): the smallest mass factor
   bool Bounded = false;            // the evaluations compute their slack (else 0)
-  /// Active set (from the first Bounded pass until the next Reset): a pass queues for the next
-  /// one only the voxels around its moves and the domain voxels in the boxes of the clusters it
-  /// changed (grown by one voxel); every other voxel's clusters are as at its last visit, so it
-  /// could not move.
-  bool Active = false;
-  std::vector<std::array<int, 6>> Box; // per cluster: the bounds of its voxels (i, j, k min, max)
-  std::vector<std::uint8_t> Changed;   // per cluster: a voxel left or joined it in this pass
   /// Per slab + 1: the voxels whose removal from their cluster was refused, with the cluster and
   /// its drift then (valid while the drift is the same).
   std::array<std::unordered_map<std::size_t, std::pair<std::int32_t, double>>, 7> Refused;
@@ -115,9 +108,6 @@ struct SwapQueue
   }
   /// Queues p for the next pass (atomic: the workers of a phase share the bit set; OR commutes).
   void Enqueue(std::size_t p);
-  /// Queues the domain voxels of the boxes of the changed clusters, grown by one voxel, and
-  /// clears Changed.
-  void EnqueueChangedBoxes(const GridGeometry& geometry);
 };
 
 class CVDLevel

@@ -195,18 +195,8 @@ long long CVDLevel::SwapPass(StopFlag* stop)
     moves += VisitWord(w, Queue.Deferred[w], -1);
   }
   // While many voxels move, every cluster drifts past the slacks before they could save an
-  // evaluation: they are computed once the moves are down to 2 % of the domain, and from then
-  // on the queue is the active set (SwapQueue::Active).
+  // evaluation: they are computed once the moves are down to 2 % of the domain.
   Queue.Bounded = moves * 50 < static_cast<long long>(DomainVoxels);
-  Queue.Active = Queue.Active || Queue.Bounded;
-  if (Queue.Active)
-  {
-    Queue.EnqueueChangedBoxes(LevelGrid.Geometry);
-  }
-  else
-  {
-    std::fill(Queue.Changed.begin(), Queue.Changed.end(), 0);
-  }
   return moves;
 }
 
@@ -217,13 +207,12 @@ int CVDLevel::VisitWord(std::size_t w, std::uint64_t bits, int slab)
   std::uint64_t next = 0;
   std::uint64_t deferred = 0;
   int moves = 0;
-  const bool requeue = !Queue.Active; // the active set queues its voxels at the pass's end
   for (; bits != 0; bits &= bits - 1)
   {
     const int bit = std::countr_zero(bits);
     const int result = Visit(w * 64 + static_cast<std::size_t>(bit), slab);
     moves += result & VisitMoved;
-    next |= static_cast<std::uint64_t>(requeue && (result & VisitQueued) != 0) << bit;
+    next |= static_cast<std::uint64_t>((result & VisitQueued) != 0) << bit;
     deferred |= static_cast<std::uint64_t>((result & VisitDeferred) != 0) << bit;
   }
   if (next)
@@ -421,18 +410,6 @@ void CVDLevel::Move(std::size_t p, const Element& e, std::int32_t to)
   const double targetMass = target.Mass;
   source.Add(e, -1);
   target.Add(e, 1);
-  // The active set: both clusters changed, and the target's box holds p (the source's may be
-  // larger than its voxels now; a larger box only queues more).
-  Queue.Changed[from] = 1;
-  Queue.Changed[to] = 1;
-  int ijk[3];
-  VoxelNeighbours.IJK(p, ijk);
-  std::array<int, 6>& box = Queue.Box[to];
-  for (int a = 0; a < 3; ++a)
-  {
-    box[a] = std::min(box[a], ijk[a]);
-    box[a + 3] = std::max(box[a + 3], ijk[a]);
-  }
   Energy.Refresh(source);
   Energy.Refresh(target);
   // The drifts (SwapQueue): the site's displacement and the mass's relative change, at least
