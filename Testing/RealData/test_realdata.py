@@ -57,7 +57,11 @@ BOUNDS = {
     ("skull", 1000): (0.088, 4.6, 1, 0, 11.25),  # 7.99 %, 4.16 %, 0, 0, 22.50
     ("skull", 4000): (0.039, 3.2, 1, 0, 9.06),  # 3.49 %, 2.83 %, 0, 0, 18.13
     ("liver-coarse", 2000): (0.026, 1.2, 1, 0, 10.95),  # 2.29 %, 1.05 %, 0, 0, 21.90
-    ("liver-coarse", 9078): (0.010, 1.7, 1, 0, 11.25),  # 0.86 %, 1.50 %, 0, 0, 22.50
+    # liver-coarse 9078's median volume error re-set when the clustering's energy tolerance became
+    # 3e-4 (session 11), same margin: 1.75 % (main at 1e-4: 1.56 %); the median of its four labels
+    # is the mean of two (label 85 has 998 voxels) and swings by the seed: seeds 1 / 2 give 0.47 /
+    # 2.64 % at 3e-4 and 0.30 / 2.25 % at 1e-4; misclassification 0.88 % against 0.87 %.
+    ("liver-coarse", 9078): (0.010, 2.0, 1, 0, 11.25),  # 0.88 %, 1.75 %, 0, 0, 22.50
 }
 # Issue 11's targets per case, from CGAL Mesh_3 (voxeltet-peer-cgal, perturb + exude, the vertex
 # count within 5 % of N) measured by Benchmarks/realdata_benchmark.py --meshers cgal on
