@@ -429,12 +429,17 @@ void Session::Reclassify(const std::array<int, 4>& tet, const std::array<int, 4>
   }
 }
 
-bool Session::LastResort(int t) const
+bool Session::Relocates() const
 {
   // With the image and its fit only (without the fit the surface vertices keep to the input's
   // surface), and none when the volumes are kept exactly.
   return this->P.Smoothing && this->P.RelabelInterfaceSlivers && this->Labels &&
-         this->P.FitSurface && this->Ctx.CoplanarCosine < 1.0 && this->Q[t] < this->RelocateBelow;
+         this->P.FitSurface && this->Ctx.CoplanarCosine < 1.0;
+}
+
+bool Session::LastResort(int t) const
+{
+  return this->Relocates() && this->Q[t] < this->RelocateBelow;
 }
 
 bool Session::TryRelocate(int t)

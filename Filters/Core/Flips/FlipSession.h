@@ -129,6 +129,8 @@ private:
   void Reclassify(const std::array<int, 4>& tet, const std::array<int, 4>& before);
   /// Whether t may have its vertices relocated or an edge contracted (the last resorts).
   bool LastResort(int t) const;
+  /// Whether the relocation acts at all (LastResort's conditions but the tet's quality).
+  bool Relocates() const;
   bool TryRelocate(int t);
   /// The best contraction of an edge of t (q: its new tets' qualities); false if none.
   bool BestContraction(int t, EdgeContraction& best, std::vector<double>& q);

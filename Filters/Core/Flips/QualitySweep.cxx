@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace voxeltet
 {
@@ -96,10 +97,15 @@ Vec3 MeanRatioGradient(const TetTopology& topo, int v)
 bool QualitySweep::MoveVertex(int v, const VertexConstraint& constraint)
 {
   const auto& tets = this->Topo.VertexTets(v);
-  if (tets.empty() || constraint.Mobility == VertexConstraint::Fixed)
+  // A fixed vertex (a corner, a curve vertex that cannot slide) may move freely, within the
+  // caller's budget.
+  const bool fixed = constraint.Mobility == VertexConstraint::Fixed;
+  if (tets.empty() || (fixed && !(this->Fixed.Movable && this->Fixed.Movable(v))))
   {
     return false;
   }
+  VertexConstraint mobility = constraint;
+  mobility.Mobility = fixed ? VertexConstraint::Free : constraint.Mobility;
   const Vec3 g = MeanRatioGradient(this->Topo, v);
   const double norm = Norm(g);
   if (!(norm > 0))
@@ -126,13 +132,20 @@ bool QualitySweep::MoveVertex(int v, const VertexConstraint& constraint)
     {
       after += MeanRatioWith(this->Topo, tets[i], v, p);
     }
-    return after > bar && KeepsTheBadTets(this->Before, trial, this->Floor);
+    // The budget last: its last accepted position is the one applied (the star's orientation
+    // and the surface guard, checked after it, refuse no position it would have to forget).
+    return after > bar && KeepsTheBadTets(this->Before, trial, this->Floor) &&
+           (!fixed || this->Fixed.Allows(v, p));
   };
   for (double length : StepLengths)
   {
     const double s = length * edge / norm;
-    if (this->Smoother.Step(v, constraint, { s * g[0], s * g[1], s * g[2] }, accept))
+    if (this->Smoother.Step(v, mobility, { s * g[0], s * g[1], s * g[2] }, accept))
     {
+      if (fixed)
+      {
+        this->Fixed.Moved(v);
+      }
       return true;
     }
   }
@@ -263,6 +276,31 @@ void Session::RaiseMeanQuality(int passes, bool surface)
     std::max(
       RankOf(this->P.Measure, MeanFloorFraction * this->P.TargetQuality), this->WorstQuality()));
   QualitySweep sweep(this->Topo, this->Smoother, this->Q, floor);
+  // Section 5, mean quality: where the relocation may act, the corners and the curve vertices
+  // that cannot slide move too (the sweep's own volume budget, from the mesh now).
+  std::optional<RelocationBudget> budget;
+  if (surface && this->Relocates())
+  {
+    budget.emplace(this->Topo);
+    budget->SetImage(*this->Labels);
+    budget->Refresh(this->Topo);
+    budget->BoundVolumesOnly();
+    sweep.SetFixedMoves({ [this](int v) { return this->Classes[v] >= 2; },
+      [this, &budget](int v, const Vec3& p) { return budget->Allows(this->Topo, v, p); },
+      [this, &budget](int v)
+      {
+        budget->Charge();
+        ++this->Moves[v];
+        for (int s : this->Topo.VertexTets(v))
+        {
+          for (int w : this->Topo.Tet(s))
+          {
+            this->Model.Refresh(this->Topo, w); // its surface or curve moved with v
+            this->Constraints[w] = this->ConstraintOf(w);
+          }
+        }
+      } });
+  }
   FlipContext context = this->Ctx;
   context.ImprovingOnly = false; // the sweep's own rule decides
   FlipSelection kinds = this->Select;

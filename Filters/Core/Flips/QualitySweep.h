@@ -55,6 +55,17 @@ public:
     bool interiorOnly,
     StopFlag* stop);
 
+  /// The moves of fixed vertices (Documentation/Algorithm.md section 5, mean quality): a
+  /// fixed vertex v with Movable(v) moves freely, to a position p that Allows(v, p) as well;
+  /// Moved(v) follows each such move. Without them fixed vertices stay.
+  struct FixedMoves
+  {
+    std::function<bool(int)> Movable;
+    std::function<bool(int, const Vec3&)> Allows;
+    std::function<void(int)> Moved;
+  };
+  void SetFixedMoves(FixedMoves moves) { this->Fixed = std::move(moves); }
+
   /// Applies a checked flip (the caller keeps its caches), given the new tets' ranks.
   using ApplyFlip = std::function<void(const FlipCandidate&, const std::vector<double>&)>;
   /// One pass over the tet slots: the flip of the given kinds (ProposeFlips) around each alive
@@ -78,6 +89,7 @@ private:
   VertexSmoother& Smoother;
   std::vector<double>& Ranks;
   double Floor;
+  FixedMoves Fixed;
   std::vector<double> Before; // scratch: the ranks of the tets before a move or a flip
 };
 } // namespace voxeltet

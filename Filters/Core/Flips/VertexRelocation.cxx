@@ -179,11 +179,12 @@ bool RelocationBudget::Allows(const TetTopology& topo, const std::vector<Move>& 
       });
   }
   bool fits = Fits(this->Volumes, this->VolumeChange, VolumeFraction) &&
-              Fits(this->Areas, this->AreaChange, AreaFraction);
+              (this->VolumesOnly || Fits(this->Areas, this->AreaChange, AreaFraction));
   for (const auto& [m, d] : this->VolumeChange)
   {
     const auto it = this->Volumes.find(m); // found: Fits checked it
-    fits = fits && std::abs(it->second[2] + d) <= NetVolumeFraction * it->second[0];
+    fits = fits &&
+           (this->VolumesOnly || std::abs(it->second[2] + d) <= NetVolumeFraction * it->second[0]);
   }
   double error = 0; // the change of the star's materials' summed volume error
   for (const auto& [m, d] : this->VolumeChange)

@@ -58,6 +58,10 @@ public:
   /// Forgets v's anchor: v was taken out and put back elsewhere (a contraction's
   /// re-insertion), so its next relocation anchors where it is then.
   void Forget(int v);
+  /// From now on only the per-material sum of |dV|, the voxel-volume test and the reach bound
+  /// a move, not the label pairs' areas nor the net volume change: the mean-quality sweep's
+  /// corner moves (Documentation/Algorithm.md section 5, mean quality), on a budget of their own.
+  void BoundVolumesOnly() { this->VolumesOnly = true; }
 
 private:
   using Pair = std::pair<std::int32_t, std::int32_t>;    // (lower, higher) label
@@ -66,6 +70,7 @@ private:
   std::map<std::int32_t, std::array<double, 2>> Image;   // per material: voxels', current
   std::vector<Vec3> Anchors; // per vertex: where its first relocation found it (NaN: none)
   double Reach = std::numeric_limits<double>::infinity(); // MaximumOffset voxels
+  bool VolumesOnly = false;                               // BoundVolumesOnly
   std::vector<Move> From; // the vertices of the last Allows, and where they were
   std::vector<std::pair<std::int32_t, double>> VolumeChange; // of the last allowed move
   std::vector<std::pair<Pair, double>> AreaChange;
