@@ -2,7 +2,8 @@
 // Flips/QualitySweep.h): its rule on the bad tets, and on the dual of a cube cut into four
 // labels (quadrants around the z axis) at 1500 vertices, where most vertices are on an
 // interface, a junction curve or a corner: the sweep raises the mean ratio by a stated margin,
-// keeps the mesh valid, its worst tet and its counts below 6/12/18 deg, and moves no corner.
+// keeps the mesh valid, its worst tet and its counts below 6/12/18 deg, and moves no corner
+// unless the caller's budget for fixed vertices allows it (then exactly those it was told of).
 // A flip queue pass that stalls stops while the worst tet is below 30 % of the target
 // (Algorithm.md section 5, a stalled queue): on a five-label block cube at 600 vertices two
 // passes stop (23/57/168 tets below 6/12/18 deg, 23/57/165 without the stop, session 10); on
@@ -51,20 +52,32 @@ TEST(QualitySweep, TheBadTetsMayOnlyGetBetter)
   EXPECT_FALSE(KeepsTheBadTets({ 0.5, 0.9 }, { 0.39, 0.9 }, 0.4)); // one falls below
 }
 
-TEST(QualitySweep, RaisesTheMeanRatioOfAFourLabelCube)
+namespace
 {
-  const DualResult dual = MakeDualMesh(FourLabelCube(), 1500);
-  ASSERT_TRUE(CheckTetMesh(dual.Mesh).Valid());
-  TetTopology topo(dual.Mesh);
+/// The sweep's three passes (interior flips, vertex moves) on the dual of the four-label cube
+/// at 1500 vertices, with the given moves of fixed vertices (none: null).
+struct CubeSweep
+{
+  TetMesh Dual, Out;
+  std::vector<VertexConstraint> Constraints; // at the start
+  std::vector<std::uint8_t> Classes;
+  std::size_t Flips = 0, Moves = 0;
+};
+
+CubeSweep SweepFourLabelCube(const QualitySweep::FixedMoves* fixed)
+{
+  CubeSweep run;
+  run.Dual = MakeDualMesh(FourLabelCube(), 1500).Mesh;
+  TetTopology topo(run.Dual);
   topo.EnableSurfaceGuard();
   const QualityMeasure measure = QualityMeasure::MinDihedral;
-  const std::vector<std::uint8_t> classes = DeriveVertexClasses(topo, nullptr);
+  run.Classes = DeriveVertexClasses(topo, nullptr);
   ConstraintModel model;
   model.Capture(topo, true, true, 1, nullptr);
-  std::vector<VertexConstraint> constraints(classes.size());
+  run.Constraints.resize(run.Classes.size());
   for (int v = 0; v < topo.NumberOfPoints(); ++v)
   {
-    constraints[v] = model.Compute(topo, v, classes[v]);
+    run.Constraints[v] = model.Compute(topo, v, run.Classes[v]);
   }
   std::vector<double> q(topo.NumberOfSlots());
   for (int t = 0; t < topo.NumberOfSlots(); ++t)
@@ -96,40 +109,111 @@ TEST(QualitySweep, RaisesTheMeanRatioOfAFourLabelCube)
       q[slots[i]] = ranks[i];
     }
   };
-  const QualitySummary before = SummarizeQuality(topo.ToMesh());
+  const QualitySummary before = SummarizeQuality(run.Dual);
   const double floor = std::max(RankOf(measure, 18.0), RankOf(measure, before.Q1.Min));
   QualitySweep sweep(topo, smoother, q, floor);
-  std::size_t flips = 0, moves = 0;
+  if (fixed)
+  {
+    sweep.SetFixedMoves(*fixed);
+  }
   for (int pass = 0; pass < 3; ++pass)
   {
-    flips += sweep.Flip(context, interior, apply, nullptr);
-    moves += sweep.SmoothVertices(constraints, false, nullptr);
+    run.Flips += sweep.Flip(context, interior, apply, nullptr);
+    run.Moves += sweep.SmoothVertices(run.Constraints, false, nullptr);
   }
-  const TetMesh out = topo.ToMesh();
-  const ValidityReport report = CheckTetMesh(out);
-  EXPECT_TRUE(report.Valid()) << report.Summary();
-  const QualitySummary after = SummarizeQuality(out);
-  std::cout << "four-label cube at 1500: " << flips << " flips, " << moves << " moves; mean Q4 "
+  run.Out = topo.ToMesh();
+  return run;
+}
+
+void Report(const char* what, const CubeSweep& run)
+{
+  const QualitySummary before = SummarizeQuality(run.Dual), after = SummarizeQuality(run.Out);
+  std::cout << what << ": " << run.Flips << " flips, " << run.Moves << " moves; mean Q4 "
             << before.Q4.Mean << " -> " << after.Q4.Mean << ", min dihedral " << before.Q1.Min
             << " -> " << after.Q1.Min << ", below 6/12/18 deg " << before.Below6 << "/"
             << before.Below12 << "/" << before.Below18 << " -> " << after.Below6 << "/"
             << after.Below12 << "/" << after.Below18 << "\n";
-  EXPECT_GT(flips, 0u);
-  EXPECT_GT(moves, 0u);
-  // Measured 2026-12-24: 1057 flips, 3991 moves; mean Q4 0.780 -> 0.880, min dihedral 0.40 ->
-  // 0.62 deg, below 6/12/18 deg 102/262/491 -> 23/42/71 (the bad tets may rise, never fall).
-  EXPECT_GT(after.Q4.Mean, before.Q4.Mean + 0.05);
+}
+
+/// The bad tets never get worse, and the mesh stays valid.
+void ExpectTheBadTetsKept(const CubeSweep& run)
+{
+  const ValidityReport report = CheckTetMesh(run.Out);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  const QualitySummary before = SummarizeQuality(run.Dual), after = SummarizeQuality(run.Out);
   EXPECT_GE(after.Q1.Min, before.Q1.Min);
   EXPECT_LE(after.Below6, before.Below6);
   EXPECT_LE(after.Below12, before.Below12);
   EXPECT_LE(after.Below18, before.Below18);
-  for (int v = 0; v < topo.NumberOfPoints(); ++v)
+}
+} // namespace
+
+TEST(QualitySweep, RaisesTheMeanRatioOfAFourLabelCube)
+{
+  const CubeSweep run = SweepFourLabelCube(nullptr);
+  Report("four-label cube at 1500", run);
+  ExpectTheBadTetsKept(run);
+  EXPECT_GT(run.Flips, 0u);
+  EXPECT_GT(run.Moves, 0u);
+  // Measured 2026-12-24 (session 11): 966 flips, 4033 moves; mean Q4 0.780 -> 0.880, min
+  // dihedral 0.40 -> 0.52 deg, below 6/12/18 deg 102/262/491 -> 22/38/69 (the bad tets may rise,
+  // never fall).
+  EXPECT_GT(SummarizeQuality(run.Out).Q4.Mean, SummarizeQuality(run.Dual).Q4.Mean + 0.05);
+  for (int v = 0; v < static_cast<int>(run.Constraints.size()); ++v)
   {
-    if (constraints[v].Mobility == VertexConstraint::Fixed)
+    if (run.Constraints[v].Mobility == VertexConstraint::Fixed)
     {
-      EXPECT_EQ(out.Points[v], dual.Mesh.Points[v]) << v; // corners stay
+      EXPECT_EQ(run.Out.Points[v], run.Dual.Points[v]) << v; // corners stay
     }
   }
+}
+
+TEST(QualitySweep, FixedVerticesMoveOnlyWhereTheirBudgetAllows)
+{
+  // Algorithm.md section 5, mean quality: the corners and the curve vertices that cannot slide
+  // move freely where the caller's budget allows. A budget that refuses everything gives the
+  // sweep without such moves exactly; one that allows everything moves exactly the fixed
+  // vertices it was told about, and raises the mean further.
+  const CubeSweep plain = SweepFourLabelCube(nullptr);
+  std::vector<std::uint8_t> classes = DeriveVertexClasses(TetTopology(plain.Dual), nullptr);
+  const auto movable = [&classes](int v) { return classes[v] >= 2; };
+  const QualitySweep::FixedMoves refuse{ movable,
+    [](int, const Vec3&) { return false; },
+    [](int) { ADD_FAILURE() << "a refused move was applied"; } };
+  const CubeSweep refused = SweepFourLabelCube(&refuse);
+  EXPECT_EQ(refused.Out.Points, plain.Out.Points);
+  EXPECT_EQ(refused.Out.Tets, plain.Out.Tets);
+  std::vector<char> told(classes.size(), 0);
+  std::size_t allowedMoves = 0;
+  const QualitySweep::FixedMoves allow{ movable,
+    [](int, const Vec3&) { return true; },
+    [&](int v)
+    {
+      told[v] = 1;
+      ++allowedMoves;
+    } };
+  const CubeSweep allowed = SweepFourLabelCube(&allow);
+  Report("four-label cube at 1500, fixed vertices free", allowed);
+  ExpectTheBadTetsKept(allowed);
+  std::size_t moved = 0;
+  for (int v = 0; v < static_cast<int>(classes.size()); ++v)
+  {
+    if (allowed.Constraints[v].Mobility == VertexConstraint::Fixed)
+    {
+      const bool changed = !(allowed.Out.Points[v] == allowed.Dual.Points[v]);
+      EXPECT_EQ(changed, told[v] == 1) << v;
+      moved += changed ? 1 : 0;
+    }
+    else
+    {
+      EXPECT_EQ(told[v], 0) << v;
+    }
+  }
+  // Measured 2026-12-24: 23 fixed vertices moved (57 moves); mean Q4 0.880 -> 0.881, below
+  // 6/12/18 deg 17/34/59 (22/38/69 without).
+  std::cout << "fixed vertices moved: " << moved << " (" << allowedMoves << " moves)\n";
+  EXPECT_GT(moved, 0u);
+  EXPECT_GT(SummarizeQuality(allowed.Out).Q4.Mean, SummarizeQuality(plain.Out).Q4.Mean);
 }
 
 FlipOptimizerResult Optimise(const LabelGrid& grid, int n)

@@ -86,6 +86,52 @@ TEST(VertexRelocation, TheBudgetBoundsWhatTheMovesOfACornerChange)
   EXPECT_GT(moved, 0.0);
 }
 
+TEST(VertexRelocation, BoundingTheVolumesOnlyLeavesTheAreasAndTheNetChangeFree)
+{
+  // The mean-quality sweep's budget (BoundVolumesOnly): the same tiny move of a corner,
+  // charged over and over, is refused exactly when a material's summed |dV| would pass 0.5 %
+  // of its volume; the relocation's full budget refuses it earlier (the net change, 0.1 %, or
+  // an interface's area).
+  const DualResult dual = MakeDualMesh(ThreeLabelCube(), 800);
+  TetTopology topo(dual.Mesh);
+  const int corner = FourMaterialCorner(topo);
+  ASSERT_GE(corner, 0);
+  const Vec3 start = topo.Point(corner);
+  const Vec3 near{ start[0] + 1e-3, start[1] - 1e-3, start[2] + 1e-3 };
+  const auto charges = [&](RelocationBudget& budget)
+  {
+    int charged = 0;
+    while (charged < 1000000 && budget.Allows(topo, corner, near))
+    {
+      budget.Charge();
+      ++charged;
+    }
+    return charged;
+  };
+  RelocationBudget full(topo), volumes(topo);
+  volumes.BoundVolumesOnly();
+  const int fullCharges = charges(full), volumeCharges = charges(volumes);
+  // The expected count: per material, how many times its |dV| fits in 0.5 % of its volume.
+  const std::map<std::int32_t, double> before = fliptest::Volumes(topo.ToMesh());
+  topo.SetPoint(corner, near);
+  const std::map<std::int32_t, double> after = fliptest::Volumes(topo.ToMesh());
+  topo.SetPoint(corner, start);
+  double expected = 1e300;
+  for (const auto& [m, v] : before)
+  {
+    const double d = std::abs(after.at(m) - v);
+    if (d > 0)
+    {
+      expected = std::min(expected, std::floor(RelocationBudget::VolumeFraction * v / d));
+    }
+  }
+  std::cout << "a corner's tiny move charged " << fullCharges << " times on the full budget, "
+            << volumeCharges << " on the volumes only (expected " << expected << ")\n";
+  EXPECT_NEAR(volumeCharges, expected, 1.0); // 1: rounding of the two volume sums
+  EXPECT_GT(fullCharges, 0);
+  EXPECT_LT(fullCharges, volumeCharges);
+}
+
 TEST(VertexRelocation, TheThreeLabelCubeStaysValidAndNearTheVoxelVolumes)
 {
   const LabelGrid& grid = ThreeLabelCube();
