@@ -2,8 +2,8 @@
 // on the dual of a cube of three labels in background at 800 vertices, where nearly every
 // vertex is on an interface, a junction curve or a corner. RelocationBudget's changes are the
 // mesh's own (a move's per-material volume change equals the change of the material's volume),
-// it refuses what exceeds its fractions, and the default optimizer with relocations stays
-// valid, keeps every material's volume near the dual's and raises the dual's worst tets.
+// it refuses exactly what exceeds its volume fraction, and the default optimizer with relocations
+// stays valid, keeps every material's volume near the dual's and raises the dual's worst tets.
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
 #include "FlipTestUtilities.h"
@@ -58,78 +58,39 @@ TEST(VertexRelocation, TheBudgetBoundsWhatTheMovesOfACornerChange)
   TetTopology topo(dual.Mesh);
   const int corner = FourMaterialCorner(topo);
   ASSERT_GE(corner, 0);
-  RelocationBudget budget(topo);
   const Vec3 start = topo.Point(corner);
-  // A voxel's move changes far more than 0.5 % of the smallest material's share around it:
-  // refused. A thousandth of a voxel fits, and charging it over and over ends in a refusal.
-  const Vec3 far{ start[0] + 1.0, start[1] + 1.0, start[2] + 1.0 };
-  EXPECT_FALSE(budget.Allows(topo, corner, far));
-  const Vec3 near{ start[0] + 1e-3, start[1] - 1e-3, start[2] + 1e-3 };
-  ASSERT_TRUE(budget.Allows(topo, corner, near));
+  const Vec3 step{ 1e-3, -1e-3, 1e-3 };
+  const auto at = [&](double k) {
+    return Vec3{ start[0] + k * step[0], start[1] + k * step[1], start[2] + k * step[2] };
+  };
+  // The move is the mesh's: a material's change is the change of its volume in the mesh,
+  // affine in the corner's position. The budget allows what keeps each material's summed
+  // |dV| within 0.5 % of its volume: k steps at once while k |dV| fits, for every material.
+  // No area or net bound (Algorithm.md section 5, relocation; with them the charges below
+  // ended after 484).
+  const std::map<std::int32_t, double> before = fliptest::Volumes(topo.ToMesh());
+  topo.SetPoint(corner, at(1));
+  const std::map<std::int32_t, double> after = fliptest::Volumes(topo.ToMesh());
+  topo.SetPoint(corner, start);
+  double fits = 1e300; // the steps that fit
+  for (const auto& [m, v] : before)
+  {
+    const double d = std::abs(after.at(m) - v);
+    fits = d > 0 ? std::min(fits, std::floor(RelocationBudget::VolumeFraction * v / d)) : fits;
+  }
+  ASSERT_GT(fits, 10.0);
+  RelocationBudget budget(topo);
+  EXPECT_FALSE(budget.Allows(topo, corner, at(fits + 2)));
+  EXPECT_TRUE(budget.Allows(topo, corner, at(fits - 1)));
+  // One step charged over and over ends as many steps later.
   int charged = 0;
-  while (charged < 100000 && budget.Allows(topo, corner, near))
+  while (charged < 100000 && budget.Allows(topo, corner, at(1)))
   {
     budget.Charge();
     ++charged;
   }
-  EXPECT_GT(charged, 1);
-  EXPECT_LT(charged, 100000);
-  // The move is the mesh's: the volume each material gains is the change of its volume.
-  const std::map<std::int32_t, double> before = fliptest::Volumes(topo.ToMesh());
-  topo.SetPoint(corner, far);
-  const std::map<std::int32_t, double> after = fliptest::Volumes(topo.ToMesh());
-  double moved = 0;
-  for (const auto& [m, v] : before)
-  {
-    moved += std::abs(after.at(m) - v);
-  }
-  EXPECT_GT(moved, 0.0);
-}
-
-TEST(VertexRelocation, BoundingTheVolumesOnlyLeavesTheAreasAndTheNetChangeFree)
-{
-  // The mean-quality sweep's budget (BoundVolumesOnly): the same tiny move of a corner,
-  // charged over and over, is refused exactly when a material's summed |dV| would pass 0.5 %
-  // of its volume; the relocation's full budget refuses it earlier (the net change, 0.1 %, or
-  // an interface's area).
-  const DualResult dual = MakeDualMesh(ThreeLabelCube(), 800);
-  TetTopology topo(dual.Mesh);
-  const int corner = FourMaterialCorner(topo);
-  ASSERT_GE(corner, 0);
-  const Vec3 start = topo.Point(corner);
-  const Vec3 near{ start[0] + 1e-3, start[1] - 1e-3, start[2] + 1e-3 };
-  const auto charges = [&](RelocationBudget& budget)
-  {
-    int charged = 0;
-    while (charged < 1000000 && budget.Allows(topo, corner, near))
-    {
-      budget.Charge();
-      ++charged;
-    }
-    return charged;
-  };
-  RelocationBudget full(topo), volumes(topo);
-  volumes.BoundVolumesOnly();
-  const int fullCharges = charges(full), volumeCharges = charges(volumes);
-  // The expected count: per material, how many times its |dV| fits in 0.5 % of its volume.
-  const std::map<std::int32_t, double> before = fliptest::Volumes(topo.ToMesh());
-  topo.SetPoint(corner, near);
-  const std::map<std::int32_t, double> after = fliptest::Volumes(topo.ToMesh());
-  topo.SetPoint(corner, start);
-  double expected = 1e300;
-  for (const auto& [m, v] : before)
-  {
-    const double d = std::abs(after.at(m) - v);
-    if (d > 0)
-    {
-      expected = std::min(expected, std::floor(RelocationBudget::VolumeFraction * v / d));
-    }
-  }
-  std::cout << "a corner's tiny move charged " << fullCharges << " times on the full budget, "
-            << volumeCharges << " on the volumes only (expected " << expected << ")\n";
-  EXPECT_NEAR(volumeCharges, expected, 1.0); // 1: rounding of the two volume sums
-  EXPECT_GT(fullCharges, 0);
-  EXPECT_LT(fullCharges, volumeCharges);
+  std::cout << "a corner's tiny move charged " << charged << " times (" << fits << " fit)\n";
+  EXPECT_NEAR(charged, fits, 1.0); // 1: rounding of the two volume sums
 }
 
 TEST(VertexRelocation, TheThreeLabelCubeStaysValidAndNearTheVoxelVolumes)

@@ -1,5 +1,5 @@
-// RelocationBudget (VertexRelocation.h): the dual's volumes and interface areas, and the
-// per-material and per-pair changes of a vertex move from the tets and surface faces around it.
+// RelocationBudget (VertexRelocation.h): the dual's volumes and the per-material changes of a
+// vertex move from the tets around it.
 #include "Flips/VertexRelocation.h"
 
 #include "Common/LabelGrid.h"
@@ -27,29 +27,6 @@ std::array<const Vec3*, 4> Corners(const TetTopology& topo, int t, const std::ve
     }
   }
   return q;
-}
-
-double FaceArea(const std::array<const Vec3*, 4>& q, int f)
-{
-  const Vec3& a = *q[TetFaces[f][0]];
-  return 0.5 * Norm(Cross(Sub(*q[TetFaces[f][1]], a), Sub(*q[TetFaces[f][2]], a)));
-}
-
-/// Calls visit(pair, f) for every face f of t on a material boundary, once per face over
-/// the mesh: from the lower material's side, or from t on the domain boundary.
-template<typename Visit>
-void ForBoundaryFaces(const TetTopology& topo, int t, Visit visit)
-{
-  const std::int32_t own = topo.Material(t);
-  for (int f = 0; f < 4; ++f)
-  {
-    const int n = topo.Neighbor(t, f);
-    const std::int32_t other = n < 0 ? Outside : topo.Material(n);
-    if (other == Outside || own < other)
-    {
-      visit(std::make_pair(std::min(own, other), std::max(own, other)), f);
-    }
-  }
 }
 
 template<typename Key>
@@ -91,10 +68,7 @@ RelocationBudget::RelocationBudget(const TetTopology& topo)
     {
       continue;
     }
-    const auto q = Corners(topo, t, {}); // t's own corners
     this->Volumes[topo.Material(t)][0] += topo.Volume(t);
-    ForBoundaryFaces(
-      topo, t, [&](const Pair& pair, int f) { this->Areas[pair][0] += FaceArea(q, f); });
   }
 }
 
@@ -153,7 +127,6 @@ bool RelocationBudget::Allows(const TetTopology& topo, const std::vector<Move>& 
     }
   }
   this->VolumeChange.clear();
-  this->AreaChange.clear();
   const std::vector<Move> none;
   for (int t : tets)
   {
@@ -163,29 +136,8 @@ bool RelocationBudget::Allows(const TetTopology& topo, const std::vector<Move>& 
       topo.Material(t),
       SignedVolume(*then[0], *then[1], *then[2], *then[3]) -
         SignedVolume(*now[0], *now[1], *now[2], *now[3]));
-    int through = 0; // bit i: corner i moves
-    for (int i = 0; i < 4; ++i)
-    {
-      through |= then[i] != now[i] ? 1 << i : 0;
-    }
-    ForBoundaryFaces(topo,
-      t,
-      [&](const Pair& pair, int f)
-      {
-        if (through & ~(1 << f)) // a face through a moved vertex
-        {
-          Add(this->AreaChange, pair, FaceArea(then, f) - FaceArea(now, f));
-        }
-      });
   }
-  bool fits = Fits(this->Volumes, this->VolumeChange, VolumeFraction) &&
-              (this->VolumesOnly || Fits(this->Areas, this->AreaChange, AreaFraction));
-  for (const auto& [m, d] : this->VolumeChange)
-  {
-    const auto it = this->Volumes.find(m); // found: Fits checked it
-    fits = fits &&
-           (this->VolumesOnly || std::abs(it->second[2] + d) <= NetVolumeFraction * it->second[0]);
-  }
+  const bool fits = Fits(this->Volumes, this->VolumeChange, VolumeFraction);
   double error = 0; // the change of the star's materials' summed volume error
   for (const auto& [m, d] : this->VolumeChange)
   {
@@ -211,16 +163,11 @@ void RelocationBudget::Charge()
   for (const auto& [m, d] : this->VolumeChange)
   {
     this->Volumes[m][1] += std::abs(d);
-    this->Volumes[m][2] += d;
     const auto it = this->Image.find(m);
     if (it != this->Image.end())
     {
       it->second[1] += d;
     }
-  }
-  for (const auto& [pair, d] : this->AreaChange)
-  {
-    this->Areas[pair][1] += std::abs(d);
   }
 }
 

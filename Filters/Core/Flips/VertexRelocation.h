@@ -4,7 +4,8 @@
 // removes it. Its last resort moves one of its constrained vertices freely in space
 // (VertexSmoother::Relocate): the connectivity stays, so the mesh stays valid and every
 // material a 2-manifold, but the material volumes and interface areas around the vertex change.
-// RelocationBudget bounds that change against the dual's, per material and per label pair.
+// RelocationBudget bounds the volume change against the dual's volumes, per material, and with
+// the image keeps it from adding to the materials' voxel-volume errors.
 #pragma once
 
 #include "Common/LabelGrid.h"
@@ -23,16 +24,12 @@ namespace voxeltet
 class RelocationBudget
 {
 public:
-  /// Over the run, the sum of |dV| of the relocations charged to a material is at most this
-  /// fraction of its volume in the mesh the budget was made from (the dual), and the sum of
-  /// |dA| charged to a label pair at most this fraction of the pair's area there (Outside for
-  /// the domain boundary). Together with the flips' and peels' budgets (0.5 % each, Flips.h)
-  /// no material or interface drifts by more than 1 % through the optimizer's own changes.
+  /// Over the run, the sum of |dV| of the moves charged to a material is at most this fraction
+  /// of its volume in the mesh the budget was made from (the dual). With the image, the
+  /// voxel-volume test below decides the direction; the label pairs' areas and the net change
+  /// are not bounded (Documentation/Algorithm.md section 5, relocation: both bounds refused
+  /// most moves, the net one those toward the voxels' volumes too).
   static constexpr double VolumeFraction = 0.005;
-  static constexpr double AreaFraction = 0.005;
-  /// And the net (signed) change of a material's volume at most this fraction of it: the
-  /// relocations move volume back and forth, they do not grow or shrink a material.
-  static constexpr double NetVolumeFraction = 0.001;
   /// With the image: a vertex ends at most this many voxels from where its first relocation
   /// found it (a one-material surface has a large volume budget, not a large reach).
   static constexpr double MaximumOffset = 2.0;
@@ -58,21 +55,13 @@ public:
   /// Forgets v's anchor: v was taken out and put back elsewhere (a contraction's
   /// re-insertion), so its next relocation anchors where it is then.
   void Forget(int v);
-  /// From now on only the per-material sum of |dV|, the voxel-volume test and the reach bound
-  /// a move, not the label pairs' areas nor the net volume change: the mean-quality sweep's
-  /// corner moves (Documentation/Algorithm.md section 5, mean quality), on a budget of their own.
-  void BoundVolumesOnly() { this->VolumesOnly = true; }
 
 private:
-  using Pair = std::pair<std::int32_t, std::int32_t>;    // (lower, higher) label
-  std::map<std::int32_t, std::array<double, 3>> Volumes; // per material: start, spent, net
-  std::map<Pair, std::array<double, 2>> Areas;           // per pair: start, spent
+  std::map<std::int32_t, std::array<double, 2>> Volumes; // per material: start, spent
   std::map<std::int32_t, std::array<double, 2>> Image;   // per material: voxels', current
   std::vector<Vec3> Anchors; // per vertex: where its first relocation found it (NaN: none)
   double Reach = std::numeric_limits<double>::infinity(); // MaximumOffset voxels
-  bool VolumesOnly = false;                               // BoundVolumesOnly
   std::vector<Move> From; // the vertices of the last Allows, and where they were
   std::vector<std::pair<std::int32_t, double>> VolumeChange; // of the last allowed move
-  std::vector<std::pair<Pair, double>> AreaChange;
 };
 } // namespace voxeltet
