@@ -126,9 +126,10 @@ TEST(VertexRelocation, TheThreeLabelCubeStaysValidAndNearTheVoxelVolumes)
             << ", largest volume change against the dual " << 100 * worst
             << " %, largest volume error against the voxels " << 100 * dualToImage << " -> "
             << 100 * toImage << " %\n";
-  // Measured 2026-12-23 (session 8 head): 0.32 -> 12.85 deg, 175 -> 0 tets below 12 deg, mean
-  // Q4 0.782 -> 0.808; the largest error against the voxel volumes 3.96 % (dual) -> 1.50 %, the
-  // largest change against the dual 2.75 % (the fit's share: toward the voxels).
+  // Measured 2026-12-24 (session 11): 0.32 -> 20.71 deg (22.30 with the area and net bounds
+  // of session 10), 175 -> 0 tets below 12 deg, mean Q4 0.782 -> 0.869; the largest error
+  // against the voxel volumes 3.96 % (dual) -> 1.05 % (1.20 %), the largest change against the
+  // dual 3.08 % (the fit's share: toward the voxels).
   EXPECT_GT(r.After.Q1.Min, r.Before.Q1.Min);
   EXPECT_EQ(r.After.Below12, 0u);
   EXPECT_LT(toImage, 0.02);
