@@ -147,23 +147,36 @@ TEST(EdgeContraction, TheOptimizerKeepsNAndRaisesTheFlatTetsOfABlockCube)
   EXPECT_EQ(r.Mesh.Points.size(), dual.Mesh.Points.size()); // N exact, no unused vertex
   const std::map<std::int32_t, double> d = fliptest::Volumes(dual.Mesh),
                                        o = fliptest::Volumes(r.Mesh);
-  double worst = 0;
+  std::map<std::int32_t, double> voxels;
+  for (std::int32_t m : grid.Material)
+  {
+    voxels[m] += m == Outside ? 0.0 : grid.Geometry.VoxelVolume();
+  }
+  double worst = 0, dualToImage = 0, toImage = 0;
   for (const auto& [m, v] : d)
   {
     worst = std::max(worst, std::abs(o.at(m) / v - 1.0));
+    dualToImage = std::max(dualToImage, std::abs(v / voxels.at(m) - 1.0));
+    toImage = std::max(toImage, std::abs(o.at(m) / voxels.at(m) - 1.0));
   }
   const std::size_t contractions = r.Flips[static_cast<int>(FlipKind::EdgeContraction)];
   std::cout << "block cube at " << n << ": " << contractions << " contractions, min dihedral "
             << r.Before.Q1.Min << " -> " << r.After.Q1.Min << ", below 6 / 12 / 18 deg "
             << r.After.Below6 << " / " << r.After.Below12 << " / " << r.After.Below18
             << ", mean Q4 " << r.After.Q4.Mean << ", largest volume change against the dual "
-            << 100 * worst << " %\n";
+            << 100 * worst << " %, largest error against the voxels " << 100 * dualToImage << " -> "
+            << 100 * toImage << " %\n";
   // Measured 2026-12-24 (session 9): 16 contractions; min dihedral 0.36 -> 0.40 deg with or
   // without them (the worst tet has no edge whose contraction keeps the materials and the
   // mesh); tets below 6 / 12 / 18 deg 23 / 59 / 166, without the contraction 23 / 79 / 204;
   // mean Q4 0.651 (0.644); largest volume change against the dual 1.87 % (2.60 %).
+  // Session 11 (no area or net bound in the relocation budget, Algorithm.md section 5): 16
+  // contractions, min 0.86 deg, 13 / 34 / 129, mean Q4 0.680; material 1 moves 4.90 % from
+  // the dual toward its voxels (2557 -> 2682, 2808 voxels), the largest error against the
+  // voxels 14.10 -> 13.73 %.
   EXPECT_GT(contractions, 0u);
-  EXPECT_LT(worst, 0.03);
+  EXPECT_LT(worst, 0.05);
+  EXPECT_LT(toImage, dualToImage);
   EXPECT_GE(r.After.Q1.Min, r.Before.Q1.Min);
   EXPECT_LE(r.After.Below12, 68u);
   EXPECT_LE(r.After.Below18, 185u);

@@ -132,10 +132,12 @@ private:
   int Windows = 0; // in a row without progress
 };
 
-/// The rank below which the mean-quality sweep runs (Session::Finish): the fit's floor.
+/// The rank below which the mean-quality sweep runs (Session::Finish): midway between the
+/// fit's floor and the target. A worst at the fit's floor is one the fit's floor holds there,
+/// not a queue that nearly reached the target.
 double SweepBelow(const FlipOptimizerParameters& p)
 {
-  return RankOf(p.Measure, SurfaceFit::FloorFraction * p.TargetQuality);
+  return RankOf(p.Measure, 0.5 * (SurfaceFit::FloorFraction + 1.0) * p.TargetQuality);
 }
 } // namespace
 
