@@ -132,8 +132,8 @@ bool QualitySweep::MoveVertex(int v, const VertexConstraint& constraint)
     {
       after += MeanRatioWith(this->Topo, tets[i], v, p);
     }
-    // The budget last: its last accepted position is the one applied (the star's orientation
-    // and the surface guard, checked after it, refuse no position it would have to forget).
+    // The budget last, so that the position it passed last is the one applied (Moved charges
+    // it): a later refusal by the orientation or the surface guard leads to another trial.
     return after > bar && KeepsTheBadTets(this->Before, trial, this->Floor) &&
            (!fixed || this->Fixed.Allows(v, p));
   };
