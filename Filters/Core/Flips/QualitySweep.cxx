@@ -284,6 +284,7 @@ void Session::RaiseMeanQuality(int passes, bool surface)
     budget.emplace(this->Topo);
     budget->SetImage(*this->Labels);
     budget->Refresh(this->Topo);
+    budget->KeepEachMaterial();
     sweep.SetFixedMoves({ [this](int v) { return this->Classes[v] >= 2; },
       [this, &budget](int v, const Vec3& p) { return budget->Allows(this->Topo, v, p); },
       [this, &budget](int v)

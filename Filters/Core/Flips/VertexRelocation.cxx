@@ -139,6 +139,7 @@ bool RelocationBudget::Allows(const TetTopology& topo, const std::vector<Move>& 
   }
   const bool fits = Fits(this->Volumes, this->VolumeChange, VolumeFraction);
   double error = 0; // the change of the star's materials' summed volume error
+  bool each = true; // no material's error grows (EachMaterial)
   for (const auto& [m, d] : this->VolumeChange)
   {
     const auto it = this->Image.find(m);
@@ -146,9 +147,10 @@ bool RelocationBudget::Allows(const TetTopology& topo, const std::vector<Move>& 
     {
       const double off = it->second[1] - it->second[0];
       error += std::abs(off + d) - std::abs(off);
+      each = each && std::abs(off + d) <= std::abs(off);
     }
   }
-  return fits && error <= 0;
+  return fits && error <= 0 && (!this->EachMaterial || each);
 }
 
 void RelocationBudget::Charge()
