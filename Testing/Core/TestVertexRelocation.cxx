@@ -2,7 +2,8 @@
 // on the dual of a cube of three labels in background at 800 vertices, where nearly every
 // vertex is on an interface, a junction curve or a corner. RelocationBudget's changes are the
 // mesh's own (a move's per-material volume change equals the change of the material's volume),
-// it refuses exactly what exceeds its volume fraction, and the default optimizer with relocations
+// it refuses exactly what exceeds its volume fraction (and, keeping each material, what takes
+// one from its voxels' volume), and the default optimizer with relocations
 // stays valid, keeps every material's volume near the dual's and raises the dual's worst tets.
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
@@ -91,6 +92,61 @@ TEST(VertexRelocation, TheBudgetBoundsWhatTheMovesOfACornerChange)
   }
   std::cout << "a corner's tiny move charged " << charged << " times (" << fits << " fit)\n";
   EXPECT_NEAR(charged, fits, 1.0); // 1: rounding of the two volume sums
+}
+
+TEST(VertexRelocation, KeepingEachMaterialRefusesWhatTakesOneFromItsVoxels)
+{
+  // The mean-quality sweep's budget (KeepEachMaterial): of 26 small steps of a corner, those
+  // allowed move no material's volume away from its voxels' volume (measured on the mesh);
+  // the summed test alone allows at least as many.
+  const LabelGrid& grid = ThreeLabelCube();
+  const DualResult dual = MakeDualMesh(grid, 800);
+  TetTopology topo(dual.Mesh);
+  const int corner = FourMaterialCorner(topo);
+  ASSERT_GE(corner, 0);
+  std::map<std::int32_t, double> voxels;
+  for (std::int32_t m : grid.Material)
+  {
+    voxels[m] += m == Outside ? 0.0 : grid.Geometry.VoxelVolume();
+  }
+  RelocationBudget summed(topo), each(topo);
+  for (RelocationBudget* b : { &summed, &each })
+  {
+    b->SetImage(grid, RelocationBudget::MaximumOffset);
+    b->Refresh(topo);
+  }
+  each.KeepEachMaterial();
+  const Vec3 start = topo.Point(corner);
+  const std::map<std::int32_t, double> before = fliptest::Volumes(topo.ToMesh());
+  int bySum = 0, byEach = 0;
+  for (int i = 0; i < 27; ++i)
+  {
+    const Vec3 p{ start[0] + 0.05 * (i % 3 - 1),
+      start[1] + 0.05 * (i / 3 % 3 - 1),
+      start[2] + 0.05 * (i / 9 - 1) };
+    if (i == 13)
+    {
+      continue; // no step
+    }
+    bySum += summed.Allows(topo, corner, p);
+    if (!each.Allows(topo, corner, p))
+    {
+      continue;
+    }
+    ++byEach;
+    topo.SetPoint(corner, p);
+    const std::map<std::int32_t, double> after = fliptest::Volumes(topo.ToMesh());
+    topo.SetPoint(corner, start);
+    for (const auto& [m, v] : before)
+    {
+      EXPECT_LE(std::abs(after.at(m) - voxels.at(m)), std::abs(v - voxels.at(m)) + 1e-9)
+        << "step " << i << ", material " << m;
+    }
+  }
+  std::cout << "steps allowed: " << bySum << " by the summed test, " << byEach
+            << " keeping each material\n";
+  EXPECT_GT(byEach, 0);
+  EXPECT_LE(byEach, bySum);
 }
 
 TEST(VertexRelocation, TheThreeLabelCubeStaysValidAndNearTheVoxelVolumes)
