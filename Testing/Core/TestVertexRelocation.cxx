@@ -2,8 +2,9 @@
 // on the dual of a cube of three labels in background at 800 vertices, where nearly every
 // vertex is on an interface, a junction curve or a corner. RelocationBudget's changes are the
 // mesh's own (a move's per-material volume change equals the change of the material's volume),
-// it refuses what exceeds its fractions, and the default optimizer with relocations stays
-// valid, keeps every material's volume near the dual's and raises the dual's worst tets.
+// it refuses exactly what exceeds its volume fraction (and, keeping each material, what takes
+// one from its voxels' volume), and the default optimizer with relocations
+// stays valid, keeps every material's volume near the dual's and raises the dual's worst tets.
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
 #include "FlipTestUtilities.h"
@@ -58,32 +59,94 @@ TEST(VertexRelocation, TheBudgetBoundsWhatTheMovesOfACornerChange)
   TetTopology topo(dual.Mesh);
   const int corner = FourMaterialCorner(topo);
   ASSERT_GE(corner, 0);
-  RelocationBudget budget(topo);
   const Vec3 start = topo.Point(corner);
-  // A voxel's move changes far more than 0.5 % of the smallest material's share around it:
-  // refused. A thousandth of a voxel fits, and charging it over and over ends in a refusal.
-  const Vec3 far{ start[0] + 1.0, start[1] + 1.0, start[2] + 1.0 };
-  EXPECT_FALSE(budget.Allows(topo, corner, far));
-  const Vec3 near{ start[0] + 1e-3, start[1] - 1e-3, start[2] + 1e-3 };
-  ASSERT_TRUE(budget.Allows(topo, corner, near));
+  const Vec3 step{ 1e-3, -1e-3, 1e-3 };
+  const auto at = [&](double k) {
+    return Vec3{ start[0] + k * step[0], start[1] + k * step[1], start[2] + k * step[2] };
+  };
+  // The move is the mesh's: a material's change is the change of its volume in the mesh,
+  // affine in the corner's position. The budget allows what keeps each material's summed
+  // |dV| within 0.5 % of its volume: k steps at once while k |dV| fits, for every material.
+  // No area or net bound (Algorithm.md section 5, relocation; with them the charges below
+  // ended after 484).
+  const std::map<std::int32_t, double> before = fliptest::Volumes(topo.ToMesh());
+  topo.SetPoint(corner, at(1));
+  const std::map<std::int32_t, double> after = fliptest::Volumes(topo.ToMesh());
+  topo.SetPoint(corner, start);
+  double fits = 1e300; // the steps that fit
+  for (const auto& [m, v] : before)
+  {
+    const double d = std::abs(after.at(m) - v);
+    fits = d > 0 ? std::min(fits, std::floor(RelocationBudget::VolumeFraction * v / d)) : fits;
+  }
+  ASSERT_GT(fits, 10.0);
+  RelocationBudget budget(topo);
+  EXPECT_FALSE(budget.Allows(topo, corner, at(fits + 2)));
+  EXPECT_TRUE(budget.Allows(topo, corner, at(fits - 1)));
+  // One step charged over and over ends as many steps later.
   int charged = 0;
-  while (charged < 100000 && budget.Allows(topo, corner, near))
+  while (charged < 100000 && budget.Allows(topo, corner, at(1)))
   {
     budget.Charge();
     ++charged;
   }
-  EXPECT_GT(charged, 1);
-  EXPECT_LT(charged, 100000);
-  // The move is the mesh's: the volume each material gains is the change of its volume.
-  const std::map<std::int32_t, double> before = fliptest::Volumes(topo.ToMesh());
-  topo.SetPoint(corner, far);
-  const std::map<std::int32_t, double> after = fliptest::Volumes(topo.ToMesh());
-  double moved = 0;
-  for (const auto& [m, v] : before)
+  std::cout << "a corner's tiny move charged " << charged << " times (" << fits << " fit)\n";
+  EXPECT_NEAR(charged, fits, 1.0); // 1: rounding of the two volume sums
+}
+
+TEST(VertexRelocation, KeepingEachMaterialRefusesWhatTakesOneFromItsVoxels)
+{
+  // The mean-quality sweep's budget (KeepEachMaterial): of 26 small steps of a corner, those
+  // allowed move no material's volume away from its voxels' volume (measured on the mesh);
+  // the summed test alone allows at least as many.
+  const LabelGrid& grid = ThreeLabelCube();
+  const DualResult dual = MakeDualMesh(grid, 800);
+  TetTopology topo(dual.Mesh);
+  const int corner = FourMaterialCorner(topo);
+  ASSERT_GE(corner, 0);
+  std::map<std::int32_t, double> voxels;
+  for (std::int32_t m : grid.Material)
   {
-    moved += std::abs(after.at(m) - v);
+    voxels[m] += m == Outside ? 0.0 : grid.Geometry.VoxelVolume();
   }
-  EXPECT_GT(moved, 0.0);
+  RelocationBudget summed(topo), each(topo);
+  for (RelocationBudget* b : { &summed, &each })
+  {
+    b->SetImage(grid, RelocationBudget::MaximumOffset);
+    b->Refresh(topo);
+  }
+  each.KeepEachMaterial();
+  const Vec3 start = topo.Point(corner);
+  const std::map<std::int32_t, double> before = fliptest::Volumes(topo.ToMesh());
+  int bySum = 0, byEach = 0;
+  for (int i = 0; i < 27; ++i)
+  {
+    const Vec3 p{ start[0] + 0.05 * (i % 3 - 1),
+      start[1] + 0.05 * (i / 3 % 3 - 1),
+      start[2] + 0.05 * (i / 9 - 1) };
+    if (i == 13)
+    {
+      continue; // no step
+    }
+    bySum += summed.Allows(topo, corner, p);
+    if (!each.Allows(topo, corner, p))
+    {
+      continue;
+    }
+    ++byEach;
+    topo.SetPoint(corner, p);
+    const std::map<std::int32_t, double> after = fliptest::Volumes(topo.ToMesh());
+    topo.SetPoint(corner, start);
+    for (const auto& [m, v] : before)
+    {
+      EXPECT_LE(std::abs(after.at(m) - voxels.at(m)), std::abs(v - voxels.at(m)) + 1e-9)
+        << "step " << i << ", material " << m;
+    }
+  }
+  std::cout << "steps allowed: " << bySum << " by the summed test, " << byEach
+            << " keeping each material\n";
+  EXPECT_GT(byEach, 0);
+  EXPECT_LE(byEach, bySum);
 }
 
 TEST(VertexRelocation, TheThreeLabelCubeStaysValidAndNearTheVoxelVolumes)
@@ -119,9 +182,10 @@ TEST(VertexRelocation, TheThreeLabelCubeStaysValidAndNearTheVoxelVolumes)
             << ", largest volume change against the dual " << 100 * worst
             << " %, largest volume error against the voxels " << 100 * dualToImage << " -> "
             << 100 * toImage << " %\n";
-  // Measured 2026-12-23 (session 8 head): 0.32 -> 12.85 deg, 175 -> 0 tets below 12 deg, mean
-  // Q4 0.782 -> 0.808; the largest error against the voxel volumes 3.96 % (dual) -> 1.50 %, the
-  // largest change against the dual 2.75 % (the fit's share: toward the voxels).
+  // Measured 2026-12-24 (session 11): 0.32 -> 20.71 deg (22.30 with the area and net bounds
+  // of session 10), 175 -> 0 tets below 12 deg, mean Q4 0.782 -> 0.869; the largest error
+  // against the voxel volumes 3.96 % (dual) -> 1.05 % (1.20 %), the largest change against the
+  // dual 3.08 % (the fit's share: toward the voxels).
   EXPECT_GT(r.After.Q1.Min, r.Before.Q1.Min);
   EXPECT_EQ(r.After.Below12, 0u);
   EXPECT_LT(toImage, 0.02);
