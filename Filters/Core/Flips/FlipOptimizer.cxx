@@ -9,6 +9,7 @@
 #include "Flips/FastQuality.h"
 #include "Flips/FlipOptimizerInput.h"
 #include "Flips/FlipSession.h"
+#include "Flips/QualitySweep.h"
 #include "Flips/SurfaceGuard.h"
 
 #include <algorithm>
@@ -132,12 +133,28 @@ private:
   int Windows = 0; // in a row without progress
 };
 
-/// The rank below which the mean-quality sweep runs (Session::Finish): midway between the
-/// fit's floor and the target. A worst at the fit's floor is one the fit's floor holds there,
-/// not a queue that nearly reached the target.
-double SweepBelow(const FlipOptimizerParameters& p)
+/// Whether the mean-quality sweep runs (Session::Finish): where the mesh's worst is below the
+/// fit's floor (stars the queue left locked), or where its worst is below midway between that
+/// floor and the target and its mean ratio below SweepMeanBelow. A worst at the fit's floor is
+/// one the floor holds there, and the sweep raises such a mesh's mean (the sandwich of
+/// TestInterfaceFlips: 22.50 deg, mean Q4 0.813 without the sweep, 0.861 with it); a mesh
+/// already above that mean gains little for its cost (the 512^3 phantom at 1 M vertices, worst
+/// 22.50 deg, mean Q4 0.888: +0.03 for 2.5x the optimizer's CPU, 110 -> 278 s).
+constexpr double SweepMeanBelow = 0.82;
+
+bool SweepRuns(const FlipOptimizerParameters& p, double worst, const TetTopology& topo)
 {
-  return RankOf(p.Measure, 0.5 * (SurfaceFit::FloorFraction + 1.0) * p.TargetQuality);
+  if (worst < RankOf(p.Measure, SurfaceFit::FloorFraction * p.TargetQuality))
+  {
+    return true;
+  }
+  if (!(worst < RankOf(p.Measure, 0.5 * (SurfaceFit::FloorFraction + 1.0) * p.TargetQuality)))
+  {
+    return false;
+  }
+  double count = 0;
+  const double sum = SumOfMeanRatios(topo, count);
+  return count > 0 && sum < SweepMeanBelow * count;
 }
 } // namespace
 
@@ -311,11 +328,10 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
 void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
 {
   // Section 5, mean quality: the sweep before the last fit (which places the moved surface
-  // vertices back onto the target), then once more inside the materials only. Only where the
-  // mesh's worst is below the fit's floor (stars the queue left locked): above it the queue
-  // nearly reached the target, and there (the 200^3 sphere at 37.8 deg) the sweep cost 5x the
-  // rest of the optimizer for +0.02 mean Q4 and lost 1.4 deg of the minimum.
-  const bool sweep = this->WorstQuality() < SweepBelow(this->P);
+  // vertices back onto the target), then once more inside the materials only. Not where the
+  // queue nearly reached the target (SweepRuns): there (the 200^3 sphere at 37.8 deg) the
+  // sweep cost 5x the rest of the optimizer for +0.02 mean Q4 and lost 1.4 deg of the minimum.
+  const bool sweep = SweepRuns(this->P, this->WorstQuality(), this->Topo);
   if (sweep)
   {
     this->RaiseMeanQuality(3, true);

@@ -58,6 +58,21 @@ double MeanRatioWith(const TetTopology& topo, int t, int v, const Vec3& p)
   return std::max(0.0, RankWith(topo, QualityMeasure::MeanRatio, t, v, p));
 }
 
+double SumOfMeanRatios(const TetTopology& topo, double& count)
+{
+  double sum = 0;
+  count = 0;
+  for (int t = 0; t < topo.NumberOfSlots(); ++t)
+  {
+    if (topo.Alive(t))
+    {
+      sum += MeanRatioWith(topo, t, -1, {});
+      count += 1;
+    }
+  }
+  return sum;
+}
+
 Vec3 MeanRatioGradient(const TetTopology& topo, int v)
 {
   // Q4 = 12 (3V)^(2/3) / S (S: the summed squared edges), so grad Q4 = Q4 (2/3 grad V / V -
@@ -207,15 +222,8 @@ std::size_t QualitySweep::Flip(const FlipContext& context,
   const ApplyFlip& apply,
   StopFlag* stop)
 {
-  double sum = 0, count = 0;
-  for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
-  {
-    if (this->Topo.Alive(t))
-    {
-      sum += MeanRatioWith(this->Topo, t, -1, {});
-      count += 1;
-    }
-  }
+  double count = 0;
+  double sum = SumOfMeanRatios(this->Topo, count);
   std::vector<FlipCandidate> candidates;
   std::vector<double> after, best;
   std::size_t flips = 0;

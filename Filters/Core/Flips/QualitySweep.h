@@ -29,6 +29,9 @@ bool KeepsTheBadTets(std::vector<double> before, std::vector<double> after, doub
 /// The mean ratio (Q4) of tet t of topo with vertex v at p (v = -1: as it is).
 double MeanRatioWith(const TetTopology& topo, int t, int v, const Vec3& p);
 
+/// The sum of the mean ratios (Q4) of topo's alive tets, and their count.
+double SumOfMeanRatios(const TetTopology& topo, double& count);
+
 /// The gradient in v of the sum over v's tets of their mean ratio.
 Vec3 MeanRatioGradient(const TetTopology& topo, int v);
 
