@@ -61,6 +61,27 @@ FlipOptimizerResult Optimise(const LabelGrid& grid, int n)
   p.NumberOfThreads = 1;
   return OptimiseDual(MakeDualMesh(grid, n), grid, p);
 }
+
+/// Applies contraction c and the re-insertion in of its removed vertex a: every other vertex
+/// keeps its materials (around), and a's are read anew.
+void ApplyAndCheckMaterials(TetTopology& topo,
+  const EdgeContraction& c,
+  const VertexInsertion& in,
+  int a,
+  std::vector<std::vector<std::int32_t>>& around)
+{
+  topo.Replace(c.Old, c.New);
+  topo.SetPoint(a, in.Point);
+  topo.Replace(in.Old, in.New);
+  for (int w = 0; w < topo.NumberOfPoints(); ++w)
+  {
+    if (w != a)
+    {
+      ASSERT_EQ(MaterialsAround(topo, w), around[w]) << "vertex " << w;
+    }
+  }
+  around[a] = MaterialsAround(topo, a);
+}
 } // namespace
 
 TEST(EdgeContraction, AcceptedContractionsKeepTheMeshValidAndTheMaterialsAroundEveryVertex)
@@ -106,19 +127,9 @@ TEST(EdgeContraction, AcceptedContractionsKeepTheMeshValidAndTheMaterialsAroundE
         ASSERT_TRUE(ProposeInsertion(
           topo, a, c.Old, quality, -2.0, QualityMeasure::MinDihedral, 16, true, in));
         boundary += around[a].front() == Outside;
-        topo.Replace(c.Old, c.New);
-        topo.SetPoint(a, in.Point);
-        topo.Replace(in.Old, in.New);
-        ++applied;
         // The kept vertex and the others keep their materials; the moved one has its edge's.
-        for (int w = 0; w < topo.NumberOfPoints(); ++w)
-        {
-          if (w != a)
-          {
-            ASSERT_EQ(MaterialsAround(topo, w), around[w]) << "vertex " << w;
-          }
-        }
-        around[a] = MaterialsAround(topo, a);
+        ASSERT_NO_FATAL_FAILURE(ApplyAndCheckMaterials(topo, c, in, a, around));
+        ++applied;
         EXPECT_GE(around[a].size(), 2u); // on an interface again
       }
     }
@@ -238,18 +249,8 @@ TEST(EdgeContraction, ContractionsBetweenTheEndsKeepTheMeshValidAndReachWhatTheE
         ASSERT_TRUE(ProposeInsertion(
           topo, a, changed, quality, -2.0, QualityMeasure::MinDihedral, 16, true, in));
         topo.SetPoint(b, at);
-        topo.Replace(c.Old, c.New);
-        topo.SetPoint(a, in.Point);
-        topo.Replace(in.Old, in.New);
+        ASSERT_NO_FATAL_FAILURE(ApplyAndCheckMaterials(topo, c, in, a, around));
         ++applied;
-        for (int w = 0; w < topo.NumberOfPoints(); ++w)
-        {
-          if (w != a)
-          {
-            ASSERT_EQ(MaterialsAround(topo, w), around[w]) << "vertex " << w;
-          }
-        }
-        around[a] = MaterialsAround(topo, a);
       }
     }
   }

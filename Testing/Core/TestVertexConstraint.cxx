@@ -10,6 +10,7 @@
 // materials' volumes stay within the bounds stated below, and sliding the curve vertices raises
 // the quality.
 #include "Common/MeshValidity.h"
+#include "Common/TetQuality.h"
 #include "Common/Vec3.h"
 #include "Dual/DualTetrahedralizer.h"
 #include "FlipTestUtilities.h"
@@ -308,7 +309,7 @@ TetMesh Pyramid(double height)
   {
     std::array<int, 4> t{ 0, 1 + i, 1 + (i + 1) % 4, 5 };
     const auto& p = mesh.Points;
-    if (Dot(Cross(Sub(p[t[1]], p[t[0]]), Sub(p[t[2]], p[t[0]])), Sub(p[t[3]], p[t[0]])) < 0)
+    if (SignedVolume(p[t[0]], p[t[1]], p[t[2]], p[t[3]]) < 0)
     {
       std::swap(t[1], t[2]);
     }
