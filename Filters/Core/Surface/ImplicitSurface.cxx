@@ -141,11 +141,13 @@ void Equations(const std::int32_t* materials,
 }
 /// The raises of voxel centres for sets of up to three materials (a pure function of both),
 /// per thread, so that the projections near a centre evaluate it once: a four-way
-/// set-associative table of fixed size (16 MiB per thread, 32-byte slots; aal N 20000 evaluated
-/// 1.27 million centres with the two-way 20 MiB table of 40-byte slots, 1.07 million now, 0.74
-/// million at 32 MiB (the peak 23 MiB higher at 2 threads), 0.68 million with no eviction; the
-/// most recent entries of a set kept first), no allocation per entry: an old entry gives way to
-/// a new one. It holds one surface's raises at a time (cleared when another surface asks).
+/// set-associative table of 32-byte slots, the most recent entries of a set kept first; an old
+/// entry gives way to a new one. It starts at 64 KiB and doubles while it is over half full, up
+/// to 16 MiB per thread (aal N 20000 evaluated 1.07 million centres at 16 MiB, 0.74 million at
+/// 32 MiB, 0.68 million with no eviction): a surface that needs few centres (JHU 2 mm N 5000)
+/// does not pay the full table per thread. It holds one surface's raises at a time (cleared,
+/// back to its first size, when another surface asks). What it holds changes only how often a
+/// centre is evaluated, never a raise.
 class RaiseCache
 {
 public:
@@ -161,10 +163,11 @@ public:
     this->Keyed = true;
     if (this->Slots.empty() || surface != this->Surface)
     {
-      this->Slots.assign(Ways * Sets, Slot{});
+      std::vector<Slot>(Ways * FirstSets).swap(this->Slots);
+      this->Filled = 0;
       this->Surface = surface;
     }
-    Slot* set = &this->Slots[Ways * (this->Hash() & (Sets - 1))];
+    Slot* set = this->SetOf(this->Key);
     for (int w = 0; w < Ways; ++w)
     {
       if (set[w].Same(this->Key))
@@ -182,14 +185,17 @@ public:
     {
       return;
     }
-    Slot* set = &this->Slots[Ways * (this->Hash() & (Sets - 1))];
-    std::copy_backward(set, set + Ways - 1, set + Ways); // the least recent goes
-    set[0] = this->Key;
-    set[0].Raise = raise;
+    if (2 * this->Filled >= this->Slots.size() && this->Slots.size() < Ways * MaximumSets)
+    {
+      this->Grow();
+    }
+    this->Key.Raise = raise;
+    this->File(this->Key);
   }
 
 private:
-  static constexpr std::size_t Sets = std::size_t(1) << 17;
+  static constexpr std::size_t FirstSets = std::size_t(1) << 9;
+  static constexpr std::size_t MaximumSets = std::size_t(1) << 17;
   static constexpr int Ways = 4;
   static constexpr int Bits = 21; // per grid coordinate in a key, offset by half the range
   struct Slot
@@ -221,14 +227,45 @@ private:
       this->Key.Materials[q] = q < count ? m[q] : INT_MIN;
     return true;
   }
-  std::uint64_t Hash() const
+  static std::uint64_t Hash(const Slot& key)
   {
-    std::uint64_t h = this->Key.Voxel * 0x9E3779B97F4A7C15ull;
-    for (std::int32_t m : this->Key.Materials)
+    std::uint64_t h = key.Voxel * 0x9E3779B97F4A7C15ull;
+    for (std::int32_t m : key.Materials)
       h = (h ^ static_cast<std::uint32_t>(m)) * 0x100000001B3ull;
     return h ^ (h >> 29);
   }
+  Slot* SetOf(const Slot& key)
+  {
+    const std::size_t sets = this->Slots.size() / Ways; // a power of two
+    return &this->Slots[Ways * (Hash(key) & (sets - 1))];
+  }
+  /// Files `entry` first in its set (the least recent goes).
+  void File(const Slot& entry)
+  {
+    Slot* set = this->SetOf(entry);
+    this->Filled += set[Ways - 1].Voxel == 0;
+    std::copy_backward(set, set + Ways - 1, set + Ways);
+    set[0] = entry;
+  }
+  /// Twice the sets; the entries refiled, each set's least recent first.
+  void Grow()
+  {
+    std::vector<Slot> old(2 * this->Slots.size());
+    old.swap(this->Slots);
+    this->Filled = 0;
+    for (std::size_t s = 0; s < old.size(); s += Ways)
+    {
+      for (int w = Ways - 1; w >= 0; --w)
+      {
+        if (old[s + w].Voxel != 0)
+        {
+          this->File(old[s + w]);
+        }
+      }
+    }
+  }
   std::vector<Slot> Slots;
+  std::size_t Filled = 0;    // slots holding an entry
   std::uint64_t Surface = 0; // ImplicitSurface::Serial of the slots (never 0, never reused)
   Slot Key;
   bool Keyed = false; // the last Find made a key
