@@ -9,6 +9,8 @@
 #include "Dual/DualTetrahedralizer.h"
 #include "Flips/FlipOptimizer.h"
 
+#include <malloc.h>
+
 #include <cstdlib>
 #include <iostream>
 #include <string>
@@ -61,6 +63,9 @@ bool Finish(const char* stage,
 
 int main(int argc, char* argv[])
 {
+  // As the CLI (Tools/voxeltet.cxx): per-voxel arrays in their own mappings, returned to the
+  // system when freed, so that the peak is the stages' largest and not their sum.
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
   Options o;
   const bool parsed = ParseOptions(argc, argv, o);
   voxeltet::LabelGrid grid;

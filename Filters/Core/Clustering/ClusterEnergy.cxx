@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <limits>
+#include <utility>
 
 namespace voxeltet
 {
@@ -78,7 +79,7 @@ struct BoundaryView
   {
     for (int s = 0; s < 6; ++s)
     {
-      Sides[s] = &b.Sides[s];
+      Sides[s] = &b.Side(s);
     }
     if (e)
     {
@@ -88,8 +89,7 @@ struct BoundaryView
   /// A label set new to the cluster, holding e only.
   explicit BoundaryView(const Element& e)
   {
-    static const SideSums empty{};
-    Sides.fill(&empty);
+    Sides.fill(&NoSide);
     Apply(e, 1);
   }
 
@@ -256,7 +256,10 @@ void ClusterSums::Add(const Element& e, int sign)
   it->Add(e, sign);
   if (it->Count == 0)
   {
-    *it = Boundary.back();
+    if (it != Boundary.end() - 1)
+    {
+      *it = std::move(Boundary.back());
+    }
     Boundary.pop_back();
   }
 }
@@ -269,6 +272,10 @@ void BoundarySums::Add(const Element& e, int sign)
   {
     if (e.Normal[a] != 0)
     {
+      if (Sides.empty())
+      {
+        Sides.resize(6);
+      }
       AddToSide(Sides[2 * a + (e.Normal[a] < 0)], e, sign);
     }
   }

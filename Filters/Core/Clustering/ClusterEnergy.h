@@ -54,11 +54,23 @@ struct BoundarySums
   double Mass = 0;
   Vec3 MassBeta{ 0, 0, 0 };
   Vec3 MassNormal{ 0, 0, 0 };
-  std::array<SideSums, 6> Sides{}; // 2a: Normal[a] = +1, 2a + 1: Normal[a] = -1
+  /// Per side, 2a: Normal[a] = +1, 2a + 1: Normal[a] = -1; made (6 zero sides) by the first
+  /// voxel that faces one, so empty for a junction's set (Class 3, 4 have no Normal): 96 bytes
+  /// instead of 456 per such set (aal N 5000: the clusters' sums 24.4 MB at the stage's peak).
+  std::vector<SideSums> Sides;
 
+  /// Side s (zero when Sides is empty).
+  const SideSums& Side(int s) const;
   /// Adds (sign 1) or removes (sign -1) one voxel of this label set.
   void Add(const Element& e, int sign);
 };
+
+inline const SideSums NoSide{};
+
+inline const SideSums& BoundarySums::Side(int s) const
+{
+  return this->Sides.empty() ? NoSide : this->Sides[s];
+}
 
 /// The sums of one cluster C_i: M_i, S_i = sum m_p gamma_p, Q_i = sum m_p |gamma_p|^2, the
 /// boundary sums per label set, and what EnergyModel::Refresh caches from them.
