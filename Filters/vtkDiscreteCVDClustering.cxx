@@ -162,7 +162,7 @@ int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
   this->LastLevelReport.clear();
   voxeltet::ProgressAdapter progress(this);
   const voxeltet::ClusteringResult result =
-    voxeltet::DiscreteCVD(CoreParameters(this)).Run(grid, std::move(density), progress);
+    voxeltet::DiscreteCVD(CoreParameters(this)).RunInPlace(grid, std::move(density), progress);
 
   // 5. Map the stop reason (an abort leaves the output empty).
   if (const int done = voxeltet::MapStopReason(this, result.Reason, result.Message); done >= 0)

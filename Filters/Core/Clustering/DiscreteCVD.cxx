@@ -336,22 +336,29 @@ struct ComponentPlan
 };
 
 // Part of step 2: the grid without the left-out components, and the warning that names them.
+// inPlace: the input itself (its materials given away), cleared there instead of in a copy.
 void LeaveOutComponents(const LabelGrid& input,
   const std::vector<std::int32_t>& renumber,
   int n,
   ComponentPlan& plan,
   ClusteringResult& result,
-  std::string& message)
+  std::string& message,
+  LabelGrid* inPlace)
 {
-  plan.Reduced.Geometry = input.Geometry;
-  plan.Reduced.LabelValues = input.LabelValues;
-  plan.Reduced.Material = input.Material;
-  for (std::size_t p = 0; p < plan.Reduced.Material.size(); ++p)
+  LabelGrid* reduced = inPlace;
+  if (!reduced)
+  {
+    plan.Reduced.Geometry = input.Geometry;
+    plan.Reduced.LabelValues = input.LabelValues;
+    plan.Reduced.Material = input.Material;
+    reduced = &plan.Reduced;
+  }
+  for (std::size_t p = 0; p < reduced->Material.size(); ++p)
   {
     const std::int32_t id = plan.Components.Id[p];
     if (id >= 0 && renumber[id] < 0)
     {
-      plan.Reduced.Material[p] = Outside;
+      reduced->Material[p] = Outside;
     }
   }
   std::vector<SmallComponent>& out = result.LeftOutComponents;
@@ -387,7 +394,8 @@ ComponentPlan SelectComponents(const LabelGrid& input,
   bool keepAll,
   int threads,
   ClusteringResult& result,
-  std::string& message)
+  std::string& message,
+  LabelGrid* inPlace)
 {
   ComponentPlan plan;
   plan.Components = FindComponents(input, threads);
@@ -420,7 +428,7 @@ ComponentPlan SelectComponents(const LabelGrid& input,
   plan.LeftOut = !result.LeftOutComponents.empty();
   if (plan.LeftOut)
   {
-    LeaveOutComponents(input, renumber, n, plan, result, message);
+    LeaveOutComponents(input, renumber, n, plan, result, message, inPlace);
   }
   if (plan.Minimum.size() > 1)
   {
@@ -713,6 +721,21 @@ ClusteringResult DiscreteCVD::Run(const LabelGrid& inputGrid,
   std::vector<float>&& density,
   Progress& progress) const
 {
+  return this->Run(inputGrid, std::move(density), progress, nullptr);
+}
+
+ClusteringResult DiscreteCVD::RunInPlace(LabelGrid& grid,
+  std::vector<float>&& density,
+  Progress& progress) const
+{
+  return this->Run(grid, std::move(density), progress, &grid);
+}
+
+ClusteringResult DiscreteCVD::Run(const LabelGrid& inputGrid,
+  std::vector<float>&& density,
+  Progress& progress,
+  LabelGrid* inPlace) const
+{
   // 1. ValidateInput.
   std::string message;
   float maximum = 0;
@@ -726,7 +749,7 @@ ClusteringResult DiscreteCVD::Run(const LabelGrid& inputGrid,
   // 2. SelectComponents, and N raised to the kept components' minimums.
   ClusteringResult result;
   ComponentPlan plan =
-    SelectComponents(inputGrid, n, Parameters.KeepAllComponents, threads, result, message);
+    SelectComponents(inputGrid, n, Parameters.KeepAllComponents, threads, result, message, inPlace);
   const int required = std::accumulate(plan.Minimum.begin(), plan.Minimum.end(), 0);
   if (required > n)
   {
@@ -738,7 +761,7 @@ ClusteringResult DiscreteCVD::Run(const LabelGrid& inputGrid,
   }
   n = static_cast<int>(std::min<std::size_t>(n, plan.KeptVoxels)); // when some were left out
   // 3. BuildLevels.
-  const LabelGrid& grid = plan.LeftOut ? plan.Reduced : inputGrid;
+  const LabelGrid& grid = plan.LeftOut && !inPlace ? plan.Reduced : inputGrid;
   // The sums are in the length unit of the smallest spacing: they do not depend on the scale of
   // the image or of the density.
   const auto& spacing = inputGrid.Geometry.Spacing;

@@ -144,8 +144,19 @@ public:
   ClusteringResult Run(const LabelGrid& grid,
     std::vector<float>&& density,
     Progress& progress) const;
+  /// The same with a grid whose materials the caller gives away too: the components left out are
+  /// cleared (Outside) in grid.Material itself instead of in a copy of it (4 bytes per voxel
+  /// less at the peak when any is left out; HarvardOxford N 5000 leaves out 17). Its geometry,
+  /// crop and label values stay as they were.
+  ClusteringResult RunInPlace(LabelGrid& grid,
+    std::vector<float>&& density,
+    Progress& progress) const;
 
 private:
+  ClusteringResult Run(const LabelGrid& grid,
+    std::vector<float>&& density,
+    Progress& progress,
+    LabelGrid* inPlace) const;
   ClusteringParameters Parameters;
 };
 } // namespace voxeltet
