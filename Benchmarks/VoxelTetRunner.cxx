@@ -84,6 +84,10 @@ int main(int argc, char* argv[])
   double start = voxeltet::Now();
   voxeltet::MedialAxisDensityParameters dp;
   dp.NumberOfVertices = o.TargetVertices;
+  // As the density filter without OutputFeatureArrays: the feature arrays (Distance, MedialAxis,
+  // LocalFeatureSize, Size: 13 bytes per voxel) are freed inside the stage, not kept through
+  // the clustering.
+  dp.KeepFeatureArrays = false;
   auto density = voxeltet::MedialAxisDensity(dp).Run(grid, {}, progress);
   if (!Finish("density", start, density.Reason, density.Message))
     return 1;
@@ -91,12 +95,13 @@ int main(int argc, char* argv[])
   voxeltet::ClusteringParameters cp;
   cp.NumberOfClusters = o.TargetVertices;
   // The density is given away: the clustering's point density is computed in its storage.
-  auto clusters = voxeltet::DiscreteCVD(cp).Run(grid, std::move(density.Density), progress);
-  if (!Finish("clustering", start, clusters.Reason, clusters.Message))
-    return 1;
   // Each stage's per-voxel output is freed once the next stage has what it needs, as the CLI
   // does, so that the peak is the pipeline's and not the sum of the stages'.
+  std::vector<float> rho = std::move(density.Density);
   density = {};
+  auto clusters = voxeltet::DiscreteCVD(cp).Run(grid, std::move(rho), progress);
+  if (!Finish("clustering", start, clusters.Reason, clusters.Message))
+    return 1;
   start = voxeltet::Now();
   const auto dual = voxeltet::DualTetrahedralizer(voxeltet::DualParameters{})
                       .Run(grid, clusters.ClusterId, clusters.Sites, progress);
