@@ -1009,11 +1009,11 @@ TEST(DiscreteCVD, InvariantToAConstantFactorOfTheDensityAndToTheScale)
   }
 }
 
-TEST(DiscreteCVD, SpecksBesideALargeComponentAreNamedNotRefused)
+namespace
 {
-  // A ball and 60 one- or two-voxel specks of another label around it, at N = 30: more
-  // components than clusters (refused before). The ball is clustered whole with all 30 sites,
-  // the specks are left out and named; KeepAllComponents gives each speck a site.
+/// A ball (material 0) and 60 one- or two-voxel specks of material 1 around it, each apart.
+LabelGrid BallWithSpecks()
+{
   LabelGrid grid = MakeVolume("sphere", 40);
   const GridGeometry& g = grid.Geometry;
   grid.LabelValues = { 1, 2 };
@@ -1040,6 +1040,16 @@ TEST(DiscreteCVD, SpecksBesideALargeComponentAreNamedNotRefused)
     }
     ++specks;
   }
+  return grid;
+}
+} // namespace
+
+TEST(DiscreteCVD, SpecksBesideALargeComponentAreNamedNotRefused)
+{
+  // A ball and 60 one- or two-voxel specks of another label around it, at N = 30: more
+  // components than clusters (refused before). The ball is clustered whole with all 30 sites,
+  // the specks are left out and named; KeepAllComponents gives each speck a site.
+  const LabelGrid grid = BallWithSpecks();
   std::size_t ball = 0;
   for (std::int32_t m : grid.Material)
   {
@@ -1090,6 +1100,36 @@ TEST(DiscreteCVD, SpecksBesideALargeComponentAreNamedNotRefused)
   EXPECT_GE(ballClusters.size(), 4u);
   EXPECT_EQ(forced.Sites.size(), speckClusters.size() + ballClusters.size());
   EXPECT_NE(forced.Message.find("raised from 30 to"), std::string::npos) << forced.Message;
+}
+
+TEST(DiscreteCVD, RunInPlaceClearsTheLeftOutComponentsAndClustersAsRun)
+{
+  // RunInPlace clears the 60 specks in the grid it is given (instead of in a copy) and gives
+  // Run's clustering exactly; the geometry and the label values stay.
+  const LabelGrid grid = BallWithSpecks();
+  LabelGrid given = grid;
+  ClusteringParameters p;
+  p.NumberOfClusters = 30;
+  Progress progress;
+  const ClusteringResult copied = DiscreteCVD(p).Run(grid, {}, progress);
+  const ClusteringResult inPlace = DiscreteCVD(p).RunInPlace(given, {}, progress);
+  ASSERT_NE(inPlace.Reason, StopReason::Error) << inPlace.Message;
+  EXPECT_EQ(inPlace.LeftOutComponents.size(), 60u);
+  EXPECT_EQ(inPlace.ClusterId, copied.ClusterId);
+  EXPECT_EQ(inPlace.VoxelClass, copied.VoxelClass);
+  EXPECT_EQ(inPlace.EnergyPerPass, copied.EnergyPerPass);
+  ASSERT_EQ(inPlace.Sites.size(), copied.Sites.size());
+  for (std::size_t s = 0; s < inPlace.Sites.size(); ++s)
+  {
+    EXPECT_EQ(inPlace.Sites[s].Position, copied.Sites[s].Position) << s;
+    EXPECT_EQ(inPlace.Sites[s].Materials, copied.Sites[s].Materials) << s;
+  }
+  EXPECT_EQ(given.LabelValues, grid.LabelValues);
+  EXPECT_EQ(given.Geometry.Dims, grid.Geometry.Dims);
+  for (std::size_t q = 0; q < grid.Material.size(); ++q)
+  {
+    ASSERT_EQ(given.Material[q], grid.Material[q] == 0 ? 0 : Outside) << q; // the ball only
+  }
 }
 
 TEST(DiscreteCVD, AsManyClustersAsVoxelsTerminates)

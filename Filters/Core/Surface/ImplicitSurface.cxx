@@ -3,9 +3,12 @@
 // (Corrected) that order the materials at every voxel centre as the labels do.
 #include "Surface/ImplicitSurface.h"
 
+#include "Common/Parallel.h"
+
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <climits>
 #include <cmath>
 #include <vector>
@@ -143,11 +146,13 @@ void Equations(const std::int32_t* materials,
 /// per thread, so that the projections near a centre evaluate it once: a four-way
 /// set-associative table of 32-byte slots, the most recent entries of a set kept first; an old
 /// entry gives way to a new one. It starts at 64 KiB and doubles while it is over half full, up
-/// to 16 MiB per thread (aal N 20000 evaluated 1.07 million centres at 16 MiB, 0.74 million at
-/// 32 MiB, 0.68 million with no eviction): a surface that needs few centres (JHU 2 mm N 5000)
-/// does not pay the full table per thread. It holds one surface's raises at a time (cleared,
-/// back to its first size, when another surface asks). What it holds changes only how often a
-/// centre is evaluated, never a raise.
+/// to 16 MiB over the threads of the pool (per thread 16 MiB / the pool's size rounded down to
+/// a power of two, at least 2 MiB): a surface that needs few centres (JHU 2 mm N 5000) does not
+/// pay the full table, and more threads do not cost more tables. aal N 20000 at 2 threads (8 MiB
+/// each against 16): 4.27 million centre evaluations against 2.31 million, beside 5.44 million
+/// other evaluations; optimizer CPU 50.6 against 49.1 s, peak 221 against 238 MiB. It holds one
+/// surface's raises at a time (cleared, back to its first size, when another surface asks).
+/// What it holds changes only how often a centre is evaluated, never a raise.
 class RaiseCache
 {
 public:
@@ -185,7 +190,7 @@ public:
     {
       return;
     }
-    if (2 * this->Filled >= this->Slots.size() && this->Slots.size() < Ways * MaximumSets)
+    if (2 * this->Filled >= this->Slots.size() && this->Slots.size() < Ways * MaximumSets())
     {
       this->Grow();
     }
@@ -195,7 +200,12 @@ public:
 
 private:
   static constexpr std::size_t FirstSets = std::size_t(1) << 9;
-  static constexpr std::size_t MaximumSets = std::size_t(1) << 17;
+  static std::size_t MaximumSets()
+  {
+    static const std::size_t sets = std::max(std::size_t(1) << 14,
+      (std::size_t(1) << 17) / std::bit_floor(static_cast<unsigned>(ResolveThreads(0))));
+    return sets;
+  }
   static constexpr int Ways = 4;
   static constexpr int Bits = 21; // per grid coordinate in a key, offset by half the range
   struct Slot
