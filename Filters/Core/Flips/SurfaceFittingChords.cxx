@@ -143,45 +143,88 @@ void TriangleGaps(const TetTopology& topo,
     memo,
     corners,
     [&](std::int64_t i) { return topo.Point(corners[i].Vertex); });
-  // The centroids of the triangles of projected corners, then their projections.
+  // The triangles of projected corners (looked up in parallel: each triangle writes its own),
+  // then the projections of their centroids.
+  std::vector<std::array<Vec3, 3>> projected(triangles.size());
+  ParallelFor(0,
+    static_cast<std::int64_t>(triangles.size()),
+    256,
+    threads,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int)
+    {
+      for (std::int64_t k = lo; k < hi; ++k)
+      {
+        Triangle& t = triangles[k];
+        t.Found = true;
+        for (int i = 0, n = 0; i < 4 && t.Found; ++i)
+        {
+          if (i != t.Face)
+          {
+            const Query key{ topo.Tet(t.Tet)[i], t.Materials };
+            const Query& q = *std::lower_bound(corners.begin(), corners.end(), key, less);
+            t.Found = q.Found;
+            projected[k][n++] = q.Point;
+          }
+        }
+      }
+    });
   std::vector<Query> centroids;
   std::vector<std::size_t> which;
   std::vector<Vec3> at;
-  std::vector<std::array<Vec3, 3>> projected;
   for (std::size_t k = 0; k < triangles.size(); ++k)
   {
-    Triangle& t = triangles[k];
-    std::array<Vec3, 3> corner;
-    Vec3 c{ 0, 0, 0 };
-    t.Found = true;
-    for (int i = 0, n = 0; i < 4 && t.Found; ++i)
+    if (triangles[k].Found)
     {
-      if (i != t.Face)
-      {
-        const Query key{ topo.Tet(t.Tet)[i], t.Materials };
-        const Query& q = *std::lower_bound(corners.begin(), corners.end(), key, less);
-        t.Found = q.Found;
-        corner[n] = q.Point;
-        c = Axpy(1.0 / 3.0, corner[n++], c);
-      }
-    }
-    if (t.Found)
-    {
-      centroids.push_back({ -1, t.Materials });
+      Vec3 c{ 0, 0, 0 };
+      for (const Vec3& x : projected[k])
+        c = Axpy(1.0 / 3.0, x, c);
+      centroids.push_back({ -1, triangles[k].Materials });
       which.push_back(k);
       at.push_back(c);
-      projected.push_back(corner);
     }
   }
   ProjectOnce(target, radius, threads, memo, centroids, [&](std::int64_t i) { return at[i]; });
   for (std::size_t a = 0; a < centroids.size(); ++a)
   {
     Triangle& t = triangles[which[a]];
-    const auto& corner = projected[a];
+    const auto& corner = projected[which[a]];
     t.Found = centroids[a].Found;
     t.Gap = Sub(centroids[a].Point, at[a]);
     t.Weight = Norm(Cross(Sub(corner[1], corner[0]), Sub(corner[2], corner[0])));
   }
+}
+
+/// Vertex v's offset: 3/4 of the area-weighted mean gap of its surface triangles (in its star's
+/// order), at most `largest` long.
+Vec3 Compensation(const TetTopology& topo,
+  const std::vector<Triangle>& triangles,
+  int v,
+  double largest)
+{
+  Vec3 sum{ 0, 0, 0 };
+  double area = 0;
+  ForSurfaceFaces(topo,
+    v,
+    [&](long long key)
+    {
+      const auto it = std::lower_bound(triangles.begin(),
+        triangles.end(),
+        key,
+        [](const Triangle& t, long long k) { return t.Tet * 4LL + t.Face < k; });
+      if (it->Found)
+      {
+        sum = Axpy(it->Weight, it->Gap, sum);
+        area += it->Weight;
+      }
+    });
+  const double scale = area > 0 ? 0.75 / area : 0.0;
+  const Vec3 d{ scale * sum[0], scale * sum[1], scale * sum[2] };
+  // At most `largest` (half the finest voxel in the optimizer): where the triangles are coarse
+  // for the curvature, the vertices stay near the surface rather than the volume exact.
+  const double length = Norm(d);
+  const double shrink = length > largest ? largest / length : 1.0;
+  return { shrink * d[0], shrink * d[1], shrink * d[2] };
 }
 } // namespace
 
@@ -197,31 +240,16 @@ void ChordCompensations(const TetTopology& topo,
   std::vector<Triangle> triangles = SurfaceTriangles(topo, vertices);
   TriangleGaps(topo, target, radius, threads, memo, triangles);
   offsets.assign(vertices.size(), Vec3{ 0, 0, 0 });
-  for (std::size_t i = 0; i < vertices.size(); ++i)
-  {
-    Vec3 sum{ 0, 0, 0 };
-    double area = 0;
-    ForSurfaceFaces(topo,
-      vertices[i],
-      [&](long long key)
-      {
-        const auto it = std::lower_bound(triangles.begin(),
-          triangles.end(),
-          key,
-          [](const Triangle& t, long long k) { return t.Tet * 4LL + t.Face < k; });
-        if (it->Found)
-        {
-          sum = Axpy(it->Weight, it->Gap, sum);
-          area += it->Weight;
-        }
-      });
-    const double scale = area > 0 ? 0.75 / area : 0.0;
-    const Vec3 d{ scale * sum[0], scale * sum[1], scale * sum[2] };
-    // At most `largest` (1/8 of the finest voxel in the optimizer): where the triangles are
-    // coarse for the curvature, the vertices stay near the surface rather than the volume exact.
-    const double length = Norm(d);
-    const double shrink = length > largest ? largest / length : 1.0;
-    offsets[i] = { shrink * d[0], shrink * d[1], shrink * d[2] };
-  }
+  // Per vertex, in parallel (each writes its own offset; the sums in its star's order).
+  ParallelFor(0,
+    static_cast<std::int64_t>(vertices.size()),
+    256,
+    threads,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int)
+    {
+      for (std::int64_t i = lo; i < hi; ++i)
+        offsets[i] = Compensation(topo, triangles, vertices[i], largest);
+    });
 }
 } // namespace voxeltet
