@@ -369,6 +369,16 @@ private:
   bool StrictlyInside(const Vec3& c, const std::array<int, 4>& v) const
   {
     const auto& p = Mesh.Points;
+    // Strictly inside a tet is strictly inside its bounding box: most of a bucket's tets fail
+    // this cheap test, not the exact predicates below (the same answers).
+    for (int a = 0; a < 3; ++a)
+    {
+      const double x0 = p[v[0]][a], x1 = p[v[1]][a], x2 = p[v[2]][a], x3 = p[v[3]][a];
+      if (!(c[a] > std::min({ x0, x1, x2, x3 }) && c[a] < std::max({ x0, x1, x2, x3 })))
+      {
+        return false;
+      }
+    }
     for (const auto& f : TetFaces)
     {
       // c must be strictly on the inner side of each outward face.
