@@ -3,6 +3,7 @@
 // the exact surface (mean signed distance <= 0.1 voxel, largest <= 0.5 voxel), and the target
 // respects the voxel labels (no centre flipped, nothing found away from the labels' surface).
 #include "Common/SyntheticVolumes.h"
+#include "Common/Vec3.h"
 #include "Surface/GreyIsoSurface.h"
 #include "Surface/SmoothLabelSurface.h"
 #include "SurfaceTestUtilities.h"
@@ -12,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 using namespace voxeltet;
@@ -93,6 +95,38 @@ TEST(SubVoxelSurface, NestedSpheresGiveBothSurfaces)
   // The outer boundary of the inner ball does not exist: it never touches the background.
   Vec3 q;
   EXPECT_FALSE(target.ProjectOntoPatch(Outside, 0, { 50.0, 0, 0 }, 5.0, q));
+}
+
+// The solve's secant steps and its unchecked last step (Algorithm.md section 5.1, Projection)
+// end where the corrected, deblurred level of the patch is within the solve's tolerance (1e-3 of
+// the spacing, first order): measured on the torus's curved staircase and the nested spheres'
+// interface.
+TEST(SubVoxelSurface, ProjectionsEndOnTheirPatch)
+{
+  for (const char* name : { "torus", "two-materials" })
+  {
+    const LabelGrid grid = MakeVolume(name, 60);
+    const SmoothLabelSurface target(grid, 1.0);
+    const double voxel = grid.Geometry.Spacing[0];
+    const std::int32_t a = std::string(name) == "torus" ? Outside : 0;
+    const std::int32_t b = std::string(name) == "torus" ? 0 : 1;
+    double worst = 0;
+    std::size_t found = 0;
+    for (const Vec3& p : StaircasePoints(grid, a, b, 2000))
+    {
+      Vec3 q, gradient;
+      if (target.ProjectOntoPatch(a, b, p, 2.0 * voxel, q))
+      {
+        ++found;
+        const double level = target.PatchLevel(a, b, q, gradient);
+        worst = std::max(worst, std::abs(level) / std::sqrt(Dot(gradient, gradient)) / voxel);
+      }
+    }
+    std::cout << name << ": " << found << " projected, largest first-order distance to the patch "
+              << worst << " voxel\n";
+    EXPECT_GT(found, 100u);
+    EXPECT_LE(worst, 1e-3);
+  }
 }
 
 TEST(SubVoxelSurface, AnisotropicSpacingUsesWorldUnits)

@@ -15,6 +15,12 @@ namespace voxeltet
 namespace
 {
 constexpr int MaximumIterations = 30;
+/// Solve: the residual (a fraction of the finest spacing) below which the last step is taken
+/// unchecked, as a multiple of the tolerance.
+constexpr double Finish = 10;
+/// Solve: a solve whose residual fell by less than this factor over the last Lag steps stops.
+constexpr double Stall = 0.7;
+constexpr int Lag = 3;
 constexpr double Margin = ImplicitSurface::CentreMargin;
 
 double Dot(const Vec3& a, const Vec3& b)
@@ -261,11 +267,23 @@ bool ImplicitSurface::Solve(const std::int32_t* materials,
   const double longest = 0.5 * this->MinimumSpacing; // per Newton step
   x = p;
   Cell cell;
+  // A patch's function carries the deblurring shift, whose gradient the Jacobian leaves out
+  // (it needs third derivatives): plain Newton converged only linearly there (aal N 5000: 5.5
+  // evaluations per patch solve). The secant along the last step corrects the gradient's
+  // scale (Algorithm.md section 5.1): `scale` is the change of e over the step against what
+  // the Jacobian predicted, `before` e then, `predicted` that change.
+  double scale = 1, before = 0, predicted = 0;
+  double history[MaximumIterations]; // the residuals so far
   for (int iteration = 0; iteration < MaximumIterations; ++iteration)
   {
     this->Corrected(materials, count, x, cell, values, gradients);
     double residual = 0; // largest first-order distance to one of the equal-value sets
     Equations(materials, count, values, gradients, e, j);
+    if (rows == 1 && predicted != 0)
+    {
+      const double observed = (e[0] - before) / predicted;
+      scale = observed >= 0.25 && observed <= 4.0 ? observed : 1.0;
+    }
     for (int r = 0; r < rows; ++r)
     {
       const double norm = std::sqrt(Dot(j[r], j[r]));
@@ -279,18 +297,34 @@ bool ImplicitSurface::Solve(const std::int32_t* materials,
     {
       return Distance(x, p) <= radius;
     }
+    // Stalled: the residual fell by less than Stall over Lag steps (aal N 5000: 2918 such
+    // solves, of which 8 would have converged within MaximumIterations).
+    history[iteration] = residual;
+    if (iteration >= 2 * Lag && residual > Stall * history[iteration - Lag])
+    {
+      return false;
+    }
     Vec3 step;
     if (!NewtonStep(j, e, rows, step))
     {
       return false;
     }
-    const double length = std::sqrt(Dot(step, step));
-    const double shrink = length > longest ? longest / length : 1.0;
+    const double length = std::sqrt(Dot(step, step)) / scale;
+    const double shrink = (length > longest ? longest / length : 1.0) / scale;
     for (int k = 0; k < 3; ++k)
       x[k] += shrink * step[k];
+    before = e[0];
+    predicted = -shrink * e[0]; // j[0] . (shrink step), as the minimum-norm step solves it
     if (Distance(x, p) > radius + longest)
     {
       return false;
+    }
+    // Within Finish x tolerance, a whole step (on a patch, one the secant scaled) leaves an
+    // error below the tolerance: taken without the evaluation that would confirm it.
+    if (residual < Finish * tolerance && rows <= 3 && length <= longest &&
+        (rows > 1 || iteration > 0))
+    {
+      return Distance(x, p) <= radius;
     }
   }
   return false;
