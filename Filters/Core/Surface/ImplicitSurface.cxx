@@ -15,8 +15,7 @@ namespace voxeltet
 namespace
 {
 constexpr int MaximumIterations = 30;
-/// Solve: the residual (a fraction of the finest spacing) below which the last step is taken
-/// unchecked, as a multiple of the tolerance.
+/// Solve: from a residual below Finish x its tolerance, the last whole step is taken unchecked.
 constexpr double Finish = 10;
 /// Solve: a solve whose residual fell by less than this factor over the last Lag steps stops.
 constexpr double Stall = 0.7;
