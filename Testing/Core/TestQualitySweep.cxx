@@ -171,9 +171,10 @@ TEST(QualitySweep, RaisesTheMeanRatioOfAFourLabelCube)
 TEST(QualitySweep, FixedVerticesMoveOnlyWhereTheirBudgetAllows)
 {
   // Algorithm.md section 5, mean quality: the corners and the curve vertices that cannot slide
-  // move freely where the caller's budget allows. A budget that refuses everything gives the
-  // sweep without such moves exactly; one that allows everything moves exactly the fixed
-  // vertices it was told about, and raises the mean further.
+  // move freely where the caller's budget allows, and so do the curve vertices whose slide
+  // found no step. A budget that refuses everything gives the sweep without such moves exactly;
+  // one that allows everything moves exactly the fixed vertices it was told about, tells only
+  // of movable ones, and raises the mean further.
   const CubeSweep plain = SweepFourLabelCube(nullptr);
   std::vector<std::uint8_t> classes = DeriveVertexClasses(TetTopology(plain.Dual), nullptr);
   const auto movable = [&classes](int v) { return classes[v] >= 2; };
@@ -206,11 +207,14 @@ TEST(QualitySweep, FixedVerticesMoveOnlyWhereTheirBudgetAllows)
     }
     else
     {
-      EXPECT_EQ(told[v], 0) << v;
+      // A vertex that slides is told only where it may move freely too (its slide found no
+      // step, Algorithm.md section 5, mean quality).
+      EXPECT_TRUE(told[v] == 0 || movable(v)) << v;
     }
   }
-  // Measured 2026-12-24: 23 fixed vertices moved (57 moves); mean Q4 0.880 -> 0.881, below
-  // 6/12/18 deg 17/34/59 (22/38/69 without).
+  // Measured 2026-12-24 (session 12): 23 fixed vertices moved (180 moves of movable vertices,
+  // sliding ones included; 57 in session 11, fixed ones only); mean Q4 0.880 -> 0.885, below
+  // 6/12/18 deg 13/31/48 (22/38/69 without).
   std::cout << "fixed vertices moved: " << moved << " (" << allowedMoves << " moves)\n";
   EXPECT_GT(moved, 0u);
   EXPECT_GT(SummarizeQuality(allowed.Out).Q4.Mean, SummarizeQuality(plain.Out).Q4.Mean);

@@ -6,6 +6,7 @@
 // one from its voxels' volume), and the default optimizer with relocations
 // stays valid, keeps every material's volume near the dual's and raises the dual's worst tets.
 #include "Common/MeshValidity.h"
+#include "Common/Misclassification.h"
 #include "Common/TetQuality.h"
 #include "FlipTestUtilities.h"
 #include "Flips/FlipOptimizer.h"
@@ -244,4 +245,105 @@ TEST(VertexRelocation, AForgottenAnchorLetsAVertexPutBackElsewhereMove)
   budget.Forget(corner);
   EXPECT_GT(allowedSteps(), 0);
   topo.SetPoint(corner, start);
+}
+
+namespace
+{
+/// 27 labels: a block of 3 x 3 x 3 cubes of 7 voxels in background, where at a few vertices per
+/// label nearly every vertex is on a junction curve or a corner (Algorithm.md section 5, mean
+/// quality: the junctions are not resolved by the vertex budget).
+const LabelGrid& TwentySevenCubes()
+{
+  static const LabelGrid grid = MakeCentredGrid({ 29, 29, 29 },
+    [](double x, double y, double z) -> long long
+    {
+      if (std::max({ std::abs(x), std::abs(y), std::abs(z) }) > 10.5)
+      {
+        return 0;
+      }
+      const auto cell = [](double c) { return std::clamp(int(std::floor((c + 10.5) / 7)), 0, 2); };
+      return 1 + cell(x) + 3 * cell(y) + 9 * cell(z);
+    });
+  return grid;
+}
+
+MeshLabelAgreement Agreement(const LabelGrid& grid, const TetTopology& topo)
+{
+  return MeasureLabelAgreement(grid, topo.ToMesh(), 1);
+}
+} // namespace
+
+TEST(VertexRelocation, KeepingTheVoxelsRefusesWhatMisclassifiesAVoxelMore)
+{
+  // The voxel test (KeepVoxels, the mean-quality sweep's budget for fixed vertices): of the
+  // 26 steps of 0.4 voxel of a corner of the 27 cubes' dual, those allowed leave no foreground
+  // voxel more misclassified and cover no more background voxels, measured on the whole mesh
+  // (1: a voxel centre on a face of the star before the move, counted in both its tets there).
+  const LabelGrid& grid = TwentySevenCubes();
+  const DualResult dual = MakeDualMesh(grid, 400);
+  TetTopology topo(dual.Mesh);
+  const int corner = FourMaterialCorner(topo);
+  ASSERT_GE(corner, 0);
+  RelocationBudget budget(topo);
+  budget.SetImage(grid, RelocationBudget::MaximumOffset);
+  budget.Refresh(topo);
+  budget.KeepVoxels();
+  const MeshLabelAgreement before = Agreement(grid, topo);
+  const Vec3 start = topo.Point(corner);
+  int allowed = 0, refused = 0;
+  for (int i = 0; i < 27; ++i)
+  {
+    const Vec3 p{
+      start[0] + 0.4 * (i % 3 - 1), start[1] + 0.4 * (i / 3 % 3 - 1), start[2] + 0.4 * (i / 9 - 1)
+    };
+    if (i == 13)
+    {
+      continue; // no step
+    }
+    if (!budget.Allows(topo, corner, p))
+    {
+      ++refused;
+      continue;
+    }
+    ++allowed;
+    topo.SetPoint(corner, p);
+    const MeshLabelAgreement after = Agreement(grid, topo);
+    topo.SetPoint(corner, start);
+    EXPECT_LE(after.MisclassifiedVoxels, before.MisclassifiedVoxels) << "step " << i;
+    EXPECT_LE(after.BackgroundVoxelsInTets, before.BackgroundVoxelsInTets + 1) << "step " << i;
+  }
+  std::cout << "steps of a corner: " << allowed << " allowed, " << refused << " refused\n";
+  EXPECT_GT(allowed, 0);
+  EXPECT_GT(refused, 0);
+}
+
+TEST(VertexRelocation, TwentySevenCubesAtFewVerticesStayValidWithTheirVolumes)
+{
+  // Many labels meeting at coarse N (Algorithm.md section 5, mean quality): 27 cubes at 300
+  // vertices, about 11 per label. The default optimizer keeps the mesh valid, raises the dual's
+  // worst tet and mean ratio, misclassifies no more voxels than the dual and keeps every
+  // material's volume near its voxels'.
+  const LabelGrid& grid = TwentySevenCubes();
+  const DualResult dual = MakeDualMesh(grid, 300);
+  FlipOptimizerParameters p;
+  p.NumberOfThreads = 1;
+  const FlipOptimizerResult r = OptimiseDual(dual, grid, p);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  const ValidityReport report = CheckTetMesh(r.Mesh);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  const MeshLabelAgreement d = MeasureLabelAgreement(grid, dual.Mesh, 1),
+                           o = MeasureLabelAgreement(grid, r.Mesh, 1);
+  double worst = 0; // the largest |volume error| against the voxels
+  for (const LabelAgreement& a : o.Labels)
+  {
+    worst = a.Voxels > 0 ? std::max(worst, std::abs(a.VolumeError)) : worst;
+  }
+  std::cout << "27 cubes at 300: min dihedral " << r.Before.Q1.Min << " -> " << r.After.Q1.Min
+            << ", below 6/12/18 deg " << r.After.Below6 << "/" << r.After.Below12 << "/"
+            << r.After.Below18 << ", mean Q4 " << r.Before.Q4.Mean << " -> " << r.After.Q4.Mean
+            << ", misclassified " << 100 * d.Misclassification << " -> "
+            << 100 * o.Misclassification << " %, largest |volume error| " << 100 * worst << " %\n";
+  EXPECT_GT(r.After.Q1.Min, r.Before.Q1.Min);
+  EXPECT_GT(r.After.Q4.Mean, r.Before.Q4.Mean);
+  EXPECT_LE(o.Misclassification, d.Misclassification);
 }

@@ -148,17 +148,14 @@ struct TetInside
 
 /// Calls visit(material) for every voxel centre inside the tet until it returns false.
 template<typename Visit>
-void ForVoxelsInTet(const LabelGrid& labels,
-  const TetTopology& topo,
-  const std::array<int, 4>& tet,
-  Visit visit)
+void ForVoxelsInTet(const LabelGrid& labels, const TetCorners& corners, Visit visit)
 {
   const GridGeometry& g = labels.Geometry;
   Vec3 p[4];
   Vec3 lo{ 1e300, 1e300, 1e300 }, hi{ -1e300, -1e300, -1e300 };
   for (int i = 0; i < 4; ++i)
   {
-    p[i] = g.ToGrid(topo.Point(tet[i]));
+    p[i] = g.ToGrid(*corners[i]);
     for (int k = 0; k < 3; ++k)
     {
       lo[k] = std::min(lo[k], p[i][k] / g.Spacing[k]);
@@ -201,12 +198,21 @@ void ForVoxelsInTet(const LabelGrid& labels,
 }
 } // namespace
 
+TetCorners CornersOf(const TetTopology& topo, const std::array<int, 4>& tet)
+{
+  return { &topo.Point(tet[0]), &topo.Point(tet[1]), &topo.Point(tet[2]), &topo.Point(tet[3]) };
+}
+
 VoxelCover CoverOf(const LabelGrid& labels, const TetTopology& topo, const std::array<int, 4>& tet)
+{
+  return CoverOf(labels, CornersOf(topo, tet));
+}
+
+VoxelCover CoverOf(const LabelGrid& labels, const TetCorners& corners)
 {
   VoxelCover cover;
   ForVoxelsInTet(labels,
-    topo,
-    tet,
+    corners,
     [&cover](std::int32_t m)
     {
       auto it =
@@ -231,8 +237,7 @@ bool CoversVoxelOf(const LabelGrid& labels,
 {
   bool found = false;
   ForVoxelsInTet(labels,
-    topo,
-    tet,
+    CornersOf(topo, tet),
     [&found, material](std::int32_t m)
     {
       found = m == material;

@@ -18,6 +18,11 @@ namespace voxeltet
 /// Voxel centres inside a tet, counted per material index (Outside for the background).
 using VoxelCover = std::vector<std::pair<std::int32_t, int>>;
 VoxelCover CoverOf(const LabelGrid& labels, const TetTopology& topo, const std::array<int, 4>& tet);
+/// The corners of a tet (world coordinates), as pointers: a trial position in place of one.
+using TetCorners = std::array<const Vec3*, 4>;
+TetCorners CornersOf(const TetTopology& topo, const std::array<int, 4>& tet);
+/// The same for a tet given by its corners.
+VoxelCover CoverOf(const LabelGrid& labels, const TetCorners& corners);
 /// Whether some voxel centre inside the tet has the material index m (the same test as
 /// CoverOf, stopping at the first such voxel).
 bool CoversVoxelOf(const LabelGrid& labels,

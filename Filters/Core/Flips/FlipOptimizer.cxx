@@ -276,6 +276,7 @@ bool Session::Enhance(const LabelGrid& labels, const std::vector<std::uint8_t>* 
   this->R.MisassignedVoxelsAfter = enhance.MisassignedVoxels();
   this->Labels = &labels;
   this->Relocation.SetImage(labels);
+  this->Relocation.KeepVoxels(); // section 5, the voxel test
   // A contraction moves a vertex all the way onto its neighbour: no reach, but the same
   // volume, area and voxel-volume bounds, on a budget of their own.
   this->Contraction.SetImage(labels, std::numeric_limits<double>::infinity());

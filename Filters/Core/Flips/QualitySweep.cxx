@@ -111,16 +111,34 @@ Vec3 MeanRatioGradient(const TetTopology& topo, int v)
 
 bool QualitySweep::MoveVertex(int v, const VertexConstraint& constraint)
 {
-  const auto& tets = this->Topo.VertexTets(v);
-  // A fixed vertex (a corner, a curve vertex that cannot slide) may move freely, within the
-  // caller's budget.
-  const bool fixed = constraint.Mobility == VertexConstraint::Fixed;
-  if (tets.empty() || (fixed && !(this->Fixed.Movable && this->Fixed.Movable(v))))
+  // A constrained vertex first along its constraint; then, where the caller's budget lets it
+  // (a corner, a curve vertex that cannot slide, FixedMoves), freely within that budget.
+  if (this->Topo.VertexTets(v).empty())
   {
     return false;
   }
-  VertexConstraint mobility = constraint;
-  mobility.Mobility = fixed ? VertexConstraint::Free : constraint.Mobility;
+  if (constraint.Mobility != VertexConstraint::Fixed && this->MoveAlong(v, constraint, false))
+  {
+    return true;
+  }
+  if (constraint.Mobility == VertexConstraint::Free || !this->Fixed.Movable ||
+      !this->Fixed.Movable(v))
+  {
+    return false;
+  }
+  VertexConstraint free = constraint;
+  free.Mobility = VertexConstraint::Free;
+  if (!this->MoveAlong(v, free, true))
+  {
+    return false;
+  }
+  this->Fixed.Moved(v);
+  return true;
+}
+
+bool QualitySweep::MoveAlong(int v, const VertexConstraint& mobility, bool budgeted)
+{
+  const auto& tets = this->Topo.VertexTets(v);
   const Vec3 g = MeanRatioGradient(this->Topo, v);
   const double norm = Norm(g);
   if (!(norm > 0))
@@ -150,17 +168,13 @@ bool QualitySweep::MoveVertex(int v, const VertexConstraint& constraint)
     // The budget last, so that the position it passed last is the one applied (Moved charges
     // it): a later refusal by the orientation or the surface guard leads to another trial.
     return after > bar && KeepsTheBadTets(this->Before, trial, this->Floor) &&
-           (!fixed || this->Fixed.Allows(v, p));
+           (!budgeted || this->Fixed.Allows(v, p));
   };
   for (double length : StepLengths)
   {
     const double s = length * edge / norm;
     if (this->Smoother.Step(v, mobility, { s * g[0], s * g[1], s * g[2] }, accept))
     {
-      if (fixed)
-      {
-        this->Fixed.Moved(v);
-      }
       return true;
     }
   }
@@ -292,7 +306,7 @@ void Session::RaiseMeanQuality(int passes, bool surface)
     budget.emplace(this->Topo);
     budget->SetImage(*this->Labels);
     budget->Refresh(this->Topo);
-    budget->KeepEachMaterial();
+    budget->KeepVoxels();
     sweep.SetFixedMoves({ [this](int v) { return this->Classes[v] >= 2; },
       [this, &budget](int v, const Vec3& p) { return budget->Allows(this->Topo, v, p); },
       [this, &budget](int v)

@@ -81,6 +81,8 @@ public:
 
 private:
   bool MoveVertex(int v, const VertexConstraint& constraint);
+  /// The step of MoveVertex along the given mobility (budgeted: also FixedMoves::Allows).
+  bool MoveAlong(int v, const VertexConstraint& mobility, bool budgeted);
   /// How much cand raises the mesh's summed mean ratio beyond mean per added tet (-inf when it
   /// does not keep the bad tets); after: the new tets' ranks.
   double FlipGain(const FlipContext& context,

@@ -4,6 +4,7 @@
 
 #include "Common/LabelGrid.h"
 #include "Common/TetQuality.h"
+#include "Flips/BoundaryEnhancement.h"
 
 #include <algorithm>
 #include <cmath>
@@ -27,6 +28,25 @@ std::array<const Vec3*, 4> Corners(const TetTopology& topo, int t, const std::ve
     }
   }
   return q;
+}
+
+/// The voxel centres the tets cover (moved as given): of their own material, of the
+/// background.
+std::array<int, 2> StarCover(const LabelGrid& labels,
+  const TetTopology& topo,
+  const std::vector<int>& tets,
+  const std::vector<Move>& moves)
+{
+  std::array<int, 2> n{ 0, 0 };
+  for (int t : tets)
+  {
+    for (const auto& [label, voxels] : CoverOf(labels, Corners(topo, t, moves)))
+    {
+      n[0] += label == topo.Material(t) ? voxels : 0;
+      n[1] += label == Outside ? voxels : 0;
+    }
+  }
+  return n;
 }
 
 template<typename Key>
@@ -75,6 +95,7 @@ RelocationBudget::RelocationBudget(const TetTopology& topo)
 void RelocationBudget::SetImage(const LabelGrid& labels, double reach)
 {
   const auto& h = labels.Geometry.Spacing;
+  this->Labels = &labels;
   this->Reach = reach * std::min({ h[0], h[1], h[2] });
   this->Image.clear();
   for (const std::int32_t m : labels.Material)
@@ -136,6 +157,14 @@ bool RelocationBudget::Allows(const TetTopology& topo, const std::vector<Move>& 
       topo.Material(t),
       SignedVolume(*then[0], *then[1], *then[2], *then[3]) -
         SignedVolume(*now[0], *now[1], *now[2], *now[3]));
+  }
+  if (this->Voxels && this->Labels)
+  {
+    // KeepVoxels: the star's own voxels may not fall, its background ones rise only by as
+    // many as its own ones did.
+    const std::array<int, 2> before = StarCover(*this->Labels, topo, tets, none);
+    const std::array<int, 2> after = StarCover(*this->Labels, topo, tets, moves);
+    return after[0] >= before[0] && after[1] - before[1] <= after[0] - before[0];
   }
   const bool fits = Fits(this->Volumes, this->VolumeChange, VolumeFraction);
   double error = 0; // the change of the star's materials' summed volume error

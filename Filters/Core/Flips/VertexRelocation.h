@@ -59,6 +59,13 @@ public:
   /// its voxels' volume (not only their sum): the mean-quality sweep's moves of fixed vertices,
   /// which trade volume for the mean only (Documentation/Algorithm.md section 5, mean quality).
   void KeepEachMaterial() { this->EachMaterial = true; }
+  /// With the image, from now on the test against it is the star's voxels instead of the
+  /// volumes: its tets must cover at least as many voxel centres of their own material as
+  /// before the move (no foreground voxel more misclassified), and at most as many more of the
+  /// background as they gained of their own (the mesh grows out only where it gains more of its
+  /// labels than of the background). The reach stays; the volume fraction does not bound these
+  /// moves (Documentation/Algorithm.md section 5, the voxel test).
+  void KeepVoxels() { this->Voxels = true; }
 
 private:
   std::map<std::int32_t, std::array<double, 2>> Volumes; // per material: start, spent
@@ -66,6 +73,8 @@ private:
   std::vector<Vec3> Anchors; // per vertex: where its first relocation found it (NaN: none)
   double Reach = std::numeric_limits<double>::infinity(); // MaximumOffset voxels
   bool EachMaterial = false;                              // KeepEachMaterial
+  bool Voxels = false;                                    // KeepVoxels
+  const LabelGrid* Labels = nullptr;                      // the image (SetImage)
   std::vector<Move> From; // the vertices of the last Allows, and where they were
   std::vector<std::pair<std::int32_t, double>> VolumeChange; // of the last allowed move
 };
