@@ -2,9 +2,11 @@
 // on the dual of a cube of three labels in background at 800 vertices, where nearly every
 // vertex is on an interface, a junction curve or a corner. RelocationBudget's changes are the
 // mesh's own (a move's per-material volume change equals the change of the material's volume),
-// it refuses exactly what exceeds its volume fraction (and, keeping each material, what takes
-// one from its voxels' volume), and the default optimizer with relocations
-// stays valid, keeps every material's volume near the dual's and raises the dual's worst tets.
+// it refuses exactly what exceeds its volume fraction, and the default optimizer with
+// relocations stays valid, keeps every material's volume near the dual's and raises the dual's
+// worst tets. Its voxel test (KeepVoxels, Algorithm.md section 5, the voxel test) allows no move
+// that misclassifies a voxel more, measured on the whole mesh, and 27 labelled cubes at 300
+// vertices (most vertices on junctions) stay valid, gain quality and lose no voxel.
 #include "Common/MeshValidity.h"
 #include "Common/Misclassification.h"
 #include "Common/TetQuality.h"
@@ -95,61 +97,6 @@ TEST(VertexRelocation, TheBudgetBoundsWhatTheMovesOfACornerChange)
   EXPECT_NEAR(charged, fits, 1.0); // 1: rounding of the two volume sums
 }
 
-TEST(VertexRelocation, KeepingEachMaterialRefusesWhatTakesOneFromItsVoxels)
-{
-  // The mean-quality sweep's budget (KeepEachMaterial): of 26 small steps of a corner, those
-  // allowed move no material's volume away from its voxels' volume (measured on the mesh);
-  // the summed test alone allows at least as many.
-  const LabelGrid& grid = ThreeLabelCube();
-  const DualResult dual = MakeDualMesh(grid, 800);
-  TetTopology topo(dual.Mesh);
-  const int corner = FourMaterialCorner(topo);
-  ASSERT_GE(corner, 0);
-  std::map<std::int32_t, double> voxels;
-  for (std::int32_t m : grid.Material)
-  {
-    voxels[m] += m == Outside ? 0.0 : grid.Geometry.VoxelVolume();
-  }
-  RelocationBudget summed(topo), each(topo);
-  for (RelocationBudget* b : { &summed, &each })
-  {
-    b->SetImage(grid, RelocationBudget::MaximumOffset);
-    b->Refresh(topo);
-  }
-  each.KeepEachMaterial();
-  const Vec3 start = topo.Point(corner);
-  const std::map<std::int32_t, double> before = fliptest::Volumes(topo.ToMesh());
-  int bySum = 0, byEach = 0;
-  for (int i = 0; i < 27; ++i)
-  {
-    const Vec3 p{ start[0] + 0.05 * (i % 3 - 1),
-      start[1] + 0.05 * (i / 3 % 3 - 1),
-      start[2] + 0.05 * (i / 9 - 1) };
-    if (i == 13)
-    {
-      continue; // no step
-    }
-    bySum += summed.Allows(topo, corner, p);
-    if (!each.Allows(topo, corner, p))
-    {
-      continue;
-    }
-    ++byEach;
-    topo.SetPoint(corner, p);
-    const std::map<std::int32_t, double> after = fliptest::Volumes(topo.ToMesh());
-    topo.SetPoint(corner, start);
-    for (const auto& [m, v] : before)
-    {
-      EXPECT_LE(std::abs(after.at(m) - voxels.at(m)), std::abs(v - voxels.at(m)) + 1e-9)
-        << "step " << i << ", material " << m;
-    }
-  }
-  std::cout << "steps allowed: " << bySum << " by the summed test, " << byEach
-            << " keeping each material\n";
-  EXPECT_GT(byEach, 0);
-  EXPECT_LE(byEach, bySum);
-}
-
 TEST(VertexRelocation, TheThreeLabelCubeStaysValidAndNearTheVoxelVolumes)
 {
   const LabelGrid& grid = ThreeLabelCube();
@@ -183,10 +130,11 @@ TEST(VertexRelocation, TheThreeLabelCubeStaysValidAndNearTheVoxelVolumes)
             << ", largest volume change against the dual " << 100 * worst
             << " %, largest volume error against the voxels " << 100 * dualToImage << " -> "
             << 100 * toImage << " %\n";
-  // Measured 2026-12-24 (session 11): 0.32 -> 20.71 deg (22.30 with the area and net bounds
-  // of session 10), 175 -> 0 tets below 12 deg, mean Q4 0.782 -> 0.869; the largest error
-  // against the voxel volumes 3.96 % (dual) -> 1.05 % (1.20 %), the largest change against the
-  // dual 3.08 % (the fit's share: toward the voxels).
+  // Measured 2026-12-24 (session 12, the voxel test): 0.32 -> 20.32 deg (20.71 in session 11,
+  // 22.30 with the area and net bounds of session 10), 175 -> 0 tets below 12 deg, mean Q4
+  // 0.782 -> 0.876 (0.869); the largest error against the voxel volumes 3.96 % (dual) -> 1.08 %
+  // (1.05 %), the largest change against the dual 3.34 % (3.08 %; the fit's share: toward the
+  // voxels).
   EXPECT_GT(r.After.Q1.Min, r.Before.Q1.Min);
   EXPECT_EQ(r.After.Below12, 0u);
   EXPECT_LT(toImage, 0.02);
@@ -319,10 +267,10 @@ TEST(VertexRelocation, KeepingTheVoxelsRefusesWhatMisclassifiesAVoxelMore)
 
 TEST(VertexRelocation, TwentySevenCubesAtFewVerticesStayValidWithTheirVolumes)
 {
-  // Many labels meeting at coarse N (Algorithm.md section 5, mean quality): 27 cubes at 300
-  // vertices, about 11 per label. The default optimizer keeps the mesh valid, raises the dual's
-  // worst tet and mean ratio, misclassifies no more voxels than the dual and keeps every
-  // material's volume near its voxels'.
+  // Many labels meeting at coarse N (Algorithm.md section 5, the voxel test): 27 cubes at 300
+  // vertices, about 11 per label. The default optimizer keeps the mesh valid, lifts the worst
+  // tet above 6 deg and the mean ratio above 0.7, and misclassifies fewer voxels than the dual,
+  // with smaller volume errors against the voxels (median and largest).
   const LabelGrid& grid = TwentySevenCubes();
   const DualResult dual = MakeDualMesh(grid, 300);
   FlipOptimizerParameters p;
@@ -333,17 +281,29 @@ TEST(VertexRelocation, TwentySevenCubesAtFewVerticesStayValidWithTheirVolumes)
   EXPECT_TRUE(report.Valid()) << report.Summary();
   const MeshLabelAgreement d = MeasureLabelAgreement(grid, dual.Mesh, 1),
                            o = MeasureLabelAgreement(grid, r.Mesh, 1);
-  double worst = 0; // the largest |volume error| against the voxels
-  for (const LabelAgreement& a : o.Labels)
+  const auto largest = [](const MeshLabelAgreement& a)
   {
-    worst = a.Voxels > 0 ? std::max(worst, std::abs(a.VolumeError)) : worst;
-  }
+    double worst = 0; // the largest |volume error| against the voxels
+    for (const LabelAgreement& l : a.Labels)
+    {
+      worst = l.Voxels > 0 ? std::max(worst, std::abs(l.VolumeError)) : worst;
+    }
+    return worst;
+  };
   std::cout << "27 cubes at 300: min dihedral " << r.Before.Q1.Min << " -> " << r.After.Q1.Min
             << ", below 6/12/18 deg " << r.After.Below6 << "/" << r.After.Below12 << "/"
             << r.After.Below18 << ", mean Q4 " << r.Before.Q4.Mean << " -> " << r.After.Q4.Mean
             << ", misclassified " << 100 * d.Misclassification << " -> "
-            << 100 * o.Misclassification << " %, largest |volume error| " << 100 * worst << " %\n";
-  EXPECT_GT(r.After.Q1.Min, r.Before.Q1.Min);
-  EXPECT_GT(r.After.Q4.Mean, r.Before.Q4.Mean);
-  EXPECT_LE(o.Misclassification, d.Misclassification);
+            << 100 * o.Misclassification << " %, median |volume error| "
+            << 100 * d.MedianVolumeError << " -> " << 100 * o.MedianVolumeError << " %, largest "
+            << 100 * largest(d) << " -> " << 100 * largest(o) << " %\n";
+  // Measured 2026-12-24 (session 12): 0.12 -> 8.01 deg, 0/2/8 tets below 6/12/18 deg, mean Q4
+  // 0.619 -> 0.736, misclassified 9.20 -> 5.29 %, median |volume error| 7.70 -> 4.31 %, largest
+  // 33.1 -> 21.7 %. With the volume bounds instead of the voxel test (relocation, sweep,
+  // contraction): 3.62 deg, 1/12/79, 0.667, 8.23 %.
+  EXPECT_GT(r.After.Q1.Min, 6.0);
+  EXPECT_GT(r.After.Q4.Mean, 0.7);
+  EXPECT_LT(o.Misclassification, d.Misclassification - 0.02);
+  EXPECT_LT(o.MedianVolumeError, d.MedianVolumeError);
+  EXPECT_LT(largest(o), largest(d));
 }

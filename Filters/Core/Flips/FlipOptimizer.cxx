@@ -278,8 +278,9 @@ bool Session::Enhance(const LabelGrid& labels, const std::vector<std::uint8_t>* 
   this->Relocation.SetImage(labels);
   this->Relocation.KeepVoxels(); // section 5, the voxel test
   // A contraction moves a vertex all the way onto its neighbour: no reach, but the same
-  // volume, area and voxel-volume bounds, on a budget of their own.
+  // voxel test, on a budget of their own.
   this->Contraction.SetImage(labels, std::numeric_limits<double>::infinity());
+  this->Contraction.KeepVoxels();
   return this->SetClasses(given); // the interfaces may have moved
 }
 

@@ -168,7 +168,6 @@ bool RelocationBudget::Allows(const TetTopology& topo, const std::vector<Move>& 
   }
   const bool fits = Fits(this->Volumes, this->VolumeChange, VolumeFraction);
   double error = 0; // the change of the star's materials' summed volume error
-  bool each = true; // no material's error grows (EachMaterial)
   for (const auto& [m, d] : this->VolumeChange)
   {
     const auto it = this->Image.find(m);
@@ -176,10 +175,9 @@ bool RelocationBudget::Allows(const TetTopology& topo, const std::vector<Move>& 
     {
       const double off = it->second[1] - it->second[0];
       error += std::abs(off + d) - std::abs(off);
-      each = each && std::abs(off + d) <= std::abs(off);
     }
   }
-  return fits && error <= 0 && (!this->EachMaterial || each);
+  return fits && error <= 0;
 }
 
 void RelocationBudget::Charge()

@@ -55,10 +55,6 @@ public:
   /// Forgets v's anchor: v was taken out and put back elsewhere (a contraction's
   /// re-insertion), so its next relocation anchors where it is then.
   void Forget(int v);
-  /// With the image, from now on a move must not take any material of the star further from
-  /// its voxels' volume (not only their sum): the mean-quality sweep's moves of fixed vertices,
-  /// which trade volume for the mean only (Documentation/Algorithm.md section 5, mean quality).
-  void KeepEachMaterial() { this->EachMaterial = true; }
   /// With the image, from now on the test against it is the star's voxels instead of the
   /// volumes: its tets must cover at least as many voxel centres of their own material as
   /// before the move (no foreground voxel more misclassified), and at most as many more of the
@@ -72,7 +68,6 @@ private:
   std::map<std::int32_t, std::array<double, 2>> Image;   // per material: voxels', current
   std::vector<Vec3> Anchors; // per vertex: where its first relocation found it (NaN: none)
   double Reach = std::numeric_limits<double>::infinity(); // MaximumOffset voxels
-  bool EachMaterial = false;                              // KeepEachMaterial
   bool Voxels = false;                                    // KeepVoxels
   const LabelGrid* Labels = nullptr;                      // the image (SetImage)
   std::vector<Move> From; // the vertices of the last Allows, and where they were
