@@ -59,8 +59,9 @@ public:
     StopFlag* stop);
 
   /// The moves of fixed vertices (Documentation/Algorithm.md section 5, mean quality): a
-  /// fixed vertex v with Movable(v) moves freely, to a position p that Allows(v, p) as well;
-  /// Moved(v) follows each such move. Without them fixed vertices stay.
+  /// fixed vertex v with Movable(v), or a sliding one whose slide found no step, moves freely,
+  /// to a position p that Allows(v, p) as well; Moved(v) follows each such move. Without them
+  /// fixed vertices stay.
   struct FixedMoves
   {
     std::function<bool(int)> Movable;

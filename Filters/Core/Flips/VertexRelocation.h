@@ -5,7 +5,8 @@
 // (VertexSmoother::Relocate): the connectivity stays, so the mesh stays valid and every
 // material a 2-manifold, but the material volumes and interface areas around the vertex change.
 // RelocationBudget bounds the volume change against the dual's volumes, per material, and with
-// the image keeps it from adding to the materials' voxel-volume errors.
+// the image keeps it from adding to the materials' voxel-volume errors; or, with KeepVoxels
+// (the optimizer's choice since session 12), from misclassifying a voxel more.
 #pragma once
 
 #include "Common/LabelGrid.h"
