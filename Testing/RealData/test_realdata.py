@@ -44,7 +44,11 @@ BOUNDS = {
     ("aal-2mm", 3000): (0.181, 5.3, 9, 1, 0.43),  # measured 16.38 %, 4.73 %, 8, 0 of 68, 0.86
     ("aal-2mm", 8000): (0.081, 2.6, 1, 0, 0.64),  # 7.34 %, 2.32 %, 0, 0 of 93, 1.28
     ("harvardoxford-2mm", 3000): (0.142, 3.9, 4, 0, 0.51),  # 12.84 %, 3.50 %, 3, 0, 1.03
-    ("harvardoxford-2mm", 8000): (0.071, 1.3, 1, 0, 1.01),  # 6.43 %, 1.16 %, 0, 0, 2.03
+    # harvardoxford-2mm 8000's median volume error re-set with the voxel test (session 12,
+    # Algorithm.md section 5: the junction vertices' free moves keep the voxels, not the
+    # volumes), same margin: 5.99 %, 1.40 %, 0, 0, 5.12 against main's 6.43 %, 1.10 %, 0, 0,
+    # 8.57 (tets below 18 deg 1 against 18, mean Q4 0.806 against 0.787); it was 1.3.
+    ("harvardoxford-2mm", 8000): (0.071, 1.6, 1, 0, 1.01),  # 6.43 %, 1.16 %, 0, 0, 2.03
     ("jhu-2mm", 1500): (0.228, 17.2, 1, 1, 5.28),  # 20.65 %, 15.58 %, 0, 0 of 14, 10.56
     ("jhu-2mm", 5000): (0.105, 8.8, 1, 0, 7.73),  # 9.51 %, 7.96 %, 0, 0, 15.46
     # skull: re-set when the optimizer took the grey image (issue 13: boundary pass on the
