@@ -223,10 +223,12 @@ MeshLabelAgreement Agreement(const LabelGrid& grid, const TetTopology& topo)
 
 TEST(VertexRelocation, KeepingTheVoxelsRefusesWhatMisclassifiesAVoxelMore)
 {
-  // The voxel test (KeepVoxels, the mean-quality sweep's budget for fixed vertices): of the
-  // 26 steps of 0.4 voxel of a corner of the 27 cubes' dual, those allowed leave no foreground
-  // voxel more misclassified and cover no more background voxels, measured on the whole mesh
-  // (1: a voxel centre on a face of the star before the move, counted in both its tets there).
+  // The voxel test (KeepVoxels: the relocation's, the mean-quality sweep's and the
+  // contractions' budget): of the 26 steps of 0.4 voxel of a corner of the 27 cubes' dual
+  // that leave the mesh valid, those allowed leave no foreground voxel more misclassified and cover
+  // at most as many more background voxels as they took out of the misclassified ones, measured on
+  // the whole mesh (1: a voxel centre on a face of the star before the move, counted in both its
+  // tets there).
   const LabelGrid& grid = TwentySevenCubes();
   const DualResult dual = MakeDualMesh(grid, 400);
   TetTopology topo(dual.Mesh);
@@ -248,6 +250,13 @@ TEST(VertexRelocation, KeepingTheVoxelsRefusesWhatMisclassifiesAVoxelMore)
     {
       continue; // no step
     }
+    topo.SetPoint(corner, p);
+    const bool valid = CheckTetMesh(topo.ToMesh()).Valid(); // only steps the smoother may take
+    topo.SetPoint(corner, start);
+    if (!valid)
+    {
+      continue;
+    }
     if (!budget.Allows(topo, corner, p))
     {
       ++refused;
@@ -258,7 +267,9 @@ TEST(VertexRelocation, KeepingTheVoxelsRefusesWhatMisclassifiesAVoxelMore)
     const MeshLabelAgreement after = Agreement(grid, topo);
     topo.SetPoint(corner, start);
     EXPECT_LE(after.MisclassifiedVoxels, before.MisclassifiedVoxels) << "step " << i;
-    EXPECT_LE(after.BackgroundVoxelsInTets, before.BackgroundVoxelsInTets + 1) << "step " << i;
+    EXPECT_LE(after.BackgroundVoxelsInTets,
+      before.BackgroundVoxelsInTets + (before.MisclassifiedVoxels - after.MisclassifiedVoxels) + 1)
+      << "step " << i;
   }
   std::cout << "steps of a corner: " << allowed << " allowed, " << refused << " refused\n";
   EXPECT_GT(allowed, 0);
