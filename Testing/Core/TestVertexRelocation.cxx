@@ -2,10 +2,13 @@
 // on the dual of a cube of three labels in background at 800 vertices, where nearly every
 // vertex is on an interface, a junction curve or a corner. RelocationBudget's changes are the
 // mesh's own (a move's per-material volume change equals the change of the material's volume),
-// it refuses exactly what exceeds its volume fraction (and, keeping each material, what takes
-// one from its voxels' volume), and the default optimizer with relocations
-// stays valid, keeps every material's volume near the dual's and raises the dual's worst tets.
+// it refuses exactly what exceeds its volume fraction, and the default optimizer with
+// relocations stays valid, keeps every material's volume near the dual's and raises the dual's
+// worst tets. Its voxel test (KeepVoxels, Algorithm.md section 5, the voxel test) allows no move
+// that misclassifies a voxel more, measured on the whole mesh, and 27 labelled cubes at 300
+// vertices (most vertices on junctions) stay valid, gain quality and lose no voxel.
 #include "Common/MeshValidity.h"
+#include "Common/Misclassification.h"
 #include "Common/TetQuality.h"
 #include "FlipTestUtilities.h"
 #include "Flips/FlipOptimizer.h"
@@ -94,61 +97,6 @@ TEST(VertexRelocation, TheBudgetBoundsWhatTheMovesOfACornerChange)
   EXPECT_NEAR(charged, fits, 1.0); // 1: rounding of the two volume sums
 }
 
-TEST(VertexRelocation, KeepingEachMaterialRefusesWhatTakesOneFromItsVoxels)
-{
-  // The mean-quality sweep's budget (KeepEachMaterial): of 26 small steps of a corner, those
-  // allowed move no material's volume away from its voxels' volume (measured on the mesh);
-  // the summed test alone allows at least as many.
-  const LabelGrid& grid = ThreeLabelCube();
-  const DualResult dual = MakeDualMesh(grid, 800);
-  TetTopology topo(dual.Mesh);
-  const int corner = FourMaterialCorner(topo);
-  ASSERT_GE(corner, 0);
-  std::map<std::int32_t, double> voxels;
-  for (std::int32_t m : grid.Material)
-  {
-    voxels[m] += m == Outside ? 0.0 : grid.Geometry.VoxelVolume();
-  }
-  RelocationBudget summed(topo), each(topo);
-  for (RelocationBudget* b : { &summed, &each })
-  {
-    b->SetImage(grid, RelocationBudget::MaximumOffset);
-    b->Refresh(topo);
-  }
-  each.KeepEachMaterial();
-  const Vec3 start = topo.Point(corner);
-  const std::map<std::int32_t, double> before = fliptest::Volumes(topo.ToMesh());
-  int bySum = 0, byEach = 0;
-  for (int i = 0; i < 27; ++i)
-  {
-    const Vec3 p{ start[0] + 0.05 * (i % 3 - 1),
-      start[1] + 0.05 * (i / 3 % 3 - 1),
-      start[2] + 0.05 * (i / 9 - 1) };
-    if (i == 13)
-    {
-      continue; // no step
-    }
-    bySum += summed.Allows(topo, corner, p);
-    if (!each.Allows(topo, corner, p))
-    {
-      continue;
-    }
-    ++byEach;
-    topo.SetPoint(corner, p);
-    const std::map<std::int32_t, double> after = fliptest::Volumes(topo.ToMesh());
-    topo.SetPoint(corner, start);
-    for (const auto& [m, v] : before)
-    {
-      EXPECT_LE(std::abs(after.at(m) - voxels.at(m)), std::abs(v - voxels.at(m)) + 1e-9)
-        << "step " << i << ", material " << m;
-    }
-  }
-  std::cout << "steps allowed: " << bySum << " by the summed test, " << byEach
-            << " keeping each material\n";
-  EXPECT_GT(byEach, 0);
-  EXPECT_LE(byEach, bySum);
-}
-
 TEST(VertexRelocation, TheThreeLabelCubeStaysValidAndNearTheVoxelVolumes)
 {
   const LabelGrid& grid = ThreeLabelCube();
@@ -182,10 +130,11 @@ TEST(VertexRelocation, TheThreeLabelCubeStaysValidAndNearTheVoxelVolumes)
             << ", largest volume change against the dual " << 100 * worst
             << " %, largest volume error against the voxels " << 100 * dualToImage << " -> "
             << 100 * toImage << " %\n";
-  // Measured 2026-12-24 (session 11): 0.32 -> 20.71 deg (22.30 with the area and net bounds
-  // of session 10), 175 -> 0 tets below 12 deg, mean Q4 0.782 -> 0.869; the largest error
-  // against the voxel volumes 3.96 % (dual) -> 1.05 % (1.20 %), the largest change against the
-  // dual 3.08 % (the fit's share: toward the voxels).
+  // Measured 2026-12-24 (session 12, the voxel test): 0.32 -> 20.32 deg (20.71 in session 11,
+  // 22.30 with the area and net bounds of session 10), 175 -> 0 tets below 12 deg, mean Q4
+  // 0.782 -> 0.876 (0.869); the largest error against the voxel volumes 3.96 % (dual) -> 1.08 %
+  // (1.05 %), the largest change against the dual 3.34 % (3.08 %; the fit's share: toward the
+  // voxels).
   EXPECT_GT(r.After.Q1.Min, r.Before.Q1.Min);
   EXPECT_EQ(r.After.Below12, 0u);
   EXPECT_LT(toImage, 0.02);
@@ -244,4 +193,128 @@ TEST(VertexRelocation, AForgottenAnchorLetsAVertexPutBackElsewhereMove)
   budget.Forget(corner);
   EXPECT_GT(allowedSteps(), 0);
   topo.SetPoint(corner, start);
+}
+
+namespace
+{
+/// 27 labels: a block of 3 x 3 x 3 cubes of 7 voxels in background, where at a few vertices per
+/// label nearly every vertex is on a junction curve or a corner (Algorithm.md section 5, mean
+/// quality: the junctions are not resolved by the vertex budget).
+const LabelGrid& TwentySevenCubes()
+{
+  static const LabelGrid grid = MakeCentredGrid({ 29, 29, 29 },
+    [](double x, double y, double z) -> long long
+    {
+      if (std::max({ std::abs(x), std::abs(y), std::abs(z) }) > 10.5)
+      {
+        return 0;
+      }
+      const auto cell = [](double c) { return std::clamp(int(std::floor((c + 10.5) / 7)), 0, 2); };
+      return 1 + cell(x) + 3 * cell(y) + 9 * cell(z);
+    });
+  return grid;
+}
+
+MeshLabelAgreement Agreement(const LabelGrid& grid, const TetTopology& topo)
+{
+  return MeasureLabelAgreement(grid, topo.ToMesh(), 1);
+}
+} // namespace
+
+TEST(VertexRelocation, KeepingTheVoxelsRefusesWhatMisclassifiesAVoxelMore)
+{
+  // The voxel test (KeepVoxels: the relocation's, the mean-quality sweep's and the
+  // contractions' budget): of the 26 steps of 0.4 voxel of a corner of the 27 cubes' dual
+  // that leave the mesh valid, those allowed leave no foreground voxel more misclassified and cover
+  // at most as many more background voxels as they took out of the misclassified ones, measured on
+  // the whole mesh (1: a voxel centre on a face of the star before the move, counted in both its
+  // tets there).
+  const LabelGrid& grid = TwentySevenCubes();
+  const DualResult dual = MakeDualMesh(grid, 400);
+  TetTopology topo(dual.Mesh);
+  const int corner = FourMaterialCorner(topo);
+  ASSERT_GE(corner, 0);
+  RelocationBudget budget(topo);
+  budget.SetImage(grid, RelocationBudget::MaximumOffset);
+  budget.Refresh(topo);
+  budget.KeepVoxels();
+  const MeshLabelAgreement before = Agreement(grid, topo);
+  const Vec3 start = topo.Point(corner);
+  int allowed = 0, refused = 0;
+  for (int i = 0; i < 27; ++i)
+  {
+    const Vec3 p{
+      start[0] + 0.4 * (i % 3 - 1), start[1] + 0.4 * (i / 3 % 3 - 1), start[2] + 0.4 * (i / 9 - 1)
+    };
+    if (i == 13)
+    {
+      continue; // no step
+    }
+    topo.SetPoint(corner, p);
+    const bool valid = CheckTetMesh(topo.ToMesh()).Valid(); // only steps the smoother may take
+    topo.SetPoint(corner, start);
+    if (!valid)
+    {
+      continue;
+    }
+    if (!budget.Allows(topo, corner, p))
+    {
+      ++refused;
+      continue;
+    }
+    ++allowed;
+    topo.SetPoint(corner, p);
+    const MeshLabelAgreement after = Agreement(grid, topo);
+    topo.SetPoint(corner, start);
+    EXPECT_LE(after.MisclassifiedVoxels, before.MisclassifiedVoxels) << "step " << i;
+    EXPECT_LE(after.BackgroundVoxelsInTets,
+      before.BackgroundVoxelsInTets + (before.MisclassifiedVoxels - after.MisclassifiedVoxels) + 1)
+      << "step " << i;
+  }
+  std::cout << "steps of a corner: " << allowed << " allowed, " << refused << " refused\n";
+  EXPECT_GT(allowed, 0);
+  EXPECT_GT(refused, 0);
+}
+
+TEST(VertexRelocation, TwentySevenCubesAtFewVerticesStayValidWithTheirVolumes)
+{
+  // Many labels meeting at coarse N (Algorithm.md section 5, the voxel test): 27 cubes at 300
+  // vertices, about 11 per label. The default optimizer keeps the mesh valid, lifts the worst
+  // tet above 6 deg and the mean ratio above 0.7, and misclassifies fewer voxels than the dual,
+  // with smaller volume errors against the voxels (median and largest).
+  const LabelGrid& grid = TwentySevenCubes();
+  const DualResult dual = MakeDualMesh(grid, 300);
+  FlipOptimizerParameters p;
+  p.NumberOfThreads = 1;
+  const FlipOptimizerResult r = OptimiseDual(dual, grid, p);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  const ValidityReport report = CheckTetMesh(r.Mesh);
+  EXPECT_TRUE(report.Valid()) << report.Summary();
+  const MeshLabelAgreement d = MeasureLabelAgreement(grid, dual.Mesh, 1),
+                           o = MeasureLabelAgreement(grid, r.Mesh, 1);
+  const auto largest = [](const MeshLabelAgreement& a)
+  {
+    double worst = 0; // the largest |volume error| against the voxels
+    for (const LabelAgreement& l : a.Labels)
+    {
+      worst = l.Voxels > 0 ? std::max(worst, std::abs(l.VolumeError)) : worst;
+    }
+    return worst;
+  };
+  std::cout << "27 cubes at 300: min dihedral " << r.Before.Q1.Min << " -> " << r.After.Q1.Min
+            << ", below 6/12/18 deg " << r.After.Below6 << "/" << r.After.Below12 << "/"
+            << r.After.Below18 << ", mean Q4 " << r.Before.Q4.Mean << " -> " << r.After.Q4.Mean
+            << ", misclassified " << 100 * d.Misclassification << " -> "
+            << 100 * o.Misclassification << " %, median |volume error| "
+            << 100 * d.MedianVolumeError << " -> " << 100 * o.MedianVolumeError << " %, largest "
+            << 100 * largest(d) << " -> " << 100 * largest(o) << " %\n";
+  // Measured 2026-12-24 (session 12): 0.12 -> 8.01 deg, 0/2/8 tets below 6/12/18 deg, mean Q4
+  // 0.619 -> 0.736, misclassified 9.20 -> 5.29 %, median |volume error| 7.70 -> 4.31 %, largest
+  // 33.1 -> 21.7 %. With the volume bounds instead of the voxel test (relocation, sweep,
+  // contraction): 3.62 deg, 1/12/79, 0.667, 8.23 %.
+  EXPECT_GT(r.After.Q1.Min, 6.0);
+  EXPECT_GT(r.After.Q4.Mean, 0.7);
+  EXPECT_LT(o.Misclassification, d.Misclassification - 0.02);
+  EXPECT_LT(o.MedianVolumeError, d.MedianVolumeError);
+  EXPECT_LT(largest(o), largest(d));
 }

@@ -5,7 +5,8 @@
 // (VertexSmoother::Relocate): the connectivity stays, so the mesh stays valid and every
 // material a 2-manifold, but the material volumes and interface areas around the vertex change.
 // RelocationBudget bounds the volume change against the dual's volumes, per material, and with
-// the image keeps it from adding to the materials' voxel-volume errors.
+// the image keeps it from adding to the materials' voxel-volume errors; or, with KeepVoxels
+// (the optimizer's choice since session 12), from misclassifying a voxel more.
 #pragma once
 
 #include "Common/LabelGrid.h"
@@ -55,17 +56,21 @@ public:
   /// Forgets v's anchor: v was taken out and put back elsewhere (a contraction's
   /// re-insertion), so its next relocation anchors where it is then.
   void Forget(int v);
-  /// With the image, from now on a move must not take any material of the star further from
-  /// its voxels' volume (not only their sum): the mean-quality sweep's moves of fixed vertices,
-  /// which trade volume for the mean only (Documentation/Algorithm.md section 5, mean quality).
-  void KeepEachMaterial() { this->EachMaterial = true; }
+  /// With the image, from now on the test against it is the star's voxels instead of the
+  /// volumes: its tets must cover at least as many voxel centres of their own material as
+  /// before the move (no foreground voxel more misclassified), and at most as many more of the
+  /// background as they gained of their own (the mesh grows out only where it gains more of its
+  /// labels than of the background). The reach stays; the volume fraction does not bound these
+  /// moves (Documentation/Algorithm.md section 5, the voxel test).
+  void KeepVoxels() { this->Voxels = true; }
 
 private:
   std::map<std::int32_t, std::array<double, 2>> Volumes; // per material: start, spent
   std::map<std::int32_t, std::array<double, 2>> Image;   // per material: voxels', current
   std::vector<Vec3> Anchors; // per vertex: where its first relocation found it (NaN: none)
   double Reach = std::numeric_limits<double>::infinity(); // MaximumOffset voxels
-  bool EachMaterial = false;                              // KeepEachMaterial
+  bool Voxels = false;                                    // KeepVoxels
+  const LabelGrid* Labels = nullptr;                      // the image (SetImage)
   std::vector<Move> From; // the vertices of the last Allows, and where they were
   std::vector<std::pair<std::int32_t, double>> VolumeChange; // of the last allowed move
 };
