@@ -230,6 +230,20 @@ VoxelCover CoverOf(const LabelGrid& labels, const TetCorners& corners)
   return cover;
 }
 
+std::array<int, 2> OwnAndOutside(const LabelGrid& labels, const TetCorners& corners, std::int32_t m)
+{
+  std::array<int, 2> n{ 0, 0 };
+  ForVoxelsInTet(labels,
+    corners,
+    [&n, m](std::int32_t label)
+    {
+      n[0] += label == m;
+      n[1] += label == Outside;
+      return true;
+    });
+  return n;
+}
+
 bool CoversVoxelOf(const LabelGrid& labels,
   const TetTopology& topo,
   const std::array<int, 4>& tet,

@@ -23,6 +23,11 @@ using TetCorners = std::array<const Vec3*, 4>;
 TetCorners CornersOf(const TetTopology& topo, const std::array<int, 4>& tet);
 /// The same for a tet given by its corners.
 VoxelCover CoverOf(const LabelGrid& labels, const TetCorners& corners);
+/// The voxel centres inside a tet (the same test as CoverOf) of the material index m and of the
+/// background: the voxel test's counts, without a per-label list.
+std::array<int, 2> OwnAndOutside(const LabelGrid& labels,
+  const TetCorners& corners,
+  std::int32_t m);
 /// Whether some voxel centre inside the tet has the material index m (the same test as
 /// CoverOf, stopping at the first such voxel).
 bool CoversVoxelOf(const LabelGrid& labels,

@@ -288,11 +288,9 @@ void CountCover(const LabelGrid& labels,
   std::int32_t m,
   std::array<int, 2>& n)
 {
-  for (const auto& [label, voxels] : CoverOf(labels, topo, tet))
-  {
-    n[0] += label == m ? voxels : 0;
-    n[1] += label == Outside ? voxels : 0;
-  }
+  const std::array<int, 2> c = OwnAndOutside(labels, CornersOf(topo, tet), m);
+  n[0] += c[0];
+  n[1] += c[1];
 }
 } // namespace
 

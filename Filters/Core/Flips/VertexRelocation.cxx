@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace voxeltet
 {
@@ -35,16 +36,15 @@ std::array<const Vec3*, 4> Corners(const TetTopology& topo, int t, const std::ve
 std::array<int, 2> StarCover(const LabelGrid& labels,
   const TetTopology& topo,
   const std::vector<int>& tets,
-  const std::vector<Move>& moves)
+  const std::vector<Move>& moves,
+  TetCoverMemo& memo)
 {
   std::array<int, 2> n{ 0, 0 };
   for (int t : tets)
   {
-    for (const auto& [label, voxels] : CoverOf(labels, Corners(topo, t, moves)))
-    {
-      n[0] += label == topo.Material(t) ? voxels : 0;
-      n[1] += label == Outside ? voxels : 0;
-    }
+    const std::array<int, 2> c = memo.Count(labels, Corners(topo, t, moves), topo.Material(t));
+    n[0] += c[0];
+    n[1] += c[1];
   }
   return n;
 }
@@ -79,6 +79,41 @@ bool Fits(const std::map<Key, std::array<double, N>>& budget,
   return true;
 }
 } // namespace
+
+std::array<int, 2> TetCoverMemo::Count(const LabelGrid& labels,
+  const std::array<const Vec3*, 4>& corners,
+  std::int32_t material)
+{
+  std::uint64_t h = static_cast<std::uint32_t>(material) * 0x9E3779B97F4A7C15ull;
+  for (const Vec3* c : corners)
+  {
+    for (double x : *c)
+    {
+      std::uint64_t bits;
+      std::memcpy(&bits, &x, sizeof bits);
+      h = (h ^ bits ^ (bits >> 31)) * 0x100000001B3ull;
+    }
+  }
+  if (this->Entries.empty())
+  {
+    this->Entries.resize(Size);
+  }
+  Entry& e = this->Entries[(h ^ (h >> 29)) & (Size - 1)];
+  const bool same = e.Filled && e.Material == material &&
+                    std::equal(corners.begin(),
+                      corners.end(),
+                      e.Corners.begin(),
+                      [](const Vec3* a, const Vec3& b) { return *a == b; });
+  if (!same)
+  {
+    e.Counts = OwnAndOutside(labels, corners, material);
+    e.Material = material;
+    e.Filled = true;
+    for (int i = 0; i < 4; ++i)
+      e.Corners[i] = *corners[i];
+  }
+  return e.Counts;
+}
 
 RelocationBudget::RelocationBudget(const TetTopology& topo)
 {
@@ -162,8 +197,8 @@ bool RelocationBudget::Allows(const TetTopology& topo, const std::vector<Move>& 
   {
     // KeepVoxels: the star's own voxels may not fall, its background ones rise only by as
     // many as its own ones did.
-    const std::array<int, 2> before = StarCover(*this->Labels, topo, tets, none);
-    const std::array<int, 2> after = StarCover(*this->Labels, topo, tets, moves);
+    const std::array<int, 2> before = StarCover(*this->Labels, topo, tets, none, this->Covers);
+    const std::array<int, 2> after = StarCover(*this->Labels, topo, tets, moves, this->Covers);
     return after[0] >= before[0] && after[1] - before[1] <= after[0] - before[0];
   }
   const bool fits = Fits(this->Volumes, this->VolumeChange, VolumeFraction);

@@ -22,6 +22,29 @@
 
 namespace voxeltet
 {
+/// The voxel test's counts of a tet (OwnAndOutside: the voxel centres of its material and of
+/// the background), remembered by its corners and material, of which they are a pure function.
+/// A trial move re-counts the whole star before and after, and most of those tets, unmoved or
+/// at the place an earlier trial tried, were counted before (section 5, the voxel test).
+class TetCoverMemo
+{
+public:
+  std::array<int, 2> Count(const LabelGrid& labels,
+    const std::array<const Vec3*, 4>& corners,
+    std::int32_t material);
+
+private:
+  struct Entry
+  {
+    std::array<Vec3, 4> Corners;
+    std::int32_t Material = 0;
+    bool Filled = false;
+    std::array<int, 2> Counts{ 0, 0 };
+  };
+  static constexpr std::size_t Size = std::size_t(1) << 14; // direct-mapped, 1.8 MB when full
+  std::vector<Entry> Entries;
+};
+
 class RelocationBudget
 {
 public:
@@ -71,6 +94,7 @@ private:
   double Reach = std::numeric_limits<double>::infinity(); // MaximumOffset voxels
   bool Voxels = false;                                    // KeepVoxels
   const LabelGrid* Labels = nullptr;                      // the image (SetImage)
+  TetCoverMemo Covers;                                    // KeepVoxels' counts
   std::vector<Move> From; // the vertices of the last Allows, and where they were
   std::vector<std::pair<std::int32_t, double>> VolumeChange; // of the last allowed move
 };
