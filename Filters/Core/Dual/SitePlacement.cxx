@@ -44,6 +44,14 @@ constexpr double PushFraction = 0.45;
 // A cluster whose background faces' normals sum to less than this fraction of their area lies
 // across a thin part (faces on both sides).
 constexpr double ThinPartRatio = 0.25;
+// A cluster whose background faces' normals sum to less than this fraction of their area spans
+// a cone of normals (a spherical cap of half-angle 66 degrees, (1 + cos) / 2 = 0.7): where the
+// faces also reach beyond one voxel's chord along the mean normal, it holds a protrusion's end.
+constexpr double TipRatio = 0.7;
+// A cluster with at least this share of its background face area on the two opposed sides of
+// one axis lies across a sheet or a tube (a tube's middle: 0.5), not on a protrusion's end (the
+// armadillo's tail tip: 0.33).
+constexpr double SheetShare = 0.4;
 
 // Calls f(cluster, voxel centre (grid coordinates), axis, side) for every face of a domain voxel
 // whose neighbour across it is outside the domain, or beyond the grid when border is set.
@@ -95,31 +103,47 @@ double VoxelExtent(const Vec3& spacing, const Vec3& n)
   return extent;
 }
 
-// Per cluster: the unit area-weighted mean outward normal of its background faces (0 without
-// any); for a cluster whose normals nearly cancel (under ThinPartRatio of their area: faces on
-// both sides of a thin part), the + or - direction (even or odd id) of the axis with the most
-// area on both sides, and twoSided set.
-std::vector<Vec3> OutwardNormals(const LabelGrid& grid,
+// The unit vector of a ThinAxis code: 2 axis + (1 for the + direction).
+Vec3 AxisDirection(std::int8_t code)
+{
+  Vec3 v{ 0, 0, 0 };
+  v[code / 2] = code % 2 == 1 ? 1.0 : -1.0;
+  return v;
+}
+
+// Per cluster, from its background faces: Normal, the unit area-weighted mean outward normal
+// (0 without any faces); ThinAxis, for a cluster whose normals nearly cancel (under
+// ThinPartRatio of their area), the + or - direction (even or odd id) of the axis with the most
+// area on both sides, as 2 axis + (1 for +), else -1; Tip, set for a cluster whose normals
+// spread over a cone (TipRatio) and that is no sheet (SheetShare): its Normal stays the mean
+// normal, and ThinAxis is the fallback when it is no protrusion after all (PushBoundarySites).
+struct FaceSummary
+{
+  std::vector<Vec3> Normal;
+  std::vector<std::int8_t> ThinAxis;
+  std::vector<char> Tip;
+};
+
+FaceSummary SummarizeFaces(const LabelGrid& grid,
   const std::vector<std::int32_t>& clusterId,
-  std::size_t n,
-  std::vector<char>& twoSided)
+  std::size_t n)
 {
   const Vec3& s = grid.Geometry.Spacing;
   const Vec3 area{ s[1] * s[2], s[0] * s[2], s[0] * s[1] };
-  std::vector<Vec3> normal(n, Vec3{ 0, 0, 0 });
+  FaceSummary f{
+    std::vector<Vec3>(n, Vec3{ 0, 0, 0 }), std::vector<std::int8_t>(n, -1), std::vector<char>(n, 0)
+  };
   std::vector<std::array<double, 6>> sideArea(n, std::array<double, 6>{});
-  twoSided.assign(n, 0);
   ForEachBackgroundFace(grid,
     clusterId,
     false,
     [&](int c, const Vec3&, int a, int side)
     {
-      normal[c][a] += side * area[a];
+      f.Normal[c][a] += side * area[a];
       sideArea[c][2 * a + (side > 0)] += area[a];
     });
   for (std::size_t c = 0; c < n; ++c)
   {
-    Vec3& v = normal[c];
     double total = 0, opposed = 0;
     int axis = -1;
     for (int a = 0; a < 3; ++a)
@@ -132,19 +156,57 @@ std::vector<Vec3> OutwardNormals(const LabelGrid& grid,
         axis = a;
       }
     }
-    if (axis >= 0 && Dot(v, v) < ThinPartRatio * ThinPartRatio * total * total)
+    const double net = Norm(f.Normal[c]);
+    f.Normal[c] = Normalized(f.Normal[c]);
+    const bool sheet = 2 * opposed >= SheetShare * total;
+    f.Tip[c] = net > 0 && net < TipRatio * total && !sheet;
+    if (axis >= 0 && net < ThinPartRatio * total)
     {
-      twoSided[c] = 1;
-      v = Vec3{ 0, 0, 0 };
-      v[axis] = c % 2 == 0 ? 1.0 : -1.0;
-    }
-    const double length = std::sqrt(Dot(v, v));
-    for (double& x : v)
-    {
-      x = length > 0 ? x / length : 0.0;
+      f.ThinAxis[c] = static_cast<std::int8_t>(2 * axis + (c % 2 == 0));
+      if (!f.Tip[c])
+      {
+        f.Normal[c] = AxisDirection(f.ThinAxis[c]);
+      }
     }
   }
-  return normal;
+  return f;
+}
+
+// The farthest of the faces (centres on the background side, grid coordinates) along the unit
+// n from the site.
+double Reach(const std::vector<Vec3>& faces, const Vec3& site, const Vec3& n)
+{
+  double reach = 0;
+  for (const Vec3& face : faces)
+  {
+    reach = std::max(reach, Dot(Sub(face, site), n));
+  }
+  return reach;
+}
+
+// Where a protrusion's site goes (grid coordinates): the mean of its faces within half the
+// finest spacing of the farthest along n, its end. Returns false (the site unchanged) when the
+// faces reach no farther along n than one voxel's chord: the push gets there, no protrusion.
+bool TipSite(const std::vector<Vec3>& faces, const Vec3& spacing, const Vec3& n, Vec3& site)
+{
+  const double reach = Reach(faces, site, n);
+  if (!(reach > VoxelExtent(spacing, n)))
+  {
+    return false;
+  }
+  const double band = 0.5 * std::min({ spacing[0], spacing[1], spacing[2] });
+  Vec3 sum{ 0, 0, 0 };
+  double count = 0;
+  for (const Vec3& face : faces)
+  {
+    if (Dot(Sub(face, site), n) >= reach - band)
+    {
+      sum = Axpy(1.0, face, sum);
+      ++count;
+    }
+  }
+  site = Vec3{ sum[0] / count, sum[1] / count, sum[2] / count };
+  return true;
 }
 } // namespace
 
@@ -160,9 +222,9 @@ std::size_t PushBoundarySites(const LabelGrid& grid,
   {
     site[c] = geo.ToGrid(points[c]);
   }
-  std::vector<char> twoSided;
-  const std::vector<Vec3> normal = OutwardNormals(grid, clusterId, n, twoSided);
+  FaceSummary summary = SummarizeFaces(grid, clusterId, n);
   std::vector<double> reach(n, 0.0); // farthest face centre along the normal, from the site
+  std::vector<std::vector<Vec3>> tipFaces(n); // the faces of the Tip candidates only
   ForEachBackgroundFace(grid,
     clusterId,
     false,
@@ -170,26 +232,37 @@ std::size_t PushBoundarySites(const LabelGrid& grid,
     {
       Vec3 face = centre;
       face[a] += 0.5 * side * s[a];
-      double t = 0;
-      for (int b = 0; b < 3; ++b)
+      reach[c] = std::max(reach[c], Dot(Sub(face, site[c]), summary.Normal[c]));
+      if (summary.Tip[c])
       {
-        t += (face[b] - site[c][b]) * normal[c][b];
+        tipFaces[c].push_back(face);
       }
-      reach[c] = std::max(reach[c], t);
     });
   std::size_t moved = 0;
   for (std::size_t c = 0; c < n; ++c)
   {
+    const std::int8_t thin = summary.ThinAxis[c];
+    if (summary.Tip[c])
+    {
+      if (TipSite(tipFaces[c], s, summary.Normal[c], site[c]))
+      {
+        points[c] = geo.ToWorld(site[c]);
+        ++moved;
+        continue;
+      }
+      if (thin >= 0) // no protrusion: a thin part's cluster after all
+      {
+        summary.Normal[c] = AxisDirection(thin);
+        reach[c] = Reach(tipFaces[c], site[c], summary.Normal[c]);
+      }
+    }
     const double t =
-      (twoSided[c] ? 1.0 : PushFraction) * std::min(reach[c], VoxelExtent(s, normal[c]));
+      (thin >= 0 ? 1.0 : PushFraction) * std::min(reach[c], VoxelExtent(s, summary.Normal[c]));
     if (!(t > 0))
     {
       continue;
     }
-    for (int a = 0; a < 3; ++a)
-    {
-      site[c][a] += t * normal[c][a];
-    }
+    site[c] = Axpy(t, summary.Normal[c], site[c]);
     points[c] = geo.ToWorld(site[c]);
     ++moved;
   }
