@@ -39,6 +39,9 @@ voxeltet_core_test(TestSurfaceGuard)
 voxeltet_core_test(TestSubVoxelSurface)
 voxeltet_core_test(TestSurfaceFitting)
 target_link_libraries(TestSurfaceFitting PRIVATE voxeltet_benchmark) # MeshMeasures
+# A protrusion's tip kept by the dual's site placement (issue 13).
+voxeltet_core_test(TestProtrusionTips)
+target_link_libraries(TestProtrusionTips PRIVATE voxeltet_test_fixtures) # MakeDualMesh, DomainBoundaryFaces
 # The vertex-constraint model: junction curves, interfaces and volumes kept (issue 12).
 voxeltet_core_test(TestVertexConstraint)
 target_link_libraries(TestVertexConstraint PRIVATE voxeltet_test_fixtures) # MakeDualMesh

@@ -64,6 +64,7 @@ std::vector<std::string> SyntheticVolumeNames()
     "border",
     "anisotropic",
     "dumbbell",
+    "tail",
     "blobs" };
 }
 
@@ -126,6 +127,16 @@ LabelGrid MakeVolume(const std::string& name, int n)
         const bool balls = Ball(x - 55.0, y, z, 50.0) || Ball(x + 55.0, y, z, 50.0);
         const bool rod = std::abs(x) <= 55.0 && Sq(y) + Sq(z) <= 10.0 * 10.0;
         return balls || rod ? 1LL : 0LL;
+      });
+  }
+  if (name == "tail")
+  {
+    return Cube(n,
+      [](double x, double y, double z)
+      {
+        const double t = std::clamp(x, 0.0, 95.0); // the rod's axis point nearest (x, y, z)
+        const bool rod = Sq(x - t) + Sq(y) + Sq(z) <= 5.0 * 5.0;
+        return Ball(x + 40.0, y, z, 50.0) || rod ? 1LL : 0LL;
       });
   }
   if (name == "blobs")

@@ -19,6 +19,8 @@ namespace voxeltet
 ///  border        a ball of radius 100 centred on the x = min face: the object touches the border
 ///  anisotropic   the sphere with spacing (s, s, 2.5 s): n x n x n/2.5 voxels
 ///  dumbbell      two balls of radius 50 at x = +-55 joined by a rod of radius 10 (label 1)
+///  tail          a ball of radius 50 at x = -40 and a rod of radius 5 on the x axis from x = 0,
+///                its end a half ball about x = 95: a protrusion whose tip, (100, 0, 0), is exact
 ///  blobs         random balls of labels 1..4 (use MakeRandomBlobs for the seed and label count)
 std::vector<std::string> SyntheticVolumeNames();
 /// Throws std::invalid_argument for an unknown name or n < 4.

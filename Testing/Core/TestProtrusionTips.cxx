@@ -1,0 +1,145 @@
+// A protrusion's tip through the core chain (density -> clustering -> dual -> optimizer, the
+// defaults, one thread), Documentation/Algorithm.md section 4 step 1: the synthetic "tail" (a
+// rod of radius 5 mm, 2.27 voxels at 100^3, ending in a half ball whose apex is (100, 0, 0)).
+// Its end's cluster wraps the rod's end; its site, the mean of its boundary points, lay a
+// voxel and a half back, and the dual's triangles from it to the rod's next sites cut the end
+// off. The site now goes to the cluster's farthest faces (SitePlacement, the protrusion rule).
+// Distances are exact: beyond x = 60 the shape's surface is the rod's.
+#include "Common/MeshValidity.h"
+#include "Common/SyntheticVolumes.h"
+#include "Common/Vec3.h"
+#include "Flips/FlipOptimizer.h"
+#include "SampleMeshes.h"
+#include "SphereDistance.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+
+using namespace voxeltet;
+
+namespace
+{
+const Vec3 Apex{ 100, 0, 0 };
+constexpr double RodRadius = 5, RodEnd = 95, Near = 60; // mm; Near: where the rod's part starts
+
+/// Signed distance to the tail's surface for points with x >= Near (the rod and its end).
+double RodDistance(const Vec3& p)
+{
+  const double t = std::clamp(p[0], 0.0, RodEnd);
+  return std::hypot(p[0] - t, p[1], p[2]) - RodRadius;
+}
+
+/// The point of triangle abc closest to p (Ericson, Real-Time Collision Detection 5.1.5).
+Vec3 ClosestOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c)
+{
+  const Vec3 ab = Sub(b, a), ac = Sub(c, a), ap = Sub(p, a);
+  const double d1 = Dot(ab, ap), d2 = Dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0)
+    return a;
+  const Vec3 bp = Sub(p, b);
+  const double d3 = Dot(ab, bp), d4 = Dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3)
+    return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0)
+    return Axpy(d1 / (d1 - d3), ab, a);
+  const Vec3 cp = Sub(p, c);
+  const double d5 = Dot(ab, cp), d6 = Dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6)
+    return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0)
+    return Axpy(d2 / (d2 - d6), ac, a);
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
+    return Axpy((d4 - d3) / ((d4 - d3) + (d5 - d6)), Sub(c, b), b);
+  const double denom = 1.0 / (va + vb + vc);
+  return Axpy(vc * denom, ac, Axpy(vb * denom, ab, a));
+}
+
+struct TipDistances
+{
+  double Apex = 0;          // apex to the mesh boundary, voxels
+  double SurfaceToMesh = 0; // max over the rod's surface beyond Near, voxels
+  double MeshToSurface = 0; // max over the boundary triangles beyond Near, voxels
+};
+
+TipDistances MeasureTip(const TetMesh& mesh, double voxel)
+{
+  std::vector<std::array<Vec3, 3>> triangles;
+  TipDistances r;
+  for (const auto& f : DomainBoundaryFaces(mesh))
+  {
+    const std::array<Vec3, 3> t{ mesh.Points[f[0]], mesh.Points[f[1]], mesh.Points[f[2]] };
+    if (std::max({ t[0][0], t[1][0], t[2][0] }) < Near - 10)
+      continue;
+    triangles.push_back(t);
+    if (std::min({ t[0][0], t[1][0], t[2][0] }) < Near)
+      continue;
+    const int n = 8; // samples 1/8 of an edge apart: under 0.25 voxel here
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j)
+      {
+        const Vec3 p =
+          Axpy(double(j) / n, Sub(t[2], t[0]), Axpy(double(i) / n, Sub(t[1], t[0]), t[0]));
+        r.MeshToSurface = std::max(r.MeshToSurface, std::abs(RodDistance(p)) / voxel);
+      }
+  }
+  auto toMesh = [&](const Vec3& p)
+  {
+    double best = HUGE_VAL;
+    for (const auto& t : triangles)
+      best = std::min(best, Distance(p, ClosestOnTriangle(p, t[0], t[1], t[2])));
+    return best / voxel;
+  };
+  r.Apex = toMesh(Apex);
+  const int around = 48;
+  for (int k = 0; k < around; ++k) // the rod, 0.9 mm apart along it, and its end's half ball
+  {
+    const double phi = 2 * M_PI * k / around;
+    for (double x = Near; x <= RodEnd; x += 0.9)
+      r.SurfaceToMesh = std::max(
+        r.SurfaceToMesh, toMesh({ x, RodRadius * std::cos(phi), RodRadius * std::sin(phi) }));
+    for (int e = 1; e <= 12; ++e)
+    {
+      const double theta = 0.5 * M_PI * e / 12; // from the rim (0) to the apex (pi / 2)
+      r.SurfaceToMesh = std::max(r.SurfaceToMesh,
+        toMesh({ RodEnd + RodRadius * std::sin(theta),
+          RodRadius * std::cos(theta) * std::cos(phi),
+          RodRadius * std::cos(theta) * std::sin(phi) }));
+    }
+  }
+  return r;
+}
+} // namespace
+
+// At 100^3 and N 2000 the end's cluster wraps the rod's end. Measured before the protrusion
+// rule / with it: the dual's vertex nearest the apex 2.51 / 0.93 voxel, the optimised mesh's
+// boundary 3.43 / 1.47 voxels from the apex, the tail end's two-sided Hausdorff 4.27 / 2.71
+// voxels (the rod keeps about 3 vertices round its circumference: its chords cut 2 voxels).
+TEST(ProtrusionTips, TheTailsEndKeepsItsTip)
+{
+  const LabelGrid grid = MakeVolume("tail", 100);
+  const double voxel = grid.Geometry.Spacing[0];
+  const DualResult dual = MakeDualMesh(grid, 2000);
+  double nearest = HUGE_VAL;
+  for (const Vec3& p : dual.Mesh.Points)
+    nearest = std::min(nearest, Distance(p, Apex) / voxel);
+  FlipOptimizerParameters fp;
+  fp.NumberOfThreads = 1;
+  const FlipOptimizerResult optimized = OptimiseDual(dual, grid, fp);
+  const TetMesh& mesh = optimized.Mesh;
+  ASSERT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  const TipDistances d = MeasureTip(mesh, voxel);
+  std::cout << "tail 100^3 N 2000: dual's vertex nearest the apex " << nearest
+            << " voxel; optimised: apex to the mesh " << d.Apex << ", rod's surface to the mesh "
+            << d.SurfaceToMesh << ", mesh to the rod's surface " << d.MeshToSurface
+            << " voxel; min dihedral " << optimized.After.Q1.Min << " deg\n";
+  EXPECT_LE(nearest, 1.25);
+  EXPECT_LE(d.Apex, 2.0);
+  EXPECT_LE(std::max(d.SurfaceToMesh, d.MeshToSurface), 3.25);
+  EXPECT_GE(optimized.After.Q1.Min, 18.0);
+}
