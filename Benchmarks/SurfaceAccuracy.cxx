@@ -2,6 +2,8 @@
 
 #include "MeshMeasures.h"
 
+#include "Common/Vec3.h"
+
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
@@ -110,6 +112,50 @@ ExactShape ExactEllipsoid(const Vec3& a, double spacing)
     Fibonacci(static_cast<std::size_t>(4 * M_PI * largest * largest / (spacing * spacing))))
     s.Samples.push_back({ a[0] * u[0], a[1] * u[1], a[2] * u[2] });
   s.Volume = 4.0 / 3.0 * M_PI * a[0] * a[1] * a[2];
+  return s;
+}
+
+ExactShape ExactTail(double spacing)
+{
+  const Vec3 centre{ -40, 0, 0 };
+  const double R = 50, r = 5, end = 95;
+  auto ball = [=](const Vec3& p) { return Distance(p, centre) - R; };
+  auto rod = [=](const Vec3& p)
+  { return std::hypot(p[0] - std::clamp(p[0], 0.0, end), p[1], p[2]) - r; };
+  ExactShape s;
+  s.Name = "tail";
+  s.SignedDistance = [=](const Vec3& p) { return std::min(ball(p), rod(p)); };
+  for (const Vec3& u : Fibonacci(static_cast<std::size_t>(4 * M_PI * R * R / (spacing * spacing))))
+  {
+    const Vec3 p = Axpy(R, u, centre);
+    if (rod(p) >= 0)
+      s.Samples.push_back(p);
+  }
+  const int around = static_cast<int>(std::ceil(2 * M_PI * r / spacing));
+  for (int k = 0; k < around; ++k)
+  {
+    const double phi = 2 * M_PI * k / around;
+    for (double x = 0; x <= end; x += spacing)
+    {
+      const Vec3 p{ x, r * std::cos(phi), r * std::sin(phi) };
+      if (ball(p) >= 0)
+        s.Samples.push_back(p);
+    }
+  }
+  for (const Vec3& u : Fibonacci(static_cast<std::size_t>(4 * M_PI * r * r / (spacing * spacing))))
+    if (u[0] > 0)
+      s.Samples.push_back(Axpy(r, u, Vec3{ end, 0, 0 }));
+  // The rod's part inside the ball: at x its disc of radius r meets the ball's of radius
+  // sqrt(R^2 - (x + 40)^2), concentric (midpoint rule over x in [0, 10]).
+  double overlap = 0;
+  const int steps = 100000;
+  for (int i = 0; i < steps; ++i)
+  {
+    const double x = 10.0 * (i + 0.5) / steps, rho2 = R * R - (x + 40) * (x + 40);
+    overlap += M_PI * std::clamp(rho2, 0.0, r * r) * 10.0 / steps;
+  }
+  s.Volume =
+    4.0 / 3.0 * M_PI * R * R * R + M_PI * r * r * end + 2.0 / 3.0 * M_PI * r * r * r - overlap;
   return s;
 }
 

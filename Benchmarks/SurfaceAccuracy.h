@@ -27,6 +27,10 @@ struct ExactShape
 ExactShape ExactSphere(double r, double spacing);
 ExactShape ExactTorus(double R, double r, double spacing);
 ExactShape ExactEllipsoid(const Vec3& axes, double spacing);
+/// The synthetic "tail": the ball of radius 50 about (-40, 0, 0) and the rod of radius 5 on the
+/// x axis from x = 0 to 95 with its half-ball end. The distance is the union's min of the two:
+/// exact outside and on the surface, a bound inside within a rod radius of the rod's root.
+ExactShape ExactTail(double spacing);
 /// A closed triangulated surface (outward triangles): the distance to the triangles (an AABB
 /// tree), signed by `inside` (true inside); the samples are the vertices and the edges cut
 /// `spacing` apart; the volume by the divergence theorem.

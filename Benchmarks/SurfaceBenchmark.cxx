@@ -10,7 +10,8 @@
 // 20598), their reference surface written to OUT/NAME-reference.vtp (the meshes to OUT/NAME-*.vtu);
 // their Hausdorff and RMS are also given in % of the bounding-box diagonal. Usage:
 // voxeltet-bench-surface [OUT [N [SHAPE,SHAPE,...]]] (default bench-surface 100
-// sphere,torus,ellipsoid; N is the analytic shapes' resolution). Not part of ctest.
+// sphere,torus,ellipsoid; N is the analytic shapes' resolution; "tail", the synthetic ball with
+// a thin rod whose tip is exact, at N 2000). Not part of ctest.
 #include "BenchmarkIO.h"
 #include "ClosedSurfaces.h"
 #include "FemPoisson.h"
@@ -209,7 +210,13 @@ int main(int argc, char* argv[])
     int vertices = 3000;
     LabelGrid grid;
     ExactShape exact;
-    if (name == "sphere" || name == "torus" || name == "ellipsoid")
+    if (name == "tail") // a protrusion with an exact tip (SyntheticVolumes.h)
+    {
+      grid = MakeVolume(name, n);
+      exact = ExactTail(0.25 * voxel);
+      vertices = 2000;
+    }
+    else if (name == "sphere" || name == "torus" || name == "ellipsoid")
     {
       grid = name == "ellipsoid" ? Ellipsoid(n) : MakeVolume(name, n);
       exact = name == "sphere"  ? ExactSphere(100, 0.25 * voxel)

@@ -1,6 +1,6 @@
 // PushBoundarySites (SitePlacement.h): two scans of the background faces of the domain voxels
 // (ForEachBackgroundFace), the first summing each cluster's outward normal, the second finding
-// its face farthest along that normal.
+// its face farthest along that normal (and keeping the faces of the protrusion candidates).
 //
 // Why (Documentation/Algorithm.md section 4): a boundary site is the mean of beta_p over its
 // cluster (paper eq. 11), and on a convex part that mean lies inside the voxels: by half a voxel
@@ -20,6 +20,13 @@
 // its tets span it. Before, every site of such a sheet lay on its mid-plane: no tet there, the
 // sites left out (a 1-voxel sheet beside a ball: the sheet at 0.21-0.28 of its volume), or no
 // tetrahedron at all (fuzz seed 3 volume 309: a slab 3 voxels thick, all 39 sites coplanar).
+//
+// A cluster that wraps a protrusion's end (the armadillo's tail tip, 41 voxels round a rod 5
+// voxels across) has its site, the mean of its boundary points, a voxel and a half back from
+// the end, and the dual's triangles from it to the rod's next sites cut the end off; the push
+// of one voxel's chord stops short, and the end's normals nearly cancel (0.20 of the area), so
+// the thin-part rule sent it one voxel sideways. Such a cluster (normals over a cone, faces
+// reaching beyond the push, no sheet) puts its site at its faces farthest along its mean normal.
 #include "Dual/SitePlacement.h"
 
 #include "Common/Vec3.h"
