@@ -59,6 +59,7 @@ constexpr double TipRatio = 0.7;
 // one axis lies across a sheet or a tube (a tube's middle: 0.5), not on a protrusion's end (the
 // armadillo's tail tip: 0.33).
 constexpr double SheetShare = 0.4;
+constexpr double TubeShare = 0.6;
 
 // Calls f(cluster, voxel centre (grid coordinates), axis, side) for every face of a domain voxel
 // whose neighbour across it is outside the domain, or beyond the grid when border is set.
@@ -141,6 +142,7 @@ FaceSummary SummarizeFaces(const LabelGrid& grid,
     std::vector<Vec3>(n, Vec3{ 0, 0, 0 }), std::vector<std::int8_t>(n, -1), std::vector<char>(n, 0)
   };
   std::vector<std::array<double, 6>> sideArea(n, std::array<double, 6>{});
+  std::vector<std::int32_t> faces(n, 0), voxels(n, 0);
   ForEachBackgroundFace(grid,
     clusterId,
     false,
@@ -148,7 +150,15 @@ FaceSummary SummarizeFaces(const LabelGrid& grid,
     {
       f.Normal[c][a] += side * area[a];
       sideArea[c][2 * a + (side > 0)] += area[a];
+      ++faces[c];
     });
+  for (std::size_t p = 0; p < clusterId.size(); ++p)
+  {
+    if (clusterId[p] >= 0 && grid.Material[p] >= 0)
+    {
+      ++voxels[clusterId[p]];
+    }
+  }
   for (std::size_t c = 0; c < n; ++c)
   {
     double total = 0, opposed = 0;
@@ -166,9 +176,18 @@ FaceSummary SummarizeFaces(const LabelGrid& grid,
     const double net = Norm(f.Normal[c]);
     f.Normal[c] = Normalized(f.Normal[c]);
     const bool sheet = 2 * opposed >= SheetShare * total;
-    f.Tip[c] = net > 0 && net < TipRatio * total && !sheet;
+    f.Tip[c] = net > 0 && net < TipRatio * total && !sheet && faces[c] >= voxels[c];
     if (axis >= 0 && net < ThinPartRatio * total)
     {
+      int across[3], count = 0; // a tube's: the axes with nearly as much area on both sides
+      for (int a = 0; a < 3; ++a)
+      {
+        if (std::min(sideArea[c][2 * a], sideArea[c][2 * a + 1]) >= TubeShare * opposed)
+        {
+          across[count++] = a;
+        }
+      }
+      axis = across[(c / 2) % count];
       f.ThinAxis[c] = static_cast<std::int8_t>(2 * axis + (c % 2 == 0));
       if (!f.Tip[c])
       {
