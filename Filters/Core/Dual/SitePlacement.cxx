@@ -54,7 +54,7 @@ constexpr double ThinPartRatio = 0.25;
 // A cluster whose background faces' normals sum to less than this fraction of their area spans
 // a cone of normals (a spherical cap of half-angle 66 degrees, (1 + cos) / 2 = 0.7): where the
 // faces also reach beyond one voxel's chord along the mean normal, it holds a protrusion's end.
-constexpr double TipRatio = 0.7;
+constexpr double TipRatio = 0.5;
 // A cluster with at least this share of its background face area on the two opposed sides of
 // one axis lies across a sheet or a tube (a tube's middle: 0.5), not on a protrusion's end (the
 // armadillo's tail tip: 0.33).
@@ -176,7 +176,7 @@ FaceSummary SummarizeFaces(const LabelGrid& grid,
     const double net = Norm(f.Normal[c]);
     f.Normal[c] = Normalized(f.Normal[c]);
     const bool sheet = 2 * opposed >= SheetShare * total;
-    f.Tip[c] = net > 0 && net < TipRatio * total && !sheet && faces[c] >= voxels[c];
+    f.Tip[c] = net > 0 && net < TipRatio * total && !sheet && 2 * faces[c] >= voxels[c];
     if (axis >= 0 && net < ThinPartRatio * total)
     {
       int across[3], count = 0; // a tube's: the axes with nearly as much area on both sides
