@@ -52,13 +52,18 @@ constexpr double PushFraction = 0.45;
 // across a thin part (faces on both sides).
 constexpr double ThinPartRatio = 0.25;
 // A cluster whose background faces' normals sum to less than this fraction of their area spans
-// a cone of normals (a spherical cap of half-angle 66 degrees, (1 + cos) / 2 = 0.7): where the
+// a half ball of normals or more (a spherical cap of half-angle t: (1 + cos t) / 2): where the
 // faces also reach beyond one voxel's chord along the mean normal, it holds a protrusion's end.
+// A block's corner (0.58) is none: with 0.7 TestEdgeContraction's block cube went worse.
 constexpr double TipRatio = 0.5;
 // A cluster with at least this share of its background face area on the two opposed sides of
 // one axis lies across a sheet or a tube (a tube's middle: 0.5), not on a protrusion's end (the
 // armadillo's tail tip: 0.33).
 constexpr double SheetShare = 0.4;
+// The axes across a tube: those with at least this share of the most area on both sides. A
+// tube's cluster takes its thin-part face on one of them by its id, so that the tube's sites do
+// not all lie on the two faces of one axis (a flat ribbon: the synthetic tail's min dihedral
+// 22.5 -> 29.6 deg, JHU 2 mm N 5000 12.1 -> 20.3 deg).
 constexpr double TubeShare = 0.6;
 
 // Calls f(cluster, voxel centre (grid coordinates), axis, side) for every face of a domain voxel
@@ -176,6 +181,8 @@ FaceSummary SummarizeFaces(const LabelGrid& grid,
     const double net = Norm(f.Normal[c]);
     f.Normal[c] = Normalized(f.Normal[c]);
     const bool sheet = 2 * opposed >= SheetShare * total;
+    // A protrusion's end is a skin of boundary voxels: at least one face per two voxels (a
+    // gyrus crown's block of 300 voxels is none: with it aal N 5000 left 6 sites out).
     f.Tip[c] = net > 0 && net < TipRatio * total && !sheet && 2 * faces[c] >= voxels[c];
     if (axis >= 0 && net < ThinPartRatio * total)
     {

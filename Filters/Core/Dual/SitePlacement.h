@@ -19,10 +19,12 @@ namespace dual
 /// thin part: the axis with the most area on both sides, + for an even cluster id, - for an odd
 /// one); the site moves along n to the plane, normal to n, through the face centre farthest along
 /// n, by at most one voxel's chord along n. A site already beyond every face (a corner site) stays.
-/// A cluster on a protrusion's end (normals over a cone: the sum under 0.7 of the area; no sheet:
-/// under 0.4 of the area on the two sides of one axis) whose faces reach beyond one voxel's chord
-/// along its mean normal n puts its site at the mean of its faces within half a voxel of the
-/// farthest along n (Documentation/Algorithm.md section 4, step 1).
+/// A cluster on a protrusion's end (normals over a half ball: the sum under 0.5 of the area; no
+/// sheet: under 0.4 of the area on the two sides of one axis; at least one face per two voxels)
+/// whose faces reach beyond one voxel's chord along its mean normal n puts its site at the mean
+/// of its faces within half a voxel of the farthest along n. A tube's cluster (two axes with
+/// both sides' area) takes its thin-part axis among them by id (Documentation/Algorithm.md
+/// section 4, step 1).
 /// points: the sites in world coordinates, one per cluster, moved in place; clusterId: per voxel of
 /// grid, -1 outside the domain. Returns how many sites moved.
 std::size_t PushBoundarySites(const LabelGrid& grid,
