@@ -118,9 +118,8 @@ TipDistances MeasureTip(const TetMesh& mesh, double voxel)
 
 // At 100^3 and N 2000 the end's cluster wraps the rod's end. Measured before the protrusion
 // rule / with it: the dual's vertex nearest the apex 2.51 / 0.93 voxel, the optimised mesh's
-// boundary 3.43 / 1.26 voxels from the apex, the tail end's two-sided Hausdorff 4.27 / 2.59
-// voxels (the rod keeps about one vertex per cross-section: its chords cut 2 voxels), min
-// dihedral 22.50 / 29.58 deg.
+// boundary 3.43 / 1.47 voxels from the apex, the tail end's two-sided Hausdorff 4.27 / 2.71
+// voxels (the rod keeps about one vertex per cross-section: its chords cut 2 voxels).
 TEST(ProtrusionTips, TheTailsEndKeepsItsTip)
 {
   const LabelGrid grid = MakeVolume("tail", 100);

@@ -60,11 +60,6 @@ constexpr double TipRatio = 0.5;
 // one axis lies across a sheet or a tube (a tube's middle: 0.5), not on a protrusion's end (the
 // armadillo's tail tip: 0.33).
 constexpr double SheetShare = 0.4;
-// The axes across a tube: those with at least this share of the most area on both sides. A
-// tube's cluster takes its thin-part face on one of them by its id, so that the tube's sites do
-// not all lie on the two faces of one axis (a flat ribbon: the synthetic tail's min dihedral
-// 22.5 -> 29.6 deg, JHU 2 mm N 5000 12.1 -> 20.3 deg).
-constexpr double TubeShare = 0.6;
 
 // Calls f(cluster, voxel centre (grid coordinates), axis, side) for every face of a domain voxel
 // whose neighbour across it is outside the domain, or beyond the grid when border is set.
@@ -186,15 +181,6 @@ FaceSummary SummarizeFaces(const LabelGrid& grid,
     f.Tip[c] = net > 0 && net < TipRatio * total && !sheet && 2 * faces[c] >= voxels[c];
     if (axis >= 0 && net < ThinPartRatio * total)
     {
-      int across[3], count = 0; // a tube's: the axes with nearly as much area on both sides
-      for (int a = 0; a < 3; ++a)
-      {
-        if (std::min(sideArea[c][2 * a], sideArea[c][2 * a + 1]) >= TubeShare * opposed)
-        {
-          across[count++] = a;
-        }
-      }
-      axis = across[(c / 2) % count];
       f.ThinAxis[c] = static_cast<std::int8_t>(2 * axis + (c % 2 == 0));
       if (!f.Tip[c])
       {
