@@ -42,7 +42,12 @@ BOUNDS = {
     # with the relocation of junction vertices (h3-slivers8: 15 alone), same margin: 13 labels
     # near the 10 % line cross it (CGAL: 13); it was 9.
     ("aal-2mm", 3000): (0.181, 5.3, 9, 1, 0.43),  # measured 16.38 %, 4.73 %, 8, 0 of 68, 0.86
-    ("aal-2mm", 8000): (0.081, 2.6, 1, 0, 0.64),  # 7.34 %, 2.32 %, 0, 0 of 93, 1.28
+    # aal-2mm 8000 and liver-coarse 2000: the median volume error re-set on the merge of the
+    # voxel test (h12-coarse: the junction vertices' moves keep voxels, not volumes) with the
+    # protrusion rule (h12-tips: liver-coarse 2000 alone 1.09 %), same margins; they were 2.6 and
+    # 1.2 (measured 2.32 % and 1.05 %). aal-2mm 8000 now 6.59 % misclassified against 7.34 %, min
+    # dihedral 11.44 against 1.28 deg; both stay within CGAL's (TARGETS).
+    ("aal-2mm", 8000): (0.081, 3.0, 1, 0, 0.64),  # 6.59 %, 2.66 %, 0, 0 of 93, 11.44
     ("harvardoxford-2mm", 3000): (0.142, 3.9, 4, 0, 0.51),  # 12.84 %, 3.50 %, 3, 0, 1.03
     # harvardoxford-2mm 8000's median volume error re-set with the voxel test (session 12,
     # Algorithm.md section 5: the junction vertices' free moves keep the voxels, not the
@@ -60,7 +65,7 @@ BOUNDS = {
     # a voxel (h3-fitreach; Algorithm.md 5.1), same margins: it was 14.60 %, 4.48 %, 0, 0, 18.49.
     ("skull", 1000): (0.088, 4.6, 1, 0, 11.25),  # 7.99 %, 4.16 %, 0, 0, 22.50
     ("skull", 4000): (0.039, 3.2, 1, 0, 9.06),  # 3.49 %, 2.83 %, 0, 0, 18.13
-    ("liver-coarse", 2000): (0.026, 1.2, 1, 0, 10.95),  # 2.29 %, 1.05 %, 0, 0, 21.90
+    ("liver-coarse", 2000): (0.026, 1.45, 1, 0, 10.95),  # 1.93 %, 1.26 %, 0, 0, 22.50
     # liver-coarse 9078's median volume error re-set when the clustering's energy tolerance became
     # 3e-4 (session 11), same margin: 1.75 % (main at 1e-4: 1.56 %); the median of its four labels
     # is the mean of two (label 85 has 998 voxels) and swings by the seed: seeds 1 / 2 give 0.47 /

@@ -31,45 +31,6 @@ void ForSurfaceFaces(const TetTopology& topo, int v, Visit visit)
     }
   }
 }
-/// Closest point of triangle (a,b,c) to p (Ericson, Real-Time Collision Detection 5.1.5).
-Vec3 ClosestOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c)
-{
-  const Vec3 ab = Sub(b, a), ac = Sub(c, a), ap = Sub(p, a);
-  const double d1 = Dot(ab, ap), d2 = Dot(ac, ap);
-  if (d1 <= 0 && d2 <= 0)
-  {
-    return a;
-  }
-  const Vec3 bp = Sub(p, b);
-  const double d3 = Dot(ab, bp), d4 = Dot(ac, bp);
-  if (d3 >= 0 && d4 <= d3)
-  {
-    return b;
-  }
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0)
-  {
-    return Axpy(d1 / (d1 - d3), ab, a);
-  }
-  const Vec3 cp = Sub(p, c);
-  const double d5 = Dot(ab, cp), d6 = Dot(ac, cp);
-  if (d6 >= 0 && d5 <= d6)
-  {
-    return c;
-  }
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0)
-  {
-    return Axpy(d2 / (d2 - d6), ac, a);
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
-  {
-    return Axpy((d4 - d3) / ((d4 - d3) + (d5 - d6)), Sub(c, b), b);
-  }
-  const double denom = 1.0 / (va + vb + vc);
-  return Axpy(vc * denom, ac, Axpy(vb * denom, ab, a));
-}
 } // namespace
 
 std::vector<SurfaceTriangle> SurfacePatch(const TetTopology& topo, int v)
