@@ -204,11 +204,15 @@ double Reach(const std::vector<Vec3>& faces, const Vec3& site, const Vec3& n)
 }
 
 // Where a protrusion's site goes (grid coordinates): the mean of its faces within half the
-// finest spacing of the farthest along n, its end. Returns false (the site unchanged) when the
-// faces reach no farther along n than one voxel's chord: the push gets there, no protrusion.
-bool TipSite(const std::vector<Vec3>& faces, const Vec3& spacing, const Vec3& n, Vec3& site)
+// finest spacing of the farthest along n (reach, from the site), its end. Returns false (the
+// site unchanged) when the faces reach no farther along n than one voxel's chord: the push
+// gets there, no protrusion.
+bool TipSite(const std::vector<Vec3>& faces,
+  const Vec3& spacing,
+  const Vec3& n,
+  double reach,
+  Vec3& site)
 {
-  const double reach = Reach(faces, site, n);
   if (!(reach > VoxelExtent(spacing, n)))
   {
     return false;
@@ -263,7 +267,7 @@ std::size_t PushBoundarySites(const LabelGrid& grid,
     const std::int8_t thin = summary.ThinAxis[c];
     if (summary.Tip[c])
     {
-      if (TipSite(tipFaces[c], s, summary.Normal[c], site[c]))
+      if (TipSite(tipFaces[c], s, summary.Normal[c], reach[c], site[c]))
       {
         points[c] = geo.ToWorld(site[c]);
         ++moved;
