@@ -158,6 +158,14 @@ void WriteStatistics(const voxeltet::FlipOptimizerResult& r, vtkFieldData* fd)
   // domain boundary would have passed through itself (tets would have overlapped).
   AddCount(fd, "OptimizerQueuePops", { r.QueuePops, r.WorkBudget });
   AddCount(fd, "SurfaceGuardRefusals", { r.SurfaceRefusals });
+  // The volume balance (BalanceVolumes): vertices moved; the median relative volume error of
+  // the materials against their voxels before and after it.
+  AddCount(fd, "VolumeBalanceMoves", { r.BalanceMoves });
+  vtkNew<vtkDoubleArray> balance;
+  balance->SetName("VolumeBalanceError");
+  balance->InsertNextValue(r.VolumeErrorBefore);
+  balance->InsertNextValue(r.VolumeErrorAfter);
+  fd->AddArray(balance);
   vtkNew<vtkStringArray> reason;
   reason->SetName(voxeltet::ArrayNames::OptimizerStopReason);
   reason->InsertNextValue(voxeltet::ToString(r.Reason));
@@ -277,6 +285,7 @@ voxeltet::FlipOptimizerParameters CoreParameters(vtkTetFlipOptimizer* f)
   p.NumberOfSmoothingPasses = f->GetNumberOfSmoothingPasses();
   p.BoundaryEnhancement = f->GetBoundaryEnhancement();
   p.FitSurface = f->GetFitSurface();
+  p.BalanceVolumes = f->GetBalanceVolumes();
   p.SurfaceSmoothingScale = f->GetSurfaceSmoothingScale();
   p.NumberOfThreads = f->GetNumberOfThreads();
   return p;
@@ -446,6 +455,7 @@ void vtkTetFlipOptimizer::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "NumberOfSmoothingPasses: " << this->NumberOfSmoothingPasses << "\n";
   os << indent << "BoundaryEnhancement: " << this->BoundaryEnhancement << "\n";
   os << indent << "FitSurface: " << this->FitSurface << "\n";
+  os << indent << "BalanceVolumes: " << this->BalanceVolumes << "\n";
   os << indent << "SurfaceSmoothingScale: " << this->SurfaceSmoothingScale << "\n";
   os << indent << "UseIsoValue: " << this->UseIsoValue << "\n";
   os << indent << "IsoValue: " << this->IsoValue << "\n";

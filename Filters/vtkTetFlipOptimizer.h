@@ -269,6 +269,19 @@ public:
 
   ///@{
   /**
+   * With FitSurface on a label image: after the last fit, the boundary and interface vertices
+   * move by the least displacement that gives every material the volume of its voxels (each
+   * vertex at most one voxel, every move guarded as the fit's; Documentation/Algorithm.md
+   * section 5.2). Off leaves the fitted surface as it is. Not for a grey image (UseIsoValue).
+   * Default on.
+   */
+  vtkSetMacro(BalanceVolumes, bool);
+  vtkGetMacro(BalanceVolumes, bool);
+  vtkBooleanMacro(BalanceVolumes, bool);
+  ///@}
+
+  ///@{
+  /**
    * Standard deviation, in voxels, of the Gaussian that smooths the labels into the target
    * surface of FitSurface. Default 1, range 0.25 to 3.
    */
@@ -346,6 +359,7 @@ protected:
   int NumberOfSmoothingPasses = 4;
   bool BoundaryEnhancement = true;
   bool FitSurface = true;
+  bool BalanceVolumes = true;
   double SurfaceSmoothingScale = 1.0;
   bool UseIsoValue = false;
   double IsoValue = 0.5;

@@ -105,6 +105,17 @@
           sub-voxel surface of the labels (of a grey image with UseIsoValue: its iso-surface;
           every move guarded). Off keeps the voxel-face surface.</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="BalanceVolumes" command="SetBalanceVolumes"
+                         number_of_elements="1" default_values="1" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>With FitSurface on a label image: after the last fit, move the boundary
+          and interface vertices (at most one voxel, every move guarded) so that every label
+          has the volume of its voxels.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="FitSurface" value="1"/>
+        </Hints>
+      </IntVectorProperty>
       <DoubleVectorProperty name="SurfaceSmoothingScale" command="SetSurfaceSmoothingScale"
                             number_of_elements="1" default_values="1" panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0.25" max="3"/>
@@ -246,6 +257,7 @@
         <Property name="BackgroundLabel"/>
         <Property name="BoundaryEnhancement"/>
         <Property name="FitSurface"/>
+        <Property name="BalanceVolumes"/>
         <Property name="SurfaceSmoothingScale"/>
         <Property name="UseIsoValue"/>
         <Property name="IsoValue"/>

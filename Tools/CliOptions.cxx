@@ -262,6 +262,12 @@ void AddOptimizerSmoothingOptions(CommandLine& cli, vtkTetFlipOptimizer* f)
     FitSurface,
     "boundary and interface vertices onto the smooth sub-voxel surface of the labels (of a "
     "grey image: its iso-surface)");
+  VOXELTET_BOOL_OPTION(cli,
+    g,
+    f,
+    BalanceVolumes,
+    "after the fit, surface vertices move (at most a voxel) so that every label has the volume "
+    "of its voxels");
   VOXELTET_CLAMPED_REAL_OPTION(cli,
     g,
     f,

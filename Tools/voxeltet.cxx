@@ -239,6 +239,14 @@ void PrintFlipCounts(vtkDataObject* mesh)
     std::cout << (i ? ", " : " ") << kinds->GetValue(i) << " " << counts->GetTuple1(i);
   }
   std::cout << "\n";
+  vtkDataArray* moves = fd->GetArray("VolumeBalanceMoves");
+  vtkDataArray* error = fd->GetArray("VolumeBalanceError");
+  if (moves && error && error->GetNumberOfTuples() == 2 && moves->GetTuple1(0) > 0)
+  {
+    std::cout << "volume balance: " << moves->GetTuple1(0)
+              << " vertices moved, median label volume error against the voxels "
+              << 100 * error->GetTuple1(0) << " % -> " << 100 * error->GetTuple1(1) << " %\n";
+  }
 }
 
 /// Reports, writes and checks the mesh (exit code 1 if invalid or not written); with `clustered`

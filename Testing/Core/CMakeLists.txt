@@ -58,3 +58,6 @@ target_link_libraries(TestEdgeContraction PRIVATE voxeltet_test_fixtures) # Make
 # The mean-quality sweep: flips and vertex moves that raise the mean ratio (issue 12).
 voxeltet_core_test(TestQualitySweep)
 target_link_libraries(TestQualitySweep PRIVATE voxeltet_test_fixtures) # MakeDualMesh
+# The material volume balance: every label its voxels' volume (issue 11).
+voxeltet_core_test(TestVolumeBalance)
+target_link_libraries(TestVolumeBalance PRIVATE voxeltet_test_fixtures) # MakeKuhnGrid, MakeDualMesh

@@ -429,6 +429,8 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
   EXPECT_EQ(core.BoundaryEnhancement, f->GetBoundaryEnhancement());
   EXPECT_EQ(xmlDefault("FitSurface"), f->GetFitSurface());
   EXPECT_EQ(core.FitSurface, f->GetFitSurface());
+  EXPECT_EQ(xmlDefault("BalanceVolumes"), f->GetBalanceVolumes());
+  EXPECT_EQ(core.BalanceVolumes, f->GetBalanceVolumes());
   EXPECT_EQ(xmlDefault("SurfaceSmoothingScale"), f->GetSurfaceSmoothingScale());
   EXPECT_EQ(core.SurfaceSmoothingScale, f->GetSurfaceSmoothingScale());
   EXPECT_EQ(xmlDefault("BackgroundLabel"), f->GetBackgroundLabel());
@@ -463,6 +465,7 @@ TEST(TetFlipOptimizer, DefaultsAgreeWithThePluginXmlAndTheCore)
          "NumberOfSmoothingPasses",
          "BoundaryEnhancement",
          "FitSurface",
+         "BalanceVolumes",
          "SurfaceSmoothingScale",
          "UseIsoValue",
          "IsoValue",

@@ -19,4 +19,5 @@ target_sources(voxeltet_core PRIVATE
   TetTopology.cxx
   TetTopologyContraction.cxx
   VertexConstraint.cxx
-  VertexRelocation.cxx)
+  VertexRelocation.cxx
+  VolumeBalance.cxx)

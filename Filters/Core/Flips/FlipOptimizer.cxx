@@ -339,6 +339,10 @@ void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
     this->RaiseMeanQuality(3, true);
   }
   this->FitSurface(fit, given); // after the last smoothing sweep
+  if (this->P.BalanceVolumes && fit.Active() && fit.LabelImage())
+  {
+    this->BalanceVolumes(*fit.LabelImage());
+  }
   if (sweep)
   {
     this->RaiseMeanQuality(1, false);

@@ -94,6 +94,11 @@ struct FlipOptimizerParameters
   /// before and between the rounds and after the last; off keeps the voxel-face surface.
   /// Without an image or target, nothing is fitted. Default on.
   bool FitSurface = true;
+  /// With FitSurface on a label image: after the last fit, the boundary and interface vertices
+  /// move by the least displacement that gives every material the volume of its voxels
+  /// (VolumeBalance.h; Documentation/Algorithm.md section 5.2), each vertex at most one voxel,
+  /// guarded as the fit's moves. Off: the fitted surface as it is. Default on.
+  bool BalanceVolumes = true;
   /// Standard deviation, in voxels, of the Gaussian that smooths the labels into that target
   /// surface. Default 1, range [0.25, 3].
   double SurfaceSmoothingScale = 1.0;
@@ -123,6 +128,10 @@ struct FlipOptimizerResult
   std::size_t EnhancementFlips = 0;
   /// Surface fitting: vertex moves toward the target surface (all fits of the run).
   std::size_t SurfaceFitMoves = 0;
+  /// The volume balance: vertices moved, and the median |volume - voxel volume| / voxel volume
+  /// over the materials before and after it.
+  std::size_t BalanceMoves = 0;
+  double VolumeErrorBefore = 0, VolumeErrorAfter = 0;
   /// The mean-quality sweep (QualitySweep.h): its flips and vertex moves (also
   /// counted in Flips and VertexMoves).
   std::size_t MeanFlips = 0, MeanMoves = 0;

@@ -8,6 +8,7 @@
 #include "Flips/InterfaceRelabel.h"
 #include "Flips/LensPeel.h"
 #include "Flips/SurfaceGuard.h"
+#include "Flips/VolumeBalance.h"
 
 #include <algorithm>
 #include <cmath>
@@ -141,19 +142,42 @@ void Session::FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* g
     this->P.Measure,
     this->P.TargetQuality,
     this->NumberOfThreads);
-  for (int v : fit.Moved)
+  this->AfterSurfaceMoves(fit.Moved, fit.Touched);
+  this->R.SurfaceFitMoves += fit.Moved.size();
+}
+
+void Session::BalanceVolumes(const LabelGrid& labels)
+{
+  std::vector<std::uint8_t> classes(this->Topo.NumberOfPoints());
+  for (int v = 0; v < this->Topo.NumberOfPoints(); ++v)
+    classes[v] = std::max(this->Classes[v], DeriveVertexClass(this->Topo, v));
+  VolumeBalanceParameters p;
+  p.Measure = this->P.Measure;
+  p.Floor = SurfaceFit::FloorFraction * this->P.TargetQuality;
+  const Vec3& s = labels.Geometry.Spacing;
+  p.MaximumOffset = std::min({ s[0], s[1], s[2] });
+  const VolumeBalanceResult balance =
+    BalanceMaterialVolumes(this->Topo, MaterialVoxelVolumes(labels), classes, p);
+  this->AfterSurfaceMoves(balance.Moved, balance.Touched);
+  this->R.BalanceMoves = balance.Moved.size();
+  this->R.VolumeErrorBefore = balance.ErrorBefore;
+  this->R.VolumeErrorAfter = balance.ErrorAfter;
+}
+
+void Session::AfterSurfaceMoves(const std::vector<int>& moved, const std::vector<int>& touched)
+{
+  for (int v : moved)
   {
     ++this->Moves[v];
     for (int t : this->Topo.VertexTets(v))
       this->Q[t] = this->TetQuality(t);
   }
-  for (int w : fit.Touched)
+  for (int w : touched)
   {
     this->Smoother.Touch(w);
     this->Model.Refresh(this->Topo, w);
     this->Constraints[w] = this->ConstraintOf(w);
   }
-  this->R.SurfaceFitMoves += fit.Moved.size();
 }
 
 int Session::BestCandidate(std::vector<double>& bestQ) const

@@ -51,6 +51,10 @@ public:
   /// Run calls it after each flip queue and after the last round; a move lowers no tet below
   /// min(its star's worst, SurfaceFit::FloorFraction x TargetQuality).
   void FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given);
+  /// Section 5.2: the material volume balance (VolumeBalance.h) toward the voxel volumes of
+  /// labels, with the fit's floor; the caches follow as after a fit. Finish calls it after the
+  /// last fit onto the labels' own surface, with BalanceVolumes.
+  void BalanceVolumes(const LabelGrid& labels);
 
   /// Paper 4.2.3 with the image: the boundary enhancement, then the classes again; from then
   /// on the peels know the image (Supported). False when stopped.
@@ -62,6 +66,9 @@ public:
   void Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given);
 
 private:
+  /// After surface moves (a fit's or the balance's): the quality cache of the moved vertices'
+  /// tets, the smoother, the constraint model and the constraints of the touched vertices.
+  void AfterSurfaceMoves(const std::vector<int>& moved, const std::vector<int>& touched);
   /// Paper 4.2.2: pop the worst tet, apply the flip with the best local worst quality, else
   /// smooth its vertices. Returns the number of operations (check Stopped() after it).
   std::size_t QueuePass(double base, double span);

@@ -434,6 +434,7 @@ void ProjectCandidates(const TetTopology& topo,
 }
 
 /// The guarded move of v from `from` toward goal, halving the step: the halving accepted, or -1.
+/// relaxed: the free vertices moved with it (empty when the move needed none).
 int GuardedApproach(TetTopology& topo,
   const SurfaceFittingParameters& p,
   double floorRank,
@@ -441,9 +442,9 @@ int GuardedApproach(TetTopology& topo,
   const Vec3& from,
   const Vec3& goal,
   double current,
-  std::vector<int>& relaxed,
-  SurfaceFittingResult& r)
+  std::vector<int>& relaxed)
 {
+  relaxed.clear();
   for (int attempt = 0; attempt <= std::max(0, p.Halvings); ++attempt)
   {
     const double alpha = std::ldexp(1.0, -attempt);
@@ -456,12 +457,31 @@ int GuardedApproach(TetTopology& topo,
     }
     if (p.Relax && TryMoveRelaxed(topo, p.Measure, floorRank, v, to, current, relaxed))
     {
-      r.Moved.insert(r.Moved.end(), relaxed.begin(), relaxed.end());
-      r.Relaxed += 1;
       return attempt;
     }
+    relaxed.clear();
   }
   return -1;
+}
+
+/// GuardedApproach with the fit's counts of relaxed moves.
+int GuardedApproach(TetTopology& topo,
+  const SurfaceFittingParameters& p,
+  double floorRank,
+  int v,
+  const Vec3& from,
+  const Vec3& goal,
+  double current,
+  std::vector<int>& relaxed,
+  SurfaceFittingResult& r)
+{
+  const int accepted = GuardedApproach(topo, p, floorRank, v, from, goal, current, relaxed);
+  if (!relaxed.empty())
+  {
+    r.Moved.insert(r.Moved.end(), relaxed.begin(), relaxed.end());
+    r.Relaxed += 1;
+  }
+  return accepted;
 }
 
 /// One sweep: projections in parallel, then the guarded moves in vertex order. Returns the
@@ -613,6 +633,25 @@ void ProjectionMemo::Merge()
   }
 }
 
+int MoveSurfaceVertex(TetTopology& topo,
+  const SurfaceFittingParameters& parameters,
+  int v,
+  const Vec3& goal,
+  std::vector<int>& relaxed)
+{
+  const Vec3 from = topo.Point(v);
+  int worst = -1;
+  const double current = StarWorst(topo, parameters.Measure, v, from, worst);
+  return GuardedApproach(topo,
+    parameters,
+    RankOf(parameters.Measure, parameters.Floor),
+    v,
+    from,
+    goal,
+    current,
+    relaxed);
+}
+
 SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
   const SurfaceTarget& target,
   const std::vector<std::uint8_t>* classes,
@@ -657,6 +696,7 @@ SurfaceFit::SurfaceFit(const SurfaceTarget* given, const LabelGrid* labels, doub
   if (!given && labels)
   {
     this->Own = std::make_unique<SmoothLabelSurface>(*labels, std::clamp(scale, 0.25, 3.0));
+    this->Labels = labels;
   }
   this->Target = given ? given : this->Own.get();
   const auto* implicit = dynamic_cast<const ImplicitSurface*>(this->Target);

@@ -127,6 +127,15 @@ SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
   std::vector<Vec3>* onTarget = nullptr,
   ProjectionMemo* memo = nullptr);
 
+/// One guarded move of surface vertex v toward goal, as the fit moves its vertices (the rules at
+/// the top of this file, with parameters' Measure, Floor, Halvings and Relax): the halving of the
+/// step accepted, or -1 (v stays). relaxed: the free vertices moved with it.
+int MoveSurfaceVertex(TetTopology& topo,
+  const SurfaceFittingParameters& parameters,
+  int v,
+  const Vec3& goal,
+  std::vector<int>& relaxed);
+
 class SmoothLabelSurface;
 
 /// The optimizer's surface fit (FlipOptimizer.h, FitSurface): its target, the given one or else
@@ -141,6 +150,9 @@ public:
   SurfaceFit(const SurfaceTarget* given, const LabelGrid* labels, double scale);
   ~SurfaceFit();
   bool Active() const { return this->Target != nullptr && this->Radius > 0; }
+  /// The label image whose smooth surface is the target; null for a given target (a grey
+  /// image's iso-surface) or none.
+  const LabelGrid* LabelImage() const { return this->Own ? this->Labels : nullptr; }
   /// A fit move may lower a star to min(its worst, FloorFraction x the target quality), in the
   /// measure's units (22.5 deg of the default 40): with the whole target as the floor most moves
   /// onto the target were refused and the layer of voxels next to the background stayed
@@ -164,6 +176,7 @@ public:
 
 private:
   std::unique_ptr<SmoothLabelSurface> Own;
+  const LabelGrid* Labels = nullptr;
   const SurfaceTarget* Target = nullptr;
   double Radius = 0, Offset = 0; // projection radius, largest chord compensation
   std::vector<Vec3> OnTarget;
