@@ -89,6 +89,7 @@ optimizer.SetMaximumNormalDeviation(30.0)  # degrees; 180: no bound
 optimizer.SetNumberOfSmoothingPasses(4)
 optimizer.SetBoundaryEnhancement(True)
 optimizer.SetFitSurface(True)
+optimizer.SetBalanceVolumes(True)    # every label the volume of its voxels, after the fit
 optimizer.SetSurfaceSmoothingScale(1.0)
 optimizer.SetUseIsoValue(False)      # as the clustering's: the grey image's iso-surface target
 optimizer.SetIsoValue(0.5)

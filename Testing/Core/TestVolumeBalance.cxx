@@ -65,6 +65,7 @@ TEST(VolumeBalance, KuhnCubeReachesItsTargetVolumes)
   VolumeBalanceParameters p;
   p.Floor = 0; // any positive tet: the test is about the volumes
   p.MaximumOffset = 0.25;
+  p.Tolerance = 0; // the targets themselves, not a band around them
   const VolumeBalanceResult r =
     BalanceMaterialVolumes(topo, target, DeriveVertexClasses(topo, nullptr), p);
   const TetMesh after = topo.ToMesh();
@@ -79,10 +80,10 @@ TEST(VolumeBalance, KuhnCubeReachesItsTargetVolumes)
 }
 
 // A layer two voxels thick between two blocks, through the optimizer at 600 vertices: the dual
-// and the smooth target shrink the labels; with the balance every label is within 0.1 % of its
-// voxels' volume (without it the layer is off by 2.3 %, the blocks by 1.7 and 2.6 %), the mesh
-// valid, its worst tet no worse than min(the unbalanced mesh's worst, the fit's floor), and the
-// same at 1 and 2 threads.
+// and the smooth target shrink the labels; with the balance every label is within 0.6 % of its
+// voxels' volume (the band of 0.5 %) (without it the layer is off by 2.3 %, the blocks by 1.7
+// and 2.6 %), the mesh valid, its worst tet no worse than min(the unbalanced mesh's worst, the
+// fit's floor), and the same at 1 and 2 threads.
 TEST(VolumeBalance, ThinLayerGetsItsVoxelVolume)
 {
   const LabelGrid grid = Sandwich();
@@ -100,7 +101,7 @@ TEST(VolumeBalance, ThinLayerGetsItsVoxelVolume)
   const int layer = 1; // material indices follow the labels 1, 2, 3
   EXPECT_GT(std::abs(off[layer] - target[layer]) / target[layer], 0.015)
     << "the layer without the balance";
-  EXPECT_LT(LargestError(Volumes(balanced.Mesh, target.size()), target), 1e-3);
+  EXPECT_LT(LargestError(Volumes(balanced.Mesh, target.size()), target), 0.006); // the band
   EXPECT_GT(balanced.BalanceMoves, 0u);
   EXPECT_LT(balanced.VolumeErrorAfter, balanced.VolumeErrorBefore);
   EXPECT_GE(balanced.After.Q1.Min,

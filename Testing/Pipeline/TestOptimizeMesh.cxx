@@ -78,7 +78,8 @@ std::vector<SurfaceTriangle> SurfaceTriangles(const TetMesh& mesh)
 /// interface vertex that moved lies on the input's surface (boundary or interface triangles)
 /// within 1e-9 of the mesh size: planar ones in their plane, curved ones slid on it.
 /// fitted: the surface fit ran (FitSurface with the image): the vertices then stay within
-/// two voxels of the input's surface (Documentation/Algorithm.md section 5.1), else on it.
+/// two voxels of the input's surface (Documentation/Algorithm.md section 5.1) and the volume
+/// balance's voxel (section 5.2), else on it.
 void ExpectVerticesOnTheirInterfaces(const TetMesh& before,
   const FlipOptimizerResult& r,
   double fitted = 0)
@@ -157,7 +158,10 @@ FlipOptimizerResult Optimize(const char* name,
   EXPECT_LE(r.After.Below12, r.Before.Below12);
   const auto& spacing = raw.Labels.Geometry.Spacing;
   const double voxel = std::max({ spacing[0], spacing[1], spacing[2] });
-  ExpectVerticesOnTheirInterfaces(raw.Mesh, r, withImage && p.FitSurface ? 2 * voxel : 0.0);
+  // The volume balance after the fit moves a vertex by at most the finest spacing more.
+  const double balance = p.BalanceVolumes ? std::min({ spacing[0], spacing[1], spacing[2] }) : 0;
+  ExpectVerticesOnTheirInterfaces(
+    raw.Mesh, r, withImage && p.FitSurface ? 2 * voxel + balance : 0.0);
   PrintTable3(name, r);
   return r;
 }

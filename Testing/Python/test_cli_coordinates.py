@@ -60,8 +60,12 @@ def check_placement(name, path, origin, direction, spacing, frame=None, extra=()
         # The fitted surface (FitSurface, Documentation/Algorithm.md 5.1) may pass a little
         # beyond the voxel faces at the box's edges, and the chord compensation (up to half a
         # voxel) moves the vertices there further out (measured up to 0.42 voxel on each side).
-        check((size[a] - 1.3) * spacing[a] <= width <= (size[a] + 1.0) * spacing[a],
-              "%s: extent %.3f along image axis %d is %d voxels x %g (less up to one voxel)"
+        # The volume balance (5.2) then gives the box its voxels' volume, which the fit's
+        # rounded edges lack: it moves each face out by at most the finest spacing.
+        balance = 2 * spacing.min()
+        check((size[a] - 1.3) * spacing[a] <= width <= (size[a] + 1.0) * spacing[a] + balance,
+              "%s: extent %.3f along image axis %d is %d voxels x %g (less up to one voxel, more"
+              " up to one and the balance's two finest spacings)"
               % (name, width, a, size[a], spacing[a]))
 
 

@@ -289,14 +289,18 @@ VolumeBalanceResult BalanceMaterialVolumes(TetTopology& topo,
   std::vector<int> relaxed;
   for (int round = 0; round < parameters.Rounds; ++round)
   {
+    // Each material is brought to the nearer edge of its band target (1 +- Tolerance); one
+    // within the band keeps its volume (deficit 0).
     std::vector<double> deficit(balanced.size());
     double worst = 0;
     for (std::size_t c = 0; c < balanced.size(); ++c)
     {
-      deficit[c] = targets[balanced[c]] - volume[balanced[c]];
-      worst = std::max(worst, std::abs(deficit[c]) / targets[balanced[c]]);
+      const double target = targets[balanced[c]], off = target - volume[balanced[c]];
+      const double excess = std::abs(off) - parameters.Tolerance * target;
+      deficit[c] = excess > 0 ? std::copysign(excess, off) : 0.0;
+      worst = std::max(worst, excess / target);
     }
-    if (worst <= parameters.Tolerance)
+    if (worst <= 1e-4)
     {
       break;
     }

@@ -36,8 +36,11 @@ struct VolumeBalanceParameters
   double MaximumOffset = 1.0;
   /// Rounds of (solve, moves). Default 4.
   int Rounds = 4;
-  /// The balance stops once every balanced material is within this fraction of its target.
-  double Tolerance = 1e-3;
+  /// The band around each target, as a fraction of it: a material within it keeps its volume,
+  /// one outside is brought to the band's nearer edge (aal N 20000: a band of 0, 0.5 and 1 %
+  /// gave 5.47, 5.30 and 5.19 % of the voxels misclassified, 5.11 % without the balance;
+  /// Documentation/Algorithm.md section 5.2). Default 0.005.
+  double Tolerance = 0.005;
 };
 
 struct VolumeBalanceResult
