@@ -434,7 +434,8 @@ void ProjectCandidates(const TetTopology& topo,
 }
 
 /// The guarded move of v from `from` toward goal, halving the step: the halving accepted, or -1.
-/// relaxed: the free vertices moved with it (empty when the move needed none).
+/// relaxed: the free vertices moved with it (empty when the move needed none); r (optional):
+/// the fit's counts, which take them.
 int GuardedApproach(TetTopology& topo,
   const SurfaceFittingParameters& p,
   double floorRank,
@@ -442,7 +443,8 @@ int GuardedApproach(TetTopology& topo,
   const Vec3& from,
   const Vec3& goal,
   double current,
-  std::vector<int>& relaxed)
+  std::vector<int>& relaxed,
+  SurfaceFittingResult* r)
 {
   relaxed.clear();
   for (int attempt = 0; attempt <= std::max(0, p.Halvings); ++attempt)
@@ -457,31 +459,16 @@ int GuardedApproach(TetTopology& topo,
     }
     if (p.Relax && TryMoveRelaxed(topo, p.Measure, floorRank, v, to, current, relaxed))
     {
+      if (r)
+      {
+        r->Moved.insert(r->Moved.end(), relaxed.begin(), relaxed.end());
+        r->Relaxed += 1;
+      }
       return attempt;
     }
     relaxed.clear();
   }
   return -1;
-}
-
-/// GuardedApproach with the fit's counts of relaxed moves.
-int GuardedApproach(TetTopology& topo,
-  const SurfaceFittingParameters& p,
-  double floorRank,
-  int v,
-  const Vec3& from,
-  const Vec3& goal,
-  double current,
-  std::vector<int>& relaxed,
-  SurfaceFittingResult& r)
-{
-  const int accepted = GuardedApproach(topo, p, floorRank, v, from, goal, current, relaxed);
-  if (!relaxed.empty())
-  {
-    r.Moved.insert(r.Moved.end(), relaxed.begin(), relaxed.end());
-    r.Relaxed += 1;
-  }
-  return accepted;
 }
 
 /// One sweep: projections in parallel, then the guarded moves in vertex order. Returns the
@@ -524,14 +511,15 @@ std::size_t Sweep(TetTopology& topo,
     }
     int worst = -1;
     const double current = StarWorst(topo, p.Measure, c.Vertex, from, worst);
-    int accepted = GuardedApproach(topo, p, floorRank, c.Vertex, from, c.Goal, current, relaxed, r);
+    int accepted =
+      GuardedApproach(topo, p, floorRank, c.Vertex, from, c.Goal, current, relaxed, &r);
     // A curve vertex refused its compensated goal: the curve's point itself (the offset's star
     // may be the one that cannot rise; section 5.1).
     bool onCurve = !c.OffCurve;
     if (accepted < 0 && c.OffCurve)
     {
       accepted =
-        GuardedApproach(topo, p, floorRank, c.Vertex, from, c.OnCurve, current, relaxed, r);
+        GuardedApproach(topo, p, floorRank, c.Vertex, from, c.OnCurve, current, relaxed, &r);
       onCurve = true;
     }
     // Reached: skipped until something moves it again. Not a curve vertex off the curve: the
@@ -649,7 +637,8 @@ int MoveSurfaceVertex(TetTopology& topo,
     from,
     goal,
     current,
-    relaxed);
+    relaxed,
+    nullptr);
 }
 
 SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
