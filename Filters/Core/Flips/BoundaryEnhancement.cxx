@@ -94,29 +94,25 @@ struct TetInside
     q[f] = c;
     return this->Sign * SignedVolume(q[0], q[1], q[2], q[3]) < 0;
   }
-  bool Inside(const Vec3& c) const
+  /// Along a row of voxels (centre `row` at i = 0) each plane value is affine in i. Per face f,
+  /// the i where that value is below -2 x its largest rounding bound on the row fail the
+  /// reference test of f (the plane value beats its bound), so the scan visits the tet, not its
+  /// box (a flat tet of a coarse mesh has a box of many thousand voxels): Span narrows [from,
+  /// to]. The i where it is at least +2 x that bound pass the test of f surely: [Sure[f][0],
+  /// Sure[f][1]]. Only a voxel outside some face's sure range needs that face's test
+  /// (OutsideFace), and most rows have none: a voxel centre within the rounding of a plane.
+  struct Span
   {
-    return !(this->OutsideFace(0, c) || this->OutsideFace(1, c) || this->OutsideFace(2, c) ||
-             this->OutsideFace(3, c));
-  }
-  /// Along a row of voxels (centre `row` at i = 0) each plane value is affine in i: only the i
-  /// where every plane value is at least -2 x its largest rounding bound on the row (one voxel
-  /// of margin each side) can pass the reference test, so the scan visits the tet, not its box
-  /// (a flat tet of a coarse mesh has a box of many thousand voxels). Narrows [from, to]. And
-  /// the i where every plane value is at least +2 x that bound (again one voxel of margin)
-  /// pass it surely (the value beats its bound, by far more than its rounding): [sureFrom,
-  /// sureTo] (narrowed from [from, to]) needs no test per voxel.
-  void NarrowRow(const Vec3& row,
-    double spacing,
-    double farthest,
-    double& from,
-    double& to,
-    double& sureFrom,
-    double& sureTo) const
+    double From, To;         // the voxels that may be inside
+    double SureFrom, SureTo; // those inside every face's sure range
+    double Sure[4][2];       // per face
+    bool Tests(int i) const { return i < this->SureFrom || i > this->SureTo; }
+  };
+  void NarrowRow(const Vec3& row, double spacing, double farthest, Span& s) const
   {
-    sureFrom = from;
-    sureTo = to;
-    for (int f = 0; f < 4 && from <= to; ++f)
+    s.SureFrom = s.From;
+    s.SureTo = s.To;
+    for (int f = 0; f < 4 && s.From <= s.To; ++f)
     {
       const Vec3& a = this->P[TetFaces[f][0]];
       const double slack = 2.0 * this->RoundingOf[f] *
@@ -126,23 +122,41 @@ struct TetInside
       const double plane = this->N[f][1] * row[1] + this->N[f][2] * row[2] + this->Offset[f];
       const double offset = plane + slack;
       const double sure = plane - slack;
+      double* face = s.Sure[f];
+      face[0] = s.From;
+      face[1] = s.To;
       // Possibly inside where slope * i + offset >= 0, surely where slope * i + sure >= 0.
       if (slope > 0)
       {
-        from = std::max(from, std::floor(-offset / slope) - 1.0);
-        sureFrom = std::max(sureFrom, std::ceil(-sure / slope) + 1.0);
+        s.From = std::max(s.From, std::ceil(-offset / slope));
+        face[0] = std::max(face[0], std::ceil(-sure / slope));
       }
       else if (slope < 0)
       {
-        to = std::min(to, std::ceil(-offset / slope) + 1.0);
-        sureTo = std::min(sureTo, std::floor(-sure / slope) - 1.0);
+        s.To = std::min(s.To, std::floor(-offset / slope));
+        face[1] = std::min(face[1], std::floor(-sure / slope));
       }
       else
       {
-        to = offset < 0 ? from - 1 : to; // the row lies outside this face's plane
-        sureTo = sure < 0 ? sureFrom - 1 : sureTo;
+        s.To = offset < 0 ? s.From - 1 : s.To; // the row lies outside this face's plane
+        face[1] = sure < 0 ? face[0] - 1 : face[1];
+      }
+      s.SureFrom = std::max(s.SureFrom, face[0]);
+      s.SureTo = std::min(s.SureTo, face[1]);
+    }
+  }
+  /// Whether voxel i of the row (centre c) is inside: the tests of the faces it is not surely
+  /// inside of (those of the others pass, their plane values beat their bounds).
+  bool InsideRow(const Span& s, int i, const Vec3& c) const
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      if ((i < s.Sure[f][0] || i > s.Sure[f][1]) && this->OutsideFace(f, c))
+      {
+        return false;
       }
     }
+    return true;
   }
 };
 
@@ -179,16 +193,18 @@ void ForVoxelsInTet(const LabelGrid& labels, const TetCorners& corners, Visit vi
   {
     for (int j = first[1]; j <= last[1]; ++j)
     {
-      double from = first[0], to = last[0], sureFrom = 0, sureTo = -1;
-      inside.NarrowRow(g.Centre(0, j, k), g.Spacing[0], farthest, from, to, sureFrom, sureTo);
-      if (!(from <= to))
+      TetInside::Span row;
+      row.From = first[0];
+      row.To = last[0];
+      inside.NarrowRow(g.Centre(0, j, k), g.Spacing[0], farthest, row);
+      if (!(row.From <= row.To))
       {
         continue;
       }
-      for (int i = static_cast<int>(from); i <= static_cast<int>(to); ++i)
+      for (int i = static_cast<int>(row.From); i <= static_cast<int>(row.To); ++i)
       {
-        const bool sure = i >= sureFrom && i <= sureTo;
-        if ((sure || inside.Inside(g.Centre(i, j, k))) && !visit(labels.Material[g.Index(i, j, k)]))
+        if ((!row.Tests(i) || inside.InsideRow(row, i, g.Centre(i, j, k))) &&
+            !visit(labels.Material[g.Index(i, j, k)]))
         {
           return;
         }
