@@ -106,35 +106,46 @@ struct TetInside
     double From, To;         // the voxels that may be inside
     double SureFrom, SureTo; // those inside every face's sure range
     double Sure[4][2];       // per face
-    bool Tests(int i) const { return i < this->SureFrom || i > this->SureTo; }
   };
-  void NarrowRow(const Vec3& row, double spacing, double farthest, Span& s) const
+  /// The rows' per-face constants (PrepareRows): the slope along a row and its inverse, the
+  /// rounding bound's part that does not depend on the row and its factor for the row's |y| + |z|.
+  double Slope[4], Inverse[4], SlackBase[4], SlackScale[4];
+  void PrepareRows(double spacing, double farthest)
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      const Vec3& a = this->P[TetFaces[f][0]];
+      this->SlackScale[f] = 2.0 * this->RoundingOf[f];
+      this->SlackBase[f] =
+        this->SlackScale[f] * (farthest + std::abs(a[0]) + std::abs(a[1]) + std::abs(a[2]));
+      this->Slope[f] = this->N[f][0] * spacing;
+      this->Inverse[f] = this->Slope[f] != 0 ? 1.0 / this->Slope[f] : 0.0;
+    }
+  }
+  void NarrowRow(double y, double z, Span& s) const
   {
     s.SureFrom = s.From;
     s.SureTo = s.To;
+    const double yz = std::abs(y) + std::abs(z);
     for (int f = 0; f < 4 && s.From <= s.To; ++f)
     {
-      const Vec3& a = this->P[TetFaces[f][0]];
-      const double slack = 2.0 * this->RoundingOf[f] *
-                           (farthest + std::abs(a[0]) + std::abs(row[1]) + std::abs(a[1]) +
-                             std::abs(row[2]) + std::abs(a[2]));
-      const double slope = this->N[f][0] * spacing;
-      const double plane = this->N[f][1] * row[1] + this->N[f][2] * row[2] + this->Offset[f];
+      const double slack = this->SlackBase[f] + this->SlackScale[f] * yz;
+      const double plane = this->N[f][1] * y + this->N[f][2] * z + this->Offset[f];
       const double offset = plane + slack;
       const double sure = plane - slack;
       double* face = s.Sure[f];
       face[0] = s.From;
       face[1] = s.To;
       // Possibly inside where slope * i + offset >= 0, surely where slope * i + sure >= 0.
-      if (slope > 0)
+      if (this->Slope[f] > 0)
       {
-        s.From = std::max(s.From, std::ceil(-offset / slope));
-        face[0] = std::max(face[0], std::ceil(-sure / slope));
+        s.From = std::max(s.From, std::ceil(-offset * this->Inverse[f]));
+        face[0] = std::max(face[0], std::ceil(-sure * this->Inverse[f]));
       }
-      else if (slope < 0)
+      else if (this->Slope[f] < 0)
       {
-        s.To = std::min(s.To, std::floor(-offset / slope));
-        face[1] = std::min(face[1], std::floor(-sure / slope));
+        s.To = std::min(s.To, std::floor(-offset * this->Inverse[f]));
+        face[1] = std::min(face[1], std::floor(-sure * this->Inverse[f]));
       }
       else
       {
@@ -186,9 +197,9 @@ void ForVoxelsInTet(const LabelGrid& labels, const TetCorners& corners, Visit vi
   {
     return;
   }
-  const TetInside inside(p);
-  const double farthest =
-    std::max(std::abs(first[0] * g.Spacing[0]), std::abs(last[0] * g.Spacing[0]));
+  TetInside inside(p);
+  inside.PrepareRows(
+    g.Spacing[0], std::max(std::abs(first[0] * g.Spacing[0]), std::abs(last[0] * g.Spacing[0])));
   for (int k = first[2]; k <= last[2]; ++k)
   {
     for (int j = first[1]; j <= last[1]; ++j)
@@ -196,15 +207,36 @@ void ForVoxelsInTet(const LabelGrid& labels, const TetCorners& corners, Visit vi
       TetInside::Span row;
       row.From = first[0];
       row.To = last[0];
-      inside.NarrowRow(g.Centre(0, j, k), g.Spacing[0], farthest, row);
+      const Vec3 start = g.Centre(0, j, k);
+      inside.NarrowRow(start[1], start[2], row);
       if (!(row.From <= row.To))
       {
         continue;
       }
-      for (int i = static_cast<int>(row.From); i <= static_cast<int>(row.To); ++i)
+      const std::int32_t* material = labels.Material.data() + g.Index(0, j, k);
+      const int from = static_cast<int>(row.From), to = static_cast<int>(row.To);
+      // The sure range clamped to [from - 1, to + 1] (a face's bound may be far off the row).
+      const double sure = std::min(row.SureFrom, row.To + 1);
+      const int sureFrom = static_cast<int>(sure);
+      const int sureTo = static_cast<int>(std::max(std::min(row.SureTo, row.To), sure - 1));
+      // The voxels before the sure range, the sure ones, those after it: in the row's order.
+      for (int i = from; i <= std::min(to, sureFrom - 1); ++i)
       {
-        if ((!row.Tests(i) || inside.InsideRow(row, i, g.Centre(i, j, k))) &&
-            !visit(labels.Material[g.Index(i, j, k)]))
+        if (inside.InsideRow(row, i, g.Centre(i, j, k)) && !visit(material[i]))
+        {
+          return;
+        }
+      }
+      for (int i = sureFrom; i <= std::min(to, sureTo); ++i)
+      {
+        if (!visit(material[i]))
+        {
+          return;
+        }
+      }
+      for (int i = std::max(from, sureTo + 1); i <= to; ++i)
+      {
+        if (inside.InsideRow(row, i, g.Centre(i, j, k)) && !visit(material[i]))
         {
           return;
         }
