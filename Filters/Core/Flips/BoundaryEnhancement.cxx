@@ -122,12 +122,16 @@ struct TetInside
       this->Inverse[f] = this->Slope[f] != 0 ? 1.0 / this->Slope[f] : 0.0;
     }
   }
-  void NarrowRow(double y, double z, Span& s) const
+  /// Narrows s (From, To: the box's row on entry) to the row's voxels that may be inside; false
+  /// when the row misses the tet's planes moved out by their bounds altogether (a convex set:
+  /// the rows of one slab that meet it are consecutive).
+  bool NarrowRow(double y, double z, Span& s) const
   {
+    double from = s.From, to = s.To;
     s.SureFrom = s.From;
     s.SureTo = s.To;
     const double yz = std::abs(y) + std::abs(z);
-    for (int f = 0; f < 4 && s.From <= s.To; ++f)
+    for (int f = 0; f < 4; ++f)
     {
       const double slack = this->SlackBase[f] + this->SlackScale[f] * yz;
       const double plane = this->N[f][1] * y + this->N[f][2] * z + this->Offset[f];
@@ -139,22 +143,25 @@ struct TetInside
       // Possibly inside where slope * i + offset >= 0, surely where slope * i + sure >= 0.
       if (this->Slope[f] > 0)
       {
-        s.From = std::max(s.From, std::ceil(-offset * this->Inverse[f]));
+        from = std::max(from, -offset * this->Inverse[f]);
         face[0] = std::max(face[0], std::ceil(-sure * this->Inverse[f]));
       }
       else if (this->Slope[f] < 0)
       {
-        s.To = std::min(s.To, std::floor(-offset * this->Inverse[f]));
+        to = std::min(to, -offset * this->Inverse[f]);
         face[1] = std::min(face[1], std::floor(-sure * this->Inverse[f]));
       }
       else
       {
-        s.To = offset < 0 ? s.From - 1 : s.To; // the row lies outside this face's plane
+        to = offset < 0 ? -std::numeric_limits<double>::infinity() : to; // outside the plane
         face[1] = sure < 0 ? face[0] - 1 : face[1];
       }
       s.SureFrom = std::max(s.SureFrom, face[0]);
       s.SureTo = std::min(s.SureTo, face[1]);
     }
+    s.From = std::ceil(from);
+    s.To = std::floor(to);
+    return from <= to;
   }
   /// Whether voxel i of the row (centre c) is inside: the tests of the faces it is not surely
   /// inside of (those of the others pass, their plane values beat their bounds).
@@ -202,13 +209,22 @@ void ForVoxelsInTet(const LabelGrid& labels, const TetCorners& corners, Visit vi
     g.Spacing[0], std::max(std::abs(first[0] * g.Spacing[0]), std::abs(last[0] * g.Spacing[0])));
   for (int k = first[2]; k <= last[2]; ++k)
   {
+    bool met = false; // a row of this slab met the tet
     for (int j = first[1]; j <= last[1]; ++j)
     {
       TetInside::Span row;
       row.From = first[0];
       row.To = last[0];
       const Vec3 start = g.Centre(0, j, k);
-      inside.NarrowRow(start[1], start[2], row);
+      if (!inside.NarrowRow(start[1], start[2], row))
+      {
+        if (met)
+        {
+          break; // the slab's rows beyond miss it too
+        }
+        continue;
+      }
+      met = true;
       if (!(row.From <= row.To))
       {
         continue;
