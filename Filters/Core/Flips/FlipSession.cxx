@@ -464,15 +464,30 @@ bool Session::TryRelocate(int t)
     for (int s : this->Topo.VertexTets(v))
     {
       this->Push(s);
-      for (int w : this->Topo.Tet(s))
+    }
+    this->RefreshStar(v);
+    return true;
+  }
+  return false;
+}
+
+void Session::RefreshStar(int v)
+{
+  // A vertex is in several of v's tets: refreshed once (Refresh and ConstraintOf read the mesh
+  // only, so the order and the repeats do not matter).
+  std::vector<int> star;
+  for (int s : this->Topo.VertexTets(v))
+  {
+    for (int w : this->Topo.Tet(s))
+    {
+      if (std::find(star.begin(), star.end(), w) == star.end())
       {
+        star.push_back(w);
         this->Model.Refresh(this->Topo, w); // its surface or curve moved with v
         this->Constraints[w] = this->ConstraintOf(w);
       }
     }
-    return true;
   }
-  return false;
 }
 
 bool Session::TrySmoothing(int t)

@@ -132,6 +132,9 @@ private:
   /// Whether the relocation acts at all (LastResort's conditions but the tet's quality).
   bool Relocates() const;
   bool TryRelocate(int t);
+  /// After v moved freely: the surfaces, curves and constraints of its star's vertices, each
+  /// once (FlipSession.cxx).
+  void RefreshStar(int v);
   /// The best contraction of an edge of t (q: its new tets' qualities); false if none.
   bool BestContraction(int t, EdgeContraction& best, std::vector<double>& q);
   /// Whether edge (a, b) may be contracted onto a point between its ends (SessionContraction.cxx).

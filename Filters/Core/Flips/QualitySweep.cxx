@@ -313,14 +313,7 @@ void Session::RaiseMeanQuality(int passes, bool surface)
       {
         budget->Charge();
         ++this->Moves[v];
-        for (int s : this->Topo.VertexTets(v))
-        {
-          for (int w : this->Topo.Tet(s))
-          {
-            this->Model.Refresh(this->Topo, w); // its surface or curve moved with v
-            this->Constraints[w] = this->ConstraintOf(w);
-          }
-        }
+        this->RefreshStar(v);
       } });
   }
   FlipContext context = this->Ctx;
