@@ -94,55 +94,87 @@ struct TetInside
     q[f] = c;
     return this->Sign * SignedVolume(q[0], q[1], q[2], q[3]) < 0;
   }
-  bool Inside(const Vec3& c) const
+  /// Along a row of voxels (centre `row` at i = 0) each plane value is affine in i. Per face f,
+  /// the i where that value is below -2 x its largest rounding bound on the row fail the
+  /// reference test of f (the plane value beats its bound), so the scan visits the tet, not its
+  /// box (a flat tet of a coarse mesh has a box of many thousand voxels): Span narrows [from,
+  /// to]. The i where it is at least +2 x that bound pass the test of f surely: [Sure[f][0],
+  /// Sure[f][1]]. Only a voxel outside some face's sure range needs that face's test
+  /// (OutsideFace), and most rows have none: a voxel centre within the rounding of a plane.
+  struct Span
   {
-    return !(this->OutsideFace(0, c) || this->OutsideFace(1, c) || this->OutsideFace(2, c) ||
-             this->OutsideFace(3, c));
-  }
-  /// Along a row of voxels (centre `row` at i = 0) each plane value is affine in i: only the i
-  /// where every plane value is at least -2 x its largest rounding bound on the row (one voxel
-  /// of margin each side) can pass the reference test, so the scan visits the tet, not its box
-  /// (a flat tet of a coarse mesh has a box of many thousand voxels). Narrows [from, to]. And
-  /// the i where every plane value is at least +2 x that bound (again one voxel of margin)
-  /// pass it surely (the value beats its bound, by far more than its rounding): [sureFrom,
-  /// sureTo] (narrowed from [from, to]) needs no test per voxel.
-  void NarrowRow(const Vec3& row,
-    double spacing,
-    double farthest,
-    double& from,
-    double& to,
-    double& sureFrom,
-    double& sureTo) const
+    double From, To;         // the voxels that may be inside
+    double SureFrom, SureTo; // those inside every face's sure range
+    double Sure[4][2];       // per face
+  };
+  /// The rows' per-face constants (PrepareRows): the slope along a row and its inverse, the
+  /// rounding bound's part that does not depend on the row and its factor for the row's |y| + |z|.
+  double Slope[4], Inverse[4], SlackBase[4], SlackScale[4];
+  void PrepareRows(double spacing, double farthest)
   {
-    sureFrom = from;
-    sureTo = to;
-    for (int f = 0; f < 4 && from <= to; ++f)
+    for (int f = 0; f < 4; ++f)
     {
       const Vec3& a = this->P[TetFaces[f][0]];
-      const double slack = 2.0 * this->RoundingOf[f] *
-                           (farthest + std::abs(a[0]) + std::abs(row[1]) + std::abs(a[1]) +
-                             std::abs(row[2]) + std::abs(a[2]));
-      const double slope = this->N[f][0] * spacing;
-      const double plane = this->N[f][1] * row[1] + this->N[f][2] * row[2] + this->Offset[f];
+      this->SlackScale[f] = 2.0 * this->RoundingOf[f];
+      this->SlackBase[f] =
+        this->SlackScale[f] * (farthest + std::abs(a[0]) + std::abs(a[1]) + std::abs(a[2]));
+      this->Slope[f] = this->N[f][0] * spacing;
+      this->Inverse[f] = this->Slope[f] != 0 ? 1.0 / this->Slope[f] : 0.0;
+    }
+  }
+  /// Narrows s (From, To: the box's row on entry) to the row's voxels that may be inside; false
+  /// when the row misses the tet's planes moved out by their bounds altogether (a convex set:
+  /// the rows of one slab that meet it are consecutive).
+  bool NarrowRow(double y, double z, Span& s) const
+  {
+    double from = s.From, to = s.To;
+    s.SureFrom = s.From;
+    s.SureTo = s.To;
+    const double yz = std::abs(y) + std::abs(z);
+    for (int f = 0; f < 4; ++f)
+    {
+      const double slack = this->SlackBase[f] + this->SlackScale[f] * yz;
+      const double plane = this->N[f][1] * y + this->N[f][2] * z + this->Offset[f];
       const double offset = plane + slack;
       const double sure = plane - slack;
+      double* face = s.Sure[f];
+      face[0] = s.From;
+      face[1] = s.To;
       // Possibly inside where slope * i + offset >= 0, surely where slope * i + sure >= 0.
-      if (slope > 0)
+      if (this->Slope[f] > 0)
       {
-        from = std::max(from, std::floor(-offset / slope) - 1.0);
-        sureFrom = std::max(sureFrom, std::ceil(-sure / slope) + 1.0);
+        from = std::max(from, -offset * this->Inverse[f]);
+        face[0] = std::max(face[0], std::ceil(-sure * this->Inverse[f]));
       }
-      else if (slope < 0)
+      else if (this->Slope[f] < 0)
       {
-        to = std::min(to, std::ceil(-offset / slope) + 1.0);
-        sureTo = std::min(sureTo, std::floor(-sure / slope) - 1.0);
+        to = std::min(to, -offset * this->Inverse[f]);
+        face[1] = std::min(face[1], std::floor(-sure * this->Inverse[f]));
       }
       else
       {
-        to = offset < 0 ? from - 1 : to; // the row lies outside this face's plane
-        sureTo = sure < 0 ? sureFrom - 1 : sureTo;
+        to = offset < 0 ? -std::numeric_limits<double>::infinity() : to; // outside the plane
+        face[1] = sure < 0 ? face[0] - 1 : face[1];
+      }
+      s.SureFrom = std::max(s.SureFrom, face[0]);
+      s.SureTo = std::min(s.SureTo, face[1]);
+    }
+    s.From = std::ceil(from);
+    s.To = std::floor(to);
+    return from <= to;
+  }
+  /// Whether voxel i of the row (centre c) is inside: the tests of the faces it is not surely
+  /// inside of (those of the others pass, their plane values beat their bounds).
+  bool InsideRow(const Span& s, int i, const Vec3& c) const
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      if ((i < s.Sure[f][0] || i > s.Sure[f][1]) && this->OutsideFace(f, c))
+      {
+        return false;
       }
     }
+    return true;
   }
 };
 
@@ -172,23 +204,55 @@ void ForVoxelsInTet(const LabelGrid& labels, const TetCorners& corners, Visit vi
   {
     return;
   }
-  const TetInside inside(p);
-  const double farthest =
-    std::max(std::abs(first[0] * g.Spacing[0]), std::abs(last[0] * g.Spacing[0]));
+  TetInside inside(p);
+  inside.PrepareRows(
+    g.Spacing[0], std::max(std::abs(first[0] * g.Spacing[0]), std::abs(last[0] * g.Spacing[0])));
   for (int k = first[2]; k <= last[2]; ++k)
   {
+    bool met = false; // a row of this slab met the tet
     for (int j = first[1]; j <= last[1]; ++j)
     {
-      double from = first[0], to = last[0], sureFrom = 0, sureTo = -1;
-      inside.NarrowRow(g.Centre(0, j, k), g.Spacing[0], farthest, from, to, sureFrom, sureTo);
-      if (!(from <= to))
+      TetInside::Span row;
+      row.From = first[0];
+      row.To = last[0];
+      const Vec3 start = g.Centre(0, j, k);
+      if (!inside.NarrowRow(start[1], start[2], row))
+      {
+        if (met)
+        {
+          break; // the slab's rows beyond miss it too
+        }
+        continue;
+      }
+      met = true;
+      if (!(row.From <= row.To))
       {
         continue;
       }
-      for (int i = static_cast<int>(from); i <= static_cast<int>(to); ++i)
+      const std::int32_t* material = labels.Material.data() + g.Index(0, j, k);
+      const int from = static_cast<int>(row.From), to = static_cast<int>(row.To);
+      // The sure range clamped to [from - 1, to + 1] (a face's bound may be far off the row).
+      const double sure = std::min(row.SureFrom, row.To + 1);
+      const int sureFrom = static_cast<int>(sure);
+      const int sureTo = static_cast<int>(std::max(std::min(row.SureTo, row.To), sure - 1));
+      // The voxels before the sure range, the sure ones, those after it: in the row's order.
+      for (int i = from; i <= std::min(to, sureFrom - 1); ++i)
       {
-        const bool sure = i >= sureFrom && i <= sureTo;
-        if ((sure || inside.Inside(g.Centre(i, j, k))) && !visit(labels.Material[g.Index(i, j, k)]))
+        if (inside.InsideRow(row, i, g.Centre(i, j, k)) && !visit(material[i]))
+        {
+          return;
+        }
+      }
+      for (int i = sureFrom; i <= std::min(to, sureTo); ++i)
+      {
+        if (!visit(material[i]))
+        {
+          return;
+        }
+      }
+      for (int i = std::max(from, sureTo + 1); i <= to; ++i)
+      {
+        if (inside.InsideRow(row, i, g.Centre(i, j, k)) && !visit(material[i]))
         {
           return;
         }
