@@ -58,3 +58,6 @@ target_link_libraries(TestEdgeContraction PRIVATE voxeltet_test_fixtures) # Make
 # The mean-quality sweep: flips and vertex moves that raise the mean ratio (issue 12).
 voxeltet_core_test(TestQualitySweep)
 target_link_libraries(TestQualitySweep PRIVATE voxeltet_test_fixtures) # MakeDualMesh
+# The boundary 2-2 flips within the peel's turn, judged by the image (issue 12).
+voxeltet_core_test(TestBoundaryFlips)
+target_link_libraries(TestBoundaryFlips PRIVATE voxeltet_test_fixtures) # MakeDualMesh

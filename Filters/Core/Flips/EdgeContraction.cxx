@@ -371,20 +371,42 @@ bool ContractionKeepsMaterials(const TetTopology& topo, const EdgeContraction& c
   return true;
 }
 
+namespace
+{
+/// The own-material and background voxels of the old tets and of the new ones.
+std::array<std::array<int, 2>, 2> CoverBeforeAndAfter(const LabelGrid& labels,
+  const TetTopology& topo,
+  const std::vector<int>& oldTets,
+  const std::vector<NewTet>& newTets)
+{
+  std::array<std::array<int, 2>, 2> n{};
+  for (int t : oldTets)
+  {
+    CountCover(labels, topo, topo.Tet(t), topo.Material(t), n[0]);
+  }
+  for (const NewTet& t : newTets)
+  {
+    CountCover(labels, topo, t.V, t.Material, n[1]);
+  }
+  return n;
+}
+} // namespace
+
 bool ContractionKeepsVoxels(const LabelGrid& labels,
   const TetTopology& topo,
   const EdgeContraction& c)
 {
-  std::array<int, 2> before{ 0, 0 }, after{ 0, 0 };
-  for (int t : c.Old)
-  {
-    CountCover(labels, topo, topo.Tet(t), topo.Material(t), before);
-  }
-  for (const NewTet& n : c.New)
-  {
-    CountCover(labels, topo, n.V, n.Material, after);
-  }
+  const auto [before, after] = CoverBeforeAndAfter(labels, topo, c.Old, c.New);
   return after[0] >= before[0] && after[1] <= before[1];
+}
+
+bool ReplacementKeepsVoxels(const LabelGrid& labels,
+  const TetTopology& topo,
+  const std::vector<int>& oldTets,
+  const std::vector<NewTet>& newTets)
+{
+  const auto [before, after] = CoverBeforeAndAfter(labels, topo, oldTets, newTets);
+  return after[0] >= before[0] && after[1] - before[1] <= after[0] - before[0];
 }
 
 double BestContractionPoint(const TetTopology& topo,

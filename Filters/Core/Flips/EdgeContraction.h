@@ -50,6 +50,15 @@ bool ContractionKeepsVoxels(const LabelGrid& labels,
   const TetTopology& topo,
   const EdgeContraction& c);
 
+/// The voxel test of a re-triangulation that moves the domain boundary (a boundary 2-2 within
+/// a tolerance): the new tets cover at least as many voxels of their own material as the old
+/// ones, and at most as many more of the background as they gained of their own (the rule of
+/// RelocationBudget::KeepVoxels).
+bool ReplacementKeepsVoxels(const LabelGrid& labels,
+  const TetTopology& topo,
+  const std::vector<int>& oldTets,
+  const std::vector<NewTet>& newTets);
+
 /// Where on the segment from b to `to` (toward a along the edge, or along b's curve) the
 /// contraction of a and b onto one vertex is best: the worst rank of the tets around a or b
 /// but not the edge, with a and b at p = b + s (to - b), sampled at s = k / 16 (0 < k < 16)

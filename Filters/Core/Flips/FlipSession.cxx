@@ -364,6 +364,38 @@ bool Session::TryLensPeel(int t)
   return true;
 }
 
+bool Session::TryBoundaryFlip(int t)
+{
+  // Section 5, boundary 2-2 within the turn: on the domain boundary TryFlips flips only exactly
+  // coplanar faces, which the fit leaves nowhere. For a tet below the relocation's bar, faces
+  // within the peel's turn (BoundarySliverAngle) may flip too, if no voxel more is
+  // misclassified: the image judges the lens (a,b,c,d) the flip adds or removes.
+  if (!this->Labels || !this->Select.Surface || this->Ctx.PeelCosine > 1.0 ||
+      this->Ctx.CoplanarCosine >= 1.0 || !(this->Q[t] < this->RelocateBelow))
+  {
+    return false;
+  }
+  FlipContext context = this->Ctx;
+  context.BoundaryCosine = this->Ctx.PeelCosine;
+  this->Candidates.clear();
+  SurfaceFlip::Propose(context, t, this->Candidates);
+  const auto refused = [this](const FlipCandidate& c)
+  {
+    return c.Kind != FlipKind::Boundary22 ||
+           !ReplacementKeepsVoxels(*this->Labels, this->Topo, c.Old, c.New);
+  };
+  this->Candidates.erase(std::remove_if(this->Candidates.begin(), this->Candidates.end(), refused),
+    this->Candidates.end());
+  std::vector<double> q;
+  const int best = this->BestCandidate(q);
+  if (best < 0)
+  {
+    return false;
+  }
+  this->Apply(this->Candidates[best], q);
+  return true;
+}
+
 bool Session::TryRelabel(int t)
 {
   // Section 5, interface slivers: t goes to its neighbour material B once (no way back), and

@@ -1,8 +1,8 @@
 // The state of one FlipOptimizer::Run (FlipOptimizer.h): the mesh with adjacency, the quality
 // cache, the queue and its steps. FlipSession.cxx holds the set-up and the steps a queue pop
-// tries (TryFlips, TrySmoothing, TryPeel, TryLensPeel, TryRelabel, TryRelocate),
-// SessionContraction.cxx the last one (TryContract); FlipOptimizer.cxx the schedule
-// (QueuePass, SmoothingSweep, Enhance, Optimise, Finish).
+// tries (TryFlips, TrySmoothing, TryPeel, TryLensPeel, TryBoundaryFlip, TryRelabel,
+// TryRelocate), SessionContraction.cxx the last one (TryContract); FlipOptimizer.cxx the
+// schedule (QueuePass, SmoothingSweep, Enhance, Optimise, Finish).
 // Internal to the stage.
 #ifndef voxeltet_FlipSession_h
 #define voxeltet_FlipSession_h
@@ -120,6 +120,9 @@ private:
   /// Whether tet t covers a voxel of its own material (cached per slot).
   bool Supported(int t);
   bool TryLensPeel(int t);
+  /// A boundary 2-2 around a bad tet whose faces are coplanar only within the peel's turn,
+  /// taken if it misclassifies no voxel more (ReplacementKeepsVoxels).
+  bool TryBoundaryFlip(int t);
   bool TryRelabel(int t);
   /// The mesh-derived classes of a tet's vertices, before a change that may take a material
   /// from them (the relabel, an island's removal).

@@ -95,10 +95,13 @@ struct FlipContext
 {
   const TetTopology& Topology;
   QualityMeasure Measure = QualityMeasure::MinDihedral;
-  int MaximumRingSize = 7;      // edge removal up to this degree
-  int MaximumFaces = 8;         // multi-face removal up to this many faces
-  double CoplanarCosine = 1.0;  // interface flips: cos of the allowed angle; 1 = exactly coplanar
-  double PeelCosine = 2.0;      // boundary peel: cos of the largest surface turn; > 1: never
+  int MaximumRingSize = 7;     // edge removal up to this degree
+  int MaximumFaces = 8;        // multi-face removal up to this many faces
+  double CoplanarCosine = 1.0; // interface flips: cos of the allowed angle; 1 = exactly coplanar
+  double PeelCosine = 2.0;     // boundary peel: cos of the largest surface turn; > 1: never
+  /// Boundary 2-2: cos of the allowed angle between the two faces; 1 = exactly coplanar. Below
+  /// 1 only where the caller judges the flips by the image (Session::TryBoundaryFlip).
+  double BoundaryCosine = 1.0;
   bool AcrossMaterials = false; // boundary enhancement: cavities may span materials
   /// Edge removal proposes only a ring triangulation beating the ring's worst tet (the loop
   /// would reject the others); false lists the best one anyway (tests of the transformation).
@@ -153,8 +156,9 @@ struct BoundaryPeel
   static void Propose(const FlipContext& c, int tet, std::vector<FlipCandidate>& out);
 };
 /// A surface edge (a,b) flipped to (c,d), where its two surface faces (a,b,c) and (a,b,d) are
-/// coplanar: exactly, or (interfaces only) with normals within CoplanarCosine and the moved
-/// volume |vol(a,b,c,d)| within the Budget. The edge is inside one patch: an open ring of one
+/// coplanar: exactly, or with normals within CoplanarCosine on an interface (the moved volume
+/// |vol(a,b,c,d)| within the Budget) or within BoundaryCosine on the domain boundary (no budget:
+/// the caller judges those by the image). The edge is inside one patch: an open ring of one
 /// material (domain boundary; two tets: the 2-2) or a closed ring of two materials in two
 /// sectors (an interface; two tets each: the 4-4), the same label pair on both faces, never a
 /// junction curve. Each sector is re-split around (c,d) by its best polygon triangulation

@@ -239,13 +239,15 @@ void SurfaceFlip::Propose(const FlipContext& c, int tet, std::vector<FlipCandida
     const int cv = ring[0], dv = ring[first];
     // The tolerance is for interfaces; the domain boundary, which the surface fit and the
     // sliding shape, keeps exact 2-2 flips (with 5 deg there too, a torus's min dihedral fell
-    // from 32.1 to 25.6 deg and the fit's accuracy tests failed: Algorithm.md section 5).
-    const double cosine = closed ? c.CoplanarCosine : 1.0;
+    // from 32.1 to 25.6 deg and the fit's accuracy tests failed: Algorithm.md section 5),
+    // but for the bad tets the session judges by the image (BoundaryCosine).
+    const double cosine = closed ? c.CoplanarCosine : c.BoundaryCosine;
     if (!Coplanar(c, cosine, a, b, cv, dv) || EdgeExists(topo, cv, dv))
     {
       continue;
     }
-    const double moved = cosine >= 1.0 ? 0.0 : BudgetedVolumeChange(c, tets, first, a, b, cv, dv);
+    const double moved =
+      cosine >= 1.0 || !closed ? 0.0 : BudgetedVolumeChange(c, tets, first, a, b, cv, dv);
     if (moved < 0.0)
     {
       continue;
