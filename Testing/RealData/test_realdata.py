@@ -47,7 +47,12 @@ BOUNDS = {
     # protrusion rule (h12-tips: liver-coarse 2000 alone 1.09 %), same margins; they were 2.6 and
     # 1.2 (measured 2.32 % and 1.05 %). aal-2mm 8000 now 6.59 % misclassified against 7.34 %, min
     # dihedral 11.44 against 1.28 deg; both stay within CGAL's (TARGETS).
-    ("aal-2mm", 8000): (0.081, 3.0, 1, 0, 0.64),  # 6.59 %, 2.66 %, 0, 0 of 93, 11.44
+    # aal-2mm 8000's median volume error re-set with the boundary 2-2 within the turn (session
+    # 13, Algorithm.md section 5), same margin: 3.06 % against 2.66 %, min dihedral 18.29
+    # against 11.44 deg, no tet below 18 deg, misclassification 6.62 % against 6.59 %; the
+    # median of its 116 labels swings by that much on any change (with the interfaces' judged
+    # 4-4 too: 2.58 %, min 9.83 deg); it was 3.0.
+    ("aal-2mm", 8000): (0.081, 3.45, 1, 0, 0.64),  # 6.62 %, 3.06 %, 0, 0 of 93, 18.29
     ("harvardoxford-2mm", 3000): (0.142, 3.9, 4, 0, 0.51),  # 12.84 %, 3.50 %, 3, 0, 1.03
     # harvardoxford-2mm 8000's median volume error re-set with the voxel test (session 12,
     # Algorithm.md section 5: the junction vertices' free moves keep the voxels, not the
