@@ -48,6 +48,9 @@ target_link_libraries(TestVertexConstraint PRIVATE voxeltet_test_fixtures) # Mak
 # Surface flips on faces coplanar within the tolerance, their volume budget (issue 12).
 voxeltet_core_test(TestInterfaceFlips)
 target_link_libraries(TestInterfaceFlips PRIVATE voxeltet_test_fixtures) # MakeDualMesh
+# The boundary 2-2 flips within the peel's turn, judged by the image (issue 12).
+voxeltet_core_test(TestBoundaryFlips)
+target_link_libraries(TestBoundaryFlips PRIVATE voxeltet_test_fixtures) # MakeDualMesh
 # The relabel of flat interface tets between junction vertices (issue 12).
 voxeltet_core_test(TestInterfaceRelabel)
 voxeltet_core_test(TestVertexRelocation)
@@ -58,6 +61,3 @@ target_link_libraries(TestEdgeContraction PRIVATE voxeltet_test_fixtures) # Make
 # The mean-quality sweep: flips and vertex moves that raise the mean ratio (issue 12).
 voxeltet_core_test(TestQualitySweep)
 target_link_libraries(TestQualitySweep PRIVATE voxeltet_test_fixtures) # MakeDualMesh
-# The boundary 2-2 flips within the peel's turn, judged by the image (issue 12).
-voxeltet_core_test(TestBoundaryFlips)
-target_link_libraries(TestBoundaryFlips PRIVATE voxeltet_test_fixtures) # MakeDualMesh

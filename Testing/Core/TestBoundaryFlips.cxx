@@ -108,4 +108,5 @@ TEST(BoundaryFlips, AThinBoundaryRhombusFlipsWithinTheTurnWhereTheImageAllows)
   EXPECT_NEAR(fliptest::Volumes(on.Mesh).at(1), fliptest::Volumes(mesh).at(1) + lens, 1e-9);
   const FlipOptimizerResult two = Optimise(mesh, &Below(), 2);
   EXPECT_EQ(two.Mesh.Tets, on.Mesh.Tets);
+  EXPECT_EQ(two.Mesh.Points, on.Mesh.Points);
 }

@@ -95,17 +95,17 @@ struct FlipContext
 {
   const TetTopology& Topology;
   QualityMeasure Measure = QualityMeasure::MinDihedral;
-  int MaximumRingSize = 7;     // edge removal up to this degree
-  int MaximumFaces = 8;        // multi-face removal up to this many faces
-  double CoplanarCosine = 1.0; // interface flips: cos of the allowed angle; 1 = exactly coplanar
-  double PeelCosine = 2.0;     // boundary peel: cos of the largest surface turn; > 1: never
-  /// Boundary 2-2: cos of the allowed angle between the two faces; 1 = exactly coplanar. Below
-  /// 1 only where the caller judges the flips by the image (Session::TryBoundaryFlip).
-  double BoundaryCosine = 1.0;
+  int MaximumRingSize = 7;      // edge removal up to this degree
+  int MaximumFaces = 8;         // multi-face removal up to this many faces
+  double CoplanarCosine = 1.0;  // interface flips: cos of the allowed angle; 1 = exactly coplanar
+  double PeelCosine = 2.0;      // boundary peel: cos of the largest surface turn; > 1: never
   bool AcrossMaterials = false; // boundary enhancement: cavities may span materials
   /// Edge removal proposes only a ring triangulation beating the ring's worst tet (the loop
   /// would reject the others); false lists the best one anyway (tests of the transformation).
   bool ImprovingOnly = true;
+  /// Boundary 2-2: cos of the allowed angle between the two faces; 1 = exactly coplanar. Below
+  /// 1 only where the caller judges the flips by the image (Session::TryBoundaryFlip).
+  double BoundaryCosine = 1.0;
   /// Per slot, the current quality of every alive tet (kept by the caller), or null.
   const std::vector<double>* Cached = nullptr;
   /// With CoplanarCosine < 1: the per-material volume the surface flips may still move; a

@@ -1,6 +1,7 @@
 // SurfaceFlip (Flips.h): surface edges inside one patch flipped where their two surface faces
-// are coplanar, exactly, or within the tolerance on an interface, and the MaterialVolumeBudget
-// that bounds the volume the inexact ones move (Documentation/Algorithm.md section 5).
+// are coplanar, exactly, or within the tolerance on an interface (or on the domain boundary,
+// where the caller judges by the image), and the MaterialVolumeBudget that bounds the volume
+// the inexact interface ones move (Documentation/Algorithm.md section 5).
 #include "Common/MeshValidity.h"
 #include "Common/Vec3.h"
 #include "Flips/Flips.h"
