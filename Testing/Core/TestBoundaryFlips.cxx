@@ -27,14 +27,14 @@ constexpr double W = 1.5; // half the rhombus' short diagonal cd (voxels)
 TetMesh ThinRhombusOnTop()
 {
   TetMesh mesh;
-  //           a            b           c             d                   p            q
+  // a, b, c, d, p, q, e (the enum below).
   mesh.Points = { { -10, 0, 0 },
     { 10, 0, 0 },
     { 0, -W, 0 },
     { 0, W, 0.1 * W },
     { 0, -12, 0 },
     { 0, 12, 0 },
-    { 0, 0, -12 } }; // e
+    { 0, 0, -12 } };
   enum
   {
     a,
