@@ -169,24 +169,46 @@ struct Choice
   std::uint64_t LabelSet = 0;
 };
 
-Choice Choose(const ClusterSums& c, const Element* e, int sign, const Vec3& gap)
+// A candidate label set's key (class, mass, label set) and their order: the higher class, then
+// the heavier, then the smaller key (label sets are distinct in a cluster: a strict total order).
+struct Key
 {
-  // The candidates by their key (class, mass, label set); e's label set with e's mass applied
-  // as BoundarySums::Add would (the same rounding).
-  struct Key
-  {
-    int Class = 0;
-    double Mass = 0;
-    std::uint64_t LabelSet = 0;
-  };
+  int Class = 0;
+  double Mass = 0;
+  std::uint64_t LabelSet = 0;
+};
+
+bool Above(const Key& k, const Key& top)
+{
+  return k.Class > top.Class ||
+         (k.Class == top.Class &&
+           (k.Mass > top.Mass || (k.Mass == top.Mass && k.LabelSet < top.LabelSet)));
+}
+
+Key KeyOf(const BoundarySums& b)
+{
+  return { b.Class, b.Mass, b.LabelSet };
+}
+
+Choice ChoiceOf(const Key& k, const BoundaryView& view, const Vec3& gap)
+{
+  Choice choice;
+  choice.Class = k.Class;
+  choice.LabelSet = k.LabelSet;
+  SideOf(view, gap, choice.Mass, choice.MassBeta);
+  return choice;
+}
+
+// Choose by a scan of every label set of c (e's with e's mass applied as BoundarySums::Add
+// would: the same rounding).
+Choice ChooseByScan(const ClusterSums& c, const Element* e, int sign, const Vec3& gap)
+{
   const BoundarySums* best = nullptr;
   Key top;
   bool bestChanged = false;
   const auto offer = [&](const BoundarySums* b, const Key& k, bool changed)
   {
-    if (!best || k.Class > top.Class ||
-        (k.Class == top.Class &&
-          (k.Mass > top.Mass || (k.Mass == top.Mass && k.LabelSet < top.LabelSet))))
+    if (!best || Above(k, top))
     {
       best = b;
       top = k;
@@ -207,7 +229,7 @@ Choice Choose(const ClusterSums& c, const Element* e, int sign, const Vec3& gap)
     }
     else
     {
-      offer(&b, { b.Class, b.Mass, b.LabelSet }, false);
+      offer(&b, KeyOf(b), false);
     }
   }
   static const BoundarySums none{};
@@ -215,22 +237,103 @@ Choice Choose(const ClusterSums& c, const Element* e, int sign, const Vec3& gap)
   {
     offer(&none, { e->Class, 0.0 + sign * e->Mass, e->LabelSet }, true);
   }
-  Choice choice;
-  if (best)
+  if (!best)
   {
-    choice.Class = top.Class;
-    choice.LabelSet = top.LabelSet;
-    const BoundaryView view = !bestChanged    ? BoundaryView(*best, nullptr, 0)
-                              : best == &none ? BoundaryView(*e)
-                                              : BoundaryView(*best, e, sign);
-    SideOf(view, gap, choice.Mass, choice.MassBeta);
+    return Choice{};
   }
+  return ChoiceOf(top,
+    !bestChanged    ? BoundaryView(*best, nullptr, 0)
+    : best == &none ? BoundaryView(*e)
+                    : BoundaryView(*best, e, sign),
+    gap);
+}
+
+// The same choice from the two top sets Refresh found (ClusterSums::Top): e changes the key of
+// its own label set only, so the maximum is that set's new key or the highest of the others,
+// which is Top[0], or Top[1] when Top[0] is e's set. The sides of an unchanged set are Refresh's.
+Choice ChooseFromTop(const ClusterSums& c, const Element* e, int sign, const Vec3& gap)
+{
+  const bool boundary = e && e->Class >= 2;
+  int own = -1;
+  for (std::size_t i = 0; boundary && i < c.Boundary.size(); ++i)
+  {
+    if (c.Boundary[i].LabelSet == e->LabelSet)
+    {
+      own = static_cast<int>(i);
+      break;
+    }
+  }
+  const ClusterSums::TopSet& other = own >= 0 && c.Top[0].Index == own ? c.Top[1] : c.Top[0];
+  const Key otherKey = other.Index >= 0 ? KeyOf(c.Boundary[other.Index]) : Key{};
+  if (boundary && own >= 0 && c.Boundary[own].Count + sign > 0)
+  {
+    const BoundarySums& b = c.Boundary[own];
+    const Key k{ b.Class, b.Mass + sign * e->Mass, b.LabelSet };
+    if (other.Index < 0 || Above(k, otherKey))
+    {
+      return ChoiceOf(k, BoundaryView(b, e, sign), gap);
+    }
+  }
+  else if (boundary && own < 0 && sign > 0)
+  {
+    const Key k{ e->Class, 0.0 + sign * e->Mass, e->LabelSet };
+    if (other.Index < 0 || Above(k, otherKey))
+    {
+      return ChoiceOf(k, BoundaryView(*e), gap);
+    }
+  }
+  if (other.Index < 0)
+  {
+    return Choice{};
+  }
+  Choice choice;
+  choice.Class = otherKey.Class;
+  choice.LabelSet = otherKey.LabelSet;
+  choice.Mass = other.Mass;
+  choice.MassBeta = other.MassBeta;
   return choice;
+}
+
+Choice Choose(const ClusterSums& c, const Element* e, int sign, const Vec3& gap)
+{
+  return c.TopValid ? ChooseFromTop(c, e, sign, gap) : ChooseByScan(c, e, sign, gap);
+}
+
+// ClusterSums::Top: the two label sets of highest key and the sides each gives as it is.
+void FindTopSets(ClusterSums& c, const Vec3& gap)
+{
+  c.Top = {};
+  Key first, second;
+  for (std::size_t i = 0; i < c.Boundary.size(); ++i)
+  {
+    const Key k = KeyOf(c.Boundary[i]);
+    if (c.Top[0].Index < 0 || Above(k, first))
+    {
+      c.Top[1] = c.Top[0];
+      second = first;
+      c.Top[0].Index = static_cast<int>(i);
+      first = k;
+    }
+    else if (c.Top[1].Index < 0 || Above(k, second))
+    {
+      c.Top[1].Index = static_cast<int>(i);
+      second = k;
+    }
+  }
+  for (ClusterSums::TopSet& top : c.Top)
+  {
+    if (top.Index >= 0)
+    {
+      SideOf(BoundaryView(c.Boundary[top.Index], nullptr, 0), gap, top.Mass, top.MassBeta);
+    }
+  }
+  c.TopValid = true;
 }
 } // namespace
 
 void ClusterSums::Add(const Element& e, int sign)
 {
+  TopValid = false;
   const double m = sign * e.Mass;
   Mass += m;
   Inertia += sign * e.Inertia;
@@ -311,6 +414,10 @@ Vec3 EnergyModel::Site(const ClusterSums& c) const
 
 void EnergyModel::Refresh(ClusterSums& c) const
 {
+  if (Constrain)
+  {
+    FindTopSets(c, SideGap);
+  }
   const Choice choice = Constrain ? Choose(c, nullptr, 0, SideGap) : Choice{};
   c.Constrained = choice.Class >= 2 && c.Size > 0;
   if (c.Constrained)

@@ -85,6 +85,18 @@ struct ClusterSums
   Vec3 ConstrainedSite{ 0, 0, 0 };
   Vec3 Centroid{ 0, 0, 0 }; // S_i / M_i (cached, for Delta)
   std::vector<BoundarySums> Boundary;
+  /// What Refresh found for the site's choice (ClusterEnergy.cxx, Choose), valid until the next
+  /// Add: the two label sets of highest key (indices into Boundary, -1: none) and the mass and
+  /// sum of m_p beta_p each gives as it is. A voxel added or removed changes one set's key only,
+  /// so the choice with it is decided by these two and that set, not by a scan of all.
+  struct TopSet
+  {
+    int Index = -1;
+    double Mass = 0;
+    Vec3 MassBeta{ 0, 0, 0 };
+  };
+  std::array<TopSet, 2> Top{};
+  bool TopValid = false;
 
   /// Adds (sign 1) or removes (sign -1) one voxel.
   void Add(const Element& e, int sign);
