@@ -207,7 +207,8 @@ private:
   std::vector<std::size_t> CollectCluster(std::size_t start);
   void GrowInto(std::vector<std::size_t> front);
   std::vector<std::size_t> ReleaseDetachedPieces(long long& changed);
-  bool AssignOrphanComponents(std::vector<std::int32_t>& freeIds);
+  /// Returns the number of islands that took an id, or -1 when no id could be freed.
+  int AssignOrphanComponents(std::vector<std::int32_t>& freeIds);
   /// eligible: per cluster, may it be merged away (nullptr: all).
   bool MergeSmallestCluster(std::vector<std::int32_t>& freeIds,
     std::vector<char>& merged,

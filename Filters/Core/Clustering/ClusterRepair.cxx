@@ -220,11 +220,15 @@ long long CVDLevel::RepairConnectivity(bool sumsAreCurrent)
   }
   GrowInto(std::move(front));
   Reset();
-  if (!AssignOrphanComponents(freeIds))
+  const int orphans = AssignOrphanComponents(freeIds);
+  if (orphans < 0)
   {
     return -1;
   }
-  Reset();
+  if (orphans > 0) // else the ids are those of the last Reset, and so would be its sums
+  {
+    Reset();
+  }
   if (!freeIds.empty())
   {
     changed += static_cast<long long>(freeIds.size());
@@ -234,10 +238,11 @@ long long CVDLevel::RepairConnectivity(bool sumsAreCurrent)
   return changed;
 }
 
-bool CVDLevel::AssignOrphanComponents(std::vector<std::int32_t>& freeIds)
+int CVDLevel::AssignOrphanComponents(std::vector<std::int32_t>& freeIds)
 {
   // A released component that touches no cluster (an island of the domain) takes a free id.
   const std::size_t n = LevelGrid.Geometry.NumberOfVoxels();
+  int orphans = 0;
   std::vector<char> merged(Clusters.size(), 0);
   std::reverse(freeIds.begin(), freeIds.end()); // pop_back gives the smallest id first
   for (std::size_t p = 0; p < n; ++p)
@@ -253,16 +258,17 @@ bool CVDLevel::AssignOrphanComponents(std::vector<std::int32_t>& freeIds)
       std::fill(merged.begin(), merged.end(), 0);
       if (!MergeSmallestCluster(freeIds, merged))
       {
-        return false;
+        return -1;
       }
     }
     const std::int32_t id = freeIds.back();
     freeIds.pop_back();
     ClusterId[p] = id;
     GrowInto({ p });
+    ++orphans;
   }
   std::reverse(freeIds.begin(), freeIds.end());
-  return true;
+  return orphans;
 }
 
 bool CVDLevel::MergeSmallestCluster(std::vector<std::int32_t>& freeIds,
