@@ -14,6 +14,10 @@ namespace
 // A move whose connectivity the block tests cannot decide gets a flood fill inside the cluster;
 // past this many voxels it is refused (conservative: connectivity is never broken).
 constexpr std::size_t BfsLimit = 1u << 10;
+// The pieces a move would cut off are mostly small: a flood from another target that closes
+// within this many voxels without reaching the first proves the cut before the flood from the
+// first target goes through the rest of the cluster (up to BfsLimit).
+constexpr std::size_t PieceLimit = 64;
 } // namespace
 
 void FloodScratch::Begin()
@@ -163,6 +167,15 @@ bool ConnectivityTest::GloballyConnected(std::size_t p,
   int n) const
 {
   // From the first target, inside c without p, until every target is reached (or BfsLimit).
+  // First the short floods from the other targets: one that closes without the first target
+  // proves two pieces, which the flood from the first would refuse as well (the same answer).
+  for (int t = 1; t < n; ++t)
+  {
+    if (ClosedPiece(p, c, targets[t], targets[0]))
+    {
+      return false;
+    }
+  }
   std::vector<std::size_t>& visited = Scratch.Queue;
   visited.assign({ p, targets[0] });
   Scratch.Begin();
@@ -183,6 +196,35 @@ bool ConnectivityTest::GloballyConnected(std::size_t p,
     },
     [&] { return found < n && visited.size() < BfsLimit; });
   return found == n;
+}
+
+bool ConnectivityTest::ClosedPiece(std::size_t p,
+  std::int32_t c,
+  std::size_t start,
+  std::size_t goal) const
+{
+  // The piece of c without p that holds start, when it has at most PieceLimit voxels and not
+  // goal; false when the flood reaches goal or grows past the limit (nothing proven).
+  std::vector<std::size_t>& visited = Scratch.Queue;
+  visited.assign({ p, start });
+  Scratch.Begin();
+  Scratch.Insert(p);
+  Scratch.Insert(start);
+  bool reached = false;
+  Graph.FloodFill(
+    visited,
+    1,
+    [&](std::size_t, std::size_t q)
+    {
+      if (LoadId(ClusterId, q) != c || !Scratch.Insert(q))
+      {
+        return false;
+      }
+      reached = reached || q == goal;
+      return true;
+    },
+    [&] { return !reached && visited.size() <= PieceLimit; });
+  return !reached && visited.size() <= PieceLimit;
 }
 } // namespace cvd
 } // namespace voxeltet

@@ -2,7 +2,8 @@
 // voxel leave its cluster without cutting the cluster in two? Cheapest first:
 //   BlockConnected      the 3x3x3 block around p as a 27-bit mask, flooded with shifts
 //   LocallyConnected    the same flood in the 5x5x5 block (and the 3x3x3 one on the border)
-//   GloballyConnected   a flood fill inside the cluster, refused past BfsLimit voxels
+//   GloballyConnected   a flood fill inside the cluster, refused past BfsLimit voxels (after
+//                       short floods from the other neighbours: ClosedPiece proves a small cut)
 // A move is allowed only when a test proves the cluster stays 6-connected (conservative).
 // Also the relaxed atomic access to the cluster ids that the parallel phases share.
 // Internal to the Clustering stage.
@@ -90,6 +91,8 @@ private:
   bool BlockConnected(std::size_t p, std::int32_t c) const;
   bool LocallyConnected(std::size_t p, std::int32_t c, int radius) const;
   bool GloballyConnected(std::size_t p, std::int32_t c, const std::size_t* targets, int n) const;
+  /// The piece of c without p holding start is small and does not hold goal (proven cut).
+  bool ClosedPiece(std::size_t p, std::int32_t c, std::size_t start, std::size_t goal) const;
 
   const VoxelGraph& Graph;
   const std::vector<std::int32_t>& ClusterId;
