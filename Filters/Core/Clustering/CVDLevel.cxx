@@ -140,8 +140,10 @@ void CVDLevel::AddBoundaryTerms(std::size_t p, const int ijk[3], Element& e) con
   const std::int32_t own = LevelGrid.Material[p];
   Vec3 sum{ 0, 0, 0 };
   int faces = 0;
-  int way[3] = { 0, 0, 0 };     // +1 or -1: the voxel faces one way along the axis
-  std::int32_t other = Outside; // the label beyond its faces on dO (one label for class 2)
+  int way[3] = { 0, 0, 0 };         // +1 or -1: the voxel faces one way along the axis
+  std::int32_t other = Outside;     // the label beyond its faces on dO (one label for class 2)
+  std::int32_t labels[7] = { own }; // the label set (VoxelGraph::LabelSet), from the same faces
+  int n = 1;
   for (int a = 0; a < 3; ++a)
   {
     for (int d = -1; d <= 1; d += 2)
@@ -150,6 +152,7 @@ void CVDLevel::AddBoundaryTerms(std::size_t p, const int ijk[3], Element& e) con
       const std::int32_t beyond = c < 0 || c >= dims[a]
                                     ? ImageSide(a, d)
                                     : LevelGrid.Material[p + d * VoxelNeighbours.Stride(a)];
+      n = InsertLabel(labels, n, beyond);
       if (beyond != own)
       {
         sum[a] += 0.5 * d * LevelSpacing[a];
@@ -172,8 +175,6 @@ void CVDLevel::AddBoundaryTerms(std::size_t p, const int ijk[3], Element& e) con
     e.Beta[b] = e.Gamma[b] + sum[b] / faces;
   }
   // The label set's key: the sorted labels hashed (FNV-1a over 32-bit words); never 0.
-  std::int32_t labels[7];
-  const int n = VoxelNeighbours.LabelSet(LevelGrid.Material, p, ijk, labels);
   std::uint64_t key = 1469598103934665603ull;
   for (int t = 0; t < n; ++t)
   {

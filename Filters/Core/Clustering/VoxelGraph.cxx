@@ -59,21 +59,7 @@ int VoxelGraph::LabelSet(const std::vector<std::int32_t>& material,
       const int c = ijk[a] + d;
       const std::int32_t l =
         c < 0 || c >= Geometry.Dims[a] ? ImageSide(a, d) : material[p + d * Strides[a]];
-      int at = n;
-      while (at > 0 && labels[at - 1] > l) // insertion into the sorted distinct list
-      {
-        --at;
-      }
-      if (at > 0 && labels[at - 1] == l)
-      {
-        continue;
-      }
-      for (int b = n; b > at; --b)
-      {
-        labels[b] = labels[b - 1];
-      }
-      labels[at] = l;
-      ++n;
+      n = InsertLabel(labels, n, l);
     }
   }
   return n;

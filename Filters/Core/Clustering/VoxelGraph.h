@@ -30,6 +30,26 @@ inline std::int32_t ImageSide(int axis, int direction)
   return -8 + 2 * axis + (direction > 0 ? 1 : 0);
 }
 
+/// Inserts l into the sorted distinct labels[0..n) (room for one more); returns the new count.
+inline int InsertLabel(std::int32_t* labels, int n, std::int32_t l)
+{
+  int at = n;
+  while (at > 0 && labels[at - 1] > l)
+  {
+    --at;
+  }
+  if (at > 0 && labels[at - 1] == l)
+  {
+    return n;
+  }
+  for (int b = n; b > at; --b)
+  {
+    labels[b] = labels[b - 1];
+  }
+  labels[at] = l;
+  return n + 1;
+}
+
 class VoxelGraph
 {
 public:
