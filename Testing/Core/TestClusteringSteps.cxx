@@ -9,7 +9,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <random>
 #include <vector>
 
 using namespace voxeltet;
@@ -239,6 +241,73 @@ struct StopAfter : Progress
   bool ShouldStop() override { return ++Calls >= StopAt; }
 };
 } // namespace
+
+TEST(ClusteringEnergy, TheTopSetsGiveTheScansChoiceForEveryVoxelAddedOrRemoved)
+{
+  // Refresh keeps the cluster's two label sets of highest key (ClusterSums::Top), from which
+  // Energy decides the site's set with a voxel added or removed; the scan of every set
+  // (TopValid false) must give the same energies to the bit: random clusters of up to five label
+  // sets of classes 2-4 with sides, each voxel removed, voxels of their sets, of new sets and
+  // interior ones added, and a set emptied.
+  const EnergyModel model(true);
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> unit(0, 1);
+  int compared = 0, fromTop = 0;
+  for (int trial = 0; trial < 200; ++trial)
+  {
+    const int sets = 1 + trial % 5;
+    const auto voxel = [&](std::uint64_t set)
+    {
+      const Vec3 gamma{ 4 * unit(random), 4 * unit(random), 4 * unit(random) };
+      const int cls = set == 0 ? 1 : 2 + static_cast<int>(set % 3);
+      // Masses from four values, so that ties of the set masses (the key's third part) occur.
+      Element e = Voxel(1 + std::floor(4 * unit(random)) / 2,
+        gamma,
+        cls,
+        { gamma[0] + 0.5, gamma[1] - 0.5, gamma[2] },
+        set);
+      for (int a = 0; cls == 2 && a < 3; ++a)
+      {
+        e.Normal[a] = static_cast<std::int8_t>(static_cast<int>(3 * unit(random)) - 1);
+      }
+      return e;
+    };
+    std::vector<Element> v;
+    for (int i = 0; i < 12; ++i)
+    {
+      const std::uint64_t set = i % 4 == 3 ? 0 : 11 + 2 * (random() % sets);
+      v.push_back(voxel(set));
+    }
+    const ClusterSums c = Sums(model, v);
+    ASSERT_TRUE(c.TopValid);
+    ClusterSums scan = c;
+    scan.TopValid = false;
+    std::vector<std::pair<Element, int>> changes;
+    for (const Element& e : v)
+    {
+      changes.push_back({ e, -1 });
+    }
+    for (std::uint64_t set : { 0ull, 11ull, 13ull, 19ull, 25ull })
+    {
+      changes.push_back({ voxel(set), 1 });
+    }
+    for (const auto& [e, sign] : changes)
+    {
+      const double top = model.Energy(c, &e, sign);
+      const double scanned = model.Energy(scan, &e, sign);
+      EXPECT_EQ(std::memcmp(&top, &scanned, sizeof top), 0) << "trial " << trial;
+      ++compared;
+      fromTop += e.Class >= 2;
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      EXPECT_EQ(model.Site(c)[a], model.Site(scan)[a]);
+    }
+    EXPECT_EQ(model.SiteLabelSet(c), model.SiteLabelSet(scan));
+  }
+  EXPECT_EQ(compared, 200 * 17);
+  EXPECT_GT(fromTop, 1000);
+}
 
 TEST(ClusteringSteps, AbortDuringThePassesAfterTheFinalRepairIsReported)
 {
