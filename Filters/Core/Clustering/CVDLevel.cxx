@@ -22,8 +22,6 @@ namespace
 {
 constexpr std::size_t None = std::numeric_limits<std::size_t>::max();
 constexpr std::int64_t Grain = 1 << 16; // voxels per chunk of the parallel loops
-// Reset's groups of clusters (cluster id modulo this), one sweep over the voxels each.
-constexpr std::int32_t ResetGroups = 4;
 } // namespace
 
 void SwapQueue::Clear(const std::vector<std::int32_t>& material, std::size_t clusters)
@@ -213,66 +211,37 @@ void CVDLevel::ProjectFrom(const CVDLevel& coarse)
 
 void CVDLevel::Reset()
 {
-  const std::int64_t n = static_cast<std::int64_t>(LevelGrid.Geometry.NumberOfVoxels());
+  const std::size_t n = LevelGrid.Geometry.NumberOfVoxels();
   std::fill(Clusters.begin(), Clusters.end(), ClusterSums{});
   Anchor.assign(Clusters.size(), None);
   Queue.Clear(LevelGrid.Material, Clusters.size());
-  // The sums by groups of clusters in parallel, each group's worker sweeping all voxels in
-  // order: every cluster still gets its voxels in voxel order, so its sums are those of one
-  // sequential sweep, to the bit, whatever the thread count.
-  ParallelFor(0,
-    ResetGroups,
-    1,
-    Threads,
-    nullptr,
-    [&](std::int64_t group, std::int64_t, int)
+  for (std::size_t p = 0; p < n; ++p)
+  {
+    const std::int32_t c = ClusterId[p];
+    if (c < 0)
     {
-      for (std::int64_t p = 0; p < n; ++p)
-      {
-        const std::int32_t c = ClusterId[p];
-        if (c < 0 || c % ResetGroups != group)
-        {
-          continue;
-        }
-        Clusters[c].Add(MakeElement(static_cast<std::size_t>(p)), 1);
-        Anchor[c] = Anchor[c] == None ? static_cast<std::size_t>(p) : Anchor[c];
-      }
-    });
-  ParallelFor(0,
-    n,
-    Grain,
-    Threads,
-    nullptr,
-    [&](std::int64_t lo, std::int64_t hi, int)
+      continue;
+    }
+    Clusters[c].Add(MakeElement(p), 1);
+    if (Anchor[c] == None)
     {
-      for (std::int64_t p = lo; p < hi; ++p)
-      {
-        const std::int32_t c = ClusterId[p];
-        std::size_t nb[6];
-        const int k = c >= 0 ? VoxelNeighbours.Neighbours(static_cast<std::size_t>(p), nb) : 0;
-        for (int t = 0; t < k; ++t)
-        {
-          if (ClusterId[nb[t]] >= 0 && ClusterId[nb[t]] != c)
-          {
-            Queue.Enqueue(static_cast<std::size_t>(p)); // atomic OR: the order does not matter
-            break;
-          }
-        }
-      }
-    });
-  const std::int64_t clusters = static_cast<std::int64_t>(Clusters.size());
-  ParallelFor(0,
-    clusters,
-    1024,
-    Threads,
-    nullptr,
-    [&](std::int64_t lo, std::int64_t hi, int)
+      Anchor[c] = p;
+    }
+    std::size_t nb[6];
+    const int k = VoxelNeighbours.Neighbours(p, nb);
+    for (int t = 0; t < k; ++t)
     {
-      for (std::int64_t c = lo; c < hi; ++c)
+      if (ClusterId[nb[t]] >= 0 && ClusterId[nb[t]] != c)
       {
-        Energy.Refresh(Clusters[c]);
+        Queue.Enqueue(p);
+        break;
       }
-    });
+    }
+  }
+  for (ClusterSums& c : Clusters)
+  {
+    Energy.Refresh(c);
+  }
 }
 
 double CVDLevel::TotalEnergy() const
