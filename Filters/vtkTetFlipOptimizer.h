@@ -152,8 +152,9 @@ public:
    * whole where one alone would pinch the surface. A lens never exposes interface faces; a
    * single flat tet may, within its material's 0.5 % volume budget (the interface flips') and
    * 0.5 % of each interface's area. The domain then changes by the removed volume. With an
-   * image, a tet below half the TargetQuality may also take a boundary 2-2 flip whose two faces
-   * are within the angle (not only exactly coplanar), where no voxel more is misclassified.
+   * image, a tet below a quarter of the TargetQuality that nothing else raised may also take a
+   * boundary 2-2 flip whose two faces are within the angle (not only exactly coplanar), where no
+   * voxel more is misclassified.
    * Default on; angle default 20, range 0 to 45.
    */
   vtkSetMacro(RemoveBoundarySlivers, bool);

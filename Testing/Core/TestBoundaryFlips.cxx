@@ -2,7 +2,8 @@
 // within the turn"; Session::TryBoundaryFlip) on a hand-built case with an exact answer. The
 // domain's top is a quad (a, p, b, q) at z = 0 with two vertices c, d inside it, a thin rhombus
 // (a, c, b, d) split along its long diagonal ab; below it one apex e. The two tets on ab, (a, b,
-// c, e) and (a, b, d, e), are flat (about 11 deg); split along cd they are not (about 22 deg).
+// c, e) and (a, b, d, e), are flat (9.5 deg: below a quarter of the target, where the flip
+// within the turn applies); split along cd they are not (19.1 deg).
 // d is lifted by a tenth of |cd| / 2, so the faces (a, b, c) and (a, b, d) turn by 5.7 deg: the
 // exact 2-2 of TryFlips refuses them, and no other flip, peel or lens peel applies (the peel
 // would open a crease at ab, the lens's exposed faces are steep). With the image, whose voxel
@@ -22,7 +23,7 @@ using namespace voxeltet;
 
 namespace
 {
-constexpr double W = 1.5; // half the rhombus' short diagonal cd (voxels)
+constexpr double W = 1.3; // half the rhombus' short diagonal cd (voxels)
 
 TetMesh ThinRhombusOnTop()
 {
@@ -99,7 +100,7 @@ TEST(BoundaryFlips, AThinBoundaryRhombusFlipsWithinTheTurnWhereTheImageAllows)
   EXPECT_EQ(off.Flips[flip], 0u);
   EXPECT_LT(off.After.Q1.Min, 12.0); // the two flat tets stay
   EXPECT_EQ(on.Flips[flip], 1u);
-  EXPECT_GT(on.After.Q1.Min, 20.0);
+  EXPECT_GT(on.After.Q1.Min, 18.0);
   EXPECT_EQ(on.After.Below18, 0u);
   // The flip adds the lens (a, b, c, d) to the domain and nothing else: the vertices stay.
   EXPECT_EQ(on.Mesh.Points, mesh.Points);

@@ -1,8 +1,8 @@
 // FlipOptimizer::Run (FlipOptimizer.h) on a Session (FlipSession.h), one run's state:
 // SetClasses, Enhance (the boundary enhancement), Optimise (rounds of QueuePass, FitSurface and
 // SmoothingSweep), Finish. A queue pop tries, in order, TryFlips, TrySmoothing, TryPeel,
-// TryLensPeel (LensPeel.h), TryBoundaryFlip, TryRelabel (InterfaceRelabel.h), TryRelocate
-// (VertexRelocation.h) and TryContract (EdgeContraction.h).
+// TryLensPeel (LensPeel.h), TryRelabel (InterfaceRelabel.h), TryRelocate (VertexRelocation.h),
+// TryContract (EdgeContraction.h) and TryBoundaryFlip.
 #include "Flips/FlipOptimizer.h"
 
 #include "Flips/BoundaryEnhancement.h"
@@ -213,8 +213,8 @@ std::size_t Session::QueuePass(double base, double span)
     }
     this->Key[t] = NotQueued;
     operations += this->TryFlips(t) || this->TrySmoothing(t) || this->TryPeel(t) ||
-                  this->TryLensPeel(t) || this->TryBoundaryFlip(t) || this->TryRelabel(t) ||
-                  this->TryRelocate(t) || this->TryContract(t);
+                  this->TryLensPeel(t) || this->TryRelabel(t) || this->TryRelocate(t) ||
+                  this->TryContract(t) || this->TryBoundaryFlip(t);
   }
   this->R.QueuePops += static_cast<std::size_t>(pops);
   this->Heap.Drain([this](const RankQueue::Entry& e) { this->Key[e.second] = NotQueued; });

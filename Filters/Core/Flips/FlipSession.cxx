@@ -31,6 +31,11 @@ constexpr double ContractionFraction = 0.5;
 /// The slides of a star below this fraction of TargetQuality are not held to their anchor
 /// (KeepsAnchor, section 5, tips kept): they may rescue a bad tet.
 constexpr double AnchorBarFraction = 0.25;
+/// Tets below this fraction of TargetQuality may take a boundary 2-2 within the peel's turn,
+/// the queue's last resort (section 5): at half the target, before the relabel, relocation and
+/// contraction, it lowered the worst tet of meshes that had reached 15 deg (aal N 50000 19.87
+/// -> 10.71 deg, JHU 1 mm N 5000 15.76 -> 13.16 deg).
+constexpr double BoundaryFlipFraction = 0.25;
 } // namespace
 
 Session::Session(const FlipOptimizerParameters& p,
@@ -76,6 +81,7 @@ Session::Session(const FlipOptimizerParameters& p,
   this->Target = RankOf(p.Measure, p.TargetQuality);
   this->RelocateBelow = RankOf(p.Measure, RelocationFraction * p.TargetQuality);
   this->ContractBelow = RankOf(p.Measure, ContractionFraction * p.TargetQuality);
+  this->BoundaryFlipBelow = RankOf(p.Measure, BoundaryFlipFraction * p.TargetQuality);
   this->Smoother.SetTarget(this->Target);
   this->Smoother.SetAnchorBar(RankOf(p.Measure, AnchorBarFraction * p.TargetQuality));
   this->Select.Interior = p.InteriorFlips;
@@ -391,11 +397,11 @@ bool Session::TryLensPeel(int t)
 bool Session::TryBoundaryFlip(int t)
 {
   // Section 5, boundary 2-2 within the turn: on the domain boundary TryFlips flips only exactly
-  // coplanar faces, which the fit leaves nowhere. For a tet below the relocation's bar, faces
+  // coplanar faces, which the fit leaves nowhere. For a tet below BoundaryFlipBelow, faces
   // within the peel's turn (BoundarySliverAngle) may flip too, if no voxel more is
   // misclassified: the image judges the lens (a,b,c,d) the flip adds or removes.
   if (!this->Labels || !this->Select.Surface || this->Ctx.PeelCosine > 1.0 ||
-      this->Ctx.CoplanarCosine >= 1.0 || !(this->Q[t] < this->RelocateBelow))
+      this->Ctx.CoplanarCosine >= 1.0 || !(this->Q[t] < this->BoundaryFlipBelow))
   {
     return false;
   }

@@ -179,6 +179,7 @@ private:
   RelocationBudget Relocation;  // what the relocations may still move
   RelocationBudget Contraction; // and the contractions, on their own
   double RelocateBelow = 0;     // rank below which a tet's vertices may be relocated
+  double BoundaryFlipBelow = 0; // rank below which a tet may take a boundary 2-2 in the turn
   double ContractBelow = 0;     // and its edges contracted
   std::vector<std::uint8_t> Classes;
   std::vector<std::uint8_t> Given; // the given classes (if any), as the contractions left them
