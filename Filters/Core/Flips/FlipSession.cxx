@@ -288,6 +288,11 @@ bool Session::TryFlips(int t)
 {
   this->Candidates.clear();
   ProposeFlips(this->Ctx, this->Select, t, this->Candidates);
+  return this->ApplyBestCandidate();
+}
+
+bool Session::ApplyBestCandidate()
+{
   std::vector<double> q;
   const int best = this->BestCandidate(q);
   if (best < 0)
@@ -416,14 +421,7 @@ bool Session::TryBoundaryFlip(int t)
   };
   this->Candidates.erase(std::remove_if(this->Candidates.begin(), this->Candidates.end(), refused),
     this->Candidates.end());
-  std::vector<double> q;
-  const int best = this->BestCandidate(q);
-  if (best < 0)
-  {
-    return false;
-  }
-  this->Apply(this->Candidates[best], q);
-  return true;
+  return this->ApplyBestCandidate();
 }
 
 bool Session::TryRelabel(int t)

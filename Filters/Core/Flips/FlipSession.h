@@ -121,6 +121,8 @@ private:
   }
   int BestCandidate(std::vector<double>& bestQ) const;
   void Apply(const FlipCandidate& cand, const std::vector<double>& q);
+  /// Applies the best of Candidates (BestCandidate); false when none qualifies.
+  bool ApplyBestCandidate();
   bool TryFlips(int t);
   bool TrySmoothing(int t);
   bool TryPeel(int t);
