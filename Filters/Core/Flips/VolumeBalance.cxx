@@ -317,7 +317,8 @@ VolumeBalanceResult BalanceMaterialVolumes(TetTopology& topo,
       const int v = gradients[first].Vertex;
       const Vec3 goal = Goal(topo, gradients, first, last, phi, start[v], parameters.MaximumOffset);
       first = last;
-      if (SquaredDistance(goal, topo.Point(v)) <= 1e-18 * parameters.MaximumOffset ||
+      if (SquaredDistance(goal, topo.Point(v)) <=
+            1e-18 * parameters.MaximumOffset * parameters.MaximumOffset ||
           MoveSurfaceVertex(topo, move, v, goal, relaxed) < 0)
       {
         continue;
