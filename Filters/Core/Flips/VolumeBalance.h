@@ -1,9 +1,9 @@
 // The material volume balance (Documentation/Algorithm.md section 5.2): after the last surface
 // fit, the boundary and interface vertices move by the least displacement that gives every
-// material the volume of its voxels, to first order. Why: the dual and the fit shrink thin and
-// small materials (the Gaussian target of a tract two voxels thick lies inside its voxels; a
-// cluster's dual tets cut its corners) and their large neighbours grow by as much; on the JHU
-// 2 mm atlas at 5000 vertices the median per-label volume error was 7 %.
+// material the volume of its voxels (within the band Tolerance), to first order. Why: the dual and
+// the fit shrink thin and small materials (the Gaussian target of a tract two voxels thick lies
+// inside its voxels; a cluster's dual tets cut its corners) and their large neighbours grow by as
+// much; on the JHU 2 mm atlas at 5000 vertices the median per-label volume error was 7 %.
 //
 // The model: moving surface vertex v by d changes material m's volume by G_v^m . d, G_v^m the
 // gradient of m's volume with respect to v's position (the sum of the volume gradients of v's
