@@ -245,6 +245,38 @@ Vec3 Goal(const TetTopology& topo,
   const double length = Norm(away);
   return length > radius ? Axpy(radius / length, away, start) : goal;
 }
+/// One round's moves: each vertex of gradients, in order, toward its Goal with the fit's
+/// guarded move; the moved vertices (and the free ones relaxed with them) appended to moved.
+/// Returns the number of vertices moved.
+std::size_t MoveToGoals(TetTopology& topo,
+  const std::vector<Gradient>& gradients,
+  const std::vector<double>& phi,
+  const std::vector<Vec3>& start,
+  const SurfaceFittingParameters& move,
+  double radius,
+  std::vector<int>& moved)
+{
+  std::size_t moves = 0;
+  std::vector<int> relaxed;
+  for (std::size_t first = 0; first < gradients.size();)
+  {
+    std::size_t last = first;
+    while (last < gradients.size() && gradients[last].Vertex == gradients[first].Vertex)
+      ++last;
+    const int v = gradients[first].Vertex;
+    const Vec3 goal = Goal(topo, gradients, first, last, phi, start[v], radius);
+    first = last;
+    if (SquaredDistance(goal, topo.Point(v)) <= 1e-18 * radius * radius ||
+        MoveSurfaceVertex(topo, move, v, goal, relaxed) < 0)
+    {
+      continue;
+    }
+    ++moves;
+    moved.push_back(v);
+    moved.insert(moved.end(), relaxed.begin(), relaxed.end());
+  }
+  return moves;
+}
 } // namespace
 
 std::vector<double> MaterialVoxelVolumes(const LabelGrid& grid)
@@ -286,7 +318,6 @@ VolumeBalanceResult BalanceMaterialVolumes(TetTopology& topo,
   SurfaceFittingParameters move;
   move.Measure = parameters.Measure;
   move.Floor = parameters.Floor;
-  std::vector<int> relaxed;
   for (int round = 0; round < parameters.Rounds; ++round)
   {
     // Each material is brought to the nearer edge of its band target (1 +- Tolerance); one
@@ -308,25 +339,8 @@ VolumeBalanceResult BalanceMaterialVolumes(TetTopology& topo,
     const std::vector<Gradient> gradients = Gradients(topo, column, classes);
     const std::vector<double> phi =
       Solve(GramMatrix(gradients, static_cast<int>(balanced.size())), deficit);
-    std::size_t moves = 0;
-    for (std::size_t first = 0; first < gradients.size();)
-    {
-      std::size_t last = first;
-      while (last < gradients.size() && gradients[last].Vertex == gradients[first].Vertex)
-        ++last;
-      const int v = gradients[first].Vertex;
-      const Vec3 goal = Goal(topo, gradients, first, last, phi, start[v], parameters.MaximumOffset);
-      first = last;
-      if (SquaredDistance(goal, topo.Point(v)) <=
-            1e-18 * parameters.MaximumOffset * parameters.MaximumOffset ||
-          MoveSurfaceVertex(topo, move, v, goal, relaxed) < 0)
-      {
-        continue;
-      }
-      ++moves;
-      result.Moved.push_back(v);
-      result.Moved.insert(result.Moved.end(), relaxed.begin(), relaxed.end());
-    }
+    const std::size_t moves =
+      MoveToGoals(topo, gradients, phi, start, move, parameters.MaximumOffset, result.Moved);
     volume = MaterialVolumes(topo, targets.size());
     if (moves == 0)
     {
