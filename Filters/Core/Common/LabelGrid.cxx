@@ -38,4 +38,16 @@ std::size_t LabelGrid::NumberOfDomainVoxels() const
     std::count_if(Material.begin(), Material.end(), [](std::int32_t m) { return m != Outside; }));
 }
 
+std::vector<double> MaterialVoxelVolumes(const LabelGrid& grid)
+{
+  std::vector<double> volume(grid.NumberOfMaterials(), 0.0);
+  std::vector<std::size_t> count(grid.NumberOfMaterials(), 0);
+  for (std::int32_t m : grid.Material)
+    if (m >= 0 && m < grid.NumberOfMaterials())
+      ++count[m];
+  for (std::size_t m = 0; m < count.size(); ++m)
+    volume[m] = static_cast<double>(count[m]) * grid.Geometry.VoxelVolume();
+  return volume;
+}
+
 } // namespace voxeltet

@@ -136,6 +136,9 @@ struct LabelGrid
   void SetFromLabels(const T* labels, long long backgroundLabel);
 };
 
+/// Per material index of grid (0 .. NumberOfMaterials - 1): the volume of its voxels.
+std::vector<double> MaterialVoxelVolumes(const LabelGrid& grid);
+
 /// The grid's geometry for the box `box` of an image of geometry `full`: the box's dimensions and
 /// the world position of its first voxel; direction and spacing unchanged.
 GridGeometry CropGeometry(const GridGeometry& full, const VoxelBox& box);

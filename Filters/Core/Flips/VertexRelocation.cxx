@@ -133,11 +133,12 @@ void RelocationBudget::SetImage(const LabelGrid& labels, double reach)
   this->Labels = &labels;
   this->Reach = reach * std::min({ h[0], h[1], h[2] });
   this->Image.clear();
-  for (const std::int32_t m : labels.Material)
+  const std::vector<double> voxels = MaterialVoxelVolumes(labels);
+  for (std::size_t m = 0; m < voxels.size(); ++m)
   {
-    if (m != Outside)
+    if (voxels[m] > 0)
     {
-      this->Image[m][0] += labels.Geometry.VoxelVolume();
+      this->Image[static_cast<std::int32_t>(m)][0] = voxels[m];
     }
   }
 }

@@ -279,18 +279,6 @@ std::size_t MoveToGoals(TetTopology& topo,
 }
 } // namespace
 
-std::vector<double> MaterialVoxelVolumes(const LabelGrid& grid)
-{
-  std::vector<double> volume(grid.NumberOfMaterials(), 0.0);
-  std::vector<std::size_t> count(grid.NumberOfMaterials(), 0);
-  for (std::int32_t m : grid.Material)
-    if (m >= 0 && m < grid.NumberOfMaterials())
-      ++count[m];
-  for (std::size_t m = 0; m < count.size(); ++m)
-    volume[m] = static_cast<double>(count[m]) * grid.Geometry.VoxelVolume();
-  return volume;
-}
-
 VolumeBalanceResult BalanceMaterialVolumes(TetTopology& topo,
   const std::vector<double>& targets,
   const std::vector<std::uint8_t>& classes,

@@ -52,9 +52,6 @@ struct VolumeBalanceResult
   std::vector<int> Moved, Touched;
 };
 
-/// Per material index of grid (0 .. NumberOfMaterials - 1): the volume of its voxels.
-std::vector<double> MaterialVoxelVolumes(const LabelGrid& grid);
-
 /// Moves the surface vertices of topo toward the volumes `targets` (per material index; a
 /// material with a target <= 0 or no tet is not balanced, and a vertex that only touches such
 /// materials stays). classes (per vertex, as the mesher's VertexClass): corners (3) and interior
