@@ -32,6 +32,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -197,7 +198,26 @@ int main(int argc, char* argv[])
   const std::string out = argc > 1 ? argv[1] : "bench-surface";
   const int n = argc > 2 ? std::atoi(argv[2]) : 100;
   const std::string cases = argc > 3 ? argv[3] : "sphere,torus,ellipsoid";
-  std::system(("mkdir -p " + out).c_str());
+  if (argc > 4 || out.empty() || out[0] == '-' || n < 8)
+  {
+    const bool help = argc > 1 && (out == "-h" || out == "--help");
+    std::fprintf(help ? stdout : stderr,
+      "usage: voxeltet-bench-surface [OUT [N [SHAPE,SHAPE,...]]]\n"
+      "  OUT: output folder (default bench-surface); N: the analytic shapes' resolution, at\n"
+      "  least 8 (default 100); shapes: sphere, torus, ellipsoid, tail, armadillo, bunny\n"
+      "  (default sphere,torus,ellipsoid)\n");
+    return help ? 0 : 2;
+  }
+  std::error_code created;
+  std::filesystem::create_directories(out, created);
+  if (created)
+  {
+    std::fprintf(stderr,
+      "voxeltet-bench-surface: cannot create %s: %s\n",
+      out.c_str(),
+      created.message().c_str());
+    return 1;
+  }
   std::printf("| shape | mesher | vertices | Hausdorff mm (voxel; %% of bbox diagonal) | RMS mm"
               " (voxel; %% of diagonal) | mean signed (voxel) | volume error %% | Q1 min deg |"
               " FEM L2 (rel.) | FEM L2, exact boundary values | time s |\n"
