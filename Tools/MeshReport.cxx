@@ -135,6 +135,16 @@ void PrintLabelAgreement(std::ostream& out,
       a.Labels[missing[i]].Voxels);
     out << line;
   }
+  // Most often a part thinner than a cluster (README, "Parts thinner than the clustering can
+  // resolve"): say what to do about it rather than only that it happened.
+  const bool halved = std::any_of(
+    off.begin(), off.end(), [&](std::size_t m) { return a.Labels[m].VolumeError < -0.5; });
+  if (halved || !missing.empty())
+  {
+    out << "\n  hint: a label that lost half its volume or more, or got no tet, is usually thinner "
+           "than"
+           " the mesh resolves at this vertex count: raise --number-of-clusters";
+  }
   out << "\n";
 }
 } // namespace voxeltet

@@ -45,6 +45,9 @@ target_link_libraries(TestProtrusionTips PRIVATE voxeltet_test_fixtures) # MakeD
 # The vertex-constraint model: junction curves, interfaces and volumes kept (issue 12).
 voxeltet_core_test(TestVertexConstraint)
 target_link_libraries(TestVertexConstraint PRIVATE voxeltet_test_fixtures) # MakeDualMesh
+# Patch vertices' slides stay on the boundary (issues 12 and 13).
+voxeltet_core_test(TestSurfaceSlides)
+target_link_libraries(TestSurfaceSlides PRIVATE voxeltet_test_fixtures) # MakeDualMesh
 # Surface flips on faces coplanar within the tolerance, their volume budget (issue 12).
 voxeltet_core_test(TestInterfaceFlips)
 target_link_libraries(TestInterfaceFlips PRIVATE voxeltet_test_fixtures) # MakeDualMesh

@@ -25,6 +25,13 @@ constexpr double SlidingGain = 2e-4;
 /// A relocation moves volume and area within a budget: it must close this fraction of the
 /// gap, so that the budget goes to moves that matter.
 constexpr double RelocationGain = 0.02;
+/// A patch vertex's volume-keeping correction may be at most this fraction of its slide, and of
+/// half its mean surface edge: the correction of a short slide on a smooth surface is of
+/// second order in the step (the chord's sagitta), while a slide across a ridge of the patch (a
+/// cube's edge) turns with it and its correction, of the order of the slide itself, takes the
+/// vertex off the surface (a 2-voxel wall across a cube at N 300: patch vertices 8 voxels out of
+/// the domain; slides of 13 voxels over triangles of 8). 0.25: a turn of about 29 deg.
+constexpr double MaximumVolumeCorrection = 0.25;
 } // namespace
 
 double VertexSmoother::TetQuality(int t, int v, const Vec3& p) const
@@ -103,9 +110,9 @@ bool VertexSmoother::TrialPoint(int v,
   // construction; the connectivity does not change, so the material boundaries stay closed
   // manifolds.
   p = ProjectOntoConstraint(constraint, Axpy(1.0, d, this->Topo.Point(v)));
-  if (constraint.Mobility == VertexConstraint::Surface)
+  if (constraint.Mobility == VertexConstraint::Surface && !this->KeepStarVolume(v, p))
   {
-    p = this->KeepStarVolume(v, p);
+    return false;
   }
   if (p == this->Topo.Point(v))
   {
@@ -116,8 +123,22 @@ bool VertexSmoother::TrialPoint(int v,
          ExactOrientation(constraint.Plane[0], constraint.Plane[1], constraint.Plane[2], p) == 0;
 }
 
-void VertexSmoother::SlideVolumes(int v)
+void VertexSmoother::SlideVolumes(int v, const VertexConstraint& constraint)
 {
+  double edges = 0;
+  std::size_t sides = 0;
+  if (constraint.Around)
+  {
+    for (const SurfaceTriangle& f : constraint.Around->Patch)
+    {
+      for (int i = 0; i < 3; ++i)
+      {
+        edges += Distance(f[i], f[(i + 1) % 3]);
+      }
+      sides += 3;
+    }
+  }
+  this->SlideReach = sides > 0 ? 0.5 * edges / sides : 0.0;
   // Each material's volume in v's star is affine in v's position, with gradient g_m (the area
   // vectors of the faces opposite v, a sixth of them): removing from p - x its components
   // along the span of the g_m keeps every volume of x exactly. A patch vertex has one
@@ -170,11 +191,11 @@ void VertexSmoother::SlideVolumes(int v)
   this->SlideKept = true;
 }
 
-Vec3 VertexSmoother::KeepStarVolume(int v, const Vec3& p) const
+bool VertexSmoother::KeepStarVolume(int v, Vec3& p) const
 {
   if (!this->SlideKept)
   {
-    return p;
+    return true;
   }
   Vec3 d = Sub(p, this->Topo.Point(v));
   const Vec3 step = d;
@@ -188,9 +209,14 @@ Vec3 VertexSmoother::KeepStarVolume(int v, const Vec3& p) const
   const double correction = Norm(Sub(step, d));
   if (correction <= 1e-12 * length)
   {
-    return p;
+    return true;
   }
-  return Axpy(1.0, d, this->Topo.Point(v));
+  if (correction > MaximumVolumeCorrection * std::min(length, this->SlideReach))
+  {
+    return false;
+  }
+  p = Axpy(1.0, d, this->Topo.Point(v));
+  return true;
 }
 
 bool VertexSmoother::RaisesAll(int v, const Vec3& p, double bar)
@@ -349,7 +375,7 @@ bool VertexSmoother::Step(int v,
   this->Prepare();
   if (constraint.Mobility == VertexConstraint::Surface)
   {
-    this->SlideVolumes(v);
+    this->SlideVolumes(v, constraint);
   }
   this->Accept = &accept;
   const bool moved = this->TryMove(v, constraint, step, 0.0);
@@ -422,7 +448,7 @@ bool VertexSmoother::Search(int v, const VertexConstraint& constraint)
 {
   if (constraint.Mobility == VertexConstraint::Surface)
   {
-    this->SlideVolumes(v);
+    this->SlideVolumes(v, constraint);
   }
   const auto& tets = this->Topo.VertexTets(v);
   int worst = tets[0];

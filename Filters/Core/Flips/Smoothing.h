@@ -89,10 +89,11 @@ private:
   bool TrialPoint(int v, const VertexConstraint& constraint, const Vec3& step, Vec3& p) const;
   /// p with its step from v stripped of its components along the gradients of the star's
   /// material volumes (SlideVolumes, for this v): a slid patch vertex keeps every volume of
-  /// its star (Algorithm.md section 5).
-  Vec3 KeepStarVolume(int v, const Vec3& p) const;
-  /// Kept for KeepStarVolume: an orthonormal basis of those gradients in v.
-  void SlideVolumes(int v);
+  /// its star (Algorithm.md section 5). False (p unchanged) when that correction is over
+  /// MaximumVolumeCorrection of the step or of SlideReach: the slide crossed a ridge of the patch.
+  bool KeepStarVolume(int v, Vec3& p) const;
+  /// Kept for KeepStarVolume: an orthonormal basis of those gradients in v, and SlideReach.
+  void SlideVolumes(int v, const VertexConstraint& constraint);
   /// Whether every tet of v is above bar with v at p (their qualities left in Trial).
   bool RaisesAll(int v, const Vec3& p, double bar);
   /// RaisesAll, or during Step its acceptance (the qualities left in Trial either way).
@@ -127,6 +128,7 @@ private:
   std::array<Vec3, 8> Slide{};            // the slides' kept directions (SlideVolumes)
   std::size_t SlideCount = 0;             // how many of them
   bool SlideKept = false;                 // false: the star has too many materials, no correction
+  double SlideReach = 0;                  // half v's mean captured surface edge (SlideVolumes)
   std::vector<double> Trial;              // scratch: qualities of v's tets at a trial position
 };
 } // namespace voxeltet
