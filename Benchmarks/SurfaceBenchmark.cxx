@@ -188,6 +188,30 @@ void Row(const std::string& shape,
     seconds);
   std::fflush(stdout);
 }
+/// The usage message: on stdout for --help (exit 0), else on stderr (exit 2).
+int Usage(bool help)
+{
+  std::fprintf(help ? stdout : stderr,
+    "usage: voxeltet-bench-surface [OUT [N [SHAPE,SHAPE,...]]]\n"
+    "  OUT: output folder (default bench-surface); N: the analytic shapes' resolution, at\n"
+    "  least 8 (default 100); shapes: sphere, torus, ellipsoid, tail, armadillo, bunny\n"
+    "  (default sphere,torus,ellipsoid)\n");
+  return help ? 0 : 2;
+}
+
+bool MakeFolder(const std::string& out)
+{
+  std::error_code created;
+  std::filesystem::create_directories(out, created);
+  if (created)
+  {
+    std::fprintf(stderr,
+      "voxeltet-bench-surface: cannot create %s: %s\n",
+      out.c_str(),
+      created.message().c_str());
+  }
+  return !created;
+}
 } // namespace
 
 int main(int argc, char* argv[])
@@ -200,22 +224,10 @@ int main(int argc, char* argv[])
   const std::string cases = argc > 3 ? argv[3] : "sphere,torus,ellipsoid";
   if (argc > 4 || out.empty() || out[0] == '-' || n < 8)
   {
-    const bool help = argc > 1 && (out == "-h" || out == "--help");
-    std::fprintf(help ? stdout : stderr,
-      "usage: voxeltet-bench-surface [OUT [N [SHAPE,SHAPE,...]]]\n"
-      "  OUT: output folder (default bench-surface); N: the analytic shapes' resolution, at\n"
-      "  least 8 (default 100); shapes: sphere, torus, ellipsoid, tail, armadillo, bunny\n"
-      "  (default sphere,torus,ellipsoid)\n");
-    return help ? 0 : 2;
+    return Usage(argc > 1 && (out == "-h" || out == "--help"));
   }
-  std::error_code created;
-  std::filesystem::create_directories(out, created);
-  if (created)
+  if (!MakeFolder(out))
   {
-    std::fprintf(stderr,
-      "voxeltet-bench-surface: cannot create %s: %s\n",
-      out.c_str(),
-      created.message().c_str());
     return 1;
   }
   std::printf("| shape | mesher | vertices | Hausdorff mm (voxel; %% of bbox diagonal) | RMS mm"
