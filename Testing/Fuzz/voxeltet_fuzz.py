@@ -301,7 +301,7 @@ def classify(cli, vti, n, image, work, timeout, extra=()):
                                             "background_in_mesh", "mesh_over_foreground",
                                             "median_volume_error", "labels_absent",
                                             "missing_resolvable", "overgrown_resolvable",
-                                            "q1_min", "below6")}
+                                            "q1_min", "below6", "vertex_stray")}
     flags = []
     if m["missing_resolvable"]:
         flags.append("missing")
@@ -425,6 +425,10 @@ def summary(results, header):
                          len(valid), q1[len(q1) // 2],
                          sum(1 for r in valid if r["measures"]["below6"] > 0),
                          100 * mis[len(mis) // 2], 100 * mis[-1]))
+        stray = sorted(r["measures"]["vertex_stray"] for r in valid)
+        lines.append("Vertex stray (a vertex's distance from the foreground voxel centre nearest its "
+                     "voxel, voxels): median %.2f, worst %.2f; %d meshes above 2.5." % (
+                         stray[len(stray) // 2], stray[-1], sum(1 for x in stray if x > 2.5)))
     messages = {}
     for r in results:
         if r["class"] in ("refused", "failed", "crash", "hang"):

@@ -13,6 +13,7 @@ Measures (measure_mesh):
   label, or in no tet (every tet rasterised in numpy: barycentric coordinates of the voxel
   centres of its bounding box);
 - background_in_mesh: background voxel centres inside a tet, over the foreground voxel count;
+- vertex_stray: the largest distance of a vertex from the foreground (voxels, vertex_stray);
 - per label: voxel volume, mesh volume (sum of |det|/6 per MaterialId), volume error in %, the
   share of its voxel centres that lie in a tet of its own label, its largest 6-connected
   component;
@@ -340,6 +341,24 @@ def thick_voxels(mask):
                                   border_value=0)
 
 
+def vertex_stray(image, mesh, fg_mask):
+    """The largest distance of a mesh vertex from the foreground voxel centre nearest to its own
+    voxel (clamped to the image), in units of the largest spacing: an upper bound, within about
+    a voxel, of its distance to the foreground. A vertex on the voxel faces of the boundary is
+    about half a voxel away; the optimizer's fit and relocations move it by at most a few."""
+    if len(mesh.points) == 0 or not fg_mask.any():
+        return 0.0
+    spacing = np.array(image.spacing, dtype=float)
+    _, nearest = ndimage.distance_transform_edt(~fg_mask, sampling=spacing[::-1],
+                                                return_indices=True)
+    q = (mesh.points - np.array(image.origin)) / spacing  # (x, y, z) index units
+    dims = np.array(image.dims)
+    idx = np.clip(np.rint(q), 0, dims - 1).astype(np.int64)
+    k, j, i = (nearest[a][idx[:, 2], idx[:, 1], idx[:, 0]] for a in range(3))
+    centre = np.stack([i, j, k], axis=1) * spacing + np.array(image.origin)
+    return float(np.linalg.norm(mesh.points - centre, axis=1).max() / spacing.max())
+
+
 def measure_mesh(image, mesh, grid, n_vertices=None, background=0, presence=0.5,
                  resolvable_clusters=8.0):
     """Every measure of the module docstring, as a dict. n_vertices: the vertex budget N the
@@ -403,6 +422,7 @@ def measure_mesh(image, mesh, grid, n_vertices=None, background=0, presence=0.5,
         "misclassification": misclassified / float(max(fg, 1)),
         "background_in_mesh": background_in / float(max(fg, 1)),
         "mesh_over_foreground": total_mesh / (fg * vv) if fg else math.inf,
+        "vertex_stray": vertex_stray(image, mesh, fg_mask),
         "median_volume_error": float(np.median(errors)) if errors else 0.0,
         "labels_1000_off_10": sorted(k for k, v in per_label.items()
                                      if v["voxels"] > 1000 and abs(v["error_percent"]) > 10.0),
