@@ -9,7 +9,6 @@
 #include <array>
 #include <atomic>
 #include <bit>
-#include <climits>
 #include <cmath>
 #include <vector>
 
@@ -149,38 +148,44 @@ void Equations(const std::int32_t* materials,
 }
 /// The raises of voxel centres for sets of up to three materials (a pure function of both),
 /// per thread, so that the projections near a centre evaluate it once: a four-way
-/// set-associative table of 32-byte slots, the most recent entries of a set kept first; an old
-/// entry gives way to a new one. It starts at 64 KiB and doubles while it is over half full, up
-/// to 16 MiB over the threads of the pool (per thread 16 MiB / the pool's size rounded down to
-/// a power of two, at least 2 MiB): a surface that needs few centres (JHU 2 mm N 5000) does not
-/// pay the full table, and more threads do not cost more tables. aal N 20000 at 2 threads (8 MiB
-/// each against 16): 4.27 million centre evaluations against 2.31 million, beside 5.44 million
-/// other evaluations; optimizer CPU 50.6 against 49.1 s, peak 221 against 238 MiB. It holds one
+/// set-associative table of 16-byte slots (the centre and the materials packed in one word),
+/// the most recent entries of a set kept first; an old entry gives way to a new one. It starts
+/// at 64 KiB and doubles while it is over half full, up to 16 MiB over the threads of the pool
+/// (per thread 16 MiB / the pool's size rounded down to a power of two, at least 2 MiB): a
+/// surface that needs few centres (JHU 2 mm N 5000) does not pay the full table, and more
+/// threads do not cost more tables. With 32-byte slots aal N 20000 (one thread) evaluated 5.26
+/// million centres for 0.79 million distinct keys, each sweep of the fits evicting what the
+/// next one asks again; the packed slots hold twice as many in the same memory. It holds one
 /// surface's raises at a time (cleared, back to its first size, when another surface asks).
 /// What it holds changes only how often a centre is evaluated, never a raise.
 class RaiseCache
 {
 public:
   static constexpr int MaximumCount = 3;
-  /// The slot holding the key, or null; on a miss, Insert files it.
-  const double* Find(std::uint64_t surface, int i, int j, int k, const std::int32_t* m, int count)
+  /// The slot holding the key, or null; on a miss, Insert files it. dims: the grid's.
+  const double* Find(std::uint64_t surface,
+    const std::array<int, 3>& dims,
+    int i,
+    int j,
+    int k,
+    const std::int32_t* m,
+    int count)
   {
-    if (count > MaximumCount || !this->Make(i, j, k, m, count))
+    this->Key.Packed = count <= MaximumCount ? Pack(dims, i, j, k, m, count) : 0;
+    if (this->Key.Packed == 0)
     {
-      this->Keyed = false;
       return nullptr;
     }
-    this->Keyed = true;
     if (this->Slots.empty() || surface != this->Surface)
     {
       std::vector<Slot>(Ways * FirstSets).swap(this->Slots);
       this->Filled = 0;
       this->Surface = surface;
     }
-    Slot* set = this->SetOf(this->Key);
+    Slot* set = this->SetOf(this->Key.Packed);
     for (int w = 0; w < Ways; ++w)
     {
-      if (set[w].Same(this->Key))
+      if (set[w].Packed == this->Key.Packed)
       {
         std::rotate(set, set + w, set + w + 1); // the most recent first
         return &set[0].Raise;
@@ -191,7 +196,7 @@ public:
   /// After a Find that missed (same key): the raise filed first in its set.
   void Insert(double raise)
   {
-    if (!this->Keyed)
+    if (this->Key.Packed == 0)
     {
       return;
     }
@@ -204,61 +209,64 @@ public:
   }
 
 private:
-  static constexpr std::size_t FirstSets = std::size_t(1) << 9;
+  static constexpr std::size_t FirstSets = std::size_t(1) << 10;
   static std::size_t MaximumSets()
   {
-    static const std::size_t sets = std::max(std::size_t(1) << 14,
-      (std::size_t(1) << 17) / std::bit_floor(static_cast<unsigned>(ResolveThreads(0))));
+    static const std::size_t sets = std::max(std::size_t(1) << 15,
+      (std::size_t(1) << 18) / std::bit_floor(static_cast<unsigned>(ResolveThreads(0))));
     return sets;
   }
   static constexpr int Ways = 4;
-  static constexpr int Bits = 21; // per grid coordinate in a key, offset by half the range
+  static constexpr int MaterialBits = 11; // per material, offset by one (Outside is -1)
+  static constexpr std::uint64_t Unused = (std::uint64_t(1) << MaterialBits) - 1;
   struct Slot
   {
-    std::uint64_t Voxel = 0; // (i, j, k) packed, 0: empty (no key packs to 0)
-    std::int32_t Materials[MaximumCount] = { 0, 0, 0 };
+    std::uint64_t Packed = 0; // 0: empty (no key packs to 0)
     double Raise = 0;
-    bool Same(const Slot& o) const
-    {
-      return Voxel == o.Voxel && Materials[0] == o.Materials[0] && Materials[1] == o.Materials[1] &&
-             Materials[2] == o.Materials[2];
-    }
   };
-  /// The key; false when a coordinate does not fit its bits (then nothing is cached).
-  bool Make(int i, int j, int k, const std::int32_t* m, int count)
+  /// The key: 1 + the centre's index in the grid padded by one voxel (31 bits), then the three
+  /// materials (11 bits each, Unused past count); 0 when it does not fit (then nothing is
+  /// cached).
+  static std::uint64_t Pack(const std::array<int, 3>& dims,
+    int i,
+    int j,
+    int k,
+    const std::int32_t* m,
+    int count)
   {
-    constexpr int half = 1 << (Bits - 1);
-    std::uint64_t packed = 1; // a leading 1: never 0
-    for (int c : { i, j, k })
+    const std::uint64_t pi = dims[0] + 2ull, pj = dims[1] + 2ull, pk = dims[2] + 2ull;
+    if (i < -1 || j < -1 || k < -1 || i > dims[0] || j > dims[1] || k > dims[2] ||
+        pi * pj * pk >= (std::uint64_t(1) << 31) - 1)
     {
-      if (c <= -half || c >= half)
-      {
-        return false;
-      }
-      packed = (packed << Bits) | static_cast<std::uint64_t>(c + half);
+      return 0;
     }
-    this->Key.Voxel = packed;
+    std::uint64_t packed = 1 + (i + 1) + pi * ((j + 1) + pj * static_cast<std::uint64_t>(k + 1));
     for (int q = 0; q < MaximumCount; ++q)
-      this->Key.Materials[q] = q < count ? m[q] : INT_MIN;
-    return true;
+    {
+      const std::int64_t value = q < count ? std::int64_t(m[q]) + 1 : std::int64_t(Unused);
+      if (value < 0 || value > std::int64_t(Unused) || (q < count && value == std::int64_t(Unused)))
+      {
+        return 0;
+      }
+      packed = (packed << MaterialBits) | static_cast<std::uint64_t>(value);
+    }
+    return packed;
   }
-  static std::uint64_t Hash(const Slot& key)
+  static std::uint64_t Hash(std::uint64_t packed)
   {
-    std::uint64_t h = key.Voxel * 0x9E3779B97F4A7C15ull;
-    for (std::int32_t m : key.Materials)
-      h = (h ^ static_cast<std::uint32_t>(m)) * 0x100000001B3ull;
+    const std::uint64_t h = packed * 0x9E3779B97F4A7C15ull;
     return h ^ (h >> 29);
   }
-  Slot* SetOf(const Slot& key)
+  Slot* SetOf(std::uint64_t packed)
   {
     const std::size_t sets = this->Slots.size() / Ways; // a power of two
-    return &this->Slots[Ways * (Hash(key) & (sets - 1))];
+    return &this->Slots[Ways * (Hash(packed) & (sets - 1))];
   }
   /// Files `entry` first in its set (the least recent goes).
   void File(const Slot& entry)
   {
-    Slot* set = this->SetOf(entry);
-    this->Filled += set[Ways - 1].Voxel == 0;
+    Slot* set = this->SetOf(entry.Packed);
+    this->Filled += set[Ways - 1].Packed == 0;
     std::copy_backward(set, set + Ways - 1, set + Ways);
     set[0] = entry;
   }
@@ -272,7 +280,7 @@ private:
     {
       for (int w = Ways - 1; w >= 0; --w)
       {
-        if (old[s + w].Voxel != 0)
+        if (old[s + w].Packed != 0)
         {
           this->File(old[s + w]);
         }
@@ -282,8 +290,7 @@ private:
   std::vector<Slot> Slots;
   std::size_t Filled = 0;    // slots holding an entry
   std::uint64_t Surface = 0; // ImplicitSurface::Serial of the slots (never 0, never reused)
-  Slot Key;
-  bool Keyed = false; // the last Find made a key
+  Slot Key;                  // the last Find's key (Packed 0: none)
 };
 
 std::atomic<std::uint64_t> NextSerial{ 1 };
@@ -414,7 +421,8 @@ void ImplicitSurface::Corrected(const std::int32_t* materials,
         continue; // another material's centre (not this surface's to order), or no raise
       }
       thread_local RaiseCache cache;
-      if (const double* known = cache.Find(this->Serial, i, j, k, materials, count))
+      if (const double* known =
+            cache.Find(this->Serial, this->Grid.Dims, i, j, k, materials, count))
       {
         cell.Raise[corner][own] = *known;
         continue;
