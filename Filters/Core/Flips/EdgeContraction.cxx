@@ -223,17 +223,34 @@ bool EdgeKept(const Materials& after, const std::vector<const Materials*>& befor
   return !all.empty() && all == after && curves <= 1 && (after.size() >= 3) == (curves == 1);
 }
 
+using EdgeKey = std::pair<double, std::pair<int, int>>; // (-length^2, (p, q))
+
 /// The `count` longest edges (squared length descending, then ids) of alive tets not in
 /// excluded whose ring is closed (off the domain boundary), has no excluded tet nor any below
-/// floor and, when surfaceOnly, two materials or more.
-std::vector<std::pair<double, std::pair<int, int>>> LongestEdges(const TetTopology& topo,
+/// floor and, when surfaceOnly, two materials or more. An edge with an end whose tets are all
+/// of one material has a ring of one material: surfaceOnly skips it before walking its ring
+/// (aal N 5000: the rings were half of the search).
+std::vector<EdgeKey> LongestEdges(const TetTopology& topo,
   const std::vector<int>& excluded,
   const std::vector<double>& quality,
   double floor,
   int count,
   bool surfaceOnly)
 {
-  std::vector<std::pair<double, std::pair<int, int>>> longest; // (-length^2, (p, q))
+  // Per vertex: 1 when its tets have two materials or more, 0 when one, -1 not yet known.
+  std::vector<signed char> multi(static_cast<std::size_t>(topo.NumberOfPoints()), -1);
+  const auto manyMaterials = [&](int v)
+  {
+    if (multi[v] < 0)
+    {
+      const auto& star = topo.VertexTets(v);
+      multi[v] = std::any_of(star.begin(),
+        star.end(),
+        [&](int s) { return topo.Material(s) != topo.Material(star.front()); });
+    }
+    return multi[v] == 1;
+  };
+  std::vector<EdgeKey> longest;
   std::vector<int> tets, ring;
   for (int t = 0; t < topo.NumberOfSlots(); ++t)
   {
@@ -248,15 +265,15 @@ std::vector<std::pair<double, std::pair<int, int>>> LongestEdges(const TetTopolo
       {
         const int p = std::min(topo.Tet(t)[i], topo.Tet(t)[j]);
         const int q = std::max(topo.Tet(t)[i], topo.Tet(t)[j]);
-        const std::pair<double, std::pair<int, int>> key{
-          -SquaredDistance(topo.Point(p), topo.Point(q)), { p, q }
-        };
+        const EdgeKey key{ -SquaredDistance(topo.Point(p), topo.Point(q)), { p, q } };
         if (static_cast<int>(longest.size()) == count && !(key < longest.back()))
         {
           continue;
         }
         const auto at = std::lower_bound(longest.begin(), longest.end(), key);
-        if ((at != longest.end() && *at == key) || !topo.EdgeRing(p, q, tets, ring, t) ||
+        if ((at != longest.end() && *at == key) ||
+            (surfaceOnly && (!manyMaterials(p) || !manyMaterials(q))) ||
+            !topo.EdgeRing(p, q, tets, ring, t) ||
             std::any_of(tets.begin(),
               tets.end(),
               [&](int s) {
