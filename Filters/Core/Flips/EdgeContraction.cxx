@@ -229,7 +229,7 @@ using EdgeKey = std::pair<double, std::pair<int, int>>; // (-length^2, (p, q))
 /// excluded whose ring is closed (off the domain boundary), has no excluded tet nor any below
 /// floor and, when surfaceOnly, two materials or more. An edge with an end whose tets are all
 /// of one material has a ring of one material: surfaceOnly skips it before walking its ring
-/// (aal N 5000: the rings were half of the search).
+/// (aal N 5000: 320 k of 2.64 M walks in 447 searches).
 std::vector<EdgeKey> LongestEdges(const TetTopology& topo,
   const std::vector<int>& excluded,
   const std::vector<double>& quality,
