@@ -62,5 +62,7 @@ target_link_libraries(TestEdgeContraction PRIVATE voxeltet_test_fixtures) # Make
 voxeltet_core_test(TestQualitySweep)
 target_link_libraries(TestQualitySweep PRIVATE voxeltet_test_fixtures) # MakeDualMesh
 # The material volume balance: every label its voxels' volume (issue 11).
+voxeltet_core_test(TestJunctionQuality)
+target_link_libraries(TestJunctionQuality PRIVATE voxeltet_test_fixtures) # MakeDualMesh, OptimiseDual
 voxeltet_core_test(TestVolumeBalance)
 target_link_libraries(TestVolumeBalance PRIVATE voxeltet_test_fixtures) # MakeKuhnGrid, MakeDualMesh

@@ -124,11 +124,36 @@ bool Session::SetClasses(const std::vector<std::uint8_t>* given)
     // sees only labels): keep the vertices of sharp patches, such as a cube's edges, fixed.
     this->Model.DropSharpPatches(SharpFeatureAngle);
   }
+  if (this->Labels)
+  {
+    // After the enhancement: the vertices it put on a patch or a curve slide on it (Refresh
+    // captures what a vertex did not have), the others on their surroundings as they are now.
+    this->ForEach(
+      this->Topo.NumberOfPoints(), 256, [this](int v) { this->Model.Refresh(this->Topo, v); });
+  }
   this->Constraints.resize(this->Classes.size());
   this->ForEach(this->Topo.NumberOfPoints(),
     256,
     [this](int v) { this->Constraints[v] = this->ConstraintOf(v); });
   return !this->Stopped() || this->Abort("while setting up the mesh");
+}
+
+VertexConstraint Session::ConstraintOf(int v) const
+{
+  // Section 5, the constraint model: a vertex the mesher's class holds above what the mesh
+  // shows around it (a curve vertex with two materials left, a patch vertex inside one) has no
+  // curve or patch of that class to keep to; it moves as the mesh's class lets it, not at all
+  // only as a corner (aal N 20000: 3 of the 10 tets below 12 deg had such a vertex).
+  VertexConstraint c = this->Model.Compute(this->Topo, v, this->Classes[v]);
+  if (c.Mobility == VertexConstraint::Fixed && this->Classes[v] > 0)
+  {
+    const std::uint8_t derived = DeriveVertexClass(this->Topo, v);
+    if (derived < this->Classes[v] && derived < 3)
+    {
+      c = this->Model.Compute(this->Topo, v, derived);
+    }
+  }
+  return c;
 }
 
 double Session::WorstQuality() const
@@ -320,9 +345,13 @@ bool Session::TryPeel(int t)
       !this->Supported(t))
   {
     // With the image, a tet covering no voxel of its own material is not supported by the
-    // data (a spike of the dual, paper 4.2.3): it may go whatever the surface turn.
+    // data (a spike of the dual, paper 4.2.3): it may go whatever the surface turn, and
+    // whatever the budgets of the interface flips and peels (section 5, boundary peel: of the
+    // 13 tets below 12 deg of aal and HarvardOxford N 20000, the area budget refused 9 flat
+    // peels).
     FlipContext context = this->Ctx;
     context.PeelCosine = -1.0;
+    context.Unsupported = true; // nor the budgets, which bound changes of the data
     BoundaryPeel::Propose(context, t, this->Candidates);
     best = this->BestCandidate(q);
   }

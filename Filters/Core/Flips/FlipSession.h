@@ -102,10 +102,9 @@ private:
         }
       });
   }
-  VertexConstraint ConstraintOf(int v) const
-  {
-    return this->Model.Compute(this->Topo, v, this->Classes[v]);
-  }
+  /// v's constraint for its class, or for the class the mesh shows if that one holds v fixed
+  /// and is lower (FlipSession.cxx).
+  VertexConstraint ConstraintOf(int v) const;
   double TetQuality(int t) const
   {
     const auto& v = this->Topo.Tet(t);

@@ -559,7 +559,8 @@ void BoundaryPeel::Propose(const FlipContext& c, int tet, std::vector<FlipCandid
     dv = topo.Volume(tet);
     const std::int32_t m = topo.Material(tet);
     if (!c.Budget || !c.Areas || c.CoplanarCosine >= 1.0 || !flat() ||
-        !c.Budget->Allows(m, dv, c.Budget->Volume(m)) || !c.Areas->AllowsPeel(topo, tet))
+        (!c.Unsupported &&
+          (!c.Budget->Allows(m, dv, c.Budget->Volume(m)) || !c.Areas->AllowsPeel(topo, tet))))
     {
       return;
     }

@@ -113,6 +113,10 @@ struct FlipContext
   const MaterialVolumeBudget* Budget = nullptr;
   /// The interface area the peels may expose; null: a peel exposes no interface face.
   const InterfaceAreaBudget* Areas = nullptr;
+  /// Boundary peel of a tet the image does not support (no voxel centre of its material,
+  /// Session::TryPeel): a flat one's interface faces and volume are not bounded by Budget and
+  /// Areas.
+  bool Unsupported = false;
   /// Per vertex, its class (0 interior, Smoothing.h), or null: the surface flips then try only
   /// the edges of the tet's surface faces.
   const std::vector<std::uint8_t>* Classes = nullptr;

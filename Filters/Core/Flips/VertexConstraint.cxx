@@ -562,8 +562,10 @@ void ConstraintModel::DropSharpPatches(double maxAngle)
     if (!IsSmoothPatch(a.Patch, maxAngle))
     {
       a.Patch.clear();
+      a.Sharp = true;
     }
   }
+  this->SharpAngle = maxAngle;
 }
 
 void ConstraintModel::Refresh(const TetTopology& topo, int v)
@@ -585,13 +587,14 @@ void ConstraintModel::Recapture(const TetTopology& topo, int v)
 
 void ConstraintModel::Update(const TetTopology& topo, int v, bool first)
 {
-  // Only what v had at the capture is refreshed: a sharp patch dropped there stays dropped,
-  // and a vertex that reached the surface later (a peel, the enhancement) has no input
-  // surface to slide on.
+  // A vertex that reached a patch or a curve later (the enhancement, a peel, a relabel) slides
+  // on it from then on, as the mesh has it (Algorithm.md section 5, the constraint model); a
+  // sharp patch dropped stays dropped.
   VertexSurroundings& a = this->Around[v];
   std::vector<std::int32_t> materials = MaterialsAround(topo, v);
-  if (this->SlidePatches && materials.size() == 2 && (first || !a.Patch.empty()))
+  if (this->SlidePatches && materials.size() == 2 && !a.Sharp)
   {
+    const bool late = !first && a.Patch.empty();
     a.Patch = SurfacePatch(topo, v);
     if (first && materials.front() == Outside)
     {
@@ -600,8 +603,13 @@ void ConstraintModel::Update(const TetTopology& topo, int v, bool first)
       a.Anchor = topo.Point(v);
       a.Reach = AnchorReach(a.Patch, a.Anchor);
     }
+    if (late && this->SharpAngle > 0 && !IsSmoothPatch(a.Patch, this->SharpAngle))
+    {
+      a.Patch.clear();
+      a.Sharp = true;
+    }
   }
-  if (this->SlideCurves && materials.size() >= 3 && (first || !a.Curve.empty()))
+  if (this->SlideCurves && materials.size() >= 3)
   {
     a.Curve = JunctionCurve(topo, v);
   }

@@ -72,6 +72,7 @@ struct VertexSurroundings
   /// at a tip or a ridge, 0: no bound).
   Vec3 Anchor{ 0, 0, 0 };
   double Reach = 0;
+  bool Sharp = false; // DropSharpPatches dropped its patch: it stays fixed
 };
 
 /// How a vertex may move.
@@ -153,8 +154,9 @@ public:
   /// sees only labels): the vertices of sharp patches (turning by more than maxAngle degrees),
   /// such as a cube's edges, stay fixed.
   void DropSharpPatches(double maxAngle);
-  /// The surface around v moved (a surface fit): v slides on the new one from now on (if it
-  /// slides at all).
+  /// The surface around v moved (a surface fit), or v reached a patch or a curve (the
+  /// enhancement, a peel): v slides on the mesh's one from now on (if it slides at all; a
+  /// patch DropSharpPatches dropped, or a sharp one captured later, stays dropped).
   void Refresh(const TetTopology& topo, int v);
   /// v is a new vertex (a contraction put it back elsewhere, EdgeContraction.h): its
   /// surroundings are captured again from the current mesh.
@@ -172,5 +174,6 @@ private:
 
   std::vector<VertexSurroundings> Around;
   bool SlidePatches = false, SlideCurves = false;
+  double SharpAngle = 0; // DropSharpPatches' angle: a patch captured later is held to it too
 };
 } // namespace voxeltet
