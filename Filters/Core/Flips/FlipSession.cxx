@@ -142,8 +142,8 @@ VertexConstraint Session::ConstraintOf(int v) const
 {
   // Section 5, the constraint model: a vertex the mesher's class holds above what the mesh
   // shows around it (a curve vertex with two materials left, a patch vertex inside one) has no
-  // curve or patch of that class to keep to; it moves as the mesh's class lets it, not at all
-  // only as a corner (aal N 20000: 3 of the 10 tets below 12 deg had such a vertex).
+  // curve or patch of that class to keep to; it moves as the mesh's class lets it (session 13,
+  // aal N 20000: 3 of the 9 tets below 12 deg had such a vertex).
   VertexConstraint c = this->Model.Compute(this->Topo, v, this->Classes[v]);
   if (c.Mobility == VertexConstraint::Fixed && this->Classes[v] > 0)
   {
