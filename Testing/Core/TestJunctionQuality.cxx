@@ -60,9 +60,9 @@ LabelGrid Ragged(std::uint32_t seed)
 // Section 5, the constraint model and the boundary peel: on these duals nearly every vertex of
 // a flat tet is a corner or a curve vertex; those that reached their patch or curve in the
 // enhancement, or that the mesher's class held above the mesh's, move now, and flat boundary
-// tets the image does not support go beyond the peels' budgets. Before that, seed 3 at N 600
-// ended at 6.03 deg (3 tets below 12 deg) and seed 4 at N 800 at 7.36 deg (2); after it at
-// 20.26 and 20.09 deg.
+// tets the image does not support go beyond the peels' budgets below a quarter of the target.
+// Before that, seed 3 at N 600 ended at 6.03 deg (3 tets below 12 deg) and seed 4 at N 800 at
+// 7.36 deg (2); after it at 20.66 and 20.07 deg.
 TEST(JunctionQuality, RaggedLabelsReachFifteenDegreesAtLowN)
 {
   for (const auto& [seed, n] : { std::pair<std::uint32_t, int>{ 3u, 600 }, { 4u, 800 } })

@@ -160,8 +160,12 @@ FlipOptimizerResult Optimize(const char* name,
   const double voxel = std::max({ spacing[0], spacing[1], spacing[2] });
   // The volume balance after the fit moves a vertex by at most the finest spacing more.
   const double balance = p.BalanceVolumes ? std::min({ spacing[0], spacing[1], spacing[2] }) : 0;
+  // A vertex the boundary enhancement put on a patch slides on that patch, not on the input's
+  // (Algorithm.md section 5, the constraint model): one voxel more (two-materials N 2000: 13.46
+  // against the 13.2 of two voxels and the balance's one).
+  const double enhanced = withImage && p.BoundaryEnhancement ? voxel : 0;
   ExpectVerticesOnTheirInterfaces(
-    raw.Mesh, r, withImage && p.FitSurface ? 2 * voxel + balance : 0.0);
+    raw.Mesh, r, withImage && p.FitSurface ? 2 * voxel + balance + enhanced : 0.0);
   PrintTable3(name, r);
   return r;
 }

@@ -142,10 +142,12 @@ VertexConstraint Session::ConstraintOf(int v) const
 {
   // Section 5, the constraint model: a vertex the mesher's class holds above what the mesh
   // shows around it (a curve vertex with two materials left, a patch vertex inside one) has no
-  // curve or patch of that class to keep to; it moves as the mesh's class lets it (session 13,
-  // aal N 20000: 3 of the 9 tets below 12 deg had such a vertex).
+  // curve or patch of that class to keep to; with the image (after the enhancement matched the
+  // materials to the voxels) it moves as the mesh's class lets it (session 13, aal N 20000: 3
+  // of the 9 tets below 12 deg had such a vertex). Without it a given class is the caller's
+  // word: a given corner stays (TestFlipOptimizer).
   VertexConstraint c = this->Model.Compute(this->Topo, v, this->Classes[v]);
-  if (c.Mobility == VertexConstraint::Fixed && this->Classes[v] > 0)
+  if (c.Mobility == VertexConstraint::Fixed && this->Classes[v] > 0 && this->Labels)
   {
     const std::uint8_t derived = DeriveVertexClass(this->Topo, v);
     if (derived < this->Classes[v] && derived < 3)
@@ -345,13 +347,14 @@ bool Session::TryPeel(int t)
       !this->Supported(t))
   {
     // With the image, a tet covering no voxel of its own material is not supported by the
-    // data (a spike of the dual, paper 4.2.3): it may go whatever the surface turn, and
-    // whatever the budgets of the interface flips and peels (section 5, boundary peel: of the
-    // 13 tets below 12 deg of aal and HarvardOxford N 20000, the area budget refused 9 flat
-    // peels).
+    // data (a spike of the dual, paper 4.2.3): it may go whatever the surface turn, and below
+    // a quarter of the target whatever the budgets of the interface flips and peels (section
+    // 5, boundary peel: of the 13 tets below 12 deg of aal and HarvardOxford N 20000, the area
+    // budget refused 9 flat peels; at any quality the peels shortened the octant cube's
+    // junction curves by 37 %, TestVertexConstraint).
     FlipContext context = this->Ctx;
     context.PeelCosine = -1.0;
-    context.Unsupported = true; // nor the budgets, which bound changes of the data
+    context.Unsupported = this->Q[t] < this->BoundaryFlipBelow;
     BoundaryPeel::Propose(context, t, this->Candidates);
     best = this->BestCandidate(q);
   }

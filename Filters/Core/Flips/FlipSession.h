@@ -102,8 +102,8 @@ private:
         }
       });
   }
-  /// v's constraint for its class, or for the class the mesh shows if that one holds v fixed
-  /// and is lower (FlipSession.cxx).
+  /// v's constraint for its class, or with the image for the class the mesh shows if that one
+  /// holds v fixed and is lower (FlipSession.cxx).
   VertexConstraint ConstraintOf(int v) const;
   double TetQuality(int t) const
   {
