@@ -89,16 +89,11 @@ FlipOptimizerResult Optimise(const Dual& d, double tolerance, bool isolated, con
 }
 
 /// The defaults with the image at the default tolerance against tolerance 0: the floor, at
-/// least the exact path's min dihedral (within 0.5 deg) and its mean Q4 (within meanSlack).
-/// Then the dual
+/// least the exact path's min dihedral (within 0.25 deg) and a better mean Q4. Then the dual
 /// optimised isolated: interface flips happen, every material's volume stays within the budget of
 /// the dual's, every interface's area within 1 %, the min dihedral at least the exact
 /// path's.
-void ExpectBoundedFlips(const LabelGrid& grid,
-  int n,
-  double floor,
-  const char* what,
-  double meanSlack = 0.005)
+void ExpectBoundedFlips(const LabelGrid& grid, int n, double floor, const char* what)
 {
   SCOPED_TRACE(what);
   const double tolerance = FlipOptimizerParameters().CoplanarityTolerance;
@@ -109,14 +104,12 @@ void ExpectBoundedFlips(const LabelGrid& grid,
   EXPECT_TRUE(CheckTetMesh(full.Mesh).Valid()) << CheckTetMesh(full.Mesh).Summary();
   EXPECT_TRUE(CheckTetMesh(exactFull.Mesh).Valid());
   EXPECT_GE(full.After.Q1.Min, floor);
-  // Within 0.5 deg: the plane's worst tet loses 0.095 deg on the tolerance path (14.02 -> 13.93),
-  // the nested shells' 0.37 since the slides refuse a volume correction over a quarter of the
-  // slide (Algorithm.md section 5; 22.50 -> 22.13).
-  EXPECT_GE(full.After.Q1.Min, exactFull.After.Q1.Min - 0.5);
+  // Within 0.25 deg: the plane's worst tet loses 0.095 deg on the tolerance path (14.02 -> 13.93).
+  EXPECT_GE(full.After.Q1.Min, exactFull.After.Q1.Min - 0.25);
   // Mean Q4 not below the exact path's by more than 0.005: nested shells 0.6896 -> 0.6993 when
   // a slid patch vertex cut its chords; 0.7093 -> 0.7056 since it keeps its star's volumes
   // (Algorithm.md section 5), which raised the exact path most.
-  EXPECT_GT(full.After.Q4.Mean, exactFull.After.Q4.Mean - meanSlack);
+  EXPECT_GT(full.After.Q4.Mean, exactFull.After.Q4.Mean - 0.005);
   const int interface = static_cast<int>(FlipKind::Boundary44);
   EXPECT_GT(full.Flips[interface], exactFull.Flips[interface]);
 
@@ -166,12 +159,9 @@ TEST(InterfaceFlips, NestedShellsKeepVolumesAndAreas)
 
 TEST(InterfaceFlips, SandwichKeepsVolumesAndAreas)
 {
-  // Measured: 14.16 deg at tolerance 0, 22.52 at the default (the worst tets lie where the layer
-  // meets the box's side, all four vertices on junction curves), mean Q4 0.860 -> 0.824. The
-  // tolerance path's mean is lower since a patch vertex no longer slides across the box's
-  // edges with a volume correction that takes it off the box (Algorithm.md section 5: before,
-  // 14.27 -> 22.64 deg, Q4 0.859 -> 0.863); the bound on the mean is 0.04 here.
-  ExpectBoundedFlips(Sandwich(), 600, 10.0, "sandwich", 0.04);
+  // Measured: 10.98 deg either way (the worst tets lie where the layer meets the box's side,
+  // all four vertices on junction curves), mean Q4 0.819 -> 0.827.
+  ExpectBoundedFlips(Sandwich(), 600, 10.0, "sandwich");
 }
 
 TEST(InterfaceFlips, PlaneInterfaceKeepsVolumesAndAreas)

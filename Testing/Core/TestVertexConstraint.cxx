@@ -237,10 +237,9 @@ void CheckCase(const LabelGrid& grid, int n, const Bounds& bounds)
   // Sliding the curve vertices leaves fewer bad tets. Below 18 deg: with the dual's boundary
   // sites pushed out (Algorithm.md section 4) the sector cylinder has 3 tets below 12 deg either
   // way and 4 against 10 below 18 (measured 2026-12-23; before, fewer below 12). The worst tet
-  // lies at a sharp edge of the domain either way, its vertices fixed or on the cube's edges,
-  // which patch vertices no longer slide across (Algorithm.md section 5, the volume
-  // correction's bound): the octant cube's 1.26 deg against 1.96 without the curve slides
-  // (2.02 both before); the floor above bounds it.
+  // lies at a sharp edge of the domain either way, its vertices fixed or on the cube's edges, so
+  // the minimum is not compared: the octant cube's is 6.38 deg against 6.54 without the curve
+  // slides since the slides keep near their patch (Algorithm.md section 5; 2.02 both before).
   EXPECT_LE(on.After.Below6, off.After.Below6);
   EXPECT_LE(on.After.Below12, off.After.Below12);
   EXPECT_LT(on.After.Below18, off.After.Below18);

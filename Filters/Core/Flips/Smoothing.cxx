@@ -25,12 +25,12 @@ constexpr double SlidingGain = 2e-4;
 /// A relocation moves volume and area within a budget: it must close this fraction of the
 /// gap, so that the budget goes to moves that matter.
 constexpr double RelocationGain = 0.02;
-/// A patch vertex's volume-keeping correction may be at most this fraction of its slide, and of
-/// half its mean surface edge: the correction of a short slide on a smooth surface is of
-/// second order in the step (the chord's sagitta), while a slide across a ridge of the patch (a
-/// cube's edge) turns with it and its correction, of the order of the slide itself, takes the
-/// vertex off the surface (a 2-voxel wall across a cube at N 300: patch vertices 8 voxels out of
-/// the domain; slides of 13 voxels over triangles of 8). 0.25: a turn of about 29 deg.
+/// A slid patch vertex, after its volume-keeping correction, may lie off its captured patch by at
+/// most this fraction of half its mean surface edge (or by what it is off already): the
+/// correction of a short slide on a smooth surface is of second order in the step (the chord's
+/// sagitta), while the slides across a ridge of the patch (a cube's edge) turn with it and
+/// their corrections, of the order of the slide itself, took the vertex off the surface (a
+/// 2-voxel wall across a cube at N 300: patch vertices 8 voxels out of the domain).
 constexpr double MaximumVolumeCorrection = 0.25;
 } // namespace
 
@@ -113,6 +113,20 @@ bool VertexSmoother::TrialPoint(int v,
   if (constraint.Mobility == VertexConstraint::Surface && !this->KeepStarVolume(v, p))
   {
     return false;
+  }
+  if (constraint.Mobility == VertexConstraint::Surface && constraint.Around &&
+      !constraint.Around->Patch.empty())
+  {
+    // The corrected vertex stays near its captured patch: within a quarter of half its mean
+    // surface edge, or no farther than it is (the chords' cut of a curved patch is smaller).
+    const auto& patch = constraint.Around->Patch;
+    const Vec3& x = this->Topo.Point(v);
+    const double now = Distance(x, ClosestPointOnPatch(patch, x));
+    if (Distance(p, ClosestPointOnPatch(patch, p)) >
+        std::max(now, MaximumVolumeCorrection * this->SlideReach))
+    {
+      return false;
+    }
   }
   if (p == this->Topo.Point(v))
   {
@@ -210,10 +224,6 @@ bool VertexSmoother::KeepStarVolume(int v, Vec3& p) const
   if (correction <= 1e-12 * length)
   {
     return true;
-  }
-  if (correction > MaximumVolumeCorrection * std::min(length, this->SlideReach))
-  {
-    return false;
   }
   p = Axpy(1.0, d, this->Topo.Point(v));
   return true;

@@ -89,8 +89,7 @@ private:
   bool TrialPoint(int v, const VertexConstraint& constraint, const Vec3& step, Vec3& p) const;
   /// p with its step from v stripped of its components along the gradients of the star's
   /// material volumes (SlideVolumes, for this v): a slid patch vertex keeps every volume of
-  /// its star (Algorithm.md section 5). False (p unchanged) when that correction is over
-  /// MaximumVolumeCorrection of the step or of SlideReach: the slide crossed a ridge of the patch.
+  /// its star (Algorithm.md section 5). False when the star has no such correction.
   bool KeepStarVolume(int v, Vec3& p) const;
   /// Kept for KeepStarVolume: an orthonormal basis of those gradients in v, and SlideReach.
   void SlideVolumes(int v, const VertexConstraint& constraint);
