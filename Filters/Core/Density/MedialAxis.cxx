@@ -169,6 +169,59 @@ bool IsThinVoxel(const LabelGrid& grid, int i, int j, int k)
   }
   return opposite && faces <= 4;
 }
+/// On a rod's axis, voxel p at (i, j, k): along at least two axes both 6-neighbours are of its
+/// material, no farther from the boundary than p, and see opposite sides of the rod (an angle of
+/// at least ShallowAngle between their feature vectors, one of each tie set, the faces at least
+/// two steps apart along the axis). A rod along a grid axis has its axis voxels tied between
+/// faces on two or four sides, and the pair test, which needs every tie to pass, marks none of
+/// them: its boundary then took the feature size of the nearest medial voxel elsewhere, its
+/// root (Documentation/Algorithm.md section 2).
+bool IsRodAxis(const PairTest& test, const DistanceField& distance, int i, int j, int k)
+{
+  const GridGeometry& g = test.Grid.Geometry;
+  const std::size_t p = g.Index(i, j, k);
+  const float depth = distance.Distance[p] * (1 + 1e-6f);
+  int axes = 0;
+  for (int a = 0; a < 3 && axes + (3 - a) >= 2; ++a)
+  {
+    int lo[3] = { i, j, k }, hi[3] = { i, j, k };
+    --lo[a];
+    ++hi[a];
+    if (lo[a] < 0 || hi[a] >= g.Dims[a])
+    {
+      continue;
+    }
+    const std::size_t ql = g.Index(lo[0], lo[1], lo[2]), qh = g.Index(hi[0], hi[1], hi[2]);
+    const std::int32_t own = test.Grid.Material[p];
+    if (test.Grid.Material[ql] != own || test.Grid.Material[qh] != own ||
+        distance.Distance[ql] > depth || distance.Distance[qh] > depth ||
+        distance.Feature[ql] == NoFeature || distance.Feature[qh] == NoFeature)
+    {
+      continue;
+    }
+    const Point cl = test.Centre(lo[0], lo[1], lo[2]), ch = test.Centre(hi[0], hi[1], hi[2]);
+    // Under a flat face (most plateaus of the distance) the features are translates: no rod.
+    const Point fl = test.Feature(ql), fh = test.Feature(qh);
+    if (fh[a] - fl[a] == ch[a] - cl[a])
+    {
+      continue;
+    }
+    const TieSet tl = test.Ties(ql, cl, p), th = test.Ties(qh, ch, p);
+    bool opposite = false;
+    for (int x = 0; x < tl.Count && !opposite; ++x)
+    {
+      for (int y = 0; y < th.Count && !opposite; ++y)
+      {
+        const Point u = Sub(tl.Faces[x], cl), w = Sub(th.Faces[y], ch);
+        opposite = th.Faces[y][a] - tl.Faces[x][a] >= 2 * g.Spacing[a] &&
+                   Dot(u, w) <= CosShallow * std::sqrt(Dot(u, u) * Dot(w, w));
+      }
+    }
+    axes += opposite ? 1 : 0;
+  }
+  return axes >= 2;
+}
+
 /// Removes the specks of the digital staircase: 26-connected groups of fewer than
 /// MinimumSpeckSize medial voxels of one material that all lie within ShallowDepth voxels of
 /// the boundary. A voxelised curved surface makes such groups where a few voxels of a row stick
@@ -249,6 +302,10 @@ void MarkPairsOfSlab(const PairTest& test,
       // Only a voxel with a boundary face (at half a spacing) can be 1 voxel thin.
       if (feature[p] != NoFeature && distance.Distance[p] <= halfCoarsest &&
           IsThinVoxel(grid, i, j, k))
+      {
+        bits = 1;
+      }
+      else if (feature[p] != NoFeature && IsRodAxis(test, distance, i, j, k))
       {
         bits = 1;
       }
