@@ -180,32 +180,47 @@ bool IsRodAxis(const PairTest& test, const DistanceField& distance, int i, int j
 {
   const GridGeometry& g = test.Grid.Geometry;
   const std::size_t p = g.Index(i, j, k);
+  const std::int32_t own = test.Grid.Material[p];
   const float depth = distance.Distance[p] * (1 + 1e-6f);
-  int axes = 0;
-  for (int a = 0; a < 3 && axes + (3 - a) >= 2; ++a)
+  // The cheap tests first, on every axis: a medial sheet's voxel passes them on one axis only,
+  // and never reaches the tie sets.
+  std::array<std::array<int, 3>, 3> lo{}, hi{};
+  std::array<int, 3> candidates{};
+  int count = 0;
+  for (int a = 0; a < 3; ++a)
   {
-    int lo[3] = { i, j, k }, hi[3] = { i, j, k };
-    --lo[a];
-    ++hi[a];
-    if (lo[a] < 0 || hi[a] >= g.Dims[a])
+    lo[a] = hi[a] = { i, j, k };
+    --lo[a][a];
+    ++hi[a][a];
+    if (lo[a][a] < 0 || hi[a][a] >= g.Dims[a])
     {
       continue;
     }
-    const std::size_t ql = g.Index(lo[0], lo[1], lo[2]), qh = g.Index(hi[0], hi[1], hi[2]);
-    const std::int32_t own = test.Grid.Material[p];
+    const std::size_t ql = g.Index(lo[a][0], lo[a][1], lo[a][2]);
+    const std::size_t qh = g.Index(hi[a][0], hi[a][1], hi[a][2]);
     if (test.Grid.Material[ql] != own || test.Grid.Material[qh] != own ||
         distance.Distance[ql] > depth || distance.Distance[qh] > depth ||
         distance.Feature[ql] == NoFeature || distance.Feature[qh] == NoFeature)
     {
       continue;
     }
-    const Point cl = test.Centre(lo[0], lo[1], lo[2]), ch = test.Centre(hi[0], hi[1], hi[2]);
     // Under a flat face (most plateaus of the distance) the features are translates: no rod.
-    const Point fl = test.Feature(ql), fh = test.Feature(qh);
-    if (fh[a] - fl[a] == ch[a] - cl[a])
+    const float step =
+      test.Centre(hi[a][0], hi[a][1], hi[a][2])[a] - test.Centre(lo[a][0], lo[a][1], lo[a][2])[a];
+    if (test.Feature(qh)[a] - test.Feature(ql)[a] == step)
     {
       continue;
     }
+    candidates[count++] = a;
+  }
+  int axes = 0;
+  for (int c = 0; c < count && count >= 2; ++c)
+  {
+    const int a = candidates[c];
+    const std::size_t ql = g.Index(lo[a][0], lo[a][1], lo[a][2]);
+    const std::size_t qh = g.Index(hi[a][0], hi[a][1], hi[a][2]);
+    const Point cl = test.Centre(lo[a][0], lo[a][1], lo[a][2]);
+    const Point ch = test.Centre(hi[a][0], hi[a][1], hi[a][2]);
     const TieSet tl = test.Ties(ql, cl, p), th = test.Ties(qh, ch, p);
     bool opposite = false;
     for (int x = 0; x < tl.Count && !opposite; ++x)
