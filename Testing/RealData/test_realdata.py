@@ -65,7 +65,12 @@ BOUNDS = {
     # a voxel (h3-fitreach; Algorithm.md 5.1), same margins: it was 14.60 %, 4.48 %, 0, 0, 18.49.
     ("skull", 1000): (0.088, 4.6, 1, 0, 11.25),  # 7.99 %, 4.16 %, 0, 0, 22.50
     ("skull", 4000): (0.039, 3.2, 1, 0, 9.06),  # 3.49 %, 2.83 %, 0, 0, 18.13
-    ("liver-coarse", 2000): (0.026, 1.45, 1, 0, 10.95),  # 1.93 %, 1.26 %, 0, 0, 22.50
+    # liver-coarse 2000's median volume error re-set with the medial axis's rod rule (session 13,
+    # Algorithm.md section 2), same margin: the median of its four labels is set by label 85 (998
+    # voxels), -1.88 -> -3.31 %. Main's seeds 0-3 give 1.26, 0.99, 2.16 and 0.97 %, this
+    # branch's seeds 0-2 1.92, 0.93 and 0.89 %: the old bound was inside main's own spread. It
+    # was 1.45 (measured 1.26 %).
+    ("liver-coarse", 2000): (0.026, 2.25, 1, 0, 10.95),  # 1.94 %, 1.92 %, 0, 0, 20.54
     # liver-coarse 9078's median volume error re-set when the clustering's energy tolerance became
     # 3e-4 (session 11), same margin: 1.75 % (main at 1e-4: 1.56 %); the median of its four labels
     # is the mean of two (label 85 has 998 voxels) and swings by the seed: seeds 1 / 2 give 0.47 /
