@@ -79,15 +79,15 @@ LabelGrid NoisySphere(int n, int count, std::uint32_t seed)
 }
 
 /// A rod of radius r voxels along x (from i = 4 to nx - 5, flat ends) in a grid of nx x w x w
-/// voxels, its axis at (w - 1) / 2 + offset in y and z: on a voxel row for an odd w and no
-/// offset, between rows for an even w.
-LabelGrid Rod(int nx, int w, double r, double offset)
+/// voxels, its axis at (w - 1) / 2 in y and z: on a voxel row for an odd w, between rows for an
+/// even w.
+LabelGrid Rod(int nx, int w, double r)
 {
   LabelGrid grid;
   grid.Geometry.Dims = { nx, w, w };
   const GridGeometry& g = grid.Geometry;
   std::vector<int> raw(g.NumberOfVoxels(), 0);
-  const double c = 0.5 * (w - 1) + offset;
+  const double c = 0.5 * (w - 1);
   for (int k = 0; k < w; ++k)
     for (int j = 0; j < w; ++j)
       for (int i = 4; i < nx - 4; ++i)
@@ -250,7 +250,7 @@ TEST(MedialAxis, OneVoxelThickPlateIsMedialEverywhere)
 
 // A rod along a grid axis has its axis voxels tied between faces on two or four sides: the pair
 // test marked none of them, and the rod's boundary took the feature size of the nearest medial
-// voxel elsewhere (the synthetic tail at 100^3: up to 34 voxels at the rod's end against its
+// voxel elsewhere (the synthetic tail at 100^3: up to 31.2 voxels at the rod's end against its
 // radius of 2.3). The rod rule marks its axis (Documentation/Algorithm.md section 2).
 TEST(MedialAxis, OfARodIsItsAxis)
 {
@@ -261,7 +261,7 @@ TEST(MedialAxis, OfARodIsItsAxis)
       {
         continue; // a rod of 2 x 2 voxels: all boundary, no voxel has another one either side
       }
-      const LabelGrid grid = Rod(60, w, r, 0.0);
+      const LabelGrid grid = Rod(60, w, r);
       const GridGeometry& g = grid.Geometry;
       const std::vector<std::uint8_t> medial =
         MedialAxisOf(grid, MedialAxisDensityParameters().MedialAxisPruning);

@@ -169,6 +169,7 @@ bool IsThinVoxel(const LabelGrid& grid, int i, int j, int k)
   }
   return opposite && faces <= 4;
 }
+
 /// On a rod's axis, voxel p at (i, j, k): along at least two axes both 6-neighbours are of its
 /// material, no farther from the boundary than p, and see opposite sides of the rod (an angle of
 /// at least ShallowAngle between their feature vectors, one of each tie set, the faces at least
