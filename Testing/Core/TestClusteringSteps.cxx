@@ -1,6 +1,7 @@
 // Unit tests of the clustering's parts (issue 16): the energy model on three voxels (paper eqs.
 // 9-11 against sums written out), and the abort of the passes after the final repair.
 #include "Clustering/CVDLevel.h"
+#include "Clustering/ClusterCap.h"
 #include "Clustering/ClusterEnergy.h"
 #include "Clustering/DiscreteCVD.h"
 #include "Clustering/LevelSteps.h"
@@ -453,4 +454,44 @@ TEST(ClusteringSteps, SpreadLabelSitesSplitsALabelWhoseSitesAreFlat)
   seeded.SeedAndGrow(12, 1);
   ASSERT_EQ(seeded.RepairConnectivity(), 0);
   EXPECT_EQ(seeded.SpreadLabelSites({}, {}), 0);
+}
+
+// The cap of the clustering's density per voxel (ClusterCap.h, Algorithm.md section 3): 24
+// where the domain is thick, down to 8 across a thin part, 24 again within 2 voxels of a face
+// between two labels. A 40^3 image: a 9 x 9 rod along x (x 0..19, label 2), a 10 x 10 one
+// (label 1) beside it, a block of labels 1 and 2 (x 20..39, the face at x = 30) holding their
+// ends. Main's cap was 24 everywhere.
+TEST(ClusterCap, TheMinimumClusterFollowsTheThicknessAwayFromLabelFaces)
+{
+  EXPECT_EQ(ClusterForThickness(1), 8);
+  EXPECT_EQ(ClusterForThickness(8), 8);
+  EXPECT_EQ(ClusterForThickness(9), 11);
+  EXPECT_EQ(ClusterForThickness(10), 16);
+  EXPECT_EQ(ClusterForThickness(11), 21);
+  EXPECT_EQ(ClusterForThickness(12), 24);
+  EXPECT_EQ(ClusterForThickness(100), 24);
+  LabelGrid grid;
+  grid.Geometry.Dims = { 40, 40, 40 };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  for (int k = 0; k < 40; ++k)
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 40; ++i)
+      {
+        const bool block = i >= 20 && j >= 2 && j < 38 && k >= 2 && k < 38;
+        const bool rod9 = i < 20 && j >= 4 && j < 13 && k >= 4 && k < 13;
+        const bool rod10 = i < 20 && j >= 20 && j < 30 && k >= 20 && k < 30;
+        raw[grid.Geometry.Index(i, j, k)] = block ? (i < 30 ? 1 : 2) : rod9 ? 2 : rod10 ? 1 : 0;
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  const std::vector<std::uint8_t> one = MinimumClusterSizes(grid, 1);
+  EXPECT_EQ(MinimumClusterSizes(grid, 2), one);
+  const auto at = [&](int i, int j, int k) { return int(one[grid.Geometry.Index(i, j, k)]); };
+  EXPECT_EQ(at(0, 0, 0), 0);     // outside
+  EXPECT_EQ(at(10, 8, 8), 11);   // the 9 x 9 rod: runs of 9 across
+  EXPECT_EQ(at(10, 25, 25), 16); // the 10 x 10 rod: runs of 10
+  EXPECT_EQ(at(16, 8, 8), 11);   // the 9 x 9 rod (label 2) 3 voxels from the block (label 1)
+  EXPECT_EQ(at(17, 8, 8), 24);   // 2 voxels from that face
+  EXPECT_EQ(at(19, 25, 25), 16); // the 10 x 10 rod, label 1 like the block: no face
+  EXPECT_EQ(at(22, 20, 20), 24); // thick: runs of 20 and 36
+  EXPECT_EQ(at(28, 20, 20), 24); // 2 voxels from the face between the block's labels
 }
