@@ -456,12 +456,12 @@ TEST(ClusteringSteps, SpreadLabelSitesSplitsALabelWhoseSitesAreFlat)
   EXPECT_EQ(seeded.SpreadLabelSites({}, {}), 0);
 }
 
-// The cap of the clustering's density per voxel (ClusterCap.h, Algorithm.md section 3): 24
-// where the domain is thick, down to 8 across a thin part, 24 again within 2 voxels of a face
-// between two labels. A 40^3 image: a 9 x 9 rod along x (x 0..19, label 2), a 10 x 10 one
-// (label 1) beside it, a block of labels 1 and 2 (x 20..39, the face at x = 30) holding their
-// ends. Main's cap was 24 everywhere.
-TEST(ClusterCap, TheMinimumClusterFollowsTheThicknessAwayFromLabelFaces)
+// The cap of the clustering's density per voxel (ClusterCap.h, Algorithm.md section 3): in a
+// component of one label 24 where it is thick, down to 8 across a thin part; 24 in a component
+// where labels meet. A 40^3 image: a 9 x 9 rod along x (x 0..19) and a 10 x 10 one, both of
+// label 1, in a block of label 1 (x 20..29); apart from it, a 9 x 9 rod of labels 1 and 2 (x
+// 31..39, split at z = 35). Main's cap was 24 everywhere.
+TEST(ClusterCap, TheMinimumClusterFollowsTheThicknessOfOneLabelParts)
 {
   EXPECT_EQ(ClusterForThickness(1), 8);
   EXPECT_EQ(ClusterForThickness(8), 8);
@@ -477,10 +477,11 @@ TEST(ClusterCap, TheMinimumClusterFollowsTheThicknessAwayFromLabelFaces)
     for (int j = 0; j < 40; ++j)
       for (int i = 0; i < 40; ++i)
       {
-        const bool block = i >= 20 && j >= 2 && j < 38 && k >= 2 && k < 38;
+        const bool block = i >= 20 && i < 30 && j >= 2 && j < 38 && k >= 2 && k < 38;
         const bool rod9 = i < 20 && j >= 4 && j < 13 && k >= 4 && k < 13;
         const bool rod10 = i < 20 && j >= 20 && j < 30 && k >= 20 && k < 30;
-        raw[grid.Geometry.Index(i, j, k)] = block ? (i < 30 ? 1 : 2) : rod9 ? 2 : rod10 ? 1 : 0;
+        const bool apart = i > 30 && j >= 4 && j < 13 && k >= 4 && k < 39;
+        raw[grid.Geometry.Index(i, j, k)] = block || rod9 || rod10 ? 1 : apart ? 1 + (k < 35) : 0;
       }
   grid.SetFromLabels(raw.data(), 0);
   const std::vector<std::uint8_t> one = MinimumClusterSizes(grid, 1);
@@ -489,9 +490,8 @@ TEST(ClusterCap, TheMinimumClusterFollowsTheThicknessAwayFromLabelFaces)
   EXPECT_EQ(at(0, 0, 0), 0);     // outside
   EXPECT_EQ(at(10, 8, 8), 11);   // the 9 x 9 rod: runs of 9 across
   EXPECT_EQ(at(10, 25, 25), 16); // the 10 x 10 rod: runs of 10
-  EXPECT_EQ(at(16, 8, 8), 11);   // the 9 x 9 rod (label 2) 3 voxels from the block (label 1)
-  EXPECT_EQ(at(17, 8, 8), 24);   // 2 voxels from that face
-  EXPECT_EQ(at(19, 25, 25), 16); // the 10 x 10 rod, label 1 like the block: no face
-  EXPECT_EQ(at(22, 20, 20), 24); // thick: runs of 20 and 36
-  EXPECT_EQ(at(28, 20, 20), 24); // 2 voxels from the face between the block's labels
+  EXPECT_EQ(at(25, 16, 16), 16); // the block: runs of 10 along x
+  EXPECT_EQ(at(25, 33, 33), 16);
+  EXPECT_EQ(at(35, 8, 20), 24); // the rod of two labels: 9 across, but labels meet in it
+  EXPECT_EQ(at(35, 8, 37), 24);
 }

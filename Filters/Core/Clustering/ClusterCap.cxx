@@ -2,6 +2,7 @@
 #include "Clustering/ClusterCap.h"
 
 #include "Common/Parallel.h"
+#include "Density/LabelComponents.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,12 +13,8 @@ namespace cvd
 {
 namespace
 {
-// A voxel within this many voxels (Chebyshev) of a face between two labels keeps the cap of 24.
-constexpr int FaceReach = 2;
-// The low 7 bits of a voxel's code hold its thickness (runs clamped here), the high bit "near a
-// face between two labels".
-constexpr int ThicknessClamp = 127;
-constexpr std::uint8_t NearFace = 0x80;
+// A voxel's thickness: its shortest axis run, clamped here.
+constexpr int ThicknessClamp = 255;
 // A part t voxels thick gets clusters at most t / ClustersAcross voxels across.
 constexpr double ClustersAcross = 4.0;
 
@@ -77,68 +74,6 @@ void ShortestRuns(const LabelGrid& grid, int a, int threads, std::vector<std::ui
     });
 }
 
-// Marks NearFace on the domain voxels that have a 6-neighbour of another label.
-void MarkLabelFaces(const LabelGrid& grid, int threads, std::vector<std::uint8_t>& code)
-{
-  const GridGeometry& g = grid.Geometry;
-  ParallelFor(0,
-    static_cast<std::int64_t>(g.NumberOfVoxels()),
-    1 << 14,
-    threads,
-    nullptr,
-    [&](std::int64_t lo, std::int64_t hi, int)
-    {
-      for (std::int64_t q = lo; q < hi; ++q)
-      {
-        const std::size_t p = static_cast<std::size_t>(q);
-        const std::int32_t m = grid.Material[p];
-        if (m == Outside)
-        {
-          continue;
-        }
-        int ijk[3];
-        g.IJK(p, ijk[0], ijk[1], ijk[2]);
-        const std::size_t stride[3] = {
-          1, static_cast<std::size_t>(g.Dims[0]), static_cast<std::size_t>(g.Dims[0]) * g.Dims[1]
-        };
-        for (int a = 0; a < 3; ++a)
-        {
-          const bool lower = ijk[a] > 0, upper = ijk[a] + 1 < g.Dims[a];
-          const std::int32_t below = lower ? grid.Material[p - stride[a]] : Outside;
-          const std::int32_t above = upper ? grid.Material[p + stride[a]] : Outside;
-          if ((below != Outside && below != m) || (above != Outside && above != m))
-          {
-            code[p] |= NearFace;
-            break;
-          }
-        }
-      }
-    });
-}
-
-// Spreads NearFace by FaceReach voxels along axis a (three axes: the Chebyshev ball).
-void SpreadNearFace(const GridGeometry& g, int a, int threads, std::vector<std::uint8_t>& code)
-{
-  ForEachLine(g,
-    a,
-    threads,
-    [&](std::size_t first, std::size_t stride, int length)
-    {
-      std::vector<std::uint8_t> near(static_cast<std::size_t>(length));
-      for (int i = 0; i < length; ++i)
-      {
-        near[i] = code[first + i * stride] & NearFace;
-      }
-      for (int i = 0; i < length; ++i)
-      {
-        const int lo = std::max(0, i - FaceReach), hi = std::min(length - 1, i + FaceReach);
-        for (int j = lo; j <= hi; ++j)
-        {
-          code[first + i * stride] |= near[j];
-        }
-      }
-    });
-}
 } // namespace
 
 int ClusterForThickness(int t)
@@ -155,14 +90,7 @@ std::vector<std::uint8_t> MinimumClusterSizes(const LabelGrid& grid, int threads
   {
     ShortestRuns(grid, a, threads, code);
   }
-  if (grid.NumberOfMaterials() > 1)
-  {
-    MarkLabelFaces(grid, threads, code);
-    for (int a = 0; a < 3; ++a)
-    {
-      SpreadNearFace(grid.Geometry, a, threads, code);
-    }
-  }
+  const std::vector<std::uint8_t> single = SingleLabelComponents(grid);
   std::uint8_t table[ThicknessClamp + 1];
   for (int t = 0; t <= ThicknessClamp; ++t)
   {
@@ -170,9 +98,7 @@ std::vector<std::uint8_t> MinimumClusterSizes(const LabelGrid& grid, int threads
   }
   for (std::size_t p = 0; p < code.size(); ++p)
   {
-    code[p] = grid.Material[p] == Outside ? 0
-              : (code[p] & NearFace)      ? LargestMinimumCluster
-                                          : table[code[p] & ThicknessClamp];
+    code[p] = grid.Material[p] == Outside ? 0 : single[p] ? table[code[p]] : LargestMinimumCluster;
   }
   return code;
 }

@@ -4,6 +4,8 @@
 // groups of shallow medial voxels are staircase specks (RemoveSurfaceSpecks).
 #include "Density/MedialAxis.h"
 
+#include "Density/LabelComponents.h"
+
 #include "Common/Vec3.h"
 #include "Density/LargeArray.h"
 
@@ -36,6 +38,9 @@ struct PairTest
   double CosMax = 1.0;
   double ShallowDepth2 = 0;
   double TieFloor = 1e-9; // absolute tie tolerance, in squared lengths (scaled with the grid)
+  // Per voxel: 1 where the rod rule acts: a component of one label (SingleLabelComponents), and
+  // the background too when the domain holds one label.
+  const std::uint8_t* RodRegion = nullptr;
 
   Point Feature(std::size_t p) const
   {
@@ -321,7 +326,7 @@ void MarkPairsOfSlab(const PairTest& test,
       {
         bits = 1;
       }
-      else if (feature[p] != NoFeature && IsRodAxis(test, distance, i, j, k))
+      else if (test.RodRegion[p] && feature[p] != NoFeature && IsRodAxis(test, distance, i, j, k))
       {
         bits = 1;
       }
@@ -398,6 +403,12 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   test.ShallowDepth2 = ShallowDepth * ShallowDepth * coarsest * coarsest;
   const double finest = *std::min_element(g.Spacing.begin(), g.Spacing.end());
   test.TieFloor = 1e-9 * finest * finest; // scale-free: 1e-9 at spacing 1
+  std::vector<std::uint8_t> rodRegion = SingleLabelComponents(grid);
+  if (grid.NumberOfMaterials() == 1)
+  {
+    std::fill(rodRegion.begin(), rodRegion.end(), std::uint8_t{ 1 }); // and the background's
+  }
+  test.RodRegion = rodRegion.data();
   std::vector<std::uint8_t> medial, pair;
   ResizeLarge(medial, n, threads);
   ResizeLarge(pair, n, threads);
