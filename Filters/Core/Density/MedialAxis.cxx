@@ -195,6 +195,10 @@ bool IsRodAxis(const PairTest& test, const DistanceField& distance, int i, int j
   int count = 0;
   for (int a = 0; a < 3; ++a)
   {
+    if (count + 3 - a < 2)
+    {
+      return false; // two axes cannot pass: the z neighbours (far in memory) are not read
+    }
     lo[a] = hi[a] = { i, j, k };
     --lo[a][a];
     ++hi[a][a];
