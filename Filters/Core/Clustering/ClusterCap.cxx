@@ -73,7 +73,6 @@ void ShortestRuns(const LabelGrid& grid, int a, int threads, std::vector<std::ui
       }
     });
 }
-
 } // namespace
 
 int ClusterForThickness(int t)
