@@ -66,7 +66,8 @@ double TypicalClusterVoxels(const std::vector<float>& sites, std::size_t domainV
 // lambda w_p capped at 1 / m_p, lambda such that the sum is n. The voxels are capped in the
 // order of their thresholds 1 / (m_p w_p); with the first k capped, lambda = (n - their caps)
 // / (the other weights). The capped sum is kept as a count per m, so that with one m it is
-// k / m to the bit (the same as a single cap). Empty when even the caps sum to at most n.
+// k / m to the bit (the same as a single cap). The caps sum to more than n (at least one cap
+// of 24 per 24 voxels: PointDensity).
 std::vector<float> CappedDensity(const LabelGrid& grid,
   std::vector<float> w,
   double total,
@@ -97,10 +98,6 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
     }
     return sum;
   };
-  if (capped() <= n)
-  {
-    return {}; // even the caps everywhere leave fewer than n sites: uniform
-  }
   std::vector<Weight> sorted;
   sorted.reserve(std::accumulate(std::begin(count), std::end(count), std::size_t{ 0 }));
   for (std::size_t p = 0; p < w.size(); ++p)
@@ -160,9 +157,12 @@ std::vector<float> PointDensity(const LabelGrid& grid,
   int threads)
 {
   const double cap = 1.0 / LargestMinimumCluster;
-  if (w.empty() || domainVoxels <= static_cast<double>(n) * SmallestMinimumCluster)
+  if (w.empty() || domainVoxels * cap <= n)
   {
-    return {}; // uniform, or even the smallest cap everywhere leaves fewer than n sites: uniform
+    // Uniform, or the mean cluster is under the largest cap: the grid limits every part alike
+    // (a smaller cap in the thin parts then drew the sites off the rest: the skull at N 1000,
+    // 22490 voxels, misclassified 7.18 -> 9.24 %).
+    return {};
   }
   const std::size_t size = w.size();
   double total = 0;
@@ -183,7 +183,7 @@ std::vector<float> PointDensity(const LabelGrid& grid,
     }
   }
   const double lambda = n / total;
-  if (lambda * largest <= cap && domainVoxels * cap > n)
+  if (lambda * largest <= cap)
   {
     for (std::size_t p = 0; p < size; ++p)
     {
