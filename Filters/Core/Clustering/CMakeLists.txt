@@ -3,7 +3,6 @@ target_sources(voxeltet_core PRIVATE
   ClusterConnectivity.cxx
   ClusterEnergy.cxx
   ClusterRepair.cxx
-  ClusterCap.cxx
   CoarseToFine.cxx
   CVDLevel.cxx
   DiscreteCVD.cxx
