@@ -141,9 +141,8 @@ void PrintLabelAgreement(std::ostream& out,
     off.begin(), off.end(), [&](std::size_t m) { return a.Labels[m].VolumeError < -0.5; });
   if (halved || !missing.empty())
   {
-    out << "\n  hint: a label that lost half its volume or more, or got no tet, is usually thinner "
-           "than"
-           " the mesh resolves at this vertex count: raise --number-of-clusters";
+    out << "\n  hint: a label that lost half its volume or more, or got no tet, is usually"
+           " thinner than the mesh resolves at this vertex count: raise --number-of-clusters";
   }
   out << "\n";
 }

@@ -31,7 +31,7 @@ constexpr double RelocationGain = 0.02;
 /// sagitta), while the slides across a ridge of the patch (a cube's edge) turn with it and
 /// their corrections, of the order of the slide itself, took the vertex off the surface (a
 /// 2-voxel wall across a cube at N 300: patch vertices 8 voxels out of the domain).
-constexpr double MaximumVolumeCorrection = 0.25;
+constexpr double MaximumPatchOffset = 0.25;
 } // namespace
 
 double VertexSmoother::TetQuality(int t, int v, const Vec3& p) const
@@ -110,9 +110,9 @@ bool VertexSmoother::TrialPoint(int v,
   // construction; the connectivity does not change, so the material boundaries stay closed
   // manifolds.
   p = ProjectOntoConstraint(constraint, Axpy(1.0, d, this->Topo.Point(v)));
-  if (constraint.Mobility == VertexConstraint::Surface && !this->KeepStarVolume(v, p))
+  if (constraint.Mobility == VertexConstraint::Surface)
   {
-    return false;
+    p = this->KeepStarVolume(v, p);
   }
   if (constraint.Mobility == VertexConstraint::Surface && constraint.Around &&
       !constraint.Around->Patch.empty())
@@ -123,7 +123,7 @@ bool VertexSmoother::TrialPoint(int v,
     const Vec3& x = this->Topo.Point(v);
     const double now = Distance(x, ClosestPointOnPatch(patch, x));
     if (Distance(p, ClosestPointOnPatch(patch, p)) >
-        std::max(now, MaximumVolumeCorrection * this->SlideReach))
+        std::max(now, MaximumPatchOffset * this->SlideReach))
     {
       return false;
     }
@@ -205,11 +205,11 @@ void VertexSmoother::SlideVolumes(int v, const VertexConstraint& constraint)
   this->SlideKept = true;
 }
 
-bool VertexSmoother::KeepStarVolume(int v, Vec3& p) const
+Vec3 VertexSmoother::KeepStarVolume(int v, const Vec3& p) const
 {
   if (!this->SlideKept)
   {
-    return true;
+    return p;
   }
   Vec3 d = Sub(p, this->Topo.Point(v));
   const Vec3 step = d;
@@ -223,10 +223,9 @@ bool VertexSmoother::KeepStarVolume(int v, Vec3& p) const
   const double correction = Norm(Sub(step, d));
   if (correction <= 1e-12 * length)
   {
-    return true;
+    return p;
   }
-  p = Axpy(1.0, d, this->Topo.Point(v));
-  return true;
+  return Axpy(1.0, d, this->Topo.Point(v));
 }
 
 bool VertexSmoother::RaisesAll(int v, const Vec3& p, double bar)

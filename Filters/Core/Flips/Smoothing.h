@@ -89,8 +89,8 @@ private:
   bool TrialPoint(int v, const VertexConstraint& constraint, const Vec3& step, Vec3& p) const;
   /// p with its step from v stripped of its components along the gradients of the star's
   /// material volumes (SlideVolumes, for this v): a slid patch vertex keeps every volume of
-  /// its star (Algorithm.md section 5). False when the star has no such correction.
-  bool KeepStarVolume(int v, Vec3& p) const;
+  /// its star (Algorithm.md section 5).
+  Vec3 KeepStarVolume(int v, const Vec3& p) const;
   /// Kept for KeepStarVolume: an orthonormal basis of those gradients in v, and SlideReach.
   void SlideVolumes(int v, const VertexConstraint& constraint);
   /// Whether every tet of v is above bar with v at p (their qualities left in Trial).
