@@ -66,7 +66,11 @@ BOUNDS = {
     # volumes), same margin: 5.99 %, 1.40 %, 0, 0, 5.12 against main's 6.43 %, 1.10 %, 0, 0,
     # 8.57 (tets below 18 deg 1 against 18, mean Q4 0.806 against 0.787); it was 1.3.
     ("harvardoxford-2mm", 8000): (0.071, 0.8, 1, 0, 1.01),  # 6.43 %, 1.16 %, 0, 0, 2.03
-    ("jhu-2mm", 1500): (0.228, 1.1, 1, 1, 5.28),  # 20.65 %, 15.58 %, 0, 0 of 14, 10.56
+    # jhu-2mm 1500's median volume error re-set in session 14 (lowq's merge: vertices that reach
+    # a patch after the enhancement slide on it, flat unsupported tets peeled beyond the
+    # budgets; the slides' patch bound), same margin: 1.22 % (was 0.80), misclassification
+    # 17.61 %, min dihedral 18.77 deg.
+    ("jhu-2mm", 1500): (0.228, 1.5, 1, 1, 5.28),  # 20.65 %, 15.58 %, 0, 0 of 14, 10.56
     ("jhu-2mm", 5000): (0.105, 0.8, 1, 0, 7.73),  # 9.51 %, 7.96 %, 0, 0, 15.46
     # skull: re-set when the optimizer took the grey image (issue 13: boundary pass on the
     # thresholded labels, fit onto the grey values' iso-surface), same margins; it was
