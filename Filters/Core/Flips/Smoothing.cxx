@@ -117,13 +117,8 @@ bool VertexSmoother::TrialPoint(int v,
   if (constraint.Mobility == VertexConstraint::Surface && constraint.Around &&
       !constraint.Around->Patch.empty())
   {
-    // The corrected vertex stays near its captured patch: within a quarter of half its mean
-    // surface edge, or no farther than it is (the chords' cut of a curved patch is smaller).
-    const auto& patch = constraint.Around->Patch;
-    const Vec3& x = this->Topo.Point(v);
-    const double now = Distance(x, ClosestPointOnPatch(patch, x));
-    if (Distance(p, ClosestPointOnPatch(patch, p)) >
-        std::max(now, MaximumPatchOffset * this->SlideReach))
+    // The corrected vertex stays near its captured patch (SlideOffset).
+    if (Distance(p, ClosestPointOnPatch(constraint.Around->Patch, p)) > this->SlideOffset)
     {
       return false;
     }
@@ -152,7 +147,14 @@ void VertexSmoother::SlideVolumes(int v, const VertexConstraint& constraint)
       sides += 3;
     }
   }
-  this->SlideReach = sides > 0 ? 0.5 * edges / sides : 0.0;
+  // How far off its patch a slide may leave v: a quarter of half its mean surface edge, or no
+  // farther than it is (the chords' cut of a curved patch is smaller). v does not move before
+  // the trials of this Search or Step are done.
+  const Vec3& x = this->Topo.Point(v);
+  this->SlideOffset = sides > 0
+                        ? std::max(Distance(x, ClosestPointOnPatch(constraint.Around->Patch, x)),
+                            MaximumPatchOffset * (0.5 * edges / sides))
+                        : 0.0;
   // Each material's volume in v's star is affine in v's position, with gradient g_m (the area
   // vectors of the faces opposite v, a sixth of them): removing from p - x its components
   // along the span of the g_m keeps every volume of x exactly. A patch vertex has one

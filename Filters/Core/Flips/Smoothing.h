@@ -91,7 +91,7 @@ private:
   /// material volumes (SlideVolumes, for this v): a slid patch vertex keeps every volume of
   /// its star (Algorithm.md section 5).
   Vec3 KeepStarVolume(int v, const Vec3& p) const;
-  /// Kept for KeepStarVolume: an orthonormal basis of those gradients in v, and SlideReach.
+  /// Kept for KeepStarVolume: an orthonormal basis of those gradients in v; and SlideOffset.
   void SlideVolumes(int v, const VertexConstraint& constraint);
   /// Whether every tet of v is above bar with v at p (their qualities left in Trial).
   bool RaisesAll(int v, const Vec3& p, double bar);
@@ -127,7 +127,7 @@ private:
   std::array<Vec3, 8> Slide{};            // the slides' kept directions (SlideVolumes)
   std::size_t SlideCount = 0;             // how many of them
   bool SlideKept = false;                 // false: the star has too many materials, no correction
-  double SlideReach = 0;                  // half v's mean captured surface edge (SlideVolumes)
-  std::vector<double> Trial;              // scratch: qualities of v's tets at a trial position
+  double SlideOffset = 0;    // how far off its patch a slide may leave v (SlideVolumes)
+  std::vector<double> Trial; // scratch: qualities of v's tets at a trial position
 };
 } // namespace voxeltet
