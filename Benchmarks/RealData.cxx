@@ -93,7 +93,12 @@ std::string SourcePath(const std::string& name, const std::string& outDir)
   static const std::map<std::string, std::string> atlases = { { "aal", "aal.nii.gz" },
     { "harvardoxford", "HarvardOxford-cort-maxprob-thr0-1mm.nii.gz" },
     { "jhu-1mm", "JHU-WhiteMatter-labels-1mm.nii.gz" },
-    { "jhu-2mm", "JHU-WhiteMatter-labels-2mm.nii.gz" } };
+    { "jhu-2mm", "JHU-WhiteMatter-labels-2mm.nii.gz" },
+    { "brodmann", "brodmann.nii.gz" },
+    { "aicha", "AICHAmc.nii.gz" },
+    { "jhu189", "jhu189.nii.gz" },
+    { "natbrainlab", "natbrainlab.nii.gz" },
+    { "inia19", "inia19-NeuroMaps.nii.gz" } };
   const auto it = atlases.find(name);
   if (it != atlases.end())
     return std::string(Templates) + it->second;
@@ -136,9 +141,17 @@ Vec3 FaceNormal(const std::array<Vec3, 4>& p, int k)
 
 const std::vector<std::string>& RealImageNames()
 {
-  static const std::vector<std::string> names = {
-    "aal", "harvardoxford", "jhu-1mm", "jhu-2mm", "liver", "ct-like"
-  };
+  static const std::vector<std::string> names = { "aal",
+    "harvardoxford",
+    "jhu-1mm",
+    "jhu-2mm",
+    "liver",
+    "ct-like",
+    "brodmann",
+    "aicha",
+    "jhu189",
+    "natbrainlab",
+    "inia19" };
   return names;
 }
 

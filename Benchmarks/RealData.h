@@ -17,7 +17,9 @@
 namespace voxeltet
 {
 /// The real images by name: aal, harvardoxford, jhu-1mm, jhu-2mm (mricron-data), liver
-/// (libcgal-demo), ct-like (generated, seed 1).
+/// (libcgal-demo), ct-like (generated, seed 1); and mricron-data's other label maps, never tuned
+/// on: brodmann (42 labels, 1 mm), aicha (AICHAmc, 193 labels, 2 mm), jhu189 (190 labels),
+/// natbrainlab (33 tracts), inia19 (inia19-NeuroMaps, a macaque atlas of 725 labels, 0.5 mm).
 const std::vector<std::string>& RealImageNames();
 
 /// Writes the image `name` as <outDir>/<name>.vti (once: an existing file is reused) with the

@@ -75,6 +75,9 @@ std::vector<std::string> ExpandCases(const std::string& name)
 {
   std::vector<std::string> out;
   const std::vector<std::string> atlases = { "aal", "harvardoxford", "jhu-1mm", "jhu-2mm" };
+  const std::vector<std::string> others = {
+    "brodmann", "aicha", "jhu189", "natbrainlab", "inia19"
+  };
   auto add = [&](const std::vector<std::string>& images, const std::string& n)
   {
     for (const auto& image : images)
@@ -84,6 +87,8 @@ std::vector<std::string> ExpandCases(const std::string& name)
   {
     if (name == "atlases-" + n || name == "atlases")
       add(atlases, n);
+    if (name == "other-atlases-" + n || name == "other-atlases")
+      add(others, n);
     if (name == "realdata-" + n || name == "realdata")
       add(voxeltet::RealImageNames(), n);
   }
@@ -745,11 +750,13 @@ int main(int argc, char* argv[])
   std::string error;
   if (!ParseSettings(argc, argv, s, error))
   {
-    std::cerr << "voxeltet-benchmark: " << error
-              << "\nusage: voxeltet-benchmark [--cases a,b] [--meshers voxeltet,cgal,cgal-opt,"
-                 "tetgen] [--out DIR] [--tools DIR] [--tetgen PATH] [--repeat R]\ngroups: "
-                 "synthetic (the default), quick, atlases-N, atlases, realdata-N, realdata "
-                 "(N = 5000, 20000, 50000)\ncases:";
+    std::cerr
+      << "voxeltet-benchmark: " << error
+      << "\nusage: voxeltet-benchmark [--cases a,b] [--meshers voxeltet,cgal,cgal-opt,"
+         "tetgen] [--out DIR] [--tools DIR] [--tetgen PATH] [--repeat R]\ngroups: "
+         "synthetic (the default), quick, atlases-N, atlases, other-atlases-N, "
+         "other-atlases (brodmann, aicha, jhu189, natbrainlab, inia19), realdata-N, realdata "
+         "(N = 5000, 20000, 50000)\ncases:";
     for (const auto& c : AllCases())
       std::cerr << " " << c.Name;
     std::cerr << "\n";
