@@ -10,7 +10,7 @@ set(voxeltet_cli "$<TARGET_FILE:voxeltet>")
 # One test per image and vertex budget; the bounds are at the top of test_realdata.py.
 foreach (voxeltet_case IN ITEMS aal-2mm:3000 aal-2mm:8000 harvardoxford-2mm:3000
     harvardoxford-2mm:8000 jhu-2mm:1500 jhu-2mm:5000 skull:1000 skull:4000 liver-coarse:2000
-    liver-coarse:9078)
+    liver-coarse:9078 aicha:3000 jhu189-2mm:4000 inia19-1mm:6000)
   string(REPLACE ":" ";" voxeltet_parts "${voxeltet_case}")
   list(GET voxeltet_parts 0 voxeltet_image)
   list(GET voxeltet_parts 1 voxeltet_n)

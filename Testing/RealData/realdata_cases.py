@@ -29,6 +29,12 @@ CASES = {
     "harvardoxford-2mm": (TEMPLATES + "/HarvardOxford-cort-maxprob-thr0-1mm.nii.gz", "nifti",
                           (2, 2, 2), []),
     "jhu-2mm": (TEMPLATES + "/JHU-WhiteMatter-labels-2mm.nii.gz", "nifti", (1, 1, 1), []),
+    # mricron-data's other label maps, never tuned on (session 15): AICHA (193 labels, 2 mm, the
+    # smallest 52 voxels), JHU 189 labels (every 2nd voxel: 2 mm), the macaque atlas
+    # inia19-NeuroMaps (725 labels, 0.5 mm; every 2nd voxel: 1 mm; many labels of a few voxels)
+    "aicha": (TEMPLATES + "/AICHAmc.nii.gz", "nifti", (1, 1, 1), []),
+    "jhu189-2mm": (TEMPLATES + "/jhu189.nii.gz", "nifti", (2, 2, 2), []),
+    "inia19-1mm": (TEMPLATES + "/inia19-NeuroMaps.nii.gz", "nifti", (2, 2, 2), []),
     # float grey CT 64^3, iso-value 2.9 (CGAL's mesh_3D_gray_image example); the reference
     # label image is value >= 2.9 (the CLI's --use-iso-value rule)
     "skull": ("data/images/skull_2.9.inr", "inr-grey", (1, 1, 1),

@@ -87,6 +87,13 @@ BOUNDS = {
     # is the mean of two (label 85 has 998 voxels) and swings by the seed: seeds 1 / 2 give 0.47 /
     # 2.64 % at 3e-4 and 0.30 / 2.25 % at 1e-4; misclassification 0.88 % against 0.87 %.
     ("liver-coarse", 9078): (0.010, 0.7, 1, 0, 11.25),  # 0.88 %, 1.75 %, 0, 0, 22.50
+    # mricron-data's other label maps (session 15, main 2b3d0bf, CLI, one thread), the same
+    # margins. AICHA at 3000 misses issue 11's CGAL target (median volume error 11.75 % against
+    # 9.40 %, 21 labels off against 11): cortical parcels one or two 2 mm voxels thick at a mean
+    # cluster of 48 voxels. inia19's absent labels (155 at N 6000) are smaller than a cluster.
+    ("aicha", 3000): (0.282, 13.0, 24, 0, 0.30),  # 25.60 %, 11.75 %, 21, 0 of 23, 0.61
+    ("jhu189-2mm", 4000): (0.113, 1.3, 1, 0, 0.78),  # 10.25 %, 0.99 %, 0, 0 of 70, 1.56
+    ("inia19-1mm", 6000): (0.278, 49.5, 3, 0, 1.22),  # 25.25 %, 44.99 %, 2, 0 of 45, 2.44
 }
 # Issue 11's targets per case, from CGAL Mesh_3 (voxeltet-peer-cgal, perturb + exude, the vertex
 # count within 5 % of N) measured by Benchmarks/realdata_benchmark.py --meshers cgal on
@@ -104,6 +111,10 @@ TARGETS = {
     ("skull", 4000): (0.0193, 1.5, 0),
     ("liver-coarse", 2000): (0.0295, 12.02, 0),
     ("liver-coarse", 9078): (0.0119, 3.52, 0),
+    # the other label maps: CGAL measured by realdata_benchmark.py --meshers cgal, session 15
+    ("aicha", 3000): (0.3122, 9.40, 11),
+    ("jhu189-2mm", 4000): (0.1349, 7.92, 3),
+    ("inia19-1mm", 6000): (0.6479, 100.0, 15),
 }
 LARGE_LABEL_VOXELS = 1000  # labels of more voxels than this ...
 LARGE_LABEL_ERROR_MAX = 10.0  # ... are off by at most this (%)
