@@ -110,3 +110,33 @@ TEST(VolumeBalance, ThinLayerGetsItsVoxelVolume)
   p.NumberOfThreads = 2;
   EXPECT_EQ(OptimiseDual(dual, grid, p).Mesh.Points, balanced.Mesh.Points);
 }
+
+// Many labels meeting at a low N (issue 12's common case, session 15): a block of 5 x 5 x 5
+// cells of 6 voxels, each one of 24 labels, at 400 vertices (a mean cluster of 68 voxels, about
+// three per cell): 207 of the 400 vertices are corners. The balance moves the corners too: the
+// median per-label volume error goes 6.69 -> 1.11 % (min dihedral 6.51 deg); with the corners
+// fixed (before session 15) 6.69 -> 3.04 % (54 moves, min dihedral 0.41 deg).
+TEST(VolumeBalance, ManyLabelsAtLowVertexCount)
+{
+  const LabelGrid grid = MakeCentredGrid({ 36, 36, 36 },
+    [](double x, double y, double z) -> long long
+    {
+      if (std::abs(x) > 15 || std::abs(y) > 15 || std::abs(z) > 15)
+        return 0;
+      const auto cell = [](double c) { return static_cast<unsigned>((c + 15) / 6); };
+      const unsigned h = (cell(x) * 73856093u) ^ (cell(y) * 19349663u) ^ (cell(z) * 83492791u);
+      return 1 + static_cast<long long>((h * 2654435761u >> 7) % 24);
+    });
+  const DualResult dual = MakeDualMesh(grid, 400);
+  ASSERT_GT(dual.Mesh.NumberOfTets(), 0u);
+  FlipOptimizerParameters p;
+  p.NumberOfThreads = 1;
+  const FlipOptimizerResult r = OptimiseDual(dual, grid, p);
+  EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid());
+  std::size_t corners = 0;
+  for (VertexClass c : dual.VertexClasses)
+    corners += c == VertexClass::Point;
+  EXPECT_GT(2 * corners, dual.VertexClasses.size()) << "the case has lost its point";
+  EXPECT_GT(r.VolumeErrorBefore, 0.05);
+  EXPECT_LT(r.VolumeErrorAfter, 0.02);
+}

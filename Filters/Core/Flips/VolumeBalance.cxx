@@ -60,7 +60,7 @@ std::vector<Gradient> Gradients(const TetTopology& topo,
   std::vector<Gradient> all, star;
   for (int v = 0; v < topo.NumberOfPoints(); ++v)
   {
-    if (v >= static_cast<int>(classes.size()) || classes[v] == 0 || classes[v] >= 3)
+    if (v >= static_cast<int>(classes.size()) || classes[v] == 0)
     {
       continue;
     }

@@ -54,8 +54,9 @@ struct VolumeBalanceResult
 
 /// Moves the surface vertices of topo toward the volumes `targets` (per material index; a
 /// material with a target <= 0 or no tet is not balanced, and a vertex that only touches such
-/// materials stays). classes (per vertex, as the mesher's VertexClass): corners (3) and interior
-/// vertices (0) stay.
+/// materials stays). classes (per vertex, as the mesher's VertexClass): the interior vertices
+/// (0) stay; the corners (3) move too, by at most MaximumOffset like the others (where many
+/// labels meet at a low N most surface vertices are corners).
 VolumeBalanceResult BalanceMaterialVolumes(TetTopology& topo,
   const std::vector<double>& targets,
   const std::vector<std::uint8_t>& classes,
