@@ -7,6 +7,7 @@
 // Usage: voxeltet-bench-clustering [--threads T] [--passes P] [--seed S]
 #include "Clustering/DiscreteCVD.h"
 #include "Common/SyntheticVolumes.h"
+#include "StageUsage.h"
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -89,6 +90,16 @@ int RunCase(int index, const voxeltet::ClusteringParameters& base)
 
 int main(int argc, char** argv)
 {
+  const char* usage = "usage: voxeltet-bench-clustering [--threads T] [--passes P] [--seed S]\n"
+                      "the clustering of the paper's three sphere cases (50^3, 100^3, 200^3)\n";
+  if (voxeltet::AskedForHelp(argc, argv, usage))
+  {
+    return 0;
+  }
+  if (argc % 2 == 0)
+  {
+    return voxeltet::BadUsage(usage, "an option without its value", argv[argc - 1]);
+  }
   voxeltet::ClusteringParameters parameters;
   int onlyCase = -1;
   std::vector<std::string> forwarded;
@@ -115,8 +126,7 @@ int main(int argc, char** argv)
     }
     else
     {
-      std::fprintf(stderr, "unknown option %s\n", option.c_str());
-      return 2;
+      return voxeltet::BadUsage(usage, "unknown option", option.c_str());
     }
     forwarded.push_back(option);
     forwarded.push_back(value);

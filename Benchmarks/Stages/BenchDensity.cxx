@@ -7,6 +7,7 @@
 // synthetic volume is not in it. Per-phase times and page faults go to stderr.
 #include "Common/SyntheticVolumes.h"
 #include "Density/MedialAxisDensity.h"
+#include "StageUsage.h"
 #include "vtkVoxelMedialAxisDensity.h"
 
 #include <vtkImageData.h>
@@ -227,6 +228,17 @@ int RunAll(const std::vector<std::pair<std::string, int>>& cases, int threads, C
 
 int main(int argc, char** argv)
 {
+  const char* usage = "usage: voxeltet-bench-density [THREADS [VOLUME SIZE ...]]\n"
+                      "VOLUME: a synthetic volume (sphere, dumbbell, ...), SIZE its edge in "
+                      "voxels; default: sphere and dumbbell at 100 and 200\n";
+  if (voxeltet::AskedForHelp(argc, argv, usage))
+  {
+    return 0;
+  }
+  if (argc > 2 && argc % 2 == 1)
+  {
+    return voxeltet::BadUsage(usage, "a volume without its size", argv[argc - 1]);
+  }
   const int threads = argc > 1 ? std::atoi(argv[1]) : 0;
   std::vector<std::pair<std::string, int>> cases;
   for (int a = 2; a + 1 < argc; a += 2)

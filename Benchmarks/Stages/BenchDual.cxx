@@ -9,6 +9,7 @@
 #include "Common/SyntheticVolumes.h"
 #include "Common/TetQuality.h"
 #include "Dual/DualTetrahedralizer.h"
+#include "StageUsage.h"
 
 #include <algorithm>
 #include <chrono>
@@ -136,6 +137,16 @@ bool RunCase(const Case& c, int threads, int repeat)
 
 int main(int argc, char** argv)
 {
+  const char* usage = "usage: voxeltet-bench-dual [--threads T] [--repeat R]\n"
+                      "the dual of the paper's three sphere cases, R runs each (default 3)\n";
+  if (voxeltet::AskedForHelp(argc, argv, usage))
+  {
+    return 0;
+  }
+  if (argc % 2 == 0)
+  {
+    return voxeltet::BadUsage(usage, "an option without its value", argv[argc - 1]);
+  }
   int threads = 0, repeat = 3;
   for (int a = 1; a + 1 < argc; a += 2)
   {
@@ -150,8 +161,7 @@ int main(int argc, char** argv)
     }
     else
     {
-      std::fprintf(stderr, "unknown option %s\n", option.c_str());
-      return 2;
+      return voxeltet::BadUsage(usage, "unknown option", option.c_str());
     }
   }
   std::printf("| input | vertices | tets | clustering (s) | meshing (s) | meshing CPU (s) | paper "

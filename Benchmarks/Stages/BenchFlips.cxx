@@ -14,6 +14,7 @@
 #include "Dual/DualTetrahedralizer.h"
 #include "Flips/FlipOptimizer.h"
 #include "SampleMeshes.h" // Testing/Common
+#include "StageUsage.h"
 
 #include <algorithm>
 #include <chrono>
@@ -342,6 +343,14 @@ void RunMode(const Case& c,
 
 int main(int argc, char** argv)
 {
+  const char* usage =
+    "usage: voxeltet-bench-flips [--mode flips|fixed|slide] [--threads N] [--cache DIR]\n"
+    "       [--set Parameter=value ...] [--diagnose] [case ...]\n"
+    "default: every case, the three modes, one thread\n";
+  if (voxeltet::AskedForHelp(argc, argv, usage))
+  {
+    return 0;
+  }
   std::vector<std::string> wanted;
   std::vector<int> modeList{ 0, 1, 2 };
   int threads = 1;
@@ -354,6 +363,10 @@ int main(int argc, char** argv)
     if (a == "--mode" && i + 1 < argc)
     {
       const std::string m = argv[++i];
+      if (m != "flips" && m != "fixed" && m != "slide")
+      {
+        return voxeltet::BadUsage(usage, "unknown mode", m.c_str());
+      }
       modeList = { m == "flips" ? 0 : m == "fixed" ? 1 : 2 };
     }
     else if (a == "--set" && i + 1 < argc)
@@ -375,6 +388,14 @@ int main(int argc, char** argv)
     else
     {
       wanted.push_back(a);
+    }
+  }
+  for (const std::string& name : wanted)
+  {
+    const std::vector<Case> all = Cases();
+    if (std::none_of(all.begin(), all.end(), [&](const Case& c) { return c.Name == name; }))
+    {
+      return voxeltet::BadUsage(usage, "unknown case or option", name.c_str());
     }
   }
   std::printf("| case | mode | vertices | tets | min Q1 | mean Q1 | mean Q4 | <6/12/18 deg | "
