@@ -1,6 +1,7 @@
 // Unit tests of the clustering's parts (issue 16): the energy model on three voxels (paper eqs.
 // 9-11 against sums written out), and the abort of the passes after the final repair.
 #include "Clustering/CVDLevel.h"
+#include "Clustering/ClusterCap.h"
 #include "Clustering/ClusterEnergy.h"
 #include "Clustering/DiscreteCVD.h"
 #include "Clustering/LevelSteps.h"
@@ -453,4 +454,44 @@ TEST(ClusteringSteps, SpreadLabelSitesSplitsALabelWhoseSitesAreFlat)
   seeded.SeedAndGrow(12, 1);
   ASSERT_EQ(seeded.RepairConnectivity(), 0);
   EXPECT_EQ(seeded.SpreadLabelSites({}, {}), 0);
+}
+
+// The cap of the clustering's density per voxel (ClusterCap.h, Algorithm.md section 3): in a
+// component of one label 24 where it is thick, down to 8 across a thin part; 24 in a component
+// where labels meet. A 40^3 image: a 9 x 9 rod along x (x 0..19) and a 10 x 10 one, both of
+// label 1, in a block of label 1 (x 20..29); apart from it, a 9 x 9 rod of labels 1 and 2 (x
+// 31..39, split at z = 35). Main's cap was 24 everywhere.
+TEST(ClusterCap, TheMinimumClusterFollowsTheThicknessOfOneLabelParts)
+{
+  EXPECT_EQ(ClusterForThickness(1), 8);
+  EXPECT_EQ(ClusterForThickness(8), 8);
+  EXPECT_EQ(ClusterForThickness(9), 11);
+  EXPECT_EQ(ClusterForThickness(10), 16);
+  EXPECT_EQ(ClusterForThickness(11), 21);
+  EXPECT_EQ(ClusterForThickness(12), 24);
+  EXPECT_EQ(ClusterForThickness(100), 24);
+  LabelGrid grid;
+  grid.Geometry.Dims = { 40, 40, 40 };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  for (int k = 0; k < 40; ++k)
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 40; ++i)
+      {
+        const bool block = i >= 20 && i < 30 && j >= 2 && j < 38 && k >= 2 && k < 38;
+        const bool rod9 = i < 20 && j >= 4 && j < 13 && k >= 4 && k < 13;
+        const bool rod10 = i < 20 && j >= 20 && j < 30 && k >= 20 && k < 30;
+        const bool apart = i > 30 && j >= 4 && j < 13 && k >= 4 && k < 39;
+        raw[grid.Geometry.Index(i, j, k)] = block || rod9 || rod10 ? 1 : apart ? 1 + (k < 35) : 0;
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  const std::vector<std::uint8_t> one = MinimumClusterSizes(grid, 1);
+  EXPECT_EQ(MinimumClusterSizes(grid, 2), one);
+  const auto at = [&](int i, int j, int k) { return int(one[grid.Geometry.Index(i, j, k)]); };
+  EXPECT_EQ(at(0, 0, 0), 0);     // outside
+  EXPECT_EQ(at(10, 8, 8), 11);   // the 9 x 9 rod: runs of 9 across
+  EXPECT_EQ(at(10, 25, 25), 16); // the 10 x 10 rod: runs of 10
+  EXPECT_EQ(at(25, 16, 16), 16); // the block: runs of 10 along x
+  EXPECT_EQ(at(25, 33, 33), 16);
+  EXPECT_EQ(at(35, 8, 20), 24); // the rod of two labels: 9 across, but labels meet in it
+  EXPECT_EQ(at(35, 8, 37), 24);
 }

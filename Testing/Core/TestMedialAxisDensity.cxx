@@ -78,6 +78,24 @@ LabelGrid NoisySphere(int n, int count, std::uint32_t seed)
   return noisy;
 }
 
+/// A rod of radius r voxels along x (from i = 4 to nx - 5, flat ends) in a grid of nx x w x w
+/// voxels, its axis at (w - 1) / 2 in y and z: on a voxel row for an odd w, between rows for an
+/// even w.
+LabelGrid Rod(int nx, int w, double r)
+{
+  LabelGrid grid;
+  grid.Geometry.Dims = { nx, w, w };
+  const GridGeometry& g = grid.Geometry;
+  std::vector<int> raw(g.NumberOfVoxels(), 0);
+  const double c = 0.5 * (w - 1);
+  for (int k = 0; k < w; ++k)
+    for (int j = 0; j < w; ++j)
+      for (int i = 4; i < nx - 4; ++i)
+        raw[g.Index(i, j, k)] = std::hypot(j - c, k - c) <= r ? 1 : 0;
+  grid.SetFromLabels(raw.data(), 0);
+  return grid;
+}
+
 class Silent : public Progress
 {
 };
@@ -228,6 +246,61 @@ TEST(MedialAxis, OneVoxelThickPlateIsMedialEverywhere)
   // Every voxel but the rim (where a fifth boundary face, the plate's edge, excludes it).
   EXPECT_GT(object, 500u);
   EXPECT_GE(marked, object * 9 / 10);
+}
+
+// A rod along a grid axis has its axis voxels tied between faces on two or four sides: the pair
+// test marked none of them, and the rod's boundary took the feature size of the nearest medial
+// voxel elsewhere (the synthetic tail at 100^3: up to 31.2 voxels at the rod's end against its
+// radius of 2.3). The rod rule marks its axis (Documentation/Algorithm.md section 2).
+TEST(MedialAxis, OfARodIsItsAxis)
+{
+  for (const double r : { 1.5, 2.0, 2.3, 2.5, 3.5, 6.0 })
+    for (const int w : { 17, 18 })
+    {
+      if (r < 2 && w % 2 == 0)
+      {
+        continue; // a rod of 2 x 2 voxels: all boundary, no voxel has another one either side
+      }
+      const LabelGrid grid = Rod(60, w, r);
+      const GridGeometry& g = grid.Geometry;
+      const std::vector<std::uint8_t> medial =
+        MedialAxisOf(grid, MedialAxisDensityParameters().MedialAxisPruning);
+      const double c = 0.5 * (w - 1);
+      for (int i = 12; i < g.Dims[0] - 12; ++i) // away from the ends' own branches
+      {
+        double nearest = HUGE_VAL;
+        for (int k = 0; k < w; ++k)
+          for (int j = 0; j < w; ++j)
+            if (medial[g.Index(i, j, k)] && grid.Material[g.Index(i, j, k)] != Outside)
+              nearest = std::min(nearest, std::hypot(j - c, k - c));
+        EXPECT_LE(nearest, 1.0) << "radius " << r << ", width " << w << ", slice " << i;
+      }
+    }
+}
+
+// The rod of the synthetic tail (radius 2.27 voxels at 100^3): its boundary's feature size is
+// about its radius all along it, not the distance to its root.
+TEST(LocalFeatureSize, OfTheTailsRodIsItsRadius)
+{
+  const LabelGrid grid = MakeVolume("tail", 100);
+  const GridGeometry& g = grid.Geometry;
+  MedialAxisDensityParameters p;
+  p.NumberOfVertices = 2000;
+  const MedialAxisDensityResult result = RunDensity(grid, p);
+  const double voxel = g.Spacing[0], radius = 5.0 / voxel;
+  std::size_t rod = 0;
+  double largest = 0;
+  for (std::size_t q = 0; q < result.LocalFeatureSize.size(); ++q)
+  {
+    const Vec3 w = World(g, q);
+    if (result.LocalFeatureSize[q] > 0 && w[0] > 20 && w[0] < 90) // the rod, beyond its root
+    {
+      ++rod;
+      largest = std::max(largest, result.LocalFeatureSize[q] / voxel);
+    }
+  }
+  EXPECT_GT(rod, 300u);
+  EXPECT_LE(largest, 1.5 * radius) << "radius " << radius << " voxels";
 }
 
 TEST(SizingField, IsKLipschitzAndClamped)

@@ -91,7 +91,12 @@ TipDistances MeasureTip(const TetMesh& mesh, double voxel)
 // At 100^3 and N 2000 the end's cluster wraps the rod's end. Measured before the protrusion
 // rule / with it: the dual's vertex nearest the apex 2.51 / 0.93 voxel, the optimised mesh's
 // boundary 3.43 / 1.47 voxels from the apex, the tail end's two-sided Hausdorff 4.27 / 2.71
-// voxels (the rod keeps about one vertex per cross-section: its chords cut 2 voxels).
+// voxels (the rod keeps about one vertex per cross-section: its chords cut 2 voxels). With
+// the medial axis's rod rule (Algorithm.md section 2) and the clustering's cap following the
+// rod's thickness (section 3, ClusterCap.h; it was 24 voxels everywhere): the optimised
+// mesh's apex 1.34 -> 0.41 voxel, the rod's two-sided Hausdorff beyond x = 60 2.64 -> 1.31
+// voxels; the dual's vertex nearest the apex 0.93 -> 1.53 (the end's cluster is smaller, its
+// site is the optimizer's start only).
 TEST(ProtrusionTips, TheTailsEndKeepsItsTip)
 {
   const LabelGrid grid = MakeVolume("tail", 100);
@@ -110,8 +115,8 @@ TEST(ProtrusionTips, TheTailsEndKeepsItsTip)
             << " voxel; optimised: apex to the mesh " << d.Apex << ", rod's surface to the mesh "
             << d.SurfaceToMesh << ", mesh to the rod's surface " << d.MeshToSurface
             << " voxel; min dihedral " << optimized.After.Q1.Min << " deg\n";
-  EXPECT_LE(nearest, 1.25);
-  EXPECT_LE(d.Apex, 2.0);
-  EXPECT_LE(std::max(d.SurfaceToMesh, d.MeshToSurface), 3.25);
+  EXPECT_LE(nearest, 1.75);
+  EXPECT_LE(d.Apex, 1.0);
+  EXPECT_LE(std::max(d.SurfaceToMesh, d.MeshToSurface), 1.75);
   EXPECT_GE(optimized.After.Q1.Min, 18.0);
 }

@@ -3,6 +3,7 @@ target_sources(voxeltet_core PRIVATE
   ClusterConnectivity.cxx
   ClusterEnergy.cxx
   ClusterRepair.cxx
+  ClusterCap.cxx
   CoarseToFine.cxx
   CVDLevel.cxx
   DiscreteCVD.cxx

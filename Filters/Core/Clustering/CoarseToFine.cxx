@@ -1,12 +1,14 @@
 // The clustering's density and the coarse-to-fine chain (see CoarseToFine.h).
 #include "Clustering/CoarseToFine.h"
 
+#include "Clustering/ClusterCap.h"
+
 #include "Common/Parallel.h"
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
+#include <numeric>
 #include <utility>
 
 namespace voxeltet
@@ -31,10 +33,6 @@ constexpr double MinVoxelsPerCluster = 8.0;
 // across instead of 3.)
 constexpr double TypicalClusterQuantile = 0.2;
 constexpr int MinCoarseDim = 4;
-// The smallest expected cluster the density may ask for (about 3 voxels across; 8 still
-// scrambles aal, 24 keeps 3 clusters across the rod of the 48^3 dumbbell): see
-// PointDensity.
-constexpr double MinimumClusterVoxels = 24.0;
 // Densities are floored at this fraction of the maximum, so that every mass is positive.
 constexpr float DensityFloorFraction = 1e-6f;
 
@@ -64,30 +62,107 @@ double TypicalClusterVoxels(const std::vector<float>& sites, std::size_t domainV
   return 1.0 / weights[k];
 }
 
+// Water filling of the point density w (summing to total) under the per-voxel caps 1 / m_p:
+// lambda w_p capped at 1 / m_p, lambda such that the sum is n. The voxels are capped in the
+// order of their thresholds 1 / (m_p w_p); with the first k capped, lambda = (n - their caps)
+// / (the other weights). The capped sum is kept as a count per m, so that with one m it is
+// k / m to the bit (the same as a single cap). The caps sum to more than n (at least one cap
+// of 24 per 24 voxels: PointDensity).
+std::vector<float> CappedDensity(const LabelGrid& grid,
+  std::vector<float> w,
+  double total,
+  const std::vector<std::uint8_t>& minimum,
+  int n)
+{
+  double caps[LargestMinimumCluster + 1] = {};
+  for (int m = SmallestMinimumCluster; m <= LargestMinimumCluster; ++m)
+  {
+    caps[m] = 1.0 / m;
+  }
+  std::size_t count[LargestMinimumCluster + 1] = {};
+  struct Weight
+  {
+    float W;
+    std::uint8_t M;
+  };
+  for (std::size_t p = 0; p < w.size(); ++p)
+  {
+    count[minimum[p]] += grid.Material[p] != Outside;
+  }
+  const auto capped = [&]()
+  {
+    double sum = 0;
+    for (int m = SmallestMinimumCluster; m <= LargestMinimumCluster; ++m)
+    {
+      sum += count[m] * caps[m];
+    }
+    return sum;
+  };
+  std::vector<Weight> sorted;
+  sorted.reserve(std::accumulate(std::begin(count), std::end(count), std::size_t{ 0 }));
+  for (std::size_t p = 0; p < w.size(); ++p)
+  {
+    if (grid.Material[p] != Outside)
+    {
+      sorted.push_back({ w[p], minimum[p] });
+    }
+  }
+  std::fill(std::begin(count), std::end(count), std::size_t{ 0 });
+  std::sort(sorted.begin(),
+    sorted.end(),
+    [](const Weight& a, const Weight& b)
+    { return static_cast<double>(a.M) * a.W > static_cast<double>(b.M) * b.W; });
+  double lambda = n / total, rest = total;
+  for (const Weight& v : sorted)
+  {
+    // With the voxels before v capped: is v below its cap?
+    const double candidate = (n - capped()) / rest;
+    if (candidate * v.W <= caps[v.M])
+    {
+      lambda = candidate;
+      break;
+    }
+    rest -= v.W;
+    ++count[v.M];
+  }
+  for (std::size_t p = 0; p < w.size(); ++p)
+  {
+    if (grid.Material[p] != Outside)
+    {
+      w[p] = static_cast<float>(std::min(lambda * w[p], caps[minimum[p]]));
+    }
+  }
+  return w;
+}
+
 // The clustering's point density (expected sites per voxel), from the input density: rho is
 // divided by its maximum (so that a constant factor of the density changes nothing: the
 // division is correctly rounded), floored at DensityFloorFraction, raised to 3/5 (Gersho) and
-// scaled to sum to n over the domain; where a cluster would then be smaller than
-// MinimumClusterVoxels it is capped at 1 / MinimumClusterVoxels and the rest scaled up again
-// (water filling), so that the total stays n. Without the cap the medial-axis density of a
-// label map with thin parts (h = one voxel wherever two labels interleave) asks for clusters
-// of about 9 voxels, which the passes shrink to 1..4 voxels: a cluster that small cannot be
-// centroidal on the grid, its site sits on a voxel face, and the Delaunay triangulation of such
-// sites no longer follows the clusters (dual agreement 0.45 against 0.66 with a uniform density
-// on aal), so that the label vote of the dual pinches its materials (aal at N = 20000: 11196
-// pinched stars for the fallback repair, 97.7 % of the voxels in a tet of another label after
-// it; with the cap: no fallback, 10.4 % at the dual). Empty when the result is uniform.
-// w: the input density, turned into the point density in place.
+// scaled to sum to n over the domain; where a cluster would then be smaller than the voxel's
+// minimum m_p (MinimumClusterSizes: 24, fewer where the domain is thin) it is capped at 1 / m_p
+// and the rest scaled up again (water filling), so that the total stays n. Without the cap the
+// medial-axis density of a label map with thin parts (h = one voxel wherever two labels
+// interleave) asks for clusters of about 9 voxels, which the passes shrink to 1..4 voxels: a
+// cluster that small cannot be centroidal on the grid, its site sits on a voxel face, and the
+// Delaunay triangulation of such sites no longer follows the clusters (dual agreement 0.45
+// against 0.66 with a uniform density on aal), so that the label vote of the dual pinches its
+// materials (aal at N = 20000: 11196 pinched stars for the fallback repair, 97.7 % of the voxels
+// in a tet of another label after it; with the cap: no fallback, 10.4 % at the dual). Empty when
+// the result is uniform. w: the input density, turned into the point density in place.
 std::vector<float> PointDensity(const LabelGrid& grid,
   std::vector<float> w,
   float maximum,
   std::size_t domainVoxels,
-  int n)
+  int n,
+  int threads)
 {
-  const double cap = 1.0 / MinimumClusterVoxels;
+  const double cap = 1.0 / LargestMinimumCluster;
   if (w.empty() || domainVoxels * cap <= n)
   {
-    return {}; // uniform, or even the cap everywhere leaves fewer than n sites: uniform
+    // Uniform, or the mean cluster is under the largest cap: the grid limits every part alike
+    // (a smaller cap in the thin parts then drew the sites off the rest: the skull at N 1000,
+    // 22490 voxels, misclassified 7.18 -> 9.24 %).
+    return {};
   }
   const std::size_t size = w.size();
   double total = 0;
@@ -107,41 +182,17 @@ std::vector<float> PointDensity(const LabelGrid& grid,
       w[p] = 0.0f;
     }
   }
-  double lambda = n / total;
-  if (lambda * largest > cap)
+  const double lambda = n / total;
+  if (lambda * largest <= cap)
   {
-    // Water filling: the k largest weights capped, lambda = (n - k cap) / (the other weights).
-    std::vector<float> sorted;
-    sorted.reserve(domainVoxels);
     for (std::size_t p = 0; p < size; ++p)
     {
-      if (grid.Material[p] != Outside)
-      {
-        sorted.push_back(w[p]);
-      }
+      w[p] = static_cast<float>(lambda * w[p]); // no voxel reaches even the largest cap
     }
-    std::sort(sorted.begin(), sorted.end(), std::greater<float>());
-    double rest = total;
-    for (std::size_t k = 0; k < sorted.size(); ++k)
-    {
-      // With the first k capped: is the (k+1)-th below the cap?
-      const double candidate = (n - k * cap) / rest;
-      if (candidate * sorted[k] <= cap)
-      {
-        lambda = candidate;
-        break;
-      }
-      rest -= sorted[k];
-    }
+    return w;
   }
-  for (std::size_t p = 0; p < size; ++p)
-  {
-    if (grid.Material[p] != Outside)
-    {
-      w[p] = static_cast<float>(std::min(lambda * w[p], cap));
-    }
-  }
-  return w;
+  const std::vector<std::uint8_t> minimum = MinimumClusterSizes(grid, threads);
+  return CappedDensity(grid, std::move(w), total, minimum, n);
 }
 
 // One block of Coarsen: the material (Outside when fewer than half of the children are in the
@@ -250,7 +301,8 @@ LevelChain BuildLevels(const LabelGrid& grid,
   // Level 0: the clustering's density (see PointDensity), sites per voxel -> rho' = w^(5/3).
   LevelChain chain;
   chain.Input = &grid;
-  chain.Densities.push_back(PointDensity(grid, std::move(density), maximum, domainVoxels, n));
+  chain.Densities.push_back(
+    PointDensity(grid, std::move(density), maximum, domainVoxels, n, threads));
   std::vector<float>& level0 = chain.Densities[0];
   double typicalClusters = TypicalClusterVoxels(level0, domainVoxels, n);
   float level0Floor = 1.0f;

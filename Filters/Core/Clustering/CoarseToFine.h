@@ -1,7 +1,8 @@
 // The clustering's density and its coarse-to-fine chain of grids (Documentation/Algorithm.md
 // section 3):
 //   PointDensity   expected sites per voxel from the input density: rho / max, ^(3/5), capped
-//                  where a cluster would be under MinimumClusterVoxels (water filling)
+//                  where a cluster would be under the voxel's minimum (MinimumClusterSizes,
+//                  ClusterCap.h: 24, down to 8 where the domain is thin; water filling)
 //   Coarsen        the next coarser grid: 2x2x2 blocks, majority label, mass-preserving density
 //   BuildLevels    level 0 (the input grid with rho') and the coarser levels while their typical
 //                  clusters (the 20 % quantile of the expected sizes) keep MinVoxelsPerCluster

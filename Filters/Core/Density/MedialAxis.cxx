@@ -4,6 +4,8 @@
 // groups of shallow medial voxels are staircase specks (RemoveSurfaceSpecks).
 #include "Density/MedialAxis.h"
 
+#include "Density/LabelComponents.h"
+
 #include "Common/Vec3.h"
 #include "Density/LargeArray.h"
 
@@ -36,6 +38,9 @@ struct PairTest
   double CosMax = 1.0;
   double ShallowDepth2 = 0;
   double TieFloor = 1e-9; // absolute tie tolerance, in squared lengths (scaled with the grid)
+  // Per voxel: 1 where the rod rule acts: a component of one label (SingleLabelComponents), and
+  // the background too when the domain holds one label.
+  const std::uint8_t* RodRegion = nullptr;
 
   Point Feature(std::size_t p) const
   {
@@ -169,6 +174,79 @@ bool IsThinVoxel(const LabelGrid& grid, int i, int j, int k)
   }
   return opposite && faces <= 4;
 }
+
+/// On a rod's axis, voxel p at (i, j, k): along at least two axes both 6-neighbours are of its
+/// material, no farther from the boundary than p, and see opposite sides of the rod (an angle of
+/// at least ShallowAngle between their feature vectors, one of each tie set, the faces at least
+/// two steps apart along the axis). A rod along a grid axis has its axis voxels tied between
+/// faces on two or four sides, and the pair test, which needs every tie to pass, marks none of
+/// them: its boundary then took the feature size of the nearest medial voxel elsewhere, its
+/// root (Documentation/Algorithm.md section 2).
+bool IsRodAxis(const PairTest& test, const DistanceField& distance, int i, int j, int k)
+{
+  const GridGeometry& g = test.Grid.Geometry;
+  const std::size_t p = g.Index(i, j, k);
+  const std::int32_t own = test.Grid.Material[p];
+  const float depth = distance.Distance[p] * (1 + 1e-6f);
+  // The cheap tests first, on every axis: a medial sheet's voxel passes them on one axis only,
+  // and never reaches the tie sets.
+  std::array<std::array<int, 3>, 3> lo{}, hi{};
+  std::array<int, 3> candidates{};
+  int count = 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    if (count + 3 - a < 2)
+    {
+      return false; // two axes cannot pass: the z neighbours (far in memory) are not read
+    }
+    lo[a] = hi[a] = { i, j, k };
+    --lo[a][a];
+    ++hi[a][a];
+    if (lo[a][a] < 0 || hi[a][a] >= g.Dims[a])
+    {
+      continue;
+    }
+    const std::size_t ql = g.Index(lo[a][0], lo[a][1], lo[a][2]);
+    const std::size_t qh = g.Index(hi[a][0], hi[a][1], hi[a][2]);
+    if (test.Grid.Material[ql] != own || test.Grid.Material[qh] != own ||
+        distance.Distance[ql] > depth || distance.Distance[qh] > depth ||
+        distance.Feature[ql] == NoFeature || distance.Feature[qh] == NoFeature)
+    {
+      continue;
+    }
+    // Under a flat face (most plateaus of the distance) the features are translates: no rod.
+    const float step =
+      test.Centre(hi[a][0], hi[a][1], hi[a][2])[a] - test.Centre(lo[a][0], lo[a][1], lo[a][2])[a];
+    if (test.Feature(qh)[a] - test.Feature(ql)[a] == step)
+    {
+      continue;
+    }
+    candidates[count++] = a;
+  }
+  int axes = 0;
+  for (int c = 0; c < count && count >= 2; ++c)
+  {
+    const int a = candidates[c];
+    const std::size_t ql = g.Index(lo[a][0], lo[a][1], lo[a][2]);
+    const std::size_t qh = g.Index(hi[a][0], hi[a][1], hi[a][2]);
+    const Point cl = test.Centre(lo[a][0], lo[a][1], lo[a][2]);
+    const Point ch = test.Centre(hi[a][0], hi[a][1], hi[a][2]);
+    const TieSet tl = test.Ties(ql, cl, p), th = test.Ties(qh, ch, p);
+    bool opposite = false;
+    for (int x = 0; x < tl.Count && !opposite; ++x)
+    {
+      for (int y = 0; y < th.Count && !opposite; ++y)
+      {
+        const Point u = Sub(tl.Faces[x], cl), w = Sub(th.Faces[y], ch);
+        opposite = th.Faces[y][a] - tl.Faces[x][a] >= 2 * g.Spacing[a] &&
+                   Dot(u, w) <= CosShallow * std::sqrt(Dot(u, u) * Dot(w, w));
+      }
+    }
+    axes += opposite ? 1 : 0;
+  }
+  return axes >= 2;
+}
+
 /// Removes the specks of the digital staircase: 26-connected groups of fewer than
 /// MinimumSpeckSize medial voxels of one material that all lie within ShallowDepth voxels of
 /// the boundary. A voxelised curved surface makes such groups where a few voxels of a row stick
@@ -252,6 +330,10 @@ void MarkPairsOfSlab(const PairTest& test,
       {
         bits = 1;
       }
+      else if (test.RodRegion[p] && feature[p] != NoFeature && IsRodAxis(test, distance, i, j, k))
+      {
+        bits = 1;
+      }
       const int c[3] = { i, j, k };
       for (int a = 0; a < 3; ++a)
       {
@@ -325,6 +407,12 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   test.ShallowDepth2 = ShallowDepth * ShallowDepth * coarsest * coarsest;
   const double finest = *std::min_element(g.Spacing.begin(), g.Spacing.end());
   test.TieFloor = 1e-9 * finest * finest; // scale-free: 1e-9 at spacing 1
+  std::vector<std::uint8_t> rodRegion = SingleLabelComponents(grid);
+  if (grid.NumberOfMaterials() == 1)
+  {
+    std::fill(rodRegion.begin(), rodRegion.end(), std::uint8_t{ 1 }); // and the background's
+  }
+  test.RodRegion = rodRegion.data();
   std::vector<std::uint8_t> medial, pair;
   ResizeLarge(medial, n, threads);
   ResizeLarge(pair, n, threads);

@@ -20,7 +20,10 @@ namespace voxeltet
 ///    features of neighbours are translates (ratio 1) or one step apart (ratio 1.58), the two
 ///    sides of a 2-voxel plate are 2 steps apart.
 /// A voxel with boundary faces on two opposite sides and at least two neighbours of its own
-/// material (a 1-voxel-thick plate or rod; not the tip of a 1-voxel bump) is medial too.
+/// material (a 1-voxel-thick plate or rod; not the tip of a 1-voxel bump) is medial too, and
+/// so is a voxel on the axis of a rod along a grid axis (IsRodAxis) in a component of the domain
+/// that holds one label (SingleLabelComponents) or, when the domain holds one label, in the
+/// background.
 /// Last, groups of fewer than 8 (26-connected) medial voxels all within ShallowDepth voxels of
 /// the boundary are removed: the staircase of a voxelised curved surface makes them.
 /// Returns 1 for medial voxels, 0 elsewhere. Deterministic, independent of threads. stop

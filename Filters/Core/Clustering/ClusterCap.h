@@ -1,0 +1,34 @@
+// The smallest cluster the clustering's density may ask for, per voxel (Documentation/Algorithm.md
+// section 3, the cap): 24 voxels, but fewer where a component of one label is thin, so that a
+// rod a few voxels across gets the clusters that resolve it.
+//   MinimumClusterSizes  per voxel: ClusterForThickness of the shortest of the three axis runs
+//                        of domain voxels through it in a component of one label, else 24
+// Internal to the Clustering stage (PointDensity, CoarseToFine.cxx).
+#pragma once
+
+#include "Common/LabelGrid.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace voxeltet
+{
+namespace cvd
+{
+/// The cap's bounds in voxels: 24 where the domain is thick or where labels meet (smaller
+/// clusters there scramble the dual of interleaved labels, Algorithm.md section 3), 8 at the
+/// least (clusters of 1-4 voxels cannot be centroidal on the grid).
+constexpr int LargestMinimumCluster = 24;
+constexpr int SmallestMinimumCluster = 8;
+
+/// The smallest cluster for a part t voxels thick: about a quarter of t across, m = (t / 4)^3,
+/// clamped to [SmallestMinimumCluster, LargestMinimumCluster] (8 up to t = 8, 24 from t = 12).
+int ClusterForThickness(int t);
+
+/// Per voxel of the grid (0 outside the domain): the smallest expected cluster in voxels. In a
+/// component of one label (SingleLabelComponents) ClusterForThickness(t), with t the shortest
+/// of the runs of domain voxels through the voxel along the three grid axes; elsewhere
+/// LargestMinimumCluster. Deterministic and independent of the thread count.
+std::vector<std::uint8_t> MinimumClusterSizes(const LabelGrid& grid, int threads);
+} // namespace cvd
+} // namespace voxeltet
