@@ -495,3 +495,30 @@ TEST(ClusterCap, TheMinimumClusterFollowsTheThicknessOfOneLabelParts)
   EXPECT_EQ(at(35, 8, 20), 24); // the rod of two labels: 9 across, but labels meet in it
   EXPECT_EQ(at(35, 8, 37), 24);
 }
+
+// The thickness is read at the centres of the inscribed balls that hold the voxel: the layers of
+// a thick ball tangent to a grid plane have short runs through them (its poles' layer a run of
+// 7 voxels across), but the part is 27 voxels thick and keeps the cap of 24 everywhere. With the
+// runs at the voxel itself (session 14) 2034 of its 10395 voxels had caps under 24 (the
+// torus's tube of `SurfaceFitting.TorusVerticesLieOnTheTorus`, 25 voxels across: 6376 of
+// 87376, which drew its sites into those layers).
+TEST(ClusterCap, AThickBallKeepsTheLargestCapInItsTangentLayers)
+{
+  LabelGrid grid;
+  grid.Geometry.Dims = { 33, 33, 33 };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  for (int k = 0; k < 33; ++k)
+    for (int j = 0; j < 33; ++j)
+      for (int i = 0; i < 33; ++i)
+        raw[grid.Geometry.Index(i, j, k)] = std::hypot(i - 16, j - 16, k - 16) <= 13.5;
+  grid.SetFromLabels(raw.data(), 0);
+  const std::vector<std::uint8_t> caps = MinimumClusterSizes(grid, 2);
+  std::size_t domain = 0, below = 0;
+  for (std::size_t p = 0; p < caps.size(); ++p)
+  {
+    domain += grid.Material[p] != Outside;
+    below += grid.Material[p] != Outside && caps[p] < LargestMinimumCluster;
+  }
+  EXPECT_GT(domain, 10000u);
+  EXPECT_EQ(below, 0u);
+}

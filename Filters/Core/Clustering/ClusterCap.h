@@ -1,8 +1,9 @@
 // The smallest cluster the clustering's density may ask for, per voxel (Documentation/Algorithm.md
 // section 3, the cap): 24 voxels, but fewer where a component of one label is thin, so that a
 // rod a few voxels across gets the clusters that resolve it.
-//   MinimumClusterSizes  per voxel: ClusterForThickness of the shortest of the three axis runs
-//                        of domain voxels through it in a component of one label, else 24
+//   MinimumClusterSizes  per voxel: ClusterForThickness of the part's thickness there (the
+//                        shortest axis run through the centre of an inscribed ball holding it)
+//                        in a component of one label, else 24
 // Internal to the Clustering stage (PointDensity, CoarseToFine.cxx).
 #pragma once
 
@@ -26,9 +27,13 @@ constexpr int SmallestMinimumCluster = 8;
 int ClusterForThickness(int t);
 
 /// Per voxel of the grid (0 outside the domain): the smallest expected cluster in voxels. In a
-/// component of one label (SingleLabelComponents) ClusterForThickness(t), with t the shortest
-/// of the runs of domain voxels through the voxel along the three grid axes; elsewhere
-/// LargestMinimumCluster. Deterministic and independent of the thread count.
+/// component of one label (SingleLabelComponents) ClusterForThickness(t), elsewhere
+/// LargestMinimumCluster. t: over the balls that hold the voxel and no centre of a voxel outside
+/// the domain (the image's frame counts as outside), centred on a voxel, the longest of the
+/// shortest runs of domain voxels along the three grid axes through their centres. At the
+/// voxel itself a layer tangent to a grid plane has short runs in a thick part (the torus's
+/// tube, 25 voxels across: 6376 of its 87376 voxels had runs under 12, which drew its sites
+/// into those layers). Deterministic and independent of the thread count.
 std::vector<std::uint8_t> MinimumClusterSizes(const LabelGrid& grid, int threads);
 } // namespace cvd
 } // namespace voxeltet

@@ -330,10 +330,6 @@ void MarkPairsOfSlab(const PairTest& test,
       {
         bits = 1;
       }
-      else if (test.RodRegion[p] && feature[p] != NoFeature && IsRodAxis(test, distance, i, j, k))
-      {
-        bits = 1;
-      }
       const int c[3] = { i, j, k };
       for (int a = 0; a < 3; ++a)
       {
@@ -350,6 +346,40 @@ void MarkPairsOfSlab(const PairTest& test,
         bits |= marked == 0 ? 1 : marked == 1 ? std::uint8_t(2 << a) : 0;
       }
       pair[p] = bits;
+    }
+}
+
+/// Slab k of the rod rule, after the pair pass: rod[p] = 1 where p is on a rod's axis
+/// (IsRodAxis) in the rule's region and neither p nor any of its 26 neighbours is medial by the
+/// pairs. The rule fills the axes that the pair test misses; beside the pairs' axis it would only
+/// add a second layer (the torus's core, between two voxel layers: the pairs marked one layer,
+/// the rule the other, and its density moved).
+void MarkRodAxesOfSlab(const PairTest& test,
+  const DistanceField& distance,
+  int k,
+  const std::vector<std::uint8_t>& medial,
+  std::vector<std::uint8_t>& rod)
+{
+  const GridGeometry& g = test.Grid.Geometry;
+  for (int j = 0; j < g.Dims[1]; ++j)
+    for (int i = 0; i < g.Dims[0]; ++i)
+    {
+      const std::size_t p = g.Index(i, j, k);
+      rod[p] = 0;
+      if (!test.RodRegion[p] || distance.Feature[p] == NoFeature)
+      {
+        continue;
+      }
+      bool beside = false;
+      for (int dz = -1; dz <= 1 && !beside; ++dz)
+        for (int dy = -1; dy <= 1 && !beside; ++dy)
+          for (int dx = -1; dx <= 1 && !beside; ++dx)
+          {
+            const int x = i + dx, y = j + dy, z = k + dz;
+            beside = x >= 0 && y >= 0 && z >= 0 && x < g.Dims[0] && y < g.Dims[1] &&
+                     z < g.Dims[2] && medial[g.Index(x, y, z)];
+          }
+      rod[p] = !beside && IsRodAxis(test, distance, i, j, k);
     }
 }
 
@@ -417,7 +447,7 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   ResizeLarge(medial, n, threads);
   ResizeLarge(pair, n, threads);
   const float halfCoarsest = static_cast<float>(0.5 * coarsest * (1 + 1e-6));
-  // Two passes over slabs: the pairs, then every voxel gathers the marks of its pairs.
+  // Passes over slabs: the pairs, then every voxel gathers the marks of its pairs.
   ParallelFor(0,
     g.Dims[2],
     1,
@@ -431,6 +461,18 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
     threads,
     stop,
     [&](std::int64_t k, std::int64_t, int) { GatherMarksOfSlab(g, int(k), pair, medial); });
+  // Then the rod rule, into `pair` (free now), where no medial voxel of the pairs is beside.
+  ParallelFor(0,
+    g.Dims[2],
+    1,
+    threads,
+    stop,
+    [&](std::int64_t k, std::int64_t, int)
+    { MarkRodAxesOfSlab(test, distance, int(k), medial, pair); });
+  for (std::size_t p = 0; p < medial.size(); ++p)
+  {
+    medial[p] |= pair[p];
+  }
   if (stop && stop->Requested())
   {
     return medial; // incomplete: the caller stops
