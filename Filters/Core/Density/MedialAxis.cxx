@@ -366,9 +366,10 @@ void MarkRodAxesOfSlab(const PairTest& test,
     {
       const std::size_t p = g.Index(i, j, k);
       rod[p] = 0;
-      if (!test.RodRegion[p] || distance.Feature[p] == NoFeature)
+      if (!test.RodRegion[p] || distance.Feature[p] == NoFeature ||
+          !IsRodAxis(test, distance, i, j, k))
       {
-        continue;
+        continue; // the cheap tests of IsRodAxis reject most voxels before the neighbours
       }
       bool beside = false;
       for (int dz = -1; dz <= 1 && !beside; ++dz)
@@ -379,7 +380,7 @@ void MarkRodAxesOfSlab(const PairTest& test,
             beside = x >= 0 && y >= 0 && z >= 0 && x < g.Dims[0] && y < g.Dims[1] &&
                      z < g.Dims[2] && medial[g.Index(x, y, z)];
           }
-      rod[p] = !beside && IsRodAxis(test, distance, i, j, k);
+      rod[p] = !beside;
     }
 }
 
