@@ -35,10 +35,20 @@ endif ()
 # Random small label volumes through the whole core chain: every mesh valid (issue 11).
 voxeltet_core_test(TestRandomVolumesValidity)
 voxeltet_core_test(TestSurfaceGuard)
-# The sub-voxel target surfaces (issue 13).
+# The sub-voxel target surfaces (issue 13). Two tests read CGAL's grey skull (libcgal-dev's
+# data.tar.gz, installed by Tools/install-deps.sh), extracted into the build tree here; without
+# the archive they are skipped.
+set(voxeltet_cgal_data "/usr/share/doc/libcgal-dev/data.tar.gz")
+set(voxeltet_skull "${CMAKE_CURRENT_BINARY_DIR}/cgal-data/data/images/skull_2.9.inr")
+if (EXISTS "${voxeltet_cgal_data}" AND NOT EXISTS "${voxeltet_skull}")
+  file(ARCHIVE_EXTRACT INPUT "${voxeltet_cgal_data}"
+    DESTINATION "${CMAKE_CURRENT_BINARY_DIR}/cgal-data" PATTERNS data/images/skull_2.9.inr)
+endif ()
 voxeltet_core_test(TestSubVoxelSurface)
 voxeltet_core_test(TestSurfaceFitting)
 target_link_libraries(TestSurfaceFitting PRIVATE voxeltet_benchmark) # MeshMeasures
+target_compile_definitions(TestSubVoxelSurface PRIVATE VOXELTET_SKULL_INR="${voxeltet_skull}")
+target_compile_definitions(TestSurfaceFitting PRIVATE VOXELTET_SKULL_INR="${voxeltet_skull}")
 # A protrusion's tip kept by the dual's site placement (issue 13).
 voxeltet_core_test(TestProtrusionTips)
 target_link_libraries(TestProtrusionTips PRIVATE voxeltet_test_fixtures) # MakeDualMesh, DomainBoundaryFaces

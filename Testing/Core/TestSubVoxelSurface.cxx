@@ -251,7 +251,7 @@ TEST(SubVoxelSurface, SkullGreyValuesGiveTheTrilinearIsoSurface)
 {
   GridGeometry g;
   std::vector<float> values;
-  if (!ReadFloatInr("/work/data/data/images/skull_2.9.inr", g, values))
+  if (!ReadFloatInr(VOXELTET_SKULL_INR, g, values))
   {
     GTEST_SKIP() << "skull_2.9.inr (CGAL demo data) not found";
   }
