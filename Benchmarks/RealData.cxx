@@ -23,8 +23,7 @@ namespace voxeltet
 namespace
 {
 const char* const Templates = "/usr/share/mricron/templates/";
-/// CGAL's demo liver: this machine's copy, else extracted from libcgal-demo's archive.
-const char* const LiverFile = "/work/data/data/images/liver.inr.gz";
+/// CGAL's demo data (libcgal-dev): the liver is extracted from it.
 const char* const CgalData = "/usr/share/doc/libcgal-dev/data.tar.gz";
 
 bool Exists(const std::string& path)
@@ -60,11 +59,9 @@ std::string ShortValidity(const ValidityReport& report)
 }
 
 /// The liver file, extracting data/images/liver.inr.gz from CGAL's archive into outDir if
-/// needed; "" when neither exists.
+/// needed; "" when the archive is missing.
 std::string LiverPath(const std::string& outDir)
 {
-  if (Exists(LiverFile))
-    return LiverFile;
   const std::string extracted = outDir + "/data/images/liver.inr.gz";
   if (!Exists(extracted) && Exists(CgalData))
   {
