@@ -110,8 +110,10 @@ public:
     h[i] = last;
   }
 
-  /// Calls f(entry) for every entry, in no particular order, and empties the queue (keeps its
-  /// memory): what popping them all would do, without the sift-downs.
+  /// Calls f(entry) for every entry, in no particular order, and empties the queue: what
+  /// popping them all would do, without the sift-downs. Its storage is freed (a pass's stale
+  /// entries reach millions, 16 bytes each, which the surface fit after the pass would
+  /// otherwise hold at its own peak: aal N 20000, 50 MB of the optimizer's 231 MB heap peak).
   template<class F>
   void Drain(F&& f)
   {
@@ -119,7 +121,7 @@ public:
     {
       f(this->Heap[k]);
     }
-    this->Heap.resize(Offset);
+    decltype(this->Heap)(Offset).swap(this->Heap);
   }
 
 private:
