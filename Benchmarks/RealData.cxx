@@ -175,7 +175,7 @@ bool PrepareRealImage(const std::string& name,
   return WriteImage(input.Image, vtiPath, error);
 }
 
-bool ParseStageTime(const std::string& line, std::string& stage, double& seconds)
+bool ParseStageTime(const std::string& line, std::string& stage, double& seconds, double* peakMiB)
 {
   char name[32];
   int end = 0;
@@ -183,6 +183,14 @@ bool ParseStageTime(const std::string& line, std::string& stage, double& seconds
       !(end == static_cast<int>(line.size()) || line.compare(end, 6, " (cpu ") == 0))
     return false;
   stage = name;
+  if (peakMiB)
+  {
+    double cpu = 0;
+    *peakMiB = -1;
+    if (end < static_cast<int>(line.size()) &&
+        std::sscanf(line.c_str() + end, " (cpu %lf s), peak memory %lf MiB", &cpu, peakMiB) != 2)
+      *peakMiB = -1;
+  }
   return true;
 }
 
@@ -226,7 +234,8 @@ std::string MeasureTable(const std::vector<RealDataRow>& rows)
     "median volume error %",
     "time s (median; runs)",
     "peak MiB",
-    "bytes / voxel" });
+    "bytes / voxel",
+    "stage peaks MiB (bytes / voxel)" });
   for (const auto& r : rows)
   {
     if (!r.Available)
@@ -244,6 +253,7 @@ std::string MeasureTable(const std::vector<RealDataRow>& rows)
         "",
         "",
         "",
+        "",
         "" });
       continue;
     }
@@ -252,6 +262,11 @@ std::string MeasureTable(const std::vector<RealDataRow>& rows)
     std::string runs;
     for (const double s : r.Times)
       runs += (runs.empty() ? "" : " / ") + Fixed(s, 2);
+    const double voxels = static_cast<double>(std::max<std::size_t>(1, r.ImageVoxels));
+    std::string stages;
+    for (const auto& [stage, mib] : r.StagePeaks)
+      stages += (stages.empty() ? "" : ", ") + stage + " " + Fixed(mib, 0) + " (" +
+                Fixed(1024.0 * 1024.0 * mib / voxels, 1) + ")";
     t += MarkdownRow({ r.Case,
       r.ImageText,
       r.Mesher,
@@ -266,7 +281,8 @@ std::string MeasureTable(const std::vector<RealDataRow>& rows)
       Fixed(100.0 * r.Agreement.MedianVolumeError, 2),
       Fixed(r.Time, 2) + " (" + runs + ")",
       Fixed(r.Peak / 1024.0, 0),
-      Fixed(1024.0 * r.Peak / static_cast<double>(std::max<std::size_t>(1, r.ImageVoxels)), 1) });
+      Fixed(1024.0 * r.Peak / voxels, 1),
+      stages.empty() ? "-" : stages });
   }
   return t;
 }
@@ -383,7 +399,8 @@ std::string RealDataTables(const std::vector<RealDataRow>& rows)
 {
   const std::string ratios = RatioTable(rows);
   return "### Real data (time: meshing only, median of the alternating runs; peak: the "
-         "mesher process's; bytes / voxel: peak / image voxels)\n\n" +
+         "mesher process's; bytes / voxel: peak / image voxels; stage peaks: the CLI's process "
+         "peak at the end of each stage, of the last run)\n\n" +
          MeasureTable(rows) + "\n### Real data: ratios peer / VoxelTet\n\n" +
          (!ratios.empty() ? ratios
                           : std::string("n/a: no case has both a VoxelTet row and a peer row.\n")) +

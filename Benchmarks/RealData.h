@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace voxeltet
@@ -30,8 +31,12 @@ bool PrepareRealImage(const std::string& name,
   std::string& error);
 
 /// One stage-time line of the CLI's report, "name: seconds s", optionally followed by
-/// " (cpu seconds s), peak memory M MiB": true with the stage and its wall seconds.
-bool ParseStageTime(const std::string& line, std::string& stage, double& seconds);
+/// " (cpu seconds s), peak memory M MiB": true with the stage and its wall seconds; peakMiB
+/// (optional) gets M, the process's peak resident memory at the stage's end, or -1 without it.
+bool ParseStageTime(const std::string& line,
+  std::string& stage,
+  double& seconds,
+  double* peakMiB = nullptr);
 
 /// Dihedral angles of every tet (six each) in 10-degree bins 0-10, ..., 170-180.
 std::vector<std::size_t> DihedralHistogram(const TetMesh& mesh);
@@ -47,6 +52,9 @@ struct RealDataRow
   std::vector<long> PeakKiB; // peak memory of each run
   double Time = 0;           // median of Times
   long Peak = 0;             // median of PeakKiB
+  // The CLI's process peak (MiB) at the end of each stage, of the last run (the stage that
+  // raised it holds it; a stage that did not stayed below it).
+  std::vector<std::pair<std::string, double>> StagePeaks;
   std::size_t ImageVoxels = 0;
   std::string ImageText; // dims and spacing
   MeshMeasurements Measures;

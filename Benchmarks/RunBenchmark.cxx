@@ -177,6 +177,7 @@ struct Row
   bool Available = false;
   std::string Note; // why the row is n/a
   std::vector<std::pair<std::string, double>> Stages;
+  std::vector<std::pair<std::string, double>> StagePeaks; // the CLI's, MiB (last run)
   double Total = 0;
   long PeakKiB = 0;
   voxeltet::MeshMeasurements Measures;
@@ -230,7 +231,8 @@ ChildRun LaunchMesher(const Settings& s,
   const std::string& mesher,
   double cgalSize,
   const std::string& base,
-  std::vector<std::pair<std::string, double>>& stages)
+  std::vector<std::pair<std::string, double>>& stages,
+  std::vector<std::pair<std::string, double>>& stagePeaks)
 {
   const std::string vtu = base + ".vtu";
   ChildRun run;
@@ -244,9 +246,13 @@ ChildRun LaunchMesher(const Settings& s,
     for (const auto& line : run.Lines)
     {
       std::string stage;
-      double seconds = 0;
-      if (voxeltet::ParseStageTime(line, stage, seconds))
+      double seconds = 0, peak = -1;
+      if (voxeltet::ParseStageTime(line, stage, seconds, &peak))
+      {
         stages.emplace_back(stage, seconds);
+        if (peak >= 0)
+          stagePeaks.emplace_back(stage, peak);
+      }
     }
   }
   else if (mesher == "voxeltet")
@@ -314,8 +320,9 @@ bool RunMesher(const Settings& s,
   const std::string base = s.Out + "/" + c.Name + "-" + mesher;
   const std::string vtu = base + ".vtu";
   row.Stages.clear();
+  row.StagePeaks.clear();
   row.Total = 0;
-  const ChildRun run = LaunchMesher(s, c, mesher, cgalSize, base, row.Stages);
+  const ChildRun run = LaunchMesher(s, c, mesher, cgalSize, base, row.Stages, row.StagePeaks);
   if (!run.Started || run.ExitCode != 0 || !Exists(vtu))
   {
     row.Note = mesher + " failed: " + LastLines(run);
@@ -730,6 +737,7 @@ voxeltet::RealDataRow ToRealDataRow(const Row& r)
   out.PeakKiB = r.Peaks;
   out.Time = r.Total;
   out.Peak = r.PeakKiB;
+  out.StagePeaks = r.StagePeaks;
   out.ImageVoxels = r.ImageVoxels;
   out.ImageText = r.ImageText;
   out.Measures = r.Measures;

@@ -140,8 +140,14 @@ TEST(RealDataBenchmark, ReadsTheStageTimesOfTheCliReport)
     "clustering: 218.884 s (cpu 101.501 s), peak memory 560 MiB", stage, seconds));
   EXPECT_EQ(stage, "clustering");
   EXPECT_DOUBLE_EQ(seconds, 218.884);
-  EXPECT_TRUE(voxeltet::ParseStageTime("dual: 0.5 s", stage, seconds));
+  double peak = 0;
+  EXPECT_TRUE(voxeltet::ParseStageTime(
+    "optimizer: 39.9 s (cpu 52.0 s), peak memory 206 MiB", stage, seconds, &peak));
+  EXPECT_EQ(stage, "optimizer");
+  EXPECT_DOUBLE_EQ(peak, 206.0);
+  EXPECT_TRUE(voxeltet::ParseStageTime("dual: 0.5 s", stage, seconds, &peak));
   EXPECT_EQ(stage, "dual");
+  EXPECT_DOUBLE_EQ(peak, -1.0);
   EXPECT_FALSE(voxeltet::ParseStageTime("clustering: 5000 clusters, 9 passes", stage, seconds));
   EXPECT_FALSE(voxeltet::ParseStageTime("density: 8688 medial voxels", stage, seconds));
   EXPECT_FALSE(voxeltet::ParseStageTime("dual: 0.5 s and more", stage, seconds));
