@@ -8,36 +8,108 @@
 // grandchildren are prefetched while the children are compared.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <new>
+#include <type_traits>
 #include <utility>
-#include <vector>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace voxeltet
 {
-/// Storage for RankQueue: 64-byte aligned.
+/// Storage for RankQueue: 64-byte aligned, grown by doubling. On Linux an anonymous mapping
+/// that mremap grows in place or moves without a copy: a vector's growth held the old entries
+/// and their copy at once, the optimizer's peak on the atlases (aal N 20000: 3 M entries,
+/// 48 MB at the last doubling). Elsewhere aligned new and a copy.
 template<class T>
-struct LineAllocator
+class LineStorage
 {
-  using value_type = T;
-  static constexpr std::align_val_t Line{ 64 };
-  LineAllocator() = default;
-  template<class U>
-  LineAllocator(const LineAllocator<U>&)
+  static_assert(std::is_trivially_copy_constructible_v<T> && std::is_trivially_destructible_v<T>,
+    "the entries are moved as bytes");
+
+public:
+  explicit LineStorage(std::size_t n) { this->Resize(n); }
+  LineStorage(const LineStorage&) = delete;
+  LineStorage& operator=(const LineStorage&) = delete;
+  ~LineStorage() { this->Free(); }
+
+  std::size_t size() const { return this->Size; }
+  T* data() { return this->Data; }
+  const T* data() const { return this->Data; }
+  T& operator[](std::size_t i) { return this->Data[i]; }
+  const T& operator[](std::size_t i) const { return this->Data[i]; }
+  T& back() { return this->Data[this->Size - 1]; }
+  void pop_back() { --this->Size; }
+  void push_back(const T& e)
   {
+    if (this->Size == this->Capacity)
+    {
+      this->Grow(this->Size + 1);
+    }
+    new (this->Data + this->Size++) T(e); // mapped memory: the entry is made in it
   }
-  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), Line)); }
-  void deallocate(T* p, std::size_t) { ::operator delete(p, Line); }
-  template<class U>
-  bool operator==(const LineAllocator<U>&) const
+  /// n entries (new ones unset) in storage for about n: what is beyond it is freed.
+  void Resize(std::size_t n)
   {
-    return true;
+    this->Free();
+    this->Grow(n);
+    this->Size = n;
   }
-  template<class U>
-  bool operator!=(const LineAllocator<U>&) const
+
+private:
+  static constexpr std::size_t Page = 4096;
+  void Grow(std::size_t n)
   {
-    return false;
+    std::size_t capacity = this->Capacity > 0 ? this->Capacity : Page / sizeof(T);
+    while (capacity < n)
+    {
+      capacity *= 2;
+    }
+    const std::size_t bytes = capacity * sizeof(T);
+#if defined(__linux__)
+    void* p = this->Data
+                ? mremap(this->Data, this->Capacity * sizeof(T), bytes, MREMAP_MAYMOVE)
+                : mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED)
+    {
+      throw std::bad_alloc();
+    }
+    this->Data = static_cast<T*>(p);
+#else
+    T* p = static_cast<T*>(::operator new (bytes, std::align_val_t{ 64 }));
+    std::copy(this->Data, this->Data + this->Size, p);
+    this->Release();
+    this->Data = p;
+#endif
+    this->Capacity = capacity;
   }
+  void Free()
+  {
+#if defined(__linux__)
+    if (this->Data)
+    {
+      munmap(this->Data, this->Capacity * sizeof(T));
+    }
+#else
+    this->Release();
+#endif
+    this->Data = nullptr;
+    this->Size = this->Capacity = 0;
+  }
+#if !defined(__linux__)
+  void Release()
+  {
+    if (this->Data)
+    {
+      ::operator delete (this->Data, std::align_val_t{ 64 });
+    }
+  }
+#endif
+  T* Data = nullptr;
+  std::size_t Size = 0, Capacity = 0;
 };
 
 class RankQueue
@@ -121,12 +193,12 @@ public:
     {
       f(this->Heap[k]);
     }
-    decltype(this->Heap)(Offset).swap(this->Heap);
+    this->Heap.Resize(Offset);
   }
 
 private:
   static constexpr std::size_t Arity = 4;
   static constexpr std::size_t Offset = 3; // children of node i: entries 4 i + 4 ... 4 i + 7
-  std::vector<Entry, LineAllocator<Entry>> Heap;
+  LineStorage<Entry> Heap;
 };
 } // namespace voxeltet

@@ -616,7 +616,9 @@ void ProjectionMemo::Merge()
       }
       this->Recent.insert(entry);
     }
-    this->Fresh[t].clear();
+    // Freed, not cleared: a loop's answers are megabytes, held otherwise through the fit's
+    // later arrays (the next loop's lists grow again from empty).
+    std::vector<std::pair<Query, Answer>>().swap(this->Fresh[t]);
     this->Counts[t] = { 0, 0 };
   }
 }

@@ -123,20 +123,36 @@ void TriangleGaps(const TetTopology& topo,
   ProjectionMemo* memo,
   std::vector<Triangle>& triangles)
 {
-  // Sorted by vertex, then by the patch's materials.
-  std::vector<Query> corners;
-  for (const Triangle& t : triangles)
+  // Sorted by vertex, then by the patch's materials. The corners are sorted and made distinct
+  // as (vertex, triangle) pairs, 8 bytes each, and only the distinct ones become queries (48
+  // bytes): the queries of every corner were the surface fit's largest array (aal N 20000).
+  std::vector<std::pair<int, int>> keys;
+  keys.reserve(3 * triangles.size());
+  for (std::size_t k = 0; k < triangles.size(); ++k)
     for (int i = 0; i < 4; ++i)
-      if (i != t.Face)
-        corners.push_back({ topo.Tet(t.Tet)[i], t.Materials });
+      if (i != triangles[k].Face)
+        keys.push_back({ topo.Tet(triangles[k].Tet)[i], static_cast<int>(k) });
+  std::sort(keys.begin(),
+    keys.end(),
+    [&](const std::pair<int, int>& a, const std::pair<int, int>& b)
+    {
+      return a.first != b.first ? a.first < b.first
+                                : *triangles[a.second].Materials < *triangles[b.second].Materials;
+    });
+  keys.erase(std::unique(keys.begin(),
+               keys.end(),
+               [&](const std::pair<int, int>& a, const std::pair<int, int>& b) {
+                 return a.first == b.first &&
+                        *triangles[a.second].Materials == *triangles[b.second].Materials;
+               }),
+    keys.end());
+  std::vector<Query> corners;
+  corners.reserve(keys.size());
+  for (const auto& [vertex, k] : keys)
+    corners.push_back({ vertex, triangles[k].Materials });
+  std::vector<std::pair<int, int>>().swap(keys);
   const auto less = [](const Query& a, const Query& b)
   { return a.Vertex != b.Vertex ? a.Vertex < b.Vertex : *a.Materials < *b.Materials; };
-  std::sort(corners.begin(), corners.end(), less);
-  corners.erase(std::unique(corners.begin(),
-                  corners.end(),
-                  [](const Query& a, const Query& b)
-                  { return a.Vertex == b.Vertex && *a.Materials == *b.Materials; }),
-    corners.end());
   ProjectOnce(target,
     radius,
     threads,
@@ -169,9 +185,15 @@ void TriangleGaps(const TetTopology& topo,
         }
       }
     });
+  std::vector<Query>().swap(corners);
+  const std::size_t found = static_cast<std::size_t>(
+    std::count_if(triangles.begin(), triangles.end(), [](const Triangle& t) { return t.Found; }));
   std::vector<Query> centroids;
   std::vector<std::size_t> which;
   std::vector<Vec3> at;
+  centroids.reserve(found);
+  which.reserve(found);
+  at.reserve(found);
   for (std::size_t k = 0; k < triangles.size(); ++k)
   {
     if (triangles[k].Found)
