@@ -411,10 +411,11 @@ std::array<std::array<int, 2>, 2> CoverBeforeAndAfter(const LabelGrid& labels,
 
 bool ContractionKeepsVoxels(const LabelGrid& labels,
   const TetTopology& topo,
-  const EdgeContraction& c)
+  const EdgeContraction& c,
+  int slack)
 {
   const auto [before, after] = CoverBeforeAndAfter(labels, topo, c.Old, c.New);
-  return after[0] >= before[0] && after[1] <= before[1];
+  return after[0] >= before[0] - slack && after[1] <= before[1] + slack;
 }
 
 bool ReplacementKeepsVoxels(const LabelGrid& labels,
@@ -422,8 +423,17 @@ bool ReplacementKeepsVoxels(const LabelGrid& labels,
   const std::vector<int>& oldTets,
   const std::vector<NewTet>& newTets)
 {
+  return ReplacementVoxelLoss(labels, topo, oldTets, newTets) == 0;
+}
+
+int ReplacementVoxelLoss(const LabelGrid& labels,
+  const TetTopology& topo,
+  const std::vector<int>& oldTets,
+  const std::vector<NewTet>& newTets)
+{
   const auto [before, after] = CoverBeforeAndAfter(labels, topo, oldTets, newTets);
-  return after[0] >= before[0] && after[1] - before[1] <= after[0] - before[0];
+  const int gained = after[0] - before[0];
+  return std::max({ 0, -gained, after[1] - before[1] - gained });
 }
 
 double BestContractionPoint(const TetTopology& topo,

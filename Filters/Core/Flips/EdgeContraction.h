@@ -45,16 +45,25 @@ bool ProposeContraction(const TetTopology& topo, int a, int b, EdgeContraction& 
 bool ContractionKeepsMaterials(const TetTopology& topo, const EdgeContraction& c);
 
 /// Whether the contraction's new tets cover at least as many voxels of their own material, and
-/// at most as many of the background, as its old tets: no voxel more is misclassified.
+/// at most as many of the background, as its old tets: no voxel more is misclassified (up to
+/// `slack` voxels fewer of their own and as many more of the background: a rescue's allowance,
+/// RelocationBudget::AllowVoxelLoss).
 bool ContractionKeepsVoxels(const LabelGrid& labels,
   const TetTopology& topo,
-  const EdgeContraction& c);
+  const EdgeContraction& c,
+  int slack = 0);
 
 /// The voxel test of a re-triangulation that moves the domain boundary (a boundary 2-2 within
 /// a tolerance): the new tets cover at least as many voxels of their own material as the old
 /// ones, and at most as many more of the background as they gained of their own (the rule of
 /// RelocationBudget::KeepVoxels).
 bool ReplacementKeepsVoxels(const LabelGrid& labels,
+  const TetTopology& topo,
+  const std::vector<int>& oldTets,
+  const std::vector<NewTet>& newTets);
+/// The voxels by which a re-triangulation fails that test: own voxels lost, or background
+/// ones gained beyond the own ones gained (0 when it passes).
+int ReplacementVoxelLoss(const LabelGrid& labels,
   const TetTopology& topo,
   const std::vector<int>& oldTets,
   const std::vector<NewTet>& newTets);

@@ -281,6 +281,7 @@ bool Session::Enhance(const LabelGrid& labels, const std::vector<std::uint8_t>* 
   // voxel test, on a budget of their own.
   this->Contraction.SetImage(labels, std::numeric_limits<double>::infinity());
   this->Contraction.KeepVoxels();
+  this->SetRescueVoxels(labels);
   return this->SetClasses(given); // the interfaces may have moved
 }
 

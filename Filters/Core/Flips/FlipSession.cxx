@@ -4,6 +4,7 @@
 #include "Flips/FlipSession.h"
 
 #include "Flips/BoundaryEnhancement.h"
+#include "Flips/EdgeContraction.h"
 #include "Flips/FastQuality.h"
 #include "Flips/InterfaceRelabel.h"
 #include "Flips/LensPeel.h"
@@ -36,6 +37,13 @@ constexpr double AnchorBarFraction = 0.25;
 /// contraction, it lowered the worst tet of meshes that had reached 15 deg (aal N 50000 19.87
 /// -> 10.71 deg, JHU 1 mm N 5000 15.76 -> 13.16 deg).
 constexpr double BoundaryFlipFraction = 0.25;
+/// Tets below this fraction of TargetQuality (6 deg of the default 40) are rescued (section 5,
+/// the rescue): their peels, relocations and contractions may misclassify voxels, each at most
+/// the voxels of RescueStepTets of the mesh's mean tets, all of them together at most
+/// RescueVoxelFraction of the domain's voxels (0.1 point of misclassification).
+constexpr double RescueFraction = 0.15;
+constexpr double RescueStepTets = 2.0;
+constexpr double RescueVoxelFraction = 1e-3;
 } // namespace
 
 Session::Session(const FlipOptimizerParameters& p,
@@ -82,6 +90,7 @@ Session::Session(const FlipOptimizerParameters& p,
   this->RelocateBelow = RankOf(p.Measure, RelocationFraction * p.TargetQuality);
   this->ContractBelow = RankOf(p.Measure, ContractionFraction * p.TargetQuality);
   this->BoundaryFlipBelow = RankOf(p.Measure, BoundaryFlipFraction * p.TargetQuality);
+  this->RescueBelow = RankOf(p.Measure, RescueFraction * p.TargetQuality);
   this->Smoother.SetTarget(this->Target);
   this->Smoother.SetAnchorBar(RankOf(p.Measure, AnchorBarFraction * p.TargetQuality));
   this->Select.Interior = p.InteriorFlips;
@@ -358,10 +367,31 @@ bool Session::TryPeel(int t)
     BoundaryPeel::Propose(context, t, this->Candidates);
     best = this->BestCandidate(q);
   }
+  const int slack = this->Labels && this->Ctx.PeelCosine <= 1.0 ? this->RescueSlack(t) : 0;
+  int loss = 0;
+  if (best < 0 && slack > 0)
+  {
+    // Section 5, the rescue: a very bad tet may go whatever the turn and the budgets if that
+    // misclassifies no more voxels than the rescue's allowance (of aal and HarvardOxford N
+    // 5000's last tets below 6 deg, slivers with two domain-boundary faces, none had a peel
+    // within the budgets).
+    FlipContext context = this->Ctx;
+    context.PeelCosine = -1.0;
+    context.Unsupported = true;
+    this->Candidates.clear();
+    BoundaryPeel::Propose(context, t, this->Candidates);
+    best = this->BestCandidate(q);
+    loss = best < 0
+             ? 0
+             : ReplacementVoxelLoss(
+                 *this->Labels, this->Topo, this->Candidates[best].Old, this->Candidates[best].New);
+    best = loss <= slack ? best : -1;
+  }
   if (best < 0)
   {
     return false;
   }
+  this->RescueVoxels -= loss;
   this->Apply(this->Candidates[best], q);
   return true;
 }
@@ -534,13 +564,34 @@ bool Session::LastResort(int t) const
   return this->Relocates() && this->Q[t] < this->RelocateBelow;
 }
 
+void Session::SetRescueVoxels(const LabelGrid& labels)
+{
+  const double voxels = static_cast<double>(labels.NumberOfDomainVoxels());
+  this->RescueVoxels = static_cast<long long>(RescueVoxelFraction * voxels);
+  int tets = 0;
+  for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
+  {
+    tets += this->Topo.Alive(t) ? 1 : 0;
+  }
+  this->RescueStepVoxels = static_cast<int>(RescueStepTets * voxels / std::max(1, tets));
+}
+
+int Session::RescueSlack(int t) const
+{
+  return this->Q[t] < this->RescueBelow
+           ? static_cast<int>(std::min<long long>(this->RescueVoxels, this->RescueStepVoxels))
+           : 0;
+}
+
 bool Session::TryRelocate(int t)
 {
-  // The last resort: a constrained vertex of t moves freely, within the relocation budget.
+  // The last resort: a constrained vertex of t moves freely, within the relocation budget
+  // (for a very bad tet, with the rescue's allowance).
   if (!this->LastResort(t))
   {
     return false;
   }
+  this->Relocation.AllowVoxelLoss(this->RescueSlack(t));
   for (int v : this->Topo.Tet(t))
   {
     // Junction-curve and corner vertices: a patch vertex slides already.
@@ -551,6 +602,8 @@ bool Session::TryRelocate(int t)
       continue;
     }
     this->Relocation.Charge();
+    this->RescueVoxels -= this->Relocation.LastVoxelLoss();
+    this->Relocation.AllowVoxelLoss(0);
     ++this->Moves[v];
     ++this->R.VertexMoves;
     for (int s : this->Topo.VertexTets(v))
@@ -560,6 +613,7 @@ bool Session::TryRelocate(int t)
     this->RefreshStar(v);
     return true;
   }
+  this->Relocation.AllowVoxelLoss(0);
   return false;
 }
 

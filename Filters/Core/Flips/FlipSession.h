@@ -143,6 +143,11 @@ private:
   /// Whether the relocation acts at all (LastResort's conditions but the tet's quality).
   bool Relocates() const;
   bool TryRelocate(int t);
+  /// The rescue's allowances (section 5), from the labels' domain voxels and the mesh's tets.
+  void SetRescueVoxels(const LabelGrid& labels);
+  /// The voxels a peel, relocation or contraction of tet t may misclassify: if t is below
+  /// RescueFraction of the target, the step's allowance within what is left, else 0.
+  int RescueSlack(int t) const;
   /// After v moved freely: the surfaces, curves and constraints of its star's vertices, each
   /// once (FlipSession.cxx).
   void RefreshStar(int v);
@@ -182,6 +187,9 @@ private:
   double RelocateBelow = 0;     // rank below which a tet's vertices may be relocated
   double BoundaryFlipBelow = 0; // rank below which a tet may take a boundary 2-2 in the turn
   double ContractBelow = 0;     // and its edges contracted
+  double RescueBelow = 0;       // and may misclassify voxels (RescueSlack), as its peels
+  long long RescueVoxels = 0;   // the rescue's allowance left, voxels
+  int RescueStepVoxels = 0;     // the most one rescue step may misclassify
   std::vector<std::uint8_t> Classes;
   std::vector<std::uint8_t> Given; // the given classes (if any), as the contractions left them
   std::vector<VertexConstraint> Constraints;

@@ -298,8 +298,9 @@ void Session::RaiseMeanQuality(int passes, bool surface)
     std::max(
       RankOf(this->P.Measure, MeanFloorFraction * this->P.TargetQuality), this->WorstQuality()));
   QualitySweep sweep(this->Topo, this->Smoother, this->Q, floor);
-  // Section 5, mean quality: where the relocation may act, the corners and the curve vertices
-  // that cannot slide move too (the sweep's own volume budget, from the mesh now).
+  // Section 5, mean quality: where the relocation may act, the surface vertices whose slide
+  // finds no step, and those that cannot slide, move freely too (the sweep's own volume
+  // budget, from the mesh now; its voxel test keeps them to the image).
   std::optional<RelocationBudget> budget;
   if (surface && this->Relocates())
   {
@@ -307,7 +308,7 @@ void Session::RaiseMeanQuality(int passes, bool surface)
     budget->SetImage(*this->Labels);
     budget->Refresh(this->Topo);
     budget->KeepVoxels();
-    sweep.SetFixedMoves({ [this](int v) { return this->Classes[v] >= 2; },
+    sweep.SetFixedMoves({ [this](int v) { return this->Classes[v] >= 1; },
       [this, &budget](int v, const Vec3& p) { return budget->Allows(this->Topo, v, p); },
       [this, &budget](int v)
       {

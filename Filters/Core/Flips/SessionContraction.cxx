@@ -75,7 +75,7 @@ bool Session::BestContraction(int t, EdgeContraction& best, std::vector<double>&
       }
       if (worst > bar && this->Contraction.Allows(this->Topo, a, this->Topo.Point(b)) &&
           ContractionKeepsMaterials(this->Topo, c) && this->Topo.IsValidContraction(c.Old, c.New) &&
-          ContractionKeepsVoxels(*this->Labels, this->Topo, c))
+          ContractionKeepsVoxels(*this->Labels, this->Topo, c, this->RescueSlack(t)))
       {
         std::swap(best, c);
         std::swap(q, trial);
@@ -186,6 +186,13 @@ bool Session::TryContract(int t)
   {
     return false;
   }
+  // A very bad tet's contraction may misclassify voxels, within the rescue's allowance.
+  struct Slack
+  {
+    RelocationBudget& Budget;
+    ~Slack() { this->Budget.AllowVoxelLoss(0); }
+  } slack{ this->Contraction };
+  this->Contraction.AllowVoxelLoss(this->RescueSlack(t));
   EdgeContraction best;
   std::vector<double> q;
   VertexInsertion insertion;
@@ -234,6 +241,7 @@ bool Session::TryContract(int t)
   }
   this->Contraction.Allows(this->Topo, moves); // the best's
   this->Contraction.Charge();
+  this->RescueVoxels -= this->Contraction.LastVoxelLoss();
   this->ApplyContraction(best, q, insertion);
   return true;
 }

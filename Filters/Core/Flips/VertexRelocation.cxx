@@ -162,6 +162,7 @@ void RelocationBudget::Refresh(const TetTopology& topo)
 bool RelocationBudget::Allows(const TetTopology& topo, const std::vector<Move>& moves)
 {
   this->From.clear();
+  this->Loss = 0;
   if (this->Anchors.size() < static_cast<std::size_t>(topo.NumberOfPoints()))
   {
     this->Anchors.resize(topo.NumberOfPoints(), { NAN, NAN, NAN });
@@ -197,10 +198,12 @@ bool RelocationBudget::Allows(const TetTopology& topo, const std::vector<Move>& 
   if (this->Voxels && this->Labels)
   {
     // KeepVoxels: the star's own voxels may not fall, its background ones rise only by as
-    // many as its own ones did.
+    // many as its own ones did; by the allowance's voxels at most (AllowVoxelLoss).
     const std::array<int, 2> before = StarCover(*this->Labels, topo, tets, none, this->Covers);
     const std::array<int, 2> after = StarCover(*this->Labels, topo, tets, moves, this->Covers);
-    return after[0] >= before[0] && after[1] - before[1] <= after[0] - before[0];
+    const int gained = after[0] - before[0];
+    this->Loss = std::max({ 0, -gained, after[1] - before[1] - gained });
+    return this->Loss <= this->Slack;
   }
   const bool fits = Fits(this->Volumes, this->VolumeChange, VolumeFraction);
   double error = 0; // the change of the star's materials' summed volume error

@@ -86,6 +86,12 @@ public:
   /// labels than of the background). The reach stays; the volume fraction does not bound these
   /// moves (Documentation/Algorithm.md section 5, the voxel test).
   void KeepVoxels() { this->Voxels = true; }
+  /// The rescue of a very bad tet (Documentation/Algorithm.md section 5, the rescue's
+  /// allowance): until reset to 0, the voxel test lets a move lose up to `voxels` voxel centres
+  /// (own ones lost, or background ones gained beyond the own ones gained).
+  void AllowVoxelLoss(int voxels) { this->Slack = voxels; }
+  /// The voxels the last move Allows accepted lost that way (0 without a loss).
+  int LastVoxelLoss() const { return this->Loss; }
 
 private:
   std::map<std::int32_t, std::array<double, 2>> Volumes; // per material: start, spent
@@ -97,5 +103,7 @@ private:
   TetCoverMemo Covers;                                    // KeepVoxels' counts
   std::vector<Move> From; // the vertices of the last Allows, and where they were
   std::vector<std::pair<std::int32_t, double>> VolumeChange; // of the last allowed move
+  int Slack = 0;                                             // AllowVoxelLoss
+  int Loss = 0;                                              // LastVoxelLoss
 };
 } // namespace voxeltet
