@@ -85,3 +85,28 @@ TEST(JunctionQuality, RaggedLabelsReachFifteenDegreesAtLowN)
     EXPECT_EQ(two.Mesh.Points, one.Mesh.Points);
   }
 }
+
+// Section 5, the rescue: a tet below 6 deg may be peeled, relocated or contracted at the cost
+// of a few misclassified voxels (each step at most two mean tets' voxels, the run 0.1 % of the
+// domain's), and the mean-quality sweep moves patch vertices freely on its budget. Before
+// (session-14 head), seed 2 at N 800 ended at 5.78 deg (1 / 3 tets below 6 / 12 deg) and seed 3
+// at N 300 at 7.14 deg (0 / 1); after it at 19.80 and 17.37 deg, none below 12. Over the 32 runs
+// of seeds 1-8 at N 300 / 400 / 600 / 800, tets below 12 deg summed 10 -> 1.
+TEST(JunctionQuality, RaggedLabelsRescueTheirWorstTets)
+{
+  for (const auto& [seed, n] : { std::pair<std::uint32_t, int>{ 2u, 800 }, { 3u, 300 } })
+  {
+    const LabelGrid grid = Ragged(seed);
+    const DualResult dual = MakeDualMesh(grid, n);
+    FlipOptimizerParameters p;
+    p.NumberOfThreads = 1;
+    const FlipOptimizerResult r = OptimiseDual(dual, grid, p);
+    ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+    std::cout << "seed " << seed << " N " << n << ": min dihedral " << r.After.Q1.Min
+              << " deg, tets below 6 / 12 deg " << r.After.Below6 << " / " << r.After.Below12
+              << ", mean Q4 " << r.After.Q4.Mean << "\n";
+    EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid()) << CheckTetMesh(r.Mesh).Summary();
+    EXPECT_GT(r.After.Q1.Min, 15.0);
+    EXPECT_EQ(r.After.Below12, 0u);
+  }
+}
