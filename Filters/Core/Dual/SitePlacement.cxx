@@ -203,10 +203,54 @@ double Reach(const std::vector<Vec3>& faces, const Vec3& site, const Vec3& n)
   return reach;
 }
 
+// The largest group of the faces (centres) that are linked by steps of at most sqrt 2 of the
+// largest spacing (neighbours across an edge or a corner of the staircase; the first group in
+// their order on a tie): the faces of one crown, not of two crowns a gap apart.
+std::vector<Vec3> LargestGroup(const std::vector<Vec3>& faces, const Vec3& spacing)
+{
+  const double h = std::max({ spacing[0], spacing[1], spacing[2] });
+  const double link = 2.0 * h * h * (1 + 1e-9); // squared, with room for rounding
+  std::vector<int> group(faces.size(), -1);
+  std::vector<Vec3> best;
+  std::vector<std::size_t> front;
+  for (std::size_t f = 0; f < faces.size(); ++f)
+  {
+    if (group[f] >= 0)
+    {
+      continue;
+    }
+    std::vector<Vec3> members;
+    group[f] = static_cast<int>(f);
+    front.assign(1, f);
+    while (!front.empty())
+    {
+      const std::size_t a = front.back();
+      front.pop_back();
+      members.push_back(faces[a]);
+      for (std::size_t b = 0; b < faces.size(); ++b)
+      {
+        if (group[b] < 0 && SquaredDistance(faces[a], faces[b]) <= link)
+        {
+          group[b] = static_cast<int>(f);
+          front.push_back(b);
+        }
+      }
+    }
+    if (members.size() > best.size())
+    {
+      best = std::move(members);
+    }
+  }
+  return best;
+}
+
 // Where a protrusion's site goes (grid coordinates): the mean of its faces within half the
-// finest spacing of the farthest along n (reach, from the site), its end. Returns false (the
-// site unchanged) when the faces reach no farther along n than one voxel's chord: the push
-// gets there, no protrusion.
+// finest spacing of the farthest along n (reach, from the site), its end; of those, the largest
+// linked group (LargestGroup): a cluster over a sulcus or a fold reaches about as far on both
+// of its sides, and the mean of both crowns lay in the background between them (aal N 5000: 4
+// of the 149 ends 2.4-3.3 voxels from the nearest of their faces, the dual's vertex 3.38 voxels
+// off the foreground). Returns false (the site unchanged) when the faces reach no farther along
+// n than one voxel's chord: the push gets there, no protrusion.
 bool TipSite(const std::vector<Vec3>& faces,
   const Vec3& spacing,
   const Vec3& n,
@@ -218,16 +262,21 @@ bool TipSite(const std::vector<Vec3>& faces,
     return false;
   }
   const double band = 0.5 * std::min({ spacing[0], spacing[1], spacing[2] });
-  Vec3 sum{ 0, 0, 0 };
-  double count = 0;
+  std::vector<Vec3> end;
   for (const Vec3& face : faces)
   {
     if (Dot(Sub(face, site), n) >= reach - band)
     {
-      sum = Axpy(1.0, face, sum);
-      ++count;
+      end.push_back(face);
     }
   }
+  end = LargestGroup(end, spacing);
+  Vec3 sum{ 0, 0, 0 };
+  for (const Vec3& face : end)
+  {
+    sum = Axpy(1.0, face, sum);
+  }
+  const double count = static_cast<double>(end.size());
   site = Vec3{ sum[0] / count, sum[1] / count, sum[2] / count };
   return true;
 }
