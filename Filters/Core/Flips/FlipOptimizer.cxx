@@ -392,6 +392,10 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
   result.Before = SummarizeQuality(mesh);
   const FlipOptimizerParameters& p = this->Parameters;
   flipsession::Session session(p, mesh, progress, result);
+  if (labels)
+  {
+    session.KeepNearDomain(*labels);
+  }
   // The surface fit's target: the given one, else the smooth surface of the labels (if any).
   SurfaceFit fit(
     p.FitSurface ? surface : nullptr, p.FitSurface ? labels : nullptr, p.SurfaceSmoothingScale);

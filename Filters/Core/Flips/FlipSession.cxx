@@ -179,6 +179,12 @@ void Session::FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* g
   this->R.SurfaceFitMoves += fit.Moved.size();
 }
 
+void Session::KeepNearDomain(const LabelGrid& labels)
+{
+  const Vec3& s = labels.Geometry.Spacing;
+  this->Smoother.SetDomain(&labels, 2.0 * std::max({ s[0], s[1], s[2] }));
+}
+
 void Session::BalanceVolumes(const LabelGrid& labels)
 {
   std::vector<std::uint8_t> classes(this->Topo.NumberOfPoints());

@@ -56,6 +56,10 @@ public:
   /// last fit onto the labels' own surface, with BalanceVolumes.
   void BalanceVolumes(const LabelGrid& labels);
 
+  /// With the image: no vertex move takes a vertex farther than the surface fit's radius (two
+  /// of the largest spacings) from the domain's voxel centres, unless it is already farther
+  /// (VertexSmoother::SetDomain; Documentation/Algorithm.md section 5, slides off the object).
+  void KeepNearDomain(const LabelGrid& labels);
   /// Paper 4.2.3 with the image: the boundary enhancement, then the classes again; from then
   /// on the peels know the image (Supported). False when stopped.
   bool Enhance(const LabelGrid& labels, const std::vector<std::uint8_t>* given);

@@ -32,7 +32,64 @@ constexpr double RelocationGain = 0.02;
 /// their corrections, of the order of the slide itself, took the vertex off the surface (a
 /// 2-voxel wall across a cube at N 300: patch vertices 8 voxels out of the domain).
 constexpr double MaximumPatchOffset = 0.25;
+
+/// The distance from q (grid coordinates) to the nearest centre of a domain voxel of labels when
+/// it is at most r, else infinity; with first, the distance of the first such centre found.
+double DomainDistance(const LabelGrid& labels, const Vec3& q, double r, bool first)
+{
+  const GridGeometry& g = labels.Geometry;
+  int lo[3], hi[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    lo[a] = std::max(0, static_cast<int>(std::ceil((q[a] - r) / g.Spacing[a])));
+    hi[a] = std::min(g.Dims[a] - 1, static_cast<int>(std::floor((q[a] + r) / g.Spacing[a])));
+    if (lo[a] > hi[a])
+    {
+      return HUGE_VAL;
+    }
+  }
+  double best = r * r;
+  bool found = false;
+  for (int k = lo[2]; k <= hi[2]; ++k)
+    for (int j = lo[1]; j <= hi[1]; ++j)
+      for (int i = lo[0]; i <= hi[0]; ++i)
+      {
+        if (labels.Material[g.Index(i, j, k)] == Outside)
+        {
+          continue;
+        }
+        const double d2 = SquaredDistance(q, g.Centre(i, j, k));
+        if (d2 <= best)
+        {
+          best = d2;
+          found = true;
+          if (first)
+          {
+            return std::sqrt(best);
+          }
+        }
+      }
+  return found ? std::sqrt(best) : HUGE_VAL;
+}
 } // namespace
+
+bool KeepsNearDomain(const LabelGrid& labels, const Vec3& x, const Vec3& p, double reach)
+{
+  const Vec3 q = labels.Geometry.ToGrid(p);
+  if (DomainDistance(labels, q, reach, true) <= reach)
+  {
+    return true;
+  }
+  // p is beyond reach: v may move there only if it is no nearer to the domain now (it came
+  // from elsewhere, the dual's tip rule or a contraction). Rare: the search widens as needed.
+  const Vec3 y = labels.Geometry.ToGrid(x);
+  double r = 2 * reach, from = HUGE_VAL;
+  for (int widen = 0; widen < 40 && from == HUGE_VAL; ++widen, r *= 2)
+  {
+    from = DomainDistance(labels, y, r, false);
+  }
+  return from == HUGE_VAL || DomainDistance(labels, q, from, true) <= from;
+}
 
 double VertexSmoother::TetQuality(int t, int v, const Vec3& p) const
 {
@@ -322,6 +379,10 @@ bool VertexSmoother::TryMove(int v,
     {
       return false;
     }
+  }
+  if (this->Domain && !KeepsNearDomain(*this->Domain, this->Topo.Point(v), p, this->DomainReach))
+  {
+    return false; // off the object, beyond where the fit finds the surface again
   }
   // The star is valid; globally, a surface vertex must not push the domain boundary through a
   // nearby part of it (the guard of the topology, when enabled).

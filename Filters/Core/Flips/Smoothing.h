@@ -7,6 +7,7 @@
 // normals of the surface faces around the vertex within a bound (KeepsSurfaceNormals).
 #pragma once
 
+#include "Common/LabelGrid.h"
 #include "Common/TetQuality.h"
 #include "Flips/TetTopology.h"
 #include "Flips/VertexConstraint.h"
@@ -33,6 +34,11 @@ using MoveCheck = std::function<bool(const Vec3& p)>;
 /// there (in VertexTets order).
 using StarAcceptance = std::function<bool(const Vec3& p, const std::vector<double>& ranks)>;
 
+/// Whether moving a vertex from x to p (world coordinates) keeps it near the domain of labels:
+/// p within reach of the centre of a domain voxel, or no farther from them than x is
+/// (Documentation/Algorithm.md section 5, slides off the object).
+bool KeepsNearDomain(const LabelGrid& labels, const Vec3& x, const Vec3& p, double reach);
+
 class VertexSmoother
 {
 public:
@@ -53,6 +59,13 @@ public:
   void SetNormalDeviation(double degrees)
   {
     this->NormalCosine = degrees >= 180.0 ? -2.0 : std::cos(std::max(degrees, 0.0) * M_PI / 180.0);
+  }
+  /// With the image: every move keeps the vertex within reach (world units) of the domain's
+  /// voxel centres, or no farther from them than it is (KeepsNearDomain; null: no bound).
+  void SetDomain(const LabelGrid* labels, double reach)
+  {
+    this->Domain = labels;
+    this->DomainReach = reach;
   }
   /// Curve vertices the surface fit put on its target stay on it (null: none).
   void SetTargetProjection(TargetProjection onto, TargetMove moved)
@@ -112,8 +125,10 @@ private:
   QualityMeasure Measure;
   std::vector<double>& Quality;
   double Target = 1.0;
-  double AnchorBar = 0.0;     // SetAnchorBar
-  double NormalCosine = -2.0; // below -1: no bound
+  double AnchorBar = 0.0;            // SetAnchorBar
+  double NormalCosine = -2.0;        // below -1: no bound
+  const LabelGrid* Domain = nullptr; // SetDomain
+  double DomainReach = 0;
   TargetProjection OntoTarget;
   TargetMove MovedOnTarget;
   std::size_t FirstCheck = 0;             // index in v's tets where the next trial starts
