@@ -45,6 +45,9 @@ target_link_libraries(TestProtrusionTips PRIVATE voxeltet_test_fixtures) # MakeD
 # The vertex-constraint model: junction curves, interfaces and volumes kept (issue 12).
 voxeltet_core_test(TestVertexConstraint)
 target_link_libraries(TestVertexConstraint PRIVATE voxeltet_test_fixtures) # MakeDualMesh
+# No vertex ends far off the object: a thick C's concave wall (issue 13).
+voxeltet_core_test(TestVertexStray)
+target_link_libraries(TestVertexStray PRIVATE voxeltet_test_fixtures) # MakeDualMesh, OptimiseDual
 # Patch vertices' slides stay on the boundary (issues 12 and 13).
 voxeltet_core_test(TestSurfaceSlides)
 target_link_libraries(TestSurfaceSlides PRIVATE voxeltet_test_fixtures) # MakeDualMesh
