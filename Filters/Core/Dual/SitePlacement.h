@@ -22,8 +22,9 @@ namespace dual
 /// A cluster on a protrusion's end (normals over a half ball: the sum under 0.5 of the area; no
 /// sheet: under 0.4 of the area on the two sides of one axis; at least one face per two voxels)
 /// whose faces reach beyond one voxel's chord along its mean normal n puts its site at the mean
-/// of its faces within half a voxel of the farthest along n (Documentation/Algorithm.md section 4,
-/// step 1).
+/// of its faces within half a voxel of the farthest along n, of their largest group linked by
+/// steps of at most sqrt 2 voxels (one crown, not two a gap apart; Documentation/Algorithm.md
+/// section 4, step 1).
 /// points: the sites in world coordinates, one per cluster, moved in place; clusterId: per voxel of
 /// grid, -1 outside the domain. Returns how many sites moved.
 std::size_t PushBoundarySites(const LabelGrid& grid,
