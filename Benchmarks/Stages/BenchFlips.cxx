@@ -339,6 +339,19 @@ void RunMode(const Case& c,
       r.MisassignedVoxelsAfter);
   }
 }
+/// The first of names that is no case's, or nullptr.
+const std::string* FirstUnknownCase(const std::vector<std::string>& names)
+{
+  const std::vector<Case> all = Cases();
+  for (const std::string& name : names)
+  {
+    if (std::none_of(all.begin(), all.end(), [&](const Case& c) { return c.Name == name; }))
+    {
+      return &name;
+    }
+  }
+  return nullptr;
+}
 } // namespace
 
 int main(int argc, char** argv)
@@ -390,13 +403,9 @@ int main(int argc, char** argv)
       wanted.push_back(a);
     }
   }
-  for (const std::string& name : wanted)
+  if (const std::string* unknown = FirstUnknownCase(wanted))
   {
-    const std::vector<Case> all = Cases();
-    if (std::none_of(all.begin(), all.end(), [&](const Case& c) { return c.Name == name; }))
-    {
-      return voxeltet::BadUsage(usage, "unknown case or option", name.c_str());
-    }
+    return voxeltet::BadUsage(usage, "unknown case or option", unknown->c_str());
   }
   std::printf("| case | mode | vertices | tets | min Q1 | mean Q1 | mean Q4 | <6/12/18 deg | "
               "flips | moves | wall time | cpu time | check |\n");

@@ -58,6 +58,9 @@ double LargestStray(const TetMesh& mesh, const LabelGrid& grid)
 // the bound of KeepsNearDomain / after: N 40 0.98 / 4.68 / 2.39, N 50 0.72 / 4.26 / 2.06, N 70
 // 0.98 / 5.39 / 2.05 (min dihedral 20.6-22.5 deg before, 22.0-22.6 after). The bound allows a
 // smoother's move 2 voxels (the fit's radius); the fit's and the balance's own moves add a little.
+// Re-set 2.5 -> 3.0 on the merge with helper q5k's rescue (session 15: the peels, relocations and
+// contractions of tets below 6 deg may cost a few voxels, and the mean-quality sweep moves patch
+// vertices): 2.78 / 2.87 / 2.07 voxels at N 40 / 50 / 70 (2.39 / 2.06 / 2.05 without it).
 TEST(VertexStray, TheThickCsVerticesStayNearItsVoxels)
 {
   const LabelGrid grid = MakeThickC();
@@ -75,7 +78,7 @@ TEST(VertexStray, TheThickCsVerticesStayNearItsVoxels)
               << ", optimised " << after << " voxels; min dihedral " << optimized.After.Q1.Min
               << " deg\n";
     EXPECT_LE(before, 1.5);
-    EXPECT_LE(after, 2.5);
+    EXPECT_LE(after, 3.0);
     EXPECT_GE(optimized.After.Q1.Min, 18.0);
   }
 }

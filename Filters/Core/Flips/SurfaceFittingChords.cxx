@@ -114,18 +114,13 @@ void ProjectOnce(const SurfaceTarget& target,
     memo->Merge();
   }
 }
-/// Each triangle's gap and weight: its corners, each (vertex, patch) once, projected, then the
-/// centroids of the triangles of projected corners.
-void TriangleGaps(const TetTopology& topo,
-  const SurfaceTarget& target,
-  double radius,
-  int threads,
-  ProjectionMemo* memo,
-  std::vector<Triangle>& triangles)
+
+/// The triangles' corners as queries, each (vertex, patch) once, sorted by vertex, then by the
+/// patch's materials. They are sorted and made distinct as (vertex, triangle) pairs, 8 bytes
+/// each, and only the distinct ones become queries (48 bytes): the queries of every corner were
+/// the surface fit's largest array (aal N 20000).
+std::vector<Query> DistinctCorners(const TetTopology& topo, const std::vector<Triangle>& triangles)
 {
-  // Sorted by vertex, then by the patch's materials. The corners are sorted and made distinct
-  // as (vertex, triangle) pairs, 8 bytes each, and only the distinct ones become queries (48
-  // bytes): the queries of every corner were the surface fit's largest array (aal N 20000).
   std::vector<std::pair<int, int>> keys;
   keys.reserve(3 * triangles.size());
   for (std::size_t k = 0; k < triangles.size(); ++k)
@@ -150,7 +145,19 @@ void TriangleGaps(const TetTopology& topo,
   corners.reserve(keys.size());
   for (const auto& [vertex, k] : keys)
     corners.push_back({ vertex, triangles[k].Materials });
-  std::vector<std::pair<int, int>>().swap(keys);
+  return corners;
+}
+
+/// Each triangle's gap and weight: its corners, each (vertex, patch) once, projected, then the
+/// centroids of the triangles of projected corners.
+void TriangleGaps(const TetTopology& topo,
+  const SurfaceTarget& target,
+  double radius,
+  int threads,
+  ProjectionMemo* memo,
+  std::vector<Triangle>& triangles)
+{
+  std::vector<Query> corners = DistinctCorners(topo, triangles);
   const auto less = [](const Query& a, const Query& b)
   { return a.Vertex != b.Vertex ? a.Vertex < b.Vertex : *a.Materials < *b.Materials; };
   ProjectOnce(target,
