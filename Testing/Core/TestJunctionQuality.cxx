@@ -55,6 +55,18 @@ LabelGrid Ragged(std::uint32_t seed)
       return best;
     });
 }
+
+/// The optimizer (defaults, `threads`) on the dual of grid at n vertices, its mesh checked.
+FlipOptimizerResult OptimiseRagged(const LabelGrid& grid, int n, int threads)
+{
+  const DualResult dual = MakeDualMesh(grid, n);
+  FlipOptimizerParameters p;
+  p.NumberOfThreads = threads;
+  FlipOptimizerResult r = OptimiseDual(dual, grid, p);
+  EXPECT_NE(r.Reason, StopReason::Error) << r.Message;
+  EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid()) << CheckTetMesh(r.Mesh).Summary();
+  return r;
+}
 } // namespace
 
 // Section 5, the constraint model and the boundary peel: on these duals nearly every vertex of
@@ -68,19 +80,13 @@ TEST(JunctionQuality, RaggedLabelsReachFifteenDegreesAtLowN)
   for (const auto& [seed, n] : { std::pair<std::uint32_t, int>{ 3u, 600 }, { 4u, 800 } })
   {
     const LabelGrid grid = Ragged(seed);
-    const DualResult dual = MakeDualMesh(grid, n);
-    FlipOptimizerParameters p;
-    p.NumberOfThreads = 1;
-    const FlipOptimizerResult one = OptimiseDual(dual, grid, p);
-    ASSERT_NE(one.Reason, StopReason::Error) << one.Message;
+    const FlipOptimizerResult one = OptimiseRagged(grid, n, 1);
     std::cout << "seed " << seed << " N " << n << ": min dihedral " << one.Before.Q1.Min << " -> "
               << one.After.Q1.Min << " deg, tets below 12 deg " << one.Before.Below12 << " -> "
               << one.After.Below12 << ", mean Q4 " << one.After.Q4.Mean << "\n";
-    EXPECT_TRUE(CheckTetMesh(one.Mesh).Valid()) << CheckTetMesh(one.Mesh).Summary();
     EXPECT_GT(one.After.Q1.Min, 15.0);
     EXPECT_EQ(one.After.Below12, 0u);
-    p.NumberOfThreads = 2;
-    const FlipOptimizerResult two = OptimiseDual(dual, grid, p);
+    const FlipOptimizerResult two = OptimiseRagged(grid, n, 2);
     EXPECT_EQ(two.Mesh.Tets, one.Mesh.Tets);
     EXPECT_EQ(two.Mesh.Points, one.Mesh.Points);
   }
@@ -96,16 +102,10 @@ TEST(JunctionQuality, RaggedLabelsRescueTheirWorstTets)
 {
   for (const auto& [seed, n] : { std::pair<std::uint32_t, int>{ 2u, 800 }, { 3u, 300 } })
   {
-    const LabelGrid grid = Ragged(seed);
-    const DualResult dual = MakeDualMesh(grid, n);
-    FlipOptimizerParameters p;
-    p.NumberOfThreads = 1;
-    const FlipOptimizerResult r = OptimiseDual(dual, grid, p);
-    ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+    const FlipOptimizerResult r = OptimiseRagged(Ragged(seed), n, 1);
     std::cout << "seed " << seed << " N " << n << ": min dihedral " << r.After.Q1.Min
               << " deg, tets below 6 / 12 deg " << r.After.Below6 << " / " << r.After.Below12
               << ", mean Q4 " << r.After.Q4.Mean << "\n";
-    EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid()) << CheckTetMesh(r.Mesh).Summary();
     EXPECT_GT(r.After.Q1.Min, 15.0);
     EXPECT_EQ(r.After.Below12, 0u);
   }
