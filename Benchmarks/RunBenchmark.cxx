@@ -333,10 +333,18 @@ bool RunMesher(const Settings& s,
     row.Note = mesher + " failed: " + LastLines(run);
     return false;
   }
-  // The child's own VmHWM (after exec); wait4's ru_maxrss (the CLI's figure) is at least this
-  // driver's resident size at the fork, so the driver holds no volume while meshers run.
+  // The child's own VmHWM (after exec): the runners' peak_kib, the CLI's last stage peak. wait4's
+  // ru_maxrss is at least this driver's resident size at the fork (which grows with the meshes
+  // it measured: 191 MiB for the small images after the CT cases), the fallback only.
   row.PeakKiB =
     run.Results.count("peak_kib") ? static_cast<long>(ResultValue(run, "peak_kib")) : run.PeakKiB;
+  if (!row.StagePeaks.empty())
+  {
+    double mib = 0;
+    for (const auto& stage : row.StagePeaks)
+      mib = std::max(mib, stage.second);
+    row.PeakKiB = static_cast<long>(mib * 1024.0);
+  }
   for (const auto& st : row.Stages)
     row.Total += st.second;
   row.Times.push_back(row.Total);

@@ -63,6 +63,35 @@ double CpuSeconds()
          1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
+/// The process's peak resident memory so far, MiB: Linux's VmHWM (/proc/self/status), which
+/// starts afresh at exec. Not ru_maxrss: after fork + exec that also counts the parent's pages
+/// at the fork (a CLI started by a large process, a benchmark driver or pvpython, reported the
+/// parent's size). ru_maxrss where /proc is missing.
+double PeakMemoryMiB()
+{
+  std::FILE* status = std::fopen("/proc/self/status", "r");
+  char line[256];
+  long kib = -1;
+  while (status && kib < 0 && std::fgets(line, sizeof(line), status))
+  {
+    if (std::sscanf(line, "VmHWM: %ld kB", &kib) != 1)
+    {
+      kib = -1;
+    }
+  }
+  if (status)
+  {
+    std::fclose(status);
+  }
+  if (kib < 0)
+  {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    kib = usage.ru_maxrss;
+  }
+  return static_cast<double>(kib) / 1024.0;
+}
+
 /// Runs one filter with the progress bar; false when it reported an error or gave no data.
 bool RunStage(vtkAlgorithm* filter,
   Stage stage,
@@ -90,15 +119,13 @@ bool RunStage(vtkAlgorithm* filter,
     return false;
   }
   // The CPU time of all threads (on a loaded machine the wall time is not the stage's cost) and
-  // the process's peak resident memory so far (Linux: ru_maxrss in KiB).
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
+  // the process's peak resident memory so far.
   std::fprintf(stdout,
     "%s: %.3f s (cpu %.3f s), peak memory %.0f MiB\n",
     Info(stage).Name,
     seconds,
     cpu,
-    usage.ru_maxrss / 1024.0);
+    PeakMemoryMiB());
   return true;
 }
 
