@@ -19,9 +19,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
-#include <sstream>
 
 namespace voxeltet
 {
@@ -149,28 +147,6 @@ void MatchMaterials(TetMesh& mesh, const std::vector<long long>& meshLabels, con
   {
     m = m >= 0 && static_cast<std::size_t>(m) < map.size() ? map[m] : -1;
   }
-}
-
-long PeakMemoryKiB()
-{
-  return PeakMemoryKiBOf(0);
-}
-
-long PeakMemoryKiBOf(int pid)
-{
-  std::ifstream status(pid > 0 ? "/proc/" + std::to_string(pid) + "/status" : "/proc/self/status");
-  std::string line;
-  while (std::getline(status, line))
-  {
-    if (line.rfind("VmHWM:", 0) == 0)
-    {
-      std::istringstream in(line.substr(6));
-      long kib = 0;
-      in >> kib;
-      return kib;
-    }
-  }
-  return 0;
 }
 
 void PrintResult(const std::string& key, const std::string& value)

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "Common/LabelGrid.h"
+#include "Common/ProcessMemory.h"
 #include "Common/TetMesh.h"
 
 #include <string>
@@ -40,11 +41,6 @@ bool ReadTetMesh(const std::string& path,
 /// so that measures compare a material with its voxels; labels the grid lacks become -1.
 void MatchMaterials(TetMesh& mesh, const std::vector<long long>& meshLabels, const LabelGrid& grid);
 
-/// VmHWM (peak resident memory) of this process (/proc/self/status), KiB; 0 if unavailable.
-long PeakMemoryKiB();
-/// VmHWM of another live process (/proc/<pid>/status), KiB; 0 if unavailable (or a zombie).
-/// Not wait4's ru_maxrss: after fork + exec that also counts the parent's pages at the fork.
-long PeakMemoryKiBOf(int pid);
 /// Prints "RESULT key value" on stdout (flushed), the driver's protocol.
 void PrintResult(const std::string& key, const std::string& value);
 void PrintResult(const std::string& key, double value);

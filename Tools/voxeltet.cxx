@@ -16,6 +16,7 @@
 #include "Adapters/MeshAdapter.h"
 #include "Common/ArrayNames.h"
 #include "Common/MeshValidity.h"
+#include "Common/ProcessMemory.h"
 #include "Common/TetQuality.h"
 
 #include <vtkCVDDualTetrahedralizer.h>
@@ -63,27 +64,14 @@ double CpuSeconds()
          1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
-/// The process's peak resident memory so far, MiB: Linux's VmHWM (/proc/self/status), which
-/// starts afresh at exec. Not ru_maxrss: after fork + exec that also counts the parent's pages
-/// at the fork (a CLI started by a large process, a benchmark driver or pvpython, reported the
-/// parent's size). ru_maxrss where /proc is missing.
+/// The process's peak resident memory so far, MiB: VmHWM (PeakMemoryKiB), which starts afresh
+/// at exec. Not ru_maxrss: after fork + exec that also counts the parent's pages at the fork (a
+/// CLI started by a large process, a benchmark driver or pvpython, reported the parent's size).
+/// ru_maxrss where /proc is missing.
 double PeakMemoryMiB()
 {
-  std::FILE* status = std::fopen("/proc/self/status", "r");
-  char line[256];
-  long kib = -1;
-  while (status && kib < 0 && std::fgets(line, sizeof(line), status))
-  {
-    if (std::sscanf(line, "VmHWM: %ld kB", &kib) != 1)
-    {
-      kib = -1;
-    }
-  }
-  if (status)
-  {
-    std::fclose(status);
-  }
-  if (kib < 0)
+  long kib = voxeltet::PeakMemoryKiB();
+  if (kib <= 0)
   {
     rusage usage{};
     getrusage(RUSAGE_SELF, &usage);
