@@ -303,13 +303,14 @@ public:
 
 /// SmoothLabelSurface::Evaluate written out voxel by voxel: each voxel of the stencil
 /// (+-3.5 sigma + 1/2 voxel) adds its Gaussian mass (products of cdf differences) and their
-/// derivatives; a patch's first value gets the curvature shift of SmoothLabelSurface.h.
-void EvaluateByVoxel(const LabelGrid& grid,
+/// derivatives, and to h the Hessian of phi_0 - phi_1.
+void SumByVoxel(const LabelGrid& grid,
   double sigma,
   const std::vector<std::int32_t>& m,
   const Vec3& x,
   std::vector<double>& values,
-  std::vector<Vec3>& gradients)
+  std::vector<Vec3>& gradients,
+  double* h)
 {
   const int count = static_cast<int>(m.size());
   values.assign(count, 0.0);
@@ -331,7 +332,7 @@ void EvaluateByVoxel(const LabelGrid& grid,
       d2[a].push_back((t1 * p1 - t0 * p0) / (sigma * sigma));
     }
   }
-  double h[6] = { 0, 0, 0, 0, 0, 0 };
+  std::fill(h, h + 6, 0.0);
   for (std::size_t k = 0; k < w[2].size(); ++k)
     for (std::size_t j = 0; j < w[1].size(); ++j)
       for (std::size_t i = 0; i < w[0].size(); ++i)
@@ -356,18 +357,39 @@ void EvaluateByVoxel(const LabelGrid& grid,
         h[4] += sign * d[0][i] * w[1][j] * d[2][k];
         h[5] += sign * w[0][i] * d[1][j] * d[2][k];
       }
-  if (count != 2)
+}
+
+/// The Gaussian sums voxel by voxel; a patch's first value gets the curvature shift of
+/// SmoothLabelSurface.h, the curvature that of the level set of the Gaussian of
+/// CurvatureScale x sigma.
+void EvaluateByVoxel(const LabelGrid& grid,
+  double sigma,
+  const std::vector<std::int32_t>& m,
+  const Vec3& x,
+  std::vector<double>& values,
+  std::vector<Vec3>& gradients)
+{
+  double h[6];
+  SumByVoxel(grid, sigma, m, x, values, gradients, h);
+  if (m.size() != 2)
     return;
-  const Vec3 g{ gradients[0][0] - gradients[1][0],
+  std::vector<double> coarse;
+  std::vector<Vec3> coarseGradients;
+  SumByVoxel(grid, SmoothLabelSurface::CurvatureScale * sigma, m, x, coarse, coarseGradients, h);
+  const Vec3 f{ gradients[0][0] - gradients[1][0],
     gradients[0][1] - gradients[1][1],
     gradients[0][2] - gradients[1][2] };
+  const Vec3 g{ coarseGradients[0][0] - coarseGradients[1][0],
+    coarseGradients[0][1] - coarseGradients[1][1],
+    coarseGradients[0][2] - coarseGradients[1][2] };
   const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2], norm = std::sqrt(g2);
   if (!(g2 > 1e-24))
     return;
   const double gHg = h[0] * g[0] * g[0] + h[1] * g[1] * g[1] + h[2] * g[2] * g[2] +
                      2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
   const double curvature = -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
-  values[0] += std::clamp(0.5 * sigma * sigma * curvature, -0.25 * sigma, 0.25 * sigma) * norm;
+  values[0] += std::clamp(0.5 * sigma * sigma * curvature, -0.25 * sigma, 0.25 * sigma) *
+               std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
 }
 } // namespace
 
