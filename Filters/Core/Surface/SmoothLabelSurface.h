@@ -7,8 +7,9 @@
 // in a stencil of +-3.5 sigma around the point. Memory: the label grid only, whatever the
 // number of labels. Smoothing moves a curved surface toward its concave side by sigma^2 times
 // its mean curvature (to first order); for a patch that shift is undone from the curvature of
-// the level set of a coarser Gaussian (CurvatureScale x sigma; from its Hessian, also exact),
-// limited to sigma / 4: at sigma's own scale the level set still has the terraces' curvature.
+// the level set of a coarser Gaussian (CurvatureScale x sigma; from its Hessian, also exact;
+// the fine one's where the coarse zero level is over sigma / 2 away), limited to sigma / 4: at
+// sigma's own scale the level set still has the terraces' curvature.
 #pragma once
 
 #include "Surface/ImplicitSurface.h"
@@ -96,11 +97,13 @@ private:
     Vec3* gradients,
     double* h) const;
   /// For a patch at grid point x: values[0] += the first-order curvature shift times
-  /// |grad(phi_0 - phi_1)|, the curvature that of the coarse surface's level set at x.
+  /// |grad(phi_0 - phi_1)|, the curvature that of the coarse surface's level set at x (blended
+  /// into the fine one's, from hf its Hessian, where the coarse zero level is far).
   void Deblur(const std::int32_t* materials,
     const Vec3& x,
     double* values,
-    const Vec3* gradients) const;
+    const Vec3* gradients,
+    const double* hf) const;
 
   const LabelGrid& Labels;
   // Per voxel: the length of its label's run along +x from it (the voxel included), at most
