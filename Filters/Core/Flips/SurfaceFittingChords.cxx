@@ -255,11 +255,12 @@ Vec3 Compensation(const TetTopology& topo,
   const double shrink = length > largest ? largest / length : 1.0;
   return { shrink * d[0], shrink * d[1], shrink * d[2] };
 }
+
 /// Each offset averaged with those of its surface neighbours (the other corners of its surface
-/// triangles) among `vertices` with the same materials around them (the same patch or curve),
-/// uniform weights, once: a vertex's own ring reads the target's bends at the triangles' scale
-/// (a terrace's cap) as curvature of the surface, and pushed the vertex past it (Algorithm.md
-/// section 5.1).
+/// triangles) among `vertices` with the same materials around them (the same patch or curve)
+/// that point within 60 degrees of it, uniform weights, once: a vertex's own ring reads the
+/// target's bends at the triangles' scale (a terrace's cap) as curvature of the surface, and pushed
+/// the vertex past it (Algorithm.md section 5.1).
 void SmoothOffsets(const TetTopology& topo,
   const std::vector<int>& vertices,
   int threads,
