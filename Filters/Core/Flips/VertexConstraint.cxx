@@ -328,14 +328,17 @@ namespace
 /// the mean length of its surface edges (from the vertex) at the capture, and only for a
 /// patch whose |sum of area vectors| / area is below SharpRatio (a tip or a ridge: a cone of
 /// half-angle 44 degrees gives 0.7, a flat patch 1; 13 of the 3841 boundary vertices of the
-/// armadillo's dual, at its ear and tail tips). Measured on every sharp patch vertex, before
+/// armadillo's dual, at its ear and tail tips), and for the domain-boundary vertices that share
+/// a tet with such a vertex (Capture). Measured on every sharp patch vertex, before
 /// the exemption of bad stars (Algorithm.md section 5, tips kept): the
 /// armadillo's tips and the skull's share on its iso-surface at (0.8, 1/10) 3.06 voxels and
 /// 95.4 %, (0.8, 1/20) 2.43 and 95.4 %, (0.7, 1/10) 3.03 and 95.8 %, (0.7, 1/20) 2.50 and
 /// 96.5 %, (0.5, 1/10) 5.06 and 96.7 %, none 5.44 and 96.7 %.
 constexpr double AnchorFraction = 0.05, SharpRatio = 0.7;
 
-double AnchorReach(const std::vector<SurfaceTriangle>& patch, const Vec3& x)
+/// AnchorFraction of the mean length of the patch's edges from x; with sharpOnly, 0 unless the
+/// patch is a tip or a ridge (SharpRatio).
+double AnchorReach(const std::vector<SurfaceTriangle>& patch, const Vec3& x, bool sharpOnly)
 {
   double sum = 0, area = 0;
   int count = 0;
@@ -352,7 +355,8 @@ double AnchorReach(const std::vector<SurfaceTriangle>& patch, const Vec3& x)
         ++count;
       }
   }
-  return count > 0 && Norm(n) < SharpRatio * area ? AnchorFraction * sum / count : 0.0;
+  return count > 0 && (!sharpOnly || Norm(n) < SharpRatio * area) ? AnchorFraction * sum / count
+                                                                  : 0.0;
 }
 
 /// A curved-patch vertex slides on its captured patch if it has one (else stays fixed).
@@ -553,6 +557,35 @@ void ConstraintModel::Capture(const TetTopology& topo,
         this->Update(topo, v, true);
       }
     });
+  // The vertices around a tip keep their anchors too: the tip's cap is curved beyond its own
+  // sharp vertex, and its neighbours slid down the rod (the armadillo's right ear, 4.5 voxels
+  // across: one of them 1.8 voxels in 4 slides, each raising its star, the end then one
+  // triangle from the tip vertex to the ring 3 voxels back).
+  std::vector<char> tip(this->Around.size(), 0);
+  for (std::size_t v = 0; v < this->Around.size(); ++v)
+  {
+    tip[v] = this->Around[v].Reach > 0;
+  }
+  for (std::size_t v = 0; v < this->Around.size(); ++v)
+  {
+    VertexSurroundings& a = this->Around[v];
+    if (tip[v] || a.Patch.empty() || a.Materials.empty() || a.Materials.front() != Outside)
+    {
+      continue; // a tip already, or not on the domain boundary (no anchor)
+    }
+    bool nearTip = false;
+    for (int t : topo.VertexTets(static_cast<int>(v)))
+    {
+      for (int w : topo.Tet(t))
+      {
+        nearTip = nearTip || tip[w];
+      }
+    }
+    if (nearTip)
+    {
+      a.Reach = AnchorReach(a.Patch, a.Anchor, false);
+    }
+  }
 }
 
 void ConstraintModel::DropSharpPatches(double maxAngle)
@@ -601,7 +634,7 @@ void ConstraintModel::Update(const TetTopology& topo, int v, bool first)
       // The domain boundary only: on the atlases' interfaces the bound cost volume
       // (HarvardOxford 2 mm N 3000 median volume error 3.16 -> 4.33 %).
       a.Anchor = topo.Point(v);
-      a.Reach = AnchorReach(a.Patch, a.Anchor);
+      a.Reach = AnchorReach(a.Patch, a.Anchor, true);
     }
     if (late && this->SharpAngle > 0 && !IsSmoothPatch(a.Patch, this->SharpAngle))
     {
