@@ -26,8 +26,7 @@
 // the end, and the dual's triangles from it to the rod's next sites cut the end off; the push
 // of one voxel's chord stops short, and the end's normals nearly cancel (0.20 of the area), so
 // the thin-part rule sent it one voxel sideways. Such a cluster (normals over a cone, faces
-// reaching beyond the push, no sheet) puts its site at its faces farthest along its mean normal;
-// so does each cluster of an end split between several (the push stopped 1.1 voxels short).
+// reaching beyond the push, no sheet) puts its site at its faces farthest along its mean normal.
 #include "Dual/SitePlacement.h"
 
 #include "Common/Vec3.h"
@@ -125,7 +124,7 @@ Vec3 AxisDirection(std::int8_t code)
 // ThinPartRatio of their area), the + or - direction (even or odd id) of the axis with the most
 // area on both sides, as 2 axis + (1 for +), else -1; Tip, set for a cluster whose normals
 // spread over a cone (TipRatio) and that is no sheet (SheetShare): its Normal stays the mean
-// normal, and its site goes to its end (TipSite).
+// normal, and ThinAxis is the fallback when it is no protrusion after all (PushBoundarySites).
 struct FaceSummary
 {
   std::vector<Vec3> Normal;
@@ -192,6 +191,18 @@ FaceSummary SummarizeFaces(const LabelGrid& grid,
   return f;
 }
 
+// The farthest of the faces (centres on the background side, grid coordinates) along the unit
+// n from the site.
+double Reach(const std::vector<Vec3>& faces, const Vec3& site, const Vec3& n)
+{
+  double reach = 0;
+  for (const Vec3& face : faces)
+  {
+    reach = std::max(reach, Dot(Sub(face, site), n));
+  }
+  return reach;
+}
+
 // The largest group of the faces (centres) that are linked by steps of at most sqrt 2 of the
 // largest spacing (neighbours across an edge or a corner of the staircase; the first group in
 // their order on a tie): the faces of one crown, not of two crowns a gap apart.
@@ -238,17 +249,18 @@ std::vector<Vec3> LargestGroup(const std::vector<Vec3>& faces, const Vec3& spaci
 // linked group (LargestGroup): a cluster over a sulcus or a fold reaches about as far on both
 // of its sides, and the mean of both crowns lay in the background between them (aal N 5000: 4
 // of the 149 ends 2.4-3.3 voxels from the nearest of their faces, the dual's vertex 3.38 voxels
-// off the foreground). Also when the faces reach no farther along n than one voxel's chord: an
-// end split between two clusters (the armadillo's tail, 4.5 voxels across: 14 and 17 voxels,
-// each with its normal 52 degrees off the rod) has each site within a chord of its faces, and
-// the push's 0.45 of the way, meant for a smooth surface's staircase, left both sites 1.1
-// voxels back from the end (the dual 1.52 voxels from the tip; now 1.29).
-void TipSite(const std::vector<Vec3>& faces,
+// off the foreground). Returns false (the site unchanged) when the faces reach no farther along
+// n than one voxel's chord: the push gets there, no protrusion.
+bool TipSite(const std::vector<Vec3>& faces,
   const Vec3& spacing,
   const Vec3& n,
   double reach,
   Vec3& site)
 {
+  if (!(reach > VoxelExtent(spacing, n)))
+  {
+    return false;
+  }
   const double band = 0.5 * std::min({ spacing[0], spacing[1], spacing[2] });
   std::vector<Vec3> end;
   for (const Vec3& face : faces)
@@ -266,6 +278,7 @@ void TipSite(const std::vector<Vec3>& faces,
   }
   const double count = static_cast<double>(end.size());
   site = Vec3{ sum[0] / count, sum[1] / count, sum[2] / count };
+  return true;
 }
 } // namespace
 
@@ -303,10 +316,17 @@ std::size_t PushBoundarySites(const LabelGrid& grid,
     const std::int8_t thin = summary.ThinAxis[c];
     if (summary.Tip[c])
     {
-      TipSite(tipFaces[c], s, summary.Normal[c], reach[c], site[c]);
-      points[c] = geo.ToWorld(site[c]);
-      ++moved;
-      continue;
+      if (TipSite(tipFaces[c], s, summary.Normal[c], reach[c], site[c]))
+      {
+        points[c] = geo.ToWorld(site[c]);
+        ++moved;
+        continue;
+      }
+      if (thin >= 0) // no protrusion: a thin part's cluster after all
+      {
+        summary.Normal[c] = AxisDirection(thin);
+        reach[c] = Reach(tipFaces[c], site[c], summary.Normal[c]);
+      }
     }
     const double t =
       (thin >= 0 ? 1.0 : PushFraction) * std::min(reach[c], VoxelExtent(s, summary.Normal[c]));
