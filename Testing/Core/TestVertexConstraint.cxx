@@ -326,7 +326,8 @@ TEST(VertexConstraint, ASharpTipKeepsItsAnchor)
   // A sharp tip (|sum of its faces' area vectors| / area 0.24) may not slide down its cone:
   // its surface may move at most 1/20 of its mean surface edge (0.21 here) from where it was
   // captured (Algorithm.md section 5, tips kept; the armadillo's tail and ears). A blunt apex
-  // (0.98) is not bound.
+  // (0.98) is bound as a neighbour of the sharp corners of its base (they share its tets; the
+  // ring round a tip, Capture): it was free before the ring rule.
   const TetMesh sharp = Pyramid(4.0);
   ASSERT_TRUE(CheckTetMesh(sharp).Valid()) << CheckTetMesh(sharp).Summary();
   TetTopology topo(sharp);
@@ -344,5 +345,6 @@ TEST(VertexConstraint, ASharpTipKeepsItsAnchor)
   free.Capture(flat, true, true, 1, nullptr);
   const VertexConstraint d = free.Compute(flat, 0, 1);
   ASSERT_EQ(d.Mobility, VertexConstraint::Surface);
-  EXPECT_TRUE(KeepsAnchor(flat, 0, { 0.5, 0, 0.1 }, d));
+  EXPECT_FALSE(KeepsAnchor(flat, 0, { 0.5, 0, 0.1 }, d)); // its surface 0.13 below the anchor
+  EXPECT_TRUE(KeepsAnchor(flat, 0, { 0.05, 0, 0.2 }, d)); // within the reach (0.075)
 }
