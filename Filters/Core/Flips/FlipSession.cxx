@@ -44,6 +44,11 @@ constexpr double BoundaryFlipFraction = 0.25;
 constexpr double RescueFraction = 0.15;
 constexpr double RescueStepTets = 2.0;
 constexpr double RescueVoxelFraction = 1e-3;
+/// After the first queue pass the rescue takes the tets below this fraction (12 deg), each step
+/// at most the voxels of RescueLateStepTets mean tets (section 5, the rescue: at 0.375 and
+/// with two tets a step, HarvardOxford N 5000 lost 0.13-0.19 points more voxels).
+constexpr double RescueLateFraction = 0.3;
+constexpr double RescueLateStepTets = 1.0;
 } // namespace
 
 Session::Session(const FlipOptimizerParameters& p,
@@ -91,6 +96,7 @@ Session::Session(const FlipOptimizerParameters& p,
   this->ContractBelow = RankOf(p.Measure, ContractionFraction * p.TargetQuality);
   this->BoundaryFlipBelow = RankOf(p.Measure, BoundaryFlipFraction * p.TargetQuality);
   this->RescueBelow = RankOf(p.Measure, RescueFraction * p.TargetQuality);
+  this->RescueLateBelow = RankOf(p.Measure, RescueLateFraction * p.TargetQuality);
   this->Smoother.SetTarget(this->Target);
   this->Smoother.SetAnchorBar(RankOf(p.Measure, AnchorBarFraction * p.TargetQuality));
   this->Select.Interior = p.InteriorFlips;
@@ -498,14 +504,21 @@ bool Session::TryRelabel(int t)
   // its vertices' classes drop by the labels they lost (a given class keeps its excess).
   // A surface change (with BoundaryFlips only); with CoplanarityTolerance 0 every material
   // keeps its volume exactly: no relabel.
-  if (!this->P.RelabelInterfaceSlivers || !this->Select.Surface ||
-      this->Ctx.CoplanarCosine >= 1.0 ||
-      (t < static_cast<int>(this->Relabelled.size()) && this->Relabelled[t]))
+  if (!this->P.RelabelInterfaceSlivers || !this->Select.Surface || this->Ctx.CoplanarCosine >= 1.0)
   {
     return false;
   }
-  const std::optional<std::int32_t> b = FindInterfaceRelabel(
-    this->Topo, this->Budget, t, std::clamp(this->P.BoundarySliverAngle, 0.0, 45.0));
+  const double flat = std::clamp(this->P.BoundarySliverAngle, 0.0, 45.0);
+  const bool relabelled = t < static_cast<int>(this->Relabelled.size()) && this->Relabelled[t];
+  std::optional<std::int32_t> b =
+    relabelled ? std::nullopt : FindInterfaceRelabel(this->Topo, this->Budget, t, flat);
+  if (!b && this->Labels && this->Rescued(t) && !this->Supported(t))
+  {
+    // Section 5, the rescue: a very bad tet that covers no voxel of its material (a relabel
+    // gave it one without its voxels: HarvardOxford N 5000's worst, 3.85 deg) goes to a
+    // neighbour material whose voxels it covers, whatever the budget and its earlier relabel.
+    b = FindInterfaceRelabel(this->Topo, this->Budget, t, flat, this->Labels);
+  }
   if (!b)
   {
     return false;
@@ -580,13 +593,20 @@ void Session::SetRescueVoxels(const LabelGrid& labels)
     tets += this->Topo.Alive(t) ? 1 : 0;
   }
   this->RescueStepVoxels = static_cast<int>(RescueStepTets * voxels / std::max(1, tets));
+  this->RescueLateStepVoxels = static_cast<int>(RescueLateStepTets * voxels / std::max(1, tets));
+}
+
+bool Session::Rescued(int t) const
+{
+  // After the first queue pass the survivors are few (aal N 5000: 30 below 12 deg, 4731 in
+  // the dual): the rescue takes them up to RescueLateFraction.
+  return this->Q[t] < (this->R.Rounds > 1 ? this->RescueLateBelow : this->RescueBelow);
 }
 
 int Session::RescueSlack(int t) const
 {
-  return this->Q[t] < this->RescueBelow
-           ? static_cast<int>(std::min<long long>(this->RescueVoxels, this->RescueStepVoxels))
-           : 0;
+  const int step = this->R.Rounds > 1 ? this->RescueLateStepVoxels : this->RescueStepVoxels;
+  return this->Rescued(t) ? static_cast<int>(std::min<long long>(this->RescueVoxels, step)) : 0;
 }
 
 bool Session::TryRelocate(int t)

@@ -149,9 +149,12 @@ private:
   bool TryRelocate(int t);
   /// The rescue's allowances (section 5), from the labels' domain voxels and the mesh's tets.
   void SetRescueVoxels(const LabelGrid& labels);
-  /// The voxels a peel, relocation or contraction of tet t may misclassify: if t is below
-  /// RescueFraction of the target, the step's allowance within what is left, else 0.
+  /// The voxels a peel, relocation or contraction of tet t may misclassify: if t is Rescued,
+  /// the step's allowance (a smaller one after the first queue pass) within what is left, else 0.
   int RescueSlack(int t) const;
+  /// Whether tet t is below the rescue's bound: RescueFraction of the target in the first
+  /// queue pass, RescueLateFraction after it.
+  bool Rescued(int t) const;
   /// After v moved freely: the surfaces, curves and constraints of its star's vertices, each
   /// once (FlipSession.cxx).
   void RefreshStar(int v);
@@ -192,8 +195,10 @@ private:
   double BoundaryFlipBelow = 0; // rank below which a tet may take a boundary 2-2 in the turn
   double ContractBelow = 0;     // and its edges contracted
   double RescueBelow = 0;       // and may misclassify voxels (RescueSlack), as its peels
+  double RescueLateBelow = 0;   // the same after the first queue pass
   long long RescueVoxels = 0;   // the rescue's allowance left, voxels
   int RescueStepVoxels = 0;     // the most one rescue step may misclassify
+  int RescueLateStepVoxels = 0; // the same after the first queue pass
   std::vector<std::uint8_t> Classes;
   std::vector<std::uint8_t> Given; // the given classes (if any), as the contractions left them
   std::vector<VertexConstraint> Constraints;

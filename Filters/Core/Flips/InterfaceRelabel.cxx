@@ -5,6 +5,7 @@
 
 #include "Common/TetQuality.h"
 #include "Common/Vec3.h"
+#include "Flips/BoundaryEnhancement.h"
 
 #include <algorithm>
 #include <array>
@@ -71,7 +72,8 @@ bool StaysConnected(const TetTopology& topo, int t)
 std::optional<std::int32_t> FindInterfaceRelabel(const TetTopology& topo,
   const MaterialVolumeBudget& budget,
   int t,
-  double flatAngle)
+  double flatAngle,
+  const LabelGrid* image)
 {
   const auto& v = topo.Tet(t);
   const Vec3 &p0 = topo.Point(v[0]), &p1 = topo.Point(v[1]), &p2 = topo.Point(v[2]),
@@ -89,7 +91,7 @@ std::optional<std::int32_t> FindInterfaceRelabel(const TetTopology& topo,
     {
       return std::nullopt; // the domain boundary would change: the peels' case
     }
-    if (topo.Material(n) != a)
+    if (topo.Material(n) != a && (!image || CoversVoxelOf(*image, topo, v, topo.Material(n))))
     {
       shared[topo.Material(n)] += FaceArea(topo, t, f);
     }
@@ -102,7 +104,8 @@ std::optional<std::int32_t> FindInterfaceRelabel(const TetTopology& topo,
     shared.begin(), shared.end(), [](const auto& x, const auto& y) { return x.second < y.second; });
   const std::int32_t b = best->first;
   const double dv = std::abs(SignedVolume(p0, p1, p2, p3));
-  if (!budget.Allows(a, dv, budget.Volume(a)) || !budget.Allows(b, dv, budget.Volume(b)) ||
+  if ((!image &&
+        (!budget.Allows(a, dv, budget.Volume(a)) || !budget.Allows(b, dv, budget.Volume(b)))) ||
       !StaysConnected(topo, t))
   {
     return std::nullopt;

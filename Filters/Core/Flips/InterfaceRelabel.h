@@ -6,6 +6,7 @@
 // the relabel; FlipSession.cxx applies it.
 #pragma once
 
+#include "Common/LabelGrid.h"
 #include "Flips/Flips.h"
 #include "Flips/TetTopology.h"
 
@@ -20,8 +21,12 @@ namespace voxeltet
 /// relabel must keep every material a 2-manifold at t's vertices, keep A face-connected (t's
 /// neighbours of A reach each other without t; t is never A's last tet of a component), and
 /// t's volume must fit the budget of A and B. std::nullopt when any of that fails.
+/// With `image` (a rescued tet that covers no voxel centre of A, section 5, the rescue): B is
+/// the neighbouring material of the largest shared area among those of which t covers a voxel
+/// centre, and no budget applies (the relabel misclassifies fewer voxels, so it never cycles).
 std::optional<std::int32_t> FindInterfaceRelabel(const TetTopology& topo,
   const MaterialVolumeBudget& budget,
   int t,
-  double flatAngle);
+  double flatAngle,
+  const LabelGrid* image = nullptr);
 } // namespace voxeltet
