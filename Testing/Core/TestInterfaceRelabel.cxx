@@ -16,6 +16,7 @@
 #include "Common/MeshValidity.h"
 #include "FlipTestUtilities.h"
 #include "Flips/FlipOptimizer.h"
+#include "Flips/InterfaceRelabel.h"
 #include "Flips/VertexConstraint.h"
 
 #include <gtest/gtest.h>
@@ -244,4 +245,30 @@ TEST(InterfaceRelabel, ABoundarySliverWithInterfaceFacesIsPeeledWithinTheBudget)
   }
   const FlipOptimizerResult two = Optimise(mesh, true, 2);
   EXPECT_EQ(two.Mesh.Tets, on.Mesh.Tets);
+}
+
+// Section 5, the rescue: a rescued tet that covers no voxel of its material goes, whatever the
+// volume budget, to the neighbouring material whose voxel centres it covers; the sliver covers
+// the one voxel centre of the image, at the origin.
+TEST(InterfaceRelabel, WithTheImageAnUnsupportedTetGoesToTheMaterialOfItsVoxels)
+{
+  const TetMesh mesh = SliverInCube();
+  const TetTopology topo(mesh);
+  ASSERT_EQ(topo.Material(0), A); // the sliver
+  MaterialVolumeBudget budget(topo);
+  ASSERT_TRUE(FindInterfaceRelabel(topo, budget, 0, 20.0).has_value());
+  budget.Charge(A, budget.Volume(A)); // A's budget spent: the plain relabel is refused
+  EXPECT_FALSE(FindInterfaceRelabel(topo, budget, 0, 20.0).has_value());
+  LabelGrid grid;
+  grid.Geometry.Dims = { 1, 1, 1 };
+  grid.LabelValues = { 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10 };
+  for (const std::int32_t m : { B, C })
+  {
+    grid.Material = { m };
+    const auto b = FindInterfaceRelabel(topo, budget, 0, 20.0, &grid);
+    ASSERT_TRUE(b.has_value()) << m;
+    EXPECT_EQ(*b, m); // B shares less face area with the sliver than C: the voxels decide
+  }
+  grid.Material = { D }; // a material the sliver has no face on
+  EXPECT_FALSE(FindInterfaceRelabel(topo, budget, 0, 20.0, &grid).has_value());
 }
