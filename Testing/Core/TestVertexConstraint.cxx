@@ -240,9 +240,20 @@ void CheckCase(const LabelGrid& grid, int n, const Bounds& bounds)
   // lies at a sharp edge of the domain either way, its vertices fixed or on the cube's edges, so
   // the minimum is not compared: the octant cube's is 6.38 deg against 6.54 without the curve
   // slides since the slides keep near their patch (Algorithm.md section 5; 2.02 both before).
+  // Since session 16 (the rescue of tets below 12 deg after the first queue pass) neither run has a
+  // tet below 18 deg on the sector cylinder (measured: min 20.10 with the slides against 18.11
+  // without): then the slides must give the higher minimum.
   EXPECT_LE(on.After.Below6, off.After.Below6);
   EXPECT_LE(on.After.Below12, off.After.Below12);
-  EXPECT_LT(on.After.Below18, off.After.Below18);
+  if (off.After.Below18 > 0)
+  {
+    EXPECT_LT(on.After.Below18, off.After.Below18);
+  }
+  else
+  {
+    EXPECT_EQ(on.After.Below18, 0u);
+    EXPECT_GT(on.After.Q1.Min, off.After.Q1.Min);
+  }
   std::printf("curves on: min %.2f, below 6/12/18: %zu/%zu/%zu, mean Q4 %.4f; off: min %.2f, "
               "%zu/%zu/%zu, %.4f; %zu of %zu curve vertices moved; largest changes: curve length "
               "%.4f, interface area %.4f, volume %.4f\n",
