@@ -225,6 +225,8 @@ private:
   void EnqueueAround(std::size_t p);
   void AssignOwners(bool shifted);
   long long ParallelPhase(const std::vector<std::uint64_t>& queue, bool shifted, StopFlag* stop);
+  /// Prefetches the cache lines that the visits of queue word w will load (result-neutral).
+  void Prefetch(std::size_t w) const;
   int VisitWord(std::size_t w, std::uint64_t bits, int slab);
   int Visit(std::size_t p, int slab);
   /// slack: when no move was found, how far p's clusters may drift before one could gain.

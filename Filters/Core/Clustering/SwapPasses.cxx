@@ -39,6 +39,9 @@ constexpr std::size_t PollWords = 1024;
 constexpr double MinimumDrift = 1e-9;
 // The connectivity refusals remembered per slab (CanRemove).
 constexpr std::size_t RefusalsPerSlab = 1 << 14;
+// The queue's words (64 voxels each) ahead of the visits whose neighbours' lines are prefetched
+// (CVDLevel::Prefetch).
+constexpr std::size_t PrefetchWords = 4;
 
 // The drifts and thresholds are read by the workers of other slabs (a voxel next to a foreign
 // cluster reads that cluster's drift): relaxed atomics, plain moves on x86-64.
@@ -158,6 +161,10 @@ long long CVDLevel::ParallelPhase(const std::vector<std::uint64_t>& queue,
         {
           bits &= ~(~std::uint64_t(0) << (to - w * 64));
         }
+        if (w + PrefetchWords < queue.size() && queue[w + PrefetchWords] != 0)
+        {
+          Prefetch(w + PrefetchWords);
+        }
         moves[slab] += VisitWord(w, bits, static_cast<int>(slab));
       }
     });
@@ -192,12 +199,54 @@ long long CVDLevel::SwapPass(StopFlag* stop)
     {
       break;
     }
+    if (w + PrefetchWords < Queue.Deferred.size() && Queue.Deferred[w + PrefetchWords] != 0)
+    {
+      Prefetch(w + PrefetchWords);
+    }
     moves += VisitWord(w, Queue.Deferred[w], -1);
   }
   // While many voxels move, every cluster drifts past the slacks before they could save an
   // evaluation: they are computed once the moves are down to 2 % of the domain.
   Queue.Bounded = moves * 50 < static_cast<long long>(DomainVoxels);
   return moves;
+}
+
+void CVDLevel::Prefetch(std::size_t w) const
+{
+  // The visits and evaluations are bound by the latency of the loads of the neighbours' ids,
+  // densities and labels one or more layers away (perf, CT-like level 0: the neighbours' ids in
+  // Visit, Density in TryMoves, Material in AddBoundaryTerms), which the hardware prefetcher does
+  // not follow: their cache lines for the 64 voxels of queue word w, a few words ahead.
+  const std::size_t n = ClusterId.size();
+  const std::size_t sy = static_cast<std::size_t>(VoxelNeighbours.Stride(1));
+  const std::size_t sz = static_cast<std::size_t>(VoxelNeighbours.Stride(2));
+  const std::size_t base = 64 * w;
+  const std::int32_t* ids = ClusterId.data();
+  const std::int32_t* labels = LevelGrid.Material.data();
+  for (std::size_t line = 0; line < 64; line += 16) // 16 four-byte values per 64-byte line
+  {
+    const std::size_t p = base + line;
+    if (p + sz < n)
+    {
+      __builtin_prefetch(ids + p + sz);
+      __builtin_prefetch(labels + p + sz);
+    }
+    if (p >= sz && p < n + sz)
+    {
+      __builtin_prefetch(ids + p - sz);
+      __builtin_prefetch(labels + p - sz);
+    }
+    if (Density)
+    {
+      for (const std::size_t q : { p, p + sy, p - sy, p + sz, p - sz })
+      {
+        if (q < n) // p - s wraps around below 0 to a large value
+        {
+          __builtin_prefetch(Density + q);
+        }
+      }
+    }
+  }
 }
 
 int CVDLevel::VisitWord(std::size_t w, std::uint64_t bits, int slab)
