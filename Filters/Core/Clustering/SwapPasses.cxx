@@ -41,7 +41,7 @@ constexpr double MinimumDrift = 1e-9;
 constexpr std::size_t RefusalsPerSlab = 1 << 14;
 // The queue's words (64 voxels each) ahead of the visits whose neighbours' lines are prefetched
 // (CVDLevel::Prefetch).
-constexpr std::size_t PrefetchWords = 4;
+constexpr std::size_t PrefetchWords = 8;
 
 // The drifts and thresholds are read by the workers of other slabs (a voxel next to a foreign
 // cluster reads that cluster's drift): relaxed atomics, plain moves on x86-64.
@@ -223,6 +223,12 @@ void CVDLevel::Prefetch(std::size_t w) const
   const std::size_t base = 64 * w;
   const std::int32_t* ids = ClusterId.data();
   const std::int32_t* labels = LevelGrid.Material.data();
+  if (w + 1 < Queue.DomainBefore.size() && Queue.DomainBefore[w + 1] > Queue.DomainBefore[w])
+  {
+    // The thresholds of the word's domain voxels: at most 64 doubles from its first slot.
+    __builtin_prefetch(Queue.Threshold.data() + Queue.DomainBefore[w]);
+    __builtin_prefetch(Queue.Threshold.data() + Queue.DomainBefore[w + 1] - 1);
+  }
   for (std::size_t line = 0; line < 64; line += 16) // 16 four-byte values per 64-byte line
   {
     const std::size_t p = base + line;
@@ -235,6 +241,14 @@ void CVDLevel::Prefetch(std::size_t w) const
     {
       __builtin_prefetch(ids + p - sz);
       __builtin_prefetch(labels + p - sz);
+    }
+    for (const std::size_t q : { p + sy, p - sy })
+    {
+      if (q < n)
+      {
+        __builtin_prefetch(ids + q);
+        __builtin_prefetch(labels + q);
+      }
     }
     if (Density)
     {
