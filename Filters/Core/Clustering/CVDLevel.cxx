@@ -50,7 +50,7 @@ void SwapQueue::Clear(const std::vector<std::int32_t>& material, std::size_t clu
   Bounded = false;
   for (auto& refused : Refused)
   {
-    refused.clear();
+    std::fill(refused.begin(), refused.end(), Refusal{});
   }
 }
 

@@ -25,7 +25,6 @@
 #include <bit>
 #include <cstdint>
 #include <limits>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -90,9 +89,17 @@ struct SwapQueue
   double MaximumSlack = 0;         // the largest drift a threshold allows (MassScale / 4)
   double MassShrink = 1;           // exp(-MaximumSlack / MassScale): the smallest mass factor
   bool Bounded = false;            // the evaluations compute their slack (else 0)
-  /// Per slab + 1: the voxels whose removal from their cluster was refused, with the cluster and
-  /// its drift then (valid while the drift is the same).
-  std::array<std::unordered_map<std::size_t, std::pair<std::int32_t, double>>, 7> Refused;
+  /// A voxel whose removal from its cluster was refused, with the cluster and its drift then
+  /// (valid while the drift is the same); Cluster -1: an empty slot.
+  struct Refusal
+  {
+    std::uint32_t Voxel = 0;
+    std::int32_t Cluster = -1;
+    double Drift = 0;
+  };
+  /// Per slab + 1: the refusals, a table indexed by a hash of the voxel (a new refusal replaces
+  /// the one in its slot: a cache, which changes the work, not the answers); empty until used.
+  std::array<std::vector<Refusal>, 7> Refused;
   /// Per slab + 1: the connectivity tests' flood queues.
   std::array<FloodScratch, 7> Scratch;
 

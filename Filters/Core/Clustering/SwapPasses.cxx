@@ -37,8 +37,8 @@ constexpr int VisitDeferred = 4;
 constexpr std::size_t PollWords = 1024;
 // The least drift of a move, in MassScale units (far above the rounding of sums of drifts).
 constexpr double MinimumDrift = 1e-9;
-// The connectivity refusals remembered per slab (CanRemove).
-constexpr std::size_t RefusalsPerSlab = 1 << 14;
+// The connectivity refusals remembered per slab (CanRemove): 2^RefusalBits slots.
+constexpr int RefusalBits = 14;
 // The queue's words (64 voxels each) ahead of the visits whose neighbours' lines are prefetched
 // (CVDLevel::Prefetch).
 constexpr std::size_t PrefetchWords = 8;
@@ -226,8 +226,13 @@ void CVDLevel::Prefetch(std::size_t w) const
   if (w + 1 < Queue.DomainBefore.size() && Queue.DomainBefore[w + 1] > Queue.DomainBefore[w])
   {
     // The thresholds of the word's domain voxels: at most 64 doubles from its first slot.
-    __builtin_prefetch(Queue.Threshold.data() + Queue.DomainBefore[w]);
-    __builtin_prefetch(Queue.Threshold.data() + Queue.DomainBefore[w + 1] - 1);
+    const double* first = Queue.Threshold.data() + Queue.DomainBefore[w];
+    const double* last = Queue.Threshold.data() + Queue.DomainBefore[w + 1] - 1;
+    for (const double* t = first; t <= last; t += 8)
+    {
+      __builtin_prefetch(t);
+    }
+    __builtin_prefetch(last);
   }
   for (std::size_t line = 0; line < 64; line += 16) // 16 four-byte values per 64-byte line
   {
@@ -248,6 +253,16 @@ void CVDLevel::Prefetch(std::size_t w) const
       {
         __builtin_prefetch(ids + q);
         __builtin_prefetch(labels + q);
+      }
+    }
+    if (line == 0) // the classes: a byte per voxel, 64 to a line
+    {
+      for (const std::size_t q : { p, p + sy, p - sy, p + sz, p - sz })
+      {
+        if (q < n)
+        {
+          __builtin_prefetch(VoxelClass.data() + q);
+        }
       }
     }
     if (Density)
@@ -511,17 +526,23 @@ bool CVDLevel::CanRemove(std::size_t p, int slab)
 {
   // Removing p keeps C_i 6-connected iff p's 6-neighbours in C_i stay connected without p; a
   // move never empties a cluster. A refusal depends on C_i's voxels only, which change exactly
-  // when its drift does: it is remembered (per slab, so that no two workers share a map) until
+  // when its drift does: it is remembered (per slab, so that no two workers share a table) until
   // then, and the flood fill that proved it is not run again.
   const std::int32_t c = LoadId(ClusterId, p);
   if (Clusters[c].Size <= 1)
   {
     return false;
   }
-  auto& refused = Queue.Refused[static_cast<std::size_t>(slab + 1)];
+  std::vector<SwapQueue::Refusal>& refused = Queue.Refused[static_cast<std::size_t>(slab + 1)];
+  if (refused.empty())
+  {
+    refused.resize(std::size_t(1) << RefusalBits);
+  }
   const double drift = LoadRelaxed(Queue.Drift, static_cast<std::size_t>(c));
-  const auto known = refused.find(p);
-  if (known != refused.end() && known->second.first == c && known->second.second == drift)
+  // Voxel indices fit 32 bits (as in FloodScratch).
+  const std::uint32_t voxel = static_cast<std::uint32_t>(p);
+  SwapQueue::Refusal& slot = refused[(voxel * 2654435761u) >> (32 - RefusalBits)];
+  if (slot.Cluster == c && slot.Voxel == voxel && slot.Drift == drift)
   {
     return false;
   }
@@ -529,11 +550,7 @@ bool CVDLevel::CanRemove(std::size_t p, int slab)
   {
     return true;
   }
-  if (refused.size() >= RefusalsPerSlab)
-  {
-    refused.clear(); // a bound on the memory; the answers do not depend on it
-  }
-  refused[p] = { c, drift };
+  slot = { voxel, c, drift };
   return false;
 }
 } // namespace cvd
