@@ -93,9 +93,9 @@ struct SwapQueue
   /// (valid while the drift is the same); Cluster -1: an empty slot.
   struct Refusal
   {
-    std::uint32_t Voxel = 0;
-    std::int32_t Cluster = -1;
+    std::size_t Voxel = 0;
     double Drift = 0;
+    std::int32_t Cluster = -1;
   };
   /// Per slab + 1: the refusals, a table indexed by a hash of the voxel (a new refusal replaces
   /// the one in its slot: a cache, which changes the work, not the answers); empty until used.

@@ -29,6 +29,25 @@ void FloodScratch::Begin()
   }
 }
 
+void ConnectivityTest::PrefetchNeighbours(std::size_t q) const
+{
+  // q waits in the flood's queue behind the voxels reached before it; when it is taken, the ids
+  // of its y and z neighbours (rows and layers away) are loaded: their lines are fetched now.
+  const std::size_t n = ClusterId.size();
+  for (int a = 1; a < 3; ++a)
+  {
+    const std::size_t s = static_cast<std::size_t>(Graph.Stride(a));
+    if (q + s < n)
+    {
+      __builtin_prefetch(ClusterId.data() + q + s);
+    }
+    if (q >= s)
+    {
+      __builtin_prefetch(ClusterId.data() + q - s);
+    }
+  }
+}
+
 bool ConnectivityTest::CanRemove(std::size_t p, std::int32_t c) const
 {
   std::size_t nb[6];
@@ -192,6 +211,7 @@ bool ConnectivityTest::GloballyConnected(std::size_t p,
         return false;
       }
       found += static_cast<int>(std::count(targets, targets + n, q));
+      PrefetchNeighbours(q);
       return true;
     },
     [&] { return found < n && visited.size() < BfsLimit; });
@@ -221,6 +241,7 @@ bool ConnectivityTest::ClosedPiece(std::size_t p,
         return false;
       }
       reached = reached || q == goal;
+      PrefetchNeighbours(q);
       return true;
     },
     [&] { return !reached && visited.size() <= PieceLimit; });

@@ -88,6 +88,8 @@ public:
   bool CanRemove(std::size_t p, std::int32_t c) const;
 
 private:
+  /// Prefetches the ids of q's y and z neighbours (result-neutral).
+  void PrefetchNeighbours(std::size_t q) const;
   bool BlockConnected(std::size_t p, std::int32_t c) const;
   bool LocallyConnected(std::size_t p, std::int32_t c, int radius) const;
   bool GloballyConnected(std::size_t p, std::int32_t c, const std::size_t* targets, int n) const;

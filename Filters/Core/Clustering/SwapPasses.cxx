@@ -539,10 +539,9 @@ bool CVDLevel::CanRemove(std::size_t p, int slab)
     refused.resize(std::size_t(1) << RefusalBits);
   }
   const double drift = LoadRelaxed(Queue.Drift, static_cast<std::size_t>(c));
-  // Voxel indices fit 32 bits (as in FloodScratch).
-  const std::uint32_t voxel = static_cast<std::uint32_t>(p);
-  SwapQueue::Refusal& slot = refused[(voxel * 2654435761u) >> (32 - RefusalBits)];
-  if (slot.Cluster == c && slot.Voxel == voxel && slot.Drift == drift)
+  SwapQueue::Refusal& slot =
+    refused[(static_cast<std::uint32_t>(p) * 2654435761u) >> (32 - RefusalBits)];
+  if (slot.Cluster == c && slot.Voxel == p && slot.Drift == drift)
   {
     return false;
   }
@@ -550,7 +549,7 @@ bool CVDLevel::CanRemove(std::size_t p, int slab)
   {
     return true;
   }
-  slot = { voxel, c, drift };
+  slot = { p, drift, c };
   return false;
 }
 } // namespace cvd
