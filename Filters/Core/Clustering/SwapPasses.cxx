@@ -37,8 +37,11 @@ constexpr int VisitDeferred = 4;
 constexpr std::size_t PollWords = 1024;
 // The least drift of a move, in MassScale units (far above the rounding of sums of drifts).
 constexpr double MinimumDrift = 1e-9;
-// The connectivity refusals remembered per slab (CanRemove).
-constexpr std::size_t RefusalsPerSlab = 1 << 14;
+// The connectivity refusals remembered per slab (CanRemove): 2^RefusalBits slots.
+constexpr int RefusalBits = 14;
+// The queue's words (64 voxels each) ahead of the visits whose neighbours' lines are prefetched
+// (CVDLevel::Prefetch).
+constexpr std::size_t PrefetchWords = 8;
 
 // The drifts and thresholds are read by the workers of other slabs (a voxel next to a foreign
 // cluster reads that cluster's drift): relaxed atomics, plain moves on x86-64.
@@ -158,6 +161,10 @@ long long CVDLevel::ParallelPhase(const std::vector<std::uint64_t>& queue,
         {
           bits &= ~(~std::uint64_t(0) << (to - w * 64));
         }
+        if (w + PrefetchWords < queue.size() && queue[w + PrefetchWords] != 0)
+        {
+          Prefetch(w + PrefetchWords);
+        }
         moves[slab] += VisitWord(w, bits, static_cast<int>(slab));
       }
     });
@@ -192,12 +199,83 @@ long long CVDLevel::SwapPass(StopFlag* stop)
     {
       break;
     }
+    if (w + PrefetchWords < Queue.Deferred.size() && Queue.Deferred[w + PrefetchWords] != 0)
+    {
+      Prefetch(w + PrefetchWords);
+    }
     moves += VisitWord(w, Queue.Deferred[w], -1);
   }
   // While many voxels move, every cluster drifts past the slacks before they could save an
   // evaluation: they are computed once the moves are down to 2 % of the domain.
   Queue.Bounded = moves * 50 < static_cast<long long>(DomainVoxels);
   return moves;
+}
+
+void CVDLevel::Prefetch(std::size_t w) const
+{
+  // The visits and evaluations are bound by the latency of the loads of the neighbours' ids,
+  // densities and labels one or more layers away (perf, CT-like level 0: the neighbours' ids in
+  // Visit, Density in TryMoves, Material in AddBoundaryTerms), which the hardware prefetcher does
+  // not follow: their cache lines for the 64 voxels of queue word w, a few words ahead.
+  const std::size_t n = ClusterId.size();
+  const std::size_t sy = static_cast<std::size_t>(VoxelNeighbours.Stride(1));
+  const std::size_t sz = static_cast<std::size_t>(VoxelNeighbours.Stride(2));
+  const std::size_t base = 64 * w;
+  const std::int32_t* ids = ClusterId.data();
+  const std::int32_t* labels = LevelGrid.Material.data();
+  if (w + 1 < Queue.DomainBefore.size() && Queue.DomainBefore[w + 1] > Queue.DomainBefore[w])
+  {
+    // The thresholds of the word's domain voxels: at most 64 doubles from its first slot.
+    const double* first = Queue.Threshold.data() + Queue.DomainBefore[w];
+    const double* last = Queue.Threshold.data() + Queue.DomainBefore[w + 1] - 1;
+    for (const double* t = first; t <= last; t += 8)
+    {
+      __builtin_prefetch(t);
+    }
+    __builtin_prefetch(last);
+  }
+  for (std::size_t line = 0; line < 64; line += 16) // 16 four-byte values per 64-byte line
+  {
+    const std::size_t p = base + line;
+    if (p + sz < n)
+    {
+      __builtin_prefetch(ids + p + sz);
+      __builtin_prefetch(labels + p + sz);
+    }
+    if (p >= sz && p < n + sz)
+    {
+      __builtin_prefetch(ids + p - sz);
+      __builtin_prefetch(labels + p - sz);
+    }
+    for (const std::size_t q : { p + sy, p - sy })
+    {
+      if (q < n)
+      {
+        __builtin_prefetch(ids + q);
+        __builtin_prefetch(labels + q);
+      }
+    }
+    if (line == 0) // the classes: a byte per voxel, 64 to a line
+    {
+      for (const std::size_t q : { p, p + sy, p - sy, p + sz, p - sz })
+      {
+        if (q < n)
+        {
+          __builtin_prefetch(VoxelClass.data() + q);
+        }
+      }
+    }
+    if (Density)
+    {
+      for (const std::size_t q : { p, p + sy, p - sy, p + sz, p - sz })
+      {
+        if (q < n) // p - s wraps around below 0 to a large value
+        {
+          __builtin_prefetch(Density + q);
+        }
+      }
+    }
+  }
 }
 
 int CVDLevel::VisitWord(std::size_t w, std::uint64_t bits, int slab)
@@ -448,17 +526,22 @@ bool CVDLevel::CanRemove(std::size_t p, int slab)
 {
   // Removing p keeps C_i 6-connected iff p's 6-neighbours in C_i stay connected without p; a
   // move never empties a cluster. A refusal depends on C_i's voxels only, which change exactly
-  // when its drift does: it is remembered (per slab, so that no two workers share a map) until
+  // when its drift does: it is remembered (per slab, so that no two workers share a table) until
   // then, and the flood fill that proved it is not run again.
   const std::int32_t c = LoadId(ClusterId, p);
   if (Clusters[c].Size <= 1)
   {
     return false;
   }
-  auto& refused = Queue.Refused[static_cast<std::size_t>(slab + 1)];
+  std::vector<SwapQueue::Refusal>& refused = Queue.Refused[static_cast<std::size_t>(slab + 1)];
+  if (refused.empty())
+  {
+    refused.resize(std::size_t(1) << RefusalBits);
+  }
   const double drift = LoadRelaxed(Queue.Drift, static_cast<std::size_t>(c));
-  const auto known = refused.find(p);
-  if (known != refused.end() && known->second.first == c && known->second.second == drift)
+  SwapQueue::Refusal& slot =
+    refused[(static_cast<std::uint32_t>(p) * 2654435761u) >> (32 - RefusalBits)];
+  if (slot.Cluster == c && slot.Voxel == p && slot.Drift == drift)
   {
     return false;
   }
@@ -466,11 +549,7 @@ bool CVDLevel::CanRemove(std::size_t p, int slab)
   {
     return true;
   }
-  if (refused.size() >= RefusalsPerSlab)
-  {
-    refused.clear(); // a bound on the memory; the answers do not depend on it
-  }
-  refused[p] = { c, drift };
+  slot = { p, drift, c };
   return false;
 }
 } // namespace cvd
