@@ -315,7 +315,7 @@ void SmoothOffsets(const TetTopology& topo,
         // Only offsets within 60 degrees of its own: across a tract or plate a few voxels
         // thick the neighbours' offsets point the other way, and would cancel its own.
         const Vec3& d = offsets[j];
-        if (Dot(own, d) > 0.5 * ownLength * Norm(d))
+        if (own[0] * d[0] + own[1] * d[1] + own[2] * d[2] > 0.5 * ownLength * Norm(d))
         {
           sum = Axpy(1.0, d, sum);
           ++count;
