@@ -255,77 +255,6 @@ Vec3 Compensation(const TetTopology& topo,
   const double shrink = length > largest ? largest / length : 1.0;
   return { shrink * d[0], shrink * d[1], shrink * d[2] };
 }
-
-/// Each offset averaged with those of its surface neighbours (the other corners of its surface
-/// triangles) among `vertices` with the same materials around them (the same patch or curve)
-/// that point within 60 degrees of it, uniform weights, once: a vertex's own ring reads the
-/// target's bends at the triangles' scale (a terrace's cap) as curvature of the surface, and pushed
-/// the vertex past it (Algorithm.md section 5.1).
-void SmoothOffsets(const TetTopology& topo,
-  const std::vector<int>& vertices,
-  int threads,
-  std::vector<Vec3>& offsets)
-{
-  std::vector<int> index(topo.NumberOfPoints(), -1);
-  for (std::size_t i = 0; i < vertices.size(); ++i)
-  {
-    index[vertices[i]] = static_cast<int>(i);
-  }
-  std::vector<std::vector<std::int32_t>> materials(vertices.size());
-  std::vector<Vec3> smoothed(offsets.size());
-  const auto each = [&](auto work)
-  {
-    ParallelFor(0,
-      static_cast<std::int64_t>(vertices.size()),
-      256,
-      threads,
-      nullptr,
-      [&](std::int64_t lo, std::int64_t hi, int)
-      {
-        for (std::int64_t i = lo; i < hi; ++i)
-          work(static_cast<std::size_t>(i));
-      });
-  };
-  each([&](std::size_t i) { materials[i] = MaterialsAround(topo, vertices[i]); });
-  each(
-    [&](std::size_t i)
-    {
-      const int v = vertices[i];
-      std::vector<int> neighbours;
-      ForSurfaceFaces(topo,
-        v,
-        [&](long long key)
-        {
-          const std::array<int, 4>& tet = topo.Tet(static_cast<int>(key / 4));
-          for (int c = 0; c < 4; ++c)
-          {
-            const int j = c == key % 4 || tet[c] == v ? -1 : index[tet[c]];
-            if (j >= 0 && materials[j] == materials[i])
-              neighbours.push_back(j);
-          }
-        });
-      std::sort(neighbours.begin(), neighbours.end());
-      neighbours.erase(std::unique(neighbours.begin(), neighbours.end()), neighbours.end());
-      Vec3 sum = offsets[i];
-      int count = 1;
-      const Vec3& own = offsets[i];
-      const double ownLength = Norm(own);
-      for (int j : neighbours)
-      {
-        // Only offsets within 60 degrees of its own: across a tract or plate a few voxels
-        // thick the neighbours' offsets point the other way, and would cancel its own.
-        const Vec3& d = offsets[j];
-        if (own[0] * d[0] + own[1] * d[1] + own[2] * d[2] > 0.5 * ownLength * Norm(d))
-        {
-          sum = Axpy(1.0, d, sum);
-          ++count;
-        }
-      }
-      const double scale = 1.0 / count;
-      smoothed[i] = { scale * sum[0], scale * sum[1], scale * sum[2] };
-    });
-  offsets.swap(smoothed);
-}
 } // namespace
 
 void ChordCompensations(const TetTopology& topo,
@@ -351,6 +280,5 @@ void ChordCompensations(const TetTopology& topo,
       for (std::int64_t i = lo; i < hi; ++i)
         offsets[i] = Compensation(topo, triangles, vertices[i], largest);
     });
-  SmoothOffsets(topo, vertices, threads, offsets);
 }
 } // namespace voxeltet

@@ -16,11 +16,9 @@ namespace voxeltet
 /// its corners on the target (their projections): the gap of the inscribed triangle, whatever
 /// offset the corners carry now (measured on the current corners, the gap shrinks by their own
 /// compensation and the sweeps oscillate about 3/7 of it). At most `largest` long; zero if
-/// none is found. Then averaged once with the offsets of its surface neighbours among
-/// `vertices` on the same patch or curve that point within 60 degrees of it (SmoothOffsets).
-/// Before the averaging, the same offsets as one vertex at a time, bit for bit: every
-/// projection is a pure function of its query. Projections go through memo when given
-/// (ProjectionMemo, prepared for `threads`), in parallel.
+/// none is found. The same offsets as one vertex at a time, bit for bit: every projection is
+/// a pure function of its query. Projections go through memo when given (ProjectionMemo,
+/// prepared for `threads`), in parallel.
 void ChordCompensations(const TetTopology& topo,
   const SurfaceTarget& target,
   double radius,

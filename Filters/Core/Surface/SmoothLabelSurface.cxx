@@ -43,48 +43,21 @@ std::vector<std::uint8_t> RunLengths(const LabelGrid& labels)
 }
 } // namespace
 
-namespace
-{
-/// sigma (world) limited so that the stencil 2 (Reach sigma + 1) + 1 voxels fits in `stencil`.
-double FitStencil(double world, const Vec3& s, int stencil)
-{
-  for (int a = 0; a < 3; ++a)
-  {
-    world = std::min(world, ((stencil - 1) / 2 - 1) / Reach * s[a]);
-  }
-  return world;
-}
-} // namespace
-
 SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels, double sigma)
   : ImplicitSurface(labels.Geometry)
   , Labels(labels)
-  , RunLength(std::make_shared<const std::vector<std::uint8_t>>(RunLengths(labels)))
 {
   const Vec3& s = labels.Geometry.Spacing;
   const double mean = std::cbrt(s[0] * s[1] * s[2]);
-  this->SetSigma(FitStencil(std::clamp(sigma, 0.1, 4.0) * mean, s, MaximumStencil));
-  // The staircase's terraces curve the level sets of the fine Gaussian at the scale of a voxel
-  // (convex at a terrace's rim, concave at its foot): the deblurring takes the curvature of a
-  // coarser one, in which the terraces average out.
-  this->Coarse.reset(new SmoothLabelSurface(
-    labels, FitStencil(CurvatureScale * this->SigmaWorld, s, MaximumStencil), this->RunLength));
-}
-
-SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels,
-  double sigmaWorld,
-  std::shared_ptr<const std::vector<std::uint8_t>> runLength)
-  : ImplicitSurface(labels.Geometry)
-  , Labels(labels)
-  , RunLength(std::move(runLength))
-{
-  this->SetSigma(sigmaWorld);
-}
-
-void SmoothLabelSurface::SetSigma(double world)
-{
-  const Vec3& s = this->Labels.Geometry.Spacing;
+  double world = std::clamp(sigma, 0.1, 4.0) * mean;
+  for (int a = 0; a < 3; ++a)
+  {
+    // The stencil 2 (Reach sigma + 1) + 1 voxels must fit in MaximumStencil.
+    const double largest = ((MaximumStencil - 1) / 2 - 1) / Reach * s[a];
+    world = std::min(world, largest);
+  }
   this->SigmaWorld = world;
+  this->RunLength = RunLengths(labels);
   for (int a = 0; a < 3; ++a)
   {
     this->SigmaVoxels[a] = world / s[a];
@@ -206,7 +179,7 @@ bool SmoothLabelSurface::RowSums(const AxisWeights& wx,
   }
   const std::size_t base = this->Labels.Geometry.Index(0, j, k);
   const std::int32_t* row = &this->Labels.Material[base];
-  const std::uint8_t* length = &(*this->RunLength)[base];
+  const std::uint8_t* length = &this->RunLength[base];
   if (inX && length[first] >= wx.Count)
   {
     return wholeRow(row[first]); // inside the grid, one run: read from the run lengths
@@ -265,7 +238,7 @@ void SmoothLabelSurface::Sum(const std::int32_t* materials,
   // per row). N == 0: any count. The sums are the same, operation for operation.
   constexpr int Size = N > 0 ? N : MaximumMaterials;
   const int n = N > 0 ? N : count;
-  const bool patch = n == 2 && h != nullptr;
+  const bool patch = n == 2;
   const double perWorld = 1.0 / this->SigmaWorld;
   const AxisWeights& wx = *w[0];
   const auto& d = this->Labels.Geometry.Dims;
@@ -339,64 +312,29 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
     default:
       this->Sum<0>(materials, count, w, first, values, gradients, h);
   }
-  if (count == 2 && this->Coarse)
+  if (count == 2)
   {
-    this->Deblur(materials, x, values, gradients, h);
+    this->Deblur(values, gradients, h);
   }
 }
 
-void SmoothLabelSurface::Deblur(const std::int32_t* materials,
-  const Vec3& x,
-  double* values,
-  const Vec3* gradients,
-  const double* hf) const
+void SmoothLabelSurface::Deblur(double* values, const Vec3* gradients, const double* h) const
 {
-  const Vec3 f{ gradients[0][0] - gradients[1][0],
+  // f = phi_0 - phi_1, g its gradient: the sum of the principal curvatures of the level set
+  // (positive where material 0 is convex) is -div(g / |g|) = -(tr H / |g| - g'Hg / |g|^3).
+  const Vec3 g{ gradients[0][0] - gradients[1][0],
     gradients[0][1] - gradients[1][1],
     gradients[0][2] - gradients[1][2] };
-  const double norm = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-  // The coarse f = phi_0 - phi_1 and its Hessian h at x.
-  const SmoothLabelSurface& coarse = *this->Coarse;
-  AxisWeights scratch[3];
-  const AxisWeights* w[3];
-  int first[3];
-  for (int a = 0; a < 3; ++a)
-  {
-    w[a] = &coarse.Weights(a, x[a], scratch[a], first[a]);
-  }
-  double v[2] = { 0, 0 };
-  Vec3 gradient[2] = { { 0, 0, 0 }, { 0, 0, 0 } };
-  double h[6] = { 0, 0, 0, 0, 0, 0 }; // xx yy zz xy xz yz
-  coarse.Sum<2>(materials, 2, w, first, v, gradient, h);
-  // g the coarse gradient: the sum of the principal curvatures of its level set (positive
-  // where material 0 is convex) is -div(g / |g|) = -(tr H / |g| - g'Hg / |g|^3).
-  const Vec3 g{ gradient[0][0] - gradient[1][0],
-    gradient[0][1] - gradient[1][1],
-    gradient[0][2] - gradient[1][2] };
   const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
   if (!(g2 > 1e-24))
   {
     return;
   }
-  const double gNorm = std::sqrt(g2);
+  const double norm = std::sqrt(g2);
   const double gHg = h[0] * g[0] * g[0] + h[1] * g[1] * g[1] + h[2] * g[2] * g[2] +
                      2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
-  const double coarseCurvature = -((h[0] + h[1] + h[2]) / gNorm - gHg / (g2 * gNorm));
+  const double curvature = -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
   const double s = this->SigmaWorld;
-  double curvature = coarseCurvature;
-  // Where the coarse zero level is far from x (beyond sigma / 2, first order), the coarse
-  // Gaussian has smoothed the shape itself away (a tract or plate a few voxels thick): there
-  // the fine level set's own curvature takes over, wholly beyond sigma (JHU 2 mm N 5000
-  // misclassified 8.20 % with the coarse curvature everywhere, 7.99 % so, 7.79 % at sigma).
-  const double distance = std::abs(v[0] - v[1]) / gNorm;
-  if (distance > 0.5 * s && norm > 1e-12)
-  {
-    const double fHf = hf[0] * f[0] * f[0] + hf[1] * f[1] * f[1] + hf[2] * f[2] * f[2] +
-                       2 * (hf[3] * f[0] * f[1] + hf[4] * f[0] * f[2] + hf[5] * f[1] * f[2]);
-    const double fine = -((hf[0] + hf[1] + hf[2]) / norm - fHf / (norm * norm * norm));
-    const double weight = std::clamp((s - distance) / (0.5 * s), 0.0, 1.0);
-    curvature = weight * coarseCurvature + (1 - weight) * fine;
-  }
   const double shift = std::clamp(0.5 * s * s * curvature, -0.25 * s, 0.25 * s);
   values[0] += shift * norm; // the zero level moves by shift toward material 1
 }
