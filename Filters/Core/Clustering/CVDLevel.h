@@ -234,6 +234,8 @@ private:
   long long ParallelPhase(const std::vector<std::uint64_t>& queue, bool shifted, StopFlag* stop);
   /// Prefetches the cache lines that the visits of queue word w will load (result-neutral).
   void Prefetch(std::size_t w) const;
+  /// Prefetch of the word PrefetchWords ahead of w in queue, if it holds voxels to visit.
+  void PrefetchAhead(const std::vector<std::uint64_t>& queue, std::size_t w) const;
   int VisitWord(std::size_t w, std::uint64_t bits, int slab);
   int Visit(std::size_t p, int slab);
   /// slack: when no move was found, how far p's clusters may drift before one could gain.

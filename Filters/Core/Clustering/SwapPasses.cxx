@@ -161,10 +161,7 @@ long long CVDLevel::ParallelPhase(const std::vector<std::uint64_t>& queue,
         {
           bits &= ~(~std::uint64_t(0) << (to - w * 64));
         }
-        if (w + PrefetchWords < queue.size() && queue[w + PrefetchWords] != 0)
-        {
-          Prefetch(w + PrefetchWords);
-        }
+        PrefetchAhead(queue, w);
         moves[slab] += VisitWord(w, bits, static_cast<int>(slab));
       }
     });
@@ -199,16 +196,21 @@ long long CVDLevel::SwapPass(StopFlag* stop)
     {
       break;
     }
-    if (w + PrefetchWords < Queue.Deferred.size() && Queue.Deferred[w + PrefetchWords] != 0)
-    {
-      Prefetch(w + PrefetchWords);
-    }
+    PrefetchAhead(Queue.Deferred, w);
     moves += VisitWord(w, Queue.Deferred[w], -1);
   }
   // While many voxels move, every cluster drifts past the slacks before they could save an
   // evaluation: they are computed once the moves are down to 2 % of the domain.
   Queue.Bounded = moves * 50 < static_cast<long long>(DomainVoxels);
   return moves;
+}
+
+void CVDLevel::PrefetchAhead(const std::vector<std::uint64_t>& queue, std::size_t w) const
+{
+  if (w + PrefetchWords < queue.size() && queue[w + PrefetchWords] != 0)
+  {
+    Prefetch(w + PrefetchWords);
+  }
 }
 
 void CVDLevel::Prefetch(std::size_t w) const
