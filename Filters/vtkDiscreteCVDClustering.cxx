@@ -106,6 +106,7 @@ voxeltet::ClusteringParameters CoreParameters(vtkDiscreteCVDClustering* f)
   parameters.NumberOfClusters = f->GetNumberOfClusters();
   parameters.MaximumNumberOfPasses = f->GetMaximumNumberOfPasses();
   parameters.EnergyTolerance = f->GetEnergyTolerance();
+  parameters.SiteTolerance = f->GetSiteTolerance();
   parameters.Seed = static_cast<std::uint32_t>(f->GetSeed());
   parameters.ConstrainBoundarySites = f->GetConstrainBoundarySites();
   parameters.KeepAllComponents = f->GetKeepAllComponents();
@@ -194,6 +195,7 @@ void vtkDiscreteCVDClustering::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "NumberOfClusters: " << this->NumberOfClusters << "\n";
   os << indent << "MaximumNumberOfPasses: " << this->MaximumNumberOfPasses << "\n";
   os << indent << "EnergyTolerance: " << this->EnergyTolerance << "\n";
+  os << indent << "SiteTolerance: " << this->SiteTolerance << "\n";
   os << indent << "Seed: " << this->Seed << "\n";
   os << indent << "ConstrainBoundarySites: " << this->ConstrainBoundarySites << "\n";
   os << indent << "KeepAllComponents: " << this->KeepAllComponents << "\n";

@@ -79,6 +79,17 @@ public:
 
   ///@{
   /**
+   * The passes of a level end when its sites moved by at most this fraction of their clusters'
+   * size per pass (root mean square over the clusters and the last 5 passes; a cluster's size:
+   * the edge of a cube of its volume). 0: only the energy tolerance, a pass without moves or the
+   * budget end them. Default 0.02, range 0 to 1.
+   */
+  vtkSetClampMacro(SiteTolerance, double, 0.0, 1.0);
+  vtkGetMacro(SiteTolerance, double);
+  ///@}
+
+  ///@{
+  /**
    * Seed of the random initialisation. Default 0.
    */
   vtkSetClampMacro(Seed, int, 0, VTK_INT_MAX);
@@ -187,6 +198,7 @@ protected:
   int NumberOfClusters = 1000;
   int MaximumNumberOfPasses = 200;
   double EnergyTolerance = 3e-4;
+  double SiteTolerance = 0.02;
   int Seed = 0;
   bool ConstrainBoundarySites = true;
   bool KeepAllComponents = false;

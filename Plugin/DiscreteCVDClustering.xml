@@ -62,6 +62,11 @@
         <DoubleRangeDomain name="range" min="0" max="1"/>
         <Documentation>A level's passes end when the energy decreased by at most this fraction over the last 5 passes (0: only a pass without moves or the budget ends them).</Documentation>
       </DoubleVectorProperty>
+      <DoubleVectorProperty name="SiteTolerance" command="SetSiteTolerance"
+                            number_of_elements="1" default_values="0.02" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>A level's passes end when its sites moved by at most this fraction of their clusters' size per pass, root mean square over the clusters and the last 5 passes (0: only the energy tolerance, a pass without moves or the budget end them).</Documentation>
+      </DoubleVectorProperty>
       <IntVectorProperty name="Seed" command="SetSeed" number_of_elements="1" default_values="0"
                          panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" max="2147483647"/>
@@ -97,6 +102,7 @@
         <Property name="DensityArrayName"/>
         <Property name="MaximumNumberOfPasses"/>
         <Property name="EnergyTolerance"/>
+        <Property name="SiteTolerance"/>
         <Property name="Seed"/>
       </PropertyGroup>
       <PropertyGroup label="Domain">

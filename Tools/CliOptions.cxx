@@ -138,6 +138,12 @@ void AddClusteringOptions(CommandLine& cli, vtkDiscreteCVDClustering* f)
     f,
     EnergyTolerance,
     "a level ends when its energy decreased by at most this fraction over 5 passes (0: never)");
+  VOXELTET_CLAMPED_REAL_OPTION(cli,
+    g,
+    f,
+    SiteTolerance,
+    "a level ends when its sites moved by at most this fraction of their clusters' size per pass "
+    "(RMS over 5 passes; 0: never)");
   VOXELTET_CLAMPED_INT_OPTION(cli, g, f, Seed, 0, "seed of the random initialisation");
   VOXELTET_BOOL_OPTION(cli,
     g,

@@ -117,6 +117,20 @@ std::vector<Case> Cases()
     c.Parameters.EnergyTolerance = 1e-4;
     cases.push_back(c);
   }
+  {
+    // The sphere with the default tolerances: level 0 ends when its sites settle (issue 14, the
+    // site tolerance), with moves left.
+    Case c{ "sphere-sites", MakeVolume("sphere", 40), {}, {}, 0ull };
+    c.Parameters.NumberOfClusters = 100;
+    c.Parameters.Seed = 3;
+    cases.push_back(c);
+  }
+  // The first five keep no site tolerance (recorded before it was added): they guard the bits of
+  // the passes, not the default.
+  for (std::size_t k = 0; k < 5; ++k)
+  {
+    cases[k].Parameters.SiteTolerance = 0;
+  }
   // The first four keep the tolerance they were recorded with (3e-5, the default until issue 14
   // raised it to 1e-4): they guard the bits of the passes, not the default.
   for (std::size_t k = 0; k < 4; ++k)
@@ -127,12 +141,14 @@ std::vector<Case> Cases()
   // unchanged by the energy tolerance (issue 14, default 3e-5 over 5 passes: each of their levels
   // ends by a pass without moves before it is met) and by the coarse levels chosen from the
   // median expected cluster size instead of the 1 % quantile (the same levels for these uniform
-  // or mild densities). The fifth recorded when the tolerance was added (issue 14).
+  // or mild densities). The fifth recorded when the tolerance was added (issue 14), the sixth
+  // when the site tolerance was (issue 14, session 17).
   const std::uint64_t expected[] = { 0x0c0814862d9d259bull,
     0x91f78cf852fb311cull,
     0xdcac7718bc08dacfull,
     0x67b2c2cf125cced7ull,
-    0x127d1d8544f081baull };
+    0x127d1d8544f081baull,
+    0xe47ca1a34af0e7a3ull };
   for (std::size_t k = 0; k < cases.size(); ++k)
   {
     cases[k].Expected = expected[k];

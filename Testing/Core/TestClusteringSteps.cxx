@@ -349,7 +349,7 @@ TEST(ClusteringSteps, AbortDuringThePassesAfterTheFinalRepairIsReported)
   always.StopAt = 1;
   StopFlag stop(&always);
   PassOutcome outcome;
-  RepairAfterPasses(stopped, 0.0, ProgressRange(&always), stop, nullptr, outcome);
+  RepairAfterPasses(stopped, PassTolerances{}, ProgressRange(&always), stop, nullptr, outcome);
   EXPECT_TRUE(outcome.Aborted);
 
   CVDLevel finished(grid, nullptr, 1.0f, grid.Geometry.Spacing[0], { 0, 0, 0 }, true, 1);
@@ -357,7 +357,7 @@ TEST(ClusteringSteps, AbortDuringThePassesAfterTheFinalRepairIsReported)
   StopAfter never;
   StopFlag noStop(&never);
   PassOutcome completed;
-  RepairAfterPasses(finished, 0.0, ProgressRange(&never), noStop, nullptr, completed);
+  RepairAfterPasses(finished, PassTolerances{}, ProgressRange(&never), noStop, nullptr, completed);
   EXPECT_FALSE(completed.Aborted);
   EXPECT_GE(completed.Passes, 1);
   EXPECT_EQ(finished.RepairConnectivity(true), 0); // connected again

@@ -28,10 +28,12 @@ ClusteringResult Cluster(const LabelGrid& grid,
   bool constrain = true,
   std::uint32_t seed = 7,
   int threads = 0,
-  double tolerance = ClusteringParameters{}.EnergyTolerance)
+  double tolerance = ClusteringParameters{}.EnergyTolerance,
+  double siteTolerance = ClusteringParameters{}.SiteTolerance)
 {
   ClusteringParameters parameters;
   parameters.EnergyTolerance = tolerance;
+  parameters.SiteTolerance = siteTolerance;
   parameters.NumberOfClusters = n;
   parameters.Seed = seed;
   parameters.ConstrainBoundarySites = constrain;
@@ -413,8 +415,8 @@ TEST(DiscreteCVD, EnergyDecreasesToALocalMinimum)
   for (const bool constrain : { true, false })
   {
     const int n = 30;
-    // No energy tolerance: the passes run to a pass without moves, a local minimum.
-    const ClusteringResult r = Cluster(grid, n, {}, constrain, 7, 0, 0.0);
+    // No tolerance: the passes run to a pass without moves, a local minimum.
+    const ClusteringResult r = Cluster(grid, n, {}, constrain, 7, 0, 0.0, 0.0);
     ASSERT_EQ(r.Reason, StopReason::Converged) << r.Message;
     ASSERT_FALSE(r.Levels.empty());
     EXPECT_EQ(r.Levels.back().Stop, LevelStop::NoMoves);
@@ -902,8 +904,8 @@ TEST(DiscreteCVD, EnergyToleranceEndsALevelAndEachLevelIsReported)
   const std::vector<float> density =
     DensityAlongX(grid, [nx](int i) { return 1.0f + 4.0f * i / nx; });
   const int n = 150;
-  const ClusteringResult exact = Cluster(grid, n, density, true, 7, 0, 0.0);
-  const ClusteringResult loose = Cluster(grid, n, density, true, 7, 0, 1e-2);
+  const ClusteringResult exact = Cluster(grid, n, density, true, 7, 0, 0.0, 0.0);
+  const ClusteringResult loose = Cluster(grid, n, density, true, 7, 0, 1e-2, 0.0);
   ASSERT_EQ(exact.Reason, StopReason::Converged) << exact.Message;
   ASSERT_EQ(loose.Reason, StopReason::Converged) << loose.Message;
   ExpectValidPartition(grid, loose, n);
@@ -941,6 +943,36 @@ TEST(DiscreteCVD, EnergyToleranceEndsALevelAndEachLevelIsReported)
   }
   // Not much worse than the local minimum.
   EXPECT_LT(e.back(), exact.EnergyPerPass.back() * 1.05);
+}
+
+TEST(DiscreteCVD, SiteToleranceEndsALevelWhenTheSitesSettle)
+{
+  // The density ramp of the test above: without tolerances the passes run to a pass without
+  // moves; with the site tolerance alone (5 % of a cluster's size per pass, RMS over 5 passes)
+  // level 0 ends earlier with moves left, reported as "sites settled", its energy close to the
+  // local minimum's; a tighter site tolerance runs longer.
+  const LabelGrid grid = MakeVolume("two-materials", 40);
+  const int nx = grid.Geometry.Dims[0];
+  const std::vector<float> density =
+    DensityAlongX(grid, [nx](int i) { return 1.0f + 4.0f * i / nx; });
+  const int n = 150;
+  const ClusteringResult exact = Cluster(grid, n, density, true, 7, 0, 0.0, 0.0);
+  const ClusteringResult settled = Cluster(grid, n, density, true, 7, 0, 0.0, 5e-2);
+  const ClusteringResult tight = Cluster(grid, n, density, true, 7, 0, 0.0, 1e-2);
+  ASSERT_EQ(settled.Reason, StopReason::Converged) << settled.Message;
+  ExpectValidPartition(grid, settled, n);
+  EXPECT_EQ(exact.Levels.back().Stop, LevelStop::NoMoves);
+  EXPECT_EQ(settled.Levels.back().Stop, LevelStop::SitesSettled);
+  EXPECT_GT(settled.Levels.back().LastMoves, 0);
+  EXPECT_GE(settled.NumberOfPasses, 5);
+  EXPECT_LT(settled.NumberOfPasses, exact.NumberOfPasses);
+  EXPECT_LE(settled.NumberOfPasses, tight.NumberOfPasses);
+  EXPECT_NE(LevelReportText(settled).find("sites settled"), std::string::npos);
+  EXPECT_LT(settled.EnergyPerPass.back(), exact.EnergyPerPass.back() * 1.05);
+  std::printf("exact %d passes, site tolerance 5e-2 %d, 1e-2 %d\n",
+    exact.NumberOfPasses,
+    settled.NumberOfPasses,
+    tight.NumberOfPasses);
 }
 
 TEST(DiscreteCVD, PassBudget)

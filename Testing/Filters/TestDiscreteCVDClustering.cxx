@@ -288,10 +288,12 @@ TEST(DiscreteCVDClustering, DefaultsAgreeWithThePluginXml)
   EXPECT_EQ(xmlDefault("NumberOfThreads"), std::to_string(f->GetNumberOfThreads()));
   EXPECT_EQ(std::stod(xmlDefault("IsoValue")), f->GetIsoValue());
   EXPECT_EQ(std::stod(xmlDefault("EnergyTolerance")), f->GetEnergyTolerance());
+  EXPECT_EQ(std::stod(xmlDefault("SiteTolerance")), f->GetSiteTolerance());
   voxeltet::ClusteringParameters core;
   EXPECT_EQ(core.NumberOfClusters, f->GetNumberOfClusters());
   EXPECT_EQ(core.MaximumNumberOfPasses, f->GetMaximumNumberOfPasses());
   EXPECT_EQ(core.EnergyTolerance, f->GetEnergyTolerance());
+  EXPECT_EQ(core.SiteTolerance, f->GetSiteTolerance());
   EXPECT_EQ(core.ConstrainBoundarySites, f->GetConstrainBoundarySites());
   EXPECT_EQ(core.KeepAllComponents, f->GetKeepAllComponents());
   std::ostringstream printed;
@@ -299,6 +301,7 @@ TEST(DiscreteCVDClustering, DefaultsAgreeWithThePluginXml)
   for (const char* p : { "NumberOfClusters",
          "MaximumNumberOfPasses",
          "EnergyTolerance",
+         "SiteTolerance",
          "Seed",
          "ConstrainBoundarySites",
          "KeepAllComponents",

@@ -244,6 +244,34 @@ void CVDLevel::Reset()
   }
 }
 
+double CVDLevel::SiteMotion(std::vector<Vec3>& sites) const
+{
+  // The mean over the clusters of |z_i - z_i'|^2 / h_i^2 with h_i = V_i^(1/3), the edge of a
+  // cube of the cluster's volume (its spacing to the next sites, up to a factor): a graded
+  // clustering's small clusters count as much as its large ones.
+  const std::size_t n = Clusters.size();
+  const bool first = sites.size() != n;
+  sites.resize(n);
+  const double voxel = LevelSpacing[0] * LevelSpacing[1] * LevelSpacing[2];
+  double sum = 0;
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    const ClusterSums& sums = Clusters[c];
+    if (sums.Size <= 0)
+    {
+      continue;
+    }
+    const Vec3 z = Energy.Site(sums);
+    if (!first)
+    {
+      const double volume = sums.Size * voxel;
+      sum += SquaredDistance(z, sites[c]) / std::cbrt(volume * volume);
+    }
+    sites[c] = z;
+  }
+  return first || n == 0 ? 0.0 : sum / static_cast<double>(n);
+}
+
 double CVDLevel::TotalEnergy() const
 {
   double total = 0;

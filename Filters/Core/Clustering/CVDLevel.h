@@ -169,6 +169,10 @@ public:
   /// workers poll stop (may be null) and leave the pass unfinished once it is set.
   long long SwapPass(StopFlag* stop);
   double TotalEnergy() const;
+  /// The sites' motion since `sites` (the sites of an earlier call, replaced by the current
+  /// ones): the mean over the clusters of the squared displacement over the squared edge of a
+  /// cube of the cluster's volume. 0 when `sites` does not hold one site per cluster.
+  double SiteMotion(std::vector<Vec3>& sites) const;
 
   Element MakeElement(std::size_t p) const
   {

@@ -41,7 +41,7 @@ constexpr int SpreadPasses = 50;
 
 PassOutcome RunPasses(CVDLevel& level,
   int maxPasses,
-  double tolerance,
+  const PassTolerances& tolerances,
   const ProgressRange& range,
   const char* phase,
   StopFlag& stop,
@@ -50,6 +50,14 @@ PassOutcome RunPasses(CVDLevel& level,
   PassOutcome outcome;
   std::vector<double> history(1, level.TotalEnergy()); // before the passes, then after each
   double firstGain = 0, shown = 0;
+  const double tolerance = tolerances.Energy;
+  // The sites' motion per pass (CVDLevel::SiteMotion), for the site tolerance.
+  std::vector<Vec3> sites;
+  std::vector<double> motion;
+  if (tolerances.Sites > 0)
+  {
+    level.SiteMotion(sites);
+  }
   while (outcome.Passes < maxPasses)
   {
     if (stop.Poll())
@@ -75,6 +83,27 @@ PassOutcome RunPasses(CVDLevel& level,
     {
       outcome.Converged = true;
       break;
+    }
+    // The site tolerance (Algorithm.md section 3, step 5): on real segmentations the sites creep
+    // on for tens of passes, each moving them by a small fraction of their spacing, after the
+    // mesh has its shape.
+    if (tolerances.Sites > 0)
+    {
+      motion.push_back(level.SiteMotion(sites));
+      if (outcome.Passes >= EnergyToleranceWindow)
+      {
+        double mean = 0;
+        for (int k = 1; k <= EnergyToleranceWindow; ++k)
+        {
+          mean += motion[motion.size() - k];
+        }
+        if (mean <= EnergyToleranceWindow * tolerances.Sites * tolerances.Sites)
+        {
+          outcome.Converged = true;
+          outcome.BySites = true;
+          break;
+        }
+      }
     }
     // The energy tolerance (Algorithm.md section 3, step 5): the moves may creep on for hundreds of
     // passes while the energy no longer changes in its first four digits.
@@ -121,13 +150,14 @@ void AppendPasses(const PassOutcome& extra, PassOutcome& outcome)
   outcome.Passes += extra.Passes;
   outcome.Converged = extra.Converged;
   outcome.ByTolerance = extra.ByTolerance;
+  outcome.BySites = extra.BySites;
   outcome.LastMoves = extra.Passes > 0 ? extra.LastMoves : outcome.LastMoves;
   outcome.Aborted = extra.Aborted;
 }
 } // namespace
 
 void RepairAfterPasses(CVDLevel& level,
-  double tolerance,
+  const PassTolerances& tolerance,
   const ProgressRange& range,
   StopFlag& stop,
   std::vector<double>* energies,
@@ -149,7 +179,7 @@ void RepairAfterPasses(CVDLevel& level,
 void SpreadSites(CVDLevel& level,
   const std::vector<std::int32_t>& component,
   const std::vector<int>& minimum,
-  double tolerance,
+  const PassTolerances& tolerance,
   const ProgressRange& range,
   StopFlag& stop,
   std::vector<double>* energies,
@@ -545,7 +575,9 @@ LevelStop StopOf(const cvd::PassOutcome& outcome)
   }
   if (outcome.Converged)
   {
-    return outcome.ByTolerance ? LevelStop::Tolerance : LevelStop::NoMoves;
+    return outcome.BySites       ? LevelStop::SitesSettled
+           : outcome.ByTolerance ? LevelStop::Tolerance
+                                 : LevelStop::NoMoves;
   }
   return LevelStop::PassLimit;
 }
@@ -578,25 +610,19 @@ cvd::PassOutcome PassLevel(cvd::CVDLevel& level,
   {
     energies->push_back(level.TotalEnergy());
   }
+  const cvd::PassTolerances tolerance{ parameters.EnergyTolerance, parameters.SiteTolerance };
   cvd::PassOutcome outcome = cvd::RunPasses(level,
     std::max(0, parameters.MaximumNumberOfPasses),
-    parameters.EnergyTolerance,
+    tolerance,
     range,
     l == 0 ? "Clustering: swap passes" : "Clustering: coarse passes",
     stop,
     energies);
   if (l == 0 && !outcome.Aborted)
   {
-    cvd::RepairAfterPasses(
-      level, parameters.EnergyTolerance, range.Sub(1, 1), stop, energies, outcome);
-    cvd::SpreadSites(level,
-      plan.Components.Id,
-      plan.Minimum,
-      parameters.EnergyTolerance,
-      range.Sub(1, 1),
-      stop,
-      energies,
-      outcome);
+    cvd::RepairAfterPasses(level, tolerance, range.Sub(1, 1), stop, energies, outcome);
+    cvd::SpreadSites(
+      level, plan.Components.Id, plan.Minimum, tolerance, range.Sub(1, 1), stop, energies, outcome);
   }
   result.Levels.push_back(ReportOf(level, outcome));
   return outcome;
@@ -674,6 +700,8 @@ const char* ToString(LevelStop stop)
       return "no moves";
     case LevelStop::Tolerance:
       return "energy tolerance";
+    case LevelStop::SitesSettled:
+      return "sites settled";
     case LevelStop::PassLimit:
       return "pass limit";
     case LevelStop::Skipped:

@@ -29,7 +29,8 @@
 // mean cluster >= 8; each level's
 // result is projected onto the next finer grid and refined there. A level's passes end when a pass
 // moves nothing, when the energy decreased by at most EnergyTolerance (relative) over the last 5
-// passes, or after MaximumNumberOfPasses. EnergyPerPass and NumberOfPasses are those of the
+// passes, when the sites moved by at most SiteTolerance of their clusters' size per pass over
+// those passes, or after MaximumNumberOfPasses. EnergyPerPass and NumberOfPasses are those of the
 // input grid's level; Levels reports each level's passes. Threads (Common/Parallel.h):
 // classification, projection and downsampling, and the two parallel phases of each pass (slabs
 // of z layers moving voxels between the clusters they own) run in parallel; the slabs depend on
@@ -54,6 +55,10 @@ struct ClusteringParameters
   /// A level ends when its energy decreased by at most this fraction over the last 5 passes
   /// (0: only a pass without moves ends it, or the budget).
   double EnergyTolerance = 3e-4;
+  /// A level ends when its sites moved by at most this fraction of their clusters' size per pass
+  /// (the root mean square over the clusters and the last 5 passes; the size: the edge of a cube
+  /// of the cluster's volume). 0: only the energy tolerance, a pass without moves or the budget.
+  double SiteTolerance = 0.02;
   std::uint32_t Seed = 0;             // the one seed of all randomness
   bool ConstrainBoundarySites = true; // paper eq. 11: sites on the highest voxel class present
   /// Every 6-connected component of the domain gets at least one site, however small (N is
@@ -90,10 +95,11 @@ struct ClusterSite
 /// Why the passes of one level ended.
 enum class LevelStop
 {
-  NoMoves,   // a pass moved nothing
-  Tolerance, // the energy tolerance was met
-  PassLimit, // MaximumNumberOfPasses ran
-  Skipped,   // the level's domain has more components than clusters: not clustered
+  NoMoves,      // a pass moved nothing
+  Tolerance,    // the energy tolerance was met
+  SitesSettled, // the site tolerance was met
+  PassLimit,    // MaximumNumberOfPasses ran
+  Skipped,      // the level's domain has more components than clusters: not clustered
   Aborted
 };
 const char* ToString(LevelStop stop);

@@ -17,24 +17,35 @@ namespace cvd
 /// step 5).
 constexpr int EnergyToleranceWindow = 5;
 
+/// What ends a level's passes besides a pass without moves (0: never; Algorithm.md section 3,
+/// step 5): the relative energy decrease over the window, and the sites' motion per pass
+/// (CVDLevel::SiteMotion, its root mean over the window).
+struct PassTolerances
+{
+  double Energy = 0;
+  double Sites = 0;
+};
+
 struct PassOutcome
 {
   int Passes = 0;            // passes started
   bool Converged = false;    // the last pass moved nothing, or the energy tolerance was met
   bool ByTolerance = false;  // Converged by the energy tolerance (moves remained)
+  bool BySites = false;      // Converged by the site tolerance (moves remained)
   bool Aborted = false;      // the stop flag was set (the level is then unfinished)
   long long FirstMoves = -1; // moves of the first pass (-1: no pass)
   long long LastMoves = -1;  // moves of the last pass (-1: no pass)
 };
 
 /// The swap passes of one level until a pass moves nothing, the energy decreased by at most
-/// tolerance (relative) over the last EnergyToleranceWindow passes (tolerance 0: never),
-/// maxPasses ran or stop is set (polled before each pass and by the workers within it).
+/// tolerance.Energy (relative) over the last EnergyToleranceWindow passes, the sites moved by at
+/// most tolerance.Sites of their clusters' size per pass over those passes (RMS), maxPasses ran
+/// or stop is set (polled before each pass and by the workers within it).
 /// Progress over the passes goes to `range`; the total energy after each pass to `energies`
 /// (may be null).
 PassOutcome RunPasses(CVDLevel& level,
   int maxPasses,
-  double tolerance,
+  const PassTolerances& tolerance,
   const ProgressRange& range,
   const char* phase,
   StopFlag& stop,
@@ -45,7 +56,7 @@ PassOutcome RunPasses(CVDLevel& level,
 /// count added to outcome.Passes, their convergence replacing outcome.Converged, a stop during
 /// them setting outcome.Aborted) and a last repair; `tolerance` as for RunPasses.
 void RepairAfterPasses(CVDLevel& level,
-  double tolerance,
+  const PassTolerances& tolerance,
   const ProgressRange& range,
   StopFlag& stop,
   std::vector<double>* energies,
@@ -56,7 +67,7 @@ void RepairAfterPasses(CVDLevel& level,
 void SpreadSites(CVDLevel& level,
   const std::vector<std::int32_t>& component,
   const std::vector<int>& minimum,
-  double tolerance,
+  const PassTolerances& tolerance,
   const ProgressRange& range,
   StopFlag& stop,
   std::vector<double>* energies,
