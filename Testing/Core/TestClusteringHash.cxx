@@ -127,9 +127,12 @@ std::vector<Case> Cases()
   // unchanged by the energy tolerance (issue 14, default 3e-5 over 5 passes: each of their levels
   // ends by a pass without moves before it is met) and by the coarse levels chosen from the
   // median expected cluster size instead of the 1 % quantile (the same levels for these uniform
-  // or mild densities). The fifth recorded when the tolerance was added (issue 14).
+  // or mild densities). The fifth recorded when the tolerance was added (issue 14). The second
+  // (two materials, 150 sites on 18336 voxels, a density ramp 1..10) re-recorded when the cap
+  // where labels meet became at least 0.8 of the mean cluster (session 17, issue 12: 98 voxels
+  // instead of 24, which flattens its ramp): 0x91f78cf852fb311c -> 0x5e4213c7b4905bd5.
   const std::uint64_t expected[] = { 0x0c0814862d9d259bull,
-    0x91f78cf852fb311cull,
+    0x5e4213c7b4905bd5ull,
     0xdcac7718bc08dacfull,
     0x67b2c2cf125cced7ull,
     0x127d1d8544f081baull };

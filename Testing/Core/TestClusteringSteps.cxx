@@ -492,8 +492,10 @@ TEST(ClusterCap, TheMinimumClusterFollowsTheThicknessOfOneLabelParts)
   EXPECT_EQ(at(10, 25, 25), 16); // the 10 x 10 rod: runs of 10
   EXPECT_EQ(at(25, 16, 16), 16); // the block: runs of 10 along x
   EXPECT_EQ(at(25, 33, 33), 16);
-  EXPECT_EQ(at(35, 8, 20), 24); // the rod of two labels: 9 across, but labels meet in it
-  EXPECT_EQ(at(35, 8, 37), 24);
+  // The rod of two labels: 9 across, but labels meet in it (the junctions' code: 24, or the
+  // budget's cap at a coarse N).
+  EXPECT_EQ(at(35, 8, 20), JunctionMinimumCluster);
+  EXPECT_EQ(at(35, 8, 37), JunctionMinimumCluster);
 }
 
 // The thickness is read at the centres of the inscribed balls that hold the voxel: the layers of

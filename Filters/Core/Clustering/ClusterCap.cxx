@@ -121,7 +121,7 @@ std::vector<std::uint8_t> MinimumClusterSizes(const LabelGrid& grid, int threads
   {
     for (std::size_t p = 0; p < code.size(); ++p) // labels meet in every component (the atlases)
     {
-      code[p] = grid.Material[p] == Outside ? 0 : LargestMinimumCluster;
+      code[p] = grid.Material[p] == Outside ? 0 : JunctionMinimumCluster;
     }
     return code;
   }
@@ -160,7 +160,7 @@ std::vector<std::uint8_t> MinimumClusterSizes(const LabelGrid& grid, int threads
         }
         if (!single[p])
         {
-          code[p] = LargestMinimumCluster;
+          code[p] = JunctionMinimumCluster;
           continue;
         }
         // The thickness: the longest of the shortest runs through the centres of the inscribed

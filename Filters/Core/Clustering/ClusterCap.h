@@ -21,6 +21,9 @@ namespace cvd
 /// least (clusters of 1-4 voxels cannot be centroidal on the grid).
 constexpr int LargestMinimumCluster = 24;
 constexpr int SmallestMinimumCluster = 8;
+/// The code of a voxel in a component where labels meet: the cap there is LargestMinimumCluster
+/// or, at a coarse budget, a fraction of the mean cluster (PointDensity, CoarseToFine.cxx).
+constexpr int JunctionMinimumCluster = LargestMinimumCluster + 1;
 
 /// The smallest cluster for a part t voxels thick: about a quarter of t across, m = (t / 4)^3,
 /// clamped to [SmallestMinimumCluster, LargestMinimumCluster] (8 up to t = 8, 24 from t = 12).
@@ -28,12 +31,13 @@ int ClusterForThickness(int t);
 
 /// Per voxel of the grid (0 outside the domain): the smallest expected cluster in voxels. In a
 /// component of one label (SingleLabelComponents) ClusterForThickness(t), elsewhere
-/// LargestMinimumCluster. t: over the balls that hold the voxel and no centre of a voxel outside
-/// the domain (the image's frame counts as outside), centred on a voxel, the longest of the
-/// shortest runs of domain voxels along the three grid axes through their centres. At the
-/// voxel itself a layer tangent to a grid plane has short runs in a thick part (the torus's
-/// tube, 25 voxels across: 6376 of its 87376 voxels had runs under 12, which drew its sites
-/// into those layers). Deterministic and independent of the thread count.
+/// JunctionMinimumCluster (a code: LargestMinimumCluster or the budget's cap). t: over the balls
+/// that hold the voxel and no centre of a voxel outside the domain (the image's frame counts as
+/// outside), centred on a voxel, the longest of the shortest runs of domain voxels along the three
+/// grid axes through their centres. At the voxel itself a layer tangent to a grid plane has short
+/// runs in a thick part (the torus's tube, 25 voxels across: 6376 of its 87376 voxels had runs
+/// under 12, which drew its sites into those layers). Deterministic and independent of the thread
+/// count.
 std::vector<std::uint8_t> MinimumClusterSizes(const LabelGrid& grid, int threads);
 } // namespace cvd
 } // namespace voxeltet

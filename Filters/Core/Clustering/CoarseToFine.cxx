@@ -35,6 +35,14 @@ constexpr double TypicalClusterQuantile = 0.2;
 constexpr int MinCoarseDim = 4;
 // Densities are floored at this fraction of the maximum, so that every mass is positive.
 constexpr float DensityFloorFraction = 1e-6f;
+// Where labels meet (JunctionMinimumCluster) the cap is at least this fraction of the mean
+// cluster (domain voxels / N): a budget that cannot resolve the medial
+// axis's features spreads its sites nearly evenly (Documentation/Algorithm.md section 3, the
+// budget's cap). Measured on aal N 5000 (CLI defaults; mean Q4, min dihedral, tets below 18
+// deg, misclassified): 0 (the cap 24 alone) 0.637, 12.73, 225, 13.39 %; 0.2 0.662, 13.18, 55,
+// 12.32 %; 0.42 0.707, 12.73, 47, 10.97 %; 0.6 0.732, 16.32, 8, 10.10 %; 0.8 0.757, 13.77, 4,
+// 9.94 %; a uniform density 0.778, 12.34, 11, 10.23 %.
+constexpr double MeanClusterFraction = 0.8;
 
 // The expected size in voxels of the typical clusters: a CVD of density rho has about
 // rho^(3/5) points per unit volume in 3D (Gersho), so with the clustering's density the voxel p
@@ -72,14 +80,18 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
   std::vector<float> w,
   double total,
   const std::vector<std::uint8_t>& minimum,
-  int n)
+  int n,
+  double junction)
 {
-  double caps[LargestMinimumCluster + 1] = {};
-  for (int m = SmallestMinimumCluster; m <= LargestMinimumCluster; ++m)
+  // m_p = JunctionMinimumCluster stands for the junctions' cap, junction (PointDensity).
+  double sizes[JunctionMinimumCluster + 1] = {};
+  double caps[JunctionMinimumCluster + 1] = {};
+  for (int m = SmallestMinimumCluster; m <= JunctionMinimumCluster; ++m)
   {
-    caps[m] = 1.0 / m;
+    sizes[m] = m == JunctionMinimumCluster ? junction : m;
+    caps[m] = 1.0 / sizes[m];
   }
-  std::size_t count[LargestMinimumCluster + 1] = {};
+  std::size_t count[JunctionMinimumCluster + 1] = {};
   struct Weight
   {
     float W;
@@ -92,7 +104,7 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
   const auto capped = [&]()
   {
     double sum = 0;
-    for (int m = SmallestMinimumCluster; m <= LargestMinimumCluster; ++m)
+    for (int m = SmallestMinimumCluster; m <= JunctionMinimumCluster; ++m)
     {
       sum += count[m] * caps[m];
     }
@@ -110,8 +122,7 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
   std::fill(std::begin(count), std::end(count), std::size_t{ 0 });
   std::sort(sorted.begin(),
     sorted.end(),
-    [](const Weight& a, const Weight& b)
-    { return static_cast<double>(a.M) * a.W > static_cast<double>(b.M) * b.W; });
+    [&sizes](const Weight& a, const Weight& b) { return sizes[a.M] * a.W > sizes[b.M] * b.W; });
   double lambda = n / total, rest = total;
   for (const Weight& v : sorted)
   {
@@ -156,14 +167,22 @@ std::vector<float> PointDensity(const LabelGrid& grid,
   int n,
   int threads)
 {
-  const double cap = 1.0 / LargestMinimumCluster;
-  if (w.empty() || domainVoxels * cap <= n)
+  if (w.empty() || domainVoxels <= static_cast<std::size_t>(n) * LargestMinimumCluster)
   {
     // Uniform, or the mean cluster is under the largest cap: the grid limits every part alike
     // (a smaller cap in the thin parts then drew the sites off the rest: the skull at N 1000,
     // 22490 voxels, misclassified 7.18 -> 9.24 %).
     return {};
   }
+  // Where labels meet, a coarse budget cannot resolve the medial axis's features (h of one or
+  // two voxels wherever labels interleave: on aal 20 % of the domain asks for 73 % of the sites):
+  // the cap there is at least MeanClusterFraction of the mean cluster. The smallest cap is
+  // then the junctions' (with one label there are none).
+  const double junction = grid.NumberOfMaterials() > 1
+                            ? std::max<double>(LargestMinimumCluster,
+                                MeanClusterFraction * static_cast<double>(domainVoxels) / n)
+                            : LargestMinimumCluster;
+  const double cap = 1.0 / junction;
   const std::size_t size = w.size();
   double total = 0;
   float largest = 0;
@@ -192,7 +211,7 @@ std::vector<float> PointDensity(const LabelGrid& grid,
     return w;
   }
   const std::vector<std::uint8_t> minimum = MinimumClusterSizes(grid, threads);
-  return CappedDensity(grid, std::move(w), total, minimum, n);
+  return CappedDensity(grid, std::move(w), total, minimum, n, junction);
 }
 
 // One block of Coarsen: the material (Outside when fewer than half of the children are in the
