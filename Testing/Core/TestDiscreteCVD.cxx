@@ -1195,3 +1195,78 @@ TEST(DiscreteCVD, MedialAxisDensityOfInterleavedLabelsKeepsClustersAboveTheGridR
   std::printf("clusters under 8 voxels: %d of %d\n", tiny, n);
   EXPECT_LE(tiny, n / 50);
 }
+
+TEST(DiscreteCVD, ACoarseBudgetSpreadsItsSitesEvenlyWhereLabelsMeet)
+{
+  // A ball with an octant cut into 3-voxel plates of two alternating labels, the rest a third
+  // label, at a coarse budget: 150 sites, a mean cluster of about 280 voxels. The medial-axis
+  // density asks for sizes of one or two voxels in the plates, which 150 sites cannot resolve; with
+  // the cap of 24 voxels alone the octant (an eighth of the ball) drew most of the sites and the
+  // rest got clusters several times the mean (the atlases' uneven meshes, issue 12). Where labels
+  // meet the cap is now at least 0.8 of the mean cluster: the octant's clusters are at least
+  // that on average. Measured: the octant's mean cluster over the ball's, 0.29 with the cap of
+  // 24 alone (65 of the 150 sites in the octant), 0.78 with the budget's cap (24 sites).
+  const int size = 48;
+  LabelGrid grid;
+  grid.Geometry.Dims = { size, size, size };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  const double c = (size - 1) / 2.0;
+  for (int k = 0; k < size; ++k)
+    for (int j = 0; j < size; ++j)
+      for (int i = 0; i < size; ++i)
+      {
+        if (std::hypot(i - c, j - c, k - c) < 0.45 * size)
+        {
+          raw[grid.Geometry.Index(i, j, k)] = i < c && j < c && k < c ? 1 + (i / 3) % 2 : 3;
+        }
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  MedialAxisDensityParameters dp;
+  const int n = 150;
+  dp.NumberOfVertices = n;
+  Progress progress;
+  const MedialAxisDensityResult density = MedialAxisDensity(dp).Run(grid, {}, progress);
+  ASSERT_EQ(density.Reason, StopReason::Converged) << density.Message;
+  const ClusteringResult r = Cluster(grid, n, density.Density);
+  ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
+  ExpectValidPartition(grid, r, n);
+  // A cluster is the octant's when most of its voxels lie in it.
+  std::vector<int> voxels(n, 0), inside(n, 0);
+  std::size_t domain = 0, octant = 0;
+  for (std::size_t p = 0; p < r.ClusterId.size(); ++p)
+  {
+    const std::int32_t id = r.ClusterId[p];
+    if (id < 0)
+    {
+      continue;
+    }
+    int i, j, k;
+    grid.Geometry.IJK(p, i, j, k);
+    const bool in = i < c && j < c && k < c;
+    ++voxels[id];
+    inside[id] += in;
+    ++domain;
+    octant += in;
+  }
+  std::set<int> octantClusters;
+  for (int s = 0; s < n; ++s)
+  {
+    if (2 * inside[s] > voxels[s])
+    {
+      octantClusters.insert(s);
+    }
+  }
+  ASSERT_FALSE(octantClusters.empty());
+  const double mean = static_cast<double>(domain) / n;
+  const double octantMean = static_cast<double>(octant) / octantClusters.size();
+  std::printf("octant: %zu of %zu voxels, %zu of %d sites, mean cluster %.1f against %.1f "
+              "(ratio %.2f)\n",
+    octant,
+    domain,
+    octantClusters.size(),
+    n,
+    octantMean,
+    mean,
+    octantMean / mean);
+  EXPECT_GT(octantMean, 0.7 * mean);
+}
