@@ -385,8 +385,9 @@ bool VertexSmoother::TryMove(int v,
     return false; // off the object, beyond where the fit finds the surface again
   }
   // The star is valid; globally, a surface vertex must not push the domain boundary through a
-  // nearby part of it (the guard of the topology, when enabled).
-  if (!this->Topo.SurfaceStaysEmbedded(v, p) || (this->Check && !(*this->Check)(p)))
+  // nearby part of it (the guard of the topology, when enabled). A relocation's check first:
+  // its voxel test refuses most of them (aal N 5000: 9 in 10), the guard few (1 in 100).
+  if ((this->Check && !(*this->Check)(p)) || !this->Topo.SurfaceStaysEmbedded(v, p))
   {
     return false;
   }
