@@ -296,6 +296,7 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
       { return fit.KeepOnTarget(this->Topo, v, p); },
       [&fit](int v, const Vec3& p) { fit.MarkOnTarget(v, p); });
   }
+  QueueProgress before; // after the last round's fit
   for (int round = 0; round <= rounds; ++round)
   {
     this->R.Rounds = round + 1;
@@ -311,7 +312,14 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
       this->R.Reason = StopReason::TargetReached;
       break;
     }
-    if (round == rounds || this->R.QueuePops >= this->R.WorkBudget)
+    // Section 5, rounds without progress: a round after the first (the rescue's bound rises
+    // after it) that left the bad tets as they were ends the rounds; the next ones would not
+    // raise them either (JHU 2 mm N 5000: worst 20.31 deg and none below 18 deg from the first
+    // round's fit to the fifth's, mean Q4 falling 0.758 -> 0.725, 62 % of the optimizer's time).
+    const QueueProgress now = MeasureProgress(this->Topo, this->Q, this->P);
+    const bool progressed = round == 0 || now.Beyond(before);
+    before = now;
+    if (!progressed || round == rounds || this->R.QueuePops >= this->R.WorkBudget)
     {
       break;
     }
