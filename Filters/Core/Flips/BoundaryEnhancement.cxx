@@ -43,7 +43,8 @@ BoundaryEnhancement::BoundaryEnhancement(TetTopology& topo,
       {
         if (this->Topo.Alive(t))
         {
-          this->Wrong[t] = Misassigned(this->CoverOf(this->Topo.Tet(t)), this->Topo.Material(t));
+          this->Wrong[t] = Misassigned(
+            voxeltet::CoverOf(this->Labels, this->Topo, this->Topo.Tet(t)), this->Topo.Material(t));
         }
       }
     });
@@ -424,7 +425,7 @@ std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
     for (std::size_t i = 0; i < cand.New.size() && after < before; ++i)
     {
       NewTet& n = cand.New[i];
-      const Cover cover = this->CoverOf(n.V);
+      const Cover& cover = this->CoverOf(n.V);
       const std::int32_t m = this->Dominant(cover, allowed);
       n.Material = m == Outside ? n.Material : m; // no voxel of a cavity label: keep
       newWrong[c].push_back(Misassigned(cover, n.Material));

@@ -10,6 +10,7 @@
 #include "Flips/Flips.h"
 
 #include <cstddef>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -57,10 +58,29 @@ public:
 
 private:
   using Cover = VoxelCover;
-  Cover CoverOf(const std::array<int, 4>& tet) const
+  /// The cover of a tet by its vertices in this order (no vertex moves during the enhancement,
+  /// so a tet proposed again, by a later pop of its tet or a neighbour's, is looked up).
+  const Cover& CoverOf(const std::array<int, 4>& tet) const
   {
-    return voxeltet::CoverOf(this->Labels, this->Topo, tet);
+    const auto [at, fresh] = this->Covers.try_emplace(tet);
+    if (fresh)
+    {
+      at->second = voxeltet::CoverOf(this->Labels, this->Topo, tet);
+    }
+    return at->second;
   }
+  struct TetHash
+  {
+    std::size_t operator()(const std::array<int, 4>& v) const
+    {
+      std::uint64_t h = 0x9E3779B97F4A7C15ull;
+      for (int x : v)
+      {
+        h = (h ^ static_cast<std::uint32_t>(x)) * 0x100000001B3ull;
+      }
+      return static_cast<std::size_t>(h ^ (h >> 29));
+    }
+  };
   static int Misassigned(const Cover& cover, std::int32_t material);
   std::int32_t Dominant(const Cover& cover, const std::vector<std::int32_t>& allowed) const;
   bool ImproveTet(int t, double floor, std::vector<int>& touched);
@@ -83,6 +103,7 @@ private:
   FlipContext Context;
   const LabelGrid& Labels;
   std::vector<int> Wrong; // per slot: misassigned voxels of the tet
+  mutable std::unordered_map<std::array<int, 4>, Cover, TetHash> Covers; // CoverOf's
   bool Stopped = false;
 };
 } // namespace voxeltet
