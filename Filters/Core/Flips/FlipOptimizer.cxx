@@ -301,6 +301,7 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
   {
     this->R.Rounds = round + 1;
     const double span = 1.0 / (rounds + 1);
+    const std::size_t stalled = this->R.StalledPasses;
     std::size_t operations = this->QueuePass(round * span, span);
     if (this->Stopped())
     {
@@ -313,11 +314,15 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
       break;
     }
     // Section 5, rounds without progress: a round after the first (the rescue's bound rises
-    // after it) that left the bad tets as they were ends the rounds; the next ones would not
-    // raise them either (JHU 2 mm N 5000: worst 20.31 deg and none below 18 deg from the first
-    // round's fit to the fifth's, mean Q4 falling 0.758 -> 0.725, 62 % of the optimizer's time).
+    // after it) whose queue ran out and left the bad tets as they were ends the rounds when the
+    // mean-quality sweep follows (SweepRuns); the next rounds would not raise the bad tets
+    // either, and the sweep supersedes their pops on the others (JHU 2 mm N 5000: worst 20.31
+    // deg and none below 18 deg from the first round's fit to the fifth's, mean Q4 falling
+    // 0.758 -> 0.725, 62 % of the optimizer's time). A stalled pass does not end them: the
+    // last one runs on.
     const QueueProgress now = MeasureProgress(this->Topo, this->Q, this->P);
-    const bool progressed = round == 0 || now.Beyond(before);
+    const bool progressed = round == 0 || this->R.StalledPasses != stalled || now.Beyond(before) ||
+                            !SweepRuns(this->P, this->WorstQuality(), this->Topo);
     before = now;
     if (!progressed || round == rounds || this->R.QueuePops >= this->R.WorkBudget)
     {
