@@ -7,6 +7,7 @@
 #include "Common/Parallel.h"
 #include "Common/Vec3.h"
 #include "Flips/FastQuality.h"
+#include "Flips/VertexRelocation.h"
 
 #include <algorithm>
 #include <array>
@@ -508,6 +509,24 @@ bool VertexSmoother::Relocate(int v, const MoveCheck& check)
   bool moved = this->KeptCount < 3 && this->Search(v, free);
   this->KeptCount = 0;
   moved = moved || this->Search(v, free);
+  if (!moved)
+  {
+    // The wider search (RelocationSteps): the star's steepest ascent, then a pattern.
+    double current = std::numeric_limits<double>::infinity();
+    for (int t : this->Topo.VertexTets(v))
+    {
+      current = std::min(current, this->Quality[t]);
+    }
+    const auto steps = RelocationSteps(this->Topo, this->Measure, this->Quality, this->Target, v);
+    for (double alpha : { 1.0, 0.3, 0.1 })
+    {
+      for (std::size_t i = 0; i < steps.size() && !moved; ++i)
+      {
+        moved = this->TryMove(
+          v, free, Vec3{ alpha * steps[i][0], alpha * steps[i][1], alpha * steps[i][2] }, current);
+      }
+    }
+  }
   this->Check = nullptr;
   if (!moved)
   {

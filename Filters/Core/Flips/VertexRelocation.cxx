@@ -5,6 +5,7 @@
 #include "Common/LabelGrid.h"
 #include "Common/TetQuality.h"
 #include "Flips/BoundaryEnhancement.h"
+#include "Flips/FastQuality.h"
 
 #include <algorithm>
 #include <cmath>
@@ -78,7 +79,88 @@ bool Fits(const std::map<Key, std::array<double, N>>& budget,
   }
   return true;
 }
+
+/// The least-norm point of the convex hull of g (Gilbert's iteration; the hull is small).
+Vec3 LeastNormInHull(const std::vector<Vec3>& g)
+{
+  Vec3 x = g[0];
+  for (int iteration = 0; iteration < 64; ++iteration)
+  {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < g.size(); ++i)
+    {
+      best = Dot(x, g[i]) < Dot(x, g[best]) ? i : best;
+    }
+    const Vec3 d = Sub(x, g[best]);
+    const double dd = Dot(d, d);
+    const double t = dd > 0 ? std::clamp(Dot(x, d) / dd, 0.0, 1.0) : 0.0;
+    if (t <= 1e-9)
+    {
+      break; // x is the least-norm point: no vertex of the hull beyond its plane
+    }
+    x = Axpy(-t, d, x);
+  }
+  return x;
+}
 } // namespace
+
+std::vector<Vec3> RelocationSteps(const TetTopology& topo,
+  QualityMeasure measure,
+  const std::vector<double>& quality,
+  double target,
+  int v)
+{
+  const auto& tets = topo.VertexTets(v);
+  const Vec3 x = topo.Point(v);
+  double worst = std::numeric_limits<double>::infinity(), edge = 0;
+  for (int t : tets)
+  {
+    worst = std::min(worst, quality[t]);
+    for (int w : topo.Tet(t))
+    {
+      edge += w == v ? 0.0 : Distance(x, topo.Point(w));
+    }
+  }
+  edge /= 3.0 * static_cast<double>(tets.size()); // each tet has three edges at v
+  const double length = edge / 6.0;
+  // The gradients (central differences) of the tets near the minimum.
+  const double h = 1e-5 * edge;
+  const double near = worst + 0.25 * std::max(0.0, target - worst);
+  std::vector<Vec3> g;
+  for (int t : tets)
+  {
+    if (quality[t] > near)
+    {
+      continue;
+    }
+    Vec3 d{ 0, 0, 0 };
+    for (int k = 0; k < 3; ++k)
+    {
+      Vec3 plus = x, minus = x;
+      plus[k] += h;
+      minus[k] -= h;
+      d[k] = (RankWith(topo, measure, t, v, plus) - RankWith(topo, measure, t, v, minus)) / (2 * h);
+    }
+    g.push_back(d);
+  }
+  std::vector<Vec3> steps;
+  const Vec3 ascent = g.empty() ? Vec3{ 0, 0, 0 } : LeastNormInHull(g);
+  if (Norm(ascent) > 0)
+  {
+    steps.push_back(Axpy(length / Norm(ascent), ascent, Vec3{ 0, 0, 0 }));
+  }
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dz = -1; dz <= 1; ++dz)
+      {
+        const Vec3 d{ double(dx), double(dy), double(dz) };
+        if (dx != 0 || dy != 0 || dz != 0)
+        {
+          steps.push_back(Axpy(length / Norm(d), d, Vec3{ 0, 0, 0 }));
+        }
+      }
+  return steps;
+}
 
 std::array<int, 2> TetCoverMemo::Count(const LabelGrid& labels,
   const std::array<const Vec3*, 4>& corners,

@@ -10,6 +10,7 @@
 #pragma once
 
 #include "Common/LabelGrid.h"
+#include "Common/TetQuality.h"
 #include "Common/Vec3.h"
 #include "Flips/TetTopology.h"
 
@@ -44,6 +45,21 @@ private:
   static constexpr std::size_t Size = std::size_t(1) << 14; // direct-mapped, 1.8 MB when full
   std::vector<Entry> Entries;
 };
+
+/// The relocation's wider search (VertexSmoother::Relocate, after the ideal apex and the worst
+/// tet's gradient; Documentation/Algorithm.md section 5, relocation): trial steps for v, each a
+/// sixth of its star's mean edge long. First the steepest ascent of the star's minimum, the
+/// least-norm point of the convex hull of the gradients of its tets within a quarter of the
+/// worst's gap to the target (the worst tet's own gradient alone lowers a tet next to it:
+/// half the worst tets' corner and curve vertices found no improving position); then the 26
+/// directions of a voxel's neighbours, a pattern search for the stars whose minimum has no
+/// ascent direction in the gradients' sense (several tets at the minimum, facing each other).
+/// quality: the ranks of the tet slots (FastQuality.h); target: the rank aimed at.
+std::vector<Vec3> RelocationSteps(const TetTopology& topo,
+  QualityMeasure measure,
+  const std::vector<double>& quality,
+  double target,
+  int v);
 
 class RelocationBudget
 {
