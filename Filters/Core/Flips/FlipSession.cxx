@@ -49,6 +49,10 @@ constexpr double RescueVoxelFraction = 1e-3;
 /// with two tets a step, HarvardOxford N 5000 lost 0.13-0.19 points more voxels).
 constexpr double RescueLateFraction = 0.3;
 constexpr double RescueLateStepTets = 1.0;
+/// The first queue pass may spend the run's allowance down to this share of it: the rest is
+/// the later rounds' (jhu189 N 5000's first pass left 34 of its 1771 voxels, and 10 tets below
+/// 12 deg stayed; aal and HarvardOxford N 5000 left 30 % and 52 %).
+constexpr double RescueLateShare = 0.25;
 } // namespace
 
 Session::Session(const FlipOptimizerParameters& p,
@@ -587,6 +591,7 @@ void Session::SetRescueVoxels(const LabelGrid& labels)
 {
   const double voxels = static_cast<double>(labels.NumberOfDomainVoxels());
   this->RescueVoxels = static_cast<long long>(RescueVoxelFraction * voxels);
+  this->RescueReserve = static_cast<long long>(RescueLateShare * this->RescueVoxels);
   int tets = 0;
   for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
   {
@@ -605,8 +610,10 @@ bool Session::Rescued(int t) const
 
 int Session::RescueSlack(int t) const
 {
-  const int step = this->R.Rounds > 1 ? this->RescueLateStepVoxels : this->RescueStepVoxels;
-  return this->Rescued(t) ? static_cast<int>(std::min<long long>(this->RescueVoxels, step)) : 0;
+  const bool late = this->R.Rounds > 1;
+  const int step = late ? this->RescueLateStepVoxels : this->RescueStepVoxels;
+  const long long left = this->RescueVoxels - (late ? 0 : this->RescueReserve);
+  return this->Rescued(t) ? static_cast<int>(std::clamp<long long>(left, 0, step)) : 0;
 }
 
 bool Session::TryRelocate(int t)

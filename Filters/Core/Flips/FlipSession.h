@@ -197,6 +197,7 @@ private:
   double RescueBelow = 0;       // and may misclassify voxels (RescueSlack), as its peels
   double RescueLateBelow = 0;   // the same after the first queue pass
   long long RescueVoxels = 0;   // the rescue's allowance left, voxels
+  long long RescueReserve = 0;  // what the first queue pass leaves of it for the later rounds
   int RescueStepVoxels = 0;     // the most one rescue step may misclassify
   int RescueLateStepVoxels = 0; // the same after the first queue pass
   std::vector<std::uint8_t> Classes;
