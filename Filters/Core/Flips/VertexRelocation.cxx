@@ -244,17 +244,35 @@ void RelocationBudget::Refresh(const TetTopology& topo)
 bool RelocationBudget::Allows(const TetTopology& topo, const std::vector<Move>& moves)
 {
   this->From.clear();
+  this->FromReach.clear();
   this->Loss = 0;
   if (this->Anchors.size() < static_cast<std::size_t>(topo.NumberOfPoints()))
   {
     this->Anchors.resize(topo.NumberOfPoints(), { NAN, NAN, NAN });
+    this->Reaches.resize(topo.NumberOfPoints(), 0.0);
   }
   std::vector<int> tets; // around any moved vertex, each once, in the order first met
   for (const auto& [v, p] : moves)
   {
     this->From.push_back({ v, topo.Point(v) });
-    const Vec3& anchor = std::isnan(this->Anchors[v][0]) ? topo.Point(v) : this->Anchors[v];
-    if (!(SquaredDistance(anchor, p) <= this->Reach * this->Reach))
+    const bool anchored = !std::isnan(this->Anchors[v][0]);
+    const Vec3& anchor = anchored ? this->Anchors[v] : topo.Point(v);
+    double reach = anchored ? this->Reaches[v] : this->Reach;
+    if (!anchored && std::isfinite(reach))
+    {
+      double edges = 0; // the star's mean edge (each tet's three at v)
+      for (int t : topo.VertexTets(v))
+      {
+        for (int w : topo.Tet(t))
+        {
+          edges += w == v ? 0.0 : Distance(anchor, topo.Point(w));
+        }
+      }
+      reach = std::max(
+        reach, EdgeReach * edges / (3.0 * std::max<std::size_t>(1, topo.VertexTets(v).size())));
+    }
+    this->FromReach.push_back(reach);
+    if (!(SquaredDistance(anchor, p) <= reach * reach))
     {
       return false; // the surface would leave the image's by more than MaximumOffset voxel
     }
@@ -303,11 +321,13 @@ bool RelocationBudget::Allows(const TetTopology& topo, const std::vector<Move>& 
 
 void RelocationBudget::Charge()
 {
-  for (const auto& [v, from] : this->From)
+  for (std::size_t i = 0; i < this->From.size(); ++i)
   {
+    const auto& [v, from] = this->From[i];
     if (std::isnan(this->Anchors[v][0]))
     {
       this->Anchors[v] = from;
+      this->Reaches[v] = this->FromReach[i];
     }
   }
   for (const auto& [m, d] : this->VolumeChange)

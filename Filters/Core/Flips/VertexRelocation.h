@@ -73,6 +73,10 @@ public:
   /// With the image: a vertex ends at most this many voxels from where its first relocation
   /// found it (a one-material surface has a large volume budget, not a large reach).
   static constexpr double MaximumOffset = 2.0;
+  /// And at most this fraction of its star's mean edge there, if that is more: a coarse tet's
+  /// vertex needs room in proportion to its edges (jhu189 N 5000: edges of 12-54 voxels, most
+  /// of its improving relocations beyond 2 voxels); the voxel test bounds what it may cost.
+  static constexpr double EdgeReach = 0.125;
   explicit RelocationBudget(const TetTopology& topo);
   /// With the image: a move must also not take the star's materials, summed, further from
   /// their voxels' volumes (the relocations then never add to the volume error), and a vertex
@@ -112,12 +116,14 @@ public:
 private:
   std::map<std::int32_t, std::array<double, 2>> Volumes; // per material: start, spent
   std::map<std::int32_t, std::array<double, 2>> Image;   // per material: voxels', current
-  std::vector<Vec3> Anchors; // per vertex: where its first relocation found it (NaN: none)
+  std::vector<Vec3> Anchors;   // per vertex: where its first relocation found it (NaN: none)
+  std::vector<double> Reaches; // per vertex: its reach from there (with Anchors)
   double Reach = std::numeric_limits<double>::infinity(); // MaximumOffset voxels
   bool Voxels = false;                                    // KeepVoxels
   const LabelGrid* Labels = nullptr;                      // the image (SetImage)
   TetCoverMemo Covers;                                    // KeepVoxels' counts
-  std::vector<Move> From; // the vertices of the last Allows, and where they were
+  std::vector<Move> From;        // the vertices of the last Allows, and where they were
+  std::vector<double> FromReach; // and their reaches
   std::vector<std::pair<std::int32_t, double>> VolumeChange; // of the last allowed move
   int Slack = 0;                                             // AllowVoxelLoss
   int Loss = 0;                                              // LastVoxelLoss
