@@ -7,10 +7,13 @@
 // worst tets. Its voxel test (KeepVoxels, Algorithm.md section 5, the voxel test) allows no move
 // that misclassifies a voxel more, measured on the whole mesh, and 27 labelled cubes at 300
 // vertices (most vertices on junctions) stay valid, gain quality and lose no voxel.
+// The wider search (RelocationSteps) starts with an ascent of the star's minimum, and a coarse
+// star's reach grows with its edges (RelocationBudget::EdgeReach).
 #include "Common/MeshValidity.h"
 #include "Common/Misclassification.h"
 #include "Common/TetQuality.h"
 #include "FlipTestUtilities.h"
+#include "Flips/FastQuality.h"
 #include "Flips/FlipOptimizer.h"
 #include "Flips/SurfaceTarget.h"
 #include "Flips/TetTopology.h"
@@ -317,4 +320,119 @@ TEST(VertexRelocation, TwentySevenCubesAtFewVerticesStayValidWithTheirVolumes)
   EXPECT_LT(o.Misclassification, d.Misclassification - 0.02);
   EXPECT_LT(o.MedianVolumeError, d.MedianVolumeError);
   EXPECT_LT(largest(o), largest(d));
+}
+
+TEST(VertexRelocation, TheWiderSearchStartsWithAnAscentOfTheStarsMinimum)
+{
+  // RelocationSteps (Algorithm.md section 5, relocation): its first step is the least-norm
+  // point of the hull of the near-worst tets' gradients, along which each of them rises, so a
+  // short enough step along it raises the star's worst wherever it exists; then the 26 grid
+  // directions, all a sixth of the star's mean edge long.
+  const DualResult dual = MakeDualMesh(ThreeLabelCube(), 800);
+  TetTopology topo(dual.Mesh);
+  std::vector<double> quality(topo.NumberOfSlots());
+  for (int t = 0; t < topo.NumberOfSlots(); ++t)
+  {
+    quality[t] = RankWith(topo, QualityMeasure::MinDihedral, t, -1, Vec3{ 0, 0, 0 });
+  }
+  const double target = RankOf(QualityMeasure::MinDihedral, 40.0);
+  const auto starWorst = [&](int v, const Vec3& p)
+  {
+    double w = 10;
+    for (int t : topo.VertexTets(v))
+    {
+      w = std::min(w, RankWith(topo, QualityMeasure::MinDihedral, t, v, p));
+    }
+    return w;
+  };
+  int tried = 0, ascents = 0, raised = 0;
+  for (int v = 0; v < topo.NumberOfPoints(); ++v)
+  {
+    const Vec3 x = topo.Point(v);
+    if (topo.VertexTets(v).empty() || !(starWorst(v, x) < target))
+    {
+      continue;
+    }
+    ++tried;
+    const std::vector<Vec3> steps =
+      RelocationSteps(topo, QualityMeasure::MinDihedral, quality, target, v);
+    ASSERT_TRUE(steps.size() == 26 || steps.size() == 27) << steps.size();
+    double edge = 0, count = 0;
+    for (int t : topo.VertexTets(v))
+    {
+      for (int w : topo.Tet(t))
+      {
+        edge += w == v ? 0.0 : Distance(x, topo.Point(w));
+        count += w == v ? 0.0 : 1.0;
+      }
+    }
+    for (const Vec3& s : steps)
+    {
+      EXPECT_NEAR(Norm(s), edge / count / 6.0, 1e-9 * edge);
+    }
+    if (steps.size() == 27)
+    {
+      ++ascents;
+      raised += starWorst(v, Axpy(1e-4, steps[0], x)) > starWorst(v, x);
+    }
+  }
+  std::cout << "vertices below the target " << tried << ", with an ascent " << ascents
+            << ", raised by a short step along it " << raised << "\n";
+  EXPECT_GT(ascents, tried / 2);
+  // Measured 2026-12-24 (session 17): 786 of 786 with an ascent, 759 raised; the rest are stars
+  // where Gilbert's 64 iterations stop short of the least-norm point (or the finite
+  // differences' rounding at a kink of two equal tets).
+  EXPECT_GE(raised, ascents * 9 / 10);
+}
+
+TEST(VertexRelocation, ACoarseStarsReachGrowsWithItsEdges)
+{
+  // A vertex may end 2 voxels from its anchor, or 1/8 of its star's mean edge there if more
+  // (RelocationBudget::EdgeReach): a cube of 56 voxels at 40 vertices has edges of about 20.
+  static const LabelGrid grid = MakeCentredGrid({ 64, 64, 64 },
+    [](double x, double y, double z) -> long long
+    {
+      const bool in = std::max({ std::abs(x), std::abs(y), std::abs(z) }) < 28;
+      return !in ? 0 : x < 0 ? 1 : y < 0 ? 2 : 3;
+    });
+  const DualResult dual = MakeDualMesh(grid, 40);
+  TetTopology topo(dual.Mesh);
+  int v = -1;
+  double reach = 0;
+  for (int w = 0; w < topo.NumberOfPoints(); ++w)
+  {
+    double edge = 0, count = 0;
+    for (int t : topo.VertexTets(w))
+    {
+      for (int u : topo.Tet(t))
+      {
+        edge += u == w ? 0.0 : Distance(topo.Point(w), topo.Point(u));
+        count += u == w ? 0.0 : 1.0;
+      }
+    }
+    if (count > 0 && RelocationBudget::EdgeReach * edge / count > reach)
+    {
+      reach = RelocationBudget::EdgeReach * edge / count;
+      v = w;
+    }
+  }
+  ASSERT_GE(v, 0);
+  const double h = grid.Geometry.Spacing[0];
+  ASSERT_GT(reach, 1.5 * RelocationBudget::MaximumOffset * h); // a coarse star
+  RelocationBudget budget(topo);
+  budget.SetImage(grid);
+  budget.KeepVoxels();
+  budget.AllowVoxelLoss(1 << 30); // the reach alone decides
+  const Vec3 x = topo.Point(v);
+  const auto along = [&](double d) { return Vec3{ x[0] + d, x[1], x[2] }; };
+  EXPECT_TRUE(budget.Allows(topo, v, along(0.95 * reach)));
+  EXPECT_FALSE(budget.Allows(topo, v, along(1.05 * reach)));
+  // Charged: the anchor and its reach stay where the first relocation found the vertex.
+  ASSERT_TRUE(budget.Allows(topo, v, along(0.5 * reach)));
+  budget.Charge();
+  topo.SetPoint(v, along(0.5 * reach));
+  EXPECT_TRUE(budget.Allows(topo, v, along(0.95 * reach)));
+  EXPECT_FALSE(budget.Allows(topo, v, along(1.05 * reach)));
+  EXPECT_TRUE(budget.Allows(topo, v, along(-0.9 * reach)));
+  std::cout << "a coarse star's reach " << reach / h << " voxels\n";
 }
