@@ -10,6 +10,7 @@
 #pragma once
 
 #include "Common/LabelGrid.h"
+#include "Common/TetQuality.h"
 #include "Common/Vec3.h"
 #include "Flips/TetTopology.h"
 
@@ -45,6 +46,21 @@ private:
   std::vector<Entry> Entries;
 };
 
+/// The relocation's wider search (VertexSmoother::Relocate, after the ideal apex and the worst
+/// tet's gradient; Documentation/Algorithm.md section 5, relocation): trial steps for v, each a
+/// sixth of its star's mean edge long. First the steepest ascent of the star's minimum, the
+/// least-norm point of the convex hull of the gradients of its tets within a quarter of the
+/// worst's gap to the target (the worst tet's own gradient alone lowers a tet next to it:
+/// half the worst tets' corner and curve vertices found no improving position); then the 26
+/// directions of a voxel's neighbours, a pattern search for the stars whose minimum has no
+/// ascent direction in the gradients' sense (several tets at the minimum, facing each other).
+/// quality: the ranks of the tet slots (FastQuality.h); target: the rank aimed at.
+std::vector<Vec3> RelocationSteps(const TetTopology& topo,
+  QualityMeasure measure,
+  const std::vector<double>& quality,
+  double target,
+  int v);
+
 class RelocationBudget
 {
 public:
@@ -57,6 +73,10 @@ public:
   /// With the image: a vertex ends at most this many voxels from where its first relocation
   /// found it (a one-material surface has a large volume budget, not a large reach).
   static constexpr double MaximumOffset = 2.0;
+  /// And at most this fraction of its star's mean edge there, if that is more: a coarse tet's
+  /// vertex needs room in proportion to its edges (jhu189 N 5000: edges of 12-54 voxels, most
+  /// of its improving relocations beyond 2 voxels); the voxel test bounds what it may cost.
+  static constexpr double EdgeReach = 0.125;
   explicit RelocationBudget(const TetTopology& topo);
   /// With the image: a move must also not take the star's materials, summed, further from
   /// their voxels' volumes (the relocations then never add to the volume error), and a vertex
@@ -96,12 +116,14 @@ public:
 private:
   std::map<std::int32_t, std::array<double, 2>> Volumes; // per material: start, spent
   std::map<std::int32_t, std::array<double, 2>> Image;   // per material: voxels', current
-  std::vector<Vec3> Anchors; // per vertex: where its first relocation found it (NaN: none)
+  std::vector<Vec3> Anchors;   // per vertex: where its first relocation found it (NaN: none)
+  std::vector<double> Reaches; // per vertex: its reach from there (with Anchors)
   double Reach = std::numeric_limits<double>::infinity(); // MaximumOffset voxels
   bool Voxels = false;                                    // KeepVoxels
   const LabelGrid* Labels = nullptr;                      // the image (SetImage)
   TetCoverMemo Covers;                                    // KeepVoxels' counts
-  std::vector<Move> From; // the vertices of the last Allows, and where they were
+  std::vector<Move> From;        // the vertices of the last Allows, and where they were
+  std::vector<double> FromReach; // and their reaches
   std::vector<std::pair<std::int32_t, double>> VolumeChange; // of the last allowed move
   int Slack = 0;                                             // AllowVoxelLoss
   int Loss = 0;                                              // LastVoxelLoss
