@@ -29,7 +29,7 @@ struct PassTolerances
 struct PassOutcome
 {
   int Passes = 0;            // passes started
-  bool Converged = false;    // the last pass moved nothing, or the energy tolerance was met
+  bool Converged = false;    // the last pass moved nothing, or a tolerance was met
   bool ByTolerance = false;  // Converged by the energy tolerance (moves remained)
   bool BySites = false;      // Converged by the site tolerance (moves remained)
   bool Aborted = false;      // the stop flag was set (the level is then unfinished)
