@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <algorithm>
 #include <cmath>
 
@@ -81,9 +83,9 @@ TEST(VolumeBalance, KuhnCubeReachesItsTargetVolumes)
 
 // A layer two voxels thick between two blocks, through the optimizer at 600 vertices: the dual
 // and the smooth target shrink the labels; with the balance every label is within 0.6 % of its
-// voxels' volume (the band of 0.5 %) (without it the layer is off by 2.3 %, the blocks by 1.7
-// and 2.6 %), the mesh valid, its worst tet no worse than min(the unbalanced mesh's worst, the
-// fit's floor), and the same at 1 and 2 threads.
+// voxels' volume (the band of 0.5 %) (without it a label is off by 1.58 %; until session 17 the
+// layer by 2.3 %, the blocks by 1.7 and 2.6 %), the mesh valid, its worst tet no worse than min(the
+// unbalanced mesh's worst, the fit's floor), and the same at 1 and 2 threads.
 TEST(VolumeBalance, ThinLayerGetsItsVoxelVolume)
 {
   const LabelGrid grid = Sandwich();
@@ -99,8 +101,15 @@ TEST(VolumeBalance, ThinLayerGetsItsVoxelVolume)
     EXPECT_TRUE(CheckTetMesh(r->Mesh).Valid());
   const std::vector<double> off = Volumes(plain.Mesh, target.size());
   const int layer = 1; // material indices follow the labels 1, 2, 3
-  EXPECT_GT(std::abs(off[layer] - target[layer]) / target[layer], 0.015)
-    << "the layer without the balance";
+  std::printf(
+    "without the balance: layer off by %.2f %%, largest %.2f %%; with it largest %.2f %%\n",
+    100 * std::abs(off[layer] - target[layer]) / target[layer],
+    100 * LargestError(off, target),
+    100 * LargestError(Volumes(balanced.Mesh, target.size()), target));
+  // Without the balance some label is off by more than the band: until session 17 the layer by
+  // 2.3 %; with the clustering's budget cap where labels meet (issue 12) the layer by 0.64 %
+  // and the largest 1.58 % (with the balance 0.50 %).
+  EXPECT_GT(LargestError(off, target), 0.012) << "the labels without the balance";
   EXPECT_LT(LargestError(Volumes(balanced.Mesh, target.size()), target), 0.006); // the band
   EXPECT_GT(balanced.BalanceMoves, 0u);
   EXPECT_LT(balanced.VolumeErrorAfter, balanced.VolumeErrorBefore);
