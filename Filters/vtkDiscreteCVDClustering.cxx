@@ -107,6 +107,7 @@ voxeltet::ClusteringParameters CoreParameters(vtkDiscreteCVDClustering* f)
   parameters.MaximumNumberOfPasses = f->GetMaximumNumberOfPasses();
   parameters.EnergyTolerance = f->GetEnergyTolerance();
   parameters.SiteTolerance = f->GetSiteTolerance();
+  parameters.JunctionClusterFraction = f->GetJunctionClusterFraction();
   parameters.Seed = static_cast<std::uint32_t>(f->GetSeed());
   parameters.ConstrainBoundarySites = f->GetConstrainBoundarySites();
   parameters.KeepAllComponents = f->GetKeepAllComponents();
@@ -196,6 +197,7 @@ void vtkDiscreteCVDClustering::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaximumNumberOfPasses: " << this->MaximumNumberOfPasses << "\n";
   os << indent << "EnergyTolerance: " << this->EnergyTolerance << "\n";
   os << indent << "SiteTolerance: " << this->SiteTolerance << "\n";
+  os << indent << "JunctionClusterFraction: " << this->JunctionClusterFraction << "\n";
   os << indent << "Seed: " << this->Seed << "\n";
   os << indent << "ConstrainBoundarySites: " << this->ConstrainBoundarySites << "\n";
   os << indent << "KeepAllComponents: " << this->KeepAllComponents << "\n";

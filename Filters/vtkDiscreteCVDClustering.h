@@ -90,6 +90,18 @@ public:
 
   ///@{
   /**
+   * Where labels meet, no cluster is expected smaller than this fraction of the mean cluster
+   * (domain voxels / NumberOfClusters): a budget too coarse for the medial axis's sizes then
+   * spreads its sites nearly evenly (better element quality and agreement with the labels on
+   * atlases). 0: the density's own sizes, down to 24 voxels, which keeps thin parts inside a
+   * thick label (a CT's vessels) at a coarse budget. Default 0.8, range 0 to 1.
+   */
+  vtkSetClampMacro(JunctionClusterFraction, double, 0.0, 1.0);
+  vtkGetMacro(JunctionClusterFraction, double);
+  ///@}
+
+  ///@{
+  /**
    * Seed of the random initialisation. Default 0.
    */
   vtkSetClampMacro(Seed, int, 0, VTK_INT_MAX);
@@ -199,6 +211,7 @@ protected:
   int MaximumNumberOfPasses = 200;
   double EnergyTolerance = 3e-4;
   double SiteTolerance = 0.02;
+  double JunctionClusterFraction = 0.8;
   int Seed = 0;
   bool ConstrainBoundarySites = true;
   bool KeepAllComponents = false;

@@ -67,6 +67,11 @@
         <DoubleRangeDomain name="range" min="0" max="1"/>
         <Documentation>A level's passes end when its sites moved by at most this fraction of their clusters' size per pass, root mean square over the clusters and the last 5 passes (0: only the energy tolerance, a pass without moves or the budget end them).</Documentation>
       </DoubleVectorProperty>
+      <DoubleVectorProperty name="JunctionClusterFraction" command="SetJunctionClusterFraction"
+                            number_of_elements="1" default_values="0.8" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>Where labels meet, no cluster is expected smaller than this fraction of the mean cluster (domain voxels / number of clusters): a coarse budget spreads its sites nearly evenly there. 0: the density's own sizes, which keeps thin parts inside a thick label (vessels in a CT body) at a coarse budget.</Documentation>
+      </DoubleVectorProperty>
       <IntVectorProperty name="Seed" command="SetSeed" number_of_elements="1" default_values="0"
                          panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" max="2147483647"/>
@@ -103,6 +108,7 @@
         <Property name="MaximumNumberOfPasses"/>
         <Property name="EnergyTolerance"/>
         <Property name="SiteTolerance"/>
+        <Property name="JunctionClusterFraction"/>
         <Property name="Seed"/>
       </PropertyGroup>
       <PropertyGroup label="Domain">

@@ -144,6 +144,12 @@ void AddClusteringOptions(CommandLine& cli, vtkDiscreteCVDClustering* f)
     SiteTolerance,
     "a level ends when its sites moved by at most this fraction of their clusters' size per pass "
     "(RMS over 5 passes; 0: never)");
+  VOXELTET_CLAMPED_REAL_OPTION(cli,
+    g,
+    f,
+    JunctionClusterFraction,
+    "where labels meet, no cluster is expected under this fraction of the mean cluster (0: the "
+    "density's own sizes, for thin parts inside a thick label at a coarse N)");
   VOXELTET_CLAMPED_INT_OPTION(cli, g, f, Seed, 0, "seed of the random initialisation");
   VOXELTET_BOOL_OPTION(cli,
     g,

@@ -289,11 +289,13 @@ TEST(DiscreteCVDClustering, DefaultsAgreeWithThePluginXml)
   EXPECT_EQ(std::stod(xmlDefault("IsoValue")), f->GetIsoValue());
   EXPECT_EQ(std::stod(xmlDefault("EnergyTolerance")), f->GetEnergyTolerance());
   EXPECT_EQ(std::stod(xmlDefault("SiteTolerance")), f->GetSiteTolerance());
+  EXPECT_EQ(std::stod(xmlDefault("JunctionClusterFraction")), f->GetJunctionClusterFraction());
   voxeltet::ClusteringParameters core;
   EXPECT_EQ(core.NumberOfClusters, f->GetNumberOfClusters());
   EXPECT_EQ(core.MaximumNumberOfPasses, f->GetMaximumNumberOfPasses());
   EXPECT_EQ(core.EnergyTolerance, f->GetEnergyTolerance());
   EXPECT_EQ(core.SiteTolerance, f->GetSiteTolerance());
+  EXPECT_EQ(core.JunctionClusterFraction, f->GetJunctionClusterFraction());
   EXPECT_EQ(core.ConstrainBoundarySites, f->GetConstrainBoundarySites());
   EXPECT_EQ(core.KeepAllComponents, f->GetKeepAllComponents());
   std::ostringstream printed;
@@ -302,6 +304,7 @@ TEST(DiscreteCVDClustering, DefaultsAgreeWithThePluginXml)
          "MaximumNumberOfPasses",
          "EnergyTolerance",
          "SiteTolerance",
+         "JunctionClusterFraction",
          "Seed",
          "ConstrainBoundarySites",
          "KeepAllComponents",

@@ -35,14 +35,13 @@ constexpr double TypicalClusterQuantile = 0.2;
 constexpr int MinCoarseDim = 4;
 // Densities are floored at this fraction of the maximum, so that every mass is positive.
 constexpr float DensityFloorFraction = 1e-6f;
-// Where labels meet (JunctionMinimumCluster) the cap is at least this fraction of the mean
-// cluster (domain voxels / N): a budget that cannot resolve the medial
-// axis's features spreads its sites nearly evenly (Documentation/Algorithm.md section 3, the
-// budget's cap). Measured on aal N 5000 (CLI defaults; mean Q4, min dihedral, tets below 18
-// deg, misclassified): 0 (the cap 24 alone) 0.637, 12.73, 225, 13.39 %; 0.2 0.662, 13.18, 55,
-// 12.32 %; 0.42 0.707, 12.73, 47, 10.97 %; 0.6 0.732, 16.32, 8, 10.10 %; 0.8 0.757, 13.77, 4,
-// 9.94 %; a uniform density 0.778, 12.34, 11, 10.23 %.
-constexpr double MeanClusterFraction = 0.8;
+// Where labels meet (JunctionMinimumCluster) the cap is at least a fraction of the mean cluster
+// (domain voxels / N; ClusteringParameters::JunctionClusterFraction, default 0.8): a budget that
+// cannot resolve the medial axis's features spreads its sites nearly evenly
+// (Documentation/Algorithm.md section 3, the budget's cap). Measured on aal N 5000 (CLI defaults;
+// mean Q4, min dihedral, tets below 18 deg, misclassified): 0 (the cap 24 alone) 0.637, 12.73,
+// 225, 13.39 %; 0.2 0.662, 13.18, 55, 12.32 %; 0.42 0.707, 12.73, 47, 10.97 %; 0.6 0.732, 16.32,
+// 8, 10.10 %; 0.8 0.757, 13.77, 4, 9.94 %; a uniform density 0.778, 12.34, 11, 10.23 %.
 
 // The expected size in voxels of the typical clusters: a CVD of density rho has about
 // rho^(3/5) points per unit volume in 3D (Gersho), so with the clustering's density the voxel p
@@ -165,6 +164,7 @@ std::vector<float> PointDensity(const LabelGrid& grid,
   float maximum,
   std::size_t domainVoxels,
   int n,
+  double junctionFraction,
   int threads)
 {
   if (w.empty() || domainVoxels <= static_cast<std::size_t>(n) * LargestMinimumCluster)
@@ -176,11 +176,11 @@ std::vector<float> PointDensity(const LabelGrid& grid,
   }
   // Where labels meet, a coarse budget cannot resolve the medial axis's features (h of one or
   // two voxels wherever labels interleave: on aal 20 % of the domain asks for 73 % of the sites):
-  // the cap there is at least MeanClusterFraction of the mean cluster. The smallest cap is
+  // the cap there is at least junctionFraction of the mean cluster. The smallest cap is
   // then the junctions' (with one label there are none).
   const double junction = grid.NumberOfMaterials() > 1
                             ? std::max<double>(LargestMinimumCluster,
-                                MeanClusterFraction * static_cast<double>(domainVoxels) / n)
+                                junctionFraction * static_cast<double>(domainVoxels) / n)
                             : LargestMinimumCluster;
   const double cap = 1.0 / junction;
   const std::size_t size = w.size();
@@ -314,6 +314,7 @@ LevelChain BuildLevels(const LabelGrid& grid,
   float maximum,
   std::size_t domainVoxels,
   int n,
+  double junctionFraction,
   double unit,
   int threads)
 {
@@ -321,7 +322,7 @@ LevelChain BuildLevels(const LabelGrid& grid,
   LevelChain chain;
   chain.Input = &grid;
   chain.Densities.push_back(
-    PointDensity(grid, std::move(density), maximum, domainVoxels, n, threads));
+    PointDensity(grid, std::move(density), maximum, domainVoxels, n, junctionFraction, threads));
   std::vector<float>& level0 = chain.Densities[0];
   double typicalClusters = TypicalClusterVoxels(level0, domainVoxels, n);
   float level0Floor = 1.0f;

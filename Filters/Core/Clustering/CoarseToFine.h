@@ -38,12 +38,14 @@ struct LevelChain
 
 /// grid: the domain to cluster; density: the input density (empty: uniform; level 0's density is
 /// computed in its storage) and its maximum over the domain; n clusters over domainVoxels voxels;
-/// unit: the length unit of the sums.
+/// junctionFraction: ClusteringParameters::JunctionClusterFraction; unit: the length unit of the
+/// sums.
 LevelChain BuildLevels(const LabelGrid& grid,
   std::vector<float> density,
   float maximum,
   std::size_t domainVoxels,
   int n,
+  double junctionFraction,
   double unit,
   int threads);
 } // namespace cvd

@@ -794,8 +794,14 @@ ClusteringResult DiscreteCVD::Run(const LabelGrid& inputGrid,
   // the image or of the density.
   const auto& spacing = inputGrid.Geometry.Spacing;
   const double unit = std::min({ spacing[0], spacing[1], spacing[2] });
-  const cvd::LevelChain chain =
-    cvd::BuildLevels(grid, std::move(density), maximum, plan.KeptVoxels, n, unit, threads);
+  const cvd::LevelChain chain = cvd::BuildLevels(grid,
+    std::move(density),
+    maximum,
+    plan.KeptVoxels,
+    n,
+    this->Parameters.JunctionClusterFraction,
+    unit,
+    threads);
   // 4.-7. ClusterLevels: InitialiseLevel, RunPasses, RepairAfterPasses, FillResult.
   result.Message = message;
   StopFlag stop(&progress);

@@ -59,6 +59,12 @@ struct ClusteringParameters
   /// (the root mean square over the clusters and the last 5 passes; the size: the edge of a cube
   /// of the cluster's volume). 0: only the energy tolerance, a pass without moves or the budget.
   double SiteTolerance = 0.02;
+  /// Where labels meet, no cluster is expected smaller than this fraction of the mean cluster
+  /// (domain voxels / N): a budget too coarse for the medial axis's sizes spreads its sites
+  /// nearly evenly there (the atlases' quality and misclassification). 0: the density's own
+  /// sizes down to 24 voxels, which keeps thin parts inside a thick label (a CT's vessels) at a
+  /// coarse N, at the cost of uneven sizes elsewhere (Documentation/Algorithm.md section 3).
+  double JunctionClusterFraction = 0.8;
   std::uint32_t Seed = 0;             // the one seed of all randomness
   bool ConstrainBoundarySites = true; // paper eq. 11: sites on the highest voxel class present
   /// Every 6-connected component of the domain gets at least one site, however small (N is
