@@ -125,13 +125,7 @@ TEST(SubVoxelSurface, ProjectionsEndOnTheirPatch)
     std::cout << name << ": " << found << " projected, largest first-order distance to the patch "
               << worst << " voxel\n";
     EXPECT_GT(found, 100u);
-    // The tolerance 1e-3, up to the gradient of the deblurring's blend of curvatures (fine and
-    // coarse, SmoothLabelSurface.h), which the Jacobian leaves out like the shift's: measured
-    // 0.0021 (torus) and 0.00098 voxel (session 16, the coarse curvature at every point; below
-    // 1e-3 with one curvature); 0.0037 and 0.0026 since it is interpolated between the
-    // centres of a lattice of 3 voxels (session 17; its gradient jumps across the lattice's
-    // cells).
-    EXPECT_LE(worst, 4e-3);
+    EXPECT_LE(worst, 1e-3);
   }
 }
 
@@ -308,16 +302,14 @@ public:
 };
 
 /// SmoothLabelSurface::Evaluate written out voxel by voxel: each voxel of the stencil
-/// (+-reach sigma + 1/2 voxel) adds its Gaussian mass (products of cdf differences) and their
-/// derivatives, and to h the Hessian of phi_0 - phi_1.
-void SumByVoxel(const LabelGrid& grid,
+/// (+-3.5 sigma + 1/2 voxel) adds its Gaussian mass (products of cdf differences) and their
+/// derivatives; a patch's first value gets the curvature shift of SmoothLabelSurface.h.
+void EvaluateByVoxel(const LabelGrid& grid,
   double sigma,
-  double reach,
   const std::vector<std::int32_t>& m,
   const Vec3& x,
   std::vector<double>& values,
-  std::vector<Vec3>& gradients,
-  double* h)
+  std::vector<Vec3>& gradients)
 {
   const int count = static_cast<int>(m.size());
   values.assign(count, 0.0);
@@ -327,8 +319,8 @@ void SumByVoxel(const LabelGrid& grid,
   for (int a = 0; a < 3; ++a)
   {
     const double u = x[a] / grid.Geometry.Spacing[a], s = sigma / grid.Geometry.Spacing[a];
-    first[a] = static_cast<int>(std::floor(u - reach * s - 0.5));
-    const int last = static_cast<int>(std::ceil(u + reach * s + 0.5));
+    first[a] = static_cast<int>(std::floor(u - 3.5 * s - 0.5));
+    const int last = static_cast<int>(std::ceil(u + 3.5 * s + 0.5));
     for (int i = first[a]; i <= last; ++i)
     {
       const double t0 = (u - (i - 0.5)) / s, t1 = (u - (i + 0.5)) / s;
@@ -339,7 +331,7 @@ void SumByVoxel(const LabelGrid& grid,
       d2[a].push_back((t1 * p1 - t0 * p0) / (sigma * sigma));
     }
   }
-  std::fill(h, h + 6, 0.0);
+  double h[6] = { 0, 0, 0, 0, 0, 0 };
   for (std::size_t k = 0; k < w[2].size(); ++k)
     for (std::size_t j = 0; j < w[1].size(); ++j)
       for (std::size_t i = 0; i < w[0].size(); ++i)
@@ -364,79 +356,18 @@ void SumByVoxel(const LabelGrid& grid,
         h[4] += sign * d[0][i] * w[1][j] * d[2][k];
         h[5] += sign * w[0][i] * d[1][j] * d[2][k];
       }
-}
-
-/// The Gaussian sums voxel by voxel; a patch's first value gets the curvature shift of
-/// SmoothLabelSurface.h, the curvature that of the level set of the Gaussian of
-/// CurvatureScale x sigma (its stencil CoarseReach of its sigma) at the centres of x's cell of
-/// CoarseStride^3 voxels, interpolated trilinearly with the
-/// signed distance to its zero level (the fine one's curvature beyond sigma from that level,
-/// blended from sigma / 2).
-void EvaluateByVoxel(const LabelGrid& grid,
-  double sigma,
-  const std::vector<std::int32_t>& m,
-  const Vec3& x,
-  std::vector<double>& values,
-  std::vector<Vec3>& gradients)
-{
-  double hFine[6], h[6];
-  SumByVoxel(grid, sigma, 3.5, m, x, values, gradients, hFine);
-  if (m.size() != 2)
+  if (count != 2)
     return;
-  double curvature = 0, signedDistance = 0;
-  bool valid = true;
-  for (int corner = 0; corner < 8; ++corner)
-  {
-    int c[3];
-    double weight = 1;
-    for (int a = 0; a < 3; ++a)
-    {
-      const int stride = SmoothLabelSurface::CoarseStride;
-      const double u = x[a] / grid.Geometry.Spacing[a], base = stride * std::floor(u / stride);
-      const int up = (corner >> a) & 1;
-      c[a] = static_cast<int>(base) + stride * up;
-      weight *= up ? (u - base) / stride : 1 - (u - base) / stride;
-    }
-    if (weight == 0)
-      continue;
-    std::vector<double> coarse;
-    std::vector<Vec3> coarseGradients;
-    SumByVoxel(grid,
-      SmoothLabelSurface::CurvatureScale * sigma,
-      SmoothLabelSurface::CoarseReach,
-      m,
-      grid.Geometry.Centre(c[0], c[1], c[2]),
-      coarse,
-      coarseGradients,
-      h);
-    const Vec3 g{ coarseGradients[0][0] - coarseGradients[1][0],
-      coarseGradients[0][1] - coarseGradients[1][1],
-      coarseGradients[0][2] - coarseGradients[1][2] };
-    const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2], norm = std::sqrt(g2);
-    valid = valid && g2 > 1e-24;
-    if (!(g2 > 1e-24))
-      continue;
-    const double gHg = h[0] * g[0] * g[0] + h[1] * g[1] * g[1] + h[2] * g[2] * g[2] +
-                       2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
-    curvature += weight * -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
-    signedDistance += weight * (coarse[0] - coarse[1]) / norm;
-  }
-  const Vec3 f{ gradients[0][0] - gradients[1][0],
+  const Vec3 g{ gradients[0][0] - gradients[1][0],
     gradients[0][1] - gradients[1][1],
     gradients[0][2] - gradients[1][2] };
-  const double fNorm = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-  const double distance = std::abs(signedDistance);
-  const double weight = valid ? std::clamp((sigma - distance) / (0.5 * sigma), 0.0, 1.0) : 0.0;
-  curvature *= weight;
-  if (weight < 1 && fNorm > 1e-12)
-  {
-    const double fHf =
-      hFine[0] * f[0] * f[0] + hFine[1] * f[1] * f[1] + hFine[2] * f[2] * f[2] +
-      2 * (hFine[3] * f[0] * f[1] + hFine[4] * f[0] * f[2] + hFine[5] * f[1] * f[2]);
-    const double fine = -((hFine[0] + hFine[1] + hFine[2]) / fNorm - fHf / (fNorm * fNorm * fNorm));
-    curvature += (1 - weight) * fine;
-  }
-  values[0] += std::clamp(0.5 * sigma * sigma * curvature, -0.25 * sigma, 0.25 * sigma) * fNorm;
+  const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2], norm = std::sqrt(g2);
+  if (!(g2 > 1e-24))
+    return;
+  const double gHg = h[0] * g[0] * g[0] + h[1] * g[1] * g[1] + h[2] * g[2] * g[2] +
+                     2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
+  const double curvature = -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
+  values[0] += std::clamp(0.5 * sigma * sigma * curvature, -0.25 * sigma, 0.25 * sigma) * norm;
 }
 } // namespace
 

@@ -140,10 +140,6 @@ TEST(SurfaceFitting, SphereVerticesLieOnTheSphere)
     const SphereHausdorff h = HausdorffToSphere(c.Optimized.Mesh, { 0, 0, 0 }, 100.0, 1.0);
     std::cout << "  Hausdorff to the sphere " << h.Hausdorff / grid.Geometry.Spacing[0]
               << " voxel\n";
-    // Measured 0.321 / 0.268 / 0.449 voxel (session 17, the coarse curvature sampled on a
-    // lattice; 0.291 / 0.240 / 0.444 with it at every point and the chord offsets' averaging,
-    // session 16; 0.338 / 0.306 / 0.455 with the fine curvature): the 100^3 poles are flat caps
-    // 9 voxels wide (Algorithm.md 5.1).
     EXPECT_LE(h.Hausdorff, 0.5 * grid.Geometry.Spacing[0]);
     if (n == 100)
     {
@@ -168,14 +164,11 @@ TEST(SurfaceFitting, TorusVerticesLieOnTheTorus)
     std::cout << "  Hausdorff to the torus " << a.Hausdorff / voxel << " voxel (mesh to surface "
               << a.MeshToSurface / voxel << ", surface to mesh " << a.SurfaceToMesh / voxel
               << ")\n";
-    // The 0.5 voxel at every size. Measured 0.454 / 0.391 / 0.420 (session 17, the
-    // deblurring's curvature from the coarse Gaussian sampled on a lattice; session 16, at every
-    // point: 0.463 / 0.389 / 0.432, with the chord offsets' averaging 0.484 / 0.390 / 0.434; with
-    // the fine curvature 0.482 / 0.462 / 0.480). Session
-    // 14: 0.487 / 0.441 / 0.476 (2026-12-23, the push of the boundary sites and the dual's pit
-    // fill); before, with the push: 0.62 / 2.42 / 2.98, a site 2.7-3 voxels deep left on the dual's
-    // boundary (Algorithm.md section 4, step 4) and one the optimizer's boundary peel exposed;
-    // without the push 0.84 / 2.72 / 0.48.
+    // The 0.5 voxel at every size. Measured 0.487 / 0.441 / 0.476 (2026-12-23, the
+    // push of the boundary sites and the dual's pit fill); before, with the push: 0.62 / 2.42
+    // / 2.98, a site 2.7-3 voxels deep left on the dual's boundary (Algorithm.md section 4,
+    // step 4) and one the optimizer's boundary peel exposed; without the push 0.84 / 2.72 /
+    // 0.48.
     EXPECT_LE(a.Hausdorff, 0.5 * voxel);
     if (n == 100)
     {
@@ -229,16 +222,14 @@ TEST(SurfaceFitting, NestedSpheresInterfaceAndVolumes)
             << inner.MaxAbs << " voxel, boundary mean " << outer.Mean << " max " << outer.MaxAbs
             << "; volume errors " << e0 << " % (dual " << dual0 << " %), " << e1
             << " %; min dihedral " << c.Optimized.After.Q1.Min << "\n";
-  // 95 % of the interface vertices within a fifth of a voxel (measured 0.184, session 17; 0.177
-  // with the coarse curvature at every point, 0.224 with the fine one); the others are vertices the
+  // 95 % of the interface vertices within a quarter voxel; the others are vertices the
   // boundary enhancement made interface vertices by relabelling tets (up to 4 voxels away).
-  EXPECT_LE(p95, 0.2);
-  // The quarter voxel, vertex by vertex: 483 of the 494 within it (session 17, the
-  // coarse curvature sampled on a lattice, as with the fine curvature; 492 with the coarse
-  // curvature at every point, session 16; 479 in session 10, when up to 13 lay at 0.25-0.33
-  // voxel where the target itself lay 0.16-0.25 voxel outside the sphere); among the others,
+  EXPECT_LE(p95, 0.25);
+  // The quarter voxel, vertex by vertex (measured 2026-12-24, session 10): 479 of the
+  // 494 within it; 13 at 0.25-0.33 voxel, where the target itself lies 0.16-0.25 voxel outside
+  // the sphere (the labels of a radius of 18 voxels) and the chord compensation adds the rest;
   // 2 interior vertices of the dual that the enhancement's relabel put on the interface 3.3
-  // and 3.7 voxels out, with no target within the fit's two voxels.
+  // and 3.8 voxels out, with no target within the fit's two voxels.
   const std::vector<int> dualInterface = SurfaceVertices(c.Dual.Mesh, 0, 1);
   std::size_t within = 0;
   double farthestOfTheDuals = 0;
@@ -254,24 +245,20 @@ TEST(SurfaceFitting, NestedSpheresInterfaceAndVolumes)
   std::cout << "  " << within << " of " << interface.size()
             << " interface vertices within 0.25 voxel; the dual's interface vertices at most "
             << farthestOfTheDuals << " voxel\n";
-  EXPECT_GE(within, interface.size() * 97 / 100);
-  // Measured 0.295 (session 17; 0.237 with the coarse curvature at every point, 0.306 with the
-  // fine one).
-  EXPECT_LE(farthestOfTheDuals, 0.3);
+  EXPECT_GE(within, interface.size() * 96 / 100);
+  EXPECT_LE(farthestOfTheDuals, 0.36);
   EXPECT_LE(std::abs(inner.Mean), 0.1);
   EXPECT_LE(std::abs(outer.Mean), 0.1);
   EXPECT_LT(std::abs(e1), 0.5);
-  // The inner ball (494 interface vertices on a radius of 18 voxels): measured -0.493 %
-  // (session 17; -0.505 % with the coarse curvature at every point, -0.534 % with the fine one;
-  // the labels hold -0.448 %, the mesh -0.045 % against the voxels' volume). Session 10:
-  // -0.74 % against the dual's -2.02 % (-1.18 % before the chord compensation took the triangles'
-  // corners on the target: measured on the current corners, it settled near 3/7 of the chord gap
-  // instead of 3/4). Most of it is the labels': the ball's 25064 voxels hold 0.448 % less than the
+  // The inner ball (494 interface vertices on a radius of 18 voxels): measured -0.74 % against
+  // the dual's -2.02 % (-1.18 % before the chord compensation took the triangles' corners on
+  // the target: measured on the current corners, it settled near 3/7 of the chord gap instead
+  // of 3/4). Most of it is the labels': the ball's 25064 voxels hold 0.448 % less than the
   // exact ball, and the target keeps the voxels' volume (the target lying 0.024 voxel inside
   // on average there). Against the voxels' volume the ball is at -0.3 %; the rest is the chord
   // gap the compensation leaves and vertices the quality bound holds back. The interface flips'
   // volume budget, the relabel and the enhancement move at most 0.03 % of it (CLI, each off).
-  EXPECT_LT(std::abs(e0), 0.6);
+  EXPECT_LT(std::abs(e0), 0.9);
   double voxels = 0;
   for (const std::int32_t m : grid.Material)
   {
@@ -279,9 +266,7 @@ TEST(SurfaceFitting, NestedSpheresInterfaceAndVolumes)
   }
   const double e0Voxels = VolumeErrorPercent(mesh, 0, 2, voxels);
   std::cout << "  inner ball against its voxels' volume " << e0Voxels << " %\n";
-  // Measured -0.045 % (session 17; -0.057 % with the coarse curvature at every point, -0.086 %
-  // with the fine one).
-  EXPECT_LT(std::abs(e0Voxels), 0.2);
+  EXPECT_LT(std::abs(e0Voxels), 0.5);
   EXPECT_LT(std::abs(e0), 0.45 * std::abs(dual0));
 }
 
@@ -553,8 +538,7 @@ TEST(SurfaceFitting, CurveVerticesCompensateTheirChords)
   // voxels'. The equator's curve vertices take the chord compensation of their surface
   // triangles (each on its own patch) as patch vertices do: measured here -0.040 % and
   // -0.015 %; through the CLI (one thread) -0.11 % and -0.09 % without it, -0.04 % and -0.02 %
-  // with it (Algorithm.md section 5.1). With the deblurring's coarse curvature sampled on a
-  // lattice (session 17): +0.088 % and +0.014 % (bound 0.06 % -> 0.1 %).
+  // with it (Algorithm.md section 5.1).
   const LabelGrid grid = SplitBall();
   const Chain c = RunChain(grid, 2000, true);
   const TetMesh& mesh = c.Optimized.Mesh;
@@ -567,7 +551,7 @@ TEST(SurfaceFitting, CurveVerticesCompensateTheirChords)
             << 100 * a.Misclassification << " %; min dihedral " << c.Optimized.After.Q1.Min << "\n";
   for (int m = 0; m < 2; ++m)
   {
-    EXPECT_LT(std::abs(volumes[m] / voxels[m] - 1), 0.001) << "material " << m;
+    EXPECT_LT(std::abs(volumes[m] / voxels[m] - 1), 0.0006) << "material " << m;
   }
   EXPECT_GE(c.Optimized.After.Q1.Min, 15.0); // 17.44 deg with or without it
 }

@@ -59,9 +59,6 @@ protected:
   /// any set of materials (then Corrected neither evaluates nor caches it): a cheap exact
   /// shortcut, never a guess.
   virtual bool CentreNeedsNoRaise(int, int, int, std::int32_t) const { return false; }
-  /// Identifies this surface in the per-thread tables of centres (CentreCache): never 0,
-  /// never reused.
-  std::uint64_t Identity() const { return this->Serial; }
 
 private:
   /// The corrections of one cell of eight voxel centres (see Corrected).
@@ -87,6 +84,6 @@ private:
 
   GridGeometry Grid;
   double MinimumSpacing = 1.0;
-  std::uint64_t Serial; // Identity()
+  std::uint64_t Serial; // identifies this surface in the per-thread cache of centre raises
 };
 } // namespace voxeltet

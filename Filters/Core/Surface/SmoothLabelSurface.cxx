@@ -3,11 +3,8 @@
 // (Deblur, Indicator).
 #include "Surface/SmoothLabelSurface.h"
 
-#include "Surface/CentreCache.h"
-
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace voxeltet
 {
@@ -46,49 +43,21 @@ std::vector<std::uint8_t> RunLengths(const LabelGrid& labels)
 }
 } // namespace
 
-namespace
-{
-/// sigma (world) limited so that the stencil 2 (Reach sigma + 1) + 1 voxels fits in `stencil`.
-double FitStencil(double world, const Vec3& s, int stencil)
-{
-  for (int a = 0; a < 3; ++a)
-  {
-    world = std::min(world, ((stencil - 1) / 2 - 1) / Reach * s[a]);
-  }
-  return world;
-}
-} // namespace
-
 SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels, double sigma)
   : ImplicitSurface(labels.Geometry)
   , Labels(labels)
-  , RunLength(std::make_shared<const std::vector<std::uint8_t>>(RunLengths(labels)))
 {
   const Vec3& s = labels.Geometry.Spacing;
   const double mean = std::cbrt(s[0] * s[1] * s[2]);
-  this->SetSigma(FitStencil(std::clamp(sigma, 0.1, 4.0) * mean, s, MaximumStencil));
-  // The staircase's terraces curve the level sets of the fine Gaussian at the scale of a voxel
-  // (convex at a terrace's rim, concave at its foot): the deblurring takes the curvature of a
-  // coarser one, in which the terraces average out.
-  this->Coarse.reset(new SmoothLabelSurface(
-    labels, FitStencil(CurvatureScale * this->SigmaWorld, s, MaximumStencil), this->RunLength));
-}
-
-SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels,
-  double sigmaWorld,
-  std::shared_ptr<const std::vector<std::uint8_t>> runLength)
-  : ImplicitSurface(labels.Geometry)
-  , Labels(labels)
-  , RunLength(std::move(runLength))
-  , ReachSigmas(CoarseReach)
-{
-  this->SetSigma(sigmaWorld);
-}
-
-void SmoothLabelSurface::SetSigma(double world)
-{
-  const Vec3& s = this->Labels.Geometry.Spacing;
+  double world = std::clamp(sigma, 0.1, 4.0) * mean;
+  for (int a = 0; a < 3; ++a)
+  {
+    // The stencil 2 (Reach sigma + 1) + 1 voxels must fit in MaximumStencil.
+    const double largest = ((MaximumStencil - 1) / 2 - 1) / Reach * s[a];
+    world = std::min(world, largest);
+  }
   this->SigmaWorld = world;
+  this->RunLength = RunLengths(labels);
   for (int a = 0; a < 3; ++a)
   {
     this->SigmaVoxels[a] = world / s[a];
@@ -138,8 +107,8 @@ const SmoothLabelSurface::AxisWeights& SmoothLabelSurface::Weights(int axis,
   // the Gaussian mass over that span, its derivative (per world unit) the density difference.
   const double u = x / this->Labels.Geometry.Spacing[axis];
   const double s = this->SigmaVoxels[axis];
-  first = static_cast<int>(std::floor(u - this->ReachSigmas * s - 0.5));
-  const int last = static_cast<int>(std::ceil(u + this->ReachSigmas * s + 0.5));
+  first = static_cast<int>(std::floor(u - Reach * s - 0.5));
+  const int last = static_cast<int>(std::ceil(u + Reach * s + 0.5));
   const int count = std::min(last - first + 1, MaximumStencil);
   const AxisWeights& centre = this->Centre[axis];
   if (u == std::floor(u) && first - u == centre.First && count == centre.Count)
@@ -210,7 +179,7 @@ bool SmoothLabelSurface::RowSums(const AxisWeights& wx,
   }
   const std::size_t base = this->Labels.Geometry.Index(0, j, k);
   const std::int32_t* row = &this->Labels.Material[base];
-  const std::uint8_t* length = &(*this->RunLength)[base];
+  const std::uint8_t* length = &this->RunLength[base];
   if (inX && length[first] >= wx.Count)
   {
     return wholeRow(row[first]); // inside the grid, one run: read from the run lengths
@@ -269,7 +238,7 @@ void SmoothLabelSurface::Sum(const std::int32_t* materials,
   // per row). N == 0: any count. The sums are the same, operation for operation.
   constexpr int Size = N > 0 ? N : MaximumMaterials;
   const int n = N > 0 ? N : count;
-  const bool patch = n == 2 && h != nullptr;
+  const bool patch = n == 2;
   const double perWorld = 1.0 / this->SigmaWorld;
   const AxisWeights& wx = *w[0];
   const auto& d = this->Labels.Geometry.Dims;
@@ -343,141 +312,29 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
     default:
       this->Sum<0>(materials, count, w, first, values, gradients, h);
   }
-  if (count == 2 && this->Coarse)
+  if (count == 2)
   {
-    this->Deblur(materials, x, values, gradients, h);
+    this->Deblur(values, gradients, h);
   }
 }
 
-SmoothLabelSurface::CoarseSample SmoothLabelSurface::CoarseAt(const std::int32_t* materials,
-  int i,
-  int j,
-  int k) const
+void SmoothLabelSurface::Deblur(double* values, const Vec3* gradients, const double* h) const
 {
-  // The coarse f = phi_0 - phi_1 and its Hessian h at the centre (its weights: the coarse
-  // surface's centre tables).
-  const SmoothLabelSurface& coarse = *this->Coarse;
-  const Vec3 x = this->Labels.Geometry.Centre(i, j, k);
-  AxisWeights scratch[3];
-  const AxisWeights* w[3];
-  int first[3];
-  for (int a = 0; a < 3; ++a)
-  {
-    w[a] = &coarse.Weights(a, x[a], scratch[a], first[a]);
-  }
-  double v[2] = { 0, 0 };
-  Vec3 gradient[2] = { { 0, 0, 0 }, { 0, 0, 0 } };
-  double h[6] = { 0, 0, 0, 0, 0, 0 }; // xx yy zz xy xz yz
-  coarse.Sum<2>(materials, 2, w, first, v, gradient, h);
-  // g the coarse gradient: the sum of the principal curvatures of its level set (positive
-  // where material 0 is convex) is -div(g / |g|) = -(tr H / |g| - g'Hg / |g|^3).
-  const Vec3 g{ gradient[0][0] - gradient[1][0],
-    gradient[0][1] - gradient[1][1],
-    gradient[0][2] - gradient[1][2] };
+  // f = phi_0 - phi_1, g its gradient: the sum of the principal curvatures of the level set
+  // (positive where material 0 is convex) is -div(g / |g|) = -(tr H / |g| - g'Hg / |g|^3).
+  const Vec3 g{ gradients[0][0] - gradients[1][0],
+    gradients[0][1] - gradients[1][1],
+    gradients[0][2] - gradients[1][2] };
   const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
   if (!(g2 > 1e-24))
   {
-    return { std::numeric_limits<double>::quiet_NaN(), 0.0 };
+    return;
   }
-  const double gNorm = std::sqrt(g2);
+  const double norm = std::sqrt(g2);
   const double gHg = h[0] * g[0] * g[0] + h[1] * g[1] * g[1] + h[2] * g[2] * g[2] +
                      2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
-  return { -((h[0] + h[1] + h[2]) / gNorm - gHg / (g2 * gNorm)), (v[0] - v[1]) / gNorm };
-}
-
-void SmoothLabelSurface::Deblur(const std::int32_t* materials,
-  const Vec3& x,
-  double* values,
-  const Vec3* gradients,
-  const double* hf) const
-{
-  const Vec3 f{ gradients[0][0] - gradients[1][0],
-    gradients[0][1] - gradients[1][1],
-    gradients[0][2] - gradients[1][2] };
-  const double norm = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-  // The coarse curvature and distance interpolated trilinearly from the corners of x's cell of
-  // the lattice of every CoarseStride-th centre (those of weight 0 left out): each corner's
-  // sample is summed once per thread (the cell of the last evaluation, then a table of
-  // samples), not at every evaluation.
-  struct Samples
-  {
-    std::uint64_t Surface = 0;
-    int Base[3] = { 0, 0, 0 };
-    std::int32_t Materials[2] = { 0, 0 };
-    unsigned Have = 0; // the corners sampled
-    CoarseSample Corner[8];
-    // At most 2^16 sets of four 24-byte slots (6 MiB; aal N 5000 sampled 0.21 million points
-    // of the lattice of every second centre).
-    CentreCache<CoarseSample, 16> Table;
-  };
-  thread_local Samples memo;
-  int base[3];
-  double frac[3];
-  for (int a = 0; a < 3; ++a)
-  {
-    const double u = x[a] / this->Labels.Geometry.Spacing[a];
-    base[a] = CoarseStride * static_cast<int>(std::floor(u / CoarseStride));
-    frac[a] = (u - base[a]) / CoarseStride;
-  }
-  if (memo.Surface != this->Identity() || !std::equal(base, base + 3, memo.Base) ||
-      !std::equal(materials, materials + 2, memo.Materials))
-  {
-    memo.Surface = this->Identity();
-    std::copy(base, base + 3, memo.Base);
-    std::copy(materials, materials + 2, memo.Materials);
-    memo.Have = 0;
-  }
-  double coarseCurvature = 0, signedDistance = 0;
-  bool valid = true;
-  for (int corner = 0; corner < 8; ++corner)
-  {
-    const int di = corner & 1, dj = (corner >> 1) & 1, dk = (corner >> 2) & 1;
-    const double weight =
-      (di ? frac[0] : 1 - frac[0]) * (dj ? frac[1] : 1 - frac[1]) * (dk ? frac[2] : 1 - frac[2]);
-    if (weight == 0)
-    {
-      continue;
-    }
-    CoarseSample& sample = memo.Corner[corner];
-    if (!(memo.Have & (1u << corner)))
-    {
-      const int i = base[0] + CoarseStride * di, j = base[1] + CoarseStride * dj,
-                k = base[2] + CoarseStride * dk;
-      if (const CoarseSample* known =
-            memo.Table.Find(this->Identity(), this->Labels.Geometry.Dims, i, j, k, materials, 2))
-      {
-        sample = *known;
-      }
-      else
-      {
-        sample = this->CoarseAt(materials, i, j, k);
-        memo.Table.Insert(sample);
-      }
-      memo.Have |= 1u << corner;
-    }
-    if (std::isnan(sample.Curvature))
-    {
-      valid = false;
-      continue;
-    }
-    coarseCurvature += weight * sample.Curvature;
-    signedDistance += weight * sample.Distance;
-  }
+  const double curvature = -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
   const double s = this->SigmaWorld;
-  // Where the coarse zero level is far from x (beyond sigma / 2, first order), the coarse
-  // Gaussian has smoothed the shape itself away (a tract or plate a few voxels thick): there
-  // the fine level set's own curvature takes over, wholly beyond sigma (JHU 2 mm N 5000
-  // misclassified 8.20 % with the coarse curvature everywhere, 7.99 % so, 7.79 % at sigma).
-  const double distance = std::abs(signedDistance);
-  const double weight = valid ? std::clamp((s - distance) / (0.5 * s), 0.0, 1.0) : 0.0;
-  double curvature = weight * coarseCurvature;
-  if (weight < 1 && norm > 1e-12)
-  {
-    const double fHf = hf[0] * f[0] * f[0] + hf[1] * f[1] * f[1] + hf[2] * f[2] * f[2] +
-                       2 * (hf[3] * f[0] * f[1] + hf[4] * f[0] * f[2] + hf[5] * f[1] * f[2]);
-    const double fine = -((hf[0] + hf[1] + hf[2]) / norm - fHf / (norm * norm * norm));
-    curvature += (1 - weight) * fine;
-  }
   const double shift = std::clamp(0.5 * s * s * curvature, -0.25 * s, 0.25 * s);
   values[0] += shift * norm; // the zero level moves by shift toward material 1
 }

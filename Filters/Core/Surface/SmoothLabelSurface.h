@@ -7,14 +7,11 @@
 // in a stencil of +-3.5 sigma around the point. Memory: the label grid only, whatever the
 // number of labels. Smoothing moves a curved surface toward its concave side by sigma^2 times
 // its mean curvature (to first order); for a patch that shift is undone from the curvature of
-// the level set of a coarser Gaussian (CurvatureScale x sigma; from its Hessian, also exact;
-// the fine one's where the coarse zero level is over sigma / 2 away), limited to sigma / 4: at
-// sigma's own scale the level set still has the terraces' curvature.
+// the level set itself (from the Hessian, also exact), limited to sigma / 4.
 #pragma once
 
 #include "Surface/ImplicitSurface.h"
 
-#include <memory>
 #include <vector>
 
 namespace voxeltet
@@ -34,14 +31,6 @@ public:
 
   /// Largest number of voxels of the stencil along one axis.
   static constexpr int MaximumStencil = 64;
-  /// The deblurring's curvature is that of the level set of phi_a - phi_b smoothed by this
-  /// many times sigma (Documentation/Algorithm.md section 5.1).
-  static constexpr double CurvatureScale = 2.0;
-  /// The coarse Gaussian's stencil reaches this many of its standard deviations (the fine
-  /// one's 3.5), and its curvature is sampled at every CoarseStride-th voxel centre along each
-  /// axis and interpolated trilinearly between them (Algorithm.md section 5.1).
-  static constexpr double CoarseReach = 2.5;
-  static constexpr int CoarseStride = 3;
 
 protected:
   void Evaluate(const std::int32_t* materials,
@@ -53,14 +42,6 @@ protected:
   bool CentreNeedsNoRaise(int i, int j, int k, std::int32_t label) const override;
 
 private:
-  /// The coarse companion of Deblur: sigma in world units (not clamped to 4 voxels), the run
-  /// lengths shared with the fine surface.
-  SmoothLabelSurface(const LabelGrid& labels,
-    double sigmaWorld,
-    std::shared_ptr<const std::vector<std::uint8_t>> runLength);
-  /// Sets the Gaussian (world units) and the centre tables.
-  void SetSigma(double world);
-
   struct AxisWeights
   {
     int First = 0, Count = 0; // First: the stencil's first voxel minus floor(u)
@@ -90,9 +71,8 @@ private:
     double* sx,
     double* sdx,
     double* sxx) const;
-  /// Evaluate's sums over the stencil's rows, into values, gradients and (count 2, h not null)
-  /// h, the Hessian of phi_0 - phi_1 (xx yy zz xy xz yz); N: count when > 0 (see the
-  /// definition).
+  /// Evaluate's sums over the stencil's rows, into values, gradients and (count 2) h, the
+  /// Hessian of phi_0 - phi_1 (xx yy zz xy xz yz); N: count when > 0 (see the definition).
   template<int N>
   void Sum(const std::int32_t* materials,
     int count,
@@ -101,37 +81,19 @@ private:
     double* values,
     Vec3* gradients,
     double* h) const;
-  /// The coarse surface's level set at a voxel centre, for the patch (materials[0],
-  /// materials[1]): the sum of its principal curvatures (NaN where its gradient vanishes) and
-  /// the first-order signed distance to its zero level (world units).
-  struct CoarseSample
-  {
-    double Curvature = 0, Distance = 0;
-  };
-  CoarseSample CoarseAt(const std::int32_t* materials, int i, int j, int k) const;
-  /// For a patch at grid point x: values[0] += the first-order curvature shift times
-  /// |grad(phi_0 - phi_1)|, the curvature that of the coarse surface's level set interpolated
-  /// trilinearly from the centres of x's cell (blended into the fine one's, from hf its
-  /// Hessian, where the coarse zero level is far).
-  void Deblur(const std::int32_t* materials,
-    const Vec3& x,
-    double* values,
-    const Vec3* gradients,
-    const double* hf) const;
+  /// For a patch: values[0] += the first-order curvature shift (h: the Hessian of
+  /// phi_0 - phi_1 as xx yy zz xy xz yz) times |grad(phi_0 - phi_1)|.
+  void Deblur(double* values, const Vec3* gradients, const double* h) const;
 
   const LabelGrid& Labels;
   // Per voxel: the length of its label's run along +x from it (the voxel included), at most
   // 255 (longer than any stencil): a row of the stencil is walked run by run.
-  std::shared_ptr<const std::vector<std::uint8_t>> RunLength;
+  std::vector<std::uint8_t> RunLength;
   // Per axis, the weights at a voxel centre (the same for every centre: the centre corrections
   // evaluate there), First relative to the centre; Count 0 until the constructor made them.
   AxisWeights Centre[3];
   double SigmaWorld = 1.0;
   Vec3 SigmaVoxels{ 1, 1, 1 }; // per axis, in that axis's voxels
-  double ReachSigmas = 3.5;    // the stencil's half-width in standard deviations
-  // The Gaussian of CurvatureScale x sigma whose level sets give the deblurring's curvature
-  // (null in the coarse surface itself).
-  std::unique_ptr<const SmoothLabelSurface> Coarse;
   int Block = 0; // CentreNeedsNoRaise: the half-width (voxels) of a block that proves it, 0: none
 };
 } // namespace voxeltet
