@@ -47,6 +47,8 @@ clustering.SetInputArrayToProcess(0, 0, 0, POINTS, labels)
 clustering.SetNumberOfClusters(vertices)
 clustering.SetMaximumNumberOfPasses(200)
 clustering.SetEnergyTolerance(3e-4)
+clustering.SetSiteTolerance(0.02)
+clustering.SetJunctionClusterFraction(0.8)
 clustering.SetSeed(0)
 clustering.SetConstrainBoundarySites(True)
 clustering.SetKeepAllComponents(False)  # True: every component gets a site, however small

@@ -90,10 +90,14 @@ FlipOptimizerResult Optimise(const Dual& d, double tolerance, bool isolated, con
 
 /// The defaults with the image at the default tolerance against tolerance 0: the floor, at
 /// least the exact path's min dihedral (within 0.25 deg) and a better mean Q4. Then the dual
-/// optimised isolated: interface flips happen, every material's volume stays within the budget of
-/// the dual's, every interface's area within 1 %, the min dihedral at least the exact
-/// path's.
-void ExpectBoundedFlips(const LabelGrid& grid, int n, double floor, const char* what)
+/// optimised isolated: interface flips happen (when isolatedFlips), every material's volume stays
+/// within the budget of the dual's, every interface's area within 1 %, the min dihedral at least
+/// the exact path's.
+void ExpectBoundedFlips(const LabelGrid& grid,
+  int n,
+  double floor,
+  const char* what,
+  bool isolatedFlips = true)
 {
   SCOPED_TRACE(what);
   const double tolerance = FlipOptimizerParameters().CoplanarityTolerance;
@@ -119,7 +123,10 @@ void ExpectBoundedFlips(const LabelGrid& grid, int n, double floor, const char* 
   const FlipOptimizerResult exact = Optimise(fitted, 0.0, true, grid);
   const FlipOptimizerResult r = Optimise(fitted, tolerance, true, grid);
   EXPECT_TRUE(CheckTetMesh(r.Mesh).Valid()) << CheckTetMesh(r.Mesh).Summary();
-  EXPECT_GT(r.Flips[interface], exact.Flips[interface]);
+  if (isolatedFlips)
+  {
+    EXPECT_GT(r.Flips[interface], exact.Flips[interface]);
+  }
   EXPECT_EQ(fliptest::ExactVolumes(exact.Mesh), fliptest::ExactVolumes(fitted.Mesh));
   const std::map<int, double> before = fliptest::Volumes(fitted.Mesh),
                               after = fliptest::Volumes(r.Mesh);
@@ -168,7 +175,11 @@ TEST(InterfaceFlips, PlaneInterfaceKeepsVolumesAndAreas)
 {
   // Measured: 12.60 deg either way (the worst tets are at the box's edges), mean Q4 0.827 ->
   // 0.841.
-  ExpectBoundedFlips(PlaneInterface(), 500, 12.0, "plane");
+  // The isolated dual's interface flips are not required here: since the clustering's site
+  // tolerance (session 17) the tilted plane's dual leaves the isolated run no interface face pair
+  // to flip at N 400, 450, 500 and 550 (0 -> 0 with the tolerance; 0 -> 3 at N 600). The sandwich
+  // (0 -> 3) and the nested shells (1 -> 13) still show them.
+  ExpectBoundedFlips(PlaneInterface(), 500, 12.0, "plane", false);
 }
 
 TEST(InterfaceFlips, ExactToleranceKeepsEveryVolumeExactly)

@@ -8,5 +8,6 @@ target_sources(voxeltet_core PRIVATE
   CVDLevel.cxx
   DiscreteCVD.cxx
   LabelSites.cxx
+  PassControl.cxx
   SwapPasses.cxx
   VoxelGraph.cxx)

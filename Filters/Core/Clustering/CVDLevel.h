@@ -9,7 +9,8 @@
 //   ClusterRepair.cxx            SeedAndGrow, RepairConnectivity, EnsureMinimumClusters
 //   LabelSites.cxx               SpreadLabelSites: the sites of each resolvable label component
 //   SwapPasses.cxx               SwapPass: the parallel slab phases and the sequential rest
-//   CoarseToFine.{h,cxx}         the clustering's density and the chain of coarser grids
+//   PassControl.cxx              RunPasses: a level's passes until a pass without moves, a
+//   tolerance CoarseToFine.{h,cxx}         the clustering's density and the chain of coarser grids
 //   LevelSteps.h, DiscreteCVD.cxx  Run's named steps (ValidateInput .. FillResult)
 // Internal to the Clustering stage.
 #pragma once

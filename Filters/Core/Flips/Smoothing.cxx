@@ -368,18 +368,9 @@ bool VertexSmoother::TryMove(int v,
   {
     return false; // the surface would leave where v was captured (a tip, Algorithm.md 5)
   }
-  for (int t : tets)
+  if (!StarStaysPositive(this->Topo, v, p))
   {
-    const auto& tet = this->Topo.Tet(t);
-    const Vec3* q[4];
-    for (int i = 0; i < 4; ++i)
-    {
-      q[i] = tet[i] == v ? &p : &this->Topo.Point(tet[i]);
-    }
-    if (ExactOrientation(*q[0], *q[1], *q[2], *q[3]) <= 0)
-    {
-      return false;
-    }
+    return false;
   }
   if (this->Domain && !KeepsNearDomain(*this->Domain, this->Topo.Point(v), p, this->DomainReach))
   {

@@ -49,20 +49,7 @@ bool TryMove(TetTopology& topo,
       return false;
     }
   }
-  for (int t : tets)
-  {
-    const auto& tet = topo.Tet(t);
-    const Vec3* q[4];
-    for (int i = 0; i < 4; ++i)
-    {
-      q[i] = tet[i] == v ? &p : &topo.Point(tet[i]);
-    }
-    if (ExactOrientation(*q[0], *q[1], *q[2], *q[3]) <= 0)
-    {
-      return false;
-    }
-  }
-  if (!topo.SurfaceStaysEmbedded(v, p))
+  if (!StarStaysPositive(topo, v, p) || !topo.SurfaceStaysEmbedded(v, p))
   {
     return false;
   }

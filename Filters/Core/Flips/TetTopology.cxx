@@ -31,6 +31,24 @@ void OrientedFaceKey(int a, int b, int c, std::array<int, 3>& key, bool& even)
   }
 }
 
+bool StarStaysPositive(const TetTopology& topo, int v, const Vec3& p)
+{
+  for (int t : topo.VertexTets(v))
+  {
+    const auto& tet = topo.Tet(t);
+    const Vec3* q[4];
+    for (int i = 0; i < 4; ++i)
+    {
+      q[i] = tet[i] == v ? &p : &topo.Point(tet[i]);
+    }
+    if (ExactOrientation(*q[0], *q[1], *q[2], *q[3]) <= 0)
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
 bool OrientPositive(const TetTopology& topo, std::array<int, 4>& v)
 {
   const int o =

@@ -148,6 +148,8 @@ private:
 void OrientedFaceKey(int a, int b, int c, std::array<int, 3>& key, bool& even);
 /// Orders (a,b,c,d) into a positive tet if the exact orientation is non-zero; false if flat.
 bool OrientPositive(const TetTopology& topo, std::array<int, 4>& v);
+/// Whether every tet of v's star stays positive (exact orientation) with v at p.
+bool StarStaysPositive(const TetTopology& topo, int v, const Vec3& p);
 /// The outward unit normal of face f (opposite vertex f) of tet t; zero for a zero-area face.
 Vec3 OutwardUnitNormal(const TetTopology& topo, int t, int f);
 } // namespace voxeltet
