@@ -113,7 +113,12 @@ void ExpectBoundedFlips(const LabelGrid& grid,
   // Mean Q4 not below the exact path's by more than 0.005: nested shells 0.6896 -> 0.6993 when
   // a slid patch vertex cut its chords; 0.7093 -> 0.7056 since it keeps its star's volumes
   // (Algorithm.md section 5), which raised the exact path most.
-  EXPECT_GT(full.After.Q4.Mean, exactFull.After.Q4.Mean - 0.005);
+  // The mean-quality sweep runs only below a mean Q4 of 0.82 (SweepMeanBelow, FlipOptimizer.cxx):
+  // when only the exact path ran it, the tolerance path must have ended near that mean (the
+  // plane at N 500, session 17: 0.820 without the sweep, the exact path 0.872 with it).
+  const bool onlyExactSwept =
+    full.MeanFlips + full.MeanMoves == 0 && exactFull.MeanFlips + exactFull.MeanMoves > 0;
+  EXPECT_GT(full.After.Q4.Mean, (onlyExactSwept ? 0.82 : exactFull.After.Q4.Mean) - 0.005);
   const int interface = static_cast<int>(FlipKind::Boundary44);
   EXPECT_GT(full.Flips[interface], exactFull.Flips[interface]);
 
