@@ -1184,16 +1184,15 @@ TEST(DiscreteCVD, AsManyClustersAsVoxelsTerminates)
   EXPECT_LT(seconds, 10.0);
 }
 
-TEST(DiscreteCVD, MedialAxisDensityOfInterleavedLabelsKeepsClustersAboveTheGridResolution)
+namespace
 {
-  // The scrambled atlases in small: a ball with an octant cut into 2-voxel slabs of 3 labels,
-  // the rest a thick fourth label. The medial-axis density (h = 1 voxel in the slabs) asks for
-  // clusters of a few voxels there; such clusters cannot be centroidal on the grid, their sites
-  // sit on voxel faces and the dual's label vote pinches around them (aal at N = 20000: 11196
-  // fallback repairs, 97.7 % of the voxels in a tet of another label). The clustering caps the
-  // density where its clusters would be under 24 voxels: now at most 2 % of the clusters have
-  // fewer than 8 voxels (45 of the 600 before the cap, 1 with it).
-  const int size = 48;
+/// A ball of CutBallSize^3 voxels (radius 0.45 of it) whose octant below the centre on all three
+/// axes is labelled octant(i, j), the rest `rest`.
+constexpr int CutBallSize = 48;
+template<typename Octant>
+LabelGrid BallWithCutOctant(Octant octant, int rest)
+{
+  const int size = CutBallSize;
   LabelGrid grid;
   grid.Geometry.Dims = { size, size, size };
   std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
@@ -1204,17 +1203,37 @@ TEST(DiscreteCVD, MedialAxisDensityOfInterleavedLabelsKeepsClustersAboveTheGridR
       {
         if (std::hypot(i - c, j - c, k - c) < 0.45 * size)
         {
-          raw[grid.Geometry.Index(i, j, k)] = i < c && j < c && k < c ? 1 + (i / 2 + j / 4) % 3 : 4;
+          raw[grid.Geometry.Index(i, j, k)] = i < c && j < c && k < c ? octant(i, j) : rest;
         }
       }
   grid.SetFromLabels(raw.data(), 0);
+  return grid;
+}
+
+/// The clustering of n sites with the medial-axis density of the grid for n vertices.
+ClusteringResult ClusterWithMedialAxisDensity(const LabelGrid& grid, int n)
+{
   MedialAxisDensityParameters dp;
-  dp.NumberOfVertices = 600;
+  dp.NumberOfVertices = n;
   Progress progress;
   const MedialAxisDensityResult density = MedialAxisDensity(dp).Run(grid, {}, progress);
-  ASSERT_EQ(density.Reason, StopReason::Converged) << density.Message;
+  EXPECT_EQ(density.Reason, StopReason::Converged) << density.Message;
+  return Cluster(grid, n, density.Density);
+}
+} // namespace
+
+TEST(DiscreteCVD, MedialAxisDensityOfInterleavedLabelsKeepsClustersAboveTheGridResolution)
+{
+  // The scrambled atlases in small: a ball with an octant cut into 2-voxel slabs of 3 labels,
+  // the rest a thick fourth label. The medial-axis density (h = 1 voxel in the slabs) asks for
+  // clusters of a few voxels there; such clusters cannot be centroidal on the grid, their sites
+  // sit on voxel faces and the dual's label vote pinches around them (aal at N = 20000: 11196
+  // fallback repairs, 97.7 % of the voxels in a tet of another label). The clustering caps the
+  // density where its clusters would be under 24 voxels: now at most 2 % of the clusters have
+  // fewer than 8 voxels (45 of the 600 before the cap, 1 with it).
+  const LabelGrid grid = BallWithCutOctant([](int i, int j) { return 1 + (i / 2 + j / 4) % 3; }, 4);
   const int n = 600;
-  const ClusteringResult r = Cluster(grid, n, density.Density);
+  const ClusteringResult r = ClusterWithMedialAxisDensity(grid, n);
   ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
   ExpectValidPartition(grid, r, n);
   std::vector<int> voxels(n, 0);
@@ -1238,28 +1257,10 @@ TEST(DiscreteCVD, ACoarseBudgetSpreadsItsSitesEvenlyWhereLabelsMeet)
   // meet the cap is now at least 0.8 of the mean cluster: the octant's clusters are at least
   // that on average. Measured: the octant's mean cluster over the ball's, 0.29 with the cap of
   // 24 alone (65 of the 150 sites in the octant), 0.78 with the budget's cap (24 sites).
-  const int size = 48;
-  LabelGrid grid;
-  grid.Geometry.Dims = { size, size, size };
-  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
-  const double c = (size - 1) / 2.0;
-  for (int k = 0; k < size; ++k)
-    for (int j = 0; j < size; ++j)
-      for (int i = 0; i < size; ++i)
-      {
-        if (std::hypot(i - c, j - c, k - c) < 0.45 * size)
-        {
-          raw[grid.Geometry.Index(i, j, k)] = i < c && j < c && k < c ? 1 + (i / 3) % 2 : 3;
-        }
-      }
-  grid.SetFromLabels(raw.data(), 0);
-  MedialAxisDensityParameters dp;
+  const LabelGrid grid = BallWithCutOctant([](int i, int) { return 1 + (i / 3) % 2; }, 3);
+  const double c = (CutBallSize - 1) / 2.0;
   const int n = 150;
-  dp.NumberOfVertices = n;
-  Progress progress;
-  const MedialAxisDensityResult density = MedialAxisDensity(dp).Run(grid, {}, progress);
-  ASSERT_EQ(density.Reason, StopReason::Converged) << density.Message;
-  const ClusteringResult r = Cluster(grid, n, density.Density);
+  const ClusteringResult r = ClusterWithMedialAxisDensity(grid, n);
   ASSERT_NE(r.Reason, StopReason::Error) << r.Message;
   ExpectValidPartition(grid, r, n);
   // A cluster is the octant's when most of its voxels lie in it.
