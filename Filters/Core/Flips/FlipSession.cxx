@@ -44,10 +44,12 @@ constexpr double BoundaryFlipFraction = 0.25;
 constexpr double RescueFraction = 0.15;
 constexpr double RescueStepTets = 2.0;
 constexpr double RescueVoxelFraction = 1e-3;
-/// After the first queue pass the rescue takes the tets below this fraction (12 deg), each step
-/// at most the voxels of RescueLateStepTets mean tets (section 5, the rescue: at 0.375 and
-/// with two tets a step, HarvardOxford N 5000 lost 0.13-0.19 points more voxels).
-constexpr double RescueLateFraction = 0.3;
+/// After the first queue pass the rescue takes the tets below this fraction (18 deg, the mean
+/// sweep's floor), each step at most the voxels of RescueLateStepTets mean tets (section 5, the
+/// rescue: at 0.3 the atlases' worst tets stopped at 12-15 deg, each with a move of a vertex to
+/// 15-20 deg that misclassified 1-50 voxels while most of the run's allowance was left; at
+/// 0.375 they stopped just above 15 deg, HarvardOxford N 5000 at 15.15).
+constexpr double RescueLateFraction = 0.45;
 constexpr double RescueLateStepTets = 1.0;
 /// The first queue pass may spend the run's allowance down to this share of it: the rest is
 /// the later rounds' (jhu189 N 5000's first pass left 34 of its 1771 voxels, and 10 tets below
@@ -604,7 +606,8 @@ void Session::SetRescueVoxels(const LabelGrid& labels)
 bool Session::Rescued(int t) const
 {
   // After the first queue pass the survivors are few (aal N 5000: 30 below 12 deg, 4731 in
-  // the dual): the rescue takes them up to RescueLateFraction.
+  // the dual; 13 below 15 at the session-18 head): the rescue takes them up to
+  // RescueLateFraction.
   return this->Q[t] < (this->R.Rounds > 1 ? this->RescueLateBelow : this->RescueBelow);
 }
 
