@@ -60,16 +60,18 @@ void StoreRelaxed(std::vector<double>& values, std::size_t i, double value)
 // and masses M (EnergyModel::InteriorDelta):
 //   -w_i |gamma - s_i|^2 + w_j |gamma - s_j|^2,  w_i in [m, m M_i / (M_i - m)],
 //   w_j in [m M_j / (M_j + m), m]  (m for a constrained site).
-// While each site moved by at most X and each mass by a factor within exp(+-X / MassScale) (the
-// summed drift grew by at most X <= MaximumSlack), it is at least -a (r_i + X)^2 + b (r_j - X)^2
-// (a, b: the weights' bounds at the smallest masses, r: the distances at the evaluation), which
-// is positive below X = (sqrt(b) r_j - sqrt(a) r_i) / (sqrt(a) + sqrt(b)). A face with a
+// While the two sites moved by X_i and X_j, X_i + X_j <= X, and each mass by a factor within
+// exp(+-X / MassScale) (the summed drift grew by at most X <= MaximumSlack), it is at least
+// -a (r_i + X_i)^2 + b (r_j - X_j)^2 (a >= b: the weights' bounds at the smallest masses, r: the
+// distances at the evaluation), which stays positive while sqrt(a) X_i + sqrt(b) X_j <=
+// sqrt(a) X is below sqrt(b) r_j - sqrt(a) r_i: up to X = sqrt(b / a) r_j - r_i. A face with a
 // boundary voxel (whose moves shift constrained sites) gives 0: the voxel is evaluated again at
 // the next change of one of its clusters.
 // MoveSlack is that bound for one move: rFrom, rTo the distances of the voxel to the two sites,
 // u and v its mass over the smallest masses the two clusters may reach; the roots of the weights
-// bounded without roots (sqrt(m) drops out): 1 / sqrt(1 - u) <= 1 + u (u <= 1/2),
-// 1 / sqrt(1 + v) >= 1 - v / 2, and num / (a + b) >= num (1 - u / 2) / 2 (b <= 1).
+// over m bounded without roots: 1 / sqrt(1 - u) <= 1 + u (u <= 1/2), 1 / sqrt(1 + v) >= 1 - v / 2,
+// so that X >= ((1 - v / 2) r_j - (1 + u) r_i) / (1 + u) >= num (1 - u). (Until session 18 the
+// bound let each site move by X, half of this one: the same skips' proof, fewer skips.)
 double MoveSlack(double rFrom, double rTo, double u, double v)
 {
   if (u >= 0.5 || v >= 2)
@@ -77,7 +79,7 @@ double MoveSlack(double rFrom, double rTo, double u, double v)
     return 0;
   }
   const double num = (1 - 0.5 * v) * rTo - (1 + u) * rFrom;
-  return num > 0 ? 0.5 * num * (1 - 0.5 * u) : 0;
+  return num > 0 ? num * (1 - u) : 0;
 }
 } // namespace
 
