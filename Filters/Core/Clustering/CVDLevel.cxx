@@ -85,9 +85,8 @@ CVDLevel::CVDLevel(const LabelGrid& grid,
 {
   // A relative change of mass of 1 counts as one voxel edge of drift, and a threshold allows at
   // most half an edge: the masses stay above exp(-1/2) of theirs (SwapPasses.cxx, MoveSlack).
-  // (Two edges, a quarter of the mass, made the mass 40 % of the drift of a move on the sphere
-  // 200^3 at N 36000, whose weights m M / (M +- m) hardly depend on it: level 0's last passes
-  // evaluated 9 % more voxels for the same result.)
+  // (Until session 18 two edges, a quarter of the mass: the mass was then 40 % of the drift of a
+  // move on the sphere 200^3 at N 36000, whose weights m M / (M +- m) hardly depend on it.)
   Queue.MassScale = std::cbrt(VoxelVolume);
   Queue.MaximumSlack = 0.5 * std::cbrt(VoxelVolume);
   Queue.MassShrink = std::exp(-Queue.MaximumSlack / Queue.MassScale);
