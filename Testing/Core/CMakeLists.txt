@@ -82,3 +82,6 @@ voxeltet_core_test(TestJunctionQuality)
 target_link_libraries(TestJunctionQuality PRIVATE voxeltet_test_fixtures) # MakeDualMesh, OptimiseDual
 voxeltet_core_test(TestVolumeBalance)
 target_link_libraries(TestVolumeBalance PRIVATE voxeltet_test_fixtures) # MakeKuhnGrid, MakeDualMesh
+# Thin labels inside a thick one keep their volume at a coarse budget (issue 12).
+voxeltet_core_test(TestThinLabels)
+target_link_libraries(TestThinLabels PRIVATE voxeltet_test_fixtures) # MakeDualMesh, OptimiseDual

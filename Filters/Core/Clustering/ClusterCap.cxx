@@ -19,6 +19,9 @@ namespace
 constexpr int ThicknessClamp = 255;
 // A part t voxels thick gets clusters at most t / ClustersAcross voxels across.
 constexpr double ClustersAcross = 4.0;
+// Near a thin part of a label where labels meet, the budget's cap is graded from clusters this
+// many times the part's thickness across (GradeJunctionCaps).
+constexpr double FeatureEdgePerThickness = 2.0;
 
 // body(first, stride, length) for every line of the grid along axis a, lines in parallel.
 template<class Body>
@@ -189,6 +192,266 @@ std::vector<std::uint8_t> MinimumClusterSizes(const LabelGrid& grid, int threads
       }
     });
   return code;
+}
+namespace
+{
+// The graded codes' caps: geometric steps from LargestMinimumCluster towards the full cap.
+constexpr int GradedLevels = LastGradedJunctionCode - FirstGradedJunctionCode + 1;
+
+// The graded code whose cap is at most m voxels (m under junction).
+std::uint8_t GradedJunctionCode(double m, double junction)
+{
+  const double x = std::log(m / LargestMinimumCluster) / std::log(junction / LargestMinimumCluster);
+  const int level = std::clamp(static_cast<int>(std::floor(x * GradedLevels)), 0, GradedLevels - 1);
+  return static_cast<std::uint8_t>(FirstGradedJunctionCode + level);
+}
+} // namespace
+
+double JunctionCap(int code, double junction)
+{
+  if (code <= JunctionMinimumCluster || junction <= LargestMinimumCluster)
+  {
+    return junction;
+  }
+  const double x = static_cast<double>(code - FirstGradedJunctionCode) / GradedLevels;
+  return LargestMinimumCluster * std::pow(junction / LargestMinimumCluster, x);
+}
+
+namespace
+{
+// The thickness of the parts of a partition of the grid (region[p], Outside for none), in units
+// of the finest spacing, wherever it is under limit (limit elsewhere): as MinimumClusterSizes's
+// thickness, the longest over the balls inside p's part that hold p of the shortest run of the
+// part along the grid axes through their centres. A ball is inside the part when its radius is
+// under the distance from its centre to the nearest voxel centre of another part, which lies
+// between d and d + 1 for d the distance to the nearest voxel with a 6-neighbour of another part
+// (or on the image's frame): d + 1 is taken, the exact distance of a flat face.
+std::vector<float> PartThickness(const GridGeometry& unit,
+  const std::vector<std::int32_t>& region,
+  float limit,
+  int threads)
+{
+  const auto& dims = unit.Dims;
+  const std::size_t size = region.size();
+  const std::size_t stride[3] = {
+    1, static_cast<std::size_t>(dims[0]), static_cast<std::size_t>(dims[0]) * dims[1]
+  };
+  std::vector<float> runs(size, limit);
+  for (int a = 0; a < 3; ++a)
+  {
+    const float step = static_cast<float>(unit.Spacing[a]);
+    ForEachLine(unit,
+      a,
+      threads,
+      [&](std::size_t first, std::size_t lineStride, int length)
+      {
+        int i = 0;
+        while (i < length)
+        {
+          const std::int32_t r = region[first + i * lineStride];
+          int end = i + 1;
+          while (end < length && region[first + end * lineStride] == r)
+          {
+            ++end;
+          }
+          const float run = step * static_cast<float>(end - i);
+          for (; i < end; ++i)
+          {
+            float& t = runs[first + i * lineStride];
+            t = std::min(t, run);
+          }
+        }
+      });
+  }
+  std::vector<std::uint8_t> face(size, 0);
+  for (std::size_t p = 0; p < size; ++p)
+  {
+    int ijk[3];
+    unit.IJK(p, ijk[0], ijk[1], ijk[2]);
+    bool f = false;
+    for (int a = 0; a < 3 && !f; ++a)
+    {
+      f = ijk[a] == 0 || ijk[a] == dims[a] - 1 || region[p - stride[a]] != region[p] ||
+          region[p + stride[a]] != region[p];
+    }
+    face[p] = f;
+  }
+  std::vector<float> depth;
+  std::vector<std::uint32_t> nearest;
+  SiteDistanceTransform(unit, face, threads, depth, nearest);
+  for (float& d : depth)
+  {
+    d = (std::sqrt(d) + 1) * (std::sqrt(d) + 1);
+  }
+  // Balls deeper than limit / 2 hold runs of at least limit through their centres.
+  int reach[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    reach[a] = static_cast<int>(std::ceil(limit / 2.0 / unit.Spacing[a]));
+  }
+  std::vector<std::array<int, 3>> offsets;
+  std::vector<float> distances;
+  for (int k = -reach[2]; k <= reach[2]; ++k)
+    for (int j = -reach[1]; j <= reach[1]; ++j)
+      for (int i = -reach[0]; i <= reach[0]; ++i)
+      {
+        const double x = i * unit.Spacing[0], y = j * unit.Spacing[1], z = k * unit.Spacing[2];
+        const double d2 = x * x + y * y + z * z;
+        if (d2 < static_cast<double>(limit) * limit / 4)
+        {
+          offsets.push_back({ i, j, k });
+          distances.push_back(static_cast<float>(d2));
+        }
+      }
+  std::vector<float> thickness(size, limit);
+  ParallelFor(0,
+    static_cast<std::int64_t>(size),
+    4096,
+    threads,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int)
+    {
+      for (std::size_t p = static_cast<std::size_t>(lo); p < static_cast<std::size_t>(hi); ++p)
+      {
+        if (region[p] == Outside)
+        {
+          continue;
+        }
+        float t = runs[p];
+        int ijk[3];
+        unit.IJK(p, ijk[0], ijk[1], ijk[2]);
+        for (std::size_t o = 0; o < offsets.size() && t < limit; ++o)
+        {
+          const int i = ijk[0] + offsets[o][0], j = ijk[1] + offsets[o][1],
+                    k = ijk[2] + offsets[o][2];
+          if (i < 0 || j < 0 || k < 0 || i >= dims[0] || j >= dims[1] || k >= dims[2])
+          {
+            continue;
+          }
+          const std::size_t c = unit.Index(i, j, k);
+          if (region[c] == region[p] && depth[c] > distances[o])
+          {
+            t = std::max(t, runs[c]);
+          }
+        }
+        thickness[p] = t;
+      }
+    });
+  return thickness;
+}
+} // namespace
+
+void GradeJunctionCaps(const LabelGrid& grid,
+  double junction,
+  int threads,
+  std::vector<std::uint8_t>& code)
+{
+  if (junction <= LargestMinimumCluster ||
+      std::find(code.begin(), code.end(), std::uint8_t{ JunctionMinimumCluster }) == code.end())
+  {
+    return;
+  }
+  // Lengths in units of the finest spacing; a voxel is v such units cubed.
+  GridGeometry unit = grid.Geometry;
+  const double finest = std::min({ unit.Spacing[0], unit.Spacing[1], unit.Spacing[2] });
+  for (int a = 0; a < 3; ++a)
+  {
+    unit.Spacing[a] /= finest;
+  }
+  const double v = unit.VoxelVolume();
+  const std::size_t size = grid.Material.size();
+  // The parts of labels thinner than the cap's cluster edge.
+  // (A float, as the thicknesses, so that a part at the limit is not under it.)
+  const float edgeOfCap = static_cast<float>(std::cbrt(junction * v));
+  const float thinLimit = static_cast<float>(edgeOfCap / ClustersAcross);
+  const std::vector<float> labelThickness = PartThickness(unit, grid.Material, thinLimit, threads);
+  std::vector<std::int32_t> thin(size, Outside);
+  for (std::size_t p = 0; p < size; ++p)
+  {
+    if (code[p] == JunctionMinimumCluster && labelThickness[p] < thinLimit)
+    {
+      thin[p] = 0;
+    }
+  }
+  // Where the thin parts fill a region as thick as the cap's clusters, labels interleave finer
+  // than the budget resolves (the atlases' staircase, plates of alternating labels): that region
+  // keeps the full cap. The thin parts of a thin region are features of thicker labels (a vessel,
+  // a wall): near them the cap is graded.
+  const std::vector<float> regionThickness = PartThickness(unit, thin, thinLimit, threads);
+  std::vector<std::uint8_t> feature(size, 0);
+  for (std::size_t p = 0; p < size; ++p)
+  {
+    feature[p] = thin[p] == 0 && regionThickness[p] < thinLimit;
+  }
+  // A feature that cannot hold the smallest cluster (the spike of a region's rim on a curved
+  // boundary) is left out: 6-connected pieces of fewer than LargestMinimumCluster voxels.
+  bool any = false;
+  {
+    const auto& dims = unit.Dims;
+    const std::size_t stride[3] = {
+      1, static_cast<std::size_t>(dims[0]), static_cast<std::size_t>(dims[0]) * dims[1]
+    };
+    std::vector<std::size_t> piece;
+    for (std::size_t seed = 0; seed < size; ++seed)
+    {
+      if (feature[seed] != 1)
+      {
+        continue;
+      }
+      piece.assign(1, seed);
+      feature[seed] = 2;
+      for (std::size_t q = 0; q < piece.size(); ++q)
+      {
+        const std::size_t p = piece[q];
+        int ijk[3];
+        unit.IJK(p, ijk[0], ijk[1], ijk[2]);
+        for (int a = 0; a < 3; ++a)
+        {
+          if (ijk[a] > 0 && feature[p - stride[a]] == 1)
+          {
+            feature[p - stride[a]] = 2;
+            piece.push_back(p - stride[a]);
+          }
+          if (ijk[a] < dims[a] - 1 && feature[p + stride[a]] == 1)
+          {
+            feature[p + stride[a]] = 2;
+            piece.push_back(p + stride[a]);
+          }
+        }
+      }
+      const bool keep = static_cast<double>(piece.size()) >= junction;
+      any = any || keep;
+      for (const std::size_t p : piece)
+      {
+        feature[p] = keep ? 3 : 2;
+      }
+    }
+    for (std::uint8_t& f : feature)
+    {
+      f = f == 3;
+    }
+  }
+  if (!any)
+  {
+    return;
+  }
+  std::vector<float> d2;
+  std::vector<std::uint32_t> nearest;
+  SiteDistanceTransform(unit, feature, threads, d2, nearest);
+  const double floorEdge = std::cbrt(LargestMinimumCluster * v);
+  for (std::size_t p = 0; p < size; ++p)
+  {
+    if (code[p] == JunctionMinimumCluster)
+    {
+      const double e = std::max(floorEdge, FeatureEdgePerThickness * labelThickness[nearest[p]]) +
+                       JunctionCapGradation * std::sqrt(static_cast<double>(d2[p]));
+      const double m = e * e * e / v;
+      if (m < junction)
+      {
+        code[p] = GradedJunctionCode(m, junction);
+      }
+    }
+  }
 }
 } // namespace cvd
 } // namespace voxeltet

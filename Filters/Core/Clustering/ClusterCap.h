@@ -24,6 +24,13 @@ constexpr int SmallestMinimumCluster = 8;
 /// The code of a voxel in a component where labels meet: the cap there is LargestMinimumCluster
 /// or, at a coarse budget, a fraction of the mean cluster (PointDensity, CoarseToFine.cxx).
 constexpr int JunctionMinimumCluster = LargestMinimumCluster + 1;
+/// Codes above JunctionMinimumCluster: the junctions' cap graded down near a thin label
+/// (GradeJunctionCaps), LargestMinimumCluster at the first up to just under the full cap.
+constexpr int FirstGradedJunctionCode = JunctionMinimumCluster + 1;
+constexpr int LastGradedJunctionCode = 255;
+/// How fast the graded cap's cluster edge grows away from a thin label, per unit length: the
+/// density's default `Gradation` (its sizing field h grows by at most this, section 2).
+constexpr double JunctionCapGradation = 0.5;
 
 /// The smallest cluster for a part t voxels thick: about a quarter of t across, m = (t / 4)^3,
 /// clamped to [SmallestMinimumCluster, LargestMinimumCluster] (8 up to t = 8, 24 from t = 12).
@@ -39,5 +46,23 @@ int ClusterForThickness(int t);
 /// under 12, which drew its sites into those layers). Deterministic and independent of the thread
 /// count.
 std::vector<std::uint8_t> MinimumClusterSizes(const LabelGrid& grid, int threads);
+
+/// The cap in voxels of a junction code (JunctionMinimumCluster or a graded code) when the full
+/// junctions' cap is junction voxels.
+double JunctionCap(int code, double junction);
+
+/// Where labels meet the budget's cap (junction voxels, over LargestMinimumCluster) spreads the
+/// sites evenly; a part of a label thinner than such a cluster's edge e_J = (junction voxels)^(1/3)
+/// (no ball of diameter e_J inside its label holds the voxel: a vessel or a wall in a thick
+/// label) then keeps no cluster of its own. Near such parts the junction codes of code are
+/// graded: the cap's cluster edge is that of LargestMinimumCluster at the thin voxels and grows
+/// by JunctionCapGradation per unit length away from them (lengths in units of the finest
+/// spacing, cluster volumes in voxels), up to the full cap. Interleaved labels as thick as the
+/// cap's clusters (the atlases at a coarse N) keep the full cap. Deterministic and independent of
+/// the thread count.
+void GradeJunctionCaps(const LabelGrid& grid,
+  double junction,
+  int threads,
+  std::vector<std::uint8_t>& code);
 } // namespace cvd
 } // namespace voxeltet

@@ -82,15 +82,16 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
   int n,
   double junction)
 {
-  // m_p = JunctionMinimumCluster stands for the junctions' cap, junction (PointDensity).
-  double sizes[JunctionMinimumCluster + 1] = {};
-  double caps[JunctionMinimumCluster + 1] = {};
-  for (int m = SmallestMinimumCluster; m <= JunctionMinimumCluster; ++m)
+  // m_p = JunctionMinimumCluster stands for the junctions' cap, junction (PointDensity), the
+  // codes above it for that cap graded near thin labels (GradeJunctionCaps).
+  double sizes[LastGradedJunctionCode + 1] = {};
+  double caps[LastGradedJunctionCode + 1] = {};
+  for (int m = SmallestMinimumCluster; m <= LastGradedJunctionCode; ++m)
   {
-    sizes[m] = m == JunctionMinimumCluster ? junction : m;
+    sizes[m] = m >= JunctionMinimumCluster ? JunctionCap(m, junction) : m;
     caps[m] = 1.0 / sizes[m];
   }
-  std::size_t count[JunctionMinimumCluster + 1] = {};
+  std::size_t count[LastGradedJunctionCode + 1] = {};
   struct Weight
   {
     float W;
@@ -103,7 +104,7 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
   const auto capped = [&]()
   {
     double sum = 0;
-    for (int m = SmallestMinimumCluster; m <= JunctionMinimumCluster; ++m)
+    for (int m = SmallestMinimumCluster; m <= LastGradedJunctionCode; ++m)
     {
       sum += count[m] * caps[m];
     }
@@ -210,7 +211,8 @@ std::vector<float> PointDensity(const LabelGrid& grid,
     }
     return w;
   }
-  const std::vector<std::uint8_t> minimum = MinimumClusterSizes(grid, threads);
+  std::vector<std::uint8_t> minimum = MinimumClusterSizes(grid, threads);
+  GradeJunctionCaps(grid, junction, threads, minimum);
   return CappedDensity(grid, std::move(w), total, minimum, n, junction);
 }
 
