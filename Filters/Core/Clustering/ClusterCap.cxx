@@ -226,8 +226,10 @@ namespace
 // under the distance from its centre to the nearest voxel centre of another part, which lies
 // between d and d + 1 for d the distance to the nearest voxel with a 6-neighbour of another part
 // (or on the image's frame): d + 1 is taken, the exact distance of a flat face.
+template<class Region>
 std::vector<float> PartThickness(const GridGeometry& unit,
-  const std::vector<std::int32_t>& region,
+  const std::vector<Region>& region,
+  Region none,
   float limit,
   int threads)
 {
@@ -248,7 +250,7 @@ std::vector<float> PartThickness(const GridGeometry& unit,
         int i = 0;
         while (i < length)
         {
-          const std::int32_t r = region[first + i * lineStride];
+          const Region r = region[first + i * lineStride];
           int end = i + 1;
           while (end < length && region[first + end * lineStride] == r)
           {
@@ -263,22 +265,24 @@ std::vector<float> PartThickness(const GridGeometry& unit,
         }
       });
   }
-  std::vector<std::uint8_t> face(size, 0);
-  for (std::size_t p = 0; p < size; ++p)
-  {
-    int ijk[3];
-    unit.IJK(p, ijk[0], ijk[1], ijk[2]);
-    bool f = false;
-    for (int a = 0; a < 3 && !f; ++a)
-    {
-      f = ijk[a] == 0 || ijk[a] == dims[a] - 1 || region[p - stride[a]] != region[p] ||
-          region[p + stride[a]] != region[p];
-    }
-    face[p] = f;
-  }
   std::vector<float> depth;
-  std::vector<std::uint32_t> nearest;
-  SiteDistanceTransform(unit, face, threads, depth, nearest);
+  {
+    std::vector<std::uint8_t> face(size, 0);
+    for (std::size_t p = 0; p < size; ++p)
+    {
+      int ijk[3];
+      unit.IJK(p, ijk[0], ijk[1], ijk[2]);
+      bool f = false;
+      for (int a = 0; a < 3 && !f; ++a)
+      {
+        f = ijk[a] == 0 || ijk[a] == dims[a] - 1 || region[p - stride[a]] != region[p] ||
+            region[p + stride[a]] != region[p];
+      }
+      face[p] = f;
+    }
+    std::vector<std::uint32_t> nearest;
+    SiteDistanceTransform(unit, face, threads, depth, nearest);
+  }
   for (float& d : depth)
   {
     d = (std::sqrt(d) + 1) * (std::sqrt(d) + 1);
@@ -313,7 +317,7 @@ std::vector<float> PartThickness(const GridGeometry& unit,
     {
       for (std::size_t p = static_cast<std::size_t>(lo); p < static_cast<std::size_t>(hi); ++p)
       {
-        if (region[p] == Outside)
+        if (region[p] == none)
         {
           continue;
         }
@@ -364,24 +368,26 @@ void GradeJunctionCaps(const LabelGrid& grid,
   // (A float, as the thicknesses, so that a part at the limit is not under it.)
   const float edgeOfCap = static_cast<float>(std::cbrt(junction * v));
   const float thinLimit = static_cast<float>(edgeOfCap / ClustersAcross);
-  const std::vector<float> labelThickness = PartThickness(unit, grid.Material, thinLimit, threads);
-  std::vector<std::int32_t> thin(size, Outside);
+  const std::vector<float> labelThickness =
+    PartThickness(unit, grid.Material, Outside, thinLimit, threads);
+  std::vector<std::uint8_t> thin(size, 0);
   for (std::size_t p = 0; p < size; ++p)
   {
     if (code[p] == JunctionMinimumCluster && labelThickness[p] < thinLimit)
     {
-      thin[p] = 0;
+      thin[p] = 1;
     }
   }
   // Where the thin parts fill a region as thick as the cap's clusters, labels interleave finer
   // than the budget resolves (the atlases' staircase, plates of alternating labels): that region
   // keeps the full cap. The thin parts of a thin region are features of thicker labels (a vessel,
   // a wall): near them the cap is graded.
-  const std::vector<float> regionThickness = PartThickness(unit, thin, thinLimit, threads);
+  const std::vector<float> regionThickness =
+    PartThickness(unit, thin, std::uint8_t{ 0 }, thinLimit, threads);
   std::vector<std::uint8_t> feature(size, 0);
   for (std::size_t p = 0; p < size; ++p)
   {
-    feature[p] = thin[p] == 0 && regionThickness[p] < thinLimit;
+    feature[p] = thin[p] && regionThickness[p] < thinLimit;
   }
   // A feature that cannot hold the smallest cluster (the spike of a region's rim on a curved
   // boundary) is left out: 6-connected pieces of fewer than LargestMinimumCluster voxels.

@@ -62,8 +62,9 @@ struct ClusteringParameters
   /// Where labels meet, no cluster is expected smaller than this fraction of the mean cluster
   /// (domain voxels / N): a budget too coarse for the medial axis's sizes spreads its sites
   /// nearly evenly there (the atlases' quality and misclassification). 0: the density's own
-  /// sizes down to 24 voxels, which keeps thin parts inside a thick label (a CT's vessels) at a
-  /// coarse N, at the cost of uneven sizes elsewhere (Documentation/Algorithm.md section 3).
+  /// sizes down to 24 voxels. Near a part of a label more than four times thinner than such a
+  /// cluster (a CT's vessels in the body) the cap is graded down to clusters twice its thickness
+  /// across (GradeJunctionCaps, Documentation/Algorithm.md section 3).
   double JunctionClusterFraction = 0.8;
   std::uint32_t Seed = 0;             // the one seed of all randomness
   bool ConstrainBoundarySites = true; // paper eq. 11: sites on the highest voxel class present
