@@ -130,7 +130,32 @@ struct FaceSummary
   std::vector<Vec3> Normal;
   std::vector<std::int8_t> ThinAxis;
   std::vector<char> Tip;
+  // What a group of clusters sharing a protrusion's end sums (SharedEnds): the net normal, the
+  // face area per side (2 axis + (1 for +)), the face and voxel counts.
+  std::vector<Vec3> Net;
+  std::vector<std::array<double, 6>> SideArea;
+  std::vector<std::int32_t> Faces, Voxels;
 };
+
+// A protrusion's end (TipRatio, SheetShare and the skin rule) from the summed net normal, the
+// face area per side and the face and voxel counts of a cluster or a group of clusters.
+bool IsTip(const Vec3& net,
+  const std::array<double, 6>& sideArea,
+  std::int32_t faces,
+  std::int32_t voxels)
+{
+  double total = 0, opposed = 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    total += sideArea[2 * a] + sideArea[2 * a + 1];
+    opposed = std::max(opposed, std::min(sideArea[2 * a], sideArea[2 * a + 1]));
+  }
+  const double length = Norm(net);
+  // A protrusion's end is a skin of boundary voxels: at least one face per two voxels (a
+  // gyrus crown's block of 300 voxels is none: with it aal N 5000 left 6 sites out).
+  return length > 0 && length < TipRatio * total && 2 * opposed < SheetShare * total &&
+         2 * faces >= voxels;
+}
 
 FaceSummary SummarizeFaces(const LabelGrid& grid,
   const std::vector<std::int32_t>& clusterId,
@@ -138,11 +163,15 @@ FaceSummary SummarizeFaces(const LabelGrid& grid,
 {
   const Vec3& s = grid.Geometry.Spacing;
   const Vec3 area{ s[1] * s[2], s[0] * s[2], s[0] * s[1] };
-  FaceSummary f{
-    std::vector<Vec3>(n, Vec3{ 0, 0, 0 }), std::vector<std::int8_t>(n, -1), std::vector<char>(n, 0)
-  };
-  std::vector<std::array<double, 6>> sideArea(n, std::array<double, 6>{});
-  std::vector<std::int32_t> faces(n, 0), voxels(n, 0);
+  FaceSummary f{ std::vector<Vec3>(n, Vec3{ 0, 0, 0 }),
+    std::vector<std::int8_t>(n, -1),
+    std::vector<char>(n, 0),
+    {},
+    std::vector<std::array<double, 6>>(n, std::array<double, 6>{}),
+    std::vector<std::int32_t>(n, 0),
+    std::vector<std::int32_t>(n, 0) };
+  std::vector<std::array<double, 6>>& sideArea = f.SideArea;
+  std::vector<std::int32_t>&faces = f.Faces, &voxels = f.Voxels;
   ForEachBackgroundFace(grid,
     clusterId,
     false,
@@ -159,6 +188,7 @@ FaceSummary SummarizeFaces(const LabelGrid& grid,
       ++voxels[clusterId[p]];
     }
   }
+  f.Net = f.Normal;
   for (std::size_t c = 0; c < n; ++c)
   {
     double total = 0, opposed = 0;
@@ -174,11 +204,8 @@ FaceSummary SummarizeFaces(const LabelGrid& grid,
       }
     }
     const double net = Norm(f.Normal[c]);
+    f.Tip[c] = IsTip(f.Normal[c], sideArea[c], faces[c], voxels[c]);
     f.Normal[c] = Normalized(f.Normal[c]);
-    const bool sheet = 2 * opposed >= SheetShare * total;
-    // A protrusion's end is a skin of boundary voxels: at least one face per two voxels (a
-    // gyrus crown's block of 300 voxels is none: with it aal N 5000 left 6 sites out).
-    f.Tip[c] = net > 0 && net < TipRatio * total && !sheet && 2 * faces[c] >= voxels[c];
     if (axis >= 0 && net < ThinPartRatio * total)
     {
       f.ThinAxis[c] = static_cast<std::int8_t>(2 * axis + (c % 2 == 0));
@@ -280,6 +307,155 @@ bool TipSite(const std::vector<Vec3>& faces,
   site = Vec3{ sum[0] / count, sum[1] / count, sum[2] / count };
   return true;
 }
+
+// How far the point p (grid coordinates) goes along the unit n before it leaves the domain's
+// voxels (steps of 1/32 of the finest spacing, at most limit); 0 when p is not in the domain.
+double ExitAlong(const LabelGrid& grid, const Vec3& p, const Vec3& n, double limit)
+{
+  const GridGeometry& geo = grid.Geometry;
+  const double step = std::min({ geo.Spacing[0], geo.Spacing[1], geo.Spacing[2] }) / 32;
+  double t = 0;
+  for (double next = 0; next <= limit; next += step)
+  {
+    const Vec3 q = Axpy(next, n, p);
+    int ijk[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      ijk[a] = static_cast<int>(std::lround(q[a] / geo.Spacing[a]));
+      if (ijk[a] < 0 || ijk[a] >= geo.Dims[a])
+      {
+        return t;
+      }
+    }
+    if (grid.Material[geo.Index(ijk[0], ijk[1], ijk[2])] < 0)
+    {
+      return t;
+    }
+    t = next;
+  }
+  return t;
+}
+
+// The root of c in a union-find forest (path halving).
+std::int32_t Root(std::vector<std::int32_t>& parent, std::int32_t c)
+{
+  while (parent[c] != c)
+  {
+    parent[c] = parent[parent[c]];
+    c = parent[c];
+  }
+  return c;
+}
+
+// An end split between clusters: Tip clusters whose own faces reach no farther than a voxel's
+// chord along their own mean normals (TipSite refuses them) but that touch each other (voxels
+// across a face) and together wrap a protrusion's end (IsTip of their sums). The armadillo's
+// tail: two clusters of 14 and 17 voxels, both at the apex, each normal about 52 degrees off
+// the rod; their sites stayed 1.1 voxels back from the apex and the dual cut the end off. The
+// group's end (TipSite of its faces along its net normal, from the mean of its sites) goes to
+// the member with the most faces there; the others keep the push. Returns, per cluster, 1 for
+// the members that took their group's end (site set).
+std::vector<char> SharedEnds(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  const FaceSummary& summary,
+  const std::vector<char>& refused,
+  const std::vector<std::vector<Vec3>>& tipFaces,
+  std::vector<Vec3>& site)
+{
+  const GridGeometry& geo = grid.Geometry;
+  const std::size_t n = site.size();
+  std::vector<std::int32_t> parent(n);
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    parent[c] = static_cast<std::int32_t>(c);
+  }
+  bool any = false;
+  std::size_t p = 0;
+  for (int k = 0; k < geo.Dims[2]; ++k)
+    for (int j = 0; j < geo.Dims[1]; ++j)
+      for (int i = 0; i < geo.Dims[0]; ++i, ++p)
+      {
+        const std::int32_t c = clusterId[p];
+        if (c < 0 || !refused[c])
+        {
+          continue;
+        }
+        const int ijk[3] = { i, j, k };
+        for (int a = 0; a < 3; ++a)
+        {
+          if (ijk[a] + 1 >= geo.Dims[a])
+          {
+            continue;
+          }
+          int q[3] = { i, j, k };
+          ++q[a];
+          const std::int32_t d = clusterId[geo.Index(q[0], q[1], q[2])];
+          if (d >= 0 && d != c && refused[d])
+          {
+            parent[Root(parent, c)] = Root(parent, d);
+            any = true;
+          }
+        }
+      }
+  std::vector<char> took(n, 0);
+  if (!any)
+  {
+    return took;
+  }
+  std::vector<std::vector<std::int32_t>> members(n);
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    if (refused[c])
+    {
+      members[Root(parent, static_cast<std::int32_t>(c))].push_back(static_cast<std::int32_t>(c));
+    }
+  }
+  for (const std::vector<std::int32_t>& group : members)
+  {
+    if (group.size() < 2)
+    {
+      continue;
+    }
+    Vec3 net{ 0, 0, 0 }, centre{ 0, 0, 0 };
+    std::array<double, 6> sideArea{};
+    std::int32_t faces = 0, voxels = 0;
+    std::vector<Vec3> all;
+    for (const std::int32_t c : group)
+    {
+      net = Axpy(1.0, summary.Net[c], net);
+      centre = Axpy(1.0 / static_cast<double>(group.size()), site[c], centre);
+      for (int side = 0; side < 6; ++side)
+      {
+        sideArea[side] += summary.SideArea[c][side];
+      }
+      faces += summary.Faces[c];
+      voxels += summary.Voxels[c];
+      all.insert(all.end(), tipFaces[c].begin(), tipFaces[c].end());
+    }
+    if (!IsTip(net, sideArea, faces, voxels))
+    {
+      continue;
+    }
+    // The group's end lies beyond one voxel's chord along its axis from the mean of its sites
+    // (the push would not get there); each member slides along the axis to where its line
+    // leaves the domain, onto the end's staircase on its own side of the apex.
+    const Vec3 axis = Normalized(net);
+    if (!(Reach(all, centre, axis) > VoxelExtent(geo.Spacing, axis)))
+    {
+      continue;
+    }
+    for (const std::int32_t c : group)
+    {
+      const double t = ExitAlong(grid, site[c], axis, Reach(all, site[c], axis));
+      if (t > 0)
+      {
+        site[c] = Axpy(t, axis, site[c]);
+        took[c] = 1;
+      }
+    }
+  }
+  return took;
+}
 } // namespace
 
 std::size_t PushBoundarySites(const LabelGrid& grid,
@@ -310,10 +486,22 @@ std::size_t PushBoundarySites(const LabelGrid& grid,
         tipFaces[c].push_back(face);
       }
     });
+  std::vector<char> refused(n, 0);
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    refused[c] = summary.Tip[c] && !(reach[c] > VoxelExtent(s, summary.Normal[c]));
+  }
+  const std::vector<char> shared = SharedEnds(grid, clusterId, summary, refused, tipFaces, site);
   std::size_t moved = 0;
   for (std::size_t c = 0; c < n; ++c)
   {
     const std::int8_t thin = summary.ThinAxis[c];
+    if (shared[c])
+    {
+      points[c] = geo.ToWorld(site[c]);
+      ++moved;
+      continue;
+    }
     if (summary.Tip[c])
     {
       if (TipSite(tipFaces[c], s, summary.Normal[c], reach[c], site[c]))
