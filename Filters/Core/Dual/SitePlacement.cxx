@@ -60,6 +60,11 @@ constexpr double TipRatio = 0.5;
 // one axis lies across a sheet or a tube (a tube's middle: 0.5), not on a protrusion's end (the
 // armadillo's tail tip: 0.33).
 constexpr double SheetShare = 0.4;
+// A group of clusters sharing a protrusion's end (SharedEnds) slides only when its clusters hold
+// at least this many voxels on average: the armadillo's tail and left ear (12-17), not the thin
+// tracts of the 2 mm JHU atlas at N 5000 (4-7 voxels per cluster: at 8, two of its groups slid
+// and it lost 0.22 point of misclassification, at no limit 0.54).
+constexpr std::int32_t SharedEndVoxels = 10;
 
 // Calls f(cluster, voxel centre (grid coordinates), axis, side) for every face of a domain voxel
 // whose neighbour across it is outside the domain, or beyond the grid when border is set.
@@ -432,7 +437,8 @@ std::vector<char> SharedEnds(const LabelGrid& grid,
       voxels += summary.Voxels[c];
       all.insert(all.end(), tipFaces[c].begin(), tipFaces[c].end());
     }
-    if (!IsTip(net, sideArea, faces, voxels))
+    if (!IsTip(net, sideArea, faces, voxels) ||
+        voxels < SharedEndVoxels * static_cast<std::int32_t>(group.size()))
     {
       continue;
     }
