@@ -27,6 +27,8 @@
 // of one voxel's chord stops short, and the end's normals nearly cancel (0.20 of the area), so
 // the thin-part rule sent it one voxel sideways. Such a cluster (normals over a cone, faces
 // reaching beyond the push, no sheet) puts its site at its faces farthest along its mean normal.
+// An end split between two or more such clusters, none reaching beyond the push along its own
+// normal, slides them along the group's normal onto the end (SharedEnds).
 #include "Dual/SitePlacement.h"
 
 #include "Common/Vec3.h"

@@ -24,7 +24,10 @@ namespace dual
 /// whose faces reach beyond one voxel's chord along its mean normal n puts its site at the mean
 /// of its faces within half a voxel of the farthest along n, of their largest group linked by
 /// steps of at most sqrt 2 voxels (one crown, not two a gap apart; Documentation/Algorithm.md
-/// section 4, step 1).
+/// section 4, step 1). Tip clusters that this refuses and that touch each other, when together
+/// they pass the same tests and reach beyond a chord along their net normal (and hold at least
+/// 10 voxels each on average), slide along that normal to where their lines leave the domain
+/// (an end split between clusters).
 /// points: the sites in world coordinates, one per cluster, moved in place; clusterId: per voxel of
 /// grid, -1 outside the domain. Returns how many sites moved.
 std::size_t PushBoundarySites(const LabelGrid& grid,
