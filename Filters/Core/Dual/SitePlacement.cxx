@@ -356,12 +356,14 @@ std::int32_t Root(std::vector<std::int32_t>& parent, std::int32_t c)
 
 // An end split between clusters: Tip clusters whose own faces reach no farther than a voxel's
 // chord along their own mean normals (TipSite refuses them) but that touch each other (voxels
-// across a face) and together wrap a protrusion's end (IsTip of their sums). The armadillo's
-// tail: two clusters of 14 and 17 voxels, both at the apex, each normal about 52 degrees off
-// the rod; their sites stayed 1.1 voxels back from the apex and the dual cut the end off. The
-// group's end (TipSite of its faces along its net normal, from the mean of its sites) goes to
-// the member with the most faces there; the others keep the push. Returns, per cluster, 1 for
-// the members that took their group's end (site set).
+// across a face) and together wrap a protrusion's end (IsTip of their sums, SharedEndVoxels).
+// The armadillo's tail: three clusters of 14-19 voxels at the apex, each normal about 50
+// degrees off the rod; their sites stayed 1.1 voxels back and the dual cut the end off. When
+// the group's faces reach beyond a chord along its net normal from the mean of its sites, each
+// member slides along that normal to where its line leaves the domain. (Only the member with
+// the most faces at the end moving to the end's mean, TipSite's point: the dual's tail 1.50 ->
+// 1.60 voxels, its side left without a vertex.) Returns, per cluster, 1 for the members that
+// slid (site set).
 std::vector<char> SharedEnds(const LabelGrid& grid,
   const std::vector<std::int32_t>& clusterId,
   const FaceSummary& summary,
