@@ -361,8 +361,8 @@ std::int32_t Root(std::vector<std::int32_t>& parent, std::int32_t c)
 // degrees off the rod; their sites stayed 1.1 voxels back and the dual cut the end off. When
 // the group's faces reach beyond a chord along its net normal from the mean of its sites, each
 // member slides along that normal to where its line leaves the domain. (Only the member with
-// the most faces at the end moving to the end's mean, TipSite's point: the dual's tail 1.50 ->
-// 1.60 voxels, its side left without a vertex.) Returns, per cluster, 1 for the members that
+// the most faces at the end moving to the end's mean, TipSite's point: the dual's tail 1.52 ->
+// 1.61 voxels, its side left without a vertex.) Returns, per cluster, 1 for the members that
 // slid (site set).
 std::vector<char> SharedEnds(const LabelGrid& grid,
   const std::vector<std::int32_t>& clusterId,
