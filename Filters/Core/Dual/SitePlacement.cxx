@@ -454,10 +454,21 @@ std::vector<char> SharedEnds(const LabelGrid& grid,
     {
       continue;
     }
+    const double h = std::max({ geo.Spacing[0], geo.Spacing[1], geo.Spacing[2] });
     for (const std::int32_t c : group)
     {
       const double t = ExitAlong(grid, site[c], axis, Reach(all, site[c], axis));
-      if (t > 0)
+      const Vec3 exit = Axpy(t, axis, site[c]);
+      double own = HUGE_VAL;
+      for (const Vec3& face : tipFaces[c])
+      {
+        own = std::min(own, SquaredDistance(face, exit));
+      }
+      // Only onto its own cluster's staircase (its faces within a voxel of the exit): a line that
+      // leaves through another cluster's faces ran past the end (the skull at N 4000: 94.84 ->
+      // 94.44 % of its vertices within 0.25 voxel of the iso-surface without this, 95.06 % with
+      // it; the armadillo's min dihedral 30.21 / 33.49 deg, its Hausdorff 1.16 voxels both).
+      if (t > 0 && own <= h * h)
       {
         site[c] = Axpy(t, axis, site[c]);
         took[c] = 1;
