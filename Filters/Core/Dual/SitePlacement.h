@@ -26,8 +26,8 @@ namespace dual
 /// steps of at most sqrt 2 voxels (one crown, not two a gap apart; Documentation/Algorithm.md
 /// section 4, step 1). Tip clusters that this refuses and that touch each other, when together
 /// they pass the same tests and reach beyond a chord along their net normal (and hold at least
-/// 10 voxels each on average), slide along that normal to where their lines leave the domain
-/// (an end split between clusters).
+/// 10 voxels each on average), slide along that normal to where their lines leave the domain,
+/// when that is within a voxel of their own faces (an end split between clusters).
 /// points: the sites in world coordinates, one per cluster, moved in place; clusterId: per voxel of
 /// grid, -1 outside the domain. Returns how many sites moved.
 std::size_t PushBoundarySites(const LabelGrid& grid,
