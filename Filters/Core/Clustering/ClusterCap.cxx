@@ -219,26 +219,15 @@ double JunctionCap(int code, double junction)
 
 namespace
 {
-// The thickness of the parts of a partition of the grid (region[p], Outside for none), in units
-// of the finest spacing, wherever it is under limit (limit elsewhere): as MinimumClusterSizes's
-// thickness, the longest over the balls inside p's part that hold p of the shortest run of the
-// part along the grid axes through their centres. A ball is inside the part when its radius is
-// under the distance from its centre to the nearest voxel centre of another part, which lies
-// between d and d + 1 for d the distance to the nearest voxel with a 6-neighbour of another part
-// (or on the image's frame): d + 1 is taken, the exact distance of a flat face.
+// The shortest run of p's part along the grid axes through p (limit if longer), in the units of
+// unit's spacing.
 template<class Region>
-std::vector<float> PartThickness(const GridGeometry& unit,
+std::vector<float> ShortestRuns(const GridGeometry& unit,
   const std::vector<Region>& region,
-  Region none,
   float limit,
   int threads)
 {
-  const auto& dims = unit.Dims;
-  const std::size_t size = region.size();
-  const std::size_t stride[3] = {
-    1, static_cast<std::size_t>(dims[0]), static_cast<std::size_t>(dims[0]) * dims[1]
-  };
-  std::vector<float> runs(size, limit);
+  std::vector<float> runs(region.size(), limit);
   for (int a = 0; a < 3; ++a)
   {
     const float step = static_cast<float>(unit.Spacing[a]);
@@ -265,6 +254,21 @@ std::vector<float> PartThickness(const GridGeometry& unit,
         }
       });
   }
+  return runs;
+}
+
+// (d + 1)^2 for d the distance from p to the nearest voxel with a 6-neighbour of another part
+// (or on the image's frame): the squared radius of the largest ball about p inside its part.
+template<class Region>
+std::vector<float> InscribedRadii2(const GridGeometry& unit,
+  const std::vector<Region>& region,
+  int threads)
+{
+  const auto& dims = unit.Dims;
+  const std::size_t size = region.size();
+  const std::size_t stride[3] = {
+    1, static_cast<std::size_t>(dims[0]), static_cast<std::size_t>(dims[0]) * dims[1]
+  };
   std::vector<float> depth;
   {
     std::vector<std::uint8_t> face(size, 0);
@@ -287,6 +291,27 @@ std::vector<float> PartThickness(const GridGeometry& unit,
   {
     d = (std::sqrt(d) + 1) * (std::sqrt(d) + 1);
   }
+  return depth;
+}
+
+// The thickness of the parts of a partition of the grid (region[p], Outside for none), in units
+// of the finest spacing, wherever it is under limit (limit elsewhere): as MinimumClusterSizes's
+// thickness, the longest over the balls inside p's part that hold p of the shortest run of the
+// part along the grid axes through their centres. A ball is inside the part when its radius is
+// under the distance from its centre to the nearest voxel centre of another part, which lies
+// between d and d + 1 for d the distance to the nearest voxel with a 6-neighbour of another part
+// (or on the image's frame): d + 1 is taken, the exact distance of a flat face.
+template<class Region>
+std::vector<float> PartThickness(const GridGeometry& unit,
+  const std::vector<Region>& region,
+  Region none,
+  float limit,
+  int threads)
+{
+  const auto& dims = unit.Dims;
+  const std::size_t size = region.size();
+  const std::vector<float> runs = ShortestRuns(unit, region, limit, threads);
+  const std::vector<float> depth = InscribedRadii2(unit, region, threads);
   // Balls deeper than limit / 2 hold runs of at least limit through their centres.
   int reach[3];
   for (int a = 0; a < 3; ++a)
@@ -345,6 +370,64 @@ std::vector<float> PartThickness(const GridGeometry& unit,
 }
 } // namespace
 
+namespace
+{
+// Keeps (1) the 6-connected pieces of feature (voxels at 1) of at least minimum voxels and clears
+// the rest; false if none is kept.
+bool KeepLargePieces(const GridGeometry& unit, double minimum, std::vector<std::uint8_t>& feature)
+{
+  const std::size_t size = feature.size();
+  bool any = false;
+  {
+    const auto& dims = unit.Dims;
+    const std::size_t stride[3] = {
+      1, static_cast<std::size_t>(dims[0]), static_cast<std::size_t>(dims[0]) * dims[1]
+    };
+    std::vector<std::size_t> piece;
+    for (std::size_t seed = 0; seed < size; ++seed)
+    {
+      if (feature[seed] != 1)
+      {
+        continue;
+      }
+      piece.assign(1, seed);
+      feature[seed] = 2;
+      for (std::size_t q = 0; q < piece.size(); ++q)
+      {
+        const std::size_t p = piece[q];
+        int ijk[3];
+        unit.IJK(p, ijk[0], ijk[1], ijk[2]);
+        for (int a = 0; a < 3; ++a)
+        {
+          if (ijk[a] > 0 && feature[p - stride[a]] == 1)
+          {
+            feature[p - stride[a]] = 2;
+            piece.push_back(p - stride[a]);
+          }
+          if (ijk[a] < dims[a] - 1 && feature[p + stride[a]] == 1)
+          {
+            feature[p + stride[a]] = 2;
+            piece.push_back(p + stride[a]);
+          }
+        }
+      }
+      const bool keep = static_cast<double>(piece.size()) >= minimum;
+      any = any || keep;
+      for (const std::size_t p : piece)
+      {
+        feature[p] = keep ? 3 : 2;
+      }
+    }
+    for (std::uint8_t& f : feature)
+    {
+      f = f == 3;
+    }
+  }
+  return any;
+}
+
+} // namespace
+
 void GradeJunctionCaps(const LabelGrid& grid,
   double junction,
   int threads,
@@ -390,53 +473,8 @@ void GradeJunctionCaps(const LabelGrid& grid,
     feature[p] = thin[p] && regionThickness[p] < thinLimit;
   }
   // A feature that cannot hold the smallest cluster (the spike of a region's rim on a curved
-  // boundary) is left out: 6-connected pieces of fewer than LargestMinimumCluster voxels.
-  bool any = false;
-  {
-    const auto& dims = unit.Dims;
-    const std::size_t stride[3] = {
-      1, static_cast<std::size_t>(dims[0]), static_cast<std::size_t>(dims[0]) * dims[1]
-    };
-    std::vector<std::size_t> piece;
-    for (std::size_t seed = 0; seed < size; ++seed)
-    {
-      if (feature[seed] != 1)
-      {
-        continue;
-      }
-      piece.assign(1, seed);
-      feature[seed] = 2;
-      for (std::size_t q = 0; q < piece.size(); ++q)
-      {
-        const std::size_t p = piece[q];
-        int ijk[3];
-        unit.IJK(p, ijk[0], ijk[1], ijk[2]);
-        for (int a = 0; a < 3; ++a)
-        {
-          if (ijk[a] > 0 && feature[p - stride[a]] == 1)
-          {
-            feature[p - stride[a]] = 2;
-            piece.push_back(p - stride[a]);
-          }
-          if (ijk[a] < dims[a] - 1 && feature[p + stride[a]] == 1)
-          {
-            feature[p + stride[a]] = 2;
-            piece.push_back(p + stride[a]);
-          }
-        }
-      }
-      const bool keep = static_cast<double>(piece.size()) >= junction;
-      any = any || keep;
-      for (const std::size_t p : piece)
-      {
-        feature[p] = keep ? 3 : 2;
-      }
-    }
-    for (std::uint8_t& f : feature)
-    {
-      f = f == 3;
-    }
-  }
+  // boundary) is left out: 6-connected pieces of fewer than one capped cluster's voxels.
+  const bool any = KeepLargePieces(unit, junction, feature);
   if (!any)
   {
     return;

@@ -364,17 +364,14 @@ std::int32_t Root(std::vector<std::int32_t>& parent, std::int32_t c)
 // the most faces at the end moving to the end's mean, TipSite's point: the dual's tail 1.52 ->
 // 1.61 voxels, its side left without a vertex.) Returns, per cluster, 1 for the members that
 // slid (site set).
-std::vector<char> SharedEnds(const LabelGrid& grid,
+// The groups of refused Tip clusters that touch each other (voxels across a face), as a union-find
+// forest over the clusters; false if no two touch.
+bool GroupTouchingClusters(const GridGeometry& geo,
   const std::vector<std::int32_t>& clusterId,
-  const FaceSummary& summary,
   const std::vector<char>& refused,
-  const std::vector<std::vector<Vec3>>& tipFaces,
-  std::vector<Vec3>& site)
+  std::vector<std::int32_t>& parent)
 {
-  const GridGeometry& geo = grid.Geometry;
-  const std::size_t n = site.size();
-  std::vector<std::int32_t> parent(n);
-  for (std::size_t c = 0; c < n; ++c)
+  for (std::size_t c = 0; c < parent.size(); ++c)
   {
     parent[c] = static_cast<std::int32_t>(c);
   }
@@ -406,25 +403,20 @@ std::vector<char> SharedEnds(const LabelGrid& grid,
           }
         }
       }
-  std::vector<char> took(n, 0);
-  if (!any)
+  return any;
+}
+
+// One group of SharedEnds: if together its members wrap a protrusion's end beyond a chord, each
+// slides (site set, took 1) along the group's net normal to where its line leaves the domain.
+void SlideSharedEnd(const LabelGrid& grid,
+  const std::vector<std::int32_t>& group,
+  const FaceSummary& summary,
+  const std::vector<std::vector<Vec3>>& tipFaces,
+  std::vector<Vec3>& site,
+  std::vector<char>& took)
+{
+  const GridGeometry& geo = grid.Geometry;
   {
-    return took;
-  }
-  std::vector<std::vector<std::int32_t>> members(n);
-  for (std::size_t c = 0; c < n; ++c)
-  {
-    if (refused[c])
-    {
-      members[Root(parent, static_cast<std::int32_t>(c))].push_back(static_cast<std::int32_t>(c));
-    }
-  }
-  for (const std::vector<std::int32_t>& group : members)
-  {
-    if (group.size() < 2)
-    {
-      continue;
-    }
     Vec3 net{ 0, 0, 0 }, centre{ 0, 0, 0 };
     std::array<double, 6> sideArea{};
     std::int32_t faces = 0, voxels = 0;
@@ -444,7 +436,7 @@ std::vector<char> SharedEnds(const LabelGrid& grid,
     if (!IsTip(net, sideArea, faces, voxels) ||
         voxels < SharedEndVoxels * static_cast<std::int32_t>(group.size()))
     {
-      continue;
+      return;
     }
     // The group's end lies beyond one voxel's chord along its axis from the mean of its sites
     // (the push would not get there); each member slides along the axis to where its line
@@ -452,7 +444,7 @@ std::vector<char> SharedEnds(const LabelGrid& grid,
     const Vec3 axis = Normalized(net);
     if (!(Reach(all, centre, axis) > VoxelExtent(geo.Spacing, axis)))
     {
-      continue;
+      return;
     }
     const double h = std::max({ geo.Spacing[0], geo.Spacing[1], geo.Spacing[2] });
     for (const std::int32_t c : group)
@@ -473,6 +465,37 @@ std::vector<char> SharedEnds(const LabelGrid& grid,
         site[c] = Axpy(t, axis, site[c]);
         took[c] = 1;
       }
+    }
+  }
+}
+
+std::vector<char> SharedEnds(const LabelGrid& grid,
+  const std::vector<std::int32_t>& clusterId,
+  const FaceSummary& summary,
+  const std::vector<char>& refused,
+  const std::vector<std::vector<Vec3>>& tipFaces,
+  std::vector<Vec3>& site)
+{
+  const std::size_t n = site.size();
+  std::vector<std::int32_t> parent(n);
+  std::vector<char> took(n, 0);
+  if (!GroupTouchingClusters(grid.Geometry, clusterId, refused, parent))
+  {
+    return took;
+  }
+  std::vector<std::vector<std::int32_t>> members(n);
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    if (refused[c])
+    {
+      members[Root(parent, static_cast<std::int32_t>(c))].push_back(static_cast<std::int32_t>(c));
+    }
+  }
+  for (const std::vector<std::int32_t>& group : members)
+  {
+    if (group.size() >= 2)
+    {
+      SlideSharedEnd(grid, group, summary, tipFaces, site, took);
     }
   }
   return took;
