@@ -35,7 +35,8 @@ LabelGrid BlockWithWall()
 // kept 87.5 of its 4866 voxels' volume (-98.2 %, 61 of its voxels in its tets; the block +2.4 %,
 // min dihedral 25.2 deg). Graded near the wall from clusters twice its thickness across up to the
 // cap (GradeJunctionCaps): 919.0 (-81.1 %, 497 voxels in its tets), at a cost elsewhere at this
-// tiny budget: the block -9.3 %, min dihedral 17.1 deg.
+// tiny budget: the block -9.3 %, min dihedral 17.1 deg. With the late rescue to 18 deg (session
+// 18, merged after): 810.4 (-83.3 %, 440 voxels), the block -7.5 %, 18.1 deg.
 TEST(ThinLabels, AWallInsideAThickLabelKeepsTetsAtACoarseBudget)
 {
   const LabelGrid grid = BlockWithWall();
