@@ -221,13 +221,13 @@ namespace
 {
 // The shortest run of p's part along the grid axes through p (limit if longer), in the units of
 // unit's spacing.
-template<class Region>
+template<class RegionOf>
 std::vector<float> ShortestRuns(const GridGeometry& unit,
-  const std::vector<Region>& region,
+  const RegionOf& region,
   float limit,
   int threads)
 {
-  std::vector<float> runs(region.size(), limit);
+  std::vector<float> runs(unit.NumberOfVoxels(), limit);
   for (int a = 0; a < 3; ++a)
   {
     const float step = static_cast<float>(unit.Spacing[a]);
@@ -239,9 +239,9 @@ std::vector<float> ShortestRuns(const GridGeometry& unit,
         int i = 0;
         while (i < length)
         {
-          const Region r = region[first + i * lineStride];
+          const auto r = region(first + i * lineStride);
           int end = i + 1;
-          while (end < length && region[first + end * lineStride] == r)
+          while (end < length && region(first + end * lineStride) == r)
           {
             ++end;
           }
@@ -259,13 +259,11 @@ std::vector<float> ShortestRuns(const GridGeometry& unit,
 
 // (d + 1)^2 for d the distance from p to the nearest voxel with a 6-neighbour of another part
 // (or on the image's frame): the squared radius of the largest ball about p inside its part.
-template<class Region>
-std::vector<float> InscribedRadii2(const GridGeometry& unit,
-  const std::vector<Region>& region,
-  int threads)
+template<class RegionOf>
+std::vector<float> InscribedRadii2(const GridGeometry& unit, const RegionOf& region, int threads)
 {
   const auto& dims = unit.Dims;
-  const std::size_t size = region.size();
+  const std::size_t size = unit.NumberOfVoxels();
   const std::size_t stride[3] = {
     1, static_cast<std::size_t>(dims[0]), static_cast<std::size_t>(dims[0]) * dims[1]
   };
@@ -279,8 +277,8 @@ std::vector<float> InscribedRadii2(const GridGeometry& unit,
       bool f = false;
       for (int a = 0; a < 3 && !f; ++a)
       {
-        f = ijk[a] == 0 || ijk[a] == dims[a] - 1 || region[p - stride[a]] != region[p] ||
-            region[p + stride[a]] != region[p];
+        f = ijk[a] == 0 || ijk[a] == dims[a] - 1 || region(p - stride[a]) != region(p) ||
+            region(p + stride[a]) != region(p);
       }
       face[p] = f;
     }
@@ -294,24 +292,25 @@ std::vector<float> InscribedRadii2(const GridGeometry& unit,
   return depth;
 }
 
-// The thickness of the parts of a partition of the grid (region[p], Outside for none), in units
+// The thickness of the parts of a partition of the grid (region(p), none for no part), in units
 // of the finest spacing, wherever it is under limit (limit elsewhere): as MinimumClusterSizes's
 // thickness, the longest over the balls inside p's part that hold p of the shortest run of the
 // part along the grid axes through their centres. A ball is inside the part when its radius is
 // under the distance from its centre to the nearest voxel centre of another part, which lies
 // between d and d + 1 for d the distance to the nearest voxel with a 6-neighbour of another part
 // (or on the image's frame): d + 1 is taken, the exact distance of a flat face.
-template<class Region>
+template<class RegionOf, class Region>
 std::vector<float> PartThickness(const GridGeometry& unit,
-  const std::vector<Region>& region,
+  const RegionOf& region,
   Region none,
   float limit,
   int threads)
 {
   const auto& dims = unit.Dims;
-  const std::size_t size = region.size();
-  const std::vector<float> runs = ShortestRuns(unit, region, limit, threads);
+  const std::size_t size = unit.NumberOfVoxels();
+  // The radii first: the distance transform's buffers are then not alive beside the runs.
   const std::vector<float> depth = InscribedRadii2(unit, region, threads);
+  const std::vector<float> runs = ShortestRuns(unit, region, limit, threads);
   // Balls deeper than limit / 2 hold runs of at least limit through their centres.
   int reach[3];
   for (int a = 0; a < 3; ++a)
@@ -342,7 +341,7 @@ std::vector<float> PartThickness(const GridGeometry& unit,
     {
       for (std::size_t p = static_cast<std::size_t>(lo); p < static_cast<std::size_t>(hi); ++p)
       {
-        if (region[p] == none)
+        if (region(p) == none)
         {
           continue;
         }
@@ -358,7 +357,7 @@ std::vector<float> PartThickness(const GridGeometry& unit,
             continue;
           }
           const std::size_t c = unit.Index(i, j, k);
-          if (region[c] == region[p] && depth[c] > distances[o])
+          if (region(c) == region(p) && depth[c] > distances[o])
           {
             t = std::max(t, runs[c]);
           }
@@ -372,6 +371,39 @@ std::vector<float> PartThickness(const GridGeometry& unit,
 
 namespace
 {
+// A thickness under the thin limit is a run, step_a x k for an axis a of unit spacing step_a >= 1
+// and k < MaximumThinRun (ShortestRuns): kept exactly in one byte, 1 + a + 3 (k - 1), so that no
+// float per voxel outlives the label pass (the clustering's peak memory: liver N 5000 496 MiB
+// with the floats).
+constexpr int MaximumThinRun = 84;
+
+std::uint8_t ThinCode(const GridGeometry& unit, float thickness)
+{
+  // The axis and count whose run is nearest the thickness: every thickness is one, exactly.
+  int bestAxis = 0, bestRun = 1;
+  float bestError = HUGE_VALF;
+  for (int a = 0; a < 3; ++a)
+  {
+    const float step = static_cast<float>(unit.Spacing[a]);
+    const int k =
+      std::clamp(static_cast<int>(std::lround(thickness / step)), 1, MaximumThinRun - 1);
+    const float error = std::abs(step * static_cast<float>(k) - thickness);
+    if (error < bestError)
+    {
+      bestAxis = a;
+      bestRun = k;
+      bestError = error;
+    }
+  }
+  return static_cast<std::uint8_t>(1 + bestAxis + 3 * (bestRun - 1));
+}
+
+float ThinThickness(const GridGeometry& unit, std::uint8_t code)
+{
+  const int a = (code - 1) % 3, k = (code - 1) / 3 + 1;
+  return static_cast<float>(unit.Spacing[a]) * static_cast<float>(k);
+}
+
 // Keeps (1) the 6-connected pieces of feature (voxels at 1) of at least minimum voxels and clears
 // the rest; false if none is kept.
 bool KeepLargePieces(const GridGeometry& unit, double minimum, std::vector<std::uint8_t>& feature)
@@ -450,27 +482,33 @@ void GradeJunctionCaps(const LabelGrid& grid,
   // The parts of labels thinner than the cap's cluster edge.
   // (A float, as the thicknesses, so that a part at the limit is not under it.)
   const float edgeOfCap = static_cast<float>(std::cbrt(junction * v));
-  const float thinLimit = static_cast<float>(edgeOfCap / ClustersAcross);
-  const std::vector<float> labelThickness =
-    PartThickness(unit, grid.Material, Outside, thinLimit, threads);
+  // (At most MaximumThinRun voxels, so that a thin voxel's thickness fits in ThinCode.)
+  const float thinLimit =
+    std::min(static_cast<float>(edgeOfCap / ClustersAcross), static_cast<float>(MaximumThinRun));
   std::vector<std::uint8_t> thin(size, 0);
-  for (std::size_t p = 0; p < size; ++p)
   {
-    if (code[p] == JunctionMinimumCluster && labelThickness[p] < thinLimit)
+    const std::vector<float> labelThickness = PartThickness(
+      unit, [&](std::size_t p) { return grid.Material[p]; }, Outside, thinLimit, threads);
+    for (std::size_t p = 0; p < size; ++p)
     {
-      thin[p] = 1;
+      if (code[p] == JunctionMinimumCluster && labelThickness[p] < thinLimit)
+      {
+        thin[p] = ThinCode(unit, labelThickness[p]);
+      }
     }
   }
   // Where the thin parts fill a region as thick as the cap's clusters, labels interleave finer
   // than the budget resolves (the atlases' staircase, plates of alternating labels): that region
   // keeps the full cap. The thin parts of a thin region are features of thicker labels (a vessel,
   // a wall): near them the cap is graded.
-  const std::vector<float> regionThickness =
-    PartThickness(unit, thin, std::uint8_t{ 0 }, thinLimit, threads);
   std::vector<std::uint8_t> feature(size, 0);
-  for (std::size_t p = 0; p < size; ++p)
   {
-    feature[p] = thin[p] && regionThickness[p] < thinLimit;
+    const std::vector<float> regionThickness = PartThickness(
+      unit, [&](std::size_t p) { return thin[p] != 0; }, false, thinLimit, threads);
+    for (std::size_t p = 0; p < size; ++p)
+    {
+      feature[p] = thin[p] && regionThickness[p] < thinLimit;
+    }
   }
   // A feature that cannot hold the smallest cluster (the spike of a region's rim on a curved
   // boundary) is left out: 6-connected pieces of fewer than one capped cluster's voxels.
@@ -487,8 +525,9 @@ void GradeJunctionCaps(const LabelGrid& grid,
   {
     if (code[p] == JunctionMinimumCluster)
     {
-      const double e = std::max(floorEdge, FeatureEdgePerThickness * labelThickness[nearest[p]]) +
-                       JunctionCapGradation * std::sqrt(static_cast<double>(d2[p]));
+      const double e =
+        std::max(floorEdge, FeatureEdgePerThickness * ThinThickness(unit, thin[nearest[p]])) +
+        JunctionCapGradation * std::sqrt(static_cast<double>(d2[p]));
       const double m = e * e * e / v;
       if (m < junction)
       {
