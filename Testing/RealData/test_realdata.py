@@ -24,6 +24,12 @@ image's Debian package (mricron-data, libcgal-demo) is not installed (ctest: ski
 #   LARGE_LABEL_VOXELS voxels allowed off by more than LARGE_LABEL_ERROR_MAX, resolvable
 #   components allowed missing, min dihedral floor in degrees)
 BOUNDS = {
+    # Session 18: the min dihedral floors re-set to half the measure at the session-18 head (CLI,
+    # defaults; the late rescue to 18 deg and the graded junction cap merged), where they had
+    # fallen far below it (the floors were 0.30-7.73 deg): aal-2mm 3000 / 8000 18.48 / 19.40,
+    # harvardoxford-2mm 19.98 / 20.08, jhu-2mm 1500 / 5000 20.31 / 20.40, skull 4000 21.62,
+    # aicha 3000 8.86 (0 / 7 / 33 tets below 6 / 12 / 18), jhu189-2mm 4000 18.95, inia19-1mm 6000
+    # 18.04 deg; the other bounds and the comments after them unchanged.
     # Session 13: the median volume error of every label-image case re-set with the volume
     # balance (Algorithm.md section 5.2: each label within 0.5 % of its voxels' volume where
     # the guards allow), measured on main at the session's end (CLI, one thread): aal-2mm 3000 /
@@ -48,7 +54,7 @@ BOUNDS = {
     # aal-2mm 3000's large-label count re-set on the merge of the fit's reach (h3-fitreach: 8)
     # with the relocation of junction vertices (h3-slivers8: 15 alone), same margin: 13 labels
     # near the 10 % line cross it (CGAL: 13); it was 9.
-    ("aal-2mm", 3000): (0.181, 1.1, 9, 1, 0.43),  # measured 16.38 %, 4.73 %, 8, 0 of 68, 0.86
+    ("aal-2mm", 3000): (0.181, 1.1, 9, 1, 9.24),  # measured 16.38 %, 4.73 %, 8, 0 of 68, 0.86
     # aal-2mm 8000 and liver-coarse 2000: the median volume error re-set on the merge of the
     # voxel test (h12-coarse: the junction vertices' moves keep voxels, not volumes) with the
     # protrusion rule (h12-tips: liver-coarse 2000 alone 1.09 %), same margins; they were 2.6 and
@@ -59,19 +65,19 @@ BOUNDS = {
     # against 11.44 deg, no tet below 18 deg, misclassification 6.62 % against 6.59 %; the
     # median of its 116 labels swings by that much on any change (with the interfaces' judged
     # 4-4 too: 2.58 %, min 9.83 deg); it was 3.0.
-    ("aal-2mm", 8000): (0.081, 0.8, 1, 0, 0.64),  # 6.62 %, 3.06 %, 0, 0 of 93, 18.29
-    ("harvardoxford-2mm", 3000): (0.142, 0.9, 4, 0, 0.51),  # 12.84 %, 3.50 %, 3, 0, 1.03
+    ("aal-2mm", 8000): (0.081, 0.8, 1, 0, 9.70),  # 6.62 %, 3.06 %, 0, 0 of 93, 18.29
+    ("harvardoxford-2mm", 3000): (0.142, 0.9, 4, 0, 9.99),  # 12.84 %, 3.50 %, 3, 0, 1.03
     # harvardoxford-2mm 8000's median volume error re-set with the voxel test (session 12,
     # Algorithm.md section 5: the junction vertices' free moves keep the voxels, not the
     # volumes), same margin: 5.99 %, 1.40 %, 0, 0, 5.12 against main's 6.43 %, 1.10 %, 0, 0,
     # 8.57 (tets below 18 deg 1 against 18, mean Q4 0.806 against 0.787); it was 1.3.
-    ("harvardoxford-2mm", 8000): (0.071, 0.8, 1, 0, 1.01),  # 6.43 %, 1.16 %, 0, 0, 2.03
+    ("harvardoxford-2mm", 8000): (0.071, 0.8, 1, 0, 10.04),  # 6.43 %, 1.16 %, 0, 0, 2.03
     # jhu-2mm 1500's median volume error re-set in session 14 (lowq's merge: vertices that reach
     # a patch after the enhancement slide on it, flat unsupported tets peeled beyond the
     # budgets; the slides' patch bound), same margin: 1.22 % (was 0.80), misclassification
     # 17.61 %, min dihedral 18.77 deg.
-    ("jhu-2mm", 1500): (0.228, 1.5, 1, 1, 5.28),  # 20.65 %, 15.58 %, 0, 0 of 14, 10.56
-    ("jhu-2mm", 5000): (0.105, 0.8, 1, 0, 7.73),  # 9.51 %, 7.96 %, 0, 0, 15.46
+    ("jhu-2mm", 1500): (0.228, 1.5, 1, 1, 10.15),  # 20.65 %, 15.58 %, 0, 0 of 14, 10.56
+    ("jhu-2mm", 5000): (0.105, 0.8, 1, 0, 10.20),  # 9.51 %, 7.96 %, 0, 0, 15.46
     # skull: re-set when the optimizer took the grey image (issue 13: boundary pass on the
     # thresholded labels, fit onto the grey values' iso-surface), same margins; it was
     # 23.23 %, 13.51 %, 1, 0, 10.46 (N 1000) and 6.43 %, 4.14 %, 0, 0, 6.28 (N 4000). N 4000
@@ -80,7 +86,7 @@ BOUNDS = {
     # skull 1000 re-set with the fit's floor at 9/16 of the target and compensations up to half
     # a voxel (h3-fitreach; Algorithm.md 5.1), same margins: it was 14.60 %, 4.48 %, 0, 0, 18.49.
     ("skull", 1000): (0.088, 4.6, 1, 0, 11.25),  # 7.99 %, 4.16 %, 0, 0, 22.50
-    ("skull", 4000): (0.039, 3.2, 1, 0, 9.06),  # 3.49 %, 2.83 %, 0, 0, 18.13
+    ("skull", 4000): (0.039, 3.2, 1, 0, 10.81),  # 3.49 %, 2.83 %, 0, 0, 18.13
     ("liver-coarse", 2000): (0.026, 0.8, 1, 0, 10.95),  # 1.93 %, 1.26 %, 0, 0, 22.50
     # liver-coarse 9078's median volume error re-set when the clustering's energy tolerance became
     # 3e-4 (session 11), same margin: 1.75 % (main at 1e-4: 1.56 %); the median of its four labels
@@ -91,9 +97,9 @@ BOUNDS = {
     # margins. AICHA at 3000 misses issue 11's CGAL target (median volume error 11.75 % against
     # 9.40 %, 21 labels off against 11): cortical parcels one or two 2 mm voxels thick at a mean
     # cluster of 48 voxels. inia19's absent labels (155 at N 6000) are smaller than a cluster.
-    ("aicha", 3000): (0.282, 13.0, 24, 0, 0.30),  # 25.60 %, 11.75 %, 21, 0 of 23, 0.61
-    ("jhu189-2mm", 4000): (0.113, 1.3, 1, 0, 0.78),  # 10.25 %, 0.99 %, 0, 0 of 70, 1.56
-    ("inia19-1mm", 6000): (0.278, 49.5, 3, 0, 1.22),  # 25.25 %, 44.99 %, 2, 0 of 45, 2.44
+    ("aicha", 3000): (0.282, 13.0, 24, 0, 4.43),  # 25.60 %, 11.75 %, 21, 0 of 23, 0.61
+    ("jhu189-2mm", 4000): (0.113, 1.3, 1, 0, 9.47),  # 10.25 %, 0.99 %, 0, 0 of 70, 1.56
+    ("inia19-1mm", 6000): (0.278, 49.5, 3, 0, 9.02),  # 25.25 %, 44.99 %, 2, 0 of 45, 2.44
 }
 # Issue 11's targets per case, from CGAL Mesh_3 (voxeltet-peer-cgal, perturb + exude, the vertex
 # count within 5 % of N) measured by Benchmarks/realdata_benchmark.py --meshers cgal on
