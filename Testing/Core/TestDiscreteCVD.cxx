@@ -894,15 +894,20 @@ TEST(DiscreteCVD, ProgressAndAbort)
   EXPECT_TRUE(aborted.ClusterId.empty());
 }
 
+// The tolerance tests' density: a ramp from 1 to 5 along x.
+std::vector<float> RampAlongX(const LabelGrid& grid)
+{
+  const int nx = grid.Geometry.Dims[0];
+  return DensityAlongX(grid, [nx](int i) { return 1.0f + 4.0f * i / nx; });
+}
+
 TEST(DiscreteCVD, EnergyToleranceEndsALevelAndEachLevelIsReported)
 {
   // A density ramp on two materials, N = 150: a coarse level, then the passes without a tolerance
   // run to a pass without moves; with a coarse tolerance (1 %) they end at the first pass after
   // which the energy fell by at most 1 % over the last 5, reported as converged by the tolerance.
   const LabelGrid grid = MakeVolume("two-materials", 40);
-  const int nx = grid.Geometry.Dims[0];
-  const std::vector<float> density =
-    DensityAlongX(grid, [nx](int i) { return 1.0f + 4.0f * i / nx; });
+  const std::vector<float> density = RampAlongX(grid);
   const int n = 150;
   const ClusteringResult exact = Cluster(grid, n, density, true, 7, 0, 0.0, 0.0);
   const ClusteringResult loose = Cluster(grid, n, density, true, 7, 0, 1e-2, 0.0);
@@ -952,9 +957,7 @@ TEST(DiscreteCVD, SiteToleranceEndsALevelWhenTheSitesSettle)
   // level 0 ends earlier with moves left, reported as "sites settled", its energy close to the
   // local minimum's; a tighter site tolerance runs longer.
   const LabelGrid grid = MakeVolume("two-materials", 40);
-  const int nx = grid.Geometry.Dims[0];
-  const std::vector<float> density =
-    DensityAlongX(grid, [nx](int i) { return 1.0f + 4.0f * i / nx; });
+  const std::vector<float> density = RampAlongX(grid);
   const int n = 150;
   const ClusteringResult exact = Cluster(grid, n, density, true, 7, 0, 0.0, 0.0);
   const ClusteringResult settled = Cluster(grid, n, density, true, 7, 0, 0.0, 5e-2);

@@ -222,7 +222,7 @@ namespace
 // The shortest run of p's part along the grid axes through p (limit if longer), in the units of
 // unit's spacing.
 template<class RegionOf>
-std::vector<float> ShortestRuns(const GridGeometry& unit,
+std::vector<float> PartRuns(const GridGeometry& unit,
   const RegionOf& region,
   float limit,
   int threads)
@@ -299,6 +299,9 @@ std::vector<float> InscribedRadii2(const GridGeometry& unit, const RegionOf& reg
 // under the distance from its centre to the nearest voxel centre of another part, which lies
 // between d and d + 1 for d the distance to the nearest voxel with a 6-neighbour of another part
 // (or on the image's frame): d + 1 is taken, the exact distance of a flat face.
+// (MinimumClusterSizes keeps its own form of the rule, in voxel steps against the outside voxels'
+// centres: moving it onto this one changes the single-label caps, so it waits for a measured
+// change.)
 template<class RegionOf, class Region>
 std::vector<float> PartThickness(const GridGeometry& unit,
   const RegionOf& region,
@@ -310,7 +313,7 @@ std::vector<float> PartThickness(const GridGeometry& unit,
   const std::size_t size = unit.NumberOfVoxels();
   // The radii first: the distance transform's buffers are then not alive beside the runs.
   const std::vector<float> depth = InscribedRadii2(unit, region, threads);
-  const std::vector<float> runs = ShortestRuns(unit, region, limit, threads);
+  const std::vector<float> runs = PartRuns(unit, region, limit, threads);
   // Balls deeper than limit / 2 hold runs of at least limit through their centres.
   int reach[3];
   for (int a = 0; a < 3; ++a)
@@ -372,7 +375,7 @@ std::vector<float> PartThickness(const GridGeometry& unit,
 namespace
 {
 // A thickness under the thin limit is a run, step_a x k for an axis a of unit spacing step_a >= 1
-// and k < MaximumThinRun (ShortestRuns): kept exactly in one byte, 1 + a + 3 (k - 1), so that no
+// and k < MaximumThinRun (PartRuns): kept exactly in one byte, 1 + a + 3 (k - 1), so that no
 // float per voxel outlives the label pass (the clustering's peak memory: liver N 5000 496 MiB
 // with the floats).
 constexpr int MaximumThinRun = 84;
