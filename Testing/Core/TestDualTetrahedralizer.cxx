@@ -503,6 +503,18 @@ TEST(DualTetrahedralizer, CoincidentSitesStayDistinctVertices)
   ExpectValid(r, c.Sites.size());
   EXPECT_EQ(r.Statistics.MovedDuplicateSites, 2u);
   EXPECT_FALSE(r.Message.empty());
+  // Moved a quarter of the way to their centroids (here a block's width away): a tiny step
+  // left tets with a near-zero edge, which the optimizer cannot raise where it keeps the
+  // voxel faces (JHU 2 mm N 20000 with the fit off: 0.002 deg).
+  std::vector<Vec3> moved;
+  for (std::size_t v = 0; v < r.SiteOfVertex.size(); ++v)
+    for (int s = 0; s < 3; ++s)
+      if (r.SiteOfVertex[v] == interior[s])
+        moved.push_back(r.Mesh.Points[v]);
+  ASSERT_EQ(moved.size(), 3u);
+  for (int a = 0; a < 3; ++a)
+    for (int b = a + 1; b < 3; ++b)
+      EXPECT_GT(Distance(moved[a], moved[b]), 0.5) << a << " " << b;
 }
 
 TEST(DualTetrahedralizer, AnIsolatedSiteIsRescuedIntoTheMesh)

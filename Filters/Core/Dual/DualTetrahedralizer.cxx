@@ -224,7 +224,9 @@ bool TriangulateDistinctSites(const LabelGrid& grid,
   const std::vector<Vec3> points = PrepareSites(grid, clusterId, sites, clusters, st);
   if (st.MovedDuplicateSites > 0)
   {
-    warnings << st.MovedDuplicateSites << " sites coincided with another and were moved slightly; ";
+    warnings
+      << st.MovedDuplicateSites
+      << " sites coincided with another and were moved a quarter of the way to their centroid; ";
   }
   clusters.NearBackground = dual::ClustersOnBackground(grid, clusterId, points, FitReach(grid));
   return dual::TriangulateSites(points, complex, error);

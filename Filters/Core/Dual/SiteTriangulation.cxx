@@ -192,13 +192,15 @@ std::size_t SeparateDuplicateSites(std::vector<Vec3>& points, const std::vector<
       {
         continue;
       }
-      // A step of 1e-4 of the way to the fallback position, or a fixed tiny offset when the
-      // fallback is the same point; both keep the site inside its cluster.
+      // A quarter of the way to the fallback position (the cluster's centroid), or a fixed tiny
+      // offset when the fallback is the same point; both keep the site inside its cluster. A
+      // tiny step left the two vertices 1e-4 voxel apart: tets with a near-zero edge that the
+      // optimizer cannot raise where it keeps the voxel faces (FitSurface off).
       Vec3 step{ 0, 0, 0 };
       double length = 0;
       for (int a = 0; a < 3; ++a)
       {
-        step[a] = 1e-4 * (towards[p][a] - points[p][a]);
+        step[a] = 0.25 * (towards[p][a] - points[p][a]);
         length += std::abs(step[a]);
       }
       const double scale =
