@@ -1,7 +1,8 @@
 // The distance transforms of DistanceTransform.h, separable passes of lower envelopes of
 // parabolas (EnvelopeLine, EnvelopePass). BoundaryDistanceTransform: one exact transform per
-// face orientation (XYFacesOfSlab slab by slab, in cache, then the z envelope; FacePassZ for the
-// z faces), the minimum of the three. SiteDistanceTransform: SitePass, then the y and z envelopes.
+// face orientation (XYFacesOfSlab slab by slab, in cache, then the z envelope; the z faces per
+// column, ZFacesOfColumns, then slab by slab in FinishSlab), the minimum of the three.
+// SiteDistanceTransform: SitePass, then the y and z envelopes.
 #include "Density/DistanceTransform.h"
 
 #include "Common/Parallel.h"
@@ -230,70 +231,114 @@ void EnvelopePass(const GridGeometry& geometry,
     });
 }
 
-/// The face pass along z, a whole row of x at a time (contiguous) for each slab k: the same
-/// result as FacePass along lines, without a cache miss per voxel. The (x, z) plane of one j;
-/// returns its number of faces.
-std::size_t FacePlaneZ(const LabelGrid& grid,
-  const FaceIndexer& faces,
-  int j,
-  std::vector<float>& g,
-  std::vector<std::uint32_t>& f)
+/// The z faces of every (x, y) column c = i + nx j: Position[Offset[c] .. Offset[c + 1]), in
+/// ascending order; a face at e lies between voxels e and e + 1 of the column (of different
+/// material). 4 bytes per z face instead of the 8 bytes per voxel of a whole z-face transform:
+/// each slab's z-face distances are made from these when the slab is finished (FinishSlab).
+struct ColumnFaces
+{
+  std::vector<std::size_t> Offset;
+  std::vector<std::int32_t> Position;
+};
+
+/// The faces of the (x, z) plane j into `faces` (Offset[c] is the first slot of column c), or
+/// with count only, their number per column into Offset[c + 1]; a whole row of x at a time
+/// (contiguous).
+void ColumnFacesOfPlane(const LabelGrid& grid, int j, bool count, ColumnFaces& faces)
 {
   const GridGeometry& geometry = grid.Geometry;
   const int nx = geometry.Dims[0], nz = geometry.Dims[2];
   const std::size_t slab = std::size_t(nx) * geometry.Dims[1];
-  const double s = geometry.Spacing[2];
   const std::int32_t* m = grid.Material.data();
-  std::size_t count = 0;
-  std::vector<int> last(nx, -1), next(nx, -1);
-  for (int k = 0; k < nz; ++k)
+  const std::size_t column = std::size_t(nx) * j;
+  std::vector<std::size_t> slot;
+  if (!count)
   {
-    for (int i = 0; i < nx; ++i)
-    {
-      const std::size_t p = geometry.Index(i, j, k);
-      if (k > 0 && m[p] != m[p - slab])
-      {
-        last[i] = k - 1;
-        ++count;
-      }
-      const double d = (k - last[i] - 0.5) * s;
-      g[p] = last[i] < 0 ? Infinity : static_cast<float>(d * d);
-      f[p] = last[i] < 0 ? NoFeature : faces.Pack(2 * i, 2 * j, 2 * last[i] + 1);
-    }
+    slot.assign(faces.Offset.begin() + column, faces.Offset.begin() + column + nx);
   }
-  for (int k = nz - 1; k >= 0; --k)
+  for (int k = 0; k + 1 < nz; ++k)
   {
+    const std::size_t row = geometry.Index(0, j, k);
     for (int i = 0; i < nx; ++i)
     {
-      const std::size_t p = geometry.Index(i, j, k);
-      next[i] = k + 1 < nz && m[p] != m[p + slab] ? k : next[i];
-      const double d = (next[i] - k + 0.5) * s;
-      if (next[i] >= 0 && d * d < g[p]) // ties keep the lower face
+      if (m[row + i] != m[row + i + slab])
       {
-        g[p] = static_cast<float>(d * d);
-        f[p] = faces.Pack(2 * i, 2 * j, 2 * next[i] + 1);
+        if (count)
+        {
+          ++faces.Offset[column + i + 1];
+        }
+        else
+        {
+          faces.Position[slot[i]++] = k;
+        }
       }
     }
   }
-  return count;
 }
 
-std::size_t FacePassZ(const LabelGrid& grid,
-  const FaceIndexer& faces,
-  int threads,
-  StopFlag* stop,
-  std::vector<float>& g,
-  std::vector<std::uint32_t>& f)
+ColumnFaces ZFacesOfColumns(const LabelGrid& grid, int threads, StopFlag* stop)
 {
-  return ParallelReduce<std::size_t>(
-    0,
-    grid.Geometry.Dims[1],
-    1,
-    threads,
-    stop,
-    0,
-    [&](std::int64_t lo, std::int64_t) { return FacePlaneZ(grid, faces, int(lo), g, f); },
-    [](std::size_t a, std::size_t b) { return a + b; });
+  const auto& d = grid.Geometry.Dims;
+  const std::size_t columns = std::size_t(d[0]) * d[1];
+  ColumnFaces faces;
+  faces.Offset.assign(columns + 1, 0);
+  for (const bool count : { true, false })
+  {
+    ParallelFor(0,
+      d[1],
+      1,
+      threads,
+      stop,
+      [&](std::int64_t j, std::int64_t, int) { ColumnFacesOfPlane(grid, int(j), count, faces); });
+    if (count)
+    {
+      for (std::size_t c = 0; c < columns; ++c)
+      {
+        faces.Offset[c + 1] += faces.Offset[c];
+      }
+      faces.Position.resize(faces.Offset[columns]);
+    }
+  }
+  return faces;
+}
+
+/// The first pass of the z-face transform in slab k (the squared distance along z to the
+/// nearest z face of each voxel's column, and that face) into g, f (one slab): the values of a
+/// forward and a backward sweep of the columns, ties to the lower face.
+void ZFacesOfSlab(const GridGeometry& geometry,
+  const FaceIndexer& packer,
+  const ColumnFaces& faces,
+  int k,
+  float* g,
+  std::uint32_t* f)
+{
+  const int nx = geometry.Dims[0], ny = geometry.Dims[1];
+  const double s = geometry.Spacing[2];
+  const std::int32_t* position = faces.Position.data();
+  for (int j = 0; j < ny; ++j)
+  {
+    for (int i = 0; i < nx; ++i)
+    {
+      const std::size_t c = std::size_t(nx) * j + i;
+      // The first face at or above k (between k and k + 1 or further up) and the one before.
+      const std::int32_t* first = position + faces.Offset[c];
+      const std::int32_t* end = position + faces.Offset[c + 1];
+      const std::int32_t* above = std::lower_bound(first, end, k);
+      const int last = above == first ? -1 : above[-1];
+      const int next = above == end ? -1 : *above;
+      const double down = (k - last - 0.5) * s;
+      float value = last < 0 ? Infinity : static_cast<float>(down * down);
+      std::uint32_t feature = last < 0 ? NoFeature : packer.Pack(2 * i, 2 * j, 2 * last + 1);
+      const double up = (next - k + 0.5) * s;
+      if (next >= 0 && up * up < value)
+      {
+        value = static_cast<float>(up * up);
+        feature = packer.Pack(2 * i, 2 * j, 2 * next + 1);
+      }
+      g[c] = value;
+      f[c] = feature;
+    }
+  }
 }
 
 /// First pass for the faces normal to `axis` on one line of n voxels (m, g and f point to its
@@ -507,13 +552,14 @@ std::size_t XYFacesOfSlab(const LabelGrid& grid,
   return count;
 }
 
-/// The last two passes of the z-face transform (g, f) in slab k, its minimum with best/bestF,
-/// and the square root: best is then the distance.
+/// The z-face transform of slab k (its first pass from the columns' faces, then the passes
+/// along x and y, in the worker's slab buffer), its minimum with best/bestF, and the square
+/// root: best is then the distance.
 void FinishSlab(const GridGeometry& geometry,
+  const FaceIndexer& packer,
+  const ColumnFaces& zFaces,
   int k,
   SlabWorker& worker,
-  std::vector<float>& g,
-  std::vector<std::uint32_t>& f,
   float* best,
   std::uint32_t* bestF)
 {
@@ -521,8 +567,9 @@ void FinishSlab(const GridGeometry& geometry,
   const std::size_t slab = std::size_t(nx) * ny, base = slab * k;
   const double wx = geometry.Spacing[0] * geometry.Spacing[0];
   const double wy = geometry.Spacing[1] * geometry.Spacing[1];
-  float* gg = g.data() + base;
-  std::uint32_t* ff = f.data() + base;
+  float* gg = worker.G.data();
+  std::uint32_t* ff = worker.F.data();
+  ZFacesOfSlab(geometry, packer, zFaces, k, gg, ff);
   for (int j = 0; j < ny; ++j)
   {
     const std::size_t row = std::size_t(nx) * j;
@@ -541,16 +588,7 @@ void FinishSlab(const GridGeometry& geometry,
 }
 } // namespace
 
-DistanceField BoundaryDistanceTransform(const LabelGrid& grid, int threads)
-{
-  DistanceWorkspace workspace;
-  return BoundaryDistanceTransform(grid, threads, workspace);
-}
-
-DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
-  int threads,
-  DistanceWorkspace& workspace,
-  StopFlag* stop)
+DistanceField BoundaryDistanceTransform(const LabelGrid& grid, int threads, StopFlag* stop)
 {
   threads = ResolveThreads(threads);
   const GridGeometry& geometry = grid.Geometry;
@@ -560,15 +598,13 @@ DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
   DistanceField result;
   ResizeLarge(result.Distance, n, threads);
   ResizeLarge(result.Feature, n, threads);
-  std::vector<float>& g = workspace.G;
-  std::vector<std::uint32_t>& f = workspace.F;
-  ResizeLarge(g, n, threads);
-  ResizeLarge(f, n, threads);
   // One exact transform per face orientation (its sites lie on a lattice shifted by half a
   // voxel along that axis only), then the minimum over the three, ties to the earlier one.
   // The x- and y-face transforms share their last pass: the z envelope of a minimum is the
   // minimum of the z envelopes. Their first two passes stay within a slab k: done slab by
-  // slab (the y faces in a per-thread slab buffer), in cache, as is the end of the z faces.
+  // slab (the y faces in a per-thread slab buffer), in cache. So is the whole z-face transform,
+  // from the list of each column's z faces: the field and its features are the only per-voxel
+  // arrays (8 bytes per voxel, not 16).
   float* best = result.Distance.data();
   std::uint32_t* bestF = result.Feature.data();
   std::vector<SlabWorker> workers(threads);
@@ -584,7 +620,7 @@ DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
       faceCount[thread] += XYFacesOfSlab(grid, faces, int(k), workers[thread], best, bestF);
     });
   EnvelopePass(geometry, 2, threads, stop, result.Distance, result.Feature);
-  std::size_t count = FacePassZ(grid, faces, threads, stop, g, f);
+  const ColumnFaces zFaces = ZFacesOfColumns(grid, threads, stop);
   ParallelFor(0,
     nz,
     1,
@@ -593,8 +629,9 @@ DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
     [&](std::int64_t k, std::int64_t, int thread)
     {
       workers[thread].Prepare(nx, ny);
-      FinishSlab(geometry, int(k), workers[thread], g, f, best, bestF);
+      FinishSlab(geometry, faces, zFaces, int(k), workers[thread], best, bestF);
     });
+  std::size_t count = zFaces.Position.size();
   for (const std::size_t c : faceCount)
   {
     count += c;

@@ -75,11 +75,10 @@ struct DistanceWorkspace
 /// threads: as ResolveThreads. Exact: equals the brute-force minimum over all boundary faces.
 /// stop (optional): polled before each slab or plane of work; once set the passes skip the
 /// rest and the field is incomplete (the caller checks stop->Requested()).
+/// Per-voxel memory: the field's 8 bytes per voxel, and 4 bytes per z face.
 DistanceField BoundaryDistanceTransform(const LabelGrid& grid,
   int threads,
-  DistanceWorkspace& workspace,
   StopFlag* stop = nullptr);
-DistanceField BoundaryDistanceTransform(const LabelGrid& grid, int threads);
 
 /// Squared distance (physical) from each voxel centre to the nearest voxel with site[p] != 0,
 /// and that voxel's index (or NoFeature when there is no site at all).

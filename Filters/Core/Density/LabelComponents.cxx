@@ -1,6 +1,8 @@
 // The single-label components of the domain (see LabelComponents.h).
 #include "Density/LabelComponents.h"
 
+#include <deque>
+
 namespace voxeltet
 {
 std::vector<std::uint8_t> SingleLabelComponents(const LabelGrid& grid)
@@ -15,24 +17,24 @@ std::vector<std::uint8_t> SingleLabelComponents(const LabelGrid& grid)
     }
     return single;
   }
-  constexpr std::uint8_t Seen = 2; // visited, before the component's flag is known
+  // Visited voxels are Seen: a component stays Seen if mixed, its voxels become 1 by a second
+  // flood if not. The floods queue their front only (a few planes), not every voxel of the
+  // component (8 bytes per voxel of the largest one, the density stage's peak).
+  constexpr std::uint8_t Seen = 2;
   const std::size_t stride[3] = {
     1, static_cast<std::size_t>(g.Dims[0]), static_cast<std::size_t>(g.Dims[0]) * g.Dims[1]
   };
-  std::vector<std::size_t> component;
-  for (std::size_t seed = 0; seed < single.size(); ++seed)
+  std::deque<std::size_t> front;
+  // Floods the component of seed over the voxels of value `from` (the seed already at `to`),
+  // setting them to `to`; true when it holds two labels.
+  const auto flood = [&](std::size_t seed, std::uint8_t from, std::uint8_t to)
   {
-    if (grid.Material[seed] == Outside || single[seed] != 0)
-    {
-      continue;
-    }
-    // Breadth-first over the component; `component` is its queue and its list of voxels.
-    component.assign(1, seed);
-    single[seed] = Seen;
     bool mixed = false;
-    for (std::size_t head = 0; head < component.size(); ++head)
+    front.assign(1, seed);
+    while (!front.empty())
     {
-      const std::size_t p = component[head];
+      const std::size_t p = front.front();
+      front.pop_front();
       int ijk[3];
       g.IJK(p, ijk[0], ijk[1], ijk[2]);
       for (int a = 0; a < 3; ++a)
@@ -49,17 +51,27 @@ std::vector<std::uint8_t> SingleLabelComponents(const LabelGrid& grid)
             continue;
           }
           mixed = mixed || grid.Material[q] != grid.Material[p];
-          if (single[q] == 0)
+          if (single[q] == from)
           {
-            single[q] = Seen;
-            component.push_back(q);
+            single[q] = to;
+            front.push_back(q);
           }
         }
       }
     }
-    for (const std::size_t p : component)
+    return mixed;
+  };
+  for (std::size_t seed = 0; seed < single.size(); ++seed)
+  {
+    if (grid.Material[seed] == Outside || single[seed] != 0)
     {
-      single[p] = mixed ? 3 : 1; // 3: done, mixed (cleared below)
+      continue;
+    }
+    single[seed] = Seen;
+    if (!flood(seed, 0, Seen))
+    {
+      single[seed] = 1;
+      flood(seed, Seen, 1);
     }
   }
   for (std::uint8_t& s : single)

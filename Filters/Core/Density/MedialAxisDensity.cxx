@@ -264,8 +264,8 @@ MedialAxisDensityResult MedialAxisDensity::RunAtUnitSpacing(const LabelGrid& gri
     return true;
   };
   range.Report(0.0, "Distance transform");
+  DistanceField distance = BoundaryDistanceTransform(grid, threads, &stop);
   DistanceWorkspace workspace; // handed from step to step (see DistanceWorkspace)
-  DistanceField distance = BoundaryDistanceTransform(grid, threads, workspace, &stop);
   if (aborted())
   {
     return result;
@@ -291,14 +291,15 @@ MedialAxisDensityResult MedialAxisDensity::RunAtUnitSpacing(const LabelGrid& gri
   }
   range.Report(0.7, "Sizing field");
   FreeUnless(keep, result.MedialAxis);
-  AssignLarge(result.Size, n, 0.0f, threads);
   if (!uniform)
   {
+    // Size (h) is made by the propagation once its seeds are set (one array less beside them).
     result.NumberOfSizingRounds =
       this->SizingField(grid, distance.Feature, workspace, stop, result);
   }
   else
   {
+    AssignLarge(result.Size, n, 0.0f, threads);
     this->UniformSize(grid, result);
   }
   FreeUnless(keep, result.LocalFeatureSize);
@@ -332,10 +333,6 @@ bool MedialAxisDensity::MedialAxisAndFeatureSize(const LabelGrid& grid,
   const int threads = ResolveThreads(this->Parameters.NumberOfThreads);
   const bool keep = this->Parameters.KeepFeatureArrays;
   range.Report(0.0, "Medial axis");
-  // The workspace is dead until the feature size's transform: freed for the medial axis's
-  // arrays (the stage's peak was there, 2 bytes per voxel higher).
-  std::vector<float>().swap(workspace.G);
-  std::vector<std::uint32_t>().swap(workspace.F);
   result.MedialAxis =
     ComputeMedialAxis(grid, distance, this->Parameters.MedialAxisPruning, threads, &stop);
   if (stop.Requested() || stop.Poll())

@@ -33,7 +33,7 @@ struct Sizing
   const LabelGrid& Grid;
   double K;
   FaceIndexer Packer;
-  float* H;
+  float* H = nullptr;
   std::uint32_t* Site;
   float* Weight;
   std::uint8_t* Changed = nullptr;
@@ -41,7 +41,6 @@ struct Sizing
 
   Sizing(const LabelGrid& grid,
     double k,
-    std::vector<float>& h,
     std::vector<std::uint32_t>& site,
     DistanceWorkspace& workspace)
     : Grid(grid)
@@ -49,10 +48,9 @@ struct Sizing
     , Packer(grid.Geometry)
   {
     const std::size_t n = grid.Geometry.NumberOfVoxels();
-    ResizeLarge(h, n);
+    // H is set once the seeds have read the local feature size (SeedSites), not beside it.
     ResizeLarge(workspace.G, n);
     ResizeLarge(site, n);
-    H = h.data();
     Weight = workspace.G.data();
     Site = site.data();
     const auto& d = grid.Geometry.Dims;
@@ -102,7 +100,7 @@ struct Sizing
 struct OfferView
 {
   const std::int32_t* Material;
-  float* H;
+  float* H = nullptr;
   std::uint32_t* Site;
   float* Weight;
   std::uint8_t* Changed;
@@ -336,11 +334,9 @@ bool Sizing::Sweep(int axis, int threads, StopFlag& stop)
 }
 
 /// The seeds of the row (j, k): the site of each domain voxel is the voxel of its nearest
-/// face that has p's material, else the other one. The row's first sweep along x follows at
-/// once (while the row is in cache): that sweep only reads and writes its own line, and in the
-/// first round every voxel counts as changed, so every offer is made, as in Sizing::Sweep.
-/// Returns whether that sweep changed h.
-bool SeedRow(Sizing& sizing,
+/// face that has p's material, else the other one, with that voxel's local feature size as its
+/// weight.
+void SeedSites(Sizing& sizing,
   const FaceIndexer& faces,
   const std::vector<std::uint32_t>& feature,
   const std::vector<float>& lfs,
@@ -375,7 +371,25 @@ bool SeedRow(Sizing& sizing,
       y = lfs[other] > 0 ? other : y;
     }
     sizing.SetSite(p, side[0], side[1], side[2], lfs[y]);
-    sizing.H[p] = sizing.Candidate(i, j, k, p);
+  }
+}
+
+/// The row (j, k)'s h from its seeds, and its first sweep along x (while the row is in cache):
+/// that sweep only reads and writes its own line, and in the first round every voxel counts as
+/// changed, so every offer is made, as in Sizing::Sweep. Returns whether that sweep changed h.
+bool SeedRow(Sizing& sizing, int j, int k)
+{
+  const LabelGrid& grid = sizing.Grid;
+  const GridGeometry& g = grid.Geometry;
+  const int nx = g.Dims[0];
+  const std::size_t start = g.Index(0, j, k);
+  for (int i = 0; i < nx; ++i)
+  {
+    const std::size_t p = start + i;
+    if (grid.Material[p] != Outside)
+    {
+      sizing.H[p] = sizing.Candidate(i, j, k, p);
+    }
   }
   // The change bits do not exist yet: every one would be set here anyway.
   const OfferView view(sizing);
@@ -410,30 +424,44 @@ int PropagateSizes(const LabelGrid& grid,
 {
   const GridGeometry& g = grid.Geometry;
   // The sites are written over the features, in place: the seed of p reads only feature[p].
-  Sizing sizing(grid, gradation, size, feature, workspace);
+  Sizing sizing(grid, gradation, feature, workspace);
   const FaceIndexer faces(g);
-  const bool firstSweepChanged =
-    ParallelReduce<int>(
-      0,
-      g.Dims[2],
-      1,
-      threads,
-      &stop,
-      0,
-      [&](std::int64_t k, std::int64_t)
+  ParallelFor(0,
+    g.Dims[2],
+    1,
+    threads,
+    &stop,
+    [&](std::int64_t k, std::int64_t, int)
+    {
+      for (int j = 0; j < g.Dims[1]; ++j)
       {
-        int changed = 0;
-        for (int j = 0; j < g.Dims[1]; ++j)
-        {
-          changed |= SeedRow(sizing, faces, feature, localFeatureSize, j, int(k));
-        }
-        return changed;
-      },
-      [](int a, int b) { return a | b; }) != 0;
+        SeedSites(sizing, faces, feature, localFeatureSize, j, int(k));
+      }
+    });
   if (!keepFeatureSize)
   {
     std::vector<float>().swap(localFeatureSize); // read by the seeds only
   }
+  // h after the seeds: the local feature size is freed first (4 bytes per voxel off the peak).
+  ResizeLarge(size, g.NumberOfVoxels(), threads);
+  sizing.H = size.data();
+  const bool firstSweepChanged = ParallelReduce<int>(
+                                   0,
+                                   g.Dims[2],
+                                   1,
+                                   threads,
+                                   &stop,
+                                   0,
+                                   [&](std::int64_t k, std::int64_t)
+                                   {
+                                     int changed = 0;
+                                     for (int j = 0; j < g.Dims[1]; ++j)
+                                     {
+                                       changed |= SeedRow(sizing, j, int(k));
+                                     }
+                                     return changed;
+                                   },
+                                   [](int a, int b) { return a | b; }) != 0;
   // After the first sweep along x: every voxel changed for y and z, none for x (its lines
   // are at a fixed point).
   std::vector<std::uint8_t> changedBits;

@@ -21,7 +21,8 @@ constexpr int MaximumSizingRounds = 50;
 /// along the grid lines until nothing changes: then h(p) <= h(q) + K |p - q| for all
 /// 6-neighbours. size: h on the domain (unclamped; other voxels unspecified); workspace.G ends
 /// up holding the weights (dead: the caller may reuse it). Without keepFeatureSize the local
-/// feature size is freed once the seeds have read it (before the sweeps' per-voxel flags).
+/// feature size is freed once the seeds have read it (before size is made and the sweeps'
+/// per-voxel flags).
 /// Returns the number of rounds.
 /// Deterministic whatever the thread count (a sweep's chunks touch disjoint lines); stop is
 /// polled before each chunk, and once set the field is incomplete.
