@@ -302,12 +302,15 @@ std::vector<float> InscribedRadii2(const GridGeometry& unit, const RegionOf& reg
 // (MinimumClusterSizes keeps its own form of the rule, in voxel steps against the outside voxels'
 // centres: moving it onto this one changes the single-label caps, so it waits for a measured
 // change.)
-template<class RegionOf, class Region>
-std::vector<float> PartThickness(const GridGeometry& unit,
+// use(p, thickness) for every voxel (from the workers, each p once; limit for none): the
+// callers keep a byte of it, not a float per voxel beside the radii and runs.
+template<class RegionOf, class Region, class Use>
+void PartThickness(const GridGeometry& unit,
   const RegionOf& region,
   Region none,
   float limit,
-  int threads)
+  int threads,
+  const Use& use)
 {
   const auto& dims = unit.Dims;
   const std::size_t size = unit.NumberOfVoxels();
@@ -334,7 +337,6 @@ std::vector<float> PartThickness(const GridGeometry& unit,
           distances.push_back(static_cast<float>(d2));
         }
       }
-  std::vector<float> thickness(size, limit);
   ParallelFor(0,
     static_cast<std::int64_t>(size),
     4096,
@@ -346,6 +348,7 @@ std::vector<float> PartThickness(const GridGeometry& unit,
       {
         if (region(p) == none)
         {
+          use(p, limit);
           continue;
         }
         float t = runs[p];
@@ -365,10 +368,9 @@ std::vector<float> PartThickness(const GridGeometry& unit,
             t = std::max(t, runs[c]);
           }
         }
-        thickness[p] = t;
+        use(p, t);
       }
     });
-  return thickness;
 }
 } // namespace
 
@@ -489,30 +491,31 @@ void GradeJunctionCaps(const LabelGrid& grid,
   const float thinLimit =
     std::min(static_cast<float>(edgeOfCap / ClustersAcross), static_cast<float>(MaximumThinRun));
   std::vector<std::uint8_t> thin(size, 0);
-  {
-    const std::vector<float> labelThickness = PartThickness(
-      unit, [&](std::size_t p) { return grid.Material[p]; }, Outside, thinLimit, threads);
-    for (std::size_t p = 0; p < size; ++p)
+  PartThickness(
+    unit,
+    [&](std::size_t p) { return grid.Material[p]; },
+    Outside,
+    thinLimit,
+    threads,
+    [&](std::size_t p, float thickness)
     {
-      if (code[p] == JunctionMinimumCluster && labelThickness[p] < thinLimit)
+      if (code[p] == JunctionMinimumCluster && thickness < thinLimit)
       {
-        thin[p] = ThinCode(unit, labelThickness[p]);
+        thin[p] = ThinCode(unit, thickness);
       }
-    }
-  }
+    });
   // Where the thin parts fill a region as thick as the cap's clusters, labels interleave finer
   // than the budget resolves (the atlases' staircase, plates of alternating labels): that region
   // keeps the full cap. The thin parts of a thin region are features of thicker labels (a vessel,
   // a wall): near them the cap is graded.
   std::vector<std::uint8_t> feature(size, 0);
-  {
-    const std::vector<float> regionThickness = PartThickness(
-      unit, [&](std::size_t p) { return thin[p] != 0; }, false, thinLimit, threads);
-    for (std::size_t p = 0; p < size; ++p)
-    {
-      feature[p] = thin[p] && regionThickness[p] < thinLimit;
-    }
-  }
+  PartThickness(
+    unit,
+    [&](std::size_t p) { return thin[p] != 0; },
+    false,
+    thinLimit,
+    threads,
+    [&](std::size_t p, float thickness) { feature[p] = thin[p] && thickness < thinLimit; });
   // A feature that cannot hold the smallest cluster (the spike of a region's rim on a curved
   // boundary) is left out: 6-connected pieces of fewer than one capped cluster's voxels.
   const bool any = KeepLargePieces(unit, junction, feature);
