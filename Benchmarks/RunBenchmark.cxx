@@ -420,8 +420,15 @@ std::string StageText(const Row& r)
 
 std::string SizeTable(const std::vector<Row>& rows)
 {
-  std::string t = MarkdownHeader(
-    { "case", "mesher", "vertices (target)", "tets", "time s", "stages s", "peak MiB", "valid" });
+  std::string t = MarkdownHeader({ "case",
+    "mesher",
+    "vertices (target)",
+    "tets",
+    "time s",
+    "stages s",
+    "peak MiB",
+    "bytes / image voxel",
+    "valid" });
   for (const auto& r : rows)
   {
     if (!r.Available)
@@ -432,6 +439,7 @@ std::string SizeTable(const std::vector<Row>& rows)
         "n/a",
         "n/a",
         r.Note,
+        "n/a",
         "n/a",
         "n/a" });
       continue;
@@ -446,6 +454,7 @@ std::string SizeTable(const std::vector<Row>& rows)
       Fixed(r.Total, 2),
       StageText(r),
       Fixed(r.PeakKiB / 1024.0, 0),
+      r.ImageVoxels > 0 ? Fixed(1024.0 * r.PeakKiB / static_cast<double>(r.ImageVoxels), 1) : "-",
       m.Validity.Valid() ? "yes" : "NO: " + m.Validity.Summary() });
   }
   return t;
@@ -550,7 +559,7 @@ void WriteResultsCsv(const std::string& path, const std::vector<Row>& rows)
   out << "case,mesher,available,target,vertices,tets,time_s,peak_mib,valid,q1_min,q1_mean,"
          "q1_p1,q2_max,q2_mean,q3_min,q3_mean,q3_p1,q4_min,q4_mean,q4_p1,below6,below12,"
          "below18,hausdorff_percent,max_abs_volume_error_percent,cg_iterations,l2_error,"
-         "l2_relative,misclassified,median_volume_error,runs\n";
+         "l2_relative,misclassified,median_volume_error,runs,bytes_per_voxel\n";
   for (const auto& r : rows)
   {
     const auto& m = r.Measures;
@@ -564,7 +573,11 @@ void WriteResultsCsv(const std::string& path, const std::vector<Row>& rows)
         << "," << m.MaxAbsVolumeErrorPercent << "," << (r.HasFem ? r.Fem.Iterations : -1) << ","
         << (r.HasFem ? r.Fem.L2Error : -1) << "," << (r.HasFem ? r.Fem.RelativeL2Error : -1) << ","
         << (r.RealData ? r.Agreement.Misclassification : -1) << ","
-        << (r.RealData ? r.Agreement.MedianVolumeError : -1) << "," << r.Times.size() << "\n";
+        << (r.RealData ? r.Agreement.MedianVolumeError : -1) << "," << r.Times.size()
+        << ","
+        // The peak per image voxel (issue 14's measure); -1 where the image is not known.
+        << (r.ImageVoxels > 0 ? 1024.0 * r.PeakKiB / static_cast<double>(r.ImageVoxels) : -1)
+        << "\n";
   }
 }
 
