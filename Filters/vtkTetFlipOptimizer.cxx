@@ -61,9 +61,9 @@ bool ReadVertexClasses(vtkUnstructuredGrid* input,
   return true;
 }
 
-/// The image labels with the mesh's material indices (labels the mesh lacks count as outside).
-voxeltet::LabelGrid InMeshMaterials(voxeltet::LabelGrid grid,
-  const std::vector<long long>& meshLabels)
+/// The image labels with the mesh's material indices, in place (labels the mesh lacks count as
+/// outside).
+void ToMeshMaterials(voxeltet::LabelGrid& grid, const std::vector<long long>& meshLabels)
 {
   std::vector<std::int32_t> toMesh(grid.LabelValues.size(), voxeltet::Outside);
   for (std::size_t i = 0; i < grid.LabelValues.size(); ++i)
@@ -79,7 +79,6 @@ voxeltet::LabelGrid InMeshMaterials(voxeltet::LabelGrid grid,
     m = m == voxeltet::Outside ? m : toMesh[m];
   }
   grid.LabelValues = meshLabels;
-  return grid;
 }
 
 vtkSmartPointer<vtkDoubleArray> QualityArray(const char* name, const voxeltet::QualitySummary& s)
@@ -223,7 +222,8 @@ bool ReadImage(vtkTetFlipOptimizer* f,
   vtkDataArray* chosen,
   int association,
   ImageInput& in,
-  std::string& error)
+  std::string& error,
+  bool labelsOnly = false)
 {
   const std::string name = f->GetLabelArrayName() ? f->GetLabelArrayName() : "";
   vtkDataArray* array = SelectImageArray(image, name, chosen, association, error);
@@ -239,7 +239,8 @@ bool ReadImage(vtkTetFlipOptimizer* f,
   {
     return false;
   }
-  return !(f->GetUseIsoValue() && f->GetFitSurface()) || ReadGreyValues(array, in.Grey, error);
+  return labelsOnly || !(f->GetUseIsoValue() && f->GetFitSurface()) ||
+         ReadGreyValues(array, in.Grey, error);
 }
 
 /// A grey image's fit target, the trilinear iso-surface of its values (Algorithm.md section
@@ -389,12 +390,13 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
     return 0;
   }
   ImageInput in;
+  int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
+  vtkDataArray* chosen = nullptr;
   if (image)
   {
-    int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
-    vtkDataArray* chosen = this->LabelArrayName.empty()
-                             ? this->GetInputArrayToProcess(0, inputVector, association)
-                             : nullptr;
+    chosen = this->LabelArrayName.empty()
+               ? this->GetInputArrayToProcess(0, inputVector, association)
+               : nullptr;
     if (!ReadImage(this, image, chosen, association, in, error))
     {
       vtkErrorMacro(<< "port 1: " << error);
@@ -402,12 +404,16 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
     }
   }
   // In the mesh's material indices: for the enhancement and the surface fit. When the mesh has
-  // every label of the image (the usual case) those are the image's own indices: no copy.
+  // every label of the image (the usual case) those are the image's own indices. Otherwise the
+  // grid is mapped in place (not copied: 4 bytes per image voxel beside the run) and read again
+  // for the agreement after the run.
   const bool enhance = image && (this->BoundaryEnhancement || this->FitSurface);
-  const bool sameLabels = in.Labels.LabelValues == labelValues;
-  const voxeltet::LabelGrid mapped =
-    enhance && !sameLabels ? InMeshMaterials(in.Labels, labelValues) : voxeltet::LabelGrid();
-  const voxeltet::LabelGrid* labels = !enhance ? nullptr : sameLabels ? &in.Labels : &mapped;
+  const bool remapped = enhance && in.Labels.LabelValues != labelValues;
+  if (remapped)
+  {
+    ToMeshMaterials(in.Labels, labelValues);
+  }
+  const voxeltet::LabelGrid* labels = enhance ? &in.Labels : nullptr;
   std::unique_ptr<voxeltet::GreyIsoSurface> grey;
   if (!GreyTarget(in, labelValues, this->IsoValue, grey, error))
   {
@@ -428,6 +434,15 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   }
 
   // 6. Write the mesh, the point arrays (same points, same order) and the statistics.
+  if (remapped)
+  {
+    in.Labels = voxeltet::LabelGrid();
+    if (!ReadImage(this, image, chosen, association, in, error, true))
+    {
+      vtkErrorMacro(<< "port 1: " << error);
+      return 0;
+    }
+  }
   voxeltet::ToUnstructuredGrid(result.Mesh, labelValues, output);
   WriteArrays(input, result, output);
   WriteAgreement(image ? &in.Labels : nullptr, result, labelValues, this->NumberOfThreads, output);
