@@ -100,7 +100,7 @@ struct Sizing
 struct OfferView
 {
   const std::int32_t* Material;
-  float* H = nullptr;
+  float* H;
   std::uint32_t* Site;
   float* Weight;
   std::uint8_t* Changed;
