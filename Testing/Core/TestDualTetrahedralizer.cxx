@@ -639,6 +639,29 @@ void ExpectNoOvergrowth(const DualResult& r)
   EXPECT_EQ(a.MultiplyCoveredVoxels, 0u);
   EXPECT_EQ(r.Mesh.Points.size(), r.SiteOfVertex.size());
 }
+
+// The dual's agreement figures come from its label vote's cell coverage (MeasureVoxels): the
+// same counts as rasterising the mesh again (MeasureLabelAgreement), volumes to rounding.
+void ExpectAgreementAsMeasured(const LabelGrid& grid, const DualResult& r)
+{
+  const MeshLabelAgreement& a = r.Statistics.Agreement;
+  const MeshLabelAgreement b = MeasureLabelAgreement(grid, r.Mesh, 1);
+  EXPECT_EQ(a.ForegroundVoxels, b.ForegroundVoxels);
+  EXPECT_EQ(a.MisclassifiedVoxels, b.MisclassifiedVoxels);
+  EXPECT_EQ(a.UncoveredVoxels, b.UncoveredVoxels);
+  EXPECT_EQ(a.BackgroundVoxelsInTets, b.BackgroundVoxelsInTets);
+  EXPECT_EQ(b.MultiplyCoveredVoxels, 0u);
+  EXPECT_EQ(a.MedianVolumeError, b.MedianVolumeError);
+  ASSERT_EQ(a.Labels.size(), b.Labels.size());
+  for (std::size_t m = 0; m < a.Labels.size(); ++m)
+  {
+    SCOPED_TRACE(m);
+    EXPECT_EQ(a.Labels[m].Voxels, b.Labels[m].Voxels);
+    EXPECT_EQ(a.Labels[m].VoxelsRight, b.Labels[m].VoxelsRight);
+    EXPECT_EQ(a.Labels[m].CoveredVoxels, b.Labels[m].CoveredVoxels);
+    EXPECT_EQ(a.Labels[m].MeshVolume, b.Labels[m].MeshVolume);
+  }
+}
 } // namespace
 
 TEST(DualTetrahedralizer, AOneVoxelShellDoesNotGrowIntoItsHollow)
@@ -653,6 +676,7 @@ TEST(DualTetrahedralizer, AOneVoxelShellDoesNotGrowIntoItsHollow)
   const LabelGrid grid = SphereShell(64, 25, 26);
   const DualResult r = ClusterAndMesh(grid, 343, 0);
   ExpectNoOvergrowth(r);
+  ExpectAgreementAsMeasured(grid, r);
   EXPECT_LT(
     r.Statistics.Agreement.BackgroundVoxelsInTets, r.Statistics.Agreement.ForegroundVoxels / 2);
   // The same mesh whatever the thread count, sites left out included.
@@ -693,6 +717,7 @@ TEST(DualTetrahedralizer, AThickShellAndRandomLabelVolumesKeepTheirVolumes)
     const int clusters = std::max(20, static_cast<int>(grid.NumberOfDomainVoxels() / 30));
     const DualResult r = ClusterAndMesh(grid, clusters, seed);
     ExpectNoOvergrowth(r);
+    ExpectAgreementAsMeasured(grid, r);
     // Measured 0.10 .. 0.35 over these seeds (2026-12-17, this test), almost all of it voxels
     // in no tet (the coarse mesh inside the labels), background in tets at most 0.9 %; with the
     // boundary sites pushed out (2026-12-23): 0.051 .. 0.252, background at most 0.8 %.

@@ -503,6 +503,22 @@ void Summarize(double voxelVolume, MeshLabelAgreement& result)
   result.Misclassification = fg > 0 ? result.MisclassifiedVoxels / fg : 0.0;
   result.BackgroundFraction = fg > 0 ? result.BackgroundVoxelsInTets / fg : 0.0;
 }
+
+/// Each label's mesh volume: the tets' signed volumes, in tet order.
+void AddMeshVolumes(const TetMesh& mesh, MeshLabelAgreement& result)
+{
+  const int materials = static_cast<int>(result.Labels.size());
+  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
+  {
+    const std::int32_t m = mesh.Material[t];
+    if (m >= 0 && m < materials)
+    {
+      const auto& v = mesh.Tets[t];
+      result.Labels[m].MeshVolume +=
+        SignedVolume(mesh.Points[v[0]], mesh.Points[v[1]], mesh.Points[v[2]], mesh.Points[v[3]]);
+    }
+  }
+}
 } // namespace
 
 MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,
@@ -515,16 +531,7 @@ MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,
   const int materials = grid.NumberOfMaterials();
   MeshLabelAgreement result;
   result.Labels.assign(materials, LabelAgreement());
-  for (std::size_t t = 0; t < mesh.Tets.size(); ++t)
-  {
-    const std::int32_t m = mesh.Material[t];
-    if (m >= 0 && m < materials)
-    {
-      const auto& v = mesh.Tets[t];
-      result.Labels[m].MeshVolume +=
-        SignedVolume(mesh.Points[v[0]], mesh.Points[v[1]], mesh.Points[v[2]], mesh.Points[v[3]]);
-    }
-  }
+  AddMeshVolumes(mesh, result);
   // Each slice is rasterised and counted by one thread, in tet order, so the counts do not
   // depend on the thread count. Small meshes run serially.
   const TetRasterizer raster(geo, mesh.Points);
@@ -548,6 +555,46 @@ MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,
   AddCounters(counters, materials, result);
   Summarize(geo.VoxelVolume(), result);
   return result;
+}
+
+void CompleteLabelAgreement(const LabelGrid& grid,
+  const TetMesh& mesh,
+  std::size_t coveredForeground,
+  int threads,
+  MeshLabelAgreement& result)
+{
+  CheckMeasureInput(grid, mesh);
+  const int materials = grid.NumberOfMaterials();
+  result.Labels.resize(materials);
+  AddMeshVolumes(mesh, result);
+  // Each label's voxels: per-thread counts over fixed chunks, integer sums.
+  const std::int64_t n = static_cast<std::int64_t>(grid.Material.size());
+  const int team = n > (1 << 20) ? ResolveThreads(threads) : 1;
+  std::vector<std::vector<std::size_t>> counts(team);
+  ParallelFor(0,
+    n,
+    1 << 16,
+    team,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int thread)
+    {
+      std::vector<std::size_t>& c = counts[thread];
+      c.resize(materials, 0);
+      for (std::int64_t p = lo; p < hi; ++p)
+      {
+        const std::int32_t l = grid.Material[p];
+        c[l >= 0 ? l : 0] += l >= 0 ? 1 : 0;
+      }
+    });
+  for (const auto& c : counts)
+  {
+    for (std::size_t m = 0; m < c.size(); ++m)
+    {
+      result.Labels[m].Voxels += c[m];
+    }
+  }
+  Summarize(grid.Geometry.VoxelVolume(), result);
+  result.UncoveredVoxels = result.ForegroundVoxels - coveredForeground;
 }
 
 MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,

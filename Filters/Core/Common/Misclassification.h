@@ -88,6 +88,18 @@ MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,
   int threads,
   StopFlag* stop = nullptr);
 
+/// The figures of MeasureLabelAgreement from centre counts made by the caller with the same
+/// TetRasterizer over the same conforming tets (the dual's label vote, VoxelCoverage: its cells
+/// are the dual mesh's tets, so no second rasterisation): in `result`, per label VoxelsRight and
+/// CoveredVoxels, and BackgroundVoxelsInTets, are set by the caller; coveredForeground is the
+/// number of foreground centres in some tet. This adds the labels' voxels, the tets' volumes and
+/// the summary (MultiplyCoveredVoxels stays the caller's: 0 for a conforming mesh).
+void CompleteLabelAgreement(const LabelGrid& grid,
+  const TetMesh& mesh,
+  std::size_t coveredForeground,
+  int threads,
+  MeshLabelAgreement& result);
+
 /// The same for a mesh whose Material indexes meshLabels (label values) rather than the grid's
 /// materials: they are matched by value; a label the grid does not have is "another label".
 MeshLabelAgreement MeasureLabelAgreement(const LabelGrid& grid,

@@ -422,7 +422,7 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
         " sites cannot make a tet that fits the labels' voxels (the parts are too thin or "
         "too small for this vertex count); raise the number of vertices");
   }
-  if (!this->Measure(grid, clusterId, clusters.Material, result, stop, warnings))
+  if (!this->Measure(grid, clusterId, clusters.Material, coverage, labels, result, stop, warnings))
   {
     return fail(StopReason::Aborted, "aborted");
   }
@@ -436,26 +436,56 @@ DualResult DualTetrahedralizer::Run(const LabelGrid& grid,
 bool DualTetrahedralizer::Measure(const LabelGrid& grid,
   const std::vector<std::int32_t>& clusterId,
   const std::vector<std::int32_t>& siteMaterial,
+  const dual::CellCoverage& coverage,
+  const std::vector<std::int32_t>& cellLabels,
   DualResult& result,
   StopFlag& stop,
   std::ostringstream& warnings) const
 {
-  this->MeasureVoxels(grid, result, &stop);
+  this->MeasureVoxels(grid, coverage, cellLabels, result);
   this->Warn(grid, siteMaterial, result, warnings);
   if (this->Parameters.ComputeDualAgreement && !stop.Requested())
   {
     this->MeasureDual(grid, clusterId, result, &stop);
   }
+
   return !stop.Requested();
 }
 
 void DualTetrahedralizer::MeasureVoxels(const LabelGrid& grid,
-  DualResult& result,
-  StopFlag* stop) const
+  const dual::CellCoverage& coverage,
+  const std::vector<std::int32_t>& cellLabels,
+  DualResult& result) const
 {
+  // The mesh's tets are cells of the Delaunay complex (conforming: each centre in at most one),
+  // whose centres step 2 counted with the TetRasterizer that MeasureLabelAgreement uses: the
+  // same figures without a second rasterisation (0.48 of the dual's 1.83 s CPU on the 200^3
+  // sphere at N 36000).
   DualStatistics& st = result.Statistics;
-  st.Agreement = MeasureLabelAgreement(grid, result.Mesh, Parameters.NumberOfThreads, stop);
-  const MeshLabelAgreement& a = st.Agreement;
+  st.Agreement = MeshLabelAgreement();
+  MeshLabelAgreement& a = st.Agreement;
+  const int materials = grid.NumberOfMaterials();
+  a.Labels.assign(materials, LabelAgreement());
+  std::size_t coveredForeground = 0;
+  for (std::size_t c = 0; c < cellLabels.size(); ++c)
+  {
+    const std::int32_t m = cellLabels[c];
+    if (m < 0)
+    {
+      continue;
+    }
+    for (const dual::LabelCount& lc : coverage.Histograms[c])
+    {
+      coveredForeground += lc.Label >= 0 ? lc.Count : 0;
+      a.BackgroundVoxelsInTets += lc.Label >= 0 ? 0 : lc.Count;
+      if (m < materials)
+      {
+        a.Labels[m].VoxelsRight += lc.Label == m ? lc.Count : 0;
+        a.Labels[m].CoveredVoxels += lc.Count;
+      }
+    }
+  }
+  CompleteLabelAgreement(grid, result.Mesh, coveredForeground, Parameters.NumberOfThreads, a);
   st.DomainVoxels = a.ForegroundVoxels;
   st.MisplacedVoxels = a.MisclassifiedVoxels + a.BackgroundVoxelsInTets;
   st.MisplacedVoxelFraction =

@@ -111,13 +111,20 @@ private:
     std::string& error) const;
   /// Step 4's figures of the mesh: the voxel agreement and volumes (MeasureVoxels), the
   /// warnings (Warn), the agreement with the discrete dual (MeasureDual). False when stopped.
+  /// coverage, cellLabels: step 2's coverage and the cells' final labels (the mesh's tets are
+  /// the cells of label >= 0, in cell order).
   bool Measure(const LabelGrid& grid,
     const std::vector<std::int32_t>& clusterId,
     const std::vector<std::int32_t>& siteMaterial,
+    const dual::CellCoverage& coverage,
+    const std::vector<std::int32_t>& cellLabels,
     DualResult& result,
     StopFlag& stop,
     std::ostringstream& warnings) const;
-  void MeasureVoxels(const LabelGrid& grid, DualResult& result, StopFlag* stop) const;
+  void MeasureVoxels(const LabelGrid& grid,
+    const dual::CellCoverage& coverage,
+    const std::vector<std::int32_t>& cellLabels,
+    DualResult& result) const;
   void Warn(const LabelGrid& grid,
     const std::vector<std::int32_t>& siteMaterial,
     DualResult& result,
