@@ -56,6 +56,13 @@ public:
   bool operator[](std::size_t p) const { return (Words[p >> 6] >> (p & 63)) & 1; }
   void Set(std::size_t p) { Words[p >> 6] |= std::uint64_t(1) << (p & 63); }
   void Reset(std::size_t p) { Words[p >> 6] &= ~(std::uint64_t(1) << (p & 63)); }
+  /// Sets bit p; true when it was clear. Concurrent calls on the other bits of its word are safe
+  /// (an atomic or); two threads must not set the same bit.
+  bool SetConcurrently(std::size_t p)
+  {
+    const std::uint64_t bit = std::uint64_t(1) << (p & 63);
+    return !(__atomic_fetch_or(&Words[p >> 6], bit, __ATOMIC_RELAXED) & bit);
+  }
   void Clear() { std::fill(Words.begin(), Words.end(), 0); }
 
 private:
@@ -219,6 +226,11 @@ private:
   std::vector<std::size_t> CollectCluster(std::size_t start);
   void GrowInto(std::vector<std::size_t> front);
   std::vector<std::size_t> ReleaseDetachedPieces(long long& changed);
+  /// ReleaseDetachedPieces' common case in parallel: true when every cluster is one 6-connected
+  /// piece; then first holds per cluster its first voxel (None when empty) and unassigned the
+  /// number of Unassigned voxels. False: some cluster has several pieces (first, unassigned
+  /// unset). Visited is left clear.
+  bool ClustersConnected(std::vector<std::size_t>& first, long long& unassigned);
   /// Returns the number of islands that took an id, or -1 when no id could be freed.
   int AssignOrphanComponents(std::vector<std::int32_t>& freeIds);
   /// eligible: per cluster, may it be merged away (nullptr: all).

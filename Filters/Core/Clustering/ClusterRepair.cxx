@@ -9,9 +9,11 @@
 //   EnsureMinimumClusters  the minimum number of clusters per domain component
 #include "Clustering/CVDLevel.h"
 
+#include "Common/Parallel.h"
 #include "Common/Vec3.h"
 
 #include <algorithm>
+#include <atomic>
 #include <limits>
 #include <queue>
 #include <random>
@@ -129,11 +131,106 @@ std::vector<std::size_t> CVDLevel::CollectCluster(std::size_t start)
   return voxels;
 }
 
+bool CVDLevel::ClustersConnected(std::vector<std::size_t>& first, long long& unassigned)
+{
+  // Per thread, each cluster's first voxel and voxel count (a minimum and an integer sum: the
+  // same for any thread count), then per cluster a flood from its first voxel: connected when it
+  // reaches them all. (The sequential floods of every piece were 0.17 s CPU after the sphere
+  // 200^3's level-0 passes, where no cluster has a second piece.)
+  const std::int64_t n = static_cast<std::int64_t>(LevelGrid.Geometry.NumberOfVoxels());
+  const std::size_t clusters = Clusters.size();
+  const int team = std::max(Threads, 1);
+  constexpr std::int64_t Grain = 1 << 16; // voxels per chunk
+  std::vector<std::vector<std::size_t>> firsts(team), counts(team);
+  std::vector<long long> released(team, 0);
+  ParallelFor(0,
+    n,
+    Grain,
+    team,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int thread)
+    {
+      std::vector<std::size_t>& f = firsts[thread];
+      std::vector<std::size_t>& k = counts[thread];
+      if (f.empty())
+      {
+        f.assign(clusters, None);
+        k.assign(clusters, 0);
+      }
+      for (std::int64_t p = lo; p < hi; ++p)
+      {
+        const std::int32_t c = ClusterId[p];
+        released[thread] += c == Unassigned;
+        if (c >= 0)
+        {
+          f[c] = std::min(f[c], static_cast<std::size_t>(p));
+          ++k[c];
+        }
+      }
+    });
+  std::vector<std::size_t> size(clusters, 0);
+  first.assign(clusters, None);
+  unassigned = 0;
+  for (int t = 0; t < team; ++t)
+  {
+    unassigned += released[t];
+    for (std::size_t c = 0; c < clusters && !firsts[t].empty(); ++c)
+    {
+      first[c] = std::min(first[c], firsts[t][c]);
+      size[c] += counts[t][c];
+    }
+  }
+  std::atomic<bool> split{ false };
+  std::vector<std::vector<std::size_t>> queues(team);
+  ParallelFor(0,
+    static_cast<std::int64_t>(clusters),
+    64,
+    team,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int thread)
+    {
+      for (std::int64_t c = lo; c < hi && !split.load(std::memory_order_relaxed); ++c)
+      {
+        const std::size_t start = first[c];
+        if (start == None)
+        {
+          continue;
+        }
+        std::size_t reached = 1;
+        Visited.SetConcurrently(start);
+        VoxelNeighbours.FloodFront(start,
+          queues[thread],
+          [&](std::size_t, std::size_t q)
+          {
+            if (ClusterId[q] != c || !Visited.SetConcurrently(q))
+            {
+              return false;
+            }
+            ++reached;
+            return true;
+          });
+        if (reached != size[c])
+        {
+          split.store(true, std::memory_order_relaxed);
+        }
+      }
+    });
+  Visited.Clear();
+  return !split.load();
+}
+
 std::vector<std::size_t> CVDLevel::ReleaseDetachedPieces(long long& changed)
 {
   // Each cluster keeps its heaviest piece; the others become Unassigned (counted in changed,
   // with the voxels that were Unassigned already). Returns per cluster its kept piece's first
   // voxel (None for an empty cluster).
+  std::vector<std::size_t> first;
+  long long unassigned = 0;
+  if (ClustersConnected(first, unassigned))
+  {
+    changed += unassigned; // one piece each: its first voxel is the kept piece's
+    return first;
+  }
   const std::size_t n = LevelGrid.Geometry.NumberOfVoxels();
   std::vector<double> mainMass(Clusters.size(), -1);
   std::vector<std::size_t> mainStart(Clusters.size(), None);
