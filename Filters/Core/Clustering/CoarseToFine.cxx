@@ -330,15 +330,30 @@ LevelChain BuildLevels(const LabelGrid& grid,
   float level0Floor = 1.0f;
   if (!level0.empty())
   {
-    level0Floor = std::numeric_limits<float>::max();
-    for (float& w : level0)
-    {
-      if (w > 0)
+    // In parallel (a pow per voxel was half of BuildLevels); the floor is a minimum, the same in
+    // any order.
+    level0Floor = ParallelReduce(
+      0,
+      static_cast<std::int64_t>(level0.size()),
+      1 << 16,
+      threads,
+      nullptr,
+      std::numeric_limits<float>::max(),
+      [&](std::int64_t lo, std::int64_t hi)
       {
-        w = static_cast<float>(std::pow(static_cast<double>(w), 5.0 / 3.0));
-        level0Floor = std::min(level0Floor, w);
-      }
-    }
+        float floor = std::numeric_limits<float>::max();
+        for (std::int64_t p = lo; p < hi; ++p)
+        {
+          float& w = level0[p];
+          if (w > 0)
+          {
+            w = static_cast<float>(std::pow(static_cast<double>(w), 5.0 / 3.0));
+            floor = std::min(floor, w);
+          }
+        }
+        return floor;
+      },
+      [](float a, float b) { return std::min(a, b); });
   }
   chain.Floors.push_back(level0Floor);
   // The coarser levels, while their typical clusters keep MinVoxelsPerCluster voxels.
