@@ -12,6 +12,26 @@ namespace dual
 {
 namespace
 {
+// Adds id to the sorted distinct ids[0..n) (at most 8); returns the new count.
+int InsertId(int id, std::array<int, 8>& ids, int n)
+{
+  int at = n;
+  while (at > 0 && ids[at - 1] > id)
+  {
+    --at;
+  }
+  if (at > 0 && ids[at - 1] == id)
+  {
+    return n;
+  }
+  for (int s = n; s > at; --s)
+  {
+    ids[s] = ids[s - 1];
+  }
+  ids[at] = id;
+  return n + 1;
+}
+
 // The distinct clusters of the voxels around grid vertex (i, j, k); returns their number
 // (up to 8) in ids, ascending.
 int ClustersAround(const GridGeometry& geo,
@@ -32,27 +52,23 @@ int ClustersAround(const GridGeometry& geo,
           continue;
         }
         const int id = clusterId[geo.Index(x, y, z)];
-        if (id < 0)
-        {
-          continue;
-        }
-        // Insertion into the sorted prefix (at most 8 ids), skipping repeats.
-        int at = n;
-        while (at > 0 && ids[at - 1] > id)
-        {
-          --at;
-        }
-        if (at > 0 && ids[at - 1] == id)
-        {
-          continue;
-        }
-        for (int s = n; s > at; --s)
-        {
-          ids[s] = ids[s - 1];
-        }
-        ids[at] = id;
-        ++n;
+        n = id < 0 ? n : InsertId(id, ids, n);
       }
+  return n;
+}
+
+// The same around an inner grid vertex, from the first of its 8 voxels and fixed offsets (no
+// bounds to test: most grid vertices of a fine clustering lie on a cluster boundary).
+int ClustersAroundInner(const std::int32_t* first,
+  const std::size_t (&offsets)[8],
+  std::array<int, 8>& ids)
+{
+  int n = 0;
+  for (int o = 0; o < 8; ++o)
+  {
+    const int id = first[offsets[o]];
+    n = id < 0 ? n : InsertId(id, ids, n);
+  }
   return n;
 }
 
@@ -86,12 +102,20 @@ void ScanSlice(const GridGeometry& geo,
     const bool innerRow = innerSlice && j > 0 && j < geo.Dims[1];
     for (int i = 0; i <= geo.Dims[0]; ++i)
     {
-      if (innerRow && i > 0 && i < geo.Dims[0] &&
-          Uniform(clusterId.data() + geo.Index(i - 1, j - 1, k - 1), offsets))
+      int n = 0;
+      if (innerRow && i > 0 && i < geo.Dims[0])
       {
-        continue;
+        const std::int32_t* first = clusterId.data() + geo.Index(i - 1, j - 1, k - 1);
+        if (Uniform(first, offsets))
+        {
+          continue;
+        }
+        n = ClustersAroundInner(first, offsets, ids);
       }
-      const int n = ClustersAround(geo, clusterId, i, j, k, ids);
+      else
+      {
+        n = ClustersAround(geo, clusterId, i, j, k, ids);
+      }
       if (n == 4)
       {
         found.push_back({ ids[0], ids[1], ids[2], ids[3] });
