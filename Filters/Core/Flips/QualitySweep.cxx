@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <optional>
 
@@ -29,23 +30,31 @@ constexpr double StepLengths[] = { 0.2, 0.08, 0.03, 0.01 };
 constexpr double MeanFloorFraction = 0.45;
 } // namespace
 
-bool KeepsTheBadTets(std::vector<double> before, std::vector<double> after, double floor)
+bool KeepsTheBadTets(const std::vector<double>& before,
+  const std::vector<double>& after,
+  double floor)
 {
-  const auto bad = [floor](std::vector<double>& r)
+  const auto bad = [floor](double x) { return x < floor; };
+  const auto later = std::count_if(after.begin(), after.end(), bad);
+  if (later == 0)
   {
-    r.erase(
-      std::remove_if(r.begin(), r.end(), [floor](double x) { return !(x < floor); }), r.end());
-    std::sort(r.begin(), r.end());
-  };
-  bad(before);
-  bad(after);
-  if (after.size() > before.size())
+    return true; // the common case, no copy
+  }
+  if (later > std::count_if(before.begin(), before.end(), bad))
   {
     return false;
   }
-  for (std::size_t k = 0; k < after.size(); ++k)
+  // The bad ones of each, sorted: none of after below its rank's in before.
+  thread_local std::vector<double> b, a;
+  b.clear();
+  a.clear();
+  std::copy_if(before.begin(), before.end(), std::back_inserter(b), bad);
+  std::copy_if(after.begin(), after.end(), std::back_inserter(a), bad);
+  std::sort(b.begin(), b.end());
+  std::sort(a.begin(), a.end());
+  for (std::size_t k = 0; k < a.size(); ++k)
   {
-    if (after[k] < before[k])
+    if (a[k] < b[k])
     {
       return false;
     }

@@ -24,7 +24,9 @@ class StopFlag;
 /// before's of the same place. So no count of tets below a quality up to the floor grows, and
 /// the worst of the change stays at least min(its worst before, the floor): with a floor at
 /// least the mesh's worst, the mesh's worst tet never gets worse.
-bool KeepsTheBadTets(std::vector<double> before, std::vector<double> after, double floor);
+bool KeepsTheBadTets(const std::vector<double>& before,
+  const std::vector<double>& after,
+  double floor);
 
 /// The mean ratio (Q4) of tet t of topo with vertex v at p (v = -1: as it is).
 double MeanRatioWith(const TetTopology& topo, int t, int v, const Vec3& p);

@@ -172,15 +172,6 @@ bool VertexSmoother::TrialPoint(int v,
   {
     p = this->KeepStarVolume(v, p);
   }
-  if (constraint.Mobility == VertexConstraint::Surface && constraint.Around &&
-      !constraint.Around->Patch.empty())
-  {
-    // The corrected vertex stays near its captured patch (SlideOffset).
-    if (Distance(p, ClosestPointOnPatch(constraint.Around->Patch, p)) > this->SlideOffset)
-    {
-      return false;
-    }
-  }
   if (p == this->Topo.Point(v))
   {
     return false;
@@ -190,29 +181,38 @@ bool VertexSmoother::TrialPoint(int v,
          ExactOrientation(constraint.Plane[0], constraint.Plane[1], constraint.Plane[2], p) == 0;
 }
 
-void VertexSmoother::SlideVolumes(int v, const VertexConstraint& constraint)
+bool VertexSmoother::NearPatch(int v, const VertexConstraint& constraint, const Vec3& p)
 {
-  double edges = 0;
-  std::size_t sides = 0;
-  if (constraint.Around)
+  if (constraint.Mobility != VertexConstraint::Surface || !constraint.Around ||
+      constraint.Around->Patch.empty())
   {
-    for (const SurfaceTriangle& f : constraint.Around->Patch)
+    return true;
+  }
+  const std::vector<SurfaceTriangle>& patch = constraint.Around->Patch;
+  if (this->SlideOffset < 0)
+  {
+    // How far off its patch a slide may leave v: a quarter of half its mean surface edge, or
+    // no farther than it is (the chords' cut of a curved patch is smaller). v does not move
+    // before the trials of this Search or Step are done, so the bound is found once, at the
+    // first trial that needs it (most trials fail the quality test before).
+    double edges = 0;
+    for (const SurfaceTriangle& f : patch)
     {
       for (int i = 0; i < 3; ++i)
       {
         edges += Distance(f[i], f[(i + 1) % 3]);
       }
-      sides += 3;
     }
+    const Vec3& x = this->Topo.Point(v);
+    this->SlideOffset = std::max(Distance(x, ClosestPointOnPatch(patch, x)),
+      MaximumPatchOffset * (0.5 * edges / static_cast<double>(3 * patch.size())));
   }
-  // How far off its patch a slide may leave v: a quarter of half its mean surface edge, or no
-  // farther than it is (the chords' cut of a curved patch is smaller). v does not move before
-  // the trials of this Search or Step are done.
-  const Vec3& x = this->Topo.Point(v);
-  this->SlideOffset = sides > 0
-                        ? std::max(Distance(x, ClosestPointOnPatch(constraint.Around->Patch, x)),
-                            MaximumPatchOffset * (0.5 * edges / sides))
-                        : 0.0;
+  return !(Distance(p, ClosestPointOnPatch(patch, p)) > this->SlideOffset);
+}
+
+void VertexSmoother::SlideVolumes(int v)
+{
+  this->SlideOffset = -1.0; // NearPatch finds it when a trial needs it
   // Each material's volume in v's star is affine in v's position, with gradient g_m (the area
   // vectors of the faces opposite v, a sixth of them): removing from p - x its components
   // along the span of the g_m keeps every volume of x exactly. A patch vertex has one
@@ -342,7 +342,9 @@ bool VertexSmoother::TryMove(int v,
                       : sliding   ? SlidingGain * std::max(0.0, this->Target - current)
                                   : 1e-9;
   const auto& tets = this->Topo.VertexTets(v);
-  if (!this->Admits(v, p, current + gain))
+  // The quality first: it refuses most trials. Then a slid patch vertex, after its volume-keeping
+  // correction, must stay near its captured patch (NearPatch).
+  if (!this->Admits(v, p, current + gain) || !this->NearPatch(v, constraint, p))
   {
     return false;
   }
@@ -440,7 +442,7 @@ bool VertexSmoother::Step(int v,
   this->Prepare();
   if (constraint.Mobility == VertexConstraint::Surface)
   {
-    this->SlideVolumes(v, constraint);
+    this->SlideVolumes(v);
   }
   this->Accept = &accept;
   const bool moved = this->TryMove(v, constraint, step, 0.0);
@@ -531,7 +533,7 @@ bool VertexSmoother::Search(int v, const VertexConstraint& constraint)
 {
   if (constraint.Mobility == VertexConstraint::Surface)
   {
-    this->SlideVolumes(v, constraint);
+    this->SlideVolumes(v);
   }
   const auto& tets = this->Topo.VertexTets(v);
   int worst = tets[0];

@@ -104,8 +104,12 @@ private:
   /// material volumes (SlideVolumes, for this v): a slid patch vertex keeps every volume of
   /// its star (Algorithm.md section 5).
   Vec3 KeepStarVolume(int v, const Vec3& p) const;
-  /// Kept for KeepStarVolume: an orthonormal basis of those gradients in v; and SlideOffset.
-  void SlideVolumes(int v, const VertexConstraint& constraint);
+  /// Kept for KeepStarVolume: an orthonormal basis of those gradients in v (SlideOffset is
+  /// found later, by NearPatch).
+  void SlideVolumes(int v);
+  /// Whether a trial position p of a patch vertex v lies within SlideOffset of its captured
+  /// patch (true for the other constraints).
+  bool NearPatch(int v, const VertexConstraint& constraint, const Vec3& p);
   /// Whether every tet of v is above bar with v at p (their qualities left in Trial).
   bool RaisesAll(int v, const Vec3& p, double bar);
   /// RaisesAll, or during Step its acceptance (the qualities left in Trial either way).
@@ -142,7 +146,7 @@ private:
   std::array<Vec3, 8> Slide{};            // the slides' kept directions (SlideVolumes)
   std::size_t SlideCount = 0;             // how many of them
   bool SlideKept = false;                 // false: the star has too many materials, no correction
-  double SlideOffset = 0;    // how far off its patch a slide may leave v (SlideVolumes)
+  double SlideOffset = -1;   // how far off its patch a slide may leave v (NearPatch), -1: not yet
   std::vector<double> Trial; // scratch: qualities of v's tets at a trial position
 };
 } // namespace voxeltet

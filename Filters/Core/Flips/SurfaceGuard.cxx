@@ -386,9 +386,9 @@ bool SurfaceGuard::MeetsNear(const TetTopology& topo,
 bool SurfaceGuard::MoveKeepsSurfaceEmbedded(const TetTopology& topo, int v, const Vec3& p)
 {
   // v's boundary faces: moved together, so they are tested against one another explicitly
-  // (their indexed boxes are those of the old position).
-  std::vector<int> fan;
-  std::vector<Vec3> corners{ topo.Point(v), p };
+  // (their indexed boxes are those of the old position). Scratch members: no allocation.
+  std::vector<int>& fan = this->Fan;
+  fan.clear();
   for (int t : topo.VertexTets(v))
   {
     for (int f = 0; f < 4; ++f)
@@ -396,10 +396,6 @@ bool SurfaceGuard::MoveKeepsSurfaceEmbedded(const TetTopology& topo, int v, cons
       if (topo.Tet(t)[f] != v && topo.Neighbor(t, f) < 0)
       {
         fan.push_back(4 * t + f);
-        for (int w : FaceIds(topo, t, f))
-        {
-          corners.push_back(w == v ? p : topo.Point(w));
-        }
       }
     }
   }
@@ -408,14 +404,25 @@ bool SurfaceGuard::MoveKeepsSurfaceEmbedded(const TetTopology& topo, int v, cons
     return true; // an interior vertex: its positive star is enough
   }
   std::sort(fan.begin(), fan.end());
+  // The fan's faces with v at p, once.
+  this->FanIds.resize(fan.size());
+  this->FanPoints.resize(fan.size());
+  std::vector<Vec3>& corners = this->Corners;
+  corners.assign({ topo.Point(v), p });
+  for (std::size_t i = 0; i < fan.size(); ++i)
+  {
+    this->FanIds[i] = FaceIds(topo, fan[i] / 4, fan[i] % 4);
+    this->FanPoints[i] = FacePoints(topo, this->FanIds[i], v, &p);
+    corners.insert(corners.end(), this->FanPoints[i].begin(), this->FanPoints[i].end());
+  }
   // Every test below (the fan at p, the sides and tets it sweeps) lies in the box of v's two
   // positions and the fan's corners.
   this->GatherNear(BoxOf(corners.data(), corners.size()),
     [&fan](int g) { return std::binary_search(fan.begin(), fan.end(), g); });
   for (std::size_t i = 0; i < fan.size(); ++i)
   {
-    const std::array<int, 3> ids = FaceIds(topo, fan[i] / 4, fan[i] % 4);
-    const std::array<Vec3, 3> tri = FacePoints(topo, ids, v, &p);
+    const std::array<int, 3>& ids = this->FanIds[i];
+    const std::array<Vec3, 3>& tri = this->FanPoints[i];
     if (this->MeetsNear(topo, ids, tri))
     {
       ++this->Refused;
@@ -423,22 +430,18 @@ bool SurfaceGuard::MoveKeepsSurfaceEmbedded(const TetTopology& topo, int v, cons
     }
     for (std::size_t j = i + 1; j < fan.size(); ++j)
     {
-      const std::array<int, 3> other = FaceIds(topo, fan[j] / 4, fan[j] % 4);
       ++this->PairTests;
-      if (TrianglesIntersectImproperly(ids, tri, other, FacePoints(topo, other, v, &p)))
+      if (TrianglesIntersectImproperly(ids, tri, this->FanIds[j], this->FanPoints[j]))
       {
         ++this->Refused;
         return false;
       }
     }
   }
-  return this->SweepKeepsSurfaceEmbedded(topo, v, p, fan);
+  return this->SweepKeepsSurfaceEmbedded(topo, v, p);
 }
 
-bool SurfaceGuard::SweepKeepsSurfaceEmbedded(const TetTopology& topo,
-  int v,
-  const Vec3& p,
-  const std::vector<int>& fan)
+bool SurfaceGuard::SweepKeepsSurfaceEmbedded(const TetTopology& topo, int v, const Vec3& p)
 {
   // The end positions alone miss a surface passed through entirely: a small void closed by
   // v's fan and one more face (four faces around a tetrahedral hole) turns inside out when v
@@ -451,13 +454,15 @@ bool SurfaceGuard::SweepKeepsSurfaceEmbedded(const TetTopology& topo,
   {
     return true;
   }
-  std::vector<std::array<int, 2>> edges; // the fan faces' edges opposite v
-  std::vector<int> link;
-  for (int g : fan)
+  std::vector<std::array<int, 2>>& edges = this->FanEdges; // the fan faces' edges opposite v
+  std::vector<int>& link = this->Link;
+  edges.clear();
+  link.clear();
+  for (const auto& ids : this->FanIds)
   {
     std::array<int, 2> e{ -1, -1 };
     int k = 0;
-    for (int w : FaceIds(topo, g / 4, g % 4))
+    for (int w : ids)
     {
       if (w != v && k < 2)
       {

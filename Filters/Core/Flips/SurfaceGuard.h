@@ -85,11 +85,8 @@ private:
   void Insert(int face, const std::array<Vec3, 3>& tri);
   void Erase(int face);
   /// The straight path of v to p (MoveKeepsSurfaceEmbedded, after the end positions passed):
-  /// no other domain-boundary face crosses what v's fan sweeps. Uses Near.
-  bool SweepKeepsSurfaceEmbedded(const TetTopology& topo,
-    int v,
-    const Vec3& p,
-    const std::vector<int>& fan);
+  /// no other domain-boundary face crosses what v's fan (FanIds) sweeps. Uses Near.
+  bool SweepKeepsSurfaceEmbedded(const TetTopology& topo, int v, const Vec3& p);
   /// True when a vertex of a face of Near, other than e's, lies strictly inside the
   /// tetrahedron (v, p, e[0], e[1]). Uses NearVertices.
   bool VertexInSweep(const TetTopology& topo, int v, const Vec3& p, const std::array<int, 2>& e);
@@ -120,6 +117,13 @@ private:
   mutable std::vector<unsigned> EntrySeen, VertexSeen;
   mutable unsigned Query = 0;
   std::vector<int> Near, NearVertices; // scratch of one check
+  // Scratch of one MoveKeepsSurfaceEmbedded: v's fan (face ids), its faces with v at p, the
+  // corners of the region, the fan's edges opposite v and their vertices.
+  std::vector<int> Fan, Link;
+  std::vector<std::array<int, 3>> FanIds;
+  std::vector<std::array<Vec3, 3>> FanPoints;
+  std::vector<Vec3> Corners;
+  std::vector<std::array<int, 2>> FanEdges;
   std::size_t PairTests = 0, Refused = 0;
 };
 } // namespace voxeltet
