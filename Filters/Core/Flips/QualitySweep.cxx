@@ -167,22 +167,27 @@ bool QualitySweep::MoveAlong(int v, const VertexConstraint& mobility, bool budge
   }
   edge /= 3.0 * static_cast<double>(tets.size());
   const double bar = sum + MinimumGain * static_cast<double>(tets.size());
-  const StarAcceptance accept = [&](const Vec3& p, const std::vector<double>& trial)
+  // The summed mean ratio first: it refuses most trials, before the star's ranks are found.
+  const StarWorth worth = [&](const Vec3& p)
   {
     double after = 0;
     for (std::size_t i = 0; i < tets.size(); ++i)
     {
       after += MeanRatioWith(this->Topo, tets[i], v, p);
     }
-    // The budget last, so that the position it passed last is the one applied (Moved charges
-    // it): a later refusal by the orientation or the surface guard leads to another trial.
-    return after > bar && KeepsTheBadTets(this->Before, trial, this->Floor) &&
+    return after > bar;
+  };
+  // The budget last, so that the position it passed last is the one applied (Moved charges
+  // it): a later refusal by the orientation or the surface guard leads to another trial.
+  const StarAcceptance accept = [&](const Vec3& p, const std::vector<double>& trial)
+  {
+    return KeepsTheBadTets(this->Before, trial, this->Floor) &&
            (!budgeted || this->Fixed.Allows(v, p));
   };
   for (double length : StepLengths)
   {
     const double s = length * edge / norm;
-    if (this->Smoother.Step(v, mobility, { s * g[0], s * g[1], s * g[2] }, accept))
+    if (this->Smoother.Step(v, mobility, { s * g[0], s * g[1], s * g[2] }, worth, accept))
     {
       return true;
     }

@@ -313,6 +313,10 @@ bool VertexSmoother::Admits(int v, const Vec3& p, double bar)
   {
     return this->RaisesAll(v, p, bar);
   }
+  if (this->Worth && !(*this->Worth)(p))
+  {
+    return false;
+  }
   const auto& tets = this->Topo.VertexTets(v);
   this->Trial.resize(tets.size());
   for (std::size_t i = 0; i < tets.size(); ++i)
@@ -433,6 +437,7 @@ bool VertexSmoother::Improve(int v, const VertexConstraint& constraint)
 bool VertexSmoother::Step(int v,
   const VertexConstraint& constraint,
   const Vec3& step,
+  const StarWorth& worth,
   const StarAcceptance& accept)
 {
   if (constraint.Mobility == VertexConstraint::Fixed || this->Topo.VertexTets(v).empty())
@@ -444,8 +449,10 @@ bool VertexSmoother::Step(int v,
   {
     this->SlideVolumes(v);
   }
+  this->Worth = &worth;
   this->Accept = &accept;
   const bool moved = this->TryMove(v, constraint, step, 0.0);
+  this->Worth = nullptr;
   this->Accept = nullptr;
   return moved;
 }

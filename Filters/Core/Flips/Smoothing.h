@@ -33,6 +33,9 @@ using MoveCheck = std::function<bool(const Vec3& p)>;
 /// Whether a trial position p of v is better (QualitySweep.h), given the ranks of v's tets
 /// there (in VertexTets order).
 using StarAcceptance = std::function<bool(const Vec3& p, const std::vector<double>& ranks)>;
+/// Whether a trial position p of v may be better at all, asked before the ranks of v's tets
+/// there are computed (a test that refuses most trials for less).
+using StarWorth = std::function<bool(const Vec3& p)>;
 
 /// Whether moving a vertex from x to p (world coordinates) keeps it near the domain of labels:
 /// p within reach of the centre of a domain voxel, or no farther from them than x is
@@ -82,10 +85,11 @@ public:
   bool Relocate(int v, const MoveCheck& check);
   /// One move of v by step, onto its constraint and guarded as Improve's moves are (the
   /// target projection, the surface normals, exact positivity, the surface guard), kept when
-  /// accept says so instead of when the worst quality rises; true if v moved.
+  /// worth and then accept say so instead of when the worst quality rises; true if v moved.
   bool Step(int v,
     const VertexConstraint& constraint,
     const Vec3& step,
+    const StarWorth& worth,
     const StarAcceptance& accept);
   /// The star of v changed (its tets were replaced or its constraint changed): try it again.
   void Touch(int v)
@@ -141,6 +145,7 @@ private:
   std::vector<unsigned> RelocationFailed; // the same for Relocate
   const MoveCheck* Check = nullptr;       // during Relocate: its check
   const StarAcceptance* Accept = nullptr; // during Step: its acceptance
+  const StarWorth* Worth = nullptr;       // and its test before the ranks
   std::array<Vec3, 3> Kept{};             // directions a step loses (KeepVolumes)
   std::size_t KeptCount = 0;              // how many of them
   std::array<Vec3, 8> Slide{};            // the slides' kept directions (SlideVolumes)
