@@ -33,6 +33,9 @@ using MoveCheck = std::function<bool(const Vec3& p)>;
 /// Whether a trial position p of v is better (QualitySweep.h), given the ranks of v's tets
 /// there (in VertexTets order).
 using StarAcceptance = std::function<bool(const Vec3& p, const std::vector<double>& ranks)>;
+/// Whether a trial position p of v may be better at all, asked before the ranks of v's tets
+/// there are computed (a test that refuses most trials for less).
+using StarWorth = std::function<bool(const Vec3& p)>;
 
 /// Whether moving a vertex from x to p (world coordinates) keeps it near the domain of labels:
 /// p within reach of the centre of a domain voxel, or no farther from them than x is
@@ -82,10 +85,11 @@ public:
   bool Relocate(int v, const MoveCheck& check);
   /// One move of v by step, onto its constraint and guarded as Improve's moves are (the
   /// target projection, the surface normals, exact positivity, the surface guard), kept when
-  /// accept says so instead of when the worst quality rises; true if v moved.
+  /// worth and then accept say so instead of when the worst quality rises; true if v moved.
   bool Step(int v,
     const VertexConstraint& constraint,
     const Vec3& step,
+    const StarWorth& worth,
     const StarAcceptance& accept);
   /// The star of v changed (its tets were replaced or its constraint changed): try it again.
   void Touch(int v)
@@ -104,8 +108,12 @@ private:
   /// material volumes (SlideVolumes, for this v): a slid patch vertex keeps every volume of
   /// its star (Algorithm.md section 5).
   Vec3 KeepStarVolume(int v, const Vec3& p) const;
-  /// Kept for KeepStarVolume: an orthonormal basis of those gradients in v; and SlideOffset.
-  void SlideVolumes(int v, const VertexConstraint& constraint);
+  /// Kept for KeepStarVolume: an orthonormal basis of those gradients in v (SlideOffset is
+  /// found later, by NearPatch).
+  void SlideVolumes(int v);
+  /// Whether a trial position p of a patch vertex v lies within SlideOffset of its captured
+  /// patch (true for the other constraints).
+  bool NearPatch(int v, const VertexConstraint& constraint, const Vec3& p);
   /// Whether every tet of v is above bar with v at p (their qualities left in Trial).
   bool RaisesAll(int v, const Vec3& p, double bar);
   /// RaisesAll, or during Step its acceptance (the qualities left in Trial either way).
@@ -137,12 +145,13 @@ private:
   std::vector<unsigned> RelocationFailed; // the same for Relocate
   const MoveCheck* Check = nullptr;       // during Relocate: its check
   const StarAcceptance* Accept = nullptr; // during Step: its acceptance
+  const StarWorth* Worth = nullptr;       // and its test before the ranks
   std::array<Vec3, 3> Kept{};             // directions a step loses (KeepVolumes)
   std::size_t KeptCount = 0;              // how many of them
   std::array<Vec3, 8> Slide{};            // the slides' kept directions (SlideVolumes)
   std::size_t SlideCount = 0;             // how many of them
   bool SlideKept = false;                 // false: the star has too many materials, no correction
-  double SlideOffset = 0;    // how far off its patch a slide may leave v (SlideVolumes)
+  double SlideOffset = -1;   // how far off its patch a slide may leave v (NearPatch), -1: not yet
   std::vector<double> Trial; // scratch: qualities of v's tets at a trial position
 };
 } // namespace voxeltet
