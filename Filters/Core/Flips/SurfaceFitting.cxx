@@ -364,6 +364,8 @@ void ProjectCandidates(const TetTopology& topo,
   }
   // The goals, then (their answers merged into the memo) the chord compensations, whose
   // triangle corners are mostly other candidates' points, answered from the memo.
+  const std::vector<std::uint32_t> order = SpatialOrder(
+    list.size(), p.Radius / 2, [&](std::size_t i) { return topo.Point(list[i].Vertex); });
   ParallelFor(0,
     static_cast<std::int64_t>(list.size()),
     64,
@@ -371,8 +373,9 @@ void ProjectCandidates(const TetTopology& topo,
     nullptr,
     [&](std::int64_t lo, std::int64_t hi, int thread)
     {
-      for (std::int64_t i = lo; i < hi; ++i)
+      for (std::int64_t k = lo; k < hi; ++k)
       {
+        const std::uint32_t i = order[k];
         Candidate& c = list[i];
         const auto& m = materials[i];
         const Vec3& x = topo.Point(c.Vertex);

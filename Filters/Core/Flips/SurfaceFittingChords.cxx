@@ -93,6 +93,7 @@ void ProjectOnce(const SurfaceTarget& target,
   Point point)
 {
   // The memo was prepared for this sweep's threads (ProjectCandidates); Merge leaves it so.
+  const std::vector<std::uint32_t> order = SpatialOrder(queries.size(), radius / 2, point);
   ParallelFor(0,
     static_cast<std::int64_t>(queries.size()),
     64,
@@ -100,8 +101,9 @@ void ProjectOnce(const SurfaceTarget& target,
     nullptr,
     [&](std::int64_t lo, std::int64_t hi, int thread)
     {
-      for (std::int64_t i = lo; i < hi; ++i)
+      for (std::int64_t k = lo; k < hi; ++k)
       {
+        const std::uint32_t i = order[k];
         Query& q = queries[i];
         const std::vector<std::int32_t>& m = *q.Materials;
         const Vec3 x = point(i);

@@ -193,6 +193,24 @@ public:
     }
     return nullptr;
   }
+  /// Starts loading the set of the key (a set is a random place in megabytes: the eight
+  /// corners of a cell, prefetched together, wait for memory once instead of eight times).
+  void Prefetch(std::uint64_t surface,
+    const std::array<int, 3>& dims,
+    int i,
+    int j,
+    int k,
+    const std::int32_t* m,
+    int count)
+  {
+    const std::uint64_t packed = count <= MaximumCount ? Pack(dims, i, j, k, m, count) : 0;
+    if (packed != 0 && !this->Slots.empty() && surface == this->Surface)
+    {
+      const Slot* set = this->SetOf(packed);
+      __builtin_prefetch(set);
+      __builtin_prefetch(set + Ways - 1);
+    }
+  }
   /// After a Find that missed (same key): the raise filed first in its set.
   void Insert(double raise)
   {
@@ -409,6 +427,10 @@ void ImplicitSurface::Corrected(const std::int32_t* materials,
     std::copy(base, base + 3, cell.Base);
     double v[MaximumMaterials];
     Vec3 g[MaximumMaterials];
+    thread_local RaiseCache cache;
+    // The corners that may need a raise (own: their material's place in `materials`, else
+    // count), their cache sets prefetched; then each looked up, or evaluated and filed.
+    int owns[8];
     for (int corner = 0; corner < 8; ++corner)
     {
       const int i = base[0] + (corner & 1), j = base[1] + ((corner >> 1) & 1),
@@ -416,11 +438,22 @@ void ImplicitSurface::Corrected(const std::int32_t* materials,
       std::fill(cell.Raise[corner], cell.Raise[corner] + count, 0.0);
       const std::int32_t label = this->VoxelMaterial(i, j, k);
       const int own = static_cast<int>(std::find(materials, materials + count, label) - materials);
-      if (own == count || this->CentreNeedsNoRaise(i, j, k, label))
+      // Another material's centre (not this surface's to order), or no raise.
+      owns[corner] = own == count || this->CentreNeedsNoRaise(i, j, k, label) ? count : own;
+      if (owns[corner] < count)
       {
-        continue; // another material's centre (not this surface's to order), or no raise
+        cache.Prefetch(this->Serial, this->Grid.Dims, i, j, k, materials, count);
       }
-      thread_local RaiseCache cache;
+    }
+    for (int corner = 0; corner < 8; ++corner)
+    {
+      const int i = base[0] + (corner & 1), j = base[1] + ((corner >> 1) & 1),
+                k = base[2] + ((corner >> 2) & 1);
+      const int own = owns[corner];
+      if (own == count)
+      {
+        continue;
+      }
       if (const double* known =
             cache.Find(this->Serial, this->Grid.Dims, i, j, k, materials, count))
       {
