@@ -549,6 +549,41 @@ void ProjectionMemo::Prepare(int threads, std::size_t limit)
   this->Counts.assign(std::max(threads, 1), { 0, 0 });
 }
 
+bool ProjectionMemo::MakeQuery(const std::vector<std::int32_t>& materials,
+  const Vec3& p,
+  double radius,
+  Query& q)
+{
+  q.Materials.fill(std::numeric_limits<std::int32_t>::min());
+  std::copy_n(
+    materials.begin(), std::min(materials.size(), q.Materials.size()), q.Materials.begin());
+  std::memcpy(q.Bits.data(), p.data(), 3 * sizeof(double));
+  std::memcpy(&q.Bits[3], &radius, sizeof(double));
+  return materials.size() <= q.Materials.size();
+}
+
+const ProjectionMemo::Answer* ProjectionMemo::Find(const Query& q, bool& older) const
+{
+  const auto recent = this->Recent.find(q);
+  older = recent == this->Recent.end();
+  if (!older)
+  {
+    return &recent->second;
+  }
+  const auto before = this->Older.find(q);
+  return before != this->Older.end() ? &before->second : nullptr;
+}
+
+void ProjectionMemo::File(const Query& q, const Answer& a)
+{
+  if (this->Recent.size() >= this->Limit)
+  {
+    this->Older = std::move(this->Recent); // the answers before the latest Limit go
+    this->Recent = Map();
+  }
+  this->Recent.insert({ q, a });
+}
+
 bool ProjectionMemo::Project(const SurfaceTarget& target,
   int thread,
   const std::vector<std::int32_t>& materials,
@@ -557,26 +592,18 @@ bool ProjectionMemo::Project(const SurfaceTarget& target,
   Vec3& out)
 {
   Query q;
-  q.Materials.fill(std::numeric_limits<std::int32_t>::min());
-  const bool memorable = materials.size() <= q.Materials.size();
-  std::copy_n(
-    materials.begin(), std::min(materials.size(), q.Materials.size()), q.Materials.begin());
-  std::memcpy(q.Bits.data(), p.data(), 3 * sizeof(double));
-  std::memcpy(&q.Bits[3], &radius, sizeof(double));
+  const bool memorable = MakeQuery(materials, p, radius, q);
   // Only the maps merged before this loop are read here: no other thread writes them now.
-  for (const Map* map : { &this->Recent, &this->Older })
+  bool older = false;
+  if (const Answer* known = memorable ? this->Find(q, older) : nullptr)
   {
-    const auto it = memorable ? map->find(q) : map->end();
-    if (it != map->end())
+    ++this->Counts[thread][0];
+    out = known->Point;
+    if (older)
     {
-      ++this->Counts[thread][0];
-      out = it->second.Point;
-      if (map == &this->Older)
-      {
-        this->Fresh[thread].emplace_back(q, it->second); // still asked: kept on
-      }
-      return it->second.Found;
+      this->Fresh[thread].emplace_back(q, *known); // still asked: kept on
     }
+    return known->Found;
   }
   Answer a;
   a.Found = materials.size() == 2
@@ -591,20 +618,43 @@ bool ProjectionMemo::Project(const SurfaceTarget& target,
   return a.Found;
 }
 
+bool ProjectionMemo::ProjectSerial(const SurfaceTarget& target,
+  const std::vector<std::int32_t>& materials,
+  const Vec3& p,
+  double radius,
+  Vec3& out)
+{
+  Query q;
+  const bool memorable = MakeQuery(materials, p, radius, q);
+  bool older = false;
+  if (const Answer* known = memorable ? this->Find(q, older) : nullptr)
+  {
+    ++this->HitCount; // (an older answer is not filed again: the smoother's points move on)
+    out = known->Point;
+    return known->Found;
+  }
+  Answer a;
+  a.Found = materials.size() == 2
+              ? target.ProjectOntoPatch(materials[0], materials[1], p, radius, a.Point)
+              : target.ProjectOntoCurve(materials, p, radius, a.Point);
+  ++this->SolvedCount;
+  if (memorable)
+  {
+    this->File(q, a);
+  }
+  out = a.Point;
+  return a.Found;
+}
+
 void ProjectionMemo::Merge()
 {
   for (std::size_t t = 0; t < this->Fresh.size(); ++t)
   {
     this->HitCount += this->Counts[t][0];
     this->SolvedCount += this->Counts[t][1];
-    for (const auto& entry : this->Fresh[t])
+    for (const auto& [query, answer] : this->Fresh[t])
     {
-      if (this->Recent.size() >= this->Limit)
-      {
-        this->Older = std::move(this->Recent); // the answers before the latest Limit go
-        this->Recent = Map();
-      }
-      this->Recent.insert(entry);
+      this->File(query, answer);
     }
     // Freed, not cleared: a loop's answers are megabytes, held otherwise through the fit's
     // later arrays (the next loop's lists grow again from empty).
@@ -680,6 +730,8 @@ SurfaceFit::SurfaceFit(const SurfaceTarget* given, const LabelGrid* labels, doub
     this->Labels = labels;
   }
   this->Target = given ? given : this->Own.get();
+  // Twice 32768 answers at most (some 7 MB): the smoother's retries come within a round.
+  this->KeepMemo.Prepare(1, std::size_t(1) << 15);
   const auto* implicit = dynamic_cast<const ImplicitSurface*>(this->Target);
   const Vec3 s =
     implicit ? implicit->Geometry().Spacing : (labels ? labels->Geometry.Spacing : Vec3{ 0, 0, 0 });
@@ -691,7 +743,7 @@ SurfaceFit::SurfaceFit(const SurfaceTarget* given, const LabelGrid* labels, doub
 
 SurfaceFit::~SurfaceFit() = default;
 
-int SurfaceFit::KeepOnTarget(const TetTopology& topo, int v, Vec3& p) const
+int SurfaceFit::KeepOnTarget(const TetTopology& topo, int v, Vec3& p)
 {
   if (!this->Active() || v >= static_cast<int>(this->OnTarget.size()) ||
       !(this->OnTarget[v] == topo.Point(v)))
@@ -704,7 +756,7 @@ int SurfaceFit::KeepOnTarget(const TetTopology& topo, int v, Vec3& p) const
     return 0;
   }
   Vec3 q;
-  if (!this->Target->ProjectOntoCurve(materials, p, this->Radius, q))
+  if (!this->KeepMemo.ProjectSerial(*this->Target, materials, p, this->Radius, q))
   {
     return -1;
   }

@@ -86,6 +86,13 @@ public:
     Vec3& out);
   /// After the loop (one thread): the answers of every thread filed.
   void Merge();
+  /// Outside a parallel loop: the same answer, filed at once (the smoother's curve
+  /// projections, SurfaceFit::KeepOnTarget).
+  bool ProjectSerial(const SurfaceTarget& target,
+    const std::vector<std::int32_t>& materials,
+    const Vec3& p,
+    double radius,
+    Vec3& out);
   /// Queries answered from the memo, and solved.
   std::size_t Hits() const { return this->HitCount; }
   std::size_t Solved() const { return this->SolvedCount; }
@@ -107,6 +114,15 @@ private:
     Vec3 Point{ 0, 0, 0 };
   };
   using Map = std::unordered_map<Query, Answer, Hash>;
+  /// The query of (materials, p, radius); false when it has too many materials to be kept.
+  static bool MakeQuery(const std::vector<std::int32_t>& materials,
+    const Vec3& p,
+    double radius,
+    Query& q);
+  /// The answer kept for q, or null; older: it is one of the answers before the latest Limit.
+  const Answer* Find(const Query& q, bool& older) const;
+  /// Files an answer among the latest (the answers before the latest Limit go).
+  void File(const Query& q, const Answer& a);
   Map Recent, Older;
   std::vector<std::vector<std::pair<Query, Answer>>> Fresh; // per thread, since Prepare
   std::vector<std::array<std::size_t, 2>> Counts;           // per thread: hits, solved
@@ -169,8 +185,10 @@ public:
   /// For the smoother (Smoothing.h, TargetProjection): when curve vertex v is where the last
   /// fit left it on the target, p moved onto v's curve of the target (1; -1 when not found
   /// there); 0 for any other vertex (a patch vertex's goal is off the target by the chord
-  /// compensation: the next fit places it again).
-  int KeepOnTarget(const TetTopology& topo, int v, Vec3& p) const;
+  /// compensation: the next fit places it again). The projections go through a memo of their
+  /// own: the smoother tries the same points again when a star is retried unchanged (aal N
+  /// 5000: 36 % of them).
+  int KeepOnTarget(const TetTopology& topo, int v, Vec3& p);
   /// v moved to p on the target: the next fit skips it.
   void MarkOnTarget(int v, const Vec3& p);
 
@@ -180,6 +198,6 @@ private:
   const SurfaceTarget* Target = nullptr;
   double Radius = 0, Offset = 0; // projection radius, largest chord compensation
   std::vector<Vec3> OnTarget;
-  ProjectionMemo Memo;
+  ProjectionMemo Memo, KeepMemo; // the fit's projections, KeepOnTarget's
 };
 } // namespace voxeltet

@@ -460,6 +460,11 @@ void ImplicitSurface::Corrected(const std::int32_t* materials,
         cell.Raise[corner][own] = *known;
         continue;
       }
+      if (this->CentreMassNeedsNoRaise(i, j, k, materials[own]))
+      {
+        cache.Insert(0.0);
+        continue;
+      }
       this->Evaluate(materials, count, this->Grid.Centre(i, j, k), v, g);
       double other = -1e300;
       for (int q = 0; q < count; ++q)

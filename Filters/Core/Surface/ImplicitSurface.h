@@ -59,6 +59,9 @@ protected:
   /// any set of materials (then Corrected neither evaluates nor caches it): a cheap exact
   /// shortcut, never a guess.
   virtual bool CentreNeedsNoRaise(int, int, int, std::int32_t) const { return false; }
+  /// The same for a centre that CentreNeedsNoRaise left and no cache holds: a slower test,
+  /// still exact, asked before the centre is evaluated.
+  virtual bool CentreMassNeedsNoRaise(int, int, int, std::int32_t) const { return false; }
 
 private:
   /// The corrections of one cell of eight voxel centres (see Corrected).

@@ -81,6 +81,39 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels, double sigma)
     }
     this->Block = mass >= 0.5 * (1.0 + CentreMargin + 0.2) + 1e-6 ? r : 0;
   }
+  // The same bound from the mass of the label's voxels in a block reaching 2.5 sigma, whatever
+  // their arrangement (the weights are not negative): 94 % of the centres the raise cache
+  // missed needed no raise on aal N 5000, and 61 % of them have the mass; 5^3 voxels at sigma
+  // 1 (mass 0.963 of 1) against the evaluation's 10^3 and its derivatives.
+  this->NoRaiseMass = 0.5 * (1.0 + CentreMargin + 0.2) + 1e-6;
+  for (int a = 0; a < 3; ++a)
+  {
+    const int reach = static_cast<int>(std::ceil(2.5 * this->SigmaVoxels[a] - 0.5));
+    this->MassBlock[a] = std::clamp(reach, 1, -this->Centre[a].First);
+  }
+}
+
+bool SmoothLabelSurface::CentreMassNeedsNoRaise(int i, int j, int k, std::int32_t label) const
+{
+  const int* r = this->MassBlock;
+  const AxisWeights* w = this->Centre; // voxel d of a centre's stencil: weight W[d - First]
+  double sum = 0;
+  for (int c = -r[2]; c <= r[2]; ++c)
+  {
+    for (int b = -r[1]; b <= r[1]; ++b)
+    {
+      const double yz = w[1].W[b - w[1].First] * w[2].W[c - w[2].First];
+      double row = 0;
+      for (int a = -r[0]; a <= r[0]; ++a)
+        row += this->VoxelMaterial(i + a, j + b, k + c) == label ? w[0].W[a - w[0].First] : 0.0;
+      sum += row * yz;
+      if (sum >= this->NoRaiseMass)
+      {
+        return true;
+      }
+    }
+  }
+  return false;
 }
 
 bool SmoothLabelSurface::CentreNeedsNoRaise(int i, int j, int k, std::int32_t label) const

@@ -40,6 +40,7 @@ protected:
     Vec3* gradients) const override;
   std::int32_t VoxelMaterial(int i, int j, int k) const override;
   bool CentreNeedsNoRaise(int i, int j, int k, std::int32_t label) const override;
+  bool CentreMassNeedsNoRaise(int i, int j, int k, std::int32_t label) const override;
 
 private:
   struct AxisWeights
@@ -95,5 +96,9 @@ private:
   double SigmaWorld = 1.0;
   Vec3 SigmaVoxels{ 1, 1, 1 }; // per axis, in that axis's voxels
   int Block = 0; // CentreNeedsNoRaise: the half-width (voxels) of a block that proves it, 0: none
+  // CentreMassNeedsNoRaise: per axis, the half-width (voxels) of the block it sums, and the mass
+  // of a label around a centre that proves it.
+  int MassBlock[3] = { 0, 0, 0 };
+  double NoRaiseMass = 1.0;
 };
 } // namespace voxeltet
