@@ -97,19 +97,43 @@ bool SmoothLabelSurface::CentreMassNeedsNoRaise(int i, int j, int k, std::int32_
 {
   const int* r = this->MassBlock;
   const AxisWeights* w = this->Centre; // voxel d of a centre's stencil: weight W[d - First]
+  const auto& d = this->Labels.Geometry.Dims;
+  const bool inX = i - r[0] >= 0 && i + r[0] < d[0];
+  double x = 0; // the block's mass along x
+  for (int a = -r[0]; a <= r[0]; ++a)
+    x += w[0].W[a - w[0].First];
+  double rest = 0; // the mass of the rows not summed yet
+  for (int c = -r[2]; c <= r[2]; ++c)
+    for (int b = -r[1]; b <= r[1]; ++b)
+      rest += x * w[1].W[b - w[1].First] * w[2].W[c - w[2].First];
   double sum = 0;
   for (int c = -r[2]; c <= r[2]; ++c)
   {
     for (int b = -r[1]; b <= r[1]; ++b)
     {
       const double yz = w[1].W[b - w[1].First] * w[2].W[c - w[2].First];
+      const int jj = j + b, kk = k + c;
       double row = 0;
-      for (int a = -r[0]; a <= r[0]; ++a)
-        row += this->VoxelMaterial(i + a, j + b, k + c) == label ? w[0].W[a - w[0].First] : 0.0;
+      if (inX && jj >= 0 && kk >= 0 && jj < d[1] && kk < d[2])
+      {
+        const std::int32_t* m = &this->Labels.Material[this->Labels.Geometry.Index(i, jj, kk)];
+        for (int a = -r[0]; a <= r[0]; ++a)
+          row += m[a] == label ? w[0].W[a - w[0].First] : 0.0;
+      }
+      else
+      {
+        for (int a = -r[0]; a <= r[0]; ++a)
+          row += this->VoxelMaterial(i + a, jj, kk) == label ? w[0].W[a - w[0].First] : 0.0;
+      }
       sum += row * yz;
+      rest -= x * yz;
       if (sum >= this->NoRaiseMass)
       {
         return true;
+      }
+      if (sum + rest < this->NoRaiseMass - 1e-9)
+      {
+        return false; // (1e-9: far above the rounding of rest)
       }
     }
   }
