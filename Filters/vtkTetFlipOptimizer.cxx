@@ -62,9 +62,13 @@ bool ReadVertexClasses(vtkUnstructuredGrid* input,
 }
 
 /// The image labels with the mesh's material indices, in place (labels the mesh lacks count as
-/// outside).
-void ToMeshMaterials(voxeltet::LabelGrid& grid, const std::vector<long long>& meshLabels)
+/// outside), when they differ from the image's own; true when they did.
+bool ToMeshMaterials(voxeltet::LabelGrid& grid, const std::vector<long long>& meshLabels)
 {
+  if (grid.LabelValues == meshLabels)
+  {
+    return false;
+  }
   std::vector<std::int32_t> toMesh(grid.LabelValues.size(), voxeltet::Outside);
   for (std::size_t i = 0; i < grid.LabelValues.size(); ++i)
   {
@@ -79,6 +83,7 @@ void ToMeshMaterials(voxeltet::LabelGrid& grid, const std::vector<long long>& me
     m = m == voxeltet::Outside ? m : toMesh[m];
   }
   grid.LabelValues = meshLabels;
+  return true;
 }
 
 vtkSmartPointer<vtkDoubleArray> QualityArray(const char* name, const voxeltet::QualitySummary& s)
@@ -225,6 +230,10 @@ bool ReadImage(vtkTetFlipOptimizer* f,
   std::string& error,
   bool labelsOnly = false)
 {
+  if (labelsOnly)
+  {
+    in.Labels = voxeltet::LabelGrid(); // a grid mapped in place, freed before the new one is read
+  }
   const std::string name = f->GetLabelArrayName() ? f->GetLabelArrayName() : "";
   vtkDataArray* array = SelectImageArray(image, name, chosen, association, error);
   if (!error.empty())
@@ -408,11 +417,7 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   // grid is mapped in place (not copied: 4 bytes per image voxel beside the run) and read again
   // for the agreement after the run.
   const bool enhance = image && (this->BoundaryEnhancement || this->FitSurface);
-  const bool remapped = enhance && in.Labels.LabelValues != labelValues;
-  if (remapped)
-  {
-    ToMeshMaterials(in.Labels, labelValues);
-  }
+  const bool remapped = enhance && ToMeshMaterials(in.Labels, labelValues);
   const voxeltet::LabelGrid* labels = enhance ? &in.Labels : nullptr;
   std::unique_ptr<voxeltet::GreyIsoSurface> grey;
   if (!GreyTarget(in, labelValues, this->IsoValue, grey, error))
@@ -434,14 +439,10 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   }
 
   // 6. Write the mesh, the point arrays (same points, same order) and the statistics.
-  if (remapped)
+  if (remapped && !ReadImage(this, image, chosen, association, in, error, true))
   {
-    in.Labels = voxeltet::LabelGrid();
-    if (!ReadImage(this, image, chosen, association, in, error, true))
-    {
-      vtkErrorMacro(<< "port 1: " << error);
-      return 0;
-    }
+    vtkErrorMacro(<< "port 1: " << error);
+    return 0;
   }
   voxeltet::ToUnstructuredGrid(result.Mesh, labelValues, output);
   WriteArrays(input, result, output);

@@ -25,6 +25,57 @@ namespace cvd
 namespace
 {
 constexpr std::size_t None = std::numeric_limits<std::size_t>::max();
+
+/// Per cluster its first voxel (None when empty) and its voxel count, and the Unassigned voxels:
+/// per thread a minimum and integer sums, so the same for any thread count.
+void FirstVoxelsAndSizes(const std::vector<std::int32_t>& clusterId,
+  std::size_t clusters,
+  int team,
+  std::vector<std::size_t>& first,
+  std::vector<std::size_t>& size,
+  long long& unassigned)
+{
+  constexpr std::int64_t Grain = 1 << 16; // voxels per chunk
+  std::vector<std::vector<std::size_t>> firsts(team), counts(team);
+  std::vector<long long> released(team, 0);
+  ParallelFor(0,
+    static_cast<std::int64_t>(clusterId.size()),
+    Grain,
+    team,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int thread)
+    {
+      std::vector<std::size_t>& f = firsts[thread];
+      std::vector<std::size_t>& k = counts[thread];
+      if (f.empty())
+      {
+        f.assign(clusters, None);
+        k.assign(clusters, 0);
+      }
+      for (std::int64_t p = lo; p < hi; ++p)
+      {
+        const std::int32_t c = clusterId[p];
+        released[thread] += c == Unassigned;
+        if (c >= 0)
+        {
+          f[c] = std::min(f[c], static_cast<std::size_t>(p));
+          ++k[c];
+        }
+      }
+    });
+  size.assign(clusters, 0);
+  first.assign(clusters, None);
+  unassigned = 0;
+  for (int t = 0; t < team; ++t)
+  {
+    unassigned += released[t];
+    for (std::size_t c = 0; c < clusters && !firsts[t].empty(); ++c)
+    {
+      first[c] = std::min(first[c], firsts[t][c]);
+      size[c] += counts[t][c];
+    }
+  }
+}
 } // namespace
 
 void CVDLevel::SeedAndGrow(int numberOfClusters, std::uint32_t seed)
@@ -133,53 +184,13 @@ std::vector<std::size_t> CVDLevel::CollectCluster(std::size_t start)
 
 bool CVDLevel::ClustersConnected(std::vector<std::size_t>& first, long long& unassigned)
 {
-  // Per thread, each cluster's first voxel and voxel count (a minimum and an integer sum: the
-  // same for any thread count), then per cluster a flood from its first voxel: connected when it
-  // reaches them all. (The sequential floods of every piece were 0.17 s CPU after the sphere
-  // 200^3's level-0 passes, where no cluster has a second piece.)
-  const std::int64_t n = static_cast<std::int64_t>(LevelGrid.Geometry.NumberOfVoxels());
+  // Each cluster's first voxel and voxel count, then per cluster a flood from its first voxel:
+  // connected when it reaches them all. (The sequential floods of every piece were 0.17 s CPU after
+  // the sphere 200^3's level-0 passes, where no cluster has a second piece.)
   const std::size_t clusters = Clusters.size();
   const int team = std::max(Threads, 1);
-  constexpr std::int64_t Grain = 1 << 16; // voxels per chunk
-  std::vector<std::vector<std::size_t>> firsts(team), counts(team);
-  std::vector<long long> released(team, 0);
-  ParallelFor(0,
-    n,
-    Grain,
-    team,
-    nullptr,
-    [&](std::int64_t lo, std::int64_t hi, int thread)
-    {
-      std::vector<std::size_t>& f = firsts[thread];
-      std::vector<std::size_t>& k = counts[thread];
-      if (f.empty())
-      {
-        f.assign(clusters, None);
-        k.assign(clusters, 0);
-      }
-      for (std::int64_t p = lo; p < hi; ++p)
-      {
-        const std::int32_t c = ClusterId[p];
-        released[thread] += c == Unassigned;
-        if (c >= 0)
-        {
-          f[c] = std::min(f[c], static_cast<std::size_t>(p));
-          ++k[c];
-        }
-      }
-    });
-  std::vector<std::size_t> size(clusters, 0);
-  first.assign(clusters, None);
-  unassigned = 0;
-  for (int t = 0; t < team; ++t)
-  {
-    unassigned += released[t];
-    for (std::size_t c = 0; c < clusters && !firsts[t].empty(); ++c)
-    {
-      first[c] = std::min(first[c], firsts[t][c]);
-      size[c] += counts[t][c];
-    }
-  }
+  std::vector<std::size_t> size;
+  FirstVoxelsAndSizes(ClusterId, clusters, team, first, size, unassigned);
   std::atomic<bool> split{ false };
   std::vector<std::vector<std::size_t>> queues(team);
   ParallelFor(0,

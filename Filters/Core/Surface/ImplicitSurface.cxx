@@ -401,6 +401,61 @@ bool ImplicitSurface::Solve(const std::int32_t* materials,
   return false;
 }
 
+void ImplicitSurface::FillRaises(const std::int32_t* materials,
+  int count,
+  const int base[3],
+  Cell& cell) const
+{
+  cell.Valid = true;
+  std::copy(base, base + 3, cell.Base);
+  double v[MaximumMaterials];
+  Vec3 g[MaximumMaterials];
+  thread_local RaiseCache cache;
+  // The corners that may need a raise (own: their material's place in `materials`, else
+  // count), their cache sets prefetched; then each looked up, or evaluated and filed.
+  int owns[8];
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    const int i = base[0] + (corner & 1), j = base[1] + ((corner >> 1) & 1),
+              k = base[2] + ((corner >> 2) & 1);
+    std::fill(cell.Raise[corner], cell.Raise[corner] + count, 0.0);
+    const std::int32_t label = this->VoxelMaterial(i, j, k);
+    const int own = static_cast<int>(std::find(materials, materials + count, label) - materials);
+    // Another material's centre (not this surface's to order), or no raise.
+    owns[corner] = own == count || this->CentreNeedsNoRaise(i, j, k, label) ? count : own;
+    if (owns[corner] < count)
+    {
+      cache.Prefetch(this->Serial, this->Grid.Dims, i, j, k, materials, count);
+    }
+  }
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    const int i = base[0] + (corner & 1), j = base[1] + ((corner >> 1) & 1),
+              k = base[2] + ((corner >> 2) & 1);
+    const int own = owns[corner];
+    if (own == count)
+    {
+      continue;
+    }
+    if (const double* known = cache.Find(this->Serial, this->Grid.Dims, i, j, k, materials, count))
+    {
+      cell.Raise[corner][own] = *known;
+      continue;
+    }
+    if (this->CentreMassNeedsNoRaise(i, j, k, materials[own]))
+    {
+      cache.Insert(0.0);
+      continue;
+    }
+    this->Evaluate(materials, count, this->Grid.Centre(i, j, k), v, g);
+    double other = -1e300;
+    for (int q = 0; q < count; ++q)
+      other = q == own ? other : std::max(other, v[q]);
+    cell.Raise[corner][own] = std::max(0.0, other + Margin - v[own]);
+    cache.Insert(cell.Raise[corner][own]);
+  }
+}
+
 void ImplicitSurface::Corrected(const std::int32_t* materials,
   int count,
   const Vec3& x,
@@ -423,55 +478,7 @@ void ImplicitSurface::Corrected(const std::int32_t* materials,
   }
   if (!cell.Valid || !std::equal(base, base + 3, cell.Base))
   {
-    cell.Valid = true;
-    std::copy(base, base + 3, cell.Base);
-    double v[MaximumMaterials];
-    Vec3 g[MaximumMaterials];
-    thread_local RaiseCache cache;
-    // The corners that may need a raise (own: their material's place in `materials`, else
-    // count), their cache sets prefetched; then each looked up, or evaluated and filed.
-    int owns[8];
-    for (int corner = 0; corner < 8; ++corner)
-    {
-      const int i = base[0] + (corner & 1), j = base[1] + ((corner >> 1) & 1),
-                k = base[2] + ((corner >> 2) & 1);
-      std::fill(cell.Raise[corner], cell.Raise[corner] + count, 0.0);
-      const std::int32_t label = this->VoxelMaterial(i, j, k);
-      const int own = static_cast<int>(std::find(materials, materials + count, label) - materials);
-      // Another material's centre (not this surface's to order), or no raise.
-      owns[corner] = own == count || this->CentreNeedsNoRaise(i, j, k, label) ? count : own;
-      if (owns[corner] < count)
-      {
-        cache.Prefetch(this->Serial, this->Grid.Dims, i, j, k, materials, count);
-      }
-    }
-    for (int corner = 0; corner < 8; ++corner)
-    {
-      const int i = base[0] + (corner & 1), j = base[1] + ((corner >> 1) & 1),
-                k = base[2] + ((corner >> 2) & 1);
-      const int own = owns[corner];
-      if (own == count)
-      {
-        continue;
-      }
-      if (const double* known =
-            cache.Find(this->Serial, this->Grid.Dims, i, j, k, materials, count))
-      {
-        cell.Raise[corner][own] = *known;
-        continue;
-      }
-      if (this->CentreMassNeedsNoRaise(i, j, k, materials[own]))
-      {
-        cache.Insert(0.0);
-        continue;
-      }
-      this->Evaluate(materials, count, this->Grid.Centre(i, j, k), v, g);
-      double other = -1e300;
-      for (int q = 0; q < count; ++q)
-        other = q == own ? other : std::max(other, v[q]);
-      cell.Raise[corner][own] = std::max(0.0, other + Margin - v[own]);
-      cache.Insert(cell.Raise[corner][own]);
-    }
+    this->FillRaises(materials, count, base, cell);
   }
   for (int corner = 0; corner < 8; ++corner)
   {

@@ -80,6 +80,8 @@ private:
     Cell& cell,
     double* values,
     Vec3* gradients) const;
+  /// Corrected's raises of the cell whose lowest centre is base, into cell.Raise.
+  void FillRaises(const std::int32_t* materials, int count, const int base[3], Cell& cell) const;
   /// Newton from p (grid) onto the set where the functions of `materials` are equal.
   bool Solve(const std::int32_t* materials, int count, const Vec3& p, double radius, Vec3& x) const;
   /// The clamp: x lies in a cell of eight voxel centres holding at least two of the materials.
