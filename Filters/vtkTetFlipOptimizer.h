@@ -93,7 +93,7 @@ public:
   ///@{
   /**
    * Budget of queue pops per flip pass (each pop tries every flip on one tet). Default
-   * 1000000, range 0 to 1e9.
+   * 600000, range 0 to 1e9.
    */
   vtkSetClampMacro(MaximumNumberOfIterations, int, 0, 1000000000);
   vtkGetMacro(MaximumNumberOfIterations, int);
@@ -346,7 +346,7 @@ protected:
 
   int QualityMeasure = MIN_DIHEDRAL;
   double TargetQuality = 40.0;
-  int MaximumNumberOfIterations = 1000000;
+  int MaximumNumberOfIterations = 600000;
   double WorkPerTet = 100.0;
   bool InteriorFlips = true;
   bool BoundaryFlips = true;

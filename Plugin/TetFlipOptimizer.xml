@@ -155,7 +155,7 @@
         </Hints>
       </IntVectorProperty>
       <IntVectorProperty name="MaximumNumberOfIterations" command="SetMaximumNumberOfIterations"
-                         number_of_elements="1" default_values="1000000" panel_visibility="advanced">
+                         number_of_elements="1" default_values="600000" panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" max="1000000000"/>
         <Documentation>Budget of queue pops per flip pass.</Documentation>
       </IntVectorProperty>

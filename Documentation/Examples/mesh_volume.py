@@ -75,7 +75,7 @@ optimizer.SetImageConnection(clustering.GetOutputPort(0))
 optimizer.SetInputArrayToProcess(0, 1, 0, POINTS, labels)
 optimizer.SetQualityMeasure(vtkTetFlipOptimizer.MIN_DIHEDRAL)
 optimizer.SetTargetQuality(40.0)     # degrees for MIN_DIHEDRAL
-optimizer.SetMaximumNumberOfIterations(1000000)
+optimizer.SetMaximumNumberOfIterations(600000)
 optimizer.SetWorkPerTet(100.0)       # queue pops of the whole run per input tet
 optimizer.SetInteriorFlips(True)
 optimizer.SetBoundaryFlips(True)

@@ -26,8 +26,9 @@ struct FlipOptimizerParameters
   /// Tets below this quality are queued; in degrees for MinDihedral, in (0,1] for the ratios
   /// (a value above 1 then means "as far as possible"). Default 40, range [0, 180].
   double TargetQuality = 40.0;
-  /// Budget of queue pops per flip pass (each pop tries every flip on one tet). Default 1e6.
-  int MaximumNumberOfIterations = 1000000;
+  /// Budget of queue pops per flip pass (each pop tries every flip on one tet). Default 6e5:
+  /// where a pass reaches it (aal N 20000) its last pops polish tets near the target for little.
+  int MaximumNumberOfIterations = 600000;
   /// Budget of queue pops over the whole run, per input tet (plus 1000): the run ends in a
   /// time proportional to the mesh size whatever the mesh (a dual mesh needs 0.5-10 pops per
   /// tet). Reaching it stops the optimisation with StopReason::PassLimit and a message; the mesh
