@@ -450,7 +450,6 @@ bool DualTetrahedralizer::Measure(const LabelGrid& grid,
   {
     this->MeasureDual(grid, clusterId, result, &stop);
   }
-
   return !stop.Requested();
 }
 

@@ -584,6 +584,18 @@ void ProjectionMemo::File(const Query& q, const Answer& a)
   this->Recent.insert({ q, a });
 }
 
+ProjectionMemo::Answer ProjectionMemo::Solve(const SurfaceTarget& target,
+  const std::vector<std::int32_t>& materials,
+  const Vec3& p,
+  double radius)
+{
+  Answer a;
+  a.Found = materials.size() == 2
+              ? target.ProjectOntoPatch(materials[0], materials[1], p, radius, a.Point)
+              : target.ProjectOntoCurve(materials, p, radius, a.Point);
+  return a;
+}
+
 bool ProjectionMemo::Project(const SurfaceTarget& target,
   int thread,
   const std::vector<std::int32_t>& materials,
@@ -605,10 +617,7 @@ bool ProjectionMemo::Project(const SurfaceTarget& target,
     }
     return known->Found;
   }
-  Answer a;
-  a.Found = materials.size() == 2
-              ? target.ProjectOntoPatch(materials[0], materials[1], p, radius, a.Point)
-              : target.ProjectOntoCurve(materials, p, radius, a.Point);
+  const Answer a = Solve(target, materials, p, radius);
   ++this->Counts[thread][1];
   if (memorable)
   {
@@ -633,10 +642,7 @@ bool ProjectionMemo::ProjectSerial(const SurfaceTarget& target,
     out = known->Point;
     return known->Found;
   }
-  Answer a;
-  a.Found = materials.size() == 2
-              ? target.ProjectOntoPatch(materials[0], materials[1], p, radius, a.Point)
-              : target.ProjectOntoCurve(materials, p, radius, a.Point);
+  const Answer a = Solve(target, materials, p, radius);
   ++this->SolvedCount;
   if (memorable)
   {

@@ -119,6 +119,11 @@ private:
     const Vec3& p,
     double radius,
     Query& q);
+  /// The target's answer to (materials, p, radius): a patch for two materials, else a curve.
+  static Answer Solve(const SurfaceTarget& target,
+    const std::vector<std::int32_t>& materials,
+    const Vec3& p,
+    double radius);
   /// The answer kept for q, or null; older: it is one of the answers before the latest Limit.
   const Answer* Find(const Query& q, bool& older) const;
   /// Files an answer among the latest (the answers before the latest Limit go).
