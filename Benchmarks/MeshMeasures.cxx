@@ -44,6 +44,7 @@ MeshMeasurements MeasureMesh(const TetMesh& mesh,
     const double e = voxels[k] > 0 ? 100.0 * (volumes[k] - voxels[k]) / voxels[k] : 0.0;
     m.VolumeErrorPercent.push_back(e);
     m.MaxAbsVolumeErrorPercent = std::max(m.MaxAbsVolumeErrorPercent, std::abs(e));
+    m.MaterialsOffByOver1Percent += std::abs(e) > 1.0 ? 1 : 0;
   }
   if (sphereRadius > 0)
   {

@@ -31,6 +31,7 @@ struct MeshMeasurements
   /// Per material: 100 (V_mesh - V_voxels) / V_voxels, V_voxels = voxel count x voxel volume.
   std::vector<double> VolumeErrorPercent;
   double MaxAbsVolumeErrorPercent = 0;
+  int MaterialsOffByOver1Percent = 0; // materials whose |volume error| exceeds 1 % (issue 12)
 };
 
 /// All the measures. sphereRadius > 0: the volume is the sphere of that radius centred on

@@ -241,7 +241,7 @@ std::string MeasureTable(const std::vector<RealDataRow>& rows)
     "tets < 6 / 12 / 18 deg",
     "mean Q4",
     "misclassified %",
-    "median volume error %",
+    "median volume error % (materials off by > 1 %)",
     "time s (median; runs)",
     "peak MiB",
     "bytes / voxel",
@@ -288,7 +288,9 @@ std::string MeasureTable(const std::vector<RealDataRow>& rows)
         std::to_string(q.Below18),
       Fixed(q.Q4.Mean, 3),
       Fixed(100.0 * r.Agreement.Misclassification, 2),
-      Fixed(100.0 * r.Agreement.MedianVolumeError, 2),
+      Fixed(100.0 * r.Agreement.MedianVolumeError, 2) + " (" +
+        std::to_string(m.MaterialsOffByOver1Percent) + " of " +
+        std::to_string(m.VolumeErrorPercent.size()) + ")",
       Fixed(r.Time, 2) + " (" + runs + ")",
       Fixed(r.Peak / 1024.0, 0),
       Fixed(1024.0 * r.Peak / voxels, 1),

@@ -559,7 +559,8 @@ void WriteResultsCsv(const std::string& path, const std::vector<Row>& rows)
   out << "case,mesher,available,target,vertices,tets,time_s,peak_mib,valid,q1_min,q1_mean,"
          "q1_p1,q2_max,q2_mean,q3_min,q3_mean,q3_p1,q4_min,q4_mean,q4_p1,below6,below12,"
          "below18,hausdorff_percent,max_abs_volume_error_percent,cg_iterations,l2_error,"
-         "l2_relative,misclassified,median_volume_error,runs,bytes_per_voxel\n";
+         "l2_relative,misclassified,median_volume_error,runs,bytes_per_voxel,"
+         "materials_volume_off_1pct\n";
   for (const auto& r : rows)
   {
     const auto& m = r.Measures;
@@ -576,8 +577,8 @@ void WriteResultsCsv(const std::string& path, const std::vector<Row>& rows)
         << (r.RealData ? r.Agreement.MedianVolumeError : -1) << "," << r.Times.size()
         << ","
         // The peak per image voxel (issue 14's measure); -1 where the image is not known.
-        << (r.ImageVoxels > 0 ? 1024.0 * r.PeakKiB / static_cast<double>(r.ImageVoxels) : -1)
-        << "\n";
+        << (r.ImageVoxels > 0 ? 1024.0 * r.PeakKiB / static_cast<double>(r.ImageVoxels) : -1) << ","
+        << m.MaterialsOffByOver1Percent << "\n";
   }
 }
 
