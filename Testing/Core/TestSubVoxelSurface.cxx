@@ -399,7 +399,7 @@ TEST(SubVoxelSurface, RunSumsEqualTheVoxelByVoxelSums)
   };
   for (double sigma : { 0.6, 1.0, 2.5 })
   {
-    const ProbeSurface surface(grid, sigma);
+    const ProbeSurface surface(grid, sigma, false); // the one global scale
     for (int trial = 0; trial < 260; ++trial)
     {
       // The last 60 at voxel centres, whose axis weights come from a table (Centre).

@@ -411,8 +411,10 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
     session.KeepNearDomain(*labels);
   }
   // The surface fit's target: the given one, else the smooth surface of the labels (if any).
-  SurfaceFit fit(
-    p.FitSurface ? surface : nullptr, p.FitSurface ? labels : nullptr, p.SurfaceSmoothingScale);
+  SurfaceFit fit(p.FitSurface ? surface : nullptr,
+    p.FitSurface ? labels : nullptr,
+    p.SurfaceSmoothingScale,
+    ResolveThreads(p.NumberOfThreads));
   if (session.SetClasses(vertexClasses) &&
       (!labels || !p.BoundaryEnhancement || session.Enhance(*labels, vertexClasses)) &&
       session.Optimise(fit, vertexClasses))

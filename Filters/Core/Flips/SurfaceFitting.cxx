@@ -728,11 +728,15 @@ SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
   return r;
 }
 
-SurfaceFit::SurfaceFit(const SurfaceTarget* given, const LabelGrid* labels, double scale)
+SurfaceFit::SurfaceFit(const SurfaceTarget* given,
+  const LabelGrid* labels,
+  double scale,
+  int threads)
 {
   if (!given && labels)
   {
-    this->Own = std::make_unique<SmoothLabelSurface>(*labels, std::clamp(scale, 0.25, 3.0));
+    this->Own =
+      std::make_unique<SmoothLabelSurface>(*labels, std::clamp(scale, 0.25, 3.0), true, threads);
     this->Labels = labels;
   }
   this->Target = given ? given : this->Own.get();

@@ -168,7 +168,7 @@ class SmoothLabelSurface;
 class SurfaceFit
 {
 public:
-  SurfaceFit(const SurfaceTarget* given, const LabelGrid* labels, double scale);
+  SurfaceFit(const SurfaceTarget* given, const LabelGrid* labels, double scale, int threads = 1);
   ~SurfaceFit();
   bool Active() const { return this->Target != nullptr && this->Radius > 0; }
   /// The label image whose smooth surface is the target; null for a given target (a grey

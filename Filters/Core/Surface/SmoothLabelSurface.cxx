@@ -3,8 +3,12 @@
 // (Deblur, Indicator).
 #include "Surface/SmoothLabelSurface.h"
 
+#include "Common/Parallel.h"
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
 
 namespace voxeltet
 {
@@ -23,6 +27,9 @@ double NormalPdf(double t)
 {
   return InverseSqrt2Pi * std::exp(-0.5 * t * t);
 }
+
+/// A label thinner than this many sigma (along its normal) gets a smaller sigma (experiment).
+const double ThicknessPerSigma = std::getenv("VT_THICK") ? std::atof(std::getenv("VT_THICK")) : 3.0;
 
 /// Per voxel, the length of the run of its label along +x from it, capped at 255.
 std::vector<std::uint8_t> RunLengths(const LabelGrid& labels)
@@ -43,7 +50,10 @@ std::vector<std::uint8_t> RunLengths(const LabelGrid& labels)
 }
 } // namespace
 
-SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels, double sigma)
+SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels,
+  double sigma,
+  bool adaptive,
+  int threads)
   : ImplicitSurface(labels.Geometry)
   , Labels(labels)
 {
@@ -58,25 +68,28 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels, double sigma)
   }
   this->SigmaWorld = world;
   this->RunLength = RunLengths(labels);
-  for (int a = 0; a < 3; ++a)
+  for (int l = 0; l < Levels; ++l)
   {
-    this->SigmaVoxels[a] = world / s[a];
+    this->LevelSigma[l] = std::max(world * std::pow(0.5, 0.5 * l), std::min(world, 0.1 * mean));
+    for (int a = 0; a < 3; ++a)
+    {
+      int first;
+      // Centre[l][a].Count is 0: computed into it.
+      this->Weights(a, 0.0, this->LevelSigma[l], -1, this->Centre[l][a], first);
+    }
   }
-  for (int a = 0; a < 3; ++a)
-  {
-    int first;
-    this->Weights(a, 0.0, this->Centre[a], first); // Centre[a].Count is 0: computed into it
-  }
+  const Vec3 sigmaVoxels{ world / s[0], world / s[1], world / s[2] };
   // A centre whose block of (2 r + 1)^3 voxels all carry its label has phi_own >= the block's
   // Gaussian mass m, and every other phi <= 1 - m (the phi sum to at most 1); a patch's
   // deblurring shifts a value by at most sigma / 4 times |grad(phi_a - phi_b)| <= 2 / (sigma
   // sqrt(2 pi)), i.e. 0.2. So with m >= (1 + Margin + 0.2) / 2 (+ rounding) no raise is needed.
+  // A smaller sigma (a lowered level) only adds to the block's mass.
   for (int r = 1; r <= 3 && this->Block == 0; ++r)
   {
     double mass = 1;
     for (int a = 0; a < 3; ++a)
     {
-      const double t = (r + 0.5) / this->SigmaVoxels[a];
+      const double t = (r + 0.5) / sigmaVoxels[a];
       mass *= NormalCdf(t) - NormalCdf(-t);
     }
     this->Block = mass >= 0.5 * (1.0 + CentreMargin + 0.2) + 1e-6 ? r : 0;
@@ -86,17 +99,227 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels, double sigma)
   // missed needed no raise on aal N 5000, and 61 % of them have the mass; 5^3 voxels at sigma
   // 1 (mass 0.963 of 1) against the evaluation's 10^3 and its derivatives.
   this->NoRaiseMass = 0.5 * (1.0 + CentreMargin + 0.2) + 1e-6;
+  for (int l = 0; l < Levels; ++l)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      const int reach = static_cast<int>(std::ceil(2.5 * this->LevelSigma[l] / s[a] - 0.5));
+      this->MassBlock[l][a] = std::clamp(reach, 1, -this->Centre[l][a].First);
+    }
+  }
+  if (adaptive)
+  {
+    this->ChooseLevels(threads);
+  }
+}
+
+void SmoothLabelSurface::ChooseLevels(int threads)
+{
+  const auto& geometry = this->Labels.Geometry;
+  const auto& d = geometry.Dims;
+  const Vec3& sp = geometry.Spacing;
+  const std::size_t total = geometry.NumberOfVoxels();
+  if (total == 0)
+  {
+    return;
+  }
+  // The 13 lattice directions (one of each +- pair) and their lengths (world units).
+  int directions[13][3];
+  double lengths[13];
+  int count = 0;
+  for (int c = -1; c <= 1; ++c)
+    for (int b = -1; b <= 1; ++b)
+      for (int a = -1; a <= 1; ++a)
+        if (c > 0 || (c == 0 && (b > 0 || (b == 0 && a > 0))))
+        {
+          directions[count][0] = a, directions[count][1] = b, directions[count][2] = c;
+          lengths[count++] = std::hypot(a * sp[0], b * sp[1], c * sp[2]);
+        }
+  const double thick = ThicknessPerSigma * this->SigmaWorld; // thinner than this: lowered
+  std::vector<std::uint8_t> own(total, 0);
+  std::atomic<bool> lowered{ false };
+  ParallelFor(0,
+    static_cast<std::int64_t>(d[1]) * d[2],
+    64,
+    threads,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int)
+    {
+      bool any = false;
+      for (std::int64_t row = lo; row < hi; ++row)
+      {
+        const int j = static_cast<int>(row % d[1]), k = static_cast<int>(row / d[1]);
+        for (int i = 0; i < d[0]; ++i)
+        {
+          const std::size_t v = geometry.Index(i, j, k);
+          const std::int32_t label = this->Labels.Material[v];
+          // The outward normal of the label at the centre, from its 26 neighbours of another
+          // label (Outside beyond the grid).
+          Vec3 normal{ 0, 0, 0 };
+          bool boundary = false;
+          for (int c = -1; c <= 1; ++c)
+            for (int b = -1; b <= 1; ++b)
+              for (int a = -1; a <= 1; ++a)
+                if (this->VoxelMaterial(i + a, j + b, k + c) != label)
+                {
+                  const double w = 1.0 / std::hypot(a * sp[0], b * sp[1], c * sp[2]);
+                  normal[0] += a * sp[0] * w, normal[1] += b * sp[1] * w,
+                    normal[2] += c * sp[2] * w;
+                  boundary = true;
+                }
+          if (!boundary)
+          {
+            continue;
+          }
+          // The label's thickness through the centre along the lattice direction nearest to
+          // the normal (the tangent ones cross a thick label near its surface in a short
+          // chord): the run of the label's voxels through it, counted up to `thick`. Without
+          // a normal (neighbours all round) the thinnest direction.
+          const double norm = std::hypot(normal[0], normal[1], normal[2]);
+          double best = -1, thickness = 0;
+          for (int q = 0; q < count; ++q)
+          {
+            const int* u = directions[q];
+            const double along = norm > 1e-9 * lengths[0]
+                                   ? std::abs(u[0] * sp[0] * normal[0] + u[1] * sp[1] * normal[1] +
+                                              u[2] * sp[2] * normal[2]) /
+                                       (lengths[q] * norm)
+                                   : 0.0;
+            if (along < best)
+            {
+              continue;
+            }
+            const int reach = static_cast<int>(std::ceil(thick / lengths[q]));
+            int steps = 1;
+            for (int side = -1; side <= 1; side += 2)
+              for (int t = 1; t <= reach && steps <= reach; ++t, ++steps)
+                if (this->VoxelMaterial(
+                      i + side * t * u[0], j + side * t * u[1], k + side * t * u[2]) != label)
+                  break;
+            const double run = steps * lengths[q];
+            thickness = along > best || norm <= 1e-9 * lengths[0] ? run : std::min(thickness, run);
+            best = along;
+          }
+          // The largest sigma of the ladder that counts the label as thick (or the last).
+          int level = 0;
+          while (level < Levels - 1 && ThicknessPerSigma * this->LevelSigma[level] > thickness)
+            ++level;
+          own[v] = static_cast<std::uint8_t>(level);
+          any = any || level > 0;
+        }
+      }
+      if (any)
+      {
+        lowered = true;
+      }
+    });
+  if (!lowered)
+  {
+    return; // nothing stored
+  }
+  // The largest level within one voxel (26-neighbourhood), separably along x, y, z: the cells
+  // around a lowered centre are evaluated at its scale throughout.
+  this->Level = std::move(own);
+  std::vector<std::uint8_t> line;
+  for (int axis = 0; axis < 3; ++axis)
+  {
+    const std::size_t stride = axis == 0 ? 1 : axis == 1 ? d[0] : std::size_t(d[0]) * d[1];
+    const int length = d[axis];
+    line.resize(length);
+    for (std::size_t v = 0; v < total; ++v)
+    {
+      int ijk[3];
+      this->Labels.Geometry.IJK(v, ijk[0], ijk[1], ijk[2]);
+      if (ijk[axis] != 0)
+      {
+        continue; // each line once, from its first voxel
+      }
+      for (int t = 0; t < length; ++t)
+        line[t] = this->Level[v + t * stride];
+      for (int t = 0; t < length; ++t)
+      {
+        std::uint8_t m = line[t];
+        if (t > 0)
+          m = std::max(m, line[t - 1]);
+        if (t + 1 < length)
+          m = std::max(m, line[t + 1]);
+        this->Level[v + t * stride] = m;
+      }
+    }
+  }
+}
+
+int SmoothLabelSurface::LevelOf(int i, int j, int k) const
+{
+  if (this->Level.empty())
+  {
+    return 0;
+  }
+  const auto& d = this->Labels.Geometry.Dims;
+  i = std::clamp(i, 0, d[0] - 1), j = std::clamp(j, 0, d[1] - 1), k = std::clamp(k, 0, d[2] - 1);
+  return this->Level[this->Labels.Geometry.Index(i, j, k)];
+}
+
+std::size_t SmoothLabelSurface::NumberOfLoweredCentres() const
+{
+  return static_cast<std::size_t>(
+    std::count_if(this->Level.begin(), this->Level.end(), [](std::uint8_t l) { return l > 0; }));
+}
+
+double SmoothLabelSurface::SigmaAt(const Vec3& x, Vec3& gradient, int& level) const
+{
+  gradient = { 0, 0, 0 };
+  level = 0;
+  if (this->Level.empty())
+  {
+    return this->SigmaWorld;
+  }
+  const Vec3& sp = this->Labels.Geometry.Spacing;
+  int base[3];
+  double f[3];
   for (int a = 0; a < 3; ++a)
   {
-    const int reach = static_cast<int>(std::ceil(2.5 * this->SigmaVoxels[a] - 0.5));
-    this->MassBlock[a] = std::clamp(reach, 1, -this->Centre[a].First);
+    const double u = x[a] / sp[a];
+    base[a] = static_cast<int>(std::floor(u));
+    f[a] = u - base[a];
   }
+  int levels[8];
+  bool uniform = true;
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    levels[corner] =
+      this->LevelOf(base[0] + (corner & 1), base[1] + ((corner >> 1) & 1), base[2] + (corner >> 2));
+    uniform = uniform && levels[corner] == levels[0];
+  }
+  if (uniform || (f[0] == 0 && f[1] == 0 && f[2] == 0))
+  {
+    level = levels[0];
+    return this->LevelSigma[level];
+  }
+  level = -1;
+  double sigma = 0;
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    const int di = corner & 1, dj = (corner >> 1) & 1, dk = corner >> 2;
+    const double wx = di ? f[0] : 1 - f[0], wy = dj ? f[1] : 1 - f[1], wz = dk ? f[2] : 1 - f[2];
+    const double value = this->LevelSigma[levels[corner]];
+    sigma += wx * wy * wz * value;
+    gradient[0] += (di ? 1 : -1) * wy * wz / sp[0] * value;
+    gradient[1] += (dj ? 1 : -1) * wx * wz / sp[1] * value;
+    gradient[2] += (dk ? 1 : -1) * wx * wy / sp[2] * value;
+  }
+  return sigma;
 }
 
 bool SmoothLabelSurface::CentreMassNeedsNoRaise(int i, int j, int k, std::int32_t label) const
 {
-  const int* r = this->MassBlock;
-  const AxisWeights* w = this->Centre; // voxel d of a centre's stencil: weight W[d - First]
+  return this->MassProvesNoRaise(i, j, k, label, this->LevelOf(i, j, k));
+}
+
+bool SmoothLabelSurface::MassProvesNoRaise(int i, int j, int k, std::int32_t label, int level) const
+{
+  const int* r = this->MassBlock[level];
+  const AxisWeights* w = this->Centre[level]; // voxel d of a centre's stencil: weight W[d - First]
   const auto& d = this->Labels.Geometry.Dims;
   const bool inX = i - r[0] >= 0 && i + r[0] < d[0];
   double x = 0; // the block's mass along x
@@ -157,24 +380,29 @@ bool SmoothLabelSurface::CentreNeedsNoRaise(int i, int j, int k, std::int32_t la
 
 const SmoothLabelSurface::AxisWeights& SmoothLabelSurface::Weights(int axis,
   double x,
+  double sigma,
+  int level,
   AxisWeights& out,
   int& first) const
 {
   // Voxel i spans [i - 1/2, i + 1/2] in this axis's voxel units u = x / spacing; its weight is
   // the Gaussian mass over that span, its derivative (per world unit) the density difference.
   const double u = x / this->Labels.Geometry.Spacing[axis];
-  const double s = this->SigmaVoxels[axis];
+  const double s = sigma / this->Labels.Geometry.Spacing[axis];
   first = static_cast<int>(std::floor(u - Reach * s - 0.5));
   const int last = static_cast<int>(std::ceil(u + Reach * s + 0.5));
   const int count = std::min(last - first + 1, MaximumStencil);
-  const AxisWeights& centre = this->Centre[axis];
-  if (u == std::floor(u) && first - u == centre.First && count == centre.Count)
+  if (level >= 0)
   {
-    return centre; // the same t (u - first is exact), hence the same weights bit for bit
+    const AxisWeights& centre = this->Centre[level][axis];
+    if (u == std::floor(u) && first - u == centre.First && count == centre.Count)
+    {
+      return centre; // the same t (u - first is exact), hence the same weights bit for bit
+    }
   }
   out.First = first - static_cast<int>(std::floor(u)); // relative, for the centre table
   out.Count = count;
-  const double perWorld = 1.0 / this->SigmaWorld;
+  const double perWorld = 1.0 / sigma;
   for (int n = 0; n <= out.Count; ++n)
   {
     const double t = (u - (first + n - 0.5)) / s;
@@ -209,6 +437,7 @@ bool SmoothLabelSurface::RowSums(const AxisWeights& wx,
   int k,
   const std::int32_t* materials,
   int count,
+  double perWorld,
   const double* whole,
   double* sx,
   double* sdx,
@@ -243,7 +472,6 @@ bool SmoothLabelSurface::RowSums(const AxisWeights& wx,
   }
   // The runs of one label, in order (a run of Outside beyond the grid continues one inside it,
   // and a run longer than RunLength's cap continues itself): each added to its material's sums.
-  const double perWorld = 1.0 / this->SigmaWorld;
   bool any = false, open = false;
   std::int32_t label = Outside;
   int start = 0, position = 0;
@@ -286,9 +514,11 @@ void SmoothLabelSurface::Sum(const std::int32_t* materials,
   int count,
   const AxisWeights* const* w,
   const int* first,
+  double sigma,
   double* values,
   Vec3* gradients,
-  double* h) const
+  double* h,
+  double* lap) const
 {
   // N > 0: count == N, known here, so that the per-row sums stay in registers (a run-time count
   // spilled them to the stack and reloaded them wider than stored: a store-forwarding stall
@@ -296,7 +526,7 @@ void SmoothLabelSurface::Sum(const std::int32_t* materials,
   constexpr int Size = N > 0 ? N : MaximumMaterials;
   const int n = N > 0 ? N : count;
   const bool patch = n == 2;
-  const double perWorld = 1.0 / this->SigmaWorld;
+  const double perWorld = 1.0 / sigma;
   const AxisWeights& wx = *w[0];
   const auto& d = this->Labels.Geometry.Dims;
   const bool inX = first[0] >= 0 && first[0] + wx.Count <= d[0];
@@ -310,8 +540,18 @@ void SmoothLabelSurface::Sum(const std::int32_t* materials,
     {
       // Per material, the row's sums of the x weights and their derivatives.
       double sx[Size] = {}, sdx[Size] = {}, sxx[Size] = {};
-      const bool any = this->RowSums<N>(
-        wx, first[0], inX, first[1] + n1, first[2] + n2, materials, n, whole, sx, sdx, sxx);
+      const bool any = this->RowSums<N>(wx,
+        first[0],
+        inX,
+        first[1] + n1,
+        first[2] + n2,
+        materials,
+        n,
+        perWorld,
+        whole,
+        sx,
+        sdx,
+        sxx);
       if (!any)
       {
         continue;
@@ -335,7 +575,55 @@ void SmoothLabelSurface::Sum(const std::int32_t* materials,
         h[4] += dx * yz[4];
         h[5] += xx * yz[5];
       }
+      if (lap)
+      {
+        for (int q = 0; q < n; ++q)
+          lap[q] += sxx[q] * yz[0] + sx[q] * (yz[1] + yz[2]);
+      }
     }
+  }
+}
+
+void SmoothLabelSurface::EvaluateAt(const std::int32_t* materials,
+  int count,
+  const Vec3& x,
+  double sigma,
+  int level,
+  double* values,
+  Vec3* gradients,
+  double* lap) const
+{
+  AxisWeights scratch[3];
+  const AxisWeights* w[3];
+  int first[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    w[a] = &this->Weights(a, x[a], sigma, level, scratch[a], first[a]);
+  }
+  std::fill(values, values + count, 0.0);
+  std::fill(gradients, gradients + count, Vec3{ 0, 0, 0 });
+  if (lap)
+  {
+    std::fill(lap, lap + count, 0.0);
+  }
+  double h[6] = { 0, 0, 0, 0, 0, 0 }; // Hessian of phi_0 - phi_1: xx yy zz xy xz yz
+  switch (count)
+  {
+    case 1:
+      this->Sum<1>(materials, count, w, first, sigma, values, gradients, h, lap);
+      break;
+    case 2:
+      this->Sum<2>(materials, count, w, first, sigma, values, gradients, h, lap);
+      break;
+    case 3:
+      this->Sum<3>(materials, count, w, first, sigma, values, gradients, h, lap);
+      break;
+    default:
+      this->Sum<0>(materials, count, w, first, sigma, values, gradients, h, lap);
+  }
+  if (count == 2)
+  {
+    this->Deblur(values, gradients, h, sigma);
   }
 }
 
@@ -345,37 +633,28 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
   double* values,
   Vec3* gradients) const
 {
-  AxisWeights scratch[3];
-  const AxisWeights* w[3];
-  int first[3];
-  for (int a = 0; a < 3; ++a)
+  Vec3 grow;
+  int level;
+  const double sigma = this->SigmaAt(x, grow, level);
+  if (grow[0] == 0 && grow[1] == 0 && grow[2] == 0)
   {
-    w[a] = &this->Weights(a, x[a], scratch[a], first[a]);
+    this->EvaluateAt(materials, count, x, sigma, level, values, gradients, nullptr);
+    return;
   }
-  std::fill(values, values + count, 0.0);
-  std::fill(gradients, gradients + count, Vec3{ 0, 0, 0 });
-  double h[6] = { 0, 0, 0, 0, 0, 0 }; // Hessian of phi_0 - phi_1: xx yy zz xy xz yz
-  switch (count)
-  {
-    case 1:
-      this->Sum<1>(materials, count, w, first, values, gradients, h);
-      break;
-    case 2:
-      this->Sum<2>(materials, count, w, first, values, gradients, h);
-      break;
-    case 3:
-      this->Sum<3>(materials, count, w, first, values, gradients, h);
-      break;
-    default:
-      this->Sum<0>(materials, count, w, first, values, gradients, h);
-  }
-  if (count == 2)
-  {
-    this->Deblur(values, gradients, h);
-  }
+  // Where the scale varies, phi also changes with it: d phi / d sigma = sigma Laplacian(phi)
+  // (the heat equation, t = sigma^2 / 2). The deblurring's own change is left out, as its
+  // gradient is (Solve's secant corrects the scale of the step).
+  double lap[MaximumMaterials];
+  this->EvaluateAt(materials, count, x, sigma, level, values, gradients, lap);
+  for (int q = 0; q < count; ++q)
+    for (int a = 0; a < 3; ++a)
+      gradients[q][a] += sigma * lap[q] * grow[a];
 }
 
-void SmoothLabelSurface::Deblur(double* values, const Vec3* gradients, const double* h) const
+void SmoothLabelSurface::Deblur(double* values,
+  const Vec3* gradients,
+  const double* h,
+  double sigma) const
 {
   // f = phi_0 - phi_1, g its gradient: the sum of the principal curvatures of the level set
   // (positive where material 0 is convex) is -div(g / |g|) = -(tr H / |g| - g'Hg / |g|^3).
@@ -391,7 +670,7 @@ void SmoothLabelSurface::Deblur(double* values, const Vec3* gradients, const dou
   const double gHg = h[0] * g[0] * g[0] + h[1] * g[1] * g[1] + h[2] * g[2] * g[2] +
                      2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
   const double curvature = -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
-  const double s = this->SigmaWorld;
+  const double s = sigma;
   const double shift = std::clamp(0.5 * s * s * curvature, -0.25 * s, 0.25 * s);
   values[0] += shift * norm; // the zero level moves by shift toward material 1
 }

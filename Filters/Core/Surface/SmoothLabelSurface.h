@@ -8,6 +8,11 @@
 // number of labels. Smoothing moves a curved surface toward its concave side by sigma^2 times
 // its mean curvature (to first order); for a patch that shift is undone from the curvature of
 // the level set itself (from the Hessian, also exact), limited to sigma / 4.
+// Thickness-adaptive scale: where the Gaussian of sigma makes a voxel centre's own label lose
+// to a neighbour's (a label thinner than the smoothing), sigma is lowered there, down a ladder
+// of Levels scales, to the first at which the centre prefers its label; the levels are dilated
+// by one voxel and interpolated trilinearly between the centres (one byte per voxel, none when
+// every centre keeps the full sigma).
 #pragma once
 
 #include "Surface/ImplicitSurface.h"
@@ -21,16 +26,26 @@ class SmoothLabelSurface : public ImplicitSurface
 public:
   /// labels: kept by reference (must outlive this). sigma: in voxels; the Gaussian is
   /// isotropic in world units, sigma times the geometric mean of the spacings. Clamped to
-  /// [0.1, 4] voxels and to the stencil's size along the finest axis.
-  SmoothLabelSurface(const LabelGrid& labels, double sigma);
+  /// [0.1, 4] voxels and to the stencil's size along the finest axis. adaptive: lower sigma
+  /// where it would make a centre lose its label (see above); threads: for that scan.
+  SmoothLabelSurface(const LabelGrid& labels, double sigma, bool adaptive = true, int threads = 1);
 
   /// The smoothed indicator of material m at world point p.
   double Indicator(std::int32_t m, const Vec3& p) const;
-  /// The standard deviation of the Gaussian in world units.
+  /// The standard deviation of the Gaussian in world units (the largest, where not lowered).
   double Sigma() const { return this->SigmaWorld; }
+  /// The local standard deviation (world units) at grid point x and its gradient; level: the
+  /// ladder's level when uniform over x's cell of centres (or x is a centre), else -1.
+  double SigmaAt(const Vec3& x, Vec3& gradient, int& level) const;
+  /// The ladder's level of the centre (i, j, k) (0: the full sigma), clamped to the grid.
+  int LevelOf(int i, int j, int k) const;
+  /// The number of centres whose level is above 0 (after the dilation).
+  std::size_t NumberOfLoweredCentres() const;
 
   /// Largest number of voxels of the stencil along one axis.
   static constexpr int MaximumStencil = 64;
+  /// The scales of the ladder: sigma 2^(-l/2), l < Levels (not below 0.1 voxel).
+  static constexpr int Levels = 5;
 
 protected:
   void Evaluate(const std::int32_t* materials,
@@ -54,7 +69,13 @@ private:
   };
   /// The weights along `axis` at coordinate x: the table of the voxel centres (Centre) when x is
   /// one, else computed into scratch. first: the stencil's first voxel.
-  const AxisWeights& Weights(int axis, double x, AxisWeights& scratch, int& first) const;
+  /// sigma: world units; level: its ladder's level, or -1 (no table).
+  const AxisWeights& Weights(int axis,
+    double x,
+    double sigma,
+    int level,
+    AxisWeights& scratch,
+    int& first) const;
   /// Adds the row (j, k) of the stencil (Outside beyond the grid) to the sums of the x weights
   /// (sx), their first and second derivatives (sdx, sxx) of each material: a run of one label
   /// sums to the difference of its two boundaries (the weights are cdf differences), a whole
@@ -68,37 +89,60 @@ private:
     int k,
     const std::int32_t* materials,
     int count,
+    double perWorld,
     const double* whole,
     double* sx,
     double* sdx,
     double* sxx) const;
   /// Evaluate's sums over the stencil's rows, into values, gradients and (count 2) h, the
-  /// Hessian of phi_0 - phi_1 (xx yy zz xy xz yz); N: count when > 0 (see the definition).
+  /// Hessian of phi_0 - phi_1 (xx yy zz xy xz yz), and when not null lap, each material's
+  /// Laplacian; N: count when > 0 (see the definition). sigma: world units.
   template<int N>
   void Sum(const std::int32_t* materials,
     int count,
     const AxisWeights* const* w,
     const int* first,
+    double sigma,
     double* values,
     Vec3* gradients,
-    double* h) const;
+    double* h,
+    double* lap) const;
+  /// Evaluate at a given scale (world units; level: its ladder's level or -1); the gradients
+  /// without the scale's own gradient.
+  void EvaluateAt(const std::int32_t* materials,
+    int count,
+    const Vec3& x,
+    double sigma,
+    int level,
+    double* values,
+    Vec3* gradients,
+    double* lap) const;
   /// For a patch: values[0] += the first-order curvature shift (h: the Hessian of
   /// phi_0 - phi_1 as xx yy zz xy xz yz) times |grad(phi_0 - phi_1)|.
-  void Deblur(double* values, const Vec3* gradients, const double* h) const;
+  void Deblur(double* values, const Vec3* gradients, const double* h, double sigma) const;
+  /// CentreMassNeedsNoRaise at the ladder's level.
+  bool MassProvesNoRaise(int i, int j, int k, std::int32_t label, int level) const;
+  /// The ladder's level of every centre (Level): for each centre with another label among its
+  /// 26 neighbours, the first level at which every patch (own, neighbour) prefers its own
+  /// label there by CentreMargin; then the largest level within one voxel.
+  void ChooseLevels(int threads);
 
   const LabelGrid& Labels;
   // Per voxel: the length of its label's run along +x from it (the voxel included), at most
   // 255 (longer than any stencil): a row of the stencil is walked run by run.
   std::vector<std::uint8_t> RunLength;
-  // Per axis, the weights at a voxel centre (the same for every centre: the centre corrections
-  // evaluate there), First relative to the centre; Count 0 until the constructor made them.
-  AxisWeights Centre[3];
+  // Per level and axis, the weights at a voxel centre (the same for every centre of a level:
+  // the centre corrections evaluate there), First relative to the centre; Count 0 until the
+  // constructor made them.
+  AxisWeights Centre[Levels][3];
   double SigmaWorld = 1.0;
-  Vec3 SigmaVoxels{ 1, 1, 1 }; // per axis, in that axis's voxels
+  double LevelSigma[Levels]; // world units, per level
+  // Per voxel, its level (empty: all 0).
+  std::vector<std::uint8_t> Level;
   int Block = 0; // CentreNeedsNoRaise: the half-width (voxels) of a block that proves it, 0: none
-  // CentreMassNeedsNoRaise: per axis, the half-width (voxels) of the block it sums, and the mass
-  // of a label around a centre that proves it.
-  int MassBlock[3] = { 0, 0, 0 };
+  // CentreMassNeedsNoRaise: per level and axis, the half-width (voxels) of the block it sums,
+  // and the mass of a label around a centre that proves it.
+  int MassBlock[Levels][3];
   double NoRaiseMass = 1.0;
 };
 } // namespace voxeltet
