@@ -160,9 +160,10 @@ TEST(SubVoxelSurface, TheTargetFlipsNoVoxelCentre)
 {
   // A plate one voxel thick: a Gaussian of one voxel smooths it below one half everywhere, so
   // the smoothed surface alone would lose it; the centre correction keeps every centre of the
-  // plate inside and its surface about the plate's faces.
+  // plate inside and its surface about the plate's faces. The one global scale (the adaptive
+  // one smooths the plate less, ThinLayersKeepTheirThickness): the correction is what is tested.
   const LabelGrid plate = MakeVolume("thin-plate-1", 40);
-  const SmoothLabelSurface target(plate, 1.0);
+  const SmoothLabelSurface target(plate, 1.0, false);
   const double s = plate.Geometry.Spacing[0];
   EXPECT_LT(target.Indicator(0, { 0, 0, 0 }), 0.5); // the raw smoothed indicator
   std::vector<double> offFace;
@@ -503,4 +504,107 @@ TEST(SubVoxelSurface, CentresWithoutRaiseNeedNone)
   // A larger sigma: no block of at most 7^3 voxels holds the mass the proof needs.
   const ProbeSurface wide(grid, 2.5);
   EXPECT_FALSE(wide.CentreNeedsNoRaise(-5, -5, -5, Outside));
+}
+
+namespace
+{
+/// 20^3 voxels of 1 mm: label 0 below a layer of label 1 `thickness` voxels thick (z from 8)
+/// and label 2 above it; rod: instead a rod of label 1, 2 x 2 voxels, along x inside label 0.
+LabelGrid ThinLayer(int thickness, bool rod)
+{
+  LabelGrid grid;
+  grid.Geometry.Dims = { 20, 20, 20 };
+  grid.LabelValues = { 1, 2, 3 };
+  grid.Material.resize(grid.Geometry.NumberOfVoxels());
+  for (int k = 0; k < 20; ++k)
+    for (int j = 0; j < 20; ++j)
+      for (int i = 0; i < 20; ++i)
+        grid.Material[grid.Geometry.Index(i, j, k)] =
+          rod ? (j >= 9 && j <= 10 && k >= 9 && k <= 10 ? 1 : 0)
+              : (k < 8                ? 0
+                  : k < 8 + thickness ? 1
+                                      : 2);
+  return grid;
+}
+
+/// The largest distance (voxels) from the faces between label 1 and its neighbours, away from
+/// the grid's sides, to their projections onto the target; rod: the face centres only (the
+/// target rounds the rod's edges). failed: the faces not projected.
+double LargestOffFace(const LabelGrid& grid,
+  const SmoothLabelSurface& target,
+  bool rod,
+  int& failed)
+{
+  double largest = 0;
+  failed = 0;
+  for (std::int32_t other : { 0, 2 })
+  {
+    const std::vector<Vec3> points = StaircasePoints(grid, 1, other);
+    for (std::size_t n = 0; n < points.size(); n += rod ? 2 : 1)
+    {
+      const Vec3& p = points[n];
+      if (std::min({ p[0], p[1], p[2] }) < 4 || std::max({ p[0], p[1], p[2] }) > 15)
+      {
+        continue;
+      }
+      Vec3 q;
+      if (!target.ProjectOntoPatch(1, other, p, 2.0, q))
+      {
+        ++failed;
+        continue;
+      }
+      largest = std::max(largest, std::hypot(q[0] - p[0], q[1] - p[1], q[2] - p[2]));
+    }
+  }
+  return largest;
+}
+} // namespace
+
+TEST(SubVoxelSurface, ThinLayersKeepTheirThickness)
+{
+  // A Gaussian of one voxel pulls the faces of a layer one voxel thick to 0.19 voxel from its
+  // centres (so the mesh's chords leave them out: JHU's tracts, 1-3 voxels, section 5.1); the
+  // thickness-adaptive scale smooths such a label less, so that its target stays on the voxel
+  // faces of flat thin layers (within a quarter voxel), while a label thick along its normal
+  // keeps the full scale (no centre of the spheres and tori lowered). Measured with the one
+  // global scale: the layer of 1 voxel 0.31 voxel off its faces, the rod of 2 x 2 voxels 0.35
+  // (adaptive: 0.015 and 0.11).
+  for (const auto& [thickness, rod] :
+    std::vector<std::pair<int, bool>>{ { 1, false }, { 2, false }, { 3, false }, { 2, true } })
+  {
+    SCOPED_TRACE((rod ? "rod " : "layer ") + std::to_string(thickness));
+    const LabelGrid grid = ThinLayer(thickness, rod);
+    const SmoothLabelSurface adaptive(grid, 1.0), global(grid, 1.0, false);
+    int failed = 0, failedGlobal = 0;
+    const double off = LargestOffFace(grid, adaptive, rod, failed);
+    const double offGlobal = LargestOffFace(grid, global, rod, failedGlobal);
+    std::cout << (rod ? "rod " : "layer ") << thickness << ": off the faces " << off
+              << " voxel (global scale " << offGlobal << "), " << adaptive.NumberOfLoweredCentres()
+              << " centres lowered, not projected " << failed << " / " << failedGlobal << "\n";
+    EXPECT_EQ(failed, 0);
+    EXPECT_LE(off, 0.25);
+    if (thickness == 1 || rod)
+    {
+      EXPECT_GT(offGlobal, 0.25); // what the adaptive scale mends
+    }
+    // Every centre keeps its label against each neighbour.
+    Vec3 gradient;
+    for (int k = 4; k < 16; ++k)
+    {
+      const std::int32_t label = MaterialAt(grid, 10, 10, k);
+      for (std::int32_t other : { 0, 1, 2 })
+      {
+        if (other != label)
+        {
+          EXPECT_GT(adaptive.PatchLevel(label, other, { 10, 10, double(k) }, gradient), 0.0);
+        }
+      }
+    }
+  }
+  for (const char* name : { "sphere", "torus" })
+    for (int n : { 50, 100 })
+    {
+      const LabelGrid shape = MakeVolume(name, n);
+      EXPECT_EQ(SmoothLabelSurface(shape, 1.0).NumberOfLoweredCentres(), 0u) << name << " " << n;
+    }
 }

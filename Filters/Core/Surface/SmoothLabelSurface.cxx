@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdlib>
 
 namespace voxeltet
 {
@@ -29,8 +28,6 @@ double NormalPdf(double t)
 }
 
 /// A label thinner than this many sigma (along its normal) gets a smaller sigma (experiment).
-const double ThicknessPerSigma = std::getenv("VT_THICK") ? std::atof(std::getenv("VT_THICK")) : 3.0;
-
 /// Per voxel, the length of the run of its label along +x from it, capped at 255.
 std::vector<std::uint8_t> RunLengths(const LabelGrid& labels)
 {
@@ -153,6 +150,18 @@ void SmoothLabelSurface::ChooseLevels(int threads)
         {
           const std::size_t v = geometry.Index(i, j, k);
           const std::int32_t label = this->Labels.Material[v];
+          // Inside the label (its 3 x 3 x 3 block one label: the nine rows' runs along x)?
+          bool inside = i > 0 && i + 1 < d[0] && j > 0 && j + 1 < d[1] && k > 0 && k + 1 < d[2];
+          for (int c = -1; c <= 1 && inside; ++c)
+            for (int b = -1; b <= 1 && inside; ++b)
+            {
+              const std::size_t w = geometry.Index(i - 1, j + b, k + c);
+              inside = this->Labels.Material[w] == label && this->RunLength[w] >= 3;
+            }
+          if (inside)
+          {
+            continue;
+          }
           // The outward normal of the label at the centre, from its 26 neighbours of another
           // label (Outside beyond the grid).
           Vec3 normal{ 0, 0, 0 };

@@ -44,8 +44,15 @@ public:
 
   /// Largest number of voxels of the stencil along one axis.
   static constexpr int MaximumStencil = 64;
-  /// The scales of the ladder: sigma 2^(-l/2), l < Levels (not below 0.1 voxel).
-  static constexpr int Levels = 5;
+  /// The scales of the ladder: sigma 2^(-l/2), l < Levels (not below 0.1 voxel): down to
+  /// half the scale (JHU 2 mm N 20000 misclassified 0.66 % at a global half, 0.64 % at a
+  /// quarter; the shapes' distances lose from the first step, BENCHMARKS.md session 20).
+  static constexpr int Levels = 3;
+  /// A label thinner than this many sigma along its normal gets the largest sigma of the
+  /// ladder at most its thickness / ThicknessPerSigma: a square rod t = 4 sigma across keeps its
+  /// faces within 0.06 sigma, one of 3 sigma loses 0.2 sigma, one of 2 sigma vanishes (the
+  /// smoothed indicator below 1/2 everywhere).
+  static constexpr double ThicknessPerSigma = 4.0;
 
 protected:
   void Evaluate(const std::int32_t* materials,
