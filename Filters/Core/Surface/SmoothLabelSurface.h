@@ -2,17 +2,18 @@
 // material m, phi_m = the indicator of m's voxels (Outside: the background, the space beyond the
 // image included) convolved with an isotropic Gaussian of standard deviation sigma (world
 // units). The patch between a and b is {phi_a = phi_b}, a curve where several phi are equal.
-// Nothing is stored per voxel: phi and its gradient are computed on demand, exactly (the voxel
-// is a box, so its convolution is a product of differences of error functions), from the labels
-// in a stencil of +-3.5 sigma around the point. Memory: the label grid only, whatever the
-// number of labels. Smoothing moves a curved surface toward its concave side by sigma^2 times
+// No phi is stored: phi and its gradient are computed on demand, exactly (the voxel is a box,
+// so its convolution is a product of differences of error functions), from the labels in a
+// stencil of +-3.5 sigma around the point. Memory: the label grid, a byte per voxel (the run
+// lengths) and, where some label is thin, another (the levels below), whatever the number of
+// labels. Smoothing moves a curved surface toward its concave side by sigma^2 times
 // its mean curvature (to first order); for a patch that shift is undone from the curvature of
 // the level set itself (from the Hessian, also exact), limited to sigma / 4.
-// Thickness-adaptive scale: where the Gaussian of sigma makes a voxel centre's own label lose
-// to a neighbour's (a label thinner than the smoothing), sigma is lowered there, down a ladder
-// of Levels scales, to the first at which the centre prefers its label; the levels are dilated
-// by one voxel and interpolated trilinearly between the centres (one byte per voxel, none when
-// every centre keeps the full sigma).
+// Thickness-adaptive scale: where a label is thinner along its normal than ThicknessPerSigma
+// sigma (the smoothing would shrink it), sigma is lowered, down a ladder of Levels scales, to
+// the largest at most a quarter of the thickness; the levels are dilated by one voxel and
+// interpolated trilinearly between the centres (one byte per voxel, none when no centre is
+// lowered).
 #pragma once
 
 #include "Surface/ImplicitSurface.h"
@@ -27,7 +28,8 @@ public:
   /// labels: kept by reference (must outlive this). sigma: in voxels; the Gaussian is
   /// isotropic in world units, sigma times the geometric mean of the spacings. Clamped to
   /// [0.1, 4] voxels and to the stencil's size along the finest axis. adaptive: lower sigma
-  /// where it would make a centre lose its label (see above); threads: for that scan.
+  /// where a label is thin (see above); false: the one sigma everywhere. threads: for the scan
+  /// of the thicknesses (the result does not depend on it).
   SmoothLabelSurface(const LabelGrid& labels, double sigma, bool adaptive = true, int threads = 1);
 
   /// The smoothed indicator of material m at world point p.
@@ -130,8 +132,8 @@ private:
   /// CentreMassNeedsNoRaise at the ladder's level.
   bool MassProvesNoRaise(int i, int j, int k, std::int32_t label, int level) const;
   /// The ladder's level of every centre (Level): for each centre with another label among its
-  /// 26 neighbours, the first level at which every patch (own, neighbour) prefers its own
-  /// label there by CentreMargin; then the largest level within one voxel.
+  /// 26 neighbours, from its label's thickness along the lattice direction nearest to the
+  /// label's normal there; then the largest level within one voxel.
   void ChooseLevels(int threads);
 
   const LabelGrid& Labels;
