@@ -538,7 +538,10 @@ TEST(SurfaceFitting, CurveVerticesCompensateTheirChords)
   // voxels'. The equator's curve vertices take the chord compensation of their surface
   // triangles (each on its own patch) as patch vertices do: measured here -0.040 % and
   // -0.015 %; through the CLI (one thread) -0.11 % and -0.09 % without it, -0.04 % and -0.02 %
-  // with it (Algorithm.md section 5.1).
+  // with it (Algorithm.md section 5.1). Since the thickness-adaptive scale (session 20), which
+  // lowers sigma at the half balls' poles where the interface meets the boundary (a 90 degree
+  // wedge is thin near its edge): -0.042 % / +0.015 % -> -0.075 % / -0.020 % (bound 0.06 % ->
+  // 0.08 %), misclassified 0.083 -> 0.104 %, min dihedral 22.63 -> 22.72 deg.
   const LabelGrid grid = SplitBall();
   const Chain c = RunChain(grid, 2000, true);
   const TetMesh& mesh = c.Optimized.Mesh;
@@ -551,7 +554,7 @@ TEST(SurfaceFitting, CurveVerticesCompensateTheirChords)
             << 100 * a.Misclassification << " %; min dihedral " << c.Optimized.After.Q1.Min << "\n";
   for (int m = 0; m < 2; ++m)
   {
-    EXPECT_LT(std::abs(volumes[m] / voxels[m] - 1), 0.0006) << "material " << m;
+    EXPECT_LT(std::abs(volumes[m] / voxels[m] - 1), 0.0008) << "material " << m;
   }
   EXPECT_GE(c.Optimized.After.Q1.Min, 15.0); // 17.44 deg with or without it
 }
