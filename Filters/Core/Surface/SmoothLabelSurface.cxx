@@ -27,7 +27,6 @@ double NormalPdf(double t)
   return InverseSqrt2Pi * std::exp(-0.5 * t * t);
 }
 
-/// A label thinner than this many sigma (along its normal) gets a smaller sigma (experiment).
 /// Per voxel, the length of the run of its label along +x from it, capped at 255.
 std::vector<std::uint8_t> RunLengths(const LabelGrid& labels)
 {
@@ -206,7 +205,7 @@ void SmoothLabelSurface::ChooseLevels(int threads)
                       i + side * t * u[0], j + side * t * u[1], k + side * t * u[2]) != label)
                   break;
             const double run = steps * lengths[q];
-            thickness = along > best || norm <= 1e-9 * lengths[0] ? run : std::min(thickness, run);
+            thickness = along > best ? run : std::min(thickness, run); // ties: the thinnest
             best = along;
           }
           // The largest sigma of the ladder that counts the label as thick (or the last).
