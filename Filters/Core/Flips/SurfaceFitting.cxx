@@ -728,15 +728,12 @@ SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
   return r;
 }
 
-SurfaceFit::SurfaceFit(const SurfaceTarget* given,
-  const LabelGrid* labels,
-  double scale,
-  int threads)
+SurfaceFit::SurfaceFit(const SurfaceTarget* given, const LabelGrid* labels, double scale, int pool)
 {
   if (!given && labels)
   {
     this->Own =
-      std::make_unique<SmoothLabelSurface>(*labels, std::clamp(scale, 0.25, 3.0), true, threads);
+      std::make_unique<SmoothLabelSurface>(*labels, std::clamp(scale, 0.25, 3.0), true, pool);
     this->Labels = labels;
   }
   this->Target = given ? given : this->Own.get();

@@ -135,6 +135,10 @@ private:
   /// 26 neighbours, from its label's thickness along the lattice direction nearest to the
   /// label's normal there; then the largest level within one voxel.
   void ChooseLevels(int threads);
+  /// ChooseLevels' level of one centre before the dilation; lengths: of Directions (world).
+  int CentreLevel(int i, int j, int k, const double* lengths) const;
+  /// ChooseLevels' dilation of Level.
+  void DilateLevels();
 
   const LabelGrid& Labels;
   // Per voxel: the length of its label's run along +x from it (the voxel included), at most
