@@ -31,11 +31,12 @@ BoundaryEnhancement::BoundaryEnhancement(TetTopology& topo,
   // then kept per slot as the changes replace tets.
   const int n = this->Topo.NumberOfSlots();
   this->Wrong.assign(n, 0);
+  this->Threads = ResolveThreads(threads);
   StopFlag stop(progress);
   this->Stopped = !ParallelFor(0,
     n,
     512,
-    ResolveThreads(threads),
+    this->Threads,
     &stop,
     [&](std::int64_t lo, std::int64_t hi, int)
     {
@@ -52,6 +53,10 @@ BoundaryEnhancement::BoundaryEnhancement(TetTopology& topo,
 
 namespace
 {
+/// The pops whose covers one parallel prefetch finds (Run, with more than one thread): some
+/// 64 x 100 us of work per parallel loop, and few of them stale by the time they pop.
+constexpr std::size_t PrefetchPops = 64;
+
 /// The inside test of one tet (grid coordinates). The reference test is the sign of the four
 /// sub-volumes (SignedVolume, c in place of p[f]). Each is affine in c: evaluate the plane of
 /// face f instead, and fall back to the reference only when the plane value is within rounding
@@ -362,6 +367,17 @@ std::size_t BoundaryEnhancement::MisassignedVoxels() const
   return wrong;
 }
 
+std::vector<FlipCandidate> BoundaryEnhancement::Candidates(int t) const
+{
+  std::vector<FlipCandidate> candidates(1);
+  candidates[0].Old = { t };
+  candidates[0].New = { { this->Topo.Tet(t), this->Topo.Material(t) } }; // relabelling
+  FlipSelection interior;
+  interior.Surface = false;
+  ProposeFlips(this->Context, interior, t, candidates);
+  return candidates;
+}
+
 // The relabelling of tet t and the interior flips around it, each scored by the misassigned
 // voxels it removes; applied best first, the first valid one that keeps the materials manifold.
 bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touched)
@@ -370,12 +386,7 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
   {
     return false;
   }
-  std::vector<FlipCandidate> candidates(1);
-  candidates[0].Old = { t };
-  candidates[0].New = { { this->Topo.Tet(t), this->Topo.Material(t) } }; // relabelling
-  FlipSelection interior;
-  interior.Surface = false;
-  ProposeFlips(this->Context, interior, t, candidates);
+  std::vector<FlipCandidate> candidates = this->Candidates(t);
   std::vector<std::vector<int>> newWrong(candidates.size());
   for (const ScoredChange& s : this->Score(candidates, floor, newWrong))
   {
@@ -392,10 +403,12 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
 // The candidates above the quality floor that lower the misassigned voxels, best gain first
 // (ties: the better worst quality). newWrong[c]: the misassigned voxels of c's new tets, whose
 // materials become their dominant labels.
-std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
+template<typename CoverFn>
+std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::ScoreWith(
   std::vector<FlipCandidate>& candidates,
   double floor,
-  std::vector<std::vector<int>>& newWrong) const
+  std::vector<std::vector<int>>& newWrong,
+  CoverFn&& coverOf) const
 {
   std::vector<ScoredChange> scored;
   for (std::size_t c = 0; c < candidates.size(); ++c)
@@ -425,7 +438,7 @@ std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
     for (std::size_t i = 0; i < cand.New.size() && after < before; ++i)
     {
       NewTet& n = cand.New[i];
-      const Cover& cover = this->CoverOf(n.V);
+      const Cover& cover = coverOf(n.V);
       const std::int32_t m = this->Dominant(cover, allowed);
       n.Material = m == Outside ? n.Material : m; // no voxel of a cavity label: keep
       newWrong[c].push_back(Misassigned(cover, n.Material));
@@ -441,6 +454,63 @@ std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
     [](const ScoredChange& a, const ScoredChange& b)
     { return a.Gain != b.Gain ? a.Gain > b.Gain : a.Worst > b.Worst; });
   return scored;
+}
+
+std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
+  std::vector<FlipCandidate>& candidates,
+  double floor,
+  std::vector<std::vector<int>>& newWrong) const
+{
+  return this->ScoreWith(candidates,
+    floor,
+    newWrong,
+    [this](const std::array<int, 4>& tet) -> const Cover& { return this->CoverOf(tet); });
+}
+
+void BoundaryEnhancement::Prefetch(const std::vector<int>& tets, double floor)
+{
+  // Per tet the covers it found that Covers lacks (Covers is only read in the loop), filed
+  // after it in tet order; a cover two tets found is the same either way.
+  std::vector<std::vector<std::pair<std::array<int, 4>, Cover>>> found(tets.size());
+  ParallelFor(0,
+    static_cast<std::int64_t>(tets.size()),
+    1,
+    this->Threads,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int)
+    {
+      for (std::int64_t k = lo; k < hi; ++k)
+      {
+        auto& own = found[k];
+        const auto cover = [&](const std::array<int, 4>& tet) -> const Cover&
+        {
+          const auto known = this->Covers.find(tet);
+          if (known != this->Covers.end())
+          {
+            return known->second;
+          }
+          for (const auto& [key, c] : own)
+          {
+            if (key == tet)
+            {
+              return c;
+            }
+          }
+          own.emplace_back(tet, voxeltet::CoverOf(this->Labels, this->Topo, tet));
+          return own.back().second;
+        };
+        std::vector<FlipCandidate> candidates = this->Candidates(tets[k]);
+        std::vector<std::vector<int>> newWrong(candidates.size());
+        this->ScoreWith(candidates, floor, newWrong, cover);
+      }
+    });
+  for (auto& own : found)
+  {
+    for (auto& [key, c] : own)
+    {
+      this->Covers.try_emplace(key, std::move(c));
+    }
+  }
 }
 
 // Replaces the candidate's old tets by its new ones; restores them when a material would be
@@ -505,12 +575,39 @@ std::size_t BoundaryEnhancement::Run(double qualityFloor, Progress* progress)
   std::size_t changes = 0;
   const std::size_t budget = 4 * queue.size() + 1000;
   std::vector<int> touched;
+  std::vector<std::pair<int, int>> ahead;
+  std::vector<int> tets;
   for (std::size_t pops = 0; !queue.empty() && pops < budget; ++pops)
   {
     if (progress && pops % 256 == 0 && progress->ShouldStop())
     {
       this->Stopped = true;
       break;
+    }
+    if (this->Threads > 1 && pops % PrefetchPops == 0)
+    {
+      // The next pops' tets, as the queue holds them now (popped and pushed back: the same
+      // order of pops), their covers found in parallel. What the pops decide is unchanged:
+      // a pop whose tet the earlier ones changed finds fewer of its covers filed.
+      ahead.clear();
+      tets.clear();
+      while (!queue.empty() && ahead.size() < PrefetchPops)
+      {
+        ahead.push_back(queue.top());
+        queue.pop();
+        const int a = -ahead.back().second;
+        if (this->Topo.Alive(a) && this->Wrong[a] > 0)
+        {
+          tets.push_back(a);
+        }
+      }
+      for (const auto& e : ahead)
+      {
+        queue.push(e);
+      }
+      std::sort(tets.begin(), tets.end());
+      tets.erase(std::unique(tets.begin(), tets.end()), tets.end());
+      this->Prefetch(tets, qualityFloor);
     }
     const int t = -queue.top().second;
     queue.pop();

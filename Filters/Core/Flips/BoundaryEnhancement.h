@@ -82,6 +82,8 @@ private:
     }
   };
   static int Misassigned(const Cover& cover, std::int32_t material);
+  /// Tet t's candidates: its relabelling first, then the interior flips around it.
+  std::vector<FlipCandidate> Candidates(int t) const;
   std::int32_t Dominant(const Cover& cover, const std::vector<std::int32_t>& allowed) const;
   bool ImproveTet(int t, double floor, std::vector<int>& touched);
   struct ScoredChange
@@ -93,6 +95,16 @@ private:
   std::vector<ScoredChange> Score(std::vector<FlipCandidate>& candidates,
     double floor,
     std::vector<std::vector<int>>& newWrong) const;
+  /// Score with the covers from coverOf (a tet's vertices -> its Cover).
+  template<typename CoverFn>
+  std::vector<ScoredChange> ScoreWith(std::vector<FlipCandidate>& candidates,
+    double floor,
+    std::vector<std::vector<int>>& newWrong,
+    CoverFn&& coverOf) const;
+  /// With more than one thread: the covers the pops of `tets` would look up, found in
+  /// parallel on the mesh as it is and filed in Covers (a cover depends on its tet's vertices
+  /// only, and no vertex moves here, so a pop then finds the cover it would compute).
+  void Prefetch(const std::vector<int>& tets, double floor);
   bool Apply(const FlipCandidate& cand,
     const std::vector<int>& newWrong,
     std::vector<int>& touched);
@@ -104,6 +116,7 @@ private:
   const LabelGrid& Labels;
   std::vector<int> Wrong; // per slot: misassigned voxels of the tet
   mutable std::unordered_map<std::array<int, 4>, Cover, TetHash> Covers; // CoverOf's
+  int Threads = 1;                                                       // ResolveThreads's
   bool Stopped = false;
 };
 } // namespace voxeltet

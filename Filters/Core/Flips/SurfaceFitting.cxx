@@ -325,25 +325,49 @@ std::vector<Candidate> SurfaceVertices(const TetTopology& topo,
   const std::vector<std::uint8_t>* classes,
   const std::vector<Vec3>* onTarget,
   const std::vector<char>& active,
+  int threads,
   std::vector<std::vector<std::int32_t>>& materials)
 {
+  // Each vertex's materials in parallel, per chunk of ids; the chunks' lists joined in chunk
+  // order keep the ids ascending.
+  constexpr std::int64_t Chunk = 2048;
+  const std::int64_t points = topo.NumberOfPoints();
+  std::vector<std::vector<std::pair<int, std::vector<std::int32_t>>>> found(
+    static_cast<std::size_t>((points + Chunk - 1) / Chunk));
+  ParallelFor(0,
+    points,
+    Chunk,
+    threads,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int)
+    {
+      auto& own = found[static_cast<std::size_t>(lo / Chunk)];
+      for (int v = static_cast<int>(lo); v < static_cast<int>(hi); ++v)
+      {
+        if (!active[v] || topo.VertexTets(v).empty() ||
+            (onTarget && (*onTarget)[v] == topo.Point(v)))
+        {
+          continue;
+        }
+        std::vector<std::int32_t> around = MaterialsAround(topo, v);
+        const bool corner = (classes && (*classes)[v] >= 3) || around.size() > 3;
+        if (around.size() < 2 || (corner && around.size() != 4))
+        {
+          continue; // interior, or a corner with no target point
+        }
+        own.emplace_back(v, std::move(around));
+      }
+    });
   std::vector<Candidate> list;
-  for (int v = 0; v < topo.NumberOfPoints(); ++v)
+  for (auto& own : found)
   {
-    if (!active[v] || topo.VertexTets(v).empty() || (onTarget && (*onTarget)[v] == topo.Point(v)))
+    for (auto& [v, around] : own)
     {
-      continue;
+      Candidate c;
+      c.Vertex = v;
+      list.push_back(c);
+      materials.push_back(std::move(around));
     }
-    std::vector<std::int32_t> around = MaterialsAround(topo, v);
-    const bool corner = (classes && (*classes)[v] >= 3) || around.size() > 3;
-    if (around.size() < 2 || (corner && around.size() != 4))
-    {
-      continue; // interior, or a corner with no target point
-    }
-    Candidate c;
-    c.Vertex = v;
-    list.push_back(c);
-    materials.push_back(std::move(around));
   }
   return list;
 }
@@ -475,7 +499,8 @@ std::size_t Sweep(TetTopology& topo,
   bool first)
 {
   std::vector<std::vector<std::int32_t>> materials;
-  std::vector<Candidate> list = SurfaceVertices(topo, classes, onTarget, active, materials);
+  std::vector<Candidate> list =
+    SurfaceVertices(topo, classes, onTarget, active, ResolveThreads(p.NumberOfThreads), materials);
   ProjectCandidates(topo, target, p, memo, list, materials);
   std::size_t moved = 0;
   std::vector<int> relaxed;
