@@ -53,10 +53,6 @@ BoundaryEnhancement::BoundaryEnhancement(TetTopology& topo,
 
 namespace
 {
-/// The pops whose covers one parallel prefetch finds (Run, with more than one thread): some
-/// 64 x 100 us of work per parallel loop, and few of them stale by the time they pop.
-constexpr std::size_t PrefetchPops = 64;
-
 /// The inside test of one tet (grid coordinates). The reference test is the sign of the four
 /// sub-volumes (SignedVolume, c in place of p[f]). Each is affine in c: evaluate the plane of
 /// face f instead, and fall back to the reference only when the plane value is within rounding
@@ -467,50 +463,64 @@ std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
     [this](const std::array<int, 4>& tet) -> const Cover& { return this->CoverOf(tet); });
 }
 
-void BoundaryEnhancement::Prefetch(const std::vector<int>& tets, double floor)
+bool BoundaryEnhancement::Prefetch(const std::vector<int>& tets, double floor, Progress* progress)
 {
   // Per tet the covers it found that Covers lacks (Covers is only read in the loop), filed
-  // after it in tet order; a cover two tets found is the same either way.
-  std::vector<std::vector<std::pair<std::array<int, 4>, Cover>>> found(tets.size());
-  ParallelFor(0,
-    static_cast<std::int64_t>(tets.size()),
-    1,
-    this->Threads,
-    nullptr,
-    [&](std::int64_t lo, std::int64_t hi, int)
-    {
-      for (std::int64_t k = lo; k < hi; ++k)
-      {
-        auto& own = found[k];
-        const auto cover = [&](const std::array<int, 4>& tet) -> const Cover&
-        {
-          const auto known = this->Covers.find(tet);
-          if (known != this->Covers.end())
-          {
-            return known->second;
-          }
-          for (const auto& [key, c] : own)
-          {
-            if (key == tet)
-            {
-              return c;
-            }
-          }
-          own.emplace_back(tet, voxeltet::CoverOf(this->Labels, this->Topo, tet));
-          return own.back().second;
-        };
-        std::vector<FlipCandidate> candidates = this->Candidates(tets[k]);
-        std::vector<std::vector<int>> newWrong(candidates.size());
-        this->ScoreWith(candidates, floor, newWrong, cover);
-      }
-    });
-  for (auto& own : found)
+  // after the loop in tet order (a cover two tets found is the same either way). In blocks of
+  // tets, so that the covers waiting to be filed stay a few MiB (all at once: aal N 5000's
+  // peak 159 -> 164 MiB at 2 threads).
+  constexpr std::size_t Block = 2048;
+  StopFlag stop(progress);
+  std::vector<std::vector<std::pair<std::array<int, 4>, Cover>>> found;
+  for (std::size_t first = 0; first < tets.size(); first += Block)
   {
-    for (auto& [key, c] : own)
+    const std::size_t count = std::min(Block, tets.size() - first);
+    found.assign(count, {});
+    ParallelFor(0,
+      static_cast<std::int64_t>(count),
+      16,
+      this->Threads,
+      &stop,
+      [&](std::int64_t lo, std::int64_t hi, int)
+      {
+        for (std::int64_t k = lo; k < hi; ++k)
+        {
+          auto& own = found[k];
+          const auto cover = [&](const std::array<int, 4>& tet) -> const Cover&
+          {
+            const auto known = this->Covers.find(tet);
+            if (known != this->Covers.end())
+            {
+              return known->second;
+            }
+            for (const auto& [key, c] : own)
+            {
+              if (key == tet)
+              {
+                return c;
+              }
+            }
+            own.emplace_back(tet, voxeltet::CoverOf(this->Labels, this->Topo, tet));
+            return own.back().second;
+          };
+          std::vector<FlipCandidate> candidates = this->Candidates(tets[first + k]);
+          std::vector<std::vector<int>> newWrong(candidates.size());
+          this->ScoreWith(candidates, floor, newWrong, cover);
+        }
+      });
+    for (auto& own : found)
     {
-      this->Covers.try_emplace(key, std::move(c));
+      for (auto& [key, c] : own)
+      {
+        this->Covers.try_emplace(key, std::move(c));
+      }
+    }
+    if (stop.Requested())
+    {
+      return false;
     }
   }
+  return true;
 }
 
 // Replaces the candidate's old tets by its new ones; restores them when a material would be
@@ -565,49 +575,36 @@ std::size_t BoundaryEnhancement::Run(double qualityFloor, Progress* progress)
     return 0; // stopped during the first count
   }
   std::priority_queue<std::pair<int, int>> queue; // (misassigned voxels, -slot): worst first
+  std::vector<int> queued;
   for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
   {
     if (this->Topo.Alive(t) && this->Wrong[t] > 0)
     {
       queue.push({ this->Wrong[t], -t });
+      queued.push_back(t);
     }
   }
+  if (this->Threads > 1)
+  {
+    // Few pops change the mesh (aal N 5000: 597 changes in 20424 pops), so the covers of the
+    // queued tets' candidates on the mesh as it is are nearly all those the pops look up
+    // (98 %): found in one parallel loop, the rest by the pops.
+    if (!this->Prefetch(queued, qualityFloor, progress))
+    {
+      this->Stopped = true;
+      return 0;
+    }
+  }
+  std::vector<int>().swap(queued);
   std::size_t changes = 0;
   const std::size_t budget = 4 * queue.size() + 1000;
   std::vector<int> touched;
-  std::vector<std::pair<int, int>> ahead;
-  std::vector<int> tets;
   for (std::size_t pops = 0; !queue.empty() && pops < budget; ++pops)
   {
     if (progress && pops % 256 == 0 && progress->ShouldStop())
     {
       this->Stopped = true;
       break;
-    }
-    if (this->Threads > 1 && pops % PrefetchPops == 0)
-    {
-      // The next pops' tets, as the queue holds them now (popped and pushed back: the same
-      // order of pops), their covers found in parallel. What the pops decide is unchanged:
-      // a pop whose tet the earlier ones changed finds fewer of its covers filed.
-      ahead.clear();
-      tets.clear();
-      while (!queue.empty() && ahead.size() < PrefetchPops)
-      {
-        ahead.push_back(queue.top());
-        queue.pop();
-        const int a = -ahead.back().second;
-        if (this->Topo.Alive(a) && this->Wrong[a] > 0)
-        {
-          tets.push_back(a);
-        }
-      }
-      for (const auto& e : ahead)
-      {
-        queue.push(e);
-      }
-      std::sort(tets.begin(), tets.end());
-      tets.erase(std::unique(tets.begin(), tets.end()), tets.end());
-      this->Prefetch(tets, qualityFloor);
     }
     const int t = -queue.top().second;
     queue.pop();

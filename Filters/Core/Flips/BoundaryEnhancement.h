@@ -101,10 +101,11 @@ private:
     double floor,
     std::vector<std::vector<int>>& newWrong,
     CoverFn&& coverOf) const;
-  /// With more than one thread: the covers the pops of `tets` would look up, found in
-  /// parallel on the mesh as it is and filed in Covers (a cover depends on its tet's vertices
-  /// only, and no vertex moves here, so a pop then finds the cover it would compute).
-  void Prefetch(const std::vector<int>& tets, double floor);
+  /// With more than one thread: the covers the pops of `tets` would look up on the mesh as it
+  /// is, found in parallel and filed in Covers (a cover depends on its tet's vertices only,
+  /// and no vertex moves here, so a pop then finds the cover it would compute). Its workers
+  /// poll progress (optional); false when it asked to stop.
+  bool Prefetch(const std::vector<int>& tets, double floor, Progress* progress);
   bool Apply(const FlipCandidate& cand,
     const std::vector<int>& newWrong,
     std::vector<int>& touched);
