@@ -588,7 +588,7 @@ std::size_t BoundaryEnhancement::Run(double qualityFloor, Progress* progress)
   {
     // Few pops change the mesh (aal N 5000: 597 changes in 20424 pops), so the covers of the
     // queued tets' candidates on the mesh as it is are nearly all those the pops look up
-    // (98 %): found in one parallel loop, the rest by the pops.
+    // (98 %): found in parallel first, the rest by the pops.
     if (!this->Prefetch(queued, qualityFloor, progress))
     {
       this->Stopped = true;
