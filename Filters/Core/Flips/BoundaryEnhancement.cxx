@@ -31,11 +31,12 @@ BoundaryEnhancement::BoundaryEnhancement(TetTopology& topo,
   // then kept per slot as the changes replace tets.
   const int n = this->Topo.NumberOfSlots();
   this->Wrong.assign(n, 0);
+  this->Threads = ResolveThreads(threads);
   StopFlag stop(progress);
   this->Stopped = !ParallelFor(0,
     n,
     512,
-    ResolveThreads(threads),
+    this->Threads,
     &stop,
     [&](std::int64_t lo, std::int64_t hi, int)
     {
@@ -362,6 +363,17 @@ std::size_t BoundaryEnhancement::MisassignedVoxels() const
   return wrong;
 }
 
+std::vector<FlipCandidate> BoundaryEnhancement::Candidates(int t) const
+{
+  std::vector<FlipCandidate> candidates(1);
+  candidates[0].Old = { t };
+  candidates[0].New = { { this->Topo.Tet(t), this->Topo.Material(t) } }; // relabelling
+  FlipSelection interior;
+  interior.Surface = false;
+  ProposeFlips(this->Context, interior, t, candidates);
+  return candidates;
+}
+
 // The relabelling of tet t and the interior flips around it, each scored by the misassigned
 // voxels it removes; applied best first, the first valid one that keeps the materials manifold.
 bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touched)
@@ -370,12 +382,7 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
   {
     return false;
   }
-  std::vector<FlipCandidate> candidates(1);
-  candidates[0].Old = { t };
-  candidates[0].New = { { this->Topo.Tet(t), this->Topo.Material(t) } }; // relabelling
-  FlipSelection interior;
-  interior.Surface = false;
-  ProposeFlips(this->Context, interior, t, candidates);
+  std::vector<FlipCandidate> candidates = this->Candidates(t);
   std::vector<std::vector<int>> newWrong(candidates.size());
   for (const ScoredChange& s : this->Score(candidates, floor, newWrong))
   {
@@ -392,10 +399,12 @@ bool BoundaryEnhancement::ImproveTet(int t, double floor, std::vector<int>& touc
 // The candidates above the quality floor that lower the misassigned voxels, best gain first
 // (ties: the better worst quality). newWrong[c]: the misassigned voxels of c's new tets, whose
 // materials become their dominant labels.
-std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
+template<typename CoverFn>
+std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::ScoreWith(
   std::vector<FlipCandidate>& candidates,
   double floor,
-  std::vector<std::vector<int>>& newWrong) const
+  std::vector<std::vector<int>>& newWrong,
+  CoverFn&& coverOf) const
 {
   std::vector<ScoredChange> scored;
   for (std::size_t c = 0; c < candidates.size(); ++c)
@@ -425,7 +434,7 @@ std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
     for (std::size_t i = 0; i < cand.New.size() && after < before; ++i)
     {
       NewTet& n = cand.New[i];
-      const Cover& cover = this->CoverOf(n.V);
+      const Cover& cover = coverOf(n.V);
       const std::int32_t m = this->Dominant(cover, allowed);
       n.Material = m == Outside ? n.Material : m; // no voxel of a cavity label: keep
       newWrong[c].push_back(Misassigned(cover, n.Material));
@@ -441,6 +450,77 @@ std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
     [](const ScoredChange& a, const ScoredChange& b)
     { return a.Gain != b.Gain ? a.Gain > b.Gain : a.Worst > b.Worst; });
   return scored;
+}
+
+std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
+  std::vector<FlipCandidate>& candidates,
+  double floor,
+  std::vector<std::vector<int>>& newWrong) const
+{
+  return this->ScoreWith(candidates,
+    floor,
+    newWrong,
+    [this](const std::array<int, 4>& tet) -> const Cover& { return this->CoverOf(tet); });
+}
+
+bool BoundaryEnhancement::Prefetch(const std::vector<int>& tets, double floor, Progress* progress)
+{
+  // Per tet the covers it found that Covers lacks (Covers is only read in the loop), filed
+  // after the loop in tet order (a cover two tets found is the same either way). In blocks of
+  // tets, so that the covers waiting to be filed stay a few MiB (all at once: aal N 5000's
+  // peak 159 -> 164 MiB at 2 threads).
+  constexpr std::size_t Block = 2048;
+  StopFlag stop(progress);
+  std::vector<std::vector<std::pair<std::array<int, 4>, Cover>>> found;
+  for (std::size_t first = 0; first < tets.size(); first += Block)
+  {
+    const std::size_t count = std::min(Block, tets.size() - first);
+    found.assign(count, {});
+    ParallelFor(0,
+      static_cast<std::int64_t>(count),
+      16,
+      this->Threads,
+      &stop,
+      [&](std::int64_t lo, std::int64_t hi, int)
+      {
+        for (std::int64_t k = lo; k < hi; ++k)
+        {
+          auto& own = found[k];
+          const auto cover = [&](const std::array<int, 4>& tet) -> const Cover&
+          {
+            const auto known = this->Covers.find(tet);
+            if (known != this->Covers.end())
+            {
+              return known->second;
+            }
+            for (const auto& [key, c] : own)
+            {
+              if (key == tet)
+              {
+                return c;
+              }
+            }
+            own.emplace_back(tet, voxeltet::CoverOf(this->Labels, this->Topo, tet));
+            return own.back().second;
+          };
+          std::vector<FlipCandidate> candidates = this->Candidates(tets[first + k]);
+          std::vector<std::vector<int>> newWrong(candidates.size());
+          this->ScoreWith(candidates, floor, newWrong, cover);
+        }
+      });
+    for (auto& own : found)
+    {
+      for (auto& [key, c] : own)
+      {
+        this->Covers.try_emplace(key, std::move(c));
+      }
+    }
+    if (stop.Requested())
+    {
+      return false;
+    }
+  }
+  return true;
 }
 
 // Replaces the candidate's old tets by its new ones; restores them when a material would be
@@ -495,13 +575,27 @@ std::size_t BoundaryEnhancement::Run(double qualityFloor, Progress* progress)
     return 0; // stopped during the first count
   }
   std::priority_queue<std::pair<int, int>> queue; // (misassigned voxels, -slot): worst first
+  std::vector<int> queued;
   for (int t = 0; t < this->Topo.NumberOfSlots(); ++t)
   {
     if (this->Topo.Alive(t) && this->Wrong[t] > 0)
     {
       queue.push({ this->Wrong[t], -t });
+      queued.push_back(t);
     }
   }
+  if (this->Threads > 1)
+  {
+    // Few pops change the mesh (aal N 5000: 597 changes in 20424 pops), so the covers of the
+    // queued tets' candidates on the mesh as it is are nearly all those the pops look up
+    // (98 %): found in parallel first, the rest by the pops.
+    if (!this->Prefetch(queued, qualityFloor, progress))
+    {
+      this->Stopped = true;
+      return 0;
+    }
+  }
+  std::vector<int>().swap(queued);
   std::size_t changes = 0;
   const std::size_t budget = 4 * queue.size() + 1000;
   std::vector<int> touched;
