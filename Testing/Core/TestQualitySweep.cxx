@@ -238,7 +238,7 @@ void Report(const char* what, const FlipOptimizerResult& r)
 
 TEST(QualitySweep, AStalledQueuePassStops)
 {
-  // Blocks of 6 voxels, five labels: the worst tets stay below 12 deg, where passes stall.
+  // Blocks of 6 voxels, five labels: the worst tets stay near 12 deg, where passes stall.
   const LabelGrid grid = MakeCentredGrid({ 32, 32, 32 },
     [](double x, double y, double z) -> long long
     {
@@ -253,11 +253,16 @@ TEST(QualitySweep, AStalledQueuePassStops)
   EXPECT_TRUE(report.Valid()) << report.Summary();
   Report("five-label block cube at 600, optimizer", r);
   EXPECT_GT(r.StalledPasses, 0u);
-  EXPECT_LT(r.StalledPasses, static_cast<std::size_t>(r.Rounds)); // the last pass runs on
   EXPECT_GE(r.After.Q1.Min, r.Before.Q1.Min);
-  // The four-label cube's worst ends above 12 deg: no pass stops early there.
+  // The four-label cube's worst ends above 12 deg: its passes stall too (at any worst since
+  // session 20), and the stop costs it nothing. Measured (session 20): before, with the stop
+  // only below 12 deg, 5 rounds, no stalled pass, 355271 queue pops, 22.50 deg, mean Q4 0.824;
+  // after 5 rounds, 5 stalled passes, 51838 pops, 22.54 deg, mean Q4 0.832.
   const FlipOptimizerResult four = Optimise(FourLabelCube(), 1500);
   Report("four-label cube at 1500, optimizer", four);
   EXPECT_TRUE(CheckTetMesh(four.Mesh).Valid());
-  EXPECT_EQ(four.StalledPasses, 0u);
+  EXPECT_GT(four.StalledPasses, 0u);
+  EXPECT_LT(four.QueuePops, 150000u);
+  EXPECT_GT(four.After.Q1.Min, 22.0);
+  EXPECT_GT(four.After.Q4.Mean, 0.82);
 }

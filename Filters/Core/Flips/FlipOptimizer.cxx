@@ -28,18 +28,25 @@ namespace
 constexpr double ProgressFractions[] = { 0.15, 0.3, 0.45 };
 /// Windows in a row without progress that stop a pass.
 constexpr int StalledWindows = 2;
-/// A window progresses too where the bad tets' summed gap fell by this fraction.
+/// A window of pops, as a fraction of the mesh's tets.
+constexpr double WindowPerTet = 0.5;
+/// A window progresses where the worst's gap to the target, or the bad tets' summed gap, fell
+/// by this fraction of itself.
 constexpr double DeficitProgress = 0.005;
+/// The interior-only passes of the mean-quality sweep after the volume balance (Finish).
+constexpr int FinalMeanPasses = 4;
 
 /// A queue's progress: the worst rank and the tets below each ProgressFractions rank.
 struct QueueProgress
 {
   double Worst = std::numeric_limits<double>::infinity();
+  double WorstGap = 0; // the target's rank less the worst
   std::array<std::size_t, std::size(ProgressFractions)> Below{};
   double Deficit = 0; // the summed rank gaps of the tets below the last fraction to it
 
-  /// Whether this is better than before: the worst rose, a count fell or the gap fell by
-  /// DeficitProgress of itself.
+  /// Whether this is better than before: a count fell, or the worst's gap to the target or
+  /// the bad tets' summed gap fell by DeficitProgress of itself (a rise of the worst by a few
+  /// thousandths of a degree, which the surface fit's moves make, is no progress).
   bool Beyond(const QueueProgress& before) const
   {
     bool fewer = false;
@@ -47,7 +54,7 @@ struct QueueProgress
     {
       fewer = fewer || this->Below[k] < before.Below[k];
     }
-    return fewer || this->Worst > before.Worst ||
+    return fewer || this->WorstGap < (1.0 - DeficitProgress) * before.WorstGap ||
            this->Deficit < (1.0 - DeficitProgress) * before.Deficit;
   }
 };
@@ -74,6 +81,7 @@ QueueProgress MeasureProgress(const TetTopology& topo,
       progress.Deficit += std::max(0.0, ranks.back() - q[t]);
     }
   }
+  progress.WorstGap = RankOf(p.Measure, p.TargetQuality) - progress.Worst;
   return progress;
 }
 
@@ -83,41 +91,33 @@ int SmoothingRounds(const FlipOptimizerParameters& p)
   return p.Smoothing ? std::clamp(p.NumberOfSmoothingPasses, 0, 50) : 0;
 }
 
-/// The rank below which a stalled queue pass stops: the second progress fraction.
-double StallBelow(const FlipOptimizerParameters& p)
-{
-  return RankOf(p.Measure, ProgressFractions[1] * p.TargetQuality);
-}
-
-/// Section 5, a stalled queue: every window of pops (one per tet, stale entries included, as
-/// MaximumNumberOfIterations counts them) the queue's progress is measured; StalledWindows of
-/// them in a row without progress while the worst is below StallBelow stop the pass. The
-/// last round's pass runs on (the worst may still rise there).
+/// Section 5, a stalled queue: every window of pops (half a pop per tet, stale entries
+/// included, as MaximumNumberOfIterations counts them) the queue's progress is measured;
+/// StalledWindows of them in a row without progress stop the pass, at any worst and in every
+/// round.
 class StallWatch
 {
 public:
   StallWatch(const TetTopology& topo,
     const std::vector<double>& q,
     const FlipOptimizerParameters& p,
-    long long tets,
-    bool last)
+    long long tets)
     : Topo(topo)
     , Q(q)
     , P(p)
-    , Window(std::max<long long>(1024, tets))
-    , Last(last)
+    , Window(std::max<long long>(1024, static_cast<long long>(WindowPerTet * tets)))
     , Before(MeasureProgress(topo, q, p))
   {
   }
   /// Whether the pass stops after `pops` pops.
   bool Stalled(long long pops)
   {
-    if (this->Last || pops == 0 || pops % this->Window != 0)
+    if (pops == 0 || pops % this->Window != 0)
     {
       return false;
     }
     const QueueProgress now = MeasureProgress(this->Topo, this->Q, this->P);
-    const bool still = now.Worst < StallBelow(this->P) && !now.Beyond(this->Before);
+    const bool still = !now.Beyond(this->Before);
     this->Windows = still ? this->Windows + 1 : 0;
     this->Before = now;
     return this->Windows == StalledWindows;
@@ -128,7 +128,6 @@ private:
   const std::vector<double>& Q;
   const FlipOptimizerParameters& P;
   long long Window;
-  bool Last;
   QueueProgress Before;
   int Windows = 0; // in a row without progress
 };
@@ -178,9 +177,9 @@ std::size_t Session::QueuePass(double base, double span)
   {
     return operations;
   }
-  // Section 5, a stalled queue: the pops left would go to tets near the target, whose gains
-  // the mean-quality sweep supersedes.
-  StallWatch watch(this->Topo, this->Q, this->P, tets, this->R.Rounds > SmoothingRounds(this->P));
+  // Section 5, a stalled queue: the pops left would go to tets between the worst and the
+  // target, whose gains the mean-quality sweep supersedes (they lower the mean meanwhile).
+  StallWatch watch(this->Topo, this->Q, this->P, tets);
   while (!this->Heap.empty())
   {
     if (pops >= this->P.MaximumNumberOfIterations || this->WorkLeft <= 0)
@@ -301,7 +300,6 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
   {
     this->R.Rounds = round + 1;
     const double span = 1.0 / (rounds + 1);
-    const std::size_t stalled = this->R.StalledPasses;
     std::size_t operations = this->QueuePass(round * span, span);
     if (this->Stopped())
     {
@@ -314,15 +312,14 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
       break;
     }
     // Section 5, rounds without progress: a round after the first (the rescue's bound rises
-    // after it) whose queue ran out and left the bad tets as they were ends the rounds when the
-    // mean-quality sweep follows (SweepRuns); the next rounds would not raise the bad tets
-    // either, and the sweep supersedes their pops on the others (JHU 2 mm N 5000: worst 20.31
-    // deg and none below 18 deg from the first round's fit to the fifth's, mean Q4 falling
-    // 0.758 -> 0.725, 62 % of the optimizer's time). A stalled pass does not end them: the
-    // last one runs on.
+    // after it) that left the bad tets as they were (QueueProgress::Beyond, its pass stalled or
+    // run out) ends the rounds when the mean-quality sweep follows (SweepRuns); the next rounds
+    // would not raise the bad tets either, and the sweep supersedes their pops on the others
+    // (JHU 2 mm N 5000: worst 20.31 deg and none below 18 deg from the first round's fit to
+    // the fifth's, mean Q4 falling 0.758 -> 0.725, 62 % of the optimizer's time).
     const QueueProgress now = MeasureProgress(this->Topo, this->Q, this->P);
-    const bool progressed = round == 0 || this->R.StalledPasses != stalled || now.Beyond(before) ||
-                            !SweepRuns(this->P, this->WorstQuality(), this->Topo);
+    const bool progressed =
+      round == 0 || now.Beyond(before) || !SweepRuns(this->P, this->WorstQuality(), this->Topo);
     before = now;
     if (!progressed || round == rounds || this->R.QueuePops >= this->R.WorkBudget)
     {
@@ -359,7 +356,11 @@ void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
   }
   if (sweep)
   {
-    this->RaiseMeanQuality(1, false);
+    // Inside the materials only: the surface stays where the fit and the balance put it.
+    // FinalMeanPasses, not one: the stalled passes' pops no longer polish the tets near the
+    // target, the sweep does (JHU 2 mm N 5000 with them: mean Q4 0.8198 with three passes here,
+    // 0.8202 with four; BENCHMARKS.md, session 20).
+    this->RaiseMeanQuality(FinalMeanPasses, false);
   }
   FlipOptimizerResult& r = this->R;
   if (this->BudgetHit && r.Reason == StopReason::Converged)
