@@ -26,8 +26,8 @@ struct FlipOptimizerParameters
   /// Tets below this quality are queued; in degrees for MinDihedral, in (0,1] for the ratios
   /// (a value above 1 then means "as far as possible"). Default 40, range [0, 180].
   double TargetQuality = 40.0;
-  /// Budget of queue pops per flip pass (each pop tries every flip on one tet). Default 6e5:
-  /// where a pass reaches it (aal N 20000) its last pops polish tets near the target for little.
+  /// Budget of queue pops per flip pass (each pop tries every flip on one tet). Default 6e5, a
+  /// bound only: a pass stops before it where its pops stall (StalledPasses; aal N 20000).
   int MaximumNumberOfIterations = 600000;
   /// Budget of queue pops over the whole run, per input tet (plus 1000): the run ends in a
   /// time proportional to the mesh size whatever the mesh (a dual mesh needs 0.5-10 pops per
@@ -119,9 +119,9 @@ struct FlipOptimizerResult
   std::size_t VertexMoves = 0;
   /// Queue pops over all passes, and their budget (WorkPerTet x input tets + 1000).
   std::size_t QueuePops = 0, WorkBudget = 0;
-  /// Flip queue passes stopped because two windows of pops (one per tet) no longer raised the
-  /// worst tet nor lowered the counts below 15 / 30 / 45 % of TargetQuality (Algorithm.md
-  /// section 5, a stalled queue; only while the worst is below 30 % of it, never the last).
+  /// Flip queue passes stopped because two windows of pops (half a pop per tet) no longer
+  /// narrowed the worst tet's gap to TargetQuality nor lowered the counts below 15 / 30 / 45 %
+  /// of it (Algorithm.md section 5, a stalled queue; at any worst, in every round).
   std::size_t StalledPasses = 0;
   /// Moves and surface flips refused because the domain boundary would pass through itself
   /// (SurfaceGuard.h): each one would have made tets overlap.
