@@ -457,13 +457,15 @@ TEST(ClusteringSteps, SpreadLabelSitesSplitsALabelWhoseSitesAreFlat)
 }
 
 // The cap of the clustering's density per voxel (ClusterCap.h, Algorithm.md section 3): in a
-// component of one label 24 where it is thick, down to 8 across a thin part; 24 in a component
+// component of one label 24 where it is thick, down to 4 across a thin part; 24 in a component
 // where labels meet. A 40^3 image: a 9 x 9 rod along x (x 0..19) and a 10 x 10 one, both of
 // label 1, in a block of label 1 (x 20..29); apart from it, a 9 x 9 rod of labels 1 and 2 (x
 // 31..39, split at z = 35). Main's cap was 24 everywhere.
 TEST(ClusterCap, TheMinimumClusterFollowsTheThicknessOfOneLabelParts)
 {
-  EXPECT_EQ(ClusterForThickness(1), 8);
+  EXPECT_EQ(ClusterForThickness(1), 4);
+  EXPECT_EQ(ClusterForThickness(6), 4);
+  EXPECT_EQ(ClusterForThickness(7), 5);
   EXPECT_EQ(ClusterForThickness(8), 8);
   EXPECT_EQ(ClusterForThickness(9), 11);
   EXPECT_EQ(ClusterForThickness(10), 16);

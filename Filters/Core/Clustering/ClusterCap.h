@@ -17,10 +17,12 @@ namespace voxeltet
 namespace cvd
 {
 /// The cap's bounds in voxels: 24 where the domain is thick or where labels meet (smaller
-/// clusters there scramble the dual of interleaved labels, Algorithm.md section 3), 8 at the
-/// least (clusters of 1-4 voxels cannot be centroidal on the grid).
+/// clusters there scramble the dual of interleaved labels, Algorithm.md section 3), 4 at the
+/// least (clusters of 1-3 voxels cannot be centroidal on the grid). 8 at the least left the
+/// blunt end of a rod 5 voxels across (the armadillo's ears) 6 clusters within 5 voxels of its
+/// apex, their vertices 2-4 voxels back and none on the end's rim (BENCHMARKS.md session 19).
 constexpr int LargestMinimumCluster = 24;
-constexpr int SmallestMinimumCluster = 8;
+constexpr int SmallestMinimumCluster = 4;
 /// The code of a voxel in a component where labels meet: the cap there is LargestMinimumCluster
 /// or, at a coarse budget, a fraction of the mean cluster (PointDensity, CoarseToFine.cxx).
 constexpr int JunctionMinimumCluster = LargestMinimumCluster + 1;
@@ -33,7 +35,8 @@ constexpr int LastGradedJunctionCode = 255;
 constexpr double JunctionCapGradation = 0.5;
 
 /// The smallest cluster for a part t voxels thick: about a quarter of t across, m = (t / 4)^3,
-/// clamped to [SmallestMinimumCluster, LargestMinimumCluster] (8 up to t = 8, 24 from t = 12).
+/// clamped to [SmallestMinimumCluster, LargestMinimumCluster] (4 up to t = 6, 8 at t = 8, 24
+/// from t = 12).
 int ClusterForThickness(int t);
 
 /// Per voxel of the grid (0 outside the domain): the smallest expected cluster in voxels. In a
