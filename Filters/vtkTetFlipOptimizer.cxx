@@ -61,10 +61,14 @@ bool ReadVertexClasses(vtkUnstructuredGrid* input,
   return true;
 }
 
-/// The image labels with the mesh's material indices (labels the mesh lacks count as outside).
-voxeltet::LabelGrid InMeshMaterials(voxeltet::LabelGrid grid,
-  const std::vector<long long>& meshLabels)
+/// The image labels with the mesh's material indices, in place (labels the mesh lacks count as
+/// outside), when they differ from the image's own; true when they did.
+bool ToMeshMaterials(voxeltet::LabelGrid& grid, const std::vector<long long>& meshLabels)
 {
+  if (grid.LabelValues == meshLabels)
+  {
+    return false;
+  }
   std::vector<std::int32_t> toMesh(grid.LabelValues.size(), voxeltet::Outside);
   for (std::size_t i = 0; i < grid.LabelValues.size(); ++i)
   {
@@ -79,7 +83,7 @@ voxeltet::LabelGrid InMeshMaterials(voxeltet::LabelGrid grid,
     m = m == voxeltet::Outside ? m : toMesh[m];
   }
   grid.LabelValues = meshLabels;
-  return grid;
+  return true;
 }
 
 vtkSmartPointer<vtkDoubleArray> QualityArray(const char* name, const voxeltet::QualitySummary& s)
@@ -223,8 +227,13 @@ bool ReadImage(vtkTetFlipOptimizer* f,
   vtkDataArray* chosen,
   int association,
   ImageInput& in,
-  std::string& error)
+  std::string& error,
+  bool labelsOnly = false)
 {
+  if (labelsOnly)
+  {
+    in.Labels = voxeltet::LabelGrid(); // a grid mapped in place, freed before the new one is read
+  }
   const std::string name = f->GetLabelArrayName() ? f->GetLabelArrayName() : "";
   vtkDataArray* array = SelectImageArray(image, name, chosen, association, error);
   if (!error.empty())
@@ -239,7 +248,8 @@ bool ReadImage(vtkTetFlipOptimizer* f,
   {
     return false;
   }
-  return !(f->GetUseIsoValue() && f->GetFitSurface()) || ReadGreyValues(array, in.Grey, error);
+  return labelsOnly || !(f->GetUseIsoValue() && f->GetFitSurface()) ||
+         ReadGreyValues(array, in.Grey, error);
 }
 
 /// A grey image's fit target, the trilinear iso-surface of its values (Algorithm.md section
@@ -389,12 +399,13 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
     return 0;
   }
   ImageInput in;
+  int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
+  vtkDataArray* chosen = nullptr;
   if (image)
   {
-    int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
-    vtkDataArray* chosen = this->LabelArrayName.empty()
-                             ? this->GetInputArrayToProcess(0, inputVector, association)
-                             : nullptr;
+    chosen = this->LabelArrayName.empty()
+               ? this->GetInputArrayToProcess(0, inputVector, association)
+               : nullptr;
     if (!ReadImage(this, image, chosen, association, in, error))
     {
       vtkErrorMacro(<< "port 1: " << error);
@@ -402,12 +413,12 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
     }
   }
   // In the mesh's material indices: for the enhancement and the surface fit. When the mesh has
-  // every label of the image (the usual case) those are the image's own indices: no copy.
+  // every label of the image (the usual case) those are the image's own indices. Otherwise the
+  // grid is mapped in place (not copied: 4 bytes per image voxel beside the run) and read again
+  // for the agreement after the run.
   const bool enhance = image && (this->BoundaryEnhancement || this->FitSurface);
-  const bool sameLabels = in.Labels.LabelValues == labelValues;
-  const voxeltet::LabelGrid mapped =
-    enhance && !sameLabels ? InMeshMaterials(in.Labels, labelValues) : voxeltet::LabelGrid();
-  const voxeltet::LabelGrid* labels = !enhance ? nullptr : sameLabels ? &in.Labels : &mapped;
+  const bool remapped = enhance && ToMeshMaterials(in.Labels, labelValues);
+  const voxeltet::LabelGrid* labels = enhance ? &in.Labels : nullptr;
   std::unique_ptr<voxeltet::GreyIsoSurface> grey;
   if (!GreyTarget(in, labelValues, this->IsoValue, grey, error))
   {
@@ -428,6 +439,11 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   }
 
   // 6. Write the mesh, the point arrays (same points, same order) and the statistics.
+  if (remapped && !ReadImage(this, image, chosen, association, in, error, true))
+  {
+    vtkErrorMacro(<< "port 1: " << error);
+    return 0;
+  }
   voxeltet::ToUnstructuredGrid(result.Mesh, labelValues, output);
   WriteArrays(input, result, output);
   WriteAgreement(image ? &in.Labels : nullptr, result, labelValues, this->NumberOfThreads, output);

@@ -503,6 +503,18 @@ TEST(DualTetrahedralizer, CoincidentSitesStayDistinctVertices)
   ExpectValid(r, c.Sites.size());
   EXPECT_EQ(r.Statistics.MovedDuplicateSites, 2u);
   EXPECT_FALSE(r.Message.empty());
+  // Moved a quarter of the way to their centroids (here a block's width away): a tiny step
+  // left tets with a near-zero edge, which the optimizer cannot raise where it keeps the
+  // voxel faces (JHU 2 mm N 20000 with the fit off: 0.002 deg).
+  std::vector<Vec3> moved;
+  for (std::size_t v = 0; v < r.SiteOfVertex.size(); ++v)
+    for (int s = 0; s < 3; ++s)
+      if (r.SiteOfVertex[v] == interior[s])
+        moved.push_back(r.Mesh.Points[v]);
+  ASSERT_EQ(moved.size(), 3u);
+  for (int a = 0; a < 3; ++a)
+    for (int b = a + 1; b < 3; ++b)
+      EXPECT_GT(Distance(moved[a], moved[b]), 0.5) << a << " " << b;
 }
 
 TEST(DualTetrahedralizer, AnIsolatedSiteIsRescuedIntoTheMesh)
@@ -639,6 +651,29 @@ void ExpectNoOvergrowth(const DualResult& r)
   EXPECT_EQ(a.MultiplyCoveredVoxels, 0u);
   EXPECT_EQ(r.Mesh.Points.size(), r.SiteOfVertex.size());
 }
+
+// The dual's agreement figures come from its label vote's cell coverage (MeasureVoxels): the
+// same counts as rasterising the mesh again (MeasureLabelAgreement), volumes to rounding.
+void ExpectAgreementAsMeasured(const LabelGrid& grid, const DualResult& r)
+{
+  const MeshLabelAgreement& a = r.Statistics.Agreement;
+  const MeshLabelAgreement b = MeasureLabelAgreement(grid, r.Mesh, 1);
+  EXPECT_EQ(a.ForegroundVoxels, b.ForegroundVoxels);
+  EXPECT_EQ(a.MisclassifiedVoxels, b.MisclassifiedVoxels);
+  EXPECT_EQ(a.UncoveredVoxels, b.UncoveredVoxels);
+  EXPECT_EQ(a.BackgroundVoxelsInTets, b.BackgroundVoxelsInTets);
+  EXPECT_EQ(b.MultiplyCoveredVoxels, 0u);
+  EXPECT_EQ(a.MedianVolumeError, b.MedianVolumeError);
+  ASSERT_EQ(a.Labels.size(), b.Labels.size());
+  for (std::size_t m = 0; m < a.Labels.size(); ++m)
+  {
+    SCOPED_TRACE(m);
+    EXPECT_EQ(a.Labels[m].Voxels, b.Labels[m].Voxels);
+    EXPECT_EQ(a.Labels[m].VoxelsRight, b.Labels[m].VoxelsRight);
+    EXPECT_EQ(a.Labels[m].CoveredVoxels, b.Labels[m].CoveredVoxels);
+    EXPECT_EQ(a.Labels[m].MeshVolume, b.Labels[m].MeshVolume);
+  }
+}
 } // namespace
 
 TEST(DualTetrahedralizer, AOneVoxelShellDoesNotGrowIntoItsHollow)
@@ -653,6 +688,7 @@ TEST(DualTetrahedralizer, AOneVoxelShellDoesNotGrowIntoItsHollow)
   const LabelGrid grid = SphereShell(64, 25, 26);
   const DualResult r = ClusterAndMesh(grid, 343, 0);
   ExpectNoOvergrowth(r);
+  ExpectAgreementAsMeasured(grid, r);
   EXPECT_LT(
     r.Statistics.Agreement.BackgroundVoxelsInTets, r.Statistics.Agreement.ForegroundVoxels / 2);
   // The same mesh whatever the thread count, sites left out included.
@@ -693,6 +729,7 @@ TEST(DualTetrahedralizer, AThickShellAndRandomLabelVolumesKeepTheirVolumes)
     const int clusters = std::max(20, static_cast<int>(grid.NumberOfDomainVoxels() / 30));
     const DualResult r = ClusterAndMesh(grid, clusters, seed);
     ExpectNoOvergrowth(r);
+    ExpectAgreementAsMeasured(grid, r);
     // Measured 0.10 .. 0.35 over these seeds (2026-12-17, this test), almost all of it voxels
     // in no tet (the coarse mesh inside the labels), background in tets at most 0.9 %; with the
     // boundary sites pushed out (2026-12-23): 0.051 .. 0.252, background at most 0.8 %.
