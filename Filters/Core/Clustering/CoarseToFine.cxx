@@ -86,7 +86,7 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
   // codes above it for that cap graded near thin labels (GradeJunctionCaps).
   double sizes[LastGradedJunctionCode + 1] = {};
   double caps[LastGradedJunctionCode + 1] = {};
-  for (int m = EndMinimumCluster; m <= LastGradedJunctionCode; ++m)
+  for (int m = SmallestMinimumCluster; m <= LastGradedJunctionCode; ++m)
   {
     sizes[m] = m >= JunctionMinimumCluster ? JunctionCap(m, junction) : m;
     caps[m] = 1.0 / sizes[m];
@@ -104,7 +104,7 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
   const auto capped = [&]()
   {
     double sum = 0;
-    for (int m = EndMinimumCluster; m <= LastGradedJunctionCode; ++m)
+    for (int m = SmallestMinimumCluster; m <= LastGradedJunctionCode; ++m)
     {
       sum += count[m] * caps[m];
     }
