@@ -45,7 +45,7 @@ void SwapQueue::Clear(const std::vector<std::int32_t>& material, std::size_t clu
     Domain[w] = bits;
     domain += static_cast<std::uint32_t>(CountBits(bits));
   }
-  Threshold.assign(domain, -1.0);
+  Threshold.assign(domain, -1.0f);
   Drift.assign(clusters, 0.0);
   Bounded = false;
   for (auto& refused : Refused)

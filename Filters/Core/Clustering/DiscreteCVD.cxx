@@ -373,8 +373,15 @@ ComponentPlan SelectComponents(const LabelGrid& input,
 }
 
 // Step 4: the level's clusters from seeds (coarsest) or from the coarser level, made connected.
-// Returns false when the level's domain has more components than clusters.
-bool InitialiseLevel(cvd::CVDLevel& level, const cvd::CVDLevel* coarser, int n, std::uint32_t seed)
+// Returns false when the level's domain has more components than clusters. The coarser level
+// and its grid and density in the chain are freed once projected, before the repair's Reset
+// makes this level's queue (level 0's peak: jhu189 N 5000, 4.04 M voxels, 7 MiB).
+bool InitialiseLevel(cvd::CVDLevel& level,
+  std::unique_ptr<cvd::CVDLevel>& coarser,
+  cvd::LevelChain& chain,
+  int l,
+  int n,
+  std::uint32_t seed)
 {
   level.Classify();
   if (coarser)
@@ -384,6 +391,12 @@ bool InitialiseLevel(cvd::CVDLevel& level, const cvd::CVDLevel* coarser, int n, 
   else
   {
     level.SeedAndGrow(n, seed);
+  }
+  coarser.reset();
+  if (l + 1 < chain.NumberOfLevels())
+  {
+    chain.Coarse[l].reset();
+    std::vector<float>().swap(chain.Densities[l + 1]);
   }
   return level.RepairConnectivity() >= 0;
 }
@@ -529,7 +542,7 @@ cvd::PassOutcome PassLevel(cvd::CVDLevel& level,
 // Steps 4-7 over the levels, coarsest first; level 0's passes are the ones reported in
 // EnergyPerPass. A coarse level whose domain has more components than clusters is skipped (level
 // 0 then seeds). Returns the result's reason (Error: level 0 has more components than clusters).
-StopReason ClusterLevels(const cvd::LevelChain& chain,
+StopReason ClusterLevels(cvd::LevelChain& chain,
   const ComponentPlan& plan,
   const ClusteringParameters& parameters,
   int n,
@@ -555,8 +568,7 @@ StopReason ClusterLevels(const cvd::LevelChain& chain,
     const ProgressRange range = l > 0 ? stage.Sub(0.05, 0.30).Sub(k / levels, (k + 1) / levels)
                                       : stage.Sub(0.05 + 0.25 * k / levels, 0.95);
     range.Report(0, "Clustering: initialisation");
-    const bool initialised = InitialiseLevel(*level, coarser.get(), n, parameters.Seed);
-    coarser.reset();
+    const bool initialised = InitialiseLevel(*level, coarser, chain, l, n, parameters.Seed);
     if (!initialised && l > 0)
     {
       result.Levels.push_back(ReportOf(*level, cvd::PassOutcome{}));
@@ -692,7 +704,7 @@ ClusteringResult DiscreteCVD::Run(const LabelGrid& inputGrid,
   // the image or of the density.
   const auto& spacing = inputGrid.Geometry.Spacing;
   const double unit = std::min({ spacing[0], spacing[1], spacing[2] });
-  const cvd::LevelChain chain = cvd::BuildLevels(grid,
+  cvd::LevelChain chain = cvd::BuildLevels(grid,
     std::move(density),
     maximum,
     plan.KeptVoxels,
