@@ -118,7 +118,11 @@ int vtkCVDDualTetrahedralizer::RequestData(vtkInformation*,
   std::vector<std::int32_t> clusterId;
   std::vector<voxeltet::ClusterSite> siteList;
   std::string error;
-  if (!voxeltet::ReadClustering(input, sites, grid, clusterId, siteList, error, this->CropToDomain))
+  // The pipeline releases the input after this run: ClusterId's storage may be taken.
+  const bool consume =
+    inputVector[0]->GetInformationObject(0)->Get(vtkDemandDrivenPipeline::RELEASE_DATA()) != 0;
+  if (!voxeltet::ReadClustering(
+        input, sites, grid, clusterId, siteList, error, this->CropToDomain, consume))
   {
     vtkErrorMacro(<< error);
     return 0;

@@ -163,7 +163,7 @@ int vtkDiscreteCVDClustering::RequestData(vtkInformation*,
   // 4. Run the core.
   this->LastLevelReport.clear();
   voxeltet::ProgressAdapter progress(this);
-  const voxeltet::ClusteringResult result =
+  voxeltet::ClusteringResult result =
     voxeltet::DiscreteCVD(CoreParameters(this)).RunInPlace(grid, std::move(density), progress);
 
   // 5. Map the stop reason (an abort leaves the output empty).

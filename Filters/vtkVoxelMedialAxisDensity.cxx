@@ -24,35 +24,6 @@
 
 vtkStandardNewMacro(vtkVoxelMedialAxisDensity);
 
-namespace
-{
-/// Hands a core array to a new VTK array (no copy: the peak through the pipeline is the
-/// core's own) and empties `values`. A cropped grid's array is first put into the whole image,
-/// `fill` outside the crop.
-template<typename ArrayT, typename T>
-void AddArray(vtkDataSetAttributes* data,
-  const char* name,
-  std::vector<T>& values,
-  const voxeltet::GridCrop& crop,
-  T fill)
-{
-  if (crop.IsCrop())
-  {
-    std::vector<T> full(crop.FullNumberOfVoxels());
-    voxeltet::UncropVoxels(values.data(), crop, fill, full.data());
-    std::vector<T>().swap(values);
-    values.swap(full);
-  }
-  vtkNew<ArrayT> array;
-  array->SetName(name);
-  const vtkIdType count = static_cast<vtkIdType>(values.size());
-  T* held = voxeltet::HeldVectors::Hold(values);
-  array->SetArray(held, count, 0, ArrayT::VTK_DATA_ARRAY_USER_DEFINED);
-  array->SetArrayFreeFunction(&voxeltet::HeldVectors::Release); // after SetArray, which sets free()
-  data->AddArray(array);
-}
-} // namespace
-
 vtkVoxelMedialAxisDensity::vtkVoxelMedialAxisDensity()
 {
   this->SetNumberOfInputPorts(1);
@@ -136,13 +107,14 @@ void WriteArrays(vtkDataSetAttributes* data,
   }
   else
   {
-    AddArray<vtkFloatArray>(data, names::Distance, result.Distance, crop, -1.0f);
-    AddArray<vtkUnsignedCharArray>(
+    voxeltet::AddHeldArray<vtkFloatArray>(data, names::Distance, result.Distance, crop, -1.0f);
+    voxeltet::AddHeldArray<vtkUnsignedCharArray>(
       data, names::MedialAxis, result.MedialAxis, crop, std::uint8_t(0));
-    AddArray<vtkFloatArray>(data, names::LocalFeatureSize, result.LocalFeatureSize, crop, 0.0f);
-    AddArray<vtkFloatArray>(data, names::Size, result.Size, crop, 0.0f);
+    voxeltet::AddHeldArray<vtkFloatArray>(
+      data, names::LocalFeatureSize, result.LocalFeatureSize, crop, 0.0f);
+    voxeltet::AddHeldArray<vtkFloatArray>(data, names::Size, result.Size, crop, 0.0f);
   }
-  AddArray<vtkFloatArray>(data, names::Density, result.Density, crop, 0.0f);
+  voxeltet::AddHeldArray<vtkFloatArray>(data, names::Density, result.Density, crop, 0.0f);
 }
 } // namespace
 

@@ -377,6 +377,15 @@ int MeshClusters(Chain& chain,
   int count)
 {
   chain.Dual->SetInputData(clustered);
+  if (s.LastStage != Stage::Dual)
+  {
+    // The dual reads neither VoxelClass nor, after it, does anything else, and the clustered
+    // image is released after the dual: it may take ClusterId's storage instead of copying it
+    // (the sphere 200^3 N 36000: the dual stage's own peak 194 -> 156 MiB).
+    RemoveVoxelArray(clustered, voxeltet::ArrayNames::VoxelClass);
+    vtkDemandDrivenPipeline::SafeDownCast(chain.Dual->GetInputAlgorithm()->GetExecutive())
+      ->SetReleaseDataFlag(0, 1);
+  }
   if (!RunStage(chain.Dual, Stage::Dual, bar, messages, index, count))
   {
     return Failed;
@@ -388,8 +397,8 @@ int MeshClusters(Chain& chain,
   {
     return FinishMesh(chain.Dual->GetOutput(), s, clustered);
   }
-  // The optimizer needs the labels only: the cluster ids and classes (5 bytes per image voxel)
-  // are freed before it runs.
+  // The optimizer needs the labels only: the cluster ids (4 bytes per image voxel) are freed
+  // before it runs.
   const vtkSmartPointer<vtkUnstructuredGrid> dualMesh = Detach<vtkUnstructuredGrid>(chain.Dual);
   chain.Dual->SetInputData(nullptr);
   clustered = nullptr;

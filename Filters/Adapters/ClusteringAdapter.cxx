@@ -1,5 +1,6 @@
 #include "Adapters/ClusteringAdapter.h"
 
+#include "Adapters/HeldVectors.h"
 #include "Adapters/ImageAdapter.h"
 #include "Common/ArrayNames.h"
 
@@ -81,7 +82,7 @@ struct SiteArrays
 };
 } // namespace
 
-void WriteClustering(const ClusteringResult& result,
+void WriteClustering(ClusteringResult& result,
   const LabelGrid& grid,
   int association,
   const std::string& labelArrayName,
@@ -89,32 +90,13 @@ void WriteClustering(const ClusteringResult& result,
   vtkImageData* image,
   vtkPolyData* sites)
 {
-  // A cropped grid's arrays go back into the whole image (outside the domain: -1 and 0).
-  const bool crop = grid.Crop.IsCrop();
-  const vtkIdType nv =
-    static_cast<vtkIdType>(crop ? grid.Crop.FullNumberOfVoxels() : result.ClusterId.size());
-  vtkNew<vtkIntArray> clusterId;
-  clusterId->SetName(ArrayNames::ClusterId);
-  clusterId->SetNumberOfValues(nv);
-  vtkNew<vtkUnsignedCharArray> voxelClass;
-  voxelClass->SetName(ArrayNames::VoxelClass);
-  voxelClass->SetNumberOfValues(nv);
-  if (crop)
-  {
-    UncropVoxels(result.ClusterId.data(), grid.Crop, -1, clusterId->GetPointer(0));
-    UncropVoxels(result.VoxelClass.data(),
-      grid.Crop,
-      static_cast<unsigned char>(0),
-      voxelClass->GetPointer(0));
-  }
-  else
-  {
-    std::copy(result.ClusterId.begin(), result.ClusterId.end(), clusterId->GetPointer(0));
-    std::copy(result.VoxelClass.begin(), result.VoxelClass.end(), voxelClass->GetPointer(0));
-  }
+  // The result's vectors behind the arrays (a cropped grid's put back into the whole image,
+  // outside the domain: -1 and 0), so that the dual may take ClusterId back (ReadClustering).
   vtkDataSetAttributes* attributes = Attributes(image, association);
-  attributes->AddArray(clusterId);
-  attributes->AddArray(voxelClass);
+  AddHeldArray<vtkIntArray>(
+    attributes, ArrayNames::ClusterId, result.ClusterId, grid.Crop, std::int32_t{ -1 });
+  AddHeldArray<vtkUnsignedCharArray>(
+    attributes, ArrayNames::VoxelClass, result.VoxelClass, grid.Crop, std::uint8_t{ 0 });
 
   SiteArrays arrays(result, grid, backgroundLabel);
   vtkNew<vtkFieldData> field;
@@ -259,12 +241,26 @@ bool ReadSites(vtkImageData* clustered,
   return true;
 }
 /// The ids of the grid's voxels (of its box only when cropped: no full-size copy), straight from
-/// the array's memory when it is the clustering's own int array.
-void ReadClusterIds(vtkDataArray* ids, const LabelGrid& grid, std::vector<std::int32_t>& clusterId)
+/// the array's memory when it is the clustering's own int array; with consume, that array's
+/// vector itself when it can be taken (HeldVectors::Take), cropped in place.
+void ReadClusterIds(vtkDataArray* ids,
+  const LabelGrid& grid,
+  bool consume,
+  std::vector<std::int32_t>& clusterId)
 {
+  const bool crop = grid.Crop.IsCrop();
+  if (consume && HeldVectors::Take(ids, clusterId))
+  {
+    if (crop) // a crop's voxel p is at or after p in the image: the reads stay ahead
+    {
+      CropVoxels(clusterId.data(), grid.Crop.FullDims, grid.Crop.Box, clusterId.data());
+      clusterId.resize(grid.Geometry.NumberOfVoxels());
+      clusterId.shrink_to_fit();
+    }
+    return;
+  }
   clusterId.resize(grid.Geometry.NumberOfVoxels());
   auto* typed = vtkIntArray::SafeDownCast(ids);
-  const bool crop = grid.Crop.IsCrop();
   if (typed && typed->GetNumberOfComponents() == 1)
   {
     const int* all = typed->GetPointer(0);
@@ -298,7 +294,8 @@ bool ReadClustering(vtkImageData* clustered,
   std::vector<std::int32_t>& clusterId,
   std::vector<ClusterSite>& siteList,
   std::string& error,
-  bool crop)
+  bool crop,
+  bool consume)
 {
   vtkFieldData* field = clustered->GetFieldData();
   auto* name = vtkStringArray::SafeDownCast(field->GetAbstractArray(ArrayNames::LabelArrayName));
@@ -326,7 +323,7 @@ bool ReadClustering(vtkImageData* clustered,
     error = "the ClusterId array does not have one value per voxel";
     return false;
   }
-  ReadClusterIds(ids, grid, clusterId);
+  ReadClusterIds(ids, grid, consume, clusterId);
   return ReadSites(clustered, sites, grid, conversion.BackgroundLabel, siteList, error);
 }
 } // namespace voxeltet

@@ -1,6 +1,8 @@
 #include "Adapters/HeldVectors.h"
 
-#include <vtkFloatArray.h>
+#include <vtkAOSDataArrayTemplate.h>
+
+#include <cstdint>
 
 #include <mutex>
 #include <unordered_map>
@@ -46,17 +48,18 @@ void HeldVectors::Release(void* data)
   Remove(data); // the vector is freed here, outside the lock
 }
 
-bool HeldVectors::TakeFloats(vtkDataArray* array, std::vector<float>& out)
+template<typename T>
+bool HeldVectors::Take(vtkDataArray* array, std::vector<T>& out)
 {
-  auto* floats = vtkFloatArray::SafeDownCast(array);
-  if (!floats || floats->GetReferenceCount() != 1 || floats->GetNumberOfValues() == 0)
+  auto* typed = vtkAOSDataArrayTemplate<T>::FastDownCast(array);
+  if (!typed || typed->GetReferenceCount() != 1 || typed->GetNumberOfValues() == 0)
   {
     return false;
   }
-  void* data = floats->GetVoidPointer(0);
+  void* data = typed->GetVoidPointer(0);
   std::unique_ptr<Base> held = Remove(data);
-  auto* vector = dynamic_cast<Held<float>*>(held.get());
-  if (!vector || vector->Values.size() != static_cast<std::size_t>(floats->GetNumberOfValues()))
+  auto* vector = dynamic_cast<Held<T>*>(held.get());
+  if (!vector || vector->Values.size() != static_cast<std::size_t>(typed->GetNumberOfValues()))
   {
     if (held)
     {
@@ -65,7 +68,10 @@ bool HeldVectors::TakeFloats(vtkDataArray* array, std::vector<float>& out)
     return false;
   }
   out.swap(vector->Values);
-  floats->Initialize(); // its free function now finds nothing to free
+  typed->Initialize(); // its free function now finds nothing to free
   return true;
 }
+
+template bool HeldVectors::Take<float>(vtkDataArray*, std::vector<float>&);
+template bool HeldVectors::Take<std::int32_t>(vtkDataArray*, std::vector<std::int32_t>&);
 } // namespace voxeltet

@@ -3,6 +3,11 @@
 // after the run) takes the vector instead of copying it.
 #pragma once
 
+#include "Common/LabelGrid.h"
+
+#include <vtkDataSetAttributes.h>
+#include <vtkNew.h>
+
 #include <memory>
 #include <vector>
 
@@ -29,10 +34,11 @@ public:
   }
   /// The free function of the arrays made with Hold.
   static void Release(void* data);
-  /// The vector behind a float array made with Hold and referenced only once (by the data set
-  /// it is in): the array is emptied (no longer held) and true returned; false otherwise (the
-  /// array untouched).
-  static bool TakeFloats(vtkDataArray* array, std::vector<float>& out);
+  /// The vector behind an array of T (float or std::int32_t) made with Hold and referenced only
+  /// once (by the data set it is in): the array is emptied (no longer held) and true returned;
+  /// false otherwise (the array untouched).
+  template<typename T>
+  static bool Take(vtkDataArray* array, std::vector<T>& out);
 
 private:
   struct Base
@@ -49,4 +55,30 @@ private:
   static void Insert(void* data, std::unique_ptr<Base> held);
   static std::unique_ptr<Base> Remove(void* data);
 };
+
+/// Hands a core array to a new VTK array of `data` (no copy: the peak through the pipeline is
+/// the core's own) and empties `values`. A cropped grid's array is first put into the whole
+/// image, `fill` outside the crop.
+template<typename ArrayT, typename T>
+void AddHeldArray(vtkDataSetAttributes* data,
+  const char* name,
+  std::vector<T>& values,
+  const GridCrop& crop,
+  T fill)
+{
+  if (crop.IsCrop())
+  {
+    std::vector<T> full(crop.FullNumberOfVoxels());
+    UncropVoxels(values.data(), crop, fill, full.data());
+    std::vector<T>().swap(values);
+    values.swap(full);
+  }
+  vtkNew<ArrayT> array;
+  array->SetName(name);
+  const vtkIdType count = static_cast<vtkIdType>(values.size());
+  T* held = HeldVectors::Hold(values);
+  array->SetArray(held, count, 0, ArrayT::VTK_DATA_ARRAY_USER_DEFINED);
+  array->SetArrayFreeFunction(&HeldVectors::Release); // after SetArray, which sets free()
+  data->AddArray(array);
+}
 } // namespace voxeltet

@@ -316,7 +316,7 @@ bool TakeOrCopyDensity(vtkDataArray* density,
     return false;
   }
   const std::size_t numberOfVoxels = grid.Geometry.NumberOfVoxels();
-  if (consume && HeldVectors::TakeFloats(density, out))
+  if (consume && HeldVectors::Take(density, out))
   {
     // In place: a crop's voxel p is at or after p in the image (the reads stay ahead).
     taken = true;

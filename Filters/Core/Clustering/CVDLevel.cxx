@@ -24,15 +24,12 @@ constexpr std::size_t None = std::numeric_limits<std::size_t>::max();
 constexpr std::int64_t Grain = 1 << 16; // voxels per chunk of the parallel loops
 } // namespace
 
-void SwapQueue::Clear(const std::vector<std::int32_t>& material, std::size_t clusters)
+void SwapQueue::IndexDomain(const std::vector<std::int32_t>& material)
 {
   const std::size_t n = material.size();
   const std::size_t words = n / 64 + 1;
-  Current.assign(words, 0);
-  Next.assign(words, 0);
-  Deferred.assign(words, 0);
   Domain.assign(words, 0);
-  DomainBefore.assign(words, 0);
+  DomainBefore.assign(words + 1, 0);
   std::uint32_t domain = 0;
   for (std::size_t w = 0; w < words; ++w)
   {
@@ -45,7 +42,16 @@ void SwapQueue::Clear(const std::vector<std::int32_t>& material, std::size_t clu
     Domain[w] = bits;
     domain += static_cast<std::uint32_t>(CountBits(bits));
   }
-  Threshold.assign(domain, -1.0f);
+  DomainBefore[words] = domain;
+}
+
+void SwapQueue::Clear(std::size_t clusters)
+{
+  const std::size_t words = Domain.size();
+  Current.assign(words, 0);
+  Next.assign(words, 0);
+  Deferred.assign(words, 0);
+  Threshold.assign(DomainBefore.back(), -1.0f);
   Drift.assign(clusters, 0.0);
   Bounded = false;
   for (auto& refused : Refused)
@@ -90,11 +96,14 @@ CVDLevel::CVDLevel(const LabelGrid& grid,
   Queue.MassScale = std::cbrt(VoxelVolume);
   Queue.MaximumSlack = 0.5 * std::cbrt(VoxelVolume);
   Queue.MassShrink = std::exp(-Queue.MaximumSlack / Queue.MassScale);
+  Queue.IndexDomain(grid.Material); // the density's slots (Mass) are needed from the seeding on
 }
 
 double CVDLevel::SeedWeight(std::size_t p) const
 {
-  return Density ? std::pow(static_cast<double>(std::max(Density[p], DensityFloor)), 0.6) : 1.0;
+  return Density
+           ? std::pow(static_cast<double>(std::max(Density[Queue.Slot(p)], DensityFloor)), 0.6)
+           : 1.0;
 }
 
 void CVDLevel::Classify()
@@ -216,7 +225,7 @@ void CVDLevel::Reset()
   const std::size_t n = LevelGrid.Geometry.NumberOfVoxels();
   std::fill(Clusters.begin(), Clusters.end(), ClusterSums{});
   Anchor.assign(Clusters.size(), None);
-  Queue.Clear(LevelGrid.Material, Clusters.size());
+  Queue.Clear(Clusters.size());
   for (std::size_t p = 0; p < n; ++p)
   {
     const std::int32_t c = ClusterId[p];

@@ -87,9 +87,10 @@ struct SwapQueue
   std::vector<std::uint64_t> Current;
   std::vector<std::uint64_t> Next;
   std::vector<std::uint64_t> Deferred;
-  std::vector<float> Threshold;            // per domain voxel, at its Slot (rounded down)
-  std::vector<std::uint64_t> Domain;       // one bit per voxel: in the domain
-  std::vector<std::uint32_t> DomainBefore; // per word of Domain: the domain voxels before it
+  std::vector<float> Threshold;      // per domain voxel, at its Slot (rounded down)
+  std::vector<std::uint64_t> Domain; // one bit per voxel: in the domain
+  std::vector<std::uint32_t>
+    DomainBefore; // per word of Domain: the domain voxels before it; then all
   std::vector<double> Drift;
   std::vector<std::uint8_t> Owner; // per cluster: its slab in this phase (<= 5: bytes stay cached)
   std::vector<int> SlabBounds;     // the first z layer of each slab, then the layer count
@@ -111,9 +112,10 @@ struct SwapQueue
   /// Per slab + 1: the connectivity tests' flood queues.
   std::array<FloodScratch, 7> Scratch;
 
-  /// Empties the queue for the voxels of material (the domain: not Outside) and clusters: every
-  /// voxel to evaluate, no drift.
-  void Clear(const std::vector<std::int32_t>& material, std::size_t clusters);
+  /// Domain and DomainBefore from material (the domain: not Outside), once per level.
+  void IndexDomain(const std::vector<std::int32_t>& material);
+  /// Empties the queue for the domain voxels and clusters: every voxel to evaluate, no drift.
+  void Clear(std::size_t clusters);
   bool InDomain(std::size_t p) const { return (Domain[p >> 6] >> (p & 63)) & 1; }
   /// The index of a domain voxel's threshold: the number of domain voxels before it.
   std::size_t Slot(std::size_t p) const
@@ -128,10 +130,10 @@ struct SwapQueue
 class CVDLevel
 {
 public:
-  /// density: per voxel, or nullptr for uniform; values are floored at densityFloor (> 0) so
-  /// that every cluster has a positive mass. unit: the length unit of the level's coordinates
-  /// (scale-free sums: spacing / unit is about 1); shift: gamma_p = (i,j,k) * spacing / unit +
-  /// shift.
+  /// density: per domain voxel in voxel order (SwapQueue::Slot; LevelChain), or nullptr for
+  /// uniform; values are floored at densityFloor (> 0) so that every cluster has a positive mass.
+  /// unit: the length unit of the level's coordinates (scale-free sums: spacing / unit is about 1);
+  /// shift: gamma_p = (i,j,k) * spacing / unit + shift.
   CVDLevel(const LabelGrid& grid,
     const float* density,
     float densityFloor,
@@ -217,7 +219,7 @@ public:
 private:
   double Mass(std::size_t p) const
   {
-    return Density ? std::max(Density[p], DensityFloor) * VoxelVolume : VoxelVolume;
+    return Density ? std::max(Density[Queue.Slot(p)], DensityFloor) * VoxelVolume : VoxelVolume;
   }
   double SeedWeight(std::size_t p) const;
   void AddBoundaryTerms(std::size_t p, const int ijk[3], Element& e) const;
@@ -271,7 +273,7 @@ private:
   bool CanRemove(std::size_t p, int slab);
 
   const LabelGrid& LevelGrid;
-  const float* Density;
+  const float* Density; // per domain voxel, at its Slot
   float DensityFloor;
   Vec3 LevelSpacing;
   Vec3 GridShift;

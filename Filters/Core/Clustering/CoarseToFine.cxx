@@ -309,6 +309,25 @@ void Coarsen(const LabelGrid& fine,
       }
     });
 }
+
+// values (per voxel of grid, or empty) cut to its domain voxels, in voxel order, in place.
+void KeepDomainValues(const LabelGrid& grid, std::vector<float>& values)
+{
+  if (values.empty())
+  {
+    return;
+  }
+  std::size_t kept = 0;
+  for (std::size_t p = 0; p < values.size(); ++p)
+  {
+    if (grid.Material[p] != Outside)
+    {
+      values[kept++] = values[p];
+    }
+  }
+  values.resize(kept);
+  values.shrink_to_fit();
+}
 } // namespace
 
 LevelChain BuildLevels(const LabelGrid& grid,
@@ -376,6 +395,12 @@ LevelChain BuildLevels(const LabelGrid& grid,
     current = chain.Coarse.back().get();
     currentDensity = chain.Densities.back().data();
     typicalClusters /= 8;
+  }
+  // Each level's density kept for its domain voxels only, in voxel order (the clustering's mass
+  // per domain voxel; the sphere 200^3 level 0: 31.5 -> 12.6 MB).
+  for (std::size_t l = 0; l < chain.Densities.size(); ++l)
+  {
+    KeepDomainValues(chain.Grid(static_cast<int>(l)), chain.Densities[l]);
   }
   // The voxel centres of each level in the unit, level 0 centred (less cancellation).
   const auto& dims = grid.Geometry.Dims;

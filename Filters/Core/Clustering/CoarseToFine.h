@@ -23,7 +23,7 @@ struct LevelChain
 {
   const LabelGrid* Input = nullptr;               // level 0
   std::vector<std::unique_ptr<LabelGrid>> Coarse; // level l >= 1 is Coarse[l - 1]
-  std::vector<std::vector<float>> Densities;      // per level (level 0's empty: uniform)
+  std::vector<std::vector<float>> Densities;      // per level, per domain voxel (empty: uniform)
   std::vector<float> Floors;                      // per level: the density floor
   std::vector<Vec3> Shifts;                       // per level: gamma of voxel (0,0,0), in units
 
@@ -37,9 +37,10 @@ struct LevelChain
 };
 
 /// grid: the domain to cluster; density: the input density (empty: uniform; level 0's density is
-/// computed in its storage) and its maximum over the domain; n clusters over domainVoxels voxels;
-/// junctionFraction: ClusteringParameters::JunctionClusterFraction; unit: the length unit of the
-/// sums.
+/// computed in its storage, then kept for the domain voxels only, in voxel order, as each coarser
+/// level's: CVDLevel reads it at SwapQueue::Slot) and its maximum over the domain; n clusters over
+/// domainVoxels voxels; junctionFraction: ClusteringParameters::JunctionClusterFraction; unit: the
+/// length unit of the sums.
 LevelChain BuildLevels(const LabelGrid& grid,
   std::vector<float> density,
   float maximum,

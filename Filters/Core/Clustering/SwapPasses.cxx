@@ -280,13 +280,13 @@ void CVDLevel::Prefetch(std::size_t w) const
         }
       }
     }
-    if (Density)
+    if (Density) // per domain voxel: at the slot of q
     {
       for (const std::size_t q : { p, p + sy, p - sy, p + sz, p - sz })
       {
         if (q < n) // p - s wraps around below 0 to a large value
         {
-          __builtin_prefetch(Density + q);
+          __builtin_prefetch(Density + Queue.Slot(q));
         }
       }
     }
