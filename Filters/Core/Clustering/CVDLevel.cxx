@@ -24,34 +24,13 @@ constexpr std::size_t None = std::numeric_limits<std::size_t>::max();
 constexpr std::int64_t Grain = 1 << 16; // voxels per chunk of the parallel loops
 } // namespace
 
-void SwapQueue::IndexDomain(const std::vector<std::int32_t>& material)
-{
-  const std::size_t n = material.size();
-  const std::size_t words = n / 64 + 1;
-  Domain.assign(words, 0);
-  DomainBefore.assign(words + 1, 0);
-  std::uint32_t domain = 0;
-  for (std::size_t w = 0; w < words; ++w)
-  {
-    DomainBefore[w] = domain;
-    std::uint64_t bits = 0;
-    for (std::size_t p = 64 * w; p < std::min(n, 64 * w + 64); ++p)
-    {
-      bits |= static_cast<std::uint64_t>(material[p] != Outside) << (p & 63);
-    }
-    Domain[w] = bits;
-    domain += static_cast<std::uint32_t>(CountBits(bits));
-  }
-  DomainBefore[words] = domain;
-}
-
 void SwapQueue::Clear(std::size_t clusters)
 {
   const std::size_t words = Domain.size();
   Current.assign(words, 0);
   Next.assign(words, 0);
   Deferred.assign(words, 0);
-  Threshold.assign(DomainBefore.back(), -1.0f);
+  Threshold.assign(NumberOfDomainVoxels(), -1.0f);
   Drift.assign(clusters, 0.0);
   Bounded = false;
   for (auto& refused : Refused)
@@ -96,7 +75,7 @@ CVDLevel::CVDLevel(const LabelGrid& grid,
   Queue.MassScale = std::cbrt(VoxelVolume);
   Queue.MaximumSlack = 0.5 * std::cbrt(VoxelVolume);
   Queue.MassShrink = std::exp(-Queue.MaximumSlack / Queue.MassScale);
-  Queue.IndexDomain(grid.Material); // the density's slots (Mass) are needed from the seeding on
+  Queue.Build(grid.Material); // the density's slots (Mass) are needed from the seeding on
 }
 
 double CVDLevel::SeedWeight(std::size_t p) const

@@ -17,6 +17,7 @@
 
 #include "Clustering/ClusterConnectivity.h"
 #include "Clustering/ClusterEnergy.h"
+#include "Clustering/DomainIndex.h"
 #include "Clustering/VoxelGraph.h"
 #include "Common/LabelGrid.h"
 #include "Common/Vec3.h"
@@ -34,16 +35,6 @@ namespace voxeltet
 class StopFlag;
 namespace cvd
 {
-/// The set bits of x. std::popcount is a libgcc call without the POPCNT instruction (not in
-/// this build's baseline x86-64; 2 % of the sphere's clustering in perf): the SWAR count, inline.
-inline int CountBits(std::uint64_t x)
-{
-  x = x - ((x >> 1) & 0x5555555555555555ull);
-  x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
-  x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0Full;
-  return static_cast<int>((x * 0x0101010101010101ull) >> 56);
-}
-
 /// One bit per voxel, for the sequential flood fills (a byte per voxel was 8 MB of the sphere
 /// 200^3's peak).
 class VoxelBits
@@ -82,15 +73,12 @@ constexpr std::int32_t Unassigned = -2;
 /// SwapPasses.cxx); -1 when it must be evaluated. The thresholds are kept for the domain voxels
 /// only (Slot: their rank in voxel order), as floats rounded down (a voxel is at worst evaluated
 /// a little early, with the same outcome): 4 bytes per domain voxel.
-struct SwapQueue
+struct SwapQueue : DomainIndex // the level's domain voxels: the slots of their thresholds
 {
   std::vector<std::uint64_t> Current;
   std::vector<std::uint64_t> Next;
   std::vector<std::uint64_t> Deferred;
-  std::vector<float> Threshold;      // per domain voxel, at its Slot (rounded down)
-  std::vector<std::uint64_t> Domain; // one bit per voxel: in the domain
-  std::vector<std::uint32_t>
-    DomainBefore; // per word of Domain: the domain voxels before it; then all
+  std::vector<float> Threshold; // per domain voxel, at its Slot (rounded down)
   std::vector<double> Drift;
   std::vector<std::uint8_t> Owner; // per cluster: its slab in this phase (<= 5: bytes stay cached)
   std::vector<int> SlabBounds;     // the first z layer of each slab, then the layer count
@@ -112,17 +100,8 @@ struct SwapQueue
   /// Per slab + 1: the connectivity tests' flood queues.
   std::array<FloodScratch, 7> Scratch;
 
-  /// Domain and DomainBefore from material (the domain: not Outside), once per level.
-  void IndexDomain(const std::vector<std::int32_t>& material);
   /// Empties the queue for the domain voxels and clusters: every voxel to evaluate, no drift.
   void Clear(std::size_t clusters);
-  bool InDomain(std::size_t p) const { return (Domain[p >> 6] >> (p & 63)) & 1; }
-  /// The index of a domain voxel's threshold: the number of domain voxels before it.
-  std::size_t Slot(std::size_t p) const
-  {
-    const std::uint64_t below = (std::uint64_t(1) << (p & 63)) - 1;
-    return DomainBefore[p >> 6] + static_cast<std::size_t>(CountBits(Domain[p >> 6] & below));
-  }
   /// Queues p for the next pass (atomic: the workers of a phase share the bit set; OR commutes).
   void Enqueue(std::size_t p);
 };

@@ -2,6 +2,7 @@
 #include "Clustering/CoarseToFine.h"
 
 #include "Clustering/ClusterCap.h"
+#include "Clustering/DomainIndex.h"
 
 #include "Common/Parallel.h"
 
@@ -69,6 +70,25 @@ double TypicalClusterVoxels(const std::vector<float>& sites, std::size_t domainV
   return 1.0 / weights[k];
 }
 
+// values (per voxel of grid, or empty) cut to its domain voxels, in voxel order, in place.
+void KeepDomainValues(const LabelGrid& grid, std::vector<float>& values)
+{
+  if (values.empty())
+  {
+    return;
+  }
+  std::size_t kept = 0;
+  for (std::size_t p = 0; p < values.size(); ++p)
+  {
+    if (grid.Material[p] != Outside)
+    {
+      values[kept++] = values[p];
+    }
+  }
+  values.resize(kept);
+  values.shrink_to_fit();
+}
+
 // Water filling of the point density w (summing to total) under the per-voxel caps 1 / m_p:
 // lambda w_p capped at 1 / m_p, lambda such that the sum is n. The voxels are capped in the
 // order of their thresholds 1 / (m_p w_p); with the first k capped, lambda = (n - their caps)
@@ -97,7 +117,8 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
     float W;
     std::uint8_t M;
   };
-  for (std::size_t p = 0; p < w.size(); ++p)
+  const std::size_t size = grid.Material.size();
+  for (std::size_t p = 0; p < size; ++p)
   {
     count[minimum[p]] += grid.Material[p] != Outside;
   }
@@ -112,11 +133,11 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
   };
   std::vector<Weight> sorted;
   sorted.reserve(std::accumulate(std::begin(count), std::end(count), std::size_t{ 0 }));
-  for (std::size_t p = 0; p < w.size(); ++p)
+  for (std::size_t p = 0, k = 0; p < size; ++p)
   {
     if (grid.Material[p] != Outside)
     {
-      sorted.push_back({ w[p], minimum[p] });
+      sorted.push_back({ w[k++], minimum[p] });
     }
   }
   std::fill(std::begin(count), std::end(count), std::size_t{ 0 });
@@ -136,11 +157,12 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
     rest -= v.W;
     ++count[v.M];
   }
-  for (std::size_t p = 0; p < w.size(); ++p)
+  for (std::size_t p = 0, k = 0; p < size; ++p)
   {
     if (grid.Material[p] != Outside)
     {
-      w[p] = static_cast<float>(std::min(lambda * w[p], caps[minimum[p]]));
+      w[k] = static_cast<float>(std::min(lambda * w[k], caps[minimum[p]]));
+      ++k;
     }
   }
   return w;
@@ -197,17 +219,16 @@ std::vector<float> PointDensity(const LabelGrid& grid,
       total += w[p];
       largest = std::max(largest, w[p]);
     }
-    else
-    {
-      w[p] = 0.0f;
-    }
   }
+  // From here on per domain voxel (DomainIndex's slots), before the caps' passes make their own
+  // per-voxel arrays beside it.
+  KeepDomainValues(grid, w);
   const double lambda = n / total;
   if (lambda * largest <= cap)
   {
-    for (std::size_t p = 0; p < size; ++p)
+    for (float& v : w)
     {
-      w[p] = static_cast<float>(lambda * w[p]); // no voxel reaches even the largest cap
+      v = static_cast<float>(lambda * v); // no voxel reaches even the largest cap
     }
     return w;
   }
@@ -220,6 +241,7 @@ std::vector<float> PointDensity(const LabelGrid& grid,
 // domain) and the summed density of the domain children.
 std::int32_t CoarsenBlock(const LabelGrid& fine,
   const float* fineDensity,
+  const DomainIndex* fineSlots,
   float fineFloor,
   int I,
   int J,
@@ -245,7 +267,9 @@ std::int32_t CoarsenBlock(const LabelGrid& fine,
         if (fine.Material[p] != Outside)
         {
           labels[count++] = fine.Material[p];
-          density += fineDensity ? std::max(fineDensity[p], fineFloor) : 1.0f;
+          density += fineDensity
+                       ? std::max(fineDensity[fineSlots ? fineSlots->Slot(p) : p], fineFloor)
+                       : 1.0f;
         }
       }
   if (2 * count < children)
@@ -273,6 +297,7 @@ std::int32_t CoarsenBlock(const LabelGrid& fine,
 // block's mass equal to the sum of its domain children's masses.
 void Coarsen(const LabelGrid& fine,
   const float* fineDensity,
+  const DomainIndex* fineSlots,
   float fineFloor,
   LabelGrid& coarse,
   std::vector<float>& coarseDensity,
@@ -300,7 +325,8 @@ void Coarsen(const LabelGrid& fine,
         int I, J, K;
         coarse.Geometry.IJK(static_cast<std::size_t>(c), I, J, K);
         float density = 0;
-        const std::int32_t material = CoarsenBlock(fine, fineDensity, fineFloor, I, J, K, density);
+        const std::int32_t material =
+          CoarsenBlock(fine, fineDensity, fineSlots, fineFloor, I, J, K, density);
         if (material != Outside)
         {
           coarse.Material[c] = material;
@@ -310,24 +336,6 @@ void Coarsen(const LabelGrid& fine,
     });
 }
 
-// values (per voxel of grid, or empty) cut to its domain voxels, in voxel order, in place.
-void KeepDomainValues(const LabelGrid& grid, std::vector<float>& values)
-{
-  if (values.empty())
-  {
-    return;
-  }
-  std::size_t kept = 0;
-  for (std::size_t p = 0; p < values.size(); ++p)
-  {
-    if (grid.Material[p] != Outside)
-    {
-      values[kept++] = values[p];
-    }
-  }
-  values.resize(kept);
-  values.shrink_to_fit();
-}
 } // namespace
 
 LevelChain BuildLevels(const LabelGrid& grid,
@@ -378,13 +386,25 @@ LevelChain BuildLevels(const LabelGrid& grid,
   // The coarser levels, while their typical clusters keep MinVoxelsPerCluster voxels.
   const LabelGrid* current = &grid;
   const float* currentDensity = chain.Density(0);
+  DomainIndex level0Slots;
+  if (currentDensity)
+  {
+    level0Slots.Build(grid.Material);
+  }
   while (typicalClusters / 8 >= MinVoxelsPerCluster &&
          *std::min_element(current->Geometry.Dims.begin(), current->Geometry.Dims.end()) >=
            2 * MinCoarseDim)
   {
     auto coarse = std::make_unique<LabelGrid>();
     std::vector<float> coarseDensity;
-    Coarsen(*current, currentDensity, chain.Floors.back(), *coarse, coarseDensity, threads);
+    // Level 0's density is per domain voxel already (PointDensity), the coarser ones until the end.
+    Coarsen(*current,
+      currentDensity,
+      current == &grid && currentDensity ? &level0Slots : nullptr,
+      chain.Floors.back(),
+      *coarse,
+      coarseDensity,
+      threads);
     if (coarse->NumberOfDomainVoxels() < MinVoxelsPerCluster * n)
     {
       break;
@@ -396,9 +416,9 @@ LevelChain BuildLevels(const LabelGrid& grid,
     currentDensity = chain.Densities.back().data();
     typicalClusters /= 8;
   }
-  // Each level's density kept for its domain voxels only, in voxel order (the clustering's mass
-  // per domain voxel; the sphere 200^3 level 0: 31.5 -> 12.6 MB).
-  for (std::size_t l = 0; l < chain.Densities.size(); ++l)
+  // The coarser levels' densities kept for their domain voxels only, in voxel order, as level
+  // 0's (the clustering's mass per domain voxel; the sphere 200^3 level 0: 31.5 -> 12.6 MB).
+  for (std::size_t l = 1; l < chain.Densities.size(); ++l)
   {
     KeepDomainValues(chain.Grid(static_cast<int>(l)), chain.Densities[l]);
   }

@@ -37,8 +37,9 @@ struct LevelChain
 };
 
 /// grid: the domain to cluster; density: the input density (empty: uniform; level 0's density is
-/// computed in its storage, then kept for the domain voxels only, in voxel order, as each coarser
-/// level's: CVDLevel reads it at SwapQueue::Slot) and its maximum over the domain; n clusters over
+/// computed in its storage and kept for the domain voxels only, in voxel order, from before the
+/// caps' passes on, as each coarser level's: CVDLevel reads it at DomainIndex::Slot) and its
+/// maximum over the domain; n clusters over
 /// domainVoxels voxels; junctionFraction: ClusteringParameters::JunctionClusterFraction; unit: the
 /// length unit of the sums.
 LevelChain BuildLevels(const LabelGrid& grid,
