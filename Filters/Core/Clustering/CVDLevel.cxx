@@ -30,7 +30,7 @@ void SwapQueue::Clear(std::size_t clusters)
   Current.assign(words, 0);
   Next.assign(words, 0);
   Deferred.assign(words, 0);
-  Threshold.assign(NumberOfDomainVoxels(), -1.0f);
+  Threshold.assign(NumberOfDomainVoxels(), -1.0);
   Drift.assign(clusters, 0.0);
   Bounded = false;
   for (auto& refused : Refused)

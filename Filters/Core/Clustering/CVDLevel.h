@@ -71,14 +71,14 @@ constexpr std::int32_t Unassigned = -2;
 /// on the summed drift of its cluster and its neighbours' clusters, up to which no move of the
 /// voxel can gain (the drift at its last evaluation plus what its moves' gains allow, see
 /// SwapPasses.cxx); -1 when it must be evaluated. The thresholds are kept for the domain voxels
-/// only (Slot: their rank in voxel order), as floats rounded down (a voxel is at worst evaluated
-/// a little early, with the same outcome): 4 bytes per domain voxel.
+/// only (Slot: their rank in voxel order), 8 bytes per domain voxel instead of per voxel of the
+/// level's box (doubles: see Documentation/Algorithm.md section 3 on floats).
 struct SwapQueue : DomainIndex // the level's domain voxels: the slots of their thresholds
 {
   std::vector<std::uint64_t> Current;
   std::vector<std::uint64_t> Next;
   std::vector<std::uint64_t> Deferred;
-  std::vector<float> Threshold; // per domain voxel, at its Slot (rounded down)
+  std::vector<double> Threshold; // per domain voxel, at its Slot
   std::vector<double> Drift;
   std::vector<std::uint8_t> Owner; // per cluster: its slab in this phase (<= 5: bytes stay cached)
   std::vector<int> SlabBounds;     // the first z layer of each slab, then the layer count

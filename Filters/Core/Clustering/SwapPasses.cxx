@@ -45,24 +45,13 @@ constexpr std::size_t PrefetchWords = 8;
 
 // The drifts and thresholds are read by the workers of other slabs (a voxel next to a foreign
 // cluster reads that cluster's drift): relaxed atomics, plain moves on x86-64.
-template<typename T>
-T LoadRelaxed(const std::vector<T>& values, std::size_t i)
+double LoadRelaxed(const std::vector<double>& values, std::size_t i)
 {
-  return std::atomic_ref<T>(const_cast<T&>(values[i])).load(std::memory_order_relaxed);
+  return std::atomic_ref<double>(const_cast<double&>(values[i])).load(std::memory_order_relaxed);
 }
-template<typename T>
-void StoreRelaxed(std::vector<T>& values, std::size_t i, T value)
+void StoreRelaxed(std::vector<double>& values, std::size_t i, double value)
 {
-  std::atomic_ref<T>(values[i]).store(value, std::memory_order_relaxed);
-}
-
-// A threshold as a float (SwapQueue::Threshold), rounded down: a voxel is at worst evaluated a
-// little before its bound, where it finds no move, so the moves are the same as with the double.
-float ThresholdBelow(double bound)
-{
-  const float t = static_cast<float>(bound);
-  return static_cast<double>(t) > bound ? std::nextafter(t, -std::numeric_limits<float>::infinity())
-                                        : t;
+  std::atomic_ref<double>(values[i]).store(value, std::memory_order_relaxed);
 }
 
 // The slack of a voxel evaluated on all its faces without a move: how far its clusters may drift
@@ -240,10 +229,10 @@ void CVDLevel::Prefetch(std::size_t w) const
   const std::int32_t* labels = LevelGrid.Material.data();
   if (w + 1 < Queue.DomainBefore.size() && Queue.DomainBefore[w + 1] > Queue.DomainBefore[w])
   {
-    // The thresholds of the word's domain voxels: at most 64 floats from its first slot.
-    const float* first = Queue.Threshold.data() + Queue.DomainBefore[w];
-    const float* last = Queue.Threshold.data() + Queue.DomainBefore[w + 1] - 1;
-    for (const float* t = first; t <= last; t += 16)
+    // The thresholds of the word's domain voxels: at most 64 doubles from its first slot.
+    const double* first = Queue.Threshold.data() + Queue.DomainBefore[w];
+    const double* last = Queue.Threshold.data() + Queue.DomainBefore[w + 1] - 1;
+    for (const double* t = first; t <= last; t += 8)
     {
       __builtin_prefetch(t);
     }
@@ -280,13 +269,13 @@ void CVDLevel::Prefetch(std::size_t w) const
         }
       }
     }
-    if (Density) // per domain voxel: at the slot of q
+    if (Density) // per domain voxel: the line of the first slot of q's word (no count)
     {
       for (const std::size_t q : { p, p + sy, p - sy, p + sz, p - sz })
       {
         if (q < n) // p - s wraps around below 0 to a large value
         {
-          __builtin_prefetch(Density + Queue.Slot(q));
+          __builtin_prefetch(Density + Queue.DomainBefore[q >> 6] + (q & 48));
         }
       }
     }
@@ -372,7 +361,7 @@ int CVDLevel::Visit(std::size_t p, int slab)
     {
       // Rounding: a little less than the bound, less the rounding of the two sums of drifts.
       slack = std::max(0.0, slack * (1 - 1e-9) - MinimumDrift * Queue.MassScale - 1e-14 * drift);
-      StoreRelaxed(Queue.Threshold, slot, ThresholdBelow(drift + slack));
+      StoreRelaxed(Queue.Threshold, slot, drift + slack);
     }
   }
   return foreign ? VisitDeferred : VisitQueued;
@@ -524,12 +513,12 @@ void CVDLevel::Move(std::size_t p, const Element& e, std::int32_t to)
   // before the new id is visible to another slab (Visit's acquire fence).
   std::size_t nb[6];
   const int k = VoxelNeighbours.Neighbours(p, nb);
-  StoreRelaxed(Queue.Threshold, Queue.Slot(p), -1.0f);
+  StoreRelaxed(Queue.Threshold, Queue.Slot(p), -1.0);
   for (int t = 0; t < k; ++t)
   {
     if (Queue.InDomain(nb[t]))
     {
-      StoreRelaxed(Queue.Threshold, Queue.Slot(nb[t]), -1.0f);
+      StoreRelaxed(Queue.Threshold, Queue.Slot(nb[t]), -1.0);
     }
   }
   std::atomic_thread_fence(std::memory_order_release);
