@@ -24,28 +24,13 @@ constexpr std::size_t None = std::numeric_limits<std::size_t>::max();
 constexpr std::int64_t Grain = 1 << 16; // voxels per chunk of the parallel loops
 } // namespace
 
-void SwapQueue::Clear(const std::vector<std::int32_t>& material, std::size_t clusters)
+void SwapQueue::Clear(std::size_t clusters)
 {
-  const std::size_t n = material.size();
-  const std::size_t words = n / 64 + 1;
+  const std::size_t words = Domain.size();
   Current.assign(words, 0);
   Next.assign(words, 0);
   Deferred.assign(words, 0);
-  Domain.assign(words, 0);
-  DomainBefore.assign(words, 0);
-  std::uint32_t domain = 0;
-  for (std::size_t w = 0; w < words; ++w)
-  {
-    DomainBefore[w] = domain;
-    std::uint64_t bits = 0;
-    for (std::size_t p = 64 * w; p < std::min(n, 64 * w + 64); ++p)
-    {
-      bits |= static_cast<std::uint64_t>(material[p] != Outside) << (p & 63);
-    }
-    Domain[w] = bits;
-    domain += static_cast<std::uint32_t>(CountBits(bits));
-  }
-  Threshold.assign(domain, -1.0);
+  Threshold.assign(NumberOfDomainVoxels(), -1.0);
   Drift.assign(clusters, 0.0);
   Bounded = false;
   for (auto& refused : Refused)
@@ -90,11 +75,14 @@ CVDLevel::CVDLevel(const LabelGrid& grid,
   Queue.MassScale = std::cbrt(VoxelVolume);
   Queue.MaximumSlack = 0.5 * std::cbrt(VoxelVolume);
   Queue.MassShrink = std::exp(-Queue.MaximumSlack / Queue.MassScale);
+  Queue.Build(grid.Material); // the density's slots (Mass) are needed from the seeding on
 }
 
 double CVDLevel::SeedWeight(std::size_t p) const
 {
-  return Density ? std::pow(static_cast<double>(std::max(Density[p], DensityFloor)), 0.6) : 1.0;
+  return Density
+           ? std::pow(static_cast<double>(std::max(Density[Queue.Slot(p)], DensityFloor)), 0.6)
+           : 1.0;
 }
 
 void CVDLevel::Classify()
@@ -216,7 +204,7 @@ void CVDLevel::Reset()
   const std::size_t n = LevelGrid.Geometry.NumberOfVoxels();
   std::fill(Clusters.begin(), Clusters.end(), ClusterSums{});
   Anchor.assign(Clusters.size(), None);
-  Queue.Clear(LevelGrid.Material, Clusters.size());
+  Queue.Clear(Clusters.size());
   for (std::size_t p = 0; p < n; ++p)
   {
     const std::int32_t c = ClusterId[p];

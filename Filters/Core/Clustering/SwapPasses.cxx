@@ -269,13 +269,13 @@ void CVDLevel::Prefetch(std::size_t w) const
         }
       }
     }
-    if (Density)
+    if (Density) // per domain voxel: the line of the first slot of q's word (no count)
     {
       for (const std::size_t q : { p, p + sy, p - sy, p + sz, p - sz })
       {
         if (q < n) // p - s wraps around below 0 to a large value
         {
-          __builtin_prefetch(Density + q);
+          __builtin_prefetch(Density + Queue.DomainBefore[q >> 6] + (q & 48));
         }
       }
     }
