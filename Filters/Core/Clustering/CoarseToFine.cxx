@@ -338,6 +338,42 @@ void Coarsen(const LabelGrid& fine,
 
 } // namespace
 
+namespace
+{
+/// Level 0's sites per voxel w turned into the mass rho' = w^(5/3) in place; returns the least
+/// positive one (1 for an empty level). In parallel: a pow per voxel was half of BuildLevels; the
+/// floor is a minimum, the same in any order.
+float ToMassDensity(std::vector<float>& level0, int threads)
+{
+  if (level0.empty())
+  {
+    return 1.0f;
+  }
+  return ParallelReduce(
+    0,
+    static_cast<std::int64_t>(level0.size()),
+    1 << 16,
+    threads,
+    nullptr,
+    std::numeric_limits<float>::max(),
+    [&](std::int64_t lo, std::int64_t hi)
+    {
+      float floor = std::numeric_limits<float>::max();
+      for (std::int64_t p = lo; p < hi; ++p)
+      {
+        float& w = level0[p];
+        if (w > 0)
+        {
+          w = static_cast<float>(std::pow(static_cast<double>(w), 5.0 / 3.0));
+          floor = std::min(floor, w);
+        }
+      }
+      return floor;
+    },
+    [](float a, float b) { return std::min(a, b); });
+}
+} // namespace
+
 LevelChain BuildLevels(const LabelGrid& grid,
   std::vector<float> density,
   float maximum,
@@ -354,35 +390,7 @@ LevelChain BuildLevels(const LabelGrid& grid,
     PointDensity(grid, std::move(density), maximum, domainVoxels, n, junctionFraction, threads));
   std::vector<float>& level0 = chain.Densities[0];
   double typicalClusters = TypicalClusterVoxels(level0, domainVoxels, n);
-  float level0Floor = 1.0f;
-  if (!level0.empty())
-  {
-    // In parallel (a pow per voxel was half of BuildLevels); the floor is a minimum, the same in
-    // any order.
-    level0Floor = ParallelReduce(
-      0,
-      static_cast<std::int64_t>(level0.size()),
-      1 << 16,
-      threads,
-      nullptr,
-      std::numeric_limits<float>::max(),
-      [&](std::int64_t lo, std::int64_t hi)
-      {
-        float floor = std::numeric_limits<float>::max();
-        for (std::int64_t p = lo; p < hi; ++p)
-        {
-          float& w = level0[p];
-          if (w > 0)
-          {
-            w = static_cast<float>(std::pow(static_cast<double>(w), 5.0 / 3.0));
-            floor = std::min(floor, w);
-          }
-        }
-        return floor;
-      },
-      [](float a, float b) { return std::min(a, b); });
-  }
-  chain.Floors.push_back(level0Floor);
+  chain.Floors.push_back(ToMassDensity(level0, threads));
   // The coarser levels, while their typical clusters keep MinVoxelsPerCluster voxels.
   const LabelGrid* current = &grid;
   const float* currentDensity = chain.Density(0);

@@ -8,6 +8,7 @@ target_sources(voxeltet_core PRIVATE
   InterfaceRelabel.cxx
   Flips.cxx
   LensPeel.cxx
+  ProjectionMemo.cxx
   QualitySweep.cxx
   SessionContraction.cxx
   Smoothing.cxx
