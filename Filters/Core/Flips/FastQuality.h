@@ -24,6 +24,14 @@ inline double RankOf(QualityMeasure measure, double value)
            : value;
 }
 
+/// The value of the measure of a rank (RankOf's inverse).
+inline double ValueOfRank(QualityMeasure measure, double rank)
+{
+  return measure == QualityMeasure::MinDihedral
+           ? std::acos(std::clamp(-rank, -1.0, 1.0)) * 57.29577951308232
+           : rank;
+}
+
 inline double QualityRank(QualityMeasure measure,
   const Vec3& a,
   const Vec3& b,

@@ -305,7 +305,8 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
     {
       return this->Abort("during the flip queue");
     }
-    this->FitSurface(fit, given);
+    // The last round's fit has no queue pass after it: it keeps the worst (SurfaceFloor).
+    this->FitSurface(fit, given, round == rounds || this->R.QueuePops >= this->R.WorkBudget);
     if (this->WorstQuality() >= this->Target)
     {
       this->R.Reason = StopReason::TargetReached;
@@ -349,7 +350,7 @@ void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
   {
     this->RaiseMeanQuality(3, true);
   }
-  this->FitSurface(fit, given); // after the last smoothing sweep
+  this->FitSurface(fit, given, true); // after the last smoothing sweep; it keeps the worst
   if (this->P.BalanceVolumes && fit.Active() && fit.LabelImage())
   {
     this->BalanceVolumes(*fit.LabelImage());

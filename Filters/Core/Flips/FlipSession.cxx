@@ -189,12 +189,23 @@ double Session::WorstQuality() const
   return worst;
 }
 
-void Session::FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given)
+double Session::SurfaceFloor(bool last) const
+{
+  const double floor = SurfaceFit::FloorFraction * this->P.TargetQuality;
+  if (!last)
+  {
+    return floor;
+  }
+  return std::min(
+    this->P.TargetQuality, std::max(floor, ValueOfRank(this->P.Measure, this->WorstQuality())));
+}
+
+void Session::FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given, bool last)
 {
   const SurfaceFittingResult fit = surface.Fit(this->Topo,
     given ? &this->Given : nullptr,
     this->P.Measure,
-    this->P.TargetQuality,
+    this->SurfaceFloor(last),
     this->NumberOfThreads);
   this->AfterSurfaceMoves(fit.Moved, fit.Touched);
   this->R.SurfaceFitMoves += fit.Moved.size();
@@ -213,7 +224,7 @@ void Session::BalanceVolumes(const LabelGrid& labels)
     classes[v] = std::max(this->Classes[v], DeriveVertexClass(this->Topo, v));
   VolumeBalanceParameters p;
   p.Measure = this->P.Measure;
-  p.Floor = SurfaceFit::FloorFraction * this->P.TargetQuality;
+  p.Floor = this->SurfaceFloor(true);
   const Vec3& s = labels.Geometry.Spacing;
   p.MaximumOffset = std::min({ s[0], s[1], s[2] });
   const VolumeBalanceResult balance =

@@ -46,14 +46,19 @@ public:
 
   double WorstQuality() const;
 
-  /// Section 5.1: the surface vertices onto the target (guarded moves); the quality cache,
-  /// the smoother and the constraints follow (a sliding vertex slides on the fitted surface).
-  /// Run calls it after each flip queue and after the last round; a move lowers no tet below
-  /// min(its star's worst, SurfaceFit::FloorFraction x TargetQuality).
-  void FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given);
+  /// The floor of a surface move (a fit's, the balance's), in the measure's units: a move
+  /// lowers no tet below min(its star's worst, this). SurfaceFit::FloorFraction x TargetQuality
+  /// where a flip queue follows to raise what the moves lowered; with `last` (no queue pass
+  /// after the move) the mesh's worst if that is higher, at most the target, so the last moves
+  /// never lower the worst the queue left (Algorithm.md section 5.1, the last fit).
+  double SurfaceFloor(bool last) const;
+  /// Section 5.1: the surface vertices onto the target (guarded moves, SurfaceFloor(last)); the
+  /// quality cache, the smoother and the constraints follow (a sliding vertex slides on the
+  /// fitted surface). Run calls it after each flip queue and after the last round.
+  void FitSurface(SurfaceFit& surface, const std::vector<std::uint8_t>* given, bool last);
   /// Section 5.2: the material volume balance (VolumeBalance.h) toward the voxel volumes of
-  /// labels, with the fit's floor; the caches follow as after a fit. Finish calls it after the
-  /// last fit onto the labels' own surface, with BalanceVolumes.
+  /// labels, with the last fit's floor (SurfaceFloor(true)); the caches follow as after a fit.
+  /// Finish calls it after the last fit onto the labels' own surface, with BalanceVolumes.
   void BalanceVolumes(const LabelGrid& labels);
 
   /// With the image: no vertex move takes a vertex farther than the surface fit's radius (two

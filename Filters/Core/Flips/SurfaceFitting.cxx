@@ -679,7 +679,7 @@ SurfaceFittingResult SurfaceFit::Fit(TetTopology& topo,
   }
   SurfaceFittingParameters p;
   p.Measure = measure;
-  p.Floor = FloorFraction * floor;
+  p.Floor = floor;
   p.Radius = this->Radius;
   p.MaximumOffset = this->Offset;
   p.NumberOfThreads = threads;

@@ -179,8 +179,9 @@ public:
   /// onto the target were refused and the layer of voxels next to the background stayed
   /// uncovered (Documentation/Algorithm.md section 5.1 has the measures).
   static constexpr double FloorFraction = 0.5625;
-  /// One FitSurfaceVertices call with these settings, floor = the optimizer's target quality
-  /// (an empty result when not Active).
+  /// One FitSurfaceVertices call with these settings and this quality floor (the measure's
+  /// units; the optimizer's is FloorFraction x its target, or higher for its last fit: an empty
+  /// result when not Active).
   SurfaceFittingResult Fit(TetTopology& topo,
     const std::vector<std::uint8_t>* classes,
     QualityMeasure measure,
