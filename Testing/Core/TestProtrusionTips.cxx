@@ -122,5 +122,7 @@ TEST(ProtrusionTips, TheTailsEndKeepsItsTip)
   EXPECT_LE(nearest, 2.25);
   EXPECT_LE(d.Apex, 1.25);
   EXPECT_LE(std::max(d.SurfaceToMesh, d.MeshToSurface), 1.75);
-  EXPECT_GE(optimized.After.Q1.Min, 18.0);
+  // Issue 12's single-material floor: the last fit keeps the worst the queue left
+  // (Algorithm.md section 5.1; it left the rod's tets at its floor, 22.53 deg, in session 20).
+  EXPECT_GE(optimized.After.Q1.Min, 30.0);
 }
