@@ -120,7 +120,9 @@ TEST(ProtrusionTips, TheTailsEndKeepsItsTip)
             << d.SurfaceToMesh << ", mesh to the rod's surface " << d.MeshToSurface
             << " voxel; min dihedral " << optimized.After.Q1.Min << " deg\n";
   EXPECT_LE(nearest, 2.25);
-  EXPECT_LE(d.Apex, 1.25);
+  // The deblurring's bound sigma / 2 (was sigma / 4: the target's apex 0.7 voxel short;
+  // Algorithm.md section 5.1): the apex 1.07 -> 0.53 voxel, the rod 1.12 -> 0.97.
+  EXPECT_LE(d.Apex, 0.8);
   EXPECT_LE(std::max(d.SurfaceToMesh, d.MeshToSurface), 1.75);
   // Issue 12's single-material floor: the last fit keeps the worst the queue left
   // (Algorithm.md section 5.1; it left the rod's tets at its floor, 22.53 deg, in session 20).

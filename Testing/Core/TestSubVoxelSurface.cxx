@@ -368,7 +368,8 @@ void EvaluateByVoxel(const LabelGrid& grid,
   const double gHg = h[0] * g[0] * g[0] + h[1] * g[1] * g[1] + h[2] * g[2] * g[2] +
                      2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
   const double curvature = -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
-  values[0] += std::clamp(0.5 * sigma * sigma * curvature, -0.25 * sigma, 0.25 * sigma) * norm;
+  const double cap = SmoothLabelSurface::DeblurCap * sigma;
+  values[0] += std::clamp(0.5 * sigma * sigma * curvature, -cap, cap) * norm;
 }
 } // namespace
 

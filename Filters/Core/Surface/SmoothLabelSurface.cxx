@@ -16,6 +16,9 @@ namespace
 constexpr double Reach = 3.5; // stencil half-width in standard deviations
 constexpr double InverseSqrt2 = 0.70710678118654752440;
 constexpr double InverseSqrt2Pi = 0.39894228040143267794;
+/// The largest change of phi_a - phi_b the deblurring makes: DeblurCap sigma times
+/// |grad(phi_a - phi_b)| <= 2 / (sigma sqrt(2 pi)).
+constexpr double DeblurBound = 2 * SmoothLabelSurface::DeblurCap * InverseSqrt2Pi;
 
 double NormalCdf(double t)
 {
@@ -92,8 +95,8 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels,
   const Vec3 sigmaVoxels{ world / s[0], world / s[1], world / s[2] };
   // A centre whose block of (2 r + 1)^3 voxels all carry its label has phi_own >= the block's
   // Gaussian mass m, and every other phi <= 1 - m (the phi sum to at most 1); a patch's
-  // deblurring shifts a value by at most sigma / 4 times |grad(phi_a - phi_b)| <= 2 / (sigma
-  // sqrt(2 pi)), i.e. 0.2. So with m >= (1 + Margin + 0.2) / 2 (+ rounding) no raise is needed.
+  // deblurring shifts a value by at most DeblurBound (0.40). So with m >= (1 + Margin +
+  // DeblurBound) / 2 (+ rounding) no raise is needed.
   // A smaller sigma (a lowered level) only adds to the block's mass.
   for (int r = 1; r <= 3 && this->Block == 0; ++r)
   {
@@ -103,13 +106,13 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels,
       const double t = (r + 0.5) / sigmaVoxels[a];
       mass *= NormalCdf(t) - NormalCdf(-t);
     }
-    this->Block = mass >= 0.5 * (1.0 + CentreMargin + 0.2) + 1e-6 ? r : 0;
+    this->Block = mass >= 0.5 * (1.0 + CentreMargin + DeblurBound) + 1e-6 ? r : 0;
   }
   // The same bound from the mass of the label's voxels in a block reaching 2.5 sigma, whatever
   // their arrangement (the weights are not negative): 94 % of the centres the raise cache
   // missed needed no raise on aal N 5000, and 61 % of them have the mass; 5^3 voxels at sigma
   // 1 (mass 0.963 of 1) against the evaluation's 10^3 and its derivatives.
-  this->NoRaiseMass = 0.5 * (1.0 + CentreMargin + 0.2) + 1e-6;
+  this->NoRaiseMass = 0.5 * (1.0 + CentreMargin + DeblurBound) + 1e-6;
   for (int l = 0; l < Levels; ++l)
   {
     for (int a = 0; a < 3; ++a)
@@ -694,7 +697,7 @@ void SmoothLabelSurface::Deblur(double* values,
                      2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
   const double curvature = -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
   const double s = sigma;
-  const double shift = std::clamp(0.5 * s * s * curvature, -0.25 * s, 0.25 * s);
+  const double shift = std::clamp(0.5 * s * s * curvature, -DeblurCap * s, DeblurCap * s);
   values[0] += shift * norm; // the zero level moves by shift toward material 1
 }
 

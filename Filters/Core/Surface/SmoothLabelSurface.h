@@ -8,7 +8,7 @@
 // lengths) and, where some label is thin, another (the levels below), whatever the number of
 // labels. Smoothing moves a curved surface toward its concave side by sigma^2 times
 // its mean curvature (to first order); for a patch that shift is undone from the curvature of
-// the level set itself (from the Hessian, also exact), limited to sigma / 4.
+// the level set itself (from the Hessian, also exact), limited to sigma / 2.
 // Thickness-adaptive scale: where a label is thinner along its normal than ThicknessPerSigma
 // sigma (the smoothing would shrink it), sigma is lowered, down a ladder of Levels scales, to
 // the largest at most a quarter of the thickness; the levels are dilated by one voxel and
@@ -55,6 +55,11 @@ public:
   /// faces within 0.06 sigma, one of 3 sigma loses 0.2 sigma, one of 2 sigma vanishes (the
   /// smoothed indicator below 1/2 everywhere).
   static constexpr double ThicknessPerSigma = 4.0;
+  /// The deblurring's shift of a patch is at most this many sigma: the first-order shift
+  /// sigma^2 H of a ball of radius 2 sigma. Rounder parts (a thin rod's end, an ear's apex) are
+  /// where the Gaussian pulls the surface back the most; a quarter of sigma (until session 21)
+  /// left the tail's apex 0.7 voxel short (Algorithm.md section 5.1).
+  static constexpr double DeblurCap = 0.5;
 
 protected:
   void Evaluate(const std::int32_t* materials,
