@@ -485,8 +485,54 @@ int GuardedApproach(TetTopology& topo,
   return -1;
 }
 
-/// One sweep: projections in parallel, then the guarded moves in vertex order. Returns the
-/// number of vertices that moved.
+/// The goals of one fit: per vertex, its candidate of the first sweep that projected it.
+struct FitGoals
+{
+  std::vector<int> Slot; // per vertex: its entry in Known, or -1
+  std::vector<Candidate> Known;
+};
+
+/// The sweep's candidates with their goals: those a sweep before this one of the same fit
+/// projected keep that goal (section 5.1: the later sweeps move the vertices the first left
+/// short, toward the same goals); the others are projected (ProjectCandidates) and filed.
+void SweepGoals(const TetTopology& topo,
+  const SurfaceTarget& target,
+  const SurfaceFittingParameters& p,
+  ProjectionMemo* memo,
+  FitGoals& goals,
+  std::vector<Candidate>& list,
+  std::vector<std::vector<std::int32_t>>& materials)
+{
+  std::vector<Candidate> fresh;
+  std::vector<std::vector<std::int32_t>> freshMaterials;
+  std::vector<std::size_t> where;
+  for (std::size_t i = 0; i < list.size(); ++i)
+  {
+    const int slot = goals.Slot[list[i].Vertex];
+    if (slot >= 0)
+    {
+      list[i] = goals.Known[slot];
+      continue;
+    }
+    fresh.push_back(list[i]);
+    freshMaterials.push_back(std::move(materials[i]));
+    where.push_back(i);
+  }
+  if (fresh.empty())
+  {
+    return;
+  }
+  ProjectCandidates(topo, target, p, memo, fresh, freshMaterials);
+  for (std::size_t k = 0; k < fresh.size(); ++k)
+  {
+    goals.Slot[fresh[k].Vertex] = static_cast<int>(goals.Known.size());
+    goals.Known.push_back(fresh[k]);
+    list[where[k]] = fresh[k];
+  }
+}
+
+/// One sweep: projections in parallel (SweepGoals), then the guarded moves in vertex order.
+/// Returns the number of vertices that moved.
 std::size_t Sweep(TetTopology& topo,
   const SurfaceTarget& target,
   const std::vector<std::uint8_t>* classes,
@@ -495,13 +541,14 @@ std::size_t Sweep(TetTopology& topo,
   ProjectionMemo* memo,
   const std::vector<char>& active,
   double floorRank,
+  FitGoals& goals,
   SurfaceFittingResult& r,
   bool first)
 {
   std::vector<std::vector<std::int32_t>> materials;
   std::vector<Candidate> list =
     SurfaceVertices(topo, classes, onTarget, active, ResolveThreads(p.NumberOfThreads), materials);
-  ProjectCandidates(topo, target, p, memo, list, materials);
+  SweepGoals(topo, target, p, memo, goals, list, materials);
   std::size_t moved = 0;
   std::vector<int> relaxed;
   for (const Candidate& c : list)
@@ -592,11 +639,22 @@ SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
   const double floorRank = RankOf(parameters.Measure, parameters.Floor);
   // The first sweep tries every surface vertex; the later ones those whose star changed.
   std::vector<char> active(topo.NumberOfPoints(), 1);
+  FitGoals goals;
+  goals.Slot.assign(topo.NumberOfPoints(), -1);
   for (int sweep = 0; sweep < std::max(1, parameters.Sweeps); ++sweep)
   {
     const std::size_t before = r.Moved.size();
-    if (Sweep(
-          topo, target, classes, parameters, onTarget, memo, active, floorRank, r, sweep == 0) == 0)
+    if (Sweep(topo,
+          target,
+          classes,
+          parameters,
+          onTarget,
+          memo,
+          active,
+          floorRank,
+          goals,
+          r,
+          sweep == 0) == 0)
     {
       break;
     }
