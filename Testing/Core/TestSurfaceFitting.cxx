@@ -20,6 +20,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <set>
@@ -441,6 +442,72 @@ TEST(SurfaceFitting, RelaxedMovesReachMoreAndKeepTheBound)
     EXPECT_EQ(r.Relaxed > 0, relax);
   }
   EXPECT_GT(reached[1], reached[0]);
+}
+
+namespace
+{
+/// A target that counts the projections asked of it (any thread).
+class CountingTarget : public SurfaceTarget
+{
+public:
+  explicit CountingTarget(const SurfaceTarget& target)
+    : Target(target)
+  {
+  }
+  bool ProjectOntoPatch(std::int32_t a,
+    std::int32_t b,
+    const Vec3& p,
+    double radius,
+    Vec3& out) const override
+  {
+    ++this->Calls;
+    return this->Target.ProjectOntoPatch(a, b, p, radius, out);
+  }
+  bool ProjectOntoCurve(const std::vector<std::int32_t>& materials,
+    const Vec3& p,
+    double radius,
+    Vec3& out) const override
+  {
+    ++this->Calls;
+    return this->Target.ProjectOntoCurve(materials, p, radius, out);
+  }
+  mutable std::atomic<std::size_t> Calls{ 0 };
+
+private:
+  const SurfaceTarget& Target;
+};
+} // namespace
+
+TEST(SurfaceFitting, TheLaterSweepsMoveTowardTheFirstSweepsGoals)
+{
+  // The fit alone on the dual of a sphere, at the optimizer's floor: the sweeps after the
+  // first move the vertices whose star changed toward the goals the first sweep found, without
+  // asking the target again (section 5.1). Four sweeps ask the same projections as one, and
+  // place more vertices; the mesh stays valid.
+  const LabelGrid grid = MakeVolume("sphere", 60);
+  const Chain c = RunChain(grid, 1500, false);
+  const SmoothLabelSurface target(grid, 1.0);
+  std::size_t calls[2] = { 0, 0 }, placed[2] = { 0, 0 };
+  for (int run = 0; run < 2; ++run)
+  {
+    TetTopology topo(c.Dual.Mesh);
+    topo.EnableSurfaceGuard();
+    SurfaceFittingParameters p;
+    p.Floor = SurfaceFit::FloorFraction * 40.0;
+    p.Radius = 2.0 * grid.Geometry.Spacing[0];
+    p.Sweeps = run == 0 ? 1 : 4;
+    const CountingTarget counting(target);
+    const SurfaceFittingResult r = FitSurfaceVertices(topo, counting, &c.Classes, p);
+    calls[run] = counting.Calls;
+    placed[run] = r.Reached + r.Partial;
+    std::cout << p.Sweeps << " sweeps: " << calls[run] << " projections, reached " << r.Reached
+              << " partial " << r.Partial << " refused " << r.Refused << "\n";
+    const TetMesh fitted = topo.ToMesh();
+    EXPECT_TRUE(CheckTetMesh(fitted).Valid()) << CheckTetMesh(fitted).Summary();
+  }
+  EXPECT_GT(calls[0], 0u);
+  EXPECT_EQ(calls[1], calls[0]);
+  EXPECT_GT(placed[1], placed[0]);
 }
 
 namespace
