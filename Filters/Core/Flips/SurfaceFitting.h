@@ -33,7 +33,9 @@ struct SurfaceFittingParameters
   double Floor = 40.0;
   /// How far from a vertex its projection is looked for (world units); must be positive.
   double Radius = 1.0;
-  /// Sweeps over the surface vertices (each from the positions the last one left). Default 4.
+  /// Sweeps over the surface vertices (each from the positions the last one left): the first
+  /// projects them, the later ones move those whose star changed toward the same goals, and
+  /// ask the target nothing. Default 4.
   int Sweeps = 4;
   /// Step halvings after a refused full step. Default 4 (down to 1/16 of the step).
   int Halvings = 4;
