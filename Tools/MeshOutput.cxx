@@ -6,11 +6,9 @@
 #include "GmshWriter.h"
 #include "MeditWriter.h"
 #include "MeshSurfaces.h"
+#include "WriterModule.h"
 #ifdef VOXELTET_HAS_XDMF
 #include "XdmfWriter.h"
-#endif
-#ifdef VOXELTET_HAS_EXODUS
-#include "ExodusWriter.h"
 #endif
 
 #include <vtkCellArray.h>
@@ -410,11 +408,17 @@ bool WriteMesh(const std::string& path,
       return WriteMeditMesh(path, m, labelValues, error);
 #ifdef VOXELTET_HAS_XDMF
     case OutputFormat::Xdmf:
-      return WriteXdmfMesh(path, m, labelValues, error);
+    {
+      const MeshWriter write = LoadMeshWriter(XdmfWriterSymbol, error);
+      return write && write(path, m, labelValues, error);
+    }
 #endif
 #ifdef VOXELTET_HAS_EXODUS
     case OutputFormat::Exodus:
-      return WriteExodusMesh(path, m, labelValues, error);
+    {
+      const MeshWriter write = LoadMeshWriter(ExodusWriterSymbol, error);
+      return write && write(path, m, labelValues, error);
+    }
 #endif
     default:
       error = "'" + path + "' is not a mesh format (" + OutputFormatList() + ")";

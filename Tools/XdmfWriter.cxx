@@ -243,14 +243,6 @@ void WriteXdmfXml(std::ostream& out, const std::string& h5Path, const XdmfArrays
 }
 } // namespace
 
-std::string XdmfHeavyDataPath(const std::string& xdmfFileName)
-{
-  const auto dot = xdmfFileName.find_last_of('.');
-  const auto slash = xdmfFileName.find_last_of('/');
-  const bool hasExtension = dot != std::string::npos && (slash == std::string::npos || dot > slash);
-  return (hasExtension ? xdmfFileName.substr(0, dot) : xdmfFileName) + ".h5";
-}
-
 bool WriteXdmfMesh(const std::string& fileName,
   const TetMesh& mesh,
   const std::vector<long long>& labelValues,

@@ -9,8 +9,15 @@
 
 namespace voxeltet
 {
-/// The HDF5 file that goes with an .xdmf file: the same path with the extension .h5.
-std::string XdmfHeavyDataPath(const std::string& xdmfFileName);
+/// The HDF5 file that goes with an .xdmf file: the same path with the extension .h5. Inline: the
+/// tool lists it among its outputs without loading the writers' module (WriterModule.h).
+inline std::string XdmfHeavyDataPath(const std::string& xdmfFileName)
+{
+  const auto dot = xdmfFileName.find_last_of('.');
+  const auto slash = xdmfFileName.find_last_of('/');
+  const bool hasExtension = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  return (hasExtension ? xdmfFileName.substr(0, dot) : xdmfFileName) + ".h5";
+}
 
 /// The .xdmf file holds three grids, whose data are in the .h5 file (0-based vertex ids):
 /// - "mesh": the tets (Tetrahedron, positively oriented; /Mesh/topology) and the points (XYZ;

@@ -30,6 +30,22 @@ add_test(NAME Install.InstalledCli COMMAND "${voxeltet_test_prefix}/${CMAKE_INST
 set_tests_properties(Install.InstalledCli PROPERTIES FIXTURES_REQUIRED voxeltet_installed
   PASS_REGULAR_EXPRESSION "usage: voxeltet INPUT")
 
+# The installed tool loads the installed writers' module (Tools/WriterModule.h) to write Exodus
+# and XDMF, and links none of their libraries itself.
+if (TARGET voxeltet_writers)
+  set(voxeltet_installed_out "${CMAKE_BINARY_DIR}/Testing/installed-cli-out")
+  add_test(NAME Install.InstalledCliWritesExodusAndXdmf
+    COMMAND bash -c "rm -rf \"$1\" && mkdir -p \"$1\" && \"$0\" \"$2\" -n 300 -q -o \"$1/m.exo\" -o \"$1/m.xdmf\" && test -s \"$1/m.exo\" && test -s \"$1/m.h5\" && test -s \"$1/m.xdmf\""
+      "${voxeltet_test_prefix}/${CMAKE_INSTALL_BINDIR}/voxeltet" "${voxeltet_installed_out}"
+      "${PROJECT_SOURCE_DIR}/Data/two-materials-48.vti")
+  set_tests_properties(Install.InstalledCliWritesExodusAndXdmf PROPERTIES
+    FIXTURES_REQUIRED voxeltet_installed LABELS install)
+  add_test(NAME Install.CliLinksNoWriterLibrary
+    COMMAND bash -c "objdump -p \"$0\" | grep NEEDED && ! objdump -p \"$0\" | grep -E 'NEEDED.*(hdf5|netcdf|exodus)'"
+      "$<TARGET_FILE:voxeltet>")
+  set_tests_properties(Install.CliLinksNoWriterLibrary PROPERTIES LABELS install)
+endif ()
+
 if (VOXELTET_BUILD_PLUGIN)
   add_test(NAME Install.InstalledPythonAndPlugin
     COMMAND "${PVPYTHON_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/test_installed.py"
