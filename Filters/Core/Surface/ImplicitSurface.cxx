@@ -10,7 +10,10 @@
 #include <atomic>
 #include <bit>
 #include <cmath>
+#include <new>
 #include <vector>
+
+#include <sys/mman.h>
 
 namespace voxeltet
 {
@@ -157,7 +160,12 @@ void Equations(const std::int32_t* materials,
 /// million centres for 0.79 million distinct keys, each sweep of the fits evicting what the
 /// next one asks again; the packed slots hold twice as many in the same memory. It holds one
 /// surface's raises at a time (cleared, back to its first size, when another surface asks).
-/// What it holds changes only how often a centre is evaluated, never a raise.
+/// What it holds changes only how often a centre is evaluated, never a raise. The slots are one
+/// anonymous mapping of the largest table (SlotStore), used from its front: a doubling splits
+/// each set in place into itself and its twin in the untouched half (the same entries, in the
+/// same order, as refiling them), so a table never holds its old and its new copy at once (with
+/// two vectors each thread's doubling to 8 MiB held 12 MiB, jhu189 N 5000: 127 -> 119 MiB at
+/// two threads), and the kernel provides the pages, zero, as the sets are first touched.
 class RaiseCache
 {
 public:
@@ -176,9 +184,9 @@ public:
     {
       return nullptr;
     }
-    if (this->Slots.empty() || surface != this->Surface)
+    if (this->Slots.Empty() || surface != this->Surface)
     {
-      std::vector<Slot>(Ways * FirstSets).swap(this->Slots);
+      this->Slots.Reset(Ways * MaximumSets(), Ways * FirstSets);
       this->Filled = 0;
       this->Surface = surface;
     }
@@ -204,7 +212,7 @@ public:
     int count)
   {
     const std::uint64_t packed = count <= MaximumCount ? Pack(dims, i, j, k, m, count) : 0;
-    if (packed != 0 && !this->Slots.empty() && surface == this->Surface)
+    if (packed != 0 && !this->Slots.Empty() && surface == this->Surface)
     {
       const Slot* set = this->SetOf(packed);
       __builtin_prefetch(set);
@@ -218,7 +226,7 @@ public:
     {
       return;
     }
-    if (2 * this->Filled >= this->Slots.size() && this->Slots.size() < Ways * MaximumSets())
+    if (2 * this->Filled >= this->Slots.Size() && this->Slots.Size() < Ways * MaximumSets())
     {
       this->Grow();
     }
@@ -241,6 +249,53 @@ private:
   {
     std::uint64_t Packed = 0; // 0: empty (no key packs to 0)
     double Raise = 0;
+  };
+  /// The slots: an anonymous private mapping of `capacity` slots (zero bytes are empty slots),
+  /// of which the first Size() are the table. The pages not yet touched take no memory.
+  class SlotStore
+  {
+  public:
+    SlotStore() = default;
+    SlotStore(const SlotStore&) = delete;
+    SlotStore& operator=(const SlotStore&) = delete;
+    ~SlotStore() { this->Release(); }
+    bool Empty() const { return this->Used == 0; }
+    std::size_t Size() const { return this->Used; }
+    Slot* Data() { return this->Base; }
+    /// A fresh mapping (all slots empty) of which the first `size` are used.
+    void Reset(std::size_t capacity, std::size_t size)
+    {
+      this->Release();
+      void* memory = mmap(nullptr,
+        capacity * sizeof(Slot),
+        PROT_READ | PROT_WRITE,
+        MAP_PRIVATE | MAP_ANONYMOUS,
+        -1,
+        0);
+      if (memory == MAP_FAILED)
+      {
+        throw std::bad_alloc();
+      }
+      this->Base = static_cast<Slot*>(memory);
+      this->Capacity = capacity;
+      this->Used = size;
+    }
+    /// Twice the slots used (at most the capacity); the new half is empty.
+    void Double() { this->Used = std::min(2 * this->Used, this->Capacity); }
+
+  private:
+    void Release()
+    {
+      if (this->Base)
+      {
+        munmap(this->Base, this->Capacity * sizeof(Slot));
+      }
+      this->Base = nullptr;
+      this->Capacity = this->Used = 0;
+    }
+    Slot* Base = nullptr;
+    std::size_t Capacity = 0;
+    std::size_t Used = 0;
   };
   /// The key: 1 + the centre's index in the grid padded by one voxel (31 bits), then the three
   /// materials (11 bits each, Unused past count); 0 when it does not fit (then nothing is
@@ -277,8 +332,8 @@ private:
   }
   Slot* SetOf(std::uint64_t packed)
   {
-    const std::size_t sets = this->Slots.size() / Ways; // a power of two
-    return &this->Slots[Ways * (Hash(packed) & (sets - 1))];
+    const std::size_t sets = this->Slots.Size() / Ways; // a power of two
+    return this->Slots.Data() + Ways * (Hash(packed) & (sets - 1));
   }
   /// Files `entry` first in its set (the least recent goes).
   void File(const Slot& entry)
@@ -288,24 +343,33 @@ private:
     std::copy_backward(set, set + Ways - 1, set + Ways);
     set[0] = entry;
   }
-  /// Twice the sets; the entries refiled, each set's least recent first.
+  /// Twice the sets: each set's entries split, in their order (the most recent first), between
+  /// it and its twin in the new half (the two sets its keys hash to now), as refiling them would.
   void Grow()
   {
-    std::vector<Slot> old(2 * this->Slots.size());
-    old.swap(this->Slots);
-    this->Filled = 0;
-    for (std::size_t s = 0; s < old.size(); s += Ways)
+    const std::size_t sets = this->Slots.Size() / Ways;
+    this->Slots.Double();
+    Slot* slots = this->Slots.Data();
+    for (std::size_t s = 0; s < sets; ++s)
     {
-      for (int w = Ways - 1; w >= 0; --w)
+      Slot* set = slots + Ways * s;
+      Slot* twin = slots + Ways * (s + sets);
+      int kept = 0, moved = 0;
+      for (int w = 0; w < Ways && set[w].Packed != 0; ++w)
       {
-        if (old[s + w].Packed != 0)
+        if (Hash(set[w].Packed) & sets)
         {
-          this->File(old[s + w]);
+          twin[moved++] = set[w];
+        }
+        else
+        {
+          set[kept++] = set[w];
         }
       }
+      std::fill(set + kept, set + Ways, Slot());
     }
   }
-  std::vector<Slot> Slots;
+  SlotStore Slots;
   std::size_t Filled = 0;    // slots holding an entry
   std::uint64_t Surface = 0; // ImplicitSurface::Serial of the slots (never 0, never reused)
   Slot Key;                  // the last Find's key (Packed 0: none)
