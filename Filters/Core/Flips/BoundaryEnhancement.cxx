@@ -326,7 +326,7 @@ bool CoversVoxelOf(const LabelGrid& labels,
   return found;
 }
 
-int BoundaryEnhancement::Misassigned(const Cover& cover, std::int32_t material)
+int BoundaryEnhancement::Misassigned(CoverView cover, std::int32_t material)
 {
   int wrong = 0;
   for (const auto& [m, n] : cover)
@@ -336,7 +336,7 @@ int BoundaryEnhancement::Misassigned(const Cover& cover, std::int32_t material)
   return wrong;
 }
 
-std::int32_t BoundaryEnhancement::Dominant(const Cover& cover,
+std::int32_t BoundaryEnhancement::Dominant(CoverView cover,
   const std::vector<std::int32_t>& allowed) const
 {
   std::int32_t best = Outside;
@@ -434,7 +434,7 @@ std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::ScoreWith(
     for (std::size_t i = 0; i < cand.New.size() && after < before; ++i)
     {
       NewTet& n = cand.New[i];
-      const Cover& cover = coverOf(n.V);
+      const CoverView cover = coverOf(n.V);
       const std::int32_t m = this->Dominant(cover, allowed);
       n.Material = m == Outside ? n.Material : m; // no voxel of a cavity label: keep
       newWrong[c].push_back(Misassigned(cover, n.Material));
@@ -460,7 +460,7 @@ std::vector<BoundaryEnhancement::ScoredChange> BoundaryEnhancement::Score(
   return this->ScoreWith(candidates,
     floor,
     newWrong,
-    [this](const std::array<int, 4>& tet) -> const Cover& { return this->CoverOf(tet); });
+    [this](const std::array<int, 4>& tet) { return this->CoverOf(tet); });
 }
 
 bool BoundaryEnhancement::Prefetch(const std::vector<int>& tets, double floor, Progress* progress)
@@ -486,12 +486,12 @@ bool BoundaryEnhancement::Prefetch(const std::vector<int>& tets, double floor, P
         for (std::int64_t k = lo; k < hi; ++k)
         {
           auto& own = found[k];
-          const auto cover = [&](const std::array<int, 4>& tet) -> const Cover&
+          const auto cover = [&](const std::array<int, 4>& tet) -> CoverView
           {
             const auto known = this->Covers.find(tet);
             if (known != this->Covers.end())
             {
-              return known->second;
+              return this->View(known->second);
             }
             for (const auto& [key, c] : own)
             {
@@ -510,9 +510,13 @@ bool BoundaryEnhancement::Prefetch(const std::vector<int>& tets, double floor, P
       });
     for (auto& own : found)
     {
-      for (auto& [key, c] : own)
+      for (const auto& [key, c] : own)
       {
-        this->Covers.try_emplace(key, std::move(c));
+        const auto [at, fresh] = this->Covers.try_emplace(key, 0);
+        if (fresh)
+        {
+          at->second = this->File(c);
+        }
       }
     }
     if (stop.Requested())

@@ -10,6 +10,8 @@
 #include "Flips/Flips.h"
 
 #include <cstddef>
+#include <cstdint>
+#include <span>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -58,16 +60,29 @@ public:
 
 private:
   using Cover = VoxelCover;
+  /// A cover's entries, in place (in Pool, or in a Cover): valid until the next cover is filed.
+  using CoverView = std::span<const std::pair<std::int32_t, int>>;
   /// The cover of a tet by its vertices in this order (no vertex moves during the enhancement,
   /// so a tet proposed again, by a later pop of its tet or a neighbour's, is looked up).
-  const Cover& CoverOf(const std::array<int, 4>& tet) const
+  CoverView CoverOf(const std::array<int, 4>& tet) const
   {
-    const auto [at, fresh] = this->Covers.try_emplace(tet);
+    const auto [at, fresh] = this->Covers.try_emplace(tet, 0);
     if (fresh)
     {
-      at->second = voxeltet::CoverOf(this->Labels, this->Topo, tet);
+      at->second = this->File(voxeltet::CoverOf(this->Labels, this->Topo, tet));
     }
-    return at->second;
+    return this->View(at->second);
+  }
+  /// A cover's entries appended to Pool; returns its place (first entry << 24 | count).
+  std::uint64_t File(const Cover& cover) const
+  {
+    const std::uint64_t first = this->Pool.size();
+    this->Pool.insert(this->Pool.end(), cover.begin(), cover.end());
+    return first << 24 | cover.size();
+  }
+  CoverView View(std::uint64_t place) const
+  {
+    return CoverView(this->Pool.data() + (place >> 24), place & 0xFFFFFF);
   }
   struct TetHash
   {
@@ -81,10 +96,10 @@ private:
       return static_cast<std::size_t>(h ^ (h >> 29));
     }
   };
-  static int Misassigned(const Cover& cover, std::int32_t material);
+  static int Misassigned(CoverView cover, std::int32_t material);
   /// Tet t's candidates: its relabelling first, then the interior flips around it.
   std::vector<FlipCandidate> Candidates(int t) const;
-  std::int32_t Dominant(const Cover& cover, const std::vector<std::int32_t>& allowed) const;
+  std::int32_t Dominant(CoverView cover, const std::vector<std::int32_t>& allowed) const;
   bool ImproveTet(int t, double floor, std::vector<int>& touched);
   struct ScoredChange
   {
@@ -116,8 +131,11 @@ private:
   FlipContext Context;
   const LabelGrid& Labels;
   std::vector<int> Wrong; // per slot: misassigned voxels of the tet
-  mutable std::unordered_map<std::array<int, 4>, Cover, TetHash> Covers; // CoverOf's
-  int Threads = 1;                                                       // ResolveThreads's
+  // CoverOf's memo: each tet's place in Pool, the covers' entries one after the other (a map of
+  // vectors took 96 bytes per cover beside the entries: aal N 20000's largest item, 28.6 MB).
+  mutable std::unordered_map<std::array<int, 4>, std::uint64_t, TetHash> Covers;
+  mutable std::vector<std::pair<std::int32_t, int>> Pool;
+  int Threads = 1; // ResolveThreads's
   bool Stopped = false;
 };
 } // namespace voxeltet
