@@ -126,9 +126,18 @@ bool QualitySweep::MoveVertex(int v, const VertexConstraint& constraint)
   {
     return false;
   }
-  if (constraint.Mobility != VertexConstraint::Fixed && this->MoveAlong(v, constraint, false))
+  if (constraint.Mobility != VertexConstraint::Fixed)
   {
-    return true;
+    const bool budgeted =
+      this->BudgetedSlides && constraint.Mobility != VertexConstraint::Free && this->Fixed.Allows;
+    if (this->MoveAlong(v, constraint, budgeted))
+    {
+      if (budgeted)
+      {
+        this->Fixed.Moved(v);
+      }
+      return true;
+    }
   }
   if (constraint.Mobility == VertexConstraint::Free || !this->Fixed.Movable ||
       !this->Fixed.Movable(v))
@@ -300,11 +309,16 @@ std::size_t QualitySweep::Flip(const FlipContext& context,
 
 namespace flipsession
 {
-void Session::RaiseMeanQuality(int passes, bool surface)
+void Session::RaiseMeanQuality(int passes, MeanSweep kind)
 {
   if (this->R.Reason == StopReason::TargetReached)
   {
     return; // the optimizer stops once every tet is above the target
+  }
+  const bool surface = kind != MeanSweep::Interior;
+  if (kind == MeanSweep::AfterFit && !this->Relocates())
+  {
+    return; // no voxel test: the surface stays where the last fit put it
   }
   // The floor: 18 deg of the default target, or the mesh's worst if that is higher (so the
   // worst is never lowered), at most the target.
@@ -331,10 +345,13 @@ void Session::RaiseMeanQuality(int passes, bool surface)
         this->RefreshStar(v);
       } });
   }
+  // After the last fit every surface move is on the voxel test, and the surface flips (which
+  // the test does not see) are left out.
+  sweep.SetBudgetedSlides(kind == MeanSweep::AfterFit);
   FlipContext context = this->Ctx;
   context.ImprovingOnly = false; // the sweep's own rule decides
   FlipSelection kinds = this->Select;
-  kinds.Surface = kinds.Surface && surface;
+  kinds.Surface = kinds.Surface && kind == MeanSweep::BeforeFit;
   const auto apply = [this](const FlipCandidate& c, const std::vector<double>& q)
   { this->Apply(c, q); };
   for (int pass = 0; pass < passes && !this->Stopped(); ++pass)
