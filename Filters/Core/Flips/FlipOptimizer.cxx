@@ -35,9 +35,6 @@ constexpr double WindowPerTet = 0.5;
 constexpr double DeficitProgress = 0.005;
 /// The interior-only passes of the mean-quality sweep after the volume balance (Finish).
 constexpr int FinalMeanPasses = 4;
-/// The passes of the mean-quality sweep between the last fit and the balance, every surface
-/// move on the voxel test (Finish).
-constexpr int AfterFitMeanPasses = 2;
 
 /// A queue's progress: the worst rank and the tets below each ProgressFractions rank.
 struct QueueProgress
@@ -350,16 +347,9 @@ void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
   const bool sweep = SweepRuns(this->P, this->WorstQuality(), this->Topo);
   if (sweep)
   {
-    this->RaiseMeanQuality(3, MeanSweep::BeforeFit);
+    this->RaiseMeanQuality(3, true);
   }
   this->FitSurface(fit, given); // after the last smoothing sweep
-  if (sweep)
-  {
-    // The fit takes back much of what the sweep's surface moves gained (JHU 2 mm N 5000: mean
-    // Q4 0.852 -> 0.807); these passes move the surface vertices again where the voxel test
-    // allows it (no voxel more misclassified), before the balance restores the volumes.
-    this->RaiseMeanQuality(AfterFitMeanPasses, MeanSweep::AfterFit);
-  }
   if (this->P.BalanceVolumes && fit.Active() && fit.LabelImage())
   {
     this->BalanceVolumes(*fit.LabelImage());
@@ -370,7 +360,7 @@ void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
     // FinalMeanPasses, not one: the stalled passes' pops no longer polish the tets near the
     // target, the sweep does (JHU 2 mm N 5000 with them: mean Q4 0.8198 with three passes here,
     // 0.8202 with four; BENCHMARKS.md, session 20).
-    this->RaiseMeanQuality(FinalMeanPasses, MeanSweep::Interior);
+    this->RaiseMeanQuality(FinalMeanPasses, false);
   }
   FlipOptimizerResult& r = this->R;
   if (this->BudgetHit && r.Reason == StopReason::Converged)

@@ -79,19 +79,10 @@ private:
   /// Smooths, worst first, every vertex of a tet below the target once; polls the stop flag
   /// every 256 vertices (check Stopped() after it).
   std::size_t SmoothingSweep();
-  /// The mean-quality sweep's kinds (Documentation/Algorithm.md section 5, mean quality):
-  /// before the last fit, every flip and vertex move; after it and before the balance, the
-  /// vertex moves and interior flips, every surface vertex's move on the voxel test (none
-  /// without the image); after the balance, interior flips and free vertices only.
-  enum class MeanSweep
-  {
-    BeforeFit,
-    AfterFit,
-    Interior
-  };
   /// The mean-quality sweep (QualitySweep.h, defined in QualitySweep.cxx): passes of flips and
-  /// vertex moves that raise the mean ratio and keep the bad tets, of the given kind.
-  void RaiseMeanQuality(int passes, MeanSweep kind);
+  /// vertex moves that raise the mean ratio and keep the bad tets; without surface, only
+  /// interior flips and free vertices (the surfaces stay as they are).
+  void RaiseMeanQuality(int passes, bool surface);
   bool Abort(const char* when)
   {
     this->R.Reason = StopReason::Aborted;

@@ -3,15 +3,12 @@
 // bad tets (KeepsTheBadTets).
 #include "Flips/QualitySweep.h"
 
-#include "Common/LabelGrid.h"
 #include "Common/Parallel.h"
-#include "Common/TetQuality.h"
 #include "Common/Vec3.h"
 #include "Flips/FastQuality.h"
 #include "Flips/FlipSession.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <iterator>
 #include <limits>
@@ -31,94 +28,6 @@ constexpr double StepLengths[] = { 0.2, 0.08, 0.03, 0.01 };
 /// Measured on aal N20000: with a floor of 40 deg (the target) the mean Q4 rose 0.647 -> 0.649,
 /// 22.5 deg 0.679, 18 deg 0.70; keeping every star's worst as well, 0.655.
 constexpr double MeanFloorFraction = 0.45;
-
-/// The band of VolumeBand, as a fraction of a material's voxel volume.
-constexpr double AfterFitVolumeBand = 0.001;
-
-/// The materials' volumes against their voxels' during the sweep after the last fit
-/// (MeanSweep::AfterFit; Documentation/Algorithm.md section 5, mean quality): a move keeps each
-/// material of its star no farther from its voxels' volume than the most of: its gap before
-/// the move, its gap at the sweep's start, Band of its voxels' volume. The voxel test bounds no
-/// volume, and the balance after the sweep restores a material only to within its tolerance
-/// (0.5 %): the liver N 5000's median error went 0.31 -> 0.50 % without this bound (0.31 %
-/// with it). Without the start's gap (the atlases' materials are 1-3 % off their voxels before
-/// the balance) the bound cost aal N 5000 0.007 of mean Q4.
-class VolumeBand
-{
-public:
-  VolumeBand(const TetTopology& topo, const LabelGrid& labels, double band)
-    : Voxels(MaterialVoxelVolumes(labels))
-    , Volume(Voxels.size(), 0.0)
-    , Band(band)
-  {
-    for (int t = 0; t < topo.NumberOfSlots(); ++t)
-    {
-      const std::int32_t m = topo.Material(t);
-      if (topo.Alive(t) && m >= 0 && static_cast<std::size_t>(m) < Volume.size())
-      {
-        this->Volume[m] += topo.Volume(t);
-      }
-    }
-    for (std::size_t m = 0; m < this->Volume.size(); ++m)
-    {
-      this->Bound.push_back(
-        std::max(std::abs(this->Volume[m] - this->Voxels[m]), this->Band * this->Voxels[m]));
-    }
-  }
-  /// Whether moving v to p keeps the band; its changes are kept for Charge.
-  bool Allows(const TetTopology& topo, int v, const Vec3& p)
-  {
-    this->Changes.clear();
-    for (int t : topo.VertexTets(v))
-    {
-      const std::int32_t m = topo.Material(t);
-      if (m < 0 || static_cast<std::size_t>(m) >= this->Volume.size())
-      {
-        continue;
-      }
-      std::array<Vec3, 4> x;
-      for (int k = 0; k < 4; ++k)
-      {
-        x[k] = topo.Tet(t)[k] == v ? p : topo.Point(topo.Tet(t)[k]);
-      }
-      const double d = SignedVolume(x[0], x[1], x[2], x[3]) - topo.Volume(t);
-      auto it = std::find_if(this->Changes.begin(),
-        this->Changes.end(),
-        [m](const std::pair<std::int32_t, double>& c) { return c.first == m; });
-      if (it == this->Changes.end())
-      {
-        this->Changes.push_back({ m, d });
-      }
-      else
-      {
-        it->second += d;
-      }
-    }
-    for (const auto& [m, d] : this->Changes)
-    {
-      const double before = std::abs(this->Volume[m] - this->Voxels[m]);
-      const double after = std::abs(this->Volume[m] + d - this->Voxels[m]);
-      if (after > std::max(before, this->Bound[m]))
-      {
-        return false;
-      }
-    }
-    return true;
-  }
-  /// Applies the changes of the last move Allows accepted.
-  void Charge()
-  {
-    for (const auto& [m, d] : this->Changes)
-    {
-      this->Volume[m] += d;
-    }
-  }
-
-private:
-  std::vector<double> Voxels, Volume, Bound; // per material index
-  double Band;
-  std::vector<std::pair<std::int32_t, double>> Changes; // of the last allowed move
-};
 } // namespace
 
 bool KeepsTheBadTets(const std::vector<double>& before,
@@ -217,18 +126,9 @@ bool QualitySweep::MoveVertex(int v, const VertexConstraint& constraint)
   {
     return false;
   }
-  if (constraint.Mobility != VertexConstraint::Fixed)
+  if (constraint.Mobility != VertexConstraint::Fixed && this->MoveAlong(v, constraint, false))
   {
-    const bool budgeted =
-      this->BudgetedSlides && constraint.Mobility != VertexConstraint::Free && this->Fixed.Allows;
-    if (this->MoveAlong(v, constraint, budgeted))
-    {
-      if (budgeted)
-      {
-        this->Fixed.Moved(v);
-      }
-      return true;
-    }
+    return true;
   }
   if (constraint.Mobility == VertexConstraint::Free || !this->Fixed.Movable ||
       !this->Fixed.Movable(v))
@@ -400,16 +300,11 @@ std::size_t QualitySweep::Flip(const FlipContext& context,
 
 namespace flipsession
 {
-void Session::RaiseMeanQuality(int passes, MeanSweep kind)
+void Session::RaiseMeanQuality(int passes, bool surface)
 {
   if (this->R.Reason == StopReason::TargetReached)
   {
     return; // the optimizer stops once every tet is above the target
-  }
-  const bool surface = kind != MeanSweep::Interior;
-  if (kind == MeanSweep::AfterFit && !this->Relocates())
-  {
-    return; // no voxel test: the surface stays where the last fit put it
   }
   // The floor: 18 deg of the default target, or the mesh's worst if that is higher (so the
   // worst is never lowered), at most the target.
@@ -421,38 +316,25 @@ void Session::RaiseMeanQuality(int passes, MeanSweep kind)
   // finds no step, and those that cannot slide, move freely too (the sweep's own volume
   // budget, from the mesh now; its voxel test keeps them to the image).
   std::optional<RelocationBudget> budget;
-  std::optional<VolumeBand> band;
   if (surface && this->Relocates())
   {
     budget.emplace(this->Topo);
     budget->SetImage(*this->Labels);
     budget->Refresh(this->Topo);
     budget->KeepVoxels();
-    if (kind == MeanSweep::AfterFit)
-    {
-      band.emplace(this->Topo, *this->Labels, AfterFitVolumeBand);
-    }
     sweep.SetFixedMoves({ [this](int v) { return this->Classes[v] >= 1; },
-      [this, &budget, &band](int v, const Vec3& p)
-      { return (!band || band->Allows(this->Topo, v, p)) && budget->Allows(this->Topo, v, p); },
-      [this, &budget, &band](int v)
+      [this, &budget](int v, const Vec3& p) { return budget->Allows(this->Topo, v, p); },
+      [this, &budget](int v)
       {
         budget->Charge();
-        if (band)
-        {
-          band->Charge();
-        }
         ++this->Moves[v];
         this->RefreshStar(v);
       } });
   }
-  // After the last fit every surface move is on the voxel test, and the surface flips (which
-  // the test does not see) are left out.
-  sweep.SetBudgetedSlides(kind == MeanSweep::AfterFit);
   FlipContext context = this->Ctx;
   context.ImprovingOnly = false; // the sweep's own rule decides
   FlipSelection kinds = this->Select;
-  kinds.Surface = kinds.Surface && kind == MeanSweep::BeforeFit;
+  kinds.Surface = kinds.Surface && surface;
   const auto apply = [this](const FlipCandidate& c, const std::vector<double>& q)
   { this->Apply(c, q); };
   for (int pass = 0; pass < passes && !this->Stopped(); ++pass)

@@ -71,11 +71,6 @@ public:
     std::function<void(int)> Moved;
   };
   void SetFixedMoves(FixedMoves moves) { this->Fixed = std::move(moves); }
-  /// With FixedMoves: every move of a sliding vertex, its slide along the constraint too, is
-  /// on that budget (Allows, then Moved). After the last fit (Documentation/Algorithm.md section
-  /// 5, mean quality): a slide there is not placed back onto the target, the voxel test keeps
-  /// it from misclassifying a voxel more. Default off (slides unbudgeted).
-  void SetBudgetedSlides(bool on) { this->BudgetedSlides = on; }
 
   /// Applies a checked flip (the caller keeps its caches), given the new tets' ranks.
   using ApplyFlip = std::function<void(const FlipCandidate&, const std::vector<double>&)>;
@@ -103,7 +98,6 @@ private:
   std::vector<double>& Ranks;
   double Floor;
   FixedMoves Fixed;
-  bool BudgetedSlides = false; // SetBudgetedSlides
-  std::vector<double> Before;  // scratch: the ranks of the tets before a move or a flip
+  std::vector<double> Before; // scratch: the ranks of the tets before a move or a flip
 };
 } // namespace voxeltet
