@@ -300,10 +300,22 @@ bool CheckOutputs(const std::vector<std::string>& outputs,
   std::vector<std::string> files = outputs;
   for (const std::string& out : outputs)
   {
+    // The writers' module (WriterModule.h) is loaded now, not after the meshing: a missing or
+    // broken module is an error before the run, like an unwritable file.
 #ifdef VOXELTET_HAS_XDMF
     if (OutputFormatOf(out) == OutputFormat::Xdmf)
     {
+      if (!LoadMeshWriter(XdmfWriterSymbol, error))
+      {
+        return false;
+      }
       files.push_back(XdmfHeavyDataPath(out));
+    }
+#endif
+#ifdef VOXELTET_HAS_EXODUS
+    if (OutputFormatOf(out) == OutputFormat::Exodus && !LoadMeshWriter(ExodusWriterSymbol, error))
+    {
+      return false;
     }
 #endif
   }

@@ -40,6 +40,14 @@ if (TARGET voxeltet_writers)
       "${PROJECT_SOURCE_DIR}/Data/two-materials-48.vti")
   set_tests_properties(Install.InstalledCliWritesExodusAndXdmf PROPERTIES
     FIXTURES_REQUIRED voxeltet_installed LABELS install)
+  # A copy of the installed tree without the module: an Exodus output is refused before the
+  # meshing (exit 2, the module named), not after it.
+  set(voxeltet_no_module "${CMAKE_BINARY_DIR}/Testing/installed-no-writers")
+  add_test(NAME Install.CliWithoutWriterModuleStopsBeforeMeshing
+    COMMAND bash -c "rm -rf \"$1\" && cp -a \"$0\" \"$1\" && rm -f \"$1\"/${CMAKE_INSTALL_LIBDIR}/$<TARGET_FILE_NAME:voxeltet_writers> && out=$(\"$1/${CMAKE_INSTALL_BINDIR}/voxeltet\" \"$2\" -n 300 -o \"$1/m.exo\" 2>&1); rc=$?; echo \"$out\"; test $rc -eq 2 && echo \"$out\" | grep -q \"writers' module\" && ! echo \"$out\" | grep -q clustering"
+      "${voxeltet_test_prefix}" "${voxeltet_no_module}" "${PROJECT_SOURCE_DIR}/Data/two-materials-48.vti")
+  set_tests_properties(Install.CliWithoutWriterModuleStopsBeforeMeshing PROPERTIES
+    FIXTURES_REQUIRED voxeltet_installed LABELS install)
   add_test(NAME Install.CliLinksNoWriterLibrary
     COMMAND bash -c "objdump -p \"$0\" | grep NEEDED && ! objdump -p \"$0\" | grep -E 'NEEDED.*(hdf5|netcdf|exodus)'"
       "$<TARGET_FILE:voxeltet>")
