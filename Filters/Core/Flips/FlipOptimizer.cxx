@@ -306,7 +306,8 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
       return this->Abort("during the flip queue");
     }
     // The last round's fit has no queue pass after it: it keeps the worst (SurfaceFloor).
-    this->FitSurface(fit, given, round == rounds || this->R.QueuePops >= this->R.WorkBudget);
+    const bool last = round == rounds || this->R.QueuePops >= this->R.WorkBudget;
+    this->FitSurface(fit, given, last);
     if (this->WorstQuality() >= this->Target)
     {
       this->R.Reason = StopReason::TargetReached;
@@ -322,7 +323,7 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
     const bool progressed =
       round == 0 || now.Beyond(before) || !SweepRuns(this->P, this->WorstQuality(), this->Topo);
     before = now;
-    if (!progressed || round == rounds || this->R.QueuePops >= this->R.WorkBudget)
+    if (!progressed || last)
     {
       break;
     }
