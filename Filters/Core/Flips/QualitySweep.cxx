@@ -23,11 +23,36 @@ namespace
 constexpr double MinimumGain = 1e-5;
 /// The steps of a vertex move, in mean edge lengths of its star, longest first.
 constexpr double StepLengths[] = { 0.2, 0.08, 0.03, 0.01 };
+/// The flips are tried around tets below the mesh's mean ratio and below this one: around a
+/// tet above it a flip raises the summed Q4 seven times less per try than around one at 0.7-0.8
+/// (blobs 256^3, N 125000, the sweep's first pass: 0.0025 against 0.018 per try), and such tets
+/// were 86 % of the tries there (the flips 85 % of the sweep's time for +0.005 of its +0.033
+/// mean Q4). Below 0.8 the mean itself is the bound (the atlases: the same meshes). Before the
+/// fit a tet with a surface vertex is still tried above it: the fit needs those flips (the
+/// skull's vertices within 0.25 voxel of the iso-surface 94.4 % with them, 93.0 % without).
+constexpr double FlipTriesBelow = 0.8;
 /// The floor of the sweep (KeepsTheBadTets), as a fraction of TargetQuality: 18 deg of the
 /// default 40, the highest of the three counts the summary reports (tets below 6, 12, 18 deg).
 /// Measured on aal N20000: with a floor of 40 deg (the target) the mean Q4 rose 0.647 -> 0.649,
 /// 22.5 deg 0.679, 18 deg 0.70; keeping every star's worst as well, 0.655.
 constexpr double MeanFloorFraction = 0.45;
+
+/// Whether tet t has a vertex on the surface (every tet without the classes).
+bool OnSurface(const FlipContext& context, int t)
+{
+  if (!context.Classes)
+  {
+    return true;
+  }
+  for (int v : context.Topology.Tet(t))
+  {
+    if ((*context.Classes)[v] >= 1)
+    {
+      return true;
+    }
+  }
+  return false;
+}
 } // namespace
 
 bool KeepsTheBadTets(const std::vector<double>& before,
@@ -263,8 +288,10 @@ std::size_t QualitySweep::Flip(const FlipContext& context,
       break;
     }
     // Around a tet above the mean a flip rarely raises it: those are not tried (on the
-    // sphere's 197k tets most of the sweep's time went to them).
-    if (!this->Topo.Alive(t) || MeanRatioWith(this->Topo, t, -1, {}) >= sum / count)
+    // sphere's 197k tets most of the sweep's time went to them); above FlipTriesBelow only
+    // those at the surface, and only before the fit.
+    const double q = this->Topo.Alive(t) ? MeanRatioWith(this->Topo, t, -1, {}) : 1.0;
+    if (q >= sum / count || (q >= FlipTriesBelow && !(kinds.Surface && OnSurface(context, t))))
     {
       continue;
     }
