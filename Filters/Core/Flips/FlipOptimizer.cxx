@@ -349,12 +349,25 @@ void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
   const bool sweep = SweepRuns(this->P, this->WorstQuality(), this->Topo);
   if (sweep)
   {
-    this->RaiseMeanQuality(3, true);
+    this->RaiseMeanQuality(3, MeanSweep::BeforeFit);
   }
   this->FitSurface(fit, given, true); // after the last smoothing sweep; it keeps the worst
   if (this->P.BalanceVolumes && fit.Active() && fit.LabelImage())
   {
     this->BalanceVolumes(*fit.LabelImage());
+  }
+  if (sweep && fit.Active())
+  {
+    // The fit takes back part of the sweep's gain (its surface moves left the target): the
+    // surface vertices move again, along the target only, each keeping its offset from it
+    // (the fit's chord compensation, the balance's shift), on the voxel test and within the
+    // volumes the balance left (section 5, mean quality; BENCHMARKS.md, session 22).
+    constexpr int AlongTargetPasses = 2;
+    fit.BeginSlides(this->Topo);
+    this->Smoother.SetTargetFirst(true);
+    this->RaiseMeanQuality(AlongTargetPasses, MeanSweep::AlongTarget);
+    this->Smoother.SetTargetFirst(false);
+    fit.EndSlides();
   }
   if (sweep)
   {
@@ -362,7 +375,7 @@ void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
     // FinalMeanPasses, not one: the stalled passes' pops no longer polish the tets near the
     // target, the sweep does (JHU 2 mm N 5000 with them: mean Q4 0.8198 with three passes here,
     // 0.8202 with four; BENCHMARKS.md, session 20).
-    this->RaiseMeanQuality(FinalMeanPasses, false);
+    this->RaiseMeanQuality(FinalMeanPasses, MeanSweep::Interior);
   }
   FlipOptimizerResult& r = this->R;
   if (this->BudgetHit && r.Reason == StopReason::Converged)

@@ -84,10 +84,20 @@ private:
   /// Smooths, worst first, every vertex of a tet below the target once; polls the stop flag
   /// every 256 vertices (check Stopped() after it).
   std::size_t SmoothingSweep();
+  /// The mean-quality sweep's kinds (Documentation/Algorithm.md section 5, mean quality):
+  /// before the last fit, every flip and vertex move; after it (the fit's slides on,
+  /// SurfaceFit::BeginSlides), interior flips and the vertex moves, the surface vertices' along
+  /// the target only (no free moves, corners fixed); after the balance, interior flips and free
+  /// vertices only (the surfaces stay as they are).
+  enum class MeanSweep
+  {
+    BeforeFit,
+    AlongTarget,
+    Interior
+  };
   /// The mean-quality sweep (QualitySweep.h, defined in QualitySweep.cxx): passes of flips and
-  /// vertex moves that raise the mean ratio and keep the bad tets; without surface, only
-  /// interior flips and free vertices (the surfaces stay as they are).
-  void RaiseMeanQuality(int passes, bool surface);
+  /// vertex moves that raise the mean ratio and keep the bad tets, of the given kind.
+  void RaiseMeanQuality(int passes, MeanSweep kind);
   bool Abort(const char* when)
   {
     this->R.Reason = StopReason::Aborted;

@@ -3,12 +3,15 @@
 // bad tets (KeepsTheBadTets).
 #include "Flips/QualitySweep.h"
 
+#include "Common/LabelGrid.h"
 #include "Common/Parallel.h"
+#include "Common/TetQuality.h"
 #include "Common/Vec3.h"
 #include "Flips/FastQuality.h"
 #include "Flips/FlipSession.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iterator>
 #include <limits>
@@ -28,6 +31,94 @@ constexpr double StepLengths[] = { 0.2, 0.08, 0.03, 0.01 };
 /// Measured on aal N20000: with a floor of 40 deg (the target) the mean Q4 rose 0.647 -> 0.649,
 /// 22.5 deg 0.679, 18 deg 0.70; keeping every star's worst as well, 0.655.
 constexpr double MeanFloorFraction = 0.45;
+/// Without the image, how far a material's volume may leave its volume at the start of the
+/// slides along the target (VolumeBand), as a fraction of it.
+constexpr double UnimagedVolumeBand = 0.001;
+
+/// The materials' volumes during the slides along the target (MeanSweep::AlongTarget;
+/// Documentation/Algorithm.md section 5, mean quality): a move keeps each material of its star
+/// no farther from its reference volume than the larger of its gap before the move and its gap
+/// at the sweep's start, so that no material ends farther from it than the fit and the balance
+/// left it. The reference: the material's voxels' volume, or without the image the material's
+/// volume at the start, with a gap of UnimagedVolumeBand of it. The slides keep each vertex's
+/// offset from the target, not the star's volumes: on the split ball N 2000 they took a half's
+/// volume error from -0.08 % to -0.11 % without this bound.
+class VolumeBand
+{
+public:
+  VolumeBand(const TetTopology& topo, const LabelGrid* labels)
+  {
+    for (int t = 0; t < topo.NumberOfSlots(); ++t)
+    {
+      const std::int32_t m = topo.Material(t);
+      if (topo.Alive(t) && m >= 0)
+      {
+        this->Volume.resize(std::max<std::size_t>(this->Volume.size(), m + 1), 0.0);
+        this->Volume[m] += topo.Volume(t);
+      }
+    }
+    this->Reference = labels ? MaterialVoxelVolumes(*labels) : this->Volume;
+    this->Reference.resize(std::max(this->Reference.size(), this->Volume.size()), 0.0);
+    this->Volume.resize(this->Reference.size(), 0.0);
+    for (std::size_t m = 0; m < this->Volume.size(); ++m)
+    {
+      this->Bound.push_back(labels ? std::abs(this->Volume[m] - this->Reference[m])
+                                   : UnimagedVolumeBand * this->Reference[m]);
+    }
+  }
+  /// Whether moving v to p keeps the band; its changes are kept for Charge.
+  bool Allows(const TetTopology& topo, int v, const Vec3& p)
+  {
+    this->Changes.clear();
+    for (int t : topo.VertexTets(v))
+    {
+      const std::int32_t m = topo.Material(t);
+      if (m < 0 || static_cast<std::size_t>(m) >= this->Volume.size())
+      {
+        continue;
+      }
+      std::array<Vec3, 4> x;
+      for (int k = 0; k < 4; ++k)
+      {
+        x[k] = topo.Tet(t)[k] == v ? p : topo.Point(topo.Tet(t)[k]);
+      }
+      const double d = SignedVolume(x[0], x[1], x[2], x[3]) - topo.Volume(t);
+      auto it = std::find_if(this->Changes.begin(),
+        this->Changes.end(),
+        [m](const std::pair<std::int32_t, double>& c) { return c.first == m; });
+      if (it == this->Changes.end())
+      {
+        this->Changes.push_back({ m, d });
+      }
+      else
+      {
+        it->second += d;
+      }
+    }
+    for (const auto& [m, d] : this->Changes)
+    {
+      const double before = std::abs(this->Volume[m] - this->Reference[m]);
+      const double after = std::abs(this->Volume[m] + d - this->Reference[m]);
+      if (after > std::max(before, this->Bound[m]))
+      {
+        return false;
+      }
+    }
+    return true;
+  }
+  /// Applies the changes of the last move Allows accepted.
+  void Charge()
+  {
+    for (const auto& [m, d] : this->Changes)
+    {
+      this->Volume[m] += d;
+    }
+  }
+
+private:
+  std::vector<double> Reference, Volume, Bound;         // per material index
+  std::vector<std::pair<std::int32_t, double>> Changes; // of the last allowed move
+};
 } // namespace
 
 bool KeepsTheBadTets(const std::vector<double>& before,
@@ -126,9 +217,18 @@ bool QualitySweep::MoveVertex(int v, const VertexConstraint& constraint)
   {
     return false;
   }
-  if (constraint.Mobility != VertexConstraint::Fixed && this->MoveAlong(v, constraint, false))
+  if (constraint.Mobility != VertexConstraint::Fixed)
   {
-    return true;
+    const bool budgeted =
+      this->BudgetedSlides && constraint.Mobility != VertexConstraint::Free && this->Fixed.Allows;
+    if (this->MoveAlong(v, constraint, budgeted))
+    {
+      if (budgeted)
+      {
+        this->Fixed.Moved(v);
+      }
+      return true;
+    }
   }
   if (constraint.Mobility == VertexConstraint::Free || !this->Fixed.Movable ||
       !this->Fixed.Movable(v))
@@ -300,8 +400,9 @@ std::size_t QualitySweep::Flip(const FlipContext& context,
 
 namespace flipsession
 {
-void Session::RaiseMeanQuality(int passes, bool surface)
+void Session::RaiseMeanQuality(int passes, MeanSweep kind)
 {
+  const bool surface = kind != MeanSweep::Interior;
   if (this->R.Reason == StopReason::TargetReached)
   {
     return; // the optimizer stops once every tet is above the target
@@ -316,25 +417,43 @@ void Session::RaiseMeanQuality(int passes, bool surface)
   // finds no step, and those that cannot slide, move freely too (the sweep's own volume
   // budget, from the mesh now; its voxel test keeps them to the image).
   std::optional<RelocationBudget> budget;
+  std::optional<VolumeBand> band;
+  const bool along = kind == MeanSweep::AlongTarget;
   if (surface && this->Relocates())
   {
     budget.emplace(this->Topo);
     budget->SetImage(*this->Labels);
     budget->Refresh(this->Topo);
     budget->KeepVoxels();
-    sweep.SetFixedMoves({ [this](int v) { return this->Classes[v] >= 1; },
-      [this, &budget](int v, const Vec3& p) { return budget->Allows(this->Topo, v, p); },
-      [this, &budget](int v)
+  }
+  if (along)
+  {
+    band.emplace(this->Topo, this->Relocates() ? this->Labels : nullptr);
+  }
+  if (budget || band)
+  {
+    sweep.SetBudgetedSlides(along);
+    sweep.SetFixedMoves({ [this, along](int v) { return !along && this->Classes[v] >= 1; },
+      [this, &budget, &band](int v, const Vec3& p)
       {
-        budget->Charge();
-        ++this->Moves[v];
-        this->RefreshStar(v);
+        return (!band || band->Allows(this->Topo, v, p)) &&
+               (!budget || budget->Allows(this->Topo, v, p));
+      },
+      [this, &budget, &band, along](int v)
+      {
+        if (budget)
+          budget->Charge();
+        if (band)
+          band->Charge();
+        this->Moves[v] += along ? 0 : 1;
+        if (!along)
+          this->RefreshStar(v); // a slide along the target keeps v's constraint
       } });
   }
   FlipContext context = this->Ctx;
   context.ImprovingOnly = false; // the sweep's own rule decides
   FlipSelection kinds = this->Select;
-  kinds.Surface = kinds.Surface && surface;
+  kinds.Surface = kinds.Surface && kind == MeanSweep::BeforeFit;
   const auto apply = [this](const FlipCandidate& c, const std::vector<double>& q)
   { this->Apply(c, q); };
   for (int pass = 0; pass < passes && !this->Stopped(); ++pass)

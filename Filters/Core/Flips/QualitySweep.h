@@ -71,6 +71,9 @@ public:
     std::function<void(int)> Moved;
   };
   void SetFixedMoves(FixedMoves moves) { this->Fixed = std::move(moves); }
+  /// With FixedMoves: every move of a sliding vertex, its slide along the constraint too, is
+  /// on that budget (Allows, then Moved). Default off (slides unbudgeted).
+  void SetBudgetedSlides(bool on) { this->BudgetedSlides = on; }
 
   /// Applies a checked flip (the caller keeps its caches), given the new tets' ranks.
   using ApplyFlip = std::function<void(const FlipCandidate&, const std::vector<double>&)>;
@@ -98,6 +101,7 @@ private:
   std::vector<double>& Ranks;
   double Floor;
   FixedMoves Fixed;
-  std::vector<double> Before; // scratch: the ranks of the tets before a move or a flip
+  bool BudgetedSlides = false; // SetBudgetedSlides
+  std::vector<double> Before;  // scratch: the ranks of the tets before a move or a flip
 };
 } // namespace voxeltet

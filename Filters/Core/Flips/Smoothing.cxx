@@ -346,16 +346,30 @@ bool VertexSmoother::TryMove(int v,
                       : sliding   ? SlidingGain * std::max(0.0, this->Target - current)
                                   : 1e-9;
   const auto& tets = this->Topo.VertexTets(v);
+  // Along the target (SetTargetFirst): the trial goes onto the target before any test, and
+  // the target, not the captured patch, bounds where it goes.
+  bool projected = false;
+  if (this->TargetFirst && constraint.Mobility != VertexConstraint::Free && this->OntoTarget)
+  {
+    const int kept = this->OntoTarget(v, p);
+    onTarget = kept > 0;
+    projected = kept != 0;
+    if (kept < 0 || (onTarget && p == this->Topo.Point(v)))
+    {
+      return false;
+    }
+  }
   // The quality first: it refuses most trials. Then a slid patch vertex, after its volume-keeping
   // correction, must stay near its captured patch (NearPatch).
-  if (!this->Admits(v, p, current + gain) || !this->NearPatch(v, constraint, p))
+  if (!this->Admits(v, p, current + gain) || (!projected && !this->NearPatch(v, constraint, p)))
   {
     return false;
   }
-  if (constraint.Mobility == VertexConstraint::Curve && this->OntoTarget)
+  if (!projected && constraint.Mobility != VertexConstraint::Free && this->OntoTarget)
   {
     // On the fit's target curve, v stays there: the target's point near the chord's, asked
-    // only for a trial the chord already accepts (a projection costs Newton steps).
+    // only for a trial the chord already accepts (a projection costs Newton steps). A patch
+    // vertex only while the fit's slides are on (SurfaceFit::BeginSlides).
     const int kept = this->OntoTarget(v, p);
     onTarget = kept > 0;
     if (kept < 0 || (onTarget && (p == this->Topo.Point(v) || !this->Admits(v, p, current + gain))))

@@ -76,6 +76,11 @@ public:
     this->OntoTarget = std::move(onto);
     this->MovedOnTarget = std::move(moved);
   }
+  /// On: a trial position of a constrained vertex goes through the target projection first,
+  /// before the quality test, and one it placed needs no NearPatch (the fit's slides along the
+  /// target, SurfaceFit::BeginSlides). Default off: the projection of a curve vertex after the
+  /// chord's point passed the tests.
+  void SetTargetFirst(bool on) { this->TargetFirst = on; }
   /// Tries to raise the worst quality of v's tets; true if v moved. A vertex whose star did
   /// not change since its last failure is not tried again (the same trials would fail).
   bool Improve(int v, const VertexConstraint& constraint);
@@ -139,6 +144,7 @@ private:
   double DomainReach = 0;
   TargetProjection OntoTarget;
   TargetMove MovedOnTarget;
+  bool TargetFirst = false;               // SetTargetFirst
   std::size_t FirstCheck = 0;             // index in v's tets where the next trial starts
   std::vector<unsigned> Version;          // per vertex: changes of its star
   std::vector<unsigned> FailedVersion;    // per vertex: Version + 1 at its last failure, 0: none

@@ -698,6 +698,20 @@ SurfaceFit::~SurfaceFit() = default;
 
 int SurfaceFit::KeepOnTarget(const TetTopology& topo, int v, Vec3& p)
 {
+  if (this->Sliding)
+  {
+    if (v >= static_cast<int>(this->Slides.size()) || !this->Slides[v])
+    {
+      return 0;
+    }
+    Vec3 q;
+    if (!this->KeepMemo.ProjectSerial(*this->Target, MaterialsAround(topo, v), p, this->Radius, q))
+    {
+      return -1;
+    }
+    p = Axpy(1.0, this->SlideOffset[v], q);
+    return 1;
+  }
   if (!this->Active() || v >= static_cast<int>(this->OnTarget.size()) ||
       !(this->OnTarget[v] == topo.Point(v)))
   {
@@ -717,8 +731,46 @@ int SurfaceFit::KeepOnTarget(const TetTopology& topo, int v, Vec3& p)
   return 1;
 }
 
+void SurfaceFit::BeginSlides(const TetTopology& topo)
+{
+  this->Sliding = this->Active();
+  if (!this->Sliding)
+  {
+    return;
+  }
+  const int n = topo.NumberOfPoints();
+  this->Slides.assign(n, 0);
+  this->SlideOffset.assign(n, Vec3{ 0, 0, 0 });
+  for (int v = 0; v < n; ++v)
+  {
+    if (topo.VertexTets(v).empty())
+    {
+      continue;
+    }
+    const std::vector<std::int32_t> materials = MaterialsAround(topo, v);
+    Vec3 q;
+    if ((materials.size() == 2 || materials.size() == 3) &&
+        this->KeepMemo.ProjectSerial(*this->Target, materials, topo.Point(v), this->Radius, q))
+    {
+      this->Slides[v] = 1;
+      this->SlideOffset[v] = Sub(topo.Point(v), q);
+    }
+  }
+}
+
+void SurfaceFit::EndSlides()
+{
+  this->Sliding = false;
+  this->Slides.clear();
+  this->SlideOffset.clear();
+}
+
 void SurfaceFit::MarkOnTarget(int v, const Vec3& p)
 {
+  if (this->Sliding)
+  {
+    return; // off the target by its offset: the next fit places it again
+  }
   if (v < static_cast<int>(this->OnTarget.size()))
   {
     this->OnTarget[v] = p;
