@@ -326,6 +326,16 @@ bool VertexSmoother::Admits(int v, const Vec3& p, double bar)
   return (*this->Accept)(p, this->Trial);
 }
 
+int VertexSmoother::PlaceOnTarget(int v, const VertexConstraint& constraint, Vec3& p) const
+{
+  if (!this->TargetFirst || constraint.Mobility == VertexConstraint::Free || !this->OntoTarget)
+  {
+    return 0;
+  }
+  const int kept = this->OntoTarget(v, p);
+  return kept < 0 || (kept > 0 && p == this->Topo.Point(v)) ? -1 : kept;
+}
+
 bool VertexSmoother::TryMove(int v,
   const VertexConstraint& constraint,
   const Vec3& step,
@@ -348,28 +358,20 @@ bool VertexSmoother::TryMove(int v,
   const auto& tets = this->Topo.VertexTets(v);
   // Along the target (SetTargetFirst): the trial goes onto the target before any test, and
   // the target, not the captured patch, bounds where it goes.
-  bool projected = false;
-  if (this->TargetFirst && constraint.Mobility != VertexConstraint::Free && this->OntoTarget)
-  {
-    const int kept = this->OntoTarget(v, p);
-    onTarget = kept > 0;
-    projected = kept != 0;
-    if (kept < 0 || (onTarget && p == this->Topo.Point(v)))
-    {
-      return false;
-    }
-  }
+  const int placed = this->PlaceOnTarget(v, constraint, p);
+  const bool projected = placed > 0;
+  onTarget = projected;
   // The quality first: it refuses most trials. Then a slid patch vertex, after its volume-keeping
   // correction, must stay near its captured patch (NearPatch).
-  if (!this->Admits(v, p, current + gain) || (!projected && !this->NearPatch(v, constraint, p)))
+  if (placed < 0 || !this->Admits(v, p, current + gain) ||
+      (!projected && !this->NearPatch(v, constraint, p)))
   {
     return false;
   }
-  if (!projected && constraint.Mobility != VertexConstraint::Free && this->OntoTarget)
+  if (!projected && constraint.Mobility == VertexConstraint::Curve && this->OntoTarget)
   {
     // On the fit's target curve, v stays there: the target's point near the chord's, asked
-    // only for a trial the chord already accepts (a projection costs Newton steps). A patch
-    // vertex only while the fit's slides are on (SurfaceFit::BeginSlides).
+    // only for a trial the chord already accepts (a projection costs Newton steps).
     const int kept = this->OntoTarget(v, p);
     onTarget = kept > 0;
     if (kept < 0 || (onTarget && (p == this->Topo.Point(v) || !this->Admits(v, p, current + gain))))

@@ -123,6 +123,9 @@ private:
   bool RaisesAll(int v, const Vec3& p, double bar);
   /// RaisesAll, or during Step its acceptance (the qualities left in Trial either way).
   bool Admits(int v, const Vec3& p, double bar);
+  /// With SetTargetFirst: trial p of v moved onto the target (1), not a vertex the target
+  /// places (0), or a trial to refuse (-1: no target there, or no move).
+  int PlaceOnTarget(int v, const VertexConstraint& constraint, Vec3& p) const;
   bool TryMove(int v, const VertexConstraint& constraint, const Vec3& step, double current);
   /// The steps of Improve and Relocate: along the ideal apex, then the worst tet's gradient.
   bool Search(int v, const VertexConstraint& constraint);

@@ -702,7 +702,7 @@ int SurfaceFit::KeepOnTarget(const TetTopology& topo, int v, Vec3& p)
   {
     if (v >= static_cast<int>(this->Slides.size()) || !this->Slides[v])
     {
-      return 0;
+      return -1; // not on the target: it stays
     }
     Vec3 q;
     if (!this->KeepMemo.ProjectSerial(*this->Target, MaterialsAround(topo, v), p, this->Radius, q))

@@ -192,19 +192,21 @@ public:
 
   /// For the smoother (Smoothing.h, TargetProjection): when curve vertex v is where the last
   /// fit left it on the target, p moved onto v's curve of the target (1; -1 when not found
-  /// there; between BeginSlides and EndSlides, every sliding vertex so); 0 for any other vertex (a
-  /// patch vertex's goal is off the target by the chord compensation: the next fit places it
-  /// again). The projections go through a memo of their own: the smoother tries the same points
-  /// again when a star is retried unchanged (aal N 5000: 36 % of them).
+  /// there); 0 for any other vertex (a patch vertex's goal is off the target by the chord
+  /// compensation: the next fit places it again). Between BeginSlides and EndSlides instead,
+  /// every sliding vertex so (1 or -1), and -1 for any other (it stays). The projections go through
+  /// a memo of their own: the smoother tries the same points again when a star is retried unchanged
+  /// (aal N 5000: 36 % of them).
   int KeepOnTarget(const TetTopology& topo, int v, Vec3& p);
   /// v moved to p on the target: the next fit skips it.
   void MarkOnTarget(int v, const Vec3& p);
   /// Slides along the target (Documentation/Algorithm.md section 5, mean quality, after the
-  /// last fit): from BeginSlides to EndSlides, KeepOnTarget moves the trial point p of every
-  /// patch or curve vertex that was found on the target at BeginSlides onto the target (its
-  /// patch or curve) plus the offset from it the vertex had then (the fit's chord
-  /// compensation): the vertex slides along the target and keeps its place across it.
-  /// Corners are not touched. Without a target nothing slides.
+  /// last fit and the balance): from BeginSlides to EndSlides, KeepOnTarget moves the trial
+  /// point p of every patch or curve vertex that was found on the target at BeginSlides onto
+  /// the target (its patch or curve) plus the offset from it the vertex had then (the fit's
+  /// chord compensation, the balance's shift): the vertex slides along the target and keeps
+  /// its place across it. The other vertices the smoother asks about stay. Corners, fixed,
+  /// are not asked about. Without a target nothing slides.
   void BeginSlides(const TetTopology& topo);
   void EndSlides();
 
