@@ -627,3 +627,69 @@ TEST(SurfaceFitting, CurveVerticesCompensateTheirChords)
   }
   EXPECT_GE(c.Optimized.After.Q1.Min, 15.0); // 17.44 deg with or without it
 }
+
+TEST(SurfaceFitting, SlidesAlongTheTargetKeepEachVertexOffset)
+{
+  // SurfaceFit::BeginSlides (Algorithm.md section 5, mean quality): on the split ball after the
+  // optimizer, every patch or curve vertex x whose target point q is found slides: a trial p
+  // goes to the target's point near p plus x - q, checked here against the same target asked
+  // directly; p = x stays x; an interior vertex is refused (-1); after EndSlides a patch vertex
+  // is left alone (0) as before.
+  const LabelGrid grid = SplitBall();
+  const Chain c = RunChain(grid, 2000, true);
+  TetTopology topo(c.Optimized.Mesh);
+  const double scale = FlipOptimizerParameters{}.SurfaceSmoothingScale;
+  SurfaceFit fit(nullptr, &grid, scale);
+  const SmoothLabelSurface target(grid, scale, true);
+  const double radius = 2.0 * grid.Geometry.Spacing[0];
+  const auto project = [&](const std::vector<std::int32_t>& m, const Vec3& p, Vec3& out)
+  {
+    return m.size() == 2 ? target.ProjectOntoPatch(m[0], m[1], p, radius, out)
+                         : target.ProjectOntoCurve(m, p, radius, out);
+  };
+  fit.BeginSlides(topo);
+  std::size_t patch = 0, curve = 0, interior = 0;
+  int somePatch = -1;
+  for (int v = 0; v < topo.NumberOfPoints(); ++v)
+  {
+    if (topo.VertexTets(v).empty())
+    {
+      continue;
+    }
+    const std::vector<std::int32_t> m = MaterialsAround(topo, v);
+    const Vec3 x = topo.Point(v);
+    Vec3 p = x;
+    if (m.size() == 1)
+    {
+      interior += 1;
+      EXPECT_EQ(fit.KeepOnTarget(topo, v, p), -1);
+      continue;
+    }
+    Vec3 q;
+    if (m.size() > 3 || !project(m, x, q))
+    {
+      continue;
+    }
+    ASSERT_EQ(fit.KeepOnTarget(topo, v, p), 1);
+    EXPECT_LT(Distance(p, x), 1e-9) << "vertex " << v;
+    // A trial a third of a voxel away: the target's point there, plus the vertex's offset.
+    Vec3 trial = { x[0] + 0.2, x[1] - 0.15, x[2] + 0.2 }, there;
+    Vec3 moved = trial;
+    ASSERT_EQ(fit.KeepOnTarget(topo, v, moved), project(m, trial, there) ? 1 : -1);
+    if (project(m, trial, there))
+    {
+      const Vec3 expected = Axpy(1.0, Sub(x, q), there);
+      EXPECT_LT(Distance(moved, expected), 1e-9) << "vertex " << v;
+    }
+    (m.size() == 2 ? patch : curve) += 1;
+    somePatch = m.size() == 2 ? v : somePatch;
+  }
+  fit.EndSlides();
+  std::cout << "slides: " << patch << " patch, " << curve << " curve vertices; " << interior
+            << " interior\n";
+  EXPECT_GT(patch, 500u);
+  EXPECT_GT(curve, 20u);
+  ASSERT_GE(somePatch, 0);
+  Vec3 p = Axpy(1.0, Vec3{ 0.2, 0.0, 0.0 }, topo.Point(somePatch));
+  EXPECT_EQ(fit.KeepOnTarget(topo, somePatch, p), 0);
+}

@@ -343,9 +343,10 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
 void Session::Finish(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
 {
   // Section 5, mean quality: the sweep before the last fit (which places the moved surface
-  // vertices back onto the target), then once more inside the materials only. Not where the
-  // queue nearly reached the target (SweepRuns): there (the 200^3 sphere at 37.8 deg) the
-  // sweep cost 5x the rest of the optimizer for +0.02 mean Q4 and lost 1.4 deg of the minimum.
+  // vertices back onto the target), after the balance along the target, then once more inside
+  // the materials only. Not where the queue nearly reached the target (SweepRuns): there (the
+  // 200^3 sphere at 37.8 deg) the sweep cost 5x the rest of the optimizer for +0.02 mean Q4
+  // and lost 1.4 deg of the minimum.
   const bool sweep = SweepRuns(this->P, this->WorstQuality(), this->Topo);
   if (sweep)
   {
