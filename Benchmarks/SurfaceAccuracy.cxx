@@ -228,7 +228,12 @@ SurfaceAccuracy MeasureSurfaceAccuracy(const TetMesh& mesh, const ExactShape& sh
         const Vec3 p{ a[0] + u * (b[0] - a[0]) + v * (c[0] - a[0]),
           a[1] + u * (b[1] - a[1]) + v * (c[1] - a[1]),
           a[2] + u * (b[2] - a[2]) + v * (c[2] - a[2]) };
-        r.MeshToSurface = std::max(r.MeshToSurface, std::abs(shape.SignedDistance(p)));
+        const double off = std::abs(shape.SignedDistance(p));
+        if (off > r.MeshToSurface)
+        {
+          r.MeshToSurface = off;
+          r.Worst = p;
+        }
         // Sub-triangle centroids: "up" ones for i + j <= n - 1, "down" ones for i + j <= n - 2.
         for (int down = 0; down < 2; ++down)
         {
@@ -251,10 +256,22 @@ SurfaceAccuracy MeasureSurfaceAccuracy(const TetMesh& mesh, const ExactShape& sh
   r.Rms = std::sqrt(sum2 / area);
   Tree tree(triangles.begin(), triangles.end());
   tree.accelerate_distance_queries();
+  Vec3 farthest{ 0, 0, 0 };
   for (const Vec3& s : shape.Samples)
-    r.SurfaceToMesh =
-      std::max(r.SurfaceToMesh, std::sqrt(tree.squared_distance(K::Point_3(s[0], s[1], s[2]))));
+  {
+    const double off = std::sqrt(tree.squared_distance(K::Point_3(s[0], s[1], s[2])));
+    if (off > r.SurfaceToMesh)
+    {
+      r.SurfaceToMesh = off;
+      farthest = s;
+    }
+  }
   r.Hausdorff = std::max(r.MeshToSurface, r.SurfaceToMesh);
+  if (r.SurfaceToMesh > r.MeshToSurface)
+  {
+    r.Worst = farthest;
+    r.WorstOnMesh = false;
+  }
   int materials = 1;
   for (const auto m : mesh.Material)
     materials = std::max(materials, static_cast<int>(m) + 1);

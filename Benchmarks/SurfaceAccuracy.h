@@ -45,6 +45,10 @@ struct SurfaceAccuracy
   double MeshToSurface = 0, SurfaceToMesh = 0, Hausdorff = 0; // mm
   double Rms = 0, MeanSigned = 0; // over the boundary area, mm (positive: outside)
   double VolumeErrorPercent = 0;  // 100 (V_mesh - V_exact) / V_exact
+  /// Where the Hausdorff distance is attained: a point of the mesh boundary (WorstOnMesh) or a
+  /// sample of the exact surface (then the mesh boundary is the farther one there).
+  Vec3 Worst{ 0, 0, 0 };
+  bool WorstOnMesh = true;
 };
 
 /// The boundary triangles are sampled about `spacing` apart (vertices included).

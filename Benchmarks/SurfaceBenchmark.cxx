@@ -9,17 +9,22 @@
 // "bunny" shapes of ClosedSurfaces.h, 200 voxels long, at the vertex counts (11065,
 // 20598), their reference surface written to OUT/NAME-reference.vtp (the meshes to OUT/NAME-*.vtu);
 // their Hausdorff and RMS are also given in % of the bounding-box diagonal. Usage:
-// voxeltet-bench-surface [OUT [N [SHAPE,SHAPE,...]]] (default bench-surface 100
-// sphere,torus,ellipsoid; N is the analytic shapes' resolution; "tail", the synthetic ball with
-// a thin rod whose tip is exact, at N 2000). Not part of ctest.
+// voxeltet-bench-surface [OUT [N [SHAPE,SHAPE,... [VERTICES [SEED [voxeltet]]]]]] (default
+// bench-surface 100 sphere,torus,ellipsoid; N is the analytic shapes' resolution; "tail", the
+// synthetic ball with a thin rod whose tip is exact, at N 2000; VERTICES and SEED override the
+// vertex count and the clustering's seed). Each row ends with the worst point (where the
+// Hausdorff distance is attained) and the boundary vertices within 4 voxels of it. Not part of
+// ctest.
 #include "BenchmarkIO.h"
 #include "ClosedSurfaces.h"
 #include "FemPoisson.h"
+#include "MeshMeasures.h"
 #include "SurfaceAccuracy.h"
 
 #include "Clustering/DiscreteCVD.h"
 #include "Common/SyntheticVolumes.h"
 #include "Common/TetQuality.h"
+#include "Common/Vec3.h"
 #include "Density/MedialAxisDensity.h"
 #include "Dual/DualTetrahedralizer.h"
 #include "Flips/FlipOptimizer.h"
@@ -64,7 +69,7 @@ LabelGrid Ellipsoid(int n)
   return grid;
 }
 
-TetMesh RunVoxelTet(const LabelGrid& grid, int n, bool fit, double& seconds)
+TetMesh RunVoxelTet(const LabelGrid& grid, int n, std::uint32_t seed, bool fit, double& seconds)
 {
   const double start = Now();
   Progress progress;
@@ -73,6 +78,7 @@ TetMesh RunVoxelTet(const LabelGrid& grid, int n, bool fit, double& seconds)
   const auto density = MedialAxisDensity(dp).Run(grid, {}, progress);
   ClusteringParameters cp;
   cp.NumberOfClusters = n;
+  cp.Seed = seed;
   const auto clusters = DiscreteCVD(cp).Run(grid, density.Density, progress);
   const auto dual =
     DualTetrahedralizer(DualParameters{}).Run(grid, clusters.ClusterId, clusters.Sites, progress);
@@ -156,6 +162,15 @@ void Row(const std::string& shape,
   bool fem)
 {
   const SurfaceAccuracy a = MeasureSurfaceAccuracy(mesh, exact, 0.25 * voxel);
+  // The boundary vertices within 4 voxels of the worst point: how finely the mesh samples
+  // the surface where it is farthest from it.
+  std::vector<char> onBoundary(mesh.Points.size(), 0);
+  for (const auto& f : DomainBoundaryFaces(mesh))
+    for (const int v : f)
+      onBoundary[v] = 1;
+  int near = 0;
+  for (std::size_t v = 0; v < mesh.Points.size(); ++v)
+    near += onBoundary[v] && Distance(mesh.Points[v], a.Worst) <= 4 * voxel;
   const QualitySummary q = SummarizeQuality(mesh);
   const double diagonal = 0.01 * Diagonal(exact.Samples); // 1 % of it
   std::string l2[2] = { "-", "-" }; // u = 0 on the boundary; the exact u there
@@ -170,7 +185,7 @@ void Row(const std::string& shape,
   }
   std::printf(
     "| %s | %s | %zu | %.3f (%.2f; %.3f %%) | %.3f (%.3f; %.4f %%) | %+.3f | %+.3f | %.2f | %s | %s"
-    " | %.1f |\n",
+    " | (%.1f, %.1f, %.1f) %s, %d | %.1f |\n",
     shape.c_str(),
     mesher.c_str(),
     mesh.Points.size(),
@@ -185,6 +200,11 @@ void Row(const std::string& shape,
     q.Q1.Min,
     l2[0].c_str(),
     l2[1].c_str(),
+    a.Worst[0],
+    a.Worst[1],
+    a.Worst[2],
+    a.WorstOnMesh ? "mesh" : "surface",
+    near,
     seconds);
   std::fflush(stdout);
 }
@@ -192,10 +212,12 @@ void Row(const std::string& shape,
 int Usage(bool help)
 {
   std::fprintf(help ? stdout : stderr,
-    "usage: voxeltet-bench-surface [OUT [N [SHAPE,SHAPE,...]]]\n"
+    "usage: voxeltet-bench-surface [OUT [N [SHAPES [VERTICES [SEED [voxeltet]]]]]]\n"
     "  OUT: output folder (default bench-surface); N: the analytic shapes' resolution, at\n"
     "  least 8 (default 100); shapes: sphere, torus, ellipsoid, tail, armadillo, bunny\n"
-    "  (default sphere,torus,ellipsoid)\n");
+    "  (default sphere,torus,ellipsoid); VERTICES: the vertex count (0, the default: each\n"
+    "  shape's own); SEED: the clustering's seed (default 0); voxeltet: VoxelTet with the fit\n"
+    "  only (no fit-off run, no CGAL)\n");
   return help ? 0 : 2;
 }
 
@@ -222,7 +244,10 @@ int main(int argc, char* argv[])
   const std::string out = argc > 1 ? argv[1] : "bench-surface";
   const int n = argc > 2 ? std::atoi(argv[2]) : 100;
   const std::string cases = argc > 3 ? argv[3] : "sphere,torus,ellipsoid";
-  if (argc > 4 || out.empty() || out[0] == '-' || n < 8)
+  const int count = argc > 4 ? std::atoi(argv[4]) : 0;
+  const std::uint32_t seed = argc > 5 ? static_cast<std::uint32_t>(std::atoll(argv[5])) : 0;
+  const bool only = argc > 6 && std::string(argv[6]) == "voxeltet";
+  if (argc > 7 || (argc > 6 && !only) || out.empty() || out[0] == '-' || n < 8 || count < 0)
   {
     return Usage(argc > 1 && (out == "-h" || out == "--help"));
   }
@@ -232,8 +257,9 @@ int main(int argc, char* argv[])
   }
   std::printf("| shape | mesher | vertices | Hausdorff mm (voxel; %% of bbox diagonal) | RMS mm"
               " (voxel; %% of diagonal) | mean signed (voxel) | volume error %% | Q1 min deg |"
-              " FEM L2 (rel.) | FEM L2, exact boundary values | time s |\n"
-              "|---|---|---|---|---|---|---|---|---|---|---|\n");
+              " FEM L2 (rel.) | FEM L2, exact boundary values | worst point (mm; on the mesh or"
+              " the surface), boundary vertices within 4 voxels | time s |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::stringstream list(cases);
   std::string name;
   while (std::getline(list, name, ','))
@@ -270,13 +296,16 @@ int main(int argc, char* argv[])
       exact = std::move(c.Exact);
       vertices = name == "armadillo" ? 11065 : 20598;
     }
+    vertices = count > 0 ? count : vertices;
     double seconds = 0;
     const bool fem = name == "sphere";
-    const TetMesh fitted = RunVoxelTet(grid, vertices, true, seconds);
+    const TetMesh fitted = RunVoxelTet(grid, vertices, seed, true, seconds);
     Row(name, "voxeltet", fitted, exact, voxel, seconds, fem);
     std::string error;
     WriteTetMesh(out + "/" + name + "-voxeltet.vtu", fitted, grid.LabelValues, error);
-    const TetMesh staircase = RunVoxelTet(grid, vertices, false, seconds);
+    if (only)
+      continue;
+    const TetMesh staircase = RunVoxelTet(grid, vertices, seed, false, seconds);
     WriteTetMesh(out + "/" + name + "-voxeltet-fit-off.vtu", staircase, grid.LabelValues, error);
     Row(name, "voxeltet, FitSurface off", staircase, exact, voxel, seconds, fem);
     TetMesh cgal;
