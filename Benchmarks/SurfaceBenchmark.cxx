@@ -252,9 +252,7 @@ int main(int argc, char* argv[])
     return Usage(argc > 1 && (out == "-h" || out == "--help"));
   }
   if (!MakeFolder(out))
-  {
     return 1;
-  }
   std::printf("| shape | mesher | vertices | Hausdorff mm (voxel; %% of bbox diagonal) | RMS mm"
               " (voxel; %% of diagonal) | mean signed (voxel) | volume error %% | Q1 min deg |"
               " FEM L2 (rel.) | FEM L2, exact boundary values | worst point (mm; on the mesh or"

@@ -457,13 +457,15 @@ TEST(ClusteringSteps, SpreadLabelSitesSplitsALabelWhoseSitesAreFlat)
 }
 
 // The cap of the clustering's density per voxel (ClusterCap.h, Algorithm.md section 3): in a
-// component of one label 24 where it is thick, down to 8 across a thin part; 24 in a component
-// where labels meet. A 40^3 image: a 9 x 9 rod along x (x 0..19) and a 10 x 10 one, both of
-// label 1, in a block of label 1 (x 20..29); apart from it, a 9 x 9 rod of labels 1 and 2 (x
-// 31..39, split at z = 35). Main's cap was 24 everywhere.
+// component of one label 24 where it is thick, down to 8 across a thin part (4 near its end); 24 in
+// a component where labels meet. A 40^3 image: a 9 x 9 rod along x (x 0..19) and a 10 x 10 one,
+// both of label 1, in a block of label 1 (x 20..29); apart from it, a 9 x 9 rod of labels 1 and 2
+// (x 31..39, split at z = 35). Main's cap was 24 everywhere.
 TEST(ClusterCap, TheMinimumClusterFollowsTheThicknessOfOneLabelParts)
 {
-  EXPECT_EQ(ClusterForThickness(1), 8);
+  EXPECT_EQ(ClusterForThickness(1), 4);
+  EXPECT_EQ(ClusterForThickness(6), 4);
+  EXPECT_EQ(ClusterForThickness(7), 5);
   EXPECT_EQ(ClusterForThickness(8), 8);
   EXPECT_EQ(ClusterForThickness(9), 11);
   EXPECT_EQ(ClusterForThickness(10), 16);
@@ -496,6 +498,40 @@ TEST(ClusterCap, TheMinimumClusterFollowsTheThicknessOfOneLabelParts)
   // budget's cap at a coarse N).
   EXPECT_EQ(at(35, 8, 20), JunctionMinimumCluster);
   EXPECT_EQ(at(35, 8, 37), JunctionMinimumCluster);
+}
+
+// The small floor (EndMinimumCluster, 4) acts only near the end of a thin part, within EndReach
+// (6) voxels of the voxels farthest along it from the thicker rest: along the whole part (session
+// 19) it drew the armadillo's sites off the rest (its armpits' vertices within 6 voxels 21 / 22 ->
+// 17 / 19) and thinned its toes and fingers to a tet across (tets under 30 deg away from the ears
+// and the tail 0 -> 51). A 5 x 5 rod (x 4..31) on a block (x 32..43); apart from them a 5 x 5 rod
+// alone, which has no thicker rest and keeps the floor of 8.
+TEST(ClusterCap, OnlyAThinPartsEndKeepsTheSmallFloor)
+{
+  LabelGrid grid;
+  grid.Geometry.Dims = { 48, 40, 24 };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  for (int k = 0; k < 24; ++k)
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 48; ++i)
+      {
+        const bool rod = i >= 4 && i < 32 && j >= 6 && j < 11 && k >= 8 && k < 13;
+        const bool block = i >= 32 && i < 44 && j >= 2 && j < 20 && k >= 2 && k < 20;
+        const bool alone = i >= 4 && i < 32 && j >= 30 && j < 35 && k >= 8 && k < 13;
+        raw[grid.Geometry.Index(i, j, k)] = rod || block || alone;
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  const std::vector<std::uint8_t> one = MinimumClusterSizes(grid, 1);
+  EXPECT_EQ(MinimumClusterSizes(grid, 2), one);
+  const auto at = [&](int i, int j, int k) { return int(one[grid.Geometry.Index(i, j, k)]); };
+  EXPECT_EQ(at(4, 8, 10), EndMinimumCluster);       // the rod's end face
+  EXPECT_EQ(at(9, 8, 10), EndMinimumCluster);       // 5 voxels back
+  EXPECT_EQ(at(4, 6, 8), EndMinimumCluster);        // the end's rim
+  EXPECT_EQ(at(12, 8, 10), SmallestMinimumCluster); // 8 voxels back
+  EXPECT_EQ(at(20, 8, 10), SmallestMinimumCluster);
+  EXPECT_EQ(at(38, 10, 10), LargestMinimumCluster); // the block
+  EXPECT_EQ(at(4, 32, 10), SmallestMinimumCluster); // the rod alone
+  EXPECT_EQ(at(20, 32, 10), SmallestMinimumCluster);
 }
 
 // The thickness is read at the centres of the inscribed balls that hold the voxel: the layers of

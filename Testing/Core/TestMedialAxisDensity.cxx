@@ -1,6 +1,7 @@
 // The Density stage core: medial axis, local feature size, sizing field and density map.
 #include "Clustering/DiscreteCVD.h"
 #include "Common/SyntheticVolumes.h"
+#include "Common/Vec3.h"
 #include "Density/DistanceTransform.h"
 #include "Density/MedialAxis.h"
 #include "Density/MedialAxisDensity.h"
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iostream>
 #include <random>
 #include <set>
 
@@ -301,6 +303,54 @@ TEST(LocalFeatureSize, OfTheTailsRodIsItsRadius)
   }
   EXPECT_GT(rod, 300u);
   EXPECT_LE(largest, 1.5 * radius) << "radius " << radius << " voxels";
+}
+
+// A thin rod oblique to the grid, tapering to a round end (the armadillo's ears: radius 2.8
+// voxels at its root, 1.8 at the end's ball, the axis along (-0.5, 0.1, 0.86)), on a ball.
+// Every voxel of its axis is within ShallowDepth of the boundary, and where the axis crosses
+// the grid it breaks into groups under MinimumSpeckSize: the speck rule removed them and the
+// end's feature size was the distance to the last group kept (the armadillo's ears: 10-15.6
+// voxels within 6 of the apex, its rod's radius 2.2). Without the ridge test (Algorithm.md
+// section 2) this end's feature size within 4 voxels of the apex was up to 21.7 voxels (the
+// distance to the ball); with it at most 3.47.
+TEST(LocalFeatureSize, OfAThinRodsTaperingEndIsItsRadius)
+{
+  LabelGrid grid;
+  grid.Geometry.Dims = { 40, 24, 48 };
+  const GridGeometry& g = grid.Geometry;
+  const Vec3 root{ 28, 11, 12 }, axis = Normalized(Vec3{ -0.5, 0.1, 0.86 });
+  const double length = 26, rootRadius = 2.8, endRadius = 1.8;
+  const Vec3 apexCentre = Axpy(length, axis, root);
+  std::vector<int> raw(g.NumberOfVoxels(), 0);
+  for (int k = 0; k < g.Dims[2]; ++k)
+    for (int j = 0; j < g.Dims[1]; ++j)
+      for (int i = 0; i < g.Dims[0]; ++i)
+      {
+        const Vec3 p{ double(i), double(j), double(k) };
+        const double t = std::clamp(Dot(Sub(p, root), axis), 0.0, length);
+        const double r = rootRadius + (endRadius - rootRadius) * t / length;
+        const bool rod = Distance(p, Axpy(t, axis, root)) <= r;
+        raw[g.Index(i, j, k)] = rod || Distance(p, root) <= 8 ? 1 : 0;
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  MedialAxisDensityParameters p;
+  p.NumberOfVertices = 500;
+  const MedialAxisDensityResult result = RunDensity(grid, p);
+  const Vec3 apex = Axpy(endRadius, axis, apexCentre);
+  double largest = 0;
+  std::size_t end = 0;
+  for (std::size_t q = 0; q < result.LocalFeatureSize.size(); ++q)
+  {
+    if (result.LocalFeatureSize[q] > 0 && Distance(World(g, q), apex) < 4)
+    {
+      ++end;
+      largest = std::max(largest, double(result.LocalFeatureSize[q]));
+    }
+  }
+  std::cout << end << " boundary voxels within 4 of the apex, feature size at most " << largest
+            << " voxels\n";
+  EXPECT_GT(end, 10u);
+  EXPECT_LE(largest, 2 * rootRadius);
 }
 
 TEST(SizingField, IsKLipschitzAndClamped)

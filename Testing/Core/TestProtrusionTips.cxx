@@ -128,3 +128,62 @@ TEST(ProtrusionTips, TheTailsEndKeepsItsTip)
   // (Algorithm.md section 5.1; it left the rod's tets at its floor, 22.53 deg, in session 20).
   EXPECT_GE(optimized.After.Q1.Min, 30.0);
 }
+
+// A thin rod oblique to the grid (the armadillo's ears: along (-0.5, 0.1, 0.86), radius 2.8
+// voxels at its root on a ball of radius 14, tapering to a round end of radius 1.8), N 250
+// (about 50 voxels a cluster, so the density and the caps act). Its axis is within 2.5 voxels
+// of its boundary everywhere and broke into staircase "specks" (Algorithm.md section 2), so
+// its end took the ball's feature size, and the cap of 8 voxels held the end to a few
+// clusters. Measured (CLI, seeds 0 / 1 / 2), the end's half ball to the mesh before 1.74 /
+// 2.56 / 2.37 voxels, with the ridge test and the cap's floor of 4 0.72 / 1.00 / 0.82.
+TEST(ProtrusionTips, AThinRodsBluntEndGetsVerticesOnItsRim)
+{
+  const Vec3 root{ 36, 17, 18 }, axis = Normalized(Vec3{ -0.5, 0.1, 0.86 });
+  const double length = 26, rootRadius = 2.8, endRadius = 1.8;
+  LabelGrid grid;
+  grid.Geometry.Dims = { 52, 36, 62 };
+  const GridGeometry& g = grid.Geometry;
+  std::vector<int> raw(g.NumberOfVoxels(), 0);
+  for (int k = 0; k < g.Dims[2]; ++k)
+    for (int j = 0; j < g.Dims[1]; ++j)
+      for (int i = 0; i < g.Dims[0]; ++i)
+      {
+        const Vec3 p{ double(i), double(j), double(k) };
+        const double t = std::clamp(Dot(Sub(p, root), axis), 0.0, length);
+        const double r = rootRadius + (endRadius - rootRadius) * t / length;
+        raw[g.Index(i, j, k)] = Distance(p, Axpy(t, axis, root)) <= r || Distance(p, root) <= 14;
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  const DualResult dual = MakeDualMesh(grid, 250);
+  FlipOptimizerParameters fp;
+  fp.NumberOfThreads = 1;
+  const FlipOptimizerResult optimized = OptimiseDual(dual, grid, fp);
+  const TetMesh& mesh = optimized.Mesh;
+  ASSERT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+  std::vector<std::array<Vec3, 3>> triangles;
+  for (const auto& f : DomainBoundaryFaces(mesh))
+    triangles.push_back({ mesh.Points[f[0]], mesh.Points[f[1]], mesh.Points[f[2]] });
+  auto toMesh = [&](const Vec3& p)
+  {
+    double best = HUGE_VAL;
+    for (const auto& t : triangles)
+      best = std::min(best, Distance(p, ClosestOnTriangle(p, t[0], t[1], t[2])));
+    return best;
+  };
+  // The end's half ball, from its rim (theta 0) to the apex, against the mesh's boundary.
+  const Vec3 centre = Axpy(length, axis, root);
+  const Vec3 e1 = Normalized(Cross(axis, Vec3{ 1, 0, 0 })), e2 = Cross(axis, e1);
+  double worst = 0;
+  for (int e = 0; e <= 12; ++e)
+    for (int k = 0; k < 48; ++k)
+    {
+      const double theta = 0.5 * M_PI * e / 12, phi = 2 * M_PI * k / 48;
+      const Vec3 ring = Axpy(std::sin(phi), e2, Axpy(std::cos(phi), e1, Vec3{}));
+      const Vec3 u = Axpy(std::cos(theta), ring, Axpy(std::sin(theta), axis, Vec3{}));
+      worst = std::max(worst, toMesh(Axpy(endRadius, u, centre)));
+    }
+  std::cout << "thin rod's end: its half ball to the mesh " << worst << " voxel; min dihedral "
+            << optimized.After.Q1.Min << " deg\n";
+  EXPECT_LE(worst, 1.25);
+  EXPECT_GE(optimized.After.Q1.Min, 18.0);
+}

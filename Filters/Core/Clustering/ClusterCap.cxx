@@ -106,13 +106,166 @@ std::vector<float> SquaredDepth(const LabelGrid& grid, int threads)
   }
   return depth;
 }
+
+// A thin part's end: a voxel of the part whose distance from the thicker rest (along the part,
+// in 6-steps) is the largest within EndCrest voxels; the end's floor acts within EndReach voxels
+// of one.
+constexpr int EndCrest = 3;
+constexpr int EndReach = 6;
+
+// The offsets of the grid within radius r (voxel steps), the centre left out.
+std::vector<std::array<int, 3>> BallOffsets(int r)
+{
+  std::vector<std::array<int, 3>> offsets;
+  for (int k = -r; k <= r; ++k)
+    for (int j = -r; j <= r; ++j)
+      for (int i = -r; i <= r; ++i)
+        if (i * i + j * j + k * k <= r * r && (i || j || k))
+          offsets.push_back({ i, j, k });
+  return offsets;
+}
+
+// The thin voxels (code under SmallestMinimumCluster, outside 0) of a grid, ascending, and the
+// lookup of a grid position among them.
+struct ThinVoxels
+{
+  const GridGeometry& G;
+  std::vector<std::size_t> Index;
+  /// The rank of (i, j, k) among the thin voxels, -1 if it is not one (or off the grid).
+  std::ptrdiff_t Find(int i, int j, int k) const
+  {
+    if (i < 0 || j < 0 || k < 0 || i >= G.Dims[0] || j >= G.Dims[1] || k >= G.Dims[2])
+    {
+      return -1;
+    }
+    const std::size_t q = G.Index(i, j, k);
+    const auto it = std::lower_bound(Index.begin(), Index.end(), q);
+    return it != Index.end() && *it == q ? it - Index.begin() : -1;
+  }
+};
+
+const int FaceSteps[6][3] = { { -1, 0, 0 },
+  { 1, 0, 0 },
+  { 0, -1, 0 },
+  { 0, 1, 0 },
+  { 0, 0, -1 },
+  { 0, 0, 1 } };
+
+// Per thin voxel: its distance along its thin part (6-steps) from the part's voxels next to a
+// thicker voxel of the domain (0 there), -1 in a part with no such voxel.
+std::vector<int> DistanceAlongThinParts(const ThinVoxels& thin,
+  const std::vector<std::uint8_t>& code)
+{
+  const GridGeometry& g = thin.G;
+  std::vector<int> along(thin.Index.size(), -1);
+  std::vector<std::size_t> queue;
+  for (std::size_t t = 0; t < thin.Index.size(); ++t)
+  {
+    int ijk[3];
+    g.IJK(thin.Index[t], ijk[0], ijk[1], ijk[2]);
+    for (const auto& f : FaceSteps)
+    {
+      const int i = ijk[0] + f[0], j = ijk[1] + f[1], k = ijk[2] + f[2];
+      if (i >= 0 && j >= 0 && k >= 0 && i < g.Dims[0] && j < g.Dims[1] && k < g.Dims[2] &&
+          code[g.Index(i, j, k)] >= SmallestMinimumCluster)
+      {
+        along[t] = 0;
+        queue.push_back(t);
+        break;
+      }
+    }
+  }
+  for (std::size_t h = 0; h < queue.size(); ++h)
+  {
+    int ijk[3];
+    g.IJK(thin.Index[queue[h]], ijk[0], ijk[1], ijk[2]);
+    for (const auto& f : FaceSteps)
+    {
+      const std::ptrdiff_t n = thin.Find(ijk[0] + f[0], ijk[1] + f[1], ijk[2] + f[2]);
+      if (n >= 0 && along[n] < 0)
+      {
+        along[n] = along[queue[h]] + 1;
+        queue.push_back(static_cast<std::size_t>(n));
+      }
+    }
+  }
+  return along;
+}
+
+// Per thin voxel: 1 within EndReach of an end of its part (a voxel whose distance along the part
+// is the largest within EndCrest voxels).
+std::vector<std::uint8_t> NearThinEnds(const ThinVoxels& thin, const std::vector<int>& along)
+{
+  const std::vector<std::array<int, 3>> crest = BallOffsets(EndCrest);
+  const std::vector<std::array<int, 3>> reach = BallOffsets(EndReach);
+  std::vector<std::uint8_t> nearEnd(thin.Index.size(), 0);
+  for (std::size_t t = 0; t < thin.Index.size(); ++t)
+  {
+    if (along[t] <= 0)
+    {
+      continue;
+    }
+    int ijk[3];
+    thin.G.IJK(thin.Index[t], ijk[0], ijk[1], ijk[2]);
+    bool end = true;
+    for (std::size_t o = 0; o < crest.size() && end; ++o)
+    {
+      const std::ptrdiff_t n =
+        thin.Find(ijk[0] + crest[o][0], ijk[1] + crest[o][1], ijk[2] + crest[o][2]);
+      end = n < 0 || along[n] <= along[t];
+    }
+    if (!end)
+    {
+      continue;
+    }
+    nearEnd[t] = 1;
+    for (const auto& o : reach)
+    {
+      const std::ptrdiff_t n = thin.Find(ijk[0] + o[0], ijk[1] + o[1], ijk[2] + o[2]);
+      if (n >= 0)
+      {
+        nearEnd[n] = 1;
+      }
+    }
+  }
+  return nearEnd;
+}
+
+// Raises code to SmallestMinimumCluster on the thin voxels (code under it, outside 0) that lie
+// farther than EndReach from every end of their thin part, so that only the ends keep clusters
+// down to EndMinimumCluster. The distance along a part is a 6-connected flood from its voxels
+// next to a thicker voxel of the domain; a part with no such voxel (a thin object alone) keeps
+// no small floor. Serial: the thin voxels are few.
+void RaiseFloorAwayFromEnds(const LabelGrid& grid, std::vector<std::uint8_t>& code)
+{
+  ThinVoxels thin{ grid.Geometry, {} };
+  for (std::size_t p = 0; p < code.size(); ++p)
+  {
+    if (code[p] != 0 && code[p] < SmallestMinimumCluster)
+    {
+      thin.Index.push_back(p);
+    }
+  }
+  if (thin.Index.empty())
+  {
+    return;
+  }
+  const std::vector<std::uint8_t> nearEnd = NearThinEnds(thin, DistanceAlongThinParts(thin, code));
+  for (std::size_t t = 0; t < thin.Index.size(); ++t)
+  {
+    if (!nearEnd[t])
+    {
+      code[thin.Index[t]] = SmallestMinimumCluster;
+    }
+  }
+}
 } // namespace
 
 int ClusterForThickness(int t)
 {
   const double m = std::pow(t / ClustersAcross, 3.0);
   return static_cast<int>(
-    std::clamp<double>(std::round(m), SmallestMinimumCluster, LargestMinimumCluster));
+    std::clamp<double>(std::round(m), EndMinimumCluster, LargestMinimumCluster));
 }
 
 std::vector<std::uint8_t> MinimumClusterSizes(const LabelGrid& grid, int threads)
@@ -191,6 +344,7 @@ std::vector<std::uint8_t> MinimumClusterSizes(const LabelGrid& grid, int threads
         code[p] = static_cast<std::uint8_t>(ClusterForThickness(t));
       }
     });
+  RaiseFloorAwayFromEnds(grid, code);
   return code;
 }
 namespace

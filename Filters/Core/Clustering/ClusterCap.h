@@ -18,9 +18,16 @@ namespace cvd
 {
 /// The cap's bounds in voxels: 24 where the domain is thick or where labels meet (smaller
 /// clusters there scramble the dual of interleaved labels, Algorithm.md section 3), 8 at the
-/// least (clusters of 1-4 voxels cannot be centroidal on the grid).
+/// least along a thin part (clusters of 1-4 voxels cannot be centroidal on the grid), 4 near a
+/// thin part's end (EndMinimumCluster).
 constexpr int LargestMinimumCluster = 24;
 constexpr int SmallestMinimumCluster = 8;
+/// The floor within EndReach voxels of the end of a thin part (RodEnds): 8 left the blunt end of
+/// a rod 5 voxels across (the armadillo's ears) 6 clusters within 5 voxels of its apex, their
+/// vertices 2-4 voxels back and none on the end's rim; 4 along the whole part drew the sites off
+/// the rest (the armadillo's armpits) and thinned the rods to one tet across (BENCHMARKS.md
+/// sessions 19, 20).
+constexpr int EndMinimumCluster = 4;
 /// The code of a voxel in a component where labels meet: the cap there is LargestMinimumCluster
 /// or, at a coarse budget, a fraction of the mean cluster (PointDensity, CoarseToFine.cxx).
 constexpr int JunctionMinimumCluster = LargestMinimumCluster + 1;
@@ -33,11 +40,13 @@ constexpr int LastGradedJunctionCode = 255;
 constexpr double JunctionCapGradation = 0.5;
 
 /// The smallest cluster for a part t voxels thick: about a quarter of t across, m = (t / 4)^3,
-/// clamped to [SmallestMinimumCluster, LargestMinimumCluster] (8 up to t = 8, 24 from t = 12).
+/// clamped to [EndMinimumCluster, LargestMinimumCluster] (4 up to t = 6, 8 at t = 8, 24 from
+/// t = 12); MinimumClusterSizes raises it to SmallestMinimumCluster away from a thin part's end.
 int ClusterForThickness(int t);
 
 /// Per voxel of the grid (0 outside the domain): the smallest expected cluster in voxels. In a
-/// component of one label (SingleLabelComponents) ClusterForThickness(t), elsewhere
+/// component of one label (SingleLabelComponents) ClusterForThickness(t), at least
+/// SmallestMinimumCluster except near the end of a thin part (RodEnds), elsewhere
 /// JunctionMinimumCluster (a code: LargestMinimumCluster or the budget's cap). t: over the balls
 /// that hold the voxel and no centre of a voxel outside the domain (the image's frame counts as
 /// outside), centred on a voxel, the longest of the shortest runs of domain voxels along the three

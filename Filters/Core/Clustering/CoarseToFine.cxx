@@ -106,7 +106,7 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
   // codes above it for that cap graded near thin labels (GradeJunctionCaps).
   double sizes[LastGradedJunctionCode + 1] = {};
   double caps[LastGradedJunctionCode + 1] = {};
-  for (int m = SmallestMinimumCluster; m <= LastGradedJunctionCode; ++m)
+  for (int m = EndMinimumCluster; m <= LastGradedJunctionCode; ++m)
   {
     sizes[m] = m >= JunctionMinimumCluster ? JunctionCap(m, junction) : m;
     caps[m] = 1.0 / sizes[m];
@@ -125,7 +125,7 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
   const auto capped = [&]()
   {
     double sum = 0;
-    for (int m = SmallestMinimumCluster; m <= LastGradedJunctionCode; ++m)
+    for (int m = EndMinimumCluster; m <= LastGradedJunctionCode; ++m)
     {
       sum += count[m] * caps[m];
     }

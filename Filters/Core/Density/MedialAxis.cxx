@@ -247,6 +247,41 @@ bool IsRodAxis(const PairTest& test, const DistanceField& distance, int i, int j
   return axes >= 2;
 }
 
+/// The steepest rise of the boundary distance from a voxel of group to a 26-neighbour of its
+/// material, per unit length.
+double SteepestClimb(const LabelGrid& grid,
+  const DistanceField& distance,
+  const std::vector<std::size_t>& group)
+{
+  const GridGeometry& g = grid.Geometry;
+  double steepest = 0;
+  for (const std::size_t p : group)
+  {
+    int c[3];
+    g.IJK(p, c[0], c[1], c[2]);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+        {
+          const int i = c[0] + dx, j = c[1] + dy, k = c[2] + dz;
+          if (i < 0 || j < 0 || k < 0 || i >= g.Dims[0] || j >= g.Dims[1] || k >= g.Dims[2])
+          {
+            continue;
+          }
+          const std::size_t q = g.Index(i, j, k);
+          if (q == p || grid.Material[q] != grid.Material[p])
+          {
+            continue;
+          }
+          const double step = std::sqrt(dx * dx * g.Spacing[0] * g.Spacing[0] +
+                                        dy * dy * g.Spacing[1] * g.Spacing[1] +
+                                        dz * dz * g.Spacing[2] * g.Spacing[2]);
+          steepest = std::max(steepest, (distance.Distance[q] - distance.Distance[p]) / step);
+        }
+  }
+  return steepest;
+}
+
 /// Removes the specks of the digital staircase: 26-connected groups of fewer than
 /// MinimumSpeckSize medial voxels of one material that all lie within ShallowDepth voxels of
 /// the boundary. A voxelised curved surface makes such groups where a few voxels of a row stick
@@ -256,6 +291,7 @@ bool IsRodAxis(const PairTest& test, const DistanceField& distance, int i, int j
 void RemoveSurfaceSpecks(const LabelGrid& grid,
   const DistanceField& distance,
   float shallow,
+  const std::uint8_t* rodRegion,
   std::vector<std::uint8_t>& medial,
   std::vector<std::uint8_t>& visited)
 {
@@ -293,6 +329,11 @@ void RemoveSurfaceSpecks(const LabelGrid& grid,
               group.push_back(q);
             }
           }
+    }
+    if (!keep && group.size() < MinimumSpeckSize && rodRegion[start] &&
+        SteepestClimb(grid, distance, group) < RidgeSlope)
+    {
+      keep = true;
     }
     if (!keep && group.size() < MinimumSpeckSize)
     {
@@ -478,7 +519,8 @@ std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
   {
     return medial; // incomplete: the caller stops
   }
-  RemoveSurfaceSpecks(grid, distance, static_cast<float>(ShallowDepth * coarsest), medial, pair);
+  RemoveSurfaceSpecks(
+    grid, distance, static_cast<float>(ShallowDepth * coarsest), rodRegion.data(), medial, pair);
   return medial;
 }
 } // namespace voxeltet

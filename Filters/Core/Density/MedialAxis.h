@@ -25,7 +25,10 @@ namespace voxeltet
 /// that holds one label (SingleLabelComponents) or, when the domain holds one label, in the
 /// background.
 /// Last, groups of fewer than 8 (26-connected) medial voxels all within ShallowDepth voxels of
-/// the boundary are removed: the staircase of a voxelised curved surface makes them.
+/// the boundary are removed: the staircase of a voxelised curved surface makes them. Where the
+/// rod rule acts such a group stays when it lies on a ridge of the boundary distance (no
+/// 26-neighbour of its material rises from it faster than RidgeSlope per unit length): the
+/// pieces of a thin rod's axis towards its tapering end, broken where the axis crosses the grid.
 /// Returns 1 for medial voxels, 0 elsewhere. Deterministic, independent of threads. stop
 /// (optional): polled before each slab; once set the result is incomplete.
 std::vector<std::uint8_t> ComputeMedialAxis(const LabelGrid& grid,
@@ -38,4 +41,8 @@ constexpr double MinimumFeatureSeparation = 1.95;
 /// Within ShallowDepth voxels of the boundary a pair needs an angle >= ShallowAngle degrees.
 constexpr double ShallowDepth = 2.5;
 constexpr double ShallowAngle = 120.0;
+/// A staircase speck climbs towards the deeper part behind it at 0.62-1 per unit length (most
+/// at 0.71, a diagonal neighbour a voxel deeper); the armadillo's ears' and tail's axis pieces
+/// at 0-0.49 (their radius falls by at most half a voxel a step).
+constexpr double RidgeSlope = 0.55;
 } // namespace voxeltet
