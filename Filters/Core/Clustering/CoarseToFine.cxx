@@ -168,6 +168,46 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
   return w;
 }
 
+// The point density where the mean cluster is under the largest cap: uniform (empty), but
+// where a thin part's end asks for clusters smaller than the mean (MinimumClusterSizes: codes
+// under SmallestMinimumCluster lie within a few voxels of an end, Algorithm.md section 3):
+// there one site per m_p voxels, elsewhere the same share each, summing to n. Without it every
+// cluster at a blunt end of a rod a few voxels across is as large as the mean, and its chords
+// cut the end (the armadillo's ears at N 13000, 20.9 voxels a cluster: 2.26 voxels off).
+std::vector<float> UniformBesideThinEnds(const LabelGrid& grid,
+  std::size_t domainVoxels,
+  int n,
+  int threads)
+{
+  const double mean = static_cast<double>(domainVoxels) / n;
+  std::vector<std::uint8_t> minimum = MinimumClusterSizes(grid, threads);
+  double ends = 0, endSites = 0;
+  for (std::size_t p = 0; p < minimum.size(); ++p)
+  {
+    if (minimum[p] != 0 && minimum[p] < mean && minimum[p] < SmallestMinimumCluster)
+    {
+      ends += 1;
+      endSites += 1.0 / minimum[p];
+    }
+  }
+  if (ends == 0 || !(endSites < n))
+  {
+    return {};
+  }
+  const double rest = (n - endSites) / (static_cast<double>(domainVoxels) - ends);
+  std::vector<float> w;
+  w.reserve(domainVoxels);
+  for (std::size_t p = 0; p < minimum.size(); ++p)
+  {
+    if (grid.Material[p] != Outside)
+    {
+      const bool end = minimum[p] < mean && minimum[p] < SmallestMinimumCluster;
+      w.push_back(static_cast<float>(end ? 1.0 / minimum[p] : rest));
+    }
+  }
+  return w;
+}
+
 // The clustering's point density (expected sites per voxel), from the input density: rho is
 // divided by its maximum (so that a constant factor of the density changes nothing: the
 // division is correctly rounded), floored at DensityFloorFraction, raised to 3/5 (Gersho) and
@@ -190,12 +230,16 @@ std::vector<float> PointDensity(const LabelGrid& grid,
   double junctionFraction,
   int threads)
 {
-  if (w.empty() || domainVoxels <= static_cast<std::size_t>(n) * LargestMinimumCluster)
+  if (w.empty())
   {
-    // Uniform, or the mean cluster is under the largest cap: the grid limits every part alike
-    // (a smaller cap in the thin parts then drew the sites off the rest: the skull at N 1000,
-    // 22490 voxels, misclassified 7.18 -> 9.24 %).
     return {};
+  }
+  if (domainVoxels <= static_cast<std::size_t>(n) * LargestMinimumCluster)
+  {
+    // The mean cluster is under the largest cap: the grid limits every part alike (a smaller
+    // cap in the thin parts then drew the sites off the rest: the skull at N 1000, 22490
+    // voxels, misclassified 7.18 -> 9.24 %), but for the ends of thin parts.
+    return UniformBesideThinEnds(grid, domainVoxels, n, threads);
   }
   // Where labels meet, a coarse budget cannot resolve the medial axis's features (h of one or
   // two voxels wherever labels interleave: on aal 20 % of the domain asks for 73 % of the sites):
