@@ -6,10 +6,12 @@
 #include "Clustering/DiscreteCVD.h"
 #include "Clustering/LevelSteps.h"
 #include "Common/SyntheticVolumes.h"
+#include "Density/MedialAxisDensity.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -532,6 +534,48 @@ TEST(ClusterCap, OnlyAThinPartsEndKeepsTheSmallFloor)
   EXPECT_EQ(at(38, 10, 10), LargestMinimumCluster); // the block
   EXPECT_EQ(at(4, 32, 10), SmallestMinimumCluster); // the rod alone
   EXPECT_EQ(at(20, 32, 10), SmallestMinimumCluster);
+}
+
+// Where the mean cluster is under the largest cap the density is uniform, but a thin part's end
+// keeps its floor (UniformBesideThinEnds): the 5 x 5 rod's last 6 voxels on the block of
+// OnlyAThinPartsEndKeepsTheSmallFloor at 16 voxels a cluster. Uniform (before) the end had 9
+// sites (16.7 voxels a cluster, the mean), whose chords cut it; now 45 (3.3 voxels).
+TEST(ClusterCap, AThinPartsEndKeepsSmallClustersAtAFineBudget)
+{
+  LabelGrid grid;
+  grid.Geometry.Dims = { 48, 24, 24 };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  for (int k = 0; k < 24; ++k)
+    for (int j = 0; j < 24; ++j)
+      for (int i = 0; i < 48; ++i)
+      {
+        const bool rod = i >= 4 && i < 32 && j >= 6 && j < 11 && k >= 8 && k < 13;
+        const bool block = i >= 32 && i < 44 && j >= 2 && j < 20 && k >= 2 && k < 20;
+        raw[grid.Geometry.Index(i, j, k)] = rod || block;
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  const std::size_t domain = grid.NumberOfDomainVoxels();
+  Progress progress;
+  MedialAxisDensityParameters dp;
+  dp.NumberOfVertices = static_cast<int>(domain / 16);
+  const MedialAxisDensityResult density = MedialAxisDensity(dp).Run(grid, {}, progress);
+  ClusteringParameters parameters;
+  parameters.NumberOfClusters = dp.NumberOfVertices;
+  const ClusteringResult r = DiscreteCVD(parameters).Run(grid, density.Density, progress);
+  ASSERT_EQ(r.Sites.size(), std::size_t(parameters.NumberOfClusters));
+  std::size_t end = 0, sites = 0;
+  for (std::size_t p = 0; p < r.ClusterId.size(); ++p)
+  {
+    int i, j, k;
+    grid.Geometry.IJK(p, i, j, k);
+    end += r.ClusterId[p] >= 0 && i < 10;
+  }
+  for (const ClusterSite& s : r.Sites)
+    sites += s.Position[0] < 9.5;
+  // The end's 150 voxels: 9 or 10 uniform clusters; with the floor of 4 at least twice that.
+  EXPECT_EQ(end, 150u);
+  std::printf("the end: %zu sites, %.2f voxels a cluster\n", sites, double(end) / sites);
+  EXPECT_GE(sites, 2 * end / 16) << "mean cluster at the end " << double(end) / sites;
 }
 
 // The thickness is read at the centres of the inscribed balls that hold the voxel: the layers of
