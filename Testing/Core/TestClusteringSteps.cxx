@@ -537,20 +537,20 @@ TEST(ClusterCap, OnlyAThinPartsEndKeepsTheSmallFloor)
 }
 
 // Where the mean cluster is under the largest cap the density is uniform, but a thin part's end
-// keeps its floor (UniformBesideThinEnds): the 5 x 5 rod's last 6 voxels on the block of
-// OnlyAThinPartsEndKeepsTheSmallFloor at 16 voxels a cluster. Uniform (before) the end had 9
-// sites (16.7 voxels a cluster, the mean), whose chords cut it; now 45 (3.3 voxels).
+// keeps its floor (UniformBesideThinEnds): a 5 x 5 rod's last 6 voxels on a block of 30 x 32 x 32
+// voxels at 16 voxels a cluster (the end asks for 1.4 % of the sites over its uniform share).
+// Uniform (before) the end had 7 sites (21.4 voxels a cluster), whose chords cut it; now 29.
 TEST(ClusterCap, AThinPartsEndKeepsSmallClustersAtAFineBudget)
 {
   LabelGrid grid;
-  grid.Geometry.Dims = { 48, 24, 24 };
+  grid.Geometry.Dims = { 64, 40, 40 };
   std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
-  for (int k = 0; k < 24; ++k)
-    for (int j = 0; j < 24; ++j)
-      for (int i = 0; i < 48; ++i)
+  for (int k = 0; k < 40; ++k)
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 64; ++i)
       {
-        const bool rod = i >= 4 && i < 32 && j >= 6 && j < 11 && k >= 8 && k < 13;
-        const bool block = i >= 32 && i < 44 && j >= 2 && j < 20 && k >= 2 && k < 20;
+        const bool rod = i >= 4 && i < 32 && j >= 17 && j < 22 && k >= 17 && k < 22;
+        const bool block = i >= 32 && i < 62 && j >= 4 && j < 36 && k >= 4 && k < 36;
         raw[grid.Geometry.Index(i, j, k)] = rod || block;
       }
   grid.SetFromLabels(raw.data(), 0);
@@ -572,7 +572,7 @@ TEST(ClusterCap, AThinPartsEndKeepsSmallClustersAtAFineBudget)
   }
   for (const ClusterSite& s : r.Sites)
     sites += s.Position[0] < 9.5;
-  // The end's 150 voxels: 9 or 10 uniform clusters; with the floor of 4 at least twice that.
+  // The end's 150 voxels: about 9 uniform clusters; with the floor of 4 at least twice that.
   EXPECT_EQ(end, 150u);
   std::printf("the end: %zu sites, %.2f voxels a cluster\n", sites, double(end) / sites);
   EXPECT_GE(sites, 2 * end / 16) << "mean cluster at the end " << double(end) / sites;

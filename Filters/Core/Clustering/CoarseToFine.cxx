@@ -168,12 +168,22 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
   return w;
 }
 
+// The share of the sites that the thin parts' ends may draw off the rest where the density is
+// otherwise uniform (UniformBesideThinEnds): beyond it the ends are no longer a local feature
+// but the part itself (the grey skull, 22490 voxels, 3034 of them within reach of an end, asks
+// for 60 % of N 1000 more than a uniform share there; the armadillo's ears and tail 0.5 % of
+// N 13000).
+constexpr double ThinEndsShare = 0.02;
+
 // The point density where the mean cluster is under the largest cap: uniform (empty), but
 // where a thin part's end asks for clusters smaller than the mean (MinimumClusterSizes: codes
 // under SmallestMinimumCluster lie within a few voxels of an end, Algorithm.md section 3):
 // there one site per m_p voxels, elsewhere the same share each, summing to n. Without it every
 // cluster at a blunt end of a rod a few voxels across is as large as the mean, and its chords
-// cut the end (the armadillo's ears at N 13000, 20.9 voxels a cluster: 2.26 voxels off).
+// cut the end (the armadillo's ears at N 13000, 20.9 voxels a cluster: 2.26 voxels off). When
+// the ends would draw more than ThinEndsShare of n over their uniform share the density stays
+// uniform (the skull at N 1000: with the ends' excess scaled down to 2 % of N instead,
+// misclassified 5.84 -> 7.39 %, median volume error 2.37 -> 3.67 %).
 std::vector<float> UniformBesideThinEnds(const LabelGrid& grid,
   std::size_t domainVoxels,
   int n,
@@ -181,28 +191,30 @@ std::vector<float> UniformBesideThinEnds(const LabelGrid& grid,
 {
   const double mean = static_cast<double>(domainVoxels) / n;
   std::vector<std::uint8_t> minimum = MinimumClusterSizes(grid, threads);
-  double ends = 0, endSites = 0;
-  for (std::size_t p = 0; p < minimum.size(); ++p)
+  const auto isEnd = [&](std::uint8_t m)
+  { return m != 0 && m < mean && m < SmallestMinimumCluster; };
+  double ends = 0, excess = 0;
+  for (const std::uint8_t m : minimum)
   {
-    if (minimum[p] != 0 && minimum[p] < mean && minimum[p] < SmallestMinimumCluster)
+    if (isEnd(m))
     {
       ends += 1;
-      endSites += 1.0 / minimum[p];
+      excess += 1.0 / m - 1.0 / mean;
     }
   }
-  if (ends == 0 || !(endSites < n))
+  if (ends == 0 || excess > ThinEndsShare * n)
   {
     return {};
   }
-  const double rest = (n - endSites) / (static_cast<double>(domainVoxels) - ends);
+  const double rest = (n - ends / mean - excess) / (static_cast<double>(domainVoxels) - ends);
   std::vector<float> w;
   w.reserve(domainVoxels);
   for (std::size_t p = 0; p < minimum.size(); ++p)
   {
     if (grid.Material[p] != Outside)
     {
-      const bool end = minimum[p] < mean && minimum[p] < SmallestMinimumCluster;
-      w.push_back(static_cast<float>(end ? 1.0 / minimum[p] : rest));
+      const std::uint8_t m = minimum[p];
+      w.push_back(static_cast<float>(isEnd(m) ? 1.0 / m : rest));
     }
   }
   return w;
