@@ -6,10 +6,12 @@
 #include "Clustering/DiscreteCVD.h"
 #include "Clustering/LevelSteps.h"
 #include "Common/SyntheticVolumes.h"
+#include "Density/MedialAxisDensity.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -457,13 +459,15 @@ TEST(ClusteringSteps, SpreadLabelSitesSplitsALabelWhoseSitesAreFlat)
 }
 
 // The cap of the clustering's density per voxel (ClusterCap.h, Algorithm.md section 3): in a
-// component of one label 24 where it is thick, down to 8 across a thin part; 24 in a component
-// where labels meet. A 40^3 image: a 9 x 9 rod along x (x 0..19) and a 10 x 10 one, both of
-// label 1, in a block of label 1 (x 20..29); apart from it, a 9 x 9 rod of labels 1 and 2 (x
-// 31..39, split at z = 35). Main's cap was 24 everywhere.
+// component of one label 24 where it is thick, down to 8 across a thin part (4 near its end); 24 in
+// a component where labels meet. A 40^3 image: a 9 x 9 rod along x (x 0..19) and a 10 x 10 one,
+// both of label 1, in a block of label 1 (x 20..29); apart from it, a 9 x 9 rod of labels 1 and 2
+// (x 31..39, split at z = 35). Main's cap was 24 everywhere.
 TEST(ClusterCap, TheMinimumClusterFollowsTheThicknessOfOneLabelParts)
 {
-  EXPECT_EQ(ClusterForThickness(1), 8);
+  EXPECT_EQ(ClusterForThickness(1), 4);
+  EXPECT_EQ(ClusterForThickness(6), 4);
+  EXPECT_EQ(ClusterForThickness(7), 5);
   EXPECT_EQ(ClusterForThickness(8), 8);
   EXPECT_EQ(ClusterForThickness(9), 11);
   EXPECT_EQ(ClusterForThickness(10), 16);
@@ -496,6 +500,82 @@ TEST(ClusterCap, TheMinimumClusterFollowsTheThicknessOfOneLabelParts)
   // budget's cap at a coarse N).
   EXPECT_EQ(at(35, 8, 20), JunctionMinimumCluster);
   EXPECT_EQ(at(35, 8, 37), JunctionMinimumCluster);
+}
+
+// The small floor (EndMinimumCluster, 4) acts only near the end of a thin part, within EndReach
+// (6) voxels of the voxels farthest along it from the thicker rest: along the whole part (session
+// 19) it drew the armadillo's sites off the rest (its armpits' vertices within 6 voxels 21 / 22 ->
+// 17 / 19) and thinned its toes and fingers to a tet across (tets under 30 deg away from the ears
+// and the tail 0 -> 51). A 5 x 5 rod (x 4..31) on a block (x 32..43); apart from them a 5 x 5 rod
+// alone, which has no thicker rest and keeps the floor of 8.
+TEST(ClusterCap, OnlyAThinPartsEndKeepsTheSmallFloor)
+{
+  LabelGrid grid;
+  grid.Geometry.Dims = { 48, 40, 24 };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  for (int k = 0; k < 24; ++k)
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 48; ++i)
+      {
+        const bool rod = i >= 4 && i < 32 && j >= 6 && j < 11 && k >= 8 && k < 13;
+        const bool block = i >= 32 && i < 44 && j >= 2 && j < 20 && k >= 2 && k < 20;
+        const bool alone = i >= 4 && i < 32 && j >= 30 && j < 35 && k >= 8 && k < 13;
+        raw[grid.Geometry.Index(i, j, k)] = rod || block || alone;
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  const std::vector<std::uint8_t> one = MinimumClusterSizes(grid, 1);
+  EXPECT_EQ(MinimumClusterSizes(grid, 2), one);
+  const auto at = [&](int i, int j, int k) { return int(one[grid.Geometry.Index(i, j, k)]); };
+  EXPECT_EQ(at(4, 8, 10), EndMinimumCluster);       // the rod's end face
+  EXPECT_EQ(at(9, 8, 10), EndMinimumCluster);       // 5 voxels back
+  EXPECT_EQ(at(4, 6, 8), EndMinimumCluster);        // the end's rim
+  EXPECT_EQ(at(12, 8, 10), SmallestMinimumCluster); // 8 voxels back
+  EXPECT_EQ(at(20, 8, 10), SmallestMinimumCluster);
+  EXPECT_EQ(at(38, 10, 10), LargestMinimumCluster); // the block
+  EXPECT_EQ(at(4, 32, 10), SmallestMinimumCluster); // the rod alone
+  EXPECT_EQ(at(20, 32, 10), SmallestMinimumCluster);
+}
+
+// Where the mean cluster is under the largest cap the density is uniform, but a thin part's end
+// keeps its floor (UniformBesideThinEnds): a 5 x 5 rod's last 6 voxels on a block of 30 x 32 x 32
+// voxels at 16 voxels a cluster (the end asks for 1.4 % of the sites over its uniform share).
+// Uniform (before) the end had 7 sites (21.4 voxels a cluster), whose chords cut it; now 29.
+TEST(ClusterCap, AThinPartsEndKeepsSmallClustersAtAFineBudget)
+{
+  LabelGrid grid;
+  grid.Geometry.Dims = { 64, 40, 40 };
+  std::vector<int> raw(grid.Geometry.NumberOfVoxels(), 0);
+  for (int k = 0; k < 40; ++k)
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 64; ++i)
+      {
+        const bool rod = i >= 4 && i < 32 && j >= 17 && j < 22 && k >= 17 && k < 22;
+        const bool block = i >= 32 && i < 62 && j >= 4 && j < 36 && k >= 4 && k < 36;
+        raw[grid.Geometry.Index(i, j, k)] = rod || block;
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  const std::size_t domain = grid.NumberOfDomainVoxels();
+  Progress progress;
+  MedialAxisDensityParameters dp;
+  dp.NumberOfVertices = static_cast<int>(domain / 16);
+  const MedialAxisDensityResult density = MedialAxisDensity(dp).Run(grid, {}, progress);
+  ClusteringParameters parameters;
+  parameters.NumberOfClusters = dp.NumberOfVertices;
+  const ClusteringResult r = DiscreteCVD(parameters).Run(grid, density.Density, progress);
+  ASSERT_EQ(r.Sites.size(), std::size_t(parameters.NumberOfClusters));
+  std::size_t end = 0, sites = 0;
+  for (std::size_t p = 0; p < r.ClusterId.size(); ++p)
+  {
+    int i, j, k;
+    grid.Geometry.IJK(p, i, j, k);
+    end += r.ClusterId[p] >= 0 && i < 10;
+  }
+  for (const ClusterSite& s : r.Sites)
+    sites += s.Position[0] < 9.5;
+  // The end's 150 voxels: about 9 uniform clusters; with the floor of 4 at least twice that.
+  EXPECT_EQ(end, 150u);
+  std::printf("the end: %zu sites, %.2f voxels a cluster\n", sites, double(end) / sites);
+  EXPECT_GE(sites, 2 * end / 16) << "mean cluster at the end " << double(end) / sites;
 }
 
 // The thickness is read at the centres of the inscribed balls that hold the voxel: the layers of

@@ -106,7 +106,7 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
   // codes above it for that cap graded near thin labels (GradeJunctionCaps).
   double sizes[LastGradedJunctionCode + 1] = {};
   double caps[LastGradedJunctionCode + 1] = {};
-  for (int m = SmallestMinimumCluster; m <= LastGradedJunctionCode; ++m)
+  for (int m = EndMinimumCluster; m <= LastGradedJunctionCode; ++m)
   {
     sizes[m] = m >= JunctionMinimumCluster ? JunctionCap(m, junction) : m;
     caps[m] = 1.0 / sizes[m];
@@ -125,7 +125,7 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
   const auto capped = [&]()
   {
     double sum = 0;
-    for (int m = SmallestMinimumCluster; m <= LastGradedJunctionCode; ++m)
+    for (int m = EndMinimumCluster; m <= LastGradedJunctionCode; ++m)
     {
       sum += count[m] * caps[m];
     }
@@ -168,6 +168,58 @@ std::vector<float> CappedDensity(const LabelGrid& grid,
   return w;
 }
 
+// The share of the sites that the thin parts' ends may draw off the rest where the density is
+// otherwise uniform (UniformBesideThinEnds): beyond it the ends are no longer a local feature
+// but the part itself (the grey skull, 22490 voxels, 3034 of them within reach of an end, asks
+// for 60 % of N 1000 more than a uniform share there; the armadillo's ears and tail 0.5 % of
+// N 13000).
+constexpr double ThinEndsShare = 0.02;
+
+// The point density where the mean cluster is under the largest cap: uniform (empty), but
+// where a thin part's end asks for clusters smaller than the mean (MinimumClusterSizes: codes
+// under SmallestMinimumCluster lie within a few voxels of an end, Algorithm.md section 3):
+// there one site per m_p voxels, elsewhere the same share each, summing to n. Without it every
+// cluster at a blunt end of a rod a few voxels across is as large as the mean, and its chords
+// cut the end (the armadillo's ears at N 13000, 20.9 voxels a cluster: 2.26 voxels off). When
+// the ends would draw more than ThinEndsShare of n over their uniform share the density stays
+// uniform (the skull at N 1000: with the ends' excess scaled down to 2 % of N instead,
+// misclassified 5.84 -> 7.39 %, median volume error 2.37 -> 3.67 %).
+std::vector<float> UniformBesideThinEnds(const LabelGrid& grid,
+  std::size_t domainVoxels,
+  int n,
+  int threads)
+{
+  const double mean = static_cast<double>(domainVoxels) / n;
+  std::vector<std::uint8_t> minimum = MinimumClusterSizes(grid, threads);
+  const auto isEnd = [&](std::uint8_t m)
+  { return m != 0 && m < mean && m < SmallestMinimumCluster; };
+  double ends = 0, excess = 0;
+  for (const std::uint8_t m : minimum)
+  {
+    if (isEnd(m))
+    {
+      ends += 1;
+      excess += 1.0 / m - 1.0 / mean;
+    }
+  }
+  if (ends == 0 || excess > ThinEndsShare * n)
+  {
+    return {};
+  }
+  const double rest = (n - ends / mean - excess) / (static_cast<double>(domainVoxels) - ends);
+  std::vector<float> w;
+  w.reserve(domainVoxels);
+  for (std::size_t p = 0; p < minimum.size(); ++p)
+  {
+    if (grid.Material[p] != Outside)
+    {
+      const std::uint8_t m = minimum[p];
+      w.push_back(static_cast<float>(isEnd(m) ? 1.0 / m : rest));
+    }
+  }
+  return w;
+}
+
 // The clustering's point density (expected sites per voxel), from the input density: rho is
 // divided by its maximum (so that a constant factor of the density changes nothing: the
 // division is correctly rounded), floored at DensityFloorFraction, raised to 3/5 (Gersho) and
@@ -190,12 +242,16 @@ std::vector<float> PointDensity(const LabelGrid& grid,
   double junctionFraction,
   int threads)
 {
-  if (w.empty() || domainVoxels <= static_cast<std::size_t>(n) * LargestMinimumCluster)
+  if (w.empty())
   {
-    // Uniform, or the mean cluster is under the largest cap: the grid limits every part alike
-    // (a smaller cap in the thin parts then drew the sites off the rest: the skull at N 1000,
-    // 22490 voxels, misclassified 7.18 -> 9.24 %).
     return {};
+  }
+  if (domainVoxels <= static_cast<std::size_t>(n) * LargestMinimumCluster)
+  {
+    // The mean cluster is under the largest cap: the grid limits every part alike (a smaller
+    // cap in the thin parts then drew the sites off the rest: the skull at N 1000, 22490
+    // voxels, misclassified 7.18 -> 9.24 %), but for the ends of thin parts.
+    return UniformBesideThinEnds(grid, domainVoxels, n, threads);
   }
   // Where labels meet, a coarse budget cannot resolve the medial axis's features (h of one or
   // two voxels wherever labels interleave: on aal 20 % of the domain asks for 73 % of the sites):
