@@ -302,16 +302,15 @@ public:
   using SmoothLabelSurface::SmoothLabelSurface;
 };
 
-/// The smoothed indicators at scale sigma voxel by voxel: each voxel of the stencil
+/// SmoothLabelSurface::Evaluate written out voxel by voxel: each voxel of the stencil
 /// (+-3.5 sigma + 1/2 voxel) adds its Gaussian mass (products of cdf differences) and their
-/// derivatives; h: the Hessian of the first two materials' difference (xx yy zz xy xz yz).
-void SumByVoxel(const LabelGrid& grid,
+/// derivatives; a patch's first value gets the curvature shift of SmoothLabelSurface.h.
+void EvaluateByVoxel(const LabelGrid& grid,
   double sigma,
   const std::vector<std::int32_t>& m,
   const Vec3& x,
   std::vector<double>& values,
-  std::vector<Vec3>& gradients,
-  double* h)
+  std::vector<Vec3>& gradients)
 {
   const int count = static_cast<int>(m.size());
   values.assign(count, 0.0);
@@ -333,7 +332,7 @@ void SumByVoxel(const LabelGrid& grid,
       d2[a].push_back((t1 * p1 - t0 * p0) / (sigma * sigma));
     }
   }
-  std::fill(h, h + 6, 0.0);
+  double h[6] = { 0, 0, 0, 0, 0, 0 };
   for (std::size_t k = 0; k < w[2].size(); ++k)
     for (std::size_t j = 0; j < w[1].size(); ++j)
       for (std::size_t i = 0; i < w[0].size(); ++i)
@@ -358,29 +357,11 @@ void SumByVoxel(const LabelGrid& grid,
         h[4] += sign * d[0][i] * w[1][j] * d[2][k];
         h[5] += sign * w[0][i] * d[1][j] * d[2][k];
       }
-}
-
-/// SmoothLabelSurface::Evaluate written out voxel by voxel (SumByVoxel); a patch's first value
-/// gets the curvature shift of SmoothLabelSurface.h: sigma^2 / 2 times the curvature of the
-/// level set at DeblurScale sigma, times the gradient's norm at sigma.
-void EvaluateByVoxel(const LabelGrid& grid,
-  double sigma,
-  const std::vector<std::int32_t>& m,
-  const Vec3& x,
-  std::vector<double>& values,
-  std::vector<Vec3>& gradients)
-{
-  double h[6];
-  SumByVoxel(grid, sigma, m, x, values, gradients, h);
-  if (m.size() != 2)
+  if (count != 2)
     return;
-  std::vector<double> coarseValues;
-  std::vector<Vec3> coarse;
-  SumByVoxel(grid, SmoothLabelSurface::DeblurScale * sigma, m, x, coarseValues, coarse, h);
-  const auto difference = [](const std::vector<Vec3>& v) {
-    return Vec3{ v[0][0] - v[1][0], v[0][1] - v[1][1], v[0][2] - v[1][2] };
-  };
-  const Vec3 g = difference(coarse), fine = difference(gradients);
+  const Vec3 g{ gradients[0][0] - gradients[1][0],
+    gradients[0][1] - gradients[1][1],
+    gradients[0][2] - gradients[1][2] };
   const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2], norm = std::sqrt(g2);
   if (!(g2 > 1e-24))
     return;
@@ -388,8 +369,7 @@ void EvaluateByVoxel(const LabelGrid& grid,
                      2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
   const double curvature = -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
   const double cap = SmoothLabelSurface::DeblurCap * sigma;
-  values[0] += std::clamp(0.5 * sigma * sigma * curvature, -cap, cap) *
-               std::sqrt(fine[0] * fine[0] + fine[1] * fine[1] + fine[2] * fine[2]);
+  values[0] += std::clamp(0.5 * sigma * sigma * curvature, -cap, cap) * norm;
 }
 } // namespace
 

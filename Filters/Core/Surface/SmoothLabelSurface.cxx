@@ -76,9 +76,8 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels,
   double world = std::clamp(sigma, 0.1, 4.0) * mean;
   for (int a = 0; a < 3; ++a)
   {
-    // The stencil 2 (Reach sigma + 1) + 1 voxels must fit in MaximumStencil, at the
-    // deblurring's scale (DeblurScale sigma) too.
-    const double largest = ((MaximumStencil - 1) / 2 - 1) / (Reach * DeblurScale) * s[a];
+    // The stencil 2 (Reach sigma + 1) + 1 voxels must fit in MaximumStencil.
+    const double largest = ((MaximumStencil - 1) / 2 - 1) / Reach * s[a];
     world = std::min(world, largest);
   }
   this->SigmaWorld = world;
@@ -650,19 +649,7 @@ void SmoothLabelSurface::EvaluateAt(const std::int32_t* materials,
   }
   if (count == 2)
   {
-    // The curvature of the deblurring is read at DeblurScale sigma, where the staircase's
-    // terraces are smoothed out (at sigma the level set still bends at every terrace's edge).
-    const double coarse = DeblurScale * sigma;
-    AxisWeights coarseScratch[3];
-    for (int a = 0; a < 3; ++a)
-    {
-      w[a] = &this->Weights(a, x[a], coarse, -1, coarseScratch[a], first[a]);
-    }
-    double coarseValues[2] = { 0, 0 };
-    Vec3 coarseGradients[2] = { { 0, 0, 0 }, { 0, 0, 0 } };
-    std::fill(h, h + 6, 0.0);
-    this->Sum<2>(materials, count, w, first, coarse, coarseValues, coarseGradients, h, nullptr);
-    this->Deblur(values, gradients, coarseGradients, h, sigma);
+    this->Deblur(values, gradients, h, sigma);
   }
 }
 
@@ -692,18 +679,14 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
 
 void SmoothLabelSurface::Deblur(double* values,
   const Vec3* gradients,
-  const Vec3* coarseGradients,
   const double* h,
   double sigma) const
 {
-  // f = phi_0 - phi_1 at the coarse scale, g its gradient: the sum of the principal curvatures
-  // of its level set (positive where material 0 is convex) is -div(g / |g|) = -(tr H / |g| -
-  // g'Hg / |g|^3). The shift is sigma's (sigma^2 H / 2), applied to the fine f.
-  const auto difference = [](const Vec3* v) {
-    return Vec3{ v[0][0] - v[1][0], v[0][1] - v[1][1], v[0][2] - v[1][2] };
-  };
-  const Vec3 g = difference(coarseGradients);
-  const Vec3 fine = difference(gradients);
+  // f = phi_0 - phi_1, g its gradient: the sum of the principal curvatures of the level set
+  // (positive where material 0 is convex) is -div(g / |g|) = -(tr H / |g| - g'Hg / |g|^3).
+  const Vec3 g{ gradients[0][0] - gradients[1][0],
+    gradients[0][1] - gradients[1][1],
+    gradients[0][2] - gradients[1][2] };
   const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
   if (!(g2 > 1e-24))
   {
@@ -715,8 +698,7 @@ void SmoothLabelSurface::Deblur(double* values,
   const double curvature = -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
   const double s = sigma;
   const double shift = std::clamp(0.5 * s * s * curvature, -DeblurCap * s, DeblurCap * s);
-  // the zero level moves by shift toward material 1
-  values[0] += shift * std::sqrt(fine[0] * fine[0] + fine[1] * fine[1] + fine[2] * fine[2]);
+  values[0] += shift * norm; // the zero level moves by shift toward material 1
 }
 
 double SmoothLabelSurface::Indicator(std::int32_t m, const Vec3& p) const
