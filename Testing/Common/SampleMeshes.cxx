@@ -3,6 +3,7 @@
 #include "Clustering/DiscreteCVD.h"
 #include "Common/MeshValidity.h"
 #include "Common/TetQuality.h"
+#include "Common/Vec3.h"
 #include "Density/MedialAxisDensity.h"
 #include "Flips/TetTopology.h"
 
@@ -10,6 +11,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
+#include <algorithm>
 #include <random>
 
 namespace voxeltet
@@ -202,6 +204,32 @@ LabelGrid MakeCentredGrid(const std::array<int, 3>& dims,
       {
         const Vec3& o = grid.Geometry.Origin;
         raw[grid.Geometry.Index(i, j, k)] = label(o[0] + i, o[1] + j, o[2] + k);
+      }
+  grid.SetFromLabels(raw.data(), 0);
+  return grid;
+}
+
+LabelGrid MakeTaperedRod(const std::array<int, 3>& dims,
+  const Vec3& root,
+  const Vec3& axis,
+  double length,
+  double rootRadius,
+  double endRadius,
+  double ballRadius)
+{
+  LabelGrid grid;
+  grid.Geometry.Dims = dims;
+  const GridGeometry& g = grid.Geometry;
+  std::vector<int> raw(g.NumberOfVoxels(), 0);
+  for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j)
+      for (int i = 0; i < dims[0]; ++i)
+      {
+        const Vec3 p{ double(i), double(j), double(k) };
+        const double t = std::clamp(Dot(Sub(p, root), axis), 0.0, length);
+        const double r = rootRadius + (endRadius - rootRadius) * t / length;
+        raw[g.Index(i, j, k)] =
+          Distance(p, Axpy(t, axis, root)) <= r || Distance(p, root) <= ballRadius ? 1 : 0;
       }
   grid.SetFromLabels(raw.data(), 0);
   return grid;

@@ -34,6 +34,17 @@ TetMesh MakeDelaunayCube(int n, std::uint32_t seed);
 LabelGrid MakeCentredGrid(const std::array<int, 3>& dims,
   const std::function<long long(double, double, double)>& label);
 
+/// A label grid of dims unit voxels (origin 0): a rod along the unit axis from root, length long,
+/// its radius tapering from rootRadius to endRadius, ending in the ball of its last section,
+/// on a ball of ballRadius around root; label 1, 0 the background.
+LabelGrid MakeTaperedRod(const std::array<int, 3>& dims,
+  const Vec3& root,
+  const Vec3& axis,
+  double length,
+  double rootRadius,
+  double endRadius,
+  double ballRadius);
+
 /// The dual mesh of a label grid at n vertices: density -> clustering -> dual with default
 /// parameters, one thread (the input of the optimizer tests on synthetic volumes).
 DualResult MakeDualMesh(const LabelGrid& grid, int n);

@@ -16,6 +16,7 @@ voxeltet_core_test(TestDualTetrahedralizer)
 target_link_libraries(TestDualTetrahedralizer PRIVATE voxeltet_test_fixtures) # HausdorffToSphere, MakeDualMesh
 voxeltet_core_test(TestDistanceTransform)
 voxeltet_core_test(TestMedialAxisDensity)
+target_link_libraries(TestMedialAxisDensity PRIVATE voxeltet_test_fixtures) # MakeTaperedRod
 voxeltet_core_test(TestDiscreteCVD)
 voxeltet_core_test(TestClusteringHash)
 voxeltet_core_test(TestClusteringSteps)

@@ -5,6 +5,7 @@
 #include "Density/DistanceTransform.h"
 #include "Density/MedialAxis.h"
 #include "Density/MedialAxisDensity.h"
+#include "SampleMeshes.h" // Testing/Common
 
 #include <gtest/gtest.h>
 
@@ -315,24 +316,12 @@ TEST(LocalFeatureSize, OfTheTailsRodIsItsRadius)
 // distance to the ball); with it at most 3.47.
 TEST(LocalFeatureSize, OfAThinRodsTaperingEndIsItsRadius)
 {
-  LabelGrid grid;
-  grid.Geometry.Dims = { 40, 24, 48 };
-  const GridGeometry& g = grid.Geometry;
   const Vec3 root{ 28, 11, 12 }, axis = Normalized(Vec3{ -0.5, 0.1, 0.86 });
   const double length = 26, rootRadius = 2.8, endRadius = 1.8;
   const Vec3 apexCentre = Axpy(length, axis, root);
-  std::vector<int> raw(g.NumberOfVoxels(), 0);
-  for (int k = 0; k < g.Dims[2]; ++k)
-    for (int j = 0; j < g.Dims[1]; ++j)
-      for (int i = 0; i < g.Dims[0]; ++i)
-      {
-        const Vec3 p{ double(i), double(j), double(k) };
-        const double t = std::clamp(Dot(Sub(p, root), axis), 0.0, length);
-        const double r = rootRadius + (endRadius - rootRadius) * t / length;
-        const bool rod = Distance(p, Axpy(t, axis, root)) <= r;
-        raw[g.Index(i, j, k)] = rod || Distance(p, root) <= 8 ? 1 : 0;
-      }
-  grid.SetFromLabels(raw.data(), 0);
+  const LabelGrid grid =
+    MakeTaperedRod({ 40, 24, 48 }, root, axis, length, rootRadius, endRadius, 8);
+  const GridGeometry& g = grid.Geometry;
   MedialAxisDensityParameters p;
   p.NumberOfVertices = 500;
   const MedialAxisDensityResult result = RunDensity(grid, p);

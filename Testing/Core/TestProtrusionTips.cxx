@@ -140,20 +140,8 @@ TEST(ProtrusionTips, AThinRodsBluntEndGetsVerticesOnItsRim)
 {
   const Vec3 root{ 36, 17, 18 }, axis = Normalized(Vec3{ -0.5, 0.1, 0.86 });
   const double length = 26, rootRadius = 2.8, endRadius = 1.8;
-  LabelGrid grid;
-  grid.Geometry.Dims = { 52, 36, 62 };
-  const GridGeometry& g = grid.Geometry;
-  std::vector<int> raw(g.NumberOfVoxels(), 0);
-  for (int k = 0; k < g.Dims[2]; ++k)
-    for (int j = 0; j < g.Dims[1]; ++j)
-      for (int i = 0; i < g.Dims[0]; ++i)
-      {
-        const Vec3 p{ double(i), double(j), double(k) };
-        const double t = std::clamp(Dot(Sub(p, root), axis), 0.0, length);
-        const double r = rootRadius + (endRadius - rootRadius) * t / length;
-        raw[g.Index(i, j, k)] = Distance(p, Axpy(t, axis, root)) <= r || Distance(p, root) <= 14;
-      }
-  grid.SetFromLabels(raw.data(), 0);
+  const LabelGrid grid =
+    MakeTaperedRod({ 52, 36, 62 }, root, axis, length, rootRadius, endRadius, 14);
   const DualResult dual = MakeDualMesh(grid, 250);
   FlipOptimizerParameters fp;
   fp.NumberOfThreads = 1;

@@ -247,6 +247,26 @@ bool IsRodAxis(const PairTest& test, const DistanceField& distance, int i, int j
   return axes >= 2;
 }
 
+/// f(q, dx, dy, dz) for each 26-neighbour q of voxel p inside the grid, at offset (dx, dy, dz).
+template<typename F>
+void ForEachNeighbour26(const GridGeometry& g, std::size_t p, F&& f)
+{
+  int c[3];
+  g.IJK(p, c[0], c[1], c[2]);
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+      {
+        const int i = c[0] + dx, j = c[1] + dy, k = c[2] + dz;
+        if ((dx | dy | dz) == 0 || i < 0 || j < 0 || k < 0 || i >= g.Dims[0] || j >= g.Dims[1] ||
+            k >= g.Dims[2])
+        {
+          continue;
+        }
+        f(g.Index(i, j, k), dx, dy, dz);
+      }
+}
+
 /// The steepest rise of the boundary distance from a voxel of group to a 26-neighbour of its
 /// material, per unit length.
 double SteepestClimb(const LabelGrid& grid,
@@ -257,27 +277,19 @@ double SteepestClimb(const LabelGrid& grid,
   double steepest = 0;
   for (const std::size_t p : group)
   {
-    int c[3];
-    g.IJK(p, c[0], c[1], c[2]);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
+    ForEachNeighbour26(g,
+      p,
+      [&](std::size_t q, int dx, int dy, int dz)
+      {
+        if (grid.Material[q] != grid.Material[p])
         {
-          const int i = c[0] + dx, j = c[1] + dy, k = c[2] + dz;
-          if (i < 0 || j < 0 || k < 0 || i >= g.Dims[0] || j >= g.Dims[1] || k >= g.Dims[2])
-          {
-            continue;
-          }
-          const std::size_t q = g.Index(i, j, k);
-          if (q == p || grid.Material[q] != grid.Material[p])
-          {
-            continue;
-          }
-          const double step = std::sqrt(dx * dx * g.Spacing[0] * g.Spacing[0] +
-                                        dy * dy * g.Spacing[1] * g.Spacing[1] +
-                                        dz * dz * g.Spacing[2] * g.Spacing[2]);
-          steepest = std::max(steepest, (distance.Distance[q] - distance.Distance[p]) / step);
+          return;
         }
+        const double step =
+          std::sqrt(dx * dx * g.Spacing[0] * g.Spacing[0] + dy * dy * g.Spacing[1] * g.Spacing[1] +
+                    dz * dz * g.Spacing[2] * g.Spacing[2]);
+        steepest = std::max(steepest, (distance.Distance[q] - distance.Distance[p]) / step);
+      });
   }
   return steepest;
 }
@@ -311,24 +323,16 @@ void RemoveSurfaceSpecks(const LabelGrid& grid,
     for (std::size_t head = 0; head < group.size(); ++head)
     {
       keep = keep || distance.Distance[group[head]] > shallow;
-      int c[3];
-      g.IJK(group[head], c[0], c[1], c[2]);
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx)
+      ForEachNeighbour26(g,
+        group[head],
+        [&](std::size_t q, int, int, int)
+        {
+          if (medial[q] && !visited[q] && grid.Material[q] == grid.Material[start])
           {
-            const int i = c[0] + dx, j = c[1] + dy, k = c[2] + dz;
-            if (i < 0 || j < 0 || k < 0 || i >= g.Dims[0] || j >= g.Dims[1] || k >= g.Dims[2])
-            {
-              continue;
-            }
-            const std::size_t q = g.Index(i, j, k);
-            if (medial[q] && !visited[q] && grid.Material[q] == grid.Material[start])
-            {
-              visited[q] = 1;
-              group.push_back(q);
-            }
+            visited[q] = 1;
+            group.push_back(q);
           }
+        });
     }
     if (!keep && group.size() < MinimumSpeckSize && rodRegion[start] &&
         SteepestClimb(grid, distance, group) < RidgeSlope)
