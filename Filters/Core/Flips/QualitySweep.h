@@ -12,6 +12,7 @@
 #include "Flips/VertexConstraint.h"
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -103,5 +104,12 @@ private:
   FixedMoves Fixed;
   bool BudgetedSlides = false; // SetBudgetedSlides
   std::vector<double> Before;  // scratch: the ranks of the tets before a move or a flip
+  /// The tets around which a pass found no flip are tried again only once one of their
+  /// vertices moved or was in a flip (in this sweep): per vertex those changes, per tet slot
+  /// the stamp of its vertices' changes when it found none (0: not tried).
+  std::vector<unsigned> Changes;
+  std::vector<std::uint64_t> NoFlipStamp;
+  void Changed(int v);
+  std::uint64_t ChangeStamp(int t) const;
 };
 } // namespace voxeltet
