@@ -305,15 +305,6 @@ bool Session::Optimise(SurfaceFit& fit, const std::vector<std::uint8_t>* given)
     {
       return this->Abort("during the flip queue");
     }
-    // A round after the first whose queue left the bad tets as the last fit had them ends the
-    // rounds before its fit where the sweep follows (the test after the fit below): Finish's
-    // fit places the surface then, and this one would fit a mesh the last fit left (aal N
-    // 50000: 2.8 s of the optimizer's 32).
-    if (round > 0 && !MeasureProgress(this->Topo, this->Q, this->P).Beyond(before) &&
-        SweepRuns(this->P, this->WorstQuality(), this->Topo))
-    {
-      break;
-    }
     // The last round's fit has no queue pass after it: it keeps the worst (SurfaceFloor).
     const bool last = round == rounds || this->R.QueuePops >= this->R.WorkBudget;
     this->FitSurface(fit, given, last);
