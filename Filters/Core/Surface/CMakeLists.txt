@@ -2,4 +2,5 @@
 target_sources(voxeltet_core PRIVATE
   GreyIsoSurface.cxx
   ImplicitSurface.cxx
+  SmoothLabelLevels.cxx
   SmoothLabelSurface.cxx)

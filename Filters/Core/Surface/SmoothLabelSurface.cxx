@@ -3,10 +3,7 @@
 // (Deblur, Indicator).
 #include "Surface/SmoothLabelSurface.h"
 
-#include "Common/Parallel.h"
-
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 
 namespace voxeltet
@@ -30,20 +27,24 @@ double NormalPdf(double t)
   return InverseSqrt2Pi * std::exp(-0.5 * t * t);
 }
 
-/// The 13 lattice directions, one of each +- pair.
-constexpr int Directions[13][3] = { { 1, 0, 0 },
-  { -1, 1, 0 },
-  { 0, 1, 0 },
-  { 1, 1, 0 },
-  { -1, -1, 1 },
-  { 0, -1, 1 },
-  { 1, -1, 1 },
-  { -1, 0, 1 },
-  { 0, 0, 1 },
-  { 1, 0, 1 },
-  { -1, 1, 1 },
-  { 0, 1, 1 },
-  { 1, 1, 1 } };
+/// The sum of the principal curvatures of the level set of f = phi_0 - phi_1 (positive where
+/// material 0 is convex): -div(g / |g|) = -(tr H / |g| - g'Hg / |g|^3), g its gradient (from
+/// gradients) and h its Hessian (xx yy zz xy xz yz); 0 where g vanishes.
+double LevelSetCurvature(const Vec3* gradients, const double* h)
+{
+  const Vec3 g{ gradients[0][0] - gradients[1][0],
+    gradients[0][1] - gradients[1][1],
+    gradients[0][2] - gradients[1][2] };
+  const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+  if (!(g2 > 1e-24))
+  {
+    return 0.0;
+  }
+  const double norm = std::sqrt(g2);
+  const double gHg = h[0] * g[0] * g[0] + h[1] * g[1] * g[1] + h[2] * g[2] * g[2] +
+                     2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
+  return -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
+}
 
 /// Per voxel, the length of the run of its label along +x from it, capped at 255.
 std::vector<std::uint8_t> RunLengths(const LabelGrid& labels)
@@ -76,8 +77,9 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels,
   double world = std::clamp(sigma, 0.1, 4.0) * mean;
   for (int a = 0; a < 3; ++a)
   {
-    // The stencil 2 (Reach sigma + 1) + 1 voxels must fit in MaximumStencil.
-    const double largest = ((MaximumStencil - 1) / 2 - 1) / Reach * s[a];
+    // The stencil 2 (Reach sigma + 1) + 1 voxels must fit in MaximumStencil, at the
+    // deblurring's scale (DeblurScale sigma) too.
+    const double largest = ((MaximumStencil - 1) / 2 - 1) / (Reach * DeblurScale) * s[a];
     world = std::min(world, largest);
   }
   this->SigmaWorld = world;
@@ -124,154 +126,6 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels,
   if (adaptive)
   {
     this->ChooseLevels(threads);
-  }
-}
-
-int SmoothLabelSurface::CentreLevel(int i, int j, int k, const double* lengths) const
-{
-  const auto& geometry = this->Labels.Geometry;
-  const auto& d = geometry.Dims;
-  const Vec3& sp = geometry.Spacing;
-  const std::int32_t label = this->Labels.Material[geometry.Index(i, j, k)];
-  // Inside the label (its 3 x 3 x 3 block one label: the nine rows' runs along x)?
-  bool inside = i > 0 && i + 1 < d[0] && j > 0 && j + 1 < d[1] && k > 0 && k + 1 < d[2];
-  for (int c = -1; c <= 1 && inside; ++c)
-    for (int b = -1; b <= 1 && inside; ++b)
-    {
-      const std::size_t w = geometry.Index(i - 1, j + b, k + c);
-      inside = this->Labels.Material[w] == label && this->RunLength[w] >= 3;
-    }
-  if (inside)
-  {
-    return 0;
-  }
-  // The outward normal of the label at the centre, from its 26 neighbours of another label
-  // (Outside beyond the grid).
-  Vec3 normal{ 0, 0, 0 };
-  bool boundary = false;
-  for (int c = -1; c <= 1; ++c)
-    for (int b = -1; b <= 1; ++b)
-      for (int a = -1; a <= 1; ++a)
-        if (this->VoxelMaterial(i + a, j + b, k + c) != label)
-        {
-          const double w = 1.0 / std::hypot(a * sp[0], b * sp[1], c * sp[2]);
-          normal[0] += a * sp[0] * w, normal[1] += b * sp[1] * w, normal[2] += c * sp[2] * w;
-          boundary = true;
-        }
-  if (!boundary)
-  {
-    return 0;
-  }
-  // The label's thickness through the centre along the lattice direction nearest to the normal
-  // (the tangent ones cross a thick label near its surface in a short chord): the run of the
-  // label's voxels through it, counted up to `thick`. Without a normal (neighbours all round)
-  // the thinnest direction.
-  const double thick = ThicknessPerSigma * this->SigmaWorld;
-  const double norm = std::hypot(normal[0], normal[1], normal[2]);
-  double best = -1, thickness = 0;
-  for (int q = 0; q < 13; ++q)
-  {
-    const int* u = Directions[q];
-    const double along =
-      norm > 1e-9 * lengths[0]
-        ? std::abs(u[0] * sp[0] * normal[0] + u[1] * sp[1] * normal[1] + u[2] * sp[2] * normal[2]) /
-            (lengths[q] * norm)
-        : 0.0;
-    if (along < best)
-    {
-      continue;
-    }
-    const int reach = static_cast<int>(std::ceil(thick / lengths[q]));
-    int steps = 1;
-    for (int side = -1; side <= 1; side += 2)
-      for (int t = 1; t <= reach && steps <= reach; ++t, ++steps)
-        if (this->VoxelMaterial(i + side * t * u[0], j + side * t * u[1], k + side * t * u[2]) !=
-            label)
-          break;
-    const double run = steps * lengths[q];
-    thickness = along > best ? run : std::min(thickness, run); // ties: the thinnest
-    best = along;
-  }
-  // The largest sigma of the ladder that counts the label as thick (or the last).
-  int level = 0;
-  while (level < Levels - 1 && ThicknessPerSigma * this->LevelSigma[level] > thickness)
-    ++level;
-  return level;
-}
-
-void SmoothLabelSurface::ChooseLevels(int threads)
-{
-  const auto& geometry = this->Labels.Geometry;
-  const auto& d = geometry.Dims;
-  const Vec3& sp = geometry.Spacing;
-  double lengths[13]; // of the lattice directions, world units
-  for (int q = 0; q < 13; ++q)
-    lengths[q] =
-      std::hypot(Directions[q][0] * sp[0], Directions[q][1] * sp[1], Directions[q][2] * sp[2]);
-  std::vector<std::uint8_t> own(geometry.NumberOfVoxels(), 0);
-  std::atomic<bool> lowered{ false };
-  ParallelFor(0,
-    static_cast<std::int64_t>(d[1]) * d[2],
-    64,
-    threads,
-    nullptr,
-    [&](std::int64_t lo, std::int64_t hi, int)
-    {
-      bool any = false;
-      for (std::int64_t row = lo; row < hi; ++row)
-      {
-        const int j = static_cast<int>(row % d[1]), k = static_cast<int>(row / d[1]);
-        for (int i = 0; i < d[0]; ++i)
-        {
-          const int level = this->CentreLevel(i, j, k, lengths);
-          own[geometry.Index(i, j, k)] = static_cast<std::uint8_t>(level);
-          any = any || level > 0;
-        }
-      }
-      if (any)
-      {
-        lowered = true;
-      }
-    });
-  if (lowered)
-  {
-    this->Level = std::move(own); // else nothing stored
-    this->DilateLevels();
-  }
-}
-
-void SmoothLabelSurface::DilateLevels()
-{
-  // The largest level within one voxel (26-neighbourhood), separably along x, y, z: the cells
-  // around a lowered centre are evaluated at its scale throughout.
-  const auto& d = this->Labels.Geometry.Dims;
-  const std::size_t total = this->Level.size();
-  std::vector<std::uint8_t> line;
-  for (int axis = 0; axis < 3; ++axis)
-  {
-    const std::size_t stride = axis == 0 ? 1 : axis == 1 ? d[0] : std::size_t(d[0]) * d[1];
-    const int length = d[axis];
-    line.resize(length);
-    for (std::size_t v = 0; v < total; ++v)
-    {
-      int ijk[3];
-      this->Labels.Geometry.IJK(v, ijk[0], ijk[1], ijk[2]);
-      if (ijk[axis] != 0)
-      {
-        continue; // each line once, from its first voxel
-      }
-      for (int t = 0; t < length; ++t)
-        line[t] = this->Level[v + t * stride];
-      for (int t = 0; t < length; ++t)
-      {
-        std::uint8_t m = line[t];
-        if (t > 0)
-          m = std::max(m, line[t - 1]);
-        if (t + 1 < length)
-          m = std::max(m, line[t + 1]);
-        this->Level[v + t * stride] = m;
-      }
-    }
   }
 }
 
@@ -649,8 +503,46 @@ void SmoothLabelSurface::EvaluateAt(const std::int32_t* materials,
   }
   if (count == 2)
   {
-    this->Deblur(values, gradients, h, sigma);
+    double curvature = 0;
+    const double coarse = this->CoarseWeight(sigma, level);
+    if (coarse < 1)
+    {
+      curvature = (1 - coarse) * LevelSetCurvature(gradients, h);
+    }
+    if (coarse > 0)
+    {
+      // Read at DeblurScale sigma, where the staircase's terraces are smoothed out (at sigma
+      // the level set still bends at every terrace's edge).
+      const double wide = DeblurScale * sigma;
+      AxisWeights coarseScratch[3];
+      for (int a = 0; a < 3; ++a)
+      {
+        w[a] = &this->Weights(a, x[a], wide, -1, coarseScratch[a], first[a]);
+      }
+      double coarseValues[2] = { 0, 0 };
+      Vec3 coarseGradients[2] = { { 0, 0, 0 }, { 0, 0, 0 } };
+      double ch[6] = { 0, 0, 0, 0, 0, 0 };
+      this->Sum<2>(materials, count, w, first, wide, coarseValues, coarseGradients, ch, nullptr);
+      curvature += coarse * LevelSetCurvature(coarseGradients, ch);
+    }
+    this->Deblur(values, gradients, curvature, sigma);
   }
+}
+
+double SmoothLabelSurface::CoarseWeight(double sigma, int level) const
+{
+  if (level >= 0 || Levels < 2)
+  {
+    return level == 0 ? 1.0 : 0.0;
+  }
+  // Between the centres of a cell whose levels differ: 1 at the full sigma, 0 at the first
+  // lowered one and below, linear in sigma between (sigma is continuous, so is the weight).
+  const double full = this->LevelSigma[0], lowered = this->LevelSigma[1];
+  if (!(full > lowered))
+  {
+    return sigma >= full ? 1.0 : 0.0;
+  }
+  return std::clamp((sigma - lowered) / (full - lowered), 0.0, 1.0);
 }
 
 void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
@@ -679,26 +571,16 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
 
 void SmoothLabelSurface::Deblur(double* values,
   const Vec3* gradients,
-  const double* h,
+  double curvature,
   double sigma) const
 {
-  // f = phi_0 - phi_1, g its gradient: the sum of the principal curvatures of the level set
-  // (positive where material 0 is convex) is -div(g / |g|) = -(tr H / |g| - g'Hg / |g|^3).
   const Vec3 g{ gradients[0][0] - gradients[1][0],
     gradients[0][1] - gradients[1][1],
     gradients[0][2] - gradients[1][2] };
-  const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-  if (!(g2 > 1e-24))
-  {
-    return;
-  }
-  const double norm = std::sqrt(g2);
-  const double gHg = h[0] * g[0] * g[0] + h[1] * g[1] * g[1] + h[2] * g[2] * g[2] +
-                     2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
-  const double curvature = -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
   const double s = sigma;
   const double shift = std::clamp(0.5 * s * s * curvature, -DeblurCap * s, DeblurCap * s);
-  values[0] += shift * norm; // the zero level moves by shift toward material 1
+  // the zero level moves by shift toward material 1
+  values[0] += shift * std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
 }
 
 double SmoothLabelSurface::Indicator(std::int32_t m, const Vec3& p) const

@@ -8,7 +8,9 @@
 // lengths) and, where some label is thin, another (the levels below), whatever the number of
 // labels. Smoothing moves a curved surface toward its concave side by sigma^2 times
 // its mean curvature (to first order); for a patch that shift is undone from the curvature of
-// the level set itself (from the Hessian, also exact), limited to sigma / 2.
+// the level set (from the Hessian, also exact), limited to sigma / 2; where the scale is the
+// full sigma, the curvature is read at DeblurScale sigma, where the voxel staircase's terraces
+// no longer bend it (blended into sigma's where the scale is lowered).
 // Thickness-adaptive scale: where a label is thinner along its normal than ThicknessPerSigma
 // sigma (the smoothing would shrink it), sigma is lowered, down a ladder of Levels scales, to
 // the largest at most a quarter of the thickness; the levels are dilated by one voxel and
@@ -27,9 +29,9 @@ class SmoothLabelSurface : public ImplicitSurface
 public:
   /// labels: kept by reference (must outlive this). sigma: in voxels; the Gaussian is
   /// isotropic in world units, sigma times the geometric mean of the spacings. Clamped to
-  /// [0.1, 4] voxels and to the stencil's size along the finest axis. adaptive: lower sigma
-  /// where a label is thin (see above); false: the one sigma everywhere. threads: for the scan
-  /// of the thicknesses (the result does not depend on it).
+  /// [0.1, 4] voxels and to the stencil's size (at DeblurScale sigma) along the finest axis.
+  /// adaptive: lower sigma where a label is thin (see above); false: the one sigma everywhere.
+  /// threads: for the scan of the thicknesses (the result does not depend on it).
   SmoothLabelSurface(const LabelGrid& labels, double sigma, bool adaptive = true, int threads = 1);
 
   /// The smoothed indicator of material m at world point p.
@@ -60,6 +62,12 @@ public:
   /// where the Gaussian pulls the surface back the most; a quarter of sigma (until session 21)
   /// left the tail's apex 0.7 voxel short (Algorithm.md section 5.1).
   static constexpr double DeblurCap = 0.5;
+  /// Where the scale is the full sigma, the deblurring reads the curvature at this many sigma:
+  /// at sigma the level set still bends at every terrace of the voxel staircase (a convex rim
+  /// at each terrace's edge, a concave one at its foot) and the shift amplified those bends
+  /// (the 50^3 sphere's target: RMS 0.116 voxel at sigma, 0.080 at 2 sigma; largest 0.39 at
+  /// sigma, beside the poles' terraces; 0.36 at 2 sigma, BENCHMARKS.md session 22).
+  static constexpr double DeblurScale = 2.0;
 
 protected:
   void Evaluate(const std::int32_t* materials,
@@ -131,9 +139,13 @@ private:
     double* values,
     Vec3* gradients,
     double* lap) const;
-  /// For a patch: values[0] += the first-order curvature shift (h: the Hessian of
-  /// phi_0 - phi_1 as xx yy zz xy xz yz) times |grad(phi_0 - phi_1)|.
-  void Deblur(double* values, const Vec3* gradients, const double* h, double sigma) const;
+  /// For a patch: values[0] += the first-order curvature shift sigma^2 H / 2 (clamped to
+  /// DeblurCap sigma) times |grad(phi_0 - phi_1)| (gradients: at sigma); curvature: H.
+  void Deblur(double* values, const Vec3* gradients, double curvature, double sigma) const;
+  /// The weight of the curvature at DeblurScale sigma in the deblurring (the rest: at sigma):
+  /// 1 where the scale is the full sigma (level 0), 0 where it is lowered (a thin label, where
+  /// the wide stencil would read across its neighbours), linear in sigma between.
+  double CoarseWeight(double sigma, int level) const;
   /// CentreMassNeedsNoRaise at the ladder's level.
   bool MassProvesNoRaise(int i, int j, int k, std::int32_t label, int level) const;
   /// The ladder's level of every centre (Level): for each centre with another label among its
