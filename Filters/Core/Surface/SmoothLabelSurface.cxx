@@ -4,6 +4,8 @@
 #include "Surface/SmoothLabelSurface.h"
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
 
 namespace voxeltet
@@ -45,6 +47,90 @@ double LevelSetCurvature(const Vec3* gradients, const double* h)
                      2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
   return -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
 }
+
+/// Per thread, the wide curvatures (SmoothLabelSurface::CentreCurvature) of the centres read
+/// last: direct-mapped slots keyed by the centre and the pair. What it holds changes only how
+/// often a centre is evaluated, never a value. It holds one surface's at a time (emptied when
+/// another asks).
+class CurvatureCache
+{
+public:
+  /// The key: 1 + the centre's index in the grid padded by one voxel (31 bits), then the two
+  /// materials plus one (11 bits each); 0 when it does not fit (nothing is cached then).
+  static std::uint64_t Pack(const std::array<int, 3>& dims,
+    int i,
+    int j,
+    int k,
+    std::int32_t a,
+    std::int32_t b)
+  {
+    const std::uint64_t pi = dims[0] + 2ull * Pad, pj = dims[1] + 2ull * Pad,
+                        pk = dims[2] + 2ull * Pad;
+    const std::int64_t limit = (std::int64_t(1) << MaterialBits) - 1;
+    if (i < -Pad || j < -Pad || k < -Pad || i >= dims[0] + Pad || j >= dims[1] + Pad ||
+        k >= dims[2] + Pad || pi * pj * pk >= (std::uint64_t(1) << 31) - 1 ||
+        std::int64_t(a) + 1 < 0 || std::int64_t(b) + 1 < 0 || std::int64_t(a) + 1 > limit ||
+        std::int64_t(b) + 1 > limit)
+    {
+      return 0;
+    }
+    const std::uint64_t centre =
+      1 + (i + Pad) + pi * ((j + Pad) + pj * static_cast<std::uint64_t>(k + Pad));
+    return (((centre << MaterialBits) | std::uint64_t(a + 1)) << MaterialBits) |
+           std::uint64_t(b + 1);
+  }
+  /// True (and value) when the key is held; surface: the asking surface's serial.
+  bool Find(std::uint64_t surface, std::uint64_t key, double& value)
+  {
+    if (surface != this->Surface)
+    {
+      this->Slots.assign(Size, Slot());
+      this->Surface = surface;
+    }
+    this->Set = key == 0 ? nullptr : &this->Slots[Ways * (Hash(key) & (Size / Ways - 1))];
+    for (int w = 0; this->Set && w < Ways; ++w)
+    {
+      if (this->Set[w].Key == key)
+      {
+        value = this->Set[w].Value;
+        std::rotate(this->Set, this->Set + w, this->Set + w + 1); // the most recent first
+        return true;
+      }
+    }
+    return false;
+  }
+  /// After a Find that missed (same key): the value, filed first in its set (the least
+  /// recent goes).
+  void File(std::uint64_t key, double value)
+  {
+    if (this->Set)
+    {
+      std::copy_backward(this->Set, this->Set + Ways - 1, this->Set + Ways);
+      this->Set[0] = Slot{ key, value };
+    }
+  }
+
+private:
+  static constexpr int MaterialBits = 11;
+  static constexpr int Pad = 4; // voxels beyond the grid, each side
+  static constexpr int Ways = 4;
+  static constexpr std::size_t Size = std::size_t(1) << 18; // 4 MiB
+  struct Slot
+  {
+    std::uint64_t Key = 0; // 0: empty (no key packs to 0)
+    double Value = 0;
+  };
+  static std::uint64_t Hash(std::uint64_t key)
+  {
+    const std::uint64_t h = key * 0x9E3779B97F4A7C15ull;
+    return h ^ (h >> 29);
+  }
+  std::vector<Slot> Slots;
+  std::uint64_t Surface = 0;
+  Slot* Set = nullptr;
+};
+
+std::atomic<std::uint64_t> NextCurvatureSerial{ 1 };
 
 /// Per voxel, the length of the run of its label along +x from it, capped at 255.
 std::vector<std::uint8_t> RunLengths(const LabelGrid& labels)
@@ -91,8 +177,20 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels,
     {
       int first;
       // Centre[l][a].Count is 0: computed into it.
-      this->Weights(a, 0.0, this->LevelSigma[l], -1, this->Centre[l][a], first);
+      this->Weights(a, 0.0, this->LevelSigma[l], nullptr, this->Centre[l][a], first);
     }
+  }
+  this->WideSigma = DeblurScale * world;
+  for (int a = 0; a < 3; ++a)
+  {
+    int first;
+    this->Weights(a, 0.0, this->WideSigma, nullptr, this->WideCentre[a], first);
+  }
+  this->CurvatureSerial = NextCurvatureSerial.fetch_add(1);
+  for (int a = 0; a < 3; ++a)
+  {
+    const double step = std::floor(WideLattice * this->WideSigma / s[a] + 0.5);
+    this->WideStep[a] = static_cast<int>(std::clamp(step, 1.0, 64.0));
   }
   const Vec3 sigmaVoxels{ world / s[0], world / s[1], world / s[2] };
   // A centre whose block of (2 r + 1)^3 voxels all carry its label has phi_own >= the block's
@@ -261,7 +359,7 @@ bool SmoothLabelSurface::CentreNeedsNoRaise(int i, int j, int k, std::int32_t la
 const SmoothLabelSurface::AxisWeights& SmoothLabelSurface::Weights(int axis,
   double x,
   double sigma,
-  int level,
+  const AxisWeights* table,
   AxisWeights& out,
   int& first) const
 {
@@ -272,9 +370,9 @@ const SmoothLabelSurface::AxisWeights& SmoothLabelSurface::Weights(int axis,
   first = static_cast<int>(std::floor(u - Reach * s - 0.5));
   const int last = static_cast<int>(std::ceil(u + Reach * s + 0.5));
   const int count = std::min(last - first + 1, MaximumStencil);
-  if (level >= 0)
+  if (table)
   {
-    const AxisWeights& centre = this->Centre[level][axis];
+    const AxisWeights& centre = table[axis];
     if (u == std::floor(u) && first - u == centre.First && count == centre.Count)
     {
       return centre; // the same t (u - first is exact), hence the same weights bit for bit
@@ -478,7 +576,8 @@ void SmoothLabelSurface::EvaluateAt(const std::int32_t* materials,
   int first[3];
   for (int a = 0; a < 3; ++a)
   {
-    w[a] = &this->Weights(a, x[a], sigma, level, scratch[a], first[a]);
+    w[a] = &this->Weights(
+      a, x[a], sigma, level >= 0 ? this->Centre[level] : nullptr, scratch[a], first[a]);
   }
   std::fill(values, values + count, 0.0);
   std::fill(gradients, gradients + count, Vec3{ 0, 0, 0 });
@@ -511,22 +610,70 @@ void SmoothLabelSurface::EvaluateAt(const std::int32_t* materials,
     }
     if (coarse > 0)
     {
-      // Read at DeblurScale sigma, where the staircase's terraces are smoothed out (at sigma
-      // the level set still bends at every terrace's edge).
-      const double wide = DeblurScale * sigma;
-      AxisWeights coarseScratch[3];
-      for (int a = 0; a < 3; ++a)
-      {
-        w[a] = &this->Weights(a, x[a], wide, -1, coarseScratch[a], first[a]);
-      }
-      double coarseValues[2] = { 0, 0 };
-      Vec3 coarseGradients[2] = { { 0, 0, 0 }, { 0, 0, 0 } };
-      double ch[6] = { 0, 0, 0, 0, 0, 0 };
-      this->Sum<2>(materials, count, w, first, wide, coarseValues, coarseGradients, ch, nullptr);
-      curvature += coarse * LevelSetCurvature(coarseGradients, ch);
+      curvature += coarse * this->WideCurvature(materials, x);
     }
     this->Deblur(values, gradients, curvature, sigma);
   }
+}
+
+double SmoothLabelSurface::WideCurvature(const std::int32_t* pair, const Vec3& x) const
+{
+  // Trilinear between the lattice points of x's cell (a corner of weight 0 is not read).
+  const Vec3& sp = this->Labels.Geometry.Spacing;
+  int base[3];
+  double f[3];
+  const int* step = this->WideStep;
+  for (int a = 0; a < 3; ++a)
+  {
+    const double u = x[a] / sp[a];
+    base[a] = step[a] * static_cast<int>(std::floor(u / step[a]));
+    f[a] = (u - base[a]) / step[a];
+  }
+  double curvature = 0;
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    const int di = corner & 1, dj = (corner >> 1) & 1, dk = corner >> 2;
+    const double w = (di ? f[0] : 1 - f[0]) * (dj ? f[1] : 1 - f[1]) * (dk ? f[2] : 1 - f[2]);
+    if (w != 0)
+    {
+      curvature +=
+        w * this->CentreCurvature(
+              pair, base[0] + di * step[0], base[1] + dj * step[1], base[2] + dk * step[2]);
+    }
+  }
+  return curvature;
+}
+
+double SmoothLabelSurface::CentreCurvature(const std::int32_t* pair, int i, int j, int k) const
+{
+  // The pair in ascending order (the other order's curvature is the negative, exactly: every
+  // sum changes sign).
+  const bool swap = pair[1] < pair[0];
+  const std::int32_t ordered[2] = { swap ? pair[1] : pair[0], swap ? pair[0] : pair[1] };
+  thread_local CurvatureCache cache;
+  const std::uint64_t key =
+    CurvatureCache::Pack(this->Labels.Geometry.Dims, i, j, k, ordered[0], ordered[1]);
+  double curvature;
+  if (!cache.Find(this->CurvatureSerial, key, curvature))
+  {
+    AxisWeights scratch[3];
+    const AxisWeights* w[3];
+    int first[3];
+    const Vec3 x = this->Labels.Geometry.Centre(i, j, k);
+    for (int a = 0; a < 3; ++a)
+    {
+      w[a] = &this->Weights(a, x[a], this->WideSigma, this->WideCentre, scratch[a], first[a]);
+    }
+    double values[2] = { 0, 0 }, h[6] = { 0, 0, 0, 0, 0, 0 };
+    Vec3 gradients[2] = { { 0, 0, 0 }, { 0, 0, 0 } };
+    this->Sum<2>(ordered, 2, w, first, this->WideSigma, values, gradients, h, nullptr);
+    // Bounded by the curvature whose shift reaches the cap at the full sigma: a centre where
+    // the wide gradient nearly vanishes (between two sheets) spreads no more into its cells.
+    const double bound = 2 * DeblurCap / this->SigmaWorld;
+    curvature = std::clamp(LevelSetCurvature(gradients, h), -bound, bound);
+    cache.File(key, curvature);
+  }
+  return swap ? -curvature : curvature;
 }
 
 double SmoothLabelSurface::CoarseWeight(double sigma, int level) const

@@ -68,6 +68,13 @@ public:
   /// (the 50^3 sphere's target: RMS 0.116 voxel at sigma, 0.080 at 2 sigma; largest 0.39 at
   /// sigma, beside the poles' terraces; 0.36 at 2 sigma, BENCHMARKS.md session 22).
   static constexpr double DeblurScale = 2.0;
+  /// The wide curvature is computed at the points of a lattice of this many wide sigma
+  /// (rounded to whole voxels along each axis: 4 voxels at sigma 1) and interpolated
+  /// trilinearly between them: where the scale is the full sigma a label is thick, its wide
+  /// curvature varies over several wide sigma, and aal's 320 000 patch evaluations of the fit
+  /// (N 5000) need 81 000 lattice points instead of 320 000 wide sums (optimizer CPU +5 %
+  /// instead of +30 %, BENCHMARKS.md session 23).
+  static constexpr double WideLattice = 2.0;
 
 protected:
   void Evaluate(const std::int32_t* materials,
@@ -91,11 +98,11 @@ private:
   };
   /// The weights along `axis` at coordinate x: the table of the voxel centres (Centre) when x is
   /// one, else computed into scratch. first: the stencil's first voxel.
-  /// sigma: world units; level: its ladder's level, or -1 (no table).
+  /// sigma: world units; table: the three axes' centre weights at sigma, or null (none).
   const AxisWeights& Weights(int axis,
     double x,
     double sigma,
-    int level,
+    const AxisWeights* table,
     AxisWeights& scratch,
     int& first) const;
   /// Adds the row (j, k) of the stencil (Outside beyond the grid) to the sums of the x weights
@@ -146,6 +153,13 @@ private:
   /// 1 where the scale is the full sigma (level 0), 0 where it is lowered (a thin label, where
   /// the wide stencil would read across its neighbours), linear in sigma between.
   double CoarseWeight(double sigma, int level) const;
+  /// The curvature of the level set of phi_0 - phi_1 (pair: materials 0 and 1) at the wide
+  /// scale (DeblurScale times the full sigma), interpolated trilinearly from the points of
+  /// the lattice of WideLattice wide sigma around x (CentreCurvature, each computed once).
+  double WideCurvature(const std::int32_t* pair, const Vec3& x) const;
+  /// The wide curvature at the centre (i, j, k) (a lattice point; beyond the grid: Outside
+  /// there), clamped to 2 DeblurCap / sigma; kept in a per-thread cache.
+  double CentreCurvature(const std::int32_t* pair, int i, int j, int k) const;
   /// CentreMassNeedsNoRaise at the ladder's level.
   bool MassProvesNoRaise(int i, int j, int k, std::int32_t label, int level) const;
   /// The ladder's level of every centre (Level): for each centre with another label among its
@@ -166,6 +180,13 @@ private:
   // constructor made them.
   AxisWeights Centre[Levels][3];
   double SigmaWorld = 1.0;
+  // The deblurring's wide scale (world units), its weights at a centre, this surface's
+  // serial in the per-thread cache of the wide curvatures (never 0, never reused), and the
+  // lattice's step (voxels, per axis).
+  double WideSigma = 1.0;
+  AxisWeights WideCentre[3];
+  std::uint64_t CurvatureSerial = 0;
+  int WideStep[3] = { 1, 1, 1 };
   double LevelSigma[Levels]; // world units, per level
   // Per voxel, its level (empty: all 0).
   std::vector<std::uint8_t> Level;
