@@ -380,8 +380,8 @@ double CurvatureOf(const std::vector<Vec3>& gradients, const double* h)
 /// SmoothLabelSurface::Evaluate of one global scale written out voxel by voxel (SumByVoxel); a
 /// patch's first value gets the curvature shift of SmoothLabelSurface.h: sigma^2 / 2 times
 /// the curvature at DeblurScale sigma, computed at the points of the lattice of WideLattice
-/// wide sigma (clamped to 2 DeblurCap / sigma) and interpolated trilinearly, times the
-/// gradient's norm at sigma.
+/// wide sigma (clamped to 2 DeblurCap / sigma) and interpolated trilinearly, each weighted by
+/// its purity (sigma's curvature for the rest), times the gradient's norm at sigma.
 void EvaluateByVoxel(const LabelGrid& grid,
   double sigma,
   const std::vector<std::int32_t>& m,
@@ -405,7 +405,7 @@ void EvaluateByVoxel(const LabelGrid& grid,
     base[a] = step[a] * static_cast<int>(std::floor(x[a] / sp / step[a]));
     f[a] = (x[a] / sp - base[a]) / step[a];
   }
-  double curvature = 0;
+  double curvature = 0, purity = 0;
   for (int corner = 0; corner < 8; ++corner)
   {
     const int d[3] = { corner & 1, (corner >> 1) & 1, corner >> 2 };
@@ -425,8 +425,15 @@ void EvaluateByVoxel(const LabelGrid& grid,
       wideValues,
       wideGradients,
       wh);
-    curvature += w * std::clamp(CurvatureOf(wideGradients, wh), -bound, bound);
+    // Kept as floats; the share of the pair weighs the point (WidePurity).
+    const float c = static_cast<float>(std::clamp(CurvatureOf(wideGradients, wh), -bound, bound));
+    const float share = static_cast<float>(wideValues[0] + wideValues[1]);
+    const double* range = SmoothLabelSurface::WidePurity;
+    const double p = std::clamp((share - range[0]) / (range[1] - range[0]), 0.0, 1.0);
+    curvature += w * p * c;
+    purity += w * p;
   }
+  curvature += (1 - purity) * CurvatureOf(gradients, h);
   const Vec3 g{ gradients[0][0] - gradients[1][0],
     gradients[0][1] - gradients[1][1],
     gradients[0][2] - gradients[1][2] };

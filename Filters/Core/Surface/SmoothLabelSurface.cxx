@@ -79,8 +79,8 @@ public:
     return (((centre << MaterialBits) | std::uint64_t(a + 1)) << MaterialBits) |
            std::uint64_t(b + 1);
   }
-  /// True (and value) when the key is held; surface: the asking surface's serial.
-  bool Find(std::uint64_t surface, std::uint64_t key, double& value)
+  /// True (and the two values) when the key is held; surface: the asking surface's serial.
+  bool Find(std::uint64_t surface, std::uint64_t key, float& first, float& second)
   {
     if (surface != this->Surface)
     {
@@ -92,21 +92,21 @@ public:
     {
       if (this->Set[w].Key == key)
       {
-        value = this->Set[w].Value;
+        first = this->Set[w].First, second = this->Set[w].Second;
         std::rotate(this->Set, this->Set + w, this->Set + w + 1); // the most recent first
         return true;
       }
     }
     return false;
   }
-  /// After a Find that missed (same key): the value, filed first in its set (the least
+  /// After a Find that missed (same key): the values, filed first in its set (the least
   /// recent goes).
-  void File(std::uint64_t key, double value)
+  void File(std::uint64_t key, float first, float second)
   {
     if (this->Set)
     {
       std::copy_backward(this->Set, this->Set + Ways - 1, this->Set + Ways);
-      this->Set[0] = Slot{ key, value };
+      this->Set[0] = Slot{ key, first, second };
     }
   }
 
@@ -118,7 +118,7 @@ private:
   struct Slot
   {
     std::uint64_t Key = 0; // 0: empty (no key packs to 0)
-    double Value = 0;
+    float First = 0, Second = 0;
   };
   static std::uint64_t Hash(std::uint64_t key)
   {
@@ -610,15 +610,22 @@ void SmoothLabelSurface::EvaluateAt(const std::int32_t* materials,
     }
     if (coarse > 0)
     {
-      curvature += coarse * this->WideCurvature(materials, x);
+      // The wide curvature where the lattice points' stencils hold only the pair, sigma's
+      // elsewhere (WideCurvature's purity).
+      double purity;
+      const double wide = this->WideCurvature(materials, x, purity);
+      curvature += coarse * (wide + (1 - purity) * LevelSetCurvature(gradients, h));
     }
     this->Deblur(values, gradients, curvature, sigma);
   }
 }
 
-double SmoothLabelSurface::WideCurvature(const std::int32_t* pair, const Vec3& x) const
+double SmoothLabelSurface::WideCurvature(const std::int32_t* pair,
+  const Vec3& x,
+  double& purity) const
 {
-  // Trilinear between the lattice points of x's cell (a corner of weight 0 is not read).
+  // Trilinear between the lattice points of x's cell (a corner of weight 0 is not read), each
+  // point's curvature weighted by its purity.
   const Vec3& sp = this->Labels.Geometry.Spacing;
   int base[3];
   double f[3];
@@ -630,21 +637,28 @@ double SmoothLabelSurface::WideCurvature(const std::int32_t* pair, const Vec3& x
     f[a] = (u - base[a]) / step[a];
   }
   double curvature = 0;
+  purity = 0;
   for (int corner = 0; corner < 8; ++corner)
   {
     const int di = corner & 1, dj = (corner >> 1) & 1, dk = corner >> 2;
     const double w = (di ? f[0] : 1 - f[0]) * (dj ? f[1] : 1 - f[1]) * (dk ? f[2] : 1 - f[2]);
     if (w != 0)
     {
-      curvature +=
-        w * this->CentreCurvature(
-              pair, base[0] + di * step[0], base[1] + dj * step[1], base[2] + dk * step[2]);
+      double p;
+      const double value = this->CentreCurvature(
+        pair, base[0] + di * step[0], base[1] + dj * step[1], base[2] + dk * step[2], p);
+      curvature += w * p * value;
+      purity += w * p;
     }
   }
   return curvature;
 }
 
-double SmoothLabelSurface::CentreCurvature(const std::int32_t* pair, int i, int j, int k) const
+double SmoothLabelSurface::CentreCurvature(const std::int32_t* pair,
+  int i,
+  int j,
+  int k,
+  double& purity) const
 {
   // The pair in ascending order (the other order's curvature is the negative, exactly: every
   // sum changes sign).
@@ -653,8 +667,8 @@ double SmoothLabelSurface::CentreCurvature(const std::int32_t* pair, int i, int 
   thread_local CurvatureCache cache;
   const std::uint64_t key =
     CurvatureCache::Pack(this->Labels.Geometry.Dims, i, j, k, ordered[0], ordered[1]);
-  double curvature;
-  if (!cache.Find(this->CurvatureSerial, key, curvature))
+  float curvature, share;
+  if (!cache.Find(this->CurvatureSerial, key, curvature, share))
   {
     AxisWeights scratch[3];
     const AxisWeights* w[3];
@@ -667,12 +681,16 @@ double SmoothLabelSurface::CentreCurvature(const std::int32_t* pair, int i, int 
     double values[2] = { 0, 0 }, h[6] = { 0, 0, 0, 0, 0, 0 };
     Vec3 gradients[2] = { { 0, 0, 0 }, { 0, 0, 0 } };
     this->Sum<2>(ordered, 2, w, first, this->WideSigma, values, gradients, h, nullptr);
-    // Bounded by the curvature whose shift reaches the cap at the full sigma: a centre where
+    // Bounded by the curvature whose shift reaches the cap at the full sigma: a point where
     // the wide gradient nearly vanishes (between two sheets) spreads no more into its cells.
     const double bound = 2 * DeblurCap / this->SigmaWorld;
-    curvature = std::clamp(LevelSetCurvature(gradients, h), -bound, bound);
-    cache.File(key, curvature);
+    curvature = static_cast<float>(std::clamp(LevelSetCurvature(gradients, h), -bound, bound));
+    share = static_cast<float>(values[0] + values[1]);
+    cache.File(key, curvature, share);
   }
+  // Other materials within the wide stencil bend its level set: the point counts fully where
+  // the pair holds WidePurity[1] of the wide Gaussian's mass, not at all below WidePurity[0].
+  purity = std::clamp((share - WidePurity[0]) / (WidePurity[1] - WidePurity[0]), 0.0, 1.0);
   return swap ? -curvature : curvature;
 }
 

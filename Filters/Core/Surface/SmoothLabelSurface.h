@@ -75,6 +75,11 @@ public:
   /// (N 5000) need 81 000 lattice points instead of 320 000 wide sums (optimizer CPU +5 %
   /// instead of +30 %, BENCHMARKS.md session 23).
   static constexpr double WideLattice = 2.0;
+  /// A lattice point's wide curvature counts fully where the pair holds at least
+  /// WidePurity[1] of the wide Gaussian's mass, not at all below WidePurity[0] (linear
+  /// between): other materials within the wide stencil bend the pair's level set (JHU 2 mm N
+  /// 20000, tracts 2-3 voxels across: misclassified 0.78 % -> 0.84 % without it).
+  static constexpr double WidePurity[2] = { 0.9, 0.99 };
 
 protected:
   void Evaluate(const std::int32_t* materials,
@@ -155,11 +160,15 @@ private:
   double CoarseWeight(double sigma, int level) const;
   /// The curvature of the level set of phi_0 - phi_1 (pair: materials 0 and 1) at the wide
   /// scale (DeblurScale times the full sigma), interpolated trilinearly from the points of
-  /// the lattice of WideLattice wide sigma around x (CentreCurvature, each computed once).
-  double WideCurvature(const std::int32_t* pair, const Vec3& x) const;
+  /// the lattice of WideLattice wide sigma around x (CentreCurvature, each computed once),
+  /// each times its purity; purity: theirs, interpolated the same way (the curvature is the
+  /// wide one where it is 1).
+  double WideCurvature(const std::int32_t* pair, const Vec3& x, double& purity) const;
   /// The wide curvature at the centre (i, j, k) (a lattice point; beyond the grid: Outside
-  /// there), clamped to 2 DeblurCap / sigma; kept in a per-thread cache.
-  double CentreCurvature(const std::int32_t* pair, int i, int j, int k) const;
+  /// there), clamped to 2 DeblurCap / sigma, and purity: the share of the wide Gaussian's mass
+  /// the pair holds there, mapped from WidePurity to [0, 1]; kept in a per-thread cache (as
+  /// floats).
+  double CentreCurvature(const std::int32_t* pair, int i, int j, int k, double& purity) const;
   /// CentreMassNeedsNoRaise at the ladder's level.
   bool MassProvesNoRaise(int i, int j, int k, std::int32_t label, int level) const;
   /// The ladder's level of every centre (Level): for each centre with another label among its
