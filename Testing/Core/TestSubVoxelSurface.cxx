@@ -100,9 +100,7 @@ TEST(SubVoxelSurface, NestedSpheresGiveBothSurfaces)
 // The solve's secant steps and its unchecked last step (Algorithm.md section 5.1, Projection)
 // end where the corrected, deblurred level of the patch is within the solve's tolerance (1e-3 of
 // the spacing, first order): measured on the torus's curved staircase and the nested spheres'
-// interface. The deblurring's wide curvature is interpolated trilinearly on its lattice (its
-// slope jumps at the lattice's faces), so an unchecked last step across one may land a little
-// past the tolerance: two-materials 1.027e-3 (9.9e-4 with the curvature read at every point).
+// interface.
 TEST(SubVoxelSurface, ProjectionsEndOnTheirPatch)
 {
   for (const char* name : { "torus", "two-materials" })
@@ -127,7 +125,7 @@ TEST(SubVoxelSurface, ProjectionsEndOnTheirPatch)
     std::cout << name << ": " << found << " projected, largest first-order distance to the patch "
               << worst << " voxel\n";
     EXPECT_GT(found, 100u);
-    EXPECT_LE(worst, 1.05e-3);
+    EXPECT_LE(worst, 1e-3);
   }
 }
 
@@ -304,16 +302,15 @@ public:
   using SmoothLabelSurface::SmoothLabelSurface;
 };
 
-/// The smoothed indicators at scale sigma voxel by voxel: each voxel of the stencil
+/// SmoothLabelSurface::Evaluate written out voxel by voxel: each voxel of the stencil
 /// (+-3.5 sigma + 1/2 voxel) adds its Gaussian mass (products of cdf differences) and their
-/// derivatives; h: the Hessian of the first two materials' difference (xx yy zz xy xz yz).
-void SumByVoxel(const LabelGrid& grid,
+/// derivatives; a patch's first value gets the curvature shift of SmoothLabelSurface.h.
+void EvaluateByVoxel(const LabelGrid& grid,
   double sigma,
   const std::vector<std::int32_t>& m,
   const Vec3& x,
   std::vector<double>& values,
-  std::vector<Vec3>& gradients,
-  double* h)
+  std::vector<Vec3>& gradients)
 {
   const int count = static_cast<int>(m.size());
   values.assign(count, 0.0);
@@ -335,7 +332,7 @@ void SumByVoxel(const LabelGrid& grid,
       d2[a].push_back((t1 * p1 - t0 * p0) / (sigma * sigma));
     }
   }
-  std::fill(h, h + 6, 0.0);
+  double h[6] = { 0, 0, 0, 0, 0, 0 };
   for (std::size_t k = 0; k < w[2].size(); ++k)
     for (std::size_t j = 0; j < w[1].size(); ++j)
       for (std::size_t i = 0; i < w[0].size(); ++i)
@@ -360,86 +357,19 @@ void SumByVoxel(const LabelGrid& grid,
         h[4] += sign * d[0][i] * w[1][j] * d[2][k];
         h[5] += sign * w[0][i] * d[1][j] * d[2][k];
       }
-}
-
-/// The curvature of the level set of the first two materials' difference (-div(g / |g|)),
-/// 0 where g vanishes.
-double CurvatureOf(const std::vector<Vec3>& gradients, const double* h)
-{
+  if (count != 2)
+    return;
   const Vec3 g{ gradients[0][0] - gradients[1][0],
     gradients[0][1] - gradients[1][1],
     gradients[0][2] - gradients[1][2] };
   const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2], norm = std::sqrt(g2);
   if (!(g2 > 1e-24))
-    return 0.0;
+    return;
   const double gHg = h[0] * g[0] * g[0] + h[1] * g[1] * g[1] + h[2] * g[2] * g[2] +
                      2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
-  return -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
-}
-
-/// SmoothLabelSurface::Evaluate of one global scale written out voxel by voxel (SumByVoxel); a
-/// patch's first value gets the curvature shift of SmoothLabelSurface.h: sigma^2 / 2 times
-/// the curvature at DeblurScale sigma, computed at the points of the lattice of WideLattice
-/// wide sigma (clamped to 2 DeblurCap / sigma) and interpolated trilinearly, each weighted by
-/// its purity (sigma's curvature for the rest), times the gradient's norm at sigma.
-void EvaluateByVoxel(const LabelGrid& grid,
-  double sigma,
-  const std::vector<std::int32_t>& m,
-  const Vec3& x,
-  std::vector<double>& values,
-  std::vector<Vec3>& gradients)
-{
-  double h[6];
-  SumByVoxel(grid, sigma, m, x, values, gradients, h);
-  if (m.size() != 2)
-    return;
-  const double wide = SmoothLabelSurface::DeblurScale * sigma;
-  const double bound = 2 * SmoothLabelSurface::DeblurCap / sigma;
-  int step[3], base[3];
-  double f[3];
-  for (int a = 0; a < 3; ++a)
-  {
-    const double sp = grid.Geometry.Spacing[a];
-    step[a] = static_cast<int>(
-      std::clamp(std::floor(SmoothLabelSurface::WideLattice * wide / sp + 0.5), 1.0, 64.0));
-    base[a] = step[a] * static_cast<int>(std::floor(x[a] / sp / step[a]));
-    f[a] = (x[a] / sp - base[a]) / step[a];
-  }
-  double curvature = 0, purity = 0;
-  for (int corner = 0; corner < 8; ++corner)
-  {
-    const int d[3] = { corner & 1, (corner >> 1) & 1, corner >> 2 };
-    double w = 1;
-    for (int a = 0; a < 3; ++a)
-      w *= d[a] ? f[a] : 1 - f[a];
-    if (w == 0)
-      continue;
-    std::vector<double> wideValues;
-    std::vector<Vec3> wideGradients;
-    double wh[6];
-    SumByVoxel(grid,
-      wide,
-      m,
-      grid.Geometry.Centre(
-        base[0] + d[0] * step[0], base[1] + d[1] * step[1], base[2] + d[2] * step[2]),
-      wideValues,
-      wideGradients,
-      wh);
-    // Kept as floats; the share of the pair weighs the point (WidePurity).
-    const float c = static_cast<float>(std::clamp(CurvatureOf(wideGradients, wh), -bound, bound));
-    const float share = static_cast<float>(wideValues[0] + wideValues[1]);
-    const double* range = SmoothLabelSurface::WidePurity;
-    const double p = std::clamp((share - range[0]) / (range[1] - range[0]), 0.0, 1.0);
-    curvature += w * p * c;
-    purity += w * p;
-  }
-  curvature += (1 - purity) * CurvatureOf(gradients, h);
-  const Vec3 g{ gradients[0][0] - gradients[1][0],
-    gradients[0][1] - gradients[1][1],
-    gradients[0][2] - gradients[1][2] };
+  const double curvature = -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
   const double cap = SmoothLabelSurface::DeblurCap * sigma;
-  values[0] += std::clamp(0.5 * sigma * sigma * curvature, -cap, cap) *
-               std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+  values[0] += std::clamp(0.5 * sigma * sigma * curvature, -cap, cap) * norm;
 }
 } // namespace
 

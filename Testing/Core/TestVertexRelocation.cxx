@@ -137,14 +137,12 @@ TEST(VertexRelocation, TheThreeLabelCubeStaysValidAndNearTheVoxelVolumes)
   // 22.30 with the area and net bounds of session 10), 175 -> 0 tets below 12 deg, mean Q4
   // 0.782 -> 0.876 (0.869); the largest error against the voxel volumes 3.96 % (dual) -> 1.08 %
   // (1.05 %), the largest change against the dual 3.34 % (3.08 %; the fit's share: toward the
-  // voxels). Session 23 (the deblurring's curvature at 2 sigma where the scale is the full
-  // sigma): 21.66 deg, Q4 0.876, the error against the voxels 0.50 % -> 0.19 %, so the change
-  // against the dual (the dual is 3.96 % off) 3.66 % -> 4.32 %.
+  // voxels).
   EXPECT_GT(r.After.Q1.Min, r.Before.Q1.Min);
   EXPECT_EQ(r.After.Below12, 0u);
   EXPECT_LT(toImage, 0.02);
   EXPECT_LT(toImage, dualToImage);
-  EXPECT_LT(worst, 0.045);
+  EXPECT_LT(worst, 0.04);
 }
 
 TEST(VertexRelocation, AForgottenAnchorLetsAVertexPutBackElsewhereMove)

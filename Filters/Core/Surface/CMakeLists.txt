@@ -2,5 +2,4 @@
 target_sources(voxeltet_core PRIVATE
   GreyIsoSurface.cxx
   ImplicitSurface.cxx
-  SmoothLabelLevels.cxx
   SmoothLabelSurface.cxx)

@@ -3,8 +3,9 @@
 // (Deblur, Indicator).
 #include "Surface/SmoothLabelSurface.h"
 
+#include "Common/Parallel.h"
+
 #include <algorithm>
-#include <array>
 #include <atomic>
 #include <cmath>
 
@@ -29,108 +30,20 @@ double NormalPdf(double t)
   return InverseSqrt2Pi * std::exp(-0.5 * t * t);
 }
 
-/// The sum of the principal curvatures of the level set of f = phi_0 - phi_1 (positive where
-/// material 0 is convex): -div(g / |g|) = -(tr H / |g| - g'Hg / |g|^3), g its gradient (from
-/// gradients) and h its Hessian (xx yy zz xy xz yz); 0 where g vanishes.
-double LevelSetCurvature(const Vec3* gradients, const double* h)
-{
-  const Vec3 g{ gradients[0][0] - gradients[1][0],
-    gradients[0][1] - gradients[1][1],
-    gradients[0][2] - gradients[1][2] };
-  const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-  if (!(g2 > 1e-24))
-  {
-    return 0.0;
-  }
-  const double norm = std::sqrt(g2);
-  const double gHg = h[0] * g[0] * g[0] + h[1] * g[1] * g[1] + h[2] * g[2] * g[2] +
-                     2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
-  return -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
-}
-
-/// Per thread, the wide curvatures (SmoothLabelSurface::CentreCurvature) of the centres read
-/// last: direct-mapped slots keyed by the centre and the pair. What it holds changes only how
-/// often a centre is evaluated, never a value. It holds one surface's at a time (emptied when
-/// another asks).
-class CurvatureCache
-{
-public:
-  /// The key: 1 + the centre's index in the grid padded by one voxel (31 bits), then the two
-  /// materials plus one (11 bits each); 0 when it does not fit (nothing is cached then).
-  static std::uint64_t Pack(const std::array<int, 3>& dims,
-    int i,
-    int j,
-    int k,
-    std::int32_t a,
-    std::int32_t b)
-  {
-    const std::uint64_t pi = dims[0] + 2ull * Pad, pj = dims[1] + 2ull * Pad,
-                        pk = dims[2] + 2ull * Pad;
-    const std::int64_t limit = (std::int64_t(1) << MaterialBits) - 1;
-    if (i < -Pad || j < -Pad || k < -Pad || i >= dims[0] + Pad || j >= dims[1] + Pad ||
-        k >= dims[2] + Pad || pi * pj * pk >= (std::uint64_t(1) << 31) - 1 ||
-        std::int64_t(a) + 1 < 0 || std::int64_t(b) + 1 < 0 || std::int64_t(a) + 1 > limit ||
-        std::int64_t(b) + 1 > limit)
-    {
-      return 0;
-    }
-    const std::uint64_t centre =
-      1 + (i + Pad) + pi * ((j + Pad) + pj * static_cast<std::uint64_t>(k + Pad));
-    return (((centre << MaterialBits) | std::uint64_t(a + 1)) << MaterialBits) |
-           std::uint64_t(b + 1);
-  }
-  /// True (and the two values) when the key is held; surface: the asking surface's serial.
-  bool Find(std::uint64_t surface, std::uint64_t key, float& first, float& second)
-  {
-    if (surface != this->Surface)
-    {
-      this->Slots.assign(Size, Slot());
-      this->Surface = surface;
-    }
-    this->Set = key == 0 ? nullptr : &this->Slots[Ways * (Hash(key) & (Size / Ways - 1))];
-    for (int w = 0; this->Set && w < Ways; ++w)
-    {
-      if (this->Set[w].Key == key)
-      {
-        first = this->Set[w].First, second = this->Set[w].Second;
-        std::rotate(this->Set, this->Set + w, this->Set + w + 1); // the most recent first
-        return true;
-      }
-    }
-    return false;
-  }
-  /// After a Find that missed (same key): the values, filed first in its set (the least
-  /// recent goes).
-  void File(std::uint64_t key, float first, float second)
-  {
-    if (this->Set)
-    {
-      std::copy_backward(this->Set, this->Set + Ways - 1, this->Set + Ways);
-      this->Set[0] = Slot{ key, first, second };
-    }
-  }
-
-private:
-  static constexpr int MaterialBits = 11;
-  static constexpr int Pad = 4; // voxels beyond the grid, each side
-  static constexpr int Ways = 4;
-  static constexpr std::size_t Size = std::size_t(1) << 18; // 4 MiB
-  struct Slot
-  {
-    std::uint64_t Key = 0; // 0: empty (no key packs to 0)
-    float First = 0, Second = 0;
-  };
-  static std::uint64_t Hash(std::uint64_t key)
-  {
-    const std::uint64_t h = key * 0x9E3779B97F4A7C15ull;
-    return h ^ (h >> 29);
-  }
-  std::vector<Slot> Slots;
-  std::uint64_t Surface = 0;
-  Slot* Set = nullptr;
-};
-
-std::atomic<std::uint64_t> NextCurvatureSerial{ 1 };
+/// The 13 lattice directions, one of each +- pair.
+constexpr int Directions[13][3] = { { 1, 0, 0 },
+  { -1, 1, 0 },
+  { 0, 1, 0 },
+  { 1, 1, 0 },
+  { -1, -1, 1 },
+  { 0, -1, 1 },
+  { 1, -1, 1 },
+  { -1, 0, 1 },
+  { 0, 0, 1 },
+  { 1, 0, 1 },
+  { -1, 1, 1 },
+  { 0, 1, 1 },
+  { 1, 1, 1 } };
 
 /// Per voxel, the length of the run of its label along +x from it, capped at 255.
 std::vector<std::uint8_t> RunLengths(const LabelGrid& labels)
@@ -163,9 +76,8 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels,
   double world = std::clamp(sigma, 0.1, 4.0) * mean;
   for (int a = 0; a < 3; ++a)
   {
-    // The stencil 2 (Reach sigma + 1) + 1 voxels must fit in MaximumStencil, at the
-    // deblurring's scale (DeblurScale sigma) too.
-    const double largest = ((MaximumStencil - 1) / 2 - 1) / (Reach * DeblurScale) * s[a];
+    // The stencil 2 (Reach sigma + 1) + 1 voxels must fit in MaximumStencil.
+    const double largest = ((MaximumStencil - 1) / 2 - 1) / Reach * s[a];
     world = std::min(world, largest);
   }
   this->SigmaWorld = world;
@@ -177,20 +89,8 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels,
     {
       int first;
       // Centre[l][a].Count is 0: computed into it.
-      this->Weights(a, 0.0, this->LevelSigma[l], nullptr, this->Centre[l][a], first);
+      this->Weights(a, 0.0, this->LevelSigma[l], -1, this->Centre[l][a], first);
     }
-  }
-  this->WideSigma = DeblurScale * world;
-  for (int a = 0; a < 3; ++a)
-  {
-    int first;
-    this->Weights(a, 0.0, this->WideSigma, nullptr, this->WideCentre[a], first);
-  }
-  this->CurvatureSerial = NextCurvatureSerial.fetch_add(1);
-  for (int a = 0; a < 3; ++a)
-  {
-    const double step = std::floor(WideLattice * this->WideSigma / s[a] + 0.5);
-    this->WideStep[a] = static_cast<int>(std::clamp(step, 1.0, 64.0));
   }
   const Vec3 sigmaVoxels{ world / s[0], world / s[1], world / s[2] };
   // A centre whose block of (2 r + 1)^3 voxels all carry its label has phi_own >= the block's
@@ -224,6 +124,154 @@ SmoothLabelSurface::SmoothLabelSurface(const LabelGrid& labels,
   if (adaptive)
   {
     this->ChooseLevels(threads);
+  }
+}
+
+int SmoothLabelSurface::CentreLevel(int i, int j, int k, const double* lengths) const
+{
+  const auto& geometry = this->Labels.Geometry;
+  const auto& d = geometry.Dims;
+  const Vec3& sp = geometry.Spacing;
+  const std::int32_t label = this->Labels.Material[geometry.Index(i, j, k)];
+  // Inside the label (its 3 x 3 x 3 block one label: the nine rows' runs along x)?
+  bool inside = i > 0 && i + 1 < d[0] && j > 0 && j + 1 < d[1] && k > 0 && k + 1 < d[2];
+  for (int c = -1; c <= 1 && inside; ++c)
+    for (int b = -1; b <= 1 && inside; ++b)
+    {
+      const std::size_t w = geometry.Index(i - 1, j + b, k + c);
+      inside = this->Labels.Material[w] == label && this->RunLength[w] >= 3;
+    }
+  if (inside)
+  {
+    return 0;
+  }
+  // The outward normal of the label at the centre, from its 26 neighbours of another label
+  // (Outside beyond the grid).
+  Vec3 normal{ 0, 0, 0 };
+  bool boundary = false;
+  for (int c = -1; c <= 1; ++c)
+    for (int b = -1; b <= 1; ++b)
+      for (int a = -1; a <= 1; ++a)
+        if (this->VoxelMaterial(i + a, j + b, k + c) != label)
+        {
+          const double w = 1.0 / std::hypot(a * sp[0], b * sp[1], c * sp[2]);
+          normal[0] += a * sp[0] * w, normal[1] += b * sp[1] * w, normal[2] += c * sp[2] * w;
+          boundary = true;
+        }
+  if (!boundary)
+  {
+    return 0;
+  }
+  // The label's thickness through the centre along the lattice direction nearest to the normal
+  // (the tangent ones cross a thick label near its surface in a short chord): the run of the
+  // label's voxels through it, counted up to `thick`. Without a normal (neighbours all round)
+  // the thinnest direction.
+  const double thick = ThicknessPerSigma * this->SigmaWorld;
+  const double norm = std::hypot(normal[0], normal[1], normal[2]);
+  double best = -1, thickness = 0;
+  for (int q = 0; q < 13; ++q)
+  {
+    const int* u = Directions[q];
+    const double along =
+      norm > 1e-9 * lengths[0]
+        ? std::abs(u[0] * sp[0] * normal[0] + u[1] * sp[1] * normal[1] + u[2] * sp[2] * normal[2]) /
+            (lengths[q] * norm)
+        : 0.0;
+    if (along < best)
+    {
+      continue;
+    }
+    const int reach = static_cast<int>(std::ceil(thick / lengths[q]));
+    int steps = 1;
+    for (int side = -1; side <= 1; side += 2)
+      for (int t = 1; t <= reach && steps <= reach; ++t, ++steps)
+        if (this->VoxelMaterial(i + side * t * u[0], j + side * t * u[1], k + side * t * u[2]) !=
+            label)
+          break;
+    const double run = steps * lengths[q];
+    thickness = along > best ? run : std::min(thickness, run); // ties: the thinnest
+    best = along;
+  }
+  // The largest sigma of the ladder that counts the label as thick (or the last).
+  int level = 0;
+  while (level < Levels - 1 && ThicknessPerSigma * this->LevelSigma[level] > thickness)
+    ++level;
+  return level;
+}
+
+void SmoothLabelSurface::ChooseLevels(int threads)
+{
+  const auto& geometry = this->Labels.Geometry;
+  const auto& d = geometry.Dims;
+  const Vec3& sp = geometry.Spacing;
+  double lengths[13]; // of the lattice directions, world units
+  for (int q = 0; q < 13; ++q)
+    lengths[q] =
+      std::hypot(Directions[q][0] * sp[0], Directions[q][1] * sp[1], Directions[q][2] * sp[2]);
+  std::vector<std::uint8_t> own(geometry.NumberOfVoxels(), 0);
+  std::atomic<bool> lowered{ false };
+  ParallelFor(0,
+    static_cast<std::int64_t>(d[1]) * d[2],
+    64,
+    threads,
+    nullptr,
+    [&](std::int64_t lo, std::int64_t hi, int)
+    {
+      bool any = false;
+      for (std::int64_t row = lo; row < hi; ++row)
+      {
+        const int j = static_cast<int>(row % d[1]), k = static_cast<int>(row / d[1]);
+        for (int i = 0; i < d[0]; ++i)
+        {
+          const int level = this->CentreLevel(i, j, k, lengths);
+          own[geometry.Index(i, j, k)] = static_cast<std::uint8_t>(level);
+          any = any || level > 0;
+        }
+      }
+      if (any)
+      {
+        lowered = true;
+      }
+    });
+  if (lowered)
+  {
+    this->Level = std::move(own); // else nothing stored
+    this->DilateLevels();
+  }
+}
+
+void SmoothLabelSurface::DilateLevels()
+{
+  // The largest level within one voxel (26-neighbourhood), separably along x, y, z: the cells
+  // around a lowered centre are evaluated at its scale throughout.
+  const auto& d = this->Labels.Geometry.Dims;
+  const std::size_t total = this->Level.size();
+  std::vector<std::uint8_t> line;
+  for (int axis = 0; axis < 3; ++axis)
+  {
+    const std::size_t stride = axis == 0 ? 1 : axis == 1 ? d[0] : std::size_t(d[0]) * d[1];
+    const int length = d[axis];
+    line.resize(length);
+    for (std::size_t v = 0; v < total; ++v)
+    {
+      int ijk[3];
+      this->Labels.Geometry.IJK(v, ijk[0], ijk[1], ijk[2]);
+      if (ijk[axis] != 0)
+      {
+        continue; // each line once, from its first voxel
+      }
+      for (int t = 0; t < length; ++t)
+        line[t] = this->Level[v + t * stride];
+      for (int t = 0; t < length; ++t)
+      {
+        std::uint8_t m = line[t];
+        if (t > 0)
+          m = std::max(m, line[t - 1]);
+        if (t + 1 < length)
+          m = std::max(m, line[t + 1]);
+        this->Level[v + t * stride] = m;
+      }
+    }
   }
 }
 
@@ -359,7 +407,7 @@ bool SmoothLabelSurface::CentreNeedsNoRaise(int i, int j, int k, std::int32_t la
 const SmoothLabelSurface::AxisWeights& SmoothLabelSurface::Weights(int axis,
   double x,
   double sigma,
-  const AxisWeights* table,
+  int level,
   AxisWeights& out,
   int& first) const
 {
@@ -370,9 +418,9 @@ const SmoothLabelSurface::AxisWeights& SmoothLabelSurface::Weights(int axis,
   first = static_cast<int>(std::floor(u - Reach * s - 0.5));
   const int last = static_cast<int>(std::ceil(u + Reach * s + 0.5));
   const int count = std::min(last - first + 1, MaximumStencil);
-  if (table)
+  if (level >= 0)
   {
-    const AxisWeights& centre = table[axis];
+    const AxisWeights& centre = this->Centre[level][axis];
     if (u == std::floor(u) && first - u == centre.First && count == centre.Count)
     {
       return centre; // the same t (u - first is exact), hence the same weights bit for bit
@@ -576,8 +624,7 @@ void SmoothLabelSurface::EvaluateAt(const std::int32_t* materials,
   int first[3];
   for (int a = 0; a < 3; ++a)
   {
-    w[a] = &this->Weights(
-      a, x[a], sigma, level >= 0 ? this->Centre[level] : nullptr, scratch[a], first[a]);
+    w[a] = &this->Weights(a, x[a], sigma, level, scratch[a], first[a]);
   }
   std::fill(values, values + count, 0.0);
   std::fill(gradients, gradients + count, Vec3{ 0, 0, 0 });
@@ -602,112 +649,8 @@ void SmoothLabelSurface::EvaluateAt(const std::int32_t* materials,
   }
   if (count == 2)
   {
-    double curvature = 0;
-    const double coarse = this->CoarseWeight(sigma, level);
-    if (coarse < 1)
-    {
-      curvature = (1 - coarse) * LevelSetCurvature(gradients, h);
-    }
-    if (coarse > 0)
-    {
-      // The wide curvature where the lattice points' stencils hold only the pair, sigma's
-      // elsewhere (WideCurvature's purity).
-      double purity;
-      const double wide = this->WideCurvature(materials, x, purity);
-      curvature += coarse * (wide + (1 - purity) * LevelSetCurvature(gradients, h));
-    }
-    this->Deblur(values, gradients, curvature, sigma);
+    this->Deblur(values, gradients, h, sigma);
   }
-}
-
-double SmoothLabelSurface::WideCurvature(const std::int32_t* pair,
-  const Vec3& x,
-  double& purity) const
-{
-  // Trilinear between the lattice points of x's cell (a corner of weight 0 is not read), each
-  // point's curvature weighted by its purity.
-  const Vec3& sp = this->Labels.Geometry.Spacing;
-  int base[3];
-  double f[3];
-  const int* step = this->WideStep;
-  for (int a = 0; a < 3; ++a)
-  {
-    const double u = x[a] / sp[a];
-    base[a] = step[a] * static_cast<int>(std::floor(u / step[a]));
-    f[a] = (u - base[a]) / step[a];
-  }
-  double curvature = 0;
-  purity = 0;
-  for (int corner = 0; corner < 8; ++corner)
-  {
-    const int di = corner & 1, dj = (corner >> 1) & 1, dk = corner >> 2;
-    const double w = (di ? f[0] : 1 - f[0]) * (dj ? f[1] : 1 - f[1]) * (dk ? f[2] : 1 - f[2]);
-    if (w != 0)
-    {
-      double p;
-      const double value = this->CentreCurvature(
-        pair, base[0] + di * step[0], base[1] + dj * step[1], base[2] + dk * step[2], p);
-      curvature += w * p * value;
-      purity += w * p;
-    }
-  }
-  return curvature;
-}
-
-double SmoothLabelSurface::CentreCurvature(const std::int32_t* pair,
-  int i,
-  int j,
-  int k,
-  double& purity) const
-{
-  // The pair in ascending order (the other order's curvature is the negative, exactly: every
-  // sum changes sign).
-  const bool swap = pair[1] < pair[0];
-  const std::int32_t ordered[2] = { swap ? pair[1] : pair[0], swap ? pair[0] : pair[1] };
-  thread_local CurvatureCache cache;
-  const std::uint64_t key =
-    CurvatureCache::Pack(this->Labels.Geometry.Dims, i, j, k, ordered[0], ordered[1]);
-  float curvature, share;
-  if (!cache.Find(this->CurvatureSerial, key, curvature, share))
-  {
-    AxisWeights scratch[3];
-    const AxisWeights* w[3];
-    int first[3];
-    const Vec3 x = this->Labels.Geometry.Centre(i, j, k);
-    for (int a = 0; a < 3; ++a)
-    {
-      w[a] = &this->Weights(a, x[a], this->WideSigma, this->WideCentre, scratch[a], first[a]);
-    }
-    double values[2] = { 0, 0 }, h[6] = { 0, 0, 0, 0, 0, 0 };
-    Vec3 gradients[2] = { { 0, 0, 0 }, { 0, 0, 0 } };
-    this->Sum<2>(ordered, 2, w, first, this->WideSigma, values, gradients, h, nullptr);
-    // Bounded by the curvature whose shift reaches the cap at the full sigma: a point where
-    // the wide gradient nearly vanishes (between two sheets) spreads no more into its cells.
-    const double bound = 2 * DeblurCap / this->SigmaWorld;
-    curvature = static_cast<float>(std::clamp(LevelSetCurvature(gradients, h), -bound, bound));
-    share = static_cast<float>(values[0] + values[1]);
-    cache.File(key, curvature, share);
-  }
-  // Other materials within the wide stencil bend its level set: the point counts fully where
-  // the pair holds WidePurity[1] of the wide Gaussian's mass, not at all below WidePurity[0].
-  purity = std::clamp((share - WidePurity[0]) / (WidePurity[1] - WidePurity[0]), 0.0, 1.0);
-  return swap ? -curvature : curvature;
-}
-
-double SmoothLabelSurface::CoarseWeight(double sigma, int level) const
-{
-  if (level >= 0 || Levels < 2)
-  {
-    return level == 0 ? 1.0 : 0.0;
-  }
-  // Between the centres of a cell whose levels differ: 1 at the full sigma, 0 at the first
-  // lowered one and below, linear in sigma between (sigma is continuous, so is the weight).
-  const double full = this->LevelSigma[0], lowered = this->LevelSigma[1];
-  if (!(full > lowered))
-  {
-    return sigma >= full ? 1.0 : 0.0;
-  }
-  return std::clamp((sigma - lowered) / (full - lowered), 0.0, 1.0);
 }
 
 void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
@@ -736,16 +679,26 @@ void SmoothLabelSurface::Evaluate(const std::int32_t* materials,
 
 void SmoothLabelSurface::Deblur(double* values,
   const Vec3* gradients,
-  double curvature,
+  const double* h,
   double sigma) const
 {
+  // f = phi_0 - phi_1, g its gradient: the sum of the principal curvatures of the level set
+  // (positive where material 0 is convex) is -div(g / |g|) = -(tr H / |g| - g'Hg / |g|^3).
   const Vec3 g{ gradients[0][0] - gradients[1][0],
     gradients[0][1] - gradients[1][1],
     gradients[0][2] - gradients[1][2] };
+  const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+  if (!(g2 > 1e-24))
+  {
+    return;
+  }
+  const double norm = std::sqrt(g2);
+  const double gHg = h[0] * g[0] * g[0] + h[1] * g[1] * g[1] + h[2] * g[2] * g[2] +
+                     2 * (h[3] * g[0] * g[1] + h[4] * g[0] * g[2] + h[5] * g[1] * g[2]);
+  const double curvature = -((h[0] + h[1] + h[2]) / norm - gHg / (g2 * norm));
   const double s = sigma;
   const double shift = std::clamp(0.5 * s * s * curvature, -DeblurCap * s, DeblurCap * s);
-  // the zero level moves by shift toward material 1
-  values[0] += shift * std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+  values[0] += shift * norm; // the zero level moves by shift toward material 1
 }
 
 double SmoothLabelSurface::Indicator(std::int32_t m, const Vec3& p) const

@@ -8,9 +8,7 @@
 // lengths) and, where some label is thin, another (the levels below), whatever the number of
 // labels. Smoothing moves a curved surface toward its concave side by sigma^2 times
 // its mean curvature (to first order); for a patch that shift is undone from the curvature of
-// the level set (from the Hessian, also exact), limited to sigma / 2; where the scale is the
-// full sigma, the curvature is read at DeblurScale sigma, where the voxel staircase's terraces
-// no longer bend it (blended into sigma's where the scale is lowered).
+// the level set itself (from the Hessian, also exact), limited to sigma / 2.
 // Thickness-adaptive scale: where a label is thinner along its normal than ThicknessPerSigma
 // sigma (the smoothing would shrink it), sigma is lowered, down a ladder of Levels scales, to
 // the largest at most a quarter of the thickness; the levels are dilated by one voxel and
@@ -29,9 +27,9 @@ class SmoothLabelSurface : public ImplicitSurface
 public:
   /// labels: kept by reference (must outlive this). sigma: in voxels; the Gaussian is
   /// isotropic in world units, sigma times the geometric mean of the spacings. Clamped to
-  /// [0.1, 4] voxels and to the stencil's size (at DeblurScale sigma) along the finest axis.
-  /// adaptive: lower sigma where a label is thin (see above); false: the one sigma everywhere.
-  /// threads: for the scan of the thicknesses (the result does not depend on it).
+  /// [0.1, 4] voxels and to the stencil's size along the finest axis. adaptive: lower sigma
+  /// where a label is thin (see above); false: the one sigma everywhere. threads: for the scan
+  /// of the thicknesses (the result does not depend on it).
   SmoothLabelSurface(const LabelGrid& labels, double sigma, bool adaptive = true, int threads = 1);
 
   /// The smoothed indicator of material m at world point p.
@@ -62,24 +60,6 @@ public:
   /// where the Gaussian pulls the surface back the most; a quarter of sigma (until session 21)
   /// left the tail's apex 0.7 voxel short (Algorithm.md section 5.1).
   static constexpr double DeblurCap = 0.5;
-  /// Where the scale is the full sigma, the deblurring reads the curvature at this many sigma:
-  /// at sigma the level set still bends at every terrace of the voxel staircase (a convex rim
-  /// at each terrace's edge, a concave one at its foot) and the shift amplified those bends
-  /// (the 50^3 sphere's target: RMS 0.116 voxel at sigma, 0.080 at 2 sigma; largest 0.39 at
-  /// sigma, beside the poles' terraces; 0.36 at 2 sigma, BENCHMARKS.md session 22).
-  static constexpr double DeblurScale = 2.0;
-  /// The wide curvature is computed at the points of a lattice of this many wide sigma
-  /// (rounded to whole voxels along each axis: 4 voxels at sigma 1) and interpolated
-  /// trilinearly between them: where the scale is the full sigma a label is thick, its wide
-  /// curvature varies over several wide sigma, and aal's 320 000 patch evaluations of the fit
-  /// (N 5000) need 81 000 lattice points instead of 320 000 wide sums (optimizer CPU +5 %
-  /// instead of +30 %, BENCHMARKS.md session 23).
-  static constexpr double WideLattice = 2.0;
-  /// A lattice point's wide curvature counts fully where the pair holds at least
-  /// WidePurity[1] of the wide Gaussian's mass, not at all below WidePurity[0] (linear
-  /// between): other materials within the wide stencil bend the pair's level set (JHU 2 mm N
-  /// 20000, tracts 2-3 voxels across: misclassified 0.78 % -> 0.84 % without it).
-  static constexpr double WidePurity[2] = { 0.9, 0.99 };
 
 protected:
   void Evaluate(const std::int32_t* materials,
@@ -103,11 +83,11 @@ private:
   };
   /// The weights along `axis` at coordinate x: the table of the voxel centres (Centre) when x is
   /// one, else computed into scratch. first: the stencil's first voxel.
-  /// sigma: world units; table: the three axes' centre weights at sigma, or null (none).
+  /// sigma: world units; level: its ladder's level, or -1 (no table).
   const AxisWeights& Weights(int axis,
     double x,
     double sigma,
-    const AxisWeights* table,
+    int level,
     AxisWeights& scratch,
     int& first) const;
   /// Adds the row (j, k) of the stencil (Outside beyond the grid) to the sums of the x weights
@@ -151,24 +131,9 @@ private:
     double* values,
     Vec3* gradients,
     double* lap) const;
-  /// For a patch: values[0] += the first-order curvature shift sigma^2 H / 2 (clamped to
-  /// DeblurCap sigma) times |grad(phi_0 - phi_1)| (gradients: at sigma); curvature: H.
-  void Deblur(double* values, const Vec3* gradients, double curvature, double sigma) const;
-  /// The weight of the curvature at DeblurScale sigma in the deblurring (the rest: at sigma):
-  /// 1 where the scale is the full sigma (level 0), 0 where it is lowered (a thin label, where
-  /// the wide stencil would read across its neighbours), linear in sigma between.
-  double CoarseWeight(double sigma, int level) const;
-  /// The curvature of the level set of phi_0 - phi_1 (pair: materials 0 and 1) at the wide
-  /// scale (DeblurScale times the full sigma), interpolated trilinearly from the points of
-  /// the lattice of WideLattice wide sigma around x (CentreCurvature, each computed once),
-  /// each times its purity; purity: theirs, interpolated the same way (the curvature is the
-  /// wide one where it is 1).
-  double WideCurvature(const std::int32_t* pair, const Vec3& x, double& purity) const;
-  /// The wide curvature at the centre (i, j, k) (a lattice point; beyond the grid: Outside
-  /// there), clamped to 2 DeblurCap / sigma, and purity: the share of the wide Gaussian's mass
-  /// the pair holds there, mapped from WidePurity to [0, 1]; kept in a per-thread cache (as
-  /// floats).
-  double CentreCurvature(const std::int32_t* pair, int i, int j, int k, double& purity) const;
+  /// For a patch: values[0] += the first-order curvature shift (h: the Hessian of
+  /// phi_0 - phi_1 as xx yy zz xy xz yz) times |grad(phi_0 - phi_1)|.
+  void Deblur(double* values, const Vec3* gradients, const double* h, double sigma) const;
   /// CentreMassNeedsNoRaise at the ladder's level.
   bool MassProvesNoRaise(int i, int j, int k, std::int32_t label, int level) const;
   /// The ladder's level of every centre (Level): for each centre with another label among its
@@ -189,13 +154,6 @@ private:
   // constructor made them.
   AxisWeights Centre[Levels][3];
   double SigmaWorld = 1.0;
-  // The deblurring's wide scale (world units), its weights at a centre, this surface's
-  // serial in the per-thread cache of the wide curvatures (never 0, never reused), and the
-  // lattice's step (voxels, per axis).
-  double WideSigma = 1.0;
-  AxisWeights WideCentre[3];
-  std::uint64_t CurvatureSerial = 0;
-  int WideStep[3] = { 1, 1, 1 };
   double LevelSigma[Levels]; // world units, per level
   // Per voxel, its level (empty: all 0).
   std::vector<std::uint8_t> Level;
