@@ -1,27 +1,39 @@
-// ProjectionMemo (SurfaceFitting.h): the fit's and the smoother's patch and curve projections
-// kept by their exact query (materials, point, radius), so that a projection asked again in a
-// later sweep is not solved again. Two generations (Recent, Older) bound its memory.
+// ProjectionMemo (SurfaceFitting.h): a sweep's patch and curve projections kept by their exact
+// query (materials, point, radius), so that a projection asked again in the sweep is not solved
+// again; and ProjectOntoTarget, the projection itself.
 #include "Flips/SurfaceFitting.h"
 
 #include <algorithm>
+#include <bit>
 #include <cstring>
 #include <limits>
 
 namespace voxeltet
 {
-std::size_t ProjectionMemo::Hash::operator()(const Query& q) const
+bool ProjectOntoTarget(const SurfaceTarget& target,
+  const std::vector<std::int32_t>& materials,
+  const Vec3& p,
+  double radius,
+  Vec3& out)
+{
+  return materials.size() == 2 ? target.ProjectOntoPatch(materials[0], materials[1], p, radius, out)
+                               : target.ProjectOntoCurve(materials, p, radius, out);
+}
+
+std::uint64_t ProjectionMemo::Hash(const Query& q)
 {
   std::uint64_t h = 0xcbf29ce484222325ull;
   for (std::int32_t m : q.Materials)
     h = (h ^ static_cast<std::uint32_t>(m)) * 0x100000001B3ull;
   for (std::uint64_t b : q.Bits)
     h = (h ^ b ^ (b >> 29)) * 0x100000001B3ull;
-  return static_cast<std::size_t>(h ^ (h >> 32));
+  return h ^ (h >> 32);
 }
 
-void ProjectionMemo::Prepare(int threads, std::size_t limit)
+void ProjectionMemo::Prepare(int threads)
 {
-  this->Limit = std::max<std::size_t>(limit, 1);
+  std::vector<Entry>().swap(this->Known);
+  std::vector<std::uint32_t>().swap(this->Index);
   this->Fresh.assign(std::max(threads, 1), {});
   this->Counts.assign(std::max(threads, 1), { 0, 0 });
 }
@@ -39,38 +51,40 @@ bool ProjectionMemo::MakeQuery(const std::vector<std::int32_t>& materials,
   return materials.size() <= q.Materials.size();
 }
 
-const ProjectionMemo::Answer* ProjectionMemo::Find(const Query& q, bool& older) const
+const ProjectionMemo::Entry* ProjectionMemo::Find(const Query& q) const
 {
-  const auto recent = this->Recent.find(q);
-  older = recent == this->Recent.end();
-  if (!older)
+  if (this->Index.empty())
   {
-    return &recent->second;
+    return nullptr;
   }
-  const auto before = this->Older.find(q);
-  return before != this->Older.end() ? &before->second : nullptr;
+  const std::size_t mask = this->Index.size() - 1;
+  for (std::size_t at = Hash(q) & mask;; at = (at + 1) & mask)
+  {
+    const std::uint32_t slot = this->Index[at];
+    if (slot == 0)
+    {
+      return nullptr;
+    }
+    if (this->Known[slot - 1].Key == q)
+    {
+      return &this->Known[slot - 1];
+    }
+  }
 }
 
-void ProjectionMemo::File(const Query& q, const Answer& a)
+void ProjectionMemo::File(const Entry& e)
 {
-  if (this->Recent.size() >= this->Limit)
+  const std::size_t mask = this->Index.size() - 1;
+  std::size_t at = Hash(e.Key) & mask;
+  for (; this->Index[at] != 0; at = (at + 1) & mask)
   {
-    this->Older = std::move(this->Recent); // the answers before the latest Limit go
-    this->Recent = Map();
+    if (this->Known[this->Index[at] - 1].Key == e.Key)
+    {
+      return; // two threads solved it: the same answer
+    }
   }
-  this->Recent.insert({ q, a });
-}
-
-ProjectionMemo::Answer ProjectionMemo::Solve(const SurfaceTarget& target,
-  const std::vector<std::int32_t>& materials,
-  const Vec3& p,
-  double radius)
-{
-  Answer a;
-  a.Found = materials.size() == 2
-              ? target.ProjectOntoPatch(materials[0], materials[1], p, radius, a.Point)
-              : target.ProjectOntoCurve(materials, p, radius, a.Point);
-  return a;
+  this->Known.push_back(e);
+  this->Index[at] = static_cast<std::uint32_t>(this->Known.size());
 }
 
 bool ProjectionMemo::Project(const SurfaceTarget& target,
@@ -80,68 +94,59 @@ bool ProjectionMemo::Project(const SurfaceTarget& target,
   double radius,
   Vec3& out)
 {
-  Query q;
-  const bool memorable = MakeQuery(materials, p, radius, q);
-  // Only the maps merged before this loop are read here: no other thread writes them now.
-  bool older = false;
-  if (const Answer* known = memorable ? this->Find(q, older) : nullptr)
+  Entry e;
+  const bool memorable = MakeQuery(materials, p, radius, e.Key);
+  // Only the answers merged before this loop are read here: no other thread writes them now.
+  if (const Entry* known = memorable ? this->Find(e.Key) : nullptr)
   {
     ++this->Counts[thread][0];
     out = known->Point;
-    if (older)
-    {
-      this->Fresh[thread].emplace_back(q, *known); // still asked: kept on
-    }
     return known->Found;
   }
-  const Answer a = Solve(target, materials, p, radius);
+  e.Found = ProjectOntoTarget(target, materials, p, radius, e.Point);
   ++this->Counts[thread][1];
   if (memorable)
   {
-    this->Fresh[thread].emplace_back(q, a);
+    this->Fresh[thread].push_back(e);
   }
-  out = a.Point;
-  return a.Found;
-}
-
-bool ProjectionMemo::ProjectSerial(const SurfaceTarget& target,
-  const std::vector<std::int32_t>& materials,
-  const Vec3& p,
-  double radius,
-  Vec3& out)
-{
-  Query q;
-  const bool memorable = MakeQuery(materials, p, radius, q);
-  bool older = false;
-  if (const Answer* known = memorable ? this->Find(q, older) : nullptr)
-  {
-    ++this->HitCount; // (an older answer is not filed again: the smoother's points move on)
-    out = known->Point;
-    return known->Found;
-  }
-  const Answer a = Solve(target, materials, p, radius);
-  ++this->SolvedCount;
-  if (memorable)
-  {
-    this->File(q, a);
-  }
-  out = a.Point;
-  return a.Found;
+  out = e.Point;
+  return e.Found;
 }
 
 void ProjectionMemo::Merge()
 {
+  std::size_t total = this->Known.size();
+  for (const auto& fresh : this->Fresh)
+  {
+    total += fresh.size();
+  }
+  if (2 * total > this->Index.size())
+  {
+    // At most half full: the index refiled at the next power of two of twice the answers.
+    this->Index.assign(std::bit_ceil(std::max<std::size_t>(2 * total, 1024)), 0);
+    const std::size_t mask = this->Index.size() - 1;
+    for (std::size_t i = 0; i < this->Known.size(); ++i)
+    {
+      std::size_t at = Hash(this->Known[i].Key) & mask;
+      while (this->Index[at] != 0)
+      {
+        at = (at + 1) & mask;
+      }
+      this->Index[at] = static_cast<std::uint32_t>(i + 1);
+    }
+  }
+  this->Known.reserve(total);
   for (std::size_t t = 0; t < this->Fresh.size(); ++t)
   {
     this->HitCount += this->Counts[t][0];
     this->SolvedCount += this->Counts[t][1];
-    for (const auto& [query, answer] : this->Fresh[t])
+    for (const Entry& e : this->Fresh[t])
     {
-      this->File(query, answer);
+      this->File(e);
     }
     // Freed, not cleared: a loop's answers are megabytes, held otherwise through the fit's
     // later arrays (the next loop's lists grow again from empty).
-    std::vector<std::pair<Query, Answer>>().swap(this->Fresh[t]);
+    std::vector<Entry>().swap(this->Fresh[t]);
     this->Counts[t] = { 0, 0 };
   }
 }

@@ -383,8 +383,7 @@ void ProjectCandidates(const TetTopology& topo,
   const int threads = ResolveThreads(p.NumberOfThreads);
   if (memo)
   {
-    // About two calls' worth of queries: a surface vertex and a couple of triangles each.
-    memo->Prepare(threads, 4 * static_cast<std::size_t>(topo.NumberOfPoints()) + 4096);
+    memo->Prepare(threads); // a sweep's memo
   }
   // The goals, then (their answers merged into the memo) the chord compensations, whose
   // triangle corners are mostly other candidates' points, answered from the memo.
@@ -403,9 +402,8 @@ void ProjectCandidates(const TetTopology& topo,
         Candidate& c = list[i];
         const auto& m = materials[i];
         const Vec3& x = topo.Point(c.Vertex);
-        c.Found = memo            ? memo->Project(target, thread, m, x, p.Radius, c.Goal)
-                  : m.size() == 2 ? target.ProjectOntoPatch(m[0], m[1], x, p.Radius, c.Goal)
-                                  : target.ProjectOntoCurve(m, x, p.Radius, c.Goal);
+        c.Found = memo ? memo->Project(target, thread, m, x, p.Radius, c.Goal)
+                       : ProjectOntoTarget(target, m, x, p.Radius, c.Goal);
       }
     });
   if (memo)
@@ -683,8 +681,6 @@ SurfaceFit::SurfaceFit(const SurfaceTarget* given, const LabelGrid* labels, doub
     this->Labels = labels;
   }
   this->Target = given ? given : this->Own.get();
-  // Twice 32768 answers at most (some 7 MB): the smoother's retries come within a round.
-  this->KeepMemo.Prepare(1, std::size_t(1) << 15);
   const auto* implicit = dynamic_cast<const ImplicitSurface*>(this->Target);
   const Vec3 s =
     implicit ? implicit->Geometry().Spacing : (labels ? labels->Geometry.Spacing : Vec3{ 0, 0, 0 });
@@ -705,7 +701,7 @@ int SurfaceFit::KeepOnTarget(const TetTopology& topo, int v, Vec3& p)
       return -1; // not on the target: it stays
     }
     Vec3 q;
-    if (!this->KeepMemo.ProjectSerial(*this->Target, MaterialsAround(topo, v), p, this->Radius, q))
+    if (!ProjectOntoTarget(*this->Target, MaterialsAround(topo, v), p, this->Radius, q))
     {
       return -1;
     }
@@ -723,7 +719,7 @@ int SurfaceFit::KeepOnTarget(const TetTopology& topo, int v, Vec3& p)
     return 0;
   }
   Vec3 q;
-  if (!this->KeepMemo.ProjectSerial(*this->Target, materials, p, this->Radius, q))
+  if (!ProjectOntoTarget(*this->Target, materials, p, this->Radius, q))
   {
     return -1;
   }
@@ -750,7 +746,7 @@ void SurfaceFit::BeginSlides(const TetTopology& topo)
     const std::vector<std::int32_t> materials = MaterialsAround(topo, v);
     Vec3 q;
     if ((materials.size() == 2 || materials.size() == 3) &&
-        this->KeepMemo.ProjectSerial(*this->Target, materials, topo.Point(v), this->Radius, q))
+        ProjectOntoTarget(*this->Target, materials, topo.Point(v), this->Radius, q))
     {
       this->Slides[v] = 1;
       this->SlideOffset[v] = Sub(topo.Point(v), q);

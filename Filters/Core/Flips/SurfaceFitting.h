@@ -14,7 +14,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -67,19 +66,30 @@ struct SurfaceFittingResult
   std::vector<int> Moved, Touched;
 };
 
-/// The target's answers so far: a projection is a pure function of its query (materials,
-/// point, radius), so a query asked again (the point of a vertex, or the centroid of a surface
-/// triangle, that did not move since) is looked up instead of solved. Every thread of a
-/// parallel loop reads the answers merged so far and adds what it solves to its own list;
-/// Merge, after the loop, files those (no thread writes what another reads). The answers are
-/// the target's, bit for bit: a fit gives the same result with or without the memo.
+/// The target's projection of p within radius for these materials: onto their patch (two
+/// materials, SurfaceTarget::ProjectOntoPatch) or else their curve (ProjectOntoCurve).
+bool ProjectOntoTarget(const SurfaceTarget& target,
+  const std::vector<std::int32_t>& materials,
+  const Vec3& p,
+  double radius,
+  Vec3& out);
+
+/// One sweep's answers: a projection is a pure function of its query (materials, point,
+/// radius), so a query asked again within the sweep (the corner of a surface triangle that is
+/// a candidate's point, asked by the chord compensations after the goals) is looked up
+/// instead of solved. Every thread of a parallel loop reads the answers merged so far and adds
+/// what it solves to its own list; Merge, after the loop, files those (no thread writes what
+/// another reads). The answers are the target's, bit for bit: a fit gives the same result with
+/// or without the memo. Prepare, at the start of each sweep, drops the last sweep's answers:
+/// kept across sweeps and calls (two generations of 4 x the vertices) the memo held about
+/// 45 MB at aal N 50000 and answered 18 % of the queries, of which 91 % (N 20000: 74 %) came
+/// from the same sweep (Documentation/Algorithm.md section 5.1).
 class ProjectionMemo
 {
 public:
-  /// Before a parallel loop of `threads` threads; at most about 2 * limit answers are kept
-  /// (the latest limit, and the ones before).
-  void Prepare(int threads, std::size_t limit);
-  /// The target's ProjectOntoPatch (two materials) or ProjectOntoCurve, on thread `thread`.
+  /// Before a sweep's parallel loops of `threads` threads: the memo empty.
+  void Prepare(int threads);
+  /// ProjectOntoTarget, on thread `thread`.
   bool Project(const SurfaceTarget& target,
     int thread,
     const std::vector<std::int32_t>& materials,
@@ -88,13 +98,6 @@ public:
     Vec3& out);
   /// After the loop (one thread): the answers of every thread filed.
   void Merge();
-  /// Outside a parallel loop: the same answer, filed at once (the smoother's curve
-  /// projections, SurfaceFit::KeepOnTarget).
-  bool ProjectSerial(const SurfaceTarget& target,
-    const std::vector<std::int32_t>& materials,
-    const Vec3& p,
-    double radius,
-    Vec3& out);
   /// Queries answered from the memo, and solved.
   std::size_t Hits() const { return this->HitCount; }
   std::size_t Solved() const { return this->SolvedCount; }
@@ -106,34 +109,30 @@ private:
     std::array<std::uint64_t, 4> Bits;     // of the point and the radius
     bool operator==(const Query& o) const { return Materials == o.Materials && Bits == o.Bits; }
   };
-  struct Hash
+  struct Entry
   {
-    std::size_t operator()(const Query& q) const;
-  };
-  struct Answer
-  {
-    bool Found = false;
+    Query Key;
     Vec3 Point{ 0, 0, 0 };
+    bool Found = false;
   };
-  using Map = std::unordered_map<Query, Answer, Hash>;
+  static std::uint64_t Hash(const Query& q);
   /// The query of (materials, p, radius); false when it has too many materials to be kept.
   static bool MakeQuery(const std::vector<std::int32_t>& materials,
     const Vec3& p,
     double radius,
     Query& q);
-  /// The target's answer to (materials, p, radius): a patch for two materials, else a curve.
-  static Answer Solve(const SurfaceTarget& target,
-    const std::vector<std::int32_t>& materials,
-    const Vec3& p,
-    double radius);
-  /// The answer kept for q, or null; older: it is one of the answers before the latest Limit.
-  const Answer* Find(const Query& q, bool& older) const;
-  /// Files an answer among the latest (the answers before the latest Limit go).
-  void File(const Query& q, const Answer& a);
-  Map Recent, Older;
-  std::vector<std::vector<std::pair<Query, Answer>>> Fresh; // per thread, since Prepare
-  std::vector<std::array<std::size_t, 2>> Counts;           // per thread: hits, solved
-  std::size_t Limit = 1 << 16, HitCount = 0, SolvedCount = 0;
+  /// The entry filed for q, or null.
+  const Entry* Find(const Query& q) const;
+  /// Files e unless its query is filed (Index has room: at most half full).
+  void File(const Entry& e);
+  /// The answers in the order filed, and an open-addressing index of them (linear probing;
+  /// 0 empty, else 1 + the entry's place in Known): 80 + 8 to 16 bytes per answer, where a
+  /// node of an unordered_map took 112 and its bucket 8 to 16.
+  std::vector<Entry> Known;
+  std::vector<std::uint32_t> Index;
+  std::vector<std::vector<Entry>> Fresh;          // per thread, since Prepare or Merge
+  std::vector<std::array<std::size_t, 2>> Counts; // per thread: hits, solved
+  std::size_t HitCount = 0, SolvedCount = 0;
 };
 
 /// Moves the surface vertices of topo toward their projection on target. classes (optional,
@@ -141,8 +140,8 @@ private:
 /// a corner when four or more materials meet there): a corner of exactly four materials moves
 /// onto their common point of the target, the others stay. onTarget (optional, per vertex,
 /// kept by the caller between calls) remembers where a vertex was last found on the target, so
-/// that a later call skips the vertices nothing has moved since. memo (optional, kept by the
-/// caller between calls) spares the projections asked before (ProjectionMemo).
+/// that a later call skips the vertices nothing has moved since. memo (optional) spares the
+/// projections asked again within a sweep (ProjectionMemo).
 SurfaceFittingResult FitSurfaceVertices(TetTopology& topo,
   const SurfaceTarget& target,
   const std::vector<std::uint8_t>* classes,
@@ -194,9 +193,9 @@ public:
   /// fit left it on the target, p moved onto v's curve of the target (1; -1 when not found
   /// there); 0 for any other vertex (a patch vertex's goal is off the target by the chord
   /// compensation: the next fit places it again). Between BeginSlides and EndSlides instead,
-  /// every sliding vertex so (1 or -1), and -1 for any other (it stays). The projections go through
-  /// a memo of their own: the smoother tries the same points again when a star is retried unchanged
-  /// (aal N 5000: 36 % of them).
+  /// every sliding vertex so (1 or -1), and -1 for any other (it stays). The projections are
+  /// solved each time (a memo of them answered 1.6 % at aal N 50000, 4.7 % at N 20000, and
+  /// held up to 65536 answers, some 8 MB).
   int KeepOnTarget(const TetTopology& topo, int v, Vec3& p);
   /// v moved to p on the target: the next fit skips it.
   void MarkOnTarget(int v, const Vec3& p);
@@ -219,6 +218,6 @@ private:
   std::vector<Vec3> SlideOffset; // per vertex, from BeginSlides: x less its target point
   std::vector<char> Slides;      // per vertex: it slides along the target
   bool Sliding = false;
-  ProjectionMemo Memo, KeepMemo; // the fit's projections, KeepOnTarget's
+  ProjectionMemo Memo; // the fit's projections within a sweep
 };
 } // namespace voxeltet
