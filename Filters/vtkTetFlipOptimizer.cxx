@@ -29,6 +29,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 vtkStandardNewMacro(vtkTetFlipOptimizer);
@@ -430,7 +431,7 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   voxeltet::ProgressAdapter progress(this);
   const voxeltet::FlipOptimizerResult result =
     voxeltet::FlipOptimizer(CoreParameters(this))
-      .Run(mesh, hasClasses ? &classes : nullptr, labels, progress, grey.get());
+      .Run(std::move(mesh), hasClasses ? &classes : nullptr, labels, progress, grey.get());
 
   // 5. Map the stop reason (an abort leaves the output empty).
   if (const int done = voxeltet::MapStopReason(this, result.Reason, result.Message); done >= 0)

@@ -415,6 +415,25 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
   Progress& progress,
   const SurfaceTarget* surface) const
 {
+  return this->Optimise(mesh, nullptr, vertexClasses, labels, progress, surface);
+}
+
+FlipOptimizerResult FlipOptimizer::Run(TetMesh&& mesh,
+  const std::vector<std::uint8_t>* vertexClasses,
+  const LabelGrid* labels,
+  Progress& progress,
+  const SurfaceTarget* surface) const
+{
+  return this->Optimise(mesh, &mesh, vertexClasses, labels, progress, surface);
+}
+
+FlipOptimizerResult FlipOptimizer::Optimise(const TetMesh& mesh,
+  TetMesh* release,
+  const std::vector<std::uint8_t>* vertexClasses,
+  const LabelGrid* labels,
+  Progress& progress,
+  const SurfaceTarget* surface) const
+{
   FlipOptimizerResult result;
   if (!ValidateInput(mesh, vertexClasses, result))
   {
@@ -423,6 +442,10 @@ FlipOptimizerResult FlipOptimizer::Run(const TetMesh& mesh,
   result.Before = SummarizeQuality(mesh);
   const FlipOptimizerParameters& p = this->Parameters;
   flipsession::Session session(p, mesh, progress, result);
+  if (release)
+  {
+    *release = TetMesh(); // the session's topology has it all
+  }
   if (labels)
   {
     session.KeepNearDomain(*labels);

@@ -157,8 +157,21 @@ public:
     const LabelGrid* labels,
     Progress& progress,
     const SurfaceTarget* surface = nullptr) const;
+  /// The same, the mesh's arrays freed once the optimizer holds its own copy of them (its
+  /// adjacency), before the enhancement and the fit: aal N 50000's dual mesh is 8.8 MB.
+  FlipOptimizerResult Run(TetMesh&& mesh,
+    const std::vector<std::uint8_t>* vertexClasses,
+    const LabelGrid* labels,
+    Progress& progress,
+    const SurfaceTarget* surface = nullptr) const;
 
 private:
+  FlipOptimizerResult Optimise(const TetMesh& mesh,
+    TetMesh* release,
+    const std::vector<std::uint8_t>* vertexClasses,
+    const LabelGrid* labels,
+    Progress& progress,
+    const SurfaceTarget* surface) const;
   FlipOptimizerParameters Parameters;
 };
 } // namespace voxeltet
