@@ -92,7 +92,8 @@ bool ProjectionMemo::Project(const SurfaceTarget& target,
   const std::vector<std::int32_t>& materials,
   const Vec3& p,
   double radius,
-  Vec3& out)
+  Vec3& out,
+  bool keep)
 {
   Entry e;
   const bool memorable = MakeQuery(materials, p, radius, e.Key);
@@ -105,7 +106,7 @@ bool ProjectionMemo::Project(const SurfaceTarget& target,
   }
   e.Found = ProjectOntoTarget(target, materials, p, radius, e.Point);
   ++this->Counts[thread][1];
-  if (memorable)
+  if (memorable && keep)
   {
     this->Fresh[thread].push_back(e);
   }

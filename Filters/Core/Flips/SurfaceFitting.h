@@ -74,28 +74,30 @@ bool ProjectOntoTarget(const SurfaceTarget& target,
   double radius,
   Vec3& out);
 
-/// One sweep's answers: a projection is a pure function of its query (materials, point,
+/// One sweep's goals: a projection is a pure function of its query (materials, point,
 /// radius), so a query asked again within the sweep (the corner of a surface triangle that is
 /// a candidate's point, asked by the chord compensations after the goals) is looked up
-/// instead of solved. Every thread of a parallel loop reads the answers merged so far and adds
-/// what it solves to its own list; Merge, after the loop, files those (no thread writes what
-/// another reads). The answers are the target's, bit for bit: a fit gives the same result with
-/// or without the memo. Prepare, at the start of each sweep, drops the last sweep's answers:
-/// kept across sweeps and calls (two generations of 4 x the vertices) the memo held about
-/// 45 MB at aal N 50000 and answered 18 % of the queries, of which 91 % (N 20000: 74 %) came
-/// from the same sweep (Documentation/Algorithm.md section 5.1).
+/// instead of solved. Only the goals are filed: the corners (each asked once) and the
+/// centroids are looked up, never asked again in the sweep. Every thread of a parallel loop reads
+/// the answers merged so far and adds what it solves to its own list; Merge, after the loop, files
+/// those (no thread writes what another reads). The answers are the target's, bit for bit: a fit
+/// gives the same result with or without the memo. Prepare, at the start of each sweep, drops the
+/// last sweep's answers: kept across sweeps and calls (two generations of 4 x the vertices) the
+/// memo held about 45 MB at aal N 50000 and answered 18 % of the queries, of which 91 % (N 20000:
+/// 74 %) came from the same sweep (Documentation/Algorithm.md section 5.1).
 class ProjectionMemo
 {
 public:
   /// Before a sweep's parallel loops of `threads` threads: the memo empty.
   void Prepare(int threads);
-  /// ProjectOntoTarget, on thread `thread`.
+  /// ProjectOntoTarget, on thread `thread`; keep: a solved answer is filed at the next Merge.
   bool Project(const SurfaceTarget& target,
     int thread,
     const std::vector<std::int32_t>& materials,
     const Vec3& p,
     double radius,
-    Vec3& out);
+    Vec3& out,
+    bool keep = true);
   /// After the loop (one thread): the answers of every thread filed.
   void Merge();
   /// Queries answered from the memo, and solved.

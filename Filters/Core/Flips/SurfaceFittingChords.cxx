@@ -83,7 +83,8 @@ std::vector<Triangle> SurfaceTriangles(const TetTopology& topo, const std::vecto
   return triangles;
 }
 
-/// The target's answers to the queries, in parallel (through the memo, if any).
+/// The target's answers to the queries, in parallel (looked up in the memo, if any, not filed:
+/// each corner is asked once in a sweep, and a centroid is no other query's point).
 template<typename Point>
 void ProjectOnce(const SurfaceTarget& target,
   double radius,
@@ -107,7 +108,7 @@ void ProjectOnce(const SurfaceTarget& target,
         Query& q = queries[i];
         const std::vector<std::int32_t>& m = *q.Materials;
         const Vec3 x = point(i);
-        q.Found = memo ? memo->Project(target, thread, m, x, radius, q.Point)
+        q.Found = memo ? memo->Project(target, thread, m, x, radius, q.Point, false)
                        : target.ProjectOntoPatch(m[0], m[1], x, radius, q.Point);
       }
     });
