@@ -197,7 +197,7 @@ public:
   /// compensation: the next fit places it again). Between BeginSlides and EndSlides instead,
   /// every sliding vertex so (1 or -1), and -1 for any other (it stays). The projections are
   /// solved each time (a memo of them answered 1.6 % at aal N 50000, 4.7 % at N 20000, and
-  /// held up to 65536 answers, some 8 MB).
+  /// held up to 2 x 32768 answers).
   int KeepOnTarget(const TetTopology& topo, int v, Vec3& p);
   /// v moved to p on the target: the next fit skips it.
   void MarkOnTarget(int v, const Vec3& p);
