@@ -27,6 +27,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -227,6 +228,7 @@ bool ReadImage(vtkTetFlipOptimizer* f,
   vtkImageData* image,
   vtkDataArray* chosen,
   int association,
+  bool crop,
   ImageInput& in,
   std::string& error,
   bool labelsOnly = false)
@@ -245,12 +247,84 @@ bool ReadImage(vtkTetFlipOptimizer* f,
   conversion.BackgroundLabel = f->GetBackgroundLabel();
   conversion.UseIsoValue = f->GetUseIsoValue();
   conversion.IsoValue = f->GetIsoValue();
+  conversion.Crop = crop; // InsideCrop
   if (!voxeltet::ToLabelGrid(image, array, association, conversion, in.Labels, error))
   {
     return false;
   }
-  return labelsOnly || !(f->GetUseIsoValue() && f->GetFitSurface()) ||
-         ReadGreyValues(array, in.Grey, error);
+  if (labelsOnly || !(f->GetUseIsoValue() && f->GetFitSurface()))
+  {
+    return true;
+  }
+  if (!ReadGreyValues(array, in.Grey, error))
+  {
+    return false;
+  }
+  if (const voxeltet::GridCrop& box = in.Labels.Crop; box.IsCrop())
+  {
+    std::vector<float> part(box.Box.NumberOfVoxels());
+    voxeltet::CropVoxels(in.Grey.data(), box.FullDims, box.Box, part.data());
+    in.Grey.swap(part);
+  }
+  return true;
+}
+
+/// Whether every point of the mesh lies in the grid's crop, CropMargin / 2 voxels in from those
+/// of its sides that are not the image's. The domain's box and its margin (LabelGrid.h) then
+/// hold every voxel the optimizer reads: the mesh keeps within a few voxels of the domain and
+/// the target's stencil reaches 4.3 (the dual's mesh always; a mesh given on port 0 may not, and
+/// then the whole image is read). The rest of the image is background, 4 bytes per voxel of the
+/// run's peak (aal: 7.1 M voxels, its box 5.3 M).
+bool InsideCrop(const voxeltet::LabelGrid& grid, const voxeltet::TetMesh& mesh)
+{
+  const voxeltet::GridGeometry& g = grid.Geometry;
+  const voxeltet::GridCrop& crop = grid.Crop;
+  constexpr double inset = voxeltet::CropMargin / 2;
+  constexpr double none = std::numeric_limits<double>::infinity();
+  double lo[3], hi[3];
+  for (int k = 0; k < 3; ++k)
+  {
+    lo[k] = crop.Box.Lower[k] > 0 ? inset : -none;
+    hi[k] = crop.Box.Upper[k] < crop.FullDims[k] ? g.Dims[k] - 1 - inset : none;
+  }
+  for (const voxeltet::Vec3& p : mesh.Points)
+  {
+    const voxeltet::Vec3 x = g.ToGrid(p);
+    for (int k = 0; k < 3; ++k)
+    {
+      const double i = x[k] / g.Spacing[k];
+      if (!(i >= lo[k] && i <= hi[k]))
+      {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+/// ReadImage in the domain's box where the mesh lies in it (InsideCrop), else of the whole
+/// image; crop: which of the two it read.
+bool ReadImageAround(vtkTetFlipOptimizer* f,
+  vtkImageData* image,
+  vtkDataArray* chosen,
+  int association,
+  const voxeltet::TetMesh& mesh,
+  bool& crop,
+  ImageInput& in,
+  std::string& error)
+{
+  crop = true;
+  if (!ReadImage(f, image, chosen, association, crop, in, error))
+  {
+    return false;
+  }
+  if (!in.Labels.Crop.IsCrop() || InsideCrop(in.Labels, mesh))
+  {
+    return true;
+  }
+  crop = false;
+  in = ImageInput();
+  return ReadImage(f, image, chosen, association, crop, in, error);
 }
 
 /// A grey image's fit target, the trilinear iso-surface of its values (Algorithm.md section
@@ -400,6 +474,7 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
     return 0;
   }
   ImageInput in;
+  bool crop = true; // the image read in the domain's box (InsideCrop)
   int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
   vtkDataArray* chosen = nullptr;
   if (image)
@@ -407,7 +482,7 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
     chosen = this->LabelArrayName.empty()
                ? this->GetInputArrayToProcess(0, inputVector, association)
                : nullptr;
-    if (!ReadImage(this, image, chosen, association, in, error))
+    if (!ReadImageAround(this, image, chosen, association, mesh, crop, in, error))
     {
       vtkErrorMacro(<< "port 1: " << error);
       return 0;
@@ -440,7 +515,7 @@ int vtkTetFlipOptimizer::RequestData(vtkInformation*,
   }
 
   // 6. Write the mesh, the point arrays (same points, same order) and the statistics.
-  if (remapped && !ReadImage(this, image, chosen, association, in, error, true))
+  if (remapped && !ReadImage(this, image, chosen, association, crop, in, error, true))
   {
     vtkErrorMacro(<< "port 1: " << error);
     return 0;

@@ -28,6 +28,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -552,4 +553,71 @@ TEST(TetFlipOptimizer, OutputCarriesItsOwnImageAgreement)
   plain.Update();
   EXPECT_EQ(plain.Output()->GetFieldData()->GetArray(ArrayNames::Misclassification), nullptr);
   EXPECT_EQ(plain.Output()->GetFieldData()->GetArray(ArrayNames::LabelValue), nullptr);
+}
+
+namespace
+{
+/// [-2, 2]^3 as an 81^3 label image: background but inside the axis-aligned box of half-width
+/// `half` about the origin, which holds 5 where x < 0.3, else 9.
+vtkSmartPointer<vtkImageData> BoxImage(double half)
+{
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  image->SetDimensions(81, 81, 81);
+  image->SetSpacing(0.05, 0.05, 0.05);
+  image->SetOrigin(-2, -2, -2);
+  vtkNew<vtkIntArray> labels;
+  labels->SetName("Labels");
+  for (int k = 0; k < 81; ++k)
+    for (int j = 0; j < 81; ++j)
+      for (int i = 0; i < 81; ++i)
+      {
+        const double x = -2 + 0.05 * i, y = -2 + 0.05 * j, z = -2 + 0.05 * k;
+        const bool inside = std::max({ std::abs(x), std::abs(y), std::abs(z) }) <= half + 1e-9;
+        labels->InsertNextValue(!inside ? 0 : x < 0.3 ? 5 : 9);
+      }
+  image->GetPointData()->SetScalars(labels);
+  return image;
+}
+} // namespace
+
+TEST(TetFlipOptimizer, ItsAgreementIsTheWholeImagesWhereItReadsTheDomainsBox)
+{
+  // The optimizer reads the image in the domain's box when the mesh lies in it (the cube mesh
+  // in a cube domain of the same size), and the whole image when the mesh reaches beyond it
+  // (the same mesh over a small domain): either way the output's figures are those of the
+  // output mesh against the whole image, background voxels in tets included.
+  for (const double half : { 1.0, 0.3 })
+  {
+    auto image = BoxImage(half);
+    auto grid = MakeGrid(600, 3);
+    Optimized run(grid);
+    run.Filter->SetInputData(1, image);
+    run.Filter->SetSmoothing(false);
+    run.Update();
+    ASSERT_EQ(run.Messages->Errors, 0) << run.Messages->LastError;
+    TetMesh mesh;
+    std::vector<long long> values;
+    std::string error;
+    ASSERT_TRUE(FromUnstructuredGrid(run.Output(), mesh, values, error)) << error;
+    EXPECT_TRUE(CheckTetMesh(mesh).Valid()) << CheckTetMesh(mesh).Summary();
+    LabelGrid whole;
+    ASSERT_TRUE(ToLabelGrid(image,
+      image->GetPointData()->GetScalars(),
+      vtkDataObject::FIELD_ASSOCIATION_POINTS,
+      LabelConversion(),
+      whole,
+      error));
+    const MeshLabelAgreement expected = MeasureLabelAgreement(whole, mesh, values, 1);
+    vtkFieldData* field = run.Output()->GetFieldData();
+    ASSERT_NE(field->GetArray(ArrayNames::BackgroundFraction), nullptr);
+    EXPECT_DOUBLE_EQ(
+      field->GetArray(ArrayNames::BackgroundFraction)->GetTuple1(0), expected.BackgroundFraction)
+      << "half-width " << half;
+    EXPECT_DOUBLE_EQ(
+      field->GetArray(ArrayNames::Misclassification)->GetTuple1(0), expected.Misclassification);
+    if (half < 1)
+    {
+      EXPECT_GT(expected.BackgroundFraction, 1.0); // the cube holds far more background
+    }
+  }
 }
