@@ -153,8 +153,9 @@ void Equations(const std::int32_t* materials,
 /// per thread, so that the projections near a centre evaluate it once: a four-way
 /// set-associative table of 16-byte slots (the centre and the materials packed in one word),
 /// the most recent entries of a set kept first; an old entry gives way to a new one. It starts
-/// at 64 KiB and doubles while it is over half full, up to 16 MiB over the threads of the pool
-/// (per thread 16 MiB / the pool's size rounded down to a power of two, at least 2 MiB): a
+/// at 64 KiB and doubles while it is over half full, up to 8 MiB over the threads of the pool
+/// (per thread 8 MiB / the pool's size rounded down to a power of two, at least 2 MiB; 16 MiB
+/// until session 23: aal N 20000's peak at 2 threads 5 MiB lower for 1-5 % more CPU): a
 /// surface that needs few centres (JHU 2 mm N 5000) does not pay the full table, and more
 /// threads do not cost more tables. With 32-byte slots aal N 20000 (one thread) evaluated 5.26
 /// million centres for 0.79 million distinct keys, each sweep of the fits evicting what the
@@ -239,7 +240,7 @@ private:
   static std::size_t MaximumSets()
   {
     static const std::size_t sets = std::max(std::size_t(1) << 15,
-      (std::size_t(1) << 18) / std::bit_floor(static_cast<unsigned>(ResolveThreads(0))));
+      (std::size_t(1) << 17) / std::bit_floor(static_cast<unsigned>(ResolveThreads(0))));
     return sets;
   }
   static constexpr int Ways = 4;
