@@ -30,6 +30,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <sstream>
 
@@ -67,22 +68,33 @@ struct Optimized
   void Update() { this->Filter->Update(); }
 };
 
+/// [origin, -origin]^3 as an n^3 label image of 0.05-wide voxels: background but inside the
+/// axis-aligned box of half-width `half` about the origin, which holds 5 where x < 0.3, else 9.
+vtkSmartPointer<vtkImageData> LabelImage(int n, double origin, double half)
+{
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  image->SetDimensions(n, n, n);
+  image->SetSpacing(0.05, 0.05, 0.05);
+  image->SetOrigin(origin, origin, origin);
+  vtkNew<vtkIntArray> labels;
+  labels->SetName("Labels");
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+      {
+        const double x = origin + 0.05 * i, y = origin + 0.05 * j, z = origin + 0.05 * k;
+        const bool inside = std::max({ std::abs(x), std::abs(y), std::abs(z) }) <= half + 1e-9;
+        labels->InsertNextValue(!inside ? 0 : x < 0.3 ? 5 : 9);
+      }
+  image->GetPointData()->SetScalars(labels);
+  return image;
+}
+
 /// The cube [-1, 1]^3 as a 41^3 label image: 5 where x < 0.3, else 9 (MakeGrid's materials are
 /// split at x = 0.1, so the two disagree on a slab).
 vtkSmartPointer<vtkImageData> SplitImage()
 {
-  auto image = vtkSmartPointer<vtkImageData>::New();
-  image->SetDimensions(41, 41, 41);
-  image->SetSpacing(0.05, 0.05, 0.05);
-  image->SetOrigin(-1, -1, -1);
-  vtkNew<vtkIntArray> labels;
-  labels->SetName("Labels");
-  for (int k = 0; k < 41; ++k)
-    for (int j = 0; j < 41; ++j)
-      for (int i = 0; i < 41; ++i)
-        labels->InsertNextValue(-1 + 0.05 * i < 0.3 ? 5 : 9);
-  image->GetPointData()->SetScalars(labels);
-  return image;
+  return LabelImage(41, -1, std::numeric_limits<double>::infinity());
 }
 
 double Statistic(vtkUnstructuredGrid* grid, const char* array, const std::string& name)
@@ -555,31 +567,6 @@ TEST(TetFlipOptimizer, OutputCarriesItsOwnImageAgreement)
   EXPECT_EQ(plain.Output()->GetFieldData()->GetArray(ArrayNames::LabelValue), nullptr);
 }
 
-namespace
-{
-/// [-2, 2]^3 as an 81^3 label image: background but inside the axis-aligned box of half-width
-/// `half` about the origin, which holds 5 where x < 0.3, else 9.
-vtkSmartPointer<vtkImageData> BoxImage(double half)
-{
-  auto image = vtkSmartPointer<vtkImageData>::New();
-  image->SetDimensions(81, 81, 81);
-  image->SetSpacing(0.05, 0.05, 0.05);
-  image->SetOrigin(-2, -2, -2);
-  vtkNew<vtkIntArray> labels;
-  labels->SetName("Labels");
-  for (int k = 0; k < 81; ++k)
-    for (int j = 0; j < 81; ++j)
-      for (int i = 0; i < 81; ++i)
-      {
-        const double x = -2 + 0.05 * i, y = -2 + 0.05 * j, z = -2 + 0.05 * k;
-        const bool inside = std::max({ std::abs(x), std::abs(y), std::abs(z) }) <= half + 1e-9;
-        labels->InsertNextValue(!inside ? 0 : x < 0.3 ? 5 : 9);
-      }
-  image->GetPointData()->SetScalars(labels);
-  return image;
-}
-} // namespace
-
 TEST(TetFlipOptimizer, ItsAgreementIsTheWholeImagesWhereItReadsTheDomainsBox)
 {
   // The optimizer reads the image in the domain's box when the mesh lies in it (the cube mesh
@@ -588,7 +575,7 @@ TEST(TetFlipOptimizer, ItsAgreementIsTheWholeImagesWhereItReadsTheDomainsBox)
   // output mesh against the whole image, background voxels in tets included.
   for (const double half : { 1.0, 0.3 })
   {
-    auto image = BoxImage(half);
+    auto image = LabelImage(81, -2, half); // [-2, 2]^3
     auto grid = MakeGrid(600, 3);
     Optimized run(grid);
     run.Filter->SetInputData(1, image);
